@@ -1,0 +1,38 @@
+# Lakewatch: the two quick-start commands are `make run` and `make test`.
+BUILD_DIR ?= build
+JOBS ?= $(shell nproc)
+CMAKE_FLAGS ?=
+
+.PHONY: setup configure build test run bench format sanitize clean
+
+setup:
+	scripts/setup
+
+configure:
+	@test -f $(BUILD_DIR)/build.ninja || cmake -S . -B $(BUILD_DIR) -G Ninja -DCMAKE_BUILD_TYPE=Release $(CMAKE_FLAGS)
+
+build: configure
+	cmake --build $(BUILD_DIR) -j $(JOBS)
+
+# Setup, build, then every test (ctest runs each GoogleTest case on its own).
+test: setup build
+	cd $(BUILD_DIR) && ctest --output-on-failure -j $(JOBS)
+
+# The main job on built-in defaults: one mission on the built-in Ypacarai map.
+run: setup build
+	$(BUILD_DIR)/lakewatch mission --map ypacarai
+
+bench: setup build
+	$(BUILD_DIR)/bench/lakewatch_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+
+# The tests again under AddressSanitizer and UndefinedBehaviorSanitizer.
+sanitize: setup
+	cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DLAKEWATCH_SANITIZE=ON -DLAKEWATCH_BENCH=OFF
+	cmake --build build-asan -j $(JOBS)
+	cd build-asan && ctest --output-on-failure -j $(JOBS)
+
+format:
+	clang-format -i $$(git ls-files '*.cc' '*.h')
+
+clean:
+	rm -rf $(BUILD_DIR) build-asan

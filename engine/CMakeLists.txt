@@ -1,0 +1,35 @@
+# Engine core: simulation, GP surrogate, observation, reward, masking, metrics.
+# No torch, httplib or GL here (ARCHITECTURE.md).
+add_library(lakewatch_core STATIC
+  core/action.cc
+  core/action_mask.cc
+  core/atomic_file.cc
+  core/config.cc
+  core/episode.cc
+  core/episode_record.cc
+  core/geo_polygon.cc
+  core/gp_surrogate.cc
+  core/grid_map.cc
+  core/ground_truth.cc
+  core/knowledge_map.cc
+  core/map_library.cc
+  core/metrics.cc
+  core/observation.cc
+  core/reward.cc
+  core/rng.cc
+  core/scenario.cc
+  core/sensor.cc
+)
+target_include_directories(lakewatch_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(lakewatch_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json)
+target_compile_definitions(lakewatch_core PRIVATE
+  LAKEWATCH_DEFAULT_MAPS_DIR="${LAKEWATCH_MAPS_DIR}")
+
+# Planners: the heuristics (and later the DDQN adapter) behind one interface.
+add_library(lakewatch_planners STATIC
+  planners/mission.cc
+  planners/planner_factory.cc
+  planners/random_walker.cc
+)
+target_include_directories(lakewatch_planners PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(lakewatch_planners PUBLIC lakewatch_core)

@@ -1,0 +1,400 @@
+#include "core/config.h"
+
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+
+namespace lakewatch {
+
+namespace {
+
+using nlohmann::json;
+
+// Reads one JSON object strictly: every key must be claimed by a field, and a
+// type or range error names the full key path.
+class ObjectReader {
+ public:
+  ObjectReader(const json& object, std::string path) : object_(object), path_(std::move(path)) {}
+
+  std::string KeyPath(const std::string& key) const {
+    return path_.empty() ? key : path_ + "." + key;
+  }
+  const json* Find(const std::string& key) {
+    claimed_.insert(key);
+    auto it = object_.find(key);
+    return it == object_.end() ? nullptr : &*it;
+  }
+
+  Status Number(const std::string& key, double& out, double lo, double hi) {
+    const json* v = Find(key);
+    if (!v) return Status::Ok();
+    if (!v->is_number()) return Status::Error(KeyPath(key) + ": expected a number");
+    const double x = v->get<double>();
+    if (!std::isfinite(x) || x < lo || x > hi) {
+      std::ostringstream msg;
+      msg << KeyPath(key) << ": " << x << " is outside [" << lo << ", " << hi << "]";
+      return Status::Error(msg.str());
+    }
+    out = x;
+    return Status::Ok();
+  }
+
+  Status Integer(const std::string& key, int& out, int lo, int hi) {
+    const json* v = Find(key);
+    if (!v) return Status::Ok();
+    if (!v->is_number_integer()) return Status::Error(KeyPath(key) + ": expected an integer");
+    const int64_t x = v->get<int64_t>();
+    if (x < lo || x > hi) {
+      std::ostringstream msg;
+      msg << KeyPath(key) << ": " << x << " is outside [" << lo << ", " << hi << "]";
+      return Status::Error(msg.str());
+    }
+    out = static_cast<int>(x);
+    return Status::Ok();
+  }
+
+  Status Bool(const std::string& key, bool& out) {
+    const json* v = Find(key);
+    if (!v) return Status::Ok();
+    if (!v->is_boolean()) return Status::Error(KeyPath(key) + ": expected true or false");
+    out = v->get<bool>();
+    return Status::Ok();
+  }
+
+  template <typename E>
+  Status Enum(const std::string& key, E& out, const std::map<std::string, E>& names) {
+    const json* v = Find(key);
+    if (!v) return Status::Ok();
+    std::string choices;
+    for (const auto& [name, value] : names) choices += (choices.empty() ? "" : ", ") + name;
+    if (!v->is_string()) return Status::Error(KeyPath(key) + ": expected one of " + choices);
+    auto it = names.find(v->get<std::string>());
+    if (it == names.end())
+      return Status::Error(KeyPath(key) + ": \"" + v->get<std::string>() + "\" is not one of " +
+                           choices);
+    out = it->second;
+    return Status::Ok();
+  }
+
+  Status Object(const std::string& key, const json*& out) {
+    out = Find(key);
+    if (out && !out->is_object()) return Status::Error(KeyPath(key) + ": expected an object");
+    return Status::Ok();
+  }
+
+  // Call last: rejects any key no field claimed.
+  Status RejectUnknown() const {
+    for (auto it = object_.begin(); it != object_.end(); ++it) {
+      if (!claimed_.count(it.key())) return Status::Error(KeyPath(it.key()) + ": unknown key");
+    }
+    return Status::Ok();
+  }
+
+ private:
+  const json& object_;
+  std::string path_;
+  std::set<std::string> claimed_;
+};
+
+#define LW_RETURN_IF_ERROR(expr)      \
+  do {                                \
+    ::lakewatch::Status _st = (expr); \
+    if (!_st.ok()) return _st;        \
+  } while (0)
+
+const std::map<std::string, Deployment> kDeploymentNames = {{"fixed", Deployment::kFixed},
+                                                            {"assigned", Deployment::kAssigned},
+                                                            {"area", Deployment::kArea},
+                                                            {"random", Deployment::kRandom}};
+const std::map<std::string, HyperparameterFit> kFitNames = {
+    {"reference", HyperparameterFit::kReference},
+    {"exact", HyperparameterFit::kExact},
+    {"fixed", HyperparameterFit::kFixed}};
+const std::map<std::string, Precision> kPrecisionNames = {{"float32", Precision::kFloat32},
+                                                          {"float64", Precision::kFloat64}};
+const std::map<std::string, KnowledgeChannel> kChannelNames = {
+    {"knowledge", KnowledgeChannel::kKnowledge}, {"uncertainty", KnowledgeChannel::kUncertainty}};
+const std::map<std::string, AgentKnowledge> kAgentKnowledgeNames = {
+    {"linear", AgentKnowledge::kLinear}, {"inverse", AgentKnowledge::kInverse}};
+const std::map<std::string, ShareWeights> kShareNames = {{"inverse_sd", ShareWeights::kInverseSd},
+                                                         {"paper_eq10", ShareWeights::kPaperEq10},
+                                                         {"count", ShareWeights::kCount}};
+const std::map<std::string, KnowledgeWeight> kKnowledgeWeightNames = {
+    {"reference", KnowledgeWeight::kReference}, {"paper_eq13", KnowledgeWeight::kPaperEq13}};
+const std::map<std::string, PeakError> kPeakNames = {{"weighted", PeakError::kWeighted},
+                                                     {"paper", PeakError::kPaper}};
+
+template <typename E>
+std::string NameOf(E value, const std::map<std::string, E>& names) {
+  for (const auto& [name, v] : names)
+    if (v == value) return name;
+  return "?";
+}
+
+Status ParseCell(const json& v, const std::string& path, Cell& out) {
+  if (!v.is_array() || v.size() != 2 || !v[0].is_number_integer() || !v[1].is_number_integer())
+    return Status::Error(path + ": expected a cell [row, col] of two integers");
+  out = {v[0].get<int>(), v[1].get<int>()};
+  return Status::Ok();
+}
+
+Status ApplyGroundTruth(const json& j, GroundTruthConfig& c, const std::string& path) {
+  ObjectReader r(j, path);
+  LW_RETURN_IF_ERROR(r.Integer("max_peaks", c.max_peaks, 1, 64));
+  if (const json* v = r.Find("c_range")) {
+    const std::string key = r.KeyPath("c_range");
+    if (v->is_string() && *v == "reference") {
+      c.c_min = 5.0, c.c_max = 15.0;
+    } else if (v->is_string() && *v == "paper") {
+      c.c_min = 0.5, c.c_max = 1.5;
+    } else if (v->is_array() && v->size() == 2 && (*v)[0].is_number() && (*v)[1].is_number()) {
+      const double lo = (*v)[0].get<double>(), hi = (*v)[1].get<double>();
+      if (!(lo > 0.0 && hi >= lo && hi < 1e6)) return Status::Error(key + ": needs 0 < lo <= hi");
+      c.c_min = lo, c.c_max = hi;
+    } else {
+      return Status::Error(key + ": expected \"reference\", \"paper\" or [lo, hi]");
+    }
+  }
+  return r.RejectUnknown();
+}
+
+Status ApplyFleet(const json& j, FleetConfig& c, const std::string& path) {
+  ObjectReader r(j, path);
+  if (const json* v = r.Find("sensor_sds")) {
+    const std::string key = r.KeyPath("sensor_sds");
+    if (v->is_string() && *v == "random") {
+      c.random_sds = true;
+    } else if (v->is_array() && !v->empty()) {
+      std::vector<double> sds;
+      for (const json& x : *v) {
+        if (!x.is_number()) return Status::Error(key + ": expected numbers");
+        sds.push_back(x.get<double>());
+      }
+      c.sensor_sds = sds;
+      c.random_sds = false;
+    } else {
+      return Status::Error(key + ": expected a non-empty array of SDs or \"random\"");
+    }
+  }
+  if (const json* v = r.Find("num_agents")) {
+    // With random SDs it sets how many agents draw an SD; with explicit SDs it must agree.
+    const std::string key = r.KeyPath("num_agents");
+    if (!v->is_number_integer() || v->get<int>() < 1 || v->get<int>() > 64)
+      return Status::Error(key + ": expected an integer in [1, 64]");
+    const int n = v->get<int>();
+    if (c.random_sds) {
+      c.sensor_sds.assign(n, 0.5 * (c.sd_min + c.sd_max));
+    } else if (n != static_cast<int>(c.sensor_sds.size())) {
+      return Status::Error(key + ": " + std::to_string(n) + " does not match the " +
+                           std::to_string(c.sensor_sds.size()) + " SDs of fleet.sensor_sds");
+    }
+  }
+  LW_RETURN_IF_ERROR(r.Number("sd_min", c.sd_min, 1e-6, 10.0));
+  LW_RETURN_IF_ERROR(r.Number("sd_max", c.sd_max, 1e-6, 10.0));
+  LW_RETURN_IF_ERROR(r.Integer("movement_length", c.movement_length, 1, 100));
+  LW_RETURN_IF_ERROR(r.Number("budget", c.budget, 0.0, 1e6));
+  LW_RETURN_IF_ERROR(r.Integer("influence_radius", c.influence_radius, 0, 100));
+  LW_RETURN_IF_ERROR(r.Enum("deployment", c.deployment, kDeploymentNames));
+  if (const json* v = r.Find("deployment_cells")) {
+    const std::string key = r.KeyPath("deployment_cells");
+    if (!v->is_array()) return Status::Error(key + ": expected an array of [row, col]");
+    c.deployment_cells.clear();
+    for (size_t i = 0; i < v->size(); ++i) {
+      Cell cell;
+      LW_RETURN_IF_ERROR(ParseCell((*v)[i], key + "[" + std::to_string(i) + "]", cell));
+      c.deployment_cells.push_back(cell);
+    }
+  }
+  LW_RETURN_IF_ERROR(r.Bool("collisions_within_fleet", c.collisions_within_fleet));
+  LW_RETURN_IF_ERROR(r.Integer("max_collisions", c.max_collisions, 0, 1000000));
+  LW_RETURN_IF_ERROR(r.Bool("full_action_mask", c.full_action_mask));
+  return r.RejectUnknown();
+}
+
+Status ApplyGp(const json& j, GpConfig& c, const std::string& path) {
+  ObjectReader r(j, path);
+  LW_RETURN_IF_ERROR(r.Number("length_scale_min", c.length_scale_min, 1e-3, 1e4));
+  LW_RETURN_IF_ERROR(r.Number("length_scale_max", c.length_scale_max, 1e-3, 1e4));
+  LW_RETURN_IF_ERROR(
+      r.Number("length_scale_init", c.length_scale_init, c.length_scale_min, c.length_scale_max));
+  LW_RETURN_IF_ERROR(r.Number("output_scale_min", c.output_scale_min, 1e-8, 1e4));
+  LW_RETURN_IF_ERROR(r.Number("output_scale_max", c.output_scale_max, 1e-8, 1e4));
+  LW_RETURN_IF_ERROR(r.Number("output_scale_init", c.output_scale_init, 1e-8, 1e4));
+  LW_RETURN_IF_ERROR(r.Enum("fit", c.fit, kFitNames));
+  LW_RETURN_IF_ERROR(r.Number("adam_lr", c.adam_lr, 1e-8, 10.0));
+  LW_RETURN_IF_ERROR(r.Integer("max_iterations", c.max_iterations, 1, 10000));
+  LW_RETURN_IF_ERROR(r.Number("stop_tolerance", c.stop_tolerance, 0.0, 1e3));
+  LW_RETURN_IF_ERROR(r.Number("uncertainty_scale", c.uncertainty_scale, 1e-6, 1e3));
+  LW_RETURN_IF_ERROR(r.Number("variance_floor", c.variance_floor, 0.0, 1.0));
+  LW_RETURN_IF_ERROR(r.Enum("precision", c.precision, kPrecisionNames));
+  return r.RejectUnknown();
+}
+
+Status ApplyObservation(const json& j, ObservationConfig& c, const std::string& path) {
+  ObjectReader r(j, path);
+  LW_RETURN_IF_ERROR(r.Enum("channel", c.channel, kChannelNames));
+  LW_RETURN_IF_ERROR(r.Enum("agent_knowledge", c.agent_knowledge, kAgentKnowledgeNames));
+  return r.RejectUnknown();
+}
+
+Status ApplyReward(const json& j, RewardConfig& c, const std::string& path) {
+  ObjectReader r(j, path);
+  LW_RETURN_IF_ERROR(r.Number("c1", c.c1, -1e6, 1e6));
+  LW_RETURN_IF_ERROR(r.Number("c2", c.c2, -1e6, 1e6));
+  LW_RETURN_IF_ERROR(r.Number("c3", c.c3, -1e6, 1e6));
+  LW_RETURN_IF_ERROR(r.Enum("share_weights", c.share_weights, kShareNames));
+  LW_RETURN_IF_ERROR(r.Enum("knowledge_weight", c.knowledge_weight, kKnowledgeWeightNames));
+  LW_RETURN_IF_ERROR(r.Bool("knowledge_term", c.knowledge_term));
+  LW_RETURN_IF_ERROR(r.Number("collision_reward", c.collision_reward, -1e6, 1e6));
+  return r.RejectUnknown();
+}
+
+Status ApplyMetrics(const json& j, MetricsConfig& c, const std::string& path) {
+  ObjectReader r(j, path);
+  LW_RETURN_IF_ERROR(r.Enum("peak_error", c.peak_error, kPeakNames));
+  LW_RETURN_IF_ERROR(r.Number("peak_threshold", c.peak_threshold, 0.0, 1.0));
+  return r.RejectUnknown();
+}
+
+}  // namespace
+
+int EnvironmentConfig::max_steps() const {
+  return static_cast<int>(std::floor(fleet.budget / fleet.movement_length)) + 1;
+}
+
+Status Validate(const EnvironmentConfig& c) {
+  const FleetConfig& f = c.fleet;
+  if (f.sensor_sds.empty() || f.sensor_sds.size() > 64)
+    return Status::Error("fleet.sensor_sds: needs 1 to 64 agents");
+  if (!(f.sd_min > 0.0 && f.sd_min < f.sd_max))
+    return Status::Error("fleet.sd_min: needs 0 < sd_min < sd_max");
+  if (!f.random_sds) {
+    for (size_t i = 0; i < f.sensor_sds.size(); ++i) {
+      const double sd = f.sensor_sds[i];
+      if (!std::isfinite(sd) || sd < f.sd_min || sd > f.sd_max) {
+        std::ostringstream msg;
+        msg << "fleet.sensor_sds[" << i << "]: " << sd << " is outside [" << f.sd_min << ", "
+            << f.sd_max << "]";
+        return Status::Error(msg.str());
+      }
+    }
+  }
+  if (f.deployment == Deployment::kAssigned && !f.deployment_cells.empty() &&
+      f.deployment_cells.size() < f.sensor_sds.size())
+    return Status::Error("fleet.deployment_cells: assigned deployment needs one cell per agent");
+  const GpConfig& g = c.gp;
+  if (!(g.length_scale_min < g.length_scale_max))
+    return Status::Error("gp.length_scale_min: must be below gp.length_scale_max");
+  if (g.length_scale_init <= g.length_scale_min || g.length_scale_init >= g.length_scale_max)
+    return Status::Error("gp.length_scale_init: must lie strictly inside the length-scale bounds");
+  if (!(g.output_scale_min < g.output_scale_max))
+    return Status::Error("gp.output_scale_min: must be below gp.output_scale_max");
+  if (g.fit == HyperparameterFit::kExact &&
+      (g.output_scale_init < g.output_scale_min || g.output_scale_init > g.output_scale_max))
+    return Status::Error("gp.output_scale_init: outside the output-scale bounds");
+  if (c.ground_truth.c_min > c.ground_truth.c_max)
+    return Status::Error("ground_truth.c_range: lo must not exceed hi");
+  return Status::Ok();
+}
+
+Status ApplyJson(const json& j, EnvironmentConfig& c) {
+  if (!j.is_object()) return Status::Error("config: expected a JSON object");
+  ObjectReader r(j, "");
+  if (const json* v = r.Find("map")) {
+    if (!v->is_string() || v->get<std::string>().empty())
+      return Status::Error("map: expected a map name");
+    c.map = v->get<std::string>();
+  }
+  if (const json* v = r.Find("seed")) {
+    if (!v->is_number_unsigned()) return Status::Error("seed: expected a non-negative integer");
+    c.seed = v->get<uint64_t>();
+  }
+  if (const json* v = r.Find("$comment"); v && !v->is_string())
+    return Status::Error("$comment: expected a string");
+  const json* sub = nullptr;
+  LW_RETURN_IF_ERROR(r.Object("ground_truth", sub));
+  if (sub) LW_RETURN_IF_ERROR(ApplyGroundTruth(*sub, c.ground_truth, "ground_truth"));
+  LW_RETURN_IF_ERROR(r.Object("fleet", sub));
+  if (sub) LW_RETURN_IF_ERROR(ApplyFleet(*sub, c.fleet, "fleet"));
+  LW_RETURN_IF_ERROR(r.Object("gp", sub));
+  if (sub) LW_RETURN_IF_ERROR(ApplyGp(*sub, c.gp, "gp"));
+  LW_RETURN_IF_ERROR(r.Object("observation", sub));
+  if (sub) LW_RETURN_IF_ERROR(ApplyObservation(*sub, c.observation, "observation"));
+  LW_RETURN_IF_ERROR(r.Object("reward", sub));
+  if (sub) LW_RETURN_IF_ERROR(ApplyReward(*sub, c.reward, "reward"));
+  LW_RETURN_IF_ERROR(r.Object("metrics", sub));
+  if (sub) LW_RETURN_IF_ERROR(ApplyMetrics(*sub, c.metrics, "metrics"));
+  LW_RETURN_IF_ERROR(r.RejectUnknown());
+  return Validate(c);
+}
+
+Status ApplyJsonFile(const std::string& path, EnvironmentConfig& c) {
+  std::ifstream in(path);
+  if (!in) return Status::Error(path + ": cannot open config file");
+  json j;
+  try {
+    j = json::parse(in);
+  } catch (const json::parse_error& e) {
+    return Status::Error(path + ": invalid JSON: " + e.what());
+  }
+  Status st = ApplyJson(j, c);
+  if (!st.ok()) return Status::Error(path + ": " + st.message());
+  return st;
+}
+
+json ToJson(const EnvironmentConfig& c) {
+  json cells = json::array();
+  for (const Cell& cell : c.fleet.deployment_cells) cells.push_back({cell.row, cell.col});
+  return {
+      {"map", c.map},
+      {"seed", c.seed},
+      {"ground_truth",
+       {{"max_peaks", c.ground_truth.max_peaks},
+        {"c_range", {c.ground_truth.c_min, c.ground_truth.c_max}}}},
+      {"fleet",
+       {{"sensor_sds", c.fleet.random_sds ? json("random") : json(c.fleet.sensor_sds)},
+        {"num_agents", c.num_agents()},
+        {"sd_min", c.fleet.sd_min},
+        {"sd_max", c.fleet.sd_max},
+        {"movement_length", c.fleet.movement_length},
+        {"budget", c.fleet.budget},
+        {"influence_radius", c.fleet.influence_radius},
+        {"deployment", NameOf(c.fleet.deployment, kDeploymentNames)},
+        {"deployment_cells", cells},
+        {"collisions_within_fleet", c.fleet.collisions_within_fleet},
+        {"max_collisions", c.fleet.max_collisions},
+        {"full_action_mask", c.fleet.full_action_mask}}},
+      {"gp",
+       {{"length_scale_init", c.gp.length_scale_init},
+        {"length_scale_min", c.gp.length_scale_min},
+        {"length_scale_max", c.gp.length_scale_max},
+        {"output_scale_init", c.gp.output_scale_init},
+        {"output_scale_min", c.gp.output_scale_min},
+        {"output_scale_max", c.gp.output_scale_max},
+        {"fit", NameOf(c.gp.fit, kFitNames)},
+        {"adam_lr", c.gp.adam_lr},
+        {"max_iterations", c.gp.max_iterations},
+        {"stop_tolerance", c.gp.stop_tolerance},
+        {"uncertainty_scale", c.gp.uncertainty_scale},
+        {"variance_floor", c.gp.variance_floor},
+        {"precision", NameOf(c.gp.precision, kPrecisionNames)}}},
+      {"observation",
+       {{"channel", NameOf(c.observation.channel, kChannelNames)},
+        {"agent_knowledge", NameOf(c.observation.agent_knowledge, kAgentKnowledgeNames)}}},
+      {"reward",
+       {{"c1", c.reward.c1},
+        {"c2", c.reward.c2},
+        {"c3", c.reward.c3},
+        {"share_weights", NameOf(c.reward.share_weights, kShareNames)},
+        {"knowledge_weight", NameOf(c.reward.knowledge_weight, kKnowledgeWeightNames)},
+        {"knowledge_term", c.reward.knowledge_term},
+        {"collision_reward", c.reward.collision_reward}}},
+      {"metrics",
+       {{"peak_error", NameOf(c.metrics.peak_error, kPeakNames)},
+        {"peak_threshold", c.metrics.peak_threshold}}},
+  };
+}
+
+}  // namespace lakewatch

@@ -1,0 +1,156 @@
+// Environment configuration: one struct per concern, every field with its
+// meaning, unit and paper symbol. Defaults are the reference implementation's
+// values in cells (spec §1-§7; paper Table 1), so a default-constructed
+// EnvironmentConfig is the reference's training environment except where a
+// comment says otherwise. JSON is parsed in one place (config.cc): unknown
+// keys and out-of-range values are rejected with the key's path.
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "core/cell.h"
+#include "core/status.h"
+
+namespace lakewatch {
+
+struct GroundTruthConfig {
+  // Peaks per episode are drawn uniformly from {1, ..., max_peaks} (paper Table 1: [1, 4]).
+  int max_peaks = 4;
+  // Shekel c_i ~ U[c_min, c_max). "reference" = [5, 15] (what the code evaluates: spec §2);
+  // "paper" = [0.5, 1.5] (Table 1). A JSON array [lo, hi] sets it directly.
+  double c_min = 5.0;
+  double c_max = 15.0;
+};
+
+enum class Deployment {
+  kFixed,     // random permutation of the deployment cells each episode (paper §III-A)
+  kAssigned,  // agent i always starts at deployment cell i
+  kArea,      // distinct water cells of the 5x5 block centred on the deployment cells
+  kRandom,    // distinct random water cells anywhere
+};
+
+struct FleetConfig {
+  // Sensor SD per agent (sigma_n), dimensionless on the normalized WQP. The number of
+  // agents is the length. Default: the paper's combination 1.
+  std::vector<double> sensor_sds = {0.007, 0.020, 0.056, 0.091};
+  // When true, SDs are drawn per episode from U[sd_min, sd_max) (training: spec §3) and
+  // sensor_sds only gives the number of agents.
+  bool random_sds = false;
+  double sd_min = 0.005;  // paper Table 1 SD range
+  double sd_max = 0.5;
+  int movement_length = 2;   // cells per move (500 m at 250 m/cell; d_straight)
+  double budget = 100.0;     // d_max in cells (25 km); done when distance > budget
+  int influence_radius = 6;  // R_influence in cells; disc (i-r)^2+(j-c)^2 <= R^2
+  Deployment deployment = Deployment::kFixed;
+  // Overrides the map's deployment cells when non-empty.
+  std::vector<Cell> deployment_cells;
+  // Agents whose destinations coincide also collide (training: true; heuristic eval: false).
+  bool collisions_within_fleet = true;
+  // The whole fleet is done when total collisions exceed this (training 10, heuristic eval 1000).
+  int max_collisions = 10;
+  // Planners pass their actions through consensus AMask (spec §7) when true; when false each
+  // planner masks as the reference does (random walker and lawn mower: none; PSO: consensus).
+  bool full_action_mask = false;
+};
+
+enum class HyperparameterFit {
+  kReference,  // Adam lr 0.1 on the reference's parameterization, its stopping rule (spec §4)
+  kExact,      // projected BFGS on (log l, log s) within the bounds, run to convergence
+  kFixed,      // hyperparameters stay at their initial values
+};
+
+enum class Precision { kFloat32, kFloat64 };
+
+struct GpConfig {
+  double length_scale_init = 5.0;  // l at each episode reset, cells (paper: 1325 m)
+  double length_scale_min = 0.1;   // l bounds, cells (reference sigmoid range)
+  double length_scale_max = 20.0;
+  double output_scale_init = 0.69314718055994531;  // s = softplus(0) = ln 2
+  double output_scale_min = 1e-4;                  // bounds used by the exact fit only
+  double output_scale_max = 10.0;
+  HyperparameterFit fit = HyperparameterFit::kReference;
+  double adam_lr = 0.1;
+  int max_iterations = 50;          // Adam iterations per fit (reference) / BFGS iterations (exact)
+  double stop_tolerance = 0.01;     // stop when |L_it - L_first| < tol (reference quirk, spec §4)
+  double uncertainty_scale = 0.19;  // uncertainty map = clip(std / 0.19, 0, 1) (spec §4)
+  double variance_floor = 1e-6;     // posterior variance clamp (GPyTorch)
+  // Arithmetic of the two O(n^3) parts of a step: the posterior-variance solve and the
+  // reference fit's (K + D)^-1. float32 is the reference's precision (GPyTorch runs in
+  // float32) and about twice as fast; the mean, the Cholesky factor, the likelihood and
+  // the exact fit are float64 always. Measured gap on a 51-step episode: std 3e-6,
+  // gradient 3e-7 relative (tests/engine/core/gp_surrogate_test.cc).
+  Precision precision = Precision::kFloat32;
+};
+
+enum class KnowledgeChannel { kKnowledge, kUncertainty };  // O_K or O_sigma (paper Eq. 9)
+enum class AgentKnowledge { kLinear, kInverse };           // k_agent(SD), spec §3 vs paper
+
+struct ObservationConfig {
+  KnowledgeChannel channel = KnowledgeChannel::kKnowledge;
+  // "linear": k = 1 - 0.75 (SD - sd_min)/(sd_max - sd_min) (reference);
+  // "inverse": k = 0.25 + 0.75 (1/SD - 1/sd_max)/(1/sd_min - 1/sd_max) (paper's prose).
+  AgentKnowledge agent_knowledge = AgentKnowledge::kLinear;
+};
+
+enum class ShareWeights {
+  kInverseSd,  // w_n = (1/SD_n) / sum_j (1/SD_j) over covering agents (reference HEAD)
+  kPaperEq10,  // w_n = 1 - SD_n / sum_j SD_j (paper Eq. 10)
+  kCount,      // w_n = 1 / count of covering agents (paper-era code, 29777cf)
+};
+enum class KnowledgeWeight {
+  kReference,  // better agent (k_local != 0, k_local < k_agent): clip(0.25 + k_agent - k_local)
+  kPaperEq13,  // Eq. 13 as printed: 0.25 + k_agent - k_local when k_agent < k_local
+};
+
+struct RewardConfig {
+  double c1 = 10.0;   // C1, weight of r_mu (Eq. 11)
+  double c2 = 0.0;    // C2, weight of r_sigma (Eq. 12)
+  double c3 = 100.0;  // C3, weight of r_km (Eq. 14)
+  ShareWeights share_weights = ShareWeights::kInverseSd;
+  KnowledgeWeight knowledge_weight = KnowledgeWeight::kReference;
+  // The knowledge-and-measure term (switch ponderation_by_measure_importance).
+  bool knowledge_term = true;
+  double collision_reward = -1.0;
+};
+
+enum class PeakError {
+  kWeighted,  // over Y >= 0.9, weighted by Y (reference)
+  kPaper,     // over Y > 0.9, unweighted (paper §V-A)
+};
+
+struct MetricsConfig {
+  PeakError peak_error = PeakError::kWeighted;
+  double peak_threshold = 0.9;
+};
+
+struct EnvironmentConfig {
+  std::string map = "ypacarai";  // built-in map name (see maps/)
+  uint64_t seed = 3;             // the one seed (evaluation seed of the paper)
+  GroundTruthConfig ground_truth;
+  FleetConfig fleet;
+  GpConfig gp;
+  ObservationConfig observation;
+  RewardConfig reward;
+  MetricsConfig metrics;
+
+  int num_agents() const { return static_cast<int>(fleet.sensor_sds.size()); }
+  // At most floor(budget / movement) + 1 moves per agent (51 for the defaults).
+  int max_steps() const;
+};
+
+// Checks every range and cross-field rule; the message names the key.
+Status Validate(const EnvironmentConfig& config);
+
+// Applies a JSON object on top of `config` (keys absent stay as they are).
+// Rejects unknown keys and bad values, naming the key path (e.g. "gp.length_scale_init").
+Status ApplyJson(const nlohmann::json& json, EnvironmentConfig& config);
+
+// Reads a JSON file and applies it on top of `config`; the message names the file.
+Status ApplyJsonFile(const std::string& path, EnvironmentConfig& config);
+
+// The fully resolved configuration, every key present.
+nlohmann::json ToJson(const EnvironmentConfig& config);
+
+}  // namespace lakewatch

@@ -1,0 +1,103 @@
+// Episode: the mutable state of one mission (the MuJoCo "data"): the ground
+// truth, the fleet, the GP surrogate, the knowledge map and the RNG streams.
+// It advances one fleet step at a time, so a server or trainer can drive it.
+//
+// One fleet step (spec §3-§6), for the agents active at its start:
+//   1. K(x) = max(K(x), k_agent) at each agent's current cell (before moving);
+//   2. move: spend the intended distance, stay put on a collision (land, off-grid,
+//      or -- when enabled -- a destination shared with another agent);
+//   3. read clip(Y + N(0, SD), 0, 1) at the new cell and add it to the GP;
+//   4. fit the GP hyperparameters and predict mean and std;
+//   5. reward each agent (reward.h);
+//   6. an agent is done when its distance exceeds the budget; the fleet is done when
+//      total collisions exceed max_collisions.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "core/action_mask.h"
+#include "core/gp_surrogate.h"
+#include "core/knowledge_map.h"
+#include "core/metrics.h"
+#include "core/observation.h"
+#include "core/reward.h"
+#include "core/rng.h"
+#include "core/scenario.h"
+
+namespace lakewatch {
+
+struct AgentState {
+  Cell position;
+  double sd = 0.0;         // sensor SD
+  double knowledge = 0.0;  // k_agent
+  double distance = 0.0;   // cells travelled, blocked moves included
+  int collisions = 0;
+  bool active = true;
+  int last_action = -1;     // the action of the last step it took, -1 before its first
+  bool acted_last = false;  // took part in the last step
+  bool collided_last = false;
+  double last_reading = 0.0;
+  double last_reward = 0.0;
+};
+
+class Episode {
+ public:
+  // The episode `episode_index` of a run seeded with scenario.config().seed.
+  Episode(const Scenario& scenario, uint64_t episode_index);
+
+  // Starts episode `episode_index` afresh (draws ground truth, SDs, deployment;
+  // takes the first readings and fits the GP).
+  void Reset(uint64_t episode_index);
+
+  // Advances one fleet step. `actions[i]` in 0..7 for each active agent; entries
+  // of inactive agents are ignored.
+  void Step(const std::vector<int>& actions);
+
+  bool done() const { return done_; }
+  int t() const { return t_; }
+  uint64_t episode_index() const { return episode_index_; }
+  const Scenario& scenario() const { return *scenario_; }
+  const GridMap& map() const { return scenario_->map(); }
+  const EnvironmentConfig& config() const { return scenario_->config(); }
+  const std::vector<AgentState>& agents() const { return agents_; }
+  int num_active() const;
+  int total_collisions() const { return total_collisions_; }
+
+  // Full-grid maps, row-major, land 0.
+  const std::vector<double>& ground_truth() const { return truth_; }
+  const std::vector<double>& mean_map() const { return mean_; }                // clipped to [0, 1]
+  const std::vector<double>& std_map() const { return std_; }                  // posterior std
+  const std::vector<double>& uncertainty_map() const { return uncertainty_; }  // clip(std/0.19)
+  const KnowledgeMap& knowledge() const { return knowledge_; }
+  const GpSurrogate& gp() const { return gp_; }
+
+  const StepMetrics& metrics() const { return metrics_; }
+  const std::vector<RewardTerms>& last_reward_terms() const { return reward_terms_; }
+
+  // What planners see.
+  FleetView fleet_view() const;
+  void Observe(int agent, Observation& out) const;
+  ActionSet SafeActions(int agent) const;
+
+ private:
+  void SampleAndFit(const std::vector<int>& samplers);
+  void UpdateMaps();
+
+  const Scenario* scenario_;
+  uint64_t episode_index_ = 0;
+  Rng noise_rng_{0};
+  std::vector<AgentState> agents_;
+  std::vector<double> truth_;
+  GpSurrogate gp_;
+  KnowledgeMap knowledge_;
+  std::vector<double> mean_, std_, uncertainty_;
+  std::vector<double> mean_before_, uncertainty_before_;
+  StepMetrics metrics_;
+  std::vector<RewardTerms> reward_terms_;
+  int t_ = 0;
+  int total_collisions_ = 0;
+  bool done_ = false;
+};
+
+}  // namespace lakewatch

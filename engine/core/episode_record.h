@@ -1,0 +1,54 @@
+// EpisodeRecord: a plain, complete account of one episode, step by step from
+// step 0, as `lakewatch mission --json` writes it and later tools (renderer,
+// server, evaluation) read it. Nothing here refers back to a live Episode.
+#pragma once
+
+#include <cstdint>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/episode.h"
+
+namespace lakewatch {
+
+struct StepRecord {
+  int t = 0;
+  std::vector<Cell> positions;                  // after the step
+  std::vector<int> actions;                     // -1 where the agent did not act (and at t = 0)
+  std::vector<std::optional<double>> readings;  // this step's readings, none where not sampled
+  std::vector<double> rewards;
+  std::vector<bool> active;       // after the step
+  std::vector<double> distances;  // after the step
+  StepMetrics metrics;
+  double length_scale = 0.0;  // GP hyperparameters after this step's fit
+  double output_scale = 0.0;
+};
+
+struct EpisodeRecord {
+  nlohmann::json config;  // the resolved configuration
+  std::string planner;
+  uint64_t episode_index = 0;
+  std::vector<double> sds;
+  std::vector<double> ground_truth;  // full grid, row-major
+  std::vector<StepRecord> steps;
+  std::vector<double> final_mean, final_std, final_knowledge;  // full grid, row-major
+};
+
+// The state of the episode right now, as step record t.
+StepRecord CaptureStep(const Episode& episode);
+
+// Starts a record at step 0 (call right after Reset).
+EpisodeRecord BeginRecord(const Episode& episode, const std::string& planner);
+// Stores the final maps (call when the episode is done).
+void FinishRecord(const Episode& episode, EpisodeRecord& record);
+
+// {"config", "planner", "episode", "map", "sds", "ground_truth", "steps": [...], "final"}.
+nlohmann::json ToJson(const EpisodeRecord& record, const GridMap& map);
+
+// A stable 64-bit fingerprint of the trajectory, readings, rewards and metrics
+// (values printed to 9 significant digits), for determinism tests.
+uint64_t Fingerprint(const EpisodeRecord& record);
+
+}  // namespace lakewatch

@@ -1,0 +1,125 @@
+// GpSurrogate: the exact Gaussian Process that turns noisy readings into the
+// contamination map (paper §IV-A, Eqs. 3-5; spec §4).
+//
+//   prior     f ~ GP(0, k),   k(x, x') = s exp(-|x - x'|^2 / (2 l^2))   x = (row, col) in cells
+//   data      y_i = f(x_i) + e_i,  e_i ~ N(0, SD_i^2)  (known per-sample noise, D = diag(SD_i^2))
+//   posterior mu(x*)  = k*^T (K + D)^-1 y                                  (Eq. 5)
+//             var(x*) = s - k*^T (K + D)^-1 k*, clamped >= variance_floor (latent, no noise)
+//
+// Training set: one sample per cell; a new reading replaces the stored one only
+// when its variance is strictly lower; two first readings of one cell in the
+// same batch keep the later one. New samples extend the Cholesky factor
+// L L^T = K + D in place (buffers preallocated to the episode's capacity), which
+// matches a full refit while the hyperparameters stay put.
+//
+// Hyperparameters (l, s) maximize the log marginal likelihood; the loss is
+//   L = [ 0.5 y^T (K+D)^-1 y + 0.5 log|K+D| + 0.5 n log 2 pi ] / n
+// with the analytic gradient (Rasmussen & Williams Eq. 5.9)
+//   dL/dtheta = 0.5 tr( ((K+D)^-1 - a a^T) dK/dtheta ) / n,   a = (K+D)^-1 y,
+//   dK/ds = R,   dK/dl = s R .* d^2 / l^3,   R_ij = exp(-d_ij^2 / (2 l^2)).
+#pragma once
+
+#include <Eigen/Dense>
+#include <vector>
+
+#include "core/cell.h"
+#include "core/config.h"
+
+namespace lakewatch {
+
+struct GpSample {
+  Cell cell;
+  double y = 0.0;               // the (clipped) reading
+  double noise_variance = 0.0;  // SD^2 of the sensor that took it
+};
+
+class GpSurrogate {
+ public:
+  // `prediction_cells`: where mean and std are computed (the map's water cells).
+  // `capacity`: the most samples an episode can hold. `rows` x `cols`: the grid.
+  GpSurrogate(const GpConfig& config, int rows, int cols, std::vector<Cell> prediction_cells,
+              int capacity);
+
+  // Empty training set, hyperparameters at their initial values, fresh optimizer state.
+  void Reset();
+
+  // Adds one step's readings (spec §4 replacement rules). Returns how many entered.
+  int AddSamples(const std::vector<GpSample>& batch);
+
+  // Fits the hyperparameters per config.fit; returns the number of loss evaluations.
+  int Fit();
+
+  // Posterior mean and std of the latent at the prediction cells.
+  void Predict();
+  const Eigen::VectorXd& mean() const { return mean_; }
+  const Eigen::VectorXd& stddev() const { return std_; }
+
+  int num_samples() const { return n_; }
+  const GpSample& sample(int i) const { return samples_[i]; }
+  double length_scale() const { return l_; }
+  double output_scale() const { return s_; }
+  void SetHyperparameters(double length_scale, double output_scale);
+
+  struct LossAndGradient {
+    double loss = 0.0;  // NLML / n
+    double d_length_scale = 0.0;
+    double d_output_scale = 0.0;
+  };
+  // The loss and its gradient at (l, s), using (and extending) the cached factor.
+  LossAndGradient Evaluate(double length_scale, double output_scale);
+
+  // Forgets the cached factor so the next use refactors from scratch (tests compare).
+  void InvalidateFactor() { factored_ = 0; }
+
+ private:
+  void EnsureFactor(double l, double s);
+  bool ExtendFactor(double l, double s, double jitter);
+  void SolveAlpha();
+  int FitReference();
+  int FitExact();
+
+  GpConfig config_;
+  int rows_, cols_;
+  std::vector<Cell> prediction_cells_;
+  int capacity_;
+
+  // Training set, in first-insertion order.
+  std::vector<GpSample> samples_;
+  std::vector<int> sample_of_cell_;  // grid index -> sample index, or -1
+  int n_ = 0;
+  Eigen::VectorXd y_, noise_;
+  Eigen::MatrixXd d2_;  // capacity x capacity squared distances between samples
+  // Prediction cells grouped in runs of consecutive columns on one row, so a kernel
+  // column k*(., j) is a scaled copy of a slice of a 1-D table (the RBF separates:
+  // exp(-(dr^2 + dc^2) / 2l^2) = exp(-dr^2 / 2l^2) exp(-dc^2 / 2l^2)).
+  struct Run {
+    int first;  // index of the run's first cell among the prediction cells
+    int row, col, length;
+  };
+  std::vector<Run> runs_;
+  Eigen::VectorXd row_table_, col_table_;
+  Eigen::VectorXd fit_row_table_, fit_col_table_;
+  Eigen::MatrixXd mean_grid_, mean_grid_result_, col_kernel_;
+
+  // Cholesky factor of K + D (+ jitter) at (factor_l_, factor_s_); rows [0, factored_) valid.
+  Eigen::MatrixXd factor_;
+  Eigen::MatrixXd r_;  // R at the factor's length-scale, lower triangle of rows [0, factored_)
+  int factored_ = 0;
+  double factor_l_ = -1.0, factor_s_ = -1.0, factor_jitter_ = 0.0;
+  Eigen::VectorXd alpha_;
+  Eigen::MatrixXd work_;                // capacity x capacity: L^-1
+  Eigen::MatrixXd inv_;                 // capacity x capacity: (K + D)^-1
+  Eigen::MatrixXd cross_;               // prediction cells x capacity: k* then k* L^-T
+  Eigen::MatrixXf cross_f_, factor_f_;  // float32 copies for the variance solve
+  Eigen::MatrixXf inv_f_, work_f_;      // float32 (K + D)^-1 for the reference fit
+
+  // Hyperparameters and the reference fit's Adam state on (raw l, raw s).
+  double l_ = 5.0, s_ = 0.693;
+  double raw_l_ = 0.0, raw_s_ = 0.0;
+  double adam_m_[2] = {0, 0}, adam_v_[2] = {0, 0};
+  int adam_t_ = 0;
+
+  Eigen::VectorXd mean_, std_;
+};
+
+}  // namespace lakewatch

@@ -1,0 +1,44 @@
+// The observation o_n = O(s) of one active agent (paper §IV-C, Eq. 9; spec §5):
+// a 5 x H x W tensor plus the observer's raw SD for the dense layer.
+//   ch0  navigation map M: 1 water, 0 land
+//   ch1  GP mean mu, clipped to [0, 1]
+//   ch2  O_K: knowledge map K     |  O_sigma: uncertainty clip(std / 0.19, 0, 1)
+//   ch3  P(n): 0 except the observer's cell, which holds its k_agent
+//   ch4  P(n-): 0 except the other active agents' cells, each with its own k_agent;
+//        the observer's own cell is 0
+#pragma once
+
+#include <vector>
+
+#include "core/cell.h"
+#include "core/grid_map.h"
+
+namespace lakewatch {
+
+inline constexpr int kObservationChannels = 5;
+
+struct Observation {
+  int rows = 0;
+  int cols = 0;
+  std::vector<float> data;  // channel-major: data[(ch * rows + r) * cols + c]
+  double sd = 0.0;          // the observer's raw sensor SD (not normalized)
+
+  float at(int channel, int row, int col) const {
+    return data[(static_cast<size_t>(channel) * rows + row) * cols + col];
+  }
+};
+
+// What the observation needs of the fleet: every agent's cell, k_agent and whether active.
+struct FleetView {
+  std::vector<Cell> positions;
+  std::vector<double> knowledge_values;  // k_agent per agent
+  std::vector<double> sds;
+  std::vector<bool> active;
+};
+
+// Fills `out` for `observer`. `mean` and `channel2` are full-grid maps (land 0).
+void BuildObservation(const GridMap& map, const std::vector<double>& mean,
+                      const std::vector<double>& channel2, const FleetView& fleet, int observer,
+                      Observation& out);
+
+}  // namespace lakewatch

@@ -1,0 +1,18 @@
+#include "core/sensor.h"
+
+#include <algorithm>
+
+namespace lakewatch {
+
+double SensorReading(double truth, double sd, Rng& noise) {
+  return std::clamp(truth + sd * noise.Normal(), 0.0, 1.0);
+}
+
+double AgentKnowledgeValue(double sd, const FleetConfig& fleet, AgentKnowledge mode) {
+  if (mode == AgentKnowledge::kLinear)
+    return 1.0 - 0.75 * (sd - fleet.sd_min) / (fleet.sd_max - fleet.sd_min);
+  const double inv = 1.0 / sd, inv_lo = 1.0 / fleet.sd_max, inv_hi = 1.0 / fleet.sd_min;
+  return 0.25 + 0.75 * (inv - inv_lo) / (inv_hi - inv_lo);
+}
+
+}  // namespace lakewatch

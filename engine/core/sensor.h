@@ -1,0 +1,18 @@
+// Sensors: readings and the agent's knowledge value k_agent (spec §3; paper §IV-C).
+#pragma once
+
+#include "core/config.h"
+#include "core/rng.h"
+
+namespace lakewatch {
+
+// A reading at a cell with true value Y: clip(Y + N(0, SD), 0, 1)  (paper Eq. 2; the
+// reference uses a Gaussian and clips, where the paper says "uniform").
+double SensorReading(double truth, double sd, Rng& noise);
+
+// k_agent in [0.25, 1]: the best sensor (sd_min) gives 1, the worst (sd_max) 0.25.
+//   linear (reference):  k = 1 - 0.75 (SD - sd_min) / (sd_max - sd_min)
+//   inverse (paper):     k = 0.25 + 0.75 (1/SD - 1/sd_max) / (1/sd_min - 1/sd_max)
+double AgentKnowledgeValue(double sd, const FleetConfig& fleet, AgentKnowledge mode);
+
+}  // namespace lakewatch

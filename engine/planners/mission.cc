@@ -1,0 +1,19 @@
+#include "planners/mission.h"
+
+namespace lakewatch {
+
+EpisodeRecord RunMission(Episode& episode, Planner& planner,
+                         const std::function<void(const Episode&)>& on_step) {
+  planner.Reset(episode);
+  EpisodeRecord record = BeginRecord(episode, planner.name());
+  if (on_step) on_step(episode);
+  while (!episode.done()) {
+    episode.Step(planner.Act(episode));
+    record.steps.push_back(CaptureStep(episode));
+    if (on_step) on_step(episode);
+  }
+  FinishRecord(episode, record);
+  return record;
+}
+
+}  // namespace lakewatch

@@ -1,0 +1,25 @@
+// Planner: everything that chooses the fleet's moves -- the random walker, the
+// lawn mower, PSO and the Double DQN -- behind one interface. A planner sees
+// the episode read-only: the observation (Episode::Observe), the safe actions
+// (Episode::SafeActions) and the fleet (Episode::agents), and returns one
+// action per agent.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "core/episode.h"
+
+namespace lakewatch {
+
+class Planner {
+ public:
+  virtual ~Planner() = default;
+  virtual std::string name() const = 0;
+  // Called after Episode::Reset, before the first Act of an episode.
+  virtual void Reset(const Episode& episode) = 0;
+  // One action in 0..7 per agent; -1 for agents that are not active.
+  virtual std::vector<int> Act(const Episode& episode) = 0;
+};
+
+}  // namespace lakewatch

@@ -1,0 +1,41 @@
+// Random walker path planner, RWPP (paper §V-D; spec §10). Each agent keeps its
+// direction while the cell two moves ahead is water on the grid; when blocked it
+// draws uniformly among the actions whose destination is water, except the
+// reverse of its direction. Its first action is drawn the same way with no
+// exclusion. No inter-agent avoidance.
+//
+// Deviations, deliberate: the reference keeps the walker's state across episodes;
+// here each episode starts afresh from its own stream, so episodes are independent
+// and can run on any thread. Where only the reverse is free it goes back; where no
+// move is free it keeps its direction (and collides), where the reference would fail.
+#pragma once
+
+#include "core/rng.h"
+#include "planners/planner.h"
+
+namespace lakewatch {
+
+struct RandomWalkerOptions {
+  // false (HEAD): agent i draws from its own stream. true (paper era): every agent's
+  // generator starts from the same seed, so all draw the same sequence of numbers.
+  bool shared_seed = false;
+};
+
+class RandomWalker : public Planner {
+ public:
+  explicit RandomWalker(RandomWalkerOptions options = {}) : options_(options) {}
+  std::string name() const override { return "random"; }
+  void Reset(const Episode& episode) override;
+  std::vector<int> Act(const Episode& episode) override;
+
+  // One agent's decision from its cell and current direction (-1: none yet).
+  static int Decide(const GridMap& map, const Cell& at, int direction, int movement_length,
+                    Rng& rng);
+
+ private:
+  RandomWalkerOptions options_;
+  std::vector<int> direction_;
+  std::vector<Rng> rngs_;
+};
+
+}  // namespace lakewatch

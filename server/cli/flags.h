@@ -1,0 +1,51 @@
+// A small command-line flag parser: --name VALUE or --name=VALUE, boolean
+// switches, --help. Unknown flags and bad values are errors that name the flag.
+#pragma once
+
+#include <map>
+#include <string>
+#include <vector>
+
+#include "core/status.h"
+
+namespace lakewatch {
+
+class FlagSet {
+ public:
+  FlagSet(std::string command, std::string summary)
+      : command_(std::move(command)), summary_(std::move(summary)) {}
+
+  // A flag that takes a value; `value_name` shows in --help (e.g. "FILE").
+  void Add(const std::string& name, const std::string& value_name, const std::string& help,
+           const std::string& default_value = "");
+  // A switch with no value.
+  void AddSwitch(const std::string& name, const std::string& help);
+
+  // Parses argv[first..]; positional arguments are refused.
+  Status Parse(int argc, const char* const* argv, int first);
+
+  bool help_requested() const { return help_; }
+  std::string Usage() const;
+
+  bool Has(const std::string& name) const { return given_.count(name) > 0; }
+  std::string Get(const std::string& name) const;
+  bool Switch(const std::string& name) const { return given_.count(name) > 0; }
+
+  Result<int64_t> GetInt(const std::string& name, int64_t lo, int64_t hi) const;
+  Result<double> GetDouble(const std::string& name, double lo, double hi) const;
+  // Comma-separated numbers, each within [lo, hi].
+  Result<std::vector<double>> GetDoubleList(const std::string& name, double lo, double hi) const;
+
+ private:
+  struct Spec {
+    std::string value_name, help, default_value;
+    bool is_switch = false;
+  };
+  std::string command_, summary_;
+  std::vector<std::string> order_;
+  std::map<std::string, Spec> specs_;
+  std::map<std::string, std::string> given_;
+  bool help_ = false;
+};
+
+}  // namespace lakewatch

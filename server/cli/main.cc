@@ -1,0 +1,37 @@
+// lakewatch: one binary, one subcommand per job.
+#include <cstring>
+#include <iostream>
+#include <string>
+
+#include "cli/mission_command.h"
+
+namespace {
+constexpr const char* kUsage =
+    "usage: lakewatch <command> [flags]\n"
+    "\n"
+    "Plans and inspects the paths of fleets of autonomous surface vehicles that map\n"
+    "water contamination (Gaussian Process surrogate, heuristic and learned planners).\n"
+    "\n"
+    "commands:\n"
+    "  mission   run one episode and print its per-step metrics\n"
+    "  version   print the version\n"
+    "  help      show this help\n"
+    "\n"
+    "Run 'lakewatch <command> --help' for a command's flags.\n";
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2 || !std::strcmp(argv[1], "help") || !std::strcmp(argv[1], "--help") ||
+      !std::strcmp(argv[1], "-h")) {
+    std::cout << kUsage;
+    return argc < 2 ? 2 : 0;
+  }
+  const std::string command = argv[1];
+  if (command == "mission") return lakewatch::MissionCommand(argc, argv, std::cout, std::cerr);
+  if (command == "version" || command == "--version") {
+    std::cout << "lakewatch " << LAKEWATCH_VERSION << "\n";
+    return 0;
+  }
+  std::cerr << "lakewatch: unknown command \"" << command << "\" (see lakewatch help)\n";
+  return 2;
+}

@@ -1,0 +1,34 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# One executable for the whole suite keeps link time low; tests mirror the source tree.
+add_executable(lakewatch_tests
+  engine/core/action_mask_test.cc
+  engine/core/action_test.cc
+  engine/core/config_test.cc
+  engine/core/episode_test.cc
+  engine/core/geo_polygon_test.cc
+  engine/core/gp_surrogate_test.cc
+  engine/core/ground_truth_test.cc
+  engine/core/knowledge_map_test.cc
+  engine/core/map_library_test.cc
+  engine/core/metrics_test.cc
+  engine/core/observation_test.cc
+  engine/core/reward_test.cc
+  engine/core/rng_test.cc
+  engine/core/sensor_test.cc
+  engine/planners/random_walker_test.cc
+  server/cli/flags_test.cc
+  server/cli/mission_command_test.cc
+)
+target_include_directories(lakewatch_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(lakewatch_tests PRIVATE lakewatch_cli lakewatch_planners lakewatch_core
+                      GTest::gtest_main Threads::Threads)
+# The reference grids are test fixtures, read in place (never copied into the repo).
+get_filename_component(LAKEWATCH_SHARED_DIR "${CMAKE_SOURCE_DIR}/../shared" ABSOLUTE)
+target_compile_definitions(lakewatch_tests PRIVATE
+  LAKEWATCH_SHARED_DIR="${LAKEWATCH_SHARED_DIR}"
+  LAKEWATCH_TEST_BINARY="$<TARGET_FILE:lakewatch>"
+  LAKEWATCH_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+add_dependencies(lakewatch_tests lakewatch)
+gtest_discover_tests(lakewatch_tests DISCOVERY_TIMEOUT 60)

@@ -1,0 +1,207 @@
+#include "core/episode.h"
+
+#include <gtest/gtest.h>
+
+#include <set>
+
+#include "core/episode_record.h"
+#include "core/map_library.h"
+#include "planners/mission.h"
+#include "planners/random_walker.h"
+#include "test_maps.h"
+
+namespace lakewatch {
+namespace {
+
+Scenario MakeScenario(EnvironmentConfig config, GridMap map) {
+  Result<Scenario> s = Scenario::Create(std::move(config), std::move(map));
+  LW_CHECK(s.ok());
+  return s.take();
+}
+
+// A 30 x 30 open lake, agents deployed in its middle, a short budget.
+EnvironmentConfig SmallLakeConfig() {
+  EnvironmentConfig c;
+  c.fleet.sensor_sds = {0.01, 0.2};
+  c.fleet.deployment = Deployment::kAssigned;
+  c.fleet.deployment_cells = {{14, 10}, {14, 20}};
+  c.fleet.budget = 10;
+  c.fleet.max_collisions = 1000;
+  return c;
+}
+
+TEST(Episode, ResetSamplesTheStartCellsAndRecordsStepZero) {
+  const Scenario s = MakeScenario(SmallLakeConfig(), testing::OpenLake(30, 30));
+  Episode e(s, 0);
+  EXPECT_EQ(e.t(), 0);
+  EXPECT_FALSE(e.done());
+  EXPECT_EQ(e.gp().num_samples(), 2);
+  EXPECT_EQ(e.agents()[0].position, (Cell{14, 10}));
+  EXPECT_DOUBLE_EQ(e.agents()[1].sd, 0.2);
+  // The knowledge map is still empty at step 0: it lags the readings by one step.
+  for (double k : e.knowledge().values()) EXPECT_EQ(k, 0.0);
+  EXPECT_GT(e.metrics().rmse, 0.0);
+}
+
+TEST(Episode, BudgetGivesSixStraightOrFourDiagonalSteps) {
+  // Budget 10, moves of 2: straight 2 x 5 = 10 is not > 10, so a 6th step happens;
+  // diagonal 2.83 x 4 = 11.3 > 10 after the 4th.
+  const Scenario s = MakeScenario(SmallLakeConfig(), testing::OpenLake(30, 30));
+  Episode straight(s, 0);
+  int steps = 0;
+  while (!straight.done()) straight.Step({0, 4}), ++steps;
+  EXPECT_EQ(steps, 6);
+  EXPECT_EQ(straight.gp().num_samples(), 2 + 2 * 6);
+  Episode diagonal(s, 0);
+  steps = 0;
+  while (!diagonal.done()) diagonal.Step({1, 3}), ++steps;
+  EXPECT_EQ(steps, 4);
+}
+
+TEST(Episode, LandCollisionStaysPutSpendsBudgetAndCostsOne) {
+  EnvironmentConfig c = SmallLakeConfig();
+  c.fleet.deployment_cells = {{2, 10}, {14, 20}};
+  const Scenario s = MakeScenario(c, testing::OpenLake(30, 30));
+  Episode e(s, 0);
+  e.Step({4, 0});  // agent 0 heads north into the land border
+  EXPECT_EQ(e.agents()[0].position, (Cell{2, 10}));
+  EXPECT_EQ(e.agents()[0].collisions, 1);
+  EXPECT_DOUBLE_EQ(e.agents()[0].distance, 2.0);
+  EXPECT_DOUBLE_EQ(e.agents()[0].last_reward, -1.0);
+  EXPECT_EQ(e.agents()[1].position, (Cell{16, 20}));
+  EXPECT_EQ(e.total_collisions(), 1);
+}
+
+TEST(Episode, SharedDestinationsCollideOnlyWhenChecked) {
+  EnvironmentConfig c = SmallLakeConfig();
+  c.fleet.deployment_cells = {{14, 10}, {14, 14}};
+  {
+    const Scenario s = MakeScenario(c, testing::OpenLake(30, 30));
+    Episode e(s, 0);
+    e.Step({2, 6});  // both to (14, 12)
+    EXPECT_EQ(e.agents()[0].position, (Cell{14, 10}));
+    EXPECT_EQ(e.agents()[1].position, (Cell{14, 14}));
+    EXPECT_EQ(e.total_collisions(), 2);
+  }
+  c.fleet.collisions_within_fleet = false;
+  const Scenario s = MakeScenario(c, testing::OpenLake(30, 30));
+  Episode e(s, 0);
+  e.Step({2, 6});
+  EXPECT_EQ(e.agents()[0].position, (Cell{14, 12}));
+  EXPECT_EQ(e.agents()[1].position, (Cell{14, 12}));
+  EXPECT_EQ(e.total_collisions(), 0);
+}
+
+TEST(Episode, TooManyCollisionsEndTheFleet) {
+  EnvironmentConfig c = SmallLakeConfig();
+  c.fleet.budget = 100;
+  c.fleet.max_collisions = 2;
+  c.fleet.deployment_cells = {{2, 10}, {2, 20}};
+  const Scenario s = MakeScenario(c, testing::OpenLake(30, 30));
+  Episode e(s, 0);
+  e.Step({4, 0});  // 1 collision
+  e.Step({4, 0});  // 2: not more than 2
+  EXPECT_FALSE(e.done());
+  e.Step({4, 0});  // 3 > 2: everyone done
+  EXPECT_TRUE(e.done());
+  EXPECT_EQ(e.num_active(), 0);
+}
+
+TEST(Episode, KnowledgeMapLagsOneStep) {
+  const Scenario s = MakeScenario(SmallLakeConfig(), testing::OpenLake(30, 30));
+  Episode e(s, 0);
+  e.Step({0, 0});
+  // The start cells enter at the first step; the new cells not yet.
+  EXPECT_NEAR(e.knowledge().at({14, 10}), e.agents()[0].knowledge, 1e-15);
+  EXPECT_NEAR(e.knowledge().at({14, 20}), e.agents()[1].knowledge, 1e-15);
+  EXPECT_EQ(e.knowledge().at({16, 10}), 0.0);
+  Observation o;
+  e.Observe(0, o);
+  EXPECT_NEAR(o.at(2, 14, 10), e.agents()[0].knowledge, 1e-6);
+  EXPECT_NEAR(o.at(3, 16, 10), e.agents()[0].knowledge, 1e-6);
+  EXPECT_NEAR(o.at(4, 16, 20), e.agents()[1].knowledge, 1e-6);
+}
+
+TEST(Episode, InactiveAgentsNeitherMoveNorSample) {
+  EnvironmentConfig c = SmallLakeConfig();
+  const Scenario s = MakeScenario(c, testing::OpenLake(30, 30));
+  Episode e(s, 0);
+  // Agent 0 goes diagonal (done after 4 steps), agent 1 straight (6 steps).
+  for (int i = 0; i < 4; ++i) e.Step({1, 0});
+  EXPECT_FALSE(e.agents()[0].active);
+  const Cell parked = e.agents()[0].position;
+  const int samples = e.gp().num_samples();
+  e.Step({1, 0});
+  EXPECT_EQ(e.agents()[0].position, parked);
+  EXPECT_EQ(e.agents()[0].last_reward, 0.0);
+  EXPECT_EQ(e.gp().num_samples(), samples + 1);
+}
+
+TEST(Episode, FixedDeploymentPermutesTheFourCells) {
+  Result<GridMap> map = LoadBuiltinMap("ypacarai");
+  ASSERT_TRUE(map.ok());
+  const Scenario s = MakeScenario(EnvironmentConfig{}, map.take());
+  std::set<std::vector<int>> orders;
+  for (uint64_t k = 0; k < 30; ++k) {
+    Episode e(s, k);
+    std::vector<int> order;
+    for (const AgentState& a : e.agents()) {
+      const auto& cells = s.deployment_cells();
+      order.push_back(
+          static_cast<int>(std::find(cells.begin(), cells.end(), a.position) - cells.begin()));
+    }
+    std::set<int> distinct(order.begin(), order.end());
+    EXPECT_EQ(distinct.size(), 4u);
+    EXPECT_EQ(*distinct.rbegin(), 3);
+    orders.insert(order);
+  }
+  EXPECT_GT(orders.size(), 10u);
+}
+
+TEST(Episode, RandomSdsAreDrawnPerEpisodeInRange) {
+  EnvironmentConfig c = SmallLakeConfig();
+  c.fleet.random_sds = true;
+  const Scenario s = MakeScenario(c, testing::OpenLake(30, 30));
+  Episode a(s, 0), b(s, 1);
+  for (const AgentState& agent : a.agents()) {
+    EXPECT_GE(agent.sd, 0.005);
+    EXPECT_LT(agent.sd, 0.5);
+  }
+  EXPECT_NE(a.agents()[0].sd, b.agents()[0].sd);
+}
+
+TEST(Episode, GroundTruthDependsOnlyOnSeedAndEpisode) {
+  Result<GridMap> map = LoadBuiltinMap("ypacarai");
+  ASSERT_TRUE(map.ok());
+  EnvironmentConfig other = EnvironmentConfig{};
+  other.fleet.sensor_sds = {0.3, 0.3};
+  other.fleet.deployment = Deployment::kRandom;
+  const Scenario s1 = MakeScenario(EnvironmentConfig{}, map.value());
+  const Scenario s2 = MakeScenario(other, map.value());
+  EXPECT_EQ(Episode(s1, 5).ground_truth(), Episode(s2, 5).ground_truth());
+  EXPECT_NE(Episode(s1, 5).ground_truth(), Episode(s1, 6).ground_truth());
+}
+
+// Golden fingerprint of a seeded random-walk episode on the built-in Ypacarai map
+// (seed 3, episode 0, reference GP fit). A change here means behaviour changed:
+// explain it in the commit that updates the number.
+TEST(Episode, DeterminismGoldenFingerprint) {
+  Result<GridMap> map = LoadBuiltinMap("ypacarai");
+  ASSERT_TRUE(map.ok());
+  const Scenario s = MakeScenario(EnvironmentConfig{}, map.take());
+  auto run = [&](uint64_t episode) {
+    Episode e(s, episode);
+    RandomWalker walker;
+    return RunMission(e, walker);
+  };
+  const EpisodeRecord a = run(0), b = run(0);
+  EXPECT_EQ(Fingerprint(a), Fingerprint(b));
+  EXPECT_NE(Fingerprint(a), Fingerprint(run(1)));
+  // Between 36 (all diagonal) and 51 (all straight) steps, plus step 0.
+  EXPECT_GE(a.steps.size(), 37u);
+  EXPECT_LE(a.steps.size(), 52u);
+  EXPECT_EQ(Fingerprint(a), 0xc4e9069928caa565ULL) << std::hex << Fingerprint(a);
+}
+
+}  // namespace
+}  // namespace lakewatch

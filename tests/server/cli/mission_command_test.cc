@@ -1,0 +1,134 @@
+#include "cli/mission_command.h"
+
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+namespace lakewatch {
+namespace {
+
+struct CommandRun {
+  int code;
+  std::string out, err;
+};
+
+CommandRun Mission(std::vector<const char*> args) {
+  args.insert(args.begin(), {"lakewatch", "mission"});
+  std::ostringstream out, err;
+  const int code = MissionCommand(static_cast<int>(args.size()), args.data(), out, err);
+  return {code, out.str(), err.str()};
+}
+
+std::string TempPath(const std::string& name) {
+  return (std::filesystem::temp_directory_path() /
+          ("lakewatch_test_" + std::to_string(::getpid()) + "_" + name))
+      .string();
+}
+
+TEST(MissionCommand, PrintsEveryStepAndASummary) {
+  const CommandRun r =
+      Mission({"--map", "ypacarai", "--sds", "0.007,0.020,0.056,0.091", "--seed", "3"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("mission: map ypacarai (58x38"), std::string::npos);
+  EXPECT_NE(r.out.find("\n   0       4"), std::string::npos) << r.out;  // step 0, 4 active
+  EXPECT_NE(r.out.find("summary: "), std::string::npos);
+  EXPECT_NE(r.out.find("RMSE 33/66/100%"), std::string::npos);
+}
+
+TEST(MissionCommand, JsonHoldsTheWholeEpisode) {
+  const std::string path = TempPath("episode.json");
+  const CommandRun r = Mission({"--seed", "4", "--json", path.c_str(), "--quiet"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  std::ifstream in(path);
+  const nlohmann::json j = nlohmann::json::parse(in);
+  std::filesystem::remove(path);
+  for (const char* key : {"config", "map", "steps", "final", "ground_truth", "sds"})
+    EXPECT_TRUE(j.contains(key)) << key;
+  EXPECT_EQ(j["config"]["seed"], 4);
+  EXPECT_EQ(j["config"]["fleet"]["budget"], 100.0);
+  const nlohmann::json& steps = j["steps"];
+  ASSERT_GE(steps.size(), 37u);
+  for (size_t t = 0; t < steps.size(); ++t) {
+    EXPECT_EQ(steps[t]["t"], t);
+    EXPECT_EQ(steps[t]["positions"].size(), 4u);
+    for (const char* key : {"mse", "rmse", "wrmse_peaks", "r2"})
+      EXPECT_TRUE(steps[t]["metrics"][key].is_number());
+  }
+  EXPECT_TRUE(steps[0]["actions"][0].is_null());
+  EXPECT_TRUE(steps[1]["actions"][0].is_number_integer());
+  EXPECT_EQ(j["final"]["mean"].size(), 58u * 38u);
+  EXPECT_EQ(j["final"]["std"].size(), 58u * 38u);
+  EXPECT_EQ(j["final"]["knowledge"].size(), 58u * 38u);
+  EXPECT_EQ(j["map"]["rows"], 58);
+}
+
+TEST(MissionCommand, BadInputIsOneLineNamingWhatWasWrong) {
+  const std::string bad_config = TempPath("bad.json");
+  std::ofstream(bad_config) << R"({"fleet": {"budjet": 5}})";
+  const std::string bad_map = TempPath("bad.csv");
+  std::ofstream(bad_map) << "0,1\n1\n";
+  struct Case {
+    std::vector<const char*> args;
+    std::string needle;
+  };
+  const Case cases[] = {
+      {{"--planner", "genius"}, "planner \"genius\": unknown"},
+      {{"--map", "atlantis"}, "map \"atlantis\": no such built-in map"},
+      {{"--map-file", bad_map.c_str()}, bad_map + ":2: expected 2 values, found 1"},
+      {{"--config", bad_config.c_str()}, bad_config + ": fleet.budjet: unknown key"},
+      {{"--sds", "0.1,0.9"}, "fleet.sensor_sds[1]: 0.9 is outside [0.005, 0.5]"},
+      {{"--seed", "-1"}, "--seed: -1 is outside"},
+      {{"--frobnicate"}, "unknown flag --frobnicate"},
+      {{"--map", "ypacarai", "--map-file", "x.csv"}, "either --map or --map-file"},
+      {{"--json", "/nonexistent/dir/out.json", "--quiet"},
+       "/nonexistent/dir/out.json: cannot write"},
+  };
+  for (const Case& c : cases) {
+    const CommandRun r = Mission(c.args);
+    EXPECT_EQ(r.code, 2) << c.needle;
+    EXPECT_NE(r.err.find(c.needle), std::string::npos) << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  }
+  std::filesystem::remove(bad_config);
+  std::filesystem::remove(bad_map);
+}
+
+TEST(MissionCommand, ReferenceGridRunsWithExplicitDeployment) {
+  const std::string grid = std::string(LAKEWATCH_SHARED_DIR) + "/reference/maps/ypacarai_58x38.csv";
+  if (!std::filesystem::exists(grid)) GTEST_SKIP() << "no " << grid;
+  const std::string config = TempPath("deploy.json");
+  std::ofstream(config) << R"({"fleet": {"deployment_cells": [[46,28],[46,31],[49,28],[49,31]]}})";
+  const CommandRun r = Mission({"--map-file", grid.c_str(), "--config", config.c_str(), "--quiet"});
+  std::filesystem::remove(config);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("(58x38, 827 water cells)"), std::string::npos) << r.out;
+  // Without deployment cells the 'fixed' deployment cannot work, and says so.
+  const CommandRun no_cells = Mission({"--map-file", grid.c_str(), "--quiet"});
+  EXPECT_EQ(no_cells.code, 2);
+  EXPECT_NE(no_cells.err.find("deployment cells"), std::string::npos) << no_cells.err;
+}
+
+TEST(MissionCommand, TheBinaryExitsNonZeroOnBadInput) {
+  const std::string cmd = std::string(LAKEWATCH_TEST_BINARY) + " mission --sds nope 2>&1";
+  FILE* p = ::popen(cmd.c_str(), "r");
+  ASSERT_NE(p, nullptr);
+  char buf[512];
+  std::string output;
+  while (std::fgets(buf, sizeof buf, p)) output += buf;
+  const int status = ::pclose(p);
+  EXPECT_EQ(WEXITSTATUS(status), 2);
+  EXPECT_NE(output.find("--sds: \"nope\" is not a number"), std::string::npos) << output;
+  const std::string help = std::string(LAKEWATCH_TEST_BINARY) + " mission --help > /dev/null";
+  EXPECT_EQ(WEXITSTATUS(std::system(help.c_str())), 0);
+  const std::string unknown = std::string(LAKEWATCH_TEST_BINARY) + " fly 2> /dev/null";
+  EXPECT_EQ(WEXITSTATUS(std::system(unknown.c_str())), 2);
+}
+
+}  // namespace
+}  // namespace lakewatch
