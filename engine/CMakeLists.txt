@@ -27,8 +27,11 @@ target_compile_definitions(lakewatch_core PRIVATE
 
 # Planners: the heuristics (and later the DDQN adapter) behind one interface.
 add_library(lakewatch_planners STATIC
+  planners/lawn_mower.cc
   planners/mission.cc
+  planners/planner.cc
   planners/planner_factory.cc
+  planners/pso.cc
   planners/random_walker.cc
 )
 target_include_directories(lakewatch_planners PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

@@ -49,10 +49,11 @@ std::vector<int> ConsensusActions(const GridMap& map, const std::vector<Cell>& p
   for (int i = 0; i < n; ++i) {
     if (!active[i]) continue;
     order.push_back(i);
+    // A NaN maximum (PSO with v = 0: no preference) orders as -inf, last.
     key[i] = NumpyMax(q[i]);
+    if (std::isnan(key[i])) key[i] = -std::numeric_limits<double>::infinity();
   }
   // Ascending stable sort, then reversed: highest first, ties by larger id first.
-  // A NaN maximum (PSO with v = 0) compares as equal to everything, as in Python.
   std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return key[a] < key[b]; });
   std::reverse(order.begin(), order.end());
 

@@ -108,6 +108,8 @@ const std::map<std::string, Deployment> kDeploymentNames = {{"fixed", Deployment
                                                             {"assigned", Deployment::kAssigned},
                                                             {"area", Deployment::kArea},
                                                             {"random", Deployment::kRandom}};
+const std::map<std::string, SensorNoise> kNoiseNames = {{"gaussian", SensorNoise::kGaussian},
+                                                        {"uniform", SensorNoise::kUniform}};
 const std::map<std::string, HyperparameterFit> kFitNames = {
     {"reference", HyperparameterFit::kReference},
     {"exact", HyperparameterFit::kExact},
@@ -191,6 +193,7 @@ Status ApplyFleet(const json& j, FleetConfig& c, const std::string& path) {
                            std::to_string(c.sensor_sds.size()) + " SDs of fleet.sensor_sds");
     }
   }
+  LW_RETURN_IF_ERROR(r.Enum("sensor_noise", c.sensor_noise, kNoiseNames));
   LW_RETURN_IF_ERROR(r.Number("sd_min", c.sd_min, 1e-6, 10.0));
   LW_RETURN_IF_ERROR(r.Number("sd_max", c.sd_max, 1e-6, 10.0));
   LW_RETURN_IF_ERROR(r.Integer("movement_length", c.movement_length, 1, 100));
@@ -255,6 +258,47 @@ Status ApplyMetrics(const json& j, MetricsConfig& c, const std::string& path) {
   ObjectReader r(j, path);
   LW_RETURN_IF_ERROR(r.Enum("peak_error", c.peak_error, kPeakNames));
   LW_RETURN_IF_ERROR(r.Number("peak_threshold", c.peak_threshold, 0.0, 1.0));
+  return r.RejectUnknown();
+}
+
+const std::map<std::string, PsoVelocity> kPsoVelocityNames = {{"paper", PsoVelocity::kPaper},
+                                                              {"head", PsoVelocity::kHead}};
+
+Status ParseCoefficients(const json* v, const std::string& key, std::vector<double>& out) {
+  if (!v) return Status::Ok();
+  if (!v->is_array() || v->size() != 4)
+    return Status::Error(key + ": expected 4 coefficients [c1, c2, c3, c4]");
+  std::vector<double> c;
+  for (const json& x : *v) {
+    if (!x.is_number() || !std::isfinite(x.get<double>()) || std::abs(x.get<double>()) > 1e3)
+      return Status::Error(key + ": expected numbers in [-1000, 1000]");
+    c.push_back(x.get<double>());
+  }
+  out = c;
+  return Status::Ok();
+}
+
+Status ApplyPlanners(const json& j, PlannerConfig& c, const std::string& path) {
+  ObjectReader r(j, path);
+  const json* sub = nullptr;
+  LW_RETURN_IF_ERROR(r.Object("random_walker", sub));
+  if (sub) {
+    ObjectReader rw(*sub, r.KeyPath("random_walker"));
+    LW_RETURN_IF_ERROR(rw.Bool("shared_seed", c.random_walker_shared_seed));
+    LW_RETURN_IF_ERROR(rw.RejectUnknown());
+  }
+  LW_RETURN_IF_ERROR(r.Object("pso", sub));
+  if (sub) {
+    ObjectReader pso(*sub, r.KeyPath("pso"));
+    LW_RETURN_IF_ERROR(pso.Enum("velocity", c.pso_velocity, kPsoVelocityNames));
+    LW_RETURN_IF_ERROR(pso.Number("max_speed", c.pso_max_speed, 1e-3, 100.0));
+    LW_RETURN_IF_ERROR(
+        ParseCoefficients(pso.Find("exploration"), pso.KeyPath("exploration"), c.pso_exploration));
+    LW_RETURN_IF_ERROR(ParseCoefficients(pso.Find("exploitation"), pso.KeyPath("exploitation"),
+                                         c.pso_exploitation));
+    LW_RETURN_IF_ERROR(pso.Number("switch_distance", c.pso_switch_distance, 0.0, 1e6));
+    LW_RETURN_IF_ERROR(pso.RejectUnknown());
+  }
   return r.RejectUnknown();
 }
 
@@ -326,6 +370,8 @@ Status ApplyJson(const json& j, EnvironmentConfig& c) {
   if (sub) LW_RETURN_IF_ERROR(ApplyReward(*sub, c.reward, "reward"));
   LW_RETURN_IF_ERROR(r.Object("metrics", sub));
   if (sub) LW_RETURN_IF_ERROR(ApplyMetrics(*sub, c.metrics, "metrics"));
+  LW_RETURN_IF_ERROR(r.Object("planners", sub));
+  if (sub) LW_RETURN_IF_ERROR(ApplyPlanners(*sub, c.planners, "planners"));
   LW_RETURN_IF_ERROR(r.RejectUnknown());
   return Validate(c);
 }
@@ -356,6 +402,7 @@ json ToJson(const EnvironmentConfig& c) {
       {"fleet",
        {{"sensor_sds", c.fleet.random_sds ? json("random") : json(c.fleet.sensor_sds)},
         {"num_agents", c.num_agents()},
+        {"sensor_noise", NameOf(c.fleet.sensor_noise, kNoiseNames)},
         {"sd_min", c.fleet.sd_min},
         {"sd_max", c.fleet.sd_max},
         {"movement_length", c.fleet.movement_length},
@@ -394,6 +441,14 @@ json ToJson(const EnvironmentConfig& c) {
       {"metrics",
        {{"peak_error", NameOf(c.metrics.peak_error, kPeakNames)},
         {"peak_threshold", c.metrics.peak_threshold}}},
+      {"planners",
+       {{"random_walker", {{"shared_seed", c.planners.random_walker_shared_seed}}},
+        {"pso",
+         {{"velocity", NameOf(c.planners.pso_velocity, kPsoVelocityNames)},
+          {"max_speed", c.planners.pso_max_speed},
+          {"exploration", c.planners.pso_exploration},
+          {"exploitation", c.planners.pso_exploitation},
+          {"switch_distance", c.planners.pso_switch_distance}}}}},
   };
 }
 

@@ -31,6 +31,11 @@ enum class Deployment {
   kRandom,    // distinct random water cells anywhere
 };
 
+enum class SensorNoise {
+  kGaussian,  // e ~ N(0, SD), the reference
+  kUniform,   // e ~ U(-sqrt(3) SD, sqrt(3) SD): the paper's "uniform", with the same SD
+};
+
 struct FleetConfig {
   // Sensor SD per agent (sigma_n), dimensionless on the normalized WQP. The number of
   // agents is the length. Default: the paper's combination 1.
@@ -38,6 +43,7 @@ struct FleetConfig {
   // When true, SDs are drawn per episode from U[sd_min, sd_max) (training: spec §3) and
   // sensor_sds only gives the number of agents.
   bool random_sds = false;
+  SensorNoise sensor_noise = SensorNoise::kGaussian;
   double sd_min = 0.005;  // paper Table 1 SD range
   double sd_max = 0.5;
   int movement_length = 2;   // cells per move (500 m at 250 m/cell; d_straight)
@@ -125,6 +131,25 @@ struct MetricsConfig {
   double peak_threshold = 0.9;
 };
 
+enum class PsoVelocity {
+  kPaper,  // each component clipped to [-max_speed, max_speed] (paper era, 9dbc0b7)
+  kHead,   // |v| rescaled to max_speed when above it (the 2026 refactor)
+};
+
+// Options of the heuristic planners (spec §10).
+struct PlannerConfig {
+  // Paper era: all agents' random-walker generators start from one seed (same draws);
+  // HEAD: agent i has its own.
+  bool random_walker_shared_seed = false;
+  PsoVelocity pso_velocity = PsoVelocity::kPaper;
+  double pso_max_speed = 2.0;  // cells per step
+  // Acceleration coefficients (c1 pbest, c2 gbest, c3 max uncertainty, c4 max mean) from
+  // AquaFeL-PSO: exploration while the distance travelled is <= pso_switch_distance.
+  std::vector<double> pso_exploration = {2.0187, 0.0, 3.2697, 0.0};
+  std::vector<double> pso_exploitation = {3.6845, 1.5614, 0.0, 3.6703};
+  double pso_switch_distance = 50.0;  // cells
+};
+
 struct EnvironmentConfig {
   std::string map = "ypacarai";  // built-in map name (see maps/)
   uint64_t seed = 3;             // the one seed (evaluation seed of the paper)
@@ -134,6 +159,7 @@ struct EnvironmentConfig {
   ObservationConfig observation;
   RewardConfig reward;
   MetricsConfig metrics;
+  PlannerConfig planners;
 
   int num_agents() const { return static_cast<int>(fleet.sensor_sds.size()); }
   // At most floor(budget / movement) + 1 moves per agent (51 for the defaults).

@@ -89,7 +89,8 @@ void Episode::SampleAndFit(const std::vector<int>& samplers) {
   batch.reserve(samplers.size());
   for (int i : samplers) {
     AgentState& a = agents_[i];
-    a.last_reading = SensorReading(truth_[map().index(a.position)], a.sd, noise_rng_);
+    a.last_reading = SensorReading(truth_[map().index(a.position)], a.sd, noise_rng_,
+                                   config().fleet.sensor_noise);
     batch.push_back({a.position, a.last_reading, a.sd * a.sd});
   }
   gp_.AddSamples(batch);

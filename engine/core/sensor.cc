@@ -1,11 +1,15 @@
 #include "core/sensor.h"
 
 #include <algorithm>
+#include <cmath>
 
 namespace lakewatch {
 
-double SensorReading(double truth, double sd, Rng& noise) {
-  return std::clamp(truth + sd * noise.Normal(), 0.0, 1.0);
+double SensorReading(double truth, double sd, Rng& noise, SensorNoise kind) {
+  const double e = kind == SensorNoise::kGaussian
+                       ? sd * noise.Normal()
+                       : sd * std::sqrt(3.0) * (2.0 * noise.Uniform() - 1.0);
+  return std::clamp(truth + e, 0.0, 1.0);
 }
 
 double AgentKnowledgeValue(double sd, const FleetConfig& fleet, AgentKnowledge mode) {

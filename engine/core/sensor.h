@@ -6,9 +6,11 @@
 
 namespace lakewatch {
 
-// A reading at a cell with true value Y: clip(Y + N(0, SD), 0, 1)  (paper Eq. 2; the
-// reference uses a Gaussian and clips, where the paper says "uniform").
-double SensorReading(double truth, double sd, Rng& noise);
+// A reading at a cell with true value Y: clip(Y + e, 0, 1) (paper Eq. 2), e ~ N(0, SD)
+// as the reference draws it, or U(-sqrt(3) SD, sqrt(3) SD) -- the same SD -- for the
+// paper's "uniform".
+double SensorReading(double truth, double sd, Rng& noise,
+                     SensorNoise kind = SensorNoise::kGaussian);
 
 // k_agent in [0.25, 1]: the best sensor (sd_min) gives 1, the worst (sd_max) 0.25.
 //   linear (reference):  k = 1 - 0.75 (SD - sd_min) / (sd_max - sd_min)

@@ -22,4 +22,9 @@ class Planner {
   virtual std::vector<int> Act(const Episode& episode) = 0;
 };
 
+// Full AMask for a planner that picks one action per agent: its pick scores 1 and the
+// other actions 0, then no-go-back and consensus masking (spec §7) keep the fleet off
+// land and off each other's destinations. Used when config.fleet.full_action_mask.
+std::vector<int> MaskPreferredActions(const Episode& episode, const std::vector<int>& preferred);
+
 }  // namespace lakewatch

@@ -9,7 +9,8 @@ void RandomWalker::Reset(const Episode& episode) {
   direction_.assign(n, -1);
   rngs_.clear();
   for (int i = 0; i < n; ++i) {
-    const uint64_t sub = options_.shared_seed ? 0 : static_cast<uint64_t>(i);
+    const uint64_t sub =
+        episode.config().planners.random_walker_shared_seed ? 0 : static_cast<uint64_t>(i);
     rngs_.push_back(
         Rng::ForStream(episode.config().seed, episode.episode_index(), Stream::kPlanner, sub));
   }
@@ -37,6 +38,7 @@ std::vector<int> RandomWalker::Act(const Episode& episode) {
                            episode.config().fleet.movement_length, rngs_[i]);
     actions[i] = direction_[i];
   }
+  if (episode.config().fleet.full_action_mask) return MaskPreferredActions(episode, actions);
   return actions;
 }
 

@@ -8,6 +8,8 @@
 // here each episode starts afresh from its own stream, so episodes are independent
 // and can run on any thread. Where only the reverse is free it goes back; where no
 // move is free it keeps its direction (and collides), where the reference would fail.
+// config.planners.random_walker_shared_seed: every agent's generator starts from the
+// same seed (paper era) instead of one per agent (HEAD).
 #pragma once
 
 #include "core/rng.h"
@@ -15,15 +17,8 @@
 
 namespace lakewatch {
 
-struct RandomWalkerOptions {
-  // false (HEAD): agent i draws from its own stream. true (paper era): every agent's
-  // generator starts from the same seed, so all draw the same sequence of numbers.
-  bool shared_seed = false;
-};
-
 class RandomWalker : public Planner {
  public:
-  explicit RandomWalker(RandomWalkerOptions options = {}) : options_(options) {}
   std::string name() const override { return "random"; }
   void Reset(const Episode& episode) override;
   std::vector<int> Act(const Episode& episode) override;
@@ -33,7 +28,6 @@ class RandomWalker : public Planner {
                     Rng& rng);
 
  private:
-  RandomWalkerOptions options_;
   std::vector<int> direction_;
   std::vector<Rng> rngs_;
 };

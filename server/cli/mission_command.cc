@@ -24,7 +24,7 @@ int MissionCommand(int argc, const char* const* argv, std::ostream& out, std::os
                 "Runs one episode (a mission of the whole fleet until every agent's budget is\n"
                 "spent) and prints its metrics at every step from step 0.");
   AddEnvironmentFlags(flags);
-  flags.Add("planner", "NAME", "planner: random", "random");
+  flags.Add("planner", "NAME", "planner: random, lawnmower or pso", "random");
   flags.Add("episode", "K", "episode index: which ground truth and deployment of the seed", "0");
   flags.Add("json", "PATH", "write the whole episode as JSON (written atomically)");
   flags.AddSwitch("quiet", "print only the summary, not every step");

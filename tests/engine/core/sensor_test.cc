@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+
 namespace lakewatch {
 namespace {
 
@@ -43,6 +46,22 @@ TEST(Sensor, ReadingsAreClippedAndUnbiasedInside) {
   EXPECT_NEAR(sum / n, 0.5, 0.003);
   Rng exact(1);
   EXPECT_EQ(SensorReading(1.0, 0.0, exact), 1.0);
+}
+
+TEST(Sensor, UniformNoiseHasTheSameSd) {
+  Rng rng(12);
+  const int n = 100000;
+  double sum = 0, sum2 = 0, lo = 1, hi = 0;
+  for (int i = 0; i < n; ++i) {
+    const double e = SensorReading(0.5, 0.1, rng, SensorNoise::kUniform) - 0.5;
+    sum += e, sum2 += e * e;
+    lo = std::min(lo, e), hi = std::max(hi, e);
+  }
+  EXPECT_NEAR(sum / n, 0.0, 0.002);
+  EXPECT_NEAR(std::sqrt(sum2 / n), 0.1, 0.002);
+  EXPECT_GE(lo, -0.1 * std::sqrt(3.0));
+  EXPECT_LE(hi, 0.1 * std::sqrt(3.0));
+  EXPECT_LT(lo, -0.17);  // spans (nearly) the whole interval
 }
 
 }  // namespace
