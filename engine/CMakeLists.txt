@@ -36,3 +36,11 @@ add_library(lakewatch_planners STATIC
 )
 target_include_directories(lakewatch_planners PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(lakewatch_planners PUBLIC lakewatch_core)
+
+# Evaluation harness: episodes in parallel, Table-4 aggregation, reports.
+add_library(lakewatch_evaluation STATIC
+  evaluation/evaluation.cc
+  evaluation/evaluation_report.cc
+)
+target_include_directories(lakewatch_evaluation PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(lakewatch_evaluation PUBLIC lakewatch_planners lakewatch_core Threads::Threads)

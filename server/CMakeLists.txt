@@ -2,10 +2,12 @@
 add_library(lakewatch_cli STATIC
   cli/flags.cc
   cli/environment_flags.cc
+  cli/evaluate_command.cc
   cli/mission_command.cc
+  cli/progress_bar.cc
 )
 target_include_directories(lakewatch_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(lakewatch_cli PUBLIC lakewatch_planners lakewatch_core)
+target_link_libraries(lakewatch_cli PUBLIC lakewatch_evaluation lakewatch_planners lakewatch_core)
 target_compile_definitions(lakewatch_cli PRIVATE
   LAKEWATCH_VERSION="${PROJECT_VERSION}")
 

@@ -18,6 +18,12 @@ Episode::Episode(const Scenario& scenario, uint64_t episode_index)
   Reset(episode_index);
 }
 
+int Episode::land_collisions() const {
+  int n = 0;
+  for (const AgentState& a : agents_) n += a.land_collisions;
+  return n;
+}
+
 int Episode::num_active() const {
   int n = 0;
   for (const AgentState& a : agents_) n += a.active;
@@ -128,13 +134,13 @@ void Episode::Step(const std::vector<int>& actions) {
 
   // 2. Move.
   std::vector<Cell> dest(n);
-  std::vector<bool> collided(n, false);
+  std::vector<bool> collided(n, false), on_land(n, false);
   for (int i : acting) {
     const int a = actions[i];
     LW_CHECK(a >= 0 && a < kActionCount);
     agents_[i].distance += ActionDistance(a, cfg.fleet.movement_length);
     dest[i] = ActionDestination(agents_[i].position, a, cfg.fleet.movement_length);
-    collided[i] = !map.IsWater(dest[i]);
+    collided[i] = on_land[i] = !map.IsWater(dest[i]);
   }
   if (cfg.fleet.collisions_within_fleet) {
     std::map<Cell, int> count;
@@ -148,6 +154,7 @@ void Episode::Step(const std::vector<int>& actions) {
     a.collided_last = collided[i];
     if (collided[i]) {
       ++a.collisions;
+      a.land_collisions += on_land[i];
       ++total_collisions_;
     } else {
       a.position = dest[i];

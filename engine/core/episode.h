@@ -29,10 +29,11 @@ namespace lakewatch {
 
 struct AgentState {
   Cell position;
-  double sd = 0.0;         // sensor SD
-  double knowledge = 0.0;  // k_agent
-  double distance = 0.0;   // cells travelled, blocked moves included
-  int collisions = 0;
+  double sd = 0.0;          // sensor SD
+  double knowledge = 0.0;   // k_agent
+  double distance = 0.0;    // cells travelled, blocked moves included
+  int collisions = 0;       // all blocked moves
+  int land_collisions = 0;  // blocked by land or the grid's edge
   bool active = true;
   int last_action = -1;     // the action of the last step it took, -1 before its first
   bool acted_last = false;  // took part in the last step
@@ -63,6 +64,7 @@ class Episode {
   const std::vector<AgentState>& agents() const { return agents_; }
   int num_active() const;
   int total_collisions() const { return total_collisions_; }
+  int land_collisions() const;
 
   // Full-grid maps, row-major, land 0.
   const std::vector<double>& ground_truth() const { return truth_; }

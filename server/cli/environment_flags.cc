@@ -1,25 +1,50 @@
 #include "cli/environment_flags.h"
 
+#include <fstream>
+
 #include "core/map_library.h"
 
 namespace lakewatch {
 
-void AddEnvironmentFlags(FlagSet& flags) {
-  flags.Add("config", "FILE", "environment config JSON applied over the built-in defaults");
+void AddEnvironmentFlags(FlagSet& flags, bool repeated_sds) {
+  flags.AddRepeated("config", "FILE",
+                    "config JSON applied over the built-in defaults, files in order");
   flags.Add("map", "NAME", "built-in map (ypacarai, acoruna, ...); default: the config's map");
   flags.Add("map-file", "PATH", "map file: 0/1 grid .csv/.txt, .pgm image or .geojson outline");
   flags.Add("cell-size", "METRES", "cell size for rasterizing a GeoJSON outline", "250");
-  flags.Add("sds", "a,b,c,...", "sensor SD of each agent (sets the number of agents)");
+  if (repeated_sds) {
+    flags.AddRepeated("sds", "a,b,c,...", "sensor SD of each agent, one fleet per --sds");
+  } else {
+    flags.Add("sds", "a,b,c,...", "sensor SD of each agent (sets the number of agents)");
+  }
   flags.Add("seed", "N", "the one seed that drives every random draw");
 }
 
-Result<Scenario> ScenarioFromFlags(const FlagSet& flags) {
-  EnvironmentConfig config;
-  if (flags.Has("config")) {
-    Status st = ApplyJsonFile(flags.Get("config"), config);
-    if (!st.ok()) return st;
+Result<ResolvedEnvironment> EnvironmentFromFlags(const FlagSet& flags, bool allow_evaluation) {
+  ResolvedEnvironment env;
+  EnvironmentConfig& config = env.config;
+  for (const std::string& path : flags.GetAll("config")) {
+    std::ifstream in(path);
+    if (!in) return Status::Error(path + ": cannot open config file");
+    nlohmann::json j;
+    try {
+      j = nlohmann::json::parse(in);
+    } catch (const nlohmann::json::parse_error& e) {
+      return Status::Error(path + ": invalid JSON: " + e.what());
+    }
+    if (j.is_object() && j.contains("evaluation")) {
+      if (!allow_evaluation)
+        return Status::Error(path + ": \"evaluation\" settings are for lakewatch evaluate");
+      if (!j["evaluation"].is_object())
+        return Status::Error(path + ": evaluation: expected an object");
+      if (env.evaluation.is_null()) env.evaluation = nlohmann::json::object();
+      env.evaluation.update(j["evaluation"]);
+      j.erase("evaluation");
+    }
+    Status st = ApplyJson(j, config);
+    if (!st.ok()) return Status::Error(path + ": " + st.message());
   }
-  if (flags.Has("sds")) {
+  if (flags.Has("sds") && flags.GetAll("sds").size() == 1) {
     Result<std::vector<double>> sds = flags.GetDoubleList("sds", 0.0, 10.0);
     if (!sds.ok()) return sds.status();
     config.fleet.sensor_sds = sds.value();
@@ -45,7 +70,14 @@ Result<Scenario> ScenarioFromFlags(const FlagSet& flags) {
   config.map = map.value().name();
   Status st = Validate(config);
   if (!st.ok()) return st;
-  return Scenario::Create(config, map.take());
+  env.map = map.take();
+  return env;
+}
+
+Result<Scenario> ScenarioFromFlags(const FlagSet& flags) {
+  Result<ResolvedEnvironment> env = EnvironmentFromFlags(flags, false);
+  if (!env.ok()) return env.status();
+  return Scenario::Create(env.value().config, std::move(env.value().map));
 }
 
 }  // namespace lakewatch

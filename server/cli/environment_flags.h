@@ -1,17 +1,29 @@
 // The flags every simulation command shares (--config, --map, --map-file,
-// --cell-size, --sds, --seed), resolved into a Scenario in one place.
+// --cell-size, --sds, --seed), resolved in one place: built-in defaults, then
+// each --config file in order, then the flags, then the map.
 #pragma once
 
-#include <optional>
+#include <nlohmann/json.hpp>
 
 #include "cli/flags.h"
 #include "core/scenario.h"
 
 namespace lakewatch {
 
-void AddEnvironmentFlags(FlagSet& flags);
+// `repeated_sds`: --sds may be given several times (evaluate) instead of once (mission).
+void AddEnvironmentFlags(FlagSet& flags, bool repeated_sds = false);
 
-// Built-in defaults, then the --config file, then the flags; then the map.
+struct ResolvedEnvironment {
+  EnvironmentConfig config;
+  GridMap map;
+  // The "evaluation" sections of the config files, merged (null when none). Only
+  // commands that pass allow_evaluation read it; others refuse a file that has one.
+  nlohmann::json evaluation;
+};
+
+Result<ResolvedEnvironment> EnvironmentFromFlags(const FlagSet& flags, bool allow_evaluation);
+
+// For commands with one fleet: the resolved environment as a Scenario.
 Result<Scenario> ScenarioFromFlags(const FlagSet& flags);
 
 }  // namespace lakewatch

@@ -10,12 +10,18 @@ namespace lakewatch {
 void FlagSet::Add(const std::string& name, const std::string& value_name, const std::string& help,
                   const std::string& default_value) {
   order_.push_back(name);
-  specs_[name] = {value_name, help, default_value, false};
+  specs_[name] = {value_name, help, default_value, false, false};
+}
+
+void FlagSet::AddRepeated(const std::string& name, const std::string& value_name,
+                          const std::string& help) {
+  order_.push_back(name);
+  specs_[name] = {value_name, help + " (may be repeated)", "", false, true};
 }
 
 void FlagSet::AddSwitch(const std::string& name, const std::string& help) {
   order_.push_back(name);
-  specs_[name] = {"", help, "", true};
+  specs_[name] = {"", help, "", true, false};
 }
 
 Status FlagSet::Parse(int argc, const char* const* argv, int first) {
@@ -46,6 +52,11 @@ Status FlagSet::Parse(int argc, const char* const* argv, int first) {
       if (i + 1 >= argc) return Status::Error(command_ + ": --" + name + " needs a value");
       value = argv[++i];
     }
+    if (it->second.repeated) {
+      repeated_[name].push_back(value);
+      given_[name] = value;
+      continue;
+    }
     if (given_.count(name)) return Status::Error(command_ + ": --" + name + " given twice");
     given_[name] = value;
   }
@@ -73,6 +84,12 @@ std::string FlagSet::Usage() const {
 std::string FlagSet::Get(const std::string& name) const {
   if (auto it = given_.find(name); it != given_.end()) return it->second;
   return specs_.at(name).default_value;
+}
+
+std::vector<std::string> FlagSet::GetAll(const std::string& name) const {
+  if (auto it = repeated_.find(name); it != repeated_.end()) return it->second;
+  if (auto it = given_.find(name); it != given_.end()) return {it->second};
+  return {};
 }
 
 Result<int64_t> FlagSet::GetInt(const std::string& name, int64_t lo, int64_t hi) const {
@@ -104,7 +121,11 @@ Result<double> FlagSet::GetDouble(const std::string& name, double lo, double hi)
 
 Result<std::vector<double>> FlagSet::GetDoubleList(const std::string& name, double lo,
                                                    double hi) const {
-  const std::string v = Get(name);
+  return ParseDoubleList(name, Get(name), lo, hi);
+}
+
+Result<std::vector<double>> FlagSet::ParseDoubleList(const std::string& name, const std::string& v,
+                                                     double lo, double hi) const {
   std::vector<double> out;
   std::stringstream ss(v);
   std::string item;

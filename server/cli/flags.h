@@ -18,6 +18,8 @@ class FlagSet {
   // A flag that takes a value; `value_name` shows in --help (e.g. "FILE").
   void Add(const std::string& name, const std::string& value_name, const std::string& help,
            const std::string& default_value = "");
+  // A flag that may be given several times; GetAll returns the values in order.
+  void AddRepeated(const std::string& name, const std::string& value_name, const std::string& help);
   // A switch with no value.
   void AddSwitch(const std::string& name, const std::string& help);
 
@@ -29,22 +31,27 @@ class FlagSet {
 
   bool Has(const std::string& name) const { return given_.count(name) > 0; }
   std::string Get(const std::string& name) const;
+  std::vector<std::string> GetAll(const std::string& name) const;
   bool Switch(const std::string& name) const { return given_.count(name) > 0; }
 
   Result<int64_t> GetInt(const std::string& name, int64_t lo, int64_t hi) const;
   Result<double> GetDouble(const std::string& name, double lo, double hi) const;
-  // Comma-separated numbers, each within [lo, hi].
+  // Comma-separated numbers, each within [lo, hi] (of the flag's value, or of `value`).
   Result<std::vector<double>> GetDoubleList(const std::string& name, double lo, double hi) const;
+  Result<std::vector<double>> ParseDoubleList(const std::string& name, const std::string& value,
+                                              double lo, double hi) const;
 
  private:
   struct Spec {
     std::string value_name, help, default_value;
     bool is_switch = false;
+    bool repeated = false;
   };
   std::string command_, summary_;
   std::vector<std::string> order_;
   std::map<std::string, Spec> specs_;
   std::map<std::string, std::string> given_;
+  std::map<std::string, std::vector<std::string>> repeated_;
   bool help_ = false;
 };
 

@@ -3,6 +3,7 @@
 #include <iostream>
 #include <string>
 
+#include "cli/evaluate_command.h"
 #include "cli/mission_command.h"
 
 namespace {
@@ -14,6 +15,7 @@ constexpr const char* kUsage =
     "\n"
     "commands:\n"
     "  mission   run one episode and print its per-step metrics\n"
+    "  evaluate  compare planners over many episodes (the paper's Table 4)\n"
     "  version   print the version\n"
     "  help      show this help\n"
     "\n"
@@ -28,6 +30,7 @@ int main(int argc, char** argv) {
   }
   const std::string command = argv[1];
   if (command == "mission") return lakewatch::MissionCommand(argc, argv, std::cout, std::cerr);
+  if (command == "evaluate") return lakewatch::EvaluateCommand(argc, argv, std::cout, std::cerr);
   if (command == "version" || command == "--version") {
     std::cout << "lakewatch " << LAKEWATCH_VERSION << "\n";
     return 0;

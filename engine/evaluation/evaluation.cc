@@ -1,0 +1,178 @@
+#include "evaluation/evaluation.h"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <memory>
+#include <mutex>
+#include <thread>
+
+#include "core/episode.h"
+#include "planners/planner_factory.h"
+
+namespace lakewatch {
+
+namespace {
+
+double Median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  const size_t mid = v.size() / 2;
+  std::nth_element(v.begin(), v.begin() + mid, v.end());
+  if (v.size() % 2 == 1) return v[mid];
+  const double upper = v[mid];
+  return 0.5 * (*std::max_element(v.begin(), v.begin() + mid) + upper);
+}
+
+EpisodeOutcome RunOne(Episode& episode, Planner& planner) {
+  using Clock = std::chrono::steady_clock;
+  EpisodeOutcome out;
+  planner.Reset(episode);
+  const double n = static_cast<double>(episode.agents().size());
+  auto record = [&](double mean_reward) {
+    out.metrics.push_back(episode.metrics());
+    out.mean_rewards.push_back(mean_reward);
+    out.active.push_back(episode.num_active());
+  };
+  record(0.0);
+  while (!episode.done()) {
+    const Clock::time_point start = Clock::now();
+    episode.Step(planner.Act(episode));
+    out.step_ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - start).count());
+    double reward = 0.0;
+    for (const AgentState& a : episode.agents()) reward += a.acted_last ? a.last_reward : 0.0;
+    record(reward / n);
+    out.accumulated_reward += reward / n;
+  }
+  out.land_collisions = episode.land_collisions();
+  out.collisions = episode.total_collisions();
+  out.samples = episode.gp().num_samples();
+  return out;
+}
+
+}  // namespace
+
+GroupSummary Summarize(const std::string& planner, const std::vector<double>& sds,
+                       const std::vector<const EpisodeOutcome*>& episodes, int horizon) {
+  GroupSummary g;
+  g.planner = planner;
+  g.sds = sds;
+  g.episodes = static_cast<int>(episodes.size());
+  std::map<std::string, std::vector<double>> values;
+  std::vector<double> step_ms;
+  for (const EpisodeOutcome* e : episodes) {
+    std::vector<double> rmse, wrmse, mse, wmse;
+    for (const StepMetrics& m : e->metrics) {
+      rmse.push_back(m.rmse);
+      wrmse.push_back(m.wrmse_peaks);
+      mse.push_back(m.mse);
+      wmse.push_back(m.wmse_peaks);
+    }
+    for (const auto& [name, series] : {std::pair{"rmse", &rmse}, std::pair{"wrmse_peaks", &wrmse},
+                                       std::pair{"mse", &mse}, std::pair{"wmse_peaks", &wmse}}) {
+      values[std::string(name) + "_33"].push_back(ValueAtFraction(*series, 0.33));
+      values[std::string(name) + "_66"].push_back(ValueAtFraction(*series, 0.66));
+      values[std::string(name) + "_100"].push_back(ValueAtFraction(*series, 1.0));
+    }
+    values["r2_100"].push_back(e->metrics.back().r2);
+    values["crmse"].push_back(CumulativeOver(rmse, horizon));
+    values["cmse"].push_back(CumulativeOver(mse, horizon));
+    values["return"].push_back(e->accumulated_reward);
+    g.steps_mean += e->steps();
+    g.land_collisions_mean += e->land_collisions;
+    g.samples_mean += e->samples;
+    step_ms.insert(step_ms.end(), e->step_ms.begin(), e->step_ms.end());
+  }
+  for (const auto& [name, v] : values) g.metrics[name] = MeanAndCi95(v);
+  if (!episodes.empty()) {
+    g.steps_mean /= episodes.size();
+    g.land_collisions_mean /= episodes.size();
+    g.samples_mean /= episodes.size();
+  }
+  g.step_ms_median = Median(step_ms);
+  return g;
+}
+
+Result<EvaluationResult> RunEvaluation(const EvaluationSpec& spec,
+                                       const EvaluationProgress& progress) {
+  if (spec.sd_sets.empty()) return Status::Error("evaluate: no fleet (give --sds)");
+  if (spec.planners.empty()) return Status::Error("evaluate: no planner");
+  if (spec.episodes < 1) return Status::Error("evaluate: --episodes must be at least 1");
+
+  // One scenario per fleet; planners checked up front so that no thread fails later.
+  std::vector<Scenario> scenarios;
+  for (size_t s = 0; s < spec.sd_sets.size(); ++s) {
+    EnvironmentConfig config = spec.config;
+    config.fleet.sensor_sds = spec.sd_sets[s];
+    config.fleet.random_sds = false;
+    Result<Scenario> scenario = Scenario::Create(config, spec.map);
+    if (!scenario.ok())
+      return Status::Error("fleet " + std::to_string(s + 1) + ": " + scenario.message());
+    scenarios.push_back(scenario.take());
+  }
+  for (const std::string& name : spec.planners) {
+    Result<std::unique_ptr<Planner>> p = MakePlanner(name, spec.config);
+    if (!p.ok()) return p.status();
+  }
+
+  const int per_group = spec.episodes;
+  const int groups = static_cast<int>(scenarios.size() * spec.planners.size());
+  const int total = groups * per_group;
+  int threads =
+      spec.threads > 0 ? spec.threads : static_cast<int>(std::thread::hardware_concurrency());
+  threads = std::clamp(threads, 1, std::max(1, total));
+
+  EvaluationResult result;
+  result.config = ToJson(spec.config);
+  result.sd_sets = spec.sd_sets;
+  result.planners = spec.planners;
+  result.threads = threads;
+  result.episodes.resize(total);
+
+  const auto start = std::chrono::steady_clock::now();
+  std::atomic<int> next{0};
+  std::mutex progress_mutex;
+  int done = 0;
+  auto worker = [&]() {
+    // Each thread keeps one Episode per fleet: its buffers are reused across episodes.
+    std::vector<std::unique_ptr<Episode>> episodes(scenarios.size());
+    for (int job = next++; job < total; job = next++) {
+      const int group = job / per_group;
+      const int s = group / static_cast<int>(spec.planners.size());
+      const int p = group % static_cast<int>(spec.planners.size());
+      const uint64_t index = spec.first_episode + static_cast<uint64_t>(job % per_group);
+      if (!episodes[s]) {
+        episodes[s] = std::make_unique<Episode>(scenarios[s], index);
+      } else {
+        episodes[s]->Reset(index);
+      }
+      std::unique_ptr<Planner> planner =
+          MakePlanner(spec.planners[p], scenarios[s].config()).take();
+      EpisodeOutcome outcome = RunOne(*episodes[s], *planner);
+      outcome.set = s;
+      outcome.planner = p;
+      outcome.episode = index;
+      result.episodes[job] = std::move(outcome);
+      std::lock_guard<std::mutex> lock(progress_mutex);
+      ++done;
+      if (progress) progress(done, total);
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int t = 1; t < threads; ++t) pool.emplace_back(worker);
+  worker();
+  for (std::thread& t : pool) t.join();
+  result.wall_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+
+  const int horizon = spec.config.max_steps();
+  for (int g = 0; g < groups; ++g) {
+    std::vector<const EpisodeOutcome*> members;
+    for (int k = 0; k < per_group; ++k) members.push_back(&result.episodes[g * per_group + k]);
+    const int s = g / static_cast<int>(spec.planners.size());
+    const int p = g % static_cast<int>(spec.planners.size());
+    result.groups.push_back(Summarize(spec.planners[p], spec.sd_sets[s], members, horizon));
+  }
+  return result;
+}
+
+}  // namespace lakewatch

@@ -1,0 +1,85 @@
+// The evaluation harness: many episodes of several planners on several fleets,
+// aggregated as the paper's Table 4 (spec §11). Every planner sees the same
+// ground truths and deployments for a seed (they come from the episode's own RNG
+// streams); results do not depend on the thread count (each episode is a function
+// of its seed and index, and results are kept in job order).
+#pragma once
+
+#include <functional>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "core/config.h"
+#include "core/grid_map.h"
+#include "core/metrics.h"
+#include "core/status.h"
+
+namespace lakewatch {
+
+struct EvaluationSpec {
+  EnvironmentConfig config;  // the base; each fleet replaces fleet.sensor_sds
+  GridMap map;
+  std::vector<std::vector<double>> sd_sets;  // one fleet per set
+  std::vector<std::string> planners;         // names for MakePlanner
+  int episodes = 100;
+  uint64_t first_episode = 0;
+  int threads = 0;  // 0: every core
+};
+
+// One episode of one planner on one fleet, step by step from step 0.
+struct EpisodeOutcome {
+  int set = 0;
+  int planner = 0;
+  uint64_t episode = 0;
+  std::vector<StepMetrics> metrics;
+  std::vector<double> mean_rewards;  // mean over agents; 0 at step 0
+  std::vector<int> active;
+  int land_collisions = 0;
+  int collisions = 0;
+  int samples = 0;                  // GP training-set size at the end
+  double accumulated_reward = 0.0;  // sum over steps of the mean reward (the reference's return)
+  std::vector<double> step_ms;      // wall time of each step (planner + simulator)
+
+  int steps() const { return static_cast<int>(metrics.size()) - 1; }
+};
+
+// Aggregates of one (planner, fleet) over its episodes.
+struct GroupSummary {
+  std::string planner;
+  std::vector<double> sds;
+  int episodes = 0;
+  // rmse_33/66/100, wrmse_peaks_33/66/100, mse_33/66/100, wmse_peaks_33/66/100, r2_100,
+  // crmse, cmse, return: mean and CI95 over episodes.
+  std::map<std::string, MeanCi> metrics;
+  double steps_mean = 0.0;
+  double land_collisions_mean = 0.0;
+  double samples_mean = 0.0;
+  double step_ms_median = 0.0;
+};
+
+// The table's aggregation of episodes: values at 33/66/100% by the index rule, the
+// cumulative sums over `horizon` forward-filled entries (51 by default), then means
+// and CI95 = 1.96 std / sqrt(n).
+GroupSummary Summarize(const std::string& planner, const std::vector<double>& sds,
+                       const std::vector<const EpisodeOutcome*>& episodes, int horizon);
+
+struct EvaluationResult {
+  nlohmann::json config;  // the resolved base configuration
+  std::vector<std::vector<double>> sd_sets;
+  std::vector<std::string> planners;
+  std::vector<GroupSummary> groups;      // fleet-major, then planner
+  std::vector<EpisodeOutcome> episodes;  // (fleet, planner, episode) order
+  int threads = 1;
+  double wall_seconds = 0.0;
+};
+
+// Called with (episodes done, total) as episodes finish, from worker threads but never
+// two at once.
+using EvaluationProgress = std::function<void(int, int)>;
+
+Result<EvaluationResult> RunEvaluation(const EvaluationSpec& spec,
+                                       const EvaluationProgress& progress = {});
+
+}  // namespace lakewatch

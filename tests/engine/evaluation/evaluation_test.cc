@@ -1,0 +1,151 @@
+#include "evaluation/evaluation.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+
+#include "core/map_library.h"
+#include "evaluation/evaluation_report.h"
+
+namespace lakewatch {
+namespace {
+
+// The paper-era heuristic settings of spec §11 (configs/eval/paper-table4.json).
+EnvironmentConfig PaperEra() {
+  EnvironmentConfig c;
+  c.fleet.deployment = Deployment::kFixed;
+  c.fleet.deployment_cells = {{46, 28}, {46, 31}, {49, 28}, {49, 31}};
+  c.fleet.collisions_within_fleet = false;
+  c.fleet.max_collisions = 1000;
+  c.planners.random_walker_shared_seed = true;
+  return c;
+}
+
+EvaluationSpec SmallSpec(int threads) {
+  EvaluationSpec spec;
+  spec.config = PaperEra();
+  spec.map = LoadBuiltinMap("ypacarai").take();
+  spec.sd_sets = {{0.007, 0.020, 0.056, 0.091}, {0.2, 0.3}};
+  spec.planners = {"random", "lawnmower", "pso"};
+  spec.episodes = 3;
+  spec.threads = threads;
+  return spec;
+}
+
+TEST(Evaluation, ResultsDoNotDependOnTheThreadCount) {
+  const EvaluationResult one = RunEvaluation(SmallSpec(1)).take();
+  const EvaluationResult two = RunEvaluation(SmallSpec(2)).take();
+  ASSERT_EQ(one.episodes.size(), 2u * 3u * 3u);
+  ASSERT_EQ(one.episodes.size(), two.episodes.size());
+  for (size_t i = 0; i < one.episodes.size(); ++i) {
+    const EpisodeOutcome &a = one.episodes[i], &b = two.episodes[i];
+    EXPECT_EQ(a.set, b.set);
+    EXPECT_EQ(a.planner, b.planner);
+    EXPECT_EQ(a.episode, b.episode);
+    ASSERT_EQ(a.metrics.size(), b.metrics.size());
+    for (size_t t = 0; t < a.metrics.size(); ++t) {
+      EXPECT_EQ(a.metrics[t].rmse, b.metrics[t].rmse);
+      EXPECT_EQ(a.metrics[t].wrmse_peaks, b.metrics[t].wrmse_peaks);
+    }
+    EXPECT_EQ(a.accumulated_reward, b.accumulated_reward);
+  }
+  for (size_t g = 0; g < one.groups.size(); ++g)
+    for (const auto& [name, m] : one.groups[g].metrics) {
+      EXPECT_EQ(m.mean, two.groups[g].metrics.at(name).mean) << name;
+      EXPECT_EQ(m.ci95, two.groups[g].metrics.at(name).ci95) << name;
+    }
+}
+
+TEST(Evaluation, EveryPlannerSeesTheSameGroundTruthsAndDeployments) {
+  const EvaluationResult r = RunEvaluation(SmallSpec(2)).take();
+  // Step 0 (ground truth, deployment, first readings, first fit) is the planner's no business.
+  for (const EpisodeOutcome& a : r.episodes)
+    for (const EpisodeOutcome& b : r.episodes)
+      if (a.set == b.set && a.episode == b.episode) {
+        EXPECT_EQ(a.metrics[0].rmse, b.metrics[0].rmse);
+        EXPECT_EQ(a.metrics[0].r2, b.metrics[0].r2);
+      }
+}
+
+TEST(Evaluation, JsonFollowsItsSchema) {
+  EvaluationSpec spec = SmallSpec(2);
+  spec.sd_sets = {{0.007, 0.020, 0.056, 0.091}};
+  spec.episodes = 5;
+  const nlohmann::json j = ToJson(RunEvaluation(spec).take());
+  ASSERT_TRUE(j["config"].is_object());
+  EXPECT_EQ(j["config"]["fleet"]["max_collisions"], 1000);
+  ASSERT_EQ(j["results"].size(), 3u);
+  for (const nlohmann::json& r : j["results"]) {
+    EXPECT_TRUE(r["planner"].is_string());
+    EXPECT_EQ(r["sds"].size(), 4u);
+    EXPECT_EQ(r["episodes"], 5);
+    for (const char* key :
+         {"rmse_33", "rmse_66", "rmse_100", "wrmse_peaks_33", "wrmse_peaks_66", "wrmse_peaks_100",
+          "mse_100", "wmse_peaks_100", "r2_100", "crmse", "cmse"}) {
+      ASSERT_TRUE(r["metrics"].contains(key)) << key;
+      EXPECT_TRUE(r["metrics"][key]["mean"].is_number()) << key;
+      EXPECT_GE(r["metrics"][key]["ci95"].get<double>(), 0.0) << key;
+    }
+    // MSE is RMSE squared per episode, so its mean is at least the squared mean RMSE.
+    EXPECT_GE(r["metrics"]["mse_100"]["mean"].get<double>() + 1e-15,
+              std::pow(r["metrics"]["rmse_100"]["mean"].get<double>(), 2));
+    for (const char* key : {"steps_mean", "land_collisions_mean", "samples_mean", "step_ms_median"})
+      EXPECT_TRUE(r[key].is_number()) << key;
+    EXPECT_GE(r["steps_mean"].get<double>(), 36.0);
+    EXPECT_LE(r["steps_mean"].get<double>(), 51.0);
+  }
+  EXPECT_EQ(j["results"][0]["land_collisions_mean"], 0.0);  // the random walker never hits land
+}
+
+TEST(Evaluation, CsvHasOneRowPerStep) {
+  EvaluationSpec spec = SmallSpec(2);
+  spec.episodes = 2;
+  const EvaluationResult r = RunEvaluation(spec).take();
+  size_t rows = 0;
+  for (const EpisodeOutcome& e : r.episodes) rows += e.metrics.size();
+  const std::string csv = PerStepCsv(r);
+  EXPECT_EQ(static_cast<size_t>(std::count(csv.begin(), csv.end(), '\n')), rows + 1);
+  EXPECT_EQ(csv.rfind("planner,sds,episode,step,", 0), 0u);
+}
+
+TEST(Evaluation, BadSpecsAreRefusedUpFront) {
+  EvaluationSpec spec = SmallSpec(1);
+  spec.planners = {"random", "oracle"};
+  EXPECT_NE(RunEvaluation(spec).message().find("planner \"oracle\": unknown"), std::string::npos);
+  spec = SmallSpec(1);
+  spec.sd_sets = {{0.1, 0.2}, {0.1, 0.9}};
+  EXPECT_EQ(RunEvaluation(spec).message().rfind("fleet 2: fleet.sensor_sds[1]", 0), 0u);
+}
+
+// A smaller version of the Table 4 comparison (the full one is in the README): on the
+// reference grid, 20 episodes of combination 1, each heuristic's RMSE and weighted peak
+// RMSE at 100% lie within the combined 95% interval of the paper's row.
+TEST(Evaluation, SmallTable4MatchesThePaper) {
+  const std::string grid = std::string(LAKEWATCH_SHARED_DIR) + "/reference/maps/ypacarai_58x38.csv";
+  if (!std::filesystem::exists(grid)) GTEST_SKIP() << "no " << grid;
+  EvaluationSpec spec;
+  spec.config = PaperEra();
+  spec.map = LoadMapFile(grid).take();
+  spec.sd_sets = {{0.007, 0.020, 0.056, 0.091}};
+  spec.planners = {"random", "lawnmower", "pso"};
+  spec.episodes = 20;
+  const EvaluationResult r = RunEvaluation(spec).take();
+  struct Row {
+    double rmse, rmse_ci, peaks, peaks_ci;
+  };
+  const Row paper[3] = {{0.0393, 0.0044, 0.2051, 0.0381},   // RWPP
+                        {0.0637, 0.0078, 0.3404, 0.0570},   // LMPP
+                        {0.0707, 0.0070, 0.2241, 0.0657}};  // PSO
+  for (int p = 0; p < 3; ++p) {
+    const MeanCi rmse = r.groups[p].metrics.at("rmse_100");
+    const MeanCi peaks = r.groups[p].metrics.at("wrmse_peaks_100");
+    EXPECT_LE(std::abs(rmse.mean - paper[p].rmse), std::hypot(rmse.ci95, paper[p].rmse_ci))
+        << r.groups[p].planner << " RMSE " << rmse.mean;
+    EXPECT_LE(std::abs(peaks.mean - paper[p].peaks), std::hypot(peaks.ci95, paper[p].peaks_ci))
+        << r.groups[p].planner << " peak RMSE " << peaks.mean;
+  }
+}
+
+}  // namespace
+}  // namespace lakewatch
