@@ -17,6 +17,9 @@ option(LAKEWATCH_TESTS "Build the tests" ON)
 option(LAKEWATCH_BENCH "Build the benchmarks" ON)
 
 add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor)
+# No silent fused multiply-adds: results (and the golden determinism fingerprint) are then
+# the same at every optimization level and under the sanitizers.
+add_compile_options(-ffp-contract=off)
 if(LAKEWATCH_WERROR)
   add_compile_options(-Werror)
 endif()

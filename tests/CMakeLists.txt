@@ -21,6 +21,7 @@ add_executable(lakewatch_tests
   engine/planners/lawn_mower_test.cc
   engine/planners/pso_test.cc
   engine/planners/random_walker_test.cc
+  server/cli/evaluate_command_test.cc
   server/cli/flags_test.cc
   server/cli/mission_command_test.cc
 )

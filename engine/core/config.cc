@@ -285,12 +285,14 @@ Status ApplyPlanners(const json& j, PlannerConfig& c, const std::string& path) {
   if (sub) {
     ObjectReader rw(*sub, r.KeyPath("random_walker"));
     LW_RETURN_IF_ERROR(rw.Bool("shared_seed", c.random_walker_shared_seed));
+    LW_RETURN_IF_ERROR(rw.Bool("carry_direction", c.random_walker_carry_direction));
     LW_RETURN_IF_ERROR(rw.RejectUnknown());
   }
   LW_RETURN_IF_ERROR(r.Object("pso", sub));
   if (sub) {
     ObjectReader pso(*sub, r.KeyPath("pso"));
     LW_RETURN_IF_ERROR(pso.Enum("velocity", c.pso_velocity, kPsoVelocityNames));
+    LW_RETURN_IF_ERROR(pso.Bool("carry_velocity", c.pso_carry_velocity));
     LW_RETURN_IF_ERROR(pso.Number("max_speed", c.pso_max_speed, 1e-3, 100.0));
     LW_RETURN_IF_ERROR(
         ParseCoefficients(pso.Find("exploration"), pso.KeyPath("exploration"), c.pso_exploration));
@@ -442,9 +444,12 @@ json ToJson(const EnvironmentConfig& c) {
        {{"peak_error", NameOf(c.metrics.peak_error, kPeakNames)},
         {"peak_threshold", c.metrics.peak_threshold}}},
       {"planners",
-       {{"random_walker", {{"shared_seed", c.planners.random_walker_shared_seed}}},
+       {{"random_walker",
+         {{"shared_seed", c.planners.random_walker_shared_seed},
+          {"carry_direction", c.planners.random_walker_carry_direction}}},
         {"pso",
          {{"velocity", NameOf(c.planners.pso_velocity, kPsoVelocityNames)},
+          {"carry_velocity", c.planners.pso_carry_velocity},
           {"max_speed", c.planners.pso_max_speed},
           {"exploration", c.planners.pso_exploration},
           {"exploitation", c.planners.pso_exploitation},

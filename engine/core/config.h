@@ -141,6 +141,11 @@ struct PlannerConfig {
   // Paper era: all agents' random-walker generators start from one seed (same draws);
   // HEAD: agent i has its own.
   bool random_walker_shared_seed = false;
+  // The reference keeps the walker's direction, and the paper-era PSO its velocity, from
+  // one episode to the next. Off, every episode starts afresh; on, a planner's episodes
+  // of one fleet run in order on one thread (results still do not depend on threads).
+  bool random_walker_carry_direction = false;
+  bool pso_carry_velocity = false;
   PsoVelocity pso_velocity = PsoVelocity::kPaper;
   double pso_max_speed = 2.0;  // cells per step
   // Acceleration coefficients (c1 pbest, c2 gbest, c3 max uncertainty, c4 max mean) from

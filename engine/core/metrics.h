@@ -20,6 +20,11 @@ struct StepMetrics {
   double wmse_peaks = 0.0;   // peak MSE (weighted or not per config)
   double wrmse_peaks = 0.0;  // its square root
   double r2 = 0.0;
+
+  friend bool operator==(const StepMetrics& a, const StepMetrics& b) {
+    return a.mse == b.mse && a.rmse == b.rmse && a.wmse_peaks == b.wmse_peaks &&
+           a.wrmse_peaks == b.wrmse_peaks && a.r2 == b.r2;
+  }
 };
 
 // `truth` and `mean` are full-grid maps; `water` the flat indices of the water cells.

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <fstream>
 #include <memory>
 #include <mutex>
 #include <thread>
@@ -50,6 +51,62 @@ EpisodeOutcome RunOne(Episode& episode, Planner& planner) {
 }
 
 }  // namespace
+
+Status ApplyEvaluationSection(const nlohmann::json& j, EvaluationSpec& spec) {
+  for (auto it = j.begin(); it != j.end(); ++it) {
+    const std::string& key = it.key();
+    const nlohmann::json& v = it.value();
+    if (key == "sds_sets") {
+      if (!v.is_array() || v.empty())
+        return Status::Error("evaluation.sds_sets: expected [[sd, ...], ...]");
+      spec.sd_sets.clear();
+      for (const nlohmann::json& set : v) {
+        if (!set.is_array() || set.empty())
+          return Status::Error("evaluation.sds_sets: expected [[sd, ...], ...]");
+        std::vector<double> sds;
+        for (const nlohmann::json& x : set) {
+          if (!x.is_number()) return Status::Error("evaluation.sds_sets: expected numbers");
+          sds.push_back(x.get<double>());
+        }
+        spec.sd_sets.push_back(sds);
+      }
+    } else if (key == "planners") {
+      if (!v.is_array()) return Status::Error("evaluation.planners: expected an array of names");
+      spec.planners.clear();
+      for (const nlohmann::json& x : v) {
+        if (!x.is_string()) return Status::Error("evaluation.planners: expected names");
+        spec.planners.push_back(x.get<std::string>());
+      }
+    } else if (key == "episodes") {
+      if (!v.is_number_integer() || v.get<int64_t>() < 1 || v.get<int64_t>() > 1000000)
+        return Status::Error("evaluation.episodes: expected an integer in [1, 1000000]");
+      spec.episodes = v.get<int>();
+    } else if (key != "$comment") {
+      return Status::Error("evaluation." + key + ": unknown key");
+    }
+  }
+  return Status::Ok();
+}
+
+Result<EvaluationSpec> LoadEvaluationSuite(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) return Status::Error(path + ": cannot open suite file");
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(in);
+  } catch (const nlohmann::json::parse_error& e) {
+    return Status::Error(path + ": invalid JSON: " + e.what());
+  }
+  EvaluationSpec spec;
+  if (j.is_object() && j.contains("evaluation")) {
+    Status st = ApplyEvaluationSection(j["evaluation"], spec);
+    if (!st.ok()) return Status::Error(path + ": " + st.message());
+    j.erase("evaluation");
+  }
+  Status st = ApplyJson(j, spec.config);
+  if (!st.ok()) return Status::Error(path + ": " + st.message());
+  return spec;
+}
 
 GroupSummary Summarize(const std::string& planner, const std::vector<double>& sds,
                        const std::vector<const EpisodeOutcome*>& episodes, int horizon) {
@@ -119,7 +176,7 @@ Result<EvaluationResult> RunEvaluation(const EvaluationSpec& spec,
   const int total = groups * per_group;
   int threads =
       spec.threads > 0 ? spec.threads : static_cast<int>(std::thread::hardware_concurrency());
-  threads = std::clamp(threads, 1, std::max(1, total));
+  threads = std::max(threads, 1);
 
   EvaluationResult result;
   result.config = ToJson(spec.config);
@@ -128,6 +185,25 @@ Result<EvaluationResult> RunEvaluation(const EvaluationSpec& spec,
   result.threads = threads;
   result.episodes.resize(total);
 
+  // Jobs: one episode each, except for planners that carry state from one episode to
+  // the next, whose episodes of a fleet form one job run in order on one instance.
+  struct Job {
+    int group, first, count;
+  };
+  std::vector<Job> jobs, sequential;
+  for (int g = 0; g < groups; ++g) {
+    const int s = g / static_cast<int>(spec.planners.size());
+    const int p = g % static_cast<int>(spec.planners.size());
+    if (MakePlanner(spec.planners[p], scenarios[s].config())
+            .value()
+            ->CarriesStateAcrossEpisodes()) {
+      sequential.push_back({g, 0, per_group});
+    } else {
+      for (int k = 0; k < per_group; ++k) jobs.push_back({g, k, 1});
+    }
+  }
+  jobs.insert(jobs.begin(), sequential.begin(), sequential.end());  // longest first
+
   const auto start = std::chrono::steady_clock::now();
   std::atomic<int> next{0};
   std::mutex progress_mutex;
@@ -135,26 +211,28 @@ Result<EvaluationResult> RunEvaluation(const EvaluationSpec& spec,
   auto worker = [&]() {
     // Each thread keeps one Episode per fleet: its buffers are reused across episodes.
     std::vector<std::unique_ptr<Episode>> episodes(scenarios.size());
-    for (int job = next++; job < total; job = next++) {
-      const int group = job / per_group;
-      const int s = group / static_cast<int>(spec.planners.size());
-      const int p = group % static_cast<int>(spec.planners.size());
-      const uint64_t index = spec.first_episode + static_cast<uint64_t>(job % per_group);
-      if (!episodes[s]) {
-        episodes[s] = std::make_unique<Episode>(scenarios[s], index);
-      } else {
-        episodes[s]->Reset(index);
-      }
+    for (int j = next++; j < static_cast<int>(jobs.size()); j = next++) {
+      const Job& job = jobs[j];
+      const int s = job.group / static_cast<int>(spec.planners.size());
+      const int p = job.group % static_cast<int>(spec.planners.size());
       std::unique_ptr<Planner> planner =
           MakePlanner(spec.planners[p], scenarios[s].config()).take();
-      EpisodeOutcome outcome = RunOne(*episodes[s], *planner);
-      outcome.set = s;
-      outcome.planner = p;
-      outcome.episode = index;
-      result.episodes[job] = std::move(outcome);
-      std::lock_guard<std::mutex> lock(progress_mutex);
-      ++done;
-      if (progress) progress(done, total);
+      for (int k = job.first; k < job.first + job.count; ++k) {
+        const uint64_t index = spec.first_episode + static_cast<uint64_t>(k);
+        if (!episodes[s]) {
+          episodes[s] = std::make_unique<Episode>(scenarios[s], index);
+        } else {
+          episodes[s]->Reset(index);
+        }
+        EpisodeOutcome outcome = RunOne(*episodes[s], *planner);
+        outcome.set = s;
+        outcome.planner = p;
+        outcome.episode = index;
+        result.episodes[job.group * per_group + k] = std::move(outcome);
+        std::lock_guard<std::mutex> lock(progress_mutex);
+        ++done;
+        if (progress) progress(done, total);
+      }
     }
   };
   std::vector<std::thread> pool;

@@ -28,6 +28,14 @@ struct EvaluationSpec {
   int threads = 0;  // 0: every core
 };
 
+// The "evaluation" section of a suite file: {"sds_sets": [[sd, ...], ...], "planners":
+// [names], "episodes": N}; unknown keys are refused.
+Status ApplyEvaluationSection(const nlohmann::json& section, EvaluationSpec& spec);
+
+// A suite file: an environment config with an optional "evaluation" section
+// (configs/eval/paper-table4.json). The map is left to the caller.
+Result<EvaluationSpec> LoadEvaluationSuite(const std::string& path);
+
 // One episode of one planner on one fleet, step by step from step 0.
 struct EpisodeOutcome {
   int set = 0;

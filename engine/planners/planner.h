@@ -20,6 +20,9 @@ class Planner {
   virtual void Reset(const Episode& episode) = 0;
   // One action in 0..7 per agent; -1 for agents that are not active.
   virtual std::vector<int> Act(const Episode& episode) = 0;
+  // True when Reset keeps state from the previous episode (the reference's heuristics
+  // can): such a planner's episodes must run in order, on one instance.
+  virtual bool CarriesStateAcrossEpisodes() const { return false; }
 };
 
 // Full AMask for a planner that picks one action per agent: its pick scores 1 and the

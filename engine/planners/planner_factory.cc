@@ -10,7 +10,7 @@ std::vector<std::string> PlannerNames() { return {"random", "lawnmower", "pso"};
 
 Result<std::unique_ptr<Planner>> MakePlanner(const std::string& name,
                                              const EnvironmentConfig& config) {
-  if (name == "random") return std::unique_ptr<Planner>(new RandomWalker());
+  if (name == "random") return std::unique_ptr<Planner>(new RandomWalker(config.planners));
   if (name == "lawnmower") return std::unique_ptr<Planner>(new LawnMower());
   if (name == "pso") return std::unique_ptr<Planner>(new Pso(config.planners));
   std::string known;

@@ -28,7 +28,11 @@ QValues Pso::Scores(double v_row, double v_col) {
 }
 
 void Pso::Reset(const Episode& episode) {
-  particles_.assign(episode.agents().size(), Particle{});
+  std::vector<Particle> fresh(episode.agents().size());
+  if (config_.pso_carry_velocity && particles_.size() == fresh.size())
+    for (size_t i = 0; i < fresh.size(); ++i)
+      fresh[i].v[0] = particles_[i].v[0], fresh[i].v[1] = particles_[i].v[1];
+  particles_ = std::move(fresh);
   gbest_value_ = -1.0;
   rng_ = Rng::ForStream(episode.config().seed, episode.episode_index(), Stream::kPlanner);
 }

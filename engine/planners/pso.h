@@ -11,8 +11,8 @@
 // (row, col); exact alignment is +inf and v = 0 is NaN everywhere (the first unmasked
 // action then wins). The scores go through consensus AMask (no no-go-back).
 //
-// Deviation: v starts at 0 every episode (the paper-era code carried it over), so
-// episodes stay independent of their order.
+// v starts at 0 every episode unless config.planners.pso_carry_velocity keeps it from the
+// previous episode, as the paper-era code does.
 #pragma once
 
 #include <array>
@@ -29,6 +29,7 @@ class Pso : public Planner {
   std::string name() const override { return "pso"; }
   void Reset(const Episode& episode) override;
   std::vector<int> Act(const Episode& episode) override;
+  bool CarriesStateAcrossEpisodes() const override { return config_.pso_carry_velocity; }
 
   struct Particle {
     double v[2] = {0.0, 0.0};  // (row, col) cells per step

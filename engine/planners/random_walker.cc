@@ -6,11 +6,10 @@ namespace lakewatch {
 
 void RandomWalker::Reset(const Episode& episode) {
   const int n = static_cast<int>(episode.agents().size());
-  direction_.assign(n, -1);
+  if (!carry_ || static_cast<int>(direction_.size()) != n) direction_.assign(n, -1);
   rngs_.clear();
   for (int i = 0; i < n; ++i) {
-    const uint64_t sub =
-        episode.config().planners.random_walker_shared_seed ? 0 : static_cast<uint64_t>(i);
+    const uint64_t sub = shared_seed_ ? 0 : static_cast<uint64_t>(i);
     rngs_.push_back(
         Rng::ForStream(episode.config().seed, episode.episode_index(), Stream::kPlanner, sub));
   }

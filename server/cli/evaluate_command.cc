@@ -1,5 +1,8 @@
 #include "cli/evaluate_command.h"
 
+#include <unistd.h>
+
+#include <iostream>
 #include <sstream>
 
 #include "cli/environment_flags.h"
@@ -18,43 +21,6 @@ std::vector<std::string> SplitCommas(const std::string& text) {
   std::string item;
   while (std::getline(ss, item, ',')) out.push_back(item);
   return out;
-}
-
-// The "evaluation" section of a suite file: {"sds_sets", "planners", "episodes"}.
-Status ApplyEvaluationSection(const nlohmann::json& j, EvaluationSpec& spec) {
-  for (auto it = j.begin(); it != j.end(); ++it) {
-    const std::string& key = it.key();
-    const nlohmann::json& v = it.value();
-    if (key == "sds_sets") {
-      if (!v.is_array() || v.empty())
-        return Status::Error("evaluation.sds_sets: expected [[sd, ...], ...]");
-      spec.sd_sets.clear();
-      for (const nlohmann::json& set : v) {
-        if (!set.is_array() || set.empty())
-          return Status::Error("evaluation.sds_sets: expected [[sd, ...], ...]");
-        std::vector<double> sds;
-        for (const nlohmann::json& x : set) {
-          if (!x.is_number()) return Status::Error("evaluation.sds_sets: expected numbers");
-          sds.push_back(x.get<double>());
-        }
-        spec.sd_sets.push_back(sds);
-      }
-    } else if (key == "planners") {
-      if (!v.is_array()) return Status::Error("evaluation.planners: expected an array of names");
-      spec.planners.clear();
-      for (const nlohmann::json& x : v) {
-        if (!x.is_string()) return Status::Error("evaluation.planners: expected names");
-        spec.planners.push_back(x.get<std::string>());
-      }
-    } else if (key == "episodes") {
-      if (!v.is_number_integer() || v.get<int64_t>() < 1 || v.get<int64_t>() > 1000000)
-        return Status::Error("evaluation.episodes: expected an integer in [1, 1000000]");
-      spec.episodes = v.get<int>();
-    } else if (key != "$comment") {
-      return Status::Error("evaluation." + key + ": unknown key");
-    }
-  }
-  return Status::Ok();
 }
 
 }  // namespace
@@ -120,7 +86,8 @@ int EvaluateCommand(int argc, const char* const* argv, std::ostream& out, std::o
   if (!threads.ok()) return fail(threads.message());
   spec.threads = static_cast<int>(threads.value());
 
-  ProgressBar bar("evaluate", "episodes", !flags.Switch("quiet"));
+  const bool terminal = &err == &std::cerr && ::isatty(STDERR_FILENO) != 0;
+  ProgressBar bar(err, terminal, "evaluate", "episodes", !flags.Switch("quiet"));
   Result<EvaluationResult> result =
       RunEvaluation(spec, [&](int done, int total) { bar.Update(done, total); });
   bar.Finish();

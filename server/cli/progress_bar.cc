@@ -1,14 +1,16 @@
 #include "cli/progress_bar.h"
 
-#include <unistd.h>
+#include <cstdio>
 
 namespace lakewatch {
 
-ProgressBar::ProgressBar(std::string what, std::string unit, bool enabled)
-    : what_(std::move(what)),
+ProgressBar::ProgressBar(std::ostream& out, bool terminal, std::string what, std::string unit,
+                         bool enabled)
+    : out_(out),
+      what_(std::move(what)),
       unit_(std::move(unit)),
       enabled_(enabled),
-      tty_(::isatty(STDERR_FILENO) != 0),
+      tty_(terminal),
       start_(std::chrono::steady_clock::now()),
       last_draw_(start_) {}
 
@@ -30,14 +32,16 @@ void ProgressBar::Update(int done, int total) {
   const int filled = done * kWidth / total;
   std::string bar(filled, '#');
   bar.resize(kWidth, '.');
-  std::fprintf(stderr, "%s%s [%s] %d/%d %s, %.1f/s, ETA %.0f s%s", tty_ ? "\r" : "", what_.c_str(),
-               bar.c_str(), done, total, unit_.c_str(), rate, eta, tty_ ? "\033[K" : "\n");
-  std::fflush(stderr);
+  char line[256];
+  std::snprintf(line, sizeof line, "%s%s [%s] %d/%d %s, %.1f/s, ETA %.0f s%s", tty_ ? "\r" : "",
+                what_.c_str(), bar.c_str(), done, total, unit_.c_str(), rate, eta,
+                tty_ ? "\033[K" : "\n");
+  out_ << line << std::flush;
   drawn_ = true;
 }
 
 void ProgressBar::Finish() {
-  if (enabled_ && tty_ && drawn_) std::fprintf(stderr, "\n");
+  if (enabled_ && tty_ && drawn_) out_ << "\n" << std::flush;
 }
 
 }  // namespace lakewatch

@@ -4,18 +4,20 @@
 #pragma once
 
 #include <chrono>
-#include <cstdio>
+#include <ostream>
 #include <string>
 
 namespace lakewatch {
 
 class ProgressBar {
  public:
-  ProgressBar(std::string what, std::string unit, bool enabled);
+  // `terminal`: `out` is a terminal (redraw in place) rather than a log or pipe.
+  ProgressBar(std::ostream& out, bool terminal, std::string what, std::string unit, bool enabled);
   void Update(int done, int total);
   void Finish();
 
  private:
+  std::ostream& out_;
   std::string what_, unit_;
   bool enabled_, tty_;
   std::chrono::steady_clock::time_point start_, last_draw_;

@@ -200,7 +200,7 @@ TEST(Episode, DeterminismGoldenFingerprint) {
   // Between 36 (all diagonal) and 51 (all straight) steps, plus step 0.
   EXPECT_GE(a.steps.size(), 37u);
   EXPECT_LE(a.steps.size(), 52u);
-  EXPECT_EQ(Fingerprint(a), 0xc4e9069928caa565ULL) << std::hex << Fingerprint(a);
+  EXPECT_EQ(Fingerprint(a), 0x179d241146a0622fULL) << std::hex << Fingerprint(a);
 }
 
 }  // namespace

@@ -19,6 +19,8 @@ EnvironmentConfig PaperEra() {
   c.fleet.collisions_within_fleet = false;
   c.fleet.max_collisions = 1000;
   c.planners.random_walker_shared_seed = true;
+  c.planners.random_walker_carry_direction = true;
+  c.planners.pso_carry_velocity = true;
   return c;
 }
 
@@ -33,9 +35,17 @@ EvaluationSpec SmallSpec(int threads) {
   return spec;
 }
 
-TEST(Evaluation, ResultsDoNotDependOnTheThreadCount) {
-  const EvaluationResult one = RunEvaluation(SmallSpec(1)).take();
-  const EvaluationResult two = RunEvaluation(SmallSpec(2)).take();
+// With and without planners that carry state from one episode to the next.
+class ThreadCount : public ::testing::TestWithParam<bool> {};
+
+TEST_P(ThreadCount, ResultsDoNotDependOnIt) {
+  EvaluationSpec spec1 = SmallSpec(1), spec2 = SmallSpec(2);
+  for (EvaluationSpec* spec : {&spec1, &spec2}) {
+    spec->config.planners.random_walker_carry_direction = GetParam();
+    spec->config.planners.pso_carry_velocity = GetParam();
+  }
+  const EvaluationResult one = RunEvaluation(spec1).take();
+  const EvaluationResult two = RunEvaluation(spec2).take();
   ASSERT_EQ(one.episodes.size(), 2u * 3u * 3u);
   ASSERT_EQ(one.episodes.size(), two.episodes.size());
   for (size_t i = 0; i < one.episodes.size(); ++i) {
@@ -55,6 +65,25 @@ TEST(Evaluation, ResultsDoNotDependOnTheThreadCount) {
       EXPECT_EQ(m.mean, two.groups[g].metrics.at(name).mean) << name;
       EXPECT_EQ(m.ci95, two.groups[g].metrics.at(name).ci95) << name;
     }
+}
+INSTANTIATE_TEST_SUITE_P(CarryState, ThreadCount, ::testing::Bool());
+
+TEST(Evaluation, CarriedStateChangesOnlyLaterEpisodes) {
+  EvaluationSpec fresh = SmallSpec(2), carried = SmallSpec(2);
+  fresh.config.planners.pso_carry_velocity = false;
+  fresh.config.planners.random_walker_carry_direction = false;
+  const EvaluationResult a = RunEvaluation(fresh).take(), b = RunEvaluation(carried).take();
+  for (size_t i = 0; i < a.episodes.size(); ++i) {
+    if (a.planners[a.episodes[i].planner] == "lawnmower") continue;  // carries nothing
+    // The first episode starts from the same (empty) state either way.
+    if (a.episodes[i].episode == 0) {
+      EXPECT_TRUE(a.episodes[i].metrics == b.episodes[i].metrics) << i;
+    }
+  }
+  bool any_differs = false;
+  for (size_t i = 0; i < a.episodes.size(); ++i)
+    any_differs |= a.episodes[i].metrics.back().rmse != b.episodes[i].metrics.back().rmse;
+  EXPECT_TRUE(any_differs);
 }
 
 TEST(Evaluation, EveryPlannerSeesTheSameGroundTruthsAndDeployments) {
@@ -109,6 +138,19 @@ TEST(Evaluation, CsvHasOneRowPerStep) {
   EXPECT_EQ(csv.rfind("planner,sds,episode,step,", 0), 0u);
 }
 
+TEST(Evaluation, FullActionMaskKeepsTheLawnMowerOffLand) {
+  EvaluationSpec spec = SmallSpec(2);
+  spec.sd_sets = {{0.007, 0.020, 0.056, 0.091}};
+  spec.planners = {"lawnmower"};
+  spec.episodes = 10;
+  // As the reference: no mask, so it drives into land at corners (spec §10: 2.9 per episode).
+  const double raw = RunEvaluation(spec).take().groups[0].land_collisions_mean;
+  EXPECT_GT(raw, 1.0);
+  EXPECT_LT(raw, 5.0);
+  spec.config.fleet.full_action_mask = true;
+  EXPECT_EQ(RunEvaluation(spec).take().groups[0].land_collisions_mean, 0.0);
+}
+
 TEST(Evaluation, BadSpecsAreRefusedUpFront) {
   EvaluationSpec spec = SmallSpec(1);
   spec.planners = {"random", "oracle"};
@@ -116,6 +158,26 @@ TEST(Evaluation, BadSpecsAreRefusedUpFront) {
   spec = SmallSpec(1);
   spec.sd_sets = {{0.1, 0.2}, {0.1, 0.9}};
   EXPECT_EQ(RunEvaluation(spec).message().rfind("fleet 2: fleet.sensor_sds[1]", 0), 0u);
+}
+
+TEST(Evaluation, ShippedTable4SuiteHoldsThePaperEraSettings) {
+  Result<EvaluationSpec> suite =
+      LoadEvaluationSuite(std::string(LAKEWATCH_SOURCE_DIR) + "/configs/eval/paper-table4.json");
+  ASSERT_TRUE(suite.ok()) << suite.message();
+  const EvaluationSpec& s = suite.value();
+  EXPECT_EQ(s.sd_sets.size(), 3u);
+  EXPECT_EQ(s.sd_sets[1], (std::vector<double>{0.213, 0.381, 0.130, 0.197}));
+  EXPECT_EQ(s.planners, (std::vector<std::string>{"random", "lawnmower", "pso"}));
+  EXPECT_EQ(s.episodes, 100);
+  EXPECT_EQ(s.config.seed, 3u);
+  EXPECT_EQ(s.config.fleet.deployment, Deployment::kFixed);
+  EXPECT_FALSE(s.config.fleet.collisions_within_fleet);
+  EXPECT_EQ(s.config.fleet.max_collisions, 1000);
+  EXPECT_TRUE(s.config.planners.random_walker_shared_seed);
+  EXPECT_EQ(s.config.planners.pso_velocity, PsoVelocity::kPaper);
+  EvaluationSpec spec;
+  EXPECT_EQ(ApplyEvaluationSection(nlohmann::json::parse(R"({"episodez": 3})"), spec).message(),
+            "evaluation.episodez: unknown key");
 }
 
 // A smaller version of the Table 4 comparison (the full one is in the README): on the

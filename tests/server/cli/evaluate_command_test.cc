@@ -1,0 +1,84 @@
+#include "cli/evaluate_command.h"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+namespace lakewatch {
+namespace {
+
+struct CommandRun {
+  int code;
+  std::string out, err;
+};
+
+CommandRun Evaluate(std::vector<const char*> args) {
+  args.insert(args.begin(), {"lakewatch", "evaluate"});
+  std::ostringstream out, err;
+  const int code = EvaluateCommand(static_cast<int>(args.size()), args.data(), out, err);
+  return {code, out.str(), err.str()};
+}
+
+std::string TempPath(const std::string& name) {
+  return (std::filesystem::temp_directory_path() /
+          ("lakewatch_eval_" + std::to_string(::getpid()) + "_" + name))
+      .string();
+}
+
+TEST(EvaluateCommand, TwoFleetsTwoPlannersTableJsonAndCsv) {
+  const std::string json = TempPath("r.json"), csv = TempPath("r.csv");
+  const CommandRun r = Evaluate({"--sds", "0.007,0.020,0.056,0.091", "--sds", "0.2,0.3",
+                                 "--planners", "random,lawnmower", "--episodes", "2", "--json",
+                                 json.c_str(), "--csv", csv.c_str(), "--quiet"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(r.err.empty()) << r.err;  // --quiet: no progress bar
+  EXPECT_NE(r.out.find("| Agents | Planner | RMSE 33%"), std::string::npos);
+  EXPECT_NE(r.out.find("| [0.200, 0.300] | lawnmower |"), std::string::npos) << r.out;
+  std::ifstream in(json);
+  const nlohmann::json j = nlohmann::json::parse(in);
+  EXPECT_EQ(j["results"].size(), 4u);
+  EXPECT_EQ(j["results"][3]["planner"], "lawnmower");
+  std::ifstream c(csv);
+  std::string header;
+  std::getline(c, header);
+  EXPECT_EQ(header,
+            "planner,sds,episode,step,active,rmse,wrmse_peaks,mse,wmse_peaks,r2,mean_reward");
+  std::filesystem::remove(json);
+  std::filesystem::remove(csv);
+}
+
+TEST(EvaluateCommand, ProgressGoesToStderr) {
+  const CommandRun r = Evaluate({"--planners", "random", "--episodes", "2"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("evaluate ["), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("2/2 episodes"), std::string::npos) << r.err;
+}
+
+TEST(EvaluateCommand, BadInputNamesWhatWasWrong) {
+  const std::string suite = TempPath("suite.json");
+  std::ofstream(suite) << R"({"evaluation": {"planners": ["random"], "episode": 3}})";
+  struct Case {
+    std::vector<const char*> args;
+    std::string needle;
+  };
+  const Case cases[] = {
+      {{"--planners", "random,psychic"}, "planner \"psychic\": unknown"},
+      {{"--episodes", "0"}, "--episodes: 0 is outside"},
+      {{"--sds", "0.1,x"}, "--sds: \"x\" is not a number"},
+      {{"--threads", "-2"}, "--threads: -2 is outside"},
+      {{"--config", suite.c_str()}, "evaluation.episode: unknown key"},
+  };
+  for (const Case& c : cases) {
+    const CommandRun r = Evaluate(c.args);
+    EXPECT_EQ(r.code, 2) << c.needle;
+    EXPECT_NE(r.err.find(c.needle), std::string::npos) << r.err;
+  }
+  std::filesystem::remove(suite);
+}
+
+}  // namespace
+}  // namespace lakewatch
