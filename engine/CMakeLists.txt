@@ -44,3 +44,17 @@ add_library(lakewatch_evaluation STATIC
 )
 target_include_directories(lakewatch_evaluation PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(lakewatch_evaluation PUBLIC lakewatch_planners lakewatch_core Threads::Threads)
+
+# Reinforcement learning: the only library that includes torch (only in its .cc files).
+find_package(Torch REQUIRED)
+add_library(lakewatch_rl STATIC
+  rl/ddqn_learner.cc
+  rl/ddqn_planner.cc
+  rl/ddqn_trainer.cc
+  rl/q_network.cc
+  rl/replay_buffer.cc
+)
+target_include_directories(lakewatch_rl PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+# torch's headers as system headers: their warnings are not ours to fix.
+target_include_directories(lakewatch_rl SYSTEM PRIVATE ${TORCH_INCLUDE_DIRS})
+target_link_libraries(lakewatch_rl PUBLIC lakewatch_planners lakewatch_core PRIVATE ${TORCH_LIBRARIES})

@@ -5,9 +5,11 @@ add_library(lakewatch_cli STATIC
   cli/evaluate_command.cc
   cli/mission_command.cc
   cli/progress_bar.cc
+  cli/train_command.cc
 )
 target_include_directories(lakewatch_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(lakewatch_cli PUBLIC lakewatch_evaluation lakewatch_planners lakewatch_core)
+target_link_libraries(lakewatch_cli PUBLIC lakewatch_evaluation lakewatch_rl lakewatch_planners
+                      lakewatch_core)
 target_compile_definitions(lakewatch_cli PRIVATE
   LAKEWATCH_VERSION="${PROJECT_VERSION}")
 

@@ -19,6 +19,9 @@ add_executable(lakewatch_tests
   engine/core/sensor_test.cc
   engine/evaluation/evaluation_test.cc
   engine/planners/lawn_mower_test.cc
+  engine/rl/ddqn_learner_test.cc
+  engine/rl/ddqn_trainer_test.cc
+  engine/rl/replay_buffer_test.cc
   engine/planners/pso_test.cc
   engine/planners/random_walker_test.cc
   server/cli/evaluate_command_test.cc
@@ -26,7 +29,8 @@ add_executable(lakewatch_tests
   server/cli/mission_command_test.cc
 )
 target_include_directories(lakewatch_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(lakewatch_tests PRIVATE lakewatch_cli lakewatch_evaluation lakewatch_planners lakewatch_core
+target_link_libraries(lakewatch_tests PRIVATE lakewatch_cli lakewatch_evaluation lakewatch_rl
+                      lakewatch_planners lakewatch_core
                       GTest::gtest_main Threads::Threads)
 # The reference grids are test fixtures, read in place (never copied into the repo).
 get_filename_component(LAKEWATCH_SHARED_DIR "${CMAKE_SOURCE_DIR}/../shared" ABSOLUTE)

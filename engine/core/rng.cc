@@ -1,6 +1,7 @@
 #include "core/rng.h"
 
 #include <cmath>
+#include <cstring>
 
 #include "core/status.h"
 
@@ -71,6 +72,19 @@ double Rng::Normal() {
   spare_normal_ = v * f;
   has_spare_normal_ = true;
   return u * f;
+}
+
+std::vector<uint64_t> Rng::State() const {
+  uint64_t spare;
+  std::memcpy(&spare, &spare_normal_, sizeof spare);
+  return {s_[0], s_[1], s_[2], s_[3], has_spare_normal_ ? 1u : 0u, spare};
+}
+
+void Rng::Restore(const std::vector<uint64_t>& state) {
+  LW_CHECK(state.size() == 6);
+  for (int i = 0; i < 4; ++i) s_[i] = state[i];
+  has_spare_normal_ = state[4] != 0;
+  std::memcpy(&spare_normal_, &state[5], sizeof spare_normal_);
 }
 
 std::vector<int> Rng::Permutation(int n) {

@@ -39,6 +39,10 @@ class Rng {
   // A uniformly random permutation of 0..n-1 (Fisher-Yates).
   std::vector<int> Permutation(int n);
 
+  // The whole state, for checkpoints: restoring it continues the same sequence.
+  std::vector<uint64_t> State() const;
+  void Restore(const std::vector<uint64_t>& state);
+
  private:
   uint64_t s_[4];
   bool has_spare_normal_ = false;

@@ -5,6 +5,7 @@
 
 #include "cli/evaluate_command.h"
 #include "cli/mission_command.h"
+#include "cli/train_command.h"
 
 namespace {
 constexpr const char* kUsage =
@@ -16,6 +17,7 @@ constexpr const char* kUsage =
     "commands:\n"
     "  mission   run one episode and print its per-step metrics\n"
     "  evaluate  compare planners over many episodes (the paper's Table 4)\n"
+    "  train     train the Double DQN (resumable)\n"
     "  version   print the version\n"
     "  help      show this help\n"
     "\n"
@@ -31,6 +33,7 @@ int main(int argc, char** argv) {
   const std::string command = argv[1];
   if (command == "mission") return lakewatch::MissionCommand(argc, argv, std::cout, std::cerr);
   if (command == "evaluate") return lakewatch::EvaluateCommand(argc, argv, std::cout, std::cerr);
+  if (command == "train") return lakewatch::TrainCommand(argc, argv, std::cout, std::cerr);
   if (command == "version" || command == "--version") {
     std::cout << "lakewatch " << LAKEWATCH_VERSION << "\n";
     return 0;

@@ -1,0 +1,299 @@
+// The only translation unit with torch in it (compile cost: toolchain notes).
+#include "rl/ddqn_learner.h"
+
+#include <malloc.h>
+#include <torch/torch.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+#include "core/atomic_file.h"
+
+namespace lakewatch {
+
+namespace {
+
+struct DuelingQNetworkImpl : torch::nn::Module {
+  DuelingQNetworkImpl(const QNetworkSpec& spec) {
+    const int stride = spec.architecture == "paper" ? 1 : 2;
+    const int c1 = spec.architecture == "paper" ? 64 : 16;
+    auto conv = [&](int in, int out) {
+      return torch::nn::Conv2d(torch::nn::Conv2dOptions(in, out, 3).stride(stride));
+    };
+    conv1 = register_module("conv1", conv(kObservationChannels, c1));
+    conv2 = register_module("conv2", conv(c1, 32));
+    conv3 = register_module("conv3", conv(32, 16));
+    features = register_module("features", torch::nn::Linear(spec.feature_count(), 1024));
+    pre = register_module("pre", torch::nn::Linear(1024, 255));
+    fc1 = register_module("fc1", torch::nn::Linear(256, 256));
+    fc2 = register_module("fc2", torch::nn::Linear(256, 256));
+    advantage1 = register_module("advantage1", torch::nn::Linear(256, 64));
+    advantage2 = register_module("advantage2", torch::nn::Linear(64, kActionCount));
+    value1 = register_module("value1", torch::nn::Linear(256, 64));
+    value2 = register_module("value2", torch::nn::Linear(64, 1));
+  }
+
+  // x: [B, 5, H, W], sd: [B, 1] -> Q: [B, 8]
+  torch::Tensor forward(torch::Tensor x, torch::Tensor sd) {
+    x = torch::relu(conv1(x));
+    x = torch::relu(conv2(x));
+    x = torch::relu(conv3(x));
+    x = features(x.flatten(1));  // no activation (spec §8)
+    x = torch::relu(pre(x));     // 255 ...
+    x = torch::cat({x, sd}, 1);  // ... + the observer's SD = 256
+    x = torch::relu(fc2(torch::relu(fc1(x))));
+    const torch::Tensor a = advantage2(torch::relu(advantage1(x)));
+    const torch::Tensor v = value2(torch::relu(value1(x)));
+    return v + a - a.mean(1, true);  // Eq. 16
+  }
+
+  torch::nn::Conv2d conv1{nullptr}, conv2{nullptr}, conv3{nullptr};
+  torch::nn::Linear features{nullptr}, pre{nullptr}, fc1{nullptr}, fc2{nullptr};
+  torch::nn::Linear advantage1{nullptr}, advantage2{nullptr}, value1{nullptr}, value2{nullptr};
+};
+TORCH_MODULE(DuelingQNetwork);
+
+// The reference's corrupted o': floor(q * 65535) of the already-quantized
+// q = floor(x * 65535), wrapped to uint16: (65536 - q) mod 65536, decoded / 65535.
+float Corrupt(float x) {
+  const uint32_t q = static_cast<uint32_t>(std::floor(std::clamp(x, 0.0f, 1.0f) * 65535.0f));
+  const uint32_t wrapped = (q * 65535u) & 0xFFFFu;
+  return static_cast<float>(wrapped / 65535.0);
+}
+
+std::string Record(const QNetworkSpec& spec) {
+  return "lakewatch-ddqn v1 architecture=" + spec.architecture +
+         " rows=" + std::to_string(spec.rows) + " cols=" + std::to_string(spec.cols);
+}
+
+}  // namespace
+
+// OpenBLAS (behind Debian's libtorch, through libblas.so.3) runs its own thread pool;
+// two threads on two busy cores were up to 20x slower than one (toolchain notes).
+extern "C" void openblas_set_num_threads(int) __attribute__((weak));
+
+void ConfigureTorchForCpu() {
+  if (openblas_set_num_threads) openblas_set_num_threads(1);
+  // Fresh pages for every large tensor cost ~180 ms per 66 MB here: keep freed memory.
+  mallopt(M_MMAP_MAX, 0);
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);
+  torch::set_num_threads(1);
+}
+
+struct DdqnLearner::Impl {
+  DuelingQNetwork online{nullptr}, target{nullptr};
+  std::unique_ptr<torch::optim::Adam> optimizer;
+  std::vector<float> buffer;  // decoded observations, reused
+
+  torch::Tensor Decode(const GridMap& map, const std::vector<const CompactObservation*>& obs,
+                       bool corrupt) {
+    const int hw = map.size();
+    const size_t per = static_cast<size_t>(kObservationChannels) * hw;
+    buffer.resize(obs.size() * per);
+    for (size_t i = 0; i < obs.size(); ++i) {
+      float* out = buffer.data() + i * per;
+      Decompress(map, *obs[i], out);
+      if (corrupt)
+        for (size_t k = 0; k < per; ++k) out[k] = Corrupt(out[k]);
+    }
+    return torch::from_blob(
+               buffer.data(),
+               {static_cast<int64_t>(obs.size()), kObservationChannels, map.rows(), map.cols()},
+               torch::kFloat32)
+        .clone();
+  }
+};
+
+DdqnLearner::DdqnLearner(const LearnerConfig& config, const GridMap& map)
+    : config_(config), map_(map), impl_(std::make_unique<Impl>()) {}
+
+DdqnLearner::~DdqnLearner() = default;
+
+Result<std::unique_ptr<DdqnLearner>> DdqnLearner::Create(const LearnerConfig& config,
+                                                         const GridMap& map) {
+  LearnerConfig c = config;
+  c.network.rows = map.rows();
+  c.network.cols = map.cols();
+  Status st = c.network.Validate();
+  if (!st.ok()) return st;
+  torch::manual_seed(c.seed);
+  std::unique_ptr<DdqnLearner> learner(new DdqnLearner(c, map));
+  Impl& impl = *learner->impl_;
+  impl.online = DuelingQNetwork(c.network);
+  impl.target = DuelingQNetwork(c.network);
+  // The target starts as a copy of the online network (Algorithm 1, line 3).
+  {
+    torch::NoGradGuard no_grad;
+    auto src = impl.online->parameters();
+    auto dst = impl.target->parameters();
+    for (size_t i = 0; i < src.size(); ++i) dst[i].copy_(src[i]);
+  }
+  impl.optimizer = std::make_unique<torch::optim::Adam>(impl.online->parameters(),
+                                                        torch::optim::AdamOptions(c.learning_rate));
+  return learner;
+}
+
+std::vector<QValues> DdqnLearner::Q(const std::vector<const Observation*>& observations) {
+  std::vector<CompactObservation> compact;
+  compact.reserve(observations.size());
+  for (const Observation* o : observations) compact.push_back(Compress(map_, *o));
+  std::vector<const CompactObservation*> ptrs;
+  for (const CompactObservation& c : compact) ptrs.push_back(&c);
+  return Q(ptrs);
+}
+
+std::vector<QValues> DdqnLearner::Q(const std::vector<const CompactObservation*>& observations) {
+  torch::NoGradGuard no_grad;
+  const torch::Tensor x = impl_->Decode(map_, observations, false);
+  std::vector<float> sds;
+  for (const CompactObservation* o : observations) sds.push_back(o->sd);
+  const torch::Tensor sd =
+      torch::from_blob(sds.data(), {static_cast<int64_t>(sds.size()), 1}, torch::kFloat32).clone();
+  const torch::Tensor q = impl_->online->forward(x, sd).contiguous();
+  std::vector<QValues> out(observations.size());
+  const float* p = q.data_ptr<float>();
+  for (size_t i = 0; i < out.size(); ++i)
+    for (int a = 0; a < kActionCount; ++a) out[i][a] = p[i * kActionCount + a];
+  return out;
+}
+
+std::vector<QValues> DdqnLearner::TargetQ(
+    const std::vector<const CompactObservation*>& observations) {
+  torch::NoGradGuard no_grad;
+  const torch::Tensor x = impl_->Decode(map_, observations, false);
+  std::vector<float> sds;
+  for (const CompactObservation* o : observations) sds.push_back(o->sd);
+  const torch::Tensor sd =
+      torch::from_blob(sds.data(), {static_cast<int64_t>(sds.size()), 1}, torch::kFloat32).clone();
+  const torch::Tensor q = impl_->target->forward(x, sd).contiguous();
+  std::vector<QValues> out(observations.size());
+  const float* p = q.data_ptr<float>();
+  for (size_t i = 0; i < out.size(); ++i)
+    for (int a = 0; a < kActionCount; ++a) out[i][a] = p[i * kActionCount + a];
+  return out;
+}
+
+std::vector<double> DdqnLearner::Targets(const std::vector<Transition>& batch) {
+  std::vector<double> w(batch.size(), 1.0);
+  return Update(batch, w, /*learn=*/false).td_errors;
+}
+
+DdqnLearner::UpdateResult DdqnLearner::Update(const std::vector<Transition>& batch,
+                                              const std::vector<double>& weights) {
+  return Update(batch, weights, /*learn=*/true);
+}
+
+DdqnLearner::UpdateResult DdqnLearner::Update(const std::vector<Transition>& batch,
+                                              const std::vector<double>& weights, bool learn) {
+  LW_CHECK(!batch.empty() && batch.size() == weights.size());
+  const int64_t b = static_cast<int64_t>(batch.size());
+  std::vector<const CompactObservation*> obs, next;
+  std::vector<float> sds, rewards, dones, w;
+  std::vector<int64_t> actions;
+  for (size_t i = 0; i < batch.size(); ++i) {
+    obs.push_back(&batch[i].observation);
+    // The corrupted variant builds o' from o, as the reference's bug does.
+    next.push_back(config_.next_state == NextStateStorage::kCorrupted ? &batch[i].observation
+                                                                      : &batch[i].next_observation);
+    sds.push_back(batch[i].observation.sd);  // the same SD is fed for o and o'
+    rewards.push_back(batch[i].reward);
+    dones.push_back(batch[i].done ? 1.0f : 0.0f);
+    actions.push_back(batch[i].action);
+    w.push_back(static_cast<float>(weights[i]));
+  }
+  const torch::Tensor x = impl_->Decode(map_, obs, false);
+  const torch::Tensor x_next =
+      impl_->Decode(map_, next, config_.next_state == NextStateStorage::kCorrupted);
+  auto tensor = [b](std::vector<float>& v) {
+    return torch::from_blob(v.data(), {b}, torch::kFloat32).clone();
+  };
+  const torch::Tensor sd = tensor(sds).unsqueeze(1);
+  const torch::Tensor r = tensor(rewards), done = tensor(dones), iw = tensor(w);
+  const torch::Tensor a = torch::from_blob(actions.data(), {b, 1}, torch::kInt64).clone();
+
+  torch::Tensor y;
+  {
+    torch::NoGradGuard no_grad;
+    const torch::Tensor best = impl_->online->forward(x_next, sd).argmax(1, true);
+    const torch::Tensor q_next = impl_->target->forward(x_next, sd).gather(1, best).squeeze(1);
+    y = r + config_.gamma * (1.0f - done) * q_next;
+  }
+  if (!learn) {
+    // Targets only: return y itself in td_errors.
+    UpdateResult out;
+    const torch::Tensor y_c = y.contiguous();
+    out.td_errors.assign(y_c.data_ptr<float>(), y_c.data_ptr<float>() + b);
+    return out;
+  }
+  const torch::Tensor q = impl_->online->forward(x, sd).gather(1, a).squeeze(1);
+  const torch::Tensor td = y - q;
+  const torch::Tensor loss = (iw * td.pow(2)).mean();
+  impl_->optimizer->zero_grad();
+  loss.backward();
+  impl_->optimizer->step();
+  if (config_.target_update == TargetUpdate::kPolyak) {
+    torch::NoGradGuard no_grad;
+    auto src = impl_->online->parameters();
+    auto dst = impl_->target->parameters();
+    for (size_t i = 0; i < src.size(); ++i)
+      dst[i].mul_(1.0 - config_.tau).add_(src[i], config_.tau);
+  }
+  UpdateResult out;
+  out.loss = loss.item<double>();
+  const torch::Tensor td_c = td.detach().contiguous();
+  const float* p = td_c.data_ptr<float>();
+  out.td_errors.assign(p, p + b);
+  return out;
+}
+
+int64_t DdqnLearner::parameter_count() const {
+  int64_t n = 0;
+  for (const torch::Tensor& p : impl_->online->parameters()) n += p.numel();
+  return n;
+}
+
+Status DdqnLearner::Save(const std::string& path) const {
+  std::ostringstream blob;
+  {
+    torch::serialize::OutputArchive archive;
+    impl_->online->save(archive);
+    torch::serialize::OutputArchive target;
+    impl_->target->save(target);
+    archive.write("target", target);
+    torch::serialize::OutputArchive optimizer;
+    impl_->optimizer->save(optimizer);
+    archive.write("optimizer", optimizer);
+    archive.save_to(blob);
+  }
+  return WriteFileAtomically(path, Record(config_.network) + "\n" + blob.str());
+}
+
+Status DdqnLearner::Load(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return Status::Error(path + ": cannot open policy file");
+  std::string header;
+  std::getline(in, header);
+  if (header.rfind("lakewatch-ddqn ", 0) != 0)
+    return Status::Error(path + ": not a Lakewatch policy file");
+  const std::string expected = Record(config_.network);
+  if (header != expected)
+    return Status::Error(path + ": policy was made for \"" + header.substr(15) +
+                         "\" but this run needs \"" + expected.substr(15) + "\"");
+  std::stringstream rest;
+  rest << in.rdbuf();
+  try {
+    torch::serialize::InputArchive archive;
+    archive.load_from(rest);
+    impl_->online->load(archive);
+    torch::serialize::InputArchive target;
+    if (archive.try_read("target", target)) impl_->target->load(target);
+    torch::serialize::InputArchive optimizer;
+    if (archive.try_read("optimizer", optimizer)) impl_->optimizer->load(optimizer);
+  } catch (const c10::Error& e) {
+    return Status::Error(path + ": cannot read the network: " + e.what_without_backtrace());
+  }
+  return Status::Ok();
+}
+
+}  // namespace lakewatch

@@ -1,0 +1,79 @@
+// The Double DQN learner (paper §IV-B, Eqs. 7-8, Algorithm 1; spec §9): an online
+// and a target Dueling Q network, Adam, and the update on a prioritized batch
+//   a*  = argmax_a Q_online(o', a)
+//   y   = r + gamma (1 - done) Q_target(o', a*)
+//   L   = mean_i w_i (y_i - Q_online(o_i, a_i))^2           (w: importance weights)
+//   target <- tau online + (1 - tau) target                  (Polyak, tau = 1e-3)
+// The reference's two bugs are options, off by default: target_update = none (its
+// soft update blends the target with itself) and next_state = corrupted (its
+// stored o' is the uint16 overflow of the quantized o: about 1 - o where o > 0).
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/grid_map.h"
+#include "core/observation.h"
+#include "rl/q_network.h"
+#include "rl/replay_buffer.h"
+
+namespace lakewatch {
+
+enum class TargetUpdate { kPolyak, kNone };
+enum class NextStateStorage { kTrue, kCorrupted };
+
+// Process-wide settings that make libtorch fast on this kind of machine (toolchain
+// notes): one intra-op thread, and no mmap/munmap churn for large tensors.
+void ConfigureTorchForCpu();
+
+struct LearnerConfig {
+  QNetworkSpec network;
+  double learning_rate = 1e-4;  // Adam, no weight decay, no clipping (Table 2)
+  double gamma = 0.99;
+  double tau = 1e-3;
+  TargetUpdate target_update = TargetUpdate::kPolyak;
+  NextStateStorage next_state = NextStateStorage::kTrue;
+  uint64_t seed = 0;  // torch's generator, for the initial weights
+};
+
+class DdqnLearner {
+ public:
+  static Result<std::unique_ptr<DdqnLearner>> Create(const LearnerConfig& config,
+                                                     const GridMap& map);
+  ~DdqnLearner();
+
+  // Q values of the online network, no gradient. One row per observation.
+  std::vector<QValues> Q(const std::vector<const Observation*>& observations);
+  std::vector<QValues> Q(const std::vector<const CompactObservation*>& observations);
+
+  struct UpdateResult {
+    double loss = 0.0;
+    std::vector<double> td_errors;  // y - Q(o, a), for the priorities
+  };
+  UpdateResult Update(const std::vector<Transition>& batch, const std::vector<double>& weights);
+
+  // The Double DQN targets y of a batch, and the target network's Q values, without
+  // changing anything (for inspection and tests).
+  std::vector<double> Targets(const std::vector<Transition>& batch);
+  std::vector<QValues> TargetQ(const std::vector<const CompactObservation*>& observations);
+
+  // Atomic (temporary file + rename). The file records the architecture and map size;
+  // Load refuses a file whose record differs, naming both.
+  Status Save(const std::string& path) const;
+  Status Load(const std::string& path);
+
+  int64_t parameter_count() const;
+  const LearnerConfig& config() const { return config_; }
+
+ private:
+  DdqnLearner(const LearnerConfig& config, const GridMap& map);
+  UpdateResult Update(const std::vector<Transition>& batch, const std::vector<double>& weights,
+                      bool learn);
+  struct Impl;
+  LearnerConfig config_;
+  GridMap map_;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace lakewatch

@@ -1,0 +1,49 @@
+#include "rl/ddqn_planner.h"
+
+namespace lakewatch {
+
+std::vector<int> MaskedDdqnActions(const Episode& episode, DdqnLearner& learner, bool random,
+                                   Rng& rng) {
+  const std::vector<AgentState>& fleet = episode.agents();
+  const int n = static_cast<int>(fleet.size());
+  std::vector<QValues> q(n);
+  for (QValues& v : q) v.fill(0.0);
+  std::vector<int> active_ids;
+  for (int i = 0; i < n; ++i)
+    if (fleet[i].active) active_ids.push_back(i);
+  if (random) {
+    for (int i : active_ids)
+      for (double& v : q[i]) v = rng.Uniform();
+  } else {
+    std::vector<Observation> obs(active_ids.size());
+    std::vector<const Observation*> ptrs;
+    for (size_t k = 0; k < active_ids.size(); ++k) {
+      episode.Observe(active_ids[k], obs[k]);
+      ptrs.push_back(&obs[k]);
+    }
+    const std::vector<QValues> values = learner.Q(ptrs);
+    for (size_t k = 0; k < active_ids.size(); ++k) q[active_ids[k]] = values[k];
+  }
+  std::vector<Cell> positions(n);
+  std::vector<bool> active(n);
+  std::vector<int> previous(n);
+  for (int i = 0; i < n; ++i) {
+    positions[i] = fleet[i].position;
+    active[i] = fleet[i].active;
+    previous[i] = fleet[i].last_action;
+  }
+  ApplyNoGoBack(q, previous);
+  return ConsensusActions(episode.map(), positions, active, q,
+                          episode.config().fleet.movement_length);
+}
+
+void DdqnPlanner::Reset(const Episode& episode) {
+  rng_ = Rng::ForStream(episode.config().seed, episode.episode_index(), Stream::kExploration);
+}
+
+std::vector<int> DdqnPlanner::Act(const Episode& episode) {
+  const bool random = epsilon_ > 0.0 && rng_.Uniform() < epsilon_;
+  return MaskedDdqnActions(episode, *learner_, random, rng_);
+}
+
+}  // namespace lakewatch

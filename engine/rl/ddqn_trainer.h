@@ -1,0 +1,103 @@
+// The Double DQN training loop (paper Algorithm 1; spec §9), steppable one episode
+// at a time so the CLI and, later, the server drive the same code:
+//   for each episode: reset (SDs drawn in [0.005, 0.5]); until every agent is done:
+//     epsilon-greedy (one draw per fleet step, or per agent), no-go-back + AMask;
+//     step; store (o, a, r, o', done) for every agent active at the step's start;
+//     every 4 fleet steps, once 100 episodes are done: sample 128 by priority,
+//     update, reprioritize.
+//   epsilon: linear 1 -> 0.05 over the first 33% of episodes; beta: 0.4 -> 1 over
+//   the first 90% (the reference) or constant 0.6 (the paper).
+// A log line per episode (return, loss, epsilon, beta, length), a greedy evaluation
+// on fixed seeds every eval_every episodes, and checkpoints (network, optimizer,
+// replay buffer, RNG and counters) written atomically, from which Resume continues
+// exactly as if never stopped.
+#pragma once
+
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "core/episode.h"
+#include "core/scenario.h"
+#include "rl/ddqn_learner.h"
+#include "rl/replay_buffer.h"
+
+namespace lakewatch {
+
+enum class BetaSchedule { kAnnealed, kConstant };
+enum class ExplorationDraw { kPerFleetStep, kPerAgent };
+
+struct TrainingConfig {
+  EnvironmentConfig environment;  // training: random SDs, within-fleet collisions, 10 max
+  LearnerConfig learner;
+  ReplayConfig replay;
+  int episodes = 60000;  // the reference's (the paper says 1e5)
+  int batch_size = 128;
+  int train_every = 4;        // fleet steps between gradient steps
+  int learning_starts = 100;  // episodes before the first update
+  double epsilon_start = 1.0, epsilon_end = 0.05, epsilon_fraction = 0.33;
+  BetaSchedule beta = BetaSchedule::kAnnealed;
+  double beta_start = 0.4, beta_end = 1.0, beta_fraction = 0.9, beta_constant = 0.6;
+  ExplorationDraw exploration = ExplorationDraw::kPerFleetStep;
+  int eval_every = 500;  // episodes between greedy evaluations (0: never)
+  int eval_episodes = 10;
+  uint64_t eval_seed = 1000003;  // evaluation episodes never seen in training
+  std::vector<double> eval_sds = {0.007, 0.020, 0.056, 0.091};  // combination 1
+  int checkpoint_every = 500;  // episodes between checkpoints (0: only at the end)
+};
+
+// Defaults as in configs/train/*.json; unknown keys and bad values named by path.
+Status ApplyTrainingJson(const nlohmann::json& json, TrainingConfig& config);
+nlohmann::json ToJson(const TrainingConfig& config);
+
+struct EpisodeLog {
+  int episode = 0;
+  double episode_return = 0.0;  // sum over steps of the mean reward over agents
+  double loss = 0.0;            // mean over the episode's updates (0 if none)
+  int updates = 0;
+  double epsilon = 0.0, beta = 0.0;
+  int length = 0;
+  int64_t fleet_steps = 0;
+  int buffer_size = 0;
+  double seconds = 0.0;  // wall time since training started (this process)
+};
+
+struct EvaluationLog {
+  int episode = 0;
+  double rmse_100 = 0.0, wrmse_peaks_100 = 0.0, episode_return = 0.0;
+};
+
+class DdqnTrainer {
+ public:
+  static Result<std::unique_ptr<DdqnTrainer>> Create(const TrainingConfig& config, GridMap map);
+  ~DdqnTrainer();
+
+  bool done() const { return episode_ >= config_.episodes; }
+  int episode() const { return episode_; }
+  EpisodeLog RunEpisode();
+  EvaluationLog Evaluate();  // greedy, on eval_episodes fixed episodes of eval_seed
+
+  // A checkpoint: the learner, replay buffer and trainer state, each written atomically.
+  Status SaveCheckpoint(const std::string& dir) const;
+  Status LoadCheckpoint(const std::string& dir);
+
+  DdqnLearner& learner() { return *learner_; }
+  const TrainingConfig& config() const { return config_; }
+  double epsilon() const;
+  double beta() const;
+
+ private:
+  DdqnTrainer(const TrainingConfig& config, Scenario scenario);
+  TrainingConfig config_;
+  Scenario scenario_;
+  std::shared_ptr<DdqnLearner> learner_;
+  std::unique_ptr<ReplayBuffer> buffer_;
+  std::unique_ptr<Episode> episode_state_;
+  Rng rng_;
+  int episode_ = 0;
+  int64_t fleet_steps_ = 0;
+  double started_ = 0.0;
+};
+
+}  // namespace lakewatch

@@ -1,0 +1,30 @@
+#include "rl/q_network.h"
+
+namespace lakewatch {
+
+namespace {
+// Spatial size after three 3x3 valid convolutions with the given stride.
+int64_t After(int64_t n, int stride) {
+  for (int k = 0; k < 3; ++k) n = (n - 3) / stride + 1;
+  return n;
+}
+int StrideOf(const std::string& architecture) { return architecture == "paper" ? 1 : 2; }
+}  // namespace
+
+Status QNetworkSpec::Validate() const {
+  if (architecture != "paper" && architecture != "compact")
+    return Status::Error("network.architecture: \"" + architecture +
+                         "\" is not one of compact, paper");
+  const int s = StrideOf(architecture);
+  if (rows < 7 || cols < 7 || After(rows, s) < 1 || After(cols, s) < 1)
+    return Status::Error("network: a " + std::to_string(rows) + "x" + std::to_string(cols) +
+                         " map is too small for the " + architecture + " network");
+  return Status::Ok();
+}
+
+int64_t QNetworkSpec::feature_count() const {
+  const int s = StrideOf(architecture);
+  return 16 * After(rows, s) * After(cols, s);
+}
+
+}  // namespace lakewatch

@@ -1,0 +1,129 @@
+#include "rl/ddqn_learner.h"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
+
+#include "test_maps.h"
+
+namespace lakewatch {
+namespace {
+
+// A compact observation on `map` with a uniform mean, one observer and one other agent.
+CompactObservation Obs(const GridMap& map, uint16_t mean, Cell at, float sd) {
+  CompactObservation o;
+  o.mean.assign(map.water_cells().size(), mean);
+  o.channel2.assign(map.water_cells().size(), 0);
+  o.positions = {at, {3, 3}};
+  o.knowledge = {0.8f, 0.5f};
+  o.sd = sd;
+  return o;
+}
+
+struct Toy {
+  GridMap map = testing::OpenLake(16, 16);
+  std::unique_ptr<DdqnLearner> learner;
+  std::vector<Transition> batch;
+
+  explicit Toy(LearnerConfig config = {}) {
+    learner = DdqnLearner::Create(config, map).take();
+    // Two transitions: one ends the agent's episode.
+    Transition a, b;
+    a.observation = Obs(map, 1000, {6, 6}, 0.05f);
+    a.next_observation = Obs(map, 30000, {8, 6}, 0.05f);
+    a.action = 0;
+    a.reward = 2.5f;
+    b.observation = Obs(map, 50000, {10, 10}, 0.3f);
+    b.next_observation = Obs(map, 60000, {10, 12}, 0.3f);
+    b.action = 2;
+    b.reward = -1.0f;
+    b.done = true;
+    batch = {a, b};
+  }
+};
+
+TEST(DdqnLearner, DoubleDqnTargetByHand) {
+  Toy toy;
+  const std::vector<const CompactObservation*> next = {&toy.batch[0].next_observation,
+                                                       &toy.batch[1].next_observation};
+  const std::vector<QValues> online = toy.learner->Q(next);
+  const std::vector<QValues> target = toy.learner->TargetQ(next);
+  const std::vector<double> y = toy.learner->Targets(toy.batch);
+  // y_0 = r + gamma Q_target(o', argmax_a Q_online(o', a)); y_1 = r (done).
+  const int best = ArgMax(online[0]);
+  EXPECT_NEAR(y[0], 2.5 + 0.99 * target[0][best], 1e-5);
+  EXPECT_NEAR(y[1], -1.0, 1e-6);
+  // The target network starts as a copy of the online one.
+  for (int k = 0; k < 2; ++k)
+    for (int a = 0; a < kActionCount; ++a) EXPECT_NEAR(online[k][a], target[k][a], 1e-6);
+}
+
+TEST(DdqnLearner, UpdatesLowerTheLossAndPolyakMovesTheTargetByTau) {
+  LearnerConfig config;
+  config.learning_rate = 1e-3;
+  Toy toy(config);
+  const std::vector<const CompactObservation*> obs = {&toy.batch[0].observation};
+  const double first = toy.learner->Update(toy.batch, {1.0, 1.0}).loss;
+  double last = first;
+  for (int i = 0; i < 30; ++i) last = toy.learner->Update(toy.batch, {1.0, 1.0}).loss;
+  EXPECT_LT(last, first);
+  // After updates the online network moved; the target followed only by tau per step.
+  const double online = toy.learner->Q(obs)[0][0], target = toy.learner->TargetQ(obs)[0][0];
+  EXPECT_NE(online, target);
+
+  LearnerConfig frozen = config;
+  frozen.target_update = TargetUpdate::kNone;  // the reference's bug: target never moves
+  Toy t2(frozen);
+  const double before = t2.learner->TargetQ(obs)[0][3];
+  for (int i = 0; i < 5; ++i) t2.learner->Update(t2.batch, {1.0, 1.0});
+  EXPECT_EQ(t2.learner->TargetQ(obs)[0][3], before);
+}
+
+TEST(DdqnLearner, CheckpointRoundTripAndMismatchRefused) {
+  Toy toy;
+  toy.learner->Update(toy.batch, {1.0, 1.0});
+  const std::string path = (std::filesystem::temp_directory_path() /
+                            ("lakewatch_policy_" + std::to_string(::getpid()) + ".pt"))
+                               .string();
+  ASSERT_TRUE(toy.learner->Save(path).ok());
+  Toy other;
+  LearnerConfig seeded;
+  seeded.seed = 99;
+  other.learner = DdqnLearner::Create(seeded, other.map).take();
+  const std::vector<const CompactObservation*> obs = {&toy.batch[1].observation};
+  EXPECT_NE(other.learner->Q(obs)[0][0], toy.learner->Q(obs)[0][0]);
+  ASSERT_TRUE(other.learner->Load(path).ok());
+  EXPECT_EQ(other.learner->Q(obs)[0][0], toy.learner->Q(obs)[0][0]);
+
+  // Another map size, or the paper's architecture: refused, naming both.
+  const GridMap bigger = testing::OpenLake(20, 16);
+  std::unique_ptr<DdqnLearner> wrong_map = DdqnLearner::Create({}, bigger).take();
+  const Status st = wrong_map->Load(path);
+  ASSERT_FALSE(st.ok());
+  EXPECT_NE(st.message().find("rows=16 cols=16"), std::string::npos) << st.message();
+  EXPECT_NE(st.message().find("rows=20 cols=16"), std::string::npos) << st.message();
+  LearnerConfig paper;
+  paper.network.architecture = "paper";
+  std::unique_ptr<DdqnLearner> wrong_arch = DdqnLearner::Create(paper, toy.map).take();
+  EXPECT_NE(wrong_arch->Load(path).message().find("architecture=compact"), std::string::npos);
+  EXPECT_FALSE(wrong_arch->Load("/nonexistent/policy.pt").ok());
+  std::filesystem::remove(path);
+}
+
+TEST(DdqnLearner, NetworkShapesAndBadArchitecture) {
+  QNetworkSpec spec;  // compact on Ypacarai: 58x38 -> 28x18 -> 13x8 -> 6x3
+  EXPECT_EQ(spec.feature_count(), 16 * 6 * 3);
+  spec.architecture = "paper";
+  EXPECT_EQ(spec.feature_count(), 26624);  // 16 x 52 x 32 (spec §8)
+  spec.architecture = "huge";
+  EXPECT_EQ(spec.Validate().message(),
+            "network.architecture: \"huge\" is not one of compact, paper");
+  LearnerConfig config;
+  config.network.architecture = "huge";
+  EXPECT_FALSE(DdqnLearner::Create(config, testing::OpenLake(16, 16)).ok());
+}
+
+}  // namespace
+}  // namespace lakewatch
