@@ -27,6 +27,7 @@ add_executable(lakewatch_tests
   server/cli/evaluate_command_test.cc
   server/cli/flags_test.cc
   server/cli/mission_command_test.cc
+  server/cli/train_command_test.cc
 )
 target_include_directories(lakewatch_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(lakewatch_tests PRIVATE lakewatch_cli lakewatch_evaluation lakewatch_rl

@@ -166,8 +166,9 @@ Result<EvaluationResult> RunEvaluation(const EvaluationSpec& spec,
       return Status::Error("fleet " + std::to_string(s + 1) + ": " + scenario.message());
     scenarios.push_back(scenario.take());
   }
+  const PlannerMaker make = spec.make_planner ? spec.make_planner : PlannerMaker(MakePlanner);
   for (const std::string& name : spec.planners) {
-    Result<std::unique_ptr<Planner>> p = MakePlanner(name, spec.config);
+    Result<std::unique_ptr<Planner>> p = make(name, spec.config);
     if (!p.ok()) return p.status();
   }
 
@@ -194,9 +195,7 @@ Result<EvaluationResult> RunEvaluation(const EvaluationSpec& spec,
   for (int g = 0; g < groups; ++g) {
     const int s = g / static_cast<int>(spec.planners.size());
     const int p = g % static_cast<int>(spec.planners.size());
-    if (MakePlanner(spec.planners[p], scenarios[s].config())
-            .value()
-            ->CarriesStateAcrossEpisodes()) {
+    if (make(spec.planners[p], scenarios[s].config()).value()->CarriesStateAcrossEpisodes()) {
       sequential.push_back({g, 0, per_group});
     } else {
       for (int k = 0; k < per_group; ++k) jobs.push_back({g, k, 1});
@@ -215,8 +214,7 @@ Result<EvaluationResult> RunEvaluation(const EvaluationSpec& spec,
       const Job& job = jobs[j];
       const int s = job.group / static_cast<int>(spec.planners.size());
       const int p = job.group % static_cast<int>(spec.planners.size());
-      std::unique_ptr<Planner> planner =
-          MakePlanner(spec.planners[p], scenarios[s].config()).take();
+      std::unique_ptr<Planner> planner = make(spec.planners[p], scenarios[s].config()).take();
       for (int k = job.first; k < job.first + job.count; ++k) {
         const uint64_t index = spec.first_episode + static_cast<uint64_t>(k);
         if (!episodes[s]) {

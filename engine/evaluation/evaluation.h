@@ -15,8 +15,14 @@
 #include "core/grid_map.h"
 #include "core/metrics.h"
 #include "core/status.h"
+#include "planners/planner.h"
 
 namespace lakewatch {
+
+// Makes a planner by name for a fleet's configuration (MakePlanner by default; the CLI
+// adds "ddqn", which lives in the torch library).
+using PlannerMaker =
+    std::function<Result<std::unique_ptr<Planner>>(const std::string&, const EnvironmentConfig&)>;
 
 struct EvaluationSpec {
   EnvironmentConfig config;  // the base; each fleet replaces fleet.sensor_sds
@@ -25,7 +31,8 @@ struct EvaluationSpec {
   std::vector<std::string> planners;         // names for MakePlanner
   int episodes = 100;
   uint64_t first_episode = 0;
-  int threads = 0;  // 0: every core
+  int threads = 0;            // 0: every core
+  PlannerMaker make_planner;  // empty: MakePlanner
 };
 
 // The "evaluation" section of a suite file: {"sds_sets": [[sd, ...], ...], "planners":

@@ -62,9 +62,12 @@ float Corrupt(float x) {
   return static_cast<float>(wrapped / 65535.0);
 }
 
-std::string Record(const QNetworkSpec& spec) {
+// The first line of a policy file: what the network is, so that another network is
+// refused by name (the parameter count catches a change of layer widths).
+std::string Record(const QNetworkSpec& spec, int64_t parameters) {
   return "lakewatch-ddqn v1 architecture=" + spec.architecture +
-         " rows=" + std::to_string(spec.rows) + " cols=" + std::to_string(spec.cols);
+         " rows=" + std::to_string(spec.rows) + " cols=" + std::to_string(spec.cols) +
+         " parameters=" + std::to_string(parameters);
 }
 
 }  // namespace
@@ -84,13 +87,13 @@ void ConfigureTorchForCpu() {
 struct DdqnLearner::Impl {
   DuelingQNetwork online{nullptr}, target{nullptr};
   std::unique_ptr<torch::optim::Adam> optimizer;
-  std::vector<float> buffer;  // decoded observations, reused
 
   torch::Tensor Decode(const GridMap& map, const std::vector<const CompactObservation*>& obs,
                        bool corrupt) {
     const int hw = map.size();
     const size_t per = static_cast<size_t>(kObservationChannels) * hw;
-    buffer.resize(obs.size() * per);
+    // Local, so that planners on several threads can share one network for inference.
+    std::vector<float> buffer(obs.size() * per);
     for (size_t i = 0; i < obs.size(); ++i) {
       float* out = buffer.data() + i * per;
       Decompress(map, *obs[i], out);
@@ -247,6 +250,26 @@ DdqnLearner::UpdateResult DdqnLearner::Update(const std::vector<Transition>& bat
   return out;
 }
 
+Result<std::unique_ptr<DdqnLearner>> DdqnLearner::FromPolicyFile(const std::string& path,
+                                                                 const GridMap& map) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return Status::Error(path + ": cannot open policy file");
+  std::string header;
+  std::getline(in, header);
+  const std::string key = " architecture=";
+  const size_t at = header.find(key);
+  if (header.rfind("lakewatch-ddqn ", 0) != 0 || at == std::string::npos)
+    return Status::Error(path + ": not a Lakewatch policy file");
+  LearnerConfig config;
+  config.network.architecture =
+      header.substr(at + key.size(), header.find(' ', at + 1) - at - key.size());
+  Result<std::unique_ptr<DdqnLearner>> learner = Create(config, map);
+  if (!learner.ok()) return Status::Error(path + ": " + learner.message());
+  Status st = learner.value()->Load(path);
+  if (!st.ok()) return st;
+  return learner;
+}
+
 int64_t DdqnLearner::parameter_count() const {
   int64_t n = 0;
   for (const torch::Tensor& p : impl_->online->parameters()) n += p.numel();
@@ -266,7 +289,7 @@ Status DdqnLearner::Save(const std::string& path) const {
     archive.write("optimizer", optimizer);
     archive.save_to(blob);
   }
-  return WriteFileAtomically(path, Record(config_.network) + "\n" + blob.str());
+  return WriteFileAtomically(path, Record(config_.network, parameter_count()) + "\n" + blob.str());
 }
 
 Status DdqnLearner::Load(const std::string& path) {
@@ -276,7 +299,7 @@ Status DdqnLearner::Load(const std::string& path) {
   std::getline(in, header);
   if (header.rfind("lakewatch-ddqn ", 0) != 0)
     return Status::Error(path + ": not a Lakewatch policy file");
-  const std::string expected = Record(config_.network);
+  const std::string expected = Record(config_.network, parameter_count());
   if (header != expected)
     return Status::Error(path + ": policy was made for \"" + header.substr(15) +
                          "\" but this run needs \"" + expected.substr(15) + "\"");

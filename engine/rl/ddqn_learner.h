@@ -64,6 +64,11 @@ class DdqnLearner {
   Status Load(const std::string& path);
 
   int64_t parameter_count() const;
+
+  // A learner for a saved policy: its architecture is read from the file, the map's
+  // size must match. The message names the file and what did not match.
+  static Result<std::unique_ptr<DdqnLearner>> FromPolicyFile(const std::string& path,
+                                                             const GridMap& map);
   const LearnerConfig& config() const { return config_; }
 
  private:

@@ -360,7 +360,11 @@ Status DdqnTrainer::LoadCheckpoint(const std::string& dir) {
   } catch (const json::parse_error& e) {
     return Status::Error(dir + "/trainer.json: invalid JSON: " + e.what());
   }
-  if (state.value("config", json()) != ToJson(config_))
+  // The episode count may grow (train further); everything else must be the same.
+  json saved = state.value("config", json()), current = ToJson(config_);
+  saved.erase("episodes");
+  current.erase("episodes");
+  if (saved != current)
     return Status::Error(dir + ": the checkpoint was made with another training config");
   Status st = learner_->Load(dir + "/policy.pt");
   if (!st.ok()) return st;

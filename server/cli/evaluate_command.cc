@@ -2,10 +2,12 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <iostream>
 #include <sstream>
 
 #include "cli/environment_flags.h"
+#include "cli/planner_flags.h"
 #include "cli/progress_bar.h"
 #include "core/atomic_file.h"
 #include "evaluation/evaluation_report.h"
@@ -33,7 +35,9 @@ int EvaluateCommand(int argc, const char* const* argv, std::ostream& out, std::o
                 "A config file may carry an \"evaluation\" section with sds_sets, planners and\n"
                 "episodes (configs/eval/paper-table4.json); flags override it.");
   AddEnvironmentFlags(flags, /*repeated_sds=*/true);
-  flags.Add("planners", "a,b,...", "planners to compare", "random,lawnmower,pso");
+  flags.Add("planners", "a,b,...", "planners to compare (random, lawnmower, pso, ddqn)",
+            "random,lawnmower,pso");
+  AddPolicyFlags(flags);
   flags.Add("episodes", "N", "episodes per planner and fleet", "100");
   flags.Add("first-episode", "K", "index of the first episode", "0");
   flags.Add("threads", "T", "worker threads; 0 = every core (results do not depend on it)", "0");
@@ -87,6 +91,11 @@ int EvaluateCommand(int argc, const char* const* argv, std::ostream& out, std::o
   spec.threads = static_cast<int>(threads.value());
 
   const bool terminal = &err == &std::cerr && ::isatty(STDERR_FILENO) != 0;
+  const bool needs_ddqn =
+      std::find(spec.planners.begin(), spec.planners.end(), "ddqn") != spec.planners.end();
+  Result<PlannerMaker> maker = PlannerMakerFromFlags(flags, spec.map, needs_ddqn);
+  if (!maker.ok()) return fail(maker.message());
+  spec.make_planner = maker.take();
   ProgressBar bar(err, terminal, "evaluate", "episodes", !flags.Switch("quiet"));
   Result<EvaluationResult> result =
       RunEvaluation(spec, [&](int done, int total) { bar.Update(done, total); });

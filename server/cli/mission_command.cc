@@ -4,6 +4,7 @@
 #include <numeric>
 
 #include "cli/environment_flags.h"
+#include "cli/planner_flags.h"
 #include "core/atomic_file.h"
 #include "core/metrics.h"
 #include "planners/mission.h"
@@ -24,7 +25,8 @@ int MissionCommand(int argc, const char* const* argv, std::ostream& out, std::os
                 "Runs one episode (a mission of the whole fleet until every agent's budget is\n"
                 "spent) and prints its metrics at every step from step 0.");
   AddEnvironmentFlags(flags);
-  flags.Add("planner", "NAME", "planner: random, lawnmower or pso", "random");
+  flags.Add("planner", "NAME", "planner: random, lawnmower, pso or ddqn", "random");
+  AddPolicyFlags(flags);
   flags.Add("episode", "K", "episode index: which ground truth and deployment of the seed", "0");
   flags.Add("json", "PATH", "write the whole episode as JSON (written atomically)");
   flags.AddSwitch("quiet", "print only the summary, not every step");
@@ -47,8 +49,14 @@ int MissionCommand(int argc, const char* const* argv, std::ostream& out, std::os
     err << "lakewatch: " << episode_index.message() << "\n";
     return 2;
   }
+  Result<PlannerMaker> maker =
+      PlannerMakerFromFlags(flags, scenario.value().map(), flags.Get("planner") == "ddqn");
+  if (!maker.ok()) {
+    err << "lakewatch: " << maker.message() << "\n";
+    return 2;
+  }
   Result<std::unique_ptr<Planner>> planner =
-      MakePlanner(flags.Get("planner"), scenario.value().config());
+      maker.value()(flags.Get("planner"), scenario.value().config());
   if (!planner.ok()) {
     err << "lakewatch: " << planner.message() << "\n";
     return 2;

@@ -1,0 +1,44 @@
+#include "cli/planner_flags.h"
+
+#include <memory>
+
+#include "planners/planner_factory.h"
+#include "rl/ddqn_planner.h"
+
+namespace lakewatch {
+
+void AddPolicyFlags(FlagSet& flags) {
+  flags.Add("policy", "PATH", "trained network for the ddqn planner (from lakewatch train)");
+  flags.Add("epsilon", "E", "ddqn: probability of a random fleet step (the reference used 0.05)",
+            "0");
+}
+
+Result<PlannerMaker> PlannerMakerFromFlags(const FlagSet& flags, const GridMap& map,
+                                           bool needs_ddqn) {
+  std::shared_ptr<DdqnLearner> learner;
+  double epsilon = 0.0;
+  if (needs_ddqn) {
+    if (!flags.Has("policy"))
+      return Status::Error("planner ddqn: give --policy PATH (no bundled policy ships yet)");
+    Result<std::unique_ptr<DdqnLearner>> loaded =
+        DdqnLearner::FromPolicyFile(flags.Get("policy"), map);
+    if (!loaded.ok()) return loaded.status();
+    ConfigureTorchForCpu();
+    learner = std::shared_ptr<DdqnLearner>(loaded.take());
+    Result<double> e = flags.GetDouble("epsilon", 0.0, 1.0);
+    if (!e.ok()) return e.status();
+    epsilon = e.value();
+  }
+  PlannerMaker maker = [learner, epsilon](
+                           const std::string& name,
+                           const EnvironmentConfig& config) -> Result<std::unique_ptr<Planner>> {
+    if (name == "ddqn") {
+      if (!learner) return Status::Error("planner ddqn: no policy loaded");
+      return std::unique_ptr<Planner>(new DdqnPlanner(learner, epsilon));
+    }
+    return MakePlanner(name, config);
+  };
+  return maker;
+}
+
+}  // namespace lakewatch

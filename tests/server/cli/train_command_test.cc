@@ -1,0 +1,81 @@
+#include "cli/train_command.h"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "cli/evaluate_command.h"
+#include "cli/mission_command.h"
+
+namespace lakewatch {
+namespace {
+
+struct CommandRun {
+  int code;
+  std::string out, err;
+};
+
+template <typename F>
+CommandRun Call(F command, const char* name, std::vector<const char*> args) {
+  args.insert(args.begin(), {"lakewatch", name});
+  std::ostringstream out, err;
+  const int code = command(static_cast<int>(args.size()), args.data(), out, err);
+  return {code, out.str(), err.str()};
+}
+
+TEST(TrainCommand, TrainsResumesAndThePolicyPlans) {
+  const std::string dir = (std::filesystem::temp_directory_path() /
+                           ("lakewatch_traincmd_" + std::to_string(::getpid())))
+                              .string();
+  const std::string config = std::string(LAKEWATCH_SOURCE_DIR) + "/configs/train/paper-ok-r2.json";
+  CommandRun r =
+      Call(TrainCommand, "train",
+           {"--config", config.c_str(), "--out", dir.c_str(), "--episodes", "2", "--quiet"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  for (const char* f : {"config.json", "log.csv", "eval.csv", "policy.pt",
+                        "checkpoint/trainer.json", "checkpoint/replay.bin", "checkpoint/policy.pt"})
+    EXPECT_TRUE(std::filesystem::exists(dir + "/" + f)) << f;
+  // A second run into the same folder must say --resume.
+  r = Call(TrainCommand, "train", {"--config", config.c_str(), "--out", dir.c_str(), "--quiet"});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("use --resume"), std::string::npos) << r.err;
+  // Resuming to 3 episodes trains one more and appends its log line.
+  r = Call(
+      TrainCommand, "train",
+      {"--config", config.c_str(), "--out", dir.c_str(), "--episodes", "3", "--resume", "--quiet"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  std::ifstream log(dir + "/log.csv");
+  int lines = 0;
+  for (std::string line; std::getline(log, line);) ++lines;
+  EXPECT_EQ(lines, 1 + 3);
+
+  const std::string policy = dir + "/policy.pt";
+  r = Call(MissionCommand, "mission", {"--planner", "ddqn", "--policy", policy.c_str(), "--quiet"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("planner ddqn"), std::string::npos);
+  r = Call(EvaluateCommand, "evaluate",
+           {"--planners", "ddqn,random", "--policy", policy.c_str(), "--episodes", "2", "--quiet"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("| ddqn |"), std::string::npos) << r.out;
+  // Without a policy, or with a policy for another map, a clear refusal.
+  r = Call(MissionCommand, "mission", {"--planner", "ddqn", "--quiet"});
+  EXPECT_NE(r.err.find("give --policy PATH"), std::string::npos) << r.err;
+  r = Call(MissionCommand, "mission",
+           {"--planner", "ddqn", "--policy", policy.c_str(), "--map", "acoruna", "--quiet"});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("rows=62 cols=46"), std::string::npos) << r.err;
+  std::filesystem::remove_all(dir);
+}
+
+TEST(TrainCommand, BadInput) {
+  CommandRun r = Call(TrainCommand, "train", {"--episodes", "2"});
+  EXPECT_EQ(r.err, "lakewatch: train: --out DIR is required\n");
+  r = Call(TrainCommand, "train", {"--out", "/tmp/x", "--config", "/nonexistent.json"});
+  EXPECT_NE(r.err.find("/nonexistent.json: cannot open"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace lakewatch
