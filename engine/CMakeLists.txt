@@ -58,3 +58,16 @@ target_include_directories(lakewatch_rl PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 # torch's headers as system headers: their warnings are not ours to fix.
 target_include_directories(lakewatch_rl SYSTEM PRIVATE ${TORCH_INCLUDE_DIRS})
 target_link_libraries(lakewatch_rl PUBLIC lakewatch_planners lakewatch_core PRIVATE ${TORCH_LIBRARIES})
+
+# Off-screen rendering: the only library that includes GL (OSMesa, llvmpipe).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
+find_package(PNG REQUIRED)
+add_library(lakewatch_render STATIC
+  render/colormap.cc
+  render/image.cc
+  render/map_renderer.cc
+  render/offscreen_context.cc
+)
+target_include_directories(lakewatch_render PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(lakewatch_render PUBLIC lakewatch_core PRIVATE PkgConfig::OSMESA PNG::PNG)

@@ -6,10 +6,11 @@ add_library(lakewatch_cli STATIC
   cli/mission_command.cc
   cli/planner_flags.cc
   cli/progress_bar.cc
+  cli/render_command.cc
   cli/train_command.cc
 )
 target_include_directories(lakewatch_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(lakewatch_cli PUBLIC lakewatch_evaluation lakewatch_rl lakewatch_planners
+target_link_libraries(lakewatch_cli PUBLIC lakewatch_evaluation lakewatch_render lakewatch_rl lakewatch_planners
                       lakewatch_core)
 target_compile_definitions(lakewatch_cli PRIVATE
   LAKEWATCH_VERSION="${PROJECT_VERSION}")

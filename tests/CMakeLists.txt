@@ -19,6 +19,7 @@ add_executable(lakewatch_tests
   engine/core/sensor_test.cc
   engine/evaluation/evaluation_test.cc
   engine/planners/lawn_mower_test.cc
+  engine/render/map_renderer_test.cc
   engine/rl/ddqn_learner_test.cc
   engine/rl/ddqn_trainer_test.cc
   engine/rl/replay_buffer_test.cc
@@ -27,10 +28,11 @@ add_executable(lakewatch_tests
   server/cli/evaluate_command_test.cc
   server/cli/flags_test.cc
   server/cli/mission_command_test.cc
+  server/cli/render_command_test.cc
   server/cli/train_command_test.cc
 )
 target_include_directories(lakewatch_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(lakewatch_tests PRIVATE lakewatch_cli lakewatch_evaluation lakewatch_rl
+target_link_libraries(lakewatch_tests PRIVATE lakewatch_cli lakewatch_evaluation lakewatch_render lakewatch_rl
                       lakewatch_planners lakewatch_core
                       GTest::gtest_main Threads::Threads)
 # The reference grids are test fixtures, read in place (never copied into the repo).

@@ -5,6 +5,7 @@
 
 #include "cli/evaluate_command.h"
 #include "cli/mission_command.h"
+#include "cli/render_command.h"
 #include "cli/train_command.h"
 
 namespace {
@@ -18,6 +19,7 @@ constexpr const char* kUsage =
     "  mission   run one episode and print its per-step metrics\n"
     "  evaluate  compare planners over many episodes (the paper's Table 4)\n"
     "  train     train the Double DQN (resumable)\n"
+    "  render    draw a layer of a recorded episode as a PNG\n"
     "  version   print the version\n"
     "  help      show this help\n"
     "\n"
@@ -34,6 +36,7 @@ int main(int argc, char** argv) {
   if (command == "mission") return lakewatch::MissionCommand(argc, argv, std::cout, std::cerr);
   if (command == "evaluate") return lakewatch::EvaluateCommand(argc, argv, std::cout, std::cerr);
   if (command == "train") return lakewatch::TrainCommand(argc, argv, std::cout, std::cerr);
+  if (command == "render") return lakewatch::RenderCommand(argc, argv, std::cout, std::cerr);
   if (command == "version" || command == "--version") {
     std::cout << "lakewatch " << LAKEWATCH_VERSION << "\n";
     return 0;
