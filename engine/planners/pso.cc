@@ -57,14 +57,8 @@ std::vector<int> Pso::Act(const Episode& episode) {
   const Cell max_sigma = ArgMaxCell(map, episode.uncertainty_map());
 
   std::vector<QValues> q(n);
-  std::vector<bool> active(n);
-  std::vector<Cell> positions(n);
-  std::vector<int> previous(n, -1);
   for (int i = 0; i < n; ++i) {
-    positions[i] = fleet[i].position;
-    active[i] = fleet[i].active;
-    previous[i] = fleet[i].last_action;
-    if (!active[i]) continue;
+    if (!fleet[i].active) continue;
     Particle& p = particles_[i];
     const std::vector<double>& c = fleet[i].distance <= config_.pso_switch_distance
                                        ? config_.pso_exploration
@@ -89,8 +83,7 @@ std::vector<int> Pso::Act(const Episode& episode) {
     }
     q[i] = Scores(p.v[0], p.v[1]);
   }
-  if (episode.config().fleet.full_action_mask) ApplyNoGoBack(q, previous);
-  return ConsensusActions(map, positions, active, q, episode.config().fleet.movement_length);
+  return MaskedActions(episode, std::move(q), episode.config().fleet.full_action_mask);
 }
 
 }  // namespace lakewatch

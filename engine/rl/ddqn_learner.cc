@@ -146,35 +146,32 @@ std::vector<QValues> DdqnLearner::Q(const std::vector<const Observation*>& obser
   return Q(ptrs);
 }
 
-std::vector<QValues> DdqnLearner::Q(const std::vector<const CompactObservation*>& observations) {
+namespace {
+// Q values of `net` for compact observations, no gradient.
+template <typename Net>
+std::vector<QValues> Forward(Net& net, torch::Tensor x,
+                             const std::vector<const CompactObservation*>& observations) {
   torch::NoGradGuard no_grad;
-  const torch::Tensor x = impl_->Decode(map_, observations, false);
   std::vector<float> sds;
   for (const CompactObservation* o : observations) sds.push_back(o->sd);
   const torch::Tensor sd =
       torch::from_blob(sds.data(), {static_cast<int64_t>(sds.size()), 1}, torch::kFloat32).clone();
-  const torch::Tensor q = impl_->online->forward(x, sd).contiguous();
+  const torch::Tensor q = net->forward(x, sd).contiguous();
   std::vector<QValues> out(observations.size());
   const float* p = q.data_ptr<float>();
   for (size_t i = 0; i < out.size(); ++i)
     for (int a = 0; a < kActionCount; ++a) out[i][a] = p[i * kActionCount + a];
   return out;
 }
+}  // namespace
+
+std::vector<QValues> DdqnLearner::Q(const std::vector<const CompactObservation*>& observations) {
+  return Forward(impl_->online, impl_->Decode(map_, observations, false), observations);
+}
 
 std::vector<QValues> DdqnLearner::TargetQ(
     const std::vector<const CompactObservation*>& observations) {
-  torch::NoGradGuard no_grad;
-  const torch::Tensor x = impl_->Decode(map_, observations, false);
-  std::vector<float> sds;
-  for (const CompactObservation* o : observations) sds.push_back(o->sd);
-  const torch::Tensor sd =
-      torch::from_blob(sds.data(), {static_cast<int64_t>(sds.size()), 1}, torch::kFloat32).clone();
-  const torch::Tensor q = impl_->target->forward(x, sd).contiguous();
-  std::vector<QValues> out(observations.size());
-  const float* p = q.data_ptr<float>();
-  for (size_t i = 0; i < out.size(); ++i)
-    for (int a = 0; a < kActionCount; ++a) out[i][a] = p[i * kActionCount + a];
-  return out;
+  return Forward(impl_->target, impl_->Decode(map_, observations, false), observations);
 }
 
 std::vector<double> DdqnLearner::Targets(const std::vector<Transition>& batch) {

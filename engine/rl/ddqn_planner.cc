@@ -24,17 +24,7 @@ std::vector<int> MaskedDdqnActions(const Episode& episode, DdqnLearner& learner,
     const std::vector<QValues> values = learner.Q(ptrs);
     for (size_t k = 0; k < active_ids.size(); ++k) q[active_ids[k]] = values[k];
   }
-  std::vector<Cell> positions(n);
-  std::vector<bool> active(n);
-  std::vector<int> previous(n);
-  for (int i = 0; i < n; ++i) {
-    positions[i] = fleet[i].position;
-    active[i] = fleet[i].active;
-    previous[i] = fleet[i].last_action;
-  }
-  ApplyNoGoBack(q, previous);
-  return ConsensusActions(episode.map(), positions, active, q,
-                          episode.config().fleet.movement_length);
+  return MaskedActions(episode, std::move(q), /*no_go_back=*/true);
 }
 
 void DdqnPlanner::Reset(const Episode& episode) {

@@ -264,14 +264,7 @@ EpisodeLog DdqnTrainer::RunEpisode() {
         if (rng_.Uniform() < log.epsilon)
           for (double& v : q[acting[k]]) v = rng_.Uniform();
       }
-      std::vector<Cell> positions;
-      std::vector<bool> active;
-      std::vector<int> previous;
-      for (const AgentState& a : e.agents())
-        positions.push_back(a.position), active.push_back(a.active),
-            previous.push_back(a.last_action);
-      ApplyNoGoBack(q, previous);
-      actions = ConsensusActions(map, positions, active, q, e.config().fleet.movement_length);
+      actions = MaskedActions(e, std::move(q), /*no_go_back=*/true);
     }
     e.Step(actions);
     double reward = 0.0;
