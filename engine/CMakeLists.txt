@@ -63,11 +63,14 @@ target_link_libraries(lakewatch_rl PUBLIC lakewatch_planners lakewatch_core PRIV
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
 find_package(PNG REQUIRED)
+find_package(Freetype REQUIRED)
 add_library(lakewatch_render STATIC
   render/colormap.cc
   render/image.cc
   render/map_renderer.cc
   render/offscreen_context.cc
+  render/text.cc
 )
 target_include_directories(lakewatch_render PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(lakewatch_render PUBLIC lakewatch_core PRIVATE PkgConfig::OSMESA PNG::PNG)
+target_link_libraries(lakewatch_render PUBLIC lakewatch_core PRIVATE PkgConfig::OSMESA PNG::PNG
+                      Freetype::Freetype)

@@ -4,7 +4,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <map>
+#include <memory>
 #include <numeric>
+
+#include "render/text.h"
 
 namespace lakewatch {
 
@@ -12,12 +17,16 @@ namespace {
 void Colour(const Rgb& c) { glColor3ub(c.r, c.g, c.b); }
 }  // namespace
 
-MapLayout LayoutFor(int rows, int cols, int width, int height) {
+MapLayout LayoutIn(int rows, int cols, double left, double top, double width, double height) {
   MapLayout l;
-  l.cell = std::min(static_cast<double>(width) / cols, static_cast<double>(height) / rows);
-  l.left = (width - l.cell * cols) / 2.0;
-  l.top = (height - l.cell * rows) / 2.0;
+  l.cell = std::min(width / cols, height / rows);
+  l.left = left + (width - l.cell * cols) / 2.0;
+  l.top = top + (height - l.cell * rows) / 2.0;
   return l;
+}
+
+MapLayout LayoutFor(int rows, int cols, int width, int height) {
+  return LayoutIn(rows, cols, 0, 0, width, height);
 }
 
 Rgb AgentColour(int rank, int count) {
@@ -30,14 +39,15 @@ Rgb AgentColour(int rank, int count) {
   return {mix(best.r, worst.r), mix(best.g, worst.g), mix(best.b, worst.b)};
 }
 
-Result<Image> RenderMap(OffscreenContext& context, const MapSnapshot& s, int width, int height) {
+namespace {
+
+Status Begin(OffscreenContext& context, const MapSnapshot& s, int width, int height) {
   if (s.rows <= 0 || s.cols <= 0 || s.water.size() != static_cast<size_t>(s.rows) * s.cols)
     return Status::Error("render: the snapshot has no grid");
   if (!s.values.empty() && s.values.size() != s.water.size())
     return Status::Error("render: the layer does not match the grid");
   Status st = context.Bind(width, height);
   if (!st.ok()) return st;
-
   glMatrixMode(GL_PROJECTION);
   glLoadIdentity();
   glOrtho(0, width, height, 0, -1, 1);  // pixel coordinates, y down
@@ -46,8 +56,32 @@ Result<Image> RenderMap(OffscreenContext& context, const MapSnapshot& s, int wid
   glDisable(GL_DEPTH_TEST);
   glClearColor(kBackground.r / 255.0f, kBackground.g / 255.0f, kBackground.b / 255.0f, 1.0f);
   glClear(GL_COLOR_BUFFER_BIT);
+  return Status::Ok();
+}
 
-  const MapLayout l = LayoutFor(s.rows, s.cols, width, height);
+void Rect(double x0, double y0, double x1, double y1) {
+  glBegin(GL_QUADS);
+  glVertex2d(x0, y0);
+  glVertex2d(x1, y0);
+  glVertex2d(x1, y1);
+  glVertex2d(x0, y1);
+  glEnd();
+}
+
+// Agent ranks by SD: 0 for the best sensor.
+std::vector<int> Ranks(const MapSnapshot& s) {
+  std::vector<int> order(s.trajectories.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::vector<int> rank(order.size());
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
+    return (a < static_cast<int>(s.sds.size()) ? s.sds[a] : 0) <
+           (b < static_cast<int>(s.sds.size()) ? s.sds[b] : 0);
+  });
+  for (size_t k = 0; k < order.size(); ++k) rank[order[k]] = static_cast<int>(k);
+  return rank;
+}
+
+void DrawMap(const MapSnapshot& s, const MapLayout& l) {
   glBegin(GL_QUADS);
   for (int r = 0; r < s.rows; ++r)
     for (int c = 0; c < s.cols; ++c) {
@@ -64,14 +98,7 @@ Result<Image> RenderMap(OffscreenContext& context, const MapSnapshot& s, int wid
   glEnd();
 
   // Agents ranked by SD: the best sensor is drawn darkest.
-  std::vector<int> order(s.trajectories.size());
-  std::iota(order.begin(), order.end(), 0);
-  std::vector<int> rank(order.size());
-  std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
-    return (a < static_cast<int>(s.sds.size()) ? s.sds[a] : 0) <
-           (b < static_cast<int>(s.sds.size()) ? s.sds[b] : 0);
-  });
-  for (size_t k = 0; k < order.size(); ++k) rank[order[k]] = static_cast<int>(k);
+  const std::vector<int> rank = Ranks(s);
   const float line = static_cast<float>(std::max(1.5, l.cell * 0.25));
   for (size_t a = 0; a < s.trajectories.size(); ++a) {
     const std::vector<Cell>& path = s.trajectories[a];
@@ -97,6 +124,115 @@ Result<Image> RenderMap(OffscreenContext& context, const MapSnapshot& s, int wid
                  l.y(path.back().row) + 0.6 * l.cell * std::sin(t));
     }
     glEnd();
+  }
+}
+
+}  // namespace
+
+Result<Image> RenderMap(OffscreenContext& context, const MapSnapshot& s, int width, int height) {
+  Status st = Begin(context, s, width, height);
+  if (!st.ok()) return st;
+  DrawMap(s, LayoutFor(s.rows, s.cols, width, height));
+  return context.Read();
+}
+
+}  // namespace lakewatch
+
+namespace lakewatch {
+
+namespace {
+
+int FontSize(int width, int height) { return std::clamp(std::min(width, height) / 28, 11, 28); }
+
+// The thread's fonts, one per size, living in the thread's GL context.
+Result<const Font*> FontFor(int size) {
+  thread_local std::map<int, std::unique_ptr<Font>> fonts;
+  auto it = fonts.find(size);
+  if (it == fonts.end()) {
+    Result<std::unique_ptr<Font>> font = Font::Load(size);
+    if (!font.ok()) return font.status();
+    it = fonts.emplace(size, font.take()).first;
+  }
+  return it->second.get();
+}
+
+std::string Tick(double v) {
+  char buf[16];
+  std::snprintf(buf, sizeof buf, "%.2f", v);
+  return buf;
+}
+
+}  // namespace
+
+FrameLayout LayoutFrame(const MapSnapshot& s, const FrameText& text, int width, int height) {
+  const int size = FontSize(width, height);
+  FrameLayout f;
+  const double pad = size * 0.6;
+  f.title_height = text.title.empty() ? pad : size * 1.3 + 2 * pad;
+  f.legend_height = text.legend.empty() ? pad : size * 1.3 + 2 * pad;
+  f.colorbar_width = text.colorbar_label.empty() ? pad : size * 5.0;
+  f.colorbar_left = width - f.colorbar_width;
+  f.map = LayoutIn(s.rows, s.cols, pad, f.title_height, f.colorbar_left - 2 * pad,
+                   height - f.title_height - f.legend_height);
+  f.bar_top = f.title_height + size * 2.0;
+  f.bar_bottom = height - f.legend_height - size * 0.5;
+  return f;
+}
+
+Result<Image> RenderFrame(OffscreenContext& context, const MapSnapshot& s, const FrameText& text,
+                          int width, int height) {
+  Status st = Begin(context, s, width, height);
+  if (!st.ok()) return st;
+  const int size = FontSize(width, height);
+  Result<const Font*> font = FontFor(size);
+  if (!font.ok()) return font.status();
+  const Font& f = *font.value();
+  const FrameLayout layout = LayoutFrame(s, text, width, height);
+  const Rgb ink{30, 30, 30};
+
+  DrawMap(s, layout.map);
+  if (!text.title.empty())
+    f.Draw(text.title, std::max(4.0, (width - f.Width(text.title)) / 2.0), size * 0.6 + f.ascent(),
+           ink);
+
+  if (!text.colorbar_label.empty()) {
+    // A vertical gradient, value 1 at the top; ticks every 0.25 with labels.
+    const double x0 = layout.colorbar_left + size * 0.4, x1 = x0 + size * 1.2;
+    const double top = layout.bar_top, bottom = layout.bar_bottom;
+    const int steps = std::max(2, static_cast<int>(bottom - top));
+    glBegin(GL_QUADS);
+    for (int k = 0; k < steps; ++k) {
+      const double y0 = top + (bottom - top) * k / steps,
+                   y1 = top + (bottom - top) * (k + 1) / steps;
+      Colour((*s.colormap)(1.0 - (k + 0.5) / steps));
+      glVertex2d(x0, y0);
+      glVertex2d(x1, y0);
+      glVertex2d(x1, y1);
+      glVertex2d(x0, y1);
+    }
+    glEnd();
+    Colour(ink);
+    for (int k = 0; k <= 4; ++k) {
+      const double v = k / 4.0, y = bottom - (bottom - top) * v;
+      Rect(x1, y - 0.5, x1 + size * 0.4, y + 0.5);
+      f.Draw(Tick(v), x1 + size * 0.55, y + f.ascent() * 0.4, ink);
+    }
+    f.Draw(text.colorbar_label,
+           std::max(layout.colorbar_left, width - f.Width(text.colorbar_label) - 4.0),
+           top - size * 0.6, ink);
+  }
+
+  if (!text.legend.empty()) {
+    const std::vector<int> rank = Ranks(s);
+    double x = size * 0.8;
+    const double y = height - layout.legend_height / 2.0;
+    for (size_t a = 0; a < text.legend.size(); ++a) {
+      Colour(AgentColour(a < rank.size() ? rank[a] : static_cast<int>(a),
+                         static_cast<int>(std::max(text.legend.size(), rank.size()))));
+      Rect(x, y - size * 0.45, x + size * 0.9, y + size * 0.45);
+      f.Draw(text.legend[a], x + size * 1.2, y + f.ascent() * 0.4, ink);
+      x += size * 1.2 + f.Width(text.legend[a]) + size * 1.2;
+    }
   }
   return context.Read();
 }

@@ -4,6 +4,7 @@
 // and a disc at its current cell, coloured by sensor quality (best = darkest red).
 #pragma once
 
+#include <string>
 #include <vector>
 
 #include "core/cell.h"
@@ -31,11 +32,32 @@ struct MapLayout {
   double y(int row) const { return top + (row + 0.5) * cell; }
 };
 MapLayout LayoutFor(int rows, int cols, int width, int height);
+// The same inside a rectangle of the image.
+MapLayout LayoutIn(int rows, int cols, double left, double top, double width, double height);
 
 // The colour of agent i of n by sensor quality: rank of its SD (0 = best).
 Rgb AgentColour(int rank, int count);
 
 Result<Image> RenderMap(OffscreenContext& context, const MapSnapshot& snapshot, int width,
                         int height);
+
+// The words around a map: a title on top, a colorbar on the right (values 0..1, ticks
+// every 0.25, a label), a legend below with each agent's colour and SD.
+struct FrameText {
+  std::string title;
+  std::string colorbar_label;       // empty: no colorbar
+  std::vector<std::string> legend;  // one entry per agent, e.g. "SD 0.007"
+};
+
+// Where the parts of a frame go, in pixels (for tests and the web's hit-testing).
+struct FrameLayout {
+  double title_height = 0, legend_height = 0, colorbar_left = 0, colorbar_width = 0;
+  double bar_top = 0, bar_bottom = 0;  // the gradient's extent: value 1 at top, 0 at bottom
+  MapLayout map;
+};
+FrameLayout LayoutFrame(const MapSnapshot& snapshot, const FrameText& text, int width, int height);
+
+Result<Image> RenderFrame(OffscreenContext& context, const MapSnapshot& snapshot,
+                          const FrameText& text, int width, int height);
 
 }  // namespace lakewatch

@@ -1,7 +1,9 @@
 #include "cli/render_command.h"
 
 #include <algorithm>
+#include <cstdio>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <set>
 
@@ -71,6 +73,7 @@ int RenderCommand(int argc, const char* const* argv, std::ostream& out, std::ost
     return fail(flags.Get("episode") + ": invalid JSON: " + ex.what());
   }
   MapSnapshot s;
+  FrameText text;
   int last = 0;
   try {
     const json& grid = e.at("map").at("grid");
@@ -86,6 +89,21 @@ int RenderCommand(int argc, const char* const* argv, std::ostream& out, std::ost
       step = static_cast<int>(k.value());
     }
     s.sds = e.at("sds").get<std::vector<double>>();
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "%s | %s | step %d | RMSE %.4f",
+                  e.at("map").at("name").get<std::string>().c_str(),
+                  e.value("planner", std::string("?")).c_str(), step,
+                  e["steps"][step]["metrics"]["rmse"].get<double>());
+    text.title = buf;
+    for (double sd : s.sds) {
+      std::snprintf(buf, sizeof buf, "SD %.3f", sd);
+      text.legend.push_back(buf);
+    }
+    const std::map<std::string, std::string> labels = {
+        {"truth", "ground truth"},       {"mean", "GP mean"},
+        {"uncertainty", "std / 0.19"},   {"knowledge", "knowledge"},
+        {"redundancy", "overlap share"}, {"trajectories", "GP mean"}};
+    text.colorbar_label = labels.at(layer);
     const size_t agents = s.sds.size();
     s.trajectories.assign(agents, {});
     if (layer == "trajectories")
@@ -122,7 +140,7 @@ int RenderCommand(int argc, const char* const* argv, std::ostream& out, std::ost
   }
   Result<OffscreenContext*> context = OffscreenContext::ForThisThread();
   if (!context.ok()) return fail(context.message());
-  Result<Image> image = RenderMap(*context.value(), s, width, height);
+  Result<Image> image = RenderFrame(*context.value(), s, text, width, height);
   if (!image.ok()) return fail(image.message());
   Result<std::string> png = EncodePng(image.value());
   if (!png.ok()) return fail(png.message());

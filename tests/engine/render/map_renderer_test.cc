@@ -2,8 +2,12 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
 #include <thread>
 
+#include "core/atomic_file.h"
 #include "test_maps.h"
 
 namespace lakewatch {
@@ -75,6 +79,65 @@ TEST(MapRenderer, PngRoundTripAndThreads) {
   EXPECT_EQ(other.rgb, img.rgb);
   EXPECT_FALSE(DecodePng("not a png").ok());
   EXPECT_FALSE(OffscreenContext::ForThisThread().value()->Bind(0, 10).ok());
+}
+
+TEST(MapRenderer, FrameHasTitleColorbarAndLegend) {
+  MapSnapshot s = Tiny();
+  s.trajectories = {{{1, 1}, {1, 3}}, {{4, 8}, {2, 8}}};
+  s.sds = {0.2, 0.01};  // agent 1 has the better sensor: darkest colour
+  FrameText text{"tiny | random | step 1 | RMSE 0.1234", "GP mean", {"SD 0.200", "SD 0.010"}};
+  const int w = 400, h = 360;
+  const Image img = RenderFrame(*OffscreenContext::ForThisThread().value(), s, text, w, h).take();
+  const FrameLayout f = LayoutFrame(s, text, w, h);
+  // The title band holds dark text pixels; a plain band would be all background.
+  int ink = 0;
+  for (int y = 0; y < static_cast<int>(f.title_height); ++y)
+    for (int x = 0; x < w; ++x) ink += img.at(x, y).r < 128;
+  EXPECT_GT(ink, 50);
+  // The colorbar: value 1 near its top, 0 near its bottom, in the colormap's colours.
+  const int bar_x = static_cast<int>(f.colorbar_left + 0.4 * 12 + 5);
+  const Colormap& cm = Colormap::Contamination();
+  auto close = [](Rgb a, Rgb b) {
+    return std::abs(a.r - b.r) + std::abs(a.g - b.g) + std::abs(a.b - b.b) <= 12;
+  };
+  EXPECT_TRUE(close(img.at(bar_x, static_cast<int>(f.bar_top) + 1), cm(1.0)));
+  EXPECT_TRUE(close(img.at(bar_x, static_cast<int>(f.bar_bottom) - 2), cm(0.0)));
+  EXPECT_TRUE(close(img.at(bar_x, static_cast<int>((f.bar_top + f.bar_bottom) / 2)), cm(0.5)));
+  // The legend's first swatch is agent 0's colour (rank 1 of 2: the lighter one).
+  bool found = false;
+  for (int y = h - static_cast<int>(f.legend_height); y < h && !found; ++y)
+    for (int x = 0; x < 40 && !found; ++x) found = img.at(x, y) == AgentColour(1, 2);
+  EXPECT_TRUE(found);
+  // The map sits in its rectangle: a land corner cell in the land colour.
+  EXPECT_EQ(img.at(static_cast<int>(f.map.x(0)), static_cast<int>(f.map.y(0))), kLandColour);
+}
+
+// Golden image: a frame compared with tests/engine/render/golden_frame.png within a
+// tolerance (another llvmpipe build may round a few edge pixels differently). To
+// regenerate after a deliberate change: LAKEWATCH_UPDATE_GOLDEN=1, then commit the PNG.
+TEST(MapRenderer, GoldenImageWithinTolerance) {
+  MapSnapshot s = Tiny();
+  s.trajectories = {{{1, 1}, {1, 3}, {3, 3}}};
+  s.sds = {0.01};
+  FrameText text{"golden | step 2", "GP mean", {"SD 0.010"}};
+  const Image img =
+      RenderFrame(*OffscreenContext::ForThisThread().value(), s, text, 300, 200).take();
+  const std::string path =
+      std::string(LAKEWATCH_SOURCE_DIR) + "/tests/engine/render/golden_frame.png";
+  if (std::getenv("LAKEWATCH_UPDATE_GOLDEN")) {
+    ASSERT_TRUE(WriteFileAtomically(path, EncodePng(img).take()).ok());
+  }
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream bytes;
+  bytes << in.rdbuf();
+  const Result<Image> golden = DecodePng(bytes.str());
+  ASSERT_TRUE(golden.ok()) << path;
+  ASSERT_EQ(golden.value().width, img.width);
+  ASSERT_EQ(golden.value().height, img.height);
+  size_t differing = 0;
+  for (size_t i = 0; i < img.rgb.size(); ++i)
+    differing += std::abs(img.rgb[i] - golden.value().rgb[i]) > 16;
+  EXPECT_LE(differing, img.rgb.size() / 200) << "more than 0.5% of channels differ";
 }
 
 }  // namespace

@@ -46,7 +46,10 @@ TEST(RenderCommand, EveryLayerOfARecordedEpisodeIsAPng) {
     ASSERT_TRUE(image.ok()) << layer;
     EXPECT_EQ(image.value().width, 190);
     EXPECT_EQ(image.value().height, 290);
-    EXPECT_EQ(image.value().at(2, 2), kLandColour) << layer;  // the grid's corner is land
+    int land = 0;  // the lake's shore is drawn in the land colour
+    for (int y = 0; y < 290; ++y)
+      for (int x = 0; x < 190; ++x) land += image.value().at(x, y) == kLandColour;
+    EXPECT_GT(land, 1000) << layer;
     std::filesystem::remove(png);
   }
   std::string err;
