@@ -65,6 +65,7 @@ pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
 find_package(PNG REQUIRED)
 find_package(Freetype REQUIRED)
 add_library(lakewatch_render STATIC
+  render/chart.cc
   render/colormap.cc
   render/image.cc
   render/map_renderer.cc

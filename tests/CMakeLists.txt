@@ -19,6 +19,7 @@ add_executable(lakewatch_tests
   engine/core/sensor_test.cc
   engine/evaluation/evaluation_test.cc
   engine/planners/lawn_mower_test.cc
+  engine/render/chart_test.cc
   engine/render/map_renderer_test.cc
   engine/rl/ddqn_learner_test.cc
   engine/rl/ddqn_trainer_test.cc

@@ -140,6 +140,19 @@ GroupSummary Summarize(const std::string& planner, const std::vector<double>& sd
     step_ms.insert(step_ms.end(), e->step_ms.begin(), e->step_ms.end());
   }
   for (const auto& [name, v] : values) g.metrics[name] = MeanAndCi95(v);
+  for (const char* name : {"rmse_100", "wrmse_peaks_100", "return"})
+    g.per_episode[name] = values[name];
+  for (const char* name : {"rmse", "wrmse_peaks"}) {
+    std::vector<MeanCi>& out = g.series[name];
+    for (int t = 0; t < horizon; ++t) {
+      std::vector<double> at_t;
+      for (const EpisodeOutcome* e : episodes) {
+        const StepMetrics& m = e->metrics[std::min<size_t>(t, e->metrics.size() - 1)];
+        at_t.push_back(std::string(name) == "rmse" ? m.rmse : m.wrmse_peaks);
+      }
+      out.push_back(MeanAndCi95(at_t));
+    }
+  }
   if (!episodes.empty()) {
     g.steps_mean /= episodes.size();
     g.land_collisions_mean /= episodes.size();

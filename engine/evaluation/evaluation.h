@@ -72,6 +72,10 @@ struct GroupSummary {
   double land_collisions_mean = 0.0;
   double samples_mean = 0.0;
   double step_ms_median = 0.0;
+  // For figures: the mean and CI95 over episodes at every step 0..horizon-1 (each episode
+  // forward-filled), and each episode's value at 100%.
+  std::map<std::string, std::vector<MeanCi>> series;       // rmse, wrmse_peaks
+  std::map<std::string, std::vector<double>> per_episode;  // rmse_100, wrmse_peaks_100, return
 };
 
 // The table's aggregation of episodes: values at 33/66/100% by the index rule, the

@@ -55,10 +55,18 @@ nlohmann::json ToJson(const EvaluationResult& r) {
   for (const GroupSummary& g : r.groups) {
     nlohmann::json metrics = nlohmann::json::object();
     for (const auto& [name, m] : g.metrics) metrics[name] = {{"mean", m.mean}, {"ci95", m.ci95}};
+    nlohmann::json series = nlohmann::json::object();
+    for (const auto& [name, values] : g.series) {
+      std::vector<double> mean, ci;
+      for (const MeanCi& m : values) mean.push_back(m.mean), ci.push_back(m.ci95);
+      series[name] = {{"mean", mean}, {"ci95", ci}};
+    }
     results.push_back({{"planner", g.planner},
                        {"sds", g.sds},
                        {"episodes", g.episodes},
                        {"metrics", metrics},
+                       {"series", series},
+                       {"per_episode", g.per_episode},
                        {"steps_mean", g.steps_mean},
                        {"land_collisions_mean", g.land_collisions_mean},
                        {"samples_mean", g.samples_mean},

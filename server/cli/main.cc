@@ -4,6 +4,7 @@
 #include <string>
 
 #include "cli/evaluate_command.h"
+#include "cli/figures_command.h"
 #include "cli/mission_command.h"
 #include "cli/render_command.h"
 #include "cli/train_command.h"
@@ -20,6 +21,7 @@ constexpr const char* kUsage =
     "  evaluate  compare planners over many episodes (the paper's Table 4)\n"
     "  train     train the Double DQN (resumable)\n"
     "  render    draw a layer of a recorded episode as a PNG\n"
+    "  figures   draw an evaluation's charts (metric curves, box plots) as PNGs\n"
     "  version   print the version\n"
     "  help      show this help\n"
     "\n"
@@ -37,6 +39,7 @@ int main(int argc, char** argv) {
   if (command == "evaluate") return lakewatch::EvaluateCommand(argc, argv, std::cout, std::cerr);
   if (command == "train") return lakewatch::TrainCommand(argc, argv, std::cout, std::cerr);
   if (command == "render") return lakewatch::RenderCommand(argc, argv, std::cout, std::cerr);
+  if (command == "figures") return lakewatch::FiguresCommand(argc, argv, std::cout, std::cerr);
   if (command == "version" || command == "--version") {
     std::cout << "lakewatch " << LAKEWATCH_VERSION << "\n";
     return 0;

@@ -7,6 +7,8 @@
 #include <fstream>
 #include <sstream>
 
+#include "cli/evaluate_command.h"
+#include "cli/figures_command.h"
 #include "cli/mission_command.h"
 #include "render/colormap.h"
 #include "render/image.h"
@@ -66,6 +68,38 @@ TEST(RenderCommand, EveryLayerOfARecordedEpisodeIsAPng) {
             2);
   EXPECT_NE(err.find("--step: 999 is outside"), std::string::npos);
   std::filesystem::remove(episode);
+}
+
+TEST(FiguresCommand, ChartsForEveryFleetFromAnEvaluation) {
+  const std::string base =
+      (std::filesystem::temp_directory_path() / ("lakewatch_figures_" + std::to_string(::getpid())))
+          .string();
+  const std::string json = base + ".json";
+  ASSERT_EQ(Call(EvaluateCommand, "evaluate",
+                 {"--sds", "0.007,0.020,0.056,0.091", "--sds", "0.2,0.3", "--planners",
+                  "random,pso", "--episodes", "3", "--json", json.c_str(), "--quiet"}),
+            0);
+  std::string err;
+  ASSERT_EQ(Call(FiguresCommand, "figures",
+                 {"--evaluation", json.c_str(), "--out", base.c_str(), "--size", "400x300"}, &err),
+            0)
+      << err;
+  for (const char* name : {"rmse", "wrmse_peaks", "box_rmse", "box_return"})
+    for (int k : {1, 2}) {
+      const std::string png = base + "/" + name + "_" + std::to_string(k) + ".png";
+      std::ifstream in(png, std::ios::binary);
+      std::stringstream bytes;
+      bytes << in.rdbuf();
+      const Result<Image> image = DecodePng(bytes.str());
+      ASSERT_TRUE(image.ok()) << png;
+      EXPECT_EQ(image.value().width, 400);
+    }
+  EXPECT_EQ(Call(FiguresCommand, "figures",
+                 {"--evaluation", "/nonexistent.json", "--out", base.c_str()}, &err),
+            2);
+  EXPECT_NE(err.find("/nonexistent.json: cannot open"), std::string::npos);
+  std::filesystem::remove_all(base);
+  std::filesystem::remove(json);
 }
 
 }  // namespace
