@@ -197,8 +197,10 @@ Result<Image> RenderLineChart(OffscreenContext& context, const LineChart& c, int
   glLineWidth(1.0f);
   // Legend, top right inside the plot.
   double y = a.top + size * 1.2;
+  int widest = 0;
+  for (const ChartSeries& s : c.series) widest = std::max(widest, f.Width(s.label));
   for (size_t i = 0; i < c.series.size(); ++i) {
-    const double x = a.right - size * 8;
+    const double x = a.right - widest - size * 2.2;
     Colour(SeriesColour(static_cast<int>(i)));
     Rect(x, y - size * 0.4, x + size * 1.2, y + size * 0.1);
     f.Draw(c.series[i].label, x + size * 1.6, y + f.ascent() * 0.2, kInk);

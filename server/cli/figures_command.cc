@@ -1,23 +1,175 @@
 #include "cli/figures_command.h"
 
+#include <algorithm>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <nlohmann/json.hpp>
+#include <sstream>
 
+#include "cli/episode_frame.h"
 #include "cli/flags.h"
 #include "core/atomic_file.h"
 #include "render/chart.h"
 
 namespace lakewatch {
 
+namespace {
+
+using Writer = std::function<Status(const std::string&, const Result<Image>&)>;
+
+// Fig. 7: one frame per episode file, side by side, each titled by its planner.
+Status DrawPaths(const std::string& list, OffscreenContext& context, int width, int height,
+                 const Writer& write) {
+  std::vector<std::string> files;
+  std::stringstream ss(list);
+  for (std::string f; std::getline(ss, f, ',');)
+    if (!f.empty()) files.push_back(f);
+  if (files.empty() || files.size() > 8)
+    return Status::Error("figures: --paths takes 1 to 8 files");
+  const int panel = width / static_cast<int>(files.size());
+  Image all;
+  all.width = panel * static_cast<int>(files.size());
+  all.height = height;
+  all.rgb.assign(static_cast<size_t>(all.width) * all.height * 3, 255);
+  for (size_t k = 0; k < files.size(); ++k) {
+    std::ifstream in(files[k]);
+    if (!in) return Status::Error(files[k] + ": cannot open episode file");
+    nlohmann::json e;
+    try {
+      e = nlohmann::json::parse(in);
+    } catch (const nlohmann::json::parse_error& ex) {
+      return Status::Error(files[k] + ": invalid JSON: " + ex.what());
+    }
+    Result<EpisodeFrame> frame = FrameFromEpisode(e, "trajectories", -1, files[k]);
+    if (!frame.ok()) return frame.status();
+    char title[96];
+    std::snprintf(title, sizeof title, "%s: RMSE %.4f",
+                  e.value("planner", std::string("?")).c_str(),
+                  e["steps"].back()["metrics"]["rmse"].get<double>());
+    frame.value().text.title = title;
+    if (k + 1 < files.size()) frame.value().text.colorbar_label.clear();
+    Result<Image> img =
+        RenderFrame(context, frame.value().snapshot, frame.value().text, panel, height);
+    if (!img.ok()) return img.status();
+    for (int y = 0; y < height; ++y)
+      std::copy_n(&img.value().rgb[static_cast<size_t>(y) * panel * 3], panel * 3,
+                  &all.rgb[(static_cast<size_t>(y) * all.width + k * panel) * 3]);
+  }
+  return write("paths", all);
+}
+
+// Reads a CSV written by lakewatch train: the header's names and the numeric rows.
+Status ReadCsv(const std::string& path, std::vector<std::string>& names,
+               std::vector<std::vector<double>>& columns) {
+  std::ifstream in(path);
+  if (!in) return Status::Error(path + ": cannot open");
+  std::string line;
+  if (!std::getline(in, line)) return Status::Error(path + ": empty");
+  std::stringstream header(line);
+  for (std::string n; std::getline(header, n, ',');) names.push_back(n);
+  columns.assign(names.size(), {});
+  int row = 1;
+  while (std::getline(in, line)) {
+    ++row;
+    std::stringstream fields(line);
+    size_t c = 0;
+    for (std::string v; std::getline(fields, v, ',') && c < names.size(); ++c) {
+      char* end = nullptr;
+      const double x = std::strtod(v.c_str(), &end);
+      if (end == v.c_str())
+        return Status::Error(path + ":" + std::to_string(row) + ": not a number");
+      columns[c].push_back(x);
+    }
+  }
+  return Status::Ok();
+}
+
+std::vector<double> Column(const std::vector<std::string>& names,
+                           const std::vector<std::vector<double>>& columns,
+                           const std::string& name) {
+  const auto it = std::find(names.begin(), names.end(), name);
+  return it == names.end() ? std::vector<double>{} : columns[it - names.begin()];
+}
+
+// A moving average over the last `window` values.
+std::vector<double> Smooth(const std::vector<double>& v, size_t window) {
+  std::vector<double> out(v.size());
+  double sum = 0.0;
+  for (size_t i = 0; i < v.size(); ++i) {
+    sum += v[i];
+    if (i >= window) sum -= v[i - window];
+    out[i] = sum / static_cast<double>(std::min(i + 1, window));
+  }
+  return out;
+}
+
+Status DrawTraining(const std::string& dir, OffscreenContext& context, int width, int height,
+                    const Writer& write) {
+  std::vector<std::string> names;
+  std::vector<std::vector<double>> columns;
+  Status st = ReadCsv(dir + "/log.csv", names, columns);
+  if (!st.ok()) return st;
+  const std::vector<double> ret = Column(names, columns, "return");
+  if (ret.empty()) return Status::Error(dir + "/log.csv: no episodes yet");
+  const size_t window = std::max<size_t>(1, ret.size() / 50);
+  st = write(
+      "training_return",
+      RenderLineChart(context,
+                      {"episodic return (mean reward over agents, summed)",
+                       "episode",
+                       "return",
+                       {{"per episode", ret, {}}, {"moving average", Smooth(ret, window), {}}}},
+                      width, height));
+  if (!st.ok()) return st;
+  const std::vector<double> loss = Column(names, columns, "loss");
+  st = write(
+      "training_loss",
+      RenderLineChart(
+          context,
+          {"mean TD loss per episode", "episode", "loss", {{"loss", Smooth(loss, window), {}}}},
+          width, height));
+  if (!st.ok()) return st;
+  st = write("training_schedules",
+             RenderLineChart(context,
+                             {"exploration and importance sampling",
+                              "episode",
+                              "value",
+                              {{"epsilon", Column(names, columns, "epsilon"), {}},
+                               {"beta", Column(names, columns, "beta"), {}}}},
+                             width, height));
+  if (!st.ok()) return st;
+  std::vector<std::string> enames;
+  std::vector<std::vector<double>> ecols;
+  if (ReadCsv(dir + "/eval.csv", enames, ecols).ok() && !Column(enames, ecols, "rmse_100").empty())
+    return write("training_eval",
+                 RenderLineChart(context,
+                                 {"greedy evaluation on held-out episodes",
+                                  "evaluation",
+                                  "error at 100%",
+                                  {{"RMSE", Column(enames, ecols, "rmse_100"), {}},
+                                   {"wRMSE peaks", Column(enames, ecols, "wrmse_peaks_100"), {}}}},
+                                 width, height));
+  return Status::Ok();
+}
+
+}  // namespace
+
 int FiguresCommand(int argc, const char* const* argv, std::ostream& out, std::ostream& err) {
   FlagSet flags("figures",
                 "Draws, for every fleet of an evaluation (lakewatch evaluate --json), the\n"
                 "paper's charts as PNG: RMSE and weighted peak RMSE over the steps with a 95%\n"
                 "band per planner (rmse_K.png, wrmse_peaks_K.png), and box plots of RMSE at\n"
-                "100% and of the accumulated reward (box_rmse_K.png, box_return_K.png).");
+                "100% and of the accumulated reward (box_rmse_K.png, box_return_K.png);\n"
+                "the paths of several missions side by side; a training run's curves.");
   flags.Add("evaluation", "FILE", "evaluation JSON from lakewatch evaluate --json");
+  flags.Add("paths", "A.json,B.json,...",
+            "episode files (lakewatch mission --json) drawn side by side as paths.png (Fig. 7)");
+  flags.Add("training", "DIR",
+            "a lakewatch train folder: training_return.png, training_loss.png, "
+            "training_schedules.png, training_eval.png");
   flags.Add("out", "DIR", "folder for the PNGs (created)");
   flags.Add("size", "WxH", "image size", "900x600");
   Status st = flags.Parse(argc, argv, 2);
@@ -30,12 +182,39 @@ int FiguresCommand(int argc, const char* const* argv, std::ostream& out, std::os
     out << flags.Usage();
     return 0;
   }
-  if (!flags.Has("evaluation") || !flags.Has("out"))
-    return fail("figures: --evaluation and --out are required");
+  if (!flags.Has("out") ||
+      !(flags.Has("evaluation") || flags.Has("paths") || flags.Has("training")))
+    return fail("figures: --out and one of --evaluation, --paths, --training are required");
   int width = 0, height = 0;
   if (std::sscanf(flags.Get("size").c_str(), "%dx%d", &width, &height) != 2 || width < 200 ||
       height < 150 || width > 8192 || height > 8192)
     return fail("figures: --size: expected WxH, at least 200x150");
+  std::error_code ec;
+  std::filesystem::create_directories(flags.Get("out"), ec);
+  if (ec) return fail(flags.Get("out") + ": cannot create: " + ec.message());
+  Result<OffscreenContext*> context = OffscreenContext::ForThisThread();
+  if (!context.ok()) return fail(context.message());
+
+  int written = 0;
+  auto write = [&](const std::string& name, const Result<Image>& image) -> Status {
+    if (!image.ok()) return image.status();
+    Result<std::string> png = EncodePng(image.value());
+    if (!png.ok()) return png.status();
+    ++written;
+    return WriteFileAtomically(flags.Get("out") + "/" + name + ".png", png.value());
+  };
+  if (flags.Has("paths")) {
+    st = DrawPaths(flags.Get("paths"), *context.value(), width, height, write);
+    if (!st.ok()) return fail(st.message());
+  }
+  if (flags.Has("training")) {
+    st = DrawTraining(flags.Get("training"), *context.value(), width, height, write);
+    if (!st.ok()) return fail(st.message());
+  }
+  if (!flags.Has("evaluation")) {
+    out << "wrote " << written << " figures to " << flags.Get("out") << "\n";
+    return 0;
+  }
   std::ifstream in(flags.Get("evaluation"));
   if (!in) return fail(flags.Get("evaluation") + ": cannot open evaluation file");
   nlohmann::json j;
@@ -44,13 +223,6 @@ int FiguresCommand(int argc, const char* const* argv, std::ostream& out, std::os
   } catch (const nlohmann::json::parse_error& e) {
     return fail(flags.Get("evaluation") + ": invalid JSON: " + e.what());
   }
-  std::error_code ec;
-  std::filesystem::create_directories(flags.Get("out"), ec);
-  if (ec) return fail(flags.Get("out") + ": cannot create: " + ec.message());
-  Result<OffscreenContext*> context = OffscreenContext::ForThisThread();
-  if (!context.ok()) return fail(context.message());
-
-  int written = 0;
   try {
     const nlohmann::json& sets = j.at("sd_sets");
     for (size_t k = 0; k < sets.size(); ++k) {

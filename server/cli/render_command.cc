@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <set>
 
+#include "cli/episode_frame.h"
 #include "cli/flags.h"
 #include "core/atomic_file.h"
 #include "render/map_renderer.h"
@@ -72,72 +73,16 @@ int RenderCommand(int argc, const char* const* argv, std::ostream& out, std::ost
   } catch (const json::parse_error& ex) {
     return fail(flags.Get("episode") + ": invalid JSON: " + ex.what());
   }
-  MapSnapshot s;
-  FrameText text;
-  int last = 0;
-  try {
-    const json& grid = e.at("map").at("grid");
-    s.rows = static_cast<int>(grid.size());
-    s.cols = static_cast<int>(grid.at(0).size());
-    for (const json& row : grid)
-      for (const json& v : row) s.water.push_back(v.get<int>() != 0);
-    last = static_cast<int>(e.at("steps").size()) - 1;
-    int step = last;
-    if (flags.Has("step")) {
-      const Result<int64_t> k = flags.GetInt("step", 0, last);
-      if (!k.ok()) return fail(k.message());
-      step = static_cast<int>(k.value());
-    }
-    s.sds = e.at("sds").get<std::vector<double>>();
-    char buf[160];
-    std::snprintf(buf, sizeof buf, "%s | %s | step %d | RMSE %.4f",
-                  e.at("map").at("name").get<std::string>().c_str(),
-                  e.value("planner", std::string("?")).c_str(), step,
-                  e["steps"][step]["metrics"]["rmse"].get<double>());
-    text.title = buf;
-    for (double sd : s.sds) {
-      std::snprintf(buf, sizeof buf, "SD %.3f", sd);
-      text.legend.push_back(buf);
-    }
-    const std::map<std::string, std::string> labels = {
-        {"truth", "ground truth"},       {"mean", "GP mean"},
-        {"uncertainty", "std / 0.19"},   {"knowledge", "knowledge"},
-        {"redundancy", "overlap share"}, {"trajectories", "GP mean"}};
-    text.colorbar_label = labels.at(layer);
-    const size_t agents = s.sds.size();
-    s.trajectories.assign(agents, {});
-    if (layer == "trajectories")
-      for (int t = 0; t <= step; ++t)
-        for (size_t a = 0; a < agents; ++a) {
-          const json& p = e["steps"][t]["positions"][a];
-          s.trajectories[a].push_back({p[0].get<int>(), p[1].get<int>()});
-        }
-    if (layer == "truth") s.values = e.at("ground_truth").get<std::vector<double>>();
-    if (layer == "mean" || layer == "trajectories")
-      s.values = e.at("final").at("mean").get<std::vector<double>>();
-    if (layer == "knowledge") s.values = e.at("final").at("knowledge").get<std::vector<double>>();
-    if (layer == "uncertainty") {
-      const double scale = e.at("config").at("gp").at("uncertainty_scale").get<double>();
-      s.values = e.at("final").at("std").get<std::vector<double>>();
-      for (double& v : s.values) v = std::clamp(v / scale, 0.0, 1.0);
-    }
-    if (layer == "redundancy") {
-      // Number of active agents whose influence disc covers each cell, over the fleet size.
-      const int radius = e.at("config").at("fleet").at("influence_radius").get<int>();
-      s.values.assign(s.water.size(), 0.0);
-      for (size_t a = 0; a < agents; ++a) {
-        const json& p = e["steps"][step]["positions"][a];
-        const int r0 = p[0].get<int>(), c0 = p[1].get<int>();
-        for (int r = std::max(0, r0 - radius); r <= std::min(s.rows - 1, r0 + radius); ++r)
-          for (int c = std::max(0, c0 - radius); c <= std::min(s.cols - 1, c0 + radius); ++c)
-            if ((r - r0) * (r - r0) + (c - c0) * (c - c0) <= radius * radius)
-              s.values[static_cast<size_t>(r) * s.cols + c] += 1.0 / agents;
-      }
-      s.colormap = &Colormap::Redundancy();
-    }
-  } catch (const json::exception& ex) {
-    return fail(flags.Get("episode") + ": not an episode file: " + ex.what());
+  int step = -1;
+  if (flags.Has("step")) {
+    const Result<int64_t> k = flags.GetInt("step", 0, 1000000);
+    if (!k.ok()) return fail(k.message());
+    step = static_cast<int>(k.value());
   }
+  Result<EpisodeFrame> frame = FrameFromEpisode(e, layer, step, flags.Get("episode"));
+  if (!frame.ok()) return fail(frame.message());
+  const MapSnapshot& s = frame.value().snapshot;
+  const FrameText& text = frame.value().text;
   Result<OffscreenContext*> context = OffscreenContext::ForThisThread();
   if (!context.ok()) return fail(context.message());
   Result<Image> image = RenderFrame(*context.value(), s, text, width, height);

@@ -1,0 +1,81 @@
+#include "cli/episode_frame.h"
+
+#include <algorithm>
+#include <cstdio>
+#include <map>
+
+namespace lakewatch {
+
+using nlohmann::json;
+
+Result<EpisodeFrame> FrameFromEpisode(const json& e, const std::string& layer, int step,
+                                      const std::string& what) {
+  EpisodeFrame frame;
+  MapSnapshot& s = frame.snapshot;
+  FrameText& text = frame.text;
+  int last = 0;
+  try {
+    const json& grid = e.at("map").at("grid");
+    s.rows = static_cast<int>(grid.size());
+    s.cols = static_cast<int>(grid.at(0).size());
+    for (const json& row : grid)
+      for (const json& v : row) s.water.push_back(v.get<int>() != 0);
+    last = static_cast<int>(e.at("steps").size()) - 1;
+    if (step > last)
+      return Status::Error(what + ": --step: " + std::to_string(step) + " is outside [0, " +
+                           std::to_string(last) + "]");
+    if (step < 0) step = last;
+    s.sds = e.at("sds").get<std::vector<double>>();
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "%s | %s | step %d | RMSE %.4f",
+                  e.at("map").at("name").get<std::string>().c_str(),
+                  e.value("planner", std::string("?")).c_str(), step,
+                  e["steps"][step]["metrics"]["rmse"].get<double>());
+    text.title = buf;
+    for (double sd : s.sds) {
+      std::snprintf(buf, sizeof buf, "SD %.3f", sd);
+      text.legend.push_back(buf);
+    }
+    const std::map<std::string, std::string> labels = {
+        {"truth", "ground truth"},       {"mean", "GP mean"},
+        {"uncertainty", "std / 0.19"},   {"knowledge", "knowledge"},
+        {"redundancy", "overlap share"}, {"trajectories", "GP mean"}};
+    text.colorbar_label = labels.at(layer);
+    const size_t agents = s.sds.size();
+    s.trajectories.assign(agents, {});
+    if (layer == "trajectories")
+      for (int t = 0; t <= step; ++t)
+        for (size_t a = 0; a < agents; ++a) {
+          const json& p = e["steps"][t]["positions"][a];
+          s.trajectories[a].push_back({p[0].get<int>(), p[1].get<int>()});
+        }
+    if (layer == "truth") s.values = e.at("ground_truth").get<std::vector<double>>();
+    if (layer == "mean" || layer == "trajectories")
+      s.values = e.at("final").at("mean").get<std::vector<double>>();
+    if (layer == "knowledge") s.values = e.at("final").at("knowledge").get<std::vector<double>>();
+    if (layer == "uncertainty") {
+      const double scale = e.at("config").at("gp").at("uncertainty_scale").get<double>();
+      s.values = e.at("final").at("std").get<std::vector<double>>();
+      for (double& v : s.values) v = std::clamp(v / scale, 0.0, 1.0);
+    }
+    if (layer == "redundancy") {
+      // Number of active agents whose influence disc covers each cell, over the fleet size.
+      const int radius = e.at("config").at("fleet").at("influence_radius").get<int>();
+      s.values.assign(s.water.size(), 0.0);
+      for (size_t a = 0; a < agents; ++a) {
+        const json& p = e["steps"][step]["positions"][a];
+        const int r0 = p[0].get<int>(), c0 = p[1].get<int>();
+        for (int r = std::max(0, r0 - radius); r <= std::min(s.rows - 1, r0 + radius); ++r)
+          for (int c = std::max(0, c0 - radius); c <= std::min(s.cols - 1, c0 + radius); ++c)
+            if ((r - r0) * (r - r0) + (c - c0) * (c - c0) <= radius * radius)
+              s.values[static_cast<size_t>(r) * s.cols + c] += 1.0 / agents;
+      }
+      s.colormap = &Colormap::Redundancy();
+    }
+  } catch (const json::exception& ex) {
+    return Status::Error(what + ": not an episode file: " + ex.what());
+  }
+  return frame;
+}
+
+}  // namespace lakewatch
