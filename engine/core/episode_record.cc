@@ -18,8 +18,13 @@ json MetricsJson(const StepMetrics& m) {
 }
 }  // namespace
 
-StepRecord CaptureStep(const Episode& episode) {
+StepRecord CaptureStep(const Episode& episode, bool with_maps) {
   StepRecord s;
+  if (with_maps) {
+    s.mean.assign(episode.mean_map().begin(), episode.mean_map().end());
+    s.stddev.assign(episode.std_map().begin(), episode.std_map().end());
+    s.knowledge.assign(episode.knowledge().values().begin(), episode.knowledge().values().end());
+  }
   s.t = episode.t();
   for (const AgentState& a : episode.agents()) {
     s.positions.push_back(a.position);
@@ -36,14 +41,15 @@ StepRecord CaptureStep(const Episode& episode) {
   return s;
 }
 
-EpisodeRecord BeginRecord(const Episode& episode, const std::string& planner) {
+EpisodeRecord BeginRecord(const Episode& episode, const std::string& planner, bool with_maps) {
   EpisodeRecord r;
+  r.with_maps = with_maps;
   r.config = ToJson(episode.config());
   r.planner = planner;
   r.episode_index = episode.episode_index();
   for (const AgentState& a : episode.agents()) r.sds.push_back(a.sd);
   r.ground_truth = episode.ground_truth();
-  r.steps.push_back(CaptureStep(episode));
+  r.steps.push_back(CaptureStep(episode, with_maps));
   return r;
 }
 
@@ -61,15 +67,21 @@ json ToJson(const EpisodeRecord& r, const GridMap& map) {
     for (const auto& y : s.readings) readings.push_back(y ? json(*y) : json(nullptr));
     json actions = json::array();
     for (int a : s.actions) actions.push_back(a >= 0 ? json(a) : json(nullptr));
-    steps.push_back({{"t", s.t},
-                     {"positions", positions},
-                     {"actions", actions},
-                     {"readings", readings},
-                     {"rewards", s.rewards},
-                     {"active", s.active},
-                     {"distances", s.distances},
-                     {"gp", {{"length_scale", s.length_scale}, {"output_scale", s.output_scale}}},
-                     {"metrics", MetricsJson(s.metrics)}});
+    json step = {{"t", s.t},
+                 {"positions", positions},
+                 {"actions", actions},
+                 {"readings", readings},
+                 {"rewards", s.rewards},
+                 {"active", s.active},
+                 {"distances", s.distances},
+                 {"gp", {{"length_scale", s.length_scale}, {"output_scale", s.output_scale}}},
+                 {"metrics", MetricsJson(s.metrics)}};
+    if (!s.mean.empty()) {
+      step["mean"] = s.mean;
+      step["std"] = s.stddev;
+      step["knowledge"] = s.knowledge;
+    }
+    steps.push_back(std::move(step));
   }
   return {
       {"config", r.config},

@@ -24,6 +24,9 @@ struct StepRecord {
   StepMetrics metrics;
   double length_scale = 0.0;  // GP hyperparameters after this step's fit
   double output_scale = 0.0;
+  // The maps after this step, full grid, row-major: clipped GP mean, posterior std and
+  // knowledge map K (for drawing any step). Kept when CaptureStep is asked to.
+  std::vector<float> mean, stddev, knowledge;
 };
 
 struct EpisodeRecord {
@@ -34,13 +37,15 @@ struct EpisodeRecord {
   std::vector<double> ground_truth;  // full grid, row-major
   std::vector<StepRecord> steps;
   std::vector<double> final_mean, final_std, final_knowledge;  // full grid, row-major
+  bool with_maps = false;                                      // every step carries its maps
 };
 
-// The state of the episode right now, as step record t.
-StepRecord CaptureStep(const Episode& episode);
+// The state of the episode right now, as step record t; `with_maps` keeps its maps.
+StepRecord CaptureStep(const Episode& episode, bool with_maps = false);
 
 // Starts a record at step 0 (call right after Reset).
-EpisodeRecord BeginRecord(const Episode& episode, const std::string& planner);
+EpisodeRecord BeginRecord(const Episode& episode, const std::string& planner,
+                          bool with_maps = false);
 // Stores the final maps (call when the episode is done).
 void FinishRecord(const Episode& episode, EpisodeRecord& record);
 

@@ -11,7 +11,9 @@ namespace lakewatch {
 
 // Runs the episode (already Reset) to its end with `planner`. `on_step`, if set,
 // is called after step 0 and after every step.
+// `with_maps`: every step record keeps the GP mean, std and knowledge maps.
 EpisodeRecord RunMission(Episode& episode, Planner& planner,
-                         const std::function<void(const Episode&)>& on_step = {});
+                         const std::function<void(const Episode&)>& on_step = {},
+                         bool with_maps = false);
 
 }  // namespace lakewatch

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <map>
+#include <stdexcept>
 
 namespace lakewatch {
 
@@ -36,29 +37,52 @@ Result<EpisodeFrame> FrameFromEpisode(const json& e, const std::string& layer, i
       std::snprintf(buf, sizeof buf, "SD %.3f", sd);
       text.legend.push_back(buf);
     }
-    const std::map<std::string, std::string> labels = {
-        {"truth", "ground truth"},       {"mean", "GP mean"},
-        {"uncertainty", "std / 0.19"},   {"knowledge", "knowledge"},
-        {"redundancy", "overlap share"}, {"trajectories", "GP mean"}};
-    text.colorbar_label = labels.at(layer);
+    // "trajectories" alone draws them over the GP mean; "L,trajectories" over layer L.
+    std::string base = layer;
+    bool paths = false;
+    if (const size_t comma = layer.find(','); comma != std::string::npos) {
+      base = layer.substr(0, comma);
+      if (layer.substr(comma + 1) != "trajectories" || base == "trajectories")
+        return Status::Error(
+            what + ": --layer: stack one layer with trajectories, e.g. uncertainty,trajectories");
+      paths = true;
+    }
+    if (base == "trajectories") base = "mean", paths = true;
+    const std::map<std::string, std::string> labels = {{"truth", "ground truth"},
+                                                       {"mean", "GP mean"},
+                                                       {"uncertainty", "std / 0.19"},
+                                                       {"knowledge", "knowledge"},
+                                                       {"redundancy", "overlap share"}};
+    if (!labels.count(base))
+      return Status::Error(what + ": --layer: \"" + base + "\" is not a layer");
+    text.colorbar_label = labels.at(base);
+    // The GP maps of the step: per-step maps when recorded (mission --step-maps), else the
+    // final ones, which only the last step may use.
+    auto step_map = [&](const char* key, const char* final_key) {
+      const json& at = e["steps"][step];
+      if (at.contains(key)) return at[key].get<std::vector<double>>();
+      if (step != last)
+        throw std::runtime_error("step " + std::to_string(step) +
+                                 " has no maps: record the mission with --step-maps");
+      return e.at("final").at(final_key).get<std::vector<double>>();
+    };
     const size_t agents = s.sds.size();
     s.trajectories.assign(agents, {});
-    if (layer == "trajectories")
+    if (paths)
       for (int t = 0; t <= step; ++t)
         for (size_t a = 0; a < agents; ++a) {
           const json& p = e["steps"][t]["positions"][a];
           s.trajectories[a].push_back({p[0].get<int>(), p[1].get<int>()});
         }
-    if (layer == "truth") s.values = e.at("ground_truth").get<std::vector<double>>();
-    if (layer == "mean" || layer == "trajectories")
-      s.values = e.at("final").at("mean").get<std::vector<double>>();
-    if (layer == "knowledge") s.values = e.at("final").at("knowledge").get<std::vector<double>>();
-    if (layer == "uncertainty") {
+    if (base == "truth") s.values = e.at("ground_truth").get<std::vector<double>>();
+    if (base == "mean") s.values = step_map("mean", "mean");
+    if (base == "knowledge") s.values = step_map("knowledge", "knowledge");
+    if (base == "uncertainty") {
       const double scale = e.at("config").at("gp").at("uncertainty_scale").get<double>();
-      s.values = e.at("final").at("std").get<std::vector<double>>();
+      s.values = step_map("std", "std");
       for (double& v : s.values) v = std::clamp(v / scale, 0.0, 1.0);
     }
-    if (layer == "redundancy") {
+    if (base == "redundancy") {
       // Number of active agents whose influence disc covers each cell, over the fleet size.
       const int radius = e.at("config").at("fleet").at("influence_radius").get<int>();
       s.values.assign(s.water.size(), 0.0);
@@ -74,6 +98,8 @@ Result<EpisodeFrame> FrameFromEpisode(const json& e, const std::string& layer, i
     }
   } catch (const json::exception& ex) {
     return Status::Error(what + ": not an episode file: " + ex.what());
+  } catch (const std::runtime_error& ex) {
+    return Status::Error(what + ": " + ex.what());
   }
   return frame;
 }

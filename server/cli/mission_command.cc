@@ -29,6 +29,7 @@ int MissionCommand(int argc, const char* const* argv, std::ostream& out, std::os
   AddPolicyFlags(flags);
   flags.Add("episode", "K", "episode index: which ground truth and deployment of the seed", "0");
   flags.Add("json", "PATH", "write the whole episode as JSON (written atomically)");
+  flags.AddSwitch("step-maps", "--json: keep every step's GP mean, std and knowledge maps");
   flags.AddSwitch("quiet", "print only the summary, not every step");
   Status st = flags.Parse(argc, argv, 2);
   if (!st.ok()) {
@@ -85,7 +86,8 @@ int MissionCommand(int argc, const char* const* argv, std::ostream& out, std::os
                   e.num_active(), m.rmse, m.wrmse_peaks, m.r2, reward);
     out << line;
   };
-  EpisodeRecord record = RunMission(episode, *planner.value(), print_step);
+  EpisodeRecord record =
+      RunMission(episode, *planner.value(), print_step, flags.Switch("step-maps"));
 
   std::vector<double> rmse, wrmse;
   for (const StepRecord& r : record.steps) {

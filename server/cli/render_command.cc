@@ -5,7 +5,6 @@
 #include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
-#include <set>
 
 #include "cli/episode_frame.h"
 #include "cli/flags.h"
@@ -36,11 +35,12 @@ int RenderCommand(int argc, const char* const* argv, std::ostream& out, std::ost
   FlagSet flags("render",
                 "Draws one layer of an episode written by `lakewatch mission --json` as a PNG:\n"
                 "truth, mean, uncertainty, knowledge, redundancy (overlap of the influence\n"
-                "discs) or trajectories (paths up to the step over the final GP mean).\n"
-                "The episode file holds the GP maps of its last step only, so mean,\n"
-                "uncertainty and knowledge are drawn at the last step.");
+                "discs) or trajectories (paths up to the step over the GP mean); L,trajectories\n"
+                "stacks the paths over layer L. GP maps at steps before the last need the\n"
+                "mission recorded with --step-maps.");
   flags.Add("episode", "FILE", "episode JSON from lakewatch mission --json");
-  flags.Add("layer", "NAME", "truth|mean|uncertainty|knowledge|redundancy|trajectories",
+  flags.Add("layer", "NAME",
+            "truth|mean|uncertainty|knowledge|redundancy|trajectories, or L,trajectories",
             "trajectories");
   flags.Add("step", "K", "step to draw (trajectories, redundancy); default: the last");
   flags.Add("size", "WxH", "image size in pixels", "760x1160");
@@ -58,9 +58,6 @@ int RenderCommand(int argc, const char* const* argv, std::ostream& out, std::ost
   if (!flags.Has("episode") || !flags.Has("out"))
     return fail("render: --episode and --out are required");
   const std::string layer = flags.Get("layer");
-  const std::set<std::string> layers = {"truth",     "mean",       "uncertainty",
-                                        "knowledge", "redundancy", "trajectories"};
-  if (!layers.count(layer)) return fail("render: --layer: \"" + layer + "\" is not a layer");
   int width = 0, height = 0;
   st = ParseSize(flags.Get("size"), width, height);
   if (!st.ok()) return fail(st.message());

@@ -66,6 +66,23 @@ TEST(MissionCommand, JsonHoldsTheWholeEpisode) {
   EXPECT_EQ(j["final"]["std"].size(), 58u * 38u);
   EXPECT_EQ(j["final"]["knowledge"].size(), 58u * 38u);
   EXPECT_EQ(j["map"]["rows"], 58);
+  EXPECT_FALSE(steps[3].contains("mean"));  // per-step maps only with --step-maps
+}
+
+TEST(MissionCommand, StepMapsKeepEveryStepsMaps) {
+  const std::string path = TempPath("maps.json");
+  const CommandRun r = Mission({"--json", path.c_str(), "--step-maps", "--quiet"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  std::ifstream in(path);
+  const nlohmann::json j = nlohmann::json::parse(in);
+  std::filesystem::remove(path);
+  for (const nlohmann::json& step : j["steps"])
+    for (const char* key : {"mean", "std", "knowledge"})
+      ASSERT_EQ(step[key].size(), 58u * 38u) << key;
+  // The last step's maps are the final ones (stored as float32 per step).
+  const nlohmann::json& last = j["steps"].back();
+  for (size_t i = 0; i < 58u * 38u; i += 97)
+    EXPECT_NEAR(last["mean"][i].get<double>(), j["final"]["mean"][i].get<double>(), 1e-6);
 }
 
 TEST(MissionCommand, BadInputIsOneLineNamingWhatWasWrong) {

@@ -55,6 +55,30 @@ TEST(RenderCommand, EveryLayerOfARecordedEpisodeIsAPng) {
     std::filesystem::remove(png);
   }
   std::string err;
+  // Earlier steps need per-step maps: refused without them, drawn with them, stacked.
+  const std::string png = base + "_step.png";
+  EXPECT_EQ(
+      Call(RenderCommand, "render",
+           {"--episode", episode.c_str(), "--layer", "mean", "--step", "3", "--out", png.c_str()},
+           &err),
+      2);
+  EXPECT_NE(err.find("step 3 has no maps: record the mission with --step-maps"), std::string::npos)
+      << err;
+  ASSERT_EQ(Call(MissionCommand, "mission", {"--json", episode.c_str(), "--step-maps", "--quiet"}),
+            0);
+  EXPECT_EQ(Call(RenderCommand, "render",
+                 {"--episode", episode.c_str(), "--layer", "uncertainty,trajectories", "--step",
+                  "3", "--out", png.c_str()},
+                 &err),
+            0)
+      << err;
+  EXPECT_TRUE(std::filesystem::exists(png));
+  std::filesystem::remove(png);
+  EXPECT_EQ(
+      Call(RenderCommand, "render",
+           {"--episode", episode.c_str(), "--layer", "mean,truth", "--out", "/tmp/x.png"}, &err),
+      2);
+  EXPECT_NE(err.find("stack one layer with trajectories"), std::string::npos) << err;
   EXPECT_EQ(Call(RenderCommand, "render",
                  {"--episode", episode.c_str(), "--layer", "sky", "--out", "/tmp/x.png"}, &err),
             2);
