@@ -67,6 +67,7 @@ find_package(Freetype REQUIRED)
 add_library(lakewatch_render STATIC
   render/chart.cc
   render/colormap.cc
+  render/drawing.cc
   render/image.cc
   render/map_renderer.cc
   render/offscreen_context.cc

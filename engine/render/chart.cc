@@ -10,7 +10,7 @@
 #include <memory>
 
 #include "render/colormap.h"
-#include "render/text.h"
+#include "render/drawing.h"
 
 namespace lakewatch {
 
@@ -19,47 +19,11 @@ namespace {
 constexpr Rgb kInk{30, 30, 30};
 constexpr Rgb kGrid{225, 225, 225};
 
-void Colour(const Rgb& c) { glColor3ub(c.r, c.g, c.b); }
-
-void Rect(double x0, double y0, double x1, double y1) {
-  glBegin(GL_QUADS);
-  glVertex2d(x0, y0);
-  glVertex2d(x1, y0);
-  glVertex2d(x1, y1);
-  glVertex2d(x0, y1);
-  glEnd();
-}
-
 void Line(double x0, double y0, double x1, double y1) {
   glBegin(GL_LINES);
   glVertex2d(x0, y0);
   glVertex2d(x1, y1);
   glEnd();
-}
-
-Result<const Font*> ChartFont(int size) {
-  thread_local std::map<int, std::unique_ptr<Font>> fonts;
-  auto it = fonts.find(size);
-  if (it == fonts.end()) {
-    Result<std::unique_ptr<Font>> font = Font::Load(size);
-    if (!font.ok()) return font.status();
-    it = fonts.emplace(size, font.take()).first;
-  }
-  return it->second.get();
-}
-
-Status Begin(OffscreenContext& context, int width, int height) {
-  Status st = context.Bind(width, height);
-  if (!st.ok()) return st;
-  glMatrixMode(GL_PROJECTION);
-  glLoadIdentity();
-  glOrtho(0, width, height, 0, -1, 1);
-  glMatrixMode(GL_MODELVIEW);
-  glLoadIdentity();
-  glDisable(GL_DEPTH_TEST);
-  glClearColor(1, 1, 1, 1);
-  glClear(GL_COLOR_BUFFER_BIT);
-  return Status::Ok();
 }
 
 std::string Number(double v) {
@@ -91,9 +55,9 @@ Axes DrawAxes(const Font& f, int size, int width, int height, const std::string&
   f.Draw(title, std::max(4.0, (width - f.Width(title)) / 2.0), size * 0.5 + f.ascent(), kInk);
   for (int k = 0; k <= 4; ++k) {
     const double v = a.y_min + (a.y_max - a.y_min) * k / 4, y = a.Y(v);
-    Colour(kGrid);
+    SetColour(kGrid);
     Line(a.left, y, a.right, y);
-    Colour(kInk);
+    SetColour(kInk);
     Line(a.left - size * 0.3, y, a.left, y);
     const std::string t = Number(v);
     f.Draw(t, a.left - size * 0.5 - f.Width(t), y + f.ascent() * 0.4, kInk);
@@ -101,12 +65,12 @@ Axes DrawAxes(const Font& f, int size, int width, int height, const std::string&
   if (x_ticks)
     for (int k = 0; k <= 5; ++k) {
       const double v = a.x_min + (a.x_max - a.x_min) * k / 5, x = a.X(v);
-      Colour(kInk);
+      SetColour(kInk);
       Line(x, a.bottom, x, a.bottom + size * 0.3);
       const std::string t = Number(std::round(v));
       f.Draw(t, x - f.Width(t) / 2.0, a.bottom + size * 0.4 + f.ascent(), kInk);
     }
-  Colour(kInk);
+  SetColour(kInk);
   Line(a.left, a.top, a.left, a.bottom);
   Line(a.left, a.bottom, a.right, a.bottom);
   f.Draw(x_label, (a.left + a.right - f.Width(x_label)) / 2.0, height - size * 1.6, kInk);
@@ -153,10 +117,10 @@ BoxStats ComputeBoxStats(std::vector<double> v) {
 Result<Image> RenderLineChart(OffscreenContext& context, const LineChart& c, int width,
                               int height) {
   if (c.series.empty()) return Status::Error("chart: no series");
-  Status st = Begin(context, width, height);
+  Status st = BeginPixelFrame(context, width, height, {255, 255, 255});
   if (!st.ok()) return st;
   const int size = std::clamp(std::min(width, height) / 30, 10, 22);
-  Result<const Font*> font = ChartFont(size);
+  Result<const Font*> font = FontForThisThread(size);
   if (!font.ok()) return font.status();
   const Font& f = *font.value();
   double lo = std::numeric_limits<double>::infinity(), hi = -lo;
@@ -188,7 +152,7 @@ Result<Image> RenderLineChart(OffscreenContext& context, const LineChart& c, int
   glDisable(GL_BLEND);
   glLineWidth(2.0f);
   for (size_t i = 0; i < c.series.size(); ++i) {
-    Colour(SeriesColour(static_cast<int>(i)));
+    SetColour(SeriesColour(static_cast<int>(i)));
     glBegin(GL_LINE_STRIP);
     for (size_t t = 0; t < c.series[i].mean.size(); ++t)
       glVertex2d(a.X(t), a.Y(c.series[i].mean[t]));
@@ -201,8 +165,8 @@ Result<Image> RenderLineChart(OffscreenContext& context, const LineChart& c, int
   for (const ChartSeries& s : c.series) widest = std::max(widest, f.Width(s.label));
   for (size_t i = 0; i < c.series.size(); ++i) {
     const double x = a.right - widest - size * 2.2;
-    Colour(SeriesColour(static_cast<int>(i)));
-    Rect(x, y - size * 0.4, x + size * 1.2, y + size * 0.1);
+    SetColour(SeriesColour(static_cast<int>(i)));
+    FillRect(x, y - size * 0.4, x + size * 1.2, y + size * 0.1);
     f.Draw(c.series[i].label, x + size * 1.6, y + f.ascent() * 0.2, kInk);
     y += size * 1.4;
   }
@@ -211,10 +175,10 @@ Result<Image> RenderLineChart(OffscreenContext& context, const LineChart& c, int
 
 Result<Image> RenderBoxChart(OffscreenContext& context, const BoxChart& c, int width, int height) {
   if (c.groups.empty()) return Status::Error("chart: no groups");
-  Status st = Begin(context, width, height);
+  Status st = BeginPixelFrame(context, width, height, {255, 255, 255});
   if (!st.ok()) return st;
   const int size = std::clamp(std::min(width, height) / 30, 10, 22);
-  Result<const Font*> font = ChartFont(size);
+  Result<const Font*> font = FontForThisThread(size);
   if (!font.ok()) return font.status();
   const Font& f = *font.value();
   double lo = std::numeric_limits<double>::infinity(), hi = -lo;
@@ -229,9 +193,9 @@ Result<Image> RenderBoxChart(OffscreenContext& context, const BoxChart& c, int w
     const BoxGroup& g = c.groups[i];
     const double x = a.X(static_cast<double>(i));
     const BoxStats b = ComputeBoxStats(g.values);
-    Colour(SeriesColour(static_cast<int>(i)));
-    Rect(x - half, a.Y(b.q3), x + half, a.Y(b.q1));
-    Colour(kInk);
+    SetColour(SeriesColour(static_cast<int>(i)));
+    FillRect(x - half, a.Y(b.q3), x + half, a.Y(b.q1));
+    SetColour(kInk);
     glLineWidth(2.0f);
     Line(x - half, a.Y(b.median), x + half, a.Y(b.median));
     glLineWidth(1.0f);
@@ -240,7 +204,7 @@ Result<Image> RenderBoxChart(OffscreenContext& context, const BoxChart& c, int w
     Line(x - half / 2, a.Y(b.high), x + half / 2, a.Y(b.high));
     Line(x - half / 2, a.Y(b.low), x + half / 2, a.Y(b.low));
     for (double v : g.values)  // outliers as small squares
-      if (v < b.low || v > b.high) Rect(x - 2, a.Y(v) - 2, x + 2, a.Y(v) + 2);
+      if (v < b.low || v > b.high) FillRect(x - 2, a.Y(v) - 2, x + 2, a.Y(v) + 2);
     f.Draw(g.label, x - f.Width(g.label) / 2.0, a.bottom + size * 0.4 + f.ascent(), kInk);
   }
   return context.Read();

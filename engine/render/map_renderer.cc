@@ -9,13 +9,11 @@
 #include <memory>
 #include <numeric>
 
-#include "render/text.h"
+#include "render/drawing.h"
 
 namespace lakewatch {
 
-namespace {
-void Colour(const Rgb& c) { glColor3ub(c.r, c.g, c.b); }
-}  // namespace
+namespace {}  // namespace
 
 MapLayout LayoutIn(int rows, int cols, double left, double top, double width, double height) {
   MapLayout l;
@@ -46,26 +44,7 @@ Status Begin(OffscreenContext& context, const MapSnapshot& s, int width, int hei
     return Status::Error("render: the snapshot has no grid");
   if (!s.values.empty() && s.values.size() != s.water.size())
     return Status::Error("render: the layer does not match the grid");
-  Status st = context.Bind(width, height);
-  if (!st.ok()) return st;
-  glMatrixMode(GL_PROJECTION);
-  glLoadIdentity();
-  glOrtho(0, width, height, 0, -1, 1);  // pixel coordinates, y down
-  glMatrixMode(GL_MODELVIEW);
-  glLoadIdentity();
-  glDisable(GL_DEPTH_TEST);
-  glClearColor(kBackground.r / 255.0f, kBackground.g / 255.0f, kBackground.b / 255.0f, 1.0f);
-  glClear(GL_COLOR_BUFFER_BIT);
-  return Status::Ok();
-}
-
-void Rect(double x0, double y0, double x1, double y1) {
-  glBegin(GL_QUADS);
-  glVertex2d(x0, y0);
-  glVertex2d(x1, y0);
-  glVertex2d(x1, y1);
-  glVertex2d(x0, y1);
-  glEnd();
+  return BeginPixelFrame(context, width, height, kBackground);
 }
 
 // Agent ranks by SD: 0 for the best sensor.
@@ -86,9 +65,9 @@ void DrawMap(const MapSnapshot& s, const MapLayout& l) {
   for (int r = 0; r < s.rows; ++r)
     for (int c = 0; c < s.cols; ++c) {
       const size_t i = static_cast<size_t>(r) * s.cols + c;
-      Colour(!s.water[i]        ? kLandColour
-             : s.values.empty() ? (*s.colormap)(0.0)
-                                : (*s.colormap)(s.values[i]));
+      SetColour(!s.water[i]        ? kLandColour
+                : s.values.empty() ? (*s.colormap)(0.0)
+                                   : (*s.colormap)(s.values[i]));
       const double x0 = l.left + c * l.cell, y0 = l.top + r * l.cell;
       glVertex2d(x0, y0);
       glVertex2d(x0 + l.cell, y0);
@@ -103,7 +82,7 @@ void DrawMap(const MapSnapshot& s, const MapLayout& l) {
   for (size_t a = 0; a < s.trajectories.size(); ++a) {
     const std::vector<Cell>& path = s.trajectories[a];
     if (path.empty()) continue;
-    Colour(AgentColour(rank[a], static_cast<int>(s.trajectories.size())));
+    SetColour(AgentColour(rank[a], static_cast<int>(s.trajectories.size())));
     glLineWidth(line);
     glBegin(GL_LINE_STRIP);
     for (const Cell& c : path) glVertex2d(l.x(c.col), l.y(c.row));
@@ -144,18 +123,6 @@ namespace {
 
 int FontSize(int width, int height) { return std::clamp(std::min(width, height) / 28, 11, 28); }
 
-// The thread's fonts, one per size, living in the thread's GL context.
-Result<const Font*> FontFor(int size) {
-  thread_local std::map<int, std::unique_ptr<Font>> fonts;
-  auto it = fonts.find(size);
-  if (it == fonts.end()) {
-    Result<std::unique_ptr<Font>> font = Font::Load(size);
-    if (!font.ok()) return font.status();
-    it = fonts.emplace(size, font.take()).first;
-  }
-  return it->second.get();
-}
-
 std::string Tick(double v) {
   char buf[16];
   std::snprintf(buf, sizeof buf, "%.2f", v);
@@ -184,7 +151,7 @@ Result<Image> RenderFrame(OffscreenContext& context, const MapSnapshot& s, const
   Status st = Begin(context, s, width, height);
   if (!st.ok()) return st;
   const int size = FontSize(width, height);
-  Result<const Font*> font = FontFor(size);
+  Result<const Font*> font = FontForThisThread(size);
   if (!font.ok()) return font.status();
   const Font& f = *font.value();
   const FrameLayout layout = LayoutFrame(s, text, width, height);
@@ -204,17 +171,17 @@ Result<Image> RenderFrame(OffscreenContext& context, const MapSnapshot& s, const
     for (int k = 0; k < steps; ++k) {
       const double y0 = top + (bottom - top) * k / steps,
                    y1 = top + (bottom - top) * (k + 1) / steps;
-      Colour((*s.colormap)(1.0 - (k + 0.5) / steps));
+      SetColour((*s.colormap)(1.0 - (k + 0.5) / steps));
       glVertex2d(x0, y0);
       glVertex2d(x1, y0);
       glVertex2d(x1, y1);
       glVertex2d(x0, y1);
     }
     glEnd();
-    Colour(ink);
+    SetColour(ink);
     for (int k = 0; k <= 4; ++k) {
       const double v = k / 4.0, y = bottom - (bottom - top) * v;
-      Rect(x1, y - 0.5, x1 + size * 0.4, y + 0.5);
+      FillRect(x1, y - 0.5, x1 + size * 0.4, y + 0.5);
       f.Draw(Tick(v), x1 + size * 0.55, y + f.ascent() * 0.4, ink);
     }
     f.Draw(text.colorbar_label,
@@ -227,9 +194,9 @@ Result<Image> RenderFrame(OffscreenContext& context, const MapSnapshot& s, const
     double x = size * 0.8;
     const double y = height - layout.legend_height / 2.0;
     for (size_t a = 0; a < text.legend.size(); ++a) {
-      Colour(AgentColour(a < rank.size() ? rank[a] : static_cast<int>(a),
-                         static_cast<int>(std::max(text.legend.size(), rank.size()))));
-      Rect(x, y - size * 0.45, x + size * 0.9, y + size * 0.45);
+      SetColour(AgentColour(a < rank.size() ? rank[a] : static_cast<int>(a),
+                            static_cast<int>(std::max(text.legend.size(), rank.size()))));
+      FillRect(x, y - size * 0.45, x + size * 0.9, y + size * 0.45);
       f.Draw(text.legend[a], x + size * 1.2, y + f.ascent() * 0.4, ink);
       x += size * 1.2 + f.Width(text.legend[a]) + size * 1.2;
     }
