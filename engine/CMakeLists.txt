@@ -10,6 +10,7 @@ add_library(lakewatch_core STATIC
   core/geo_polygon.cc
   core/gp_surrogate.cc
   core/grid_map.cc
+  core/json_file.cc
   core/ground_truth.cc
   core/knowledge_map.cc
   core/map_library.cc

@@ -6,6 +6,8 @@
 #include <set>
 #include <sstream>
 
+#include "core/json_file.h"
+
 namespace lakewatch {
 
 namespace {
@@ -379,15 +381,9 @@ Status ApplyJson(const json& j, EnvironmentConfig& c) {
 }
 
 Status ApplyJsonFile(const std::string& path, EnvironmentConfig& c) {
-  std::ifstream in(path);
-  if (!in) return Status::Error(path + ": cannot open config file");
-  json j;
-  try {
-    j = json::parse(in);
-  } catch (const json::parse_error& e) {
-    return Status::Error(path + ": invalid JSON: " + e.what());
-  }
-  Status st = ApplyJson(j, c);
+  Result<json> read = ReadJsonFile(path, "config");
+  if (!read.ok()) return read.status();
+  Status st = ApplyJson(read.value(), c);
   if (!st.ok()) return Status::Error(path + ": " + st.message());
   return st;
 }

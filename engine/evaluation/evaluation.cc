@@ -9,6 +9,7 @@
 #include <thread>
 
 #include "core/episode.h"
+#include "core/json_file.h"
 #include "planners/planner_factory.h"
 
 namespace lakewatch {
@@ -89,14 +90,9 @@ Status ApplyEvaluationSection(const nlohmann::json& j, EvaluationSpec& spec) {
 }
 
 Result<EvaluationSpec> LoadEvaluationSuite(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) return Status::Error(path + ": cannot open suite file");
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::parse_error& e) {
-    return Status::Error(path + ": invalid JSON: " + e.what());
-  }
+  Result<nlohmann::json> read = ReadJsonFile(path, "suite");
+  if (!read.ok()) return read.status();
+  nlohmann::json j = read.take();
   EvaluationSpec spec;
   if (j.is_object() && j.contains("evaluation")) {
     Status st = ApplyEvaluationSection(j["evaluation"], spec);

@@ -2,6 +2,7 @@
 
 #include <fstream>
 
+#include "core/json_file.h"
 #include "core/map_library.h"
 
 namespace lakewatch {
@@ -24,14 +25,9 @@ Result<ResolvedEnvironment> EnvironmentFromFlags(const FlagSet& flags, bool allo
   ResolvedEnvironment env;
   EnvironmentConfig& config = env.config;
   for (const std::string& path : flags.GetAll("config")) {
-    std::ifstream in(path);
-    if (!in) return Status::Error(path + ": cannot open config file");
-    nlohmann::json j;
-    try {
-      j = nlohmann::json::parse(in);
-    } catch (const nlohmann::json::parse_error& e) {
-      return Status::Error(path + ": invalid JSON: " + e.what());
-    }
+    Result<nlohmann::json> read = ReadJsonFile(path, "config");
+    if (!read.ok()) return read.status();
+    nlohmann::json j = read.take();
     if (j.is_object() && j.contains("evaluation")) {
       if (!allow_evaluation)
         return Status::Error(path + ": \"evaluation\" settings are for lakewatch evaluate");

@@ -12,6 +12,7 @@
 #include "cli/episode_frame.h"
 #include "cli/flags.h"
 #include "core/atomic_file.h"
+#include "core/json_file.h"
 #include "render/chart.h"
 
 namespace lakewatch {
@@ -35,14 +36,9 @@ Status DrawPaths(const std::string& list, OffscreenContext& context, int width, 
   all.height = height;
   all.rgb.assign(static_cast<size_t>(all.width) * all.height * 3, 255);
   for (size_t k = 0; k < files.size(); ++k) {
-    std::ifstream in(files[k]);
-    if (!in) return Status::Error(files[k] + ": cannot open episode file");
-    nlohmann::json e;
-    try {
-      e = nlohmann::json::parse(in);
-    } catch (const nlohmann::json::parse_error& ex) {
-      return Status::Error(files[k] + ": invalid JSON: " + ex.what());
-    }
+    Result<nlohmann::json> read = ReadJsonFile(files[k], "episode");
+    if (!read.ok()) return read.status();
+    const nlohmann::json& e = read.value();
     Result<EpisodeFrame> frame = FrameFromEpisode(e, "trajectories", -1, files[k]);
     if (!frame.ok()) return frame.status();
     char title[96];
@@ -215,14 +211,9 @@ int FiguresCommand(int argc, const char* const* argv, std::ostream& out, std::os
     out << "wrote " << written << " figures to " << flags.Get("out") << "\n";
     return 0;
   }
-  std::ifstream in(flags.Get("evaluation"));
-  if (!in) return fail(flags.Get("evaluation") + ": cannot open evaluation file");
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::parse_error& e) {
-    return fail(flags.Get("evaluation") + ": invalid JSON: " + e.what());
-  }
+  Result<nlohmann::json> read = ReadJsonFile(flags.Get("evaluation"), "evaluation");
+  if (!read.ok()) return fail(read.message());
+  const nlohmann::json& j = read.value();
   try {
     const nlohmann::json& sets = j.at("sd_sets");
     for (size_t k = 0; k < sets.size(); ++k) {

@@ -9,6 +9,7 @@
 #include "cli/episode_frame.h"
 #include "cli/flags.h"
 #include "core/atomic_file.h"
+#include "core/json_file.h"
 #include "render/map_renderer.h"
 
 namespace lakewatch {
@@ -62,14 +63,9 @@ int RenderCommand(int argc, const char* const* argv, std::ostream& out, std::ost
   st = ParseSize(flags.Get("size"), width, height);
   if (!st.ok()) return fail(st.message());
 
-  std::ifstream in(flags.Get("episode"));
-  if (!in) return fail(flags.Get("episode") + ": cannot open episode file");
-  json e;
-  try {
-    e = json::parse(in);
-  } catch (const json::parse_error& ex) {
-    return fail(flags.Get("episode") + ": invalid JSON: " + ex.what());
-  }
+  Result<json> read = ReadJsonFile(flags.Get("episode"), "episode");
+  if (!read.ok()) return fail(read.message());
+  const json& e = read.value();
   int step = -1;
   if (flags.Has("step")) {
     const Result<int64_t> k = flags.GetInt("step", 0, 1000000);

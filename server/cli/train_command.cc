@@ -10,6 +10,7 @@
 #include "cli/flags.h"
 #include "cli/progress_bar.h"
 #include "core/atomic_file.h"
+#include "core/json_file.h"
 #include "core/map_library.h"
 #include "rl/ddqn_trainer.h"
 
@@ -44,15 +45,9 @@ int TrainCommand(int argc, const char* const* argv, std::ostream& out, std::ostr
   TrainingConfig config;
   config.environment.fleet.random_sds = true;  // training draws SDs per episode (spec §3)
   if (flags.Has("config")) {
-    std::ifstream in(flags.Get("config"));
-    if (!in) return fail(flags.Get("config") + ": cannot open training config");
-    nlohmann::json j;
-    try {
-      j = nlohmann::json::parse(in);
-    } catch (const nlohmann::json::parse_error& e) {
-      return fail(flags.Get("config") + ": invalid JSON: " + e.what());
-    }
-    st = ApplyTrainingJson(j, config);
+    Result<nlohmann::json> read = ReadJsonFile(flags.Get("config"), "training config");
+    if (!read.ok()) return fail(read.message());
+    st = ApplyTrainingJson(read.value(), config);
     if (!st.ok()) return fail(flags.Get("config") + ": " + st.message());
   }
   if (flags.Has("episodes")) {
