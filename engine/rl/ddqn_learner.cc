@@ -88,6 +88,8 @@ struct DdqnLearner::Impl {
   DuelingQNetwork online{nullptr}, target{nullptr};
   std::unique_ptr<torch::optim::Adam> optimizer;
 
+  bool egocentric = false;
+
   torch::Tensor Decode(const GridMap& map, const std::vector<const CompactObservation*>& obs,
                        bool corrupt) {
     const int hw = map.size();
@@ -97,6 +99,10 @@ struct DdqnLearner::Impl {
     for (size_t i = 0; i < obs.size(); ++i) {
       float* out = buffer.data() + i * per;
       Decompress(map, *obs[i], out);
+      if (egocentric) {
+        std::vector<float> full(out, out + per);
+        EgocentricView(full.data(), map.rows(), map.cols(), obs[i]->positions.at(0), out);
+      }
       if (corrupt)
         for (size_t k = 0; k < per; ++k) out[k] = Corrupt(out[k]);
     }
@@ -125,6 +131,7 @@ Result<std::unique_ptr<DdqnLearner>> DdqnLearner::Create(const LearnerConfig& co
   Impl& impl = *learner->impl_;
   impl.online = DuelingQNetwork(c.network);
   impl.target = DuelingQNetwork(c.network);
+  impl.egocentric = c.network.egocentric();
   // The target starts as a copy of the online network (Algorithm 1, line 3).
   {
     torch::NoGradGuard no_grad;
@@ -217,7 +224,7 @@ DdqnLearner::UpdateResult DdqnLearner::Update(const std::vector<Transition>& bat
     torch::NoGradGuard no_grad;
     const torch::Tensor best = impl_->online->forward(x_next, sd).argmax(1, true);
     const torch::Tensor q_next = impl_->target->forward(x_next, sd).gather(1, best).squeeze(1);
-    y = r + config_.gamma * (1.0f - done) * q_next;
+    y = static_cast<float>(config_.reward_scale) * r + config_.gamma * (1.0f - done) * q_next;
   }
   if (!learn) {
     // Targets only: return y itself in td_errors.
@@ -273,9 +280,13 @@ int64_t DdqnLearner::parameter_count() const {
   return n;
 }
 
-Status DdqnLearner::Save(const std::string& path) const {
+Status DdqnLearner::Save(const std::string& path, bool training_state) const {
   std::ostringstream blob;
-  {
+  if (!training_state) {
+    torch::serialize::OutputArchive archive;
+    impl_->online->save(archive);
+    archive.save_to(blob);
+  } else {
     torch::serialize::OutputArchive archive;
     impl_->online->save(archive);
     torch::serialize::OutputArchive target;
@@ -307,7 +318,14 @@ Status DdqnLearner::Load(const std::string& path) {
     archive.load_from(rest);
     impl_->online->load(archive);
     torch::serialize::InputArchive target;
-    if (archive.try_read("target", target)) impl_->target->load(target);
+    if (archive.try_read("target", target)) {
+      impl_->target->load(target);
+    } else {  // a network-only file: the target starts as the online network
+      torch::NoGradGuard no_grad;
+      auto src = impl_->online->parameters();
+      auto dst = impl_->target->parameters();
+      for (size_t i = 0; i < src.size(); ++i) dst[i].copy_(src[i]);
+    }
     torch::serialize::InputArchive optimizer;
     if (archive.try_read("optimizer", optimizer)) impl_->optimizer->load(optimizer);
   } catch (const c10::Error& e) {

@@ -1,7 +1,7 @@
 // The Double DQN learner (paper §IV-B, Eqs. 7-8, Algorithm 1; spec §9): an online
 // and a target Dueling Q network, Adam, and the update on a prioritized batch
 //   a*  = argmax_a Q_online(o', a)
-//   y   = r + gamma (1 - done) Q_target(o', a*)
+//   y   = c r + gamma (1 - done) Q_target(o', a*)            (c: reward_scale, 1 in the paper)
 //   L   = mean_i w_i (y_i - Q_online(o_i, a_i))^2           (w: importance weights)
 //   target <- tau online + (1 - tau) target                  (Polyak, tau = 1e-3)
 // The reference's two bugs are options, off by default: target_update = none (its
@@ -35,6 +35,10 @@ struct LearnerConfig {
   TargetUpdate target_update = TargetUpdate::kPolyak;
   NextStateStorage next_state = NextStateStorage::kTrue;
   uint64_t seed = 0;  // torch's generator, for the initial weights
+  // Rewards are multiplied by this in the target, y = scale r + gamma ..., so Q is in
+  // scaled units. It does not change which action is best; 1 is the paper. R2's rewards
+  // of 10-100 a step make Q ~ 1e3, far from where the network's outputs start.
+  double reward_scale = 1.0;
 };
 
 class DdqnLearner {
@@ -60,7 +64,9 @@ class DdqnLearner {
 
   // Atomic (temporary file + rename). The file records the architecture and map size;
   // Load refuses a file whose record differs, naming both.
-  Status Save(const std::string& path) const;
+  // With training_state, the target network and Adam's moments are saved too (4x the
+  // size; for checkpoints); without, only the online network (for a policy to ship).
+  Status Save(const std::string& path, bool training_state = true) const;
   Status Load(const std::string& path);
 
   int64_t parameter_count() const;

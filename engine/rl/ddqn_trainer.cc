@@ -94,8 +94,10 @@ Status ApplyTrainingJson(const json& j, TrainingConfig& c) {
   }
   if (j.contains("learner")) {
     const json& l = j["learner"];
-    LW_TRY(CheckKeys(l, "learner",
-                     {"learning_rate", "gamma", "tau", "target_update", "next_state", "seed"}));
+    LW_TRY(CheckKeys(
+        l, "learner",
+        {"learning_rate", "gamma", "tau", "target_update", "next_state", "seed", "reward_scale"}));
+    LW_TRY(Read(l, "learner", "reward_scale", c.learner.reward_scale, 1e-9, 1e9));
     LW_TRY(Read(l, "learner", "learning_rate", c.learner.learning_rate, 0.0, 1.0));
     LW_TRY(Read(l, "learner", "gamma", c.learner.gamma, 0.0, 1.0));
     LW_TRY(Read(l, "learner", "tau", c.learner.tau, 0.0, 1.0));
@@ -165,7 +167,8 @@ json ToJson(const TrainingConfig& c) {
             {"tau", c.learner.tau},
             {"target_update", c.learner.target_update == TargetUpdate::kPolyak ? "polyak" : "none"},
             {"next_state", c.learner.next_state == NextStateStorage::kTrue ? "true" : "corrupted"},
-            {"seed", c.learner.seed}}},
+            {"seed", c.learner.seed},
+            {"reward_scale", c.learner.reward_scale}}},
           {"replay",
            {{"capacity", c.replay.capacity},
             {"alpha", c.replay.alpha},

@@ -1,5 +1,9 @@
 #include "rl/q_network.h"
 
+#include <algorithm>
+
+#include "core/observation.h"
+
 namespace lakewatch {
 
 namespace {
@@ -12,9 +16,9 @@ int StrideOf(const std::string& architecture) { return architecture == "paper" ?
 }  // namespace
 
 Status QNetworkSpec::Validate() const {
-  if (architecture != "paper" && architecture != "compact")
+  if (architecture != "paper" && architecture != "compact" && architecture != "egocentric")
     return Status::Error("network.architecture: \"" + architecture +
-                         "\" is not one of compact, paper");
+                         "\" is not one of compact, egocentric, paper");
   const int s = StrideOf(architecture);
   if (rows < 7 || cols < 7 || After(rows, s) < 1 || After(cols, s) < 1)
     return Status::Error("network: a " + std::to_string(rows) + "x" + std::to_string(cols) +
@@ -25,6 +29,21 @@ Status QNetworkSpec::Validate() const {
 int64_t QNetworkSpec::feature_count() const {
   const int s = StrideOf(architecture);
   return 16 * After(rows, s) * After(cols, s);
+}
+
+void EgocentricView(const float* in, int rows, int cols, Cell center, float* out) {
+  const int hw = rows * cols;
+  const int dr = center.row - rows / 2, dc = center.col - cols / 2;
+  std::fill(out, out + kObservationChannels * hw, 0.0f);
+  for (int ch = 0; ch < kObservationChannels; ++ch)
+    for (int i = 0; i < rows; ++i) {
+      const int r = i + dr;
+      if (r < 0 || r >= rows) continue;
+      for (int j = 0; j < cols; ++j) {
+        const int c = j + dc;
+        if (c >= 0 && c < cols) out[ch * hw + i * cols + j] = in[ch * hw + r * cols + c];
+      }
+    }
 }
 
 }  // namespace lakewatch

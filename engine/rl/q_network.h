@@ -11,6 +11,13 @@
 //             0.73 M parameters): a batch-128 update takes 37 ms on one core here
 //             instead of about 1 s, so training fits this 2-core CPU machine.
 //             Everything after the convolutions is the paper's.
+//   "egocentric" the compact network fed a view re-centred on the observer: the 5 x H x W
+//             input is shifted so that the observer's cell sits at (H/2, W/2), cells shifted
+//             in from outside the map are 0 (like land). The convolutions then see every
+//             agent's surroundings at the same place, so what is learnt near one cell holds
+//             near every cell; with the map-fixed input the dense layers must learn it per
+//             cell, which the paper's 60 000 GPU episodes could afford and this machine cannot.
+//             The far side of the lake beyond H/2 rows or W/2 columns drops out of view.
 // Only this library's .cc files include torch; headers stay torch-free.
 #pragma once
 
@@ -19,18 +26,24 @@
 #include <vector>
 
 #include "core/action_mask.h"
+#include "core/cell.h"
 #include "core/status.h"
 
 namespace lakewatch {
 
 struct QNetworkSpec {
-  std::string architecture = "compact";  // "compact" or "paper"
+  std::string architecture = "compact";  // "compact", "egocentric" or "paper"
   int rows = 58;
   int cols = 38;
 
   // Checks the name and that the convolutions leave a positive map.
   Status Validate() const;
   int64_t feature_count() const;  // width of the flattened convolution output
+  bool egocentric() const { return architecture == "egocentric"; }
 };
+
+// The egocentric view of one decoded observation (5 x rows x cols at `in`, the same at `out`):
+//   out(ch, i, j) = in(ch, i + center.row - rows/2, j + center.col - cols/2), 0 outside.
+void EgocentricView(const float* in, int rows, int cols, Cell center, float* out);
 
 }  // namespace lakewatch

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <limits>
 
 #include "cli/flags.h"
 #include "cli/progress_bar.h"
@@ -18,12 +19,31 @@ namespace lakewatch {
 
 namespace fs = std::filesystem;
 
+namespace {
+// The lowest weighted peak RMSE in an eval.csv so far (infinity if none), so that a
+// resumed run keeps best.pt's meaning.
+double BestEvaluatedWrmse(const std::string& path) {
+  double best = std::numeric_limits<double>::infinity();
+  std::ifstream in(path);
+  std::string row;
+  std::getline(in, row);  // header
+  while (std::getline(in, row)) {
+    double episode = 0, rmse = 0, wrmse = 0;
+    if (std::sscanf(row.c_str(), "%lf,%lf,%lf", &episode, &rmse, &wrmse) == 3)
+      best = std::min(best, wrmse);
+  }
+  return best;
+}
+}  // namespace
+
 int TrainCommand(int argc, const char* const* argv, std::ostream& out, std::ostream& err) {
   FlagSet flags("train",
                 "Trains the shared Dueling Double DQN (paper Algorithm 1) and writes, in --out:\n"
                 "config.json (resolved), log.csv (one line per episode: return, loss, epsilon,\n"
                 "beta, length), eval.csv (greedy evaluations), checkpoint/ (network, optimizer,\n"
-                "replay buffer, counters; written atomically) and policy.pt (the latest network).");
+                "replay buffer, counters; written atomically), policy.pt (the latest network),\n"
+                "snapshots/episode_N.pt (each evaluated network) and best.pt (the evaluated\n"
+                "network with the lowest weighted peak RMSE).");
   flags.Add("config", "FILE", "training config JSON (configs/train/*.json)");
   flags.Add("out", "DIR", "output folder (refused if it holds a checkpoint, unless --resume)");
   flags.Add("episodes", "N", "total episodes (overrides the config)");
@@ -97,6 +117,9 @@ int TrainCommand(int argc, const char* const* argv, std::ostream& out, std::ostr
   const bool terminal = &err == &std::cerr && ::isatty(STDERR_FILENO) != 0;
   ProgressBar bar(err, terminal, "train", "episodes", !flags.Switch("quiet"));
   char line[256];
+  fs::create_directories(dir + "/snapshots", ec);
+  if (ec) return fail(dir + "/snapshots: cannot create: " + ec.message());
+  double best_wrmse = BestEvaluatedWrmse(dir + "/eval.csv");
   while (!trainer.done()) {
     const EpisodeLog e = trainer.RunEpisode();
     std::snprintf(line, sizeof line, "%d,%.6g,%.6g,%d,%.4f,%.4f,%d,%lld,%d,%.1f\n", e.episode,
@@ -109,10 +132,19 @@ int TrainCommand(int argc, const char* const* argv, std::ostream& out, std::ostr
       std::snprintf(line, sizeof line, "%d,%.6g,%.6g,%.6g\n", done, v.rmse_100, v.wrmse_peaks_100,
                     v.episode_return);
       eval << line << std::flush;
+      // Every evaluated network is kept (network only, ~3 MB), and the one with the
+      // lowest weighted peak error so far as best.pt (the paper favours peaks, §V-C).
+      st = trainer.learner().Save(dir + "/snapshots/episode_" + std::to_string(done) + ".pt",
+                                  /*training_state=*/false);
+      if (st.ok() && v.wrmse_peaks_100 < best_wrmse) {
+        best_wrmse = v.wrmse_peaks_100;
+        st = trainer.learner().Save(dir + "/best.pt", /*training_state=*/false);
+      }
+      if (!st.ok()) return fail(st.message());
     }
     if ((config.checkpoint_every > 0 && done % config.checkpoint_every == 0) || trainer.done()) {
       st = trainer.SaveCheckpoint(checkpoint);
-      if (st.ok()) st = trainer.learner().Save(dir + "/policy.pt");
+      if (st.ok()) st = trainer.learner().Save(dir + "/policy.pt", /*training_state=*/false);
       if (!st.ok()) return fail(st.message());
     }
     bar.Update(done, config.episodes);

@@ -81,6 +81,78 @@ TEST(DdqnLearner, UpdatesLowerTheLossAndPolyakMovesTheTargetByTau) {
   EXPECT_EQ(t2.learner->TargetQ(obs)[0][3], before);
 }
 
+TEST(DdqnLearner, RewardScaleScalesOnlyTheReward) {
+  LearnerConfig config;
+  config.reward_scale = 0.01;
+  Toy toy(config);
+  const std::vector<const CompactObservation*> next = {&toy.batch[0].next_observation};
+  const int best = ArgMax(toy.learner->Q(next)[0]);
+  const std::vector<double> y = toy.learner->Targets(toy.batch);
+  EXPECT_NEAR(y[0], 0.01 * 2.5 + 0.99 * toy.learner->TargetQ(next)[0][best], 1e-5);
+  EXPECT_NEAR(y[1], -0.01, 1e-7);
+}
+
+TEST(EgocentricView, ShiftsTheObserverToTheCentre) {
+  // 2 rows x 3 cols per channel would be too small to see the shift: use 4 x 5.
+  const int rows = 4, cols = 5, hw = rows * cols;
+  std::vector<float> in(kObservationChannels * hw), out(in.size(), -1.0f);
+  for (size_t i = 0; i < in.size(); ++i) in[i] = static_cast<float>(i + 1);
+  EgocentricView(in.data(), rows, cols, {0, 0}, out.data());
+  // out(i, j) = in(i - 2, j - 2): the observer's cell (0, 0) lands on (2, 2).
+  EXPECT_EQ(out[2 * cols + 2], in[0]);
+  EXPECT_EQ(out[3 * cols + 4], in[1 * cols + 2]);
+  EXPECT_EQ(out[0], 0.0f);                            // shifted in from outside the map
+  EXPECT_EQ(out[1 * cols + 4], 0.0f);                 // row -1
+  EXPECT_EQ(out[3 * cols + 1], 0.0f);                 // column -1
+  EXPECT_EQ(out[4 * hw + 2 * cols + 2], in[4 * hw]);  // every channel moves alike
+  // Centred already: unchanged.
+  EgocentricView(in.data(), rows, cols, {2, 2}, out.data());
+  EXPECT_EQ(out, in);
+  // Bottom-right corner: out(i, j) = in(i + 1, j + 2).
+  EgocentricView(in.data(), rows, cols, {3, 4}, out.data());
+  EXPECT_EQ(out[0], in[1 * cols + 2]);
+  EXPECT_EQ(out[2 * cols + 2], in[3 * cols + 4]);
+  EXPECT_EQ(out[3 * cols + 0], 0.0f);  // row 4 is outside
+}
+
+TEST(DdqnLearner, EgocentricNetworkIsTheCompactOneOnTheShiftedView) {
+  // Same layers, so the same seed gives the same weights: with the observer already at
+  // the centre (8, 8) of a 16 x 16 map the view is unchanged and Q is identical; with the
+  // observer elsewhere the egocentric input differs and so does Q.
+  const GridMap map = testing::OpenLake(16, 16);
+  const CompactObservation centred = Obs(map, 20000, {8, 8}, 0.1f);
+  const CompactObservation corner = Obs(map, 20000, {3, 12}, 0.1f);
+  LearnerConfig ego;
+  ego.network.architecture = "egocentric";
+  std::unique_ptr<DdqnLearner> e = DdqnLearner::Create(ego, map).take();
+  std::unique_ptr<DdqnLearner> c = DdqnLearner::Create({}, map).take();
+  EXPECT_EQ(e->parameter_count(), c->parameter_count());
+  EXPECT_EQ(e->Q({&centred})[0], c->Q({&centred})[0]);
+  EXPECT_NE(e->Q({&corner})[0], c->Q({&corner})[0]);
+}
+
+TEST(DdqnLearner, NetworkOnlyPolicyFileIsSmallAndLoadsTheSameNetwork) {
+  Toy toy;
+  toy.learner->Update(toy.batch, {1.0, 1.0});
+  const std::string base =
+      (std::filesystem::temp_directory_path() / ("lakewatch_small_" + std::to_string(::getpid())))
+          .string();
+  ASSERT_TRUE(toy.learner->Save(base + "_full.pt").ok());
+  ASSERT_TRUE(toy.learner->Save(base + "_net.pt", /*training_state=*/false).ok());
+  const auto full = std::filesystem::file_size(base + "_full.pt");
+  const auto net = std::filesystem::file_size(base + "_net.pt");
+  EXPECT_LT(net * 3, full);  // online only, vs online + target + Adam's two moments
+  Result<std::unique_ptr<DdqnLearner>> loaded =
+      DdqnLearner::FromPolicyFile(base + "_net.pt", toy.map);
+  ASSERT_TRUE(loaded.ok()) << loaded.message();
+  const std::vector<const CompactObservation*> obs = {&toy.batch[1].observation};
+  EXPECT_EQ(loaded.value()->Q(obs)[0], toy.learner->Q(obs)[0]);
+  // Its target starts as the online network.
+  EXPECT_EQ(loaded.value()->TargetQ(obs)[0], toy.learner->Q(obs)[0]);
+  std::filesystem::remove(base + "_full.pt");
+  std::filesystem::remove(base + "_net.pt");
+}
+
 TEST(DdqnLearner, CheckpointRoundTripAndMismatchRefused) {
   Toy toy;
   toy.learner->Update(toy.batch, {1.0, 1.0});
@@ -119,7 +191,7 @@ TEST(DdqnLearner, NetworkShapesAndBadArchitecture) {
   EXPECT_EQ(spec.feature_count(), 26624);  // 16 x 52 x 32 (spec §8)
   spec.architecture = "huge";
   EXPECT_EQ(spec.Validate().message(),
-            "network.architecture: \"huge\" is not one of compact, paper");
+            "network.architecture: \"huge\" is not one of compact, egocentric, paper");
   LearnerConfig config;
   config.network.architecture = "huge";
   EXPECT_FALSE(DdqnLearner::Create(config, testing::OpenLake(16, 16)).ok());
