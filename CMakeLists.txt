@@ -37,6 +37,8 @@ find_package(Threads REQUIRED)
 
 # Where the built-in maps live when no LAKEWATCH_MAPS_DIR is set.
 set(LAKEWATCH_MAPS_DIR "${CMAKE_CURRENT_SOURCE_DIR}/maps" CACHE PATH "Built-in maps folder")
+# Where the bundled trained policies live when no LAKEWATCH_POLICIES_DIR is set.
+set(LAKEWATCH_POLICIES_DIR "${CMAKE_CURRENT_SOURCE_DIR}/policies" CACHE PATH "Bundled policies folder")
 set(LAKEWATCH_CONFIGS_DIR "${CMAKE_CURRENT_SOURCE_DIR}/configs" CACHE PATH "Configs folder")
 
 add_subdirectory(engine)

@@ -56,8 +56,10 @@ void BM_DdqnInference(benchmark::State& state, const char* architecture) {
   for (auto _ : state) benchmark::DoNotOptimize(learner->Q(obs));
 }
 
+BENCHMARK_CAPTURE(BM_DdqnUpdate, egocentric, "egocentric")->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_DdqnUpdate, compact, "compact")->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_DdqnUpdate, paper, "paper")->Unit(benchmark::kMillisecond)->Iterations(5);
+BENCHMARK_CAPTURE(BM_DdqnInference, egocentric, "egocentric")->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_DdqnInference, compact, "compact")->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_DdqnInference, paper, "paper")->Unit(benchmark::kMillisecond);
 

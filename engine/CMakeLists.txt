@@ -52,13 +52,17 @@ add_library(lakewatch_rl STATIC
   rl/ddqn_learner.cc
   rl/ddqn_planner.cc
   rl/ddqn_trainer.cc
+  rl/policy_library.cc
   rl/q_network.cc
+  rl/training_run.cc
   rl/replay_buffer.cc
 )
 target_include_directories(lakewatch_rl PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 # torch's headers as system headers: their warnings are not ours to fix.
 target_include_directories(lakewatch_rl SYSTEM PRIVATE ${TORCH_INCLUDE_DIRS})
 target_link_libraries(lakewatch_rl PUBLIC lakewatch_planners lakewatch_core PRIVATE ${TORCH_LIBRARIES})
+target_compile_definitions(lakewatch_rl PRIVATE
+  LAKEWATCH_DEFAULT_POLICIES_DIR="${LAKEWATCH_POLICIES_DIR}")
 
 # Off-screen rendering: the only library that includes GL (OSMesa, llvmpipe).
 find_package(PkgConfig REQUIRED)
@@ -69,6 +73,7 @@ add_library(lakewatch_render STATIC
   render/chart.cc
   render/colormap.cc
   render/drawing.cc
+  render/episode_frame.cc
   render/image.cc
   render/map_renderer.cc
   render/offscreen_context.cc

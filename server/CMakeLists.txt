@@ -2,7 +2,6 @@
 add_library(lakewatch_cli STATIC
   cli/flags.cc
   cli/environment_flags.cc
-  cli/episode_frame.cc
   cli/evaluate_command.cc
   cli/figures_command.cc
   cli/mission_command.cc

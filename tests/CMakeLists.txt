@@ -21,6 +21,7 @@ add_executable(lakewatch_tests
   engine/planners/lawn_mower_test.cc
   engine/render/chart_test.cc
   engine/render/map_renderer_test.cc
+  engine/rl/bundled_policy_test.cc
   engine/rl/ddqn_learner_test.cc
   engine/rl/ddqn_trainer_test.cc
   engine/rl/replay_buffer_test.cc

@@ -59,30 +59,32 @@ void FinishRecord(const Episode& episode, EpisodeRecord& record) {
   record.final_knowledge = episode.knowledge().values();
 }
 
+json StepToJson(const StepRecord& s, bool with_maps) {
+  json positions = json::array(), readings = json::array();
+  for (const Cell& c : s.positions) positions.push_back({c.row, c.col});
+  for (const auto& y : s.readings) readings.push_back(y ? json(*y) : json(nullptr));
+  json actions = json::array();
+  for (int a : s.actions) actions.push_back(a >= 0 ? json(a) : json(nullptr));
+  json step = {{"t", s.t},
+               {"positions", positions},
+               {"actions", actions},
+               {"readings", readings},
+               {"rewards", s.rewards},
+               {"active", s.active},
+               {"distances", s.distances},
+               {"gp", {{"length_scale", s.length_scale}, {"output_scale", s.output_scale}}},
+               {"metrics", MetricsJson(s.metrics)}};
+  if (with_maps && !s.mean.empty()) {
+    step["mean"] = s.mean;
+    step["std"] = s.stddev;
+    step["knowledge"] = s.knowledge;
+  }
+  return step;
+}
+
 json ToJson(const EpisodeRecord& r, const GridMap& map) {
   json steps = json::array();
-  for (const StepRecord& s : r.steps) {
-    json positions = json::array(), readings = json::array();
-    for (const Cell& c : s.positions) positions.push_back({c.row, c.col});
-    for (const auto& y : s.readings) readings.push_back(y ? json(*y) : json(nullptr));
-    json actions = json::array();
-    for (int a : s.actions) actions.push_back(a >= 0 ? json(a) : json(nullptr));
-    json step = {{"t", s.t},
-                 {"positions", positions},
-                 {"actions", actions},
-                 {"readings", readings},
-                 {"rewards", s.rewards},
-                 {"active", s.active},
-                 {"distances", s.distances},
-                 {"gp", {{"length_scale", s.length_scale}, {"output_scale", s.output_scale}}},
-                 {"metrics", MetricsJson(s.metrics)}};
-    if (!s.mean.empty()) {
-      step["mean"] = s.mean;
-      step["std"] = s.stddev;
-      step["knowledge"] = s.knowledge;
-    }
-    steps.push_back(std::move(step));
-  }
+  for (const StepRecord& s : r.steps) steps.push_back(StepToJson(s));
   return {
       {"config", r.config},
       {"planner", r.planner},

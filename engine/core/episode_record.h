@@ -52,6 +52,11 @@ void FinishRecord(const Episode& episode, EpisodeRecord& record);
 // {"config", "planner", "episode", "map", "sds", "ground_truth", "steps": [...], "final"}.
 nlohmann::json ToJson(const EpisodeRecord& record, const GridMap& map);
 
+// One step as ToJson writes it: {"t", "positions", "actions", "readings", "rewards",
+// "active", "distances", "gp", "metrics"}, plus "mean", "std", "knowledge" when the
+// step kept its maps and `with_maps`.
+nlohmann::json StepToJson(const StepRecord& step, bool with_maps = true);
+
 // A stable 64-bit fingerprint of the trajectory, readings, rewards and metrics
 // (values printed to 9 significant digits), for determinism tests.
 uint64_t Fingerprint(const EpisodeRecord& record);

@@ -133,8 +133,10 @@ Result<Image> RenderLineChart(OffscreenContext& context, const LineChart& c, int
     }
   }
   if (steps == 0) return Status::Error("chart: the series are empty");
-  const Axes a = DrawAxes(f, size, width, height, c.title, c.x_label, c.y_label, 0,
-                          static_cast<double>(steps - 1), lo, hi, true);
+  if (!c.x.empty() && c.x.size() < steps) return Status::Error("chart: fewer x values than points");
+  auto xv = [&](size_t t) { return c.x.empty() ? static_cast<double>(t) : c.x[t]; };
+  const Axes a = DrawAxes(f, size, width, height, c.title, c.x_label, c.y_label, xv(0),
+                          xv(steps - 1), lo, hi, true);
   glEnable(GL_BLEND);
   glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
   for (size_t i = 0; i < c.series.size(); ++i) {
@@ -144,8 +146,8 @@ Result<Image> RenderLineChart(OffscreenContext& context, const LineChart& c, int
     glColor4ub(col.r, col.g, col.b, 60);  // the CI95 band, translucent
     glBegin(GL_QUAD_STRIP);
     for (size_t t = 0; t < s.mean.size(); ++t) {
-      glVertex2d(a.X(t), a.Y(s.mean[t] + s.ci95[t]));
-      glVertex2d(a.X(t), a.Y(s.mean[t] - s.ci95[t]));
+      glVertex2d(a.X(xv(t)), a.Y(s.mean[t] + s.ci95[t]));
+      glVertex2d(a.X(xv(t)), a.Y(s.mean[t] - s.ci95[t]));
     }
     glEnd();
   }
@@ -155,7 +157,7 @@ Result<Image> RenderLineChart(OffscreenContext& context, const LineChart& c, int
     SetColour(SeriesColour(static_cast<int>(i)));
     glBegin(GL_LINE_STRIP);
     for (size_t t = 0; t < c.series[i].mean.size(); ++t)
-      glVertex2d(a.X(t), a.Y(c.series[i].mean[t]));
+      glVertex2d(a.X(xv(t)), a.Y(c.series[i].mean[t]));
     glEnd();
   }
   glLineWidth(1.0f);

@@ -21,6 +21,7 @@ struct ChartSeries {
 struct LineChart {
   std::string title, x_label, y_label;
   std::vector<ChartSeries> series;
+  std::vector<double> x;  // the x value of each index, increasing; empty: 0, 1, 2, ...
 };
 
 struct BoxGroup {

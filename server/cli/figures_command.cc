@@ -9,7 +9,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "cli/episode_frame.h"
+#include "render/episode_frame.h"
 #include "cli/flags.h"
 #include "core/atomic_file.h"
 #include "core/json_file.h"
@@ -111,22 +111,25 @@ Status DrawTraining(const std::string& dir, OffscreenContext& context, int width
   const std::vector<double> ret = Column(names, columns, "return");
   if (ret.empty()) return Status::Error(dir + "/log.csv: no episodes yet");
   const size_t window = std::max<size_t>(1, ret.size() / 50);
+  const std::vector<double> episodes = Column(names, columns, "episode");
   st = write(
       "training_return",
       RenderLineChart(context,
                       {"episodic return (mean reward over agents, summed)",
                        "episode",
                        "return",
-                       {{"per episode", ret, {}}, {"moving average", Smooth(ret, window), {}}}},
+                       {{"per episode", ret, {}}, {"moving average", Smooth(ret, window), {}}},
+                       episodes},
                       width, height));
   if (!st.ok()) return st;
   const std::vector<double> loss = Column(names, columns, "loss");
-  st = write(
-      "training_loss",
-      RenderLineChart(
-          context,
-          {"mean TD loss per episode", "episode", "loss", {{"loss", Smooth(loss, window), {}}}},
-          width, height));
+  st = write("training_loss", RenderLineChart(context,
+                                              {"mean TD loss per episode",
+                                               "episode",
+                                               "loss",
+                                               {{"loss", Smooth(loss, window), {}}},
+                                               episodes},
+                                              width, height));
   if (!st.ok()) return st;
   st = write("training_schedules",
              RenderLineChart(context,
@@ -134,7 +137,8 @@ Status DrawTraining(const std::string& dir, OffscreenContext& context, int width
                               "episode",
                               "value",
                               {{"epsilon", Column(names, columns, "epsilon"), {}},
-                               {"beta", Column(names, columns, "beta"), {}}}},
+                               {"beta", Column(names, columns, "beta"), {}}},
+                              episodes},
                              width, height));
   if (!st.ok()) return st;
   std::vector<std::string> enames;
@@ -143,10 +147,11 @@ Status DrawTraining(const std::string& dir, OffscreenContext& context, int width
     return write("training_eval",
                  RenderLineChart(context,
                                  {"greedy evaluation on held-out episodes",
-                                  "evaluation",
+                                  "training episode",
                                   "error at 100%",
                                   {{"RMSE", Column(enames, ecols, "rmse_100"), {}},
-                                   {"wRMSE peaks", Column(enames, ecols, "wrmse_peaks_100"), {}}}},
+                                   {"wRMSE peaks", Column(enames, ecols, "wrmse_peaks_100"), {}}},
+                                  Column(enames, ecols, "episode")},
                                  width, height));
   return Status::Ok();
 }

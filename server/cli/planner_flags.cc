@@ -4,11 +4,13 @@
 
 #include "planners/planner_factory.h"
 #include "rl/ddqn_planner.h"
+#include "rl/policy_library.h"
 
 namespace lakewatch {
 
 void AddPolicyFlags(FlagSet& flags) {
-  flags.Add("policy", "PATH", "trained network for the ddqn planner (from lakewatch train)");
+  flags.Add("policy", "PATH",
+            "ddqn: network from lakewatch train (default: the bundled ddqn-ypacarai)");
   flags.Add("epsilon", "E", "ddqn: probability of a random fleet step (the reference used 0.05)",
             "0");
 }
@@ -18,10 +20,13 @@ Result<PlannerMaker> PlannerMakerFromFlags(const FlagSet& flags, const GridMap& 
   std::shared_ptr<DdqnLearner> learner;
   double epsilon = 0.0;
   if (needs_ddqn) {
-    if (!flags.Has("policy"))
-      return Status::Error("planner ddqn: give --policy PATH (no bundled policy ships yet)");
-    Result<std::unique_ptr<DdqnLearner>> loaded =
-        DdqnLearner::FromPolicyFile(flags.Get("policy"), map);
+    std::string path = flags.Get("policy");
+    if (!flags.Has("policy")) {
+      Result<std::string> bundled = BundledPolicyPath();
+      if (!bundled.ok()) return Status::Error("planner ddqn: " + bundled.message());
+      path = bundled.value();
+    }
+    Result<std::unique_ptr<DdqnLearner>> loaded = DdqnLearner::FromPolicyFile(path, map);
     if (!loaded.ok()) return loaded.status();
     ConfigureTorchForCpu();
     learner = std::shared_ptr<DdqnLearner>(loaded.take());

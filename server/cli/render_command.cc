@@ -6,7 +6,7 @@
 #include <map>
 #include <nlohmann/json.hpp>
 
-#include "cli/episode_frame.h"
+#include "render/episode_frame.h"
 #include "cli/flags.h"
 #include "core/atomic_file.h"
 #include "core/json_file.h"

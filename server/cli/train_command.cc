@@ -13,28 +13,11 @@
 #include "core/atomic_file.h"
 #include "core/json_file.h"
 #include "core/map_library.h"
-#include "rl/ddqn_trainer.h"
+#include "rl/training_run.h"
 
 namespace lakewatch {
 
 namespace fs = std::filesystem;
-
-namespace {
-// The lowest weighted peak RMSE in an eval.csv so far (infinity if none), so that a
-// resumed run keeps best.pt's meaning.
-double BestEvaluatedWrmse(const std::string& path) {
-  double best = std::numeric_limits<double>::infinity();
-  std::ifstream in(path);
-  std::string row;
-  std::getline(in, row);  // header
-  while (std::getline(in, row)) {
-    double episode = 0, rmse = 0, wrmse = 0;
-    if (std::sscanf(row.c_str(), "%lf,%lf,%lf", &episode, &rmse, &wrmse) == 3)
-      best = std::min(best, wrmse);
-  }
-  return best;
-}
-}  // namespace
 
 int TrainCommand(int argc, const char* const* argv, std::ostream& out, std::ostream& err) {
   FlagSet flags("train",
@@ -83,74 +66,22 @@ int TrainCommand(int argc, const char* const* argv, std::ostream& out, std::ostr
   config.environment.map = map.value().name();
 
   const std::string dir = flags.Get("out");
-  const std::string checkpoint = dir + "/checkpoint";
-  const bool resume = flags.Switch("resume");
-  if (!resume && fs::exists(checkpoint + "/trainer.json"))
-    return fail(dir + ": holds a checkpoint; use --resume to continue it or another --out");
-  std::error_code ec;
-  fs::create_directories(dir, ec);
-  if (ec) return fail(dir + ": cannot create: " + ec.message());
-
-  ConfigureTorchForCpu();
-  Result<std::unique_ptr<DdqnTrainer>> made = DdqnTrainer::Create(config, map.take());
-  if (!made.ok()) return fail(made.message());
-  DdqnTrainer& trainer = *made.value();
-  if (resume) {
-    st = trainer.LoadCheckpoint(checkpoint);
-    if (!st.ok()) return fail(st.message());
-  }
-  st = WriteFileAtomically(dir + "/config.json", ToJson(config).dump(1) + "\n");
-  if (!st.ok()) return fail(st.message());
-
-  const bool fresh_log = !resume || !fs::exists(dir + "/log.csv");
-  std::ofstream log(dir + "/log.csv", fresh_log ? std::ios::trunc : std::ios::app);
-  std::ofstream eval(dir + "/eval.csv", fresh_log ? std::ios::trunc : std::ios::app);
-  if (!log || !eval) return fail(dir + ": cannot write the logs");
-  if (fresh_log) {
-    log << "episode,return,loss,updates,epsilon,beta,length,fleet_steps,buffer,seconds\n";
-    eval << "episode,rmse_100,wrmse_peaks_100,return\n";
-  }
-  out << "train: map " << trainer.config().environment.map << ", "
-      << trainer.learner().parameter_count() << " parameters ("
-      << config.learner.network.architecture << "), episodes " << trainer.episode() << ".."
-      << config.episodes - 1 << ", out " << dir << "\n";
   const bool terminal = &err == &std::cerr && ::isatty(STDERR_FILENO) != 0;
   ProgressBar bar(err, terminal, "train", "episodes", !flags.Switch("quiet"));
-  char line[256];
-  fs::create_directories(dir + "/snapshots", ec);
-  if (ec) return fail(dir + "/snapshots: cannot create: " + ec.message());
-  double best_wrmse = BestEvaluatedWrmse(dir + "/eval.csv");
-  while (!trainer.done()) {
-    const EpisodeLog e = trainer.RunEpisode();
-    std::snprintf(line, sizeof line, "%d,%.6g,%.6g,%d,%.4f,%.4f,%d,%lld,%d,%.1f\n", e.episode,
-                  e.episode_return, e.loss, e.updates, e.epsilon, e.beta, e.length,
-                  static_cast<long long>(e.fleet_steps), e.buffer_size, e.seconds);
-    log << line << std::flush;
-    const int done = trainer.episode();
-    if (config.eval_every > 0 && done % config.eval_every == 0) {
-      const EvaluationLog v = trainer.Evaluate();
-      std::snprintf(line, sizeof line, "%d,%.6g,%.6g,%.6g\n", done, v.rmse_100, v.wrmse_peaks_100,
-                    v.episode_return);
-      eval << line << std::flush;
-      // Every evaluated network is kept (network only, ~3 MB), and the one with the
-      // lowest weighted peak error so far as best.pt (the paper favours peaks, §V-C).
-      st = trainer.learner().Save(dir + "/snapshots/episode_" + std::to_string(done) + ".pt",
-                                  /*training_state=*/false);
-      if (st.ok() && v.wrmse_peaks_100 < best_wrmse) {
-        best_wrmse = v.wrmse_peaks_100;
-        st = trainer.learner().Save(dir + "/best.pt", /*training_state=*/false);
-      }
-      if (!st.ok()) return fail(st.message());
-    }
-    if ((config.checkpoint_every > 0 && done % config.checkpoint_every == 0) || trainer.done()) {
-      st = trainer.SaveCheckpoint(checkpoint);
-      if (st.ok()) st = trainer.learner().Save(dir + "/policy.pt", /*training_state=*/false);
-      if (!st.ok()) return fail(st.message());
-    }
-    bar.Update(done, config.episodes);
-  }
+  TrainingRunHooks hooks;
+  hooks.on_start = [&](DdqnTrainer& trainer) {
+    out << "train: map " << trainer.config().environment.map << ", "
+        << trainer.learner().parameter_count() << " parameters ("
+        << config.learner.network.architecture << "), episodes " << trainer.episode() << ".."
+        << config.episodes - 1 << ", out " << dir << "\n";
+  };
+  hooks.on_episode = [&](const EpisodeLog& e) { bar.Update(e.episode + 1, config.episodes); };
+  Result<TrainingRunResult> run =
+      RunTraining(config, map.take(), dir, flags.Switch("resume"), hooks);
+  if (!run.ok()) return fail(run.message());
   bar.Finish();
-  out << "train: done, " << trainer.episode() << " episodes; policy " << dir << "/policy.pt\n";
+  out << "train: done, " << run.value().episodes_done << " episodes; policy " << dir
+      << "/policy.pt\n";
   return 0;
 }
 

@@ -32,7 +32,8 @@ TEST(Chart, LineAndBoxChartsDrawTheirSeriesColours) {
                  "step",
                  "RMSE",
                  {{"a", {0.2, 0.15, 0.1, 0.08}, {0.02, 0.02, 0.01, 0.01}},
-                  {"b", {0.25, 0.2, 0.18, 0.17}, {}}}};
+                  {"b", {0.25, 0.2, 0.18, 0.17}, {}}},
+                 {}};
   const Image l = RenderLineChart(*context, line, 400, 300).take();
   EXPECT_GT(CountColour(l, SeriesColour(0)), 100);  // line and legend swatch
   EXPECT_GT(CountColour(l, SeriesColour(1)), 100);
@@ -41,6 +42,14 @@ TEST(Chart, LineAndBoxChartsDrawTheirSeriesColours) {
   EXPECT_GT(CountColour(b, SeriesColour(0)), 500);  // a filled box
   EXPECT_GT(CountColour(b, SeriesColour(1)), 500);
   EXPECT_FALSE(RenderLineChart(*context, LineChart{}, 400, 300).ok());
+  // Uneven x values (training episodes of each evaluation) move the points.
+  LineChart spaced = line;
+  spaced.x = {250, 500, 750, 2000};
+  const Image sp = RenderLineChart(*context, spaced, 400, 300).take();
+  EXPECT_NE(sp.rgb, l.rgb);
+  spaced.x = {250, 500};
+  EXPECT_EQ(RenderLineChart(*context, spaced, 400, 300).message(),
+            "chart: fewer x values than points");
   EXPECT_FALSE(RenderBoxChart(*context, BoxChart{}, 400, 300).ok());
 }
 

@@ -41,6 +41,16 @@ TEST(MissionCommand, PrintsEveryStepAndASummary) {
   EXPECT_NE(r.out.find("RMSE 33/66/100%"), std::string::npos);
 }
 
+TEST(MissionCommand, DdqnWithoutPolicyUsesTheBundledOne) {
+  const CommandRun r = Mission({"--planner", "ddqn", "--seed", "3"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("summary: "), std::string::npos);
+  // The bundled network was trained on the 58 x 38 Ypacarai grid: another size is refused.
+  const CommandRun other = Mission({"--planner", "ddqn", "--map", "acoruna"});
+  EXPECT_EQ(other.code, 2);
+  EXPECT_NE(other.err.find("rows=58 cols=38"), std::string::npos) << other.err;
+}
+
 TEST(MissionCommand, JsonHoldsTheWholeEpisode) {
   const std::string path = TempPath("episode.json");
   const CommandRun r = Mission({"--seed", "4", "--json", path.c_str(), "--quiet"});

@@ -60,9 +60,11 @@ TEST(TrainCommand, TrainsResumesAndThePolicyPlans) {
            {"--planners", "ddqn,random", "--policy", policy.c_str(), "--episodes", "2", "--quiet"});
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("| ddqn |"), std::string::npos) << r.out;
-  // Without a policy, or with a policy for another map, a clear refusal.
-  r = Call(MissionCommand, "mission", {"--planner", "ddqn", "--quiet"});
-  EXPECT_NE(r.err.find("give --policy PATH"), std::string::npos) << r.err;
+  // A missing policy file, or a policy for another map, is a clear refusal.
+  r = Call(MissionCommand, "mission", {"--planner", "ddqn", "--policy", "/nonexistent.pt"});
+  EXPECT_NE(r.err.find("/nonexistent.pt: cannot open policy file"), std::string::npos) << r.err;
+  // The run's other files (best.pt, snapshots) exist when evaluations ran: none here.
+  EXPECT_FALSE(std::filesystem::exists(dir + "/best.pt"));
   r = Call(MissionCommand, "mission",
            {"--planner", "ddqn", "--policy", policy.c_str(), "--map", "acoruna", "--quiet"});
   EXPECT_EQ(r.code, 2);

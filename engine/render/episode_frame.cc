@@ -1,4 +1,4 @@
-#include "cli/episode_frame.h"
+#include "render/episode_frame.h"
 
 #include <algorithm>
 #include <cstdio>

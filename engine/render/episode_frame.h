@@ -1,5 +1,6 @@
 // An episode file (lakewatch mission --json) as a frame to draw: the map, the layer,
-// the trajectories up to a step, and the frame's words. Shared by render and figures.
+// the trajectories up to a step, and the frame's words. Shared by the render and
+// figures commands and the server.
 #pragma once
 
 #include <nlohmann/json.hpp>

@@ -1,0 +1,40 @@
+#include "rl/policy_library.h"
+
+#include <algorithm>
+#include <cstdlib>
+#include <filesystem>
+
+#ifndef LAKEWATCH_DEFAULT_POLICIES_DIR
+#define LAKEWATCH_DEFAULT_POLICIES_DIR "policies"
+#endif
+
+namespace lakewatch {
+
+namespace fs = std::filesystem;
+
+std::string PoliciesDirectory() {
+  if (const char* env = std::getenv("LAKEWATCH_POLICIES_DIR"); env && *env) return env;
+  return LAKEWATCH_DEFAULT_POLICIES_DIR;
+}
+
+std::vector<PolicyInfo> ListPolicies() {
+  std::vector<PolicyInfo> out;
+  std::error_code ec;
+  for (const auto& entry : fs::directory_iterator(PoliciesDirectory(), ec)) {
+    const fs::path file = entry.path() / "policy.pt";
+    if (entry.is_directory() && fs::is_regular_file(file))
+      out.push_back({entry.path().filename().string(), file.string(), entry.path().string()});
+  }
+  std::sort(out.begin(), out.end(),
+            [](const PolicyInfo& a, const PolicyInfo& b) { return a.name < b.name; });
+  return out;
+}
+
+Result<std::string> BundledPolicyPath(const std::string& name) {
+  for (const PolicyInfo& p : ListPolicies())
+    if (p.name == name) return p.policy_path;
+  return Status::Error("no bundled policy \"" + name + "\" in " + PoliciesDirectory() +
+                       " (give --policy PATH, or set LAKEWATCH_POLICIES_DIR)");
+}
+
+}  // namespace lakewatch

@@ -1,0 +1,32 @@
+// The trained policies that ship with Lakewatch: one folder per policy under
+// PoliciesDirectory(), each with policy.pt (the network), config.json (its
+// training config), log.csv and eval.csv (its training), as `lakewatch train`
+// writes them. "ddqn" without a --policy uses the bundled one.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "core/status.h"
+
+namespace lakewatch {
+
+// $LAKEWATCH_POLICIES_DIR if set, else the compiled-in folder (the repository's policies/).
+std::string PoliciesDirectory();
+
+// The policy "ddqn" means when no file is named: trained on the built-in Ypacarai map.
+inline constexpr const char* kBundledPolicy = "ddqn-ypacarai";
+
+struct PolicyInfo {
+  std::string name;         // the folder's name
+  std::string policy_path;  // its policy.pt
+  std::string folder;
+};
+
+// The policies found (folders holding a policy.pt), sorted by name.
+std::vector<PolicyInfo> ListPolicies();
+
+// The policy file of a bundled policy by name; the error names what is missing.
+Result<std::string> BundledPolicyPath(const std::string& name = kBundledPolicy);
+
+}  // namespace lakewatch

@@ -1,0 +1,108 @@
+#include "rl/training_run.h"
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+
+#include "core/atomic_file.h"
+
+namespace lakewatch {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+// The lowest weighted peak RMSE in an eval.csv so far (infinity if none), so that a
+// resumed run keeps best.pt's meaning.
+double BestEvaluatedWrmse(const std::string& path) {
+  double best = std::numeric_limits<double>::infinity();
+  std::ifstream in(path);
+  std::string row;
+  std::getline(in, row);  // header
+  while (std::getline(in, row)) {
+    double episode = 0, rmse = 0, wrmse = 0;
+    if (std::sscanf(row.c_str(), "%lf,%lf,%lf", &episode, &rmse, &wrmse) == 3)
+      best = std::min(best, wrmse);
+  }
+  return best;
+}
+
+}  // namespace
+
+Result<TrainingRunResult> RunTraining(const TrainingConfig& config, GridMap map,
+                                      const std::string& dir, bool resume,
+                                      const TrainingRunHooks& hooks) {
+  const std::string checkpoint = dir + "/checkpoint";
+  if (!resume && fs::exists(checkpoint + "/trainer.json"))
+    return Status::Error(dir +
+                         ": holds a checkpoint; use --resume to continue it or another --out");
+  std::error_code ec;
+  fs::create_directories(dir + "/snapshots", ec);
+  if (ec) return Status::Error(dir + ": cannot create: " + ec.message());
+
+  ConfigureTorchForCpu();
+  Result<std::unique_ptr<DdqnTrainer>> made = DdqnTrainer::Create(config, std::move(map));
+  if (!made.ok()) return made.status();
+  DdqnTrainer& trainer = *made.value();
+  if (resume) {
+    Status st = trainer.LoadCheckpoint(checkpoint);
+    if (!st.ok()) return st;
+  }
+  Status st = WriteFileAtomically(dir + "/config.json", ToJson(config).dump(1) + "\n");
+  if (!st.ok()) return st;
+
+  const bool fresh_log = !resume || !fs::exists(dir + "/log.csv");
+  std::ofstream log(dir + "/log.csv", fresh_log ? std::ios::trunc : std::ios::app);
+  std::ofstream eval(dir + "/eval.csv", fresh_log ? std::ios::trunc : std::ios::app);
+  if (!log || !eval) return Status::Error(dir + ": cannot write the logs");
+  if (fresh_log) {
+    log << "episode,return,loss,updates,epsilon,beta,length,fleet_steps,buffer,seconds\n";
+    eval << "episode,rmse_100,wrmse_peaks_100,return\n";
+  }
+  if (hooks.on_start) hooks.on_start(trainer);
+  double best_wrmse = BestEvaluatedWrmse(dir + "/eval.csv");
+  TrainingRunResult result;
+  result.parameters = trainer.learner().parameter_count();
+  char line[256];
+  while (!trainer.done()) {
+    const EpisodeLog e = trainer.RunEpisode();
+    std::snprintf(line, sizeof line, "%d,%.6g,%.6g,%d,%.4f,%.4f,%d,%lld,%d,%.1f\n", e.episode,
+                  e.episode_return, e.loss, e.updates, e.epsilon, e.beta, e.length,
+                  static_cast<long long>(e.fleet_steps), e.buffer_size, e.seconds);
+    log << line << std::flush;
+    if (hooks.on_episode) hooks.on_episode(e);
+    const int done = trainer.episode();
+    if (config.eval_every > 0 && done % config.eval_every == 0) {
+      const EvaluationLog v = trainer.Evaluate();
+      std::snprintf(line, sizeof line, "%d,%.6g,%.6g,%.6g\n", done, v.rmse_100, v.wrmse_peaks_100,
+                    v.episode_return);
+      eval << line << std::flush;
+      // Every evaluated network is kept (network only, ~3 MB), and the one with the
+      // lowest weighted peak error so far as best.pt (the paper favours peaks, §V-C).
+      st = trainer.learner().Save(dir + "/snapshots/episode_" + std::to_string(done) + ".pt",
+                                  /*training_state=*/false);
+      if (st.ok() && v.wrmse_peaks_100 < best_wrmse) {
+        best_wrmse = v.wrmse_peaks_100;
+        st = trainer.learner().Save(dir + "/best.pt", /*training_state=*/false);
+      }
+      if (!st.ok()) return st;
+      if (hooks.on_evaluation) hooks.on_evaluation(v);
+    }
+    const bool stop = !trainer.done() && hooks.should_stop && hooks.should_stop();
+    if ((config.checkpoint_every > 0 && done % config.checkpoint_every == 0) || trainer.done() ||
+        stop) {
+      st = trainer.SaveCheckpoint(checkpoint);
+      if (st.ok()) st = trainer.learner().Save(dir + "/policy.pt", /*training_state=*/false);
+      if (!st.ok()) return st;
+    }
+    if (stop) {
+      result.stopped = true;
+      break;
+    }
+  }
+  result.episodes_done = trainer.episode();
+  return result;
+}
+
+}  // namespace lakewatch
