@@ -18,9 +18,10 @@ build: configure
 test: setup build
 	cd $(BUILD_DIR) && ctest --output-on-failure -j $(JOBS)
 
-# The main job on built-in defaults: one mission on the built-in Ypacarai map.
+# The main job on built-in defaults: the dashboard server (built-in maps, the bundled
+# policy) on http://127.0.0.1:8080/, data in lakewatch-data/. Ctrl-C stops it.
 run: setup build
-	$(BUILD_DIR)/lakewatch mission --map ypacarai
+	$(BUILD_DIR)/lakewatch serve --host 127.0.0.1 --port 8080 --ws-port 8081 --data-dir lakewatch-data
 
 bench: setup build
 	$(BUILD_DIR)/bench/lakewatch_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true

@@ -1,3 +1,26 @@
+# The dashboard server: HTTP (cpp-httplib), WebSocket (websocketpp + standalone asio),
+# the SQLite store, the missions and jobs services.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+pkg_check_modules(SQLITE REQUIRED IMPORTED_TARGET sqlite3)
+find_package(Threads REQUIRED)
+add_library(lakewatch_server STATIC
+  common/identifier.cc
+  common/policy_cache.cc
+  http/api_server.cc
+  http/ws_hub.cc
+  jobs/job_service.cc
+  missions/mission.cc
+  missions/mission_service.cc
+  store/database.cc
+)
+target_include_directories(lakewatch_server PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(lakewatch_server PUBLIC lakewatch_evaluation lakewatch_render lakewatch_rl
+                      lakewatch_planners lakewatch_core PkgConfig::HTTPLIB PkgConfig::SQLITE
+                      Threads::Threads)
+target_compile_definitions(lakewatch_server PRIVATE LAKEWATCH_VERSION="${PROJECT_VERSION}"
+                           ASIO_STANDALONE)
+
 # The one binary: `lakewatch <subcommand>`.
 add_library(lakewatch_cli STATIC
   cli/flags.cc
@@ -8,13 +31,14 @@ add_library(lakewatch_cli STATIC
   cli/planner_flags.cc
   cli/progress_bar.cc
   cli/render_command.cc
+  cli/serve_command.cc
   cli/train_command.cc
 )
 target_include_directories(lakewatch_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(lakewatch_cli PUBLIC lakewatch_evaluation lakewatch_render lakewatch_rl lakewatch_planners
+target_link_libraries(lakewatch_cli PUBLIC lakewatch_server lakewatch_evaluation lakewatch_render lakewatch_rl lakewatch_planners
                       lakewatch_core)
 target_compile_definitions(lakewatch_cli PRIVATE
-  LAKEWATCH_VERSION="${PROJECT_VERSION}")
+  LAKEWATCH_VERSION="${PROJECT_VERSION}" LAKEWATCH_DEFAULT_WEB_DIR="${CMAKE_SOURCE_DIR}/web")
 
 add_executable(lakewatch cli/main.cc)
 target_link_libraries(lakewatch PRIVATE lakewatch_cli)

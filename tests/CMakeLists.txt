@@ -32,9 +32,12 @@ add_executable(lakewatch_tests
   server/cli/mission_command_test.cc
   server/cli/render_command_test.cc
   server/cli/train_command_test.cc
+  server/http/api_server_test.cc
+  server/http/restart_test.cc
+  server/store/database_test.cc
 )
 target_include_directories(lakewatch_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(lakewatch_tests PRIVATE lakewatch_cli lakewatch_evaluation lakewatch_render lakewatch_rl
+target_link_libraries(lakewatch_tests PRIVATE lakewatch_cli lakewatch_server lakewatch_evaluation lakewatch_render lakewatch_rl
                       lakewatch_planners lakewatch_core
                       GTest::gtest_main Threads::Threads)
 # The reference grids are test fixtures, read in place (never copied into the repo).
@@ -42,6 +45,7 @@ get_filename_component(LAKEWATCH_SHARED_DIR "${CMAKE_SOURCE_DIR}/../shared" ABSO
 target_compile_definitions(lakewatch_tests PRIVATE
   LAKEWATCH_SHARED_DIR="${LAKEWATCH_SHARED_DIR}"
   LAKEWATCH_TEST_BINARY="$<TARGET_FILE:lakewatch>"
-  LAKEWATCH_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+  LAKEWATCH_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+  ASIO_STANDALONE)
 add_dependencies(lakewatch_tests lakewatch)
 gtest_discover_tests(lakewatch_tests DISCOVERY_TIMEOUT 60)

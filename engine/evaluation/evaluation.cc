@@ -225,6 +225,7 @@ Result<EvaluationResult> RunEvaluation(const EvaluationSpec& spec,
       const int p = job.group % static_cast<int>(spec.planners.size());
       std::unique_ptr<Planner> planner = make(spec.planners[p], scenarios[s].config()).take();
       for (int k = job.first; k < job.first + job.count; ++k) {
+        if (spec.cancel && spec.cancel->load()) return;
         const uint64_t index = spec.first_episode + static_cast<uint64_t>(k);
         if (!episodes[s]) {
           episodes[s] = std::make_unique<Episode>(scenarios[s], index);
@@ -246,6 +247,7 @@ Result<EvaluationResult> RunEvaluation(const EvaluationSpec& spec,
   for (int t = 1; t < threads; ++t) pool.emplace_back(worker);
   worker();
   for (std::thread& t : pool) t.join();
+  if (spec.cancel && spec.cancel->load()) return Status::Error("evaluate: stopped");
   result.wall_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 

@@ -5,6 +5,7 @@
 // of its seed and index, and results are kept in job order).
 #pragma once
 
+#include <atomic>
 #include <functional>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -33,6 +34,9 @@ struct EvaluationSpec {
   uint64_t first_episode = 0;
   int threads = 0;            // 0: every core
   PlannerMaker make_planner;  // empty: MakePlanner
+  // Set to true (from any thread) to stop: no new episode starts, the call fails with
+  // "evaluate: stopped".
+  const std::atomic<bool>* cancel = nullptr;
 };
 
 // The "evaluation" section of a suite file: {"sds_sets": [[sd, ...], ...], "planners":

@@ -6,12 +6,12 @@
 // Two architectures:
 //   "paper"   stride-1 convolutions 5 -> 64 -> 32 -> 16 (26 624 features on Ypacarai,
 //             27.7 M parameters; about 0.55 s per batch-128 update on one core here)
-//   "compact" (default) stride-2 convolutions 5 -> 16 -> 32 -> 16, which shrink the
+//   "compact" stride-2 convolutions 5 -> 16 -> 32 -> 16, which shrink the
 //             map 8x before the dense layers (6 x 3 x 16 = 288 features on Ypacarai,
 //             0.73 M parameters): a batch-128 update takes 37 ms on one core here
 //             instead of about 1 s, so training fits this 2-core CPU machine.
 //             Everything after the convolutions is the paper's.
-//   "egocentric" the compact network fed a view re-centred on the observer: the 5 x H x W
+//   "egocentric" (default) the compact network fed a view re-centred on the observer: the 5 x H x W
 //             input is shifted so that the observer's cell sits at (H/2, W/2), cells shifted
 //             in from outside the map are 0 (like land). The convolutions then see every
 //             agent's surroundings at the same place, so what is learnt near one cell holds
@@ -32,7 +32,7 @@
 namespace lakewatch {
 
 struct QNetworkSpec {
-  std::string architecture = "compact";  // "compact", "egocentric" or "paper"
+  std::string architecture = "egocentric";  // "egocentric", "compact" or "paper"
   int rows = 58;
   int cols = 38;
 

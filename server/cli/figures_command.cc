@@ -9,11 +9,11 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "render/episode_frame.h"
 #include "cli/flags.h"
 #include "core/atomic_file.h"
 #include "core/json_file.h"
 #include "render/chart.h"
+#include "render/episode_frame.h"
 
 namespace lakewatch {
 

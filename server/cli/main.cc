@@ -7,6 +7,7 @@
 #include "cli/figures_command.h"
 #include "cli/mission_command.h"
 #include "cli/render_command.h"
+#include "cli/serve_command.h"
 #include "cli/train_command.h"
 
 namespace {
@@ -22,6 +23,7 @@ constexpr const char* kUsage =
     "  train     train the Double DQN (resumable)\n"
     "  render    draw a layer of a recorded episode as a PNG\n"
     "  figures   draw an evaluation's charts (metric curves, box plots) as PNGs\n"
+    "  serve     run the dashboard server (REST + WebSocket API, web frontend)\n"
     "  version   print the version\n"
     "  help      show this help\n"
     "\n"
@@ -39,6 +41,7 @@ int main(int argc, char** argv) {
   if (command == "evaluate") return lakewatch::EvaluateCommand(argc, argv, std::cout, std::cerr);
   if (command == "train") return lakewatch::TrainCommand(argc, argv, std::cout, std::cerr);
   if (command == "render") return lakewatch::RenderCommand(argc, argv, std::cout, std::cerr);
+  if (command == "serve") return lakewatch::ServeCommand(argc, argv, std::cout, std::cerr);
   if (command == "figures") return lakewatch::FiguresCommand(argc, argv, std::cout, std::cerr);
   if (command == "version" || command == "--version") {
     std::cout << "lakewatch " << LAKEWATCH_VERSION << "\n";

@@ -6,10 +6,10 @@
 #include <map>
 #include <nlohmann/json.hpp>
 
-#include "render/episode_frame.h"
 #include "cli/flags.h"
 #include "core/atomic_file.h"
 #include "core/json_file.h"
+#include "render/episode_frame.h"
 #include "render/map_renderer.h"
 
 namespace lakewatch {

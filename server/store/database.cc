@@ -25,9 +25,8 @@ std::string SqlRow::Text(size_t i) const {
 
 Result<std::unique_ptr<Database>> Database::Open(const std::string& path) {
   sqlite3* db = nullptr;
-  const int rc = sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE |
-                                                       SQLITE_OPEN_NOMUTEX,
-                                 nullptr);
+  const int rc = sqlite3_open_v2(
+      path.c_str(), &db, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_NOMUTEX, nullptr);
   if (rc != SQLITE_OK) {
     const std::string message = db ? sqlite3_errmsg(db) : sqlite3_errstr(rc);
     sqlite3_close(db);
@@ -35,8 +34,8 @@ Result<std::unique_ptr<Database>> Database::Open(const std::string& path) {
   }
   std::unique_ptr<Database> out(new Database(db));
   sqlite3_busy_timeout(db, 5000);
-  for (const char* pragma : {"PRAGMA journal_mode=WAL", "PRAGMA synchronous=NORMAL",
-                             "PRAGMA foreign_keys=ON"}) {
+  for (const char* pragma :
+       {"PRAGMA journal_mode=WAL", "PRAGMA synchronous=NORMAL", "PRAGMA foreign_keys=ON"}) {
     Result<std::vector<SqlRow>> r = out->Query(pragma);
     if (!r.ok()) return Status::Error(path + ": " + r.message());
   }
@@ -99,8 +98,8 @@ Result<std::vector<SqlRow>> Database::Run(const std::string& sql,
           break;
         default: {
           const char* text = reinterpret_cast<const char*>(sqlite3_column_text(stmt, c));
-          row.values.emplace_back(std::string(text ? text : "",
-                                              static_cast<size_t>(sqlite3_column_bytes(stmt, c))));
+          row.values.emplace_back(
+              std::string(text ? text : "", static_cast<size_t>(sqlite3_column_bytes(stmt, c))));
         }
       }
     }

@@ -8,6 +8,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <mutex>
 #include <optional>
 #include <string>
@@ -36,7 +37,8 @@ class Database {
   ~Database();
 
   // Runs one statement with parameters ?1, ?2, ... and returns its rows.
-  Result<std::vector<SqlRow>> Query(const std::string& sql, const std::vector<SqlValue>& params = {});
+  Result<std::vector<SqlRow>> Query(const std::string& sql,
+                                    const std::vector<SqlValue>& params = {});
   // The same for statements without rows; returns the number of rows changed.
   Result<int64_t> Execute(const std::string& sql, const std::vector<SqlValue>& params = {});
   // Runs `work` inside BEGIN IMMEDIATE ... COMMIT (ROLLBACK if it fails).

@@ -151,6 +151,21 @@ TEST(Evaluation, FullActionMaskKeepsTheLawnMowerOffLand) {
   EXPECT_EQ(RunEvaluation(spec).take().groups[0].land_collisions_mean, 0.0);
 }
 
+TEST(Evaluation, CancelStopsBeforeTheNextEpisode) {
+  EvaluationSpec spec = SmallSpec(1);
+  std::atomic<bool> cancel{false};
+  spec.cancel = &cancel;
+  int seen = 0;
+  // Cancelled from the progress callback after the second episode: no third one runs.
+  Result<EvaluationResult> r = RunEvaluation(spec, [&](int done, int) {
+    seen = done;
+    if (done == 2) cancel = true;
+  });
+  EXPECT_FALSE(r.ok());
+  EXPECT_EQ(r.message(), "evaluate: stopped");
+  EXPECT_EQ(seen, 2);
+}
+
 TEST(Evaluation, BadSpecsAreRefusedUpFront) {
   EvaluationSpec spec = SmallSpec(1);
   spec.planners = {"random", "oracle"};

@@ -125,7 +125,9 @@ TEST(DdqnLearner, EgocentricNetworkIsTheCompactOneOnTheShiftedView) {
   LearnerConfig ego;
   ego.network.architecture = "egocentric";
   std::unique_ptr<DdqnLearner> e = DdqnLearner::Create(ego, map).take();
-  std::unique_ptr<DdqnLearner> c = DdqnLearner::Create({}, map).take();
+  LearnerConfig compact;
+  compact.network.architecture = "compact";
+  std::unique_ptr<DdqnLearner> c = DdqnLearner::Create(compact, map).take();
   EXPECT_EQ(e->parameter_count(), c->parameter_count());
   EXPECT_EQ(e->Q({&centred})[0], c->Q({&centred})[0]);
   EXPECT_NE(e->Q({&corner})[0], c->Q({&corner})[0]);
@@ -179,13 +181,14 @@ TEST(DdqnLearner, CheckpointRoundTripAndMismatchRefused) {
   LearnerConfig paper;
   paper.network.architecture = "paper";
   std::unique_ptr<DdqnLearner> wrong_arch = DdqnLearner::Create(paper, toy.map).take();
-  EXPECT_NE(wrong_arch->Load(path).message().find("architecture=compact"), std::string::npos);
+  EXPECT_NE(wrong_arch->Load(path).message().find("architecture=egocentric"), std::string::npos);
   EXPECT_FALSE(wrong_arch->Load("/nonexistent/policy.pt").ok());
   std::filesystem::remove(path);
 }
 
 TEST(DdqnLearner, NetworkShapesAndBadArchitecture) {
-  QNetworkSpec spec;  // compact on Ypacarai: 58x38 -> 28x18 -> 13x8 -> 6x3
+  QNetworkSpec spec;  // egocentric (compact layers) on Ypacarai: 58x38 -> 28x18 -> 13x8 -> 6x3
+  EXPECT_EQ(spec.architecture, "egocentric");
   EXPECT_EQ(spec.feature_count(), 16 * 6 * 3);
   spec.architecture = "paper";
   EXPECT_EQ(spec.feature_count(), 26624);  // 16 x 52 x 32 (spec §8)

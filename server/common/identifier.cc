@@ -1,0 +1,50 @@
+#include "common/identifier.h"
+
+#include <mutex>
+#include <random>
+
+#include "common/api_error.h"
+
+namespace lakewatch {
+
+std::string NewId(char prefix) {
+  static std::mutex mutex;
+  static std::mt19937_64 engine{std::random_device{}()};
+  uint64_t v;
+  {
+    std::lock_guard<std::mutex> lock(mutex);
+    v = engine();
+  }
+  static const char* hex = "0123456789abcdef";
+  std::string id = {prefix, '-'};
+  for (int i = 15; i >= 0; --i) id.push_back(hex[(v >> (4 * i)) & 0xF]);
+  return id;
+}
+
+bool IsValidId(const std::string& id, char prefix) {
+  if (id.size() != 18 || id[0] != prefix || id[1] != '-') return false;
+  for (size_t i = 2; i < id.size(); ++i)
+    if (!((id[i] >= '0' && id[i] <= '9') || (id[i] >= 'a' && id[i] <= 'f'))) return false;
+  return true;
+}
+
+std::string PageToken(int64_t seq) { return "p" + std::to_string(seq); }
+
+int64_t ParsePageToken(const std::string& token) {
+  if (token.empty()) return 0;
+  const bool digits = token.size() >= 2 && token.size() <= 19 && token[0] == 'p' &&
+                      token.find_first_not_of("0123456789", 1) == std::string::npos;
+  if (!digits) throw ApiError::InvalidParameter("page_token: not a token this server made");
+  return std::stoll(token.substr(1));
+}
+
+int ParseLimit(const std::string& text) {
+  if (text.empty()) return 20;
+  if (text.size() > 3 || text.find_first_not_of("0123456789") != std::string::npos)
+    throw ApiError::InvalidParameter("limit: expected an integer in [1, 100]");
+  const int n = std::stoi(text);
+  if (n < 1 || n > 100) throw ApiError::InvalidParameter("limit: expected an integer in [1, 100]");
+  return n;
+}
+
+}  // namespace lakewatch

@@ -1,0 +1,59 @@
+#include "common/policy_cache.h"
+
+#include <filesystem>
+
+#include "common/api_error.h"
+#include "common/identifier.h"
+#include "planners/planner_factory.h"
+#include "rl/ddqn_planner.h"
+#include "rl/policy_library.h"
+
+namespace lakewatch {
+
+std::string PolicyCache::PathOf(const std::string& name) const {
+  const std::string wanted = name.empty() ? kBundledPolicy : name;
+  if (IsValidId(wanted, 'j')) {
+    const std::string path = extra_dir_ + "/" + wanted + "/policy.pt";
+    return std::filesystem::exists(path) ? path : "";
+  }
+  for (const PolicyInfo& p : ListPolicies())
+    if (p.name == wanted) return p.policy_path;
+  return "";
+}
+
+std::shared_ptr<DdqnLearner> PolicyCache::Get(const std::string& name, const GridMap& map) {
+  const std::string path = PathOf(name);
+  if (path.empty())
+    throw ApiError::InvalidParameter("policy: no policy named \"" + name +
+                                     "\" (see GET /api/v1/policies)");
+  const std::string key =
+      path + "@" + std::to_string(map.rows()) + "x" + std::to_string(map.cols());
+  std::lock_guard<std::mutex> lock(mutex_);
+  auto it = loaded_.find(key);
+  if (it != loaded_.end()) return it->second;
+  Result<std::unique_ptr<DdqnLearner>> learner = DdqnLearner::FromPolicyFile(path, map);
+  if (!learner.ok())
+    throw ApiError::InvalidParameter(  // the message without the server's path
+        "policy \"" + name + "\": " +
+        (learner.message().rfind(path, 0) == 0 ? learner.message().substr(path.size() + 2)
+                                               : learner.message()));
+  std::shared_ptr<DdqnLearner> shared(learner.take());
+  loaded_[key] = shared;
+  return shared;
+}
+
+PlannerMaker PolicyCache::Maker(const std::string& policy, const GridMap& map, double epsilon,
+                                bool needs_ddqn) {
+  // Loaded here, once, so that planners made on several threads share one network.
+  std::shared_ptr<DdqnLearner> learner = needs_ddqn ? Get(policy, map) : nullptr;
+  return [learner, epsilon](const std::string& name,
+                            const EnvironmentConfig& config) -> Result<std::unique_ptr<Planner>> {
+    if (name == "ddqn") {
+      if (!learner) return Status::Error("planner ddqn: no policy loaded");
+      return std::unique_ptr<Planner>(new DdqnPlanner(learner, epsilon));
+    }
+    return MakePlanner(name, config);
+  };
+}
+
+}  // namespace lakewatch

@@ -1,0 +1,572 @@
+#include "http/api_server.h"
+
+#include <atomic>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <vector>
+
+#include "common/api_error.h"
+#include "common/identifier.h"
+#include "common/policy_cache.h"
+#include "core/json_file.h"
+#include "core/map_library.h"
+#include "http/ws_hub.h"
+#include "jobs/job_service.h"
+#include "missions/mission_service.h"
+#include "render/episode_frame.h"
+#include "render/image.h"
+#include "rl/policy_library.h"
+#include "store/database.h"
+
+// Last: <httplib.h> pulls in <resolv.h>, whose `_res` macro breaks Eigen's headers.
+#include <httplib.h>
+
+#ifndef LAKEWATCH_VERSION
+#define LAKEWATCH_VERSION "dev"
+#endif
+
+namespace lakewatch {
+
+using nlohmann::json;
+namespace fs = std::filesystem;
+
+bool IsLoopback(const std::string& host) {
+  return host == "localhost" || host == "::1" || host == "[::1]" || host.rfind("127.", 0) == 0;
+}
+
+bool ConstantTimeEquals(const std::string& a, const std::string& b) {
+  // Every byte of the longer string is looked at whatever the contents.
+  const size_t n = std::max(a.size(), b.size());
+  unsigned char diff = a.size() == b.size() ? 0 : 1;
+  for (size_t i = 0; i < n; ++i) {
+    const unsigned char x = i < a.size() ? static_cast<unsigned char>(a[i]) : 0;
+    const unsigned char y = i < b.size() ? static_cast<unsigned char>(b[i]) : 0;
+    diff |= x ^ y;
+  }
+  return diff == 0;
+}
+
+namespace {
+
+struct Route {
+  std::string method;   // GET, POST, DELETE
+  std::string pattern;  // httplib regex
+  std::string openapi;  // the path as OpenAPI writes it
+  std::string summary;
+  std::function<void(const httplib::Request&, httplib::Response&)> handler;
+};
+
+// Strings from clients may hold invalid UTF-8 (echoed in messages): replaced, not thrown.
+std::string Dump(const json& body) {
+  return body.dump(-1, ' ', false, json::error_handler_t::replace);
+}
+
+void SendJson(httplib::Response& res, const json& body, int status = 200) {
+  res.status = status;
+  res.set_content(Dump(body), "application/json");
+}
+
+void SendError(httplib::Response& res, int status, const std::string& code,
+               const std::string& message, int retry_after = 0) {
+  res.status = status;
+  if (retry_after > 0) res.set_header("Retry-After", std::to_string(retry_after));
+  if (status == 401) res.set_header("WWW-Authenticate", "Bearer");
+  res.set_content(Dump(json{{"error_code", code}, {"message", message}}), "application/json");
+}
+
+json ParseBody(const httplib::Request& req) {
+  if (req.body.empty()) return json::object();
+  try {
+    return json::parse(req.body);
+  } catch (const json::parse_error& e) {
+    throw ApiError(400, "invalid_json", std::string("body: not valid JSON: ") + e.what());
+  }
+}
+
+int IntParam(const httplib::Request& req, const std::string& name, int fallback, int lo, int hi) {
+  if (!req.has_param(name.c_str())) return fallback;
+  const std::string v = req.get_param_value(name.c_str());
+  if (v.empty() || v.size() > 9 || v.find_first_not_of("0123456789") != std::string::npos)
+    throw ApiError::InvalidParameter(name + ": expected an integer in [" + std::to_string(lo) +
+                                     ", " + std::to_string(hi) + "]");
+  const int n = std::stoi(v);
+  if (n < lo || n > hi)
+    throw ApiError::InvalidParameter(name + ": " + v + " is outside [" + std::to_string(lo) + ", " +
+                                     std::to_string(hi) + "]");
+  return n;
+}
+
+std::string ReadFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+}  // namespace
+
+struct ApiServer::Impl : Publisher {
+  ServerOptions options;
+  std::unique_ptr<Database> db;
+  WsHub hub;
+  std::unique_ptr<PolicyCache> policies;
+  std::unique_ptr<MissionService> missions;
+  std::unique_ptr<JobService> jobs;
+  httplib::Server http;
+  std::thread http_thread;
+  std::vector<Route> routes;
+  std::string maps_json;  // the cached answer of GET /api/v1/maps
+  std::map<std::string, std::string> map_json;
+  int port = 0;
+  std::atomic<bool> stopped{false};
+
+  void Publish(const std::string& topic, const std::string& payload) override {
+    hub.Publish(topic, payload);
+  }
+
+  // Host must name this server (DNS-rebinding defence); anything goes on a non-loopback
+  // bind, where the token guards every change.
+  bool HostAllowed(const std::string& host, int for_port) const {
+    if (!IsLoopback(options.host)) return true;
+    const std::string p = ":" + std::to_string(for_port);
+    for (const char* name : {"127.0.0.1", "localhost", "[::1]"})
+      if (host == std::string(name) + p) return true;
+    return host == options.host + p;
+  }
+  // A browser's Origin, when sent, must be the page this server served.
+  bool OriginAllowed(const std::string& origin) const {
+    if (origin.empty()) return true;
+    const std::string prefix = "http://";
+    if (origin.rfind(prefix, 0) != 0) return false;
+    return HostAllowed(origin.substr(prefix.size()), port);
+  }
+  bool TokenAccepted(const std::string& authorization) const {
+    if (options.token.empty()) return true;
+    const std::string prefix = "Bearer ";
+    if (authorization.rfind(prefix, 0) != 0) return false;
+    return ConstantTimeEquals(authorization.substr(prefix.size()), options.token);
+  }
+
+  void AddRoutes();
+  json OpenApi() const;
+};
+
+ApiServer::ApiServer() : impl_(std::make_unique<Impl>()) {}
+
+ApiServer::~ApiServer() { Stop(); }
+
+int ApiServer::port() const { return impl_->port; }
+int ApiServer::ws_port() const { return impl_->hub.port(); }
+
+void ApiServer::Wait() {
+  if (impl_->http_thread.joinable()) impl_->http_thread.join();
+}
+
+void ApiServer::Stop() {
+  Impl& m = *impl_;
+  if (m.stopped.exchange(true)) return;
+  m.http.stop();
+  if (m.http_thread.joinable()) m.http_thread.join();
+  m.hub.Stop();
+  m.jobs.reset();
+  m.missions.reset();
+}
+
+void ApiServer::Impl::AddRoutes() {
+  auto id_of = [](const httplib::Request& req, int k) { return req.matches[k].str(); };
+  routes = {
+      {"GET", "/healthz", "/healthz", "Liveness: the server answers.",
+       [](const httplib::Request&, httplib::Response& res) {
+         SendJson(res, {{"status", "ok"}});
+       }},
+      {"GET", "/api/v1/version", "/api/v1/version", "The server's version and API level.",
+       [](const httplib::Request&, httplib::Response& res) {
+         SendJson(res, {{"name", "lakewatch"}, {"version", LAKEWATCH_VERSION}, {"api", "v1"}});
+       }},
+      {"GET", "/api/v1/openapi.json", "/api/v1/openapi.json", "This API, described (OpenAPI 3).",
+       [this](const httplib::Request&, httplib::Response& res) { SendJson(res, OpenApi()); }},
+      {"GET", "/api/v1/maps", "/api/v1/maps", "The built-in maps.",
+       [this](const httplib::Request&, httplib::Response& res) {
+         res.set_content(maps_json, "application/json");
+       }},
+      {"GET", R"(/api/v1/maps/([^/]+))", "/api/v1/maps/{name}",
+       "One map with its grid, deployment cells and georeference.",
+       [this, id_of](const httplib::Request& req, httplib::Response& res) {
+         auto it = map_json.find(id_of(req, 1));
+         if (it == map_json.end()) throw ApiError::NotFound("no map \"" + id_of(req, 1) + "\"");
+         res.set_content(it->second, "application/json");
+       }},
+      {"GET", "/api/v1/policies", "/api/v1/policies",
+       "The trained networks: bundled ones and those of finished train jobs.",
+       [this](const httplib::Request&, httplib::Response& res) {
+         json items = json::array();
+         for (const PolicyInfo& p : ListPolicies()) {
+           json item = {{"name", p.name}, {"source", "bundled"}};
+           Result<json> config = ReadJsonFile(p.folder + "/config.json", "config");
+           if (config.ok()) item["config"] = config.value();
+           item["eval_csv"] = ReadFile(p.folder + "/eval.csv");
+           items.push_back(item);
+         }
+         for (json& p : jobs->TrainedPolicies()) items.push_back(p);
+         SendJson(res, {{"items", items}});
+       }},
+      {"POST", "/api/v1/missions", "/api/v1/missions",
+       "Create a mission: map, planner, sds, seed, episode, policy, epsilon, config overrides, "
+       "submission_id.",
+       [this](const httplib::Request& req, httplib::Response& res) {
+         bool created = false;
+         const json m = missions->Create(ParseBody(req), &created);
+         SendJson(res, m, created ? 201 : 200);
+       }},
+      {"GET", "/api/v1/missions", "/api/v1/missions", "List missions (limit, page_token).",
+       [this](const httplib::Request& req, httplib::Response& res) {
+         SendJson(res, missions->List(ParseLimit(req.get_param_value("limit")),
+                                      req.get_param_value("page_token")));
+       }},
+      {"GET", R"(/api/v1/missions/([^/]+))", "/api/v1/missions/{id}",
+       "A mission's state: agents, current step, metrics.",
+       [this, id_of](const httplib::Request& req, httplib::Response& res) {
+         SendJson(res, missions->State(id_of(req, 1)));
+       }},
+      {"DELETE", R"(/api/v1/missions/([^/]+))", "/api/v1/missions/{id}",
+       "Delete a mission (409 while it runs).",
+       [this, id_of](const httplib::Request& req, httplib::Response& res) {
+         missions->Delete(id_of(req, 1));
+         res.status = 204;
+       }},
+      {"POST", R"(/api/v1/missions/([^/]+)/step)", "/api/v1/missions/{id}/step",
+       "Advance the mission one fleet step; returns the step.",
+       [this, id_of](const httplib::Request& req, httplib::Response& res) {
+         SendJson(res, missions->Step(id_of(req, 1)));
+       }},
+      {"POST", R"(/api/v1/missions/([^/]+)/run)", "/api/v1/missions/{id}/run",
+       "Run the mission to its end in the background (202); step_delay_ms paces it.",
+       [this, id_of](const httplib::Request& req, httplib::Response& res) {
+         const json body = ParseBody(req);
+         int delay = 0;
+         if (body.contains("step_delay_ms")) {
+           if (!body["step_delay_ms"].is_number_integer())
+             throw ApiError::InvalidParameter("step_delay_ms: expected an integer");
+           delay = body["step_delay_ms"].get<int>();
+         }
+         SendJson(res, missions->Run(id_of(req, 1), delay), 202);
+       }},
+      {"GET", R"(/api/v1/missions/([^/]+)/steps)", "/api/v1/missions/{id}/steps",
+       "Per-step records (positions, actions, readings, rewards, metrics); from, to.",
+       [this, id_of](const httplib::Request& req, httplib::Response& res) {
+         const int from = IntParam(req, "from", 0, 0, 100000);
+         const int to = IntParam(req, "to", 100000, 0, 100000);
+         SendJson(res, {{"items", missions->Steps(id_of(req, 1), from, to)}});
+       }},
+      {"GET", R"(/api/v1/missions/([^/]+)/frames/([0-9]{1,6})/([a-z,+]{1,40})\.png)",
+       "/api/v1/missions/{id}/frames/{step}/{layer}.png",
+       "A rendered layer at a step (truth, mean, uncertainty, knowledge, redundancy, "
+       "trajectories, or L+trajectories); size=WxH.",
+       [this, id_of](const httplib::Request& req, httplib::Response& res) {
+         std::shared_ptr<Mission> m = missions->Get(id_of(req, 1));
+         int width = 380, height = 580;
+         if (req.has_param("size")) {
+           const std::string size = req.get_param_value("size");
+           if (std::sscanf(size.c_str(), "%dx%d", &width, &height) != 2 || width < 64 ||
+               height < 64 || width > 4096 || height > 4096 ||
+               size.find_first_not_of("0123456789x") != std::string::npos)
+             throw ApiError::InvalidParameter("size: expected WxH, each in [64, 4096]");
+         }
+         std::string layer = id_of(req, 3);
+         for (char& c : layer)
+           if (c == '+') c = ',';
+         Result<json> source = m->FrameSource(std::stoi(id_of(req, 2)));
+         if (!source.ok()) throw ApiError::NotFound(source.message());
+         Result<EpisodeFrame> frame = FrameFromEpisode(source.value(), layer, -1, "layer");
+         if (!frame.ok()) throw ApiError::InvalidParameter(frame.message());
+         Result<OffscreenContext*> context = OffscreenContext::ForThisThread();
+         if (!context.ok()) throw ApiError(503, "renderer_unavailable", context.message(), 5);
+         Result<Image> image = RenderFrame(*context.value(), frame.value().snapshot,
+                                           frame.value().text, width, height);
+         if (!image.ok()) throw ApiError(500, "internal", image.message());
+         Result<std::string> png = EncodePng(image.value());
+         if (!png.ok()) throw ApiError(500, "internal", png.message());
+         res.set_content(png.value(), "image/png");
+       }},
+      {"GET", R"(/api/v1/missions/([^/]+)/trajectories\.geojson)",
+       "/api/v1/missions/{id}/trajectories.geojson",
+       "The vehicles' paths so far as GeoJSON LineStrings (lon/lat).",
+       [this, id_of](const httplib::Request& req, httplib::Response& res) {
+         Result<json> g = missions->Get(id_of(req, 1))->TrajectoriesGeoJson();
+         if (!g.ok()) throw ApiError::Conflict(g.message());
+         res.set_header("Content-Disposition",
+                        "attachment; filename=\"" + id_of(req, 1) + ".geojson\"");
+         res.set_content(g.value().dump(), "application/geo+json");
+       }},
+      {"GET", R"(/api/v1/missions/([^/]+)/plan)", "/api/v1/missions/{id}/plan",
+       "One vehicle's waypoints as a QGroundControl .plan (vehicle=K).",
+       [this, id_of](const httplib::Request& req, httplib::Response& res) {
+         const int vehicle = IntParam(req, "vehicle", 0, 0, kMaxAgents - 1);
+         Result<json> plan = missions->Get(id_of(req, 1))->QGroundControlPlan(vehicle);
+         if (!plan.ok()) throw ApiError::InvalidParameter(plan.message());
+         res.set_header("Content-Disposition", "attachment; filename=\"" + id_of(req, 1) +
+                                                   "-vehicle" + std::to_string(vehicle) +
+                                                   ".plan\"");
+         res.set_content(plan.value().dump(1), "application/json");
+       }},
+      {"POST", "/api/v1/jobs", "/api/v1/jobs",
+       "Submit a job: {\"type\": \"train\" | \"evaluate\", \"spec\": {...}, \"submission_id\"}.",
+       [this](const httplib::Request& req, httplib::Response& res) {
+         bool created = false;
+         const json j = jobs->Create(ParseBody(req), &created);
+         SendJson(res, j, created ? 201 : 200);
+       }},
+      {"GET", "/api/v1/jobs", "/api/v1/jobs", "List jobs (limit, page_token).",
+       [this](const httplib::Request& req, httplib::Response& res) {
+         SendJson(res, jobs->List(ParseLimit(req.get_param_value("limit")),
+                                  req.get_param_value("page_token")));
+       }},
+      {"GET", R"(/api/v1/jobs/([^/]+))", "/api/v1/jobs/{id}",
+       "A job: state, progress (done, total, rate, ETA), result.",
+       [this, id_of](const httplib::Request& req, httplib::Response& res) {
+         SendJson(res, jobs->Get(id_of(req, 1)));
+       }},
+      {"DELETE", R"(/api/v1/jobs/([^/]+))", "/api/v1/jobs/{id}",
+       "Delete a finished job and its files (409 unless SUCCEEDED, FAILED or STOPPED).",
+       [this, id_of](const httplib::Request& req, httplib::Response& res) {
+         jobs->Delete(id_of(req, 1));
+         res.status = 204;
+       }},
+      {"POST", R"(/api/v1/jobs/([^/]+)/stop)", "/api/v1/jobs/{id}/stop",
+       "Ask a job to stop (202, best effort; 409 when already finished).",
+       [this, id_of](const httplib::Request& req, httplib::Response& res) {
+         SendJson(res, jobs->Stop(id_of(req, 1)), 202);
+       }},
+      {"GET", R"(/api/v1/jobs/([^/]+)/logs)", "/api/v1/jobs/{id}/logs",
+       "The job's log lines (limit, page_token).",
+       [this, id_of](const httplib::Request& req, httplib::Response& res) {
+         SendJson(res, jobs->Events(id_of(req, 1), "log",
+                                    ParsePageToken(req.get_param_value("page_token")),
+                                    ParseLimit(req.get_param_value("limit"))));
+       }},
+      {"GET", R"(/api/v1/jobs/([^/]+)/metrics)", "/api/v1/jobs/{id}/metrics",
+       "The job's live metrics (training episodes and evaluations; limit, page_token).",
+       [this, id_of](const httplib::Request& req, httplib::Response& res) {
+         SendJson(res, jobs->Events(id_of(req, 1), "metric",
+                                    ParsePageToken(req.get_param_value("page_token")),
+                                    ParseLimit(req.get_param_value("limit"))));
+       }},
+      {"GET", R"(/api/v1/jobs/([^/]+)/artifacts)", "/api/v1/jobs/{id}/artifacts",
+       "The job's files: CSV, JSON, policies, checkpoints.",
+       [this, id_of](const httplib::Request& req, httplib::Response& res) {
+         SendJson(res, jobs->Artifacts(id_of(req, 1)));
+       }},
+      {"GET", R"(/api/v1/jobs/([^/]+)/artifacts/([^/]+))", "/api/v1/jobs/{id}/artifacts/{artifact}",
+       "Download one artifact by id.",
+       [this, id_of](const httplib::Request& req, httplib::Response& res) {
+         const JobService::ArtifactFile f = jobs->Artifact(id_of(req, 1), id_of(req, 2));
+         std::ifstream in(f.path, std::ios::binary);
+         if (!in) throw ApiError::NotFound("artifact " + id_of(req, 2) + ": its file is gone");
+         res.set_header("Content-Disposition", "attachment; filename=\"" + f.name + "\"");
+         res.set_content(ReadFile(f.path), f.content_type.c_str());
+       }},
+  };
+}
+
+json ApiServer::Impl::OpenApi() const {
+  json paths = json::object();
+  for (const Route& r : routes) {
+    std::string method = r.method;
+    for (char& c : method) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    json responses = {
+        {"default", {{"description", "an error: {\"error_code\": ..., \"message\": ...}"}}}};
+    responses[r.method == "POST" && r.openapi.find("/run") != std::string::npos ? "202"
+              : r.method == "DELETE"                                            ? "204"
+                                     : "200"] = {{"description", "success"}};
+    json op = {{"summary", r.summary}, {"responses", responses}};
+    json parameters = json::array();
+    for (size_t at = r.openapi.find('{'); at != std::string::npos;
+         at = r.openapi.find('{', at + 1)) {
+      const std::string name = r.openapi.substr(at + 1, r.openapi.find('}', at) - at - 1);
+      parameters.push_back(
+          {{"name", name}, {"in", "path"}, {"required", true}, {"schema", {{"type", "string"}}}});
+    }
+    if (!parameters.empty()) op["parameters"] = parameters;
+    if (r.method != "GET") op["security"] = json::array({{{"bearer", json::array()}}});
+    paths[r.openapi][method] = op;
+  }
+  return {
+      {"openapi", "3.0.3"},
+      {"info",
+       {{"title", "Lakewatch"},
+        {"version", LAKEWATCH_VERSION},
+        {"description",
+         "Missions, training and evaluation jobs for fleets of ASVs mapping water "
+         "contamination. WebSocket streams on the ws port: /missions/{id}, /jobs/{id}."}}},
+      {"components", {{"securitySchemes", {{"bearer", {{"type", "http"}, {"scheme", "bearer"}}}}}}},
+      {"paths", paths}};
+}
+
+Result<std::unique_ptr<ApiServer>> ApiServer::Start(const ServerOptions& options) {
+  if (!IsLoopback(options.host) && options.token.empty())
+    return Status::Error("serve: refusing to listen on " + options.host +
+                         " without a token: give --token-file FILE (or bind 127.0.0.1)");
+  std::unique_ptr<ApiServer> server(new ApiServer());
+  Impl& m = *server->impl_;
+  m.options = options;
+  std::error_code ec;
+  fs::create_directories(options.data_dir + "/jobs", ec);
+  if (ec) return Status::Error(options.data_dir + ": cannot create: " + ec.message());
+  Result<std::unique_ptr<Database>> db = Database::Open(options.data_dir + "/lakewatch.db");
+  if (!db.ok()) return db.status();
+  m.db = db.take();
+
+  // The maps answer from memory: they do not change while the server runs.
+  json map_list = json::array();
+  for (const std::string& name : BuiltinMapNames()) {
+    Result<GridMap> map = LoadBuiltinMap(name);
+    if (!map.ok()) return map.status();
+    json full = MapToJson(map.value());
+    m.map_json[name] = full.dump();
+    full.erase("grid");
+    map_list.push_back(full);
+  }
+  m.maps_json = json{{"items", map_list}}.dump();
+
+  m.policies = std::make_unique<PolicyCache>(options.data_dir + "/jobs");
+  MissionLimits mission_limits;
+  mission_limits.max_running = options.max_running_missions;
+  m.missions = std::make_unique<MissionService>(*m.db, m, *m.policies, mission_limits);
+  Status st = m.missions->Init();
+  if (!st.ok()) return st;
+  JobLimits job_limits;
+  job_limits.max_running = options.max_running_jobs;
+  job_limits.max_queued = options.max_queued_jobs;
+  m.jobs =
+      std::make_unique<JobService>(*m.db, m, *m.policies, options.data_dir + "/jobs", job_limits);
+  st = m.jobs->Init();
+  if (!st.ok()) return st;
+
+  // HTTP: bind first so that the WebSocket hub's Origin check knows the port.
+  httplib::Server& http = m.http;
+  http.set_tcp_nodelay(true);
+  http.set_keep_alive_max_count(1000);
+  http.set_payload_max_length(options.max_body_bytes);
+  const int threads = options.http_threads;
+  http.new_task_queue = [threads] { return new httplib::ThreadPool(threads); };
+  if (options.port == 0) {
+    m.port = http.bind_to_any_port(options.host);
+    if (m.port <= 0) return Status::Error("serve: cannot listen on " + options.host);
+  } else {
+    if (!http.bind_to_port(options.host, options.port))
+      return Status::Error("serve: cannot listen on " + options.host + ":" +
+                           std::to_string(options.port) + " (in use?)");
+    m.port = options.port;
+  }
+
+  Impl* impl = &m;
+  http.set_pre_routing_handler([impl](const httplib::Request& req, httplib::Response& res) {
+    if (!impl->HostAllowed(req.get_header_value("Host"), impl->port)) {
+      SendError(res, 403, "forbidden_host", "Host header does not name this server");
+      return httplib::Server::HandlerResponse::Handled;
+    }
+    if (!impl->OriginAllowed(req.get_header_value("Origin"))) {
+      SendError(res, 403, "forbidden_origin", "requests from other origins are refused");
+      return httplib::Server::HandlerResponse::Handled;
+    }
+    const bool mutating = req.method != "GET" && req.method != "HEAD" && req.method != "OPTIONS";
+    if (mutating && !impl->TokenAccepted(req.get_header_value("Authorization"))) {
+      SendError(res, 401, "unauthorized", "this server needs Authorization: Bearer <token>");
+      return httplib::Server::HandlerResponse::Handled;
+    }
+    return httplib::Server::HandlerResponse::Unhandled;
+  });
+  m.AddRoutes();
+  for (const Route& r : m.routes) {
+    auto handler = [h = r.handler](const httplib::Request& req, httplib::Response& res) {
+      try {
+        h(req, res);
+      } catch (const ApiError& e) {
+        SendError(res, e.status, e.code, e.what(), e.retry_after);
+      } catch (const json::exception& e) {
+        SendError(res, 400, "invalid_parameter", e.what());
+      }
+    };
+    if (r.method == "GET") http.Get(r.pattern, handler);
+    if (r.method == "POST") http.Post(r.pattern, handler);
+    if (r.method == "DELETE") http.Delete(r.pattern, handler);
+  }
+  http.set_exception_handler(
+      [](const httplib::Request&, httplib::Response& res, std::exception_ptr) {
+        SendError(res, 500, "internal", "the server failed on this request");
+      });
+  http.set_error_handler(httplib::Server::HandlerWithResponse(
+      [](const httplib::Request&, httplib::Response& res) -> httplib::Server::HandlerResponse {
+        // Only fills what no handler answered: httplib's own 404, 413, 400.
+        if (!res.body.empty()) return httplib::Server::HandlerResponse::Unhandled;
+        switch (res.status) {
+          case 404:
+            SendError(res, 404, "not_found", "no such resource");
+            break;
+          case 413:
+            SendError(res, 413, "payload_too_large", "the request body is over the size limit");
+            break;
+          case 405:
+            SendError(res, 405, "method_not_allowed", "method not allowed here");
+            break;
+          case 400:
+            SendError(res, 400, "bad_request",
+                      "malformed HTTP request (a POST needs a Content-Length, even for no body)");
+            break;
+          default:
+            SendError(res, res.status, res.status < 500 ? "bad_request" : "internal",
+                      "the request could not be served");
+        }
+        return httplib::Server::HandlerResponse::Handled;
+      }));
+  if (!options.web_dir.empty() && fs::is_directory(options.web_dir))
+    http.set_mount_point("/", options.web_dir);
+
+  WsHubOptions ws;
+  ws.host = options.host;
+  ws.port = options.ws_port;
+  ws.allowed = [impl](const std::string& host, const std::string& origin,
+                      const std::string& authorization, const std::string& protocols) {
+    if (!impl->HostAllowed(host, impl->hub.port()) || !impl->OriginAllowed(origin)) return false;
+    if (impl->options.token.empty()) return true;
+    if (impl->TokenAccepted(authorization)) return true;
+    // Browsers cannot set headers on an upgrade: the subprotocol "bearer.<token>".
+    std::stringstream list(protocols);
+    for (std::string p; std::getline(list, p, ',');) {
+      p.erase(0, p.find_first_not_of(' '));
+      if (p.rfind("bearer.", 0) == 0 && ConstantTimeEquals(p.substr(7), impl->options.token))
+        return true;
+    }
+    return false;
+  };
+  ws.exists = [impl](const std::string& topic) {
+    try {
+      if (topic.rfind("missions/", 0) == 0) return impl->missions->Exists(topic.substr(9));
+      if (topic.rfind("jobs/", 0) == 0) return impl->jobs->Get(topic.substr(5)).is_object();
+    } catch (const ApiError&) {
+    }
+    return false;
+  };
+  ws.on_subscribe = [impl](const std::string& topic,
+                           const std::function<void(const std::string&)>& send,
+                           const std::function<void()>& subscribe) {
+    if (topic.rfind("missions/", 0) == 0) {
+      impl->missions->WithBacklog(topic.substr(9), send, subscribe);
+    } else {
+      const json job = impl->jobs->Get(topic.substr(5));
+      subscribe();
+      send(json{{"type", "state"}, {"job", job["id"]}, {"state", job["state"]}, {"job_record", job}}
+               .dump());
+    }
+  };
+  st = m.hub.Start(ws);
+  if (!st.ok()) return st;
+  m.http_thread = std::thread([impl] { impl->http.listen_after_bind(); });
+  return server;
+}
+
+}  // namespace lakewatch

@@ -1,0 +1,51 @@
+// `lakewatch serve`: the REST API (cpp-httplib) under /api/v1, the WebSocket hub on
+// its own port, the static frontend at /, over one SQLite database and a data folder.
+// Every route is in one table (api_server.cc) from which /api/v1/openapi.json is made,
+// so the description cannot drift from what is served.
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "core/status.h"
+
+namespace lakewatch {
+
+struct ServerOptions {
+  std::string host = "127.0.0.1";
+  int port = 8080;     // 0: any free port
+  int ws_port = 8081;  // 0: any free port
+  std::string data_dir = "lakewatch-data";
+  std::string token;    // empty: no token (loopback only)
+  std::string web_dir;  // the static frontend; empty: none
+  int max_running_jobs = 1;
+  int max_queued_jobs = 16;
+  int max_running_missions = 8;
+  size_t max_body_bytes = 1 << 20;  // 413 beyond
+  int http_threads = 16;
+};
+
+// Whether a host to bind to is a loopback address (127.0.0.0/8, ::1, localhost).
+bool IsLoopback(const std::string& host);
+
+// Compares two secrets in time that does not depend on where they differ.
+bool ConstantTimeEquals(const std::string& a, const std::string& b);
+
+class ApiServer {
+ public:
+  // Opens the data folder and database, recovers jobs, binds both ports. Refuses a
+  // non-loopback host without a token.
+  static Result<std::unique_ptr<ApiServer>> Start(const ServerOptions& options);
+  ~ApiServer();  // stops everything
+  int port() const;
+  int ws_port() const;
+  void Wait();  // until Stop (from another thread or a signal)
+  void Stop();
+
+ private:
+  ApiServer();
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace lakewatch

@@ -1,0 +1,52 @@
+// The WebSocket side of the API (websocketpp + standalone asio, on its own port and
+// its own thread; httplib 0.11 has no WebSocket). A client connects to
+//   ws://HOST:WS_PORT/missions/<id>   every step of the mission, from step 0, in order
+//   ws://HOST:WS_PORT/jobs/<id>       the job's state, progress, logs and metrics
+// The upgrade is checked like an HTTP request (Host, Origin, and the bearer token when
+// the server has one: an Authorization header, or for browsers, which cannot set one,
+// the subprotocol "bearer.<token>"). The hub never runs a simulation: it only forwards
+// what the services publish, each payload encoded once for all subscribers.
+#pragma once
+
+#include <functional>
+#include <memory>
+#include <string>
+
+#include "common/publisher.h"
+#include "core/status.h"
+
+namespace lakewatch {
+
+struct WsHubOptions {
+  std::string host = "127.0.0.1";
+  int port = 0;  // 0: any free port
+  // Whether an upgrade request may proceed: (Host, Origin, Authorization, subprotocols).
+  std::function<bool(const std::string& host, const std::string& origin,
+                     const std::string& authorization, const std::string& protocols)>
+      allowed;
+  // On a new subscriber of `topic`: send what came before with `send`, then call
+  // `subscribe` (under whatever lock keeps the two in order). Throws if there is no such
+  // topic; the connection is then closed.
+  std::function<void(const std::string& topic, const std::function<void(const std::string&)>& send,
+                     const std::function<void()>& subscribe)>
+      on_subscribe;
+  // Whether the topic exists (checked before the upgrade completes: 404 otherwise).
+  std::function<bool(const std::string& topic)> exists;
+};
+
+class WsHub : public Publisher {
+ public:
+  WsHub();
+  ~WsHub() override;
+  Status Start(const WsHubOptions& options);  // binds and starts the thread
+  void Stop();
+  int port() const;
+  void Publish(const std::string& topic, const std::string& payload) override;
+  int subscribers(const std::string& topic) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace lakewatch

@@ -1,0 +1,542 @@
+#include "jobs/job_service.h"
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+
+#include "common/api_error.h"
+#include "common/identifier.h"
+#include "core/atomic_file.h"
+#include "core/map_library.h"
+#include "evaluation/evaluation.h"
+#include "evaluation/evaluation_report.h"
+#include "rl/training_run.h"
+
+namespace lakewatch {
+
+using nlohmann::json;
+namespace fs = std::filesystem;
+
+namespace {
+
+double Now() {
+  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+}
+
+std::vector<SqlRow> Must(Result<std::vector<SqlRow>> r) {
+  if (!r.ok()) throw ApiError(500, "internal", "database: " + r.message());
+  return r.take();
+}
+void Must(Result<int64_t> r) {
+  if (!r.ok()) throw ApiError(500, "internal", "database: " + r.message());
+}
+
+void CheckId(const std::string& id) {
+  if (!IsValidId(id, 'j')) throw ApiError::NotFound("no job \"" + id + "\"");
+}
+
+bool Terminal(const std::string& state) {
+  return state == "SUCCEEDED" || state == "FAILED" || state == "STOPPED";
+}
+
+// A training spec as a TrainingConfig, map loaded; bounded.
+struct TrainInput {
+  TrainingConfig config;
+  GridMap map;
+};
+TrainInput ReadTrainSpec(const json& spec, const JobLimits& limits) {
+  if (!spec.is_object()) throw ApiError::InvalidParameter("spec: expected an object");
+  TrainInput in;
+  in.config.environment.fleet.random_sds = true;  // training draws SDs per episode (spec §3)
+  Status st = ApplyTrainingJson(spec, in.config);
+  if (!st.ok()) throw ApiError::InvalidParameter("spec." + st.message());
+  if (in.config.episodes > limits.max_train_episodes)
+    throw ApiError::InvalidParameter("spec.episodes: at most " +
+                                     std::to_string(limits.max_train_episodes));
+  if (in.config.replay.capacity > limits.max_replay_capacity)
+    throw ApiError::InvalidParameter("spec.replay.capacity: at most " +
+                                     std::to_string(limits.max_replay_capacity));
+  if (in.config.environment.num_agents() > 16)
+    throw ApiError::InvalidParameter("spec.environment.fleet: at most 16 agents");
+  Result<GridMap> map = LoadBuiltinMap(in.config.environment.map);
+  if (!map.ok()) throw ApiError::InvalidParameter("spec.environment.map: " + map.message());
+  in.map = map.take();
+  return in;
+}
+
+// An evaluation spec: a suite (configs/eval/*.json: environment keys and an
+// "evaluation" section) plus an optional "policy" for ddqn.
+struct EvaluateInput {
+  EvaluationSpec spec;
+  std::string policy;
+};
+EvaluateInput ReadEvaluateSpec(const json& body, const JobLimits& limits) {
+  if (!body.is_object()) throw ApiError::InvalidParameter("spec: expected an object");
+  json j = body;
+  EvaluateInput in;
+  if (j.contains("policy")) {
+    if (!j["policy"].is_string()) throw ApiError::InvalidParameter("spec.policy: expected a name");
+    in.policy = j["policy"].get<std::string>();
+    j.erase("policy");
+  }
+  j.erase("$comment");
+  if (j.contains("evaluation")) {
+    Status st = ApplyEvaluationSection(j["evaluation"], in.spec);
+    if (!st.ok()) throw ApiError::InvalidParameter("spec.evaluation." + st.message());
+    j.erase("evaluation");
+  }
+  Status st = ApplyJson(j, in.spec.config);
+  if (!st.ok()) throw ApiError::InvalidParameter("spec." + st.message());
+  if (in.spec.sd_sets.empty()) in.spec.sd_sets = {in.spec.config.fleet.sensor_sds};
+  if (in.spec.planners.empty()) in.spec.planners = {"random", "lawnmower", "pso"};
+  for (const auto& set : in.spec.sd_sets)
+    if (set.empty() || set.size() > 16)
+      throw ApiError::InvalidParameter("spec.evaluation.sds_sets: 1 to 16 SDs per fleet");
+  const int64_t total = static_cast<int64_t>(in.spec.sd_sets.size()) *
+                        static_cast<int64_t>(in.spec.planners.size()) * in.spec.episodes;
+  if (total > limits.max_evaluation_episodes)
+    throw ApiError::InvalidParameter(
+        "spec.evaluation: fleets x planners x episodes = " + std::to_string(total) +
+        " is over the limit of " + std::to_string(limits.max_evaluation_episodes));
+  Result<GridMap> map = LoadBuiltinMap(in.spec.config.map);
+  if (!map.ok()) throw ApiError::InvalidParameter("spec.map: " + map.message());
+  in.spec.map = map.take();
+  return in;
+}
+
+json JobJson(const SqlRow& r) {
+  // seq, id, submission_id, type, spec, state, reason, created, started, finished, done, total,
+  // result
+  json j = {{"id", r.Text(1)},
+            {"type", r.Text(3)},
+            {"spec", json::parse(r.Text(4))},
+            {"state", r.Text(5)},
+            {"created", r.Real(7)}};
+  if (!r.IsNull(2)) j["submission_id"] = r.Text(2);
+  if (!r.IsNull(6)) j["reason"] = r.Text(6);
+  if (!r.IsNull(8)) j["started"] = r.Real(8);
+  if (!r.IsNull(9)) j["finished"] = r.Real(9);
+  const int64_t done = r.Int(10), total = r.Int(11);
+  json progress = {{"done", done}, {"total", total}};
+  if (!r.IsNull(8) && done > 0) {
+    const double end = r.IsNull(9) ? Now() : r.Real(9);
+    const double rate = done / std::max(1e-9, end - r.Real(8));
+    progress["rate_per_s"] = rate;
+    progress["eta_s"] = total > done ? (total - done) / rate : 0.0;
+  }
+  j["progress"] = progress;
+  if (!r.IsNull(12)) j["result"] = json::parse(r.Text(12));
+  return j;
+}
+
+const char* kJobColumns =
+    "seq, id, submission_id, type, spec, state, reason, created, started, finished, done, total,"
+    " result";
+
+}  // namespace
+
+JobService::JobService(Database& db, Publisher& publisher, PolicyCache& policies,
+                       std::string jobs_dir, JobLimits limits)
+    : db_(db),
+      publisher_(publisher),
+      policies_(policies),
+      jobs_dir_(std::move(jobs_dir)),
+      limits_(limits) {}
+
+JobService::~JobService() {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    stopping_ = true;
+    for (auto& [id, r] : running_) r->stop = true;
+  }
+  wake_.notify_all();
+  for (std::thread& t : workers_) t.join();
+}
+
+Status JobService::Init() {
+  for (const char* sql :
+       {"CREATE TABLE IF NOT EXISTS jobs(seq INTEGER PRIMARY KEY AUTOINCREMENT,"
+        " id TEXT UNIQUE NOT NULL, submission_id TEXT UNIQUE, type TEXT NOT NULL,"
+        " spec TEXT NOT NULL, state TEXT NOT NULL, reason TEXT, created REAL NOT NULL,"
+        " started REAL, finished REAL, done INTEGER NOT NULL DEFAULT 0,"
+        " total INTEGER NOT NULL DEFAULT 0, result TEXT)",
+        "CREATE TABLE IF NOT EXISTS job_events(seq INTEGER PRIMARY KEY AUTOINCREMENT,"
+        " job_id TEXT NOT NULL, kind TEXT NOT NULL, time REAL NOT NULL, body TEXT NOT NULL)",
+        "CREATE INDEX IF NOT EXISTS job_events_by_job ON job_events(job_id, kind, seq)",
+        "CREATE TABLE IF NOT EXISTS artifacts(seq INTEGER PRIMARY KEY AUTOINCREMENT,"
+        " id TEXT UNIQUE NOT NULL, job_id TEXT NOT NULL, name TEXT NOT NULL,"
+        " path TEXT NOT NULL, content_type TEXT NOT NULL, bytes INTEGER NOT NULL)"}) {
+    Result<int64_t> r = db_.Execute(sql);
+    if (!r.ok()) return r.status();
+  }
+  // Restart recovery: a job that was running died with the server.
+  Result<int64_t> failed = db_.Execute(
+      "UPDATE jobs SET state = 'FAILED', reason = 'server_restart', finished = ?1"
+      " WHERE state = 'RUNNING'",
+      {Now()});
+  if (!failed.ok()) return failed.status();
+  Result<std::vector<SqlRow>> pending =
+      db_.Query("SELECT id FROM jobs WHERE state = 'PENDING' ORDER BY seq");
+  if (!pending.ok()) return pending.status();
+  for (const SqlRow& r : pending.value()) queue_.push_back(r.Text(0));
+  std::error_code ec;
+  fs::create_directories(jobs_dir_, ec);
+  if (ec) return Status::Error(jobs_dir_ + ": cannot create: " + ec.message());
+  for (int i = 0; i < limits_.max_running; ++i) workers_.emplace_back([this] { Worker(); });
+  return Status::Ok();
+}
+
+void JobService::Validate(const std::string& type, const json& spec) {
+  if (type == "train") {
+    ReadTrainSpec(spec, limits_);
+  } else if (type == "evaluate") {
+    EvaluateInput in = ReadEvaluateSpec(spec, limits_);
+    bool ddqn = false;
+    for (const std::string& p : in.spec.planners) ddqn |= p == "ddqn";
+    if (ddqn) policies_.Get(in.policy, in.spec.map);  // throws 400 if it cannot plan here
+  } else {
+    throw ApiError::InvalidParameter("type: expected \"train\" or \"evaluate\"");
+  }
+}
+
+json JobService::Create(const json& body, bool* created) {
+  *created = false;
+  if (!body.is_object()) throw ApiError::InvalidParameter("body: expected a JSON object");
+  for (auto it = body.begin(); it != body.end(); ++it)
+    if (it.key() != "type" && it.key() != "spec" && it.key() != "submission_id")
+      throw ApiError::InvalidParameter(it.key() + ": unknown key");
+  if (!body.contains("type") || !body["type"].is_string())
+    throw ApiError::InvalidParameter("type: expected \"train\" or \"evaluate\"");
+  const std::string type = body["type"].get<std::string>();
+  const json spec = body.value("spec", json::object());
+  std::string submission;
+  if (body.contains("submission_id")) {
+    if (!body["submission_id"].is_string() || body["submission_id"].get<std::string>().empty() ||
+        body["submission_id"].get<std::string>().size() > 64)
+      throw ApiError::InvalidParameter("submission_id: expected a string of 1 to 64 characters");
+    submission = body["submission_id"].get<std::string>();
+    const std::vector<SqlRow> same =
+        Must(db_.Query("SELECT id FROM jobs WHERE submission_id = ?1", {submission}));
+    if (!same.empty()) return Get(same[0].Text(0));
+  }
+  Validate(type, spec);
+  const std::string id = NewId('j');
+  int64_t total = 0;
+  if (type == "train") total = ReadTrainSpec(spec, limits_).config.episodes;
+  if (type == "evaluate") {
+    const EvaluateInput in = ReadEvaluateSpec(spec, limits_);
+    total =
+        static_cast<int64_t>(in.spec.sd_sets.size() * in.spec.planners.size()) * in.spec.episodes;
+  }
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (static_cast<int>(queue_.size()) >= limits_.max_queued)
+      throw ApiError(429, "queue_full",
+                     std::to_string(queue_.size()) + " jobs are waiting: try again later", 30);
+    Result<int64_t> insert = db_.Execute(
+        "INSERT INTO jobs(id, submission_id, type, spec, state, created, total)"
+        " VALUES(?1, ?2, ?3, ?4, 'PENDING', ?5, ?6)",
+        {id, submission.empty() ? SqlValue(nullptr) : SqlValue(submission), type, spec.dump(),
+         Now(), total});
+    if (!insert.ok()) {
+      const std::vector<SqlRow> same =
+          Must(db_.Query("SELECT id FROM jobs WHERE submission_id = ?1", {submission}));
+      if (!submission.empty() && !same.empty()) return Get(same[0].Text(0));
+      Must(insert);
+    }
+    queue_.push_back(id);
+  }
+  wake_.notify_one();
+  *created = true;
+  return Get(id);
+}
+
+json JobService::List(int limit, const std::string& page_token) {
+  const int64_t after = ParsePageToken(page_token);
+  const std::vector<SqlRow> rows = Must(db_.Query(
+      std::string("SELECT ") + kJobColumns + " FROM jobs WHERE seq > ?1 ORDER BY seq LIMIT ?2",
+      {after, static_cast<int64_t>(limit + 1)}));
+  json items = json::array();
+  for (size_t i = 0; i < rows.size() && static_cast<int>(i) < limit; ++i)
+    items.push_back(JobJson(rows[i]));
+  json out = {{"items", items}};
+  if (static_cast<int>(rows.size()) > limit)
+    out["next_page_token"] = PageToken(rows[limit - 1].Int(0));
+  return out;
+}
+
+json JobService::Get(const std::string& id) {
+  CheckId(id);
+  const std::vector<SqlRow> rows =
+      Must(db_.Query(std::string("SELECT ") + kJobColumns + " FROM jobs WHERE id = ?1", {id}));
+  if (rows.empty()) throw ApiError::NotFound("no job \"" + id + "\"");
+  return JobJson(rows[0]);
+}
+
+json JobService::Events(const std::string& id, const std::string& kind, int64_t after, int limit) {
+  Get(id);
+  const std::vector<SqlRow> rows = Must(db_.Query(
+      "SELECT seq, time, body FROM job_events WHERE job_id = ?1 AND kind = ?2 AND seq > ?3"
+      " ORDER BY seq LIMIT ?4",
+      {id, kind, after, static_cast<int64_t>(limit + 1)}));
+  json items = json::array();
+  for (size_t i = 0; i < rows.size() && static_cast<int>(i) < limit; ++i)
+    items.push_back({{"seq", rows[i].Int(0)},
+                     {"time", rows[i].Real(1)},
+                     {"body", json::parse(rows[i].Text(2))}});
+  json out = {{"items", items}};
+  if (static_cast<int>(rows.size()) > limit)
+    out["next_page_token"] = PageToken(rows[limit - 1].Int(0));
+  return out;
+}
+
+json JobService::Artifacts(const std::string& id) {
+  Get(id);
+  const std::vector<SqlRow> rows = Must(db_.Query(
+      "SELECT id, name, content_type, bytes FROM artifacts WHERE job_id = ?1 ORDER BY seq", {id}));
+  json items = json::array();
+  for (const SqlRow& r : rows)
+    items.push_back({{"id", r.Text(0)},
+                     {"name", r.Text(1)},
+                     {"content_type", r.Text(2)},
+                     {"bytes", r.Int(3)},
+                     {"url", "/api/v1/jobs/" + id + "/artifacts/" + r.Text(0)}});
+  return {{"items", items}};
+}
+
+JobService::ArtifactFile JobService::Artifact(const std::string& job_id,
+                                              const std::string& artifact_id) {
+  CheckId(job_id);
+  if (!IsValidId(artifact_id, 'a')) throw ApiError::NotFound("no artifact \"" + artifact_id + "\"");
+  const std::vector<SqlRow> rows =
+      Must(db_.Query("SELECT path, content_type, name FROM artifacts WHERE job_id = ?1 AND id = ?2",
+                     {job_id, artifact_id}));
+  if (rows.empty()) throw ApiError::NotFound("no artifact \"" + artifact_id + "\"");
+  return {rows[0].Text(0), rows[0].Text(1), rows[0].Text(2)};
+}
+
+json JobService::Stop(const std::string& id) {
+  json job = Get(id);
+  const std::string state = job["state"];
+  if (Terminal(state)) throw ApiError::Conflict("job " + id + " is already " + state);
+  std::lock_guard<std::mutex> lock(mutex_);
+  auto it = running_.find(id);
+  if (it != running_.end()) {
+    it->second->stop = true;  // the worker ends it at the next episode: STOPPED
+  } else {
+    // Still waiting: it never starts.
+    for (auto q = queue_.begin(); q != queue_.end(); ++q)
+      if (*q == id) {
+        queue_.erase(q);
+        break;
+      }
+    Must(db_.Execute(
+        "UPDATE jobs SET state = 'STOPPED', reason = 'stopped before it started', finished = ?2"
+        " WHERE id = ?1 AND state = 'PENDING'",
+        {id, Now()}));
+  }
+  return {{"id", id}, {"state", state}, {"stop_requested", true}};
+}
+
+void JobService::Delete(const std::string& id) {
+  json job = Get(id);
+  const std::string state = job["state"];
+  if (!Terminal(state))
+    throw ApiError::Conflict("job " + id + " is " + state + ": stop it first, then delete it");
+  Status st = db_.Transaction([&](Database& db) {
+    for (const char* sql :
+         {"DELETE FROM job_events WHERE job_id = ?1", "DELETE FROM artifacts WHERE job_id = ?1",
+          "DELETE FROM jobs WHERE id = ?1"}) {
+      Result<int64_t> r = db.Execute(sql, {id});
+      if (!r.ok()) return r.status();
+    }
+    return Status::Ok();
+  });
+  if (!st.ok()) throw ApiError(500, "internal", "database: " + st.message());
+  std::error_code ec;
+  fs::remove_all(jobs_dir_ + "/" + id, ec);
+}
+
+json JobService::TrainedPolicies() {
+  const std::vector<SqlRow> rows = Must(
+      db_.Query("SELECT id, spec, result FROM jobs WHERE type = 'train' AND state IN ('SUCCEEDED', "
+                "'STOPPED') ORDER BY seq"));
+  json out = json::array();
+  for (const SqlRow& r : rows) {
+    if (policies_.PathOf(r.Text(0)).empty()) continue;
+    out.push_back({{"name", r.Text(0)},
+                   {"source", "job"},
+                   {"config", json::parse(r.Text(1))},
+                   {"metrics", r.IsNull(2) ? json() : json::parse(r.Text(2))}});
+  }
+  return out;
+}
+
+void JobService::SetState(const std::string& id, const std::string& state,
+                          const std::string& reason) {
+  const bool terminal = Terminal(state);
+  db_.Execute(terminal ? "UPDATE jobs SET state = ?2, reason = ?3, finished = ?4 WHERE id = ?1"
+                       : "UPDATE jobs SET state = ?2, reason = ?3, started = ?4 WHERE id = ?1",
+              {id, state, reason.empty() ? SqlValue(nullptr) : SqlValue(reason), Now()});
+  json message = {{"type", "state"}, {"job", id}, {"state", state}};
+  if (!reason.empty()) message["reason"] = reason;
+  publisher_.Publish("jobs/" + id, message.dump());
+}
+
+void JobService::Progress(const std::string& id, int64_t done, int64_t total, double started,
+                          bool force) {
+  // At most four writes a second: an evaluation finishes many episodes a second.
+  const double now = Now();
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    double& last = last_progress_[id];
+    if (!force && now - last < 0.25) return;
+    last = now;
+  }
+  db_.Execute("UPDATE jobs SET done = ?2, total = ?3 WHERE id = ?1", {id, done, total});
+  const double rate = done / std::max(1e-9, now - started);
+  publisher_.Publish("jobs/" + id, json{{"type", "progress"},
+                                        {"job", id},
+                                        {"done", done},
+                                        {"total", total},
+                                        {"rate_per_s", rate},
+                                        {"eta_s", total > done ? (total - done) / rate : 0.0}}
+                                       .dump());
+}
+
+void JobService::Event(const std::string& id, const std::string& kind, const json& body) {
+  db_.Execute("INSERT INTO job_events(job_id, kind, time, body) VALUES(?1, ?2, ?3, ?4)",
+              {id, kind, Now(), body.dump()});
+  publisher_.Publish("jobs/" + id, json{{"type", kind}, {"job", id}, {"body", body}}.dump());
+}
+
+void JobService::AddArtifact(const std::string& id, const std::string& name,
+                             const std::string& path, const std::string& content_type) {
+  std::error_code ec;
+  const auto bytes = fs::file_size(path, ec);
+  if (ec) return;  // not written (e.g. no evaluation ran): nothing to offer
+  db_.Execute(
+      "INSERT INTO artifacts(id, job_id, name, path, content_type, bytes)"
+      " VALUES(?1, ?2, ?3, ?4, ?5, ?6)",
+      {NewId('a'), id, name, path, content_type, static_cast<int64_t>(bytes)});
+}
+
+void JobService::Worker() {
+  while (true) {
+    std::string id;
+    {
+      std::unique_lock<std::mutex> lock(mutex_);
+      wake_.wait(lock, [this] { return stopping_ || !queue_.empty(); });
+      if (stopping_) return;
+      id = queue_.front();
+      queue_.pop_front();
+    }
+    Execute(id);
+  }
+}
+
+void JobService::Execute(const std::string& id) {
+  auto running = std::make_shared<Running>();
+  json job;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    try {
+      job = Get(id);
+    } catch (const ApiError&) {
+      return;  // deleted meanwhile
+    }
+    if (job["state"] != "PENDING") return;  // stopped before it started
+    running_[id] = running;
+  }
+  SetState(id, "RUNNING", "");
+  Event(id, "log", {{"line", "started " + job["type"].get<std::string>() + " job"}});
+  try {
+    if (job["type"] == "train") {
+      RunTrain(id, job["spec"], *running);
+    } else {
+      RunEvaluate(id, job["spec"], *running);
+    }
+    const bool stopped = running->stop.load();
+    Event(id, "log", {{"line", stopped ? "stopped" : "finished"}});
+    SetState(id, stopped ? "STOPPED" : "SUCCEEDED", stopped ? "stop requested" : "");
+  } catch (const std::exception& e) {
+    const bool stopped = running->stop.load();
+    Event(id, "log", {{"line", std::string(stopped ? "stopped: " : "failed: ") + e.what()}});
+    SetState(id, stopped ? "STOPPED" : "FAILED", stopped ? "stop requested" : e.what());
+  }
+  std::lock_guard<std::mutex> lock(mutex_);
+  running_.erase(id);
+  last_progress_.erase(id);
+}
+
+void JobService::RunTrain(const std::string& id, const json& spec, Running& running) {
+  TrainInput in = ReadTrainSpec(spec, limits_);
+  const std::string dir = jobs_dir_ + "/" + id;
+  const double started = Now();
+  TrainingRunHooks hooks;
+  hooks.on_episode = [&](const EpisodeLog& e) {
+    Event(id, "metric",
+          {{"series", "train"},
+           {"episode", e.episode},
+           {"return", e.episode_return},
+           {"loss", e.loss},
+           {"epsilon", e.epsilon},
+           {"beta", e.beta},
+           {"length", e.length}});
+    Progress(id, e.episode + 1, in.config.episodes, started, e.episode + 1 == in.config.episodes);
+  };
+  hooks.on_evaluation = [&](const EvaluationLog& v) {
+    Event(id, "metric",
+          {{"series", "eval"},
+           {"episode", v.episode},
+           {"rmse_100", v.rmse_100},
+           {"wrmse_peaks_100", v.wrmse_peaks_100},
+           {"return", v.episode_return}});
+  };
+  hooks.should_stop = [&] { return running.stop.load(); };
+  Result<TrainingRunResult> r = RunTraining(in.config, std::move(in.map), dir, false, hooks);
+  if (!r.ok()) throw std::runtime_error(r.message());
+  AddArtifact(id, "config.json", dir + "/config.json", "application/json");
+  AddArtifact(id, "log.csv", dir + "/log.csv", "text/csv");
+  AddArtifact(id, "eval.csv", dir + "/eval.csv", "text/csv");
+  AddArtifact(id, "policy.pt", dir + "/policy.pt", "application/octet-stream");
+  AddArtifact(id, "best.pt", dir + "/best.pt", "application/octet-stream");
+  AddArtifact(id, "checkpoint.pt", dir + "/checkpoint/policy.pt", "application/octet-stream");
+  const json result = {{"episodes", r.value().episodes_done},
+                       {"parameters", r.value().parameters},
+                       {"stopped", r.value().stopped}};
+  db_.Execute("UPDATE jobs SET result = ?2 WHERE id = ?1", {id, result.dump()});
+}
+
+void JobService::RunEvaluate(const std::string& id, const json& spec, Running& running) {
+  EvaluateInput in = ReadEvaluateSpec(spec, limits_);
+  bool ddqn = false;
+  for (const std::string& p : in.spec.planners) ddqn |= p == "ddqn";
+  in.spec.make_planner = policies_.Maker(in.policy, in.spec.map, 0.0, ddqn);
+  in.spec.threads = 1;  // jobs share the machine with missions and the HTTP threads
+  in.spec.cancel = &running.stop;
+  const double started = Now();
+  Result<EvaluationResult> r = RunEvaluation(
+      in.spec, [&](int done, int all) { Progress(id, done, all, started, done == all); });
+  if (!r.ok()) {
+    if (running.stop) return;
+    throw std::runtime_error(r.message());
+  }
+  const std::string dir = jobs_dir_ + "/" + id;
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  const json result = ToJson(r.value());
+  Status st = WriteFileAtomically(dir + "/result.json", result.dump(1) + "\n");
+  if (st.ok()) st = WriteFileAtomically(dir + "/table.md", MarkdownTables(r.value()));
+  if (st.ok()) st = WriteFileAtomically(dir + "/steps.csv", PerStepCsv(r.value()));
+  if (!st.ok()) throw std::runtime_error(st.message());
+  AddArtifact(id, "result.json", dir + "/result.json", "application/json");
+  AddArtifact(id, "table.md", dir + "/table.md", "text/markdown");
+  AddArtifact(id, "steps.csv", dir + "/steps.csv", "text/csv");
+  // The job's result: the table's rows with their CIs, curves and per-episode values.
+  db_.Execute(
+      "UPDATE jobs SET result = ?2 WHERE id = ?1",
+      {id, json{{"groups", result["results"]}, {"wall_seconds", result["wall_seconds"]}}.dump()});
+}
+
+}  // namespace lakewatch

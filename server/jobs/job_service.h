@@ -1,0 +1,88 @@
+// The jobs resource: training and evaluation runs with typed specs (never a command
+// line), queued and run on the service's worker threads, PENDING -> RUNNING ->
+// SUCCEEDED | FAILED | STOPPED. Progress, logs and metrics go to SQLite as they happen
+// and to the job's WebSocket topic; artifacts (CSV, JSON, policies, checkpoints) are
+// files under the data folder, indexed in SQLite and downloaded by id. A job that was
+// RUNNING when the server died is FAILED with reason "server_restart" on the next start;
+// PENDING jobs are queued again.
+#pragma once
+
+#include <atomic>
+#include <condition_variable>
+#include <deque>
+#include <map>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "common/policy_cache.h"
+#include "common/publisher.h"
+#include "store/database.h"
+
+namespace lakewatch {
+
+struct JobLimits {
+  int max_running = 1;  // worker threads
+  int max_queued = 16;  // PENDING jobs (429 beyond)
+  int max_train_episodes = 100000;
+  int max_replay_capacity = 1000000;
+  int max_evaluation_episodes = 20000;  // fleets x planners x episodes
+};
+
+class JobService {
+ public:
+  JobService(Database& db, Publisher& publisher, PolicyCache& policies, std::string jobs_dir,
+             JobLimits limits);
+  ~JobService();  // stops the running jobs (STOPPED) and joins the workers
+  Status Init();  // tables, restart recovery, workers
+
+  // Each throws ApiError (400, 404, 409, 429) naming what was wrong.
+  nlohmann::json Create(const nlohmann::json& body, bool* created);
+  nlohmann::json List(int limit, const std::string& page_token);
+  nlohmann::json Get(const std::string& id);
+  nlohmann::json Events(const std::string& id, const std::string& kind, int64_t after, int limit);
+  nlohmann::json Artifacts(const std::string& id);
+  // The file of an artifact: its path on disk, content type and download name.
+  struct ArtifactFile {
+    std::string path, content_type, name;
+  };
+  ArtifactFile Artifact(const std::string& job_id, const std::string& artifact_id);
+  nlohmann::json Stop(const std::string& id);
+  void Delete(const std::string& id);
+
+  // The policies that train jobs produced: {"name": job id, "config", "metrics"}.
+  nlohmann::json TrainedPolicies();
+
+ private:
+  struct Running {
+    std::atomic<bool> stop{false};
+  };
+  void Worker();
+  void Execute(const std::string& id);
+  void RunTrain(const std::string& id, const nlohmann::json& spec, Running& running);
+  void RunEvaluate(const std::string& id, const nlohmann::json& spec, Running& running);
+  void SetState(const std::string& id, const std::string& state, const std::string& reason);
+  void Progress(const std::string& id, int64_t done, int64_t total, double started, bool force);
+  void Event(const std::string& id, const std::string& kind, const nlohmann::json& body);
+  void AddArtifact(const std::string& id, const std::string& name, const std::string& path,
+                   const std::string& content_type);
+  // Checks a spec as the job will read it; throws ApiError 400.
+  void Validate(const std::string& type, const nlohmann::json& spec);
+
+  Database& db_;
+  Publisher& publisher_;
+  PolicyCache& policies_;
+  std::string jobs_dir_;
+  JobLimits limits_;
+  std::mutex mutex_;
+  std::condition_variable wake_;
+  std::deque<std::string> queue_;
+  std::map<std::string, std::shared_ptr<Running>> running_;
+  std::map<std::string, double> last_progress_;
+  std::vector<std::thread> workers_;
+  bool stopping_ = false;
+};
+
+}  // namespace lakewatch

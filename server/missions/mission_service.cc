@@ -1,0 +1,298 @@
+#include "missions/mission_service.h"
+
+#include <chrono>
+
+#include "common/api_error.h"
+#include "common/identifier.h"
+
+namespace lakewatch {
+
+using nlohmann::json;
+
+namespace {
+
+double Now() {
+  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+}
+
+// Database failures are the server's fault: 500, with the message.
+std::vector<SqlRow> Must(Result<std::vector<SqlRow>> r) {
+  if (!r.ok()) throw ApiError(500, "internal", "database: " + r.message());
+  return r.take();
+}
+void Must(Result<int64_t> r) {
+  if (!r.ok()) throw ApiError(500, "internal", "database: " + r.message());
+}
+
+void CheckId(const std::string& id) {
+  if (!IsValidId(id, 'm')) throw ApiError::NotFound("no mission \"" + id + "\"");
+}
+
+}  // namespace
+
+MissionService::MissionService(Database& db, Publisher& publisher, PolicyCache& policies,
+                               MissionLimits limits)
+    : db_(db), publisher_(publisher), policies_(policies), limits_(limits) {}
+
+MissionService::~MissionService() {
+  stopping_ = true;
+  stop_signal_.notify_all();
+  std::map<std::string, std::thread> runs;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    runs.swap(runs_);
+  }
+  for (auto& [id, t] : runs)
+    if (t.joinable()) t.join();
+}
+
+Status MissionService::Init() {
+  for (const char* sql :
+       {"CREATE TABLE IF NOT EXISTS missions(seq INTEGER PRIMARY KEY AUTOINCREMENT,"
+        " id TEXT UNIQUE NOT NULL, submission_id TEXT UNIQUE, created REAL NOT NULL,"
+        " spec TEXT NOT NULL, state TEXT NOT NULL, steps INTEGER NOT NULL DEFAULT 0)",
+        "CREATE TABLE IF NOT EXISTS mission_steps(mission_id TEXT NOT NULL,"
+        " t INTEGER NOT NULL, record TEXT NOT NULL, PRIMARY KEY(mission_id, t))",
+        // A run that was going when the server stopped is simply no longer running.
+        "UPDATE missions SET state = 'READY' WHERE state = 'RUNNING'"}) {
+    Result<int64_t> r = db_.Execute(sql);
+    if (!r.ok()) return r.status();
+  }
+  return Status::Ok();
+}
+
+std::shared_ptr<Mission> MissionService::Get(const std::string& id) {
+  CheckId(id);
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    auto it = live_.find(id);
+    if (it != live_.end()) return it->second;
+  }
+  const std::vector<SqlRow> rows =
+      Must(db_.Query("SELECT spec, steps FROM missions WHERE id = ?1", {id}));
+  if (rows.empty()) throw ApiError::NotFound("no mission \"" + id + "\"");
+  Result<MissionSpec> spec = ParseMissionSpec(json::parse(rows[0].Text(0)));
+  if (!spec.ok()) throw ApiError(500, "internal", "stored mission " + id + ": " + spec.message());
+  MissionPlannerMaker maker = [this](const MissionSpec& s, const EnvironmentConfig& config,
+                                     const GridMap& map) {
+    return policies_.Maker(s.policy, map, s.epsilon, s.planner == "ddqn")(s.planner, config);
+  };
+  Result<std::unique_ptr<Mission>> made = Mission::Create(id, spec.value(), maker);
+  if (!made.ok()) throw ApiError(500, "internal", "stored mission " + id + ": " + made.message());
+  std::shared_ptr<Mission> mission(made.take());
+  // Replay what was recorded: the simulation is a function of the spec.
+  {
+    auto guard = mission->lock();
+    for (int64_t k = 0; k < rows[0].Int(1); ++k)
+      if (!mission->StepLocked().ok()) break;
+  }
+  std::lock_guard<std::mutex> lock(mutex_);
+  return live_.emplace(id, mission).first->second;
+}
+
+bool MissionService::Exists(const std::string& id) {
+  if (!IsValidId(id, 'm')) return false;
+  Result<std::vector<SqlRow>> r = db_.Query("SELECT 1 FROM missions WHERE id = ?1", {id});
+  return r.ok() && !r.value().empty();
+}
+
+json MissionService::Create(const json& body, bool* created) {
+  *created = false;
+  Result<MissionSpec> parsed = ParseMissionSpec(body);
+  if (!parsed.ok()) throw ApiError::InvalidParameter(parsed.message());
+  const MissionSpec& spec = parsed.value();
+  if (!spec.submission_id.empty()) {
+    const std::vector<SqlRow> same =
+        Must(db_.Query("SELECT id FROM missions WHERE submission_id = ?1", {spec.submission_id}));
+    if (!same.empty()) return State(same[0].Text(0));  // a retry: the same mission
+  }
+  if (Must(db_.Query("SELECT COUNT(*) FROM missions"))[0].Int(0) >= limits_.max_missions)
+    throw ApiError(
+        429, "too_many_missions",
+        "the server holds " + std::to_string(limits_.max_missions) + " missions: delete some first",
+        60);
+  if (spec.planner != "ddqn" && spec.planner != "random" && spec.planner != "lawnmower" &&
+      spec.planner != "pso")
+    throw ApiError::InvalidParameter("planner: \"" + spec.planner +
+                                     "\" is not one of ddqn, random, lawnmower, pso");
+  const std::string id = NewId('m');
+  MissionPlannerMaker maker = [this](const MissionSpec& s, const EnvironmentConfig& config,
+                                     const GridMap& map) {
+    return policies_.Maker(s.policy, map, s.epsilon, s.planner == "ddqn")(s.planner, config);
+  };
+  Result<std::unique_ptr<Mission>> made = Mission::Create(id, spec, maker);
+  if (!made.ok()) throw ApiError::InvalidParameter(made.message());
+  std::shared_ptr<Mission> mission(made.take());
+  Result<int64_t> insert = db_.Execute(
+      "INSERT INTO missions(id, submission_id, created, spec, state, steps)"
+      " VALUES(?1, ?2, ?3, ?4, 'READY', 0)",
+      {id, spec.submission_id.empty() ? SqlValue(nullptr) : SqlValue(spec.submission_id), Now(),
+       ToJson(spec).dump()});
+  if (!insert.ok()) {
+    // Two retries raced: the other one's mission stands.
+    if (!spec.submission_id.empty()) {
+      const std::vector<SqlRow> same =
+          Must(db_.Query("SELECT id FROM missions WHERE submission_id = ?1", {spec.submission_id}));
+      if (!same.empty()) return State(same[0].Text(0));
+    }
+    Must(insert);
+  }
+  Must(db_.Execute("INSERT INTO mission_steps(mission_id, t, record) VALUES(?1, 0, ?2)",
+                   {id, mission->Steps(0, 0)[0].dump()}));
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    live_[id] = mission;
+  }
+  *created = true;
+  return mission->State();
+}
+
+json MissionService::List(int limit, const std::string& page_token) {
+  const int64_t after = ParsePageToken(page_token);
+  const std::vector<SqlRow> rows = Must(db_.Query(
+      "SELECT seq, id, created, spec, state, steps FROM missions WHERE seq > ?1 ORDER BY seq"
+      " LIMIT ?2",
+      {after, static_cast<int64_t>(limit + 1)}));
+  json items = json::array();
+  for (size_t i = 0; i < rows.size() && static_cast<int>(i) < limit; ++i) {
+    const SqlRow& r = rows[i];
+    items.push_back({{"id", r.Text(1)},
+                     {"created", r.Real(2)},
+                     {"spec", json::parse(r.Text(3))},
+                     {"state", r.Text(4)},
+                     {"t", r.Int(5)}});
+  }
+  json out = {{"items", items}};
+  if (static_cast<int>(rows.size()) > limit)
+    out["next_page_token"] = PageToken(rows[limit - 1].Int(0));
+  return out;
+}
+
+bool MissionService::IsRunning(const std::string& id) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  auto it = running_.find(id);
+  return it != running_.end() && it->second;
+}
+
+json MissionService::State(const std::string& id) {
+  json state = Get(id)->State();
+  if (IsRunning(id)) state["state"] = "RUNNING";
+  return state;
+}
+
+json MissionService::Steps(const std::string& id, int from, int to) {
+  return Get(id)->Steps(from, to);
+}
+
+std::string MissionService::StepMessage(const std::string& id, const json& step, bool done) {
+  return json{{"type", "step"}, {"mission", id}, {"t", step["t"]}, {"done", done}, {"step", step}}
+      .dump();
+}
+
+json MissionService::StepLocked(Mission& m) {
+  Status st = m.StepLocked();
+  if (!st.ok()) throw ApiError::Conflict("mission " + m.id() + ": " + st.message());
+  const int t = m.last_step_locked();
+  const json step = m.StepJsonLocked(t);
+  const bool done = m.done_locked();
+  Status saved = db_.Transaction([&](Database& db) {
+    Result<int64_t> a =
+        db.Execute("INSERT OR REPLACE INTO mission_steps(mission_id, t, record) VALUES(?1, ?2, ?3)",
+                   {m.id(), static_cast<int64_t>(t), step.dump()});
+    if (!a.ok()) return a.status();
+    Result<int64_t> b =
+        db.Execute("UPDATE missions SET steps = ?2, state = ?3 WHERE id = ?1",
+                   {m.id(), static_cast<int64_t>(t), std::string(done ? "FINISHED" : "READY")});
+    return b.ok() ? Status::Ok() : b.status();
+  });
+  if (!saved.ok()) throw ApiError(500, "internal", "database: " + saved.message());
+  publisher_.Publish("missions/" + m.id(), StepMessage(m.id(), step, done));
+  return step;
+}
+
+json MissionService::Step(const std::string& id) {
+  std::shared_ptr<Mission> m = Get(id);
+  if (IsRunning(id)) throw ApiError::Conflict("mission " + id + " is running");
+  auto guard = m->lock();
+  return StepLocked(*m);
+}
+
+json MissionService::Run(const std::string& id, int step_delay_ms) {
+  if (step_delay_ms < 0 || step_delay_ms > limits_.max_step_delay_ms)
+    throw ApiError::InvalidParameter("step_delay_ms: expected an integer in [0, " +
+                                     std::to_string(limits_.max_step_delay_ms) + "]");
+  std::shared_ptr<Mission> m = Get(id);
+  {
+    auto guard = m->lock();
+    if (m->done_locked()) throw ApiError::Conflict("mission " + id + " is finished");
+  }
+  std::unique_lock<std::mutex> lock(mutex_);
+  if (running_[id]) throw ApiError::Conflict("mission " + id + " is already running");
+  int running = 0;
+  for (const auto& [other, on] : running_) running += on;
+  if (running >= limits_.max_running)
+    throw ApiError(429, "too_many_runs",
+                   std::to_string(running) + " missions are running: try again later", 5);
+  if (runs_.count(id) && runs_[id].joinable()) runs_[id].join();  // a finished earlier run
+  running_[id] = true;
+  runs_[id] = std::thread([this, m, id, step_delay_ms]() {
+    try {
+      while (!stopping_) {
+        {
+          auto guard = m->lock();
+          if (m->done_locked()) break;
+          StepLocked(*m);
+        }
+        if (step_delay_ms > 0) {
+          std::unique_lock<std::mutex> wait(mutex_);
+          stop_signal_.wait_for(wait, std::chrono::milliseconds(step_delay_ms),
+                                [this] { return stopping_.load(); });
+        }
+      }
+    } catch (const ApiError&) {
+      // A failed save ends the run; the mission keeps what was saved.
+    }
+    std::lock_guard<std::mutex> done(mutex_);
+    running_[id] = false;
+  });
+  lock.unlock();
+  json state = m->State();
+  state["state"] = "RUNNING";
+  return state;
+}
+
+void MissionService::Delete(const std::string& id) {
+  Get(id);  // 404 if there is none
+  std::thread finished;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (running_[id]) throw ApiError::Conflict("mission " + id + " is running");
+    running_.erase(id);
+    if (runs_.count(id)) {
+      finished = std::move(runs_[id]);
+      runs_.erase(id);
+    }
+    live_.erase(id);
+  }
+  if (finished.joinable()) finished.join();
+  Status st = db_.Transaction([&](Database& db) {
+    Result<int64_t> a = db.Execute("DELETE FROM mission_steps WHERE mission_id = ?1", {id});
+    if (!a.ok()) return a.status();
+    Result<int64_t> b = db.Execute("DELETE FROM missions WHERE id = ?1", {id});
+    return b.ok() ? Status::Ok() : b.status();
+  });
+  if (!st.ok()) throw ApiError(500, "internal", "database: " + st.message());
+}
+
+void MissionService::WithBacklog(const std::string& id,
+                                 const std::function<void(const std::string&)>& send,
+                                 const std::function<void()>& subscribe) {
+  std::shared_ptr<Mission> m = Get(id);
+  auto guard = m->lock();
+  const int last = m->last_step_locked();
+  for (int t = 0; t <= last; ++t)
+    send(StepMessage(id, m->StepJsonLocked(t), t == last && m->done_locked()));
+  subscribe();
+}
+
+}  // namespace lakewatch

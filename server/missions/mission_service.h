@@ -1,0 +1,71 @@
+// The missions resource: create, list, read, step, run to the end, delete, and the
+// stream of steps. Missions live in SQLite (their spec, state and every step's record
+// without maps); the simulation itself is rebuilt on first use after a restart by
+// replaying the recorded number of steps, which gives the same episode exactly.
+// Runs go on the service's own threads: never on an HTTP or WebSocket thread.
+#pragma once
+
+#include <atomic>
+#include <condition_variable>
+#include <functional>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <thread>
+
+#include "common/policy_cache.h"
+#include "common/publisher.h"
+#include "missions/mission.h"
+#include "store/database.h"
+
+namespace lakewatch {
+
+struct MissionLimits {
+  int max_running = 8;           // missions running to the end at once (429 beyond)
+  int max_missions = 10000;      // stored missions (429 beyond: delete some)
+  int max_step_delay_ms = 2000;  // the slowest a run may be paced
+};
+
+class MissionService {
+ public:
+  MissionService(Database& db, Publisher& publisher, PolicyCache& policies, MissionLimits limits);
+  ~MissionService();  // stops and joins every run
+  Status Init();      // creates the tables
+
+  // Each of these throws ApiError (400, 404, 409, 429) naming what was wrong.
+  nlohmann::json Create(const nlohmann::json& body, bool* created);
+  nlohmann::json List(int limit, const std::string& page_token);
+  nlohmann::json State(const std::string& id);
+  nlohmann::json Steps(const std::string& id, int from, int to);
+  nlohmann::json Step(const std::string& id);                    // one step, now
+  nlohmann::json Run(const std::string& id, int step_delay_ms);  // to the end, in the background
+  void Delete(const std::string& id);
+  std::shared_ptr<Mission> Get(const std::string& id);
+  bool Exists(const std::string& id);  // a database lookup only: never rebuilds
+
+  // For a subscriber: under the mission's lock, hands every step so far to `send`, then
+  // calls `subscribe` (so that no step is missed or repeated), then live steps follow.
+  void WithBacklog(const std::string& id, const std::function<void(const std::string&)>& send,
+                   const std::function<void()>& subscribe);
+  static std::string StepMessage(const std::string& id, const nlohmann::json& step, bool done);
+
+ private:
+  // Steps the locked mission once, persists and publishes it.
+  nlohmann::json StepLocked(Mission& m);
+  bool IsRunning(const std::string& id);
+
+  Database& db_;
+  Publisher& publisher_;
+  PolicyCache& policies_;
+  MissionLimits limits_;
+  std::mutex mutex_;  // guards live_, runs_
+  std::map<std::string, std::shared_ptr<Mission>> live_;
+  std::map<std::string, std::thread> runs_;
+  std::map<std::string, bool> running_;
+  std::atomic<bool> stopping_{false};
+  std::condition_variable stop_signal_;
+};
+
+}  // namespace lakewatch

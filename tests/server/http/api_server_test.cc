@@ -1,0 +1,440 @@
+#include "http/api_server.h"
+
+#include "render/image.h"
+#include "server/server_fixture.h"
+
+namespace lakewatch {
+namespace {
+
+using nlohmann::json;
+using testing::TestServer;
+using testing::WsClient;
+
+void ExpectError(const TestServer::Reply& r, int status, const std::string& code) {
+  EXPECT_EQ(r.status, status) << r.raw;
+  EXPECT_TRUE(r.body.is_object()) << r.raw;
+  if (!r.body.is_object()) return;
+  EXPECT_EQ(r.body.value("error_code", ""), code) << r.raw;
+  EXPECT_FALSE(r.body.value("message", "").empty()) << r.raw;
+}
+
+const json kMission = {
+    {"map", "ypacarai"}, {"planner", "random"}, {"seed", 3}, {"sds", {0.007, 0.020, 0.056, 0.091}}};
+
+TEST(ApiServer, HealthVersionAndOpenApiListEveryRoute) {
+  TestServer s("basic");
+  ASSERT_TRUE(s.server);
+  EXPECT_EQ(s.Get("/healthz").body["status"], "ok");
+  EXPECT_EQ(s.Get("/api/v1/version").body["api"], "v1");
+  const json api = s.Get("/api/v1/openapi.json").body;
+  EXPECT_EQ(api["openapi"], "3.0.3");
+  for (const char* path :
+       {"/api/v1/maps/{name}", "/api/v1/policies", "/api/v1/missions/{id}/step",
+        "/api/v1/missions/{id}/frames/{step}/{layer}.png", "/api/v1/missions/{id}/plan",
+        "/api/v1/missions/{id}/trajectories.geojson", "/api/v1/jobs/{id}/stop",
+        "/api/v1/jobs/{id}/artifacts/{artifact}", "/api/v1/jobs/{id}/metrics"})
+    EXPECT_TRUE(api["paths"].contains(path)) << path;
+  EXPECT_TRUE(api["paths"]["/api/v1/missions"].contains("post"));
+  EXPECT_TRUE(api["paths"]["/api/v1/jobs/{id}"].contains("delete"));
+}
+
+TEST(ApiServer, MapsAndPolicies) {
+  TestServer s("maps");
+  const json maps = s.Get("/api/v1/maps").body;
+  ASSERT_GE(maps["items"].size(), 2u);
+  EXPECT_FALSE(maps["items"][0].contains("grid"));  // the list is light
+  const json y = s.Get("/api/v1/maps/ypacarai").body;
+  EXPECT_EQ(y["rows"], 58);
+  EXPECT_EQ(y["grid"].size(), 58u);
+  EXPECT_TRUE(y["georeference"].is_object());
+  ExpectError(s.Get("/api/v1/maps/atlantis"), 404, "not_found");
+  const json p = s.Get("/api/v1/policies").body;
+  ASSERT_FALSE(p["items"].empty());
+  EXPECT_EQ(p["items"][0]["name"], "ddqn-ypacarai");
+  EXPECT_EQ(p["items"][0]["config"]["network"]["architecture"], "egocentric");
+}
+
+TEST(ApiServer, MissionLifecycle) {
+  TestServer s("missions");
+  TestServer::Reply r = s.Post("/api/v1/missions", kMission);
+  ASSERT_EQ(r.status, 201) << r.raw;
+  const std::string id = r.body["id"];
+  EXPECT_EQ(r.body["state"], "READY");
+  EXPECT_EQ(r.body["agents"].size(), 4u);
+  EXPECT_EQ(r.body["t"], 0);
+  // One step, then its record.
+  r = s.Post("/api/v1/missions/" + id + "/step");
+  ASSERT_EQ(r.status, 200) << r.raw;
+  EXPECT_EQ(r.body["t"], 1);
+  EXPECT_EQ(s.Get("/api/v1/missions/" + id).body["t"], 1);
+  // Run to the end in the background: 202, then FINISHED.
+  r = s.Post("/api/v1/missions/" + id + "/run");
+  EXPECT_EQ(r.status, 202) << r.raw;
+  const json done = s.WaitFor("/api/v1/missions/" + id,
+                              [](const json& j) { return j.value("state", "") == "FINISHED"; });
+  const int last = done["t"];
+  EXPECT_GE(last, 36);  // at least 36 steps in a 100-cell budget (spec §3)
+  const json steps = s.Get("/api/v1/missions/" + id + "/steps").body["items"];
+  ASSERT_EQ(steps.size(), static_cast<size_t>(last + 1));
+  for (int t = 0; t <= last; ++t) EXPECT_EQ(steps[t]["t"], t);
+  EXPECT_EQ(s.Get("/api/v1/missions/" + id + "/steps?from=5&to=7").body["items"].size(), 3u);
+  ExpectError(s.Post("/api/v1/missions/" + id + "/step"), 409, "conflict");
+  ExpectError(s.Post("/api/v1/missions/" + id + "/run"), 409, "conflict");
+  // A rendered layer is a PNG of the asked size; every layer draws.
+  r = s.Get("/api/v1/missions/" + id + "/frames/10/uncertainty+trajectories.png?size=200x300");
+  ASSERT_EQ(r.status, 200) << r.raw;
+  EXPECT_EQ(r.content_type, "image/png");
+  Result<Image> png = DecodePng(r.raw);
+  ASSERT_TRUE(png.ok()) << png.message();
+  EXPECT_EQ(png.value().width, 200);
+  EXPECT_EQ(png.value().height, 300);
+  for (const char* layer :
+       {"truth", "mean", "uncertainty", "knowledge", "redundancy", "trajectories"})
+    EXPECT_EQ(
+        s.Get("/api/v1/missions/" + id + "/frames/" + std::to_string(last) + "/" + layer + ".png")
+            .status,
+        200)
+        << layer;
+  ExpectError(s.Get("/api/v1/missions/" + id + "/frames/999/mean.png"), 404, "not_found");
+  ExpectError(s.Get("/api/v1/missions/" + id + "/frames/1/colour.png"), 400, "invalid_parameter");
+  ExpectError(s.Get("/api/v1/missions/" + id + "/frames/1/mean.png?size=99999x2"), 400,
+              "invalid_parameter");
+  // Exports: GeoJSON lines in lon/lat near the lake, a QGroundControl plan per vehicle.
+  r = s.Get("/api/v1/missions/" + id + "/trajectories.geojson");
+  ASSERT_EQ(r.status, 200);
+  const json g = json::parse(r.raw);
+  ASSERT_EQ(g["features"].size(), 4u);
+  const json first = g["features"][0]["geometry"]["coordinates"][0];
+  EXPECT_NEAR(first[0].get<double>(), -57.3, 0.2);  // Ypacarai: lon -57.3, lat -25.3
+  EXPECT_NEAR(first[1].get<double>(), -25.3, 0.2);
+  r = s.Get("/api/v1/missions/" + id + "/plan?vehicle=2");
+  ASSERT_EQ(r.status, 200);
+  const json plan = json::parse(r.raw);
+  EXPECT_EQ(plan["fileType"], "Plan");
+  EXPECT_EQ(plan["mission"]["items"][0]["command"], 16);
+  EXPECT_GT(plan["mission"]["items"].size(), 30u);
+  ExpectError(s.Get("/api/v1/missions/" + id + "/plan?vehicle=9"), 400, "invalid_parameter");
+  // Delete: gone afterwards.
+  EXPECT_EQ(s.Delete("/api/v1/missions/" + id).status, 204);
+  ExpectError(s.Get("/api/v1/missions/" + id), 404, "not_found");
+}
+
+TEST(ApiServer, SubmissionIdMakesCreationSafeToRetry) {
+  TestServer s("retry");
+  json body = kMission;
+  body["submission_id"] = "client-42";
+  const TestServer::Reply a = s.Post("/api/v1/missions", body);
+  const TestServer::Reply b = s.Post("/api/v1/missions", body);
+  EXPECT_EQ(a.status, 201);
+  EXPECT_EQ(b.status, 200);
+  EXPECT_EQ(a.body["id"], b.body["id"]);
+  EXPECT_EQ(s.Get("/api/v1/missions").body["items"].size(), 1u);
+}
+
+TEST(ApiServer, PaginationWalksEveryItemOnce) {
+  TestServer s("pages");
+  std::vector<std::string> ids;
+  for (int i = 0; i < 5; ++i) ids.push_back(s.Post("/api/v1/missions", kMission).body["id"]);
+  std::vector<std::string> seen;
+  std::string token;
+  int pages = 0;
+  do {
+    const json page =
+        s.Get("/api/v1/missions?limit=2" + (token.empty() ? std::string() : "&page_token=" + token))
+            .body;
+    for (const json& m : page["items"]) seen.push_back(m["id"]);
+    token = page.value("next_page_token", "");
+    ++pages;
+  } while (!token.empty() && pages < 10);
+  EXPECT_EQ(pages, 3);
+  EXPECT_EQ(seen, ids);
+  ExpectError(s.Get("/api/v1/missions?page_token=xyz"), 400, "invalid_parameter");
+  ExpectError(s.Get("/api/v1/missions?limit=0"), 400, "invalid_parameter");
+  ExpectError(s.Get("/api/v1/missions?limit=1000"), 400, "invalid_parameter");
+  ExpectError(s.Get("/api/v1/jobs?limit=-3"), 400, "invalid_parameter");
+}
+
+TEST(ApiServer, BadMissionSpecsNameTheField) {
+  TestServer s("badspec");
+  const std::vector<std::pair<json, std::string>> cases = {
+      {{{"planner", "teleport"}}, "planner"},
+      {{{"sds", json::array()}}, "sds"},
+      {{{"sds", std::vector<double>(17, 0.1)}}, "sds"},  // over the 16-agent bound
+      {{{"sds", {0.1, -1}}}, "sds"},
+      {{{"seed", -1}}, "seed"},
+      {{{"map", "../../etc/passwd"}}, "map"},
+      {{{"map", "atlantis"}}, "map"},
+      {{{"policy", "/etc/passwd"}}, "policy"},
+      {{{"colour", "red"}}, "colour"},
+      {{{"config", {{"fleet", {{"budget", -5}}}}}}, "budget"},
+      {{{"planner", "ddqn"}, {"policy", "no-such"}}, "policy"},
+      {{{"planner", "ddqn"}, {"map", "acoruna"}}, "policy"},  // 58x38 network, 62x46 map
+  };
+  for (const auto& [body, field] : cases) {
+    const TestServer::Reply r = s.Post("/api/v1/missions", body);
+    ExpectError(r, 400, "invalid_parameter");
+    EXPECT_NE(r.body.value("message", "").find(field), std::string::npos)
+        << body.dump() << " -> " << r.raw;
+  }
+  EXPECT_EQ(s.Get("/api/v1/missions").body["items"].size(), 0u);
+}
+
+TEST(ApiServer, MalformedBodiesAre4xxAndTheServerGoesOn) {
+  TestServer s("malformed");
+  std::string deep(200000, '[');  // deep nesting must not blow the stack
+  const std::vector<std::string> bodies = {"{",        "}",
+                                           "[]",       "null",
+                                           "\"str\"",  "12",
+                                           "{\"a\":}", "{'a': 1}",
+                                           "\xff\xfe", "{\"seed\":1e400}",
+                                           deep,       "{\"sds\":[0.1,]}"};
+  for (const std::string& body : bodies) {
+    for (const char* path : {"/api/v1/missions", "/api/v1/jobs"}) {
+      const TestServer::Reply r = s.PostRaw(path, body);
+      EXPECT_GE(r.status, 400) << path << " " << body.substr(0, 20);
+      EXPECT_LT(r.status, 500) << path << " body #" << (&body - &bodies[0]) << " "
+                               << r.raw.substr(0, 300);
+      EXPECT_TRUE(r.body.contains("error_code")) << r.raw;
+    }
+  }
+  EXPECT_EQ(s.Get("/healthz").status, 200);
+  EXPECT_EQ(s.Post("/api/v1/missions", kMission).status, 201);
+}
+
+TEST(ApiServer, UploadsOverTheCapAre413) {
+  ServerOptions o;
+  o.max_body_bytes = 64 * 1024;
+  TestServer s("cap", o);
+  json big = kMission;
+  big["config"] = {{"$comment", std::string(100 * 1024, 'x')}};
+  const TestServer::Reply r = s.Post("/api/v1/missions", big);
+  ExpectError(r, 413, "payload_too_large");
+  EXPECT_EQ(s.Get("/healthz").status, 200);
+}
+
+TEST(ApiServer, PathAndIdTricksNeverReachAFile) {
+  ServerOptions o;
+  o.web_dir = std::string(LAKEWATCH_SOURCE_DIR) + "/web";
+  TestServer s("tricks", o);
+  const std::string id = s.Post("/api/v1/missions", kMission).body["id"];
+  const std::vector<std::string> tricks = {
+      "../",
+      "..%2f",
+      "..\\",
+      "..%5c",
+      "%2e%2e%2f",
+      "%2e%2e/%2e%2e",
+      "%252e%252e%252f",
+      "/etc/passwd",
+      "%2fetc%2fpasswd",
+      "m-0000%00",
+      "%00",
+      "m-..%2f..%2fjobs",
+      "M-0123456789ABCDEF",
+      id + "%2f..",
+      id + "/../..",
+  };
+  for (const std::string& t : tricks) {
+    for (const std::string& prefix : {std::string("/api/v1/missions/"),
+                                      std::string("/api/v1/jobs/"), std::string("/api/v1/maps/"),
+                                      std::string("/api/v1/jobs/j-0123456789abcdef/artifacts/")}) {
+      const int code = s.Raw(prefix + t);
+      EXPECT_TRUE(code == 400 || code == 404) << prefix + t << " -> " << code;
+    }
+    const int frame = s.Raw("/api/v1/missions/" + id + "/frames/0/" + t + ".png");
+    EXPECT_TRUE(frame == 400 || frame == 404) << t << " -> " << frame;
+  }
+  // Static files: no way out of the web folder.
+  for (const char* path : {"/../CMakeLists.txt", "/%2e%2e/CMakeLists.txt", "/..%2fREADME.md",
+                           "/%2e%2e%2f%2e%2e%2fetc/passwd"}) {
+    const int code = s.Raw(path);
+    EXPECT_TRUE(code == 400 || code == 404) << path << " -> " << code;
+  }
+  EXPECT_EQ(s.Get("/api/v1/missions/" + id).status, 200);  // still serving
+}
+
+TEST(ApiServer, TokenHostAndOriginChecks) {
+  ServerOptions o;
+  o.token = "s3cret-token-0123456789";
+  TestServer s("token", o);
+  // Reads are open; every change needs the bearer token.
+  EXPECT_EQ(s.Get("/api/v1/maps").status, 200);
+  TestServer::Reply r =
+      TestServer::Wrap(s.client->Post("/api/v1/missions", kMission.dump(), "application/json"));
+  ExpectError(r, 401, "unauthorized");
+  r = TestServer::Wrap(s.client->Post("/api/v1/missions",
+                                      {{"Authorization", "Bearer s3cret-token-0123456788"}},
+                                      kMission.dump(), "application/json"));
+  ExpectError(r, 401, "unauthorized");
+  r = s.Post("/api/v1/missions", kMission);
+  ASSERT_EQ(r.status, 201) << r.raw;
+  const std::string id = r.body["id"];
+  ExpectError(TestServer::Wrap(s.client->Delete(("/api/v1/missions/" + id).c_str())), 401,
+              "unauthorized");
+  // DNS rebinding: a Host that is not this server, on any method.
+  ExpectError(TestServer::Wrap(s.client->Get("/api/v1/maps", {{"Host", "evil.example:80"}})), 403,
+              "forbidden_host");
+  ExpectError(TestServer::Wrap(s.client->Get("/api/v1/maps", {{"Origin", "http://evil.example"}})),
+              403, "forbidden_origin");
+  // WebSocket upgrades need the token too.
+  WsClient refused(s.server->ws_port(), "/missions/" + id);
+  EXPECT_EQ(refused.WaitOpen(), -1);
+  WsClient with_header(s.server->ws_port(), "/missions/" + id,
+                       {{"Authorization", "Bearer " + o.token}});
+  EXPECT_EQ(with_header.WaitOpen(), 1);
+  WsClient with_protocol(s.server->ws_port(), "/missions/" + id,
+                         {{"Sec-WebSocket-Protocol", "bearer." + o.token}});
+  EXPECT_EQ(with_protocol.WaitOpen(), 1);
+  // Constant-time comparison, by value.
+  EXPECT_TRUE(ConstantTimeEquals("abc", "abc"));
+  EXPECT_FALSE(ConstantTimeEquals("abc", "abd"));
+  EXPECT_FALSE(ConstantTimeEquals("abc", "abcd"));
+}
+
+TEST(ApiServer, NonLoopbackWithoutTokenRefusesToStart) {
+  ServerOptions o;
+  o.host = "0.0.0.0";
+  o.port = 0;
+  o.ws_port = 0;
+  o.data_dir = testing::FreshDir("open");
+  Result<std::unique_ptr<ApiServer>> s = ApiServer::Start(o);
+  ASSERT_FALSE(s.ok());
+  EXPECT_NE(s.message().find("without a token"), std::string::npos);
+  EXPECT_TRUE(IsLoopback("127.0.0.1"));
+  EXPECT_TRUE(IsLoopback("::1"));
+  EXPECT_FALSE(IsLoopback("10.0.0.1"));
+  std::filesystem::remove_all(o.data_dir);
+}
+
+TEST(ApiServer, MissionStreamDeliversEveryStepInOrder) {
+  TestServer s("stream");
+  const std::string id = s.Post("/api/v1/missions", kMission).body["id"];
+  s.Post("/api/v1/missions/" + id + "/step");  // step 1 happens before anyone listens
+  WsClient ws(s.server->ws_port(), "/missions/" + id);
+  ASSERT_EQ(ws.WaitOpen(), 1);
+  ASSERT_EQ(s.Post("/api/v1/missions/" + id + "/run").status, 202);
+  const json done = s.WaitFor("/api/v1/missions/" + id,
+                              [](const json& j) { return j.value("state", "") == "FINISHED"; });
+  const int last = done["t"];
+  const std::vector<std::string> messages = ws.WaitMessages(static_cast<size_t>(last + 1));
+  ASSERT_EQ(messages.size(), static_cast<size_t>(last + 1));
+  for (int t = 0; t <= last; ++t) {
+    const json m = json::parse(messages[t]);
+    EXPECT_EQ(m["type"], "step");
+    EXPECT_EQ(m["t"], t) << "message " << t;
+    EXPECT_EQ(m["done"], t == last);
+  }
+  // An unknown topic is refused at the upgrade.
+  WsClient unknown(s.server->ws_port(), "/missions/m-0000000000000000");
+  EXPECT_EQ(unknown.WaitOpen(), -1);
+  WsClient nonsense(s.server->ws_port(), "/../etc/passwd");
+  EXPECT_EQ(nonsense.WaitOpen(), -1);
+}
+
+TEST(ApiServer, EvaluationJobRunsAndItsArtifactsDownload) {
+  TestServer s("evaljob");
+  const json job = {{"type", "evaluate"},
+                    {"spec",
+                     {{"seed", 3},
+                      {"evaluation",
+                       {{"sds_sets", {{0.007, 0.020, 0.056, 0.091}}},
+                        {"planners", {"ddqn", "random"}},
+                        {"episodes", 3}}}}}};
+  TestServer::Reply r = s.Post("/api/v1/jobs", job);
+  ASSERT_EQ(r.status, 201) << r.raw;
+  const std::string id = r.body["id"];
+  EXPECT_EQ(r.body["progress"]["total"], 6);
+  const json done = s.WaitFor("/api/v1/jobs/" + id,
+                              [](const json& j) { return j.value("state", "") == "SUCCEEDED"; });
+  EXPECT_EQ(done["progress"]["done"], 6);
+  ASSERT_EQ(done["result"]["groups"].size(), 2u);
+  EXPECT_EQ(done["result"]["groups"][0]["planner"], "ddqn");
+  EXPECT_GT(done["result"]["groups"][0]["metrics"]["rmse_100"]["mean"].get<double>(), 0.0);
+  const json artifacts = s.Get("/api/v1/jobs/" + id + "/artifacts").body["items"];
+  ASSERT_EQ(artifacts.size(), 3u);
+  for (const json& a : artifacts) {
+    const TestServer::Reply f = s.Get(a["url"]);
+    EXPECT_EQ(f.status, 200) << a.dump();
+    EXPECT_EQ(f.raw.size(), a["bytes"].get<size_t>());
+  }
+  const json logs = s.Get("/api/v1/jobs/" + id + "/logs").body["items"];
+  ASSERT_GE(logs.size(), 2u);
+  EXPECT_EQ(logs.back()["body"]["line"], "finished");
+  // Bad specs are named; the queue is bounded by episodes too.
+  ExpectError(s.Post("/api/v1/jobs", {{"type", "bake"}}), 400, "invalid_parameter");
+  ExpectError(s.Post("/api/v1/jobs",
+                     {{"type", "evaluate"}, {"spec", {{"evaluation", {{"episodes", 100000}}}}}}),
+              400, "invalid_parameter");
+  ExpectError(s.Post("/api/v1/jobs", {{"type", "train"}, {"spec", {{"episodes", 10000000}}}}), 400,
+              "invalid_parameter");
+  ExpectError(s.Post("/api/v1/jobs", {{"type", "train"}, {"command", "rm -rf /"}}), 400,
+              "invalid_parameter");
+  // Stop and delete on a finished job: 409 and 204.
+  ExpectError(s.Post("/api/v1/jobs/" + id + "/stop"), 409, "conflict");
+  EXPECT_EQ(s.Delete("/api/v1/jobs/" + id).status, 204);
+  ExpectError(s.Get("/api/v1/jobs/" + id), 404, "not_found");
+}
+
+TEST(ApiServer, TrainJobStreamsProgressStopsAndDeletes) {
+  ServerOptions o;
+  o.max_queued_jobs = 1;
+  TestServer s("trainjob", o);
+  // Long enough to be stopped: episodes without updates are quick, but many.
+  const json train = {{"type", "train"},
+                      {"spec",
+                       {{"episodes", 5000},
+                        {"learning_starts", 1},
+                        {"batch_size", 8},
+                        {"replay", {{"capacity", 5000}}},
+                        {"eval", {{"every", 2}, {"episodes", 1}}}}}};
+  TestServer::Reply r = s.Post("/api/v1/jobs", train);
+  ASSERT_EQ(r.status, 201) << r.raw;
+  const std::string id = r.body["id"];
+  WsClient ws(s.server->ws_port(), "/jobs/" + id);
+  ASSERT_EQ(ws.WaitOpen(), 1);
+  s.WaitFor("/api/v1/jobs/" + id, [](const json& j) {
+    return j.value("state", "") == "RUNNING" && j["progress"]["done"].get<int>() >= 3;
+  });
+  // One more job waits (PENDING); a third is refused: the queue holds one.
+  const TestServer::Reply second = s.Post("/api/v1/jobs", train);
+  EXPECT_EQ(second.status, 201);
+  const TestServer::Reply third = s.Post("/api/v1/jobs", train);
+  ExpectError(third, 429, "queue_full");
+  EXPECT_EQ(third.headers.count("Retry-After"), 1u);
+  // Running: delete is refused, stop is accepted and ends it.
+  ExpectError(s.Delete("/api/v1/jobs/" + id), 409, "conflict");
+  EXPECT_EQ(s.Post("/api/v1/jobs/" + id + "/stop").status, 202);
+  EXPECT_EQ(s.Post("/api/v1/jobs/" + second.body["id"].get<std::string>() + "/stop").status, 202);
+  const json stopped = s.WaitFor("/api/v1/jobs/" + id,
+                                 [](const json& j) { return j.value("state", "") == "STOPPED"; });
+  EXPECT_LT(stopped["progress"]["done"].get<int>(), 5000);
+  EXPECT_EQ(s.Get("/api/v1/jobs/" + second.body["id"].get<std::string>()).body["state"], "STOPPED");
+  const json metrics = s.Get("/api/v1/jobs/" + id + "/metrics?limit=100").body["items"];
+  ASSERT_GE(metrics.size(), 3u);
+  EXPECT_EQ(metrics[0]["body"]["series"], "train");
+  EXPECT_TRUE(metrics[0]["body"].contains("loss"));
+  // The stream saw state, progress and metrics.
+  bool progress = false, metric = false;
+  for (const std::string& m : ws.WaitMessages(5)) {
+    const json j = json::parse(m);
+    progress |= j["type"] == "progress";
+    metric |= j["type"] == "metric";
+  }
+  EXPECT_TRUE(progress);
+  EXPECT_TRUE(metric);
+  // Its policy and checkpoint are artifacts, and the policy is listed.
+  const json artifacts = s.Get("/api/v1/jobs/" + id + "/artifacts").body["items"];
+  std::vector<std::string> names;
+  for (const json& a : artifacts) names.push_back(a["name"]);
+  EXPECT_NE(std::find(names.begin(), names.end(), "policy.pt"), names.end());
+  EXPECT_NE(std::find(names.begin(), names.end(), "checkpoint.pt"), names.end());
+  bool listed = false;
+  const json policies = s.Get("/api/v1/policies").body["items"];
+  for (const json& p : policies) listed |= p["name"] == id;
+  EXPECT_TRUE(listed) << policies.dump();
+  EXPECT_EQ(s.Delete("/api/v1/jobs/" + id).status, 204);
+  EXPECT_FALSE(std::filesystem::exists(s.options.data_dir + "/jobs/" + id));
+}
+
+}  // namespace
+}  // namespace lakewatch
