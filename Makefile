@@ -3,7 +3,7 @@ BUILD_DIR ?= build
 JOBS ?= $(shell nproc)
 CMAKE_FLAGS ?=
 
-.PHONY: setup configure build test run bench format sanitize clean
+.PHONY: setup configure build test run bench bench-http format sanitize clean
 
 setup:
 	scripts/setup
@@ -25,6 +25,10 @@ run: setup build
 
 bench: setup build
 	$(BUILD_DIR)/bench/lakewatch_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+
+# The server's HTTP throughput with wrk on loopback (bench/http_bench.sh).
+bench-http: setup build
+	bench/http_bench.sh $(BUILD_DIR) 10
 
 # The tests again under AddressSanitizer and UndefinedBehaviorSanitizer.
 sanitize: setup
