@@ -49,3 +49,11 @@ target_compile_definitions(lakewatch_tests PRIVATE
   ASIO_STANDALONE)
 add_dependencies(lakewatch_tests lakewatch)
 gtest_discover_tests(lakewatch_tests DISCOVERY_TIMEOUT 60)
+
+# The web frontend in a real browser (Debian's Chromium + playwright-core from npm, which
+# scripts/setup installs into tests/web/node_modules).
+find_program(LAKEWATCH_NODE node REQUIRED)
+add_test(NAME Web.Dashboard
+         COMMAND ${LAKEWATCH_NODE} --test ${CMAKE_CURRENT_SOURCE_DIR}/web/dashboard.test.mjs)
+set_tests_properties(Web.Dashboard PROPERTIES TIMEOUT 600
+                     ENVIRONMENT "LAKEWATCH_BINARY=$<TARGET_FILE:lakewatch>")

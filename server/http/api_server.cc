@@ -183,9 +183,14 @@ void ApiServer::Impl::AddRoutes() {
        [](const httplib::Request&, httplib::Response& res) {
          SendJson(res, {{"status", "ok"}});
        }},
-      {"GET", "/api/v1/version", "/api/v1/version", "The server's version and API level.",
-       [](const httplib::Request&, httplib::Response& res) {
-         SendJson(res, {{"name", "lakewatch"}, {"version", LAKEWATCH_VERSION}, {"api", "v1"}});
+      {"GET", "/api/v1/version", "/api/v1/version",
+       "The server's version, API level and WebSocket port.",
+       [this](const httplib::Request&, httplib::Response& res) {
+         SendJson(res, {{"name", "lakewatch"},
+                        {"version", LAKEWATCH_VERSION},
+                        {"api", "v1"},
+                        {"websocket_port", hub.port()},
+                        {"token_required", !options.token.empty()}});
        }},
       {"GET", "/api/v1/openapi.json", "/api/v1/openapi.json", "This API, described (OpenAPI 3).",
        [this](const httplib::Request&, httplib::Response& res) { SendJson(res, OpenApi()); }},

@@ -1,0 +1,192 @@
+// Browser tests of the dashboard: the real `lakewatch serve` binary on free ports, Debian's
+// Chromium driven by playwright-core (never a downloaded browser). Run by ctest (make test):
+//   LAKEWATCH_BINARY=build/lakewatch node --test tests/web/dashboard.test.mjs
+// With LAKEWATCH_SCREENSHOTS=DIR it also writes the README's screenshots of the three views.
+import { test, before, after } from 'node:test';
+import assert from 'node:assert/strict';
+import { spawn } from 'node:child_process';
+import { mkdtempSync, rmSync, readFileSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import { join, dirname, resolve } from 'node:path';
+import { fileURLToPath } from 'node:url';
+import { chromium } from 'playwright-core';
+
+const here = dirname(fileURLToPath(import.meta.url));
+const root = resolve(here, '../..');
+const binary = process.env.LAKEWATCH_BINARY || join(root, 'build/lakewatch');
+const shots = process.env.LAKEWATCH_SCREENSHOTS;
+let server, base, browser, data;
+const pageErrors = [];  // uncaught errors in the page: there must be none
+
+before(async () => {
+  data = mkdtempSync(join(tmpdir(), 'lakewatch-web-'));
+  server = spawn(binary, ['serve', '--port', '0', '--ws-port', '0', '--data-dir', data, '--web-dir', join(root, 'web')]);
+  base = await new Promise((ok, fail) => {
+    let out = '';
+    server.stdout.on('data', (d) => {
+      out += d;
+      const m = out.match(/http:\/\/127\.0\.0\.1:(\d+)\//);
+      if (m) ok(`http://127.0.0.1:${m[1]}`);
+    });
+    server.on('exit', (code) => fail(new Error(`lakewatch serve exited with ${code}: ${out}`)));
+    setTimeout(() => fail(new Error(`lakewatch serve did not start: ${out}`)), 30000);
+  });
+  browser = await chromium.launch({
+    executablePath: '/usr/bin/chromium',
+    headless: true,  // playwright passes --headless and a fresh --user-data-dir itself
+    args: ['--no-sandbox', '--disable-gpu', '--disable-background-networking',
+      '--disable-component-update', '--disable-sync', '--no-first-run'],
+  });
+});
+
+after(async () => {
+  await browser?.close();
+  server?.kill('SIGTERM');
+  rmSync(data, { recursive: true, force: true });
+});
+
+async function page(path) {
+  const p = await browser.newPage({ viewport: { width: 1400, height: 1000 }, acceptDownloads: true });
+  p.on('pageerror', (e) => pageErrors.push(`${path}: ${e.message}`));
+  await p.goto(`${base}/${path}`);
+  return p;
+}
+
+// The src of the first map image, once it has loaded.
+async function loadedImage(p) {
+  const img = p.locator('#frames img').first();
+  await img.waitFor();
+  await p.waitForFunction(() => { const i = document.querySelector('#frames img'); return i && i.complete && i.naturalWidth > 0; });
+  return img;
+}
+
+let missionId;
+
+test('create a mission, scrub the slider and see the map change, toggle layers', async () => {
+  const p = await page('#/missions');
+  await p.click('button[data-preset="Combination 1"]');
+  await p.selectOption('#planner', 'random');
+  await p.fill('#seed', '3');
+  await p.click('#create-run');
+  await p.waitForURL(/#\/missions\/m-[0-9a-f]{16}/);
+  missionId = p.url().match(/missions\/(m-[0-9a-f]{16})/)[1];
+  // Live steps arrive and the slider follows them to the end (follow live is on).
+  await p.waitForFunction(() => Number(document.querySelector('#step')?.max) >= 36, null, { timeout: 30000 });
+  await p.fill('#step', '2');
+  const before = await (await loadedImage(p)).screenshot();
+  assert.match(await p.locator('#frames img').first().getAttribute('src'), /\/frames\/2\/mean\+trajectories\.png/);
+  await p.fill('#step', '20');
+  assert.match(await p.locator('#frames img').first().getAttribute('src'), /\/frames\/20\//);
+  const later = await (await loadedImage(p)).screenshot();
+  assert.notDeepEqual(before, later, 'the map image must change with the step');
+  // The moved slider stays where the user put it, and the URL records it.
+  await p.waitForTimeout(400);
+  assert.equal(await p.inputValue('#step'), '20');
+  assert.match(p.url(), /step=20/);
+  assert.equal(await p.isChecked('#follow'), false);
+  // Arrow keys step.
+  await p.locator('#step').focus();
+  await p.keyboard.press('ArrowRight');
+  assert.equal(await p.inputValue('#step'), '21');
+  // Layers: add uncertainty (two panels), drop the mean (one), drop the trajectories.
+  await p.check('#layers input[value="uncertainty"]');
+  assert.equal(await p.locator('#frames img').count(), 2);
+  await p.uncheck('#layers input[value="mean"]');
+  assert.equal(await p.locator('#frames img').count(), 1);
+  assert.equal(await p.locator('#frames img').getAttribute('data-layer'), 'uncertainty');
+  await p.uncheck('#paths');
+  assert.match(await p.locator('#frames img').getAttribute('src'), /\/frames\/21\/uncertainty\.png/);
+  // The agents panel shows the four vehicles at this step.
+  assert.equal(await p.locator('#agents tbody tr').count(), 4);
+  if (shots) {
+    await p.check('#layers input[value="mean"]');
+    await p.check('#paths');
+    await loadedImage(p);
+    await p.waitForTimeout(300);
+    await p.screenshot({ path: join(shots, 'dashboard_mission.png'), fullPage: true });
+  }
+  await p.close();
+});
+
+test('a deep link opens the mission at the step and layers it names', async () => {
+  const p = await page(`#/missions/${missionId}?step=7&layers=knowledge&paths=0`);
+  await loadedImage(p);
+  assert.equal(await p.inputValue('#step'), '7');
+  assert.match(await p.locator('#frames img').getAttribute('src'), /\/frames\/7\/knowledge\.png/);
+  assert.equal(await p.isChecked('#layers input[value="knowledge"]'), true);
+  await p.close();
+});
+
+test('download a PNG and check it is one', async () => {
+  const p = await page(`#/missions/${missionId}?step=5&layers=truth&paths=1`);
+  await loadedImage(p);
+  const [download] = await Promise.all([p.waitForEvent('download'), p.click('#frames figcaption a')]);
+  const file = join(data, 'download.png');
+  await download.saveAs(file);
+  const bytes = readFileSync(file);
+  assert.deepEqual([...bytes.subarray(0, 8)], [0x89, 0x50, 0x4e, 0x47, 0x0d, 0x0a, 0x1a, 0x0a]);
+  assert.ok(bytes.length > 10000);
+  await p.close();
+});
+
+test('an API error is shown in words', async () => {
+  const p = await page('#/training');
+  await p.fill('#training-config', JSON.stringify({ episodes: 5, colour: 'blue' }));
+  await p.click('#train-submit');
+  await p.waitForSelector('#error:not([hidden])');
+  assert.match(await p.textContent('#error'), /400 invalid_parameter: spec\.colour: unknown key/);
+  await p.close();
+});
+
+test('start a tiny training job and see its progress move', async () => {
+  const p = await page('#/training');
+  const config = { episodes: 40, learning_starts: 2, batch_size: 16, replay: { capacity: 20000 }, eval: { every: 10, episodes: 1 } };
+  await p.fill('#training-config', JSON.stringify(config, null, 1));
+  await p.click('#train-submit');
+  await p.waitForURL(/#\/jobs\/j-/);
+  const done = async () => Number((await p.getAttribute('#job-progress [role=progressbar]', 'aria-valuenow')) || 0);
+  await p.waitForFunction(() => Number(document.querySelector('#job-progress [role=progressbar]')?.getAttribute('aria-valuenow')) > 0, null, { timeout: 60000 });
+  const first = await done();
+  await p.waitForFunction((n) => Number(document.querySelector('#job-progress [role=progressbar]')?.getAttribute('aria-valuenow')) > n, first, { timeout: 60000 });
+  await p.waitForFunction(() => /SUCCEEDED/.test(document.querySelector('#job-progress')?.textContent || ''), null, { timeout: 120000 });
+  assert.equal(await done(), 40);
+  await p.waitForSelector('#artifacts a');
+  assert.ok((await p.textContent('#artifacts')).includes('policy.pt'));
+  assert.doesNotMatch(await p.textContent('main'), /null|undefined/);
+  if (shots) await p.screenshot({ path: join(shots, 'dashboard_training.png'), fullPage: true });
+  await p.close();
+});
+
+test('start a tiny evaluation and read its table', async () => {
+  const p = await page('#/evaluations');
+  await p.fill('#eval-episodes', '3');
+  await p.uncheck('label:has-text("pso") input');
+  await p.click('#eval-submit');
+  await p.waitForURL(/#\/jobs\/j-/);
+  await p.waitForSelector('#result-table tbody tr', { timeout: 120000 });
+  const rows = await p.locator('#result-table tbody tr').allTextContents();
+  assert.equal(rows.length, 3);  // ddqn, lawnmower, random on combination 1
+  assert.match(rows[0], /^ddqn\[0\.007, 0\.02, 0\.056, 0\.091\]0\.\d{4} ± 0\.\d{4}/);
+  if (shots) await p.screenshot({ path: join(shots, 'dashboard_evaluation.png'), fullPage: true });
+  await p.close();
+});
+
+test('compare planners side by side with one slider', async () => {
+  const p = await page('#/compare');
+  await p.uncheck('label:has-text("pso") input');
+  await p.click('#compare-start');
+  await p.waitForURL(/#\/compare\?missions=m-/);
+  await p.waitForFunction(() => document.querySelectorAll('#frames img').length === 3);
+  await p.waitForTimeout(500);  // the runs are short: let them finish, then refresh
+  await p.click('text=Refresh');
+  await p.fill('#step', '12');
+  const srcs = await p.locator('#frames img').evaluateAll((imgs) => imgs.map((i) => i.getAttribute('src')));
+  assert.equal(srcs.length, 3);
+  for (const src of srcs) assert.match(src, /\/frames\/12\/mean\+trajectories\.png/);
+  assert.match(p.url(), /step=12/);
+  await p.close();
+});
+
+test('no uncaught errors in any page', () => {
+  assert.deepEqual(pageErrors, []);
+});

@@ -1,0 +1,475 @@
+// The Lakewatch dashboard: missions (create, inspect step by step, compare planners),
+// training jobs and evaluation jobs, all through the server's REST API and WebSocket
+// streams. Plain ES modules, no framework; the URL (hash) holds the view and its state,
+// so every view can be linked to, a mission at a given step included.
+import { lineChart, boxChart } from './chart.js';
+
+const PRESETS = {
+  'Combination 1': [0.007, 0.020, 0.056, 0.091],
+  'Combination 2': [0.213, 0.381, 0.130, 0.197],
+  'Combination 3': [0.007, 0.020, 0.213, 0.130],
+  'A Coruña': [0.008, 0.030, 0.095, 0.170],
+};
+const PLANNERS = ['ddqn', 'lawnmower', 'random', 'pso'];
+const LAYERS = ['truth', 'mean', 'uncertainty', 'knowledge', 'redundancy'];
+const view = document.getElementById('view');
+let server = { websocket_port: 0 };
+let cleanup = [];  // what the current view must stop when the user leaves it
+
+// ---- plumbing -------------------------------------------------------------------------
+
+const el = (tag, attrs = {}, ...children) => {
+  const e = document.createElement(tag);
+  for (const [k, v] of Object.entries(attrs)) {
+    if (k.startsWith('on')) e.addEventListener(k.slice(2), v);
+    else if (k === 'text') e.textContent = v;
+    else if (v !== false && v !== undefined) e.setAttribute(k, v === true ? '' : v);
+  }
+  for (const c of children) if (c !== null && c !== undefined) e.append(c);
+  return e;
+};
+
+// Children to append, without the ones left out (replaceChildren would write "null").
+const present = (...children) => children.filter((c) => c !== null && c !== undefined);
+
+function showError(message) {
+  const box = document.getElementById('error');
+  box.textContent = message;
+  box.hidden = !message;
+}
+
+// Every API error is shown in words: "409 conflict: mission m-... is finished".
+async function api(method, path, body) {
+  let res;
+  try {
+    res = await fetch(`/api/v1${path}`, {
+      method,
+      headers: body === undefined ? {} : { 'Content-Type': 'application/json' },
+      body: body === undefined ? (method === 'GET' ? undefined : '{}') : JSON.stringify(body),
+    });
+  } catch (e) {
+    showError(`cannot reach the server: ${e.message}`);
+    throw e;
+  }
+  const text = await res.text();
+  let data = null;
+  try { data = text ? JSON.parse(text) : null; } catch { data = null; }
+  if (!res.ok) {
+    const message = data && data.message ? `${res.status} ${data.error_code}: ${data.message}` : `${res.status}: ${text.slice(0, 200)}`;
+    showError(message);
+    throw new Error(message);
+  }
+  showError('');
+  return data;
+}
+
+// A click handler for work that may fail: api() has shown the error already.
+const act = (work) => () => { work().catch(() => {}); };
+
+function route() {
+  const [path, query = ''] = location.hash.replace(/^#/, '').split('?');
+  return { parts: path.split('/').filter(Boolean), params: new URLSearchParams(query) };
+}
+
+// Changes the URL without reloading the view (the slider's step, the layers).
+function setParams(params) {
+  const { parts } = route();
+  history.replaceState(null, '', `#/${parts.join('/')}?${params.toString()}`);
+}
+
+function subscribe(topic, onMessage) {
+  if (!server.websocket_port) return () => {};
+  const ws = new WebSocket(`ws://${location.hostname}:${server.websocket_port}/${topic}`);
+  ws.onmessage = (e) => onMessage(JSON.parse(e.data));
+  ws.onerror = () => showError(`the live stream of ${topic} failed; reload to retry`);
+  return () => ws.close();
+}
+
+const fmt = (v, d = 4) => (v === undefined || v === null ? '–' : Number(v).toFixed(d));
+const frameUrl = (id, step, layer, paths, size = '380x580') =>
+  `/api/v1/missions/${id}/frames/${step}/${layer}${paths ? '+trajectories' : ''}.png?size=${size}`;
+
+// ---- missions ---------------------------------------------------------------------------
+
+function fleetEditor(initial) {
+  const box = el('div', { class: 'panel', id: 'fleet' });
+  const rows = el('tbody');
+  const add = (sd) => {
+    const tr = el('tr', {},
+      el('td', { text: `agent ${rows.children.length}` }),
+      el('td', {}, el('input', { class: 'sd', type: 'number', step: '0.001', min: '0.005', max: '0.5', value: sd })),
+      el('td', {}, el('button', { type: 'button', onclick: () => { tr.remove(); } , text: 'remove' })));
+    rows.append(tr);
+  };
+  const set = (sds) => { rows.replaceChildren(); sds.forEach(add); };
+  set(initial);
+  const presets = el('div', { class: 'controls' }, 'Presets:',
+    ...Object.entries(PRESETS).map(([name, sds]) => el('button', { type: 'button', 'data-preset': name, onclick: () => set(sds), text: name })),
+    el('button', { type: 'button', onclick: () => add(0.05), text: '+ agent' }));
+  box.append(el('h3', { text: 'Fleet (sensor SD per vehicle)' }), presets, el('table', {}, rows));
+  box.values = () => [...rows.querySelectorAll('input')].map((i) => Number(i.value));
+  return box;
+}
+
+async function mapOptions() {
+  const maps = await api('GET', '/maps');
+  return maps.items.map((m) => el('option', { value: m.name, text: m.title || m.name }));
+}
+
+async function missionsView() {
+  const fleet = fleetEditor(PRESETS['Combination 1']);
+  const map = el('select', { id: 'map' }, ...(await mapOptions()));
+  map.value = 'ypacarai';
+  const planner = el('select', { id: 'planner' }, ...PLANNERS.map((p) => el('option', { value: p, text: p })));
+  const seed = el('input', { id: 'seed', type: 'number', min: '0', value: '3' });
+  const create = async (run) => {
+    const m = await api('POST', '/missions', { map: map.value, planner: planner.value, seed: Number(seed.value), sds: fleet.values() });
+    if (run) await api('POST', `/missions/${m.id}/run`, { step_delay_ms: 100 });
+    location.hash = `#/missions/${m.id}?step=0&layers=mean&paths=1&follow=1`;
+  };
+  const list = el('tbody');
+  const missions = await api('GET', '/missions?limit=50');
+  for (const m of missions.items.reverse())
+    list.append(el('tr', {}, el('td', {}, el('a', { href: `#/missions/${m.id}?step=0`, text: m.id })),
+      el('td', { text: m.spec.planner }), el('td', { text: m.spec.map }), el('td', { text: m.spec.seed }),
+      el('td', { text: m.state }), el('td', { text: m.t })));
+  view.replaceChildren(
+    el('section', {}, el('h2', { text: 'New mission' }),
+      el('div', { class: 'controls' }, el('label', {}, 'Map ', map), el('label', {}, 'Planner ', planner), el('label', {}, 'Seed ', seed)),
+      fleet,
+      el('div', { class: 'controls' },
+        el('button', { id: 'create', onclick: act(() => create(false)), text: 'Create' }),
+        el('button', { id: 'create-run', onclick: act(() => create(true)), text: 'Create and run' }))),
+    el('section', {}, el('h2', { text: 'Missions' }),
+      el('table', { id: 'missions' }, el('thead', {}, el('tr', {}, ...['id', 'planner', 'map', 'seed', 'state', 'step'].map((h) => el('th', { text: h })))), list)));
+}
+
+// The inspector: one global step slider drives every panel (frames, agents, metrics).
+async function missionView(id, params) {
+  const state = await api('GET', `/missions/${id}`);
+  let steps = (await api('GET', `/missions/${id}/steps`)).items;
+  let layers = (params.get('layers') || 'mean').split(',').filter((l) => LAYERS.includes(l));
+  let paths = params.get('paths') !== '0';
+  let step = Math.min(Number(params.get('step') || 0), steps.length - 1);
+  let follow = params.get('follow') === '1';
+  let playing = false, timer = null;
+
+  const slider = el('input', { id: 'step', type: 'range', min: '0', max: String(steps.length - 1), value: String(step) });
+  const stepLabel = el('span', { id: 'step-label' });
+  const followBox = el('input', { id: 'follow', type: 'checkbox', checked: follow });
+  const speed = el('select', { id: 'speed' }, ...[1, 2, 5, 10].map((v) => el('option', { value: v, text: `${v} steps/s` })));
+  speed.value = '5';
+  const frames = el('div', { class: 'frames', id: 'frames' });
+  const agents = el('tbody');
+  const canvas = el('canvas', { id: 'metrics-chart', width: 620, height: 220 });
+  const downloads = el('div', { class: 'controls', id: 'downloads' });
+
+  const draw = () => {
+    slider.max = String(steps.length - 1);
+    slider.value = String(step);
+    stepLabel.textContent = `step ${step} / ${steps.length - 1}`;
+    // Panels are kept and only their image changes, so a live step that does not move the
+    // slider redraws nothing.
+    const wanted = layers.map((layer) => {
+      let fig = [...frames.children].find((f) => f.dataset.layer === layer);
+      if (!fig) {
+        fig = el('figure', { 'data-layer': layer }, el('img', { 'data-layer': layer }),
+          el('figcaption', {}, el('span'), ' ', el('a', { text: 'PNG' })));
+      }
+      const img = fig.querySelector('img'), link = fig.querySelector('a');
+      const src = frameUrl(id, step, layer, paths);
+      if (img.getAttribute('src') !== src) {
+        img.setAttribute('src', src);
+        img.setAttribute('alt', `${layer} at step ${step}`);
+      }
+      fig.querySelector('span').textContent = `${layer}${paths ? ' + trajectories' : ''}`;
+      link.setAttribute('href', frameUrl(id, step, layer, paths, '760x1160'));
+      link.setAttribute('download', `${id}-${layer}-step${step}.png`);
+      return fig;
+    });
+    if (wanted.length !== frames.children.length || wanted.some((f, i) => frames.children[i] !== f))
+      frames.replaceChildren(...wanted);
+    const s = steps[step];
+    agents.replaceChildren(...state.agents.map((a, i) => el('tr', {},
+      el('td', { text: `agent ${i}` }), el('td', { text: fmt(a.sd, 3) }),
+      el('td', { text: fmt(Math.max(0, 100 - s.distances[i]), 1) }),
+      el('td', { text: fmt(s.rewards[i], 2) }), el('td', { text: s.active[i] ? 'yes' : 'no' }))));
+    const t = steps.map((r) => r.t);
+    lineChart(canvas, 'RMSE, weighted peak RMSE and R² over the steps', [
+      { label: 'RMSE', x: t, y: steps.map((r) => r.metrics.rmse) },
+      { label: 'wRMSE peaks', x: t, y: steps.map((r) => r.metrics.wrmse_peaks) },
+      { label: 'R²', x: t, y: steps.map((r) => r.metrics.r2) },
+    ], step);
+    document.getElementById('metric-now').textContent =
+      `RMSE ${fmt(s.metrics.rmse)} · wRMSE peaks ${fmt(s.metrics.wrmse_peaks)} · R² ${fmt(s.metrics.r2)}`;
+    const p = new URLSearchParams({ step, layers: layers.join(','), paths: paths ? '1' : '0', follow: follow ? '1' : '0' });
+    setParams(p);
+  };
+  const go = (k, byUser) => {
+    step = Math.max(0, Math.min(steps.length - 1, k));
+    if (byUser && step !== steps.length - 1) { follow = false; followBox.checked = false; }
+    draw();
+  };
+  slider.addEventListener('input', () => go(Number(slider.value), true));
+  followBox.addEventListener('change', () => { follow = followBox.checked; if (follow) go(steps.length - 1); });
+  const play = el('button', { id: 'play', text: 'Play' });
+  play.addEventListener('click', () => {
+    playing = !playing;
+    play.textContent = playing ? 'Pause' : 'Play';
+    clearInterval(timer);
+    if (playing) timer = setInterval(() => {
+      if (step >= steps.length - 1) { playing = false; play.textContent = 'Play'; clearInterval(timer); return; }
+      go(step + 1, false);
+    }, 1000 / Number(speed.value));
+  });
+  const keys = (e) => {
+    if (e.target.tagName === 'INPUT' && e.target.type !== 'range') return;
+    if (e.key === 'ArrowRight') { go(step + 1, true); e.preventDefault(); }
+    if (e.key === 'ArrowLeft') { go(step - 1, true); e.preventDefault(); }
+  };
+  document.addEventListener('keydown', keys);
+  cleanup.push(() => document.removeEventListener('keydown', keys), () => clearInterval(timer));
+
+  const layerBoxes = el('div', { class: 'controls', id: 'layers' }, 'Layers:',
+    ...LAYERS.map((l) => el('label', {}, el('input', { type: 'checkbox', value: l, checked: layers.includes(l), onchange: (e) => {
+      layers = e.target.checked ? [...layers, l] : layers.filter((x) => x !== l);
+      layers = LAYERS.filter((x) => layers.includes(x));
+      draw();
+    } }), ` ${l}`)),
+    el('label', {}, el('input', { id: 'paths', type: 'checkbox', checked: paths, onchange: (e) => { paths = e.target.checked; draw(); } }), ' trajectories'));
+
+  downloads.append('Download: ',
+    el('a', { href: `/api/v1/missions/${id}/trajectories.geojson`, download: `${id}.geojson`, text: 'trajectories (GeoJSON)' }),
+    ...state.agents.map((a, i) => el('a', { href: `/api/v1/missions/${id}/plan?vehicle=${i}`, download: `${id}-vehicle${i}.plan`, text: `vehicle ${i} (.plan)` })));
+
+  const run = el('button', { id: 'run', text: 'Run to the end', onclick: act(() => api('POST', `/missions/${id}/run`, { step_delay_ms: 100 })) });
+  const one = el('button', { id: 'step-once', text: 'One step', onclick: act(() => api('POST', `/missions/${id}/step`)) });
+  view.replaceChildren(
+    el('h2', { text: `Mission ${id} — ${state.spec.planner} on ${state.spec.map}, seed ${state.spec.seed}` }),
+    el('div', { class: 'controls' }, run, one, play, speed, el('label', {}, followBox, ' follow live'), el('span', { id: 'metric-now', class: 'muted' })),
+    el('div', { class: 'controls' }, slider, stepLabel),
+    layerBoxes,
+    el('div', { class: 'row' }, frames,
+      el('div', {}, el('div', { class: 'panel' }, el('h3', { text: 'Agents at this step' }),
+        el('table', { id: 'agents' }, el('thead', {}, el('tr', {}, ...['', 'SD', 'distance left', 'reward', 'active'].map((h) => el('th', { text: h })))), agents)),
+        el('div', { class: 'panel' }, canvas))),
+    downloads);
+  draw();
+  // Live steps: the slider follows them only while "follow live" is on.
+  cleanup.push(subscribe(`missions/${id}`, (m) => {
+    if (m.type !== 'step' || m.t < steps.length) return;
+    steps.push(m.step);
+    if (follow) step = steps.length - 1;
+    draw();
+  }));
+}
+
+// ---- compare ------------------------------------------------------------------------------
+
+async function compareView(params) {
+  const ids = (params.get('missions') || '').split(',').filter(Boolean);
+  if (!ids.length) {
+    const fleet = fleetEditor(PRESETS['Combination 1']);
+    const seed = el('input', { id: 'compare-seed', type: 'number', value: '3' });
+    const checks = PLANNERS.map((p) => el('label', {}, el('input', { type: 'checkbox', value: p, checked: true }), ` ${p}`));
+    const start = async () => {
+      const chosen = checks.map((c) => c.querySelector('input')).filter((i) => i.checked).map((i) => i.value);
+      const made = [];
+      for (const p of chosen) {
+        const m = await api('POST', '/missions', { planner: p, seed: Number(seed.value), sds: fleet.values() });
+        await api('POST', `/missions/${m.id}/run`);
+        made.push(m.id);
+      }
+      location.hash = `#/compare?missions=${made.join(',')}&step=0`;
+    };
+    view.replaceChildren(el('h2', { text: 'Compare planners on the same episode' }),
+      el('div', { class: 'controls' }, el('label', {}, 'Seed ', seed), ...checks), fleet,
+      el('button', { id: 'compare-start', onclick: act(start), text: 'Run side by side' }));
+    return;
+  }
+  const all = await Promise.all(ids.map(async (id) => ({ id, state: await api('GET', `/missions/${id}`), steps: [] })));
+  const refresh = async () => { for (const m of all) m.steps = (await api('GET', `/missions/${m.id}/steps`)).items; };
+  await refresh();
+  let step = Number(params.get('step') || 0);
+  const longest = () => Math.max(...all.map((m) => m.steps.length)) - 1;
+  const slider = el('input', { id: 'step', type: 'range', min: '0', max: String(longest()), value: String(step) });
+  const frames = el('div', { class: 'frames', id: 'frames' });
+  const canvas = el('canvas', { width: 620, height: 220 });
+  const draw = () => {
+    slider.max = String(longest());
+    frames.replaceChildren(...all.map((m) => {
+      const k = Math.min(step, m.steps.length - 1);
+      return el('figure', {}, el('img', { src: frameUrl(m.id, k, 'mean', true) }),
+        el('figcaption', { text: `${m.state.spec.planner}: step ${k}, RMSE ${fmt(m.steps[k].metrics.rmse)}` }));
+    }));
+    lineChart(canvas, 'RMSE over the steps', all.map((m) => ({ label: m.state.spec.planner, x: m.steps.map((s) => s.t), y: m.steps.map((s) => s.metrics.rmse) })), step);
+    const p = route().params;
+    p.set('step', step);
+    setParams(p);
+  };
+  slider.addEventListener('input', () => { step = Number(slider.value); draw(); });
+  view.replaceChildren(el('h2', { text: 'Side by side: one slider for all' }),
+    el('div', { class: 'controls' }, slider, el('button', { onclick: act(async () => { await refresh(); draw(); }), text: 'Refresh' })), frames, canvas);
+  draw();
+}
+
+// ---- jobs (training and evaluations) ---------------------------------------------------
+
+const DEFAULT_TRAINING = {
+  environment: { map: 'ypacarai', observation: { channel: 'knowledge' }, reward: { c1: 10, c2: 0, c3: 100 } },
+  network: { architecture: 'egocentric' },
+  learner: { reward_scale: 0.01 },
+  episodes: 300,
+  eval: { every: 50, episodes: 5 },
+};
+
+function progressBar(job) {
+  const p = job.progress || {};
+  const frac = p.total ? p.done / p.total : 0;
+  const bar = el('div', { class: 'progress', role: 'progressbar', 'aria-valuenow': String(p.done || 0), 'aria-valuemax': String(p.total || 0) }, el('div'));
+  bar.firstChild.style.width = `${(100 * frac).toFixed(1)}%`;
+  const eta = p.eta_s !== undefined ? `, ETA ${Math.round(p.eta_s)} s` : '';
+  const rate = p.rate_per_s !== undefined ? `, ${p.rate_per_s.toFixed(2)}/s` : '';
+  return el('span', { class: 'controls' }, bar, el('span', { class: 'progress-text', text: `${p.done || 0} / ${p.total || 0}${rate}${eta} — ${job.state}` }));
+}
+
+async function jobList(type) {
+  const jobs = await api('GET', '/jobs?limit=100');
+  const body = el('tbody');
+  for (const j of jobs.items.filter((x) => x.type === type).reverse())
+    body.append(el('tr', {}, el('td', {}, el('a', { href: `#/jobs/${j.id}`, text: j.id })), el('td', { text: j.state }), el('td', {}, progressBar(j))));
+  return el('table', { id: 'jobs' }, el('thead', {}, el('tr', {}, el('th', { text: 'job' }), el('th', { text: 'state' }), el('th', { text: 'progress' }))), body);
+}
+
+async function trainingView() {
+  const text = el('textarea', { id: 'training-config' });
+  text.value = JSON.stringify(DEFAULT_TRAINING, null, 2);
+  const submit = async () => {
+    let spec;
+    try { spec = JSON.parse(text.value); } catch (e) { showError(`the training config is not valid JSON: ${e.message}`); return; }
+    const job = await api('POST', '/jobs', { type: 'train', spec });
+    location.hash = `#/jobs/${job.id}`;
+  };
+  view.replaceChildren(el('h2', { text: 'Train the Double DQN' }),
+    el('p', { class: 'muted', text: 'The training config, as configs/train/*.json (unknown keys are refused by name).' }),
+    text, el('div', {}, el('button', { id: 'train-submit', onclick: act(submit), text: 'Start training' })),
+    el('h2', { text: 'Training jobs' }), await jobList('train'));
+}
+
+async function evaluationsView() {
+  const map = el('select', { id: 'eval-map' }, ...(await mapOptions()));
+  map.value = 'ypacarai';
+  const fleets = Object.keys(PRESETS).map((name, i) => el('label', {}, el('input', { type: 'checkbox', value: name, checked: i === 0 }), ` ${name}`));
+  const planners = PLANNERS.map((p) => el('label', {}, el('input', { type: 'checkbox', value: p, checked: true }), ` ${p}`));
+  const episodes = el('input', { id: 'eval-episodes', type: 'number', min: '1', value: '20' });
+  const seed = el('input', { id: 'eval-seed', type: 'number', min: '0', value: '3' });
+  const picked = (labels) => labels.map((l) => l.querySelector('input')).filter((i) => i.checked).map((i) => i.value);
+  const submit = async () => {
+    const spec = { map: map.value, seed: Number(seed.value), evaluation: { sds_sets: picked(fleets).map((n) => PRESETS[n]), planners: picked(planners), episodes: Number(episodes.value) } };
+    const job = await api('POST', '/jobs', { type: 'evaluate', spec });
+    location.hash = `#/jobs/${job.id}`;
+  };
+  view.replaceChildren(el('h2', { text: 'Compare planners over many episodes' }),
+    el('div', { class: 'controls' }, el('label', {}, 'Map ', map), el('label', {}, 'Episodes ', episodes), el('label', {}, 'Seed ', seed)),
+    el('div', { class: 'controls' }, 'Fleets:', ...fleets), el('div', { class: 'controls' }, 'Planners:', ...planners),
+    el('button', { id: 'eval-submit', onclick: act(submit), text: 'Start evaluation' }),
+    el('h2', { text: 'Evaluation jobs' }), await jobList('evaluate'));
+}
+
+function resultTable(groups) {
+  const body = el('tbody');
+  for (const g of groups) {
+    const m = g.metrics;
+    const cell = (k, d = 4) => el('td', { text: `${fmt(m[k].mean, d)} ± ${fmt(m[k].ci95, d)}` });
+    body.append(el('tr', {}, el('td', { text: g.planner }), el('td', { text: `[${g.sds.join(', ')}]` }),
+      cell('rmse_100'), cell('wrmse_peaks_100'), cell('r2_100'), cell('crmse', 3)));
+  }
+  return el('table', { id: 'result-table' }, el('thead', {}, el('tr', {}, ...['planner', 'fleet', 'RMSE 100%', 'wRMSE peaks 100%', 'R² 100%', 'CRMSE'].map((h) => el('th', { text: h })))), body);
+}
+
+async function jobView(id) {
+  let job = await api('GET', `/jobs/${id}`);
+  const head = el('div', { id: 'job-progress' });
+  const curves = el('canvas', { id: 'train-curves', width: 620, height: 220 });
+  const evals = el('canvas', { id: 'eval-curves', width: 620, height: 220 });
+  const result = el('div', { id: 'job-result' });
+  const artifacts = el('div', { class: 'controls', id: 'artifacts' });
+  const logs = el('pre', { id: 'job-logs', class: 'panel' });
+  let train = [], evaluations = [];
+  const draw = async () => {
+    head.replaceChildren(...present(progressBar(job),
+      ['PENDING', 'RUNNING'].includes(job.state) ? el('button', { id: 'job-stop', onclick: act(() => api('POST', `/jobs/${id}/stop`)), text: 'Stop' }) : null,
+      job.reason ? el('span', { class: 'muted', text: ` reason: ${job.reason}` }) : null));
+    if (job.type === 'train') {
+      const x = train.map((m) => m.episode);
+      lineChart(curves, 'training: return, loss, epsilon (each scaled to its maximum)', ['return', 'loss', 'epsilon'].map((k) => {
+        const y = train.map((m) => m[k]);
+        const top = Math.max(1e-12, ...y.map(Math.abs));
+        return { label: k, x, y: y.map((v) => v / top) };
+      }));
+      lineChart(evals, 'greedy evaluation: RMSE and weighted peak RMSE at 100%', [
+        { label: 'RMSE', x: evaluations.map((m) => m.episode), y: evaluations.map((m) => m.rmse_100) },
+        { label: 'wRMSE peaks', x: evaluations.map((m) => m.episode), y: evaluations.map((m) => m.wrmse_peaks_100) }]);
+    }
+    if (job.type === 'evaluate' && job.result) {
+      const boxes = el('canvas', { id: 'eval-boxes', width: 620, height: 240 });
+      result.replaceChildren(resultTable(job.result.groups), boxes);
+      boxChart(boxes, 'RMSE at 100% per planner and fleet', job.result.groups.map((g) => ({ label: `${g.planner}`, values: g.per_episode.rmse_100 })));
+    }
+    const files = await api('GET', `/jobs/${id}/artifacts`);
+    artifacts.replaceChildren('Download: ', ...files.items.map((a) => el('a', { href: a.url, download: a.name, text: `${a.name} (${a.bytes} B)` })));
+    const lines = await api('GET', `/jobs/${id}/logs?limit=100`);
+    logs.textContent = lines.items.map((l) => l.body.line).join('\n');
+  };
+  let token = '';
+  do {  // the metrics so far, page by page
+    const page = await api('GET', `/jobs/${id}/metrics?limit=100${token ? `&page_token=${token}` : ''}`);
+    for (const item of page.items) (item.body.series === 'eval' ? evaluations : train).push(item.body);
+    token = page.next_page_token || '';
+  } while (token);
+  view.replaceChildren(...present(el('h2', { text: `${job.type === 'train' ? 'Training' : 'Evaluation'} job ${id}` }), head,
+    job.type === 'train' ? el('div', { class: 'row' }, curves, evals) : null, result, artifacts, el('h3', { text: 'Log' }), logs));
+  for (const a of document.querySelectorAll('nav a')) a.classList.toggle('active', a.dataset.view === (job.type === 'train' ? 'training' : 'evaluations'));
+  await draw();
+  let pending = false;
+  cleanup.push(subscribe(`jobs/${id}`, async (m) => {
+    if (m.type === 'metric') (m.body.series === 'eval' ? evaluations : train).push(m.body);
+    if (m.type === 'progress') job.progress = { ...job.progress, ...m };
+    if (m.type === 'state') job.state = m.state;
+    if (pending) return;  // redraw at most once per burst
+    pending = true;
+    setTimeout(act(async () => {
+      pending = false;
+      if (['SUCCEEDED', 'FAILED', 'STOPPED'].includes(job.state) || !job.result) job = await api('GET', `/jobs/${id}`);
+      await draw();
+    }), 200);
+  }));
+}
+
+// ---- router ---------------------------------------------------------------------------
+
+async function render() {
+  for (const stop of cleanup) stop();
+  cleanup = [];
+  const { parts, params } = route();
+  const name = parts[0] || 'missions';
+  for (const a of document.querySelectorAll('nav a')) a.classList.toggle('active', a.dataset.view === (name === 'jobs' ? 'training' : name));
+  try {
+    if (name === 'missions' && parts[1]) await missionView(parts[1], params);
+    else if (name === 'missions') await missionsView();
+    else if (name === 'compare') await compareView(params);
+    else if (name === 'training') await trainingView();
+    else if (name === 'evaluations') await evaluationsView();
+    else if (name === 'jobs' && parts[1]) await jobView(parts[1]);
+    else showError(`no such page: ${location.hash}`);
+  } catch (e) {
+    if (!document.getElementById('error').textContent) showError(e.message);
+  }
+}
+
+window.addEventListener('hashchange', render);
+api('GET', '/version').then((v) => {
+  server = v;
+  document.getElementById('server-version').textContent = `lakewatch ${v.version}`;
+  render();
+}).catch(() => {});

@@ -1,0 +1,98 @@
+// Small canvas charts for the dashboard, written here (no library): line charts with an
+// optional marker at the current x, and box plots (quartiles by linear interpolation,
+// whiskers at the furthest values within 1.5 IQR, as the server's figures draw them).
+
+const PALETTE = ['#1f77b4', '#d62728', '#2ca02c', '#ff7f0e', '#9467bd', '#8c564b', '#e377c2'];
+export const colour = (i) => PALETTE[i % PALETTE.length];
+
+function frame(canvas, title) {
+  const ctx = canvas.getContext('2d');
+  const w = canvas.width, h = canvas.height;
+  ctx.clearRect(0, 0, w, h);
+  ctx.fillStyle = '#fff';
+  ctx.fillRect(0, 0, w, h);
+  ctx.fillStyle = '#1d2330';
+  ctx.font = '12px sans-serif';
+  ctx.fillText(title, 8, 14);
+  return { ctx, left: 48, right: w - 10, top: 22, bottom: h - 22 };
+}
+
+function ticks(ctx, a, lo, hi) {
+  ctx.strokeStyle = '#d8dce3';
+  ctx.fillStyle = '#667';
+  ctx.font = '10px sans-serif';
+  for (let k = 0; k <= 4; ++k) {
+    const v = lo + (hi - lo) * k / 4;
+    const y = a.bottom - (a.bottom - a.top) * k / 4;
+    ctx.beginPath(); ctx.moveTo(a.left, y); ctx.lineTo(a.right, y); ctx.stroke();
+    ctx.fillText(v.toPrecision(3), 2, y + 3);
+  }
+}
+
+// series: [{label, x: [...], y: [...]}]; marker: an x value to draw a vertical line at.
+export function lineChart(canvas, title, series, marker) {
+  const a = frame(canvas, title);
+  const ctx = a.ctx;
+  const xs = series.flatMap((s) => s.x), ys = series.flatMap((s) => s.y).filter(Number.isFinite);
+  if (!xs.length || !ys.length) { ctx.fillStyle = '#667'; ctx.fillText('no data yet', a.left, a.top + 20); return; }
+  let x0 = Math.min(...xs), x1 = Math.max(...xs), y0 = Math.min(...ys), y1 = Math.max(...ys);
+  if (x1 === x0) x1 = x0 + 1;
+  if (y1 === y0) { y0 -= 0.5; y1 += 0.5; }
+  const X = (v) => a.left + (v - x0) / (x1 - x0) * (a.right - a.left);
+  const Y = (v) => a.bottom - (v - y0) / (y1 - y0) * (a.bottom - a.top);
+  ticks(ctx, a, y0, y1);
+  ctx.fillStyle = '#667';
+  ctx.fillText(String(x0), a.left, a.bottom + 14);
+  ctx.fillText(String(x1), a.right - 24, a.bottom + 14);
+  series.forEach((s, i) => {
+    ctx.strokeStyle = colour(i);
+    ctx.lineWidth = 1.5;
+    ctx.beginPath();
+    s.x.forEach((x, k) => { if (Number.isFinite(s.y[k])) (k ? ctx.lineTo : ctx.moveTo).call(ctx, X(x), Y(s.y[k])); });
+    ctx.stroke();
+    ctx.fillStyle = colour(i);
+    ctx.fillRect(a.right - 110, a.top + 4 + 14 * i, 10, 8);
+    ctx.fillStyle = '#1d2330';
+    ctx.fillText(s.label, a.right - 96, a.top + 12 + 14 * i);
+  });
+  if (marker !== undefined && marker !== null) {
+    ctx.strokeStyle = '#1d2330';
+    ctx.setLineDash([3, 3]);
+    ctx.beginPath(); ctx.moveTo(X(marker), a.top); ctx.lineTo(X(marker), a.bottom); ctx.stroke();
+    ctx.setLineDash([]);
+  }
+}
+
+export function boxStats(values) {
+  const v = [...values].sort((p, q) => p - q);
+  const q = (f) => { const i = f * (v.length - 1), lo = Math.floor(i); return v[lo] + (v[Math.min(lo + 1, v.length - 1)] - v[lo]) * (i - lo); };
+  const q1 = q(0.25), median = q(0.5), q3 = q(0.75), iqr = q3 - q1;
+  const low = v.find((x) => x >= q1 - 1.5 * iqr), high = [...v].reverse().find((x) => x <= q3 + 1.5 * iqr);
+  return { q1, median, q3, low, high };
+}
+
+// groups: [{label, values: [...]}]
+export function boxChart(canvas, title, groups) {
+  const a = frame(canvas, title);
+  const ctx = a.ctx;
+  const all = groups.flatMap((g) => g.values);
+  if (!all.length) return;
+  let y0 = Math.min(...all), y1 = Math.max(...all);
+  if (y1 === y0) { y0 -= 0.5; y1 += 0.5; }
+  const Y = (v) => a.bottom - (v - y0) / (y1 - y0) * (a.bottom - a.top);
+  ticks(ctx, a, y0, y1);
+  const slot = (a.right - a.left) / groups.length;
+  groups.forEach((g, i) => {
+    const s = boxStats(g.values), cx = a.left + slot * (i + 0.5), half = slot * 0.25;
+    ctx.fillStyle = colour(i);
+    ctx.fillRect(cx - half, Y(s.q3), 2 * half, Y(s.q1) - Y(s.q3));
+    ctx.strokeStyle = '#1d2330';
+    ctx.beginPath();
+    ctx.moveTo(cx - half, Y(s.median)); ctx.lineTo(cx + half, Y(s.median));
+    ctx.moveTo(cx, Y(s.q3)); ctx.lineTo(cx, Y(s.high));
+    ctx.moveTo(cx, Y(s.q1)); ctx.lineTo(cx, Y(s.low));
+    ctx.stroke();
+    ctx.fillStyle = '#1d2330';
+    ctx.fillText(g.label, cx - half, a.bottom + 14);
+  });
+}
