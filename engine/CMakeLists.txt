@@ -42,6 +42,7 @@ target_link_libraries(lakewatch_planners PUBLIC lakewatch_core)
 add_library(lakewatch_evaluation STATIC
   evaluation/evaluation.cc
   evaluation/evaluation_report.cc
+  evaluation/partial_result.cc
 )
 target_include_directories(lakewatch_evaluation PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(lakewatch_evaluation PUBLIC lakewatch_planners lakewatch_core Threads::Threads)

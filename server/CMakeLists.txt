@@ -27,6 +27,7 @@ add_library(lakewatch_cli STATIC
   cli/environment_flags.cc
   cli/evaluate_command.cc
   cli/figures_command.cc
+  cli/merge_command.cc
   cli/mission_command.cc
   cli/planner_flags.cc
   cli/progress_bar.cc

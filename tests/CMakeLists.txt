@@ -18,6 +18,7 @@ add_executable(lakewatch_tests
   engine/core/rng_test.cc
   engine/core/sensor_test.cc
   engine/evaluation/evaluation_test.cc
+  engine/evaluation/partial_result_test.cc
   engine/planners/lawn_mower_test.cc
   engine/render/chart_test.cc
   engine/render/map_renderer_test.cc

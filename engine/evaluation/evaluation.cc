@@ -158,11 +158,29 @@ GroupSummary Summarize(const std::string& planner, const std::vector<double>& sd
   return g;
 }
 
+nlohmann::json RunIdentity(const EvaluationSpec& spec) {
+  uint64_t h = 0xcbf29ce484222325ULL;  // FNV-1a over the water mask
+  for (uint8_t w : spec.map.water()) h = (h ^ w) * 0x100000001b3ULL;
+  return {{"config", ToJson(spec.config)},
+          {"map",
+           {{"name", spec.map.name()},
+            {"rows", spec.map.rows()},
+            {"cols", spec.map.cols()},
+            {"water_hash", std::to_string(h)}}},
+          {"sd_sets", spec.sd_sets},
+          {"planners", spec.planners},
+          {"episodes", spec.episodes},
+          {"first_episode", spec.first_episode}};
+}
+
 Result<EvaluationResult> RunEvaluation(const EvaluationSpec& spec,
                                        const EvaluationProgress& progress) {
   if (spec.sd_sets.empty()) return Status::Error("evaluate: no fleet (give --sds)");
   if (spec.planners.empty()) return Status::Error("evaluate: no planner");
   if (spec.episodes < 1) return Status::Error("evaluate: --episodes must be at least 1");
+  if (spec.shard_count < 1 || spec.shard_index < 0 || spec.shard_index >= spec.shard_count)
+    return Status::Error("evaluate: shard " + std::to_string(spec.shard_index) + " of " +
+                         std::to_string(spec.shard_count) + " does not exist");
 
   // One scenario per fleet; planners checked up front so that no thread fails later.
   std::vector<Scenario> scenarios;
@@ -201,16 +219,25 @@ Result<EvaluationResult> RunEvaluation(const EvaluationSpec& spec,
     int group, first, count;
   };
   std::vector<Job> jobs, sequential;
+  int unit = 0;  // numbered in (fleet, planner, episode) order; unit u runs in shard u mod N
+  auto mine = [&]() { return unit++ % spec.shard_count == spec.shard_index; };
+  std::vector<char> ran(static_cast<size_t>(total), 0);
   for (int g = 0; g < groups; ++g) {
     const int s = g / static_cast<int>(spec.planners.size());
     const int p = g % static_cast<int>(spec.planners.size());
     if (make(spec.planners[p], scenarios[s].config()).value()->CarriesStateAcrossEpisodes()) {
-      sequential.push_back({g, 0, per_group});
+      if (mine()) sequential.push_back({g, 0, per_group});
     } else {
-      for (int k = 0; k < per_group; ++k) jobs.push_back({g, k, 1});
+      for (int k = 0; k < per_group; ++k)
+        if (mine()) jobs.push_back({g, k, 1});
     }
   }
   jobs.insert(jobs.begin(), sequential.begin(), sequential.end());  // longest first
+  int share = 0;
+  for (const Job& j : jobs) {
+    share += j.count;
+    for (int k = j.first; k < j.first + j.count; ++k) ran[j.group * per_group + k] = 1;
+  }
 
   const auto start = std::chrono::steady_clock::now();
   std::atomic<int> next{0};
@@ -239,7 +266,7 @@ Result<EvaluationResult> RunEvaluation(const EvaluationSpec& spec,
         result.episodes[job.group * per_group + k] = std::move(outcome);
         std::lock_guard<std::mutex> lock(progress_mutex);
         ++done;
-        if (progress) progress(done, total);
+        if (progress) progress(done, share);
       }
     }
   };
@@ -251,6 +278,16 @@ Result<EvaluationResult> RunEvaluation(const EvaluationSpec& spec,
   result.wall_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
+  result.run = RunIdentity(spec);
+  result.shard_index = spec.shard_index;
+  result.shard_count = spec.shard_count;
+  if (spec.shard_count > 1) {  // only this shard's episodes; merge summarizes
+    std::vector<EpisodeOutcome> own;
+    for (size_t i = 0; i < result.episodes.size(); ++i)
+      if (ran[i]) own.push_back(std::move(result.episodes[i]));
+    result.episodes = std::move(own);
+    return result;
+  }
   const int horizon = spec.config.max_steps();
   for (int g = 0; g < groups; ++g) {
     std::vector<const EpisodeOutcome*> members;

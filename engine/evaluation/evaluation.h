@@ -37,6 +37,12 @@ struct EvaluationSpec {
   // Set to true (from any thread) to stop: no new episode starts, the call fails with
   // "evaluate: stopped".
   const std::atomic<bool>* cancel = nullptr;
+  // Sharding: this run does only its share of the work units (a unit is one episode, or
+  // all the episodes of a (fleet, planner) whose planner carries state from one episode
+  // to the next). Units are numbered in (fleet, planner, episode) order and unit u goes
+  // to shard u mod shard_count, so the shards 0..count-1 together are the unsharded run.
+  int shard_index = 0;
+  int shard_count = 1;
 };
 
 // The "evaluation" section of a suite file: {"sds_sets": [[sd, ...], ...], "planners":
@@ -96,7 +102,15 @@ struct EvaluationResult {
   std::vector<EpisodeOutcome> episodes;  // (fleet, planner, episode) order
   int threads = 1;
   double wall_seconds = 0.0;
+  // A shard's result holds only its episodes, and no groups (merge computes them).
+  int shard_index = 0;
+  int shard_count = 1;
+  nlohmann::json run;  // what identifies the whole run (RunIdentity), for merging
 };
+
+// The settings that make two partial results parts of the same run: config, map (name,
+// shape, water cells), fleets, planners, episodes and the first episode.
+nlohmann::json RunIdentity(const EvaluationSpec& spec);
 
 // Called with (episodes done, total) as episodes finish, from worker threads but never
 // two at once.

@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cstdlib>
 #include <iostream>
 #include <sstream>
 
@@ -11,6 +12,7 @@
 #include "cli/progress_bar.h"
 #include "core/atomic_file.h"
 #include "evaluation/evaluation_report.h"
+#include "evaluation/partial_result.h"
 #include "planners/planner_factory.h"
 
 namespace lakewatch {
@@ -27,6 +29,50 @@ std::vector<std::string> SplitCommas(const std::string& text) {
 
 }  // namespace
 
+Result<std::pair<int, int>> ParseShard(const std::string& text) {
+  auto number = [](const char* what, const std::string& v) -> Result<int> {
+    if (v.empty() || v.size() > 7 || v.find_first_not_of("0123456789") != std::string::npos)
+      return Status::Error(std::string("--shard: ") + what + " \"" + v + "\" is not a count");
+    return std::stoi(v);
+  };
+  auto env = [](const char* name) -> std::string {
+    const char* v = std::getenv(name);
+    return v ? v : "";
+  };
+  std::string index, count;
+  if (text == "slurm") {
+    if (env("SLURM_ARRAY_TASK_ID").empty() || env("SLURM_ARRAY_TASK_COUNT").empty())
+      return Status::Error(
+          "--shard slurm: SLURM_ARRAY_TASK_ID and SLURM_ARRAY_TASK_COUNT are not set");
+    Result<int> id = number("SLURM_ARRAY_TASK_ID", env("SLURM_ARRAY_TASK_ID"));
+    Result<int> min =
+        number("SLURM_ARRAY_TASK_MIN",
+               env("SLURM_ARRAY_TASK_MIN").empty() ? "0" : env("SLURM_ARRAY_TASK_MIN"));
+    if (!id.ok()) return id.status();
+    if (!min.ok()) return min.status();
+    index = std::to_string(id.value() - min.value());
+    count = env("SLURM_ARRAY_TASK_COUNT");
+  } else if (text.rfind("indexed/", 0) == 0) {
+    if (env("JOB_COMPLETION_INDEX").empty())
+      return Status::Error("--shard indexed/N: JOB_COMPLETION_INDEX is not set");
+    index = env("JOB_COMPLETION_INDEX");
+    count = text.substr(8);
+  } else {
+    const size_t slash = text.find('/');
+    if (slash == std::string::npos)
+      return Status::Error("--shard: expected I/N, slurm or indexed/N, got \"" + text + "\"");
+    index = text.substr(0, slash);
+    count = text.substr(slash + 1);
+  }
+  Result<int> i = number("index", index), n = number("count", count);
+  if (!i.ok()) return i.status();
+  if (!n.ok()) return n.status();
+  if (n.value() < 1 || i.value() >= n.value())
+    return Status::Error("--shard: shard " + index + " of " + count +
+                         " does not exist (0 <= I < N)");
+  return std::make_pair(i.value(), n.value());
+}
+
 int EvaluateCommand(int argc, const char* const* argv, std::ostream& out, std::ostream& err) {
   FlagSet flags("evaluate",
                 "Runs every planner on every fleet for the same episodes (same ground truths\n"
@@ -41,6 +87,10 @@ int EvaluateCommand(int argc, const char* const* argv, std::ostream& out, std::o
   flags.Add("episodes", "N", "episodes per planner and fleet", "100");
   flags.Add("first-episode", "K", "index of the first episode", "0");
   flags.Add("threads", "T", "worker threads; 0 = every core (results do not depend on it)", "0");
+  flags.Add("shard", "I/N|slurm|indexed/N",
+            "run shard I of N only (0-based); slurm: I, N from the job array; indexed/N: I "
+            "from JOB_COMPLETION_INDEX");
+  flags.Add("partial", "PATH", "with --shard: write this shard's partial result (for merge)");
   flags.Add("json", "PATH", "write the results as JSON (atomically)");
   flags.Add("csv", "PATH", "write per-step metrics of every episode as CSV (atomically)");
   flags.AddSwitch("quiet", "no progress bar");
@@ -90,6 +140,18 @@ int EvaluateCommand(int argc, const char* const* argv, std::ostream& out, std::o
   if (!threads.ok()) return fail(threads.message());
   spec.threads = static_cast<int>(threads.value());
 
+  if (flags.Has("shard")) {
+    Result<std::pair<int, int>> shard = ParseShard(flags.Get("shard"));
+    if (!shard.ok()) return fail(shard.message());
+    spec.shard_index = shard.value().first;
+    spec.shard_count = shard.value().second;
+    if (!flags.Has("partial")) return fail("evaluate: --shard needs --partial PATH");
+    if (flags.Has("json") || flags.Has("csv"))
+      return fail("evaluate: a shard writes --partial; lakewatch merge writes --json and --csv");
+  } else if (flags.Has("partial")) {
+    return fail("evaluate: --partial is for a shard (give --shard)");
+  }
+
   const bool terminal = &err == &std::cerr && ::isatty(STDERR_FILENO) != 0;
   const bool needs_ddqn =
       std::find(spec.planners.begin(), spec.planners.end(), "ddqn") != spec.planners.end();
@@ -102,6 +164,14 @@ int EvaluateCommand(int argc, const char* const* argv, std::ostream& out, std::o
   bar.Finish();
   if (!result.ok()) return fail(result.message());
   const EvaluationResult& r = result.value();
+  if (spec.shard_count > 1 || flags.Has("shard")) {
+    st = WriteFileAtomically(flags.Get("partial"), PartialToJson(r).dump() + "\n");
+    if (!st.ok()) return fail(st.message());
+    out << "evaluate: shard " << spec.shard_index << " of " << spec.shard_count << ", "
+        << r.episodes.size() << " episodes, " << r.wall_seconds << " s; wrote "
+        << flags.Get("partial") << "\n";
+    return 0;
+  }
 
   out << "evaluate: map " << spec.map.name() << " (" << spec.map.rows() << "x" << spec.map.cols()
       << ", " << spec.map.water_cells().size() << " water cells), seed " << spec.config.seed

@@ -31,8 +31,12 @@ Status FlagSet::Parse(int argc, const char* const* argv, int first) {
       help_ = true;
       continue;
     }
-    if (arg.rfind("--", 0) != 0)
-      return Status::Error(command_ + ": unexpected argument \"" + arg + "\" (see --help)");
+    if (arg.rfind("--", 0) != 0) {
+      if (!positional_allowed_)
+        return Status::Error(command_ + ": unexpected argument \"" + arg + "\" (see --help)");
+      positional_.push_back(arg);
+      continue;
+    }
     std::string name = arg.substr(2), value;
     bool has_value = false;
     if (const size_t eq = name.find('='); eq != std::string::npos) {

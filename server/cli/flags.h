@@ -27,6 +27,9 @@ class FlagSet {
   Status Parse(int argc, const char* const* argv, int first);
 
   bool help_requested() const { return help_; }
+  // Lets arguments that are not flags through (e.g. lakewatch merge PART...), in order.
+  void AllowPositional() { positional_allowed_ = true; }
+  const std::vector<std::string>& Positional() const { return positional_; }
   std::string Usage() const;
 
   bool Has(const std::string& name) const { return given_.count(name) > 0; }
@@ -49,6 +52,8 @@ class FlagSet {
   };
   std::string command_, summary_;
   std::vector<std::string> order_;
+  bool positional_allowed_ = false;
+  std::vector<std::string> positional_;
   std::map<std::string, Spec> specs_;
   std::map<std::string, std::string> given_;
   std::map<std::string, std::vector<std::string>> repeated_;

@@ -5,6 +5,7 @@
 
 #include "cli/evaluate_command.h"
 #include "cli/figures_command.h"
+#include "cli/merge_command.h"
 #include "cli/mission_command.h"
 #include "cli/render_command.h"
 #include "cli/serve_command.h"
@@ -20,6 +21,7 @@ constexpr const char* kUsage =
     "commands:\n"
     "  mission   run one episode and print its per-step metrics\n"
     "  evaluate  compare planners over many episodes (the paper's Table 4)\n"
+    "  merge     merge a sharded evaluation's partial results\n"
     "  train     train the Double DQN (resumable)\n"
     "  render    draw a layer of a recorded episode as a PNG\n"
     "  figures   draw an evaluation's charts (metric curves, box plots) as PNGs\n"
@@ -41,6 +43,7 @@ int main(int argc, char** argv) {
   if (command == "evaluate") return lakewatch::EvaluateCommand(argc, argv, std::cout, std::cerr);
   if (command == "train") return lakewatch::TrainCommand(argc, argv, std::cout, std::cerr);
   if (command == "render") return lakewatch::RenderCommand(argc, argv, std::cout, std::cerr);
+  if (command == "merge") return lakewatch::MergeCommand(argc, argv, std::cout, std::cerr);
   if (command == "serve") return lakewatch::ServeCommand(argc, argv, std::cout, std::cerr);
   if (command == "figures") return lakewatch::FiguresCommand(argc, argv, std::cout, std::cerr);
   if (command == "version" || command == "--version") {

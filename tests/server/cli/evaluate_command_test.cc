@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -78,6 +79,26 @@ TEST(EvaluateCommand, BadInputNamesWhatWasWrong) {
     EXPECT_NE(r.err.find(c.needle), std::string::npos) << r.err;
   }
   std::filesystem::remove(suite);
+}
+
+TEST(EvaluateCommand, ShardFromFlagSlurmAndIndexedJobs) {
+  EXPECT_EQ(ParseShard("2/5").value(), std::make_pair(2, 5));
+  EXPECT_FALSE(ParseShard("5/5").ok());
+  EXPECT_FALSE(ParseShard("a/5").ok());
+  EXPECT_FALSE(ParseShard("3").ok());
+  ::setenv("SLURM_ARRAY_TASK_ID", "3", 1);  // a job array --array=1-4: ids 1..4
+  ::setenv("SLURM_ARRAY_TASK_MIN", "1", 1);
+  ::setenv("SLURM_ARRAY_TASK_COUNT", "4", 1);
+  EXPECT_EQ(ParseShard("slurm").value(), std::make_pair(2, 4));
+  ::unsetenv("SLURM_ARRAY_TASK_COUNT");
+  EXPECT_NE(ParseShard("slurm").message().find("SLURM_ARRAY_TASK_COUNT"), std::string::npos);
+  ::unsetenv("SLURM_ARRAY_TASK_ID");
+  ::unsetenv("SLURM_ARRAY_TASK_MIN");
+  ::setenv("JOB_COMPLETION_INDEX", "6", 1);
+  EXPECT_EQ(ParseShard("indexed/7").value(), std::make_pair(6, 7));
+  EXPECT_FALSE(ParseShard("indexed/6").ok());
+  ::unsetenv("JOB_COMPLETION_INDEX");
+  EXPECT_NE(ParseShard("indexed/7").message().find("JOB_COMPLETION_INDEX"), std::string::npos);
 }
 
 }  // namespace

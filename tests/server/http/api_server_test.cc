@@ -347,6 +347,10 @@ TEST(ApiServer, EvaluationJobRunsAndItsArtifactsDownload) {
   const json done = s.WaitFor("/api/v1/jobs/" + id,
                               [](const json& j) { return j.value("state", "") == "SUCCEEDED"; });
   EXPECT_EQ(done["progress"]["done"], 6);
+  const json listed = s.Get("/api/v1/jobs").body["items"];
+  ASSERT_EQ(listed.size(), 1u);
+  EXPECT_EQ(listed[0]["id"], id);
+  EXPECT_EQ(listed[0]["state"], "SUCCEEDED");
   ASSERT_EQ(done["result"]["groups"].size(), 2u);
   EXPECT_EQ(done["result"]["groups"][0]["planner"], "ddqn");
   EXPECT_GT(done["result"]["groups"][0]["metrics"]["rmse_100"]["mean"].get<double>(), 0.0);

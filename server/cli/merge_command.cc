@@ -1,0 +1,56 @@
+#include "cli/merge_command.h"
+
+#include "cli/flags.h"
+#include "core/atomic_file.h"
+#include "core/json_file.h"
+#include "evaluation/evaluation_report.h"
+#include "evaluation/partial_result.h"
+
+namespace lakewatch {
+
+int MergeCommand(int argc, const char* const* argv, std::ostream& out, std::ostream& err) {
+  FlagSet flags("merge",
+                "Merges the partial results of a sharded evaluation (lakewatch evaluate --shard\n"
+                "I/N --partial PART) into the tables, JSON and CSV the unsharded run makes; every\n"
+                "mean and CI95 is recomputed from the per-episode values. Parts of another run,\n"
+                "a missing shard and a duplicated shard are refused by name.\n"
+                "usage: lakewatch merge PART... [--json OUT] [--csv OUT]");
+  flags.Add("json", "PATH", "write the merged results as JSON (atomically)");
+  flags.Add("csv", "PATH", "write per-step metrics of every episode as CSV (atomically)");
+  flags.AllowPositional();
+  Status st = flags.Parse(argc, argv, 2);
+  auto fail = [&](const std::string& message) {
+    err << "lakewatch: " << message << "\n";
+    return 2;
+  };
+  if (!st.ok()) return fail(st.message());
+  if (flags.help_requested()) {
+    out << flags.Usage();
+    return 0;
+  }
+  std::vector<NamedPartial> parts;
+  for (const std::string& path : flags.Positional()) {
+    Result<nlohmann::json> j = ReadJsonFile(path, "partial result");
+    if (!j.ok()) return fail(j.message());
+    parts.push_back({path, j.take()});
+  }
+  if (parts.empty()) return fail("merge: give the partial results to merge (PART...)");
+  Result<EvaluationResult> merged = MergePartials(parts);
+  if (!merged.ok()) return fail(merged.message());
+  out << "merge: " << parts.size() << " shards, " << merged.value().episodes.size()
+      << " episodes\n\n"
+      << MarkdownTables(merged.value());
+  if (flags.Has("json")) {
+    st = WriteFileAtomically(flags.Get("json"), ToJson(merged.value()).dump(1) + "\n");
+    if (!st.ok()) return fail(st.message());
+    out << "\nwrote " << flags.Get("json") << "\n";
+  }
+  if (flags.Has("csv")) {
+    st = WriteFileAtomically(flags.Get("csv"), PerStepCsv(merged.value()));
+    if (!st.ok()) return fail(st.message());
+    out << "wrote " << flags.Get("csv") << "\n";
+  }
+  return 0;
+}
+
+}  // namespace lakewatch
