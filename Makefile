@@ -3,7 +3,7 @@ BUILD_DIR ?= build
 JOBS ?= $(shell nproc)
 CMAKE_FLAGS ?=
 
-.PHONY: setup configure build test run bench bench-http format sanitize clean
+.PHONY: setup configure build test test-cluster run bench bench-http format sanitize clean
 
 setup:
 	scripts/setup
@@ -17,6 +17,11 @@ build: configure
 # Setup, build, then every test (ctest runs each GoogleTest case on its own).
 test: setup build
 	cd $(BUILD_DIR) && ctest --output-on-failure -j $(JOBS)
+
+# A real single-node Slurm runs a sharded evaluation as a job array; the merge must equal
+# the unsharded run. Not in `test`: it starts munged, slurmctld and slurmd as root.
+test-cluster: setup build
+	scripts/cluster/test-cluster $(BUILD_DIR)
 
 # The main job on built-in defaults: the dashboard server (built-in maps, the bundled
 # policy) on http://127.0.0.1:8080/, data in lakewatch-data/. Ctrl-C stops it.
