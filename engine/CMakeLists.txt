@@ -52,7 +52,9 @@ find_package(Torch REQUIRED)
 add_library(lakewatch_rl STATIC
   rl/ddqn_learner.cc
   rl/ddqn_planner.cc
+  rl/actor_message.cc
   rl/ddqn_trainer.cc
+  rl/distributed_training.cc
   rl/policy_library.cc
   rl/q_network.cc
   rl/training_run.cc
@@ -63,7 +65,8 @@ target_include_directories(lakewatch_rl PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_include_directories(lakewatch_rl SYSTEM PRIVATE ${TORCH_INCLUDE_DIRS})
 target_link_libraries(lakewatch_rl PUBLIC lakewatch_planners lakewatch_core PRIVATE ${TORCH_LIBRARIES})
 target_compile_definitions(lakewatch_rl PRIVATE
-  LAKEWATCH_DEFAULT_POLICIES_DIR="${LAKEWATCH_POLICIES_DIR}")
+  LAKEWATCH_DEFAULT_POLICIES_DIR="${LAKEWATCH_POLICIES_DIR}"
+  USE_C10D_GLOO)  # ProcessGroupGloo is declared only with it (Debian's libtorch has Gloo)
 
 # Off-screen rendering: the only library that includes GL (OSMesa, llvmpipe).
 find_package(PkgConfig REQUIRED)

@@ -25,6 +25,7 @@ add_executable(lakewatch_tests
   engine/rl/bundled_policy_test.cc
   engine/rl/ddqn_learner_test.cc
   engine/rl/ddqn_trainer_test.cc
+  engine/rl/distributed_training_test.cc
   engine/rl/replay_buffer_test.cc
   engine/planners/pso_test.cc
   engine/planners/random_walker_test.cc

@@ -274,6 +274,42 @@ Result<std::unique_ptr<DdqnLearner>> DdqnLearner::FromPolicyFile(const std::stri
   return learner;
 }
 
+std::vector<float> DdqnLearner::FlatParameters() const {
+  std::vector<float> flat;
+  flat.reserve(static_cast<size_t>(parameter_count()));
+  for (const torch::Tensor& p : impl_->online->parameters()) {
+    const torch::Tensor c = p.detach().contiguous();
+    flat.insert(flat.end(), c.data_ptr<float>(), c.data_ptr<float>() + c.numel());
+  }
+  return flat;
+}
+
+void DdqnLearner::SetFlatParameters(const std::vector<float>& flat) {
+  LW_CHECK(static_cast<int64_t>(flat.size()) == parameter_count());
+  torch::NoGradGuard no_grad;
+  size_t at = 0;
+  auto online = impl_->online->parameters();
+  auto target = impl_->target->parameters();
+  for (size_t i = 0; i < online.size(); ++i) {
+    const int64_t n = online[i].numel();
+    const torch::Tensor v =
+        torch::from_blob(const_cast<float*>(flat.data() + at), online[i].sizes(), torch::kFloat32);
+    online[i].copy_(v);
+    target[i].copy_(v);
+    at += static_cast<size_t>(n);
+  }
+}
+
+std::vector<double> DdqnLearner::TdErrors(const std::vector<Transition>& batch) {
+  const std::vector<double> y = Targets(batch);
+  std::vector<const CompactObservation*> obs;
+  for (const Transition& t : batch) obs.push_back(&t.observation);
+  const std::vector<QValues> q = Q(obs);
+  std::vector<double> td(batch.size());
+  for (size_t i = 0; i < batch.size(); ++i) td[i] = y[i] - q[i][batch[i].action];
+  return td;
+}
+
 int64_t DdqnLearner::parameter_count() const {
   int64_t n = 0;
   for (const torch::Tensor& p : impl_->online->parameters()) n += p.numel();

@@ -71,6 +71,13 @@ class DdqnLearner {
 
   int64_t parameter_count() const;
 
+  // The online network's parameters as one flat vector (for sending to actors), and
+  // the reverse: both the online and the target network take them.
+  std::vector<float> FlatParameters() const;
+  void SetFlatParameters(const std::vector<float>& flat);
+  // y - Q(o, a) of each transition, changing nothing (an actor's initial priorities).
+  std::vector<double> TdErrors(const std::vector<Transition>& batch);
+
   // A learner for a saved policy: its architecture is read from the file, the map's
   // size must match. The message names the file and what did not match.
   static Result<std::unique_ptr<DdqnLearner>> FromPolicyFile(const std::string& path,

@@ -217,7 +217,16 @@ Result<std::unique_ptr<DdqnTrainer>> DdqnTrainer::Create(const TrainingConfig& c
   return t;
 }
 
+void DdqnTrainer::BecomeActor(std::function<void(Transition)> sink, double fixed_epsilon,
+                              uint64_t seed_offset) {
+  sink_ = std::move(sink);
+  fixed_epsilon_ = fixed_epsilon;
+  seed_offset_ = seed_offset;
+  rng_ = Rng::ForStream(config_.environment.seed, seed_offset, Stream::kExploration);
+}
+
 double DdqnTrainer::epsilon() const {
+  if (fixed_epsilon_ >= 0.0) return fixed_epsilon_;
   const double p = static_cast<double>(episode_) / config_.episodes;
   const double e = config_.epsilon_start -
                    (config_.epsilon_start - config_.epsilon_end) * p / config_.epsilon_fraction;
@@ -233,10 +242,11 @@ double DdqnTrainer::beta() const {
 
 EpisodeLog DdqnTrainer::RunEpisode() {
   LW_CHECK(!done());
+  const uint64_t index = seed_offset_ + static_cast<uint64_t>(episode_);
   if (!episode_state_) {
-    episode_state_ = std::make_unique<Episode>(scenario_, static_cast<uint64_t>(episode_));
+    episode_state_ = std::make_unique<Episode>(scenario_, index);
   } else {
-    episode_state_->Reset(static_cast<uint64_t>(episode_));
+    episode_state_->Reset(index);
   }
   Episode& e = *episode_state_;
   EpisodeLog log;
@@ -279,13 +289,17 @@ EpisodeLog DdqnTrainer::RunEpisode() {
       t.action = actions[i];
       t.reward = static_cast<float>(e.agents()[i].last_reward);
       t.done = !e.agents()[i].active;  // the agent's own done flag
-      buffer_->Add(t);
+      if (sink_) {
+        sink_(std::move(t));
+      } else {
+        buffer_->Add(t);
+      }
       reward += e.agents()[i].last_reward;
     }
     log.episode_return += reward / n;
     ++log.length;
     ++fleet_steps_;
-    if (fleet_steps_ % config_.train_every == 0 && episode_ >= config_.learning_starts &&
+    if (!sink_ && fleet_steps_ % config_.train_every == 0 && episode_ >= config_.learning_starts &&
         buffer_->size() >= config_.batch_size) {
       const SampledBatch s = buffer_->Sample(config_.batch_size, log.beta, rng_);
       std::vector<Transition> batch;

@@ -13,6 +13,7 @@
 // exactly as if never stopped.
 #pragma once
 
+#include <functional>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -87,6 +88,12 @@ class DdqnTrainer {
   double epsilon() const;
   double beta() const;
 
+  // As an Ape-X actor (distributed_training.h): transitions go to `sink` instead of the
+  // replay buffer, no gradient step is taken, and epsilon is fixed. The episode seeds
+  // come from `seed_offset` + the episode count, so that actors play different episodes.
+  void BecomeActor(std::function<void(Transition)> sink, double fixed_epsilon,
+                   uint64_t seed_offset);
+
  private:
   DdqnTrainer(const TrainingConfig& config, Scenario scenario);
   TrainingConfig config_;
@@ -98,6 +105,9 @@ class DdqnTrainer {
   int episode_ = 0;
   int64_t fleet_steps_ = 0;
   double started_ = 0.0;
+  std::function<void(Transition)> sink_;  // set: an actor
+  double fixed_epsilon_ = -1.0;
+  uint64_t seed_offset_ = 0;
 };
 
 }  // namespace lakewatch

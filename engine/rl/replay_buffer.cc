@@ -151,6 +151,12 @@ void ReplayBuffer::Add(const Transition& t) {
   size_ = std::min(size_ + 1, config_.capacity);
 }
 
+void ReplayBuffer::Add(const Transition& t, double td_error) {
+  const int slot = next_;
+  Add(t);
+  UpdatePriorities({slot}, {td_error});
+}
+
 Transition ReplayBuffer::at(int i) const {
   Transition t;
   t.observation = Load(i, 0);

@@ -82,6 +82,8 @@ class ReplayBuffer {
 
   // Observations must have `water_cells` values and at most `max_agents` agents.
   void Add(const Transition& t);
+  // With an initial priority from a TD error an actor computed (Ape-X), not max_p.
+  void Add(const Transition& t, double td_error);
   int size() const { return size_; }
   int capacity() const { return config_.capacity; }
   Transition at(int i) const;

@@ -1,5 +1,9 @@
 #include "cli/train_command.h"
 
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <cstdio>
@@ -13,11 +17,115 @@
 #include "core/atomic_file.h"
 #include "core/json_file.h"
 #include "core/map_library.h"
+#include "rl/distributed_training.h"
 #include "rl/training_run.h"
 
 namespace lakewatch {
 
 namespace fs = std::filesystem;
+
+namespace {
+
+// A free TCP port on loopback for the learner's rendezvous.
+int FreePort() {
+  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  socklen_t len = sizeof addr;
+  ::bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr);
+  ::getsockname(fd, reinterpret_cast<sockaddr*>(&addr), &len);
+  const int port = ntohs(addr.sin_port);
+  ::close(fd);
+  return port;
+}
+
+int Distributed(const FlagSet& flags, const TrainingConfig& config, GridMap map, std::ostream& out,
+                std::ostream& err, const char* self) {
+  auto fail = [&](const std::string& message) {
+    err << "lakewatch: " << message << "\n";
+    return 2;
+  };
+  DistributedOptions o;
+  std::vector<pid_t> children;
+  if (flags.Has("actors")) {
+    if (flags.Has("role") || flags.Has("rank") || flags.Has("world-size"))
+      return fail("train: --actors K starts the learner and its actors itself; no --role/--rank");
+    Result<int64_t> k = flags.GetInt("actors", 1, 256);
+    if (!k.ok()) return fail(k.message());
+    o.world_size = static_cast<int>(k.value()) + 1;
+    o.port = FreePort();
+    const std::string rendezvous = "127.0.0.1:" + std::to_string(o.port);
+    const std::string world = std::to_string(o.world_size);
+    for (int r = 1; r < o.world_size; ++r) {
+      std::vector<std::string> args = {self,           "train",          "--role",       "actor",
+                                       "--rendezvous", rendezvous,       "--world-size", world,
+                                       "--rank",       std::to_string(r)};
+      for (const char* name : {"config", "map", "map-file", "episodes"})
+        if (flags.Has(name)) args.insert(args.end(), {std::string("--") + name, flags.Get(name)});
+      const pid_t pid = ::fork();
+      if (pid == 0) {
+        std::vector<char*> argv;
+        for (std::string& a : args) argv.push_back(a.data());
+        argv.push_back(nullptr);
+        ::execv("/proc/self/exe", argv.data());
+        ::_exit(127);
+      }
+      children.push_back(pid);
+    }
+    out << "train: learner on " << rendezvous << ", " << k.value() << " local actor process(es)\n";
+  } else {
+    if (!flags.Has("rendezvous") || !flags.Has("world-size") || !flags.Has("rank"))
+      return fail("train: --role needs --rendezvous HOST:PORT, --world-size W and --rank R");
+    Status st = ParseRendezvous(flags.Get("rendezvous"), o);
+    if (!st.ok()) return fail(st.message());
+    Result<int64_t> w = flags.GetInt("world-size", 2, 1024);
+    if (!w.ok()) return fail(w.message());
+    Result<int64_t> r = flags.GetInt("rank", 0, w.value() - 1);
+    if (!r.ok()) return fail(r.message());
+    o.world_size = static_cast<int>(w.value());
+    o.rank = static_cast<int>(r.value());
+    const std::string role = flags.Get("role");
+    if (role != "learner" && role != "actor") return fail("train: --role: learner or actor");
+    if ((role == "learner") != (o.rank == 0))
+      return fail("train: the learner is rank 0 and every actor has a rank from 1");
+    if (role == "actor") {
+      // An actor plays until the learner stops it: its own budget is unbounded.
+      TrainingConfig actor = config;
+      actor.episodes = 1 << 30;
+      Result<ActorReport> a = RunActor(actor, std::move(map), o);
+      if (!a.ok()) return fail(a.message());
+      out << "train: actor " << o.rank << ": " << a.value().episodes << " episodes, "
+          << a.value().weights_received << " weight updates received\n";
+      return 0;
+    }
+  }
+  LearnerHooks hooks;
+  hooks.on_actor_lost = [&](int rank, const std::string& why) {
+    err << "lakewatch: train: actor " << rank << " lost (" << why << "); going on with the rest\n";
+  };
+  const bool terminal = &err == &std::cerr && ::isatty(STDERR_FILENO) != 0;
+  ProgressBar bar(err, terminal, "train", "episodes", !flags.Switch("quiet"));
+  int received = 0;
+  hooks.on_episode = [&](const ActorEpisode&) { bar.Update(++received, config.episodes); };
+  Result<LearnerReport> report = RunLearner(config, std::move(map), flags.Get("out"), o, hooks);
+  bar.Finish();
+  for (pid_t pid : children) ::waitpid(pid, nullptr, 0);
+  if (!report.ok()) return fail(report.message());
+  const LearnerReport& r = report.value();
+  out << "train: learner: " << r.episodes << " episodes (";
+  for (const auto& [rank, n] : r.episodes_by_actor) out << "actor " << rank << ": " << n << " ";
+  out << "), " << r.transitions << " transitions, " << r.updates << " updates, " << r.weights_sent
+      << " weight broadcasts";
+  if (!r.lost_actors.empty()) {
+    out << ", lost actors:";
+    for (int a : r.lost_actors) out << " " << a;
+  }
+  out << "; policy " << flags.Get("out") << "/policy.pt\n";
+  return 0;
+}
+
+}  // namespace
 
 int TrainCommand(int argc, const char* const* argv, std::ostream& out, std::ostream& err) {
   FlagSet flags("train",
@@ -33,6 +141,11 @@ int TrainCommand(int argc, const char* const* argv, std::ostream& out, std::ostr
   flags.Add("map", "NAME", "built-in map; default: the config's environment.map");
   flags.Add("map-file", "PATH", "map file instead of a built-in map");
   flags.AddSwitch("resume", "continue from --out's last checkpoint");
+  flags.Add("role", "learner|actor", "distributed (Ape-X) training: this process's role");
+  flags.Add("rendezvous", "HOST:PORT", "distributed: the learner's address (its TCPStore)");
+  flags.Add("world-size", "W", "distributed: the learner and its actors");
+  flags.Add("rank", "R", "distributed: 0 for the learner, 1..W-1 for actors");
+  flags.Add("actors", "K", "distributed on this machine: a learner here and K actor processes");
   flags.AddSwitch("quiet", "no progress bar");
   Status st = flags.Parse(argc, argv, 2);
   auto fail = [&](const std::string& message) {
@@ -44,7 +157,8 @@ int TrainCommand(int argc, const char* const* argv, std::ostream& out, std::ostr
     out << flags.Usage();
     return 0;
   }
-  if (!flags.Has("out")) return fail("train: --out DIR is required");
+  if (!flags.Has("out") && flags.Get("role") != "actor")
+    return fail("train: --out DIR is required");
   TrainingConfig config;
   config.environment.fleet.random_sds = true;  // training draws SDs per episode (spec §3)
   if (flags.Has("config")) {
@@ -64,6 +178,9 @@ int TrainCommand(int argc, const char* const* argv, std::ostream& out, std::ostr
                                               : LoadBuiltinMap(config.environment.map);
   if (!map.ok()) return fail(map.message());
   config.environment.map = map.value().name();
+
+  if (flags.Has("role") || flags.Has("actors"))
+    return Distributed(flags, config, map.take(), out, err, argv[0]);
 
   const std::string dir = flags.Get("out");
   const bool terminal = &err == &std::cerr && ::isatty(STDERR_FILENO) != 0;

@@ -1,0 +1,325 @@
+// Torch's distributed layer lives here only (with ddqn_learner.cc, the torch units).
+#include "rl/distributed_training.h"
+
+#include <torch/torch.h>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <condition_variable>
+#include <cstdio>
+#include <deque>
+#include <filesystem>
+#include <fstream>
+#include <mutex>
+#include <thread>
+#include <torch/csrc/distributed/c10d/ProcessGroupGloo.hpp>
+#include <torch/csrc/distributed/c10d/TCPStore.hpp>
+
+#include "core/atomic_file.h"
+#include "rl/ddqn_learner.h"
+
+namespace lakewatch {
+
+namespace {
+
+constexpr int kTagSize = 1, kTagPayload = 2, kTagWeights = 3;
+
+using Clock = std::chrono::steady_clock;
+
+c10::intrusive_ptr<c10d::ProcessGroupGloo> Connect(const DistributedOptions& o) {
+  const auto timeout = std::chrono::milliseconds(static_cast<int64_t>(o.timeout_s * 1000));
+  c10d::TCPStoreOptions store_options;
+  store_options.port = static_cast<uint16_t>(o.port);
+  store_options.isServer = o.rank == 0;
+  store_options.numWorkers = o.world_size;
+  store_options.timeout = timeout;
+  auto store = c10::make_intrusive<c10d::TCPStore>(o.host, store_options);
+  auto options = c10d::ProcessGroupGloo::Options::create(timeout);
+  options->devices.push_back(c10d::ProcessGroupGloo::createDeviceForHostname(o.host));
+  return c10::make_intrusive<c10d::ProcessGroupGloo>(store, o.rank, o.world_size, options);
+}
+
+void Send(c10d::ProcessGroupGloo& pg, at::Tensor t, int to, int tag) {
+  std::vector<at::Tensor> v = {std::move(t)};
+  pg.send(v, to, tag)->wait();
+}
+
+at::Tensor Receive(c10d::ProcessGroupGloo& pg, at::Tensor into, int from, int tag) {
+  std::vector<at::Tensor> v = {std::move(into)};
+  pg.recv(v, from, tag)->wait();
+  return v[0];
+}
+
+// The weights message: [version, parameters...]; version -1 means "stop".
+at::Tensor WeightsMessage(float version, const std::vector<float>& flat) {
+  at::Tensor t = torch::empty({static_cast<int64_t>(flat.size()) + 1}, torch::kFloat32);
+  float* p = t.data_ptr<float>();
+  p[0] = version;
+  std::copy(flat.begin(), flat.end(), p + 1);
+  return t;
+}
+
+std::string Short(const std::exception& e) {
+  std::string s = e.what();
+  const size_t nl = s.find('\n');
+  return nl == std::string::npos ? s : s.substr(0, nl);
+}
+
+}  // namespace
+
+Status ParseRendezvous(const std::string& text, DistributedOptions& options) {
+  const size_t colon = text.rfind(':');
+  if (colon == std::string::npos || colon == 0 || colon + 1 >= text.size() ||
+      text.find_first_not_of("0123456789", colon + 1) != std::string::npos)
+    return Status::Error("--rendezvous: expected HOST:PORT, got \"" + text + "\"");
+  const int port = std::stoi(text.substr(colon + 1));
+  if (port < 1 || port > 65535) return Status::Error("--rendezvous: port out of range");
+  options.host = text.substr(0, colon);
+  options.port = port;
+  return Status::Ok();
+}
+
+double ApeXEpsilon(int actor, int actors) {
+  if (actors <= 1) return 0.4;
+  return std::pow(0.4, 1.0 + 7.0 * actor / (actors - 1));
+}
+
+Result<LearnerReport> RunLearner(const TrainingConfig& config, GridMap map, const std::string& dir,
+                                 const DistributedOptions& options, const LearnerHooks& hooks) {
+  if (options.world_size < 2) return Status::Error("learner: --world-size must be at least 2");
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) return Status::Error(dir + ": cannot create: " + ec.message());
+  ConfigureTorchForCpu();
+  const int water = static_cast<int>(map.water_cells().size());
+  Result<std::unique_ptr<DdqnTrainer>> made = DdqnTrainer::Create(config, std::move(map));
+  if (!made.ok()) return made.status();
+  DdqnTrainer& trainer = *made.value();
+  DdqnLearner& learner = trainer.learner();
+  ReplayBuffer buffer(config.replay, water, config.environment.num_agents());
+  c10::intrusive_ptr<c10d::ProcessGroupGloo> pg;
+  try {
+    pg = Connect(options);
+  } catch (const std::exception& e) {
+    return Status::Error("learner: rendezvous on " + options.host + ":" +
+                         std::to_string(options.port) + " failed: " + Short(e));
+  }
+  std::ofstream log(dir + "/log.csv", std::ios::trunc);
+  log << "received,actor,actor_episode,return,length,weights_version,buffer,updates\n";
+  LearnerReport report;
+  std::mutex mutex;
+  std::deque<ActorEpisode> inbox;
+  std::vector<char> alive(options.world_size, 1);
+  alive[0] = 0;
+  int live = options.world_size - 1;
+  std::vector<std::thread> receivers;
+
+  auto lose = [&](int rank, const std::string& why) {
+    std::lock_guard<std::mutex> lock(mutex);
+    if (!alive[rank]) return;
+    alive[rank] = 0;
+    --live;
+    report.lost_actors.push_back(rank);
+    if (hooks.on_actor_lost) hooks.on_actor_lost(rank, why);
+  };
+  auto broadcast = [&](float version) {
+    const std::vector<float> flat = learner.FlatParameters();
+    for (int r = 1; r < options.world_size; ++r) {
+      {
+        std::lock_guard<std::mutex> lock(mutex);
+        if (!alive[r]) continue;
+      }
+      try {
+        Send(*pg, WeightsMessage(version, flat), r, kTagWeights);
+      } catch (const std::exception& e) {
+        lose(r, "sending weights failed: " + Short(e));
+      }
+    }
+  };
+  broadcast(0.0f);  // everyone starts from the learner's initial network
+  // One receiving thread per actor: a dead actor ends only its own thread.
+  for (int r = 1; r < options.world_size; ++r)
+    receivers.emplace_back([&, r] {
+      try {
+        while (true) {
+          at::Tensor size = Receive(*pg, torch::zeros({1}, torch::kInt64), r, kTagSize);
+          const int64_t n = size.data_ptr<int64_t>()[0];
+          if (n < 0) break;  // the actor was told to stop and has stopped
+          at::Tensor bytes = Receive(*pg, torch::empty({n}, torch::kUInt8), r, kTagPayload);
+          std::string blob(reinterpret_cast<const char*>(bytes.data_ptr<uint8_t>()),
+                           static_cast<size_t>(n));
+          Result<ActorEpisode> e = DecodeActorEpisode(blob);
+          if (!e.ok()) throw std::runtime_error(e.message());
+          std::lock_guard<std::mutex> lock(mutex);
+          inbox.push_back(e.take());
+        }
+        std::lock_guard<std::mutex> lock(mutex);
+        if (alive[r]) alive[r] = 0, --live;
+      } catch (const std::exception& e) {
+        lose(r, Short(e));
+      }
+    });
+
+  // The learner's checkpoint, as single-process training writes it: network, target and
+  // optimizer, and the replay buffer, each atomically.
+  auto checkpoint = [&]() -> Status {
+    std::error_code mkdir;
+    std::filesystem::create_directories(dir + "/checkpoint", mkdir);
+    if (mkdir) return Status::Error(dir + "/checkpoint: cannot create: " + mkdir.message());
+    Status st = learner.Save(dir + "/checkpoint/policy.pt");
+    if (st.ok()) st = WriteFileAtomically(dir + "/checkpoint/replay.bin", buffer.Serialize());
+    return st;
+  };
+  Status failure = Status::Ok();
+  Rng rng = Rng::ForStream(config.environment.seed, 0, Stream::kExploration, 7);
+  double loss_sum = 0.0;
+  int version = 0;
+  while (true) {
+    std::deque<ActorEpisode> arrived;
+    int alive_now;
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      arrived.swap(inbox);
+      alive_now = live;
+    }
+    for (ActorEpisode& e : arrived) {
+      if (report.episodes >= config.episodes) break;
+      for (size_t i = 0; i < e.transitions.size(); ++i)
+        buffer.Add(e.transitions[i], e.td_errors[i]);
+      report.transitions += static_cast<int64_t>(e.transitions.size());
+      ++report.episodes;
+      ++report.episodes_by_actor[e.actor];
+      report.latest_weights_version_by_actor[e.actor] = e.weights_version;
+      log << report.episodes << "," << e.actor << "," << e.episode << "," << e.episode_return << ","
+          << e.length << "," << e.weights_version << "," << buffer.size() << "," << report.updates
+          << "\n"
+          << std::flush;
+      if (hooks.on_episode) hooks.on_episode(e);
+      if (config.checkpoint_every > 0 && report.episodes % config.checkpoint_every == 0 &&
+          failure.ok())
+        failure = checkpoint();
+    }
+    if (!failure.ok() || report.episodes >= config.episodes || (alive_now == 0 && arrived.empty()))
+      break;
+    // One gradient step per train_every fleet steps' worth of transitions (4 agents a step).
+    const int64_t allowed = report.transitions / (static_cast<int64_t>(config.train_every) *
+                                                  config.environment.num_agents());
+    if (buffer.size() >= config.batch_size && report.updates < allowed) {
+      const double beta =
+          config.beta_start + (config.beta_end - config.beta_start) *
+                                  std::min(1.0, static_cast<double>(report.episodes) /
+                                                    config.episodes / config.beta_fraction);
+      const SampledBatch s = buffer.Sample(config.batch_size, beta, rng);
+      std::vector<Transition> batch;
+      for (int i : s.indices) batch.push_back(buffer.at(i));
+      const DdqnLearner::UpdateResult u = learner.Update(batch, s.weights);
+      buffer.UpdatePriorities(s.indices, u.td_errors);
+      loss_sum += u.loss;
+      ++report.updates;
+      if (report.updates % options.weights_every == 0) {
+        broadcast(static_cast<float>(++version));
+        ++report.weights_sent;
+      }
+    } else {
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    }
+  }
+  broadcast(-1.0f);  // stop
+  for (std::thread& t : receivers) t.join();
+  if (!failure.ok()) return failure;
+  Status st = checkpoint();
+  if (st.ok()) st = learner.Save(dir + "/policy.pt", /*training_state=*/false);
+  if (!st.ok()) return st;
+  return report;
+}
+
+Result<ActorReport> RunActor(const TrainingConfig& config, GridMap map,
+                             const DistributedOptions& options) {
+  if (options.rank < 1 || options.rank >= options.world_size)
+    return Status::Error("actor: --rank must be in [1, " + std::to_string(options.world_size - 1) +
+                         "]");
+  ConfigureTorchForCpu();
+  Result<std::unique_ptr<DdqnTrainer>> made = DdqnTrainer::Create(config, std::move(map));
+  if (!made.ok()) return made.status();
+  DdqnTrainer& trainer = *made.value();
+  std::vector<Transition> collected;
+  const int actors = options.world_size - 1, index = options.rank - 1;
+  trainer.BecomeActor([&](Transition t) { collected.push_back(std::move(t)); },
+                      ApeXEpsilon(index, actors), static_cast<uint64_t>(options.rank) << 32);
+  c10::intrusive_ptr<c10d::ProcessGroupGloo> pg;
+  try {
+    pg = Connect(options);
+  } catch (const std::exception& e) {
+    return Status::Error("actor: rendezvous on " + options.host + ":" +
+                         std::to_string(options.port) + " failed: " + Short(e));
+  }
+  std::mutex network;  // the local copy: played with, or replaced by new weights
+  std::condition_variable first_weights;
+  std::atomic<bool> stop{false};
+  std::atomic<int> version{-1};
+  ActorReport report;
+  std::string failure;
+  const int64_t parameters = trainer.learner().parameter_count();
+  std::thread weights([&] {
+    try {
+      while (!stop) {
+        at::Tensor t =
+            Receive(*pg, torch::empty({parameters + 1}, torch::kFloat32), 0, kTagWeights);
+        const float* p = t.data_ptr<float>();
+        if (p[0] < 0) {
+          stop = true;
+          break;
+        }
+        std::vector<float> flat(p + 1, p + 1 + parameters);
+        std::lock_guard<std::mutex> lock(network);
+        trainer.learner().SetFlatParameters(flat);
+        version = static_cast<int>(p[0]);
+        ++report.weights_received;
+        first_weights.notify_all();
+      }
+    } catch (const std::exception& e) {
+      failure = "the learner is gone: " + Short(e);
+      stop = true;
+    }
+    first_weights.notify_all();
+  });
+  {
+    std::unique_lock<std::mutex> lock(network);
+    first_weights.wait(lock, [&] { return version >= 0 || stop; });
+  }
+  try {
+    while (!stop) {
+      ActorEpisode e;
+      {
+        std::lock_guard<std::mutex> lock(network);
+        collected.clear();
+        const EpisodeLog log = trainer.RunEpisode();
+        e.actor = options.rank;
+        e.episode = log.episode;
+        e.episode_return = log.episode_return;
+        e.length = log.length;
+        e.weights_version = version;
+        e.transitions = std::move(collected);
+        e.td_errors = trainer.learner().TdErrors(e.transitions);
+      }
+      const std::string blob = EncodeActorEpisode(e);
+      at::Tensor size = torch::full({1}, static_cast<int64_t>(blob.size()), torch::kInt64);
+      at::Tensor bytes = torch::empty({static_cast<int64_t>(blob.size())}, torch::kUInt8);
+      std::memcpy(bytes.data_ptr<uint8_t>(), blob.data(), blob.size());
+      Send(*pg, size, 0, kTagSize);
+      Send(*pg, bytes, 0, kTagPayload);
+      ++report.episodes;
+      if (trainer.done()) break;  // its own episode budget (config.episodes) spent
+    }
+    // Tell the learner this actor is finished, then wait for its stop if not yet sent.
+    Send(*pg, torch::full({1}, int64_t{-1}, torch::kInt64), 0, kTagSize);
+  } catch (const std::exception& e) {
+    if (failure.empty()) failure = "sending to the learner failed: " + Short(e);
+  }
+  weights.join();
+  if (!failure.empty() && report.episodes == 0) return Status::Error("actor: " + failure);
+  return report;
+}
+
+}  // namespace lakewatch
