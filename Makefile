@@ -3,7 +3,7 @@ BUILD_DIR ?= build
 JOBS ?= $(shell nproc)
 CMAKE_FLAGS ?=
 
-.PHONY: setup configure build test test-cluster run bench bench-http format sanitize clean
+.PHONY: setup configure build test test-cluster run bench bench-http bench-apex format sanitize clean
 
 setup:
 	scripts/setup
@@ -30,6 +30,10 @@ run: setup build
 
 bench: setup build
 	$(BUILD_DIR)/bench/lakewatch_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+
+# Ape-X: environment steps/s of 1 and 2 local actors feeding a learner, vs one process.
+bench-apex: setup build
+	bench/apex_bench.sh $(BUILD_DIR) 150
 
 # The server's HTTP throughput with wrk on loopback (bench/http_bench.sh).
 bench-http: setup build

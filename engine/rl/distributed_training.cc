@@ -137,6 +137,7 @@ Result<LearnerReport> RunLearner(const TrainingConfig& config, GridMap map, cons
       }
     }
   };
+  const auto started = Clock::now();
   broadcast(0.0f);  // everyone starts from the learner's initial network
   // One receiving thread per actor: a dead actor ends only its own thread.
   for (int r = 1; r < options.world_size; ++r)
@@ -188,6 +189,7 @@ Result<LearnerReport> RunLearner(const TrainingConfig& config, GridMap map, cons
       for (size_t i = 0; i < e.transitions.size(); ++i)
         buffer.Add(e.transitions[i], e.td_errors[i]);
       report.transitions += static_cast<int64_t>(e.transitions.size());
+      report.fleet_steps += e.length;
       ++report.episodes;
       ++report.episodes_by_actor[e.actor];
       report.latest_weights_version_by_actor[e.actor] = e.weights_version;
@@ -225,6 +227,7 @@ Result<LearnerReport> RunLearner(const TrainingConfig& config, GridMap map, cons
       std::this_thread::sleep_for(std::chrono::milliseconds(2));
     }
   }
+  report.wall_seconds = std::chrono::duration<double>(Clock::now() - started).count();
   broadcast(-1.0f);  // stop
   for (std::thread& t : receivers) t.join();
   if (!failure.ok()) return failure;

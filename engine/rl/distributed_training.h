@@ -48,6 +48,8 @@ struct LearnerReport {
   std::map<int, int> episodes_by_actor;
   std::map<int, int> latest_weights_version_by_actor;  // as reported in their episodes
   int64_t transitions = 0;
+  int64_t fleet_steps = 0;    // environment steps of the episodes received
+  double wall_seconds = 0.0;  // from the rendezvous to the stop
   int updates = 0;
   int weights_sent = 0;  // broadcasts
   std::vector<int> lost_actors;

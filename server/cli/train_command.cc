@@ -116,7 +116,8 @@ int Distributed(const FlagSet& flags, const TrainingConfig& config, GridMap map,
   out << "train: learner: " << r.episodes << " episodes (";
   for (const auto& [rank, n] : r.episodes_by_actor) out << "actor " << rank << ": " << n << " ";
   out << "), " << r.transitions << " transitions, " << r.updates << " updates, " << r.weights_sent
-      << " weight broadcasts";
+      << " weight broadcasts, " << r.fleet_steps << " environment steps in " << r.wall_seconds
+      << " s (" << r.fleet_steps / std::max(1e-9, r.wall_seconds) << " steps/s)";
   if (!r.lost_actors.empty()) {
     out << ", lost actors:";
     for (int a : r.lost_actors) out << " " << a;
