@@ -356,7 +356,9 @@ Status ApplyJson(const json& j, EnvironmentConfig& c) {
     c.map = v->get<std::string>();
   }
   if (const json* v = r.Find("seed")) {
-    if (!v->is_number_unsigned()) return Status::Error("seed: expected a non-negative integer");
+    // A non-negative integer, whether it was parsed (unsigned) or built in code (signed).
+    if (!v->is_number_integer() || (!v->is_number_unsigned() && v->get<int64_t>() < 0))
+      return Status::Error("seed: expected a non-negative integer");
     c.seed = v->get<uint64_t>();
   }
   if (const json* v = r.Find("$comment"); v && !v->is_string())

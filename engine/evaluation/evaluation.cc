@@ -89,19 +89,62 @@ Status ApplyEvaluationSection(const nlohmann::json& j, EvaluationSpec& spec) {
   return Status::Ok();
 }
 
-Result<EvaluationSpec> LoadEvaluationSuite(const std::string& path) {
-  Result<nlohmann::json> read = ReadJsonFile(path, "suite");
-  if (!read.ok()) return read.status();
-  nlohmann::json j = read.take();
+Result<EvaluationSpec> EvaluationSuiteFromJson(nlohmann::json j) {
   EvaluationSpec spec;
   if (j.is_object() && j.contains("evaluation")) {
     Status st = ApplyEvaluationSection(j["evaluation"], spec);
-    if (!st.ok()) return Status::Error(path + ": " + st.message());
+    if (!st.ok()) return st;
     j.erase("evaluation");
   }
   Status st = ApplyJson(j, spec.config);
-  if (!st.ok()) return Status::Error(path + ": " + st.message());
+  if (!st.ok()) return st;
   return spec;
+}
+
+Result<EvaluationSpec> LoadEvaluationSuite(const std::string& path) {
+  Result<nlohmann::json> read = ReadJsonFile(path, "suite");
+  if (!read.ok()) return read.status();
+  Result<EvaluationSpec> spec = EvaluationSuiteFromJson(read.take());
+  if (!spec.ok()) return Status::Error(path + ": " + spec.message());
+  return spec;
+}
+
+Result<std::vector<SweepPoint>> ExpandSweep(const nlohmann::json& sweep) {
+  if (!sweep.is_object() || !sweep.contains("base") || !sweep.contains("grid") ||
+      !sweep["base"].is_object() || !sweep["grid"].is_object())
+    return Status::Error("sweep: expected {\"base\": SUITE, \"grid\": {\"key\": [values]}}");
+  for (auto it = sweep.begin(); it != sweep.end(); ++it)
+    if (it.key() != "base" && it.key() != "grid" && it.key() != "$comment")
+      return Status::Error("sweep." + it.key() + ": unknown key");
+  std::vector<SweepPoint> points = {{nlohmann::json::object(), sweep["base"]}};
+  for (auto it = sweep["grid"].begin(); it != sweep["grid"].end(); ++it) {
+    if (!it.value().is_array() || it.value().empty())
+      return Status::Error("sweep.grid." + it.key() + ": expected a non-empty list of values");
+    std::vector<SweepPoint> next;
+    for (const SweepPoint& p : points)
+      for (const nlohmann::json& v : it.value()) {
+        SweepPoint q = p;
+        q.values[it.key()] = v;
+        nlohmann::json* at = &q.suite;
+        std::string key = it.key();
+        for (size_t dot; (dot = key.find('.')) != std::string::npos; key = key.substr(dot + 1)) {
+          at = &(*at)[key.substr(0, dot)];
+          if (!at->is_object() && !at->is_null())
+            return Status::Error("sweep.grid." + it.key() + ": " + key.substr(0, dot) +
+                                 " is not an object in the base");
+        }
+        (*at)[key] = v;
+        next.push_back(std::move(q));
+      }
+    points = std::move(next);
+  }
+  if (points.size() > 10000) return Status::Error("sweep: more than 10000 points");
+  for (size_t i = 0; i < points.size(); ++i) {
+    Result<EvaluationSpec> check = EvaluationSuiteFromJson(points[i].suite);
+    if (!check.ok())
+      return Status::Error("sweep point " + points[i].values.dump() + ": " + check.message());
+  }
+  return points;
 }
 
 GroupSummary Summarize(const std::string& planner, const std::vector<double>& sds,
@@ -156,6 +199,21 @@ GroupSummary Summarize(const std::string& planner, const std::vector<double>& sd
   }
   g.step_ms_median = Median(step_ms);
   return g;
+}
+
+Result<int64_t> WorkUnits(const EvaluationSpec& spec) {
+  const PlannerMaker make = spec.make_planner ? spec.make_planner : PlannerMaker(MakePlanner);
+  int64_t units = 0;
+  for (size_t s = 0; s < spec.sd_sets.size(); ++s) {
+    EnvironmentConfig config = spec.config;
+    config.fleet.sensor_sds = spec.sd_sets[s];
+    for (const std::string& name : spec.planners) {
+      Result<std::unique_ptr<Planner>> p = make(name, config);
+      if (!p.ok()) return p.status();
+      units += p.value()->CarriesStateAcrossEpisodes() ? 1 : spec.episodes;
+    }
+  }
+  return units;
 }
 
 nlohmann::json RunIdentity(const EvaluationSpec& spec) {
@@ -219,7 +277,9 @@ Result<EvaluationResult> RunEvaluation(const EvaluationSpec& spec,
     int group, first, count;
   };
   std::vector<Job> jobs, sequential;
-  int unit = 0;  // numbered in (fleet, planner, episode) order; unit u runs in shard u mod N
+  // Units are numbered in (fleet, planner, episode) order from shard_offset; unit u runs
+  // in shard u mod N.
+  int64_t unit = spec.shard_offset;
   auto mine = [&]() { return unit++ % spec.shard_count == spec.shard_index; };
   std::vector<char> ran(static_cast<size_t>(total), 0);
   for (int g = 0; g < groups; ++g) {

@@ -43,7 +43,23 @@ struct EvaluationSpec {
   // to shard u mod shard_count, so the shards 0..count-1 together are the unsharded run.
   int shard_index = 0;
   int shard_count = 1;
+  int64_t shard_offset = 0;  // the number of this run's first unit (sweeps: the units before it)
 };
+
+// The number of work units of a run (see shard_index), for numbering a sweep's runs.
+Result<int64_t> WorkUnits(const EvaluationSpec& spec);
+
+// A suite as JSON (environment keys and an optional "evaluation" section); strict.
+Result<EvaluationSpec> EvaluationSuiteFromJson(nlohmann::json suite);
+
+// A sweep file: {"base": SUITE, "grid": {"dotted.key": [values...], ...}} expands to the
+// cartesian product of the grid applied over the base (keys in sorted order, the last
+// varying fastest). Returns each point's values ({"dotted.key": value}) and its suite.
+struct SweepPoint {
+  nlohmann::json values;
+  nlohmann::json suite;
+};
+Result<std::vector<SweepPoint>> ExpandSweep(const nlohmann::json& sweep);
 
 // The "evaluation" section of a suite file: {"sds_sets": [[sd, ...], ...], "planners":
 // [names], "episodes": N}; unknown keys are refused.

@@ -11,6 +11,8 @@
 #include "cli/planner_flags.h"
 #include "cli/progress_bar.h"
 #include "core/atomic_file.h"
+#include "core/json_file.h"
+#include "core/map_library.h"
 #include "evaluation/evaluation_report.h"
 #include "evaluation/partial_result.h"
 #include "planners/planner_factory.h"
@@ -73,6 +75,87 @@ Result<std::pair<int, int>> ParseShard(const std::string& text) {
   return std::make_pair(i.value(), n.value());
 }
 
+namespace {
+
+// `evaluate --sweep FILE`: every point of the grid, in order; with --shard, this shard's
+// units over all points (numbered across the points), written as one sweep partial.
+int RunSweep(const FlagSet& flags, std::ostream& out, std::ostream& err) {
+  auto fail = [&](const std::string& message) {
+    err << "lakewatch: " << message << "\n";
+    return 2;
+  };
+  for (const char* other : {"config", "sds", "planners", "episodes", "first-episode", "csv"})
+    if (flags.Has(other))
+      return fail(std::string("evaluate --sweep: --") + other + " goes in the sweep file");
+  Result<nlohmann::json> file = ReadJsonFile(flags.Get("sweep"), "sweep");
+  if (!file.ok()) return fail(file.message());
+  Result<std::vector<SweepPoint>> points = ExpandSweep(file.value());
+  if (!points.ok()) return fail(flags.Get("sweep") + ": " + points.message());
+  int index = 0, count = 1;
+  if (flags.Has("shard")) {
+    Result<std::pair<int, int>> shard = ParseShard(flags.Get("shard"));
+    if (!shard.ok()) return fail(shard.message());
+    index = shard.value().first;
+    count = shard.value().second;
+    if (!flags.Has("partial")) return fail("evaluate: --shard needs --partial PATH");
+  }
+  Result<int64_t> threads = flags.GetInt("threads", 0, 1024);
+  if (!threads.ok()) return fail(threads.message());
+  nlohmann::json parts = nlohmann::json::array(), results = nlohmann::json::array();
+  int64_t offset = 0;
+  for (const SweepPoint& point : points.value()) {
+    Result<EvaluationSpec> made = EvaluationSuiteFromJson(point.suite);
+    if (!made.ok()) return fail(made.message());
+    EvaluationSpec spec = made.take();
+    Result<GridMap> map = flags.Has("map-file") ? LoadMapFile(flags.Get("map-file"))
+                                                : LoadBuiltinMap(spec.config.map);
+    if (!map.ok()) return fail(map.message());
+    spec.map = map.take();
+    if (spec.sd_sets.empty()) spec.sd_sets.push_back(spec.config.fleet.sensor_sds);
+    if (spec.planners.empty()) spec.planners = SplitCommas(flags.Get("planners"));
+    spec.threads = static_cast<int>(threads.value());
+    const bool ddqn =
+        std::find(spec.planners.begin(), spec.planners.end(), "ddqn") != spec.planners.end();
+    Result<PlannerMaker> maker = PlannerMakerFromFlags(flags, spec.map, ddqn);
+    if (!maker.ok()) return fail(maker.message());
+    spec.make_planner = maker.take();
+    Result<int64_t> units = WorkUnits(spec);
+    if (!units.ok()) return fail(units.message());
+    spec.shard_index = index;
+    spec.shard_count = count;
+    spec.shard_offset = offset;
+    offset += units.value();
+    Result<EvaluationResult> r = RunEvaluation(spec);
+    if (!r.ok()) return fail("sweep point " + point.values.dump() + ": " + r.message());
+    if (flags.Has("shard")) {
+      parts.push_back({{"values", point.values}, {"partial", PartialToJson(r.value())}});
+    } else {
+      out << "## sweep point " << point.values.dump() << "\n\n"
+          << MarkdownTables(r.value()) << "\n";
+      results.push_back({{"values", point.values}, {"result", ToJson(r.value())}});
+    }
+  }
+  if (flags.Has("shard")) {
+    const nlohmann::json j = {{"lakewatch_partial_sweep", 1},
+                              {"shard", {{"index", index}, {"count", count}}},
+                              {"points", parts}};
+    Status st = WriteFileAtomically(flags.Get("partial"), j.dump() + "\n");
+    if (!st.ok()) return fail(st.message());
+    out << "evaluate: sweep shard " << index << " of " << count << ", " << parts.size()
+        << " points; wrote " << flags.Get("partial") << "\n";
+    return 0;
+  }
+  if (flags.Has("json")) {
+    Status st =
+        WriteFileAtomically(flags.Get("json"), nlohmann::json{{"sweep", results}}.dump(1) + "\n");
+    if (!st.ok()) return fail(st.message());
+    out << "wrote " << flags.Get("json") << "\n";
+  }
+  return 0;
+}
+
+}  // namespace
+
 int EvaluateCommand(int argc, const char* const* argv, std::ostream& out, std::ostream& err) {
   FlagSet flags("evaluate",
                 "Runs every planner on every fleet for the same episodes (same ground truths\n"
@@ -91,6 +174,9 @@ int EvaluateCommand(int argc, const char* const* argv, std::ostream& out, std::o
             "run shard I of N only (0-based); slurm: I, N from the job array; indexed/N: I "
             "from JOB_COMPLETION_INDEX");
   flags.Add("partial", "PATH", "with --shard: write this shard's partial result (for merge)");
+  flags.Add("sweep", "FILE",
+            "a sweep: {\"base\": SUITE, \"grid\": {\"dotted.key\": [values]}}, every point run "
+            "(or sharded: one shard list over all points)");
   flags.Add("json", "PATH", "write the results as JSON (atomically)");
   flags.Add("csv", "PATH", "write per-step metrics of every episode as CSV (atomically)");
   flags.AddSwitch("quiet", "no progress bar");
@@ -104,6 +190,7 @@ int EvaluateCommand(int argc, const char* const* argv, std::ostream& out, std::o
     out << flags.Usage();
     return 0;
   }
+  if (flags.Has("sweep")) return RunSweep(flags, out, err);
   Result<ResolvedEnvironment> env = EnvironmentFromFlags(flags, /*allow_evaluation=*/true);
   if (!env.ok()) return fail(env.message());
 

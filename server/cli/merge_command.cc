@@ -35,6 +35,33 @@ int MergeCommand(int argc, const char* const* argv, std::ostream& out, std::ostr
     parts.push_back({path, j.take()});
   }
   if (parts.empty()) return fail("merge: give the partial results to merge (PART...)");
+  if (parts[0].json.is_object() && parts[0].json.contains("lakewatch_partial_sweep")) {
+    // A sweep: every file holds one partial per point; merge point by point.
+    const size_t points = parts[0].json.value("points", nlohmann::json::array()).size();
+    nlohmann::json results = nlohmann::json::array();
+    for (size_t k = 0; k < points; ++k) {
+      std::vector<NamedPartial> of_point;
+      nlohmann::json values;
+      for (const NamedPartial& p : parts) {
+        const nlohmann::json& list = p.json.value("points", nlohmann::json::array());
+        if (!p.json.contains("lakewatch_partial_sweep") || list.size() != points)
+          return fail(p.name + ": not a part of the same sweep as " + parts[0].name);
+        values = list[k].at("values");
+        of_point.push_back({p.name, list[k].at("partial")});
+      }
+      Result<EvaluationResult> merged = MergePartials(of_point);
+      if (!merged.ok()) return fail("sweep point " + values.dump() + ": " + merged.message());
+      out << "## sweep point " << values.dump() << "\n\n" << MarkdownTables(merged.value()) << "\n";
+      results.push_back({{"values", values}, {"result", ToJson(merged.value())}});
+    }
+    if (flags.Has("json")) {
+      st =
+          WriteFileAtomically(flags.Get("json"), nlohmann::json{{"sweep", results}}.dump(1) + "\n");
+      if (!st.ok()) return fail(st.message());
+      out << "wrote " << flags.Get("json") << "\n";
+    }
+    return 0;
+  }
   Result<EvaluationResult> merged = MergePartials(parts);
   if (!merged.ok()) return fail(merged.message());
   out << "merge: " << parts.size() << " shards, " << merged.value().episodes.size()

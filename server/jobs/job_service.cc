@@ -10,6 +10,7 @@
 #include "core/map_library.h"
 #include "evaluation/evaluation.h"
 #include "evaluation/evaluation_report.h"
+#include "evaluation/partial_result.h"
 #include "rl/training_run.h"
 
 namespace lakewatch {
@@ -69,6 +70,7 @@ TrainInput ReadTrainSpec(const json& spec, const JobLimits& limits) {
 struct EvaluateInput {
   EvaluationSpec spec;
   std::string policy;
+  int shards = 1;  // run as this many shards on the machine's cores, then merged
 };
 EvaluateInput ReadEvaluateSpec(const json& body, const JobLimits& limits) {
   if (!body.is_object()) throw ApiError::InvalidParameter("spec: expected an object");
@@ -80,6 +82,14 @@ EvaluateInput ReadEvaluateSpec(const json& body, const JobLimits& limits) {
     j.erase("policy");
   }
   j.erase("$comment");
+  in.shards = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  if (j.contains("shards")) {
+    if (!j["shards"].is_number_integer() || j["shards"].get<int>() < 1 ||
+        j["shards"].get<int>() > 64)
+      throw ApiError::InvalidParameter("spec.shards: expected an integer in [1, 64]");
+    in.shards = j["shards"].get<int>();
+    j.erase("shards");
+  }
   if (j.contains("evaluation")) {
     Status st = ApplyEvaluationSection(j["evaluation"], in.spec);
     if (!st.ok()) throw ApiError::InvalidParameter("spec.evaluation." + st.message());
@@ -513,15 +523,41 @@ void JobService::RunEvaluate(const std::string& id, const json& spec, Running& r
   bool ddqn = false;
   for (const std::string& p : in.spec.planners) ddqn |= p == "ddqn";
   in.spec.make_planner = policies_.Maker(in.policy, in.spec.map, 0.0, ddqn);
-  in.spec.threads = 1;  // jobs share the machine with missions and the HTTP threads
+  in.spec.threads = 1;
   in.spec.cancel = &running.stop;
   const double started = Now();
-  Result<EvaluationResult> r = RunEvaluation(
-      in.spec, [&](int done, int all) { Progress(id, done, all, started, done == all); });
-  if (!r.ok()) {
-    if (running.stop) return;
-    throw std::runtime_error(r.message());
+  const int64_t total =
+      static_cast<int64_t>(in.spec.sd_sets.size() * in.spec.planners.size()) * in.spec.episodes;
+  // The evaluation as shards, one per core, each on its own thread; merged as
+  // `lakewatch merge` merges (the result equals the unsharded run's).
+  std::vector<Result<EvaluationResult>> shards(in.shards, Status::Error("not run"));
+  std::vector<int> done_by(in.shards, 0);
+  std::mutex progress_mutex;
+  std::vector<std::thread> threads;
+  for (int k = 0; k < in.shards; ++k)
+    threads.emplace_back([&, k] {
+      EvaluationSpec part = in.spec;
+      part.shard_index = k;
+      part.shard_count = in.shards;
+      shards[k] = RunEvaluation(part, [&, k](int done, int) {
+        std::lock_guard<std::mutex> lock(progress_mutex);
+        done_by[k] = done;
+        int64_t sum = 0;
+        for (int d : done_by) sum += d;
+        Progress(id, sum, total, started, sum == total);
+      });
+    });
+  for (std::thread& t : threads) t.join();
+  std::vector<NamedPartial> parts;
+  for (int k = 0; k < in.shards; ++k) {
+    if (!shards[k].ok()) {
+      if (running.stop) return;
+      throw std::runtime_error(shards[k].message());
+    }
+    parts.push_back({"shard " + std::to_string(k), PartialToJson(shards[k].value())});
   }
+  Result<EvaluationResult> r = MergePartials(parts);
+  if (!r.ok()) throw std::runtime_error(r.message());
   const std::string dir = jobs_dir_ + "/" + id;
   std::error_code ec;
   fs::create_directories(dir, ec);

@@ -39,7 +39,8 @@ Result<MissionSpec> ParseMissionSpec(const json& body) {
   };
   auto integer = [&](const char* key, uint64_t& out) -> Status {
     if (!body.contains(key)) return Status::Ok();
-    if (!body[key].is_number_unsigned())
+    if (!body[key].is_number_integer() ||
+        (!body[key].is_number_unsigned() && body[key].get<int64_t>() < 0))
       return Status::Error(std::string(key) + ": expected a non-negative integer");
     out = body[key].get<uint64_t>();
     return Status::Ok();

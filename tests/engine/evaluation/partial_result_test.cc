@@ -91,5 +91,49 @@ TEST(MergePartials, MissingDuplicatedAndForeignPartsAreRefusedByName) {
   EXPECT_EQ(RunEvaluation(bad).message(), "evaluate: shard 3 of 3 does not exist");
 }
 
+TEST(Sweep, ExpandsTheGridInOrderOverTheBase) {
+  const nlohmann::json sweep = {{"base", {{"seed", 3}, {"evaluation", {{"episodes", 2}}}}},
+                                {"grid", {{"reward.c3", {25, 100}}, {"seed", {1, 2, 3}}}}};
+  Result<std::vector<SweepPoint>> points = ExpandSweep(sweep);
+  ASSERT_TRUE(points.ok()) << points.message() << " " << sweep.dump();
+  ASSERT_EQ(points.value().size(), 6u);
+  // Keys in sorted order, the last varying fastest.
+  EXPECT_EQ(points.value()[0].values, (nlohmann::json{{"reward.c3", 25}, {"seed", 1}}));
+  EXPECT_EQ(points.value()[1].values, (nlohmann::json{{"reward.c3", 25}, {"seed", 2}}));
+  EXPECT_EQ(points.value()[5].values, (nlohmann::json{{"reward.c3", 100}, {"seed", 3}}));
+  EXPECT_EQ(points.value()[5].suite["reward"]["c3"], 100);
+  EXPECT_EQ(points.value()[5].suite["evaluation"]["episodes"], 2);  // the base stays
+  EXPECT_FALSE(ExpandSweep({{"base", nlohmann::json::object()}}).ok());
+  EXPECT_NE(ExpandSweep(
+                {{"base", nlohmann::json::object()}, {"grid", {{"seed", nlohmann::json::array()}}}})
+                .message()
+                .find("sweep.grid.seed"),
+            std::string::npos);
+  // A point that is not a valid suite is named.
+  EXPECT_NE(ExpandSweep({{"base", nlohmann::json::object()}, {"grid", {{"reward.c9", {1}}}}})
+                .message()
+                .find("sweep point {\"reward.c9\":1}"),
+            std::string::npos);
+}
+
+TEST(Sweep, UnitsNumberedAcrossRunsSplitThemExactly) {
+  // Two runs numbered one after the other: every unit lands in exactly one of 3 shards.
+  EvaluationSpec a = Spec(), b = Spec();
+  b.config.seed = 11;
+  const int64_t units_a = WorkUnits(a).value();
+  EXPECT_EQ(units_a, 2 * (1 + 3 + 1));  // per fleet: walker (carried) 1, lawn mower 3, PSO 1
+  size_t episodes = 0;
+  for (int i = 0; i < 3; ++i) {
+    for (EvaluationSpec* s : {&a, &b}) {
+      EvaluationSpec part = *s;
+      part.shard_index = i;
+      part.shard_count = 3;
+      part.shard_offset = s == &b ? units_a : 0;
+      episodes += RunEvaluation(part).value().episodes.size();
+    }
+  }
+  EXPECT_EQ(episodes, 2u * 2u * 3u * 3u);  // 2 runs x 2 fleets x 3 planners x 3 episodes
+}
+
 }  // namespace
 }  // namespace lakewatch

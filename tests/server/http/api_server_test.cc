@@ -379,6 +379,33 @@ TEST(ApiServer, EvaluationJobRunsAndItsArtifactsDownload) {
   ExpectError(s.Get("/api/v1/jobs/" + id), 404, "not_found");
 }
 
+TEST(ApiServer, EvaluationJobRunsAsShardsOnTheCoresAndMergesExactly) {
+  TestServer s("shardjob");
+  auto submit = [&](int shards) {
+    const json job = {{"type", "evaluate"},
+                      {"spec",
+                       {{"seed", 5},
+                        {"shards", shards},
+                        {"planners", {{"random_walker", {{"carry_direction", true}}}}},
+                        {"evaluation",
+                         {{"sds_sets", {{0.007, 0.020, 0.056, 0.091}, {0.2, 0.3}}},
+                          {"planners", {"random", "lawnmower"}},
+                          {"episodes", 4}}}}}};
+    const std::string id = s.Post("/api/v1/jobs", job).body["id"];
+    return s.WaitFor("/api/v1/jobs/" + id,
+                     [](const json& j) { return j.value("state", "") == "SUCCEEDED"; });
+  };
+  const json one = submit(1), three = submit(3);
+  ASSERT_EQ(one["result"]["groups"].size(), 4u);
+  for (size_t g = 0; g < 4; ++g) {
+    EXPECT_EQ(one["result"]["groups"][g]["metrics"], three["result"]["groups"][g]["metrics"]) << g;
+    EXPECT_EQ(one["result"]["groups"][g]["per_episode"],
+              three["result"]["groups"][g]["per_episode"]);
+  }
+  ExpectError(s.Post("/api/v1/jobs", {{"type", "evaluate"}, {"spec", {{"shards", 0}}}}), 400,
+              "invalid_parameter");
+}
+
 TEST(ApiServer, TrainJobStreamsProgressStopsAndDeletes) {
   ServerOptions o;
   o.max_queued_jobs = 1;
