@@ -78,6 +78,7 @@ add_library(lakewatch_render STATIC
   render/colormap.cc
   render/drawing.cc
   render/episode_frame.cc
+  render/figure_set.cc
   render/image.cc
   render/map_renderer.cc
   render/offscreen_context.cc

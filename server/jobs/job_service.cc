@@ -11,6 +11,7 @@
 #include "evaluation/evaluation.h"
 #include "evaluation/evaluation_report.h"
 #include "evaluation/partial_result.h"
+#include "render/figure_set.h"
 #include "rl/training_run.h"
 
 namespace lakewatch {
@@ -431,6 +432,30 @@ void JobService::AddArtifact(const std::string& id, const std::string& name,
       {NewId('a'), id, name, path, content_type, static_cast<int64_t>(bytes)});
 }
 
+void JobService::AddFigures(
+    const std::string& id, const std::string& dir,
+    const std::function<Status(OffscreenContext&, const FigureWriter&)>& draw) {
+  // Figures are a courtesy of a finished job: a renderer that cannot start is logged,
+  // and the job's other results stand.
+  Result<OffscreenContext*> context = OffscreenContext::ForThisThread();
+  if (!context.ok()) {
+    Event(id, "log", {{"line", "no figures: " + context.message()}});
+    return;
+  }
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  Status st = draw(*context.value(), [&](const std::string& name, const Result<Image>& image) {
+    if (!image.ok()) return image.status();
+    Result<std::string> png = EncodePng(image.value());
+    if (!png.ok()) return png.status();
+    const std::string path = dir + "/" + name + ".png";
+    Status written = WriteFileAtomically(path, png.value());
+    if (written.ok()) AddArtifact(id, name + ".png", path, "image/png");
+    return written;
+  });
+  if (!st.ok()) Event(id, "log", {{"line", "figures: " + st.message()}});
+}
+
 void JobService::Worker() {
   while (true) {
     std::string id;
@@ -512,6 +537,9 @@ void JobService::RunTrain(const std::string& id, const json& spec, Running& runn
   AddArtifact(id, "policy.pt", dir + "/policy.pt", "application/octet-stream");
   AddArtifact(id, "best.pt", dir + "/best.pt", "application/octet-stream");
   AddArtifact(id, "checkpoint.pt", dir + "/checkpoint/policy.pt", "application/octet-stream");
+  AddFigures(id, dir + "/figures", [&](OffscreenContext& context, const FigureWriter& write) {
+    return DrawTrainingFigures(dir, context, 900, 560, write);
+  });
   const json result = {{"episodes", r.value().episodes_done},
                        {"parameters", r.value().parameters},
                        {"stopped", r.value().stopped}};
@@ -569,6 +597,9 @@ void JobService::RunEvaluate(const std::string& id, const json& spec, Running& r
   AddArtifact(id, "result.json", dir + "/result.json", "application/json");
   AddArtifact(id, "table.md", dir + "/table.md", "text/markdown");
   AddArtifact(id, "steps.csv", dir + "/steps.csv", "text/csv");
+  AddFigures(id, dir + "/figures", [&](OffscreenContext& context, const FigureWriter& write) {
+    return DrawEvaluationFigures(result, context, 900, 560, write);
+  });
   // The job's result: the table's rows with their CIs, curves and per-episode values.
   db_.Execute(
       "UPDATE jobs SET result = ?2 WHERE id = ?1",

@@ -19,6 +19,7 @@
 
 #include "common/policy_cache.h"
 #include "common/publisher.h"
+#include "render/figure_set.h"
 #include "store/database.h"
 
 namespace lakewatch {
@@ -68,6 +69,9 @@ class JobService {
   void Event(const std::string& id, const std::string& kind, const nlohmann::json& body);
   void AddArtifact(const std::string& id, const std::string& name, const std::string& path,
                    const std::string& content_type);
+  // Draws figures into `dir` and registers each PNG as an artifact.
+  void AddFigures(const std::string& id, const std::string& dir,
+                  const std::function<Status(OffscreenContext&, const FigureWriter&)>& draw);
   // Checks a spec as the job will read it; throws ApiError 400.
   void Validate(const std::string& type, const nlohmann::json& spec);
 

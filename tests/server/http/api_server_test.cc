@@ -1,5 +1,7 @@
 #include "http/api_server.h"
 
+#include <set>
+
 #include "render/image.h"
 #include "server/server_fixture.h"
 
@@ -355,12 +357,19 @@ TEST(ApiServer, EvaluationJobRunsAndItsArtifactsDownload) {
   EXPECT_EQ(done["result"]["groups"][0]["planner"], "ddqn");
   EXPECT_GT(done["result"]["groups"][0]["metrics"]["rmse_100"]["mean"].get<double>(), 0.0);
   const json artifacts = s.Get("/api/v1/jobs/" + id + "/artifacts").body["items"];
-  ASSERT_EQ(artifacts.size(), 3u);
+  std::set<std::string> names;
   for (const json& a : artifacts) {
+    names.insert(a["name"].get<std::string>());
     const TestServer::Reply f = s.Get(a["url"]);
     EXPECT_EQ(f.status, 200) << a.dump();
     EXPECT_EQ(f.raw.size(), a["bytes"].get<size_t>());
+    if (a["content_type"] == "image/png") {
+      EXPECT_TRUE(DecodePng(f.raw).ok()) << a["name"];
+    }
   }
+  EXPECT_EQ(names,
+            (std::set<std::string>{"result.json", "table.md", "steps.csv", "rmse_1.png",
+                                   "wrmse_peaks_1.png", "box_rmse_1.png", "box_return_1.png"}));
   const json logs = s.Get("/api/v1/jobs/" + id + "/logs").body["items"];
   ASSERT_GE(logs.size(), 2u);
   EXPECT_EQ(logs.back()["body"]["line"], "finished");
@@ -459,6 +468,7 @@ TEST(ApiServer, TrainJobStreamsProgressStopsAndDeletes) {
   for (const json& a : artifacts) names.push_back(a["name"]);
   EXPECT_NE(std::find(names.begin(), names.end(), "policy.pt"), names.end());
   EXPECT_NE(std::find(names.begin(), names.end(), "checkpoint.pt"), names.end());
+  EXPECT_NE(std::find(names.begin(), names.end(), "training_return.png"), names.end());
   bool listed = false;
   const json policies = s.Get("/api/v1/policies").body["items"];
   for (const json& p : policies) listed |= p["name"] == id;

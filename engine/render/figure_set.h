@@ -1,0 +1,31 @@
+// The paper's figure sets as PNG images, for the figures command and the server's jobs:
+// an evaluation's metric curves with 95% bands and box plots per fleet (Figs. 8, 9), the
+// paths of several missions side by side (Fig. 7), and a training run's curves. Each
+// image goes to `write(name, image)`: the caller decides where it lands.
+#pragma once
+
+#include <functional>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "core/status.h"
+#include "render/image.h"
+#include "render/offscreen_context.h"
+
+namespace lakewatch {
+
+using FigureWriter = std::function<Status(const std::string& name, const Result<Image>& image)>;
+
+// rmse_K, wrmse_peaks_K, box_rmse_K, box_return_K for every fleet K (1-based) of an
+// evaluation JSON (lakewatch evaluate --json, or a merge).
+Status DrawEvaluationFigures(const nlohmann::json& evaluation, OffscreenContext& context, int width,
+                             int height, const FigureWriter& write);
+// paths: the episode files (comma-separated) side by side.
+Status DrawPathsFigure(const std::string& list, OffscreenContext& context, int width, int height,
+                       const FigureWriter& write);
+// training_return, training_loss, training_schedules, training_eval (if evaluated) from a
+// training folder's log.csv and eval.csv.
+Status DrawTrainingFigures(const std::string& dir, OffscreenContext& context, int width, int height,
+                           const FigureWriter& write);
+
+}  // namespace lakewatch
