@@ -180,16 +180,12 @@ int EvaluateCommand(int argc, const char* const* argv, std::ostream& out, std::o
   flags.Add("json", "PATH", "write the results as JSON (atomically)");
   flags.Add("csv", "PATH", "write per-step metrics of every episode as CSV (atomically)");
   flags.AddSwitch("quiet", "no progress bar");
-  Status st = flags.Parse(argc, argv, 2);
+  if (const std::optional<int> exit = flags.ParseOrExit(argc, argv, out, err)) return *exit;
   auto fail = [&](const std::string& message) {
     err << "lakewatch: " << message << "\n";
     return 2;
   };
-  if (!st.ok()) return fail(st.message());
-  if (flags.help_requested()) {
-    out << flags.Usage();
-    return 0;
-  }
+  Status st = Status::Ok();
   if (flags.Has("sweep")) return RunSweep(flags, out, err);
   Result<ResolvedEnvironment> env = EnvironmentFromFlags(flags, /*allow_evaluation=*/true);
   if (!env.ok()) return fail(env.message());

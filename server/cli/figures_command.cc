@@ -31,16 +31,12 @@ int FiguresCommand(int argc, const char* const* argv, std::ostream& out, std::os
             "training_schedules.png, training_eval.png");
   flags.Add("out", "DIR", "folder for the PNGs (created)");
   flags.Add("size", "WxH", "image size", "900x600");
-  Status st = flags.Parse(argc, argv, 2);
+  if (const std::optional<int> exit = flags.ParseOrExit(argc, argv, out, err)) return *exit;
   auto fail = [&](const std::string& m) {
     err << "lakewatch: " << m << "\n";
     return 2;
   };
-  if (!st.ok()) return fail(st.message());
-  if (flags.help_requested()) {
-    out << flags.Usage();
-    return 0;
-  }
+  Status st = Status::Ok();
   if (!flags.Has("out") ||
       !(flags.Has("evaluation") || flags.Has("paths") || flags.Has("training")))
     return fail("figures: --out and one of --evaluation, --paths, --training are required");

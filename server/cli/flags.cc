@@ -67,6 +67,20 @@ Status FlagSet::Parse(int argc, const char* const* argv, int first) {
   return Status::Ok();
 }
 
+std::optional<int> FlagSet::ParseOrExit(int argc, const char* const* argv, std::ostream& out,
+                                        std::ostream& err) {
+  const Status st = Parse(argc, argv, 2);
+  if (!st.ok()) {
+    err << "lakewatch: " << st.message() << "\n";
+    return 2;
+  }
+  if (help_) {
+    out << Usage();
+    return 0;
+  }
+  return std::nullopt;
+}
+
 std::string FlagSet::Usage() const {
   std::ostringstream out;
   out << "usage: lakewatch " << command_ << " [flags]\n\n" << summary_ << "\n\nflags:\n";

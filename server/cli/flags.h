@@ -3,6 +3,8 @@
 #pragma once
 
 #include <map>
+#include <optional>
+#include <ostream>
 #include <string>
 #include <vector>
 
@@ -27,6 +29,10 @@ class FlagSet {
   Status Parse(int argc, const char* const* argv, int first);
 
   bool help_requested() const { return help_; }
+  // Parses a command's flags (argv from index 2). On a bad flag prints "lakewatch: ..." to
+  // `err` and returns 2; on --help prints the usage to `out` and returns 0; else nullopt.
+  std::optional<int> ParseOrExit(int argc, const char* const* argv, std::ostream& out,
+                                 std::ostream& err);
   // Lets arguments that are not flags through (e.g. lakewatch merge PART...), in order.
   void AllowPositional() { positional_allowed_ = true; }
   const std::vector<std::string>& Positional() const { return positional_; }

@@ -18,16 +18,12 @@ int MergeCommand(int argc, const char* const* argv, std::ostream& out, std::ostr
   flags.Add("json", "PATH", "write the merged results as JSON (atomically)");
   flags.Add("csv", "PATH", "write per-step metrics of every episode as CSV (atomically)");
   flags.AllowPositional();
-  Status st = flags.Parse(argc, argv, 2);
+  if (const std::optional<int> exit = flags.ParseOrExit(argc, argv, out, err)) return *exit;
   auto fail = [&](const std::string& message) {
     err << "lakewatch: " << message << "\n";
     return 2;
   };
-  if (!st.ok()) return fail(st.message());
-  if (flags.help_requested()) {
-    out << flags.Usage();
-    return 0;
-  }
+  Status st = Status::Ok();
   std::vector<NamedPartial> parts;
   for (const std::string& path : flags.Positional()) {
     Result<nlohmann::json> j = ReadJsonFile(path, "partial result");

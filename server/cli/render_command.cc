@@ -46,16 +46,12 @@ int RenderCommand(int argc, const char* const* argv, std::ostream& out, std::ost
   flags.Add("step", "K", "step to draw (trajectories, redundancy); default: the last");
   flags.Add("size", "WxH", "image size in pixels", "760x1160");
   flags.Add("out", "FILE.png", "where to write the PNG (atomically)");
-  Status st = flags.Parse(argc, argv, 2);
+  if (const std::optional<int> exit = flags.ParseOrExit(argc, argv, out, err)) return *exit;
   auto fail = [&](const std::string& m) {
     err << "lakewatch: " << m << "\n";
     return 2;
   };
-  if (!st.ok()) return fail(st.message());
-  if (flags.help_requested()) {
-    out << flags.Usage();
-    return 0;
-  }
+  Status st = Status::Ok();
   if (!flags.Has("episode") || !flags.Has("out"))
     return fail("render: --episode and --out are required");
   const std::string layer = flags.Get("layer");

@@ -30,16 +30,11 @@ int ServeCommand(int argc, const char* const* argv, std::ostream& out, std::ostr
             "file holding the bearer token every change and WebSocket must present");
   flags.Add("max-running-jobs", "N", "jobs run at once (the rest wait, PENDING)", "1");
   flags.Add("web-dir", "DIR", "the static frontend", LAKEWATCH_DEFAULT_WEB_DIR);
-  Status st = flags.Parse(argc, argv, 2);
+  if (const std::optional<int> exit = flags.ParseOrExit(argc, argv, out, err)) return *exit;
   auto fail = [&](const std::string& message) {
     err << "lakewatch: " << message << "\n";
     return 2;
   };
-  if (!st.ok()) return fail(st.message());
-  if (flags.help_requested()) {
-    out << flags.Usage();
-    return 0;
-  }
   ServerOptions options;
   options.host = flags.Get("host");
   Result<int64_t> port = flags.GetInt("port", 0, 65535);

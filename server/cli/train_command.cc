@@ -148,16 +148,12 @@ int TrainCommand(int argc, const char* const* argv, std::ostream& out, std::ostr
   flags.Add("rank", "R", "distributed: 0 for the learner, 1..W-1 for actors");
   flags.Add("actors", "K", "distributed on this machine: a learner here and K actor processes");
   flags.AddSwitch("quiet", "no progress bar");
-  Status st = flags.Parse(argc, argv, 2);
+  if (const std::optional<int> exit = flags.ParseOrExit(argc, argv, out, err)) return *exit;
   auto fail = [&](const std::string& message) {
     err << "lakewatch: " << message << "\n";
     return 2;
   };
-  if (!st.ok()) return fail(st.message());
-  if (flags.help_requested()) {
-    out << flags.Usage();
-    return 0;
-  }
+  Status st = Status::Ok();
   if (!flags.Has("out") && flags.Get("role") != "actor")
     return fail("train: --out DIR is required");
   TrainingConfig config;

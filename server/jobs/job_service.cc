@@ -6,6 +6,7 @@
 
 #include "common/api_error.h"
 #include "common/identifier.h"
+#include "common/service_support.h"
 #include "core/atomic_file.h"
 #include "core/map_library.h"
 #include "evaluation/evaluation.h"
@@ -20,18 +21,6 @@ using nlohmann::json;
 namespace fs = std::filesystem;
 
 namespace {
-
-double Now() {
-  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
-}
-
-std::vector<SqlRow> Must(Result<std::vector<SqlRow>> r) {
-  if (!r.ok()) throw ApiError(500, "internal", "database: " + r.message());
-  return r.take();
-}
-void Must(Result<int64_t> r) {
-  if (!r.ok()) throw ApiError(500, "internal", "database: " + r.message());
-}
 
 void CheckId(const std::string& id) {
   if (!IsValidId(id, 'j')) throw ApiError::NotFound("no job \"" + id + "\"");
@@ -130,7 +119,7 @@ json JobJson(const SqlRow& r) {
   const int64_t done = r.Int(10), total = r.Int(11);
   json progress = {{"done", done}, {"total", total}};
   if (!r.IsNull(8) && done > 0) {
-    const double end = r.IsNull(9) ? Now() : r.Real(9);
+    const double end = r.IsNull(9) ? WallClockSeconds() : r.Real(9);
     const double rate = done / std::max(1e-9, end - r.Real(8));
     progress["rate_per_s"] = rate;
     progress["eta_s"] = total > done ? (total - done) / rate : 0.0;
@@ -184,7 +173,7 @@ Status JobService::Init() {
   Result<int64_t> failed = db_.Execute(
       "UPDATE jobs SET state = 'FAILED', reason = 'server_restart', finished = ?1"
       " WHERE state = 'RUNNING'",
-      {Now()});
+      {WallClockSeconds()});
   if (!failed.ok()) return failed.status();
   Result<std::vector<SqlRow>> pending =
       db_.Query("SELECT id FROM jobs WHERE state = 'PENDING' ORDER BY seq");
@@ -226,8 +215,8 @@ json JobService::Create(const json& body, bool* created) {
         body["submission_id"].get<std::string>().size() > 64)
       throw ApiError::InvalidParameter("submission_id: expected a string of 1 to 64 characters");
     submission = body["submission_id"].get<std::string>();
-    const std::vector<SqlRow> same =
-        Must(db_.Query("SELECT id FROM jobs WHERE submission_id = ?1", {submission}));
+    const std::vector<SqlRow> same = RowsOrInternalError(
+        db_.Query("SELECT id FROM jobs WHERE submission_id = ?1", {submission}));
     if (!same.empty()) return Get(same[0].Text(0));
   }
   Validate(type, spec);
@@ -248,12 +237,12 @@ json JobService::Create(const json& body, bool* created) {
         "INSERT INTO jobs(id, submission_id, type, spec, state, created, total)"
         " VALUES(?1, ?2, ?3, ?4, 'PENDING', ?5, ?6)",
         {id, submission.empty() ? SqlValue(nullptr) : SqlValue(submission), type, spec.dump(),
-         Now(), total});
+         WallClockSeconds(), total});
     if (!insert.ok()) {
-      const std::vector<SqlRow> same =
-          Must(db_.Query("SELECT id FROM jobs WHERE submission_id = ?1", {submission}));
+      const std::vector<SqlRow> same = RowsOrInternalError(
+          db_.Query("SELECT id FROM jobs WHERE submission_id = ?1", {submission}));
       if (!submission.empty() && !same.empty()) return Get(same[0].Text(0));
-      Must(insert);
+      DoneOrInternalError(insert);
     }
     queue_.push_back(id);
   }
@@ -264,7 +253,7 @@ json JobService::Create(const json& body, bool* created) {
 
 json JobService::List(int limit, const std::string& page_token) {
   const int64_t after = ParsePageToken(page_token);
-  const std::vector<SqlRow> rows = Must(db_.Query(
+  const std::vector<SqlRow> rows = RowsOrInternalError(db_.Query(
       std::string("SELECT ") + kJobColumns + " FROM jobs WHERE seq > ?1 ORDER BY seq LIMIT ?2",
       {after, static_cast<int64_t>(limit + 1)}));
   json items = json::array();
@@ -278,15 +267,15 @@ json JobService::List(int limit, const std::string& page_token) {
 
 json JobService::Get(const std::string& id) {
   CheckId(id);
-  const std::vector<SqlRow> rows =
-      Must(db_.Query(std::string("SELECT ") + kJobColumns + " FROM jobs WHERE id = ?1", {id}));
+  const std::vector<SqlRow> rows = RowsOrInternalError(
+      db_.Query(std::string("SELECT ") + kJobColumns + " FROM jobs WHERE id = ?1", {id}));
   if (rows.empty()) throw ApiError::NotFound("no job \"" + id + "\"");
   return JobJson(rows[0]);
 }
 
 json JobService::Events(const std::string& id, const std::string& kind, int64_t after, int limit) {
   Get(id);
-  const std::vector<SqlRow> rows = Must(db_.Query(
+  const std::vector<SqlRow> rows = RowsOrInternalError(db_.Query(
       "SELECT seq, time, body FROM job_events WHERE job_id = ?1 AND kind = ?2 AND seq > ?3"
       " ORDER BY seq LIMIT ?4",
       {id, kind, after, static_cast<int64_t>(limit + 1)}));
@@ -303,7 +292,7 @@ json JobService::Events(const std::string& id, const std::string& kind, int64_t 
 
 json JobService::Artifacts(const std::string& id) {
   Get(id);
-  const std::vector<SqlRow> rows = Must(db_.Query(
+  const std::vector<SqlRow> rows = RowsOrInternalError(db_.Query(
       "SELECT id, name, content_type, bytes FROM artifacts WHERE job_id = ?1 ORDER BY seq", {id}));
   json items = json::array();
   for (const SqlRow& r : rows)
@@ -319,9 +308,9 @@ JobService::ArtifactFile JobService::Artifact(const std::string& job_id,
                                               const std::string& artifact_id) {
   CheckId(job_id);
   if (!IsValidId(artifact_id, 'a')) throw ApiError::NotFound("no artifact \"" + artifact_id + "\"");
-  const std::vector<SqlRow> rows =
-      Must(db_.Query("SELECT path, content_type, name FROM artifacts WHERE job_id = ?1 AND id = ?2",
-                     {job_id, artifact_id}));
+  const std::vector<SqlRow> rows = RowsOrInternalError(
+      db_.Query("SELECT path, content_type, name FROM artifacts WHERE job_id = ?1 AND id = ?2",
+                {job_id, artifact_id}));
   if (rows.empty()) throw ApiError::NotFound("no artifact \"" + artifact_id + "\"");
   return {rows[0].Text(0), rows[0].Text(1), rows[0].Text(2)};
 }
@@ -341,10 +330,10 @@ json JobService::Stop(const std::string& id) {
         queue_.erase(q);
         break;
       }
-    Must(db_.Execute(
+    DoneOrInternalError(db_.Execute(
         "UPDATE jobs SET state = 'STOPPED', reason = 'stopped before it started', finished = ?2"
         " WHERE id = ?1 AND state = 'PENDING'",
-        {id, Now()}));
+        {id, WallClockSeconds()}));
   }
   return {{"id", id}, {"state", state}, {"stop_requested", true}};
 }
@@ -369,7 +358,7 @@ void JobService::Delete(const std::string& id) {
 }
 
 json JobService::TrainedPolicies() {
-  const std::vector<SqlRow> rows = Must(
+  const std::vector<SqlRow> rows = RowsOrInternalError(
       db_.Query("SELECT id, spec, result FROM jobs WHERE type = 'train' AND state IN ('SUCCEEDED', "
                 "'STOPPED') ORDER BY seq"));
   json out = json::array();
@@ -386,9 +375,10 @@ json JobService::TrainedPolicies() {
 void JobService::SetState(const std::string& id, const std::string& state,
                           const std::string& reason) {
   const bool terminal = Terminal(state);
-  db_.Execute(terminal ? "UPDATE jobs SET state = ?2, reason = ?3, finished = ?4 WHERE id = ?1"
-                       : "UPDATE jobs SET state = ?2, reason = ?3, started = ?4 WHERE id = ?1",
-              {id, state, reason.empty() ? SqlValue(nullptr) : SqlValue(reason), Now()});
+  db_.Execute(
+      terminal ? "UPDATE jobs SET state = ?2, reason = ?3, finished = ?4 WHERE id = ?1"
+               : "UPDATE jobs SET state = ?2, reason = ?3, started = ?4 WHERE id = ?1",
+      {id, state, reason.empty() ? SqlValue(nullptr) : SqlValue(reason), WallClockSeconds()});
   json message = {{"type", "state"}, {"job", id}, {"state", state}};
   if (!reason.empty()) message["reason"] = reason;
   publisher_.Publish("jobs/" + id, message.dump());
@@ -397,7 +387,7 @@ void JobService::SetState(const std::string& id, const std::string& state,
 void JobService::Progress(const std::string& id, int64_t done, int64_t total, double started,
                           bool force) {
   // At most four writes a second: an evaluation finishes many episodes a second.
-  const double now = Now();
+  const double now = WallClockSeconds();
   {
     std::lock_guard<std::mutex> lock(mutex_);
     double& last = last_progress_[id];
@@ -417,7 +407,7 @@ void JobService::Progress(const std::string& id, int64_t done, int64_t total, do
 
 void JobService::Event(const std::string& id, const std::string& kind, const json& body) {
   db_.Execute("INSERT INTO job_events(job_id, kind, time, body) VALUES(?1, ?2, ?3, ?4)",
-              {id, kind, Now(), body.dump()});
+              {id, kind, WallClockSeconds(), body.dump()});
   publisher_.Publish("jobs/" + id, json{{"type", kind}, {"job", id}, {"body", body}}.dump());
 }
 
@@ -507,7 +497,7 @@ void JobService::Execute(const std::string& id) {
 void JobService::RunTrain(const std::string& id, const json& spec, Running& running) {
   TrainInput in = ReadTrainSpec(spec, limits_);
   const std::string dir = jobs_dir_ + "/" + id;
-  const double started = Now();
+  const double started = WallClockSeconds();
   TrainingRunHooks hooks;
   hooks.on_episode = [&](const EpisodeLog& e) {
     Event(id, "metric",
@@ -553,7 +543,7 @@ void JobService::RunEvaluate(const std::string& id, const json& spec, Running& r
   in.spec.make_planner = policies_.Maker(in.policy, in.spec.map, 0.0, ddqn);
   in.spec.threads = 1;
   in.spec.cancel = &running.stop;
-  const double started = Now();
+  const double started = WallClockSeconds();
   const int64_t total =
       static_cast<int64_t>(in.spec.sd_sets.size() * in.spec.planners.size()) * in.spec.episodes;
   // The evaluation as shards, one per core, each on its own thread; merged as

@@ -4,25 +4,13 @@
 
 #include "common/api_error.h"
 #include "common/identifier.h"
+#include "common/service_support.h"
 
 namespace lakewatch {
 
 using nlohmann::json;
 
 namespace {
-
-double Now() {
-  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
-}
-
-// Database failures are the server's fault: 500, with the message.
-std::vector<SqlRow> Must(Result<std::vector<SqlRow>> r) {
-  if (!r.ok()) throw ApiError(500, "internal", "database: " + r.message());
-  return r.take();
-}
-void Must(Result<int64_t> r) {
-  if (!r.ok()) throw ApiError(500, "internal", "database: " + r.message());
-}
 
 void CheckId(const std::string& id) {
   if (!IsValidId(id, 'm')) throw ApiError::NotFound("no mission \"" + id + "\"");
@@ -69,7 +57,7 @@ std::shared_ptr<Mission> MissionService::Get(const std::string& id) {
     if (it != live_.end()) return it->second;
   }
   const std::vector<SqlRow> rows =
-      Must(db_.Query("SELECT spec, steps FROM missions WHERE id = ?1", {id}));
+      RowsOrInternalError(db_.Query("SELECT spec, steps FROM missions WHERE id = ?1", {id}));
   if (rows.empty()) throw ApiError::NotFound("no mission \"" + id + "\"");
   Result<MissionSpec> spec = ParseMissionSpec(json::parse(rows[0].Text(0)));
   if (!spec.ok()) throw ApiError(500, "internal", "stored mission " + id + ": " + spec.message());
@@ -102,11 +90,12 @@ json MissionService::Create(const json& body, bool* created) {
   if (!parsed.ok()) throw ApiError::InvalidParameter(parsed.message());
   const MissionSpec& spec = parsed.value();
   if (!spec.submission_id.empty()) {
-    const std::vector<SqlRow> same =
-        Must(db_.Query("SELECT id FROM missions WHERE submission_id = ?1", {spec.submission_id}));
+    const std::vector<SqlRow> same = RowsOrInternalError(
+        db_.Query("SELECT id FROM missions WHERE submission_id = ?1", {spec.submission_id}));
     if (!same.empty()) return State(same[0].Text(0));  // a retry: the same mission
   }
-  if (Must(db_.Query("SELECT COUNT(*) FROM missions"))[0].Int(0) >= limits_.max_missions)
+  if (RowsOrInternalError(db_.Query("SELECT COUNT(*) FROM missions"))[0].Int(0) >=
+      limits_.max_missions)
     throw ApiError(
         429, "too_many_missions",
         "the server holds " + std::to_string(limits_.max_missions) + " missions: delete some first",
@@ -126,19 +115,20 @@ json MissionService::Create(const json& body, bool* created) {
   Result<int64_t> insert = db_.Execute(
       "INSERT INTO missions(id, submission_id, created, spec, state, steps)"
       " VALUES(?1, ?2, ?3, ?4, 'READY', 0)",
-      {id, spec.submission_id.empty() ? SqlValue(nullptr) : SqlValue(spec.submission_id), Now(),
-       ToJson(spec).dump()});
+      {id, spec.submission_id.empty() ? SqlValue(nullptr) : SqlValue(spec.submission_id),
+       WallClockSeconds(), ToJson(spec).dump()});
   if (!insert.ok()) {
     // Two retries raced: the other one's mission stands.
     if (!spec.submission_id.empty()) {
-      const std::vector<SqlRow> same =
-          Must(db_.Query("SELECT id FROM missions WHERE submission_id = ?1", {spec.submission_id}));
+      const std::vector<SqlRow> same = RowsOrInternalError(
+          db_.Query("SELECT id FROM missions WHERE submission_id = ?1", {spec.submission_id}));
       if (!same.empty()) return State(same[0].Text(0));
     }
-    Must(insert);
+    DoneOrInternalError(insert);
   }
-  Must(db_.Execute("INSERT INTO mission_steps(mission_id, t, record) VALUES(?1, 0, ?2)",
-                   {id, mission->Steps(0, 0)[0].dump()}));
+  DoneOrInternalError(
+      db_.Execute("INSERT INTO mission_steps(mission_id, t, record) VALUES(?1, 0, ?2)",
+                  {id, mission->Steps(0, 0)[0].dump()}));
   {
     std::lock_guard<std::mutex> lock(mutex_);
     live_[id] = mission;
@@ -149,7 +139,7 @@ json MissionService::Create(const json& body, bool* created) {
 
 json MissionService::List(int limit, const std::string& page_token) {
   const int64_t after = ParsePageToken(page_token);
-  const std::vector<SqlRow> rows = Must(db_.Query(
+  const std::vector<SqlRow> rows = RowsOrInternalError(db_.Query(
       "SELECT seq, id, created, spec, state, steps FROM missions WHERE seq > ?1 ORDER BY seq"
       " LIMIT ?2",
       {after, static_cast<int64_t>(limit + 1)}));

@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <optional>
+#include <sstream>
+
 namespace lakewatch {
 namespace {
 
@@ -66,6 +69,25 @@ TEST(Flags, HelpListsEveryFlag) {
   EXPECT_NE(usage.find("--seed N"), std::string::npos);
   EXPECT_NE(usage.find("(default: 3)"), std::string::npos);
   EXPECT_NE(usage.find("--quiet"), std::string::npos);
+}
+
+TEST(FlagSet, ParseOrExitAnswersHelpAndBadFlags) {
+  auto run = [](std::vector<const char*> args, std::string& out, std::string& err) {
+    FlagSet flags("demo", "A demo.");
+    flags.Add("n", "N", "a number");
+    std::ostringstream o, e;
+    const std::optional<int> exit =
+        flags.ParseOrExit(static_cast<int>(args.size()), args.data(), o, e);
+    out = o.str();
+    err = e.str();
+    return exit;
+  };
+  std::string out, err;
+  EXPECT_EQ(run({"lakewatch", "demo", "--n", "3"}, out, err), std::nullopt);
+  EXPECT_EQ(run({"lakewatch", "demo", "--help"}, out, err), 0);
+  EXPECT_NE(out.find("usage: lakewatch demo"), std::string::npos);
+  EXPECT_EQ(run({"lakewatch", "demo", "--m"}, out, err), 2);
+  EXPECT_EQ(err, "lakewatch: demo: unknown flag --m (see --help)\n");
 }
 
 }  // namespace
