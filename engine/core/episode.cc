@@ -10,8 +10,9 @@
 
 namespace lakewatch {
 
-Episode::Episode(const Scenario& scenario, uint64_t episode_index)
+Episode::Episode(const Scenario& scenario, uint64_t episode_index, ReadingSource readings)
     : scenario_(&scenario),
+      readings_(std::move(readings)),
       gp_(scenario.config().gp, scenario.map().rows(), scenario.map().cols(),
           scenario.map().water_cells(), scenario.sample_capacity()),
       knowledge_(scenario.map()) {
@@ -95,8 +96,9 @@ void Episode::SampleAndFit(const std::vector<int>& samplers) {
   batch.reserve(samplers.size());
   for (int i : samplers) {
     AgentState& a = agents_[i];
-    a.last_reading = SensorReading(truth_[map().index(a.position)], a.sd, noise_rng_,
-                                   config().fleet.sensor_noise);
+    a.last_reading = readings_ ? readings_(i, a.position)
+                               : SensorReading(truth_[map().index(a.position)], a.sd, noise_rng_,
+                                               config().fleet.sensor_noise);
     batch.push_back({a.position, a.last_reading, a.sd * a.sd});
   }
   gp_.AddSamples(batch);

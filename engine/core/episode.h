@@ -14,6 +14,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 #include "core/action_mask.h"
@@ -42,10 +43,17 @@ struct AgentState {
   double last_reward = 0.0;
 };
 
+// Where an episode's readings come from: by default the simulated sensor (the ground
+// truth at the cell plus the agent's noise, spec §3); or the caller, for missions on real
+// water where the vehicles report what they measured (field mode). Called once per
+// sampling agent, in agent order, with the agent's index and the cell it is on.
+using ReadingSource = std::function<double(int agent, const Cell& cell)>;
+
 class Episode {
  public:
-  // The episode `episode_index` of a run seeded with scenario.config().seed.
-  Episode(const Scenario& scenario, uint64_t episode_index);
+  // The episode `episode_index` of a run seeded with scenario.config().seed. With a
+  // `readings` source no sensor noise is drawn: the source's values are the readings.
+  Episode(const Scenario& scenario, uint64_t episode_index, ReadingSource readings = {});
 
   // Starts episode `episode_index` afresh (draws ground truth, SDs, deployment;
   // takes the first readings and fits the GP).
@@ -87,6 +95,7 @@ class Episode {
   void UpdateMaps();
 
   const Scenario* scenario_;
+  ReadingSource readings_;
   uint64_t episode_index_ = 0;
   Rng noise_rng_{0};
   std::vector<AgentState> agents_;

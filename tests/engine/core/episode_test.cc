@@ -203,5 +203,38 @@ TEST(Episode, DeterminismGoldenFingerprint) {
   EXPECT_EQ(Fingerprint(a), 0x179d241146a0622fULL) << std::hex << Fingerprint(a);
 }
 
+// Field mode in miniature: an episode whose readings are supplied (here by a simulated
+// twin with the same seed, as a vehicle would report them) follows the twin exactly:
+// same cells, same GP maps, same rewards, and it draws no sensor noise of its own.
+TEST(Episode, SuppliedReadingsReproduceTheSimulatedEpisode) {
+  Result<GridMap> map = LoadBuiltinMap("ypacarai");
+  ASSERT_TRUE(map.ok());
+  const Scenario s = MakeScenario(EnvironmentConfig{}, map.take());
+  Episode sim(s, 4);
+  int calls = 0;
+  Episode field(s, 4, [&](int agent, const Cell& cell) {
+    ++calls;
+    EXPECT_EQ(cell, sim.agents()[agent].position);  // asked for the cell the vehicle is on
+    return sim.agents()[agent].last_reading;
+  });
+  EXPECT_EQ(calls, 4);  // the start cells
+  RandomWalker walker;
+  walker.Reset(sim);
+  while (!sim.done()) {
+    const std::vector<int> actions = walker.Act(sim);
+    sim.Step(actions);
+    field.Step(actions);
+    ASSERT_EQ(field.done(), sim.done());
+    for (size_t i = 0; i < sim.agents().size(); ++i) {
+      EXPECT_EQ(field.agents()[i].position, sim.agents()[i].position);
+      EXPECT_EQ(field.agents()[i].last_reading, sim.agents()[i].last_reading);
+      EXPECT_EQ(field.agents()[i].last_reward, sim.agents()[i].last_reward);
+    }
+    ASSERT_EQ(field.mean_map(), sim.mean_map()) << "step " << sim.t();
+    ASSERT_EQ(field.std_map(), sim.std_map()) << "step " << sim.t();
+  }
+  EXPECT_GT(calls, 4 * 36);
+}
+
 }  // namespace
 }  // namespace lakewatch
