@@ -47,4 +47,12 @@ std::string_view ActionName(int action) {
   return kNames[action];
 }
 
+int ActionTowards(const Cell& from, const Cell& to) {
+  const int dr = to.row - from.row, dc = to.col - from.col;
+  if (dr == 0 && dc == 0) return 0;
+  const double k = std::round(std::atan2(static_cast<double>(dc), static_cast<double>(dr)) /
+                              (std::acos(-1.0) / 4.0));
+  return ((static_cast<int>(k) % kActionCount) + kActionCount) % kActionCount;
+}
+
 }  // namespace lakewatch

@@ -22,6 +22,11 @@ Cell ActionDestination(const Cell& from, int action, int movement_length);
 // L*sqrt(2) for diagonal (odd) ones. Spent even when the move is blocked.
 double ActionDistance(int action, int movement_length);
 
+// The action whose direction is nearest to the move from -> to (for moves that did not
+// come from an action: a vehicle's reported position). k = round(atan2(dcol, drow) / (pi/4))
+// mod 8; 0 when to == from.
+int ActionTowards(const Cell& from, const Cell& to);
+
 // The reverse direction, (a + 4) mod 8.
 inline int ReverseAction(int action) { return (action + 4) % kActionCount; }
 

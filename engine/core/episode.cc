@@ -163,6 +163,41 @@ void Episode::Step(const std::vector<int>& actions) {
     }
   }
 
+  FinishStep(acting, actions, collided);
+}
+
+void Episode::StepTo(const std::vector<std::optional<Cell>>& cells) {
+  LW_CHECK(!done_);
+  const int n = static_cast<int>(agents_.size());
+  LW_CHECK(static_cast<int>(cells.size()) == n);
+  std::vector<int> acting, actions(n, 0);
+  for (int i = 0; i < n; ++i) {
+    agents_[i].acted_last = agents_[i].active && cells[i].has_value();
+    if (agents_[i].acted_last) acting.push_back(i);
+  }
+  // 1. Knowledge at the pre-move cells, as in Step.
+  for (int i : acting) knowledge_.Record(agents_[i].position, agents_[i].knowledge);
+  // 2. The vehicles are where they say: the distance is the straight line in cells, the
+  //    action the direction of the move (what no-go-back and the reward's cost use).
+  for (int i : acting) {
+    AgentState& a = agents_[i];
+    const Cell to = *cells[i];
+    LW_CHECK(map().IsWater(to));
+    const double dr = to.row - a.position.row, dc = to.col - a.position.col;
+    a.distance += std::sqrt(dr * dr + dc * dc);
+    actions[i] = ActionTowards(a.position, to);
+    a.last_action = actions[i];
+    a.collided_last = false;
+    a.position = to;
+  }
+  FinishStep(acting, actions, std::vector<bool>(n, false));
+}
+
+void Episode::FinishStep(const std::vector<int>& acting, const std::vector<int>& actions,
+                         const std::vector<bool>& collided) {
+  const EnvironmentConfig& cfg = config();
+  const GridMap& map = scenario_->map();
+  const int n = static_cast<int>(agents_.size());
   // 3-4. Read, fit, predict; keep the maps from before for the reward.
   mean_before_ = mean_;
   uncertainty_before_ = uncertainty_;

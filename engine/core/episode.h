@@ -15,6 +15,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <vector>
 
 #include "core/action_mask.h"
@@ -63,6 +64,12 @@ class Episode {
   // of inactive agents are ignored.
   void Step(const std::vector<int>& actions);
 
+  // Field mode: advances one fleet step to the cells the vehicles reported (water cells;
+  // nullopt: that vehicle did not report, so it neither moves nor samples this step).
+  // The distance spent is the straight line between the cells, the action recorded the
+  // direction of the move; readings come from the ReadingSource.
+  void StepTo(const std::vector<std::optional<Cell>>& cells);
+
   bool done() const { return done_; }
   int t() const { return t_; }
   uint64_t episode_index() const { return episode_index_; }
@@ -92,6 +99,10 @@ class Episode {
 
  private:
   void SampleAndFit(const std::vector<int>& samplers);
+  // Steps 3-6 of a fleet step (readings and fit, rewards, termination, metrics) once
+  // the acting agents have moved.
+  void FinishStep(const std::vector<int>& acting, const std::vector<int>& actions,
+                  const std::vector<bool>& collided);
   void UpdateMaps();
 
   const Scenario* scenario_;

@@ -33,5 +33,14 @@ TEST(Action, DestinationDistanceCostAndReverse) {
   EXPECT_EQ(ReverseAction(7), 3);
 }
 
+TEST(Action, TowardsIsTheNearestDirection) {
+  const Cell c{10, 10};
+  for (int a = 0; a < kActionCount; ++a) EXPECT_EQ(ActionTowards(c, ActionDestination(c, a, 2)), a);
+  EXPECT_EQ(ActionTowards(c, {13, 11}), 0);  // mostly south: atan2(1, 3) = 18 deg -> S
+  EXPECT_EQ(ActionTowards(c, {12, 13}), 1);  // atan2(3, 2) = 56 deg -> SE (45)
+  EXPECT_EQ(ActionTowards(c, {9, 7}), 6);    // atan2(-3, -1) = -108 deg -> W (-90)
+  EXPECT_EQ(ActionTowards(c, c), 0);
+}
+
 }  // namespace
 }  // namespace lakewatch

@@ -236,5 +236,54 @@ TEST(Episode, SuppliedReadingsReproduceTheSimulatedEpisode) {
   EXPECT_GT(calls, 4 * 36);
 }
 
+// StepTo (field mode: the vehicles say where they are) on the cells an action-driven step
+// reaches gives that step exactly when nothing collides; a vehicle that does not report
+// neither moves nor samples.
+TEST(Episode, StepToReportedCellsMatchesStepAndSkipsSilentVehicles) {
+  Result<GridMap> map = LoadBuiltinMap("ypacarai");
+  ASSERT_TRUE(map.ok());
+  EnvironmentConfig config;
+  config.fleet.collisions_within_fleet = false;
+  const Scenario s = MakeScenario(config, map.take());
+  Episode a(s, 2), b(s, 2);
+  RandomWalker walker;
+  walker.Reset(a);
+  int steps = 0;
+  while (!a.done() && steps < 15) {
+    const std::vector<int> actions = walker.Act(a);
+    bool lands = true;  // only steps whose moves all stay on water
+    for (size_t i = 0; i < actions.size(); ++i)
+      if (a.agents()[i].active)
+        lands &= s.map().IsWater(ActionDestination(a.agents()[i].position, actions[i], 2));
+    if (!lands) break;
+    a.Step(actions);
+    std::vector<std::optional<Cell>> cells;
+    for (const AgentState& agent : a.agents()) cells.push_back(agent.position);
+    b.StepTo(cells);
+    ++steps;
+    for (size_t i = 0; i < a.agents().size(); ++i) {
+      EXPECT_EQ(b.agents()[i].position, a.agents()[i].position);
+      EXPECT_DOUBLE_EQ(b.agents()[i].distance, a.agents()[i].distance);
+      EXPECT_EQ(b.agents()[i].last_action, a.agents()[i].last_action);
+      EXPECT_EQ(b.agents()[i].last_reward, a.agents()[i].last_reward);
+    }
+    ASSERT_EQ(b.mean_map(), a.mean_map());
+  }
+  EXPECT_GE(steps, 3);
+  // Vehicle 1 is silent this step: it stays, takes no reading, spends no budget.
+  const Cell before = b.agents()[1].position;
+  const double spent = b.agents()[1].distance;
+  const int samples = b.gp().num_samples();
+  std::vector<std::optional<Cell>> cells;
+  for (const AgentState& agent : b.agents()) cells.push_back(agent.position);
+  cells[1] = std::nullopt;
+  b.StepTo(cells);
+  EXPECT_EQ(b.agents()[1].position, before);
+  EXPECT_EQ(b.agents()[1].distance, spent);
+  EXPECT_FALSE(b.agents()[1].acted_last);
+  EXPECT_TRUE(b.agents()[0].acted_last);
+  EXPECT_LE(b.gp().num_samples(), samples + 3);  // three readings at most (repeats replace)
+}
+
 }  // namespace
 }  // namespace lakewatch
