@@ -308,6 +308,13 @@ async function compareView(params) {
     setParams(p);
   };
   slider.addEventListener('input', () => { step = Number(slider.value); draw(); });
+  // Missions still running grow live; the slider stays where the user put it.
+  for (const m of all)
+    cleanup.push(subscribe(`missions/${m.id}`, (msg) => {
+      if (msg.type !== 'step' || msg.t < m.steps.length) return;
+      m.steps.push(msg.step);
+      draw();
+    }));
   view.replaceChildren(el('h2', { text: 'Side by side: one slider for all' }),
     el('div', { class: 'controls' }, slider, el('button', { onclick: act(async () => { await refresh(); draw(); }), text: 'Refresh' })), frames, canvas);
   draw();

@@ -177,7 +177,13 @@ test('compare planners side by side with one slider', async () => {
   await p.click('#compare-start');
   await p.waitForURL(/#\/compare\?missions=m-/);
   await p.waitForFunction(() => document.querySelectorAll('#frames img').length === 3);
-  await p.waitForTimeout(500);  // the runs are short: let them finish, then refresh
+  // Wait until the three runs have finished (on a busy machine they take a while); the
+  // view follows their steps live.
+  const ids = p.url().match(/missions=([^&]+)/)[1].split(',');
+  await p.waitForFunction(async (list) => {
+    const states = await Promise.all(list.map((id) => fetch(`/api/v1/missions/${id}`).then((r) => r.json())));
+    return states.every((m) => m.state === 'FINISHED');
+  }, ids, { timeout: 60000, polling: 200 });
   await p.click('text=Refresh');
   await p.fill('#step', '12');
   const srcs = await p.locator('#frames img').evaluateAll((imgs) => imgs.map((i) => i.getAttribute('src')));
