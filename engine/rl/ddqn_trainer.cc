@@ -233,11 +233,23 @@ double DdqnTrainer::epsilon() const {
   return std::max(config_.epsilon_end, e);
 }
 
+double ScheduledBeta(const TrainingConfig& c, double progress) {
+  if (c.beta == BetaSchedule::kConstant) return c.beta_constant;
+  return c.beta_start + (c.beta_end - c.beta_start) * std::min(1.0, progress / c.beta_fraction);
+}
+
+DdqnLearner::UpdateResult TrainOnReplay(DdqnLearner& learner, ReplayBuffer& buffer, int batch_size,
+                                        double beta, Rng& rng) {
+  const SampledBatch s = buffer.Sample(batch_size, beta, rng);
+  std::vector<Transition> batch;
+  for (int i : s.indices) batch.push_back(buffer.at(i));
+  DdqnLearner::UpdateResult u = learner.Update(batch, s.weights);
+  buffer.UpdatePriorities(s.indices, u.td_errors);
+  return u;
+}
+
 double DdqnTrainer::beta() const {
-  if (config_.beta == BetaSchedule::kConstant) return config_.beta_constant;
-  const double p = static_cast<double>(episode_) / config_.episodes;
-  return config_.beta_start +
-         (config_.beta_end - config_.beta_start) * std::min(1.0, p / config_.beta_fraction);
+  return ScheduledBeta(config_, static_cast<double>(episode_) / config_.episodes);
 }
 
 EpisodeLog DdqnTrainer::RunEpisode() {
@@ -301,12 +313,7 @@ EpisodeLog DdqnTrainer::RunEpisode() {
     ++fleet_steps_;
     if (!sink_ && fleet_steps_ % config_.train_every == 0 && episode_ >= config_.learning_starts &&
         buffer_->size() >= config_.batch_size) {
-      const SampledBatch s = buffer_->Sample(config_.batch_size, log.beta, rng_);
-      std::vector<Transition> batch;
-      for (int i : s.indices) batch.push_back(buffer_->at(i));
-      const DdqnLearner::UpdateResult u = learner_->Update(batch, s.weights);
-      buffer_->UpdatePriorities(s.indices, u.td_errors);
-      loss_sum += u.loss;
+      loss_sum += TrainOnReplay(*learner_, *buffer_, config_.batch_size, log.beta, rng_).loss;
       ++log.updates;
     }
   }

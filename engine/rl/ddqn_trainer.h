@@ -69,6 +69,15 @@ struct EvaluationLog {
   double rmse_100 = 0.0, wrmse_peaks_100 = 0.0, episode_return = 0.0;
 };
 
+// beta of the prioritized replay at `progress` = episodes done / episodes in [0, 1]:
+// constant, or annealed from beta_start to beta_end over the first beta_fraction.
+double ScheduledBeta(const TrainingConfig& config, double progress);
+
+// One Double DQN gradient step on a prioritized batch from `buffer`, whose sampled
+// priorities are then updated from the TD errors (single-process and Ape-X learners).
+DdqnLearner::UpdateResult TrainOnReplay(DdqnLearner& learner, ReplayBuffer& buffer, int batch_size,
+                                        double beta, Rng& rng);
+
 class DdqnTrainer {
  public:
   static Result<std::unique_ptr<DdqnTrainer>> Create(const TrainingConfig& config, GridMap map);

@@ -1,7 +1,11 @@
 // Torch's distributed layer lives here only (with ddqn_learner.cc, the torch units).
 #include "rl/distributed_training.h"
 
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
 #include <torch/torch.h>
+#include <unistd.h>
 
 #include <atomic>
 #include <chrono>
@@ -27,17 +31,30 @@ constexpr int kTagSize = 1, kTagPayload = 2, kTagWeights = 3;
 
 using Clock = std::chrono::steady_clock;
 
-c10::intrusive_ptr<c10d::ProcessGroupGloo> Connect(const DistributedOptions& o) {
+std::string Short(const std::exception& e) {
+  std::string s = e.what();
+  const size_t nl = s.find('\n');
+  return nl == std::string::npos ? s : s.substr(0, nl);
+}
+
+// The rendezvous (the learner's TCPStore) and the process group, or why they failed.
+Result<c10::intrusive_ptr<c10d::ProcessGroupGloo>> Connect(const DistributedOptions& o,
+                                                           const std::string& role) {
   const auto timeout = std::chrono::milliseconds(static_cast<int64_t>(o.timeout_s * 1000));
-  c10d::TCPStoreOptions store_options;
-  store_options.port = static_cast<uint16_t>(o.port);
-  store_options.isServer = o.rank == 0;
-  store_options.numWorkers = o.world_size;
-  store_options.timeout = timeout;
-  auto store = c10::make_intrusive<c10d::TCPStore>(o.host, store_options);
-  auto options = c10d::ProcessGroupGloo::Options::create(timeout);
-  options->devices.push_back(c10d::ProcessGroupGloo::createDeviceForHostname(o.host));
-  return c10::make_intrusive<c10d::ProcessGroupGloo>(store, o.rank, o.world_size, options);
+  try {
+    c10d::TCPStoreOptions store_options;
+    store_options.port = static_cast<uint16_t>(o.port);
+    store_options.isServer = o.rank == 0;
+    store_options.numWorkers = o.world_size;
+    store_options.timeout = timeout;
+    auto store = c10::make_intrusive<c10d::TCPStore>(o.host, store_options);
+    auto options = c10d::ProcessGroupGloo::Options::create(timeout);
+    options->devices.push_back(c10d::ProcessGroupGloo::createDeviceForHostname(o.host));
+    return c10::make_intrusive<c10d::ProcessGroupGloo>(store, o.rank, o.world_size, options);
+  } catch (const std::exception& e) {
+    return Status::Error(role + ": rendezvous on " + o.host + ":" + std::to_string(o.port) +
+                         " failed: " + Short(e));
+  }
 }
 
 void Send(c10d::ProcessGroupGloo& pg, at::Tensor t, int to, int tag) {
@@ -58,12 +75,6 @@ at::Tensor WeightsMessage(float version, const std::vector<float>& flat) {
   p[0] = version;
   std::copy(flat.begin(), flat.end(), p + 1);
   return t;
-}
-
-std::string Short(const std::exception& e) {
-  std::string s = e.what();
-  const size_t nl = s.find('\n');
-  return nl == std::string::npos ? s : s.substr(0, nl);
 }
 
 }  // namespace
@@ -98,13 +109,9 @@ Result<LearnerReport> RunLearner(const TrainingConfig& config, GridMap map, cons
   DdqnTrainer& trainer = *made.value();
   DdqnLearner& learner = trainer.learner();
   ReplayBuffer buffer(config.replay, water, config.environment.num_agents());
-  c10::intrusive_ptr<c10d::ProcessGroupGloo> pg;
-  try {
-    pg = Connect(options);
-  } catch (const std::exception& e) {
-    return Status::Error("learner: rendezvous on " + options.host + ":" +
-                         std::to_string(options.port) + " failed: " + Short(e));
-  }
+  Result<c10::intrusive_ptr<c10d::ProcessGroupGloo>> connected = Connect(options, "learner");
+  if (!connected.ok()) return connected.status();
+  c10::intrusive_ptr<c10d::ProcessGroupGloo> pg = connected.take();
   std::ofstream log(dir + "/log.csv", std::ios::trunc);
   log << "received,actor,actor_episode,return,length,weights_version,buffer,updates\n";
   LearnerReport report;
@@ -209,15 +216,8 @@ Result<LearnerReport> RunLearner(const TrainingConfig& config, GridMap map, cons
                                                   config.environment.num_agents());
     if (buffer.size() >= config.batch_size && report.updates < allowed) {
       const double beta =
-          config.beta_start + (config.beta_end - config.beta_start) *
-                                  std::min(1.0, static_cast<double>(report.episodes) /
-                                                    config.episodes / config.beta_fraction);
-      const SampledBatch s = buffer.Sample(config.batch_size, beta, rng);
-      std::vector<Transition> batch;
-      for (int i : s.indices) batch.push_back(buffer.at(i));
-      const DdqnLearner::UpdateResult u = learner.Update(batch, s.weights);
-      buffer.UpdatePriorities(s.indices, u.td_errors);
-      loss_sum += u.loss;
+          ScheduledBeta(config, static_cast<double>(report.episodes) / config.episodes);
+      loss_sum += TrainOnReplay(learner, buffer, config.batch_size, beta, rng).loss;
       ++report.updates;
       if (report.updates % options.weights_every == 0) {
         broadcast(static_cast<float>(++version));
@@ -250,13 +250,9 @@ Result<ActorReport> RunActor(const TrainingConfig& config, GridMap map,
   const int actors = options.world_size - 1, index = options.rank - 1;
   trainer.BecomeActor([&](Transition t) { collected.push_back(std::move(t)); },
                       ApeXEpsilon(index, actors), static_cast<uint64_t>(options.rank) << 32);
-  c10::intrusive_ptr<c10d::ProcessGroupGloo> pg;
-  try {
-    pg = Connect(options);
-  } catch (const std::exception& e) {
-    return Status::Error("actor: rendezvous on " + options.host + ":" +
-                         std::to_string(options.port) + " failed: " + Short(e));
-  }
+  Result<c10::intrusive_ptr<c10d::ProcessGroupGloo>> connected = Connect(options, "actor");
+  if (!connected.ok()) return connected.status();
+  c10::intrusive_ptr<c10d::ProcessGroupGloo> pg = connected.take();
   std::mutex network;  // the local copy: played with, or replaced by new weights
   std::condition_variable first_weights;
   std::atomic<bool> stop{false};
@@ -323,6 +319,18 @@ Result<ActorReport> RunActor(const TrainingConfig& config, GridMap map,
   weights.join();
   if (!failure.empty() && report.episodes == 0) return Status::Error("actor: " + failure);
   return report;
+}
+
+int FreeLoopbackPort() {
+  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  socklen_t len = sizeof addr;
+  ::bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr);
+  ::getsockname(fd, reinterpret_cast<sockaddr*>(&addr), &len);
+  ::close(fd);
+  return ntohs(addr.sin_port);
 }
 
 }  // namespace lakewatch

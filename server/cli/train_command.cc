@@ -1,8 +1,5 @@
 #include "cli/train_command.h"
 
-#include <arpa/inet.h>
-#include <netinet/in.h>
-#include <sys/socket.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -26,20 +23,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// A free TCP port on loopback for the learner's rendezvous.
-int FreePort() {
-  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in addr{};
-  addr.sin_family = AF_INET;
-  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  socklen_t len = sizeof addr;
-  ::bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr);
-  ::getsockname(fd, reinterpret_cast<sockaddr*>(&addr), &len);
-  const int port = ntohs(addr.sin_port);
-  ::close(fd);
-  return port;
-}
-
 int Distributed(const FlagSet& flags, const TrainingConfig& config, GridMap map, std::ostream& out,
                 std::ostream& err, const char* self) {
   auto fail = [&](const std::string& message) {
@@ -54,7 +37,7 @@ int Distributed(const FlagSet& flags, const TrainingConfig& config, GridMap map,
     Result<int64_t> k = flags.GetInt("actors", 1, 256);
     if (!k.ok()) return fail(k.message());
     o.world_size = static_cast<int>(k.value()) + 1;
-    o.port = FreePort();
+    o.port = FreeLoopbackPort();
     const std::string rendezvous = "127.0.0.1:" + std::to_string(o.port);
     const std::string world = std::to_string(o.world_size);
     for (int r = 1; r < o.world_size; ++r) {

@@ -3,11 +3,8 @@
 // reach the actors, and an actor killed mid-run leaves the run going.
 #include "rl/distributed_training.h"
 
-#include <arpa/inet.h>
 #include <gtest/gtest.h>
-#include <netinet/in.h>
 #include <signal.h>
-#include <sys/socket.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -20,18 +17,6 @@
 
 namespace lakewatch {
 namespace {
-
-int FreePort() {
-  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in addr{};
-  addr.sin_family = AF_INET;
-  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  socklen_t len = sizeof addr;
-  ::bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr);
-  ::getsockname(fd, reinterpret_cast<sockaddr*>(&addr), &len);
-  ::close(fd);
-  return ntohs(addr.sin_port);
-}
 
 pid_t StartActor(int port, int rank, const std::string& config) {
   const pid_t pid = ::fork();
@@ -75,7 +60,7 @@ struct ApexRun {
 TEST(DistributedTraining, TwoActorsFeedOneLearnerAndGetItsWeights) {
   ApexRun run;
   DistributedOptions o;
-  o.port = FreePort();
+  o.port = FreeLoopbackPort();
   o.world_size = 3;
   o.weights_every = 5;
   o.timeout_s = 60;
@@ -106,7 +91,7 @@ TEST(DistributedTraining, TwoActorsFeedOneLearnerAndGetItsWeights) {
 TEST(DistributedTraining, AKilledActorIsReportedAndTheRunGoesOn) {
   ApexRun run;
   DistributedOptions o;
-  o.port = FreePort();
+  o.port = FreeLoopbackPort();
   o.world_size = 3;
   o.timeout_s = 60;
   const pid_t a1 = StartActor(o.port, 1, run.config), a2 = StartActor(o.port, 2, run.config);
