@@ -96,12 +96,14 @@ struct DdqnLearner::Impl {
     const size_t per = static_cast<size_t>(kObservationChannels) * hw;
     // Local, so that planners on several threads can share one network for inference.
     std::vector<float> buffer(obs.size() * per);
+    std::vector<float> full(egocentric ? per : 0);  // the map-fixed view, before the shift
     for (size_t i = 0; i < obs.size(); ++i) {
       float* out = buffer.data() + i * per;
-      Decompress(map, *obs[i], out);
       if (egocentric) {
-        std::vector<float> full(out, out + per);
+        Decompress(map, *obs[i], full.data());
         EgocentricView(full.data(), map.rows(), map.cols(), obs[i]->positions.at(0), out);
+      } else {
+        Decompress(map, *obs[i], out);
       }
       if (corrupt)
         for (size_t k = 0; k < per; ++k) out[k] = Corrupt(out[k]);

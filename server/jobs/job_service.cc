@@ -186,17 +186,17 @@ Status JobService::Init() {
   return Status::Ok();
 }
 
-void JobService::Validate(const std::string& type, const json& spec) {
-  if (type == "train") {
-    ReadTrainSpec(spec, limits_);
-  } else if (type == "evaluate") {
+int64_t JobService::Validate(const std::string& type, const json& spec) {
+  if (type == "train") return ReadTrainSpec(spec, limits_).config.episodes;
+  if (type == "evaluate") {
     EvaluateInput in = ReadEvaluateSpec(spec, limits_);
     bool ddqn = false;
     for (const std::string& p : in.spec.planners) ddqn |= p == "ddqn";
     if (ddqn) policies_.Get(in.policy, in.spec.map);  // throws 400 if it cannot plan here
-  } else {
-    throw ApiError::InvalidParameter("type: expected \"train\" or \"evaluate\"");
+    return static_cast<int64_t>(in.spec.sd_sets.size() * in.spec.planners.size()) *
+           in.spec.episodes;
   }
+  throw ApiError::InvalidParameter("type: expected \"train\" or \"evaluate\"");
 }
 
 json JobService::Create(const json& body, bool* created) {
@@ -219,15 +219,8 @@ json JobService::Create(const json& body, bool* created) {
         db_.Query("SELECT id FROM jobs WHERE submission_id = ?1", {submission}));
     if (!same.empty()) return Get(same[0].Text(0));
   }
-  Validate(type, spec);
+  const int64_t total = Validate(type, spec);
   const std::string id = NewId('j');
-  int64_t total = 0;
-  if (type == "train") total = ReadTrainSpec(spec, limits_).config.episodes;
-  if (type == "evaluate") {
-    const EvaluateInput in = ReadEvaluateSpec(spec, limits_);
-    total =
-        static_cast<int64_t>(in.spec.sd_sets.size() * in.spec.planners.size()) * in.spec.episodes;
-  }
   {
     std::lock_guard<std::mutex> lock(mutex_);
     if (static_cast<int>(queue_.size()) >= limits_.max_queued)

@@ -72,8 +72,9 @@ class JobService {
   // Draws figures into `dir` and registers each PNG as an artifact.
   void AddFigures(const std::string& id, const std::string& dir,
                   const std::function<Status(OffscreenContext&, const FigureWriter&)>& draw);
-  // Checks a spec as the job will read it; throws ApiError 400.
-  void Validate(const std::string& type, const nlohmann::json& spec);
+  // Checks a spec as the job will read it (throws ApiError 400) and returns its total
+  // work: episodes to train, or fleets x planners x episodes to evaluate.
+  int64_t Validate(const std::string& type, const nlohmann::json& spec);
 
   Database& db_;
   Publisher& publisher_;
