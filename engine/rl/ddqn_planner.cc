@@ -1,5 +1,7 @@
 #include "rl/ddqn_planner.h"
 
+#include "planners/planner_factory.h"
+
 namespace lakewatch {
 
 std::vector<int> MaskedDdqnActions(const Episode& episode, DdqnLearner& learner, bool random,
@@ -34,6 +36,18 @@ void DdqnPlanner::Reset(const Episode& episode) {
 std::vector<int> DdqnPlanner::Act(const Episode& episode) {
   const bool random = epsilon_ > 0.0 && rng_.Uniform() < epsilon_;
   return MaskedDdqnActions(episode, *learner_, random, rng_);
+}
+
+std::function<Result<std::unique_ptr<Planner>>(const std::string&, const EnvironmentConfig&)>
+PlannersWithDdqn(std::shared_ptr<DdqnLearner> learner, double epsilon) {
+  return [learner, epsilon](const std::string& name,
+                            const EnvironmentConfig& config) -> Result<std::unique_ptr<Planner>> {
+    if (name == "ddqn") {
+      if (!learner) return Status::Error("planner ddqn: no policy loaded");
+      return std::unique_ptr<Planner>(new DdqnPlanner(learner, epsilon));
+    }
+    return MakePlanner(name, config);
+  };
 }
 
 }  // namespace lakewatch

@@ -4,7 +4,9 @@
 // by 8 U(0, 1) values (the reference evaluated with epsilon = 0.05).
 #pragma once
 
+#include <functional>
 #include <memory>
+#include <string>
 
 #include "core/rng.h"
 #include "planners/planner.h"
@@ -25,6 +27,11 @@ class DdqnPlanner : public Planner {
   double epsilon_;
   Rng rng_{0};
 };
+
+// Every planner by name: "ddqn" plans with `learner` (shared, read-only; null: "ddqn" is
+// refused), the rest come from MakePlanner. The evaluation harness's PlannerMaker.
+std::function<Result<std::unique_ptr<Planner>>(const std::string&, const EnvironmentConfig&)>
+PlannersWithDdqn(std::shared_ptr<DdqnLearner> learner, double epsilon);
 
 // Q vectors for the active agents (inactive ones get zeros), masked with no-go-back and
 // consensus: the actions the fleet takes. `random` replaces the Q values by U(0, 1).

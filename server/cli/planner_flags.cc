@@ -2,7 +2,6 @@
 
 #include <memory>
 
-#include "planners/planner_factory.h"
 #include "rl/ddqn_planner.h"
 #include "rl/policy_library.h"
 
@@ -34,16 +33,7 @@ Result<PlannerMaker> PlannerMakerFromFlags(const FlagSet& flags, const GridMap& 
     if (!e.ok()) return e.status();
     epsilon = e.value();
   }
-  PlannerMaker maker = [learner, epsilon](
-                           const std::string& name,
-                           const EnvironmentConfig& config) -> Result<std::unique_ptr<Planner>> {
-    if (name == "ddqn") {
-      if (!learner) return Status::Error("planner ddqn: no policy loaded");
-      return std::unique_ptr<Planner>(new DdqnPlanner(learner, epsilon));
-    }
-    return MakePlanner(name, config);
-  };
-  return maker;
+  return PlannerMaker(PlannersWithDdqn(learner, epsilon));
 }
 
 }  // namespace lakewatch

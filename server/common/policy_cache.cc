@@ -4,7 +4,6 @@
 
 #include "common/api_error.h"
 #include "common/identifier.h"
-#include "planners/planner_factory.h"
 #include "rl/ddqn_planner.h"
 #include "rl/policy_library.h"
 
@@ -45,15 +44,7 @@ std::shared_ptr<DdqnLearner> PolicyCache::Get(const std::string& name, const Gri
 PlannerMaker PolicyCache::Maker(const std::string& policy, const GridMap& map, double epsilon,
                                 bool needs_ddqn) {
   // Loaded here, once, so that planners made on several threads share one network.
-  std::shared_ptr<DdqnLearner> learner = needs_ddqn ? Get(policy, map) : nullptr;
-  return [learner, epsilon](const std::string& name,
-                            const EnvironmentConfig& config) -> Result<std::unique_ptr<Planner>> {
-    if (name == "ddqn") {
-      if (!learner) return Status::Error("planner ddqn: no policy loaded");
-      return std::unique_ptr<Planner>(new DdqnPlanner(learner, epsilon));
-    }
-    return MakePlanner(name, config);
-  };
+  return PlannersWithDdqn(needs_ddqn ? Get(policy, map) : nullptr, epsilon);
 }
 
 }  // namespace lakewatch

@@ -6,7 +6,6 @@
 #include "core/json_file.h"
 #include "core/map_library.h"
 #include "evaluation/evaluation.h"
-#include "planners/planner_factory.h"
 #include "rl/ddqn_learner.h"
 #include "rl/ddqn_planner.h"
 #include "rl/policy_library.h"
@@ -45,12 +44,7 @@ TEST(BundledPolicy, BeatsTheRandomWalkerOnHeldOutEpisodes) {
   spec.sd_sets = {{0.007, 0.020, 0.056, 0.091}};  // combination 1
   spec.planners = {"ddqn", "random"};
   spec.episodes = 40;
-  spec.make_planner = [learner](
-                          const std::string& name,
-                          const EnvironmentConfig& config) -> Result<std::unique_ptr<Planner>> {
-    if (name == "ddqn") return std::unique_ptr<Planner>(new DdqnPlanner(learner, 0.0));
-    return MakePlanner(name, config);
-  };
+  spec.make_planner = PlannersWithDdqn(learner, 0.0);
   Result<EvaluationResult> r = RunEvaluation(spec);
   ASSERT_TRUE(r.ok()) << r.message();
   const GroupSummary& ddqn = r.value().groups[0];
