@@ -10,6 +10,7 @@ add_library(lakewatch_server STATIC
   http/api_server.cc
   http/ws_hub.cc
   jobs/job_service.cc
+  missions/field_reading.cc
   missions/mission.cc
   missions/mission_service.cc
   store/database.cc
@@ -26,6 +27,8 @@ add_library(lakewatch_cli STATIC
   cli/flags.cc
   cli/environment_flags.cc
   cli/evaluate_command.cc
+  cli/field_sim_command.cc
+  cli/field_simulator.cc
   cli/figures_command.cc
   cli/merge_command.cc
   cli/mission_command.cc

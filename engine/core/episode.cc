@@ -86,7 +86,7 @@ void Episode::Reset(uint64_t episode_index) {
 
   std::vector<int> all(n);
   for (int i = 0; i < n; ++i) all[i] = i;
-  SampleAndFit(all);
+  SampleAndFit(all);  // with a ReadingSource, only the agents it has readings for
   for (AgentState& a : agents_) a.acted_last = true;
   metrics_ = ComputeStepMetrics(truth_, mean_, map.water_indices(), cfg.metrics);
 }
@@ -96,10 +96,26 @@ void Episode::SampleAndFit(const std::vector<int>& samplers) {
   batch.reserve(samplers.size());
   for (int i : samplers) {
     AgentState& a = agents_[i];
-    a.last_reading = readings_ ? readings_(i, a.position)
-                               : SensorReading(truth_[map().index(a.position)], a.sd, noise_rng_,
-                                               config().fleet.sensor_noise);
+    const std::optional<double> reading =
+        readings_ ? readings_(i, a.position)
+                  : SensorReading(truth_[map().index(a.position)], a.sd, noise_rng_,
+                                  config().fleet.sensor_noise);
+    a.sampled_last = reading.has_value();
+    if (!reading) continue;
+    a.last_reading = *reading;
     batch.push_back({a.position, a.last_reading, a.sd * a.sd});
+  }
+  if (batch.empty()) {
+    // No reading yet (a field mission before its first report): the prior, mean 0 and
+    // std sqrt(s). A later empty batch leaves the fitted maps as they are.
+    if (gp_.num_samples() == 0) {
+      for (int i : map().water_indices()) {
+        mean_[i] = 0.0;
+        std_[i] = std::sqrt(gp_.output_scale());
+        uncertainty_[i] = std::clamp(std_[i] / config().gp.uncertainty_scale, 0.0, 1.0);
+      }
+    }
+    return;
   }
   gp_.AddSamples(batch);
   gp_.Fit();
@@ -128,6 +144,7 @@ void Episode::Step(const std::vector<int>& actions) {
   std::vector<int> acting;
   for (int i = 0; i < n; ++i) {
     agents_[i].acted_last = agents_[i].active;
+    agents_[i].sampled_last = false;
     if (agents_[i].active) acting.push_back(i);
   }
 
@@ -173,6 +190,7 @@ void Episode::StepTo(const std::vector<std::optional<Cell>>& cells) {
   std::vector<int> acting, actions(n, 0);
   for (int i = 0; i < n; ++i) {
     agents_[i].acted_last = agents_[i].active && cells[i].has_value();
+    agents_[i].sampled_last = false;
     if (agents_[i].acted_last) acting.push_back(i);
   }
   // 1. Knowledge at the pre-move cells, as in Step.
@@ -185,8 +203,9 @@ void Episode::StepTo(const std::vector<std::optional<Cell>>& cells) {
     LW_CHECK(map().IsWater(to));
     const double dr = to.row - a.position.row, dc = to.col - a.position.col;
     a.distance += std::sqrt(dr * dr + dc * dc);
-    actions[i] = ActionTowards(a.position, to);
-    a.last_action = actions[i];
+    // A vehicle that stayed keeps its heading (no-go-back still refers to its last move).
+    if (!(to == a.position)) a.last_action = ActionTowards(a.position, to);
+    actions[i] = std::max(0, a.last_action);
     a.collided_last = false;
     a.position = to;
   }
@@ -237,6 +256,18 @@ void Episode::FinishStep(const std::vector<int>& acting, const std::vector<int>&
   done_ = num_active() == 0;
   ++t_;
   metrics_ = ComputeStepMetrics(truth_, mean_, map.water_indices(), cfg.metrics);
+}
+
+void Episode::AddStartReadings(const std::vector<int>& agents) {
+  LW_CHECK(t_ == 0 && !done_);
+  SampleAndFit(agents);
+  metrics_ = ComputeStepMetrics(truth_, mean_, map().water_indices(), config().metrics);
+}
+
+void Episode::Retire(int agent) {
+  LW_CHECK(agent >= 0 && agent < static_cast<int>(agents_.size()));
+  agents_[agent].active = false;
+  done_ = num_active() == 0;
 }
 
 FleetView Episode::fleet_view() const {

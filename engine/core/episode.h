@@ -40,6 +40,7 @@ struct AgentState {
   int last_action = -1;     // the action of the last step it took, -1 before its first
   bool acted_last = false;  // took part in the last step
   bool collided_last = false;
+  bool sampled_last = false;  // its reading entered the GP in the last step
   double last_reading = 0.0;
   double last_reward = 0.0;
 };
@@ -47,8 +48,9 @@ struct AgentState {
 // Where an episode's readings come from: by default the simulated sensor (the ground
 // truth at the cell plus the agent's noise, spec §3); or the caller, for missions on real
 // water where the vehicles report what they measured (field mode). Called once per
-// sampling agent, in agent order, with the agent's index and the cell it is on.
-using ReadingSource = std::function<double(int agent, const Cell& cell)>;
+// sampling agent, in agent order, with the agent's index and the cell it is on; nullopt:
+// that agent has no reading (a field mission before its vehicles' first reports).
+using ReadingSource = std::function<std::optional<double>(int agent, const Cell& cell)>;
 
 class Episode {
  public:
@@ -69,6 +71,14 @@ class Episode {
   // The distance spent is the straight line between the cells, the action recorded the
   // direction of the move; readings come from the ReadingSource.
   void StepTo(const std::vector<std::optional<Cell>>& cells);
+
+  // Field mode, before the first step (t = 0): readings the vehicles took at their start
+  // cells, without moving (what Reset does for all agents in simulation).
+  void AddStartReadings(const std::vector<int>& agents);
+
+  // Takes an agent out of the mission (a vehicle the operator retires): it no longer
+  // acts; the episode is done when no agent is left.
+  void Retire(int agent);
 
   bool done() const { return done_; }
   int t() const { return t_; }

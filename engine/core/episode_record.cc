@@ -30,7 +30,7 @@ StepRecord CaptureStep(const Episode& episode, bool with_maps) {
     s.positions.push_back(a.position);
     const bool acted = a.acted_last;
     s.actions.push_back(episode.t() > 0 && acted ? a.last_action : -1);
-    s.readings.push_back(acted ? std::optional<double>(a.last_reading) : std::nullopt);
+    s.readings.push_back(a.sampled_last ? std::optional<double>(a.last_reading) : std::nullopt);
     s.rewards.push_back(episode.t() > 0 && acted ? a.last_reward : 0.0);
     s.active.push_back(a.active);
     s.distances.push_back(a.distance);

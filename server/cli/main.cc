@@ -4,6 +4,7 @@
 #include <string>
 
 #include "cli/evaluate_command.h"
+#include "cli/field_sim_command.h"
 #include "cli/figures_command.h"
 #include "cli/merge_command.h"
 #include "cli/mission_command.h"
@@ -26,6 +27,7 @@ constexpr const char* kUsage =
     "  render    draw a layer of a recorded episode as a PNG\n"
     "  figures   draw an evaluation's charts (metric curves, box plots) as PNGs\n"
     "  serve     run the dashboard server (REST + WebSocket API, web frontend)\n"
+    "  field-sim drive a field mission on a server from a simulated lake (no boats)\n"
     "  version   print the version\n"
     "  help      show this help\n"
     "\n"
@@ -45,6 +47,7 @@ int main(int argc, char** argv) {
   if (command == "render") return lakewatch::RenderCommand(argc, argv, std::cout, std::cerr);
   if (command == "merge") return lakewatch::MergeCommand(argc, argv, std::cout, std::cerr);
   if (command == "serve") return lakewatch::ServeCommand(argc, argv, std::cout, std::cerr);
+  if (command == "field-sim") return lakewatch::FieldSimCommand(argc, argv, std::cout, std::cerr);
   if (command == "figures") return lakewatch::FiguresCommand(argc, argv, std::cout, std::cerr);
   if (command == "version" || command == "--version") {
     std::cout << "lakewatch " << LAKEWATCH_VERSION << "\n";

@@ -284,6 +284,8 @@ void ApiServer::Impl::AddRoutes() {
          std::string layer = id_of(req, 3);
          for (char& c : layer)
            if (c == '+') c = ',';
+         if (m->spec().field() && layer.find("truth") != std::string::npos)
+           throw ApiError::InvalidParameter("layer: a field mission has no ground truth");
          Result<json> source = m->FrameSource(std::stoi(id_of(req, 2)));
          if (!source.ok()) throw ApiError::NotFound(source.message());
          Result<EpisodeFrame> frame = FrameFromEpisode(source.value(), layer, -1, "layer");
@@ -308,15 +310,55 @@ void ApiServer::Impl::AddRoutes() {
          res.set_content(g.value().dump(), "application/geo+json");
        }},
       {"GET", R"(/api/v1/missions/([^/]+)/plan)", "/api/v1/missions/{id}/plan",
-       "One vehicle's waypoints as a QGroundControl .plan (vehicle=K).",
+       "One vehicle's waypoints as a QGroundControl .plan (vehicle=K; a field mission: its "
+       "next waypoint).",
        [this, id_of](const httplib::Request& req, httplib::Response& res) {
          const int vehicle = IntParam(req, "vehicle", 0, 0, kMaxAgents - 1);
-         Result<json> plan = missions->Get(id_of(req, 1))->QGroundControlPlan(vehicle);
-         if (!plan.ok()) throw ApiError::InvalidParameter(plan.message());
+         const json plan = missions->VehiclePlan(id_of(req, 1), vehicle);
          res.set_header("Content-Disposition", "attachment; filename=\"" + id_of(req, 1) +
                                                    "-vehicle" + std::to_string(vehicle) +
                                                    ".plan\"");
-         res.set_content(plan.value().dump(1), "application/json");
+         res.set_content(plan.dump(1), "application/json");
+       }},
+      {"GET", R"(/api/v1/missions/([^/]+)/map\.geojson)", "/api/v1/missions/{id}/map.geojson",
+       "The map at a step (step=K, default the last) as GeoJSON cells with the GP's mean and "
+       "std.",
+       [this, id_of](const httplib::Request& req, httplib::Response& res) {
+         const int step = IntParam(req, "step", -1, 0, 100000);
+         Result<json> g = missions->Get(id_of(req, 1))->MapCellsGeoJson(step);
+         if (!g.ok()) throw ApiError::Conflict(g.message());
+         res.set_header("Content-Disposition",
+                        "attachment; filename=\"" + id_of(req, 1) + "-map.geojson\"");
+         res.set_content(g.value().dump(), "application/geo+json");
+       }},
+      {"POST", R"(/api/v1/missions/([^/]+)/readings)", "/api/v1/missions/{id}/readings",
+       "Field mode: a batch of readings {\"readings\": [{vehicle, lon, lat | cell, value, "
+       "time}]} or NDJSON (one per line); each item accepted, duplicate or refused with a "
+       "reason.",
+       [this, id_of](const httplib::Request& req, httplib::Response& res) {
+         const std::string type = req.get_header_value("Content-Type");
+         const bool ndjson =
+             type.rfind("application/x-ndjson", 0) == 0 || type.rfind("application/jsonl", 0) == 0;
+         SendJson(res, missions->AddReadings(id_of(req, 1), req.body, ndjson));
+       }},
+      {"GET", R"(/api/v1/missions/([^/]+)/readings\.csv)", "/api/v1/missions/{id}/readings.csv",
+       "Field mode: every accepted reading as CSV.",
+       [this, id_of](const httplib::Request& req, httplib::Response& res) {
+         const std::string csv = missions->ReadingsCsv(id_of(req, 1));
+         res.set_header("Content-Disposition",
+                        "attachment; filename=\"" + id_of(req, 1) + "-readings.csv\"");
+         res.set_content(csv, "text/csv");
+       }},
+      {"GET", R"(/api/v1/missions/([^/]+)/next)", "/api/v1/missions/{id}/next",
+       "Field mode: each active vehicle's next waypoint (cell, lon/lat) and budget left.",
+       [this, id_of](const httplib::Request& req, httplib::Response& res) {
+         SendJson(res, missions->Next(id_of(req, 1)));
+       }},
+      {"POST", R"(/api/v1/missions/([^/]+)/vehicles/([^/]+)/retire)",
+       "/api/v1/missions/{id}/vehicles/{name}/retire",
+       "Field mode: take a vehicle out of the mission (the plan no longer counts on it).",
+       [this, id_of](const httplib::Request& req, httplib::Response& res) {
+         SendJson(res, missions->Retire(id_of(req, 1), id_of(req, 2)));
        }},
       {"POST", "/api/v1/jobs", "/api/v1/jobs",
        "Submit a job: {\"type\": \"train\" | \"evaluate\", \"spec\": {...}, \"submission_id\"}.",

@@ -1,8 +1,10 @@
 #include "missions/mission.h"
 
+#include <algorithm>
 #include <cmath>
 #include <set>
 
+#include "core/action.h"
 #include "core/map_library.h"
 
 namespace lakewatch {
@@ -19,15 +21,156 @@ bool ValidToken(const std::string& s, size_t max) {
   return s.find("..") == std::string::npos;
 }
 
+// The uploaded map's shape; Create loads it (and says what is wrong with its contents).
+Status CheckMapUpload(const json& m) {
+  static const std::set<std::string> known = {"name",         "geojson", "cell_size_m",     "grid",
+                                              "georeference", "title",   "deployment_cells"};
+  for (auto it = m.begin(); it != m.end(); ++it)
+    if (!known.count(it.key())) return Status::Error("map." + it.key() + ": unknown key");
+  if (m.contains("name") &&
+      (!m["name"].is_string() || !ValidToken(m["name"].get<std::string>(), 64)))
+    return Status::Error("map.name: expected a name of letters, digits, '-', '_' (at most 64)");
+  if (m.contains("geojson") == m.contains("grid"))
+    return Status::Error("map: give either \"geojson\" (an outline) or \"grid\" (0/1 rows)");
+  if (m.contains("geojson") && !m["geojson"].is_object())
+    return Status::Error("map.geojson: expected a GeoJSON object");
+  if (m.contains("cell_size_m") &&
+      (!m["cell_size_m"].is_number() ||
+       !(m["cell_size_m"].get<double>() >= 1.0 && m["cell_size_m"].get<double>() <= 100000.0)))
+    return Status::Error("map.cell_size_m: expected metres in [1, 100000]");
+  if (m.contains("grid") && !m["grid"].is_string() && !m["grid"].is_array())
+    return Status::Error("map.grid: expected CSV text or an array of 0/1 rows");
+  return Status::Ok();
+}
+
+// The map a spec names: a built-in one, or the uploaded one (rasterized here).
+Result<GridMap> LoadMissionMap(const MissionSpec& spec) {
+  if (spec.map_upload.is_null()) return LoadBuiltinMap(spec.map);
+  const json& m = spec.map_upload;
+  Result<GridMap> map = Status::Error("map: nothing to load");
+  try {
+    if (m.contains("geojson")) {
+      map = ParseGeoJsonMap(m["geojson"].dump(), spec.map, "map.geojson",
+                            m.value("cell_size_m", 250.0));
+    } else {
+      std::string text;
+      if (m["grid"].is_string()) {
+        text = m["grid"].get<std::string>();
+      } else {
+        for (const json& row : m["grid"]) {
+          if (!row.is_array()) return Status::Error("map.grid: every row must be an array of 0/1");
+          for (size_t c = 0; c < row.size(); ++c) {
+            if (!row[c].is_number_integer()) return Status::Error("map.grid: cells must be 0 or 1");
+            text += (c ? "," : "") + std::to_string(row[c].get<int>());
+          }
+          text += "\n";
+        }
+      }
+      map = ParseGridText(text, spec.map, "map.grid");
+      if (map.ok() && m.contains("georeference")) {
+        const json& g = m["georeference"];
+        GeoReference geo;
+        if (!g.is_object() || !g.contains("origin_lon") || !g.contains("origin_lat") ||
+            !g["origin_lon"].is_number() || !g["origin_lat"].is_number())
+          return Status::Error("map.georeference: expected {origin_lon, origin_lat, cell_size_m}");
+        geo.origin_lon = g["origin_lon"].get<double>();
+        geo.origin_lat = g["origin_lat"].get<double>();
+        geo.cell_size_m = g.value("cell_size_m", m.value("cell_size_m", 250.0));
+        if (!(geo.cell_size_m >= 1.0) || std::abs(geo.origin_lat) > 89.0 ||
+            std::abs(geo.origin_lon) > 180.0)
+          return Status::Error("map.georeference: origin or cell size out of range");
+        map.value().set_geo(geo);
+      }
+    }
+  } catch (const json::exception& e) {
+    return Status::Error(std::string("map: ") + e.what());
+  }
+  if (!map.ok()) return map.status();
+  if (m.contains("title") && m["title"].is_string()) map.value().set_title(m["title"]);
+  if (m.contains("deployment_cells")) {
+    std::vector<Cell> cells;
+    const json& d = m["deployment_cells"];
+    if (!d.is_array()) return Status::Error("map.deployment_cells: expected [[row, col], ...]");
+    for (const json& c : d) {
+      if (!c.is_array() || c.size() != 2 || !c[0].is_number_integer() || !c[1].is_number_integer())
+        return Status::Error("map.deployment_cells: expected [[row, col], ...]");
+      cells.push_back({c[0].get<int>(), c[1].get<int>()});
+    }
+    map.value().set_deployment_cells(cells);
+  }
+  const int water = static_cast<int>(map.value().water_cells().size());
+  if (water == 0) return Status::Error("map: the uploaded map has no water cell");
+  if (water > kMaxUploadedWaterCells)
+    return Status::Error("map: " + std::to_string(water) + " water cells is more than " +
+                         std::to_string(kMaxUploadedWaterCells) +
+                         " (the GP predicts on each one): use a coarser cell_size_m");
+  return map;
+}
+
+Result<std::vector<FieldVehicle>> ParseVehicles(const json& body) {
+  if (!body.contains("vehicles") || !body["vehicles"].is_array() || body["vehicles"].empty() ||
+      body["vehicles"].size() > static_cast<size_t>(kMaxAgents))
+    return Status::Error("vehicles: a field mission needs 1 to " + std::to_string(kMaxAgents) +
+                         " vehicles [{name, sd, start}]");
+  std::vector<FieldVehicle> out;
+  std::set<std::string> names;
+  for (size_t i = 0; i < body["vehicles"].size(); ++i) {
+    const json& v = body["vehicles"][i];
+    const std::string at = "vehicles[" + std::to_string(i) + "]";
+    if (!v.is_object()) return Status::Error(at + ": expected {name, sd, start}");
+    for (auto it = v.begin(); it != v.end(); ++it)
+      if (it.key() != "name" && it.key() != "sd" && it.key() != "start")
+        return Status::Error(at + "." + it.key() + ": unknown key");
+    FieldVehicle f;
+    if (!v.contains("name") || !v["name"].is_string() ||
+        !ValidToken(v["name"].get<std::string>(), 32))
+      return Status::Error(at + ".name: expected a name of letters, digits, '-', '_' (at most 32)");
+    f.name = v["name"].get<std::string>();
+    if (!names.insert(f.name).second)
+      return Status::Error(at + ".name: \"" + f.name + "\" is given twice");
+    if (!v.contains("sd") || !v["sd"].is_number() ||
+        !(v["sd"].get<double>() > 0.0 && v["sd"].get<double>() <= 1.0))
+      return Status::Error(at + ".sd: expected the sensor SD, a number in (0, 1]");
+    f.sd = v["sd"].get<double>();
+    const json start = v.value("start", json());
+    if (start.is_object() && start.contains("cell")) {
+      const json& c = start["cell"];
+      if (!c.is_array() || c.size() != 2 || !c[0].is_number_integer() ||
+          !c[1].is_number_integer() || start.size() != 1)
+        return Status::Error(at + ".start: expected {\"cell\": [row, col]}");
+      f.start_cell = Cell{c[0].get<int>(), c[1].get<int>()};
+    } else if (start.is_object() && start.size() == 2 && start.contains("lon") &&
+               start.contains("lat") && start["lon"].is_number() && start["lat"].is_number()) {
+      f.start_lonlat = LonLat{start["lon"].get<double>(), start["lat"].get<double>()};
+    } else {
+      return Status::Error(at + ".start: expected {\"lon\", \"lat\"} or {\"cell\": [row, col]}");
+    }
+    out.push_back(f);
+  }
+  return out;
+}
+
 }  // namespace
 
 Result<MissionSpec> ParseMissionSpec(const json& body) {
   if (!body.is_object()) return Status::Error("body: expected a JSON object");
-  static const std::set<std::string> known = {
-      "map", "planner", "sds", "seed", "episode", "policy", "epsilon", "config", "submission_id"};
+  static const std::set<std::string> known = {"mode",     "map",     "planner", "sds",
+                                              "vehicles", "budget",  "seed",    "episode",
+                                              "policy",   "epsilon", "config",  "submission_id"};
   for (auto it = body.begin(); it != body.end(); ++it)
     if (!known.count(it.key())) return Status::Error(it.key() + ": unknown key");
   MissionSpec spec;
+  if (body.contains("mode")) {
+    if (body["mode"] != "simulation" && body["mode"] != "field")
+      return Status::Error("mode: expected \"simulation\" or \"field\"");
+    spec.mode = body["mode"].get<std::string>();
+  }
+  if (body.contains("map") && body["map"].is_object()) {
+    Status st = CheckMapUpload(body["map"]);
+    if (!st.ok()) return st;
+    spec.map_upload = body["map"];
+    spec.map = spec.map_upload.value("name", std::string("uploaded"));
+  }
   auto text = [&](const char* key, std::string& out, size_t max) -> Status {
     if (!body.contains(key)) return Status::Ok();
     if (!body[key].is_string() || !ValidToken(body[key].get<std::string>(), max))
@@ -45,10 +188,26 @@ Result<MissionSpec> ParseMissionSpec(const json& body) {
     out = body[key].get<uint64_t>();
     return Status::Ok();
   };
-  for (Status st : {text("map", spec.map, 64), text("planner", spec.planner, 32),
-                    text("policy", spec.policy, 64), text("submission_id", spec.submission_id, 64),
-                    integer("seed", spec.seed), integer("episode", spec.episode)})
+  for (Status st : {spec.map_upload.is_null() ? text("map", spec.map, 64) : Status::Ok(),
+                    text("planner", spec.planner, 32), text("policy", spec.policy, 64),
+                    text("submission_id", spec.submission_id, 64), integer("seed", spec.seed),
+                    integer("episode", spec.episode)})
     if (!st.ok()) return st;
+  if (spec.field() && body.contains("sds"))
+    return Status::Error("sds: a field mission gives each vehicle's sd under \"vehicles\"");
+  if (!spec.field() && body.contains("vehicles"))
+    return Status::Error("vehicles: only field missions (\"mode\": \"field\") name vehicles");
+  if (spec.field()) {
+    Result<std::vector<FieldVehicle>> vehicles = ParseVehicles(body);
+    if (!vehicles.ok()) return vehicles.status();
+    spec.vehicles = vehicles.take();
+  }
+  if (body.contains("budget")) {
+    const json& b = body["budget"];
+    if (!b.is_number() || !(b.get<double>() > 0.0 && b.get<double>() <= 1e6))
+      return Status::Error("budget: expected a distance in cells in (0, 1e6]");
+    spec.budget = b.get<double>();
+  }
   if (body.contains("sds")) {
     const json& s = body["sds"];
     if (!s.is_array() || s.empty() || s.size() > static_cast<size_t>(kMaxAgents))
@@ -74,8 +233,22 @@ Result<MissionSpec> ParseMissionSpec(const json& body) {
 }
 
 json ToJson(const MissionSpec& s) {
-  json j = {{"map", s.map},         {"planner", s.planner}, {"sds", s.sds},      {"seed", s.seed},
-            {"episode", s.episode}, {"epsilon", s.epsilon}, {"config", s.config}};
+  json j = {{"mode", s.mode},    {"map", s.map},         {"planner", s.planner},
+            {"seed", s.seed},    {"episode", s.episode}, {"epsilon", s.epsilon},
+            {"config", s.config}};
+  if (!s.map_upload.is_null()) j["map"] = s.map_upload;
+  if (s.field()) {
+    json vehicles = json::array();
+    for (const FieldVehicle& v : s.vehicles) {
+      json start = v.start_cell ? json{{"cell", {v.start_cell->row, v.start_cell->col}}}
+                                : json{{"lon", v.start_lonlat->lon}, {"lat", v.start_lonlat->lat}};
+      vehicles.push_back({{"name", v.name}, {"sd", v.sd}, {"start", start}});
+    }
+    j["vehicles"] = vehicles;
+  } else {
+    j["sds"] = s.sds;
+  }
+  if (s.budget) j["budget"] = *s.budget;
   if (!s.policy.empty()) j["policy"] = s.policy;
   if (!s.submission_id.empty()) j["submission_id"] = s.submission_id;
   return j;
@@ -90,11 +263,41 @@ Result<std::unique_ptr<Mission>> Mission::Create(const std::string& id, const Mi
   config.seed = spec.seed;
   config.fleet.sensor_sds = spec.sds;
   config.fleet.random_sds = false;
-  Result<GridMap> map = LoadBuiltinMap(spec.map);
-  if (!map.ok()) return Status::Error("map: " + map.message());
-  Result<Scenario> scenario = Scenario::Create(config, map.take());
-  if (!scenario.ok()) return scenario.status();
+  if (spec.budget) config.fleet.budget = *spec.budget;
+  Result<GridMap> loaded = LoadMissionMap(spec);
+  if (!loaded.ok())
+    return Status::Error(loaded.message().rfind("map", 0) == 0 ? loaded.message()
+                                                               : "map: " + loaded.message());
+  GridMap map = loaded.take();
   std::unique_ptr<Mission> m(new Mission());
+  if (spec.field()) {
+    // The vehicles start where the operator says; the planner's moves always pass the
+    // full safe-action mask (no boat is ever sent onto land or onto another's cell).
+    config.fleet.sensor_sds.clear();
+    config.fleet.deployment_cells.clear();
+    for (size_t i = 0; i < spec.vehicles.size(); ++i) {
+      const FieldVehicle& v = spec.vehicles[i];
+      const std::string at = "vehicles[" + std::to_string(i) + "].start";
+      std::optional<Cell> cell = v.start_cell;
+      if (v.start_lonlat) {
+        if (!map.geo())
+          return Status::Error(at + ": map " + map.name() +
+                               " has no georeference: give the start cell");
+        cell = map.CellAt(*v.start_lonlat);
+        if (!cell) return Status::Error(at + ": (lon, lat) is outside map " + map.name());
+      }
+      if (!map.IsWater(*cell))
+        return Status::Error(at + ": cell (" + std::to_string(cell->row) + ", " +
+                             std::to_string(cell->col) + ") is not water on map " + map.name());
+      config.fleet.sensor_sds.push_back(v.sd);
+      config.fleet.deployment_cells.push_back(*cell);
+      m->vehicle_names_.push_back(v.name);
+    }
+    config.fleet.deployment = Deployment::kAssigned;
+    config.fleet.full_action_mask = true;
+  }
+  Result<Scenario> scenario = Scenario::Create(config, std::move(map));
+  if (!scenario.ok()) return scenario.status();
   m->id_ = id;
   m->spec_ = spec;
   m->scenario_ = std::make_unique<Scenario>(scenario.take());
@@ -102,13 +305,30 @@ Result<std::unique_ptr<Mission>> Mission::Create(const std::string& id, const Mi
       make_planner(spec, m->scenario_->config(), m->scenario_->map());
   if (!planner.ok()) return Status::Error("planner: " + planner.message());
   m->planner_ = planner.take();
-  m->episode_ = std::make_unique<Episode>(*m->scenario_, spec.episode);
+  if (spec.field()) {
+    const size_t n = spec.vehicles.size();
+    m->pending_.assign(n, std::nullopt);
+    m->last_reading_.assign(n, std::nullopt);
+    m->retired_.assign(n, false);
+    Mission* self = m.get();
+    m->episode_ =
+        std::make_unique<Episode>(*m->scenario_, spec.episode,
+                                  [self](int agent, const Cell&) { return self->pending_[agent]; });
+  } else {
+    m->episode_ = std::make_unique<Episode>(*m->scenario_, spec.episode);
+  }
   m->planner_->Reset(*m->episode_);
   m->record_ = BeginRecord(*m->episode_, m->planner_->name(), /*with_maps=*/true);
+  if (spec.field()) {
+    m->record_.ground_truth.clear();  // the drawn field is no lake's: never shown
+    m->readings_per_step_.push_back(0);
+  }
   return m;
 }
 
 Status Mission::StepLocked() {
+  if (spec_.field())
+    return Status::Error("a field mission moves with its vehicles' readings, not by steps");
   if (episode_->done()) return Status::Error("the mission is finished");
   episode_->Step(planner_->Act(*episode_));
   record_.steps.push_back(CaptureStep(*episode_, /*with_maps=*/true));
@@ -116,7 +336,24 @@ Status Mission::StepLocked() {
   return Status::Ok();
 }
 
-json Mission::StepJsonLocked(int t) const { return StepToJson(record_.steps.at(t), false); }
+json Mission::StepJsonLocked(int t) const {
+  json step = StepToJson(record_.steps.at(t), false);
+  if (spec_.field()) step["metrics"] = FieldMetricsLocked(t);
+  return step;
+}
+
+// Field mode has no ground truth: what can be said is how much is known, from the GP.
+json Mission::FieldMetricsLocked(int t) const {
+  const StepRecord& s = record_.steps.at(t);
+  double sum = 0.0, worst = 0.0;
+  for (int i : map().water_indices()) {
+    sum += s.stddev[i];
+    worst = std::max(worst, static_cast<double>(s.stddev[i]));
+  }
+  return {{"readings", readings_per_step_.at(t)},
+          {"mean_std", sum / static_cast<double>(map().water_indices().size())},
+          {"max_std", worst}};
+}
 
 json Mission::State() const {
   auto guard = lock();
@@ -132,16 +369,42 @@ json Mission::State() const {
                       {"active", a.active},
                       {"last_reward", a.acted_last ? a.last_reward : 0.0},
                       {"collisions", a.collisions}});
+    if (spec_.field()) {
+      json& v = agents.back();
+      v["name"] = vehicle_names_[i];
+      v["retired"] = static_cast<bool>(retired_[i]);
+      v["where"] = PositionJson(a.position);
+      v["last_reading"] = last_reading_[i] ? ToJson(*last_reading_[i], vehicle_names_) : json();
+    }
   }
   const StepRecord& last = record_.steps.back();
-  return {{"id", id_},
-          {"spec", ToJson(spec_)},
-          {"state", episode_->done() ? "FINISHED" : "READY"},
-          {"t", last.t},
-          {"done", episode_->done()},
-          {"map", {{"name", map().name()}, {"rows", map().rows()}, {"cols", map().cols()}}},
-          {"agents", agents},
-          {"metrics", StepToJson(last, false)["metrics"]}};
+  json state = {{"id", id_},
+                {"mode", spec_.mode},
+                {"spec", ToJson(spec_)},
+                {"state", episode_->done() ? "FINISHED" : "READY"},
+                {"t", last.t},
+                {"done", episode_->done()},
+                {"map", {{"name", map().name()}, {"rows", map().rows()}, {"cols", map().cols()}}},
+                {"budget", budget},
+                {"agents", agents},
+                {"metrics", StepJsonLocked(last_step_locked())["metrics"]}};
+  if (spec_.field()) {
+    state["readings"] = readings_.size();
+    state["revision"] = revision_;
+    // The plan answered for the mission as it is now, if one was asked for (reading the
+    // state never plans: GET .../next does).
+    state["plan"] = plan_revision_ == revision_ ? plan_ : json();
+  }
+  return state;
+}
+
+json Mission::PositionJson(const Cell& c) const {
+  json p = {{"cell", {c.row, c.col}}};
+  if (const std::optional<LonLat> ll = map().CellCenter(c)) {
+    p["lon"] = ll->lon;
+    p["lat"] = ll->lat;
+  }
+  return p;
 }
 
 json Mission::Steps(int from, int to) const {
@@ -164,8 +427,39 @@ Result<json> Mission::FrameSource(int t) const {
               {"episode", record_.episode_index},
               {"map", MapToJson(map())},
               {"sds", record_.sds},
-              {"ground_truth", record_.ground_truth},
+              {"ground_truth", spec_.field() ? json() : json(record_.ground_truth)},
               {"steps", std::move(steps)}};
+}
+
+Result<json> Mission::MapCellsGeoJson(int t) const {
+  auto guard = lock();
+  if (!map().geo()) return Status::Error("map " + map().name() + " has no georeference");
+  if (t < 0) t = last_step_locked();
+  if (t > last_step_locked())
+    return Status::Error("step " + std::to_string(t) + " is outside [0, " +
+                         std::to_string(last_step_locked()) + "]");
+  const StepRecord& s = record_.steps[t];
+  const GeoReference& geo = *map().geo();
+  json features = json::array();
+  for (const Cell& c : map().water_cells()) {
+    // The cell's square, counter-clockwise from its south-west corner (RFC 7946).
+    json ring = json::array();
+    for (const auto& [dx, dy] : {std::pair<int, int>{0, 1}, {1, 1}, {1, 0}, {0, 0}, {0, 1}}) {
+      const LonLat p = geo.FromGrid(c.col + dx, c.row + dy);
+      ring.push_back({p.lon, p.lat});
+    }
+    const int i = map().index(c);
+    features.push_back({{"type", "Feature"},
+                        {"properties",
+                         {{"row", c.row},
+                          {"col", c.col},
+                          {"mean", static_cast<double>(s.mean[i])},
+                          {"std", static_cast<double>(s.stddev[i])}}},
+                        {"geometry", {{"type", "Polygon"}, {"coordinates", {ring}}}}});
+  }
+  return json{{"type", "FeatureCollection"},
+              {"properties", {{"mission", id_}, {"step", t}, {"map", map().name()}}},
+              {"features", features}};
 }
 
 Result<json> Mission::TrajectoriesGeoJson() const {
@@ -187,6 +481,10 @@ Result<json> Mission::TrajectoriesGeoJson() const {
 
 Result<json> Mission::QGroundControlPlan(int vehicle) const {
   auto guard = lock();
+  return QGroundControlPlanLocked(vehicle);
+}
+
+Result<json> Mission::QGroundControlPlanLocked(int vehicle) const {
   if (!map().geo()) return Status::Error("map " + map().name() + " has no georeference");
   if (vehicle < 0 || vehicle >= static_cast<int>(record_.sds.size()))
     return Status::Error("vehicle: " + std::to_string(vehicle) + " is outside [0, " +
@@ -194,18 +492,32 @@ Result<json> Mission::QGroundControlPlan(int vehicle) const {
   // MAV_CMD_NAV_WAYPOINT (16) items in MAV_FRAME_GLOBAL_RELATIVE_ALT (3), altitude 0 on the
   // water; the vehicle is a MAV_TYPE_SURFACE_BOAT (11) on ArduPilot (firmware type 3).
   json items = json::array();
-  const LonLat home = *map().CellCenter(record_.steps.front().positions[vehicle]);
   int id = 1;
-  for (size_t k = 1; k < record_.steps.size(); ++k) {
-    const StepRecord& s = record_.steps[k];
-    if (s.actions[vehicle] < 0) continue;  // did not move in this step
-    const LonLat p = *map().CellCenter(s.positions[vehicle]);
+  auto waypoint = [&](const LonLat& p) {
     items.push_back({{"type", "SimpleItem"},
                      {"command", 16},
                      {"frame", 3},
                      {"autoContinue", true},
                      {"doJumpId", id++},
                      {"params", {0, 0, 0, nullptr, p.lat, p.lon, 0}}});
+  };
+  LonLat home = *map().CellCenter(record_.steps.front().positions[vehicle]);
+  if (spec_.field()) {
+    // Where the vehicle should go now: from where it is to its next waypoint.
+    home = *map().CellCenter(episode_->agents()[vehicle].position);
+    if (plan_revision_ != revision_)
+      return Status::Error("no plan for the mission as it is now: GET .../next first");
+    const json& next = plan_["vehicles"][vehicle]["waypoint"];
+    if (next.is_null())
+      return Status::Error("vehicle " + vehicle_names_[vehicle] + " has no next waypoint (" +
+                           (retired_[vehicle] ? "retired" : "done") + ")");
+    waypoint({next["lon"].get<double>(), next["lat"].get<double>()});
+  } else {
+    for (size_t k = 1; k < record_.steps.size(); ++k) {
+      const StepRecord& s = record_.steps[k];
+      if (s.actions[vehicle] < 0) continue;  // did not move in this step
+      waypoint(*map().CellCenter(s.positions[vehicle]));
+    }
   }
   return json{
       {"fileType", "Plan"},
@@ -221,6 +533,174 @@ Result<json> Mission::QGroundControlPlan(int vehicle) const {
         {"items", items}}},
       {"geoFence", {{"version", 2}, {"circles", json::array()}, {"polygons", json::array()}}},
       {"rallyPoints", {{"version", 2}, {"points", json::array()}}}};
+}
+
+// ---- field mode -------------------------------------------------------------------------
+
+void Mission::RecordStepLocked(bool replace_start) {
+  StepRecord step = CaptureStep(*episode_, /*with_maps=*/true);
+  if (replace_start) {
+    record_.steps[0] = std::move(step);
+    readings_per_step_[0] = readings_folded_;
+  } else {
+    record_.steps.push_back(std::move(step));
+    readings_per_step_.push_back(readings_folded_);
+  }
+  if (episode_->done()) FinishRecord(*episode_, record_);
+}
+
+std::vector<ReadingVerdict> Mission::AddReadingsLocked(const std::vector<json>& items,
+                                                       std::vector<FieldReading>* accepted) {
+  LW_CHECK(spec_.field());
+  std::vector<ReadingVerdict> verdicts(items.size());
+  std::vector<FieldReading> valid;
+  std::vector<int> item_of;
+  std::set<std::pair<int, double>> in_batch;
+  for (size_t k = 0; k < items.size(); ++k) {
+    ReadingVerdict& v = verdicts[k];
+    Result<FieldReading> r = ParseFieldReading(items[k], map(), vehicle_names_);
+    if (!r.ok()) {
+      v = {ReadingVerdict::kRefused, r.message()};
+      continue;
+    }
+    const FieldReading& reading = r.value();
+    const std::pair<int, double> key{reading.vehicle, reading.time};
+    if (seen_.count(key) || !in_batch.insert(key).second) {
+      v.kind = ReadingVerdict::kDuplicate;  // the same (vehicle, time): taken once
+      continue;
+    }
+    const std::optional<FieldReading>& last = last_reading_[reading.vehicle];
+    if (last && reading.time < last->time) {
+      v = {ReadingVerdict::kRefused, "time: " + std::to_string(reading.time) +
+                                         " is before vehicle " + vehicle_names_[reading.vehicle] +
+                                         "'s last reading (" + std::to_string(last->time) +
+                                         "): readings of a vehicle come in time order"};
+      continue;
+    }
+    valid.push_back(reading);
+    item_of.push_back(static_cast<int>(k));
+  }
+  FoldLocked(valid, &verdicts, item_of, accepted);
+  return verdicts;
+}
+
+void Mission::ReplayReadingsLocked(const std::vector<FieldReading>& accepted) {
+  std::vector<int> item_of(accepted.size());
+  for (size_t k = 0; k < accepted.size(); ++k) item_of[k] = static_cast<int>(k);
+  FoldLocked(accepted, nullptr, item_of, nullptr);
+}
+
+// The k-th reading (by time) of each vehicle in the batch makes the batch's k-th fleet
+// step: the vehicles that report in it move to their reported cells (Episode::StepTo), the
+// silent ones stay and take no reading. Before the first step, a vehicle's first reading
+// at its start cell is its start reading (Episode::AddStartReadings), as in simulation.
+void Mission::FoldLocked(const std::vector<FieldReading>& readings,
+                         std::vector<ReadingVerdict>* verdicts, const std::vector<int>& item_of,
+                         std::vector<FieldReading>* accepted) {
+  const int n = static_cast<int>(vehicle_names_.size());
+  std::vector<std::vector<int>> of_vehicle(n);
+  for (size_t k = 0; k < readings.size(); ++k) of_vehicle[readings[k].vehicle].push_back(k);
+  size_t layers = 0;
+  for (std::vector<int>& ks : of_vehicle) {
+    std::stable_sort(ks.begin(), ks.end(),
+                     [&](int a, int b) { return readings[a].time < readings[b].time; });
+    layers = std::max(layers, ks.size());
+  }
+  std::vector<bool> taken(readings.size(), false);
+  for (size_t layer = 0; layer < layers; ++layer) {
+    std::vector<int> starters;
+    std::vector<std::optional<Cell>> moves(n);
+    bool any_move = false;
+    for (int v = 0; v < n; ++v) {
+      if (layer >= of_vehicle[v].size()) continue;
+      const int k = of_vehicle[v][layer];
+      const FieldReading& r = readings[k];
+      const AgentState& agent = episode_->agents()[v];
+      if (!agent.active) {
+        if (verdicts)
+          (*verdicts)[item_of[k]] = {
+              ReadingVerdict::kRefused,
+              "vehicle " + vehicle_names_[v] +
+                  (retired_[v] ? " is retired" : " has spent its budget: its mission is over")};
+        continue;
+      }
+      if (episode_->t() == 0 && !last_reading_[v] && r.cell == agent.position) {
+        starters.push_back(v);
+      } else {
+        moves[v] = r.cell;
+        any_move = true;
+      }
+      pending_[v] = r.value;
+      last_reading_[v] = r;
+      seen_.insert({r.vehicle, r.time});
+      taken[k] = true;
+      ++readings_folded_;
+    }
+    if (!starters.empty()) {
+      episode_->AddStartReadings(starters);
+      RecordStepLocked(/*replace_start=*/true);
+      ++revision_;
+    }
+    if (any_move) {
+      episode_->StepTo(moves);
+      RecordStepLocked(/*replace_start=*/false);
+      ++revision_;
+    }
+    pending_.assign(n, std::nullopt);
+  }
+  for (size_t k = 0; k < readings.size(); ++k)
+    if (taken[k]) {
+      readings_.push_back(readings[k]);
+      if (accepted) accepted->push_back(readings[k]);
+    }
+}
+
+json Mission::PlanLocked(bool* computed) {
+  LW_CHECK(spec_.field());
+  *computed = false;
+  if (plan_revision_ == revision_) return plan_;
+  *computed = true;
+  const EnvironmentConfig& cfg = scenario_->config();
+  const std::vector<int> actions =
+      episode_->done() ? std::vector<int>(vehicle_names_.size(), -1) : planner_->Act(*episode_);
+  json vehicles = json::array();
+  for (size_t i = 0; i < vehicle_names_.size(); ++i) {
+    const AgentState& a = episode_->agents()[i];
+    json v = {{"name", vehicle_names_[i]},
+              {"index", i},
+              {"active", a.active},
+              {"retired", static_cast<bool>(retired_[i])},
+              {"position", PositionJson(a.position)},
+              {"distance", a.distance},
+              {"budget_left", std::max(0.0, cfg.fleet.budget - a.distance)},
+              {"waypoint", nullptr}};
+    if (a.active && actions[i] >= 0) {
+      // The planner's move passed the full safe-action mask (Create sets it), so the
+      // destination is water; a fleet boxed in holds position.
+      const Cell to = ActionDestination(a.position, actions[i], cfg.fleet.movement_length);
+      v["action"] = actions[i];
+      v["waypoint"] = PositionJson(map().IsWater(to) ? to : a.position);
+    }
+    vehicles.push_back(v);
+  }
+  plan_ = {{"mission", id_},           {"t", episode_->t()},         {"revision", revision_},
+           {"done", episode_->done()}, {"budget", cfg.fleet.budget}, {"vehicles", vehicles}};
+  plan_revision_ = revision_;
+  return plan_;
+}
+
+Status Mission::RetireLocked(int vehicle) {
+  LW_CHECK(spec_.field());
+  if (vehicle < 0 || vehicle >= static_cast<int>(vehicle_names_.size()))
+    return Status::Error("no such vehicle");
+  if (retired_[vehicle]) return Status::Error("vehicle " + vehicle_names_[vehicle] + " is retired");
+  if (!episode_->agents()[vehicle].active)
+    return Status::Error("vehicle " + vehicle_names_[vehicle] + " has spent its budget");
+  episode_->Retire(vehicle);
+  retired_[vehicle] = true;
+  ++revision_;
+  if (episode_->done()) FinishRecord(*episode_, record_);
+  return Status::Ok();
 }
 
 }  // namespace lakewatch

@@ -1,29 +1,50 @@
-// A mission on the server: one episode of one planner, created from a typed spec,
-// advanced step by step or run to its end, kept whole (every step's GP maps) so that
-// any step can be drawn or exported. Everything about it is a pure function of the
-// spec, so a restarted server rebuilds a mission by replaying its recorded steps.
+// A mission on the server: one episode of one planner, created from a typed spec, kept
+// whole (every step's GP maps) so that any step can be drawn or exported.
+//  - simulation mode: advanced step by step or run to its end on a simulated lake;
+//    a pure function of the spec, so a restarted server replays its recorded steps.
+//  - field mode: no ground truth; the vehicles report readings (FieldReading), each batch
+//    folds into fleet steps (Episode::StepTo), and the planner answers the next waypoints
+//    (Plan). A pure function of the spec and its event log (readings, plans, retirements),
+//    so a restarted server replays the log.
 #pragma once
 
 #include <functional>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <nlohmann/json.hpp>
+#include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
 #include "core/episode.h"
 #include "core/episode_record.h"
 #include "core/scenario.h"
+#include "missions/field_reading.h"
 #include "planners/planner.h"
 
 namespace lakewatch {
 
+// A vehicle of a field mission: its name (what readings name), sensor SD and start.
+struct FieldVehicle {
+  std::string name;
+  double sd = 0.0;
+  std::optional<Cell> start_cell;      // given as a cell ...
+  std::optional<LonLat> start_lonlat;  // ... or in lon/lat (snapped on creation)
+};
+
 // What a client may ask for (POST /api/v1/missions); bounded so that no request can
 // make the server allocate without limit.
 struct MissionSpec {
-  std::string map = "ypacarai";  // a built-in map
+  std::string mode = "simulation";  // or "field"
+  std::string map = "ypacarai";     // a built-in map ...
+  nlohmann::json map_upload;        // ... or the map itself: {"geojson", "cell_size_m"} or
+                                    // {"grid", "georeference"} (null: none)
   std::string planner = "random";
-  std::vector<double> sds = {0.007, 0.020, 0.056, 0.091};  // one per agent
+  std::vector<double> sds = {0.007, 0.020, 0.056, 0.091};  // simulation: one per agent
+  std::vector<FieldVehicle> vehicles;                      // field: the fleet
+  std::optional<double> budget;  // distance budget in cells (else config fleet.budget)
   uint64_t seed = 0;
   uint64_t episode = 0;
   std::string policy;    // ddqn: a bundled policy's name; empty: the default one
@@ -31,9 +52,19 @@ struct MissionSpec {
   nlohmann::json config =
       nlohmann::json::object();  // environment overrides (configs/environment.json keys)
   std::string submission_id;     // optional, for safe retries
+
+  bool field() const { return mode == "field"; }
 };
 
 inline constexpr int kMaxAgents = 16;
+inline constexpr int kMaxUploadedWaterCells = 10000;  // the GP predicts on every water cell
+inline constexpr int kMaxReadingsPerBatch = 10000;
+
+// How one reading of a batch fared.
+struct ReadingVerdict {
+  enum Kind { kAccepted, kDuplicate, kRefused } kind = kAccepted;
+  std::string reason;  // why it was refused
+};
 
 // Strict: unknown keys, wrong types and out-of-range values are refused, naming the key.
 Result<MissionSpec> ParseMissionSpec(const nlohmann::json& body);
@@ -71,11 +102,39 @@ class Mission {
   Result<nlohmann::json> FrameSource(int t) const;
   // Trajectories as a GeoJSON FeatureCollection (one LineString per vehicle, lon/lat).
   Result<nlohmann::json> TrajectoriesGeoJson() const;
-  // A QGroundControl .plan: one vehicle's waypoints in lon/lat.
+  // A QGroundControl .plan: one vehicle's waypoints in lon/lat (simulation: its path;
+  // field: its next waypoint, from the current plan).
   Result<nlohmann::json> QGroundControlPlan(int vehicle) const;
+  Result<nlohmann::json> QGroundControlPlanLocked(int vehicle) const;  // field: after PlanLocked
+  // The map at step t (-1: the last) as GeoJSON cells (Polygons) with the GP's mean and
+  // std: what a GIS opens.
+  Result<nlohmann::json> MapCellsGeoJson(int t) const;
+
+  // ---- field mode (each needs the lock held; refused in simulation mode) ----
+  const std::vector<std::string>& vehicle_names() const { return vehicle_names_; }
+  // Judges each item (ParseFieldReading, duplicates, stale times, vehicles done) and folds
+  // the accepted ones into the episode: the k-th reading of each vehicle in the batch
+  // (by time) makes the batch's k-th fleet step. `accepted` gets them, in batch order.
+  std::vector<ReadingVerdict> AddReadingsLocked(const std::vector<nlohmann::json>& items,
+                                                std::vector<FieldReading>* accepted);
+  // Folds readings accepted before (a replay after a restart).
+  void ReplayReadingsLocked(const std::vector<FieldReading>& accepted);
+  // The next waypoint of each active vehicle, from the planner with the safe-action mask;
+  // computed once per state of the mission (`*computed` says whether it was now).
+  nlohmann::json PlanLocked(bool* computed);
+  Status RetireLocked(int vehicle);
+  int revision_locked() const { return revision_; }
+  // Every accepted reading so far, in arrival order.
+  const std::vector<FieldReading>& readings_locked() const { return readings_; }
 
  private:
   Mission() = default;
+  void FoldLocked(const std::vector<FieldReading>& readings, std::vector<ReadingVerdict>* verdicts,
+                  const std::vector<int>& item_of_reading, std::vector<FieldReading>* accepted);
+  void RecordStepLocked(bool replace_start);
+  nlohmann::json FieldMetricsLocked(int t) const;
+  nlohmann::json PositionJson(const Cell& c) const;
+
   std::string id_;
   MissionSpec spec_;
   std::unique_ptr<Scenario> scenario_;
@@ -83,6 +142,19 @@ class Mission {
   std::unique_ptr<Planner> planner_;
   EpisodeRecord record_;
   mutable std::mutex mutex_;
+
+  // Field mode.
+  std::vector<std::string> vehicle_names_;
+  std::vector<std::optional<double>> pending_;  // the readings the episode takes next
+  std::vector<FieldReading> readings_;
+  std::set<std::pair<int, double>> seen_;  // (vehicle, time) of every accepted reading
+  std::vector<std::optional<FieldReading>> last_reading_;  // per vehicle
+  std::vector<bool> retired_;
+  std::vector<int> readings_per_step_;  // readings in the GP after each recorded step
+  int readings_folded_ = 0;
+  int revision_ = 0;  // bumped by every change of the episode
+  int plan_revision_ = -1;
+  nlohmann::json plan_;
 };
 
 }  // namespace lakewatch

@@ -42,6 +42,19 @@ class MissionService {
   nlohmann::json Step(const std::string& id);                    // one step, now
   nlohmann::json Run(const std::string& id, int step_delay_ms);  // to the end, in the background
   void Delete(const std::string& id);
+
+  // Field mode. A batch of readings (a JSON body {"readings": [...]}, or NDJSON: one reading
+  // per line, so that one malformed line is refused alone): every accepted reading is in
+  // the database before the reply. Returns {"accepted", "duplicates", "refused", "items":
+  // [{"index", "status", "reason"}], "t", "revision"}.
+  nlohmann::json AddReadings(const std::string& id, const std::string& body, bool ndjson);
+  // The next waypoints (Mission::PlanLocked), recorded when newly planned.
+  nlohmann::json Next(const std::string& id);
+  nlohmann::json Retire(const std::string& id, const std::string& vehicle);
+  // vehicle,time,lon,lat,row,col,value,received (seconds since the epoch).
+  std::string ReadingsCsv(const std::string& id);
+  // A vehicle's QGroundControl .plan (field: its next waypoint, planning if need be).
+  nlohmann::json VehiclePlan(const std::string& id, int vehicle);
   std::shared_ptr<Mission> Get(const std::string& id);
   bool Exists(const std::string& id);  // a database lookup only: never rebuilds
 
@@ -54,6 +67,13 @@ class MissionService {
  private:
   // Steps the locked mission once, persists and publishes it.
   nlohmann::json StepLocked(Mission& m);
+  std::shared_ptr<Mission> FieldMission(const std::string& id);
+  // Appends one event to a field mission's log (with the steps it made, from step
+  // `from_t`) in one transaction; on failure the live mission is dropped (the next use
+  // rebuilds it from what was saved) and a 500 thrown.
+  void SaveFieldEvent(Mission& m, const std::string& kind, const nlohmann::json& body,
+                      const std::vector<FieldReading>& readings, int from_t);
+  void Forget(const std::string& id);
   bool IsRunning(const std::string& id);
 
   Database& db_;

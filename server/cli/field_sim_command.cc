@@ -1,0 +1,96 @@
+#include "cli/field_sim_command.h"
+
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+
+#include "cli/environment_flags.h"
+#include "cli/field_simulator.h"
+
+namespace lakewatch {
+
+int FieldSimCommand(int argc, const char* const* argv, std::ostream& out, std::ostream& err) {
+  FlagSet flags("field-sim",
+                "Drives a field mission on a running server over its HTTP API from a simulated\n"
+                "lake: the vehicles start where the episode deploys them, post the lake's noisy\n"
+                "readings, GET their next waypoints and go there, until the budget is spent.\n"
+                "Lost connections are retried (a restarted server is ridden through).\n"
+                "--compare also runs the same seed in simulation mode and exits 1 unless the\n"
+                "trajectories are the same and the metrics agree.");
+  AddEnvironmentFlags(flags);
+  flags.Add("server", "URL", "the Lakewatch server", "http://127.0.0.1:8080");
+  flags.Add("token-file", "FILE", "file holding the server's bearer token");
+  flags.Add("planner", "NAME", "planner on the server: ddqn, random, lawnmower or pso", "ddqn");
+  flags.Add("policy", "NAME", "ddqn: a bundled policy's name (default: the bundled one)");
+  flags.Add("epsilon", "E", "ddqn: probability of a random fleet step", "0");
+  flags.Add("episode", "K", "episode index: which lake (ground truth) and deployment", "0");
+  flags.Add("mission", "ID", "continue this field mission instead of creating one");
+  flags.Add("retry-seconds", "S", "how long to wait for an unreachable server", "30");
+  flags.AddSwitch("compare", "also run the same seed in simulation mode and compare");
+  flags.AddSwitch("quiet", "print only the summary");
+  if (std::optional<int> done = flags.ParseOrExit(argc, argv, out, err)) return *done;
+  auto fail = [&](const std::string& message) {
+    err << "lakewatch: " << message << "\n";
+    return 2;
+  };
+  Result<ResolvedEnvironment> env = EnvironmentFromFlags(flags, false);
+  if (!env.ok()) return fail(env.message());
+  FieldSimOptions o;
+  o.server = flags.Get("server");
+  o.config = env.value().config;
+  o.map = env.value().map;
+  o.builtin_map = !flags.Has("map-file");
+  o.planner = flags.Get("planner");
+  o.policy = flags.Get("policy");
+  o.mission = flags.Get("mission");
+  o.compare = flags.Switch("compare");
+  Result<double> epsilon = flags.GetDouble("epsilon", 0.0, 1.0);
+  if (!epsilon.ok()) return fail(epsilon.message());
+  o.epsilon = epsilon.value();
+  Result<int64_t> episode = flags.GetInt("episode", 0, INT64_MAX);
+  if (!episode.ok()) return fail(episode.message());
+  o.episode = static_cast<uint64_t>(episode.value());
+  Result<double> retry = flags.GetDouble("retry-seconds", 0.0, 3600.0);
+  if (!retry.ok()) return fail(retry.message());
+  o.retry_seconds = retry.value();
+  if (flags.Has("token-file")) {
+    std::ifstream in(flags.Get("token-file"));
+    if (!in) return fail("--token-file: cannot read " + flags.Get("token-file"));
+    std::getline(in, o.token);
+  }
+  const bool quiet = flags.Switch("quiet");
+  Result<FieldSimReport> r = RunFieldSim(o, [&](const std::string& line) {
+    if (!quiet) out << line << "\n";
+  });
+  if (!r.ok()) {
+    err << "lakewatch: field-sim: " << r.message() << "\n";
+    return 1;
+  }
+  const FieldSimReport& rep = r.value();
+  char line[256];
+  std::snprintf(line, sizeof line,
+                "field mission %s: %d steps, %d readings sent, %d retries; server map vs the "
+                "lake: RMSE %.6f, wRMSE peaks %.6f, R2 %.6f\n",
+                rep.mission.c_str(), rep.steps, rep.readings_sent, rep.retries, rep.metrics.rmse,
+                rep.metrics.wrmse_peaks, rep.metrics.r2);
+  out << line;
+  if (!rep.compared) return 0;
+  std::snprintf(line, sizeof line,
+                "simulation mode, same seed: RMSE %.6f, wRMSE peaks %.6f, R2 %.6f; largest "
+                "metric difference %.2g\n",
+                rep.simulation_metrics.rmse, rep.simulation_metrics.wrmse_peaks,
+                rep.simulation_metrics.r2, rep.max_metric_difference);
+  out << line;
+  if (!rep.same_trajectory) {
+    out << "DIFFERENT trajectories: " << rep.first_difference << "\n";
+    return 1;
+  }
+  if (rep.max_metric_difference > 1e-6) {
+    out << "DIFFERENT metrics\n";
+    return 1;
+  }
+  out << "same trajectory and metrics as simulation mode\n";
+  return 0;
+}
+
+}  // namespace lakewatch

@@ -1,0 +1,274 @@
+#include "cli/field_simulator.h"
+
+#include <chrono>
+#include <cmath>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "core/episode.h"
+#include "core/map_library.h"
+#include "core/scenario.h"
+#include "rl/ddqn_learner.h"
+#include "rl/ddqn_planner.h"
+#include "rl/policy_library.h"
+
+// Last: <httplib.h> pulls in <resolv.h>, whose `_res` macro breaks Eigen's headers.
+#include <httplib.h>
+
+namespace lakewatch {
+
+using nlohmann::json;
+
+namespace {
+
+// JSON over HTTP with the server's error shape turned into a Status, and lost
+// connections retried until `retry_seconds` have passed without an answer.
+class ApiClient {
+ public:
+  ApiClient(const FieldSimOptions& o, int* retries)
+      : client_(o.server), token_(o.token), retry_seconds_(o.retry_seconds), retries_(retries) {
+    client_.set_connection_timeout(2, 0);
+    client_.set_read_timeout(60, 0);
+    if (!token_.empty()) client_.set_bearer_token_auth(token_);
+  }
+  bool valid() const { return client_.is_valid(); }
+
+  Result<json> Call(const std::string& method, const std::string& path, const json& body = json()) {
+    const auto start = std::chrono::steady_clock::now();
+    const std::string text = body.is_null() ? std::string() : body.dump();
+    for (;;) {
+      httplib::Result res =
+          method == "GET" ? client_.Get(path) : client_.Post(path, text, "application/json");
+      if (res) {
+        if (res->status >= 400) {
+          std::string message = res->body;
+          try {
+            const json e = json::parse(res->body);
+            message = e.value("error_code", "") + ": " + e.value("message", "");
+          } catch (const json::exception&) {
+          }
+          return Status::Error(method + " " + path + ": " + std::to_string(res->status) + " " +
+                               message);
+        }
+        try {
+          return json::parse(res->body);
+        } catch (const json::exception& e) {
+          return Status::Error(method + " " + path + ": the answer is not JSON: " + e.what());
+        }
+      }
+      const double waited =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      if (waited > retry_seconds_)
+        return Status::Error(method + " " + path + ": cannot reach the server (" +
+                             httplib::to_string(res.error()) + ") for " +
+                             std::to_string(static_cast<int>(waited)) + " s");
+      ++*retries_;
+      std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    }
+  }
+
+ private:
+  httplib::Client client_;
+  std::string token_;
+  double retry_seconds_;
+  int* retries_;
+};
+
+std::string VehicleName(int i) { return "asv-" + std::to_string(i); }
+
+json MapUpload(const GridMap& map) {
+  json grid = json::array();
+  for (int r = 0; r < map.rows(); ++r) {
+    json row = json::array();
+    for (int c = 0; c < map.cols(); ++c) row.push_back(map.IsWater({r, c}) ? 1 : 0);
+    grid.push_back(row);
+  }
+  json upload = {{"name", map.name()}, {"grid", grid}};
+  if (map.geo())
+    upload["georeference"] = {{"origin_lon", map.geo()->origin_lon},
+                              {"origin_lat", map.geo()->origin_lat},
+                              {"cell_size_m", map.geo()->cell_size_m}};
+  return upload;
+}
+
+// One reading of the lake's agent i where it is now, as a boat reports it.
+json Reading(const Episode& lake, int i) {
+  const AgentState& a = lake.agents()[i];
+  const LonLat p = *lake.map().CellCenter(a.position);
+  return {{"vehicle", VehicleName(i)},
+          {"lon", p.lon},
+          {"lat", p.lat},
+          {"value", a.last_reading},
+          {"time", static_cast<double>(lake.t())}};
+}
+
+std::vector<Cell> Positions(const Episode& e) {
+  std::vector<Cell> out;
+  for (const AgentState& a : e.agents()) out.push_back(a.position);
+  return out;
+}
+
+std::string CellText(const Cell& c) {
+  return "(" + std::to_string(c.row) + ", " + std::to_string(c.col) + ")";
+}
+
+}  // namespace
+
+Result<FieldSimReport> RunFieldSim(const FieldSimOptions& o,
+                                   const std::function<void(const std::string&)>& progress) {
+  if (!o.map.geo())
+    return Status::Error("map " + o.map.name() +
+                         " has no georeference (boats report lon/lat): use --map or a GeoJSON "
+                         "--map-file");
+  EnvironmentConfig config = o.config;
+  config.fleet.full_action_mask = true;  // what a field mission plans with
+  Result<Scenario> scenario = Scenario::Create(config, o.map);
+  if (!scenario.ok()) return scenario.status();
+  const Scenario& s = scenario.value();
+  Episode lake(s, o.episode);  // the simulated lake: ground truth, deployment, sensor noise
+  const int n = s.num_agents();
+
+  FieldSimReport report;
+  ApiClient api(o, &report.retries);
+  if (!api.valid()) return Status::Error("server: \"" + o.server + "\" is not a URL");
+
+  std::string id = o.mission;
+  if (id.empty()) {
+    json vehicles = json::array();
+    for (int i = 0; i < n; ++i) {
+      const LonLat p = *o.map.CellCenter(lake.agents()[i].position);
+      vehicles.push_back({{"name", VehicleName(i)},
+                          {"sd", lake.agents()[i].sd},
+                          {"start", {{"lon", p.lon}, {"lat", p.lat}}}});
+    }
+    json spec = {{"mode", "field"},          {"planner", o.planner},
+                 {"seed", config.seed},      {"episode", o.episode},
+                 {"epsilon", o.epsilon},     {"budget", config.fleet.budget},
+                 {"config", ToJson(config)}, {"vehicles", vehicles}};
+    spec["map"] = o.builtin_map ? json(o.map.name()) : MapUpload(o.map);
+    if (!o.policy.empty()) spec["policy"] = o.policy;
+    Result<json> created = api.Call("POST", "/api/v1/missions", spec);
+    if (!created.ok()) return created.status();
+    id = created.value()["id"].get<std::string>();
+  }
+  report.mission = id;
+  const std::string base = "/api/v1/missions/" + id;
+
+  // Step 0: every vehicle's reading at its start cell.
+  auto post = [&](const json& readings) -> Status {
+    Result<json> r = api.Call("POST", base + "/readings", {{"readings", readings}});
+    if (!r.ok()) return r.status();
+    for (const json& item : r.value()["items"])
+      if (item["status"] == "refused")
+        return Status::Error("reading " + readings[item["index"].get<int>()].dump() +
+                             " was refused: " + item["reason"].get<std::string>());
+    report.readings_sent += static_cast<int>(readings.size());
+    return Status::Ok();
+  };
+  json start = json::array();
+  for (int i = 0; i < n; ++i) start.push_back(Reading(lake, i));
+  if (Status st = post(start); !st.ok()) return st;
+  report.trajectory.push_back(Positions(lake));
+
+  while (!lake.done()) {
+    Result<json> plan = api.Call("GET", base + "/next");
+    if (!plan.ok()) return plan.status();
+    std::vector<int> actions(n, -1);
+    for (int i = 0; i < n; ++i) {
+      const json& v = plan.value()["vehicles"][i];
+      if (v["active"] != lake.agents()[i].active)
+        return Status::Error("step " + std::to_string(lake.t()) + ": the server has vehicle " +
+                             VehicleName(i) + (v["active"].get<bool>() ? " active" : " done") +
+                             ", the lake the other way");
+      if (lake.agents()[i].active) actions[i] = v["action"].get<int>();
+    }
+    lake.Step(actions);  // the boats go where they were sent; the lake reads their sensors
+    json readings = json::array();
+    for (int i = 0; i < n; ++i)
+      if (lake.agents()[i].sampled_last) readings.push_back(Reading(lake, i));
+    if (Status st = post(readings); !st.ok()) return st;
+    report.trajectory.push_back(Positions(lake));
+    if (progress)
+      progress("step " + std::to_string(lake.t()) + ": " + std::to_string(readings.size()) +
+               " readings, " + std::to_string(lake.num_active()) + " vehicles active");
+  }
+  report.steps = lake.t();
+
+  // The server's map against the lake's truth.
+  Result<json> cells = api.Call("GET", base + "/map.geojson");
+  if (!cells.ok()) return cells.status();
+  std::vector<double> server_mean(o.map.size(), 0.0);
+  for (const json& f : cells.value()["features"]) {
+    const json& p = f["properties"];
+    server_mean[o.map.index({p["row"].get<int>(), p["col"].get<int>()})] = p["mean"].get<double>();
+  }
+  report.metrics =
+      ComputeStepMetrics(lake.ground_truth(), server_mean, o.map.water_indices(), config.metrics);
+  if (!o.compare) return report;
+
+  // The same seed in simulation mode: planner and lake in one process, no server.
+  report.compared = true;
+  std::shared_ptr<DdqnLearner> learner;
+  if (o.planner == "ddqn") {
+    Result<std::string> path = BundledPolicyPath(o.policy.empty() ? kBundledPolicy : o.policy);
+    if (!path.ok()) return path.status();
+    Result<std::unique_ptr<DdqnLearner>> loaded = DdqnLearner::FromPolicyFile(path.value(), o.map);
+    if (!loaded.ok()) return loaded.status();
+    ConfigureTorchForCpu();
+    learner = std::shared_ptr<DdqnLearner>(loaded.take());
+  }
+  Result<std::unique_ptr<Planner>> planner =
+      PlannersWithDdqn(learner, o.epsilon)(o.planner, s.config());
+  if (!planner.ok()) return planner.status();
+  Episode sim(s, o.episode);
+  planner.value()->Reset(sim);
+  std::vector<std::vector<Cell>> simulated = {Positions(sim)};
+  while (!sim.done()) {
+    sim.Step(planner.value()->Act(sim));
+    simulated.push_back(Positions(sim));
+  }
+  report.simulation_metrics = sim.metrics();
+  // The server keeps its maps in float: compare like with like, and say how far apart.
+  std::vector<double> sim_mean_float(sim.mean_map().begin(), sim.mean_map().end());
+  for (double& v : sim_mean_float) v = static_cast<float>(v);
+  const StepMetrics like =
+      ComputeStepMetrics(sim.ground_truth(), sim_mean_float, o.map.water_indices(), config.metrics);
+  report.max_metric_difference = std::max(
+      {std::abs(like.rmse - report.metrics.rmse),
+       std::abs(like.wrmse_peaks - report.metrics.wrmse_peaks),
+       std::abs(like.r2 - report.metrics.r2), std::abs(sim.metrics().rmse - report.metrics.rmse),
+       std::abs(sim.metrics().wrmse_peaks - report.metrics.wrmse_peaks)});
+
+  // The trajectory the server recorded, the lake's and the simulation's must be one.
+  Result<json> steps = api.Call("GET", base + "/steps");
+  if (!steps.ok()) return steps.status();
+  const json& recorded = steps.value()["items"];
+  report.same_trajectory = true;
+  auto differ = [&](const std::string& what) {
+    if (report.first_difference.empty()) report.first_difference = what;
+    report.same_trajectory = false;
+  };
+  if (simulated.size() != report.trajectory.size())
+    differ("the simulation took " + std::to_string(simulated.size() - 1) + " steps, the field " +
+           "mission " + std::to_string(report.trajectory.size() - 1));
+  if (recorded.size() != report.trajectory.size())
+    differ("the server recorded " + std::to_string(recorded.size()) + " steps, the lake made " +
+           std::to_string(report.trajectory.size()));
+  for (size_t t = 0; t < std::min(simulated.size(), report.trajectory.size()); ++t)
+    for (int i = 0; i < n; ++i) {
+      if (!(simulated[t][i] == report.trajectory[t][i]))
+        differ("step " + std::to_string(t) + ", " + VehicleName(i) + ": simulation " +
+               CellText(simulated[t][i]) + ", field " + CellText(report.trajectory[t][i]));
+      if (t < recorded.size()) {
+        const Cell at{recorded[t]["positions"][i][0].get<int>(),
+                      recorded[t]["positions"][i][1].get<int>()};
+        if (!(at == report.trajectory[t][i]))
+          differ("step " + std::to_string(t) + ", " + VehicleName(i) + ": the server recorded " +
+                 CellText(at) + ", the lake " + CellText(report.trajectory[t][i]));
+      }
+    }
+  return report;
+}
+
+}  // namespace lakewatch

@@ -1,0 +1,55 @@
+// The field-mode simulator client: drives a field mission on a Lakewatch server over its
+// HTTP API from a simulated lake, as boats would -- the vehicles start where the lake's
+// episode deploys them, report the lake's noisy readings where they are, ask for their
+// next waypoints and go there -- so the whole field path is exercised without boats.
+// A request that cannot reach the server is retried (readings are idempotent: the server
+// ignores a (vehicle, time) it has), so a server restarted mid-mission is ridden through.
+#pragma once
+
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/config.h"
+#include "core/grid_map.h"
+#include "core/metrics.h"
+#include "core/status.h"
+
+namespace lakewatch {
+
+struct FieldSimOptions {
+  std::string server = "http://127.0.0.1:8080";
+  std::string token;         // bearer token, when the server wants one
+  EnvironmentConfig config;  // the lake's (and mission's) environment
+  GridMap map;               // the lake
+  bool builtin_map = true;   // the server knows it by name; else it is uploaded
+  std::string planner = "ddqn";
+  std::string policy;  // ddqn: a bundled policy's name ("" = the default)
+  double epsilon = 0.0;
+  uint64_t episode = 0;
+  double retry_seconds = 30.0;  // how long an unreachable server is waited for
+  std::string mission;          // continue this mission instead of creating one
+  bool compare = false;         // also run the same seed in simulation mode, in-process
+};
+
+struct FieldSimReport {
+  std::string mission;
+  int steps = 0;
+  int readings_sent = 0;
+  int retries = 0;                            // requests sent again after a lost connection
+  std::vector<std::vector<Cell>> trajectory;  // the lake's positions, step 0 first
+  StepMetrics metrics;  // the server's final map against the lake's ground truth
+  // --compare: the simulation-mode run of the same seed and episode.
+  bool compared = false;
+  bool same_trajectory = false;
+  std::string first_difference;  // empty when none
+  StepMetrics simulation_metrics;
+  double max_metric_difference = 0.0;
+};
+
+// `progress` gets one line per step.
+Result<FieldSimReport> RunFieldSim(const FieldSimOptions& options,
+                                   const std::function<void(const std::string&)>& progress = {});
+
+}  // namespace lakewatch

@@ -1,0 +1,116 @@
+#include "missions/field_reading.h"
+
+#include <cmath>
+#include <set>
+#include <sstream>
+
+namespace lakewatch {
+
+using nlohmann::json;
+
+namespace {
+
+std::string Number(double v) {
+  std::ostringstream s;
+  s.precision(10);
+  s << v;
+  return s.str();
+}
+
+// A finite number under `key`, or the reason it is not one.
+Result<double> FiniteNumber(const json& item, const char* key) {
+  if (!item.contains(key)) return Status::Error(std::string(key) + ": missing");
+  const json& v = item[key];
+  if (v.is_string() && (v == "NaN" || v == "nan" || v == "Infinity" || v == "-Infinity"))
+    return Status::Error(std::string(key) + ": " + v.get<std::string>() +
+                         " is not a finite number");
+  if (!v.is_number()) return Status::Error(std::string(key) + ": expected a number");
+  const double d = v.get<double>();
+  if (!std::isfinite(d)) return Status::Error(std::string(key) + ": not a finite number");
+  return d;
+}
+
+}  // namespace
+
+Result<FieldReading> ParseFieldReading(const json& item, const GridMap& map,
+                                       const std::vector<std::string>& vehicle_names) {
+  if (!item.is_object())
+    return Status::Error("expected an object {vehicle, lon, lat, value, time}");
+  static const std::set<std::string> known = {"vehicle", "lon", "lat", "cell", "value", "time"};
+  for (auto it = item.begin(); it != item.end(); ++it)
+    if (!known.count(it.key())) return Status::Error(it.key() + ": unknown key");
+  FieldReading r;
+  if (!item.contains("vehicle") || !item["vehicle"].is_string())
+    return Status::Error("vehicle: expected the vehicle's name");
+  const std::string name = item["vehicle"].get<std::string>();
+  for (size_t i = 0; i < vehicle_names.size(); ++i)
+    if (vehicle_names[i] == name) r.vehicle = static_cast<int>(i);
+  if (r.vehicle < 0) return Status::Error("vehicle: no vehicle \"" + name + "\" in this mission");
+
+  Result<double> time = FiniteNumber(item, "time");
+  if (!time.ok()) return time.status();
+  r.time = time.value();
+  Result<double> value = FiniteNumber(item, "value");
+  if (!value.ok()) return value.status();
+  r.value = value.value();
+  if (r.value < 0.0 || r.value > 1.0)
+    return Status::Error("value: " + Number(r.value) +
+                         " is outside [0, 1] (readings are normalized contamination)");
+
+  const bool has_lonlat = item.contains("lon") || item.contains("lat");
+  std::optional<Cell> from_lonlat;
+  if (has_lonlat) {
+    Result<double> lon = FiniteNumber(item, "lon");
+    if (!lon.ok()) return lon.status();
+    Result<double> lat = FiniteNumber(item, "lat");
+    if (!lat.ok()) return lat.status();
+    if (lon.value() < -180.0 || lon.value() > 180.0 || lat.value() < -90.0 || lat.value() > 90.0)
+      return Status::Error("lon/lat: (" + Number(lon.value()) + ", " + Number(lat.value()) +
+                           ") is not a position on Earth");
+    if (!map.geo())
+      return Status::Error("lon/lat: map " + map.name() +
+                           " has no georeference: report the cell [row, col]");
+    r.where = LonLat{lon.value(), lat.value()};
+    from_lonlat = map.CellAt(*r.where);
+    if (!from_lonlat)
+      return Status::Error("off the map: (" + Number(lon.value()) + ", " + Number(lat.value()) +
+                           ") is outside map " + map.name());
+    r.cell = *from_lonlat;
+  }
+  if (item.contains("cell")) {
+    const json& c = item["cell"];
+    if (!c.is_array() || c.size() != 2 || !c[0].is_number_integer() || !c[1].is_number_integer())
+      return Status::Error("cell: expected [row, col]");
+    const Cell cell{c[0].get<int>(), c[1].get<int>()};
+    if (!map.InBounds(cell))
+      return Status::Error("off the map: cell (" + std::to_string(cell.row) + ", " +
+                           std::to_string(cell.col) + ") is outside the " +
+                           std::to_string(map.rows()) + " x " + std::to_string(map.cols()) +
+                           " grid");
+    if (from_lonlat && !(*from_lonlat == cell))
+      return Status::Error("cell: (" + std::to_string(cell.row) + ", " + std::to_string(cell.col) +
+                           ") is not the cell of lon/lat (" + std::to_string(from_lonlat->row) +
+                           ", " + std::to_string(from_lonlat->col) + ")");
+    r.cell = cell;
+  } else if (!has_lonlat) {
+    return Status::Error("position: give lon and lat, or cell [row, col]");
+  }
+  if (!map.IsWater(r.cell))
+    return Status::Error("on land: cell (" + std::to_string(r.cell.row) + ", " +
+                         std::to_string(r.cell.col) + ") is not water");
+  return r;
+}
+
+json ToJson(const FieldReading& r, const std::vector<std::string>& vehicle_names) {
+  json j = {{"vehicle", vehicle_names.at(r.vehicle)},
+            {"time", r.time},
+            {"cell", {r.cell.row, r.cell.col}},
+            {"value", r.value}};
+  if (r.where) {
+    j["lon"] = r.where->lon;
+    j["lat"] = r.where->lat;
+  }
+  return j;
+}
+
+}  // namespace lakewatch

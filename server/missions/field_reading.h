@@ -1,0 +1,34 @@
+// FieldReading: one report of a vehicle on real water -- where it was (lon/lat, or a cell
+// of the map's grid), what it measured and when -- checked against the mission's map and
+// fleet. A field mission is built from these and nothing else (no ground truth).
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/cell.h"
+#include "core/grid_map.h"
+#include "core/status.h"
+
+namespace lakewatch {
+
+struct FieldReading {
+  int vehicle = -1;             // index among the mission's vehicles
+  double time = 0.0;            // the vehicle's clock in seconds; (vehicle, time) names it
+  Cell cell;                    // where it was, snapped to the map's grid
+  std::optional<LonLat> where;  // as reported, when reported in lon/lat
+  double value = 0.0;           // normalized contamination, in [0, 1] like the GP's data
+};
+
+// One batch item {"vehicle": name, "lon", "lat" | "cell": [row, col], "value", "time"};
+// refuses what is malformed, off the map, on land or from no vehicle of the mission,
+// naming the reason.
+Result<FieldReading> ParseFieldReading(const nlohmann::json& item, const GridMap& map,
+                                       const std::vector<std::string>& vehicle_names);
+
+// The stored form (ParseFieldReading reads it back to the same reading).
+nlohmann::json ToJson(const FieldReading& reading, const std::vector<std::string>& vehicle_names);
+
+}  // namespace lakewatch
