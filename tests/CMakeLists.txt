@@ -35,6 +35,7 @@ add_executable(lakewatch_tests
   server/cli/render_command_test.cc
   server/cli/train_command_test.cc
   server/http/api_server_test.cc
+  server/http/field_mission_test.cc
   server/http/restart_test.cc
   server/store/database_test.cc
 )

@@ -6,12 +6,15 @@
 #include <arpa/inet.h>
 #include <gtest/gtest.h>
 #include <netinet/in.h>
+#include <signal.h>
 #include <sys/socket.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <chrono>
 #include <condition_variable>
 #include <filesystem>
+#include <fstream>
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -37,6 +40,51 @@ inline std::string FreshDir(const std::string& name) {
           .string();
   std::filesystem::remove_all(dir);
   return dir;
+}
+
+// A port free on loopback now (the kernel picks it; closed again at once).
+inline int FreeLoopbackPortForTest() {
+  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  ::bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr);
+  socklen_t len = sizeof addr;
+  ::getsockname(fd, reinterpret_cast<sockaddr*>(&addr), &len);
+  ::close(fd);
+  return ntohs(addr.sin_port);
+}
+
+// The real binary's `lakewatch serve` as a child process (for kill -9 tests).
+struct Child {
+  pid_t pid = -1;
+  int port = 0;
+};
+
+// Starts `lakewatch serve` on `port` (0: a free one) and reads the port from its first line.
+inline Child StartServe(const std::string& data_dir, int port = 0) {
+  const std::string out = data_dir + ".out";
+  std::filesystem::remove(out);
+  const std::string port_text = std::to_string(port);
+  Child c;
+  c.pid = ::fork();
+  if (c.pid == 0) {
+    std::freopen(out.c_str(), "w", stdout);
+    std::freopen("/dev/null", "w", stderr);
+    ::execl(LAKEWATCH_TEST_BINARY, LAKEWATCH_TEST_BINARY, "serve", "--port", port_text.c_str(),
+            "--ws-port", "0", "--data-dir", data_dir.c_str(), static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  for (int i = 0; i < 300 && c.port == 0; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    std::ifstream in(out);
+    std::string line;
+    if (std::getline(in, line)) {
+      const size_t at = line.find("http://127.0.0.1:");
+      if (at != std::string::npos) c.port = std::stoi(line.substr(at + 17));
+    }
+  }
+  return c;
 }
 
 struct TestServer {

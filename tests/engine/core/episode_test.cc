@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <set>
 
 #include "core/episode_record.h"
@@ -283,6 +284,41 @@ TEST(Episode, StepToReportedCellsMatchesStepAndSkipsSilentVehicles) {
   EXPECT_FALSE(b.agents()[1].acted_last);
   EXPECT_TRUE(b.agents()[0].acted_last);
   EXPECT_LE(b.gp().num_samples(), samples + 3);  // three readings at most (repeats replace)
+}
+
+// Field mode before the first reports: no reading yet means the GP prior (mean 0,
+// std sqrt(s) on every water cell); start readings enter without moving anyone; a retired
+// vehicle no longer acts, and the episode ends when every vehicle is out.
+TEST(Episode, FieldStartWithoutReadingsIsThePriorAndRetiringEveryVehicleEndsIt) {
+  Result<GridMap> map = LoadBuiltinMap("ypacarai");
+  ASSERT_TRUE(map.ok());
+  const Scenario s = MakeScenario(EnvironmentConfig{}, map.take());
+  std::vector<std::optional<double>> pending(4);
+  Episode field(s, 0, [&](int agent, const Cell&) { return pending[agent]; });
+  EXPECT_EQ(field.gp().num_samples(), 0);
+  const double prior_std = std::sqrt(field.gp().output_scale());
+  for (int i : s.map().water_indices()) {
+    ASSERT_EQ(field.mean_map()[i], 0.0);
+    ASSERT_DOUBLE_EQ(field.std_map()[i], prior_std);
+  }
+  for (const AgentState& a : field.agents()) EXPECT_FALSE(a.sampled_last);
+  const std::vector<Cell> starts = {field.agents()[0].position, field.agents()[1].position};
+  pending[0] = 0.25;
+  pending[1] = 0.5;
+  field.AddStartReadings({0, 1});
+  EXPECT_EQ(field.t(), 0);
+  EXPECT_EQ(field.gp().num_samples(), 2);
+  EXPECT_EQ(field.agents()[0].position, starts[0]);
+  EXPECT_TRUE(field.agents()[1].sampled_last);
+  EXPECT_EQ(field.agents()[1].last_reading, 0.5);
+  EXPECT_LT(field.std_map()[s.map().index(starts[0])], prior_std);
+  for (int i = 0; i < 3; ++i) {
+    field.Retire(i);
+    EXPECT_FALSE(field.done());
+  }
+  EXPECT_FALSE(field.agents()[0].active);
+  field.Retire(3);
+  EXPECT_TRUE(field.done());
 }
 
 }  // namespace

@@ -1,46 +1,14 @@
 // kill -9 during a training job, restart on the same data folder: the job list is
 // intact, the running job is FAILED with reason server_restart, and a finished mission
 // answers exactly as before. Runs the real binary as a child process.
-#include <signal.h>
-#include <sys/wait.h>
-
-#include <fstream>
-
 #include "server/server_fixture.h"
 
 namespace lakewatch {
 namespace {
 
 using nlohmann::json;
-
-struct Child {
-  pid_t pid = -1;
-  int port = 0;
-};
-
-// Starts `lakewatch serve` on free ports; reads the port from its first line.
-Child StartServe(const std::string& data_dir) {
-  const std::string out = data_dir + ".out";
-  Child c;
-  c.pid = ::fork();
-  if (c.pid == 0) {
-    std::freopen(out.c_str(), "w", stdout);
-    std::freopen("/dev/null", "w", stderr);
-    ::execl(LAKEWATCH_TEST_BINARY, LAKEWATCH_TEST_BINARY, "serve", "--port", "0", "--ws-port", "0",
-            "--data-dir", data_dir.c_str(), static_cast<char*>(nullptr));
-    ::_exit(127);
-  }
-  for (int i = 0; i < 300 && c.port == 0; ++i) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-    std::ifstream in(out);
-    std::string line;
-    if (std::getline(in, line)) {
-      const size_t at = line.find("http://127.0.0.1:");
-      if (at != std::string::npos) c.port = std::stoi(line.substr(at + 17));
-    }
-  }
-  return c;
-}
+using testing::Child;
+using testing::StartServe;
 
 json GetJson(int port, const std::string& path) {
   httplib::Client client("127.0.0.1", port);

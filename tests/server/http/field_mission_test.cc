@@ -1,0 +1,334 @@
+// Field mode over the real HTTP API: the simulator client drives a field mission for a
+// whole budget and must meet simulation mode step for step; bad readings are refused one
+// by one while the rest of the batch is kept; a server killed with -9 mid-mission comes
+// back with every reading and the mission goes on.
+#include "cli/field_simulator.h"
+#include "core/map_library.h"
+#include "server/server_fixture.h"
+
+namespace lakewatch {
+namespace {
+
+using nlohmann::json;
+
+FieldSimOptions SimOptions(int port, const std::string& planner, uint64_t seed, uint64_t episode) {
+  FieldSimOptions o;
+  o.server = "http://127.0.0.1:" + std::to_string(port);
+  o.config.seed = seed;
+  o.map = LoadBuiltinMap("ypacarai").take();
+  o.planner = planner;
+  o.episode = episode;
+  o.compare = true;
+  return o;
+}
+
+int CsvRows(const std::string& csv) {
+  int rows = 0;
+  for (char c : csv) rows += c == '\n';
+  return rows - 1;  // the header
+}
+
+TEST(FieldMission, SimulatorClientOverHttpMatchesSimulationModeForAWholeBudget) {
+  testing::TestServer srv("field_sim");
+  ASSERT_TRUE(srv.server);
+  for (const std::string planner : {"ddqn", "random", "pso"}) {
+    Result<FieldSimReport> r = RunFieldSim(SimOptions(srv.server->port(), planner, 3, 2));
+    ASSERT_TRUE(r.ok()) << planner << ": " << r.message();
+    const FieldSimReport& rep = r.value();
+    EXPECT_TRUE(rep.same_trajectory) << planner << ": " << rep.first_difference;
+    EXPECT_GT(rep.steps, 30) << planner;  // the budget, spent (100 cells, 2-cell moves)
+    EXPECT_LT(rep.max_metric_difference, 1e-6) << planner;
+    EXPECT_NEAR(rep.metrics.rmse, rep.simulation_metrics.rmse, 1e-6) << planner;
+    EXPECT_NEAR(rep.metrics.wrmse_peaks, rep.simulation_metrics.wrmse_peaks, 1e-6) << planner;
+    EXPECT_GT(rep.metrics.rmse, 0.0);
+    const json state = srv.Get("/api/v1/missions/" + rep.mission).body;
+    EXPECT_EQ(state["state"], "FINISHED") << planner;
+    EXPECT_EQ(state["readings"], rep.readings_sent) << planner;
+    EXPECT_EQ(state["t"], rep.steps);
+    EXPECT_FALSE(state["metrics"].contains("rmse"));  // no ground truth on real water
+    EXPECT_EQ(CsvRows(srv.Get("/api/v1/missions/" + rep.mission + "/readings.csv").raw),
+              rep.readings_sent);
+  }
+}
+
+json FieldSpec() {
+  return {{"mode", "field"},
+          {"planner", "random"},
+          {"budget", 20},
+          {"vehicles",
+           {{{"name", "alpha"}, {"sd", 0.007}, {"start", {{"cell", {46, 28}}}}},
+            {{"name", "bravo"}, {"sd", 0.05}, {"start", {{"cell", {46, 31}}}}}}}};
+}
+
+TEST(FieldMission, BadReadingsAreRefusedItemByItemAndTheRestOfTheBatchIsKept) {
+  testing::TestServer srv("field_bad");
+  ASSERT_TRUE(srv.server);
+  auto created = srv.Post("/api/v1/missions", FieldSpec());
+  ASSERT_EQ(created.status, 201) << created.raw;
+  const std::string id = created.body["id"];
+  const std::string base = "/api/v1/missions/" + id;
+  const json good = {{"vehicle", "alpha"}, {"cell", {46, 28}}, {"value", 0.3}, {"time", 0}};
+  const json batch = {
+      good,
+      {{"vehicle", "bravo"}, {"cell", {46, 31}}, {"value", "NaN"}, {"time", 0}},
+      {{"vehicle", "bravo"}, {"cell", {46, 31}}, {"value", nullptr}, {"time", 0}},
+      {{"vehicle", "bravo"}, {"cell", {46, 31}}, {"value", 1.5}, {"time", 0}},
+      {{"vehicle", "bravo"}, {"lon", -50.0}, {"lat", -25.0}, {"value", 0.2}, {"time", 0}},
+      {{"vehicle", "bravo"}, {"cell", {0, 0}}, {"value", 0.2}, {"time", 0}},
+      {{"vehicle", "bravo"}, {"cell", {99, 3}}, {"value", 0.2}, {"time", 0}},
+      {{"vehicle", "zulu"}, {"cell", {46, 31}}, {"value", 0.2}, {"time", 0}},
+      {{"vehicle", "bravo"}, {"cell", {46, 31}}, {"value", 0.2}},
+      "not a reading",
+      good,  // the same (vehicle, time) again: a duplicate, ignored
+      {{"vehicle", "bravo"}, {"cell", {46, 31}}, {"value", 0.2}, {"time", 0}},
+  };
+  const auto r = srv.Post(base + "/readings", {{"readings", batch}});
+  ASSERT_EQ(r.status, 200) << r.raw;
+  const std::vector<std::pair<std::string, std::string>> expected = {
+      {"accepted", ""},
+      {"refused", "value: NaN is not a finite number"},
+      {"refused", "value: expected a number"},
+      {"refused", "value: 1.5 is outside [0, 1]"},
+      {"refused", "off the map: (-50, -25) is outside map ypacarai"},
+      {"refused", "on land: cell (0, 0) is not water"},
+      {"refused", "off the map: cell (99, 3) is outside the 58 x 38 grid"},
+      {"refused", "vehicle: no vehicle \"zulu\" in this mission"},
+      {"refused", "time: missing"},
+      {"refused", "expected an object"},
+      {"duplicate", ""},
+      {"accepted", ""},
+  };
+  ASSERT_EQ(r.body["items"].size(), expected.size());
+  for (size_t k = 0; k < expected.size(); ++k) {
+    const json& item = r.body["items"][k];
+    EXPECT_EQ(item["index"], k);
+    EXPECT_EQ(item["status"], expected[k].first) << k << ": " << item.dump();
+    if (!expected[k].second.empty()) {
+      EXPECT_NE(item.value("reason", "").find(expected[k].second), std::string::npos)
+          << k << ": " << item.dump();
+    }
+  }
+  EXPECT_EQ(r.body["accepted"], 2);
+  EXPECT_EQ(r.body["duplicates"], 1);
+  EXPECT_EQ(r.body["refused"], 9);
+  EXPECT_EQ(r.body["t"], 0);  // both were start readings: no step yet
+  EXPECT_EQ(srv.Get(base).body["readings"], 2);
+
+  // NDJSON: a line that is not JSON (a NaN literal) is refused alone.
+  const std::string lines = R"({"vehicle": "alpha", "cell": [44, 28], "value": 0.31, "time": 10})"
+                            "\n"
+                            R"({"vehicle": "bravo", "cell": [44, 31], "value": NaN, "time": 10})"
+                            "\n"
+                            R"({"vehicle": "bravo", "cell": [44, 31], "value": 0.25, "time": 11})"
+                            "\n";
+  const auto nd = testing::TestServer::Wrap(
+      srv.client->Post((base + "/readings").c_str(), lines, "application/x-ndjson"));
+  ASSERT_EQ(nd.status, 200) << nd.raw;
+  EXPECT_EQ(nd.body["accepted"], 2);
+  EXPECT_EQ(nd.body["items"][1]["status"], "refused");
+  EXPECT_NE(nd.body["items"][1]["reason"].get<std::string>().find("malformed JSON"),
+            std::string::npos);
+  EXPECT_EQ(nd.body["t"], 1);  // one fleet step: both vehicles moved
+  // A reading older than the vehicle's last one is refused; a whole body that is not JSON
+  // is a 400 naming the NDJSON way out; a simulation mission takes no readings.
+  const auto stale = srv.Post(
+      base + "/readings",
+      {{"readings", {{{"vehicle", "alpha"}, {"cell", {46, 28}}, {"value", 0.3}, {"time", 5}}}}});
+  EXPECT_EQ(stale.body["items"][0]["status"], "refused");
+  EXPECT_NE(stale.body["items"][0]["reason"].get<std::string>().find("time order"),
+            std::string::npos);
+  const auto broken = srv.PostRaw(base + "/readings", R"({"readings": [{"value": NaN}]})");
+  EXPECT_EQ(broken.status, 400);
+  EXPECT_NE(broken.body["message"].get<std::string>().find("NDJSON"), std::string::npos);
+  const auto sim = srv.Post("/api/v1/missions", {{"planner", "random"}});
+  EXPECT_EQ(srv.Post("/api/v1/missions/" + sim.body["id"].get<std::string>() + "/readings",
+                     {{"readings", json::array()}})
+                .status,
+            400);  // an empty batch is refused before anything else
+  EXPECT_EQ(srv.Post("/api/v1/missions/" + sim.body["id"].get<std::string>() + "/readings",
+                     {{"readings", {good}}})
+                .status,
+            409);
+
+  // The plan: a waypoint per active vehicle, one move away, on water, with lon/lat; a
+  // silent vehicle is planned from its last known position; a retired one gets none.
+  const json plan = srv.Get(base + "/next").body;
+  ASSERT_EQ(plan["vehicles"].size(), 2u);
+  EXPECT_EQ(srv.Get(base + "/next").body, plan);  // asked again: the same plan
+  for (const json& v : plan["vehicles"]) {
+    const json& p = v["position"]["cell"];
+    const json& w = v["waypoint"]["cell"];
+    EXPECT_LE(std::abs(w[0].get<int>() - p[0].get<int>()), 2);
+    EXPECT_LE(std::abs(w[1].get<int>() - p[1].get<int>()), 2);
+    EXPECT_TRUE(v["waypoint"].contains("lon"));
+    EXPECT_DOUBLE_EQ(v["budget_left"].get<double>(), 20.0 - v["distance"].get<double>());
+  }
+  EXPECT_EQ(plan["vehicles"][0]["position"]["cell"], json({44, 28}));
+  const auto retired = srv.Post(base + "/vehicles/bravo/retire");
+  ASSERT_EQ(retired.status, 200) << retired.raw;
+  EXPECT_EQ(srv.Post(base + "/vehicles/bravo/retire").status, 409);
+  EXPECT_EQ(srv.Post(base + "/vehicles/charlie/retire").status, 404);
+  const json after = srv.Get(base + "/next").body;
+  EXPECT_TRUE(after["vehicles"][1]["waypoint"].is_null());
+  EXPECT_TRUE(after["vehicles"][1]["retired"].get<bool>());
+  EXPECT_FALSE(after["vehicles"][0]["waypoint"].is_null());
+  const auto late = srv.Post(
+      base + "/readings",
+      {{"readings", {{{"vehicle", "bravo"}, {"cell", {44, 31}}, {"value", 0.3}, {"time", 20}}}}});
+  EXPECT_NE(late.body["items"][0]["reason"].get<std::string>().find("retired"), std::string::npos);
+
+  // Exports: the readings as CSV, the map as GeoJSON cells, the next waypoint as a .plan.
+  const auto csv = srv.Get(base + "/readings.csv");
+  EXPECT_EQ(csv.raw.substr(0, csv.raw.find('\n')), "vehicle,time,lon,lat,row,col,value,received");
+  EXPECT_EQ(CsvRows(csv.raw), 4);
+  EXPECT_NE(csv.raw.find("\nalpha,10,,,44,28,0.31"), std::string::npos) << csv.raw;
+  const json cells = json::parse(srv.Get(base + "/map.geojson").raw);
+  const GridMap map = LoadBuiltinMap("ypacarai").take();
+  ASSERT_EQ(cells["features"].size(), map.water_cells().size());
+  for (const json& f : cells["features"]) {
+    // The square's corners are the cell's: its centre snaps back to the cell.
+    const json& ring = f["geometry"]["coordinates"][0];
+    ASSERT_EQ(ring.size(), 5u);
+    EXPECT_EQ(ring[0], ring[4]);
+    const LonLat centre{(ring[0][0].get<double>() + ring[2][0].get<double>()) / 2,
+                        (ring[0][1].get<double>() + ring[2][1].get<double>()) / 2};
+    const Cell c{f["properties"]["row"].get<int>(), f["properties"]["col"].get<int>()};
+    EXPECT_EQ(*map.CellAt(centre), c);
+    EXPECT_GE(f["properties"]["std"].get<double>(), 0.0);
+  }
+  const json qgc = json::parse(srv.Get(base + "/plan?vehicle=0").raw);
+  ASSERT_EQ(qgc["mission"]["items"].size(), 1u);
+  EXPECT_DOUBLE_EQ(qgc["mission"]["items"][0]["params"][4].get<double>(),
+                   after["vehicles"][0]["waypoint"]["lat"].get<double>());
+  EXPECT_EQ(srv.Get(base + "/plan?vehicle=1").status, 409);  // retired: no next waypoint
+  EXPECT_EQ(srv.Get(base + "/frames/1/truth.png").status, 400);
+  EXPECT_EQ(srv.Get(base + "/frames/1/mean+trajectories.png").status, 200);
+}
+
+TEST(FieldMission, SpecsAreCheckedAndMapsCanBeUploaded) {
+  testing::TestServer srv("field_spec");
+  ASSERT_TRUE(srv.server);
+  auto message = [&](json spec) {
+    const auto r = srv.Post("/api/v1/missions", spec);
+    EXPECT_EQ(r.status, 400) << spec.dump();
+    return r.body.value("message", "");
+  };
+  json spec = FieldSpec();
+  spec.erase("vehicles");
+  EXPECT_NE(message(spec).find("vehicles: a field mission needs 1 to 16"), std::string::npos);
+  spec = FieldSpec();
+  spec["vehicles"][1]["start"] = {{"cell", {0, 0}}};
+  EXPECT_NE(message(spec).find("vehicles[1].start: cell (0, 0) is not water"), std::string::npos);
+  spec = FieldSpec();
+  spec["vehicles"][1]["name"] = "alpha";
+  EXPECT_NE(message(spec).find("\"alpha\" is given twice"), std::string::npos);
+  spec = FieldSpec();
+  spec["sds"] = {0.1, 0.2};
+  EXPECT_NE(message(spec).find("sds: a field mission gives"), std::string::npos);
+  spec = FieldSpec();
+  spec["map"] = {{"grid", {{0, 1}, {1, 1}}}, {"geojson", json::object()}};
+  EXPECT_NE(message(spec).find("either \"geojson\""), std::string::npos);
+
+  // A GeoJSON outline rasterized on upload: a 2 km x 1.5 km rectangle at 100 m cells.
+  const double lon0 = -57.30, lat0 = -25.30, dlon = 0.0199, dlat = 0.0135;
+  spec = FieldSpec();
+  spec["map"] = {{"name", "pond"},
+                 {"cell_size_m", 100},
+                 {"geojson",
+                  {{"type", "Polygon"},
+                   {"coordinates",
+                    {{{lon0, lat0},
+                      {lon0 + dlon, lat0},
+                      {lon0 + dlon, lat0 + dlat},
+                      {lon0, lat0 + dlat},
+                      {lon0, lat0}}}}}}};
+  spec["vehicles"] = {{{"name", "alpha"},
+                       {"sd", 0.01},
+                       {"start", {{"lon", lon0 + dlon / 2}, {"lat", lat0 + dlat / 2}}}}};
+  const auto pond = srv.Post("/api/v1/missions", spec);
+  ASSERT_EQ(pond.status, 201) << pond.raw;
+  EXPECT_EQ(pond.body["map"]["name"], "pond");
+  EXPECT_GE(pond.body["map"]["rows"].get<int>(), 15);  // 1.5 km / 100 m, plus the margin
+  const std::string base = "/api/v1/missions/" + pond.body["id"].get<std::string>();
+  const auto r = srv.Post(base + "/readings", {{"readings",
+                                                {{{"vehicle", "alpha"},
+                                                  {"lon", lon0 + 0.005},
+                                                  {"lat", lat0 + 0.005},
+                                                  {"value", 0.4},
+                                                  {"time", 1}},
+                                                 {{"vehicle", "alpha"},
+                                                  {"lon", lon0 - 0.01},
+                                                  {"lat", lat0 + 0.005},
+                                                  {"value", 0.4},
+                                                  {"time", 2}}}}});
+  ASSERT_EQ(r.status, 200) << r.raw;
+  EXPECT_EQ(r.body["items"][0]["status"], "accepted");
+  EXPECT_EQ(r.body["items"][1]["status"], "refused");  // west of the outline: land or off it
+  EXPECT_EQ(srv.Get(base + "/next").status, 200);
+  // A grid with its georeference, restarted from the database: the same map.
+  spec = FieldSpec();
+  spec["map"] = {
+      {"name", "tank"},
+      {"grid", {{0, 0, 0, 0}, {0, 1, 1, 0}, {0, 1, 1, 0}, {0, 0, 0, 0}}},
+      {"georeference", {{"origin_lon", 2.0}, {"origin_lat", 41.0}, {"cell_size_m", 10}}}};
+  spec["vehicles"] = {{{"name", "alpha"}, {"sd", 0.01}, {"start", {{"cell", {1, 1}}}}}};
+  const auto tank = srv.Post("/api/v1/missions", spec);
+  ASSERT_EQ(tank.status, 201) << tank.raw;
+  EXPECT_EQ(tank.body["map"]["rows"], 4);
+}
+
+TEST(FieldMission, KillNineMidMissionThenRestartLosesNoReadingAndTheMissionGoesOn) {
+  const std::string dir = testing::FreshDir("field_kill");
+  const int port = testing::FreeLoopbackPortForTest();
+  testing::Child first = testing::StartServe(dir, port);
+  ASSERT_EQ(first.port, port) << "server did not start";
+  FieldSimOptions o = SimOptions(port, "ddqn", 7, 1);
+  o.retry_seconds = 60;
+  Result<FieldSimReport> report = Status::Error("not run");
+  std::thread drive([&] { report = RunFieldSim(o); });
+  // Whatever fails below, the client finishes (or gives up) and no server is left behind.
+  struct Cleanup {
+    std::thread& drive;
+    std::vector<pid_t> pids;
+    ~Cleanup() {
+      for (pid_t p : pids) ::kill(p, SIGKILL);
+      if (drive.joinable()) drive.join();
+      for (pid_t p : pids) ::waitpid(p, nullptr, 0);
+    }
+  } cleanup{drive, {first.pid}};
+  // Kill the server once the mission is well under way.
+  json before = json::object();
+  for (int i = 0; i < 600 && before.value("t", 0) < 12; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    httplib::Client c("127.0.0.1", port);
+    auto list = c.Get("/api/v1/missions");
+    if (!list || list->status != 200) continue;
+    const json items = json::parse(list->body)["items"];
+    if (!items.empty()) before = items[0];
+  }
+  ASSERT_GE(before.value("t", 0), 12) << before.dump();
+  ASSERT_EQ(::kill(first.pid, SIGKILL), 0);
+  ::waitpid(first.pid, nullptr, 0);
+  cleanup.pids.clear();
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // the client is retrying
+  testing::Child second = testing::StartServe(dir, port);
+  cleanup.pids.push_back(second.pid);
+  ASSERT_EQ(second.port, port) << "server did not restart";
+  drive.join();
+  ASSERT_TRUE(report.ok()) << report.message();
+  const FieldSimReport& rep = report.value();
+  EXPECT_GT(rep.retries, 0);  // the client did ride through the restart
+  EXPECT_TRUE(rep.same_trajectory) << rep.first_difference;
+  EXPECT_LT(rep.max_metric_difference, 1e-6);
+  httplib::Client c("127.0.0.1", port);
+  const json state = json::parse(c.Get(("/api/v1/missions/" + rep.mission).c_str())->body);
+  EXPECT_EQ(state["state"], "FINISHED");
+  EXPECT_EQ(state["readings"], rep.readings_sent);  // every reading sent is there
+  EXPECT_EQ(CsvRows(c.Get(("/api/v1/missions/" + rep.mission + "/readings.csv").c_str())->body),
+            rep.readings_sent);
+  std::filesystem::remove_all(dir);
+  std::filesystem::remove(dir + ".out");
+}
+
+}  // namespace
+}  // namespace lakewatch
