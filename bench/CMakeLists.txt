@@ -2,6 +2,7 @@ find_package(benchmark REQUIRED)
 add_executable(lakewatch_bench
   episode_step_bench.cc
   evaluation_bench.cc
+  field_bench.cc
   gp_surrogate_bench.cc
   render_bench.cc
   rl_bench.cc
