@@ -131,7 +131,7 @@ async function missionsView() {
   const missions = await api('GET', '/missions?limit=50');
   for (const m of missions.items.reverse())
     list.append(el('tr', {}, el('td', {}, el('a', { href: `#/missions/${m.id}?step=0`, text: m.id })),
-      el('td', { text: m.spec.planner }), el('td', { text: m.spec.map }), el('td', { text: m.spec.seed }),
+      el('td', { text: m.spec.mode === 'field' ? `${m.spec.planner} (field)` : m.spec.planner }), el('td', { text: m.spec.map }), el('td', { text: m.spec.seed }),
       el('td', { text: m.state }), el('td', { text: m.t })));
   view.replaceChildren(
     el('section', {}, el('h2', { text: 'New mission' }),
@@ -146,9 +146,12 @@ async function missionsView() {
 
 // The inspector: one global step slider drives every panel (frames, agents, metrics).
 async function missionView(id, params) {
-  const state = await api('GET', `/missions/${id}`);
+  let state = await api('GET', `/missions/${id}`);
   let steps = (await api('GET', `/missions/${id}/steps`)).items;
-  let layers = (params.get('layers') || 'mean').split(',').filter((l) => LAYERS.includes(l));
+  const field = state.mode === 'field';
+  // A field mission has no ground truth: its layers are what the vehicles measured.
+  const layersHere = field ? LAYERS.filter((l) => l !== 'truth') : LAYERS;
+  let layers = (params.get('layers') || 'mean').split(',').filter((l) => layersHere.includes(l));
   let paths = params.get('paths') !== '0';
   let step = Math.min(Number(params.get('step') || 0), steps.length - 1);
   let follow = params.get('follow') === '1';
@@ -191,20 +194,49 @@ async function missionView(id, params) {
       frames.replaceChildren(...wanted);
     const s = steps[step];
     agents.replaceChildren(...state.agents.map((a, i) => el('tr', {},
-      el('td', { text: `agent ${i}` }), el('td', { text: fmt(a.sd, 3) }),
-      el('td', { text: fmt(Math.max(0, 100 - s.distances[i]), 1) }),
-      el('td', { text: fmt(s.rewards[i], 2) }), el('td', { text: s.active[i] ? 'yes' : 'no' }))));
+      el('td', { text: a.name || `agent ${i}` }), el('td', { text: fmt(a.sd, 3) }),
+      el('td', { text: fmt(Math.max(0, state.budget - s.distances[i]), 1) }),
+      el('td', { text: fmt(s.rewards[i], 2) }), el('td', { text: a.retired ? 'retired' : s.active[i] ? 'yes' : 'no' }))));
     const t = steps.map((r) => r.t);
-    lineChart(canvas, 'RMSE, weighted peak RMSE and R² over the steps', [
-      { label: 'RMSE', x: t, y: steps.map((r) => r.metrics.rmse) },
-      { label: 'wRMSE peaks', x: t, y: steps.map((r) => r.metrics.wrmse_peaks) },
-      { label: 'R²', x: t, y: steps.map((r) => r.metrics.r2) },
-    ], step);
-    document.getElementById('metric-now').textContent =
-      `RMSE ${fmt(s.metrics.rmse)} · wRMSE peaks ${fmt(s.metrics.wrmse_peaks)} · R² ${fmt(s.metrics.r2)}`;
+    if (field) {
+      lineChart(canvas, 'What is known: the GP\'s mean and largest std over the water', [
+        { label: 'mean std', x: t, y: steps.map((r) => r.metrics.mean_std) },
+        { label: 'max std', x: t, y: steps.map((r) => r.metrics.max_std) },
+      ], step);
+      document.getElementById('metric-now').textContent =
+        `${s.metrics.readings} readings · mean std ${fmt(s.metrics.mean_std)} · max std ${fmt(s.metrics.max_std)}`;
+      drawField();
+    } else {
+      lineChart(canvas, 'RMSE, weighted peak RMSE and R² over the steps', [
+        { label: 'RMSE', x: t, y: steps.map((r) => r.metrics.rmse) },
+        { label: 'wRMSE peaks', x: t, y: steps.map((r) => r.metrics.wrmse_peaks) },
+        { label: 'R²', x: t, y: steps.map((r) => r.metrics.r2) },
+      ], step);
+      document.getElementById('metric-now').textContent =
+        `RMSE ${fmt(s.metrics.rmse)} · wRMSE peaks ${fmt(s.metrics.wrmse_peaks)} · R² ${fmt(s.metrics.r2)}`;
+    }
     const p = new URLSearchParams({ step, layers: layers.join(','), paths: paths ? '1' : '0', follow: follow ? '1' : '0' });
     setParams(p);
   };
+  // Field missions: the next waypoints (the plan the server last answered for the mission
+  // as it is now) and each vehicle's last reading, refreshed on every live message.
+  const waypoints = el('tbody', { id: 'waypoints' });
+  const lastReadings = el('tbody', { id: 'last-readings' });
+  const cellText = (p) => (p ? `(${p.cell[0]}, ${p.cell[1]})` : '–');
+  const lonLat = (p) => (p && p.lon !== undefined ? `${p.lon.toFixed(5)}, ${p.lat.toFixed(5)}` : '–');
+  function drawField() {
+    const plan = state.plan;
+    waypoints.replaceChildren(...(plan ? plan.vehicles : []).map((v) => el('tr', { 'data-vehicle': v.name },
+      el('td', { text: v.name }), el('td', { text: cellText(v.position) }),
+      el('td', { text: v.waypoint ? cellText(v.waypoint) : (v.retired ? 'retired' : 'done') }),
+      el('td', { text: lonLat(v.waypoint) }), el('td', { text: fmt(v.budget_left, 1) }))));
+    if (!plan) waypoints.append(el('tr', {}, el('td', { colspan: '5', class: 'muted', text: 'no plan asked for since the last readings (GET …/next)' })));
+    lastReadings.replaceChildren(...state.agents.map((a) => el('tr', { 'data-vehicle': a.name },
+      el('td', { text: a.name }),
+      el('td', { text: a.last_reading ? fmt(a.last_reading.value, 4) : '–' }),
+      el('td', { text: a.last_reading ? String(a.last_reading.time) : '–' }),
+      el('td', { text: a.last_reading ? `(${a.last_reading.cell[0]}, ${a.last_reading.cell[1]})` : '–' }))));
+  }
   const go = (k, byUser) => {
     step = Math.max(0, Math.min(steps.length - 1, k));
     if (byUser && step !== steps.length - 1) { follow = false; followBox.checked = false; }
@@ -231,36 +263,54 @@ async function missionView(id, params) {
   cleanup.push(() => document.removeEventListener('keydown', keys), () => clearInterval(timer));
 
   const layerBoxes = el('div', { class: 'controls', id: 'layers' }, 'Layers:',
-    ...LAYERS.map((l) => el('label', {}, el('input', { type: 'checkbox', value: l, checked: layers.includes(l), onchange: (e) => {
+    ...layersHere.map((l) => el('label', {}, el('input', { type: 'checkbox', value: l, checked: layers.includes(l), onchange: (e) => {
       layers = e.target.checked ? [...layers, l] : layers.filter((x) => x !== l);
-      layers = LAYERS.filter((x) => layers.includes(x));
+      layers = layersHere.filter((x) => layers.includes(x));
       draw();
     } }), ` ${l}`)),
     el('label', {}, el('input', { id: 'paths', type: 'checkbox', checked: paths, onchange: (e) => { paths = e.target.checked; draw(); } }), ' trajectories'));
 
   downloads.append('Download: ',
     el('a', { href: `/api/v1/missions/${id}/trajectories.geojson`, download: `${id}.geojson`, text: 'trajectories (GeoJSON)' }),
+    el('a', { href: `/api/v1/missions/${id}/map.geojson`, download: `${id}-map.geojson`, text: 'map cells, mean and std (GeoJSON)' }),
+    field ? el('a', { id: 'readings-csv', href: `/api/v1/missions/${id}/readings.csv`, download: `${id}-readings.csv`, text: 'readings (CSV)' }) : null,
     ...state.agents.map((a, i) => el('a', { href: `/api/v1/missions/${id}/plan?vehicle=${i}`, download: `${id}-vehicle${i}.plan`, text: `vehicle ${i} (.plan)` })));
 
   const run = el('button', { id: 'run', text: 'Run to the end', onclick: act(() => api('POST', `/missions/${id}/run`, { step_delay_ms: 100 })) });
   const one = el('button', { id: 'step-once', text: 'One step', onclick: act(() => api('POST', `/missions/${id}/step`)) });
+  const head = (...names) => el('thead', {}, el('tr', {}, ...names.map((h) => el('th', { text: h }))));
+  const fieldPanels = field ? [
+    el('div', { class: 'panel' }, el('h3', { text: 'Next waypoints' }),
+      el('table', { id: 'waypoints-table' }, head('vehicle', 'at', 'next', 'lon, lat', 'budget left'), waypoints)),
+    el('div', { class: 'panel' }, el('h3', { text: 'Last reading per vehicle' }),
+      el('table', { id: 'readings-table' }, head('vehicle', 'value', 'time', 'cell'), lastReadings)),
+  ] : [];
   view.replaceChildren(
-    el('h2', { text: `Mission ${id} — ${state.spec.planner} on ${state.spec.map}, seed ${state.spec.seed}` }),
-    el('div', { class: 'controls' }, run, one, play, speed, el('label', {}, followBox, ' follow live'), el('span', { id: 'metric-now', class: 'muted' })),
+    el('h2', { text: `${field ? 'Field mission' : 'Mission'} ${id} — ${state.spec.planner} on ${state.spec.map}${field ? '' : `, seed ${state.spec.seed}`}` }),
+    el('div', { class: 'controls' }, ...present(field ? null : run, field ? null : one, play, speed), el('label', {}, followBox, ' follow live'), el('span', { id: 'metric-now', class: 'muted' })),
     el('div', { class: 'controls' }, slider, stepLabel),
     layerBoxes,
     el('div', { class: 'row' }, frames,
-      el('div', {}, el('div', { class: 'panel' }, el('h3', { text: 'Agents at this step' }),
-        el('table', { id: 'agents' }, el('thead', {}, el('tr', {}, ...['', 'SD', 'distance left', 'reward', 'active'].map((h) => el('th', { text: h })))), agents)),
+      el('div', {}, el('div', { class: 'panel' }, el('h3', { text: field ? 'Vehicles at this step' : 'Agents at this step' }),
+        el('table', { id: 'agents' }, head('', 'SD', 'distance left', 'reward', 'active'), agents)),
+        ...fieldPanels,
         el('div', { class: 'panel' }, canvas))),
     downloads);
   draw();
-  // Live steps: the slider follows them only while "follow live" is on.
-  cleanup.push(subscribe(`missions/${id}`, (m) => {
-    if (m.type !== 'step' || m.t < steps.length) return;
-    steps.push(m.step);
-    if (follow) step = steps.length - 1;
-    draw();
+  // Live steps: the slider follows them only while "follow live" is on. A field mission
+  // also announces new readings and plans: its state is read again (step 0 too, which its
+  // vehicles' start readings rewrite).
+  cleanup.push(subscribe(`missions/${id}`, async (m) => {
+    if (m.type === 'step' && m.t >= steps.length) {
+      steps.push(m.step);
+      if (follow) step = steps.length - 1;
+      draw();
+    }
+    if (field && (m.type === 'field' || m.type === 'plan')) {
+      state = await api('GET', `/missions/${id}`);
+      if (state.t === 0) steps = (await api('GET', `/missions/${id}/steps`)).items;
+      draw();
+    }
   }));
 }
 

@@ -28,10 +28,16 @@ Result<EpisodeFrame> FrameFromEpisode(const json& e, const std::string& layer, i
     if (step < 0) step = last;
     s.sds = e.at("sds").get<std::vector<double>>();
     char buf[160];
-    std::snprintf(buf, sizeof buf, "%s | %s | step %d | RMSE %.4f",
+    // A field mission has no ground truth, hence no RMSE: its title counts the readings.
+    const json& metrics = e["steps"][step]["metrics"];
+    char score[48];
+    if (metrics.contains("rmse"))
+      std::snprintf(score, sizeof score, "RMSE %.4f", metrics["rmse"].get<double>());
+    else
+      std::snprintf(score, sizeof score, "%d readings", metrics.at("readings").get<int>());
+    std::snprintf(buf, sizeof buf, "%s | %s | step %d | %s",
                   e.at("map").at("name").get<std::string>().c_str(),
-                  e.value("planner", std::string("?")).c_str(), step,
-                  e["steps"][step]["metrics"]["rmse"].get<double>());
+                  e.value("planner", std::string("?")).c_str(), step, score);
     text.title = buf;
     for (double sd : s.sds) {
       std::snprintf(buf, sizeof buf, "SD %.3f", sd);

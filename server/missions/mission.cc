@@ -421,7 +421,10 @@ Result<json> Mission::FrameSource(int t) const {
     return Status::Error("step " + std::to_string(t) + " is outside [0, " +
                          std::to_string(last_step_locked()) + "]");
   json steps = json::array();
-  for (int k = 0; k <= t; ++k) steps.push_back(StepToJson(record_.steps[k], k == t));
+  for (int k = 0; k <= t; ++k) {
+    steps.push_back(StepToJson(record_.steps[k], k == t));
+    if (spec_.field()) steps.back()["metrics"] = FieldMetricsLocked(k);
+  }
   return json{{"config", record_.config},
               {"planner", record_.planner},
               {"episode", record_.episode_index},

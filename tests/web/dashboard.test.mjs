@@ -193,6 +193,39 @@ test('compare planners side by side with one slider', async () => {
   await p.close();
 });
 
+test('a field mission is shown live: readings, next waypoints, the map and its tracks', async () => {
+  const call = async (method, path, body) => {
+    const r = await fetch(`${base}/api/v1${path}`, { method, headers: { 'Content-Type': 'application/json' }, body: body && JSON.stringify(body) });
+    assert.ok(r.ok, `${method} ${path}: ${r.status} ${await r.clone().text()}`);
+    return r.json();
+  };
+  const m = await call('POST', '/missions', { mode: 'field', planner: 'random', budget: 30, vehicles: [
+    { name: 'alpha', sd: 0.01, start: { cell: [46, 28] } }, { name: 'bravo', sd: 0.05, start: { cell: [46, 31] } }] });
+  await call('POST', `/missions/${m.id}/readings`, { readings: [
+    { vehicle: 'alpha', cell: [46, 28], value: 0.3, time: 0 }, { vehicle: 'bravo', cell: [46, 31], value: 0.2, time: 0 }] });
+  const p = await page(`#/missions/${m.id}?step=0&layers=mean,uncertainty&paths=1&follow=1`);
+  await loadedImage(p);
+  assert.equal(await p.locator('#layers input[value="truth"]').count(), 0);  // no ground truth
+  assert.equal(await p.locator('#run').count(), 0);
+  assert.match(await p.locator('#last-readings tr[data-vehicle="alpha"]').innerText(), /alpha\s+0\.3000\s+0\s+\(46, 28\)/);
+  // The plan is asked for (as a boat's client would): the page shows it without a reload.
+  const plan = await call('GET', `/missions/${m.id}/next`);
+  await p.waitForFunction(() => document.querySelectorAll('#waypoints tr[data-vehicle]').length === 2);
+  const next = plan.vehicles[0].waypoint.cell;
+  assert.match(await p.locator('#waypoints tr[data-vehicle="alpha"]').innerText(), new RegExp(`\\(${next[0]}, ${next[1]}\\)`));
+  // The vehicles get there and report: a new step arrives live, the readings panel follows.
+  await call('POST', `/missions/${m.id}/readings`, { readings: plan.vehicles.map((v, i) => (
+    { vehicle: v.name, cell: v.waypoint.cell, value: 0.4 + i / 10, time: 60 })) });
+  await p.waitForFunction(() => Number(document.querySelector('#step').max) === 1);
+  await p.waitForFunction(() => /0\.4000/.test(document.querySelector('#last-readings tr[data-vehicle="alpha"]').textContent));
+  assert.match(await p.locator('#frames img').first().getAttribute('src'), /\/frames\/1\/mean\+trajectories\.png/);
+  assert.match(await p.locator('#metric-now').innerText(), /^4 readings · mean std 0\.\d{4}/);
+  await p.waitForFunction(() => document.querySelector('#waypoints').textContent.includes('no plan'));
+  assert.equal(await p.locator('#readings-csv').getAttribute('href'), `/api/v1/missions/${m.id}/readings.csv`);
+  if (shots) await p.screenshot({ path: join(shots, 'dashboard_field.png'), fullPage: true });
+  await p.close();
+});
+
 test('no uncaught errors in any page', () => {
   assert.deepEqual(pageErrors, []);
 });
