@@ -180,7 +180,9 @@ async function missionView(id, params) {
           el('figcaption', {}, el('span'), ' ', el('a', { text: 'PNG' })));
       }
       const img = fig.querySelector('img'), link = fig.querySelector('a');
-      const src = frameUrl(id, step, layer, paths);
+      // A field mission's last step is drawn with its current plan: a new plan, a new image.
+      const planned = field && state.plan && step === steps.length - 1 ? `&plan=${state.plan.revision}` : '';
+      const src = frameUrl(id, step, layer, paths) + planned;
       if (img.getAttribute('src') !== src) {
         img.setAttribute('src', src);
         img.setAttribute('alt', `${layer} at step ${step}`);

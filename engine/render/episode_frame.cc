@@ -80,6 +80,12 @@ Result<EpisodeFrame> FrameFromEpisode(const json& e, const std::string& layer, i
           const json& p = e["steps"][t]["positions"][a];
           s.trajectories[a].push_back({p[0].get<int>(), p[1].get<int>()});
         }
+    // Field mode: the next waypoints of the last step ([row, col] or null per vehicle).
+    if (paths && step == last && e.contains("waypoints"))
+      for (const json& w : e["waypoints"])
+        s.waypoints.push_back(w.is_null()
+                                  ? std::nullopt
+                                  : std::optional<Cell>(Cell{w[0].get<int>(), w[1].get<int>()}));
     if (base == "truth") s.values = e.at("ground_truth").get<std::vector<double>>();
     if (base == "mean") s.values = step_map("mean", "mean");
     if (base == "knowledge") s.values = step_map("knowledge", "knowledge");

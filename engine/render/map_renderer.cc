@@ -103,6 +103,23 @@ void DrawMap(const MapSnapshot& s, const MapLayout& l) {
                  l.y(path.back().row) + 0.6 * l.cell * std::sin(t));
     }
     glEnd();
+    // The next waypoint: a thin line from the current cell and a ring of radius 0.8 cell.
+    if (a < s.waypoints.size() && s.waypoints[a]) {
+      const Cell& w = *s.waypoints[a];
+      glLineWidth(std::max(1.0f, line * 0.5f));
+      glBegin(GL_LINES);
+      glVertex2d(l.x(path.back().col), l.y(path.back().row));
+      glVertex2d(l.x(w.col), l.y(w.row));
+      glEnd();
+      glLineWidth(line);
+      glBegin(GL_LINE_LOOP);
+      for (int k = 0; k < 24; ++k) {
+        const double t = 2 * M_PI * k / 24;
+        glVertex2d(l.x(w.col) + 0.8 * l.cell * std::cos(t),
+                   l.y(w.row) + 0.8 * l.cell * std::sin(t));
+      }
+      glEnd();
+    }
   }
 }
 

@@ -1,9 +1,11 @@
 // Drawing a map layer and the fleet's trajectories from a plain snapshot (the
 // engine never includes GL). Cells are square; land is drawn in the land colour;
 // each agent's trajectory is a polyline up to the step, with a square at its start
-// and a disc at its current cell, coloured by sensor quality (best = darkest red).
+// and a disc at its current cell, coloured by sensor quality (best = darkest red); a
+// next waypoint (field mode) is a ring joined to the current cell by a thin line.
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -21,6 +23,7 @@ struct MapSnapshot {
   const Colormap* colormap = &Colormap::Contamination();
   std::vector<std::vector<Cell>> trajectories;  // per agent, step 0 first
   std::vector<double> sds;                      // per agent
+  std::vector<std::optional<Cell>> waypoints;   // per agent, where it goes next; empty: none
 };
 
 // Where the map lands in an image of width x height: cell size and offsets (pixels).

@@ -33,7 +33,8 @@ Result<double> FiniteNumber(const json& item, const char* key) {
 }  // namespace
 
 Result<FieldReading> ParseFieldReading(const json& item, const GridMap& map,
-                                       const std::vector<std::string>& vehicle_names) {
+                                       const std::vector<std::string>& vehicle_names,
+                                       const ValueRange& range) {
   if (!item.is_object())
     return Status::Error("expected an object {vehicle, lon, lat, value, time}");
   static const std::set<std::string> known = {"vehicle", "lon", "lat", "cell", "value", "time"};
@@ -53,9 +54,11 @@ Result<FieldReading> ParseFieldReading(const json& item, const GridMap& map,
   Result<double> value = FiniteNumber(item, "value");
   if (!value.ok()) return value.status();
   r.value = value.value();
-  if (r.value < 0.0 || r.value > 1.0)
-    return Status::Error("value: " + Number(r.value) +
-                         " is outside [0, 1] (readings are normalized contamination)");
+  if (r.value < range.low || r.value > range.high)
+    return Status::Error("value: " + Number(r.value) + " is outside [" + Number(range.low) + ", " +
+                         Number(range.high) + "]" +
+                         (range.unit.empty() ? " (readings are normalized contamination)"
+                                             : " " + range.unit + " (the mission's value_range)"));
 
   const bool has_lonlat = item.contains("lon") || item.contains("lat");
   std::optional<Cell> from_lonlat;

@@ -128,9 +128,11 @@ Result<std::vector<FieldVehicle>> ParseVehicles(const json& body) {
     f.name = v["name"].get<std::string>();
     if (!names.insert(f.name).second)
       return Status::Error(at + ".name: \"" + f.name + "\" is given twice");
-    if (!v.contains("sd") || !v["sd"].is_number() ||
-        !(v["sd"].get<double>() > 0.0 && v["sd"].get<double>() <= 1.0))
-      return Status::Error(at + ".sd: expected the sensor SD, a number in (0, 1]");
+    if (!v.contains("sd") || !v["sd"].is_number() || !(v["sd"].get<double>() > 0.0) ||
+        !std::isfinite(v["sd"].get<double>()))
+      return Status::Error(at +
+                           ".sd: expected the sensor SD, a positive number (in the unit "
+                           "of the readings)");
     f.sd = v["sd"].get<double>();
     const json start = v.value("start", json());
     if (start.is_object() && start.contains("cell")) {
@@ -154,9 +156,9 @@ Result<std::vector<FieldVehicle>> ParseVehicles(const json& body) {
 
 Result<MissionSpec> ParseMissionSpec(const json& body) {
   if (!body.is_object()) return Status::Error("body: expected a JSON object");
-  static const std::set<std::string> known = {"mode",     "map",     "planner", "sds",
-                                              "vehicles", "budget",  "seed",    "episode",
-                                              "policy",   "epsilon", "config",  "submission_id"};
+  static const std::set<std::string> known = {
+      "mode", "map",     "planner", "sds",     "vehicles", "value_range",  "budget",
+      "seed", "episode", "policy",  "epsilon", "config",   "submission_id"};
   for (auto it = body.begin(); it != body.end(); ++it)
     if (!known.count(it.key())) return Status::Error(it.key() + ": unknown key");
   MissionSpec spec;
@@ -197,6 +199,25 @@ Result<MissionSpec> ParseMissionSpec(const json& body) {
     return Status::Error("sds: a field mission gives each vehicle's sd under \"vehicles\"");
   if (!spec.field() && body.contains("vehicles"))
     return Status::Error("vehicles: only field missions (\"mode\": \"field\") name vehicles");
+  if (!spec.field() && body.contains("value_range"))
+    return Status::Error("value_range: only field missions take readings");
+  if (body.contains("value_range")) {
+    const json& v = body["value_range"];
+    if (!v.is_object() || !v.contains("low") || !v.contains("high") || !v["low"].is_number() ||
+        !v["high"].is_number() || !std::isfinite(v["low"].get<double>()) ||
+        !std::isfinite(v["high"].get<double>()) ||
+        !(v["high"].get<double>() > v["low"].get<double>()) ||
+        (v.contains("unit") &&
+         (!v["unit"].is_string() || v["unit"].get<std::string>().size() > 16)))
+      return Status::Error(
+          "value_range: expected {\"low\", \"high\" > low, \"unit\" (at most 16 characters)}");
+    for (auto it = v.begin(); it != v.end(); ++it)
+      if (it.key() != "low" && it.key() != "high" && it.key() != "unit")
+        return Status::Error("value_range." + it.key() + ": unknown key");
+    spec.value_range.low = v["low"].get<double>();
+    spec.value_range.high = v["high"].get<double>();
+    spec.value_range.unit = v.value("unit", std::string());
+  }
   if (spec.field()) {
     Result<std::vector<FieldVehicle>> vehicles = ParseVehicles(body);
     if (!vehicles.ok()) return vehicles.status();
@@ -245,6 +266,9 @@ json ToJson(const MissionSpec& s) {
       vehicles.push_back({{"name", v.name}, {"sd", v.sd}, {"start", start}});
     }
     j["vehicles"] = vehicles;
+    if (!s.value_range.is_default())
+      j["value_range"] = {
+          {"low", s.value_range.low}, {"high", s.value_range.high}, {"unit", s.value_range.unit}};
   } else {
     j["sds"] = s.sds;
   }
@@ -289,7 +313,12 @@ Result<std::unique_ptr<Mission>> Mission::Create(const std::string& id, const Mi
       if (!map.IsWater(*cell))
         return Status::Error(at + ": cell (" + std::to_string(cell->row) + ", " +
                              std::to_string(cell->col) + ") is not water on map " + map.name());
-      config.fleet.sensor_sds.push_back(v.sd);
+      // The GP works on [0, 1]: the SD in the readings' unit, over the range's span.
+      const double sd = v.sd / (spec.value_range.high - spec.value_range.low);
+      if (!(sd <= 1.0))
+        return Status::Error("vehicles[" + std::to_string(i) + "].sd: " + std::to_string(v.sd) +
+                             " is more than the value range's span");
+      config.fleet.sensor_sds.push_back(sd);
       config.fleet.deployment_cells.push_back(*cell);
       m->vehicle_names_.push_back(v.name);
     }
@@ -297,6 +326,14 @@ Result<std::unique_ptr<Mission>> Mission::Create(const std::string& id, const Mi
     config.fleet.full_action_mask = true;
   }
   Result<Scenario> scenario = Scenario::Create(config, std::move(map));
+  if (!scenario.ok() && spec.field() && scenario.message().rfind("fleet.sensor_sds[", 0) == 0) {
+    // Said in the spec's own words: which vehicle, and its SD on the GP's [0, 1] scale.
+    const std::string& what = scenario.message();
+    const size_t close = what.find(']');
+    return Status::Error(
+        "vehicles[" + what.substr(17, close - 17) + "].sd" + what.substr(close + 1) +
+        (spec.value_range.is_default() ? "" : " (the SD over the value range's span)"));
+  }
   if (!scenario.ok()) return scenario.status();
   m->id_ = id;
   m->spec_ = spec;
@@ -425,13 +462,21 @@ Result<json> Mission::FrameSource(int t) const {
     steps.push_back(StepToJson(record_.steps[k], k == t));
     if (spec_.field()) steps.back()["metrics"] = FieldMetricsLocked(k);
   }
-  return json{{"config", record_.config},
-              {"planner", record_.planner},
-              {"episode", record_.episode_index},
-              {"map", MapToJson(map())},
-              {"sds", record_.sds},
-              {"ground_truth", spec_.field() ? json() : json(record_.ground_truth)},
-              {"steps", std::move(steps)}};
+  json source = {{"config", record_.config},
+                 {"planner", record_.planner},
+                 {"episode", record_.episode_index},
+                 {"map", MapToJson(map())},
+                 {"sds", record_.sds},
+                 {"ground_truth", spec_.field() ? json() : json(record_.ground_truth)},
+                 {"steps", std::move(steps)}};
+  // A field mission's last step is drawn with the plan answered for it, if any.
+  if (spec_.field() && t == last_step_locked() && plan_revision_ == revision_) {
+    json waypoints = json::array();
+    for (const json& v : plan_["vehicles"])
+      waypoints.push_back(v["waypoint"].is_null() ? json() : v["waypoint"]["cell"]);
+    source["waypoints"] = waypoints;
+  }
+  return source;
 }
 
 Result<json> Mission::MapCellsGeoJson(int t) const {
@@ -452,12 +497,18 @@ Result<json> Mission::MapCellsGeoJson(int t) const {
       ring.push_back({p.lon, p.lat});
     }
     const int i = map().index(c);
+    json properties = {{"row", c.row},
+                       {"col", c.col},
+                       {"mean", static_cast<double>(s.mean[i])},
+                       {"std", static_cast<double>(s.stddev[i])}};
+    const ValueRange& range = spec_.value_range;
+    if (!range.is_default()) {  // also in the readings' unit
+      properties["mean_value"] = range.low + s.mean[i] * (range.high - range.low);
+      properties["std_value"] = s.stddev[i] * (range.high - range.low);
+      properties["unit"] = range.unit;
+    }
     features.push_back({{"type", "Feature"},
-                        {"properties",
-                         {{"row", c.row},
-                          {"col", c.col},
-                          {"mean", static_cast<double>(s.mean[i])},
-                          {"std", static_cast<double>(s.stddev[i])}}},
+                        {"properties", properties},
                         {"geometry", {{"type", "Polygon"}, {"coordinates", {ring}}}}});
   }
   return json{{"type", "FeatureCollection"},
@@ -561,7 +612,7 @@ std::vector<ReadingVerdict> Mission::AddReadingsLocked(const std::vector<json>& 
   std::set<std::pair<int, double>> in_batch;
   for (size_t k = 0; k < items.size(); ++k) {
     ReadingVerdict& v = verdicts[k];
-    Result<FieldReading> r = ParseFieldReading(items[k], map(), vehicle_names_);
+    Result<FieldReading> r = ParseFieldReading(items[k], map(), vehicle_names_, spec_.value_range);
     if (!r.ok()) {
       v = {ReadingVerdict::kRefused, r.message()};
       continue;
@@ -633,7 +684,7 @@ void Mission::FoldLocked(const std::vector<FieldReading>& readings,
         moves[v] = r.cell;
         any_move = true;
       }
-      pending_[v] = r.value;
+      pending_[v] = spec_.value_range.Normalize(r.value);
       last_reading_[v] = r;
       seen_.insert({r.vehicle, r.time});
       taken[k] = true;

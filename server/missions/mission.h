@@ -44,6 +44,7 @@ struct MissionSpec {
   std::string planner = "random";
   std::vector<double> sds = {0.007, 0.020, 0.056, 0.091};  // simulation: one per agent
   std::vector<FieldVehicle> vehicles;                      // field: the fleet
+  ValueRange value_range;        // field: the readings' unit and span (vehicles' SDs in it too)
   std::optional<double> budget;  // distance budget in cells (else config fleet.budget)
   uint64_t seed = 0;
   uint64_t episode = 0;

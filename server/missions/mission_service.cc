@@ -86,8 +86,8 @@ std::shared_ptr<Mission> MissionService::Get(const std::string& id) {
       if (e.Text(0) == "readings") {
         std::vector<FieldReading> readings;
         for (const json& item : body) {
-          Result<FieldReading> r =
-              ParseFieldReading(item, mission->map(), mission->vehicle_names());
+          Result<FieldReading> r = ParseFieldReading(item, mission->map(), mission->vehicle_names(),
+                                                     mission->spec().value_range);
           if (!r.ok())
             throw ApiError(500, "internal", "stored reading of " + id + ": " + r.message());
           readings.push_back(r.value());

@@ -212,6 +212,8 @@ test('a field mission is shown live: readings, next waypoints, the map and its t
   const plan = await call('GET', `/missions/${m.id}/next`);
   await p.waitForFunction(() => document.querySelectorAll('#waypoints tr[data-vehicle]').length === 2);
   const next = plan.vehicles[0].waypoint.cell;
+  // The map is drawn again with the waypoints on it (the image's URL names the plan).
+  await p.waitForFunction((rev) => document.querySelector('#frames img').getAttribute('src').endsWith(`&plan=${rev}`), plan.revision);
   assert.match(await p.locator('#waypoints tr[data-vehicle="alpha"]').innerText(), new RegExp(`\\(${next[0]}, ${next[1]}\\)`));
   // The vehicles get there and report: a new step arrives live, the readings panel follows.
   await call('POST', `/missions/${m.id}/readings`, { readings: plan.vehicles.map((v, i) => (
@@ -222,6 +224,12 @@ test('a field mission is shown live: readings, next waypoints, the map and its t
   assert.match(await p.locator('#metric-now').innerText(), /^4 readings · mean std 0\.\d{4}/);
   await p.waitForFunction(() => document.querySelector('#waypoints').textContent.includes('no plan'));
   assert.equal(await p.locator('#readings-csv').getAttribute('href'), `/api/v1/missions/${m.id}/readings.csv`);
+  // Planned again from the new positions: the waypoints come back, on the maps too.
+  const again = await call('GET', `/missions/${m.id}/next`);
+  assert.ok(again.revision > plan.revision);
+  await p.waitForFunction((rev) => document.querySelector('#frames img').getAttribute('src').endsWith(`&plan=${rev}`), again.revision);
+  await p.waitForFunction(() => document.querySelectorAll('#waypoints tr[data-vehicle]').length === 2);
+  await loadedImage(p);
   if (shots) await p.screenshot({ path: join(shots, 'dashboard_field.png'), fullPage: true });
   await p.close();
 });

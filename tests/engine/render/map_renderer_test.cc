@@ -64,6 +64,29 @@ TEST(MapRenderer, TrajectoryPixelsLieOnTheirCells) {
   EXPECT_EQ(img.at(static_cast<int>(l.x(1)), static_cast<int>(l.y(4))), water);
 }
 
+// A next waypoint (field mode): a ring of radius 0.8 cell around its cell, joined to the
+// current cell by a line; its centre stays the map's colour.
+TEST(MapRenderer, WaypointIsARingJoinedToTheCurrentCell) {
+  MapSnapshot s = Tiny();
+  s.values.clear();
+  s.trajectories = {{{1, 1}, {2, 2}}};
+  s.sds = {0.01};
+  const MapLayout l = LayoutFor(s.rows, s.cols, 200, 120);  // 20 px cells
+  const Rgb agent = AgentColour(0, 1), water = Colormap::Contamination()(0.0);
+  OffscreenContext* context = OffscreenContext::ForThisThread().value();
+  const Image without = RenderMap(*context, s, 200, 120).take();
+  s.waypoints = {Cell{2, 6}};
+  const Image with = RenderMap(*context, s, 200, 120).take();
+  const int cx = static_cast<int>(l.x(6)), cy = static_cast<int>(l.y(2));
+  // On the ring (16 px right of the centre) and on the line (between cols 2 and 6).
+  EXPECT_EQ(with.at(cx + 16, cy), agent);
+  EXPECT_EQ(with.at(static_cast<int>(l.x(4)), cy), agent);
+  EXPECT_EQ(with.at(cx, cy - 16), agent);
+  EXPECT_EQ(with.at(cx, cy + 8), water);  // inside the ring, off the line
+  EXPECT_EQ(without.at(cx + 16, cy), water);
+  EXPECT_EQ(without.at(static_cast<int>(l.x(4)), cy), water);
+}
+
 TEST(MapRenderer, PngRoundTripAndThreads) {
   const MapSnapshot s = Tiny();
   const Image img = RenderMap(*OffscreenContext::ForThisThread().value(), s, 100, 60).take();

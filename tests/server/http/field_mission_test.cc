@@ -265,6 +265,45 @@ TEST(FieldMission, SpecsAreCheckedAndMapsCanBeUploaded) {
   EXPECT_EQ(r.body["items"][0]["status"], "accepted");
   EXPECT_EQ(r.body["items"][1]["status"], "refused");  // west of the outline: land or off it
   EXPECT_EQ(srv.Get(base + "/next").status, 200);
+  // Readings in the sensor's unit: the GP sees (value - low) / (high - low); the SDs are
+  // in the same unit; the exported map is in both.
+  spec = FieldSpec();
+  spec["value_range"] = {{"low", 0}, {"high", 50}, {"unit", "mg/L"}};
+  spec["vehicles"][0]["sd"] = 60;
+  EXPECT_NE(message(spec).find("vehicles[0].sd: 60.000000 is more than the value range's span"),
+            std::string::npos);
+  spec["vehicles"][0]["sd"] = 0.5;
+  EXPECT_NE(message(spec).find("vehicles[1].sd: 0.001 is outside [0.005, 0.5] (the SD over the "
+                               "value range's span)"),
+            std::string::npos);
+  spec["vehicles"][1]["sd"] = 2.5;
+  const auto units = srv.Post("/api/v1/missions", spec);
+  ASSERT_EQ(units.status, 201) << units.raw;
+  EXPECT_DOUBLE_EQ(units.body["agents"][0]["sd"].get<double>(), 0.01);  // 0.5 / 50
+  const std::string ubase = "/api/v1/missions/" + units.body["id"].get<std::string>();
+  const auto in_units =
+      srv.Post(ubase + "/readings",
+               {{"readings",
+                 {{{"vehicle", "alpha"}, {"cell", {46, 28}}, {"value", 25}, {"time", 0}},
+                  {{"vehicle", "bravo"}, {"cell", {46, 31}}, {"value", 60}, {"time", 0}}}}});
+  EXPECT_EQ(in_units.body["items"][0]["status"], "accepted");
+  EXPECT_NE(in_units.body["items"][1]["reason"].get<std::string>().find(
+                "value: 60 is outside [0, 50] mg/L"),
+            std::string::npos);
+  EXPECT_NE(srv.Get(ubase + "/readings.csv").raw.find("\nalpha,0,,,46,28,25,"), std::string::npos);
+  const json ucells = json::parse(srv.Get(ubase + "/map.geojson").raw);
+  for (const json& f : ucells["features"]) {
+    const json& p = f["properties"];
+    ASSERT_NEAR(p["mean_value"].get<double>(), 50 * p["mean"].get<double>(), 1e-9);
+    ASSERT_NEAR(p["std_value"].get<double>(), 50 * p["std"].get<double>(), 1e-9);
+    ASSERT_EQ(p["unit"], "mg/L");
+  }
+  // The cell the reading was taken in holds about its normalized value, 25 / 50.
+  for (const json& f : ucells["features"])
+    if (f["properties"]["row"] == 46 && f["properties"]["col"] == 28) {
+      EXPECT_NEAR(f["properties"]["mean"].get<double>(), 0.5, 0.05);
+    }
+
   // A grid with its georeference, restarted from the database: the same map.
   spec = FieldSpec();
   spec["map"] = {
