@@ -344,6 +344,9 @@ Result<std::unique_ptr<Mission>> Mission::Create(const std::string& id, const Mi
   m->planner_ = planner.take();
   if (spec.field()) {
     const size_t n = spec.vehicles.size();
+    m->max_steps_ = static_cast<size_t>(
+        std::clamp(kFieldStepMemoryBytes / (3.0 * sizeof(float) * m->scenario_->map().size()),
+                   1000.0, 50000.0));
     m->pending_.assign(n, std::nullopt);
     m->last_reading_.assign(n, std::nullopt);
     m->retired_.assign(n, false);
@@ -662,6 +665,16 @@ void Mission::FoldLocked(const std::vector<FieldReading>& readings,
   }
   std::vector<bool> taken(readings.size(), false);
   for (size_t layer = 0; layer < layers; ++layer) {
+    if (record_.steps.size() >= max_steps_) {
+      // Full: what is left is refused, never half taken (a replay never gets here).
+      for (int v = 0; v < n && verdicts; ++v)
+        for (size_t k = layer; k < of_vehicle[v].size(); ++k)
+          (*verdicts)[item_of[of_vehicle[v][k]]] = {ReadingVerdict::kRefused,
+                                                    "the mission holds its most steps (" +
+                                                        std::to_string(max_steps_) +
+                                                        "): start a new mission to go on"};
+      break;
+    }
     std::vector<int> starters;
     std::vector<std::optional<Cell>> moves(n);
     bool any_move = false;

@@ -60,6 +60,9 @@ struct MissionSpec {
 inline constexpr int kMaxAgents = 16;
 inline constexpr int kMaxUploadedWaterCells = 10000;  // the GP predicts on every water cell
 inline constexpr int kMaxReadingsPerBatch = 10000;
+// A field mission keeps every step's maps (3 floats a cell) for the inspector: its steps
+// are capped so that they fit in this much memory (at least 1000, at most 50 000 steps).
+inline constexpr double kFieldStepMemoryBytes = 256.0 * 1024 * 1024;
 
 // How one reading of a batch fared.
 struct ReadingVerdict {
@@ -152,6 +155,7 @@ class Mission {
   std::vector<std::optional<FieldReading>> last_reading_;  // per vehicle
   std::vector<bool> retired_;
   std::vector<int> readings_per_step_;  // readings in the GP after each recorded step
+  size_t max_steps_ = 0;                // kFieldStepMemoryBytes over a step's maps
   int readings_folded_ = 0;
   int revision_ = 0;  // bumped by every change of the episode
   int plan_revision_ = -1;

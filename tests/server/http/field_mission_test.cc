@@ -316,6 +316,38 @@ TEST(FieldMission, SpecsAreCheckedAndMapsCanBeUploaded) {
   EXPECT_EQ(tank.body["map"]["rows"], 4);
 }
 
+// Every step keeps its maps, so a field mission's steps are capped by memory: on a map of
+// 150 x 150 cells the cap is its floor, 1000 steps; readings beyond it are refused, never
+// half taken.
+TEST(FieldMission, StepsAreCappedByMemoryAndTheRestIsRefused) {
+  testing::TestServer srv("field_cap");
+  ASSERT_TRUE(srv.server);
+  json grid = json::array();
+  for (int r = 0; r < 150; ++r) {
+    json row = json::array();
+    for (int c = 0; c < 150; ++c) row.push_back(r >= 25 && r < 125 && c >= 25 && c < 125 ? 1 : 0);
+    grid.push_back(row);
+  }
+  json spec = {{"mode", "field"},
+               {"planner", "random"},
+               {"map", {{"name", "big"}, {"grid", grid}}},
+               {"vehicles", {{{"name", "alpha"}, {"sd", 0.01}, {"start", {{"cell", {60, 60}}}}}}}};
+  const auto created = srv.Post("/api/v1/missions", spec);
+  ASSERT_EQ(created.status, 201) << created.raw;
+  // The vehicle stays on its start cell (no budget spent): one step per reading.
+  json readings = json::array();
+  for (int k = 0; k < 1005; ++k)
+    readings.push_back({{"vehicle", "alpha"}, {"cell", {60, 60}}, {"value", 0.2}, {"time", k}});
+  const auto r = srv.Post("/api/v1/missions/" + created.body["id"].get<std::string>() + "/readings",
+                          {{"readings", readings}});
+  ASSERT_EQ(r.status, 200) << r.raw.substr(0, 300);
+  EXPECT_EQ(r.body["accepted"], 1000);  // the start reading and 999 steps: 1000 records
+  EXPECT_EQ(r.body["t"], 999);
+  EXPECT_EQ(r.body["items"][1000]["status"], "refused");
+  EXPECT_NE(r.body["items"][1004]["reason"].get<std::string>().find("most steps (1000)"),
+            std::string::npos);
+}
+
 TEST(FieldMission, KillNineMidMissionThenRestartLosesNoReadingAndTheMissionGoesOn) {
   const std::string dir = testing::FreshDir("field_kill");
   const int port = testing::FreeLoopbackPortForTest();
