@@ -5,6 +5,7 @@
 #include <set>
 
 #include "core/action.h"
+#include "core/geo_polygon.h"
 #include "core/map_library.h"
 
 namespace lakewatch {
@@ -50,6 +51,17 @@ Result<GridMap> LoadMissionMap(const MissionSpec& spec) {
   Result<GridMap> map = Status::Error("map: nothing to load");
   try {
     if (m.contains("geojson")) {
+      // The grid's size is known before rasterizing: refuse a huge one first.
+      Result<std::vector<GeoPolygon>> polygons = ParseGeoJsonPolygons(m["geojson"], "map.geojson");
+      if (!polygons.ok()) return polygons.status();
+      GeoReference frame;
+      int rows = 0, cols = 0;
+      FrameAround(polygons.value(), m.value("cell_size_m", 250.0), 2, frame, rows, cols);
+      if (static_cast<double>(rows) * cols > kMaxUploadedCells)
+        return Status::Error(
+            "map: the outline at " + std::to_string(m.value("cell_size_m", 250.0)) + " m makes " +
+            std::to_string(rows) + " x " + std::to_string(cols) + " cells, more than " +
+            std::to_string(kMaxUploadedCells) + ": use a coarser cell_size_m");
       map = ParseGeoJsonMap(m["geojson"].dump(), spec.map, "map.geojson",
                             m.value("cell_size_m", 250.0));
     } else {
@@ -98,6 +110,10 @@ Result<GridMap> LoadMissionMap(const MissionSpec& spec) {
     }
     map.value().set_deployment_cells(cells);
   }
+  if (map.value().size() > kMaxUploadedCells)
+    return Status::Error("map: " + std::to_string(map.value().rows()) + " x " +
+                         std::to_string(map.value().cols()) + " cells is more than " +
+                         std::to_string(kMaxUploadedCells));
   const int water = static_cast<int>(map.value().water_cells().size());
   if (water == 0) return Status::Error("map: the uploaded map has no water cell");
   if (water > kMaxUploadedWaterCells)
@@ -346,7 +362,7 @@ Result<std::unique_ptr<Mission>> Mission::Create(const std::string& id, const Mi
     const size_t n = spec.vehicles.size();
     m->max_steps_ = static_cast<size_t>(
         std::clamp(kFieldStepMemoryBytes / (3.0 * sizeof(float) * m->scenario_->map().size()),
-                   1000.0, 50000.0));
+                   100.0, 50000.0));
     m->pending_.assign(n, std::nullopt);
     m->last_reading_.assign(n, std::nullopt);
     m->retired_.assign(n, false);

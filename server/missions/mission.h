@@ -59,9 +59,10 @@ struct MissionSpec {
 
 inline constexpr int kMaxAgents = 16;
 inline constexpr int kMaxUploadedWaterCells = 10000;  // the GP predicts on every water cell
+inline constexpr int kMaxUploadedCells = 250000;      // every step's maps cover the grid
 inline constexpr int kMaxReadingsPerBatch = 10000;
 // A field mission keeps every step's maps (3 floats a cell) for the inspector: its steps
-// are capped so that they fit in this much memory (at least 1000, at most 50 000 steps).
+// are capped so that they fit in this much memory (at least 100, at most 50 000 steps).
 inline constexpr double kFieldStepMemoryBytes = 256.0 * 1024 * 1024;
 
 // How one reading of a batch fared.

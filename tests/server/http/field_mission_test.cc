@@ -226,6 +226,12 @@ TEST(FieldMission, SpecsAreCheckedAndMapsCanBeUploaded) {
   spec["sds"] = {0.1, 0.2};
   EXPECT_NE(message(spec).find("sds: a field mission gives"), std::string::npos);
   spec = FieldSpec();
+  spec["map"] = {{"grid", "0,1\n1,1\n"}, {"geojson", json::object()}};
+  EXPECT_NE(message(spec).find("either \"geojson\""), std::string::npos);
+  const json triangle = {{"type", "Polygon"},
+                         {"coordinates", {{{2.0, 41.0}, {2.1, 41.0}, {2.1, 41.1}, {2.0, 41.0}}}}};
+  spec["map"] = {{"cell_size_m", 1}, {"geojson", triangle}};  // 8 km x 11 km at 1 m
+  EXPECT_NE(message(spec).find("more than 250000: use a coarser cell_size_m"), std::string::npos);
   spec["map"] = {{"grid", {{0, 1}, {1, 1}}}, {"geojson", json::object()}};
   EXPECT_NE(message(spec).find("either \"geojson\""), std::string::npos);
 
@@ -317,8 +323,8 @@ TEST(FieldMission, SpecsAreCheckedAndMapsCanBeUploaded) {
 }
 
 // Every step keeps its maps, so a field mission's steps are capped by memory: on a map of
-// 150 x 150 cells the cap is its floor, 1000 steps; readings beyond it are refused, never
-// half taken.
+// 150 x 150 cells, 256 MiB / (3 floats x 22 500 cells) = 994 steps; readings beyond are
+// refused, never half taken.
 TEST(FieldMission, StepsAreCappedByMemoryAndTheRestIsRefused) {
   testing::TestServer srv("field_cap");
   ASSERT_TRUE(srv.server);
@@ -341,10 +347,11 @@ TEST(FieldMission, StepsAreCappedByMemoryAndTheRestIsRefused) {
   const auto r = srv.Post("/api/v1/missions/" + created.body["id"].get<std::string>() + "/readings",
                           {{"readings", readings}});
   ASSERT_EQ(r.status, 200) << r.raw.substr(0, 300);
-  EXPECT_EQ(r.body["accepted"], 1000);  // the start reading and 999 steps: 1000 records
-  EXPECT_EQ(r.body["t"], 999);
-  EXPECT_EQ(r.body["items"][1000]["status"], "refused");
-  EXPECT_NE(r.body["items"][1004]["reason"].get<std::string>().find("most steps (1000)"),
+  EXPECT_EQ(r.body["accepted"], 994);  // the start reading and 993 steps: 994 records
+  EXPECT_EQ(r.body["t"], 993);
+  EXPECT_EQ(r.body["items"][993]["status"], "accepted");
+  EXPECT_EQ(r.body["items"][994]["status"], "refused");
+  EXPECT_NE(r.body["items"][1004]["reason"].get<std::string>().find("most steps (994)"),
             std::string::npos);
 }
 
