@@ -24,7 +24,9 @@ int FieldSimCommand(int argc, const char* const* argv, std::ostream& out, std::o
   flags.Add("policy", "NAME", "ddqn: a bundled policy's name (default: the bundled one)");
   flags.Add("epsilon", "E", "ddqn: probability of a random fleet step", "0");
   flags.Add("episode", "K", "episode index: which lake (ground truth) and deployment", "0");
-  flags.Add("mission", "ID", "continue this field mission instead of creating one");
+  flags.Add("mission", "ID",
+            "continue this field mission (same seed, episode and config) instead of creating one");
+  flags.Add("stop-at", "STEP", "stop when the mission reaches this step (continue with --mission)");
   flags.Add("retry-seconds", "S", "how long to wait for an unreachable server", "30");
   flags.AddSwitch("compare", "also run the same seed in simulation mode and compare");
   flags.AddSwitch("quiet", "print only the summary");
@@ -50,6 +52,11 @@ int FieldSimCommand(int argc, const char* const* argv, std::ostream& out, std::o
   Result<int64_t> episode = flags.GetInt("episode", 0, INT64_MAX);
   if (!episode.ok()) return fail(episode.message());
   o.episode = static_cast<uint64_t>(episode.value());
+  if (flags.Has("stop-at")) {
+    Result<int64_t> stop = flags.GetInt("stop-at", 1, 100000);
+    if (!stop.ok()) return fail(stop.message());
+    o.stop_at_step = static_cast<int>(stop.value());
+  }
   Result<double> retry = flags.GetDouble("retry-seconds", 0.0, 3600.0);
   if (!retry.ok()) return fail(retry.message());
   o.retry_seconds = retry.value();
@@ -74,6 +81,10 @@ int FieldSimCommand(int argc, const char* const* argv, std::ostream& out, std::o
                 rep.mission.c_str(), rep.steps, rep.readings_sent, rep.retries, rep.metrics.rmse,
                 rep.metrics.wrmse_peaks, rep.metrics.r2);
   out << line;
+  if (!rep.finished) {
+    out << "stopped at step " << rep.steps << ": continue with --mission " << rep.mission << "\n";
+    return 0;
+  }
   if (!rep.compared) return 0;
   std::snprintf(line, sizeof line,
                 "simulation mode, same seed: RMSE %.6f, wRMSE peaks %.6f, R2 %.6f; largest "

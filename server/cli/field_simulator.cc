@@ -168,10 +168,45 @@ Result<FieldSimReport> RunFieldSim(const FieldSimOptions& o,
   };
   json start = json::array();
   for (int i = 0; i < n; ++i) start.push_back(Reading(lake, i));
-  if (Status st = post(start); !st.ok()) return st;
   report.trajectory.push_back(Positions(lake));
 
-  while (!lake.done()) {
+  // Continuing a mission: the lake follows the steps the server recorded (the same moves
+  // draw the same noise), checked before anything is posted, then the loop goes on.
+  size_t recorded_steps = 1;
+  if (!o.mission.empty()) {
+    Result<json> steps = api.Call("GET", base + "/steps");
+    if (!steps.ok()) return steps.status();
+    const json& recorded = steps.value()["items"];
+    recorded_steps = recorded.size();
+    for (size_t t = 0; t < recorded.size(); ++t) {
+      if (t > 0) {
+        std::vector<int> actions(n, -1);
+        for (int i = 0; i < n; ++i) actions[i] = recorded[t]["actions"][i].get<int>();
+        for (int i = 0; i < n; ++i)
+          if (lake.agents()[i].active && actions[i] < 0)
+            return Status::Error("mission " + id + ", step " + std::to_string(t) + ": " +
+                                 VehicleName(i) + " did not report: the lake cannot follow it");
+        lake.Step(actions);
+        report.trajectory.push_back(Positions(lake));
+      }
+      for (int i = 0; i < n; ++i) {
+        const Cell at{recorded[t]["positions"][i][0].get<int>(),
+                      recorded[t]["positions"][i][1].get<int>()};
+        if (!(at == lake.agents()[i].position))
+          return Status::Error("mission " + id + " does not follow this lake (another seed, " +
+                               "episode or config?): at step " + std::to_string(t) + " " +
+                               VehicleName(i) + " is at " + CellText(at) + ", the lake's at " +
+                               CellText(lake.agents()[i].position));
+      }
+    }
+  }
+  // Step 0: every vehicle's reading at its start cell (when continuing a mission that has
+  // not moved yet, those already taken are duplicates, ignored).
+  if (recorded_steps == 1) {
+    if (Status st = post(start); !st.ok()) return st;
+  }
+
+  while (!lake.done() && (o.stop_at_step <= 0 || lake.t() < o.stop_at_step)) {
     Result<json> plan = api.Call("GET", base + "/next");
     if (!plan.ok()) return plan.status();
     std::vector<int> actions(n, -1);
@@ -194,6 +229,7 @@ Result<FieldSimReport> RunFieldSim(const FieldSimOptions& o,
                " readings, " + std::to_string(lake.num_active()) + " vehicles active");
   }
   report.steps = lake.t();
+  report.finished = lake.done();
 
   // The server's map against the lake's truth.
   Result<json> cells = api.Call("GET", base + "/map.geojson");
@@ -205,7 +241,7 @@ Result<FieldSimReport> RunFieldSim(const FieldSimOptions& o,
   }
   report.metrics =
       ComputeStepMetrics(lake.ground_truth(), server_mean, o.map.water_indices(), config.metrics);
-  if (!o.compare) return report;
+  if (!o.compare || !report.finished) return report;
 
   // The same seed in simulation mode: planner and lake in one process, no server.
   report.compared = true;

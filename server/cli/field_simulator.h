@@ -30,12 +30,14 @@ struct FieldSimOptions {
   uint64_t episode = 0;
   double retry_seconds = 30.0;  // how long an unreachable server is waited for
   std::string mission;          // continue this mission instead of creating one
+  int stop_at_step = 0;         // stop once the mission reaches this step (0: the end)
   bool compare = false;         // also run the same seed in simulation mode, in-process
 };
 
 struct FieldSimReport {
   std::string mission;
   int steps = 0;
+  bool finished = false;  // the budget was spent (else stopped at stop_at_step)
   int readings_sent = 0;
   int retries = 0;                            // requests sent again after a lost connection
   std::vector<std::vector<Cell>> trajectory;  // the lake's positions, step 0 first

@@ -51,6 +51,37 @@ TEST(FieldMission, SimulatorClientOverHttpMatchesSimulationModeForAWholeBudget) 
   }
 }
 
+// A client that stops half way and another that continues the same mission (following
+// the steps the server recorded) end where one uninterrupted client would.
+TEST(FieldMission, AClientStoppedHalfWayIsContinuedByAnother) {
+  testing::TestServer srv("field_continue");
+  ASSERT_TRUE(srv.server);
+  FieldSimOptions first = SimOptions(srv.server->port(), "random", 11, 0);
+  first.stop_at_step = 10;
+  Result<FieldSimReport> half = RunFieldSim(first);
+  ASSERT_TRUE(half.ok()) << half.message();
+  EXPECT_FALSE(half.value().finished);
+  EXPECT_EQ(half.value().steps, 10);
+  EXPECT_EQ(srv.Get("/api/v1/missions/" + half.value().mission).body["t"], 10);
+  FieldSimOptions second = SimOptions(srv.server->port(), "random", 11, 0);
+  second.mission = half.value().mission;
+  Result<FieldSimReport> rest = RunFieldSim(second);
+  ASSERT_TRUE(rest.ok()) << rest.message();
+  EXPECT_TRUE(rest.value().finished);
+  EXPECT_TRUE(rest.value().same_trajectory) << rest.value().first_difference;
+  EXPECT_LT(rest.value().max_metric_difference, 1e-6);
+  // Another lake (seed) cannot continue it: said, not silently diverged.
+  FieldSimOptions other = SimOptions(srv.server->port(), "random", 12, 0);
+  other.mission = half.value().mission;
+  Result<FieldSimReport> wrong = RunFieldSim(other);
+  ASSERT_FALSE(wrong.ok());
+  EXPECT_NE(wrong.message().find("does not follow this lake"), std::string::npos)
+      << wrong.message();
+  // Nothing was posted by it: the readings are the two clients' and no more.
+  EXPECT_EQ(srv.Get("/api/v1/missions/" + half.value().mission).body["readings"],
+            half.value().readings_sent + rest.value().readings_sent);
+}
+
 json FieldSpec() {
   return {{"mode", "field"},
           {"planner", "random"},
