@@ -116,6 +116,34 @@ async function mapOptions() {
   return maps.items.map((m) => el('option', { value: m.name, text: m.title || m.name }));
 }
 
+// The vehicles of a field mission: name, sensor SD and start cell, one row each; starts
+// default to the map's deployment cells.
+function fieldFleetEditor() {
+  const rows = el('tbody', { id: 'field-vehicles' });
+  const add = (name, sd, cell) => {
+    const tr = el('tr', {},
+      el('td', {}, el('input', { class: 'name', value: name, size: '8' })),
+      el('td', {}, el('input', { class: 'sd', type: 'number', step: '0.001', min: '0.005', max: '0.5', value: sd })),
+      el('td', {}, el('input', { class: 'row', type: 'number', min: '0', value: cell[0] })),
+      el('td', {}, el('input', { class: 'col', type: 'number', min: '0', value: cell[1] })),
+      el('td', {}, el('button', { type: 'button', onclick: () => tr.remove(), text: 'remove' })));
+    rows.append(tr);
+  };
+  const box = el('div', { class: 'panel' }, el('h3', { text: 'Vehicles (name, sensor SD, start cell)' }),
+    el('table', {}, el('thead', {}, el('tr', {}, ...['name', 'SD', 'row', 'col', ''].map((h) => el('th', { text: h })))), rows),
+    el('button', { type: 'button', onclick: () => add(`asv-${rows.children.length}`, 0.05, [0, 0]), text: '+ vehicle' }));
+  box.reset = (cells) => {
+    rows.replaceChildren();
+    cells.slice(0, 4).forEach((c, i) => add(`asv-${i}`, PRESETS['Combination 1'][i], c));
+  };
+  box.values = () => [...rows.children].map((tr) => ({
+    name: tr.querySelector('.name').value,
+    sd: Number(tr.querySelector('.sd').value),
+    start: { cell: [Number(tr.querySelector('.row').value), Number(tr.querySelector('.col').value)] },
+  }));
+  return box;
+}
+
 async function missionsView() {
   const fleet = fleetEditor(PRESETS['Combination 1']);
   const map = el('select', { id: 'map' }, ...(await mapOptions()));
@@ -126,6 +154,19 @@ async function missionsView() {
     const m = await api('POST', '/missions', { map: map.value, planner: planner.value, seed: Number(seed.value), sds: fleet.values() });
     if (run) await api('POST', `/missions/${m.id}/run`, { step_delay_ms: 100 });
     location.hash = `#/missions/${m.id}?step=0&layers=mean&paths=1&follow=1`;
+  };
+  // A field mission: no simulation; the vehicles' readings arrive through the API.
+  const fieldMap = el('select', { id: 'field-map' }, ...(await mapOptions()));
+  fieldMap.value = 'ypacarai';
+  const fieldPlanner = el('select', { id: 'field-planner' }, ...PLANNERS.map((p) => el('option', { value: p, text: p })));
+  const budget = el('input', { id: 'field-budget', type: 'number', min: '1', value: '100' });
+  const vehicles = fieldFleetEditor();
+  const startCells = async () => vehicles.reset((await api('GET', `/maps/${fieldMap.value}`)).deployment_cells || []);
+  fieldMap.addEventListener('change', act(startCells));
+  await startCells();
+  const createField = async () => {
+    const m = await api('POST', '/missions', { mode: 'field', map: fieldMap.value, planner: fieldPlanner.value, budget: Number(budget.value), vehicles: vehicles.values() });
+    location.hash = `#/missions/${m.id}?step=0&layers=mean,uncertainty&paths=1&follow=1`;
   };
   const list = el('tbody');
   const missions = await api('GET', '/missions?limit=50');
@@ -140,6 +181,11 @@ async function missionsView() {
       el('div', { class: 'controls' },
         el('button', { id: 'create', onclick: act(() => create(false)), text: 'Create' }),
         el('button', { id: 'create-run', onclick: act(() => create(true)), text: 'Create and run' }))),
+    el('section', {}, el('h2', { text: 'New field mission' }),
+      el('p', { class: 'muted', text: 'Real boats: they post their readings to /api/v1/missions/{id}/readings and ask /next for their waypoints (or drive one with lakewatch field-sim).' }),
+      el('div', { class: 'controls' }, el('label', {}, 'Map ', fieldMap), el('label', {}, 'Planner ', fieldPlanner), el('label', {}, 'Budget (cells) ', budget)),
+      vehicles,
+      el('div', { class: 'controls' }, el('button', { id: 'create-field', onclick: act(createField), text: 'Create field mission' }))),
     el('section', {}, el('h2', { text: 'Missions' }),
       el('table', { id: 'missions' }, el('thead', {}, el('tr', {}, ...['id', 'planner', 'map', 'seed', 'state', 'step'].map((h) => el('th', { text: h })))), list)));
 }

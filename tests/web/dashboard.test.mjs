@@ -234,6 +234,26 @@ test('a field mission is shown live: readings, next waypoints, the map and its t
   await p.close();
 });
 
+test('create a field mission from the page: starts from the map, errors in words', async () => {
+  const p = await page('#/missions');
+  await p.waitForFunction(() => document.querySelectorAll('#field-vehicles tr').length === 4);
+  // A start on land is refused, naming the vehicle.
+  await p.fill('#field-vehicles tr:nth-child(2) .row', '0');
+  await p.fill('#field-vehicles tr:nth-child(2) .col', '0');
+  await p.click('#create-field');
+  await p.waitForFunction(() => !document.getElementById('error').hidden);
+  assert.match(await p.locator('#error').innerText(), /^400 invalid_parameter: vehicles\[1\]\.start: cell \(0, 0\) is not water/);
+  await p.selectOption('#field-map', 'ypacarai');  // back to the map's deployment cells
+  await p.dispatchEvent('#field-map', 'change');
+  await p.waitForFunction(() => document.querySelector('#field-vehicles tr:nth-child(2) .row').value !== '0');
+  await p.selectOption('#field-planner', 'random');
+  await p.click('#create-field');
+  await p.waitForURL(/#\/missions\/m-[0-9a-f]{16}/);
+  await p.waitForFunction(() => document.querySelector('h2')?.textContent.startsWith('Field mission'));
+  assert.equal(await p.locator('#last-readings tr[data-vehicle]').count(), 4);
+  await p.close();
+});
+
 test('no uncaught errors in any page', () => {
   assert.deepEqual(pageErrors, []);
 });
