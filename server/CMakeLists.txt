@@ -11,6 +11,7 @@ add_library(lakewatch_server STATIC
   http/ws_hub.cc
   jobs/job_service.cc
   missions/field_reading.cc
+  missions/map_upload.cc
   missions/mission.cc
   missions/mission_service.cc
   store/database.cc

@@ -22,6 +22,7 @@
 #include "core/episode_record.h"
 #include "core/scenario.h"
 #include "missions/field_reading.h"
+#include "missions/map_upload.h"
 #include "planners/planner.h"
 
 namespace lakewatch {
@@ -58,8 +59,6 @@ struct MissionSpec {
 };
 
 inline constexpr int kMaxAgents = 16;
-inline constexpr int kMaxUploadedWaterCells = 10000;  // the GP predicts on every water cell
-inline constexpr int kMaxUploadedCells = 250000;      // every step's maps cover the grid
 inline constexpr int kMaxReadingsPerBatch = 10000;
 // A field mission keeps every step's maps (3 floats a cell) for the inspector: its steps
 // are capped so that they fit in this much memory (at least 100, at most 50 000 steps).
