@@ -155,7 +155,8 @@ Result<FieldSimReport> RunFieldSim(const FieldSimOptions& o,
   report.mission = id;
   const std::string base = "/api/v1/missions/" + id;
 
-  // Step 0: every vehicle's reading at its start cell.
+  // One batch of readings; a refused one ends the run (a simulated lake makes none). A
+  // batch resent after a lost answer comes back as duplicates: counted once.
   auto post = [&](const json& readings) -> Status {
     Result<json> r = api.Call("POST", base + "/readings", {{"readings", readings}});
     if (!r.ok()) return r.status();
