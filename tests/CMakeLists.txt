@@ -51,7 +51,13 @@ target_compile_definitions(lakewatch_tests PRIVATE
   LAKEWATCH_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
   ASIO_STANDALONE)
 add_dependencies(lakewatch_tests lakewatch)
-gtest_discover_tests(lakewatch_tests DISCOVERY_TIMEOUT 60)
+if(LAKEWATCH_SANITIZE)
+  # OSMesa keeps per-thread state it never frees (not ours to fix): LeakSanitizer is told so.
+  gtest_discover_tests(lakewatch_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT
+                       "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp")
+else()
+  gtest_discover_tests(lakewatch_tests DISCOVERY_TIMEOUT 60)
+endif()
 
 # The web frontend in a real browser (Debian's Chromium + playwright-core from npm, which
 # scripts/setup installs into tests/web/node_modules).
