@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <set>
+#include <sstream>
 
 #include "core/action.h"
 #include "core/map_library.h"
@@ -237,6 +238,13 @@ Result<std::unique_ptr<Mission>> Mission::Create(const std::string& id, const Mi
       if (!(sd <= 1.0))
         return Status::Error("vehicles[" + std::to_string(i) + "].sd: " + std::to_string(v.sd) +
                              " is more than the value range's span");
+      if (sd < config.fleet.sd_min || sd > config.fleet.sd_max) {  // where K(SD) is defined
+        std::ostringstream msg;
+        msg << "vehicles[" << i << "].sd: " << sd << " is outside [" << config.fleet.sd_min << ", "
+            << config.fleet.sd_max << "]"
+            << (spec.value_range.is_default() ? "" : " (the SD over the value range's span)");
+        return Status::Error(msg.str());
+      }
       config.fleet.sensor_sds.push_back(sd);
       config.fleet.deployment_cells.push_back(*cell);
       m->vehicle_names_.push_back(v.name);
@@ -245,14 +253,6 @@ Result<std::unique_ptr<Mission>> Mission::Create(const std::string& id, const Mi
     config.fleet.full_action_mask = true;
   }
   Result<Scenario> scenario = Scenario::Create(config, std::move(map));
-  if (!scenario.ok() && spec.field() && scenario.message().rfind("fleet.sensor_sds[", 0) == 0) {
-    // Said in the spec's own words: which vehicle, and its SD on the GP's [0, 1] scale.
-    const std::string& what = scenario.message();
-    const size_t close = what.find(']');
-    return Status::Error(
-        "vehicles[" + what.substr(17, close - 17) + "].sd" + what.substr(close + 1) +
-        (spec.value_range.is_default() ? "" : " (the SD over the value range's span)"));
-  }
   if (!scenario.ok()) return scenario.status();
   m->id_ = id;
   m->spec_ = spec;

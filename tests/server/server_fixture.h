@@ -42,19 +42,6 @@ inline std::string FreshDir(const std::string& name) {
   return dir;
 }
 
-// A port free on loopback now (the kernel picks it; closed again at once).
-inline int FreeLoopbackPortForTest() {
-  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in addr{};
-  addr.sin_family = AF_INET;
-  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  ::bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr);
-  socklen_t len = sizeof addr;
-  ::getsockname(fd, reinterpret_cast<sockaddr*>(&addr), &len);
-  ::close(fd);
-  return ntohs(addr.sin_port);
-}
-
 // The real binary's `lakewatch serve` as a child process (for kill -9 tests).
 struct Child {
   pid_t pid = -1;

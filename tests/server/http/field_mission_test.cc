@@ -4,6 +4,7 @@
 // back with every reading and the mission goes on.
 #include "cli/field_simulator.h"
 #include "core/map_library.h"
+#include "rl/distributed_training.h"
 #include "server/server_fixture.h"
 
 namespace lakewatch {
@@ -388,7 +389,7 @@ TEST(FieldMission, StepsAreCappedByMemoryAndTheRestIsRefused) {
 
 TEST(FieldMission, KillNineMidMissionThenRestartLosesNoReadingAndTheMissionGoesOn) {
   const std::string dir = testing::FreshDir("field_kill");
-  const int port = testing::FreeLoopbackPortForTest();
+  const int port = FreeLoopbackPort();
   testing::Child first = testing::StartServe(dir, port);
   ASSERT_EQ(first.port, port) << "server did not start";
   FieldSimOptions o = SimOptions(port, "ddqn", 7, 1);
