@@ -12,5 +12,5 @@ get_filename_component(LAKEWATCH_SHARED_DIR "${CMAKE_SOURCE_DIR}/../shared" ABSO
 target_compile_definitions(lakewatch_bench PRIVATE
   LAKEWATCH_SHARED_DIR="${LAKEWATCH_SHARED_DIR}" LAKEWATCH_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
   ASIO_STANDALONE)
-target_link_libraries(lakewatch_bench PRIVATE lakewatch_server lakewatch_evaluation lakewatch_render lakewatch_rl lakewatch_planners lakewatch_core benchmark::benchmark
+target_link_libraries(lakewatch_bench PRIVATE lakewatch_cli lakewatch_server lakewatch_evaluation lakewatch_render lakewatch_rl lakewatch_planners lakewatch_core benchmark::benchmark
                       benchmark::benchmark_main)

@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
+#include "cli/field_simulator.h"
 #include "core/episode.h"
 #include "core/map_library.h"
 #include "core/scenario.h"
@@ -32,15 +33,6 @@ EnvironmentConfig FieldConfig() {
   return config;
 }
 
-json Reading(const Episode& lake, int i) {
-  const LonLat p = *lake.map().CellCenter(lake.agents()[i].position);
-  return {{"vehicle", "asv-" + std::to_string(i)},
-          {"lon", p.lon},
-          {"lat", p.lat},
-          {"value", lake.agents()[i].last_reading},
-          {"time", lake.t()}};
-}
-
 void BM_FieldReadingsAndNextRoundTrip(benchmark::State& state, const std::string& planner) {
   ServerOptions options;
   options.port = 0;
@@ -61,10 +53,10 @@ void BM_FieldReadingsAndNextRoundTrip(benchmark::State& state, const std::string
     json vehicles = json::array(), readings = json::array();
     for (int i = 0; i < 4; ++i) {
       const AgentState& a = lake->agents()[i];
-      vehicles.push_back({{"name", "asv-" + std::to_string(i)},
+      vehicles.push_back({{"name", SimulatedVehicleName(i)},
                           {"sd", a.sd},
                           {"start", {{"cell", {a.position.row, a.position.col}}}}});
-      readings.push_back(Reading(*lake, i));
+      readings.push_back(LakeReading(*lake, i));
     }
     const json spec = {{"mode", "field"},
                        {"planner", planner},
@@ -86,7 +78,7 @@ void BM_FieldReadingsAndNextRoundTrip(benchmark::State& state, const std::string
     lake->Step(actions);
     json readings = json::array();
     for (int i = 0; i < 4; ++i)
-      if (lake->agents()[i].sampled_last) readings.push_back(Reading(*lake, i));
+      if (lake->agents()[i].sampled_last) readings.push_back(LakeReading(*lake, i));
     const std::string body = json{{"readings", readings}}.dump();
     state.ResumeTiming();
     auto posted = http.Post(base + "/readings", body, "application/json");

@@ -75,8 +75,6 @@ class ApiClient {
   int* retries_;
 };
 
-std::string VehicleName(int i) { return "asv-" + std::to_string(i); }
-
 json MapUpload(const GridMap& map) {
   json grid = json::array();
   for (int r = 0; r < map.rows(); ++r) {
@@ -92,17 +90,6 @@ json MapUpload(const GridMap& map) {
   return upload;
 }
 
-// One reading of the lake's agent i where it is now, as a boat reports it.
-json Reading(const Episode& lake, int i) {
-  const AgentState& a = lake.agents()[i];
-  const LonLat p = *lake.map().CellCenter(a.position);
-  return {{"vehicle", VehicleName(i)},
-          {"lon", p.lon},
-          {"lat", p.lat},
-          {"value", a.last_reading},
-          {"time", static_cast<double>(lake.t())}};
-}
-
 std::vector<Cell> Positions(const Episode& e) {
   std::vector<Cell> out;
   for (const AgentState& a : e.agents()) out.push_back(a.position);
@@ -114,6 +101,18 @@ std::string CellText(const Cell& c) {
 }
 
 }  // namespace
+
+std::string SimulatedVehicleName(int agent) { return "asv-" + std::to_string(agent); }
+
+json LakeReading(const Episode& lake, int agent) {
+  const AgentState& a = lake.agents()[agent];
+  const LonLat p = *lake.map().CellCenter(a.position);
+  return {{"vehicle", SimulatedVehicleName(agent)},
+          {"lon", p.lon},
+          {"lat", p.lat},
+          {"value", a.last_reading},
+          {"time", static_cast<double>(lake.t())}};
+}
 
 Result<FieldSimReport> RunFieldSim(const FieldSimOptions& o,
                                    const std::function<void(const std::string&)>& progress) {
@@ -138,7 +137,7 @@ Result<FieldSimReport> RunFieldSim(const FieldSimOptions& o,
     json vehicles = json::array();
     for (int i = 0; i < n; ++i) {
       const LonLat p = *o.map.CellCenter(lake.agents()[i].position);
-      vehicles.push_back({{"name", VehicleName(i)},
+      vehicles.push_back({{"name", SimulatedVehicleName(i)},
                           {"sd", lake.agents()[i].sd},
                           {"start", {{"lon", p.lon}, {"lat", p.lat}}}});
     }
@@ -168,7 +167,7 @@ Result<FieldSimReport> RunFieldSim(const FieldSimOptions& o,
     return Status::Ok();
   };
   json start = json::array();
-  for (int i = 0; i < n; ++i) start.push_back(Reading(lake, i));
+  for (int i = 0; i < n; ++i) start.push_back(LakeReading(lake, i));
   report.trajectory.push_back(Positions(lake));
 
   // Continuing a mission: the lake follows the steps the server recorded (the same moves
@@ -186,7 +185,8 @@ Result<FieldSimReport> RunFieldSim(const FieldSimOptions& o,
         for (int i = 0; i < n; ++i)
           if (lake.agents()[i].active && actions[i] < 0)
             return Status::Error("mission " + id + ", step " + std::to_string(t) + ": " +
-                                 VehicleName(i) + " did not report: the lake cannot follow it");
+                                 SimulatedVehicleName(i) +
+                                 " did not report: the lake cannot follow it");
         lake.Step(actions);
         report.trajectory.push_back(Positions(lake));
       }
@@ -196,8 +196,8 @@ Result<FieldSimReport> RunFieldSim(const FieldSimOptions& o,
         if (!(at == lake.agents()[i].position))
           return Status::Error("mission " + id + " does not follow this lake (another seed, " +
                                "episode or config?): at step " + std::to_string(t) + " " +
-                               VehicleName(i) + " is at " + CellText(at) + ", the lake's at " +
-                               CellText(lake.agents()[i].position));
+                               SimulatedVehicleName(i) + " is at " + CellText(at) +
+                               ", the lake's at " + CellText(lake.agents()[i].position));
       }
     }
   }
@@ -215,14 +215,15 @@ Result<FieldSimReport> RunFieldSim(const FieldSimOptions& o,
       const json& v = plan.value()["vehicles"][i];
       if (v["active"] != lake.agents()[i].active)
         return Status::Error("step " + std::to_string(lake.t()) + ": the server has vehicle " +
-                             VehicleName(i) + (v["active"].get<bool>() ? " active" : " done") +
+                             SimulatedVehicleName(i) +
+                             (v["active"].get<bool>() ? " active" : " done") +
                              ", the lake the other way");
       if (lake.agents()[i].active) actions[i] = v["action"].get<int>();
     }
     lake.Step(actions);  // the boats go where they were sent; the lake reads their sensors
     json readings = json::array();
     for (int i = 0; i < n; ++i)
-      if (lake.agents()[i].sampled_last) readings.push_back(Reading(lake, i));
+      if (lake.agents()[i].sampled_last) readings.push_back(LakeReading(lake, i));
     if (Status st = post(readings); !st.ok()) return st;
     report.trajectory.push_back(Positions(lake));
     if (progress)
@@ -295,14 +296,15 @@ Result<FieldSimReport> RunFieldSim(const FieldSimOptions& o,
   for (size_t t = 0; t < std::min(simulated.size(), report.trajectory.size()); ++t)
     for (int i = 0; i < n; ++i) {
       if (!(simulated[t][i] == report.trajectory[t][i]))
-        differ("step " + std::to_string(t) + ", " + VehicleName(i) + ": simulation " +
+        differ("step " + std::to_string(t) + ", " + SimulatedVehicleName(i) + ": simulation " +
                CellText(simulated[t][i]) + ", field " + CellText(report.trajectory[t][i]));
       if (t < recorded.size()) {
         const Cell at{recorded[t]["positions"][i][0].get<int>(),
                       recorded[t]["positions"][i][1].get<int>()};
         if (!(at == report.trajectory[t][i]))
-          differ("step " + std::to_string(t) + ", " + VehicleName(i) + ": the server recorded " +
-                 CellText(at) + ", the lake " + CellText(report.trajectory[t][i]));
+          differ("step " + std::to_string(t) + ", " + SimulatedVehicleName(i) +
+                 ": the server recorded " + CellText(at) + ", the lake " +
+                 CellText(report.trajectory[t][i]));
       }
     }
   return report;

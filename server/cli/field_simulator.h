@@ -7,6 +7,7 @@
 #pragma once
 
 #include <functional>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <vector>
@@ -49,6 +50,13 @@ struct FieldSimReport {
   StepMetrics simulation_metrics;
   double max_metric_difference = 0.0;
 };
+
+class Episode;
+
+// The name field-sim gives the lake's agent i, and the reading that agent reports where it is
+// now ({vehicle, lon, lat, value, time = the step}): what a boat would post.
+std::string SimulatedVehicleName(int agent);
+nlohmann::json LakeReading(const Episode& lake, int agent);
 
 // `progress` gets one line per step.
 Result<FieldSimReport> RunFieldSim(const FieldSimOptions& options,
