@@ -57,6 +57,13 @@ Status MissionService::Init() {
   return Status::Ok();
 }
 
+// Missions plan with the heuristics or a named policy from the shared cache.
+MissionPlannerMaker MissionService::PlannerMaker() {
+  return [this](const MissionSpec& s, const EnvironmentConfig& config, const GridMap& map) {
+    return policies_.Maker(s.policy, map, s.epsilon, s.planner == "ddqn")(s.planner, config);
+  };
+}
+
 std::shared_ptr<Mission> MissionService::Get(const std::string& id) {
   CheckId(id);
   {
@@ -69,11 +76,7 @@ std::shared_ptr<Mission> MissionService::Get(const std::string& id) {
   if (rows.empty()) throw ApiError::NotFound("no mission \"" + id + "\"");
   Result<MissionSpec> spec = ParseMissionSpec(json::parse(rows[0].Text(0)));
   if (!spec.ok()) throw ApiError(500, "internal", "stored mission " + id + ": " + spec.message());
-  MissionPlannerMaker maker = [this](const MissionSpec& s, const EnvironmentConfig& config,
-                                     const GridMap& map) {
-    return policies_.Maker(s.policy, map, s.epsilon, s.planner == "ddqn")(s.planner, config);
-  };
-  Result<std::unique_ptr<Mission>> made = Mission::Create(id, spec.value(), maker);
+  Result<std::unique_ptr<Mission>> made = Mission::Create(id, spec.value(), PlannerMaker());
   if (!made.ok()) throw ApiError(500, "internal", "stored mission " + id + ": " + made.message());
   std::shared_ptr<Mission> mission(made.take());
   auto guard = mission->lock();
@@ -140,11 +143,7 @@ json MissionService::Create(const json& body, bool* created) {
     throw ApiError::InvalidParameter("planner: \"" + spec.planner +
                                      "\" is not one of ddqn, random, lawnmower, pso");
   const std::string id = NewId('m');
-  MissionPlannerMaker maker = [this](const MissionSpec& s, const EnvironmentConfig& config,
-                                     const GridMap& map) {
-    return policies_.Maker(s.policy, map, s.epsilon, s.planner == "ddqn")(s.planner, config);
-  };
-  Result<std::unique_ptr<Mission>> made = Mission::Create(id, spec, maker);
+  Result<std::unique_ptr<Mission>> made = Mission::Create(id, spec, PlannerMaker());
   if (!made.ok()) throw ApiError::InvalidParameter(made.message());
   std::shared_ptr<Mission> mission(made.take());
   Result<int64_t> insert = db_.Execute(

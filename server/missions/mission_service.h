@@ -67,6 +67,7 @@ class MissionService {
  private:
   // Steps the locked mission once, persists and publishes it.
   nlohmann::json StepLocked(Mission& m);
+  MissionPlannerMaker PlannerMaker();
   std::shared_ptr<Mission> FieldMission(const std::string& id);
   // Appends one event to a field mission's log (with the steps it made, from step
   // `from_t`) in one transaction; on failure the live mission is dropped (the next use
