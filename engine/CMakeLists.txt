@@ -7,12 +7,14 @@ add_library(lakewatch_core STATIC
   core/config.cc
   core/episode.cc
   core/episode_record.cc
+  core/foveated_view.cc
   core/geo_polygon.cc
   core/gp_surrogate.cc
   core/grid_map.cc
   core/json_file.cc
   core/ground_truth.cc
   core/knowledge_map.cc
+  core/lake_generator.cc
   core/map_library.cc
   core/metrics.cc
   core/observation.cc

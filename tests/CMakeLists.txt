@@ -7,10 +7,12 @@ add_executable(lakewatch_tests
   engine/core/action_test.cc
   engine/core/config_test.cc
   engine/core/episode_test.cc
+  engine/core/foveated_view_test.cc
   engine/core/geo_polygon_test.cc
   engine/core/gp_surrogate_test.cc
   engine/core/ground_truth_test.cc
   engine/core/knowledge_map_test.cc
+  engine/core/lake_generator_test.cc
   engine/core/map_library_test.cc
   engine/core/metrics_test.cc
   engine/core/observation_test.cc

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "core/geo_polygon.h"
+#include "core/lake_generator.h"
 
 #ifndef LAKEWATCH_DEFAULT_MAPS_DIR
 #define LAKEWATCH_DEFAULT_MAPS_DIR "maps"
@@ -75,12 +76,15 @@ Result<GridMap> LoadBuiltinMap(const std::string& name) {
     return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-';
   });
   if (!plain) return Status::Error("map \"" + name + "\": not a built-in map name");
+  if (IsGeneratedLakeName(name)) return GeneratedLakeByName(name);
   const std::string path = MapsDirectory() + "/" + name + ".geojson";
   if (!fs::exists(path)) {
     std::string known;
     for (const std::string& n : BuiltinMapNames()) known += (known.empty() ? "" : ", ") + n;
-    return Status::Error("map \"" + name + "\": no such built-in map (known: " +
-                         (known.empty() ? "none in " + MapsDirectory() : known) + ")");
+    return Status::Error(
+        "map \"" + name + "\": no such built-in map (known: " +
+        (known.empty() ? "none in " + MapsDirectory() : known) +
+        "; generated lakes: lake-SEED, holdout-pond, holdout-reservoir, holdout-arms)");
   }
   Result<std::string> text = ReadFile(path);
   if (!text.ok()) return text.status();

@@ -32,6 +32,7 @@ void BuildObservation(const GridMap& map, const std::vector<double>& mean,
   }
   ch4[own] = 0.0f;
   out.sd = fleet.sds[observer];
+  out.observer = fleet.positions[observer];
 }
 
 }  // namespace lakewatch

@@ -22,6 +22,7 @@ struct Observation {
   int cols = 0;
   std::vector<float> data;  // channel-major: data[(ch * rows + r) * cols + c]
   double sd = 0.0;          // the observer's raw sensor SD (not normalized)
+  Cell observer;            // the observer's cell
 
   float at(int channel, int row, int col) const {
     return data[(static_cast<size_t>(channel) * rows + row) * cols + col];

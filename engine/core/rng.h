@@ -19,6 +19,7 @@ enum class Stream : uint64_t {
   kSensorNoise = 4,
   kPlanner = 5,  // planners derive per-agent sub-streams from this one
   kExploration = 6,
+  kLake = 7,  // generated lakes (lake_generator.h)
 };
 
 class Rng {

@@ -52,6 +52,7 @@ struct Reader {
 void PutObservation(std::string& out, const CompactObservation& o) {
   PutVector(out, o.mean);
   PutVector(out, o.channel2);
+  PutVector(out, o.view);
   std::vector<int16_t> cells;
   for (const Cell& c : o.positions) {
     cells.push_back(static_cast<int16_t>(c.row));
@@ -66,6 +67,7 @@ CompactObservation GetObservation(Reader& in) {
   CompactObservation o;
   o.mean = in.GetVector<uint16_t>(1 << 20);
   o.channel2 = in.GetVector<uint16_t>(1 << 20);
+  o.view = in.GetVector<uint8_t>(1 << 20);
   const std::vector<int16_t> cells = in.GetVector<int16_t>(512);
   for (size_t i = 0; i + 1 < cells.size(); i += 2) o.positions.push_back({cells[i], cells[i + 1]});
   o.knowledge = in.GetVector<float>(256);

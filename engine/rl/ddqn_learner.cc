@@ -9,6 +9,7 @@
 #include <fstream>
 
 #include "core/atomic_file.h"
+#include "core/foveated_view.h"
 
 namespace lakewatch {
 
@@ -16,14 +17,23 @@ namespace {
 
 struct DuelingQNetworkImpl : torch::nn::Module {
   DuelingQNetworkImpl(const QNetworkSpec& spec) {
-    const int stride = spec.architecture == "paper" ? 1 : 2;
-    const int c1 = spec.architecture == "paper" ? 64 : 16;
-    auto conv = [&](int in, int out) {
-      return torch::nn::Conv2d(torch::nn::Conv2dOptions(in, out, 3).stride(stride));
-    };
-    conv1 = register_module("conv1", conv(kObservationChannels, c1));
-    conv2 = register_module("conv2", conv(c1, 32));
-    conv3 = register_module("conv3", conv(32, 16));
+    if (spec.map_agnostic()) {
+      // 25 x 15 x 15 -> 32 x 15 x 15 -> 32 x 7 x 7 -> 16 x 5 x 5 (q_network.h).
+      using Options = torch::nn::Conv2dOptions;
+      conv1 =
+          register_module("conv1", torch::nn::Conv2d(Options(kFoveatedChannels, 32, 3).padding(1)));
+      conv2 = register_module("conv2", torch::nn::Conv2d(Options(32, 32, 3).stride(2)));
+      conv3 = register_module("conv3", torch::nn::Conv2d(Options(32, 16, 3)));
+    } else {
+      const int stride = spec.architecture == "paper" ? 1 : 2;
+      const int c1 = spec.architecture == "paper" ? 64 : 16;
+      auto conv = [&](int in, int out) {
+        return torch::nn::Conv2d(torch::nn::Conv2dOptions(in, out, 3).stride(stride));
+      };
+      conv1 = register_module("conv1", conv(kObservationChannels, c1));
+      conv2 = register_module("conv2", conv(c1, 32));
+      conv3 = register_module("conv3", conv(32, 16));
+    }
     features = register_module("features", torch::nn::Linear(spec.feature_count(), 1024));
     pre = register_module("pre", torch::nn::Linear(1024, 255));
     fc1 = register_module("fc1", torch::nn::Linear(256, 256));
@@ -62,12 +72,27 @@ float Corrupt(float x) {
   return static_cast<float>(wrapped / 65535.0);
 }
 
-// The first line of a policy file: what the network is, so that another network is
-// refused by name (the parameter count catches a change of layer widths).
+// The first line of a policy file: what the network is and what it is fed, so that
+// another network is refused by name (the parameter count catches a change of layer
+// widths). Map-fixed networks name the map size they take (v1); the map-agnostic one
+// names its input (v2).
 std::string Record(const QNetworkSpec& spec, int64_t parameters) {
+  if (spec.map_agnostic())
+    return "lakewatch-ddqn v2 architecture=" + spec.architecture + " input=foveated-" +
+           std::to_string(kFoveatedChannels) + "x" + std::to_string(kFoveatedWindow) + "x" +
+           std::to_string(kFoveatedWindow) + " parameters=" + std::to_string(parameters);
   return "lakewatch-ddqn v1 architecture=" + spec.architecture +
          " rows=" + std::to_string(spec.rows) + " cols=" + std::to_string(spec.cols) +
          " parameters=" + std::to_string(parameters);
+}
+
+// The value of " key=" in a header line, or "" when absent.
+std::string HeaderField(const std::string& header, const std::string& key) {
+  const std::string tag = " " + key + "=";
+  const size_t at = header.find(tag);
+  if (at == std::string::npos) return "";
+  const size_t from = at + tag.size();
+  return header.substr(from, header.find(' ', from) - from);
 }
 
 }  // namespace
@@ -89,9 +114,22 @@ struct DdqnLearner::Impl {
   std::unique_ptr<torch::optim::Adam> optimizer;
 
   bool egocentric = false;
+  bool foveated = false;
 
   torch::Tensor Decode(const GridMap& map, const std::vector<const CompactObservation*>& obs,
                        bool corrupt) {
+    if (foveated) {
+      std::vector<float> buffer(obs.size() * kFoveatedSize);
+      for (size_t i = 0; i < obs.size(); ++i)
+        DecompressFoveated(*obs[i], buffer.data() + i * kFoveatedSize);
+      if (corrupt)
+        for (float& v : buffer) v = Corrupt(v);
+      return torch::from_blob(buffer.data(),
+                              {static_cast<int64_t>(obs.size()), kFoveatedChannels, kFoveatedWindow,
+                               kFoveatedWindow},
+                              torch::kFloat32)
+          .clone();
+    }
     const int hw = map.size();
     const size_t per = static_cast<size_t>(kObservationChannels) * hw;
     // Local, so that planners on several threads can share one network for inference.
@@ -134,6 +172,7 @@ Result<std::unique_ptr<DdqnLearner>> DdqnLearner::Create(const LearnerConfig& co
   impl.online = DuelingQNetwork(c.network);
   impl.target = DuelingQNetwork(c.network);
   impl.egocentric = c.network.egocentric();
+  impl.foveated = c.network.map_agnostic();
   // The target starts as a copy of the online network (Algorithm 1, line 3).
   {
     torch::NoGradGuard no_grad;
@@ -146,10 +185,14 @@ Result<std::unique_ptr<DdqnLearner>> DdqnLearner::Create(const LearnerConfig& co
   return learner;
 }
 
+CompactObservation DdqnLearner::Encode(const Observation& o) const {
+  return config_.network.map_agnostic() ? CompressFoveated(o) : Compress(map_, o);
+}
+
 std::vector<QValues> DdqnLearner::Q(const std::vector<const Observation*>& observations) {
   std::vector<CompactObservation> compact;
   compact.reserve(observations.size());
-  for (const Observation* o : observations) compact.push_back(Compress(map_, *o));
+  for (const Observation* o : observations) compact.push_back(Encode(*o));
   std::vector<const CompactObservation*> ptrs;
   for (const CompactObservation& c : compact) ptrs.push_back(&c);
   return Q(ptrs);
@@ -226,7 +269,8 @@ DdqnLearner::UpdateResult DdqnLearner::Update(const std::vector<Transition>& bat
     torch::NoGradGuard no_grad;
     const torch::Tensor best = impl_->online->forward(x_next, sd).argmax(1, true);
     const torch::Tensor q_next = impl_->target->forward(x_next, sd).gather(1, best).squeeze(1);
-    y = static_cast<float>(config_.reward_scale) * r + config_.gamma * (1.0f - done) * q_next;
+    const double discount = std::pow(config_.gamma, config_.n_step);
+    y = static_cast<float>(config_.reward_scale) * r + discount * (1.0f - done) * q_next;
   }
   if (!learn) {
     // Targets only: return y itself in td_errors.
@@ -256,19 +300,51 @@ DdqnLearner::UpdateResult DdqnLearner::Update(const std::vector<Transition>& bat
   return out;
 }
 
-Result<std::unique_ptr<DdqnLearner>> DdqnLearner::FromPolicyFile(const std::string& path,
-                                                                 const GridMap& map) {
+Result<PolicyHeader> ReadPolicyHeader(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) return Status::Error(path + ": cannot open policy file");
-  std::string header;
-  std::getline(in, header);
-  const std::string key = " architecture=";
-  const size_t at = header.find(key);
-  if (header.rfind("lakewatch-ddqn ", 0) != 0 || at == std::string::npos)
+  std::string line;
+  std::getline(in, line);
+  PolicyHeader h;
+  h.architecture = HeaderField(line, "architecture");
+  if (line.rfind("lakewatch-ddqn ", 0) != 0 || h.architecture.empty())
     return Status::Error(path + ": not a Lakewatch policy file");
+  QNetworkSpec spec;
+  spec.architecture = h.architecture;
+  h.map_agnostic = spec.map_agnostic();
+  if (!h.map_agnostic) {
+    const std::string rows = HeaderField(line, "rows"), cols = HeaderField(line, "cols");
+    if (rows.empty() || cols.empty() || rows.size() > 6 || cols.size() > 6 ||
+        rows.find_first_not_of("0123456789") != std::string::npos ||
+        cols.find_first_not_of("0123456789") != std::string::npos)
+      return Status::Error(path + ": the policy file's header names no map size");
+    h.rows = std::stoi(rows);
+    h.cols = std::stoi(cols);
+  }
+  spec.rows = h.rows, spec.cols = h.cols;
+  h.input = spec.InputDescription();
+  return h;
+}
+
+Status PolicyFitsMap(const PolicyHeader& h, const std::string& path, const GridMap& map) {
+  if (h.map_agnostic || (h.rows == map.rows() && h.cols == map.cols())) return Status::Ok();
+  return Status::Error(path + ": the policy was trained for maps of " + std::to_string(h.rows) +
+                       "x" + std::to_string(h.cols) + " cells (its " + h.architecture +
+                       " network takes the whole map as input), so it cannot plan on map \"" +
+                       map.name() + "\" (" + std::to_string(map.rows()) + "x" +
+                       std::to_string(map.cols()) +
+                       "); use a map-agnostic policy (the bundled ddqn, network foveated) or "
+                       "train one for this map");
+}
+
+Result<std::unique_ptr<DdqnLearner>> DdqnLearner::FromPolicyFile(const std::string& path,
+                                                                 const GridMap& map) {
+  Result<PolicyHeader> header = ReadPolicyHeader(path);
+  if (!header.ok()) return header.status();
+  Status fits = PolicyFitsMap(header.value(), path, map);
+  if (!fits.ok()) return fits;
   LearnerConfig config;
-  config.network.architecture =
-      header.substr(at + key.size(), header.find(' ', at + 1) - at - key.size());
+  config.network.architecture = header.value().architecture;
   Result<std::unique_ptr<DdqnLearner>> learner = Create(config, map);
   if (!learner.ok()) return Status::Error(path + ": " + learner.message());
   Status st = learner.value()->Load(path);
@@ -346,9 +422,25 @@ Status DdqnLearner::Load(const std::string& path) {
   if (header.rfind("lakewatch-ddqn ", 0) != 0)
     return Status::Error(path + ": not a Lakewatch policy file");
   const std::string expected = Record(config_.network, parameter_count());
-  if (header != expected)
-    return Status::Error(path + ": policy was made for \"" + header.substr(15) +
-                         "\" but this run needs \"" + expected.substr(15) + "\"");
+  if (header != expected) {
+    const std::string theirs = HeaderField(header, "architecture");
+    if (theirs != config_.network.architecture)
+      return Status::Error(path + ": the policy's network is " + theirs + " but this run's is " +
+                           config_.network.architecture +
+                           " (network.architecture); train with the same architecture or "
+                           "choose a matching policy");
+    if (!config_.network.map_agnostic() &&
+        (HeaderField(header, "rows") != std::to_string(config_.network.rows) ||
+         HeaderField(header, "cols") != std::to_string(config_.network.cols)))
+      return Status::Error(path + ": the policy was trained for maps of " +
+                           HeaderField(header, "rows") + "x" + HeaderField(header, "cols") +
+                           " cells and this map is " + std::to_string(config_.network.rows) + "x" +
+                           std::to_string(config_.network.cols) +
+                           "; use a map-agnostic (foveated) policy or train one for this map");
+    return Status::Error(path + ": the policy's network differs from this build's (" +
+                         header.substr(15) + " vs " + expected.substr(15) +
+                         "); it was made by another version of Lakewatch");
+  }
   std::stringstream rest;
   rest << in.rdbuf();
   try {

@@ -1,7 +1,8 @@
 // The Double DQN learner (paper §IV-B, Eqs. 7-8, Algorithm 1; spec §9): an online
 // and a target Dueling Q network, Adam, and the update on a prioritized batch
 //   a*  = argmax_a Q_online(o', a)
-//   y   = c r + gamma (1 - done) Q_target(o', a*)            (c: reward_scale, 1 in the paper)
+//   y   = c r + gamma^n (1 - done) Q_target(o', a*)          (c: reward_scale, 1 in the paper;
+//                                                            n: n_step, 1 in the paper)
 //   L   = mean_i w_i (y_i - Q_online(o_i, a_i))^2           (w: importance weights)
 //   target <- tau online + (1 - tau) target                  (Polyak, tau = 1e-3)
 // The reference's two bugs are options, off by default: target_update = none (its
@@ -39,13 +40,31 @@ struct LearnerConfig {
   // scaled units. It does not change which action is best; 1 is the paper. R2's rewards
   // of 10-100 a step make Q ~ 1e3, far from where the network's outputs start.
   double reward_scale = 1.0;
+  // n-step returns: transitions carry r_t + gamma r_t+1 + ... + gamma^(n-1) r_t+n-1 and
+  // o_t+n, and the target bootstraps with gamma^n (1: the paper's one-step target).
+  int n_step = 1;
 };
+
+// What a policy file's first line says of its network.
+struct PolicyHeader {
+  std::string architecture;
+  bool map_agnostic = false;
+  int rows = 0, cols = 0;  // the map size a map-fixed network takes
+  std::string input;       // what the network is fed, in words
+};
+Result<PolicyHeader> ReadPolicyHeader(const std::string& path);
+// Whether the policy can plan on `map`; the message (after "path: ") says which map, what
+// the policy takes and what to do instead.
+Status PolicyFitsMap(const PolicyHeader& header, const std::string& path, const GridMap& map);
 
 class DdqnLearner {
  public:
   static Result<std::unique_ptr<DdqnLearner>> Create(const LearnerConfig& config,
                                                      const GridMap& map);
   ~DdqnLearner();
+
+  // An observation as the network stores and reads it (foveated or map-fixed form).
+  CompactObservation Encode(const Observation& o) const;
 
   // Q values of the online network, no gradient. One row per observation.
   std::vector<QValues> Q(const std::vector<const Observation*>& observations);

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <deque>
 #include <filesystem>
 #include <fstream>
 #include <set>
@@ -10,6 +11,8 @@
 
 #include "core/atomic_file.h"
 #include "core/episode.h"
+#include "core/lake_generator.h"
+#include "core/map_library.h"
 #include "rl/ddqn_planner.h"
 
 namespace lakewatch {
@@ -76,7 +79,7 @@ Status ApplyTrainingJson(const json& j, TrainingConfig& c) {
   LW_TRY(CheckKeys(
       j, "",
       {"environment", "network", "learner", "replay", "episodes", "batch_size", "train_every",
-       "learning_starts", "epsilon", "beta", "exploration", "eval", "checkpoint_every"}));
+       "learning_starts", "epsilon", "beta", "exploration", "eval", "checkpoint_every", "lakes"}));
   if (j.contains("environment")) {
     Status st = ApplyJson(j["environment"], c.environment);
     if (!st.ok()) return Status::Error("environment." + st.message());
@@ -94,9 +97,10 @@ Status ApplyTrainingJson(const json& j, TrainingConfig& c) {
   }
   if (j.contains("learner")) {
     const json& l = j["learner"];
-    LW_TRY(CheckKeys(
-        l, "learner",
-        {"learning_rate", "gamma", "tau", "target_update", "next_state", "seed", "reward_scale"}));
+    LW_TRY(CheckKeys(l, "learner",
+                     {"learning_rate", "gamma", "tau", "target_update", "next_state", "seed",
+                      "reward_scale", "n_step"}));
+    LW_TRY(Read(l, "learner", "n_step", c.learner.n_step, 1, 100));
     LW_TRY(Read(l, "learner", "reward_scale", c.learner.reward_scale, 1e-9, 1e9));
     LW_TRY(Read(l, "learner", "learning_rate", c.learner.learning_rate, 0.0, 1.0));
     LW_TRY(Read(l, "learner", "gamma", c.learner.gamma, 0.0, 1.0));
@@ -144,6 +148,34 @@ Status ApplyTrainingJson(const json& j, TrainingConfig& c) {
   int v = static_cast<int>(c.exploration);
   LW_TRY(ReadChoice(j, "", "exploration", {"per_fleet_step", "per_agent"}, v));
   c.exploration = static_cast<ExplorationDraw>(v);
+  if (j.contains("lakes")) {
+    const json& l = j["lakes"];
+    LW_TRY(CheckKeys(l, "lakes", {"maps", "generated_fraction", "generated_count", "agents"}));
+    if (l.contains("maps")) {
+      if (!l["maps"].is_array())
+        return Status::Error("lakes.maps: expected a list of built-in map names");
+      c.lakes.maps.clear();
+      for (const json& m : l["maps"]) {
+        if (!m.is_string())
+          return Status::Error("lakes.maps: expected a list of built-in map names");
+        c.lakes.maps.push_back(m.get<std::string>());
+      }
+    }
+    LW_TRY(Read(l, "lakes", "generated_fraction", c.lakes.generated_fraction, 0.0, 1.0));
+    LW_TRY(Read(l, "lakes", "generated_count", c.lakes.generated_count, 1, 4294967295.0));
+    if (l.contains("agents")) {
+      const json& a = l["agents"];
+      if (!a.is_array() || a.size() != 2 || !a[0].is_number_integer() ||
+          !a[1].is_number_integer() || a[0].get<int64_t>() < 1 || a[1].get<int64_t>() > 64 ||
+          a[0].get<int64_t>() > a[1].get<int64_t>())
+        return Status::Error(
+            "lakes.agents: expected [min, max] fleet sizes, 1 <= min <= max <= 64");
+      c.lakes.min_agents = a[0].get<int>();
+      c.lakes.max_agents = a[1].get<int>();
+    }
+    if (!c.lakes.maps.empty() && c.lakes.generated_fraction >= 1.0)
+      return Status::Error("lakes: generated_fraction 1 leaves no episode for lakes.maps");
+  }
   if (j.contains("eval")) {
     const json& e = j["eval"];
     LW_TRY(CheckKeys(e, "eval", {"every", "episodes", "seed", "sds"}));
@@ -159,41 +191,50 @@ Status ApplyTrainingJson(const json& j, TrainingConfig& c) {
 }
 
 json ToJson(const TrainingConfig& c) {
-  return {{"environment", ToJson(c.environment)},
-          {"network", {{"architecture", c.learner.network.architecture}}},
-          {"learner",
-           {{"learning_rate", c.learner.learning_rate},
-            {"gamma", c.learner.gamma},
-            {"tau", c.learner.tau},
-            {"target_update", c.learner.target_update == TargetUpdate::kPolyak ? "polyak" : "none"},
-            {"next_state", c.learner.next_state == NextStateStorage::kTrue ? "true" : "corrupted"},
-            {"seed", c.learner.seed},
-            {"reward_scale", c.learner.reward_scale}}},
-          {"replay",
-           {{"capacity", c.replay.capacity},
-            {"alpha", c.replay.alpha},
-            {"priority", c.replay.priority == PriorityForm::kSquaredError ? "squared_error"
-                                                                          : "absolute_error"}}},
-          {"episodes", c.episodes},
-          {"batch_size", c.batch_size},
-          {"train_every", c.train_every},
-          {"learning_starts", c.learning_starts},
-          {"epsilon",
-           {{"start", c.epsilon_start}, {"end", c.epsilon_end}, {"fraction", c.epsilon_fraction}}},
-          {"beta",
-           {{"schedule", c.beta == BetaSchedule::kAnnealed ? "annealed" : "constant"},
-            {"start", c.beta_start},
-            {"end", c.beta_end},
-            {"fraction", c.beta_fraction},
-            {"constant", c.beta_constant}}},
-          {"exploration",
-           c.exploration == ExplorationDraw::kPerFleetStep ? "per_fleet_step" : "per_agent"},
-          {"eval",
-           {{"every", c.eval_every},
-            {"episodes", c.eval_episodes},
-            {"seed", c.eval_seed},
-            {"sds", c.eval_sds}}},
-          {"checkpoint_every", c.checkpoint_every}};
+  json out = {
+      {"environment", ToJson(c.environment)},
+      {"network", {{"architecture", c.learner.network.architecture}}},
+      {"learner",
+       {{"learning_rate", c.learner.learning_rate},
+        {"gamma", c.learner.gamma},
+        {"tau", c.learner.tau},
+        {"target_update", c.learner.target_update == TargetUpdate::kPolyak ? "polyak" : "none"},
+        {"next_state", c.learner.next_state == NextStateStorage::kTrue ? "true" : "corrupted"},
+        {"seed", c.learner.seed},
+        {"reward_scale", c.learner.reward_scale},
+        {"n_step", c.learner.n_step}}},
+      {"replay",
+       {{"capacity", c.replay.capacity},
+        {"alpha", c.replay.alpha},
+        {"priority",
+         c.replay.priority == PriorityForm::kSquaredError ? "squared_error" : "absolute_error"}}},
+      {"episodes", c.episodes},
+      {"batch_size", c.batch_size},
+      {"train_every", c.train_every},
+      {"learning_starts", c.learning_starts},
+      {"epsilon",
+       {{"start", c.epsilon_start}, {"end", c.epsilon_end}, {"fraction", c.epsilon_fraction}}},
+      {"beta",
+       {{"schedule", c.beta == BetaSchedule::kAnnealed ? "annealed" : "constant"},
+        {"start", c.beta_start},
+        {"end", c.beta_end},
+        {"fraction", c.beta_fraction},
+        {"constant", c.beta_constant}}},
+      {"exploration",
+       c.exploration == ExplorationDraw::kPerFleetStep ? "per_fleet_step" : "per_agent"},
+      {"eval",
+       {{"every", c.eval_every},
+        {"episodes", c.eval_episodes},
+        {"seed", c.eval_seed},
+        {"sds", c.eval_sds}}},
+      {"checkpoint_every", c.checkpoint_every},
+      {"lakes",
+       {{"maps", c.lakes.maps},
+        {"generated_fraction", c.lakes.generated_fraction},
+        {"generated_count", c.lakes.generated_count}}}};
+  // Absent: each episode's fleet is the environment's.
+  if (c.lakes.min_agents > 0) out["lakes"]["agents"] = {c.lakes.min_agents, c.lakes.max_agents};
+  return out;
 }
 
 DdqnTrainer::DdqnTrainer(const TrainingConfig& config, Scenario scenario)
@@ -211,8 +252,32 @@ Result<std::unique_ptr<DdqnTrainer>> DdqnTrainer::Create(const TrainingConfig& c
   if (!learner.ok()) return learner.status();
   std::unique_ptr<DdqnTrainer> t(new DdqnTrainer(config, scenario.take()));
   t->learner_ = std::shared_ptr<DdqnLearner>(learner.take());
-  t->buffer_ = std::make_unique<ReplayBuffer>(
-      config.replay, static_cast<int>(map.water_cells().size()), config.environment.num_agents());
+  if (config.lakes.active() && !config.learner.network.map_agnostic())
+    return Status::Error(
+        "lakes: training on many lakes needs the map-agnostic network "
+        "(network.architecture \"foveated\"); the " +
+        config.learner.network.architecture + " network takes one map's size");
+  if (config.learner.network.map_agnostic()) {
+    t->buffer_ = std::make_unique<ReplayBuffer>(ReplayBuffer::ForFoveatedViews(config.replay));
+  } else {
+    t->buffer_ = std::make_unique<ReplayBuffer>(
+        config.replay, static_cast<int>(map.water_cells().size()), config.environment.num_agents());
+  }
+  for (const std::string& name : config.lakes.maps) {
+    Result<GridMap> m = LoadBuiltinMap(name);
+    if (!m.ok()) return Status::Error("lakes.maps: " + m.message());
+    t->builtin_maps_.emplace(name, m.take());
+  }
+  // Every fleet size of the mix must fit every map of it: checked once, here.
+  if (config.lakes.active()) {
+    for (int n = std::max(1, config.lakes.min_agents); n <= config.lakes.max_agents; ++n)
+      for (const auto& [name, m] : t->builtin_maps_) {
+        (void)m;
+        if (Result<Scenario> sc = t->MakeScenario({name, n}); !sc.ok())
+          return Status::Error("lakes: " + std::to_string(n) + " vehicles on " + name + ": " +
+                               sc.message());
+      }
+  }
   t->started_ = Now();
   return t;
 }
@@ -223,6 +288,53 @@ void DdqnTrainer::BecomeActor(std::function<void(Transition)> sink, double fixed
   fixed_epsilon_ = fixed_epsilon;
   seed_offset_ = seed_offset;
   rng_ = Rng::ForStream(config_.environment.seed, seed_offset, Stream::kExploration);
+}
+
+DdqnTrainer::EpisodeSetting DdqnTrainer::SettingOf(uint64_t index) const {
+  const LakeMix& mix = config_.lakes;
+  if (!mix.active()) return {config_.environment.map, config_.environment.num_agents()};
+  Rng rng = Rng::ForStream(config_.environment.seed, index, Stream::kLake, 1);
+  EpisodeSetting s;
+  if (mix.maps.empty() || rng.Uniform() < mix.generated_fraction) {
+    s.map = "lake-" + std::to_string(rng.UniformInt(mix.generated_count));
+  } else {
+    s.map = mix.maps[rng.UniformInt(mix.maps.size())];
+  }
+  const int lo = mix.min_agents > 0 ? mix.min_agents : config_.environment.num_agents();
+  const int hi = mix.max_agents > 0 ? mix.max_agents : lo;
+  s.agents = lo + static_cast<int>(rng.UniformInt(static_cast<uint64_t>(hi - lo + 1)));
+  return s;
+}
+
+Result<Scenario> DdqnTrainer::MakeScenario(const EpisodeSetting& setting) const {
+  EnvironmentConfig env = config_.environment;
+  env.map = setting.map;
+  env.fleet.sensor_sds.assign(setting.agents, 0.5 * (env.fleet.sd_min + env.fleet.sd_max));
+  env.fleet.random_sds = true;
+  GridMap map;
+  if (auto it = builtin_maps_.find(setting.map); it != builtin_maps_.end()) {
+    map = it->second;
+  } else {
+    Result<GridMap> generated = GeneratedLakeByName(setting.map);
+    if (!generated.ok()) return generated.status();
+    map = generated.take();
+  }
+  // Each lake's own launch cells, permuted per episode; a fleet larger than them starts in
+  // the area around them (built-in maps have 4, generated lakes 8).
+  env.fleet.deployment_cells.clear();
+  env.fleet.deployment = setting.agents > static_cast<int>(map.deployment_cells().size())
+                             ? Deployment::kArea
+                             : Deployment::kFixed;
+  return Scenario::Create(env, std::move(map));
+}
+
+const Scenario& DdqnTrainer::ScenarioFor(uint64_t index) {
+  if (!config_.lakes.active()) return scenario_;
+  Result<Scenario> s = MakeScenario(SettingOf(index));
+  LW_CHECK(s.ok());        // every setting of the mix was checked in Create
+  episode_state_.reset();  // it points at the scenario it replaces
+  drawn_ = std::make_unique<Scenario>(s.take());
+  return *drawn_;
 }
 
 double DdqnTrainer::epsilon() const {
@@ -255,8 +367,9 @@ double DdqnTrainer::beta() const {
 EpisodeLog DdqnTrainer::RunEpisode() {
   LW_CHECK(!done());
   const uint64_t index = seed_offset_ + static_cast<uint64_t>(episode_);
+  const Scenario& scenario = ScenarioFor(index);
   if (!episode_state_) {
-    episode_state_ = std::make_unique<Episode>(scenario_, index);
+    episode_state_ = std::make_unique<Episode>(scenario, index);
   } else {
     episode_state_->Reset(index);
   }
@@ -265,9 +378,30 @@ EpisodeLog DdqnTrainer::RunEpisode() {
   log.episode = episode_;
   log.epsilon = epsilon();
   log.beta = beta();
-  const GridMap& map = scenario_.map();
-  const int n = scenario_.num_agents();
+  const int n = scenario.num_agents();
   std::vector<Observation> obs(n), next(n);
+  // n-step returns: each agent's last steps wait until n of them are known (or it is done).
+  struct Pending {
+    CompactObservation observation;
+    int action = 0;
+    double reward = 0.0;  // r_t + gamma r_t+1 + ... so far
+    int steps = 0;
+  };
+  std::vector<std::deque<Pending>> pending(n);
+  const int horizon = config_.learner.n_step;
+  auto emit = [&](Pending& p, const CompactObservation& next_observation, bool done) {
+    Transition t;
+    t.observation = std::move(p.observation);
+    t.next_observation = next_observation;
+    t.action = p.action;
+    t.reward = static_cast<float>(p.reward);
+    t.done = done;
+    if (sink_) {
+      sink_(std::move(t));
+    } else {
+      buffer_->Add(t);
+    }
+  };
   double loss_sum = 0.0;
   while (!e.done()) {
     std::vector<int> acting;
@@ -295,18 +429,21 @@ EpisodeLog DdqnTrainer::RunEpisode() {
     double reward = 0.0;
     for (int i : acting) {
       e.Observe(i, next[i]);
-      Transition t;
-      t.observation = Compress(map, obs[i]);
-      t.next_observation = Compress(map, next[i]);
-      t.action = actions[i];
-      t.reward = static_cast<float>(e.agents()[i].last_reward);
-      t.done = !e.agents()[i].active;  // the agent's own done flag
-      if (sink_) {
-        sink_(std::move(t));
-      } else {
-        buffer_->Add(t);
+      const double r = e.agents()[i].last_reward;
+      const bool done = !e.agents()[i].active;  // the agent's own done flag
+      std::deque<Pending>& queue = pending[i];
+      queue.push_back({learner_->Encode(obs[i]), actions[i], 0.0, 0});
+      for (Pending& p : queue) p.reward += std::pow(config_.learner.gamma, p.steps++) * r;
+      const CompactObservation o_next = learner_->Encode(next[i]);
+      if (done) {
+        // No bootstrap past the end: every waiting step is emitted with its partial sum.
+        for (Pending& p : queue) emit(p, o_next, true);
+        queue.clear();
+      } else if (queue.front().steps == horizon) {
+        emit(queue.front(), o_next, false);
+        queue.pop_front();
       }
-      reward += e.agents()[i].last_reward;
+      reward += r;
     }
     log.episode_return += reward / n;
     ++log.length;

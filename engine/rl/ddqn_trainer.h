@@ -14,6 +14,7 @@
 #pragma once
 
 #include <functional>
+#include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -28,6 +29,19 @@ namespace lakewatch {
 
 enum class BetaSchedule { kAnnealed, kConstant };
 enum class ExplorationDraw { kPerFleetStep, kPerAgent };
+
+// Training on many lakes (the map-agnostic network only): each episode draws its lake
+// and its fleet size from its own stream (seed, episode), so a resumed run draws the same.
+// Inactive (the default): every episode on the environment's map with its fleet. Each
+// episode starts from its lake's launch cells (deployment "fixed"; "area" around them for a
+// fleet larger than they are); everything else is the environment's.
+struct LakeMix {
+  std::vector<std::string> maps;       // built-in map names, drawn uniformly
+  double generated_fraction = 0.0;     // the share of episodes on a generated lake
+  uint32_t generated_count = 100000;   // generated lakes are lake-0 .. lake-(count - 1)
+  int min_agents = 0, max_agents = 0;  // fleet size, uniform in [min, max]; 0: the environment's
+  bool active() const { return !maps.empty() || generated_fraction > 0.0; }
+};
 
 struct TrainingConfig {
   EnvironmentConfig environment;  // training: random SDs, within-fleet collisions, 10 max
@@ -46,6 +60,7 @@ struct TrainingConfig {
   uint64_t eval_seed = 1000003;  // evaluation episodes never seen in training
   std::vector<double> eval_sds = {0.007, 0.020, 0.056, 0.091};  // combination 1
   int checkpoint_every = 500;  // episodes between checkpoints (0: only at the end)
+  LakeMix lakes;
 };
 
 // Defaults as in configs/train/*.json; unknown keys and bad values named by path.
@@ -87,6 +102,12 @@ class DdqnTrainer {
   int episode() const { return episode_; }
   EpisodeLog RunEpisode();
   EvaluationLog Evaluate();  // greedy, on eval_episodes fixed episodes of eval_seed
+  // The lake and fleet size episode `index` trains on (the environment's when no mix).
+  struct EpisodeSetting {
+    std::string map;
+    int agents = 0;
+  };
+  EpisodeSetting SettingOf(uint64_t index) const;
 
   // A checkpoint: the learner, replay buffer and trainer state, each written atomically.
   Status SaveCheckpoint(const std::string& dir) const;
@@ -105,8 +126,13 @@ class DdqnTrainer {
 
  private:
   DdqnTrainer(const TrainingConfig& config, Scenario scenario);
+  // The scenario of the next episode: the environment's, or one drawn from the lake mix.
+  const Scenario& ScenarioFor(uint64_t index);
+  Result<Scenario> MakeScenario(const EpisodeSetting& setting) const;
   TrainingConfig config_;
   Scenario scenario_;
+  std::unique_ptr<Scenario> drawn_;  // the lake mix's scenario of the episode being played
+  std::map<std::string, GridMap> builtin_maps_;
   std::shared_ptr<DdqnLearner> learner_;
   std::unique_ptr<ReplayBuffer> buffer_;
   std::unique_ptr<Episode> episode_state_;

@@ -108,7 +108,9 @@ Result<LearnerReport> RunLearner(const TrainingConfig& config, GridMap map, cons
   if (!made.ok()) return made.status();
   DdqnTrainer& trainer = *made.value();
   DdqnLearner& learner = trainer.learner();
-  ReplayBuffer buffer(config.replay, water, config.environment.num_agents());
+  ReplayBuffer buffer = config.learner.network.map_agnostic()
+                            ? ReplayBuffer::ForFoveatedViews(config.replay)
+                            : ReplayBuffer(config.replay, water, config.environment.num_agents());
   Result<c10::intrusive_ptr<c10d::ProcessGroupGloo>> connected = Connect(options, "learner");
   if (!connected.ok()) return connected.status();
   c10::intrusive_ptr<c10d::ProcessGroupGloo> pg = connected.take();

@@ -16,9 +16,11 @@ int StrideOf(const std::string& architecture) { return architecture == "paper" ?
 }  // namespace
 
 Status QNetworkSpec::Validate() const {
-  if (architecture != "paper" && architecture != "compact" && architecture != "egocentric")
+  if (architecture != "paper" && architecture != "compact" && architecture != "egocentric" &&
+      architecture != "foveated")
     return Status::Error("network.architecture: \"" + architecture +
-                         "\" is not one of compact, egocentric, paper");
+                         "\" is not one of compact, egocentric, foveated, paper");
+  if (map_agnostic()) return Status::Ok();
   const int s = StrideOf(architecture);
   if (rows < 7 || cols < 7 || After(rows, s) < 1 || After(cols, s) < 1)
     return Status::Error("network: a " + std::to_string(rows) + "x" + std::to_string(cols) +
@@ -26,7 +28,15 @@ Status QNetworkSpec::Validate() const {
   return Status::Ok();
 }
 
+std::string QNetworkSpec::InputDescription() const {
+  if (map_agnostic())
+    return "a 15x15 view at 4 scales around the vehicle and a map summary (any map)";
+  return "the whole " + std::to_string(rows) + "x" + std::to_string(cols) + " map (" +
+         (egocentric() ? "centred on the vehicle" : "fixed") + "; only maps of that size)";
+}
+
 int64_t QNetworkSpec::feature_count() const {
+  if (map_agnostic()) return 16 * 5 * 5;
   const int s = StrideOf(architecture);
   return 16 * After(rows, s) * After(cols, s);
 }

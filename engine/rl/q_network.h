@@ -18,6 +18,12 @@
 //             near every cell; with the map-fixed input the dense layers must learn it per
 //             cell, which the paper's 60 000 GPU episodes could afford and this machine cannot.
 //             The far side of the lake beyond H/2 rows or W/2 columns drops out of view.
+//   "foveated" the map-agnostic network: its input is the 25 x 15 x 15 foveated view
+//             (foveated_view.h: the five channels pooled around the observer at scales
+//             1, 2, 4, 8 and a global summary), whatever the map's size, so one set of
+//             weights plans on any lake. Convolutions 25 -> 32 (3x3, padding 1) -> 32
+//             (3x3, stride 2) -> 16 (3x3): 16 x 5 x 5 = 400 features; the dense layers
+//             after them are the paper's.
 // Only this library's .cc files include torch; headers stay torch-free.
 #pragma once
 
@@ -32,14 +38,18 @@
 namespace lakewatch {
 
 struct QNetworkSpec {
-  std::string architecture = "egocentric";  // "egocentric", "compact" or "paper"
-  int rows = 58;
+  std::string architecture = "egocentric";  // "egocentric", "compact", "paper" or "foveated"
+  int rows = 58;                            // the map's size (map-fixed architectures only)
   int cols = 38;
 
   // Checks the name and that the convolutions leave a positive map.
   Status Validate() const;
   int64_t feature_count() const;  // width of the flattened convolution output
   bool egocentric() const { return architecture == "egocentric"; }
+  // The input does not depend on the map: one policy plans on any lake.
+  bool map_agnostic() const { return architecture == "foveated"; }
+  // What the network is fed, in words (for messages and GET /policies).
+  std::string InputDescription() const;
 };
 
 // The egocentric view of one decoded observation (5 x rows x cols at `in`, the same at `out`):

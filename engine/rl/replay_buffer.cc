@@ -5,6 +5,7 @@
 #include <cstring>
 #include <limits>
 
+#include "core/foveated_view.h"
 #include "core/status.h"
 
 namespace lakewatch {
@@ -81,9 +82,35 @@ void Decompress(const GridMap& map, const CompactObservation& c, float* out) {
     out[(j == 0 ? 3 : 4) * hw + map.index(c.positions[j])] = c.knowledge[j];
 }
 
+CompactObservation CompressFoveated(const Observation& o) {
+  std::vector<float> view(kFoveatedSize);
+  BuildFoveatedView(o, view.data());
+  CompactObservation c;
+  c.view.resize(kFoveatedSize);
+  for (int k = 0; k < kFoveatedSize; ++k)
+    c.view[k] = static_cast<uint8_t>(std::lround(std::clamp(view[k], 0.0f, 1.0f) * 255.0f));
+  c.sd = static_cast<float>(o.sd);
+  return c;
+}
+
+void DecompressFoveated(const CompactObservation& c, float* out) {
+  LW_CHECK(static_cast<int>(c.view.size()) == kFoveatedSize);
+  for (int k = 0; k < kFoveatedSize; ++k) out[k] = c.view[k] * (1.0f / 255.0f);
+}
+
 ReplayBuffer::ReplayBuffer(const ReplayConfig& config, int water_cells, int max_agents)
     : config_(config), water_(water_cells), agents_(max_agents), tree_(config.capacity) {
-  LW_CHECK(config_.capacity > 0 && water_ > 0 && agents_ > 0 && agents_ < 256);
+  LW_CHECK(config_.capacity > 0 && water_ >= 0 && agents_ >= 0 && agents_ < 256);
+}
+
+ReplayBuffer ReplayBuffer::ForFoveatedViews(const ReplayConfig& config) {
+  ReplayBuffer buffer(config, 0, 0);
+  buffer.view_ = kFoveatedSize;
+  return buffer;
+}
+
+double ReplayBuffer::BytesPerFoveatedTransition() {
+  return 2.0 * kFoveatedSize + 2 + 2 * sizeof(float) + 2 + 2 * 2 * sizeof(double);
 }
 
 void ReplayBuffer::Grow(int slots) {
@@ -93,6 +120,7 @@ void ReplayBuffer::Grow(int slots) {
   allocated_ = std::min(config_.capacity, std::max(slots, 2 * allocated_ + 1024));
   const size_t n = static_cast<size_t>(allocated_);
   maps_.resize(n * 2 * 2 * water_, 0);
+  views_.resize(n * 2 * view_, 0);
   cells_.resize(n * 2 * agents_ * 2, 0);
   knowledge_.resize(n * 2 * agents_, 0.0f);
   counts_.resize(n * 2, 0);
@@ -109,6 +137,12 @@ double ReplayBuffer::BytesPerTransition(int water_cells, int max_agents) {
 }
 
 void ReplayBuffer::Store(int slot, int which, const CompactObservation& o) {
+  if (view_ > 0) {
+    LW_CHECK(static_cast<int>(o.view.size()) == view_);
+    std::copy(o.view.begin(), o.view.end(),
+              &views_[(static_cast<size_t>(slot) * 2 + which) * view_]);
+    return;
+  }
   LW_CHECK(static_cast<int>(o.mean.size()) == water_ &&
            static_cast<int>(o.channel2.size()) == water_ &&
            static_cast<int>(o.positions.size()) <= agents_);
@@ -126,6 +160,12 @@ void ReplayBuffer::Store(int slot, int which, const CompactObservation& o) {
 
 CompactObservation ReplayBuffer::Load(int slot, int which) const {
   CompactObservation o;
+  if (view_ > 0) {
+    const uint8_t* v = &views_[(static_cast<size_t>(slot) * 2 + which) * view_];
+    o.view.assign(v, v + view_);
+    o.sd = sd_[slot];
+    return o;
+  }
   const uint16_t* maps = &maps_[(static_cast<size_t>(slot) * 2 + which) * 2 * water_];
   o.mean.assign(maps, maps + water_);
   o.channel2.assign(maps + water_, maps + 2 * water_);
@@ -227,9 +267,10 @@ std::string ReplayBuffer::Serialize() const {
   std::string out;
   std::vector<double> priorities(n);
   for (size_t i = 0; i < n; ++i) priorities[i] = tree_.Get(static_cast<int>(i));
-  Put(out, std::vector<int64_t>{config_.capacity, water_, agents_, next_, size_});
+  Put(out, std::vector<int64_t>{config_.capacity, water_, agents_, next_, size_, view_});
   Put(out, std::vector<double>{max_priority_});
   Put(out, head(maps_, 2 * 2 * water_));
+  Put(out, head(views_, 2 * view_));
   Put(out, head(cells_, 2 * agents_ * 2));
   Put(out, head(knowledge_, 2 * agents_));
   Put(out, head(counts_, 2));
@@ -243,9 +284,9 @@ std::string ReplayBuffer::Serialize() const {
 
 Status ReplayBuffer::Deserialize(const std::string& blob) {
   size_t pos = 0;
-  std::vector<int64_t> header(5);
+  std::vector<int64_t> header(6);
   if (!Take(blob, pos, header) || header[0] != config_.capacity || header[1] != water_ ||
-      header[2] != agents_ || header[4] < 0 || header[4] > config_.capacity)
+      header[2] != agents_ || header[4] < 0 || header[4] > config_.capacity || header[5] != view_)
     return Status::Error("replay buffer: the checkpoint's shapes differ from this run's");
   const int size = static_cast<int>(header[4]);
   Grow(size);
@@ -259,9 +300,10 @@ Status ReplayBuffer::Deserialize(const std::string& blob) {
   };
   std::vector<double> max_priority(1), priorities(n);
   if (!Take(blob, pos, max_priority) || !take_head(maps_, 2 * 2 * water_) ||
-      !take_head(cells_, 2 * agents_ * 2) || !take_head(knowledge_, 2 * agents_) ||
-      !take_head(counts_, 2) || !take_head(sd_, 1) || !take_head(reward_, 1) ||
-      !take_head(action_, 1) || !take_head(done_, 1) || !Take(blob, pos, priorities))
+      !take_head(views_, 2 * view_) || !take_head(cells_, 2 * agents_ * 2) ||
+      !take_head(knowledge_, 2 * agents_) || !take_head(counts_, 2) || !take_head(sd_, 1) ||
+      !take_head(reward_, 1) || !take_head(action_, 1) || !take_head(done_, 1) ||
+      !Take(blob, pos, priorities))
     return Status::Error("replay buffer: truncated or damaged checkpoint");
   next_ = static_cast<int>(header[3]);
   size_ = size;

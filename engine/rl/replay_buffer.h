@@ -40,12 +40,16 @@ class SumMinTree {
   std::vector<double> sum_, min_;
 };
 
-// One observation as stored: the changing channels over water cells, and the fleet.
+// One observation as stored, in one of two forms:
+//  - map-fixed networks: the changing channels over water cells, and the fleet;
+//  - the map-agnostic network: its foveated view (foveated_view.h) alone, 8 bits a value,
+//    which does not depend on the map (so one buffer holds episodes of many lakes).
 struct CompactObservation {
   std::vector<uint16_t> mean;      // per water cell, floor(mu * 65535)
   std::vector<uint16_t> channel2;  // knowledge or scaled uncertainty, likewise
   std::vector<Cell> positions;     // observer first, then the other active agents
   std::vector<float> knowledge;    // their k_agent, same order
+  std::vector<uint8_t> view;       // the foveated view, round(v * 255); empty for map-fixed
   float sd = 0.0f;                 // the observer's SD
 };
 
@@ -53,6 +57,9 @@ struct CompactObservation {
 CompactObservation Compress(const GridMap& map, const Observation& o);
 // Decodes into `out` (5 x H x W floats at out[0..5HW)).
 void Decompress(const GridMap& map, const CompactObservation& c, float* out);
+// The foveated form: kFoveatedSize values, each round(clip(v, 0, 1) * 255).
+CompactObservation CompressFoveated(const Observation& o);
+void DecompressFoveated(const CompactObservation& c, float* out);
 
 enum class PriorityForm { kSquaredError, kAbsoluteError };
 
@@ -79,6 +86,8 @@ class ReplayBuffer {
  public:
   // Storage is allocated once, flat: `water_cells` and `max_agents` fix the shapes.
   ReplayBuffer(const ReplayConfig& config, int water_cells, int max_agents);
+  // For foveated observations: kFoveatedSize bytes per observation, any map.
+  static ReplayBuffer ForFoveatedViews(const ReplayConfig& config);
 
   // Observations must have `water_cells` values and at most `max_agents` agents.
   void Add(const Transition& t);
@@ -100,6 +109,8 @@ class ReplayBuffer {
 
   // Bytes per transition for these shapes, trees included (see the header comment).
   static double BytesPerTransition(int water_cells, int max_agents);
+  // Foveated: 2 x 5 625 bytes of views, 14 of the rest, 32 of trees: 11.3 KB.
+  static double BytesPerFoveatedTransition();
 
  private:
   void Grow(int slots);
@@ -112,6 +123,8 @@ class ReplayBuffer {
   // then the fleet: count, cells (int16 row, col) and k values; per slot: SD, action,
   // reward, done.
   std::vector<uint16_t> maps_;
+  int view_ = 0;  // bytes per foveated view; 0 for map-fixed observations
+  std::vector<uint8_t> views_;
   std::vector<int16_t> cells_;
   std::vector<float> knowledge_;
   std::vector<uint8_t> counts_;

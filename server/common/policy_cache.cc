@@ -25,8 +25,11 @@ std::shared_ptr<DdqnLearner> PolicyCache::Get(const std::string& name, const Gri
   if (path.empty())
     throw ApiError::InvalidParameter("policy: no policy named \"" + name +
                                      "\" (see GET /api/v1/policies)");
+  // A map-agnostic network is one load for every map; a map-fixed one, one per map size.
+  Result<PolicyHeader> header = ReadPolicyHeader(path);
+  const bool any_map = header.ok() && header.value().map_agnostic;
   const std::string key =
-      path + "@" + std::to_string(map.rows()) + "x" + std::to_string(map.cols());
+      any_map ? path : path + "@" + std::to_string(map.rows()) + "x" + std::to_string(map.cols());
   std::lock_guard<std::mutex> lock(mutex_);
   auto it = loaded_.find(key);
   if (it != loaded_.end()) return it->second;

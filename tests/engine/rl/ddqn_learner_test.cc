@@ -176,12 +176,17 @@ TEST(DdqnLearner, CheckpointRoundTripAndMismatchRefused) {
   std::unique_ptr<DdqnLearner> wrong_map = DdqnLearner::Create({}, bigger).take();
   const Status st = wrong_map->Load(path);
   ASSERT_FALSE(st.ok());
-  EXPECT_NE(st.message().find("rows=16 cols=16"), std::string::npos) << st.message();
-  EXPECT_NE(st.message().find("rows=20 cols=16"), std::string::npos) << st.message();
+  EXPECT_NE(st.message().find("trained for maps of 16x16 cells and this map is 20x16"),
+            std::string::npos)
+      << st.message();
+  EXPECT_NE(st.message().find("map-agnostic"), std::string::npos) << st.message();
   LearnerConfig paper;
   paper.network.architecture = "paper";
   std::unique_ptr<DdqnLearner> wrong_arch = DdqnLearner::Create(paper, toy.map).take();
-  EXPECT_NE(wrong_arch->Load(path).message().find("architecture=egocentric"), std::string::npos);
+  EXPECT_NE(wrong_arch->Load(path).message().find("the policy's network is egocentric but this "
+                                                  "run's is paper"),
+            std::string::npos)
+      << wrong_arch->Load(path).message();
   EXPECT_FALSE(wrong_arch->Load("/nonexistent/policy.pt").ok());
   std::filesystem::remove(path);
 }
@@ -194,7 +199,7 @@ TEST(DdqnLearner, NetworkShapesAndBadArchitecture) {
   EXPECT_EQ(spec.feature_count(), 26624);  // 16 x 52 x 32 (spec §8)
   spec.architecture = "huge";
   EXPECT_EQ(spec.Validate().message(),
-            "network.architecture: \"huge\" is not one of compact, egocentric, paper");
+            "network.architecture: \"huge\" is not one of compact, egocentric, foveated, paper");
   LearnerConfig config;
   config.network.architecture = "huge";
   EXPECT_FALSE(DdqnLearner::Create(config, testing::OpenLake(16, 16)).ok());

@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <set>
 
 #include "test_maps.h"
 
@@ -118,6 +119,138 @@ TEST(DdqnTrainer, ConfigJsonIsStrict) {
   TrainingConfig round;
   ASSERT_TRUE(ApplyTrainingJson(ToJson(Tiny()), round).ok());
   EXPECT_EQ(ToJson(round), ToJson(Tiny()));
+}
+
+bool SameObservation(const CompactObservation& a, const CompactObservation& b) {
+  if (a.positions.size() != b.positions.size()) return false;
+  for (size_t k = 0; k < a.positions.size(); ++k)
+    if (a.positions[k].row != b.positions[k].row || a.positions[k].col != b.positions[k].col)
+      return false;
+  return a.mean == b.mean && a.channel2 == b.channel2 && a.knowledge == b.knowledge &&
+         a.view == b.view && a.sd == b.sd;
+}
+
+// The transitions one episode produces, as an actor (no gradient step changes the network,
+// so runs with different n take the same actions).
+std::vector<Transition> OneEpisode(int n_step) {
+  TrainingConfig c = Tiny();
+  c.learner.n_step = n_step;
+  std::unique_ptr<DdqnTrainer> t = DdqnTrainer::Create(c, testing::OpenLake(20, 16)).take();
+  std::vector<Transition> out;
+  t->BecomeActor([&](Transition tr) { out.push_back(std::move(tr)); }, 0.5, 0);
+  t->RunEpisode();
+  return out;
+}
+
+TEST(DdqnTrainer, NStepTransitionsSumDiscountedRewardsAlongEachVehiclesPath) {
+  ConfigureTorchForCpu();
+  const std::vector<Transition> one = OneEpisode(1), three = OneEpisode(3);
+  ASSERT_GT(one.size(), 8u);
+  ASSERT_EQ(three.size(), one.size());  // one transition per vehicle step either way
+  const double gamma = TrainingConfig().learner.gamma;
+  int bootstrapped = 0, ended = 0;
+  for (const Transition& t : three) {
+    // Follow the one-step chain from t's observation: up to 3 links, stopping at the end.
+    auto find = [&](const CompactObservation& o) {
+      for (size_t k = 0; k < one.size(); ++k)
+        if (SameObservation(one[k].observation, o)) return static_cast<int>(k);
+      return -1;
+    };
+    int k = find(t.observation);
+    ASSERT_GE(k, 0);
+    EXPECT_EQ(t.action, one[k].action);
+    double expected = 0.0;
+    bool done = false;
+    CompactObservation last;
+    for (int step = 0; step < 3 && !done; ++step) {
+      ASSERT_GE(k, 0);
+      expected += std::pow(gamma, step) * one[k].reward;
+      done = one[k].done;
+      last = one[k].next_observation;
+      if (!done && step < 2) k = find(one[k].next_observation);
+    }
+    EXPECT_NEAR(t.reward, expected, 1e-4 * (1 + std::abs(expected)));
+    EXPECT_EQ(t.done, done);
+    EXPECT_TRUE(SameObservation(t.next_observation, last));
+    (done ? ended : bootstrapped) += 1;
+  }
+  EXPECT_GT(bootstrapped, 0);
+  EXPECT_GT(ended, 2);  // each vehicle's last steps end without a bootstrap
+}
+
+// Many lakes: a tiny budget, the foveated network, generated lakes only.
+TrainingConfig TinyAcrossLakes() {
+  TrainingConfig c = Tiny();
+  c.learner.network.architecture = "foveated";
+  c.lakes.generated_fraction = 0.5;
+  c.lakes.maps = {"ypacarai"};
+  c.lakes.min_agents = 2;
+  c.lakes.max_agents = 8;
+  return c;
+}
+
+TEST(DdqnTrainer, EachEpisodeDrawsItsLakeAndFleetFromItsOwnStream) {
+  const TrainingConfig c = TinyAcrossLakes();
+  Result<std::unique_ptr<DdqnTrainer>> made = DdqnTrainer::Create(c, testing::OpenLake(20, 16));
+  ASSERT_TRUE(made.ok()) << made.message();
+  std::unique_ptr<DdqnTrainer> t = made.take();
+  int generated = 0;
+  std::set<int> fleets;
+  std::set<std::string> lakes;
+  const int n = 2000;
+  for (int k = 0; k < n; ++k) {
+    const DdqnTrainer::EpisodeSetting s = t->SettingOf(k);
+    EXPECT_EQ(s.map, t->SettingOf(k).map);  // the same episode, the same lake
+    generated += s.map != "ypacarai";
+    lakes.insert(s.map);
+    fleets.insert(s.agents);
+  }
+  EXPECT_NEAR(generated / static_cast<double>(n), 0.5, 0.05);
+  EXPECT_GT(lakes.size(), 900u);  // about 1000 distinct generated lakes and Ypacarai
+  EXPECT_EQ(fleets, (std::set<int>{2, 3, 4, 5, 6, 7, 8}));
+}
+
+TEST(DdqnTrainer, TrainsAcrossLakesAndResumesExactly) {
+  ConfigureTorchForCpu();
+  const GridMap map = testing::OpenLake(20, 16);
+  std::unique_ptr<DdqnTrainer> straight = DdqnTrainer::Create(TinyAcrossLakes(), map).take();
+  std::vector<EpisodeLog> a;
+  while (!straight->done()) a.push_back(straight->RunEpisode());
+  const std::string dir = TempDir("lakes");
+  std::unique_ptr<DdqnTrainer> first = DdqnTrainer::Create(TinyAcrossLakes(), map).take();
+  std::vector<EpisodeLog> b;
+  for (int k = 0; k < 3; ++k) b.push_back(first->RunEpisode());
+  ASSERT_TRUE(first->SaveCheckpoint(dir).ok());
+  first.reset();
+  std::unique_ptr<DdqnTrainer> second = DdqnTrainer::Create(TinyAcrossLakes(), map).take();
+  ASSERT_TRUE(second->LoadCheckpoint(dir).ok());
+  while (!second->done()) b.push_back(second->RunEpisode());
+  ASSERT_EQ(a.size(), b.size());
+  for (size_t k = 0; k < a.size(); ++k) {
+    EXPECT_EQ(a[k].episode_return, b[k].episode_return) << k;
+    EXPECT_EQ(a[k].loss, b[k].loss) << k;
+  }
+  EXPECT_GT(a.back().updates, 0);
+  std::filesystem::remove_all(dir);
+}
+
+TEST(DdqnTrainer, ManyLakesNeedTheMapAgnosticNetworkAndKnownMaps) {
+  TrainingConfig c = TinyAcrossLakes();
+  c.learner.network.architecture = "egocentric";
+  Result<std::unique_ptr<DdqnTrainer>> t = DdqnTrainer::Create(c, testing::OpenLake(20, 16));
+  ASSERT_FALSE(t.ok());
+  EXPECT_NE(t.message().find("needs the map-agnostic network"), std::string::npos) << t.message();
+  c = TinyAcrossLakes();
+  c.lakes.maps = {"atlantis"};
+  t = DdqnTrainer::Create(c, testing::OpenLake(20, 16));
+  ASSERT_FALSE(t.ok());
+  EXPECT_EQ(t.message().rfind("lakes.maps: map \"atlantis\"", 0), 0u) << t.message();
+  TrainingConfig parsed;
+  EXPECT_EQ(ApplyTrainingJson(nlohmann::json::parse(R"({"lakes": {"agents": [3, 1]}})"), parsed)
+                .message(),
+            "lakes.agents: expected [min, max] fleet sizes, 1 <= min <= max <= 64");
+  ASSERT_TRUE(ApplyTrainingJson(ToJson(TinyAcrossLakes()), parsed).ok());
+  EXPECT_EQ(ToJson(parsed), ToJson(TinyAcrossLakes()));
 }
 
 }  // namespace
