@@ -31,8 +31,12 @@ double BestEvaluatedWrmse(const std::string& path) {
 }  // namespace
 
 Result<TrainingRunResult> RunTraining(const TrainingConfig& config, GridMap map,
-                                      const std::string& dir, bool resume,
+                                      const std::string& dir, const TrainingStart& start,
                                       const TrainingRunHooks& hooks) {
+  const bool resume = start.resume;
+  if (resume && !start.init_policy.empty())
+    return Status::Error("train: --resume continues a checkpoint; --init-policy starts a new run "
+                         "from a policy's weights: give one of them");
   const std::string checkpoint = dir + "/checkpoint";
   if (!resume && fs::exists(checkpoint + "/trainer.json"))
     return Status::Error(dir +
@@ -48,6 +52,10 @@ Result<TrainingRunResult> RunTraining(const TrainingConfig& config, GridMap map,
   if (resume) {
     Status st = trainer.LoadCheckpoint(checkpoint);
     if (!st.ok()) return st;
+  }
+  if (!start.init_policy.empty()) {
+    Status st = trainer.learner().Load(start.init_policy);
+    if (!st.ok()) return Status::Error("--init-policy " + st.message());
   }
   Status st = WriteFileAtomically(dir + "/config.json", ToJson(config).dump(1) + "\n");
   if (!st.ok()) return st;

@@ -33,9 +33,17 @@ struct TrainingRunResult {
   int64_t parameters = 0;
 };
 
-// Refuses a folder that already holds a checkpoint unless `resume`.
+// How a run starts: afresh, from DIR/checkpoint (resume: everything as it was), or warm
+// from a policy file's network (init_policy: the weights only; the optimizer, replay and
+// schedules start afresh), e.g. a committed snapshot when the checkpoint is gone.
+struct TrainingStart {
+  bool resume = false;
+  std::string init_policy;
+};
+
+// Refuses a folder that already holds a checkpoint unless resuming.
 Result<TrainingRunResult> RunTraining(const TrainingConfig& config, GridMap map,
-                                      const std::string& dir, bool resume,
+                                      const std::string& dir, const TrainingStart& start,
                                       const TrainingRunHooks& hooks = {});
 
 }  // namespace lakewatch

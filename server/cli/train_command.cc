@@ -125,6 +125,9 @@ int TrainCommand(int argc, const char* const* argv, std::ostream& out, std::ostr
   flags.Add("map", "NAME", "built-in map; default: the config's environment.map");
   flags.Add("map-file", "PATH", "map file instead of a built-in map");
   flags.AddSwitch("resume", "continue from --out's last checkpoint");
+  flags.Add("init-policy", "FILE",
+            "start a new run from this policy's network (a committed snapshot, when the "
+            "checkpoint is gone); optimizer, replay and schedules start afresh");
   flags.Add("role", "learner|actor", "distributed (Ape-X) training: this process's role");
   flags.Add("rendezvous", "HOST:PORT", "distributed: the learner's address (its TCPStore)");
   flags.Add("world-size", "W", "distributed: the learner and its actors");
@@ -174,7 +177,8 @@ int TrainCommand(int argc, const char* const* argv, std::ostream& out, std::ostr
   };
   hooks.on_episode = [&](const EpisodeLog& e) { bar.Update(e.episode + 1, config.episodes); };
   Result<TrainingRunResult> run =
-      RunTraining(config, map.take(), dir, flags.Switch("resume"), hooks);
+      RunTraining(config, map.take(), dir, TrainingStart{flags.Switch("resume"), flags.Get("init-policy")},
+                  hooks);
   if (!run.ok()) return fail(run.message());
   bar.Finish();
   out << "train: done, " << run.value().episodes_done << " episodes; policy " << dir

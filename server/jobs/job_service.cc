@@ -512,7 +512,7 @@ void JobService::RunTrain(const std::string& id, const json& spec, Running& runn
            {"return", v.episode_return}});
   };
   hooks.should_stop = [&] { return running.stop.load(); };
-  Result<TrainingRunResult> r = RunTraining(in.config, std::move(in.map), dir, false, hooks);
+  Result<TrainingRunResult> r = RunTraining(in.config, std::move(in.map), dir, TrainingStart{}, hooks);
   if (!r.ok()) throw std::runtime_error(r.message());
   AddArtifact(id, "config.json", dir + "/config.json", "application/json");
   AddArtifact(id, "log.csv", dir + "/log.csv", "text/csv");

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <set>
 
+#include "rl/training_run.h"
 #include "test_maps.h"
 
 namespace lakewatch {
@@ -251,6 +252,31 @@ TEST(DdqnTrainer, ManyLakesNeedTheMapAgnosticNetworkAndKnownMaps) {
             "lakes.agents: expected [min, max] fleet sizes, 1 <= min <= max <= 64");
   ASSERT_TRUE(ApplyTrainingJson(ToJson(TinyAcrossLakes()), parsed).ok());
   EXPECT_EQ(ToJson(parsed), ToJson(TinyAcrossLakes()));
+}
+
+TEST(TrainingRun, WarmStartsFromAPolicysWeightsAndRefusesToAlsoResume) {
+  ConfigureTorchForCpu();
+  const GridMap map = testing::OpenLake(20, 16);
+  const std::string first = TempDir("warm_a"), second = TempDir("warm_b");
+  TrainingConfig c = Tiny();
+  c.episodes = 2;
+  ASSERT_TRUE(RunTraining(c, map, first, TrainingStart{}).ok());
+  std::unique_ptr<DdqnLearner> trained =
+      DdqnLearner::FromPolicyFile(first + "/policy.pt", map).take();
+  std::vector<float> at_start;
+  TrainingRunHooks hooks;
+  hooks.on_start = [&](DdqnTrainer& t) { at_start = t.learner().FlatParameters(); };
+  c.learner.seed = 7;  // another initialisation, replaced by the policy's weights
+  Result<TrainingRunResult> warm =
+      RunTraining(c, map, second, TrainingStart{false, first + "/policy.pt"}, hooks);
+  ASSERT_TRUE(warm.ok()) << warm.message();
+  EXPECT_EQ(at_start, trained->FlatParameters());
+  const Result<TrainingRunResult> both =
+      RunTraining(c, map, second, TrainingStart{true, first + "/policy.pt"});
+  ASSERT_FALSE(both.ok());
+  EXPECT_NE(both.message().find("give one of them"), std::string::npos) << both.message();
+  std::filesystem::remove_all(first);
+  std::filesystem::remove_all(second);
 }
 
 }  // namespace

@@ -48,7 +48,7 @@ TEST(MissionCommand, DdqnWithoutPolicyUsesTheBundledOne) {
   // The bundled network was trained on the 58 x 38 Ypacarai grid: another size is refused.
   const CommandRun other = Mission({"--planner", "ddqn", "--map", "acoruna"});
   EXPECT_EQ(other.code, 2);
-  EXPECT_NE(other.err.find("rows=58 cols=38"), std::string::npos) << other.err;
+  EXPECT_NE(other.err.find("trained for maps of 58x38 cells"), std::string::npos) << other.err;
 }
 
 TEST(MissionCommand, JsonHoldsTheWholeEpisode) {

@@ -68,7 +68,8 @@ TEST(TrainCommand, TrainsResumesAndThePolicyPlans) {
   r = Call(MissionCommand, "mission",
            {"--planner", "ddqn", "--policy", policy.c_str(), "--map", "acoruna", "--quiet"});
   EXPECT_EQ(r.code, 2);
-  EXPECT_NE(r.err.find("rows=62 cols=46"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("trained for maps of 58x38 cells"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("cannot plan on map \"acoruna\" (62x46)"), std::string::npos) << r.err;
   std::filesystem::remove_all(dir);
 }
 
