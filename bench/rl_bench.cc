@@ -1,12 +1,19 @@
 // Double DQN costs on one core, the built-in Ypacarai map: one batch-128 update
 // (online forward/backward on o, online and target forward on o', Adam, Polyak)
-// and batch-4 inference (one fleet decision), for both architectures; "paper" is
-// the baseline measured in the same run.
+// and batch-4 inference (one fleet decision), for every architecture; "paper" and
+// "egocentric" are the baselines measured in the same run. BM_DdqnDecision adds the
+// encoding of real observations (the foveated view's pooling, the map-fixed compression);
+// BM_TrainingEpisode is whole training episodes (play, store, one update per 4 fleet
+// steps) of the single-process trainer, as episodes per hour.
 #include <benchmark/benchmark.h>
 
+#include "core/episode.h"
+#include "core/foveated_view.h"
+#include "core/json_file.h"
 #include "core/map_library.h"
 #include "core/rng.h"
 #include "rl/ddqn_learner.h"
+#include "rl/ddqn_trainer.h"
 
 namespace lakewatch {
 namespace {
@@ -24,6 +31,7 @@ std::vector<Transition> RandomBatch(const GridMap& map, int n, uint64_t seed) {
         o->positions.push_back(map.water_cells()[rng.UniformInt(map.water_cells().size())]);
         o->knowledge.push_back(static_cast<float>(rng.Uniform(0.25, 1.0)));
       }
+      for (int k = 0; k < kFoveatedSize; ++k) o->view.push_back(static_cast<uint8_t>(rng.UniformInt(256)));
       o->sd = static_cast<float>(rng.Uniform(0.005, 0.5));
     }
     t.action = static_cast<int>(rng.UniformInt(8));
@@ -56,12 +64,61 @@ void BM_DdqnInference(benchmark::State& state, const char* architecture) {
   for (auto _ : state) benchmark::DoNotOptimize(learner->Q(obs));
 }
 
+// One fleet decision from the episode's own observations: encode 4 observations, Q values.
+void BM_DdqnDecision(benchmark::State& state, const char* architecture) {
+  ConfigureTorchForCpu();
+  const GridMap map = LoadBuiltinMap("ypacarai").take();
+  LearnerConfig config;
+  config.network.architecture = architecture;
+  std::unique_ptr<DdqnLearner> learner = DdqnLearner::Create(config, map).take();
+  EnvironmentConfig env;
+  const Scenario scenario = Scenario::Create(env, map).take();
+  Episode episode(scenario, 0);
+  std::vector<Observation> obs(4);
+  std::vector<const Observation*> ptrs;
+  for (int i = 0; i < 4; ++i) episode.Observe(i, obs[i]), ptrs.push_back(&obs[i]);
+  for (auto _ : state) benchmark::DoNotOptimize(learner->Q(ptrs));
+}
+
+// Training episodes after a warm-up that fills the replay: episodes per hour on one core.
+void BM_TrainingEpisode(benchmark::State& state, const char* config_file) {
+  ConfigureTorchForCpu();
+  TrainingConfig config;
+  config.environment.fleet.random_sds = true;
+  const Result<nlohmann::json> json =
+      ReadJsonFile(std::string(LAKEWATCH_SOURCE_DIR) + "/configs/train/" + config_file, "config");
+  LW_CHECK(json.ok() && ApplyTrainingJson(json.value(), config).ok());
+  config.learning_starts = 5;
+  config.replay.capacity = 20000;
+  config.eval_every = 0;
+  std::unique_ptr<DdqnTrainer> trainer =
+      DdqnTrainer::Create(config, LoadBuiltinMap(config.environment.map).take()).take();
+  for (int k = 0; k < 10; ++k) trainer->RunEpisode();
+  int episodes = 0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(trainer->RunEpisode().loss);
+    ++episodes;
+  }
+  state.counters["episodes_per_hour"] =
+      benchmark::Counter(3600.0 * episodes, benchmark::Counter::kIsRate);
+}
+
+BENCHMARK_CAPTURE(BM_DdqnUpdate, foveated, "foveated")->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_DdqnUpdate, egocentric, "egocentric")->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_DdqnUpdate, compact, "compact")->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_DdqnUpdate, paper, "paper")->Unit(benchmark::kMillisecond)->Iterations(5);
+BENCHMARK_CAPTURE(BM_DdqnInference, foveated, "foveated")->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_DdqnInference, egocentric, "egocentric")->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_DdqnInference, compact, "compact")->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_DdqnInference, paper, "paper")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_DdqnDecision, foveated, "foveated")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_DdqnDecision, egocentric, "egocentric")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_TrainingEpisode, any_lake_foveated, "any-lake.json")
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(20);
+BENCHMARK_CAPTURE(BM_TrainingEpisode, ypacarai_egocentric, "paper-ok-r2.json")
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(20);
 
 }  // namespace
 }  // namespace lakewatch

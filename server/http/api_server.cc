@@ -121,6 +121,7 @@ struct ApiServer::Impl : Publisher {
   std::vector<Route> routes;
   std::string maps_json;  // the cached answer of GET /api/v1/maps
   std::map<std::string, std::string> map_json;
+  std::vector<GridMap> builtin_maps;  // which maps a policy fits is asked of these
   int port = 0;
   std::atomic<bool> stopped{false};
 
@@ -208,15 +209,33 @@ void ApiServer::Impl::AddRoutes() {
       {"GET", "/api/v1/policies", "/api/v1/policies",
        "The trained networks: bundled ones and those of finished train jobs.",
        [this](const httplib::Request&, httplib::Response& res) {
+         // What each network takes, and the built-in maps it can plan on ("any map" for a
+         // map-agnostic one, which also plans on uploaded field maps).
+         auto describe = [this](json& item, const std::string& path) {
+           Result<PolicyHeader> h = ReadPolicyHeader(path);
+           if (!h.ok()) return;
+           item["network"] = {{"architecture", h.value().architecture},
+                              {"map_agnostic", h.value().map_agnostic},
+                              {"input", h.value().input}};
+           json fits = json::array();
+           for (const GridMap& m : builtin_maps)
+             if (PolicyFitsMap(h.value(), path, m).ok()) fits.push_back(m.name());
+           item["maps"] = fits;
+         };
          json items = json::array();
          for (const PolicyInfo& p : ListPolicies()) {
-           json item = {{"name", p.name}, {"source", "bundled"}};
+           json item = {{"name", p.name}, {"source", "bundled"}, {"default", p.name == kBundledPolicy}};
            Result<json> config = ReadJsonFile(p.folder + "/config.json", "config");
            if (config.ok()) item["config"] = config.value();
            item["eval_csv"] = ReadFile(p.folder + "/eval.csv");
+           describe(item, p.policy_path);
            items.push_back(item);
          }
-         for (json& p : jobs->TrainedPolicies()) items.push_back(p);
+         for (json& p : jobs->TrainedPolicies()) {
+           p["default"] = false;
+           describe(p, policies->PathOf(p["name"].get<std::string>()));
+           items.push_back(p);
+         }
          SendJson(res, {{"items", items}});
        }},
       {"POST", "/api/v1/missions", "/api/v1/missions",
@@ -474,6 +493,7 @@ Result<std::unique_ptr<ApiServer>> ApiServer::Start(const ServerOptions& options
     if (!map.ok()) return map.status();
     json full = MapToJson(map.value());
     m.map_json[name] = full.dump();
+    m.builtin_maps.push_back(map.value());
     full.erase("grid");
     map_list.push_back(full);
   }
