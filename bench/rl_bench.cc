@@ -31,7 +31,8 @@ std::vector<Transition> RandomBatch(const GridMap& map, int n, uint64_t seed) {
         o->positions.push_back(map.water_cells()[rng.UniformInt(map.water_cells().size())]);
         o->knowledge.push_back(static_cast<float>(rng.Uniform(0.25, 1.0)));
       }
-      for (int k = 0; k < kFoveatedSize; ++k) o->view.push_back(static_cast<uint8_t>(rng.UniformInt(256)));
+      for (int k = 0; k < kFoveatedSize; ++k)
+        o->view.push_back(static_cast<uint8_t>(rng.UniformInt(256)));
       o->sd = static_cast<float>(rng.Uniform(0.005, 0.5));
     }
     t.action = static_cast<int>(rng.UniformInt(8));

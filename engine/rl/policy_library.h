@@ -14,8 +14,9 @@ namespace lakewatch {
 // $LAKEWATCH_POLICIES_DIR if set, else the compiled-in folder (the repository's policies/).
 std::string PoliciesDirectory();
 
-// The policy "ddqn" means when no file is named: trained on the built-in Ypacarai map.
-inline constexpr const char* kBundledPolicy = "ddqn-ypacarai";
+// The policy "ddqn" means when no file is named: the map-agnostic network trained across
+// lakes, which plans on every built-in map, any --map-file and uploaded field maps.
+inline constexpr const char* kBundledPolicy = "ddqn-any-lake";
 
 struct PolicyInfo {
   std::string name;         // the folder's name

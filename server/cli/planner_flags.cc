@@ -9,7 +9,7 @@ namespace lakewatch {
 
 void AddPolicyFlags(FlagSet& flags) {
   flags.Add("policy", "PATH",
-            "ddqn: network from lakewatch train (default: the bundled ddqn-ypacarai)");
+            "ddqn: network from lakewatch train (default: the bundled ddqn-any-lake, any map)");
   flags.Add("epsilon", "E", "ddqn: probability of a random fleet step (the reference used 0.05)",
             "0");
 }

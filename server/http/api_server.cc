@@ -224,7 +224,8 @@ void ApiServer::Impl::AddRoutes() {
          };
          json items = json::array();
          for (const PolicyInfo& p : ListPolicies()) {
-           json item = {{"name", p.name}, {"source", "bundled"}, {"default", p.name == kBundledPolicy}};
+           json item = {
+               {"name", p.name}, {"source", "bundled"}, {"default", p.name == kBundledPolicy}};
            Result<json> config = ReadJsonFile(p.folder + "/config.json", "config");
            if (config.ok()) item["config"] = config.value();
            item["eval_csv"] = ReadFile(p.folder + "/eval.csv");

@@ -45,8 +45,16 @@ TEST(MissionCommand, DdqnWithoutPolicyUsesTheBundledOne) {
   const CommandRun r = Mission({"--planner", "ddqn", "--seed", "3"});
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("summary: "), std::string::npos);
-  // The bundled network was trained on the 58 x 38 Ypacarai grid: another size is refused.
-  const CommandRun other = Mission({"--planner", "ddqn", "--map", "acoruna"});
+  // The bundled network is map-agnostic: A Coruna and a generated lake work too.
+  for (const char* map : {"acoruna", "holdout-pond"}) {
+    const CommandRun other = Mission({"--planner", "ddqn", "--map", map, "--quiet"});
+    EXPECT_EQ(other.code, 0) << map << ": " << other.err;
+  }
+  // The Ypacarai specialist takes only its 58 x 38 grid: another size is refused in words.
+  const std::string specialist =
+      std::string(LAKEWATCH_SOURCE_DIR) + "/policies/ddqn-ypacarai/policy.pt";
+  const CommandRun other =
+      Mission({"--planner", "ddqn", "--policy", specialist.c_str(), "--map", "acoruna"});
   EXPECT_EQ(other.code, 2);
   EXPECT_NE(other.err.find("trained for maps of 58x38 cells"), std::string::npos) << other.err;
 }

@@ -51,9 +51,32 @@ TEST(ApiServer, MapsAndPolicies) {
   EXPECT_TRUE(y["georeference"].is_object());
   ExpectError(s.Get("/api/v1/maps/atlantis"), 404, "not_found");
   const json p = s.Get("/api/v1/policies").body;
-  ASSERT_FALSE(p["items"].empty());
-  EXPECT_EQ(p["items"][0]["name"], "ddqn-ypacarai");
-  EXPECT_EQ(p["items"][0]["config"]["network"]["architecture"], "egocentric");
+  ASSERT_EQ(p["items"].size(), 2u) << p.dump();
+  // The default is map-agnostic and fits every map; the Ypacarai specialist fits its own.
+  const json& any = p["items"][0];
+  EXPECT_EQ(any["name"], "ddqn-any-lake");
+  EXPECT_EQ(any["default"], true);
+  EXPECT_EQ(any["network"]["architecture"], "foveated");
+  EXPECT_EQ(any["network"]["map_agnostic"], true);
+  EXPECT_EQ(any["maps"], json({"acoruna", "ypacarai"}));
+  const json& specialist = p["items"][1];
+  EXPECT_EQ(specialist["name"], "ddqn-ypacarai");
+  EXPECT_EQ(specialist["default"], false);
+  EXPECT_EQ(specialist["config"]["network"]["architecture"], "egocentric");
+  EXPECT_EQ(specialist["maps"], json({"ypacarai"}));
+  EXPECT_NE(specialist["network"]["input"].get<std::string>().find("58x38"), std::string::npos);
+}
+
+TEST(ApiServer, TheDefaultDdqnPlansOnBothBuiltInMaps) {
+  TestServer s("ddqn_maps");
+  for (const char* map : {"ypacarai", "acoruna"}) {
+    TestServer::Reply r = s.Post("/api/v1/missions", {{"planner", "ddqn"}, {"map", map}});
+    ASSERT_EQ(r.status, 201) << map << ": " << r.raw;
+    const std::string id = r.body["id"];
+    r = s.Post("/api/v1/missions/" + id + "/step");
+    ASSERT_EQ(r.status, 200) << map << ": " << r.raw;
+    EXPECT_EQ(r.body["t"], 1) << map;
+  }
 }
 
 TEST(ApiServer, MissionLifecycle) {
@@ -170,7 +193,8 @@ TEST(ApiServer, BadMissionSpecsNameTheField) {
       {{{"colour", "red"}}, "colour"},
       {{{"config", {{"fleet", {{"budget", -5}}}}}}, "budget"},
       {{{"planner", "ddqn"}, {"policy", "no-such"}}, "policy"},
-      {{{"planner", "ddqn"}, {"map", "acoruna"}}, "policy"},  // 58x38 network, 62x46 map
+      // a 58x38 network on a 62x46 map
+      {{{"planner", "ddqn"}, {"policy", "ddqn-ypacarai"}, {"map", "acoruna"}}, "58x38"},
   };
   for (const auto& [body, field] : cases) {
     const TestServer::Reply r = s.Post("/api/v1/missions", body);

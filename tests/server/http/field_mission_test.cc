@@ -354,6 +354,49 @@ TEST(FieldMission, SpecsAreCheckedAndMapsCanBeUploaded) {
   EXPECT_EQ(tank.body["map"]["rows"], 4);
 }
 
+// The default ddqn is map-agnostic: it plans on an outline uploaded for the mission, a map
+// no policy was trained on, with the same answers as any planner (a waypoint per vehicle).
+TEST(FieldMission, TheDefaultDdqnPlansOnAnUploadedLake) {
+  testing::TestServer srv("field_ddqn_upload");
+  ASSERT_TRUE(srv.server);
+  const double lon0 = 2.00, lat0 = 41.00, dlon = 0.030, dlat = 0.016;  // about 2.5 x 1.8 km
+  json spec = FieldSpec();
+  spec["planner"] = "ddqn";
+  spec["map"] = {{"name", "reservoir"},
+                 {"cell_size_m", 100},
+                 {"geojson",
+                  {{"type", "Polygon"},
+                   {"coordinates",
+                    {{{lon0, lat0},
+                      {lon0 + dlon, lat0},
+                      {lon0 + dlon, lat0 + dlat},
+                      {lon0 + dlon / 2, lat0 + dlat / 2},  // a notch: not a rectangle
+                      {lon0, lat0 + dlat},
+                      {lon0, lat0}}}}}}};
+  spec["vehicles"] = {
+      {{"name", "alpha"}, {"sd", 0.01}, {"start", {{"lon", lon0 + 0.004}, {"lat", lat0 + 0.003}}}},
+      {{"name", "bravo"}, {"sd", 0.2}, {"start", {{"lon", lon0 + 0.026}, {"lat", lat0 + 0.003}}}}};
+  const auto created = srv.Post("/api/v1/missions", spec);
+  ASSERT_EQ(created.status, 201) << created.raw;
+  const std::string base = "/api/v1/missions/" + created.body["id"].get<std::string>();
+  const auto r = srv.Post(base + "/readings", {{"readings",
+                                                {{{"vehicle", "alpha"},
+                                                  {"lon", lon0 + 0.004},
+                                                  {"lat", lat0 + 0.003},
+                                                  {"value", 0.4},
+                                                  {"time", 0}},
+                                                 {{"vehicle", "bravo"},
+                                                  {"lon", lon0 + 0.026},
+                                                  {"lat", lat0 + 0.003},
+                                                  {"value", 0.1},
+                                                  {"time", 0}}}}});
+  ASSERT_EQ(r.status, 200) << r.raw;
+  const auto next = srv.Get(base + "/next");
+  ASSERT_EQ(next.status, 200) << next.raw;
+  ASSERT_EQ(next.body["vehicles"].size(), 2u) << next.raw;
+  for (const json& v : next.body["vehicles"]) EXPECT_TRUE(v["waypoint"].is_object()) << next.raw;
+}
+
 // Every step keeps its maps, so a field mission's steps are capped by memory: on a map of
 // 150 x 150 cells, 256 MiB / (3 floats x 22 500 cells) = 994 steps; readings beyond are
 // refused, never half taken.
