@@ -9,6 +9,7 @@ add_executable(lakewatch_tests
   engine/core/episode_test.cc
   engine/core/foveated_view_test.cc
   engine/core/geo_polygon_test.cc
+  engine/core/json_file_test.cc
   engine/core/gp_surrogate_test.cc
   engine/core/ground_truth_test.cc
   engine/core/knowledge_map_test.cc

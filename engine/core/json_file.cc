@@ -1,17 +1,53 @@
 #include "core/json_file.h"
 
 #include <fstream>
+#include <sstream>
 
 namespace lakewatch {
 
-Result<nlohmann::json> ReadJsonFile(const std::string& path, const std::string& kind) {
-  std::ifstream in(path);
-  if (!in) return Status::Error(path + ": cannot open " + kind + " file");
-  try {
-    return nlohmann::json::parse(in);
-  } catch (const nlohmann::json::parse_error& e) {
-    return Status::Error(path + ": invalid JSON: " + e.what());
+int JsonNestingDepth(std::string_view text, int limit) {
+  int depth = 0, deepest = 0;
+  bool in_string = false, escaped = false;
+  for (const char c : text) {
+    if (in_string) {
+      if (escaped) {
+        escaped = false;
+      } else if (c == '\\') {
+        escaped = true;
+      } else if (c == '"') {
+        in_string = false;
+      }
+      continue;
+    }
+    if (c == '"') {
+      in_string = true;
+    } else if (c == '[' || c == '{') {
+      deepest = std::max(deepest, ++depth);
+      if (deepest > limit) return deepest;
+    } else if ((c == ']' || c == '}') && depth > 0) {
+      --depth;
+    }
   }
+  return deepest;
+}
+
+Result<nlohmann::json> ParseJson(std::string_view text, const std::string& what) {
+  if (JsonNestingDepth(text) > kMaxJsonDepth)
+    return Status::Error(what + ": JSON nested deeper than " + std::to_string(kMaxJsonDepth) +
+                         " levels");
+  try {
+    return nlohmann::json::parse(text);
+  } catch (const nlohmann::json::parse_error& e) {
+    return Status::Error(what + ": invalid JSON: " + e.what());
+  }
+}
+
+Result<nlohmann::json> ReadJsonFile(const std::string& path, const std::string& kind) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return Status::Error(path + ": cannot open " + kind + " file");
+  std::ostringstream text;
+  text << in.rdbuf();
+  return ParseJson(text.str(), path);
 }
 
 }  // namespace lakewatch

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "core/geo_polygon.h"
+#include "core/json_file.h"
 #include "core/lake_generator.h"
 
 #ifndef LAKEWATCH_DEFAULT_MAPS_DIR
@@ -193,12 +194,9 @@ Result<GridMap> ParsePgm(const std::string& bytes, const std::string& name,
 
 Result<GridMap> ParseGeoJsonMap(const std::string& text, const std::string& name,
                                 const std::string& what, double cell_size_m) {
-  json j;
-  try {
-    j = json::parse(text);
-  } catch (const json::parse_error& e) {
-    return Status::Error(what + ": invalid JSON: " + e.what());
-  }
+  Result<json> parsed = ParseJson(text, what);
+  if (!parsed.ok()) return parsed.status();
+  const json& j = parsed.value();
   Result<std::vector<GeoPolygon>> polygons = ParseGeoJsonPolygons(j, what);
   if (!polygons.ok()) return polygons.status();
 

@@ -11,6 +11,7 @@
 
 #include "core/atomic_file.h"
 #include "core/episode.h"
+#include "core/json_file.h"
 #include "core/lake_generator.h"
 #include "core/map_library.h"
 #include "rl/ddqn_planner.h"
@@ -506,14 +507,11 @@ Status DdqnTrainer::SaveCheckpoint(const std::string& dir) const {
 }
 
 Status DdqnTrainer::LoadCheckpoint(const std::string& dir) {
-  std::ifstream in(dir + "/trainer.json");
-  if (!in) return Status::Error(dir + ": no checkpoint (trainer.json) to resume from");
-  json state;
-  try {
-    state = json::parse(in);
-  } catch (const json::parse_error& e) {
-    return Status::Error(dir + "/trainer.json: invalid JSON: " + e.what());
-  }
+  if (!std::filesystem::exists(dir + "/trainer.json"))
+    return Status::Error(dir + ": no checkpoint (trainer.json) to resume from");
+  Result<json> read = ReadJsonFile(dir + "/trainer.json", "checkpoint");
+  if (!read.ok()) return read.status();
+  json state = read.take();
   // The episode count may grow (train further); everything else must be the same.
   json saved = state.value("config", json()), current = ToJson(config_);
   saved.erase("episodes");

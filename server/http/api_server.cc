@@ -80,11 +80,9 @@ void SendError(httplib::Response& res, int status, const std::string& code,
 
 json ParseBody(const httplib::Request& req) {
   if (req.body.empty()) return json::object();
-  try {
-    return json::parse(req.body);
-  } catch (const json::parse_error& e) {
-    throw ApiError(400, "invalid_json", std::string("body: not valid JSON: ") + e.what());
-  }
+  Result<json> body = ParseJson(req.body, "body");
+  if (!body.ok()) throw ApiError(400, "invalid_json", body.message());
+  return body.take();
 }
 
 int IntParam(const httplib::Request& req, const std::string& name, int fallback, int lo, int hi) {

@@ -5,6 +5,7 @@
 #include "common/api_error.h"
 #include "common/identifier.h"
 #include "common/service_support.h"
+#include "core/json_file.h"
 
 namespace lakewatch {
 
@@ -398,23 +399,22 @@ json MissionService::AddReadings(const std::string& id, const std::string& body,
       if (!line.empty() && line.back() == '\r') line.pop_back();
       if (line.find_first_not_of(" \t") == std::string::npos) continue;
       const int index = count++;
-      try {
-        items.push_back(json::parse(line));
+      Result<json> item = ParseJson(line, "line " + std::to_string(index + 1));
+      if (item.ok()) {
+        items.push_back(item.take());
         line_of_item.push_back(index);
-      } catch (const json::parse_error& e) {
-        malformed.push_back({index, std::string("malformed JSON: ") + e.what()});
+      } else {
+        malformed.push_back({index, "malformed JSON: " + item.message()});
       }
     }
   } else {
-    json parsed;
-    try {
-      parsed = json::parse(body);
-    } catch (const json::parse_error& e) {
+    Result<json> read = ParseJson(body, "body");
+    if (!read.ok())
       throw ApiError(400, "invalid_json",
-                     std::string("body: not valid JSON (send NDJSON, one reading per line, to have "
-                                 "a malformed reading refused alone): ") +
-                         e.what());
-    }
+                     read.message() +
+                         " (send NDJSON, one reading per line, to have a malformed reading refused "
+                         "alone)");
+    json parsed = read.take();
     if (!parsed.is_object() || !parsed.contains("readings") || !parsed["readings"].is_array())
       throw ApiError::InvalidParameter(
           "body: expected {\"readings\": [{vehicle, lon, lat, value, "

@@ -1,6 +1,8 @@
-// The policy that ships in policies/ddqn-ypacarai: it loads by default, and on
-// held-out episodes it maps the lake better than the random walker (the strongest
-// heuristic on RMSE). The full 100-episode comparison is in the README.
+// The policies that ship in policies/: the default ddqn (ddqn-any-lake, map-agnostic) loads
+// on any map and, on held-out episodes, maps the lake better than every heuristic on the
+// built-in maps and on hold-out lakes it never trained on; the Ypacarai specialist
+// (ddqn-ypacarai) beats the random walker on its map. The 100-episode comparisons are in
+// the README (scripts/experiments/learned-planner).
 #include <gtest/gtest.h>
 
 #include "core/json_file.h"
@@ -16,19 +18,89 @@ namespace {
 TEST(BundledPolicy, IsListedWithItsTrainingRecord) {
   const std::vector<PolicyInfo> all = ListPolicies();
   ASSERT_FALSE(all.empty()) << "nothing in " << PoliciesDirectory();
-  Result<std::string> path = BundledPolicyPath();
-  ASSERT_TRUE(path.ok()) << path.message();
-  for (const char* file : {"config.json", "log.csv", "eval.csv"})
-    EXPECT_TRUE(std::filesystem::exists(std::filesystem::path(path.value()).parent_path() / file))
-        << file;
+  for (const char* name : {kBundledPolicy, "ddqn-ypacarai"}) {
+    Result<std::string> path = BundledPolicyPath(name);
+    ASSERT_TRUE(path.ok()) << path.message();
+    for (const char* file : {"config.json", "log.csv", "eval.csv"})
+      EXPECT_TRUE(std::filesystem::exists(std::filesystem::path(path.value()).parent_path() / file))
+          << name << " " << file;
+  }
+  Result<PolicyHeader> header = ReadPolicyHeader(BundledPolicyPath().value());
+  ASSERT_TRUE(header.ok()) << header.message();
+  EXPECT_TRUE(header.value().map_agnostic);
   EXPECT_NE(BundledPolicyPath("no-such-policy").message().find("no bundled policy"),
             std::string::npos);
 }
 
-TEST(BundledPolicy, BeatsTheRandomWalkerOnHeldOutEpisodes) {
+// A short held-out comparison: `episodes` episodes of one fleet, ddqn and the heuristics.
+struct Comparison {
+  double ddqn_rmse = 0, ddqn_peaks = 0;
+  double best_rmse = 1e9, best_peaks = 1e9;  // the best heuristic's mean on each metric
+};
+Comparison Compare(const std::string& policy, const std::string& suite_file, const std::string& map,
+                   const std::vector<double>& sds, int episodes) {
+  Comparison c;
+  Result<GridMap> m = LoadBuiltinMap(map);
+  EXPECT_TRUE(m.ok()) << m.message();
+  if (!m.ok()) return c;
+  ConfigureTorchForCpu();
+  Result<std::unique_ptr<DdqnLearner>> loaded =
+      DdqnLearner::FromPolicyFile(BundledPolicyPath(policy).value(), m.value());
+  EXPECT_TRUE(loaded.ok()) << loaded.message();
+  if (!loaded.ok()) return c;
+  Result<EvaluationSpec> suite =
+      LoadEvaluationSuite(std::string(LAKEWATCH_SOURCE_DIR) + "/configs/eval/" + suite_file);
+  EXPECT_TRUE(suite.ok()) << suite.message();
+  if (!suite.ok()) return c;
+  EvaluationSpec spec = suite.take();
+  spec.map = m.take();
+  if (!sds.empty()) spec.sd_sets = {sds};
+  spec.planners = {"ddqn", "random", "lawnmower", "pso"};
+  spec.episodes = episodes;
+  spec.make_planner = PlannersWithDdqn(std::shared_ptr<DdqnLearner>(loaded.take()), 0.0);
+  Result<EvaluationResult> r = RunEvaluation(spec);
+  EXPECT_TRUE(r.ok()) << r.message();
+  if (!r.ok()) return c;
+  for (const GroupSummary& g : r.value().groups) {
+    const double rmse = g.metrics.at("rmse_100").mean, peaks = g.metrics.at("wrmse_peaks_100").mean;
+    if (g.planner == "ddqn") {
+      c.ddqn_rmse = rmse, c.ddqn_peaks = peaks;
+    } else {
+      c.best_rmse = std::min(c.best_rmse, rmse), c.best_peaks = std::min(c.best_peaks, peaks);
+    }
+  }
+  return c;
+}
+
+const std::vector<double> kCombination1 = {0.007, 0.020, 0.056, 0.091};
+
+// The margins are fractions of the best heuristic's mean, from the measured ratios over
+// these 30 episodes (in each test); they leave room for float noise, not for a policy that
+// stopped working (a random network is worse than the random walker everywhere).
+TEST(BundledPolicy, DefaultBeatsEveryHeuristicOnYpacarai) {
+  const Comparison c = Compare(kBundledPolicy, "ddqn-heldout.json", "ypacarai", kCombination1, 30);
+  EXPECT_LT(c.ddqn_rmse, c.best_rmse);
+  EXPECT_LT(c.ddqn_peaks, 0.8 * c.best_peaks);
+}
+
+TEST(BundledPolicy, DefaultBeatsEveryHeuristicOnACoruna) {
+  const Comparison c = Compare(kBundledPolicy, "acoruna-ddqn.json", "acoruna", {}, 30);
+  EXPECT_LT(c.ddqn_rmse, c.best_rmse);
+  EXPECT_LT(c.ddqn_peaks, c.best_peaks);
+}
+
+TEST(BundledPolicy, DefaultBeatsEveryHeuristicOnHoldOutLakes) {
+  for (const char* lake : {"holdout-pond", "holdout-arms"}) {
+    const Comparison c = Compare(kBundledPolicy, "holdout-lakes.json", lake, kCombination1, 30);
+    EXPECT_LT(c.ddqn_rmse, c.best_rmse) << lake;
+    EXPECT_LT(c.ddqn_peaks, c.best_peaks) << lake;
+  }
+}
+
+TEST(BundledPolicy, YpacaraiSpecialistBeatsTheRandomWalker) {
   Result<GridMap> map = LoadBuiltinMap("ypacarai");
   ASSERT_TRUE(map.ok()) << map.message();
-  Result<std::string> path = BundledPolicyPath();
+  Result<std::string> path = BundledPolicyPath("ddqn-ypacarai");
   ASSERT_TRUE(path.ok()) << path.message();
   ConfigureTorchForCpu();
   Result<std::unique_ptr<DdqnLearner>> loaded =
@@ -41,7 +113,7 @@ TEST(BundledPolicy, BeatsTheRandomWalkerOnHeldOutEpisodes) {
   ASSERT_TRUE(suite.ok()) << suite.message();
   EvaluationSpec spec = suite.take();
   spec.map = map.take();
-  spec.sd_sets = {{0.007, 0.020, 0.056, 0.091}};  // combination 1
+  spec.sd_sets = {kCombination1};
   spec.planners = {"ddqn", "random"};
   spec.episodes = 40;
   spec.make_planner = PlannersWithDdqn(learner, 0.0);

@@ -208,12 +208,22 @@ TEST(ApiServer, BadMissionSpecsNameTheField) {
 TEST(ApiServer, MalformedBodiesAre4xxAndTheServerGoesOn) {
   TestServer s("malformed");
   std::string deep(200000, '[');  // deep nesting must not blow the stack
-  const std::vector<std::string> bodies = {"{",        "}",
-                                           "[]",       "null",
-                                           "\"str\"",  "12",
-                                           "{\"a\":}", "{'a': 1}",
-                                           "\xff\xfe", "{\"seed\":1e400}",
-                                           deep,       "{\"sds\":[0.1,]}"};
+  // Balanced, so that the parser accepts it: 120 000 levels inside a mission's config, a job
+  // spec and a GeoJSON outline (each crashed the server before the depth limit).
+  const std::string levels = std::string(120000, '[') + std::string(120000, ']');
+  const std::string deep_config = "{\"config\":{\"a\":" + levels + "}}";
+  const std::string deep_geojson =
+      "{\"mode\":\"field\",\"map\":{\"geojson\":{\"type\":\"Polygon\",\"coordinates\":" + levels +
+      "}}}";
+  const std::string deep_spec = "{\"type\":\"train\",\"spec\":{\"$comment\":" + levels + "}}";
+  const std::vector<std::string> bodies = {"{",         "}",
+                                           "[]",        "null",
+                                           "\"str\"",   "12",
+                                           "{\"a\":}",  "{'a': 1}",
+                                           "\xff\xfe",  "{\"seed\":1e400}",
+                                           deep,        "{\"sds\":[0.1,]}",
+                                           deep_config, deep_geojson,
+                                           deep_spec};
   for (const std::string& body : bodies) {
     for (const char* path : {"/api/v1/missions", "/api/v1/jobs"}) {
       const TestServer::Reply r = s.PostRaw(path, body);
