@@ -144,11 +144,42 @@ function fieldFleetEditor() {
   return box;
 }
 
+// The policy "ddqn" plans with (the default one) and the maps it fits: the planner menu
+// never offers ddqn on a map that policy would refuse, and says which policy it is.
+async function defaultPolicy() {
+  const policies = await api('GET', '/policies');
+  return policies.items.find((p) => p.default) || null;
+}
+function fitsMap(policy, mapName) {
+  return !!policy && (policy.network?.map_agnostic || (policy.maps || []).includes(mapName));
+}
+function plannerMenu(id, mapSelect, policy) {
+  const menu = el('select', { id }, ...PLANNERS.map((p) => el('option', { value: p, text: p })));
+  const note = el('span', { class: 'muted', id: `${id}-policy` });
+  const update = () => {
+    const ddqn = menu.querySelector('option[value="ddqn"]');
+    const fits = fitsMap(policy, mapSelect.value);
+    ddqn.disabled = !fits;
+    ddqn.textContent = fits ? 'ddqn' : 'ddqn (no policy for this map)';
+    if (!fits && menu.value === 'ddqn') menu.value = 'random';
+    note.textContent = !policy ? 'no trained policy: ddqn is off'
+      : menu.value !== 'ddqn' ? ''
+      : `ddqn plans with ${policy.name} (${policy.network?.map_agnostic ? 'any map' : `maps: ${(policy.maps || []).join(', ')}`})`;
+  };
+  mapSelect.addEventListener('change', update);
+  menu.addEventListener('change', update);
+  menu.note = note;
+  menu.update = update;
+  return menu;
+}
+
 async function missionsView() {
   const fleet = fleetEditor(PRESETS['Combination 1']);
   const map = el('select', { id: 'map' }, ...(await mapOptions()));
   map.value = 'ypacarai';
-  const planner = el('select', { id: 'planner' }, ...PLANNERS.map((p) => el('option', { value: p, text: p })));
+  const policy = await defaultPolicy();
+  const planner = plannerMenu('planner', map, policy);
+  planner.update();
   const seed = el('input', { id: 'seed', type: 'number', min: '0', value: '3' });
   const create = async (run) => {
     const m = await api('POST', '/missions', { map: map.value, planner: planner.value, seed: Number(seed.value), sds: fleet.values() });
@@ -158,7 +189,8 @@ async function missionsView() {
   // A field mission: no simulation; the vehicles' readings arrive through the API.
   const fieldMap = el('select', { id: 'field-map' }, ...(await mapOptions()));
   fieldMap.value = 'ypacarai';
-  const fieldPlanner = el('select', { id: 'field-planner' }, ...PLANNERS.map((p) => el('option', { value: p, text: p })));
+  const fieldPlanner = plannerMenu('field-planner', fieldMap, policy);
+  fieldPlanner.update();
   const budget = el('input', { id: 'field-budget', type: 'number', min: '1', value: '100' });
   const vehicles = fieldFleetEditor();
   const startCells = async () => vehicles.reset((await api('GET', `/maps/${fieldMap.value}`)).deployment_cells || []);
@@ -176,14 +208,14 @@ async function missionsView() {
       el('td', { text: m.state }), el('td', { text: m.t })));
   view.replaceChildren(
     el('section', {}, el('h2', { text: 'New mission' }),
-      el('div', { class: 'controls' }, el('label', {}, 'Map ', map), el('label', {}, 'Planner ', planner), el('label', {}, 'Seed ', seed)),
+      el('div', { class: 'controls' }, el('label', {}, 'Map ', map), el('label', {}, 'Planner ', planner), planner.note, el('label', {}, 'Seed ', seed)),
       fleet,
       el('div', { class: 'controls' },
         el('button', { id: 'create', onclick: act(() => create(false)), text: 'Create' }),
         el('button', { id: 'create-run', onclick: act(() => create(true)), text: 'Create and run' }))),
     el('section', {}, el('h2', { text: 'New field mission' }),
       el('p', { class: 'muted', text: 'Real boats: they post their readings to /api/v1/missions/{id}/readings and ask /next for their waypoints (or drive one with lakewatch field-sim).' }),
-      el('div', { class: 'controls' }, el('label', {}, 'Map ', fieldMap), el('label', {}, 'Planner ', fieldPlanner), el('label', {}, 'Budget (cells) ', budget)),
+      el('div', { class: 'controls' }, el('label', {}, 'Map ', fieldMap), el('label', {}, 'Planner ', fieldPlanner), fieldPlanner.note, el('label', {}, 'Budget (cells) ', budget)),
       vehicles,
       el('div', { class: 'controls' }, el('button', { id: 'create-field', onclick: act(createField), text: 'Create field mission' }))),
     el('section', {}, el('h2', { text: 'Missions' }),

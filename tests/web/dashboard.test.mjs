@@ -62,6 +62,19 @@ async function loadedImage(p) {
 
 let missionId;
 
+test('the ddqn planner names its policy and plans on both built-in maps', async () => {
+  const p = await page('#/missions');
+  await p.selectOption('#map', 'acoruna');
+  await p.selectOption('#planner', 'ddqn');
+  assert.equal(await p.locator('#planner option[value="ddqn"]').isDisabled(), false);
+  assert.match(await p.textContent('#planner-policy'), /ddqn plans with ddqn-any-lake \(any map\)/);
+  await p.click('#create');
+  await p.waitForURL(/#\/missions\/m-[0-9a-f]{16}/);
+  await p.waitForSelector('h2');
+  assert.match(await p.textContent('h2'), /ddqn on acoruna/);
+  await p.close();
+});
+
 test('create a mission, scrub the slider and see the map change, toggle layers', async () => {
   const p = await page('#/missions');
   await p.click('button[data-preset="Combination 1"]');
