@@ -10,26 +10,53 @@
 
 namespace lakewatch {
 
-class Status {
+// What kind of failure a Status is, so that callers branch on it (and the HTTP layer maps
+// it to a status code once) instead of reading the message.
+enum class StatusCode {
+  kOk,
+  kInvalidArgument,  // the input is wrong: a bad file, key, value or flag (HTTP 400)
+  kNotFound,         // what was named does not exist (404)
+  kConflict,         // the request clashes with the current state (409)
+  kIo,               // a file or database could not be read or written (500)
+  kInternal,         // a bug or a broken invariant (500)
+};
+
+class [[nodiscard]] Status {
  public:
   static Status Ok() { return Status(); }
-  static Status Error(std::string message) { return Status(std::move(message)); }
+  // What a user can get wrong; the other factories say which other kind of failure it is.
+  static Status Error(std::string message) {
+    return Status(StatusCode::kInvalidArgument, std::move(message));
+  }
+  static Status NotFound(std::string message) {
+    return Status(StatusCode::kNotFound, std::move(message));
+  }
+  static Status Conflict(std::string message) {
+    return Status(StatusCode::kConflict, std::move(message));
+  }
+  static Status IoError(std::string message) { return Status(StatusCode::kIo, std::move(message)); }
+  static Status Internal(std::string message) {
+    return Status(StatusCode::kInternal, std::move(message));
+  }
 
-  bool ok() const { return !message_.has_value(); }
+  bool ok() const { return code_ == StatusCode::kOk; }
+  StatusCode code() const { return code_; }
   // The one-line message that names what was wrong. Empty when ok().
-  const std::string& message() const {
-    static const std::string kEmpty;
-    return message_ ? *message_ : kEmpty;
+  const std::string& message() const { return message_; }
+  // The same failure with "context: " before its message (ok stays ok).
+  Status WithContext(const std::string& context) const {
+    return ok() ? *this : Status(code_, context + ": " + message_);
   }
 
  private:
   Status() = default;
-  explicit Status(std::string message) : message_(std::move(message)) {}
-  std::optional<std::string> message_;
+  Status(StatusCode code, std::string message) : code_(code), message_(std::move(message)) {}
+  StatusCode code_ = StatusCode::kOk;
+  std::string message_;
 };
 
 template <typename T>
-class Result {
+class [[nodiscard]] Result {
  public:
   Result(T value) : value_(std::move(value)) {}       // NOLINT: implicit by design
   Result(Status error) : error_(std::move(error)) {}  // NOLINT: implicit by design

@@ -365,13 +365,24 @@ json JobService::TrainedPolicies() {
   return out;
 }
 
+void JobService::ReportIfFailed(const std::string& id, const std::string& what,
+                                const Result<int64_t>& written) {
+  if (!written.ok())
+    std::fprintf(stderr, "lakewatch: job %s: could not record %s: %s\n", id.c_str(), what.c_str(),
+                 written.message().c_str());
+}
+
 void JobService::SetState(const std::string& id, const std::string& state,
                           const std::string& reason) {
   const bool terminal = Terminal(state);
-  db_.Execute(
-      terminal ? "UPDATE jobs SET state = ?2, reason = ?3, finished = ?4 WHERE id = ?1"
-               : "UPDATE jobs SET state = ?2, reason = ?3, started = ?4 WHERE id = ?1",
-      {id, state, reason.empty() ? SqlValue(nullptr) : SqlValue(reason), WallClockSeconds()});
+  // Called on the way out of a failed job too, so it reports a failed write instead of
+  // throwing it; the stream still carries the new state.
+  ReportIfFailed(
+      id, "its state " + state,
+      db_.Execute(
+          terminal ? "UPDATE jobs SET state = ?2, reason = ?3, finished = ?4 WHERE id = ?1"
+                   : "UPDATE jobs SET state = ?2, reason = ?3, started = ?4 WHERE id = ?1",
+          {id, state, reason.empty() ? SqlValue(nullptr) : SqlValue(reason), WallClockSeconds()}));
   json message = {{"type", "state"}, {"job", id}, {"state", state}};
   if (!reason.empty()) message["reason"] = reason;
   publisher_.Publish("jobs/" + id, message.dump());
@@ -387,7 +398,8 @@ void JobService::Progress(const std::string& id, int64_t done, int64_t total, do
     if (!force && now - last < 0.25) return;
     last = now;
   }
-  db_.Execute("UPDATE jobs SET done = ?2, total = ?3 WHERE id = ?1", {id, done, total});
+  DoneOrInternalError(
+      db_.Execute("UPDATE jobs SET done = ?2, total = ?3 WHERE id = ?1", {id, done, total}));
   const double rate = done / std::max(1e-9, now - started);
   publisher_.Publish("jobs/" + id, json{{"type", "progress"},
                                         {"job", id},
@@ -399,8 +411,10 @@ void JobService::Progress(const std::string& id, int64_t done, int64_t total, do
 }
 
 void JobService::Event(const std::string& id, const std::string& kind, const json& body) {
-  db_.Execute("INSERT INTO job_events(job_id, kind, time, body) VALUES(?1, ?2, ?3, ?4)",
-              {id, kind, WallClockSeconds(), body.dump()});
+  ReportIfFailed(
+      id, "a " + kind + " event",
+      db_.Execute("INSERT INTO job_events(job_id, kind, time, body) VALUES(?1, ?2, ?3, ?4)",
+                  {id, kind, WallClockSeconds(), body.dump()}));
   publisher_.Publish("jobs/" + id, json{{"type", kind}, {"job", id}, {"body", body}}.dump());
 }
 
@@ -409,10 +423,10 @@ void JobService::AddArtifact(const std::string& id, const std::string& name,
   std::error_code ec;
   const auto bytes = fs::file_size(path, ec);
   if (ec) return;  // not written (e.g. no evaluation ran): nothing to offer
-  db_.Execute(
-      "INSERT INTO artifacts(id, job_id, name, path, content_type, bytes)"
-      " VALUES(?1, ?2, ?3, ?4, ?5, ?6)",
-      {NewId('a'), id, name, path, content_type, static_cast<int64_t>(bytes)});
+  DoneOrInternalError(
+      db_.Execute("INSERT INTO artifacts(id, job_id, name, path, content_type, bytes)"
+                  " VALUES(?1, ?2, ?3, ?4, ?5, ?6)",
+                  {NewId('a'), id, name, path, content_type, static_cast<int64_t>(bytes)}));
 }
 
 void JobService::AddFigures(
@@ -512,7 +526,8 @@ void JobService::RunTrain(const std::string& id, const json& spec, Running& runn
            {"return", v.episode_return}});
   };
   hooks.should_stop = [&] { return running.stop.load(); };
-  Result<TrainingRunResult> r = RunTraining(in.config, std::move(in.map), dir, TrainingStart{}, hooks);
+  Result<TrainingRunResult> r =
+      RunTraining(in.config, std::move(in.map), dir, TrainingStart{}, hooks);
   if (!r.ok()) throw std::runtime_error(r.message());
   AddArtifact(id, "config.json", dir + "/config.json", "application/json");
   AddArtifact(id, "log.csv", dir + "/log.csv", "text/csv");
@@ -526,7 +541,8 @@ void JobService::RunTrain(const std::string& id, const json& spec, Running& runn
   const json result = {{"episodes", r.value().episodes_done},
                        {"parameters", r.value().parameters},
                        {"stopped", r.value().stopped}};
-  db_.Execute("UPDATE jobs SET result = ?2 WHERE id = ?1", {id, result.dump()});
+  DoneOrInternalError(
+      db_.Execute("UPDATE jobs SET result = ?2 WHERE id = ?1", {id, result.dump()}));
 }
 
 void JobService::RunEvaluate(const std::string& id, const json& spec, Running& running) {
@@ -584,9 +600,9 @@ void JobService::RunEvaluate(const std::string& id, const json& spec, Running& r
     return DrawEvaluationFigures(result, context, 900, 560, write);
   });
   // The job's result: the table's rows with their CIs, curves and per-episode values.
-  db_.Execute(
+  DoneOrInternalError(db_.Execute(
       "UPDATE jobs SET result = ?2 WHERE id = ?1",
-      {id, json{{"groups", result["results"]}, {"wall_seconds", result["wall_seconds"]}}.dump()});
+      {id, json{{"groups", result["results"]}, {"wall_seconds", result["wall_seconds"]}}.dump()}));
 }
 
 }  // namespace lakewatch

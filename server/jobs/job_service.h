@@ -64,6 +64,10 @@ class JobService {
   void Execute(const std::string& id);
   void RunTrain(const std::string& id, const nlohmann::json& spec, Running& running);
   void RunEvaluate(const std::string& id, const nlohmann::json& spec, Running& running);
+  // A database write whose failure cannot fail anything further (a log line, a final
+  // state): reported on stderr with what it was.
+  void ReportIfFailed(const std::string& id, const std::string& what,
+                      const Result<int64_t>& written);
   void SetState(const std::string& id, const std::string& state, const std::string& reason);
   void Progress(const std::string& id, int64_t done, int64_t total, double started, bool force);
   void Event(const std::string& id, const std::string& kind, const nlohmann::json& body);

@@ -28,7 +28,7 @@ TEST(Database, QueriesBindAndTransactionsRollBack) {
     EXPECT_DOUBLE_EQ(rows[0].Real(2), 1.5);
     // A failing transaction leaves nothing behind.
     Status st = db->Transaction([](Database& d) {
-      d.Execute("INSERT INTO t(name, v) VALUES('b', 2)");
+      EXPECT_TRUE(d.Execute("INSERT INTO t(name, v) VALUES('b', 2)").ok());
       return Status::Error("changed my mind");
     });
     EXPECT_EQ(st.message(), "changed my mind");
