@@ -1,5 +1,6 @@
 #include "http/api_server.h"
 
+#include <algorithm>
 #include <atomic>
 #include <filesystem>
 #include <fstream>
@@ -58,6 +59,9 @@ struct Route {
   std::string openapi;  // the path as OpenAPI writes it
   std::string summary;
   std::function<void(const httplib::Request&, httplib::Response&)> handler;
+  // The success codes this route answers, as the OpenAPI document gives them; the
+  // route wrapper turns any other 2xx into a 500, so the document cannot drift.
+  std::vector<int> success = {200};
 };
 
 // Strings from clients may hold invalid UTF-8 (echoed in messages): replaced, not thrown.
@@ -237,14 +241,17 @@ void ApiServer::Impl::AddRoutes() {
          }
          SendJson(res, {{"items", items}});
        }},
-      {"POST", "/api/v1/missions", "/api/v1/missions",
+      {"POST",
+       "/api/v1/missions",
+       "/api/v1/missions",
        "Create a mission: map, planner, sds, seed, episode, policy, epsilon, config overrides, "
        "submission_id.",
        [this](const httplib::Request& req, httplib::Response& res) {
          bool created = false;
          const json m = missions->Create(ParseBody(req), &created);
          SendJson(res, m, created ? 201 : 200);
-       }},
+       },
+       {201, 200}},
       {"GET", "/api/v1/missions", "/api/v1/missions", "List missions (limit, page_token).",
        [this](const httplib::Request& req, httplib::Response& res) {
          SendJson(res, missions->List(ParseLimit(req.get_param_value("limit")),
@@ -255,18 +262,23 @@ void ApiServer::Impl::AddRoutes() {
        [this, id_of](const httplib::Request& req, httplib::Response& res) {
          SendJson(res, missions->State(id_of(req, 1)));
        }},
-      {"DELETE", R"(/api/v1/missions/([^/]+))", "/api/v1/missions/{id}",
+      {"DELETE",
+       R"(/api/v1/missions/([^/]+))",
+       "/api/v1/missions/{id}",
        "Delete a mission (409 while it runs).",
        [this, id_of](const httplib::Request& req, httplib::Response& res) {
          missions->Delete(id_of(req, 1));
          res.status = 204;
-       }},
+       },
+       {204}},
       {"POST", R"(/api/v1/missions/([^/]+)/step)", "/api/v1/missions/{id}/step",
        "Advance the mission one fleet step; returns the step.",
        [this, id_of](const httplib::Request& req, httplib::Response& res) {
          SendJson(res, missions->Step(id_of(req, 1)));
        }},
-      {"POST", R"(/api/v1/missions/([^/]+)/run)", "/api/v1/missions/{id}/run",
+      {"POST",
+       R"(/api/v1/missions/([^/]+)/run)",
+       "/api/v1/missions/{id}/run",
        "Run the mission to its end in the background (202); step_delay_ms paces it.",
        [this, id_of](const httplib::Request& req, httplib::Response& res) {
          const json body = ParseBody(req);
@@ -277,7 +289,8 @@ void ApiServer::Impl::AddRoutes() {
            delay = body["step_delay_ms"].get<int>();
          }
          SendJson(res, missions->Run(id_of(req, 1), delay), 202);
-       }},
+       },
+       {202}},
       {"GET", R"(/api/v1/missions/([^/]+)/steps)", "/api/v1/missions/{id}/steps",
        "Per-step records (positions, actions, readings, rewards, metrics); from, to.",
        [this, id_of](const httplib::Request& req, httplib::Response& res) {
@@ -378,13 +391,16 @@ void ApiServer::Impl::AddRoutes() {
        [this, id_of](const httplib::Request& req, httplib::Response& res) {
          SendJson(res, missions->Retire(id_of(req, 1), id_of(req, 2)));
        }},
-      {"POST", "/api/v1/jobs", "/api/v1/jobs",
+      {"POST",
+       "/api/v1/jobs",
+       "/api/v1/jobs",
        "Submit a job: {\"type\": \"train\" | \"evaluate\", \"spec\": {...}, \"submission_id\"}.",
        [this](const httplib::Request& req, httplib::Response& res) {
          bool created = false;
          const json j = jobs->Create(ParseBody(req), &created);
          SendJson(res, j, created ? 201 : 200);
-       }},
+       },
+       {201, 200}},
       {"GET", "/api/v1/jobs", "/api/v1/jobs", "List jobs (limit, page_token).",
        [this](const httplib::Request& req, httplib::Response& res) {
          SendJson(res, jobs->List(ParseLimit(req.get_param_value("limit")),
@@ -395,17 +411,23 @@ void ApiServer::Impl::AddRoutes() {
        [this, id_of](const httplib::Request& req, httplib::Response& res) {
          SendJson(res, jobs->Get(id_of(req, 1)));
        }},
-      {"DELETE", R"(/api/v1/jobs/([^/]+))", "/api/v1/jobs/{id}",
+      {"DELETE",
+       R"(/api/v1/jobs/([^/]+))",
+       "/api/v1/jobs/{id}",
        "Delete a finished job and its files (409 unless SUCCEEDED, FAILED or STOPPED).",
        [this, id_of](const httplib::Request& req, httplib::Response& res) {
          jobs->Delete(id_of(req, 1));
          res.status = 204;
-       }},
-      {"POST", R"(/api/v1/jobs/([^/]+)/stop)", "/api/v1/jobs/{id}/stop",
+       },
+       {204}},
+      {"POST",
+       R"(/api/v1/jobs/([^/]+)/stop)",
+       "/api/v1/jobs/{id}/stop",
        "Ask a job to stop (202, best effort; 409 when already finished).",
        [this, id_of](const httplib::Request& req, httplib::Response& res) {
          SendJson(res, jobs->Stop(id_of(req, 1)), 202);
-       }},
+       },
+       {202}},
       {"GET", R"(/api/v1/jobs/([^/]+)/logs)", "/api/v1/jobs/{id}/logs",
        "The job's log lines (limit, page_token).",
        [this, id_of](const httplib::Request& req, httplib::Response& res) {
@@ -444,9 +466,11 @@ json ApiServer::Impl::OpenApi() const {
     for (char& c : method) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
     json responses = {
         {"default", {{"description", "an error: {\"error_code\": ..., \"message\": ...}"}}}};
-    responses[r.method == "POST" && r.openapi.find("/run") != std::string::npos ? "202"
-              : r.method == "DELETE"                                            ? "204"
-                                     : "200"] = {{"description", "success"}};
+    for (const int code : r.success)
+      responses[std::to_string(code)] = {{"description", code == 201   ? "created"
+                                                         : code == 202 ? "accepted"
+                                                         : code == 204 ? "done, no content"
+                                                                       : "success"}};
     json op = {{"summary", r.summary}, {"responses", responses}};
     json parameters = json::array();
     for (size_t at = r.openapi.find('{'); at != std::string::npos;
@@ -548,9 +572,16 @@ Result<std::unique_ptr<ApiServer>> ApiServer::Start(const ServerOptions& options
   });
   m.AddRoutes();
   for (const Route& r : m.routes) {
-    auto handler = [h = r.handler](const httplib::Request& req, httplib::Response& res) {
+    auto handler = [h = r.handler, success = r.success](const httplib::Request& req,
+                                                        httplib::Response& res) {
       try {
         h(req, res);
+        const bool declared =
+            std::find(success.begin(), success.end(), res.status) != success.end();
+        if (res.status >= 200 && res.status < 300 && !declared)
+          SendError(res, 500, "internal",
+                    "the server answered " + std::to_string(res.status) +
+                        ", which this route does not declare");
       } catch (const ApiError& e) {
         SendError(res, e.status, e.code, e.what(), e.retry_after);
       } catch (const json::exception& e) {

@@ -40,6 +40,95 @@ TEST(ApiServer, HealthVersionAndOpenApiListEveryRoute) {
   EXPECT_TRUE(api["paths"]["/api/v1/jobs/{id}"].contains("delete"));
 }
 
+// Every route of the OpenAPI document, called for real with a valid request: each answers a
+// success code the document lists for it, and none is left out.
+TEST(ApiServer, EveryRouteAnswersASuccessCodeItsDocumentDeclares) {
+  TestServer s("routes");
+  const json api = s.Get("/api/v1/openapi.json").body;
+  std::set<std::string> called;
+  auto check = [&](const std::string& method, const std::string& route,
+                   const TestServer::Reply& r) {
+    std::string m = method;
+    for (char& c : m) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    called.insert(m + " " + route);
+    ASSERT_TRUE(api["paths"].contains(route) && api["paths"][route].contains(m))
+        << m << " " << route;
+    const json& responses = api["paths"][route][m]["responses"];
+    EXPECT_TRUE(responses.contains(std::to_string(r.status)))
+        << method << " " << route << " answered " << r.status << " " << r.raw.substr(0, 200)
+        << "; documented: " << responses.dump();
+  };
+  check("GET", "/healthz", s.Get("/healthz"));
+  check("GET", "/api/v1/version", s.Get("/api/v1/version"));
+  check("GET", "/api/v1/openapi.json", s.Get("/api/v1/openapi.json"));
+  check("GET", "/api/v1/maps", s.Get("/api/v1/maps"));
+  check("GET", "/api/v1/maps/{name}", s.Get("/api/v1/maps/ypacarai"));
+  check("GET", "/api/v1/policies", s.Get("/api/v1/policies"));
+  // A simulated mission, stepped, then run to its end and deleted.
+  TestServer::Reply r = s.Post("/api/v1/missions", kMission);
+  check("POST", "/api/v1/missions", r);
+  const std::string m = "/api/v1/missions/" + r.body["id"].get<std::string>();
+  check("GET", "/api/v1/missions", s.Get("/api/v1/missions"));
+  check("GET", "/api/v1/missions/{id}", s.Get(m));
+  check("POST", "/api/v1/missions/{id}/step", s.Post(m + "/step"));
+  check("GET", "/api/v1/missions/{id}/steps", s.Get(m + "/steps"));
+  check("GET", "/api/v1/missions/{id}/frames/{step}/{layer}.png", s.Get(m + "/frames/1/mean.png"));
+  check("GET", "/api/v1/missions/{id}/trajectories.geojson", s.Get(m + "/trajectories.geojson"));
+  check("GET", "/api/v1/missions/{id}/plan", s.Get(m + "/plan"));
+  check("GET", "/api/v1/missions/{id}/map.geojson", s.Get(m + "/map.geojson"));
+  check("POST", "/api/v1/missions/{id}/run", s.Post(m + "/run"));
+  s.WaitFor(m, [](const json& j) { return j.value("state", "") == "FINISHED"; });
+  check("DELETE", "/api/v1/missions/{id}", s.Delete(m));
+  // A field mission: readings, the next waypoints, its exports, a retirement.
+  r = s.Post("/api/v1/missions",
+             {{"mode", "field"},
+              {"planner", "random"},
+              {"budget", 20},
+              {"vehicles",
+               {{{"name", "alpha"}, {"sd", 0.01}, {"start", {{"cell", {46, 28}}}}},
+                {{"name", "bravo"}, {"sd", 0.05}, {"start", {{"cell", {46, 31}}}}}}}});
+  ASSERT_EQ(r.status, 201) << r.raw;
+  const std::string f = "/api/v1/missions/" + r.body["id"].get<std::string>();
+  check("POST", "/api/v1/missions/{id}/readings",
+        s.Post(f + "/readings",
+               {{"readings",
+                 {{{"vehicle", "alpha"}, {"cell", {46, 28}}, {"value", 0.3}, {"time", 0}}}}}));
+  check("GET", "/api/v1/missions/{id}/readings.csv", s.Get(f + "/readings.csv"));
+  check("GET", "/api/v1/missions/{id}/next", s.Get(f + "/next"));
+  check("POST", "/api/v1/missions/{id}/vehicles/{name}/retire",
+        s.Post(f + "/vehicles/bravo/retire"));
+  // Jobs: a tiny evaluation to its end (artifacts), a larger one stopped.
+  const json tiny = {
+      {"type", "evaluate"},
+      {"spec",
+       {{"evaluation",
+         {{"sds_sets", {{0.007, 0.020}}}, {"planners", {"random"}}, {"episodes", 2}}}}}};
+  r = s.Post("/api/v1/jobs", tiny);
+  check("POST", "/api/v1/jobs", r);
+  const std::string j = "/api/v1/jobs/" + r.body["id"].get<std::string>();
+  s.WaitFor(j, [](const json& b) { return b.value("state", "") == "SUCCEEDED"; });
+  check("GET", "/api/v1/jobs", s.Get("/api/v1/jobs"));
+  check("GET", "/api/v1/jobs/{id}", s.Get(j));
+  check("GET", "/api/v1/jobs/{id}/logs", s.Get(j + "/logs"));
+  check("GET", "/api/v1/jobs/{id}/metrics", s.Get(j + "/metrics"));
+  const TestServer::Reply artifacts = s.Get(j + "/artifacts");
+  check("GET", "/api/v1/jobs/{id}/artifacts", artifacts);
+  ASSERT_FALSE(artifacts.body["items"].empty()) << artifacts.raw;
+  check("GET", "/api/v1/jobs/{id}/artifacts/{artifact}",
+        s.Get(artifacts.body["items"][0]["url"].get<std::string>()));
+  check("DELETE", "/api/v1/jobs/{id}", s.Delete(j));
+  json big = tiny;
+  big["spec"]["evaluation"]["episodes"] = 500;
+  r = s.Post("/api/v1/jobs", big);
+  ASSERT_EQ(r.status, 201) << r.raw;
+  check("POST", "/api/v1/jobs/{id}/stop",
+        s.Post("/api/v1/jobs/" + r.body["id"].get<std::string>() + "/stop"));
+  // Nothing in the document went uncalled.
+  for (auto path = api["paths"].begin(); path != api["paths"].end(); ++path)
+    for (auto op = path.value().begin(); op != path.value().end(); ++op)
+      EXPECT_TRUE(called.count(op.key() + " " + path.key())) << op.key() << " " << path.key();
+}
+
 TEST(ApiServer, MapsAndPolicies) {
   TestServer s("maps");
   const json maps = s.Get("/api/v1/maps").body;
