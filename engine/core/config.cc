@@ -138,9 +138,9 @@ std::string NameOf(E value, const std::map<std::string, E>& names) {
 }
 
 Status ParseCell(const json& v, const std::string& path, Cell& out) {
-  if (!v.is_array() || v.size() != 2 || !v[0].is_number_integer() || !v[1].is_number_integer())
-    return Status::Error(path + ": expected a cell [row, col] of two integers");
-  out = {v[0].get<int>(), v[1].get<int>()};
+  const std::optional<Cell> cell = JsonCell(v);
+  if (!cell) return Status::Error(path + ": expected a cell [row, col] of two integers");
+  out = *cell;
   return Status::Ok();
 }
 

@@ -42,6 +42,21 @@ Result<nlohmann::json> ParseJson(std::string_view text, const std::string& what)
   }
 }
 
+std::optional<Cell> JsonCell(const nlohmann::json& j) {
+  if (!j.is_array() || j.size() != 2) return std::nullopt;
+  int v[2];
+  for (int k = 0; k < 2; ++k) {
+    if (!j[k].is_number_integer()) return std::nullopt;
+    // Signed or unsigned, compared as what it is before any narrowing.
+    if (j[k].is_number_unsigned()
+            ? j[k].get<uint64_t>() > 1000000u
+            : (j[k].get<int64_t>() < -1000000 || j[k].get<int64_t>() > 1000000))
+      return std::nullopt;
+    v[k] = static_cast<int>(j[k].get<int64_t>());
+  }
+  return Cell{v[0], v[1]};
+}
+
 Result<nlohmann::json> ReadJsonFile(const std::string& path, const std::string& kind) {
   std::ifstream in(path, std::ios::binary);
   if (!in) return Status::Error(path + ": cannot open " + kind + " file");

@@ -6,9 +6,11 @@
 #pragma once
 
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <string_view>
 
+#include "core/cell.h"
 #include "core/status.h"
 
 namespace lakewatch {
@@ -23,6 +25,11 @@ int JsonNestingDepth(std::string_view text, int limit = kMaxJsonDepth);
 // `what` names the source in messages ("body", a path, ...): "WHAT: invalid JSON: ...",
 // "WHAT: JSON nested deeper than 64 levels".
 Result<nlohmann::json> ParseJson(std::string_view text, const std::string& what);
+
+// A cell [row, col] of two integers, each in [-1e6, 1e6] (checked before narrowing, so that
+// 4294967299 is refused, never read as row 3); nullopt otherwise. Whether it lies on a map
+// is the caller's check.
+std::optional<Cell> JsonCell(const nlohmann::json& j);
 
 // `kind` names the file in the message, e.g. "config", "episode", "evaluation".
 Result<nlohmann::json> ReadJsonFile(const std::string& path, const std::string& kind);

@@ -4,6 +4,8 @@
 #include <set>
 #include <sstream>
 
+#include "core/json_file.h"
+
 namespace lakewatch {
 
 using nlohmann::json;
@@ -81,10 +83,9 @@ Result<FieldReading> ParseFieldReading(const json& item, const GridMap& map,
     r.cell = *from_lonlat;
   }
   if (item.contains("cell")) {
-    const json& c = item["cell"];
-    if (!c.is_array() || c.size() != 2 || !c[0].is_number_integer() || !c[1].is_number_integer())
-      return Status::Error("cell: expected [row, col]");
-    const Cell cell{c[0].get<int>(), c[1].get<int>()};
+    const std::optional<Cell> parsed = JsonCell(item["cell"]);
+    if (!parsed) return Status::Error("cell: expected [row, col] of two integers within the map");
+    const Cell cell = *parsed;
     if (!map.InBounds(cell))
       return Status::Error("off the map: cell (" + std::to_string(cell.row) + ", " +
                            std::to_string(cell.col) + ") is outside the " +

@@ -4,6 +4,7 @@
 #include <set>
 
 #include "core/geo_polygon.h"
+#include "core/json_file.h"
 #include "core/map_library.h"
 
 namespace lakewatch {
@@ -53,7 +54,9 @@ Result<GridMap> LoadMapUpload(const json& m, const std::string& name) {
         for (const json& row : m["grid"]) {
           if (!row.is_array()) return Status::Error("map.grid: every row must be an array of 0/1");
           for (size_t c = 0; c < row.size(); ++c) {
-            if (!row[c].is_number_integer()) return Status::Error("map.grid: cells must be 0 or 1");
+            // Compared before narrowing: 4294967297 is not 1.
+            if (!row[c].is_number_integer() || (row[c] != 0 && row[c] != 1))
+              return Status::Error("map.grid: cells must be 0 or 1");
             text += (c ? "," : "") + std::to_string(row[c].get<int>());
           }
           text += "\n";
@@ -85,9 +88,9 @@ Result<GridMap> LoadMapUpload(const json& m, const std::string& name) {
     const json& d = m["deployment_cells"];
     if (!d.is_array()) return Status::Error("map.deployment_cells: expected [[row, col], ...]");
     for (const json& c : d) {
-      if (!c.is_array() || c.size() != 2 || !c[0].is_number_integer() || !c[1].is_number_integer())
-        return Status::Error("map.deployment_cells: expected [[row, col], ...]");
-      cells.push_back({c[0].get<int>(), c[1].get<int>()});
+      const std::optional<Cell> cell = JsonCell(c);
+      if (!cell) return Status::Error("map.deployment_cells: expected [[row, col], ...]");
+      cells.push_back(*cell);
     }
     map.value().set_deployment_cells(cells);
   }

@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "core/action.h"
+#include "core/json_file.h"
 #include "core/map_library.h"
 
 namespace lakewatch {
@@ -51,11 +52,10 @@ Result<std::vector<FieldVehicle>> ParseVehicles(const json& body) {
     f.sd = v["sd"].get<double>();
     const json start = v.value("start", json());
     if (start.is_object() && start.contains("cell")) {
-      const json& c = start["cell"];
-      if (!c.is_array() || c.size() != 2 || !c[0].is_number_integer() ||
-          !c[1].is_number_integer() || start.size() != 1)
+      const std::optional<Cell> cell = JsonCell(start["cell"]);
+      if (!cell || start.size() != 1)
         return Status::Error(at + ".start: expected {\"cell\": [row, col]}");
-      f.start_cell = Cell{c[0].get<int>(), c[1].get<int>()};
+      f.start_cell = *cell;
     } else if (start.is_object() && start.size() == 2 && start.contains("lon") &&
                start.contains("lat") && start["lon"].is_number() && start["lat"].is_number()) {
       f.start_lonlat = LonLat{start["lon"].get<double>(), start["lat"].get<double>()};

@@ -70,8 +70,8 @@ test('the ddqn planner names its policy and plans on both built-in maps', async 
   assert.match(await p.textContent('#planner-policy'), /ddqn plans with ddqn-any-lake \(any map\)/);
   await p.click('#create');
   await p.waitForURL(/#\/missions\/m-[0-9a-f]{16}/);
-  await p.waitForSelector('h2');
-  assert.match(await p.textContent('h2'), /ddqn on acoruna/);
+  // The mission's own view replaces the form: its heading names the planner and the map.
+  await p.waitForFunction(() => /ddqn on acoruna/.test(document.querySelector('h2')?.textContent || ''));
   await p.close();
 });
 

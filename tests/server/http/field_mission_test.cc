@@ -109,6 +109,8 @@ TEST(FieldMission, BadReadingsAreRefusedItemByItemAndTheRestOfTheBatchIsKept) {
       {{"vehicle", "bravo"}, {"cell", {0, 0}}, {"value", 0.2}, {"time", 0}},
       {{"vehicle", "bravo"}, {"cell", {99, 3}}, {"value", 0.2}, {"time", 0}},
       {{"vehicle", "zulu"}, {"cell", {46, 31}}, {"value", 0.2}, {"time", 0}},
+      // 2^32 + 46: read as an int it would wrap to row 46, a water cell
+      {{"vehicle", "bravo"}, {"cell", {4294967342LL, 31}}, {"value", 0.2}, {"time", 0}},
       {{"vehicle", "bravo"}, {"cell", {46, 31}}, {"value", 0.2}},
       "not a reading",
       good,  // the same (vehicle, time) again: a duplicate, ignored
@@ -125,6 +127,7 @@ TEST(FieldMission, BadReadingsAreRefusedItemByItemAndTheRestOfTheBatchIsKept) {
       {"refused", "on land: cell (0, 0) is not water"},
       {"refused", "off the map: cell (99, 3) is outside the 58 x 38 grid"},
       {"refused", "vehicle: no vehicle \"zulu\" in this mission"},
+      {"refused", "cell: expected [row, col] of two integers within the map"},
       {"refused", "time: missing"},
       {"refused", "expected an object"},
       {"duplicate", ""},
@@ -142,7 +145,7 @@ TEST(FieldMission, BadReadingsAreRefusedItemByItemAndTheRestOfTheBatchIsKept) {
   }
   EXPECT_EQ(r.body["accepted"], 2);
   EXPECT_EQ(r.body["duplicates"], 1);
-  EXPECT_EQ(r.body["refused"], 9);
+  EXPECT_EQ(r.body["refused"], 10);
   EXPECT_EQ(r.body["t"], 0);  // both were start readings: no step yet
   EXPECT_EQ(srv.Get(base).body["readings"], 2);
 
@@ -254,6 +257,13 @@ TEST(FieldMission, SpecsAreCheckedAndMapsCanBeUploaded) {
   spec = FieldSpec();
   spec["vehicles"][1]["name"] = "alpha";
   EXPECT_NE(message(spec).find("\"alpha\" is given twice"), std::string::npos);
+  spec = FieldSpec();
+  spec["vehicles"][1]["start"] = {{"cell", {4294967342LL, 31}}};  // wraps to 46 as an int
+  EXPECT_NE(message(spec).find("vehicles[1].start: expected {\"cell\": [row, col]}"),
+            std::string::npos);
+  spec = FieldSpec();
+  spec["map"] = {{"grid", {{0, 0, 0}, {0, 4294967297LL, 0}, {0, 0, 0}}}};  // wraps to 1
+  EXPECT_NE(message(spec).find("map.grid: cells must be 0 or 1"), std::string::npos);
   spec = FieldSpec();
   spec["sds"] = {0.1, 0.2};
   EXPECT_NE(message(spec).find("sds: a field mission gives"), std::string::npos);
