@@ -107,5 +107,45 @@ void BM_MissionSteppedInProcess(benchmark::State& state) {
 }
 BENCHMARK(BM_MissionSteppedInProcess)->Unit(benchmark::kMillisecond)->UseRealTime();
 
+// GET .../frames/40/mean.png of a finished mission over loopback: rendered on every request
+// (--frame-cache-mb 0, the baseline), a cache hit, and If-None-Match answered 304.
+enum class FrameRequest { kRendered, kCacheHit, kNotModified };
+void BM_FrameRequest(benchmark::State& state, FrameRequest kind) {
+  ServerOptions options;
+  options.port = 0;
+  options.ws_port = 0;
+  options.frame_cache_bytes = kind == FrameRequest::kRendered ? 0 : size_t{64} << 20;
+  options.data_dir = (std::filesystem::temp_directory_path() / "lakewatch_bench_frames").string();
+  std::filesystem::remove_all(options.data_dir);
+  std::unique_ptr<ApiServer> server = ApiServer::Start(options).take();
+  httplib::Client http("127.0.0.1", server->port());
+  const std::string id =
+      json::parse(http.Post("/api/v1/missions", kMission, "application/json")->body)["id"];
+  http.Post(("/api/v1/missions/" + id + "/run").c_str(), "{}", "application/json");
+  while (json::parse(http.Get(("/api/v1/missions/" + id).c_str())->body)["state"] != "FINISHED")
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  const std::string path = "/api/v1/missions/" + id + "/frames/40/mean.png";
+  const auto first = http.Get(path.c_str());
+  const httplib::Headers conditional = {{"If-None-Match", first->get_header_value("ETag")}};
+  for (auto _ : state) {
+    const auto r = kind == FrameRequest::kNotModified ? http.Get(path.c_str(), conditional)
+                                                      : http.Get(path.c_str());
+    if (!r || r->status != (kind == FrameRequest::kNotModified ? 304 : 200))
+      state.SkipWithError("unexpected answer");
+    benchmark::DoNotOptimize(r->body.size());
+  }
+  server->Stop();
+  std::filesystem::remove_all(options.data_dir);
+}
+BENCHMARK_CAPTURE(BM_FrameRequest, rendered_every_time, FrameRequest::kRendered)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK_CAPTURE(BM_FrameRequest, cache_hit, FrameRequest::kCacheHit)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK_CAPTURE(BM_FrameRequest, not_modified_304, FrameRequest::kNotModified)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
 }  // namespace
 }  // namespace lakewatch

@@ -8,6 +8,7 @@ add_library(lakewatch_server STATIC
   common/identifier.cc
   common/policy_cache.cc
   http/api_server.cc
+  http/frame_cache.cc
   http/ws_hub.cc
   jobs/job_service.cc
   missions/field_reading.cc

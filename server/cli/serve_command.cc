@@ -30,6 +30,8 @@ int ServeCommand(int argc, const char* const* argv, std::ostream& out, std::ostr
             "file holding the bearer token every change and WebSocket must present");
   flags.Add("max-running-jobs", "N", "jobs run at once (the rest wait, PENDING)", "1");
   flags.Add("web-dir", "DIR", "the static frontend", LAKEWATCH_DEFAULT_WEB_DIR);
+  flags.Add("frame-cache-mb", "MB",
+            "rendered map frames kept in memory (least recently used first out; 0: none)", "64");
   if (const std::optional<int> exit = flags.ParseOrExit(argc, argv, out, err)) return *exit;
   auto fail = [&](const std::string& message) {
     err << "lakewatch: " << message << "\n";
@@ -46,6 +48,9 @@ int ServeCommand(int argc, const char* const* argv, std::ostream& out, std::ostr
   options.port = static_cast<int>(port.value());
   options.ws_port = static_cast<int>(ws_port.value());
   options.max_running_jobs = static_cast<int>(jobs.value());
+  Result<int64_t> cache_mb = flags.GetInt("frame-cache-mb", 0, 65536);
+  if (!cache_mb.ok()) return fail(cache_mb.message());
+  options.frame_cache_bytes = static_cast<size_t>(cache_mb.value()) << 20;
   options.data_dir = flags.Get("data-dir");
   options.web_dir = flags.Get("web-dir");
   if (flags.Has("token-file")) {

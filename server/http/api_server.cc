@@ -15,6 +15,7 @@
 #include "common/policy_cache.h"
 #include "core/json_file.h"
 #include "core/map_library.h"
+#include "http/frame_cache.h"
 #include "http/ws_hub.h"
 #include "jobs/job_service.h"
 #include "missions/mission_service.h"
@@ -124,6 +125,7 @@ struct ApiServer::Impl : Publisher {
   std::string maps_json;  // the cached answer of GET /api/v1/maps
   std::map<std::string, std::string> map_json;
   std::vector<GridMap> builtin_maps;  // which maps a policy fits is asked of these
+  std::unique_ptr<FrameCache> frames;
   int port = 0;
   std::atomic<bool> stopped{false};
 
@@ -298,7 +300,8 @@ void ApiServer::Impl::AddRoutes() {
          const int to = IntParam(req, "to", 100000, 0, 100000);
          SendJson(res, {{"items", missions->Steps(id_of(req, 1), from, to)}});
        }},
-      {"GET", R"(/api/v1/missions/([^/]+)/frames/([0-9]{1,6})/([a-z,+]{1,40})\.png)",
+      {"GET",
+       R"(/api/v1/missions/([^/]+)/frames/([0-9]{1,6})/([a-z,+]{1,40})\.png)",
        "/api/v1/missions/{id}/frames/{step}/{layer}.png",
        "A rendered layer at a step (truth, mean, uncertainty, knowledge, redundancy, "
        "trajectories, or L+trajectories); size=WxH.",
@@ -317,19 +320,45 @@ void ApiServer::Impl::AddRoutes() {
            if (c == '+') c = ',';
          if (m->spec().field() && layer.find("truth") != std::string::npos)
            throw ApiError::InvalidParameter("layer: a field mission has no ground truth");
-         Result<json> source = m->FrameSource(std::stoi(id_of(req, 2)));
-         if (!source.ok()) throw ApiError::NotFound(source.message());
-         Result<EpisodeFrame> frame = FrameFromEpisode(source.value(), layer, -1, "layer");
-         if (!frame.ok()) throw ApiError::InvalidParameter(frame.message());
-         Result<OffscreenContext*> context = OffscreenContext::ForThisThread();
-         if (!context.ok()) throw ApiError(503, "renderer_unavailable", context.message(), 5);
-         Result<Image> image = RenderFrame(*context.value(), frame.value().snapshot,
-                                           frame.value().text, width, height);
-         if (!image.ok()) throw ApiError(500, "internal", image.message());
-         Result<std::string> png = EncodePng(image.value());
-         if (!png.ok()) throw ApiError(500, "internal", png.message());
-         res.set_content(png.value(), "image/png");
-       }},
+         const int t = std::stoi(id_of(req, 2));
+         // A step that can no longer change is the same image for good: an ETag that the
+         // browser may keep, and a copy in memory for the next asker.
+         const std::optional<std::string> recorded = m->FrameVersion(t);
+         if (!recorded)
+           throw ApiError::NotFound("step " + std::to_string(t) + " is outside [0, " +
+                                    std::to_string(m->State()["t"].get<int>()) + "]");
+         const std::string& version = *recorded;
+         const std::string key = std::string(LAKEWATCH_VERSION) + "/" + m->id() + "/" +
+                                 std::to_string(t) + "/" + layer + "/" + std::to_string(width) +
+                                 "x" + std::to_string(height) + "/" + version;
+         char etag[24];
+         std::snprintf(etag, sizeof etag, "\"%016zx\"", std::hash<std::string>()(key));
+         res.set_header("ETag", etag);
+         res.set_header("Cache-Control",
+                        version.empty() ? "public, max-age=31536000, immutable" : "no-cache");
+         if (req.get_header_value("If-None-Match") == etag) {
+           res.status = 304;
+           return;
+         }
+         std::shared_ptr<const std::string> png = frames->Get(key);
+         if (!png) {
+           Result<json> source = m->FrameSource(t);
+           if (!source.ok()) throw ApiError::NotFound(source.message());
+           Result<EpisodeFrame> frame = FrameFromEpisode(source.value(), layer, -1, "layer");
+           if (!frame.ok()) throw ApiError::InvalidParameter(frame.message());
+           Result<OffscreenContext*> context = OffscreenContext::ForThisThread();
+           if (!context.ok()) throw ApiError(503, "renderer_unavailable", context.message(), 5);
+           Result<Image> image = RenderFrame(*context.value(), frame.value().snapshot,
+                                             frame.value().text, width, height);
+           if (!image.ok()) throw ApiError(500, "internal", image.message());
+           Result<std::string> encoded = EncodePng(image.value());
+           if (!encoded.ok()) throw ApiError(500, "internal", encoded.message());
+           png = std::make_shared<const std::string>(encoded.take());
+           frames->Put(key, png);
+         }
+         res.set_content(*png, "image/png");
+       },
+       {200, 304}},
       {"GET", R"(/api/v1/missions/([^/]+)/trajectories\.geojson)",
        "/api/v1/missions/{id}/trajectories.geojson",
        "The vehicles' paths so far as GeoJSON LineStrings (lon/lat).",
@@ -523,6 +552,7 @@ Result<std::unique_ptr<ApiServer>> ApiServer::Start(const ServerOptions& options
   m.maps_json = json{{"items", map_list}}.dump();
 
   m.policies = std::make_unique<PolicyCache>(options.data_dir + "/jobs");
+  m.frames = std::make_unique<FrameCache>(options.frame_cache_bytes);
   MissionLimits mission_limits;
   mission_limits.max_running = options.max_running_missions;
   m.missions = std::make_unique<MissionService>(*m.db, m, *m.policies, mission_limits);

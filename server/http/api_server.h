@@ -23,6 +23,7 @@ struct ServerOptions {
   int max_running_missions = 8;
   size_t max_body_bytes = 1 << 20;  // 413 beyond
   int http_threads = 16;
+  size_t frame_cache_bytes = size_t{64} << 20;  // rendered frames kept in memory; 0: none
 };
 
 // Whether a host to bind to is a loopback address (127.0.0.0/8, ::1, localhost).

@@ -401,6 +401,13 @@ Result<json> Mission::FrameSource(int t) const {
   return source;
 }
 
+std::optional<std::string> Mission::FrameVersion(int t) const {
+  auto guard = lock();
+  if (t < 0 || t > last_step_locked()) return std::nullopt;
+  if (!spec_.field() || t < last_step_locked()) return "";
+  return "r" + std::to_string(revision_) + (plan_revision_ == revision_ ? "p" : "");
+}
+
 Result<json> Mission::MapCellsGeoJson(int t) const {
   auto guard = lock();
   if (!map().geo()) return Status::Error("map " + map().name() + " has no georeference");

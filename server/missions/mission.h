@@ -104,6 +104,11 @@ class Mission {
   nlohmann::json Steps(int from, int to) const;
   // The episode record up to step `t`, maps on step t only: what FrameFromEpisode draws.
   Result<nlohmann::json> FrameSource(int t) const;
+  // What a frame of step t depends on besides the step: "" once it can no longer change
+  // (every recorded step of a simulated mission, a field mission's steps before its last),
+  // else the mission's revision and whether its plan is drawn (a field mission's last step);
+  // nullopt for a step not recorded.
+  std::optional<std::string> FrameVersion(int t) const;
   // Trajectories as a GeoJSON FeatureCollection (one LineString per vehicle, lon/lat).
   Result<nlohmann::json> TrajectoriesGeoJson() const;
   // A QGroundControl .plan: one vehicle's waypoints in lon/lat (simulation: its path;

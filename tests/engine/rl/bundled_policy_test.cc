@@ -84,7 +84,8 @@ TEST(BundledPolicy, DefaultBeatsEveryHeuristicOnYpacarai) {
 }
 
 TEST(BundledPolicy, DefaultBeatsEveryHeuristicOnACoruna) {
-  const Comparison c = Compare(kBundledPolicy, "acoruna-ddqn.json", "acoruna", {}, 30);
+  const Comparison c =
+      Compare(kBundledPolicy, "acoruna-ddqn.json", "acoruna", {0.008, 0.170, 0.030, 0.095}, 30);
   EXPECT_LT(c.ddqn_rmse, c.best_rmse);
   EXPECT_LT(c.ddqn_peaks, c.best_peaks);
 }

@@ -210,6 +210,27 @@ TEST(ApiServer, MissionLifecycle) {
         200)
         << layer;
   ExpectError(s.Get("/api/v1/missions/" + id + "/frames/999/mean.png"), 404, "not_found");
+  // A recorded step's image never changes: an ETag the browser may keep for good, the same
+  // bytes from the cache, 304 when the browser names its ETag.
+  const std::string frame = "/api/v1/missions/" + id + "/frames/12/mean+trajectories.png";
+  const TestServer::Reply rendered = s.Get(frame), again = s.Get(frame);
+  ASSERT_EQ(rendered.status, 200);
+  auto header = [](const TestServer::Reply& reply, const char* name) {
+    auto it = reply.headers.find(name);
+    return it == reply.headers.end() ? std::string() : it->second;
+  };
+  const std::string etag = header(rendered, "ETag");
+  EXPECT_EQ(etag.size(), 18u) << etag;  // 16 hex digits in quotes
+  EXPECT_EQ(header(rendered, "Cache-Control"), "public, max-age=31536000, immutable");
+  EXPECT_EQ(again.raw, rendered.raw);
+  EXPECT_EQ(header(again, "ETag"), etag);
+  EXPECT_NE(header(s.Get("/api/v1/missions/" + id + "/frames/13/mean+trajectories.png"), "ETag"),
+            etag);
+  const httplib::Result not_modified =
+      s.client->Get(frame.c_str(), httplib::Headers{{"If-None-Match", etag}});
+  ASSERT_TRUE(not_modified);
+  EXPECT_EQ(not_modified->status, 304);
+  EXPECT_TRUE(not_modified->body.empty());
   ExpectError(s.Get("/api/v1/missions/" + id + "/frames/1/colour.png"), 400, "invalid_parameter");
   ExpectError(s.Get("/api/v1/missions/" + id + "/frames/1/mean.png?size=99999x2"), 400,
               "invalid_parameter");
