@@ -310,9 +310,14 @@ void ApiServer::Impl::AddRoutes() {
          int width = 380, height = 580;
          if (req.has_param("size")) {
            const std::string size = req.get_param_value("size");
-           if (std::sscanf(size.c_str(), "%dx%d", &width, &height) != 2 || width < 64 ||
-               height < 64 || width > 4096 || height > 4096 ||
-               size.find_first_not_of("0123456789x") != std::string::npos)
+           // Exactly WxH: one 'x' between two runs of at most 4 digits ("64x64x64" is refused).
+           const size_t x = size.find('x');
+           const bool shaped = x != std::string::npos && x > 0 && x <= 4 &&
+                               size.size() - x - 1 >= 1 && size.size() - x - 1 <= 4 &&
+                               size.find_first_not_of("0123456789x") == std::string::npos &&
+                               size.find('x', x + 1) == std::string::npos;
+           if (!shaped || std::sscanf(size.c_str(), "%dx%d", &width, &height) != 2 || width < 64 ||
+               height < 64 || width > 4096 || height > 4096)
              throw ApiError::InvalidParameter("size: expected WxH, each in [64, 4096]");
          }
          std::string layer = id_of(req, 3);

@@ -1,5 +1,6 @@
 #include "missions/field_reading.h"
 
+#include <chrono>
 #include <cmath>
 #include <set>
 #include <sstream>
@@ -52,6 +53,15 @@ Result<FieldReading> ParseFieldReading(const json& item, const GridMap& map,
 
   Result<double> time = FiniteNumber(item, "time");
   if (!time.ok()) return time.status();
+  // Seconds of the vehicle's clock, from the mission's start or the epoch: never before 0
+  // nor more than a day past the server's clock (1e308 would lock the vehicle out for good,
+  // every later reading being "older").
+  const double latest =
+      std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count() +
+      86400.0;
+  if (time.value() < 0.0 || time.value() > latest)
+    return Status::Error("time: " + Number(time.value()) +
+                         " is outside [0, now + 1 day] (seconds of the vehicle's clock)");
   r.time = time.value();
   Result<double> value = FiniteNumber(item, "value");
   if (!value.ok()) return value.status();

@@ -234,6 +234,9 @@ TEST(ApiServer, MissionLifecycle) {
   ExpectError(s.Get("/api/v1/missions/" + id + "/frames/1/colour.png"), 400, "invalid_parameter");
   ExpectError(s.Get("/api/v1/missions/" + id + "/frames/1/mean.png?size=99999x2"), 400,
               "invalid_parameter");
+  for (const char* size : {"64x64x64", "x64", "64x", "0064x00064", "64X64"})
+    ExpectError(s.Get("/api/v1/missions/" + id + "/frames/1/mean.png?size=" + size), 400,
+                "invalid_parameter");
   // Exports: GeoJSON lines in lon/lat near the lake, a QGroundControl plan per vehicle.
   r = s.Get("/api/v1/missions/" + id + "/trajectories.geojson");
   ASSERT_EQ(r.status, 200);

@@ -111,6 +111,7 @@ TEST(FieldMission, BadReadingsAreRefusedItemByItemAndTheRestOfTheBatchIsKept) {
       {{"vehicle", "zulu"}, {"cell", {46, 31}}, {"value", 0.2}, {"time", 0}},
       // 2^32 + 46: read as an int it would wrap to row 46, a water cell
       {{"vehicle", "bravo"}, {"cell", {4294967342LL, 31}}, {"value", 0.2}, {"time", 0}},
+      {{"vehicle", "bravo"}, {"cell", {46, 31}}, {"value", 0.2}, {"time", 1e308}},
       {{"vehicle", "bravo"}, {"cell", {46, 31}}, {"value", 0.2}},
       "not a reading",
       good,  // the same (vehicle, time) again: a duplicate, ignored
@@ -128,6 +129,7 @@ TEST(FieldMission, BadReadingsAreRefusedItemByItemAndTheRestOfTheBatchIsKept) {
       {"refused", "off the map: cell (99, 3) is outside the 58 x 38 grid"},
       {"refused", "vehicle: no vehicle \"zulu\" in this mission"},
       {"refused", "cell: expected [row, col] of two integers within the map"},
+      {"refused", "is outside [0, now + 1 day]"},
       {"refused", "time: missing"},
       {"refused", "expected an object"},
       {"duplicate", ""},
@@ -145,7 +147,7 @@ TEST(FieldMission, BadReadingsAreRefusedItemByItemAndTheRestOfTheBatchIsKept) {
   }
   EXPECT_EQ(r.body["accepted"], 2);
   EXPECT_EQ(r.body["duplicates"], 1);
-  EXPECT_EQ(r.body["refused"], 10);
+  EXPECT_EQ(r.body["refused"], 11);
   EXPECT_EQ(r.body["t"], 0);  // both were start readings: no step yet
   EXPECT_EQ(srv.Get(base).body["readings"], 2);
 
