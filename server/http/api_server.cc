@@ -590,6 +590,13 @@ Result<std::unique_ptr<ApiServer>> ApiServer::Start(const ServerOptions& options
 
   Impl* impl = &m;
   http.set_pre_routing_handler([impl](const httplib::Request& req, httplib::Response& res) {
+    // The decoded path with a NUL or another control byte: a C-string lookup would cut it
+    // (/index.html%00.js served index.html).
+    for (const char c : req.path)
+      if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) {
+        SendError(res, 400, "bad_request", "the path holds a control character");
+        return httplib::Server::HandlerResponse::Handled;
+      }
     if (!impl->HostAllowed(req.get_header_value("Host"), impl->port)) {
       SendError(res, 403, "forbidden_host", "Host header does not name this server");
       return httplib::Server::HandlerResponse::Handled;

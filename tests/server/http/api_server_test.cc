@@ -393,6 +393,11 @@ TEST(ApiServer, PathAndIdTricksNeverReachAFile) {
     const int frame = s.Raw("/api/v1/missions/" + id + "/frames/0/" + t + ".png");
     EXPECT_TRUE(frame == 400 || frame == 404) << t << " -> " << frame;
   }
+  // A NUL or control byte in a static path: refused, never cut to another file's name.
+  EXPECT_EQ(s.Raw("/index.html"), 200);
+  for (const char* path : {"/index.html%00.js", "/app.js%00", "/index.html%0a", "/%7f"}) {
+    EXPECT_EQ(s.Raw(path), 400) << path;
+  }
   // Static files: no way out of the web folder.
   for (const char* path : {"/../CMakeLists.txt", "/%2e%2e/CMakeLists.txt", "/..%2fREADME.md",
                            "/%2e%2e%2f%2e%2e%2fetc/passwd"}) {
