@@ -181,9 +181,17 @@ json MissionService::List(int limit, const std::string& page_token) {
   json items = json::array();
   for (size_t i = 0; i < rows.size() && static_cast<int>(i) < limit; ++i) {
     const SqlRow& r = rows[i];
+    json spec = json::parse(r.Text(3));
+    // A list page never carries an uploaded map (up to the body cap, on every page): its
+    // name, and where the whole record is.
+    if (spec["map"].is_object()) {
+      const std::string name = spec["map"].value("name", "uploaded");
+      spec["map"] = name;
+      spec["map_upload"] = {{"href", "/api/v1/missions/" + r.Text(1)}};
+    }
     items.push_back({{"id", r.Text(1)},
                      {"created", r.Real(2)},
-                     {"spec", json::parse(r.Text(3))},
+                     {"spec", spec},
                      {"state", r.Text(4)},
                      {"t", r.Int(5)}});
   }

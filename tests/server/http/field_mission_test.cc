@@ -407,6 +407,14 @@ TEST(FieldMission, TheDefaultDdqnPlansOnAnUploadedLake) {
   ASSERT_EQ(next.status, 200) << next.raw;
   ASSERT_EQ(next.body["vehicles"].size(), 2u) << next.raw;
   for (const json& v : next.body["vehicles"]) EXPECT_TRUE(v["waypoint"].is_object()) << next.raw;
+  // The list names the uploaded map and links the record; it does not carry the outline.
+  const auto list = srv.Get("/api/v1/missions");
+  ASSERT_EQ(list.status, 200);
+  const json& item = list.body["items"][0];
+  EXPECT_EQ(item["spec"]["map"], "reservoir");
+  EXPECT_EQ(item["spec"]["map_upload"]["href"], base);
+  EXPECT_EQ(list.raw.find("coordinates"), std::string::npos);
+  EXPECT_TRUE(srv.Get(base).body["spec"]["map"].contains("geojson"));  // the record keeps it
 }
 
 // Every step keeps its maps, so a field mission's steps are capped by memory: on a map of
