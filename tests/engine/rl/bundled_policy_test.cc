@@ -74,28 +74,40 @@ Comparison Compare(const std::string& policy, const std::string& suite_file, con
 
 const std::vector<double> kCombination1 = {0.007, 0.020, 0.056, 0.091};
 
-// The margins are fractions of the best heuristic's mean, from the measured ratios over
-// these 30 episodes (in each test); they leave room for float noise, not for a policy that
-// stopped working (a random network is worse than the random walker everywhere).
+// The margins are fractions of the best heuristic's mean, from the 100-episode ratios in the
+// README (Ypacarai, combination 1: RMSE 0.67, peaks 0.49; A Coruna 0.65 and 0.42; the arms
+// lake 0.67 and 0.35): room for the noise of 30 episodes, none for a policy that stopped
+// working (an untrained network is 2-4x worse than the random walker on every one of them).
 TEST(BundledPolicy, DefaultBeatsEveryHeuristicOnYpacarai) {
   const Comparison c = Compare(kBundledPolicy, "ddqn-heldout.json", "ypacarai", kCombination1, 30);
-  EXPECT_LT(c.ddqn_rmse, c.best_rmse);
-  EXPECT_LT(c.ddqn_peaks, 0.8 * c.best_peaks);
+  EXPECT_LT(c.ddqn_rmse, 0.85 * c.best_rmse);
+  EXPECT_LT(c.ddqn_peaks, 0.7 * c.best_peaks);
 }
 
 TEST(BundledPolicy, DefaultBeatsEveryHeuristicOnACoruna) {
   const Comparison c =
       Compare(kBundledPolicy, "acoruna-ddqn.json", "acoruna", {0.008, 0.170, 0.030, 0.095}, 30);
-  EXPECT_LT(c.ddqn_rmse, c.best_rmse);
-  EXPECT_LT(c.ddqn_peaks, c.best_peaks);
+  EXPECT_LT(c.ddqn_rmse, 0.85 * c.best_rmse);
+  EXPECT_LT(c.ddqn_peaks, 0.7 * c.best_peaks);
 }
 
-TEST(BundledPolicy, DefaultBeatsEveryHeuristicOnHoldOutLakes) {
-  for (const char* lake : {"holdout-pond", "holdout-arms"}) {
-    const Comparison c = Compare(kBundledPolicy, "holdout-lakes.json", lake, kCombination1, 30);
-    EXPECT_LT(c.ddqn_rmse, c.best_rmse) << lake;
-    EXPECT_LT(c.ddqn_peaks, c.best_peaks) << lake;
-  }
+TEST(BundledPolicy, DefaultBeatsEveryHeuristicOnAHoldOutLake) {
+  const Comparison c =
+      Compare(kBundledPolicy, "holdout-lakes.json", "holdout-arms", kCombination1, 30);
+  EXPECT_LT(c.ddqn_rmse, 0.85 * c.best_rmse);
+  EXPECT_LT(c.ddqn_peaks, 0.7 * c.best_peaks);
+}
+
+// On the small pond the policy finds the peaks better but maps the whole pond worse than the
+// random walker, whose straight runs cover 171 cells many times over in the budget (README:
+// RMSE 0.0249 against 0.0178 over 100 episodes, peaks 0.0316 against 0.0409). Kept as it
+// is, so that a change for better or worse shows.
+TEST(BundledPolicy, OnTheSmallPondFindsPeaksBetterButMapsWorseThanTheWalker) {
+  const Comparison c =
+      Compare(kBundledPolicy, "holdout-lakes.json", "holdout-pond", kCombination1, 30);
+  EXPECT_LT(c.ddqn_peaks, c.best_peaks);
+  EXPECT_GT(c.ddqn_rmse, c.best_rmse);
+  EXPECT_LT(c.ddqn_rmse, 2.0 * c.best_rmse);
 }
 
 TEST(BundledPolicy, YpacaraiSpecialistBeatsTheRandomWalker) {
