@@ -41,12 +41,17 @@ std::vector<Transition> RandomBatch(const GridMap& map, int n, uint64_t seed) {
   return batch;
 }
 
-void BM_DdqnUpdate(benchmark::State& state, const char* architecture) {
+// A freshly initialised network of `architecture` for the Ypacarai map, torch set up for one core.
+std::unique_ptr<DdqnLearner> FreshLearner(const char* architecture, const GridMap& map) {
   ConfigureTorchForCpu();
-  const GridMap map = LoadBuiltinMap("ypacarai").take();
   LearnerConfig config;
   config.network.architecture = architecture;
-  std::unique_ptr<DdqnLearner> learner = DdqnLearner::Create(config, map).take();
+  return DdqnLearner::Create(config, map).take();
+}
+
+void BM_DdqnUpdate(benchmark::State& state, const char* architecture) {
+  const GridMap map = LoadBuiltinMap("ypacarai").take();
+  std::unique_ptr<DdqnLearner> learner = FreshLearner(architecture, map);
   const std::vector<Transition> batch = RandomBatch(map, 128, 1);
   const std::vector<double> weights(128, 1.0);
   for (auto _ : state) benchmark::DoNotOptimize(learner->Update(batch, weights).loss);
@@ -54,11 +59,8 @@ void BM_DdqnUpdate(benchmark::State& state, const char* architecture) {
 }
 
 void BM_DdqnInference(benchmark::State& state, const char* architecture) {
-  ConfigureTorchForCpu();
   const GridMap map = LoadBuiltinMap("ypacarai").take();
-  LearnerConfig config;
-  config.network.architecture = architecture;
-  std::unique_ptr<DdqnLearner> learner = DdqnLearner::Create(config, map).take();
+  std::unique_ptr<DdqnLearner> learner = FreshLearner(architecture, map);
   const std::vector<Transition> batch = RandomBatch(map, 4, 2);
   std::vector<const CompactObservation*> obs;
   for (const Transition& t : batch) obs.push_back(&t.observation);
@@ -67,11 +69,8 @@ void BM_DdqnInference(benchmark::State& state, const char* architecture) {
 
 // One fleet decision from the episode's own observations: encode 4 observations, Q values.
 void BM_DdqnDecision(benchmark::State& state, const char* architecture) {
-  ConfigureTorchForCpu();
   const GridMap map = LoadBuiltinMap("ypacarai").take();
-  LearnerConfig config;
-  config.network.architecture = architecture;
-  std::unique_ptr<DdqnLearner> learner = DdqnLearner::Create(config, map).take();
+  std::unique_ptr<DdqnLearner> learner = FreshLearner(architecture, map);
   EnvironmentConfig env;
   const Scenario scenario = Scenario::Create(env, map).take();
   Episode episode(scenario, 0);

@@ -198,7 +198,11 @@ test('compare planners side by side with one slider', async () => {
     return states.every((m) => m.state === 'FINISHED');
   }, ids, { timeout: 60000, polling: 200 });
   await p.click('text=Refresh');
+  await p.waitForFunction(() => document.querySelectorAll('#frames img').length === 3);
   await p.fill('#step', '12');
+  // The refreshed view may still be drawing its panels: wait until all three follow the slider.
+  await p.waitForFunction(() => [...document.querySelectorAll('#frames img')]
+    .every((i) => /\/frames\/12\//.test(i.getAttribute('src') || '')), null, { timeout: 10000 }).catch(() => {});
   const srcs = await p.locator('#frames img').evaluateAll((imgs) => imgs.map((i) => i.getAttribute('src')));
   assert.equal(srcs.length, 3);
   for (const src of srcs) assert.match(src, /\/frames\/12\/mean\+trajectories\.png/);
