@@ -357,6 +357,7 @@ async function missionView(id, params) {
     ...state.agents.map((a, i) => el('a', { href: `/api/v1/missions/${id}/plan?vehicle=${i}`, download: `${id}-vehicle${i}.plan`, text: `vehicle ${i} (.plan)` })));
 
   const run = el('button', { id: 'run', text: 'Run to the end', onclick: act(() => api('POST', `/missions/${id}/run`, { step_delay_ms: 100 })) });
+  const stop = el('button', { id: 'stop-run', text: 'Stop', title: 'stop a run after the step in progress', onclick: act(() => api('POST', `/missions/${id}/stop`)) });
   const one = el('button', { id: 'step-once', text: 'One step', onclick: act(() => api('POST', `/missions/${id}/step`)) });
   const head = (...names) => el('thead', {}, el('tr', {}, ...names.map((h) => el('th', { text: h }))));
   const fieldPanels = field ? [
@@ -367,7 +368,7 @@ async function missionView(id, params) {
   ] : [];
   view.replaceChildren(
     el('h2', { text: `${field ? 'Field mission' : 'Mission'} ${id} — ${state.spec.planner} on ${state.spec.map}${field ? '' : `, seed ${state.spec.seed}`}` }),
-    el('div', { class: 'controls' }, ...present(field ? null : run, field ? null : one, play, speed), el('label', {}, followBox, ' follow live'), el('span', { id: 'metric-now', class: 'muted' })),
+    el('div', { class: 'controls' }, ...present(field ? null : run, field ? null : stop, field ? null : one, play, speed), el('label', {}, followBox, ' follow live'), el('span', { id: 'metric-now', class: 'muted' })),
     el('div', { class: 'controls' }, slider, stepLabel),
     layerBoxes,
     el('div', { class: 'row' }, frames,

@@ -293,6 +293,15 @@ void ApiServer::Impl::AddRoutes() {
          SendJson(res, missions->Run(id_of(req, 1), delay), 202);
        },
        {202}},
+      {"POST",
+       R"(/api/v1/missions/([^/]+)/stop)",
+       "/api/v1/missions/{id}/stop",
+       "Stop a running mission after the step in progress (202; 409 when it is not running); "
+       "it keeps its steps and may run again.",
+       [this, id_of](const httplib::Request& req, httplib::Response& res) {
+         SendJson(res, missions->Stop(id_of(req, 1)), 202);
+       },
+       {202}},
       {"GET", R"(/api/v1/missions/([^/]+)/steps)", "/api/v1/missions/{id}/steps",
        "Per-step records (positions, actions, readings, rewards, metrics); from, to.",
        [this, id_of](const httplib::Request& req, httplib::Response& res) {

@@ -250,6 +250,19 @@ json MissionService::Step(const std::string& id) {
   return StepLocked(*m);
 }
 
+json MissionService::Stop(const std::string& id) {
+  std::shared_ptr<Mission> m = Get(id);
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (!running_[id]) throw ApiError::Conflict("mission " + id + " is not running");
+    stop_requested_[id] = true;
+  }
+  stop_signal_.notify_all();
+  json state = m->State();
+  state["state"] = "STOPPING";
+  return state;
+}
+
 json MissionService::Run(const std::string& id, int step_delay_ms) {
   if (step_delay_ms < 0 || step_delay_ms > limits_.max_step_delay_ms)
     throw ApiError::InvalidParameter("step_delay_ms: expected an integer in [0, " +
@@ -271,9 +284,14 @@ json MissionService::Run(const std::string& id, int step_delay_ms) {
                    std::to_string(running) + " missions are running: try again later", 5);
   if (runs_.count(id) && runs_[id].joinable()) runs_[id].join();  // a finished earlier run
   running_[id] = true;
+  stop_requested_[id] = false;
   runs_[id] = std::thread([this, m, id, step_delay_ms]() {
+    auto stop_asked = [this, &id] {
+      std::lock_guard<std::mutex> asked(mutex_);
+      return stopping_.load() || stop_requested_[id];
+    };
     try {
-      while (!stopping_) {
+      while (!stop_asked()) {
         {
           auto guard = m->lock();
           if (m->done_locked()) break;
@@ -282,7 +300,7 @@ json MissionService::Run(const std::string& id, int step_delay_ms) {
         if (step_delay_ms > 0) {
           std::unique_lock<std::mutex> wait(mutex_);
           stop_signal_.wait_for(wait, std::chrono::milliseconds(step_delay_ms),
-                                [this] { return stopping_.load(); });
+                                [this, &id] { return stopping_.load() || stop_requested_[id]; });
         }
       }
     } catch (const ApiError&) {

@@ -41,6 +41,9 @@ class MissionService {
   nlohmann::json Steps(const std::string& id, int from, int to);
   nlohmann::json Step(const std::string& id);                    // one step, now
   nlohmann::json Run(const std::string& id, int step_delay_ms);  // to the end, in the background
+  // Ends a run after the step in progress (409 when none runs); the mission keeps its steps
+  // and may run again.
+  nlohmann::json Stop(const std::string& id);
   void Delete(const std::string& id);
 
   // Field mode. A batch of readings (a JSON body {"readings": [...]}, or NDJSON: one reading
@@ -85,6 +88,7 @@ class MissionService {
   std::map<std::string, std::shared_ptr<Mission>> live_;
   std::map<std::string, std::thread> runs_;
   std::map<std::string, bool> running_;
+  std::map<std::string, bool> stop_requested_;  // under mutex_
   std::atomic<bool> stopping_{false};
   std::condition_variable stop_signal_;
 };

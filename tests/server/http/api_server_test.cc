@@ -76,6 +76,12 @@ TEST(ApiServer, EveryRouteAnswersASuccessCodeItsDocumentDeclares) {
   check("GET", "/api/v1/missions/{id}/trajectories.geojson", s.Get(m + "/trajectories.geojson"));
   check("GET", "/api/v1/missions/{id}/plan", s.Get(m + "/plan"));
   check("GET", "/api/v1/missions/{id}/map.geojson", s.Get(m + "/map.geojson"));
+  {
+    const std::string slow =
+        "/api/v1/missions/" + s.Post("/api/v1/missions", kMission).body["id"].get<std::string>();
+    ASSERT_EQ(s.Post(slow + "/run", {{"step_delay_ms", 500}}).status, 202);
+    check("POST", "/api/v1/missions/{id}/stop", s.Post(slow + "/stop"));
+  }
   check("POST", "/api/v1/missions/{id}/run", s.Post(m + "/run"));
   s.WaitFor(m, [](const json& j) { return j.value("state", "") == "FINISHED"; });
   check("DELETE", "/api/v1/missions/{id}", s.Delete(m));
@@ -127,6 +133,31 @@ TEST(ApiServer, EveryRouteAnswersASuccessCodeItsDocumentDeclares) {
   for (auto path = api["paths"].begin(); path != api["paths"].end(); ++path)
     for (auto op = path.value().begin(); op != path.value().end(); ++op)
       EXPECT_TRUE(called.count(op.key() + " " + path.key())) << op.key() << " " << path.key();
+}
+
+// A run can be stopped: the mission keeps its steps, is not done, and may run again.
+TEST(ApiServer, ARunningMissionStopsAndMayRunAgain) {
+  TestServer s("stop");
+  const std::string m =
+      "/api/v1/missions/" + s.Post("/api/v1/missions", kMission).body["id"].get<std::string>();
+  ExpectError(s.Post(m + "/stop"), 409, "conflict");  // nothing runs yet
+  ASSERT_EQ(s.Post(m + "/run", {{"step_delay_ms", 200}}).status, 202);
+  s.WaitFor(m, [](const json& j) { return j.value("t", 0) >= 2; });
+  const TestServer::Reply stopped = s.Post(m + "/stop");
+  ASSERT_EQ(stopped.status, 202) << stopped.raw;
+  EXPECT_EQ(stopped.body["state"], "STOPPING");
+  const json after = s.WaitFor(
+      m, [](const json& j) { return j.value("state", "") != "RUNNING"; }, 5);
+  EXPECT_EQ(after["state"], "READY");
+  EXPECT_FALSE(after["done"].get<bool>());
+  const int t = after["t"];
+  EXPECT_LT(t, 10);
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  EXPECT_EQ(s.Get(m).body["t"], t);  // no step after the stop
+  ExpectError(s.Post(m + "/stop"), 409, "conflict");
+  ASSERT_EQ(s.Post(m + "/run").status, 202);  // and on to the end
+  const json done = s.WaitFor(m, [](const json& j) { return j.value("state", "") == "FINISHED"; });
+  EXPECT_GT(done["t"].get<int>(), t);
 }
 
 TEST(ApiServer, MapsAndPolicies) {
