@@ -6,6 +6,7 @@
 #include <deque>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <set>
 #include <sstream>
 
@@ -389,6 +390,8 @@ EpisodeLog DdqnTrainer::RunEpisode() {
     int steps = 0;
   };
   std::vector<std::deque<Pending>> pending(n);
+  // o' of a step is the next step's o (nothing changes in between): encoded once.
+  std::vector<std::optional<CompactObservation>> encoded(n);
   const int horizon = config_.learner.n_step;
   auto emit = [&](Pending& p, const CompactObservation& next_observation, bool done) {
     Transition t;
@@ -433,9 +436,11 @@ EpisodeLog DdqnTrainer::RunEpisode() {
       const double r = e.agents()[i].last_reward;
       const bool done = !e.agents()[i].active;  // the agent's own done flag
       std::deque<Pending>& queue = pending[i];
-      queue.push_back({learner_->Encode(obs[i]), actions[i], 0.0, 0});
+      queue.push_back(
+          {encoded[i] ? std::move(*encoded[i]) : learner_->Encode(obs[i]), actions[i], 0.0, 0});
       for (Pending& p : queue) p.reward += std::pow(config_.learner.gamma, p.steps++) * r;
-      const CompactObservation o_next = learner_->Encode(next[i]);
+      encoded[i] = learner_->Encode(next[i]);
+      const CompactObservation& o_next = *encoded[i];
       if (done) {
         // No bootstrap past the end: every waiting step is emitted with its partial sum.
         for (Pending& p : queue) emit(p, o_next, true);
