@@ -16,6 +16,9 @@
 #include "http/api_server.h"
 #include "planners/mission.h"
 #include "planners/planner_factory.h"
+#include "render/episode_frame.h"
+#include "render/map_renderer.h"
+#include "render/offscreen_context.h"
 
 // Last: <httplib.h> pulls in <resolv.h> (see server/http/api_server.cc).
 #include <httplib.h>
@@ -109,12 +112,12 @@ BENCHMARK(BM_MissionSteppedInProcess)->Unit(benchmark::kMillisecond)->UseRealTim
 
 // GET .../frames/40/mean.png of a finished mission over loopback: rendered on every request
 // (--frame-cache-mb 0, the baseline), a cache hit, and If-None-Match answered 304.
-enum class FrameRequest { kRendered, kCacheHit, kNotModified };
-void BM_FrameRequest(benchmark::State& state, FrameRequest kind) {
+enum class FrameAsk { kRendered, kCacheHit, kNotModified };
+void BM_FrameRequest(benchmark::State& state, FrameAsk kind) {
   ServerOptions options;
   options.port = 0;
   options.ws_port = 0;
-  options.frame_cache_bytes = kind == FrameRequest::kRendered ? 0 : size_t{64} << 20;
+  options.frame_cache_bytes = kind == FrameAsk::kRendered ? 0 : size_t{64} << 20;
   options.data_dir = (std::filesystem::temp_directory_path() / "lakewatch_bench_frames").string();
   std::filesystem::remove_all(options.data_dir);
   std::unique_ptr<ApiServer> server = ApiServer::Start(options).take();
@@ -125,27 +128,72 @@ void BM_FrameRequest(benchmark::State& state, FrameRequest kind) {
   while (json::parse(http.Get(("/api/v1/missions/" + id).c_str())->body)["state"] != "FINISHED")
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   const std::string path = "/api/v1/missions/" + id + "/frames/40/mean.png";
+  // Every HTTP worker thread makes its own OSMesa context, whose first frame compiles the
+  // shaders (about 50 ms): warm them all so that the loop measures the steady state.
+  for (int k = 0; k < 64; ++k) http.Get(path.c_str());
   const auto first = http.Get(path.c_str());
   const httplib::Headers conditional = {{"If-None-Match", first->get_header_value("ETag")}};
   for (auto _ : state) {
-    const auto r = kind == FrameRequest::kNotModified ? http.Get(path.c_str(), conditional)
-                                                      : http.Get(path.c_str());
-    if (!r || r->status != (kind == FrameRequest::kNotModified ? 304 : 200))
+    const auto r = kind == FrameAsk::kNotModified ? http.Get(path.c_str(), conditional)
+                                                  : http.Get(path.c_str());
+    if (!r || r->status != (kind == FrameAsk::kNotModified ? 304 : 200))
       state.SkipWithError("unexpected answer");
     benchmark::DoNotOptimize(r->body.size());
   }
   server->Stop();
   std::filesystem::remove_all(options.data_dir);
 }
-BENCHMARK_CAPTURE(BM_FrameRequest, rendered_every_time, FrameRequest::kRendered)
+BENCHMARK_CAPTURE(BM_FrameRequest, rendered_every_time, FrameAsk::kRendered)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
-BENCHMARK_CAPTURE(BM_FrameRequest, cache_hit, FrameRequest::kCacheHit)
+BENCHMARK_CAPTURE(BM_FrameRequest, cache_hit, FrameAsk::kCacheHit)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
-BENCHMARK_CAPTURE(BM_FrameRequest, not_modified_304, FrameRequest::kNotModified)
+BENCHMARK_CAPTURE(BM_FrameRequest, not_modified_304, FrameAsk::kNotModified)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
+
+// The frame of step 40 prepared and drawn in process, two ways in the same run: the
+// episode serialized to JSON up to step 40 (maps on step 40 only) and read back — how the
+// server prepared a frame before it drew from the typed record — and the typed record
+// drawn directly (BuildFrame, the server's path).
+enum class FramePath { kSerializedEpisode, kTypedRecord };
+void BM_FrameOfStep40(benchmark::State& state, FramePath path) {
+  EnvironmentConfig config;
+  config.seed = 3;
+  const GridMap map = LoadBuiltinMap("ypacarai").take();
+  Scenario scenario = Scenario::Create(config, map).take();
+  Episode episode(scenario, 0);
+  std::unique_ptr<Planner> planner = MakePlanner("random", config).take();
+  const EpisodeRecord record = RunMission(episode, *planner, {}, /*with_maps=*/true);
+  const int t = 40;
+  const FrameRequest request{FrameLayer::kMean, false};
+  OffscreenContext* context = OffscreenContext::ForThisThread().take();
+  for (auto _ : state) {
+    Result<EpisodeFrame> frame = Status::Internal("not drawn");
+    if (path == FramePath::kSerializedEpisode) {
+      json steps = json::array();
+      for (int k = 0; k <= t; ++k) steps.push_back(StepToJson(record.steps[k], k == t));
+      const json source = {{"config", record.config},
+                           {"planner", record.planner},
+                           {"map", MapToJson(map)},
+                           {"sds", record.sds},
+                           {"ground_truth", record.ground_truth},
+                           {"steps", std::move(steps)}};
+      frame = FrameFromEpisode(source, request, -1, "episode");
+    } else {
+      frame = BuildFrame(FrameSource(map, record, t), request);
+    }
+    if (!frame.ok()) state.SkipWithError(frame.message().c_str());
+    Result<Image> image =
+        RenderFrame(*context, frame.value().snapshot, frame.value().text, 380, 580);
+    benchmark::DoNotOptimize(EncodePng(image.value()).value().size());
+  }
+}
+BENCHMARK_CAPTURE(BM_FrameOfStep40, serialized_episode_before, FramePath::kSerializedEpisode)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_FrameOfStep40, typed_record_after, FramePath::kTypedRecord)
+    ->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace lakewatch

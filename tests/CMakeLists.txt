@@ -24,6 +24,7 @@ add_executable(lakewatch_tests
   engine/evaluation/partial_result_test.cc
   engine/planners/lawn_mower_test.cc
   engine/render/chart_test.cc
+  engine/render/episode_frame_test.cc
   engine/render/map_renderer_test.cc
   engine/rl/bundled_policy_test.cc
   engine/rl/ddqn_learner_test.cc

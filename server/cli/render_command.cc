@@ -68,7 +68,9 @@ int RenderCommand(int argc, const char* const* argv, std::ostream& out, std::ost
     if (!k.ok()) return fail(k.message());
     step = static_cast<int>(k.value());
   }
-  Result<EpisodeFrame> frame = FrameFromEpisode(e, layer, step, flags.Get("episode"));
+  const Result<FrameRequest> request = ParseFrameRequest(layer);
+  if (!request.ok()) return fail("render: --layer: " + request.message());
+  Result<EpisodeFrame> frame = FrameFromEpisode(e, request.value(), step, flags.Get("episode"));
   if (!frame.ok()) return fail(frame.message());
   const MapSnapshot& s = frame.value().snapshot;
   const FrameText& text = frame.value().text;

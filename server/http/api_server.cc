@@ -332,7 +332,9 @@ void ApiServer::Impl::AddRoutes() {
          std::string layer = id_of(req, 3);
          for (char& c : layer)
            if (c == '+') c = ',';
-         if (m->spec().field() && layer.find("truth") != std::string::npos)
+         const Result<FrameRequest> request = ParseFrameRequest(layer);
+         if (!request.ok()) throw ApiError::InvalidParameter("layer: " + request.message());
+         if (m->spec().field() && request.value().layer == FrameLayer::kTruth)
            throw ApiError::InvalidParameter("layer: a field mission has no ground truth");
          const int t = std::stoi(id_of(req, 2));
          // A step that can no longer change is the same image for good: an ETag that the
@@ -356,10 +358,10 @@ void ApiServer::Impl::AddRoutes() {
          }
          std::shared_ptr<const std::string> png = frames->Get(key);
          if (!png) {
-           Result<json> source = m->FrameSource(t);
-           if (!source.ok()) throw ApiError::NotFound(source.message());
-           Result<EpisodeFrame> frame = FrameFromEpisode(source.value(), layer, -1, "layer");
-           if (!frame.ok()) throw ApiError::InvalidParameter(frame.message());
+           Result<EpisodeFrame> frame = m->Frame(t, request.value());
+           if (!frame.ok() && frame.status().code() == StatusCode::kNotFound)
+             throw ApiError::NotFound(frame.message());
+           if (!frame.ok()) throw ApiError::InvalidParameter("layer: " + frame.message());
            Result<OffscreenContext*> context = OffscreenContext::ForThisThread();
            if (!context.ok()) throw ApiError(503, "renderer_unavailable", context.message(), 5);
            Result<Image> image = RenderFrame(*context.value(), frame.value().snapshot,

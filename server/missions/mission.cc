@@ -374,31 +374,25 @@ json Mission::Steps(int from, int to) const {
   return out;
 }
 
-Result<json> Mission::FrameSource(int t) const {
+Result<EpisodeFrame> Mission::Frame(int t, const FrameRequest& request) const {
   auto guard = lock();
   if (t < 0 || t > last_step_locked())
-    return Status::Error("step " + std::to_string(t) + " is outside [0, " +
-                         std::to_string(last_step_locked()) + "]");
-  json steps = json::array();
-  for (int k = 0; k <= t; ++k) {
-    steps.push_back(StepToJson(record_.steps[k], k == t));
-    if (spec_.field()) steps.back()["metrics"] = FieldMetricsLocked(k);
+    return Status::NotFound("step " + std::to_string(t) + " is outside [0, " +
+                            std::to_string(last_step_locked()) + "]");
+  FrameSource source(map(), record_, t);
+  source.uncertainty_scale = scenario_->config().gp.uncertainty_scale;
+  source.influence_radius = scenario_->config().fleet.influence_radius;
+  if (spec_.field()) {
+    source.readings = readings_per_step_.at(t);
+    if (t == last_step_locked() && plan_revision_ == revision_)
+      for (const json& v : plan_["vehicles"])
+        source.waypoints.push_back(
+            v["waypoint"].is_null()
+                ? std::nullopt
+                : std::optional<Cell>(Cell{v["waypoint"]["cell"][0].get<int>(),
+                                           v["waypoint"]["cell"][1].get<int>()}));
   }
-  json source = {{"config", record_.config},
-                 {"planner", record_.planner},
-                 {"episode", record_.episode_index},
-                 {"map", MapToJson(map())},
-                 {"sds", record_.sds},
-                 {"ground_truth", spec_.field() ? json() : json(record_.ground_truth)},
-                 {"steps", std::move(steps)}};
-  // A field mission's last step is drawn with the plan answered for it, if any.
-  if (spec_.field() && t == last_step_locked() && plan_revision_ == revision_) {
-    json waypoints = json::array();
-    for (const json& v : plan_["vehicles"])
-      waypoints.push_back(v["waypoint"].is_null() ? json() : v["waypoint"]["cell"]);
-    source["waypoints"] = waypoints;
-  }
-  return source;
+  return BuildFrame(source, request);
 }
 
 std::optional<std::string> Mission::FrameVersion(int t) const {

@@ -23,6 +23,7 @@
 #include "core/scenario.h"
 #include "missions/field_reading.h"
 #include "missions/map_upload.h"
+#include "render/episode_frame.h"
 #include "planners/planner.h"
 
 namespace lakewatch {
@@ -102,8 +103,9 @@ class Mission {
   nlohmann::json State() const;
   // Every step from `from` (without maps): per-step metrics, positions, rewards.
   nlohmann::json Steps(int from, int to) const;
-  // The episode record up to step `t`, maps on step t only: what FrameFromEpisode draws.
-  Result<nlohmann::json> FrameSource(int t) const;
+  // Step t drawn as `request` asks, from the record as it is (no copy of the episode):
+  // a field mission's last step with the plan answered for it, if any.
+  Result<EpisodeFrame> Frame(int t, const FrameRequest& request) const;
   // What a frame of step t depends on besides the step: "" once it can no longer change
   // (every recorded step of a simulated mission, a field mission's steps before its last),
   // else the mission's revision and whether its plan is drawn (a field mission's last step);

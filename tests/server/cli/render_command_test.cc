@@ -90,7 +90,7 @@ TEST(RenderCommand, EveryLayerOfARecordedEpisodeIsAPng) {
   EXPECT_EQ(Call(RenderCommand, "render",
                  {"--episode", episode.c_str(), "--step", "999", "--out", "/tmp/x.png"}, &err),
             2);
-  EXPECT_NE(err.find("--step: 999 is outside"), std::string::npos);
+  EXPECT_NE(err.find("step 999 is outside"), std::string::npos);
   std::filesystem::remove(episode);
 }
 
