@@ -12,6 +12,7 @@ add_library(lakewatch_core STATIC
   core/gp_surrogate.cc
   core/grid_map.cc
   core/json_file.cc
+  core/json_reader.cc
   core/ground_truth.cc
   core/knowledge_map.cc
   core/lake_generator.cc

@@ -6,6 +6,7 @@ add_executable(lakewatch_tests
   engine/core/action_mask_test.cc
   engine/core/action_test.cc
   engine/core/config_test.cc
+  engine/core/json_reader_test.cc
   engine/core/episode_test.cc
   engine/core/foveated_view_test.cc
   engine/core/geo_polygon_test.cc

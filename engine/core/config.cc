@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "core/json_file.h"
+#include "core/json_reader.h"
 
 namespace lakewatch {
 
@@ -14,138 +15,34 @@ namespace {
 
 using nlohmann::json;
 
-// Reads one JSON object strictly: every key must be claimed by a field, and a
-// type or range error names the full key path.
-class ObjectReader {
- public:
-  ObjectReader(const json& object, std::string path) : object_(object), path_(std::move(path)) {}
-
-  std::string KeyPath(const std::string& key) const {
-    return path_.empty() ? key : path_ + "." + key;
-  }
-  const json* Find(const std::string& key) {
-    claimed_.insert(key);
-    auto it = object_.find(key);
-    return it == object_.end() ? nullptr : &*it;
-  }
-
-  Status Number(const std::string& key, double& out, double lo, double hi) {
-    const json* v = Find(key);
-    if (!v) return Status::Ok();
-    if (!v->is_number()) return Status::Error(KeyPath(key) + ": expected a number");
-    const double x = v->get<double>();
-    if (!std::isfinite(x) || x < lo || x > hi) {
-      std::ostringstream msg;
-      msg << KeyPath(key) << ": " << x << " is outside [" << lo << ", " << hi << "]";
-      return Status::Error(msg.str());
-    }
-    out = x;
-    return Status::Ok();
-  }
-
-  Status Integer(const std::string& key, int& out, int lo, int hi) {
-    const json* v = Find(key);
-    if (!v) return Status::Ok();
-    if (!v->is_number_integer()) return Status::Error(KeyPath(key) + ": expected an integer");
-    const int64_t x = v->get<int64_t>();
-    if (x < lo || x > hi) {
-      std::ostringstream msg;
-      msg << KeyPath(key) << ": " << x << " is outside [" << lo << ", " << hi << "]";
-      return Status::Error(msg.str());
-    }
-    out = static_cast<int>(x);
-    return Status::Ok();
-  }
-
-  Status Bool(const std::string& key, bool& out) {
-    const json* v = Find(key);
-    if (!v) return Status::Ok();
-    if (!v->is_boolean()) return Status::Error(KeyPath(key) + ": expected true or false");
-    out = v->get<bool>();
-    return Status::Ok();
-  }
-
-  template <typename E>
-  Status Enum(const std::string& key, E& out, const std::map<std::string, E>& names) {
-    const json* v = Find(key);
-    if (!v) return Status::Ok();
-    std::string choices;
-    for (const auto& [name, value] : names) choices += (choices.empty() ? "" : ", ") + name;
-    if (!v->is_string()) return Status::Error(KeyPath(key) + ": expected one of " + choices);
-    auto it = names.find(v->get<std::string>());
-    if (it == names.end())
-      return Status::Error(KeyPath(key) + ": \"" + v->get<std::string>() + "\" is not one of " +
-                           choices);
-    out = it->second;
-    return Status::Ok();
-  }
-
-  Status Object(const std::string& key, const json*& out) {
-    out = Find(key);
-    if (out && !out->is_object()) return Status::Error(KeyPath(key) + ": expected an object");
-    return Status::Ok();
-  }
-
-  // Call last: rejects any key no field claimed.
-  Status RejectUnknown() const {
-    for (auto it = object_.begin(); it != object_.end(); ++it) {
-      if (!claimed_.count(it.key())) return Status::Error(KeyPath(it.key()) + ": unknown key");
-    }
-    return Status::Ok();
-  }
-
- private:
-  const json& object_;
-  std::string path_;
-  std::set<std::string> claimed_;
-};
-
-#define LW_RETURN_IF_ERROR(expr)      \
-  do {                                \
-    ::lakewatch::Status _st = (expr); \
-    if (!_st.ok()) return _st;        \
-  } while (0)
-
-const std::map<std::string, Deployment> kDeploymentNames = {{"fixed", Deployment::kFixed},
-                                                            {"assigned", Deployment::kAssigned},
-                                                            {"area", Deployment::kArea},
-                                                            {"random", Deployment::kRandom}};
-const std::map<std::string, SensorNoise> kNoiseNames = {{"gaussian", SensorNoise::kGaussian},
-                                                        {"uniform", SensorNoise::kUniform}};
-const std::map<std::string, HyperparameterFit> kFitNames = {
-    {"reference", HyperparameterFit::kReference},
-    {"exact", HyperparameterFit::kExact},
-    {"fixed", HyperparameterFit::kFixed}};
-const std::map<std::string, Precision> kPrecisionNames = {{"float32", Precision::kFloat32},
-                                                          {"float64", Precision::kFloat64}};
-const std::map<std::string, KnowledgeChannel> kChannelNames = {
-    {"knowledge", KnowledgeChannel::kKnowledge}, {"uncertainty", KnowledgeChannel::kUncertainty}};
-const std::map<std::string, AgentKnowledge> kAgentKnowledgeNames = {
-    {"linear", AgentKnowledge::kLinear}, {"inverse", AgentKnowledge::kInverse}};
-const std::map<std::string, ShareWeights> kShareNames = {{"inverse_sd", ShareWeights::kInverseSd},
-                                                         {"paper_eq10", ShareWeights::kPaperEq10},
-                                                         {"count", ShareWeights::kCount}};
-const std::map<std::string, KnowledgeWeight> kKnowledgeWeightNames = {
-    {"reference", KnowledgeWeight::kReference}, {"paper_eq13", KnowledgeWeight::kPaperEq13}};
-const std::map<std::string, PeakError> kPeakNames = {{"weighted", PeakError::kWeighted},
-                                                     {"paper", PeakError::kPaper}};
-
-template <typename E>
-std::string NameOf(E value, const std::map<std::string, E>& names) {
-  for (const auto& [name, v] : names)
-    if (v == value) return name;
-  return "?";
-}
-
-Status ParseCell(const json& v, const std::string& path, Cell& out) {
-  const std::optional<Cell> cell = JsonCell(v);
-  if (!cell) return Status::Error(path + ": expected a cell [row, col] of two integers");
-  out = *cell;
-  return Status::Ok();
-}
+constexpr std::array<EnumName<Deployment>, 4> kDeploymentNames = {
+    {{Deployment::kFixed, "fixed"},
+     {Deployment::kAssigned, "assigned"},
+     {Deployment::kArea, "area"},
+     {Deployment::kRandom, "random"}}};
+constexpr std::array<EnumName<SensorNoise>, 2> kNoiseNames = {
+    {{SensorNoise::kGaussian, "gaussian"}, {SensorNoise::kUniform, "uniform"}}};
+constexpr std::array<EnumName<HyperparameterFit>, 3> kFitNames = {
+    {{HyperparameterFit::kReference, "reference"},
+     {HyperparameterFit::kExact, "exact"},
+     {HyperparameterFit::kFixed, "fixed"}}};
+constexpr std::array<EnumName<Precision>, 2> kPrecisionNames = {
+    {{Precision::kFloat32, "float32"}, {Precision::kFloat64, "float64"}}};
+constexpr std::array<EnumName<KnowledgeChannel>, 2> kChannelNames = {
+    {{KnowledgeChannel::kKnowledge, "knowledge"}, {KnowledgeChannel::kUncertainty, "uncertainty"}}};
+constexpr std::array<EnumName<AgentKnowledge>, 2> kAgentKnowledgeNames = {
+    {{AgentKnowledge::kLinear, "linear"}, {AgentKnowledge::kInverse, "inverse"}}};
+constexpr std::array<EnumName<ShareWeights>, 3> kShareNames = {
+    {{ShareWeights::kInverseSd, "inverse_sd"},
+     {ShareWeights::kPaperEq10, "paper_eq10"},
+     {ShareWeights::kCount, "count"}}};
+constexpr std::array<EnumName<KnowledgeWeight>, 2> kKnowledgeWeightNames = {
+    {{KnowledgeWeight::kReference, "reference"}, {KnowledgeWeight::kPaperEq13, "paper_eq13"}}};
+constexpr std::array<EnumName<PeakError>, 2> kPeakNames = {
+    {{PeakError::kWeighted, "weighted"}, {PeakError::kPaper, "paper"}}};
 
 Status ApplyGroundTruth(const json& j, GroundTruthConfig& c, const std::string& path) {
-  ObjectReader r(j, path);
+  JsonReader r(j, path);
   LW_RETURN_IF_ERROR(r.Integer("max_peaks", c.max_peaks, 1, 64));
   if (const json* v = r.Find("c_range")) {
     const std::string key = r.KeyPath("c_range");
@@ -165,7 +62,7 @@ Status ApplyGroundTruth(const json& j, GroundTruthConfig& c, const std::string& 
 }
 
 Status ApplyFleet(const json& j, FleetConfig& c, const std::string& path) {
-  ObjectReader r(j, path);
+  JsonReader r(j, path);
   if (const json* v = r.Find("sensor_sds")) {
     const std::string key = r.KeyPath("sensor_sds");
     if (v->is_string() && *v == "random") {
@@ -208,7 +105,7 @@ Status ApplyFleet(const json& j, FleetConfig& c, const std::string& path) {
     c.deployment_cells.clear();
     for (size_t i = 0; i < v->size(); ++i) {
       Cell cell;
-      LW_RETURN_IF_ERROR(ParseCell((*v)[i], key + "[" + std::to_string(i) + "]", cell));
+      LW_RETURN_IF_ERROR(ReadCell((*v)[i], key + "[" + std::to_string(i) + "]", cell));
       c.deployment_cells.push_back(cell);
     }
   }
@@ -219,7 +116,7 @@ Status ApplyFleet(const json& j, FleetConfig& c, const std::string& path) {
 }
 
 Status ApplyGp(const json& j, GpConfig& c, const std::string& path) {
-  ObjectReader r(j, path);
+  JsonReader r(j, path);
   LW_RETURN_IF_ERROR(r.Number("length_scale_min", c.length_scale_min, 1e-3, 1e4));
   LW_RETURN_IF_ERROR(r.Number("length_scale_max", c.length_scale_max, 1e-3, 1e4));
   LW_RETURN_IF_ERROR(
@@ -238,14 +135,14 @@ Status ApplyGp(const json& j, GpConfig& c, const std::string& path) {
 }
 
 Status ApplyObservation(const json& j, ObservationConfig& c, const std::string& path) {
-  ObjectReader r(j, path);
+  JsonReader r(j, path);
   LW_RETURN_IF_ERROR(r.Enum("channel", c.channel, kChannelNames));
   LW_RETURN_IF_ERROR(r.Enum("agent_knowledge", c.agent_knowledge, kAgentKnowledgeNames));
   return r.RejectUnknown();
 }
 
 Status ApplyReward(const json& j, RewardConfig& c, const std::string& path) {
-  ObjectReader r(j, path);
+  JsonReader r(j, path);
   LW_RETURN_IF_ERROR(r.Number("c1", c.c1, -1e6, 1e6));
   LW_RETURN_IF_ERROR(r.Number("c2", c.c2, -1e6, 1e6));
   LW_RETURN_IF_ERROR(r.Number("c3", c.c3, -1e6, 1e6));
@@ -257,14 +154,14 @@ Status ApplyReward(const json& j, RewardConfig& c, const std::string& path) {
 }
 
 Status ApplyMetrics(const json& j, MetricsConfig& c, const std::string& path) {
-  ObjectReader r(j, path);
+  JsonReader r(j, path);
   LW_RETURN_IF_ERROR(r.Enum("peak_error", c.peak_error, kPeakNames));
   LW_RETURN_IF_ERROR(r.Number("peak_threshold", c.peak_threshold, 0.0, 1.0));
   return r.RejectUnknown();
 }
 
-const std::map<std::string, PsoVelocity> kPsoVelocityNames = {{"paper", PsoVelocity::kPaper},
-                                                              {"head", PsoVelocity::kHead}};
+constexpr std::array<EnumName<PsoVelocity>, 2> kPsoVelocityNames = {
+    {{PsoVelocity::kPaper, "paper"}, {PsoVelocity::kHead, "head"}}};
 
 Status ParseCoefficients(const json* v, const std::string& key, std::vector<double>& out) {
   if (!v) return Status::Ok();
@@ -281,18 +178,18 @@ Status ParseCoefficients(const json* v, const std::string& key, std::vector<doub
 }
 
 Status ApplyPlanners(const json& j, PlannerConfig& c, const std::string& path) {
-  ObjectReader r(j, path);
+  JsonReader r(j, path);
   const json* sub = nullptr;
   LW_RETURN_IF_ERROR(r.Object("random_walker", sub));
   if (sub) {
-    ObjectReader rw(*sub, r.KeyPath("random_walker"));
+    JsonReader rw(*sub, r.KeyPath("random_walker"));
     LW_RETURN_IF_ERROR(rw.Bool("shared_seed", c.random_walker_shared_seed));
     LW_RETURN_IF_ERROR(rw.Bool("carry_direction", c.random_walker_carry_direction));
     LW_RETURN_IF_ERROR(rw.RejectUnknown());
   }
   LW_RETURN_IF_ERROR(r.Object("pso", sub));
   if (sub) {
-    ObjectReader pso(*sub, r.KeyPath("pso"));
+    JsonReader pso(*sub, r.KeyPath("pso"));
     LW_RETURN_IF_ERROR(pso.Enum("velocity", c.pso_velocity, kPsoVelocityNames));
     LW_RETURN_IF_ERROR(pso.Bool("carry_velocity", c.pso_carry_velocity));
     LW_RETURN_IF_ERROR(pso.Number("max_speed", c.pso_max_speed, 1e-3, 100.0));
@@ -349,7 +246,7 @@ Status Validate(const EnvironmentConfig& c) {
 
 Status ApplyJson(const json& j, EnvironmentConfig& c) {
   if (!j.is_object()) return Status::Error("config: expected a JSON object");
-  ObjectReader r(j, "");
+  JsonReader r(j, "");
   if (const json* v = r.Find("map")) {
     if (!v->is_string() || v->get<std::string>().empty())
       return Status::Error("map: expected a map name");

@@ -13,6 +13,7 @@
 #include "core/atomic_file.h"
 #include "core/episode.h"
 #include "core/json_file.h"
+#include "core/json_reader.h"
 #include "core/lake_generator.h"
 #include "core/map_library.h"
 #include "rl/ddqn_planner.h"
@@ -27,169 +28,121 @@ double Now() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
-// Strict reading of one object: every key must be known.
-Status CheckKeys(const json& j, const std::string& path, const std::set<std::string>& known) {
-  if (!j.is_object()) return Status::Error(path + ": expected an object");
-  for (auto it = j.begin(); it != j.end(); ++it)
-    if (!known.count(it.key()) && it.key() != "$comment")
-      return Status::Error((path.empty() ? "" : path + ".") + it.key() + ": unknown key");
-  return Status::Ok();
-}
-
-template <typename T>
-Status Read(const json& j, const std::string& path, const std::string& key, T& out, double lo,
-            double hi) {
-  if (!j.contains(key)) return Status::Ok();
-  const json& v = j[key];
-  const std::string where = (path.empty() ? "" : path + ".") + key;
-  if (!v.is_number()) return Status::Error(where + ": expected a number");
-  if (std::is_integral<T>::value && !v.is_number_integer())
-    return Status::Error(where + ": expected an integer");
-  const double x = v.get<double>();
-  if (!(x >= lo && x <= hi)) {
-    std::ostringstream msg;
-    msg << where << ": " << x << " is outside [" << lo << ", " << hi << "]";
-    return Status::Error(msg.str());
-  }
-  out = static_cast<T>(v.get<double>());
-  return Status::Ok();
-}
-
-#define LW_TRY(expr)                  \
-  do {                                \
-    ::lakewatch::Status _st = (expr); \
-    if (!_st.ok()) return _st;        \
-  } while (0)
-
-Status ReadChoice(const json& j, const std::string& path, const std::string& key,
-                  const std::vector<std::string>& names, int& out) {
-  if (!j.contains(key)) return Status::Ok();
-  const std::string where = (path.empty() ? "" : path + ".") + key;
-  std::string all;
-  for (const std::string& n : names) all += (all.empty() ? "" : ", ") + n;
-  if (!j[key].is_string()) return Status::Error(where + ": expected one of " + all);
-  const auto it = std::find(names.begin(), names.end(), j[key].get<std::string>());
-  if (it == names.end())
-    return Status::Error(where + ": \"" + j[key].get<std::string>() + "\" is not one of " + all);
-  out = static_cast<int>(it - names.begin());
-  return Status::Ok();
-}
+constexpr std::array<EnumName<TargetUpdate>, 2> kTargetUpdateNames = {
+    {{TargetUpdate::kPolyak, "polyak"}, {TargetUpdate::kNone, "none"}}};
+constexpr std::array<EnumName<NextStateStorage>, 2> kNextStateNames = {
+    {{NextStateStorage::kTrue, "true"}, {NextStateStorage::kCorrupted, "corrupted"}}};
+constexpr std::array<EnumName<PriorityForm>, 2> kPriorityNames = {
+    {{PriorityForm::kSquaredError, "squared_error"},
+     {PriorityForm::kAbsoluteError, "absolute_error"}}};
+constexpr std::array<EnumName<BetaSchedule>, 2> kBetaNames = {
+    {{BetaSchedule::kAnnealed, "annealed"}, {BetaSchedule::kConstant, "constant"}}};
+constexpr std::array<EnumName<ExplorationDraw>, 2> kExplorationNames = {
+    {{ExplorationDraw::kPerFleetStep, "per_fleet_step"},
+     {ExplorationDraw::kPerAgent, "per_agent"}}};
 
 }  // namespace
 
 Status ApplyTrainingJson(const json& j, TrainingConfig& c) {
-  LW_TRY(CheckKeys(
-      j, "",
-      {"environment", "network", "learner", "replay", "episodes", "batch_size", "train_every",
-       "learning_starts", "epsilon", "beta", "exploration", "eval", "checkpoint_every", "lakes"}));
-  if (j.contains("environment")) {
-    Status st = ApplyJson(j["environment"], c.environment);
+  JsonReader top(j, "");
+  LW_RETURN_IF_ERROR(top.ExpectObject());
+  if (const json* env = top.Find("environment")) {
+    Status st = ApplyJson(*env, c.environment);
+    // The environment's reader names keys from its own top: prefix its section.
     if (!st.ok()) return Status::Error("environment." + st.message());
   }
-  if (j.contains("network")) {
-    LW_TRY(CheckKeys(j["network"], "network", {"architecture"}));
-    if (j["network"].contains("architecture")) {
-      if (!j["network"]["architecture"].is_string())
-        return Status::Error("network.architecture: expected a name");
-      c.learner.network.architecture = j["network"]["architecture"].get<std::string>();
-      QNetworkSpec spec = c.learner.network;
-      spec.rows = spec.cols = 58;
-      LW_TRY(spec.Validate());
-    }
+  const json* section = nullptr;
+  LW_RETURN_IF_ERROR(top.Object("network", section));
+  if (section) {
+    JsonReader r(*section, "network");
+    LW_RETURN_IF_ERROR(r.String("architecture", c.learner.network.architecture));
+    LW_RETURN_IF_ERROR(r.RejectUnknown());
+    QNetworkSpec spec = c.learner.network;
+    spec.rows = spec.cols = 58;
+    LW_RETURN_IF_ERROR(spec.Validate());
   }
-  if (j.contains("learner")) {
-    const json& l = j["learner"];
-    LW_TRY(CheckKeys(l, "learner",
-                     {"learning_rate", "gamma", "tau", "target_update", "next_state", "seed",
-                      "reward_scale", "n_step"}));
-    LW_TRY(Read(l, "learner", "n_step", c.learner.n_step, 1, 100));
-    LW_TRY(Read(l, "learner", "reward_scale", c.learner.reward_scale, 1e-9, 1e9));
-    LW_TRY(Read(l, "learner", "learning_rate", c.learner.learning_rate, 0.0, 1.0));
-    LW_TRY(Read(l, "learner", "gamma", c.learner.gamma, 0.0, 1.0));
-    LW_TRY(Read(l, "learner", "tau", c.learner.tau, 0.0, 1.0));
-    LW_TRY(Read(l, "learner", "seed", c.learner.seed, 0, 1e18));
-    int v = static_cast<int>(c.learner.target_update);
-    LW_TRY(ReadChoice(l, "learner", "target_update", {"polyak", "none"}, v));
-    c.learner.target_update = static_cast<TargetUpdate>(v);
-    v = static_cast<int>(c.learner.next_state);
-    LW_TRY(ReadChoice(l, "learner", "next_state", {"true", "corrupted"}, v));
-    c.learner.next_state = static_cast<NextStateStorage>(v);
+  LW_RETURN_IF_ERROR(top.Object("learner", section));
+  if (section) {
+    JsonReader r(*section, "learner");
+    LearnerConfig& l = c.learner;
+    LW_RETURN_IF_ERROR(r.Integer("n_step", l.n_step, 1, 100));
+    LW_RETURN_IF_ERROR(r.Number("reward_scale", l.reward_scale, 1e-9, 1e9));
+    LW_RETURN_IF_ERROR(r.Number("learning_rate", l.learning_rate, 0.0, 1.0));
+    LW_RETURN_IF_ERROR(r.Number("gamma", l.gamma, 0.0, 1.0));
+    LW_RETURN_IF_ERROR(r.Number("tau", l.tau, 0.0, 1.0));
+    LW_RETURN_IF_ERROR(r.Integer("seed", l.seed, 0, 1000000000000000000));
+    LW_RETURN_IF_ERROR(r.Enum("target_update", l.target_update, kTargetUpdateNames));
+    LW_RETURN_IF_ERROR(r.Enum("next_state", l.next_state, kNextStateNames));
+    LW_RETURN_IF_ERROR(r.RejectUnknown());
   }
-  if (j.contains("replay")) {
-    const json& r = j["replay"];
-    LW_TRY(CheckKeys(r, "replay", {"capacity", "alpha", "priority"}));
-    LW_TRY(Read(r, "replay", "capacity", c.replay.capacity, 1, 2e7));
-    LW_TRY(Read(r, "replay", "alpha", c.replay.alpha, 0.0, 1.0));
-    int v = static_cast<int>(c.replay.priority);
-    LW_TRY(ReadChoice(r, "replay", "priority", {"squared_error", "absolute_error"}, v));
-    c.replay.priority = static_cast<PriorityForm>(v);
+  LW_RETURN_IF_ERROR(top.Object("replay", section));
+  if (section) {
+    JsonReader r(*section, "replay");
+    LW_RETURN_IF_ERROR(r.Integer("capacity", c.replay.capacity, 1, 20000000));
+    LW_RETURN_IF_ERROR(r.Number("alpha", c.replay.alpha, 0.0, 1.0));
+    LW_RETURN_IF_ERROR(r.Enum("priority", c.replay.priority, kPriorityNames));
+    LW_RETURN_IF_ERROR(r.RejectUnknown());
   }
-  LW_TRY(Read(j, "", "episodes", c.episodes, 1, 1e8));
-  LW_TRY(Read(j, "", "batch_size", c.batch_size, 1, 4096));
-  LW_TRY(Read(j, "", "train_every", c.train_every, 1, 1e6));
-  LW_TRY(Read(j, "", "learning_starts", c.learning_starts, 0, 1e8));
-  LW_TRY(Read(j, "", "checkpoint_every", c.checkpoint_every, 0, 1e8));
-  if (j.contains("epsilon")) {
-    const json& e = j["epsilon"];
-    LW_TRY(CheckKeys(e, "epsilon", {"start", "end", "fraction"}));
-    LW_TRY(Read(e, "epsilon", "start", c.epsilon_start, 0.0, 1.0));
-    LW_TRY(Read(e, "epsilon", "end", c.epsilon_end, 0.0, 1.0));
-    LW_TRY(Read(e, "epsilon", "fraction", c.epsilon_fraction, 1e-9, 1.0));
+  LW_RETURN_IF_ERROR(top.Integer("episodes", c.episodes, 1, 100000000));
+  LW_RETURN_IF_ERROR(top.Integer("batch_size", c.batch_size, 1, 4096));
+  LW_RETURN_IF_ERROR(top.Integer("train_every", c.train_every, 1, 1000000));
+  LW_RETURN_IF_ERROR(top.Integer("learning_starts", c.learning_starts, 0, 100000000));
+  LW_RETURN_IF_ERROR(top.Integer("checkpoint_every", c.checkpoint_every, 0, 100000000));
+  LW_RETURN_IF_ERROR(top.Object("epsilon", section));
+  if (section) {
+    JsonReader r(*section, "epsilon");
+    LW_RETURN_IF_ERROR(r.Number("start", c.epsilon_start, 0.0, 1.0));
+    LW_RETURN_IF_ERROR(r.Number("end", c.epsilon_end, 0.0, 1.0));
+    LW_RETURN_IF_ERROR(r.Number("fraction", c.epsilon_fraction, 1e-9, 1.0));
+    LW_RETURN_IF_ERROR(r.RejectUnknown());
   }
-  if (j.contains("beta")) {
-    const json& b = j["beta"];
-    LW_TRY(CheckKeys(b, "beta", {"schedule", "start", "end", "fraction", "constant"}));
-    int v = static_cast<int>(c.beta);
-    LW_TRY(ReadChoice(b, "beta", "schedule", {"annealed", "constant"}, v));
-    c.beta = static_cast<BetaSchedule>(v);
-    LW_TRY(Read(b, "beta", "start", c.beta_start, 0.0, 1.0));
-    LW_TRY(Read(b, "beta", "end", c.beta_end, 0.0, 1.0));
-    LW_TRY(Read(b, "beta", "fraction", c.beta_fraction, 1e-9, 1.0));
-    LW_TRY(Read(b, "beta", "constant", c.beta_constant, 0.0, 1.0));
+  LW_RETURN_IF_ERROR(top.Object("beta", section));
+  if (section) {
+    JsonReader r(*section, "beta");
+    LW_RETURN_IF_ERROR(r.Enum("schedule", c.beta, kBetaNames));
+    LW_RETURN_IF_ERROR(r.Number("start", c.beta_start, 0.0, 1.0));
+    LW_RETURN_IF_ERROR(r.Number("end", c.beta_end, 0.0, 1.0));
+    LW_RETURN_IF_ERROR(r.Number("fraction", c.beta_fraction, 1e-9, 1.0));
+    LW_RETURN_IF_ERROR(r.Number("constant", c.beta_constant, 0.0, 1.0));
+    LW_RETURN_IF_ERROR(r.RejectUnknown());
   }
-  int v = static_cast<int>(c.exploration);
-  LW_TRY(ReadChoice(j, "", "exploration", {"per_fleet_step", "per_agent"}, v));
-  c.exploration = static_cast<ExplorationDraw>(v);
-  if (j.contains("lakes")) {
-    const json& l = j["lakes"];
-    LW_TRY(CheckKeys(l, "lakes", {"maps", "generated_fraction", "generated_count", "agents"}));
-    if (l.contains("maps")) {
-      if (!l["maps"].is_array())
-        return Status::Error("lakes.maps: expected a list of built-in map names");
-      c.lakes.maps.clear();
-      for (const json& m : l["maps"]) {
-        if (!m.is_string())
-          return Status::Error("lakes.maps: expected a list of built-in map names");
-        c.lakes.maps.push_back(m.get<std::string>());
-      }
-    }
-    LW_TRY(Read(l, "lakes", "generated_fraction", c.lakes.generated_fraction, 0.0, 1.0));
-    LW_TRY(Read(l, "lakes", "generated_count", c.lakes.generated_count, 1, 4294967295.0));
-    if (l.contains("agents")) {
-      const json& a = l["agents"];
-      if (!a.is_array() || a.size() != 2 || !a[0].is_number_integer() ||
-          !a[1].is_number_integer() || a[0].get<int64_t>() < 1 || a[1].get<int64_t>() > 64 ||
-          a[0].get<int64_t>() > a[1].get<int64_t>())
+  LW_RETURN_IF_ERROR(top.Enum("exploration", c.exploration, kExplorationNames));
+  LW_RETURN_IF_ERROR(top.Object("lakes", section));
+  if (section) {
+    JsonReader r(*section, "lakes");
+    LW_RETURN_IF_ERROR(r.Strings("maps", c.lakes.maps));
+    LW_RETURN_IF_ERROR(r.Number("generated_fraction", c.lakes.generated_fraction, 0.0, 1.0));
+    LW_RETURN_IF_ERROR(r.Integer("generated_count", c.lakes.generated_count, 1, 4294967295));
+    if (const json* a = r.Find("agents")) {
+      if (!a->is_array() || a->size() != 2 || !(*a)[0].is_number_integer() ||
+          !(*a)[1].is_number_integer() || (*a)[0].get<int64_t>() < 1 ||
+          (*a)[1].get<int64_t>() > 64 || (*a)[0].get<int64_t>() > (*a)[1].get<int64_t>())
         return Status::Error(
             "lakes.agents: expected [min, max] fleet sizes, 1 <= min <= max <= 64");
-      c.lakes.min_agents = a[0].get<int>();
-      c.lakes.max_agents = a[1].get<int>();
+      c.lakes.min_agents = (*a)[0].get<int>();
+      c.lakes.max_agents = (*a)[1].get<int>();
     }
+    LW_RETURN_IF_ERROR(r.RejectUnknown());
     if (!c.lakes.maps.empty() && c.lakes.generated_fraction >= 1.0)
       return Status::Error("lakes: generated_fraction 1 leaves no episode for lakes.maps");
   }
-  if (j.contains("eval")) {
-    const json& e = j["eval"];
-    LW_TRY(CheckKeys(e, "eval", {"every", "episodes", "seed", "sds"}));
-    LW_TRY(Read(e, "eval", "every", c.eval_every, 0, 1e8));
-    LW_TRY(Read(e, "eval", "episodes", c.eval_episodes, 1, 1e6));
-    LW_TRY(Read(e, "eval", "seed", c.eval_seed, 0, 1e18));
-    if (e.contains("sds")) {
-      if (!e["sds"].is_array() || e["sds"].empty()) return Status::Error("eval.sds: expected SDs");
-      c.eval_sds = e["sds"].get<std::vector<double>>();
+  LW_RETURN_IF_ERROR(top.Object("eval", section));
+  if (section) {
+    JsonReader r(*section, "eval");
+    LW_RETURN_IF_ERROR(r.Integer("every", c.eval_every, 0, 100000000));
+    LW_RETURN_IF_ERROR(r.Integer("episodes", c.eval_episodes, 1, 1000000));
+    LW_RETURN_IF_ERROR(r.Integer("seed", c.eval_seed, 0, 1000000000000000000));
+    if (const json* sds = r.Find("sds")) {
+      if (!sds->is_array() || sds->empty()) return Status::Error("eval.sds: expected SDs");
+      c.eval_sds.clear();
+      for (const json& sd : *sds) {
+        if (!sd.is_number()) return Status::Error("eval.sds: expected SDs");
+        c.eval_sds.push_back(sd.get<double>());
+      }
     }
+    LW_RETURN_IF_ERROR(r.RejectUnknown());
   }
-  return Status::Ok();
+  return top.RejectUnknown();
 }
 
 json ToJson(const TrainingConfig& c) {
@@ -200,16 +153,15 @@ json ToJson(const TrainingConfig& c) {
        {{"learning_rate", c.learner.learning_rate},
         {"gamma", c.learner.gamma},
         {"tau", c.learner.tau},
-        {"target_update", c.learner.target_update == TargetUpdate::kPolyak ? "polyak" : "none"},
-        {"next_state", c.learner.next_state == NextStateStorage::kTrue ? "true" : "corrupted"},
+        {"target_update", NameOf(c.learner.target_update, kTargetUpdateNames)},
+        {"next_state", NameOf(c.learner.next_state, kNextStateNames)},
         {"seed", c.learner.seed},
         {"reward_scale", c.learner.reward_scale},
         {"n_step", c.learner.n_step}}},
       {"replay",
        {{"capacity", c.replay.capacity},
         {"alpha", c.replay.alpha},
-        {"priority",
-         c.replay.priority == PriorityForm::kSquaredError ? "squared_error" : "absolute_error"}}},
+        {"priority", NameOf(c.replay.priority, kPriorityNames)}}},
       {"episodes", c.episodes},
       {"batch_size", c.batch_size},
       {"train_every", c.train_every},
@@ -217,13 +169,12 @@ json ToJson(const TrainingConfig& c) {
       {"epsilon",
        {{"start", c.epsilon_start}, {"end", c.epsilon_end}, {"fraction", c.epsilon_fraction}}},
       {"beta",
-       {{"schedule", c.beta == BetaSchedule::kAnnealed ? "annealed" : "constant"},
+       {{"schedule", NameOf(c.beta, kBetaNames)},
         {"start", c.beta_start},
         {"end", c.beta_end},
         {"fraction", c.beta_fraction},
         {"constant", c.beta_constant}}},
-      {"exploration",
-       c.exploration == ExplorationDraw::kPerFleetStep ? "per_fleet_step" : "per_agent"},
+      {"exploration", NameOf(c.exploration, kExplorationNames)},
       {"eval",
        {{"every", c.eval_every},
         {"episodes", c.eval_episodes},
