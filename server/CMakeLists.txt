@@ -8,12 +8,18 @@ add_library(lakewatch_server STATIC
   common/identifier.cc
   common/policy_cache.cc
   http/api_server.cc
+  http/http_support.cc
+  http/job_routes.cc
+  http/mission_routes.cc
   http/frame_cache.cc
   http/ws_hub.cc
   jobs/job_service.cc
   missions/field_reading.cc
   missions/map_upload.cc
   missions/mission.cc
+  missions/mission_exports.cc
+  missions/mission_field.cc
+  missions/mission_spec.cc
   missions/mission_service.cc
   store/database.cc
 )

@@ -108,6 +108,11 @@ Status JsonReader::RejectUnknown() const {
   return Status::Ok();
 }
 
+Status JsonReader::OnlyKeys(std::initializer_list<const char*> keys) {
+  for (const char* key : keys) claimed_.insert(key);
+  return RejectUnknown();
+}
+
 Status ReadCell(const json& v, const std::string& path, Cell& out) {
   const std::optional<Cell> cell = JsonCell(v);
   if (!cell) return Status::Error(path + ": expected a cell [row, col] of two integers");

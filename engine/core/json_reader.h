@@ -5,6 +5,7 @@
 
 #include <array>
 #include <cstdint>
+#include <initializer_list>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <set>
@@ -97,6 +98,8 @@ class JsonReader {
 
   // Call last: refuses the first key no field claimed.
   Status RejectUnknown() const;
+  // For an object read by hand: claims `keys`, then refuses any other.
+  Status OnlyKeys(std::initializer_list<const char*> keys);
 
  private:
   Status Integer64(const std::string& key, std::optional<int64_t>& out, int64_t lo, int64_t hi);

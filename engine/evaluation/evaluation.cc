@@ -10,6 +10,7 @@
 
 #include "core/episode.h"
 #include "core/json_file.h"
+#include "core/json_reader.h"
 #include "planners/planner_factory.h"
 
 namespace lakewatch {
@@ -54,39 +55,26 @@ EpisodeOutcome RunOne(Episode& episode, Planner& planner) {
 }  // namespace
 
 Status ApplyEvaluationSection(const nlohmann::json& j, EvaluationSpec& spec) {
-  for (auto it = j.begin(); it != j.end(); ++it) {
-    const std::string& key = it.key();
-    const nlohmann::json& v = it.value();
-    if (key == "sds_sets") {
-      if (!v.is_array() || v.empty())
+  JsonReader r(j, "evaluation");
+  LW_RETURN_IF_ERROR(r.ExpectObject());
+  if (const nlohmann::json* v = r.Find("sds_sets")) {
+    if (!v->is_array() || v->empty())
+      return Status::Error("evaluation.sds_sets: expected [[sd, ...], ...]");
+    spec.sd_sets.clear();
+    for (const nlohmann::json& set : *v) {
+      if (!set.is_array() || set.empty())
         return Status::Error("evaluation.sds_sets: expected [[sd, ...], ...]");
-      spec.sd_sets.clear();
-      for (const nlohmann::json& set : v) {
-        if (!set.is_array() || set.empty())
-          return Status::Error("evaluation.sds_sets: expected [[sd, ...], ...]");
-        std::vector<double> sds;
-        for (const nlohmann::json& x : set) {
-          if (!x.is_number()) return Status::Error("evaluation.sds_sets: expected numbers");
-          sds.push_back(x.get<double>());
-        }
-        spec.sd_sets.push_back(sds);
+      std::vector<double> sds;
+      for (const nlohmann::json& x : set) {
+        if (!x.is_number()) return Status::Error("evaluation.sds_sets: expected numbers");
+        sds.push_back(x.get<double>());
       }
-    } else if (key == "planners") {
-      if (!v.is_array()) return Status::Error("evaluation.planners: expected an array of names");
-      spec.planners.clear();
-      for (const nlohmann::json& x : v) {
-        if (!x.is_string()) return Status::Error("evaluation.planners: expected names");
-        spec.planners.push_back(x.get<std::string>());
-      }
-    } else if (key == "episodes") {
-      if (!v.is_number_integer() || v.get<int64_t>() < 1 || v.get<int64_t>() > 1000000)
-        return Status::Error("evaluation.episodes: expected an integer in [1, 1000000]");
-      spec.episodes = v.get<int>();
-    } else if (key != "$comment") {
-      return Status::Error("evaluation." + key + ": unknown key");
+      spec.sd_sets.push_back(sds);
     }
   }
-  return Status::Ok();
+  LW_RETURN_IF_ERROR(r.Strings("planners", spec.planners));
+  LW_RETURN_IF_ERROR(r.Integer("episodes", spec.episodes, 1, 1000000));
+  return r.RejectUnknown();
 }
 
 Result<EvaluationSpec> EvaluationSuiteFromJson(nlohmann::json j) {
@@ -113,9 +101,10 @@ Result<std::vector<SweepPoint>> ExpandSweep(const nlohmann::json& sweep) {
   if (!sweep.is_object() || !sweep.contains("base") || !sweep.contains("grid") ||
       !sweep["base"].is_object() || !sweep["grid"].is_object())
     return Status::Error("sweep: expected {\"base\": SUITE, \"grid\": {\"key\": [values]}}");
-  for (auto it = sweep.begin(); it != sweep.end(); ++it)
-    if (it.key() != "base" && it.key() != "grid" && it.key() != "$comment")
-      return Status::Error("sweep." + it.key() + ": unknown key");
+  JsonReader r(sweep, "sweep");
+  r.Find("base");
+  r.Find("grid");
+  LW_RETURN_IF_ERROR(r.RejectUnknown());
   std::vector<SweepPoint> points = {{nlohmann::json::object(), sweep["base"]}};
   for (auto it = sweep["grid"].begin(); it != sweep["grid"].end(); ++it) {
     if (!it.value().is_array() || it.value().empty())

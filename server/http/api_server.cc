@@ -24,12 +24,9 @@
 #include "rl/policy_library.h"
 #include "store/database.h"
 
-// Last: <httplib.h> pulls in <resolv.h>, whose `_res` macro breaks Eigen's headers.
-#include <httplib.h>
-
-#ifndef LAKEWATCH_VERSION
-#define LAKEWATCH_VERSION "dev"
-#endif
+// Last: it includes <httplib.h>, which pulls in <resolv.h>, whose `_res` macro breaks
+// Eigen's headers.
+#include "http/api_server_impl.h"
 
 namespace lakewatch {
 
@@ -51,114 +48,6 @@ bool ConstantTimeEquals(const std::string& a, const std::string& b) {
   }
   return diff == 0;
 }
-
-namespace {
-
-struct Route {
-  std::string method;   // GET, POST, DELETE
-  std::string pattern;  // httplib regex
-  std::string openapi;  // the path as OpenAPI writes it
-  std::string summary;
-  std::function<void(const httplib::Request&, httplib::Response&)> handler;
-  // The success codes this route answers, as the OpenAPI document gives them; the
-  // route wrapper turns any other 2xx into a 500, so the document cannot drift.
-  std::vector<int> success = {200};
-};
-
-// Strings from clients may hold invalid UTF-8 (echoed in messages): replaced, not thrown.
-std::string Dump(const json& body) {
-  return body.dump(-1, ' ', false, json::error_handler_t::replace);
-}
-
-void SendJson(httplib::Response& res, const json& body, int status = 200) {
-  res.status = status;
-  res.set_content(Dump(body), "application/json");
-}
-
-void SendError(httplib::Response& res, int status, const std::string& code,
-               const std::string& message, int retry_after = 0) {
-  res.status = status;
-  if (retry_after > 0) res.set_header("Retry-After", std::to_string(retry_after));
-  if (status == 401) res.set_header("WWW-Authenticate", "Bearer");
-  res.set_content(Dump(json{{"error_code", code}, {"message", message}}), "application/json");
-}
-
-json ParseBody(const httplib::Request& req) {
-  if (req.body.empty()) return json::object();
-  Result<json> body = ParseJson(req.body, "body");
-  if (!body.ok()) throw ApiError(400, "invalid_json", body.message());
-  return body.take();
-}
-
-int IntParam(const httplib::Request& req, const std::string& name, int fallback, int lo, int hi) {
-  if (!req.has_param(name.c_str())) return fallback;
-  const std::string v = req.get_param_value(name.c_str());
-  if (v.empty() || v.size() > 9 || v.find_first_not_of("0123456789") != std::string::npos)
-    throw ApiError::InvalidParameter(name + ": expected an integer in [" + std::to_string(lo) +
-                                     ", " + std::to_string(hi) + "]");
-  const int n = std::stoi(v);
-  if (n < lo || n > hi)
-    throw ApiError::InvalidParameter(name + ": " + v + " is outside [" + std::to_string(lo) + ", " +
-                                     std::to_string(hi) + "]");
-  return n;
-}
-
-std::string ReadFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-}  // namespace
-
-struct ApiServer::Impl : Publisher {
-  ServerOptions options;
-  std::unique_ptr<Database> db;
-  WsHub hub;
-  std::unique_ptr<PolicyCache> policies;
-  std::unique_ptr<MissionService> missions;
-  std::unique_ptr<JobService> jobs;
-  httplib::Server http;
-  std::thread http_thread;
-  std::vector<Route> routes;
-  std::string maps_json;  // the cached answer of GET /api/v1/maps
-  std::map<std::string, std::string> map_json;
-  std::vector<GridMap> builtin_maps;  // which maps a policy fits is asked of these
-  std::unique_ptr<FrameCache> frames;
-  int port = 0;
-  std::atomic<bool> stopped{false};
-
-  void Publish(const std::string& topic, const std::string& payload) override {
-    hub.Publish(topic, payload);
-  }
-
-  // Host must name this server (DNS-rebinding defence); anything goes on a non-loopback
-  // bind, where the token guards every change.
-  bool HostAllowed(const std::string& host, int for_port) const {
-    if (!IsLoopback(options.host)) return true;
-    const std::string p = ":" + std::to_string(for_port);
-    for (const char* name : {"127.0.0.1", "localhost", "[::1]"})
-      if (host == std::string(name) + p) return true;
-    return host == options.host + p;
-  }
-  // A browser's Origin, when sent, must be the page this server served.
-  bool OriginAllowed(const std::string& origin) const {
-    if (origin.empty()) return true;
-    const std::string prefix = "http://";
-    if (origin.rfind(prefix, 0) != 0) return false;
-    return HostAllowed(origin.substr(prefix.size()), port);
-  }
-  bool TokenAccepted(const std::string& authorization) const {
-    if (options.token.empty()) return true;
-    const std::string prefix = "Bearer ";
-    if (authorization.rfind(prefix, 0) != 0) return false;
-    return ConstantTimeEquals(authorization.substr(prefix.size()), options.token);
-  }
-
-  void AddRoutes();
-  json OpenApi() const;
-};
 
 ApiServer::ApiServer() : impl_(std::make_unique<Impl>()) {}
 
@@ -182,7 +71,13 @@ void ApiServer::Stop() {
 }
 
 void ApiServer::Impl::AddRoutes() {
-  auto id_of = [](const httplib::Request& req, int k) { return req.matches[k].str(); };
+  routes.clear();
+  AddServerRoutes();
+  AddMissionRoutes();
+  AddJobRoutes();
+}
+
+void ApiServer::Impl::AddServerRoutes() {
   routes = {
       {"GET", "/healthz", "/healthz", "Liveness: the server answers.",
        [](const httplib::Request&, httplib::Response& res) {
@@ -205,9 +100,9 @@ void ApiServer::Impl::AddRoutes() {
        }},
       {"GET", R"(/api/v1/maps/([^/]+))", "/api/v1/maps/{name}",
        "One map with its grid, deployment cells and georeference.",
-       [this, id_of](const httplib::Request& req, httplib::Response& res) {
-         auto it = map_json.find(id_of(req, 1));
-         if (it == map_json.end()) throw ApiError::NotFound("no map \"" + id_of(req, 1) + "\"");
+       [this](const httplib::Request& req, httplib::Response& res) {
+         auto it = map_json.find(PathPart(req, 1));
+         if (it == map_json.end()) throw ApiError::NotFound("no map \"" + PathPart(req, 1) + "\"");
          res.set_content(it->second, "application/json");
        }},
       {"GET", "/api/v1/policies", "/api/v1/policies",
@@ -232,7 +127,7 @@ void ApiServer::Impl::AddRoutes() {
                {"name", p.name}, {"source", "bundled"}, {"default", p.name == kBundledPolicy}};
            Result<json> config = ReadJsonFile(p.folder + "/config.json", "config");
            if (config.ok()) item["config"] = config.value();
-           item["eval_csv"] = ReadFile(p.folder + "/eval.csv");
+           item["eval_csv"] = ReadWholeFile(p.folder + "/eval.csv");
            describe(item, p.policy_path);
            items.push_back(item);
          }
@@ -242,264 +137,6 @@ void ApiServer::Impl::AddRoutes() {
            items.push_back(p);
          }
          SendJson(res, {{"items", items}});
-       }},
-      {"POST",
-       "/api/v1/missions",
-       "/api/v1/missions",
-       "Create a mission: map, planner, sds, seed, episode, policy, epsilon, config overrides, "
-       "submission_id.",
-       [this](const httplib::Request& req, httplib::Response& res) {
-         bool created = false;
-         const json m = missions->Create(ParseBody(req), &created);
-         SendJson(res, m, created ? 201 : 200);
-       },
-       {201, 200}},
-      {"GET", "/api/v1/missions", "/api/v1/missions", "List missions (limit, page_token).",
-       [this](const httplib::Request& req, httplib::Response& res) {
-         SendJson(res, missions->List(ParseLimit(req.get_param_value("limit")),
-                                      req.get_param_value("page_token")));
-       }},
-      {"GET", R"(/api/v1/missions/([^/]+))", "/api/v1/missions/{id}",
-       "A mission's state: agents, current step, metrics.",
-       [this, id_of](const httplib::Request& req, httplib::Response& res) {
-         SendJson(res, missions->State(id_of(req, 1)));
-       }},
-      {"DELETE",
-       R"(/api/v1/missions/([^/]+))",
-       "/api/v1/missions/{id}",
-       "Delete a mission (409 while it runs).",
-       [this, id_of](const httplib::Request& req, httplib::Response& res) {
-         missions->Delete(id_of(req, 1));
-         res.status = 204;
-       },
-       {204}},
-      {"POST", R"(/api/v1/missions/([^/]+)/step)", "/api/v1/missions/{id}/step",
-       "Advance the mission one fleet step; returns the step.",
-       [this, id_of](const httplib::Request& req, httplib::Response& res) {
-         SendJson(res, missions->Step(id_of(req, 1)));
-       }},
-      {"POST",
-       R"(/api/v1/missions/([^/]+)/run)",
-       "/api/v1/missions/{id}/run",
-       "Run the mission to its end in the background (202); step_delay_ms paces it.",
-       [this, id_of](const httplib::Request& req, httplib::Response& res) {
-         const json body = ParseBody(req);
-         int delay = 0;
-         if (body.contains("step_delay_ms")) {
-           if (!body["step_delay_ms"].is_number_integer())
-             throw ApiError::InvalidParameter("step_delay_ms: expected an integer");
-           delay = body["step_delay_ms"].get<int>();
-         }
-         SendJson(res, missions->Run(id_of(req, 1), delay), 202);
-       },
-       {202}},
-      {"POST",
-       R"(/api/v1/missions/([^/]+)/stop)",
-       "/api/v1/missions/{id}/stop",
-       "Stop a running mission after the step in progress (202; 409 when it is not running); "
-       "it keeps its steps and may run again.",
-       [this, id_of](const httplib::Request& req, httplib::Response& res) {
-         SendJson(res, missions->Stop(id_of(req, 1)), 202);
-       },
-       {202}},
-      {"GET", R"(/api/v1/missions/([^/]+)/steps)", "/api/v1/missions/{id}/steps",
-       "Per-step records (positions, actions, readings, rewards, metrics); from, to.",
-       [this, id_of](const httplib::Request& req, httplib::Response& res) {
-         const int from = IntParam(req, "from", 0, 0, 100000);
-         const int to = IntParam(req, "to", 100000, 0, 100000);
-         SendJson(res, {{"items", missions->Steps(id_of(req, 1), from, to)}});
-       }},
-      {"GET",
-       R"(/api/v1/missions/([^/]+)/frames/([0-9]{1,6})/([a-z,+]{1,40})\.png)",
-       "/api/v1/missions/{id}/frames/{step}/{layer}.png",
-       "A rendered layer at a step (truth, mean, uncertainty, knowledge, redundancy, "
-       "trajectories, or L+trajectories); size=WxH.",
-       [this, id_of](const httplib::Request& req, httplib::Response& res) {
-         std::shared_ptr<Mission> m = missions->Get(id_of(req, 1));
-         int width = 380, height = 580;
-         if (req.has_param("size")) {
-           const std::string size = req.get_param_value("size");
-           // Exactly WxH: one 'x' between two runs of at most 4 digits ("64x64x64" is refused).
-           const size_t x = size.find('x');
-           const bool shaped = x != std::string::npos && x > 0 && x <= 4 &&
-                               size.size() - x - 1 >= 1 && size.size() - x - 1 <= 4 &&
-                               size.find_first_not_of("0123456789x") == std::string::npos &&
-                               size.find('x', x + 1) == std::string::npos;
-           if (!shaped || std::sscanf(size.c_str(), "%dx%d", &width, &height) != 2 || width < 64 ||
-               height < 64 || width > 4096 || height > 4096)
-             throw ApiError::InvalidParameter("size: expected WxH, each in [64, 4096]");
-         }
-         std::string layer = id_of(req, 3);
-         for (char& c : layer)
-           if (c == '+') c = ',';
-         const Result<FrameRequest> request = ParseFrameRequest(layer);
-         if (!request.ok()) throw ApiError::InvalidParameter("layer: " + request.message());
-         if (m->spec().field() && request.value().layer == FrameLayer::kTruth)
-           throw ApiError::InvalidParameter("layer: a field mission has no ground truth");
-         const int t = std::stoi(id_of(req, 2));
-         // A step that can no longer change is the same image for good: an ETag that the
-         // browser may keep, and a copy in memory for the next asker.
-         const std::optional<std::string> recorded = m->FrameVersion(t);
-         if (!recorded)
-           throw ApiError::NotFound("step " + std::to_string(t) + " is outside [0, " +
-                                    std::to_string(m->State()["t"].get<int>()) + "]");
-         const std::string& version = *recorded;
-         const std::string key = std::string(LAKEWATCH_VERSION) + "/" + m->id() + "/" +
-                                 std::to_string(t) + "/" + layer + "/" + std::to_string(width) +
-                                 "x" + std::to_string(height) + "/" + version;
-         char etag[24];
-         std::snprintf(etag, sizeof etag, "\"%016zx\"", std::hash<std::string>()(key));
-         res.set_header("ETag", etag);
-         res.set_header("Cache-Control",
-                        version.empty() ? "public, max-age=31536000, immutable" : "no-cache");
-         if (req.get_header_value("If-None-Match") == etag) {
-           res.status = 304;
-           return;
-         }
-         std::shared_ptr<const std::string> png = frames->Get(key);
-         if (!png) {
-           Result<EpisodeFrame> frame = m->Frame(t, request.value());
-           if (!frame.ok() && frame.status().code() == StatusCode::kNotFound)
-             throw ApiError::NotFound(frame.message());
-           if (!frame.ok()) throw ApiError::InvalidParameter("layer: " + frame.message());
-           Result<OffscreenContext*> context = OffscreenContext::ForThisThread();
-           if (!context.ok()) throw ApiError(503, "renderer_unavailable", context.message(), 5);
-           Result<Image> image = RenderFrame(*context.value(), frame.value().snapshot,
-                                             frame.value().text, width, height);
-           if (!image.ok()) throw ApiError(500, "internal", image.message());
-           Result<std::string> encoded = EncodePng(image.value());
-           if (!encoded.ok()) throw ApiError(500, "internal", encoded.message());
-           png = std::make_shared<const std::string>(encoded.take());
-           frames->Put(key, png);
-         }
-         res.set_content(*png, "image/png");
-       },
-       {200, 304}},
-      {"GET", R"(/api/v1/missions/([^/]+)/trajectories\.geojson)",
-       "/api/v1/missions/{id}/trajectories.geojson",
-       "The vehicles' paths so far as GeoJSON LineStrings (lon/lat).",
-       [this, id_of](const httplib::Request& req, httplib::Response& res) {
-         Result<json> g = missions->Get(id_of(req, 1))->TrajectoriesGeoJson();
-         if (!g.ok()) throw ApiError::Conflict(g.message());
-         res.set_header("Content-Disposition",
-                        "attachment; filename=\"" + id_of(req, 1) + ".geojson\"");
-         res.set_content(g.value().dump(), "application/geo+json");
-       }},
-      {"GET", R"(/api/v1/missions/([^/]+)/plan)", "/api/v1/missions/{id}/plan",
-       "One vehicle's waypoints as a QGroundControl .plan (vehicle=K; a field mission: its "
-       "next waypoint).",
-       [this, id_of](const httplib::Request& req, httplib::Response& res) {
-         const int vehicle = IntParam(req, "vehicle", 0, 0, kMaxAgents - 1);
-         const json plan = missions->VehiclePlan(id_of(req, 1), vehicle);
-         res.set_header("Content-Disposition", "attachment; filename=\"" + id_of(req, 1) +
-                                                   "-vehicle" + std::to_string(vehicle) +
-                                                   ".plan\"");
-         res.set_content(plan.dump(1), "application/json");
-       }},
-      {"GET", R"(/api/v1/missions/([^/]+)/map\.geojson)", "/api/v1/missions/{id}/map.geojson",
-       "The map at a step (step=K, default the last) as GeoJSON cells with the GP's mean and "
-       "std.",
-       [this, id_of](const httplib::Request& req, httplib::Response& res) {
-         const int step = IntParam(req, "step", -1, 0, 100000);
-         Result<json> g = missions->Get(id_of(req, 1))->MapCellsGeoJson(step);
-         if (!g.ok()) throw ApiError::Conflict(g.message());
-         res.set_header("Content-Disposition",
-                        "attachment; filename=\"" + id_of(req, 1) + "-map.geojson\"");
-         res.set_content(g.value().dump(), "application/geo+json");
-       }},
-      {"POST", R"(/api/v1/missions/([^/]+)/readings)", "/api/v1/missions/{id}/readings",
-       "Field mode: a batch of readings {\"readings\": [{vehicle, lon, lat | cell, value, "
-       "time}]} or NDJSON (one per line); each item accepted, duplicate or refused with a "
-       "reason.",
-       [this, id_of](const httplib::Request& req, httplib::Response& res) {
-         const std::string type = req.get_header_value("Content-Type");
-         const bool ndjson =
-             type.rfind("application/x-ndjson", 0) == 0 || type.rfind("application/jsonl", 0) == 0;
-         SendJson(res, missions->AddReadings(id_of(req, 1), req.body, ndjson));
-       }},
-      {"GET", R"(/api/v1/missions/([^/]+)/readings\.csv)", "/api/v1/missions/{id}/readings.csv",
-       "Field mode: every accepted reading as CSV.",
-       [this, id_of](const httplib::Request& req, httplib::Response& res) {
-         const std::string csv = missions->ReadingsCsv(id_of(req, 1));
-         res.set_header("Content-Disposition",
-                        "attachment; filename=\"" + id_of(req, 1) + "-readings.csv\"");
-         res.set_content(csv, "text/csv");
-       }},
-      {"GET", R"(/api/v1/missions/([^/]+)/next)", "/api/v1/missions/{id}/next",
-       "Field mode: each active vehicle's next waypoint (cell, lon/lat) and budget left.",
-       [this, id_of](const httplib::Request& req, httplib::Response& res) {
-         SendJson(res, missions->Next(id_of(req, 1)));
-       }},
-      {"POST", R"(/api/v1/missions/([^/]+)/vehicles/([^/]+)/retire)",
-       "/api/v1/missions/{id}/vehicles/{name}/retire",
-       "Field mode: take a vehicle out of the mission (the plan no longer counts on it).",
-       [this, id_of](const httplib::Request& req, httplib::Response& res) {
-         SendJson(res, missions->Retire(id_of(req, 1), id_of(req, 2)));
-       }},
-      {"POST",
-       "/api/v1/jobs",
-       "/api/v1/jobs",
-       "Submit a job: {\"type\": \"train\" | \"evaluate\", \"spec\": {...}, \"submission_id\"}.",
-       [this](const httplib::Request& req, httplib::Response& res) {
-         bool created = false;
-         const json j = jobs->Create(ParseBody(req), &created);
-         SendJson(res, j, created ? 201 : 200);
-       },
-       {201, 200}},
-      {"GET", "/api/v1/jobs", "/api/v1/jobs", "List jobs (limit, page_token).",
-       [this](const httplib::Request& req, httplib::Response& res) {
-         SendJson(res, jobs->List(ParseLimit(req.get_param_value("limit")),
-                                  req.get_param_value("page_token")));
-       }},
-      {"GET", R"(/api/v1/jobs/([^/]+))", "/api/v1/jobs/{id}",
-       "A job: state, progress (done, total, rate, ETA), result.",
-       [this, id_of](const httplib::Request& req, httplib::Response& res) {
-         SendJson(res, jobs->Get(id_of(req, 1)));
-       }},
-      {"DELETE",
-       R"(/api/v1/jobs/([^/]+))",
-       "/api/v1/jobs/{id}",
-       "Delete a finished job and its files (409 unless SUCCEEDED, FAILED or STOPPED).",
-       [this, id_of](const httplib::Request& req, httplib::Response& res) {
-         jobs->Delete(id_of(req, 1));
-         res.status = 204;
-       },
-       {204}},
-      {"POST",
-       R"(/api/v1/jobs/([^/]+)/stop)",
-       "/api/v1/jobs/{id}/stop",
-       "Ask a job to stop (202, best effort; 409 when already finished).",
-       [this, id_of](const httplib::Request& req, httplib::Response& res) {
-         SendJson(res, jobs->Stop(id_of(req, 1)), 202);
-       },
-       {202}},
-      {"GET", R"(/api/v1/jobs/([^/]+)/logs)", "/api/v1/jobs/{id}/logs",
-       "The job's log lines (limit, page_token).",
-       [this, id_of](const httplib::Request& req, httplib::Response& res) {
-         SendJson(res, jobs->Events(id_of(req, 1), "log",
-                                    ParsePageToken(req.get_param_value("page_token")),
-                                    ParseLimit(req.get_param_value("limit"))));
-       }},
-      {"GET", R"(/api/v1/jobs/([^/]+)/metrics)", "/api/v1/jobs/{id}/metrics",
-       "The job's live metrics (training episodes and evaluations; limit, page_token).",
-       [this, id_of](const httplib::Request& req, httplib::Response& res) {
-         SendJson(res, jobs->Events(id_of(req, 1), "metric",
-                                    ParsePageToken(req.get_param_value("page_token")),
-                                    ParseLimit(req.get_param_value("limit"))));
-       }},
-      {"GET", R"(/api/v1/jobs/([^/]+)/artifacts)", "/api/v1/jobs/{id}/artifacts",
-       "The job's files: CSV, JSON, policies, checkpoints.",
-       [this, id_of](const httplib::Request& req, httplib::Response& res) {
-         SendJson(res, jobs->Artifacts(id_of(req, 1)));
-       }},
-      {"GET", R"(/api/v1/jobs/([^/]+)/artifacts/([^/]+))", "/api/v1/jobs/{id}/artifacts/{artifact}",
-       "Download one artifact by id.",
-       [this, id_of](const httplib::Request& req, httplib::Response& res) {
-         const JobService::ArtifactFile f = jobs->Artifact(id_of(req, 1), id_of(req, 2));
-         std::ifstream in(f.path, std::ios::binary);
-         if (!in) throw ApiError::NotFound("artifact " + id_of(req, 2) + ": its file is gone");
-         res.set_header("Content-Disposition", "attachment; filename=\"" + f.name + "\"");
-         res.set_content(ReadFile(f.path), f.content_type.c_str());
        }},
   };
 }

@@ -8,6 +8,7 @@
 #include "common/identifier.h"
 #include "common/service_support.h"
 #include "core/atomic_file.h"
+#include "core/json_reader.h"
 #include "core/map_library.h"
 #include "evaluation/evaluation.h"
 #include "evaluation/evaluation_report.h"
@@ -202,9 +203,8 @@ int64_t JobService::Validate(const std::string& type, const json& spec) {
 json JobService::Create(const json& body, bool* created) {
   *created = false;
   if (!body.is_object()) throw ApiError::InvalidParameter("body: expected a JSON object");
-  for (auto it = body.begin(); it != body.end(); ++it)
-    if (it.key() != "type" && it.key() != "spec" && it.key() != "submission_id")
-      throw ApiError::InvalidParameter(it.key() + ": unknown key");
+  if (Status st = JsonReader(body, "").OnlyKeys({"type", "spec", "submission_id"}); !st.ok())
+    throw ApiError::InvalidParameter(st.message());
   if (!body.contains("type") || !body["type"].is_string())
     throw ApiError::InvalidParameter("type: expected \"train\" or \"evaluate\"");
   const std::string type = body["type"].get<std::string>();

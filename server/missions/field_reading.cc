@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "core/json_file.h"
+#include "core/json_reader.h"
 
 namespace lakewatch {
 
@@ -40,9 +41,8 @@ Result<FieldReading> ParseFieldReading(const json& item, const GridMap& map,
                                        const ValueRange& range) {
   if (!item.is_object())
     return Status::Error("expected an object {vehicle, lon, lat, value, time}");
-  static const std::set<std::string> known = {"vehicle", "lon", "lat", "cell", "value", "time"};
-  for (auto it = item.begin(); it != item.end(); ++it)
-    if (!known.count(it.key())) return Status::Error(it.key() + ": unknown key");
+  LW_RETURN_IF_ERROR(
+      JsonReader(item, "").OnlyKeys({"vehicle", "lon", "lat", "cell", "value", "time"}));
   FieldReading r;
   if (!item.contains("vehicle") || !item["vehicle"].is_string())
     return Status::Error("vehicle: expected the vehicle's name");

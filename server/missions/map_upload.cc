@@ -5,6 +5,7 @@
 
 #include "core/geo_polygon.h"
 #include "core/json_file.h"
+#include "core/json_reader.h"
 #include "core/map_library.h"
 
 namespace lakewatch {
@@ -12,10 +13,8 @@ namespace lakewatch {
 using nlohmann::json;
 
 Status CheckMapUpload(const json& m) {
-  static const std::set<std::string> known = {"name",         "geojson", "cell_size_m",     "grid",
-                                              "georeference", "title",   "deployment_cells"};
-  for (auto it = m.begin(); it != m.end(); ++it)
-    if (!known.count(it.key())) return Status::Error("map." + it.key() + ": unknown key");
+  LW_RETURN_IF_ERROR(JsonReader(m, "map").OnlyKeys(
+      {"name", "geojson", "cell_size_m", "grid", "georeference", "title", "deployment_cells"}));
   if (m.contains("geojson") == m.contains("grid"))
     return Status::Error("map: give either \"geojson\" (an outline) or \"grid\" (0/1 rows)");
   if (m.contains("geojson") && !m["geojson"].is_object())

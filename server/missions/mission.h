@@ -23,57 +23,17 @@
 #include "core/scenario.h"
 #include "missions/field_reading.h"
 #include "missions/map_upload.h"
-#include "render/episode_frame.h"
+#include "missions/mission_spec.h"
 #include "planners/planner.h"
+#include "render/episode_frame.h"
 
 namespace lakewatch {
-
-// A vehicle of a field mission: its name (what readings name), sensor SD and start.
-struct FieldVehicle {
-  std::string name;
-  double sd = 0.0;
-  std::optional<Cell> start_cell;      // given as a cell ...
-  std::optional<LonLat> start_lonlat;  // ... or in lon/lat (snapped on creation)
-};
-
-// What a client may ask for (POST /api/v1/missions); bounded so that no request can
-// make the server allocate without limit.
-struct MissionSpec {
-  std::string mode = "simulation";  // or "field"
-  std::string map = "ypacarai";     // a built-in map ...
-  nlohmann::json map_upload;        // ... or the map itself: {"geojson", "cell_size_m"} or
-                                    // {"grid", "georeference"} (null: none)
-  std::string planner = "random";
-  std::vector<double> sds = {0.007, 0.020, 0.056, 0.091};  // simulation: one per agent
-  std::vector<FieldVehicle> vehicles;                      // field: the fleet
-  ValueRange value_range;        // field: the readings' unit and span (vehicles' SDs in it too)
-  std::optional<double> budget;  // distance budget in cells (else config fleet.budget)
-  uint64_t seed = 0;
-  uint64_t episode = 0;
-  std::string policy;    // ddqn: a bundled policy's name; empty: the default one
-  double epsilon = 0.0;  // ddqn: probability of a random fleet step
-  nlohmann::json config =
-      nlohmann::json::object();  // environment overrides (configs/environment.json keys)
-  std::string submission_id;     // optional, for safe retries
-
-  bool field() const { return mode == "field"; }
-};
-
-inline constexpr int kMaxAgents = 16;
-inline constexpr int kMaxReadingsPerBatch = 10000;
-// A field mission keeps every step's maps (3 floats a cell) for the inspector: its steps
-// are capped so that they fit in this much memory (at least 100, at most 50 000 steps).
-inline constexpr double kFieldStepMemoryBytes = 256.0 * 1024 * 1024;
 
 // How one reading of a batch fared.
 struct ReadingVerdict {
   enum Kind { kAccepted, kDuplicate, kRefused } kind = kAccepted;
   std::string reason;  // why it was refused
 };
-
-// Strict: unknown keys, wrong types and out-of-range values are refused, naming the key.
-Result<MissionSpec> ParseMissionSpec(const nlohmann::json& body);
-nlohmann::json ToJson(const MissionSpec& spec);
 
 // Makes the planner a spec names (the heuristics, or "ddqn" with its policy).
 using MissionPlannerMaker = std::function<Result<std::unique_ptr<Planner>>(

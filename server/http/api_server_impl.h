@@ -1,0 +1,106 @@
+// The API server's inside, shared by the translation units that add its routes
+// (api_server.cc: the server's own, mission_routes.cc, job_routes.cc). Not a public header.
+#pragma once
+
+#include <atomic>
+#include <functional>
+#include <map>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "common/policy_cache.h"
+#include "http/api_server.h"
+#include "http/frame_cache.h"
+#include "http/ws_hub.h"
+#include "jobs/job_service.h"
+#include "missions/mission_service.h"
+#include "store/database.h"
+
+// Last: <httplib.h> pulls in <resolv.h>, whose `_res` macro breaks Eigen's headers.
+#include <httplib.h>
+
+#ifndef LAKEWATCH_VERSION
+#define LAKEWATCH_VERSION "dev"
+#endif
+
+namespace lakewatch {
+
+struct Route {
+  std::string method;   // GET, POST, DELETE
+  std::string pattern;  // httplib regex
+  std::string openapi;  // the path as OpenAPI writes it
+  std::string summary;
+  std::function<void(const httplib::Request&, httplib::Response&)> handler;
+  // The success codes this route answers, as the OpenAPI document gives them; the
+  // route wrapper turns any other 2xx into a 500, so the document cannot drift.
+  std::vector<int> success = {200};
+};
+
+// Strings from clients may hold invalid UTF-8 (echoed in messages): replaced, not thrown.
+std::string DumpJson(const nlohmann::json& body);
+void SendJson(httplib::Response& res, const nlohmann::json& body, int status = 200);
+void SendError(httplib::Response& res, int status, const std::string& code,
+               const std::string& message, int retry_after = 0);
+// The request's JSON body ({} when empty); a 400 naming what is wrong otherwise.
+nlohmann::json ParseBody(const httplib::Request& req);
+// Query parameter `name` as an integer in [lo, hi], `fallback` when absent.
+int IntParam(const httplib::Request& req, const std::string& name, int fallback, int lo, int hi);
+std::string ReadWholeFile(const std::string& path);
+// The k-th capture of the route's pattern (an id).
+inline std::string PathPart(const httplib::Request& req, int k) { return req.matches[k].str(); }
+
+struct ApiServer::Impl : Publisher {
+  ServerOptions options;
+  std::unique_ptr<Database> db;
+  WsHub hub;
+  std::unique_ptr<PolicyCache> policies;
+  std::unique_ptr<MissionService> missions;
+  std::unique_ptr<JobService> jobs;
+  httplib::Server http;
+  std::thread http_thread;
+  std::vector<Route> routes;
+  std::string maps_json;  // the cached answer of GET /api/v1/maps
+  std::map<std::string, std::string> map_json;
+  std::vector<GridMap> builtin_maps;  // which maps a policy fits is asked of these
+  std::unique_ptr<FrameCache> frames;
+  int port = 0;
+  std::atomic<bool> stopped{false};
+
+  void Publish(const std::string& topic, const std::string& payload) override {
+    hub.Publish(topic, payload);
+  }
+
+  // Host must name this server (DNS-rebinding defence); anything goes on a non-loopback
+  // bind, where the token guards every change.
+  bool HostAllowed(const std::string& host, int for_port) const {
+    if (!IsLoopback(options.host)) return true;
+    const std::string p = ":" + std::to_string(for_port);
+    for (const char* name : {"127.0.0.1", "localhost", "[::1]"})
+      if (host == std::string(name) + p) return true;
+    return host == options.host + p;
+  }
+  // A browser's Origin, when sent, must be the page this server served.
+  bool OriginAllowed(const std::string& origin) const {
+    if (origin.empty()) return true;
+    const std::string prefix = "http://";
+    if (origin.rfind(prefix, 0) != 0) return false;
+    return HostAllowed(origin.substr(prefix.size()), port);
+  }
+  bool TokenAccepted(const std::string& authorization) const {
+    if (options.token.empty()) return true;
+    const std::string prefix = "Bearer ";
+    if (authorization.rfind(prefix, 0) != 0) return false;
+    return ConstantTimeEquals(authorization.substr(prefix.size()), options.token);
+  }
+
+  void AddRoutes();
+  void AddServerRoutes();
+  void AddMissionRoutes();
+  void AddJobRoutes();
+  nlohmann::json OpenApi() const;
+};
+
+}  // namespace lakewatch

@@ -1,0 +1,57 @@
+// The API server's small HTTP helpers: JSON answers, errors, bodies, query parameters.
+#include <fstream>
+#include <sstream>
+
+#include "common/api_error.h"
+#include "core/json_file.h"
+#include "http/api_server_impl.h"
+
+namespace lakewatch {
+
+using nlohmann::json;
+
+std::string DumpJson(const json& body) {
+  return body.dump(-1, ' ', false, json::error_handler_t::replace);
+}
+
+void SendJson(httplib::Response& res, const json& body, int status) {
+  res.status = status;
+  res.set_content(DumpJson(body), "application/json");
+}
+
+void SendError(httplib::Response& res, int status, const std::string& code,
+               const std::string& message, int retry_after) {
+  res.status = status;
+  if (retry_after > 0) res.set_header("Retry-After", std::to_string(retry_after));
+  if (status == 401) res.set_header("WWW-Authenticate", "Bearer");
+  res.set_content(DumpJson(json{{"error_code", code}, {"message", message}}), "application/json");
+}
+
+json ParseBody(const httplib::Request& req) {
+  if (req.body.empty()) return json::object();
+  Result<json> body = ParseJson(req.body, "body");
+  if (!body.ok()) throw ApiError(400, "invalid_json", body.message());
+  return body.take();
+}
+
+int IntParam(const httplib::Request& req, const std::string& name, int fallback, int lo, int hi) {
+  if (!req.has_param(name.c_str())) return fallback;
+  const std::string v = req.get_param_value(name.c_str());
+  if (v.empty() || v.size() > 9 || v.find_first_not_of("0123456789") != std::string::npos)
+    throw ApiError::InvalidParameter(name + ": expected an integer in [" + std::to_string(lo) +
+                                     ", " + std::to_string(hi) + "]");
+  const int n = std::stoi(v);
+  if (n < lo || n > hi)
+    throw ApiError::InvalidParameter(name + ": " + v + " is outside [" + std::to_string(lo) + ", " +
+                                     std::to_string(hi) + "]");
+  return n;
+}
+
+std::string ReadWholeFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+}  // namespace lakewatch

@@ -1,0 +1,215 @@
+// The mission routes: create, step, run, stop, frames, exports, field readings and plans.
+#include <fstream>
+
+#include "common/api_error.h"
+#include "common/identifier.h"
+#include "http/api_server_impl.h"
+#include "render/episode_frame.h"
+#include "render/image.h"
+#include "render/map_renderer.h"
+#include "render/offscreen_context.h"
+
+namespace lakewatch {
+
+using nlohmann::json;
+
+void ApiServer::Impl::AddMissionRoutes() {
+  const std::vector<Route> added = {
+      {"POST",
+       "/api/v1/missions",
+       "/api/v1/missions",
+       "Create a mission: map, planner, sds, seed, episode, policy, epsilon, config overrides, "
+       "submission_id.",
+       [this](const httplib::Request& req, httplib::Response& res) {
+         bool created = false;
+         const json m = missions->Create(ParseBody(req), &created);
+         SendJson(res, m, created ? 201 : 200);
+       },
+       {201, 200}},
+      {"GET", "/api/v1/missions", "/api/v1/missions", "List missions (limit, page_token).",
+       [this](const httplib::Request& req, httplib::Response& res) {
+         SendJson(res, missions->List(ParseLimit(req.get_param_value("limit")),
+                                      req.get_param_value("page_token")));
+       }},
+      {"GET", R"(/api/v1/missions/([^/]+))", "/api/v1/missions/{id}",
+       "A mission's state: agents, current step, metrics.",
+       [this](const httplib::Request& req, httplib::Response& res) {
+         SendJson(res, missions->State(PathPart(req, 1)));
+       }},
+      {"DELETE",
+       R"(/api/v1/missions/([^/]+))",
+       "/api/v1/missions/{id}",
+       "Delete a mission (409 while it runs).",
+       [this](const httplib::Request& req, httplib::Response& res) {
+         missions->Delete(PathPart(req, 1));
+         res.status = 204;
+       },
+       {204}},
+      {"POST", R"(/api/v1/missions/([^/]+)/step)", "/api/v1/missions/{id}/step",
+       "Advance the mission one fleet step; returns the step.",
+       [this](const httplib::Request& req, httplib::Response& res) {
+         SendJson(res, missions->Step(PathPart(req, 1)));
+       }},
+      {"POST",
+       R"(/api/v1/missions/([^/]+)/run)",
+       "/api/v1/missions/{id}/run",
+       "Run the mission to its end in the background (202); step_delay_ms paces it.",
+       [this](const httplib::Request& req, httplib::Response& res) {
+         const json body = ParseBody(req);
+         int delay = 0;
+         if (body.contains("step_delay_ms")) {
+           if (!body["step_delay_ms"].is_number_integer())
+             throw ApiError::InvalidParameter("step_delay_ms: expected an integer");
+           delay = body["step_delay_ms"].get<int>();
+         }
+         SendJson(res, missions->Run(PathPart(req, 1), delay), 202);
+       },
+       {202}},
+      {"POST",
+       R"(/api/v1/missions/([^/]+)/stop)",
+       "/api/v1/missions/{id}/stop",
+       "Stop a running mission after the step in progress (202; 409 when it is not running); "
+       "it keeps its steps and may run again.",
+       [this](const httplib::Request& req, httplib::Response& res) {
+         SendJson(res, missions->Stop(PathPart(req, 1)), 202);
+       },
+       {202}},
+      {"GET", R"(/api/v1/missions/([^/]+)/steps)", "/api/v1/missions/{id}/steps",
+       "Per-step records (positions, actions, readings, rewards, metrics); from, to.",
+       [this](const httplib::Request& req, httplib::Response& res) {
+         const int from = IntParam(req, "from", 0, 0, 100000);
+         const int to = IntParam(req, "to", 100000, 0, 100000);
+         SendJson(res, {{"items", missions->Steps(PathPart(req, 1), from, to)}});
+       }},
+      {"GET",
+       R"(/api/v1/missions/([^/]+)/frames/([0-9]{1,6})/([a-z,+]{1,40})\.png)",
+       "/api/v1/missions/{id}/frames/{step}/{layer}.png",
+       "A rendered layer at a step (truth, mean, uncertainty, knowledge, redundancy, "
+       "trajectories, or L+trajectories); size=WxH.",
+       [this](const httplib::Request& req, httplib::Response& res) {
+         std::shared_ptr<Mission> m = missions->Get(PathPart(req, 1));
+         int width = 380, height = 580;
+         if (req.has_param("size")) {
+           const std::string size = req.get_param_value("size");
+           // Exactly WxH: one 'x' between two runs of at most 4 digits ("64x64x64" is refused).
+           const size_t x = size.find('x');
+           const bool shaped = x != std::string::npos && x > 0 && x <= 4 &&
+                               size.size() - x - 1 >= 1 && size.size() - x - 1 <= 4 &&
+                               size.find_first_not_of("0123456789x") == std::string::npos &&
+                               size.find('x', x + 1) == std::string::npos;
+           if (!shaped || std::sscanf(size.c_str(), "%dx%d", &width, &height) != 2 || width < 64 ||
+               height < 64 || width > 4096 || height > 4096)
+             throw ApiError::InvalidParameter("size: expected WxH, each in [64, 4096]");
+         }
+         std::string layer = PathPart(req, 3);
+         for (char& c : layer)
+           if (c == '+') c = ',';
+         const Result<FrameRequest> request = ParseFrameRequest(layer);
+         if (!request.ok()) throw ApiError::InvalidParameter("layer: " + request.message());
+         if (m->spec().field() && request.value().layer == FrameLayer::kTruth)
+           throw ApiError::InvalidParameter("layer: a field mission has no ground truth");
+         const int t = std::stoi(PathPart(req, 2));
+         // A step that can no longer change is the same image for good: an ETag that the
+         // browser may keep, and a copy in memory for the next asker.
+         const std::optional<std::string> recorded = m->FrameVersion(t);
+         if (!recorded)
+           throw ApiError::NotFound("step " + std::to_string(t) + " is outside [0, " +
+                                    std::to_string(m->State()["t"].get<int>()) + "]");
+         const std::string& version = *recorded;
+         const std::string key = std::string(LAKEWATCH_VERSION) + "/" + m->id() + "/" +
+                                 std::to_string(t) + "/" + layer + "/" + std::to_string(width) +
+                                 "x" + std::to_string(height) + "/" + version;
+         char etag[24];
+         std::snprintf(etag, sizeof etag, "\"%016zx\"", std::hash<std::string>()(key));
+         res.set_header("ETag", etag);
+         res.set_header("Cache-Control",
+                        version.empty() ? "public, max-age=31536000, immutable" : "no-cache");
+         if (req.get_header_value("If-None-Match") == etag) {
+           res.status = 304;
+           return;
+         }
+         std::shared_ptr<const std::string> png = frames->Get(key);
+         if (!png) {
+           Result<EpisodeFrame> frame = m->Frame(t, request.value());
+           if (!frame.ok() && frame.status().code() == StatusCode::kNotFound)
+             throw ApiError::NotFound(frame.message());
+           if (!frame.ok()) throw ApiError::InvalidParameter("layer: " + frame.message());
+           Result<OffscreenContext*> context = OffscreenContext::ForThisThread();
+           if (!context.ok()) throw ApiError(503, "renderer_unavailable", context.message(), 5);
+           Result<Image> image = RenderFrame(*context.value(), frame.value().snapshot,
+                                             frame.value().text, width, height);
+           if (!image.ok()) throw ApiError(500, "internal", image.message());
+           Result<std::string> encoded = EncodePng(image.value());
+           if (!encoded.ok()) throw ApiError(500, "internal", encoded.message());
+           png = std::make_shared<const std::string>(encoded.take());
+           frames->Put(key, png);
+         }
+         res.set_content(*png, "image/png");
+       },
+       {200, 304}},
+      {"GET", R"(/api/v1/missions/([^/]+)/trajectories\.geojson)",
+       "/api/v1/missions/{id}/trajectories.geojson",
+       "The vehicles' paths so far as GeoJSON LineStrings (lon/lat).",
+       [this](const httplib::Request& req, httplib::Response& res) {
+         Result<json> g = missions->Get(PathPart(req, 1))->TrajectoriesGeoJson();
+         if (!g.ok()) throw ApiError::Conflict(g.message());
+         res.set_header("Content-Disposition",
+                        "attachment; filename=\"" + PathPart(req, 1) + ".geojson\"");
+         res.set_content(g.value().dump(), "application/geo+json");
+       }},
+      {"GET", R"(/api/v1/missions/([^/]+)/plan)", "/api/v1/missions/{id}/plan",
+       "One vehicle's waypoints as a QGroundControl .plan (vehicle=K; a field mission: its "
+       "next waypoint).",
+       [this](const httplib::Request& req, httplib::Response& res) {
+         const int vehicle = IntParam(req, "vehicle", 0, 0, kMaxAgents - 1);
+         const json plan = missions->VehiclePlan(PathPart(req, 1), vehicle);
+         res.set_header("Content-Disposition", "attachment; filename=\"" + PathPart(req, 1) +
+                                                   "-vehicle" + std::to_string(vehicle) +
+                                                   ".plan\"");
+         res.set_content(plan.dump(1), "application/json");
+       }},
+      {"GET", R"(/api/v1/missions/([^/]+)/map\.geojson)", "/api/v1/missions/{id}/map.geojson",
+       "The map at a step (step=K, default the last) as GeoJSON cells with the GP's mean and "
+       "std.",
+       [this](const httplib::Request& req, httplib::Response& res) {
+         const int step = IntParam(req, "step", -1, 0, 100000);
+         Result<json> g = missions->Get(PathPart(req, 1))->MapCellsGeoJson(step);
+         if (!g.ok()) throw ApiError::Conflict(g.message());
+         res.set_header("Content-Disposition",
+                        "attachment; filename=\"" + PathPart(req, 1) + "-map.geojson\"");
+         res.set_content(g.value().dump(), "application/geo+json");
+       }},
+      {"POST", R"(/api/v1/missions/([^/]+)/readings)", "/api/v1/missions/{id}/readings",
+       "Field mode: a batch of readings {\"readings\": [{vehicle, lon, lat | cell, value, "
+       "time}]} or NDJSON (one per line); each item accepted, duplicate or refused with a "
+       "reason.",
+       [this](const httplib::Request& req, httplib::Response& res) {
+         const std::string type = req.get_header_value("Content-Type");
+         const bool ndjson =
+             type.rfind("application/x-ndjson", 0) == 0 || type.rfind("application/jsonl", 0) == 0;
+         SendJson(res, missions->AddReadings(PathPart(req, 1), req.body, ndjson));
+       }},
+      {"GET", R"(/api/v1/missions/([^/]+)/readings\.csv)", "/api/v1/missions/{id}/readings.csv",
+       "Field mode: every accepted reading as CSV.",
+       [this](const httplib::Request& req, httplib::Response& res) {
+         const std::string csv = missions->ReadingsCsv(PathPart(req, 1));
+         res.set_header("Content-Disposition",
+                        "attachment; filename=\"" + PathPart(req, 1) + "-readings.csv\"");
+         res.set_content(csv, "text/csv");
+       }},
+      {"GET", R"(/api/v1/missions/([^/]+)/next)", "/api/v1/missions/{id}/next",
+       "Field mode: each active vehicle's next waypoint (cell, lon/lat) and budget left.",
+       [this](const httplib::Request& req, httplib::Response& res) {
+         SendJson(res, missions->Next(PathPart(req, 1)));
+       }},
+      {"POST", R"(/api/v1/missions/([^/]+)/vehicles/([^/]+)/retire)",
+       "/api/v1/missions/{id}/vehicles/{name}/retire",
+       "Field mode: take a vehicle out of the mission (the plan no longer counts on it).",
+       [this](const httplib::Request& req, httplib::Response& res) {
+         SendJson(res, missions->Retire(PathPart(req, 1), PathPart(req, 2)));
+       }},
+  };
+  routes.insert(routes.end(), added.begin(), added.end());
+}
+
+}  // namespace lakewatch

@@ -1,0 +1,119 @@
+// A mission's exports: its map cells and trajectories as GeoJSON, a vehicle's route as a
+// QGroundControl .plan.
+#include "missions/mission.h"
+
+namespace lakewatch {
+
+using nlohmann::json;
+
+Result<json> Mission::MapCellsGeoJson(int t) const {
+  auto guard = lock();
+  if (!map().geo()) return Status::Error("map " + map().name() + " has no georeference");
+  if (t < 0) t = last_step_locked();
+  if (t > last_step_locked())
+    return Status::Error("step " + std::to_string(t) + " is outside [0, " +
+                         std::to_string(last_step_locked()) + "]");
+  const StepRecord& s = record_.steps[t];
+  const GeoReference& geo = *map().geo();
+  json features = json::array();
+  for (const Cell& c : map().water_cells()) {
+    // The cell's square, counter-clockwise from its south-west corner (RFC 7946).
+    json ring = json::array();
+    for (const auto& [dx, dy] : {std::pair<int, int>{0, 1}, {1, 1}, {1, 0}, {0, 0}, {0, 1}}) {
+      const LonLat p = geo.FromGrid(c.col + dx, c.row + dy);
+      ring.push_back({p.lon, p.lat});
+    }
+    const int i = map().index(c);
+    json properties = {{"row", c.row},
+                       {"col", c.col},
+                       {"mean", static_cast<double>(s.mean[i])},
+                       {"std", static_cast<double>(s.stddev[i])}};
+    const ValueRange& range = spec_.value_range;
+    if (!range.is_default()) {  // also in the readings' unit
+      properties["mean_value"] = range.low + s.mean[i] * (range.high - range.low);
+      properties["std_value"] = s.stddev[i] * (range.high - range.low);
+      properties["unit"] = range.unit;
+    }
+    features.push_back({{"type", "Feature"},
+                        {"properties", properties},
+                        {"geometry", {{"type", "Polygon"}, {"coordinates", {ring}}}}});
+  }
+  return json{{"type", "FeatureCollection"},
+              {"properties", {{"mission", id_}, {"step", t}, {"map", map().name()}}},
+              {"features", features}};
+}
+
+Result<json> Mission::TrajectoriesGeoJson() const {
+  auto guard = lock();
+  if (!map().geo()) return Status::Error("map " + map().name() + " has no georeference");
+  json features = json::array();
+  for (size_t a = 0; a < record_.sds.size(); ++a) {
+    json coords = json::array();
+    for (const StepRecord& s : record_.steps) {
+      const LonLat p = *map().CellCenter(s.positions[a]);
+      coords.push_back({p.lon, p.lat});
+    }
+    features.push_back({{"type", "Feature"},
+                        {"properties", {{"vehicle", a}, {"sd", record_.sds[a]}, {"mission", id_}}},
+                        {"geometry", {{"type", "LineString"}, {"coordinates", coords}}}});
+  }
+  return json{{"type", "FeatureCollection"}, {"features", features}};
+}
+
+Result<json> Mission::QGroundControlPlan(int vehicle) const {
+  auto guard = lock();
+  return QGroundControlPlanLocked(vehicle);
+}
+
+Result<json> Mission::QGroundControlPlanLocked(int vehicle) const {
+  if (!map().geo()) return Status::Error("map " + map().name() + " has no georeference");
+  if (vehicle < 0 || vehicle >= static_cast<int>(record_.sds.size()))
+    return Status::Error("vehicle: " + std::to_string(vehicle) + " is outside [0, " +
+                         std::to_string(record_.sds.size() - 1) + "]");
+  // MAV_CMD_NAV_WAYPOINT (16) items in MAV_FRAME_GLOBAL_RELATIVE_ALT (3), altitude 0 on the
+  // water; the vehicle is a MAV_TYPE_SURFACE_BOAT (11) on ArduPilot (firmware type 3).
+  json items = json::array();
+  int id = 1;
+  auto waypoint = [&](const LonLat& p) {
+    items.push_back({{"type", "SimpleItem"},
+                     {"command", 16},
+                     {"frame", 3},
+                     {"autoContinue", true},
+                     {"doJumpId", id++},
+                     {"params", {0, 0, 0, nullptr, p.lat, p.lon, 0}}});
+  };
+  LonLat home = *map().CellCenter(record_.steps.front().positions[vehicle]);
+  if (spec_.field()) {
+    // Where the vehicle should go now: from where it is to its next waypoint.
+    home = *map().CellCenter(episode_->agents()[vehicle].position);
+    if (plan_revision_ != revision_)
+      return Status::Error("no plan for the mission as it is now: GET .../next first");
+    const json& next = plan_["vehicles"][vehicle]["waypoint"];
+    if (next.is_null())
+      return Status::Error("vehicle " + vehicle_names_[vehicle] + " has no next waypoint (" +
+                           (retired_[vehicle] ? "retired" : "done") + ")");
+    waypoint({next["lon"].get<double>(), next["lat"].get<double>()});
+  } else {
+    for (size_t k = 1; k < record_.steps.size(); ++k) {
+      const StepRecord& s = record_.steps[k];
+      if (s.actions[vehicle] < 0) continue;  // did not move in this step
+      waypoint(*map().CellCenter(s.positions[vehicle]));
+    }
+  }
+  return json{
+      {"fileType", "Plan"},
+      {"version", 1},
+      {"groundStation", "Lakewatch"},
+      {"mission",
+       {{"version", 2},
+        {"firmwareType", 3},
+        {"vehicleType", 11},
+        {"cruiseSpeed", 2},
+        {"hoverSpeed", 0},
+        {"plannedHomePosition", {home.lat, home.lon, 0}},
+        {"items", items}}},
+      {"geoFence", {{"version", 2}, {"circles", json::array()}, {"polygons", json::array()}}},
+      {"rallyPoints", {{"version", 2}, {"points", json::array()}}}};
+}
+
+}  // namespace lakewatch

@@ -1,0 +1,188 @@
+// A field mission's event log: readings folded into fleet steps, plans, retirements.
+#include <algorithm>
+#include <cmath>
+
+#include "core/action.h"
+#include "missions/mission.h"
+
+namespace lakewatch {
+
+using nlohmann::json;
+
+void Mission::RecordStepLocked(bool replace_start) {
+  StepRecord step = CaptureStep(*episode_, /*with_maps=*/true);
+  if (replace_start) {
+    record_.steps[0] = std::move(step);
+    readings_per_step_[0] = readings_folded_;
+  } else {
+    record_.steps.push_back(std::move(step));
+    readings_per_step_.push_back(readings_folded_);
+  }
+  if (episode_->done()) FinishRecord(*episode_, record_);
+}
+
+std::vector<ReadingVerdict> Mission::AddReadingsLocked(const std::vector<json>& items,
+                                                       std::vector<FieldReading>* accepted) {
+  LW_CHECK(spec_.field());
+  std::vector<ReadingVerdict> verdicts(items.size());
+  std::vector<FieldReading> valid;
+  std::vector<int> item_of;
+  std::set<std::pair<int, double>> in_batch;
+  for (size_t k = 0; k < items.size(); ++k) {
+    ReadingVerdict& v = verdicts[k];
+    Result<FieldReading> r = ParseFieldReading(items[k], map(), vehicle_names_, spec_.value_range);
+    if (!r.ok()) {
+      v = {ReadingVerdict::kRefused, r.message()};
+      continue;
+    }
+    const FieldReading& reading = r.value();
+    const std::pair<int, double> key{reading.vehicle, reading.time};
+    if (seen_.count(key) || !in_batch.insert(key).second) {
+      v.kind = ReadingVerdict::kDuplicate;  // the same (vehicle, time): taken once
+      continue;
+    }
+    const std::optional<FieldReading>& last = last_reading_[reading.vehicle];
+    if (last && reading.time < last->time) {
+      v = {ReadingVerdict::kRefused, "time: " + std::to_string(reading.time) +
+                                         " is before vehicle " + vehicle_names_[reading.vehicle] +
+                                         "'s last reading (" + std::to_string(last->time) +
+                                         "): readings of a vehicle come in time order"};
+      continue;
+    }
+    valid.push_back(reading);
+    item_of.push_back(static_cast<int>(k));
+  }
+  FoldLocked(valid, &verdicts, item_of, accepted);
+  return verdicts;
+}
+
+void Mission::ReplayReadingsLocked(const std::vector<FieldReading>& accepted) {
+  std::vector<int> item_of(accepted.size());
+  for (size_t k = 0; k < accepted.size(); ++k) item_of[k] = static_cast<int>(k);
+  FoldLocked(accepted, nullptr, item_of, nullptr);
+}
+
+// The k-th reading (by time) of each vehicle in the batch makes the batch's k-th fleet
+// step: the vehicles that report in it move to their reported cells (Episode::StepTo), the
+// silent ones stay and take no reading. Before the first step, a vehicle's first reading
+// at its start cell is its start reading (Episode::AddStartReadings), as in simulation.
+void Mission::FoldLocked(const std::vector<FieldReading>& readings,
+                         std::vector<ReadingVerdict>* verdicts, const std::vector<int>& item_of,
+                         std::vector<FieldReading>* accepted) {
+  const int n = static_cast<int>(vehicle_names_.size());
+  std::vector<std::vector<int>> of_vehicle(n);
+  for (size_t k = 0; k < readings.size(); ++k) of_vehicle[readings[k].vehicle].push_back(k);
+  size_t layers = 0;
+  for (std::vector<int>& ks : of_vehicle) {
+    std::stable_sort(ks.begin(), ks.end(),
+                     [&](int a, int b) { return readings[a].time < readings[b].time; });
+    layers = std::max(layers, ks.size());
+  }
+  std::vector<bool> taken(readings.size(), false);
+  for (size_t layer = 0; layer < layers; ++layer) {
+    if (record_.steps.size() >= max_steps_) {
+      // Full: what is left is refused, never half taken (a replay never gets here).
+      for (int v = 0; v < n && verdicts; ++v)
+        for (size_t k = layer; k < of_vehicle[v].size(); ++k)
+          (*verdicts)[item_of[of_vehicle[v][k]]] = {ReadingVerdict::kRefused,
+                                                    "the mission holds its most steps (" +
+                                                        std::to_string(max_steps_) +
+                                                        "): start a new mission to go on"};
+      break;
+    }
+    std::vector<int> starters;
+    std::vector<std::optional<Cell>> moves(n);
+    bool any_move = false;
+    for (int v = 0; v < n; ++v) {
+      if (layer >= of_vehicle[v].size()) continue;
+      const int k = of_vehicle[v][layer];
+      const FieldReading& r = readings[k];
+      const AgentState& agent = episode_->agents()[v];
+      if (!agent.active) {
+        if (verdicts)
+          (*verdicts)[item_of[k]] = {
+              ReadingVerdict::kRefused,
+              "vehicle " + vehicle_names_[v] +
+                  (retired_[v] ? " is retired" : " has spent its budget: its mission is over")};
+        continue;
+      }
+      if (episode_->t() == 0 && !last_reading_[v] && r.cell == agent.position) {
+        starters.push_back(v);
+      } else {
+        moves[v] = r.cell;
+        any_move = true;
+      }
+      pending_[v] = spec_.value_range.Normalize(r.value);
+      last_reading_[v] = r;
+      seen_.insert({r.vehicle, r.time});
+      taken[k] = true;
+      ++readings_folded_;
+    }
+    if (!starters.empty()) {
+      episode_->AddStartReadings(starters);
+      RecordStepLocked(/*replace_start=*/true);
+      ++revision_;
+    }
+    if (any_move) {
+      episode_->StepTo(moves);
+      RecordStepLocked(/*replace_start=*/false);
+      ++revision_;
+    }
+    pending_.assign(n, std::nullopt);
+  }
+  for (size_t k = 0; k < readings.size(); ++k)
+    if (taken[k]) {
+      readings_.push_back(readings[k]);
+      if (accepted) accepted->push_back(readings[k]);
+    }
+}
+
+json Mission::PlanLocked(bool* computed) {
+  LW_CHECK(spec_.field());
+  *computed = false;
+  if (plan_revision_ == revision_) return plan_;
+  *computed = true;
+  const EnvironmentConfig& cfg = scenario_->config();
+  const std::vector<int> actions =
+      episode_->done() ? std::vector<int>(vehicle_names_.size(), -1) : planner_->Act(*episode_);
+  json vehicles = json::array();
+  for (size_t i = 0; i < vehicle_names_.size(); ++i) {
+    const AgentState& a = episode_->agents()[i];
+    json v = {{"name", vehicle_names_[i]},
+              {"index", i},
+              {"active", a.active},
+              {"retired", static_cast<bool>(retired_[i])},
+              {"position", PositionJson(a.position)},
+              {"distance", a.distance},
+              {"budget_left", std::max(0.0, cfg.fleet.budget - a.distance)},
+              {"waypoint", nullptr}};
+    if (a.active && actions[i] >= 0) {
+      // The planner's move passed the full safe-action mask (Create sets it), so the
+      // destination is water; a fleet boxed in holds position.
+      const Cell to = ActionDestination(a.position, actions[i], cfg.fleet.movement_length);
+      v["action"] = actions[i];
+      v["waypoint"] = PositionJson(map().IsWater(to) ? to : a.position);
+    }
+    vehicles.push_back(v);
+  }
+  plan_ = {{"mission", id_},           {"t", episode_->t()},         {"revision", revision_},
+           {"done", episode_->done()}, {"budget", cfg.fleet.budget}, {"vehicles", vehicles}};
+  plan_revision_ = revision_;
+  return plan_;
+}
+
+Status Mission::RetireLocked(int vehicle) {
+  LW_CHECK(spec_.field());
+  if (vehicle < 0 || vehicle >= static_cast<int>(vehicle_names_.size()))
+    return Status::Error("no such vehicle");
+  if (retired_[vehicle]) return Status::Error("vehicle " + vehicle_names_[vehicle] + " is retired");
+  if (!episode_->agents()[vehicle].active)
+    return Status::Error("vehicle " + vehicle_names_[vehicle] + " has spent its budget");
+  episode_->Retire(vehicle);
+  retired_[vehicle] = true;
+  ++revision_;
+  if (episode_->done()) FinishRecord(*episode_, record_);
+  return Status::Ok();
+}
+
+}  // namespace lakewatch
