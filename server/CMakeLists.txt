@@ -13,7 +13,9 @@ add_library(lakewatch_server STATIC
   http/mission_routes.cc
   http/frame_cache.cc
   http/ws_hub.cc
+  jobs/job_runs.cc
   jobs/job_service.cc
+  jobs/job_spec.cc
   missions/field_reading.cc
   missions/map_upload.cc
   missions/mission.cc

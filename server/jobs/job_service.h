@@ -19,18 +19,11 @@
 
 #include "common/policy_cache.h"
 #include "common/publisher.h"
+#include "jobs/job_spec.h"
 #include "render/figure_set.h"
 #include "store/database.h"
 
 namespace lakewatch {
-
-struct JobLimits {
-  int max_running = 1;  // worker threads
-  int max_queued = 16;  // PENDING jobs (429 beyond)
-  int max_train_episodes = 100000;
-  int max_replay_capacity = 1000000;
-  int max_evaluation_episodes = 20000;  // fleets x planners x episodes
-};
 
 class JobService {
  public:

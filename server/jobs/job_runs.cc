@@ -1,0 +1,198 @@
+// Running a job on a worker thread: training or a sharded evaluation into the job's
+// folder, progress and metrics to SQLite and the job's topic, artifacts and figures.
+#include <filesystem>
+#include <thread>
+
+#include "common/api_error.h"
+#include "common/identifier.h"
+#include "common/service_support.h"
+#include "core/atomic_file.h"
+#include "evaluation/evaluation_report.h"
+#include "evaluation/partial_result.h"
+#include "jobs/job_service.h"
+#include "jobs/job_spec.h"
+#include "render/figure_set.h"
+#include "rl/training_run.h"
+
+namespace lakewatch {
+
+using nlohmann::json;
+namespace fs = std::filesystem;
+
+void JobService::AddFigures(
+    const std::string& id, const std::string& dir,
+    const std::function<Status(OffscreenContext&, const FigureWriter&)>& draw) {
+  // Figures are a courtesy of a finished job: a renderer that cannot start is logged,
+  // and the job's other results stand.
+  Result<OffscreenContext*> context = OffscreenContext::ForThisThread();
+  if (!context.ok()) {
+    Event(id, "log", {{"line", "no figures: " + context.message()}});
+    return;
+  }
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  Status st = draw(*context.value(), [&](const std::string& name, const Result<Image>& image) {
+    if (!image.ok()) return image.status();
+    Result<std::string> png = EncodePng(image.value());
+    if (!png.ok()) return png.status();
+    const std::string path = dir + "/" + name + ".png";
+    Status written = WriteFileAtomically(path, png.value());
+    if (written.ok()) AddArtifact(id, name + ".png", path, "image/png");
+    return written;
+  });
+  if (!st.ok()) Event(id, "log", {{"line", "figures: " + st.message()}});
+}
+
+void JobService::Worker() {
+  while (true) {
+    std::string id;
+    {
+      std::unique_lock<std::mutex> lock(mutex_);
+      wake_.wait(lock, [this] { return stopping_ || !queue_.empty(); });
+      if (stopping_) return;
+      id = queue_.front();
+      queue_.pop_front();
+    }
+    Execute(id);
+  }
+}
+
+void JobService::Execute(const std::string& id) {
+  auto running = std::make_shared<Running>();
+  json job;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    try {
+      job = Get(id);
+    } catch (const ApiError&) {
+      return;  // deleted meanwhile
+    }
+    if (job["state"] != "PENDING") return;  // stopped before it started
+    running_[id] = running;
+  }
+  SetState(id, "RUNNING", "");
+  Event(id, "log", {{"line", "started " + job["type"].get<std::string>() + " job"}});
+  try {
+    if (job["type"] == "train") {
+      RunTrain(id, job["spec"], *running);
+    } else {
+      RunEvaluate(id, job["spec"], *running);
+    }
+    const bool stopped = running->stop.load();
+    Event(id, "log", {{"line", stopped ? "stopped" : "finished"}});
+    SetState(id, stopped ? "STOPPED" : "SUCCEEDED", stopped ? "stop requested" : "");
+  } catch (const std::exception& e) {
+    const bool stopped = running->stop.load();
+    Event(id, "log", {{"line", std::string(stopped ? "stopped: " : "failed: ") + e.what()}});
+    SetState(id, stopped ? "STOPPED" : "FAILED", stopped ? "stop requested" : e.what());
+  }
+  std::lock_guard<std::mutex> lock(mutex_);
+  running_.erase(id);
+  last_progress_.erase(id);
+}
+
+void JobService::RunTrain(const std::string& id, const json& spec, Running& running) {
+  TrainJobSpec in = TrainJobSpecOrThrow(spec, limits_);
+  const std::string dir = jobs_dir_ + "/" + id;
+  const double started = WallClockSeconds();
+  TrainingRunHooks hooks;
+  hooks.on_episode = [&](const EpisodeLog& e) {
+    Event(id, "metric",
+          {{"series", "train"},
+           {"episode", e.episode},
+           {"return", e.episode_return},
+           {"loss", e.loss},
+           {"epsilon", e.epsilon},
+           {"beta", e.beta},
+           {"length", e.length}});
+    Progress(id, e.episode + 1, in.config.episodes, started, e.episode + 1 == in.config.episodes);
+  };
+  hooks.on_evaluation = [&](const EvaluationLog& v) {
+    Event(id, "metric",
+          {{"series", "eval"},
+           {"episode", v.episode},
+           {"rmse_100", v.rmse_100},
+           {"wrmse_peaks_100", v.wrmse_peaks_100},
+           {"return", v.episode_return}});
+  };
+  hooks.should_stop = [&] { return running.stop.load(); };
+  Result<TrainingRunResult> r =
+      RunTraining(in.config, std::move(in.map), dir, TrainingStart{}, hooks);
+  if (!r.ok()) throw std::runtime_error(r.message());
+  AddArtifact(id, "config.json", dir + "/config.json", "application/json");
+  AddArtifact(id, "log.csv", dir + "/log.csv", "text/csv");
+  AddArtifact(id, "eval.csv", dir + "/eval.csv", "text/csv");
+  AddArtifact(id, "policy.pt", dir + "/policy.pt", "application/octet-stream");
+  AddArtifact(id, "best.pt", dir + "/best.pt", "application/octet-stream");
+  AddArtifact(id, "checkpoint.pt", dir + "/checkpoint/policy.pt", "application/octet-stream");
+  AddFigures(id, dir + "/figures", [&](OffscreenContext& context, const FigureWriter& write) {
+    return DrawTrainingFigures(dir, context, 900, 560, write);
+  });
+  const json result = {{"episodes", r.value().episodes_done},
+                       {"parameters", r.value().parameters},
+                       {"stopped", r.value().stopped}};
+  DoneOrInternalError(
+      db_.Execute("UPDATE jobs SET result = ?2 WHERE id = ?1", {id, result.dump()}));
+}
+
+void JobService::RunEvaluate(const std::string& id, const json& spec, Running& running) {
+  EvaluateJobSpec in = EvaluateJobSpecOrThrow(spec, limits_);
+  bool ddqn = false;
+  for (const std::string& p : in.spec.planners) ddqn |= p == "ddqn";
+  in.spec.make_planner = policies_.Maker(in.policy, in.spec.map, 0.0, ddqn);
+  in.spec.threads = 1;
+  in.spec.cancel = &running.stop;
+  const double started = WallClockSeconds();
+  const int64_t total =
+      static_cast<int64_t>(in.spec.sd_sets.size() * in.spec.planners.size()) * in.spec.episodes;
+  // The evaluation as shards, one per core, each on its own thread; merged as
+  // `lakewatch merge` merges (the result equals the unsharded run's).
+  std::vector<Result<EvaluationResult>> shards(in.shards, Status::Error("not run"));
+  std::vector<int> done_by(in.shards, 0);
+  std::mutex progress_mutex;
+  std::vector<std::thread> threads;
+  for (int k = 0; k < in.shards; ++k)
+    threads.emplace_back([&, k] {
+      EvaluationSpec part = in.spec;
+      part.shard_index = k;
+      part.shard_count = in.shards;
+      shards[k] = RunEvaluation(part, [&, k](int done, int) {
+        std::lock_guard<std::mutex> lock(progress_mutex);
+        done_by[k] = done;
+        int64_t sum = 0;
+        for (int d : done_by) sum += d;
+        Progress(id, sum, total, started, sum == total);
+      });
+    });
+  for (std::thread& t : threads) t.join();
+  std::vector<NamedPartial> parts;
+  for (int k = 0; k < in.shards; ++k) {
+    if (!shards[k].ok()) {
+      if (running.stop) return;
+      throw std::runtime_error(shards[k].message());
+    }
+    parts.push_back({"shard " + std::to_string(k), PartialToJson(shards[k].value())});
+  }
+  Result<EvaluationResult> r = MergePartials(parts);
+  if (!r.ok()) throw std::runtime_error(r.message());
+  const std::string dir = jobs_dir_ + "/" + id;
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  const json result = ToJson(r.value());
+  Status st = WriteFileAtomically(dir + "/result.json", result.dump(1) + "\n");
+  if (st.ok()) st = WriteFileAtomically(dir + "/table.md", MarkdownTables(r.value()));
+  if (st.ok()) st = WriteFileAtomically(dir + "/steps.csv", PerStepCsv(r.value()));
+  if (!st.ok()) throw std::runtime_error(st.message());
+  AddArtifact(id, "result.json", dir + "/result.json", "application/json");
+  AddArtifact(id, "table.md", dir + "/table.md", "text/markdown");
+  AddArtifact(id, "steps.csv", dir + "/steps.csv", "text/csv");
+  AddFigures(id, dir + "/figures", [&](OffscreenContext& context, const FigureWriter& write) {
+    return DrawEvaluationFigures(result, context, 900, 560, write);
+  });
+  // The job's result: the table's rows with their CIs, curves and per-episode values.
+  DoneOrInternalError(db_.Execute(
+      "UPDATE jobs SET result = ?2 WHERE id = ?1",
+      {id, json{{"groups", result["results"]}, {"wall_seconds", result["wall_seconds"]}}.dump()}));
+}
+
+}  // namespace lakewatch

@@ -1,0 +1,44 @@
+// What a job runs, typed: a train job's training config with its map, an evaluate job's
+// suite with its policy and shard count; read from the job's JSON spec and bounded by the
+// server's limits. Errors name the key under "spec." (the HTTP layer answers them 400).
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "core/grid_map.h"
+#include "core/status.h"
+#include "evaluation/evaluation.h"
+#include "rl/ddqn_trainer.h"
+
+namespace lakewatch {
+
+struct JobLimits {
+  int max_running = 1;  // worker threads
+  int max_queued = 16;  // PENDING jobs (429 beyond)
+  int max_train_episodes = 100000;
+  int max_replay_capacity = 1000000;
+  int max_evaluation_episodes = 20000;  // fleets x planners x episodes
+};
+
+struct TrainJobSpec {
+  TrainingConfig config;  // SDs drawn per episode unless the spec fixes them
+  GridMap map;
+};
+
+// A suite (configs/eval/*.json: environment keys and an "evaluation" section) plus an
+// optional "policy" for ddqn and "shards".
+struct EvaluateJobSpec {
+  EvaluationSpec spec;
+  std::string policy;
+  int shards = 1;  // run as this many shards on the machine's cores, then merged
+};
+
+Result<TrainJobSpec> ReadTrainJobSpec(const nlohmann::json& spec, const JobLimits& limits);
+Result<EvaluateJobSpec> ReadEvaluateJobSpec(const nlohmann::json& spec, const JobLimits& limits);
+
+// The same for the service's methods, which answer in ApiError (400).
+TrainJobSpec TrainJobSpecOrThrow(const nlohmann::json& spec, const JobLimits& limits);
+EvaluateJobSpec EvaluateJobSpecOrThrow(const nlohmann::json& spec, const JobLimits& limits);
+
+}  // namespace lakewatch
