@@ -17,6 +17,7 @@ add_library(lakewatch_server STATIC
   jobs/job_service.cc
   jobs/job_spec.cc
   missions/field_reading.cc
+  missions/field_service.cc
   missions/map_upload.cc
   missions/mission.cc
   missions/mission_exports.cc

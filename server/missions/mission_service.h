@@ -68,6 +68,8 @@ class MissionService {
   static std::string StepMessage(const std::string& id, const nlohmann::json& step, bool done);
 
  private:
+  // A 404 unless `id` has the form of a mission id.
+  static void CheckId(const std::string& id);
   // Steps the locked mission once, persists and publishes it.
   nlohmann::json StepLocked(Mission& m);
   MissionPlannerMaker PlannerMaker();
