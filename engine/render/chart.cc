@@ -78,6 +78,18 @@ Axes DrawAxes(const Font& f, int size, int width, int height, const std::string&
   return a;
 }
 
+// Text scales with the chart, within readable bounds.
+int ChartTextSize(int width, int height) {
+  return std::clamp(std::min(width, height) / 30, 10, 22);
+}
+
+// A white frame to draw on, and the font for the chart's size.
+Result<const Font*> BeginChart(OffscreenContext& context, int width, int height) {
+  Status st = BeginPixelFrame(context, width, height, {255, 255, 255});
+  if (!st.ok()) return st;
+  return FontForThisThread(ChartTextSize(width, height));
+}
+
 }  // namespace
 
 Rgb SeriesColour(int i) {
@@ -117,10 +129,8 @@ BoxStats ComputeBoxStats(std::vector<double> v) {
 Result<Image> RenderLineChart(OffscreenContext& context, const LineChart& c, int width,
                               int height) {
   if (c.series.empty()) return Status::Error("chart: no series");
-  Status st = BeginPixelFrame(context, width, height, {255, 255, 255});
-  if (!st.ok()) return st;
-  const int size = std::clamp(std::min(width, height) / 30, 10, 22);
-  Result<const Font*> font = FontForThisThread(size);
+  const int size = ChartTextSize(width, height);
+  Result<const Font*> font = BeginChart(context, width, height);
   if (!font.ok()) return font.status();
   const Font& f = *font.value();
   double lo = std::numeric_limits<double>::infinity(), hi = -lo;
@@ -177,10 +187,8 @@ Result<Image> RenderLineChart(OffscreenContext& context, const LineChart& c, int
 
 Result<Image> RenderBoxChart(OffscreenContext& context, const BoxChart& c, int width, int height) {
   if (c.groups.empty()) return Status::Error("chart: no groups");
-  Status st = BeginPixelFrame(context, width, height, {255, 255, 255});
-  if (!st.ok()) return st;
-  const int size = std::clamp(std::min(width, height) / 30, 10, 22);
-  Result<const Font*> font = FontForThisThread(size);
+  const int size = ChartTextSize(width, height);
+  Result<const Font*> font = BeginChart(context, width, height);
   if (!font.ok()) return font.status();
   const Font& f = *font.value();
   double lo = std::numeric_limits<double>::infinity(), hi = -lo;

@@ -141,9 +141,8 @@ json JobService::Create(const json& body, bool* created) {
         body["submission_id"].get<std::string>().size() > 64)
       throw ApiError::InvalidParameter("submission_id: expected a string of 1 to 64 characters");
     submission = body["submission_id"].get<std::string>();
-    const std::vector<SqlRow> same = RowsOrInternalError(
-        db_.Query("SELECT id FROM jobs WHERE submission_id = ?1", {submission}));
-    if (!same.empty()) return Get(same[0].Text(0));
+    if (const std::optional<std::string> before = SubmittedBefore(db_, "jobs", submission))
+      return Get(*before);
   }
   const int64_t total = Validate(type, spec);
   const std::string id = NewId('j');
@@ -158,9 +157,9 @@ json JobService::Create(const json& body, bool* created) {
         {id, submission.empty() ? SqlValue(nullptr) : SqlValue(submission), type, spec.dump(),
          WallClockSeconds(), total});
     if (!insert.ok()) {
-      const std::vector<SqlRow> same = RowsOrInternalError(
-          db_.Query("SELECT id FROM jobs WHERE submission_id = ?1", {submission}));
-      if (!submission.empty() && !same.empty()) return Get(same[0].Text(0));
+      // Two retries raced: the other one's job stands.
+      if (const std::optional<std::string> before = SubmittedBefore(db_, "jobs", submission))
+        return Get(*before);
       DoneOrInternalError(insert);
     }
     queue_.push_back(id);
@@ -175,13 +174,7 @@ json JobService::List(int limit, const std::string& page_token) {
   const std::vector<SqlRow> rows = RowsOrInternalError(db_.Query(
       std::string("SELECT ") + kJobColumns + " FROM jobs WHERE seq > ?1 ORDER BY seq LIMIT ?2",
       {after, static_cast<int64_t>(limit + 1)}));
-  json items = json::array();
-  for (size_t i = 0; i < rows.size() && static_cast<int>(i) < limit; ++i)
-    items.push_back(JobJson(rows[i]));
-  json out = {{"items", items}};
-  if (static_cast<int>(rows.size()) > limit)
-    out["next_page_token"] = PageToken(rows[limit - 1].Int(0));
-  return out;
+  return PageOf(rows, limit, JobJson);
 }
 
 json JobService::Get(const std::string& id) {
@@ -198,15 +191,9 @@ json JobService::Events(const std::string& id, const std::string& kind, int64_t 
       "SELECT seq, time, body FROM job_events WHERE job_id = ?1 AND kind = ?2 AND seq > ?3"
       " ORDER BY seq LIMIT ?4",
       {id, kind, after, static_cast<int64_t>(limit + 1)}));
-  json items = json::array();
-  for (size_t i = 0; i < rows.size() && static_cast<int>(i) < limit; ++i)
-    items.push_back({{"seq", rows[i].Int(0)},
-                     {"time", rows[i].Real(1)},
-                     {"body", json::parse(rows[i].Text(2))}});
-  json out = {{"items", items}};
-  if (static_cast<int>(rows.size()) > limit)
-    out["next_page_token"] = PageToken(rows[limit - 1].Int(0));
-  return out;
+  return PageOf(rows, limit, [](const SqlRow& r) {
+    return json{{"seq", r.Int(0)}, {"time", r.Real(1)}, {"body", json::parse(r.Text(2))}};
+  });
 }
 
 json JobService::Artifacts(const std::string& id) {

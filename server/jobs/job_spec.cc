@@ -5,6 +5,7 @@
 
 #include "common/api_error.h"
 #include "core/map_library.h"
+#include "planners/planner_factory.h"
 
 namespace lakewatch {
 
@@ -55,7 +56,7 @@ Result<EvaluateJobSpec> ReadEvaluateJobSpec(const json& body, const JobLimits& l
   Status st = ApplyJson(j, in.spec.config);
   if (!st.ok()) return Status::Error("spec." + st.message());
   if (in.spec.sd_sets.empty()) in.spec.sd_sets = {in.spec.config.fleet.sensor_sds};
-  if (in.spec.planners.empty()) in.spec.planners = {"random", "lawnmower", "pso"};
+  if (in.spec.planners.empty()) in.spec.planners = PlannerNames();
   for (const auto& set : in.spec.sd_sets)
     if (set.empty() || set.size() > 16)
       return Status::Error("spec.evaluation.sds_sets: 1 to 16 SDs per fleet");

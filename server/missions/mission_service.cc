@@ -1,11 +1,13 @@
 #include "missions/mission_service.h"
 
+#include <algorithm>
 #include <chrono>
 
 #include "common/api_error.h"
 #include "common/identifier.h"
 #include "common/service_support.h"
 #include "core/json_file.h"
+#include "planners/planner_factory.h"
 
 namespace lakewatch {
 
@@ -124,21 +126,22 @@ json MissionService::Create(const json& body, bool* created) {
   Result<MissionSpec> parsed = ParseMissionSpec(body);
   if (!parsed.ok()) throw ApiError::InvalidParameter(parsed.message());
   const MissionSpec& spec = parsed.value();
-  if (!spec.submission_id.empty()) {
-    const std::vector<SqlRow> same = RowsOrInternalError(
-        db_.Query("SELECT id FROM missions WHERE submission_id = ?1", {spec.submission_id}));
-    if (!same.empty()) return State(same[0].Text(0));  // a retry: the same mission
-  }
+  if (const std::optional<std::string> before =
+          SubmittedBefore(db_, "missions", spec.submission_id))
+    return State(*before);  // a retry: the same mission
   if (RowsOrInternalError(db_.Query("SELECT COUNT(*) FROM missions"))[0].Int(0) >=
       limits_.max_missions)
     throw ApiError(
         429, "too_many_missions",
         "the server holds " + std::to_string(limits_.max_missions) + " missions: delete some first",
         60);
-  if (spec.planner != "ddqn" && spec.planner != "random" && spec.planner != "lawnmower" &&
-      spec.planner != "pso")
-    throw ApiError::InvalidParameter("planner: \"" + spec.planner +
-                                     "\" is not one of ddqn, random, lawnmower, pso");
+  std::vector<std::string> planners = PlannerNames();
+  planners.push_back("ddqn");
+  if (std::find(planners.begin(), planners.end(), spec.planner) == planners.end()) {
+    std::string all;
+    for (const std::string& p : planners) all += (all.empty() ? "" : ", ") + p;
+    throw ApiError::InvalidParameter("planner: \"" + spec.planner + "\" is not one of " + all);
+  }
   const std::string id = NewId('m');
   Result<std::unique_ptr<Mission>> made = Mission::Create(id, spec, PlannerMaker());
   if (!made.ok()) throw ApiError::InvalidParameter(made.message());
@@ -150,11 +153,9 @@ json MissionService::Create(const json& body, bool* created) {
        WallClockSeconds(), ToJson(spec).dump()});
   if (!insert.ok()) {
     // Two retries raced: the other one's mission stands.
-    if (!spec.submission_id.empty()) {
-      const std::vector<SqlRow> same = RowsOrInternalError(
-          db_.Query("SELECT id FROM missions WHERE submission_id = ?1", {spec.submission_id}));
-      if (!same.empty()) return State(same[0].Text(0));
-    }
+    if (const std::optional<std::string> before =
+            SubmittedBefore(db_, "missions", spec.submission_id))
+      return State(*before);
     DoneOrInternalError(insert);
   }
   DoneOrInternalError(
@@ -174,9 +175,7 @@ json MissionService::List(int limit, const std::string& page_token) {
       "SELECT seq, id, created, spec, state, steps FROM missions WHERE seq > ?1 ORDER BY seq"
       " LIMIT ?2",
       {after, static_cast<int64_t>(limit + 1)}));
-  json items = json::array();
-  for (size_t i = 0; i < rows.size() && static_cast<int>(i) < limit; ++i) {
-    const SqlRow& r = rows[i];
+  return PageOf(rows, limit, [](const SqlRow& r) {
     json spec = json::parse(r.Text(3));
     // A list page never carries an uploaded map (up to the body cap, on every page): its
     // name, and where the whole record is.
@@ -185,16 +184,12 @@ json MissionService::List(int limit, const std::string& page_token) {
       spec["map"] = name;
       spec["map_upload"] = {{"href", "/api/v1/missions/" + r.Text(1)}};
     }
-    items.push_back({{"id", r.Text(1)},
-                     {"created", r.Real(2)},
-                     {"spec", spec},
-                     {"state", r.Text(4)},
-                     {"t", r.Int(5)}});
-  }
-  json out = {{"items", items}};
-  if (static_cast<int>(rows.size()) > limit)
-    out["next_page_token"] = PageToken(rows[limit - 1].Int(0));
-  return out;
+    return json{{"id", r.Text(1)},
+                {"created", r.Real(2)},
+                {"spec", spec},
+                {"state", r.Text(4)},
+                {"t", r.Int(5)}};
+  });
 }
 
 bool MissionService::IsRunning(const std::string& id) {
