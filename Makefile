@@ -3,7 +3,7 @@ BUILD_DIR ?= build
 JOBS ?= $(shell nproc)
 CMAKE_FLAGS ?=
 
-.PHONY: setup configure build test test-cluster run bench bench-http bench-apex format sanitize clean
+.PHONY: setup configure build test check test-cluster run bench bench-http bench-apex format sanitize clean
 
 setup:
 	scripts/setup
@@ -17,6 +17,10 @@ build: configure
 # Setup, build, then every test (ctest runs each GoogleTest case on its own).
 test: setup build
 	cd $(BUILD_DIR) && ctest --output-on-failure -j $(JOBS)
+
+# The tree is formatted and clang-tidy's few checks find nothing (scripts/check).
+check: setup configure
+	JOBS=$(JOBS) scripts/check $(BUILD_DIR)
 
 # A real single-node Slurm runs a sharded evaluation as a job array; the merge must equal
 # the unsharded run. Not in `test`: it starts munged, slurmctld and slurmd as root.

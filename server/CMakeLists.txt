@@ -25,6 +25,7 @@ add_library(lakewatch_server STATIC
   missions/mission_spec.cc
   missions/mission_service.cc
   store/database.cc
+  store/schema.cc
 )
 target_include_directories(lakewatch_server PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(lakewatch_server PUBLIC lakewatch_evaluation lakewatch_render lakewatch_rl

@@ -43,6 +43,7 @@ add_executable(lakewatch_tests
   server/http/field_mission_test.cc
   server/http/restart_test.cc
   server/store/database_test.cc
+  server/store/schema_test.cc
 )
 target_include_directories(lakewatch_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(lakewatch_tests PRIVATE lakewatch_cli lakewatch_server lakewatch_evaluation lakewatch_render lakewatch_rl

@@ -79,7 +79,8 @@ Status DrawPathsFigure(const std::string& list, OffscreenContext& context, int w
     Result<nlohmann::json> read = ReadJsonFile(files[k], "episode");
     if (!read.ok()) return read.status();
     const nlohmann::json& e = read.value();
-    Result<EpisodeFrame> frame = FrameFromEpisode(e, FrameRequest{FrameLayer::kMean, true}, -1, files[k]);
+    Result<EpisodeFrame> frame =
+        FrameFromEpisode(e, FrameRequest{FrameLayer::kMean, true}, -1, files[k]);
     if (!frame.ok()) return frame.status();
     char title[96];
     std::snprintf(title, sizeof title, "%s: RMSE %.4f",

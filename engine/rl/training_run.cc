@@ -35,8 +35,9 @@ Result<TrainingRunResult> RunTraining(const TrainingConfig& config, GridMap map,
                                       const TrainingRunHooks& hooks) {
   const bool resume = start.resume;
   if (resume && !start.init_policy.empty())
-    return Status::Error("train: --resume continues a checkpoint; --init-policy starts a new run "
-                         "from a policy's weights: give one of them");
+    return Status::Error(
+        "train: --resume continues a checkpoint; --init-policy starts a new run "
+        "from a policy's weights: give one of them");
   const std::string checkpoint = dir + "/checkpoint";
   if (!resume && fs::exists(checkpoint + "/trainer.json"))
     return Status::Error(dir +

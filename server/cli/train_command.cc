@@ -177,8 +177,8 @@ int TrainCommand(int argc, const char* const* argv, std::ostream& out, std::ostr
   };
   hooks.on_episode = [&](const EpisodeLog& e) { bar.Update(e.episode + 1, config.episodes); };
   Result<TrainingRunResult> run =
-      RunTraining(config, map.take(), dir, TrainingStart{flags.Switch("resume"), flags.Get("init-policy")},
-                  hooks);
+      RunTraining(config, map.take(), dir,
+                  TrainingStart{flags.Switch("resume"), flags.Get("init-policy")}, hooks);
   if (!run.ok()) return fail(run.message());
   bar.Finish();
   out << "train: done, " << run.value().episodes_done << " episodes; policy " << dir

@@ -23,6 +23,7 @@
 #include "render/image.h"
 #include "rl/policy_library.h"
 #include "store/database.h"
+#include "store/schema.h"
 
 // Last: it includes <httplib.h>, which pulls in <resolv.h>, whose `_res` macro breaks
 // Eigen's headers.
@@ -190,6 +191,8 @@ Result<std::unique_ptr<ApiServer>> ApiServer::Start(const ServerOptions& options
   Result<std::unique_ptr<Database>> db = Database::Open(options.data_dir + "/lakewatch.db");
   if (!db.ok()) return db.status();
   m.db = db.take();
+  Status migrated = MigrateSchema(*m.db);
+  if (!migrated.ok()) return migrated;
 
   // The maps answer from memory: they do not change while the server runs.
   json map_list = json::array();

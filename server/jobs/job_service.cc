@@ -81,21 +81,6 @@ JobService::~JobService() {
 }
 
 Status JobService::Init() {
-  for (const char* sql :
-       {"CREATE TABLE IF NOT EXISTS jobs(seq INTEGER PRIMARY KEY AUTOINCREMENT,"
-        " id TEXT UNIQUE NOT NULL, submission_id TEXT UNIQUE, type TEXT NOT NULL,"
-        " spec TEXT NOT NULL, state TEXT NOT NULL, reason TEXT, created REAL NOT NULL,"
-        " started REAL, finished REAL, done INTEGER NOT NULL DEFAULT 0,"
-        " total INTEGER NOT NULL DEFAULT 0, result TEXT)",
-        "CREATE TABLE IF NOT EXISTS job_events(seq INTEGER PRIMARY KEY AUTOINCREMENT,"
-        " job_id TEXT NOT NULL, kind TEXT NOT NULL, time REAL NOT NULL, body TEXT NOT NULL)",
-        "CREATE INDEX IF NOT EXISTS job_events_by_job ON job_events(job_id, kind, seq)",
-        "CREATE TABLE IF NOT EXISTS artifacts(seq INTEGER PRIMARY KEY AUTOINCREMENT,"
-        " id TEXT UNIQUE NOT NULL, job_id TEXT NOT NULL, name TEXT NOT NULL,"
-        " path TEXT NOT NULL, content_type TEXT NOT NULL, bytes INTEGER NOT NULL)"}) {
-    Result<int64_t> r = db_.Execute(sql);
-    if (!r.ok()) return r.status();
-  }
   // Restart recovery: a job that was running died with the server.
   Result<int64_t> failed = db_.Execute(
       "UPDATE jobs SET state = 'FAILED', reason = 'server_restart', finished = ?1"

@@ -34,26 +34,9 @@ MissionService::~MissionService() {
 }
 
 Status MissionService::Init() {
-  for (const char* sql :
-       {"CREATE TABLE IF NOT EXISTS missions(seq INTEGER PRIMARY KEY AUTOINCREMENT,"
-        " id TEXT UNIQUE NOT NULL, submission_id TEXT UNIQUE, created REAL NOT NULL,"
-        " spec TEXT NOT NULL, state TEXT NOT NULL, steps INTEGER NOT NULL DEFAULT 0)",
-        "CREATE TABLE IF NOT EXISTS mission_steps(mission_id TEXT NOT NULL,"
-        " t INTEGER NOT NULL, record TEXT NOT NULL, PRIMARY KEY(mission_id, t))",
-        // Field missions: their log (readings batches, plans, retirements), replayed in
-        // order to rebuild them, and every accepted reading (the CSV export).
-        "CREATE TABLE IF NOT EXISTS field_events(mission_id TEXT NOT NULL, seq INTEGER NOT NULL,"
-        " kind TEXT NOT NULL, body TEXT NOT NULL, PRIMARY KEY(mission_id, seq))",
-        "CREATE TABLE IF NOT EXISTS field_readings(mission_id TEXT NOT NULL, vehicle TEXT NOT NULL,"
-        " time REAL NOT NULL, lon REAL, lat REAL, row INTEGER NOT NULL, col INTEGER NOT NULL,"
-        " value REAL NOT NULL, received REAL NOT NULL, event INTEGER NOT NULL,"
-        " PRIMARY KEY(mission_id, vehicle, time))",
-        // A run that was going when the server stopped is simply no longer running.
-        "UPDATE missions SET state = 'READY' WHERE state = 'RUNNING'"}) {
-    Result<int64_t> r = db_.Execute(sql);
-    if (!r.ok()) return r.status();
-  }
-  return Status::Ok();
+  // A run that was going when the server stopped is simply no longer running.
+  Result<int64_t> r = db_.Execute("UPDATE missions SET state = 'READY' WHERE state = 'RUNNING'");
+  return r.ok() ? Status::Ok() : r.status();
 }
 
 // Missions plan with the heuristics or a named policy from the shared cache.

@@ -28,12 +28,12 @@ int CountColour(const Image& img, const Rgb& c) {
 
 TEST(Chart, LineAndBoxChartsDrawTheirSeriesColours) {
   OffscreenContext* context = OffscreenContext::ForThisThread().value();
-  LineChart line{"t",
-                 "step",
-                 "RMSE",
-                 {{"a", {0.2, 0.15, 0.1, 0.08}, {0.02, 0.02, 0.01, 0.01}},
-                  {"b", {0.25, 0.2, 0.18, 0.17}, {}}},
-                 {}};
+  LineChart line{
+      "t",
+      "step",
+      "RMSE",
+      {{"a", {0.2, 0.15, 0.1, 0.08}, {0.02, 0.02, 0.01, 0.01}}, {"b", {0.25, 0.2, 0.18, 0.17}, {}}},
+      {}};
   const Image l = RenderLineChart(*context, line, 400, 300).take();
   EXPECT_GT(CountColour(l, SeriesColour(0)), 100);  // line and legend swatch
   EXPECT_GT(CountColour(l, SeriesColour(1)), 100);
