@@ -323,16 +323,18 @@ Result<ActorReport> RunActor(const TrainingConfig& config, GridMap map,
   return report;
 }
 
-int FreeLoopbackPort() {
+Result<int> FreeLoopbackPort() {
   const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  if (fd < 0) return Status::IoError("train: cannot open a socket to find a free port");
   sockaddr_in addr{};
   addr.sin_family = AF_INET;
   addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
   socklen_t len = sizeof addr;
-  ::bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr);
-  ::getsockname(fd, reinterpret_cast<sockaddr*>(&addr), &len);
+  const bool found = ::bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) == 0 &&
+                     ::getsockname(fd, reinterpret_cast<sockaddr*>(&addr), &len) == 0;
   ::close(fd);
-  return ntohs(addr.sin_port);
+  if (!found) return Status::IoError("train: no free TCP port on loopback for the rendezvous");
+  return static_cast<int>(ntohs(addr.sin_port));
 }
 
 }  // namespace lakewatch

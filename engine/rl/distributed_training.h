@@ -36,7 +36,7 @@ struct DistributedOptions {
 Status ParseRendezvous(const std::string& text, DistributedOptions& options);
 
 // A free TCP port on loopback (for a rendezvous on this machine).
-int FreeLoopbackPort();
+Result<int> FreeLoopbackPort();
 
 // Actor i of n (0-based): 0.4^(1 + 7 i / (n - 1)); 0.4 for a single actor.
 double ApeXEpsilon(int actor, int actors);

@@ -37,7 +37,9 @@ int Distributed(const FlagSet& flags, const TrainingConfig& config, GridMap map,
     Result<int64_t> k = flags.GetInt("actors", 1, 256);
     if (!k.ok()) return fail(k.message());
     o.world_size = static_cast<int>(k.value()) + 1;
-    o.port = FreeLoopbackPort();
+    const Result<int> port = FreeLoopbackPort();
+    if (!port.ok()) return fail(port.message());
+    o.port = port.value();
     const std::string rendezvous = "127.0.0.1:" + std::to_string(o.port);
     const std::string world = std::to_string(o.world_size);
     for (int r = 1; r < o.world_size; ++r) {

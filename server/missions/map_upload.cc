@@ -54,7 +54,8 @@ Result<GridMap> LoadMapUpload(const json& m, const std::string& name) {
           if (!row.is_array()) return Status::Error("map.grid: every row must be an array of 0/1");
           for (size_t c = 0; c < row.size(); ++c) {
             // Compared before narrowing: 4294967297 is not 1.
-            if (!row[c].is_number_integer() || (row[c] != 0 && row[c] != 1))
+            if (!row[c].is_number_integer() || row[c].get<int64_t>() < 0 ||
+                row[c].get<int64_t>() > 1)
               return Status::Error("map.grid: cells must be 0 or 1");
             text += (c ? "," : "") + std::to_string(row[c].get<int>());
           }

@@ -60,7 +60,7 @@ struct ApexRun {
 TEST(DistributedTraining, TwoActorsFeedOneLearnerAndGetItsWeights) {
   ApexRun run;
   DistributedOptions o;
-  o.port = FreeLoopbackPort();
+  o.port = FreeLoopbackPort().value();
   o.world_size = 3;
   o.weights_every = 5;
   o.timeout_s = 60;
@@ -91,7 +91,7 @@ TEST(DistributedTraining, TwoActorsFeedOneLearnerAndGetItsWeights) {
 TEST(DistributedTraining, AKilledActorIsReportedAndTheRunGoesOn) {
   ApexRun run;
   DistributedOptions o;
-  o.port = FreeLoopbackPort();
+  o.port = FreeLoopbackPort().value();
   o.world_size = 3;
   o.timeout_s = 60;
   const pid_t a1 = StartActor(o.port, 1, run.config), a2 = StartActor(o.port, 2, run.config);

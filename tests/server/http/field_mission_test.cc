@@ -452,7 +452,7 @@ TEST(FieldMission, StepsAreCappedByMemoryAndTheRestIsRefused) {
 
 TEST(FieldMission, KillNineMidMissionThenRestartLosesNoReadingAndTheMissionGoesOn) {
   const std::string dir = testing::FreshDir("field_kill");
-  const int port = FreeLoopbackPort();
+  const int port = FreeLoopbackPort().value();
   testing::Child first = testing::StartServe(dir, port);
   ASSERT_EQ(first.port, port) << "server did not start";
   FieldSimOptions o = SimOptions(port, "ddqn", 7, 1);
