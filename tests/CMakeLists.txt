@@ -99,3 +99,8 @@ add_test(NAME Web.Dashboard
          COMMAND ${LAKEWATCH_NODE} --test ${CMAKE_CURRENT_SOURCE_DIR}/web/dashboard.test.mjs)
 set_tests_properties(Web.Dashboard PROPERTIES TIMEOUT 600
                      ENVIRONMENT "LAKEWATCH_BINARY=$<TARGET_FILE:lakewatch>")
+# The same page against a server that needs its token: sign in, run, stream, train.
+add_test(NAME Web.SignIn
+         COMMAND ${LAKEWATCH_NODE} --test ${CMAKE_CURRENT_SOURCE_DIR}/web/signin.test.mjs)
+set_tests_properties(Web.SignIn PROPERTIES TIMEOUT 600
+                     ENVIRONMENT "LAKEWATCH_BINARY=$<TARGET_FILE:lakewatch>")

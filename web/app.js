@@ -14,6 +14,8 @@ const PLANNERS = ['ddqn', 'lawnmower', 'random', 'pso'];
 const LAYERS = ['truth', 'mean', 'uncertainty', 'knowledge', 'redundancy'];
 const view = document.getElementById('view');
 let server = { websocket_port: 0 };
+// The server's token, when it needs one: kept for this browser session only.
+let token = sessionStorage.getItem('lakewatch-token') || '';
 let cleanup = [];  // what the current view must stop when the user leaves it
 
 // ---- plumbing -------------------------------------------------------------------------
@@ -42,9 +44,11 @@ function showError(message) {
 async function api(method, path, body) {
   let res;
   try {
+    const headers = body === undefined ? {} : { 'Content-Type': 'application/json' };
+    if (token) headers.Authorization = `Bearer ${token}`;
     res = await fetch(`/api/v1${path}`, {
       method,
-      headers: body === undefined ? {} : { 'Content-Type': 'application/json' },
+      headers,
       body: body === undefined ? (method === 'GET' ? undefined : '{}') : JSON.stringify(body),
     });
   } catch (e) {
@@ -57,6 +61,7 @@ async function api(method, path, body) {
   if (!res.ok) {
     const message = data && data.message ? `${res.status} ${data.error_code}: ${data.message}` : `${res.status}: ${text.slice(0, 200)}`;
     showError(message);
+    if (res.status === 401) signInView(message);
     throw new Error(message);
   }
   showError('');
@@ -79,7 +84,8 @@ function setParams(params) {
 
 function subscribe(topic, onMessage) {
   if (!server.websocket_port) return () => {};
-  const ws = new WebSocket(`ws://${location.hostname}:${server.websocket_port}/${topic}`);
+  // Browsers cannot set headers on an upgrade: the token rides as a subprotocol.
+  const ws = new WebSocket(`ws://${location.hostname}:${server.websocket_port}/${topic}`, token ? [`bearer.${token}`] : []);
   ws.onmessage = (e) => onMessage(JSON.parse(e.data));
   ws.onerror = () => showError(`the live stream of ${topic} failed; reload to retry`);
   return () => ws.close();
@@ -605,9 +611,53 @@ async function render() {
   }
 }
 
-window.addEventListener('hashchange', render);
-api('GET', '/version').then((v) => {
-  server = v;
-  document.getElementById('server-version').textContent = `lakewatch ${v.version}`;
-  render();
-}).catch(() => {});
+// ---- signing in ------------------------------------------------------------------------
+
+// The token form, with why it is shown. Signing in sets the session cookie (which the
+// page's images and downloads carry) and keeps the token for the API calls and streams.
+function signInView(why) {
+  for (const stop of cleanup) stop();
+  cleanup = [];
+  const input = el('input', { id: 'token', type: 'password', autocomplete: 'current-password', size: '40', required: true });
+  const message = el('p', { id: 'signin-message', text: why });
+  const form = el('form', { id: 'signin', class: 'panel' },
+    el('h2', { text: 'Sign in' }),
+    el('p', { text: 'This server needs its token (the file given to lakewatch serve --token-file, or printed by --print-token).' }),
+    el('label', {}, 'Token ', input), ' ', el('button', { id: 'sign-in', type: 'submit', text: 'Sign in' }), message);
+  form.addEventListener('submit', async (e) => {
+    e.preventDefault();
+    const res = await fetch('/api/v1/session', { method: 'POST', headers: { 'Content-Type': 'application/json' }, body: JSON.stringify({ token: input.value }) });
+    if (res.status !== 204) {
+      const data = await res.json().catch(() => ({}));
+      message.textContent = `${res.status} ${data.error_code || ''}: ${data.message || 'sign-in failed'}`;
+      return;
+    }
+    token = input.value;
+    sessionStorage.setItem('lakewatch-token', token);
+    showError('');
+    start();
+  });
+  view.replaceChildren(form);
+  input.focus();
+}
+
+async function signOut() {
+  await fetch('/api/v1/session', { method: 'DELETE', headers: token ? { Authorization: `Bearer ${token}` } : {} }).catch(() => {});
+  token = '';
+  sessionStorage.removeItem('lakewatch-token');
+  document.getElementById('sign-out').hidden = true;
+  start();
+}
+
+function start() {
+  api('GET', '/version').then((v) => {
+    server = v;
+    document.getElementById('server-version').textContent = `lakewatch ${v.version}`;
+    document.getElementById('sign-out').hidden = !v.token_required;
+    render();
+  }).catch(() => {});
+}
+
+window.addEventListener('hashchange', () => { if (!document.getElementById('signin')) render(); });
+document.getElementById('sign-out').addEventListener('click', () => { signOut(); });
+start();

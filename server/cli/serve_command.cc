@@ -2,11 +2,15 @@
 
 #include <pthread.h>
 #include <signal.h>
+#include <sys/stat.h>
 
+#include <cctype>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
 #include "cli/flags.h"
+#include "core/atomic_file.h"
 #include "http/api_server.h"
 
 #ifndef LAKEWATCH_DEFAULT_WEB_DIR
@@ -14,6 +18,44 @@
 #endif
 
 namespace lakewatch {
+
+namespace {
+
+// Characters a token may hold: those of an HTTP token that also survive a WebSocket
+// subprotocol ("bearer.<token>") and a cookie unquoted.
+bool TokenCharacter(char c) {
+  return std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_' || c == '.' ||
+         c == '~' || c == '+';
+}
+
+Result<std::string> ReadToken(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) return Status::Error(path + ": cannot read the token file");
+  std::stringstream s;
+  s << in.rdbuf();
+  std::string token = s.str();
+  while (!token.empty() && std::isspace(static_cast<unsigned char>(token.back()))) token.pop_back();
+  if (token.size() < 16)
+    return Status::Error(path + ": the token must have at least 16 characters");
+  for (char c : token)
+    if (!TokenCharacter(c))
+      return Status::Error(path + ": a token holds letters, digits and - _ . ~ + only");
+  return token;
+}
+
+// 32 random bytes from the kernel, as 64 hex digits.
+Result<std::string> NewToken() {
+  std::ifstream random("/dev/urandom", std::ios::binary);
+  unsigned char bytes[32];
+  if (!random.read(reinterpret_cast<char*>(bytes), sizeof bytes))
+    return Status::IoError("serve: cannot read /dev/urandom to make a token");
+  static const char* kHex = "0123456789abcdef";
+  std::string token;
+  for (unsigned char b : bytes) token += {kHex[b >> 4], kHex[b & 15]};
+  return token;
+}
+
+}  // namespace
 
 int ServeCommand(int argc, const char* const* argv, std::ostream& out, std::ostream& err) {
   FlagSet flags("serve",
@@ -27,7 +69,13 @@ int ServeCommand(int argc, const char* const* argv, std::ostream& out, std::ostr
   flags.Add("ws-port", "N", "WebSocket port (0: any free port)", "8081");
   flags.Add("data-dir", "DIR", "database and job files", "lakewatch-data");
   flags.Add("token-file", "FILE",
-            "file holding the bearer token every change and WebSocket must present");
+            "file holding the token every API request and WebSocket must present (letters, "
+            "digits, - _ . ~ +; at least 16)");
+  flags.AddSwitch("print-token",
+                  "print the token at start; without --token-file, use DIR/token from --data-dir, "
+                  "made on first start");
+  flags.AddSwitch("public-read",
+                  "with a token: GET routes and streams answer without it (only changes need it)");
   flags.Add("max-running-jobs", "N", "jobs run at once (the rest wait, PENDING)", "1");
   flags.Add("web-dir", "DIR", "the static frontend", LAKEWATCH_DEFAULT_WEB_DIR);
   flags.Add("frame-cache-mb", "MB",
@@ -53,17 +101,30 @@ int ServeCommand(int argc, const char* const* argv, std::ostream& out, std::ostr
   options.frame_cache_bytes = static_cast<size_t>(cache_mb.value()) << 20;
   options.data_dir = flags.Get("data-dir");
   options.web_dir = flags.Get("web-dir");
-  if (flags.Has("token-file")) {
-    std::ifstream in(flags.Get("token-file"));
-    if (!in) return fail(flags.Get("token-file") + ": cannot read the token file");
-    std::stringstream s;
-    s << in.rdbuf();
-    options.token = s.str();
-    while (!options.token.empty() && std::isspace(static_cast<unsigned char>(options.token.back())))
-      options.token.pop_back();
-    if (options.token.size() < 16)
-      return fail(flags.Get("token-file") + ": the token must have at least 16 characters");
+  std::string token_file = flags.Has("token-file") ? flags.Get("token-file") : "";
+  if (token_file.empty() && flags.Has("print-token")) {
+    token_file = options.data_dir + "/token";
+    if (!std::filesystem::exists(token_file)) {
+      Result<std::string> made = NewToken();
+      if (!made.ok()) return fail(made.message());
+      std::error_code ec;
+      std::filesystem::create_directories(options.data_dir, ec);
+      // Readable by its owner only, from the first byte written.
+      const mode_t umask_before = ::umask(077);
+      Status st = WriteFileAtomically(token_file, made.value() + "\n");
+      ::umask(umask_before);
+      if (!st.ok()) return fail(st.message());
+      out << "lakewatch serve: made a new token in " << token_file << std::endl;
+    }
   }
+  if (!token_file.empty()) {
+    Result<std::string> token = ReadToken(token_file);
+    if (!token.ok()) return fail(token.message());
+    options.token = token.take();
+  }
+  options.public_read = flags.Has("public-read");
+  if (options.public_read && options.token.empty())
+    return fail("serve: --public-read opens the reads of a server with a token; give --token-file");
   // Signals are taken by this thread alone (sigwait below), never by the server's.
   sigset_t signals;
   sigemptyset(&signals);
@@ -72,10 +133,14 @@ int ServeCommand(int argc, const char* const* argv, std::ostream& out, std::ostr
   pthread_sigmask(SIG_BLOCK, &signals, nullptr);
   Result<std::unique_ptr<ApiServer>> server = ApiServer::Start(options);
   if (!server.ok()) return fail(server.message());
+  if (flags.Has("print-token")) out << "lakewatch serve: token " << options.token << std::endl;
   out << "lakewatch serve: http://" << options.host << ":" << server.value()->port()
       << "/  (API /api/v1, WebSocket ws://" << options.host << ":" << server.value()->ws_port()
       << ", data " << options.data_dir << (options.token.empty() ? "" : ", token required") << ")"
       << std::endl;
+  if (options.public_read)
+    out << "lakewatch serve: --public-read: every GET route and stream answers without the token"
+        << std::endl;
   int signal = 0;
   sigwait(&signals, &signal);
   out << "lakewatch serve: stopping (signal " << signal << ")" << std::endl;

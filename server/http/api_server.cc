@@ -93,6 +93,37 @@ void ApiServer::Impl::AddServerRoutes() {
                         {"websocket_port", hub.port()},
                         {"token_required", !options.token.empty()}});
        }},
+      {"POST",
+       "/api/v1/session",
+       "/api/v1/session",
+       "Sign in: {\"token\"}; sets the session cookie that images and downloads carry (204; "
+       "401 for a wrong token).",
+       [this](const httplib::Request& req, httplib::Response& res) {
+         const json body = ParseBody(req);
+         if (!body.is_object() || !body.contains("token") || !body["token"].is_string())
+           throw ApiError::InvalidParameter("token: expected the server's token as a string");
+         if (options.token.empty()) {
+           res.status = 204;  // nothing to sign in to
+           return;
+         }
+         if (!ConstantTimeEquals(body["token"].get<std::string>(), options.token))
+           throw ApiError(401, "unauthorized", "that is not this server's token");
+         // A browser-session cookie (no Max-Age), sent back to this origin only.
+         res.set_header("Set-Cookie", std::string(kSessionCookie) + "=" + options.token +
+                                          "; Path=/; HttpOnly; SameSite=Strict");
+         res.status = 204;
+       },
+       {204}},
+      {"DELETE",
+       "/api/v1/session",
+       "/api/v1/session",
+       "Sign out: the session cookie is cleared (204).",
+       [](const httplib::Request&, httplib::Response& res) {
+         res.set_header("Set-Cookie", std::string(kSessionCookie) +
+                                          "=; Path=/; Max-Age=0; HttpOnly; SameSite=Strict");
+         res.status = 204;
+       },
+       {204}},
       {"GET", "/api/v1/openapi.json", "/api/v1/openapi.json", "This API, described (OpenAPI 3).",
        [this](const httplib::Request&, httplib::Response& res) { SendJson(res, OpenApi()); }},
       {"GET", "/api/v1/maps", "/api/v1/maps", "The built-in maps.",
@@ -163,7 +194,10 @@ json ApiServer::Impl::OpenApi() const {
           {{"name", name}, {"in", "path"}, {"required", true}, {"schema", {{"type", "string"}}}});
     }
     if (!parameters.empty()) op["parameters"] = parameters;
-    if (r.method != "GET") op["security"] = json::array({{{"bearer", json::array()}}});
+    const bool open = r.openapi == "/healthz" || r.openapi == "/api/v1/session" ||
+                      (r.method == "GET" && options.public_read);
+    if (!open && !options.token.empty())
+      op["security"] = json::array({{{"bearer", json::array()}}});
     paths[r.openapi][method] = op;
   }
   return {
@@ -256,9 +290,15 @@ Result<std::unique_ptr<ApiServer>> ApiServer::Start(const ServerOptions& options
       SendError(res, 403, "forbidden_origin", "requests from other origins are refused");
       return httplib::Server::HandlerResponse::Handled;
     }
-    const bool mutating = req.method != "GET" && req.method != "HEAD" && req.method != "OPTIONS";
-    if (mutating && !impl->TokenAccepted(req.get_header_value("Authorization"))) {
-      SendError(res, 401, "unauthorized", "this server needs Authorization: Bearer <token>");
+    // With a token, every API route needs it, reads included, unless --public-read opens
+    // the reads; /healthz and the static page are open, and signing in checks its own.
+    const bool api = req.path.rfind("/api/", 0) == 0;
+    const bool read = req.method == "GET" || req.method == "HEAD";
+    const bool open = !api || req.path == "/api/v1/session" || (read && impl->options.public_read);
+    if (!open && !impl->RequestAuthorized(req)) {
+      SendError(res, 401, "unauthorized",
+                "this server needs its token: sign in on the page, or send Authorization: "
+                "Bearer <token>");
       return httplib::Server::HandlerResponse::Handled;
     }
     return httplib::Server::HandlerResponse::Unhandled;
@@ -322,7 +362,7 @@ Result<std::unique_ptr<ApiServer>> ApiServer::Start(const ServerOptions& options
   ws.allowed = [impl](const std::string& host, const std::string& origin,
                       const std::string& authorization, const std::string& protocols) {
     if (!impl->HostAllowed(host, impl->hub.port()) || !impl->OriginAllowed(origin)) return false;
-    if (impl->options.token.empty()) return true;
+    if (impl->options.token.empty() || impl->options.public_read) return true;
     if (impl->TokenAccepted(authorization)) return true;
     // Browsers cannot set headers on an upgrade: the subprotocol "bearer.<token>".
     std::stringstream list(protocols);

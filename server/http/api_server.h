@@ -16,8 +16,9 @@ struct ServerOptions {
   int port = 8080;     // 0: any free port
   int ws_port = 8081;  // 0: any free port
   std::string data_dir = "lakewatch-data";
-  std::string token;    // empty: no token (loopback only)
-  std::string web_dir;  // the static frontend; empty: none
+  std::string token;         // empty: no token (loopback only)
+  bool public_read = false;  // with a token: GET routes and streams answer without it
+  std::string web_dir;       // the static frontend; empty: none
   int max_running_jobs = 1;
   int max_queued_jobs = 16;
   int max_running_missions = 8;

@@ -49,6 +49,9 @@ nlohmann::json ParseBody(const httplib::Request& req);
 // Query parameter `name` as an integer in [lo, hi], `fallback` when absent.
 int IntParam(const httplib::Request& req, const std::string& name, int fallback, int lo, int hi);
 std::string ReadWholeFile(const std::string& path);
+// The value of the session cookie (kSessionCookie) in a Cookie header; "" when absent.
+inline constexpr const char* kSessionCookie = "lakewatch_token";
+std::string SessionCookieValue(const std::string& cookie_header);
 // The k-th capture of the route's pattern (an id).
 inline std::string PathPart(const httplib::Request& req, int k) { return req.matches[k].str(); }
 
@@ -94,6 +97,13 @@ struct ApiServer::Impl : Publisher {
     const std::string prefix = "Bearer ";
     if (authorization.rfind(prefix, 0) != 0) return false;
     return ConstantTimeEquals(authorization.substr(prefix.size()), options.token);
+  }
+  // The bearer header, or the session cookie the page's sign-in set (images and
+  // downloads cannot send a header).
+  bool RequestAuthorized(const httplib::Request& req) const {
+    if (TokenAccepted(req.get_header_value("Authorization"))) return true;
+    const std::string cookie = SessionCookieValue(req.get_header_value("Cookie"));
+    return !cookie.empty() && ConstantTimeEquals(cookie, options.token);
   }
 
   void AddRoutes();

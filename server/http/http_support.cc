@@ -1,4 +1,5 @@
 // The API server's small HTTP helpers: JSON answers, errors, bodies, query parameters.
+#include <algorithm>
 #include <fstream>
 #include <sstream>
 
@@ -52,6 +53,19 @@ std::string ReadWholeFile(const std::string& path) {
   std::ostringstream s;
   s << in.rdbuf();
   return s.str();
+}
+
+std::string SessionCookieValue(const std::string& header) {
+  const std::string name = std::string(kSessionCookie) + "=";
+  size_t at = 0;
+  while (at < header.size()) {
+    while (at < header.size() && (header[at] == ' ' || header[at] == ';')) ++at;
+    const size_t end = std::min(header.find(';', at), header.size());
+    if (header.compare(at, name.size(), name) == 0)
+      return header.substr(at + name.size(), end - at - name.size());
+    at = end;
+  }
+  return "";
 }
 
 }  // namespace lakewatch

@@ -117,7 +117,7 @@ struct TestServer {
       out.body = nlohmann::json::parse(r->body, nullptr, false);
     return out;
   }
-  Reply Get(const std::string& path) { return Wrap(client->Get(path.c_str())); }
+  Reply Get(const std::string& path) { return Wrap(client->Get(path.c_str(), Auth())); }
   Reply Post(const std::string& path, const nlohmann::json& body = nlohmann::json::object()) {
     return Wrap(client->Post(path.c_str(), Auth(), body.dump(), "application/json"));
   }

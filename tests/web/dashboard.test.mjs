@@ -4,45 +4,23 @@
 // With LAKEWATCH_SCREENSHOTS=DIR it also writes the README's screenshots of the three views.
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
-import { spawn } from 'node:child_process';
-import { mkdtempSync, rmSync, readFileSync } from 'node:fs';
-import { tmpdir } from 'node:os';
-import { join, dirname, resolve } from 'node:path';
-import { fileURLToPath } from 'node:url';
-import { chromium } from 'playwright-core';
+import { readFileSync } from 'node:fs';
+import { join } from 'node:path';
+import { startServer, launchBrowser } from './harness.mjs';
 
-const here = dirname(fileURLToPath(import.meta.url));
-const root = resolve(here, '../..');
-const binary = process.env.LAKEWATCH_BINARY || join(root, 'build/lakewatch');
 const shots = process.env.LAKEWATCH_SCREENSHOTS;
-let server, base, browser, data;
+let server, base, browser;
 const pageErrors = [];  // uncaught errors in the page: there must be none
 
 before(async () => {
-  data = mkdtempSync(join(tmpdir(), 'lakewatch-web-'));
-  server = spawn(binary, ['serve', '--port', '0', '--ws-port', '0', '--data-dir', data, '--web-dir', join(root, 'web')]);
-  base = await new Promise((ok, fail) => {
-    let out = '';
-    server.stdout.on('data', (d) => {
-      out += d;
-      const m = out.match(/http:\/\/127\.0\.0\.1:(\d+)\//);
-      if (m) ok(`http://127.0.0.1:${m[1]}`);
-    });
-    server.on('exit', (code) => fail(new Error(`lakewatch serve exited with ${code}: ${out}`)));
-    setTimeout(() => fail(new Error(`lakewatch serve did not start: ${out}`)), 30000);
-  });
-  browser = await chromium.launch({
-    executablePath: '/usr/bin/chromium',
-    headless: true,  // playwright passes --headless and a fresh --user-data-dir itself
-    args: ['--no-sandbox', '--disable-gpu', '--disable-background-networking',
-      '--disable-component-update', '--disable-sync', '--no-first-run'],
-  });
+  server = await startServer();
+  base = server.base;
+  browser = await launchBrowser();
 });
 
 after(async () => {
   await browser?.close();
-  server?.kill('SIGTERM');
-  rmSync(data, { recursive: true, force: true });
+  server?.stop();
 });
 
 async function page(path) {
@@ -134,7 +112,7 @@ test('download a PNG and check it is one', async () => {
   const p = await page(`#/missions/${missionId}?step=5&layers=truth&paths=1`);
   await loadedImage(p);
   const [download] = await Promise.all([p.waitForEvent('download'), p.click('#frames figcaption a')]);
-  const file = join(data, 'download.png');
+  const file = join(server.data, 'download.png');
   await download.saveAs(file);
   const bytes = readFileSync(file);
   assert.deepEqual([...bytes.subarray(0, 8)], [0x89, 0x50, 0x4e, 0x47, 0x0d, 0x0a, 0x1a, 0x0a]);

@@ -64,6 +64,8 @@ TEST(ApiServer, EveryRouteAnswersASuccessCodeItsDocumentDeclares) {
   check("GET", "/api/v1/maps", s.Get("/api/v1/maps"));
   check("GET", "/api/v1/maps/{name}", s.Get("/api/v1/maps/ypacarai"));
   check("GET", "/api/v1/policies", s.Get("/api/v1/policies"));
+  check("POST", "/api/v1/session", s.Post("/api/v1/session", {{"token", "no token here"}}));
+  check("DELETE", "/api/v1/session", s.Delete("/api/v1/session"));
   // A simulated mission, stepped, then run to its end and deleted.
   TestServer::Reply r = s.Post("/api/v1/missions", kMission);
   check("POST", "/api/v1/missions", r);
@@ -442,8 +444,10 @@ TEST(ApiServer, TokenHostAndOriginChecks) {
   ServerOptions o;
   o.token = "s3cret-token-0123456789";
   TestServer s("token", o);
-  // Reads are open; every change needs the bearer token.
+  // Every API route needs the token, reads included; /healthz does not.
   EXPECT_EQ(s.Get("/api/v1/maps").status, 200);
+  ExpectError(TestServer::Wrap(s.client->Get("/api/v1/maps")), 401, "unauthorized");
+  EXPECT_EQ(TestServer::Wrap(s.client->Get("/healthz")).status, 200);
   TestServer::Reply r =
       TestServer::Wrap(s.client->Post("/api/v1/missions", kMission.dump(), "application/json"));
   ExpectError(r, 401, "unauthorized");
@@ -461,6 +465,11 @@ TEST(ApiServer, TokenHostAndOriginChecks) {
               "forbidden_host");
   ExpectError(TestServer::Wrap(s.client->Get("/api/v1/maps", {{"Origin", "http://evil.example"}})),
               403, "forbidden_origin");
+  ExpectError(TestServer::Wrap(s.client->Post(
+                  "/api/v1/missions",
+                  {{"Authorization", "Bearer " + o.token}, {"Origin", "http://evil.example"}},
+                  kMission.dump(), "application/json")),
+              403, "forbidden_origin");
   // WebSocket upgrades need the token too.
   WsClient refused(s.server->ws_port(), "/missions/" + id);
   EXPECT_EQ(refused.WaitOpen(), -1);
@@ -474,6 +483,74 @@ TEST(ApiServer, TokenHostAndOriginChecks) {
   EXPECT_TRUE(ConstantTimeEquals("abc", "abc"));
   EXPECT_FALSE(ConstantTimeEquals("abc", "abd"));
   EXPECT_FALSE(ConstantTimeEquals("abc", "abcd"));
+}
+
+// Every route of the OpenAPI document, its ids filled with made-up ones: with a token set,
+// each answers 401 without it or with a wrong one (bar /healthz and signing in), and
+// anything but 401 with it, as a header or as the cookie that signing in sets; with
+// --public-read the GET routes answer without it and the rest still need it.
+TEST(ApiServer, EveryRouteNeedsTheTokenUnlessPublicReadOpensTheReads) {
+  for (const bool public_read : {false, true}) {
+    ServerOptions o;
+    o.token = "s3cret-token-0123456789";
+    o.public_read = public_read;
+    TestServer s(public_read ? "public_read" : "every_route", o);
+    const json api = s.Get("/api/v1/openapi.json").body;
+    ASSERT_TRUE(api.contains("paths")) << api.dump();
+    // Signing in: a wrong token is refused, the right one sets an HttpOnly cookie.
+    ExpectError(TestServer::Wrap(
+                    s.client->Post("/api/v1/session", R"({"token": "nope"})", "application/json")),
+                401, "unauthorized");
+    const auto signed_in =
+        s.client->Post("/api/v1/session", json{{"token", o.token}}.dump(), "application/json");
+    ASSERT_TRUE(signed_in);
+    ASSERT_EQ(signed_in->status, 204);
+    const std::string cookie = signed_in->get_header_value("Set-Cookie");
+    EXPECT_NE(cookie.find("HttpOnly"), std::string::npos) << cookie;
+    EXPECT_NE(cookie.find("SameSite=Strict"), std::string::npos) << cookie;
+    const std::string cookie_pair = cookie.substr(0, cookie.find(';'));
+    int checked = 0;
+    for (auto& [route, methods] : api["paths"].items()) {
+      std::string path = route;
+      for (size_t at; (at = path.find('{')) != std::string::npos;) {
+        const size_t end = path.find('}', at);
+        const std::string name = path.substr(at + 1, end - at - 1);
+        path.replace(at, end - at + 1,
+                     name == "step"    ? "0"
+                     : name == "layer" ? "mean"
+                                       : "x-0000000000000000");
+      }
+      for (auto& [method, op] : methods.items()) {
+        const bool open =
+            route == "/healthz" || route == "/api/v1/session" || (public_read && method == "get");
+        auto call = [&](const httplib::Headers& headers) {
+          const std::string body = "{}";
+          if (method == "get") return TestServer::Wrap(s.client->Get(path.c_str(), headers));
+          if (method == "delete") return TestServer::Wrap(s.client->Delete(path.c_str(), headers));
+          return TestServer::Wrap(s.client->Post(path.c_str(), headers, body, "application/json"));
+        };
+        const int none = call({}).status;
+        const int wrong = call({{"Authorization", "Bearer s3cret-token-0123456788"}}).status;
+        const int header = call({{"Authorization", "Bearer " + o.token}}).status;
+        const int with_cookie = call({{"Cookie", "theme=dark; " + cookie_pair}}).status;
+        if (open) {
+          EXPECT_NE(none, 401) << method << " " << path;
+        } else {
+          EXPECT_EQ(none, 401) << method << " " << path;
+          EXPECT_EQ(wrong, 401) << method << " " << path;
+        }
+        EXPECT_NE(header, 401) << method << " " << path;
+        EXPECT_NE(with_cookie, 401) << method << " " << path;
+        EXPECT_EQ(op.contains("security"), !open) << method << " " << route;
+        ++checked;
+      }
+    }
+    EXPECT_GT(checked, 30);
+    // Streams follow the reads.
+    const std::string id = s.Post("/api/v1/missions", kMission).body["id"];
+    WsClient ws(s.server->ws_port(), "/missions/" + id);
+    EXPECT_EQ(ws.WaitOpen(), public_read ? 1 : -1);
+  }
 }
 
 TEST(ApiServer, NonLoopbackWithoutTokenRefusesToStart) {

@@ -1,0 +1,46 @@
+// What the browser tests share: the real `lakewatch serve` on free ports, and Debian's
+// Chromium driven by playwright-core (never a downloaded browser).
+import { spawn } from 'node:child_process';
+import { mkdtempSync, rmSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import { join, dirname, resolve } from 'node:path';
+import { fileURLToPath } from 'node:url';
+import { chromium } from 'playwright-core';
+
+const here = dirname(fileURLToPath(import.meta.url));
+export const root = resolve(here, '../..');
+export const binary = process.env.LAKEWATCH_BINARY || join(root, 'build/lakewatch');
+
+// Starts the server on a fresh data folder with `extra` flags; resolves to
+// { base, data, output(), stop() } once it prints its address.
+export async function startServer(extra = []) {
+  const data = mkdtempSync(join(tmpdir(), 'lakewatch-web-'));
+  const server = spawn(binary, ['serve', '--port', '0', '--ws-port', '0', '--data-dir', data,
+    '--web-dir', join(root, 'web'), ...extra.map((a) => a.replaceAll('{data}', data))]);
+  let out = '';
+  const base = await new Promise((ok, fail) => {
+    server.stdout.on('data', (d) => {
+      out += d;
+      const m = out.match(/http:\/\/127\.0\.0\.1:(\d+)\//);
+      if (m) ok(`http://127.0.0.1:${m[1]}`);
+    });
+    server.stderr.on('data', (d) => { out += d; });
+    server.on('exit', (code) => fail(new Error(`lakewatch serve exited with ${code}: ${out}`)));
+    setTimeout(() => fail(new Error(`lakewatch serve did not start: ${out}`)), 30000);
+  });
+  return {
+    base,
+    data,
+    output: () => out,
+    stop: () => { server.kill('SIGTERM'); rmSync(data, { recursive: true, force: true }); },
+  };
+}
+
+export function launchBrowser() {
+  return chromium.launch({
+    executablePath: '/usr/bin/chromium',
+    headless: true,  // playwright passes --headless and a fresh --user-data-dir itself
+    args: ['--no-sandbox', '--disable-gpu', '--disable-background-networking',
+      '--disable-component-update', '--disable-sync', '--no-first-run'],
+  });
+}

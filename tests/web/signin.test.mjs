@@ -1,0 +1,92 @@
+// The dashboard against a server that needs a token (lakewatch serve --print-token): the
+// page asks for it, refuses a wrong one in words, and once signed in creates, runs and
+// watches a mission live (frames carry the session cookie, the stream the subprotocol)
+// and submits a tiny training job. Run by ctest (make test):
+//   LAKEWATCH_BINARY=build/lakewatch node --test tests/web/signin.test.mjs
+import { test, before, after } from 'node:test';
+import assert from 'node:assert/strict';
+import { readFileSync } from 'node:fs';
+import { join } from 'node:path';
+import { startServer, launchBrowser } from './harness.mjs';
+
+let server, browser, token;
+const pageErrors = [];
+
+before(async () => {
+  server = await startServer(['--print-token']);
+  token = readFileSync(join(server.data, 'token'), 'utf8').trim();
+  assert.match(server.output(), new RegExp(`made a new token in .*token`));
+  assert.match(server.output(), new RegExp(`token ${token}`));
+  browser = await launchBrowser();
+});
+
+after(async () => {
+  await browser?.close();
+  server?.stop();
+});
+
+async function page(path) {
+  const p = await browser.newPage({ viewport: { width: 1400, height: 1000 } });
+  p.on('pageerror', (e) => pageErrors.push(`${path}: ${e.message}`));
+  await p.goto(`${server.base}/${path}`);
+  return p;
+}
+
+async function signIn(p, value) {
+  await p.fill('#token', value);
+  await p.click('#sign-in');
+}
+
+test('without the token the page asks for it and says why, in words', async () => {
+  const p = await page('#/missions');
+  await p.waitForSelector('#signin');
+  assert.match(await p.textContent('#signin-message'), /401 unauthorized: this server needs its token/);
+  assert.equal(await p.locator('#create').count(), 0, 'nothing of the API is shown');
+  await signIn(p, 'not-the-token-0000000000');
+  await p.waitForFunction(() => /that is not this server's token/.test(document.querySelector('#signin-message')?.textContent || ''));
+  assert.equal(await p.locator('#signin').count(), 1);
+  await p.close();
+});
+
+test('signed in: create and run a mission, watch it stream live, see its frames', async () => {
+  const p = await page('#/missions');
+  await p.waitForSelector('#signin');
+  await signIn(p, token);
+  await p.waitForSelector('#create-run');
+  await p.click('button[data-preset="Combination 1"]');
+  await p.selectOption('#planner', 'lawnmower');
+  await p.click('#create-run');
+  await p.waitForURL(/#\/missions\/m-[0-9a-f]{16}/);
+  // Live steps arrive over the WebSocket (the token as its subprotocol) and the slider follows.
+  await p.waitForFunction(() => Number(document.querySelector('#step')?.max) >= 36, null, { timeout: 30000 });
+  assert.equal(await p.textContent('#error'), '');
+  // An <img> cannot send a header: the frame loads with the session cookie.
+  await p.waitForFunction(() => { const i = document.querySelector('#frames img'); return i && i.complete && i.naturalWidth > 0; }, null, { timeout: 30000 });
+  // A reload keeps the sign-in for this browser session.
+  await p.reload();
+  await p.waitForSelector('#frames img');
+  assert.equal(await p.locator('#signin').count(), 0);
+  await p.close();
+});
+
+test('signed in: submit a tiny training job and see it finish', async () => {
+  const p = await page('#/training');
+  await signIn(p, token);
+  await p.waitForSelector('#training-config');
+  const config = { episodes: 12, learning_starts: 2, batch_size: 16, replay: { capacity: 5000 }, eval: { every: 6, episodes: 1 } };
+  await p.fill('#training-config', JSON.stringify(config));
+  await p.click('#train-submit');
+  await p.waitForURL(/#\/jobs\/j-/);
+  await p.waitForFunction(() => /SUCCEEDED/.test(document.querySelector('#job-progress')?.textContent || ''), null, { timeout: 120000 });
+  await p.waitForSelector('#artifacts a');
+  // Signing out shows the form again; the API refuses the page until it signs in anew.
+  await p.click('#sign-out');
+  await p.waitForSelector('#signin');
+  const status = await p.evaluate(async () => (await fetch('/api/v1/jobs')).status);
+  assert.equal(status, 401);
+  await p.close();
+});
+
+test('no uncaught errors in any page', () => {
+  assert.deepEqual(pageErrors, []);
+});
