@@ -11,6 +11,7 @@
 
 #include "common/api_error.h"
 #include "common/identifier.h"
+#include "planners/planner_factory.h"
 #include "store/database.h"
 
 namespace lakewatch {
@@ -51,6 +52,19 @@ nlohmann::json PageOf(const std::vector<SqlRow>& rows, int limit, ToItem&& to_it
   if (static_cast<int>(rows.size()) > limit)
     out["next_page_token"] = PageToken(rows[limit - 1].Int(0));
   return out;
+}
+
+// Why `planner` cannot be named by a mission or an evaluation ("" when it can): the
+// heuristics of PlannerNames() and ddqn.
+inline std::string UnknownPlanner(const std::string& planner) {
+  std::vector<std::string> known = PlannerNames();
+  known.push_back("ddqn");
+  std::string all;
+  for (const std::string& k : known) {
+    if (k == planner) return "";
+    all += (all.empty() ? "" : ", ") + k;
+  }
+  return "\"" + planner + "\" is not one of " + all;
 }
 
 }  // namespace lakewatch

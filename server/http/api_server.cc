@@ -7,6 +7,7 @@
 #include <functional>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <sstream>
 #include <vector>
 
@@ -35,7 +36,17 @@ using nlohmann::json;
 namespace fs = std::filesystem;
 
 bool IsLoopback(const std::string& host) {
-  return host == "localhost" || host == "::1" || host == "[::1]" || host.rfind("127.", 0) == 0;
+  if (host == "localhost" || host == "::1" || host == "[::1]") return true;
+  // A dotted quad 127.a.b.c, each part 0..255 ("127.evil.example" is not one).
+  int parts[4];
+  char tail = 0;
+  if (std::sscanf(host.c_str(), "%d.%d.%d.%d%c", &parts[0], &parts[1], &parts[2], &parts[3],
+                  &tail) != 4 ||
+      host.find_first_not_of("0123456789.") != std::string::npos)
+    return false;
+  for (int p : parts)
+    if (p < 0 || p > 255) return false;
+  return parts[0] == 127;
 }
 
 bool ConstantTimeEquals(const std::string& a, const std::string& b) {
@@ -258,6 +269,13 @@ Result<std::unique_ptr<ApiServer>> ApiServer::Start(const ServerOptions& options
 
   // HTTP: bind first so that the WebSocket hub's Origin check knows the port.
   httplib::Server& http = m.http;
+  // The page runs only its own scripts, in no one else's frame; answers are what they say.
+  http.set_default_headers(
+      {{"X-Content-Type-Options", "nosniff"},
+       {"X-Frame-Options", "DENY"},
+       {"Content-Security-Policy",
+        "default-src 'self'; script-src 'self'; style-src 'self' 'unsafe-inline'; "
+        "img-src 'self' data: blob:; connect-src 'self' ws: wss:; frame-ancestors 'none'"}});
   http.set_tcp_nodelay(true);
   http.set_keep_alive_max_count(1000);
   http.set_payload_max_length(options.max_body_bytes);
@@ -282,6 +300,12 @@ Result<std::unique_ptr<ApiServer>> ApiServer::Start(const ServerOptions& options
         SendError(res, 400, "bad_request", "the path holds a control character");
         return httplib::Server::HandlerResponse::Handled;
       }
+    // Both framings at once is how requests are smuggled past a proxy (RFC 9112 §6.3).
+    if (req.has_header("Content-Length") && req.has_header("Transfer-Encoding")) {
+      SendError(res, 400, "bad_request",
+                "a request carries either Content-Length or Transfer-Encoding, not both");
+      return httplib::Server::HandlerResponse::Handled;
+    }
     if (!impl->HostAllowed(req.get_header_value("Host"), impl->port)) {
       SendError(res, 403, "forbidden_host", "Host header does not name this server");
       return httplib::Server::HandlerResponse::Handled;
@@ -330,7 +354,7 @@ Result<std::unique_ptr<ApiServer>> ApiServer::Start(const ServerOptions& options
         SendError(res, 500, "internal", "the server failed on this request");
       });
   http.set_error_handler(httplib::Server::HandlerWithResponse(
-      [](const httplib::Request&, httplib::Response& res) -> httplib::Server::HandlerResponse {
+      [](const httplib::Request& req, httplib::Response& res) -> httplib::Server::HandlerResponse {
         // Only fills what no handler answered: httplib's own 404, 413, 400.
         if (!res.body.empty()) return httplib::Server::HandlerResponse::Unhandled;
         switch (res.status) {
@@ -343,10 +367,18 @@ Result<std::unique_ptr<ApiServer>> ApiServer::Start(const ServerOptions& options
           case 405:
             SendError(res, 405, "method_not_allowed", "method not allowed here");
             break;
-          case 400:
+          case 400: {
+            // httplib answers 400 to a method it does not know: that is a 405.
+            static const std::set<std::string> kMethods = {
+                "GET", "HEAD", "POST", "PUT", "DELETE", "CONNECT", "OPTIONS", "TRACE", "PATCH"};
+            if (!req.method.empty() && !kMethods.count(req.method)) {
+              SendError(res, 405, "method_not_allowed", "method " + req.method + " is not served");
+              break;
+            }
             SendError(res, 400, "bad_request",
                       "malformed HTTP request (a POST needs a Content-Length, even for no body)");
             break;
+          }
           default:
             SendError(res, res.status, res.status < 500 ? "bad_request" : "internal",
                       "the request could not be served");

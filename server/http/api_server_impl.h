@@ -2,6 +2,8 @@
 // (api_server.cc: the server's own, mission_routes.cc, job_routes.cc). Not a public header.
 #pragma once
 
+#include <strings.h>
+
 #include <atomic>
 #include <functional>
 #include <map>
@@ -94,9 +96,10 @@ struct ApiServer::Impl : Publisher {
   }
   bool TokenAccepted(const std::string& authorization) const {
     if (options.token.empty()) return true;
-    const std::string prefix = "Bearer ";
-    if (authorization.rfind(prefix, 0) != 0) return false;
-    return ConstantTimeEquals(authorization.substr(prefix.size()), options.token);
+    // The scheme is case-insensitive (RFC 7235 §2.1): "bearer x" is "Bearer x".
+    if (authorization.size() < 7 || strncasecmp(authorization.c_str(), "Bearer ", 7) != 0)
+      return false;
+    return ConstantTimeEquals(authorization.substr(7), options.token);
   }
   // The bearer header, or the session cookie the page's sign-in set (images and
   // downloads cannot send a header).

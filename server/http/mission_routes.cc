@@ -3,6 +3,7 @@
 
 #include "common/api_error.h"
 #include "common/identifier.h"
+#include "core/json_reader.h"
 #include "http/api_server_impl.h"
 #include "render/episode_frame.h"
 #include "render/image.h"
@@ -56,12 +57,12 @@ void ApiServer::Impl::AddMissionRoutes() {
        "Run the mission to its end in the background (202); step_delay_ms paces it.",
        [this](const httplib::Request& req, httplib::Response& res) {
          const json body = ParseBody(req);
+         JsonReader reader(body, "");
          int delay = 0;
-         if (body.contains("step_delay_ms")) {
-           if (!body["step_delay_ms"].is_number_integer())
-             throw ApiError::InvalidParameter("step_delay_ms: expected an integer");
-           delay = body["step_delay_ms"].get<int>();
-         }
+         Status st = reader.ExpectObject();
+         if (st.ok()) st = reader.Integer("step_delay_ms", delay, -1000000, 1000000);
+         if (st.ok()) st = reader.RejectUnknown();
+         if (!st.ok()) throw ApiError::InvalidParameter(st.message());
          SendJson(res, missions->Run(PathPart(req, 1), delay), 202);
        },
        {202}},

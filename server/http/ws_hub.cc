@@ -106,7 +106,9 @@ Status WsHub::Start(const WsHubOptions& options) {
       if (impl_->topics[it->second].empty()) impl_->topics.erase(it->second);
       impl_->topic_of.erase(it);
     });
-    asio::ip::tcp::endpoint endpoint(asio::ip::make_address(options.host),
+    // make_address takes numbers only: "localhost" is the loopback address by name.
+    const std::string address = options.host == "localhost" ? "127.0.0.1" : options.host;
+    asio::ip::tcp::endpoint endpoint(asio::ip::make_address(address),
                                      static_cast<unsigned short>(options.port));
     m.server.listen(endpoint);
     m.server.start_accept();

@@ -4,6 +4,7 @@
 #include <thread>
 
 #include "common/api_error.h"
+#include "common/service_support.h"
 #include "core/map_library.h"
 #include "planners/planner_factory.h"
 
@@ -57,6 +58,9 @@ Result<EvaluateJobSpec> ReadEvaluateJobSpec(const json& body, const JobLimits& l
   if (!st.ok()) return Status::Error("spec." + st.message());
   if (in.spec.sd_sets.empty()) in.spec.sd_sets = {in.spec.config.fleet.sensor_sds};
   if (in.spec.planners.empty()) in.spec.planners = PlannerNames();
+  for (const std::string& p : in.spec.planners)
+    if (const std::string why = UnknownPlanner(p); !why.empty())
+      return Status::Error("spec.evaluation.planners: " + why);
   for (const auto& set : in.spec.sd_sets)
     if (set.empty() || set.size() > 16)
       return Status::Error("spec.evaluation.sds_sets: 1 to 16 SDs per fleet");

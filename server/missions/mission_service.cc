@@ -118,13 +118,8 @@ json MissionService::Create(const json& body, bool* created) {
         429, "too_many_missions",
         "the server holds " + std::to_string(limits_.max_missions) + " missions: delete some first",
         60);
-  std::vector<std::string> planners = PlannerNames();
-  planners.push_back("ddqn");
-  if (std::find(planners.begin(), planners.end(), spec.planner) == planners.end()) {
-    std::string all;
-    for (const std::string& p : planners) all += (all.empty() ? "" : ", ") + p;
-    throw ApiError::InvalidParameter("planner: \"" + spec.planner + "\" is not one of " + all);
-  }
+  if (const std::string why = UnknownPlanner(spec.planner); !why.empty())
+    throw ApiError::InvalidParameter("planner: " + why);
   const std::string id = NewId('m');
   Result<std::unique_ptr<Mission>> made = Mission::Create(id, spec, PlannerMaker());
   if (!made.ok()) throw ApiError::InvalidParameter(made.message());

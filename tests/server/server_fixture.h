@@ -128,6 +128,16 @@ struct TestServer {
 
   // One request written byte for byte (paths with %, .., NUL), answer's status code.
   int Raw(const std::string& request_line_path, const std::string& method = "GET") const {
+    std::string req = method + " " + request_line_path +
+                      " HTTP/1.1\r\nHost: 127.0.0.1:" + std::to_string(server->port()) +
+                      "\r\nConnection: close\r\n";
+    if (method != "GET") req += "Content-Length: 0\r\n";
+    for (const auto& [k, v] : Auth()) req += k + ": " + v + "\r\n";
+    req += "\r\n";
+    return RawRequest(req);
+  }
+  // A whole request sent as it is; the answer's status code (-1: none).
+  int RawRequest(const std::string& req) const {
     const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
     sockaddr_in addr{};
     addr.sin_family = AF_INET;
@@ -137,12 +147,6 @@ struct TestServer {
       ::close(fd);
       return -1;
     }
-    std::string req = method + " " + request_line_path +
-                      " HTTP/1.1\r\nHost: 127.0.0.1:" + std::to_string(server->port()) +
-                      "\r\nConnection: close\r\n";
-    if (method != "GET") req += "Content-Length: 0\r\n";
-    for (const auto& [k, v] : Auth()) req += k + ": " + v + "\r\n";
-    req += "\r\n";
     ::send(fd, req.data(), req.size(), 0);
     std::string answer;
     char buf[4096];

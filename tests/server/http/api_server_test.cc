@@ -553,6 +553,64 @@ TEST(ApiServer, EveryRouteNeedsTheTokenUnlessPublicReadOpensTheReads) {
   }
 }
 
+// The small cases of the hardening review, each as designed.
+TEST(ApiServer, MethodsFramingSchemesHeadersAndStrictBodies) {
+  ServerOptions o;
+  o.token = "s3cret-token-0123456789";
+  TestServer s("small_cases", o);
+  // A method httplib does not know is a 405, not a 400 about Content-Length.
+  EXPECT_EQ(s.Raw("/api/v1/maps", "FOO"), 405);
+  // Content-Length and Transfer-Encoding together: refused (request smuggling).
+  const std::string host = "Host: 127.0.0.1:" + std::to_string(s.server->port()) + "\r\n";
+  EXPECT_EQ(s.RawRequest("POST /api/v1/missions HTTP/1.1\r\n" + host + "Authorization: Bearer " +
+                         o.token +
+                         "\r\nContent-Type: application/json\r\nContent-Length: 2\r\n"
+                         "Transfer-Encoding: chunked\r\nConnection: close\r\n\r\n"
+                         "2\r\n{}\r\n0\r\n\r\n"),
+            400);
+  // The auth scheme is case-insensitive.
+  EXPECT_EQ(
+      TestServer::Wrap(s.client->Get("/api/v1/maps", {{"Authorization", "bearer " + o.token}}))
+          .status,
+      200);
+  // Every answer says what it is and may not be framed.
+  const auto health = s.client->Get("/healthz");
+  ASSERT_TRUE(health);
+  EXPECT_EQ(health->get_header_value("X-Content-Type-Options"), "nosniff");
+  EXPECT_EQ(health->get_header_value("X-Frame-Options"), "DENY");
+  EXPECT_NE(health->get_header_value("Content-Security-Policy").find("frame-ancestors 'none'"),
+            std::string::npos);
+  // Bodies are strict: an unknown key of run, a planner no one knows in an evaluate job.
+  const std::string id = s.Post("/api/v1/missions", kMission).body["id"];
+  TestServer::Reply r = s.Post("/api/v1/missions/" + id + "/run", {{"bogus", 1}});
+  ExpectError(r, 400, "invalid_parameter");
+  EXPECT_NE(r.body["message"].get<std::string>().find("bogus: unknown key"), std::string::npos);
+  r = s.Post("/api/v1/jobs",
+             {{"type", "evaluate"},
+              {"spec", {{"evaluation", {{"planners", {"lawnmower", "evil"}}, {"episodes", 1}}}}}});
+  ExpectError(r, 400, "invalid_parameter");
+  EXPECT_NE(r.body["message"].get<std::string>().find("\"evil\" is not one of"), std::string::npos)
+      << r.raw;
+  // Loopback is an address, not a prefix.
+  EXPECT_TRUE(IsLoopback("127.0.0.1"));
+  EXPECT_TRUE(IsLoopback("127.1.2.3"));
+  EXPECT_TRUE(IsLoopback("localhost"));
+  EXPECT_FALSE(IsLoopback("127.evil.example"));
+  EXPECT_FALSE(IsLoopback("127.0.0.300"));
+  EXPECT_FALSE(IsLoopback("127.0.0.1.evil.example"));
+}
+
+TEST(ApiServer, ListensOnLocalhostByName) {
+  ServerOptions o;
+  o.host = "localhost";
+  TestServer s("localhost", o);
+  ASSERT_TRUE(s.server);
+  httplib::Client by_name("localhost", s.server->port());
+  const auto r = by_name.Get("/healthz");
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->status, 200);
+}
+
 TEST(ApiServer, NonLoopbackWithoutTokenRefusesToStart) {
   ServerOptions o;
   o.host = "0.0.0.0";
