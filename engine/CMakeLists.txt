@@ -23,6 +23,7 @@ add_library(lakewatch_core STATIC
   core/rng.cc
   core/scenario.cc
   core/sensor.cc
+  core/sweep_grid.cc
 )
 target_include_directories(lakewatch_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(lakewatch_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json)
@@ -61,6 +62,7 @@ add_library(lakewatch_rl STATIC
   rl/policy_library.cc
   rl/q_network.cc
   rl/training_run.cc
+  rl/training_sweep.cc
   rl/replay_buffer.cc
 )
 target_include_directories(lakewatch_rl PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

@@ -11,6 +11,7 @@
 #include "core/episode.h"
 #include "core/json_file.h"
 #include "core/json_reader.h"
+#include "core/sweep_grid.h"
 #include "planners/planner_factory.h"
 
 namespace lakewatch {
@@ -98,40 +99,14 @@ Result<EvaluationSpec> LoadEvaluationSuite(const std::string& path) {
 }
 
 Result<std::vector<SweepPoint>> ExpandSweep(const nlohmann::json& sweep) {
-  if (!sweep.is_object() || !sweep.contains("base") || !sweep.contains("grid") ||
-      !sweep["base"].is_object() || !sweep["grid"].is_object())
-    return Status::Error("sweep: expected {\"base\": SUITE, \"grid\": {\"key\": [values]}}");
-  JsonReader r(sweep, "sweep");
-  r.Find("base");
-  r.Find("grid");
-  LW_RETURN_IF_ERROR(r.RejectUnknown());
-  std::vector<SweepPoint> points = {{nlohmann::json::object(), sweep["base"]}};
-  for (auto it = sweep["grid"].begin(); it != sweep["grid"].end(); ++it) {
-    if (!it.value().is_array() || it.value().empty())
-      return Status::Error("sweep.grid." + it.key() + ": expected a non-empty list of values");
-    std::vector<SweepPoint> next;
-    for (const SweepPoint& p : points)
-      for (const nlohmann::json& v : it.value()) {
-        SweepPoint q = p;
-        q.values[it.key()] = v;
-        nlohmann::json* at = &q.suite;
-        std::string key = it.key();
-        for (size_t dot; (dot = key.find('.')) != std::string::npos; key = key.substr(dot + 1)) {
-          at = &(*at)[key.substr(0, dot)];
-          if (!at->is_object() && !at->is_null())
-            return Status::Error("sweep.grid." + it.key() + ": " + key.substr(0, dot) +
-                                 " is not an object in the base");
-        }
-        (*at)[key] = v;
-        next.push_back(std::move(q));
-      }
-    points = std::move(next);
-  }
-  if (points.size() > 10000) return Status::Error("sweep: more than 10000 points");
-  for (size_t i = 0; i < points.size(); ++i) {
-    Result<EvaluationSpec> check = EvaluationSuiteFromJson(points[i].suite);
+  Result<std::vector<GridPoint>> grid = ExpandGrid(sweep, "SUITE");
+  if (!grid.ok()) return grid.status();
+  std::vector<SweepPoint> points;
+  for (GridPoint& g : grid.value()) {
+    Result<EvaluationSpec> check = EvaluationSuiteFromJson(g.document);
     if (!check.ok())
-      return Status::Error("sweep point " + points[i].values.dump() + ": " + check.message());
+      return Status::Error("sweep point " + g.values.dump() + ": " + check.message());
+    points.push_back({std::move(g.values), std::move(g.document)});
   }
   return points;
 }

@@ -16,6 +16,7 @@
 #include "core/map_library.h"
 #include "rl/distributed_training.h"
 #include "rl/training_run.h"
+#include "rl/training_sweep.h"
 
 namespace lakewatch {
 
@@ -111,6 +112,57 @@ int Distributed(const FlagSet& flags, const TrainingConfig& config, GridMap map,
   return 0;
 }
 
+// train --sweep FILE --out DIR [--point K]: every point in turn, or one.
+int Sweep(const FlagSet& flags, std::ostream& out, std::ostream& err) {
+  auto fail = [&](const std::string& message) {
+    err << "lakewatch: " << message << "\n";
+    return 2;
+  };
+  for (const char* other : {"config", "map", "map-file", "init-policy", "role", "actors",
+                            "rendezvous", "world-size", "rank"})
+    if (flags.Has(other))
+      return fail(std::string("train: --sweep runs each point from its own config; no --") + other);
+  if (flags.Switch("resume"))
+    return fail("train: --sweep needs no --resume: an interrupted point resumes by itself");
+  if (!flags.Has("out")) return fail("train: --out DIR is required");
+  Result<nlohmann::json> file = ReadJsonFile(flags.Get("sweep"), "sweep");
+  if (!file.ok()) return fail(file.message());
+  TrainingConfig defaults;
+  defaults.environment.fleet.random_sds = true;  // training draws SDs per episode (spec §3)
+  Result<std::vector<TrainingSweepPoint>> points = ReadTrainingSweep(file.value(), defaults);
+  if (!points.ok()) return fail(flags.Get("sweep") + ": " + points.message());
+  if (flags.Has("episodes")) {
+    const Result<int64_t> n = flags.GetInt("episodes", 1, 100000000);
+    if (!n.ok()) return fail(n.message());
+    for (TrainingSweepPoint& p : points.value()) p.config.episodes = static_cast<int>(n.value());
+  }
+  const std::string dir = flags.Get("out");
+  Status st = PrepareSweepDir(points.value(), dir);
+  if (!st.ok()) return fail(st.message());
+  const int count = static_cast<int>(points.value().size());
+  int first = 0, last = count - 1;
+  if (flags.Has("point")) {
+    const Result<int64_t> k = flags.GetInt("point", 0, count - 1);
+    if (!k.ok()) return fail(k.message());
+    first = last = static_cast<int>(k.value());
+  }
+  const bool terminal = &err == &std::cerr && ::isatty(STDERR_FILENO) != 0;
+  for (int k = first; k <= last; ++k) {
+    const TrainingSweepPoint& p = points.value()[k];
+    out << "sweep: point " << k << " of " << count << " " << p.values.dump() << ", "
+        << SweepPointDir(dir, k) << "\n";
+    ProgressBar bar(err, terminal, "point " + std::to_string(k), "episodes",
+                    !flags.Switch("quiet"));
+    TrainingRunHooks hooks;
+    hooks.on_episode = [&](const EpisodeLog& e) { bar.Update(e.episode + 1, p.config.episodes); };
+    Result<TrainingRunResult> run = RunSweepPoint(points.value(), k, dir, hooks);
+    if (!run.ok()) return fail("sweep point " + std::to_string(k) + ": " + run.message());
+    bar.Finish();
+    out << "sweep: point " << k << " done, " << run.value().episodes_done << " episodes\n";
+  }
+  return 0;
+}
+
 }  // namespace
 
 int TrainCommand(int argc, const char* const* argv, std::ostream& out, std::ostream& err) {
@@ -135,8 +187,17 @@ int TrainCommand(int argc, const char* const* argv, std::ostream& out, std::ostr
   flags.Add("world-size", "W", "distributed: the learner and its actors");
   flags.Add("rank", "R", "distributed: 0 for the learner, 1..W-1 for actors");
   flags.Add("actors", "K", "distributed on this machine: a learner here and K actor processes");
+  flags.Add("sweep", "FILE",
+            "a training sweep {\"base\": CONFIG, \"grid\": {\"dotted.key\": [values]}}: each "
+            "point into --out/point-K (resumed if interrupted, skipped if finished)");
+  flags.Add("point", "K", "with --sweep: run point K only (0-based), e.g. one task of an array");
   flags.AddSwitch("quiet", "no progress bar");
   if (const std::optional<int> exit = flags.ParseOrExit(argc, argv, out, err)) return *exit;
+  if (flags.Has("sweep")) return Sweep(flags, out, err);
+  if (flags.Has("point")) {
+    err << "lakewatch: train: --point K needs --sweep FILE\n";
+    return 2;
+  }
   auto fail = [&](const std::string& message) {
     err << "lakewatch: " << message << "\n";
     return 2;

@@ -1,0 +1,21 @@
+// A grid over a JSON document: {"base": DOCUMENT, "grid": {"dotted.key": [values...], ...}}
+// expands to the cartesian product of the grid applied over the base (keys in sorted
+// order, the last varying fastest). Evaluation sweeps and training sweeps both read it.
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <vector>
+
+#include "core/status.h"
+
+namespace lakewatch {
+
+struct GridPoint {
+  nlohmann::json values;    // {"dotted.key": value, ...}
+  nlohmann::json document;  // the base with those values set
+};
+
+// At most 10 000 points; `what` names the base in messages ("SUITE", "TRAINING CONFIG").
+Result<std::vector<GridPoint>> ExpandGrid(const nlohmann::json& sweep, const std::string& what);
+
+}  // namespace lakewatch
