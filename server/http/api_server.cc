@@ -346,7 +346,38 @@ Result<std::unique_ptr<ApiServer>> ApiServer::Start(const ServerOptions& options
       }
     };
     if (r.method == "GET") http.Get(r.pattern, handler);
-    if (r.method == "POST") http.Post(r.pattern, handler);
+    // A body is read through a counter so that the cap holds for chunked bodies too
+    // (httplib caps only a declared Content-Length), as they arrive.
+    if (r.method == "POST")
+      http.Post(r.pattern, [handler, cap = options.max_body_bytes](
+                               const httplib::Request& req, httplib::Response& res,
+                               const httplib::ContentReader& read) {
+        std::string body;
+        bool over = false;
+        const bool whole = read([&](const char* data, size_t n) {
+          if (body.size() + n > cap) return !(over = true);
+          body.append(data, n);
+          return true;
+        });
+        // httplib refuses a declared Content-Length over the cap before the reader runs.
+        if (!whole && !over) {
+          const size_t declared =
+              std::strtoull(req.get_header_value("Content-Length").c_str(), nullptr, 10);
+          if (declared <= cap) {
+            SendError(res, 400, "bad_request", "the request body could not be read whole");
+            return;
+          }
+          over = true;
+        }
+        if (over) {
+          SendError(res, 413, "payload_too_large",
+                    "the request body is over the limit of " + std::to_string(cap) + " bytes");
+          return;
+        }
+        httplib::Request with_body = req;
+        with_body.body = std::move(body);
+        handler(with_body, res);
+      });
     if (r.method == "DELETE") http.Delete(r.pattern, handler);
   }
   http.set_exception_handler(

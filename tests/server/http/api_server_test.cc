@@ -568,6 +568,22 @@ TEST(ApiServer, MethodsFramingSchemesHeadersAndStrictBodies) {
                          "Transfer-Encoding: chunked\r\nConnection: close\r\n\r\n"
                          "2\r\n{}\r\n0\r\n\r\n"),
             400);
+  // A chunked body is held to the same cap as it arrives: 2 MiB in 64 KiB chunks is a 413,
+  // a small one is read.
+  std::string chunked = "POST /api/v1/missions HTTP/1.1\r\n" + host + "Authorization: Bearer " +
+                        o.token +
+                        "\r\nContent-Type: application/json\r\nTransfer-Encoding: chunked\r\n"
+                        "Connection: close\r\n\r\n";
+  const std::string chunk(64 * 1024, ' ');
+  char size_line[16];
+  std::snprintf(size_line, sizeof size_line, "%zx\r\n", chunk.size());
+  std::string big = chunked;
+  for (int k = 0; k < 32; ++k) big += size_line + chunk + "\r\n";
+  big += "0\r\n\r\n";
+  EXPECT_EQ(s.RawRequest(big), 413);
+  const std::string small_body = kMission.dump();
+  std::snprintf(size_line, sizeof size_line, "%zx\r\n", small_body.size());
+  EXPECT_EQ(s.RawRequest(chunked + size_line + small_body + "\r\n0\r\n\r\n"), 201);
   // The auth scheme is case-insensitive.
   EXPECT_EQ(
       TestServer::Wrap(s.client->Get("/api/v1/maps", {{"Authorization", "bearer " + o.token}}))
