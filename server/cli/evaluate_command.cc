@@ -236,6 +236,14 @@ int EvaluateCommand(int argc, const char* const* argv, std::ostream& out, std::o
   }
 
   const bool terminal = &err == &std::cerr && ::isatty(STDERR_FILENO) != 0;
+  if (flags.Has("policies")) {
+    // Each network is a planner of its own; "ddqn" alone would be ambiguous.
+    Result<std::vector<NamedPolicy>> named = PoliciesFromFlags(flags);
+    if (!named.ok()) return fail(named.message());
+    spec.planners.erase(std::remove(spec.planners.begin(), spec.planners.end(), "ddqn"),
+                        spec.planners.end());
+    for (const NamedPolicy& n : named.value()) spec.planners.push_back(n.planner);
+  }
   const bool needs_ddqn =
       std::find(spec.planners.begin(), spec.planners.end(), "ddqn") != spec.planners.end();
   Result<PlannerMaker> maker = PlannerMakerFromFlags(flags, spec.map, needs_ddqn);

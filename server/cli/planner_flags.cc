@@ -1,7 +1,13 @@
 #include "cli/planner_flags.h"
 
+#include <algorithm>
+#include <cstdlib>
+#include <filesystem>
+#include <map>
 #include <memory>
+#include <sstream>
 
+#include "planners/planner_factory.h"
 #include "rl/ddqn_planner.h"
 #include "rl/policy_library.h"
 
@@ -10,12 +16,76 @@ namespace lakewatch {
 void AddPolicyFlags(FlagSet& flags) {
   flags.Add("policy", "PATH",
             "ddqn: network from lakewatch train (default: the bundled ddqn-any-lake, any map)");
+  flags.Add("policies", "A,B,...",
+            "compare several networks in one table, each as planner ddqn:LABEL (policy files, "
+            "or a training sweep's folder for every point's policy)");
   flags.Add("epsilon", "E", "ddqn: probability of a random fleet step (the reference used 0.05)",
             "0");
 }
 
+Result<std::vector<NamedPolicy>> PoliciesFromFlags(const FlagSet& flags) {
+  namespace fs = std::filesystem;
+  std::vector<std::string> paths;
+  std::stringstream list(flags.Get("policies"));
+  for (std::string entry; std::getline(list, entry, ',');) {
+    if (entry.empty()) continue;
+    if (fs::is_directory(entry)) {
+      std::vector<std::pair<int, std::string>> points;
+      for (const fs::directory_entry& d : fs::directory_iterator(entry)) {
+        const std::string name = d.path().filename().string();
+        if (name.rfind("point-", 0) == 0 && fs::exists(d.path() / "policy.pt"))
+          points.push_back({std::atoi(name.c_str() + 6), (d.path() / "policy.pt").string()});
+      }
+      if (points.empty())
+        return Status::Error("--policies: " + entry + " holds no point-K/policy.pt");
+      std::sort(points.begin(), points.end());
+      for (const auto& [k, path] : points) paths.push_back(path);
+    } else {
+      if (!fs::exists(entry)) return Status::Error("--policies: " + entry + ": no such file");
+      paths.push_back(entry);
+    }
+  }
+  if (paths.empty()) return Status::Error("--policies: expected policy files or a sweep folder");
+  std::vector<NamedPolicy> named;
+  for (const std::string& path : paths) {
+    const fs::path p(path);
+    std::string label =
+        p.stem().string() == "policy" ? p.parent_path().filename().string() : p.stem().string();
+    std::string planner = "ddqn:" + label;
+    for (int k = 2; std::any_of(named.begin(), named.end(),
+                                [&](const NamedPolicy& n) { return n.planner == planner; });
+         ++k)
+      planner = "ddqn:" + label + "#" + std::to_string(k);
+    named.push_back({planner, path});
+  }
+  return named;
+}
+
 Result<PlannerMaker> PlannerMakerFromFlags(const FlagSet& flags, const GridMap& map,
                                            bool needs_ddqn) {
+  if (flags.Has("policies")) {
+    if (flags.Has("policy")) return Status::Error("give --policy or --policies, not both");
+    Result<std::vector<NamedPolicy>> named = PoliciesFromFlags(flags);
+    if (!named.ok()) return named.status();
+    Result<double> e = flags.GetDouble("epsilon", 0.0, 1.0);
+    if (!e.ok()) return e.status();
+    ConfigureTorchForCpu();
+    std::map<std::string, std::shared_ptr<DdqnLearner>> learners;
+    for (const NamedPolicy& n : named.value()) {
+      Result<std::unique_ptr<DdqnLearner>> loaded = DdqnLearner::FromPolicyFile(n.path, map);
+      if (!loaded.ok()) return loaded.status().WithContext(n.planner);
+      learners[n.planner] = std::shared_ptr<DdqnLearner>(loaded.take());
+    }
+    const double epsilon = e.value();
+    return PlannerMaker(
+        [learners, epsilon](const std::string& name,
+                            const EnvironmentConfig& config) -> Result<std::unique_ptr<Planner>> {
+          const auto it = learners.find(name);
+          if (it != learners.end())
+            return std::unique_ptr<Planner>(new DdqnPlanner(it->second, epsilon));
+          return MakePlanner(name, config);
+        });
+  }
   std::shared_ptr<DdqnLearner> learner;
   double epsilon = 0.0;
   if (needs_ddqn) {

@@ -2,6 +2,9 @@
 // planner: the heuristics (MakePlanner) and the trained Double DQN ("ddqn").
 #pragma once
 
+#include <string>
+#include <vector>
+
 #include "cli/flags.h"
 #include "core/grid_map.h"
 #include "evaluation/evaluation.h"
@@ -10,7 +13,17 @@ namespace lakewatch {
 
 void AddPolicyFlags(FlagSet& flags);
 
-// The network is loaded once and shared, read-only, by every ddqn planner made.
+// --policies A,B,... : several trained networks in one evaluation, each a planner named
+// "ddqn:LABEL" (LABEL: the file's name, or its folder's for a policy.pt). An entry that is a
+// folder holding point-K/ folders (a training sweep's --out) stands for each point's policy.pt.
+struct NamedPolicy {
+  std::string planner;  // "ddqn:LABEL"
+  std::string path;
+};
+Result<std::vector<NamedPolicy>> PoliciesFromFlags(const FlagSet& flags);
+
+// The network is loaded once and shared, read-only, by every ddqn planner made; with
+// --policies, each of them is, under its planner name.
 // `needs_ddqn`: whether "ddqn" is among the planners asked for.
 Result<PlannerMaker> PlannerMakerFromFlags(const FlagSet& flags, const GridMap& map,
                                            bool needs_ddqn);

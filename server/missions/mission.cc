@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <sstream>
 
 #include "core/action.h"
 #include "core/json_file.h"
@@ -23,10 +24,22 @@ Result<std::unique_ptr<Mission>> Mission::Create(const std::string& id, const Mi
   if (spec.budget) config.fleet.budget = *spec.budget;
   Result<GridMap> loaded = spec.map_upload.is_null() ? LoadBuiltinMap(spec.map)
                                                      : LoadMapUpload(spec.map_upload, spec.map);
+  // An upload's errors name their key under "map."; a built-in name's do not.
   if (!loaded.ok())
-    return Status::Error(loaded.message().rfind("map", 0) == 0 ? loaded.message()
-                                                               : "map: " + loaded.message());
+    return spec.map_upload.is_null() ? loaded.status().WithContext("map") : loaded.status();
   GridMap map = loaded.take();
+  if (!spec.field()) {
+    // Each step moves a vehicle movement_length cells: the budget's steps must fit.
+    const size_t steps = MaxMissionSteps(map.size());
+    const double most = static_cast<double>(steps) * config.fleet.movement_length;
+    if (config.fleet.budget > most) {
+      std::ostringstream msg;
+      msg << "budget: " << config.fleet.budget << " cells is over the " << most
+          << " that fit on map " << map.name() << " (a mission keeps at most " << steps
+          << " steps with their maps)";
+      return Status::Error(msg.str());
+    }
+  }
   std::unique_ptr<Mission> m(new Mission());
   if (spec.field()) {
     // The vehicles start where the operator says; the planner's moves always pass the
@@ -77,9 +90,7 @@ Result<std::unique_ptr<Mission>> Mission::Create(const std::string& id, const Mi
   m->planner_ = planner.take();
   if (spec.field()) {
     const size_t n = spec.vehicles.size();
-    m->max_steps_ = static_cast<size_t>(
-        std::clamp(kFieldStepMemoryBytes / (3.0 * sizeof(float) * m->scenario_->map().size()),
-                   100.0, 50000.0));
+    m->max_steps_ = MaxMissionSteps(m->scenario_->map().size());
     m->pending_.assign(n, std::nullopt);
     m->last_reading_.assign(n, std::nullopt);
     m->retired_.assign(n, false);

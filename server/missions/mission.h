@@ -122,7 +122,7 @@ class Mission {
   std::vector<std::optional<FieldReading>> last_reading_;  // per vehicle
   std::vector<bool> retired_;
   std::vector<int> readings_per_step_;  // readings in the GP after each recorded step
-  size_t max_steps_ = 0;                // kFieldStepMemoryBytes over a step's maps
+  size_t max_steps_ = 0;                // MaxMissionSteps of the map
   int readings_folded_ = 0;
   int revision_ = 0;  // bumped by every change of the episode
   int plan_revision_ = -1;

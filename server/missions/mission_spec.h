@@ -49,9 +49,16 @@ struct MissionSpec {
 
 inline constexpr int kMaxAgents = 16;
 inline constexpr int kMaxReadingsPerBatch = 10000;
-// A field mission keeps every step's maps (3 floats a cell) for the inspector: its steps
-// are capped so that they fit in this much memory (at least 100, at most 50 000 steps).
-inline constexpr double kFieldStepMemoryBytes = 256.0 * 1024 * 1024;
+// A mission keeps every step's maps (3 floats a cell) for the inspector: its steps are
+// capped so that they fit in this much memory (at least 100, at most 50 000 steps). A
+// simulation's budget is refused beyond what those steps can travel; a field mission
+// refuses the readings beyond them.
+inline constexpr double kMissionStepMemoryBytes = 256.0 * 1024 * 1024;
+// The most steps a mission on a map of `cells` cells keeps.
+inline size_t MaxMissionSteps(size_t cells) {
+  const double steps = kMissionStepMemoryBytes / (3.0 * sizeof(float) * static_cast<double>(cells));
+  return static_cast<size_t>(steps < 100.0 ? 100.0 : steps > 50000.0 ? 50000.0 : steps);
+}
 
 // Strict: unknown keys, wrong types and out-of-range values are refused, naming the key.
 Result<MissionSpec> ParseMissionSpec(const nlohmann::json& body);

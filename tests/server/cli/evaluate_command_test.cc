@@ -52,6 +52,39 @@ TEST(EvaluateCommand, TwoFleetsTwoPlannersTableJsonAndCsv) {
   std::filesystem::remove(csv);
 }
 
+// Several trained networks in one table, each a planner of its own; a sweep's folder
+// stands for every point's policy.
+TEST(EvaluateCommand, PoliciesAreComparedInOneTable) {
+  const std::string policies = std::string(LAKEWATCH_SOURCE_DIR) + "/policies";
+  const std::string sweep = TempPath("sweep");
+  std::filesystem::create_directories(sweep + "/point-0");
+  std::filesystem::create_directories(sweep + "/point-1");
+  for (const char* k : {"0", "1"})
+    std::filesystem::copy_file(policies + "/ddqn-any-lake/policy.pt",
+                               sweep + "/point-" + k + "/policy.pt");
+  const std::string list =
+      policies + "/ddqn-any-lake/policy.pt," + policies + "/ddqn-ypacarai/policy.pt," + sweep;
+  const std::string json = TempPath("policies.json");
+  const CommandRun r = Evaluate({"--planners", "random,ddqn", "--policies", list.c_str(),
+                                 "--episodes", "2", "--json", json.c_str(), "--quiet"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  std::ifstream in(json);
+  const nlohmann::json j = nlohmann::json::parse(in);
+  std::vector<std::string> planners;
+  for (const nlohmann::json& g : j["results"]) planners.push_back(g["planner"]);
+  EXPECT_EQ(planners,
+            (std::vector<std::string>{"random", "ddqn:ddqn-any-lake", "ddqn:ddqn-ypacarai",
+                                      "ddqn:point-0", "ddqn:point-1"}));
+  // The same network twice measures the same.
+  EXPECT_EQ(j["results"][1]["metrics"]["rmse_100"]["mean"],
+            j["results"][3]["metrics"]["rmse_100"]["mean"]);
+  const CommandRun missing = Evaluate({"--policies", "/no/such.pt", "--episodes", "1"});
+  EXPECT_EQ(missing.code, 2);
+  EXPECT_NE(missing.err.find("--policies: /no/such.pt: no such file"), std::string::npos);
+  std::filesystem::remove_all(sweep);
+  std::filesystem::remove(json);
+}
+
 TEST(EvaluateCommand, ProgressGoesToStderr) {
   const CommandRun r = Evaluate({"--planners", "random", "--episodes", "2"});
   ASSERT_EQ(r.code, 0) << r.err;

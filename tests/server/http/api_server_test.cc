@@ -616,6 +616,23 @@ TEST(ApiServer, MethodsFramingSchemesHeadersAndStrictBodies) {
   EXPECT_FALSE(IsLoopback("127.0.0.1.evil.example"));
 }
 
+// A simulation keeps every step's maps: its budget may not ask for more steps than fit in
+// kMissionStepMemoryBytes (Ypacarai: 2 204 cells, 256 MiB / (12 B x 2 204) = 10 149 steps of 2
+// cells).
+TEST(ApiServer, ARunawayBudgetIsRefusedInWordsAndAFittingOneIsTaken) {
+  TestServer s("budget_cap");
+  json spec = kMission;
+  spec["budget"] = 1000000;
+  const TestServer::Reply r = s.Post("/api/v1/missions", spec);
+  ExpectError(r, 400, "invalid_parameter");
+  EXPECT_NE(r.body["message"].get<std::string>().find(
+                "budget: 1e+06 cells is over the 20298 that fit on map ypacarai"),
+            std::string::npos)
+      << r.raw;
+  spec["budget"] = 20000;
+  EXPECT_EQ(s.Post("/api/v1/missions", spec).status, 201);
+}
+
 TEST(ApiServer, ListensOnLocalhostByName) {
   ServerOptions o;
   o.host = "localhost";
