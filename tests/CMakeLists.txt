@@ -82,6 +82,7 @@ lakewatch_test_binary(lakewatch_server_tests
     server/http/api_server_test.cc
     server/http/field_mission_test.cc
     server/http/restart_test.cc
+    server/http/ws_hub_test.cc
     server/store/database_test.cc
     server/store/schema_test.cc
   LIBRARIES lakewatch_cli lakewatch_server lakewatch_evaluation lakewatch_render lakewatch_rl

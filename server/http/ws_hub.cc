@@ -183,6 +183,11 @@ void WsHub::Publish(const std::string& topic, const std::string& payload) {
     websocketpp::lib::error_code ec;
     WsServer::connection_ptr con = m.server.get_con_from_hdl(hdl, ec);
     if (ec || !con) continue;
+    if (con->get_buffered_amount() + payload.size() > m.options.max_backlog_bytes) {
+      con->close(websocketpp::close::status::try_again_later,
+                 "too far behind: reconnect to get the stream again", ec);
+      continue;
+    }
     if (!message) {
       message = con->get_message(websocketpp::frame::opcode::text, payload.size());
       message->set_payload(payload);

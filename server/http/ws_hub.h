@@ -32,6 +32,10 @@ struct WsHubOptions {
       on_subscribe;
   // Whether the topic exists (checked before the upgrade completes: 404 otherwise).
   std::function<bool(const std::string& topic)> exists;
+  // A subscriber whose unsent messages would pass this many bytes is closed (1013, "try
+  // again later") instead of growing the server's memory; it may reconnect, and gets the
+  // backlog again.
+  size_t max_backlog_bytes = size_t{16} << 20;
 };
 
 class WsHub : public Publisher {

@@ -1,0 +1,83 @@
+#include "http/ws_hub.h"
+
+#include <arpa/inet.h>
+#include <gtest/gtest.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <fstream>
+#include <string>
+#include <thread>
+
+namespace lakewatch {
+namespace {
+
+// Resident memory of this process, in bytes.
+double ResidentBytes() {
+  std::ifstream statm("/proc/self/statm");
+  double pages = 0, resident = 0;
+  statm >> pages >> resident;
+  return resident * static_cast<double>(::sysconf(_SC_PAGESIZE));
+}
+
+// A subscriber that upgrades and then never reads a byte, with a small receive window.
+int SubscribeAndNeverRead(int port, const std::string& topic) {
+  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  const int window = 4096;
+  ::setsockopt(fd, SOL_SOCKET, SO_RCVBUF, &window, sizeof window);
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_port = htons(static_cast<uint16_t>(port));
+  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  if (::connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) != 0) return -1;
+  const std::string upgrade = "GET /" + topic +
+                              " HTTP/1.1\r\nHost: 127.0.0.1:" + std::to_string(port) +
+                              "\r\nUpgrade: websocket\r\nConnection: Upgrade\r\n"
+                              "Sec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\n"
+                              "Sec-WebSocket-Version: 13\r\n\r\n";
+  ::send(fd, upgrade.data(), upgrade.size(), 0);
+  std::string answer;
+  char c;
+  while (answer.find("\r\n\r\n") == std::string::npos && ::recv(fd, &c, 1, 0) == 1) answer += c;
+  return answer.rfind("HTTP/1.1 101", 0) == 0 ? fd : -1;
+}
+
+template <typename Condition>
+bool WaitFor(Condition done, double seconds) {
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+  while (!done()) {
+    if (std::chrono::steady_clock::now() > end) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  return true;
+}
+
+// 200 messages of 256 KiB (50 MiB) to a subscriber that never reads: past its 1 MiB
+// backlog it is closed, and the server does not keep the 50 MiB.
+TEST(WsHub, ASubscriberThatNeverReadsIsClosedAndTheServerStaysSmall) {
+  WsHub hub;
+  WsHubOptions options;
+  options.exists = [](const std::string& topic) { return topic == "t"; };
+  options.on_subscribe = [](const std::string&, const std::function<void(const std::string&)>&,
+                            const std::function<void()>& subscribe) { subscribe(); };
+  options.max_backlog_bytes = size_t{1} << 20;
+  ASSERT_TRUE(hub.Start(options).ok());
+  const int fd = SubscribeAndNeverRead(hub.port(), "t");
+  ASSERT_GE(fd, 0);
+  ASSERT_TRUE(WaitFor([&] { return hub.subscribers("t") == 1; }, 5));
+  const double before = ResidentBytes();
+  const std::string payload(256 * 1024, 'x');
+  for (int k = 0; k < 200; ++k) hub.Publish("t", payload);
+  const double grown = ResidentBytes() - before;
+  EXPECT_LT(grown, 20.0 * (1 << 20)) << "resident memory grew by " << grown / (1 << 20) << " MiB";
+  // The close handshake cannot complete (the client reads nothing): it ends at its timeout.
+  EXPECT_TRUE(WaitFor([&] { return hub.subscribers("t") == 0; }, 15))
+      << "the slow subscriber is still subscribed";
+  ::close(fd);
+  hub.Stop();
+}
+
+}  // namespace
+}  // namespace lakewatch
