@@ -638,8 +638,9 @@ TEST(ApiServer, ListensOnLocalhostByName) {
   o.host = "localhost";
   TestServer s("localhost", o);
   ASSERT_TRUE(s.server);
-  httplib::Client by_name("localhost", s.server->port());
-  const auto r = by_name.Get("/healthz");
+  // A browser on http://localhost:PORT/ sends that Host.
+  const auto r =
+      s.client->Get("/healthz", {{"Host", "localhost:" + std::to_string(s.server->port())}});
   ASSERT_TRUE(r);
   EXPECT_EQ(r->status, 200);
 }
