@@ -84,7 +84,8 @@ int RunSweep(const FlagSet& flags, std::ostream& out, std::ostream& err) {
     err << "lakewatch: " << message << "\n";
     return 2;
   };
-  for (const char* other : {"config", "sds", "planners", "episodes", "first-episode", "csv"})
+  for (const char* other :
+       {"config", "sds", "planners", "episodes", "first-episode", "csv", "policies"})
     if (flags.Has(other))
       return fail(std::string("evaluate --sweep: --") + other + " goes in the sweep file");
   Result<nlohmann::json> file = ReadJsonFile(flags.Get("sweep"), "sweep");
@@ -167,6 +168,7 @@ int EvaluateCommand(int argc, const char* const* argv, std::ostream& out, std::o
   flags.Add("planners", "a,b,...", "planners to compare (random, lawnmower, pso, ddqn)",
             "random,lawnmower,pso");
   AddPolicyFlags(flags);
+  AddPoliciesFlag(flags);
   flags.Add("episodes", "N", "episodes per planner and fleet", "100");
   flags.Add("first-episode", "K", "index of the first episode", "0");
   flags.Add("threads", "T", "worker threads; 0 = every core (results do not depend on it)", "0");
@@ -236,17 +238,23 @@ int EvaluateCommand(int argc, const char* const* argv, std::ostream& out, std::o
   }
 
   const bool terminal = &err == &std::cerr && ::isatty(STDERR_FILENO) != 0;
+  Result<PlannerMaker> maker = Status::Internal("no planners");
   if (flags.Has("policies")) {
     // Each network is a planner of its own; "ddqn" alone would be ambiguous.
+    if (flags.Has("policy")) return fail("evaluate: give --policy or --policies, not both");
     Result<std::vector<NamedPolicy>> named = PoliciesFromFlags(flags);
     if (!named.ok()) return fail(named.message());
     spec.planners.erase(std::remove(spec.planners.begin(), spec.planners.end(), "ddqn"),
                         spec.planners.end());
     for (const NamedPolicy& n : named.value()) spec.planners.push_back(n.planner);
+    Result<double> epsilon = flags.GetDouble("epsilon", 0.0, 1.0);
+    if (!epsilon.ok()) return fail(epsilon.message());
+    maker = PlannerMakerForPolicies(named.value(), spec.map, epsilon.value());
+  } else {
+    const bool needs_ddqn =
+        std::find(spec.planners.begin(), spec.planners.end(), "ddqn") != spec.planners.end();
+    maker = PlannerMakerFromFlags(flags, spec.map, needs_ddqn);
   }
-  const bool needs_ddqn =
-      std::find(spec.planners.begin(), spec.planners.end(), "ddqn") != spec.planners.end();
-  Result<PlannerMaker> maker = PlannerMakerFromFlags(flags, spec.map, needs_ddqn);
   if (!maker.ok()) return fail(maker.message());
   spec.make_planner = maker.take();
   ProgressBar bar(err, terminal, "evaluate", "episodes", !flags.Switch("quiet"));

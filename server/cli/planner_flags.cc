@@ -16,11 +16,14 @@ namespace lakewatch {
 void AddPolicyFlags(FlagSet& flags) {
   flags.Add("policy", "PATH",
             "ddqn: network from lakewatch train (default: the bundled ddqn-any-lake, any map)");
+  flags.Add("epsilon", "E", "ddqn: probability of a random fleet step (the reference used 0.05)",
+            "0");
+}
+
+void AddPoliciesFlag(FlagSet& flags) {
   flags.Add("policies", "A,B,...",
             "compare several networks in one table, each as planner ddqn:LABEL (policy files, "
             "or a training sweep's folder for every point's policy)");
-  flags.Add("epsilon", "E", "ddqn: probability of a random fleet step (the reference used 0.05)",
-            "0");
 }
 
 Result<std::vector<NamedPolicy>> PoliciesFromFlags(const FlagSet& flags) {
@@ -61,31 +64,27 @@ Result<std::vector<NamedPolicy>> PoliciesFromFlags(const FlagSet& flags) {
   return named;
 }
 
+Result<PlannerMaker> PlannerMakerForPolicies(const std::vector<NamedPolicy>& policies,
+                                             const GridMap& map, double epsilon) {
+  ConfigureTorchForCpu();
+  std::map<std::string, std::shared_ptr<DdqnLearner>> learners;
+  for (const NamedPolicy& n : policies) {
+    Result<std::unique_ptr<DdqnLearner>> loaded = DdqnLearner::FromPolicyFile(n.path, map);
+    if (!loaded.ok()) return loaded.status().WithContext(n.planner);
+    learners[n.planner] = std::shared_ptr<DdqnLearner>(loaded.take());
+  }
+  return PlannerMaker(
+      [learners, epsilon](const std::string& name,
+                          const EnvironmentConfig& config) -> Result<std::unique_ptr<Planner>> {
+        const auto it = learners.find(name);
+        if (it != learners.end())
+          return std::unique_ptr<Planner>(new DdqnPlanner(it->second, epsilon));
+        return MakePlanner(name, config);
+      });
+}
+
 Result<PlannerMaker> PlannerMakerFromFlags(const FlagSet& flags, const GridMap& map,
                                            bool needs_ddqn) {
-  if (flags.Has("policies")) {
-    if (flags.Has("policy")) return Status::Error("give --policy or --policies, not both");
-    Result<std::vector<NamedPolicy>> named = PoliciesFromFlags(flags);
-    if (!named.ok()) return named.status();
-    Result<double> e = flags.GetDouble("epsilon", 0.0, 1.0);
-    if (!e.ok()) return e.status();
-    ConfigureTorchForCpu();
-    std::map<std::string, std::shared_ptr<DdqnLearner>> learners;
-    for (const NamedPolicy& n : named.value()) {
-      Result<std::unique_ptr<DdqnLearner>> loaded = DdqnLearner::FromPolicyFile(n.path, map);
-      if (!loaded.ok()) return loaded.status().WithContext(n.planner);
-      learners[n.planner] = std::shared_ptr<DdqnLearner>(loaded.take());
-    }
-    const double epsilon = e.value();
-    return PlannerMaker(
-        [learners, epsilon](const std::string& name,
-                            const EnvironmentConfig& config) -> Result<std::unique_ptr<Planner>> {
-          const auto it = learners.find(name);
-          if (it != learners.end())
-            return std::unique_ptr<Planner>(new DdqnPlanner(it->second, epsilon));
-          return MakePlanner(name, config);
-        });
-  }
   std::shared_ptr<DdqnLearner> learner;
   double epsilon = 0.0;
   if (needs_ddqn) {

@@ -12,6 +12,8 @@
 namespace lakewatch {
 
 void AddPolicyFlags(FlagSet& flags);
+// --policies (evaluate only: several networks need one planner name each).
+void AddPoliciesFlag(FlagSet& flags);
 
 // --policies A,B,... : several trained networks in one evaluation, each a planner named
 // "ddqn:LABEL" (LABEL: the file's name, or its folder's for a policy.pt). An entry that is a
@@ -21,9 +23,11 @@ struct NamedPolicy {
   std::string path;
 };
 Result<std::vector<NamedPolicy>> PoliciesFromFlags(const FlagSet& flags);
+// A maker for the heuristics and each named network (loaded once, shared read-only).
+Result<PlannerMaker> PlannerMakerForPolicies(const std::vector<NamedPolicy>& policies,
+                                             const GridMap& map, double epsilon);
 
-// The network is loaded once and shared, read-only, by every ddqn planner made; with
-// --policies, each of them is, under its planner name.
+// The network is loaded once and shared, read-only, by every ddqn planner made.
 // `needs_ddqn`: whether "ddqn" is among the planners asked for.
 Result<PlannerMaker> PlannerMakerFromFlags(const FlagSet& flags, const GridMap& map,
                                            bool needs_ddqn);

@@ -374,6 +374,8 @@ Result<std::unique_ptr<ApiServer>> ApiServer::Start(const ServerOptions& options
                     "the request body is over the limit of " + std::to_string(cap) + " bytes");
           return;
         }
+        // A copy that holds the body; its matches still point into req.path, which
+        // outlives the call.
         httplib::Request with_body = req;
         with_body.body = std::move(body);
         handler(with_body, res);
