@@ -356,11 +356,11 @@ async function missionView(id, params) {
     } }), ` ${l}`)),
     el('label', {}, el('input', { id: 'paths', type: 'checkbox', checked: paths, onchange: (e) => { paths = e.target.checked; draw(); } }), ' trajectories'));
 
-  downloads.append('Download: ',
+  downloads.append(...present('Download: ',
     el('a', { href: `/api/v1/missions/${id}/trajectories.geojson`, download: `${id}.geojson`, text: 'trajectories (GeoJSON)' }),
     el('a', { href: `/api/v1/missions/${id}/map.geojson`, download: `${id}-map.geojson`, text: 'map cells, mean and std (GeoJSON)' }),
     field ? el('a', { id: 'readings-csv', href: `/api/v1/missions/${id}/readings.csv`, download: `${id}-readings.csv`, text: 'readings (CSV)' }) : null,
-    ...state.agents.map((a, i) => el('a', { href: `/api/v1/missions/${id}/plan?vehicle=${i}`, download: `${id}-vehicle${i}.plan`, text: `vehicle ${i} (.plan)` })));
+    ...state.agents.map((a, i) => el('a', { href: `/api/v1/missions/${id}/plan?vehicle=${i}`, download: `${id}-vehicle${i}.plan`, text: `vehicle ${i} (.plan)` }))));
 
   const run = el('button', { id: 'run', text: 'Run to the end', onclick: act(() => api('POST', `/missions/${id}/run`, { step_delay_ms: 100 })) });
   const stop = el('button', { id: 'stop-run', text: 'Stop', title: 'stop a run after the step in progress', onclick: act(() => api('POST', `/missions/${id}/stop`)) });

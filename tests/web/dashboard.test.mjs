@@ -6,7 +6,7 @@ import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { readFileSync } from 'node:fs';
 import { join } from 'node:path';
-import { startServer, launchBrowser } from './harness.mjs';
+import { startServer, launchBrowser, recordErrors } from './harness.mjs';
 
 const shots = process.env.LAKEWATCH_SCREENSHOTS;
 let server, base, browser;
@@ -25,7 +25,7 @@ after(async () => {
 
 async function page(path) {
   const p = await browser.newPage({ viewport: { width: 1400, height: 1000 }, acceptDownloads: true });
-  p.on('pageerror', (e) => pageErrors.push(`${path}: ${e.message}`));
+  recordErrors(p, path, pageErrors);
   await p.goto(`${base}/${path}`);
   return p;
 }
@@ -87,6 +87,8 @@ test('create a mission, scrub the slider and see the map change, toggle layers',
   assert.equal(await p.locator('#frames img').getAttribute('data-layer'), 'uncertainty');
   await p.uncheck('#paths');
   assert.match(await p.locator('#frames img').getAttribute('src'), /\/frames\/21\/uncertainty\.png/);
+  // The download row names its files, and no missing one as "null".
+  assert.doesNotMatch(await p.textContent('#downloads'), /null|undefined/);
   // The agents panel shows the four vehicles at this step.
   assert.equal(await p.locator('#agents tbody tr').count(), 4);
   if (shots) {
@@ -249,6 +251,6 @@ test('create a field mission from the page: starts from the map, errors in words
   await p.close();
 });
 
-test('no uncaught errors in any page', () => {
+test('no uncaught errors and no console errors in any page', () => {
   assert.deepEqual(pageErrors, []);
 });

@@ -44,3 +44,15 @@ export function launchBrowser() {
       '--disable-component-update', '--disable-sync', '--no-first-run'],
   });
 }
+
+// Records what a page must never do: throw, or log an error to the console. A request the
+// test makes fail on purpose (a 4xx shown in words on the page) is logged by Chromium as
+// "Failed to load resource: ... status of 4xx": that one is expected and not recorded.
+export function recordErrors(page, label, errors) {
+  page.on('pageerror', (e) => errors.push(`${label}: ${e.message}`));
+  page.on('console', (m) => {
+    if (m.type() !== 'error') return;
+    if (/^Failed to load resource: the server responded with a status of 4\d\d/.test(m.text())) return;
+    errors.push(`${label}: console: ${m.text()}`);
+  });
+}

@@ -7,8 +7,9 @@ import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { readFileSync } from 'node:fs';
 import { join } from 'node:path';
-import { startServer, launchBrowser } from './harness.mjs';
+import { startServer, launchBrowser, recordErrors } from './harness.mjs';
 
+const shots = process.env.LAKEWATCH_SCREENSHOTS;
 let server, browser, token;
 const pageErrors = [];
 
@@ -27,7 +28,7 @@ after(async () => {
 
 async function page(path) {
   const p = await browser.newPage({ viewport: { width: 1400, height: 1000 } });
-  p.on('pageerror', (e) => pageErrors.push(`${path}: ${e.message}`));
+  recordErrors(p, path, pageErrors);
   await p.goto(`${server.base}/${path}`);
   return p;
 }
@@ -45,6 +46,7 @@ test('without the token the page asks for it and says why, in words', async () =
   await signIn(p, 'not-the-token-0000000000');
   await p.waitForFunction(() => /that is not this server's token/.test(document.querySelector('#signin-message')?.textContent || ''));
   assert.equal(await p.locator('#signin').count(), 1);
+  if (shots) await p.screenshot({ path: join(shots, 'dashboard_signin.png') });
   await p.close();
 });
 
@@ -87,6 +89,6 @@ test('signed in: submit a tiny training job and see it finish', async () => {
   await p.close();
 });
 
-test('no uncaught errors in any page', () => {
+test('no uncaught errors and no console errors in any page', () => {
   assert.deepEqual(pageErrors, []);
 });
