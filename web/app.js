@@ -3,6 +3,7 @@
 // streams. Plain ES modules, no framework; the URL (hash) holds the view and its state,
 // so every view can be linked to, a mission at a given step included.
 import { lineChart, boxChart } from './chart.js';
+import { settingsOf, describeValues, movingMean, meanAndRange } from './sweep.js';
 
 const PRESETS = {
   'Combination 1': [0.007, 0.020, 0.056, 0.091],
@@ -467,6 +468,14 @@ const DEFAULT_TRAINING = {
   eval: { every: 50, episodes: 5 },
 };
 
+// Two settings of the paper's Table 3 over two seeds, short enough to watch, the points
+// compared with the lawn mower once trained (configs/sweep/paper-table3.json is the full one).
+const DEFAULT_SWEEP = {
+  base: { ...DEFAULT_TRAINING, episodes: 150, eval: { every: 25, episodes: 3 } },
+  grid: { 'environment.reward.c3': [25, 100], 'environment.seed': [0, 1] },
+  evaluate: { seed: 11, evaluation: { sds_sets: [[0.007, 0.020, 0.056, 0.091]], planners: ['lawnmower'], episodes: 20 } },
+};
+
 function progressBar(job) {
   const p = job.progress || {};
   const frac = p.total ? p.done / p.total : 0;
@@ -488,16 +497,22 @@ async function jobList(type) {
 async function trainingView() {
   const text = el('textarea', { id: 'training-config' });
   text.value = JSON.stringify(DEFAULT_TRAINING, null, 2);
-  const submit = async () => {
+  const sweep = el('textarea', { id: 'sweep-config' });
+  sweep.value = JSON.stringify(DEFAULT_SWEEP, null, 2);
+  const submit = (type, area) => async () => {
     let spec;
-    try { spec = JSON.parse(text.value); } catch (e) { showError(`the training config is not valid JSON: ${e.message}`); return; }
-    const job = await api('POST', '/jobs', { type: 'train', spec });
+    try { spec = JSON.parse(area.value); } catch (e) { showError(`the ${type === 'sweep' ? 'sweep' : 'training config'} is not valid JSON: ${e.message}`); return; }
+    const job = await api('POST', '/jobs', { type, spec });
     location.hash = `#/jobs/${job.id}`;
   };
   view.replaceChildren(el('h2', { text: 'Train the Double DQN' }),
     el('p', { class: 'muted', text: 'The training config, as configs/train/*.json (unknown keys are refused by name).' }),
-    text, el('div', {}, el('button', { id: 'train-submit', onclick: act(submit), text: 'Start training' })),
-    el('h2', { text: 'Training jobs' }), await jobList('train'));
+    text, el('div', {}, el('button', { id: 'train-submit', onclick: act(submit('train', text)), text: 'Start training' })),
+    el('h2', { text: 'Training jobs' }), await jobList('train'),
+    el('h2', { text: 'Sweep several trainings' }),
+    el('p', { class: 'muted', text: 'A base config and a grid of "dotted.key": [values] (seeds as an axis), as lakewatch train --sweep reads it; an optional "evaluate" section compares every point\'s policy with the heuristics it names, in one table.' }),
+    sweep, el('div', {}, el('button', { id: 'sweep-submit', onclick: act(submit('sweep', sweep)), text: 'Start sweep' })),
+    el('h2', { text: 'Sweep jobs' }), await jobList('sweep'));
 }
 
 async function evaluationsView() {
@@ -531,6 +546,31 @@ function resultTable(groups) {
   return el('table', { id: 'result-table' }, el('thead', {}, el('tr', {}, ...['planner', 'fleet', 'RMSE 100%', 'wRMSE peaks 100%', 'R² 100%', 'CRMSE'].map((h) => el('th', { text: h })))), body);
 }
 
+// A sweep's settings overlaid: each setting's greedy evaluations and training returns, the
+// mean over its seeds with their range as a band, and a table of the points.
+function drawSweep(job, train, evaluations, evalCanvas, returnCanvas, table) {
+  const points = job.result?.points || [];  // every point, each with its state
+  const settings = settingsOf(points);
+  const curve = (rows, k, key, smooth) => {
+    const mine = rows.filter((m) => m.point === k);
+    const y = mine.map((m) => m[key]);
+    return { x: mine.map((m) => m.episode), y: smooth ? movingMean(y, smooth) : y };
+  };
+  const overlay = (rows, key, smooth) => settings.map((s) => ({ label: s.label, ...meanAndRange(s.points.map((k) => curve(rows, k, key, smooth)).filter((c) => c.x.length)) }));
+  lineChart(evalCanvas, 'greedy evaluation: weighted peak RMSE at 100% (mean, band: range over seeds)', overlay(evaluations, 'wrmse_peaks_100', 0));
+  lineChart(returnCanvas, 'training return (moving mean of 25 episodes; mean, band: range over seeds)', overlay(train, 'return', 25));
+  const body = el('tbody');
+  for (const s of settings)
+    for (const k of s.points) {
+      const p = points.find((q) => q.point === k);
+      body.append(el('tr', { 'data-point': String(k) }, el('td', { text: `point-${k}` }), el('td', { text: s.label }),
+        el('td', { text: describeValues(p.values), title: JSON.stringify(p.values) }), el('td', { text: p.state }),
+        el('td', { text: p.episodes === undefined ? '–' : String(p.episodes) }),
+        el('td', { text: fmt(p.last_eval?.rmse_100) }), el('td', { text: fmt(p.last_eval?.wrmse_peaks_100) })));
+    }
+  table.replaceChildren(el('h3', { text: 'Points' }), el('table', {}, el('thead', {}, el('tr', {}, ...['point', 'setting', 'values', 'state', 'episodes', 'last eval RMSE 100%', 'wRMSE peaks 100%'].map((h) => el('th', { text: h })))), body));
+}
+
 async function jobView(id) {
   let job = await api('GET', `/jobs/${id}`);
   const head = el('div', { id: 'job-progress' });
@@ -539,6 +579,9 @@ async function jobView(id) {
   const result = el('div', { id: 'job-result' });
   const artifacts = el('div', { class: 'controls', id: 'artifacts' });
   const logs = el('pre', { id: 'job-logs', class: 'panel' });
+  const sweepEval = el('canvas', { id: 'sweep-eval-curves', width: 620, height: 240 });
+  const sweepReturn = el('canvas', { id: 'sweep-return-curves', width: 620, height: 240 });
+  const sweepPoints = el('div', { id: 'sweep-points' });
   let train = [], evaluations = [];
   const draw = async () => {
     head.replaceChildren(...present(progressBar(job),
@@ -555,10 +598,12 @@ async function jobView(id) {
         { label: 'RMSE', x: evaluations.map((m) => m.episode), y: evaluations.map((m) => m.rmse_100) },
         { label: 'wRMSE peaks', x: evaluations.map((m) => m.episode), y: evaluations.map((m) => m.wrmse_peaks_100) }]);
     }
-    if (job.type === 'evaluate' && job.result) {
+    if (job.type === 'sweep') drawSweep(job, train, evaluations, sweepEval, sweepReturn, sweepPoints);
+    const groups = job.type === 'evaluate' ? job.result?.groups : job.result?.evaluation?.groups;
+    if (groups) {
       const boxes = el('canvas', { id: 'eval-boxes', width: 620, height: 240 });
-      result.replaceChildren(resultTable(job.result.groups), boxes);
-      boxChart(boxes, 'RMSE at 100% per planner and fleet', job.result.groups.map((g) => ({ label: `${g.planner}`, values: g.per_episode.rmse_100 })));
+      result.replaceChildren(...present(job.type === 'sweep' ? el('h3', { text: 'Every point\'s policy under one protocol' }) : null, resultTable(groups), boxes));
+      boxChart(boxes, 'RMSE at 100% per planner and fleet', groups.map((g) => ({ label: `${g.planner}`, values: g.per_episode.rmse_100 })));
     }
     const files = await api('GET', `/jobs/${id}/artifacts`);
     artifacts.replaceChildren('Download: ', ...files.items.map((a) => el('a', { href: a.url, download: a.name, text: `${a.name} (${a.bytes} B)` })));
@@ -571,20 +616,26 @@ async function jobView(id) {
     for (const item of page.items) (item.body.series === 'eval' ? evaluations : train).push(item.body);
     token = page.next_page_token || '';
   } while (token);
-  view.replaceChildren(...present(el('h2', { text: `${job.type === 'train' ? 'Training' : 'Evaluation'} job ${id}` }), head,
-    job.type === 'train' ? el('div', { class: 'row' }, curves, evals) : null, result, artifacts, el('h3', { text: 'Log' }), logs));
-  for (const a of document.querySelectorAll('nav a')) a.classList.toggle('active', a.dataset.view === (job.type === 'train' ? 'training' : 'evaluations'));
+  const title = { train: 'Training', evaluate: 'Evaluation', sweep: 'Sweep' }[job.type] || job.type;
+  view.replaceChildren(...present(el('h2', { text: `${title} job ${id}` }), head,
+    job.type === 'train' ? el('div', { class: 'row' }, curves, evals) : null,
+    job.type === 'sweep' ? el('div', { class: 'row' }, sweepEval, sweepReturn) : null,
+    job.type === 'sweep' ? sweepPoints : null, result, artifacts, el('h3', { text: 'Log' }), logs));
+  for (const a of document.querySelectorAll('nav a')) a.classList.toggle('active', a.dataset.view === (job.type === 'evaluate' ? 'evaluations' : 'training'));
   await draw();
-  let pending = false;
+  let pending = false, stale = false;
   cleanup.push(subscribe(`jobs/${id}`, async (m) => {
     if (m.type === 'metric') (m.body.series === 'eval' ? evaluations : train).push(m.body);
     if (m.type === 'progress') job.progress = { ...job.progress, ...m };
     if (m.type === 'state') job.state = m.state;
+    // A new state or log line (a sweep's next point) may come with a new result.
+    stale ||= m.type === 'state' || m.type === 'log';
     if (pending) return;  // redraw at most once per burst
     pending = true;
     setTimeout(act(async () => {
       pending = false;
-      if (['SUCCEEDED', 'FAILED', 'STOPPED'].includes(job.state) || !job.result) job = await api('GET', `/jobs/${id}`);
+      if (stale || !job.result) job = await api('GET', `/jobs/${id}`);
+      stale = false;
       await draw();
     }), 200);
   }));

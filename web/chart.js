@@ -29,11 +29,12 @@ function ticks(ctx, a, lo, hi) {
   }
 }
 
-// series: [{label, x: [...], y: [...]}]; marker: an x value to draw a vertical line at.
+// series: [{label, x: [...], y: [...], lo?, hi?}] (lo and hi: a band drawn under the line);
+// marker: an x value to draw a vertical line at.
 export function lineChart(canvas, title, series, marker) {
   const a = frame(canvas, title);
   const ctx = a.ctx;
-  const xs = series.flatMap((s) => s.x), ys = series.flatMap((s) => s.y).filter(Number.isFinite);
+  const xs = series.flatMap((s) => s.x), ys = series.flatMap((s) => [...s.y, ...(s.lo || []), ...(s.hi || [])]).filter(Number.isFinite);
   if (!xs.length || !ys.length) { ctx.fillStyle = '#667'; ctx.fillText('no data yet', a.left, a.top + 20); return; }
   let x0 = Math.min(...xs), x1 = Math.max(...xs), y0 = Math.min(...ys), y1 = Math.max(...ys);
   if (x1 === x0) x1 = x0 + 1;
@@ -45,6 +46,16 @@ export function lineChart(canvas, title, series, marker) {
   ctx.fillText(String(x0), a.left, a.bottom + 14);
   ctx.fillText(String(x1), a.right - 24, a.bottom + 14);
   series.forEach((s, i) => {
+    if (s.lo && s.hi && s.x.length) {
+      ctx.fillStyle = colour(i);
+      ctx.globalAlpha = 0.18;
+      ctx.beginPath();
+      s.x.forEach((x, k) => (k ? ctx.lineTo : ctx.moveTo).call(ctx, X(x), Y(s.hi[k])));
+      for (let k = s.x.length - 1; k >= 0; --k) ctx.lineTo(X(s.x[k]), Y(s.lo[k]));
+      ctx.closePath();
+      ctx.fill();
+      ctx.globalAlpha = 1;
+    }
     ctx.strokeStyle = colour(i);
     ctx.lineWidth = 1.5;
     ctx.beginPath();

@@ -1,5 +1,7 @@
 #include "rl/ddqn_planner.h"
 
+#include <map>
+
 #include "planners/planner_factory.h"
 
 namespace lakewatch {
@@ -48,6 +50,27 @@ PlannersWithDdqn(std::shared_ptr<DdqnLearner> learner, double epsilon) {
     }
     return MakePlanner(name, config);
   };
+}
+
+Result<
+    std::function<Result<std::unique_ptr<Planner>>(const std::string&, const EnvironmentConfig&)>>
+PlannersWithPolicies(const std::vector<NamedPolicy>& policies, const GridMap& map, double epsilon) {
+  ConfigureTorchForCpu();
+  std::map<std::string, std::shared_ptr<DdqnLearner>> learners;
+  for (const NamedPolicy& n : policies) {
+    Result<std::unique_ptr<DdqnLearner>> loaded = DdqnLearner::FromPolicyFile(n.path, map);
+    if (!loaded.ok()) return loaded.status().WithContext(n.planner);
+    learners[n.planner] = std::shared_ptr<DdqnLearner>(loaded.take());
+  }
+  return std::function<Result<std::unique_ptr<Planner>>(const std::string&,
+                                                        const EnvironmentConfig&)>(
+      [learners, epsilon](const std::string& name,
+                          const EnvironmentConfig& config) -> Result<std::unique_ptr<Planner>> {
+        const auto it = learners.find(name);
+        if (it != learners.end())
+          return std::unique_ptr<Planner>(new DdqnPlanner(it->second, epsilon));
+        return MakePlanner(name, config);
+      });
 }
 
 }  // namespace lakewatch

@@ -7,6 +7,7 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "core/rng.h"
 #include "planners/planner.h"
@@ -32,6 +33,18 @@ class DdqnPlanner : public Planner {
 // refused), the rest come from MakePlanner. The evaluation harness's PlannerMaker.
 std::function<Result<std::unique_ptr<Planner>>(const std::string&, const EnvironmentConfig&)>
 PlannersWithDdqn(std::shared_ptr<DdqnLearner> learner, double epsilon);
+
+// A trained network under its own planner name ("ddqn:LABEL"), so that several can be
+// compared in one evaluation.
+struct NamedPolicy {
+  std::string planner;  // "ddqn:LABEL"
+  std::string path;
+};
+// Every heuristic by name and each named network (loaded once, shared read-only; a network
+// that cannot plan on `map` is refused with its planner name).
+Result<
+    std::function<Result<std::unique_ptr<Planner>>(const std::string&, const EnvironmentConfig&)>>
+PlannersWithPolicies(const std::vector<NamedPolicy>& policies, const GridMap& map, double epsilon);
 
 // Q vectors for the active agents (inactive ones get zeros), masked with no-go-back and
 // consensus: the actions the fleet takes. `random` replaces the Q values by U(0, 1).

@@ -1,5 +1,7 @@
 #include "rl/training_sweep.h"
 
+#include <algorithm>
+#include <cstdlib>
 #include <filesystem>
 
 #include "core/atomic_file.h"
@@ -60,6 +62,22 @@ Status PrepareSweepDir(const std::vector<TrainingSweepPoint>& points, const std:
   fs::create_directories(dir, ec);
   if (ec) return Status::IoError(dir + ": cannot create: " + ec.message());
   return WriteFileAtomically(path, described.dump(1) + "\n");
+}
+
+Result<std::vector<std::string>> PoliciesInSweepDir(const std::string& dir) {
+  std::vector<std::pair<int, std::string>> points;
+  std::error_code ec;
+  for (const fs::directory_entry& d : fs::directory_iterator(dir, ec)) {
+    const std::string name = d.path().filename().string();
+    if (name.rfind("point-", 0) == 0 && fs::exists(d.path() / "policy.pt"))
+      points.push_back({std::atoi(name.c_str() + 6), (d.path() / "policy.pt").string()});
+  }
+  if (ec) return Status::IoError(dir + ": cannot list: " + ec.message());
+  if (points.empty()) return Status::NotFound(dir + " holds no point-K/policy.pt");
+  std::sort(points.begin(), points.end());
+  std::vector<std::string> paths;
+  for (auto& [k, path] : points) paths.push_back(std::move(path));
+  return paths;
 }
 
 Result<TrainingRunResult> RunSweepPoint(const std::vector<TrainingSweepPoint>& points, int k,

@@ -32,6 +32,10 @@ std::string SweepPointDir(const std::string& dir, int k);
 // holds one sweep).
 Status PrepareSweepDir(const std::vector<TrainingSweepPoint>& points, const std::string& dir);
 
+// Every finished or interrupted point's policy in a sweep folder: DIR/point-K/policy.pt in
+// the order of K (an error when there is none).
+Result<std::vector<std::string>> PoliciesInSweepDir(const std::string& dir);
+
 // Trains point k: afresh, or on from DIR/point-K/checkpoint when it has one.
 Result<TrainingRunResult> RunSweepPoint(const std::vector<TrainingSweepPoint>& points, int k,
                                         const std::string& dir, const TrainingRunHooks& hooks = {});

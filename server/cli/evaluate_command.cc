@@ -249,7 +249,7 @@ int EvaluateCommand(int argc, const char* const* argv, std::ostream& out, std::o
     for (const NamedPolicy& n : named.value()) spec.planners.push_back(n.planner);
     Result<double> epsilon = flags.GetDouble("epsilon", 0.0, 1.0);
     if (!epsilon.ok()) return fail(epsilon.message());
-    maker = PlannerMakerForPolicies(named.value(), spec.map, epsilon.value());
+    maker = PlannersWithPolicies(named.value(), spec.map, epsilon.value());
   } else {
     const bool needs_ddqn =
         std::find(spec.planners.begin(), spec.planners.end(), "ddqn") != spec.planners.end();

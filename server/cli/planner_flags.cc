@@ -10,6 +10,7 @@
 #include "planners/planner_factory.h"
 #include "rl/ddqn_planner.h"
 #include "rl/policy_library.h"
+#include "rl/training_sweep.h"
 
 namespace lakewatch {
 
@@ -33,16 +34,9 @@ Result<std::vector<NamedPolicy>> PoliciesFromFlags(const FlagSet& flags) {
   for (std::string entry; std::getline(list, entry, ',');) {
     if (entry.empty()) continue;
     if (fs::is_directory(entry)) {
-      std::vector<std::pair<int, std::string>> points;
-      for (const fs::directory_entry& d : fs::directory_iterator(entry)) {
-        const std::string name = d.path().filename().string();
-        if (name.rfind("point-", 0) == 0 && fs::exists(d.path() / "policy.pt"))
-          points.push_back({std::atoi(name.c_str() + 6), (d.path() / "policy.pt").string()});
-      }
-      if (points.empty())
-        return Status::Error("--policies: " + entry + " holds no point-K/policy.pt");
-      std::sort(points.begin(), points.end());
-      for (const auto& [k, path] : points) paths.push_back(path);
+      Result<std::vector<std::string>> points = PoliciesInSweepDir(entry);
+      if (!points.ok()) return points.status().WithContext("--policies");
+      paths.insert(paths.end(), points.value().begin(), points.value().end());
     } else {
       if (!fs::exists(entry)) return Status::Error("--policies: " + entry + ": no such file");
       paths.push_back(entry);
@@ -62,25 +56,6 @@ Result<std::vector<NamedPolicy>> PoliciesFromFlags(const FlagSet& flags) {
     named.push_back({planner, path});
   }
   return named;
-}
-
-Result<PlannerMaker> PlannerMakerForPolicies(const std::vector<NamedPolicy>& policies,
-                                             const GridMap& map, double epsilon) {
-  ConfigureTorchForCpu();
-  std::map<std::string, std::shared_ptr<DdqnLearner>> learners;
-  for (const NamedPolicy& n : policies) {
-    Result<std::unique_ptr<DdqnLearner>> loaded = DdqnLearner::FromPolicyFile(n.path, map);
-    if (!loaded.ok()) return loaded.status().WithContext(n.planner);
-    learners[n.planner] = std::shared_ptr<DdqnLearner>(loaded.take());
-  }
-  return PlannerMaker(
-      [learners, epsilon](const std::string& name,
-                          const EnvironmentConfig& config) -> Result<std::unique_ptr<Planner>> {
-        const auto it = learners.find(name);
-        if (it != learners.end())
-          return std::unique_ptr<Planner>(new DdqnPlanner(it->second, epsilon));
-        return MakePlanner(name, config);
-      });
 }
 
 Result<PlannerMaker> PlannerMakerFromFlags(const FlagSet& flags, const GridMap& map,

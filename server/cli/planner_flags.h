@@ -8,6 +8,7 @@
 #include "cli/flags.h"
 #include "core/grid_map.h"
 #include "evaluation/evaluation.h"
+#include "rl/ddqn_planner.h"
 
 namespace lakewatch {
 
@@ -18,14 +19,7 @@ void AddPoliciesFlag(FlagSet& flags);
 // --policies A,B,... : several trained networks in one evaluation, each a planner named
 // "ddqn:LABEL" (LABEL: the file's name, or its folder's for a policy.pt). An entry that is a
 // folder holding point-K/ folders (a training sweep's --out) stands for each point's policy.pt.
-struct NamedPolicy {
-  std::string planner;  // "ddqn:LABEL"
-  std::string path;
-};
 Result<std::vector<NamedPolicy>> PoliciesFromFlags(const FlagSet& flags);
-// A maker for the heuristics and each named network (loaded once, shared read-only).
-Result<PlannerMaker> PlannerMakerForPolicies(const std::vector<NamedPolicy>& policies,
-                                             const GridMap& map, double epsilon);
 
 // The network is loaded once and shared, read-only, by every ddqn planner made.
 // `needs_ddqn`: whether "ddqn" is among the planners asked for.

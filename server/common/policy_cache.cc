@@ -15,6 +15,15 @@ std::string PolicyCache::PathOf(const std::string& name) const {
     const std::string path = extra_dir_ + "/" + wanted + "/policy.pt";
     return std::filesystem::exists(path) ? path : "";
   }
+  // A sweep job's point: "<job id>/point-K".
+  const size_t slash = wanted.find('/');
+  if (slash != std::string::npos && IsValidId(wanted.substr(0, slash), 'j')) {
+    const std::string point = wanted.substr(slash + 1);
+    const bool is_point = point.size() > 6 && point.size() <= 10 && point.rfind("point-", 0) == 0 &&
+                          point.find_first_not_of("0123456789", 6) == std::string::npos;
+    const std::string path = extra_dir_ + "/" + wanted + "/policy.pt";
+    return is_point && std::filesystem::exists(path) ? path : "";
+  }
   for (const PolicyInfo& p : ListPolicies())
     if (p.name == wanted) return p.policy_path;
   return "";

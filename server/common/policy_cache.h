@@ -1,6 +1,7 @@
 // The trained networks the server plans with, loaded once per (policy, map size) and
 // shared read-only by every mission and evaluation that names them. Policies are
-// named (the folders of the bundled policies, or a train job's id), never by path.
+// named (the folders of the bundled policies, a train job's id, or a sweep job's
+// "<id>/point-K"), never by path.
 #pragma once
 
 #include <map>
@@ -16,7 +17,8 @@ namespace lakewatch {
 
 class PolicyCache {
  public:
-  // `extra_dir`: where train jobs leave their policies (<dir>/<job id>/policy.pt).
+  // `extra_dir`: where train jobs leave their policies (<dir>/<job id>/policy.pt, and
+  // <dir>/<job id>/point-K/policy.pt for a sweep's points).
   explicit PolicyCache(std::string extra_dir) : extra_dir_(std::move(extra_dir)) {}
 
   // name "" means the bundled default. Throws ApiError 400 naming what is wrong.

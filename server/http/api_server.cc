@@ -149,7 +149,8 @@ void ApiServer::Impl::AddServerRoutes() {
          res.set_content(it->second, "application/json");
        }},
       {"GET", "/api/v1/policies", "/api/v1/policies",
-       "The trained networks: bundled ones and those of finished train jobs.",
+       "The trained networks: bundled ones, those of finished train jobs and each point of "
+       "finished sweep jobs (\"<id>/point-K\").",
        [this](const httplib::Request&, httplib::Response& res) {
          // What each network takes, and the built-in maps it can plan on ("any map" for a
          // map-agnostic one, which also plans on uploaded field maps).

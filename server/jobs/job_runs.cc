@@ -1,6 +1,7 @@
-// Running a job on a worker thread: training or a sharded evaluation into the job's
-// folder, progress and metrics to SQLite and the job's topic, artifacts and figures.
+// Running a job on a worker thread: training, a sharded evaluation or a training sweep into the
+// job's folder, progress and metrics to SQLite and the job's topic, artifacts and figures.
 #include <filesystem>
+#include <optional>
 #include <thread>
 
 #include "common/api_error.h"
@@ -12,7 +13,9 @@
 #include "jobs/job_service.h"
 #include "jobs/job_spec.h"
 #include "render/figure_set.h"
+#include "rl/ddqn_planner.h"
 #include "rl/training_run.h"
+#include "rl/training_sweep.h"
 
 namespace lakewatch {
 
@@ -75,6 +78,8 @@ void JobService::Execute(const std::string& id) {
   try {
     if (job["type"] == "train") {
       RunTrain(id, job["spec"], *running);
+    } else if (job["type"] == "sweep") {
+      RunSweep(id, job["spec"], *running);
     } else {
       RunEvaluate(id, job["spec"], *running);
     }
@@ -135,53 +140,47 @@ void JobService::RunTrain(const std::string& id, const json& spec, Running& runn
       db_.Execute("UPDATE jobs SET result = ?2 WHERE id = ?1", {id, result.dump()}));
 }
 
-void JobService::RunEvaluate(const std::string& id, const json& spec, Running& running) {
-  EvaluateJobSpec in = EvaluateJobSpecOrThrow(spec, limits_);
-  bool ddqn = false;
-  for (const std::string& p : in.spec.planners) ddqn |= p == "ddqn";
-  in.spec.make_planner = policies_.Maker(in.policy, in.spec.map, 0.0, ddqn);
-  in.spec.threads = 1;
-  in.spec.cancel = &running.stop;
-  const double started = WallClockSeconds();
-  const int64_t total =
-      static_cast<int64_t>(in.spec.sd_sets.size() * in.spec.planners.size()) * in.spec.episodes;
+Result<EvaluationResult> JobService::EvaluateInShards(const std::string& id, EvaluationSpec spec,
+                                                      int shards, Running& running,
+                                                      const WorkDone& work) {
+  spec.threads = 1;
+  spec.cancel = &running.stop;
   // The evaluation as shards, one per core, each on its own thread; merged as
   // `lakewatch merge` merges (the result equals the unsharded run's).
-  std::vector<Result<EvaluationResult>> shards(in.shards, Status::Error("not run"));
-  std::vector<int> done_by(in.shards, 0);
+  std::vector<Result<EvaluationResult>> results(shards, Status::Error("not run"));
+  std::vector<int> done_by(shards, 0);
   std::mutex progress_mutex;
   std::vector<std::thread> threads;
-  for (int k = 0; k < in.shards; ++k)
+  for (int k = 0; k < shards; ++k)
     threads.emplace_back([&, k] {
-      EvaluationSpec part = in.spec;
+      EvaluationSpec part = spec;
       part.shard_index = k;
-      part.shard_count = in.shards;
-      shards[k] = RunEvaluation(part, [&, k](int done, int) {
+      part.shard_count = shards;
+      results[k] = RunEvaluation(part, [&, k](int done, int) {
         std::lock_guard<std::mutex> lock(progress_mutex);
         done_by[k] = done;
-        int64_t sum = 0;
+        int64_t sum = work.before;
         for (int d : done_by) sum += d;
-        Progress(id, sum, total, started, sum == total);
+        Progress(id, sum, work.total, work.started, sum == work.total);
       });
     });
   for (std::thread& t : threads) t.join();
   std::vector<NamedPartial> parts;
-  for (int k = 0; k < in.shards; ++k) {
-    if (!shards[k].ok()) {
-      if (running.stop) return;
-      throw std::runtime_error(shards[k].message());
-    }
-    parts.push_back({"shard " + std::to_string(k), PartialToJson(shards[k].value())});
+  for (int k = 0; k < shards; ++k) {
+    if (!results[k].ok()) return results[k].status();
+    parts.push_back({"shard " + std::to_string(k), PartialToJson(results[k].value())});
   }
-  Result<EvaluationResult> r = MergePartials(parts);
-  if (!r.ok()) throw std::runtime_error(r.message());
-  const std::string dir = jobs_dir_ + "/" + id;
+  return MergePartials(parts);
+}
+
+json JobService::RecordEvaluation(const std::string& id, const std::string& dir,
+                                  const EvaluationResult& evaluation) {
   std::error_code ec;
   fs::create_directories(dir, ec);
-  const json result = ToJson(r.value());
+  const json result = ToJson(evaluation);
   Status st = WriteFileAtomically(dir + "/result.json", result.dump(1) + "\n");
-  if (st.ok()) st = WriteFileAtomically(dir + "/table.md", MarkdownTables(r.value()));
-  if (st.ok()) st = WriteFileAtomically(dir + "/steps.csv", PerStepCsv(r.value()));
+  if (st.ok()) st = WriteFileAtomically(dir + "/table.md", MarkdownTables(evaluation));
+  if (st.ok()) st = WriteFileAtomically(dir + "/steps.csv", PerStepCsv(evaluation));
   if (!st.ok()) throw std::runtime_error(st.message());
   AddArtifact(id, "result.json", dir + "/result.json", "application/json");
   AddArtifact(id, "table.md", dir + "/table.md", "text/markdown");
@@ -189,10 +188,112 @@ void JobService::RunEvaluate(const std::string& id, const json& spec, Running& r
   AddFigures(id, dir + "/figures", [&](OffscreenContext& context, const FigureWriter& write) {
     return DrawEvaluationFigures(result, context, 900, 560, write);
   });
-  // The job's result: the table's rows with their CIs, curves and per-episode values.
-  DoneOrInternalError(db_.Execute(
-      "UPDATE jobs SET result = ?2 WHERE id = ?1",
-      {id, json{{"groups", result["results"]}, {"wall_seconds", result["wall_seconds"]}}.dump()}));
+  // The table's rows with their CIs, curves and per-episode values.
+  return {{"groups", result["results"]}, {"wall_seconds", result["wall_seconds"]}};
+}
+
+void JobService::RunEvaluate(const std::string& id, const json& spec, Running& running) {
+  EvaluateJobSpec in = EvaluateJobSpecOrThrow(spec, limits_);
+  bool ddqn = false;
+  for (const std::string& p : in.spec.planners) ddqn |= p == "ddqn";
+  in.spec.make_planner = policies_.Maker(in.policy, in.spec.map, 0.0, ddqn);
+  const int64_t total =
+      static_cast<int64_t>(in.spec.sd_sets.size() * in.spec.planners.size()) * in.spec.episodes;
+  Result<EvaluationResult> r =
+      EvaluateInShards(id, in.spec, in.shards, running, {0, total, WallClockSeconds()});
+  if (!r.ok()) {
+    if (running.stop) return;
+    throw std::runtime_error(r.message());
+  }
+  const json result = RecordEvaluation(id, jobs_dir_ + "/" + id, r.value());
+  DoneOrInternalError(
+      db_.Execute("UPDATE jobs SET result = ?2 WHERE id = ?1", {id, result.dump()}));
+}
+
+void JobService::RunSweep(const std::string& id, const json& spec, Running& running) {
+  SweepJobSpec in = SweepJobSpecOrThrow(spec, limits_);
+  const std::string dir = jobs_dir_ + "/" + id;
+  if (Status st = PrepareSweepDir(in.points, dir); !st.ok()) throw std::runtime_error(st.message());
+  AddArtifact(id, "sweep.json", dir + "/sweep.json", "application/json");
+  const WorkDone work{0, in.TotalWork(), WallClockSeconds()};
+  int64_t trained = 0;
+  // Every point from the start (the page lists them), each "pending", "running", "done" or
+  // "stopped".
+  json points = json::array();
+  for (size_t k = 0; k < in.points.size(); ++k)
+    points.push_back({{"point", k}, {"values", in.points[k].values}, {"state", "pending"}});
+  const auto record = [&](const json& evaluation) {
+    json result = {{"points", points}};
+    if (!evaluation.is_null()) result["evaluation"] = evaluation;
+    DoneOrInternalError(
+        db_.Execute("UPDATE jobs SET result = ?2 WHERE id = ?1", {id, result.dump()}));
+  };
+  for (size_t k = 0; k < in.points.size() && !running.stop; ++k) {
+    const TrainingSweepPoint& point = in.points[k];
+    const std::string name = "point-" + std::to_string(k);
+    Event(id, "log", {{"line", name + ": " + point.values.dump()}});
+    points[k]["state"] = "running";
+    record(json());
+    std::optional<EvaluationLog> last;
+    TrainingRunHooks hooks;
+    hooks.on_episode = [&](const EpisodeLog& e) {
+      Event(id, "metric",
+            {{"series", "train"},
+             {"point", k},
+             {"episode", e.episode},
+             {"return", e.episode_return},
+             {"loss", e.loss},
+             {"epsilon", e.epsilon}});
+      const int64_t done = trained + e.episode + 1;
+      Progress(id, done, work.total, work.started, done == work.total);
+    };
+    hooks.on_evaluation = [&](const EvaluationLog& v) {
+      last = v;
+      Event(id, "metric",
+            {{"series", "eval"},
+             {"point", k},
+             {"episode", v.episode},
+             {"rmse_100", v.rmse_100},
+             {"wrmse_peaks_100", v.wrmse_peaks_100},
+             {"return", v.episode_return}});
+    };
+    hooks.should_stop = [&] { return running.stop.load(); };
+    Result<TrainingRunResult> r = RunSweepPoint(in.points, static_cast<int>(k), dir, hooks);
+    if (!r.ok()) throw std::runtime_error(name + ": " + r.message());
+    const std::string point_dir = SweepPointDir(dir, static_cast<int>(k));
+    for (const char* file : {"config.json", "log.csv", "eval.csv", "policy.pt", "best.pt"})
+      AddArtifact(id, name + "/" + file, point_dir + "/" + file,
+                  std::string(file).find(".pt") != std::string::npos    ? "application/octet-stream"
+                  : std::string(file).find(".csv") != std::string::npos ? "text/csv"
+                                                                        : "application/json");
+    json& entry = points[k];
+    entry["state"] = r.value().stopped ? "stopped" : "done";
+    entry["episodes"] = r.value().episodes_done;
+    if (last)
+      entry["last_eval"] = {{"episode", last->episode},
+                            {"rmse_100", last->rmse_100},
+                            {"wrmse_peaks_100", last->wrmse_peaks_100}};
+    trained += point.config.episodes;
+    record(json());
+  }
+  if (running.stop || !in.evaluate) return;
+  // Every point's policy under one protocol, beside the heuristics named.
+  std::vector<NamedPolicy> named;
+  for (size_t k = 0; k < in.points.size(); ++k)
+    named.push_back({"ddqn:point-" + std::to_string(k),
+                     SweepPointDir(dir, static_cast<int>(k)) + "/policy.pt"});
+  EvaluationSpec suite = in.evaluate->spec;
+  Result<PlannerMaker> maker = PlannersWithPolicies(named, suite.map, 0.0);
+  if (!maker.ok()) throw std::runtime_error("evaluate: " + maker.message());
+  suite.make_planner = maker.take();
+  Event(id, "log", {{"line", "evaluating " + std::to_string(named.size()) + " policies"}});
+  Result<EvaluationResult> r = EvaluateInShards(id, suite, in.evaluate->shards, running,
+                                                {trained, work.total, work.started});
+  if (!r.ok()) {
+    if (running.stop) return;
+    throw std::runtime_error("evaluate: " + r.message());
+  }
+  record(RecordEvaluation(id, dir + "/evaluation", r.value()));
 }
 
 }  // namespace lakewatch

@@ -108,7 +108,8 @@ int64_t JobService::Validate(const std::string& type, const json& spec) {
     return static_cast<int64_t>(in.spec.sd_sets.size() * in.spec.planners.size()) *
            in.spec.episodes;
   }
-  throw ApiError::InvalidParameter("type: expected \"train\" or \"evaluate\"");
+  if (type == "sweep") return SweepJobSpecOrThrow(spec, limits_).TotalWork();
+  throw ApiError::InvalidParameter("type: expected \"train\", \"evaluate\" or \"sweep\"");
 }
 
 json JobService::Create(const json& body, bool* created) {
@@ -117,7 +118,7 @@ json JobService::Create(const json& body, bool* created) {
   if (Status st = JsonReader(body, "").OnlyKeys({"type", "spec", "submission_id"}); !st.ok())
     throw ApiError::InvalidParameter(st.message());
   if (!body.contains("type") || !body["type"].is_string())
-    throw ApiError::InvalidParameter("type: expected \"train\" or \"evaluate\"");
+    throw ApiError::InvalidParameter("type: expected \"train\", \"evaluate\" or \"sweep\"");
   const std::string type = body["type"].get<std::string>();
   const json spec = body.value("spec", json::object());
   std::string submission;
@@ -250,15 +251,29 @@ void JobService::Delete(const std::string& id) {
 
 json JobService::TrainedPolicies() {
   const std::vector<SqlRow> rows = RowsOrInternalError(
-      db_.Query("SELECT id, spec, result FROM jobs WHERE type = 'train' AND state IN ('SUCCEEDED', "
-                "'STOPPED') ORDER BY seq"));
+      db_.Query("SELECT id, type, spec, result FROM jobs WHERE type IN ('train', 'sweep') AND "
+                "state IN ('SUCCEEDED', 'STOPPED') ORDER BY seq"));
   json out = json::array();
   for (const SqlRow& r : rows) {
-    if (policies_.PathOf(r.Text(0)).empty()) continue;
-    out.push_back({{"name", r.Text(0)},
-                   {"source", "job"},
-                   {"config", json::parse(r.Text(1))},
-                   {"metrics", r.IsNull(2) ? json() : json::parse(r.Text(2))}});
+    const json result = r.IsNull(3) ? json() : json::parse(r.Text(3));
+    if (r.Text(1) == "train") {
+      if (policies_.PathOf(r.Text(0)).empty()) continue;
+      out.push_back({{"name", r.Text(0)},
+                     {"source", "job"},
+                     {"config", json::parse(r.Text(2))},
+                     {"metrics", result}});
+      continue;
+    }
+    // A sweep: each trained point, with the values that make it a point.
+    if (!result.is_object() || !result.contains("points")) continue;
+    for (const json& point : result["points"]) {
+      const std::string name = r.Text(0) + "/point-" + std::to_string(point["point"].get<int>());
+      if (policies_.PathOf(name).empty()) continue;
+      out.push_back({{"name", name},
+                     {"source", "sweep"},
+                     {"config", point["values"]},
+                     {"metrics", point.value("last_eval", json())}});
+    }
   }
   return out;
 }

@@ -1,6 +1,6 @@
-// The jobs resource: training and evaluation runs with typed specs (never a command
-// line), queued and run on the service's worker threads, PENDING -> RUNNING ->
-// SUCCEEDED | FAILED | STOPPED. Progress, logs and metrics go to SQLite as they happen
+// The jobs resource: training runs, evaluations and training sweeps with typed specs
+// (never a command line), queued and run on the service's worker threads, PENDING ->
+// RUNNING -> SUCCEEDED | FAILED | STOPPED. Progress, logs and metrics go to SQLite as they happen
 // and to the job's WebSocket topic; artifacts (CSV, JSON, policies, checkpoints) are
 // files under the data folder, indexed in SQLite and downloaded by id. A job that was
 // RUNNING when the server died is FAILED with reason "server_restart" on the next start;
@@ -57,6 +57,19 @@ class JobService {
   void Execute(const std::string& id);
   void RunTrain(const std::string& id, const nlohmann::json& spec, Running& running);
   void RunEvaluate(const std::string& id, const nlohmann::json& spec, Running& running);
+  void RunSweep(const std::string& id, const nlohmann::json& spec, Running& running);
+  // Progress of a job made of parts: work done before this part, the job's total, its start.
+  struct WorkDone {
+    int64_t before = 0, total = 0;
+    double started = 0.0;
+  };
+  // `spec` as `shards` shards on their own threads, merged.
+  Result<EvaluationResult> EvaluateInShards(const std::string& id, EvaluationSpec spec, int shards,
+                                            Running& running, const WorkDone& work);
+  // result.json, table.md, steps.csv and figures into `dir`, as artifacts; returns the job
+  // result's {"groups", "wall_seconds"}.
+  nlohmann::json RecordEvaluation(const std::string& id, const std::string& dir,
+                                  const EvaluationResult& evaluation);
   // A database write whose failure cannot fail anything further (a log line, a final
   // state): reported on stderr with what it was.
   void ReportIfFailed(const std::string& id, const std::string& what,

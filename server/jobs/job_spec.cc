@@ -5,6 +5,7 @@
 
 #include "common/api_error.h"
 #include "common/service_support.h"
+#include "core/json_reader.h"
 #include "core/map_library.h"
 #include "planners/planner_factory.h"
 
@@ -12,19 +13,31 @@ namespace lakewatch {
 
 using nlohmann::json;
 
+namespace {
+
+// The limits a train job is held to, for a config read from `where` ("spec." or
+// "spec: sweep point {...}: ").
+Status CheckTrainingLimits(const TrainingConfig& config, const JobLimits& limits,
+                           const std::string& where) {
+  if (config.episodes > limits.max_train_episodes)
+    return Status::Error(where + "episodes: at most " + std::to_string(limits.max_train_episodes));
+  if (config.replay.capacity > limits.max_replay_capacity)
+    return Status::Error(where + "replay.capacity: at most " +
+                         std::to_string(limits.max_replay_capacity));
+  if (config.environment.num_agents() > 16)
+    return Status::Error(where + "environment.fleet: at most 16 agents");
+  return Status::Ok();
+}
+
+}  // namespace
+
 Result<TrainJobSpec> ReadTrainJobSpec(const json& spec, const JobLimits& limits) {
   if (!spec.is_object()) return Status::Error("spec: expected an object");
   TrainJobSpec in;
   in.config.environment.fleet.random_sds = true;  // training draws SDs per episode (spec §3)
   Status st = ApplyTrainingJson(spec, in.config);
   if (!st.ok()) return Status::Error("spec." + st.message());
-  if (in.config.episodes > limits.max_train_episodes)
-    return Status::Error("spec.episodes: at most " + std::to_string(limits.max_train_episodes));
-  if (in.config.replay.capacity > limits.max_replay_capacity)
-    return Status::Error("spec.replay.capacity: at most " +
-                         std::to_string(limits.max_replay_capacity));
-  if (in.config.environment.num_agents() > 16)
-    return Status::Error("spec.environment.fleet: at most 16 agents");
+  LW_RETURN_IF_ERROR(CheckTrainingLimits(in.config, limits, "spec."));
   Result<GridMap> map = LoadBuiltinMap(in.config.environment.map);
   if (!map.ok()) return Status::Error("spec.environment.map: " + map.message());
   in.map = map.take();
@@ -76,6 +89,74 @@ Result<EvaluateJobSpec> ReadEvaluateJobSpec(const json& body, const JobLimits& l
   return in;
 }
 
+int64_t SweepJobSpec::TotalWork() const {
+  int64_t total = 0;
+  for (const TrainingSweepPoint& p : points) total += p.config.episodes;
+  if (evaluate)
+    total += static_cast<int64_t>(evaluate->spec.sd_sets.size() * evaluate->spec.planners.size()) *
+             evaluate->spec.episodes;
+  return total;
+}
+
+Result<SweepJobSpec> ReadSweepJobSpec(const json& body, const JobLimits& limits) {
+  if (!body.is_object()) return Status::Error("spec: expected an object");
+  if (Status st = JsonReader(body, "spec").OnlyKeys({"base", "grid", "evaluate"}); !st.ok())
+    return st;
+  json grid = body;
+  grid.erase("evaluate");
+  TrainingConfig defaults;
+  defaults.environment.fleet.random_sds = true;  // as a train job's
+  Result<std::vector<TrainingSweepPoint>> points = ReadTrainingSweep(grid, defaults);
+  if (!points.ok()) return points.status().WithContext("spec");
+  SweepJobSpec in;
+  in.points = points.take();
+  if (static_cast<int>(in.points.size()) > limits.max_sweep_points)
+    return Status::Error("spec.grid: " + std::to_string(in.points.size()) +
+                         " points is over the limit of " + std::to_string(limits.max_sweep_points));
+  for (const TrainingSweepPoint& p : in.points) {
+    const std::string where = "spec: sweep point " + p.values.dump() + ": ";
+    LW_RETURN_IF_ERROR(CheckTrainingLimits(p.config, limits, where));
+    if (Result<GridMap> map = LoadBuiltinMap(p.config.environment.map); !map.ok())
+      return Status::Error(where + "environment.map: " + map.message());
+  }
+  if (!body.contains("evaluate")) return in;
+  json evaluate = body["evaluate"];
+  if (!evaluate.is_object()) return Status::Error("spec.evaluate: expected an object");
+  if (evaluate.contains("policy"))
+    return Status::Error("spec.evaluate.policy: the sweep's own points are its policies");
+  // Heuristics only, none unless named: the points are the planners compared.
+  const bool heuristics_named = evaluate.contains("evaluation") &&
+                                evaluate["evaluation"].is_object() &&
+                                evaluate["evaluation"].contains("planners");
+  Result<EvaluateJobSpec> suite = ReadEvaluateJobSpec(evaluate, limits);
+  if (!suite.ok())
+    return Status::Error("spec.evaluate" + suite.message().substr(std::string("spec").size()));
+  in.evaluate = suite.take();
+  std::vector<std::string>& planners = in.evaluate->spec.planners;
+  if (!heuristics_named) planners.clear();
+  for (const std::string& p : planners)
+    if (p == "ddqn")
+      return Status::Error(
+          "spec.evaluate.evaluation.planners: \"ddqn\" is not compared in a sweep: its points "
+          "are (as ddqn:point-K)");
+  for (size_t k = 0; k < in.points.size(); ++k) {
+    const TrainingConfig& c = in.points[k].config;
+    if (!c.learner.network.map_agnostic() && c.environment.map != in.evaluate->spec.config.map)
+      return Status::Error("spec.evaluate.map: point " + std::to_string(k) + " trains a " +
+                           c.learner.network.architecture + " network on \"" + c.environment.map +
+                           "\", which plans on that map only: evaluate on it, or train the "
+                           "map-agnostic \"foveated\" network");
+    planners.push_back("ddqn:point-" + std::to_string(k));
+  }
+  const int64_t evaluated = static_cast<int64_t>(in.evaluate->spec.sd_sets.size()) *
+                            static_cast<int64_t>(planners.size()) * in.evaluate->spec.episodes;
+  if (evaluated > limits.max_evaluation_episodes)
+    return Status::Error("spec.evaluate.evaluation: fleets x (planners + points) x episodes = " +
+                         std::to_string(evaluated) + " is over the limit of " +
+                         std::to_string(limits.max_evaluation_episodes));
+  return in;
+}
+
 TrainJobSpec TrainJobSpecOrThrow(const json& spec, const JobLimits& limits) {
   Result<TrainJobSpec> in = ReadTrainJobSpec(spec, limits);
   if (!in.ok()) throw ApiError::InvalidParameter(in.message());
@@ -84,6 +165,12 @@ TrainJobSpec TrainJobSpecOrThrow(const json& spec, const JobLimits& limits) {
 
 EvaluateJobSpec EvaluateJobSpecOrThrow(const json& spec, const JobLimits& limits) {
   Result<EvaluateJobSpec> in = ReadEvaluateJobSpec(spec, limits);
+  if (!in.ok()) throw ApiError::InvalidParameter(in.message());
+  return in.take();
+}
+
+SweepJobSpec SweepJobSpecOrThrow(const json& spec, const JobLimits& limits) {
+  Result<SweepJobSpec> in = ReadSweepJobSpec(spec, limits);
   if (!in.ok()) throw ApiError::InvalidParameter(in.message());
   return in.take();
 }

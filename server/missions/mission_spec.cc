@@ -103,10 +103,23 @@ Result<MissionSpec> ParseMissionSpec(const json& body) {
     out = body[key].get<uint64_t>();
     return Status::Ok();
   };
-  for (Status st : {spec.map_upload.is_null() ? text("map", spec.map, 64) : Status::Ok(),
-                    text("planner", spec.planner, 32), text("policy", spec.policy, 64),
-                    text("submission_id", spec.submission_id, 64), integer("seed", spec.seed),
-                    integer("episode", spec.episode)})
+  // A policy is a name, or a sweep job's point: "<job id>/point-K".
+  auto policy = [&]() -> Status {
+    if (!body.contains("policy")) return Status::Ok();
+    const std::string name = body["policy"].is_string() ? body["policy"].get<std::string>() : "";
+    const size_t slash = name.find('/');
+    if (name.size() > 64 || !ValidToken(name.substr(0, slash), 64) ||
+        (slash != std::string::npos && !ValidToken(name.substr(slash + 1), 64)))
+      return Status::Error(
+          "policy: expected a policy's name (letters, digits, '-', '_', at most 64; a sweep's "
+          "point as \"<job id>/point-K\"): see GET /api/v1/policies");
+    spec.policy = name;
+    return Status::Ok();
+  };
+  for (Status st :
+       {spec.map_upload.is_null() ? text("map", spec.map, 64) : Status::Ok(),
+        text("planner", spec.planner, 32), policy(), text("submission_id", spec.submission_id, 64),
+        integer("seed", spec.seed), integer("episode", spec.episode)})
     if (!st.ok()) return st;
   if (spec.field() && body.contains("sds"))
     return Status::Error("sds: a field mission gives each vehicle's sd under \"vehicles\"");

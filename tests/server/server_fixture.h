@@ -233,5 +233,14 @@ class WsClient {
   int state_ = 0;
 };
 
+// An API error: this status, this error_code and a message in words.
+inline void ExpectError(const TestServer::Reply& r, int status, const std::string& code) {
+  EXPECT_EQ(r.status, status) << r.raw;
+  EXPECT_TRUE(r.body.is_object()) << r.raw;
+  if (!r.body.is_object()) return;
+  EXPECT_EQ(r.body.value("error_code", ""), code) << r.raw;
+  EXPECT_FALSE(r.body.value("message", "").empty()) << r.raw;
+}
+
 }  // namespace testing
 }  // namespace lakewatch

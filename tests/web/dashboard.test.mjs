@@ -150,6 +150,49 @@ test('start a tiny training job and see its progress move', async () => {
   await p.close();
 });
 
+test('start a tiny sweep: every point, its settings overlaid over seeds, one comparison table', async () => {
+  const p = await page('#/training');
+  const sweep = {
+    base: { episodes: 6, learning_starts: 1, batch_size: 8, replay: { capacity: 2000 }, eval: { every: 3, episodes: 1 } },
+    grid: { 'environment.reward.c3': [25, 100], 'environment.seed': [0, 1] },
+    evaluate: { seed: 5, evaluation: { sds_sets: [[0.007, 0.020, 0.056, 0.091]], planners: ['lawnmower'], episodes: 2 } },
+  };
+  await p.fill('#sweep-config', JSON.stringify(sweep, null, 1));
+  await p.click('#sweep-submit');
+  await p.waitForURL(/#\/jobs\/j-/);
+  await p.waitForFunction(() => /^Sweep job j-/.test(document.querySelector('h2')?.textContent || ''));
+  await p.waitForFunction(() => /SUCCEEDED/.test(document.querySelector('#job-progress')?.textContent || ''), null, { timeout: 180000 });
+  await p.waitForSelector('#result-table tbody tr');
+  // Four points in two settings (the seed is not a setting), each trained to its end.
+  const points = await p.locator('#sweep-points tbody tr').allTextContents();
+  assert.equal(points.length, 4);
+  assert.match(points[0], /^point-0S1environment\.reward\.c3=25, environment\.seed=0done6/);
+  assert.match(points[1], /^point-1S1environment\.reward\.c3=25, environment\.seed=1done6/);
+  assert.match(points[2], /^point-2S2environment\.reward\.c3=100, environment\.seed=0done6/);
+  assert.match(points[3], /^point-3S2environment\.reward\.c3=100, environment\.seed=1done6/);
+  // The comparison: the lawn mower and each point's policy, with CIs.
+  const rows = await p.locator('#result-table tbody tr').allTextContents();
+  assert.deepEqual(rows.map((r) => r.split('[')[0]), ['lawnmower', 'ddqn:point-0', 'ddqn:point-1', 'ddqn:point-2', 'ddqn:point-3']);
+  for (const r of rows) assert.match(r, /\]0\.\d{4} ± 0\.\d{4}/);
+  // Both overlays drew a band and a line in each setting's colour (not "no data yet").
+  for (const id of ['#sweep-eval-curves', '#sweep-return-curves']) {
+    const coloured = await p.$eval(id, (c) => {
+      const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
+      const seen = { blue: 0, red: 0 };
+      for (let k = 0; k < d.length; k += 4) {
+        if (d[k] < 60 && d[k + 1] > 100 && d[k + 2] > 160) seen.blue++;
+        if (d[k] > 190 && d[k + 1] < 70 && d[k + 2] < 70) seen.red++;
+      }
+      return seen;
+    });
+    assert.ok(coloured.blue > 30 && coloured.red > 30, `${id}: ${JSON.stringify(coloured)}`);
+  }
+  assert.ok((await p.textContent('#artifacts')).includes('point-3/policy.pt'));
+  assert.doesNotMatch(await p.textContent('main'), /null|undefined|NaN/);
+  if (shots) await p.screenshot({ path: join(shots, 'dashboard_sweep.png'), fullPage: true });
+  await p.close();
+});
+
 test('start a tiny evaluation and read its table', async () => {
   const p = await page('#/evaluations');
   await p.fill('#eval-episodes', '3');

@@ -9,16 +9,9 @@ namespace lakewatch {
 namespace {
 
 using nlohmann::json;
+using testing::ExpectError;
 using testing::TestServer;
 using testing::WsClient;
-
-void ExpectError(const TestServer::Reply& r, int status, const std::string& code) {
-  EXPECT_EQ(r.status, status) << r.raw;
-  EXPECT_TRUE(r.body.is_object()) << r.raw;
-  if (!r.body.is_object()) return;
-  EXPECT_EQ(r.body.value("error_code", ""), code) << r.raw;
-  EXPECT_FALSE(r.body.value("message", "").empty()) << r.raw;
-}
 
 const json kMission = {
     {"map", "ypacarai"}, {"planner", "random"}, {"seed", 3}, {"sds", {0.007, 0.020, 0.056, 0.091}}};
