@@ -4,6 +4,7 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 pkg_check_modules(SQLITE REQUIRED IMPORTED_TARGET sqlite3)
 find_package(Threads REQUIRED)
+find_package(OpenSSL REQUIRED)  # HTTPS (httplib) and WSS (asio's ssl) with --tls-cert
 add_library(lakewatch_server STATIC
   common/identifier.cc
   common/policy_cache.cc
@@ -30,7 +31,7 @@ add_library(lakewatch_server STATIC
 target_include_directories(lakewatch_server PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(lakewatch_server PUBLIC lakewatch_evaluation lakewatch_render lakewatch_rl
                       lakewatch_planners lakewatch_core PkgConfig::HTTPLIB PkgConfig::SQLITE
-                      Threads::Threads)
+                      OpenSSL::SSL OpenSSL::Crypto Threads::Threads)
 target_compile_definitions(lakewatch_server PRIVATE LAKEWATCH_VERSION="${PROJECT_VERSION}"
                            ASIO_STANDALONE)
 

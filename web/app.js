@@ -86,7 +86,12 @@ function setParams(params) {
 function subscribe(topic, onMessage) {
   if (!server.websocket_port) return () => {};
   // Browsers cannot set headers on an upgrade: the token rides as a subprotocol.
-  const ws = new WebSocket(`ws://${location.hostname}:${server.websocket_port}/${topic}`, token ? [`bearer.${token}`] : []);
+  // On the page's own origin when the server names a path for it (a proxy forwards it),
+  // else on the WebSocket port; wss under https, as a browser allows no mixed content.
+  const secure = location.protocol === 'https:';
+  const base = server.websocket_path ? `${secure ? 'wss' : 'ws'}://${location.host}${server.websocket_path}`
+    : `${secure || server.websocket_tls ? 'wss' : 'ws'}://${location.hostname}:${server.websocket_port}`;
+  const ws = new WebSocket(`${base}/${topic}`, token ? [`bearer.${token}`] : []);
   ws.onmessage = (e) => onMessage(JSON.parse(e.data));
   ws.onerror = () => showError(`the live stream of ${topic} failed; reload to retry`);
   return () => ws.close();

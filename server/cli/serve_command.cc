@@ -76,6 +76,15 @@ int ServeCommand(int argc, const char* const* argv, std::ostream& out, std::ostr
                   "made on first start");
   flags.AddSwitch("public-read",
                   "with a token: GET routes and streams answer without it (only changes need it)");
+  flags.Add("tls-cert", "FILE",
+            "PEM certificate (chain): HTTPS on --port and WSS on --ws-port (with --tls-key)");
+  flags.Add("tls-key", "FILE", "PEM private key of --tls-cert");
+  flags.AddSwitch("trust-proxy",
+                  "behind a reverse proxy: believe its X-Forwarded-Proto and X-Forwarded-Host "
+                  "for the Origin check (only when the proxy alone can reach this server)");
+  flags.Add("ws-path", "PATH",
+            "the page opens the streams at this path of its own origin (e.g. /ws, which the "
+            "proxy forwards to --ws-port) instead of on --ws-port");
   flags.Add("max-running-jobs", "N", "jobs run at once (the rest wait, PENDING)", "1");
   flags.Add("web-dir", "DIR", "the static frontend", LAKEWATCH_DEFAULT_WEB_DIR);
   flags.Add("frame-cache-mb", "MB",
@@ -122,6 +131,17 @@ int ServeCommand(int argc, const char* const* argv, std::ostream& out, std::ostr
     if (!token.ok()) return fail(token.message());
     options.token = token.take();
   }
+  if (flags.Has("tls-cert") != flags.Has("tls-key"))
+    return fail("serve: --tls-cert and --tls-key go together");
+  options.tls_cert = flags.Has("tls-cert") ? flags.Get("tls-cert") : "";
+  options.tls_key = flags.Has("tls-key") ? flags.Get("tls-key") : "";
+  options.trust_proxy = flags.Has("trust-proxy");
+  options.ws_path = flags.Has("ws-path") ? flags.Get("ws-path") : "";
+  if (!options.ws_path.empty()) {
+    while (options.ws_path.size() > 1 && options.ws_path.back() == '/') options.ws_path.pop_back();
+    if (options.ws_path[0] != '/' || options.ws_path.find_first_of("?#\"' <>") != std::string::npos)
+      return fail("serve: --ws-path: expected a path such as /ws");
+  }
   options.public_read = flags.Has("public-read");
   if (options.public_read && options.token.empty())
     return fail("serve: --public-read opens the reads of a server with a token; give --token-file");
@@ -134,10 +154,14 @@ int ServeCommand(int argc, const char* const* argv, std::ostream& out, std::ostr
   Result<std::unique_ptr<ApiServer>> server = ApiServer::Start(options);
   if (!server.ok()) return fail(server.message());
   if (flags.Has("print-token")) out << "lakewatch serve: token " << options.token << std::endl;
-  out << "lakewatch serve: http://" << options.host << ":" << server.value()->port()
-      << "/  (API /api/v1, WebSocket ws://" << options.host << ":" << server.value()->ws_port()
-      << ", data " << options.data_dir << (options.token.empty() ? "" : ", token required") << ")"
-      << std::endl;
+  const bool tls = !options.tls_cert.empty();
+  out << "lakewatch serve: " << (tls ? "https://" : "http://") << options.host << ":"
+      << server.value()->port() << "/  (API /api/v1, WebSocket " << (tls ? "wss://" : "ws://")
+      << options.host << ":" << server.value()->ws_port()
+      << (options.ws_path.empty() ? "" : ", page streams at " + options.ws_path + "/") << ", data "
+      << options.data_dir << (options.token.empty() ? "" : ", token required") << ")" << std::endl;
+  if (options.trust_proxy)
+    out << "lakewatch serve: --trust-proxy: X-Forwarded-Proto/Host are believed" << std::endl;
   if (options.public_read)
     out << "lakewatch serve: --public-read: every GET route and stream answers without the token"
         << std::endl;

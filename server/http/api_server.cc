@@ -75,7 +75,7 @@ void ApiServer::Wait() {
 void ApiServer::Stop() {
   Impl& m = *impl_;
   if (m.stopped.exchange(true)) return;
-  m.http.stop();
+  if (m.http) m.http->stop();
   if (m.http_thread.joinable()) m.http_thread.join();
   m.hub.Stop();
   m.jobs.reset();
@@ -96,13 +96,17 @@ void ApiServer::Impl::AddServerRoutes() {
          SendJson(res, {{"status", "ok"}});
        }},
       {"GET", "/api/v1/version", "/api/v1/version",
-       "The server's version, API level and WebSocket port.",
+       "The server's version, API level and where its streams are: the WebSocket port "
+       "(websocket_tls: wss) or, with websocket_path, that path of the page's origin.",
        [this](const httplib::Request&, httplib::Response& res) {
-         SendJson(res, {{"name", "lakewatch"},
-                        {"version", LAKEWATCH_VERSION},
-                        {"api", "v1"},
-                        {"websocket_port", hub.port()},
-                        {"token_required", !options.token.empty()}});
+         json version = {{"name", "lakewatch"},
+                         {"version", LAKEWATCH_VERSION},
+                         {"api", "v1"},
+                         {"websocket_port", hub.port()},
+                         {"websocket_tls", !options.tls_cert.empty()},
+                         {"token_required", !options.token.empty()}};
+         if (!options.ws_path.empty()) version["websocket_path"] = options.ws_path;
+         SendJson(res, version);
        }},
       {"POST",
        "/api/v1/session",
@@ -119,9 +123,13 @@ void ApiServer::Impl::AddServerRoutes() {
          }
          if (!ConstantTimeEquals(body["token"].get<std::string>(), options.token))
            throw ApiError(401, "unauthorized", "that is not this server's token");
-         // A browser-session cookie (no Max-Age), sent back to this origin only.
+         // A browser-session cookie (no Max-Age), sent back to this origin only, and over
+         // TLS only when the page came over TLS.
+         const std::string origin =
+             PageOrigin([&req](const std::string& name) { return req.get_header_value(name); });
          res.set_header("Set-Cookie", std::string(kSessionCookie) + "=" + options.token +
-                                          "; Path=/; HttpOnly; SameSite=Strict");
+                                          "; Path=/; HttpOnly; SameSite=Strict" +
+                                          (origin.rfind("https:", 0) == 0 ? "; Secure" : ""));
          res.status = 204;
        },
        {204}},
@@ -269,7 +277,20 @@ Result<std::unique_ptr<ApiServer>> ApiServer::Start(const ServerOptions& options
   if (!st.ok()) return st;
 
   // HTTP: bind first so that the WebSocket hub's Origin check knows the port.
-  httplib::Server& http = m.http;
+  if (options.tls_cert.empty() != options.tls_key.empty())
+    return Status::Error("serve: --tls-cert and --tls-key go together");
+  if (options.tls_cert.empty()) {
+    m.http = std::make_unique<httplib::Server>();
+  } else {
+    auto tls =
+        std::make_unique<httplib::SSLServer>(options.tls_cert.c_str(), options.tls_key.c_str());
+    if (!tls->is_valid())
+      return Status::Error("serve: cannot use the TLS certificate " + options.tls_cert +
+                           " with the key " + options.tls_key +
+                           " (both PEM files, readable, the key the certificate's?)");
+    m.http = std::move(tls);
+  }
+  httplib::Server& http = *m.http;
   // The page runs only its own scripts, in no one else's frame; answers are what they say.
   http.set_default_headers(
       {{"X-Content-Type-Options", "nosniff"},
@@ -311,7 +332,8 @@ Result<std::unique_ptr<ApiServer>> ApiServer::Start(const ServerOptions& options
       SendError(res, 403, "forbidden_host", "Host header does not name this server");
       return httplib::Server::HandlerResponse::Handled;
     }
-    if (!impl->OriginAllowed(req.get_header_value("Origin"))) {
+    if (!impl->OriginAllowed(
+            [&req](const std::string& name) { return req.get_header_value(name); })) {
       SendError(res, 403, "forbidden_origin", "requests from other origins are refused");
       return httplib::Server::HandlerResponse::Handled;
     }
@@ -425,13 +447,15 @@ Result<std::unique_ptr<ApiServer>> ApiServer::Start(const ServerOptions& options
   WsHubOptions ws;
   ws.host = options.host;
   ws.port = options.ws_port;
-  ws.allowed = [impl](const std::string& host, const std::string& origin,
-                      const std::string& authorization, const std::string& protocols) {
-    if (!impl->HostAllowed(host, impl->hub.port()) || !impl->OriginAllowed(origin)) return false;
+  ws.tls_cert = options.tls_cert;
+  ws.tls_key = options.tls_key;
+  ws.allowed = [impl](const std::function<std::string(const std::string&)>& header) {
+    if (!impl->HostAllowed(header("Host"), impl->hub.port()) || !impl->StreamOriginAllowed(header))
+      return false;
     if (impl->options.token.empty() || impl->options.public_read) return true;
-    if (impl->TokenAccepted(authorization)) return true;
+    if (impl->TokenAccepted(header("Authorization"))) return true;
     // Browsers cannot set headers on an upgrade: the subprotocol "bearer.<token>".
-    std::stringstream list(protocols);
+    std::stringstream list(header("Sec-WebSocket-Protocol"));
     for (std::string p; std::getline(list, p, ',');) {
       p.erase(0, p.find_first_not_of(' '));
       if (p.rfind("bearer.", 0) == 0 && ConstantTimeEquals(p.substr(7), impl->options.token))
@@ -461,7 +485,7 @@ Result<std::unique_ptr<ApiServer>> ApiServer::Start(const ServerOptions& options
   };
   st = m.hub.Start(ws);
   if (!st.ok()) return st;
-  m.http_thread = std::thread([impl] { impl->http.listen_after_bind(); });
+  m.http_thread = std::thread([impl] { impl->http->listen_after_bind(); });
   return server;
 }
 

@@ -25,6 +25,14 @@ struct ServerOptions {
   size_t max_body_bytes = 1 << 20;  // 413 beyond
   int http_threads = 16;
   size_t frame_cache_bytes = size_t{64} << 20;  // rendered frames kept in memory; 0: none
+  // PEM certificate (chain) and key: HTTPS and WSS on the two ports; both or neither.
+  std::string tls_cert, tls_key;
+  // Behind a reverse proxy: X-Forwarded-Proto and X-Forwarded-Host name the origin the
+  // page was served from (never believed otherwise: any client can send them).
+  bool trust_proxy = false;
+  // Where the page opens the streams on its own origin (e.g. "/ws", forwarded to the
+  // WebSocket port by the proxy); empty: the WebSocket port itself.
+  std::string ws_path;
 };
 
 // Whether a host to bind to is a loopback address (127.0.0.0/8, ::1, localhost).

@@ -64,7 +64,7 @@ struct ApiServer::Impl : Publisher {
   std::unique_ptr<PolicyCache> policies;
   std::unique_ptr<MissionService> missions;
   std::unique_ptr<JobService> jobs;
-  httplib::Server http;
+  std::unique_ptr<httplib::Server> http;  // an SSLServer with a certificate
   std::thread http_thread;
   std::vector<Route> routes;
   std::string maps_json;  // the cached answer of GET /api/v1/maps
@@ -87,12 +87,35 @@ struct ApiServer::Impl : Publisher {
       if (host == std::string(name) + p) return true;
     return host == options.host + p;
   }
-  // A browser's Origin, when sent, must be the page this server served.
-  bool OriginAllowed(const std::string& origin) const {
+  // The origin the page was served from, as the browser saw it: this server's scheme and
+  // the Host it was asked for, or under --trust-proxy the proxy's X-Forwarded-Proto/Host.
+  std::string PageOrigin(const std::function<std::string(const std::string&)>& header) const {
+    std::string scheme = options.tls_cert.empty() ? "http" : "https";
+    std::string host = header("Host");
+    if (options.trust_proxy) {
+      if (const std::string p = header("X-Forwarded-Proto"); !p.empty()) scheme = p;
+      if (const std::string h = header("X-Forwarded-Host"); !h.empty()) host = h;
+    }
+    return scheme + "://" + host;
+  }
+  // A browser's Origin, when sent, must be the page's: scheme, host and port.
+  bool OriginAllowed(const std::function<std::string(const std::string&)>& header) const {
+    const std::string origin = header("Origin");
+    return origin.empty() || strcasecmp(origin.c_str(), PageOrigin(header).c_str()) == 0;
+  }
+  // An upgrade on the WebSocket port itself comes from a page of the HTTP port on the same
+  // host name: its Origin is that page's (scheme, host name, the HTTP port). Through a
+  // proxy's path (--trust-proxy), it is the proxy's page origin, as for HTTP.
+  bool StreamOriginAllowed(const std::function<std::string(const std::string&)>& header) const {
+    const std::string origin = header("Origin");
     if (origin.empty()) return true;
-    const std::string prefix = "http://";
-    if (origin.rfind(prefix, 0) != 0) return false;
-    return HostAllowed(origin.substr(prefix.size()), port);
+    if (options.trust_proxy && !header("X-Forwarded-Host").empty()) return OriginAllowed(header);
+    const std::string host = header("Host");
+    const std::string name = host.substr(0, host.rfind(':'));
+    const std::string page = std::string(options.tls_cert.empty() ? "http" : "https") + "://" +
+                             name + ":" + std::to_string(port);
+    return strcasecmp(origin.c_str(), page.c_str()) == 0 &&
+           HostAllowed(name + ":" + std::to_string(port), port);
   }
   bool TokenAccepted(const std::string& authorization) const {
     if (options.token.empty()) return true;

@@ -6,22 +6,59 @@
 #include <mutex>
 #include <set>
 #include <thread>
+#include <websocketpp/config/asio.hpp>
 #include <websocketpp/config/asio_no_tls.hpp>
 #include <websocketpp/server.hpp>
 
 namespace lakewatch {
 
-using WsServer = websocketpp::server<websocketpp::config::asio>;
 using websocketpp::connection_hdl;
 
 struct WsHub::Impl {
+  virtual ~Impl() = default;
+  virtual Status Start(const WsHubOptions& options) = 0;
+  virtual void Stop() = 0;
+  virtual int port() const = 0;
+  virtual int subscribers(const std::string& topic) const = 0;
+  virtual void Publish(const std::string& topic, const std::string& payload) = 0;
+};
+
+namespace {
+
+using TlsContext = asio::ssl::context;
+
+// Plain ws: nothing to set up; wss: one TLS context (certificate and key read once, at the
+// start, so that a bad file is refused in words before the port opens) for every connection.
+void UseTls(websocketpp::server<websocketpp::config::asio>&, const std::shared_ptr<TlsContext>&) {}
+void UseTls(websocketpp::server<websocketpp::config::asio_tls>& server,
+            const std::shared_ptr<TlsContext>& context) {
+  server.set_tls_init_handler([context](connection_hdl) { return context; });
+}
+
+Result<std::shared_ptr<TlsContext>> MakeTlsContext(const WsHubOptions& o) {
+  try {
+    auto context = std::make_shared<TlsContext>(TlsContext::tls_server);
+    context->set_options(TlsContext::default_workarounds | TlsContext::no_sslv2 |
+                         TlsContext::no_sslv3 | TlsContext::no_tlsv1 | TlsContext::no_tlsv1_1);
+    context->use_certificate_chain_file(o.tls_cert);
+    context->use_private_key_file(o.tls_key, TlsContext::pem);
+    return context;
+  } catch (const std::exception& e) {
+    return Status::Error("websocket: TLS certificate " + o.tls_cert + " or key " + o.tls_key +
+                         ": " + e.what());
+  }
+}
+
+template <class Config>
+struct Hub : WsHub::Impl {
+  using WsServer = websocketpp::server<Config>;
   WsServer server;
   WsHubOptions options;
   std::thread thread;
   mutable std::mutex mutex;
   std::map<std::string, std::set<connection_hdl, std::owner_less<connection_hdl>>> topics;
   std::map<connection_hdl, std::string, std::owner_less<connection_hdl>> topic_of;
-  int port = 0;
+  int port_ = 0;
   bool running = false;
   // Subscriptions are served on this thread, not the socket thread: a subscriber's
   // backlog may need a mission rebuilt (a simulation) first.
@@ -37,31 +74,40 @@ struct WsHub::Impl {
     if (path.size() > 1 && path[0] == '/') path = path.substr(1);
     return path;
   }
+
+  Status Start(const WsHubOptions& start_options) override;
+  void Stop() override;
+  int port() const override { return port_; }
+  int subscribers(const std::string& topic) const override;
+  void Publish(const std::string& topic, const std::string& payload) override;
 };
 
-WsHub::WsHub() : impl_(std::make_unique<Impl>()) {}
-
-WsHub::~WsHub() { Stop(); }
-
-Status WsHub::Start(const WsHubOptions& options) {
-  Impl& m = *impl_;
-  m.options = options;
+template <class Config>
+Status Hub<Config>::Start(const WsHubOptions& start_options) {
+  Hub& m = *this;
+  m.options = start_options;
+  std::shared_ptr<TlsContext> tls;
+  if (!options.tls_cert.empty()) {
+    Result<std::shared_ptr<TlsContext>> context = MakeTlsContext(options);
+    if (!context.ok()) return context.status();
+    tls = context.take();
+  }
   try {
+    UseTls(m.server, tls);
     m.server.clear_access_channels(websocketpp::log::alevel::all);
     m.server.clear_error_channels(websocketpp::log::elevel::all);
     m.server.init_asio();
     m.server.set_reuse_addr(true);
     m.server.set_validate_handler([this](connection_hdl hdl) {
-      Impl& s = *impl_;
-      WsServer::connection_ptr con = s.server.get_con_from_hdl(hdl);
-      const std::string protocols = con->get_request_header("Sec-WebSocket-Protocol");
-      if (s.options.allowed &&
-          !s.options.allowed(con->get_request_header("Host"), con->get_request_header("Origin"),
-                             con->get_request_header("Authorization"), protocols)) {
+      Hub& s = *this;
+      typename WsServer::connection_ptr con = s.server.get_con_from_hdl(hdl);
+      if (s.options.allowed && !s.options.allowed([&con](const std::string& name) {
+            return con->get_request_header(name);
+          })) {
         con->set_status(websocketpp::http::status_code::forbidden);
         return false;
       }
-      const std::string topic = Impl::TopicOf(con->get_resource());
+      const std::string topic = Hub::TopicOf(con->get_resource());
       if (!s.options.exists || !s.options.exists(topic)) {
         con->set_status(websocketpp::http::status_code::not_found);
         return false;
@@ -75,36 +121,36 @@ Status WsHub::Start(const WsHubOptions& options) {
       return true;
     });
     m.server.set_open_handler([this](connection_hdl hdl) {
-      Impl& s = *impl_;
-      WsServer::connection_ptr con = s.server.get_con_from_hdl(hdl);
-      const std::string topic = Impl::TopicOf(con->get_resource());
+      Hub& s = *this;
+      typename WsServer::connection_ptr con = s.server.get_con_from_hdl(hdl);
+      const std::string topic = Hub::TopicOf(con->get_resource());
       auto send = [this, hdl](const std::string& payload) {
         websocketpp::lib::error_code ec;
-        impl_->server.send(hdl, payload, websocketpp::frame::opcode::text, ec);
+        this->server.send(hdl, payload, websocketpp::frame::opcode::text, ec);
       };
       auto subscribe = [this, hdl, topic]() {
-        std::lock_guard<std::mutex> lock(impl_->mutex);
-        impl_->topics[topic].insert(hdl);
-        impl_->topic_of[hdl] = topic;
+        std::lock_guard<std::mutex> lock(this->mutex);
+        this->topics[topic].insert(hdl);
+        this->topic_of[hdl] = topic;
       };
       std::lock_guard<std::mutex> lock(s.tasks_mutex);
       s.tasks.push_back([this, hdl, topic, send, subscribe] {
         try {
-          impl_->options.on_subscribe(topic, send, subscribe);
+          this->options.on_subscribe(topic, send, subscribe);
         } catch (const std::exception& e) {
           websocketpp::lib::error_code ec;
-          impl_->server.close(hdl, websocketpp::close::status::policy_violation, e.what(), ec);
+          this->server.close(hdl, websocketpp::close::status::policy_violation, e.what(), ec);
         }
       });
       s.tasks_ready.notify_one();
     });
     m.server.set_close_handler([this](connection_hdl hdl) {
-      std::lock_guard<std::mutex> lock(impl_->mutex);
-      auto it = impl_->topic_of.find(hdl);
-      if (it == impl_->topic_of.end()) return;
-      impl_->topics[it->second].erase(hdl);
-      if (impl_->topics[it->second].empty()) impl_->topics.erase(it->second);
-      impl_->topic_of.erase(it);
+      std::lock_guard<std::mutex> lock(this->mutex);
+      auto it = this->topic_of.find(hdl);
+      if (it == this->topic_of.end()) return;
+      this->topics[it->second].erase(hdl);
+      if (this->topics[it->second].empty()) this->topics.erase(it->second);
+      this->topic_of.erase(it);
     });
     // make_address takes numbers only: "localhost" is the loopback address by name.
     const std::string address = options.host == "localhost" ? "127.0.0.1" : options.host;
@@ -113,7 +159,7 @@ Status WsHub::Start(const WsHubOptions& options) {
     m.server.listen(endpoint);
     m.server.start_accept();
     asio::error_code ec;
-    m.port = m.server.get_local_endpoint(ec).port();
+    m.port_ = m.server.get_local_endpoint(ec).port();
     if (ec) return Status::Error("websocket: " + ec.message());
   } catch (const std::exception& e) {
     return Status::Error("websocket: cannot listen on " + options.host + ":" +
@@ -121,7 +167,7 @@ Status WsHub::Start(const WsHubOptions& options) {
   }
   m.running = true;
   m.worker = std::thread([this] {
-    Impl& s = *impl_;
+    Hub& s = *this;
     while (true) {
       std::function<void()> task;
       {
@@ -136,15 +182,16 @@ Status WsHub::Start(const WsHubOptions& options) {
   });
   m.thread = std::thread([this] {
     try {
-      impl_->server.run();
+      this->server.run();
     } catch (const std::exception&) {
     }
   });
   return Status::Ok();
 }
 
-void WsHub::Stop() {
-  Impl& m = *impl_;
+template <class Config>
+void Hub<Config>::Stop() {
+  Hub& m = *this;
   if (!m.running) return;
   m.running = false;
   websocketpp::lib::error_code ec;
@@ -164,24 +211,24 @@ void WsHub::Stop() {
   if (m.thread.joinable()) m.thread.join();
 }
 
-int WsHub::port() const { return impl_->port; }
-
-int WsHub::subscribers(const std::string& topic) const {
-  std::lock_guard<std::mutex> lock(impl_->mutex);
-  auto it = impl_->topics.find(topic);
-  return it == impl_->topics.end() ? 0 : static_cast<int>(it->second.size());
+template <class Config>
+int Hub<Config>::subscribers(const std::string& topic) const {
+  std::lock_guard<std::mutex> lock(mutex);
+  auto it = topics.find(topic);
+  return it == topics.end() ? 0 : static_cast<int>(it->second.size());
 }
 
-void WsHub::Publish(const std::string& topic, const std::string& payload) {
-  Impl& m = *impl_;
+template <class Config>
+void Hub<Config>::Publish(const std::string& topic, const std::string& payload) {
+  Hub& m = *this;
   std::lock_guard<std::mutex> lock(m.mutex);
   auto it = m.topics.find(topic);
   if (it == m.topics.end()) return;
   // One message, framed once (server frames are not masked), queued on every connection.
-  WsServer::message_ptr message;
+  typename WsServer::message_ptr message;
   for (const connection_hdl& hdl : it->second) {
     websocketpp::lib::error_code ec;
-    WsServer::connection_ptr con = m.server.get_con_from_hdl(hdl, ec);
+    typename WsServer::connection_ptr con = m.server.get_con_from_hdl(hdl, ec);
     if (ec || !con) continue;
     if (con->get_buffered_amount() + payload.size() > m.options.max_backlog_bytes) {
       con->close(websocketpp::close::status::try_again_later,
@@ -194,6 +241,34 @@ void WsHub::Publish(const std::string& topic, const std::string& payload) {
     }
     con->send(message);
   }
+}
+
+}  // namespace
+
+WsHub::WsHub() = default;
+
+WsHub::~WsHub() { Stop(); }
+
+Status WsHub::Start(const WsHubOptions& options) {
+  if (options.tls_cert.empty())
+    impl_ = std::make_unique<Hub<websocketpp::config::asio>>();
+  else
+    impl_ = std::make_unique<Hub<websocketpp::config::asio_tls>>();
+  return impl_->Start(options);
+}
+
+void WsHub::Stop() {
+  if (impl_) impl_->Stop();
+}
+
+int WsHub::port() const { return impl_ ? impl_->port() : 0; }
+
+int WsHub::subscribers(const std::string& topic) const {
+  return impl_ ? impl_->subscribers(topic) : 0;
+}
+
+void WsHub::Publish(const std::string& topic, const std::string& payload) {
+  if (impl_) impl_->Publish(topic, payload);
 }
 
 }  // namespace lakewatch

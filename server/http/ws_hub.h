@@ -2,6 +2,8 @@
 // its own thread; httplib 0.11 has no WebSocket). A client connects to
 //   ws://HOST:WS_PORT/missions/<id>   every step of the mission, from step 0, in order
 //   ws://HOST:WS_PORT/jobs/<id>       the job's state, progress, logs and metrics
+// (wss:// with a certificate; a reverse proxy may also forward a path of the page's origin,
+// e.g. /ws/..., to it).
 // The upgrade is checked like an HTTP request (Host, Origin, and the bearer token when
 // the server has one: an Authorization header, or for browsers, which cannot set one,
 // the subprotocol "bearer.<token>"). The hub never runs a simulation: it only forwards
@@ -19,11 +21,11 @@ namespace lakewatch {
 
 struct WsHubOptions {
   std::string host = "127.0.0.1";
-  int port = 0;  // 0: any free port
-  // Whether an upgrade request may proceed: (Host, Origin, Authorization, subprotocols).
-  std::function<bool(const std::string& host, const std::string& origin,
-                     const std::string& authorization, const std::string& protocols)>
-      allowed;
+  int port = 0;                   // 0: any free port
+  std::string tls_cert, tls_key;  // PEM files: wss:// instead of ws://
+  // Whether an upgrade request may proceed, from its headers (Host, Origin, Authorization,
+  // Sec-WebSocket-Protocol, X-Forwarded-*).
+  std::function<bool(const std::function<std::string(const std::string& name)>& header)> allowed;
   // On a new subscriber of `topic`: send what came before with `send`, then call
   // `subscribe` (under whatever lock keeps the two in order). Throws if there is no such
   // topic; the connection is then closed.
@@ -48,8 +50,9 @@ class WsHub : public Publisher {
   void Publish(const std::string& topic, const std::string& payload) override;
   int subscribers(const std::string& topic) const;
 
+  struct Impl;  // plain or TLS, made by Start
+
  private:
-  struct Impl;
   std::unique_ptr<Impl> impl_;
 };
 

@@ -21,8 +21,8 @@ export async function startServer(extra = []) {
   const base = await new Promise((ok, fail) => {
     server.stdout.on('data', (d) => {
       out += d;
-      const m = out.match(/http:\/\/127\.0\.0\.1:(\d+)\//);
-      if (m) ok(`http://127.0.0.1:${m[1]}`);
+      const m = out.match(/(https?):\/\/127\.0\.0\.1:(\d+)\//);
+      if (m) ok(`${m[1]}://127.0.0.1:${m[2]}`);
     });
     server.stderr.on('data', (d) => { out += d; });
     server.on('exit', (code) => fail(new Error(`lakewatch serve exited with ${code}: ${out}`)));

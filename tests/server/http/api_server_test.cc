@@ -653,6 +653,65 @@ TEST(ApiServer, NonLoopbackWithoutTokenRefusesToStart) {
   std::filesystem::remove_all(o.data_dir);
 }
 
+// The Origin a browser sends must be the page's own: this server's scheme, the Host asked
+// for and its port. X-Forwarded-Proto/Host name that page only under --trust-proxy (any
+// client can send them); a stream's Origin is the HTTP page on the same host name.
+TEST(ApiServer, OriginIsThePagesSchemeHostAndPortAndProxyHeadersOnlyWhenTrusted) {
+  for (const bool trust : {false, true}) {
+    ServerOptions o;
+    o.trust_proxy = trust;
+    TestServer s(trust ? "origin_trusted" : "origin", o);
+    const std::string page = "http://127.0.0.1:" + std::to_string(s.server->port());
+    auto get = [&](const httplib::Headers& headers) {
+      return TestServer::Wrap(s.client->Get("/api/v1/maps", headers)).status;
+    };
+    EXPECT_EQ(get({{"Origin", page}}), 200);
+    EXPECT_EQ(get({{"Origin", "HTTP://127.0.0.1:" + std::to_string(s.server->port())}}), 200);
+    EXPECT_EQ(get({{"Origin", "https://127.0.0.1:" + std::to_string(s.server->port())}}), 403);
+    EXPECT_EQ(get({{"Origin", "http://127.0.0.1:" + std::to_string(s.server->ws_port())}}), 403);
+    EXPECT_EQ(get({{"Origin", "http://127.0.0.1"}}), 403);
+    const httplib::Headers forwarded = {{"X-Forwarded-Proto", "https"},
+                                        {"X-Forwarded-Host", "lake.example:8443"},
+                                        {"Origin", "https://lake.example:8443"}};
+    EXPECT_EQ(get(forwarded), trust ? 200 : 403);
+    EXPECT_EQ(get({{"X-Forwarded-Proto", "https"},
+                   {"X-Forwarded-Host", "lake.example:8443"},
+                   {"Origin", "https://evil.example"}}),
+              403);
+    // The streams: from the HTTP page on the same host name, or the proxy's page.
+    const std::string id = s.Post("/api/v1/missions", kMission).body["id"];
+    WsClient from_page(s.server->ws_port(), "/missions/" + id, {{"Origin", page}});
+    EXPECT_EQ(from_page.WaitOpen(), 1);
+    WsClient from_elsewhere(
+        s.server->ws_port(), "/missions/" + id,
+        {{"Origin", "http://evil.example:" + std::to_string(s.server->port())}});
+    EXPECT_EQ(from_elsewhere.WaitOpen(), -1);
+    WsClient through_proxy(s.server->ws_port(), "/missions/" + id,
+                           {{"X-Forwarded-Proto", "https"},
+                            {"X-Forwarded-Host", "lake.example:8443"},
+                            {"Origin", "https://lake.example:8443"}});
+    EXPECT_EQ(through_proxy.WaitOpen(), trust ? 1 : -1);
+  }
+}
+
+TEST(ApiServer, BadTlsFilesAreRefusedInWordsBeforeListening) {
+  ServerOptions o;
+  o.port = 0;
+  o.ws_port = 0;
+  o.data_dir = testing::FreshDir("tls_bad");
+  o.tls_cert = o.data_dir + "/missing-cert.pem";
+  Result<std::unique_ptr<ApiServer>> s = ApiServer::Start(o);
+  ASSERT_FALSE(s.ok());
+  EXPECT_NE(s.message().find("--tls-cert and --tls-key go together"), std::string::npos)
+      << s.message();
+  o.tls_key = o.data_dir + "/missing-key.pem";
+  s = ApiServer::Start(o);
+  ASSERT_FALSE(s.ok());
+  EXPECT_NE(s.message().find("cannot use the TLS certificate " + o.tls_cert), std::string::npos)
+      << s.message();
+  std::filesystem::remove_all(o.data_dir);
+}
+
 TEST(ApiServer, MissionStreamDeliversEveryStepInOrder) {
   TestServer s("stream");
   const std::string id = s.Post("/api/v1/missions", kMission).body["id"];

@@ -1,0 +1,121 @@
+// The dashboard over TLS, twice: behind Debian's nginx as a TLS reverse proxy running
+// scripts/deploy/nginx-lakewatch.conf as it is (serve --trust-proxy --ws-path /ws, the
+// streams on the page's own origin), and with serve's own --tls-cert (HTTPS and WSS on its
+// two ports, no proxy). Each time the page signs in, creates and runs a mission and watches it
+// stream live over wss://; the certificate is made by openssl here. Run by ctest (make test):
+//   LAKEWATCH_BINARY=build/lakewatch node --test tests/web/tls.test.mjs
+import { test, before, after } from 'node:test';
+import assert from 'node:assert/strict';
+import { execFileSync, spawn } from 'node:child_process';
+import { mkdtempSync, readFileSync, writeFileSync, rmSync, mkdirSync } from 'node:fs';
+import { createServer } from 'node:net';
+import { tmpdir } from 'node:os';
+import { join } from 'node:path';
+import { root, startServer, launchBrowser, recordErrors } from './harness.mjs';
+
+let dir, cert, key, browser;
+const pageErrors = [];
+
+before(async () => {
+  dir = mkdtempSync(join(tmpdir(), 'lakewatch-tls-'));
+  cert = join(dir, 'cert.pem');
+  key = join(dir, 'key.pem');
+  execFileSync('openssl', ['req', '-x509', '-newkey', 'rsa:2048', '-nodes', '-days', '1',
+    '-keyout', key, '-out', cert, '-subj', '/CN=localhost',
+    '-addext', 'subjectAltName=DNS:localhost,IP:127.0.0.1'], { stdio: 'ignore' });
+  browser = await launchBrowser();
+});
+
+after(async () => {
+  await browser?.close();
+  if (dir && !process.env.LAKEWATCH_KEEP) rmSync(dir, { recursive: true, force: true });
+});
+
+const freePort = () => new Promise((ok) => {
+  const s = createServer();
+  s.listen(0, '127.0.0.1', () => { const { port } = s.address(); s.close(() => ok(port)); });
+});
+
+// Signs in, creates and runs a lawn-mower mission, and waits for its live steps; returns the
+// WebSocket URLs the page opened.
+async function liveMission(url, token) {
+  const context = await browser.newContext({ ignoreHTTPSErrors: true, viewport: { width: 1400, height: 1000 } });
+  const p = await context.newPage();
+  recordErrors(p, url, pageErrors);
+  const sockets = [];
+  p.on('websocket', (ws) => sockets.push(ws.url()));
+  await p.goto(`${url}/#/missions`);
+  await p.waitForSelector('#signin');
+  await p.fill('#token', token);
+  await p.click('#sign-in');
+  await p.waitForSelector('#create-run');
+  await p.click('button[data-preset="Combination 1"]');
+  await p.selectOption('#planner', 'lawnmower');
+  await p.click('#create-run');
+  await p.waitForURL(/#\/missions\/m-[0-9a-f]{16}/);
+  await p.waitForFunction(() => Number(document.querySelector('#step')?.max) >= 36, null, { timeout: 30000 });
+  await p.waitForFunction(() => { const i = document.querySelector('#frames img'); return i && i.complete && i.naturalWidth > 0; }, null, { timeout: 30000 });
+  assert.equal(await p.textContent('#error'), '');
+  // The session cookie is Secure over TLS.
+  const cookies = await context.cookies();
+  assert.equal(cookies.find((c) => c.name === 'lakewatch_token')?.secure, true, JSON.stringify(cookies));
+  await context.close();
+  return sockets;
+}
+
+test('behind nginx as a TLS reverse proxy: https and wss on one origin', async () => {
+  const server = await startServer(['--print-token', '--trust-proxy', '--ws-path', '/ws']);
+  const token = readFileSync(join(server.data, 'token'), 'utf8').trim();
+  assert.match(server.output(), /--trust-proxy: X-Forwarded-Proto\/Host are believed/);
+  const ws = server.output().match(/WebSocket ws:\/\/127\.0\.0\.1:(\d+)/)[1];
+  const http = new URL(server.base).port;
+  const port = await freePort();
+  const prefix = join(dir, 'nginx');
+  mkdirSync(join(prefix, 'logs'), { recursive: true });
+  // The deploy file as it is, with this test's ports and certificate.
+  const site = readFileSync(join(root, 'scripts/deploy/nginx-lakewatch.conf'), 'utf8')
+    .replace('listen 8443 ssl', `listen 127.0.0.1:${port} ssl`)
+    .replace('/etc/ssl/lakewatch/cert.pem', cert).replace('/etc/ssl/lakewatch/key.pem', key)
+    .replace('proxy_pass http://127.0.0.1:8081/', `proxy_pass http://127.0.0.1:${ws}/`)
+    .replace('proxy_pass http://127.0.0.1:8080;', `proxy_pass http://127.0.0.1:${http};`);
+  writeFileSync(join(prefix, 'site.conf'), site);
+  writeFileSync(join(prefix, 'nginx.conf'), [
+    process.getuid?.() === 0 ? 'user root;' : '', 'daemon off;', 'worker_processes 1;',
+    `pid ${prefix}/nginx.pid;`, `error_log ${prefix}/logs/error.log;`, 'events {}',
+    'http {', `  access_log ${prefix}/logs/access.log;`,
+    ...['client_body', 'proxy', 'fastcgi', 'uwsgi', 'scgi'].map((t) => `  ${t}_temp_path ${prefix}/${t};`),
+    `  include ${prefix}/site.conf;`, '}', ''].join('\n'));
+  const nginx = spawn('/usr/sbin/nginx', ['-p', prefix, '-c', join(prefix, 'nginx.conf')], { stdio: 'ignore' });
+  try {
+    const url = `https://localhost:${port}`;
+    for (let k = 0; k < 100; ++k) {  // until nginx listens
+      try { execFileSync('curl', ['-sk', '-o', '/dev/null', `${url}/healthz`]); break; } catch { await new Promise((r) => setTimeout(r, 100)); }
+    }
+    const sockets = await liveMission(url, token);
+    assert.ok(sockets.length > 0 && sockets.every((s) => s.startsWith(`wss://localhost:${port}/ws/`)), sockets.join(' '));
+    // A foreign origin through the proxy is still refused.
+    const status = execFileSync('curl', ['-sk', '-o', '/dev/null', '-w', '%{http_code}', '-X', 'POST',
+      '-H', 'Origin: https://evil.example', '-H', `Authorization: Bearer ${token}`, `${url}/api/v1/missions`]).toString();
+    assert.equal(status, '403');
+  } finally {
+    nginx.kill('SIGTERM');
+    server.stop();
+  }
+});
+
+test("with serve's own certificate: https and wss on its two ports, no proxy", async () => {
+  const server = await startServer(['--print-token', '--tls-cert', cert, '--tls-key', key]);
+  const token = readFileSync(join(server.data, 'token'), 'utf8').trim();
+  assert.match(server.base, /^https:\/\/127\.0\.0\.1:\d+$/);
+  const ws = server.output().match(/WebSocket wss:\/\/127\.0\.0\.1:(\d+)/)[1];
+  try {
+    const sockets = await liveMission(server.base, token);
+    assert.ok(sockets.length > 0 && sockets.every((s) => s.startsWith(`wss://127.0.0.1:${ws}/`)), sockets.join(' '));
+  } finally {
+    server.stop();
+  }
+});
+
+test('no uncaught errors and no console errors in any page', () => {
+  assert.deepEqual(pageErrors, []);
+});
