@@ -3,7 +3,7 @@ BUILD_DIR ?= build
 JOBS ?= $(shell nproc)
 CMAKE_FLAGS ?=
 
-.PHONY: setup configure build test check test-cluster run bench bench-http bench-apex format sanitize clean
+.PHONY: setup configure build test check test-cluster test-image run bench bench-http bench-apex format sanitize clean
 
 setup:
 	scripts/setup
@@ -26,6 +26,12 @@ check: setup configure
 # the unsharded run. Not in `test`: it starts munged, slurmctld and slurmd as root.
 test-cluster: setup build
 	scripts/cluster/test-cluster $(BUILD_DIR)
+
+# The container (Dockerfile) built with podman from a debootstrapped debian:12 and checked
+# running: page, API with and without the token, a mission streamed to Chromium. Not in
+# `test`: it takes about 20 minutes.
+test-image: setup
+	scripts/test-image
 
 # The main job on built-in defaults: the dashboard server (built-in maps, the bundled
 # policy) on http://127.0.0.1:8080/, data in lakewatch-data/. Ctrl-C stops it.

@@ -56,3 +56,32 @@ export function recordErrors(page, label, errors) {
     errors.push(`${label}: console: ${m.text()}`);
   });
 }
+
+// In a fresh browser context at `url` (a self-signed certificate accepted): signs in with
+// `token`, creates and runs a lawn-mower mission and waits for its live steps and a frame;
+// returns the WebSocket URLs the page opened. Page errors go to `errors`.
+export async function watchAMission(browser, url, token, errors) {
+  const context = await browser.newContext({ ignoreHTTPSErrors: true, viewport: { width: 1400, height: 1000 } });
+  const p = await context.newPage();
+  recordErrors(p, url, errors);
+  const sockets = [];
+  p.on('websocket', (ws) => sockets.push(ws.url()));
+  await p.goto(`${url}/#/missions`);
+  await p.waitForSelector('#signin');
+  await p.fill('#token', token);
+  await p.click('#sign-in');
+  await p.waitForSelector('#create-run');
+  await p.click('button[data-preset="Combination 1"]');
+  await p.selectOption('#planner', 'lawnmower');
+  await p.click('#create-run');
+  await p.waitForURL(/#\/missions\/m-[0-9a-f]{16}/);
+  await p.waitForFunction(() => Number(document.querySelector('#step')?.max) >= 36, null, { timeout: 30000 });
+  await p.waitForFunction(() => { const i = document.querySelector('#frames img'); return i && i.complete && i.naturalWidth > 0; }, null, { timeout: 30000 });
+  const shown = await p.textContent('#error');
+  if (shown) throw new Error(`the page shows an error: ${shown}`);
+  // The session cookie is Secure over TLS.
+  const cookie = (await context.cookies()).find((c) => c.name === 'lakewatch_token');
+  if (!cookie || cookie.secure !== url.startsWith('https:')) throw new Error(`session cookie: ${JSON.stringify(cookie)}`);
+  await context.close();
+  return sockets;
+}

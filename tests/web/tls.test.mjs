@@ -11,7 +11,7 @@ import { mkdtempSync, readFileSync, writeFileSync, rmSync, mkdirSync } from 'nod
 import { createServer } from 'node:net';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
-import { root, startServer, launchBrowser, recordErrors } from './harness.mjs';
+import { root, startServer, launchBrowser, watchAMission } from './harness.mjs';
 
 let dir, cert, key, browser;
 const pageErrors = [];
@@ -35,33 +35,6 @@ const freePort = () => new Promise((ok) => {
   const s = createServer();
   s.listen(0, '127.0.0.1', () => { const { port } = s.address(); s.close(() => ok(port)); });
 });
-
-// Signs in, creates and runs a lawn-mower mission, and waits for its live steps; returns the
-// WebSocket URLs the page opened.
-async function liveMission(url, token) {
-  const context = await browser.newContext({ ignoreHTTPSErrors: true, viewport: { width: 1400, height: 1000 } });
-  const p = await context.newPage();
-  recordErrors(p, url, pageErrors);
-  const sockets = [];
-  p.on('websocket', (ws) => sockets.push(ws.url()));
-  await p.goto(`${url}/#/missions`);
-  await p.waitForSelector('#signin');
-  await p.fill('#token', token);
-  await p.click('#sign-in');
-  await p.waitForSelector('#create-run');
-  await p.click('button[data-preset="Combination 1"]');
-  await p.selectOption('#planner', 'lawnmower');
-  await p.click('#create-run');
-  await p.waitForURL(/#\/missions\/m-[0-9a-f]{16}/);
-  await p.waitForFunction(() => Number(document.querySelector('#step')?.max) >= 36, null, { timeout: 30000 });
-  await p.waitForFunction(() => { const i = document.querySelector('#frames img'); return i && i.complete && i.naturalWidth > 0; }, null, { timeout: 30000 });
-  assert.equal(await p.textContent('#error'), '');
-  // The session cookie is Secure over TLS.
-  const cookies = await context.cookies();
-  assert.equal(cookies.find((c) => c.name === 'lakewatch_token')?.secure, true, JSON.stringify(cookies));
-  await context.close();
-  return sockets;
-}
 
 test('behind nginx as a TLS reverse proxy: https and wss on one origin', async () => {
   const server = await startServer(['--print-token', '--trust-proxy', '--ws-path', '/ws']);
@@ -91,7 +64,7 @@ test('behind nginx as a TLS reverse proxy: https and wss on one origin', async (
     for (let k = 0; k < 100; ++k) {  // until nginx listens
       try { execFileSync('curl', ['-sk', '-o', '/dev/null', `${url}/healthz`]); break; } catch { await new Promise((r) => setTimeout(r, 100)); }
     }
-    const sockets = await liveMission(url, token);
+    const sockets = await watchAMission(browser, url, token, pageErrors);
     assert.ok(sockets.length > 0 && sockets.every((s) => s.startsWith(`wss://localhost:${port}/ws/`)), sockets.join(' '));
     // A foreign origin through the proxy is still refused.
     const status = execFileSync('curl', ['-sk', '-o', '/dev/null', '-w', '%{http_code}', '-X', 'POST',
@@ -109,7 +82,7 @@ test("with serve's own certificate: https and wss on its two ports, no proxy", a
   assert.match(server.base, /^https:\/\/127\.0\.0\.1:\d+$/);
   const ws = server.output().match(/WebSocket wss:\/\/127\.0\.0\.1:(\d+)/)[1];
   try {
-    const sockets = await liveMission(server.base, token);
+    const sockets = await watchAMission(browser, server.base, token, pageErrors);
     assert.ok(sockets.length > 0 && sockets.every((s) => s.startsWith(`wss://127.0.0.1:${ws}/`)), sockets.join(' '));
   } finally {
     server.stop();
