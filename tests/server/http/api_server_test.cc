@@ -481,7 +481,8 @@ TEST(ApiServer, TokenHostAndOriginChecks) {
 // Every route of the OpenAPI document, its ids filled with made-up ones: with a token set,
 // each answers 401 without it or with a wrong one (bar /healthz and signing in), and
 // anything but 401 with it, as a header or as the cookie that signing in sets; with
-// --public-read the GET routes answer without it and the rest still need it.
+// --public-read the GET routes answer without it and the rest still need it. A foreign
+// Origin or Host is 403 on every one.
 TEST(ApiServer, EveryRouteNeedsTheTokenUnlessPublicReadOpensTheReads) {
   for (const bool public_read : {false, true}) {
     ServerOptions o;
@@ -534,6 +535,13 @@ TEST(ApiServer, EveryRouteNeedsTheTokenUnlessPublicReadOpensTheReads) {
         }
         EXPECT_NE(header, 401) << method << " " << path;
         EXPECT_NE(with_cookie, 401) << method << " " << path;
+        // A foreign page or a foreign Host name is refused whatever the token, open
+        // routes included.
+        const std::string bearer = "Bearer " + o.token;
+        EXPECT_EQ(call({{"Authorization", bearer}, {"Origin", "http://evil.example"}}).status, 403)
+            << method << " " << path;
+        EXPECT_EQ(call({{"Authorization", bearer}, {"Host", "evil.example:80"}}).status, 403)
+            << method << " " << path;
         EXPECT_EQ(op.contains("security"), !open) << method << " " << route;
         ++checked;
       }
