@@ -282,9 +282,13 @@ FleetView Episode::fleet_view() const {
 }
 
 void Episode::Observe(int agent, Observation& out) const {
-  const std::vector<double>& ch2 = config().observation.channel == KnowledgeChannel::kKnowledge
-                                       ? knowledge_.values()
-                                       : uncertainty_;
+  Observe(agent, out, config().observation.channel);
+}
+
+void Episode::Observe(int agent, Observation& out, KnowledgeChannel channel) const {
+  // Channel 2 of O (Eq. 9): the knowledge map (O_K) or the GP's uncertainty (O_sigma).
+  const std::vector<double>& ch2 =
+      channel == KnowledgeChannel::kKnowledge ? knowledge_.values() : uncertainty_;
   BuildObservation(map(), mean_, ch2, fleet_view(), agent, out);
 }
 

@@ -104,7 +104,9 @@ class Episode {
 
   // What planners see.
   FleetView fleet_view() const;
-  void Observe(int agent, Observation& out) const;
+  void Observe(int agent, Observation& out) const;  // with the config's channel
+  // With a given channel: a trained network is fed the channel it learnt on.
+  void Observe(int agent, Observation& out, KnowledgeChannel channel) const;
   ActionSet SafeActions(int agent) const;
 
  private:

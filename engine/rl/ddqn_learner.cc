@@ -10,6 +10,7 @@
 
 #include "core/atomic_file.h"
 #include "core/foveated_view.h"
+#include "rl/policy_library.h"
 
 namespace lakewatch {
 
@@ -349,6 +350,9 @@ Result<std::unique_ptr<DdqnLearner>> DdqnLearner::FromPolicyFile(const std::stri
   if (!learner.ok()) return Status::Error(path + ": " + learner.message());
   Status st = learner.value()->Load(path);
   if (!st.ok()) return st;
+  Result<std::optional<KnowledgeChannel>> channel = TrainedObservationChannel(path);
+  if (!channel.ok()) return channel.status();
+  learner.value()->trained_channel_ = channel.value();
   return learner;
 }
 

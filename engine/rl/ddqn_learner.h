@@ -11,9 +11,11 @@
 #pragma once
 
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "core/config.h"
 #include "core/grid_map.h"
 #include "core/observation.h"
 #include "rl/q_network.h"
@@ -99,9 +101,13 @@ class DdqnLearner {
 
   // A learner for a saved policy: its architecture is read from the file, the map's
   // size must match. The message names the file and what did not match.
+  // The observation channel it was trained on comes with it (TrainedObservationChannel).
   static Result<std::unique_ptr<DdqnLearner>> FromPolicyFile(const std::string& path,
                                                              const GridMap& map);
   const LearnerConfig& config() const { return config_; }
+  // The channel a loaded policy must be fed, whatever the episode's config says; none for a
+  // network in training (it is fed the episode's).
+  std::optional<KnowledgeChannel> trained_channel() const { return trained_channel_; }
 
  private:
   DdqnLearner(const LearnerConfig& config, const GridMap& map);
@@ -110,6 +116,7 @@ class DdqnLearner {
   struct Impl;
   LearnerConfig config_;
   GridMap map_;
+  std::optional<KnowledgeChannel> trained_channel_;
   std::unique_ptr<Impl> impl_;
 };
 

@@ -22,7 +22,9 @@ std::vector<int> MaskedDdqnActions(const Episode& episode, DdqnLearner& learner,
     std::vector<Observation> obs(active_ids.size());
     std::vector<const Observation*> ptrs;
     for (size_t k = 0; k < active_ids.size(); ++k) {
-      episode.Observe(active_ids[k], obs[k]);
+      const std::optional<KnowledgeChannel> trained = learner.trained_channel();
+      episode.Observe(active_ids[k], obs[k],
+                      trained ? *trained : episode.config().observation.channel);
       ptrs.push_back(&obs[k]);
     }
     const std::vector<QValues> values = learner.Q(ptrs);

@@ -4,6 +4,8 @@
 #include <cstdlib>
 #include <filesystem>
 
+#include "core/json_file.h"
+
 #ifndef LAKEWATCH_DEFAULT_POLICIES_DIR
 #define LAKEWATCH_DEFAULT_POLICIES_DIR "policies"
 #endif
@@ -35,6 +37,30 @@ Result<std::string> BundledPolicyPath(const std::string& name) {
     if (p.name == name) return p.policy_path;
   return Status::Error("no bundled policy \"" + name + "\" in " + PoliciesDirectory() +
                        " (give --policy PATH, or set LAKEWATCH_POLICIES_DIR)");
+}
+
+Result<std::optional<KnowledgeChannel>> TrainedObservationChannel(const std::string& policy_path) {
+  namespace fs = std::filesystem;
+  const fs::path folder = fs::path(policy_path).parent_path();
+  for (const fs::path& config : {folder / "config.json", folder.parent_path() / "config.json"}) {
+    std::error_code ec;
+    if (!fs::is_regular_file(config, ec)) continue;
+    Result<nlohmann::json> read = ReadJsonFile(config.string(), "training config");
+    if (!read.ok()) return read.status();
+    const nlohmann::json& j = read.value();
+    const nlohmann::json* channel = nullptr;
+    if (j.contains("environment") && j["environment"].contains("observation") &&
+        j["environment"]["observation"].contains("channel"))
+      channel = &j["environment"]["observation"]["channel"];
+    if (!channel) return std::optional<KnowledgeChannel>();
+    if (*channel == "knowledge")
+      return std::optional<KnowledgeChannel>(KnowledgeChannel::kKnowledge);
+    if (*channel == "uncertainty")
+      return std::optional<KnowledgeChannel>(KnowledgeChannel::kUncertainty);
+    return Status::Error(config.string() + ": environment.observation.channel: " + channel->dump() +
+                         " is not \"knowledge\" or \"uncertainty\"");
+  }
+  return std::optional<KnowledgeChannel>();
 }
 
 }  // namespace lakewatch

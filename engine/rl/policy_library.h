@@ -4,9 +4,11 @@
 // writes them. "ddqn" without a --policy uses the bundled one.
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "core/config.h"
 #include "core/status.h"
 
 namespace lakewatch {
@@ -29,5 +31,10 @@ std::vector<PolicyInfo> ListPolicies();
 
 // The policy file of a bundled policy by name; the error names what is missing.
 Result<std::string> BundledPolicyPath(const std::string& name = kBundledPolicy);
+
+// The observation a policy was trained on, from the training run's config.json beside it
+// (DIR/policy.pt, DIR/best.pt) or one folder up (DIR/snapshots/episode_N.pt); none when
+// there is no such file. A network fed another channel than its own plans blind.
+Result<std::optional<KnowledgeChannel>> TrainedObservationChannel(const std::string& policy_path);
 
 }  // namespace lakewatch

@@ -1,9 +1,9 @@
-// Table 3 as markdown from scripts/experiments/table3's two evaluations: per combination,
+// Table 3 as markdown from scripts/experiments/table3's evaluation: per combination,
 // each setting's points (its seeds) with RMSE_100 and weighted peak RMSE_100 (mean ± 95% CI
 // over the 100 episodes), the mean over seeds, the paper's values, and each point's training
 // time; then whether the paper's conclusion holds (O_K, R2, C3 = 100 lowest in weighted peak
 // RMSE for every combination, on the mean over seeds).
-// Usage: node table3-markdown.mjs SWEEP_DIR KNOWLEDGE_JSON UNCERTAINTY_JSON
+// Usage: node table3-markdown.mjs SWEEP_DIR EVALUATION_JSON
 import { readFileSync } from 'node:fs';
 
 const [sweepDir, ...evaluations] = process.argv.slice(2);
@@ -37,13 +37,6 @@ for (const p of sweep.points) {
 const same = (a, b) => a.length === b.length && a.every((v, i) => Math.abs(v - b[i]) < 1e-9);
 const find = (planner, sds) => results.find((r) => r.planner === planner && same(r.sds, sds));
 const f = (v, d = 4) => v.toFixed(d);
-
-// Both evaluations ran the lawn mower: the same episodes give the same numbers.
-for (const sds of COMBINATIONS) {
-  const mowers = results.filter((r) => r.planner === 'lawnmower' && same(r.sds, sds));
-  if (mowers.some((r) => JSON.stringify(r.per_episode.rmse_100) !== JSON.stringify(mowers[0].per_episode.rmse_100)))
-    throw new Error(`the evaluations' lawn mower differs on [${sds}]: they did not run the same episodes`);
-}
 
 const lines = [];
 const lowest = [];

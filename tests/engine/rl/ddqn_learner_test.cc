@@ -5,7 +5,12 @@
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 
+#include "core/map_library.h"
+#include "core/scenario.h"
+#include "rl/ddqn_planner.h"
+#include "rl/policy_library.h"
 #include "test_maps.h"
 
 namespace lakewatch {
@@ -203,6 +208,68 @@ TEST(DdqnLearner, NetworkShapesAndBadArchitecture) {
   LearnerConfig config;
   config.network.architecture = "huge";
   EXPECT_FALSE(DdqnLearner::Create(config, testing::OpenLake(16, 16)).ok());
+}
+
+// A loaded policy is fed the observation it was trained on (its run's config.json), not the
+// episode's: the bundled network with a record saying O_sigma, on an O_K episode, acts as the
+// same network with no record on an O_sigma episode.
+TEST(DdqnLearner, APolicyIsFedTheObservationItWasTrainedOn) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / ("lw-channel-" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir / "sigma" / "snapshots");
+  fs::create_directories(dir / "bare");
+  const std::string bundled = BundledPolicyPath().value();
+  fs::copy_file(bundled, dir / "sigma" / "policy.pt");
+  fs::copy_file(bundled, dir / "bare" / "policy.pt");
+  auto write = [](const fs::path& path, const std::string& text) { std::ofstream(path) << text; };
+  write(dir / "sigma" / "config.json",
+        R"({"environment": {"observation": {"channel": "uncertainty"}}})");
+  EXPECT_EQ(TrainedObservationChannel((dir / "sigma" / "policy.pt").string()).value(),
+            KnowledgeChannel::kUncertainty);
+  EXPECT_EQ(
+      TrainedObservationChannel((dir / "sigma" / "snapshots" / "episode_5.pt").string()).value(),
+      KnowledgeChannel::kUncertainty);
+  EXPECT_FALSE(
+      TrainedObservationChannel((dir / "bare" / "policy.pt").string()).value().has_value());
+  EXPECT_EQ(TrainedObservationChannel(bundled).value(), KnowledgeChannel::kKnowledge);
+
+  const GridMap map = LoadBuiltinMap("ypacarai").take();
+  auto learner = [&](const char* which) {
+    Result<std::unique_ptr<DdqnLearner>> l =
+        DdqnLearner::FromPolicyFile((dir / which / "policy.pt").string(), map);
+    EXPECT_TRUE(l.ok()) << l.message();
+    return std::shared_ptr<DdqnLearner>(l.take());
+  };
+  const std::shared_ptr<DdqnLearner> sigma = learner("sigma"), bare = learner("bare");
+  EXPECT_EQ(sigma->trained_channel(), KnowledgeChannel::kUncertainty);
+  EXPECT_FALSE(bare->trained_channel().has_value());
+  auto actions = [&](const std::shared_ptr<DdqnLearner>& l, KnowledgeChannel channel) {
+    EnvironmentConfig config;
+    config.seed = 7;
+    config.observation.channel = channel;
+    const Scenario scenario = Scenario::Create(config, map).take();
+    Episode episode(scenario, 0);
+    DdqnPlanner planner(l);
+    planner.Reset(episode);
+    std::vector<std::vector<int>> all;
+    for (int t = 0; t < 25 && !episode.done(); ++t) {
+      all.push_back(planner.Act(episode));
+      episode.Step(all.back());
+    }
+    return all;
+  };
+  const auto fed_sigma = actions(bare, KnowledgeChannel::kUncertainty);
+  EXPECT_EQ(actions(sigma, KnowledgeChannel::kKnowledge), fed_sigma);
+  // The test can fail: fed the other channel, the same network moves otherwise.
+  EXPECT_NE(actions(bare, KnowledgeChannel::kKnowledge), fed_sigma);
+  write(dir / "sigma" / "config.json", R"({"environment": {"observation": {"channel": "sky"}}})");
+  Result<std::optional<KnowledgeChannel>> bad =
+      TrainedObservationChannel((dir / "sigma" / "policy.pt").string());
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.message().find("environment.observation.channel: \"sky\""), std::string::npos)
+      << bad.message();
+  fs::remove_all(dir);
 }
 
 }  // namespace
