@@ -29,7 +29,7 @@ test('the page is served and the API needs the token', async () => {
   assert.equal(wrong.status, 401);
   const maps = await fetch(`${url}/api/v1/maps`, { headers: { Authorization: `Bearer ${token}` } });
   assert.equal(maps.status, 200);
-  assert.deepEqual((await maps.json()).items.map((m) => m.name), ['ypacarai', 'acoruna']);
+  assert.deepEqual((await maps.json()).items.map((m) => m.name), ['acoruna', 'ypacarai']);
   const version = await (await fetch(`${url}/api/v1/version`, { headers: { Authorization: `Bearer ${token}` } })).json();
   assert.equal(version.token_required, true);
 });
