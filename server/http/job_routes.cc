@@ -14,7 +14,8 @@ void ApiServer::Impl::AddJobRoutes() {
       {"POST",
        "/api/v1/jobs",
        "/api/v1/jobs",
-       "Submit a job: {\"type\": \"train\" | \"evaluate\", \"spec\": {...}, \"submission_id\"}.",
+       "Submit a job: {\"type\": \"train\" | \"evaluate\" | \"sweep\", \"spec\": {...}, "
+       "\"submission_id\"}.",
        [this](const httplib::Request& req, httplib::Response& res) {
          bool created = false;
          const json j = jobs->Create(ParseBody(req), &created);
