@@ -217,8 +217,8 @@ void JobService::RunSweep(const std::string& id, const json& spec, Running& runn
   AddArtifact(id, "sweep.json", dir + "/sweep.json", "application/json");
   const WorkDone work{0, in.TotalWork(), WallClockSeconds()};
   int64_t trained = 0;
-  // Every point from the start (the page lists them), each "pending", "running", "done" or
-  // "stopped".
+  // Every point from the start (the page lists them), each "pending", "running", "done",
+  // "stopped" or "failed".
   json points = json::array();
   for (size_t k = 0; k < in.points.size(); ++k)
     points.push_back({{"point", k}, {"values", in.points[k].values}, {"state", "pending"}});
@@ -259,7 +259,11 @@ void JobService::RunSweep(const std::string& id, const json& spec, Running& runn
     };
     hooks.should_stop = [&] { return running.stop.load(); };
     Result<TrainingRunResult> r = RunSweepPoint(in.points, static_cast<int>(k), dir, hooks);
-    if (!r.ok()) throw std::runtime_error(name + ": " + r.message());
+    if (!r.ok()) {
+      points[k]["state"] = "failed";
+      record(json());
+      throw std::runtime_error(name + ": " + r.message());
+    }
     const std::string point_dir = SweepPointDir(dir, static_cast<int>(k));
     for (const char* file : {"config.json", "log.csv", "eval.csv", "policy.pt", "best.pt"})
       AddArtifact(id, name + "/" + file, point_dir + "/" + file,
