@@ -4,6 +4,7 @@
 // so every view can be linked to, a mission at a given step included.
 import { lineChart, boxChart } from './chart.js';
 import { settingsOf, describeValues, movingMean, meanAndRange } from './sweep.js';
+import { MissionMap } from './mapview.js';
 
 const PRESETS = {
   'Combination 1': [0.007, 0.020, 0.056, 0.091],
@@ -39,6 +40,12 @@ function showError(message) {
   const box = document.getElementById('error');
   box.textContent = message;
   box.hidden = !message;
+}
+
+// A GET whose failure is not the user's business (an optional panel): null instead of an error.
+async function quietGet(path) {
+  const res = await fetch(`/api/v1${path}`, { headers: token ? { Authorization: `Bearer ${token}` } : {} }).catch(() => null);
+  return res && res.ok ? res.json() : null;
 }
 
 // Every API error is shown in words: "409 conflict: mission m-... is finished".
@@ -256,6 +263,31 @@ async function missionView(id, params) {
   const agents = el('tbody');
   const canvas = el('canvas', { id: 'metrics-chart', width: 620, height: 220 });
   const downloads = el('div', { class: 'controls', id: 'downloads' });
+  // The map in longitudes and latitudes, when the mission's map has a georeference.
+  const geoPanel = el('div', { class: 'panel', id: 'geo-panel', hidden: true });
+  const geoBox = el('div', { id: 'geo-map', class: 'geo-map' });
+  const geoLayer = el('select', { id: 'geo-layer' }, el('option', { value: 'mean', text: 'GP mean' }), el('option', { value: 'uncertainty', text: 'uncertainty' }));
+  let geo = null, geoTracks = null, geoTimer = null, tracksStale = true;
+  const drawGeo = () => {
+    clearTimeout(geoTimer);  // scrubbing: the map follows once the slider rests
+    geoTimer = setTimeout(async () => {
+      const [cells, tracks] = await Promise.all([quietGet(`/missions/${id}/map.geojson?step=${step}`),
+        tracksStale ? quietGet(`/missions/${id}/trajectories.geojson`) : geoTracks]);
+      if (!cells) return;  // no georeference: the panel stays hidden
+      if (!geo) {
+        geoPanel.hidden = false;
+        geo = new MissionMap(geoBox, server.tiles || '');
+        cleanup.push(() => geo.remove());
+      }
+      geoTracks = tracks;
+      tracksStale = false;
+      geo.showCells(cells, geoLayer.value);
+      if (tracks) geo.showTracks(tracks, step, paths);
+      geoBox.dataset.step = String(step);
+    }, 150);
+  };
+  geoLayer.addEventListener('change', drawGeo);
+  geoPanel.append(el('h3', { text: 'On the map (longitude, latitude)' }), el('div', { class: 'controls' }, el('label', {}, 'Colour ', geoLayer)), geoBox);
 
   const draw = () => {
     slider.max = String(steps.length - 1);
@@ -309,6 +341,7 @@ async function missionView(id, params) {
     }
     const p = new URLSearchParams({ step, layers: layers.join(','), paths: paths ? '1' : '0', follow: follow ? '1' : '0' });
     setParams(p);
+    drawGeo();
   };
   // Field missions: the next waypoints (the plan the server last answered for the mission
   // as it is now) and each vehicle's last reading, refreshed on every live message.
@@ -388,6 +421,7 @@ async function missionView(id, params) {
         el('table', { id: 'agents' }, head('', 'SD', 'distance left', 'reward', 'active'), agents)),
         ...fieldPanels,
         el('div', { class: 'panel' }, canvas))),
+    geoPanel,
     downloads);
   draw();
   // Live steps: the slider follows them only while "follow live" is on. A field mission
@@ -396,10 +430,12 @@ async function missionView(id, params) {
   cleanup.push(subscribe(`missions/${id}`, async (m) => {
     if (m.type === 'step' && m.t >= steps.length) {
       steps.push(m.step);
+      tracksStale = true;
       if (follow) step = steps.length - 1;
       draw();
     }
     if (field && (m.type === 'field' || m.type === 'plan')) {
+      tracksStale = true;
       state = await api('GET', `/missions/${id}`);
       if (state.t === 0) steps = (await api('GET', `/missions/${id}/steps`)).items;
       draw();

@@ -85,6 +85,9 @@ int ServeCommand(int argc, const char* const* argv, std::ostream& out, std::ostr
   flags.Add("ws-path", "PATH",
             "the page opens the streams at this path of its own origin (e.g. /ws, which the "
             "proxy forwards to --ws-port) instead of on --ws-port");
+  flags.Add("tiles", "URL",
+            "tile URL template for the page's map view, e.g. a local tile server's "
+            "http://HOST/{z}/{x}/{y}.png (default: none, the lake's cells alone)");
   flags.Add("max-running-jobs", "N", "jobs run at once (the rest wait, PENDING)", "1");
   flags.Add("web-dir", "DIR", "the static frontend", LAKEWATCH_DEFAULT_WEB_DIR);
   flags.Add("frame-cache-mb", "MB",
@@ -142,6 +145,7 @@ int ServeCommand(int argc, const char* const* argv, std::ostream& out, std::ostr
     if (options.ws_path[0] != '/' || options.ws_path.find_first_of("?#\"' <>") != std::string::npos)
       return fail("serve: --ws-path: expected a path such as /ws");
   }
+  options.tiles_url = flags.Has("tiles") ? flags.Get("tiles") : "";
   options.public_read = flags.Has("public-read");
   if (options.public_read && options.token.empty())
     return fail("serve: --public-read opens the reads of a server with a token; give --token-file");

@@ -106,6 +106,7 @@ void ApiServer::Impl::AddServerRoutes() {
                          {"websocket_tls", !options.tls_cert.empty()},
                          {"token_required", !options.token.empty()}};
          if (!options.ws_path.empty()) version["websocket_path"] = options.ws_path;
+         if (!options.tiles_url.empty()) version["tiles"] = options.tiles_url;
          SendJson(res, version);
        }},
       {"POST",
@@ -292,12 +293,19 @@ Result<std::unique_ptr<ApiServer>> ApiServer::Start(const ServerOptions& options
   }
   httplib::Server& http = *m.http;
   // The page runs only its own scripts, in no one else's frame; answers are what they say.
+  std::string tile_source;
+  if (!options.tiles_url.empty()) {
+    Result<std::string> origin = TileOrigin(options.tiles_url);
+    if (!origin.ok()) return origin.status();
+    tile_source = " " + origin.value();
+  }
   http.set_default_headers(
       {{"X-Content-Type-Options", "nosniff"},
        {"X-Frame-Options", "DENY"},
        {"Content-Security-Policy",
         "default-src 'self'; script-src 'self'; style-src 'self' 'unsafe-inline'; "
-        "img-src 'self' data: blob:; connect-src 'self' ws: wss:; frame-ancestors 'none'"}});
+        "img-src 'self' data: blob:" +
+            tile_source + "; connect-src 'self' ws: wss:; frame-ancestors 'none'"}});
   http.set_tcp_nodelay(true);
   http.set_keep_alive_max_count(1000);
   http.set_payload_max_length(options.max_body_bytes);

@@ -33,7 +33,14 @@ struct ServerOptions {
   // Where the page opens the streams on its own origin (e.g. "/ws", forwarded to the
   // WebSocket port by the proxy); empty: the WebSocket port itself.
   std::string ws_path;
+  // A tile URL template ("https://tile.example/{z}/{x}/{y}.png") for the page's map view;
+  // empty: no tiles (the lake's cells alone, offline).
+  std::string tiles_url;
 };
+
+// The origin of a tile URL template for the page's Content-Security-Policy ("{s}" as "*"),
+// or an error naming what is wrong with it.
+Result<std::string> TileOrigin(const std::string& url);
 
 // Whether a host to bind to is a loopback address (127.0.0.0/8, ::1, localhost).
 bool IsLoopback(const std::string& host);

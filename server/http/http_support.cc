@@ -68,4 +68,19 @@ std::string SessionCookieValue(const std::string& header) {
   return "";
 }
 
+Result<std::string> TileOrigin(const std::string& url) {
+  const size_t scheme = url.find("://");
+  const std::string name = url.substr(0, scheme == std::string::npos ? 0 : scheme);
+  if (name != "http" && name != "https")
+    return Status::Error("serve: --tiles: expected an http:// or https:// URL template");
+  for (const char* part : {"{z}", "{x}", "{y}"})
+    if (url.find(part) == std::string::npos)
+      return Status::Error(std::string("serve: --tiles: the template has no ") + part);
+  std::string origin = url.substr(0, url.find('/', scheme + 3));
+  if (origin.find_first_of(" ;,'\"") != std::string::npos)
+    return Status::Error("serve: --tiles: the host holds a character a URL does not");
+  if (const size_t s = origin.find("{s}"); s != std::string::npos) origin.replace(s, 3, "*");
+  return origin;
+}
+
 }  // namespace lakewatch

@@ -110,6 +110,34 @@ test('a deep link opens the mission at the step and layers it names', async () =
   await p.close();
 });
 
+test('the map view places the lake and the vehicles by longitude and latitude, and follows the step', async () => {
+  const p = await page(`#/missions/${missionId}?step=10&layers=mean&paths=1`);
+  await p.waitForSelector('#geo-panel:not([hidden])');
+  await p.waitForFunction(() => document.querySelector('#geo-map')?.dataset.step === '10');
+  // Ypacarai's 830 water cells as filled shapes, four tracks and four vehicle dots.
+  const shapes = () => p.evaluate(() => {
+    const paths = [...document.querySelectorAll('#geo-map path.leaflet-interactive')];
+    return { cells: paths.filter((e) => e.getAttribute('stroke') === 'none' || e.getAttribute('stroke-width') === '0').length,
+      lines: paths.filter((e) => e.getAttribute('fill') === 'none').length,
+      fills: new Set(paths.map((e) => e.getAttribute('fill'))).size };
+  });
+  const at10 = await shapes();
+  assert.equal(at10.cells, 830);
+  assert.equal(at10.lines, 4);
+  assert.ok(at10.fills > 20, `the mean is drawn in many colours: ${at10.fills}`);
+  // A later step: the tracks grow (longer SVG paths) and the colours change.
+  const length = () => p.evaluate(() => [...document.querySelectorAll('#geo-map path[fill="none"]')].map((e) => e.getAttribute('d').length).reduce((a, b) => a + b, 0));
+  const before = await length();
+  await p.fill('#step', '30');
+  await p.waitForFunction(() => document.querySelector('#geo-map')?.dataset.step === '30');
+  assert.ok(await length() > before, 'the tracks grow with the step');
+  await p.selectOption('#geo-layer', 'uncertainty');
+  await p.waitForTimeout(400);
+  assert.equal((await shapes()).cells, 830);
+  if (shots) await p.locator('#geo-panel').screenshot({ path: join(shots, 'dashboard_map.png') });
+  await p.close();
+});
+
 test('download a PNG and check it is one', async () => {
   const p = await page(`#/missions/${missionId}?step=5&layers=truth&paths=1`);
   await loadedImage(p);

@@ -702,6 +702,30 @@ TEST(ApiServer, OriginIsThePagesSchemeHostAndPortAndProxyHeadersOnlyWhenTrusted)
   }
 }
 
+// --tiles: the page's map view may load tiles from that origin (and only it): the CSP names
+// it, /version gives the template; a template that is not one is refused in words.
+TEST(ApiServer, ATileServerIsNamedInTheContentSecurityPolicy) {
+  EXPECT_EQ(TileOrigin("https://{s}.tile.example.org/{z}/{x}/{y}.png").value(),
+            "https://*.tile.example.org");
+  EXPECT_EQ(TileOrigin("http://127.0.0.1:8090/tiles/{z}/{x}/{y}.png").value(),
+            "http://127.0.0.1:8090");
+  EXPECT_NE(TileOrigin("ftp://tiles/{z}/{x}/{y}").message().find("http:// or https://"),
+            std::string::npos);
+  EXPECT_NE(TileOrigin("https://tiles.example/{z}/{x}.png").message().find("no {y}"),
+            std::string::npos);
+  EXPECT_FALSE(TileOrigin("https://a.example;script-src *'/{z}/{x}/{y}").ok());
+  ServerOptions o;
+  o.tiles_url = "http://127.0.0.1:8090/tiles/{z}/{x}/{y}.png";
+  TestServer s("tiles", o);
+  const auto r = s.client->Get("/api/v1/version");
+  ASSERT_TRUE(r);
+  EXPECT_NE(r->get_header_value("Content-Security-Policy")
+                .find("img-src 'self' data: blob: http://127.0.0.1:8090;"),
+            std::string::npos)
+      << r->get_header_value("Content-Security-Policy");
+  EXPECT_EQ(json::parse(r->body)["tiles"], o.tiles_url);
+}
+
 TEST(ApiServer, BadTlsFilesAreRefusedInWordsBeforeListening) {
   ServerOptions o;
   o.port = 0;

@@ -1,0 +1,62 @@
+// The georeferenced map view (Leaflet, served from web/node_modules): the lake's water cells
+// coloured by the GP's mean or uncertainty at a step, each vehicle's track up to that step and
+// its position, all placed by the map's georeference; no tiles unless the server was started
+// with --tiles (it works offline with the outline and the cells alone). Fed by the mission's
+// GeoJSON exports: map.geojson?step=K and trajectories.geojson.
+import * as L from '/node_modules/leaflet/dist/leaflet-src.esm.js';
+import { colour } from './chart.js';
+
+// A perceptual ramp (viridis at five stops), v in [0, 1].
+const RAMP = [[68, 1, 84], [59, 82, 139], [33, 145, 140], [94, 201, 98], [253, 231, 37]];
+export function ramp(v) {
+  const x = Math.min(1, Math.max(0, Number.isFinite(v) ? v : 0)) * (RAMP.length - 1);
+  const i = Math.min(RAMP.length - 2, Math.floor(x)), f = x - i;
+  const c = RAMP[i].map((a, k) => Math.round(a + (RAMP[i + 1][k] - a) * f));
+  return `rgb(${c[0]}, ${c[1]}, ${c[2]})`;
+}
+
+export class MissionMap {
+  // container: an element with a size; tiles: a tile URL template or '' for none.
+  constructor(container, tiles) {
+    this.map = L.map(container, { zoomSnap: 0.25, attributionControl: !!tiles });
+    if (tiles) L.tileLayer(tiles, { maxZoom: 19, attribution: 'tiles: --tiles' }).addTo(this.map);
+    this.cells = L.geoJSON(null, { style: () => ({ weight: 0, fillOpacity: 0.85 }) }).addTo(this.map);
+    this.tracks = L.layerGroup().addTo(this.map);
+    this.fitted = false;
+    this.layer = 'mean';
+    this.data = null;
+  }
+
+  // The cells at a step (a FeatureCollection from map.geojson), coloured by `layer`
+  // ("mean": 0-1; "uncertainty": std / 0.19, as the frames draw it).
+  showCells(collection, layer) {
+    this.data = collection;
+    this.layer = layer;
+    this.cells.clearLayers();
+    this.cells.addData(collection);
+    this.cells.setStyle((f) => ({
+      weight: 0,
+      fillOpacity: 0.85,
+      fillColor: ramp(layer === 'uncertainty' ? f.properties.std / 0.19 : f.properties.mean),
+    }));
+    if (!this.fitted && collection.features.length) {
+      this.map.fitBounds(this.cells.getBounds(), { padding: [8, 8] });
+      this.fitted = true;
+    }
+  }
+
+  // Each vehicle's track up to `step` and a dot where it is (trajectories.geojson).
+  showTracks(collection, step, visible) {
+    this.tracks.clearLayers();
+    if (!visible) return;
+    collection.features.forEach((f, i) => {
+      const points = f.geometry.coordinates.slice(0, step + 1).map(([lon, lat]) => [lat, lon]);
+      if (!points.length) return;
+      L.polyline(points, { color: colour(i), weight: 2 }).addTo(this.tracks);
+      L.circleMarker(points[points.length - 1], { radius: 5, color: '#1d2330', weight: 1, fillColor: colour(i), fillOpacity: 1 })
+        .bindTooltip(`vehicle ${f.properties.vehicle} (SD ${f.properties.sd})`).addTo(this.tracks);
+    });
+  }
+
+  remove() { this.map.remove(); }
+}
