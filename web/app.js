@@ -283,6 +283,7 @@ async function missionView(id, params) {
       tracksStale = false;
       geo.showCells(cells, geoLayer.value);
       if (tracks) geo.showTracks(tracks, step, paths);
+      geo.showWaypoints(field && state.plan && step === steps.length - 1 ? state.plan.vehicles : []);
       geoBox.dataset.step = String(step);
     }, 150);
   };

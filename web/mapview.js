@@ -1,6 +1,6 @@
 // The georeferenced map view (Leaflet, served from web/node_modules): the lake's water cells
 // coloured by the GP's mean or uncertainty at a step, each vehicle's track up to that step and
-// its position, all placed by the map's georeference; no tiles unless the server was started
+// its position (and a field mission's next waypoints), all placed by the map's georeference; no tiles unless the server was started
 // with --tiles (it works offline with the outline and the cells alone). Fed by the mission's
 // GeoJSON exports: map.geojson?step=K and trajectories.geojson.
 import * as L from '/node_modules/leaflet/dist/leaflet-src.esm.js';
@@ -22,6 +22,7 @@ export class MissionMap {
     if (tiles) L.tileLayer(tiles, { maxZoom: 19, attribution: 'tiles: --tiles' }).addTo(this.map);
     this.cells = L.geoJSON(null, { style: () => ({ weight: 0, fillOpacity: 0.85 }) }).addTo(this.map);
     this.tracks = L.layerGroup().addTo(this.map);
+    this.waypoints = L.layerGroup().addTo(this.map);
     this.fitted = false;
     this.layer = 'mean';
     this.data = null;
@@ -55,6 +56,19 @@ export class MissionMap {
       L.polyline(points, { color: colour(i), weight: 2 }).addTo(this.tracks);
       L.circleMarker(points[points.length - 1], { radius: 5, color: '#1d2330', weight: 1, fillColor: colour(i), fillOpacity: 1 })
         .bindTooltip(`vehicle ${f.properties.vehicle} (SD ${f.properties.sd})`).addTo(this.tracks);
+    });
+  }
+
+  // A field mission's next waypoints (the plan's vehicles: position and waypoint, each with
+  // lon and lat): a dashed leg from each vehicle to where it goes next.
+  showWaypoints(vehicles) {
+    this.waypoints.clearLayers();
+    vehicles.forEach((v, i) => {
+      if (!v.waypoint || v.waypoint.lon === undefined || v.position?.lon === undefined) return;
+      const to = [v.waypoint.lat, v.waypoint.lon];
+      L.polyline([[v.position.lat, v.position.lon], to], { color: colour(i), weight: 2, dashArray: '4 4', className: 'next-leg' }).addTo(this.waypoints);
+      L.circleMarker(to, { radius: 4, color: colour(i), weight: 2, fill: false, className: 'next-waypoint' })
+        .bindTooltip(`${v.name}: next waypoint`).addTo(this.waypoints);
     });
   }
 

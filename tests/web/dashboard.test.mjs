@@ -283,6 +283,8 @@ test('a field mission is shown live: readings, next waypoints, the map and its t
   // The map is drawn again with the waypoints on it (the image's URL names the plan).
   await p.waitForFunction((rev) => document.querySelector('#frames img').getAttribute('src').endsWith(`&plan=${rev}`), plan.revision);
   assert.match(await p.locator('#waypoints tr[data-vehicle="alpha"]').innerText(), new RegExp(`\\(${next[0]}, ${next[1]}\\)`));
+  // The map view draws each vehicle's next leg.
+  await p.waitForFunction(() => document.querySelectorAll('#geo-map path.next-leg').length === 2, null, { timeout: 10000 });
   // The vehicles get there and report: a new step arrives live, the readings panel follows.
   await call('POST', `/missions/${m.id}/readings`, { readings: plan.vehicles.map((v, i) => (
     { vehicle: v.name, cell: v.waypoint.cell, value: 0.4 + i / 10, time: 60 })) });
