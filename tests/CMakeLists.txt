@@ -107,6 +107,8 @@ add_test(NAME Web.SignIn
          COMMAND ${LAKEWATCH_NODE} --test ${CMAKE_CURRENT_SOURCE_DIR}/web/signin.test.mjs)
 set_tests_properties(Web.SignIn PROPERTIES TIMEOUT 600
                      ENVIRONMENT "LAKEWATCH_BINARY=$<TARGET_FILE:lakewatch>")
+# The charts' tick arithmetic (no browser).
+add_test(NAME Web.Chart COMMAND ${LAKEWATCH_NODE} --test ${CMAKE_CURRENT_SOURCE_DIR}/web/chart.test.mjs)
 # Over TLS: behind nginx running scripts/deploy/nginx-lakewatch.conf, and with serve's own
 # certificate; https pages, wss streams.
 add_test(NAME Web.Tls COMMAND ${LAKEWATCH_NODE} --test ${CMAKE_CURRENT_SOURCE_DIR}/web/tls.test.mjs)

@@ -262,6 +262,7 @@ async function missionView(id, params) {
   const frames = el('div', { class: 'frames', id: 'frames' });
   const agents = el('tbody');
   const canvas = el('canvas', { id: 'metrics-chart', width: 620, height: 220 });
+  const r2Canvas = el('canvas', { id: 'r2-chart', width: 620, height: 160, hidden: field });
   const downloads = el('div', { class: 'controls', id: 'downloads' });
   // The map in longitudes and latitudes, when the mission's map has a georeference.
   const geoPanel = el('div', { class: 'panel', id: 'geo-panel', hidden: true });
@@ -332,11 +333,12 @@ async function missionView(id, params) {
         `${s.metrics.readings} readings · mean std ${fmt(s.metrics.mean_std)} · max std ${fmt(s.metrics.max_std)}`;
       drawField();
     } else {
-      lineChart(canvas, 'RMSE, weighted peak RMSE and R² over the steps', [
+      // Errors on one axis, R² (which may be negative) on its own.
+      lineChart(canvas, 'RMSE and weighted peak RMSE over the steps', [
         { label: 'RMSE', x: t, y: steps.map((r) => r.metrics.rmse) },
         { label: 'wRMSE peaks', x: t, y: steps.map((r) => r.metrics.wrmse_peaks) },
-        { label: 'R²', x: t, y: steps.map((r) => r.metrics.r2) },
       ], step);
+      lineChart(r2Canvas, 'R² over the steps', [{ label: 'R²', x: t, y: steps.map((r) => r.metrics.r2) }], step);
       document.getElementById('metric-now').textContent =
         `RMSE ${fmt(s.metrics.rmse)} · wRMSE peaks ${fmt(s.metrics.wrmse_peaks)} · R² ${fmt(s.metrics.r2)}`;
     }
@@ -421,7 +423,7 @@ async function missionView(id, params) {
       el('div', {}, el('div', { class: 'panel' }, el('h3', { text: field ? 'Vehicles at this step' : 'Agents at this step' }),
         el('table', { id: 'agents' }, head('', 'SD', 'distance left', 'reward', 'active'), agents)),
         ...fieldPanels,
-        el('div', { class: 'panel' }, canvas))),
+        el('div', { class: 'panel' }, canvas, r2Canvas))),
     geoPanel,
     downloads);
   draw();

@@ -17,15 +17,29 @@ function frame(canvas, title) {
   return { ctx, left: 48, right: w - 10, top: 22, bottom: h - 22 };
 }
 
-function ticks(ctx, a, lo, hi) {
+// Round tick values over [lo, hi]: a step of 1, 2 or 5 times a power of ten giving about
+// `count` intervals, the axis widened to whole steps, labels with the step's decimals
+// (0.05 steps read 0.00, 0.05, 0.10, never 0.0477).
+export function niceTicks(lo, hi, count = 4) {
+  if (!(hi > lo)) { lo -= 0.5; hi += 0.5; }
+  const raw = (hi - lo) / count;
+  const power = 10 ** Math.floor(Math.log10(raw));
+  const step = [1, 2, 5, 10].map((m) => m * power).find((s) => s >= raw * (1 - 1e-9));
+  const first = Math.floor(lo / step + 1e-9) * step, last = Math.ceil(hi / step - 1e-9) * step;
+  const decimals = Math.max(0, -Math.floor(Math.log10(step) + 1e-9));
+  const values = [];
+  for (let v = first; v <= last + step / 2; v += step) values.push(Number(v.toFixed(decimals)));
+  return { lo: first, hi: last, values, label: (v) => v.toFixed(decimals) };
+}
+
+function ticks(ctx, a, t) {
   ctx.strokeStyle = '#d8dce3';
   ctx.fillStyle = '#667';
   ctx.font = '10px sans-serif';
-  for (let k = 0; k <= 4; ++k) {
-    const v = lo + (hi - lo) * k / 4;
-    const y = a.bottom - (a.bottom - a.top) * k / 4;
+  for (const v of t.values) {
+    const y = a.bottom - (a.bottom - a.top) * (v - t.lo) / (t.hi - t.lo);
     ctx.beginPath(); ctx.moveTo(a.left, y); ctx.lineTo(a.right, y); ctx.stroke();
-    ctx.fillText(v.toPrecision(3), 2, y + 3);
+    ctx.fillText(t.label(v), 2, y + 3);
   }
 }
 
@@ -38,10 +52,11 @@ export function lineChart(canvas, title, series, marker) {
   if (!xs.length || !ys.length) { ctx.fillStyle = '#667'; ctx.fillText('no data yet', a.left, a.top + 20); return; }
   let x0 = Math.min(...xs), x1 = Math.max(...xs), y0 = Math.min(...ys), y1 = Math.max(...ys);
   if (x1 === x0) x1 = x0 + 1;
-  if (y1 === y0) { y0 -= 0.5; y1 += 0.5; }
+  const t = niceTicks(y0, y1);
+  y0 = t.lo; y1 = t.hi;
   const X = (v) => a.left + (v - x0) / (x1 - x0) * (a.right - a.left);
   const Y = (v) => a.bottom - (v - y0) / (y1 - y0) * (a.bottom - a.top);
-  ticks(ctx, a, y0, y1);
+  ticks(ctx, a, t);
   ctx.fillStyle = '#667';
   ctx.fillText(String(x0), a.left, a.bottom + 14);
   ctx.fillText(String(x1), a.right - 24, a.bottom + 14);
@@ -88,10 +103,9 @@ export function boxChart(canvas, title, groups) {
   const ctx = a.ctx;
   const all = groups.flatMap((g) => g.values);
   if (!all.length) return;
-  let y0 = Math.min(...all), y1 = Math.max(...all);
-  if (y1 === y0) { y0 -= 0.5; y1 += 0.5; }
-  const Y = (v) => a.bottom - (v - y0) / (y1 - y0) * (a.bottom - a.top);
-  ticks(ctx, a, y0, y1);
+  const t = niceTicks(Math.min(...all), Math.max(...all));
+  const Y = (v) => a.bottom - (v - t.lo) / (t.hi - t.lo) * (a.bottom - a.top);
+  ticks(ctx, a, t);
   const slot = (a.right - a.left) / groups.length;
   groups.forEach((g, i) => {
     const s = boxStats(g.values), cx = a.left + slot * (i + 0.5), half = slot * 0.25;

@@ -91,6 +91,8 @@ test('create a mission, scrub the slider and see the map change, toggle layers',
   assert.doesNotMatch(await p.textContent('#downloads'), /null|undefined/);
   // The agents panel shows the four vehicles at this step.
   assert.equal(await p.locator('#agents tbody tr').count(), 4);
+  // R² has its own chart beside the errors'.
+  assert.equal(await p.locator('#r2-chart').isVisible(), true);
   if (shots) {
     await p.check('#layers input[value="mean"]');
     await p.check('#paths');
