@@ -690,6 +690,7 @@ async function jobView(id) {
 async function render() {
   for (const stop of cleanup) stop();
   cleanup = [];
+  for (const tip of document.querySelectorAll('.chart-tip')) tip.remove();  // the old view's charts
   const { parts, params } = route();
   const name = parts[0] || 'missions';
   for (const a of document.querySelectorAll('nav a')) a.classList.toggle('active', a.dataset.view === (name === 'jobs' ? 'training' : name));

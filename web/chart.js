@@ -87,6 +87,39 @@ export function lineChart(canvas, title, series, marker) {
     ctx.beginPath(); ctx.moveTo(X(marker), a.top); ctx.lineTo(X(marker), a.bottom); ctx.stroke();
     ctx.setLineDash([]);
   }
+  // What hovering reads: the last drawing's series and its x scale.
+  canvas.chart = { series, x0, x1, left: a.left, right: a.right };
+  if (!canvas.dataset.hover) hoverValues(canvas);
+}
+
+// The values at the pointer: the nearest x of the first series and every series' value there,
+// in a tip beside the pointer (a chart redrawn live keeps its tip up to date on the next move).
+function hoverValues(canvas) {
+  canvas.dataset.hover = '1';
+  const tip = document.createElement('div');
+  tip.className = 'chart-tip';
+  tip.hidden = true;
+  document.body.append(tip);
+  canvas.addEventListener('mousemove', (e) => {
+    const c = canvas.chart;
+    if (!c || !c.series.length || !c.series[0].x.length) return;
+    const box = canvas.getBoundingClientRect();
+    const px = (e.clientX - box.left) * (canvas.width / box.width);
+    const x = c.x0 + (px - c.left) / (c.right - c.left) * (c.x1 - c.x0);
+    const xs = c.series[0].x;
+    let k = 0;
+    xs.forEach((v, i) => { if (Math.abs(v - x) < Math.abs(xs[k] - x)) k = i; });
+    const at = xs[k];
+    const parts = c.series.map((s) => {
+      const i = s.x.indexOf(at);
+      return i < 0 || !Number.isFinite(s.y[i]) ? null : `${s.label} ${Number(s.y[i]).toPrecision(4)}`;
+    }).filter(Boolean);
+    tip.textContent = [`x ${at}`, ...parts].join(' · ');
+    tip.style.left = `${e.pageX + 12}px`;
+    tip.style.top = `${e.pageY + 12}px`;
+    tip.hidden = false;
+  });
+  canvas.addEventListener('mouseleave', () => { tip.hidden = true; });
 }
 
 export function boxStats(values) {

@@ -93,6 +93,11 @@ test('create a mission, scrub the slider and see the map change, toggle layers',
   assert.equal(await p.locator('#agents tbody tr').count(), 4);
   // R² has its own chart beside the errors'.
   assert.equal(await p.locator('#r2-chart').isVisible(), true);
+  // Hovering a chart reads its values at the nearest step.
+  const chart = await p.locator('#metrics-chart').boundingBox();
+  await p.mouse.move(chart.x + chart.width / 2, chart.y + chart.height / 2);
+  await p.waitForSelector('.chart-tip:not([hidden])');
+  assert.match(await p.textContent('.chart-tip:not([hidden])'), /^x \d+ · RMSE 0\.\d+ · wRMSE peaks 0\.\d+$/);
   if (shots) {
     await p.check('#layers input[value="mean"]');
     await p.check('#paths');
