@@ -49,24 +49,12 @@ bool IsLoopback(const std::string& host) {
   return parts[0] == 127;
 }
 
-bool ConstantTimeEquals(const std::string& a, const std::string& b) {
-  // Every byte of the longer string is looked at whatever the contents.
-  const size_t n = std::max(a.size(), b.size());
-  unsigned char diff = a.size() == b.size() ? 0 : 1;
-  for (size_t i = 0; i < n; ++i) {
-    const unsigned char x = i < a.size() ? static_cast<unsigned char>(a[i]) : 0;
-    const unsigned char y = i < b.size() ? static_cast<unsigned char>(b[i]) : 0;
-    diff |= x ^ y;
-  }
-  return diff == 0;
-}
-
 ApiServer::ApiServer() : impl_(std::make_unique<Impl>()) {}
 
 ApiServer::~ApiServer() { Stop(); }
 
 int ApiServer::port() const { return impl_->port; }
-int ApiServer::ws_port() const { return impl_->hub.port(); }
+int ApiServer::ws_port() const { return impl_->hub ? impl_->hub->port() : 0; }
 
 void ApiServer::Wait() {
   if (impl_->http_thread.joinable()) impl_->http_thread.join();
@@ -77,7 +65,7 @@ void ApiServer::Stop() {
   if (m.stopped.exchange(true)) return;
   if (m.http) m.http->stop();
   if (m.http_thread.joinable()) m.http_thread.join();
-  m.hub.Stop();
+  if (m.hub) m.hub->Stop();
   m.jobs.reset();
   m.missions.reset();
 }
@@ -102,7 +90,7 @@ void ApiServer::Impl::AddServerRoutes() {
          json version = {{"name", "lakewatch"},
                          {"version", LAKEWATCH_VERSION},
                          {"api", "v1"},
-                         {"websocket_port", hub.port()},
+                         {"websocket_port", hub->port()},
                          {"websocket_tls", !options.tls_cert.empty()},
                          {"token_required", !options.token.empty()}};
          if (!options.ws_path.empty()) version["websocket_path"] = options.ws_path;
@@ -240,6 +228,9 @@ Result<std::unique_ptr<ApiServer>> ApiServer::Start(const ServerOptions& options
   std::unique_ptr<ApiServer> server(new ApiServer());
   Impl& m = *server->impl_;
   m.options = options;
+  // Before the services, which publish from their first moment (a recovered job may start
+  // at once); it listens only once Start below has been called.
+  m.hub = std::make_unique<WsHub>(!options.tls_cert.empty());
   std::error_code ec;
   fs::create_directories(options.data_dir + "/jobs", ec);
   if (ec) return Status::Error(options.data_dir + ": cannot create: " + ec.message());
@@ -458,7 +449,7 @@ Result<std::unique_ptr<ApiServer>> ApiServer::Start(const ServerOptions& options
   ws.tls_cert = options.tls_cert;
   ws.tls_key = options.tls_key;
   ws.allowed = [impl](const std::function<std::string(const std::string&)>& header) {
-    if (!impl->HostAllowed(header("Host"), impl->hub.port()) || !impl->StreamOriginAllowed(header))
+    if (!impl->HostAllowed(header("Host"), impl->hub->port()) || !impl->StreamOriginAllowed(header))
       return false;
     if (impl->options.token.empty() || impl->options.public_read) return true;
     if (impl->TokenAccepted(header("Authorization"))) return true;
@@ -491,7 +482,7 @@ Result<std::unique_ptr<ApiServer>> ApiServer::Start(const ServerOptions& options
                .dump());
     }
   };
-  st = m.hub.Start(ws);
+  st = m.hub->Start(ws);
   if (!st.ok()) return st;
   m.http_thread = std::thread([impl] { impl->http->listen_after_bind(); });
   return server;

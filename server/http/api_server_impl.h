@@ -60,7 +60,7 @@ inline std::string PathPart(const httplib::Request& req, int k) { return req.mat
 struct ApiServer::Impl : Publisher {
   ServerOptions options;
   std::unique_ptr<Database> db;
-  WsHub hub;
+  std::unique_ptr<WsHub> hub;  // plain or TLS, made first in Start
   std::unique_ptr<PolicyCache> policies;
   std::unique_ptr<MissionService> missions;
   std::unique_ptr<JobService> jobs;
@@ -75,7 +75,7 @@ struct ApiServer::Impl : Publisher {
   std::atomic<bool> stopped{false};
 
   void Publish(const std::string& topic, const std::string& payload) override {
-    hub.Publish(topic, payload);
+    hub->Publish(topic, payload);
   }
 
   // Host must name this server (DNS-rebinding defence); anything goes on a non-loopback

@@ -68,6 +68,18 @@ std::string SessionCookieValue(const std::string& header) {
   return "";
 }
 
+bool ConstantTimeEquals(const std::string& a, const std::string& b) {
+  // Every byte of the longer string is looked at whatever the contents.
+  const size_t n = std::max(a.size(), b.size());
+  unsigned char diff = a.size() == b.size() ? 0 : 1;
+  for (size_t i = 0; i < n; ++i) {
+    const unsigned char x = i < a.size() ? static_cast<unsigned char>(a[i]) : 0;
+    const unsigned char y = i < b.size() ? static_cast<unsigned char>(b[i]) : 0;
+    diff |= x ^ y;
+  }
+  return diff == 0;
+}
+
 Result<std::string> TileOrigin(const std::string& url) {
   const size_t scheme = url.find("://");
   const std::string name = url.substr(0, scheme == std::string::npos ? 0 : scheme);

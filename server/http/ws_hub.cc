@@ -6,6 +6,7 @@
 #include <mutex>
 #include <set>
 #include <thread>
+#include <type_traits>
 #include <websocketpp/config/asio.hpp>
 #include <websocketpp/config/asio_no_tls.hpp>
 #include <websocketpp/server.hpp>
@@ -86,6 +87,10 @@ template <class Config>
 Status Hub<Config>::Start(const WsHubOptions& start_options) {
   Hub& m = *this;
   m.options = start_options;
+  constexpr bool kSecure = std::is_same_v<Config, websocketpp::config::asio_tls>;
+  if (options.tls_cert.empty() == kSecure)
+    return Status::Error(kSecure ? "websocket: a TLS hub needs a certificate and key"
+                                 : "websocket: this hub was made without TLS");
   std::shared_ptr<TlsContext> tls;
   if (!options.tls_cert.empty()) {
     Result<std::shared_ptr<TlsContext>> context = MakeTlsContext(options);
@@ -245,30 +250,25 @@ void Hub<Config>::Publish(const std::string& topic, const std::string& payload) 
 
 }  // namespace
 
-WsHub::WsHub() = default;
+WsHub::WsHub(bool tls) {
+  if (tls)
+    impl_ = std::make_unique<Hub<websocketpp::config::asio_tls>>();
+  else
+    impl_ = std::make_unique<Hub<websocketpp::config::asio>>();
+}
 
 WsHub::~WsHub() { Stop(); }
 
-Status WsHub::Start(const WsHubOptions& options) {
-  if (options.tls_cert.empty())
-    impl_ = std::make_unique<Hub<websocketpp::config::asio>>();
-  else
-    impl_ = std::make_unique<Hub<websocketpp::config::asio_tls>>();
-  return impl_->Start(options);
-}
+Status WsHub::Start(const WsHubOptions& options) { return impl_->Start(options); }
 
-void WsHub::Stop() {
-  if (impl_) impl_->Stop();
-}
+void WsHub::Stop() { impl_->Stop(); }
 
-int WsHub::port() const { return impl_ ? impl_->port() : 0; }
+int WsHub::port() const { return impl_->port(); }
 
-int WsHub::subscribers(const std::string& topic) const {
-  return impl_ ? impl_->subscribers(topic) : 0;
-}
+int WsHub::subscribers(const std::string& topic) const { return impl_->subscribers(topic); }
 
 void WsHub::Publish(const std::string& topic, const std::string& payload) {
-  if (impl_) impl_->Publish(topic, payload);
+  impl_->Publish(topic, payload);
 }
 
 }  // namespace lakewatch

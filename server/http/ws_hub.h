@@ -42,7 +42,9 @@ struct WsHubOptions {
 
 class WsHub : public Publisher {
  public:
-  WsHub();
+  // `tls`: wss:// (Start's options then name the certificate and key). Publishing works
+  // from construction on (to no one until Start).
+  explicit WsHub(bool tls = false);
   ~WsHub() override;
   Status Start(const WsHubOptions& options);  // binds and starts the thread
   void Stop();
@@ -50,7 +52,7 @@ class WsHub : public Publisher {
   void Publish(const std::string& topic, const std::string& payload) override;
   int subscribers(const std::string& topic) const;
 
-  struct Impl;  // plain or TLS, made by Start
+  struct Impl;  // plain or TLS
 
  private:
   std::unique_ptr<Impl> impl_;

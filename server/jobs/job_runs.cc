@@ -22,6 +22,33 @@ namespace lakewatch {
 using nlohmann::json;
 namespace fs = std::filesystem;
 
+namespace {
+
+// The metric events of a training episode and of a greedy evaluation (train and sweep jobs).
+json EpisodeMetric(const EpisodeLog& e) {
+  return {{"series", "train"}, {"episode", e.episode}, {"return", e.episode_return},
+          {"loss", e.loss},    {"epsilon", e.epsilon}, {"beta", e.beta},
+          {"length", e.length}};
+}
+
+json EvaluationMetric(const EvaluationLog& v) {
+  return {{"series", "eval"},
+          {"episode", v.episode},
+          {"rmse_100", v.rmse_100},
+          {"wrmse_peaks_100", v.wrmse_peaks_100},
+          {"return", v.episode_return}};
+}
+
+// A training run's file as an artifact: its content type from its name.
+const char* TrainingFileType(const std::string& file) {
+  if (file.size() > 3 && file.compare(file.size() - 3, 3, ".pt") == 0)
+    return "application/octet-stream";
+  if (file.size() > 4 && file.compare(file.size() - 4, 4, ".csv") == 0) return "text/csv";
+  return "application/json";
+}
+
+}  // namespace
+
 void JobService::AddFigures(
     const std::string& id, const std::string& dir,
     const std::function<Status(OffscreenContext&, const FigureWriter&)>& draw) {
@@ -102,33 +129,16 @@ void JobService::RunTrain(const std::string& id, const json& spec, Running& runn
   const double started = WallClockSeconds();
   TrainingRunHooks hooks;
   hooks.on_episode = [&](const EpisodeLog& e) {
-    Event(id, "metric",
-          {{"series", "train"},
-           {"episode", e.episode},
-           {"return", e.episode_return},
-           {"loss", e.loss},
-           {"epsilon", e.epsilon},
-           {"beta", e.beta},
-           {"length", e.length}});
+    Event(id, "metric", EpisodeMetric(e));
     Progress(id, e.episode + 1, in.config.episodes, started, e.episode + 1 == in.config.episodes);
   };
-  hooks.on_evaluation = [&](const EvaluationLog& v) {
-    Event(id, "metric",
-          {{"series", "eval"},
-           {"episode", v.episode},
-           {"rmse_100", v.rmse_100},
-           {"wrmse_peaks_100", v.wrmse_peaks_100},
-           {"return", v.episode_return}});
-  };
+  hooks.on_evaluation = [&](const EvaluationLog& v) { Event(id, "metric", EvaluationMetric(v)); };
   hooks.should_stop = [&] { return running.stop.load(); };
   Result<TrainingRunResult> r =
       RunTraining(in.config, std::move(in.map), dir, TrainingStart{}, hooks);
   if (!r.ok()) throw std::runtime_error(r.message());
-  AddArtifact(id, "config.json", dir + "/config.json", "application/json");
-  AddArtifact(id, "log.csv", dir + "/log.csv", "text/csv");
-  AddArtifact(id, "eval.csv", dir + "/eval.csv", "text/csv");
-  AddArtifact(id, "policy.pt", dir + "/policy.pt", "application/octet-stream");
-  AddArtifact(id, "best.pt", dir + "/best.pt", "application/octet-stream");
+  for (const char* file : {"config.json", "log.csv", "eval.csv", "policy.pt", "best.pt"})
+    AddArtifact(id, file, dir + "/" + file, TrainingFileType(file));
   AddArtifact(id, "checkpoint.pt", dir + "/checkpoint/policy.pt", "application/octet-stream");
   AddFigures(id, dir + "/figures", [&](OffscreenContext& context, const FigureWriter& write) {
     return DrawTrainingFigures(dir, context, 900, 560, write);
@@ -197,10 +207,8 @@ void JobService::RunEvaluate(const std::string& id, const json& spec, Running& r
   bool ddqn = false;
   for (const std::string& p : in.spec.planners) ddqn |= p == "ddqn";
   in.spec.make_planner = policies_.Maker(in.policy, in.spec.map, 0.0, ddqn);
-  const int64_t total =
-      static_cast<int64_t>(in.spec.sd_sets.size() * in.spec.planners.size()) * in.spec.episodes;
-  Result<EvaluationResult> r =
-      EvaluateInShards(id, in.spec, in.shards, running, {0, total, WallClockSeconds()});
+  Result<EvaluationResult> r = EvaluateInShards(id, in.spec, in.shards, running,
+                                                {0, EpisodesToRun(in.spec), WallClockSeconds()});
   if (!r.ok()) {
     if (running.stop) return;
     throw std::runtime_error(r.message());
@@ -237,25 +245,17 @@ void JobService::RunSweep(const std::string& id, const json& spec, Running& runn
     std::optional<EvaluationLog> last;
     TrainingRunHooks hooks;
     hooks.on_episode = [&](const EpisodeLog& e) {
-      Event(id, "metric",
-            {{"series", "train"},
-             {"point", k},
-             {"episode", e.episode},
-             {"return", e.episode_return},
-             {"loss", e.loss},
-             {"epsilon", e.epsilon}});
+      json metric = EpisodeMetric(e);
+      metric["point"] = k;
+      Event(id, "metric", metric);
       const int64_t done = trained + e.episode + 1;
       Progress(id, done, work.total, work.started, done == work.total);
     };
     hooks.on_evaluation = [&](const EvaluationLog& v) {
       last = v;
-      Event(id, "metric",
-            {{"series", "eval"},
-             {"point", k},
-             {"episode", v.episode},
-             {"rmse_100", v.rmse_100},
-             {"wrmse_peaks_100", v.wrmse_peaks_100},
-             {"return", v.episode_return}});
+      json metric = EvaluationMetric(v);
+      metric["point"] = k;
+      Event(id, "metric", metric);
     };
     hooks.should_stop = [&] { return running.stop.load(); };
     Result<TrainingRunResult> r = RunSweepPoint(in.points, static_cast<int>(k), dir, hooks);
@@ -266,10 +266,7 @@ void JobService::RunSweep(const std::string& id, const json& spec, Running& runn
     }
     const std::string point_dir = SweepPointDir(dir, static_cast<int>(k));
     for (const char* file : {"config.json", "log.csv", "eval.csv", "policy.pt", "best.pt"})
-      AddArtifact(id, name + "/" + file, point_dir + "/" + file,
-                  std::string(file).find(".pt") != std::string::npos    ? "application/octet-stream"
-                  : std::string(file).find(".csv") != std::string::npos ? "text/csv"
-                                                                        : "application/json");
+      AddArtifact(id, name + "/" + file, point_dir + "/" + file, TrainingFileType(file));
     json& entry = points[k];
     entry["state"] = r.value().stopped ? "stopped" : "done";
     entry["episodes"] = r.value().episodes_done;

@@ -105,8 +105,7 @@ int64_t JobService::Validate(const std::string& type, const json& spec) {
     bool ddqn = false;
     for (const std::string& p : in.spec.planners) ddqn |= p == "ddqn";
     if (ddqn) policies_.Get(in.policy, in.spec.map);  // throws 400 if it cannot plan here
-    return static_cast<int64_t>(in.spec.sd_sets.size() * in.spec.planners.size()) *
-           in.spec.episodes;
+    return EpisodesToRun(in.spec);
   }
   if (type == "sweep") return SweepJobSpecOrThrow(spec, limits_).TotalWork();
   throw ApiError::InvalidParameter("type: expected \"train\", \"evaluate\" or \"sweep\"");

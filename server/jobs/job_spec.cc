@@ -31,6 +31,11 @@ Status CheckTrainingLimits(const TrainingConfig& config, const JobLimits& limits
 
 }  // namespace
 
+int64_t EpisodesToRun(const EvaluationSpec& spec) {
+  return static_cast<int64_t>(spec.sd_sets.size()) * static_cast<int64_t>(spec.planners.size()) *
+         spec.episodes;
+}
+
 Result<TrainJobSpec> ReadTrainJobSpec(const json& spec, const JobLimits& limits) {
   if (!spec.is_object()) return Status::Error("spec: expected an object");
   TrainJobSpec in;
@@ -77,8 +82,7 @@ Result<EvaluateJobSpec> ReadEvaluateJobSpec(const json& body, const JobLimits& l
   for (const auto& set : in.spec.sd_sets)
     if (set.empty() || set.size() > 16)
       return Status::Error("spec.evaluation.sds_sets: 1 to 16 SDs per fleet");
-  const int64_t total = static_cast<int64_t>(in.spec.sd_sets.size()) *
-                        static_cast<int64_t>(in.spec.planners.size()) * in.spec.episodes;
+  const int64_t total = EpisodesToRun(in.spec);
   if (total > limits.max_evaluation_episodes)
     return Status::Error(
         "spec.evaluation: fleets x planners x episodes = " + std::to_string(total) +
@@ -92,9 +96,7 @@ Result<EvaluateJobSpec> ReadEvaluateJobSpec(const json& body, const JobLimits& l
 int64_t SweepJobSpec::TotalWork() const {
   int64_t total = 0;
   for (const TrainingSweepPoint& p : points) total += p.config.episodes;
-  if (evaluate)
-    total += static_cast<int64_t>(evaluate->spec.sd_sets.size() * evaluate->spec.planners.size()) *
-             evaluate->spec.episodes;
+  if (evaluate) total += EpisodesToRun(evaluate->spec);
   return total;
 }
 
@@ -148,8 +150,7 @@ Result<SweepJobSpec> ReadSweepJobSpec(const json& body, const JobLimits& limits)
                            "map-agnostic \"foveated\" network");
     planners.push_back("ddqn:point-" + std::to_string(k));
   }
-  const int64_t evaluated = static_cast<int64_t>(in.evaluate->spec.sd_sets.size()) *
-                            static_cast<int64_t>(planners.size()) * in.evaluate->spec.episodes;
+  const int64_t evaluated = EpisodesToRun(in.evaluate->spec);
   if (evaluated > limits.max_evaluation_episodes)
     return Status::Error("spec.evaluate.evaluation: fleets x (planners + points) x episodes = " +
                          std::to_string(evaluated) + " is over the limit of " +

@@ -50,6 +50,9 @@ struct SweepJobSpec {
   int64_t TotalWork() const;
 };
 
+// The episodes an evaluation runs: fleets x planners x episodes (a job's progress total).
+int64_t EpisodesToRun(const EvaluationSpec& spec);
+
 Result<TrainJobSpec> ReadTrainJobSpec(const nlohmann::json& spec, const JobLimits& limits);
 Result<EvaluateJobSpec> ReadEvaluateJobSpec(const nlohmann::json& spec, const JobLimits& limits);
 Result<SweepJobSpec> ReadSweepJobSpec(const nlohmann::json& spec, const JobLimits& limits);

@@ -12,7 +12,7 @@ export const root = resolve(here, '../..');
 export const binary = process.env.LAKEWATCH_BINARY || join(root, 'build/lakewatch');
 
 // Starts the server on a fresh data folder with `extra` flags; resolves to
-// { base, data, output(), stop() } once it prints its address.
+// { base, data, output(), waitForOutput(pattern), stop() } once it prints its address.
 export async function startServer(extra = []) {
   const data = mkdtempSync(join(tmpdir(), 'lakewatch-web-'));
   const server = spawn(binary, ['serve', '--port', '0', '--ws-port', '0', '--data-dir', data,
@@ -32,6 +32,11 @@ export async function startServer(extra = []) {
     base,
     data,
     output: () => out,
+    // Lines printed after the address line (e.g. the --trust-proxy notice) come a moment later.
+    waitForOutput: async (pattern, ms = 10000) => {
+      for (const end = Date.now() + ms; !pattern.test(out); await new Promise((r) => setTimeout(r, 50)))
+        if (Date.now() > end) throw new Error(`lakewatch serve never printed ${pattern}: ${out}`);
+    },
     stop: () => { server.kill('SIGTERM'); rmSync(data, { recursive: true, force: true }); },
   };
 }
@@ -59,8 +64,9 @@ export function recordErrors(page, label, errors) {
 
 // In a fresh browser context at `url` (a self-signed certificate accepted): signs in with
 // `token`, creates and runs a lawn-mower mission and waits for its live steps and a frame;
-// returns the WebSocket URLs the page opened. Page errors go to `errors`.
-export async function watchAMission(browser, url, token, errors) {
+// then runs the caller's `more(page)` checks; returns the WebSocket URLs the page opened.
+// Page errors go to `errors`.
+export async function watchAMission(browser, url, token, errors, more = async () => {}) {
   const context = await browser.newContext({ ignoreHTTPSErrors: true, viewport: { width: 1400, height: 1000 } });
   const p = await context.newPage();
   recordErrors(p, url, errors);
@@ -82,6 +88,7 @@ export async function watchAMission(browser, url, token, errors) {
   // The session cookie is Secure over TLS.
   const cookie = (await context.cookies()).find((c) => c.name === 'lakewatch_token');
   if (!cookie || cookie.secure !== url.startsWith('https:')) throw new Error(`session cookie: ${JSON.stringify(cookie)}`);
+  await more(p);
   await context.close();
   return sockets;
 }

@@ -7,7 +7,7 @@ import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { readFileSync } from 'node:fs';
 import { join } from 'node:path';
-import { startServer, launchBrowser, recordErrors } from './harness.mjs';
+import { startServer, launchBrowser, recordErrors, watchAMission } from './harness.mjs';
 
 const shots = process.env.LAKEWATCH_SCREENSHOTS;
 let server, browser, token;
@@ -51,24 +51,15 @@ test('without the token the page asks for it and says why, in words', async () =
 });
 
 test('signed in: create and run a mission, watch it stream live, see its frames', async () => {
-  const p = await page('#/missions');
-  await p.waitForSelector('#signin');
-  await signIn(p, token);
-  await p.waitForSelector('#create-run');
-  await p.click('button[data-preset="Combination 1"]');
-  await p.selectOption('#planner', 'lawnmower');
-  await p.click('#create-run');
-  await p.waitForURL(/#\/missions\/m-[0-9a-f]{16}/);
-  // Live steps arrive over the WebSocket (the token as its subprotocol) and the slider follows.
-  await p.waitForFunction(() => Number(document.querySelector('#step')?.max) >= 36, null, { timeout: 30000 });
-  assert.equal(await p.textContent('#error'), '');
-  // An <img> cannot send a header: the frame loads with the session cookie.
-  await p.waitForFunction(() => { const i = document.querySelector('#frames img'); return i && i.complete && i.naturalWidth > 0; }, null, { timeout: 30000 });
-  // A reload keeps the sign-in for this browser session.
-  await p.reload();
-  await p.waitForSelector('#frames img');
-  assert.equal(await p.locator('#signin').count(), 0);
-  await p.close();
+  // Live steps arrive over the WebSocket (the token as its subprotocol) and the slider follows;
+  // an <img> cannot send a header: the frames load with the session cookie.
+  const sockets = await watchAMission(browser, server.base, token, pageErrors, async (p) => {
+    // A reload keeps the sign-in for this browser session.
+    await p.reload();
+    await p.waitForSelector('#frames img');
+    assert.equal(await p.locator('#signin').count(), 0);
+  });
+  assert.ok(sockets.length > 0 && sockets.every((s) => s.startsWith('ws://')), sockets.join(' '));
 });
 
 test('signed in: submit a tiny training job and see it finish', async () => {

@@ -38,28 +38,29 @@ const freePort = () => new Promise((ok) => {
 
 test('behind nginx as a TLS reverse proxy: https and wss on one origin', async () => {
   const server = await startServer(['--print-token', '--trust-proxy', '--ws-path', '/ws']);
-  const token = readFileSync(join(server.data, 'token'), 'utf8').trim();
-  assert.match(server.output(), /--trust-proxy: X-Forwarded-Proto\/Host are believed/);
-  const ws = server.output().match(/WebSocket ws:\/\/127\.0\.0\.1:(\d+)/)[1];
-  const http = new URL(server.base).port;
-  const port = await freePort();
-  const prefix = join(dir, 'nginx');
-  mkdirSync(join(prefix, 'logs'), { recursive: true });
-  // The deploy file as it is, with this test's ports and certificate.
-  const site = readFileSync(join(root, 'scripts/deploy/nginx-lakewatch.conf'), 'utf8')
-    .replace('listen 8443 ssl', `listen 127.0.0.1:${port} ssl`)
-    .replace('/etc/ssl/lakewatch/cert.pem', cert).replace('/etc/ssl/lakewatch/key.pem', key)
-    .replace('proxy_pass http://127.0.0.1:8081/', `proxy_pass http://127.0.0.1:${ws}/`)
-    .replace('proxy_pass http://127.0.0.1:8080;', `proxy_pass http://127.0.0.1:${http};`);
-  writeFileSync(join(prefix, 'site.conf'), site);
-  writeFileSync(join(prefix, 'nginx.conf'), [
-    process.getuid?.() === 0 ? 'user root;' : '', 'daemon off;', 'worker_processes 1;',
-    `pid ${prefix}/nginx.pid;`, `error_log ${prefix}/logs/error.log;`, 'events {}',
-    'http {', `  access_log ${prefix}/logs/access.log;`,
-    ...['client_body', 'proxy', 'fastcgi', 'uwsgi', 'scgi'].map((t) => `  ${t}_temp_path ${prefix}/${t};`),
-    `  include ${prefix}/site.conf;`, '}', ''].join('\n'));
-  const nginx = spawn('/usr/sbin/nginx', ['-p', prefix, '-c', join(prefix, 'nginx.conf')], { stdio: 'ignore' });
-  try {
+  let nginx = null;
+  try {  // the server (and nginx) stop whatever fails, or node would wait on them for ever
+    const token = readFileSync(join(server.data, 'token'), 'utf8').trim();
+    await server.waitForOutput(/--trust-proxy: X-Forwarded-Proto\/Host are believed/);
+    const ws = server.output().match(/WebSocket ws:\/\/127\.0\.0\.1:(\d+)/)[1];
+    const http = new URL(server.base).port;
+    const port = await freePort();
+    const prefix = join(dir, 'nginx');
+    mkdirSync(join(prefix, 'logs'), { recursive: true });
+    // The deploy file as it is, with this test's ports and certificate.
+    const site = readFileSync(join(root, 'scripts/deploy/nginx-lakewatch.conf'), 'utf8')
+      .replace('listen 8443 ssl', `listen 127.0.0.1:${port} ssl`)
+      .replace('/etc/ssl/lakewatch/cert.pem', cert).replace('/etc/ssl/lakewatch/key.pem', key)
+      .replace('proxy_pass http://127.0.0.1:8081/', `proxy_pass http://127.0.0.1:${ws}/`)
+      .replace('proxy_pass http://127.0.0.1:8080;', `proxy_pass http://127.0.0.1:${http};`);
+    writeFileSync(join(prefix, 'site.conf'), site);
+    writeFileSync(join(prefix, 'nginx.conf'), [
+      process.getuid?.() === 0 ? 'user root;' : '', 'daemon off;', 'worker_processes 1;',
+      `pid ${prefix}/nginx.pid;`, `error_log ${prefix}/logs/error.log;`, 'events {}',
+      'http {', `  access_log ${prefix}/logs/access.log;`,
+      ...['client_body', 'proxy', 'fastcgi', 'uwsgi', 'scgi'].map((t) => `  ${t}_temp_path ${prefix}/${t};`),
+      `  include ${prefix}/site.conf;`, '}', ''].join('\n'));
+    nginx = spawn('/usr/sbin/nginx', ['-p', prefix, '-c', join(prefix, 'nginx.conf')], { stdio: 'ignore' });
     const url = `https://localhost:${port}`;
     for (let k = 0; k < 100; ++k) {  // until nginx listens
       try { execFileSync('curl', ['-sk', '-o', '/dev/null', `${url}/healthz`]); break; } catch { await new Promise((r) => setTimeout(r, 100)); }
@@ -71,17 +72,17 @@ test('behind nginx as a TLS reverse proxy: https and wss on one origin', async (
       '-H', 'Origin: https://evil.example', '-H', `Authorization: Bearer ${token}`, `${url}/api/v1/missions`]).toString();
     assert.equal(status, '403');
   } finally {
-    nginx.kill('SIGTERM');
+    nginx?.kill('SIGTERM');
     server.stop();
   }
 });
 
 test("with serve's own certificate: https and wss on its two ports, no proxy", async () => {
   const server = await startServer(['--print-token', '--tls-cert', cert, '--tls-key', key]);
-  const token = readFileSync(join(server.data, 'token'), 'utf8').trim();
-  assert.match(server.base, /^https:\/\/127\.0\.0\.1:\d+$/);
-  const ws = server.output().match(/WebSocket wss:\/\/127\.0\.0\.1:(\d+)/)[1];
   try {
+    const token = readFileSync(join(server.data, 'token'), 'utf8').trim();
+    assert.match(server.base, /^https:\/\/127\.0\.0\.1:\d+$/);
+    const ws = server.output().match(/WebSocket wss:\/\/127\.0\.0\.1:(\d+)/)[1];
     const sockets = await watchAMission(browser, server.base, token, pageErrors);
     assert.ok(sockets.length > 0 && sockets.every((s) => s.startsWith(`wss://127.0.0.1:${ws}/`)), sockets.join(' '));
   } finally {
