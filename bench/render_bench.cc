@@ -4,8 +4,8 @@
 #include <benchmark/benchmark.h>
 
 #include "core/map_library.h"
-#include "planners/mission.h"
 #include "planners/random_walker.h"
+#include "planners/run_episode.h"
 #include "render/map_renderer.h"
 
 namespace lakewatch {
@@ -24,7 +24,7 @@ Frame MakeFrame() {
       Scenario::Create(EnvironmentConfig{}, LoadBuiltinMap("ypacarai").take()).take();
   Episode episode(scenario, 0);
   RandomWalker walker;
-  const EpisodeRecord record = RunMission(episode, walker);
+  const EpisodeRecord record = RunEpisodeToEnd(episode, walker);
   MapSnapshot& s = f.snapshot;
   s.rows = scenario.map().rows();
   s.cols = scenario.map().cols();

@@ -14,6 +14,7 @@
 #include "core/rng.h"
 #include "rl/ddqn_learner.h"
 #include "rl/ddqn_trainer.h"
+#include "rl/training_json.h"
 
 namespace lakewatch {
 namespace {

@@ -11,12 +11,16 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
+#include "core/config_json.h"
+#include "core/episode_record_json.h"
+#include "core/map_json.h"
 #include "core/map_library.h"
 #include "core/scenario.h"
 #include "http/api_server.h"
-#include "planners/mission.h"
 #include "planners/planner_factory.h"
+#include "planners/run_episode.h"
 #include "render/episode_frame.h"
+#include "render/episode_frame_json.h"
 #include "render/map_renderer.h"
 #include "render/offscreen_context.h"
 
@@ -102,7 +106,7 @@ void BM_MissionSteppedInProcess(benchmark::State& state) {
   for (auto _ : state) {
     Episode episode(scenario, 0);
     std::unique_ptr<Planner> planner = MakePlanner("random", config).take();
-    const EpisodeRecord r = RunMission(episode, *planner, {}, /*with_maps=*/true);
+    const EpisodeRecord r = RunEpisodeToEnd(episode, *planner, {}, /*with_maps=*/true);
     steps += static_cast<int64_t>(r.steps.size()) - 1;
   }
   state.counters["steps_per_s"] =
@@ -165,7 +169,7 @@ void BM_FrameOfStep40(benchmark::State& state, FramePath path) {
   Scenario scenario = Scenario::Create(config, map).take();
   Episode episode(scenario, 0);
   std::unique_ptr<Planner> planner = MakePlanner("random", config).take();
-  const EpisodeRecord record = RunMission(episode, *planner, {}, /*with_maps=*/true);
+  const EpisodeRecord record = RunEpisodeToEnd(episode, *planner, {}, /*with_maps=*/true);
   const int t = 40;
   const FrameRequest request{FrameLayer::kMean, false};
   OffscreenContext* context = OffscreenContext::ForThisThread().take();
@@ -174,7 +178,7 @@ void BM_FrameOfStep40(benchmark::State& state, FramePath path) {
     if (path == FramePath::kSerializedEpisode) {
       json steps = json::array();
       for (int k = 0; k <= t; ++k) steps.push_back(StepToJson(record.steps[k], k == t));
-      const json source = {{"config", record.config},
+      const json source = {{"config", ToJson(record.config)},
                            {"planner", record.planner},
                            {"map", MapToJson(map)},
                            {"sds", record.sds},

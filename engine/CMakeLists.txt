@@ -33,7 +33,7 @@ target_compile_definitions(lakewatch_core PRIVATE
 # Planners: the heuristics (and later the DDQN adapter) behind one interface.
 add_library(lakewatch_planners STATIC
   planners/lawn_mower.cc
-  planners/mission.cc
+  planners/run_episode.cc
   planners/planner.cc
   planners/planner_factory.cc
   planners/pso.cc
@@ -45,6 +45,7 @@ target_link_libraries(lakewatch_planners PUBLIC lakewatch_core)
 # Evaluation harness: episodes in parallel, Table-4 aggregation, reports.
 add_library(lakewatch_evaluation STATIC
   evaluation/evaluation.cc
+  evaluation/evaluation_json.cc
   evaluation/evaluation_report.cc
   evaluation/partial_result.cc
 )
@@ -83,6 +84,7 @@ add_library(lakewatch_render STATIC
   render/colormap.cc
   render/drawing.cc
   render/episode_frame.cc
+  render/episode_frame_json.cc
   render/figure_set.cc
   render/image.cc
   render/map_renderer.cc
@@ -90,5 +92,5 @@ add_library(lakewatch_render STATIC
   render/text.cc
 )
 target_include_directories(lakewatch_render PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(lakewatch_render PUBLIC lakewatch_core PRIVATE PkgConfig::OSMESA PNG::PNG
+target_link_libraries(lakewatch_render PUBLIC lakewatch_evaluation lakewatch_core PRIVATE PkgConfig::OSMESA PNG::PNG
                       Freetype::Freetype)

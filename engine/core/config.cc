@@ -6,6 +6,7 @@
 #include <set>
 #include <sstream>
 
+#include "core/config_json.h"
 #include "core/json_file.h"
 #include "core/json_reader.h"
 

@@ -6,7 +6,6 @@
 // keys and out-of-range values are rejected with the key's path.
 #pragma once
 
-#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -173,15 +172,5 @@ struct EnvironmentConfig {
 
 // Checks every range and cross-field rule; the message names the key.
 Status Validate(const EnvironmentConfig& config);
-
-// Applies a JSON object on top of `config` (keys absent stay as they are).
-// Rejects unknown keys and bad values, naming the key path (e.g. "gp.length_scale_init").
-Status ApplyJson(const nlohmann::json& json, EnvironmentConfig& config);
-
-// Reads a JSON file and applies it on top of `config`; the message names the file.
-Status ApplyJsonFile(const std::string& path, EnvironmentConfig& config);
-
-// The fully resolved configuration, every key present.
-nlohmann::json ToJson(const EnvironmentConfig& config);
 
 }  // namespace lakewatch

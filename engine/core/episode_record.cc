@@ -2,7 +2,9 @@
 
 #include <cstdio>
 
-#include "core/map_library.h"
+#include "core/config_json.h"
+#include "core/episode_record_json.h"
+#include "core/map_json.h"
 
 namespace lakewatch {
 
@@ -44,7 +46,7 @@ StepRecord CaptureStep(const Episode& episode, bool with_maps) {
 EpisodeRecord BeginRecord(const Episode& episode, const std::string& planner, bool with_maps) {
   EpisodeRecord r;
   r.with_maps = with_maps;
-  r.config = ToJson(episode.config());
+  r.config = episode.config();
   r.planner = planner;
   r.episode_index = episode.episode_index();
   for (const AgentState& a : episode.agents()) r.sds.push_back(a.sd);
@@ -86,7 +88,7 @@ json ToJson(const EpisodeRecord& r, const GridMap& map) {
   json steps = json::array();
   for (const StepRecord& s : r.steps) steps.push_back(StepToJson(s));
   return {
-      {"config", r.config},
+      {"config", ToJson(r.config)},
       {"planner", r.planner},
       {"episode", r.episode_index},
       {"map", MapToJson(map)},

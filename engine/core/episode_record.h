@@ -4,11 +4,11 @@
 #pragma once
 
 #include <cstdint>
-#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "core/config.h"
 #include "core/episode.h"
 
 namespace lakewatch {
@@ -30,7 +30,7 @@ struct StepRecord {
 };
 
 struct EpisodeRecord {
-  nlohmann::json config;  // the resolved configuration
+  EnvironmentConfig config;  // the resolved configuration
   std::string planner;
   uint64_t episode_index = 0;
   std::vector<double> sds;
@@ -48,14 +48,6 @@ EpisodeRecord BeginRecord(const Episode& episode, const std::string& planner,
                           bool with_maps = false);
 // Stores the final maps (call when the episode is done).
 void FinishRecord(const Episode& episode, EpisodeRecord& record);
-
-// {"config", "planner", "episode", "map", "sds", "ground_truth", "steps": [...], "final"}.
-nlohmann::json ToJson(const EpisodeRecord& record, const GridMap& map);
-
-// One step as ToJson writes it: {"t", "positions", "actions", "readings", "rewards",
-// "active", "distances", "gp", "metrics"}, plus "mean", "std", "knowledge" when the
-// step kept its maps and `with_maps`.
-nlohmann::json StepToJson(const StepRecord& step, bool with_maps = true);
 
 // A stable 64-bit fingerprint of the trajectory, readings, rewards and metrics
 // (values printed to 9 significant digits), for determinism tests.

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 
+#include "core/map_json.h"
+
 namespace lakewatch {
 
 namespace {

@@ -3,7 +3,6 @@
 // lies inside an outer ring and outside every hole of the same polygon).
 #pragma once
 
-#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -18,11 +17,6 @@ struct GeoPolygon {
   Ring outer;
   std::vector<Ring> holes;
 };
-
-// Reads the polygons of a GeoJSON Geometry, Feature or FeatureCollection.
-// `what` names the source in error messages.
-Result<std::vector<GeoPolygon>> ParseGeoJsonPolygons(const nlohmann::json& geojson,
-                                                     const std::string& what);
 
 // Even-odd test of a point (in grid coordinates) against a ring (in grid coordinates).
 bool PointInRing(double x, double y, const std::vector<double>& xs, const std::vector<double>& ys);

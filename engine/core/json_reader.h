@@ -16,13 +16,6 @@
 #include "core/cell.h"
 #include "core/status.h"
 
-// Returns the Status of `expr` from the enclosing function when it is an error.
-#define LW_RETURN_IF_ERROR(expr)      \
-  do {                                \
-    ::lakewatch::Status _st = (expr); \
-    if (!_st.ok()) return _st;        \
-  } while (0)
-
 namespace lakewatch {
 
 // One table per enum, read and written through the same names.

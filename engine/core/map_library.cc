@@ -12,6 +12,7 @@
 #include "core/geo_polygon.h"
 #include "core/json_file.h"
 #include "core/lake_generator.h"
+#include "core/map_json.h"
 
 #ifndef LAKEWATCH_DEFAULT_MAPS_DIR
 #define LAKEWATCH_DEFAULT_MAPS_DIR "maps"

@@ -35,11 +35,3 @@ Result<GridMap> ParseGeoJsonMap(const std::string& text, const std::string& name
                                 const std::string& what, double cell_size_m = 250.0);
 
 }  // namespace lakewatch
-
-#include <nlohmann/json.hpp>
-
-namespace lakewatch {
-// {"name", "title", "rows", "cols", "water_cells", "grid": [[0/1 per col] per row],
-//  "deployment_cells", and "georeference": {origin_lon, origin_lat, cell_size_m} or null}.
-nlohmann::json MapToJson(const GridMap& map);
-}  // namespace lakewatch

@@ -82,3 +82,10 @@ class [[nodiscard]] Result {
 
 // Always-on check for programmer errors (never for user input).
 #define LW_CHECK(cond) ((cond) ? (void)0 : ::lakewatch::CheckFailed(__FILE__, __LINE__, #cond))
+
+// Returns the Status of `expr` from the enclosing function when it is an error.
+#define LW_RETURN_IF_ERROR(expr)      \
+  do {                                \
+    ::lakewatch::Status _st = (expr); \
+    if (!_st.ok()) return _st;        \
+  } while (0)

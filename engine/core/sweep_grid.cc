@@ -1,9 +1,8 @@
-#include "core/sweep_grid.h"
-
 #include <string>
 #include <utility>
 
 #include "core/json_reader.h"
+#include "core/sweep_grid_json.h"
 
 namespace lakewatch {
 
@@ -12,7 +11,7 @@ Result<std::vector<GridPoint>> ExpandGrid(const nlohmann::json& sweep, const std
       !sweep["base"].is_object() || !sweep["grid"].is_object())
     return Status::Error("sweep: expected {\"base\": " + what + ", \"grid\": {\"key\": [values]}}");
   LW_RETURN_IF_ERROR(JsonReader(sweep, "sweep").OnlyKeys({"base", "grid"}));
-  std::vector<GridPoint> points = {{nlohmann::json::object(), sweep["base"]}};
+  std::vector<GridPoint> points = {{{}, sweep["base"]}};
   for (auto it = sweep["grid"].begin(); it != sweep["grid"].end(); ++it) {
     if (!it.value().is_array() || it.value().empty())
       return Status::Error("sweep.grid." + it.key() + ": expected a non-empty list of values");
@@ -20,7 +19,7 @@ Result<std::vector<GridPoint>> ExpandGrid(const nlohmann::json& sweep, const std
     for (const GridPoint& p : points)
       for (const nlohmann::json& v : it.value()) {
         GridPoint q = p;
-        q.values[it.key()] = v;
+        q.settings.push_back({it.key(), v.dump()});
         nlohmann::json* at = &q.document;
         std::string key = it.key();
         for (size_t dot; (dot = key.find('.')) != std::string::npos; key = key.substr(dot + 1)) {
@@ -36,6 +35,19 @@ Result<std::vector<GridPoint>> ExpandGrid(const nlohmann::json& sweep, const std
     if (points.size() > 10000) return Status::Error("sweep: more than 10000 points");
   }
   return points;
+}
+
+std::string SettingsText(const GridSettings& settings) {
+  std::string text = "{";
+  for (const GridSetting& s : settings)
+    text += (text.size() > 1 ? "," : "") + nlohmann::json(s.key).dump() + ":" + s.value;
+  return text + "}";
+}
+
+nlohmann::json SettingsToJson(const GridSettings& settings) {
+  nlohmann::json values = nlohmann::json::object();
+  for (const GridSetting& s : settings) values[s.key] = nlohmann::json::parse(s.value);
+  return values;
 }
 
 }  // namespace lakewatch

@@ -1,21 +1,19 @@
-// A grid over a JSON document: {"base": DOCUMENT, "grid": {"dotted.key": [values...], ...}}
-// expands to the cartesian product of the grid applied over the base (keys in sorted
-// order, the last varying fastest). Evaluation sweeps and training sweeps both read it.
+// A point of a sweep grid (the {"base", "grid"} files of sweep_grid_json.h): the value each
+// grid key takes there, in key order, as the sweep file spells it.
 #pragma once
 
-#include <nlohmann/json.hpp>
+#include <string>
 #include <vector>
-
-#include "core/status.h"
 
 namespace lakewatch {
 
-struct GridPoint {
-  nlohmann::json values;    // {"dotted.key": value, ...}
-  nlohmann::json document;  // the base with those values set
+struct GridSetting {
+  std::string key;    // dotted: "reward.c3"
+  std::string value;  // JSON text: 100, "O_K", [1, 2]
 };
+using GridSettings = std::vector<GridSetting>;
 
-// At most 10 000 points; `what` names the base in messages ("SUITE", "TRAINING CONFIG").
-Result<std::vector<GridPoint>> ExpandGrid(const nlohmann::json& sweep, const std::string& what);
+// {"key":value,...}: how a point is named in messages, logs and tables.
+std::string SettingsText(const GridSettings& settings);
 
 }  // namespace lakewatch

@@ -3,15 +3,12 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
-#include <fstream>
 #include <memory>
 #include <mutex>
 #include <thread>
 
+#include "core/config_json.h"
 #include "core/episode.h"
-#include "core/json_file.h"
-#include "core/json_reader.h"
-#include "core/sweep_grid.h"
 #include "planners/planner_factory.h"
 
 namespace lakewatch {
@@ -54,62 +51,6 @@ EpisodeOutcome RunOne(Episode& episode, Planner& planner) {
 }
 
 }  // namespace
-
-Status ApplyEvaluationSection(const nlohmann::json& j, EvaluationSpec& spec) {
-  JsonReader r(j, "evaluation");
-  LW_RETURN_IF_ERROR(r.ExpectObject());
-  if (const nlohmann::json* v = r.Find("sds_sets")) {
-    if (!v->is_array() || v->empty())
-      return Status::Error("evaluation.sds_sets: expected [[sd, ...], ...]");
-    spec.sd_sets.clear();
-    for (const nlohmann::json& set : *v) {
-      if (!set.is_array() || set.empty())
-        return Status::Error("evaluation.sds_sets: expected [[sd, ...], ...]");
-      std::vector<double> sds;
-      for (const nlohmann::json& x : set) {
-        if (!x.is_number()) return Status::Error("evaluation.sds_sets: expected numbers");
-        sds.push_back(x.get<double>());
-      }
-      spec.sd_sets.push_back(sds);
-    }
-  }
-  LW_RETURN_IF_ERROR(r.Strings("planners", spec.planners));
-  LW_RETURN_IF_ERROR(r.Integer("episodes", spec.episodes, 1, 1000000));
-  return r.RejectUnknown();
-}
-
-Result<EvaluationSpec> EvaluationSuiteFromJson(nlohmann::json j) {
-  EvaluationSpec spec;
-  if (j.is_object() && j.contains("evaluation")) {
-    Status st = ApplyEvaluationSection(j["evaluation"], spec);
-    if (!st.ok()) return st;
-    j.erase("evaluation");
-  }
-  Status st = ApplyJson(j, spec.config);
-  if (!st.ok()) return st;
-  return spec;
-}
-
-Result<EvaluationSpec> LoadEvaluationSuite(const std::string& path) {
-  Result<nlohmann::json> read = ReadJsonFile(path, "suite");
-  if (!read.ok()) return read.status();
-  Result<EvaluationSpec> spec = EvaluationSuiteFromJson(read.take());
-  if (!spec.ok()) return Status::Error(path + ": " + spec.message());
-  return spec;
-}
-
-Result<std::vector<SweepPoint>> ExpandSweep(const nlohmann::json& sweep) {
-  Result<std::vector<GridPoint>> grid = ExpandGrid(sweep, "SUITE");
-  if (!grid.ok()) return grid.status();
-  std::vector<SweepPoint> points;
-  for (GridPoint& g : grid.value()) {
-    Result<EvaluationSpec> check = EvaluationSuiteFromJson(g.document);
-    if (!check.ok())
-      return Status::Error("sweep point " + g.values.dump() + ": " + check.message());
-    points.push_back({std::move(g.values), std::move(g.document)});
-  }
-  return points;
-}
 
 GroupSummary Summarize(const std::string& planner, const std::vector<double>& sds,
                        const std::vector<const EpisodeOutcome*>& episodes, int horizon) {
@@ -180,19 +121,27 @@ Result<int64_t> WorkUnits(const EvaluationSpec& spec) {
   return units;
 }
 
-nlohmann::json RunIdentity(const EvaluationSpec& spec) {
-  uint64_t h = 0xcbf29ce484222325ULL;  // FNV-1a over the water mask
+RunIdentity IdentityOf(const EvaluationSpec& spec) {
+  RunIdentity id;
+  id.config = spec.config;
+  id.map_name = spec.map.name();
+  id.map_rows = spec.map.rows();
+  id.map_cols = spec.map.cols();
+  uint64_t h = 0xcbf29ce484222325ULL;  // FNV-1a
   for (uint8_t w : spec.map.water()) h = (h ^ w) * 0x100000001b3ULL;
-  return {{"config", ToJson(spec.config)},
-          {"map",
-           {{"name", spec.map.name()},
-            {"rows", spec.map.rows()},
-            {"cols", spec.map.cols()},
-            {"water_hash", std::to_string(h)}}},
-          {"sd_sets", spec.sd_sets},
-          {"planners", spec.planners},
-          {"episodes", spec.episodes},
-          {"first_episode", spec.first_episode}};
+  id.water_hash = h;
+  id.sd_sets = spec.sd_sets;
+  id.planners = spec.planners;
+  id.episodes = spec.episodes;
+  id.first_episode = spec.first_episode;
+  return id;
+}
+
+bool SameRun(const RunIdentity& a, const RunIdentity& b) {
+  return ToJson(a.config) == ToJson(b.config) && a.map_name == b.map_name &&
+         a.map_rows == b.map_rows && a.map_cols == b.map_cols && a.water_hash == b.water_hash &&
+         a.sd_sets == b.sd_sets && a.planners == b.planners && a.episodes == b.episodes &&
+         a.first_episode == b.first_episode;
 }
 
 Result<EvaluationResult> RunEvaluation(const EvaluationSpec& spec,
@@ -229,7 +178,7 @@ Result<EvaluationResult> RunEvaluation(const EvaluationSpec& spec,
   threads = std::max(threads, 1);
 
   EvaluationResult result;
-  result.config = ToJson(spec.config);
+  result.config = spec.config;
   result.sd_sets = spec.sd_sets;
   result.planners = spec.planners;
   result.threads = threads;
@@ -302,7 +251,7 @@ Result<EvaluationResult> RunEvaluation(const EvaluationSpec& spec,
   result.wall_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
-  result.run = RunIdentity(spec);
+  result.run = IdentityOf(spec);
   result.shard_index = spec.shard_index;
   result.shard_count = spec.shard_count;
   if (spec.shard_count > 1) {  // only this shard's episodes; merge summarizes

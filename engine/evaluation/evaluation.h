@@ -6,9 +6,10 @@
 #pragma once
 
 #include <atomic>
+#include <cstdint>
 #include <functional>
 #include <map>
-#include <nlohmann/json.hpp>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -16,6 +17,7 @@
 #include "core/grid_map.h"
 #include "core/metrics.h"
 #include "core/status.h"
+#include "core/sweep_grid.h"
 #include "planners/planner.h"
 
 namespace lakewatch {
@@ -49,21 +51,12 @@ struct EvaluationSpec {
 // The number of work units of a run (see shard_index), for numbering a sweep's runs.
 Result<int64_t> WorkUnits(const EvaluationSpec& spec);
 
-// A suite as JSON (environment keys and an optional "evaluation" section); strict.
-Result<EvaluationSpec> EvaluationSuiteFromJson(nlohmann::json suite);
-
-// A sweep file: {"base": SUITE, "grid": {"dotted.key": [values...], ...}} expands to the
-// cartesian product of the grid applied over the base (keys in sorted order, the last
-// varying fastest). Returns each point's values ({"dotted.key": value}) and its suite.
+// A point of a sweep of evaluations (evaluation_json.h reads sweep files): the values
+// that make it a point, and its suite (the map left to the caller, as for a suite file).
 struct SweepPoint {
-  nlohmann::json values;
-  nlohmann::json suite;
+  GridSettings settings;
+  EvaluationSpec spec;
 };
-Result<std::vector<SweepPoint>> ExpandSweep(const nlohmann::json& sweep);
-
-// The "evaluation" section of a suite file: {"sds_sets": [[sd, ...], ...], "planners":
-// [names], "episodes": N}; unknown keys are refused.
-Status ApplyEvaluationSection(const nlohmann::json& section, EvaluationSpec& spec);
 
 // A suite file: an environment config with an optional "evaluation" section
 // (configs/eval/paper-table4.json). The map is left to the caller.
@@ -110,8 +103,23 @@ struct GroupSummary {
 GroupSummary Summarize(const std::string& planner, const std::vector<double>& sds,
                        const std::vector<const EpisodeOutcome*>& episodes, int horizon);
 
+// The settings that make two partial results parts of the same run: config, map (name,
+// shape, water cells), fleets, planners, episodes and the first episode.
+struct RunIdentity {
+  EnvironmentConfig config;
+  std::string map_name;
+  int map_rows = 0, map_cols = 0;
+  uint64_t water_hash = 0;  // FNV-1a over the water mask
+  std::vector<std::vector<double>> sd_sets;
+  std::vector<std::string> planners;
+  int episodes = 0;
+  uint64_t first_episode = 0;
+};
+RunIdentity IdentityOf(const EvaluationSpec& spec);
+bool SameRun(const RunIdentity& a, const RunIdentity& b);
+
 struct EvaluationResult {
-  nlohmann::json config;  // the resolved base configuration
+  EnvironmentConfig config;  // the resolved base configuration
   std::vector<std::vector<double>> sd_sets;
   std::vector<std::string> planners;
   std::vector<GroupSummary> groups;      // fleet-major, then planner
@@ -121,12 +129,8 @@ struct EvaluationResult {
   // A shard's result holds only its episodes, and no groups (merge computes them).
   int shard_index = 0;
   int shard_count = 1;
-  nlohmann::json run;  // what identifies the whole run (RunIdentity), for merging
+  RunIdentity run;  // what identifies the whole run, for merging
 };
-
-// The settings that make two partial results parts of the same run: config, map (name,
-// shape, water cells), fleets, planners, episodes and the first episode.
-nlohmann::json RunIdentity(const EvaluationSpec& spec);
 
 // Called with (episodes done, total) as episodes finish, from worker threads but never
 // two at once.

@@ -50,32 +50,6 @@ std::string MarkdownTables(const EvaluationResult& r) {
          Table(r, "mse", "wmse_peaks", "MSE", "wMSE peaks", "cmse", "CMSE");
 }
 
-nlohmann::json ToJson(const EvaluationResult& r) {
-  nlohmann::json results = nlohmann::json::array();
-  for (const GroupSummary& g : r.groups) {
-    nlohmann::json metrics = nlohmann::json::object();
-    for (const auto& [name, m] : g.metrics) metrics[name] = {{"mean", m.mean}, {"ci95", m.ci95}};
-    nlohmann::json series = nlohmann::json::object();
-    for (const auto& [name, values] : g.series) {
-      std::vector<double> mean, ci;
-      for (const MeanCi& m : values) mean.push_back(m.mean), ci.push_back(m.ci95);
-      series[name] = {{"mean", mean}, {"ci95", ci}};
-    }
-    results.push_back({{"planner", g.planner},
-                       {"sds", g.sds},
-                       {"episodes", g.episodes},
-                       {"metrics", metrics},
-                       {"series", series},
-                       {"per_episode", g.per_episode},
-                       {"steps_mean", g.steps_mean},
-                       {"land_collisions_mean", g.land_collisions_mean},
-                       {"samples_mean", g.samples_mean},
-                       {"step_ms_median", g.step_ms_median}});
-  }
-  return {{"config", r.config},   {"sd_sets", r.sd_sets},           {"planners", r.planners},
-          {"threads", r.threads}, {"wall_seconds", r.wall_seconds}, {"results", results}};
-}
-
 std::string PerStepCsv(const EvaluationResult& r) {
   std::ostringstream out;
   out << "planner,sds,episode,step,active,rmse,wrmse_peaks,mse,wmse_peaks,r2,mean_reward\n";

@@ -1,8 +1,7 @@
 // An evaluation's results as people and programs read them: Table-4-style
-// markdown, the JSON document, and per-step CSV.
+// markdown and per-step CSV (the JSON document: evaluation_json.h).
 #pragma once
 
-#include <nlohmann/json.hpp>
 #include <string>
 
 #include "evaluation/evaluation.h"
@@ -12,10 +11,6 @@ namespace lakewatch {
 // Two markdown tables, one row per (fleet, planner): RMSE and weighted peak RMSE at
 // 33/66/100% with CI95, R^2 at 100% and cumulative RMSE; then the same in true MSE.
 std::string MarkdownTables(const EvaluationResult& result);
-
-// {"config", "sd_sets", "planners", "threads", "wall_seconds",
-//  "results": [{"planner", "sds", "episodes", "metrics": {name: {"mean", "ci95"}}, ...}]}
-nlohmann::json ToJson(const EvaluationResult& result);
 
 // One row per planner, fleet, episode and step.
 std::string PerStepCsv(const EvaluationResult& result);

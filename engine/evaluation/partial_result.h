@@ -1,11 +1,10 @@
-// Sharded evaluations: a shard's result written as a partial result (every episode's
-// per-step values, exactly: doubles round-trip through JSON), and the merge of a run's
-// partial results into the same tables and JSON as the unsharded run. The merge
+// Sharded evaluations: the merge of a run's shards (their partial results, each with
+// every episode's per-step values) into the same result as the unsharded run. The merge
 // recomputes every aggregate (means, CI95) from the per-episode values; it refuses parts
-// of different runs, a missing shard and a duplicated shard, naming them.
+// of different runs, a missing shard and a duplicated shard, naming them. The partial
+// result files are evaluation_json.h's.
 #pragma once
 
-#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -14,15 +13,11 @@
 
 namespace lakewatch {
 
-// {"lakewatch_partial_evaluation": 1, "run": ..., "shard": {"index", "count"},
-//  "sd_sets", "planners", "config", "threads", "wall_seconds", "episodes": [...]}.
-nlohmann::json PartialToJson(const EvaluationResult& shard);
-
-struct NamedPartial {
-  std::string name;  // the file it came from, for messages
-  nlohmann::json json;
+struct NamedShard {
+  std::string name;  // where it came from, for messages
+  EvaluationResult result;
 };
 
-Result<EvaluationResult> MergePartials(const std::vector<NamedPartial>& parts);
+Result<EvaluationResult> MergeShards(const std::vector<NamedShard>& parts);
 
 }  // namespace lakewatch

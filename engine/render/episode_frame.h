@@ -1,9 +1,9 @@
 // An episode as a frame to draw: the map, the layer, the trajectories up to a step and
 // the frame's words. Typed in the middle (FrameSource → EpisodeFrame); the episode file
-// of `lakewatch mission --json` is decoded into the same source at the edge.
+// of `lakewatch mission --json` is decoded into the same source at the edge
+// (episode_frame_json.h).
 #pragma once
 
-#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <vector>
@@ -49,10 +49,5 @@ struct EpisodeFrame {
 // The GP maps of a step are its own when it kept them, else the record's final maps,
 // which only the last recorded step may use.
 Result<EpisodeFrame> BuildFrame(const FrameSource& source, const FrameRequest& request);
-
-// The same from an episode file (lakewatch mission --json): `step` < 0 means the last;
-// `what` names the file in messages.
-Result<EpisodeFrame> FrameFromEpisode(const nlohmann::json& e, const FrameRequest& request,
-                                      int step, const std::string& what);
 
 }  // namespace lakewatch

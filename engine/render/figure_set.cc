@@ -9,6 +9,7 @@
 #include "core/json_file.h"
 #include "render/chart.h"
 #include "render/episode_frame.h"
+#include "render/episode_frame_json.h"
 
 namespace lakewatch {
 
@@ -152,54 +153,53 @@ Status DrawTrainingFigures(const std::string& dir, OffscreenContext& context, in
   return Status::Ok();
 }
 
-Status DrawEvaluationFigures(const nlohmann::json& j, OffscreenContext& context, int width,
-                             int height, const FigureWriter& write) {
-  Status st = Status::Ok();
-  try {
-    const nlohmann::json& sets = j.at("sd_sets");
-    for (size_t k = 0; k < sets.size(); ++k) {
-      std::string agents;
-      for (const nlohmann::json& sd : sets[k]) {
-        char buf[16];
-        std::snprintf(buf, sizeof buf, "%s%.3f", agents.empty() ? "" : ", ", sd.get<double>());
-        agents += buf;
-      }
-      std::vector<const nlohmann::json*> groups;
-      for (const nlohmann::json& r : j.at("results"))
-        if (r.at("sds") == sets[k]) groups.push_back(&r);
-      auto save = [&](const std::string& name, const Result<Image>& image) {
-        return write(name + "_" + std::to_string(k + 1), image);
-      };
-      for (const char* metric : {"rmse", "wrmse_peaks"}) {
-        LineChart chart;
-        chart.title = std::string(metric == std::string("rmse") ? "RMSE" : "weighted peak RMSE") +
-                      " over the episode, SDs [" + agents + "]";
-        chart.x_label = "step";
-        chart.y_label = metric == std::string("rmse") ? "RMSE" : "wRMSE peaks";
-        for (const nlohmann::json* r : groups)
-          chart.series.push_back(
-              {r->at("planner").get<std::string>(),
-               r->at("series").at(metric).at("mean").get<std::vector<double>>(),
-               r->at("series").at(metric).at("ci95").get<std::vector<double>>()});
-        st = save(metric, RenderLineChart(context, chart, width, height));
-        if (!st.ok()) return st;
-      }
-      for (const auto& [key, label] :
-           {std::pair<std::string, std::string>{"rmse_100", "RMSE at 100%"},
-            {"return", "accumulated reward"}}) {
-        BoxChart chart;
-        chart.title = label + ", SDs [" + agents + "]";
-        chart.y_label = label;
-        for (const nlohmann::json* r : groups)
-          chart.groups.push_back({r->at("planner").get<std::string>(),
-                                  r->at("per_episode").at(key).get<std::vector<double>>()});
-        st = save(key == "rmse_100" ? "box_rmse" : "box_return",
-                  RenderBoxChart(context, chart, width, height));
-        if (!st.ok()) return st;
-      }
+Status DrawEvaluationFigures(const EvaluationResult& evaluation, OffscreenContext& context,
+                             int width, int height, const FigureWriter& write) {
+  const std::vector<std::vector<double>>& sets = evaluation.sd_sets;
+  for (size_t k = 0; k < sets.size(); ++k) {
+    std::string agents;
+    for (double sd : sets[k]) {
+      char buf[16];
+      std::snprintf(buf, sizeof buf, "%s%.3f", agents.empty() ? "" : ", ", sd);
+      agents += buf;
     }
-  } catch (const nlohmann::json::exception& e) {
-    return Status::Error(std::string("not an evaluation file (") + e.what() + ")");
+    std::vector<const GroupSummary*> groups;
+    for (const GroupSummary& g : evaluation.groups)
+      if (g.sds == sets[k]) groups.push_back(&g);
+    auto save = [&](const std::string& name, const Result<Image>& image) {
+      return write(name + "_" + std::to_string(k + 1), image);
+    };
+    for (const std::string metric : {"rmse", "wrmse_peaks"}) {
+      LineChart chart;
+      chart.title = std::string(metric == "rmse" ? "RMSE" : "weighted peak RMSE") +
+                    " over the episode, SDs [" + agents + "]";
+      chart.x_label = "step";
+      chart.y_label = metric == "rmse" ? "RMSE" : "wRMSE peaks";
+      for (const GroupSummary* g : groups) {
+        const auto series = g->series.find(metric);
+        if (series == g->series.end())
+          return Status::Error("evaluation: " + g->planner + " has no " + metric + " series");
+        std::vector<double> mean, ci;
+        for (const MeanCi& m : series->second) mean.push_back(m.mean), ci.push_back(m.ci95);
+        chart.series.push_back({g->planner, mean, ci});
+      }
+      LW_RETURN_IF_ERROR(save(metric, RenderLineChart(context, chart, width, height)));
+    }
+    for (const auto& [key, label] :
+         {std::pair<std::string, std::string>{"rmse_100", "RMSE at 100%"},
+          {"return", "accumulated reward"}}) {
+      BoxChart chart;
+      chart.title = label + ", SDs [" + agents + "]";
+      chart.y_label = label;
+      for (const GroupSummary* g : groups) {
+        const auto values = g->per_episode.find(key);
+        if (values == g->per_episode.end())
+          return Status::Error("evaluation: " + g->planner + " has no per-episode " + key);
+        chart.groups.push_back({g->planner, values->second});
+      }
+      LW_RETURN_IF_ERROR(save(key == "rmse_100" ? "box_rmse" : "box_return",
+                              RenderBoxChart(context, chart, width, height)));
+    }
   }
   return Status::Ok();
 }

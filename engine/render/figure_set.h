@@ -5,10 +5,10 @@
 #pragma once
 
 #include <functional>
-#include <nlohmann/json.hpp>
 #include <string>
 
 #include "core/status.h"
+#include "evaluation/evaluation.h"
 #include "render/image.h"
 #include "render/offscreen_context.h"
 
@@ -17,9 +17,9 @@ namespace lakewatch {
 using FigureWriter = std::function<Status(const std::string& name, const Result<Image>& image)>;
 
 // rmse_K, wrmse_peaks_K, box_rmse_K, box_return_K for every fleet K (1-based) of an
-// evaluation JSON (lakewatch evaluate --json, or a merge).
-Status DrawEvaluationFigures(const nlohmann::json& evaluation, OffscreenContext& context, int width,
-                             int height, const FigureWriter& write);
+// evaluation (its groups: lakewatch evaluate --json, a merge, a job).
+Status DrawEvaluationFigures(const EvaluationResult& evaluation, OffscreenContext& context,
+                             int width, int height, const FigureWriter& write);
 // paths: the episode files (comma-separated) side by side.
 Status DrawPathsFigure(const std::string& list, OffscreenContext& context, int width, int height,
                        const FigureWriter& write);

@@ -11,12 +11,14 @@
 #include <sstream>
 
 #include "core/atomic_file.h"
+#include "core/config_json.h"
 #include "core/episode.h"
 #include "core/json_file.h"
 #include "core/json_reader.h"
 #include "core/lake_generator.h"
 #include "core/map_library.h"
 #include "rl/ddqn_planner.h"
+#include "rl/training_json.h"
 
 namespace lakewatch {
 

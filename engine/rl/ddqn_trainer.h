@@ -1,5 +1,5 @@
 // The Double DQN training loop (paper Algorithm 1; spec §9), steppable one episode
-// at a time so the CLI and, later, the server drive the same code:
+// at a time so that the CLI and the server drive the same code:
 //   for each episode: reset (SDs drawn in [0.005, 0.5]); until every agent is done:
 //     epsilon-greedy (one draw per fleet step, or per agent), no-go-back + AMask;
 //     step; store (o, a, r, o', done) for every agent active at the step's start;
@@ -16,7 +16,6 @@
 #include <functional>
 #include <map>
 #include <memory>
-#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -62,10 +61,6 @@ struct TrainingConfig {
   int checkpoint_every = 500;  // episodes between checkpoints (0: only at the end)
   LakeMix lakes;
 };
-
-// Defaults as in configs/train/*.json; unknown keys and bad values named by path.
-Status ApplyTrainingJson(const nlohmann::json& json, TrainingConfig& config);
-nlohmann::json ToJson(const TrainingConfig& config);
 
 struct EpisodeLog {
   int episode = 0;

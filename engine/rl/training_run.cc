@@ -6,6 +6,8 @@
 #include <limits>
 
 #include "core/atomic_file.h"
+#include "core/config_json.h"
+#include "rl/training_json.h"
 
 namespace lakewatch {
 

@@ -5,9 +5,11 @@
 #include <filesystem>
 
 #include "core/atomic_file.h"
+#include "core/config_json.h"
 #include "core/json_file.h"
 #include "core/map_library.h"
-#include "core/sweep_grid.h"
+#include "core/sweep_grid_json.h"
+#include "rl/training_json.h"
 
 namespace lakewatch {
 
@@ -20,9 +22,9 @@ Result<std::vector<TrainingSweepPoint>> ReadTrainingSweep(const json& sweep,
   if (!grid.ok()) return grid.status();
   std::vector<TrainingSweepPoint> points;
   for (GridPoint& g : grid.value()) {
-    TrainingSweepPoint p{std::move(g.values), defaults};
+    TrainingSweepPoint p{std::move(g.settings), defaults};
     Status st = ApplyTrainingJson(g.document, p.config);
-    if (!st.ok()) return st.WithContext("sweep point " + p.values.dump());
+    if (!st.ok()) return st.WithContext("sweep point " + SettingsText(p.settings));
     points.push_back(std::move(p));
   }
   return points;
@@ -39,7 +41,7 @@ json Describe(const std::vector<TrainingSweepPoint>& points) {
   for (size_t k = 0; k < points.size(); ++k)
     all.push_back({{"point", k},
                    {"dir", "point-" + std::to_string(k)},
-                   {"values", points[k].values},
+                   {"values", SettingsToJson(points[k].settings)},
                    {"config", ToJson(points[k].config)}});
   return {{"points", all}};
 }

@@ -6,24 +6,21 @@
 // interrupted sweep run again ends as an uninterrupted one.
 #pragma once
 
-#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
 #include "core/status.h"
+#include "core/sweep_grid.h"
 #include "rl/ddqn_trainer.h"
 #include "rl/training_run.h"
 
 namespace lakewatch {
 
+// A sweep file is read by training_json.h's ReadTrainingSweep.
 struct TrainingSweepPoint {
-  nlohmann::json values;  // {"dotted.key": value, ...}
+  GridSettings settings;
   TrainingConfig config;
 };
-
-// Every point's config is read strictly (ApplyTrainingJson over `defaults`).
-Result<std::vector<TrainingSweepPoint>> ReadTrainingSweep(const nlohmann::json& sweep,
-                                                          const TrainingConfig& defaults);
 
 // DIR/point-K.
 std::string SweepPointDir(const std::string& dir, int k);

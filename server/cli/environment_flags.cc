@@ -2,6 +2,7 @@
 
 #include <fstream>
 
+#include "core/config_json.h"
 #include "core/json_file.h"
 #include "core/map_library.h"
 

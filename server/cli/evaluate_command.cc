@@ -13,6 +13,8 @@
 #include "core/atomic_file.h"
 #include "core/json_file.h"
 #include "core/map_library.h"
+#include "core/sweep_grid_json.h"
+#include "evaluation/evaluation_json.h"
 #include "evaluation/evaluation_report.h"
 #include "evaluation/partial_result.h"
 #include "planners/planner_factory.h"
@@ -105,9 +107,7 @@ int RunSweep(const FlagSet& flags, std::ostream& out, std::ostream& err) {
   nlohmann::json parts = nlohmann::json::array(), results = nlohmann::json::array();
   int64_t offset = 0;
   for (const SweepPoint& point : points.value()) {
-    Result<EvaluationSpec> made = EvaluationSuiteFromJson(point.suite);
-    if (!made.ok()) return fail(made.message());
-    EvaluationSpec spec = made.take();
+    EvaluationSpec spec = point.spec;
     Result<GridMap> map = flags.Has("map-file") ? LoadMapFile(flags.Get("map-file"))
                                                 : LoadBuiltinMap(spec.config.map);
     if (!map.ok()) return fail(map.message());
@@ -127,13 +127,15 @@ int RunSweep(const FlagSet& flags, std::ostream& out, std::ostream& err) {
     spec.shard_offset = offset;
     offset += units.value();
     Result<EvaluationResult> r = RunEvaluation(spec);
-    if (!r.ok()) return fail("sweep point " + point.values.dump() + ": " + r.message());
+    if (!r.ok()) return fail("sweep point " + SettingsText(point.settings) + ": " + r.message());
     if (flags.Has("shard")) {
-      parts.push_back({{"values", point.values}, {"partial", PartialToJson(r.value())}});
+      parts.push_back(
+          {{"values", SettingsToJson(point.settings)}, {"partial", PartialToJson(r.value())}});
     } else {
-      out << "## sweep point " << point.values.dump() << "\n\n"
+      out << "## sweep point " << SettingsText(point.settings) << "\n\n"
           << MarkdownTables(r.value()) << "\n";
-      results.push_back({{"values", point.values}, {"result", ToJson(r.value())}});
+      results.push_back(
+          {{"values", SettingsToJson(point.settings)}, {"result", ToJson(r.value())}});
     }
   }
   if (flags.Has("shard")) {

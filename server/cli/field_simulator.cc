@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
+#include "core/config_json.h"
 #include "core/episode.h"
 #include "core/map_library.h"
 #include "core/scenario.h"

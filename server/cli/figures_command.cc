@@ -12,6 +12,7 @@
 #include "cli/flags.h"
 #include "core/atomic_file.h"
 #include "core/json_file.h"
+#include "evaluation/evaluation_json.h"
 #include "render/figure_set.h"
 
 namespace lakewatch {
@@ -72,7 +73,9 @@ int FiguresCommand(int argc, const char* const* argv, std::ostream& out, std::os
   }
   Result<nlohmann::json> read = ReadJsonFile(flags.Get("evaluation"), "evaluation");
   if (!read.ok()) return fail(read.message());
-  st = DrawEvaluationFigures(read.value(), *context.value(), width, height, write);
+  Result<EvaluationResult> evaluation = EvaluationFromJson(read.value(), flags.Get("evaluation"));
+  if (!evaluation.ok()) return fail(evaluation.message());
+  st = DrawEvaluationFigures(evaluation.value(), *context.value(), width, height, write);
   if (!st.ok()) return fail(flags.Get("evaluation") + ": " + st.message());
   out << "wrote " << written << " figures to " << flags.Get("out") << "\n";
   return 0;

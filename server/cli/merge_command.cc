@@ -3,6 +3,7 @@
 #include "cli/flags.h"
 #include "core/atomic_file.h"
 #include "core/json_file.h"
+#include "evaluation/evaluation_json.h"
 #include "evaluation/evaluation_report.h"
 #include "evaluation/partial_result.h"
 

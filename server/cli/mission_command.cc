@@ -6,9 +6,10 @@
 #include "cli/environment_flags.h"
 #include "cli/planner_flags.h"
 #include "core/atomic_file.h"
+#include "core/episode_record_json.h"
 #include "core/metrics.h"
-#include "planners/mission.h"
 #include "planners/planner_factory.h"
+#include "planners/run_episode.h"
 
 namespace lakewatch {
 
@@ -87,7 +88,7 @@ int MissionCommand(int argc, const char* const* argv, std::ostream& out, std::os
     out << line;
   };
   EpisodeRecord record =
-      RunMission(episode, *planner.value(), print_step, flags.Switch("step-maps"));
+      RunEpisodeToEnd(episode, *planner.value(), print_step, flags.Switch("step-maps"));
 
   std::vector<double> rmse, wrmse;
   for (const StepRecord& r : record.steps) {

@@ -10,6 +10,7 @@
 #include "core/atomic_file.h"
 #include "core/json_file.h"
 #include "render/episode_frame.h"
+#include "render/episode_frame_json.h"
 #include "render/map_renderer.h"
 
 namespace lakewatch {

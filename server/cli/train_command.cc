@@ -15,6 +15,7 @@
 #include "core/json_file.h"
 #include "core/map_library.h"
 #include "rl/distributed_training.h"
+#include "rl/training_json.h"
 #include "rl/training_run.h"
 #include "rl/training_sweep.h"
 
@@ -149,7 +150,7 @@ int Sweep(const FlagSet& flags, std::ostream& out, std::ostream& err) {
   const bool terminal = &err == &std::cerr && ::isatty(STDERR_FILENO) != 0;
   for (int k = first; k <= last; ++k) {
     const TrainingSweepPoint& p = points.value()[k];
-    out << "sweep: point " << k << " of " << count << " " << p.values.dump() << ", "
+    out << "sweep: point " << k << " of " << count << " " << SettingsText(p.settings) << ", "
         << SweepPointDir(dir, k) << "\n";
     ProgressBar bar(err, terminal, "point " + std::to_string(k), "episodes",
                     !flags.Switch("quiet"));

@@ -28,6 +28,7 @@
 
 // Last: it includes <httplib.h>, which pulls in <resolv.h>, whose `_res` macro breaks
 // Eigen's headers.
+#include "core/map_json.h"
 #include "http/api_server_impl.h"
 
 namespace lakewatch {

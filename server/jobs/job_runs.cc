@@ -8,12 +8,15 @@
 #include "common/identifier.h"
 #include "common/service_support.h"
 #include "core/atomic_file.h"
+#include "core/sweep_grid_json.h"
+#include "evaluation/evaluation_json.h"
 #include "evaluation/evaluation_report.h"
 #include "evaluation/partial_result.h"
 #include "jobs/job_service.h"
 #include "jobs/job_spec.h"
 #include "render/figure_set.h"
 #include "rl/ddqn_planner.h"
+#include "rl/training_json.h"
 #include "rl/training_run.h"
 #include "rl/training_sweep.h"
 
@@ -175,12 +178,12 @@ Result<EvaluationResult> JobService::EvaluateInShards(const std::string& id, Eva
       });
     });
   for (std::thread& t : threads) t.join();
-  std::vector<NamedPartial> parts;
+  std::vector<NamedShard> parts;
   for (int k = 0; k < shards; ++k) {
     if (!results[k].ok()) return results[k].status();
-    parts.push_back({"shard " + std::to_string(k), PartialToJson(results[k].value())});
+    parts.push_back({"shard " + std::to_string(k), results[k].take()});
   }
-  return MergePartials(parts);
+  return MergeShards(parts);
 }
 
 json JobService::RecordEvaluation(const std::string& id, const std::string& dir,
@@ -196,7 +199,7 @@ json JobService::RecordEvaluation(const std::string& id, const std::string& dir,
   AddArtifact(id, "table.md", dir + "/table.md", "text/markdown");
   AddArtifact(id, "steps.csv", dir + "/steps.csv", "text/csv");
   AddFigures(id, dir + "/figures", [&](OffscreenContext& context, const FigureWriter& write) {
-    return DrawEvaluationFigures(result, context, 900, 560, write);
+    return DrawEvaluationFigures(evaluation, context, 900, 560, write);
   });
   // The table's rows with their CIs, curves and per-episode values.
   return {{"groups", result["results"]}, {"wall_seconds", result["wall_seconds"]}};
@@ -229,7 +232,8 @@ void JobService::RunSweep(const std::string& id, const json& spec, Running& runn
   // "stopped" or "failed".
   json points = json::array();
   for (size_t k = 0; k < in.points.size(); ++k)
-    points.push_back({{"point", k}, {"values", in.points[k].values}, {"state", "pending"}});
+    points.push_back(
+        {{"point", k}, {"values", SettingsToJson(in.points[k].settings)}, {"state", "pending"}});
   const auto record = [&](const json& evaluation) {
     json result = {{"points", points}};
     if (!evaluation.is_null()) result["evaluation"] = evaluation;
@@ -239,7 +243,7 @@ void JobService::RunSweep(const std::string& id, const json& spec, Running& runn
   for (size_t k = 0; k < in.points.size() && !running.stop; ++k) {
     const TrainingSweepPoint& point = in.points[k];
     const std::string name = "point-" + std::to_string(k);
-    Event(id, "log", {{"line", name + ": " + point.values.dump()}});
+    Event(id, "log", {{"line", name + ": " + SettingsText(point.settings)}});
     points[k]["state"] = "running";
     record(json());
     std::optional<EvaluationLog> last;

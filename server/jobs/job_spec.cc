@@ -5,9 +5,12 @@
 
 #include "common/api_error.h"
 #include "common/service_support.h"
+#include "core/config_json.h"
 #include "core/json_reader.h"
 #include "core/map_library.h"
+#include "evaluation/evaluation_json.h"
 #include "planners/planner_factory.h"
+#include "rl/training_json.h"
 
 namespace lakewatch {
 
@@ -116,7 +119,7 @@ Result<SweepJobSpec> ReadSweepJobSpec(const json& body, const JobLimits& limits)
     return Status::Error("spec.grid: " + std::to_string(in.points.size()) +
                          " points is over the limit of " + std::to_string(limits.max_sweep_points));
   for (const TrainingSweepPoint& p : in.points) {
-    const std::string where = "spec: sweep point " + p.values.dump() + ": ";
+    const std::string where = "spec: sweep point " + SettingsText(p.settings) + ": ";
     LW_RETURN_IF_ERROR(CheckTrainingLimits(p.config, limits, where));
     if (Result<GridMap> map = LoadBuiltinMap(p.config.environment.map); !map.ok())
       return Status::Error(where + "environment.map: " + map.message());

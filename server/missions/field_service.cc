@@ -5,6 +5,7 @@
 #include "common/api_error.h"
 #include "common/identifier.h"
 #include "common/service_support.h"
+#include "core/episode_record_json.h"
 #include "core/json_file.h"
 #include "missions/mission_service.h"
 

@@ -6,6 +6,7 @@
 #include "core/geo_polygon.h"
 #include "core/json_file.h"
 #include "core/json_reader.h"
+#include "core/map_json.h"
 #include "core/map_library.h"
 
 namespace lakewatch {

@@ -5,6 +5,8 @@
 #include <sstream>
 
 #include "core/action.h"
+#include "core/config_json.h"
+#include "core/episode_record_json.h"
 #include "core/json_file.h"
 #include "core/map_library.h"
 

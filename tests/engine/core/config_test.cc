@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include "core/config_json.h"
+
 namespace lakewatch {
 namespace {
 

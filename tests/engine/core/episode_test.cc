@@ -7,8 +7,8 @@
 
 #include "core/episode_record.h"
 #include "core/map_library.h"
-#include "planners/mission.h"
 #include "planners/random_walker.h"
+#include "planners/run_episode.h"
 #include "test_maps.h"
 
 namespace lakewatch {
@@ -193,7 +193,7 @@ TEST(Episode, DeterminismGoldenFingerprint) {
   auto run = [&](uint64_t episode) {
     Episode e(s, episode);
     RandomWalker walker;
-    return RunMission(e, walker);
+    return RunEpisodeToEnd(e, walker);
   };
   const EpisodeRecord a = run(0), b = run(0);
   EXPECT_EQ(Fingerprint(a), Fingerprint(b));

@@ -4,6 +4,7 @@
 
 #include <cstdio>
 
+#include "core/map_json.h"
 #include "core/map_library.h"
 
 namespace lakewatch {

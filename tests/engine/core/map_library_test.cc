@@ -5,6 +5,8 @@
 #include <filesystem>
 #include <fstream>
 
+#include "core/map_json.h"
+
 namespace lakewatch {
 namespace {
 

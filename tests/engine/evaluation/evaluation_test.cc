@@ -6,6 +6,7 @@
 #include <filesystem>
 
 #include "core/map_library.h"
+#include "evaluation/evaluation_json.h"
 #include "evaluation/evaluation_report.h"
 
 namespace lakewatch {

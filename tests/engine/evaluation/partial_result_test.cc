@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include "core/map_library.h"
+#include "core/sweep_grid_json.h"
+#include "evaluation/evaluation_json.h"
 #include "evaluation/evaluation_report.h"
 
 namespace lakewatch {
@@ -98,11 +100,14 @@ TEST(Sweep, ExpandsTheGridInOrderOverTheBase) {
   ASSERT_TRUE(points.ok()) << points.message() << " " << sweep.dump();
   ASSERT_EQ(points.value().size(), 6u);
   // Keys in sorted order, the last varying fastest.
-  EXPECT_EQ(points.value()[0].values, (nlohmann::json{{"reward.c3", 25}, {"seed", 1}}));
-  EXPECT_EQ(points.value()[1].values, (nlohmann::json{{"reward.c3", 25}, {"seed", 2}}));
-  EXPECT_EQ(points.value()[5].values, (nlohmann::json{{"reward.c3", 100}, {"seed", 3}}));
-  EXPECT_EQ(points.value()[5].suite["reward"]["c3"], 100);
-  EXPECT_EQ(points.value()[5].suite["evaluation"]["episodes"], 2);  // the base stays
+  EXPECT_EQ(SettingsToJson(points.value()[0].settings),
+            (nlohmann::json{{"reward.c3", 25}, {"seed", 1}}));
+  EXPECT_EQ(SettingsToJson(points.value()[1].settings),
+            (nlohmann::json{{"reward.c3", 25}, {"seed", 2}}));
+  EXPECT_EQ(SettingsToJson(points.value()[5].settings),
+            (nlohmann::json{{"reward.c3", 100}, {"seed", 3}}));
+  EXPECT_EQ(points.value()[5].spec.config.reward.c3, 100);
+  EXPECT_EQ(points.value()[5].spec.episodes, 2);  // the base stays
   EXPECT_FALSE(ExpandSweep({{"base", nlohmann::json::object()}}).ok());
   EXPECT_NE(ExpandSweep(
                 {{"base", nlohmann::json::object()}, {"grid", {{"seed", nlohmann::json::array()}}}})

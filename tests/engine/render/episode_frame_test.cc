@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include "core/episode_record_json.h"
+#include "render/episode_frame_json.h"
+
 namespace lakewatch {
 namespace {
 
@@ -115,7 +118,8 @@ TEST(BuildFrame, AStepWithoutMapsBeforeTheLastIsRefusedAndFieldTitlesCountReadin
 
 TEST(BuildFrame, TheEpisodeFileAndTheTypedRecordDrawTheSameFrame) {
   TinyEpisode e;
-  e.record.config = {{"gp", {{"uncertainty_scale", 0.19}}}, {"fleet", {{"influence_radius", 1}}}};
+  e.record.config.gp.uncertainty_scale = 0.19;
+  e.record.config.fleet.influence_radius = 1;
   const nlohmann::json file = ToJson(e.record, e.map);
   for (const char* layer : {"mean,trajectories", "uncertainty", "redundancy", "truth"}) {
     const FrameRequest request = ParseFrameRequest(layer).take();

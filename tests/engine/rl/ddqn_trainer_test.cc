@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <set>
 
+#include "rl/training_json.h"
 #include "rl/training_run.h"
 #include "test_maps.h"
 

@@ -7,7 +7,9 @@
 #include <fstream>
 #include <sstream>
 
+#include "core/sweep_grid_json.h"
 #include "rl/ddqn_learner.h"
+#include "rl/training_json.h"
 
 namespace lakewatch {
 namespace {
@@ -57,7 +59,7 @@ TrainingConfig Defaults() {
 TEST(TrainingSweep, PointsAreTheGridOverTheBaseReadStrictly) {
   const std::vector<TrainingSweepPoint> points = ReadTrainingSweep(kSweep, Defaults()).take();
   ASSERT_EQ(points.size(), 2u);
-  EXPECT_EQ(points[0].values, json({{"environment.seed", 0}}));
+  EXPECT_EQ(SettingsToJson(points[0].settings), json({{"environment.seed", 0}}));
   EXPECT_EQ(points[1].config.environment.seed, 1u);
   EXPECT_EQ(points[1].config.episodes, 6);
   json bad = kSweep;

@@ -1,8 +1,8 @@
-#include "planners/mission.h"
+#include "planners/run_episode.h"
 
 namespace lakewatch {
 
-EpisodeRecord RunMission(Episode& episode, Planner& planner,
+EpisodeRecord RunEpisodeToEnd(Episode& episode, Planner& planner,
                          const std::function<void(const Episode&)>& on_step, bool with_maps) {
   planner.Reset(episode);
   EpisodeRecord record = BeginRecord(episode, planner.name(), with_maps);

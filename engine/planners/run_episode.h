@@ -1,4 +1,4 @@
-// Running one mission end to end: reset, then plan and step until every agent
+// Running one episode to its end: reset, then plan and step until every agent
 // is done, recording each step from step 0.
 #pragma once
 
@@ -12,7 +12,7 @@ namespace lakewatch {
 // Runs the episode (already Reset) to its end with `planner`. `on_step`, if set,
 // is called after step 0 and after every step.
 // `with_maps`: every step record keeps the GP mean, std and knowledge maps.
-EpisodeRecord RunMission(Episode& episode, Planner& planner,
+EpisodeRecord RunEpisodeToEnd(Episode& episode, Planner& planner,
                          const std::function<void(const Episode&)>& on_step = {},
                          bool with_maps = false);
 
