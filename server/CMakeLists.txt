@@ -6,11 +6,13 @@ pkg_check_modules(SQLITE REQUIRED IMPORTED_TARGET sqlite3)
 find_package(Threads REQUIRED)
 find_package(OpenSSL REQUIRED)  # HTTPS (httplib) and WSS (asio's ssl) with --tls-cert
 add_library(lakewatch_server STATIC
+  api/api_json.cc
   common/identifier.cc
   common/policy_cache.cc
   http/api_server.cc
   http/http_support.cc
   http/job_routes.cc
+  http/server_routes.cc
   http/mission_routes.cc
   http/frame_cache.cc
   http/ws_hub.cc

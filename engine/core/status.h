@@ -15,8 +15,11 @@ namespace lakewatch {
 enum class StatusCode {
   kOk,
   kInvalidArgument,  // the input is wrong: a bad file, key, value or flag (HTTP 400)
+  kUnauthenticated,  // the caller did not show the credentials it needs (401)
   kNotFound,         // what was named does not exist (404)
   kConflict,         // the request clashes with the current state (409)
+  kExhausted,        // a limit is reached: too many at once, a full queue (429)
+  kUnavailable,      // a part of the system cannot serve now; retrying may work (503)
   kIo,               // a file or database could not be read or written (500)
   kInternal,         // a bug or a broken invariant (500)
 };
@@ -31,8 +34,17 @@ class [[nodiscard]] Status {
   static Status NotFound(std::string message) {
     return Status(StatusCode::kNotFound, std::move(message));
   }
+  static Status Unauthenticated(std::string message) {
+    return Status(StatusCode::kUnauthenticated, std::move(message));
+  }
   static Status Conflict(std::string message) {
     return Status(StatusCode::kConflict, std::move(message));
+  }
+  static Status Exhausted(std::string message) {
+    return Status(StatusCode::kExhausted, std::move(message));
+  }
+  static Status Unavailable(std::string message) {
+    return Status(StatusCode::kUnavailable, std::move(message));
   }
   static Status IoError(std::string message) { return Status(StatusCode::kIo, std::move(message)); }
   static Status Internal(std::string message) {
@@ -43,9 +55,20 @@ class [[nodiscard]] Status {
   StatusCode code() const { return code_; }
   // The one-line message that names what was wrong. Empty when ok().
   const std::string& message() const { return message_; }
+  // A stable name of this failure for programs to branch on ("queue_full"); empty: the
+  // code says it all.
+  const std::string& reason() const { return reason_; }
   // The same failure with "context: " before its message (ok stays ok).
   Status WithContext(const std::string& context) const {
-    return ok() ? *this : Status(code_, context + ": " + message_);
+    if (ok()) return *this;
+    Status s(code_, context + ": " + message_);
+    s.reason_ = reason_;
+    return s;
+  }
+  Status WithReason(std::string reason) const {
+    Status s = *this;
+    if (!ok()) s.reason_ = std::move(reason);
+    return s;
   }
 
  private:
@@ -53,6 +76,7 @@ class [[nodiscard]] Status {
   Status(StatusCode code, std::string message) : code_(code), message_(std::move(message)) {}
   StatusCode code_ = StatusCode::kOk;
   std::string message_;
+  std::string reason_;
 };
 
 template <typename T>
@@ -89,3 +113,14 @@ class [[nodiscard]] Result {
     ::lakewatch::Status _st = (expr); \
     if (!_st.ok()) return _st;        \
   } while (0)
+
+// `lhs = value of expr` when the Result `expr` holds one; else returns its Status from the
+// enclosing function.
+#define LW_CONCAT_INNER_(a, b) a##b
+#define LW_CONCAT_(a, b) LW_CONCAT_INNER_(a, b)
+#define LW_ASSIGN_OR_RETURN(lhs, expr) \
+  LW_ASSIGN_OR_RETURN_IMPL_(LW_CONCAT_(_result_, __LINE__), lhs, expr)
+#define LW_ASSIGN_OR_RETURN_IMPL_(result, lhs, expr) \
+  auto result = (expr);                              \
+  if (!result.ok()) return result.status();          \
+  lhs = result.take()

@@ -146,9 +146,9 @@ bool SameRun(const RunIdentity& a, const RunIdentity& b) {
 
 Result<EvaluationResult> RunEvaluation(const EvaluationSpec& spec,
                                        const EvaluationProgress& progress) {
-  if (spec.sd_sets.empty()) return Status::Error("evaluate: no fleet (give --sds)");
+  if (spec.sd_sets.empty()) return Status::Error("evaluate: no fleet (no set of sensor SDs)");
   if (spec.planners.empty()) return Status::Error("evaluate: no planner");
-  if (spec.episodes < 1) return Status::Error("evaluate: --episodes must be at least 1");
+  if (spec.episodes < 1) return Status::Error("evaluate: episodes must be at least 1");
   if (spec.shard_count < 1 || spec.shard_index < 0 || spec.shard_index >= spec.shard_count)
     return Status::Error("evaluate: shard " + std::to_string(spec.shard_index) + " of " +
                          std::to_string(spec.shard_count) + " does not exist");

@@ -85,6 +85,18 @@ Result<RunIdentity> IdentityFrom(const json& j) {
   return id;
 }
 
+// The keys a result document and a partial result share. Throws json::exception where the
+// document is malformed (the callers name the file).
+Status ReadCommonKeys(const json& j, const std::string& what, EvaluationResult& r) {
+  Status st = ApplyJson(j.at("config"), r.config);
+  if (!st.ok()) return st.WithContext(what + ": config");
+  r.sd_sets = j.at("sd_sets").get<std::vector<std::vector<double>>>();
+  r.planners = j.at("planners").get<std::vector<std::string>>();
+  r.threads = j.at("threads").get<int>();
+  r.wall_seconds = j.at("wall_seconds").get<double>();
+  return Status::Ok();
+}
+
 }  // namespace
 
 Status ApplyEvaluationSection(const nlohmann::json& j, EvaluationSpec& spec) {
@@ -172,12 +184,7 @@ nlohmann::json ToJson(const EvaluationResult& r) {
 Result<EvaluationResult> EvaluationFromJson(const json& j, const std::string& what) {
   try {
     EvaluationResult r;
-    Status st = ApplyJson(j.at("config"), r.config);
-    if (!st.ok()) return st.WithContext(what + ": config");
-    r.sd_sets = j.at("sd_sets").get<std::vector<std::vector<double>>>();
-    r.planners = j.at("planners").get<std::vector<std::string>>();
-    r.threads = j.at("threads").get<int>();
-    r.wall_seconds = j.at("wall_seconds").get<double>();
+    LW_RETURN_IF_ERROR(ReadCommonKeys(j, what, r));
     for (const json& g : j.at("results")) {
       GroupSummary s;
       s.planner = g.at("planner").get<std::string>();
@@ -229,12 +236,7 @@ Result<EvaluationResult> PartialFromJson(const json& j, const std::string& name)
     r.run = run.take();
     r.shard_index = j.at("shard").at("index").get<int>();
     r.shard_count = j.at("shard").at("count").get<int>();
-    Status st = ApplyJson(j.at("config"), r.config);
-    if (!st.ok()) return st.WithContext(name + ": config");
-    r.sd_sets = j.at("sd_sets").get<std::vector<std::vector<double>>>();
-    r.planners = j.at("planners").get<std::vector<std::string>>();
-    r.threads = j.at("threads").get<int>();
-    r.wall_seconds = j.at("wall_seconds").get<double>();
+    LW_RETURN_IF_ERROR(ReadCommonKeys(j, name, r));
     for (const json& e : j.at("episodes")) r.episodes.push_back(OutcomeFrom(e));
     return r;
   } catch (const std::exception& e) {

@@ -3,7 +3,7 @@
 namespace lakewatch {
 
 EpisodeRecord RunEpisodeToEnd(Episode& episode, Planner& planner,
-                         const std::function<void(const Episode&)>& on_step, bool with_maps) {
+                              const std::function<void(const Episode&)>& on_step, bool with_maps) {
   planner.Reset(episode);
   EpisodeRecord record = BeginRecord(episode, planner.name(), with_maps);
   if (on_step) on_step(episode);

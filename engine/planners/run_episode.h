@@ -13,7 +13,7 @@ namespace lakewatch {
 // is called after step 0 and after every step.
 // `with_maps`: every step record keeps the GP mean, std and knowledge maps.
 EpisodeRecord RunEpisodeToEnd(Episode& episode, Planner& planner,
-                         const std::function<void(const Episode&)>& on_step = {},
-                         bool with_maps = false);
+                              const std::function<void(const Episode&)>& on_step = {},
+                              bool with_maps = false);
 
 }  // namespace lakewatch

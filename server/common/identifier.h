@@ -6,6 +6,8 @@
 #include <cstdint>
 #include <string>
 
+#include "core/status.h"
+
 namespace lakewatch {
 
 // A fresh random id with the given one-letter prefix.
@@ -14,9 +16,9 @@ bool IsValidId(const std::string& id, char prefix);
 
 // Page tokens are opaque to clients; here they are the last row's sequence number.
 std::string PageToken(int64_t seq);
-// Throws ApiError 400 for anything but a token made by PageToken (empty: the first page).
-int64_t ParsePageToken(const std::string& token);
-// `limit` query parameter: 1..100, default 20; throws ApiError 400 otherwise.
-int ParseLimit(const std::string& text);
+// Refuses anything but a token made by PageToken (empty: the first page).
+Result<int64_t> ParsePageToken(const std::string& token);
+// `limit` query parameter: 1..100, default 20.
+Result<int> ParseLimit(const std::string& text);
 
 }  // namespace lakewatch

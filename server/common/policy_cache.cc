@@ -2,7 +2,6 @@
 
 #include <filesystem>
 
-#include "common/api_error.h"
 #include "common/identifier.h"
 #include "rl/ddqn_planner.h"
 #include "rl/policy_library.h"
@@ -29,11 +28,10 @@ std::string PolicyCache::PathOf(const std::string& name) const {
   return "";
 }
 
-std::shared_ptr<DdqnLearner> PolicyCache::Get(const std::string& name, const GridMap& map) {
+Result<std::shared_ptr<DdqnLearner>> PolicyCache::Get(const std::string& name, const GridMap& map) {
   const std::string path = PathOf(name);
   if (path.empty())
-    throw ApiError::InvalidParameter("policy: no policy named \"" + name +
-                                     "\" (see GET /api/v1/policies)");
+    return Status::Error("policy: no policy named \"" + name + "\" (see GET /api/v1/policies)");
   // A map-agnostic network is one load for every map; a map-fixed one, one per map size.
   Result<PolicyHeader> header = ReadPolicyHeader(path);
   const bool any_map = header.ok() && header.value().map_agnostic;
@@ -44,7 +42,7 @@ std::shared_ptr<DdqnLearner> PolicyCache::Get(const std::string& name, const Gri
   if (it != loaded_.end()) return it->second;
   Result<std::unique_ptr<DdqnLearner>> learner = DdqnLearner::FromPolicyFile(path, map);
   if (!learner.ok())
-    throw ApiError::InvalidParameter(  // the message without the server's path
+    return Status::Error(  // the message without the server's path
         "policy \"" + name + "\": " +
         (learner.message().rfind(path, 0) == 0 ? learner.message().substr(path.size() + 2)
                                                : learner.message()));
@@ -53,10 +51,14 @@ std::shared_ptr<DdqnLearner> PolicyCache::Get(const std::string& name, const Gri
   return shared;
 }
 
-PlannerMaker PolicyCache::Maker(const std::string& policy, const GridMap& map, double epsilon,
-                                bool needs_ddqn) {
+Result<PlannerMaker> PolicyCache::Maker(const std::string& policy, const GridMap& map,
+                                        double epsilon, bool needs_ddqn) {
   // Loaded here, once, so that planners made on several threads share one network.
-  return PlannersWithDdqn(needs_ddqn ? Get(policy, map) : nullptr, epsilon);
+  std::shared_ptr<DdqnLearner> learner;
+  if (needs_ddqn) {
+    LW_ASSIGN_OR_RETURN(learner, Get(policy, map));
+  }
+  return PlannersWithDdqn(learner, epsilon);
 }
 
 }  // namespace lakewatch

@@ -21,12 +21,12 @@ class PolicyCache {
   // <dir>/<job id>/point-K/policy.pt for a sweep's points).
   explicit PolicyCache(std::string extra_dir) : extra_dir_(std::move(extra_dir)) {}
 
-  // name "" means the bundled default. Throws ApiError 400 naming what is wrong.
-  std::shared_ptr<DdqnLearner> Get(const std::string& name, const GridMap& map);
-  // Every planner by name, "ddqn" through Get(policy) (loaded now if needs_ddqn; throws
+  // name "" means the bundled default; an error names what is wrong.
+  Result<std::shared_ptr<DdqnLearner>> Get(const std::string& name, const GridMap& map);
+  // Every planner by name, "ddqn" through Get(policy) (loaded now if needs_ddqn; fails
   // like Get).
-  PlannerMaker Maker(const std::string& policy, const GridMap& map, double epsilon,
-                     bool needs_ddqn);
+  Result<PlannerMaker> Maker(const std::string& policy, const GridMap& map, double epsilon,
+                             bool needs_ddqn);
   std::string PathOf(const std::string& name) const;  // "" if none
 
  private:

@@ -1,15 +1,14 @@
-// What the missions and jobs services share: wall-clock time for their records, and
-// database failures turned into the API's 500 (a failing store is the server's fault,
-// never the client's).
+// What the missions and jobs services share: wall-clock time for their records, database
+// failures as the server's own (an I/O failure, never the client's), retries by
+// submission id and list pages.
 #pragma once
 
 #include <chrono>
-#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <vector>
 
-#include "common/api_error.h"
+#include "api/page.h"
 #include "common/identifier.h"
 #include "planners/planner_factory.h"
 #include "store/database.h"
@@ -21,37 +20,39 @@ inline double WallClockSeconds() {
   return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
 }
 
-inline std::vector<SqlRow> RowsOrInternalError(Result<std::vector<SqlRow>> r) {
-  if (!r.ok()) throw ApiError(500, "internal", "database: " + r.message());
-  return r.take();
+// A database result, its failure said to be the database's.
+template <typename T>
+Result<T> FromDatabase(Result<T> r) {
+  if (!r.ok()) return Status::IoError("database: " + r.message());
+  return r;
 }
-
-inline void DoneOrInternalError(const Result<int64_t>& r) {
-  if (!r.ok()) throw ApiError(500, "internal", "database: " + r.message());
+inline Status FromDatabase(const Status& s) {
+  return s.ok() ? s : Status::IoError("database: " + s.message());
 }
 
 // The id of the record that `submission_id` made in `table` before, if any: a retry
 // answers that record instead of making another.
-inline std::optional<std::string> SubmittedBefore(Database& db, const std::string& table,
-                                                  const std::string& submission_id) {
-  if (submission_id.empty()) return std::nullopt;
-  const std::vector<SqlRow> same = RowsOrInternalError(
-      db.Query("SELECT id FROM " + table + " WHERE submission_id = ?1", {submission_id}));
-  if (same.empty()) return std::nullopt;
-  return same[0].Text(0);
+inline Result<std::optional<std::string>> SubmittedBefore(Database& db, const std::string& table,
+                                                          const std::string& submission_id) {
+  if (submission_id.empty()) return std::optional<std::string>();
+  std::vector<SqlRow> same;
+  LW_ASSIGN_OR_RETURN(same,
+                      FromDatabase(db.Query("SELECT id FROM " + table + " WHERE submission_id = ?1",
+                                            {submission_id})));
+  if (same.empty()) return std::optional<std::string>();
+  return std::optional<std::string>(same[0].Text(0));
 }
 
 // One page of a list: `rows` were read with "seq > AFTER ORDER BY seq LIMIT limit + 1" and
-// carry seq in column 0; {"items": [...]} and, when more rows follow, "next_page_token".
-template <typename ToItem>
-nlohmann::json PageOf(const std::vector<SqlRow>& rows, int limit, ToItem&& to_item) {
-  nlohmann::json items = nlohmann::json::array();
+// carry seq in column 0; the next page's token when more rows follow.
+template <typename T, typename ToItem>
+Page<T> PageOf(const std::vector<SqlRow>& rows, int limit, ToItem&& to_item) {
+  Page<T> page;
   for (size_t i = 0; i < rows.size() && static_cast<int>(i) < limit; ++i)
-    items.push_back(to_item(rows[i]));
-  nlohmann::json out = {{"items", items}};
+    page.items.push_back(to_item(rows[i]));
   if (static_cast<int>(rows.size()) > limit)
-    out["next_page_token"] = PageToken(rows[limit - 1].Int(0));
-  return out;
+    page.next_page_token = PageToken(rows[limit - 1].Int(0));
+  return page;
 }
 
 // Why `planner` cannot be named by a mission or an evaluation ("" when it can): the

@@ -11,10 +11,11 @@
 #include <sstream>
 #include <vector>
 
-#include "common/api_error.h"
+#include "api/api_json.h"
 #include "common/identifier.h"
 #include "common/policy_cache.h"
 #include "core/json_file.h"
+#include "core/map_json.h"
 #include "core/map_library.h"
 #include "http/frame_cache.h"
 #include "http/ws_hub.h"
@@ -28,7 +29,6 @@
 
 // Last: it includes <httplib.h>, which pulls in <resolv.h>, whose `_res` macro breaks
 // Eigen's headers.
-#include "core/map_json.h"
 #include "http/api_server_impl.h"
 
 namespace lakewatch {
@@ -76,111 +76,6 @@ void ApiServer::Impl::AddRoutes() {
   AddServerRoutes();
   AddMissionRoutes();
   AddJobRoutes();
-}
-
-void ApiServer::Impl::AddServerRoutes() {
-  routes = {
-      {"GET", "/healthz", "/healthz", "Liveness: the server answers.",
-       [](const httplib::Request&, httplib::Response& res) {
-         SendJson(res, {{"status", "ok"}});
-       }},
-      {"GET", "/api/v1/version", "/api/v1/version",
-       "The server's version, API level and where its streams are: the WebSocket port "
-       "(websocket_tls: wss) or, with websocket_path, that path of the page's origin.",
-       [this](const httplib::Request&, httplib::Response& res) {
-         json version = {{"name", "lakewatch"},
-                         {"version", LAKEWATCH_VERSION},
-                         {"api", "v1"},
-                         {"websocket_port", hub->port()},
-                         {"websocket_tls", !options.tls_cert.empty()},
-                         {"token_required", !options.token.empty()}};
-         if (!options.ws_path.empty()) version["websocket_path"] = options.ws_path;
-         if (!options.tiles_url.empty()) version["tiles"] = options.tiles_url;
-         SendJson(res, version);
-       }},
-      {"POST",
-       "/api/v1/session",
-       "/api/v1/session",
-       "Sign in: {\"token\"}; sets the session cookie that images and downloads carry (204; "
-       "401 for a wrong token).",
-       [this](const httplib::Request& req, httplib::Response& res) {
-         const json body = ParseBody(req);
-         if (!body.is_object() || !body.contains("token") || !body["token"].is_string())
-           throw ApiError::InvalidParameter("token: expected the server's token as a string");
-         if (options.token.empty()) {
-           res.status = 204;  // nothing to sign in to
-           return;
-         }
-         if (!ConstantTimeEquals(body["token"].get<std::string>(), options.token))
-           throw ApiError(401, "unauthorized", "that is not this server's token");
-         // A browser-session cookie (no Max-Age), sent back to this origin only, and over
-         // TLS only when the page came over TLS.
-         const std::string origin =
-             PageOrigin([&req](const std::string& name) { return req.get_header_value(name); });
-         res.set_header("Set-Cookie", std::string(kSessionCookie) + "=" + options.token +
-                                          "; Path=/; HttpOnly; SameSite=Strict" +
-                                          (origin.rfind("https:", 0) == 0 ? "; Secure" : ""));
-         res.status = 204;
-       },
-       {204}},
-      {"DELETE",
-       "/api/v1/session",
-       "/api/v1/session",
-       "Sign out: the session cookie is cleared (204).",
-       [](const httplib::Request&, httplib::Response& res) {
-         res.set_header("Set-Cookie", std::string(kSessionCookie) +
-                                          "=; Path=/; Max-Age=0; HttpOnly; SameSite=Strict");
-         res.status = 204;
-       },
-       {204}},
-      {"GET", "/api/v1/openapi.json", "/api/v1/openapi.json", "This API, described (OpenAPI 3).",
-       [this](const httplib::Request&, httplib::Response& res) { SendJson(res, OpenApi()); }},
-      {"GET", "/api/v1/maps", "/api/v1/maps", "The built-in maps.",
-       [this](const httplib::Request&, httplib::Response& res) {
-         res.set_content(maps_json, "application/json");
-       }},
-      {"GET", R"(/api/v1/maps/([^/]+))", "/api/v1/maps/{name}",
-       "One map with its grid, deployment cells and georeference.",
-       [this](const httplib::Request& req, httplib::Response& res) {
-         auto it = map_json.find(PathPart(req, 1));
-         if (it == map_json.end()) throw ApiError::NotFound("no map \"" + PathPart(req, 1) + "\"");
-         res.set_content(it->second, "application/json");
-       }},
-      {"GET", "/api/v1/policies", "/api/v1/policies",
-       "The trained networks: bundled ones, those of finished train jobs and each point of "
-       "finished sweep jobs (\"<id>/point-K\").",
-       [this](const httplib::Request&, httplib::Response& res) {
-         // What each network takes, and the built-in maps it can plan on ("any map" for a
-         // map-agnostic one, which also plans on uploaded field maps).
-         auto describe = [this](json& item, const std::string& path) {
-           Result<PolicyHeader> h = ReadPolicyHeader(path);
-           if (!h.ok()) return;
-           item["network"] = {{"architecture", h.value().architecture},
-                              {"map_agnostic", h.value().map_agnostic},
-                              {"input", h.value().input}};
-           json fits = json::array();
-           for (const GridMap& m : builtin_maps)
-             if (PolicyFitsMap(h.value(), path, m).ok()) fits.push_back(m.name());
-           item["maps"] = fits;
-         };
-         json items = json::array();
-         for (const PolicyInfo& p : ListPolicies()) {
-           json item = {
-               {"name", p.name}, {"source", "bundled"}, {"default", p.name == kBundledPolicy}};
-           Result<json> config = ReadJsonFile(p.folder + "/config.json", "config");
-           if (config.ok()) item["config"] = config.value();
-           item["eval_csv"] = ReadWholeFile(p.folder + "/eval.csv");
-           describe(item, p.policy_path);
-           items.push_back(item);
-         }
-         for (json& p : jobs->TrainedPolicies()) {
-           p["default"] = false;
-           describe(p, policies->PathOf(p["name"].get<std::string>()));
-           items.push_back(p);
-         }
-         SendJson(res, {{"items", items}});
-       }},
-  };
 }
 
 json ApiServer::Impl::OpenApi() const {
@@ -355,15 +250,16 @@ Result<std::unique_ptr<ApiServer>> ApiServer::Start(const ServerOptions& options
     auto handler = [h = r.handler, success = r.success](const httplib::Request& req,
                                                         httplib::Response& res) {
       try {
-        h(req, res);
+        if (const Status failed = h(req, res); !failed.ok()) {
+          SendStatus(res, failed);
+          return;
+        }
         const bool declared =
             std::find(success.begin(), success.end(), res.status) != success.end();
         if (res.status >= 200 && res.status < 300 && !declared)
           SendError(res, 500, "internal",
                     "the server answered " + std::to_string(res.status) +
                         ", which this route does not declare");
-      } catch (const ApiError& e) {
-        SendError(res, e.status, e.code, e.what(), e.retry_after);
       } catch (const json::exception& e) {
         SendError(res, 400, "invalid_parameter", e.what());
       }
@@ -464,24 +360,24 @@ Result<std::unique_ptr<ApiServer>> ApiServer::Start(const ServerOptions& options
     return false;
   };
   ws.exists = [impl](const std::string& topic) {
-    try {
-      if (topic.rfind("missions/", 0) == 0) return impl->missions->Exists(topic.substr(9));
-      if (topic.rfind("jobs/", 0) == 0) return impl->jobs->Get(topic.substr(5)).is_object();
-    } catch (const ApiError&) {
-    }
+    if (topic.rfind("missions/", 0) == 0) return impl->missions->Exists(topic.substr(9));
+    if (topic.rfind("jobs/", 0) == 0) return impl->jobs->Get(topic.substr(5)).ok();
     return false;
   };
   ws.on_subscribe = [impl](const std::string& topic,
                            const std::function<void(const std::string&)>& send,
                            const std::function<void()>& subscribe) {
-    if (topic.rfind("missions/", 0) == 0) {
-      impl->missions->WithBacklog(topic.substr(9), send, subscribe);
-    } else {
-      const json job = impl->jobs->Get(topic.substr(5));
-      subscribe();
-      send(json{{"type", "state"}, {"job", job["id"]}, {"state", job["state"]}, {"job_record", job}}
-               .dump());
-    }
+    if (topic.rfind("missions/", 0) == 0)
+      return impl->missions->WithBacklog(topic.substr(9), send, subscribe);
+    Result<JobView> job = impl->jobs->Get(topic.substr(5));
+    if (!job.ok()) return job.status();
+    subscribe();
+    send(json{{"type", "state"},
+              {"job", job.value().id},
+              {"state", job.value().state},
+              {"job_record", ToJson(job.value())}}
+             .dump());
+    return Status::Ok();
   };
   st = m.hub->Start(ws);
   if (!st.ok()) return st;

@@ -35,7 +35,8 @@ struct Route {
   std::string pattern;  // httplib regex
   std::string openapi;  // the path as OpenAPI writes it
   std::string summary;
-  std::function<void(const httplib::Request&, httplib::Response&)> handler;
+  // Answers the request, or returns the failure for the route wrapper to answer.
+  std::function<Status(const httplib::Request&, httplib::Response&)> handler;
   // The success codes this route answers, as the OpenAPI document gives them; the
   // route wrapper turns any other 2xx into a 500, so the document cannot drift.
   std::vector<int> success = {200};
@@ -46,10 +47,14 @@ std::string DumpJson(const nlohmann::json& body);
 void SendJson(httplib::Response& res, const nlohmann::json& body, int status = 200);
 void SendError(httplib::Response& res, int status, const std::string& code,
                const std::string& message, int retry_after = 0);
-// The request's JSON body ({} when empty); a 400 naming what is wrong otherwise.
-nlohmann::json ParseBody(const httplib::Request& req);
+// The one place a failure becomes an HTTP answer: its status code, error_code (the
+// Status's reason, else the code's name), message and Retry-After.
+void SendStatus(httplib::Response& res, const Status& failure);
+// The request's JSON body ({} when empty); refused (reason invalid_json) otherwise.
+Result<nlohmann::json> ParseBody(const httplib::Request& req);
 // Query parameter `name` as an integer in [lo, hi], `fallback` when absent.
-int IntParam(const httplib::Request& req, const std::string& name, int fallback, int lo, int hi);
+Result<int> IntParam(const httplib::Request& req, const std::string& name, int fallback, int lo,
+                     int hi);
 std::string ReadWholeFile(const std::string& path);
 // The value of the session cookie (kSessionCookie) in a Cookie header; "" when absent.
 inline constexpr const char* kSessionCookie = "lakewatch_token";
@@ -136,6 +141,8 @@ struct ApiServer::Impl : Publisher {
   void AddServerRoutes();
   void AddMissionRoutes();
   void AddJobRoutes();
+  // A page of a job's events of one kind (log, metric).
+  Status SendEvents(const httplib::Request& req, httplib::Response& res, const std::string& kind);
   nlohmann::json OpenApi() const;
 };
 

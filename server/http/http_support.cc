@@ -3,7 +3,6 @@
 #include <fstream>
 #include <sstream>
 
-#include "common/api_error.h"
 #include "core/json_file.h"
 #include "http/api_server_impl.h"
 
@@ -28,23 +27,64 @@ void SendError(httplib::Response& res, int status, const std::string& code,
   res.set_content(DumpJson(json{{"error_code", code}, {"message", message}}), "application/json");
 }
 
-json ParseBody(const httplib::Request& req) {
-  if (req.body.empty()) return json::object();
-  Result<json> body = ParseJson(req.body, "body");
-  if (!body.ok()) throw ApiError(400, "invalid_json", body.message());
-  return body.take();
+void SendStatus(httplib::Response& res, const Status& failure) {
+  struct Answer {
+    int status;
+    const char* code;
+  };
+  Answer a{500, "internal"};
+  switch (failure.code()) {
+    case StatusCode::kInvalidArgument:
+      a = {400, "invalid_parameter"};
+      break;
+    case StatusCode::kUnauthenticated:
+      a = {401, "unauthorized"};
+      break;
+    case StatusCode::kNotFound:
+      a = {404, "not_found"};
+      break;
+    case StatusCode::kConflict:
+      a = {409, "conflict"};
+      break;
+    case StatusCode::kExhausted:
+      a = {429, "too_many_requests"};
+      break;
+    case StatusCode::kUnavailable:
+      a = {503, "unavailable"};
+      break;
+    case StatusCode::kOk:
+    case StatusCode::kIo:
+    case StatusCode::kInternal:
+      break;
+  }
+  const std::string code = failure.reason().empty() ? a.code : failure.reason();
+  // How long a client should wait: a full queue drains in tens of seconds, a mission slot
+  // or a renderer in a few, stored missions only once some are deleted.
+  int retry_after = 0;
+  if (a.status == 429)
+    retry_after = code == "queue_full" ? 30 : code == "too_many_missions" ? 60 : 5;
+  if (a.status == 503) retry_after = 5;
+  SendError(res, a.status, code, failure.message(), retry_after);
 }
 
-int IntParam(const httplib::Request& req, const std::string& name, int fallback, int lo, int hi) {
+Result<json> ParseBody(const httplib::Request& req) {
+  if (req.body.empty()) return json::object();
+  Result<json> body = ParseJson(req.body, "body");
+  if (!body.ok()) return body.status().WithReason("invalid_json");
+  return body;
+}
+
+Result<int> IntParam(const httplib::Request& req, const std::string& name, int fallback, int lo,
+                     int hi) {
   if (!req.has_param(name.c_str())) return fallback;
   const std::string v = req.get_param_value(name.c_str());
   if (v.empty() || v.size() > 9 || v.find_first_not_of("0123456789") != std::string::npos)
-    throw ApiError::InvalidParameter(name + ": expected an integer in [" + std::to_string(lo) +
-                                     ", " + std::to_string(hi) + "]");
+    return Status::Error(name + ": expected an integer in [" + std::to_string(lo) + ", " +
+                         std::to_string(hi) + "]");
   const int n = std::stoi(v);
   if (n < lo || n > hi)
-    throw ApiError::InvalidParameter(name + ": " + v + " is outside [" + std::to_string(lo) + ", " +
-                                     std::to_string(hi) + "]");
+    return Status::Error(name + ": " + v + " is outside [" + std::to_string(lo) + ", " +
+                         std::to_string(hi) + "]");
   return n;
 }
 

@@ -1,13 +1,24 @@
 // The job routes: submit, list, stop, delete, logs, metrics, artifacts.
 #include <fstream>
 
-#include "common/api_error.h"
+#include "api/api_json.h"
 #include "common/identifier.h"
 #include "http/api_server_impl.h"
 
 namespace lakewatch {
 
 using nlohmann::json;
+
+Status ApiServer::Impl::SendEvents(const httplib::Request& req, httplib::Response& res,
+                                   const std::string& kind) {
+  int limit = 0;
+  LW_ASSIGN_OR_RETURN(limit, ParseLimit(req.get_param_value("limit")));
+  Page<JobEvent> page;
+  LW_ASSIGN_OR_RETURN(
+      page, jobs->Events(PathPart(req, 1), kind, req.get_param_value("page_token"), limit));
+  SendJson(res, ToJson(page));
+  return Status::Ok();
+}
 
 void ApiServer::Impl::AddJobRoutes() {
   const std::vector<Route> added = {
@@ -16,66 +27,84 @@ void ApiServer::Impl::AddJobRoutes() {
        "/api/v1/jobs",
        "Submit a job: {\"type\": \"train\" | \"evaluate\" | \"sweep\", \"spec\": {...}, "
        "\"submission_id\"}.",
-       [this](const httplib::Request& req, httplib::Response& res) {
+       [this](const httplib::Request& req, httplib::Response& res) -> Status {
+         json body;
+         LW_ASSIGN_OR_RETURN(body, ParseBody(req));
          bool created = false;
-         const json j = jobs->Create(ParseBody(req), &created);
-         SendJson(res, j, created ? 201 : 200);
+         JobView job;
+         LW_ASSIGN_OR_RETURN(job, jobs->Create(body, &created));
+         SendJson(res, ToJson(job), created ? 201 : 200);
+         return Status::Ok();
        },
        {201, 200}},
       {"GET", "/api/v1/jobs", "/api/v1/jobs", "List jobs (limit, page_token).",
-       [this](const httplib::Request& req, httplib::Response& res) {
-         SendJson(res, jobs->List(ParseLimit(req.get_param_value("limit")),
-                                  req.get_param_value("page_token")));
+       [this](const httplib::Request& req, httplib::Response& res) -> Status {
+         int limit = 0;
+         LW_ASSIGN_OR_RETURN(limit, ParseLimit(req.get_param_value("limit")));
+         Page<JobView> page;
+         LW_ASSIGN_OR_RETURN(page, jobs->List(limit, req.get_param_value("page_token")));
+         SendJson(res, ToJson(page));
+         return Status::Ok();
        }},
       {"GET", R"(/api/v1/jobs/([^/]+))", "/api/v1/jobs/{id}",
        "A job: state, progress (done, total, rate, ETA), result.",
-       [this](const httplib::Request& req, httplib::Response& res) {
-         SendJson(res, jobs->Get(PathPart(req, 1)));
+       [this](const httplib::Request& req, httplib::Response& res) -> Status {
+         JobView job;
+         LW_ASSIGN_OR_RETURN(job, jobs->Get(PathPart(req, 1)));
+         SendJson(res, ToJson(job));
+         return Status::Ok();
        }},
       {"DELETE",
        R"(/api/v1/jobs/([^/]+))",
        "/api/v1/jobs/{id}",
        "Delete a finished job and its files (409 unless SUCCEEDED, FAILED or STOPPED).",
-       [this](const httplib::Request& req, httplib::Response& res) {
-         jobs->Delete(PathPart(req, 1));
+       [this](const httplib::Request& req, httplib::Response& res) -> Status {
+         LW_RETURN_IF_ERROR(jobs->Delete(PathPart(req, 1)));
          res.status = 204;
+         return Status::Ok();
        },
        {204}},
       {"POST",
        R"(/api/v1/jobs/([^/]+)/stop)",
        "/api/v1/jobs/{id}/stop",
        "Ask a job to stop (202, best effort; 409 when already finished).",
-       [this](const httplib::Request& req, httplib::Response& res) {
-         SendJson(res, jobs->Stop(PathPart(req, 1)), 202);
+       [this](const httplib::Request& req, httplib::Response& res) -> Status {
+         JobStop stop;
+         LW_ASSIGN_OR_RETURN(stop, jobs->Stop(PathPart(req, 1)));
+         SendJson(res, {{"id", stop.id}, {"state", stop.state}, {"stop_requested", true}}, 202);
+         return Status::Ok();
        },
        {202}},
       {"GET", R"(/api/v1/jobs/([^/]+)/logs)", "/api/v1/jobs/{id}/logs",
        "The job's log lines (limit, page_token).",
-       [this](const httplib::Request& req, httplib::Response& res) {
-         SendJson(res, jobs->Events(PathPart(req, 1), "log",
-                                    ParsePageToken(req.get_param_value("page_token")),
-                                    ParseLimit(req.get_param_value("limit"))));
+       [this](const httplib::Request& req, httplib::Response& res) -> Status {
+         return SendEvents(req, res, "log");
        }},
       {"GET", R"(/api/v1/jobs/([^/]+)/metrics)", "/api/v1/jobs/{id}/metrics",
        "The job's live metrics (training episodes and evaluations; limit, page_token).",
-       [this](const httplib::Request& req, httplib::Response& res) {
-         SendJson(res, jobs->Events(PathPart(req, 1), "metric",
-                                    ParsePageToken(req.get_param_value("page_token")),
-                                    ParseLimit(req.get_param_value("limit"))));
+       [this](const httplib::Request& req, httplib::Response& res) -> Status {
+         return SendEvents(req, res, "metric");
        }},
       {"GET", R"(/api/v1/jobs/([^/]+)/artifacts)", "/api/v1/jobs/{id}/artifacts",
        "The job's files: CSV, JSON, policies, checkpoints.",
-       [this](const httplib::Request& req, httplib::Response& res) {
-         SendJson(res, jobs->Artifacts(PathPart(req, 1)));
+       [this](const httplib::Request& req, httplib::Response& res) -> Status {
+         std::vector<ArtifactView> artifacts;
+         LW_ASSIGN_OR_RETURN(artifacts, jobs->Artifacts(PathPart(req, 1)));
+         json items = json::array();
+         for (const ArtifactView& a : artifacts) items.push_back(ToJson(a));
+         SendJson(res, {{"items", items}});
+         return Status::Ok();
        }},
       {"GET", R"(/api/v1/jobs/([^/]+)/artifacts/([^/]+))", "/api/v1/jobs/{id}/artifacts/{artifact}",
        "Download one artifact by id.",
-       [this](const httplib::Request& req, httplib::Response& res) {
-         const JobService::ArtifactFile f = jobs->Artifact(PathPart(req, 1), PathPart(req, 2));
+       [this](const httplib::Request& req, httplib::Response& res) -> Status {
+         JobService::ArtifactFile f;
+         LW_ASSIGN_OR_RETURN(f, jobs->Artifact(PathPart(req, 1), PathPart(req, 2)));
          std::ifstream in(f.path, std::ios::binary);
-         if (!in) throw ApiError::NotFound("artifact " + PathPart(req, 2) + ": its file is gone");
+         if (!in) return Status::NotFound("artifact " + PathPart(req, 2) + ": its file is gone");
          res.set_header("Content-Disposition", "attachment; filename=\"" + f.name + "\"");
          res.set_content(ReadWholeFile(f.path), f.content_type.c_str());
+         return Status::Ok();
        }},
   };
   routes.insert(routes.end(), added.begin(), added.end());

@@ -1,7 +1,7 @@
 // The mission routes: create, step, run, stop, frames, exports, field readings and plans.
 #include <fstream>
 
-#include "common/api_error.h"
+#include "api/api_json.h"
 #include "common/identifier.h"
 #include "core/json_reader.h"
 #include "http/api_server_impl.h"
@@ -21,49 +21,69 @@ void ApiServer::Impl::AddMissionRoutes() {
        "/api/v1/missions",
        "Create a mission: map, planner, sds, seed, episode, policy, epsilon, config overrides, "
        "submission_id.",
-       [this](const httplib::Request& req, httplib::Response& res) {
+       [this](const httplib::Request& req, httplib::Response& res) -> Status {
+         json body;
+         LW_ASSIGN_OR_RETURN(body, ParseBody(req));
+         MissionSpec spec;
+         LW_ASSIGN_OR_RETURN(spec, ParseMissionSpec(body));
          bool created = false;
-         const json m = missions->Create(ParseBody(req), &created);
-         SendJson(res, m, created ? 201 : 200);
+         MissionView m;
+         LW_ASSIGN_OR_RETURN(m, missions->Create(spec, &created));
+         SendJson(res, ToJson(m), created ? 201 : 200);
+         return Status::Ok();
        },
        {201, 200}},
       {"GET", "/api/v1/missions", "/api/v1/missions", "List missions (limit, page_token).",
-       [this](const httplib::Request& req, httplib::Response& res) {
-         SendJson(res, missions->List(ParseLimit(req.get_param_value("limit")),
-                                      req.get_param_value("page_token")));
+       [this](const httplib::Request& req, httplib::Response& res) -> Status {
+         int limit = 0;
+         LW_ASSIGN_OR_RETURN(limit, ParseLimit(req.get_param_value("limit")));
+         Page<MissionSummary> page;
+         LW_ASSIGN_OR_RETURN(page, missions->List(limit, req.get_param_value("page_token")));
+         SendJson(res, ToJson(page));
+         return Status::Ok();
        }},
       {"GET", R"(/api/v1/missions/([^/]+))", "/api/v1/missions/{id}",
        "A mission's state: agents, current step, metrics.",
-       [this](const httplib::Request& req, httplib::Response& res) {
-         SendJson(res, missions->State(PathPart(req, 1)));
+       [this](const httplib::Request& req, httplib::Response& res) -> Status {
+         MissionView m;
+         LW_ASSIGN_OR_RETURN(m, missions->State(PathPart(req, 1)));
+         SendJson(res, ToJson(m));
+         return Status::Ok();
        }},
       {"DELETE",
        R"(/api/v1/missions/([^/]+))",
        "/api/v1/missions/{id}",
        "Delete a mission (409 while it runs).",
-       [this](const httplib::Request& req, httplib::Response& res) {
-         missions->Delete(PathPart(req, 1));
+       [this](const httplib::Request& req, httplib::Response& res) -> Status {
+         LW_RETURN_IF_ERROR(missions->Delete(PathPart(req, 1)));
          res.status = 204;
+         return Status::Ok();
        },
        {204}},
       {"POST", R"(/api/v1/missions/([^/]+)/step)", "/api/v1/missions/{id}/step",
        "Advance the mission one fleet step; returns the step.",
-       [this](const httplib::Request& req, httplib::Response& res) {
-         SendJson(res, missions->Step(PathPart(req, 1)));
+       [this](const httplib::Request& req, httplib::Response& res) -> Status {
+         MissionStep step;
+         LW_ASSIGN_OR_RETURN(step, missions->Step(PathPart(req, 1)));
+         SendJson(res, ToJson(step));
+         return Status::Ok();
        }},
       {"POST",
        R"(/api/v1/missions/([^/]+)/run)",
        "/api/v1/missions/{id}/run",
        "Run the mission to its end in the background (202); step_delay_ms paces it.",
-       [this](const httplib::Request& req, httplib::Response& res) {
-         const json body = ParseBody(req);
+       [this](const httplib::Request& req, httplib::Response& res) -> Status {
+         json body;
+         LW_ASSIGN_OR_RETURN(body, ParseBody(req));
          JsonReader reader(body, "");
          int delay = 0;
-         Status st = reader.ExpectObject();
-         if (st.ok()) st = reader.Integer("step_delay_ms", delay, -1000000, 1000000);
-         if (st.ok()) st = reader.RejectUnknown();
-         if (!st.ok()) throw ApiError::InvalidParameter(st.message());
-         SendJson(res, missions->Run(PathPart(req, 1), delay), 202);
+         LW_RETURN_IF_ERROR(reader.ExpectObject());
+         LW_RETURN_IF_ERROR(reader.Integer("step_delay_ms", delay, -1000000, 1000000));
+         LW_RETURN_IF_ERROR(reader.RejectUnknown());
+         MissionView m;
+         LW_ASSIGN_OR_RETURN(m, missions->Run(PathPart(req, 1), delay));
+         SendJson(res, ToJson(m), 202);
+         return Status::Ok();
        },
        {202}},
       {"POST",
@@ -71,24 +91,34 @@ void ApiServer::Impl::AddMissionRoutes() {
        "/api/v1/missions/{id}/stop",
        "Stop a running mission after the step in progress (202; 409 when it is not running); "
        "it keeps its steps and may run again.",
-       [this](const httplib::Request& req, httplib::Response& res) {
-         SendJson(res, missions->Stop(PathPart(req, 1)), 202);
+       [this](const httplib::Request& req, httplib::Response& res) -> Status {
+         MissionView m;
+         LW_ASSIGN_OR_RETURN(m, missions->Stop(PathPart(req, 1)));
+         SendJson(res, ToJson(m), 202);
+         return Status::Ok();
        },
        {202}},
       {"GET", R"(/api/v1/missions/([^/]+)/steps)", "/api/v1/missions/{id}/steps",
        "Per-step records (positions, actions, readings, rewards, metrics); from, to.",
-       [this](const httplib::Request& req, httplib::Response& res) {
-         const int from = IntParam(req, "from", 0, 0, 100000);
-         const int to = IntParam(req, "to", 100000, 0, 100000);
-         SendJson(res, {{"items", missions->Steps(PathPart(req, 1), from, to)}});
+       [this](const httplib::Request& req, httplib::Response& res) -> Status {
+         int from = 0, to = 0;
+         LW_ASSIGN_OR_RETURN(from, IntParam(req, "from", 0, 0, 100000));
+         LW_ASSIGN_OR_RETURN(to, IntParam(req, "to", 100000, 0, 100000));
+         std::vector<MissionStep> steps;
+         LW_ASSIGN_OR_RETURN(steps, missions->Steps(PathPart(req, 1), from, to));
+         json items = json::array();
+         for (const MissionStep& step : steps) items.push_back(ToJson(step));
+         SendJson(res, {{"items", items}});
+         return Status::Ok();
        }},
       {"GET",
        R"(/api/v1/missions/([^/]+)/frames/([0-9]{1,6})/([a-z,+]{1,40})\.png)",
        "/api/v1/missions/{id}/frames/{step}/{layer}.png",
        "A rendered layer at a step (truth, mean, uncertainty, knowledge, redundancy, "
        "trajectories, or L+trajectories); size=WxH.",
-       [this](const httplib::Request& req, httplib::Response& res) {
-         std::shared_ptr<Mission> m = missions->Get(PathPart(req, 1));
+       [this](const httplib::Request& req, httplib::Response& res) -> Status {
+         std::shared_ptr<Mission> m;
+         LW_ASSIGN_OR_RETURN(m, missions->Get(PathPart(req, 1)));
          int width = 380, height = 580;
          if (req.has_param("size")) {
            const std::string size = req.get_param_value("size");
@@ -100,22 +130,22 @@ void ApiServer::Impl::AddMissionRoutes() {
                                size.find('x', x + 1) == std::string::npos;
            if (!shaped || std::sscanf(size.c_str(), "%dx%d", &width, &height) != 2 || width < 64 ||
                height < 64 || width > 4096 || height > 4096)
-             throw ApiError::InvalidParameter("size: expected WxH, each in [64, 4096]");
+             return Status::Error("size: expected WxH, each in [64, 4096]");
          }
          std::string layer = PathPart(req, 3);
          for (char& c : layer)
            if (c == '+') c = ',';
          const Result<FrameRequest> request = ParseFrameRequest(layer);
-         if (!request.ok()) throw ApiError::InvalidParameter("layer: " + request.message());
+         if (!request.ok()) return request.status().WithContext("layer");
          if (m->spec().field() && request.value().layer == FrameLayer::kTruth)
-           throw ApiError::InvalidParameter("layer: a field mission has no ground truth");
+           return Status::Error("layer: a field mission has no ground truth");
          const int t = std::stoi(PathPart(req, 2));
          // A step that can no longer change is the same image for good: an ETag that the
          // browser may keep, and a copy in memory for the next asker.
          const std::optional<std::string> recorded = m->FrameVersion(t);
          if (!recorded)
-           throw ApiError::NotFound("step " + std::to_string(t) + " is outside [0, " +
-                                    std::to_string(m->State()["t"].get<int>()) + "]");
+           return Status::NotFound("step " + std::to_string(t) + " is outside [0, " +
+                                   std::to_string(m->State().t) + "]");
          const std::string& version = *recorded;
          const std::string key = std::string(LAKEWATCH_VERSION) + "/" + m->id() + "/" +
                                  std::to_string(t) + "/" + layer + "/" + std::to_string(width) +
@@ -127,87 +157,111 @@ void ApiServer::Impl::AddMissionRoutes() {
                         version.empty() ? "public, max-age=31536000, immutable" : "no-cache");
          if (req.get_header_value("If-None-Match") == etag) {
            res.status = 304;
-           return;
+           return Status::Ok();
          }
          std::shared_ptr<const std::string> png = frames->Get(key);
          if (!png) {
            Result<EpisodeFrame> frame = m->Frame(t, request.value());
-           if (!frame.ok() && frame.status().code() == StatusCode::kNotFound)
-             throw ApiError::NotFound(frame.message());
-           if (!frame.ok()) throw ApiError::InvalidParameter("layer: " + frame.message());
+           if (!frame.ok())
+             return frame.status().code() == StatusCode::kNotFound
+                        ? frame.status()
+                        : frame.status().WithContext("layer");
            Result<OffscreenContext*> context = OffscreenContext::ForThisThread();
-           if (!context.ok()) throw ApiError(503, "renderer_unavailable", context.message(), 5);
+           if (!context.ok())
+             return Status::Unavailable(context.message()).WithReason("renderer_unavailable");
            Result<Image> image = RenderFrame(*context.value(), frame.value().snapshot,
                                              frame.value().text, width, height);
-           if (!image.ok()) throw ApiError(500, "internal", image.message());
+           if (!image.ok()) return Status::Internal(image.message());
            Result<std::string> encoded = EncodePng(image.value());
-           if (!encoded.ok()) throw ApiError(500, "internal", encoded.message());
+           if (!encoded.ok()) return Status::Internal(encoded.message());
            png = std::make_shared<const std::string>(encoded.take());
            frames->Put(key, png);
          }
          res.set_content(*png, "image/png");
+         return Status::Ok();
        },
        {200, 304}},
       {"GET", R"(/api/v1/missions/([^/]+)/trajectories\.geojson)",
        "/api/v1/missions/{id}/trajectories.geojson",
        "The vehicles' paths so far as GeoJSON LineStrings (lon/lat).",
-       [this](const httplib::Request& req, httplib::Response& res) {
-         Result<json> g = missions->Get(PathPart(req, 1))->TrajectoriesGeoJson();
-         if (!g.ok()) throw ApiError::Conflict(g.message());
+       [this](const httplib::Request& req, httplib::Response& res) -> Status {
+         std::shared_ptr<Mission> m;
+         LW_ASSIGN_OR_RETURN(m, missions->Get(PathPart(req, 1)));
+         Result<json> g = m->TrajectoriesGeoJson();
+         if (!g.ok()) return Status::Conflict(g.message());
          res.set_header("Content-Disposition",
                         "attachment; filename=\"" + PathPart(req, 1) + ".geojson\"");
          res.set_content(g.value().dump(), "application/geo+json");
+         return Status::Ok();
        }},
       {"GET", R"(/api/v1/missions/([^/]+)/plan)", "/api/v1/missions/{id}/plan",
        "One vehicle's waypoints as a QGroundControl .plan (vehicle=K; a field mission: its "
        "next waypoint).",
-       [this](const httplib::Request& req, httplib::Response& res) {
-         const int vehicle = IntParam(req, "vehicle", 0, 0, kMaxAgents - 1);
-         const json plan = missions->VehiclePlan(PathPart(req, 1), vehicle);
+       [this](const httplib::Request& req, httplib::Response& res) -> Status {
+         int vehicle = 0;
+         LW_ASSIGN_OR_RETURN(vehicle, IntParam(req, "vehicle", 0, 0, kMaxAgents - 1));
+         std::string plan;
+         LW_ASSIGN_OR_RETURN(plan, missions->VehiclePlan(PathPart(req, 1), vehicle));
          res.set_header("Content-Disposition", "attachment; filename=\"" + PathPart(req, 1) +
                                                    "-vehicle" + std::to_string(vehicle) +
                                                    ".plan\"");
-         res.set_content(plan.dump(1), "application/json");
+         res.set_content(plan, "application/json");
+         return Status::Ok();
        }},
       {"GET", R"(/api/v1/missions/([^/]+)/map\.geojson)", "/api/v1/missions/{id}/map.geojson",
        "The map at a step (step=K, default the last) as GeoJSON cells with the GP's mean and "
        "std.",
-       [this](const httplib::Request& req, httplib::Response& res) {
-         const int step = IntParam(req, "step", -1, 0, 100000);
-         Result<json> g = missions->Get(PathPart(req, 1))->MapCellsGeoJson(step);
-         if (!g.ok()) throw ApiError::Conflict(g.message());
+       [this](const httplib::Request& req, httplib::Response& res) -> Status {
+         int step = 0;
+         LW_ASSIGN_OR_RETURN(step, IntParam(req, "step", -1, 0, 100000));
+         std::shared_ptr<Mission> m;
+         LW_ASSIGN_OR_RETURN(m, missions->Get(PathPart(req, 1)));
+         Result<json> g = m->MapCellsGeoJson(step);
+         if (!g.ok()) return Status::Conflict(g.message());
          res.set_header("Content-Disposition",
                         "attachment; filename=\"" + PathPart(req, 1) + "-map.geojson\"");
          res.set_content(g.value().dump(), "application/geo+json");
+         return Status::Ok();
        }},
       {"POST", R"(/api/v1/missions/([^/]+)/readings)", "/api/v1/missions/{id}/readings",
        "Field mode: a batch of readings {\"readings\": [{vehicle, lon, lat | cell, value, "
        "time}]} or NDJSON (one per line); each item accepted, duplicate or refused with a "
        "reason.",
-       [this](const httplib::Request& req, httplib::Response& res) {
+       [this](const httplib::Request& req, httplib::Response& res) -> Status {
          const std::string type = req.get_header_value("Content-Type");
          const bool ndjson =
              type.rfind("application/x-ndjson", 0) == 0 || type.rfind("application/jsonl", 0) == 0;
-         SendJson(res, missions->AddReadings(PathPart(req, 1), req.body, ndjson));
+         ReadingsReport report;
+         LW_ASSIGN_OR_RETURN(report, missions->AddReadings(PathPart(req, 1), req.body, ndjson));
+         SendJson(res, ToJson(report));
+         return Status::Ok();
        }},
       {"GET", R"(/api/v1/missions/([^/]+)/readings\.csv)", "/api/v1/missions/{id}/readings.csv",
        "Field mode: every accepted reading as CSV.",
-       [this](const httplib::Request& req, httplib::Response& res) {
-         const std::string csv = missions->ReadingsCsv(PathPart(req, 1));
+       [this](const httplib::Request& req, httplib::Response& res) -> Status {
+         std::string csv;
+         LW_ASSIGN_OR_RETURN(csv, missions->ReadingsCsv(PathPart(req, 1)));
          res.set_header("Content-Disposition",
                         "attachment; filename=\"" + PathPart(req, 1) + "-readings.csv\"");
          res.set_content(csv, "text/csv");
+         return Status::Ok();
        }},
       {"GET", R"(/api/v1/missions/([^/]+)/next)", "/api/v1/missions/{id}/next",
        "Field mode: each active vehicle's next waypoint (cell, lon/lat) and budget left.",
-       [this](const httplib::Request& req, httplib::Response& res) {
-         SendJson(res, missions->Next(PathPart(req, 1)));
+       [this](const httplib::Request& req, httplib::Response& res) -> Status {
+         FieldPlan plan;
+         LW_ASSIGN_OR_RETURN(plan, missions->Next(PathPart(req, 1)));
+         SendJson(res, ToJson(plan));
+         return Status::Ok();
        }},
       {"POST", R"(/api/v1/missions/([^/]+)/vehicles/([^/]+)/retire)",
        "/api/v1/missions/{id}/vehicles/{name}/retire",
        "Field mode: take a vehicle out of the mission (the plan no longer counts on it).",
-       [this](const httplib::Request& req, httplib::Response& res) {
-         SendJson(res, missions->Retire(PathPart(req, 1), PathPart(req, 2)));
+       [this](const httplib::Request& req, httplib::Response& res) -> Status {
+         MissionView m;
+         LW_ASSIGN_OR_RETURN(m, missions->Retire(PathPart(req, 1), PathPart(req, 2)));
+         SendJson(res, ToJson(m));
+         return Status::Ok();
        }},
   };
   routes.insert(routes.end(), added.begin(), added.end());

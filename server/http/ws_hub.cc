@@ -140,11 +140,16 @@ Status Hub<Config>::Start(const WsHubOptions& start_options) {
       };
       std::lock_guard<std::mutex> lock(s.tasks_mutex);
       s.tasks.push_back([this, hdl, topic, send, subscribe] {
+        std::string why;
         try {
-          this->options.on_subscribe(topic, send, subscribe);
+          const Status st = this->options.on_subscribe(topic, send, subscribe);
+          if (!st.ok()) why = st.message();
         } catch (const std::exception& e) {
+          why = e.what();
+        }
+        if (!why.empty()) {
           websocketpp::lib::error_code ec;
-          this->server.close(hdl, websocketpp::close::status::policy_violation, e.what(), ec);
+          this->server.close(hdl, websocketpp::close::status::policy_violation, why, ec);
         }
       });
       s.tasks_ready.notify_one();

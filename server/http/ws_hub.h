@@ -27,10 +27,11 @@ struct WsHubOptions {
   // Sec-WebSocket-Protocol, X-Forwarded-*).
   std::function<bool(const std::function<std::string(const std::string& name)>& header)> allowed;
   // On a new subscriber of `topic`: send what came before with `send`, then call
-  // `subscribe` (under whatever lock keeps the two in order). Throws if there is no such
-  // topic; the connection is then closed.
-  std::function<void(const std::string& topic, const std::function<void(const std::string&)>& send,
-                     const std::function<void()>& subscribe)>
+  // `subscribe` (under whatever lock keeps the two in order). A failure (no such topic)
+  // closes the connection with its message.
+  std::function<Status(const std::string& topic,
+                       const std::function<void(const std::string&)>& send,
+                       const std::function<void()>& subscribe)>
       on_subscribe;
   // Whether the topic exists (checked before the upgrade completes: 404 otherwise).
   std::function<bool(const std::string& topic)> exists;

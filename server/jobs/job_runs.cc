@@ -4,7 +4,6 @@
 #include <optional>
 #include <thread>
 
-#include "common/api_error.h"
 #include "common/identifier.h"
 #include "common/service_support.h"
 #include "core/atomic_file.h"
@@ -26,6 +25,19 @@ using nlohmann::json;
 namespace fs = std::filesystem;
 
 namespace {
+
+// An evaluate job's result: the table's rows with their CIs, curves and per-episode values.
+json EvaluationSummary(const EvaluationResult& evaluation) {
+  const json result = ToJson(evaluation);
+  return {{"groups", result["results"]}, {"wall_seconds", result["wall_seconds"]}};
+}
+
+// A job's run ends at its first failure: thrown here, recorded as FAILED by Execute.
+template <typename T>
+T OrFail(Result<T> r) {
+  if (!r.ok()) throw std::runtime_error(r.message());
+  return r.take();
+}
 
 // The metric events of a training episode and of a greedy evaluation (train and sweep jobs).
 json EpisodeMetric(const EpisodeLog& e) {
@@ -92,26 +104,25 @@ void JobService::Worker() {
 
 void JobService::Execute(const std::string& id) {
   auto running = std::make_shared<Running>();
-  json job;
+  JobView job;
   {
     std::lock_guard<std::mutex> lock(mutex_);
-    try {
-      job = Get(id);
-    } catch (const ApiError&) {
-      return;  // deleted meanwhile
-    }
-    if (job["state"] != "PENDING") return;  // stopped before it started
+    Result<JobView> found = Get(id);
+    if (!found.ok()) return;  // deleted meanwhile
+    job = found.take();
+    if (job.state != "PENDING") return;  // stopped before it started
     running_[id] = running;
   }
   SetState(id, "RUNNING", "");
-  Event(id, "log", {{"line", "started " + job["type"].get<std::string>() + " job"}});
+  Event(id, "log", {{"line", "started " + job.type + " job"}});
   try {
-    if (job["type"] == "train") {
-      RunTrain(id, job["spec"], *running);
-    } else if (job["type"] == "sweep") {
-      RunSweep(id, job["spec"], *running);
+    const json spec = json::parse(job.spec_json);
+    if (job.type == "train") {
+      RunTrain(id, spec, *running);
+    } else if (job.type == "sweep") {
+      RunSweep(id, spec, *running);
     } else {
-      RunEvaluate(id, job["spec"], *running);
+      RunEvaluate(id, spec, *running);
     }
     const bool stopped = running->stop.load();
     Event(id, "log", {{"line", stopped ? "stopped" : "finished"}});
@@ -127,7 +138,7 @@ void JobService::Execute(const std::string& id) {
 }
 
 void JobService::RunTrain(const std::string& id, const json& spec, Running& running) {
-  TrainJobSpec in = TrainJobSpecOrThrow(spec, limits_);
+  TrainJobSpec in = OrFail(ReadTrainJobSpec(spec, limits_));
   const std::string dir = jobs_dir_ + "/" + id;
   const double started = WallClockSeconds();
   TrainingRunHooks hooks;
@@ -149,8 +160,8 @@ void JobService::RunTrain(const std::string& id, const json& spec, Running& runn
   const json result = {{"episodes", r.value().episodes_done},
                        {"parameters", r.value().parameters},
                        {"stopped", r.value().stopped}};
-  DoneOrInternalError(
-      db_.Execute("UPDATE jobs SET result = ?2 WHERE id = ?1", {id, result.dump()}));
+  OrFail(
+      FromDatabase(db_.Execute("UPDATE jobs SET result = ?2 WHERE id = ?1", {id, result.dump()})));
 }
 
 Result<EvaluationResult> JobService::EvaluateInShards(const std::string& id, EvaluationSpec spec,
@@ -186,7 +197,7 @@ Result<EvaluationResult> JobService::EvaluateInShards(const std::string& id, Eva
   return MergeShards(parts);
 }
 
-json JobService::RecordEvaluation(const std::string& id, const std::string& dir,
+void JobService::RecordEvaluation(const std::string& id, const std::string& dir,
                                   const EvaluationResult& evaluation) {
   std::error_code ec;
   fs::create_directories(dir, ec);
@@ -201,28 +212,27 @@ json JobService::RecordEvaluation(const std::string& id, const std::string& dir,
   AddFigures(id, dir + "/figures", [&](OffscreenContext& context, const FigureWriter& write) {
     return DrawEvaluationFigures(evaluation, context, 900, 560, write);
   });
-  // The table's rows with their CIs, curves and per-episode values.
-  return {{"groups", result["results"]}, {"wall_seconds", result["wall_seconds"]}};
 }
 
 void JobService::RunEvaluate(const std::string& id, const json& spec, Running& running) {
-  EvaluateJobSpec in = EvaluateJobSpecOrThrow(spec, limits_);
+  EvaluateJobSpec in = OrFail(ReadEvaluateJobSpec(spec, limits_));
   bool ddqn = false;
   for (const std::string& p : in.spec.planners) ddqn |= p == "ddqn";
-  in.spec.make_planner = policies_.Maker(in.policy, in.spec.map, 0.0, ddqn);
+  in.spec.make_planner = OrFail(policies_.Maker(in.policy, in.spec.map, 0.0, ddqn));
   Result<EvaluationResult> r = EvaluateInShards(id, in.spec, in.shards, running,
                                                 {0, EpisodesToRun(in.spec), WallClockSeconds()});
   if (!r.ok()) {
     if (running.stop) return;
     throw std::runtime_error(r.message());
   }
-  const json result = RecordEvaluation(id, jobs_dir_ + "/" + id, r.value());
-  DoneOrInternalError(
-      db_.Execute("UPDATE jobs SET result = ?2 WHERE id = ?1", {id, result.dump()}));
+  RecordEvaluation(id, jobs_dir_ + "/" + id, r.value());
+  const json result = EvaluationSummary(r.value());
+  OrFail(
+      FromDatabase(db_.Execute("UPDATE jobs SET result = ?2 WHERE id = ?1", {id, result.dump()})));
 }
 
 void JobService::RunSweep(const std::string& id, const json& spec, Running& running) {
-  SweepJobSpec in = SweepJobSpecOrThrow(spec, limits_);
+  SweepJobSpec in = OrFail(ReadSweepJobSpec(spec, limits_));
   const std::string dir = jobs_dir_ + "/" + id;
   if (Status st = PrepareSweepDir(in.points, dir); !st.ok()) throw std::runtime_error(st.message());
   AddArtifact(id, "sweep.json", dir + "/sweep.json", "application/json");
@@ -237,8 +247,8 @@ void JobService::RunSweep(const std::string& id, const json& spec, Running& runn
   const auto record = [&](const json& evaluation) {
     json result = {{"points", points}};
     if (!evaluation.is_null()) result["evaluation"] = evaluation;
-    DoneOrInternalError(
-        db_.Execute("UPDATE jobs SET result = ?2 WHERE id = ?1", {id, result.dump()}));
+    OrFail(FromDatabase(
+        db_.Execute("UPDATE jobs SET result = ?2 WHERE id = ?1", {id, result.dump()})));
   };
   for (size_t k = 0; k < in.points.size() && !running.stop; ++k) {
     const TrainingSweepPoint& point = in.points[k];
@@ -298,7 +308,8 @@ void JobService::RunSweep(const std::string& id, const json& spec, Running& runn
     if (running.stop) return;
     throw std::runtime_error("evaluate: " + r.message());
   }
-  record(RecordEvaluation(id, dir + "/evaluation", r.value()));
+  RecordEvaluation(id, dir + "/evaluation", r.value());
+  record(EvaluationSummary(r.value()));
 }
 
 }  // namespace lakewatch

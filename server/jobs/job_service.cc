@@ -4,7 +4,6 @@
 #include <cstdio>
 #include <filesystem>
 
-#include "common/api_error.h"
 #include "common/identifier.h"
 #include "common/service_support.h"
 #include "core/atomic_file.h"
@@ -23,36 +22,34 @@ namespace fs = std::filesystem;
 
 namespace {
 
-void CheckId(const std::string& id) {
-  if (!IsValidId(id, 'j')) throw ApiError::NotFound("no job \"" + id + "\"");
-}
+Status NoJob(const std::string& id) { return Status::NotFound("no job \"" + id + "\""); }
 
 bool Terminal(const std::string& state) {
   return state == "SUCCEEDED" || state == "FAILED" || state == "STOPPED";
 }
 
-json JobJson(const SqlRow& r) {
+JobView JobOfRow(const SqlRow& r) {
   // seq, id, submission_id, type, spec, state, reason, created, started, finished, done, total,
   // result
-  json j = {{"id", r.Text(1)},
-            {"type", r.Text(3)},
-            {"spec", json::parse(r.Text(4))},
-            {"state", r.Text(5)},
-            {"created", r.Real(7)}};
-  if (!r.IsNull(2)) j["submission_id"] = r.Text(2);
-  if (!r.IsNull(6)) j["reason"] = r.Text(6);
-  if (!r.IsNull(8)) j["started"] = r.Real(8);
-  if (!r.IsNull(9)) j["finished"] = r.Real(9);
-  const int64_t done = r.Int(10), total = r.Int(11);
-  json progress = {{"done", done}, {"total", total}};
-  if (!r.IsNull(8) && done > 0) {
-    const double end = r.IsNull(9) ? WallClockSeconds() : r.Real(9);
-    const double rate = done / std::max(1e-9, end - r.Real(8));
-    progress["rate_per_s"] = rate;
-    progress["eta_s"] = total > done ? (total - done) / rate : 0.0;
+  JobView j;
+  j.id = r.Text(1);
+  j.type = r.Text(3);
+  j.spec_json = r.Text(4);
+  j.state = r.Text(5);
+  j.created = r.Real(7);
+  if (!r.IsNull(2)) j.submission_id = r.Text(2);
+  if (!r.IsNull(6)) j.reason = r.Text(6);
+  if (!r.IsNull(8)) j.started = r.Real(8);
+  if (!r.IsNull(9)) j.finished = r.Real(9);
+  j.done = r.Int(10);
+  j.total = r.Int(11);
+  if (j.started && j.done > 0) {
+    const double end = j.finished ? *j.finished : WallClockSeconds();
+    const double rate = j.done / std::max(1e-9, end - *j.started);
+    j.rate_per_s = rate;
+    j.eta_s = j.total > j.done ? (j.total - j.done) / rate : 0.0;
   }
-  j["progress"] = progress;
-  if (!r.IsNull(12)) j["result"] = json::parse(r.Text(12));
+  if (!r.IsNull(12)) j.result_json = r.Text(12);
   return j;
 }
 
@@ -98,44 +95,55 @@ Status JobService::Init() {
   return Status::Ok();
 }
 
-int64_t JobService::Validate(const std::string& type, const json& spec) {
-  if (type == "train") return TrainJobSpecOrThrow(spec, limits_).config.episodes;
-  if (type == "evaluate") {
-    EvaluateJobSpec in = EvaluateJobSpecOrThrow(spec, limits_);
-    bool ddqn = false;
-    for (const std::string& p : in.spec.planners) ddqn |= p == "ddqn";
-    if (ddqn) policies_.Get(in.policy, in.spec.map);  // throws 400 if it cannot plan here
-    return EpisodesToRun(in.spec);
+Result<int64_t> JobService::Validate(const std::string& type, const json& spec) {
+  if (type == "train") {
+    Result<TrainJobSpec> in = ReadTrainJobSpec(spec, limits_);
+    if (!in.ok()) return in.status();
+    return static_cast<int64_t>(in.value().config.episodes);
   }
-  if (type == "sweep") return SweepJobSpecOrThrow(spec, limits_).TotalWork();
-  throw ApiError::InvalidParameter("type: expected \"train\", \"evaluate\" or \"sweep\"");
+  if (type == "evaluate") {
+    Result<EvaluateJobSpec> in = ReadEvaluateJobSpec(spec, limits_);
+    if (!in.ok()) return in.status();
+    bool ddqn = false;
+    for (const std::string& p : in.value().spec.planners) ddqn |= p == "ddqn";
+    // Refused now when the policy cannot plan on this map.
+    if (ddqn) LW_RETURN_IF_ERROR(policies_.Get(in.value().policy, in.value().spec.map).status());
+    return EpisodesToRun(in.value().spec);
+  }
+  if (type == "sweep") {
+    Result<SweepJobSpec> in = ReadSweepJobSpec(spec, limits_);
+    if (!in.ok()) return in.status();
+    return in.value().TotalWork();
+  }
+  return Status::Error("type: expected \"train\", \"evaluate\" or \"sweep\"");
 }
 
-json JobService::Create(const json& body, bool* created) {
+Result<JobView> JobService::Create(const json& body, bool* created) {
   *created = false;
-  if (!body.is_object()) throw ApiError::InvalidParameter("body: expected a JSON object");
-  if (Status st = JsonReader(body, "").OnlyKeys({"type", "spec", "submission_id"}); !st.ok())
-    throw ApiError::InvalidParameter(st.message());
+  if (!body.is_object()) return Status::Error("body: expected a JSON object");
+  LW_RETURN_IF_ERROR(JsonReader(body, "").OnlyKeys({"type", "spec", "submission_id"}));
   if (!body.contains("type") || !body["type"].is_string())
-    throw ApiError::InvalidParameter("type: expected \"train\", \"evaluate\" or \"sweep\"");
+    return Status::Error("type: expected \"train\", \"evaluate\" or \"sweep\"");
   const std::string type = body["type"].get<std::string>();
   const json spec = body.value("spec", json::object());
   std::string submission;
   if (body.contains("submission_id")) {
     if (!body["submission_id"].is_string() || body["submission_id"].get<std::string>().empty() ||
         body["submission_id"].get<std::string>().size() > 64)
-      throw ApiError::InvalidParameter("submission_id: expected a string of 1 to 64 characters");
+      return Status::Error("submission_id: expected a string of 1 to 64 characters");
     submission = body["submission_id"].get<std::string>();
-    if (const std::optional<std::string> before = SubmittedBefore(db_, "jobs", submission))
-      return Get(*before);
+    std::optional<std::string> before;
+    LW_ASSIGN_OR_RETURN(before, SubmittedBefore(db_, "jobs", submission));
+    if (before) return Get(*before);
   }
-  const int64_t total = Validate(type, spec);
+  int64_t total = 0;
+  LW_ASSIGN_OR_RETURN(total, Validate(type, spec));
   const std::string id = NewId('j');
   {
     std::lock_guard<std::mutex> lock(mutex_);
     if (static_cast<int>(queue_.size()) >= limits_.max_queued)
-      throw ApiError(429, "queue_full",
-                     std::to_string(queue_.size()) + " jobs are waiting: try again later", 30);
+      return Status::Exhausted(std::to_string(queue_.size()) + " jobs are waiting: try again later")
+          .WithReason("queue_full");
     Result<int64_t> insert = db_.Execute(
         "INSERT INTO jobs(id, submission_id, type, spec, state, created, total)"
         " VALUES(?1, ?2, ?3, ?4, 'PENDING', ?5, ?6)",
@@ -143,9 +151,10 @@ json JobService::Create(const json& body, bool* created) {
          WallClockSeconds(), total});
     if (!insert.ok()) {
       // Two retries raced: the other one's job stands.
-      if (const std::optional<std::string> before = SubmittedBefore(db_, "jobs", submission))
-        return Get(*before);
-      DoneOrInternalError(insert);
+      std::optional<std::string> before;
+      LW_ASSIGN_OR_RETURN(before, SubmittedBefore(db_, "jobs", submission));
+      if (before) return Get(*before);
+      return FromDatabase(insert.status());
     }
     queue_.push_back(id);
   }
@@ -154,62 +163,76 @@ json JobService::Create(const json& body, bool* created) {
   return Get(id);
 }
 
-json JobService::List(int limit, const std::string& page_token) {
-  const int64_t after = ParsePageToken(page_token);
-  const std::vector<SqlRow> rows = RowsOrInternalError(db_.Query(
-      std::string("SELECT ") + kJobColumns + " FROM jobs WHERE seq > ?1 ORDER BY seq LIMIT ?2",
-      {after, static_cast<int64_t>(limit + 1)}));
-  return PageOf(rows, limit, JobJson);
+Result<Page<JobView>> JobService::List(int limit, const std::string& page_token) {
+  int64_t after = 0;
+  LW_ASSIGN_OR_RETURN(after, ParsePageToken(page_token));
+  std::vector<SqlRow> rows;
+  LW_ASSIGN_OR_RETURN(rows,
+                      FromDatabase(db_.Query(std::string("SELECT ") + kJobColumns +
+                                                 " FROM jobs WHERE seq > ?1 ORDER BY seq LIMIT ?2",
+                                             {after, static_cast<int64_t>(limit + 1)})));
+  return PageOf<JobView>(rows, limit, JobOfRow);
 }
 
-json JobService::Get(const std::string& id) {
-  CheckId(id);
-  const std::vector<SqlRow> rows = RowsOrInternalError(
-      db_.Query(std::string("SELECT ") + kJobColumns + " FROM jobs WHERE id = ?1", {id}));
-  if (rows.empty()) throw ApiError::NotFound("no job \"" + id + "\"");
-  return JobJson(rows[0]);
+Result<JobView> JobService::Get(const std::string& id) {
+  if (!IsValidId(id, 'j')) return NoJob(id);
+  std::vector<SqlRow> rows;
+  LW_ASSIGN_OR_RETURN(
+      rows, FromDatabase(db_.Query(
+                std::string("SELECT ") + kJobColumns + " FROM jobs WHERE id = ?1", {id})));
+  if (rows.empty()) return NoJob(id);
+  return JobOfRow(rows[0]);
 }
 
-json JobService::Events(const std::string& id, const std::string& kind, int64_t after, int limit) {
-  Get(id);
-  const std::vector<SqlRow> rows = RowsOrInternalError(db_.Query(
-      "SELECT seq, time, body FROM job_events WHERE job_id = ?1 AND kind = ?2 AND seq > ?3"
-      " ORDER BY seq LIMIT ?4",
-      {id, kind, after, static_cast<int64_t>(limit + 1)}));
-  return PageOf(rows, limit, [](const SqlRow& r) {
-    return json{{"seq", r.Int(0)}, {"time", r.Real(1)}, {"body", json::parse(r.Text(2))}};
+Result<Page<JobEvent>> JobService::Events(const std::string& id, const std::string& kind,
+                                          const std::string& page_token, int limit) {
+  int64_t after = 0;
+  LW_ASSIGN_OR_RETURN(after, ParsePageToken(page_token));
+  LW_RETURN_IF_ERROR(Get(id).status());
+  std::vector<SqlRow> rows;
+  LW_ASSIGN_OR_RETURN(
+      rows,
+      FromDatabase(db_.Query(
+          "SELECT seq, time, body FROM job_events WHERE job_id = ?1 AND kind = ?2 AND seq > ?3"
+          " ORDER BY seq LIMIT ?4",
+          {id, kind, after, static_cast<int64_t>(limit + 1)})));
+  return PageOf<JobEvent>(rows, limit, [](const SqlRow& r) {
+    return JobEvent{r.Int(0), r.Real(1), r.Text(2)};
   });
 }
 
-json JobService::Artifacts(const std::string& id) {
-  Get(id);
-  const std::vector<SqlRow> rows = RowsOrInternalError(db_.Query(
-      "SELECT id, name, content_type, bytes FROM artifacts WHERE job_id = ?1 ORDER BY seq", {id}));
-  json items = json::array();
+Result<std::vector<ArtifactView>> JobService::Artifacts(const std::string& id) {
+  LW_RETURN_IF_ERROR(Get(id).status());
+  std::vector<SqlRow> rows;
+  LW_ASSIGN_OR_RETURN(
+      rows, FromDatabase(db_.Query("SELECT id, name, content_type, bytes FROM artifacts WHERE"
+                                   " job_id = ?1 ORDER BY seq",
+                                   {id})));
+  std::vector<ArtifactView> items;
   for (const SqlRow& r : rows)
-    items.push_back({{"id", r.Text(0)},
-                     {"name", r.Text(1)},
-                     {"content_type", r.Text(2)},
-                     {"bytes", r.Int(3)},
-                     {"url", "/api/v1/jobs/" + id + "/artifacts/" + r.Text(0)}});
-  return {{"items", items}};
+    items.push_back({r.Text(0), r.Text(1), r.Text(2), r.Int(3),
+                     "/api/v1/jobs/" + id + "/artifacts/" + r.Text(0)});
+  return items;
 }
 
-JobService::ArtifactFile JobService::Artifact(const std::string& job_id,
-                                              const std::string& artifact_id) {
-  CheckId(job_id);
-  if (!IsValidId(artifact_id, 'a')) throw ApiError::NotFound("no artifact \"" + artifact_id + "\"");
-  const std::vector<SqlRow> rows = RowsOrInternalError(
-      db_.Query("SELECT path, content_type, name FROM artifacts WHERE job_id = ?1 AND id = ?2",
-                {job_id, artifact_id}));
-  if (rows.empty()) throw ApiError::NotFound("no artifact \"" + artifact_id + "\"");
-  return {rows[0].Text(0), rows[0].Text(1), rows[0].Text(2)};
+Result<JobService::ArtifactFile> JobService::Artifact(const std::string& job_id,
+                                                      const std::string& artifact_id) {
+  if (!IsValidId(job_id, 'j')) return NoJob(job_id);
+  const Status none = Status::NotFound("no artifact \"" + artifact_id + "\"");
+  if (!IsValidId(artifact_id, 'a')) return none;
+  std::vector<SqlRow> rows;
+  LW_ASSIGN_OR_RETURN(
+      rows, FromDatabase(db_.Query(
+                "SELECT path, content_type, name FROM artifacts WHERE job_id = ?1 AND id = ?2",
+                {job_id, artifact_id})));
+  if (rows.empty()) return none;
+  return ArtifactFile{rows[0].Text(0), rows[0].Text(1), rows[0].Text(2)};
 }
 
-json JobService::Stop(const std::string& id) {
-  json job = Get(id);
-  const std::string state = job["state"];
-  if (Terminal(state)) throw ApiError::Conflict("job " + id + " is already " + state);
+Result<JobStop> JobService::Stop(const std::string& id) {
+  JobView job;
+  LW_ASSIGN_OR_RETURN(job, Get(id));
+  if (Terminal(job.state)) return Status::Conflict("job " + id + " is already " + job.state);
   std::lock_guard<std::mutex> lock(mutex_);
   auto it = running_.find(id);
   if (it != running_.end()) {
@@ -221,20 +244,21 @@ json JobService::Stop(const std::string& id) {
         queue_.erase(q);
         break;
       }
-    DoneOrInternalError(db_.Execute(
-        "UPDATE jobs SET state = 'STOPPED', reason = 'stopped before it started', finished = ?2"
-        " WHERE id = ?1 AND state = 'PENDING'",
-        {id, WallClockSeconds()}));
+    LW_RETURN_IF_ERROR(FromDatabase(
+        db_.Execute("UPDATE jobs SET state = 'STOPPED', reason = 'stopped before it started',"
+                    " finished = ?2 WHERE id = ?1 AND state = 'PENDING'",
+                    {id, WallClockSeconds()})
+            .status()));
   }
-  return {{"id", id}, {"state", state}, {"stop_requested", true}};
+  return JobStop{id, job.state};
 }
 
-void JobService::Delete(const std::string& id) {
-  json job = Get(id);
-  const std::string state = job["state"];
-  if (!Terminal(state))
-    throw ApiError::Conflict("job " + id + " is " + state + ": stop it first, then delete it");
-  Status st = db_.Transaction([&](Database& db) {
+Status JobService::Delete(const std::string& id) {
+  JobView job;
+  LW_ASSIGN_OR_RETURN(job, Get(id));
+  if (!Terminal(job.state))
+    return Status::Conflict("job " + id + " is " + job.state + ": stop it first, then delete it");
+  LW_RETURN_IF_ERROR(FromDatabase(db_.Transaction([&](Database& db) {
     for (const char* sql :
          {"DELETE FROM job_events WHERE job_id = ?1", "DELETE FROM artifacts WHERE job_id = ?1",
           "DELETE FROM jobs WHERE id = ?1"}) {
@@ -242,36 +266,34 @@ void JobService::Delete(const std::string& id) {
       if (!r.ok()) return r.status();
     }
     return Status::Ok();
-  });
-  if (!st.ok()) throw ApiError(500, "internal", "database: " + st.message());
+  })));
   std::error_code ec;
   fs::remove_all(jobs_dir_ + "/" + id, ec);
+  return Status::Ok();
 }
 
-json JobService::TrainedPolicies() {
-  const std::vector<SqlRow> rows = RowsOrInternalError(
-      db_.Query("SELECT id, type, spec, result FROM jobs WHERE type IN ('train', 'sweep') AND "
-                "state IN ('SUCCEEDED', 'STOPPED') ORDER BY seq"));
-  json out = json::array();
+Result<std::vector<TrainedPolicy>> JobService::TrainedPolicies() {
+  std::vector<SqlRow> rows;
+  LW_ASSIGN_OR_RETURN(
+      rows, FromDatabase(db_.Query(
+                "SELECT id, type, spec, result FROM jobs WHERE type IN ('train', 'sweep') AND "
+                "state IN ('SUCCEEDED', 'STOPPED') ORDER BY seq")));
+  std::vector<TrainedPolicy> out;
   for (const SqlRow& r : rows) {
-    const json result = r.IsNull(3) ? json() : json::parse(r.Text(3));
+    const std::string result = r.IsNull(3) ? "null" : r.Text(3);
     if (r.Text(1) == "train") {
       if (policies_.PathOf(r.Text(0)).empty()) continue;
-      out.push_back({{"name", r.Text(0)},
-                     {"source", "job"},
-                     {"config", json::parse(r.Text(2))},
-                     {"metrics", result}});
+      out.push_back({r.Text(0), "job", r.Text(2), result});
       continue;
     }
     // A sweep: each trained point, with the values that make it a point.
-    if (!result.is_object() || !result.contains("points")) continue;
-    for (const json& point : result["points"]) {
+    const json sweep = json::parse(result);
+    if (!sweep.is_object() || !sweep.contains("points")) continue;
+    for (const json& point : sweep["points"]) {
       const std::string name = r.Text(0) + "/point-" + std::to_string(point["point"].get<int>());
       if (policies_.PathOf(name).empty()) continue;
-      out.push_back({{"name", name},
-                     {"source", "sweep"},
-                     {"config", point["values"]},
-                     {"metrics", point.value("last_eval", json())}});
+      out.push_back(
+          {name, "sweep", point["values"].dump(), point.value("last_eval", json()).dump()});
     }
   }
   return out;
@@ -310,7 +332,8 @@ void JobService::Progress(const std::string& id, int64_t done, int64_t total, do
     if (!force && now - last < 0.25) return;
     last = now;
   }
-  DoneOrInternalError(
+  ReportIfFailed(
+      id, "its progress",
       db_.Execute("UPDATE jobs SET done = ?2, total = ?3 WHERE id = ?1", {id, done, total}));
   const double rate = done / std::max(1e-9, now - started);
   publisher_.Publish("jobs/" + id, json{{"type", "progress"},
@@ -335,10 +358,12 @@ void JobService::AddArtifact(const std::string& id, const std::string& name,
   std::error_code ec;
   const auto bytes = fs::file_size(path, ec);
   if (ec) return;  // not written (e.g. no evaluation ran): nothing to offer
-  DoneOrInternalError(
-      db_.Execute("INSERT INTO artifacts(id, job_id, name, path, content_type, bytes)"
-                  " VALUES(?1, ?2, ?3, ?4, ?5, ?6)",
-                  {NewId('a'), id, name, path, content_type, static_cast<int64_t>(bytes)}));
+  const Result<int64_t> added = db_.Execute(
+      "INSERT INTO artifacts(id, job_id, name, path, content_type, bytes)"
+      " VALUES(?1, ?2, ?3, ?4, ?5, ?6)",
+      {NewId('a'), id, name, path, content_type, static_cast<int64_t>(bytes)});
+  // A job whose files cannot be offered has failed.
+  if (!added.ok()) throw std::runtime_error("database: " + added.message());
 }
 
 }  // namespace lakewatch

@@ -17,6 +17,8 @@
 #include <thread>
 #include <vector>
 
+#include "api/job_types.h"
+#include "api/page.h"
 #include "common/policy_cache.h"
 #include "common/publisher.h"
 #include "jobs/job_spec.h"
@@ -32,22 +34,24 @@ class JobService {
   ~JobService();  // stops the running jobs (STOPPED) and joins the workers
   Status Init();  // tables, restart recovery, workers
 
-  // Each throws ApiError (400, 404, 409, 429) naming what was wrong.
-  nlohmann::json Create(const nlohmann::json& body, bool* created);
-  nlohmann::json List(int limit, const std::string& page_token);
-  nlohmann::json Get(const std::string& id);
-  nlohmann::json Events(const std::string& id, const std::string& kind, int64_t after, int limit);
-  nlohmann::json Artifacts(const std::string& id);
+  // Each fails with a Status naming what was wrong (invalid argument, not found, conflict,
+  // exhausted) or the database's failure (I/O).
+  Result<JobView> Create(const nlohmann::json& body, bool* created);
+  Result<Page<JobView>> List(int limit, const std::string& page_token);
+  Result<JobView> Get(const std::string& id);
+  Result<Page<JobEvent>> Events(const std::string& id, const std::string& kind,
+                                const std::string& page_token, int limit);
+  Result<std::vector<ArtifactView>> Artifacts(const std::string& id);
   // The file of an artifact: its path on disk, content type and download name.
   struct ArtifactFile {
     std::string path, content_type, name;
   };
-  ArtifactFile Artifact(const std::string& job_id, const std::string& artifact_id);
-  nlohmann::json Stop(const std::string& id);
-  void Delete(const std::string& id);
+  Result<ArtifactFile> Artifact(const std::string& job_id, const std::string& artifact_id);
+  Result<JobStop> Stop(const std::string& id);
+  Status Delete(const std::string& id);
 
-  // The policies that train jobs produced: {"name": job id, "config", "metrics"}.
-  nlohmann::json TrainedPolicies();
+  // The policies that train and sweep jobs produced.
+  Result<std::vector<TrainedPolicy>> TrainedPolicies();
 
  private:
   struct Running {
@@ -66,10 +70,9 @@ class JobService {
   // `spec` as `shards` shards on their own threads, merged.
   Result<EvaluationResult> EvaluateInShards(const std::string& id, EvaluationSpec spec, int shards,
                                             Running& running, const WorkDone& work);
-  // result.json, table.md, steps.csv and figures into `dir`, as artifacts; returns the job
-  // result's {"groups", "wall_seconds"}.
-  nlohmann::json RecordEvaluation(const std::string& id, const std::string& dir,
-                                  const EvaluationResult& evaluation);
+  // result.json, table.md, steps.csv and figures into `dir`, as artifacts.
+  void RecordEvaluation(const std::string& id, const std::string& dir,
+                        const EvaluationResult& evaluation);
   // A database write whose failure cannot fail anything further (a log line, a final
   // state): reported on stderr with what it was.
   void ReportIfFailed(const std::string& id, const std::string& what,
@@ -82,9 +85,9 @@ class JobService {
   // Draws figures into `dir` and registers each PNG as an artifact.
   void AddFigures(const std::string& id, const std::string& dir,
                   const std::function<Status(OffscreenContext&, const FigureWriter&)>& draw);
-  // Checks a spec as the job will read it (throws ApiError 400) and returns its total
-  // work: episodes to train, or fleets x planners x episodes to evaluate.
-  int64_t Validate(const std::string& type, const nlohmann::json& spec);
+  // Checks a spec as the job will read it and returns its total work: episodes to train,
+  // or fleets x planners x episodes to evaluate.
+  Result<int64_t> Validate(const std::string& type, const nlohmann::json& spec);
 
   Database& db_;
   Publisher& publisher_;

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <thread>
 
-#include "common/api_error.h"
 #include "common/service_support.h"
 #include "core/config_json.h"
 #include "core/json_reader.h"
@@ -159,24 +158,6 @@ Result<SweepJobSpec> ReadSweepJobSpec(const json& body, const JobLimits& limits)
                          std::to_string(evaluated) + " is over the limit of " +
                          std::to_string(limits.max_evaluation_episodes));
   return in;
-}
-
-TrainJobSpec TrainJobSpecOrThrow(const json& spec, const JobLimits& limits) {
-  Result<TrainJobSpec> in = ReadTrainJobSpec(spec, limits);
-  if (!in.ok()) throw ApiError::InvalidParameter(in.message());
-  return in.take();
-}
-
-EvaluateJobSpec EvaluateJobSpecOrThrow(const json& spec, const JobLimits& limits) {
-  Result<EvaluateJobSpec> in = ReadEvaluateJobSpec(spec, limits);
-  if (!in.ok()) throw ApiError::InvalidParameter(in.message());
-  return in.take();
-}
-
-SweepJobSpec SweepJobSpecOrThrow(const json& spec, const JobLimits& limits) {
-  Result<SweepJobSpec> in = ReadSweepJobSpec(spec, limits);
-  if (!in.ok()) throw ApiError::InvalidParameter(in.message());
-  return in.take();
 }
 
 }  // namespace lakewatch

@@ -57,9 +57,4 @@ Result<TrainJobSpec> ReadTrainJobSpec(const nlohmann::json& spec, const JobLimit
 Result<EvaluateJobSpec> ReadEvaluateJobSpec(const nlohmann::json& spec, const JobLimits& limits);
 Result<SweepJobSpec> ReadSweepJobSpec(const nlohmann::json& spec, const JobLimits& limits);
 
-// The same for the service's methods, which answer in ApiError (400).
-TrainJobSpec TrainJobSpecOrThrow(const nlohmann::json& spec, const JobLimits& limits);
-EvaluateJobSpec EvaluateJobSpecOrThrow(const nlohmann::json& spec, const JobLimits& limits);
-SweepJobSpec SweepJobSpecOrThrow(const nlohmann::json& spec, const JobLimits& limits);
-
 }  // namespace lakewatch

@@ -2,7 +2,7 @@
 // retired, each event saved before it is answered so that a restarted server replays it.
 #include <chrono>
 
-#include "common/api_error.h"
+#include "api/api_json.h"
 #include "common/identifier.h"
 #include "common/service_support.h"
 #include "core/episode_record_json.h"
@@ -13,11 +13,12 @@ namespace lakewatch {
 
 using nlohmann::json;
 
-std::shared_ptr<Mission> MissionService::FieldMission(const std::string& id) {
-  std::shared_ptr<Mission> m = Get(id);
+Result<std::shared_ptr<Mission>> MissionService::FieldMission(const std::string& id) {
+  std::shared_ptr<Mission> m;
+  LW_ASSIGN_OR_RETURN(m, Get(id));
   if (!m->spec().field())
-    throw ApiError::Conflict("mission " + id + " is a simulation: only field missions take " +
-                             "readings and plan from them");
+    return Status::Conflict("mission " + id + " is a simulation: only field missions take " +
+                            "readings and plan from them");
   return m;
 }
 
@@ -26,8 +27,8 @@ void MissionService::Forget(const std::string& id) {
   live_.erase(id);
 }
 
-void MissionService::SaveFieldEvent(Mission& m, const std::string& kind, const json& body,
-                                    const std::vector<FieldReading>& readings, int from_t) {
+Status MissionService::SaveFieldEvent(Mission& m, const std::string& kind, const json& body,
+                                      const std::vector<FieldReading>& readings, int from_t) {
   const int last = m.last_step_locked();
   const bool done = m.done_locked();
   const double now = WallClockSeconds();
@@ -53,7 +54,7 @@ void MissionService::SaveFieldEvent(Mission& m, const std::string& kind, const j
     for (int t = from_t; t <= last; ++t) {
       Result<int64_t> a = db.Execute(
           "INSERT OR REPLACE INTO mission_steps(mission_id, t, record) VALUES(?1, ?2, ?3)",
-          {m.id(), static_cast<int64_t>(t), m.StepJsonLocked(t).dump()});
+          {m.id(), static_cast<int64_t>(t), ToJson(m.RecordedStepLocked(t)).dump()});
       if (!a.ok()) return a.status();
     }
     Result<int64_t> b =
@@ -63,11 +64,13 @@ void MissionService::SaveFieldEvent(Mission& m, const std::string& kind, const j
   });
   if (!saved.ok()) {
     Forget(m.id());  // memory is ahead of the database: rebuild from what was saved
-    throw ApiError(500, "internal", "database: " + saved.message() + " (nothing was recorded)");
+    return Status::IoError("database: " + saved.message() + " (nothing was recorded)");
   }
+  return Status::Ok();
 }
 
-json MissionService::AddReadings(const std::string& id, const std::string& body, bool ndjson) {
+Result<ReadingsReport> MissionService::AddReadings(const std::string& id, const std::string& body,
+                                                   bool ndjson) {
   // The items, and for NDJSON the lines that are not JSON at all (refused alone).
   std::vector<json> items;
   std::vector<int> line_of_item;
@@ -94,27 +97,26 @@ json MissionService::AddReadings(const std::string& id, const std::string& body,
   } else {
     Result<json> read = ParseJson(body, "body");
     if (!read.ok())
-      throw ApiError(400, "invalid_json",
-                     read.message() +
-                         " (send NDJSON, one reading per line, to have a malformed reading refused "
-                         "alone)");
+      return Status::Error(read.message() +
+                           " (send NDJSON, one reading per line, to have a malformed reading "
+                           "refused alone)")
+          .WithReason("invalid_json");
     json parsed = read.take();
     if (!parsed.is_object() || !parsed.contains("readings") || !parsed["readings"].is_array())
-      throw ApiError::InvalidParameter(
-          "body: expected {\"readings\": [{vehicle, lon, lat, value, "
-          "time}, ...]}");
+      return Status::Error(
+          "body: expected {\"readings\": [{vehicle, lon, lat, value, time}, ...]}");
     for (json& item : parsed["readings"]) {
       line_of_item.push_back(count++);
       items.push_back(std::move(item));
     }
   }
-  if (count == 0) throw ApiError::InvalidParameter("readings: the batch is empty");
+  if (count == 0) return Status::Error("readings: the batch is empty");
   if (count > kMaxReadingsPerBatch)
-    throw ApiError::InvalidParameter("readings: " + std::to_string(count) +
-                                     " in one batch is more than " +
-                                     std::to_string(kMaxReadingsPerBatch));
+    return Status::Error("readings: " + std::to_string(count) + " in one batch is more than " +
+                         std::to_string(kMaxReadingsPerBatch));
 
-  std::shared_ptr<Mission> m = FieldMission(id);
+  std::shared_ptr<Mission> m;
+  LW_ASSIGN_OR_RETURN(m, FieldMission(id));
   auto guard = m->lock();
   const int from_t = m->last_step_locked() == 0 ? 0 : m->last_step_locked() + 1;
   std::vector<FieldReading> accepted;
@@ -122,68 +124,67 @@ json MissionService::AddReadings(const std::string& id, const std::string& body,
   if (!accepted.empty()) {
     json stored = json::array();
     for (const FieldReading& r : accepted) stored.push_back(ToJson(r, m->vehicle_names()));
-    SaveFieldEvent(*m, "readings", stored, accepted, from_t);
+    LW_RETURN_IF_ERROR(SaveFieldEvent(*m, "readings", stored, accepted, from_t));
   }
-  std::vector<json> out(count);
-  int n_accepted = 0, n_duplicates = 0;
-  for (const auto& [index, reason] : malformed)
-    out[index] = {{"index", index}, {"status", "refused"}, {"reason", reason}};
+  ReadingsReport report;
+  report.items.resize(count);
+  for (const auto& [index, reason] : malformed) report.items[index] = {index, "refused", reason};
   for (size_t k = 0; k < verdicts.size(); ++k) {
     const int index = line_of_item[k];
     const ReadingVerdict& v = verdicts[k];
-    out[index] = {{"index", index}};
     if (v.kind == ReadingVerdict::kAccepted) {
-      out[index]["status"] = "accepted";
-      ++n_accepted;
+      report.items[index] = {index, "accepted", ""};
+      ++report.accepted;
     } else if (v.kind == ReadingVerdict::kDuplicate) {
-      out[index]["status"] = "duplicate";
-      ++n_duplicates;
+      report.items[index] = {index, "duplicate", ""};
+      ++report.duplicates;
     } else {
-      out[index]["status"] = "refused";
-      out[index]["reason"] = v.reason;
+      report.items[index] = {index, "refused", v.reason};
     }
   }
   const int last = m->last_step_locked();
   for (int t = std::max(from_t, 1); t <= last; ++t)
     publisher_.Publish("missions/" + id,
-                       StepMessage(id, m->StepJsonLocked(t), t == last && m->done_locked()));
+                       StepMessage(id, m->RecordedStepLocked(t), t == last && m->done_locked()));
   publisher_.Publish(
       "missions/" + id,
       json{{"type", "field"}, {"mission", id}, {"revision", m->revision_locked()}, {"t", last}}
           .dump());
-  return {{"accepted", n_accepted},
-          {"duplicates", n_duplicates},
-          {"refused", count - n_accepted - n_duplicates},
-          {"items", out},
-          {"t", last},
-          {"revision", m->revision_locked()},
-          {"done", m->done_locked()}};
+  report.refused = count - report.accepted - report.duplicates;
+  report.t = last;
+  report.revision = m->revision_locked();
+  report.done = m->done_locked();
+  return report;
 }
 
-json MissionService::Next(const std::string& id) {
-  std::shared_ptr<Mission> m = FieldMission(id);
+Result<FieldPlan> MissionService::Next(const std::string& id) {
+  std::shared_ptr<Mission> m;
+  LW_ASSIGN_OR_RETURN(m, FieldMission(id));
   auto guard = m->lock();
   bool computed = false;
-  json plan = m->PlanLocked(&computed);
+  const FieldPlan plan = m->PlanLocked(&computed);
   if (computed) {
-    SaveFieldEvent(*m, "plan", plan, {}, m->last_step_locked() + 1);
+    const json body = ToJson(plan);
+    LW_RETURN_IF_ERROR(SaveFieldEvent(*m, "plan", body, {}, m->last_step_locked() + 1));
     publisher_.Publish("missions/" + id,
-                       json{{"type", "plan"}, {"mission", id}, {"plan", plan}}.dump());
+                       json{{"type", "plan"}, {"mission", id}, {"plan", body}}.dump());
   }
   return plan;
 }
 
-json MissionService::Retire(const std::string& id, const std::string& vehicle) {
-  std::shared_ptr<Mission> m = FieldMission(id);
+Result<MissionView> MissionService::Retire(const std::string& id, const std::string& vehicle) {
+  std::shared_ptr<Mission> m;
+  LW_ASSIGN_OR_RETURN(m, FieldMission(id));
   {
     auto guard = m->lock();
     const std::vector<std::string>& names = m->vehicle_names();
     const auto it = std::find(names.begin(), names.end(), vehicle);
     if (it == names.end())
-      throw ApiError::NotFound("mission " + id + " has no vehicle \"" + vehicle + "\"");
+      return Status::NotFound("mission " + id + " has no vehicle \"" + vehicle + "\"");
     Status st = m->RetireLocked(static_cast<int>(it - names.begin()));
-    if (!st.ok()) throw ApiError::Conflict(st.message());
-    SaveFieldEvent(*m, "retire", {{"vehicle", vehicle}}, {}, m->last_step_locked() + 1);
+    if (!st.ok()) return Status::Conflict(st.message());
+    LW_RETURN_IF_ERROR(
+        SaveFieldEvent(*m, "retire", {{"vehicle", vehicle}}, {}, m->last_step_locked() + 1));
     publisher_.Publish("missions/" + id, json{{"type", "field"},
                                               {"mission", id},
                                               {"revision", m->revision_locked()},
@@ -193,12 +194,13 @@ json MissionService::Retire(const std::string& id, const std::string& vehicle) {
   return m->State();
 }
 
-std::string MissionService::ReadingsCsv(const std::string& id) {
-  FieldMission(id);
-  const std::vector<SqlRow> rows = RowsOrInternalError(
-      db_.Query("SELECT vehicle, time, lon, lat, row, col, value, received FROM field_readings"
-                " WHERE mission_id = ?1 ORDER BY event, rowid",
-                {id}));
+Result<std::string> MissionService::ReadingsCsv(const std::string& id) {
+  LW_RETURN_IF_ERROR(FieldMission(id).status());
+  std::vector<SqlRow> rows;
+  LW_ASSIGN_OR_RETURN(
+      rows, FromDatabase(db_.Query("SELECT vehicle, time, lon, lat, row, col, value, received FROM"
+                                   " field_readings WHERE mission_id = ?1 ORDER BY event, rowid",
+                                   {id})));
   std::string csv = "vehicle,time,lon,lat,row,col,value,received\n";
   char buf[256];
   for (const SqlRow& r : rows) {
@@ -214,18 +216,19 @@ std::string MissionService::ReadingsCsv(const std::string& id) {
   return csv;
 }
 
-json MissionService::VehiclePlan(const std::string& id, int vehicle) {
-  std::shared_ptr<Mission> m = Get(id);
+Result<std::string> MissionService::VehiclePlan(const std::string& id, int vehicle) {
+  std::shared_ptr<Mission> m;
+  LW_ASSIGN_OR_RETURN(m, Get(id));
   if (!m->spec().field()) {
     Result<json> plan = m->QGroundControlPlan(vehicle);
-    if (!plan.ok()) throw ApiError::InvalidParameter(plan.message());
-    return plan.value();
+    if (!plan.ok()) return plan.status();
+    return plan.value().dump(1);
   }
-  Next(id);
+  LW_RETURN_IF_ERROR(Next(id).status());
   auto guard = m->lock();
   Result<json> plan = m->QGroundControlPlanLocked(vehicle);
-  if (!plan.ok()) throw ApiError::Conflict(plan.message());
-  return plan.value();
+  if (!plan.ok()) return Status::Conflict(plan.message());
+  return plan.value().dump(1);
 }
 
 }  // namespace lakewatch

@@ -122,82 +122,74 @@ Status Mission::StepLocked() {
   return Status::Ok();
 }
 
-json Mission::StepJsonLocked(int t) const {
-  json step = StepToJson(record_.steps.at(t), false);
-  if (spec_.field()) step["metrics"] = FieldMetricsLocked(t);
+MissionStep Mission::RecordedStepLocked(int t) const {
+  MissionStep step;
+  const StepRecord& r = record_.steps.at(t);
+  step.record = r;
+  step.record.mean.clear();
+  step.record.stddev.clear();
+  step.record.knowledge.clear();
+  if (spec_.field()) step.field = FieldMetricsLocked(t);
   return step;
 }
 
 // Field mode has no ground truth: what can be said is how much is known, from the GP.
-json Mission::FieldMetricsLocked(int t) const {
+FieldStepMetrics Mission::FieldMetricsLocked(int t) const {
   const StepRecord& s = record_.steps.at(t);
   double sum = 0.0, worst = 0.0;
   for (int i : map().water_indices()) {
     sum += s.stddev[i];
     worst = std::max(worst, static_cast<double>(s.stddev[i]));
   }
-  return {{"readings", readings_per_step_.at(t)},
-          {"mean_std", sum / static_cast<double>(map().water_indices().size())},
-          {"max_std", worst}};
+  return {readings_per_step_.at(t), sum / static_cast<double>(map().water_indices().size()), worst};
 }
 
-json Mission::State() const {
+MissionView Mission::State() const {
   auto guard = lock();
-  const double budget = scenario_->config().fleet.budget;
-  json agents = json::array();
+  MissionView v;
+  v.budget = scenario_->config().fleet.budget;
   for (size_t i = 0; i < episode_->agents().size(); ++i) {
     const AgentState& a = episode_->agents()[i];
-    agents.push_back({{"index", i},
-                      {"sd", a.sd},
-                      {"position", {a.position.row, a.position.col}},
-                      {"distance", a.distance},
-                      {"distance_left", std::max(0.0, budget - a.distance)},
-                      {"active", a.active},
-                      {"last_reward", a.acted_last ? a.last_reward : 0.0},
-                      {"collisions", a.collisions}});
-    if (spec_.field()) {
-      json& v = agents.back();
-      v["name"] = vehicle_names_[i];
-      v["retired"] = static_cast<bool>(retired_[i]);
-      v["where"] = PositionJson(a.position);
-      v["last_reading"] = last_reading_[i] ? ToJson(*last_reading_[i], vehicle_names_) : json();
-    }
+    AgentView& agent = v.agents.emplace_back();
+    agent.index = static_cast<int>(i);
+    agent.sd = a.sd;
+    agent.position = a.position;
+    agent.distance = a.distance;
+    agent.distance_left = std::max(0.0, v.budget - a.distance);
+    agent.active = a.active;
+    agent.last_reward = a.acted_last ? a.last_reward : 0.0;
+    agent.collisions = a.collisions;
+    if (spec_.field())
+      agent.field = AgentView::Field{vehicle_names_[i], static_cast<bool>(retired_[i]),
+                                     PlaceOf(a.position), last_reading_[i]};
   }
-  const StepRecord& last = record_.steps.back();
-  json state = {{"id", id_},
-                {"mode", spec_.mode},
-                {"spec", ToJson(spec_)},
-                {"state", episode_->done() ? "FINISHED" : "READY"},
-                {"t", last.t},
-                {"done", episode_->done()},
-                {"map", {{"name", map().name()}, {"rows", map().rows()}, {"cols", map().cols()}}},
-                {"budget", budget},
-                {"agents", agents},
-                {"metrics", StepJsonLocked(last_step_locked())["metrics"]}};
+  v.id = id_;
+  v.spec = spec_;
+  v.state = episode_->done() ? "FINISHED" : "READY";
+  v.t = record_.steps.back().t;
+  v.done = episode_->done();
+  v.map_name = map().name();
+  v.map_rows = map().rows();
+  v.map_cols = map().cols();
+  v.last = RecordedStepLocked(last_step_locked());
   if (spec_.field()) {
-    state["readings"] = readings_.size();
-    state["revision"] = revision_;
     // The plan answered for the mission as it is now, if one was asked for (reading the
     // state never plans: GET .../next does).
-    state["plan"] = plan_revision_ == revision_ ? plan_ : json();
+    const bool current = plan_ && plan_->revision == revision_;
+    v.field = MissionView::Field{vehicle_names_, static_cast<int>(readings_.size()), revision_,
+                                 current ? plan_ : std::nullopt};
   }
-  return state;
+  return v;
 }
 
-json Mission::PositionJson(const Cell& c) const {
-  json p = {{"cell", {c.row, c.col}}};
-  if (const std::optional<LonLat> ll = map().CellCenter(c)) {
-    p["lon"] = ll->lon;
-    p["lat"] = ll->lat;
-  }
-  return p;
-}
+Place Mission::PlaceOf(const Cell& c) const { return {c, map().CellCenter(c)}; }
 
-json Mission::Steps(int from, int to) const {
+std::vector<MissionStep> Mission::Steps(int from, int to) const {
   auto guard = lock();
-  json out = json::array();
+  std::vector<MissionStep> out;
   const int last = last_step_locked();
-  for (int t = std::max(0, from); t <= std::min(to, last); ++t) out.push_back(StepJsonLocked(t));
+  for (int t = std::max(0, from); t <= std::min(to, last); ++t)
+    out.push_back(RecordedStepLocked(t));
   return out;
 }
 
@@ -211,13 +203,10 @@ Result<EpisodeFrame> Mission::Frame(int t, const FrameRequest& request) const {
   source.influence_radius = scenario_->config().fleet.influence_radius;
   if (spec_.field()) {
     source.readings = readings_per_step_.at(t);
-    if (t == last_step_locked() && plan_revision_ == revision_)
-      for (const json& v : plan_["vehicles"])
-        source.waypoints.push_back(
-            v["waypoint"].is_null()
-                ? std::nullopt
-                : std::optional<Cell>(Cell{v["waypoint"]["cell"][0].get<int>(),
-                                           v["waypoint"]["cell"][1].get<int>()}));
+    if (t == last_step_locked() && plan_ && plan_->revision == revision_)
+      for (const VehicleWaypoint& v : plan_->vehicles)
+        source.waypoints.push_back(v.waypoint ? std::optional<Cell>(v.waypoint->cell)
+                                              : std::nullopt);
   }
   return BuildFrame(source, request);
 }
@@ -226,7 +215,7 @@ std::optional<std::string> Mission::FrameVersion(int t) const {
   auto guard = lock();
   if (t < 0 || t > last_step_locked()) return std::nullopt;
   if (!spec_.field() || t < last_step_locked()) return "";
-  return "r" + std::to_string(revision_) + (plan_revision_ == revision_ ? "p" : "");
+  return "r" + std::to_string(revision_) + (plan_ && plan_->revision == revision_ ? "p" : "");
 }
 
 }  // namespace lakewatch

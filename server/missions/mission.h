@@ -18,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "api/mission_types.h"
 #include "core/episode.h"
 #include "core/episode_record.h"
 #include "core/scenario.h"
@@ -56,13 +57,13 @@ class Mission {
   Status StepLocked();
   bool done_locked() const { return episode_->done(); }
   int last_step_locked() const { return static_cast<int>(record_.steps.size()) - 1; }
-  // Step t (0 = the start) as JSON, without maps.
-  nlohmann::json StepJsonLocked(int t) const;
+  // Step t (0 = the start), without maps.
+  MissionStep RecordedStepLocked(int t) const;
 
-  // {"id", "spec", "state": "READY"|"FINISHED", "t", "done", "agents": [...], "metrics"}.
-  nlohmann::json State() const;
-  // Every step from `from` (without maps): per-step metrics, positions, rewards.
-  nlohmann::json Steps(int from, int to) const;
+  // The mission as it is: state READY or FINISHED, agents, the last step's metrics.
+  MissionView State() const;
+  // Every step from `from` to `to` (without maps): per-step metrics, positions, rewards.
+  std::vector<MissionStep> Steps(int from, int to) const;
   // Step t drawn as `request` asks, from the record as it is (no copy of the episode):
   // a field mission's last step with the plan answered for it, if any.
   Result<EpisodeFrame> Frame(int t, const FrameRequest& request) const;
@@ -92,7 +93,7 @@ class Mission {
   void ReplayReadingsLocked(const std::vector<FieldReading>& accepted);
   // The next waypoint of each active vehicle, from the planner with the safe-action mask;
   // computed once per state of the mission (`*computed` says whether it was now).
-  nlohmann::json PlanLocked(bool* computed);
+  FieldPlan PlanLocked(bool* computed);
   Status RetireLocked(int vehicle);
   int revision_locked() const { return revision_; }
   // Every accepted reading so far, in arrival order.
@@ -103,8 +104,8 @@ class Mission {
   void FoldLocked(const std::vector<FieldReading>& readings, std::vector<ReadingVerdict>* verdicts,
                   const std::vector<int>& item_of_reading, std::vector<FieldReading>* accepted);
   void RecordStepLocked(bool replace_start);
-  nlohmann::json FieldMetricsLocked(int t) const;
-  nlohmann::json PositionJson(const Cell& c) const;
+  FieldStepMetrics FieldMetricsLocked(int t) const;
+  Place PlaceOf(const Cell& c) const;
 
   std::string id_;
   MissionSpec spec_;
@@ -124,9 +125,8 @@ class Mission {
   std::vector<int> readings_per_step_;  // readings in the GP after each recorded step
   size_t max_steps_ = 0;                // MaxMissionSteps of the map
   int readings_folded_ = 0;
-  int revision_ = 0;  // bumped by every change of the episode
-  int plan_revision_ = -1;
-  nlohmann::json plan_;
+  int revision_ = 0;               // bumped by every change of the episode
+  std::optional<FieldPlan> plan_;  // for revision plan_->revision
 };
 
 }  // namespace lakewatch

@@ -86,13 +86,13 @@ Result<json> Mission::QGroundControlPlanLocked(int vehicle) const {
   if (spec_.field()) {
     // Where the vehicle should go now: from where it is to its next waypoint.
     home = *map().CellCenter(episode_->agents()[vehicle].position);
-    if (plan_revision_ != revision_)
+    if (!plan_ || plan_->revision != revision_)
       return Status::Error("no plan for the mission as it is now: GET .../next first");
-    const json& next = plan_["vehicles"][vehicle]["waypoint"];
-    if (next.is_null())
+    const std::optional<Place>& next = plan_->vehicles.at(vehicle).waypoint;
+    if (!next || !next->lonlat)
       return Status::Error("vehicle " + vehicle_names_[vehicle] + " has no next waypoint (" +
                            (retired_[vehicle] ? "retired" : "done") + ")");
-    waypoint({next["lon"].get<double>(), next["lat"].get<double>()});
+    waypoint(*next->lonlat);
   } else {
     for (size_t k = 1; k < record_.steps.size(); ++k) {
       const StepRecord& s = record_.steps[k];

@@ -137,38 +137,35 @@ void Mission::FoldLocked(const std::vector<FieldReading>& readings,
     }
 }
 
-json Mission::PlanLocked(bool* computed) {
+FieldPlan Mission::PlanLocked(bool* computed) {
   LW_CHECK(spec_.field());
   *computed = false;
-  if (plan_revision_ == revision_) return plan_;
+  if (plan_ && plan_->revision == revision_) return *plan_;
   *computed = true;
   const EnvironmentConfig& cfg = scenario_->config();
   const std::vector<int> actions =
       episode_->done() ? std::vector<int>(vehicle_names_.size(), -1) : planner_->Act(*episode_);
-  json vehicles = json::array();
+  FieldPlan plan{id_, episode_->t(), revision_, episode_->done(), cfg.fleet.budget, {}};
   for (size_t i = 0; i < vehicle_names_.size(); ++i) {
     const AgentState& a = episode_->agents()[i];
-    json v = {{"name", vehicle_names_[i]},
-              {"index", i},
-              {"active", a.active},
-              {"retired", static_cast<bool>(retired_[i])},
-              {"position", PositionJson(a.position)},
-              {"distance", a.distance},
-              {"budget_left", std::max(0.0, cfg.fleet.budget - a.distance)},
-              {"waypoint", nullptr}};
+    VehicleWaypoint& v = plan.vehicles.emplace_back();
+    v.name = vehicle_names_[i];
+    v.index = static_cast<int>(i);
+    v.active = a.active;
+    v.retired = retired_[i];
+    v.position = PlaceOf(a.position);
+    v.distance = a.distance;
+    v.budget_left = std::max(0.0, cfg.fleet.budget - a.distance);
     if (a.active && actions[i] >= 0) {
       // The planner's move passed the full safe-action mask (Create sets it), so the
       // destination is water; a fleet boxed in holds position.
       const Cell to = ActionDestination(a.position, actions[i], cfg.fleet.movement_length);
-      v["action"] = actions[i];
-      v["waypoint"] = PositionJson(map().IsWater(to) ? to : a.position);
+      v.action = actions[i];
+      v.waypoint = PlaceOf(map().IsWater(to) ? to : a.position);
     }
-    vehicles.push_back(v);
   }
-  plan_ = {{"mission", id_},           {"t", episode_->t()},         {"revision", revision_},
-           {"done", episode_->done()}, {"budget", cfg.fleet.budget}, {"vehicles", vehicles}};
-  plan_revision_ = revision_;
-  return plan_;
+  plan_ = plan;
+  return plan;
 }
 
 Status Mission::RetireLocked(int vehicle) {

@@ -15,6 +15,7 @@
 #include <string>
 #include <thread>
 
+#include "api/page.h"
 #include "common/policy_cache.h"
 #include "common/publisher.h"
 #include "missions/mission.h"
@@ -34,51 +35,51 @@ class MissionService {
   ~MissionService();  // stops and joins every run
   Status Init();      // creates the tables
 
-  // Each of these throws ApiError (400, 404, 409, 429) naming what was wrong.
-  nlohmann::json Create(const nlohmann::json& body, bool* created);
-  nlohmann::json List(int limit, const std::string& page_token);
-  nlohmann::json State(const std::string& id);
-  nlohmann::json Steps(const std::string& id, int from, int to);
-  nlohmann::json Step(const std::string& id);                    // one step, now
-  nlohmann::json Run(const std::string& id, int step_delay_ms);  // to the end, in the background
-  // Ends a run after the step in progress (409 when none runs); the mission keeps its steps
-  // and may run again.
-  nlohmann::json Stop(const std::string& id);
-  void Delete(const std::string& id);
+  // Each of these fails with a Status that names what was wrong (invalid argument, not
+  // found, conflict, exhausted) or the database's failure (I/O).
+  Result<MissionView> Create(const MissionSpec& spec, bool* created);
+  Result<Page<MissionSummary>> List(int limit, const std::string& page_token);
+  Result<MissionView> State(const std::string& id);
+  Result<std::vector<MissionStep>> Steps(const std::string& id, int from, int to);
+  Result<MissionStep> Step(const std::string& id);  // one step, now
+  Result<MissionView> Run(const std::string& id,
+                          int step_delay_ms);  // to the end, in the background
+  // Ends a run after the step in progress (a conflict when none runs); the mission keeps its
+  // steps and may run again.
+  Result<MissionView> Stop(const std::string& id);
+  Status Delete(const std::string& id);
 
   // Field mode. A batch of readings (a JSON body {"readings": [...]}, or NDJSON: one reading
   // per line, so that one malformed line is refused alone): every accepted reading is in
-  // the database before the reply. Returns {"accepted", "duplicates", "refused", "items":
-  // [{"index", "status", "reason"}], "t", "revision"}.
-  nlohmann::json AddReadings(const std::string& id, const std::string& body, bool ndjson);
+  // the database before the reply.
+  Result<ReadingsReport> AddReadings(const std::string& id, const std::string& body, bool ndjson);
   // The next waypoints (Mission::PlanLocked), recorded when newly planned.
-  nlohmann::json Next(const std::string& id);
-  nlohmann::json Retire(const std::string& id, const std::string& vehicle);
+  Result<FieldPlan> Next(const std::string& id);
+  Result<MissionView> Retire(const std::string& id, const std::string& vehicle);
   // vehicle,time,lon,lat,row,col,value,received (seconds since the epoch).
-  std::string ReadingsCsv(const std::string& id);
-  // A vehicle's QGroundControl .plan (field: its next waypoint, planning if need be).
-  nlohmann::json VehiclePlan(const std::string& id, int vehicle);
-  std::shared_ptr<Mission> Get(const std::string& id);
+  Result<std::string> ReadingsCsv(const std::string& id);
+  // A vehicle's QGroundControl .plan file (field: its next waypoint, planning if need be).
+  Result<std::string> VehiclePlan(const std::string& id, int vehicle);
+  Result<std::shared_ptr<Mission>> Get(const std::string& id);
   bool Exists(const std::string& id);  // a database lookup only: never rebuilds
 
   // For a subscriber: under the mission's lock, hands every step so far to `send`, then
   // calls `subscribe` (so that no step is missed or repeated), then live steps follow.
-  void WithBacklog(const std::string& id, const std::function<void(const std::string&)>& send,
-                   const std::function<void()>& subscribe);
-  static std::string StepMessage(const std::string& id, const nlohmann::json& step, bool done);
+  Status WithBacklog(const std::string& id, const std::function<void(const std::string&)>& send,
+                     const std::function<void()>& subscribe);
 
  private:
-  // A 404 unless `id` has the form of a mission id.
-  static void CheckId(const std::string& id);
   // Steps the locked mission once, persists and publishes it.
-  nlohmann::json StepLocked(Mission& m);
+  Result<MissionStep> StepLocked(Mission& m);
+  // The mission rebuilt from the database: its spec, then its recorded steps or events.
+  Result<std::shared_ptr<Mission>> Load(const std::string& id);
   MissionPlannerMaker PlannerMaker();
-  std::shared_ptr<Mission> FieldMission(const std::string& id);
+  Result<std::shared_ptr<Mission>> FieldMission(const std::string& id);
   // Appends one event to a field mission's log (with the steps it made, from step
   // `from_t`) in one transaction; on failure the live mission is dropped (the next use
-  // rebuilds it from what was saved) and a 500 thrown.
-  void SaveFieldEvent(Mission& m, const std::string& kind, const nlohmann::json& body,
-                      const std::vector<FieldReading>& readings, int from_t);
+  // rebuilds it from what was saved) and the failure returned.
+  Status SaveFieldEvent(Mission& m, const std::string& kind, const nlohmann::json& body,
+                        const std::vector<FieldReading>& readings, int from_t);
   void Forget(const std::string& id);
   bool IsRunning(const std::string& id);
 

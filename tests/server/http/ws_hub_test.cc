@@ -61,7 +61,10 @@ TEST(WsHub, ASubscriberThatNeverReadsIsClosedAndTheServerStaysSmall) {
   WsHubOptions options;
   options.exists = [](const std::string& topic) { return topic == "t"; };
   options.on_subscribe = [](const std::string&, const std::function<void(const std::string&)>&,
-                            const std::function<void()>& subscribe) { subscribe(); };
+                            const std::function<void()>& subscribe) {
+    subscribe();
+    return Status::Ok();
+  };
   options.max_backlog_bytes = size_t{1} << 20;
   ASSERT_TRUE(hub.Start(options).ok());
   const int fd = SubscribeAndNeverRead(hub.port(), "t");

@@ -1,0 +1,153 @@
+#include "api/api_json.h"
+
+#include "core/episode_record_json.h"
+
+namespace lakewatch {
+
+using nlohmann::json;
+
+json ToJson(const Place& place) {
+  json p = {{"cell", {place.cell.row, place.cell.col}}};
+  if (place.lonlat) {
+    p["lon"] = place.lonlat->lon;
+    p["lat"] = place.lonlat->lat;
+  }
+  return p;
+}
+
+json ToJson(const MissionStep& step) {
+  json j = StepToJson(step.record, false);
+  if (step.field)
+    j["metrics"] = {{"readings", step.field->readings},
+                    {"mean_std", step.field->mean_std},
+                    {"max_std", step.field->max_std}};
+  return j;
+}
+
+json ToJson(const FieldPlan& plan) {
+  json vehicles = json::array();
+  for (const VehicleWaypoint& v : plan.vehicles) {
+    json j = {{"name", v.name},
+              {"index", v.index},
+              {"active", v.active},
+              {"retired", v.retired},
+              {"position", ToJson(v.position)},
+              {"distance", v.distance},
+              {"budget_left", v.budget_left},
+              {"waypoint", v.waypoint ? ToJson(*v.waypoint) : json()}};
+    if (v.action) j["action"] = *v.action;
+    vehicles.push_back(j);
+  }
+  return {{"mission", plan.mission}, {"t", plan.t},           {"revision", plan.revision},
+          {"done", plan.done},       {"budget", plan.budget}, {"vehicles", vehicles}};
+}
+
+json ToJson(const MissionView& m) {
+  json agents = json::array();
+  for (const AgentView& a : m.agents) {
+    json j = {{"index", a.index},
+              {"sd", a.sd},
+              {"position", {a.position.row, a.position.col}},
+              {"distance", a.distance},
+              {"distance_left", a.distance_left},
+              {"active", a.active},
+              {"last_reward", a.last_reward},
+              {"collisions", a.collisions}};
+    if (a.field && m.field) {
+      j["name"] = a.field->name;
+      j["retired"] = a.field->retired;
+      j["where"] = ToJson(a.field->where);
+      j["last_reading"] =
+          a.field->last_reading ? ToJson(*a.field->last_reading, m.field->vehicle_names) : json();
+    }
+    agents.push_back(j);
+  }
+  json j = {{"id", m.id},
+            {"mode", m.spec.mode},
+            {"spec", ToJson(m.spec)},
+            {"state", m.state},
+            {"t", m.t},
+            {"done", m.done},
+            {"map", {{"name", m.map_name}, {"rows", m.map_rows}, {"cols", m.map_cols}}},
+            {"budget", m.budget},
+            {"agents", agents},
+            {"metrics", ToJson(m.last)["metrics"]}};
+  if (m.field) {
+    j["readings"] = m.field->readings;
+    j["revision"] = m.field->revision;
+    j["plan"] = m.field->plan ? ToJson(*m.field->plan) : json();
+  }
+  return j;
+}
+
+json ToJson(const MissionSummary& s) {
+  return {{"id", s.id},
+          {"created", s.created},
+          {"spec", json::parse(s.spec_json)},
+          {"state", s.state},
+          {"t", s.t}};
+}
+
+json ToJson(const ReadingsReport& r) {
+  json items = json::array();
+  for (const ReadingOutcome& o : r.items) {
+    json item = {{"index", o.index}, {"status", o.status}};
+    if (o.status == "refused") item["reason"] = o.reason;
+    items.push_back(item);
+  }
+  return {{"accepted", r.accepted},
+          {"duplicates", r.duplicates},
+          {"refused", r.refused},
+          {"items", items},
+          {"t", r.t},
+          {"revision", r.revision},
+          {"done", r.done}};
+}
+
+json ToJson(const JobView& job) {
+  json j = {{"id", job.id},
+            {"type", job.type},
+            {"spec", json::parse(job.spec_json)},
+            {"state", job.state},
+            {"created", job.created}};
+  if (job.submission_id) j["submission_id"] = *job.submission_id;
+  if (job.reason) j["reason"] = *job.reason;
+  if (job.started) j["started"] = *job.started;
+  if (job.finished) j["finished"] = *job.finished;
+  json progress = {{"done", job.done}, {"total", job.total}};
+  if (job.rate_per_s) progress["rate_per_s"] = *job.rate_per_s;
+  if (job.eta_s) progress["eta_s"] = *job.eta_s;
+  j["progress"] = progress;
+  if (job.result_json) j["result"] = json::parse(*job.result_json);
+  return j;
+}
+
+json ToJson(const JobEvent& e) {
+  return {{"seq", e.seq}, {"time", e.time}, {"body", json::parse(e.body_json)}};
+}
+
+json ToJson(const ArtifactView& a) {
+  return {{"id", a.id},
+          {"name", a.name},
+          {"content_type", a.content_type},
+          {"bytes", a.bytes},
+          {"url", a.url}};
+}
+
+json ToJson(const TrainedPolicy& p) {
+  return {{"name", p.name},
+          {"source", p.source},
+          {"config", json::parse(p.config_json)},
+          {"metrics", json::parse(p.metrics_json)}};
+}
+
+std::string StepMessage(const std::string& mission_id, const MissionStep& step, bool done) {
+  return json{{"type", "step"},
+              {"mission", mission_id},
+              {"t", step.record.t},
+              {"done", done},
+              {"step", ToJson(step)}}
+      .dump();
+}
+
+}  // namespace lakewatch

@@ -1,0 +1,39 @@
+// The API's answers as JSON: the one place the typed records of mission_types.h and
+// job_types.h become the documents REST clients and WebSocket subscribers read.
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "api/job_types.h"
+#include "api/mission_types.h"
+#include "api/page.h"
+
+namespace lakewatch {
+
+nlohmann::json ToJson(const Place& place);
+// {"t", "positions", "actions", "readings", "rewards", "active", "distances", "gp", "metrics"}.
+nlohmann::json ToJson(const MissionStep& step);
+nlohmann::json ToJson(const MissionView& mission);
+nlohmann::json ToJson(const FieldPlan& plan);
+nlohmann::json ToJson(const MissionSummary& summary);
+nlohmann::json ToJson(const ReadingsReport& report);
+nlohmann::json ToJson(const JobView& job);
+nlohmann::json ToJson(const JobEvent& event);
+nlohmann::json ToJson(const ArtifactView& artifact);
+nlohmann::json ToJson(const TrainedPolicy& policy);
+
+// {"items": [...], "next_page_token"?}.
+template <typename T>
+nlohmann::json ToJson(const Page<T>& page) {
+  nlohmann::json items = nlohmann::json::array();
+  for (const T& item : page.items) items.push_back(ToJson(item));
+  nlohmann::json out = {{"items", items}};
+  if (!page.next_page_token.empty()) out["next_page_token"] = page.next_page_token;
+  return out;
+}
+
+// The WebSocket message of a mission's step.
+std::string StepMessage(const std::string& mission_id, const MissionStep& step, bool done);
+
+}  // namespace lakewatch

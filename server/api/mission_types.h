@@ -1,0 +1,114 @@
+// What the missions resource answers, typed: the service builds these, api_json.h writes
+// them (the REST answers and the WebSocket messages), nothing in between is JSON.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/cell.h"
+#include "core/episode_record.h"
+#include "missions/field_reading.h"
+#include "missions/mission_spec.h"
+
+namespace lakewatch {
+
+// A cell, and its centre in lon/lat where the map is georeferenced.
+struct Place {
+  Cell cell;
+  std::optional<LonLat> lonlat;
+};
+
+// Field mode has no ground truth: what is known, from the GP.
+struct FieldStepMetrics {
+  int readings = 0;  // in the GP after the step
+  double mean_std = 0.0, max_std = 0.0;
+};
+
+// One recorded step, without its maps.
+struct MissionStep {
+  StepRecord record;
+  std::optional<FieldStepMetrics> field;  // field mode: replaces the record's metrics
+};
+
+struct AgentView {
+  int index = 0;
+  double sd = 0.0;
+  Cell position;
+  double distance = 0.0, distance_left = 0.0;
+  bool active = false;
+  double last_reward = 0.0;
+  int collisions = 0;
+  struct Field {
+    std::string name;
+    bool retired = false;
+    Place where;
+    std::optional<FieldReading> last_reading;
+  };
+  std::optional<Field> field;
+};
+
+// A field mission's next waypoints, one per vehicle, for one state of the mission.
+struct VehicleWaypoint {
+  std::string name;
+  int index = 0;
+  bool active = false, retired = false;
+  Place position;
+  double distance = 0.0, budget_left = 0.0;
+  std::optional<int> action;
+  std::optional<Place> waypoint;  // none: the vehicle is done
+};
+struct FieldPlan {
+  std::string mission;
+  int t = 0;
+  int revision = 0;
+  bool done = false;
+  double budget = 0.0;
+  std::vector<VehicleWaypoint> vehicles;
+};
+
+struct MissionView {
+  std::string id;
+  MissionSpec spec;
+  std::string state;  // READY, RUNNING, STOPPING, FINISHED
+  int t = 0;
+  bool done = false;
+  std::string map_name;
+  int map_rows = 0, map_cols = 0;
+  double budget = 0.0;
+  std::vector<AgentView> agents;
+  MissionStep last;  // its metrics are the mission's
+  struct Field {
+    std::vector<std::string> vehicle_names;
+    int readings = 0;
+    int revision = 0;
+    std::optional<FieldPlan> plan;  // answered for the mission as it is now, if asked for
+  };
+  std::optional<Field> field;
+};
+
+// A row of the missions list: never the uploaded map itself (a link to the mission).
+struct MissionSummary {
+  std::string id;
+  double created = 0.0;
+  std::string spec_json;  // the stored spec, an uploaded map replaced by its name
+  std::string state;
+  int64_t t = 0;
+};
+
+// How each reading of a batch fared.
+struct ReadingOutcome {
+  int index = 0;
+  std::string status;  // accepted, duplicate, refused
+  std::string reason;  // refused: why
+};
+struct ReadingsReport {
+  int accepted = 0, duplicates = 0, refused = 0;
+  std::vector<ReadingOutcome> items;
+  int t = 0;
+  int revision = 0;
+  bool done = false;
+};
+
+}  // namespace lakewatch
