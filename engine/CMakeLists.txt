@@ -30,7 +30,7 @@ target_link_libraries(lakewatch_core PUBLIC Eigen3::Eigen nlohmann_json::nlohman
 target_compile_definitions(lakewatch_core PRIVATE
   LAKEWATCH_DEFAULT_MAPS_DIR="${LAKEWATCH_MAPS_DIR}")
 
-# Planners: the heuristics (and later the DDQN adapter) behind one interface.
+# Planners: the heuristics behind one interface (the DDQN planner lives in lakewatch_rl).
 add_library(lakewatch_planners STATIC
   planners/lawn_mower.cc
   planners/run_episode.cc

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
+#include <future>
 
 #include "api/api_json.h"
 #include "common/identifier.h"
@@ -54,18 +56,29 @@ MissionPlannerMaker MissionService::PlannerMaker() {
 
 Result<std::shared_ptr<Mission>> MissionService::Get(const std::string& id) {
   if (!IsValidId(id, 'm')) return NoMission(id);
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    auto it = live_.find(id);
-    if (it != live_.end()) return it->second;
+  // The first use of a stored mission loads it (a replay: seconds for a long one); uses that
+  // arrive meanwhile wait for that load instead of replaying it again.
+  std::unique_lock<std::mutex> lock(mutex_);
+  if (auto it = live_.find(id); it != live_.end()) return it->second;
+  if (auto pending = loading_.find(id); pending != loading_.end()) {
+    const std::shared_future<LoadResult> wait = pending->second;
+    lock.unlock();
+    return wait.get();
   }
-  std::shared_ptr<Mission> mission;
-  LW_ASSIGN_OR_RETURN(mission, Load(id));
-  std::lock_guard<std::mutex> lock(mutex_);
-  return live_.emplace(id, mission).first->second;
+  std::promise<LoadResult> promise;
+  loading_[id] = promise.get_future().share();
+  lock.unlock();
+  const LoadResult loaded = Load(id);
+  lock.lock();
+  if (loaded.ok()) live_.emplace(id, loaded.value());
+  loading_.erase(id);
+  lock.unlock();
+  promise.set_value(loaded);
+  return loaded;
 }
 
 Result<std::shared_ptr<Mission>> MissionService::Load(const std::string& id) {
+  const auto started = std::chrono::steady_clock::now();
   std::vector<SqlRow> rows;
   LW_ASSIGN_OR_RETURN(
       rows, FromDatabase(db_.Query("SELECT spec, steps FROM missions WHERE id = ?1", {id})));
@@ -109,6 +122,10 @@ Result<std::shared_ptr<Mission>> MissionService::Load(const std::string& id) {
     for (int64_t k = 0; k < rows[0].Int(1); ++k)
       if (!mission->StepLocked().ok()) break;
   }
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  std::fprintf(stderr, "lakewatch: mission %s rebuilt from the database (%d steps) in %.2f s\n",
+               id.c_str(), mission->last_step_locked(), seconds);
   return mission;
 }
 

@@ -8,6 +8,7 @@
 #include <atomic>
 #include <condition_variable>
 #include <functional>
+#include <future>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -87,8 +88,10 @@ class MissionService {
   Publisher& publisher_;
   PolicyCache& policies_;
   MissionLimits limits_;
-  std::mutex mutex_;  // guards live_, runs_
+  std::mutex mutex_;  // guards live_, loading_, runs_
   std::map<std::string, std::shared_ptr<Mission>> live_;
+  using LoadResult = Result<std::shared_ptr<Mission>>;
+  std::map<std::string, std::shared_future<LoadResult>> loading_;  // loads under way
   std::map<std::string, std::thread> runs_;
   std::map<std::string, bool> running_;
   std::map<std::string, bool> stop_requested_;  // under mutex_

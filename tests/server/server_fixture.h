@@ -48,8 +48,10 @@ struct Child {
   int port = 0;
 };
 
-// Starts `lakewatch serve` on `port` (0: a free one) and reads the port from its first line.
-inline Child StartServe(const std::string& data_dir, int port = 0) {
+// Starts `lakewatch serve` on `port` (0: a free one) and reads the port from its first line;
+// its stderr goes to `err_path` (none: discarded).
+inline Child StartServe(const std::string& data_dir, int port = 0,
+                        const std::string& err_path = "/dev/null") {
   const std::string out = data_dir + ".out";
   std::filesystem::remove(out);
   const std::string port_text = std::to_string(port);
@@ -57,7 +59,7 @@ inline Child StartServe(const std::string& data_dir, int port = 0) {
   c.pid = ::fork();
   if (c.pid == 0) {
     std::freopen(out.c_str(), "w", stdout);
-    std::freopen("/dev/null", "w", stderr);
+    std::freopen(err_path.c_str(), "w", stderr);
     ::execl(LAKEWATCH_TEST_BINARY, LAKEWATCH_TEST_BINARY, "serve", "--port", port_text.c_str(),
             "--ws-port", "0", "--data-dir", data_dir.c_str(), static_cast<char*>(nullptr));
     ::_exit(127);

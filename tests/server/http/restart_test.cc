@@ -16,24 +16,32 @@ json GetJson(int port, const std::string& path) {
   return r ? json::parse(r->body, nullptr, false) : json();
 }
 
+// A mission run to its end on the server at `port`: its final state.
+json FinishedMission(int port) {
+  httplib::Client client("127.0.0.1", port);
+  auto m =
+      client.Post("/api/v1/missions", R"({"planner": "lawnmower", "seed": 5})", "application/json");
+  if (!m || m->status != 201) return json();
+  const std::string mission = json::parse(m->body)["id"];
+  client.Post(("/api/v1/missions/" + mission + "/run").c_str(), "{}", "application/json");
+  json state;
+  for (int i = 0; i < 200; ++i) {
+    state = GetJson(port, "/api/v1/missions/" + mission);
+    if (state.value("state", "") == "FINISHED") break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  return state;
+}
+
 TEST(Restart, KillNineDuringTrainingLosesNothingFinished) {
   const std::string dir = testing::FreshDir("restart");
   Child first = StartServe(dir);
   ASSERT_GT(first.port, 0) << "server did not start";
   httplib::Client client("127.0.0.1", first.port);
   // A finished mission, and a long training job.
-  auto m =
-      client.Post("/api/v1/missions", R"({"planner": "lawnmower", "seed": 5})", "application/json");
-  ASSERT_TRUE(m && m->status == 201);
-  const std::string mission = json::parse(m->body)["id"];
-  client.Post(("/api/v1/missions/" + mission + "/run").c_str(), "{}", "application/json");
-  json before;
-  for (int i = 0; i < 200; ++i) {
-    before = GetJson(first.port, "/api/v1/missions/" + mission);
-    if (before.value("state", "") == "FINISHED") break;
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  }
-  ASSERT_EQ(before["state"], "FINISHED");
+  const json before = FinishedMission(first.port);
+  ASSERT_EQ(before.value("state", ""), "FINISHED") << before.dump();
+  const std::string mission = before["id"];
   auto j = client.Post("/api/v1/jobs",
                        R"({"type": "train", "spec": {"episodes": 100000, "learning_starts": 100000,
                            "replay": {"capacity": 10000}}})",
@@ -67,6 +75,42 @@ TEST(Restart, KillNineDuringTrainingLosesNothingFinished) {
   EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0);  // a clean stop on SIGTERM
   std::filesystem::remove_all(dir);
   std::filesystem::remove(dir + ".out");
+}
+
+// Four first reads at once of a mission that a restarted server has not rebuilt yet: one
+// replay answers them all, each the same as before the restart.
+TEST(Restart, ConcurrentFirstReadsRebuildAMissionOnce) {
+  const std::string dir = testing::FreshDir("single_flight");
+  Child first = StartServe(dir);
+  ASSERT_GT(first.port, 0) << "server did not start";
+  const json before = FinishedMission(first.port);
+  ASSERT_EQ(before.value("state", ""), "FINISHED") << before.dump();
+  const std::string mission = before["id"];
+  ASSERT_EQ(::kill(first.pid, SIGKILL), 0);
+  ::waitpid(first.pid, nullptr, 0);
+
+  const std::string log = dir + ".err";
+  Child second = StartServe(dir, 0, log);
+  ASSERT_GT(second.port, 0) << "server did not restart";
+  std::vector<json> seen(4);
+  std::vector<std::thread> readers;
+  for (json& s : seen)
+    readers.emplace_back([&] { s = GetJson(second.port, "/api/v1/missions/" + mission); });
+  for (std::thread& t : readers) t.join();
+  for (const json& s : seen) {
+    EXPECT_EQ(s.value("t", -1), before["t"]) << s.dump();
+    EXPECT_EQ(s["metrics"], before["metrics"]);
+  }
+  ::kill(second.pid, SIGTERM);
+  ::waitpid(second.pid, nullptr, 0);
+  std::ifstream in(log);
+  int rebuilt = 0;
+  for (std::string line; std::getline(in, line);)
+    rebuilt += line.find("mission " + mission + " rebuilt") != std::string::npos;
+  EXPECT_EQ(rebuilt, 1);
+  std::filesystem::remove_all(dir);
+  std::filesystem::remove(dir + ".out");
+  std::filesystem::remove(log);
 }
 
 }  // namespace
