@@ -14,6 +14,7 @@ add_library(lakewatch_server STATIC
   http/job_routes.cc
   http/server_routes.cc
   http/mission_routes.cc
+  http/connection_pool.cc
   http/frame_cache.cc
   http/ws_hub.cc
   jobs/job_runs.cc

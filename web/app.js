@@ -98,10 +98,24 @@ function subscribe(topic, onMessage) {
   const secure = location.protocol === 'https:';
   const base = server.websocket_path ? `${secure ? 'wss' : 'ws'}://${location.host}${server.websocket_path}`
     : `${secure || server.websocket_tls ? 'wss' : 'ws'}://${location.hostname}:${server.websocket_port}`;
-  const ws = new WebSocket(`${base}/${topic}`, token ? [`bearer.${token}`] : []);
-  ws.onmessage = (e) => onMessage(JSON.parse(e.data));
-  ws.onerror = () => showError(`the live stream of ${topic} failed; reload to retry`);
-  return () => ws.close();
+  let ws = null;
+  let next = 0;  // the first step not yet seen
+  let ended = false;
+  const open = () => {
+    const from = topic.startsWith('missions/') && next > 0 ? `?from=${next}` : '';
+    ws = new WebSocket(`${base}/${topic}${from}`, token ? [`bearer.${token}`] : []);
+    ws.onmessage = (e) => {
+      const message = JSON.parse(e.data);
+      if (message.type === 'step') next = message.t + 1;
+      onMessage(message);
+    };
+    ws.onerror = () => showError(`the live stream of ${topic} failed; reload to retry`);
+    // A subscriber that fell too far behind is closed with 1013 ("try again later"): it
+    // comes back for the steps it has not seen.
+    ws.onclose = (e) => { if (!ended && e.code === 1013) setTimeout(open, 1000); };
+  };
+  open();
+  return () => { ended = true; ws.close(); };
 }
 
 const fmt = (v, d = 4) => (v === undefined || v === null ? '–' : Number(v).toFixed(d));

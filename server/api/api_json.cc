@@ -72,6 +72,7 @@ json ToJson(const MissionView& m) {
             {"budget", m.budget},
             {"agents", agents},
             {"metrics", ToJson(m.last)["metrics"]}};
+  if (!m.reason.empty()) j["reason"] = m.reason;
   if (m.field) {
     j["readings"] = m.field->readings;
     j["revision"] = m.field->revision;

@@ -71,7 +71,8 @@ struct FieldPlan {
 struct MissionView {
   std::string id;
   MissionSpec spec;
-  std::string state;  // READY, RUNNING, STOPPING, FINISHED
+  std::string state;   // READY, RUNNING, STOPPING, FINISHED, FAILED (its last run)
+  std::string reason;  // FAILED: why
   int t = 0;
   bool done = false;
   std::string map_name;

@@ -89,6 +89,11 @@ int ServeCommand(int argc, const char* const* argv, std::ostream& out, std::ostr
             "tile URL template for the page's map view, e.g. a local tile server's "
             "http://HOST/{z}/{x}/{y}.png (default: none, the lake's cells alone)");
   flags.Add("max-running-jobs", "N", "jobs run at once (the rest wait, PENDING)", "1");
+  flags.Add("max-connections", "N",
+            "HTTP connections served at once, each on its own thread (beyond: they wait); "
+            "request bodies are capped at 1 MiB, chunked ones too, and a read waits 5 s at "
+            "most for the next byte",
+            "512");
   flags.Add("web-dir", "DIR", "the static frontend", LAKEWATCH_DEFAULT_WEB_DIR);
   flags.Add("frame-cache-mb", "MB",
             "rendered map frames kept in memory (least recently used first out; 0: none)", "64");
@@ -108,6 +113,9 @@ int ServeCommand(int argc, const char* const* argv, std::ostream& out, std::ostr
   options.port = static_cast<int>(port.value());
   options.ws_port = static_cast<int>(ws_port.value());
   options.max_running_jobs = static_cast<int>(jobs.value());
+  Result<int64_t> connections = flags.GetInt("max-connections", 16, 4096);
+  if (!connections.ok()) return fail(connections.message());
+  options.max_connections = static_cast<int>(connections.value());
   Result<int64_t> cache_mb = flags.GetInt("frame-cache-mb", 0, 65536);
   if (!cache_mb.ok()) return fail(cache_mb.message());
   options.frame_cache_bytes = static_cast<size_t>(cache_mb.value()) << 20;

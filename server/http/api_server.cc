@@ -1,5 +1,7 @@
 #include "http/api_server.h"
 
+#include <sys/socket.h>
+
 #include <algorithm>
 #include <atomic>
 #include <filesystem>
@@ -30,6 +32,7 @@
 // Last: it includes <httplib.h>, which pulls in <resolv.h>, whose `_res` macro breaks
 // Eigen's headers.
 #include "http/api_server_impl.h"
+#include "http/connection_pool.h"
 
 namespace lakewatch {
 
@@ -196,8 +199,16 @@ Result<std::unique_ptr<ApiServer>> ApiServer::Start(const ServerOptions& options
   http.set_tcp_nodelay(true);
   http.set_keep_alive_max_count(1000);
   http.set_payload_max_length(options.max_body_bytes);
-  const int threads = options.http_threads;
-  http.new_task_queue = [threads] { return new httplib::ThreadPool(threads); };
+  const size_t connections = static_cast<size_t>(options.max_connections);
+  http.new_task_queue = [connections] { return new ConnectionPool(connections); };
+  // httplib listens with a queue of 5: a burst of connections beyond it has SYNs dropped,
+  // each retried a second later. The listening socket is noted as it is made and listened
+  // on again, once bound, with a queue as deep as the connections served at once.
+  auto listening = std::make_shared<int>(-1);
+  http.set_socket_options([listening](socket_t sock) {
+    httplib::default_socket_options(sock);
+    *listening = sock;
+  });
   if (options.port == 0) {
     m.port = http.bind_to_any_port(options.host);
     if (m.port <= 0) return Status::Error("serve: cannot listen on " + options.host);
@@ -207,6 +218,7 @@ Result<std::unique_ptr<ApiServer>> ApiServer::Start(const ServerOptions& options
                            std::to_string(options.port) + " (in use?)");
     m.port = options.port;
   }
+  if (*listening >= 0) ::listen(*listening, static_cast<int>(connections));
 
   Impl* impl = &m;
   http.set_pre_routing_handler([impl](const httplib::Request& req, httplib::Response& res) {
@@ -364,11 +376,21 @@ Result<std::unique_ptr<ApiServer>> ApiServer::Start(const ServerOptions& options
     if (topic.rfind("jobs/", 0) == 0) return impl->jobs->Get(topic.substr(5)).ok();
     return false;
   };
-  ws.on_subscribe = [impl](const std::string& topic,
+  ws.on_subscribe = [impl](const std::string& topic, const std::string& query,
                            const std::function<void(const std::string&)>& send,
-                           const std::function<void()>& subscribe) {
-    if (topic.rfind("missions/", 0) == 0)
-      return impl->missions->WithBacklog(topic.substr(9), send, subscribe);
+                           const std::function<void()>& subscribe) -> Status {
+    if (topic.rfind("missions/", 0) == 0) {
+      // ?from=K resumes a stream that was cut: the backlog from step K on.
+      int from = 0;
+      if (!query.empty()) {
+        const bool digits = query.rfind("from=", 0) == 0 && query.size() > 5 &&
+                            query.size() <= 11 &&
+                            query.find_first_not_of("0123456789", 5) == std::string::npos;
+        if (!digits) return Status::Error("query: expected from=K, K a step (0 to 999999)");
+        from = std::stoi(query.substr(5));
+      }
+      return impl->missions->WithBacklog(topic.substr(9), from, send, subscribe);
+    }
     Result<JobView> job = impl->jobs->Get(topic.substr(5));
     if (!job.ok()) return job.status();
     subscribe();

@@ -22,8 +22,8 @@ struct ServerOptions {
   int max_running_jobs = 1;
   int max_queued_jobs = 16;
   int max_running_missions = 8;
-  size_t max_body_bytes = 1 << 20;  // 413 beyond
-  int http_threads = 16;
+  size_t max_body_bytes = 1 << 20;              // 413 beyond
+  int max_connections = 512;                    // served at once, a thread each (ConnectionPool)
   size_t frame_cache_bytes = size_t{64} << 20;  // rendered frames kept in memory; 0: none
   // PEM certificate (chain) and key: HTTPS and WSS on the two ports; both or neither.
   std::string tls_cert, tls_key;

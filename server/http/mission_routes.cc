@@ -174,6 +174,10 @@ void ApiServer::Impl::AddMissionRoutes() {
            if (!image.ok()) return Status::Internal(image.message());
            Result<std::string> encoded = EncodePng(image.value());
            if (!encoded.ok()) return Status::Internal(encoded.message());
+           // Drawn from a mission that a failed save made fall back: neither kept nor sent.
+           if (m->stale())
+             return Status::Unavailable("mission " + m->id() +
+                                        " fell back to its last saved step: ask again");
            png = std::make_shared<const std::string>(encoded.take());
            frames->Put(key, png);
          }

@@ -1,8 +1,11 @@
 #include "http/ws_hub.h"
 
+#include <chrono>
 #include <condition_variable>
 #include <deque>
+#include <future>
 #include <map>
+#include <memory>
 #include <mutex>
 #include <set>
 #include <thread>
@@ -129,6 +132,9 @@ Status Hub<Config>::Start(const WsHubOptions& start_options) {
       Hub& s = *this;
       typename WsServer::connection_ptr con = s.server.get_con_from_hdl(hdl);
       const std::string topic = Hub::TopicOf(con->get_resource());
+      const size_t question = con->get_resource().find('?');
+      const std::string query =
+          question == std::string::npos ? "" : con->get_resource().substr(question + 1);
       auto send = [this, hdl](const std::string& payload) {
         websocketpp::lib::error_code ec;
         this->server.send(hdl, payload, websocketpp::frame::opcode::text, ec);
@@ -139,10 +145,10 @@ Status Hub<Config>::Start(const WsHubOptions& start_options) {
         this->topic_of[hdl] = topic;
       };
       std::lock_guard<std::mutex> lock(s.tasks_mutex);
-      s.tasks.push_back([this, hdl, topic, send, subscribe] {
+      s.tasks.push_back([this, hdl, topic, query, send, subscribe] {
         std::string why;
         try {
-          const Status st = this->options.on_subscribe(topic, send, subscribe);
+          const Status st = this->options.on_subscribe(topic, query, send, subscribe);
           if (!st.ok()) why = st.message();
         } catch (const std::exception& e) {
           why = e.what();
@@ -204,13 +210,24 @@ void Hub<Config>::Stop() {
   Hub& m = *this;
   if (!m.running) return;
   m.running = false;
-  websocketpp::lib::error_code ec;
-  m.server.stop_listening(ec);
-  {
+  // The acceptor and the connections are the asio thread's: closed from this thread, they
+  // raced an accept completing there (websocketpp then restarted accepting on a closed
+  // acceptor and crashed). Closed on that thread, in turn with its handlers.
+  auto close_all = [&m] {
+    websocketpp::lib::error_code ec;
+    m.server.stop_listening(ec);
     std::lock_guard<std::mutex> lock(m.mutex);
     for (auto& [hdl, topic] : m.topic_of)
       m.server.close(hdl, websocketpp::close::status::going_away, "server stopping", ec);
-  }
+  };
+  auto closed = std::make_shared<std::promise<void>>();
+  std::future<void> done = closed->get_future();
+  asio::post(m.server.get_io_service(), [close_all, closed] {
+    close_all();
+    closed->set_value();
+  });
+  if (done.wait_for(std::chrono::seconds(10)) != std::future_status::ready)
+    close_all();  // the asio thread is stuck: close from here rather than never
   {
     std::lock_guard<std::mutex> lock(m.tasks_mutex);
     m.stopping = true;

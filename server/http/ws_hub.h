@@ -26,10 +26,11 @@ struct WsHubOptions {
   // Whether an upgrade request may proceed, from its headers (Host, Origin, Authorization,
   // Sec-WebSocket-Protocol, X-Forwarded-*).
   std::function<bool(const std::function<std::string(const std::string& name)>& header)> allowed;
-  // On a new subscriber of `topic`: send what came before with `send`, then call
-  // `subscribe` (under whatever lock keeps the two in order). A failure (no such topic)
-  // closes the connection with its message.
-  std::function<Status(const std::string& topic,
+  // On a new subscriber of `topic` (its URL's query after '?' in `query`, e.g. "from=40"):
+  // send what came before with `send`, then call `subscribe` (under whatever lock keeps the
+  // two in order). A failure (no such topic, a bad query) closes the connection with its
+  // message.
+  std::function<Status(const std::string& topic, const std::string& query,
                        const std::function<void(const std::string&)>& send,
                        const std::function<void()>& subscribe)>
       on_subscribe;

@@ -63,7 +63,9 @@ Status MissionService::SaveFieldEvent(Mission& m, const std::string& kind, const
     return b.ok() ? Status::Ok() : b.status();
   });
   if (!saved.ok()) {
-    Forget(m.id());  // memory is ahead of the database: rebuild from what was saved
+    // Memory is ahead of the database: the next use rebuilds from what was saved.
+    m.MarkStale();
+    Forget(m.id());
     return Status::IoError("database: " + saved.message() + " (nothing was recorded)");
   }
   return Status::Ok();
@@ -115,9 +117,9 @@ Result<ReadingsReport> MissionService::AddReadings(const std::string& id, const 
     return Status::Error("readings: " + std::to_string(count) + " in one batch is more than " +
                          std::to_string(kMaxReadingsPerBatch));
 
-  std::shared_ptr<Mission> m;
-  LW_ASSIGN_OR_RETURN(m, FieldMission(id));
-  auto guard = m->lock();
+  LockedMission locked;
+  LW_ASSIGN_OR_RETURN(locked, Lock(id, true));
+  Mission* m = locked.mission.get();
   const int from_t = m->last_step_locked() == 0 ? 0 : m->last_step_locked() + 1;
   std::vector<FieldReading> accepted;
   const std::vector<ReadingVerdict> verdicts = m->AddReadingsLocked(items, &accepted);
@@ -158,9 +160,9 @@ Result<ReadingsReport> MissionService::AddReadings(const std::string& id, const 
 }
 
 Result<FieldPlan> MissionService::Next(const std::string& id) {
-  std::shared_ptr<Mission> m;
-  LW_ASSIGN_OR_RETURN(m, FieldMission(id));
-  auto guard = m->lock();
+  LockedMission locked;
+  LW_ASSIGN_OR_RETURN(locked, Lock(id, true));
+  Mission* m = locked.mission.get();
   bool computed = false;
   const FieldPlan plan = m->PlanLocked(&computed);
   if (computed) {
@@ -174,9 +176,10 @@ Result<FieldPlan> MissionService::Next(const std::string& id) {
 
 Result<MissionView> MissionService::Retire(const std::string& id, const std::string& vehicle) {
   std::shared_ptr<Mission> m;
-  LW_ASSIGN_OR_RETURN(m, FieldMission(id));
   {
-    auto guard = m->lock();
+    LockedMission locked;
+    LW_ASSIGN_OR_RETURN(locked, Lock(id, true));
+    m = locked.mission;
     const std::vector<std::string>& names = m->vehicle_names();
     const auto it = std::find(names.begin(), names.end(), vehicle);
     if (it == names.end())
@@ -225,8 +228,9 @@ Result<std::string> MissionService::VehiclePlan(const std::string& id, int vehic
     return plan.value().dump(1);
   }
   LW_RETURN_IF_ERROR(Next(id).status());
-  auto guard = m->lock();
-  Result<json> plan = m->QGroundControlPlanLocked(vehicle);
+  LockedMission locked;
+  LW_ASSIGN_OR_RETURN(locked, Lock(id, true));
+  Result<json> plan = locked.mission->QGroundControlPlanLocked(vehicle);
   if (!plan.ok()) return Status::Conflict(plan.message());
   return plan.value().dump(1);
 }

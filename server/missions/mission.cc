@@ -145,7 +145,7 @@ FieldStepMetrics Mission::FieldMetricsLocked(int t) const {
 }
 
 MissionView Mission::State() const {
-  auto guard = lock();
+  auto guard = read_lock();
   MissionView v;
   v.budget = scenario_->config().fleet.budget;
   for (size_t i = 0; i < episode_->agents().size(); ++i) {
@@ -185,7 +185,7 @@ MissionView Mission::State() const {
 Place Mission::PlaceOf(const Cell& c) const { return {c, map().CellCenter(c)}; }
 
 std::vector<MissionStep> Mission::Steps(int from, int to) const {
-  auto guard = lock();
+  auto guard = read_lock();
   std::vector<MissionStep> out;
   const int last = last_step_locked();
   for (int t = std::max(0, from); t <= std::min(to, last); ++t)
@@ -194,7 +194,7 @@ std::vector<MissionStep> Mission::Steps(int from, int to) const {
 }
 
 Result<EpisodeFrame> Mission::Frame(int t, const FrameRequest& request) const {
-  auto guard = lock();
+  auto guard = read_lock();
   if (t < 0 || t > last_step_locked())
     return Status::NotFound("step " + std::to_string(t) + " is outside [0, " +
                             std::to_string(last_step_locked()) + "]");
@@ -212,7 +212,7 @@ Result<EpisodeFrame> Mission::Frame(int t, const FrameRequest& request) const {
 }
 
 std::optional<std::string> Mission::FrameVersion(int t) const {
-  auto guard = lock();
+  auto guard = read_lock();
   if (t < 0 || t > last_step_locked()) return std::nullopt;
   if (!spec_.field() || t < last_step_locked()) return "";
   return "r" + std::to_string(revision_) + (plan_ && plan_->revision == revision_ ? "p" : "");

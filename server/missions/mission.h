@@ -8,6 +8,7 @@
 //    so a restarted server replays the log.
 #pragma once
 
+#include <atomic>
 #include <functional>
 #include <map>
 #include <memory>
@@ -52,6 +53,22 @@ class Mission {
   // Everything below locks the mission; `lock()` lets a caller hold it across calls
   // (the WebSocket hub sends the backlog and subscribes under it).
   std::unique_lock<std::mutex> lock() const { return std::unique_lock<std::mutex>(mutex_); }
+  // The same for a read, which goes ahead of a run's next step: a run stepping back to back
+  // lets the reads queued on the lock through first (waiting_readers), so that no read waits
+  // much longer than one step.
+  std::unique_lock<std::mutex> read_lock() const {
+    ++waiting_readers_;
+    std::unique_lock<std::mutex> guard(mutex_);
+    --waiting_readers_;
+    return guard;
+  }
+  int waiting_readers() const { return waiting_readers_; }
+
+  // Set (under the lock) when a change could not be saved: the service forgets this object
+  // and rebuilds the mission from the database on its next use; whatever was read from
+  // this object since may be ahead of the database and is read again.
+  void MarkStale() { stale_ = true; }
+  bool stale() const { return stale_; }
 
   // One fleet step; refused when the mission is done. Needs the lock held.
   Status StepLocked();
@@ -114,6 +131,8 @@ class Mission {
   std::unique_ptr<Planner> planner_;
   EpisodeRecord record_;
   mutable std::mutex mutex_;
+  std::atomic<bool> stale_{false};
+  mutable std::atomic<int> waiting_readers_{0};
 
   // Field mode.
   std::vector<std::string> vehicle_names_;

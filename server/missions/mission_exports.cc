@@ -7,7 +7,7 @@ namespace lakewatch {
 using nlohmann::json;
 
 Result<json> Mission::MapCellsGeoJson(int t) const {
-  auto guard = lock();
+  auto guard = read_lock();
   if (!map().geo()) return Status::Error("map " + map().name() + " has no georeference");
   if (t < 0) t = last_step_locked();
   if (t > last_step_locked())
@@ -44,7 +44,7 @@ Result<json> Mission::MapCellsGeoJson(int t) const {
 }
 
 Result<json> Mission::TrajectoriesGeoJson() const {
-  auto guard = lock();
+  auto guard = read_lock();
   if (!map().geo()) return Status::Error("map " + map().name() + " has no georeference");
   json features = json::array();
   for (size_t a = 0; a < record_.sds.size(); ++a) {
@@ -61,7 +61,7 @@ Result<json> Mission::TrajectoriesGeoJson() const {
 }
 
 Result<json> Mission::QGroundControlPlan(int vehicle) const {
-  auto guard = lock();
+  auto guard = read_lock();
   return QGroundControlPlanLocked(vehicle);
 }
 

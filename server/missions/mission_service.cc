@@ -203,18 +203,44 @@ bool MissionService::IsRunning(const std::string& id) {
   return it != running_.end() && it->second;
 }
 
+Result<MissionService::LockedMission> MissionService::Lock(const std::string& id, bool field_only) {
+  while (true) {
+    std::shared_ptr<Mission> m;
+    if (field_only) {
+      LW_ASSIGN_OR_RETURN(m, FieldMission(id));
+    } else {
+      LW_ASSIGN_OR_RETURN(m, Get(id));
+    }
+    std::unique_lock<std::mutex> guard = m->read_lock();
+    if (!m->stale()) return LockedMission{m, std::move(guard)};
+  }
+}
+
 Result<MissionView> MissionService::State(const std::string& id) {
-  std::shared_ptr<Mission> m;
-  LW_ASSIGN_OR_RETURN(m, Get(id));
-  MissionView state = m->State();
-  if (IsRunning(id)) state.state = "RUNNING";
+  MissionView state;
+  while (true) {
+    std::shared_ptr<Mission> m;
+    LW_ASSIGN_OR_RETURN(m, Get(id));
+    state = m->State();
+    if (!m->stale()) break;  // else it raced a failed save: read the rebuilt mission
+  }
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (running_[id]) {
+    state.state = "RUNNING";
+  } else if (auto failed = failed_.find(id); failed != failed_.end()) {
+    state.state = "FAILED";
+    state.reason = failed->second;
+  }
   return state;
 }
 
 Result<std::vector<MissionStep>> MissionService::Steps(const std::string& id, int from, int to) {
-  std::shared_ptr<Mission> m;
-  LW_ASSIGN_OR_RETURN(m, Get(id));
-  return m->Steps(from, to);
+  while (true) {
+    std::shared_ptr<Mission> m;
+    LW_ASSIGN_OR_RETURN(m, Get(id));
+    std::vector<MissionStep> steps = m->Steps(from, to);
+    if (!m->stale()) return steps;  // else it raced a failed save: read the rebuilt mission
+  }
 }
 
 Result<MissionStep> MissionService::StepLocked(Mission& m) {
@@ -233,17 +259,23 @@ Result<MissionStep> MissionService::StepLocked(Mission& m) {
                    {m.id(), static_cast<int64_t>(t), std::string(done ? "FINISHED" : "READY")});
     return b.ok() ? Status::Ok() : b.status();
   });
-  LW_RETURN_IF_ERROR(FromDatabase(saved));
+  if (!saved.ok()) {
+    // Memory is a step ahead of the database: the next use rebuilds from what was saved.
+    m.MarkStale();
+    Forget(m.id());
+    return FromDatabase(saved);
+  }
+  // Visible only once durable.
   publisher_.Publish("missions/" + m.id(), StepMessage(m.id(), step, done));
   return step;
 }
 
 Result<MissionStep> MissionService::Step(const std::string& id) {
-  std::shared_ptr<Mission> m;
-  LW_ASSIGN_OR_RETURN(m, Get(id));
+  if (!IsValidId(id, 'm')) return NoMission(id);
   if (IsRunning(id)) return Status::Conflict("mission " + id + " is running");
-  auto guard = m->lock();
-  return StepLocked(*m);
+  LockedMission m;
+  LW_ASSIGN_OR_RETURN(m, Lock(id, false));
+  return StepLocked(*m.mission);
 }
 
 Result<MissionView> MissionService::Stop(const std::string& id) {
@@ -283,6 +315,7 @@ Result<MissionView> MissionService::Run(const std::string& id, int step_delay_ms
   if (runs_.count(id) && runs_[id].joinable()) runs_[id].join();  // a finished earlier run
   running_[id] = true;
   stop_requested_[id] = false;
+  failed_.erase(id);
   runs_[id] = std::thread([this, m, id, step_delay_ms]() {
     auto stop_asked = [this, &id] {
       std::lock_guard<std::mutex> asked(mutex_);
@@ -292,9 +325,17 @@ Result<MissionView> MissionService::Run(const std::string& id, int step_delay_ms
       {
         auto guard = m->lock();
         if (m->done_locked()) break;
-        // A failed save ends the run; the mission keeps what was saved.
-        if (!StepLocked(*m).ok()) break;
+        // A failed save ends the run as FAILED; the mission keeps what was saved and may
+        // run on from there.
+        if (Result<MissionStep> step = StepLocked(*m); !step.ok()) {
+          std::lock_guard<std::mutex> failed(mutex_);
+          failed_[id] = step.message();
+          break;
+        }
       }
+      // The reads that queued during the step go first (bounded: a stream of reads cannot
+      // stop the run).
+      for (int k = 0; k < 10000 && m->waiting_readers() > 0; ++k) std::this_thread::yield();
       if (step_delay_ms > 0) {
         std::unique_lock<std::mutex> wait(mutex_);
         stop_signal_.wait_for(wait, std::chrono::milliseconds(step_delay_ms),
@@ -317,6 +358,7 @@ Status MissionService::Delete(const std::string& id) {
     std::lock_guard<std::mutex> lock(mutex_);
     if (running_[id]) return Status::Conflict("mission " + id + " is running");
     running_.erase(id);
+    failed_.erase(id);
     if (runs_.count(id)) {
       finished = std::move(runs_[id]);
       runs_.erase(id);
@@ -336,15 +378,19 @@ Status MissionService::Delete(const std::string& id) {
   }));
 }
 
-Status MissionService::WithBacklog(const std::string& id,
+Status MissionService::WithBacklog(const std::string& id, int from,
                                    const std::function<void(const std::string&)>& send,
                                    const std::function<void()>& subscribe) {
-  std::shared_ptr<Mission> m;
-  LW_ASSIGN_OR_RETURN(m, Get(id));
-  auto guard = m->lock();
-  const int last = m->last_step_locked();
-  for (int t = 0; t <= last; ++t)
-    send(StepMessage(id, m->RecordedStepLocked(t), t == last && m->done_locked()));
+  LockedMission locked;
+  LW_ASSIGN_OR_RETURN(locked, Lock(id, false));
+  const Mission& m = *locked.mission;
+  const int last = m.last_step_locked();
+  // A stream that was cut resumes at most from the step after the last one.
+  if (from > last + 1)
+    return Status::Error("from=" + std::to_string(from) + " is past the next step of mission " +
+                         id + " (" + std::to_string(last + 1) + ")");
+  for (int t = std::max(0, from); t <= last; ++t)
+    send(StepMessage(id, m.RecordedStepLocked(t), t == last && m.done_locked()));
   subscribe();
   return Status::Ok();
 }

@@ -64,14 +64,22 @@ class MissionService {
   Result<std::shared_ptr<Mission>> Get(const std::string& id);
   bool Exists(const std::string& id);  // a database lookup only: never rebuilds
 
-  // For a subscriber: under the mission's lock, hands every step so far to `send`, then
-  // calls `subscribe` (so that no step is missed or repeated), then live steps follow.
-  Status WithBacklog(const std::string& id, const std::function<void(const std::string&)>& send,
+  // For a subscriber: under the mission's lock, hands every step from `from` on to `send`,
+  // then calls `subscribe` (so that no step is missed or repeated), then live steps follow.
+  Status WithBacklog(const std::string& id, int from,
+                     const std::function<void(const std::string&)>& send,
                      const std::function<void()>& subscribe);
 
  private:
   // Steps the locked mission once, persists and publishes it.
   Result<MissionStep> StepLocked(Mission& m);
+  // The mission, locked, and not stale (Mission::MarkStale): a use that raced a failed save
+  // takes the rebuilt one.
+  struct LockedMission {
+    std::shared_ptr<Mission> mission;
+    std::unique_lock<std::mutex> lock;
+  };
+  Result<LockedMission> Lock(const std::string& id, bool field_only);
   // The mission rebuilt from the database: its spec, then its recorded steps or events.
   Result<std::shared_ptr<Mission>> Load(const std::string& id);
   MissionPlannerMaker PlannerMaker();
@@ -95,6 +103,7 @@ class MissionService {
   std::map<std::string, std::thread> runs_;
   std::map<std::string, bool> running_;
   std::map<std::string, bool> stop_requested_;  // under mutex_
+  std::map<std::string, std::string> failed_;   // why a mission's last run failed
   std::atomic<bool> stopping_{false};
   std::condition_variable stop_signal_;
 };

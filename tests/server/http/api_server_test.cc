@@ -769,6 +769,121 @@ TEST(ApiServer, MissionStreamDeliversEveryStepInOrder) {
   EXPECT_EQ(nonsense.WaitOpen(), -1);
 }
 
+// A subscriber that was cut off (a slow reader is closed with 1013) comes back with
+// ?from=K and gets the steps from K on, then the live ones; a bad query closes the stream.
+TEST(ApiServer, AStreamResumesFromAStep) {
+  TestServer s("stream_from");
+  const std::string id = s.Post("/api/v1/missions", kMission).body["id"];
+  for (int k = 0; k < 5; ++k) ASSERT_EQ(s.Post("/api/v1/missions/" + id + "/step").status, 200);
+  WsClient ws(s.server->ws_port(), "/missions/" + id + "?from=3");
+  ASSERT_EQ(ws.WaitOpen(), 1);
+  std::vector<std::string> messages = ws.WaitMessages(3);
+  ASSERT_EQ(messages.size(), 3u);
+  for (int k = 0; k < 3; ++k) EXPECT_EQ(json::parse(messages[k])["t"], 3 + k);
+  ASSERT_EQ(s.Post("/api/v1/missions/" + id + "/step").status, 200);
+  messages = ws.WaitMessages(4);
+  ASSERT_EQ(messages.size(), 4u);
+  EXPECT_EQ(json::parse(messages[3])["t"], 6);
+  // From the step after the last: nothing of the backlog, the next step whenever it comes.
+  WsClient next(s.server->ws_port(), "/missions/" + id + "?from=7");
+  ASSERT_EQ(next.WaitOpen(), 1);
+  ASSERT_EQ(s.Post("/api/v1/missions/" + id + "/step").status, 200);
+  messages = next.WaitMessages(1);
+  ASSERT_EQ(messages.size(), 1u);
+  EXPECT_EQ(json::parse(messages[0])["t"], 7);
+  // Past that, or not a step: the stream is closed with the reason.
+  for (const char* bad :
+       {"?from=50", "?from=x", "?from=", "?to=3", "?from=-1", "?from=99999999999"}) {
+    WsClient refused(s.server->ws_port(), "/missions/" + id + bad);
+    refused.WaitOpen();
+    EXPECT_TRUE(refused.WaitMessages(1, 2).empty()) << bad;
+    EXPECT_EQ(refused.WaitOpen(), -2) << bad;  // closed with the reason
+  }
+}
+
+// A mission running back to back (no delay, hundreds of steps) does not hold the reads of
+// it up: its state, its steps and a frame each answer within about a step, not after the
+// run (about 15 s here when reads waited on the lock).
+TEST(ApiServer, ReadsStayFastWhileAMissionRuns) {
+  TestServer s("reads_while_running");
+  const json spec = {{"planner", "random"}, {"budget", 2000}};
+  const std::string id = s.Post("/api/v1/missions", spec).body["id"];
+  ASSERT_EQ(s.Post("/api/v1/missions/" + id + "/run", {{"step_delay_ms", 0}}).status, 202);
+  using Clock = std::chrono::steady_clock;
+  double slowest_ms = 0.0;
+  for (int k = 0; k < 10; ++k)
+    for (const std::string& path :
+         {"/api/v1/missions/" + id, "/api/v1/missions/" + id + "/steps?to=3",
+          "/api/v1/missions/" + id + "/frames/1/mean.png"}) {
+      const Clock::time_point start = Clock::now();
+      EXPECT_EQ(s.Get(path).status, 200) << path;
+      slowest_ms = std::max(
+          slowest_ms, std::chrono::duration<double, std::milli>(Clock::now() - start).count());
+    }
+  const json state = s.Get("/api/v1/missions/" + id).body;
+  EXPECT_EQ(state["state"], "RUNNING") << "the run ended before the reads: the test proves nothing";
+  EXPECT_LT(slowest_ms, 1000.0);
+  EXPECT_GT(state["t"].get<int>(), 0);
+  ASSERT_EQ(s.Post("/api/v1/missions/" + id + "/stop").status, 202);
+  s.WaitFor("/api/v1/missions/" + id,
+            [](const json& j) { return j.value("state", "") != "RUNNING"; });
+}
+
+// Clients that trickle their headers (a line every 200 ms, never the blank line) hold a
+// connection each: 16 of them (the old fixed pool's size), then 200, and /healthz still
+// answers within 100 ms.
+TEST(ApiServer, SlowClientsDoNotStarveTheOthers) {
+  TestServer s("slow_clients");
+  std::vector<int> slow;
+  std::mutex slow_mutex;
+  auto open_slow = [&](size_t total) {
+    while (slow.size() < total) {
+      const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+      sockaddr_in addr{};
+      addr.sin_family = AF_INET;
+      addr.sin_port = htons(static_cast<uint16_t>(s.server->port()));
+      addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+      ASSERT_EQ(::connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr), 0);
+      const std::string start =
+          "GET /healthz HTTP/1.1\r\nHost: 127.0.0.1:" + std::to_string(s.server->port()) + "\r\n";
+      ::send(fd, start.data(), start.size(), MSG_NOSIGNAL);
+      std::lock_guard<std::mutex> lock(slow_mutex);
+      slow.push_back(fd);
+    }
+  };
+  std::atomic<bool> trickling{true};
+  std::thread trickler([&] {
+    while (trickling) {
+      {
+        std::lock_guard<std::mutex> lock(slow_mutex);
+        for (int fd : slow) ::send(fd, "X-Slow: 1\r\n", 11, MSG_NOSIGNAL);
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    }
+  });
+  httplib::Client probe("127.0.0.1", s.server->port());
+  probe.set_read_timeout(2, 0);
+  probe.set_keep_alive(false);
+  for (const size_t n : {size_t{16}, size_t{200}}) {
+    open_slow(n);
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));  // each holds its thread
+    double slowest_ms = 0.0;
+    for (int k = 0; k < 5; ++k) {
+      const auto start = std::chrono::steady_clock::now();
+      const auto r = probe.Get("/healthz");
+      slowest_ms = std::max(slowest_ms, std::chrono::duration<double, std::milli>(
+                                            std::chrono::steady_clock::now() - start)
+                                            .count());
+      ASSERT_TRUE(r) << n << " slow clients: /healthz did not answer";
+      EXPECT_EQ(r->status, 200);
+    }
+    EXPECT_LT(slowest_ms, 100.0) << n << " slow clients";
+  }
+  trickling = false;
+  trickler.join();
+  for (int fd : slow) ::close(fd);
+}
+
 TEST(ApiServer, EvaluationJobRunsAndItsArtifactsDownload) {
   TestServer s("evaljob");
   const json job = {{"type", "evaluate"},

@@ -60,7 +60,8 @@ TEST(WsHub, ASubscriberThatNeverReadsIsClosedAndTheServerStaysSmall) {
   WsHub hub;
   WsHubOptions options;
   options.exists = [](const std::string& topic) { return topic == "t"; };
-  options.on_subscribe = [](const std::string&, const std::function<void(const std::string&)>&,
+  options.on_subscribe = [](const std::string&, const std::string&,
+                            const std::function<void(const std::string&)>&,
                             const std::function<void()>& subscribe) {
     subscribe();
     return Status::Ok();
