@@ -99,19 +99,28 @@ add_dependencies(lakewatch_rl_tests lakewatch)
 # The web frontend in a real browser (Debian's Chromium + playwright-core from npm, which
 # scripts/setup installs into tests/web/node_modules).
 find_program(LAKEWATCH_NODE node REQUIRED)
+# Under the sanitizers the server is several times slower: the browser tests' waits scale,
+# and the real binary they start reads the same leak suppressions as the test binaries.
+set(LAKEWATCH_WEB_ENV "LAKEWATCH_BINARY=$<TARGET_FILE:lakewatch>")
+set(LAKEWATCH_WEB_TIMEOUT 600)
+if(LAKEWATCH_SANITIZE)
+  list(APPEND LAKEWATCH_WEB_ENV "LAKEWATCH_TEST_SLOWDOWN=4"
+       "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp")
+  set(LAKEWATCH_WEB_TIMEOUT 2400)
+endif()
 add_test(NAME Web.Dashboard
          COMMAND ${LAKEWATCH_NODE} --test ${CMAKE_CURRENT_SOURCE_DIR}/web/dashboard.test.mjs)
-set_tests_properties(Web.Dashboard PROPERTIES TIMEOUT 600
-                     ENVIRONMENT "LAKEWATCH_BINARY=$<TARGET_FILE:lakewatch>")
+set_tests_properties(Web.Dashboard PROPERTIES TIMEOUT ${LAKEWATCH_WEB_TIMEOUT}
+                     ENVIRONMENT "${LAKEWATCH_WEB_ENV}")
 # The same page against a server that needs its token: sign in, run, stream, train.
 add_test(NAME Web.SignIn
          COMMAND ${LAKEWATCH_NODE} --test ${CMAKE_CURRENT_SOURCE_DIR}/web/signin.test.mjs)
-set_tests_properties(Web.SignIn PROPERTIES TIMEOUT 600
-                     ENVIRONMENT "LAKEWATCH_BINARY=$<TARGET_FILE:lakewatch>")
+set_tests_properties(Web.SignIn PROPERTIES TIMEOUT ${LAKEWATCH_WEB_TIMEOUT}
+                     ENVIRONMENT "${LAKEWATCH_WEB_ENV}")
 # The charts' tick arithmetic (no browser).
 add_test(NAME Web.Chart COMMAND ${LAKEWATCH_NODE} --test ${CMAKE_CURRENT_SOURCE_DIR}/web/chart.test.mjs)
 # Over TLS: behind nginx running scripts/deploy/nginx-lakewatch.conf, and with serve's own
 # certificate; https pages, wss streams.
 add_test(NAME Web.Tls COMMAND ${LAKEWATCH_NODE} --test ${CMAKE_CURRENT_SOURCE_DIR}/web/tls.test.mjs)
-set_tests_properties(Web.Tls PROPERTIES TIMEOUT 600
-                     ENVIRONMENT "LAKEWATCH_BINARY=$<TARGET_FILE:lakewatch>")
+set_tests_properties(Web.Tls PROPERTIES TIMEOUT ${LAKEWATCH_WEB_TIMEOUT}
+                     ENVIRONMENT "${LAKEWATCH_WEB_ENV}")

@@ -6,7 +6,7 @@ import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { readFileSync } from 'node:fs';
 import { join } from 'node:path';
-import { startServer, launchBrowser, recordErrors } from './harness.mjs';
+import { startServer, launchBrowser, recordErrors, ms } from './harness.mjs';
 
 const shots = process.env.LAKEWATCH_SCREENSHOTS;
 let server, base, browser;
@@ -62,7 +62,7 @@ test('create a mission, scrub the slider and see the map change, toggle layers',
   await p.waitForURL(/#\/missions\/m-[0-9a-f]{16}/);
   missionId = p.url().match(/missions\/(m-[0-9a-f]{16})/)[1];
   // Live steps arrive and the slider follows them to the end (follow live is on).
-  await p.waitForFunction(() => Number(document.querySelector('#step')?.max) >= 36, null, { timeout: 30000 });
+  await p.waitForFunction(() => Number(document.querySelector('#step')?.max) >= 36, null, { timeout: ms(30000) });
   await p.fill('#step', '2');
   const before = await (await loadedImage(p)).screenshot();
   assert.match(await p.locator('#frames img').first().getAttribute('src'), /\/frames\/2\/mean\+trajectories\.png/);
@@ -173,10 +173,10 @@ test('start a tiny training job and see its progress move', async () => {
   await p.click('#train-submit');
   await p.waitForURL(/#\/jobs\/j-/);
   const done = async () => Number((await p.getAttribute('#job-progress [role=progressbar]', 'aria-valuenow')) || 0);
-  await p.waitForFunction(() => Number(document.querySelector('#job-progress [role=progressbar]')?.getAttribute('aria-valuenow')) > 0, null, { timeout: 60000 });
+  await p.waitForFunction(() => Number(document.querySelector('#job-progress [role=progressbar]')?.getAttribute('aria-valuenow')) > 0, null, { timeout: ms(60000) });
   const first = await done();
-  await p.waitForFunction((n) => Number(document.querySelector('#job-progress [role=progressbar]')?.getAttribute('aria-valuenow')) > n, first, { timeout: 60000 });
-  await p.waitForFunction(() => /SUCCEEDED/.test(document.querySelector('#job-progress')?.textContent || ''), null, { timeout: 120000 });
+  await p.waitForFunction((n) => Number(document.querySelector('#job-progress [role=progressbar]')?.getAttribute('aria-valuenow')) > n, first, { timeout: ms(60000) });
+  await p.waitForFunction(() => /SUCCEEDED/.test(document.querySelector('#job-progress')?.textContent || ''), null, { timeout: ms(120000) });
   assert.equal(await done(), 40);
   await p.waitForSelector('#artifacts a');
   assert.ok((await p.textContent('#artifacts')).includes('policy.pt'));
@@ -196,7 +196,7 @@ test('start a tiny sweep: every point, its settings overlaid over seeds, one com
   await p.click('#sweep-submit');
   await p.waitForURL(/#\/jobs\/j-/);
   await p.waitForFunction(() => /^Sweep job j-/.test(document.querySelector('h2')?.textContent || ''));
-  await p.waitForFunction(() => /SUCCEEDED/.test(document.querySelector('#job-progress')?.textContent || ''), null, { timeout: 180000 });
+  await p.waitForFunction(() => /SUCCEEDED/.test(document.querySelector('#job-progress')?.textContent || ''), null, { timeout: ms(180000) });
   await p.waitForSelector('#result-table tbody tr');
   // Four points in two settings (the seed is not a setting), each trained to its end.
   const points = await p.locator('#sweep-points tbody tr').allTextContents();
@@ -234,7 +234,7 @@ test('start a tiny evaluation and read its table', async () => {
   await p.uncheck('label:has-text("pso") input');
   await p.click('#eval-submit');
   await p.waitForURL(/#\/jobs\/j-/);
-  await p.waitForSelector('#result-table tbody tr', { timeout: 120000 });
+  await p.waitForSelector('#result-table tbody tr', { timeout: ms(120000) });
   const rows = await p.locator('#result-table tbody tr').allTextContents();
   assert.equal(rows.length, 3);  // ddqn, lawnmower, random on combination 1
   assert.match(rows[0], /^ddqn\[0\.007, 0\.02, 0\.056, 0\.091\]0\.\d{4} ± 0\.\d{4}/);
@@ -254,13 +254,13 @@ test('compare planners side by side with one slider', async () => {
   await p.waitForFunction(async (list) => {
     const states = await Promise.all(list.map((id) => fetch(`/api/v1/missions/${id}`).then((r) => r.json())));
     return states.every((m) => m.state === 'FINISHED');
-  }, ids, { timeout: 60000, polling: 200 });
+  }, ids, { timeout: ms(60000), polling: 200 });
   await p.click('text=Refresh');
   await p.waitForFunction(() => document.querySelectorAll('#frames img').length === 3);
   await p.fill('#step', '12');
   // The refreshed view may still be drawing its panels: wait until all three follow the slider.
   await p.waitForFunction(() => [...document.querySelectorAll('#frames img')]
-    .every((i) => /\/frames\/12\//.test(i.getAttribute('src') || '')), null, { timeout: 10000 }).catch(() => {});
+    .every((i) => /\/frames\/12\//.test(i.getAttribute('src') || '')), null, { timeout: ms(10000) }).catch(() => {});
   const srcs = await p.locator('#frames img').evaluateAll((imgs) => imgs.map((i) => i.getAttribute('src')));
   assert.equal(srcs.length, 3);
   for (const src of srcs) assert.match(src, /\/frames\/12\/mean\+trajectories\.png/);
@@ -291,7 +291,7 @@ test('a field mission is shown live: readings, next waypoints, the map and its t
   await p.waitForFunction((rev) => document.querySelector('#frames img').getAttribute('src').endsWith(`&plan=${rev}`), plan.revision);
   assert.match(await p.locator('#waypoints tr[data-vehicle="alpha"]').innerText(), new RegExp(`\\(${next[0]}, ${next[1]}\\)`));
   // The map view draws each vehicle's next leg.
-  await p.waitForFunction(() => document.querySelectorAll('#geo-map path.next-leg').length === 2, null, { timeout: 10000 });
+  await p.waitForFunction(() => document.querySelectorAll('#geo-map path.next-leg').length === 2, null, { timeout: ms(10000) });
   // The vehicles get there and report: a new step arrives live, the readings panel follows.
   await call('POST', `/missions/${m.id}/readings`, { readings: plan.vehicles.map((v, i) => (
     { vehicle: v.name, cell: v.waypoint.cell, value: 0.4 + i / 10, time: 60 })) });

@@ -10,6 +10,10 @@ import { chromium } from 'playwright-core';
 const here = dirname(fileURLToPath(import.meta.url));
 export const root = resolve(here, '../..');
 export const binary = process.env.LAKEWATCH_BINARY || join(root, 'build/lakewatch');
+// Under the sanitizers (make sanitize) the server runs several times slower: every wait
+// scales by LAKEWATCH_TEST_SLOWDOWN (1 by default).
+export const slowdown = Math.max(1, Number(process.env.LAKEWATCH_TEST_SLOWDOWN) || 1);
+export const ms = (n) => n * slowdown;
 
 // Starts the server on a fresh data folder with `extra` flags; resolves to
 // { base, data, output(), waitForOutput(pattern), stop() } once it prints its address.
@@ -26,7 +30,7 @@ export async function startServer(extra = []) {
     });
     server.stderr.on('data', (d) => { out += d; });
     server.on('exit', (code) => fail(new Error(`lakewatch serve exited with ${code}: ${out}`)));
-    setTimeout(() => fail(new Error(`lakewatch serve did not start: ${out}`)), 30000);
+    setTimeout(() => fail(new Error(`lakewatch serve did not start: ${out}`)), ms(30000));
   });
   return {
     base,
@@ -81,8 +85,8 @@ export async function watchAMission(browser, url, token, errors, more = async ()
   await p.selectOption('#planner', 'lawnmower');
   await p.click('#create-run');
   await p.waitForURL(/#\/missions\/m-[0-9a-f]{16}/);
-  await p.waitForFunction(() => Number(document.querySelector('#step')?.max) >= 36, null, { timeout: 30000 });
-  await p.waitForFunction(() => { const i = document.querySelector('#frames img'); return i && i.complete && i.naturalWidth > 0; }, null, { timeout: 30000 });
+  await p.waitForFunction(() => Number(document.querySelector('#step')?.max) >= 36, null, { timeout: ms(30000) });
+  await p.waitForFunction(() => { const i = document.querySelector('#frames img'); return i && i.complete && i.naturalWidth > 0; }, null, { timeout: ms(30000) });
   const shown = await p.textContent('#error');
   if (shown) throw new Error(`the page shows an error: ${shown}`);
   // The session cookie is Secure over TLS.

@@ -7,7 +7,7 @@ import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { readFileSync } from 'node:fs';
 import { join } from 'node:path';
-import { startServer, launchBrowser, recordErrors, watchAMission } from './harness.mjs';
+import { startServer, launchBrowser, recordErrors, watchAMission, ms } from './harness.mjs';
 
 const shots = process.env.LAKEWATCH_SCREENSHOTS;
 let server, browser, token;
@@ -70,7 +70,7 @@ test('signed in: submit a tiny training job and see it finish', async () => {
   await p.fill('#training-config', JSON.stringify(config));
   await p.click('#train-submit');
   await p.waitForURL(/#\/jobs\/j-/);
-  await p.waitForFunction(() => /SUCCEEDED/.test(document.querySelector('#job-progress')?.textContent || ''), null, { timeout: 120000 });
+  await p.waitForFunction(() => /SUCCEEDED/.test(document.querySelector('#job-progress')?.textContent || ''), null, { timeout: ms(120000) });
   await p.waitForSelector('#artifacts a');
   // Signing out shows the form again; the API refuses the page until it signs in anew.
   await p.click('#sign-out');
