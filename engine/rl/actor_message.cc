@@ -17,7 +17,7 @@ void Put(std::string& out, const T& v) {
 template <typename T>
 void PutVector(std::string& out, const std::vector<T>& v) {
   Put(out, static_cast<uint32_t>(v.size()));
-  out.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T));
+  if (!v.empty()) out.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T));
 }
 
 struct Reader {
@@ -43,7 +43,8 @@ struct Reader {
       return {};
     }
     std::vector<T> v(n);
-    std::memcpy(v.data(), bytes.data() + at, n * sizeof(T));
+    // An empty vector's data() may be null, which memcpy must not be given even for 0 bytes.
+    if (n > 0) std::memcpy(v.data(), bytes.data() + at, n * sizeof(T));
     at += n * sizeof(T);
     return v;
   }

@@ -242,7 +242,7 @@ template <typename T>
 void Put(std::string& out, const std::vector<T>& v) {
   const uint64_t n = v.size();
   out.append(reinterpret_cast<const char*>(&n), sizeof n);
-  out.append(reinterpret_cast<const char*>(v.data()), n * sizeof(T));
+  if (n > 0) out.append(reinterpret_cast<const char*>(v.data()), n * sizeof(T));
 }
 template <typename T>
 bool Take(const std::string& in, size_t& pos, std::vector<T>& v) {
@@ -251,7 +251,8 @@ bool Take(const std::string& in, size_t& pos, std::vector<T>& v) {
   std::memcpy(&n, in.data() + pos, sizeof n);
   pos += sizeof n;
   if (n != v.size() || pos + n * sizeof(T) > in.size()) return false;
-  std::memcpy(v.data(), in.data() + pos, n * sizeof(T));
+  // An empty vector's data() may be null, which memcpy must not be given even for 0 bytes.
+  if (n > 0) std::memcpy(v.data(), in.data() + pos, n * sizeof(T));
   pos += n * sizeof(T);
   return true;
 }
