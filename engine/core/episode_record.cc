@@ -43,6 +43,21 @@ StepRecord CaptureStep(const Episode& episode, bool with_maps) {
   return s;
 }
 
+StepRecord WithoutMaps(const StepRecord& step) {
+  StepRecord s;
+  s.t = step.t;
+  s.positions = step.positions;
+  s.actions = step.actions;
+  s.readings = step.readings;
+  s.rewards = step.rewards;
+  s.active = step.active;
+  s.distances = step.distances;
+  s.metrics = step.metrics;
+  s.length_scale = step.length_scale;
+  s.output_scale = step.output_scale;
+  return s;
+}
+
 EpisodeRecord BeginRecord(const Episode& episode, const std::string& planner, bool with_maps) {
   EpisodeRecord r;
   r.with_maps = with_maps;

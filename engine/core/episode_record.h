@@ -42,6 +42,8 @@ struct EpisodeRecord {
 
 // The state of the episode right now, as step record t; `with_maps` keeps its maps.
 StepRecord CaptureStep(const Episode& episode, bool with_maps = false);
+// A copy of `step` without its maps (they are most of its size: three floats a cell).
+StepRecord WithoutMaps(const StepRecord& step);
 
 // Starts a record at step 0 (call right after Reset).
 EpisodeRecord BeginRecord(const Episode& episode, const std::string& planner,

@@ -143,11 +143,15 @@ json ToJson(const TrainedPolicy& p) {
 }
 
 std::string StepMessage(const std::string& mission_id, const MissionStep& step, bool done) {
+  return StepMessage(mission_id, ToJson(step), done);
+}
+
+std::string StepMessage(const std::string& mission_id, const json& encoded, bool done) {
   return json{{"type", "step"},
               {"mission", mission_id},
-              {"t", step.record.t},
+              {"t", encoded.at("t")},
               {"done", done},
-              {"step", ToJson(step)}}
+              {"step", encoded}}
       .dump();
 }
 

@@ -33,7 +33,9 @@ nlohmann::json ToJson(const Page<T>& page) {
   return out;
 }
 
-// The WebSocket message of a mission's step.
+// The WebSocket message of a mission's step (`encoded`: the step's ToJson, when the caller
+// has it already).
 std::string StepMessage(const std::string& mission_id, const MissionStep& step, bool done);
+std::string StepMessage(const std::string& mission_id, const nlohmann::json& encoded, bool done);
 
 }  // namespace lakewatch

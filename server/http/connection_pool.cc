@@ -37,9 +37,4 @@ void ConnectionPool::shutdown() {
   for (std::thread& t : threads) t.join();
 }
 
-size_t ConnectionPool::threads() {
-  std::lock_guard<std::mutex> lock(mutex_);
-  return threads_.size();
-}
-
 }  // namespace lakewatch

@@ -26,7 +26,6 @@ class ConnectionPool : public httplib::TaskQueue {
 
   void enqueue(std::function<void()> serve) override;
   void shutdown() override;  // serves what is queued, then joins every thread
-  size_t threads();          // started so far
 
  private:
   void Work();

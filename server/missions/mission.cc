@@ -124,11 +124,7 @@ Status Mission::StepLocked() {
 
 MissionStep Mission::RecordedStepLocked(int t) const {
   MissionStep step;
-  const StepRecord& r = record_.steps.at(t);
-  step.record = r;
-  step.record.mean.clear();
-  step.record.stddev.clear();
-  step.record.knowledge.clear();
+  step.record = WithoutMaps(record_.steps.at(t));
   if (spec_.field()) step.field = FieldMetricsLocked(t);
   return step;
 }

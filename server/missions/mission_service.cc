@@ -248,11 +248,12 @@ Result<MissionStep> MissionService::StepLocked(Mission& m) {
   if (!st.ok()) return Status::Conflict("mission " + m.id() + ": " + st.message());
   const int t = m.last_step_locked();
   const MissionStep step = m.RecordedStepLocked(t);
+  const json encoded = ToJson(step);  // once, for the database and the stream
   const bool done = m.done_locked();
   Status saved = db_.Transaction([&](Database& db) {
     Result<int64_t> a =
         db.Execute("INSERT OR REPLACE INTO mission_steps(mission_id, t, record) VALUES(?1, ?2, ?3)",
-                   {m.id(), static_cast<int64_t>(t), ToJson(step).dump()});
+                   {m.id(), static_cast<int64_t>(t), encoded.dump()});
     if (!a.ok()) return a.status();
     Result<int64_t> b =
         db.Execute("UPDATE missions SET steps = ?2, state = ?3 WHERE id = ?1",
@@ -266,7 +267,7 @@ Result<MissionStep> MissionService::StepLocked(Mission& m) {
     return FromDatabase(saved);
   }
   // Visible only once durable.
-  publisher_.Publish("missions/" + m.id(), StepMessage(m.id(), step, done));
+  publisher_.Publish("missions/" + m.id(), StepMessage(m.id(), encoded, done));
   return step;
 }
 
