@@ -16,6 +16,7 @@ add_library(lakewatch_server STATIC
   http/mission_routes.cc
   http/connection_pool.cc
   http/frame_cache.cc
+  http/guarded_server.cc
   http/ws_hub.cc
   jobs/job_runs.cc
   jobs/job_service.cc

@@ -84,6 +84,7 @@ lakewatch_test_binary(lakewatch_server_tests
     server/http/full_disk_test.cc
     server/http/sweep_job_test.cc
     server/http/restart_test.cc
+    server/http/request_limits_test.cc
     server/http/ws_hub_test.cc
     server/store/database_test.cc
     server/store/schema_test.cc

@@ -91,9 +91,14 @@ int ServeCommand(int argc, const char* const* argv, std::ostream& out, std::ostr
   flags.Add("max-running-jobs", "N", "jobs run at once (the rest wait, PENDING)", "1");
   flags.Add("max-connections", "N",
             "HTTP connections served at once, each on its own thread (beyond: they wait); "
-            "request bodies are capped at 1 MiB, chunked ones too, and a read waits 5 s at "
+            "a request may have 100 header fields and 64 KiB of request line and headers "
+            "(431 beyond), a body of 1 MiB, chunked or not (413), and a read waits 5 s at "
             "most for the next byte",
             "512");
+  flags.Add("head-timeout", "S",
+            "seconds from a request's first byte to the end of its headers (408 beyond)", "10");
+  flags.Add("body-timeout", "S",
+            "seconds for a request's body once its headers are in (408 beyond)", "60");
   flags.Add("web-dir", "DIR", "the static frontend", LAKEWATCH_DEFAULT_WEB_DIR);
   flags.Add("frame-cache-mb", "MB",
             "rendered map frames kept in memory (least recently used first out; 0: none)", "64");
@@ -116,6 +121,12 @@ int ServeCommand(int argc, const char* const* argv, std::ostream& out, std::ostr
   Result<int64_t> connections = flags.GetInt("max-connections", 16, 4096);
   if (!connections.ok()) return fail(connections.message());
   options.max_connections = static_cast<int>(connections.value());
+  Result<int64_t> head_timeout = flags.GetInt("head-timeout", 1, 3600);
+  if (!head_timeout.ok()) return fail(head_timeout.message());
+  options.request_limits.head_deadline = std::chrono::seconds(head_timeout.value());
+  Result<int64_t> body_timeout = flags.GetInt("body-timeout", 1, 3600);
+  if (!body_timeout.ok()) return fail(body_timeout.message());
+  options.request_limits.body_deadline = std::chrono::seconds(body_timeout.value());
   Result<int64_t> cache_mb = flags.GetInt("frame-cache-mb", 0, 65536);
   if (!cache_mb.ok()) return fail(cache_mb.message());
   options.frame_cache_bytes = static_cast<size_t>(cache_mb.value()) << 20;

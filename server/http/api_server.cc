@@ -64,6 +64,10 @@ void ApiServer::Wait() {
   if (impl_->http_thread.joinable()) impl_->http_thread.join();
 }
 
+std::string ApiServer::ServeBytes(std::string_view request) {
+  return impl_->http->ServeBytes(request);
+}
+
 void ApiServer::Stop() {
   Impl& m = *impl_;
   if (m.stopped.exchange(true)) return;
@@ -170,16 +174,10 @@ Result<std::unique_ptr<ApiServer>> ApiServer::Start(const ServerOptions& options
   // HTTP: bind first so that the WebSocket hub's Origin check knows the port.
   if (options.tls_cert.empty() != options.tls_key.empty())
     return Status::Error("serve: --tls-cert and --tls-key go together");
-  if (options.tls_cert.empty()) {
-    m.http = std::make_unique<httplib::Server>();
-  } else {
-    auto tls =
-        std::make_unique<httplib::SSLServer>(options.tls_cert.c_str(), options.tls_key.c_str());
-    if (!tls->is_valid())
-      return Status::Error("serve: cannot use the TLS certificate " + options.tls_cert +
-                           " with the key " + options.tls_key +
-                           " (both PEM files, readable, the key the certificate's?)");
-    m.http = std::move(tls);
+  m.http = std::make_unique<GuardedServer>(options.request_limits);
+  if (!options.tls_cert.empty()) {
+    st = m.http->UseTls(options.tls_cert, options.tls_key);
+    if (!st.ok()) return st;
   }
   httplib::Server& http = *m.http;
   // The page runs only its own scripts, in no one else's frame; answers are what they say.

@@ -6,8 +6,10 @@
 
 #include <memory>
 #include <string>
+#include <string_view>
 
 #include "core/status.h"
+#include "http/request_limits.h"
 
 namespace lakewatch {
 
@@ -24,6 +26,7 @@ struct ServerOptions {
   int max_running_missions = 8;
   size_t max_body_bytes = 1 << 20;              // 413 beyond
   int max_connections = 512;                    // served at once, a thread each (ConnectionPool)
+  RequestLimits request_limits;                 // each request's head and body (GuardedServer)
   size_t frame_cache_bytes = size_t{64} << 20;  // rendered frames kept in memory; 0: none
   // PEM certificate (chain) and key: HTTPS and WSS on the two ports; both or neither.
   std::string tls_cert, tls_key;
@@ -58,6 +61,9 @@ class ApiServer {
   int ws_port() const;
   void Wait();  // until Stop (from another thread or a signal)
   void Stop();
+  // Serves one connection whose client sent `request` (bytes on the wire) and answers what
+  // the server wrote back, in process: the fuzzer's way into the HTTP request path.
+  std::string ServeBytes(std::string_view request);
 
  private:
   ApiServer();

@@ -22,7 +22,7 @@
 #include "store/database.h"
 
 // Last: <httplib.h> pulls in <resolv.h>, whose `_res` macro breaks Eigen's headers.
-#include <httplib.h>
+#include "http/guarded_server.h"
 
 #ifndef LAKEWATCH_VERSION
 #define LAKEWATCH_VERSION "dev"
@@ -69,7 +69,7 @@ struct ApiServer::Impl : Publisher {
   std::unique_ptr<PolicyCache> policies;
   std::unique_ptr<MissionService> missions;
   std::unique_ptr<JobService> jobs;
-  std::unique_ptr<httplib::Server> http;  // an SSLServer with a certificate
+  std::unique_ptr<GuardedServer> http;  // HTTPS with a certificate
   std::thread http_thread;
   std::vector<Route> routes;
   std::string maps_json;  // the cached answer of GET /api/v1/maps

@@ -1,5 +1,7 @@
 #include "http/connection_pool.h"
 
+#include <signal.h>
+
 namespace lakewatch {
 
 void ConnectionPool::enqueue(std::function<void()> serve) {
@@ -12,6 +14,12 @@ void ConnectionPool::enqueue(std::function<void()> serve) {
 }
 
 void ConnectionPool::Work() {
+  // A write to a client that went away answers EPIPE here instead of ending the process:
+  // OpenSSL writes with write(2), which cannot say MSG_NOSIGNAL.
+  sigset_t pipe;
+  sigemptyset(&pipe);
+  sigaddset(&pipe, SIGPIPE);
+  pthread_sigmask(SIG_BLOCK, &pipe, nullptr);
   std::unique_lock<std::mutex> lock(mutex_);
   while (true) {
     ++idle_;

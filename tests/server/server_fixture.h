@@ -149,7 +149,7 @@ struct TestServer {
       ::close(fd);
       return -1;
     }
-    ::send(fd, req.data(), req.size(), 0);
+    ::send(fd, req.data(), req.size(), MSG_NOSIGNAL);
     std::string answer;
     char buf[4096];
     for (ssize_t n; (n = ::recv(fd, buf, sizeof buf, 0)) > 0;) answer.append(buf, n);

@@ -1,0 +1,176 @@
+// A request's head and body are held to deadlines and sizes at the socket, before httplib
+// parses them (GuardedServer): a trickled head is a 408, too many or too large headers a
+// 431, an endless request line a 414, a trickled body a 408; the server answers the others
+// meanwhile, and a connection's pipelined requests are all answered.
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <string>
+#include <thread>
+
+#include "server/server_fixture.h"
+
+namespace lakewatch {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using testing::TestServer;
+
+int Connect(int port) {
+  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_port = htons(static_cast<uint16_t>(port));
+  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  EXPECT_EQ(::connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr), 0);
+  return fd;
+}
+
+// Everything the server sends until it closes (or 10 s pass).
+std::string ReadAll(int fd) {
+  timeval tv{10, 0};
+  ::setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
+  std::string answer;
+  char buf[4096];
+  for (ssize_t n; (n = ::recv(fd, buf, sizeof buf, 0)) > 0;) answer.append(buf, n);
+  return answer;
+}
+
+int StatusOf(const std::string& answer) {
+  return answer.size() >= 12 ? std::stoi(answer.substr(9, 3)) : -1;
+}
+
+// Sends `head` a piece at a time, every `pause`, until the server answers or closes;
+// the answer and how long it took.
+std::pair<std::string, double> Trickle(int port, const std::string& first, const std::string& piece,
+                                       std::chrono::milliseconds pause) {
+  const int fd = Connect(port);
+  const Clock::time_point start = Clock::now();
+  ::send(fd, first.data(), first.size(), MSG_NOSIGNAL);
+  std::string answer;
+  while (Clock::now() - start < std::chrono::seconds(20)) {
+    if (::send(fd, piece.data(), piece.size(), MSG_NOSIGNAL) < 0) break;
+    char buf[4096];
+    const ssize_t n = ::recv(fd, buf, sizeof buf, MSG_DONTWAIT);
+    if (n == 0) break;
+    if (n > 0) {
+      answer.append(buf, n);
+      break;
+    }
+    std::this_thread::sleep_for(pause);
+  }
+  answer += ReadAll(fd);
+  ::close(fd);
+  return {answer, std::chrono::duration<double>(Clock::now() - start).count()};
+}
+
+TEST(RequestLimits, ATrickledHeadOrBodyIsA408AtItsDeadline) {
+  ServerOptions o;
+  o.request_limits.head_deadline = std::chrono::milliseconds(1000);
+  o.request_limits.body_deadline = std::chrono::milliseconds(1000);
+  TestServer s("head_deadline", o);
+  const int port = s.server->port();
+  const std::string host = "Host: 127.0.0.1:" + std::to_string(port) + "\r\n";
+  // One header line every 100 ms: each byte comes well within the read timeout (5 s), the
+  // whole head never does.
+  auto [head, head_s] = Trickle(port, "GET /healthz HTTP/1.1\r\n" + host, "X-Slow: 1\r\n",
+                                std::chrono::milliseconds(100));
+  EXPECT_EQ(StatusOf(head), 408) << head;
+  EXPECT_NE(head.find("\"error_code\":\"request_timeout\""), std::string::npos) << head;
+  EXPECT_NE(head.find("line and headers did not arrive within 1 s"), std::string::npos) << head;
+  EXPECT_GE(head_s, 0.9);
+  EXPECT_LT(head_s, 3.0);
+  // A body promised in full, sent a byte every 100 ms.
+  auto [body, body_s] = Trickle(port,
+                                "POST /api/v1/missions HTTP/1.1\r\n" + host +
+                                    "Content-Type: application/json\r\nContent-Length: 500\r\n\r\n",
+                                " ", std::chrono::milliseconds(100));
+  EXPECT_EQ(StatusOf(body), 408) << body;
+  EXPECT_NE(body.find("body did not arrive within 1 s"), std::string::npos) << body;
+  EXPECT_LT(body_s, 3.0);
+  EXPECT_EQ(s.Get("/healthz").status, 200);
+}
+
+TEST(RequestLimits, TooManyOrTooLargeHeadersAre431AndALongRequestLineIs414) {
+  TestServer s("head_limits");
+  const int port = s.server->port();
+  const std::string host = "Host: 127.0.0.1:" + std::to_string(port) + "\r\n";
+  auto request = [&](size_t fields, size_t field_bytes) {
+    std::string r = "GET /healthz HTTP/1.1\r\n" + host + "Connection: close\r\n";
+    for (size_t k = 2; k < fields; ++k)
+      r += "X-F" + std::to_string(k) + ": " + std::string(field_bytes, 'v') + "\r\n";
+    return r + "\r\n";
+  };
+  // 100 fields (Host and Connection among them) is the most; 101 is one too many.
+  EXPECT_EQ(s.RawRequest(request(100, 10)), 200);
+  const std::string refused_answer = [&] {
+    const int fd = Connect(port);
+    const std::string r = request(101, 10);
+    ::send(fd, r.data(), r.size(), MSG_NOSIGNAL);
+    std::string a = ReadAll(fd);
+    ::close(fd);
+    return a;
+  }();
+  EXPECT_EQ(StatusOf(refused_answer), 431) << refused_answer;
+  EXPECT_NE(refused_answer.find("100 header fields at most"), std::string::npos) << refused_answer;
+  // A million header lines (about 10 MB) are refused after the 101st, not read into memory.
+  {
+    const int fd = Connect(port);
+    const std::string start = "GET /healthz HTTP/1.1\r\n" + host;
+    ::send(fd, start.data(), start.size(), MSG_NOSIGNAL);
+    std::string lines;
+    for (int k = 0; k < 10000; ++k) lines += "X-M: 1\r\n";
+    int sent_batches = 0;
+    while (sent_batches < 125 && ::send(fd, lines.data(), lines.size(), MSG_NOSIGNAL) > 0)
+      ++sent_batches;
+    EXPECT_LT(sent_batches, 125) << "the server read a million header lines";
+    EXPECT_EQ(StatusOf(ReadAll(fd)), 431);
+    ::close(fd);
+  }
+  // 64 KiB of head at most: few fields, each large.
+  EXPECT_EQ(s.RawRequest(request(8, 6000)), 200);
+  EXPECT_EQ(s.RawRequest(request(20, 6000)), 431);
+  EXPECT_EQ(s.RawRequest("GET /" + std::string(70000, 'a') + " HTTP/1.1\r\n" + host + "\r\n"), 414);
+  EXPECT_EQ(s.Get("/healthz").status, 200);
+}
+
+TEST(RequestLimits, PipelinedRequestsOnOneConnectionAreAllAnswered) {
+  TestServer s("pipelined");
+  const std::string host = "Host: 127.0.0.1:" + std::to_string(s.server->port()) + "\r\n";
+  const std::string one = "GET /healthz HTTP/1.1\r\n" + host + "\r\n";
+  const std::string last = "GET /api/v1/maps HTTP/1.1\r\n" + host + "Connection: close\r\n\r\n";
+  const int fd = Connect(s.server->port());
+  const std::string all = one + one + last;
+  ::send(fd, all.data(), all.size(), MSG_NOSIGNAL);
+  const std::string answer = ReadAll(fd);
+  ::close(fd);
+  size_t answers = 0;
+  for (size_t at = answer.find("HTTP/1.1 200 OK"); at != std::string::npos;
+       at = answer.find("HTTP/1.1 200 OK", at + 1))
+    ++answers;
+  EXPECT_EQ(answers, 3u) << answer.substr(0, 600);
+  EXPECT_NE(answer.find("ypacarai"), std::string::npos);
+}
+
+TEST(RequestLimits, BytesServedInProcessAnswerAsOverTheSocket) {
+  TestServer s("in_process");
+  const std::string host = "Host: 127.0.0.1:" + std::to_string(s.server->port()) + "\r\n";
+  const std::string answer =
+      s.server->ServeBytes("GET /healthz HTTP/1.1\r\n" + host + "\r\nGET /nowhere HTTP/1.1\r\n" +
+                           host + "Connection: close\r\n\r\n");
+  EXPECT_EQ(StatusOf(answer), 200) << answer;
+  EXPECT_NE(answer.find("{\"status\":\"ok\"}"), std::string::npos) << answer;
+  EXPECT_NE(answer.find("HTTP/1.1 404"), std::string::npos) << answer;
+  EXPECT_EQ(StatusOf(s.server->ServeBytes("GET\r\n\r\n")), 400);
+  EXPECT_EQ(StatusOf(s.server->ServeBytes("BREW /pot HTTP/1.1\r\n" + host + "\r\n")), 405);
+  std::string many = "GET /healthz HTTP/1.1\r\n" + host;
+  for (int k = 0; k < 200; ++k) many += "X-M: 1\r\n";
+  EXPECT_EQ(StatusOf(s.server->ServeBytes(many + "\r\n")), 431);
+  EXPECT_EQ(s.server->ServeBytes(""), "");
+}
+
+}  // namespace
+}  // namespace lakewatch
