@@ -15,6 +15,7 @@ option(LAKEWATCH_NATIVE_V3 "Compile for x86-64-v3 (AVX2+FMA): Eigen vectorizes t
 option(LAKEWATCH_SANITIZE "Build with ASan+UBSan" OFF)
 option(LAKEWATCH_TESTS "Build the tests" ON)
 option(LAKEWATCH_BENCH "Build the benchmarks" ON)
+option(LAKEWATCH_FUZZ "Build the fuzz targets with libFuzzer (clang; make fuzz)" OFF)
 
 add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor)
 # No silent fused multiply-adds: results (and the golden determinism fingerprint) are then
@@ -28,6 +29,11 @@ if(LAKEWATCH_NATIVE_V3 AND CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
 endif()
 if(LAKEWATCH_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(LAKEWATCH_FUZZ)
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=all)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
@@ -46,6 +52,8 @@ add_subdirectory(server)
 if(LAKEWATCH_TESTS)
   enable_testing()
   add_subdirectory(tests)
+elseif(LAKEWATCH_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()
 if(LAKEWATCH_BENCH)
   add_subdirectory(bench)

@@ -3,7 +3,7 @@ BUILD_DIR ?= build
 JOBS ?= $(shell nproc)
 CMAKE_FLAGS ?=
 
-.PHONY: setup configure build test check test-cluster test-image run bench bench-http bench-apex format sanitize clean
+.PHONY: setup configure build test check test-cluster test-image run bench bench-http bench-apex format sanitize fuzz clean
 
 setup:
 	scripts/setup
@@ -55,8 +55,14 @@ sanitize: setup
 	cmake --build build-asan -j $(JOBS)
 	cd build-asan && ctest --output-on-failure -j $(JOBS)
 
+# Every fuzz target under libFuzzer with ASan and UBSan (clang, build-fuzz/), FUZZ_SECONDS
+# shared among them; findings in build-fuzz/findings/. `make test` runs a short replay.
+FUZZ_SECONDS ?= 720
+fuzz: setup
+	scripts/fuzz $(FUZZ_SECONDS)
+
 format:
 	clang-format -i $$(git ls-files '*.cc' '*.h')
 
 clean:
-	rm -rf $(BUILD_DIR) build-asan
+	rm -rf $(BUILD_DIR) build-asan build-fuzz

@@ -59,6 +59,7 @@ add_library(lakewatch_rl STATIC
   rl/ddqn_planner.cc
   rl/actor_message.cc
   rl/ddqn_trainer.cc
+  rl/trainer_state.cc
   rl/distributed_training.cc
   rl/policy_library.cc
   rl/q_network.cc

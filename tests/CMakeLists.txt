@@ -125,3 +125,4 @@ add_test(NAME Web.Chart COMMAND ${LAKEWATCH_NODE} --test ${CMAKE_CURRENT_SOURCE_
 add_test(NAME Web.Tls COMMAND ${LAKEWATCH_NODE} --test ${CMAKE_CURRENT_SOURCE_DIR}/web/tls.test.mjs)
 set_tests_properties(Web.Tls PROPERTIES TIMEOUT ${LAKEWATCH_WEB_TIMEOUT}
                      ENVIRONMENT "${LAKEWATCH_WEB_ENV}")
+add_subdirectory(fuzz)

@@ -37,7 +37,7 @@ Result<nlohmann::json> ParseJson(std::string_view text, const std::string& what)
                          " levels");
   try {
     return nlohmann::json::parse(text);
-  } catch (const nlohmann::json::parse_error& e) {
+  } catch (const nlohmann::json::exception& e) {  // a syntax error, or a number beyond a double
     return Status::Error(what + ": invalid JSON: " + e.what());
   }
 }

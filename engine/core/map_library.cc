@@ -166,9 +166,17 @@ Result<GridMap> ParsePgm(const std::string& bytes, const std::string& name,
     return Status::Error(what + ": not a PGM file (expected P2 or P5)");
   if (!next_token(ws) || !next_token(hs) || !next_token(ms))
     return Status::Error(what + ": truncated PGM header");
-  const long w = std::strtol(ws.c_str(), nullptr, 10), h = std::strtol(hs.c_str(), nullptr, 10);
-  const long maxval = std::strtol(ms.c_str(), nullptr, 10);
-  if (w <= 0 || h <= 0 || w * h > kMaxCells || maxval <= 0 || maxval > 65535)
+  // Digits only, each bounded before the product is taken (strtol saturates, and a
+  // saturated width times a height overflows).
+  auto header_number = [](const std::string& tok, long most) {
+    if (tok.empty() || tok.size() > 9 || tok.find_first_not_of("0123456789") != std::string::npos)
+      return -1L;
+    const long v = std::strtol(tok.c_str(), nullptr, 10);
+    return v <= most ? v : -1L;
+  };
+  const long w = header_number(ws, kMaxCells), h = header_number(hs, kMaxCells);
+  const long maxval = header_number(ms, 65535);
+  if (w <= 0 || h <= 0 || w * h > kMaxCells || maxval <= 0)
     return Status::Error(what + ": bad PGM size or maximum value");
   std::vector<uint8_t> water(static_cast<size_t>(w * h));
   if (magic == "P2") {

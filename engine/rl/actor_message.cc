@@ -1,5 +1,6 @@
 #include "rl/actor_message.h"
 
+#include <cmath>
 #include <cstring>
 
 #include "core/action.h"
@@ -70,6 +71,7 @@ CompactObservation GetObservation(Reader& in) {
   o.channel2 = in.GetVector<uint16_t>(1 << 20);
   o.view = in.GetVector<uint8_t>(1 << 20);
   const std::vector<int16_t> cells = in.GetVector<int16_t>(512);
+  if (cells.size() % 2 != 0) in.ok = false;  // a row and a column per vehicle
   for (size_t i = 0; i + 1 < cells.size(); i += 2) o.positions.push_back({cells[i], cells[i + 1]});
   o.knowledge = in.GetVector<float>(256);
   o.sd = in.Get<float>();
@@ -117,9 +119,14 @@ Result<ActorEpisode> DecodeActorEpisode(const std::string& bytes) {
     t.next_observation = GetObservation(in);
     t.action = in.Get<uint8_t>();
     t.reward = in.Get<float>();
-    t.done = in.Get<uint8_t>() != 0;
+    const uint8_t done = in.Get<uint8_t>();
+    t.done = done != 0;
     e.td_errors.push_back(in.Get<double>());
-    if (t.action < 0 || t.action >= kActionCount) in.ok = false;
+    // A TD error becomes the transition's priority in the learner's sum tree: one NaN there
+    // would break sampling from the whole buffer.
+    if (t.action < 0 || t.action >= kActionCount || done > 1 || !std::isfinite(t.reward) ||
+        !std::isfinite(e.td_errors.back()))
+      in.ok = false;
     e.transitions.push_back(std::move(t));
   }
   if (!in.ok) return Status::Error("actor message: truncated or malformed");

@@ -306,6 +306,10 @@ Result<PolicyHeader> ReadPolicyHeader(const std::string& path) {
   if (!in) return Status::Error(path + ": cannot open policy file");
   std::string line;
   std::getline(in, line);
+  return ParsePolicyHeader(line, path);
+}
+
+Result<PolicyHeader> ParsePolicyHeader(const std::string& line, const std::string& path) {
   PolicyHeader h;
   h.architecture = HeaderField(line, "architecture");
   if (line.rfind("lakewatch-ddqn ", 0) != 0 || h.architecture.empty())

@@ -55,6 +55,8 @@ struct PolicyHeader {
   std::string input;       // what the network is fed, in words
 };
 Result<PolicyHeader> ReadPolicyHeader(const std::string& path);
+// The same from the file's first line; `what` (the path) begins each message.
+Result<PolicyHeader> ParsePolicyHeader(const std::string& line, const std::string& what);
 // Whether the policy can plan on `map`; the message (after "path: ") says which map, what
 // the policy takes and what to do instead.
 Status PolicyFitsMap(const PolicyHeader& header, const std::string& path, const GridMap& map);

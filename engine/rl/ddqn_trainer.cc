@@ -456,11 +456,7 @@ Status DdqnTrainer::SaveCheckpoint(const std::string& dir) const {
   if (!st.ok()) return st;
   st = WriteFileAtomically(dir + "/replay.bin", buffer_->Serialize());
   if (!st.ok()) return st;
-  const json state = {{"episode", episode_},
-                      {"fleet_steps", fleet_steps_},
-                      {"rng", rng_.State()},
-                      {"config", ToJson(config_)}};
-  // Written last: a checkpoint counts once its state file is there.
+  const json state = ToJson(TrainerState{episode_, fleet_steps_, rng_.State(), ToJson(config_)});
   return WriteFileAtomically(dir + "/trainer.json", state.dump(1) + "\n");
 }
 
@@ -469,9 +465,10 @@ Status DdqnTrainer::LoadCheckpoint(const std::string& dir) {
     return Status::Error(dir + ": no checkpoint (trainer.json) to resume from");
   Result<json> read = ReadJsonFile(dir + "/trainer.json", "checkpoint");
   if (!read.ok()) return read.status();
-  json state = read.take();
+  Result<TrainerState> state = TrainerStateFromJson(read.value(), dir + "/trainer.json");
+  if (!state.ok()) return state.status();
   // The episode count may grow (train further); everything else must be the same.
-  json saved = state.value("config", json()), current = ToJson(config_);
+  json saved = state.value().config, current = ToJson(config_);
   saved.erase("episodes");
   current.erase("episodes");
   if (saved != current)
@@ -483,9 +480,9 @@ Status DdqnTrainer::LoadCheckpoint(const std::string& dir) {
   blob << replay.rdbuf();
   st = buffer_->Deserialize(blob.str());
   if (!st.ok()) return Status::Error(dir + "/replay.bin: " + st.message());
-  episode_ = state["episode"].get<int>();
-  fleet_steps_ = state["fleet_steps"].get<int64_t>();
-  rng_.Restore(state["rng"].get<std::vector<uint64_t>>());
+  episode_ = state.value().episode;
+  fleet_steps_ = state.value().fleet_steps;
+  rng_.Restore(state.value().rng);
   return Status::Ok();
 }
 
