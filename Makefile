@@ -3,7 +3,7 @@ BUILD_DIR ?= build
 JOBS ?= $(shell nproc)
 CMAKE_FLAGS ?=
 
-.PHONY: setup configure build test check test-cluster test-image run bench bench-http bench-apex format sanitize fuzz clean
+.PHONY: setup configure build test check test-cluster test-image run bench bench-http bench-apex format sanitize fuzz soak clean
 
 setup:
 	scripts/setup
@@ -54,6 +54,13 @@ sanitize: setup
 	cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DLAKEWATCH_SANITIZE=ON -DLAKEWATCH_BENCH=OFF
 	cmake --build build-asan -j $(JOBS)
 	cd build-asan && ctest --output-on-failure -j $(JOBS)
+
+# A bounded load test on loopback (bench/soak.mjs): wrk on a cached and a frame route,
+# missions running, WebSocket readers and subscribers that never read, slow clients and
+# kill -9 restarts for SOAK_SECONDS; then every stored step is checked against a twin run.
+SOAK_SECONDS ?= 600
+soak: setup build
+	node bench/soak.mjs --binary $(BUILD_DIR)/lakewatch --seconds $(SOAK_SECONDS)
 
 # Every fuzz target under libFuzzer with ASan and UBSan (clang, build-fuzz/), FUZZ_SECONDS
 # shared among them; findings in build-fuzz/findings/. `make test` runs a short replay.

@@ -183,7 +183,11 @@ Result<GridMap> ParsePgm(const std::string& bytes, const std::string& name,
     std::string tok;
     for (auto& cell : water) {
       if (!next_token(tok)) return Status::Error(what + ": truncated PGM pixel data");
-      cell = std::strtol(tok.c_str(), nullptr, 10) * 2 > maxval;
+      const long v = header_number(tok, maxval);
+      if (v < 0)
+        return Status::Error(what + ": a PGM pixel is not a number from 0 to " +
+                             std::to_string(maxval));
+      cell = v * 2 > maxval;
     }
   } else {
     ++pos;  // the single whitespace after maxval

@@ -13,8 +13,8 @@ namespace lakewatch {
 
 struct Rgb {
   uint8_t r = 0, g = 0, b = 0;
-  friend bool operator==(const Rgb& a, const Rgb& b) {
-    return a.r == b.r && a.g == b.g && a.b == b.b;
+  friend bool operator==(const Rgb& lhs, const Rgb& rhs) {
+    return lhs.r == rhs.r && lhs.g == rhs.g && lhs.b == rhs.b;
   }
 };
 

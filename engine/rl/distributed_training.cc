@@ -183,7 +183,6 @@ Result<LearnerReport> RunLearner(const TrainingConfig& config, GridMap map, cons
   };
   Status failure = Status::Ok();
   Rng rng = Rng::ForStream(config.environment.seed, 0, Stream::kExploration, 7);
-  double loss_sum = 0.0;
   int version = 0;
   while (true) {
     std::deque<ActorEpisode> arrived;
@@ -219,7 +218,7 @@ Result<LearnerReport> RunLearner(const TrainingConfig& config, GridMap map, cons
     if (buffer.size() >= config.batch_size && report.updates < allowed) {
       const double beta =
           ScheduledBeta(config, static_cast<double>(report.episodes) / config.episodes);
-      loss_sum += TrainOnReplay(learner, buffer, config.batch_size, beta, rng).loss;
+      TrainOnReplay(learner, buffer, config.batch_size, beta, rng);
       ++report.updates;
       if (report.updates % options.weights_every == 0) {
         broadcast(static_cast<float>(++version));

@@ -99,6 +99,10 @@ int ServeCommand(int argc, const char* const* argv, std::ostream& out, std::ostr
             "seconds from a request's first byte to the end of its headers (408 beyond)", "10");
   flags.Add("body-timeout", "S",
             "seconds for a request's body once its headers are in (408 beyond)", "60");
+  flags.Add("idle-missions-mb", "MB",
+            "idle missions kept in memory; beyond, the least recently used are rebuilt from the "
+            "database when next used",
+            "256");
   flags.Add("web-dir", "DIR", "the static frontend", LAKEWATCH_DEFAULT_WEB_DIR);
   flags.Add("frame-cache-mb", "MB",
             "rendered map frames kept in memory (least recently used first out; 0: none)", "64");
@@ -130,6 +134,9 @@ int ServeCommand(int argc, const char* const* argv, std::ostream& out, std::ostr
   Result<int64_t> cache_mb = flags.GetInt("frame-cache-mb", 0, 65536);
   if (!cache_mb.ok()) return fail(cache_mb.message());
   options.frame_cache_bytes = static_cast<size_t>(cache_mb.value()) << 20;
+  Result<int64_t> idle_mb = flags.GetInt("idle-missions-mb", 0, 1 << 20);
+  if (!idle_mb.ok()) return fail(idle_mb.message());
+  options.idle_mission_bytes = static_cast<size_t>(idle_mb.value()) << 20;
   options.data_dir = flags.Get("data-dir");
   options.web_dir = flags.Get("web-dir");
   std::string token_file = flags.Has("token-file") ? flags.Get("token-file") : "";

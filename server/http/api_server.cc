@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -160,6 +161,7 @@ Result<std::unique_ptr<ApiServer>> ApiServer::Start(const ServerOptions& options
   m.frames = std::make_unique<FrameCache>(options.frame_cache_bytes);
   MissionLimits mission_limits;
   mission_limits.max_running = options.max_running_missions;
+  mission_limits.max_idle_bytes = options.idle_mission_bytes;
   m.missions = std::make_unique<MissionService>(*m.db, m, *m.policies, mission_limits);
   Status st = m.missions->Init();
   if (!st.ok()) return st;
@@ -402,6 +404,12 @@ Result<std::unique_ptr<ApiServer>> ApiServer::Start(const ServerOptions& options
   st = m.hub->Start(ws);
   if (!st.ok()) return st;
   m.http_thread = std::thread([impl] { impl->http->listen_after_bind(); });
+  // httplib's stop() does nothing until the accept loop has begun: a server stopped sooner
+  // would accept for ever. Started means listening.
+  for (int k = 0; !m.http->is_running(); ++k) {
+    if (k == 5000) return Status::Error("serve: the HTTP server did not start listening");
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
   return server;
 }
 

@@ -24,6 +24,9 @@ struct ServerOptions {
   int max_running_jobs = 1;
   int max_queued_jobs = 16;
   int max_running_missions = 8;
+  // Missions kept in memory while idle; the least recently used beyond are rebuilt from the
+  // database when next used.
+  size_t idle_mission_bytes = size_t{256} << 20;
   size_t max_body_bytes = 1 << 20;              // 413 beyond
   int max_connections = 512;                    // served at once, a thread each (ConnectionPool)
   RequestLimits request_limits;                 // each request's head and body (GuardedServer)

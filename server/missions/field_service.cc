@@ -25,6 +25,7 @@ Result<std::shared_ptr<Mission>> MissionService::FieldMission(const std::string&
 void MissionService::Forget(const std::string& id) {
   std::lock_guard<std::mutex> lock(mutex_);
   live_.erase(id);
+  last_used_.erase(id);
 }
 
 Status MissionService::SaveFieldEvent(Mission& m, const std::string& kind, const json& body,

@@ -109,6 +109,9 @@ Result<std::unique_ptr<Mission>> Mission::Create(const std::string& id, const Mi
     m->record_.ground_truth.clear();  // the drawn field is no lake's: never shown
     m->readings_per_step_.push_back(0);
   }
+  // The scenario's ground truth and the episode's maps, a few doubles a cell, and step 0.
+  m->memory_bytes_ = m->scenario_->map().size() * 6 * sizeof(double);
+  for (const StepRecord& step : m->record_.steps) m->CountStepMemory(step);
   return m;
 }
 
@@ -118,8 +121,16 @@ Status Mission::StepLocked() {
   if (episode_->done()) return Status::Error("the mission is finished");
   episode_->Step(planner_->Act(*episode_));
   record_.steps.push_back(CaptureStep(*episode_, /*with_maps=*/true));
+  CountStepMemory(record_.steps.back());
   if (episode_->done()) FinishRecord(*episode_, record_);
   return Status::Ok();
+}
+
+void Mission::CountStepMemory(const StepRecord& step) {
+  // The three maps, and the step's per-vehicle vectors and bookkeeping.
+  memory_bytes_ +=
+      (step.mean.capacity() + step.stddev.capacity() + step.knowledge.capacity()) * sizeof(float) +
+      step.positions.size() * 64 + sizeof(StepRecord);
 }
 
 MissionStep Mission::RecordedStepLocked(int t) const {

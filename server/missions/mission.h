@@ -63,6 +63,9 @@ class Mission {
     return guard;
   }
   int waiting_readers() const { return waiting_readers_; }
+  // About how much memory the mission holds (its steps' maps are most of it), for the
+  // service to drop idle missions beyond its budget; read without the lock.
+  size_t memory_bytes() const { return memory_bytes_; }
 
   // Set (under the lock) when a change could not be saved: the service forgets this object
   // and rebuilds the mission from the database on its next use; whatever was read from
@@ -133,6 +136,8 @@ class Mission {
   mutable std::mutex mutex_;
   std::atomic<bool> stale_{false};
   mutable std::atomic<int> waiting_readers_{0};
+  std::atomic<size_t> memory_bytes_{0};
+  void CountStepMemory(const StepRecord& step);
 
   // Field mode.
   std::vector<std::string> vehicle_names_;

@@ -17,6 +17,7 @@ void Mission::RecordStepLocked(bool replace_start) {
   } else {
     record_.steps.push_back(std::move(step));
     readings_per_step_.push_back(readings_folded_);
+    CountStepMemory(record_.steps.back());
   }
   if (episode_->done()) FinishRecord(*episode_, record_);
 }

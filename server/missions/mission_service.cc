@@ -59,7 +59,10 @@ Result<std::shared_ptr<Mission>> MissionService::Get(const std::string& id) {
   // The first use of a stored mission loads it (a replay: seconds for a long one); uses that
   // arrive meanwhile wait for that load instead of replaying it again.
   std::unique_lock<std::mutex> lock(mutex_);
-  if (auto it = live_.find(id); it != live_.end()) return it->second;
+  if (auto it = live_.find(id); it != live_.end()) {
+    last_used_[id] = ++use_clock_;
+    return it->second;
+  }
   if (auto pending = loading_.find(id); pending != loading_.end()) {
     const std::shared_future<LoadResult> wait = pending->second;
     lock.unlock();
@@ -70,7 +73,11 @@ Result<std::shared_ptr<Mission>> MissionService::Get(const std::string& id) {
   lock.unlock();
   const LoadResult loaded = Load(id);
   lock.lock();
-  if (loaded.ok()) live_.emplace(id, loaded.value());
+  if (loaded.ok()) {
+    live_.emplace(id, loaded.value());
+    last_used_[id] = ++use_clock_;
+    DropIdleLocked();
+  }
   loading_.erase(id);
   lock.unlock();
   promise.set_value(loaded);
@@ -170,6 +177,8 @@ Result<MissionView> MissionService::Create(const MissionSpec& spec, bool* create
   {
     std::lock_guard<std::mutex> lock(mutex_);
     live_[id] = mission;
+    last_used_[id] = ++use_clock_;
+    DropIdleLocked();
   }
   *created = true;
   return mission->State();
@@ -195,6 +204,35 @@ Result<Page<MissionSummary>> MissionService::List(int limit, const std::string& 
     }
     return MissionSummary{r.Text(1), r.Real(2), spec.dump(), r.Text(4), r.Int(5)};
   });
+}
+
+void MissionService::DropIdleLocked() {
+  for (auto it = runs_.begin(); it != runs_.end();) {
+    // A run that said it ended no longer needs mutex_: joining it here is brief.
+    if (!running_[it->first] && it->second.joinable()) {
+      it->second.join();
+      it = runs_.erase(it);
+    } else {
+      ++it;
+    }
+  }
+  size_t idle_bytes = 0;
+  std::vector<std::pair<uint64_t, std::string>> idle;  // (last use, id)
+  for (const auto& [id, mission] : live_) {
+    // In use elsewhere (a request, a run) when live_ is not its only holder; no new holder
+    // can appear while mutex_ is held.
+    if (running_[id] || mission.use_count() > 1) continue;
+    idle_bytes += mission->memory_bytes();
+    idle.emplace_back(last_used_[id], id);
+  }
+  std::sort(idle.begin(), idle.end());
+  for (const auto& oldest_first : idle) {
+    const std::string& id = oldest_first.second;
+    if (idle_bytes <= limits_.max_idle_bytes) break;
+    idle_bytes -= live_[id]->memory_bytes();
+    live_.erase(id);
+    last_used_.erase(id);
+  }
 }
 
 bool MissionService::IsRunning(const std::string& id) {
@@ -345,6 +383,8 @@ Result<MissionView> MissionService::Run(const std::string& id, int step_delay_ms
     }
     std::lock_guard<std::mutex> done(mutex_);
     running_[id] = false;
+    // Threads of runs that ended earlier are joined the next time a mission is made or
+    // loaded (this one cannot join itself).
   });
   lock.unlock();
   MissionView state = m->State();
@@ -365,6 +405,7 @@ Status MissionService::Delete(const std::string& id) {
       runs_.erase(id);
     }
     live_.erase(id);
+    last_used_.erase(id);
   }
   if (finished.joinable()) finished.join();
   return FromDatabase(db_.Transaction([&](Database& db) {

@@ -28,6 +28,9 @@ struct MissionLimits {
   int max_running = 8;           // missions running to the end at once (429 beyond)
   int max_missions = 10000;      // stored missions (429 beyond: delete some)
   int max_step_delay_ms = 2000;  // the slowest a run may be paced
+  // Idle missions (not running, not in use) kept in memory; beyond, the least recently used
+  // are dropped and rebuilt from the database when next used.
+  size_t max_idle_bytes = size_t{256} << 20;
 };
 
 class MissionService {
@@ -91,6 +94,9 @@ class MissionService {
                         const std::vector<FieldReading>& readings, int from_t);
   void Forget(const std::string& id);
   bool IsRunning(const std::string& id);
+  // Under mutex_: drops the least recently used idle missions beyond max_idle_bytes, and
+  // joins the threads of runs that ended.
+  void DropIdleLocked();
 
   Database& db_;
   Publisher& publisher_;
@@ -98,6 +104,8 @@ class MissionService {
   MissionLimits limits_;
   std::mutex mutex_;  // guards live_, loading_, runs_
   std::map<std::string, std::shared_ptr<Mission>> live_;
+  std::map<std::string, uint64_t> last_used_;  // a tick of use_clock_ per live mission
+  uint64_t use_clock_ = 0;
   using LoadResult = Result<std::shared_ptr<Mission>>;
   std::map<std::string, std::shared_future<LoadResult>> loading_;  // loads under way
   std::map<std::string, std::thread> runs_;

@@ -59,6 +59,13 @@ TEST(MapLibrary, PgmAsciiAndBinary) {
   EXPECT_FALSE(ParsePgm("P6\n1 1\n255\n", "p", "p.pgm").ok());
   EXPECT_EQ(ParsePgm("P5\n3 2\n255\nab", "p", "p.pgm").message(),
             "p.pgm: truncated PGM pixel data");
+  // Found by fuzzing: a width that saturates strtol overflowed the size check; a pixel of
+  // 2^63 - 1 overflowed its doubling.
+  EXPECT_EQ(ParsePgm("P2\n18446744073709551616 3\n255\n0\n", "p", "p.pgm").message(),
+            "p.pgm: bad PGM size or maximum value");
+  EXPECT_EQ(ParsePgm("P2\n2 1\n255\n9223372036854775807 0\n", "p", "p.pgm").message(),
+            "p.pgm: a PGM pixel is not a number from 0 to 255");
+  EXPECT_FALSE(ParsePgm("P2\n2 1\n255\n256 0\n", "p", "p.pgm").ok());
 }
 
 TEST(MapLibrary, BuiltinMapsHaveTheirGridsAndDeployments) {

@@ -832,6 +832,28 @@ TEST(ApiServer, ReadsStayFastWhileAMissionRuns) {
 // Clients that trickle their headers (a line every 200 ms, never the blank line) hold a
 // connection each: 16 of them (the old fixed pool's size), then 200, and /healthz still
 // answers within 100 ms.
+// With no memory for idle missions, a finished mission is dropped once another is made, and
+// its next read rebuilds it from the database to the same state and steps.
+TEST(ApiServer, IdleMissionsBeyondTheBudgetAreDroppedAndRebuiltTheSame) {
+  ServerOptions o;
+  o.idle_mission_bytes = 0;
+  TestServer s("idle_missions", o);
+  const std::string id = s.Post("/api/v1/missions", kMission).body["id"];
+  ASSERT_EQ(s.Post("/api/v1/missions/" + id + "/run", {{"step_delay_ms", 0}}).status, 202);
+  const json before = s.WaitFor("/api/v1/missions/" + id,
+                                [](const json& m) { return m.value("state", "") == "FINISHED"; });
+  const json steps_before = s.Get("/api/v1/missions/" + id + "/steps").body;
+  // The run's thread lets go of the mission just after its last step.
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  ASSERT_EQ(s.Post("/api/v1/missions", kMission).status, 201);  // drops the idle one
+  ::testing::internal::CaptureStderr();
+  const json after = s.Get("/api/v1/missions/" + id).body;
+  const std::string log = ::testing::internal::GetCapturedStderr();
+  EXPECT_NE(log.find("mission " + id + " rebuilt from the database"), std::string::npos) << log;
+  EXPECT_EQ(after, before);
+  EXPECT_EQ(s.Get("/api/v1/missions/" + id + "/steps").body, steps_before);
+}
+
 TEST(ApiServer, SlowClientsDoNotStarveTheOthers) {
   TestServer s("slow_clients");
   std::vector<int> slow;

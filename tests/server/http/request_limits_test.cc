@@ -7,10 +7,12 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <chrono>
 #include <string>
 #include <thread>
 
+#include "http/connection_pool.h"
 #include "server/server_fixture.h"
 
 namespace lakewatch {
@@ -170,6 +172,28 @@ TEST(RequestLimits, BytesServedInProcessAnswerAsOverTheSocket) {
   for (int k = 0; k < 200; ++k) many += "X-M: 1\r\n";
   EXPECT_EQ(StatusOf(s.server->ServeBytes(many + "\r\n")), 431);
   EXPECT_EQ(s.server->ServeBytes(""), "");
+}
+
+// A burst of 20 connections at once gets 20 threads; once they have been idle for the
+// retirement time, all but the kept ones end, and the pool serves on.
+TEST(RequestLimits, ThePoolRetiresIdleThreadsAfterABurst) {
+  ConnectionPool pool(64, std::chrono::milliseconds(200), 2);
+  std::atomic<int> served{0};
+  for (int k = 0; k < 20; ++k)
+    pool.enqueue([&] {
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+      ++served;
+    });
+  std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  EXPECT_EQ(pool.threads(), 20u);
+  const Clock::time_point until = Clock::now() + std::chrono::seconds(10);
+  while (pool.threads() > 2 && Clock::now() < until)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  EXPECT_EQ(pool.threads(), 2u);
+  EXPECT_EQ(served, 20);
+  pool.enqueue([&] { ++served; });
+  pool.shutdown();
+  EXPECT_EQ(served, 21);
 }
 
 }  // namespace

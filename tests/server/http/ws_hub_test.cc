@@ -6,10 +6,12 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <fstream>
 #include <string>
 #include <thread>
+#include <vector>
 
 namespace lakewatch {
 namespace {
@@ -80,6 +82,49 @@ TEST(WsHub, ASubscriberThatNeverReadsIsClosedAndTheServerStaysSmall) {
   EXPECT_TRUE(WaitFor([&] { return hub.subscribers("t") == 0; }, 15))
       << "the slow subscriber is still subscribed";
   ::close(fd);
+  hub.Stop();
+}
+
+// A minute of steady publishing (64 KiB every 50 ms: 77 MiB in all) while a new subscriber
+// that never reads arrives every 5 s: each is closed, and resident memory after the first
+// 10 s stays within 16 MiB to the end.
+TEST(WsHub, NonReadingSubscribersOverAMinuteLeaveMemoryFlat) {
+  WsHub hub;
+  WsHubOptions options;
+  options.exists = [](const std::string& topic) { return topic == "t"; };
+  options.on_subscribe = [](const std::string&, const std::string&,
+                            const std::function<void(const std::string&)>&,
+                            const std::function<void()>& subscribe) {
+    subscribe();
+    return Status::Ok();
+  };
+  options.max_backlog_bytes = size_t{1} << 20;
+  ASSERT_TRUE(hub.Start(options).ok());
+  const std::string payload(64 * 1024, 'x');
+  const auto start = std::chrono::steady_clock::now();
+  auto elapsed = [&] {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  };
+  std::vector<int> stalled;
+  double warm = 0.0, peak_after_warm = 0.0;
+  for (int k = 0; elapsed() < 60.0; ++k) {
+    if (k % 100 == 0) {
+      const int fd = SubscribeAndNeverRead(hub.port(), "t");
+      ASSERT_GE(fd, 0);
+      stalled.push_back(fd);
+    }
+    hub.Publish("t", payload);
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    if (warm == 0.0 && elapsed() >= 10.0) warm = ResidentBytes();
+    if (warm > 0.0) peak_after_warm = std::max(peak_after_warm, ResidentBytes());
+  }
+  EXPECT_GE(stalled.size(), 11u);
+  EXPECT_LT(peak_after_warm - warm, 16.0 * (1 << 20))
+      << "resident memory grew by " << (peak_after_warm - warm) / (1 << 20)
+      << " MiB over the last 50 s";
+  // Each was let go (at most the newest two are still within their backlog or close).
+  EXPECT_LE(hub.subscribers("t"), 2);
+  for (int fd : stalled) ::close(fd);
   hub.Stop();
 }
 
