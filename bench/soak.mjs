@@ -270,6 +270,7 @@ while (Date.now() < loadEnd - 1000) {
 }
 await Promise.all(workers);
 const endRss = rssMb();
+const loadOver = Date.now();
 log(`load over; RSS ${endRss.toFixed(0)} MB; finishing every mission`);
 
 // ---- every mission to its end, then its twin, step for step ---------------------------------
@@ -318,7 +319,7 @@ const report = {
   other_errors: tally.otherErrors, stream_steps: tally.streamSteps, stream_gaps: tally.streamGaps,
   stalled_subscribers_closed: tally.stalledClosed, slow_clients_408: tally.slowRefused,
   rss_after_warmup_mb: warmRss, rss_end_mb: endRss,
-  rss_measured_over_s: warmAt ? Math.round((Date.now() - warmAt) / 1000) : 0,
+  rss_measured_over_s: warmAt ? Math.round((loadOver - warmAt) / 1000) : 0,
   steps_checked: checked, steps_lost: lost, steps_different: different,
 };
 if (warmRss && endRss > 1.2 * warmRss) fail.push(`RSS grew from ${warmRss.toFixed(0)} to ${endRss.toFixed(0)} MB`);

@@ -1,5 +1,6 @@
 #include "http/api_server.h"
 
+#include <malloc.h>
 #include <sys/socket.h>
 
 #include <algorithm>
@@ -74,6 +75,11 @@ void ApiServer::Stop() {
   if (m.stopped.exchange(true)) return;
   if (m.http) m.http->stop();
   if (m.http_thread.joinable()) m.http_thread.join();
+  {
+    std::lock_guard<std::mutex> lock(m.trimmer_mutex);  // stopped is set: it wakes and ends
+  }
+  m.trimmer_wake.notify_all();
+  if (m.trimmer.joinable()) m.trimmer.join();
   if (m.hub) m.hub->Stop();
   m.jobs.reset();
   m.missions.reset();
@@ -404,6 +410,12 @@ Result<std::unique_ptr<ApiServer>> ApiServer::Start(const ServerOptions& options
   st = m.hub->Start(ws);
   if (!st.ok()) return st;
   m.http_thread = std::thread([impl] { impl->http->listen_after_bind(); });
+  m.trimmer = std::thread([impl] {
+    std::unique_lock<std::mutex> lock(impl->trimmer_mutex);
+    while (!impl->trimmer_wake.wait_for(lock, std::chrono::seconds(30),
+                                        [impl] { return impl->stopped.load(); }))
+      malloc_trim(0);
+  });
   // httplib's stop() does nothing until the accept loop has begun: a server stopped sooner
   // would accept for ever. Started means listening.
   for (int k = 0; !m.http->is_running(); ++k) {
