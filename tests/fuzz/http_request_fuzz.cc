@@ -4,6 +4,7 @@
 // status other than 500 (internal) or not at all, and goes on.
 #include <unistd.h>
 
+#include <cstdlib>
 #include <filesystem>
 #include <memory>
 
@@ -28,6 +29,10 @@ extern "C" int LLVMFuzzerInitialize(int*, char***) {
   Result<std::unique_ptr<ApiServer>> started = ApiServer::Start(options);
   fuzz::Require(started.ok(), "the server starts");
   server = started.take();
+  // Stopped before asio's static error categories are destroyed (they were made during
+  // Start, so an exit handler registered now runs first); the global's own destructor,
+  // registered before them, would run after.
+  std::atexit([] { server.reset(); });
   return 0;
 }
 
