@@ -46,6 +46,20 @@ int SubscribeAndNeverRead(int port, const std::string& topic) {
   return answer.rfind("HTTP/1.1 101", 0) == 0 ? fd : -1;
 }
 
+// A hub with one topic, "t", that anyone may subscribe to; 1 MiB of backlog a subscriber.
+WsHubOptions OneTopicWithA1MiBBacklog() {
+  WsHubOptions options;
+  options.exists = [](const std::string& topic) { return topic == "t"; };
+  options.on_subscribe = [](const std::string&, const std::string&,
+                            const std::function<void(const std::string&)>&,
+                            const std::function<void()>& subscribe) {
+    subscribe();
+    return Status::Ok();
+  };
+  options.max_backlog_bytes = size_t{1} << 20;
+  return options;
+}
+
 template <typename Condition>
 bool WaitFor(Condition done, double seconds) {
   const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
@@ -60,15 +74,7 @@ bool WaitFor(Condition done, double seconds) {
 // backlog it is closed, and the server does not keep the 50 MiB.
 TEST(WsHub, ASubscriberThatNeverReadsIsClosedAndTheServerStaysSmall) {
   WsHub hub;
-  WsHubOptions options;
-  options.exists = [](const std::string& topic) { return topic == "t"; };
-  options.on_subscribe = [](const std::string&, const std::string&,
-                            const std::function<void(const std::string&)>&,
-                            const std::function<void()>& subscribe) {
-    subscribe();
-    return Status::Ok();
-  };
-  options.max_backlog_bytes = size_t{1} << 20;
+  const WsHubOptions options = OneTopicWithA1MiBBacklog();
   ASSERT_TRUE(hub.Start(options).ok());
   const int fd = SubscribeAndNeverRead(hub.port(), "t");
   ASSERT_GE(fd, 0);
@@ -90,15 +96,7 @@ TEST(WsHub, ASubscriberThatNeverReadsIsClosedAndTheServerStaysSmall) {
 // 10 s stays within 16 MiB to the end.
 TEST(WsHub, NonReadingSubscribersOverAMinuteLeaveMemoryFlat) {
   WsHub hub;
-  WsHubOptions options;
-  options.exists = [](const std::string& topic) { return topic == "t"; };
-  options.on_subscribe = [](const std::string&, const std::string&,
-                            const std::function<void(const std::string&)>&,
-                            const std::function<void()>& subscribe) {
-    subscribe();
-    return Status::Ok();
-  };
-  options.max_backlog_bytes = size_t{1} << 20;
+  const WsHubOptions options = OneTopicWithA1MiBBacklog();
   ASSERT_TRUE(hub.Start(options).ok());
   const std::string payload(64 * 1024, 'x');
   const auto start = std::chrono::steady_clock::now();
