@@ -18,9 +18,14 @@ add_library(lakewatch_server STATIC
   http/frame_cache.cc
   http/guarded_server.cc
   http/ws_hub.cc
+  jobs/cluster_record.cc
+  jobs/cluster_runs.cc
+  jobs/cluster_settings.cc
+  jobs/cluster_task.cc
   jobs/job_runs.cc
   jobs/job_service.cc
   jobs/job_spec.cc
+  jobs/slurm.cc
   missions/field_reading.cc
   missions/field_service.cc
   missions/map_upload.cc
@@ -47,6 +52,7 @@ add_library(lakewatch_cli STATIC
   cli/field_sim_command.cc
   cli/field_simulator.cc
   cli/figures_command.cc
+  cli/jobs_command.cc
   cli/merge_command.cc
   cli/mission_command.cc
   cli/planner_flags.cc

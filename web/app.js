@@ -548,7 +548,7 @@ async function jobList(type) {
   const jobs = await api('GET', '/jobs?limit=100');
   const body = el('tbody');
   for (const j of jobs.items.filter((x) => x.type === type).reverse())
-    body.append(el('tr', {}, el('td', {}, el('a', { href: `#/jobs/${j.id}`, text: j.id })), el('td', { text: j.state }), el('td', {}, progressBar(j))));
+    body.append(el('tr', {}, el('td', {}, el('a', { href: `#/jobs/${j.id}`, text: j.id })), el('td', { text: j.executor === 'slurm' ? `${j.state} (Slurm)` : j.state }), el('td', {}, progressBar(j))));
   return el('table', { id: 'jobs' }, el('thead', {}, el('tr', {}, el('th', { text: 'job' }), el('th', { text: 'state' }), el('th', { text: 'progress' }))), body);
 }
 
@@ -629,6 +629,13 @@ function drawSweep(job, train, evaluations, evalCanvas, returnCanvas, table) {
   table.replaceChildren(el('h3', { text: 'Points' }), el('table', {}, el('thead', {}, el('tr', {}, ...['point', 'setting', 'values', 'state', 'episodes', 'last eval RMSE 100%', 'wRMSE peaks 100%'].map((h) => el('th', { text: h })))), body));
 }
 
+// Where a cluster job is: "on Slurm job 12 (RUNNING), attempt 2".
+function clusterText(c) {
+  if (!c || !c.slurm_job_id) return ' on Slurm: not submitted yet';
+  const why = c.slurm_reason && c.slurm_reason !== 'None' ? `, ${c.slurm_reason}` : '';
+  return ` on Slurm job ${c.slurm_job_id} (${c.slurm_state}${why})${c.attempt > 1 ? `, attempt ${c.attempt}` : ''}`;
+}
+
 async function jobView(id) {
   let job = await api('GET', `/jobs/${id}`);
   const head = el('div', { id: 'job-progress' });
@@ -644,7 +651,8 @@ async function jobView(id) {
   const draw = async () => {
     head.replaceChildren(...present(progressBar(job),
       ['PENDING', 'RUNNING'].includes(job.state) ? el('button', { id: 'job-stop', onclick: act(() => api('POST', `/jobs/${id}/stop`)), text: 'Stop' }) : null,
-      job.reason ? el('span', { class: 'muted', text: ` reason: ${job.reason}` }) : null));
+      job.reason ? el('span', { class: 'muted', text: ` reason: ${job.reason}` }) : null,
+      job.executor === 'slurm' ? el('span', { id: 'job-executor', class: 'muted', text: clusterText(job.cluster) }) : null));
     if (job.type === 'train') {
       const x = train.map((m) => m.episode);
       lineChart(curves, 'training: return, loss, epsilon (each scaled to its maximum)', ['return', 'loss', 'epsilon'].map((k) => {

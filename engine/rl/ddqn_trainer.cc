@@ -238,11 +238,13 @@ Result<std::unique_ptr<DdqnTrainer>> DdqnTrainer::Create(const TrainingConfig& c
 }
 
 void DdqnTrainer::BecomeActor(std::function<void(Transition)> sink, double fixed_epsilon,
-                              uint64_t seed_offset) {
+                              uint64_t seed_offset, int first_episode) {
   sink_ = std::move(sink);
   fixed_epsilon_ = fixed_epsilon;
   seed_offset_ = seed_offset;
-  rng_ = Rng::ForStream(config_.environment.seed, seed_offset, Stream::kExploration);
+  episode_ = first_episode;
+  rng_ = Rng::ForStream(config_.environment.seed,
+                        seed_offset + static_cast<uint64_t>(first_episode), Stream::kExploration);
 }
 
 DdqnTrainer::EpisodeSetting DdqnTrainer::SettingOf(uint64_t index) const {

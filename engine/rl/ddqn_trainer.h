@@ -115,9 +115,10 @@ class DdqnTrainer {
 
   // As an Ape-X actor (distributed_training.h): transitions go to `sink` instead of the
   // replay buffer, no gradient step is taken, and epsilon is fixed. The episode seeds
-  // come from `seed_offset` + the episode count, so that actors play different episodes.
-  void BecomeActor(std::function<void(Transition)> sink, double fixed_epsilon,
-                   uint64_t seed_offset);
+  // come from `seed_offset` + the episode count, so that actors play different episodes;
+  // a resumed actor counts on from `first_episode` (what the learner had from it).
+  void BecomeActor(std::function<void(Transition)> sink, double fixed_epsilon, uint64_t seed_offset,
+                   int first_episode = 0);
 
  private:
   DdqnTrainer(const TrainingConfig& config, Scenario scenario);

@@ -16,11 +16,13 @@
 #include <filesystem>
 #include <fstream>
 #include <mutex>
+#include <sstream>
 #include <thread>
 #include <torch/csrc/distributed/c10d/ProcessGroupGloo.hpp>
 #include <torch/csrc/distributed/c10d/TCPStore.hpp>
 
 #include "core/atomic_file.h"
+#include "core/json_file.h"
 #include "rl/ddqn_learner.h"
 
 namespace lakewatch {
@@ -38,8 +40,11 @@ std::string Short(const std::exception& e) {
 }
 
 // The rendezvous (the learner's TCPStore) and the process group, or why they failed.
-Result<c10::intrusive_ptr<c10d::ProcessGroupGloo>> Connect(const DistributedOptions& o,
-                                                           const std::string& role) {
+struct Connection {
+  c10::intrusive_ptr<c10d::TCPStore> store;
+  c10::intrusive_ptr<c10d::ProcessGroupGloo> pg;
+};
+Result<Connection> Connect(const DistributedOptions& o, const std::string& role) {
   const auto timeout = std::chrono::milliseconds(static_cast<int64_t>(o.timeout_s * 1000));
   try {
     c10d::TCPStoreOptions store_options;
@@ -47,14 +52,68 @@ Result<c10::intrusive_ptr<c10d::ProcessGroupGloo>> Connect(const DistributedOpti
     store_options.isServer = o.rank == 0;
     store_options.numWorkers = o.world_size;
     store_options.timeout = timeout;
-    auto store = c10::make_intrusive<c10d::TCPStore>(o.host, store_options);
+    Connection c;
+    c.store = c10::make_intrusive<c10d::TCPStore>(o.host, store_options);
     auto options = c10d::ProcessGroupGloo::Options::create(timeout);
     options->devices.push_back(c10d::ProcessGroupGloo::createDeviceForHostname(o.host));
-    return c10::make_intrusive<c10d::ProcessGroupGloo>(store, o.rank, o.world_size, options);
+    c.pg = c10::make_intrusive<c10d::ProcessGroupGloo>(c.store, o.rank, o.world_size, options);
+    return c;
   } catch (const std::exception& e) {
     return Status::Error(role + ": rendezvous on " + o.host + ":" + std::to_string(o.port) +
                          " failed: " + Short(e));
   }
+}
+
+// The store key under which the learner tells actor `rank` its first episode.
+std::string FirstEpisodeKey(int rank) { return "lakewatch/first_episode/" + std::to_string(rank); }
+
+// The learner's counters in its checkpoint (learner.json).
+nlohmann::json CountersToJson(const LearnerReport& r, int version) {
+  nlohmann::json by_actor = nlohmann::json::object(), versions = nlohmann::json::object();
+  for (const auto& [rank, n] : r.episodes_by_actor) by_actor[std::to_string(rank)] = n;
+  for (const auto& [rank, v] : r.latest_weights_version_by_actor)
+    versions[std::to_string(rank)] = v;
+  return {{"episodes", r.episodes},         {"transitions", r.transitions},
+          {"fleet_steps", r.fleet_steps},   {"updates", r.updates},
+          {"weights_sent", r.weights_sent}, {"version", version},
+          {"episodes_by_actor", by_actor},  {"weights_version_by_actor", versions}};
+}
+
+Status CountersFromJson(const std::string& path, LearnerReport& r, int& version) {
+  Result<nlohmann::json> read = ReadJsonFile(path, "learner counters");
+  if (!read.ok()) return read.status();
+  const nlohmann::json& j = read.value();
+  try {
+    r.episodes = j.at("episodes").get<int>();
+    r.transitions = j.at("transitions").get<int64_t>();
+    r.fleet_steps = j.at("fleet_steps").get<int64_t>();
+    r.updates = j.at("updates").get<int>();
+    r.weights_sent = j.at("weights_sent").get<int>();
+    version = j.at("version").get<int>();
+    for (const auto& [rank, n] : j.at("episodes_by_actor").items())
+      r.episodes_by_actor[std::stoi(rank)] = n.get<int>();
+    for (const auto& [rank, v] : j.at("weights_version_by_actor").items())
+      r.latest_weights_version_by_actor[std::stoi(rank)] = v.get<int>();
+  } catch (const std::exception& e) {
+    return Status::Error(path + ": " + Short(e));
+  }
+  if (r.episodes < 0 || r.updates < 0 || version < 0)
+    return Status::Error(path + ": negative counters");
+  return Status::Ok();
+}
+
+// log.csv cut back to the checkpoint's episodes: the lines after it were lost with the
+// run and are received again.
+Status TruncateLog(const std::string& path, int episodes) {
+  std::ifstream in(path);
+  if (!in) return Status::Ok();
+  std::string line, kept;
+  int row = 0;
+  while (std::getline(in, line)) {
+    if (row++ > episodes) break;  // the header and `episodes` lines
+    kept += line + "\n";
+  }
+  return WriteFileAtomically(path, kept);
 }
 
 void Send(c10d::ProcessGroupGloo& pg, at::Tensor t, int to, int tag) {
@@ -111,12 +170,33 @@ Result<LearnerReport> RunLearner(const TrainingConfig& config, GridMap map, cons
   ReplayBuffer buffer = config.learner.network.map_agnostic()
                             ? ReplayBuffer::ForFoveatedViews(config.replay)
                             : ReplayBuffer(config.replay, water, config.environment.num_agents());
-  Result<c10::intrusive_ptr<c10d::ProcessGroupGloo>> connected = Connect(options, "learner");
-  if (!connected.ok()) return connected.status();
-  c10::intrusive_ptr<c10d::ProcessGroupGloo> pg = connected.take();
-  std::ofstream log(dir + "/log.csv", std::ios::trunc);
-  log << "received,actor,actor_episode,return,length,weights_version,buffer,updates\n";
   LearnerReport report;
+  int version = 0;
+  const std::string counters = dir + "/checkpoint/learner.json";
+  if (options.resume) {
+    if (!std::filesystem::exists(counters))
+      return Status::Error(dir + "/checkpoint: no learner checkpoint (learner.json) to resume");
+    LW_RETURN_IF_ERROR(CountersFromJson(counters, report, version));
+    LW_RETURN_IF_ERROR(learner.Load(dir + "/checkpoint/policy.pt"));
+    std::ifstream replay(dir + "/checkpoint/replay.bin", std::ios::binary);
+    std::stringstream blob;
+    blob << replay.rdbuf();
+    if (Status st = buffer.Deserialize(blob.str()); !st.ok())
+      return Status::Error(dir + "/checkpoint/replay.bin: " + st.message());
+    LW_RETURN_IF_ERROR(TruncateLog(dir + "/log.csv", report.episodes));
+  }
+  Result<Connection> connected = Connect(options, "learner");
+  if (!connected.ok()) return connected.status();
+  c10::intrusive_ptr<c10d::ProcessGroupGloo> pg = connected.value().pg;
+  for (int r = 1; r < options.world_size; ++r) {
+    const std::string first = std::to_string(report.episodes_by_actor[r]);
+    connected.value().store->set(FirstEpisodeKey(r),
+                                 std::vector<uint8_t>(first.begin(), first.end()));
+  }
+  const bool fresh_log = !options.resume || !std::filesystem::exists(dir + "/log.csv");
+  std::ofstream log(dir + "/log.csv", fresh_log ? std::ios::trunc : std::ios::app);
+  if (fresh_log)
+    log << "received,actor,actor_episode,return,length,weights_version,buffer,updates\n";
   std::mutex mutex;
   std::deque<ActorEpisode> inbox;
   std::vector<char> alive(options.world_size, 1);
@@ -132,7 +212,7 @@ Result<LearnerReport> RunLearner(const TrainingConfig& config, GridMap map, cons
     report.lost_actors.push_back(rank);
     if (hooks.on_actor_lost) hooks.on_actor_lost(rank, why);
   };
-  auto broadcast = [&](float version) {
+  auto broadcast = [&](float message_version) {
     const std::vector<float> flat = learner.FlatParameters();
     for (int r = 1; r < options.world_size; ++r) {
       {
@@ -140,14 +220,14 @@ Result<LearnerReport> RunLearner(const TrainingConfig& config, GridMap map, cons
         if (!alive[r]) continue;
       }
       try {
-        Send(*pg, WeightsMessage(version, flat), r, kTagWeights);
+        Send(*pg, WeightsMessage(message_version, flat), r, kTagWeights);
       } catch (const std::exception& e) {
         lose(r, "sending weights failed: " + Short(e));
       }
     }
   };
   const auto started = Clock::now();
-  broadcast(0.0f);  // everyone starts from the learner's initial network
+  broadcast(static_cast<float>(version));  // everyone starts from the learner's network
   // One receiving thread per actor: a dead actor ends only its own thread.
   for (int r = 1; r < options.world_size; ++r)
     receivers.emplace_back([&, r] {
@@ -179,11 +259,13 @@ Result<LearnerReport> RunLearner(const TrainingConfig& config, GridMap map, cons
     if (mkdir) return Status::Error(dir + "/checkpoint: cannot create: " + mkdir.message());
     Status st = learner.Save(dir + "/checkpoint/policy.pt");
     if (st.ok()) st = WriteFileAtomically(dir + "/checkpoint/replay.bin", buffer.Serialize());
+    // The counters last: a checkpoint is whole once they name it.
+    if (st.ok()) st = WriteFileAtomically(counters, CountersToJson(report, version).dump(1) + "\n");
     return st;
   };
   Status failure = Status::Ok();
-  Rng rng = Rng::ForStream(config.environment.seed, 0, Stream::kExploration, 7);
-  int version = 0;
+  Rng rng = Rng::ForStream(config.environment.seed, static_cast<uint64_t>(report.updates),
+                           Stream::kExploration, 7);
   while (true) {
     std::deque<ActorEpisode> arrived;
     int alive_now;
@@ -212,6 +294,10 @@ Result<LearnerReport> RunLearner(const TrainingConfig& config, GridMap map, cons
     }
     if (!failure.ok() || report.episodes >= config.episodes || (alive_now == 0 && arrived.empty()))
       break;
+    if (hooks.should_stop && hooks.should_stop()) {
+      report.stopped = true;
+      break;
+    }
     // One gradient step per train_every fleet steps' worth of transitions (4 agents a step).
     const int64_t allowed = report.transitions / (static_cast<int64_t>(config.train_every) *
                                                   config.environment.num_agents());
@@ -249,11 +335,19 @@ Result<ActorReport> RunActor(const TrainingConfig& config, GridMap map,
   DdqnTrainer& trainer = *made.value();
   std::vector<Transition> collected;
   const int actors = options.world_size - 1, index = options.rank - 1;
-  trainer.BecomeActor([&](Transition t) { collected.push_back(std::move(t)); },
-                      ApeXEpsilon(index, actors), static_cast<uint64_t>(options.rank) << 32);
-  Result<c10::intrusive_ptr<c10d::ProcessGroupGloo>> connected = Connect(options, "actor");
+  Result<Connection> connected = Connect(options, "actor");
   if (!connected.ok()) return connected.status();
-  c10::intrusive_ptr<c10d::ProcessGroupGloo> pg = connected.take();
+  c10::intrusive_ptr<c10d::ProcessGroupGloo> pg = connected.value().pg;
+  int first_episode = 0;
+  try {
+    const std::vector<uint8_t> first = connected.value().store->get(FirstEpisodeKey(options.rank));
+    first_episode = std::stoi(std::string(first.begin(), first.end()));
+  } catch (const std::exception& e) {
+    return Status::Error("actor: the learner did not say where to start: " + Short(e));
+  }
+  trainer.BecomeActor([&](Transition t) { collected.push_back(std::move(t)); },
+                      ApeXEpsilon(index, actors), static_cast<uint64_t>(options.rank) << 32,
+                      first_episode);
   std::mutex network;  // the local copy: played with, or replaced by new weights
   std::condition_variable first_weights;
   std::atomic<bool> stop{false};

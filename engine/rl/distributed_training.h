@@ -30,6 +30,10 @@ struct DistributedOptions {
   int rank = 0;              // 0: the learner
   int weights_every = 20;    // learner updates between weight broadcasts
   double timeout_s = 120.0;  // rendezvous and each transfer
+  // The learner goes on from DIR/checkpoint: network, target and optimizer, the replay,
+  // its counters (learner.json) and each actor's episode count, which the actors count
+  // on from (told through the rendezvous store).
+  bool resume = false;
 };
 
 // Parses "HOST:PORT" into options.
@@ -44,6 +48,8 @@ double ApeXEpsilon(int actor, int actors);
 struct LearnerHooks {
   std::function<void(const ActorEpisode&)> on_episode;
   std::function<void(int rank, const std::string& why)> on_actor_lost;
+  // Asked between updates; true checkpoints, stops the actors and ends the run early.
+  std::function<bool()> should_stop;
 };
 
 struct LearnerReport {
@@ -56,10 +62,12 @@ struct LearnerReport {
   int updates = 0;
   int weights_sent = 0;  // broadcasts
   std::vector<int> lost_actors;
+  bool stopped = false;  // should_stop ended it before config.episodes
 };
 
 // Runs until config.episodes episodes have arrived (or every actor is gone); writes
-// DIR/log.csv (one line per received episode), DIR/policy.pt and DIR/checkpoint/.
+// DIR/log.csv (one line per received episode), DIR/policy.pt and DIR/checkpoint/
+// (policy.pt, replay.bin, learner.json: counters, each actor's episodes).
 Result<LearnerReport> RunLearner(const TrainingConfig& config, GridMap map, const std::string& dir,
                                  const DistributedOptions& options, const LearnerHooks& hooks = {});
 

@@ -1,6 +1,7 @@
 #include "rl/training_run.h"
 
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -30,6 +31,21 @@ double BestEvaluatedWrmse(const std::string& path) {
   return best;
 }
 
+// A log cut back to its header and the rows whose first column (the episode) is at most
+// `last`.
+Status KeepRowsUpTo(const std::string& path, int last) {
+  std::ifstream in(path);
+  if (!in) return Status::Ok();
+  std::string line, kept;
+  bool header = true;
+  while (std::getline(in, line)) {
+    if (!header && std::atoll(line.c_str()) > last) break;
+    header = false;
+    kept += line + "\n";
+  }
+  return WriteFileAtomically(path, kept);
+}
+
 }  // namespace
 
 Result<TrainingRunResult> RunTraining(const TrainingConfig& config, GridMap map,
@@ -54,6 +70,10 @@ Result<TrainingRunResult> RunTraining(const TrainingConfig& config, GridMap map,
   DdqnTrainer& trainer = *made.value();
   if (resume) {
     Status st = trainer.LoadCheckpoint(checkpoint);
+    if (!st.ok()) return st;
+    // Lines written after the checkpoint (a run killed between checkpoints) are played again.
+    st = KeepRowsUpTo(dir + "/log.csv", trainer.episode() - 1);
+    if (st.ok()) st = KeepRowsUpTo(dir + "/eval.csv", trainer.episode());
     if (!st.ok()) return st;
   }
   if (!start.init_policy.empty()) {

@@ -120,6 +120,12 @@ json ToJson(const JobView& job) {
   if (job.eta_s) progress["eta_s"] = *job.eta_s;
   j["progress"] = progress;
   if (job.result_json) j["result"] = json::parse(*job.result_json);
+  j["executor"] = job.executor;
+  if (job.cluster)
+    j["cluster"] = {{"slurm_job_id", job.cluster->slurm_job_id},
+                    {"slurm_state", job.cluster->slurm_state},
+                    {"slurm_reason", job.cluster->slurm_reason},
+                    {"attempt", job.cluster->attempt}};
   return j;
 }
 

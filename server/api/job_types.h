@@ -8,6 +8,14 @@
 
 namespace lakewatch {
 
+// Where a job runs on a cluster, as its executor reports it.
+struct ClusterView {
+  std::string slurm_job_id;  // "" until submitted
+  std::string slurm_state;   // Slurm's own: PENDING, RUNNING, COMPLETED, TIMEOUT, ...
+  std::string slurm_reason;  // Slurm's Reason: Resources, Priority, TimeLimit, ...
+  int attempt = 0;           // submissions (a job cut by its time limit is resubmitted)
+};
+
 struct JobView {
   std::string id;
   std::string type;       // train, evaluate, sweep
@@ -19,6 +27,8 @@ struct JobView {
   int64_t done = 0, total = 0;
   std::optional<double> rate_per_s, eta_s;  // once started and some work is done
   std::optional<std::string> result_json;
+  std::string executor = "local";  // local, slurm
+  std::optional<ClusterView> cluster;
 };
 
 // The answer to a stop: the state the job was in when asked.

@@ -6,6 +6,7 @@
 #include "cli/evaluate_command.h"
 #include "cli/field_sim_command.h"
 #include "cli/figures_command.h"
+#include "cli/jobs_command.h"
 #include "cli/merge_command.h"
 #include "cli/mission_command.h"
 #include "cli/render_command.h"
@@ -28,6 +29,7 @@ constexpr const char* kUsage =
     "  figures   draw an evaluation's charts (metric curves, box plots) as PNGs\n"
     "  serve     run the dashboard server (REST + WebSocket API, web frontend)\n"
     "  field-sim drive a field mission on a server from a simulated lake (no boats)\n"
+    "  jobs      run one task of a cluster job; print a job as a Kubernetes manifest\n"
     "  version   print the version\n"
     "  help      show this help\n"
     "\n"
@@ -48,6 +50,7 @@ int main(int argc, char** argv) {
   if (command == "merge") return lakewatch::MergeCommand(argc, argv, std::cout, std::cerr);
   if (command == "serve") return lakewatch::ServeCommand(argc, argv, std::cout, std::cerr);
   if (command == "field-sim") return lakewatch::FieldSimCommand(argc, argv, std::cout, std::cerr);
+  if (command == "jobs") return lakewatch::JobsCommand(argc, argv, std::cout, std::cerr);
   if (command == "figures") return lakewatch::FiguresCommand(argc, argv, std::cout, std::cerr);
   if (command == "version" || command == "--version") {
     std::cout << "lakewatch " << LAKEWATCH_VERSION << "\n";

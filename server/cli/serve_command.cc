@@ -11,6 +11,7 @@
 
 #include "cli/flags.h"
 #include "core/atomic_file.h"
+#include "core/json_file.h"
 #include "http/api_server.h"
 
 #ifndef LAKEWATCH_DEFAULT_WEB_DIR
@@ -103,6 +104,24 @@ int ServeCommand(int argc, const char* const* argv, std::ostream& out, std::ostr
             "idle missions kept in memory; beyond, the least recently used are rebuilt from the "
             "database when next used",
             "256");
+  flags.Add("executor", "local|slurm",
+            "where a job that names no executor runs: on this machine's cores, or submitted "
+            "to Slurm (sbatch; needs --cluster-dir)",
+            "local");
+  flags.Add("cluster-dir", "DIR",
+            "a folder every Slurm node sees at the same path: each cluster job's spec, logs, "
+            "checkpoints and results (jobs may then ask for \"executor\": \"slurm\")");
+  flags.Add("cluster-config", "FILE",
+            "cluster settings as JSON: executor, cluster_dir, binary, partition, account, "
+            "time_limit, cpus_per_task, poll_seconds, max_resubmits (flags override it)");
+  flags.Add("cluster-binary", "PATH",
+            "the lakewatch binary as the nodes run it (default: this binary's path)");
+  flags.Add("slurm-partition", "NAME", "sbatch --partition (default: Slurm's)");
+  flags.Add("slurm-account", "NAME", "sbatch --account (default: Slurm's)");
+  flags.Add("slurm-time", "LIMIT",
+            "sbatch --time, e.g. 90 or 04:00:00; a job cut by it is resubmitted and resumes "
+            "from its checkpoint (default: the partition's)");
+  flags.Add("slurm-cpus-per-task", "N", "sbatch --cpus-per-task", "1");
   flags.Add("web-dir", "DIR", "the static frontend", LAKEWATCH_DEFAULT_WEB_DIR);
   flags.Add("frame-cache-mb", "MB",
             "rendered map frames kept in memory (least recently used first out; 0: none)", "64");
@@ -173,6 +192,40 @@ int ServeCommand(int argc, const char* const* argv, std::ostream& out, std::ostr
   }
   options.tiles_url = flags.Has("tiles") ? flags.Get("tiles") : "";
   options.public_read = flags.Has("public-read");
+  if (flags.Has("cluster-config")) {
+    Result<nlohmann::json> read = ReadJsonFile(flags.Get("cluster-config"), "cluster config");
+    if (!read.ok()) return fail(read.message());
+    Status st = ApplyClusterJson(read.value(), options.cluster);
+    if (!st.ok()) return fail(flags.Get("cluster-config") + ": " + st.message());
+  }
+  if (flags.Has("executor")) options.cluster.executor = flags.Get("executor");
+  if (options.cluster.executor != "local" && options.cluster.executor != "slurm")
+    return fail("serve: --executor: expected local or slurm");
+  if (flags.Has("cluster-dir")) options.cluster.dir = flags.Get("cluster-dir");
+  if (flags.Has("cluster-binary")) options.cluster.binary = flags.Get("cluster-binary");
+  if (flags.Has("slurm-partition")) options.cluster.partition = flags.Get("slurm-partition");
+  if (flags.Has("slurm-account")) options.cluster.account = flags.Get("slurm-account");
+  if (flags.Has("slurm-time")) {
+    options.cluster.time_limit = flags.Get("slurm-time");
+    Status st = CheckSlurmTimeLimit(options.cluster.time_limit, "serve: --slurm-time");
+    if (!st.ok()) return fail(st.message());
+  }
+  if (flags.Has("slurm-cpus-per-task")) {
+    Result<int64_t> cpus = flags.GetInt("slurm-cpus-per-task", 1, 1024);
+    if (!cpus.ok()) return fail(cpus.message());
+    options.cluster.cpus_per_task = static_cast<int>(cpus.value());
+  }
+  if (options.cluster.executor == "slurm" && !options.cluster.has_cluster())
+    return fail("serve: --executor slurm needs --cluster-dir DIR (a folder the nodes share)");
+  if (options.cluster.has_cluster()) {
+    std::error_code ec;
+    std::filesystem::create_directories(options.cluster.dir, ec);
+    if (ec) return fail("serve: --cluster-dir " + options.cluster.dir + ": " + ec.message());
+    options.cluster.dir =
+        std::filesystem::absolute(options.cluster.dir).lexically_normal().string();
+    while (options.cluster.dir.size() > 1 && options.cluster.dir.back() == '/')
+      options.cluster.dir.pop_back();
+  }
   if (options.public_read && options.token.empty())
     return fail("serve: --public-read opens the reads of a server with a token; give --token-file");
   // Signals are taken by this thread alone (sigwait below), never by the server's.
@@ -195,6 +248,10 @@ int ServeCommand(int argc, const char* const* argv, std::ostream& out, std::ostr
   if (options.public_read)
     out << "lakewatch serve: --public-read: every GET route and stream answers without the token"
         << std::endl;
+  if (options.cluster.has_cluster())
+    out << "lakewatch serve: cluster jobs go to Slurm, shared folder " << options.cluster.dir
+        << "; jobs run " << (options.cluster.executor == "slurm" ? "on Slurm" : "here")
+        << " unless they say otherwise" << std::endl;
   int signal = 0;
   sigwait(&signals, &signal);
   out << "lakewatch serve: stopping (signal " << signal << ")" << std::endl;

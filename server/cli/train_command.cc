@@ -87,6 +87,9 @@ int Distributed(const FlagSet& flags, const TrainingConfig& config, GridMap map,
       return 0;
     }
   }
+  // A learner resumes from --out's checkpoint (network, optimizer, replay, counters); its
+  // actors count on from where it had them.
+  o.resume = flags.Switch("resume");
   LearnerHooks hooks;
   hooks.on_actor_lost = [&](int rank, const std::string& why) {
     err << "lakewatch: train: actor " << rank << " lost (" << why << "); going on with the rest\n";
@@ -179,7 +182,9 @@ int TrainCommand(int argc, const char* const* argv, std::ostream& out, std::ostr
   flags.Add("episodes", "N", "total episodes (overrides the config)");
   flags.Add("map", "NAME", "built-in map; default: the config's environment.map");
   flags.Add("map-file", "PATH", "map file instead of a built-in map");
-  flags.AddSwitch("resume", "continue from --out's last checkpoint");
+  flags.AddSwitch("resume",
+                  "continue from --out's last checkpoint (a distributed learner too: its "
+                  "replay, network, optimizer and counters)");
   flags.Add("init-policy", "FILE",
             "start a new run from this policy's network (a committed snapshot, when the "
             "checkpoint is gone); optimizer, replay and schedules start afresh");

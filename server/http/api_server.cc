@@ -174,8 +174,8 @@ Result<std::unique_ptr<ApiServer>> ApiServer::Start(const ServerOptions& options
   JobLimits job_limits;
   job_limits.max_running = options.max_running_jobs;
   job_limits.max_queued = options.max_queued_jobs;
-  m.jobs =
-      std::make_unique<JobService>(*m.db, m, *m.policies, options.data_dir + "/jobs", job_limits);
+  m.jobs = std::make_unique<JobService>(*m.db, m, *m.policies, options.data_dir + "/jobs",
+                                        job_limits, options.cluster);
   st = m.jobs->Init();
   if (!st.ok()) return st;
 

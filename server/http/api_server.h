@@ -10,6 +10,7 @@
 
 #include "core/status.h"
 #include "http/request_limits.h"
+#include "jobs/cluster_settings.h"
 
 namespace lakewatch {
 
@@ -42,6 +43,8 @@ struct ServerOptions {
   // A tile URL template ("https://tile.example/{z}/{x}/{y}.png") for the page's map view;
   // empty: no tiles (the lake's cells alone, offline).
   std::string tiles_url;
+  // Where jobs run: the server's cores, or a Slurm cluster (jobs/cluster_settings.h).
+  ClusterSettings cluster;
 };
 
 // The origin of a tile URL template for the page's Content-Security-Policy ("{s}" as "*"),

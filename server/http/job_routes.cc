@@ -26,7 +26,8 @@ void ApiServer::Impl::AddJobRoutes() {
        "/api/v1/jobs",
        "/api/v1/jobs",
        "Submit a job: {\"type\": \"train\" | \"evaluate\" | \"sweep\", \"spec\": {...}, "
-       "\"submission_id\"}.",
+       "\"submission_id\", \"executor\": \"local\" | \"slurm\", \"cluster\": {\"partition\", "
+       "\"account\", \"time_limit\", \"cpus_per_task\", \"actors\"}}.",
        [this](const httplib::Request& req, httplib::Response& res) -> Status {
          json body;
          LW_ASSIGN_OR_RETURN(body, ParseBody(req));

@@ -50,47 +50,68 @@ JobView JobOfRow(const SqlRow& r) {
     j.eta_s = j.total > j.done ? (j.total - j.done) / rate : 0.0;
   }
   if (!r.IsNull(12)) j.result_json = r.Text(12);
+  j.executor = r.Text(13);
+  if (!r.IsNull(14)) {
+    Result<ClusterRecord> record = ClusterRecordFromJson(r.Text(14));
+    if (record.ok())
+      j.cluster = ClusterView{record.value().slurm_job_id, record.value().slurm_state,
+                              record.value().slurm_reason, record.value().attempt};
+  }
   return j;
 }
 
 const char* kJobColumns =
     "seq, id, submission_id, type, spec, state, reason, created, started, finished, done, total,"
-    " result";
+    " result, executor, cluster";
 
 }  // namespace
 
 JobService::JobService(Database& db, Publisher& publisher, PolicyCache& policies,
-                       std::string jobs_dir, JobLimits limits)
+                       std::string jobs_dir, JobLimits limits, ClusterSettings cluster)
     : db_(db),
       publisher_(publisher),
       policies_(policies),
       jobs_dir_(std::move(jobs_dir)),
-      limits_(limits) {}
+      limits_(limits),
+      cluster_(std::move(cluster)) {}
 
 JobService::~JobService() {
   {
     std::lock_guard<std::mutex> lock(mutex_);
     stopping_ = true;
-    for (auto& [id, r] : running_) r->stop = true;
+    // Cluster jobs go on without the server: the next start re-attaches to them.
+    for (auto& [id, r] : running_)
+      if (!r->on_cluster) r->stop = true;
   }
   wake_.notify_all();
   for (std::thread& t : workers_) t.join();
+  for (std::thread& t : cluster_watchers_) t.join();
 }
 
 Status JobService::Init() {
-  // Restart recovery: a job that was running died with the server.
+  // Restart recovery: a job that was running here died with the server; a cluster job
+  // went on there and is watched again.
   Result<int64_t> failed = db_.Execute(
       "UPDATE jobs SET state = 'FAILED', reason = 'server_restart', finished = ?1"
-      " WHERE state = 'RUNNING'",
+      " WHERE state = 'RUNNING' AND executor = 'local'",
       {WallClockSeconds()});
   if (!failed.ok()) return failed.status();
-  Result<std::vector<SqlRow>> pending =
-      db_.Query("SELECT id FROM jobs WHERE state = 'PENDING' ORDER BY seq");
+  Result<std::vector<SqlRow>> pending = db_.Query(
+      "SELECT id, executor FROM jobs WHERE state = 'PENDING' OR (state = 'RUNNING' AND executor"
+      " != 'local') ORDER BY seq");
   if (!pending.ok()) return pending.status();
-  for (const SqlRow& r : pending.value()) queue_.push_back(r.Text(0));
   std::error_code ec;
   fs::create_directories(jobs_dir_, ec);
   if (ec) return Status::Error(jobs_dir_ + ": cannot create: " + ec.message());
+  for (const SqlRow& r : pending.value()) {
+    if (r.Text(1) == "local") {
+      queue_.push_back(r.Text(0));
+    } else {
+      auto running = std::make_shared<Running>();
+      running->on_cluster = true;
+      StartOnCluster(r.Text(0), running);
+    }
+  }
   for (int i = 0; i < limits_.max_running; ++i) workers_.emplace_back([this] { Worker(); });
   return Status::Ok();
 }
@@ -121,7 +142,8 @@ Result<int64_t> JobService::Validate(const std::string& type, const json& spec) 
 Result<JobView> JobService::Create(const json& body, bool* created) {
   *created = false;
   if (!body.is_object()) return Status::Error("body: expected a JSON object");
-  LW_RETURN_IF_ERROR(JsonReader(body, "").OnlyKeys({"type", "spec", "submission_id"}));
+  LW_RETURN_IF_ERROR(
+      JsonReader(body, "").OnlyKeys({"type", "spec", "submission_id", "executor", "cluster"}));
   if (!body.contains("type") || !body["type"].is_string())
     return Status::Error("type: expected \"train\", \"evaluate\" or \"sweep\"");
   const std::string type = body["type"].get<std::string>();
@@ -138,17 +160,27 @@ Result<JobView> JobService::Create(const json& body, bool* created) {
   }
   int64_t total = 0;
   LW_ASSIGN_OR_RETURN(total, Validate(type, spec));
+  ClusterRequest where;
+  LW_ASSIGN_OR_RETURN(where, ReadClusterRequest(body, type, cluster_));
+  const bool on_cluster = where.executor != "local";
   const std::string id = NewId('j');
+  SqlValue cluster_record(nullptr);
+  if (on_cluster) {
+    ClusterRecord record;
+    record.request = where;
+    record.dir = cluster_.dir + "/" + id;
+    cluster_record = ToJson(record).dump();
+  }
   {
     std::lock_guard<std::mutex> lock(mutex_);
-    if (static_cast<int>(queue_.size()) >= limits_.max_queued)
+    if (!on_cluster && static_cast<int>(queue_.size()) >= limits_.max_queued)
       return Status::Exhausted(std::to_string(queue_.size()) + " jobs are waiting: try again later")
           .WithReason("queue_full");
     Result<int64_t> insert = db_.Execute(
-        "INSERT INTO jobs(id, submission_id, type, spec, state, created, total)"
-        " VALUES(?1, ?2, ?3, ?4, 'PENDING', ?5, ?6)",
+        "INSERT INTO jobs(id, submission_id, type, spec, state, created, total, executor, cluster)"
+        " VALUES(?1, ?2, ?3, ?4, 'PENDING', ?5, ?6, ?7, ?8)",
         {id, submission.empty() ? SqlValue(nullptr) : SqlValue(submission), type, spec.dump(),
-         WallClockSeconds(), total});
+         WallClockSeconds(), total, where.executor, cluster_record});
     if (!insert.ok()) {
       // Two retries raced: the other one's job stands.
       std::optional<std::string> before;
@@ -156,7 +188,12 @@ Result<JobView> JobService::Create(const json& body, bool* created) {
       if (before) return Get(*before);
       return FromDatabase(insert.status());
     }
-    queue_.push_back(id);
+    if (!on_cluster) queue_.push_back(id);
+  }
+  if (on_cluster) {
+    auto running = std::make_shared<Running>();
+    running->on_cluster = true;
+    StartOnCluster(id, running);
   }
   wake_.notify_one();
   *created = true;
@@ -236,7 +273,9 @@ Result<JobStop> JobService::Stop(const std::string& id) {
   std::lock_guard<std::mutex> lock(mutex_);
   auto it = running_.find(id);
   if (it != running_.end()) {
-    it->second->stop = true;  // the worker ends it at the next episode: STOPPED
+    // A local worker ends it at the next episode, a cluster watcher cancels it: STOPPED.
+    it->second->stop = true;
+    wake_.notify_all();
   } else {
     // Still waiting: it never starts.
     for (auto q = queue_.begin(); q != queue_.end(); ++q)
@@ -269,6 +308,8 @@ Status JobService::Delete(const std::string& id) {
   })));
   std::error_code ec;
   fs::remove_all(jobs_dir_ + "/" + id, ec);
+  if (job.executor != "local" && cluster_.has_cluster())
+    fs::remove_all(cluster_.dir + "/" + id, ec);
   return Status::Ok();
 }
 

@@ -5,6 +5,11 @@
 // files under the data folder, indexed in SQLite and downloaded by id. A job that was
 // RUNNING when the server died is FAILED with reason "server_restart" on the next start;
 // PENDING jobs are queued again.
+// A job whose executor is "slurm" (cluster_settings.h) is submitted to Slurm instead and
+// watched from a thread of its own (cluster_runs.cc): its state follows Slurm's, its logs,
+// metrics and progress are read from its shared folder as they appear, a stop cancels it,
+// a time limit resubmits it to resume from its checkpoint, and a restarted server
+// re-attaches to it.
 #pragma once
 
 #include <atomic>
@@ -21,6 +26,8 @@
 #include "api/page.h"
 #include "common/policy_cache.h"
 #include "common/publisher.h"
+#include "jobs/cluster_record.h"
+#include "jobs/cluster_settings.h"
 #include "jobs/job_spec.h"
 #include "render/figure_set.h"
 #include "store/database.h"
@@ -30,7 +37,7 @@ namespace lakewatch {
 class JobService {
  public:
   JobService(Database& db, Publisher& publisher, PolicyCache& policies, std::string jobs_dir,
-             JobLimits limits);
+             JobLimits limits, ClusterSettings cluster = {});
   ~JobService();  // stops the running jobs (STOPPED) and joins the workers
   Status Init();  // tables, restart recovery, workers
 
@@ -56,6 +63,7 @@ class JobService {
  private:
   struct Running {
     std::atomic<bool> stop{false};
+    bool on_cluster = false;  // the server's shutdown leaves it running there
   };
   void Worker();
   void Execute(const std::string& id);
@@ -85,6 +93,21 @@ class JobService {
   // Draws figures into `dir` and registers each PNG as an artifact.
   void AddFigures(const std::string& id, const std::string& dir,
                   const std::function<Status(OffscreenContext&, const FigureWriter&)>& draw);
+  // A cluster job, watched on its own thread until it ends or the server stops.
+  void StartOnCluster(const std::string& id, std::shared_ptr<Running> running);
+  void WatchOnCluster(const std::string& id, Running& running);
+  // The shared folder written and the job submitted (or the tasks in `array` again).
+  Status SubmitToCluster(const JobView& job, ClusterRecord& record, const std::string& array);
+  Status SaveClusterRecord(const std::string& id, const ClusterRecord& record);
+  // New log lines, metrics and progress from the shared folder.
+  void ReadClusterFiles(const JobView& job, ClusterRecord& record);
+  // A finished cluster job's results, as a local run records them.
+  void FinishEvaluateFromCluster(const JobView& job, const ClusterRecord& record);
+  void FinishTrainFromCluster(const JobView& job, const ClusterRecord& record);
+  // Waits `seconds`, or less when the job is stopped or the server stops; true if the
+  // server is stopping.
+  bool PauseOrShutdown(const Running& running, double seconds);
+
   // Checks a spec as the job will read it and returns its total work: episodes to train,
   // or fleets x planners x episodes to evaluate.
   Result<int64_t> Validate(const std::string& type, const nlohmann::json& spec);
@@ -94,12 +117,14 @@ class JobService {
   PolicyCache& policies_;
   std::string jobs_dir_;
   JobLimits limits_;
+  ClusterSettings cluster_;
   std::mutex mutex_;
   std::condition_variable wake_;
   std::deque<std::string> queue_;
   std::map<std::string, std::shared_ptr<Running>> running_;
   std::map<std::string, double> last_progress_;
   std::vector<std::thread> workers_;
+  std::vector<std::thread> cluster_watchers_;
   bool stopping_ = false;
 };
 

@@ -35,6 +35,10 @@ const std::vector<std::vector<const char*>>& Migrations() {
        "CREATE TABLE IF NOT EXISTS artifacts(seq INTEGER PRIMARY KEY AUTOINCREMENT,"
        " id TEXT UNIQUE NOT NULL, job_id TEXT NOT NULL, name TEXT NOT NULL,"
        " path TEXT NOT NULL, content_type TEXT NOT NULL, bytes INTEGER NOT NULL)"},
+      // 1 -> 2: where a job runs, and what the server remembers of a cluster job
+      // (jobs/cluster_record.h) to re-attach to it after a restart.
+      {"ALTER TABLE jobs ADD COLUMN executor TEXT NOT NULL DEFAULT 'local'",
+       "ALTER TABLE jobs ADD COLUMN cluster TEXT"},
   };
   return all;
 }

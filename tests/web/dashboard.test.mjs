@@ -9,11 +9,14 @@ import { join } from 'node:path';
 import { startServer, launchBrowser, recordErrors, ms } from './harness.mjs';
 
 const shots = process.env.LAKEWATCH_SCREENSHOTS;
+// make test-cluster runs the training test against `serve --executor slurm` this way.
+const serveArgs = (process.env.LAKEWATCH_SERVE_ARGS || '').split(' ').filter(Boolean);
+const onSlurm = serveArgs.join(' ').includes('--executor slurm');
 let server, base, browser;
 const pageErrors = [];  // uncaught errors in the page: there must be none
 
 before(async () => {
-  server = await startServer();
+  server = await startServer(serveArgs);
   base = server.base;
   browser = await launchBrowser();
 });
@@ -178,6 +181,8 @@ test('start a tiny training job and see its progress move', async () => {
   await p.waitForFunction((n) => Number(document.querySelector('#job-progress [role=progressbar]')?.getAttribute('aria-valuenow')) > n, first, { timeout: ms(60000) });
   await p.waitForFunction(() => /SUCCEEDED/.test(document.querySelector('#job-progress')?.textContent || ''), null, { timeout: ms(120000) });
   assert.equal(await done(), 40);
+  // Against a Slurm-backed server (make test-cluster), the job ran there and says so.
+  if (onSlurm) await p.waitForFunction(() => /on Slurm job \d+ \(COMPLETED\)/.test(document.querySelector('#job-executor')?.textContent || ''));
   await p.waitForSelector('#artifacts a');
   assert.ok((await p.textContent('#artifacts')).includes('policy.pt'));
   assert.doesNotMatch(await p.textContent('main'), /null|undefined/);

@@ -5,7 +5,9 @@
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <set>
+#include <sstream>
 
 #include "rl/training_json.h"
 #include "rl/training_run.h"
@@ -278,6 +280,48 @@ TEST(TrainingRun, WarmStartsFromAPolicysWeightsAndRefusesToAlsoResume) {
   EXPECT_NE(both.message().find("give one of them"), std::string::npos) << both.message();
   std::filesystem::remove_all(first);
   std::filesystem::remove_all(second);
+}
+
+// A run killed between checkpoints (a Slurm time limit) left log lines for episodes
+// after its checkpoint: resuming plays them again and writes each episode's line once,
+// the same as an uninterrupted run's.
+TEST(TrainingRun, AResumeAfterAKillBetweenCheckpointsWritesEachEpisodeOnce) {
+  ConfigureTorchForCpu();
+  const GridMap map = testing::OpenLake(20, 16);
+  const std::string whole = TempDir("cut_whole"), cut = TempDir("cut_resumed");
+  TrainingConfig c = Tiny();
+  c.episodes = 8;
+  c.checkpoint_every = 3;
+  c.eval_every = 2;
+  ASSERT_TRUE(RunTraining(c, map, whole, TrainingStart{}).ok());
+  // The killed run: stopped at its checkpoint after episode 6 of 8...
+  TrainingRunHooks hooks;
+  int played = 0;
+  hooks.on_episode = [&](const EpisodeLog&) { ++played; };
+  hooks.should_stop = [&] { return played == 6; };
+  ASSERT_TRUE(RunTraining(c, map, cut, TrainingStart{}, hooks).ok());
+  // ...then on to a line for episode 6 and an evaluation after it, never checkpointed.
+  std::ofstream(cut + "/log.csv", std::ios::app) << "6,1,1,1,0.1,0.4,16,64,100,0.1\n";
+  std::ofstream(cut + "/eval.csv", std::ios::app) << "8,0.1,0.2,3\n";
+  ASSERT_TRUE(RunTraining(c, map, cut, TrainingStart{true, ""}).ok());
+  auto column = [](const std::string& path, int columns) {
+    std::ifstream in(path);
+    std::vector<std::string> rows;
+    for (std::string line; std::getline(in, line);) {
+      std::string kept;
+      std::stringstream cells(line);
+      std::string cell;
+      for (int k = 0; k < columns && std::getline(cells, cell, ','); ++k) kept += cell + ",";
+      rows.push_back(kept);
+    }
+    return rows;
+  };
+  const std::vector<std::string> a = column(whole + "/log.csv", 2), b = column(cut + "/log.csv", 2);
+  EXPECT_EQ(a.size(), 9u);  // the header and 8 episodes
+  EXPECT_EQ(a, b);          // episode and return, line for line
+  EXPECT_EQ(column(whole + "/eval.csv", 3), column(cut + "/eval.csv", 3));
+  std::filesystem::remove_all(whole);
+  std::filesystem::remove_all(cut);
 }
 
 }  // namespace

@@ -11,6 +11,8 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <map>
+#include <set>
 
 #include "core/map_library.h"
 #include "rl/actor_message.h"
@@ -111,6 +113,67 @@ TEST(DistributedTraining, AKilledActorIsReportedAndTheRunGoesOn) {
   EXPECT_EQ(lost, std::vector<int>{1});
   EXPECT_EQ(r.value().lost_actors, std::vector<int>{1});
   EXPECT_GT(r.value().episodes_by_actor.at(2), 40 - 3 - 3);
+}
+
+// A learner stopped (SIGTERM before a Slurm time limit) checkpoints; resumed with new
+// actors, it goes on from its counters to the whole budget, its log holds each received
+// episode once, and each actor counts its episodes on from where the learner had them.
+TEST(DistributedTraining, AStoppedLearnerResumesFromItsCheckpointAndTheActorsCountOn) {
+  ApexRun run;
+  DistributedOptions o;
+  o.port = FreeLoopbackPort().value();
+  o.world_size = 3;
+  o.weights_every = 5;
+  o.timeout_s = 60;
+  pid_t a1 = StartActor(o.port, 1, run.config), a2 = StartActor(o.port, 2, run.config);
+  LearnerHooks hooks;
+  int received = 0;
+  hooks.on_episode = [&](const ActorEpisode&) { ++received; };
+  hooks.should_stop = [&] { return received >= 15; };
+  Result<LearnerReport> first =
+      RunLearner(run.training, LoadBuiltinMap("ypacarai").take(), run.dir, o, hooks);
+  ::waitpid(a1, nullptr, 0);
+  ::waitpid(a2, nullptr, 0);
+  ASSERT_TRUE(first.ok()) << first.message();
+  EXPECT_TRUE(first.value().stopped);
+  const int before = first.value().episodes;
+  EXPECT_GE(before, 15);
+  EXPECT_LT(before, 40);
+  ASSERT_TRUE(std::filesystem::exists(run.dir + "/checkpoint/learner.json"));
+
+  o.port = FreeLoopbackPort().value();
+  o.resume = true;
+  a1 = StartActor(o.port, 1, run.config);
+  a2 = StartActor(o.port, 2, run.config);
+  Result<LearnerReport> second =
+      RunLearner(run.training, LoadBuiltinMap("ypacarai").take(), run.dir, o);
+  ::waitpid(a1, nullptr, 0);
+  ::waitpid(a2, nullptr, 0);
+  ASSERT_TRUE(second.ok()) << second.message();
+  EXPECT_FALSE(second.value().stopped);
+  EXPECT_EQ(second.value().episodes, 40);
+  EXPECT_GE(second.value().updates, first.value().updates);
+  // log.csv: received 1..40 once each; no actor's episode number twice.
+  std::ifstream log(run.dir + "/log.csv");
+  std::string line;
+  std::getline(log, line);
+  int row = 0;
+  std::map<int, std::set<int>> episodes_of;
+  while (std::getline(log, line)) {
+    int n = 0, actor = 0, episode = 0;
+    ASSERT_EQ(std::sscanf(line.c_str(), "%d,%d,%d", &n, &actor, &episode), 3) << line;
+    EXPECT_EQ(n, ++row);
+    EXPECT_TRUE(episodes_of[actor].insert(episode).second)
+        << "actor " << actor << " played episode " << episode << " twice";
+  }
+  EXPECT_EQ(row, 40);
+  // Resuming without a checkpoint is refused in words.
+  ApexRun empty;
+  o.port = FreeLoopbackPort().value();
+  Result<LearnerReport> none =
+      RunLearner(empty.training, LoadBuiltinMap("ypacarai").take(), empty.dir, o);
+  ASSERT_FALSE(none.ok());
+  EXPECT_NE(none.message().find("no learner checkpoint"), std::string::npos) << none.message();
 }
 
 TEST(ActorMessage, RoundTripsAndRefusesDamage) {

@@ -82,6 +82,8 @@ TEST(Schema, ADatabaseWrittenBeforeVersionsOpensInTodaysServer) {
     ASSERT_EQ(jobs["items"].size(), 1u);
     EXPECT_EQ(jobs["items"][0]["state"], "SUCCEEDED");
     EXPECT_EQ(jobs["items"][0]["submission_id"], "old-eval");
+    EXPECT_EQ(jobs["items"][0]["executor"], "local");  // schema 2's column, for an old job
+    EXPECT_FALSE(jobs["items"][0].contains("cluster"));
     // The old records take new ones beside them.
     EXPECT_EQ(s.Post("/api/v1/missions", {{"planner", "lawnmower"}, {"budget", 5}}).status, 201);
     s.server.reset();
