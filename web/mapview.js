@@ -60,7 +60,8 @@ export class MissionMap {
   }
 
   // A field mission's next waypoints (the plan's vehicles: position and waypoint, each with
-  // lon and lat): a dashed leg from each vehicle to where it goes next.
+  // lon and lat): a dashed leg from each vehicle to where it goes next, and, when the plan
+  // was asked with a horizon (GET .../next?horizon=H), the rest of its route dotted.
   showWaypoints(vehicles) {
     this.waypoints.clearLayers();
     vehicles.forEach((v, i) => {
@@ -69,6 +70,11 @@ export class MissionMap {
       L.polyline([[v.position.lat, v.position.lon], to], { color: colour(i), weight: 2, dashArray: '4 4', className: 'next-leg' }).addTo(this.waypoints);
       L.circleMarker(to, { radius: 4, color: colour(i), weight: 2, fill: false, className: 'next-waypoint' })
         .bindTooltip(`${v.name}: next waypoint`).addTo(this.waypoints);
+      const rest = (v.route || []).slice(1).filter((m) => m.lon !== undefined).map((m) => [m.lat, m.lon]);
+      if (rest.length === 0) return;
+      L.polyline([to, ...rest], { color: colour(i), weight: 1.5, dashArray: '1 5', className: 'route-leg' }).addTo(this.waypoints);
+      rest.forEach((p, k) => L.circleMarker(p, { radius: 2.5, color: colour(i), weight: 1, fill: false, className: 'route-waypoint' })
+        .bindTooltip(`${v.name}: move ${k + 2} of ${rest.length + 1}`).addTo(this.waypoints));
     });
   }
 

@@ -72,6 +72,10 @@ class Episode {
   // direction of the move; readings come from the ReadingSource.
   void StepTo(const std::vector<std::optional<Cell>>& cells);
 
+  // Where readings come from from now on (a copy of a field episode rolled forward with
+  // the GP's mean standing in for the readings to come).
+  void set_readings(ReadingSource readings) { readings_ = std::move(readings); }
+
   // Field mode, before the first step (t = 0): readings the vehicles took at their start
   // cells, without moving (what Reset does for all agents in simulation).
   void AddStartReadings(const std::vector<int>& agents);

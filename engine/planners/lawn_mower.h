@@ -33,6 +33,7 @@ class LawnMower : public Planner {
   std::string name() const override { return "lawnmower"; }
   void Reset(const Episode& episode) override;
   std::vector<int> Act(const Episode& episode) override;
+  std::unique_ptr<Planner> Clone() const override { return std::make_unique<LawnMower>(*this); }
 
   // One agent's decision; updates its state machine.
   static int Decide(const GridMap& map, const Cell& at, int movement_length, Agent& agent);

@@ -5,6 +5,7 @@
 // action per agent.
 #pragma once
 
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -23,6 +24,9 @@ class Planner {
   // True when Reset keeps state from the previous episode (the reference's heuristics
   // can): such a planner's episodes must run in order, on one instance.
   virtual bool CarriesStateAcrossEpisodes() const { return false; }
+  // A planner in the same state, to roll a route forward on a copy of the episode without
+  // moving this one's state on.
+  virtual std::unique_ptr<Planner> Clone() const = 0;
 };
 
 // The fleet's actions from per-agent Q vectors (rows of inactive agents are ignored):

@@ -26,6 +26,7 @@ class RandomWalker : public Planner {
   std::string name() const override { return "random"; }
   void Reset(const Episode& episode) override;
   std::vector<int> Act(const Episode& episode) override;
+  std::unique_ptr<Planner> Clone() const override { return std::make_unique<RandomWalker>(*this); }
   bool CarriesStateAcrossEpisodes() const override { return carry_; }
 
   // One agent's decision from its cell and current direction (-1: none yet).

@@ -22,6 +22,7 @@ class DdqnPlanner : public Planner {
   std::string name() const override { return "ddqn"; }
   void Reset(const Episode& episode) override;
   std::vector<int> Act(const Episode& episode) override;
+  std::unique_ptr<Planner> Clone() const override { return std::make_unique<DdqnPlanner>(*this); }
 
  private:
   std::shared_ptr<DdqnLearner> learner_;

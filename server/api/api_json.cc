@@ -36,10 +36,18 @@ json ToJson(const FieldPlan& plan) {
               {"budget_left", v.budget_left},
               {"waypoint", v.waypoint ? ToJson(*v.waypoint) : json()}};
     if (v.action) j["action"] = *v.action;
+    json route = json::array();
+    for (const RouteMove& m : v.route) {
+      json move = ToJson(m.to);
+      move["action"] = m.action;
+      route.push_back(move);
+    }
+    j["route"] = route;
     vehicles.push_back(j);
   }
   return {{"mission", plan.mission}, {"t", plan.t},           {"revision", plan.revision},
-          {"done", plan.done},       {"budget", plan.budget}, {"vehicles", vehicles}};
+          {"done", plan.done},       {"budget", plan.budget}, {"horizon", plan.horizon},
+          {"vehicles", vehicles}};
 }
 
 json ToJson(const MissionView& m) {

@@ -50,6 +50,11 @@ struct AgentView {
 };
 
 // A field mission's next waypoints, one per vehicle, for one state of the mission.
+// One move of a route: the action and the cell it leads to.
+struct RouteMove {
+  int action = 0;
+  Place to;
+};
 struct VehicleWaypoint {
   std::string name;
   int index = 0;
@@ -58,6 +63,8 @@ struct VehicleWaypoint {
   double distance = 0.0, budget_left = 0.0;
   std::optional<int> action;
   std::optional<Place> waypoint;  // none: the vehicle is done
+  // The next `horizon` moves, the first to `waypoint` (fewer when the budget ends first).
+  std::vector<RouteMove> route;
 };
 struct FieldPlan {
   std::string mission;
@@ -65,6 +72,7 @@ struct FieldPlan {
   int revision = 0;
   bool done = false;
   double budget = 0.0;
+  int horizon = 1;  // moves planned ahead
   std::vector<VehicleWaypoint> vehicles;
 };
 

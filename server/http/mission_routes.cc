@@ -200,12 +200,16 @@ void ApiServer::Impl::AddMissionRoutes() {
        }},
       {"GET", R"(/api/v1/missions/([^/]+)/plan)", "/api/v1/missions/{id}/plan",
        "One vehicle's waypoints as a QGroundControl .plan (vehicle=K; a field mission: its "
-       "next waypoint).",
+       "route, horizon=H moves, default the horizon last asked of .../next).",
        [this](const httplib::Request& req, httplib::Response& res) -> Status {
          int vehicle = 0;
          LW_ASSIGN_OR_RETURN(vehicle, IntParam(req, "vehicle", 0, 0, kMaxAgents - 1));
+         std::optional<int> horizon;
+         if (req.has_param("horizon")) {
+           LW_ASSIGN_OR_RETURN(horizon, IntParam(req, "horizon", 1, 1, kMaxRouteHorizon));
+         }
          std::string plan;
-         LW_ASSIGN_OR_RETURN(plan, missions->VehiclePlan(PathPart(req, 1), vehicle));
+         LW_ASSIGN_OR_RETURN(plan, missions->VehiclePlan(PathPart(req, 1), vehicle, horizon));
          res.set_header("Content-Disposition", "attachment; filename=\"" + PathPart(req, 1) +
                                                    "-vehicle" + std::to_string(vehicle) +
                                                    ".plan\"");
@@ -251,10 +255,14 @@ void ApiServer::Impl::AddMissionRoutes() {
          return Status::Ok();
        }},
       {"GET", R"(/api/v1/missions/([^/]+)/next)", "/api/v1/missions/{id}/next",
-       "Field mode: each active vehicle's next waypoint (cell, lon/lat) and budget left.",
+       "Field mode: each active vehicle's next waypoint (cell, lon/lat), budget left, and "
+       "its route of horizon=H moves (1 to 1000, default 1; fewer where the budget ends), "
+       "planned on the mission as it is with the GP's mean standing in for readings to come.",
        [this](const httplib::Request& req, httplib::Response& res) -> Status {
+         int horizon = 1;
+         LW_ASSIGN_OR_RETURN(horizon, IntParam(req, "horizon", 1, 1, kMaxRouteHorizon));
          FieldPlan plan;
-         LW_ASSIGN_OR_RETURN(plan, missions->Next(PathPart(req, 1)));
+         LW_ASSIGN_OR_RETURN(plan, missions->Next(PathPart(req, 1), horizon));
          SendJson(res, ToJson(plan));
          return Status::Ok();
        }},

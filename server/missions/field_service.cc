@@ -160,15 +160,18 @@ Result<ReadingsReport> MissionService::AddReadings(const std::string& id, const 
   return report;
 }
 
-Result<FieldPlan> MissionService::Next(const std::string& id) {
+Result<FieldPlan> MissionService::Next(const std::string& id, int horizon) {
   LockedMission locked;
   LW_ASSIGN_OR_RETURN(locked, Lock(id, true));
   Mission* m = locked.mission.get();
-  bool computed = false;
-  const FieldPlan plan = m->PlanLocked(&computed);
-  if (computed) {
+  bool computed = false, routed = false;
+  const FieldPlan plan = m->PlanLocked(&computed, horizon, &routed);
+  // A new plan is logged (its replay moves the planner on as this did); a new route of the
+  // same plan changes nothing to replay, and is only shown.
+  if (computed || routed) {
     const json body = ToJson(plan);
-    LW_RETURN_IF_ERROR(SaveFieldEvent(*m, "plan", body, {}, m->last_step_locked() + 1));
+    if (computed)
+      LW_RETURN_IF_ERROR(SaveFieldEvent(*m, "plan", body, {}, m->last_step_locked() + 1));
     publisher_.Publish("missions/" + id,
                        json{{"type", "plan"}, {"mission", id}, {"plan", body}}.dump());
   }
@@ -220,7 +223,8 @@ Result<std::string> MissionService::ReadingsCsv(const std::string& id) {
   return csv;
 }
 
-Result<std::string> MissionService::VehiclePlan(const std::string& id, int vehicle) {
+Result<std::string> MissionService::VehiclePlan(const std::string& id, int vehicle,
+                                                std::optional<int> horizon) {
   std::shared_ptr<Mission> m;
   LW_ASSIGN_OR_RETURN(m, Get(id));
   if (!m->spec().field()) {
@@ -228,7 +232,14 @@ Result<std::string> MissionService::VehiclePlan(const std::string& id, int vehic
     if (!plan.ok()) return plan.status();
     return plan.value().dump(1);
   }
-  LW_RETURN_IF_ERROR(Next(id).status());
+  if (!horizon) {
+    // The route last asked for (GET .../next?horizon=H), unless this asks for another.
+    LockedMission peek;
+    LW_ASSIGN_OR_RETURN(peek, Lock(id, true));
+    Result<FieldPlan> last = peek.mission->LastPlanLocked();
+    horizon = last.ok() ? std::max(1, last.value().horizon) : 1;
+  }
+  LW_RETURN_IF_ERROR(Next(id, *horizon).status());
   LockedMission locked;
   LW_ASSIGN_OR_RETURN(locked, Lock(id, true));
   Result<json> plan = locked.mission->QGroundControlPlanLocked(vehicle);

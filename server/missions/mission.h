@@ -112,8 +112,17 @@ class Mission {
   // Folds readings accepted before (a replay after a restart).
   void ReplayReadingsLocked(const std::vector<FieldReading>& accepted);
   // The next waypoint of each active vehicle, from the planner with the safe-action mask;
-  // computed once per state of the mission (`*computed` says whether it was now).
-  FieldPlan PlanLocked(bool* computed);
+  // computed once per state of the mission (`*computed` says whether it was now). With a
+  // horizon H > 1, each vehicle's route of H moves: the planner rolled forward on a copy
+  // of the mission (its own state untouched), the GP's mean standing in for the readings
+  // to come, every move through the same safe-action mask.
+  // `*routed`: the route was drawn now (a new plan, or another horizon).
+  FieldPlan PlanLocked(bool* computed, int horizon = 1, bool* routed = nullptr);
+  // The plan answered for the mission as it is now, if any.
+  Result<FieldPlan> LastPlanLocked() const {
+    if (!plan_ || plan_->revision != revision_) return Status::NotFound("no plan yet");
+    return *plan_;
+  }
   Status RetireLocked(int vehicle);
   int revision_locked() const { return revision_; }
   // Every accepted reading so far, in arrival order.
@@ -124,6 +133,8 @@ class Mission {
   void FoldLocked(const std::vector<FieldReading>& readings, std::vector<ReadingVerdict>* verdicts,
                   const std::vector<int>& item_of_reading, std::vector<FieldReading>* accepted);
   void RecordStepLocked(bool replace_start);
+  // plan_'s routes for `horizon` moves, from planned_from_ and plan_actions_.
+  void RouteLocked(int horizon);
   FieldStepMetrics FieldMetricsLocked(int t) const;
   Place PlaceOf(const Cell& c) const;
 
@@ -151,6 +162,10 @@ class Mission {
   int readings_folded_ = 0;
   int revision_ = 0;               // bumped by every change of the episode
   std::optional<FieldPlan> plan_;  // for revision plan_->revision
+  // The planner as it was right after it answered plan_, and its answer: where routes
+  // start from, whatever horizon is asked.
+  std::unique_ptr<Planner> planned_from_;
+  std::vector<int> plan_actions_;
 };
 
 }  // namespace lakewatch

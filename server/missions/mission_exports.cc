@@ -88,11 +88,12 @@ Result<json> Mission::QGroundControlPlanLocked(int vehicle) const {
     home = *map().CellCenter(episode_->agents()[vehicle].position);
     if (!plan_ || plan_->revision != revision_)
       return Status::Error("no plan for the mission as it is now: GET .../next first");
-    const std::optional<Place>& next = plan_->vehicles.at(vehicle).waypoint;
-    if (!next || !next->lonlat)
+    const VehicleWaypoint& planned = plan_->vehicles.at(vehicle);
+    if (!planned.waypoint || !planned.waypoint->lonlat || planned.route.empty())
       return Status::Error("vehicle " + vehicle_names_[vehicle] + " has no next waypoint (" +
                            (retired_[vehicle] ? "retired" : "done") + ")");
-    waypoint(*next->lonlat);
+    // The whole route asked for (GET .../next?horizon=H, or the plan's own horizon).
+    for (const RouteMove& move : planned.route) waypoint(*move.to.lonlat);
   } else {
     for (size_t k = 1; k < record_.steps.size(); ++k) {
       const StepRecord& s = record_.steps[k];

@@ -65,46 +65,61 @@ void Mission::ReplayReadingsLocked(const std::vector<FieldReading>& accepted) {
 
 // The k-th reading (by time) of each vehicle in the batch makes the batch's k-th fleet
 // step: the vehicles that report in it move to their reported cells (Episode::StepTo), the
-// silent ones stay and take no reading. Before the first step, a vehicle's first reading
-// at its start cell is its start reading (Episode::AddStartReadings), as in simulation.
+// silent ones stay and take no reading. A vehicle's readings in a row at one cell (a boat
+// that sampled several times before moving on) are one step, with their mean as its
+// reading. Before the first step, a vehicle's first reading at its start cell is its
+// start reading (Episode::AddStartReadings), as in simulation.
 void Mission::FoldLocked(const std::vector<FieldReading>& readings,
                          std::vector<ReadingVerdict>* verdicts, const std::vector<int>& item_of,
                          std::vector<FieldReading>* accepted) {
   const int n = static_cast<int>(vehicle_names_.size());
-  std::vector<std::vector<int>> of_vehicle(n);
-  for (size_t k = 0; k < readings.size(); ++k) of_vehicle[readings[k].vehicle].push_back(k);
-  size_t layers = 0;
-  for (std::vector<int>& ks : of_vehicle) {
-    std::stable_sort(ks.begin(), ks.end(),
-                     [&](int a, int b) { return readings[a].time < readings[b].time; });
-    layers = std::max(layers, ks.size());
+  // Each vehicle's readings by time, in runs at one cell.
+  std::vector<std::vector<std::vector<int>>> runs_of(n);
+  {
+    std::vector<std::vector<int>> of_vehicle(n);
+    for (size_t k = 0; k < readings.size(); ++k)
+      of_vehicle[readings[k].vehicle].push_back(static_cast<int>(k));
+    for (int v = 0; v < n; ++v) {
+      std::vector<int>& ks = of_vehicle[v];
+      std::stable_sort(ks.begin(), ks.end(),
+                       [&](int a, int b) { return readings[a].time < readings[b].time; });
+      for (int k : ks) {
+        if (runs_of[v].empty() || !(readings[runs_of[v].back().back()].cell == readings[k].cell))
+          runs_of[v].emplace_back();
+        runs_of[v].back().push_back(k);
+      }
+    }
   }
+  size_t layers = 0;
+  for (const auto& runs : runs_of) layers = std::max(layers, runs.size());
   std::vector<bool> taken(readings.size(), false);
   for (size_t layer = 0; layer < layers; ++layer) {
     if (record_.steps.size() >= max_steps_) {
       // Full: what is left is refused, never half taken (a replay never gets here).
       for (int v = 0; v < n && verdicts; ++v)
-        for (size_t k = layer; k < of_vehicle[v].size(); ++k)
-          (*verdicts)[item_of[of_vehicle[v][k]]] = {ReadingVerdict::kRefused,
-                                                    "the mission holds its most steps (" +
-                                                        std::to_string(max_steps_) +
-                                                        "): start a new mission to go on"};
+        for (size_t run = layer; run < runs_of[v].size(); ++run)
+          for (int k : runs_of[v][run])
+            (*verdicts)[item_of[k]] = {ReadingVerdict::kRefused,
+                                       "the mission holds its most steps (" +
+                                           std::to_string(max_steps_) +
+                                           "): start a new mission to go on"};
       break;
     }
     std::vector<int> starters;
     std::vector<std::optional<Cell>> moves(n);
     bool any_move = false;
     for (int v = 0; v < n; ++v) {
-      if (layer >= of_vehicle[v].size()) continue;
-      const int k = of_vehicle[v][layer];
-      const FieldReading& r = readings[k];
+      if (layer >= runs_of[v].size()) continue;
+      const std::vector<int>& run = runs_of[v][layer];
+      const FieldReading& r = readings[run.back()];
       const AgentState& agent = episode_->agents()[v];
       if (!agent.active) {
-        if (verdicts)
-          (*verdicts)[item_of[k]] = {
-              ReadingVerdict::kRefused,
-              "vehicle " + vehicle_names_[v] +
-                  (retired_[v] ? " is retired" : " has spent its budget: its mission is over")};
+        for (int k : run)
+          if (verdicts)
+            (*verdicts)[item_of[k]] = {
+                ReadingVerdict::kRefused,
+                "vehicle " + vehicle_names_[v] +
+                    (retired_[v] ? " is retired" : " has spent its budget: its mission is over")};
         continue;
       }
       if (episode_->t() == 0 && !last_reading_[v] && r.cell == agent.position) {
@@ -113,11 +128,15 @@ void Mission::FoldLocked(const std::vector<FieldReading>& readings,
         moves[v] = r.cell;
         any_move = true;
       }
-      pending_[v] = spec_.value_range.Normalize(r.value);
+      double sum = 0.0;
+      for (int k : run) {
+        sum += spec_.value_range.Normalize(readings[k].value);
+        seen_.insert({readings[k].vehicle, readings[k].time});
+        taken[k] = true;
+      }
+      pending_[v] = sum / static_cast<double>(run.size());
       last_reading_[v] = r;
-      seen_.insert({r.vehicle, r.time});
-      taken[k] = true;
-      ++readings_folded_;
+      readings_folded_ += static_cast<int>(run.size());
     }
     if (!starters.empty()) {
       episode_->AddStartReadings(starters);
@@ -138,35 +157,83 @@ void Mission::FoldLocked(const std::vector<FieldReading>& readings,
     }
 }
 
-FieldPlan Mission::PlanLocked(bool* computed) {
+FieldPlan Mission::PlanLocked(bool* computed, int horizon, bool* routed) {
   LW_CHECK(spec_.field());
   *computed = false;
-  if (plan_ && plan_->revision == revision_) return *plan_;
-  *computed = true;
-  const EnvironmentConfig& cfg = scenario_->config();
-  const std::vector<int> actions =
-      episode_->done() ? std::vector<int>(vehicle_names_.size(), -1) : planner_->Act(*episode_);
-  FieldPlan plan{id_, episode_->t(), revision_, episode_->done(), cfg.fleet.budget, {}};
-  for (size_t i = 0; i < vehicle_names_.size(); ++i) {
-    const AgentState& a = episode_->agents()[i];
-    VehicleWaypoint& v = plan.vehicles.emplace_back();
-    v.name = vehicle_names_[i];
-    v.index = static_cast<int>(i);
-    v.active = a.active;
-    v.retired = retired_[i];
-    v.position = PlaceOf(a.position);
-    v.distance = a.distance;
-    v.budget_left = std::max(0.0, cfg.fleet.budget - a.distance);
-    if (a.active && actions[i] >= 0) {
-      // The planner's move passed the full safe-action mask (Create sets it), so the
-      // destination is water; a fleet boxed in holds position.
-      const Cell to = ActionDestination(a.position, actions[i], cfg.fleet.movement_length);
-      v.action = actions[i];
-      v.waypoint = PlaceOf(map().IsWater(to) ? to : a.position);
+  if (routed) *routed = false;
+  if (!plan_ || plan_->revision != revision_) {
+    *computed = true;
+    const EnvironmentConfig& cfg = scenario_->config();
+    const std::vector<int> actions =
+        episode_->done() ? std::vector<int>(vehicle_names_.size(), -1) : planner_->Act(*episode_);
+    FieldPlan plan{id_, episode_->t(), revision_, episode_->done(), cfg.fleet.budget, 1, {}};
+    for (size_t i = 0; i < vehicle_names_.size(); ++i) {
+      const AgentState& a = episode_->agents()[i];
+      VehicleWaypoint& v = plan.vehicles.emplace_back();
+      v.name = vehicle_names_[i];
+      v.index = static_cast<int>(i);
+      v.active = a.active;
+      v.retired = retired_[i];
+      v.position = PlaceOf(a.position);
+      v.distance = a.distance;
+      v.budget_left = std::max(0.0, cfg.fleet.budget - a.distance);
+      if (a.active && actions[i] >= 0) {
+        // The planner's move passed the full safe-action mask (Create sets it), so the
+        // destination is water; a fleet boxed in holds position.
+        const Cell to = ActionDestination(a.position, actions[i], cfg.fleet.movement_length);
+        v.action = actions[i];
+        v.waypoint = PlaceOf(map().IsWater(to) ? to : a.position);
+      }
     }
+    plan_ = plan;
+    planned_from_ = planner_->Clone();
+    plan_actions_ = actions;
+    plan_->horizon = 0;  // routes not drawn yet
   }
-  plan_ = plan;
-  return plan;
+  if (plan_->horizon != horizon) {
+    RouteLocked(horizon);
+    if (routed) *routed = true;
+  }
+  return *plan_;
+}
+
+void Mission::RouteLocked(int horizon) {
+  plan_->horizon = horizon;
+  for (VehicleWaypoint& v : plan_->vehicles) {
+    v.route.clear();
+    if (v.action && v.waypoint) v.route.push_back({*v.action, *v.waypoint});
+  }
+  if (horizon <= 1 || episode_->done()) return;
+  // A copy of the mission as it is, rolled forward: each move the planner answers on it
+  // is taken (StepTo), and the reading at its cell is the GP's mean there now.
+  Episode ahead = *episode_;
+  const GridMap& grid = map();
+  const Episode* view = &ahead;
+  ahead.set_readings([view, &grid](int, const Cell& c) -> std::optional<double> {
+    return view->mean_map()[grid.index(c)];
+  });
+  std::unique_ptr<Planner> planner = planned_from_->Clone();
+  const int step = scenario_->config().fleet.movement_length;
+  std::vector<int> actions = plan_actions_;
+  for (int h = 0; h < horizon; ++h) {
+    if (h > 0) {
+      if (ahead.done()) break;
+      actions = planner->Act(ahead);
+    }
+    std::vector<std::optional<Cell>> cells(vehicle_names_.size());
+    bool moved = false;
+    for (size_t i = 0; i < cells.size(); ++i) {
+      const AgentState& a = ahead.agents()[i];
+      if (!a.active || actions[i] < 0) continue;
+      const Cell to = ActionDestination(a.position, actions[i], step);
+      if (!grid.IsWater(to)) continue;  // boxed in: holds position
+      cells[i] = to;
+      moved = true;
+      if (h > 0) plan_->vehicles[i].route.push_back({actions[i], PlaceOf(to)});
+    }
+    if (!moved) break;
+    ahead.StepTo(cells);
+  }
 }
 
 Status Mission::RetireLocked(int vehicle) {

@@ -58,12 +58,16 @@ class MissionService {
   // the database before the reply.
   Result<ReadingsReport> AddReadings(const std::string& id, const std::string& body, bool ndjson);
   // The next waypoints (Mission::PlanLocked), recorded when newly planned.
-  Result<FieldPlan> Next(const std::string& id);
+  // Field mode: the plan (PlanLocked) with routes of `horizon` moves, logged when new.
+  Result<FieldPlan> Next(const std::string& id, int horizon = 1);
   Result<MissionView> Retire(const std::string& id, const std::string& vehicle);
   // vehicle,time,lon,lat,row,col,value,received (seconds since the epoch).
   Result<std::string> ReadingsCsv(const std::string& id);
   // A vehicle's QGroundControl .plan file (field: its next waypoint, planning if need be).
-  Result<std::string> VehiclePlan(const std::string& id, int vehicle);
+  // A vehicle's .plan; a field mission's carries its route of `horizon` moves (default:
+  // the horizon last asked of .../next).
+  Result<std::string> VehiclePlan(const std::string& id, int vehicle,
+                                  std::optional<int> horizon = std::nullopt);
   Result<std::shared_ptr<Mission>> Get(const std::string& id);
   bool Exists(const std::string& id);  // a database lookup only: never rebuilds
 

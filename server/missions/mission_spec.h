@@ -48,6 +48,8 @@ struct MissionSpec {
 };
 
 inline constexpr int kMaxAgents = 16;
+// The most moves a field plan's route looks ahead (GET .../next?horizon=H).
+inline constexpr int kMaxRouteHorizon = 1000;
 inline constexpr int kMaxReadingsPerBatch = 10000;
 // A mission keeps every step's maps (3 floats a cell) for the inspector: its steps are
 // capped so that they fit in this much memory (at least 100, at most 50 000 steps). A

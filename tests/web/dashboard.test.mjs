@@ -306,11 +306,15 @@ test('a field mission is shown live: readings, next waypoints, the map and its t
   assert.match(await p.locator('#metric-now').innerText(), /^4 readings · mean std 0\.\d{4}/);
   await p.waitForFunction(() => document.querySelector('#waypoints').textContent.includes('no plan'));
   assert.equal(await p.locator('#readings-csv').getAttribute('href'), `/api/v1/missions/${m.id}/readings.csv`);
-  // Planned again from the new positions: the waypoints come back, on the maps too.
-  const again = await call('GET', `/missions/${m.id}/next`);
+  // Planned again from the new positions, 6 moves ahead: the waypoints come back, on the
+  // maps too, and the map view draws each vehicle's route beyond its next waypoint.
+  const again = await call('GET', `/missions/${m.id}/next?horizon=6`);
   assert.ok(again.revision > plan.revision);
+  assert.equal(again.vehicles[0].route.length, 6);
   await p.waitForFunction((rev) => document.querySelector('#frames img').getAttribute('src').endsWith(`&plan=${rev}`), again.revision);
   await p.waitForFunction(() => document.querySelectorAll('#waypoints tr[data-vehicle]').length === 2);
+  await p.waitForFunction(() => document.querySelectorAll('#geo-map path.route-leg').length === 2, null, { timeout: ms(10000) });
+  assert.equal(await p.locator('#geo-map path.route-waypoint').count(), 10);
   await loadedImage(p);
   if (shots) await p.screenshot({ path: join(shots, 'dashboard_field.png'), fullPage: true });
   await p.close();

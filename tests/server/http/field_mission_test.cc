@@ -2,7 +2,10 @@
 // whole budget and must meet simulation mode step for step; bad readings are refused one
 // by one while the rest of the batch is kept; a server killed with -9 mid-mission comes
 // back with every reading and the mission goes on.
+#include <cmath>
+
 #include "cli/field_simulator.h"
+#include "core/action.h"
 #include "core/map_library.h"
 #include "rl/distributed_training.h"
 #include "server/server_fixture.h"
@@ -431,14 +434,16 @@ TEST(FieldMission, StepsAreCappedByMemoryAndTheRestIsRefused) {
   }
   json spec = {{"mode", "field"},
                {"planner", "random"},
+               {"budget", 5000},
                {"map", {{"name", "big"}, {"grid", grid}}},
                {"vehicles", {{{"name", "alpha"}, {"sd", 0.01}, {"start", {{"cell", {60, 60}}}}}}}};
   const auto created = srv.Post("/api/v1/missions", spec);
   ASSERT_EQ(created.status, 201) << created.raw;
-  // The vehicle stays on its start cell (no budget spent): one step per reading.
+  // The vehicle goes back and forth between two cells: one step per reading.
   json readings = json::array();
   for (int k = 0; k < 1005; ++k)
-    readings.push_back({{"vehicle", "alpha"}, {"cell", {60, 60}}, {"value", 0.2}, {"time", k}});
+    readings.push_back(
+        {{"vehicle", "alpha"}, {"cell", {60, 60 + k % 2}}, {"value", 0.2}, {"time", k}});
   const auto r = srv.Post("/api/v1/missions/" + created.body["id"].get<std::string>() + "/readings",
                           {{"readings", readings}});
   ASSERT_EQ(r.status, 200) << r.raw.substr(0, 300);
@@ -501,6 +506,124 @@ TEST(FieldMission, KillNineMidMissionThenRestartLosesNoReadingAndTheMissionGoesO
             rep.readings_sent);
   std::filesystem::remove_all(dir);
   std::filesystem::remove(dir + ".out");
+}
+
+// A boat that samples several times before moving on: its readings in a row at one cell
+// are one step (not one step each), with their mean as the reading.
+TEST(FieldMission, ReadingsInARowAtOneCellAreOneStep) {
+  testing::TestServer srv("field_merge");
+  ASSERT_TRUE(srv.server);
+  const auto created = srv.Post("/api/v1/missions", FieldSpec());
+  ASSERT_EQ(created.status, 201) << created.raw;
+  const std::string base = "/api/v1/missions/" + created.body["id"].get<std::string>();
+  auto reading = [](const char* vehicle, int row, int col, double value, double time) {
+    return json{{"vehicle", vehicle}, {"cell", {row, col}}, {"value", value}, {"time", time}};
+  };
+  // Three start readings of alpha at its start cell: one start reading.
+  auto r = srv.Post(base + "/readings",
+                    {{"readings",
+                      {reading("alpha", 46, 28, 0.1, 0), reading("alpha", 46, 28, 0.2, 1),
+                       reading("alpha", 46, 28, 0.3, 2), reading("bravo", 46, 31, 0.2, 0)}}});
+  ASSERT_EQ(r.status, 200) << r.raw;
+  EXPECT_EQ(r.body["accepted"], 4);
+  EXPECT_EQ(r.body["t"], 0);
+  // alpha: 3 readings at (44, 28), then (42, 28), then (44, 28) again; bravo one: 3 steps.
+  r = srv.Post(base + "/readings",
+               {{"readings",
+                 {reading("alpha", 44, 28, 0.2, 3), reading("alpha", 44, 28, 0.4, 4),
+                  reading("alpha", 44, 28, 0.6, 5), reading("bravo", 44, 31, 0.5, 3),
+                  reading("alpha", 42, 28, 0.5, 6), reading("alpha", 44, 28, 0.5, 7)}}});
+  ASSERT_EQ(r.status, 200) << r.raw;
+  EXPECT_EQ(r.body["accepted"], 6);
+  EXPECT_EQ(r.body["t"], 3);
+  const json steps = srv.Get(base + "/steps").body["items"];
+  ASSERT_EQ(steps.size(), 4u);
+  EXPECT_EQ(steps[1]["positions"][0], json({44, 28}));
+  EXPECT_EQ(steps[2]["positions"][0], json({42, 28}));
+  EXPECT_EQ(steps[3]["positions"][0], json({44, 28}));
+  // Every reading is kept for the export, and counted in the GP's readings.
+  EXPECT_EQ(CsvRows(srv.Get(base + "/readings.csv").raw), 10);
+  EXPECT_EQ(srv.Get(base).body["readings"], 10);
+}
+
+// Routes: every vehicle's next H moves, the first its next waypoint, each a legal move
+// (water, one action of the movement length away) on the mission rolled forward; asking
+// for a route changes neither the plan nor the mission, and the .plan carries it. Walked
+// over a whole mission of each planner, the boats following their waypoints.
+TEST(FieldMission, RoutesOfHMovesAreLegalForAWholeMissionOfEveryPlanner) {
+  testing::TestServer srv("field_routes");
+  ASSERT_TRUE(srv.server);
+  const GridMap map = LoadBuiltinMap("ypacarai").take();
+  for (const char* planner : {"random", "lawnmower", "pso", "ddqn"}) {
+    json spec = FieldSpec();
+    spec["planner"] = planner;
+    spec["budget"] = 24;
+    const auto created = srv.Post("/api/v1/missions", spec);
+    ASSERT_EQ(created.status, 201) << created.raw;
+    const std::string base = "/api/v1/missions/" + created.body["id"].get<std::string>();
+    double time = 0;
+    json positions = {{46, 28}, {46, 31}};
+    int routes = 0;
+    for (int step = 0; step < 40; ++step) {
+      json batch = json::array();
+      for (int v = 0; v < 2; ++v)
+        batch.push_back({{"vehicle", v == 0 ? "alpha" : "bravo"},
+                         {"cell", positions[v]},
+                         {"value", 0.3 + 0.1 * v},
+                         {"time", time}});
+      time += 1;
+      ASSERT_EQ(srv.Post(base + "/readings", {{"readings", batch}}).status, 200);
+      const json route = srv.Get(base + "/next?horizon=5").body;
+      if (route["done"].get<bool>()) break;
+      EXPECT_EQ(route["horizon"], 5);
+      EXPECT_EQ(srv.Get(base + "/next?horizon=5").body, route) << "asked again: the same";
+      const json next = srv.Get(base + "/next").body;
+      EXPECT_EQ(next["revision"], route["revision"]) << "a route changes nothing";
+      for (int v = 0; v < 2; ++v) {
+        const json& moves = route["vehicles"][v]["route"];
+        EXPECT_EQ(next["vehicles"][v]["waypoint"], route["vehicles"][v]["waypoint"]);
+        if (route["vehicles"][v]["waypoint"].is_null()) {
+          EXPECT_TRUE(moves.empty());  // done: no route
+          continue;
+        }
+        ASSERT_EQ(next["vehicles"][v]["route"].size(), 1u);
+        ASSERT_GE(moves.size(), 1u) << planner;
+        ASSERT_LE(moves.size(), 5u);
+        EXPECT_EQ(moves[0]["cell"], route["vehicles"][v]["waypoint"]["cell"]);
+        Cell at{route["vehicles"][v]["position"]["cell"][0].get<int>(),
+                route["vehicles"][v]["position"]["cell"][1].get<int>()};
+        for (const json& m : moves) {
+          const Cell to{m["cell"][0].get<int>(), m["cell"][1].get<int>()};
+          EXPECT_EQ(ActionDestination(at, m["action"].get<int>(), 2), to)
+              << planner << " step " << step << ": " << m.dump();
+          EXPECT_TRUE(map.IsWater(to)) << planner << ": a move onto land " << m.dump();
+          EXPECT_TRUE(m.contains("lon") && m.contains("lat"));
+          at = to;
+        }
+        // A route shorter than asked ends where the budget does (a move: 2 cells, or 2
+        // sqrt(2) diagonally).
+        if (moves.size() < 5) {
+          EXPECT_GT(route["vehicles"][v]["distance"].get<double>() +
+                        2.0 * std::sqrt(2.0) * (moves.size() + 1),
+                    24.0 - 1e-9);
+        }
+        routes += moves.size() > 1;
+        if (v == 0) {
+          // The .plan carries the whole route, waypoint by waypoint.
+          const json qgc = json::parse(srv.Get(base + "/plan?vehicle=0&horizon=5").raw);
+          ASSERT_EQ(qgc["mission"]["items"].size(), moves.size());
+          for (size_t k = 0; k < moves.size(); ++k)
+            EXPECT_DOUBLE_EQ(qgc["mission"]["items"][k]["params"][4].get<double>(),
+                             moves[k]["lat"].get<double>());
+        }
+        positions[v] = route["vehicles"][v]["waypoint"]["cell"];
+      }
+    }
+    EXPECT_GT(routes, 4) << planner << ": routes longer than one move";
+    EXPECT_TRUE(srv.Get(base + "/next").body["done"].get<bool>()) << planner;
+  }
+  testing::ExpectError(srv.Get("/api/v1/missions/m-0000000000000000/next?horizon=0"), 400,
+                       "invalid_parameter");
 }
 
 }  // namespace
