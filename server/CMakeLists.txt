@@ -28,6 +28,7 @@ add_library(lakewatch_server STATIC
   jobs/slurm.cc
   missions/field_reading.cc
   missions/field_service.cc
+  missions/map_preview.cc
   missions/map_upload.cc
   missions/mission.cc
   missions/mission_exports.cc

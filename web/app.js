@@ -5,6 +5,8 @@
 import { lineChart, boxChart } from './chart.js';
 import { settingsOf, describeValues, movingMean, meanAndRange } from './sweep.js';
 import { MissionMap } from './mapview.js';
+import { PlanningMap } from './fieldplan.js';
+import { outlineFromText, mapNameOf } from './outline.js';
 
 const PRESETS = {
   'Combination 1': [0.007, 0.020, 0.056, 0.091],
@@ -150,25 +152,43 @@ async function mapOptions() {
 }
 
 // The vehicles of a field mission: name, sensor SD and start cell, one row each; starts
-// default to the map's deployment cells.
+// default to the map's deployment cells, and a click on the planning map places the
+// vehicle whose "place" button was pressed (else the next one not placed by a click).
 function fieldFleetEditor() {
   const rows = el('tbody', { id: 'field-vehicles' });
+  let armed = null;
   const add = (name, sd, cell) => {
     const tr = el('tr', {},
       el('td', {}, el('input', { class: 'name', value: name, size: '8' })),
       el('td', {}, el('input', { class: 'sd', type: 'number', step: '0.001', min: '0.005', max: '0.5', value: sd })),
-      el('td', {}, el('input', { class: 'row', type: 'number', min: '0', value: cell[0] })),
-      el('td', {}, el('input', { class: 'col', type: 'number', min: '0', value: cell[1] })),
-      el('td', {}, el('button', { type: 'button', onclick: () => tr.remove(), text: 'remove' })));
+      el('td', {}, el('input', { class: 'row', type: 'number', min: '0', value: cell ? cell[0] : '' })),
+      el('td', {}, el('input', { class: 'col', type: 'number', min: '0', value: cell ? cell[1] : '' })),
+      el('td', {}, el('button', { type: 'button', class: 'place', onclick: () => { armed = tr; }, text: 'place on map' }),
+        el('button', { type: 'button', onclick: () => { tr.remove(); box.changed(); }, text: 'remove' })));
     rows.append(tr);
   };
   const box = el('div', { class: 'panel' }, el('h3', { text: 'Vehicles (name, sensor SD, start cell)' }),
     el('table', {}, el('thead', {}, el('tr', {}, ...['name', 'SD', 'row', 'col', ''].map((h) => el('th', { text: h })))), rows),
-    el('button', { type: 'button', onclick: () => add(`asv-${rows.children.length}`, 0.05, [0, 0]), text: '+ vehicle' }));
-  box.reset = (cells) => {
+    el('button', { type: 'button', onclick: () => add(`asv-${rows.children.length}`, 0.05, null), text: '+ vehicle' }));
+  box.changed = () => {};
+  box.reset = (cells, count = Math.min(4, cells.length)) => {
     rows.replaceChildren();
-    cells.slice(0, 4).forEach((c, i) => add(`asv-${i}`, PRESETS['Combination 1'][i], c));
+    for (let i = 0; i < count; ++i) add(`asv-${i}`, PRESETS['Combination 1'][i % 4], cells[i]);
+    armed = null;
   };
+  // The row a click places: the armed one, else the first not yet placed by a click.
+  box.target = () => armed || [...rows.children].find((tr) => !tr.dataset.placed) || null;
+  box.place = (tr, cell, centre) => {
+    tr.querySelector('.row').value = cell[0];
+    tr.querySelector('.col').value = cell[1];
+    tr.dataset.placed = '1';
+    tr.dataset.lon = centre[0];
+    tr.dataset.lat = centre[1];
+    armed = null;
+    box.changed();
+  };
+  box.starts = () => [...rows.children].map((tr) => ({ name: tr.querySelector('.name').value, lon: tr.dataset.lon && Number(tr.dataset.lon), lat: tr.dataset.lat && Number(tr.dataset.lat) }))
+    .map((s) => (s.lon === '' || s.lon === undefined ? { name: s.name } : s));
   box.values = () => [...rows.children].map((tr) => ({
     name: tr.querySelector('.name').value,
     sd: Number(tr.querySelector('.sd').value),
@@ -219,18 +239,58 @@ async function missionsView() {
     if (run) await api('POST', `/missions/${m.id}/run`, { step_delay_ms: 100 });
     location.hash = `#/missions/${m.id}?step=0&layers=mean&paths=1&follow=1`;
   };
-  // A field mission: no simulation; the vehicles' readings arrive through the API.
+  // A field mission: no simulation; the vehicles' readings arrive through the API. Its lake
+  // is a built-in map or an outline file, previewed on the planning map as the server will
+  // rasterize it; clicks on the map place the vehicles' starts.
   const fieldMap = el('select', { id: 'field-map' }, ...(await mapOptions()));
   fieldMap.value = 'ypacarai';
   const fieldPlanner = plannerMenu('field-planner', fieldMap, policy);
   fieldPlanner.update();
   const budget = el('input', { id: 'field-budget', type: 'number', min: '1', value: '100' });
   const vehicles = fieldFleetEditor();
-  const startCells = async () => vehicles.reset((await api('GET', `/maps/${fieldMap.value}`)).deployment_cells || []);
-  fieldMap.addEventListener('change', act(startCells));
-  await startCells();
+  const outlineFile = el('input', { id: 'field-outline', type: 'file', accept: '.geojson,.json,.kml,.plan' });
+  const cellSize = el('input', { id: 'field-cell-size', type: 'number', min: '1', step: '1', value: '100' });
+  const previewText = el('span', { id: 'field-preview', class: 'muted' });
+  const planBox = el('div', { id: 'field-map-view', class: 'geo-map' });
+  let upload = null;  // the outline's map upload, or null: the built-in map chosen
+  const lake = () => (upload ? { ...upload, cell_size_m: Number(cellSize.value) } : fieldMap.value);
+  const planning = new PlanningMap(planBox, server.tiles || '', (lon, lat) => act(async () => {
+    const tr = vehicles.target();
+    if (!tr) throw new Error('no vehicle to place: add one (+ vehicle)');
+    const name = tr.querySelector('.name').value;
+    const p = (await api('POST', '/maps/preview', { map: lake(), points: [[lon, lat]] })).points[0];
+    if (p.problem) {
+      showError(`${name}: ${p.problem}`);
+      throw new Error(p.problem);
+    }
+    vehicles.place(tr, p.cell, p.centre);
+  })());
+  vehicles.changed = () => planning.showStarts(vehicles.starts());
+  const preview = async (resetStarts) => {
+    const answer = await api('POST', '/maps/preview', { map: lake() });
+    const size = answer.georeference ? `${Math.round(answer.georeference.cell_size_m)} m cells` : 'no georeference';
+    previewText.textContent = `${answer.name}: ${answer.rows} × ${answer.cols} grid, ${size}, ${answer.water_cells} water cells`;
+    planning.showLake(answer.cells);
+    if (resetStarts) vehicles.reset(answer.deployment_cells || [], upload ? 2 : undefined);
+    vehicles.changed();
+  };
+  fieldMap.addEventListener('change', act(async () => { upload = null; outlineFile.value = ''; await preview(true); }));
+  cellSize.addEventListener('change', act(() => preview(!!upload)));
+  outlineFile.addEventListener('change', act(async () => {
+    const file = outlineFile.files[0];
+    if (!file) return;
+    let geojson;
+    try {
+      geojson = outlineFromText(file.name, await file.text());
+    } catch (e) {
+      showError(e.message);
+      throw e;
+    }
+    upload = { name: mapNameOf(file.name), geojson };
+    await preview(true);
+  }));
   const createField = async () => {
-    const m = await api('POST', '/missions', { mode: 'field', map: fieldMap.value, planner: fieldPlanner.value, budget: Number(budget.value), vehicles: vehicles.values() });
+    const m = await api('POST', '/missions', { mode: 'field', map: lake(), planner: fieldPlanner.value, budget: Number(budget.value), vehicles: vehicles.values() });
     location.hash = `#/missions/${m.id}?step=0&layers=mean,uncertainty&paths=1&follow=1`;
   };
   const list = el('tbody');
@@ -248,11 +308,18 @@ async function missionsView() {
         el('button', { id: 'create-run', onclick: act(() => create(true)), text: 'Create and run' }))),
     el('section', {}, el('h2', { text: 'New field mission' }),
       el('p', { class: 'muted', text: 'Real boats: they post their readings to /api/v1/missions/{id}/readings and ask /next for their waypoints (or drive one with lakewatch field-sim).' }),
-      el('div', { class: 'controls' }, el('label', {}, 'Map ', fieldMap), el('label', {}, 'Planner ', fieldPlanner), fieldPlanner.note, el('label', {}, 'Budget (cells) ', budget)),
+      el('div', { class: 'controls' }, el('label', {}, 'Map ', fieldMap), el('label', {}, 'or an outline (GeoJSON, KML, QGroundControl .plan) ', outlineFile),
+        el('label', {}, 'cell size (m) ', cellSize)),
+      el('div', { class: 'controls' }, previewText),
+      planBox,
+      el('div', { class: 'controls' }, el('label', {}, 'Planner ', fieldPlanner), fieldPlanner.note, el('label', {}, 'Budget (cells) ', budget)),
       vehicles,
       el('div', { class: 'controls' }, el('button', { id: 'create-field', onclick: act(createField), text: 'Create field mission' }))),
     el('section', {}, el('h2', { text: 'Missions' }),
       el('table', { id: 'missions' }, el('thead', {}, el('tr', {}, ...['id', 'planner', 'map', 'seed', 'state', 'step'].map((h) => el('th', { text: h })))), list)));
+  cleanup.push(() => planning.remove());
+  planning.map.invalidateSize();  // its box is in the page now
+  await preview(true);
 }
 
 // The inspector: one global step slider drives every panel (frames, agents, metrics).
@@ -544,12 +611,43 @@ function progressBar(job) {
   return el('span', { class: 'controls' }, bar, el('span', { class: 'progress-text', text: `${p.done || 0} / ${p.total || 0}${rate}${eta} — ${job.state}` }));
 }
 
-async function jobList(type) {
+// The jobs of one type; with `pick`, a checkbox per job (the runs to overlay).
+async function jobList(type, pick = false) {
   const jobs = await api('GET', '/jobs?limit=100');
   const body = el('tbody');
   for (const j of jobs.items.filter((x) => x.type === type).reverse())
-    body.append(el('tr', {}, el('td', {}, el('a', { href: `#/jobs/${j.id}`, text: j.id })), el('td', { text: j.executor === 'slurm' ? `${j.state} (Slurm)` : j.state }), el('td', {}, progressBar(j))));
-  return el('table', { id: 'jobs' }, el('thead', {}, el('tr', {}, el('th', { text: 'job' }), el('th', { text: 'state' }), el('th', { text: 'progress' }))), body);
+    body.append(el('tr', { 'data-job': j.id }, ...present(pick ? el('td', {}, el('input', { type: 'checkbox', class: 'overlay-pick', value: j.id, 'aria-label': `overlay ${j.id}` })) : null,
+      el('td', {}, el('a', { href: `#/jobs/${j.id}`, text: j.id })), el('td', { text: j.executor === 'slurm' ? `${j.state} (Slurm)` : j.state }), el('td', {}, progressBar(j)))));
+  return el('table', { id: `${type}-jobs`, class: 'jobs' }, el('thead', {}, el('tr', {}, ...present(pick ? el('th', { text: 'overlay' }) : null, el('th', { text: 'job' }), el('th', { text: 'state' }), el('th', { text: 'progress' })))), body);
+}
+
+// Every metric of a job, page by page: {train: [...], evaluations: [...]}.
+async function jobMetrics(id) {
+  const train = [], evaluations = [];
+  let token = '';
+  do {
+    const page = await api('GET', `/jobs/${id}/metrics?limit=100${token ? `&page_token=${token}` : ''}`);
+    for (const item of page.items) (item.body.series === 'eval' ? evaluations : train).push(item.body);
+    token = page.next_page_token || '';
+  } while (token);
+  return { train, evaluations };
+}
+
+// Several training runs on one chart each: every run's greedy wRMSE and training return,
+// and their mean with a band (the range over the runs), as MLflow users compare seeds.
+async function overlayRuns(ids, evalCanvas, returnCanvas) {
+  const runs = await Promise.all(ids.map(async (id) => ({ id, ...(await jobMetrics(id)) })));
+  const curve = (rows, key, smooth) => {
+    const y = rows.map((m) => m[key]);
+    return { x: rows.map((m) => m.episode), y: smooth ? movingMean(y, smooth) : y };
+  };
+  const chart = (canvas, title, pick) => {
+    const curves = runs.map((r) => ({ label: r.id.slice(0, 8), ...pick(r) })).filter((c) => c.x.length);
+    const mean = curves.length > 1 ? [{ label: 'mean', ...meanAndRange(curves) }] : [];
+    lineChart(canvas, title, [...mean, ...curves]);
+  };
+  chart(evalCanvas, `greedy evaluation, ${runs.length} runs: weighted peak RMSE at 100% (mean, band: range over the runs)`, (r) => curve(r.evaluations, 'wrmse_peaks_100', 0));
+  chart(returnCanvas, `training return, ${runs.length} runs (moving mean of 25 episodes)`, (r) => curve(r.train, 'return', 25));
 }
 
 async function trainingView() {
@@ -557,6 +655,17 @@ async function trainingView() {
   text.value = JSON.stringify(DEFAULT_TRAINING, null, 2);
   const sweep = el('textarea', { id: 'sweep-config' });
   sweep.value = JSON.stringify(DEFAULT_SWEEP, null, 2);
+  const trainJobs = await jobList('train', true);
+  const runsEval = el('canvas', { id: 'runs-eval', width: 620, height: 240 });
+  const runsReturn = el('canvas', { id: 'runs-return', width: 620, height: 240 });
+  const overlay = async () => {
+    const ids = [...trainJobs.querySelectorAll('.overlay-pick:checked')].map((c) => c.value);
+    if (!ids.length) {
+      showError('check the runs to overlay first');
+      throw new Error('no runs checked');
+    }
+    await overlayRuns(ids, runsEval, runsReturn);
+  };
   const submit = (type, area) => async () => {
     let spec;
     try { spec = JSON.parse(area.value); } catch (e) { showError(`the ${type === 'sweep' ? 'sweep' : 'training config'} is not valid JSON: ${e.message}`); return; }
@@ -566,7 +675,9 @@ async function trainingView() {
   view.replaceChildren(el('h2', { text: 'Train the Double DQN' }),
     el('p', { class: 'muted', text: 'The training config, as configs/train/*.json (unknown keys are refused by name).' }),
     text, el('div', {}, el('button', { id: 'train-submit', onclick: act(submit('train', text)), text: 'Start training' })),
-    el('h2', { text: 'Training jobs' }), await jobList('train'),
+    el('h2', { text: 'Training jobs' }), trainJobs,
+    el('div', { class: 'controls' }, el('button', { id: 'overlay-runs', onclick: act(overlay), text: 'Overlay the checked runs' })),
+    el('div', { class: 'row' }, runsEval, runsReturn),
     el('h2', { text: 'Sweep several trainings' }),
     el('p', { class: 'muted', text: 'A base config and a grid of "dotted.key": [values] (seeds as an axis), as lakewatch train --sweep reads it; an optional "evaluate" section compares every point\'s policy with the heuristics it names, in one table.' }),
     sweep, el('div', {}, el('button', { id: 'sweep-submit', onclick: act(submit('sweep', sweep)), text: 'Start sweep' })),
@@ -676,12 +787,7 @@ async function jobView(id) {
     const lines = await api('GET', `/jobs/${id}/logs?limit=100`);
     logs.textContent = lines.items.map((l) => l.body.line).join('\n');
   };
-  let token = '';
-  do {  // the metrics so far, page by page
-    const page = await api('GET', `/jobs/${id}/metrics?limit=100${token ? `&page_token=${token}` : ''}`);
-    for (const item of page.items) (item.body.series === 'eval' ? evaluations : train).push(item.body);
-    token = page.next_page_token || '';
-  } while (token);
+  ({ train, evaluations } = await jobMetrics(id));  // the metrics so far
   const title = { train: 'Training', evaluate: 'Evaluation', sweep: 'Sweep' }[job.type] || job.type;
   view.replaceChildren(...present(el('h2', { text: `${title} job ${id}` }), head,
     job.type === 'train' ? el('div', { class: 'row' }, curves, evals) : null,

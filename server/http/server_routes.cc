@@ -5,6 +5,7 @@
 
 // Last: it includes <httplib.h>, whose <resolv.h> `_res` macro breaks Eigen's headers.
 #include "http/api_server_impl.h"
+#include "missions/map_preview.h"
 
 namespace lakewatch {
 
@@ -86,6 +87,19 @@ void ApiServer::Impl::AddServerRoutes() {
          auto it = map_json.find(PathPart(req, 1));
          if (it == map_json.end()) return Status::NotFound("no map \"" + PathPart(req, 1) + "\"");
          res.set_content(it->second, "application/json");
+         return Status::Ok();
+       }},
+      {"POST", "/api/v1/maps/preview", "/api/v1/maps/preview",
+       "A map before a mission is made on it: {\"map\": NAME or an upload (a GeoJSON outline "
+       "and cell_size_m, or a grid), \"points\": [[lon, lat], ...]}: its size, cell size and "
+       "water cells (GeoJSON squares), each point snapped to its cell (or why not: land, off "
+       "the map).",
+       [this](const httplib::Request& req, httplib::Response& res) -> Status {
+         json body;
+         LW_ASSIGN_OR_RETURN(body, ParseBody(req));
+         MapPreview preview;
+         LW_ASSIGN_OR_RETURN(preview, PreviewMap(body, builtin_maps));
+         SendJson(res, ToJson(preview));
          return Status::Ok();
        }},
       {"GET", "/api/v1/policies", "/api/v1/policies",

@@ -4,7 +4,8 @@
 // With LAKEWATCH_SCREENSHOTS=DIR it also writes the README's screenshots of the three views.
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
-import { readFileSync } from 'node:fs';
+import { readFileSync, writeFileSync, mkdtempSync } from 'node:fs';
+import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { startServer, launchBrowser, recordErrors, ms } from './harness.mjs';
 
@@ -190,6 +191,43 @@ test('start a tiny training job and see its progress move', async () => {
   await p.close();
 });
 
+test('two training runs overlay on one chart, with their mean and a band, and hovering reads each', async () => {
+  const spec = (seed) => ({ episodes: 20, learning_starts: 2, batch_size: 16, replay: { capacity: 20000 }, eval: { every: 5, episodes: 1 }, learner: { seed } });
+  const ids = [];
+  for (const seed of [1, 2]) {
+    const r = await fetch(`${base}/api/v1/jobs`, { method: 'POST', headers: { 'Content-Type': 'application/json' }, body: JSON.stringify({ type: 'train', spec: spec(seed) }) });
+    const text = await r.text();
+    assert.equal(r.status, 201, text);
+    ids.push(JSON.parse(text).id);
+  }
+  for (const id of ids)
+    for (const end = Date.now() + ms(120000); ;) {
+      const j = await (await fetch(`${base}/api/v1/jobs/${id}`)).json();
+      if (j.state === 'SUCCEEDED') break;
+      assert.ok(Date.now() < end && !['FAILED', 'STOPPED'].includes(j.state), JSON.stringify(j));
+      await new Promise((r) => setTimeout(r, 300));
+    }
+  const p = await page('#/training');
+  for (const id of ids) await p.check(`#train-jobs input.overlay-pick[value="${id}"]`);
+  await p.click('#overlay-runs');
+  const chart = await p.locator('#runs-eval').boundingBox();
+  const labels = ids.map((id) => id.slice(0, 8));
+  // The chart is drawn once its metrics are in: hover until the tip names both runs and the mean.
+  for (const end = Date.now() + ms(10000); ;) {
+    await p.mouse.move(chart.x + chart.width * 0.6, chart.y + chart.height / 2);
+    await p.mouse.move(chart.x + chart.width * 0.61, chart.y + chart.height / 2);
+    const tip = await p.locator('.chart-tip:not([hidden])').textContent().catch(() => '');
+    if (labels.every((l) => tip.includes(l)) && /mean 0\.\d+/.test(tip)) {
+      assert.match(tip, /^x \d+ · mean 0\.\d+ · /);
+      break;
+    }
+    assert.ok(Date.now() < end, `the overlay's tip never named both runs: "${tip}"`);
+    await new Promise((r) => setTimeout(r, 200));
+  }
+  if (shots) await (await p.locator('#runs-eval').elementHandle()).screenshot({ path: join(shots, 'dashboard_runs_overlay.png') });
+  await p.close();
+});
+
 test('start a tiny sweep: every point, its settings overlaid over seeds, one comparison table', async () => {
   const p = await page('#/training');
   const sweep = {
@@ -337,6 +375,53 @@ test('create a field mission from the page: starts from the map, errors in words
   await p.waitForURL(/#\/missions\/m-[0-9a-f]{16}/);
   await p.waitForFunction(() => document.querySelector('h2')?.textContent.startsWith('Field mission'));
   assert.equal(await p.locator('#last-readings tr[data-vehicle]').count(), 4);
+  await p.close();
+});
+
+test('a field mission on a KML outline, then a .plan geofence, with starts placed by clicking the map', async () => {
+  const dir = mkdtempSync(join(tmpdir(), 'lakewatch-outlines-'));
+  // A 2 km x 1.5 km pond as KML (lon,lat[,alt] tuples), and a triangle as a .plan's geofence ([lat, lon]).
+  const [lon0, lat0, dlon, dlat] = [-57.30, -25.30, 0.0199, 0.0135];
+  const ring = [[lon0, lat0], [lon0 + dlon, lat0], [lon0 + dlon, lat0 + dlat], [lon0, lat0 + dlat], [lon0, lat0]];
+  writeFileSync(join(dir, 'Laguna Test.kml'), `<?xml version="1.0" encoding="UTF-8"?>
+<kml xmlns="http://www.opengis.net/kml/2.2"><Document><Placemark><name>Laguna</name><Polygon><outerBoundaryIs><LinearRing>
+<coordinates>${ring.map(([x, y]) => `${x},${y},0`).join(' ')}</coordinates></LinearRing></outerBoundaryIs></Polygon></Placemark></Document></kml>`);
+  writeFileSync(join(dir, 'fence.plan'), JSON.stringify({ fileType: 'Plan', version: 1, groundStation: 'QGroundControl',
+    mission: { items: [], plannedHomePosition: [lat0, lon0, 0], version: 2 }, rallyPoints: { points: [], version: 2 },
+    geoFence: { circles: [], version: 2, polygons: [{ inclusion: true, version: 1, polygon: [[lat0, lon0], [lat0, lon0 + dlon], [lat0 + dlat, lon0 + dlon / 2]] }] } }));
+  const p = await page('#/missions');
+  await p.waitForFunction(() => /ypacarai: 58 × 38 grid/.test(document.querySelector('#field-preview')?.textContent || ''));
+  await p.setInputFiles('#field-outline', join(dir, 'Laguna Test.kml'));
+  await p.waitForFunction(() => /^laguna-test: \d+ × \d+ grid, 100 m cells, \d+ water cells$/.test(document.querySelector('#field-preview').textContent));
+  assert.equal(await p.locator('#field-vehicles tr').count(), 2);  // no deployment cells: two to place
+  const box = await p.locator('#field-map-view').boundingBox();
+  // A click off the lake is refused, naming the vehicle; then two clicks on it place both.
+  await p.mouse.click(box.x + 3, box.y + 3);
+  await p.waitForFunction(() => /^asv-0: (off the map|on land)/.test(document.getElementById('error').textContent));
+  await p.mouse.click(box.x + box.width / 2, box.y + box.height / 2);
+  await p.waitForFunction(() => document.querySelector('#field-vehicles tr:nth-child(1)').dataset.placed === '1');
+  await p.mouse.click(box.x + box.width / 2 + 60, box.y + box.height / 2 + 20);
+  await p.waitForFunction(() => document.querySelector('#field-vehicles tr:nth-child(2)').dataset.placed === '1');
+  assert.equal(await p.locator('#field-map-view path.start-marker').count(), 2);
+  const starts = await p.$$eval('#field-vehicles tr', (rows) => rows.map((r) => [r.querySelector('.row').value, r.querySelector('.col').value].join()));
+  assert.notEqual(starts[0], starts[1]);
+  if (shots) await p.screenshot({ path: join(shots, 'dashboard_field_outline.png'), fullPage: true });
+  await p.selectOption('#field-planner', 'ddqn');  // the map-agnostic default plans on an uploaded lake
+  await p.click('#create-field');
+  await p.waitForURL(/#\/missions\/m-[0-9a-f]{16}/);
+  const id = p.url().match(/m-[0-9a-f]{16}/)[0];
+  const mission = await (await fetch(`${base}/api/v1/missions/${id}`)).json();
+  assert.equal(mission.spec.map.name, 'laguna-test');
+  assert.equal(mission.spec.vehicles[0].start.cell.join(), starts[0]);
+  // The .plan's geofence: a triangle, previewed at a coarser cell size.
+  await p.goto(`${base}/#/missions`);
+  await p.waitForFunction(() => /ypacarai: 58 × 38 grid/.test(document.querySelector('#field-preview')?.textContent || ''));
+  await p.fill('#field-cell-size', '150');
+  await p.setInputFiles('#field-outline', join(dir, 'fence.plan'));
+  await p.waitForFunction(() => /^fence: \d+ × \d+ grid, 150 m cells, \d+ water cells$/.test(document.querySelector('#field-preview').textContent));
+  const water = Number((await p.textContent('#field-preview')).match(/(\d+) water cells/)[1]);
+  const cells = await p.locator('#field-map-view path.leaflet-interactive').count();
+  assert.ok(cells >= water, `${cells} squares drawn for ${water} water cells`);
   await p.close();
 });
 

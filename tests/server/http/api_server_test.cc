@@ -57,6 +57,7 @@ TEST(ApiServer, EveryRouteAnswersASuccessCodeItsDocumentDeclares) {
   check("GET", "/api/v1/maps", s.Get("/api/v1/maps"));
   check("GET", "/api/v1/maps/{name}", s.Get("/api/v1/maps/ypacarai"));
   check("GET", "/api/v1/policies", s.Get("/api/v1/policies"));
+  check("POST", "/api/v1/maps/preview", s.Post("/api/v1/maps/preview", {{"map", "ypacarai"}}));
   check("POST", "/api/v1/session", s.Post("/api/v1/session", {{"token", "no token here"}}));
   check("DELETE", "/api/v1/session", s.Delete("/api/v1/session"));
   // A simulated mission, stepped, then run to its end and deleted.

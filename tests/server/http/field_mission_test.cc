@@ -626,5 +626,62 @@ TEST(FieldMission, RoutesOfHMovesAreLegalForAWholeMissionOfEveryPlanner) {
                        "invalid_parameter");
 }
 
+// Before a field mission is made: the map it would get (a built-in one, or an outline
+// rasterized exactly as the mission will rasterize it), and the starts a crew clicks,
+// snapped to their cells or refused in words.
+TEST(FieldMission, AMapIsPreviewedAndClickedStartsSnapToWaterOrAreRefusedInWords) {
+  testing::TestServer srv("field_preview");
+  ASSERT_TRUE(srv.server);
+  const GridMap ypacarai = LoadBuiltinMap("ypacarai").take();
+  const LonLat water = *ypacarai.CellCenter({46, 28}), land = *ypacarai.CellCenter({0, 0});
+  auto r = srv.Post("/api/v1/maps/preview",
+                    {{"map", "ypacarai"},
+                     {"points", {{water.lon, water.lat}, {land.lon, land.lat}, {10.0, 10.0}}}});
+  ASSERT_EQ(r.status, 200) << r.raw;
+  EXPECT_EQ(r.body["rows"], 58);
+  EXPECT_EQ(r.body["cols"], 38);
+  EXPECT_EQ(r.body["water_cells"], ypacarai.water_cells().size());
+  EXPECT_EQ(r.body["cells"]["features"].size(), ypacarai.water_cells().size());
+  EXPECT_EQ(r.body["points"][0]["cell"], json({46, 28}));
+  EXPECT_TRUE(r.body["points"][0]["water"].get<bool>());
+  EXPECT_FALSE(r.body["points"][0].contains("problem"));
+  EXPECT_NEAR(r.body["points"][0]["centre"][0].get<double>(), water.lon, 1e-12);
+  EXPECT_EQ(r.body["points"][1]["problem"], "on land: cell (0, 0) is not water; click on the lake");
+  EXPECT_EQ(r.body["points"][2]["problem"], "off the map: the point is outside map ypacarai");
+  // An outline: the preview's grid is the mission's.
+  const double lon0 = -57.30, lat0 = -25.30, dlon = 0.0199, dlat = 0.0135;
+  const json outline = {{"name", "pond"},
+                        {"cell_size_m", 100},
+                        {"geojson",
+                         {{"type", "Polygon"},
+                          {"coordinates",
+                           {{{lon0, lat0},
+                             {lon0 + dlon, lat0},
+                             {lon0 + dlon, lat0 + dlat},
+                             {lon0, lat0 + dlat},
+                             {lon0, lat0}}}}}}};
+  r = srv.Post("/api/v1/maps/preview",
+               {{"map", outline}, {"points", {{lon0 + dlon / 2, lat0 + dlat / 2}}}});
+  ASSERT_EQ(r.status, 200) << r.raw;
+  EXPECT_DOUBLE_EQ(r.body["georeference"]["cell_size_m"].get<double>(), 100.0);
+  EXPECT_GT(r.body["water_cells"].get<int>(), 200);
+  EXPECT_TRUE(r.body["points"][0]["water"].get<bool>());
+  json spec = FieldSpec();
+  spec["map"] = outline;
+  spec["vehicles"] = {
+      {{"name", "alpha"}, {"sd", 0.01}, {"start", {{"cell", r.body["points"][0]["cell"]}}}}};
+  const auto created = srv.Post("/api/v1/missions", spec);
+  ASSERT_EQ(created.status, 201) << created.raw;
+  const json cells = json::parse(
+      srv.Get("/api/v1/missions/" + created.body["id"].get<std::string>() + "/map.geojson").raw);
+  EXPECT_EQ(cells["features"].size(), r.body["water_cells"].get<size_t>());
+  // Bad bodies, in words.
+  testing::ExpectError(srv.Post("/api/v1/maps/preview", {{"map", 5}}), 400, "invalid_parameter");
+  testing::ExpectError(srv.Post("/api/v1/maps/preview", {{"map", "atlantis"}}), 404, "not_found");
+  const auto bad = srv.Post("/api/v1/maps/preview", {{"map", "ypacarai"}, {"points", {{1}}}});
+  testing::ExpectError(bad, 400, "invalid_parameter");
+  EXPECT_NE(bad.raw.find("points[0]: expected [lon, lat]"), std::string::npos) << bad.raw;
+}
+
 }  // namespace
 }  // namespace lakewatch
