@@ -295,11 +295,16 @@ async function missionsView() {
   };
   const list = el('tbody');
   const missions = await api('GET', '/missions?limit=50');
-  for (const m of missions.items.reverse())
+  for (const m of missions.items.reverse().slice(0, 10))
     list.append(el('tr', {}, el('td', {}, el('a', { href: `#/missions/${m.id}?step=0`, text: m.id })),
       el('td', { text: m.spec.mode === 'field' ? `${m.spec.planner} (field)` : m.spec.planner }), el('td', { text: m.spec.map }), el('td', { text: m.spec.seed }),
       el('td', { text: m.state }), el('td', { text: m.t })));
+  // What is there first (the missions and jobs of the lists' first page, latest first), then
+  // the forms to make more.
   view.replaceChildren(
+    el('section', {}, el('h2', { text: 'Missions' }),
+      el('table', { id: 'missions' }, el('thead', {}, el('tr', {}, ...['id', 'planner', 'map', 'seed', 'state', 'step'].map((h) => el('th', { text: h })))), list)),
+    el('section', {}, el('h2', { text: 'Jobs' }), await jobList(null, false, 10)),
     el('section', {}, el('h2', { text: 'New mission' }),
       el('div', { class: 'controls' }, el('label', {}, 'Map ', map), el('label', {}, 'Planner ', planner), planner.note, el('label', {}, 'Seed ', seed)),
       fleet,
@@ -314,9 +319,7 @@ async function missionsView() {
       planBox,
       el('div', { class: 'controls' }, el('label', {}, 'Planner ', fieldPlanner), fieldPlanner.note, el('label', {}, 'Budget (cells) ', budget)),
       vehicles,
-      el('div', { class: 'controls' }, el('button', { id: 'create-field', onclick: act(createField), text: 'Create field mission' }))),
-    el('section', {}, el('h2', { text: 'Missions' }),
-      el('table', { id: 'missions' }, el('thead', {}, el('tr', {}, ...['id', 'planner', 'map', 'seed', 'state', 'step'].map((h) => el('th', { text: h })))), list)));
+      el('div', { class: 'controls' }, el('button', { id: 'create-field', onclick: act(createField), text: 'Create field mission' }))));
   cleanup.push(() => planning.remove());
   planning.map.invalidateSize();  // its box is in the page now
   await preview(true);
@@ -611,14 +614,16 @@ function progressBar(job) {
   return el('span', { class: 'controls' }, bar, el('span', { class: 'progress-text', text: `${p.done || 0} / ${p.total || 0}${rate}${eta} — ${job.state}` }));
 }
 
-// The jobs of one type; with `pick`, a checkbox per job (the runs to overlay).
-async function jobList(type, pick = false) {
+// The jobs of one type (null: every type), newest first, at most `most`; with `pick`, a
+// checkbox per job (the runs to overlay).
+async function jobList(type, pick = false, most = 100) {
   const jobs = await api('GET', '/jobs?limit=100');
   const body = el('tbody');
-  for (const j of jobs.items.filter((x) => x.type === type).reverse())
+  for (const j of jobs.items.filter((x) => type === null || x.type === type).reverse().slice(0, most))
     body.append(el('tr', { 'data-job': j.id }, ...present(pick ? el('td', {}, el('input', { type: 'checkbox', class: 'overlay-pick', value: j.id, 'aria-label': `overlay ${j.id}` })) : null,
-      el('td', {}, el('a', { href: `#/jobs/${j.id}`, text: j.id })), el('td', { text: j.executor === 'slurm' ? `${j.state} (Slurm)` : j.state }), el('td', {}, progressBar(j)))));
-  return el('table', { id: `${type}-jobs`, class: 'jobs' }, el('thead', {}, el('tr', {}, ...present(pick ? el('th', { text: 'overlay' }) : null, el('th', { text: 'job' }), el('th', { text: 'state' }), el('th', { text: 'progress' })))), body);
+      el('td', {}, el('a', { href: `#/jobs/${j.id}`, text: j.id })), type === null ? el('td', { text: j.type }) : null,
+      el('td', { text: j.executor === 'slurm' ? `${j.state} (Slurm)` : j.state }), el('td', {}, progressBar(j)))));
+  return el('table', { id: `${type || 'all'}-jobs`, class: 'jobs' }, el('thead', {}, el('tr', {}, ...present(pick ? el('th', { text: 'overlay' }) : null, el('th', { text: 'job' }), type === null ? el('th', { text: 'type' }) : null, el('th', { text: 'state' }), el('th', { text: 'progress' })))), body);
 }
 
 // Every metric of a job, page by page: {train: [...], evaluations: [...]}.

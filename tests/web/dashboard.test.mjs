@@ -7,7 +7,8 @@ import assert from 'node:assert/strict';
 import { readFileSync, writeFileSync, mkdtempSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
-import { startServer, launchBrowser, recordErrors, ms } from './harness.mjs';
+import { spawn } from 'node:child_process';
+import { startServer, launchBrowser, recordErrors, ms, binary } from './harness.mjs';
 
 const shots = process.env.LAKEWATCH_SCREENSHOTS;
 // make test-cluster runs the training test against `serve --executor slurm` this way.
@@ -394,6 +395,7 @@ test('a field mission on a KML outline, then a .plan geofence, with starts place
   await p.setInputFiles('#field-outline', join(dir, 'Laguna Test.kml'));
   await p.waitForFunction(() => /^laguna-test: \d+ × \d+ grid, 100 m cells, \d+ water cells$/.test(document.querySelector('#field-preview').textContent));
   assert.equal(await p.locator('#field-vehicles tr').count(), 2);  // no deployment cells: two to place
+  await p.locator('#field-map-view').scrollIntoViewIfNeeded();
   const box = await p.locator('#field-map-view').boundingBox();
   // A click off the lake is refused, naming the vehicle; then two clicks on it place both.
   await p.mouse.click(box.x + 3, box.y + 3);
@@ -422,6 +424,30 @@ test('a field mission on a KML outline, then a .plan geofence, with starts place
   const water = Number((await p.textContent('#field-preview')).match(/(\d+) water cells/)[1]);
   const cells = await p.locator('#field-map-view path.leaflet-interactive').count();
   assert.ok(cells >= water, `${cells} squares drawn for ${water} water cells`);
+  await p.close();
+});
+
+test('readings posted by lakewatch field-sim move the vehicles on the map view, live', async () => {
+  // The real client: `lakewatch field-sim` posts a simulated lake's readings and follows the waypoints.
+  const fieldSim = (args) => new Promise((ok, fail) => {
+    const child = spawn(binary, ['field-sim', '--server', base, '--planner', 'random', '--quiet', ...args]);
+    let out = '';
+    child.stdout.on('data', (d) => { out += d; });
+    child.stderr.on('data', (d) => { out += d; });
+    child.on('exit', (code) => (code === 0 ? ok(out) : fail(new Error(`field-sim exited with ${code}: ${out}`))));
+  });
+  const id = (await fieldSim(['--stop-at', '2'])).match(/field mission (m-[0-9a-f]{16})/)[1];
+  const p = await page(`#/missions/${id}?step=2&layers=mean&paths=1&follow=1`);
+  await p.waitForSelector('#geo-panel:not([hidden])');
+  await p.waitForFunction(() => document.querySelectorAll('#geo-map path[fill="none"]').length === 4, null, { timeout: ms(10000) });
+  const length = () => p.evaluate(() => [...document.querySelectorAll('#geo-map path[fill="none"]')].map((e) => e.getAttribute('d').length).reduce((a, b) => a + b, 0));
+  const before = await length();
+  // field-sim goes on with the same mission while the page watches: the tracks grow on the map.
+  await fieldSim(['--mission', id, '--stop-at', '8']);
+  await p.waitForFunction(() => Number(document.querySelector('#step').max) === 8, null, { timeout: ms(20000) });
+  await p.waitForFunction((b) => [...document.querySelectorAll('#geo-map path[fill="none"]')].map((e) => e.getAttribute('d').length).reduce((x, y) => x + y, 0) > b,
+    before, { timeout: ms(20000) });
+  assert.ok(await length() > before);
   await p.close();
 });
 
