@@ -709,15 +709,35 @@ async function evaluationsView() {
     el('h2', { text: 'Evaluation jobs' }), await jobList('evaluate'));
 }
 
+// An evaluation's table; a click on a column's header sorts by it (again: the other way).
 function resultTable(groups) {
   const body = el('tbody');
   for (const g of groups) {
     const m = g.metrics;
-    const cell = (k, d = 4) => el('td', { text: `${fmt(m[k].mean, d)} ± ${fmt(m[k].ci95, d)}` });
+    const cell = (k, d = 4) => el('td', { text: `${fmt(m[k].mean, d)} ± ${fmt(m[k].ci95, d)}`, 'data-value': String(m[k].mean) });
     body.append(el('tr', {}, el('td', { text: g.planner }), el('td', { text: `[${g.sds.join(', ')}]` }),
       cell('rmse_100'), cell('wrmse_peaks_100'), cell('r2_100'), cell('crmse', 3)));
   }
-  return el('table', { id: 'result-table' }, el('thead', {}, el('tr', {}, ...['planner', 'fleet', 'RMSE 100%', 'wRMSE peaks 100%', 'R² 100%', 'CRMSE'].map((h) => el('th', { text: h })))), body);
+  const headers = ['planner', 'fleet', 'RMSE 100%', 'wRMSE peaks 100%', 'R² 100%', 'CRMSE'].map((h, column) => {
+    const th = el('th', { text: h, class: 'sortable', title: `sort by ${h}` });
+    th.addEventListener('click', () => {
+      const up = th.getAttribute('aria-sort') !== 'ascending';
+      for (const other of th.parentNode.children) other.removeAttribute('aria-sort');
+      th.setAttribute('aria-sort', up ? 'ascending' : 'descending');
+      const key = (tr) => {
+        const td = tr.children[column];
+        return td.dataset.value !== undefined ? Number(td.dataset.value) : td.textContent;
+      };
+      const rows = [...body.children].sort((a, b) => {
+        const [x, y] = [key(a), key(b)];
+        const order = typeof x === 'number' ? x - y : String(x).localeCompare(String(y));
+        return up ? order : -order;
+      });
+      body.replaceChildren(...rows);
+    });
+    return th;
+  });
+  return el('table', { id: 'result-table' }, el('thead', {}, el('tr', {}, ...headers)), body);
 }
 
 // A sweep's settings overlaid: each setting's greedy evaluations and training returns, the

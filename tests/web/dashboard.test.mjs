@@ -282,6 +282,16 @@ test('start a tiny evaluation and read its table', async () => {
   const rows = await p.locator('#result-table tbody tr').allTextContents();
   assert.equal(rows.length, 3);  // ddqn, lawnmower, random on combination 1
   assert.match(rows[0], /^ddqn\[0\.007, 0\.02, 0\.056, 0\.091\]0\.\d{4} ± 0\.\d{4}/);
+  // Sortable: by RMSE, then the other way (once the job is over: no redraw comes after).
+  await p.waitForFunction(() => /SUCCEEDED/.test(document.querySelector('#job-progress')?.textContent || ''));
+  await p.waitForTimeout(500);
+  const rmse = () => p.$$eval('#result-table tbody tr td:nth-child(3)', (tds) => tds.map((td) => Number(td.dataset.value)));
+  await p.click('#result-table th:nth-child(3)');
+  const up = await rmse();
+  assert.deepEqual(up, [...up].sort((a, b) => a - b));
+  assert.equal(await p.getAttribute('#result-table th:nth-child(3)', 'aria-sort'), 'ascending');
+  await p.click('#result-table th:nth-child(3)');
+  assert.deepEqual(await rmse(), [...up].reverse());
   if (shots) await p.screenshot({ path: join(shots, 'dashboard_evaluation.png'), fullPage: true });
   await p.close();
 });
