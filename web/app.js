@@ -366,14 +366,17 @@ async function missionView(id, params) {
       }
       geoTracks = tracks;
       tracksStale = false;
-      geo.showCells(cells, geoLayer.value);
+      geo.showCells(cells, geoLayer.value, geoImage.checked);
       if (tracks) geo.showTracks(tracks, step, paths);
       geo.showWaypoints(field && state.plan && step === steps.length - 1 ? state.plan.vehicles : []);
       geoBox.dataset.step = String(step);
     }, 150);
   };
+  const geoImage = el('input', { id: 'geo-image', type: 'checkbox' });
   geoLayer.addEventListener('change', drawGeo);
-  geoPanel.append(el('h3', { text: 'On the map (longitude, latitude)' }), el('div', { class: 'controls' }, el('label', {}, 'Colour ', geoLayer)), geoBox);
+  geoImage.addEventListener('change', drawGeo);
+  geoPanel.append(el('h3', { text: 'On the map (longitude, latitude)' }),
+    el('div', { class: 'controls' }, el('label', {}, 'Colour ', geoLayer), el('label', {}, geoImage, ' as one image (a pixel per cell)')), geoBox);
 
   const draw = () => {
     slider.max = String(steps.length - 1);

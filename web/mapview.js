@@ -29,19 +29,39 @@ export class MissionMap {
   }
 
   // The cells at a step (a FeatureCollection from map.geojson), coloured by `layer`
-  // ("mean": 0-1; "uncertainty": std / 0.19, as the frames draw it).
-  showCells(collection, layer) {
+  // ("mean": 0-1; "uncertainty": std / 0.19, as the frames draw it): one square per water
+  // cell, or with `asImage` one image of the whole grid (a pixel per cell, land clear)
+  // placed by the grid's corners (properties.grid: the map's georeference).
+  showCells(collection, layer, asImage = false) {
     this.data = collection;
     this.layer = layer;
+    const value = (f) => (layer === 'uncertainty' ? f.properties.std / 0.19 : f.properties.mean);
     this.cells.clearLayers();
-    this.cells.addData(collection);
-    this.cells.setStyle((f) => ({
-      weight: 0,
-      fillOpacity: 0.85,
-      fillColor: ramp(layer === 'uncertainty' ? f.properties.std / 0.19 : f.properties.mean),
-    }));
+    if (this.overlay) this.overlay.remove();
+    this.overlay = null;
+    const grid = collection.properties?.grid;
+    if (asImage && grid) {
+      const canvas = document.createElement('canvas');
+      canvas.width = grid.cols;
+      canvas.height = grid.rows;
+      const ctx = canvas.getContext('2d');
+      for (const f of collection.features) {
+        ctx.fillStyle = ramp(value(f));
+        ctx.fillRect(f.properties.col, f.properties.row, 1, 1);
+      }
+      const [west, north] = grid.north_west, [east, south] = grid.south_east;
+      this.overlay = L.imageOverlay(canvas.toDataURL('image/png'), [[south, west], [north, east]],
+        { opacity: 0.85, className: 'gp-overlay' }).addTo(this.map);
+      this.overlay.getElement().style.imageRendering = 'pixelated';
+      this.map.getContainer().dataset.overlay = JSON.stringify([[south, west], [north, east]]);
+    } else {
+      this.cells.addData(collection);
+      this.cells.setStyle((f) => ({ weight: 0, fillOpacity: 0.85, fillColor: ramp(value(f)) }));
+      delete this.map.getContainer().dataset.overlay;
+    }
     if (!this.fitted && collection.features.length) {
-      this.map.fitBounds(this.cells.getBounds(), { padding: [8, 8] });
+      const bounds = L.geoJSON(collection).getBounds();
+      this.map.fitBounds(bounds, { padding: [8, 8] });
       this.fitted = true;
     }
   }

@@ -38,9 +38,18 @@ Result<json> Mission::MapCellsGeoJson(int t) const {
                         {"properties", properties},
                         {"geometry", {{"type", "Polygon"}, {"coordinates", {ring}}}}});
   }
-  return json{{"type", "FeatureCollection"},
-              {"properties", {{"mission", id_}, {"step", t}, {"map", map().name()}}},
-              {"features", features}};
+  // The whole grid's corners, for a client placing the layer as one image (cell (r, c) is
+  // pixel (r, c); the grid is equirectangular: lon and lat are linear in col and row).
+  const LonLat north_west = geo.FromGrid(0, 0),
+               south_east = geo.FromGrid(map().cols(), map().rows());
+  const json grid = {{"rows", map().rows()},
+                     {"cols", map().cols()},
+                     {"north_west", {north_west.lon, north_west.lat}},
+                     {"south_east", {south_east.lon, south_east.lat}}};
+  return json{
+      {"type", "FeatureCollection"},
+      {"properties", {{"mission", id_}, {"step", t}, {"map", map().name()}, {"grid", grid}}},
+      {"features", features}};
 }
 
 Result<json> Mission::TrajectoriesGeoJson() const {

@@ -146,6 +146,26 @@ test('the map view places the lake and the vehicles by longitude and latitude, a
   await p.selectOption('#geo-layer', 'uncertainty');
   await p.waitForTimeout(400);
   assert.equal((await shapes()).cells, 830);
+  // As one image overlay: its corners are the grid's georeferenced corners, so that every
+  // cell's square (map.geojson, in lon/lat) is the overlay's pixel (row, col).
+  await p.check('#geo-image');
+  await p.waitForSelector('#geo-map img.gp-overlay');
+  await p.waitForFunction(() => document.querySelector('#geo-map').dataset.overlay);
+  const [[south, west], [north, east]] = JSON.parse(await p.getAttribute('#geo-map', 'data-overlay'));
+  const cells = await (await fetch(`${base}/api/v1/missions/${missionId}/map.geojson?step=30`)).json();
+  const { rows, cols, north_west: nw, south_east: se } = cells.properties.grid;
+  assert.deepEqual([rows, cols], [58, 38]);
+  assert.deepEqual([west, north, east, south], [nw[0], nw[1], se[0], se[1]]);
+  const ypacarai = await (await fetch(`${base}/api/v1/maps/ypacarai`)).json();
+  assert.equal(west, ypacarai.georeference.origin_lon);  // the corner of cell (0, 0)
+  assert.equal(north, ypacarai.georeference.origin_lat);
+  for (const f of cells.features.filter((_, k) => k % 97 === 0)) {
+    const { row, col } = f.properties;
+    const [swLon, swLat] = f.geometry.coordinates[0][0];  // the square's south-west corner
+    assert.ok(Math.abs(swLon - (west + (east - west) * col / cols)) < 1e-9, `cell (${row}, ${col}) lon`);
+    assert.ok(Math.abs(swLat - (north - (north - south) * (row + 1) / rows)) < 1e-9, `cell (${row}, ${col}) lat`);
+  }
+  assert.equal((await shapes()).cells, 0);  // the image replaces the squares
   if (shots) await p.locator('#geo-panel').screenshot({ path: join(shots, 'dashboard_map.png') });
   await p.close();
 });
