@@ -256,7 +256,10 @@ async function missionsView() {
   const lake = () => (upload ? { ...upload, cell_size_m: Number(cellSize.value) } : fieldMap.value);
   const planning = new PlanningMap(planBox, server.tiles || '', (lon, lat) => act(async () => {
     const tr = vehicles.target();
-    if (!tr) throw new Error('no vehicle to place: add one (+ vehicle)');
+    if (!tr) {
+      showError('every vehicle is placed: press a vehicle\'s "place on map" to move it, or add one (+ vehicle)');
+      throw new Error('no vehicle to place');
+    }
     const name = tr.querySelector('.name').value;
     const p = (await api('POST', '/maps/preview', { map: lake(), points: [[lon, lat]] })).points[0];
     if (p.problem) {

@@ -449,11 +449,26 @@ test('a field mission on a KML outline, then a .plan geofence, with starts place
   await p.goto(`${base}/#/missions`);
   await p.waitForFunction(() => /ypacarai: 58 × 38 grid/.test(document.querySelector('#field-preview')?.textContent || ''));
   await p.fill('#field-cell-size', '150');
+  await p.locator('#field-cell-size').blur();  // its change is taken now, not at the first click
   await p.setInputFiles('#field-outline', join(dir, 'fence.plan'));
   await p.waitForFunction(() => /^fence: \d+ × \d+ grid, 150 m cells, \d+ water cells$/.test(document.querySelector('#field-preview').textContent));
   const water = Number((await p.textContent('#field-preview')).match(/(\d+) water cells/)[1]);
   const cells = await p.locator('#field-map-view path.leaflet-interactive').count();
   assert.ok(cells >= water, `${cells} squares drawn for ${water} water cells`);
+  // Two starts clicked inside the triangle, and the mission made on the geofence's lake.
+  await p.locator('#field-map-view').scrollIntoViewIfNeeded();
+  const fence = await p.locator('#field-map-view').boundingBox();
+  await p.mouse.click(fence.x + fence.width / 2, fence.y + fence.height * 0.6);
+  await p.waitForFunction(() => document.querySelector('#field-vehicles tr:nth-child(1)').dataset.placed === '1', null, { timeout: ms(5000) })
+    .catch(async (e) => { throw new Error(`${e.message}; the page says: ${await p.textContent('#error')}; ${await p.textContent('#field-preview')}`); });
+  await p.mouse.click(fence.x + fence.width / 2 + 30, fence.y + fence.height * 0.7);
+  await p.waitForFunction(() => document.querySelector('#field-vehicles tr:nth-child(2)').dataset.placed === '1');
+  await p.selectOption('#field-planner', 'random');
+  await p.click('#create-field');
+  await p.waitForURL(/#\/missions\/m-[0-9a-f]{16}/);
+  const fenced = await (await fetch(`${base}/api/v1/missions/${p.url().match(/m-[0-9a-f]{16}/)[0]}`)).json();
+  assert.equal(fenced.spec.map.name, 'fence');
+  assert.equal(fenced.spec.map.cell_size_m, 150);
   await p.close();
 });
 
