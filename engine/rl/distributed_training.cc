@@ -24,6 +24,7 @@
 #include "core/atomic_file.h"
 #include "core/json_file.h"
 #include "rl/ddqn_learner.h"
+#include "rl/training_run.h"
 
 namespace lakewatch {
 
@@ -102,20 +103,6 @@ Status CountersFromJson(const std::string& path, LearnerReport& r, int& version)
   return Status::Ok();
 }
 
-// log.csv cut back to the checkpoint's episodes: the lines after it were lost with the
-// run and are received again.
-Status TruncateLog(const std::string& path, int episodes) {
-  std::ifstream in(path);
-  if (!in) return Status::Ok();
-  std::string line, kept;
-  int row = 0;
-  while (std::getline(in, line)) {
-    if (row++ > episodes) break;  // the header and `episodes` lines
-    kept += line + "\n";
-  }
-  return WriteFileAtomically(path, kept);
-}
-
 void Send(c10d::ProcessGroupGloo& pg, at::Tensor t, int to, int tag) {
   std::vector<at::Tensor> v = {std::move(t)};
   pg.send(v, to, tag)->wait();
@@ -183,7 +170,7 @@ Result<LearnerReport> RunLearner(const TrainingConfig& config, GridMap map, cons
     blob << replay.rdbuf();
     if (Status st = buffer.Deserialize(blob.str()); !st.ok())
       return Status::Error(dir + "/checkpoint/replay.bin: " + st.message());
-    LW_RETURN_IF_ERROR(TruncateLog(dir + "/log.csv", report.episodes));
+    LW_RETURN_IF_ERROR(KeepLogRowsUpTo(dir + "/log.csv", report.episodes));
   }
   Result<Connection> connected = Connect(options, "learner");
   if (!connected.ok()) return connected.status();

@@ -31,9 +31,9 @@ double BestEvaluatedWrmse(const std::string& path) {
   return best;
 }
 
-// A log cut back to its header and the rows whose first column (the episode) is at most
-// `last`.
-Status KeepRowsUpTo(const std::string& path, int last) {
+}  // namespace
+
+Status KeepLogRowsUpTo(const std::string& path, int last) {
   std::ifstream in(path);
   if (!in) return Status::Ok();
   std::string line, kept;
@@ -45,8 +45,6 @@ Status KeepRowsUpTo(const std::string& path, int last) {
   }
   return WriteFileAtomically(path, kept);
 }
-
-}  // namespace
 
 Result<TrainingRunResult> RunTraining(const TrainingConfig& config, GridMap map,
                                       const std::string& dir, const TrainingStart& start,
@@ -72,8 +70,8 @@ Result<TrainingRunResult> RunTraining(const TrainingConfig& config, GridMap map,
     Status st = trainer.LoadCheckpoint(checkpoint);
     if (!st.ok()) return st;
     // Lines written after the checkpoint (a run killed between checkpoints) are played again.
-    st = KeepRowsUpTo(dir + "/log.csv", trainer.episode() - 1);
-    if (st.ok()) st = KeepRowsUpTo(dir + "/eval.csv", trainer.episode());
+    st = KeepLogRowsUpTo(dir + "/log.csv", trainer.episode() - 1);
+    if (st.ok()) st = KeepLogRowsUpTo(dir + "/eval.csv", trainer.episode());
     if (!st.ok()) return st;
   }
   if (!start.init_policy.empty()) {

@@ -41,6 +41,11 @@ struct TrainingStart {
   std::string init_policy;
 };
 
+// A training log (CSV with a header) cut back to the rows whose first column (the episode,
+// or the learner's received count) is at most `last`: a resumed run's lines after its
+// checkpoint were lost with the run and are written again. A missing file is left alone.
+Status KeepLogRowsUpTo(const std::string& path, int last);
+
 // Refuses a folder that already holds a checkpoint unless resuming.
 Result<TrainingRunResult> RunTraining(const TrainingConfig& config, GridMap map,
                                       const std::string& dir, const TrainingStart& start,

@@ -124,15 +124,6 @@ int Manifest(int argc, const char* const* argv, std::ostream& out, std::ostream&
                   "/policy.pt /opt/lakewatch/policies/" + name +
                   "/config.json \"$dir/policy/\" && ";
   }
-  std::ostringstream task_json;
-  {
-    // task.json as WriteClusterTask writes it, for the ConfigMap.
-    const json j = {{"lakewatch_cluster_task", 1}, {"job", task.job_id},
-                    {"type", task.type},           {"spec", json::parse(task.spec_json)},
-                    {"shards", task.shards},       {"actors", 0},
-                    {"policy", task.policy}};
-    task_json << j.dump();
-  }
   const std::string name = "lakewatch-eval-" + id;
   const std::string shards = std::to_string(task.shards);
   out << "# Lakewatch evaluate job " << id << " as a Kubernetes Indexed Job (" << shards
@@ -141,7 +132,7 @@ int Manifest(int argc, const char* const* argv, std::ostream& out, std::ostream&
       << "#   kubectl wait --for=condition=complete job/" << name << " --timeout=24h\n"
       << "#   lakewatch merge /results/" << id << "/part-*.json   (in a pod on the volume)\n"
       << "apiVersion: v1\nkind: ConfigMap\nmetadata:\n  name: " << name << "\ndata:\n"
-      << "  task.json: " << Quoted(task_json.str()) << "\n"
+      << "  task.json: " << Quoted(ClusterTaskToJson(task).dump()) << "\n"
       << "---\napiVersion: batch/v1\nkind: Job\nmetadata:\n  name: " << name << "\nspec:\n"
       << "  completionMode: Indexed\n  completions: " << shards << "\n  parallelism: " << shards
       << "\n  backoffLimitPerIndex: " << retries.value() << "\n  maxFailedIndexes: 0\n"

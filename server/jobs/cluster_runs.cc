@@ -282,8 +282,7 @@ void JobService::FinishEvaluateFromCluster(const JobView& job, const ClusterReco
   Result<EvaluationResult> merged = MergeShards(parts);
   if (!merged.ok()) throw std::runtime_error(merged.message());
   RecordEvaluation(job.id, jobs_dir_ + "/" + job.id, merged.value());
-  const json full = ToJson(merged.value());
-  const json result = {{"groups", full["results"]}, {"wall_seconds", full["wall_seconds"]}};
+  const json result = EvaluationSummary(merged.value());
   if (Status st = FromDatabase(
           db_.Execute("UPDATE jobs SET result = ?2 WHERE id = ?1", {job.id, result.dump()})
               .status());
@@ -302,10 +301,7 @@ void JobService::FinishTrainFromCluster(const JobView& job, const ClusterRecord&
       fs::copy_file(train + "/" + file, own + "/" + file, fs::copy_options::overwrite_existing, ec);
   if (ec) throw std::runtime_error(own + ": cannot copy the trained policy: " + ec.message());
   for (const char* file : {"config.json", "log.csv", "eval.csv", "policy.pt", "best.pt"})
-    AddArtifact(job.id, file, train + "/" + file,
-                std::string(file).find(".pt") != std::string::npos    ? "application/octet-stream"
-                : std::string(file).find(".csv") != std::string::npos ? "text/csv"
-                                                                      : "application/json");
+    AddArtifact(job.id, file, train + "/" + file, TrainingFileType(file));
   AddArtifact(job.id, "checkpoint.pt", train + "/checkpoint/policy.pt", "application/octet-stream");
   if (record.request.actors == 0)
     AddFigures(job.id, own + "/figures", [&](OffscreenContext& context, const FigureWriter& write) {

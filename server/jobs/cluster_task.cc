@@ -132,12 +132,15 @@ std::string ExitPath(const std::string& dir, int task) {
 }
 std::string TrainDir(const std::string& dir) { return dir + "/train"; }
 
+json ClusterTaskToJson(const ClusterTask& task) {
+  return {{"lakewatch_cluster_task", 1}, {"job", task.job_id},
+          {"type", task.type},           {"spec", json::parse(task.spec_json)},
+          {"shards", task.shards},       {"actors", task.actors},
+          {"policy", task.policy}};
+}
+
 Status WriteClusterTask(const std::string& dir, const ClusterTask& task) {
-  const json j = {{"lakewatch_cluster_task", 1}, {"job", task.job_id},
-                  {"type", task.type},           {"spec", json::parse(task.spec_json)},
-                  {"shards", task.shards},       {"actors", task.actors},
-                  {"policy", task.policy}};
-  return WriteFileAtomically(dir + "/task.json", j.dump(1) + "\n");
+  return WriteFileAtomically(dir + "/task.json", ClusterTaskToJson(task).dump(1) + "\n");
 }
 
 Result<ClusterTask> ReadClusterTask(const std::string& dir) {

@@ -15,6 +15,7 @@
 // Every task leaves exit-K.txt ("0" or "1 <why>"): the outcome outlives Slurm's memory.
 #pragma once
 
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 
@@ -32,6 +33,8 @@ struct ClusterTask {
   std::string policy;     // evaluate with ddqn: the policy file, relative to the folder
 };
 
+// task.json's document (also the Kubernetes manifest's ConfigMap).
+nlohmann::json ClusterTaskToJson(const ClusterTask& task);
 Status WriteClusterTask(const std::string& dir, const ClusterTask& task);
 Result<ClusterTask> ReadClusterTask(const std::string& dir);
 

@@ -26,12 +26,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// An evaluate job's result: the table's rows with their CIs, curves and per-episode values.
-json EvaluationSummary(const EvaluationResult& evaluation) {
-  const json result = ToJson(evaluation);
-  return {{"groups", result["results"]}, {"wall_seconds", result["wall_seconds"]}};
-}
-
 // A job's run ends at its first failure: thrown here, recorded as FAILED by Execute.
 template <typename T>
 T OrFail(Result<T> r) {
@@ -54,15 +48,19 @@ json EvaluationMetric(const EvaluationLog& v) {
           {"return", v.episode_return}};
 }
 
-// A training run's file as an artifact: its content type from its name.
-const char* TrainingFileType(const std::string& file) {
+}  // namespace
+
+json JobService::EvaluationSummary(const EvaluationResult& evaluation) {
+  const json result = ToJson(evaluation);
+  return {{"groups", result["results"]}, {"wall_seconds", result["wall_seconds"]}};
+}
+
+const char* JobService::TrainingFileType(const std::string& file) {
   if (file.size() > 3 && file.compare(file.size() - 3, 3, ".pt") == 0)
     return "application/octet-stream";
   if (file.size() > 4 && file.compare(file.size() - 4, 4, ".csv") == 0) return "text/csv";
   return "application/json";
 }
-
-}  // namespace
 
 void JobService::AddFigures(
     const std::string& id, const std::string& dir,

@@ -81,6 +81,10 @@ class JobService {
   // result.json, table.md, steps.csv and figures into `dir`, as artifacts.
   void RecordEvaluation(const std::string& id, const std::string& dir,
                         const EvaluationResult& evaluation);
+  // An evaluate job's result: the table's rows with their CIs, curves and per-episode values.
+  static nlohmann::json EvaluationSummary(const EvaluationResult& evaluation);
+  // A training run's file as an artifact: its content type from its name.
+  static const char* TrainingFileType(const std::string& file);
   // A database write whose failure cannot fail anything further (a log line, a final
   // state): reported on stderr with what it was.
   void ReportIfFailed(const std::string& id, const std::string& what,

@@ -95,6 +95,22 @@ json FieldSpec() {
             {{"name", "bravo"}, {"sd", 0.05}, {"start", {{"cell", {46, 31}}}}}}}};
 }
 
+// A GeoJSON outline uploaded with a mission: a 2 km x 1.5 km rectangle at 100 m cells.
+constexpr double kPondLon = -57.30, kPondLat = -25.30, kPondDlon = 0.0199, kPondDlat = 0.0135;
+json PondUpload() {
+  const double lon0 = kPondLon, lat0 = kPondLat;
+  return {{"name", "pond"},
+          {"cell_size_m", 100},
+          {"geojson",
+           {{"type", "Polygon"},
+            {"coordinates",
+             {{{lon0, lat0},
+               {lon0 + kPondDlon, lat0},
+               {lon0 + kPondDlon, lat0 + kPondDlat},
+               {lon0, lat0 + kPondDlat},
+               {lon0, lat0}}}}}}};
+}
+
 TEST(FieldMission, BadReadingsAreRefusedItemByItemAndTheRestOfTheBatchIsKept) {
   testing::TestServer srv("field_bad");
   ASSERT_TRUE(srv.server);
@@ -283,18 +299,9 @@ TEST(FieldMission, SpecsAreCheckedAndMapsCanBeUploaded) {
   EXPECT_NE(message(spec).find("either \"geojson\""), std::string::npos);
 
   // A GeoJSON outline rasterized on upload: a 2 km x 1.5 km rectangle at 100 m cells.
-  const double lon0 = -57.30, lat0 = -25.30, dlon = 0.0199, dlat = 0.0135;
+  const double lon0 = kPondLon, lat0 = kPondLat, dlon = kPondDlon, dlat = kPondDlat;
   spec = FieldSpec();
-  spec["map"] = {{"name", "pond"},
-                 {"cell_size_m", 100},
-                 {"geojson",
-                  {{"type", "Polygon"},
-                   {"coordinates",
-                    {{{lon0, lat0},
-                      {lon0 + dlon, lat0},
-                      {lon0 + dlon, lat0 + dlat},
-                      {lon0, lat0 + dlat},
-                      {lon0, lat0}}}}}}};
+  spec["map"] = PondUpload();
   spec["vehicles"] = {{{"name", "alpha"},
                        {"sd", 0.01},
                        {"start", {{"lon", lon0 + dlon / 2}, {"lat", lat0 + dlat / 2}}}}};
@@ -649,17 +656,8 @@ TEST(FieldMission, AMapIsPreviewedAndClickedStartsSnapToWaterOrAreRefusedInWords
   EXPECT_EQ(r.body["points"][1]["problem"], "on land: cell (0, 0) is not water; click on the lake");
   EXPECT_EQ(r.body["points"][2]["problem"], "off the map: the point is outside map ypacarai");
   // An outline: the preview's grid is the mission's.
-  const double lon0 = -57.30, lat0 = -25.30, dlon = 0.0199, dlat = 0.0135;
-  const json outline = {{"name", "pond"},
-                        {"cell_size_m", 100},
-                        {"geojson",
-                         {{"type", "Polygon"},
-                          {"coordinates",
-                           {{{lon0, lat0},
-                             {lon0 + dlon, lat0},
-                             {lon0 + dlon, lat0 + dlat},
-                             {lon0, lat0 + dlat},
-                             {lon0, lat0}}}}}}};
+  const double lon0 = kPondLon, lat0 = kPondLat, dlon = kPondDlon, dlat = kPondDlat;
+  const json outline = PondUpload();
   r = srv.Post("/api/v1/maps/preview",
                {{"map", outline}, {"points", {{lon0 + dlon / 2, lat0 + dlat / 2}}}});
   ASSERT_EQ(r.status, 200) << r.raw;
