@@ -810,6 +810,8 @@ TEST(ApiServer, ReadsStayFastWhileAMissionRuns) {
   const json spec = {{"planner", "random"}, {"budget", 2000}};
   const std::string id = s.Post("/api/v1/missions", spec).body["id"];
   ASSERT_EQ(s.Post("/api/v1/missions/" + id + "/run", {{"step_delay_ms", 0}}).status, 202);
+  // Frame 1 exists once the run has made its first step; before that its 404 is right.
+  s.WaitFor("/api/v1/missions/" + id, [](const json& m) { return m.value("t", 0) >= 1; });
   using Clock = std::chrono::steady_clock;
   double slowest_ms = 0.0;
   for (int k = 0; k < 10; ++k)
@@ -830,9 +832,6 @@ TEST(ApiServer, ReadsStayFastWhileAMissionRuns) {
             [](const json& j) { return j.value("state", "") != "RUNNING"; });
 }
 
-// Clients that trickle their headers (a line every 200 ms, never the blank line) hold a
-// connection each: 16 of them (the old fixed pool's size), then 200, and /healthz still
-// answers within 100 ms.
 // With no memory for idle missions, a finished mission is dropped once another is made, and
 // its next read rebuilds it from the database to the same state and steps.
 TEST(ApiServer, IdleMissionsBeyondTheBudgetAreDroppedAndRebuiltTheSame) {
