@@ -1,13 +1,22 @@
-// Small canvas charts for the dashboard, written here (no library): line charts with an
-// optional marker at the current x, and box plots (quartiles by linear interpolation,
-// whiskers at the furthest values within 1.5 IQR, as the server's figures draw them).
+// The box plots of the dashboard, drawn here on a canvas (uPlot draws the line charts, in
+// plots.js): quartiles by linear interpolation, whiskers at the furthest values within
+// 1.5 IQR, as the server's figures draw them; and the palette every chart shares.
 
 const PALETTE = ['#1f77b4', '#d62728', '#2ca02c', '#ff7f0e', '#9467bd', '#8c564b', '#e377c2'];
 export const colour = (i) => PALETTE[i % PALETTE.length];
 
+// The canvas at the screen's pixel ratio (sharp on HiDPI screens), drawn in CSS pixels.
 function frame(canvas, title) {
+  const ratio = window.devicePixelRatio || 1;
+  canvas.dataset.width ||= String(canvas.width);
+  canvas.dataset.height ||= String(canvas.height);
+  const w = Number(canvas.dataset.width), h = Number(canvas.dataset.height);
+  canvas.width = Math.round(w * ratio);
+  canvas.height = Math.round(h * ratio);
+  canvas.style.width = `${w}px`;
+  canvas.style.height = `${h}px`;
   const ctx = canvas.getContext('2d');
-  const w = canvas.width, h = canvas.height;
+  ctx.setTransform(ratio, 0, 0, ratio, 0, 0);
   ctx.clearRect(0, 0, w, h);
   ctx.fillStyle = '#fff';
   ctx.fillRect(0, 0, w, h);
@@ -41,85 +50,6 @@ function ticks(ctx, a, t) {
     ctx.beginPath(); ctx.moveTo(a.left, y); ctx.lineTo(a.right, y); ctx.stroke();
     ctx.fillText(t.label(v), 2, y + 3);
   }
-}
-
-// series: [{label, x: [...], y: [...], lo?, hi?}] (lo and hi: a band drawn under the line);
-// marker: an x value to draw a vertical line at.
-export function lineChart(canvas, title, series, marker) {
-  const a = frame(canvas, title);
-  const ctx = a.ctx;
-  const xs = series.flatMap((s) => s.x), ys = series.flatMap((s) => [...s.y, ...(s.lo || []), ...(s.hi || [])]).filter(Number.isFinite);
-  if (!xs.length || !ys.length) { ctx.fillStyle = '#667'; ctx.fillText('no data yet', a.left, a.top + 20); return; }
-  let x0 = Math.min(...xs), x1 = Math.max(...xs), y0 = Math.min(...ys), y1 = Math.max(...ys);
-  if (x1 === x0) x1 = x0 + 1;
-  const t = niceTicks(y0, y1);
-  y0 = t.lo; y1 = t.hi;
-  const X = (v) => a.left + (v - x0) / (x1 - x0) * (a.right - a.left);
-  const Y = (v) => a.bottom - (v - y0) / (y1 - y0) * (a.bottom - a.top);
-  ticks(ctx, a, t);
-  ctx.fillStyle = '#667';
-  ctx.fillText(String(x0), a.left, a.bottom + 14);
-  ctx.fillText(String(x1), a.right - 24, a.bottom + 14);
-  series.forEach((s, i) => {
-    if (s.lo && s.hi && s.x.length) {
-      ctx.fillStyle = colour(i);
-      ctx.globalAlpha = 0.18;
-      ctx.beginPath();
-      s.x.forEach((x, k) => (k ? ctx.lineTo : ctx.moveTo).call(ctx, X(x), Y(s.hi[k])));
-      for (let k = s.x.length - 1; k >= 0; --k) ctx.lineTo(X(s.x[k]), Y(s.lo[k]));
-      ctx.closePath();
-      ctx.fill();
-      ctx.globalAlpha = 1;
-    }
-    ctx.strokeStyle = colour(i);
-    ctx.lineWidth = 1.5;
-    ctx.beginPath();
-    s.x.forEach((x, k) => { if (Number.isFinite(s.y[k])) (k ? ctx.lineTo : ctx.moveTo).call(ctx, X(x), Y(s.y[k])); });
-    ctx.stroke();
-    ctx.fillStyle = colour(i);
-    ctx.fillRect(a.right - 110, a.top + 4 + 14 * i, 10, 8);
-    ctx.fillStyle = '#1d2330';
-    ctx.fillText(s.label, a.right - 96, a.top + 12 + 14 * i);
-  });
-  if (marker !== undefined && marker !== null) {
-    ctx.strokeStyle = '#1d2330';
-    ctx.setLineDash([3, 3]);
-    ctx.beginPath(); ctx.moveTo(X(marker), a.top); ctx.lineTo(X(marker), a.bottom); ctx.stroke();
-    ctx.setLineDash([]);
-  }
-  // What hovering reads: the last drawing's series and its x scale.
-  canvas.chart = { series, x0, x1, left: a.left, right: a.right };
-  if (!canvas.dataset.hover) hoverValues(canvas);
-}
-
-// The values at the pointer: the nearest x of the first series and every series' value there,
-// in a tip beside the pointer (a chart redrawn live keeps its tip up to date on the next move).
-function hoverValues(canvas) {
-  canvas.dataset.hover = '1';
-  const tip = document.createElement('div');
-  tip.className = 'chart-tip';
-  tip.hidden = true;
-  document.body.append(tip);
-  canvas.addEventListener('mousemove', (e) => {
-    const c = canvas.chart;
-    if (!c || !c.series.length || !c.series[0].x.length) return;
-    const box = canvas.getBoundingClientRect();
-    const px = (e.clientX - box.left) * (canvas.width / box.width);
-    const x = c.x0 + (px - c.left) / (c.right - c.left) * (c.x1 - c.x0);
-    const xs = c.series[0].x;
-    let k = 0;
-    xs.forEach((v, i) => { if (Math.abs(v - x) < Math.abs(xs[k] - x)) k = i; });
-    const at = xs[k];
-    const parts = c.series.map((s) => {
-      const i = s.x.indexOf(at);
-      return i < 0 || !Number.isFinite(s.y[i]) ? null : `${s.label} ${Number(s.y[i]).toPrecision(4)}`;
-    }).filter(Boolean);
-    tip.textContent = [`x ${at}`, ...parts].join(' · ');
-    tip.style.left = `${e.pageX + 12}px`;
-    tip.style.top = `${e.pageY + 12}px`;
-    tip.hidden = false;
-  });
-  canvas.addEventListener('mouseleave', () => { tip.hidden = true; });
 }
 
 export function boxStats(values) {

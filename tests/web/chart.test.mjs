@@ -4,6 +4,7 @@
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
 import { niceTicks } from '../../web/chart.js';
+import { alignSeries, seriesCsv, stepDecimals } from '../../web/series.js';
 
 test('tick values are round and cover the data', () => {
   const t = niceTicks(0.0115, 0.1873);  // an RMSE curve: raw step 0.044 -> 0.05
@@ -18,4 +19,25 @@ test('tick values are round and cover the data', () => {
     assert.ok(u.lo <= lo && u.hi >= hi, `[${u.lo}, ${u.hi}] covers [${lo}, ${hi}]`);
     assert.ok(u.values.length >= 3 && u.values.length <= 9, `${u.values}`);
   }
+});
+
+test('series on different x values align on one axis, and their CSV keeps every value', () => {
+  const a = { label: 'run a', x: [0, 10, 20], y: [1, 2, 3] };
+  const b = { label: 'run "b"', x: [10, 30], y: [5, NaN], lo: [4, 4], hi: [6, 6] };
+  const { xs, ys, lo, hi } = alignSeries([a, b]);
+  assert.deepEqual(xs, [0, 10, 20, 30]);
+  assert.deepEqual(ys, [[1, 2, 3, null], [null, 5, null, null]]);  // NaN is no value
+  assert.equal(lo[0], null);
+  assert.deepEqual([lo[1], hi[1]], [[null, 4, null, 4], [null, 6, null, 6]]);
+  assert.equal(seriesCsv('episode', [a, b]),
+    'episode,run a,"run ""b""","run ""b"" low","run ""b"" high"\n0,1,,,\n10,2,5,4,6\n20,3,,,\n30,,,4,6\n');
+});
+
+test('axis labels carry the decimals of their tick step', () => {
+  assert.equal(stepDecimals(0.05), 2);
+  assert.equal(stepDecimals(0.1), 1);
+  assert.equal(stepDecimals(0.002), 3);
+  assert.equal(stepDecimals(5), 0);
+  assert.equal(stepDecimals(200), 0);
+  assert.equal(stepDecimals(0), 0);
 });

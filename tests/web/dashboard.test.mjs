@@ -35,6 +35,12 @@ async function page(path) {
   return p;
 }
 
+// A uPlot chart's legend: {series label: value shown}, the x series as "step"/"episode".
+async function legend(p, selector) {
+  return p.$$eval(`${selector} .u-legend tr.u-series`, (rows) => Object.fromEntries(rows.map((r) =>
+    [r.querySelector('.u-label').textContent, r.querySelector('.u-value').textContent])));
+}
+
 // The src of the first map image, once it has loaded.
 async function loadedImage(p) {
   const img = p.locator('#frames img').first();
@@ -98,11 +104,40 @@ test('create a mission, scrub the slider and see the map change, toggle layers',
   assert.equal(await p.locator('#agents tbody tr').count(), 4);
   // R² has its own chart beside the errors'.
   assert.equal(await p.locator('#r2-chart').isVisible(), true);
-  // Hovering a chart reads its values at the nearest step.
-  const chart = await p.locator('#metrics-chart').boundingBox();
-  await p.mouse.move(chart.x + chart.width / 2, chart.y + chart.height / 2);
-  await p.waitForSelector('.chart-tip:not([hidden])');
-  assert.match(await p.textContent('.chart-tip:not([hidden])'), /^x \d+ · RMSE 0\.\d+ · wRMSE peaks 0\.\d+$/);
+  // The charts (uPlot): with the pointer elsewhere the legend reads the slider's step.
+  let read = await legend(p, '#metrics-chart');
+  assert.equal(read.step, '21');
+  assert.match(read.RMSE, /^0\.\d+$/);
+  assert.match(read['wRMSE peaks'], /^0\.\d+$/);
+  assert.equal((await legend(p, '#r2-chart')).step, '21');
+  // Hovering reads the values at the step under the pointer, in both charts (their cursors
+  // move together): that step's RMSE is the one the server has for it.
+  const over = p.locator('#metrics-chart .u-over');
+  await over.scrollIntoViewIfNeeded();
+  const box = await over.boundingBox();
+  await p.mouse.move(box.x + box.width * 0.3, box.y + box.height / 2);
+  read = await legend(p, '#metrics-chart');
+  const hovered = Number(read.step);
+  assert.ok(hovered > 0 && hovered < 21, `hovered step ${read.step}`);
+  const stepsNow = await (await fetch(`${base}/api/v1/missions/${missionId}/steps`)).json();
+  assert.equal(Number(read.RMSE), Number(stepsNow.items[hovered].metrics.rmse.toPrecision(4)));
+  assert.equal((await legend(p, '#r2-chart')).step, read.step);
+  // A click picks that step: the slider and the frames follow.
+  await p.mouse.click(box.x + box.width * 0.3, box.y + box.height / 2);
+  assert.equal(await p.inputValue('#step'), read.step);
+  assert.match(await p.locator('#frames img').getAttribute('src'), new RegExp(`/frames/${read.step}/`));
+  // Dragging across zooms in on those steps; a double click zooms back out.
+  const xRange = () => p.evaluate(() => { const x = document.querySelector('#metrics-chart').plot.u.scales.x; return [x.min, x.max]; });
+  const [full0, full1] = await xRange();
+  await p.mouse.move(box.x + box.width * 0.2, box.y + box.height / 2);
+  await p.mouse.down();
+  await p.mouse.move(box.x + box.width * 0.5, box.y + box.height / 2, { steps: 5 });
+  await p.mouse.up();
+  const [zoom0, zoom1] = await xRange();
+  assert.ok(zoom0 > full0 && zoom1 < full1, `zoomed [${zoom0}, ${zoom1}] within [${full0}, ${full1}]`);
+  await p.mouse.dblclick(box.x + box.width * 0.4, box.y + box.height / 2);
+  assert.deepEqual(await xRange(), [full0, full1]);
+  await p.mouse.move(0, 0);
   if (shots) {
     await p.check('#layers input[value="mean"]');
     await p.check('#paths');
@@ -184,6 +219,7 @@ test('download a PNG and check it is one', async () => {
 
 test('an API error is shown in words', async () => {
   const p = await page('#/training');
+  await p.click('#training-advanced summary');
   await p.fill('#training-config', JSON.stringify({ episodes: 5, colour: 'blue' }));
   await p.click('#train-submit');
   await p.waitForSelector('#error:not([hidden])');
@@ -193,8 +229,29 @@ test('an API error is shown in words', async () => {
 
 test('start a tiny training job and see its progress move', async () => {
   const p = await page('#/training');
-  const config = { episodes: 40, learning_starts: 2, batch_size: 16, replay: { capacity: 20000 }, eval: { every: 10, episodes: 1 } };
-  await p.fill('#training-config', JSON.stringify(config, null, 1));
+  // The form writes the common settings into the JSON config (the advanced option) and shows
+  // the JSON's values; many lakes take the foveated network only.
+  const config = () => p.inputValue('#training-config').then(JSON.parse);
+  assert.equal(await p.isVisible('#training-config'), false);
+  await p.selectOption('#train-map', '*lakes');
+  assert.equal(await p.inputValue('#train-network'), 'foveated');
+  assert.equal(await p.locator('#train-network option[value="egocentric"]').isDisabled(), true);
+  assert.deepEqual((await config()).lakes.agents, [2, 8]);
+  await p.selectOption('#train-map', 'acoruna');
+  await p.selectOption('#train-network', 'egocentric');
+  let c = await config();
+  assert.equal(c.lakes, undefined);
+  assert.deepEqual([c.environment.map, c.network.architecture], ['acoruna', 'egocentric']);
+  await p.click('#training-advanced summary');
+  await p.fill('#training-config', JSON.stringify({ episodes: 3, learning_starts: 2, batch_size: 16, replay: { capacity: 20000 }, eval: { every: 10, episodes: 1 } }, null, 1));
+  await p.locator('#training-config').dispatchEvent('change');
+  assert.equal(await p.inputValue('#train-episodes'), '3');
+  await p.fill('#train-episodes', '40');
+  await p.fill('#train-seed', '7');
+  await p.fill('#train-rate', '0.0002');
+  await p.locator('#train-rate').blur();
+  c = await config();
+  assert.deepEqual([c.episodes, c.environment.seed, c.learner.seed, c.learner.learning_rate, c.batch_size], [40, 7, 7, 0.0002, 16]);
   await p.click('#train-submit');
   await p.waitForURL(/#\/jobs\/j-/);
   const done = async () => Number((await p.getAttribute('#job-progress [role=progressbar]', 'aria-valuenow')) || 0);
@@ -209,6 +266,17 @@ test('start a tiny training job and see its progress move', async () => {
   assert.ok((await p.textContent('#artifacts')).includes('policy.pt'));
   assert.doesNotMatch(await p.textContent('main'), /null|undefined/);
   if (shots) await p.screenshot({ path: join(shots, 'dashboard_training.png'), fullPage: true });
+  await p.close();
+});
+
+test('charts are drawn for the screen\'s pixel ratio (HiDPI)', async () => {
+  const p = await browser.newPage({ viewport: { width: 1400, height: 1000 }, deviceScaleFactor: 2 });
+  recordErrors(p, 'hidpi', pageErrors);
+  await p.goto(`${base}/#/missions/${missionId}?step=5`);
+  const canvas = p.locator('#metrics-chart canvas');
+  await canvas.waitFor();
+  const size = await canvas.evaluate((c) => ({ pixels: c.width, css: c.getBoundingClientRect().width }));
+  assert.ok(size.css > 100 && Math.abs(size.pixels - 2 * size.css) <= 2, JSON.stringify(size));
   await p.close();
 });
 
@@ -231,20 +299,32 @@ test('two training runs overlay on one chart, with their mean and a band, and ho
   const p = await page('#/training');
   for (const id of ids) await p.check(`#train-jobs input.overlay-pick[value="${id}"]`);
   await p.click('#overlay-runs');
-  const chart = await p.locator('#runs-eval').boundingBox();
   const labels = ids.map((id) => id.slice(0, 8));
-  // The chart is drawn once its metrics are in: hover until the tip names both runs and the mean.
+  // The chart is drawn once its metrics are in; hovering reads the mean and both runs there.
+  const over = p.locator('#runs-eval .u-over');
+  await over.waitFor();
+  await over.scrollIntoViewIfNeeded();
+  const box = await over.boundingBox();
   for (const end = Date.now() + ms(10000); ;) {
-    await p.mouse.move(chart.x + chart.width * 0.6, chart.y + chart.height / 2);
-    await p.mouse.move(chart.x + chart.width * 0.61, chart.y + chart.height / 2);
-    const tip = await p.locator('.chart-tip:not([hidden])').textContent().catch(() => '');
-    if (labels.every((l) => tip.includes(l)) && /mean 0\.\d+/.test(tip)) {
-      assert.match(tip, /^x \d+ · mean 0\.\d+ · /);
+    await p.mouse.move(box.x + box.width * 0.6, box.y + box.height / 2);
+    await p.mouse.move(box.x + box.width * 0.61, box.y + box.height / 2);
+    const read = await legend(p, '#runs-eval');
+    if (labels.every((l) => /^0\.\d+$/.test(read[l] || '')) && /^0\.\d+$/.test(read.mean || '')) {
+      assert.match(read.episode, /^\d+$/);
+      const values = labels.map((l) => Number(read[l]));
+      assert.ok(Number(read.mean) >= Math.min(...values) - 1e-4 && Number(read.mean) <= Math.max(...values) + 1e-4, JSON.stringify(read));
       break;
     }
-    assert.ok(Date.now() < end, `the overlay's tip never named both runs: "${tip}"`);
+    assert.ok(Date.now() < end, `the overlay's legend never read both runs: ${JSON.stringify(read)}`);
     await new Promise((r) => setTimeout(r, 200));
   }
+  // Its data downloads as CSV: an episode column, the mean with its band, and each run.
+  const [download] = await Promise.all([p.waitForEvent('download'), p.click('#runs-eval .plot-csv')]);
+  const csv = readFileSync(await download.path(), 'utf8').trim().split('\n');
+  const columns = csv[0].split(',');
+  assert.deepEqual(columns.slice(0, 4), ['episode', 'mean', 'mean low', 'mean high']);
+  assert.deepEqual(columns.slice(4).sort(), [...labels].sort());
+  assert.ok(csv.length > 2, csv.join('\n'));
   if (shots) await (await p.locator('#runs-eval').elementHandle()).screenshot({ path: join(shots, 'dashboard_runs_overlay.png') });
   await p.close();
 });
@@ -275,7 +355,7 @@ test('start a tiny sweep: every point, its settings overlaid over seeds, one com
   for (const r of rows) assert.match(r, /\]0\.\d{4} ± 0\.\d{4}/);
   // Both overlays drew a band and a line in each setting's colour (not "no data yet").
   for (const id of ['#sweep-eval-curves', '#sweep-return-curves']) {
-    const coloured = await p.$eval(id, (c) => {
+    const coloured = await p.$eval(`${id} canvas`, (c) => {
       const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
       const seen = { blue: 0, red: 0 };
       for (let k = 0; k < d.length; k += 4) {

@@ -65,7 +65,8 @@ test('signed in: create and run a mission, watch it stream live, see its frames'
 test('signed in: submit a tiny training job and see it finish', async () => {
   const p = await page('#/training');
   await signIn(p, token);
-  await p.waitForSelector('#training-config');
+  await p.waitForSelector('#training-advanced summary');
+  await p.click('#training-advanced summary');
   const config = { episodes: 12, learning_starts: 2, batch_size: 16, replay: { capacity: 5000 }, eval: { every: 6, episodes: 1 } };
   await p.fill('#training-config', JSON.stringify(config));
   await p.click('#train-submit');

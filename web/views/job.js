@@ -1,0 +1,106 @@
+// One job, training, evaluation or sweep: progress, live curves, the result table and box
+// plots, artifacts and log; metrics arrive by WebSocket.
+import { api, act, subscribe } from '../api.js';
+import { el, present, fmt, viewBox } from '../dom.js';
+import { onLeave } from '../router.js';
+import { boxChart } from '../chart.js';
+import { plotIn } from '../plots.js';
+import { settingsOf, describeValues, movingMean, meanAndRange } from '../sweep.js';
+import { progressBar, jobMetrics, clusterText, resultTable } from './jobs.js';
+
+// A sweep's settings overlaid: each setting's greedy evaluations and training returns, the
+// mean over its seeds with their range as a band, and a table of the points.
+function drawSweep(job, train, evaluations, evalBox, returnBox, table) {
+  const points = job.result?.points || [];  // every point, each with its state
+  const settings = settingsOf(points);
+  const curve = (rows, k, key, smooth) => {
+    const mine = rows.filter((m) => m.point === k);
+    const y = mine.map((m) => m[key]);
+    return { x: mine.map((m) => m.episode), y: smooth ? movingMean(y, smooth) : y };
+  };
+  const overlay = (rows, key, smooth) => settings.map((s) => ({ label: s.label, ...meanAndRange(s.points.map((k) => curve(rows, k, key, smooth)).filter((c) => c.x.length)) }));
+  plotIn(evalBox, { title: 'greedy evaluation: weighted peak RMSE at 100% (mean, band: range over seeds)', xLabel: 'episode', axes: { error: 'wRMSE peaks' }, sync: 'sweep', series: overlay(evaluations, 'wrmse_peaks_100', 0) });
+  plotIn(returnBox, { title: 'training return (moving mean of 25 episodes; mean, band: range over seeds)', xLabel: 'episode', axes: { return: 'return' }, sync: 'sweep', series: overlay(train, 'return', 25) });
+  const body = el('tbody');
+  for (const s of settings)
+    for (const k of s.points) {
+      const p = points.find((q) => q.point === k);
+      body.append(el('tr', { 'data-point': String(k) }, el('td', { text: `point-${k}` }), el('td', { text: s.label }),
+        el('td', { text: describeValues(p.values), title: JSON.stringify(p.values) }), el('td', { text: p.state }),
+        el('td', { text: p.episodes === undefined ? '–' : String(p.episodes) }),
+        el('td', { text: fmt(p.last_eval?.rmse_100) }), el('td', { text: fmt(p.last_eval?.wrmse_peaks_100) })));
+    }
+  table.replaceChildren(el('h3', { text: 'Points' }), el('table', {}, el('thead', {}, el('tr', {}, ...['point', 'setting', 'values', 'state', 'episodes', 'last eval RMSE 100%', 'wRMSE peaks 100%'].map((h) => el('th', { text: h })))), body));
+}
+
+export async function jobView(id) {
+  let job = await api('GET', `/jobs/${id}`);
+  const head = el('div', { id: 'job-progress' });
+  const curves = el('div', { id: 'train-curves' });
+  const losses = el('div', { id: 'loss-curves' });
+  const evals = el('div', { id: 'eval-curves' });
+  const result = el('div', { id: 'job-result' });
+  const artifacts = el('div', { class: 'controls', id: 'artifacts' });
+  const logs = el('pre', { id: 'job-logs', class: 'panel' });
+  const sweepEval = el('div', { id: 'sweep-eval-curves' });
+  const sweepReturn = el('div', { id: 'sweep-return-curves' });
+  const sweepPoints = el('div', { id: 'sweep-points' });
+  let train = [], evaluations = [];
+  const draw = async () => {
+    head.replaceChildren(...present(progressBar(job),
+      ['PENDING', 'RUNNING'].includes(job.state) ? el('button', { id: 'job-stop', onclick: act(() => api('POST', `/jobs/${id}/stop`)), text: 'Stop' }) : null,
+      job.reason ? el('span', { class: 'muted', text: ` reason: ${job.reason}` }) : null,
+      job.executor === 'slurm' ? el('span', { id: 'job-executor', class: 'muted', text: clusterText(job.cluster) }) : null));
+    if (job.type === 'train') {
+      const x = train.map((m) => m.episode);
+      // Return with epsilon on its own axis (0 to 1); the loss, of another range, below.
+      plotIn(curves, { title: 'training: return per episode, and epsilon', xLabel: 'episode', sync: `job-${id}`,
+        axes: { return: 'return', epsilon: 'epsilon' }, series: [
+          { label: 'return', x, y: train.map((m) => m.return) },
+          { label: 'return, moving mean of 25', x, y: movingMean(train.map((m) => m.return), 25), width: 2.5 },
+          { label: 'epsilon', x, y: train.map((m) => m.epsilon), axis: 'epsilon' }] });
+      plotIn(losses, { title: 'training: mean TD loss per episode', xLabel: 'episode', sync: `job-${id}`, height: 200,
+        axes: { loss: 'loss' }, series: [{ label: 'loss', x, y: train.map((m) => m.loss) }] });
+      plotIn(evals, { title: 'greedy evaluation: RMSE and weighted peak RMSE at 100%', xLabel: 'episode', sync: `job-${id}`,
+        axes: { error: 'error at 100%' }, series: [
+          { label: 'RMSE', x: evaluations.map((m) => m.episode), y: evaluations.map((m) => m.rmse_100) },
+          { label: 'wRMSE peaks', x: evaluations.map((m) => m.episode), y: evaluations.map((m) => m.wrmse_peaks_100) }] });
+    }
+    if (job.type === 'sweep') drawSweep(job, train, evaluations, sweepEval, sweepReturn, sweepPoints);
+    const groups = job.type === 'evaluate' ? job.result?.groups : job.result?.evaluation?.groups;
+    if (groups) {
+      const boxes = el('canvas', { id: 'eval-boxes', width: 620, height: 240 });
+      result.replaceChildren(...present(job.type === 'sweep' ? el('h3', { text: 'Every point\'s policy under one protocol' }) : null, resultTable(groups), boxes));
+      boxChart(boxes, 'RMSE at 100% per planner and fleet', groups.map((g) => ({ label: `${g.planner}`, values: g.per_episode.rmse_100 })));
+    }
+    const files = await api('GET', `/jobs/${id}/artifacts`);
+    artifacts.replaceChildren('Download: ', ...files.items.map((a) => el('a', { href: a.url, download: a.name, text: `${a.name} (${a.bytes} B)` })));
+    const lines = await api('GET', `/jobs/${id}/logs?limit=100`);
+    logs.textContent = lines.items.map((l) => l.body.line).join('\n');
+  };
+  ({ train, evaluations } = await jobMetrics(id));  // the metrics so far
+  const title = { train: 'Training', evaluate: 'Evaluation', sweep: 'Sweep' }[job.type] || job.type;
+  viewBox().replaceChildren(...present(el('h2', { text: `${title} job ${id}` }), head,
+    job.type === 'train' ? el('div', { class: 'row' }, el('div', {}, curves, losses), evals) : null,
+    job.type === 'sweep' ? el('div', { class: 'row' }, sweepEval, sweepReturn) : null,
+    job.type === 'sweep' ? sweepPoints : null, result, artifacts, el('h3', { text: 'Log' }), logs));
+  for (const a of document.querySelectorAll('nav a')) a.classList.toggle('active', a.dataset.view === (job.type === 'evaluate' ? 'evaluations' : 'training'));
+  await draw();
+  let pending = false, stale = false;
+  onLeave(subscribe(`jobs/${id}`, async (m) => {
+    if (m.type === 'metric') (m.body.series === 'eval' ? evaluations : train).push(m.body);
+    if (m.type === 'progress') job.progress = { ...job.progress, ...m };
+    if (m.type === 'state') job.state = m.state;
+    // A new state or log line (a sweep's next point) may come with a new result.
+    stale ||= m.type === 'state' || m.type === 'log';
+    if (pending) return;  // redraw at most once per burst
+    pending = true;
+    setTimeout(act(async () => {
+      pending = false;
+      if (stale || !job.result) job = await api('GET', `/jobs/${id}`);
+      stale = false;
+      await draw();
+    }), 200);
+  }));
+}
+

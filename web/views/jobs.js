@@ -1,0 +1,77 @@
+// What the job views share: a job's progress bar, the lists of jobs, every metric of a job
+// page by page, where a cluster job is, and an evaluation's sortable table.
+import { api } from '../api.js';
+import { el, present, fmt } from '../dom.js';
+
+export function progressBar(job) {
+  const p = job.progress || {};
+  const frac = p.total ? p.done / p.total : 0;
+  const bar = el('div', { class: 'progress', role: 'progressbar', 'aria-valuenow': String(p.done || 0), 'aria-valuemax': String(p.total || 0) }, el('div'));
+  bar.firstChild.style.width = `${(100 * frac).toFixed(1)}%`;
+  const eta = p.eta_s !== undefined ? `, ETA ${Math.round(p.eta_s)} s` : '';
+  const rate = p.rate_per_s !== undefined ? `, ${p.rate_per_s.toFixed(2)}/s` : '';
+  return el('span', { class: 'controls' }, bar, el('span', { class: 'progress-text', text: `${p.done || 0} / ${p.total || 0}${rate}${eta} — ${job.state}` }));
+}
+
+// The jobs of one type (null: every type), newest first, at most `most`; with `pick`, a
+// checkbox per job (the runs to overlay).
+export async function jobList(type, pick = false, most = 100) {
+  const jobs = await api('GET', '/jobs?limit=100');
+  const body = el('tbody');
+  for (const j of jobs.items.filter((x) => type === null || x.type === type).reverse().slice(0, most))
+    body.append(el('tr', { 'data-job': j.id }, ...present(pick ? el('td', {}, el('input', { type: 'checkbox', class: 'overlay-pick', value: j.id, 'aria-label': `overlay ${j.id}` })) : null,
+      el('td', {}, el('a', { href: `#/jobs/${j.id}`, text: j.id })), type === null ? el('td', { text: j.type }) : null,
+      el('td', { text: j.executor === 'slurm' ? `${j.state} (Slurm)` : j.state }), el('td', {}, progressBar(j)))));
+  return el('table', { id: `${type || 'all'}-jobs`, class: 'jobs' }, el('thead', {}, el('tr', {}, ...present(pick ? el('th', { text: 'overlay' }) : null, el('th', { text: 'job' }), type === null ? el('th', { text: 'type' }) : null, el('th', { text: 'state' }), el('th', { text: 'progress' })))), body);
+}
+
+// Every metric of a job, page by page: {train: [...], evaluations: [...]}.
+export async function jobMetrics(id) {
+  const train = [], evaluations = [];
+  let token = '';
+  do {
+    const page = await api('GET', `/jobs/${id}/metrics?limit=100${token ? `&page_token=${token}` : ''}`);
+    for (const item of page.items) (item.body.series === 'eval' ? evaluations : train).push(item.body);
+    token = page.next_page_token || '';
+  } while (token);
+  return { train, evaluations };
+}
+
+// Where a cluster job is: "on Slurm job 12 (RUNNING), attempt 2".
+export function clusterText(c) {
+  if (!c || !c.slurm_job_id) return ' on Slurm: not submitted yet';
+  const why = c.slurm_reason && c.slurm_reason !== 'None' ? `, ${c.slurm_reason}` : '';
+  return ` on Slurm job ${c.slurm_job_id} (${c.slurm_state}${why})${c.attempt > 1 ? `, attempt ${c.attempt}` : ''}`;
+}
+
+// An evaluation's table; a click on a column's header sorts by it (again: the other way).
+export function resultTable(groups) {
+  const body = el('tbody');
+  for (const g of groups) {
+    const m = g.metrics;
+    const cell = (k, d = 4) => el('td', { text: `${fmt(m[k].mean, d)} ± ${fmt(m[k].ci95, d)}`, 'data-value': String(m[k].mean) });
+    body.append(el('tr', {}, el('td', { text: g.planner }), el('td', { text: `[${g.sds.join(', ')}]` }),
+      cell('rmse_100'), cell('wrmse_peaks_100'), cell('r2_100'), cell('crmse', 3)));
+  }
+  const headers = ['planner', 'fleet', 'RMSE 100%', 'wRMSE peaks 100%', 'R² 100%', 'CRMSE'].map((h, column) => {
+    const th = el('th', { text: h, class: 'sortable', title: `sort by ${h}` });
+    th.addEventListener('click', () => {
+      const up = th.getAttribute('aria-sort') !== 'ascending';
+      for (const other of th.parentNode.children) other.removeAttribute('aria-sort');
+      th.setAttribute('aria-sort', up ? 'ascending' : 'descending');
+      const key = (tr) => {
+        const td = tr.children[column];
+        return td.dataset.value !== undefined ? Number(td.dataset.value) : td.textContent;
+      };
+      const rows = [...body.children].sort((a, b) => {
+        const [x, y] = [key(a), key(b)];
+        const order = typeof x === 'number' ? x - y : String(x).localeCompare(String(y));
+        return up ? order : -order;
+      });
+      body.replaceChildren(...rows);
+    });
+    return th;
+  });
+  return el('table', { id: 'result-table' }, el('thead', {}, el('tr', {}, ...headers)), body);
+}
+

@@ -1,0 +1,232 @@
+// The inspector of one mission, simulated or field: one global step slider drives every
+// panel (frames, agents, charts, the georeferenced map); live steps arrive by WebSocket.
+import { api, act, quietGet, subscribe, session } from '../api.js';
+import { el, present, head, fmt, viewBox } from '../dom.js';
+import { onLeave, setParams } from '../router.js';
+import { MissionMap } from '../mapview.js';
+import { plotIn } from '../plots.js';
+import { LAYERS, frameUrl } from './frames.js';
+
+// The inspector: one global step slider drives every panel (frames, agents, metrics).
+export async function missionView(id, params) {
+  let state = await api('GET', `/missions/${id}`);
+  let steps = (await api('GET', `/missions/${id}/steps`)).items;
+  const field = state.mode === 'field';
+  // A field mission has no ground truth: its layers are what the vehicles measured.
+  const layersHere = field ? LAYERS.filter((l) => l !== 'truth') : LAYERS;
+  let layers = (params.get('layers') || 'mean').split(',').filter((l) => layersHere.includes(l));
+  let paths = params.get('paths') !== '0';
+  let step = Math.min(Number(params.get('step') || 0), steps.length - 1);
+  let follow = params.get('follow') === '1';
+  let playing = false, timer = null;
+
+  const slider = el('input', { id: 'step', type: 'range', min: '0', max: String(steps.length - 1), value: String(step) });
+  const stepLabel = el('span', { id: 'step-label' });
+  const followBox = el('input', { id: 'follow', type: 'checkbox', checked: follow });
+  const speed = el('select', { id: 'speed' }, ...[1, 2, 5, 10].map((v) => el('option', { value: v, text: `${v} steps/s` })));
+  speed.value = '5';
+  const frames = el('div', { class: 'frames', id: 'frames' });
+  const agents = el('tbody');
+  const metricsBox = el('div', { id: 'metrics-chart' });
+  const r2Box = el('div', { id: 'r2-chart', hidden: field });
+  const downloads = el('div', { class: 'controls', id: 'downloads' });
+  // The map in longitudes and latitudes, when the mission's map has a georeference.
+  const geoPanel = el('div', { class: 'panel', id: 'geo-panel', hidden: true });
+  const geoBox = el('div', { id: 'geo-map', class: 'geo-map' });
+  const geoLayer = el('select', { id: 'geo-layer' }, el('option', { value: 'mean', text: 'GP mean' }), el('option', { value: 'uncertainty', text: 'uncertainty' }));
+  let geo = null, geoTracks = null, geoTimer = null, tracksStale = true;
+  const drawGeo = () => {
+    clearTimeout(geoTimer);  // scrubbing: the map follows once the slider rests
+    geoTimer = setTimeout(async () => {
+      const [cells, tracks] = await Promise.all([quietGet(`/missions/${id}/map.geojson?step=${step}`),
+        tracksStale ? quietGet(`/missions/${id}/trajectories.geojson`) : geoTracks]);
+      if (!cells) return;  // no georeference: the panel stays hidden
+      if (!geo) {
+        geoPanel.hidden = false;
+        geo = new MissionMap(geoBox, session.server.tiles || '');
+        onLeave(() => geo.remove());
+      }
+      geoTracks = tracks;
+      tracksStale = false;
+      geo.showCells(cells, geoLayer.value, geoImage.checked);
+      if (tracks) geo.showTracks(tracks, step, paths);
+      geo.showWaypoints(field && state.plan && step === steps.length - 1 ? state.plan.vehicles : []);
+      geoBox.dataset.step = String(step);
+    }, 150);
+  };
+  const geoImage = el('input', { id: 'geo-image', type: 'checkbox' });
+  geoLayer.addEventListener('change', drawGeo);
+  geoImage.addEventListener('change', drawGeo);
+  geoPanel.append(el('h3', { text: 'On the map (longitude, latitude)' }),
+    el('div', { class: 'controls' }, el('label', {}, 'Colour ', geoLayer), el('label', {}, geoImage, ' as one image (a pixel per cell)')), geoBox);
+
+  // The charts: new data when the steps grew, else only the step marker moves. A click on a
+  // chart picks its step (the slider, frames and map follow); the charts' cursors move together.
+  let chartedSteps = -1;
+  const pick = (t) => go(steps.findIndex((r) => r.t === t), true);
+  const drawCharts = () => {
+    if (chartedSteps === steps.length) {
+      metricsBox.plot.setMarker(steps[step].t);
+      if (!field) r2Box.plot.setMarker(steps[step].t);
+      return;
+    }
+    chartedSteps = steps.length;
+    const t = steps.map((r) => r.t);
+    const common = { xLabel: 'step', marker: steps[step].t, onPick: pick, sync: `mission-${id}` };
+    if (field) {
+      plotIn(metricsBox, { ...common, title: 'What is known: the GP\'s mean and largest std over the water', axes: { std: 'std' }, series: [
+        { label: 'mean std', x: t, y: steps.map((r) => r.metrics.mean_std) },
+        { label: 'max std', x: t, y: steps.map((r) => r.metrics.max_std) }] });
+      return;
+    }
+    // Errors on one axis, R² (which may be negative) on a chart of its own.
+    plotIn(metricsBox, { ...common, title: 'RMSE and weighted peak RMSE over the steps', axes: { error: 'error' }, series: [
+      { label: 'RMSE', x: t, y: steps.map((r) => r.metrics.rmse) },
+      { label: 'wRMSE peaks', x: t, y: steps.map((r) => r.metrics.wrmse_peaks) }] });
+    plotIn(r2Box, { ...common, title: 'R² over the steps', height: 200, axes: { r2: 'R²' }, series: [
+      { label: 'R²', x: t, y: steps.map((r) => r.metrics.r2) }] });
+  };
+  const draw = () => {
+    slider.max = String(steps.length - 1);
+    slider.value = String(step);
+    stepLabel.textContent = `step ${step} / ${steps.length - 1}`;
+    // Panels are kept and only their image changes, so a live step that does not move the
+    // slider redraws nothing.
+    const wanted = layers.map((layer) => {
+      let fig = [...frames.children].find((f) => f.dataset.layer === layer);
+      if (!fig) {
+        fig = el('figure', { 'data-layer': layer }, el('img', { 'data-layer': layer }),
+          el('figcaption', {}, el('span'), ' ', el('a', { text: 'PNG' })));
+      }
+      const img = fig.querySelector('img'), link = fig.querySelector('a');
+      // A field mission's last step is drawn with its current plan: a new plan, a new image.
+      const planned = field && state.plan && step === steps.length - 1 ? `&plan=${state.plan.revision}` : '';
+      const src = frameUrl(id, step, layer, paths) + planned;
+      if (img.getAttribute('src') !== src) {
+        img.setAttribute('src', src);
+        img.setAttribute('alt', `${layer} at step ${step}`);
+      }
+      fig.querySelector('span').textContent = `${layer}${paths ? ' + trajectories' : ''}`;
+      link.setAttribute('href', frameUrl(id, step, layer, paths, '760x1160'));
+      link.setAttribute('download', `${id}-${layer}-step${step}.png`);
+      return fig;
+    });
+    if (wanted.length !== frames.children.length || wanted.some((f, i) => frames.children[i] !== f))
+      frames.replaceChildren(...wanted);
+    const s = steps[step];
+    agents.replaceChildren(...state.agents.map((a, i) => el('tr', {},
+      el('td', { text: a.name || `agent ${i}` }), el('td', { text: fmt(a.sd, 3) }),
+      el('td', { text: fmt(Math.max(0, state.budget - s.distances[i]), 1) }),
+      el('td', { text: fmt(s.rewards[i], 2) }), el('td', { text: a.retired ? 'retired' : s.active[i] ? 'yes' : 'no' }))));
+    drawCharts();
+    if (field) {
+      document.getElementById('metric-now').textContent =
+        `${s.metrics.readings} readings · mean std ${fmt(s.metrics.mean_std)} · max std ${fmt(s.metrics.max_std)}`;
+      drawField();
+    } else {
+      document.getElementById('metric-now').textContent =
+        `RMSE ${fmt(s.metrics.rmse)} · wRMSE peaks ${fmt(s.metrics.wrmse_peaks)} · R² ${fmt(s.metrics.r2)}`;
+    }
+    const p = new URLSearchParams({ step, layers: layers.join(','), paths: paths ? '1' : '0', follow: follow ? '1' : '0' });
+    setParams(p);
+    drawGeo();
+  };
+  // Field missions: the next waypoints (the plan the server last answered for the mission
+  // as it is now) and each vehicle's last reading, refreshed on every live message.
+  const waypoints = el('tbody', { id: 'waypoints' });
+  const lastReadings = el('tbody', { id: 'last-readings' });
+  const cellText = (p) => (p ? `(${p.cell[0]}, ${p.cell[1]})` : '–');
+  const lonLat = (p) => (p && p.lon !== undefined ? `${p.lon.toFixed(5)}, ${p.lat.toFixed(5)}` : '–');
+  function drawField() {
+    const plan = state.plan;
+    waypoints.replaceChildren(...(plan ? plan.vehicles : []).map((v) => el('tr', { 'data-vehicle': v.name },
+      el('td', { text: v.name }), el('td', { text: cellText(v.position) }),
+      el('td', { text: v.waypoint ? cellText(v.waypoint) : (v.retired ? 'retired' : 'done') }),
+      el('td', { text: lonLat(v.waypoint) }), el('td', { text: fmt(v.budget_left, 1) }))));
+    if (!plan) waypoints.append(el('tr', {}, el('td', { colspan: '5', class: 'muted', text: 'no plan asked for since the last readings (GET …/next)' })));
+    lastReadings.replaceChildren(...state.agents.map((a) => el('tr', { 'data-vehicle': a.name },
+      el('td', { text: a.name }),
+      el('td', { text: a.last_reading ? fmt(a.last_reading.value, 4) : '–' }),
+      el('td', { text: a.last_reading ? String(a.last_reading.time) : '–' }),
+      el('td', { text: a.last_reading ? `(${a.last_reading.cell[0]}, ${a.last_reading.cell[1]})` : '–' }))));
+  }
+  const go = (k, byUser) => {
+    step = Math.max(0, Math.min(steps.length - 1, k));
+    if (byUser && step !== steps.length - 1) { follow = false; followBox.checked = false; }
+    draw();
+  };
+  slider.addEventListener('input', () => go(Number(slider.value), true));
+  followBox.addEventListener('change', () => { follow = followBox.checked; if (follow) go(steps.length - 1); });
+  const play = el('button', { id: 'play', text: 'Play' });
+  play.addEventListener('click', () => {
+    playing = !playing;
+    play.textContent = playing ? 'Pause' : 'Play';
+    clearInterval(timer);
+    if (playing) timer = setInterval(() => {
+      if (step >= steps.length - 1) { playing = false; play.textContent = 'Play'; clearInterval(timer); return; }
+      go(step + 1, false);
+    }, 1000 / Number(speed.value));
+  });
+  const keys = (e) => {
+    if (e.target.tagName === 'INPUT' && e.target.type !== 'range') return;
+    if (e.key === 'ArrowRight') { go(step + 1, true); e.preventDefault(); }
+    if (e.key === 'ArrowLeft') { go(step - 1, true); e.preventDefault(); }
+  };
+  document.addEventListener('keydown', keys);
+  onLeave(() => document.removeEventListener('keydown', keys), () => clearInterval(timer));
+
+  const layerBoxes = el('div', { class: 'controls', id: 'layers' }, 'Layers:',
+    ...layersHere.map((l) => el('label', {}, el('input', { type: 'checkbox', value: l, checked: layers.includes(l), onchange: (e) => {
+      layers = e.target.checked ? [...layers, l] : layers.filter((x) => x !== l);
+      layers = layersHere.filter((x) => layers.includes(x));
+      draw();
+    } }), ` ${l}`)),
+    el('label', {}, el('input', { id: 'paths', type: 'checkbox', checked: paths, onchange: (e) => { paths = e.target.checked; draw(); } }), ' trajectories'));
+
+  downloads.append(...present('Download: ',
+    el('a', { href: `/api/v1/missions/${id}/trajectories.geojson`, download: `${id}.geojson`, text: 'trajectories (GeoJSON)' }),
+    el('a', { href: `/api/v1/missions/${id}/map.geojson`, download: `${id}-map.geojson`, text: 'map cells, mean and std (GeoJSON)' }),
+    field ? el('a', { id: 'readings-csv', href: `/api/v1/missions/${id}/readings.csv`, download: `${id}-readings.csv`, text: 'readings (CSV)' }) : null,
+    ...state.agents.map((a, i) => el('a', { href: `/api/v1/missions/${id}/plan?vehicle=${i}`, download: `${id}-vehicle${i}.plan`, text: `vehicle ${i} (.plan)` }))));
+
+  const run = el('button', { id: 'run', text: 'Run to the end', onclick: act(() => api('POST', `/missions/${id}/run`, { step_delay_ms: 100 })) });
+  const stop = el('button', { id: 'stop-run', text: 'Stop', title: 'stop a run after the step in progress', onclick: act(() => api('POST', `/missions/${id}/stop`)) });
+  const one = el('button', { id: 'step-once', text: 'One step', onclick: act(() => api('POST', `/missions/${id}/step`)) });
+  const fieldPanels = field ? [
+    el('div', { class: 'panel' }, el('h3', { text: 'Next waypoints' }),
+      el('table', { id: 'waypoints-table' }, head('vehicle', 'at', 'next', 'lon, lat', 'budget left'), waypoints)),
+    el('div', { class: 'panel' }, el('h3', { text: 'Last reading per vehicle' }),
+      el('table', { id: 'readings-table' }, head('vehicle', 'value', 'time', 'cell'), lastReadings)),
+  ] : [];
+  viewBox().replaceChildren(
+    el('h2', { text: `${field ? 'Field mission' : 'Mission'} ${id} — ${state.spec.planner} on ${state.spec.map}${field ? '' : `, seed ${state.spec.seed}`}` }),
+    el('div', { class: 'controls' }, ...present(field ? null : run, field ? null : stop, field ? null : one, play, speed), el('label', {}, followBox, ' follow live'), el('span', { id: 'metric-now', class: 'muted' })),
+    el('div', { class: 'controls' }, slider, stepLabel),
+    layerBoxes,
+    el('div', { class: 'row' }, frames,
+      el('div', {}, el('div', { class: 'panel' }, el('h3', { text: field ? 'Vehicles at this step' : 'Agents at this step' }),
+        el('table', { id: 'agents' }, head('', 'SD', 'distance left', 'reward', 'active'), agents)),
+        ...fieldPanels,
+        el('div', { class: 'panel' }, metricsBox, r2Box))),
+    geoPanel,
+    downloads);
+  draw();
+  // Live steps: the slider follows them only while "follow live" is on. A field mission
+  // also announces new readings and plans: its state is read again (step 0 too, which its
+  // vehicles' start readings rewrite).
+  onLeave(subscribe(`missions/${id}`, async (m) => {
+    if (m.type === 'step' && m.t >= steps.length) {
+      steps.push(m.step);
+      tracksStale = true;
+      if (follow) step = steps.length - 1;
+      draw();
+    }
+    if (field && (m.type === 'field' || m.type === 'plan')) {
+      tracksStale = true;
+      state = await api('GET', `/missions/${id}`);
+      if (state.t === 0) { steps = (await api('GET', `/missions/${id}/steps`)).items; chartedSteps = -1; }
+      draw();
+    }
+  }));
+}
+
