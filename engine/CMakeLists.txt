@@ -86,6 +86,7 @@ add_library(lakewatch_render STATIC
   render/drawing.cc
   render/episode_frame.cc
   render/episode_frame_json.cc
+  render/figure_export.cc
   render/figure_set.cc
   render/image.cc
   render/map_renderer.cc

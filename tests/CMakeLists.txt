@@ -58,6 +58,7 @@ lakewatch_test_binary(lakewatch_evaluation_tests
 lakewatch_test_binary(lakewatch_render_tests
   SOURCES
     engine/render/chart_test.cc
+    engine/render/figure_export_test.cc
     engine/render/episode_frame_test.cc
     engine/render/map_renderer_test.cc
   LIBRARIES lakewatch_render lakewatch_core)

@@ -51,8 +51,16 @@ export async function api(method, path, body) {
   return data;
 }
 
-// A click handler for work that may fail: api() has shown the error already.
-export const act = (work) => () => { work().catch(() => {}); };
+// A click handler for work that may fail. An API error or a refusal is in the alert box
+// already; anything else is a fault of the page: said in words, and logged (the browser
+// tests fail on it).
+export const act = (work) => () => {
+  work().catch((e) => {
+    if (!document.getElementById('error').hidden) return;
+    showError(`the page failed: ${e.message}`);
+    console.error(e);
+  });
+};
 
 // A live stream (missions/ID or jobs/ID); returns the function that closes it.
 export function subscribe(topic, onMessage) {

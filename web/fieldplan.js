@@ -1,6 +1,7 @@
 // The field mission's planning map: the lake a mission would get (its water cells from
 // POST /maps/preview) on Leaflet, the vehicles' starts as markers, and clicks on it handed
 // to the form, which places the next vehicle there (snapped to its cell by the server).
+// While an outline is being drawn, clicks add its corners instead.
 import * as L from '/node_modules/leaflet/dist/leaflet-src.esm.js';
 import { colour } from './chart.js';
 
@@ -12,7 +13,34 @@ export class PlanningMap {
     if (tiles) L.tileLayer(tiles, { maxZoom: 19, attribution: 'tiles: --tiles' }).addTo(this.map);
     this.cells = L.geoJSON(null, { style: () => ({ weight: 0, fillOpacity: 0.55, fillColor: '#3b7dd8' }) }).addTo(this.map);
     this.starts = L.layerGroup().addTo(this.map);
-    this.map.on('click', (e) => onClick(e.latlng.lng, e.latlng.lat));
+    this.sketch = null;  // the outline being drawn (a polygon from its first corner on)
+    this.corners = null;  // [[lon, lat], ...] while drawing, else null
+    this.map.on('click', (e) => {
+      if (!this.corners) return onClick(e.latlng.lng, e.latlng.lat);
+      this.corners.push([e.latlng.lng, e.latlng.lat]);
+      const latLngs = this.corners.map(([lon, lat]) => [lat, lon]);
+      if (this.sketch) this.sketch.setLatLngs(latLngs);
+      else this.sketch = L.polygon(latLngs, { color: '#b3261e', weight: 2, dashArray: '4 4', fillOpacity: 0.1, className: 'outline-sketch' }).addTo(this.map);
+      return undefined;
+    });
+  }
+
+  // Drawing an outline by hand: each click a corner, in order along the shore.
+  startOutline() {
+    this.corners = [];
+    if (this.sketch) this.sketch.remove();
+    this.sketch = null;
+    this.map.getContainer().classList.add('drawing');
+  }
+
+  get drawing() { return this.corners !== null; }
+
+  // The corners clicked, and drawing ends (the sketch stays until the next one starts).
+  finishOutline() {
+    const corners = this.corners || [];
+    this.corners = null;
+    this.map.getContainer().classList.remove('drawing');
+    return corners;
   }
 
   // The water cells of a preview (a FeatureCollection of squares), the view fitted to them.
@@ -20,7 +48,7 @@ export class PlanningMap {
     if (this.removed) return;  // the view was left while the preview was on its way
     this.cells.clearLayers();
     this.cells.addData(cells);
-    if (cells.features.length) this.map.fitBounds(this.cells.getBounds(), { padding: [8, 8] });
+    if (cells.features.length) this.map.fitBounds(this.cells.getBounds(), { padding: [8, 8], animate: false });
   }
 
   // starts: [{name, lon, lat}], one marker each in the vehicle's colour.
@@ -36,6 +64,7 @@ export class PlanningMap {
 
   remove() {
     this.removed = true;
+    this.map.stop();  // a pan or zoom in flight would step a removed map
     this.map.remove();
   }
 }

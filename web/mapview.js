@@ -61,7 +61,7 @@ export class MissionMap {
     }
     if (!this.fitted && collection.features.length) {
       const bounds = L.geoJSON(collection).getBounds();
-      this.map.fitBounds(bounds, { padding: [8, 8] });
+      this.map.fitBounds(bounds, { padding: [8, 8], animate: false });  // no animation left running when the view is left
       this.fitted = true;
     }
   }
@@ -98,5 +98,8 @@ export class MissionMap {
     });
   }
 
-  remove() { this.map.remove(); }
+  remove() {
+    this.map.stop();  // a pan or zoom in flight would step a removed map
+    this.map.remove();
+  }
 }

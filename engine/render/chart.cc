@@ -26,32 +26,10 @@ void Line(double x0, double y0, double x1, double y1) {
   glEnd();
 }
 
-std::string Number(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf,
-                std::abs(v) >= 100 ? "%.0f"
-                : std::abs(v) >= 1 ? "%.2g"
-                                   : "%.3g",
-                v);
-  return buf;
-}
-
-// The plot area and its value-to-pixel mapping, with axes, grid, ticks and labels drawn.
-struct Axes {
-  double left, top, right, bottom;
-  double x_min, x_max, y_min, y_max;
-  double X(double x) const { return left + (x - x_min) / (x_max - x_min) * (right - left); }
-  double Y(double y) const { return bottom - (y - y_min) / (y_max - y_min) * (bottom - top); }
-};
-
-Axes DrawAxes(const Font& f, int size, int width, int height, const std::string& title,
-              const std::string& x_label, const std::string& y_label, double x_min, double x_max,
-              double y_min, double y_max, bool x_ticks) {
-  if (!(y_max > y_min)) y_max = y_min + 1.0;
-  const double pad = (y_max - y_min) * 0.05;
-  Axes a{size * 5.0,          size * 3.0, width - size * 1.5,
-         height - size * 4.5, x_min,      x_max > x_min ? x_max : x_min + 1,
-         y_min - pad,         y_max + pad};
+ChartArea DrawAxes(const Font& f, int size, int width, int height, const std::string& title,
+                   const std::string& x_label, const std::string& y_label, double x_min,
+                   double x_max, double y_min, double y_max, bool x_ticks) {
+  const ChartArea a = PlotArea(width, height, size, x_min, x_max, y_min, y_max);
   f.Draw(title, std::max(4.0, (width - f.Width(title)) / 2.0), size * 0.5 + f.ascent(), kInk);
   for (int k = 0; k <= 4; ++k) {
     const double v = a.y_min + (a.y_max - a.y_min) * k / 4, y = a.Y(v);
@@ -59,7 +37,7 @@ Axes DrawAxes(const Font& f, int size, int width, int height, const std::string&
     Line(a.left, y, a.right, y);
     SetColour(kInk);
     Line(a.left - size * 0.3, y, a.left, y);
-    const std::string t = Number(v);
+    const std::string t = TickText(v);
     f.Draw(t, a.left - size * 0.5 - f.Width(t), y + f.ascent() * 0.4, kInk);
   }
   if (x_ticks)
@@ -67,7 +45,7 @@ Axes DrawAxes(const Font& f, int size, int width, int height, const std::string&
       const double v = a.x_min + (a.x_max - a.x_min) * k / 5, x = a.X(v);
       SetColour(kInk);
       Line(x, a.bottom, x, a.bottom + size * 0.3);
-      const std::string t = Number(std::round(v));
+      const std::string t = TickText(std::round(v));
       f.Draw(t, x - f.Width(t) / 2.0, a.bottom + size * 0.4 + f.ascent(), kInk);
     }
   SetColour(kInk);
@@ -78,11 +56,6 @@ Axes DrawAxes(const Font& f, int size, int width, int height, const std::string&
   return a;
 }
 
-// Text scales with the chart, within readable bounds.
-int ChartTextSize(int width, int height) {
-  return std::clamp(std::min(width, height) / 30, 10, 22);
-}
-
 // A white frame to draw on, and the font for the chart's size.
 Result<const Font*> BeginChart(OffscreenContext& context, int width, int height) {
   Status st = BeginPixelFrame(context, width, height, {255, 255, 255});
@@ -91,6 +64,56 @@ Result<const Font*> BeginChart(OffscreenContext& context, int width, int height)
 }
 
 }  // namespace
+
+ChartArea PlotArea(int width, int height, int text_size, double x_min, double x_max, double y_min,
+                   double y_max) {
+  if (!(y_max > y_min)) y_max = y_min + 1.0;
+  const double pad = (y_max - y_min) * 0.05;
+  ChartArea a;
+  a.left = text_size * 5.0;
+  a.top = text_size * 3.0;
+  a.right = width - text_size * 1.5;
+  a.bottom = height - text_size * 4.5;
+  a.x_min = x_min;
+  a.x_max = x_max > x_min ? x_max : x_min + 1;
+  a.y_min = y_min - pad;
+  a.y_max = y_max + pad;
+  return a;
+}
+
+int ChartTextSize(int width, int height) {
+  return std::clamp(std::min(width, height) / 30, 10, 22);
+}
+
+std::string TickText(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf,
+                std::abs(v) >= 100 ? "%.0f"
+                : std::abs(v) >= 1 ? "%.2g"
+                                   : "%.3g",
+                v);
+  return buf;
+}
+
+Result<LineChartExtent> MeasureLineChart(const LineChart& c) {
+  if (c.series.empty()) return Status::Error("chart: no series");
+  LineChartExtent e;
+  e.lo = std::numeric_limits<double>::infinity();
+  e.hi = -e.lo;
+  for (const ChartSeries& s : c.series) {
+    e.steps = std::max(e.steps, s.mean.size());
+    for (size_t t = 0; t < s.mean.size(); ++t) {
+      const double ci = t < s.ci95.size() ? s.ci95[t] : 0.0;
+      e.lo = std::min(e.lo, s.mean[t] - ci), e.hi = std::max(e.hi, s.mean[t] + ci);
+    }
+  }
+  if (e.steps == 0) return Status::Error("chart: the series are empty");
+  if (!c.x.empty() && c.x.size() < e.steps)
+    return Status::Error("chart: fewer x values than points");
+  return e;
+}
+
+double XOf(const LineChart& c, size_t t) { return c.x.empty() ? static_cast<double>(t) : c.x[t]; }
 
 Rgb SeriesColour(int i) {
   static const Rgb palette[] = {{31, 119, 180}, {214, 39, 40},  {44, 160, 44}, {148, 103, 189},
@@ -128,25 +151,16 @@ BoxStats ComputeBoxStats(std::vector<double> v) {
 
 Result<Image> RenderLineChart(OffscreenContext& context, const LineChart& c, int width,
                               int height) {
-  if (c.series.empty()) return Status::Error("chart: no series");
+  Result<LineChartExtent> extent = MeasureLineChart(c);
+  if (!extent.ok()) return extent.status();
+  const size_t steps = extent.value().steps;
   const int size = ChartTextSize(width, height);
   Result<const Font*> font = BeginChart(context, width, height);
   if (!font.ok()) return font.status();
   const Font& f = *font.value();
-  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
-  size_t steps = 0;
-  for (const ChartSeries& s : c.series) {
-    steps = std::max(steps, s.mean.size());
-    for (size_t t = 0; t < s.mean.size(); ++t) {
-      const double ci = t < s.ci95.size() ? s.ci95[t] : 0.0;
-      lo = std::min(lo, s.mean[t] - ci), hi = std::max(hi, s.mean[t] + ci);
-    }
-  }
-  if (steps == 0) return Status::Error("chart: the series are empty");
-  if (!c.x.empty() && c.x.size() < steps) return Status::Error("chart: fewer x values than points");
-  auto xv = [&](size_t t) { return c.x.empty() ? static_cast<double>(t) : c.x[t]; };
-  const Axes a = DrawAxes(f, size, width, height, c.title, c.x_label, c.y_label, xv(0),
-                          xv(steps - 1), lo, hi, true);
+  auto xv = [&](size_t t) { return XOf(c, t); };
+  const ChartArea a = DrawAxes(f, size, width, height, c.title, c.x_label, c.y_label, xv(0),
+                               xv(steps - 1), extent.value().lo, extent.value().hi, true);
   glEnable(GL_BLEND);
   glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
   for (size_t i = 0; i < c.series.size(); ++i) {
@@ -196,7 +210,7 @@ Result<Image> RenderBoxChart(OffscreenContext& context, const BoxChart& c, int w
     for (double v : g.values) lo = std::min(lo, v), hi = std::max(hi, v);
   if (!std::isfinite(lo)) return Status::Error("chart: the groups are empty");
   const double n = static_cast<double>(c.groups.size());
-  const Axes a =
+  const ChartArea a =
       DrawAxes(f, size, width, height, c.title, "", c.y_label, -0.5, n - 0.5, lo, hi, false);
   const double half = (a.right - a.left) / n * 0.3;
   for (size_t i = 0; i < c.groups.size(); ++i) {

@@ -10,6 +10,7 @@
 #include "render/chart.h"
 #include "render/episode_frame.h"
 #include "render/episode_frame_json.h"
+#include "render/figure_export.h"
 
 namespace lakewatch {
 
@@ -60,6 +61,23 @@ std::vector<double> Smooth(const std::vector<double>& v, size_t window) {
   return out;
 }
 
+// A chart as its three downloads; the SVG and CSV fail only where the PNG does (the same
+// checks), and the PNG's error is the one reported.
+Figure LineFigure(const std::string& name, OffscreenContext& context, const LineChart& chart,
+                  int width, int height) {
+  Result<std::string> svg = LineChartSvg(chart, width, height);
+  Result<std::string> csv = LineChartCsv(chart);
+  return {name, RenderLineChart(context, chart, width, height), svg.ok() ? svg.take() : "",
+          csv.ok() ? csv.take() : ""};
+}
+
+Figure BoxFigure(const std::string& name, OffscreenContext& context, const BoxChart& chart,
+                 int width, int height) {
+  Result<std::string> svg = BoxChartSvg(chart, width, height);
+  return {name, RenderBoxChart(context, chart, width, height), svg.ok() ? svg.take() : "",
+          BoxChartCsv(chart)};
+}
+
 }  // namespace
 
 // Fig. 7: one frame per episode file, side by side, each titled by its planner.
@@ -96,7 +114,7 @@ Status DrawPathsFigure(const std::string& list, OffscreenContext& context, int w
       std::copy_n(&img.value().rgb[static_cast<size_t>(y) * panel * 3], panel * 3,
                   &all.rgb[(static_cast<size_t>(y) * all.width + k * panel) * 3]);
   }
-  return write("paths", all);
+  return write({"paths", all, "", ""});
 }
 
 Status DrawTrainingFigures(const std::string& dir, OffscreenContext& context, int width, int height,
@@ -109,47 +127,43 @@ Status DrawTrainingFigures(const std::string& dir, OffscreenContext& context, in
   if (ret.empty()) return Status::Error(dir + "/log.csv: no episodes yet");
   const size_t window = std::max<size_t>(1, ret.size() / 50);
   const std::vector<double> episodes = Column(names, columns, "episode");
-  st = write(
-      "training_return",
-      RenderLineChart(context,
-                      {"episodic return (mean reward over agents, summed)",
-                       "episode",
-                       "return",
-                       {{"per episode", ret, {}}, {"moving average", Smooth(ret, window), {}}},
-                       episodes},
-                      width, height));
+  st = write(LineFigure("training_return", context,
+                        {"episodic return (mean reward over agents, summed)",
+                         "episode",
+                         "return",
+                         {{"per episode", ret, {}}, {"moving average", Smooth(ret, window), {}}},
+                         episodes},
+                        width, height));
   if (!st.ok()) return st;
   const std::vector<double> loss = Column(names, columns, "loss");
-  st = write("training_loss", RenderLineChart(context,
-                                              {"mean TD loss per episode",
-                                               "episode",
-                                               "loss",
-                                               {{"loss", Smooth(loss, window), {}}},
-                                               episodes},
-                                              width, height));
+  st = write(LineFigure("training_loss", context,
+                        {"mean TD loss per episode",
+                         "episode",
+                         "loss",
+                         {{"loss", Smooth(loss, window), {}}},
+                         episodes},
+                        width, height));
   if (!st.ok()) return st;
-  st = write("training_schedules",
-             RenderLineChart(context,
-                             {"exploration and importance sampling",
-                              "episode",
-                              "value",
-                              {{"epsilon", Column(names, columns, "epsilon"), {}},
-                               {"beta", Column(names, columns, "beta"), {}}},
-                              episodes},
-                             width, height));
+  st = write(LineFigure("training_schedules", context,
+                        {"exploration and importance sampling",
+                         "episode",
+                         "value",
+                         {{"epsilon", Column(names, columns, "epsilon"), {}},
+                          {"beta", Column(names, columns, "beta"), {}}},
+                         episodes},
+                        width, height));
   if (!st.ok()) return st;
   std::vector<std::string> enames;
   std::vector<std::vector<double>> ecols;
   if (ReadCsv(dir + "/eval.csv", enames, ecols).ok() && !Column(enames, ecols, "rmse_100").empty())
-    return write("training_eval",
-                 RenderLineChart(context,
-                                 {"greedy evaluation on held-out episodes",
-                                  "training episode",
-                                  "error at 100%",
-                                  {{"RMSE", Column(enames, ecols, "rmse_100"), {}},
-                                   {"wRMSE peaks", Column(enames, ecols, "wrmse_peaks_100"), {}}},
-                                  Column(enames, ecols, "episode")},
-                                 width, height));
+    return write(LineFigure("training_eval", context,
+                            {"greedy evaluation on held-out episodes",
+                             "training episode",
+                             "error at 100%",
+                             {{"RMSE", Column(enames, ecols, "rmse_100"), {}},
+                              {"wRMSE peaks", Column(enames, ecols, "wrmse_peaks_100"), {}}},
+                             Column(enames, ecols, "episode")},
+                            width, height));
   return Status::Ok();
 }
 
@@ -166,9 +180,7 @@ Status DrawEvaluationFigures(const EvaluationResult& evaluation, OffscreenContex
     std::vector<const GroupSummary*> groups;
     for (const GroupSummary& g : evaluation.groups)
       if (g.sds == sets[k]) groups.push_back(&g);
-    auto save = [&](const std::string& name, const Result<Image>& image) {
-      return write(name + "_" + std::to_string(k + 1), image);
-    };
+    const std::string fleet = "_" + std::to_string(k + 1);
     for (const std::string metric : {"rmse", "wrmse_peaks"}) {
       LineChart chart;
       chart.title = std::string(metric == "rmse" ? "RMSE" : "weighted peak RMSE") +
@@ -183,7 +195,7 @@ Status DrawEvaluationFigures(const EvaluationResult& evaluation, OffscreenContex
         for (const MeanCi& m : series->second) mean.push_back(m.mean), ci.push_back(m.ci95);
         chart.series.push_back({g->planner, mean, ci});
       }
-      LW_RETURN_IF_ERROR(save(metric, RenderLineChart(context, chart, width, height)));
+      LW_RETURN_IF_ERROR(write(LineFigure(metric + fleet, context, chart, width, height)));
     }
     for (const auto& [key, label] :
          {std::pair<std::string, std::string>{"rmse_100", "RMSE at 100%"},
@@ -197,8 +209,8 @@ Status DrawEvaluationFigures(const EvaluationResult& evaluation, OffscreenContex
           return Status::Error("evaluation: " + g->planner + " has no per-episode " + key);
         chart.groups.push_back({g->planner, values->second});
       }
-      LW_RETURN_IF_ERROR(save(key == "rmse_100" ? "box_rmse" : "box_return",
-                              RenderBoxChart(context, chart, width, height)));
+      LW_RETURN_IF_ERROR(write(BoxFigure((key == "rmse_100" ? "box_rmse" : "box_return") + fleet,
+                                         context, chart, width, height)));
     }
   }
   return Status::Ok();

@@ -13,8 +13,6 @@
 
 namespace lakewatch {
 
-namespace {}  // namespace
-
 MapLayout LayoutIn(int rows, int cols, double left, double top, double width, double height) {
   MapLayout l;
   l.cell = std::min(width / cols, height / rows);
@@ -37,18 +35,7 @@ Rgb AgentColour(int rank, int count) {
   return {mix(best.r, worst.r), mix(best.g, worst.g), mix(best.b, worst.b)};
 }
 
-namespace {
-
-Status Begin(OffscreenContext& context, const MapSnapshot& s, int width, int height) {
-  if (s.rows <= 0 || s.cols <= 0 || s.water.size() != static_cast<size_t>(s.rows) * s.cols)
-    return Status::Error("render: the snapshot has no grid");
-  if (!s.values.empty() && s.values.size() != s.water.size())
-    return Status::Error("render: the layer does not match the grid");
-  return BeginPixelFrame(context, width, height, kBackground);
-}
-
-// Agent ranks by SD: 0 for the best sensor.
-std::vector<int> Ranks(const MapSnapshot& s) {
+std::vector<int> SdRanks(const MapSnapshot& s) {
   std::vector<int> order(s.trajectories.size());
   std::iota(order.begin(), order.end(), 0);
   std::vector<int> rank(order.size());
@@ -58,6 +45,16 @@ std::vector<int> Ranks(const MapSnapshot& s) {
   });
   for (size_t k = 0; k < order.size(); ++k) rank[order[k]] = static_cast<int>(k);
   return rank;
+}
+
+namespace {
+
+Status Begin(OffscreenContext& context, const MapSnapshot& s, int width, int height) {
+  if (s.rows <= 0 || s.cols <= 0 || s.water.size() != static_cast<size_t>(s.rows) * s.cols)
+    return Status::Error("render: the snapshot has no grid");
+  if (!s.values.empty() && s.values.size() != s.water.size())
+    return Status::Error("render: the layer does not match the grid");
+  return BeginPixelFrame(context, width, height, kBackground);
 }
 
 void DrawMap(const MapSnapshot& s, const MapLayout& l) {
@@ -77,7 +74,7 @@ void DrawMap(const MapSnapshot& s, const MapLayout& l) {
   glEnd();
 
   // Agents ranked by SD: the best sensor is drawn darkest.
-  const std::vector<int> rank = Ranks(s);
+  const std::vector<int> rank = SdRanks(s);
   const float line = static_cast<float>(std::max(1.5, l.cell * 0.25));
   for (size_t a = 0; a < s.trajectories.size(); ++a) {
     const std::vector<Cell>& path = s.trajectories[a];
@@ -138,8 +135,6 @@ namespace lakewatch {
 
 namespace {
 
-int FontSize(int width, int height) { return std::clamp(std::min(width, height) / 28, 11, 28); }
-
 std::string Tick(double v) {
   char buf[16];
   std::snprintf(buf, sizeof buf, "%.2f", v);
@@ -148,8 +143,12 @@ std::string Tick(double v) {
 
 }  // namespace
 
+int FrameTextSize(int width, int height) {
+  return std::clamp(std::min(width, height) / 28, 11, 28);
+}
+
 FrameLayout LayoutFrame(const MapSnapshot& s, const FrameText& text, int width, int height) {
-  const int size = FontSize(width, height);
+  const int size = FrameTextSize(width, height);
   FrameLayout f;
   const double pad = size * 0.6;
   f.title_height = text.title.empty() ? pad : size * 1.3 + 2 * pad;
@@ -167,7 +166,7 @@ Result<Image> RenderFrame(OffscreenContext& context, const MapSnapshot& s, const
                           int width, int height) {
   Status st = Begin(context, s, width, height);
   if (!st.ok()) return st;
-  const int size = FontSize(width, height);
+  const int size = FrameTextSize(width, height);
   Result<const Font*> font = FontForThisThread(size);
   if (!font.ok()) return font.status();
   const Font& f = *font.value();
@@ -207,7 +206,7 @@ Result<Image> RenderFrame(OffscreenContext& context, const MapSnapshot& s, const
   }
 
   if (!text.legend.empty()) {
-    const std::vector<int> rank = Ranks(s);
+    const std::vector<int> rank = SdRanks(s);
     double x = size * 0.8;
     const double y = height - layout.legend_height / 2.0;
     for (size_t a = 0; a < text.legend.size(); ++a) {

@@ -40,6 +40,8 @@ MapLayout LayoutIn(int rows, int cols, double left, double top, double width, do
 
 // The colour of agent i of n by sensor quality: rank of its SD (0 = best).
 Rgb AgentColour(int rank, int count);
+// Each agent's rank by SD (0 for the best sensor), ties in agent order.
+std::vector<int> SdRanks(const MapSnapshot& snapshot);
 
 Result<Image> RenderMap(OffscreenContext& context, const MapSnapshot& snapshot, int width,
                         int height);
@@ -59,6 +61,8 @@ struct FrameLayout {
   MapLayout map;
 };
 FrameLayout LayoutFrame(const MapSnapshot& snapshot, const FrameText& text, int width, int height);
+// The frame's text size in pixels: it scales with the image, within readable bounds.
+int FrameTextSize(int width, int height);
 
 Result<Image> RenderFrame(OffscreenContext& context, const MapSnapshot& snapshot,
                           const FrameText& text, int width, int height);

@@ -23,14 +23,15 @@ int FiguresCommand(int argc, const char* const* argv, std::ostream& out, std::os
                 "paper's charts as PNG: RMSE and weighted peak RMSE over the steps with a 95%\n"
                 "band per planner (rmse_K.png, wrmse_peaks_K.png), and box plots of RMSE at\n"
                 "100% and of the accumulated reward (box_rmse_K.png, box_return_K.png);\n"
-                "the paths of several missions side by side; a training run's curves.");
+                "the paths of several missions side by side; a training run's curves. Each\n"
+                "chart also as NAME.svg (the same drawing) and NAME.csv (the data it draws).");
   flags.Add("evaluation", "FILE", "evaluation JSON from lakewatch evaluate --json");
   flags.Add("paths", "A.json,B.json,...",
             "episode files (lakewatch mission --json) drawn side by side as paths.png (Fig. 7)");
   flags.Add("training", "DIR",
             "a lakewatch train folder: training_return.png, training_loss.png, "
             "training_schedules.png, training_eval.png");
-  flags.Add("out", "DIR", "folder for the PNGs (created)");
+  flags.Add("out", "DIR", "folder for the figures (created)");
   flags.Add("size", "WxH", "image size", "900x600");
   if (const std::optional<int> exit = flags.ParseOrExit(argc, argv, out, err)) return *exit;
   auto fail = [&](const std::string& m) {
@@ -52,12 +53,17 @@ int FiguresCommand(int argc, const char* const* argv, std::ostream& out, std::os
   if (!context.ok()) return fail(context.message());
 
   int written = 0;
-  auto write = [&](const std::string& name, const Result<Image>& image) -> Status {
-    if (!image.ok()) return image.status();
-    Result<std::string> png = EncodePng(image.value());
+  // Each figure as NAME.png, and NAME.svg and NAME.csv where it has them.
+  auto write = [&](const Figure& figure) -> Status {
+    if (!figure.image.ok()) return figure.image.status();
+    Result<std::string> png = EncodePng(figure.image.value());
     if (!png.ok()) return png.status();
+    const std::string path = flags.Get("out") + "/" + figure.name;
+    LW_RETURN_IF_ERROR(WriteFileAtomically(path + ".png", png.value()));
+    if (!figure.svg.empty()) LW_RETURN_IF_ERROR(WriteFileAtomically(path + ".svg", figure.svg));
+    if (!figure.csv.empty()) LW_RETURN_IF_ERROR(WriteFileAtomically(path + ".csv", figure.csv));
     ++written;
-    return WriteFileAtomically(flags.Get("out") + "/" + name + ".png", png.value());
+    return Status::Ok();
   };
   if (flags.Has("paths")) {
     st = DrawPathsFigure(flags.Get("paths"), *context.value(), width, height, write);

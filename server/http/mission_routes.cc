@@ -6,6 +6,7 @@
 #include "core/json_reader.h"
 #include "http/api_server_impl.h"
 #include "render/episode_frame.h"
+#include "render/figure_export.h"
 #include "render/image.h"
 #include "render/map_renderer.h"
 #include "render/offscreen_context.h"
@@ -13,6 +14,30 @@
 namespace lakewatch {
 
 using nlohmann::json;
+
+namespace {
+
+// A frame as the format asked: a PNG (OSMesa), an SVG of the same drawing, or the layer's
+// cells as CSV. A renderer that cannot start is the server's trouble (503), not the asker's.
+Result<std::string> DrawFrame(const EpisodeFrame& frame, const std::string& format, int width,
+                              int height) {
+  if (format == "csv") return FrameCsv(frame.snapshot);
+  if (format == "svg") {
+    Result<std::string> svg = FrameSvg(frame.snapshot, frame.text, width, height);
+    if (!svg.ok()) return Status::Internal(svg.message());
+    return svg;
+  }
+  Result<OffscreenContext*> context = OffscreenContext::ForThisThread();
+  if (!context.ok())
+    return Status::Unavailable(context.message()).WithReason("renderer_unavailable");
+  Result<Image> image = RenderFrame(*context.value(), frame.snapshot, frame.text, width, height);
+  if (!image.ok()) return Status::Internal(image.message());
+  Result<std::string> encoded = EncodePng(image.value());
+  if (!encoded.ok()) return Status::Internal(encoded.message());
+  return encoded;
+}
+
+}  // namespace
 
 void ApiServer::Impl::AddMissionRoutes() {
   const std::vector<Route> added = {
@@ -112,10 +137,11 @@ void ApiServer::Impl::AddMissionRoutes() {
          return Status::Ok();
        }},
       {"GET",
-       R"(/api/v1/missions/([^/]+)/frames/([0-9]{1,6})/([a-z,+]{1,40})\.png)",
-       "/api/v1/missions/{id}/frames/{step}/{layer}.png",
-       "A rendered layer at a step (truth, mean, uncertainty, knowledge, redundancy, "
-       "trajectories, or L+trajectories); size=WxH.",
+       R"(/api/v1/missions/([^/]+)/frames/([0-9]{1,6})/([a-z,+]{1,40})\.(png|svg|csv))",
+       "/api/v1/missions/{id}/frames/{step}/{layer}.{format}",
+       "A layer at a step (truth, mean, uncertainty, knowledge, redundancy, trajectories, or "
+       "L+trajectories); format png (rendered) or svg (the same drawing), both size=WxH, or "
+       "csv (its cells' values: row, col, water, value).",
        [this](const httplib::Request& req, httplib::Response& res) -> Status {
          std::shared_ptr<Mission> m;
          LW_ASSIGN_OR_RETURN(m, missions->Get(PathPart(req, 1)));
@@ -147,9 +173,10 @@ void ApiServer::Impl::AddMissionRoutes() {
            return Status::NotFound("step " + std::to_string(t) + " is outside [0, " +
                                    std::to_string(m->State().t) + "]");
          const std::string& version = *recorded;
+         const std::string format = PathPart(req, 4);
          const std::string key = std::string(LAKEWATCH_VERSION) + "/" + m->id() + "/" +
                                  std::to_string(t) + "/" + layer + "/" + std::to_string(width) +
-                                 "x" + std::to_string(height) + "/" + version;
+                                 "x" + std::to_string(height) + "." + format + "/" + version;
          char etag[24];
          std::snprintf(etag, sizeof etag, "\"%016zx\"", std::hash<std::string>()(key));
          res.set_header("ETag", etag);
@@ -159,29 +186,29 @@ void ApiServer::Impl::AddMissionRoutes() {
            res.status = 304;
            return Status::Ok();
          }
-         std::shared_ptr<const std::string> png = frames->Get(key);
-         if (!png) {
+         std::shared_ptr<const std::string> drawn = frames->Get(key);
+         if (!drawn) {
            Result<EpisodeFrame> frame = m->Frame(t, request.value());
            if (!frame.ok())
              return frame.status().code() == StatusCode::kNotFound
                         ? frame.status()
                         : frame.status().WithContext("layer");
-           Result<OffscreenContext*> context = OffscreenContext::ForThisThread();
-           if (!context.ok())
-             return Status::Unavailable(context.message()).WithReason("renderer_unavailable");
-           Result<Image> image = RenderFrame(*context.value(), frame.value().snapshot,
-                                             frame.value().text, width, height);
-           if (!image.ok()) return Status::Internal(image.message());
-           Result<std::string> encoded = EncodePng(image.value());
-           if (!encoded.ok()) return Status::Internal(encoded.message());
+           Result<std::string> bytes = DrawFrame(frame.value(), format, width, height);
+           if (!bytes.ok()) return bytes.status();
            // Drawn from a mission that a failed save made fall back: neither kept nor sent.
            if (m->stale())
              return Status::Unavailable("mission " + m->id() +
                                         " fell back to its last saved step: ask again");
-           png = std::make_shared<const std::string>(encoded.take());
-           frames->Put(key, png);
+           drawn = std::make_shared<const std::string>(bytes.take());
+           frames->Put(key, drawn);
          }
-         res.set_content(*png, "image/png");
+         if (format == "csv")
+           res.set_header("Content-Disposition", "attachment; filename=\"" + m->id() + "-" +
+                                                     PathPart(req, 3) + "-step" +
+                                                     std::to_string(t) + ".csv\"");
+         res.set_content(*drawn, format == "png"   ? "image/png"
+                                 : format == "svg" ? "image/svg+xml"
+                                                   : "text/csv");
          return Status::Ok();
        },
        {200, 304}},

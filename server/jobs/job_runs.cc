@@ -74,14 +74,22 @@ void JobService::AddFigures(
   }
   std::error_code ec;
   fs::create_directories(dir, ec);
-  Status st = draw(*context.value(), [&](const std::string& name, const Result<Image>& image) {
-    if (!image.ok()) return image.status();
-    Result<std::string> png = EncodePng(image.value());
-    if (!png.ok()) return png.status();
-    const std::string path = dir + "/" + name + ".png";
-    Status written = WriteFileAtomically(path, png.value());
-    if (written.ok()) AddArtifact(id, name + ".png", path, "image/png");
+  // Each figure as NAME.png, beside it NAME.svg and NAME.csv where it has them.
+  auto add = [&](const std::string& file, const std::string& bytes, const char* type) {
+    const std::string path = dir + "/" + file;
+    Status written = WriteFileAtomically(path, bytes);
+    if (written.ok()) AddArtifact(id, file, path, type);
     return written;
+  };
+  Status st = draw(*context.value(), [&](const Figure& figure) {
+    if (!figure.image.ok()) return figure.image.status();
+    Result<std::string> png = EncodePng(figure.image.value());
+    if (!png.ok()) return png.status();
+    LW_RETURN_IF_ERROR(add(figure.name + ".png", png.value(), "image/png"));
+    if (!figure.svg.empty())
+      LW_RETURN_IF_ERROR(add(figure.name + ".svg", figure.svg, "image/svg+xml"));
+    if (!figure.csv.empty()) LW_RETURN_IF_ERROR(add(figure.name + ".csv", figure.csv, "text/csv"));
+    return Status::Ok();
   });
   if (!st.ok()) Event(id, "log", {{"line", "figures: " + st.message()}});
 }

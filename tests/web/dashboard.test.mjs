@@ -205,15 +205,23 @@ test('the map view places the lake and the vehicles by longitude and latitude, a
   await p.close();
 });
 
-test('download a PNG and check it is one', async () => {
+test('download a frame as PNG, SVG and CSV and check each is one', async () => {
   const p = await page(`#/missions/${missionId}?step=5&layers=truth&paths=1`);
   await loadedImage(p);
-  const [download] = await Promise.all([p.waitForEvent('download'), p.click('#frames figcaption a')]);
-  const file = join(server.data, 'download.png');
-  await download.saveAs(file);
-  const bytes = readFileSync(file);
+  const fetchOf = async (format) => {
+    const [download] = await Promise.all([p.waitForEvent('download'), p.click(`#frames figcaption a.frame-${format}`)]);
+    assert.equal(download.suggestedFilename(), `${missionId}-truth-step5.${format}`);
+    return readFileSync(await download.path());
+  };
+  const bytes = await fetchOf('png');
   assert.deepEqual([...bytes.subarray(0, 8)], [0x89, 0x50, 0x4e, 0x47, 0x0d, 0x0a, 0x1a, 0x0a]);
   assert.ok(bytes.length > 10000);
+  const svg = (await fetchOf('svg')).toString();
+  assert.match(svg, /^<svg xmlns="http:\/\/www\.w3\.org\/2000\/svg" width="760" height="1160"/);
+  assert.match(svg, /<polyline points="/);  // the trajectories
+  const csv = (await fetchOf('csv')).toString().trim().split('\n');
+  assert.equal(csv[0], 'row,col,water,value');
+  assert.equal(csv.length, 1 + 58 * 38);
   await p.close();
 });
 
@@ -392,6 +400,11 @@ test('start a tiny evaluation and read its table', async () => {
   assert.equal(await p.getAttribute('#result-table th:nth-child(3)', 'aria-sort'), 'ascending');
   await p.click('#result-table th:nth-child(3)');
   assert.deepEqual(await rmse(), [...up].reverse());
+  // Each figure downloads as PNG, SVG and CSV, side by side under its name.
+  await p.waitForSelector('#artifacts [data-figure="box_rmse_1"]');
+  assert.deepEqual(await p.locator('#artifacts [data-figure="box_rmse_1"] a').allTextContents(), ['PNG', 'SVG', 'CSV']);
+  const [download] = await Promise.all([p.waitForEvent('download'), p.click('#artifacts [data-figure="rmse_1"] a:has-text("SVG")')]);
+  assert.match(readFileSync(await download.path(), 'utf8'), /^<svg [^>]*width="900" height="560"/);
   if (shots) await p.screenshot({ path: join(shots, 'dashboard_evaluation.png'), fullPage: true });
   await p.close();
 });
@@ -549,6 +562,34 @@ test('a field mission on a KML outline, then a .plan geofence, with starts place
   const fenced = await (await fetch(`${base}/api/v1/missions/${p.url().match(/m-[0-9a-f]{16}/)[0]}`)).json();
   assert.equal(fenced.spec.map.name, 'fence');
   assert.equal(fenced.spec.map.cell_size_m, 150);
+  // An outline drawn by hand: two corners are refused in words, four make a lake.
+  await p.goto(`${base}/#/missions`);
+  await p.waitForFunction(() => /ypacarai: 58 × 38 grid/.test(document.querySelector('#field-preview')?.textContent || ''));
+  await p.locator('#field-map-view').scrollIntoViewIfNeeded();
+  const drawn = await p.locator('#field-map-view').boundingBox();
+  const [cx, cy] = [drawn.x + drawn.width / 2, drawn.y + drawn.height / 2];
+  await p.click('#draw-outline');
+  await p.mouse.click(cx - 100, cy - 80);
+  await p.mouse.click(cx + 100, cy - 80);
+  await p.click('#draw-outline');
+  await p.waitForFunction(() => /an outline needs at least 3 corners: 2 clicked/.test(document.getElementById('error').textContent));
+  await p.click('#draw-outline');
+  assert.equal(await p.textContent('#draw-outline'), 'Finish the outline');
+  for (const [dx, dy] of [[-100, -80], [100, -80], [120, 90], [-90, 70]]) await p.mouse.click(cx + dx, cy + dy);
+  assert.equal(await p.locator('#field-map-view path.outline-sketch').count(), 1);
+  await p.click('#draw-outline');
+  await p.waitForFunction(() => /^drawn-lake: \d+ × \d+ grid, 100 m cells, \d+ water cells$/.test(document.querySelector('#field-preview').textContent));
+  assert.ok(Number((await p.textContent('#field-preview')).match(/(\d+) water cells/)[1]) > 100);
+  await p.mouse.click(cx, cy);
+  await p.waitForFunction(() => document.querySelector('#field-vehicles tr:nth-child(1)').dataset.placed === '1');
+  await p.mouse.click(cx + 30, cy + 20);
+  await p.waitForFunction(() => document.querySelector('#field-vehicles tr:nth-child(2)').dataset.placed === '1');
+  await p.selectOption('#field-planner', 'random');
+  await p.click('#create-field');
+  await p.waitForURL(/#\/missions\/m-[0-9a-f]{16}/);
+  const hand = await (await fetch(`${base}/api/v1/missions/${p.url().match(/m-[0-9a-f]{16}/)[0]}`)).json();
+  assert.equal(hand.spec.map.name, 'drawn-lake');
+  assert.equal(hand.spec.map.geojson.geometry.coordinates[0].length, 5);  // four corners, closed
   await p.close();
 });
 

@@ -33,6 +33,22 @@ function drawSweep(job, train, evaluations, evalBox, returnBox, table) {
   table.replaceChildren(el('h3', { text: 'Points' }), el('table', {}, el('thead', {}, el('tr', {}, ...['point', 'setting', 'values', 'state', 'episodes', 'last eval RMSE 100%', 'wRMSE peaks 100%'].map((h) => el('th', { text: h })))), body));
 }
 
+// A job's files to download; a figure's PNG, SVG and CSV side by side under its name.
+function artifactLinks(items) {
+  const figures = new Map(), others = [];
+  for (const a of items) {
+    const m = a.name.match(/^(.*)\.(png|svg|csv)$/);
+    const stem = m && items.some((b) => b.name === `${m[1]}.png`) ? m[1] : null;
+    if (stem) figures.set(stem, [...(figures.get(stem) || []), { ...a, format: m[2] }]);
+    else others.push(a);
+  }
+  const link = (a, text) => el('a', { href: a.url, download: a.name, text, title: `${a.name} (${a.bytes} B)` });
+  return [el('span', { text: 'Download:' }),
+    ...others.map((a) => link(a, `${a.name} (${a.bytes} B)`)),
+    ...[...figures].map(([stem, files]) => el('span', { class: 'figure-files', 'data-figure': stem }, `${stem}: `,
+      ...['png', 'svg', 'csv'].flatMap((f) => files.filter((a) => a.format === f).map((a) => link(a, f.toUpperCase())))))];
+}
+
 export async function jobView(id) {
   let job = await api('GET', `/jobs/${id}`);
   const head = el('div', { id: 'job-progress' });
@@ -74,7 +90,7 @@ export async function jobView(id) {
       boxChart(boxes, 'RMSE at 100% per planner and fleet', groups.map((g) => ({ label: `${g.planner}`, values: g.per_episode.rmse_100 })));
     }
     const files = await api('GET', `/jobs/${id}/artifacts`);
-    artifacts.replaceChildren('Download: ', ...files.items.map((a) => el('a', { href: a.url, download: a.name, text: `${a.name} (${a.bytes} B)` })));
+    artifacts.replaceChildren(...artifactLinks(files.items));
     const lines = await api('GET', `/jobs/${id}/logs?limit=100`);
     logs.textContent = lines.items.map((l) => l.body.line).join('\n');
   };

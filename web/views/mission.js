@@ -96,9 +96,9 @@ export async function missionView(id, params) {
       let fig = [...frames.children].find((f) => f.dataset.layer === layer);
       if (!fig) {
         fig = el('figure', { 'data-layer': layer }, el('img', { 'data-layer': layer }),
-          el('figcaption', {}, el('span'), ' ', el('a', { text: 'PNG' })));
+          el('figcaption', {}, el('span'), ' ', ...['png', 'svg', 'csv'].map((f) => el('a', { class: `frame-${f}`, text: f.toUpperCase() }))));
       }
-      const img = fig.querySelector('img'), link = fig.querySelector('a');
+      const img = fig.querySelector('img');
       // A field mission's last step is drawn with its current plan: a new plan, a new image.
       const planned = field && state.plan && step === steps.length - 1 ? `&plan=${state.plan.revision}` : '';
       const src = frameUrl(id, step, layer, paths) + planned;
@@ -107,8 +107,11 @@ export async function missionView(id, params) {
         img.setAttribute('alt', `${layer} at step ${step}`);
       }
       fig.querySelector('span').textContent = `${layer}${paths ? ' + trajectories' : ''}`;
-      link.setAttribute('href', frameUrl(id, step, layer, paths, '760x1160'));
-      link.setAttribute('download', `${id}-${layer}-step${step}.png`);
+      for (const f of ['png', 'svg', 'csv']) {  // the cells' values do not depend on the paths
+        const link = fig.querySelector(`a.frame-${f}`);
+        link.setAttribute('href', frameUrl(id, step, layer, f !== 'csv' && paths, '760x1160', f));
+        link.setAttribute('download', `${id}-${layer}-step${step}.${f}`);
+      }
       return fig;
     });
     if (wanted.length !== frames.children.length || wanted.some((f, i) => frames.children[i] !== f))

@@ -60,6 +60,27 @@ export async function missionsView() {
     if (resetStarts) vehicles.reset(answer.deployment_cells || [], upload ? 2 : undefined);
     vehicles.changed();
   };
+  // An outline drawn by hand: corners clicked on the planning map, closed into a polygon.
+  const drawButton = el('button', { id: 'draw-outline', type: 'button', text: 'Draw the outline on the map' });
+  const drawHint = el('span', { id: 'draw-hint', class: 'muted' });
+  drawButton.addEventListener('click', act(async () => {
+    if (!planning.drawing) {
+      planning.startOutline();
+      drawButton.textContent = 'Finish the outline';
+      drawHint.textContent = 'click the shore corner by corner, then Finish';
+      return;
+    }
+    const corners = planning.finishOutline();
+    drawButton.textContent = 'Draw the outline on the map';
+    drawHint.textContent = '';
+    if (corners.length < 3) {
+      showError(`an outline needs at least 3 corners: ${corners.length} clicked; press "Draw the outline on the map" to start again`);
+      throw new Error('too few corners');
+    }
+    outlineFile.value = '';
+    upload = { name: 'drawn-lake', geojson: { type: 'Feature', properties: { name: 'drawn-lake' }, geometry: { type: 'Polygon', coordinates: [[...corners, corners[0]]] } } };
+    await preview(true);
+  }));
   fieldMap.addEventListener('change', act(async () => { upload = null; outlineFile.value = ''; await preview(true); }));
   cellSize.addEventListener('change', act(() => preview(!!upload)));
   outlineFile.addEventListener('change', act(async () => {
@@ -100,7 +121,7 @@ export async function missionsView() {
     el('section', {}, el('h2', { text: 'New field mission' }),
       el('p', { class: 'muted', text: 'Real boats: they post their readings to /api/v1/missions/{id}/readings and ask /next for their waypoints (or drive one with lakewatch field-sim).' }),
       el('div', { class: 'controls' }, el('label', {}, 'Map ', fieldMap), el('label', {}, 'or an outline (GeoJSON, KML, QGroundControl .plan) ', outlineFile),
-        el('label', {}, 'cell size (m) ', cellSize)),
+        drawButton, drawHint, el('label', {}, 'cell size (m) ', cellSize)),
       el('div', { class: 'controls' }, previewText),
       planBox,
       el('div', { class: 'controls' }, el('label', {}, 'Planner ', fieldPlanner), fieldPlanner.note, el('label', {}, 'Budget (cells) ', budget)),

@@ -117,6 +117,20 @@ TEST(FiguresCommand, ChartsForEveryFleetFromAnEvaluation) {
       const Result<Image> image = DecodePng(bytes.str());
       ASSERT_TRUE(image.ok()) << png;
       EXPECT_EQ(image.value().width, 400);
+      // Beside it the same chart as SVG, of the same size, and its data as CSV.
+      std::ifstream svg(base + "/" + name + "_" + std::to_string(k) + ".svg");
+      std::string first;
+      std::getline(svg, first);
+      EXPECT_NE(first.find("width=\"400\" height=\"300\""), std::string::npos) << first;
+      std::ifstream csv(base + "/" + name + "_" + std::to_string(k) + ".csv");
+      std::string header;
+      std::getline(csv, header);
+      const bool box = std::string(name).rfind("box_", 0) == 0;
+      if (box) {
+        EXPECT_EQ(header.substr(0, 6), "group,") << name;
+      } else {
+        EXPECT_EQ(header, "step,random,random ci95,pso,pso ci95") << name;
+      }
     }
   EXPECT_EQ(Call(FiguresCommand, "figures",
                  {"--evaluation", "/nonexistent.json", "--out", base.c_str()}, &err),

@@ -1,6 +1,9 @@
 #include "http/api_server.h"
 
+#include <algorithm>
+#include <map>
 #include <set>
+#include <sstream>
 
 #include "render/image.h"
 #include "server/server_fixture.h"
@@ -25,7 +28,7 @@ TEST(ApiServer, HealthVersionAndOpenApiListEveryRoute) {
   EXPECT_EQ(api["openapi"], "3.0.3");
   for (const char* path :
        {"/api/v1/maps/{name}", "/api/v1/policies", "/api/v1/missions/{id}/step",
-        "/api/v1/missions/{id}/frames/{step}/{layer}.png", "/api/v1/missions/{id}/plan",
+        "/api/v1/missions/{id}/frames/{step}/{layer}.{format}", "/api/v1/missions/{id}/plan",
         "/api/v1/missions/{id}/trajectories.geojson", "/api/v1/jobs/{id}/stop",
         "/api/v1/jobs/{id}/artifacts/{artifact}", "/api/v1/jobs/{id}/metrics"})
     EXPECT_TRUE(api["paths"].contains(path)) << path;
@@ -68,7 +71,8 @@ TEST(ApiServer, EveryRouteAnswersASuccessCodeItsDocumentDeclares) {
   check("GET", "/api/v1/missions/{id}", s.Get(m));
   check("POST", "/api/v1/missions/{id}/step", s.Post(m + "/step"));
   check("GET", "/api/v1/missions/{id}/steps", s.Get(m + "/steps"));
-  check("GET", "/api/v1/missions/{id}/frames/{step}/{layer}.png", s.Get(m + "/frames/1/mean.png"));
+  check("GET", "/api/v1/missions/{id}/frames/{step}/{layer}.{format}",
+        s.Get(m + "/frames/1/mean.png"));
   check("GET", "/api/v1/missions/{id}/trajectories.geojson", s.Get(m + "/trajectories.geojson"));
   check("GET", "/api/v1/missions/{id}/plan", s.Get(m + "/plan"));
   check("GET", "/api/v1/missions/{id}/map.geojson", s.Get(m + "/map.geojson"));
@@ -258,6 +262,46 @@ TEST(ApiServer, MissionLifecycle) {
   ASSERT_TRUE(not_modified);
   EXPECT_EQ(not_modified->status, 304);
   EXPECT_TRUE(not_modified->body.empty());
+  // The same frame as an SVG (the drawing, at the size asked) and its cells as CSV: one row
+  // per cell, the values those of the map.geojson's cells at that step. Each has its own ETag.
+  const TestServer::Reply svg =
+      s.Get("/api/v1/missions/" + id + "/frames/12/mean+trajectories.svg?size=200x300");
+  ASSERT_EQ(svg.status, 200) << svg.raw;
+  EXPECT_EQ(svg.content_type, "image/svg+xml");
+  EXPECT_EQ(
+      svg.raw.rfind("<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"200\" height=\"300\"", 0),
+      0u);
+  EXPECT_EQ(svg.raw.substr(svg.raw.size() - 7), "</svg>\n");
+  EXPECT_NE(svg.raw.find("<polyline "), std::string::npos);  // the trajectories
+  EXPECT_NE(header(svg, "ETag"), etag);
+  const TestServer::Reply csv = s.Get("/api/v1/missions/" + id + "/frames/12/mean.csv");
+  ASSERT_EQ(csv.status, 200) << csv.raw;
+  EXPECT_EQ(csv.content_type, "text/csv");
+  EXPECT_NE(header(csv, "Content-Disposition").find(id + "-mean-step12.csv"), std::string::npos);
+  const json cells = s.Get("/api/v1/missions/" + id + "/map.geojson?step=12").body;
+  std::istringstream lines(csv.raw);
+  std::string line;
+  std::getline(lines, line);
+  EXPECT_EQ(line, "row,col,water,value");
+  std::map<std::pair<int, int>, double> values;
+  int rows = 0, water = 0;
+  while (std::getline(lines, line)) {
+    ++rows;
+    int row = 0, col = 0, w = 0;
+    double v = 0;
+    if (std::sscanf(line.c_str(), "%d,%d,%d,%lf", &row, &col, &w, &v) == 4 && w == 1) {
+      ++water;
+      values[{row, col}] = v;
+    }
+  }
+  EXPECT_EQ(rows, 58 * 38);
+  ASSERT_EQ(water, static_cast<int>(cells["features"].size()));
+  for (const json& f : cells["features"]) {
+    const json& p = f["properties"];
+    const std::pair<int, int> cell(p["row"].get<int>(), p["col"].get<int>());
+    EXPECT_NEAR(values[cell], p["mean"].get<double>(), 1e-6);
+  }
+  ExpectError(s.Get("/api/v1/missions/" + id + "/frames/1/mean.gif"), 404, "not_found");
   ExpectError(s.Get("/api/v1/missions/" + id + "/frames/1/colour.png"), 400, "invalid_parameter");
   ExpectError(s.Get("/api/v1/missions/" + id + "/frames/1/mean.png?size=99999x2"), 400,
               "invalid_parameter");
@@ -940,9 +984,18 @@ TEST(ApiServer, EvaluationJobRunsAndItsArtifactsDownload) {
       EXPECT_TRUE(DecodePng(f.raw).ok()) << a["name"];
     }
   }
-  EXPECT_EQ(names,
-            (std::set<std::string>{"result.json", "table.md", "steps.csv", "rmse_1.png",
-                                   "wrmse_peaks_1.png", "box_rmse_1.png", "box_return_1.png"}));
+  // Each figure as PNG, SVG and the CSV of what it draws.
+  std::set<std::string> expected = {"result.json", "table.md", "steps.csv"};
+  for (const char* figure : {"rmse_1", "wrmse_peaks_1", "box_rmse_1", "box_return_1"})
+    for (const char* format : {".png", ".svg", ".csv"})
+      expected.insert(figure + std::string(format));
+  EXPECT_EQ(names, expected);
+  std::string box_csv;
+  for (const json& a : artifacts)
+    if (a["name"] == "box_rmse_1.csv") box_csv = s.Get(a["url"]).raw;
+  EXPECT_EQ(box_csv.substr(0, box_csv.find('\n')), "group,RMSE at 100%");
+  EXPECT_EQ(std::count(box_csv.begin(), box_csv.end(), '\n'),
+            1 + 2 * done["result"]["groups"][0]["per_episode"]["rmse_100"].size());
   const json logs = s.Get("/api/v1/jobs/" + id + "/logs").body["items"];
   ASSERT_GE(logs.size(), 2u);
   EXPECT_EQ(logs.back()["body"]["line"], "finished");
