@@ -14,12 +14,12 @@ import { jobView } from './views/job.js';
 import { signInView } from './views/signin.js';
 
 const ROUTES = [
-  [(p) => p[0] === 'missions' && p[1], (p, params) => missionView(p[1], params)],
-  [(p) => !p.length || p[0] === 'missions', () => missionsView()],
-  [(p) => p[0] === 'compare', (p, params) => compareView(params)],
-  [(p) => p[0] === 'training', () => trainingView()],
-  [(p) => p[0] === 'evaluations', () => evaluationsView()],
-  [(p) => p[0] === 'jobs' && p[1], (p) => jobView(p[1])],
+  [(p) => p[0] === 'missions' && p[1], (box, p, params) => missionView(box, p[1], params)],
+  [(p) => !p.length || p[0] === 'missions', (box) => missionsView(box)],
+  [(p) => p[0] === 'compare', (box, p, params) => compareView(box, params)],
+  [(p) => p[0] === 'training', (box) => trainingView(box)],
+  [(p) => p[0] === 'evaluations', (box) => evaluationsView(box)],
+  [(p) => p[0] === 'jobs' && p[1], (box, p) => jobView(box, p[1])],
 ];
 
 // The menu entry of a view: a job belongs to Training (its own view may say otherwise).

@@ -33,6 +33,7 @@ export class MissionMap {
   // cell, or with `asImage` one image of the whole grid (a pixel per cell, land clear)
   // placed by the grid's corners (properties.grid: the map's georeference).
   showCells(collection, layer, asImage = false) {
+    if (this.removed) return;  // the view was left while its data was on its way
     this.data = collection;
     this.layer = layer;
     const value = (f) => (layer === 'uncertainty' ? f.properties.std / 0.19 : f.properties.mean);
@@ -68,6 +69,7 @@ export class MissionMap {
 
   // Each vehicle's track up to `step` and a dot where it is (trajectories.geojson).
   showTracks(collection, step, visible) {
+    if (this.removed) return;
     this.tracks.clearLayers();
     if (!visible) return;
     collection.features.forEach((f, i) => {
@@ -83,6 +85,7 @@ export class MissionMap {
   // lon and lat): a dashed leg from each vehicle to where it goes next, and, when the plan
   // was asked with a horizon (GET .../next?horizon=H), the rest of its route dotted.
   showWaypoints(vehicles) {
+    if (this.removed) return;
     this.waypoints.clearLayers();
     vehicles.forEach((v, i) => {
       if (!v.waypoint || v.waypoint.lon === undefined || v.position?.lon === undefined) return;
@@ -99,6 +102,7 @@ export class MissionMap {
   }
 
   remove() {
+    this.removed = true;
     this.map.stop();  // a pan or zoom in flight would step a removed map
     this.map.remove();
   }

@@ -7,7 +7,7 @@ import uPlot from '/node_modules/uplot/dist/uPlot.esm.js';
 import { el } from './dom.js';
 import { onLeave } from './router.js';
 import { colour } from './chart.js';
-import { alignSeries, seriesCsv, stepDecimals } from './series.js';
+import { alignSeries, seriesCsv, stepDecimals, ROUND_STEPS } from './series.js';
 
 const tickLabels = (u, splits) => {
   const d = stepDecimals(splits.length > 1 ? Math.abs(splits[1] - splits[0]) : 1);
@@ -71,7 +71,7 @@ export class LinePlot {
     this.holder = el('div');
     this.box.replaceChildren(this.holder, el('div', { class: 'plot-links' }, this.csvLink));
     this.u = null;
-    onLeave(() => this.destroy());  // its window listeners go with the view
+    onLeave(null, () => this.destroy());  // its window listeners go with the view
     this.update(spec);
   }
 
@@ -99,8 +99,8 @@ export class LinePlot {
     if (this.u) this.u.destroy();
     const scales = { x: { time: false } };
     for (const name of axisNames) scales[name] = { auto: true };
-    const axes = [{ label: spec.xLabel || 'step', values: tickLabels },
-      ...axisNames.map((name, i) => ({ scale: name, label: spec.axes ? spec.axes[name] : '', side: i === 0 ? 3 : 1, values: tickLabels, grid: { show: i === 0 }, size: 56 }))];
+    const axes = [{ label: spec.xLabel || 'step', values: tickLabels, incrs: ROUND_STEPS },
+      ...axisNames.map((name, i) => ({ scale: name, label: spec.axes ? spec.axes[name] : '', side: i === 0 ? 3 : 1, values: tickLabels, incrs: ROUND_STEPS, grid: { show: i === 0 }, size: 56 }))];
     const series = [{ label: spec.xLabel || 'step', value: (u, v) => (v === null ? '–' : String(v)) },
       ...spec.series.map((s, i) => ({ label: s.label, scale: s.axis || axisNames[0], stroke: colour(this.colours[i]), width: s.width || 1.5, spanGaps: true, points: { show: false }, value: (u, v) => valueText(v) }))];
     this.u = new uPlot({

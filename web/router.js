@@ -14,19 +14,27 @@ export function setParams(params) {
   history.replaceState(null, '', `#/${parts.join('/')}?${params.toString()}`);
 }
 
-// Work the current view must stop when the user leaves it.
-export const onLeave = (...stops) => { leaving.push(...stops); };
+// Work a view must stop when the user leaves it. box: the view's own box (null: the
+// current view's); a view that was left while it was still loading stops it at once.
+export const onLeave = (box, ...stops) => {
+  if (box && !box.isConnected) for (const stop of stops) stop();
+  else leaving.push(...stops);
+};
 
 export function leaveView() {
   for (const stop of leaving) stop();
   leaving = [];
 }
 
-// routes: [[test(parts), show(parts, params)], ...], the first that matches is shown.
+// routes: [[test(parts), show(box, parts, params)], ...], the first that matches is shown.
+// Each view draws into a box of its own, put in the page at once: a view still loading
+// when the user moves on draws into its box, which is no longer in the page.
 export async function render(routes, notFound) {
   leaveView();
   const { parts, params } = route();
+  const box = document.createElement('div');
+  document.getElementById('view').replaceChildren(box);
   const found = routes.find(([matches]) => matches(parts));
   if (!found) return notFound(location.hash);
-  return found[1](parts, params);
+  return found[1](box, parts, params);
 }

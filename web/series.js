@@ -1,11 +1,19 @@
 // Chart data without a browser: tick decimals, series on different x values aligned on one
 // axis, and a chart's data as CSV (tested by tests/web/chart.test.mjs under Node).
 
-// The decimals of a tick step: 0.05 steps read 0.00, 0.05, 0.10 (never 0.0477).
+// The decimals of a tick step, enough to write it exactly: 0.05 steps read 0.00, 0.05,
+// 0.10 (never 0.0477), 0.25 steps 0.25, 0.50, 2.5 steps 2.5, 5.0.
 export function stepDecimals(step) {
   if (!(step > 0)) return 0;
-  return Math.max(0, -Math.floor(Math.log10(step) + 1e-9));
+  for (let d = 0; d < 10; ++d) {
+    const scaled = step * 10 ** d;
+    if (Math.abs(scaled - Math.round(scaled)) < 1e-6 * Math.max(1, scaled)) return d;
+  }
+  return 10;
 }
+
+// Tick steps of 1, 2 or 5 times a power of ten, from 1e-9 to 1e9: round values on every axis.
+export const ROUND_STEPS = Array.from({ length: 19 }, (_, k) => 10 ** (k - 9)).flatMap((p) => [p, 2 * p, 5 * p]);
 
 // Series on different x values, on one x axis: the union of the x values, each series'
 // values at them (null where it has none; the line spans the gap).

@@ -4,7 +4,7 @@
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
 import { niceTicks } from '../../web/chart.js';
-import { alignSeries, seriesCsv, stepDecimals } from '../../web/series.js';
+import { alignSeries, seriesCsv, stepDecimals, ROUND_STEPS } from '../../web/series.js';
 
 test('tick values are round and cover the data', () => {
   const t = niceTicks(0.0115, 0.1873);  // an RMSE curve: raw step 0.044 -> 0.05
@@ -40,4 +40,17 @@ test('axis labels carry the decimals of their tick step', () => {
   assert.equal(stepDecimals(5), 0);
   assert.equal(stepDecimals(200), 0);
   assert.equal(stepDecimals(0), 0);
+  assert.equal(stepDecimals(0.25), 2);  // never 0.3 for 0.25
+  assert.equal(stepDecimals(2.5), 1);
+  assert.equal(stepDecimals(0.0002), 4);
+});
+
+test('tick steps are 1, 2 or 5 times a power of ten, increasing', () => {
+  const at = ROUND_STEPS.findIndex((v) => Math.abs(v - 0.1) < 1e-12);
+  assert.deepEqual(ROUND_STEPS.slice(at, at + 4).map((v) => Number(v.toPrecision(6))), [0.1, 0.2, 0.5, 1]);
+  for (const v of ROUND_STEPS) {
+    const mantissa = v / 10 ** Math.floor(Math.log10(v) + 1e-9);
+    assert.ok([1, 2, 5].some((m) => Math.abs(mantissa - m) < 1e-9), `${v}`);
+  }
+  for (let i = 1; i < ROUND_STEPS.length; ++i) assert.ok(ROUND_STEPS[i] > ROUND_STEPS[i - 1]);
 });

@@ -205,6 +205,22 @@ test('the map view places the lake and the vehicles by longitude and latitude, a
   await p.close();
 });
 
+test('a view left while it still loads never draws over the next one', async () => {
+  const p = await browser.newPage({ viewport: { width: 1400, height: 1000 } });
+  recordErrors(p, 'left while loading', pageErrors);
+  // The mission's steps come late: the user is on the training page by then.
+  await p.route('**/api/v1/missions/*/steps*', async (r) => { await new Promise((ok) => setTimeout(ok, 1500)); await r.continue(); });
+  await p.goto(`${base}/#/missions/${missionId}?step=3`);
+  await p.waitForFunction(() => document.querySelector('h2') === null);  // the mission view is loading
+  await p.evaluate(() => { location.hash = '#/training'; });
+  await p.waitForSelector('#training-form');
+  await p.waitForTimeout(2500);  // the steps have come, the mission view has finished, unseen
+  assert.equal(await p.locator('#step').count(), 0);
+  assert.equal(await p.textContent('h2'), 'Train the Double DQN');
+  assert.match(p.url(), /#\/training$/);
+  await p.close();
+});
+
 test('download a frame as PNG, SVG and CSV and check each is one', async () => {
   const p = await page(`#/missions/${missionId}?step=5&layers=truth&paths=1`);
   await loadedImage(p);

@@ -1,12 +1,12 @@
 // Several planners on the same episode, side by side, one slider for all.
 import { api, act, subscribe } from '../api.js';
-import { el, fmt, viewBox } from '../dom.js';
+import { el, fmt } from '../dom.js';
 import { onLeave, route, setParams } from '../router.js';
 import { plotIn } from '../plots.js';
 import { PRESETS, PLANNERS, fleetEditor } from './forms.js';
 import { frameUrl } from './frames.js';
 
-export async function compareView(params) {
+export async function compareView(box, params) {
   const ids = (params.get('missions') || '').split(',').filter(Boolean);
   if (!ids.length) {
     const fleet = fleetEditor(PRESETS['Combination 1']);
@@ -22,7 +22,7 @@ export async function compareView(params) {
       }
       location.hash = `#/compare?missions=${made.join(',')}&step=0`;
     };
-    viewBox().replaceChildren(el('h2', { text: 'Compare planners on the same episode' }),
+    box.replaceChildren(el('h2', { text: 'Compare planners on the same episode' }),
       el('div', { class: 'controls' }, el('label', {}, 'Seed ', seed), ...checks), fleet,
       el('button', { id: 'compare-start', onclick: act(start), text: 'Run side by side' }));
     return;
@@ -48,17 +48,17 @@ export async function compareView(params) {
       series: all.map((m) => ({ label: m.state.spec.planner, x: m.steps.map((s) => s.t), y: m.steps.map((s) => s.metrics.rmse) })) });
     const p = route().params;
     p.set('step', step);
-    setParams(p);
+    if (box.isConnected) setParams(p);  // a view left while loading leaves the URL alone
   };
   slider.addEventListener('input', () => { step = Number(slider.value); draw(); });
   // Missions still running grow live; the slider stays where the user put it.
   for (const m of all)
-    onLeave(subscribe(`missions/${m.id}`, (msg) => {
+    onLeave(box, subscribe(`missions/${m.id}`, (msg) => {
       if (msg.type !== 'step' || msg.t < m.steps.length) return;
       m.steps.push(msg.step);
       draw();
     }));
-  viewBox().replaceChildren(el('h2', { text: 'Side by side: one slider for all' }),
+  box.replaceChildren(el('h2', { text: 'Side by side: one slider for all' }),
     el('div', { class: 'controls' }, slider, el('button', { onclick: act(async () => { await refresh(); draw(); }), text: 'Refresh' })), frames, chart);
   draw();
 }

@@ -1,10 +1,10 @@
 // Evaluations: the form that compares planners over many episodes, and the jobs so far.
 import { api, act } from '../api.js';
-import { el, viewBox } from '../dom.js';
+import { el } from '../dom.js';
 import { PRESETS, PLANNERS, mapOptions } from './forms.js';
 import { jobList } from './jobs.js';
 
-export async function evaluationsView() {
+export async function evaluationsView(box) {
   const map = el('select', { id: 'eval-map' }, ...(await mapOptions()));
   map.value = 'ypacarai';
   const fleets = Object.keys(PRESETS).map((name, i) => el('label', {}, el('input', { type: 'checkbox', value: name, checked: i === 0 }), ` ${name}`));
@@ -17,7 +17,7 @@ export async function evaluationsView() {
     const job = await api('POST', '/jobs', { type: 'evaluate', spec });
     location.hash = `#/jobs/${job.id}`;
   };
-  viewBox().replaceChildren(el('h2', { text: 'Compare planners over many episodes' }),
+  box.replaceChildren(el('h2', { text: 'Compare planners over many episodes' }),
     el('div', { class: 'controls' }, el('label', {}, 'Map ', map), el('label', {}, 'Episodes ', episodes), el('label', {}, 'Seed ', seed)),
     el('div', { class: 'controls' }, 'Fleets:', ...fleets), el('div', { class: 'controls' }, 'Planners:', ...planners),
     el('button', { id: 'eval-submit', onclick: act(submit), text: 'Start evaluation' }),

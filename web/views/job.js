@@ -1,7 +1,7 @@
 // One job, training, evaluation or sweep: progress, live curves, the result table and box
 // plots, artifacts and log; metrics arrive by WebSocket.
 import { api, act, subscribe } from '../api.js';
-import { el, present, fmt, viewBox } from '../dom.js';
+import { el, present, fmt } from '../dom.js';
 import { onLeave } from '../router.js';
 import { boxChart } from '../chart.js';
 import { plotIn } from '../plots.js';
@@ -49,7 +49,7 @@ function artifactLinks(items) {
       ...['png', 'svg', 'csv'].flatMap((f) => files.filter((a) => a.format === f).map((a) => link(a, f.toUpperCase())))))];
 }
 
-export async function jobView(id) {
+export async function jobView(box, id) {
   let job = await api('GET', `/jobs/${id}`);
   const head = el('div', { id: 'job-progress' });
   const curves = el('div', { id: 'train-curves' });
@@ -96,14 +96,14 @@ export async function jobView(id) {
   };
   ({ train, evaluations } = await jobMetrics(id));  // the metrics so far
   const title = { train: 'Training', evaluate: 'Evaluation', sweep: 'Sweep' }[job.type] || job.type;
-  viewBox().replaceChildren(...present(el('h2', { text: `${title} job ${id}` }), head,
+  box.replaceChildren(...present(el('h2', { text: `${title} job ${id}` }), head,
     job.type === 'train' ? el('div', { class: 'row' }, el('div', {}, curves, losses), evals) : null,
     job.type === 'sweep' ? el('div', { class: 'row' }, sweepEval, sweepReturn) : null,
     job.type === 'sweep' ? sweepPoints : null, result, artifacts, el('h3', { text: 'Log' }), logs));
-  for (const a of document.querySelectorAll('nav a')) a.classList.toggle('active', a.dataset.view === (job.type === 'evaluate' ? 'evaluations' : 'training'));
+  if (box.isConnected) for (const a of document.querySelectorAll('nav a')) a.classList.toggle('active', a.dataset.view === (job.type === 'evaluate' ? 'evaluations' : 'training'));
   await draw();
   let pending = false, stale = false;
-  onLeave(subscribe(`jobs/${id}`, async (m) => {
+  onLeave(box, subscribe(`jobs/${id}`, async (m) => {
     if (m.type === 'metric') (m.body.series === 'eval' ? evaluations : train).push(m.body);
     if (m.type === 'progress') job.progress = { ...job.progress, ...m };
     if (m.type === 'state') job.state = m.state;

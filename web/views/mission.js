@@ -1,14 +1,14 @@
 // The inspector of one mission, simulated or field: one global step slider drives every
 // panel (frames, agents, charts, the georeferenced map); live steps arrive by WebSocket.
 import { api, act, quietGet, subscribe, session } from '../api.js';
-import { el, present, head, fmt, viewBox } from '../dom.js';
+import { el, present, head, fmt } from '../dom.js';
 import { onLeave, setParams } from '../router.js';
 import { MissionMap } from '../mapview.js';
 import { plotIn } from '../plots.js';
 import { LAYERS, frameUrl } from './frames.js';
 
 // The inspector: one global step slider drives every panel (frames, agents, metrics).
-export async function missionView(id, params) {
+export async function missionView(box, id, params) {
   let state = await api('GET', `/missions/${id}`);
   let steps = (await api('GET', `/missions/${id}/steps`)).items;
   const field = state.mode === 'field';
@@ -26,6 +26,7 @@ export async function missionView(id, params) {
   const speed = el('select', { id: 'speed' }, ...[1, 2, 5, 10].map((v) => el('option', { value: v, text: `${v} steps/s` })));
   speed.value = '5';
   const frames = el('div', { class: 'frames', id: 'frames' });
+  const metricNow = el('span', { id: 'metric-now', class: 'muted' });
   const agents = el('tbody');
   const metricsBox = el('div', { id: 'metrics-chart' });
   const r2Box = el('div', { id: 'r2-chart', hidden: field });
@@ -38,13 +39,14 @@ export async function missionView(id, params) {
   const drawGeo = () => {
     clearTimeout(geoTimer);  // scrubbing: the map follows once the slider rests
     geoTimer = setTimeout(async () => {
+      if (!box.isConnected) return;  // the view was left
       const [cells, tracks] = await Promise.all([quietGet(`/missions/${id}/map.geojson?step=${step}`),
         tracksStale ? quietGet(`/missions/${id}/trajectories.geojson`) : geoTracks]);
-      if (!cells) return;  // no georeference: the panel stays hidden
+      if (!cells || !box.isConnected) return;  // no georeference (the panel stays hidden), or left
       if (!geo) {
         geoPanel.hidden = false;
         geo = new MissionMap(geoBox, session.server.tiles || '');
-        onLeave(() => geo.remove());
+        onLeave(box, () => geo.remove());
       }
       geoTracks = tracks;
       tracksStale = false;
@@ -123,15 +125,15 @@ export async function missionView(id, params) {
       el('td', { text: fmt(s.rewards[i], 2) }), el('td', { text: a.retired ? 'retired' : s.active[i] ? 'yes' : 'no' }))));
     drawCharts();
     if (field) {
-      document.getElementById('metric-now').textContent =
+      metricNow.textContent =
         `${s.metrics.readings} readings · mean std ${fmt(s.metrics.mean_std)} · max std ${fmt(s.metrics.max_std)}`;
       drawField();
     } else {
-      document.getElementById('metric-now').textContent =
+      metricNow.textContent =
         `RMSE ${fmt(s.metrics.rmse)} · wRMSE peaks ${fmt(s.metrics.wrmse_peaks)} · R² ${fmt(s.metrics.r2)}`;
     }
     const p = new URLSearchParams({ step, layers: layers.join(','), paths: paths ? '1' : '0', follow: follow ? '1' : '0' });
-    setParams(p);
+    if (box.isConnected) setParams(p);  // a view left while loading leaves the URL alone
     drawGeo();
   };
   // Field missions: the next waypoints (the plan the server last answered for the mission
@@ -176,7 +178,7 @@ export async function missionView(id, params) {
     if (e.key === 'ArrowLeft') { go(step - 1, true); e.preventDefault(); }
   };
   document.addEventListener('keydown', keys);
-  onLeave(() => document.removeEventListener('keydown', keys), () => clearInterval(timer));
+  onLeave(box, () => document.removeEventListener('keydown', keys), () => clearInterval(timer));
 
   const layerBoxes = el('div', { class: 'controls', id: 'layers' }, 'Layers:',
     ...layersHere.map((l) => el('label', {}, el('input', { type: 'checkbox', value: l, checked: layers.includes(l), onchange: (e) => {
@@ -201,9 +203,9 @@ export async function missionView(id, params) {
     el('div', { class: 'panel' }, el('h3', { text: 'Last reading per vehicle' }),
       el('table', { id: 'readings-table' }, head('vehicle', 'value', 'time', 'cell'), lastReadings)),
   ] : [];
-  viewBox().replaceChildren(
+  box.replaceChildren(
     el('h2', { text: `${field ? 'Field mission' : 'Mission'} ${id} — ${state.spec.planner} on ${state.spec.map}${field ? '' : `, seed ${state.spec.seed}`}` }),
-    el('div', { class: 'controls' }, ...present(field ? null : run, field ? null : stop, field ? null : one, play, speed), el('label', {}, followBox, ' follow live'), el('span', { id: 'metric-now', class: 'muted' })),
+    el('div', { class: 'controls' }, ...present(field ? null : run, field ? null : stop, field ? null : one, play, speed), el('label', {}, followBox, ' follow live'), metricNow),
     el('div', { class: 'controls' }, slider, stepLabel),
     layerBoxes,
     el('div', { class: 'row' }, frames,
@@ -217,7 +219,7 @@ export async function missionView(id, params) {
   // Live steps: the slider follows them only while "follow live" is on. A field mission
   // also announces new readings and plans: its state is read again (step 0 too, which its
   // vehicles' start readings rewrite).
-  onLeave(subscribe(`missions/${id}`, async (m) => {
+  onLeave(box, subscribe(`missions/${id}`, async (m) => {
     if (m.type === 'step' && m.t >= steps.length) {
       steps.push(m.step);
       tracksStale = true;

@@ -2,14 +2,14 @@
 // simulated one or a field one (its lake a built-in map or an outline file, its vehicles'
 // starts clicked on the planning map).
 import { api, act, showError, session } from '../api.js';
-import { el, viewBox } from '../dom.js';
+import { el } from '../dom.js';
 import { onLeave } from '../router.js';
 import { PlanningMap } from '../fieldplan.js';
 import { outlineFromText, mapNameOf } from '../outline.js';
 import { PRESETS, fleetEditor, fieldFleetEditor, mapOptions, defaultPolicy, plannerMenu } from './forms.js';
 import { jobList } from './jobs.js';
 
-export async function missionsView() {
+export async function missionsView(box) {
   const fleet = fleetEditor(PRESETS['Combination 1']);
   const map = el('select', { id: 'map' }, ...(await mapOptions()));
   map.value = 'ypacarai';
@@ -108,7 +108,7 @@ export async function missionsView() {
       el('td', { text: m.state }), el('td', { text: m.t })));
   // What is there first (the missions and jobs of the lists' first page, latest first), then
   // the forms to make more.
-  viewBox().replaceChildren(
+  box.replaceChildren(
     el('section', {}, el('h2', { text: 'Missions' }),
       el('table', { id: 'missions' }, el('thead', {}, el('tr', {}, ...['id', 'planner', 'map', 'seed', 'state', 'step'].map((h) => el('th', { text: h })))), list)),
     el('section', {}, el('h2', { text: 'Jobs' }), await jobList(null, false, 10)),
@@ -127,7 +127,8 @@ export async function missionsView() {
       el('div', { class: 'controls' }, el('label', {}, 'Planner ', fieldPlanner), fieldPlanner.note, el('label', {}, 'Budget (cells) ', budget)),
       vehicles,
       el('div', { class: 'controls' }, el('button', { id: 'create-field', onclick: act(createField), text: 'Create field mission' }))));
-  onLeave(() => planning.remove());
+  onLeave(box, () => planning.remove());
+  if (!box.isConnected) return;  // left while loading: the planning map is gone already
   planning.map.invalidateSize();  // its box is in the page now
   await preview(true);
 }

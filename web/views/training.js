@@ -1,7 +1,7 @@
 // Training: a form for the common settings (the JSON config as the advanced option), the
 // training jobs with several runs overlaid on one chart, and sweeps.
 import { api, act, showError } from '../api.js';
-import { el, viewBox } from '../dom.js';
+import { el } from '../dom.js';
 import { plotIn } from '../plots.js';
 import { movingMean, meanAndRange } from '../sweep.js';
 import { jobList, jobMetrics } from './jobs.js';
@@ -95,7 +95,7 @@ function trainingForm(text, maps) {
     el('label', {}, 'Network ', network), el('label', {}, 'Learning rate ', rate), el('label', {}, 'Seed ', seed));
 }
 
-export async function trainingView() {
+export async function trainingView(box) {
   const text = el('textarea', { id: 'training-config' });
   text.value = JSON.stringify(DEFAULT_TRAINING, null, 2);
   const form = trainingForm(text, (await api('GET', '/maps')).items);
@@ -118,7 +118,7 @@ export async function trainingView() {
     const job = await api('POST', '/jobs', { type, spec });
     location.hash = `#/jobs/${job.id}`;
   };
-  viewBox().replaceChildren(el('h2', { text: 'Train the Double DQN' }), form,
+  box.replaceChildren(el('h2', { text: 'Train the Double DQN' }), form,
     el('details', { id: 'training-advanced' }, el('summary', { text: 'Advanced: the whole training config (JSON)' }),
       el('p', { class: 'muted', text: 'As configs/train/*.json; the fields above write into it, and unknown keys are refused by name.' }), text),
     el('div', {}, el('button', { id: 'train-submit', onclick: act(submit('train', text)), text: 'Start training' })),
