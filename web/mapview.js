@@ -15,6 +15,12 @@ export function ramp(v) {
   return `rgb(${c[0]}, ${c[1]}, ${c[2]})`;
 }
 
+// Degrees clockwise from north going from a to b ([lat, lon] each), on a local flat map.
+export function bearing(a, b) {
+  const dx = (b[1] - a[1]) * Math.cos((a[0] * Math.PI) / 180), dy = b[0] - a[0];
+  return ((Math.atan2(dx, dy) * 180) / Math.PI + 360) % 360;
+}
+
 export class MissionMap {
   // container: an element with a size; tiles: a tile URL template or '' for none.
   constructor(container, tiles) {
@@ -67,7 +73,7 @@ export class MissionMap {
     }
   }
 
-  // Each vehicle's track up to `step` and a dot where it is (trajectories.geojson).
+  // Each vehicle's track up to `step`, a dot where it is and its heading (trajectories.geojson).
   showTracks(collection, step, visible) {
     if (this.removed) return;
     this.tracks.clearLayers();
@@ -76,8 +82,17 @@ export class MissionMap {
       const points = f.geometry.coordinates.slice(0, step + 1).map(([lon, lat]) => [lat, lon]);
       if (!points.length) return;
       L.polyline(points, { color: colour(i), weight: 2 }).addTo(this.tracks);
-      L.circleMarker(points[points.length - 1], { radius: 5, color: '#1d2330', weight: 1, fillColor: colour(i), fillOpacity: 1 })
-        .bindTooltip(`vehicle ${f.properties.vehicle} (SD ${f.properties.sd})`).addTo(this.tracks);
+      const here = points[points.length - 1];
+      // The heading: the direction of its last move, drawn ahead of the dot as long as that move.
+      const from = [...points].reverse().find((p) => p[0] !== here[0] || p[1] !== here[1]);
+      let words = `vehicle ${f.properties.vehicle} (SD ${f.properties.sd})`;
+      if (from) {
+        const ahead = [2 * here[0] - from[0], 2 * here[1] - from[1]];
+        L.polyline([here, ahead], { color: '#1d2330', weight: 3, className: 'heading' }).addTo(this.tracks);
+        words += `, heading ${Math.round(bearing(from, here))}°`;
+      }
+      L.circleMarker(here, { radius: 5, color: '#1d2330', weight: 1, fillColor: colour(i), fillOpacity: 1 })
+        .bindTooltip(words).addTo(this.tracks);
     });
   }
 

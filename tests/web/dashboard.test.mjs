@@ -165,15 +165,32 @@ test('the map view places the lake and the vehicles by longitude and latitude, a
   const shapes = () => p.evaluate(() => {
     const paths = [...document.querySelectorAll('#geo-map path.leaflet-interactive')];
     return { cells: paths.filter((e) => e.getAttribute('stroke') === 'none' || e.getAttribute('stroke-width') === '0').length,
-      lines: paths.filter((e) => e.getAttribute('fill') === 'none').length,
+      lines: paths.filter((e) => e.getAttribute('fill') === 'none' && !e.classList.contains('heading')).length,
       fills: new Set(paths.map((e) => e.getAttribute('fill'))).size };
   });
   const at10 = await shapes();
   assert.equal(at10.cells, 830);
   assert.equal(at10.lines, 4);
   assert.ok(at10.fills > 20, `the mean is drawn in many colours: ${at10.fills}`);
+  // Each vehicle's heading: a short line from where it is, on along its last move.
+  const ends = await p.evaluate(() => {
+    const xy = (e) => e.getAttribute('d').match(/-?\d+(\.\d+)?/g).map(Number);
+    const tracks = [...document.querySelectorAll('#geo-map path[fill="none"]:not(.heading)')].map(xy);
+    return { heads: [...document.querySelectorAll('#geo-map path.heading')].map(xy), tracks };
+  });
+  assert.equal(ends.heads.length, 4);
+  for (const h of ends.heads) {
+    const t = ends.tracks.find((c) => Math.hypot(c[c.length - 2] - h[0], c[c.length - 1] - h[1]) < 1.5);
+    assert.ok(t, `a heading starts where a track ends: ${h}`);
+    // Along the last move: the heading's direction is the track's last segment's.
+    let k = t.length - 4;
+    while (k >= 0 && Math.hypot(t[k] - h[0], t[k + 1] - h[1]) < 1) k -= 2;  // the last point it came from
+    const along = [h[0] - t[k], h[1] - t[k + 1]], ahead = [h[2] - h[0], h[3] - h[1]];
+    const cos = (along[0] * ahead[0] + along[1] * ahead[1]) / (Math.hypot(...along) * Math.hypot(...ahead));
+    assert.ok(cos > 0.95, `heading ${ahead} along the last move ${along}`);
+  }
   // A later step: the tracks grow (longer SVG paths) and the colours change.
-  const length = () => p.evaluate(() => [...document.querySelectorAll('#geo-map path[fill="none"]')].map((e) => e.getAttribute('d').length).reduce((a, b) => a + b, 0));
+  const length = () => p.evaluate(() => [...document.querySelectorAll('#geo-map path[fill="none"]:not(.heading)')].map((e) => e.getAttribute('d').length).reduce((a, b) => a + b, 0));
   const before = await length();
   await p.fill('#step', '30');
   await p.waitForFunction(() => document.querySelector('#geo-map')?.dataset.step === '30');
@@ -416,6 +433,20 @@ test('start a tiny evaluation and read its table', async () => {
   assert.equal(await p.getAttribute('#result-table th:nth-child(3)', 'aria-sort'), 'ascending');
   await p.click('#result-table th:nth-child(3)');
   assert.deepEqual(await rmse(), [...up].reverse());
+  // RMSE over the episode, a chart per fleet (one here), each planner with its CI95 band;
+  // hovering reads the three planners at that step; the metric menu switches to the peaks.
+  const steps = p.locator('#eval-steps-0 .u-over');
+  await steps.scrollIntoViewIfNeeded();
+  const sbox = await steps.boundingBox();
+  await p.mouse.move(sbox.x + sbox.width * 0.5, sbox.y + sbox.height / 2);
+  const read = await legend(p, '#eval-steps-0');
+  assert.match(read.step, /^\d+$/);
+  for (const planner of ['ddqn', 'lawnmower', 'random']) assert.match(read[planner], /^0\.\d+$/, JSON.stringify(read));
+  const job = await (await fetch(`${base}/api/v1/jobs/${p.url().match(/j-[0-9a-f]{16}/)[0]}`)).json();
+  const ddqn = job.result.groups.find((g) => g.planner === 'ddqn');
+  assert.equal(Number(read.ddqn), Number(ddqn.series.rmse.mean[Number(read.step)].toPrecision(4)));
+  await p.selectOption('#eval-steps-metric', 'wrmse_peaks');
+  await p.waitForFunction(() => /^wRMSE peaks over the episode/.test(document.querySelector('#eval-steps-0 .u-title')?.textContent || ''));
   // Each figure downloads as PNG, SVG and CSV, side by side under its name.
   await p.waitForSelector('#artifacts [data-figure="box_rmse_1"]');
   assert.deepEqual(await p.locator('#artifacts [data-figure="box_rmse_1"] a').allTextContents(), ['PNG', 'SVG', 'CSV']);
@@ -621,13 +652,13 @@ test('readings posted by lakewatch field-sim move the vehicles on the map view, 
   const id = (await fieldSim(['--stop-at', '2'])).match(/field mission (m-[0-9a-f]{16})/)[1];
   const p = await page(`#/missions/${id}?step=2&layers=mean&paths=1&follow=1`);
   await p.waitForSelector('#geo-panel:not([hidden])');
-  await p.waitForFunction(() => document.querySelectorAll('#geo-map path[fill="none"]').length === 4, null, { timeout: ms(10000) });
-  const length = () => p.evaluate(() => [...document.querySelectorAll('#geo-map path[fill="none"]')].map((e) => e.getAttribute('d').length).reduce((a, b) => a + b, 0));
+  await p.waitForFunction(() => document.querySelectorAll('#geo-map path[fill="none"]:not(.heading)').length === 4, null, { timeout: ms(10000) });
+  const length = () => p.evaluate(() => [...document.querySelectorAll('#geo-map path[fill="none"]:not(.heading)')].map((e) => e.getAttribute('d').length).reduce((a, b) => a + b, 0));
   const before = await length();
   // field-sim goes on with the same mission while the page watches: the tracks grow on the map.
   await fieldSim(['--mission', id, '--stop-at', '8']);
   await p.waitForFunction(() => Number(document.querySelector('#step').max) === 8, null, { timeout: ms(20000) });
-  await p.waitForFunction((b) => [...document.querySelectorAll('#geo-map path[fill="none"]')].map((e) => e.getAttribute('d').length).reduce((x, y) => x + y, 0) > b,
+  await p.waitForFunction((b) => [...document.querySelectorAll('#geo-map path[fill="none"]:not(.heading)')].map((e) => e.getAttribute('d').length).reduce((x, y) => x + y, 0) > b,
     before, { timeout: ms(20000) });
   assert.ok(await length() > before);
   await p.close();

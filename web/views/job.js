@@ -33,6 +33,23 @@ function drawSweep(job, train, evaluations, evalBox, returnBox, table) {
   table.replaceChildren(el('h3', { text: 'Points' }), el('table', {}, el('thead', {}, el('tr', {}, ...['point', 'setting', 'values', 'state', 'episodes', 'last eval RMSE 100%', 'wRMSE peaks 100%'].map((h) => el('th', { text: h })))), body));
 }
 
+// An evaluation's metric over the steps of the episode, a chart per fleet: each planner's
+// mean over the episodes with its CI95 as a band (the server's rmse_K figures, live).
+function drawStepCurves(box, groups, metric, sync) {
+  const fleets = [...new Map(groups.map((g) => [g.sds.join(','), g.sds])).values()];
+  const label = metric === 'rmse' ? 'RMSE' : 'wRMSE peaks';
+  const charts = fleets.map((sds, k) => {
+    const chart = box.querySelector(`#eval-steps-${k}`) || el('div', { id: `eval-steps-${k}` });
+    const series = groups.filter((g) => g.sds.join(',') === sds.join(',') && g.series?.[metric]).map((g) => {
+      const { mean, ci95 } = g.series[metric];
+      return { label: g.planner, x: mean.map((_, t) => t), y: mean, lo: mean.map((m, t) => m - ci95[t]), hi: mean.map((m, t) => m + ci95[t]) };
+    });
+    plotIn(chart, { title: `${label} over the episode, SDs [${sds.join(', ')}] (mean, band: CI95)`, xLabel: 'step', axes: { error: label }, sync, series });
+    return chart;
+  });
+  if (charts.some((c, i) => box.children[i] !== c)) box.replaceChildren(...charts);
+}
+
 // A job's files to download; a figure's PNG, SVG and CSV side by side under its name.
 function artifactLinks(items) {
   const figures = new Map(), others = [];
@@ -61,6 +78,9 @@ export async function jobView(box, id) {
   const sweepEval = el('div', { id: 'sweep-eval-curves' });
   const sweepReturn = el('div', { id: 'sweep-return-curves' });
   const sweepPoints = el('div', { id: 'sweep-points' });
+  const stepMetric = el('select', { id: 'eval-steps-metric' }, el('option', { value: 'rmse', text: 'RMSE' }), el('option', { value: 'wrmse_peaks', text: 'weighted peak RMSE' }));
+  const stepCurves = el('div', { class: 'row', id: 'eval-steps' });
+  const stepPanel = el('div', { hidden: true }, el('div', { class: 'controls' }, el('label', {}, 'Over the episode: ', stepMetric)), stepCurves);
   let train = [], evaluations = [];
   const draw = async () => {
     head.replaceChildren(...present(progressBar(job),
@@ -88,18 +108,21 @@ export async function jobView(box, id) {
       const boxes = el('canvas', { id: 'eval-boxes', width: 620, height: 240 });
       result.replaceChildren(...present(job.type === 'sweep' ? el('h3', { text: 'Every point\'s policy under one protocol' }) : null, resultTable(groups), boxes));
       boxChart(boxes, 'RMSE at 100% per planner and fleet', groups.map((g) => ({ label: `${g.planner}`, values: g.per_episode.rmse_100 })));
+      stepPanel.hidden = false;
+      drawStepCurves(stepCurves, groups, stepMetric.value, `eval-${id}`);
     }
     const files = await api('GET', `/jobs/${id}/artifacts`);
     artifacts.replaceChildren(...artifactLinks(files.items));
     const lines = await api('GET', `/jobs/${id}/logs?limit=100`);
     logs.textContent = lines.items.map((l) => l.body.line).join('\n');
   };
+  stepMetric.addEventListener('change', act(draw));
   ({ train, evaluations } = await jobMetrics(id));  // the metrics so far
   const title = { train: 'Training', evaluate: 'Evaluation', sweep: 'Sweep' }[job.type] || job.type;
   box.replaceChildren(...present(el('h2', { text: `${title} job ${id}` }), head,
     job.type === 'train' ? el('div', { class: 'row' }, el('div', {}, curves, losses), evals) : null,
     job.type === 'sweep' ? el('div', { class: 'row' }, sweepEval, sweepReturn) : null,
-    job.type === 'sweep' ? sweepPoints : null, result, artifacts, el('h3', { text: 'Log' }), logs));
+    job.type === 'sweep' ? sweepPoints : null, result, stepPanel, artifacts, el('h3', { text: 'Log' }), logs));
   if (box.isConnected) for (const a of document.querySelectorAll('nav a')) a.classList.toggle('active', a.dataset.view === (job.type === 'evaluate' ? 'evaluations' : 'training'));
   await draw();
   let pending = false, stale = false;
