@@ -28,6 +28,11 @@ LonLat GeoReference::FromGrid(double x, double y) const {
   return p;
 }
 
+std::array<LonLat, 5> GeoReference::CellSquare(const Cell& c) const {
+  return {FromGrid(c.col, c.row + 1), FromGrid(c.col + 1, c.row + 1), FromGrid(c.col + 1, c.row),
+          FromGrid(c.col, c.row), FromGrid(c.col, c.row + 1)};
+}
+
 GridMap::GridMap(std::string name, int rows, int cols, std::vector<uint8_t> water)
     : name_(std::move(name)), rows_(rows), cols_(cols), water_(std::move(water)) {
   LW_CHECK(rows_ > 0 && cols_ > 0 && static_cast<int>(water_.size()) == rows_ * cols_);

@@ -3,6 +3,7 @@
 // convert to lon/lat and back, and it carries its deployment cells.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -28,6 +29,9 @@ struct GeoReference {
   // Grid coordinates (x = col, y = row, continuous; cell (r, c) spans [c, c+1) x [r, r+1)).
   void ToGrid(const LonLat& p, double& x, double& y) const;
   LonLat FromGrid(double x, double y) const;
+  // The square of a cell as a closed ring (its first corner again last), counter-clockwise
+  // from its south-west corner, as GeoJSON polygons want it (RFC 7946).
+  std::array<LonLat, 5> CellSquare(const Cell& c) const;
 };
 
 class GridMap {

@@ -17,8 +17,10 @@ namespace lakewatch {
 Result<std::vector<GeoPolygon>> ParseGeoJsonPolygons(const nlohmann::json& geojson,
                                                      const std::string& what);
 
-// {"name", "title", "rows", "cols", "water_cells", "grid": [[0/1 per col] per row],
-//  "deployment_cells", and "georeference": {origin_lon, origin_lat, cell_size_m} or null}.
+// {"name", "title", "rows", "cols", "water_cells", "deployment_cells", and
+//  "georeference": {origin_lon, origin_lat, cell_size_m} or null}: a map without its grid.
+nlohmann::json MapSummaryJson(const GridMap& map);
+// The summary and "grid": [[0/1 per col] per row].
 nlohmann::json MapToJson(const GridMap& map);
 
 }  // namespace lakewatch

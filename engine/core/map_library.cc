@@ -270,13 +270,7 @@ Result<GridMap> ParseGeoJsonMap(const std::string& text, const std::string& name
 }  // namespace lakewatch
 
 namespace lakewatch {
-nlohmann::json MapToJson(const GridMap& map) {
-  nlohmann::json grid = nlohmann::json::array();
-  for (int r = 0; r < map.rows(); ++r) {
-    nlohmann::json row = nlohmann::json::array();
-    for (int c = 0; c < map.cols(); ++c) row.push_back(map.IsWater({r, c}) ? 1 : 0);
-    grid.push_back(std::move(row));
-  }
+nlohmann::json MapSummaryJson(const GridMap& map) {
   nlohmann::json cells = nlohmann::json::array();
   for (const Cell& c : map.deployment_cells()) cells.push_back({c.row, c.col});
   nlohmann::json geo = nullptr;
@@ -290,8 +284,19 @@ nlohmann::json MapToJson(const GridMap& map) {
           {"rows", map.rows()},
           {"cols", map.cols()},
           {"water_cells", map.water_cells().size()},
-          {"grid", grid},
           {"deployment_cells", cells},
           {"georeference", geo}};
+}
+
+nlohmann::json MapToJson(const GridMap& map) {
+  nlohmann::json grid = nlohmann::json::array();
+  for (int r = 0; r < map.rows(); ++r) {
+    nlohmann::json row = nlohmann::json::array();
+    for (int c = 0; c < map.cols(); ++c) row.push_back(map.IsWater({r, c}) ? 1 : 0);
+    grid.push_back(std::move(row));
+  }
+  nlohmann::json out = MapSummaryJson(map);
+  out["grid"] = std::move(grid);
+  return out;
 }
 }  // namespace lakewatch

@@ -16,9 +16,6 @@ namespace lakewatch {
 
 namespace {
 
-constexpr Rgb kInk{30, 30, 30};
-constexpr Rgb kGrid{225, 225, 225};
-
 void Line(double x0, double y0, double x1, double y1) {
   glBegin(GL_LINES);
   glVertex2d(x0, y0);
@@ -30,29 +27,29 @@ ChartArea DrawAxes(const Font& f, int size, int width, int height, const std::st
                    const std::string& x_label, const std::string& y_label, double x_min,
                    double x_max, double y_min, double y_max, bool x_ticks) {
   const ChartArea a = PlotArea(width, height, size, x_min, x_max, y_min, y_max);
-  f.Draw(title, std::max(4.0, (width - f.Width(title)) / 2.0), size * 0.5 + f.ascent(), kInk);
+  f.Draw(title, std::max(4.0, (width - f.Width(title)) / 2.0), size * 0.5 + f.ascent(), kChartInk);
   for (int k = 0; k <= 4; ++k) {
     const double v = a.y_min + (a.y_max - a.y_min) * k / 4, y = a.Y(v);
-    SetColour(kGrid);
+    SetColour(kChartGrid);
     Line(a.left, y, a.right, y);
-    SetColour(kInk);
+    SetColour(kChartInk);
     Line(a.left - size * 0.3, y, a.left, y);
     const std::string t = TickText(v);
-    f.Draw(t, a.left - size * 0.5 - f.Width(t), y + f.ascent() * 0.4, kInk);
+    f.Draw(t, a.left - size * 0.5 - f.Width(t), y + f.ascent() * 0.4, kChartInk);
   }
   if (x_ticks)
     for (int k = 0; k <= 5; ++k) {
       const double v = a.x_min + (a.x_max - a.x_min) * k / 5, x = a.X(v);
-      SetColour(kInk);
+      SetColour(kChartInk);
       Line(x, a.bottom, x, a.bottom + size * 0.3);
       const std::string t = TickText(std::round(v));
-      f.Draw(t, x - f.Width(t) / 2.0, a.bottom + size * 0.4 + f.ascent(), kInk);
+      f.Draw(t, x - f.Width(t) / 2.0, a.bottom + size * 0.4 + f.ascent(), kChartInk);
     }
-  SetColour(kInk);
+  SetColour(kChartInk);
   Line(a.left, a.top, a.left, a.bottom);
   Line(a.left, a.bottom, a.right, a.bottom);
-  f.Draw(x_label, (a.left + a.right - f.Width(x_label)) / 2.0, height - size * 1.6, kInk);
-  f.Draw(y_label, 4.0, size * 2.2, kInk);
+  f.Draw(x_label, (a.left + a.right - f.Width(x_label)) / 2.0, height - size * 1.6, kChartInk);
+  f.Draw(y_label, 4.0, size * 2.2, kChartInk);
   return a;
 }
 
@@ -193,7 +190,7 @@ Result<Image> RenderLineChart(OffscreenContext& context, const LineChart& c, int
     const double x = a.right - widest - size * 2.2;
     SetColour(SeriesColour(static_cast<int>(i)));
     FillRect(x, y - size * 0.4, x + size * 1.2, y + size * 0.1);
-    f.Draw(c.series[i].label, x + size * 1.6, y + f.ascent() * 0.2, kInk);
+    f.Draw(c.series[i].label, x + size * 1.6, y + f.ascent() * 0.2, kChartInk);
     y += size * 1.4;
   }
   return context.Read();
@@ -219,7 +216,7 @@ Result<Image> RenderBoxChart(OffscreenContext& context, const BoxChart& c, int w
     const BoxStats b = ComputeBoxStats(g.values);
     SetColour(SeriesColour(static_cast<int>(i)));
     FillRect(x - half, a.Y(b.q3), x + half, a.Y(b.q1));
-    SetColour(kInk);
+    SetColour(kChartInk);
     glLineWidth(2.0f);
     Line(x - half, a.Y(b.median), x + half, a.Y(b.median));
     glLineWidth(1.0f);
@@ -229,7 +226,7 @@ Result<Image> RenderBoxChart(OffscreenContext& context, const BoxChart& c, int w
     Line(x - half / 2, a.Y(b.low), x + half / 2, a.Y(b.low));
     for (double v : g.values)  // outliers as small squares
       if (v < b.low || v > b.high) FillRect(x - 2, a.Y(v) - 2, x + 2, a.Y(v) + 2);
-    f.Draw(g.label, x - f.Width(g.label) / 2.0, a.bottom + size * 0.4 + f.ascent(), kInk);
+    f.Draw(g.label, x - f.Width(g.label) / 2.0, a.bottom + size * 0.4 + f.ascent(), kChartInk);
   }
   return context.Read();
 }

@@ -43,6 +43,9 @@ BoxStats ComputeBoxStats(std::vector<double> values);
 
 // The colour of series or group i (a fixed, distinguishable palette).
 Rgb SeriesColour(int i);
+// Text, axes and whiskers; the grid lines behind the plot.
+inline constexpr Rgb kChartInk{30, 30, 30};
+inline constexpr Rgb kChartGrid{225, 225, 225};
 
 // Where a chart's plot goes and how values map to pixels (y down), shared by the PNG and
 // the SVG of a chart: margins in text sizes, the y range padded by 5% either side.

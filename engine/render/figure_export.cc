@@ -11,9 +11,6 @@ namespace lakewatch {
 
 namespace {
 
-constexpr Rgb kInk{30, 30, 30};
-constexpr Rgb kGrid{225, 225, 225};
-
 std::string Hex(const Rgb& c) {
   char buf[8];
   std::snprintf(buf, sizeof buf, "#%02x%02x%02x", c.r, c.g, c.b);
@@ -75,7 +72,7 @@ class Svg {
   // anchor: start, middle or end.
   void Text(double x, double y, const std::string& text, const char* anchor = "start") {
     out_ << "<text x=\"" << Px(x) << "\" y=\"" << Px(y) << "\" text-anchor=\"" << anchor
-         << "\" fill=\"" << Hex(kInk) << "\">" << SvgText(text) << "</text>\n";
+         << "\" fill=\"" << Hex(kChartInk) << "\">" << SvgText(text) << "</text>\n";
   }
   void Raw(const std::string& element) { out_ << element << '\n'; }
   std::string Close() {
@@ -96,18 +93,18 @@ void Axes(Svg& svg, const ChartArea& a, int size, int width, int height, const s
   svg.Text(width / 2.0, size * 1.4, title, "middle");
   for (int k = 0; k <= 4; ++k) {
     const double v = a.y_min + (a.y_max - a.y_min) * k / 4, y = a.Y(v);
-    svg.Line(a.left, y, a.right, y, kGrid);
-    svg.Line(a.left - size * 0.3, y, a.left, y, kInk);
+    svg.Line(a.left, y, a.right, y, kChartGrid);
+    svg.Line(a.left - size * 0.3, y, a.left, y, kChartInk);
     svg.Text(a.left - size * 0.5, y + size * 0.35, TickText(v), "end");
   }
   if (x_ticks)
     for (int k = 0; k <= 5; ++k) {
       const double v = a.x_min + (a.x_max - a.x_min) * k / 5, x = a.X(v);
-      svg.Line(x, a.bottom, x, a.bottom + size * 0.3, kInk);
+      svg.Line(x, a.bottom, x, a.bottom + size * 0.3, kChartInk);
       svg.Text(x, a.bottom + size * 1.4, TickText(std::round(v)), "middle");
     }
-  svg.Line(a.left, a.top, a.left, a.bottom, kInk);
-  svg.Line(a.left, a.bottom, a.right, a.bottom, kInk);
+  svg.Line(a.left, a.top, a.left, a.bottom, kChartInk);
+  svg.Line(a.left, a.bottom, a.right, a.bottom, kChartInk);
   svg.Text((a.left + a.right) / 2.0, height - size * 1.2, x_label, "middle");
   svg.Text(4.0, size * 2.2, y_label);
 }
@@ -209,13 +206,13 @@ Result<std::string> BoxChartSvg(const BoxChart& c, int width, int height) {
     const double x = a.X(static_cast<double>(i));
     const BoxStats b = ComputeBoxStats(g.values);
     svg.Rect(x - half, a.Y(b.q3), x + half, a.Y(b.q1), SeriesColour(static_cast<int>(i)));
-    svg.Line(x - half, a.Y(b.median), x + half, a.Y(b.median), kInk, 2);
-    svg.Line(x, a.Y(b.q3), x, a.Y(b.high), kInk);
-    svg.Line(x, a.Y(b.q1), x, a.Y(b.low), kInk);
-    svg.Line(x - half / 2, a.Y(b.high), x + half / 2, a.Y(b.high), kInk);
-    svg.Line(x - half / 2, a.Y(b.low), x + half / 2, a.Y(b.low), kInk);
+    svg.Line(x - half, a.Y(b.median), x + half, a.Y(b.median), kChartInk, 2);
+    svg.Line(x, a.Y(b.q3), x, a.Y(b.high), kChartInk);
+    svg.Line(x, a.Y(b.q1), x, a.Y(b.low), kChartInk);
+    svg.Line(x - half / 2, a.Y(b.high), x + half / 2, a.Y(b.high), kChartInk);
+    svg.Line(x - half / 2, a.Y(b.low), x + half / 2, a.Y(b.low), kChartInk);
     for (double v : g.values)  // outliers as small squares
-      if (v < b.low || v > b.high) svg.Rect(x - 2, a.Y(v) - 2, x + 2, a.Y(v) + 2, kInk);
+      if (v < b.low || v > b.high) svg.Rect(x - 2, a.Y(v) - 2, x + 2, a.Y(v) + 2, kChartInk);
     svg.Text(x, a.bottom + size * 1.4, g.label, "middle");
   }
   return svg.Close();
@@ -279,7 +276,7 @@ Result<std::string> FrameSvg(const MapSnapshot& s, const FrameText& text, int wi
             "\" height=\"" + Px(f.bar_bottom - f.bar_top) + "\" fill=\"url(#colorbar)\"/>");
     for (int k = 0; k <= 4; ++k) {
       const double v = k / 4.0, y = f.bar_bottom - (f.bar_bottom - f.bar_top) * v;
-      svg.Line(x1, y, x1 + size * 0.4, y, kInk);
+      svg.Line(x1, y, x1 + size * 0.4, y, kChartInk);
       char tick[16];
       std::snprintf(tick, sizeof tick, "%.2f", v);
       svg.Text(x1 + size * 0.55, y + size * 0.35, tick);

@@ -1,6 +1,7 @@
 #include "missions/map_preview.h"
 
 #include "core/json_reader.h"
+#include "core/map_json.h"
 #include "missions/map_upload.h"
 
 namespace lakewatch {
@@ -66,18 +67,12 @@ json ToJson(const MapPreview& preview) {
   json features = json::array();
   if (map.geo())
     for (const Cell& c : map.water_cells()) {
-      // The cell's square, counter-clockwise from its south-west corner (RFC 7946).
       json ring = json::array();
-      for (const auto& [dx, dy] : {std::pair<int, int>{0, 1}, {1, 1}, {1, 0}, {0, 0}, {0, 1}}) {
-        const LonLat p = map.geo()->FromGrid(c.col + dx, c.row + dy);
-        ring.push_back({p.lon, p.lat});
-      }
+      for (const LonLat& p : map.geo()->CellSquare(c)) ring.push_back({p.lon, p.lat});
       features.push_back({{"type", "Feature"},
                           {"properties", {{"row", c.row}, {"col", c.col}}},
                           {"geometry", {{"type", "Polygon"}, {"coordinates", {ring}}}}});
     }
-  json deployment = json::array();
-  for (const Cell& c : map.deployment_cells()) deployment.push_back({c.row, c.col});
   json points = json::array();
   for (const LocatedPoint& p : preview.points) {
     json j = {{"clicked", {p.clicked.lon, p.clicked.lat}}, {"water", p.water}};
@@ -86,18 +81,9 @@ json ToJson(const MapPreview& preview) {
     if (!p.problem.empty()) j["problem"] = p.problem;
     points.push_back(j);
   }
-  json answer = {{"name", map.name()},
-                 {"title", map.title()},
-                 {"rows", map.rows()},
-                 {"cols", map.cols()},
-                 {"water_cells", map.water_cells().size()},
-                 {"deployment_cells", deployment},
-                 {"points", points},
-                 {"cells", {{"type", "FeatureCollection"}, {"features", features}}}};
-  if (map.geo())
-    answer["georeference"] = {{"origin_lon", map.geo()->origin_lon},
-                              {"origin_lat", map.geo()->origin_lat},
-                              {"cell_size_m", map.geo()->cell_size_m}};
+  json answer = MapSummaryJson(map);
+  answer["points"] = points;
+  answer["cells"] = {{"type", "FeatureCollection"}, {"features", features}};
   return answer;
 }
 

@@ -17,12 +17,8 @@ Result<json> Mission::MapCellsGeoJson(int t) const {
   const GeoReference& geo = *map().geo();
   json features = json::array();
   for (const Cell& c : map().water_cells()) {
-    // The cell's square, counter-clockwise from its south-west corner (RFC 7946).
     json ring = json::array();
-    for (const auto& [dx, dy] : {std::pair<int, int>{0, 1}, {1, 1}, {1, 0}, {0, 0}, {0, 1}}) {
-      const LonLat p = geo.FromGrid(c.col + dx, c.row + dy);
-      ring.push_back({p.lon, p.lat});
-    }
+    for (const LonLat& p : geo.CellSquare(c)) ring.push_back({p.lon, p.lat});
     const int i = map().index(c);
     json properties = {{"row", c.row},
                        {"col", c.col},

@@ -549,6 +549,20 @@ test('create a field mission from the page: starts from the map, errors in words
   await p.close();
 });
 
+// Field form helpers: a click on the planning map that places vehicle k (1-based), and the
+// mission the form creates, as the API has it.
+async function placeAt(p, k, x, y) {
+  await p.mouse.click(x, y);
+  await p.waitForFunction((n) => document.querySelector(`#field-vehicles tr:nth-child(${n})`).dataset.placed === '1', k, { timeout: ms(5000) })
+    .catch(async (e) => { throw new Error(`${e.message}; the page says: ${await p.textContent('#error')}; ${await p.textContent('#field-preview')}`); });
+}
+async function createField(p, planner) {
+  await p.selectOption('#field-planner', planner);
+  await p.click('#create-field');
+  await p.waitForURL(/#\/missions\/m-[0-9a-f]{16}/);
+  return (await fetch(`${base}/api/v1/missions/${p.url().match(/m-[0-9a-f]{16}/)[0]}`)).json();
+}
+
 test('a field mission on a KML outline, then a .plan geofence, with starts placed by clicking the map', async () => {
   const dir = mkdtempSync(join(tmpdir(), 'lakewatch-outlines-'));
   // A 2 km x 1.5 km pond as KML (lon,lat[,alt] tuples), and a triangle as a .plan's geofence ([lat, lon]).
@@ -570,19 +584,13 @@ test('a field mission on a KML outline, then a .plan geofence, with starts place
   // A click off the lake is refused, naming the vehicle; then two clicks on it place both.
   await p.mouse.click(box.x + 3, box.y + 3);
   await p.waitForFunction(() => /^asv-0: (off the map|on land)/.test(document.getElementById('error').textContent));
-  await p.mouse.click(box.x + box.width / 2, box.y + box.height / 2);
-  await p.waitForFunction(() => document.querySelector('#field-vehicles tr:nth-child(1)').dataset.placed === '1');
-  await p.mouse.click(box.x + box.width / 2 + 60, box.y + box.height / 2 + 20);
-  await p.waitForFunction(() => document.querySelector('#field-vehicles tr:nth-child(2)').dataset.placed === '1');
+  await placeAt(p, 1, box.x + box.width / 2, box.y + box.height / 2);
+  await placeAt(p, 2, box.x + box.width / 2 + 60, box.y + box.height / 2 + 20);
   assert.equal(await p.locator('#field-map-view path.start-marker').count(), 2);
   const starts = await p.$$eval('#field-vehicles tr', (rows) => rows.map((r) => [r.querySelector('.row').value, r.querySelector('.col').value].join()));
   assert.notEqual(starts[0], starts[1]);
   if (shots) await p.screenshot({ path: join(shots, 'dashboard_field_outline.png'), fullPage: true });
-  await p.selectOption('#field-planner', 'ddqn');  // the map-agnostic default plans on an uploaded lake
-  await p.click('#create-field');
-  await p.waitForURL(/#\/missions\/m-[0-9a-f]{16}/);
-  const id = p.url().match(/m-[0-9a-f]{16}/)[0];
-  const mission = await (await fetch(`${base}/api/v1/missions/${id}`)).json();
+  const mission = await createField(p, 'ddqn');  // the map-agnostic default plans on an uploaded lake
   assert.equal(mission.spec.map.name, 'laguna-test');
   assert.equal(mission.spec.vehicles[0].start.cell.join(), starts[0]);
   // The .plan's geofence: a triangle, previewed at a coarser cell size.
@@ -598,15 +606,9 @@ test('a field mission on a KML outline, then a .plan geofence, with starts place
   // Two starts clicked inside the triangle, and the mission made on the geofence's lake.
   await p.locator('#field-map-view').scrollIntoViewIfNeeded();
   const fence = await p.locator('#field-map-view').boundingBox();
-  await p.mouse.click(fence.x + fence.width / 2, fence.y + fence.height * 0.6);
-  await p.waitForFunction(() => document.querySelector('#field-vehicles tr:nth-child(1)').dataset.placed === '1', null, { timeout: ms(5000) })
-    .catch(async (e) => { throw new Error(`${e.message}; the page says: ${await p.textContent('#error')}; ${await p.textContent('#field-preview')}`); });
-  await p.mouse.click(fence.x + fence.width / 2 + 30, fence.y + fence.height * 0.7);
-  await p.waitForFunction(() => document.querySelector('#field-vehicles tr:nth-child(2)').dataset.placed === '1');
-  await p.selectOption('#field-planner', 'random');
-  await p.click('#create-field');
-  await p.waitForURL(/#\/missions\/m-[0-9a-f]{16}/);
-  const fenced = await (await fetch(`${base}/api/v1/missions/${p.url().match(/m-[0-9a-f]{16}/)[0]}`)).json();
+  await placeAt(p, 1, fence.x + fence.width / 2, fence.y + fence.height * 0.6);
+  await placeAt(p, 2, fence.x + fence.width / 2 + 30, fence.y + fence.height * 0.7);
+  const fenced = await createField(p, 'random');
   assert.equal(fenced.spec.map.name, 'fence');
   assert.equal(fenced.spec.map.cell_size_m, 150);
   // An outline drawn by hand: two corners are refused in words, four make a lake.
@@ -627,14 +629,9 @@ test('a field mission on a KML outline, then a .plan geofence, with starts place
   await p.click('#draw-outline');
   await p.waitForFunction(() => /^drawn-lake: \d+ × \d+ grid, 100 m cells, \d+ water cells$/.test(document.querySelector('#field-preview').textContent));
   assert.ok(Number((await p.textContent('#field-preview')).match(/(\d+) water cells/)[1]) > 100);
-  await p.mouse.click(cx, cy);
-  await p.waitForFunction(() => document.querySelector('#field-vehicles tr:nth-child(1)').dataset.placed === '1');
-  await p.mouse.click(cx + 30, cy + 20);
-  await p.waitForFunction(() => document.querySelector('#field-vehicles tr:nth-child(2)').dataset.placed === '1');
-  await p.selectOption('#field-planner', 'random');
-  await p.click('#create-field');
-  await p.waitForURL(/#\/missions\/m-[0-9a-f]{16}/);
-  const hand = await (await fetch(`${base}/api/v1/missions/${p.url().match(/m-[0-9a-f]{16}/)[0]}`)).json();
+  await placeAt(p, 1, cx, cy);
+  await placeAt(p, 2, cx + 30, cy + 20);
+  const hand = await createField(p, 'random');
   assert.equal(hand.spec.map.name, 'drawn-lake');
   assert.equal(hand.spec.map.geojson.geometry.coordinates[0].length, 5);  // four corners, closed
   await p.close();

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
+#include <cmath>
 #include <cstdio>
 
 #include "core/map_json.h"
@@ -114,6 +116,22 @@ TEST(GeoPolygon, FrameAroundLeavesTheMargin) {
   for (int c = 0; c < cols; ++c) EXPECT_EQ(water[c], 0);         // first row is land
   for (int c = 0; c < cols; ++c) EXPECT_EQ(water[cols + c], 0);  // and the second
   EXPECT_EQ(water[2 * cols + 2], 1);                             // the square starts
+}
+
+// A cell of 0.001 degree at the equator (R * 0.001 * pi / 180 = 111.195 m): cell (2, 3)
+// spans lon [0.003, 0.004] and, rows running south, lat [-0.003, -0.002].
+TEST(GeoReference, ACellsSquareRunsCounterClockwiseFromItsSouthWestCorner) {
+  const GeoReference geo{0.0, 0.0, 6371008.8 * 0.001 * M_PI / 180.0};
+  const std::array<LonLat, 5> ring = geo.CellSquare({2, 3});
+  const double want[5][2] = {
+      {0.003, -0.003}, {0.004, -0.003}, {0.004, -0.002}, {0.003, -0.002}, {0.003, -0.003}};
+  double twice_area = 0.0;
+  for (int k = 0; k < 5; ++k) {
+    EXPECT_NEAR(ring[k].lon, want[k][0], 1e-12) << k;
+    EXPECT_NEAR(ring[k].lat, want[k][1], 1e-12) << k;
+    if (k < 4) twice_area += ring[k].lon * ring[k + 1].lat - ring[k + 1].lon * ring[k].lat;
+  }
+  EXPECT_NEAR(twice_area, 2e-6, 1e-15);  // positive: counter-clockwise, one square millidegree
 }
 
 }  // namespace
