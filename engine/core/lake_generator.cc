@@ -12,6 +12,7 @@ namespace lakewatch {
 namespace {
 
 constexpr uint64_t kHoldoutTag = 0x484F4C44ull << 32;  // "HOLD"
+constexpr uint64_t kPondTag = 0x504F4E44ull << 32;     // "POND"
 
 struct Point {
   double r, c;
@@ -221,6 +222,20 @@ GridMap GenerateLake(uint32_t seed, const LakeShape& shape) {
   return map;
 }
 
+LakeShape PondShape() {
+  LakeShape pond;
+  pond.min_side = 14, pond.max_side = 30;
+  pond.arm_rate = 0.5, pond.island_rate = 0.75;
+  pond.min_water = 80;
+  return pond;
+}
+
+GridMap GeneratePond(uint32_t seed) {
+  GridMap map = Generate(kPondTag | seed, "pond-" + std::to_string(seed), PondShape());
+  map.set_title("Generated pond " + std::to_string(seed));
+  return map;
+}
+
 const std::vector<HoldoutLake>& HoldoutLakes() {
   static const std::vector<HoldoutLake> lakes = [] {
     LakeShape pond;
@@ -242,7 +257,7 @@ const std::vector<HoldoutLake>& HoldoutLakes() {
 }
 
 bool IsGeneratedLakeName(const std::string& name) {
-  if (name.rfind("lake-", 0) == 0) return true;
+  if (name.rfind("lake-", 0) == 0 || name.rfind("pond-", 0) == 0) return true;
   for (const HoldoutLake& h : HoldoutLakes())
     if (h.name == name) return true;
   return false;
@@ -255,16 +270,18 @@ Result<GridMap> GeneratedLakeByName(const std::string& name) {
       map.set_title("Hold-out lake: " + h.description);
       return map;
     }
-  if (name.rfind("lake-", 0) == 0) {
+  for (const char* prefix : {"lake-", "pond-"}) {
+    if (name.rfind(prefix, 0) != 0) continue;
     const std::string digits = name.substr(5);
     if (!digits.empty() && digits.size() <= 10 &&
         std::all_of(digits.begin(), digits.end(), [](char ch) { return ch >= '0' && ch <= '9'; })) {
       const uint64_t seed = std::stoull(digits);
       if (seed <= std::numeric_limits<uint32_t>::max())
-        return GenerateLake(static_cast<uint32_t>(seed));
+        return std::string(prefix) == "lake-" ? GenerateLake(static_cast<uint32_t>(seed))
+                                              : GeneratePond(static_cast<uint32_t>(seed));
     }
-    return Status::Error("map \"" + name +
-                         "\": a generated lake is named lake-SEED, SEED from 0 to 4294967295");
+    return Status::Error("map \"" + name + "\": a generated lake is named " + prefix +
+                         "SEED, SEED from 0 to 4294967295");
   }
   return Status::Error("map \"" + name + "\" is not a generated lake");
 }

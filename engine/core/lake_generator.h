@@ -9,8 +9,12 @@
 // Deployment cells: the 8 water cells nearest (by water path) to a random shore cell,
 // as a launch point. Every step draws from the seed alone, so a lake is reproducible.
 //
-// Hold-out by construction: training lakes take 32-bit seeds; hold-out lakes are
-// drawn from seeds with the tag 0x484F4C44 ("HOLD") in their upper 32 bits.
+// Ponds are the small end: the same recipe on 14-30 cells a side and at least 80 water
+// cells, so that training sees lakes a fleet's budget covers several times over.
+//
+// Hold-out by construction: training lakes take 32-bit seeds; ponds are drawn from seeds
+// with the tag 0x504F4E44 ("POND") in their upper 32 bits, hold-out lakes with the tag
+// 0x484F4C44 ("HOLD").
 #pragma once
 
 #include <cstdint>
@@ -33,6 +37,10 @@ struct LakeShape {
 // The training lake of `seed` (name "lake-<seed>").
 GridMap GenerateLake(uint32_t seed, const LakeShape& shape = {});
 
+// The training pond of `seed` (name "pond-<seed>"): PondShape(), a stream of its own.
+LakeShape PondShape();
+GridMap GeneratePond(uint32_t seed);
+
 // The hold-out lakes, never drawn in training: name and shape.
 struct HoldoutLake {
   std::string name;
@@ -42,7 +50,8 @@ struct HoldoutLake {
 };
 const std::vector<HoldoutLake>& HoldoutLakes();
 
-// A generated lake by name: "lake-<seed>" (a 32-bit seed) or a hold-out name.
+// A generated lake by name: "lake-<seed>" or "pond-<seed>" (a 32-bit seed) or a hold-out
+// name.
 // The message names what is wrong.
 Result<GridMap> GeneratedLakeByName(const std::string& name);
 bool IsGeneratedLakeName(const std::string& name);

@@ -115,6 +115,7 @@ Status ApplyTrainingJson(const json& j, TrainingConfig& c) {
     LW_RETURN_IF_ERROR(r.Strings("maps", c.lakes.maps));
     LW_RETURN_IF_ERROR(r.Number("generated_fraction", c.lakes.generated_fraction, 0.0, 1.0));
     LW_RETURN_IF_ERROR(r.Integer("generated_count", c.lakes.generated_count, 1, 4294967295));
+    LW_RETURN_IF_ERROR(r.Number("pond_fraction", c.lakes.pond_fraction, 0.0, 1.0));
     if (const json* a = r.Find("agents")) {
       if (!a->is_array() || a->size() != 2 || !(*a)[0].is_number_integer() ||
           !(*a)[1].is_number_integer() || (*a)[0].get<int64_t>() < 1 ||
@@ -189,6 +190,8 @@ json ToJson(const TrainingConfig& c) {
         {"generated_count", c.lakes.generated_count}}}};
   // Absent: each episode's fleet is the environment's.
   if (c.lakes.min_agents > 0) out["lakes"]["agents"] = {c.lakes.min_agents, c.lakes.max_agents};
+  // Absent: no ponds (so the configs of runs made before ponds read back the same).
+  if (c.lakes.pond_fraction > 0.0) out["lakes"]["pond_fraction"] = c.lakes.pond_fraction;
   return out;
 }
 
@@ -253,7 +256,9 @@ DdqnTrainer::EpisodeSetting DdqnTrainer::SettingOf(uint64_t index) const {
   Rng rng = Rng::ForStream(config_.environment.seed, index, Stream::kLake, 1);
   EpisodeSetting s;
   if (mix.maps.empty() || rng.Uniform() < mix.generated_fraction) {
-    s.map = "lake-" + std::to_string(rng.UniformInt(mix.generated_count));
+    // A mix without ponds makes no draw for them, so it draws the lakes it always drew.
+    const bool pond = mix.pond_fraction > 0.0 && rng.Uniform() < mix.pond_fraction;
+    s.map = (pond ? "pond-" : "lake-") + std::to_string(rng.UniformInt(mix.generated_count));
   } else {
     s.map = mix.maps[rng.UniformInt(mix.maps.size())];
   }

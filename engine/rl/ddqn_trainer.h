@@ -38,6 +38,7 @@ struct LakeMix {
   std::vector<std::string> maps;       // built-in map names, drawn uniformly
   double generated_fraction = 0.0;     // the share of episodes on a generated lake
   uint32_t generated_count = 100000;   // generated lakes are lake-0 .. lake-(count - 1)
+  double pond_fraction = 0.0;          // of those, the share drawn as ponds (pond-0 ..)
   int min_agents = 0, max_agents = 0;  // fleet size, uniform in [min, max]; 0: the environment's
   bool active() const { return !maps.empty() || generated_fraction > 0.0; }
 };

@@ -3,6 +3,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -24,6 +25,35 @@ namespace lakewatch {
 namespace fs = std::filesystem;
 
 namespace {
+
+// SIGINT or SIGTERM asks a single-process run to stop after its next episode, with a
+// checkpoint, so that Ctrl-C loses nothing; SA_RESETHAND lets a second one end it at once.
+volatile std::sig_atomic_t g_stop_requested = 0;
+void RequestStop(int) { g_stop_requested = 1; }
+
+class StopOnSignals {
+ public:
+  StopOnSignals() {
+    g_stop_requested = 0;
+    struct sigaction action {};
+    action.sa_handler = RequestStop;
+    action.sa_flags = SA_RESETHAND;
+    sigemptyset(&action.sa_mask);
+    sigaction(SIGINT, &action, &previous_int_);
+    sigaction(SIGTERM, &action, &previous_term_);
+  }
+  ~StopOnSignals() {
+    sigaction(SIGINT, &previous_int_, nullptr);
+    sigaction(SIGTERM, &previous_term_, nullptr);
+  }
+  StopOnSignals(const StopOnSignals&) = delete;
+  StopOnSignals& operator=(const StopOnSignals&) = delete;
+  bool requested() const { return g_stop_requested != 0; }
+
+ private:
+  struct sigaction previous_int_ {};
+  struct sigaction previous_term_ {};
+};
 
 int Distributed(const FlagSet& flags, const TrainingConfig& config, GridMap map, std::ostream& out,
                 std::ostream& err, const char* self) {
@@ -176,7 +206,9 @@ int TrainCommand(int argc, const char* const* argv, std::ostream& out, std::ostr
                 "beta, length), eval.csv (greedy evaluations), checkpoint/ (network, optimizer,\n"
                 "replay buffer, counters; written atomically), policy.pt (the latest network),\n"
                 "snapshots/episode_N.pt (each evaluated network) and best.pt (the evaluated\n"
-                "network with the lowest weighted peak RMSE).");
+                "network with the lowest weighted peak RMSE). Ctrl-C (SIGINT) or SIGTERM stops\n"
+                "after the episode under way with a checkpoint (go on with --resume); a second\n"
+                "one ends at once.");
   flags.Add("config", "FILE", "training config JSON (configs/train/*.json)");
   flags.Add("out", "DIR", "output folder (refused if it holds a checkpoint, unless --resume)");
   flags.Add("episodes", "N", "total episodes (overrides the config)");
@@ -245,11 +277,18 @@ int TrainCommand(int argc, const char* const* argv, std::ostream& out, std::ostr
         << config.episodes - 1 << ", out " << dir << "\n";
   };
   hooks.on_episode = [&](const EpisodeLog& e) { bar.Update(e.episode + 1, config.episodes); };
+  const StopOnSignals stop;
+  hooks.should_stop = [&stop] { return stop.requested(); };
   Result<TrainingRunResult> run =
       RunTraining(config, map.take(), dir,
                   TrainingStart{flags.Switch("resume"), flags.Get("init-policy")}, hooks);
   if (!run.ok()) return fail(run.message());
   bar.Finish();
+  if (run.value().stopped) {
+    out << "train: stopped by a signal after " << run.value().episodes_done
+        << " episodes, checkpoint in " << dir << "/checkpoint; go on with --resume\n";
+    return 0;
+  }
   out << "train: done, " << run.value().episodes_done << " episodes; policy " << dir
       << "/policy.pt\n";
   return 0;

@@ -103,11 +103,43 @@ TEST(LakeGenerator, HoldOutLakesAreNamedAndSpanSizes) {
   for (uint32_t seed = 0; seed < 4; ++seed) EXPECT_NE(GenerateLake(seed).water(), pond.water());
 }
 
+TEST(LakeGenerator, PondsAreSmallLakesOfAStreamOfTheirOwn) {
+  const LakeShape shape = PondShape();
+  size_t pond_cells = 0, lake_cells = 0;
+  const int n = 60;
+  for (uint32_t seed = 0; seed < n; ++seed) {
+    const GridMap p = GeneratePond(seed);
+    SCOPED_TRACE(p.name());
+    EXPECT_EQ(p.name(), "pond-" + std::to_string(seed));
+    ASSERT_GE(p.water_cells().size(), static_cast<size_t>(shape.min_water));
+    EXPECT_EQ(Count(p).water, 1);
+    EXPECT_LE(std::max(p.rows(), p.cols()), shape.max_side);
+    ASSERT_EQ(p.deployment_cells().size(), 8u);
+    for (const Cell& d : p.deployment_cells()) EXPECT_TRUE(p.IsWater(d));
+    // Not the training lake of the same seed.
+    EXPECT_NE(p.water(), GenerateLake(seed).water());
+    pond_cells += p.water_cells().size();
+    lake_cells += GenerateLake(seed).water_cells().size();
+  }
+  // Ypacarai has 827 water cells; a pond is a few hundred at most, a lake ~2000 on average.
+  EXPECT_LT(pond_cells / n, 400u);
+  EXPECT_GT(lake_cells, 4 * pond_cells);
+  EXPECT_EQ(GeneratePond(7).water(), GeneratePond(7).water());
+  EXPECT_NE(GeneratePond(7).water(), GeneratePond(8).water());
+}
+
 TEST(LakeGenerator, NamesLoadThroughTheMapLibraryAndBadOnesAreRefusedInWords) {
   Result<GridMap> m = LoadBuiltinMap("lake-42");
   ASSERT_TRUE(m.ok()) << m.message();
   EXPECT_EQ(m.value().water(), GenerateLake(42).water());
   EXPECT_TRUE(LoadBuiltinMap("holdout-pond").ok());
+  Result<GridMap> pond = LoadBuiltinMap("pond-42");
+  ASSERT_TRUE(pond.ok()) << pond.message();
+  EXPECT_EQ(pond.value().water(), GeneratePond(42).water());
+  Result<GridMap> bad_pond = LoadBuiltinMap("pond-4x");
+  ASSERT_FALSE(bad_pond.ok());
+  EXPECT_NE(bad_pond.message().find("pond-SEED, SEED from 0 to 4294967295"), std::string::npos)
+      << bad_pond.message();
   Result<GridMap> bad = LoadBuiltinMap("lake-99999999999");
   ASSERT_FALSE(bad.ok());
   EXPECT_NE(bad.message().find("lake-SEED, SEED from 0 to 4294967295"), std::string::npos)

@@ -214,6 +214,34 @@ TEST(DdqnTrainer, EachEpisodeDrawsItsLakeAndFleetFromItsOwnStream) {
   EXPECT_EQ(fleets, (std::set<int>{2, 3, 4, 5, 6, 7, 8}));
 }
 
+TEST(DdqnTrainer, PondsAreDrawnAtTheirShareOfGeneratedLakesAndOnlyWhenAskedFor) {
+  TrainingConfig c = TinyAcrossLakes();
+  c.lakes.pond_fraction = 0.5;
+  TrainingConfig parsed;
+  ASSERT_TRUE(ApplyTrainingJson(ToJson(c), parsed).ok());
+  EXPECT_DOUBLE_EQ(parsed.lakes.pond_fraction, 0.5);
+  EXPECT_FALSE(ToJson(TinyAcrossLakes())["lakes"].contains("pond_fraction"));
+  TrainingConfig refused;
+  nlohmann::json too_many = ToJson(c);
+  too_many["lakes"]["pond_fraction"] = 1.5;
+  EXPECT_FALSE(ApplyTrainingJson(too_many, refused).ok());
+
+  const GridMap map = testing::OpenLake(20, 16);
+  std::unique_ptr<DdqnTrainer> with = DdqnTrainer::Create(c, map).take();
+  std::unique_ptr<DdqnTrainer> without = DdqnTrainer::Create(TinyAcrossLakes(), map).take();
+  int ponds = 0, generated = 0;
+  const int n = 2000;
+  for (int k = 0; k < n; ++k) {
+    const std::string drawn = with->SettingOf(k).map;
+    ponds += drawn.rfind("pond-", 0) == 0;
+    generated += drawn != "ypacarai";
+    EXPECT_EQ(without->SettingOf(k).map.rfind("pond-", 0), std::string::npos);
+  }
+  // Half the episodes are generated (generated_fraction), half of those ponds.
+  EXPECT_NEAR(ponds / static_cast<double>(n), 0.25, 0.04);
+  EXPECT_NEAR(generated / static_cast<double>(n), 0.5, 0.05);
+}
+
 TEST(DdqnTrainer, TrainsAcrossLakesAndResumesExactly) {
   ConfigureTorchForCpu();
   const GridMap map = testing::OpenLake(20, 16);

@@ -3,9 +3,12 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <chrono>
+#include <csignal>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <thread>
 
 #include "cli/evaluate_command.h"
 #include "cli/mission_command.h"
@@ -70,6 +73,51 @@ TEST(TrainCommand, TrainsResumesAndThePolicyPlans) {
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("trained for maps of 58x38 cells"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("cannot plan on map \"acoruna\" (62x46)"), std::string::npos) << r.err;
+  std::filesystem::remove_all(dir);
+}
+
+int LogLines(const std::string& path) {
+  std::ifstream log(path);
+  int lines = 0;
+  for (std::string line; std::getline(log, line);) ++lines;
+  return lines;
+}
+
+TEST(TrainCommand, ASignalStopsAfterAnEpisodeWithACheckpointAndResumeGoesOn) {
+  const std::string dir = (std::filesystem::temp_directory_path() /
+                           ("lakewatch_trainsig_" + std::to_string(::getpid())))
+                              .string();
+  std::filesystem::remove_all(dir);
+  const std::string config = std::string(LAKEWATCH_SOURCE_DIR) + "/configs/train/paper-ok-r2.json";
+  // SIGTERM to this process once the run has logged three episodes (a header and 3 rows).
+  std::thread signaller([&dir] {
+    for (int k = 0; k < 6000 && LogLines(dir + "/log.csv") < 4; ++k)
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    ::kill(::getpid(), SIGTERM);
+  });
+  CommandRun r =
+      Call(TrainCommand, "train",
+           {"--config", config.c_str(), "--out", dir.c_str(), "--episodes", "400", "--quiet"});
+  signaller.join();
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("train: stopped by a signal after "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("go on with --resume"), std::string::npos) << r.out;
+  const int stopped_at = LogLines(dir + "/log.csv") - 1;
+  EXPECT_GE(stopped_at, 3);
+  EXPECT_LT(stopped_at, 400);
+  EXPECT_TRUE(std::filesystem::exists(dir + "/checkpoint/trainer.json"));
+  // The handlers were put back: SIGTERM is this process's default again.
+  struct sigaction now {};
+  sigaction(SIGTERM, nullptr, &now);
+  EXPECT_EQ(now.sa_handler, SIG_DFL);
+  // The checkpoint holds every logged episode: a resume to one more episode adds one row.
+  const std::string next = std::to_string(stopped_at + 1);
+  r = Call(TrainCommand, "train",
+           {"--config", config.c_str(), "--out", dir.c_str(), "--episodes", next.c_str(),
+            "--resume", "--quiet"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(LogLines(dir + "/log.csv"), 1 + stopped_at + 1);
+  EXPECT_NE(r.out.find("train: done, " + next + " episodes"), std::string::npos) << r.out;
   std::filesystem::remove_all(dir);
 }
 
