@@ -3,6 +3,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
@@ -217,6 +218,9 @@ int TrainCommand(int argc, const char* const* argv, std::ostream& out, std::ostr
   flags.AddSwitch("resume",
                   "continue from --out's last checkpoint (a distributed learner too: its "
                   "replay, network, optimizer and counters)");
+  flags.Add("max-seconds", "S",
+            "stop after the episode under way once this process has trained S seconds of wall "
+            "time, with a checkpoint (a time budget; go on with --resume)");
   flags.Add("init-policy", "FILE",
             "start a new run from this policy's network (a committed snapshot, when the "
             "checkpoint is gone); optimizer, replay and schedules start afresh");
@@ -231,6 +235,10 @@ int TrainCommand(int argc, const char* const* argv, std::ostream& out, std::ostr
   flags.Add("point", "K", "with --sweep: run point K only (0-based), e.g. one task of an array");
   flags.AddSwitch("quiet", "no progress bar");
   if (const std::optional<int> exit = flags.ParseOrExit(argc, argv, out, err)) return *exit;
+  if (flags.Has("sweep") && flags.Has("max-seconds")) {
+    err << "lakewatch: train: --max-seconds is for a single run (not --sweep)\n";
+    return 2;
+  }
   if (flags.Has("sweep")) return Sweep(flags, out, err);
   if (flags.Has("point")) {
     err << "lakewatch: train: --point K needs --sweep FILE\n";
@@ -263,6 +271,8 @@ int TrainCommand(int argc, const char* const* argv, std::ostream& out, std::ostr
   if (!map.ok()) return fail(map.message());
   config.environment.map = map.value().name();
 
+  if (flags.Has("max-seconds") && (flags.Has("role") || flags.Has("actors")))
+    return fail("train: --max-seconds is for a single-process run (not --role or --actors)");
   if (flags.Has("role") || flags.Has("actors"))
     return Distributed(flags, config, map.take(), out, err, argv[0]);
 
@@ -277,16 +287,30 @@ int TrainCommand(int argc, const char* const* argv, std::ostream& out, std::ostr
         << config.episodes - 1 << ", out " << dir << "\n";
   };
   hooks.on_episode = [&](const EpisodeLog& e) { bar.Update(e.episode + 1, config.episodes); };
+  double max_seconds = std::numeric_limits<double>::infinity();
+  if (flags.Has("max-seconds")) {
+    const Result<double> s = flags.GetDouble("max-seconds", 1e-3, 1e9);
+    if (!s.ok()) return fail(s.message());
+    max_seconds = s.value();
+  }
   const StopOnSignals stop;
-  hooks.should_stop = [&stop] { return stop.requested(); };
+  const auto started = std::chrono::steady_clock::now();
+  bool out_of_time = false;
+  hooks.should_stop = [&] {
+    out_of_time =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count() >=
+        max_seconds;
+    return stop.requested() || out_of_time;
+  };
   Result<TrainingRunResult> run =
       RunTraining(config, map.take(), dir,
                   TrainingStart{flags.Switch("resume"), flags.Get("init-policy")}, hooks);
   if (!run.ok()) return fail(run.message());
   bar.Finish();
   if (run.value().stopped) {
-    out << "train: stopped by a signal after " << run.value().episodes_done
-        << " episodes, checkpoint in " << dir << "/checkpoint; go on with --resume\n";
+    out << "train: stopped " << (out_of_time ? "at --max-seconds" : "by a signal") << " after "
+        << run.value().episodes_done << " episodes, checkpoint in " << dir
+        << "/checkpoint; go on with --resume\n";
     return 0;
   }
   out << "train: done, " << run.value().episodes_done << " episodes; policy " << dir

@@ -121,6 +121,33 @@ TEST(TrainCommand, ASignalStopsAfterAnEpisodeWithACheckpointAndResumeGoesOn) {
   std::filesystem::remove_all(dir);
 }
 
+TEST(TrainCommand, MaxSecondsStopsWithACheckpointOnceTheTimeIsSpent) {
+  const std::string dir = (std::filesystem::temp_directory_path() /
+                           ("lakewatch_trainmax_" + std::to_string(::getpid())))
+                              .string();
+  std::filesystem::remove_all(dir);
+  const std::string config = std::string(LAKEWATCH_SOURCE_DIR) + "/configs/train/paper-ok-r2.json";
+  // A millisecond is spent by the first episode: the run stops after it.
+  CommandRun r = Call(TrainCommand, "train",
+                      {"--config", config.c_str(), "--out", dir.c_str(), "--episodes", "50",
+                       "--max-seconds", "0.001", "--quiet"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("train: stopped at --max-seconds after 1 episodes"), std::string::npos)
+      << r.out;
+  EXPECT_EQ(LogLines(dir + "/log.csv"), 1 + 1);
+  EXPECT_TRUE(std::filesystem::exists(dir + "/checkpoint/trainer.json"));
+  r = Call(TrainCommand, "train",
+           {"--config", config.c_str(), "--out", dir.c_str(), "--max-seconds", "0", "--resume"});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("max-seconds"), std::string::npos) << r.err;
+  r = Call(
+      TrainCommand, "train",
+      {"--config", config.c_str(), "--out", dir.c_str(), "--actors", "2", "--max-seconds", "5"});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("--max-seconds is for a single-process run"), std::string::npos) << r.err;
+  std::filesystem::remove_all(dir);
+}
+
 TEST(TrainCommand, BadInput) {
   CommandRun r = Call(TrainCommand, "train", {"--episodes", "2"});
   EXPECT_EQ(r.err, "lakewatch: train: --out DIR is required\n");
