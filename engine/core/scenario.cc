@@ -16,7 +16,9 @@ Result<Scenario> Scenario::Create(EnvironmentConfig config, GridMap map) {
     if (!map.IsWater(c))
       return Status::Error("fleet.deployment_cells[" + std::to_string(i) + "]: (" +
                            std::to_string(c.row) + ", " + std::to_string(c.col) +
-                           ") is not a water cell of map " + map.name());
+                           ") is not a water cell of map " + map.name() +
+                           " (cells given for another map? leave fleet.deployment_cells out to "
+                           "start from the map's own launch cells)");
   }
   const int n = config.num_agents();
   const std::string need = std::to_string(n) + " agents";

@@ -73,6 +73,17 @@ TEST(Episode, LandCollisionStaysPutSpendsBudgetAndCostsOne) {
   EXPECT_EQ(e.total_collisions(), 1);
 }
 
+TEST(Episode, DeploymentCellsOnLandAreRefusedWithTheWayOut) {
+  EnvironmentConfig c = SmallLakeConfig();
+  c.fleet.deployment_cells = {{14, 10}, {0, 3}};  // row 0 is the land border
+  Result<Scenario> s = Scenario::Create(c, testing::OpenLake(30, 30));
+  ASSERT_FALSE(s.ok());
+  EXPECT_NE(s.message().find("fleet.deployment_cells[1]: (0, 3) is not a water cell of map"),
+            std::string::npos)
+      << s.message();
+  EXPECT_NE(s.message().find("leave fleet.deployment_cells out"), std::string::npos) << s.message();
+}
+
 TEST(Episode, SharedDestinationsCollideOnlyWhenChecked) {
   EnvironmentConfig c = SmallLakeConfig();
   c.fleet.deployment_cells = {{14, 10}, {14, 14}};
