@@ -1,0 +1,49 @@
+// The table of scripts/experiments/select-snapshots: per network, its score on Ypacarai at
+// each seed — the sum over combinations 1-3 of RMSE_100 / paper + weighted peak RMSE_100 /
+// paper, the paper's D-DQL row of Table 4, so 6 is the paper's level and lower is better —
+// the mean over seeds, the mean RMSE_100 / weighted peak RMSE_100 of each combination over
+// seeds, and the pond's combination-1 RMSE_100; best mean score first.
+// Usage: node select-snapshots.mjs EVALUATION_JSON...  (ypacarai-SEED.json, pond-K-SEED.json)
+import { readFileSync } from 'node:fs';
+import { basename } from 'node:path';
+
+// Table 4, D-DQL: [RMSE_100, weighted peak RMSE_100] per combination.
+const PAPER = [[0.0267, 0.0623], [0.0808, 0.4396], [0.0338, 0.0766]];
+const COMBINATIONS = [[0.007, 0.020, 0.056, 0.091], [0.213, 0.381, 0.130, 0.197], [0.007, 0.020, 0.213, 0.130]];
+const combinationOf = (sds) =>
+  COMBINATIONS.findIndex((c) => c.length === sds.length && c.every((v, k) => Math.abs(v - sds[k]) < 1e-9));
+
+const rows = new Map();  // planner -> {scores: [], cells: [[[rmse...], [peaks...]] x 3], pond: []}
+const row = (planner) => {
+  if (!rows.has(planner)) rows.set(planner, { scores: [], cells: PAPER.map(() => [[], []]), pond: [] });
+  return rows.get(planner);
+};
+for (const file of process.argv.slice(2)) {
+  const evaluation = JSON.parse(readFileSync(file, 'utf8'));
+  const isPond = !basename(file).startsWith('ypacarai-');
+  const score = new Map();
+  for (const r of evaluation.results) {
+    const k = combinationOf(r.sds);
+    if (k < 0) continue;
+    const rmse = r.metrics.rmse_100.mean, peaks = r.metrics.wrmse_peaks_100.mean;
+    const entry = row(r.planner);
+    if (isPond) {
+      if (k === 0) entry.pond.push(rmse);
+      continue;
+    }
+    entry.cells[k][0].push(rmse);
+    entry.cells[k][1].push(peaks);
+    score.set(r.planner, (score.get(r.planner) ?? 0) + rmse / PAPER[k][0] + peaks / PAPER[k][1]);
+  }
+  for (const [planner, s] of score) row(planner).scores.push(s);
+}
+const mean = (xs) => xs.reduce((a, b) => a + b, 0) / xs.length;
+const f4 = (x) => (Number.isFinite(x) ? x.toFixed(4) : '');
+const sorted = [...rows.entries()].sort((a, b) => mean(a[1].scores) - mean(b[1].scores));
+console.log('| network | score per seed | mean score | comb. 1 | comb. 2 | comb. 3 | pond comb. 1 RMSE |');
+console.log('|---|---|---:|---|---|---|---:|');
+for (const [planner, r] of sorted) {
+  const cells = r.cells.map(([rm, pk]) => `${f4(mean(rm))} / ${f4(mean(pk))}`);
+  console.log(`| ${planner} | ${r.scores.map((s) => s.toFixed(2)).join(', ')} | ${mean(r.scores).toFixed(2)} | ` +
+              `${cells.join(' | ')} | ${f4(mean(r.pond))} |`);
+}
