@@ -9,6 +9,7 @@ add_library(lakewatch_server STATIC
   api/api_json.cc
   common/identifier.cc
   common/policy_cache.cc
+  common/stop_signals.cc
   http/api_server.cc
   http/http_support.cc
   http/job_routes.cc

@@ -4,7 +4,6 @@
 #include <unistd.h>
 
 #include <chrono>
-#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -13,6 +12,7 @@
 
 #include "cli/flags.h"
 #include "cli/progress_bar.h"
+#include "common/stop_signals.h"
 #include "core/atomic_file.h"
 #include "core/json_file.h"
 #include "core/map_library.h"
@@ -26,35 +26,6 @@ namespace lakewatch {
 namespace fs = std::filesystem;
 
 namespace {
-
-// SIGINT or SIGTERM asks a single-process run to stop after its next episode, with a
-// checkpoint, so that Ctrl-C loses nothing; SA_RESETHAND lets a second one end it at once.
-volatile std::sig_atomic_t g_stop_requested = 0;
-void RequestStop(int) { g_stop_requested = 1; }
-
-class StopOnSignals {
- public:
-  StopOnSignals() {
-    g_stop_requested = 0;
-    struct sigaction action {};
-    action.sa_handler = RequestStop;
-    action.sa_flags = SA_RESETHAND;
-    sigemptyset(&action.sa_mask);
-    sigaction(SIGINT, &action, &previous_int_);
-    sigaction(SIGTERM, &action, &previous_term_);
-  }
-  ~StopOnSignals() {
-    sigaction(SIGINT, &previous_int_, nullptr);
-    sigaction(SIGTERM, &previous_term_, nullptr);
-  }
-  StopOnSignals(const StopOnSignals&) = delete;
-  StopOnSignals& operator=(const StopOnSignals&) = delete;
-  bool requested() const { return g_stop_requested != 0; }
-
- private:
-  struct sigaction previous_int_ {};
-  struct sigaction previous_term_ {};
-};
 
 int Distributed(const FlagSet& flags, const TrainingConfig& config, GridMap map, std::ostream& out,
                 std::ostream& err, const char* self) {
@@ -293,7 +264,8 @@ int TrainCommand(int argc, const char* const* argv, std::ostream& out, std::ostr
     if (!s.ok()) return fail(s.message());
     max_seconds = s.value();
   }
-  const StopOnSignals stop;
+  // Ctrl-C or SIGTERM: a checkpoint and the end; a second one ends at once.
+  const StopSignals stop({SIGINT, SIGTERM}, /*second_ends_at_once=*/true);
   const auto started = std::chrono::steady_clock::now();
   bool out_of_time = false;
   hooks.should_stop = [&] {

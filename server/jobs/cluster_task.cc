@@ -1,14 +1,12 @@
 #include "jobs/cluster_task.h"
 
-#include <signal.h>
-
-#include <atomic>
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 
+#include "common/stop_signals.h"
 #include "core/atomic_file.h"
 #include "core/json_file.h"
 #include "core/json_reader.h"
@@ -23,9 +21,6 @@ using nlohmann::json;
 namespace fs = std::filesystem;
 
 namespace {
-
-std::atomic<bool> terminated{false};
-extern "C" void OnTerminate(int) { terminated = true; }
 
 // An integer from the environment, or none.
 std::optional<int> EnvInt(const char* name) {
@@ -55,7 +50,7 @@ Status RunEvaluateTask(const std::string& dir, const ClusterTask& task, int shar
   in.spec.threads = EnvInt("SLURM_CPUS_PER_TASK").value_or(1);
   in.spec.shard_index = shard;
   in.spec.shard_count = task.shards;
-  in.spec.cancel = &terminated;
+  in.spec.cancel = StopSignals::flag();
   auto last = std::chrono::steady_clock::now() - std::chrono::hours(1);
   const std::string progress = ProgressPath(dir, shard);
   EvaluationResult result;
@@ -79,7 +74,7 @@ Status RunTrainTask(const std::string& dir, const ClusterTask& task) {
   const bool resume = fs::exists(out + "/checkpoint/policy.pt");
   if (task.actors == 0) {
     TrainingRunHooks hooks;
-    hooks.should_stop = [] { return terminated.load(); };
+    hooks.should_stop = [] { return StopSignals::flag()->load(); };
     const bool single_resume = fs::exists(out + "/checkpoint/trainer.json");
     TrainingRunResult r;
     LW_ASSIGN_OR_RETURN(
@@ -108,7 +103,7 @@ Status RunTrainTask(const std::string& dir, const ClusterTask& task) {
   }
   o.resume = resume;
   LearnerHooks hooks;
-  hooks.should_stop = [] { return terminated.load(); };
+  hooks.should_stop = [] { return StopSignals::flag()->load(); };
   hooks.on_actor_lost = [](int rank, const std::string& why) {
     std::printf("actor %d lost (%s); going on with the rest\n", rank, why.c_str());
   };
@@ -194,10 +189,8 @@ exec "$bin" jobs task "$dir"
 }
 
 Status RunClusterTask(const std::string& dir, std::optional<int> task) {
-  struct sigaction action {};
-  action.sa_handler = OnTerminate;
-  sigemptyset(&action.sa_mask);
-  sigaction(SIGTERM, &action, nullptr);
+  // Slurm's SIGTERM before a time limit: checkpoint and end, to be resubmitted.
+  const StopSignals stop({SIGTERM}, /*second_ends_at_once=*/false);
   Result<ClusterTask> read = ReadClusterTask(dir);
   if (!read.ok()) return read.status();
   const ClusterTask& t = read.value();

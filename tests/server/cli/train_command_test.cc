@@ -29,10 +29,17 @@ CommandRun Call(F command, const char* name, std::vector<const char*> args) {
   return {code, out.str(), err.str()};
 }
 
-TEST(TrainCommand, TrainsResumesAndThePolicyPlans) {
+// A fresh run folder of this test process, named after the test.
+std::string RunDir(const std::string& name) {
   const std::string dir = (std::filesystem::temp_directory_path() /
-                           ("lakewatch_traincmd_" + std::to_string(::getpid())))
+                           ("lakewatch_" + name + "_" + std::to_string(::getpid())))
                               .string();
+  std::filesystem::remove_all(dir);
+  return dir;
+}
+
+TEST(TrainCommand, TrainsResumesAndThePolicyPlans) {
+  const std::string dir = RunDir("traincmd");
   const std::string config = std::string(LAKEWATCH_SOURCE_DIR) + "/configs/train/paper-ok-r2.json";
   CommandRun r =
       Call(TrainCommand, "train",
@@ -84,10 +91,7 @@ int LogLines(const std::string& path) {
 }
 
 TEST(TrainCommand, ASignalStopsAfterAnEpisodeWithACheckpointAndResumeGoesOn) {
-  const std::string dir = (std::filesystem::temp_directory_path() /
-                           ("lakewatch_trainsig_" + std::to_string(::getpid())))
-                              .string();
-  std::filesystem::remove_all(dir);
+  const std::string dir = RunDir("trainsig");
   const std::string config = std::string(LAKEWATCH_SOURCE_DIR) + "/configs/train/paper-ok-r2.json";
   // SIGTERM to this process once the run has logged three episodes (a header and 3 rows).
   std::thread signaller([&dir] {
@@ -122,10 +126,7 @@ TEST(TrainCommand, ASignalStopsAfterAnEpisodeWithACheckpointAndResumeGoesOn) {
 }
 
 TEST(TrainCommand, MaxSecondsStopsWithACheckpointOnceTheTimeIsSpent) {
-  const std::string dir = (std::filesystem::temp_directory_path() /
-                           ("lakewatch_trainmax_" + std::to_string(::getpid())))
-                              .string();
-  std::filesystem::remove_all(dir);
+  const std::string dir = RunDir("trainmax");
   const std::string config = std::string(LAKEWATCH_SOURCE_DIR) + "/configs/train/paper-ok-r2.json";
   // A millisecond is spent by the first episode: the run stops after it.
   CommandRun r = Call(TrainCommand, "train",
