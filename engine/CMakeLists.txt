@@ -62,6 +62,7 @@ add_library(lakewatch_rl STATIC
   rl/trainer_state.cc
   rl/distributed_training.cc
   rl/policy_library.cc
+  rl/policy_average.cc
   rl/q_network.cc
   rl/training_run.cc
   rl/training_sweep.cc

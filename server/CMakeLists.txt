@@ -48,6 +48,7 @@ target_compile_definitions(lakewatch_server PRIVATE LAKEWATCH_VERSION="${PROJECT
 
 # The one binary: `lakewatch <subcommand>`.
 add_library(lakewatch_cli STATIC
+  cli/average_command.cc
   cli/flags.cc
   cli/environment_flags.cc
   cli/evaluate_command.cc

@@ -69,12 +69,14 @@ lakewatch_test_binary(lakewatch_rl_tests
     engine/rl/ddqn_learner_test.cc
     engine/rl/ddqn_trainer_test.cc
     engine/rl/distributed_training_test.cc
+    engine/rl/policy_average_test.cc
     engine/rl/replay_buffer_test.cc
     engine/rl/training_sweep_test.cc
   LIBRARIES lakewatch_rl lakewatch_evaluation lakewatch_planners lakewatch_core)
 # The server and the CLI: a real listening server, a real SQLite file, the real binary.
 lakewatch_test_binary(lakewatch_server_tests
   SOURCES
+    server/cli/average_command_test.cc
     server/cli/evaluate_command_test.cc
     server/cli/flags_test.cc
     server/cli/mission_command_test.cc

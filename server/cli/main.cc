@@ -3,6 +3,7 @@
 #include <iostream>
 #include <string>
 
+#include "cli/average_command.h"
 #include "cli/evaluate_command.h"
 #include "cli/field_sim_command.h"
 #include "cli/figures_command.h"
@@ -25,6 +26,7 @@ constexpr const char* kUsage =
     "  evaluate  compare planners over many episodes (the paper's Table 4)\n"
     "  merge     merge a sharded evaluation's partial results\n"
     "  train     train the Double DQN (resumable)\n"
+    "  average   average snapshots of one training run into one policy (SWA)\n"
     "  render    draw a layer of a recorded episode as a PNG\n"
     "  figures   draw an evaluation's charts (metric curves, box plots) as PNGs\n"
     "  serve     run the dashboard server (REST + WebSocket API, web frontend)\n"
@@ -46,6 +48,7 @@ int main(int argc, char** argv) {
   if (command == "mission") return lakewatch::MissionCommand(argc, argv, std::cout, std::cerr);
   if (command == "evaluate") return lakewatch::EvaluateCommand(argc, argv, std::cout, std::cerr);
   if (command == "train") return lakewatch::TrainCommand(argc, argv, std::cout, std::cerr);
+  if (command == "average") return lakewatch::AverageCommand(argc, argv, std::cout, std::cerr);
   if (command == "render") return lakewatch::RenderCommand(argc, argv, std::cout, std::cerr);
   if (command == "merge") return lakewatch::MergeCommand(argc, argv, std::cout, std::cerr);
   if (command == "serve") return lakewatch::ServeCommand(argc, argv, std::cout, std::cerr);

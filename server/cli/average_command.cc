@@ -1,0 +1,36 @@
+#include "cli/average_command.h"
+
+#include "cli/flags.h"
+#include "rl/ddqn_learner.h"
+#include "rl/policy_average.h"
+
+namespace lakewatch {
+
+int AverageCommand(int argc, const char* const* argv, std::ostream& out, std::ostream& err) {
+  FlagSet flags("average",
+                "Averages several networks weight by weight into one policy file (stochastic\n"
+                "weight averaging): for snapshots of one training run, or a run and the network\n"
+                "it was warm-started from; networks trained apart average to noise. All must\n"
+                "have one architecture and observation channel. The channel is read from the\n"
+                "config.json beside each input: copy the run's config.json beside OUT.\n"
+                "usage: lakewatch average --out OUT.pt POLICY.pt POLICY.pt...");
+  flags.Add("out", "PATH", "where to write the averaged policy (atomically)");
+  flags.AllowPositional();
+  if (const std::optional<int> exit = flags.ParseOrExit(argc, argv, out, err)) return *exit;
+  if (!flags.Has("out")) {
+    err << "lakewatch: average: --out is required (where to write the averaged policy)\n";
+    return 2;
+  }
+  ConfigureTorchForCpu();
+  Result<AveragedPolicy> averaged = AveragePolicies(flags.Positional(), flags.Get("out"));
+  if (!averaged.ok()) {
+    err << "lakewatch: " << averaged.message() << "\n";
+    return 2;
+  }
+  out << "averaged " << averaged.value().networks << " networks of " << averaged.value().parameters
+      << " parameters (largest mean |weight - average| " << averaged.value().largest_mean_distance
+      << ")\nwrote " << flags.Get("out") << "\n";
+  return 0;
+}
+
+}  // namespace lakewatch

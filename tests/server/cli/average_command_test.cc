@@ -1,0 +1,55 @@
+#include "cli/average_command.h"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <sstream>
+
+#include "core/map_library.h"
+#include "rl/ddqn_learner.h"
+#include "rl/policy_library.h"
+
+namespace lakewatch {
+namespace {
+
+struct CommandRun {
+  int code;
+  std::string out, err;
+};
+
+CommandRun Average(std::vector<const char*> args) {
+  args.insert(args.begin(), {"lakewatch", "average"});
+  std::ostringstream out, err;
+  const int code = AverageCommand(static_cast<int>(args.size()), args.data(), out, err);
+  return {code, out.str(), err.str()};
+}
+
+TEST(AverageCommand, TheBundledPolicyWithItselfIsItselfAndBadInputIsRefusedInWords) {
+  const std::string bundled = BundledPolicyPath().value();
+  const std::string out =
+      (std::filesystem::temp_directory_path() / ("lw-avg-" + std::to_string(::getpid()) + ".pt"))
+          .string();
+  const CommandRun r = Average({"--out", out.c_str(), bundled.c_str(), bundled.c_str()});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("averaged 2 networks of"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("(largest mean |weight - average| 0)"), std::string::npos) << r.out;
+  const GridMap map = LoadBuiltinMap("acoruna").take();
+  EXPECT_EQ(DdqnLearner::FromPolicyFile(out, map).take()->FlatParameters(),
+            DdqnLearner::FromPolicyFile(bundled, map).take()->FlatParameters());
+  std::filesystem::remove(out);
+
+  const CommandRun no_out = Average({bundled.c_str(), bundled.c_str()});
+  EXPECT_EQ(no_out.code, 2);
+  EXPECT_NE(no_out.err.find("--out is required"), std::string::npos) << no_out.err;
+  const CommandRun one = Average({"--out", out.c_str(), bundled.c_str()});
+  EXPECT_EQ(one.code, 2);
+  EXPECT_NE(one.err.find("at least two policy files"), std::string::npos) << one.err;
+  EXPECT_FALSE(std::filesystem::exists(out));
+  const CommandRun help = Average({"--help"});
+  EXPECT_EQ(help.code, 0);
+  EXPECT_NE(help.out.find("usage: lakewatch average --out OUT.pt"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace lakewatch
