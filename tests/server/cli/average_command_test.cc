@@ -9,20 +9,15 @@
 #include "core/map_library.h"
 #include "rl/ddqn_learner.h"
 #include "rl/policy_library.h"
+#include "server/cli/command_run.h"
 
 namespace lakewatch {
 namespace {
 
-struct CommandRun {
-  int code;
-  std::string out, err;
-};
+using testing::CommandRun;
 
 CommandRun Average(std::vector<const char*> args) {
-  args.insert(args.begin(), {"lakewatch", "average"});
-  std::ostringstream out, err;
-  const int code = AverageCommand(static_cast<int>(args.size()), args.data(), out, err);
-  return {code, out.str(), err.str()};
+  return testing::Call(AverageCommand, "average", std::move(args));
 }
 
 TEST(AverageCommand, TheBundledPolicyWithItselfIsItselfAndBadInputIsRefusedInWords) {

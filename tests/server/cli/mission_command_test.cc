@@ -10,19 +10,15 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "server/cli/command_run.h"
+
 namespace lakewatch {
 namespace {
 
-struct CommandRun {
-  int code;
-  std::string out, err;
-};
+using testing::CommandRun;
 
 CommandRun Mission(std::vector<const char*> args) {
-  args.insert(args.begin(), {"lakewatch", "mission"});
-  std::ostringstream out, err;
-  const int code = MissionCommand(static_cast<int>(args.size()), args.data(), out, err);
-  return {code, out.str(), err.str()};
+  return testing::Call(MissionCommand, "mission", std::move(args));
 }
 
 std::string TempPath(const std::string& name) {

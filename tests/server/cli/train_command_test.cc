@@ -12,22 +12,13 @@
 
 #include "cli/evaluate_command.h"
 #include "cli/mission_command.h"
+#include "server/cli/command_run.h"
 
 namespace lakewatch {
 namespace {
 
-struct CommandRun {
-  int code;
-  std::string out, err;
-};
-
-template <typename F>
-CommandRun Call(F command, const char* name, std::vector<const char*> args) {
-  args.insert(args.begin(), {"lakewatch", name});
-  std::ostringstream out, err;
-  const int code = command(static_cast<int>(args.size()), args.data(), out, err);
-  return {code, out.str(), err.str()};
-}
+using testing::Call;
+using testing::CommandRun;
 
 // A fresh run folder of this test process, named after the test.
 std::string RunDir(const std::string& name) {
