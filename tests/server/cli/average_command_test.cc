@@ -4,7 +4,6 @@
 #include <unistd.h>
 
 #include <filesystem>
-#include <sstream>
 
 #include "core/map_library.h"
 #include "rl/ddqn_learner.h"
