@@ -105,10 +105,13 @@ void BM_TrainingEpisode(benchmark::State& state, const char* config_file) {
 }
 
 BENCHMARK_CAPTURE(BM_DdqnUpdate, foveated, "foveated")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_DdqnUpdate, foveated_clock, "foveated-clock")->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_DdqnUpdate, egocentric, "egocentric")->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_DdqnUpdate, compact, "compact")->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_DdqnUpdate, paper, "paper")->Unit(benchmark::kMillisecond)->Iterations(5);
 BENCHMARK_CAPTURE(BM_DdqnInference, foveated, "foveated")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_DdqnInference, foveated_clock, "foveated-clock")
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_DdqnInference, egocentric, "egocentric")->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_DdqnInference, compact, "compact")->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_DdqnInference, paper, "paper")->Unit(benchmark::kMillisecond);

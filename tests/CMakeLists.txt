@@ -66,6 +66,7 @@ lakewatch_test_binary(lakewatch_render_tests
 lakewatch_test_binary(lakewatch_rl_tests
   SOURCES
     engine/rl/bundled_policy_test.cc
+    engine/rl/clocked_network_test.cc
     engine/rl/ddqn_learner_test.cc
     engine/rl/ddqn_trainer_test.cc
     engine/rl/distributed_training_test.cc

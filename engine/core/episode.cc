@@ -290,6 +290,9 @@ void Episode::Observe(int agent, Observation& out, KnowledgeChannel channel) con
   const std::vector<double>& ch2 =
       channel == KnowledgeChannel::kKnowledge ? knowledge_.values() : uncertainty_;
   BuildObservation(map(), mean_, ch2, fleet_view(), agent, out);
+  const double budget = config().fleet.budget;
+  out.budget_left =
+      budget > 0.0 ? std::clamp(1.0 - agents_[agent].distance / budget, 0.0, 1.0) : 0.0;
 }
 
 ActionSet Episode::SafeActions(int agent) const {

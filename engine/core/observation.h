@@ -1,5 +1,6 @@
 // The observation o_n = O(s) of one active agent (paper §IV-C, Eq. 9; spec §5):
-// a 5 x H x W tensor plus the observer's raw SD for the dense layer.
+// a 5 x H x W tensor plus the observer's raw SD for the dense layer, and (beyond the
+// paper) the share of its distance budget left, for networks that read the clock.
 //   ch0  navigation map M: 1 water, 0 land
 //   ch1  GP mean mu, clipped to [0, 1]
 //   ch2  O_K: knowledge map K     |  O_sigma: uncertainty clip(std / 0.19, 0, 1)
@@ -23,6 +24,10 @@ struct Observation {
   std::vector<float> data;  // channel-major: data[(ch * rows + r) * cols + c]
   double sd = 0.0;          // the observer's raw sensor SD (not normalized)
   Cell observer;            // the observer's cell
+  // b = clip(1 - distance / d_max, 0, 1): an agent is done when its budget is spent, so
+  // without b the value of a state is ambiguous in time (Pardo et al., "Time Limits in
+  // Reinforcement Learning", 2018). Set by Episode::Observe.
+  double budget_left = 1.0;
 
   float at(int channel, int row, int col) const {
     return data[(static_cast<size_t>(channel) * rows + row) * cols + col];

@@ -63,6 +63,7 @@ void PutObservation(std::string& out, const CompactObservation& o) {
   PutVector(out, cells);
   PutVector(out, o.knowledge);
   Put(out, o.sd);
+  Put(out, o.budget_left);
 }
 
 CompactObservation GetObservation(Reader& in) {
@@ -75,6 +76,7 @@ CompactObservation GetObservation(Reader& in) {
   for (size_t i = 0; i + 1 < cells.size(); i += 2) o.positions.push_back({cells[i], cells[i + 1]});
   o.knowledge = in.GetVector<float>(256);
   o.sd = in.Get<float>();
+  o.budget_left = in.Get<float>();
   if (o.positions.size() != o.knowledge.size() || o.mean.size() != o.channel2.size()) in.ok = false;
   return o;
 }

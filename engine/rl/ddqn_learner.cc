@@ -37,7 +37,7 @@ struct DuelingQNetworkImpl : torch::nn::Module {
     }
     features = register_module("features", torch::nn::Linear(spec.feature_count(), 1024));
     pre = register_module("pre", torch::nn::Linear(1024, 255));
-    fc1 = register_module("fc1", torch::nn::Linear(256, 256));
+    fc1 = register_module("fc1", torch::nn::Linear(255 + spec.scalar_count(), 256));
     fc2 = register_module("fc2", torch::nn::Linear(256, 256));
     advantage1 = register_module("advantage1", torch::nn::Linear(256, 64));
     advantage2 = register_module("advantage2", torch::nn::Linear(64, kActionCount));
@@ -45,14 +45,14 @@ struct DuelingQNetworkImpl : torch::nn::Module {
     value2 = register_module("value2", torch::nn::Linear(64, 1));
   }
 
-  // x: [B, 5, H, W], sd: [B, 1] -> Q: [B, 8]
-  torch::Tensor forward(torch::Tensor x, torch::Tensor sd) {
+  // x: [B, C, H, W], scalars: [B, 1] the SD (or [B, 2] the SD, the budget left) -> Q: [B, 8]
+  torch::Tensor forward(torch::Tensor x, torch::Tensor scalars) {
     x = torch::relu(conv1(x));
     x = torch::relu(conv2(x));
     x = torch::relu(conv3(x));
-    x = features(x.flatten(1));  // no activation (spec §8)
-    x = torch::relu(pre(x));     // 255 ...
-    x = torch::cat({x, sd}, 1);  // ... + the observer's SD = 256
+    x = features(x.flatten(1));       // no activation (spec §8)
+    x = torch::relu(pre(x));          // 255 ...
+    x = torch::cat({x, scalars}, 1);  // ... + the observer's SD = 256 (+ its budget left)
     x = torch::relu(fc2(torch::relu(fc1(x))));
     const torch::Tensor a = advantage2(torch::relu(advantage1(x)));
     const torch::Tensor v = value2(torch::relu(value1(x)));
@@ -81,7 +81,8 @@ std::string Record(const QNetworkSpec& spec, int64_t parameters) {
   if (spec.map_agnostic())
     return "lakewatch-ddqn v2 architecture=" + spec.architecture + " input=foveated-" +
            std::to_string(kFoveatedChannels) + "x" + std::to_string(kFoveatedWindow) + "x" +
-           std::to_string(kFoveatedWindow) + " parameters=" + std::to_string(parameters);
+           std::to_string(kFoveatedWindow) + (spec.reads_budget() ? "+budget" : "") +
+           " parameters=" + std::to_string(parameters);
   return "lakewatch-ddqn v1 architecture=" + spec.architecture +
          " rows=" + std::to_string(spec.rows) + " cols=" + std::to_string(spec.cols) +
          " parameters=" + std::to_string(parameters);
@@ -200,16 +201,28 @@ std::vector<QValues> DdqnLearner::Q(const std::vector<const Observation*>& obser
 }
 
 namespace {
+// The dense layers' scalars, [B, spec.scalar_count()]: each observation's SD, then its
+// budget left where the network reads it. `sd_of` supplies the SD (o' is fed o's SD).
+torch::Tensor Scalars(const QNetworkSpec& spec,
+                      const std::vector<const CompactObservation*>& observations,
+                      const std::vector<const CompactObservation*>& sd_of) {
+  std::vector<float> v;
+  for (size_t i = 0; i < observations.size(); ++i) {
+    v.push_back(sd_of[i]->sd);
+    if (spec.reads_budget()) v.push_back(observations[i]->budget_left);
+  }
+  return torch::from_blob(v.data(),
+                          {static_cast<int64_t>(observations.size()), spec.scalar_count()},
+                          torch::kFloat32)
+      .clone();
+}
+
 // Q values of `net` for compact observations, no gradient.
 template <typename Net>
-std::vector<QValues> Forward(Net& net, torch::Tensor x,
+std::vector<QValues> Forward(Net& net, const QNetworkSpec& spec, torch::Tensor x,
                              const std::vector<const CompactObservation*>& observations) {
   torch::NoGradGuard no_grad;
-  std::vector<float> sds;
-  for (const CompactObservation* o : observations) sds.push_back(o->sd);
-  const torch::Tensor sd =
-      torch::from_blob(sds.data(), {static_cast<int64_t>(sds.size()), 1}, torch::kFloat32).clone();
-  const torch::Tensor q = net->forward(x, sd).contiguous();
+  const torch::Tensor q = net->forward(x, Scalars(spec, observations, observations)).contiguous();
   std::vector<QValues> out(observations.size());
   const float* p = q.data_ptr<float>();
   for (size_t i = 0; i < out.size(); ++i)
@@ -219,12 +232,14 @@ std::vector<QValues> Forward(Net& net, torch::Tensor x,
 }  // namespace
 
 std::vector<QValues> DdqnLearner::Q(const std::vector<const CompactObservation*>& observations) {
-  return Forward(impl_->online, impl_->Decode(map_, observations, false), observations);
+  return Forward(impl_->online, config_.network, impl_->Decode(map_, observations, false),
+                 observations);
 }
 
 std::vector<QValues> DdqnLearner::TargetQ(
     const std::vector<const CompactObservation*>& observations) {
-  return Forward(impl_->target, impl_->Decode(map_, observations, false), observations);
+  return Forward(impl_->target, config_.network, impl_->Decode(map_, observations, false),
+                 observations);
 }
 
 std::vector<double> DdqnLearner::Targets(const std::vector<Transition>& batch) {
@@ -242,14 +257,13 @@ DdqnLearner::UpdateResult DdqnLearner::Update(const std::vector<Transition>& bat
   LW_CHECK(!batch.empty() && batch.size() == weights.size());
   const int64_t b = static_cast<int64_t>(batch.size());
   std::vector<const CompactObservation*> obs, next;
-  std::vector<float> sds, rewards, dones, w;
+  std::vector<float> rewards, dones, w;
   std::vector<int64_t> actions;
   for (size_t i = 0; i < batch.size(); ++i) {
     obs.push_back(&batch[i].observation);
     // The corrupted variant builds o' from o, as the reference's bug does.
     next.push_back(config_.next_state == NextStateStorage::kCorrupted ? &batch[i].observation
                                                                       : &batch[i].next_observation);
-    sds.push_back(batch[i].observation.sd);  // the same SD is fed for o and o'
     rewards.push_back(batch[i].reward);
     dones.push_back(batch[i].done ? 1.0f : 0.0f);
     actions.push_back(batch[i].action);
@@ -261,15 +275,18 @@ DdqnLearner::UpdateResult DdqnLearner::Update(const std::vector<Transition>& bat
   auto tensor = [b](std::vector<float>& v) {
     return torch::from_blob(v.data(), {b}, torch::kFloat32).clone();
   };
-  const torch::Tensor sd = tensor(sds).unsqueeze(1);
+  const torch::Tensor scalars = Scalars(config_.network, obs, obs);
+  // The same SD is fed for o and o' (as the reference does); o' has its own budget left.
+  const torch::Tensor scalars_next = Scalars(config_.network, next, obs);
   const torch::Tensor r = tensor(rewards), done = tensor(dones), iw = tensor(w);
   const torch::Tensor a = torch::from_blob(actions.data(), {b, 1}, torch::kInt64).clone();
 
   torch::Tensor y;
   {
     torch::NoGradGuard no_grad;
-    const torch::Tensor best = impl_->online->forward(x_next, sd).argmax(1, true);
-    const torch::Tensor q_next = impl_->target->forward(x_next, sd).gather(1, best).squeeze(1);
+    const torch::Tensor best = impl_->online->forward(x_next, scalars_next).argmax(1, true);
+    const torch::Tensor q_next =
+        impl_->target->forward(x_next, scalars_next).gather(1, best).squeeze(1);
     const double discount = std::pow(config_.gamma, config_.n_step);
     y = static_cast<float>(config_.reward_scale) * r + discount * (1.0f - done) * q_next;
   }
@@ -280,7 +297,7 @@ DdqnLearner::UpdateResult DdqnLearner::Update(const std::vector<Transition>& bat
     out.td_errors.assign(y_c.data_ptr<float>(), y_c.data_ptr<float>() + b);
     return out;
   }
-  const torch::Tensor q = impl_->online->forward(x, sd).gather(1, a).squeeze(1);
+  const torch::Tensor q = impl_->online->forward(x, scalars).gather(1, a).squeeze(1);
   const torch::Tensor td = y - q;
   const torch::Tensor loss = (iw * td.pow(2)).mean();
   impl_->optimizer->zero_grad();

@@ -213,7 +213,7 @@ Result<std::unique_ptr<DdqnTrainer>> DdqnTrainer::Create(const TrainingConfig& c
   if (config.lakes.active() && !config.learner.network.map_agnostic())
     return Status::Error(
         "lakes: training on many lakes needs the map-agnostic network "
-        "(network.architecture \"foveated\"); the " +
+        "(network.architecture \"foveated\" or \"foveated-clock\"); the " +
         config.learner.network.architecture + " network takes one map's size");
   if (config.learner.network.map_agnostic()) {
     t->buffer_ = std::make_unique<ReplayBuffer>(ReplayBuffer::ForFoveatedViews(config.replay));

@@ -17,9 +17,9 @@ int StrideOf(const std::string& architecture) { return architecture == "paper" ?
 
 Status QNetworkSpec::Validate() const {
   if (architecture != "paper" && architecture != "compact" && architecture != "egocentric" &&
-      architecture != "foveated")
+      !map_agnostic())
     return Status::Error("network.architecture: \"" + architecture +
-                         "\" is not one of compact, egocentric, foveated, paper");
+                         "\" is not one of compact, egocentric, foveated, foveated-clock, paper");
   if (map_agnostic()) return Status::Ok();
   const int s = StrideOf(architecture);
   if (rows < 7 || cols < 7 || After(rows, s) < 1 || After(cols, s) < 1)
@@ -29,6 +29,9 @@ Status QNetworkSpec::Validate() const {
 }
 
 std::string QNetworkSpec::InputDescription() const {
+  if (reads_budget())
+    return "a 15x15 view at 4 scales around the vehicle, a map summary and the distance budget "
+           "left (any map)";
   if (map_agnostic())
     return "a 15x15 view at 4 scales around the vehicle and a map summary (any map)";
   return "the whole " + std::to_string(rows) + "x" + std::to_string(cols) + " map (" +

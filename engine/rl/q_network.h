@@ -24,6 +24,11 @@
 //             weights plans on any lake. Convolutions 25 -> 32 (3x3, padding 1) -> 32
 //             (3x3, stride 2) -> 16 (3x3): 16 x 5 x 5 = 400 features; the dense layers
 //             after them are the paper's.
+//   "foveated-clock" the foveated network that also reads the share of the observer's
+//             distance budget left (Observation::budget_left), appended beside the SD:
+//             the first 256-wide layer takes 257 inputs. An agent's episode ends when its
+//             budget is spent, so the value of covering versus exploiting depends on the time
+//             left, which the foveated view alone does not show.
 // Only this library's .cc files include torch; headers stay torch-free.
 #pragma once
 
@@ -38,8 +43,9 @@
 namespace lakewatch {
 
 struct QNetworkSpec {
-  std::string architecture = "egocentric";  // "egocentric", "compact", "paper" or "foveated"
-  int rows = 58;                            // the map's size (map-fixed architectures only)
+  // "egocentric", "compact", "paper", "foveated" or "foveated-clock"
+  std::string architecture = "egocentric";
+  int rows = 58;  // the map's size (map-fixed architectures only)
   int cols = 38;
 
   // Checks the name and that the convolutions leave a positive map.
@@ -47,7 +53,11 @@ struct QNetworkSpec {
   int64_t feature_count() const;  // width of the flattened convolution output
   bool egocentric() const { return architecture == "egocentric"; }
   // The input does not depend on the map: one policy plans on any lake.
-  bool map_agnostic() const { return architecture == "foveated"; }
+  bool map_agnostic() const { return architecture == "foveated" || reads_budget(); }
+  // Fed the observer's budget left beside its SD.
+  bool reads_budget() const { return architecture == "foveated-clock"; }
+  // The scalars appended after the 255-wide layer: the SD, and the budget left if read.
+  int scalar_count() const { return reads_budget() ? 2 : 1; }
   // What the network is fed, in words (for messages and GET /policies).
   std::string InputDescription() const;
 };

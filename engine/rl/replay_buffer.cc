@@ -65,6 +65,7 @@ CompactObservation Compress(const GridMap& map, const Observation& o) {
     if (o.data[4 * hw + i] != 0.0f)
       c.positions.push_back(map.cell(i)), c.knowledge.push_back(o.data[4 * hw + i]);
   c.sd = static_cast<float>(o.sd);
+  c.budget_left = static_cast<float>(o.budget_left);
   return c;
 }
 
@@ -90,6 +91,7 @@ CompactObservation CompressFoveated(const Observation& o) {
   for (int k = 0; k < kFoveatedSize; ++k)
     c.view[k] = static_cast<uint8_t>(std::lround(std::clamp(view[k], 0.0f, 1.0f) * 255.0f));
   c.sd = static_cast<float>(o.sd);
+  c.budget_left = static_cast<float>(o.budget_left);
   return c;
 }
 
@@ -110,7 +112,7 @@ ReplayBuffer ReplayBuffer::ForFoveatedViews(const ReplayConfig& config) {
 }
 
 double ReplayBuffer::BytesPerFoveatedTransition() {
-  return 2.0 * kFoveatedSize + 2 + 2 * sizeof(float) + 2 + 2 * 2 * sizeof(double);
+  return 2.0 * kFoveatedSize + 2 + 4 * sizeof(float) + 2 + 2 * 2 * sizeof(double);
 }
 
 void ReplayBuffer::Grow(int slots) {
@@ -125,6 +127,7 @@ void ReplayBuffer::Grow(int slots) {
   knowledge_.resize(n * 2 * agents_, 0.0f);
   counts_.resize(n * 2, 0);
   sd_.resize(n, 0.0f);
+  budget_left_.resize(n * 2, 1.0f);
   reward_.resize(n, 0.0f);
   action_.resize(n, 0);
   done_.resize(n, 0);
@@ -133,10 +136,11 @@ void ReplayBuffer::Grow(int slots) {
 double ReplayBuffer::BytesPerTransition(int water_cells, int max_agents) {
   const double observation =
       2.0 * water_cells * sizeof(uint16_t) + max_agents * (2 * sizeof(int16_t) + sizeof(float)) + 1;
-  return 2 * observation + 2 * sizeof(float) + 2 + 2 * 2 * sizeof(double);
+  return 2 * observation + 4 * sizeof(float) + 2 + 2 * 2 * sizeof(double);
 }
 
 void ReplayBuffer::Store(int slot, int which, const CompactObservation& o) {
+  budget_left_[static_cast<size_t>(slot) * 2 + which] = o.budget_left;
   if (view_ > 0) {
     LW_CHECK(static_cast<int>(o.view.size()) == view_);
     std::copy(o.view.begin(), o.view.end(),
@@ -164,6 +168,7 @@ CompactObservation ReplayBuffer::Load(int slot, int which) const {
     const uint8_t* v = &views_[(static_cast<size_t>(slot) * 2 + which) * view_];
     o.view.assign(v, v + view_);
     o.sd = sd_[slot];
+    o.budget_left = budget_left_[static_cast<size_t>(slot) * 2 + which];
     return o;
   }
   const uint16_t* maps = &maps_[(static_cast<size_t>(slot) * 2 + which) * 2 * water_];
@@ -175,6 +180,7 @@ CompactObservation ReplayBuffer::Load(int slot, int which) const {
     o.knowledge.push_back(knowledge_[f * agents_ + j]);
   }
   o.sd = sd_[slot];
+  o.budget_left = budget_left_[static_cast<size_t>(slot) * 2 + which];
   return o;
 }
 
@@ -276,6 +282,7 @@ std::string ReplayBuffer::Serialize() const {
   Put(out, head(knowledge_, 2 * agents_));
   Put(out, head(counts_, 2));
   Put(out, head(sd_, 1));
+  Put(out, head(budget_left_, 2));
   Put(out, head(reward_, 1));
   Put(out, head(action_, 1));
   Put(out, head(done_, 1));
@@ -305,8 +312,8 @@ Status ReplayBuffer::Deserialize(const std::string& blob) {
   if (!Take(blob, pos, max_priority) || !take_head(maps_, 2 * 2 * water_) ||
       !take_head(views_, 2 * view_) || !take_head(cells_, 2 * agents_ * 2) ||
       !take_head(knowledge_, 2 * agents_) || !take_head(counts_, 2) || !take_head(sd_, 1) ||
-      !take_head(reward_, 1) || !take_head(action_, 1) || !take_head(done_, 1) ||
-      !Take(blob, pos, priorities))
+      !take_head(budget_left_, 2) || !take_head(reward_, 1) || !take_head(action_, 1) ||
+      !take_head(done_, 1) || !Take(blob, pos, priorities))
     return Status::Error("replay buffer: truncated or damaged checkpoint");
   if (pos != blob.size())
     return Status::Error("replay buffer: bytes after the end of the checkpoint");

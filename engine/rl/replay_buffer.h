@@ -51,6 +51,7 @@ struct CompactObservation {
   std::vector<float> knowledge;    // their k_agent, same order
   std::vector<uint8_t> view;       // the foveated view, round(v * 255); empty for map-fixed
   float sd = 0.0f;                 // the observer's SD
+  float budget_left = 1.0f;        // Observation::budget_left (read by clocked networks)
 };
 
 // Encodes an observation built by BuildObservation (lossy only in the quantization).
@@ -109,7 +110,7 @@ class ReplayBuffer {
 
   // Bytes per transition for these shapes, trees included (see the header comment).
   static double BytesPerTransition(int water_cells, int max_agents);
-  // Foveated: 2 x 5 625 bytes of views, 14 of the rest, 32 of trees: 11.3 KB.
+  // Foveated: 2 x 5 625 bytes of views, 20 of the rest, 32 of trees: 11.3 KB.
   static double BytesPerFoveatedTransition();
 
  private:
@@ -120,8 +121,8 @@ class ReplayBuffer {
   ReplayConfig config_;
   int water_, agents_;
   // Per slot and observation (0 = o, 1 = o'): mean and channel 2 over the water cells,
-  // then the fleet: count, cells (int16 row, col) and k values; per slot: SD, action,
-  // reward, done.
+  // then the fleet: count, cells (int16 row, col) and k values, and the budget left;
+  // per slot: SD, action, reward, done.
   std::vector<uint16_t> maps_;
   int view_ = 0;  // bytes per foveated view; 0 for map-fixed observations
   std::vector<uint8_t> views_;
@@ -129,6 +130,7 @@ class ReplayBuffer {
   std::vector<float> knowledge_;
   std::vector<uint8_t> counts_;
   std::vector<float> sd_, reward_;
+  std::vector<float> budget_left_;  // two per slot: o and o'
   std::vector<uint8_t> action_, done_;
   SumMinTree tree_;
   int allocated_ = 0;

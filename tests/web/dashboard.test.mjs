@@ -278,6 +278,8 @@ test('start a tiny training job and see its progress move', async () => {
   assert.equal(await p.inputValue('#train-network'), 'foveated');
   assert.equal(await p.locator('#train-network option[value="egocentric"]').isDisabled(), true);
   assert.deepEqual((await config()).lakes.agents, [2, 8]);
+  await p.selectOption('#train-network', 'foveated-clock');  // map-agnostic too: kept
+  assert.equal((await config()).network.architecture, 'foveated-clock');
   await p.selectOption('#train-map', 'acoruna');
   await p.selectOption('#train-network', 'egocentric');
   let c = await config();

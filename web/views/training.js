@@ -50,7 +50,8 @@ function trainingForm(text, maps) {
     ...maps.map((m) => el('option', { value: m.name, text: m.title || m.name })));
   const episodes = el('input', { id: 'train-episodes', type: 'number', min: '1', step: '1' });
   const network = el('select', { id: 'train-network' }, el('option', { value: 'egocentric', text: 'egocentric (one map)' }),
-    el('option', { value: 'foveated', text: 'foveated (any map)' }));
+    el('option', { value: 'foveated', text: 'foveated (any map)' }),
+    el('option', { value: 'foveated-clock', text: 'foveated + budget left (any map)' }));
   const rate = el('input', { id: 'train-rate', type: 'number', min: '0', max: '1', step: 'any' });
   const seed = el('input', { id: 'train-seed', type: 'number', min: '0', step: '1' });
   const config = () => JSON.parse(text.value);
@@ -76,7 +77,8 @@ function trainingForm(text, maps) {
     c.learner = c.learner || {};
     if (map.value === '*lakes') {
       c.lakes = c.lakes || MANY_LAKES;
-      c.network.architecture = 'foveated';
+      // Many lakes need a map-agnostic network: the chosen one if it is, else the foveated one.
+      c.network.architecture = network.value.startsWith('foveated') ? network.value : 'foveated';
     } else {
       delete c.lakes;
       c.environment.map = map.value;

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <set>
 
 #include "core/episode_record.h"
@@ -57,6 +58,24 @@ TEST(Episode, BudgetGivesSixStraightOrFourDiagonalSteps) {
   steps = 0;
   while (!diagonal.done()) diagonal.Step({1, 3}), ++steps;
   EXPECT_EQ(steps, 4);
+}
+
+TEST(Episode, TheObservationCarriesTheShareOfTheBudgetLeft) {
+  // b = clip(1 - distance / 10, 0, 1): 1 at the start, 1 - 2/10 after a straight move,
+  // 1 - 2 sqrt(2) / 10 after a diagonal one, 0 once the budget is spent (5 straight moves).
+  const Scenario s = MakeScenario(SmallLakeConfig(), testing::OpenLake(30, 30));
+  Episode e(s, 0);
+  Observation o;
+  e.Observe(0, o);
+  EXPECT_DOUBLE_EQ(o.budget_left, 1.0);
+  e.Step({0, 1});
+  e.Observe(0, o);
+  EXPECT_NEAR(o.budget_left, 0.8, 1e-12);
+  e.Observe(1, o);
+  EXPECT_NEAR(o.budget_left, 1.0 - 2.0 * std::sqrt(2.0) / 10.0, 1e-12);
+  for (int k = 0; k < 4; ++k) e.Step({0, 4});
+  e.Observe(0, o);
+  EXPECT_NEAR(o.budget_left, 0.0, 1e-12);
 }
 
 TEST(Episode, LandCollisionStaysPutSpendsBudgetAndCostsOne) {
@@ -194,6 +213,24 @@ TEST(Episode, GroundTruthDependsOnlyOnSeedAndEpisode) {
   EXPECT_NE(Episode(s1, 5).ground_truth(), Episode(s1, 6).ground_truth());
 }
 
+// FNV-1a of the trajectory alone: every step's cells, actions and active flags. The
+// random walker's moves do not depend on the GP, so this is the same on every machine;
+// Fingerprint() also hashes readings, rewards and metrics to 9 digits, whose last ones
+// differ between CPUs for the same code and libraries (a fitted GP amplifies a last-bit
+// difference to about 1e-7 relative), so the GP is pinned below with a tolerance instead.
+uint64_t TrajectoryFingerprint(const EpisodeRecord& r) {
+  uint64_t h = 0xcbf29ce484222325ULL;
+  char buf[64];
+  for (const StepRecord& s : r.steps)
+    for (size_t i = 0; i < s.positions.size(); ++i) {
+      std::snprintf(buf, sizeof buf, "t%d:%d,%d,%d,%d|", s.t, s.positions[i].row,
+                    s.positions[i].col, s.actions[i], static_cast<int>(s.active[i]));
+      for (const char* p = buf; *p; ++p)
+        h = (h ^ static_cast<unsigned char>(*p)) * 0x100000001b3ULL;
+    }
+  return h;
+}
+
 // Golden fingerprint of a seeded random-walk episode on the built-in Ypacarai map
 // (seed 3, episode 0, reference GP fit). A change here means behaviour changed:
 // explain it in the commit that updates the number.
@@ -212,7 +249,13 @@ TEST(Episode, DeterminismGoldenFingerprint) {
   // Between 36 (all diagonal) and 51 (all straight) steps, plus step 0.
   EXPECT_GE(a.steps.size(), 37u);
   EXPECT_LE(a.steps.size(), 52u);
-  EXPECT_EQ(Fingerprint(a), 0x179d241146a0622fULL) << std::hex << Fingerprint(a);
+  EXPECT_EQ(TrajectoryFingerprint(a), 0xf4a39f0a87c7e3f7ULL)
+      << std::hex << TrajectoryFingerprint(a);
+  // The GP's end state: RMSE, weighted peak RMSE and R2 after the last step (tolerance 1e-6,
+  // ten times what fused multiply-adds in the whole core move them).
+  EXPECT_NEAR(a.steps.back().metrics.rmse, 0.0336594137, 1e-6);
+  EXPECT_NEAR(a.steps.back().metrics.wrmse_peaks, 0.2528233383, 1e-6);
+  EXPECT_NEAR(a.steps.back().metrics.r2, 0.9517751750, 1e-6);
 }
 
 // Field mode in miniature: an episode whose readings are supplied (here by a simulated

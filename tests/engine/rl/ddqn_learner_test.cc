@@ -204,7 +204,8 @@ TEST(DdqnLearner, NetworkShapesAndBadArchitecture) {
   EXPECT_EQ(spec.feature_count(), 26624);  // 16 x 52 x 32 (spec §8)
   spec.architecture = "huge";
   EXPECT_EQ(spec.Validate().message(),
-            "network.architecture: \"huge\" is not one of compact, egocentric, foveated, paper");
+            "network.architecture: \"huge\" is not one of compact, egocentric, foveated, "
+            "foveated-clock, paper");
   LearnerConfig config;
   config.network.architecture = "huge";
   EXPECT_FALSE(DdqnLearner::Create(config, testing::OpenLake(16, 16)).ok());

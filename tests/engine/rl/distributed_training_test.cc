@@ -191,6 +191,7 @@ TEST(ActorMessage, RoundTripsAndRefusesDamage) {
   t.observation.sd = 0.1f;
   t.next_observation = t.observation;
   t.next_observation.positions[0] = {5, 6};
+  t.next_observation.budget_left = 0.25f;
   t.action = 6;
   t.reward = -1.0f;
   t.done = true;
@@ -206,6 +207,8 @@ TEST(ActorMessage, RoundTripsAndRefusesDamage) {
   EXPECT_EQ(back.value().transitions[1].next_observation.positions[0], (Cell{5, 6}));
   EXPECT_EQ(back.value().transitions[0].observation.mean, t.observation.mean);
   EXPECT_EQ(back.value().transitions[0].action, 6);
+  EXPECT_FLOAT_EQ(back.value().transitions[0].observation.budget_left, 1.0f);
+  EXPECT_FLOAT_EQ(back.value().transitions[0].next_observation.budget_left, 0.25f);
   EXPECT_TRUE(back.value().transitions[0].done);
   EXPECT_FALSE(DecodeActorEpisode(bytes.substr(0, bytes.size() - 3)).ok());
   EXPECT_FALSE(DecodeActorEpisode(bytes + "x").ok());

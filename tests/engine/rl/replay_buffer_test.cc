@@ -127,6 +127,8 @@ TEST(ReplayBuffer, StoresAndLoadsWholeTransitions) {
   t.next_observation = t.observation;
   t.next_observation.positions = {{2, 5}};
   t.next_observation.knowledge = {0.5f};
+  t.observation.budget_left = 0.75f;
+  t.next_observation.budget_left = 0.5f;
   t.action = 2;
   t.reward = -1.0f;
   t.done = true;
@@ -138,6 +140,8 @@ TEST(ReplayBuffer, StoresAndLoadsWholeTransitions) {
   EXPECT_EQ(back.next_observation.positions, t.next_observation.positions);
   EXPECT_EQ(back.observation.knowledge, t.observation.knowledge);
   EXPECT_FLOAT_EQ(back.observation.sd, 0.3f);
+  EXPECT_FLOAT_EQ(back.observation.budget_left, 0.75f);
+  EXPECT_FLOAT_EQ(back.next_observation.budget_left, 0.5f);
   EXPECT_EQ(back.action, 2);
   EXPECT_FLOAT_EQ(back.reward, -1.0f);
   EXPECT_TRUE(back.done);
@@ -145,7 +149,8 @@ TEST(ReplayBuffer, StoresAndLoadsWholeTransitions) {
 
 TEST(ReplayBuffer, MillionTransitionsFitInEightGigabytes) {
   const double bytes = ReplayBuffer::BytesPerTransition(827, 4);
-  EXPECT_NEAR(bytes, 2 * (2 * 827 * 2 + 4 * 8 + 1) + 10 + 32, 1e-9);  // 6724 bytes
+  // Per slot: SD, reward and the two budgets left (4 floats), action and done, two tree nodes.
+  EXPECT_NEAR(bytes, 2 * (2 * 827 * 2 + 4 * 8 + 1) + 18 + 32, 1e-9);  // 6732 bytes
   EXPECT_LT(bytes * 1e6, 8e9);
 }
 
