@@ -69,6 +69,7 @@ lakewatch_test_binary(lakewatch_rl_tests
     engine/rl/clocked_network_test.cc
     engine/rl/ddqn_learner_test.cc
     engine/rl/ddqn_trainer_test.cc
+    engine/rl/ensemble_planner_test.cc
     engine/rl/distributed_training_test.cc
     engine/rl/policy_average_test.cc
     engine/rl/replay_buffer_test.cc

@@ -6,7 +6,8 @@
 
 namespace lakewatch {
 
-std::vector<int> MaskedDdqnActions(const Episode& episode, DdqnLearner& learner, bool random,
+std::vector<int> MaskedDdqnActions(const Episode& episode,
+                                   const std::vector<DdqnLearner*>& networks, bool random,
                                    Rng& rng) {
   const std::vector<AgentState>& fleet = episode.agents();
   const int n = static_cast<int>(fleet.size());
@@ -19,16 +20,19 @@ std::vector<int> MaskedDdqnActions(const Episode& episode, DdqnLearner& learner,
     for (int i : active_ids)
       for (double& v : q[i]) v = rng.Uniform();
   } else {
+    const double share = 1.0 / static_cast<double>(networks.size());
     std::vector<Observation> obs(active_ids.size());
     std::vector<const Observation*> ptrs;
-    for (size_t k = 0; k < active_ids.size(); ++k) {
-      const std::optional<KnowledgeChannel> trained = learner.trained_channel();
-      episode.Observe(active_ids[k], obs[k],
-                      trained ? *trained : episode.config().observation.channel);
-      ptrs.push_back(&obs[k]);
+    for (size_t k = 0; k < active_ids.size(); ++k) ptrs.push_back(&obs[k]);
+    for (DdqnLearner* network : networks) {
+      const std::optional<KnowledgeChannel> trained = network->trained_channel();
+      for (size_t k = 0; k < active_ids.size(); ++k)
+        episode.Observe(active_ids[k], obs[k],
+                        trained ? *trained : episode.config().observation.channel);
+      const std::vector<QValues> values = network->Q(ptrs);
+      for (size_t k = 0; k < active_ids.size(); ++k)
+        for (int a = 0; a < kActionCount; ++a) q[active_ids[k]][a] += share * values[k][a];
     }
-    const std::vector<QValues> values = learner.Q(ptrs);
-    for (size_t k = 0; k < active_ids.size(); ++k) q[active_ids[k]] = values[k];
   }
   return MaskedActions(episode, std::move(q), /*no_go_back=*/true);
 }
@@ -39,7 +43,9 @@ void DdqnPlanner::Reset(const Episode& episode) {
 
 std::vector<int> DdqnPlanner::Act(const Episode& episode) {
   const bool random = epsilon_ > 0.0 && rng_.Uniform() < epsilon_;
-  return MaskedDdqnActions(episode, *learner_, random, rng_);
+  std::vector<DdqnLearner*> networks;
+  for (const std::shared_ptr<DdqnLearner>& n : networks_) networks.push_back(n.get());
+  return MaskedDdqnActions(episode, networks, random, rng_);
 }
 
 std::function<Result<std::unique_ptr<Planner>>(const std::string&, const EnvironmentConfig&)>
@@ -58,11 +64,14 @@ Result<
     std::function<Result<std::unique_ptr<Planner>>(const std::string&, const EnvironmentConfig&)>>
 PlannersWithPolicies(const std::vector<NamedPolicy>& policies, const GridMap& map, double epsilon) {
   ConfigureTorchForCpu();
-  std::map<std::string, std::shared_ptr<DdqnLearner>> learners;
+  std::map<std::string, std::vector<std::shared_ptr<DdqnLearner>>> learners;
   for (const NamedPolicy& n : policies) {
-    Result<std::unique_ptr<DdqnLearner>> loaded = DdqnLearner::FromPolicyFile(n.path, map);
-    if (!loaded.ok()) return loaded.status().WithContext(n.planner);
-    learners[n.planner] = std::shared_ptr<DdqnLearner>(loaded.take());
+    if (n.paths.empty()) return Status::Error(n.planner + ": no policy file");
+    for (const std::string& path : n.paths) {
+      Result<std::unique_ptr<DdqnLearner>> loaded = DdqnLearner::FromPolicyFile(path, map);
+      if (!loaded.ok()) return loaded.status().WithContext(n.planner);
+      learners[n.planner].push_back(std::shared_ptr<DdqnLearner>(loaded.take()));
+    }
   }
   return std::function<Result<std::unique_ptr<Planner>>(const std::string&,
                                                         const EnvironmentConfig&)>(

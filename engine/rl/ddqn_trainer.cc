@@ -374,7 +374,7 @@ EpisodeLog DdqnTrainer::RunEpisode() {
     // Exploration: one draw for the fleet (reference) or one per agent (Algorithm 1).
     std::vector<int> actions;
     if (config_.exploration == ExplorationDraw::kPerFleetStep) {
-      actions = MaskedDdqnActions(e, *learner_, rng_.Uniform() < log.epsilon, rng_);
+      actions = MaskedDdqnActions(e, {learner_.get()}, rng_.Uniform() < log.epsilon, rng_);
     } else {
       // Per agent: the greedy Q vector, replaced for the agents whose draw falls under epsilon.
       std::vector<const Observation*> ptrs;

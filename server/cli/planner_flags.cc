@@ -24,36 +24,50 @@ void AddPolicyFlags(FlagSet& flags) {
 void AddPoliciesFlag(FlagSet& flags) {
   flags.Add("policies", "A,B,...",
             "compare several networks in one table, each as planner ddqn:LABEL (policy files, "
-            "or a training sweep's folder for every point's policy)");
+            "A+B for an ensemble whose Q values are the networks' mean, or a training sweep's "
+            "folder for every point's policy)");
 }
 
 Result<std::vector<NamedPolicy>> PoliciesFromFlags(const FlagSet& flags) {
   namespace fs = std::filesystem;
-  std::vector<std::string> paths;
+  // Each entry: one policy file, a sweep's folder (each point's policy), or files joined by
+  // '+', one ensemble.
+  std::vector<std::vector<std::string>> entries;
   std::stringstream list(flags.Get("policies"));
   for (std::string entry; std::getline(list, entry, ',');) {
     if (entry.empty()) continue;
-    if (fs::is_directory(entry)) {
+    if (entry.find('+') == std::string::npos && fs::is_directory(entry)) {
       Result<std::vector<std::string>> points = PoliciesInSweepDir(entry);
       if (!points.ok()) return points.status().WithContext("--policies");
-      paths.insert(paths.end(), points.value().begin(), points.value().end());
-    } else {
-      if (!fs::exists(entry)) return Status::Error("--policies: " + entry + ": no such file");
-      paths.push_back(entry);
+      for (const std::string& point : points.value()) entries.push_back({point});
+      continue;
     }
+    std::vector<std::string> members;
+    std::stringstream parts(entry);
+    for (std::string member; std::getline(parts, member, '+');) {
+      if (member.empty() || !fs::is_regular_file(member))
+        return Status::Error("--policies: " + (member.empty() ? entry : member) + ": no such file");
+      members.push_back(member);
+    }
+    entries.push_back(members);
   }
-  if (paths.empty()) return Status::Error("--policies: expected policy files or a sweep folder");
+  if (entries.empty())
+    return Status::Error("--policies: expected policy files, A+B ensembles or a sweep folder");
   std::vector<NamedPolicy> named;
-  for (const std::string& path : paths) {
-    const fs::path p(path);
-    std::string label =
-        p.stem().string() == "policy" ? p.parent_path().filename().string() : p.stem().string();
+  for (const std::vector<std::string>& members : entries) {
+    std::string label;
+    for (const std::string& member : members) {
+      const fs::path p(member);
+      if (!label.empty()) label += "+";
+      label +=
+          p.stem().string() == "policy" ? p.parent_path().filename().string() : p.stem().string();
+    }
     std::string planner = "ddqn:" + label;
     for (int k = 2; std::any_of(named.begin(), named.end(),
                                 [&](const NamedPolicy& n) { return n.planner == planner; });
          ++k)
       planner = "ddqn:" + label + "#" + std::to_string(k);
-    named.push_back({planner, path});
+    named.push_back({planner, members});
   }
   return named;
 }

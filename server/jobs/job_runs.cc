@@ -302,7 +302,7 @@ void JobService::RunSweep(const std::string& id, const json& spec, Running& runn
   std::vector<NamedPolicy> named;
   for (size_t k = 0; k < in.points.size(); ++k)
     named.push_back({"ddqn:point-" + std::to_string(k),
-                     SweepPointDir(dir, static_cast<int>(k)) + "/policy.pt"});
+                     {SweepPointDir(dir, static_cast<int>(k)) + "/policy.pt"}});
   EvaluationSpec suite = in.evaluate->spec;
   Result<PlannerMaker> maker = PlannersWithPolicies(named, suite.map, 0.0);
   if (!maker.ok()) throw std::runtime_error("evaluate: " + maker.message());

@@ -48,7 +48,7 @@ TEST(EvaluateCommand, TwoFleetsTwoPlannersTableJsonAndCsv) {
 }
 
 // Several trained networks in one table, each a planner of its own; a sweep's folder
-// stands for every point's policy.
+// stands for every point's policy, A+B for an ensemble of A and B.
 TEST(EvaluateCommand, PoliciesAreComparedInOneTable) {
   const std::string policies = std::string(LAKEWATCH_SOURCE_DIR) + "/policies";
   const std::string sweep = TempPath("sweep");
@@ -57,8 +57,9 @@ TEST(EvaluateCommand, PoliciesAreComparedInOneTable) {
   for (const char* k : {"0", "1"})
     std::filesystem::copy_file(policies + "/ddqn-any-lake/policy.pt",
                                sweep + "/point-" + k + "/policy.pt");
-  const std::string list =
-      policies + "/ddqn-any-lake/policy.pt," + policies + "/ddqn-ypacarai/policy.pt," + sweep;
+  const std::string list = policies + "/ddqn-any-lake/policy.pt," + policies +
+                           "/ddqn-ypacarai/policy.pt," + sweep + "," + sweep +
+                           "/point-0/policy.pt+" + sweep + "/point-1/policy.pt";
   const std::string json = TempPath("policies.json");
   const CommandRun r = Evaluate({"--planners", "random,ddqn", "--policies", list.c_str(),
                                  "--episodes", "2", "--json", json.c_str(), "--quiet"});
@@ -69,13 +70,20 @@ TEST(EvaluateCommand, PoliciesAreComparedInOneTable) {
   for (const nlohmann::json& g : j["results"]) planners.push_back(g["planner"]);
   EXPECT_EQ(planners,
             (std::vector<std::string>{"random", "ddqn:ddqn-any-lake", "ddqn:ddqn-ypacarai",
-                                      "ddqn:point-0", "ddqn:point-1"}));
-  // The same network twice measures the same.
+                                      "ddqn:point-0", "ddqn:point-1", "ddqn:point-0+point-1"}));
+  // The same network twice measures the same, alone or as an ensemble of two copies.
   EXPECT_EQ(j["results"][1]["metrics"]["rmse_100"]["mean"],
             j["results"][3]["metrics"]["rmse_100"]["mean"]);
+  EXPECT_EQ(j["results"][1]["metrics"]["rmse_100"]["mean"],
+            j["results"][5]["metrics"]["rmse_100"]["mean"]);
   const CommandRun missing = Evaluate({"--policies", "/no/such.pt", "--episodes", "1"});
   EXPECT_EQ(missing.code, 2);
   EXPECT_NE(missing.err.find("--policies: /no/such.pt: no such file"), std::string::npos);
+  const std::string half = policies + "/ddqn-any-lake/policy.pt+/no/such.pt";
+  const CommandRun half_missing = Evaluate({"--policies", half.c_str(), "--episodes", "1"});
+  EXPECT_EQ(half_missing.code, 2);
+  EXPECT_NE(half_missing.err.find("--policies: /no/such.pt: no such file"), std::string::npos)
+      << half_missing.err;
   std::filesystem::remove_all(sweep);
   std::filesystem::remove(json);
 }
