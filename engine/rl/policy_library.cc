@@ -41,7 +41,10 @@ Result<std::string> BundledPolicyPath(const std::string& name) {
 
 Result<std::optional<KnowledgeChannel>> TrainedObservationChannel(const std::string& policy_path) {
   namespace fs = std::filesystem;
-  const fs::path folder = fs::path(policy_path).parent_path();
+  // Absolute, so that a bare "episode_250.pt" run from its snapshots folder finds the run's
+  // config one folder up.
+  std::error_code absolute_error;
+  const fs::path folder = fs::absolute(policy_path, absolute_error).parent_path();
   for (const fs::path& config : {folder / "config.json", folder.parent_path() / "config.json"}) {
     std::error_code ec;
     if (!fs::is_regular_file(config, ec)) continue;

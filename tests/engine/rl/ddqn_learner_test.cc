@@ -234,6 +234,13 @@ TEST(DdqnLearner, APolicyIsFedTheObservationItWasTrainedOn) {
   EXPECT_FALSE(
       TrainedObservationChannel((dir / "bare" / "policy.pt").string()).value().has_value());
   EXPECT_EQ(TrainedObservationChannel(bundled).value(), KnowledgeChannel::kKnowledge);
+  // A bare file name, from inside the snapshots folder, finds the run's config too.
+  const fs::path cwd = fs::current_path();
+  fs::current_path(dir / "sigma" / "snapshots");
+  const Result<std::optional<KnowledgeChannel>> relative =
+      TrainedObservationChannel("episode_5.pt");
+  fs::current_path(cwd);
+  EXPECT_EQ(relative.value(), KnowledgeChannel::kUncertainty);
 
   const GridMap map = LoadBuiltinMap("ypacarai").take();
   auto learner = [&](const char* which) {
