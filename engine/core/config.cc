@@ -147,6 +147,8 @@ Status ApplyReward(const json& j, RewardConfig& c, const std::string& path) {
   LW_RETURN_IF_ERROR(r.Number("c1", c.c1, -1e6, 1e6));
   LW_RETURN_IF_ERROR(r.Number("c2", c.c2, -1e6, 1e6));
   LW_RETURN_IF_ERROR(r.Number("c3", c.c3, -1e6, 1e6));
+  LW_RETURN_IF_ERROR(r.Number("error_weight", c.error_weight, 0.0, 1e6));
+  LW_RETURN_IF_ERROR(r.Number("error_peak_weight", c.error_peak_weight, 0.0, 1e6));
   LW_RETURN_IF_ERROR(r.Enum("share_weights", c.share_weights, kShareNames));
   LW_RETURN_IF_ERROR(r.Enum("knowledge_weight", c.knowledge_weight, kKnowledgeWeightNames));
   LW_RETURN_IF_ERROR(r.Bool("knowledge_term", c.knowledge_term));
@@ -332,6 +334,8 @@ json ToJson(const EnvironmentConfig& c) {
        {{"c1", c.reward.c1},
         {"c2", c.reward.c2},
         {"c3", c.reward.c3},
+        {"error_weight", c.reward.error_weight},
+        {"error_peak_weight", c.reward.error_peak_weight},
         {"share_weights", NameOf(c.reward.share_weights, kShareNames)},
         {"knowledge_weight", NameOf(c.reward.knowledge_weight, kKnowledgeWeightNames)},
         {"knowledge_term", c.reward.knowledge_term},

@@ -113,6 +113,10 @@ struct RewardConfig {
   double c1 = 10.0;   // C1, weight of r_mu (Eq. 11)
   double c2 = 0.0;    // C2, weight of r_sigma (Eq. 12)
   double c3 = 100.0;  // C3, weight of r_km (Eq. 14)
+  // Not in the paper: the weight of r_err, the fall of the map's squared error against the
+  // ground truth (reward.h). Training only: a planner never sees the truth it is scored on.
+  double error_weight = 0.0;
+  double error_peak_weight = 20.0;  // a peak cell's (y >= peak threshold) extra weight, times y
   ShareWeights share_weights = ShareWeights::kInverseSd;
   KnowledgeWeight knowledge_weight = KnowledgeWeight::kReference;
   // The knowledge-and-measure term (switch ponderation_by_measure_importance).

@@ -231,6 +231,8 @@ void Episode::FinishStep(const std::vector<int>& acting, const std::vector<int>&
   in.uncertainty_before = &uncertainty_before_;
   in.uncertainty_after = &uncertainty_;
   in.knowledge = &knowledge_;
+  in.truth = &truth_;
+  in.peak_threshold = cfg.metrics.peak_threshold;
   in.acting.assign(n, false);
   in.collided = collided;
   in.actions.assign(n, 0);

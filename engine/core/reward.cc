@@ -57,6 +57,8 @@ std::vector<double> ComputeRewards(const RewardInputs& in, const RewardConfig& c
   const int n = static_cast<int>(in.positions.size());
   std::vector<double> rewards(n, 0.0);
   std::vector<RewardTerms> parts(n);
+  const bool error_term = config.error_weight != 0.0;
+  LW_CHECK(!error_term || in.truth != nullptr);
 
   // Per cell: sums over the acting agents whose disc covers it.
   std::vector<std::vector<Cell>> discs(n);
@@ -82,13 +84,20 @@ std::vector<double> ComputeRewards(const RewardInputs& in, const RewardConfig& c
                                            config.share_weights);
       t.r_mu += std::abs((*in.mean_after)[k] - (*in.mean_before)[k]) * w;
       t.r_sigma += std::abs((*in.uncertainty_after)[k] - (*in.uncertainty_before)[k]) * w;
+      if (error_term) {
+        const double y = (*in.truth)[k];
+        const double before = (*in.mean_before)[k] - y, after = (*in.mean_after)[k] - y;
+        const double g = 1.0 + (y >= in.peak_threshold ? config.error_peak_weight * y : 0.0);
+        t.r_err += w * g * (before * before - after * after);
+      }
     }
     if (config.knowledge_term) {
       t.k_local = in.knowledge->Local(in.positions[i]);
       t.w_know = KnowledgeWeightValue(in.knowledge_values[i], t.k_local, config.knowledge_weight);
       t.r_km = t.w_know * in.readings[i];
     }
-    const double base = config.c1 * t.r_mu + config.c2 * t.r_sigma + config.c3 * t.r_km;
+    const double base = config.c1 * t.r_mu + config.c2 * t.r_sigma + config.c3 * t.r_km +
+                        config.error_weight * t.r_err;
     t.reward = in.collided[i] ? config.collision_reward : base / ActionCost(in.actions[i]);
     rewards[i] = t.reward;
   }

@@ -14,6 +14,14 @@
 //   R(n)       = (C1 r_mu + C2 r_sigma + C3 r_km) / cost(a_n)                  (Eq. 15)
 // cost = 1 straight, sqrt(2) diagonal; a collision replaces R by collision_reward (-1);
 // agents not acting this step get 0. I_n is the disc of radius R_influence at the new cell.
+//
+// Not in the paper, for training in simulation only (error_weight > 0): what the map's
+// error fell by where the agent's readings act, weighted as the metrics weigh the error,
+//   r_err(n) = sum_{x in I_n} w_n(x) g(x) ((mu'(x) - y(x))^2 - (mu(x) - y(x))^2)
+//   g(x)     = 1 + error_peak_weight * y(x) [y(x) >= peak_threshold]
+// added to the base as error_weight * r_err. r_mu rewards any change of the mean, noise
+// included; r_err only the changes that bring it nearer the truth y, the RMSE_100 and
+// weighted peak RMSE_100 a planner is judged by.
 #pragma once
 
 #include <vector>
@@ -41,6 +49,9 @@ struct RewardInputs {
   const std::vector<double>* uncertainty_before = nullptr;
   const std::vector<double>* uncertainty_after = nullptr;
   const KnowledgeMap* knowledge = nullptr;  // updated at the start of the step
+  // The ground truth, for r_err only (may be null when error_weight is 0).
+  const std::vector<double>* truth = nullptr;
+  double peak_threshold = 0.9;
 };
 
 // The parts of one agent's reward, for tests and logs.
@@ -50,6 +61,7 @@ struct RewardTerms {
   double k_local = 0.0;
   double w_know = 0.0;
   double r_km = 0.0;
+  double r_err = 0.0;
   double reward = 0.0;
 };
 

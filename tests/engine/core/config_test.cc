@@ -98,6 +98,8 @@ TEST(Config, ResolvedJsonRoundTrips) {
   a.fleet.sensor_sds = {0.2, 0.3};
   a.fleet.deployment_cells = {{3, 4}, {5, 6}};
   a.reward.c2 = 5;
+  a.reward.error_weight = 3;
+  a.reward.error_peak_weight = 7;
   EnvironmentConfig b;
   ASSERT_TRUE(ApplyJson(ToJson(a), b).ok());
   EXPECT_EQ(ToJson(a), ToJson(b));

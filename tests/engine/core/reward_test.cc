@@ -146,6 +146,39 @@ TEST(Reward, OverlapIsSharedByInverseSd) {
   EXPECT_NEAR(terms[0].r_mu, 0.4, 1e-12);
 }
 
+// r_err: the fall of the squared error in the disc, a peak cell counting 1 + P y more.
+TEST(Reward, ErrorTermRewardsOnlyChangesTowardsTheTruth) {
+  TinyWorld w;
+  // Truth 0.3 everywhere but a peak of 0.95 at (4, 4); the mean goes 0 -> 0.1.
+  std::vector<double> truth(81, 0.3);
+  truth[w.map.index({4, 4})] = 0.95;
+  RewardConfig config;
+  config.c1 = 0;
+  config.c3 = 0;
+  config.error_weight = 2.0;
+  config.error_peak_weight = 20.0;
+  RewardInputs in = w.Inputs({{4, 4}}, {0.1});
+  in.truth = &truth;
+  in.peak_threshold = 0.9;
+  std::vector<RewardTerms> terms;
+  std::vector<double> r = ComputeRewards(in, config, &terms);
+  // Four cells: 0.3^2 - 0.2^2 = 0.05 each; the peak: (0.95^2 - 0.85^2) (1 + 20 x 0.95) = 0.18 x 20.
+  const double expected = 4 * 0.05 + 0.18 * 20.0;
+  EXPECT_NEAR(terms[0].r_err, expected, 1e-12);
+  EXPECT_NEAR(r[0], 2.0 * expected, 1e-12);
+  // A mean that moves away from the truth (truth 0 everywhere: the error grows) costs reward,
+  // where r_mu pays the same for both moves.
+  std::vector<double> zero(81, 0.0);
+  in.truth = &zero;
+  ComputeRewards(in, config, &terms);
+  EXPECT_NEAR(terms[0].r_err, -5 * 0.01, 1e-12);
+  // Off (error_weight 0), no truth is needed and the term is 0.
+  config.error_weight = 0.0;
+  in.truth = nullptr;
+  ComputeRewards(in, config, &terms);
+  EXPECT_EQ(terms[0].r_err, 0.0);
+}
+
 TEST(Reward, KnowledgeTermUsesTheNeighbourhood) {
   TinyWorld w;
   RewardConfig config;
