@@ -16,7 +16,8 @@
 // agents not acting this step get 0. I_n is the disc of radius R_influence at the new cell.
 //
 // Not in the paper, for training in simulation only (error_weight > 0): what the map's
-// error fell by where the agent's readings act, weighted as the metrics weigh the error,
+// error fell by where the agent's readings act, peaks weighted by y as the default
+// (weighted) peak metric weighs them,
 //   r_err(n) = sum_{x in I_n} w_n(x) g(x) ((mu'(x) - y(x))^2 - (mu(x) - y(x))^2)
 //   g(x)     = 1 + error_peak_weight * y(x) [y(x) >= peak_threshold]
 // added to the base as error_weight * r_err. r_mu rewards any change of the mean, noise

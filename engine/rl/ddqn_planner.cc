@@ -24,11 +24,15 @@ std::vector<int> MaskedDdqnActions(const Episode& episode,
     std::vector<Observation> obs(active_ids.size());
     std::vector<const Observation*> ptrs;
     for (size_t k = 0; k < active_ids.size(); ++k) ptrs.push_back(&obs[k]);
+    std::optional<KnowledgeChannel> observed;  // the channel obs holds, if any yet
     for (DdqnLearner* network : networks) {
       const std::optional<KnowledgeChannel> trained = network->trained_channel();
-      for (size_t k = 0; k < active_ids.size(); ++k)
-        episode.Observe(active_ids[k], obs[k],
-                        trained ? *trained : episode.config().observation.channel);
+      const KnowledgeChannel channel = trained ? *trained : episode.config().observation.channel;
+      // An ensemble's networks mostly share a channel: observe once for all of them.
+      if (observed != channel)
+        for (size_t k = 0; k < active_ids.size(); ++k)
+          episode.Observe(active_ids[k], obs[k], channel);
+      observed = channel;
       const std::vector<QValues> values = network->Q(ptrs);
       for (size_t k = 0; k < active_ids.size(); ++k)
         for (int a = 0; a < kActionCount; ++a) q[active_ids[k]][a] += share * values[k][a];
