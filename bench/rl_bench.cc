@@ -42,9 +42,11 @@ std::vector<Transition> RandomBatch(const GridMap& map, int n, uint64_t seed) {
   return batch;
 }
 
-// A freshly initialised network of `architecture` for the Ypacarai map, torch set up for one core.
-std::unique_ptr<DdqnLearner> FreshLearner(const char* architecture, const GridMap& map) {
-  ConfigureTorchForCpu();
+// A freshly initialised network of `architecture` for the Ypacarai map, torch set up for
+// `threads` intra-op threads (one core unless said).
+std::unique_ptr<DdqnLearner> FreshLearner(const char* architecture, const GridMap& map,
+                                          int threads = 1) {
+  ConfigureTorchForCpu(threads);
   LearnerConfig config;
   config.network.architecture = architecture;
   return DdqnLearner::Create(config, map).take();
@@ -57,6 +59,18 @@ void BM_DdqnUpdate(benchmark::State& state, const char* architecture) {
   const std::vector<double> weights(128, 1.0);
   for (auto _ : state) benchmark::DoNotOptimize(learner->Update(batch, weights).loss);
   state.counters["parameters"] = static_cast<double>(learner->parameter_count());
+}
+
+// The foveated update on 1 and 2 intra-op threads, in the same run: what both cores would
+// buy the single-process learner (the update is most of a training episode's time).
+void BM_DdqnUpdateThreads(benchmark::State& state) {
+  const GridMap map = LoadBuiltinMap("ypacarai").take();
+  std::unique_ptr<DdqnLearner> learner =
+      FreshLearner("foveated", map, static_cast<int>(state.range(0)));
+  const std::vector<Transition> batch = RandomBatch(map, 128, 1);
+  const std::vector<double> weights(128, 1.0);
+  for (auto _ : state) benchmark::DoNotOptimize(learner->Update(batch, weights).loss);
+  ConfigureTorchForCpu();
 }
 
 void BM_DdqnInference(benchmark::State& state, const char* architecture) {
@@ -81,9 +95,10 @@ void BM_DdqnDecision(benchmark::State& state, const char* architecture) {
   for (auto _ : state) benchmark::DoNotOptimize(learner->Q(ptrs));
 }
 
-// Training episodes after a warm-up that fills the replay: episodes per hour on one core.
-void BM_TrainingEpisode(benchmark::State& state, const char* config_file) {
-  ConfigureTorchForCpu();
+// Training episodes after a warm-up that fills the replay: episodes per hour, torch on
+// `threads` intra-op threads (the environment's work is single-threaded either way).
+void BM_TrainingEpisode(benchmark::State& state, const char* config_file, int threads) {
+  ConfigureTorchForCpu(threads);
   TrainingConfig config;
   config.environment.fleet.random_sds = true;
   const Result<nlohmann::json> json =
@@ -102,6 +117,7 @@ void BM_TrainingEpisode(benchmark::State& state, const char* config_file) {
   }
   state.counters["episodes_per_hour"] =
       benchmark::Counter(3600.0 * episodes, benchmark::Counter::kIsRate);
+  ConfigureTorchForCpu();
 }
 
 BENCHMARK_CAPTURE(BM_DdqnUpdate, foveated, "foveated")->Unit(benchmark::kMillisecond);
@@ -109,6 +125,7 @@ BENCHMARK_CAPTURE(BM_DdqnUpdate, foveated_clock, "foveated-clock")->Unit(benchma
 BENCHMARK_CAPTURE(BM_DdqnUpdate, egocentric, "egocentric")->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_DdqnUpdate, compact, "compact")->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_DdqnUpdate, paper, "paper")->Unit(benchmark::kMillisecond)->Iterations(5);
+BENCHMARK(BM_DdqnUpdateThreads)->ArgName("threads")->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_DdqnInference, foveated, "foveated")->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_DdqnInference, foveated_clock, "foveated-clock")
     ->Unit(benchmark::kMillisecond);
@@ -117,10 +134,13 @@ BENCHMARK_CAPTURE(BM_DdqnInference, compact, "compact")->Unit(benchmark::kMillis
 BENCHMARK_CAPTURE(BM_DdqnInference, paper, "paper")->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_DdqnDecision, foveated, "foveated")->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_DdqnDecision, egocentric, "egocentric")->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_TrainingEpisode, any_lake_foveated, "any-lake.json")
+BENCHMARK_CAPTURE(BM_TrainingEpisode, any_lake_foveated, "any-lake.json", 1)
     ->Unit(benchmark::kMillisecond)
     ->Iterations(20);
-BENCHMARK_CAPTURE(BM_TrainingEpisode, ypacarai_egocentric, "paper-ok-r2.json")
+BENCHMARK_CAPTURE(BM_TrainingEpisode, any_lake_foveated_2threads, "any-lake.json", 2)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(20);
+BENCHMARK_CAPTURE(BM_TrainingEpisode, ypacarai_egocentric, "paper-ok-r2.json", 1)
     ->Unit(benchmark::kMillisecond)
     ->Iterations(20);
 

@@ -100,16 +100,21 @@ std::string HeaderField(const std::string& header, const std::string& key) {
 }  // namespace
 
 // OpenBLAS (behind Debian's libtorch, through libblas.so.3) runs its own thread pool;
-// two threads on two busy cores were up to 20x slower than one (toolchain notes).
+// two threads on two busy cores were up to 20x slower than one (toolchain notes). It stays
+// at one thread whatever torch's count: OpenBLAS's pool beside torch's two threads made a
+// batch-128 update 38% slower than one thread, torch's two alone 27-34% faster
+// (BM_DdqnUpdateThreads).
 extern "C" void openblas_set_num_threads(int) __attribute__((weak));
 
-void ConfigureTorchForCpu() {
+void ConfigureTorchForCpu(int threads) {
   if (openblas_set_num_threads) openblas_set_num_threads(1);
   // Fresh pages for every large tensor cost ~180 ms per 66 MB here: keep freed memory.
   mallopt(M_MMAP_MAX, 0);
   mallopt(M_TRIM_THRESHOLD, 1 << 30);
-  torch::set_num_threads(1);
+  torch::set_num_threads(threads);
 }
+
+int TorchThreads() { return torch::get_num_threads(); }
 
 struct DdqnLearner::Impl {
   DuelingQNetwork online{nullptr}, target{nullptr};

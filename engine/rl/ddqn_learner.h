@@ -27,8 +27,12 @@ enum class TargetUpdate { kPolyak, kNone };
 enum class NextStateStorage { kTrue, kCorrupted };
 
 // Process-wide settings that make libtorch fast on this kind of machine (toolchain
-// notes): one intra-op thread, and no mmap/munmap churn for large tensors.
-void ConfigureTorchForCpu();
+// notes): `threads` intra-op threads for torch (one by default: two threads on two busy
+// cores can be far slower than one; two pay only on cores left idle), OpenBLAS on one, and
+// no mmap/munmap churn for large tensors.
+void ConfigureTorchForCpu(int threads = 1);
+// torch's intra-op thread count now (what ConfigureTorchForCpu set).
+int TorchThreads();
 
 struct LearnerConfig {
   QNetworkSpec network;

@@ -62,7 +62,7 @@ Result<TrainingRunResult> RunTraining(const TrainingConfig& config, GridMap map,
   fs::create_directories(dir + "/snapshots", ec);
   if (ec) return Status::Error(dir + ": cannot create: " + ec.message());
 
-  ConfigureTorchForCpu();
+  ConfigureTorchForCpu(start.torch_threads);
   Result<std::unique_ptr<DdqnTrainer>> made = DdqnTrainer::Create(config, std::move(map));
   if (!made.ok()) return made.status();
   DdqnTrainer& trainer = *made.value();

@@ -39,6 +39,7 @@ struct TrainingRunResult {
 struct TrainingStart {
   bool resume = false;
   std::string init_policy;
+  int torch_threads = 1;  // the learner's intra-op threads (ConfigureTorchForCpu)
 };
 
 // A training log (CSV with a header) cut back to the rows whose first column (the episode,

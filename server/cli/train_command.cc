@@ -204,8 +204,17 @@ int TrainCommand(int argc, const char* const* argv, std::ostream& out, std::ostr
             "a training sweep {\"base\": CONFIG, \"grid\": {\"dotted.key\": [values]}}: each "
             "point into --out/point-K (resumed if interrupted, skipped if finished)");
   flags.Add("point", "K", "with --sweep: run point K only (0-based), e.g. one task of an array");
+  flags.Add("threads", "N",
+            "the learner's torch threads, single-process runs (default: 1; 2 trains about "
+            "30% more episodes per hour on an otherwise idle 2-core machine, and can be slower "
+            "when the other core is busy; results may differ in the last bits from one thread's)");
   flags.AddSwitch("quiet", "no progress bar");
   if (const std::optional<int> exit = flags.ParseOrExit(argc, argv, out, err)) return *exit;
+  if ((flags.Has("sweep") || flags.Has("role") || flags.Has("actors")) && flags.Has("threads")) {
+    err << "lakewatch: train: --threads is for a single-process run (not --sweep, --role or "
+           "--actors)\n";
+    return 2;
+  }
   if (flags.Has("sweep") && flags.Has("max-seconds")) {
     err << "lakewatch: train: --max-seconds is for a single run (not --sweep)\n";
     return 2;
@@ -247,6 +256,12 @@ int TrainCommand(int argc, const char* const* argv, std::ostream& out, std::ostr
   if (flags.Has("role") || flags.Has("actors"))
     return Distributed(flags, config, map.take(), out, err, argv[0]);
 
+  int threads = 1;
+  if (flags.Has("threads")) {
+    const Result<int64_t> n = flags.GetInt("threads", 1, 64);
+    if (!n.ok()) return fail(n.message());
+    threads = static_cast<int>(n.value());
+  }
   const std::string dir = flags.Get("out");
   const bool terminal = &err == &std::cerr && ::isatty(STDERR_FILENO) != 0;
   ProgressBar bar(err, terminal, "train", "episodes", !flags.Switch("quiet"));
@@ -254,7 +269,8 @@ int TrainCommand(int argc, const char* const* argv, std::ostream& out, std::ostr
   hooks.on_start = [&](DdqnTrainer& trainer) {
     out << "train: map " << trainer.config().environment.map << ", "
         << trainer.learner().parameter_count() << " parameters ("
-        << config.learner.network.architecture << "), episodes " << trainer.episode() << ".."
+        << config.learner.network.architecture << "), " << threads << " torch thread"
+        << (threads == 1 ? "" : "s") << ", episodes " << trainer.episode() << ".."
         << config.episodes - 1 << ", out " << dir << "\n";
   };
   hooks.on_episode = [&](const EpisodeLog& e) { bar.Update(e.episode + 1, config.episodes); };
@@ -276,7 +292,7 @@ int TrainCommand(int argc, const char* const* argv, std::ostream& out, std::ostr
   };
   Result<TrainingRunResult> run =
       RunTraining(config, map.take(), dir,
-                  TrainingStart{flags.Switch("resume"), flags.Get("init-policy")}, hooks);
+                  TrainingStart{flags.Switch("resume"), flags.Get("init-policy"), threads}, hooks);
   if (!run.ok()) return fail(run.message());
   bar.Finish();
   if (run.value().stopped) {

@@ -11,6 +11,7 @@
 
 #include "cli/evaluate_command.h"
 #include "cli/mission_command.h"
+#include "rl/ddqn_learner.h"
 #include "server/cli/command_run.h"
 
 namespace lakewatch {
@@ -136,6 +137,31 @@ TEST(TrainCommand, MaxSecondsStopsWithACheckpointOnceTheTimeIsSpent) {
       {"--config", config.c_str(), "--out", dir.c_str(), "--actors", "2", "--max-seconds", "5"});
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("--max-seconds is for a single-process run"), std::string::npos) << r.err;
+  std::filesystem::remove_all(dir);
+}
+
+TEST(TrainCommand, ThreadsSetsTheLearnersTorchThreadsForASingleProcessRunOnly) {
+  const std::string dir = RunDir("trainthreads");
+  const std::string config = std::string(LAKEWATCH_SOURCE_DIR) + "/configs/train/paper-ok-r2.json";
+  CommandRun r = Call(TrainCommand, "train",
+                      {"--config", config.c_str(), "--out", dir.c_str(), "--episodes", "1",
+                       "--threads", "2", "--quiet"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("), 2 torch threads, episodes 0..0"), std::string::npos) << r.out;
+  EXPECT_EQ(TorchThreads(), 2);
+  ConfigureTorchForCpu();
+  EXPECT_EQ(TorchThreads(), 1);
+  std::filesystem::remove_all(dir);
+
+  r = Call(TrainCommand, "train",
+           {"--config", config.c_str(), "--out", dir.c_str(), "--threads", "0", "--quiet"});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("--threads"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(dir + "/log.csv"));
+  r = Call(TrainCommand, "train",
+           {"--config", config.c_str(), "--out", dir.c_str(), "--actors", "2", "--threads", "2"});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("--threads is for a single-process run"), std::string::npos) << r.err;
   std::filesystem::remove_all(dir);
 }
 
