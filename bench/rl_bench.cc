@@ -52,24 +52,15 @@ std::unique_ptr<DdqnLearner> FreshLearner(const char* architecture, const GridMa
   return DdqnLearner::Create(config, map).take();
 }
 
-void BM_DdqnUpdate(benchmark::State& state, const char* architecture) {
+// `threads` > 1: what both cores would buy the single-process learner (the update is most
+// of a training episode's time), beside the one-thread row of the same run.
+void BM_DdqnUpdate(benchmark::State& state, const char* architecture, int threads) {
   const GridMap map = LoadBuiltinMap("ypacarai").take();
-  std::unique_ptr<DdqnLearner> learner = FreshLearner(architecture, map);
+  std::unique_ptr<DdqnLearner> learner = FreshLearner(architecture, map, threads);
   const std::vector<Transition> batch = RandomBatch(map, 128, 1);
   const std::vector<double> weights(128, 1.0);
   for (auto _ : state) benchmark::DoNotOptimize(learner->Update(batch, weights).loss);
   state.counters["parameters"] = static_cast<double>(learner->parameter_count());
-}
-
-// The foveated update on 1 and 2 intra-op threads, in the same run: what both cores would
-// buy the single-process learner (the update is most of a training episode's time).
-void BM_DdqnUpdateThreads(benchmark::State& state) {
-  const GridMap map = LoadBuiltinMap("ypacarai").take();
-  std::unique_ptr<DdqnLearner> learner =
-      FreshLearner("foveated", map, static_cast<int>(state.range(0)));
-  const std::vector<Transition> batch = RandomBatch(map, 128, 1);
-  const std::vector<double> weights(128, 1.0);
-  for (auto _ : state) benchmark::DoNotOptimize(learner->Update(batch, weights).loss);
   ConfigureTorchForCpu();
 }
 
@@ -120,12 +111,13 @@ void BM_TrainingEpisode(benchmark::State& state, const char* config_file, int th
   ConfigureTorchForCpu();
 }
 
-BENCHMARK_CAPTURE(BM_DdqnUpdate, foveated, "foveated")->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_DdqnUpdate, foveated_clock, "foveated-clock")->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_DdqnUpdate, egocentric, "egocentric")->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_DdqnUpdate, compact, "compact")->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_DdqnUpdate, paper, "paper")->Unit(benchmark::kMillisecond)->Iterations(5);
-BENCHMARK(BM_DdqnUpdateThreads)->ArgName("threads")->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_DdqnUpdate, foveated, "foveated", 1)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_DdqnUpdate, foveated_2threads, "foveated", 2)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_DdqnUpdate, foveated_clock, "foveated-clock", 1)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_DdqnUpdate, egocentric, "egocentric", 1)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_DdqnUpdate, compact, "compact", 1)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_DdqnUpdate, paper, "paper", 1)->Unit(benchmark::kMillisecond)->Iterations(5);
 BENCHMARK_CAPTURE(BM_DdqnInference, foveated, "foveated")->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_DdqnInference, foveated_clock, "foveated-clock")
     ->Unit(benchmark::kMillisecond);

@@ -103,7 +103,7 @@ std::string HeaderField(const std::string& header, const std::string& key) {
 // two threads on two busy cores were up to 20x slower than one (toolchain notes). It stays
 // at one thread whatever torch's count: OpenBLAS's pool beside torch's two threads made a
 // batch-128 update 38% slower than one thread, torch's two alone 27-34% faster
-// (BM_DdqnUpdateThreads).
+// (BM_DdqnUpdate/foveated_2threads).
 extern "C" void openblas_set_num_threads(int) __attribute__((weak));
 
 void ConfigureTorchForCpu(int threads) {
