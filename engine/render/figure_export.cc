@@ -224,7 +224,7 @@ Result<std::string> FrameSvg(const MapSnapshot& s, const FrameText& text, int wi
     return Status::Error("render: the snapshot has no grid");
   if (!s.values.empty() && s.values.size() != s.water.size())
     return Status::Error("render: the layer does not match the grid");
-  const int size = FrameTextSize(width, height);
+  const int size = FrameTextSize(text, width, height);
   const FrameLayout f = LayoutFrame(s, text, width, height);
   const MapLayout& l = f.map;
   Svg svg(width, height, size);

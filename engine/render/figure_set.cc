@@ -89,9 +89,14 @@ Status DrawPathsFigure(const std::string& list, OffscreenContext& context, int w
     if (!f.empty()) files.push_back(f);
   if (files.empty() || files.size() > 8)
     return Status::Error("figures: --paths takes 1 to 8 files");
-  const int panel = width / static_cast<int>(files.size());
+  // Only the last panel carries the colorbar: it is wider by the bar, and every panel
+  // shares one text size, so that the maps side by side are drawn at one scale.
+  const int n = static_cast<int>(files.size());
+  const int text_size = FrameTextSize(width / n, height);
+  const int extra = ColorbarExtraWidth(text_size);
+  const int panel = (width - extra) / n;
   Image all;
-  all.width = panel * static_cast<int>(files.size());
+  all.width = panel * n + extra;
   all.height = height;
   all.rgb.assign(static_cast<size_t>(all.width) * all.height * 3, 255);
   for (size_t k = 0; k < files.size(); ++k) {
@@ -106,12 +111,14 @@ Status DrawPathsFigure(const std::string& list, OffscreenContext& context, int w
                   e.value("planner", std::string("?")).c_str(),
                   e["steps"].back()["metrics"]["rmse"].get<double>());
     frame.value().text.title = title;
-    if (k + 1 < files.size()) frame.value().text.colorbar_label.clear();
-    Result<Image> img =
-        RenderFrame(context, frame.value().snapshot, frame.value().text, panel, height);
+    const bool last = k + 1 == files.size();
+    if (!last) frame.value().text.colorbar_label.clear();
+    frame.value().text.text_size = text_size;
+    const int w = last ? panel + extra : panel;
+    Result<Image> img = RenderFrame(context, frame.value().snapshot, frame.value().text, w, height);
     if (!img.ok()) return img.status();
     for (int y = 0; y < height; ++y)
-      std::copy_n(&img.value().rgb[static_cast<size_t>(y) * panel * 3], panel * 3,
+      std::copy_n(&img.value().rgb[static_cast<size_t>(y) * w * 3], w * 3,
                   &all.rgb[(static_cast<size_t>(y) * all.width + k * panel) * 3]);
   }
   return write({"paths", all, "", ""});

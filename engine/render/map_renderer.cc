@@ -147,8 +147,15 @@ int FrameTextSize(int width, int height) {
   return std::clamp(std::min(width, height) / 28, 11, 28);
 }
 
+int FrameTextSize(const FrameText& text, int width, int height) {
+  return text.text_size > 0 ? text.text_size : FrameTextSize(width, height);
+}
+
+// LayoutFrame's colorbar_width with a label minus without one: 5 size - 0.6 size.
+int ColorbarExtraWidth(int text_size) { return static_cast<int>(std::lround(text_size * 4.4)); }
+
 FrameLayout LayoutFrame(const MapSnapshot& s, const FrameText& text, int width, int height) {
-  const int size = FrameTextSize(width, height);
+  const int size = FrameTextSize(text, width, height);
   FrameLayout f;
   const double pad = size * 0.6;
   f.title_height = text.title.empty() ? pad : size * 1.3 + 2 * pad;
@@ -166,7 +173,7 @@ Result<Image> RenderFrame(OffscreenContext& context, const MapSnapshot& s, const
                           int width, int height) {
   Status st = Begin(context, s, width, height);
   if (!st.ok()) return st;
-  const int size = FrameTextSize(width, height);
+  const int size = FrameTextSize(text, width, height);
   Result<const Font*> font = FontForThisThread(size);
   if (!font.ok()) return font.status();
   const Font& f = *font.value();

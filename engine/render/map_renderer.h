@@ -52,6 +52,9 @@ struct FrameText {
   std::string title;
   std::string colorbar_label;       // empty: no colorbar
   std::vector<std::string> legend;  // one entry per agent, e.g. "SD 0.007"
+  // The text size in pixels; 0: FrameTextSize(width, height). Panels set it so that
+  // frames of different widths side by side lay out their maps alike.
+  int text_size = 0;
 };
 
 // Where the parts of a frame go, in pixels (for tests and the web's hit-testing).
@@ -63,6 +66,10 @@ struct FrameLayout {
 FrameLayout LayoutFrame(const MapSnapshot& snapshot, const FrameText& text, int width, int height);
 // The frame's text size in pixels: it scales with the image, within readable bounds.
 int FrameTextSize(int width, int height);
+// text.text_size where set, else FrameTextSize(width, height).
+int FrameTextSize(const FrameText& text, int width, int height);
+// How much wider a frame with a colorbar is than one without, for the same map.
+int ColorbarExtraWidth(int text_size);
 
 Result<Image> RenderFrame(OffscreenContext& context, const MapSnapshot& snapshot,
                           const FrameText& text, int width, int height);

@@ -74,7 +74,8 @@ int FiguresCommand(int argc, const char* const* argv, std::ostream& out, std::os
     if (!st.ok()) return fail(st.message());
   }
   if (!flags.Has("evaluation")) {
-    out << "wrote " << written << " figures to " << flags.Get("out") << "\n";
+    out << "wrote " << written << (written == 1 ? " figure" : " figures") << " to "
+        << flags.Get("out") << "\n";
     return 0;
   }
   Result<nlohmann::json> read = ReadJsonFile(flags.Get("evaluation"), "evaluation");
@@ -83,7 +84,8 @@ int FiguresCommand(int argc, const char* const* argv, std::ostream& out, std::os
   if (!evaluation.ok()) return fail(evaluation.message());
   st = DrawEvaluationFigures(evaluation.value(), *context.value(), width, height, write);
   if (!st.ok()) return fail(flags.Get("evaluation") + ": " + st.message());
-  out << "wrote " << written << " figures to " << flags.Get("out") << "\n";
+  out << "wrote " << written << (written == 1 ? " figure" : " figures") << " to "
+      << flags.Get("out") << "\n";
   return 0;
 }
 

@@ -3,9 +3,11 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <vector>
 
 #include "cli/evaluate_command.h"
 #include "cli/figures_command.h"
@@ -92,6 +94,64 @@ TEST(RenderCommand, EveryLayerOfARecordedEpisodeIsAPng) {
             2);
   EXPECT_NE(err.find("step 999 is outside"), std::string::npos);
   std::filesystem::remove(episode);
+}
+
+// The column ranges in which `image` has land-coloured pixels, and each range's rows: one
+// per map drawn (every built-in map has land on its border).
+struct MapBox {
+  int x0, x1, y0, y1;
+};
+std::vector<MapBox> LandBoxes(const Image& image) {
+  std::vector<MapBox> boxes;
+  for (int x = 0; x < image.width; ++x) {
+    int y0 = image.height, y1 = -1;
+    for (int y = 0; y < image.height; ++y)
+      if (image.at(x, y) == kLandColour) y0 = std::min(y0, y), y1 = std::max(y1, y);
+    if (y1 < 0) continue;
+    if (boxes.empty() || boxes.back().x1 != x - 1) boxes.push_back({x, x, y0, y1});
+    MapBox& b = boxes.back();
+    b.x1 = x, b.y0 = std::min(b.y0, y0), b.y1 = std::max(b.y1, y1);
+  }
+  return boxes;
+}
+
+// Fig. 10's panels side by side: the last carries the colorbar, and its map is drawn at the
+// same scale as the others', not squeezed by the bar.
+TEST(FiguresCommand, PathsPanelsDrawTheirMapsAtOneScale) {
+  const std::string base =
+      (std::filesystem::temp_directory_path() / ("lakewatch_paths_" + std::to_string(::getpid())))
+          .string();
+  std::vector<std::string> episodes;
+  for (const char* planner : {"random", "lawnmower", "pso"}) {
+    episodes.push_back(base + "_" + planner + ".json");
+    ASSERT_EQ(Call(MissionCommand, "mission",
+                   {"--planner", planner, "--json", episodes.back().c_str(), "--quiet"}),
+              0);
+  }
+  // Narrow panels, so that each map's width, not its height, sets its scale.
+  const std::string list = episodes[0] + "," + episodes[1] + "," + episodes[2];
+  std::string err;
+  ASSERT_EQ(Call(FiguresCommand, "figures",
+                 {"--paths", list.c_str(), "--out", base.c_str(), "--size", "600x500"}, &err),
+            0)
+      << err;
+  std::ifstream in(base + "/paths.png", std::ios::binary);
+  std::stringstream bytes;
+  bytes << in.rdbuf();
+  const Result<Image> image = DecodePng(bytes.str());
+  ASSERT_TRUE(image.ok());
+  EXPECT_LE(image.value().width, 600);
+  EXPECT_GE(image.value().width, 600 - 3);  // the panels' rounding
+  EXPECT_EQ(image.value().height, 500);
+  const std::vector<MapBox> boxes = LandBoxes(image.value());
+  ASSERT_EQ(boxes.size(), 3u);
+  for (const MapBox& b : boxes) {
+    EXPECT_NEAR(b.x1 - b.x0, boxes[0].x1 - boxes[0].x0, 2);
+    EXPECT_NEAR(b.y1 - b.y0, boxes[0].y1 - boxes[0].y0, 2);
+    EXPECT_NEAR(b.y0, boxes[0].y0, 2);
+  }
+  for (const std::string& e : episodes) std::filesystem::remove(e);
+  std::filesystem::remove_all(base);
 }
 
 TEST(FiguresCommand, ChartsForEveryFleetFromAnEvaluation) {
