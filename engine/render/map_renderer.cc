@@ -151,16 +151,22 @@ int FrameTextSize(const FrameText& text, int width, int height) {
   return text.text_size > 0 ? text.text_size : FrameTextSize(width, height);
 }
 
-// LayoutFrame's colorbar_width with a label minus without one: 5 size - 0.6 size.
-int ColorbarExtraWidth(int text_size) { return static_cast<int>(std::lround(text_size * 4.4)); }
+// A frame's margins in units of its text size: the padding, and the colorbar's width
+// (a frame without a colorbar keeps one padding on the right instead).
+constexpr double kPadding = 0.6;
+constexpr double kColorbarWidth = 5.0;
+
+int ColorbarExtraWidth(int text_size) {
+  return static_cast<int>(std::lround(text_size * (kColorbarWidth - kPadding)));
+}
 
 FrameLayout LayoutFrame(const MapSnapshot& s, const FrameText& text, int width, int height) {
   const int size = FrameTextSize(text, width, height);
   FrameLayout f;
-  const double pad = size * 0.6;
+  const double pad = size * kPadding;
   f.title_height = text.title.empty() ? pad : size * 1.3 + 2 * pad;
   f.legend_height = text.legend.empty() ? pad : size * 1.3 + 2 * pad;
-  f.colorbar_width = text.colorbar_label.empty() ? pad : size * 5.0;
+  f.colorbar_width = text.colorbar_label.empty() ? pad : size * kColorbarWidth;
   f.colorbar_left = width - f.colorbar_width;
   f.map = LayoutIn(s.rows, s.cols, pad, f.title_height, f.colorbar_left - 2 * pad,
                    height - f.title_height - f.legend_height);

@@ -73,17 +73,14 @@ int FiguresCommand(int argc, const char* const* argv, std::ostream& out, std::os
     st = DrawTrainingFigures(flags.Get("training"), *context.value(), width, height, write);
     if (!st.ok()) return fail(st.message());
   }
-  if (!flags.Has("evaluation")) {
-    out << "wrote " << written << (written == 1 ? " figure" : " figures") << " to "
-        << flags.Get("out") << "\n";
-    return 0;
+  if (flags.Has("evaluation")) {
+    Result<nlohmann::json> read = ReadJsonFile(flags.Get("evaluation"), "evaluation");
+    if (!read.ok()) return fail(read.message());
+    Result<EvaluationResult> evaluation = EvaluationFromJson(read.value(), flags.Get("evaluation"));
+    if (!evaluation.ok()) return fail(evaluation.message());
+    st = DrawEvaluationFigures(evaluation.value(), *context.value(), width, height, write);
+    if (!st.ok()) return fail(flags.Get("evaluation") + ": " + st.message());
   }
-  Result<nlohmann::json> read = ReadJsonFile(flags.Get("evaluation"), "evaluation");
-  if (!read.ok()) return fail(read.message());
-  Result<EvaluationResult> evaluation = EvaluationFromJson(read.value(), flags.Get("evaluation"));
-  if (!evaluation.ok()) return fail(evaluation.message());
-  st = DrawEvaluationFigures(evaluation.value(), *context.value(), width, height, write);
-  if (!st.ok()) return fail(flags.Get("evaluation") + ": " + st.message());
   out << "wrote " << written << (written == 1 ? " figure" : " figures") << " to "
       << flags.Get("out") << "\n";
   return 0;
