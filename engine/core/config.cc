@@ -146,6 +146,7 @@ Status ApplyReward(const json& j, RewardConfig& c, const std::string& path) {
   JsonReader r(j, path);
   LW_RETURN_IF_ERROR(r.Number("c1", c.c1, -1e6, 1e6));
   LW_RETURN_IF_ERROR(r.Number("c2", c.c2, -1e6, 1e6));
+  LW_RETURN_IF_ERROR(r.Number("c2_sd_cutoff", c.c2_sd_cutoff, 0.0, 10.0));
   LW_RETURN_IF_ERROR(r.Number("c3", c.c3, -1e6, 1e6));
   LW_RETURN_IF_ERROR(r.Number("error_weight", c.error_weight, 0.0, 1e6));
   LW_RETURN_IF_ERROR(r.Number("error_peak_weight", c.error_peak_weight, 0.0, 1e6));
@@ -333,6 +334,7 @@ json ToJson(const EnvironmentConfig& c) {
       {"reward",
        {{"c1", c.reward.c1},
         {"c2", c.reward.c2},
+        {"c2_sd_cutoff", c.reward.c2_sd_cutoff},
         {"c3", c.reward.c3},
         {"error_weight", c.reward.error_weight},
         {"error_peak_weight", c.reward.error_peak_weight},

@@ -96,8 +96,11 @@ std::vector<double> ComputeRewards(const RewardInputs& in, const RewardConfig& c
       t.w_know = KnowledgeWeightValue(in.knowledge_values[i], t.k_local, config.knowledge_weight);
       t.r_km = t.w_know * in.readings[i];
     }
-    const double base = config.c1 * t.r_mu + config.c2 * t.r_sigma + config.c3 * t.r_km +
-                        config.error_weight * t.r_err;
+    const double c2 = config.c2_sd_cutoff > 0.0
+                          ? config.c2 * std::max(0.0, 1.0 - in.sds[i] / config.c2_sd_cutoff)
+                          : config.c2;
+    const double base =
+        config.c1 * t.r_mu + c2 * t.r_sigma + config.c3 * t.r_km + config.error_weight * t.r_err;
     t.reward = in.collided[i] ? config.collision_reward : base / ActionCost(in.actions[i]);
     rewards[i] = t.reward;
   }

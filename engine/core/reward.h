@@ -12,6 +12,9 @@
 //     paper_eq13: 0.25 + k_agent - k_local if k_agent < k_local, else 1 - k_local  (Eq. 13)
 //   r_km(n)    = w_know * w_meas, w_meas = this step's reading at x_n          (Eq. 14)
 //   R(n)       = (C1 r_mu + C2 r_sigma + C3 r_km) / cost(a_n)                  (Eq. 15)
+// Not in the paper (c2_sd_cutoff > 0): C2 becomes C2 max(0, 1 - SD_n / c2_sd_cutoff) per agent,
+// so that a precise sensor is paid for covering unseen water and a poor one, whose readings
+// map little of what it covers, only for R2's terms; the network reads its SD and can tell.
 // cost = 1 straight, sqrt(2) diagonal; a collision replaces R by collision_reward (-1);
 // agents not acting this step get 0. I_n is the disc of radius R_influence at the new cell.
 //

@@ -59,6 +59,7 @@ TEST(Config, OutOfRangeAndBadTypesNameTheKey) {
       {R"({"ground_truth": {"c_range": [2, 1]}})", "ground_truth.c_range: needs 0 < lo <= hi"},
       {R"({"fleet": {"deployment_cells": [[1, 2, 3]]}})", "fleet.deployment_cells[0]: expected"},
       {R"({"seed": -3})", "seed: expected a non-negative integer"},
+      {R"({"reward": {"c2_sd_cutoff": -0.1}})", "reward.c2_sd_cutoff: -0.1 is outside"},
       {R"([1, 2])", "config: expected a JSON object"},
   };
   for (const Case& k : cases) {
@@ -100,6 +101,7 @@ TEST(Config, ResolvedJsonRoundTrips) {
   a.reward.c2 = 5;
   a.reward.error_weight = 3;
   a.reward.error_peak_weight = 7;
+  a.reward.c2_sd_cutoff = 0.25;
   EnvironmentConfig b;
   ASSERT_TRUE(ApplyJson(ToJson(a), b).ok());
   EXPECT_EQ(ToJson(a), ToJson(b));

@@ -116,6 +116,27 @@ TEST(Reward, LoneAgentStraightAndDiagonal) {
   EXPECT_NEAR(ComputeRewards(in, config)[0], 50.0, 1e-12);
 }
 
+// With a cutoff, C2 pays each agent by its sensor: C2 (1 - SD / cutoff), nothing at or past it.
+TEST(Reward, UncertaintyWeightFallsWithTheSensorsSd) {
+  TinyWorld w;
+  RewardConfig config;
+  config.c1 = 0;
+  config.c3 = 0;
+  config.c2 = 4;
+  config.c2_sd_cutoff = 0.12;
+  // Far apart, so no shared cells: r_sigma = 5 cells x 0.2 = 1 for each.
+  RewardInputs in = w.Inputs({{1, 1}, {7, 7}, {1, 7}}, {0.03, 0.12, 0.3});
+  std::vector<RewardTerms> terms;
+  const std::vector<double> r = ComputeRewards(in, config, &terms);
+  for (const RewardTerms& t : terms) EXPECT_NEAR(t.r_sigma, 1.0, 1e-12);
+  EXPECT_NEAR(r[0], 4 * (1 - 0.03 / 0.12), 1e-12);  // 3
+  EXPECT_NEAR(r[1], 0.0, 1e-12);
+  EXPECT_NEAR(r[2], 0.0, 1e-12);
+  // No cutoff: every sensor is paid C2 x r_sigma.
+  config.c2_sd_cutoff = 0;
+  for (double reward : ComputeRewards(in, config)) EXPECT_NEAR(reward, 4.0, 1e-12);
+}
+
 TEST(Reward, CollisionAndIdleAgents) {
   TinyWorld w;
   RewardInputs in = w.Inputs({{4, 4}, {1, 1}}, {0.1, 0.2});
