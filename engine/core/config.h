@@ -110,12 +110,12 @@ enum class KnowledgeWeight {
 };
 
 struct RewardConfig {
-  double c1 = 10.0;  // C1, weight of r_mu (Eq. 11)
-  double c2 = 0.0;   // C2, weight of r_sigma (Eq. 12)
+  double c1 = 10.0;   // C1, weight of r_mu (Eq. 11)
+  double c2 = 0.0;    // C2, weight of r_sigma (Eq. 12)
+  double c3 = 100.0;  // C3, weight of r_km (Eq. 14)
   // Not in the paper: above 0, C2 pays only precise sensors for covering the lake, each agent's
   // C2 scaled by max(0, 1 - SD_n / c2_sd_cutoff) (reward.h); 0 pays every sensor alike.
   double c2_sd_cutoff = 0.0;
-  double c3 = 100.0;  // C3, weight of r_km (Eq. 14)
   // Not in the paper: the weight of r_err, the fall of the map's squared error against the
   // ground truth (reward.h). Training only: a planner never sees the truth it is scored on.
   double error_weight = 0.0;
