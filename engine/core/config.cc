@@ -23,6 +23,10 @@ constexpr std::array<EnumName<Deployment>, 4> kDeploymentNames = {
      {Deployment::kRandom, "random"}}};
 constexpr std::array<EnumName<SensorNoise>, 2> kNoiseNames = {
     {{SensorNoise::kGaussian, "gaussian"}, {SensorNoise::kUniform, "uniform"}}};
+constexpr std::array<EnumName<SdDraw>, 3> kSdDrawNames = {
+    {{SdDraw::kUniform, "uniform"},
+     {SdDraw::kLogUniform, "log_uniform"},
+     {SdDraw::kUniformOrLogUniform, "uniform_or_log_uniform"}}};
 constexpr std::array<EnumName<HyperparameterFit>, 3> kFitNames = {
     {{HyperparameterFit::kReference, "reference"},
      {HyperparameterFit::kExact, "exact"},
@@ -96,6 +100,7 @@ Status ApplyFleet(const json& j, FleetConfig& c, const std::string& path) {
   LW_RETURN_IF_ERROR(r.Enum("sensor_noise", c.sensor_noise, kNoiseNames));
   LW_RETURN_IF_ERROR(r.Number("sd_min", c.sd_min, 1e-6, 10.0));
   LW_RETURN_IF_ERROR(r.Number("sd_max", c.sd_max, 1e-6, 10.0));
+  LW_RETURN_IF_ERROR(r.Enum("sd_draw", c.sd_draw, kSdDrawNames));
   LW_RETURN_IF_ERROR(r.Integer("movement_length", c.movement_length, 1, 100));
   LW_RETURN_IF_ERROR(r.Number("budget", c.budget, 0.0, 1e6));
   LW_RETURN_IF_ERROR(r.Integer("influence_radius", c.influence_radius, 0, 100));
@@ -306,6 +311,7 @@ json ToJson(const EnvironmentConfig& c) {
         {"sensor_noise", NameOf(c.fleet.sensor_noise, kNoiseNames)},
         {"sd_min", c.fleet.sd_min},
         {"sd_max", c.fleet.sd_max},
+        {"sd_draw", NameOf(c.fleet.sd_draw, kSdDrawNames)},
         {"movement_length", c.fleet.movement_length},
         {"budget", c.fleet.budget},
         {"influence_radius", c.fleet.influence_radius},

@@ -44,10 +44,11 @@ void Episode::Reset(uint64_t episode_index) {
 
   agents_.assign(n, AgentState{});
   Rng sd_rng = Rng::ForStream(seed, episode_index, Stream::kSensorSds);
+  const std::vector<double> sds =
+      cfg.fleet.random_sds ? DrawSensorSds(n, cfg.fleet, sd_rng) : cfg.fleet.sensor_sds;
   for (int i = 0; i < n; ++i) {
     AgentState& a = agents_[i];
-    a.sd = cfg.fleet.random_sds ? sd_rng.Uniform(cfg.fleet.sd_min, cfg.fleet.sd_max)
-                                : cfg.fleet.sensor_sds[i];
+    a.sd = sds[i];
     a.knowledge = AgentKnowledgeValue(a.sd, cfg.fleet, cfg.observation.agent_knowledge);
   }
 

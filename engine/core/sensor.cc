@@ -12,6 +12,19 @@ double SensorReading(double truth, double sd, Rng& noise, SensorNoise kind) {
   return std::clamp(truth + e, 0.0, 1.0);
 }
 
+std::vector<double> DrawSensorSds(int n, const FleetConfig& fleet, Rng& rng) {
+  bool log_uniform = fleet.sd_draw == SdDraw::kLogUniform;
+  if (fleet.sd_draw == SdDraw::kUniformOrLogUniform) log_uniform = rng.Uniform() < 0.5;
+  const double log_ratio = std::log(fleet.sd_max / fleet.sd_min);
+  std::vector<double> sds(n);
+  for (double& sd : sds) {
+    const double u = rng.Uniform();
+    sd = log_uniform ? fleet.sd_min * std::exp(log_ratio * u)
+                     : fleet.sd_min + (fleet.sd_max - fleet.sd_min) * u;
+  }
+  return sds;
+}
+
 double AgentKnowledgeValue(double sd, const FleetConfig& fleet, AgentKnowledge mode) {
   if (mode == AgentKnowledge::kLinear)
     return 1.0 - 0.75 * (sd - fleet.sd_min) / (fleet.sd_max - fleet.sd_min);

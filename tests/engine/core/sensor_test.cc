@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 namespace lakewatch {
 namespace {
@@ -62,6 +63,64 @@ TEST(Sensor, UniformNoiseHasTheSameSd) {
   EXPECT_GE(lo, -0.1 * std::sqrt(3.0));
   EXPECT_LE(hi, 0.1 * std::sqrt(3.0));
   EXPECT_LT(lo, -0.17);  // spans (nearly) the whole interval
+}
+
+TEST(Sensor, SdDrawsFollowTheirFormulas) {
+  // The same u stream gives sd_min + 0.495 u (uniform) and 0.005 * 100^u (log-uniform).
+  FleetConfig fleet;
+  Rng stream(5);
+  std::vector<double> u(3);
+  for (double& x : u) x = stream.Uniform();
+  Rng a(5), b(5);
+  const std::vector<double> uniform = DrawSensorSds(3, fleet, a);
+  fleet.sd_draw = SdDraw::kLogUniform;
+  const std::vector<double> log_uniform = DrawSensorSds(3, fleet, b);
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_NEAR(uniform[i], 0.005 + 0.495 * u[i], 1e-15);
+    EXPECT_NEAR(log_uniform[i], 0.005 * std::pow(100.0, u[i]), 1e-15);
+  }
+  // The mix spends its first draw on the coin: u0 < 1/2 picks log-uniform.
+  fleet.sd_draw = SdDraw::kUniformOrLogUniform;
+  Rng c(5);
+  const std::vector<double> mixed = DrawSensorSds(2, fleet, c);
+  for (int i = 0; i < 2; ++i) {
+    const double expected =
+        u[0] < 0.5 ? 0.005 * std::pow(100.0, u[i + 1]) : 0.005 + 0.495 * u[i + 1];
+    EXPECT_NEAR(mixed[i], expected, 1e-15);
+  }
+}
+
+TEST(Sensor, SdDrawsMakePreciseFleetsAsCommonAsTheyShouldBe) {
+  // A fleet of four all below 0.1 (combination 1): uniform (0.095 / 0.495)^4 = 0.0014,
+  // log-uniform (ln 20 / ln 100)^4 = 0.1791, the mix their mean 0.0902. Fleets all above 0.13
+  // (combination 2): uniform (0.37 / 0.495)^4 = 0.3121, log-uniform (ln(50/13) / ln 100)^4 =
+  // 0.0073, the mix 0.1597.
+  struct Case {
+    SdDraw draw;
+    double all_precise, all_poor;
+  };
+  for (const Case& k :
+       {Case{SdDraw::kUniform, 0.0014, 0.3121}, Case{SdDraw::kLogUniform, 0.1791, 0.0073},
+        Case{SdDraw::kUniformOrLogUniform, 0.0902, 0.1597}}) {
+    FleetConfig fleet;
+    fleet.sd_draw = k.draw;
+    Rng rng(21);
+    const int n = 40000;
+    int precise = 0, poor = 0;
+    for (int e = 0; e < n; ++e) {
+      const std::vector<double> sds = DrawSensorSds(4, fleet, rng);
+      for (double sd : sds) {
+        ASSERT_GE(sd, fleet.sd_min);
+        ASSERT_LT(sd, fleet.sd_max);
+      }
+      precise += std::all_of(sds.begin(), sds.end(), [](double sd) { return sd < 0.1; });
+      poor += std::all_of(sds.begin(), sds.end(), [](double sd) { return sd > 0.13; });
+    }
+    // 4 binomial SDs at n = 40 000 are at most 0.0093.
+    EXPECT_NEAR(static_cast<double>(precise) / n, k.all_precise, 0.0093)
+        << static_cast<int>(k.draw);
+    EXPECT_NEAR(static_cast<double>(poor) / n, k.all_poor, 0.0093) << static_cast<int>(k.draw);
+  }
 }
 
 }  // namespace
