@@ -17,11 +17,9 @@ std::vector<double> DrawSensorSds(int n, const FleetConfig& fleet, Rng& rng) {
   if (fleet.sd_draw == SdDraw::kUniformOrLogUniform) log_uniform = rng.Uniform() < 0.5;
   const double log_ratio = std::log(fleet.sd_max / fleet.sd_min);
   std::vector<double> sds(n);
-  for (double& sd : sds) {
-    const double u = rng.Uniform();
-    sd = log_uniform ? fleet.sd_min * std::exp(log_ratio * u)
-                     : fleet.sd_min + (fleet.sd_max - fleet.sd_min) * u;
-  }
+  for (double& sd : sds)
+    sd = log_uniform ? fleet.sd_min * std::exp(log_ratio * rng.Uniform())
+                     : rng.Uniform(fleet.sd_min, fleet.sd_max);
   return sds;
 }
 
