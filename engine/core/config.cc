@@ -101,6 +101,7 @@ Status ApplyFleet(const json& j, FleetConfig& c, const std::string& path) {
   LW_RETURN_IF_ERROR(r.Number("sd_min", c.sd_min, 1e-6, 10.0));
   LW_RETURN_IF_ERROR(r.Number("sd_max", c.sd_max, 1e-6, 10.0));
   LW_RETURN_IF_ERROR(r.Enum("sd_draw", c.sd_draw, kSdDrawNames));
+  LW_RETURN_IF_ERROR(r.Number("sd_log_uniform_share", c.sd_log_uniform_share, 0.0, 1.0));
   LW_RETURN_IF_ERROR(r.Integer("movement_length", c.movement_length, 1, 100));
   LW_RETURN_IF_ERROR(r.Number("budget", c.budget, 0.0, 1e6));
   LW_RETURN_IF_ERROR(r.Integer("influence_radius", c.influence_radius, 0, 100));
@@ -312,6 +313,7 @@ json ToJson(const EnvironmentConfig& c) {
         {"sd_min", c.fleet.sd_min},
         {"sd_max", c.fleet.sd_max},
         {"sd_draw", NameOf(c.fleet.sd_draw, kSdDrawNames)},
+        {"sd_log_uniform_share", c.fleet.sd_log_uniform_share},
         {"movement_length", c.fleet.movement_length},
         {"budget", c.fleet.budget},
         {"influence_radius", c.fleet.influence_radius},

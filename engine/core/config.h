@@ -34,9 +34,10 @@ enum class Deployment {
 enum class SdDraw {
   kUniform,     // SD ~ U[sd_min, sd_max): the reference (spec §3)
   kLogUniform,  // ln SD ~ U[ln sd_min, ln sd_max): as many precise sensors as poor ones per decade
-  // Per episode, a fair coin picks one of the two for the whole fleet. Under the uniform draw
-  // a fleet of four whose SDs are all below 0.1 (the paper's combination 1) comes once in about
-  // 700 episodes; under the mix once in about 11, while fleets of poor sensors stay common.
+  // Per episode, a coin (fleet.sd_log_uniform_share) picks one of the two for the whole fleet.
+  // Under the uniform draw a fleet of four whose SDs are all below 0.1 (the paper's combination
+  // 1) comes once in about 700 episodes; under a fair coin once in about 11, while fleets of
+  // poor sensors stay common.
   kUniformOrLogUniform,
 };
 
@@ -56,9 +57,11 @@ struct FleetConfig {
   double sd_min = 0.005;  // paper Table 1 SD range
   double sd_max = 0.5;
   SdDraw sd_draw = SdDraw::kUniform;  // with random_sds
-  int movement_length = 2;            // cells per move (500 m at 250 m/cell; d_straight)
-  double budget = 100.0;              // d_max in cells (25 km); done when distance > budget
-  int influence_radius = 6;           // R_influence in cells; disc (i-r)^2+(j-c)^2 <= R^2
+  // uniform_or_log_uniform: the chance that an episode's fleet is drawn log-uniformly.
+  double sd_log_uniform_share = 0.5;
+  int movement_length = 2;   // cells per move (500 m at 250 m/cell; d_straight)
+  double budget = 100.0;     // d_max in cells (25 km); done when distance > budget
+  int influence_radius = 6;  // R_influence in cells; disc (i-r)^2+(j-c)^2 <= R^2
   Deployment deployment = Deployment::kFixed;
   // Overrides the map's deployment cells when non-empty.
   std::vector<Cell> deployment_cells;

@@ -14,7 +14,8 @@ double SensorReading(double truth, double sd, Rng& noise, SensorNoise kind) {
 
 std::vector<double> DrawSensorSds(int n, const FleetConfig& fleet, Rng& rng) {
   bool log_uniform = fleet.sd_draw == SdDraw::kLogUniform;
-  if (fleet.sd_draw == SdDraw::kUniformOrLogUniform) log_uniform = rng.Uniform() < 0.5;
+  if (fleet.sd_draw == SdDraw::kUniformOrLogUniform)
+    log_uniform = rng.Uniform() < fleet.sd_log_uniform_share;
   const double log_ratio = std::log(fleet.sd_max / fleet.sd_min);
   std::vector<double> sds(n);
   for (double& sd : sds)

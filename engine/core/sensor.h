@@ -17,7 +17,8 @@ double SensorReading(double truth, double sd, Rng& noise,
 // The SDs of a fleet of n agents drawn for one episode (fleet.sd_draw):
 //   uniform:      SD = sd_min + (sd_max - sd_min) u
 //   log_uniform:  SD = sd_min (sd_max / sd_min)^u
-//   uniform_or_log_uniform: a first draw u0 picks log_uniform when u0 < 1/2, else uniform
+//   uniform_or_log_uniform: a first draw u0 picks log_uniform when u0 < sd_log_uniform_share,
+//                           else uniform
 // with u ~ U[0, 1) drawn once per agent, in agent order.
 std::vector<double> DrawSensorSds(int n, const FleetConfig& fleet, Rng& rng);
 

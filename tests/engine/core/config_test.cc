@@ -61,6 +61,7 @@ TEST(Config, OutOfRangeAndBadTypesNameTheKey) {
       {R"({"seed": -3})", "seed: expected a non-negative integer"},
       {R"({"reward": {"c2_sd_cutoff": -0.1}})", "reward.c2_sd_cutoff: -0.1 is outside"},
       {R"({"fleet": {"sd_draw": "normal"}})", "fleet.sd_draw: \"normal\" is not one of"},
+      {R"({"fleet": {"sd_log_uniform_share": 1.5}})", "fleet.sd_log_uniform_share: 1.5 is outside"},
       {R"([1, 2])", "config: expected a JSON object"},
   };
   for (const Case& k : cases) {
@@ -75,7 +76,8 @@ TEST(Config, NamedOptionsApply) {
   EnvironmentConfig c;
   ASSERT_TRUE(Apply(R"({"ground_truth": {"c_range": "paper"},
                         "fleet": {"sensor_sds": "random", "num_agents": 3, "deployment": "area",
-                                  "sd_draw": "uniform_or_log_uniform"},
+                                  "sd_draw": "uniform_or_log_uniform",
+                                  "sd_log_uniform_share": 0.25},
                         "gp": {"fit": "exact"},
                         "observation": {"channel": "uncertainty", "agent_knowledge": "inverse"},
                         "reward": {"share_weights": "paper_eq10", "knowledge_weight": "paper_eq13"},
@@ -88,6 +90,7 @@ TEST(Config, NamedOptionsApply) {
   EXPECT_EQ(c.num_agents(), 3);
   EXPECT_EQ(c.fleet.deployment, Deployment::kArea);
   EXPECT_EQ(c.fleet.sd_draw, SdDraw::kUniformOrLogUniform);
+  EXPECT_DOUBLE_EQ(c.fleet.sd_log_uniform_share, 0.25);
   EXPECT_EQ(c.gp.fit, HyperparameterFit::kExact);
   EXPECT_EQ(c.observation.channel, KnowledgeChannel::kUncertainty);
   EXPECT_EQ(c.observation.agent_knowledge, AgentKnowledge::kInverse);
@@ -106,6 +109,7 @@ TEST(Config, ResolvedJsonRoundTrips) {
   a.reward.error_peak_weight = 7;
   a.reward.c2_sd_cutoff = 0.25;
   a.fleet.sd_draw = SdDraw::kLogUniform;
+  a.fleet.sd_log_uniform_share = 0.3;
   EnvironmentConfig b;
   ASSERT_TRUE(ApplyJson(ToJson(a), b).ok());
   EXPECT_EQ(ToJson(a), ToJson(b));

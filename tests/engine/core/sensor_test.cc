@@ -88,22 +88,36 @@ TEST(Sensor, SdDrawsFollowTheirFormulas) {
         u[0] < 0.5 ? 0.005 * std::pow(100.0, u[i + 1]) : 0.005 + 0.495 * u[i + 1];
     EXPECT_NEAR(mixed[i], expected, 1e-15);
   }
+  // A coin of share s picks log-uniform when u0 < s: a share of 0 and of 1 are the two draws.
+  for (double share : {0.0, 1.0}) {
+    fleet.sd_log_uniform_share = share;
+    Rng d(5);
+    const std::vector<double> coin = DrawSensorSds(2, fleet, d);
+    for (int i = 0; i < 2; ++i) {
+      const double expected =
+          share == 1.0 ? 0.005 * std::pow(100.0, u[i + 1]) : 0.005 + 0.495 * u[i + 1];
+      EXPECT_NEAR(coin[i], expected, 1e-15) << share;
+    }
+  }
 }
 
 TEST(Sensor, SdDrawsMakePreciseFleetsAsCommonAsTheyShouldBe) {
   // A fleet of four all below 0.1 (combination 1): uniform (0.095 / 0.495)^4 = 0.0014,
   // log-uniform (ln 20 / ln 100)^4 = 0.1791, the mix their mean 0.0902. Fleets all above 0.13
   // (combination 2): uniform (0.37 / 0.495)^4 = 0.3121, log-uniform (ln(50/13) / ln 100)^4 =
-  // 0.0073, the mix 0.1597.
+  // 0.0073, the mix 0.1597. A quarter log-uniform: 0.25 * 0.1791 + 0.75 * 0.0014 = 0.0458 and
+  // 0.25 * 0.0073 + 0.75 * 0.3121 = 0.2359.
   struct Case {
     SdDraw draw;
-    double all_precise, all_poor;
+    double share, all_precise, all_poor;
   };
   for (const Case& k :
-       {Case{SdDraw::kUniform, 0.0014, 0.3121}, Case{SdDraw::kLogUniform, 0.1791, 0.0073},
-        Case{SdDraw::kUniformOrLogUniform, 0.0902, 0.1597}}) {
+       {Case{SdDraw::kUniform, 0.5, 0.0014, 0.3121}, Case{SdDraw::kLogUniform, 0.5, 0.1791, 0.0073},
+        Case{SdDraw::kUniformOrLogUniform, 0.5, 0.0902, 0.1597},
+        Case{SdDraw::kUniformOrLogUniform, 0.25, 0.0458, 0.2359}}) {
     FleetConfig fleet;
     fleet.sd_draw = k.draw;
+    fleet.sd_log_uniform_share = k.share;
     Rng rng(21);
     const int n = 40000;
     int precise = 0, poor = 0;
@@ -118,8 +132,9 @@ TEST(Sensor, SdDrawsMakePreciseFleetsAsCommonAsTheyShouldBe) {
     }
     // 4 binomial SDs at n = 40 000 are at most 0.0093.
     EXPECT_NEAR(static_cast<double>(precise) / n, k.all_precise, 0.0093)
-        << static_cast<int>(k.draw);
-    EXPECT_NEAR(static_cast<double>(poor) / n, k.all_poor, 0.0093) << static_cast<int>(k.draw);
+        << static_cast<int>(k.draw) << " share " << k.share;
+    EXPECT_NEAR(static_cast<double>(poor) / n, k.all_poor, 0.0093)
+        << static_cast<int>(k.draw) << " share " << k.share;
   }
 }
 
