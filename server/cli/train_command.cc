@@ -50,7 +50,9 @@ int Distributed(const FlagSet& flags, const TrainingConfig& config, GridMap map,
       std::vector<std::string> args = {self,           "train",          "--role",       "actor",
                                        "--rendezvous", rendezvous,       "--world-size", world,
                                        "--rank",       std::to_string(r)};
-      for (const char* name : {"config", "map", "map-file", "episodes"})
+      for (const std::string& file : flags.GetAll("config"))
+        args.insert(args.end(), {"--config", file});
+      for (const char* name : {"map", "map-file", "episodes"})
         if (flags.Has(name)) args.insert(args.end(), {std::string("--") + name, flags.Get(name)});
       const pid_t pid = ::fork();
       if (pid == 0) {
@@ -181,7 +183,9 @@ int TrainCommand(int argc, const char* const* argv, std::ostream& out, std::ostr
                 "network with the lowest weighted peak RMSE). Ctrl-C (SIGINT) or SIGTERM stops\n"
                 "after the episode under way with a checkpoint (go on with --resume); a second\n"
                 "one ends at once.");
-  flags.Add("config", "FILE", "training config JSON (configs/train/*.json)");
+  flags.AddRepeated("config", "FILE",
+                    "training config JSON (configs/train/*.json) over the built-in defaults; "
+                    "several are applied in order, each over the last");
   flags.Add("out", "DIR", "output folder (refused if it holds a checkpoint, unless --resume)");
   flags.Add("episodes", "N", "total episodes (overrides the config)");
   flags.Add("map", "NAME", "built-in map; default: the config's environment.map");
@@ -233,11 +237,11 @@ int TrainCommand(int argc, const char* const* argv, std::ostream& out, std::ostr
     return fail("train: --out DIR is required");
   TrainingConfig config;
   config.environment.fleet.random_sds = true;  // training draws SDs per episode (spec §3)
-  if (flags.Has("config")) {
-    Result<nlohmann::json> read = ReadJsonFile(flags.Get("config"), "training config");
+  for (const std::string& file : flags.GetAll("config")) {
+    Result<nlohmann::json> read = ReadJsonFile(file, "training config");
     if (!read.ok()) return fail(read.message());
     st = ApplyTrainingJson(read.value(), config);
-    if (!st.ok()) return fail(flags.Get("config") + ": " + st.message());
+    if (!st.ok()) return fail(file + ": " + st.message());
   }
   if (flags.Has("episodes")) {
     const Result<int64_t> n = flags.GetInt("episodes", 1, 100000000);

@@ -9,6 +9,7 @@
 #include <set>
 #include <sstream>
 
+#include "core/json_file.h"
 #include "rl/training_json.h"
 #include "rl/training_run.h"
 #include "test_maps.h"
@@ -123,6 +124,23 @@ TEST(DdqnTrainer, ConfigJsonIsStrict) {
   TrainingConfig round;
   ASSERT_TRUE(ApplyTrainingJson(ToJson(Tiny()), round).ok());
   EXPECT_EQ(ToJson(round), ToJson(Tiny()));
+}
+
+// Every config under configs/train reads without error, alone (a whole config or a layer
+// over the built-in defaults), so a renamed or removed key cannot linger in one.
+TEST(DdqnTrainer, EveryTrainingConfigOfTheRepositoryReads) {
+  int files = 0;
+  for (const auto& entry : std::filesystem::recursive_directory_iterator(
+           std::string(LAKEWATCH_SOURCE_DIR) + "/configs/train")) {
+    if (entry.path().extension() != ".json") continue;
+    ++files;
+    Result<nlohmann::json> read = ReadJsonFile(entry.path().string(), "training config");
+    ASSERT_TRUE(read.ok()) << read.message();
+    TrainingConfig c;
+    const Status st = ApplyTrainingJson(read.value(), c);
+    EXPECT_TRUE(st.ok()) << entry.path() << ": " << st.message();
+  }
+  EXPECT_GT(files, 10);
 }
 
 bool SameObservation(const CompactObservation& a, const CompactObservation& b) {

@@ -7,6 +7,7 @@
 #include <csignal>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <thread>
 
 #include "cli/evaluate_command.h"
@@ -162,6 +163,40 @@ TEST(TrainCommand, ThreadsSetsTheLearnersTorchThreadsForASingleProcessRunOnly) {
            {"--config", config.c_str(), "--out", dir.c_str(), "--actors", "2", "--threads", "2"});
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("--threads is for a single-process run"), std::string::npos) << r.err;
+  std::filesystem::remove_all(dir);
+}
+
+// Several --config files apply in order, each changing only the keys it names.
+TEST(TrainCommand, LayeredConfigsApplyEachOverTheLast) {
+  const std::string dir = RunDir("trainlayers");
+  const std::string base = std::string(LAKEWATCH_SOURCE_DIR) + "/configs/train/paper-ok-r2.json";
+  const std::string middle = dir + "-middle.json", top = dir + "-top.json";
+  std::ofstream(middle) << R"({"learner": {"gamma": 0.9, "learning_rate": 0.002},
+                              "environment": {"reward": {"c3": 50}}})";
+  std::ofstream(top) << R"({"learner": {"learning_rate": 0.0005},
+                           "environment": {"fleet": {"num_agents": 3}}})";
+  CommandRun r = Call(TrainCommand, "train",
+                      {"--config", base.c_str(), "--config", middle.c_str(), "--config",
+                       top.c_str(), "--out", dir.c_str(), "--episodes", "1", "--quiet"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  std::ifstream in(dir + "/config.json");
+  const nlohmann::json resolved = nlohmann::json::parse(in);
+  EXPECT_DOUBLE_EQ(resolved["learner"]["learning_rate"].get<double>(), 0.0005);  // top
+  EXPECT_EQ(resolved["environment"]["fleet"]["num_agents"].get<int>(), 3);       // top
+  EXPECT_DOUBLE_EQ(resolved["learner"]["gamma"].get<double>(), 0.9);             // middle
+  EXPECT_DOUBLE_EQ(resolved["environment"]["reward"]["c3"].get<double>(), 50.0);
+  EXPECT_DOUBLE_EQ(resolved["learner"]["reward_scale"].get<double>(), 0.01);  // base (default 1)
+  EXPECT_EQ(resolved["episodes"].get<int>(), 1);                              // the flag, last
+
+  // A bad value in a later file is refused with that file's path and the key.
+  std::ofstream(top) << R"({"learner": {"gamma": 2}})";
+  r = Call(TrainCommand, "train",
+           {"--config", base.c_str(), "--config", top.c_str(), "--out", (dir + "-2").c_str(),
+            "--quiet"});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find(top + ": learner.gamma"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(dir + "-2/config.json"));
+  for (const std::string& f : {middle, top}) std::filesystem::remove(f);
   std::filesystem::remove_all(dir);
 }
 
