@@ -126,6 +126,9 @@ set_tests_properties(Web.SignIn PROPERTIES TIMEOUT ${LAKEWATCH_WEB_TIMEOUT}
                      ENVIRONMENT "${LAKEWATCH_WEB_ENV}")
 # The charts' tick arithmetic (no browser).
 add_test(NAME Web.Chart COMMAND ${LAKEWATCH_NODE} --test ${CMAKE_CURRENT_SOURCE_DIR}/web/chart.test.mjs)
+# The snapshot-selection table of scripts/experiments/select-snapshots (no browser).
+add_test(NAME Scripts.SelectSnapshots
+         COMMAND ${LAKEWATCH_NODE} --test ${CMAKE_CURRENT_SOURCE_DIR}/scripts/select_snapshots.test.mjs)
 # Over TLS: behind nginx running scripts/deploy/nginx-lakewatch.conf, and with serve's own
 # certificate; https pages, wss streams.
 add_test(NAME Web.Tls COMMAND ${LAKEWATCH_NODE} --test ${CMAKE_CURRENT_SOURCE_DIR}/web/tls.test.mjs)

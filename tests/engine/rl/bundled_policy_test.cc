@@ -25,11 +25,12 @@ TEST(BundledPolicy, IsListedWithItsTrainingRecord) {
       EXPECT_TRUE(std::filesystem::exists(std::filesystem::path(path.value()).parent_path() / file))
           << name << " " << file;
   }
-  // The default's second stage (a warm-started fine-tune) keeps its own record.
-  const std::filesystem::path stage2 =
-      std::filesystem::path(BundledPolicyPath().value()).parent_path() / "finetune";
-  for (const char* file : {"config.json", "log.csv", "eval.csv"})
-    EXPECT_TRUE(std::filesystem::exists(stage2 / file)) << file;
+  // The default's later stages (warm-started: finetune/, then settle/) keep their own records.
+  const std::filesystem::path folder =
+      std::filesystem::path(BundledPolicyPath().value()).parent_path();
+  for (const char* stage : {"finetune", "settle"})
+    for (const char* file : {"config.json", "log.csv", "eval.csv"})
+      EXPECT_TRUE(std::filesystem::exists(folder / stage / file)) << stage << "/" << file;
   Result<PolicyHeader> header = ReadPolicyHeader(BundledPolicyPath().value());
   ASSERT_TRUE(header.ok()) << header.message();
   EXPECT_TRUE(header.value().map_agnostic);
@@ -80,16 +81,15 @@ Comparison Compare(const std::string& policy, const std::string& suite_file, con
 const std::vector<double> kCombination1 = {0.007, 0.020, 0.056, 0.091};
 
 // The margins are fractions of the best heuristic's mean: RMSE below 0.8x, weighted peak
-// RMSE below 0.7x (0.8x on Ypacarai, where PSO finds these 30 episodes' peaks well). Over
-// these 30 episodes the default policy measures RMSE 0.60x and peaks 0.67x on Ypacarai
-// (combination 1), 0.69x and 0.52x on A Coruna, 0.56x and 0.34x on the arms lake (over 100
-// held-out episodes: 0.58x / 0.43x, 0.61x / 0.40x, 0.69x / 0.44x); R2 alone (no uncertainty
-// term) measured 0.76x / 0.82x on Ypacarai and an untrained network is 2-4x worse than the
-// random walker, so a policy that stopped planning fails.
+// RMSE below 0.7x. Over these 30 episodes the default policy measures RMSE 0.60x and peaks
+// 0.49x on Ypacarai (combination 1), 0.63x and 0.39x on A Coruna, 0.62x and 0.34x on the
+// arms lake (over 100 held-out episodes: 0.59x / 0.38x, 0.58x / 0.35x, 0.66x / 0.39x); R2
+// alone (no uncertainty term) measured 0.76x / 0.82x on Ypacarai and an untrained network is
+// 2-4x worse than the random walker, so a policy that stopped planning fails.
 TEST(BundledPolicy, DefaultBeatsEveryHeuristicOnYpacarai) {
   const Comparison c = Compare(kBundledPolicy, "ddqn-heldout.json", "ypacarai", kCombination1, 30);
   EXPECT_LT(c.ddqn_rmse, 0.8 * c.best_rmse);
-  EXPECT_LT(c.ddqn_peaks, 0.8 * c.best_peaks);
+  EXPECT_LT(c.ddqn_peaks, 0.7 * c.best_peaks);
 }
 
 TEST(BundledPolicy, DefaultBeatsEveryHeuristicOnACoruna) {
@@ -108,8 +108,8 @@ TEST(BundledPolicy, DefaultBeatsEveryHeuristicOnAHoldOutLake) {
 
 // On the small pond the policy finds the peaks better but maps the whole pond worse than the
 // random walker, whose straight runs cover 171 cells many times over in the budget (README:
-// RMSE 0.0216 against 0.0178 over 100 episodes, peaks 0.0285 against 0.0409; over these 30,
-// 1.11x and 0.74x). Kept as it is, so that a change for better or worse shows.
+// RMSE 0.0196 against 0.0178 over 100 episodes, peaks 0.0312 against 0.0409; over these 30,
+// 1.10x and 0.94x). Kept as it is, so that a change for better or worse shows.
 TEST(BundledPolicy, OnTheSmallPondFindsPeaksBetterButMapsWorseThanTheWalker) {
   const Comparison c =
       Compare(kBundledPolicy, "holdout-lakes.json", "holdout-pond", kCombination1, 30);
