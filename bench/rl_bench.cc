@@ -13,6 +13,7 @@
 #include "core/map_library.h"
 #include "core/rng.h"
 #include "rl/ddqn_learner.h"
+#include "rl/ddqn_planner.h"
 #include "rl/ddqn_trainer.h"
 #include "rl/training_json.h"
 
@@ -86,6 +87,21 @@ void BM_DdqnDecision(benchmark::State& state, const char* architecture) {
   for (auto _ : state) benchmark::DoNotOptimize(learner->Q(ptrs));
 }
 
+// The same decision through k views of the grid (ViewAveragedQ): k observations per agent
+// transformed, one batch of 4 k, the values mapped back and averaged.
+void BM_DdqnDecisionViews(benchmark::State& state) {
+  const GridMap map = LoadBuiltinMap("ypacarai").take();
+  std::unique_ptr<DdqnLearner> learner = FreshLearner("foveated", map);
+  EnvironmentConfig env;
+  const Scenario scenario = Scenario::Create(env, map).take();
+  Episode episode(scenario, 0);
+  std::vector<Observation> obs(4);
+  std::vector<const Observation*> ptrs;
+  for (int i = 0; i < 4; ++i) episode.Observe(i, obs[i]), ptrs.push_back(&obs[i]);
+  const int views = static_cast<int>(state.range(0));
+  for (auto _ : state) benchmark::DoNotOptimize(ViewAveragedQ(*learner, ptrs, views));
+}
+
 // Training episodes after a warm-up that fills the replay: episodes per hour, torch on
 // `threads` intra-op threads (the environment's work is single-threaded either way).
 void BM_TrainingEpisode(benchmark::State& state, const char* config_file, int threads) {
@@ -126,6 +142,7 @@ BENCHMARK_CAPTURE(BM_DdqnInference, compact, "compact")->Unit(benchmark::kMillis
 BENCHMARK_CAPTURE(BM_DdqnInference, paper, "paper")->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_DdqnDecision, foveated, "foveated")->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_DdqnDecision, egocentric, "egocentric")->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_DdqnDecisionViews)->Arg(1)->Arg(4)->Arg(8)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_TrainingEpisode, any_lake_foveated, "any-lake.json", 1)
     ->Unit(benchmark::kMillisecond)
     ->Iterations(20);

@@ -8,6 +8,7 @@ add_library(lakewatch_core STATIC
   core/episode.cc
   core/episode_record.cc
   core/foveated_view.cc
+  core/grid_symmetry.cc
   core/geo_polygon.cc
   core/gp_surrogate.cc
   core/grid_map.cc

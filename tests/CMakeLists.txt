@@ -30,6 +30,7 @@ lakewatch_test_binary(lakewatch_core_tests
     engine/core/config_test.cc
     engine/core/episode_test.cc
     engine/core/foveated_view_test.cc
+    engine/core/grid_symmetry_test.cc
     engine/core/geo_polygon_test.cc
     engine/core/gp_surrogate_test.cc
     engine/core/ground_truth_test.cc

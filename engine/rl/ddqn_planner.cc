@@ -2,13 +2,39 @@
 
 #include <map>
 
+#include "core/grid_symmetry.h"
 #include "planners/planner_factory.h"
 
 namespace lakewatch {
 
+std::vector<QValues> ViewAveragedQ(DdqnLearner& network,
+                                   const std::vector<const Observation*>& observations,
+                                   int symmetries) {
+  if (symmetries == 1) return network.Q(observations);
+  const std::vector<GridSymmetry> views = GridSymmetries(symmetries);
+  const size_t k = views.size();
+  // seen[i * k + v]: observation i through view v; view 0 is the identity.
+  std::vector<Observation> seen(observations.size() * k);
+  std::vector<const Observation*> batch;
+  for (size_t i = 0; i < observations.size(); ++i)
+    for (size_t v = 0; v < k; ++v) {
+      if (v > 0) TransformObservation(views[v], *observations[i], seen[i * k + v]);
+      batch.push_back(v == 0 ? observations[i] : &seen[i * k + v]);
+    }
+  const std::vector<QValues> values = network.Q(batch);
+  std::vector<QValues> mean(observations.size());
+  for (size_t i = 0; i < observations.size(); ++i) {
+    mean[i].fill(0.0);
+    for (size_t v = 0; v < k; ++v)
+      for (int a = 0; a < kActionCount; ++a)
+        mean[i][a] += values[i * k + v][TransformAction(views[v], a)] / static_cast<double>(k);
+  }
+  return mean;
+}
+
 std::vector<int> MaskedDdqnActions(const Episode& episode,
-                                   const std::vector<DdqnLearner*>& networks, bool random,
-                                   Rng& rng) {
+                                   const std::vector<DdqnLearner*>& networks, bool random, Rng& rng,
+                                   int symmetries) {
   const std::vector<AgentState>& fleet = episode.agents();
   const int n = static_cast<int>(fleet.size());
   std::vector<QValues> q(n);
@@ -33,7 +59,7 @@ std::vector<int> MaskedDdqnActions(const Episode& episode,
         for (size_t k = 0; k < active_ids.size(); ++k)
           episode.Observe(active_ids[k], obs[k], channel);
       observed = channel;
-      const std::vector<QValues> values = network->Q(ptrs);
+      const std::vector<QValues> values = ViewAveragedQ(*network, ptrs, symmetries);
       for (size_t k = 0; k < active_ids.size(); ++k)
         for (int a = 0; a < kActionCount; ++a) q[active_ids[k]][a] += share * values[k][a];
     }
@@ -49,16 +75,27 @@ std::vector<int> DdqnPlanner::Act(const Episode& episode) {
   const bool random = epsilon_ > 0.0 && rng_.Uniform() < epsilon_;
   std::vector<DdqnLearner*> networks;
   for (const std::shared_ptr<DdqnLearner>& n : networks_) networks.push_back(n.get());
-  return MaskedDdqnActions(episode, networks, random, rng_);
+  return MaskedDdqnActions(episode, networks, random, rng_, symmetries_);
+}
+
+Status SymmetriesFit(int symmetries, const DdqnLearner& network, const std::string& path) {
+  if (symmetries != 1 && symmetries != 4 && symmetries != 8)
+    return Status::Error("symmetries: expected 1, 4 or 8, got " + std::to_string(symmetries));
+  if (symmetries == 8 && !network.config().network.map_agnostic())
+    return Status::Error(path +
+                         " takes a map of fixed size, which 8 symmetries would transpose; "
+                         "use 1 or 4 with it");
+  return Status::Ok();
 }
 
 std::function<Result<std::unique_ptr<Planner>>(const std::string&, const EnvironmentConfig&)>
-PlannersWithDdqn(std::shared_ptr<DdqnLearner> learner, double epsilon) {
-  return [learner, epsilon](const std::string& name,
-                            const EnvironmentConfig& config) -> Result<std::unique_ptr<Planner>> {
+PlannersWithDdqn(std::shared_ptr<DdqnLearner> learner, double epsilon, int symmetries) {
+  return [learner, epsilon, symmetries](
+             const std::string& name,
+             const EnvironmentConfig& config) -> Result<std::unique_ptr<Planner>> {
     if (name == "ddqn") {
       if (!learner) return Status::Error("planner ddqn: no policy loaded");
-      return std::unique_ptr<Planner>(new DdqnPlanner(learner, epsilon));
+      return std::unique_ptr<Planner>(new DdqnPlanner({learner}, epsilon, symmetries));
     }
     return MakePlanner(name, config);
   };
@@ -66,7 +103,8 @@ PlannersWithDdqn(std::shared_ptr<DdqnLearner> learner, double epsilon) {
 
 Result<
     std::function<Result<std::unique_ptr<Planner>>(const std::string&, const EnvironmentConfig&)>>
-PlannersWithPolicies(const std::vector<NamedPolicy>& policies, const GridMap& map, double epsilon) {
+PlannersWithPolicies(const std::vector<NamedPolicy>& policies, const GridMap& map, double epsilon,
+                     int symmetries) {
   ConfigureTorchForCpu();
   std::map<std::string, std::vector<std::shared_ptr<DdqnLearner>>> learners;
   for (const NamedPolicy& n : policies) {
@@ -74,16 +112,18 @@ PlannersWithPolicies(const std::vector<NamedPolicy>& policies, const GridMap& ma
     for (const std::string& path : n.paths) {
       Result<std::unique_ptr<DdqnLearner>> loaded = DdqnLearner::FromPolicyFile(path, map);
       if (!loaded.ok()) return loaded.status().WithContext(n.planner);
+      LW_RETURN_IF_ERROR(SymmetriesFit(symmetries, *loaded.value(), path).WithContext(n.planner));
       learners[n.planner].push_back(std::shared_ptr<DdqnLearner>(loaded.take()));
     }
   }
   return std::function<Result<std::unique_ptr<Planner>>(const std::string&,
                                                         const EnvironmentConfig&)>(
-      [learners, epsilon](const std::string& name,
-                          const EnvironmentConfig& config) -> Result<std::unique_ptr<Planner>> {
+      [learners, epsilon, symmetries](
+          const std::string& name,
+          const EnvironmentConfig& config) -> Result<std::unique_ptr<Planner>> {
         const auto it = learners.find(name);
         if (it != learners.end())
-          return std::unique_ptr<Planner>(new DdqnPlanner(it->second, epsilon));
+          return std::unique_ptr<Planner>(new DdqnPlanner(it->second, epsilon, symmetries));
         return MakePlanner(name, config);
       });
 }

@@ -3,7 +3,10 @@
 // default; epsilon > 0 replaces, with that probability per fleet step, every Q vector
 // by 8 U(0, 1) values (the reference evaluated with epsilon = 0.05). Several networks
 // plan as an ensemble: Q(o, a) = mean over the networks, which lowers the variance of the
-// greedy choice between nearly equal actions.
+// greedy choice between nearly equal actions. With symmetries k > 1 each network also
+// reads the observation through the first k symmetries g of the grid (grid_symmetry.h):
+//   Q(o, a) = (1 / k) sum_g Q(g o, g a)
+// an ensemble of one network's views, which the lakes' symmetry makes as valid as o.
 #pragma once
 
 #include <functional>
@@ -21,8 +24,9 @@ class DdqnPlanner : public Planner {
  public:
   DdqnPlanner(std::shared_ptr<DdqnLearner> learner, double epsilon = 0.0)
       : networks_{std::move(learner)}, epsilon_(epsilon) {}
-  DdqnPlanner(std::vector<std::shared_ptr<DdqnLearner>> ensemble, double epsilon)
-      : networks_(std::move(ensemble)), epsilon_(epsilon) {}
+  DdqnPlanner(std::vector<std::shared_ptr<DdqnLearner>> ensemble, double epsilon,
+              int symmetries = 1)
+      : networks_(std::move(ensemble)), epsilon_(epsilon), symmetries_(symmetries) {}
   std::string name() const override { return "ddqn"; }
   void Reset(const Episode& episode) override;
   std::vector<int> Act(const Episode& episode) override;
@@ -31,13 +35,18 @@ class DdqnPlanner : public Planner {
  private:
   std::vector<std::shared_ptr<DdqnLearner>> networks_;
   double epsilon_;
+  int symmetries_ = 1;
   Rng rng_{0};
 };
 
 // Every planner by name: "ddqn" plans with `learner` (shared, read-only; null: "ddqn" is
 // refused), the rest come from MakePlanner. The evaluation harness's PlannerMaker.
 std::function<Result<std::unique_ptr<Planner>>(const std::string&, const EnvironmentConfig&)>
-PlannersWithDdqn(std::shared_ptr<DdqnLearner> learner, double epsilon);
+PlannersWithDdqn(std::shared_ptr<DdqnLearner> learner, double epsilon, int symmetries = 1);
+
+// Whether `network` (loaded from `path`) can plan through `symmetries` views: 1, 4 or 8,
+// and 8 only for a map-agnostic network (a map-fixed one cannot read the transposed grid).
+Status SymmetriesFit(int symmetries, const DdqnLearner& network, const std::string& path);
 
 // A trained network under its own planner name ("ddqn:LABEL"), so that several can be
 // compared in one evaluation. More than one path: an ensemble of those networks.
@@ -46,16 +55,24 @@ struct NamedPolicy {
   std::vector<std::string> paths;
 };
 // Every heuristic by name and each named network (loaded once, shared read-only; a network
-// that cannot plan on `map` is refused with its planner name).
+// that cannot plan on `map` is refused with its planner name). `symmetries`: 1, 4 or 8
+// (DdqnPlanner); 8 transposes the grid, which only a map-agnostic network can read.
 Result<
     std::function<Result<std::unique_ptr<Planner>>(const std::string&, const EnvironmentConfig&)>>
-PlannersWithPolicies(const std::vector<NamedPolicy>& policies, const GridMap& map, double epsilon);
+PlannersWithPolicies(const std::vector<NamedPolicy>& policies, const GridMap& map, double epsilon,
+                     int symmetries = 1);
+
+// (1 / k) sum_g Q(g o, g a) over the first k = `symmetries` views g of the grid, one row per
+// observation, all views in one batch; k = 1 is network.Q.
+std::vector<QValues> ViewAveragedQ(DdqnLearner& network,
+                                   const std::vector<const Observation*>& observations,
+                                   int symmetries);
 
 // Q vectors for the active agents (inactive ones get zeros; an ensemble's are the mean of
-// its networks'), masked with no-go-back and consensus: the actions the fleet takes.
-// `random` replaces the Q values by U(0, 1).
+// its networks', each over `symmetries` views), masked with no-go-back and consensus: the
+// actions the fleet takes. `random` replaces the Q values by U(0, 1).
 std::vector<int> MaskedDdqnActions(const Episode& episode,
-                                   const std::vector<DdqnLearner*>& networks, bool random,
-                                   Rng& rng);
+                                   const std::vector<DdqnLearner*>& networks, bool random, Rng& rng,
+                                   int symmetries = 1);
 
 }  // namespace lakewatch

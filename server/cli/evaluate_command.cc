@@ -251,7 +251,9 @@ int EvaluateCommand(int argc, const char* const* argv, std::ostream& out, std::o
     for (const NamedPolicy& n : named.value()) spec.planners.push_back(n.planner);
     Result<double> epsilon = flags.GetDouble("epsilon", 0.0, 1.0);
     if (!epsilon.ok()) return fail(epsilon.message());
-    maker = PlannersWithPolicies(named.value(), spec.map, epsilon.value());
+    Result<int> symmetries = SymmetriesFromFlags(flags);
+    if (!symmetries.ok()) return fail(symmetries.message());
+    maker = PlannersWithPolicies(named.value(), spec.map, epsilon.value(), symmetries.value());
   } else {
     const bool needs_ddqn =
         std::find(spec.planners.begin(), spec.planners.end(), "ddqn") != spec.planners.end();

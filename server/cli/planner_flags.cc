@@ -19,6 +19,18 @@ void AddPolicyFlags(FlagSet& flags) {
             "ddqn: network from lakewatch train (default: the bundled ddqn-any-lake, any map)");
   flags.Add("epsilon", "E", "ddqn: probability of a random fleet step (the reference used 0.05)",
             "0");
+  flags.Add("symmetries", "K",
+            "ddqn: average the network's Q values over K views of the grid: 1 (as trained), 4 "
+            "(the mirrors and the half turn) or 8 (also the transposes; map-agnostic networks)",
+            "1");
+}
+
+Result<int> SymmetriesFromFlags(const FlagSet& flags) {
+  Result<int64_t> k = flags.GetInt("symmetries", 1, 8);
+  if (!k.ok()) return k.status();
+  if (k.value() != 1 && k.value() != 4 && k.value() != 8)
+    return Status::Error("--symmetries: expected 1, 4 or 8, got " + std::to_string(k.value()));
+  return static_cast<int>(k.value());
 }
 
 void AddPoliciesFlag(FlagSet& flags) {
@@ -76,6 +88,7 @@ Result<PlannerMaker> PlannerMakerFromFlags(const FlagSet& flags, const GridMap& 
                                            bool needs_ddqn) {
   std::shared_ptr<DdqnLearner> learner;
   double epsilon = 0.0;
+  int symmetries = 1;
   if (needs_ddqn) {
     std::string path = flags.Get("policy");
     if (!flags.Has("policy")) {
@@ -90,8 +103,12 @@ Result<PlannerMaker> PlannerMakerFromFlags(const FlagSet& flags, const GridMap& 
     Result<double> e = flags.GetDouble("epsilon", 0.0, 1.0);
     if (!e.ok()) return e.status();
     epsilon = e.value();
+    Result<int> k = SymmetriesFromFlags(flags);
+    if (!k.ok()) return k.status();
+    symmetries = k.value();
+    LW_RETURN_IF_ERROR(SymmetriesFit(symmetries, *learner, path));
   }
-  return PlannerMaker(PlannersWithDdqn(learner, epsilon));
+  return PlannerMaker(PlannersWithDdqn(learner, epsilon, symmetries));
 }
 
 }  // namespace lakewatch

@@ -13,6 +13,8 @@
 namespace lakewatch {
 
 void AddPolicyFlags(FlagSet& flags);
+// --symmetries: 1, 4 or 8 (DdqnPlanner).
+Result<int> SymmetriesFromFlags(const FlagSet& flags);
 // --policies (evaluate only: several networks need one planner name each).
 void AddPoliciesFlag(FlagSet& flags);
 

@@ -1,9 +1,15 @@
 // Several networks planning as one (ddqn_planner.h): Q(o, a) = the mean of the networks'
-// Q(o, a), then the same masks as one network.
+// Q(o, a), then the same masks as one network; and one network over several views of the
+// grid, Q(o, a) = (1 / k) sum_g Q(g o, g a).
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+
+#include "core/grid_symmetry.h"
 #include "core/scenario.h"
 #include "planners/planner.h"
+#include "planners/random_walker.h"
 #include "rl/ddqn_planner.h"
 #include "test_maps.h"
 
@@ -76,6 +82,73 @@ TEST(EnsemblePlanner, OneNetworkTwiceIsThatNetwork) {
   const std::shared_ptr<DdqnLearner> n = Network(4, map);
   EXPECT_EQ(Play(DdqnPlanner({n, n}, 0.0), {n}, map).planned,
             Play(DdqnPlanner(n), {n}, map).planned);
+}
+
+// The largest |Q_views(h o, h a) - Q_views(o, a)| over the actions and the views h among
+// the first `symmetries`: zero (to float rounding) when the views form a group, since
+// sum_g Q(g h o, g h a) runs over the same views as sum_g Q(g o, g a).
+double LargestChangeUnderViews(DdqnLearner& network, const Observation& o, int symmetries) {
+  const QValues base = ViewAveragedQ(network, {&o}, symmetries)[0];
+  double largest = 0.0;
+  for (const GridSymmetry& h : GridSymmetries(symmetries)) {
+    Observation moved;
+    TransformObservation(h, o, moved);
+    const QValues q = ViewAveragedQ(network, {&moved}, symmetries)[0];
+    for (int a = 0; a < kActionCount; ++a)
+      largest = std::max(largest, std::abs(q[TransformAction(h, a)] - base[a]));
+  }
+  return largest;
+}
+
+TEST(EnsemblePlanner, ViewsOfTheGridAverageToValuesThatTheViewsDoNotChange) {
+  const GridMap map = testing::OpenLake(24, 20);
+  const std::shared_ptr<DdqnLearner> network = Network(3, map);
+  EnvironmentConfig config;
+  config.seed = 8;
+  config.fleet.deployment = Deployment::kRandom;
+  Result<Scenario> scenario = Scenario::Create(config, map);
+  ASSERT_TRUE(scenario.ok()) << scenario.message();
+  Episode episode(scenario.value(), 0);
+  RandomWalker walker;
+  walker.Reset(episode);
+  for (int step = 0; step < 6; ++step) episode.Step(walker.Act(episode));
+  Observation o;
+  episode.Observe(0, o);
+  // One view: a random network is no symmetric function, so its values move (the test of
+  // the two below can fail).
+  double spread = 0.0;
+  for (const GridSymmetry& h : GridSymmetries(8)) {
+    Observation moved;
+    TransformObservation(h, o, moved);
+    const QValues q = network->Q({&moved})[0], base = network->Q({&o})[0];
+    for (int a = 0; a < kActionCount; ++a)
+      spread = std::max(spread, std::abs(q[TransformAction(h, a)] - base[a]));
+  }
+  EXPECT_GT(spread, 1e-3);
+  // The four shape-keeping views and all eight are groups: their averages do not move.
+  EXPECT_LT(LargestChangeUnderViews(*network, o, 4), 1e-5);
+  EXPECT_LT(LargestChangeUnderViews(*network, o, 8), 1e-5);
+}
+
+TEST(EnsemblePlanner, APlannerOverViewsPlansOtherwiseThanOverOneAndRefusesWhatCannotBeRead) {
+  const GridMap map = testing::OpenLake(24, 20);
+  const std::shared_ptr<DdqnLearner> n = Network(4, map);
+  const std::vector<std::vector<int>> one = Play(DdqnPlanner({n}, 0.0, 1), {n}, map).planned;
+  EXPECT_EQ(one, Play(DdqnPlanner(n), {n}, map).planned);
+  EXPECT_NE(Play(DdqnPlanner({n}, 0.0, 8), {n}, map).planned, one);
+  EXPECT_TRUE(SymmetriesFit(8, *n, "foveated.pt").ok());
+  EXPECT_FALSE(SymmetriesFit(3, *n, "foveated.pt").ok());
+  LearnerConfig fixed;
+  fixed.network.architecture = "egocentric";
+  fixed.network.rows = 24;
+  fixed.network.cols = 20;
+  Result<std::unique_ptr<DdqnLearner>> egocentric = DdqnLearner::Create(fixed, map);
+  ASSERT_TRUE(egocentric.ok()) << egocentric.message();
+  EXPECT_TRUE(SymmetriesFit(4, *egocentric.value(), "fixed.pt").ok());
+  const Status eight = SymmetriesFit(8, *egocentric.value(), "fixed.pt");
+  ASSERT_FALSE(eight.ok());
+  EXPECT_NE(eight.message().find("fixed.pt takes a map of fixed size"), std::string::npos)
+      << eight.message();
 }
 
 }  // namespace

@@ -98,6 +98,7 @@ TEST(EvaluateCommand, ProgressGoesToStderr) {
 TEST(EvaluateCommand, BadInputNamesWhatWasWrong) {
   const std::string suite = TempPath("suite.json");
   std::ofstream(suite) << R"({"evaluation": {"planners": ["random"], "episode": 3}})";
+  const std::string fixed = std::string(LAKEWATCH_SOURCE_DIR) + "/policies/ddqn-ypacarai/policy.pt";
   struct Case {
     std::vector<const char*> args;
     std::string needle;
@@ -108,6 +109,9 @@ TEST(EvaluateCommand, BadInputNamesWhatWasWrong) {
       {{"--sds", "0.1,x"}, "--sds: \"x\" is not a number"},
       {{"--threads", "-2"}, "--threads: -2 is outside"},
       {{"--config", suite.c_str()}, "evaluation.episode: unknown key"},
+      {{"--planners", "ddqn", "--symmetries", "3"}, "--symmetries: expected 1, 4 or 8, got 3"},
+      {{"--policies", fixed.c_str(), "--symmetries", "8"},
+       "ddqn-ypacarai/policy.pt takes a map of fixed size, which 8 symmetries would transpose"},
   };
   for (const Case& c : cases) {
     const CommandRun r = Evaluate(c.args);
