@@ -74,16 +74,28 @@ void BM_DdqnInference(benchmark::State& state, const char* architecture) {
   for (auto _ : state) benchmark::DoNotOptimize(learner->Q(obs));
 }
 
-// One fleet decision from the episode's own observations: encode 4 observations, Q values.
-void BM_DdqnDecision(benchmark::State& state, const char* architecture) {
-  const GridMap map = LoadBuiltinMap("ypacarai").take();
-  std::unique_ptr<DdqnLearner> learner = FreshLearner(architecture, map);
+// The four agents' observations at the start of episode 0 on `map` (default config).
+std::vector<Observation> StartingObservations(const GridMap& map) {
   EnvironmentConfig env;
   const Scenario scenario = Scenario::Create(env, map).take();
   Episode episode(scenario, 0);
   std::vector<Observation> obs(4);
+  for (int i = 0; i < 4; ++i) episode.Observe(i, obs[i]);
+  return obs;
+}
+
+std::vector<const Observation*> Pointers(const std::vector<Observation>& obs) {
   std::vector<const Observation*> ptrs;
-  for (int i = 0; i < 4; ++i) episode.Observe(i, obs[i]), ptrs.push_back(&obs[i]);
+  for (const Observation& o : obs) ptrs.push_back(&o);
+  return ptrs;
+}
+
+// One fleet decision from the episode's own observations: encode 4 observations, Q values.
+void BM_DdqnDecision(benchmark::State& state, const char* architecture) {
+  const GridMap map = LoadBuiltinMap("ypacarai").take();
+  std::unique_ptr<DdqnLearner> learner = FreshLearner(architecture, map);
+  const std::vector<Observation> obs = StartingObservations(map);
+  const std::vector<const Observation*> ptrs = Pointers(obs);
   for (auto _ : state) benchmark::DoNotOptimize(learner->Q(ptrs));
 }
 
@@ -92,12 +104,8 @@ void BM_DdqnDecision(benchmark::State& state, const char* architecture) {
 void BM_DdqnDecisionViews(benchmark::State& state) {
   const GridMap map = LoadBuiltinMap("ypacarai").take();
   std::unique_ptr<DdqnLearner> learner = FreshLearner("foveated", map);
-  EnvironmentConfig env;
-  const Scenario scenario = Scenario::Create(env, map).take();
-  Episode episode(scenario, 0);
-  std::vector<Observation> obs(4);
-  std::vector<const Observation*> ptrs;
-  for (int i = 0; i < 4; ++i) episode.Observe(i, obs[i]), ptrs.push_back(&obs[i]);
+  const std::vector<Observation> obs = StartingObservations(map);
+  const std::vector<const Observation*> ptrs = Pointers(obs);
   const int views = static_cast<int>(state.range(0));
   for (auto _ : state) benchmark::DoNotOptimize(ViewAveragedQ(*learner, ptrs, views));
 }
