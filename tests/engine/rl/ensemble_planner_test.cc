@@ -84,16 +84,17 @@ TEST(EnsemblePlanner, OneNetworkTwiceIsThatNetwork) {
             Play(DdqnPlanner(n), {n}, map).planned);
 }
 
-// The largest |Q_views(h o, h a) - Q_views(o, a)| over the actions and the views h among
-// the first `symmetries`: zero (to float rounding) when the views form a group, since
-// sum_g Q(g h o, g h a) runs over the same views as sum_g Q(g o, g a).
-double LargestChangeUnderViews(DdqnLearner& network, const Observation& o, int symmetries) {
-  const QValues base = ViewAveragedQ(network, {&o}, symmetries)[0];
+// The largest |Q_k(h o, h a) - Q_k(o, a)| over the actions and the first `moved_by` views h,
+// Q_k averaged over the first `averaged_over` = k views: zero (to float rounding) when those
+// views form a group holding every h, since sum_g Q(g h o, g h a) runs over the same views
+// as sum_g Q(g o, g a).
+double LargestChange(DdqnLearner& network, const Observation& o, int moved_by, int averaged_over) {
+  const QValues base = ViewAveragedQ(network, {&o}, averaged_over)[0];
   double largest = 0.0;
-  for (const GridSymmetry& h : GridSymmetries(symmetries)) {
+  for (const GridSymmetry& h : GridSymmetries(moved_by)) {
     Observation moved;
     TransformObservation(h, o, moved);
-    const QValues q = ViewAveragedQ(network, {&moved}, symmetries)[0];
+    const QValues q = ViewAveragedQ(network, {&moved}, averaged_over)[0];
     for (int a = 0; a < kActionCount; ++a)
       largest = std::max(largest, std::abs(q[TransformAction(h, a)] - base[a]));
   }
@@ -116,18 +117,10 @@ TEST(EnsemblePlanner, ViewsOfTheGridAverageToValuesThatTheViewsDoNotChange) {
   episode.Observe(0, o);
   // One view: a random network is no symmetric function, so its values move (the test of
   // the two below can fail).
-  double spread = 0.0;
-  for (const GridSymmetry& h : GridSymmetries(8)) {
-    Observation moved;
-    TransformObservation(h, o, moved);
-    const QValues q = network->Q({&moved})[0], base = network->Q({&o})[0];
-    for (int a = 0; a < kActionCount; ++a)
-      spread = std::max(spread, std::abs(q[TransformAction(h, a)] - base[a]));
-  }
-  EXPECT_GT(spread, 1e-3);
+  EXPECT_GT(LargestChange(*network, o, 8, 1), 1e-3);
   // The four shape-keeping views and all eight are groups: their averages do not move.
-  EXPECT_LT(LargestChangeUnderViews(*network, o, 4), 1e-5);
-  EXPECT_LT(LargestChangeUnderViews(*network, o, 8), 1e-5);
+  EXPECT_LT(LargestChange(*network, o, 4, 4), 1e-5);
+  EXPECT_LT(LargestChange(*network, o, 8, 8), 1e-5);
 }
 
 TEST(EnsemblePlanner, APlannerOverViewsPlansOtherwiseThanOverOneAndRefusesWhatCannotBeRead) {
