@@ -61,6 +61,7 @@ add_library(lakewatch_rl STATIC
   rl/actor_message.cc
   rl/ddqn_trainer.cc
   rl/trainer_state.cc
+  rl/training_json.cc
   rl/distributed_training.cc
   rl/policy_library.cc
   rl/policy_average.cc

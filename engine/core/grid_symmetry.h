@@ -20,6 +20,7 @@ struct GridSymmetry {
   bool mirror_rows = false;
   bool mirror_cols = false;
   bool transpose = false;
+  bool identity() const { return !mirror_rows && !mirror_cols && !transpose; }
 };
 
 // The first `count` symmetries: 1 (the identity), 4 (the identity and the three that keep

@@ -19,7 +19,8 @@ enum class Stream : uint64_t {
   kSensorNoise = 4,
   kPlanner = 5,  // planners derive per-agent sub-streams from this one
   kExploration = 6,
-  kLake = 7,  // generated lakes (lake_generator.h)
+  kLake = 7,      // generated lakes (lake_generator.h)
+  kGridView = 8,  // the view of the grid a training episode is played through
 };
 
 class Rng {

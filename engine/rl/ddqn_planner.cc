@@ -9,17 +9,20 @@ namespace lakewatch {
 
 std::vector<QValues> ViewAveragedQ(DdqnLearner& network,
                                    const std::vector<const Observation*>& observations,
-                                   int symmetries) {
-  if (symmetries == 1) return network.Q(observations);
-  const std::vector<GridSymmetry> views = GridSymmetries(symmetries);
+                                   const std::vector<GridSymmetry>& views) {
+  if (views.size() == 1 && views[0].identity()) return network.Q(observations);
   const size_t k = views.size();
-  // seen[i * k + v]: observation i through view v; view 0 is the identity.
+  // seen[i * k + v]: observation i through view v (the identity is read as it is).
   std::vector<Observation> seen(observations.size() * k);
   std::vector<const Observation*> batch;
   for (size_t i = 0; i < observations.size(); ++i)
     for (size_t v = 0; v < k; ++v) {
-      if (v > 0) TransformObservation(views[v], *observations[i], seen[i * k + v]);
-      batch.push_back(v == 0 ? observations[i] : &seen[i * k + v]);
+      if (views[v].identity()) {
+        batch.push_back(observations[i]);
+      } else {
+        TransformObservation(views[v], *observations[i], seen[i * k + v]);
+        batch.push_back(&seen[i * k + v]);
+      }
     }
   const std::vector<QValues> values = network.Q(batch);
   std::vector<QValues> mean(observations.size());
@@ -32,9 +35,15 @@ std::vector<QValues> ViewAveragedQ(DdqnLearner& network,
   return mean;
 }
 
+std::vector<QValues> ViewAveragedQ(DdqnLearner& network,
+                                   const std::vector<const Observation*>& observations,
+                                   int symmetries) {
+  return ViewAveragedQ(network, observations, GridSymmetries(symmetries));
+}
+
 std::vector<int> MaskedDdqnActions(const Episode& episode,
                                    const std::vector<DdqnLearner*>& networks, bool random, Rng& rng,
-                                   int symmetries) {
+                                   const std::vector<GridSymmetry>& views) {
   const std::vector<AgentState>& fleet = episode.agents();
   const int n = static_cast<int>(fleet.size());
   std::vector<QValues> q(n);
@@ -59,7 +68,7 @@ std::vector<int> MaskedDdqnActions(const Episode& episode,
         for (size_t k = 0; k < active_ids.size(); ++k)
           episode.Observe(active_ids[k], obs[k], channel);
       observed = channel;
-      const std::vector<QValues> values = ViewAveragedQ(*network, ptrs, symmetries);
+      const std::vector<QValues> values = ViewAveragedQ(*network, ptrs, views);
       for (size_t k = 0; k < active_ids.size(); ++k)
         for (int a = 0; a < kActionCount; ++a) q[active_ids[k]][a] += share * values[k][a];
     }
@@ -75,7 +84,7 @@ std::vector<int> DdqnPlanner::Act(const Episode& episode) {
   const bool random = epsilon_ > 0.0 && rng_.Uniform() < epsilon_;
   std::vector<DdqnLearner*> networks;
   for (const std::shared_ptr<DdqnLearner>& n : networks_) networks.push_back(n.get());
-  return MaskedDdqnActions(episode, networks, random, rng_, symmetries_);
+  return MaskedDdqnActions(episode, networks, random, rng_, GridSymmetries(symmetries_));
 }
 
 Status SymmetriesFit(int symmetries, const DdqnLearner& network, const std::string& path) {

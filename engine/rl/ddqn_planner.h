@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "core/grid_symmetry.h"
 #include "core/rng.h"
 #include "planners/planner.h"
 #include "rl/ddqn_learner.h"
@@ -62,17 +63,22 @@ Result<
 PlannersWithPolicies(const std::vector<NamedPolicy>& policies, const GridMap& map, double epsilon,
                      int symmetries = 1);
 
-// (1 / k) sum_g Q(g o, g a) over the first k = `symmetries` views g of the grid, one row per
-// observation, all views in one batch; k = 1 is network.Q.
+// (1 / k) sum_g Q(g o, g a) over the k views g of the grid, one row per observation, all
+// views in one batch; the identity alone is network.Q. One view g alone is Q(g o, g a): the
+// network's values for the lake seen through g, in the real lake's actions.
+std::vector<QValues> ViewAveragedQ(DdqnLearner& network,
+                                   const std::vector<const Observation*>& observations,
+                                   const std::vector<GridSymmetry>& views);
+// Over the first k = `symmetries` views (GridSymmetries).
 std::vector<QValues> ViewAveragedQ(DdqnLearner& network,
                                    const std::vector<const Observation*>& observations,
                                    int symmetries);
 
 // Q vectors for the active agents (inactive ones get zeros; an ensemble's are the mean of
-// its networks', each over `symmetries` views), masked with no-go-back and consensus: the
+// its networks', each averaged over `views`), masked with no-go-back and consensus: the
 // actions the fleet takes. `random` replaces the Q values by U(0, 1).
 std::vector<int> MaskedDdqnActions(const Episode& episode,
                                    const std::vector<DdqnLearner*>& networks, bool random, Rng& rng,
-                                   int symmetries = 1);
+                                   const std::vector<GridSymmetry>& views = {GridSymmetry{}});
 
 }  // namespace lakewatch

@@ -30,170 +30,7 @@ double Now() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
-constexpr std::array<EnumName<TargetUpdate>, 2> kTargetUpdateNames = {
-    {{TargetUpdate::kPolyak, "polyak"}, {TargetUpdate::kNone, "none"}}};
-constexpr std::array<EnumName<NextStateStorage>, 2> kNextStateNames = {
-    {{NextStateStorage::kTrue, "true"}, {NextStateStorage::kCorrupted, "corrupted"}}};
-constexpr std::array<EnumName<PriorityForm>, 2> kPriorityNames = {
-    {{PriorityForm::kSquaredError, "squared_error"},
-     {PriorityForm::kAbsoluteError, "absolute_error"}}};
-constexpr std::array<EnumName<BetaSchedule>, 2> kBetaNames = {
-    {{BetaSchedule::kAnnealed, "annealed"}, {BetaSchedule::kConstant, "constant"}}};
-constexpr std::array<EnumName<ExplorationDraw>, 2> kExplorationNames = {
-    {{ExplorationDraw::kPerFleetStep, "per_fleet_step"},
-     {ExplorationDraw::kPerAgent, "per_agent"}}};
-
 }  // namespace
-
-Status ApplyTrainingJson(const json& j, TrainingConfig& c) {
-  JsonReader top(j, "");
-  LW_RETURN_IF_ERROR(top.ExpectObject());
-  if (const json* env = top.Find("environment")) {
-    Status st = ApplyJson(*env, c.environment);
-    // The environment's reader names keys from its own top: prefix its section.
-    if (!st.ok()) return Status::Error("environment." + st.message());
-  }
-  const json* section = nullptr;
-  LW_RETURN_IF_ERROR(top.Object("network", section));
-  if (section) {
-    JsonReader r(*section, "network");
-    LW_RETURN_IF_ERROR(r.String("architecture", c.learner.network.architecture));
-    LW_RETURN_IF_ERROR(r.RejectUnknown());
-    QNetworkSpec spec = c.learner.network;
-    spec.rows = spec.cols = 58;
-    LW_RETURN_IF_ERROR(spec.Validate());
-  }
-  LW_RETURN_IF_ERROR(top.Object("learner", section));
-  if (section) {
-    JsonReader r(*section, "learner");
-    LearnerConfig& l = c.learner;
-    LW_RETURN_IF_ERROR(r.Integer("n_step", l.n_step, 1, 100));
-    LW_RETURN_IF_ERROR(r.Number("reward_scale", l.reward_scale, 1e-9, 1e9));
-    LW_RETURN_IF_ERROR(r.Number("learning_rate", l.learning_rate, 0.0, 1.0));
-    LW_RETURN_IF_ERROR(r.Number("gamma", l.gamma, 0.0, 1.0));
-    LW_RETURN_IF_ERROR(r.Number("tau", l.tau, 0.0, 1.0));
-    LW_RETURN_IF_ERROR(r.Integer("seed", l.seed, 0, 1000000000000000000));
-    LW_RETURN_IF_ERROR(r.Enum("target_update", l.target_update, kTargetUpdateNames));
-    LW_RETURN_IF_ERROR(r.Enum("next_state", l.next_state, kNextStateNames));
-    LW_RETURN_IF_ERROR(r.RejectUnknown());
-  }
-  LW_RETURN_IF_ERROR(top.Object("replay", section));
-  if (section) {
-    JsonReader r(*section, "replay");
-    LW_RETURN_IF_ERROR(r.Integer("capacity", c.replay.capacity, 1, 20000000));
-    LW_RETURN_IF_ERROR(r.Number("alpha", c.replay.alpha, 0.0, 1.0));
-    LW_RETURN_IF_ERROR(r.Enum("priority", c.replay.priority, kPriorityNames));
-    LW_RETURN_IF_ERROR(r.RejectUnknown());
-  }
-  LW_RETURN_IF_ERROR(top.Integer("episodes", c.episodes, 1, 100000000));
-  LW_RETURN_IF_ERROR(top.Integer("batch_size", c.batch_size, 1, 4096));
-  LW_RETURN_IF_ERROR(top.Integer("train_every", c.train_every, 1, 1000000));
-  LW_RETURN_IF_ERROR(top.Integer("learning_starts", c.learning_starts, 0, 100000000));
-  LW_RETURN_IF_ERROR(top.Integer("checkpoint_every", c.checkpoint_every, 0, 100000000));
-  LW_RETURN_IF_ERROR(top.Object("epsilon", section));
-  if (section) {
-    JsonReader r(*section, "epsilon");
-    LW_RETURN_IF_ERROR(r.Number("start", c.epsilon_start, 0.0, 1.0));
-    LW_RETURN_IF_ERROR(r.Number("end", c.epsilon_end, 0.0, 1.0));
-    LW_RETURN_IF_ERROR(r.Number("fraction", c.epsilon_fraction, 1e-9, 1.0));
-    LW_RETURN_IF_ERROR(r.RejectUnknown());
-  }
-  LW_RETURN_IF_ERROR(top.Object("beta", section));
-  if (section) {
-    JsonReader r(*section, "beta");
-    LW_RETURN_IF_ERROR(r.Enum("schedule", c.beta, kBetaNames));
-    LW_RETURN_IF_ERROR(r.Number("start", c.beta_start, 0.0, 1.0));
-    LW_RETURN_IF_ERROR(r.Number("end", c.beta_end, 0.0, 1.0));
-    LW_RETURN_IF_ERROR(r.Number("fraction", c.beta_fraction, 1e-9, 1.0));
-    LW_RETURN_IF_ERROR(r.Number("constant", c.beta_constant, 0.0, 1.0));
-    LW_RETURN_IF_ERROR(r.RejectUnknown());
-  }
-  LW_RETURN_IF_ERROR(top.Enum("exploration", c.exploration, kExplorationNames));
-  LW_RETURN_IF_ERROR(top.Object("lakes", section));
-  if (section) {
-    JsonReader r(*section, "lakes");
-    LW_RETURN_IF_ERROR(r.Strings("maps", c.lakes.maps));
-    LW_RETURN_IF_ERROR(r.Number("generated_fraction", c.lakes.generated_fraction, 0.0, 1.0));
-    LW_RETURN_IF_ERROR(r.Integer("generated_count", c.lakes.generated_count, 1, 4294967295));
-    LW_RETURN_IF_ERROR(r.Number("pond_fraction", c.lakes.pond_fraction, 0.0, 1.0));
-    if (const json* a = r.Find("agents")) {
-      if (!a->is_array() || a->size() != 2 || !(*a)[0].is_number_integer() ||
-          !(*a)[1].is_number_integer() || (*a)[0].get<int64_t>() < 1 ||
-          (*a)[1].get<int64_t>() > 64 || (*a)[0].get<int64_t>() > (*a)[1].get<int64_t>())
-        return Status::Error(
-            "lakes.agents: expected [min, max] fleet sizes, 1 <= min <= max <= 64");
-      c.lakes.min_agents = (*a)[0].get<int>();
-      c.lakes.max_agents = (*a)[1].get<int>();
-    }
-    LW_RETURN_IF_ERROR(r.RejectUnknown());
-    if (!c.lakes.maps.empty() && c.lakes.generated_fraction >= 1.0)
-      return Status::Error("lakes: generated_fraction 1 leaves no episode for lakes.maps");
-  }
-  LW_RETURN_IF_ERROR(top.Object("eval", section));
-  if (section) {
-    JsonReader r(*section, "eval");
-    LW_RETURN_IF_ERROR(r.Integer("every", c.eval_every, 0, 100000000));
-    LW_RETURN_IF_ERROR(r.Integer("episodes", c.eval_episodes, 1, 1000000));
-    LW_RETURN_IF_ERROR(r.Integer("seed", c.eval_seed, 0, 1000000000000000000));
-    if (const json* sds = r.Find("sds")) {
-      if (!sds->is_array() || sds->empty()) return Status::Error("eval.sds: expected SDs");
-      c.eval_sds.clear();
-      for (const json& sd : *sds) {
-        if (!sd.is_number()) return Status::Error("eval.sds: expected SDs");
-        c.eval_sds.push_back(sd.get<double>());
-      }
-    }
-    LW_RETURN_IF_ERROR(r.RejectUnknown());
-  }
-  return top.RejectUnknown();
-}
-
-json ToJson(const TrainingConfig& c) {
-  json out = {
-      {"environment", ToJson(c.environment)},
-      {"network", {{"architecture", c.learner.network.architecture}}},
-      {"learner",
-       {{"learning_rate", c.learner.learning_rate},
-        {"gamma", c.learner.gamma},
-        {"tau", c.learner.tau},
-        {"target_update", NameOf(c.learner.target_update, kTargetUpdateNames)},
-        {"next_state", NameOf(c.learner.next_state, kNextStateNames)},
-        {"seed", c.learner.seed},
-        {"reward_scale", c.learner.reward_scale},
-        {"n_step", c.learner.n_step}}},
-      {"replay",
-       {{"capacity", c.replay.capacity},
-        {"alpha", c.replay.alpha},
-        {"priority", NameOf(c.replay.priority, kPriorityNames)}}},
-      {"episodes", c.episodes},
-      {"batch_size", c.batch_size},
-      {"train_every", c.train_every},
-      {"learning_starts", c.learning_starts},
-      {"epsilon",
-       {{"start", c.epsilon_start}, {"end", c.epsilon_end}, {"fraction", c.epsilon_fraction}}},
-      {"beta",
-       {{"schedule", NameOf(c.beta, kBetaNames)},
-        {"start", c.beta_start},
-        {"end", c.beta_end},
-        {"fraction", c.beta_fraction},
-        {"constant", c.beta_constant}}},
-      {"exploration", NameOf(c.exploration, kExplorationNames)},
-      {"eval",
-       {{"every", c.eval_every},
-        {"episodes", c.eval_episodes},
-        {"seed", c.eval_seed},
-        {"sds", c.eval_sds}}},
-      {"checkpoint_every", c.checkpoint_every},
-      {"lakes",
-       {{"maps", c.lakes.maps},
-        {"generated_fraction", c.lakes.generated_fraction},
-        {"generated_count", c.lakes.generated_count}}}};
-  // Absent: each episode's fleet is the environment's.
-  if (c.lakes.min_agents > 0) out["lakes"]["agents"] = {c.lakes.min_agents, c.lakes.max_agents};
-  // Absent: no ponds (so the configs of runs made before ponds read back the same).
-  if (c.lakes.pond_fraction > 0.0) out["lakes"]["pond_fraction"] = c.lakes.pond_fraction;
-  return out;
-}
 
 DdqnTrainer::DdqnTrainer(const TrainingConfig& config, Scenario scenario)
     : config_(config),
@@ -214,6 +51,12 @@ Result<std::unique_ptr<DdqnTrainer>> DdqnTrainer::Create(const TrainingConfig& c
     return Status::Error(
         "lakes: training on many lakes needs the map-agnostic network "
         "(network.architecture \"foveated\" or \"foveated-clock\"); the " +
+        config.learner.network.architecture + " network takes one map's size");
+  if (config.grid_views > 1 && !config.learner.network.map_agnostic())
+    return Status::Error(
+        "grid_views: playing episodes through views of the grid needs the "
+        "map-agnostic network (network.architecture \"foveated\" or "
+        "\"foveated-clock\"); the " +
         config.learner.network.architecture + " network takes one map's size");
   if (config.learner.network.map_agnostic()) {
     t->buffer_ = std::make_unique<ReplayBuffer>(ReplayBuffer::ForFoveatedViews(config.replay));
@@ -266,6 +109,12 @@ DdqnTrainer::EpisodeSetting DdqnTrainer::SettingOf(uint64_t index) const {
   const int hi = mix.max_agents > 0 ? mix.max_agents : lo;
   s.agents = lo + static_cast<int>(rng.UniformInt(static_cast<uint64_t>(hi - lo + 1)));
   return s;
+}
+
+GridSymmetry DdqnTrainer::ViewOf(uint64_t index) const {
+  if (config_.grid_views == 1) return {};
+  Rng rng = Rng::ForStream(config_.environment.seed, index, Stream::kGridView);
+  return GridSymmetries(config_.grid_views)[rng.UniformInt(config_.grid_views)];
 }
 
 Result<Scenario> DdqnTrainer::MakeScenario(const EpisodeSetting& setting) const {
@@ -341,6 +190,18 @@ EpisodeLog DdqnTrainer::RunEpisode() {
   log.epsilon = epsilon();
   log.beta = beta();
   const int n = scenario.num_agents();
+  // The network reads the lake through `view` and its actions are stored as g a; the fleet
+  // moves in the real lake (Q(o, a) = Q(g o, g a), ViewAveragedQ).
+  const GridSymmetry view = ViewOf(index);
+  Observation real;
+  auto observe = [&](int agent, Observation& seen) {
+    if (view.identity()) {
+      e.Observe(agent, seen);
+    } else {
+      e.Observe(agent, real);
+      TransformObservation(view, real, seen);
+    }
+  };
   std::vector<Observation> obs(n), next(n);
   // n-step returns: each agent's last steps wait until n of them are known (or it is done).
   struct Pending {
@@ -370,20 +231,20 @@ EpisodeLog DdqnTrainer::RunEpisode() {
   while (!e.done()) {
     std::vector<int> acting;
     for (int i = 0; i < n; ++i)
-      if (e.agents()[i].active) acting.push_back(i), e.Observe(i, obs[i]);
+      if (e.agents()[i].active) acting.push_back(i), observe(i, obs[i]);
     // Exploration: one draw for the fleet (reference) or one per agent (Algorithm 1).
     std::vector<int> actions;
     if (config_.exploration == ExplorationDraw::kPerFleetStep) {
-      actions = MaskedDdqnActions(e, {learner_.get()}, rng_.Uniform() < log.epsilon, rng_);
+      actions = MaskedDdqnActions(e, {learner_.get()}, rng_.Uniform() < log.epsilon, rng_, {view});
     } else {
       // Per agent: the greedy Q vector, replaced for the agents whose draw falls under epsilon.
       std::vector<const Observation*> ptrs;
       for (int i : acting) ptrs.push_back(&obs[i]);
-      const std::vector<QValues> values = learner_->Q(ptrs);
+      const std::vector<QValues> seen = learner_->Q(ptrs);  // in the view's actions
       std::vector<QValues> q(n);
       for (QValues& v : q) v.fill(0.0);
       for (size_t k = 0; k < acting.size(); ++k) {
-        q[acting[k]] = values[k];
+        for (int a = 0; a < kActionCount; ++a) q[acting[k]][a] = seen[k][TransformAction(view, a)];
         if (rng_.Uniform() < log.epsilon)
           for (double& v : q[acting[k]]) v = rng_.Uniform();
       }
@@ -392,12 +253,12 @@ EpisodeLog DdqnTrainer::RunEpisode() {
     e.Step(actions);
     double reward = 0.0;
     for (int i : acting) {
-      e.Observe(i, next[i]);
+      observe(i, next[i]);
       const double r = e.agents()[i].last_reward;
       const bool done = !e.agents()[i].active;  // the agent's own done flag
       std::deque<Pending>& queue = pending[i];
-      queue.push_back(
-          {encoded[i] ? std::move(*encoded[i]) : learner_->Encode(obs[i]), actions[i], 0.0, 0});
+      queue.push_back({encoded[i] ? std::move(*encoded[i]) : learner_->Encode(obs[i]),
+                       TransformAction(view, actions[i]), 0.0, 0});
       for (Pending& p : queue) p.reward += std::pow(config_.learner.gamma, p.steps++) * r;
       encoded[i] = learner_->Encode(next[i]);
       const CompactObservation& o_next = *encoded[i];

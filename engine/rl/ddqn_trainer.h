@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "core/episode.h"
+#include "core/grid_symmetry.h"
 #include "core/scenario.h"
 #include "rl/ddqn_learner.h"
 #include "rl/replay_buffer.h"
@@ -55,6 +56,12 @@ struct TrainingConfig {
   BetaSchedule beta = BetaSchedule::kAnnealed;
   double beta_start = 0.4, beta_end = 1.0, beta_fraction = 0.9, beta_constant = 0.6;
   ExplorationDraw exploration = ExplorationDraw::kPerFleetStep;
+  // Each episode played through one of the first k views of the grid (grid_symmetry.h),
+  // drawn per episode: the network reads g o, its action g a is stored, and the fleet moves
+  // by a. A lake seen through g is another lake with the same dynamics, so k = 8 teaches
+  // Q(o, a) = Q(g o, g a), which planning through views (--symmetries) then averages.
+  // 1: off; 4 or 8 only for a map-agnostic network.
+  int grid_views = 1;
   int eval_every = 500;  // episodes between greedy evaluations (0: never)
   int eval_episodes = 10;
   uint64_t eval_seed = 1000003;  // evaluation episodes never seen in training
@@ -104,6 +111,9 @@ class DdqnTrainer {
     int agents = 0;
   };
   EpisodeSetting SettingOf(uint64_t index) const;
+  // The view of the grid episode `index` is played through (TrainingConfig::grid_views;
+  // the identity when it is 1), drawn from the episode's own stream.
+  GridSymmetry ViewOf(uint64_t index) const;
 
   // A checkpoint: the learner, replay buffer and trainer state, each written atomically.
   Status SaveCheckpoint(const std::string& dir) const;

@@ -6,9 +6,13 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <set>
 #include <sstream>
+#include <tuple>
 
+#include "core/foveated_view.h"
+#include "core/grid_symmetry.h"
 #include "core/json_file.h"
 #include "rl/training_json.h"
 #include "rl/training_run.h"
@@ -198,6 +202,116 @@ TEST(DdqnTrainer, NStepTransitionsSumDiscountedRewardsAlongEachVehiclesPath) {
   }
   EXPECT_GT(bootstrapped, 0);
   EXPECT_GT(ended, 2);  // each vehicle's last steps end without a bootstrap
+}
+
+// The transitions of episode `index` played by an actor with `epsilon` through
+// `grid_views` views (the foveated network, whose input does not depend on the map).
+std::vector<Transition> EpisodeThroughViews(int grid_views, double epsilon, uint64_t index,
+                                            ExplorationDraw exploration) {
+  TrainingConfig c = Tiny();
+  c.learner.network.architecture = "foveated";
+  c.grid_views = grid_views;
+  c.exploration = exploration;
+  std::unique_ptr<DdqnTrainer> t = DdqnTrainer::Create(c, testing::OpenLake(20, 16)).take();
+  std::vector<Transition> out;
+  t->BecomeActor([&](Transition tr) { out.push_back(std::move(tr)); }, epsilon, index);
+  t->RunEpisode();
+  return out;
+}
+
+// The finest level of a foveated view (a 15 x 15 window centred on the observer, one
+// cell a block) seen through g: the same window of the lake seen through g.
+std::vector<uint8_t> FinestLevelThrough(const GridSymmetry& g, const std::vector<uint8_t>& view) {
+  const int w = kFoveatedWindow;
+  std::vector<uint8_t> out(kObservationChannels * w * w);
+  for (int ch = 0; ch < kObservationChannels; ++ch)
+    for (int i = 0; i < w; ++i)
+      for (int j = 0; j < w; ++j) {
+        const Cell to = TransformCell(g, {i, j}, w, w);
+        out[(ch * w + to.row) * w + to.col] = view[(ch * w + i) * w + j];
+      }
+  return out;
+}
+
+TEST(DdqnTrainer, EpisodesPlayedThroughAViewStoreTheLakeAndTheMovesSeenThroughIt) {
+  ConfigureTorchForCpu();
+  TrainingConfig c = Tiny();
+  c.learner.network.architecture = "foveated";
+  c.grid_views = 8;
+  std::unique_ptr<DdqnTrainer> t = DdqnTrainer::Create(c, testing::OpenLake(20, 16)).take();
+  std::map<std::tuple<bool, bool, bool>, int> drawn;
+  std::map<std::tuple<bool, bool, bool>, uint64_t> first_of_view;
+  for (uint64_t k = 0; k < 800; ++k) {
+    const GridSymmetry g = t->ViewOf(k);
+    ++drawn[{g.mirror_rows, g.mirror_cols, g.transpose}];
+    first_of_view.emplace(std::tuple{g.mirror_rows, g.mirror_cols, g.transpose}, k);
+  }
+  ASSERT_EQ(drawn.size(), 8u);  // every view, about 100 times each
+  for (const auto& [view, count] : drawn) EXPECT_NEAR(count, 100, 35);
+
+  // Random moves (epsilon 1) do not read the network: the fleet takes the same path
+  // with and without views, and each stored step is the real one seen through g. One
+  // episode of each view, the quarter turns among them (g != g^-1: a stored action
+  // turned the wrong way shows).
+  for (const auto& [view, index] : first_of_view) {
+    const GridSymmetry g = t->ViewOf(index);
+    const std::vector<Transition> real =
+        EpisodeThroughViews(1, 1.0, index, ExplorationDraw::kPerFleetStep);
+    const std::vector<Transition> seen =
+        EpisodeThroughViews(8, 1.0, index, ExplorationDraw::kPerFleetStep);
+    ASSERT_EQ(seen.size(), real.size());
+    ASSERT_GT(real.size(), 8u);
+    const size_t finest = FinestLevelThrough(g, real[0].observation.view).size();
+    for (size_t k = 0; k < real.size(); ++k) {
+      EXPECT_EQ(seen[k].action, TransformAction(g, real[k].action)) << index << " " << k;
+      EXPECT_EQ(seen[k].reward, real[k].reward);
+      EXPECT_EQ(seen[k].done, real[k].done);
+      for (const auto& [s, r] : {std::pair{&seen[k].observation, &real[k].observation},
+                                 std::pair{&seen[k].next_observation, &real[k].next_observation}}) {
+        const std::vector<uint8_t> expected = FinestLevelThrough(g, r->view);
+        EXPECT_TRUE(std::equal(expected.begin(), expected.end(), s->view.begin()))
+            << index << " " << k;
+        EXPECT_EQ(s->view.size(), r->view.size());
+        EXPECT_EQ(s->sd, r->sd);
+      }
+      EXPECT_LT(finest, seen[k].observation.view.size());
+    }
+  }
+
+  // Greedy moves read the network through the view along two paths (the fleet's draw
+  // observes the real lake and turns it; the agents' draw turns what it stores): the same
+  // moves either way, in the real lake.
+  for (const auto& [view, index] : first_of_view) {
+    const std::vector<Transition> fleet =
+        EpisodeThroughViews(8, 0.0, index, ExplorationDraw::kPerFleetStep);
+    const std::vector<Transition> agents =
+        EpisodeThroughViews(8, 0.0, index, ExplorationDraw::kPerAgent);
+    ASSERT_EQ(fleet.size(), agents.size());
+    for (size_t k = 0; k < fleet.size(); ++k) {
+      EXPECT_EQ(fleet[k].action, agents[k].action) << index << " " << k;
+      EXPECT_EQ(fleet[k].reward, agents[k].reward);
+      EXPECT_EQ(fleet[k].observation.view, agents[k].observation.view);
+    }
+  }
+}
+
+TEST(DdqnTrainer, ViewsOfTheGridAreOneFourOrEightAndNeedTheMapAgnosticNetwork) {
+  TrainingConfig parsed;
+  EXPECT_EQ(ApplyTrainingJson(nlohmann::json::parse(R"({"grid_views": 2})"), parsed).message(),
+            "grid_views: expected 1, 4 or 8 views of the grid, got 2");
+  EXPECT_FALSE(ToJson(Tiny()).contains("grid_views"));  // configs without views read the same
+  TrainingConfig c = Tiny();
+  c.learner.network.architecture = "foveated";
+  c.grid_views = 4;
+  ASSERT_TRUE(ApplyTrainingJson(ToJson(c), parsed).ok());
+  EXPECT_EQ(parsed.grid_views, 4);
+  c.learner.network.architecture = "egocentric";
+  Result<std::unique_ptr<DdqnTrainer>> t = DdqnTrainer::Create(c, testing::OpenLake(20, 16));
+  ASSERT_FALSE(t.ok());
+  EXPECT_NE(t.message().find("grid_views: playing episodes through views of the grid needs the "
+                             "map-agnostic network"),
+            std::string::npos)
+      << t.message();
 }
 
 // Many lakes: a tiny budget, the foveated network, generated lakes only.
