@@ -47,17 +47,17 @@ Result<std::unique_ptr<DdqnTrainer>> DdqnTrainer::Create(const TrainingConfig& c
   if (!learner.ok()) return learner.status();
   std::unique_ptr<DdqnTrainer> t(new DdqnTrainer(config, scenario.take()));
   t->learner_ = std::shared_ptr<DdqnLearner>(learner.take());
+  // What only the map-agnostic network can do, refused in one wording for any other.
+  auto needs_map_agnostic = [&config](const std::string& what) {
+    return Status::Error(what +
+                         " needs the map-agnostic network (network.architecture \"foveated\" or "
+                         "\"foveated-clock\"); the " +
+                         config.learner.network.architecture + " network takes one map's size");
+  };
   if (config.lakes.active() && !config.learner.network.map_agnostic())
-    return Status::Error(
-        "lakes: training on many lakes needs the map-agnostic network "
-        "(network.architecture \"foveated\" or \"foveated-clock\"); the " +
-        config.learner.network.architecture + " network takes one map's size");
+    return needs_map_agnostic("lakes: training on many lakes");
   if (config.grid_views > 1 && !config.learner.network.map_agnostic())
-    return Status::Error(
-        "grid_views: playing episodes through views of the grid needs the "
-        "map-agnostic network (network.architecture \"foveated\" or "
-        "\"foveated-clock\"); the " +
-        config.learner.network.architecture + " network takes one map's size");
+    return needs_map_agnostic("grid_views: playing episodes through views of the grid");
   if (config.learner.network.map_agnostic()) {
     t->buffer_ = std::make_unique<ReplayBuffer>(ReplayBuffer::ForFoveatedViews(config.replay));
   } else {
