@@ -374,11 +374,13 @@ Result<std::unique_ptr<DdqnLearner>> DdqnLearner::FromPolicyFile(const std::stri
   config.network.architecture = header.value().architecture;
   Result<std::unique_ptr<DdqnLearner>> learner = Create(config, map);
   if (!learner.ok()) return Status::Error(path + ": " + learner.message());
-  Status st = learner.value()->Load(path);
-  if (!st.ok()) return st;
-  Result<std::optional<KnowledgeChannel>> channel = TrainedObservationChannel(path);
-  if (!channel.ok()) return channel.status();
-  learner.value()->trained_channel_ = channel.value();
+  LW_RETURN_IF_ERROR(learner.value()->Load(path));
+  LW_ASSIGN_OR_RETURN(learner.value()->trained_channel_, TrainedObservationChannel(path));
+  LW_ASSIGN_OR_RETURN(learner.value()->trained_views_, TrainedGridViews(path));
+  if (learner.value()->trained_views_ == 8 && !header.value().map_agnostic)
+    return Status::Error(path +
+                         ": its training config says 8 views of the grid, which a "
+                         "network of fixed map size cannot read");
   return learner;
 }
 

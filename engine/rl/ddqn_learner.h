@@ -107,13 +107,17 @@ class DdqnLearner {
 
   // A learner for a saved policy: its architecture is read from the file, the map's
   // size must match. The message names the file and what did not match.
-  // The observation channel it was trained on comes with it (TrainedObservationChannel).
+  // The observation channel it was trained on comes with it (TrainedObservationChannel), and
+  // the views of the grid it was trained through (TrainedGridViews).
   static Result<std::unique_ptr<DdqnLearner>> FromPolicyFile(const std::string& path,
                                                              const GridMap& map);
   const LearnerConfig& config() const { return config_; }
   // The channel a loaded policy must be fed, whatever the episode's config says; none for a
   // network in training (it is fed the episode's).
   std::optional<KnowledgeChannel> trained_channel() const { return trained_channel_; }
+  // The views of the grid a loaded policy plans through by default (DdqnPlanner); 1 for a
+  // network in training.
+  int trained_views() const { return trained_views_; }
 
  private:
   DdqnLearner(const LearnerConfig& config, const GridMap& map);
@@ -123,6 +127,7 @@ class DdqnLearner {
   LearnerConfig config_;
   GridMap map_;
   std::optional<KnowledgeChannel> trained_channel_;
+  int trained_views_ = 1;
   std::unique_ptr<Impl> impl_;
 };
 

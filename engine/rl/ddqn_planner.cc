@@ -98,7 +98,8 @@ Status SymmetriesFit(int symmetries, const DdqnLearner& network, const std::stri
 }
 
 std::function<Result<std::unique_ptr<Planner>>(const std::string&, const EnvironmentConfig&)>
-PlannersWithDdqn(std::shared_ptr<DdqnLearner> learner, double epsilon, int symmetries) {
+PlannersWithDdqn(std::shared_ptr<DdqnLearner> learner, double epsilon, std::optional<int> views) {
+  const int symmetries = views.value_or(learner ? learner->trained_views() : 1);
   return [learner, epsilon, symmetries](
              const std::string& name,
              const EnvironmentConfig& config) -> Result<std::unique_ptr<Planner>> {
@@ -113,26 +114,34 @@ PlannersWithDdqn(std::shared_ptr<DdqnLearner> learner, double epsilon, int symme
 Result<
     std::function<Result<std::unique_ptr<Planner>>(const std::string&, const EnvironmentConfig&)>>
 PlannersWithPolicies(const std::vector<NamedPolicy>& policies, const GridMap& map, double epsilon,
-                     int symmetries) {
+                     std::optional<int> symmetries) {
   ConfigureTorchForCpu();
-  std::map<std::string, std::vector<std::shared_ptr<DdqnLearner>>> learners;
+  struct Ensemble {
+    std::vector<std::shared_ptr<DdqnLearner>> networks;
+    int views = 1;
+  };
+  std::map<std::string, Ensemble> ensembles;
   for (const NamedPolicy& n : policies) {
     if (n.paths.empty()) return Status::Error(n.planner + ": no policy file");
+    Ensemble& ensemble = ensembles[n.planner];
     for (const std::string& path : n.paths) {
       Result<std::unique_ptr<DdqnLearner>> loaded = DdqnLearner::FromPolicyFile(path, map);
       if (!loaded.ok()) return loaded.status().WithContext(n.planner);
-      LW_RETURN_IF_ERROR(SymmetriesFit(symmetries, *loaded.value(), path).WithContext(n.planner));
-      learners[n.planner].push_back(std::shared_ptr<DdqnLearner>(loaded.take()));
+      if (ensemble.networks.empty())
+        ensemble.views = symmetries.value_or(loaded.value()->trained_views());
+      LW_RETURN_IF_ERROR(
+          SymmetriesFit(ensemble.views, *loaded.value(), path).WithContext(n.planner));
+      ensemble.networks.push_back(std::shared_ptr<DdqnLearner>(loaded.take()));
     }
   }
   return std::function<Result<std::unique_ptr<Planner>>(const std::string&,
                                                         const EnvironmentConfig&)>(
-      [learners, epsilon, symmetries](
-          const std::string& name,
-          const EnvironmentConfig& config) -> Result<std::unique_ptr<Planner>> {
-        const auto it = learners.find(name);
-        if (it != learners.end())
-          return std::unique_ptr<Planner>(new DdqnPlanner(it->second, epsilon, symmetries));
+      [ensembles, epsilon](const std::string& name,
+                           const EnvironmentConfig& config) -> Result<std::unique_ptr<Planner>> {
+        const auto it = ensembles.find(name);
+        if (it != ensembles.end())
+          return std::unique_ptr<Planner>(
+              new DdqnPlanner(it->second.networks, epsilon, it->second.views));
         return MakePlanner(name, config);
       });
 }

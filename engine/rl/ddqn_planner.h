@@ -7,10 +7,13 @@
 // reads the observation through the first k symmetries g of the grid (grid_symmetry.h):
 //   Q(o, a) = (1 / k) sum_g Q(g o, g a)
 // an ensemble of one network's views, which the lakes' symmetry makes as valid as o.
+// Unless told otherwise, a network plans through the views it was trained through
+// (DdqnLearner::trained_views; an ensemble, through its first network's).
 #pragma once
 
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -42,8 +45,10 @@ class DdqnPlanner : public Planner {
 
 // Every planner by name: "ddqn" plans with `learner` (shared, read-only; null: "ddqn" is
 // refused), the rest come from MakePlanner. The evaluation harness's PlannerMaker.
+// `symmetries`: the views it plans through; none: those it was trained through.
 std::function<Result<std::unique_ptr<Planner>>(const std::string&, const EnvironmentConfig&)>
-PlannersWithDdqn(std::shared_ptr<DdqnLearner> learner, double epsilon, int symmetries = 1);
+PlannersWithDdqn(std::shared_ptr<DdqnLearner> learner, double epsilon,
+                 std::optional<int> symmetries = std::nullopt);
 
 // Whether `network` (loaded from `path`) can plan through `symmetries` views: 1, 4 or 8,
 // and 8 only for a map-agnostic network (a map-fixed one cannot read the transposed grid).
@@ -57,11 +62,12 @@ struct NamedPolicy {
 };
 // Every heuristic by name and each named network (loaded once, shared read-only; a network
 // that cannot plan on `map` is refused with its planner name). `symmetries`: 1, 4 or 8
-// (DdqnPlanner); 8 transposes the grid, which only a map-agnostic network can read.
+// (DdqnPlanner); 8 transposes the grid, which only a map-agnostic network can read; none:
+// each network's trained views.
 Result<
     std::function<Result<std::unique_ptr<Planner>>(const std::string&, const EnvironmentConfig&)>>
 PlannersWithPolicies(const std::vector<NamedPolicy>& policies, const GridMap& map, double epsilon,
-                     int symmetries = 1);
+                     std::optional<int> symmetries = std::nullopt);
 
 // (1 / k) sum_g Q(g o, g a) over the k views g of the grid, one row per observation, all
 // views in one batch; the identity alone is network.Q. One view g alone is Q(g o, g a): the

@@ -39,8 +39,15 @@ Result<std::string> BundledPolicyPath(const std::string& name) {
                        " (give --policy PATH, or set LAKEWATCH_POLICIES_DIR)");
 }
 
-Result<std::optional<KnowledgeChannel>> TrainedObservationChannel(const std::string& policy_path) {
-  namespace fs = std::filesystem;
+namespace {
+
+// The training run's config.json beside the policy (DIR/policy.pt, DIR/best.pt) or one
+// folder up (DIR/snapshots/episode_N.pt), with its path; none when there is no such file.
+struct TrainingConfigFile {
+  std::string path;
+  nlohmann::json json;
+};
+Result<std::optional<TrainingConfigFile>> FindTrainingConfig(const std::string& policy_path) {
   // Absolute, so that a bare "episode_250.pt" run from its snapshots folder finds the run's
   // config one folder up.
   std::error_code absolute_error;
@@ -50,20 +57,38 @@ Result<std::optional<KnowledgeChannel>> TrainedObservationChannel(const std::str
     if (!fs::is_regular_file(config, ec)) continue;
     Result<nlohmann::json> read = ReadJsonFile(config.string(), "training config");
     if (!read.ok()) return read.status();
-    const nlohmann::json& j = read.value();
-    const nlohmann::json* channel = nullptr;
-    if (j.contains("environment") && j["environment"].contains("observation") &&
-        j["environment"]["observation"].contains("channel"))
-      channel = &j["environment"]["observation"]["channel"];
-    if (!channel) return std::optional<KnowledgeChannel>();
-    if (*channel == "knowledge")
-      return std::optional<KnowledgeChannel>(KnowledgeChannel::kKnowledge);
-    if (*channel == "uncertainty")
-      return std::optional<KnowledgeChannel>(KnowledgeChannel::kUncertainty);
-    return Status::Error(config.string() + ": environment.observation.channel: " + channel->dump() +
-                         " is not \"knowledge\" or \"uncertainty\"");
+    return std::optional<TrainingConfigFile>(TrainingConfigFile{config.string(), read.take()});
   }
-  return std::optional<KnowledgeChannel>();
+  return std::optional<TrainingConfigFile>();
+}
+
+}  // namespace
+
+Result<std::optional<KnowledgeChannel>> TrainedObservationChannel(const std::string& policy_path) {
+  Result<std::optional<TrainingConfigFile>> found = FindTrainingConfig(policy_path);
+  if (!found.ok()) return found.status();
+  if (!found.value()) return std::optional<KnowledgeChannel>();
+  const nlohmann::json& j = found.value()->json;
+  const nlohmann::json* channel = nullptr;
+  if (j.contains("environment") && j["environment"].contains("observation") &&
+      j["environment"]["observation"].contains("channel"))
+    channel = &j["environment"]["observation"]["channel"];
+  if (!channel) return std::optional<KnowledgeChannel>();
+  if (*channel == "knowledge") return std::optional<KnowledgeChannel>(KnowledgeChannel::kKnowledge);
+  if (*channel == "uncertainty")
+    return std::optional<KnowledgeChannel>(KnowledgeChannel::kUncertainty);
+  return Status::Error(found.value()->path + ": environment.observation.channel: " +
+                       channel->dump() + " is not \"knowledge\" or \"uncertainty\"");
+}
+
+Result<int> TrainedGridViews(const std::string& policy_path) {
+  Result<std::optional<TrainingConfigFile>> found = FindTrainingConfig(policy_path);
+  if (!found.ok()) return found.status();
+  if (!found.value() || !found.value()->json.contains("grid_views")) return 1;
+  const nlohmann::json& views = found.value()->json["grid_views"];
+  if (views == 1 || views == 4 || views == 8) return views.get<int>();
+  return Status::Error(found.value()->path + ": grid_views: " + views.dump() +
+                       " is not 1, 4 or 8 views of the grid");
 }
 
 }  // namespace lakewatch

@@ -37,4 +37,9 @@ Result<std::string> BundledPolicyPath(const std::string& name = kBundledPolicy);
 // there is no such file. A network fed another channel than its own plans blind.
 Result<std::optional<KnowledgeChannel>> TrainedObservationChannel(const std::string& policy_path);
 
+// The views of the grid a policy was trained through (grid_views of the same config.json;
+// 1 when there is none): the views it plans through unless told otherwise, since a network
+// taught Q(o, a) = Q(g o, g a) plans better through those views, one taught on o alone worse.
+Result<int> TrainedGridViews(const std::string& policy_path);
+
 }  // namespace lakewatch

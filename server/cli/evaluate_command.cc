@@ -251,7 +251,7 @@ int EvaluateCommand(int argc, const char* const* argv, std::ostream& out, std::o
     for (const NamedPolicy& n : named.value()) spec.planners.push_back(n.planner);
     Result<double> epsilon = flags.GetDouble("epsilon", 0.0, 1.0);
     if (!epsilon.ok()) return fail(epsilon.message());
-    Result<int> symmetries = SymmetriesFromFlags(flags);
+    Result<std::optional<int>> symmetries = SymmetriesFromFlags(flags);
     if (!symmetries.ok()) return fail(symmetries.message());
     maker = PlannersWithPolicies(named.value(), spec.map, epsilon.value(), symmetries.value());
   } else {

@@ -20,17 +20,19 @@ void AddPolicyFlags(FlagSet& flags) {
   flags.Add("epsilon", "E", "ddqn: probability of a random fleet step (the reference used 0.05)",
             "0");
   flags.Add("symmetries", "K",
-            "ddqn: average the network's Q values over K views of the grid: 1 (as trained), 4 "
-            "(the mirrors and the half turn) or 8 (also the transposes; map-agnostic networks)",
-            "1");
+            "ddqn: average the network's Q values over K views of the grid: 1 (the grid as it "
+            "is), 4 (the mirrors and the half turn) or 8 (also the transposes; map-agnostic "
+            "networks); default: the views it was trained through (grid_views of its "
+            "config.json, else 1)");
 }
 
-Result<int> SymmetriesFromFlags(const FlagSet& flags) {
+Result<std::optional<int>> SymmetriesFromFlags(const FlagSet& flags) {
+  if (!flags.Has("symmetries")) return std::optional<int>();
   Result<int64_t> k = flags.GetInt("symmetries", 1, 8);
   if (!k.ok()) return k.status();
   if (k.value() != 1 && k.value() != 4 && k.value() != 8)
     return Status::Error("--symmetries: expected 1, 4 or 8, got " + std::to_string(k.value()));
-  return static_cast<int>(k.value());
+  return std::optional<int>(static_cast<int>(k.value()));
 }
 
 void AddPoliciesFlag(FlagSet& flags) {
@@ -103,9 +105,9 @@ Result<PlannerMaker> PlannerMakerFromFlags(const FlagSet& flags, const GridMap& 
     Result<double> e = flags.GetDouble("epsilon", 0.0, 1.0);
     if (!e.ok()) return e.status();
     epsilon = e.value();
-    Result<int> k = SymmetriesFromFlags(flags);
+    Result<std::optional<int>> k = SymmetriesFromFlags(flags);
     if (!k.ok()) return k.status();
-    symmetries = k.value();
+    symmetries = k.value().value_or(learner->trained_views());
     LW_RETURN_IF_ERROR(SymmetriesFit(symmetries, *learner, path));
   }
   return PlannerMaker(PlannersWithDdqn(learner, epsilon, symmetries));

@@ -2,6 +2,7 @@
 // planner: the heuristics (MakePlanner) and the trained Double DQN ("ddqn").
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -13,8 +14,8 @@
 namespace lakewatch {
 
 void AddPolicyFlags(FlagSet& flags);
-// --symmetries: 1, 4 or 8 (DdqnPlanner).
-Result<int> SymmetriesFromFlags(const FlagSet& flags);
+// --symmetries: 1, 4 or 8 (DdqnPlanner); none when not given (as the network was trained).
+Result<std::optional<int>> SymmetriesFromFlags(const FlagSet& flags);
 // --policies (evaluate only: several networks need one planner name each).
 void AddPoliciesFlag(FlagSet& flags);
 

@@ -114,6 +114,9 @@ void ApiServer::Impl::AddServerRoutes() {
            item["network"] = {{"architecture", h.value().architecture},
                               {"map_agnostic", h.value().map_agnostic},
                               {"input", h.value().input}};
+           // The views of the grid its missions plan through (those it was trained through).
+           Result<int> views = TrainedGridViews(path);
+           if (views.ok()) item["network"]["views"] = views.value();
            json fits = json::array();
            for (const GridMap& m : builtin_maps)
              if (PolicyFitsMap(h.value(), path, m).ok()) fits.push_back(m.name());

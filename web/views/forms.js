@@ -92,6 +92,12 @@ export async function defaultPolicy() {
 export function fitsMap(policy, mapName) {
   return !!policy && (policy.network?.map_agnostic || (policy.maps || []).includes(mapName));
 }
+// A network trained through several views of the grid plans through them (its Q values are
+// the mean over the views), at that many times the cost of a decision.
+function viewsNote(policy) {
+  const views = policy.network?.views || 1;
+  return views > 1 ? `, through ${views} views of the grid` : '';
+}
 export function plannerMenu(id, mapSelect, policy) {
   const menu = el('select', { id }, ...PLANNERS.map((p) => el('option', { value: p, text: p })));
   const note = el('span', { class: 'muted', id: `${id}-policy` });
@@ -103,7 +109,7 @@ export function plannerMenu(id, mapSelect, policy) {
     if (!fits && menu.value === 'ddqn') menu.value = 'random';
     note.textContent = !policy ? 'no trained policy: ddqn is off'
       : menu.value !== 'ddqn' ? ''
-      : `ddqn plans with ${policy.name} (${policy.network?.map_agnostic ? 'any map' : `maps: ${(policy.maps || []).join(', ')}`})`;
+      : `ddqn plans with ${policy.name} (${policy.network?.map_agnostic ? 'any map' : `maps: ${(policy.maps || []).join(', ')}`}${viewsNote(policy)})`;
   };
   mapSelect.addEventListener('change', update);
   menu.addEventListener('change', update);

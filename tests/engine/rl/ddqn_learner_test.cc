@@ -9,6 +9,7 @@
 
 #include "core/map_library.h"
 #include "core/scenario.h"
+#include "evaluation/evaluation.h"
 #include "rl/ddqn_planner.h"
 #include "rl/policy_library.h"
 #include "test_maps.h"
@@ -276,6 +277,63 @@ TEST(DdqnLearner, APolicyIsFedTheObservationItWasTrainedOn) {
       TrainedObservationChannel((dir / "sigma" / "policy.pt").string());
   ASSERT_FALSE(bad.ok());
   EXPECT_NE(bad.message().find("environment.observation.channel: \"sky\""), std::string::npos)
+      << bad.message();
+  fs::remove_all(dir);
+}
+
+// A policy trained through the views of the grid (grid_views in its run's config.json)
+// plans through them unless told otherwise: the bundled network with a record saying 8
+// views plans as the same network with no record told to plan through 8.
+TEST(DdqnLearner, APolicyPlansThroughTheViewsItWasTrainedThrough) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / ("lw-views-" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  for (const char* which : {"views", "bare"}) {
+    fs::create_directories(dir / which);
+    fs::copy_file(BundledPolicyPath().value(), dir / which / "policy.pt");
+  }
+  auto write = [](const fs::path& path, const std::string& text) { std::ofstream(path) << text; };
+  write(dir / "views" / "config.json", R"({"grid_views": 8})");
+  const std::string views = (dir / "views" / "policy.pt").string();
+  const std::string bare = (dir / "bare" / "policy.pt").string();
+  EXPECT_EQ(TrainedGridViews(views).value(), 8);
+  EXPECT_EQ(TrainedGridViews(bare).value(), 1);
+
+  const GridMap map = LoadBuiltinMap("ypacarai").take();
+  auto load = [&](const std::string& path) {
+    Result<std::unique_ptr<DdqnLearner>> l = DdqnLearner::FromPolicyFile(path, map);
+    EXPECT_TRUE(l.ok()) << l.message();
+    return std::shared_ptr<DdqnLearner>(l.take());
+  };
+  const std::shared_ptr<DdqnLearner> trained = load(views), plain = load(bare);
+  EXPECT_EQ(trained->trained_views(), 8);
+  EXPECT_EQ(plain->trained_views(), 1);
+  EnvironmentConfig config;
+  config.seed = 7;
+  const Scenario scenario = Scenario::Create(config, map).take();
+  auto play = [&](const PlannerMaker& maker, const std::string& name) {
+    Episode episode(scenario, 0);
+    std::unique_ptr<Planner> planner = maker(name, config).take();
+    planner->Reset(episode);
+    std::vector<std::vector<int>> all;
+    for (int t = 0; t < 25 && !episode.done(); ++t) {
+      all.push_back(planner->Act(episode));
+      episode.Step(all.back());
+    }
+    return all;
+  };
+  const auto through_eight = play(PlannersWithDdqn(plain, 0.0, 8), "ddqn");
+  EXPECT_EQ(play(PlannersWithDdqn(trained, 0.0), "ddqn"), through_eight);
+  // The test can fail: through one view the same network moves otherwise.
+  EXPECT_NE(play(PlannersWithDdqn(trained, 0.0, 1), "ddqn"), through_eight);
+  Result<PlannerMaker> named = PlannersWithPolicies({{"ddqn:views", {views}}}, map, 0.0);
+  ASSERT_TRUE(named.ok()) << named.message();
+  EXPECT_EQ(play(named.value(), "ddqn:views"), through_eight);
+
+  write(dir / "views" / "config.json", R"({"grid_views": 3})");
+  Result<std::unique_ptr<DdqnLearner>> bad = DdqnLearner::FromPolicyFile(views, map);
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.message().find("grid_views: 3 is not 1, 4 or 8"), std::string::npos)
       << bad.message();
   fs::remove_all(dir);
 }

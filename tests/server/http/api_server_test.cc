@@ -179,6 +179,8 @@ TEST(ApiServer, MapsAndPolicies) {
   EXPECT_EQ(any["network"]["architecture"], "foveated");
   EXPECT_EQ(any["network"]["map_agnostic"], true);
   EXPECT_EQ(any["maps"], json({"acoruna", "ypacarai"}));
+  // Its missions plan through the views of the grid it was trained through.
+  EXPECT_EQ(any["network"]["views"], any["config"].value("grid_views", 1));
   const json& specialist = p["items"][1];
   EXPECT_EQ(specialist["name"], "ddqn-ypacarai");
   EXPECT_EQ(specialist["default"], false);
