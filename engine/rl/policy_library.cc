@@ -86,7 +86,10 @@ Result<int> TrainedGridViews(const std::string& policy_path) {
   if (!found.ok()) return found.status();
   if (!found.value() || !found.value()->json.contains("grid_views")) return 1;
   const nlohmann::json& views = found.value()->json["grid_views"];
-  if (views == 1 || views == 4 || views == 8) return views.get<int>();
+  if (views.is_number_integer()) {
+    const int k = views.get<int>();
+    if (k == 1 || k == 4 || k == 8) return k;
+  }
   return Status::Error(found.value()->path + ": grid_views: " + views.dump() +
                        " is not 1, 4 or 8 views of the grid");
 }
