@@ -228,13 +228,19 @@ EpisodeLog DdqnTrainer::RunEpisode() {
     }
   };
   double loss_sum = 0.0;
+  const bool per_agent = config_.exploration == ExplorationDraw::kPerAgent;
   while (!e.done()) {
+    // o is read by the per-agent draw's Q values, and stored only on an agent's first step
+    // (after it, the previous step's o' encoded is that o; MaskedDdqnActions observes alone).
     std::vector<int> acting;
-    for (int i = 0; i < n; ++i)
-      if (e.agents()[i].active) acting.push_back(i), observe(i, obs[i]);
+    for (int i = 0; i < n; ++i) {
+      if (!e.agents()[i].active) continue;
+      acting.push_back(i);
+      if (per_agent || !encoded[i]) observe(i, obs[i]);
+    }
     // Exploration: one draw for the fleet (reference) or one per agent (Algorithm 1).
     std::vector<int> actions;
-    if (config_.exploration == ExplorationDraw::kPerFleetStep) {
+    if (!per_agent) {
       actions = MaskedDdqnActions(e, {learner_.get()}, rng_.Uniform() < log.epsilon, rng_, {view});
     } else {
       // Per agent: the greedy Q vector, replaced for the agents whose draw falls under epsilon.
