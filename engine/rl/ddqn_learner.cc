@@ -375,8 +375,9 @@ Result<std::unique_ptr<DdqnLearner>> DdqnLearner::FromPolicyFile(const std::stri
   Result<std::unique_ptr<DdqnLearner>> learner = Create(config, map);
   if (!learner.ok()) return Status::Error(path + ": " + learner.message());
   LW_RETURN_IF_ERROR(learner.value()->Load(path));
-  LW_ASSIGN_OR_RETURN(learner.value()->trained_channel_, TrainedObservationChannel(path));
-  LW_ASSIGN_OR_RETURN(learner.value()->trained_views_, TrainedGridViews(path));
+  LW_ASSIGN_OR_RETURN(const TrainedSettings trained, ReadTrainedSettings(path));
+  learner.value()->trained_channel_ = trained.channel;
+  learner.value()->trained_views_ = trained.grid_views;
   if (learner.value()->trained_views_ == 8 && !header.value().map_agnostic)
     return Status::Error(path +
                          ": its training config says 8 views of the grid, which a "

@@ -107,8 +107,8 @@ class DdqnLearner {
 
   // A learner for a saved policy: its architecture is read from the file, the map's
   // size must match. The message names the file and what did not match.
-  // The observation channel it was trained on comes with it (TrainedObservationChannel), and
-  // the views of the grid it was trained through (TrainedGridViews).
+  // The observation channel it was trained on comes with it, and the views of the grid it was
+  // trained through (ReadTrainedSettings).
   static Result<std::unique_ptr<DdqnLearner>> FromPolicyFile(const std::string& path,
                                                              const GridMap& map);
   const LearnerConfig& config() const { return config_; }

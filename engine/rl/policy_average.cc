@@ -18,8 +18,8 @@ Result<AveragedPolicy> AveragePolicies(const std::vector<std::string>& inputs,
                          std::to_string(inputs.size()) + ")");
   Result<PolicyHeader> first = ReadPolicyHeader(inputs[0]);
   if (!first.ok()) return first.status();
-  Result<std::optional<KnowledgeChannel>> first_channel = TrainedObservationChannel(inputs[0]);
-  if (!first_channel.ok()) return first_channel.status();
+  Result<TrainedSettings> first_trained = ReadTrainedSettings(inputs[0]);
+  if (!first_trained.ok()) return first_trained.status();
   // Loading needs a map of the size a map-fixed network takes; any map for a foveated one.
   const int rows = first.value().map_agnostic ? 58 : first.value().rows;
   const int cols = first.value().map_agnostic ? 38 : first.value().cols;
@@ -36,13 +36,19 @@ Result<AveragedPolicy> AveragePolicies(const std::vector<std::string>& inputs,
       return Status::Error(path + ": its network (" + header.value().input + ") is not " +
                            inputs[0] + "'s (" + first.value().input +
                            "); only networks of one architecture can be averaged");
-    Result<std::optional<KnowledgeChannel>> channel = TrainedObservationChannel(path);
-    if (!channel.ok()) return channel.status();
-    if (channel.value() != first_channel.value())
+    Result<TrainedSettings> trained = ReadTrainedSettings(path);
+    if (!trained.ok()) return trained.status();
+    if (trained.value().channel != first_trained.value().channel)
       return Status::Error(path + ": it was trained on another observation channel than " +
                            inputs[0] +
                            " (their config.json files differ in "
                            "environment.observation.channel)");
+    if (trained.value().grid_views != first_trained.value().grid_views)
+      return Status::Error(path + ": it was trained through " +
+                           std::to_string(trained.value().grid_views) + " views of the grid, " +
+                           inputs[0] + " through " +
+                           std::to_string(first_trained.value().grid_views) +
+                           " (their config.json files differ in grid_views)");
     Result<std::unique_ptr<DdqnLearner>> learner = DdqnLearner::FromPolicyFile(path, map);
     if (!learner.ok()) return learner.status();
     weights.push_back(learner.value()->FlatParameters());

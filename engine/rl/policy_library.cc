@@ -1,6 +1,7 @@
 #include "rl/policy_library.h"
 
 #include <algorithm>
+#include <cstdint>
 #include <cstdlib>
 #include <filesystem>
 
@@ -39,59 +40,48 @@ Result<std::string> BundledPolicyPath(const std::string& name) {
                        " (give --policy PATH, or set LAKEWATCH_POLICIES_DIR)");
 }
 
-namespace {
-
-// The training run's config.json beside the policy (DIR/policy.pt, DIR/best.pt) or one
-// folder up (DIR/snapshots/episode_N.pt), with its path; none when there is no such file.
-struct TrainingConfigFile {
-  std::string path;
-  nlohmann::json json;
-};
-Result<std::optional<TrainingConfigFile>> FindTrainingConfig(const std::string& policy_path) {
+Result<TrainedSettings> ReadTrainedSettings(const std::string& policy_path) {
   // Absolute, so that a bare "episode_250.pt" run from its snapshots folder finds the run's
   // config one folder up.
   std::error_code absolute_error;
   const fs::path folder = fs::absolute(policy_path, absolute_error).parent_path();
-  for (const fs::path& config : {folder / "config.json", folder.parent_path() / "config.json"}) {
+  fs::path file;
+  for (const fs::path& candidate : {folder / "config.json", folder.parent_path() / "config.json"}) {
     std::error_code ec;
-    if (!fs::is_regular_file(config, ec)) continue;
-    Result<nlohmann::json> read = ReadJsonFile(config.string(), "training config");
-    if (!read.ok()) return read.status();
-    return std::optional<TrainingConfigFile>(TrainingConfigFile{config.string(), read.take()});
+    if (fs::is_regular_file(candidate, ec)) {
+      file = candidate;
+      break;
+    }
   }
-  return std::optional<TrainingConfigFile>();
-}
+  TrainedSettings settings;
+  if (file.empty()) return settings;
+  Result<nlohmann::json> read = ReadJsonFile(file.string(), "training config");
+  if (!read.ok()) return read.status();
+  const nlohmann::json& j = read.value();
+  if (!j.is_object()) return Status::Error(file.string() + ": a training config is a JSON object");
 
-}  // namespace
-
-Result<std::optional<KnowledgeChannel>> TrainedObservationChannel(const std::string& policy_path) {
-  Result<std::optional<TrainingConfigFile>> found = FindTrainingConfig(policy_path);
-  if (!found.ok()) return found.status();
-  if (!found.value()) return std::optional<KnowledgeChannel>();
-  const nlohmann::json& j = found.value()->json;
-  const nlohmann::json* channel = nullptr;
-  if (j.contains("environment") && j["environment"].contains("observation") &&
-      j["environment"]["observation"].contains("channel"))
-    channel = &j["environment"]["observation"]["channel"];
-  if (!channel) return std::optional<KnowledgeChannel>();
-  if (*channel == "knowledge") return std::optional<KnowledgeChannel>(KnowledgeChannel::kKnowledge);
-  if (*channel == "uncertainty")
-    return std::optional<KnowledgeChannel>(KnowledgeChannel::kUncertainty);
-  return Status::Error(found.value()->path + ": environment.observation.channel: " +
-                       channel->dump() + " is not \"knowledge\" or \"uncertainty\"");
-}
-
-Result<int> TrainedGridViews(const std::string& policy_path) {
-  Result<std::optional<TrainingConfigFile>> found = FindTrainingConfig(policy_path);
-  if (!found.ok()) return found.status();
-  if (!found.value() || !found.value()->json.contains("grid_views")) return 1;
-  const nlohmann::json& views = found.value()->json["grid_views"];
-  if (views.is_number_integer()) {
-    const int k = views.get<int>();
-    if (k == 1 || k == 4 || k == 8) return k;
+  nlohmann::json channel;
+  if (j.contains("environment") && j["environment"].is_object() &&
+      j["environment"].contains("observation") && j["environment"]["observation"].is_object())
+    channel = j["environment"]["observation"].value("channel", nlohmann::json());
+  if (channel == "knowledge") {
+    settings.channel = KnowledgeChannel::kKnowledge;
+  } else if (channel == "uncertainty") {
+    settings.channel = KnowledgeChannel::kUncertainty;
+  } else if (!channel.is_null()) {
+    return Status::Error(file.string() + ": environment.observation.channel: " + channel.dump() +
+                         " is not \"knowledge\" or \"uncertainty\"");
   }
-  return Status::Error(found.value()->path + ": grid_views: " + views.dump() +
-                       " is not 1, 4 or 8 views of the grid");
+
+  if (j.contains("grid_views")) {
+    const nlohmann::json& views = j["grid_views"];
+    const int64_t k = views.is_number_integer() ? views.get<int64_t>() : 0;
+    if (k != 1 && k != 4 && k != 8)
+      return Status::Error(file.string() + ": grid_views: " + views.dump() +
+                           " is not 1, 4 or 8 views of the grid");
+    settings.grid_views = static_cast<int>(k);
+  }
+  return settings;
 }
 
 }  // namespace lakewatch

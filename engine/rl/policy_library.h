@@ -32,14 +32,19 @@ std::vector<PolicyInfo> ListPolicies();
 // The policy file of a bundled policy by name; the error names what is missing.
 Result<std::string> BundledPolicyPath(const std::string& name = kBundledPolicy);
 
-// The observation a policy was trained on, from the training run's config.json beside it
-// (DIR/policy.pt, DIR/best.pt) or one folder up (DIR/snapshots/episode_N.pt); none when
-// there is no such file. A network fed another channel than its own plans blind.
-Result<std::optional<KnowledgeChannel>> TrainedObservationChannel(const std::string& policy_path);
-
-// The views of the grid a policy was trained through (grid_views of the same config.json;
-// 1 when there is none): the views it plans through unless told otherwise, since a network
-// taught Q(o, a) = Q(g o, g a) plans better through those views, one taught on o alone worse.
-Result<int> TrainedGridViews(const std::string& policy_path);
+// What a policy's training run says about how it reads the lake, from the run's config.json
+// beside it (DIR/policy.pt, DIR/best.pt) or one folder up (DIR/snapshots/episode_N.pt).
+struct TrainedSettings {
+  // The observation it was trained on; none when there is no such file or it names none. A
+  // network fed another channel than its own plans blind.
+  std::optional<KnowledgeChannel> channel;
+  // The views of the grid it was trained through (grid_views; 1 when there is none): the views
+  // it plans through unless told otherwise, since a network taught Q(o, a) = Q(g o, g a)
+  // plans better through those views, one taught on o alone worse.
+  int grid_views = 1;
+};
+// The settings of the policy at `policy_path`; a value other than those above is refused,
+// naming the file and the key.
+Result<TrainedSettings> ReadTrainedSettings(const std::string& policy_path);
 
 }  // namespace lakewatch

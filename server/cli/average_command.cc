@@ -11,8 +11,9 @@ int AverageCommand(int argc, const char* const* argv, std::ostream& out, std::os
                 "Averages several networks weight by weight into one policy file (stochastic\n"
                 "weight averaging): for snapshots of one training run, or a run and the network\n"
                 "it was warm-started from; networks trained apart average to noise. All must\n"
-                "have one architecture and observation channel. The channel is read from the\n"
-                "config.json beside each input: copy the run's config.json beside OUT.\n"
+                "have one architecture, observation channel and number of views of the grid\n"
+                "trained through, read from the config.json beside each input: copy the run's\n"
+                "config.json beside OUT.\n"
                 "usage: lakewatch average --out OUT.pt POLICY.pt POLICY.pt...");
   flags.Add("out", "PATH", "where to write the averaged policy (atomically)");
   flags.AllowPositional();

@@ -115,8 +115,8 @@ void ApiServer::Impl::AddServerRoutes() {
                               {"map_agnostic", h.value().map_agnostic},
                               {"input", h.value().input}};
            // The views of the grid its missions plan through (those it was trained through).
-           Result<int> views = TrainedGridViews(path);
-           if (views.ok()) item["network"]["views"] = views.value();
+           Result<TrainedSettings> trained = ReadTrainedSettings(path);
+           if (trained.ok()) item["network"]["views"] = trained.value().grid_views;
            json fits = json::array();
            for (const GridMap& m : builtin_maps)
              if (PolicyFitsMap(h.value(), path, m).ok()) fits.push_back(m.name());

@@ -227,21 +227,20 @@ TEST(DdqnLearner, APolicyIsFedTheObservationItWasTrainedOn) {
   auto write = [](const fs::path& path, const std::string& text) { std::ofstream(path) << text; };
   write(dir / "sigma" / "config.json",
         R"({"environment": {"observation": {"channel": "uncertainty"}}})");
-  EXPECT_EQ(TrainedObservationChannel((dir / "sigma" / "policy.pt").string()).value(),
+  EXPECT_EQ(ReadTrainedSettings((dir / "sigma" / "policy.pt").string()).value().channel,
             KnowledgeChannel::kUncertainty);
   EXPECT_EQ(
-      TrainedObservationChannel((dir / "sigma" / "snapshots" / "episode_5.pt").string()).value(),
+      ReadTrainedSettings((dir / "sigma" / "snapshots" / "episode_5.pt").string()).value().channel,
       KnowledgeChannel::kUncertainty);
   EXPECT_FALSE(
-      TrainedObservationChannel((dir / "bare" / "policy.pt").string()).value().has_value());
-  EXPECT_EQ(TrainedObservationChannel(bundled).value(), KnowledgeChannel::kKnowledge);
+      ReadTrainedSettings((dir / "bare" / "policy.pt").string()).value().channel.has_value());
+  EXPECT_EQ(ReadTrainedSettings(bundled).value().channel, KnowledgeChannel::kKnowledge);
   // A bare file name, from inside the snapshots folder, finds the run's config too.
   const fs::path cwd = fs::current_path();
   fs::current_path(dir / "sigma" / "snapshots");
-  const Result<std::optional<KnowledgeChannel>> relative =
-      TrainedObservationChannel("episode_5.pt");
+  const Result<TrainedSettings> relative = ReadTrainedSettings("episode_5.pt");
   fs::current_path(cwd);
-  EXPECT_EQ(relative.value(), KnowledgeChannel::kUncertainty);
+  EXPECT_EQ(relative.value().channel, KnowledgeChannel::kUncertainty);
 
   const GridMap map = LoadBuiltinMap("ypacarai").take();
   auto learner = [&](const char* which) {
@@ -273,8 +272,7 @@ TEST(DdqnLearner, APolicyIsFedTheObservationItWasTrainedOn) {
   // The test can fail: fed the other channel, the same network moves otherwise.
   EXPECT_NE(actions(bare, KnowledgeChannel::kKnowledge), fed_sigma);
   write(dir / "sigma" / "config.json", R"({"environment": {"observation": {"channel": "sky"}}})");
-  Result<std::optional<KnowledgeChannel>> bad =
-      TrainedObservationChannel((dir / "sigma" / "policy.pt").string());
+  Result<TrainedSettings> bad = ReadTrainedSettings((dir / "sigma" / "policy.pt").string());
   ASSERT_FALSE(bad.ok());
   EXPECT_NE(bad.message().find("environment.observation.channel: \"sky\""), std::string::npos)
       << bad.message();
@@ -296,8 +294,8 @@ TEST(DdqnLearner, APolicyPlansThroughTheViewsItWasTrainedThrough) {
   write(dir / "views" / "config.json", R"({"grid_views": 8})");
   const std::string views = (dir / "views" / "policy.pt").string();
   const std::string bare = (dir / "bare" / "policy.pt").string();
-  EXPECT_EQ(TrainedGridViews(views).value(), 8);
-  EXPECT_EQ(TrainedGridViews(bare).value(), 1);
+  EXPECT_EQ(ReadTrainedSettings(views).value().grid_views, 8);
+  EXPECT_EQ(ReadTrainedSettings(bare).value().grid_views, 1);
 
   const GridMap map = LoadBuiltinMap("ypacarai").take();
   auto load = [&](const std::string& path) {
@@ -335,6 +333,11 @@ TEST(DdqnLearner, APolicyPlansThroughTheViewsItWasTrainedThrough) {
   ASSERT_FALSE(bad.ok());
   EXPECT_NE(bad.message().find("grid_views: 3 is not 1, 4 or 8"), std::string::npos)
       << bad.message();
+  write(dir / "views" / "config.json", "[8]");
+  Result<TrainedSettings> not_an_object = ReadTrainedSettings(views);
+  ASSERT_FALSE(not_an_object.ok());
+  EXPECT_NE(not_an_object.message().find("is a JSON object"), std::string::npos)
+      << not_an_object.message();
   fs::remove_all(dir);
 }
 

@@ -106,6 +106,16 @@ TEST(AveragePolicies, RefusesWhatCannotBeAveragedAndWritesNothing) {
   EXPECT_NE(channels.message().find("observation channel"), std::string::npos)
       << channels.message();
 
+  // One trained through the eight views of the grid, beside one with no record (one view).
+  fs::create_directories(folder.dir / "views");
+  std::ofstream(folder / "views/config.json") << R"({"grid_views": 8})";
+  fs::copy_file(folder / "foveated.pt", folder / "views/foveated.pt");
+  Result<AveragedPolicy> views =
+      AveragePolicies({folder / "foveated.pt", folder / "views/foveated.pt"}, folder / "out.pt");
+  ASSERT_FALSE(views.ok());
+  EXPECT_NE(views.message().find("through 8 views of the grid"), std::string::npos)
+      << views.message();
+
   Result<AveragedPolicy> missing =
       AveragePolicies({folder / "foveated.pt", folder / "nope.pt"}, folder / "out.pt");
   ASSERT_FALSE(missing.ok());
