@@ -130,6 +130,9 @@ add_test(NAME Web.Chart COMMAND ${LAKEWATCH_NODE} --test ${CMAKE_CURRENT_SOURCE_
 # The snapshot-selection table of scripts/experiments/select-snapshots (no browser).
 add_test(NAME Scripts.SelectSnapshots
          COMMAND ${LAKEWATCH_NODE} --test ${CMAKE_CURRENT_SOURCE_DIR}/scripts/select_snapshots.test.mjs)
+# The seed-spread tables of scripts/experiments/seed-spread (no browser).
+add_test(NAME Scripts.SeedSpread
+         COMMAND ${LAKEWATCH_NODE} --test ${CMAKE_CURRENT_SOURCE_DIR}/scripts/seed_spread.test.mjs)
 # Over TLS: behind nginx running scripts/deploy/nginx-lakewatch.conf, and with serve's own
 # certificate; https pages, wss streams.
 add_test(NAME Web.Tls COMMAND ${LAKEWATCH_NODE} --test ${CMAKE_CURRENT_SOURCE_DIR}/web/tls.test.mjs)

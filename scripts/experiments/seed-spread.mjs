@@ -5,12 +5,7 @@
 // Usage: node seed-spread.mjs EVALUATION_JSON...  (builtin-SEED.json, reference-SEED.json)
 import { readFileSync } from 'node:fs';
 import { basename } from 'node:path';
-
-// Table 4, D-DQL: [RMSE_100, weighted peak RMSE_100] per combination.
-const PAPER = [[0.0267, 0.0623], [0.0808, 0.4396], [0.0338, 0.0766]];
-const COMBINATIONS = [[0.007, 0.020, 0.056, 0.091], [0.213, 0.381, 0.130, 0.197], [0.007, 0.020, 0.213, 0.130]];
-const combinationOf = (sds) =>
-  COMBINATIONS.findIndex((c) => c.length === sds.length && c.every((v, k) => Math.abs(v - sds[k]) < 1e-9));
+import { D_DQL as PAPER, combinationOf } from './table4.mjs';
 
 // runs: network -> map -> seed -> the six cells [c1 rmse, c1 peaks, c2 rmse, ...]
 const runs = new Map();

@@ -5,6 +5,7 @@
 // RMSE for every combination, on the mean over seeds).
 // Usage: node table3-markdown.mjs SWEEP_DIR EVALUATION_JSON
 import { readFileSync } from 'node:fs';
+import { COMBINATIONS } from './table4.mjs';
 
 const [sweepDir, ...evaluations] = process.argv.slice(2);
 const sweep = JSON.parse(readFileSync(`${sweepDir}/sweep.json`, 'utf8'));
@@ -18,7 +19,6 @@ const PAPER = {
   'O_K C3=50': [[0.0263, 0.0015, 0.0896, 0.0158], [0.0828, 0.0039, 0.4592, 0.0374], [0.0330, 0.0025, 0.1045, 0.0262]],
   'O_K C3=100': [[0.0267, 0.0023, 0.0623, 0.0109], [0.0808, 0.0034, 0.4396, 0.0351], [0.0338, 0.0024, 0.0766, 0.0196]],
 };
-const COMBINATIONS = [[0.007, 0.020, 0.056, 0.091], [0.213, 0.381, 0.130, 0.197], [0.007, 0.020, 0.213, 0.130]];
 
 const settingOf = (config) => {
   const e = config.environment;
