@@ -95,23 +95,21 @@ TEST(AveragePolicies, RefusesWhatCannotBeAveragedAndWritesNothing) {
   ASSERT_FALSE(sizes.ok());
   EXPECT_NE(sizes.message().find(folder / "wider.pt"), std::string::npos) << sizes.message();
 
-  // A network whose run's config.json says O_sigma, beside one with no record.
-  fs::create_directories(folder.dir / "sigma");
-  std::ofstream(folder / "sigma/config.json")
-      << R"({"environment": {"observation": {"channel": "uncertainty"}}})";
-  fs::copy_file(folder / "foveated.pt", folder / "sigma/foveated.pt");
-  Result<AveragedPolicy> channels =
-      AveragePolicies({folder / "foveated.pt", folder / "sigma/foveated.pt"}, folder / "out.pt");
+  // The network beside a copy of itself whose run's config.json is `record`: refused.
+  auto beside_a_copy_with = [&](const std::string& name, const std::string& record) {
+    fs::create_directories(folder.dir / name);
+    std::ofstream(folder / (name + "/config.json")) << record;
+    fs::copy_file(folder / "foveated.pt", folder / (name + "/foveated.pt"));
+    return AveragePolicies({folder / "foveated.pt", folder / (name + "/foveated.pt")},
+                           folder / "out.pt");
+  };
+  Result<AveragedPolicy> channels = beside_a_copy_with(
+      "sigma", R"({"environment": {"observation": {"channel": "uncertainty"}}})");
   ASSERT_FALSE(channels.ok());
   EXPECT_NE(channels.message().find("observation channel"), std::string::npos)
       << channels.message();
-
-  // One trained through the eight views of the grid, beside one with no record (one view).
-  fs::create_directories(folder.dir / "views");
-  std::ofstream(folder / "views/config.json") << R"({"grid_views": 8})";
-  fs::copy_file(folder / "foveated.pt", folder / "views/foveated.pt");
-  Result<AveragedPolicy> views =
-      AveragePolicies({folder / "foveated.pt", folder / "views/foveated.pt"}, folder / "out.pt");
+  // Trained through the eight views of the grid, beside one with no record (one view).
+  Result<AveragedPolicy> views = beside_a_copy_with("views", R"({"grid_views": 8})");
   ASSERT_FALSE(views.ok());
   EXPECT_NE(views.message().find("through 8 views of the grid"), std::string::npos)
       << views.message();
