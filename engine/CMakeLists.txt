@@ -63,6 +63,7 @@ add_library(lakewatch_rl STATIC
   rl/trainer_state.cc
   rl/training_json.cc
   rl/distributed_training.cc
+  rl/policy_header.cc
   rl/policy_library.cc
   rl/policy_average.cc
   rl/q_network.cc

@@ -73,30 +73,6 @@ float Corrupt(float x) {
   return static_cast<float>(wrapped / 65535.0);
 }
 
-// The first line of a policy file: what the network is and what it is fed, so that
-// another network is refused by name (the parameter count catches a change of layer
-// widths). Map-fixed networks name the map size they take (v1); the map-agnostic one
-// names its input (v2).
-std::string Record(const QNetworkSpec& spec, int64_t parameters) {
-  if (spec.map_agnostic())
-    return "lakewatch-ddqn v2 architecture=" + spec.architecture + " input=foveated-" +
-           std::to_string(kFoveatedChannels) + "x" + std::to_string(kFoveatedWindow) + "x" +
-           std::to_string(kFoveatedWindow) + (spec.reads_budget() ? "+budget" : "") +
-           " parameters=" + std::to_string(parameters);
-  return "lakewatch-ddqn v1 architecture=" + spec.architecture +
-         " rows=" + std::to_string(spec.rows) + " cols=" + std::to_string(spec.cols) +
-         " parameters=" + std::to_string(parameters);
-}
-
-// The value of " key=" in a header line, or "" when absent.
-std::string HeaderField(const std::string& header, const std::string& key) {
-  const std::string tag = " " + key + "=";
-  const size_t at = header.find(tag);
-  if (at == std::string::npos) return "";
-  const size_t from = at + tag.size();
-  return header.substr(from, header.find(' ', from) - from);
-}
-
 }  // namespace
 
 // OpenBLAS (behind Debian's libtorch, through libblas.so.3) runs its own thread pool;
@@ -289,11 +265,24 @@ DdqnLearner::UpdateResult DdqnLearner::Update(const std::vector<Transition>& bat
   torch::Tensor y;
   {
     torch::NoGradGuard no_grad;
-    const torch::Tensor best = impl_->online->forward(x_next, scalars_next).argmax(1, true);
-    const torch::Tensor q_next =
-        impl_->target->forward(x_next, scalars_next).gather(1, best).squeeze(1);
     const double discount = std::pow(config_.gamma, config_.n_step);
-    y = static_cast<float>(config_.reward_scale) * r + discount * (1.0f - done) * q_next;
+    const torch::Tensor scaled = static_cast<float>(config_.reward_scale) * r;
+    if (config_.bootstrap == Bootstrap::kMunchausen) {
+      const double t = config_.munchausen_temperature;
+      const torch::Tensor q_next = impl_->target->forward(x_next, scalars_next);
+      const torch::Tensor log_pi_next = torch::log_softmax(q_next / t, 1);
+      const torch::Tensor soft_value = (log_pi_next.exp() * (q_next - t * log_pi_next)).sum(1);
+      const torch::Tensor log_pi =
+          torch::log_softmax(impl_->target->forward(x, scalars) / t, 1).gather(1, a).squeeze(1);
+      const torch::Tensor bonus =
+          config_.munchausen_alpha * torch::clamp(t * log_pi, config_.munchausen_clip, 0.0);
+      y = scaled + bonus + discount * (1.0f - done) * soft_value;
+    } else {
+      const torch::Tensor best = impl_->online->forward(x_next, scalars_next).argmax(1, true);
+      const torch::Tensor q_next =
+          impl_->target->forward(x_next, scalars_next).gather(1, best).squeeze(1);
+      y = scaled + discount * (1.0f - done) * q_next;
+    }
   }
   if (!learn) {
     // Targets only: return y itself in td_errors.
@@ -321,47 +310,6 @@ DdqnLearner::UpdateResult DdqnLearner::Update(const std::vector<Transition>& bat
   const float* p = td_c.data_ptr<float>();
   out.td_errors.assign(p, p + b);
   return out;
-}
-
-Result<PolicyHeader> ReadPolicyHeader(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return Status::Error(path + ": cannot open policy file");
-  std::string line;
-  std::getline(in, line);
-  return ParsePolicyHeader(line, path);
-}
-
-Result<PolicyHeader> ParsePolicyHeader(const std::string& line, const std::string& path) {
-  PolicyHeader h;
-  h.architecture = HeaderField(line, "architecture");
-  if (line.rfind("lakewatch-ddqn ", 0) != 0 || h.architecture.empty())
-    return Status::Error(path + ": not a Lakewatch policy file");
-  QNetworkSpec spec;
-  spec.architecture = h.architecture;
-  h.map_agnostic = spec.map_agnostic();
-  if (!h.map_agnostic) {
-    const std::string rows = HeaderField(line, "rows"), cols = HeaderField(line, "cols");
-    if (rows.empty() || cols.empty() || rows.size() > 6 || cols.size() > 6 ||
-        rows.find_first_not_of("0123456789") != std::string::npos ||
-        cols.find_first_not_of("0123456789") != std::string::npos)
-      return Status::Error(path + ": the policy file's header names no map size");
-    h.rows = std::stoi(rows);
-    h.cols = std::stoi(cols);
-  }
-  spec.rows = h.rows, spec.cols = h.cols;
-  h.input = spec.InputDescription();
-  return h;
-}
-
-Status PolicyFitsMap(const PolicyHeader& h, const std::string& path, const GridMap& map) {
-  if (h.map_agnostic || (h.rows == map.rows() && h.cols == map.cols())) return Status::Ok();
-  return Status::Error(path + ": the policy was trained for maps of " + std::to_string(h.rows) +
-                       "x" + std::to_string(h.cols) + " cells (its " + h.architecture +
-                       " network takes the whole map as input), so it cannot plan on map \"" +
-                       map.name() + "\" (" + std::to_string(map.rows()) + "x" +
-                       std::to_string(map.cols()) +
-                       "); use a map-agnostic policy (the bundled ddqn, network foveated) or "
-                       "train one for this map");
 }
 
 Result<std::unique_ptr<DdqnLearner>> DdqnLearner::FromPolicyFile(const std::string& path,
@@ -444,7 +392,8 @@ Status DdqnLearner::Save(const std::string& path, bool training_state) const {
     archive.write("optimizer", optimizer);
     archive.save_to(blob);
   }
-  return WriteFileAtomically(path, Record(config_.network, parameter_count()) + "\n" + blob.str());
+  return WriteFileAtomically(
+      path, PolicyHeaderLine(config_.network, parameter_count()) + "\n" + blob.str());
 }
 
 Status DdqnLearner::Load(const std::string& path) {
@@ -454,22 +403,22 @@ Status DdqnLearner::Load(const std::string& path) {
   std::getline(in, header);
   if (header.rfind("lakewatch-ddqn ", 0) != 0)
     return Status::Error(path + ": not a Lakewatch policy file");
-  const std::string expected = Record(config_.network, parameter_count());
+  const std::string expected = PolicyHeaderLine(config_.network, parameter_count());
   if (header != expected) {
-    const std::string theirs = HeaderField(header, "architecture");
+    const std::string theirs = PolicyHeaderField(header, "architecture");
     if (theirs != config_.network.architecture)
       return Status::Error(path + ": the policy's network is " + theirs + " but this run's is " +
                            config_.network.architecture +
                            " (network.architecture); train with the same architecture or "
                            "choose a matching policy");
     if (!config_.network.map_agnostic() &&
-        (HeaderField(header, "rows") != std::to_string(config_.network.rows) ||
-         HeaderField(header, "cols") != std::to_string(config_.network.cols)))
-      return Status::Error(path + ": the policy was trained for maps of " +
-                           HeaderField(header, "rows") + "x" + HeaderField(header, "cols") +
-                           " cells and this map is " + std::to_string(config_.network.rows) + "x" +
-                           std::to_string(config_.network.cols) +
-                           "; use a map-agnostic (foveated) policy or train one for this map");
+        (PolicyHeaderField(header, "rows") != std::to_string(config_.network.rows) ||
+         PolicyHeaderField(header, "cols") != std::to_string(config_.network.cols)))
+      return Status::Error(
+          path + ": the policy was trained for maps of " + PolicyHeaderField(header, "rows") + "x" +
+          PolicyHeaderField(header, "cols") + " cells and this map is " +
+          std::to_string(config_.network.rows) + "x" + std::to_string(config_.network.cols) +
+          "; use a map-agnostic (foveated) policy or train one for this map");
     return Status::Error(path + ": the policy's network differs from this build's (" +
                          header.substr(15) + " vs " + expected.substr(15) +
                          "); it was made by another version of Lakewatch");

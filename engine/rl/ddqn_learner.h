@@ -3,6 +3,10 @@
 //   a*  = argmax_a Q_online(o', a)
 //   y   = c r + gamma^n (1 - done) Q_target(o', a*)          (c: reward_scale, 1 in the paper;
 //                                                            n: n_step, 1 in the paper)
+// or, with bootstrap = munchausen (not in the paper), pi = softmax(Q_target / tau):
+//   y   = c r + alpha clip(tau ln pi(a | o), l0, 0)
+//           + gamma^n (1 - done) sum_a' pi(a' | o') (Q_target(o', a') - tau ln pi(a' | o'))
+//   (with n > 1 only the first action's log-policy is added: the others' are not stored)
 //   L   = mean_i w_i (y_i - Q_online(o_i, a_i))^2           (w: importance weights)
 //   target <- tau online + (1 - tau) target                  (Polyak, tau = 1e-3)
 // The reference's two bugs are options, off by default: target_update = none (its
@@ -18,12 +22,17 @@
 #include "core/config.h"
 #include "core/grid_map.h"
 #include "core/observation.h"
+#include "rl/policy_header.h"
 #include "rl/q_network.h"
 #include "rl/replay_buffer.h"
 
 namespace lakewatch {
 
 enum class TargetUpdate { kPolyak, kNone };
+// What the target bootstraps on: Double DQN (the paper), or Munchausen DQN (Vieillard,
+// Pietquin and Geist, NeurIPS 2020), which adds the scaled log-policy of the action taken
+// to the reward and bootstraps on the soft value of the target network's softmax policy.
+enum class Bootstrap { kDouble, kMunchausen };
 enum class NextStateStorage { kTrue, kCorrupted };
 
 // Process-wide settings that make libtorch fast on this kind of machine (toolchain
@@ -49,21 +58,13 @@ struct LearnerConfig {
   // n-step returns: transitions carry r_t + gamma r_t+1 + ... + gamma^(n-1) r_t+n-1 and
   // o_t+n, and the target bootstraps with gamma^n (1: the paper's one-step target).
   int n_step = 1;
+  Bootstrap bootstrap = Bootstrap::kDouble;
+  // Munchausen only, the values of its paper (in Q units: with reward_scale 0.01 the
+  // bundled policies' Q values are about 1-12 and the best action leads the next by ~0.05).
+  double munchausen_temperature = 0.03;  // tau of pi = softmax(Q_target / tau)
+  double munchausen_alpha = 0.9;         // weight of the log-policy bonus
+  double munchausen_clip = -1.0;         // l0: the bonus tau ln pi is clipped to [l0, 0]
 };
-
-// What a policy file's first line says of its network.
-struct PolicyHeader {
-  std::string architecture;
-  bool map_agnostic = false;
-  int rows = 0, cols = 0;  // the map size a map-fixed network takes
-  std::string input;       // what the network is fed, in words
-};
-Result<PolicyHeader> ReadPolicyHeader(const std::string& path);
-// The same from the file's first line; `what` (the path) begins each message.
-Result<PolicyHeader> ParsePolicyHeader(const std::string& line, const std::string& what);
-// Whether the policy can plan on `map`; the message (after "path: ") says which map, what
-// the policy takes and what to do instead.
-Status PolicyFitsMap(const PolicyHeader& header, const std::string& path, const GridMap& map);
 
 class DdqnLearner {
  public:

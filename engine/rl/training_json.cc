@@ -17,6 +17,8 @@ using nlohmann::json;
 
 constexpr std::array<EnumName<TargetUpdate>, 2> kTargetUpdateNames = {
     {{TargetUpdate::kPolyak, "polyak"}, {TargetUpdate::kNone, "none"}}};
+constexpr std::array<EnumName<Bootstrap>, 2> kBootstrapNames = {
+    {{Bootstrap::kDouble, "double"}, {Bootstrap::kMunchausen, "munchausen"}}};
 constexpr std::array<EnumName<NextStateStorage>, 2> kNextStateNames = {
     {{NextStateStorage::kTrue, "true"}, {NextStateStorage::kCorrupted, "corrupted"}}};
 constexpr std::array<EnumName<PriorityForm>, 2> kPriorityNames = {
@@ -60,6 +62,10 @@ Status ApplyTrainingJson(const json& j, TrainingConfig& c) {
     LW_RETURN_IF_ERROR(r.Integer("seed", l.seed, 0, 1000000000000000000));
     LW_RETURN_IF_ERROR(r.Enum("target_update", l.target_update, kTargetUpdateNames));
     LW_RETURN_IF_ERROR(r.Enum("next_state", l.next_state, kNextStateNames));
+    LW_RETURN_IF_ERROR(r.Enum("bootstrap", l.bootstrap, kBootstrapNames));
+    LW_RETURN_IF_ERROR(r.Number("munchausen_temperature", l.munchausen_temperature, 1e-6, 100.0));
+    LW_RETURN_IF_ERROR(r.Number("munchausen_alpha", l.munchausen_alpha, 0.0, 1.0));
+    LW_RETURN_IF_ERROR(r.Number("munchausen_clip", l.munchausen_clip, -1e6, 0.0));
     LW_RETURN_IF_ERROR(r.RejectUnknown());
   }
   LW_RETURN_IF_ERROR(top.Object("replay", section));
@@ -149,7 +155,11 @@ json ToJson(const TrainingConfig& c) {
         {"next_state", NameOf(c.learner.next_state, kNextStateNames)},
         {"seed", c.learner.seed},
         {"reward_scale", c.learner.reward_scale},
-        {"n_step", c.learner.n_step}}},
+        {"n_step", c.learner.n_step},
+        {"bootstrap", NameOf(c.learner.bootstrap, kBootstrapNames)},
+        {"munchausen_temperature", c.learner.munchausen_temperature},
+        {"munchausen_alpha", c.learner.munchausen_alpha},
+        {"munchausen_clip", c.learner.munchausen_clip}}},
       {"replay",
        {{"capacity", c.replay.capacity},
         {"alpha", c.replay.alpha},

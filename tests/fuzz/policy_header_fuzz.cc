@@ -1,6 +1,6 @@
 // A policy file's first line, which names its network before any weights are read.
 #include "fuzz/fuzz_target.h"
-#include "rl/ddqn_learner.h"
+#include "rl/policy_header.h"
 
 using namespace lakewatch;
 

@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -96,6 +98,66 @@ TEST(DdqnLearner, RewardScaleScalesOnlyTheReward) {
   const std::vector<double> y = toy.learner->Targets(toy.batch);
   EXPECT_NEAR(y[0], 0.01 * 2.5 + 0.99 * toy.learner->TargetQ(next)[0][best], 1e-5);
   EXPECT_NEAR(y[1], -0.01, 1e-7);
+}
+
+// The Munchausen target by hand, in double precision, from the target network's Q values:
+//   pi = softmax(Q_target / tau), y = c r + alpha clip(tau ln pi(a | o), l0, 0)
+//        + gamma (1 - done) sum_a' pi(a' | o') (Q_target(o', a') - tau ln pi(a' | o')).
+struct SoftPolicy {
+  std::array<double, kActionCount> log_pi{};
+  double soft_value = 0.0;  // sum_a pi(a) (q(a) - tau ln pi(a))
+};
+SoftPolicy Soft(const QValues& q, double tau) {
+  double top = q[0];
+  for (double v : q) top = std::max(top, v);
+  double sum = 0.0;
+  for (double v : q) sum += std::exp((v - top) / tau);
+  SoftPolicy s;
+  for (int a = 0; a < kActionCount; ++a) {
+    s.log_pi[a] = (q[a] - top) / tau - std::log(sum);
+    s.soft_value += std::exp(s.log_pi[a]) * (q[a] - tau * s.log_pi[a]);
+  }
+  return s;
+}
+
+TEST(DdqnLearner, MunchausenTargetByHand) {
+  LearnerConfig config;
+  config.bootstrap = Bootstrap::kMunchausen;
+  config.reward_scale = 0.5;
+  config.munchausen_temperature = 0.05;  // pi neither uniform nor greedy
+  Toy toy(config);
+  const std::vector<const CompactObservation*> obs = {&toy.batch[0].observation,
+                                                      &toy.batch[1].observation};
+  const std::vector<const CompactObservation*> next = {&toy.batch[0].next_observation,
+                                                       &toy.batch[1].next_observation};
+  const std::vector<QValues> q = toy.learner->TargetQ(obs), q_next = toy.learner->TargetQ(next);
+  const double tau = config.munchausen_temperature, alpha = config.munchausen_alpha;
+  const SoftPolicy now0 = Soft(q[0], tau), now1 = Soft(q[1], tau), then0 = Soft(q_next[0], tau);
+  const double bonus0 = alpha * std::clamp(tau * now0.log_pi[0], -1.0, 0.0);
+  const double bonus1 = alpha * std::clamp(tau * now1.log_pi[2], -1.0, 0.0);
+  // The case is not degenerate: the bonus and the entropy term are both felt.
+  ASSERT_LT(bonus0, -1e-3);
+  ASSERT_LT(bonus1, -1e-3);
+  const double greedy = *std::max_element(q_next[0].begin(), q_next[0].end());
+  ASSERT_GT(std::abs(then0.soft_value - greedy), 1e-3);
+
+  const std::vector<double> y = toy.learner->Targets(toy.batch);
+  EXPECT_NEAR(y[0], 0.5 * 2.5 + bonus0 + 0.99 * then0.soft_value, 2e-5);
+  EXPECT_NEAR(y[1], 0.5 * -1.0 + bonus1, 2e-5);  // done: no bootstrap
+
+  // The clip: with l0 above tau ln pi the bonus is alpha l0.
+  config.munchausen_clip = -1e-5;
+  Toy clipped(config);
+  const std::vector<double> yc = clipped.learner->Targets(clipped.batch);
+  EXPECT_NEAR(yc[1], 0.5 * -1.0 + alpha * -1e-5, 1e-6);
+
+  // Updates towards it lower the loss.
+  config.learning_rate = 1e-3;
+  Toy learning(config);
+  const double first = learning.learner->Update(learning.batch, {1.0, 1.0}).loss;
+  double last = first;
+  for (int i = 0; i < 30; ++i) last = learning.learner->Update(learning.batch, {1.0, 1.0}).loss;
+  EXPECT_LT(last, first);
 }
 
 TEST(EgocentricView, ShiftsTheObserverToTheCentre) {

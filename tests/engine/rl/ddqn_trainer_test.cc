@@ -125,9 +125,21 @@ TEST(DdqnTrainer, ConfigJsonIsStrict) {
           .message()
           .rfind("environment.fleet.budget", 0),
       0u);
+  EXPECT_EQ(ApplyTrainingJson(nlohmann::json::parse(R"({"learner": {"bootstrap": "soft"}})"), c)
+                .message(),
+            "learner.bootstrap: \"soft\" is not one of double, munchausen");
+  EXPECT_EQ(ApplyTrainingJson(nlohmann::json::parse(R"({"learner": {"munchausen_clip": 1}})"), c)
+                .message(),
+            "learner.munchausen_clip: 1 is outside [-1e+06, 0]");
   TrainingConfig round;
   ASSERT_TRUE(ApplyTrainingJson(ToJson(Tiny()), round).ok());
   EXPECT_EQ(ToJson(round), ToJson(Tiny()));
+  TrainingConfig munchausen = Tiny();
+  munchausen.learner.bootstrap = Bootstrap::kMunchausen;
+  munchausen.learner.munchausen_temperature = 0.01;
+  ASSERT_TRUE(ApplyTrainingJson(ToJson(munchausen), round).ok());
+  EXPECT_EQ(round.learner.bootstrap, Bootstrap::kMunchausen);
+  EXPECT_EQ(ToJson(round), ToJson(munchausen));
 }
 
 // Every config under configs/train reads without error, alone (a whole config or a layer
