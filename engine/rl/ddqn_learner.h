@@ -3,9 +3,9 @@
 //   a*  = argmax_a Q_online(o', a)
 //   y   = c r + gamma^n (1 - done) Q_target(o', a*)          (c: reward_scale, 1 in the paper;
 //                                                            n: n_step, 1 in the paper)
-// or, with bootstrap = munchausen (not in the paper), pi = softmax(Q_target / tau):
-//   y   = c r + alpha clip(tau ln pi(a | o), l0, 0)
-//           + gamma^n (1 - done) sum_a' pi(a' | o') (Q_target(o', a') - tau ln pi(a' | o'))
+// or, with bootstrap = munchausen (not in the paper), pi = softmax(Q_target / T):
+//   y   = c r + alpha clip(T ln pi(a | o), l0, 0)
+//           + gamma^n (1 - done) sum_a' pi(a' | o') (Q_target(o', a') - T ln pi(a' | o'))
 //   (with n > 1 only the first action's log-policy is added: the others' are not stored)
 //   L   = mean_i w_i (y_i - Q_online(o_i, a_i))^2           (w: importance weights)
 //   target <- tau online + (1 - tau) target                  (Polyak, tau = 1e-3)
@@ -61,9 +61,9 @@ struct LearnerConfig {
   Bootstrap bootstrap = Bootstrap::kDouble;
   // Munchausen only, the values of its paper (in Q units: with reward_scale 0.01 the
   // bundled policies' Q values are about 1-12 and the best action leads the next by ~0.05).
-  double munchausen_temperature = 0.03;  // tau of pi = softmax(Q_target / tau)
+  double munchausen_temperature = 0.03;  // T of pi = softmax(Q_target / T)
   double munchausen_alpha = 0.9;         // weight of the log-policy bonus
-  double munchausen_clip = -1.0;         // l0: the bonus tau ln pi is clipped to [l0, 0]
+  double munchausen_clip = -1.0;         // l0: the bonus T ln pi is clipped to [l0, 0]
 };
 
 class DdqnLearner {
@@ -85,7 +85,7 @@ class DdqnLearner {
   };
   UpdateResult Update(const std::vector<Transition>& batch, const std::vector<double>& weights);
 
-  // The Double DQN targets y of a batch, and the target network's Q values, without
+  // The targets y of a batch (learner.bootstrap), and the target network's Q values, without
   // changing anything (for inspection and tests).
   std::vector<double> Targets(const std::vector<Transition>& batch);
   std::vector<QValues> TargetQ(const std::vector<const CompactObservation*>& observations);
