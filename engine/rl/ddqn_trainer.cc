@@ -341,8 +341,14 @@ Status DdqnTrainer::LoadCheckpoint(const std::string& dir) {
   if (!read.ok()) return read.status();
   Result<TrainerState> state = TrainerStateFromJson(read.value(), dir + "/trainer.json");
   if (!state.ok()) return state.status();
-  // The episode count may grow (train further); everything else must be the same.
-  json saved = state.value().config, current = ToJson(config_);
+  // The episode count may grow (train further); everything else must be the same. The saved
+  // config is read back over the defaults first, so that a key this build added since the
+  // checkpoint was written compares as its default, which is what that run trained with.
+  TrainingConfig saved_config;
+  const Status readable = ApplyTrainingJson(state.value().config, saved_config);
+  if (!readable.ok())
+    return Status::Error(dir + "/trainer.json: its training config: " + readable.message());
+  json saved = ToJson(saved_config), current = ToJson(config_);
   saved.erase("episodes");
   current.erase("episodes");
   if (saved != current)

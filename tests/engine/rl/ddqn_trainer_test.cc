@@ -111,6 +111,25 @@ TEST(DdqnTrainer, ResumeEqualsUninterruptedTraining) {
   std::unique_ptr<DdqnTrainer> wrong = DdqnTrainer::Create(other, map).take();
   EXPECT_NE(wrong->LoadCheckpoint(dir).message().find("another training config"),
             std::string::npos);
+
+  // A checkpoint written before a key existed resumes: the absent key reads as its default.
+  Result<nlohmann::json> saved = ReadJsonFile(dir + "/trainer.json", "checkpoint");
+  ASSERT_TRUE(saved.ok()) << saved.message();
+  nlohmann::json older = saved.value();
+  for (const char* key :
+       {"bootstrap", "munchausen_temperature", "munchausen_alpha", "munchausen_clip"})
+    ASSERT_EQ(older["config"]["learner"].erase(key), 1u) << key;
+  { std::ofstream(dir + "/trainer.json") << older.dump(1); }
+  std::unique_ptr<DdqnTrainer> upgraded = DdqnTrainer::Create(Tiny(), map).take();
+  const Status resumed = upgraded->LoadCheckpoint(dir);
+  EXPECT_TRUE(resumed.ok()) << resumed.message();
+  EXPECT_EQ(upgraded->episode(), 3);
+  // ... but not when the run now asks for another value of it.
+  TrainingConfig munchausen = Tiny();
+  munchausen.learner.bootstrap = Bootstrap::kMunchausen;
+  std::unique_ptr<DdqnTrainer> changed = DdqnTrainer::Create(munchausen, map).take();
+  EXPECT_NE(changed->LoadCheckpoint(dir).message().find("another training config"),
+            std::string::npos);
   std::filesystem::remove_all(dir);
 }
 
