@@ -22,7 +22,7 @@ function bandsPlugin(plot) {
       drawAxes: (u) => {
         const ctx = u.ctx;
         plot.bands.forEach((band, i) => {
-          if (!band) return;
+          if (!band || !u.series[i + 1].show) return;  // a series hidden from the legend hides its band too
           const scale = u.series[i + 1].scale;
           const xs = u.data[0];
           const ks = xs.map((_, k) => k).filter((k) => band.lo[k] !== null && band.hi[k] !== null);

@@ -396,18 +396,31 @@ test('start a tiny sweep: every point, its settings overlaid over seeds, one com
   const rows = await p.locator('#result-table tbody tr').allTextContents();
   assert.deepEqual(rows.map((r) => r.split('[')[0]), ['lawnmower', 'ddqn:point-0', 'ddqn:point-1', 'ddqn:point-2', 'ddqn:point-3']);
   for (const r of rows) assert.match(r, /\]0\.\d{4} ± 0\.\d{4}/);
-  // Both overlays drew a band and a line in each setting's colour (not "no data yet").
+  // Both overlays drew a line in each setting's colour (not "no data yet"). Each setting is
+  // looked at alone, the other hidden from the legend: two settings whose tiny networks
+  // evaluate alike draw one line over the other.
+  const colouredPixels = (id) => p.$eval(`${id} canvas`, (c) => {
+    const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
+    const seen = { blue: 0, red: 0, reddish: 0 };  // reddish: the red line or its band, blended
+    for (let k = 0; k < d.length; k += 4) {
+      if (d[k] < 60 && d[k + 1] > 100 && d[k + 2] > 160) seen.blue++;
+      if (d[k] > 190 && d[k + 1] < 70 && d[k + 2] < 70) seen.red++;
+      if (d[k] > 190 && d[k] - d[k + 1] > 20 && d[k] - d[k + 2] > 20) seen.reddish++;
+    }
+    return seen;
+  });
   for (const id of ['#sweep-eval-curves', '#sweep-return-curves']) {
-    const coloured = await p.$eval(`${id} canvas`, (c) => {
-      const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
-      const seen = { blue: 0, red: 0 };
-      for (let k = 0; k < d.length; k += 4) {
-        if (d[k] < 60 && d[k + 1] > 100 && d[k + 2] > 160) seen.blue++;
-        if (d[k] > 190 && d[k + 1] < 70 && d[k + 2] < 70) seen.red++;
-      }
-      return seen;
-    });
-    assert.ok(coloured.blue > 30 && coloured.red > 30, `${id}: ${JSON.stringify(coloured)}`);
+    const legend = p.locator(`${id} .u-legend .u-series`);  // the x axis, then the two settings
+    assert.equal(await legend.count(), 3);
+    for (const [shown, hidden, colour, other] of [[1, 2, 'blue', 'red'], [2, 1, 'red', 'blue']]) {
+      await legend.nth(hidden).click();
+      const alone = await colouredPixels(id);
+      assert.ok(alone[colour] > 30 && alone[other] === 0, `${id}, setting ${shown} alone: ${JSON.stringify(alone)}`);
+      if (colour === 'blue') assert.equal(alone.reddish, 0, `${id}: the hidden setting's band is still drawn`);
+      await legend.nth(hidden).click();
+    }
+    const both = await colouredPixels(id);
+    assert.ok(both.blue + both.red > 30, `${id}: ${JSON.stringify(both)}`);
   }
   assert.ok((await p.textContent('#artifacts')).includes('point-3/policy.pt'));
   assert.doesNotMatch(await p.textContent('main'), /null|undefined|NaN/);
