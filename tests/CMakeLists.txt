@@ -83,6 +83,7 @@ lakewatch_test_binary(lakewatch_server_tests
     server/cli/evaluate_command_test.cc
     server/cli/flags_test.cc
     server/cli/mission_command_test.cc
+    server/cli/progress_bar_test.cc
     server/cli/render_command_test.cc
     server/cli/train_command_test.cc
     server/http/api_server_test.cc
