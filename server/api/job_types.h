@@ -31,6 +31,18 @@ struct JobView {
   std::optional<ClusterView> cluster;
 };
 
+// A job's pace: `done` of `total` units since it started at `started` (a server's local jobs
+// never resume, and a cluster job works on while the server is down), so rate = done / (now -
+// started) and ETA = (total - done) / rate. None before any work is done.
+struct JobPace {
+  double rate_per_s = 0.0, eta_s = 0.0;
+};
+inline std::optional<JobPace> PaceOf(int64_t done, int64_t total, double started, double now) {
+  if (done <= 0 || now <= started) return std::nullopt;
+  const double rate = static_cast<double>(done) / (now - started);
+  return JobPace{rate, total > done ? static_cast<double>(total - done) / rate : 0.0};
+}
+
 // The answer to a stop: the state the job was in when asked.
 struct JobStop {
   std::string id;

@@ -30,7 +30,7 @@ bool Terminal(const std::string& state) {
 
 JobView JobOfRow(const SqlRow& r) {
   // seq, id, submission_id, type, spec, state, reason, created, started, finished, done, total,
-  // result
+  // result, executor, cluster
   JobView j;
   j.id = r.Text(1);
   j.type = r.Text(3);
@@ -43,11 +43,12 @@ JobView JobOfRow(const SqlRow& r) {
   if (!r.IsNull(9)) j.finished = r.Real(9);
   j.done = r.Int(10);
   j.total = r.Int(11);
-  if (j.started && j.done > 0) {
+  if (j.started) {
     const double end = j.finished ? *j.finished : WallClockSeconds();
-    const double rate = j.done / std::max(1e-9, end - *j.started);
-    j.rate_per_s = rate;
-    j.eta_s = j.total > j.done ? (j.total - j.done) / rate : 0.0;
+    if (std::optional<JobPace> pace = PaceOf(j.done, j.total, *j.started, end)) {
+      j.rate_per_s = pace->rate_per_s;
+      j.eta_s = pace->eta_s;
+    }
   }
   if (!r.IsNull(12)) j.result_json = r.Text(12);
   j.executor = r.Text(13);
@@ -376,14 +377,12 @@ void JobService::Progress(const std::string& id, int64_t done, int64_t total, do
   ReportIfFailed(
       id, "its progress",
       db_.Execute("UPDATE jobs SET done = ?2, total = ?3 WHERE id = ?1", {id, done, total}));
-  const double rate = done / std::max(1e-9, now - started);
-  publisher_.Publish("jobs/" + id, json{{"type", "progress"},
-                                        {"job", id},
-                                        {"done", done},
-                                        {"total", total},
-                                        {"rate_per_s", rate},
-                                        {"eta_s", total > done ? (total - done) / rate : 0.0}}
-                                       .dump());
+  json message = {{"type", "progress"}, {"job", id}, {"done", done}, {"total", total}};
+  if (std::optional<JobPace> pace = PaceOf(done, total, started, now)) {
+    message["rate_per_s"] = pace->rate_per_s;
+    message["eta_s"] = pace->eta_s;
+  }
+  publisher_.Publish("jobs/" + id, message.dump());
 }
 
 void JobService::Event(const std::string& id, const std::string& kind, const json& body) {
