@@ -28,6 +28,9 @@ function bandsPlugin(plot) {
           const ks = xs.map((_, k) => k).filter((k) => band.lo[k] !== null && band.hi[k] !== null);
           if (ks.length < 2) return;
           ctx.save();
+          ctx.beginPath();  // inside the plot area, never over the axes
+          ctx.rect(u.bbox.left, u.bbox.top, u.bbox.width, u.bbox.height);
+          ctx.clip();
           ctx.fillStyle = colour(plot.colours[i]);
           ctx.globalAlpha = 0.18;
           ctx.beginPath();
@@ -98,7 +101,9 @@ export class LinePlot {
     this.fullX = [xs[0], xs[xs.length - 1]];
     if (this.u) this.u.destroy();
     const scales = { x: { time: false } };
-    for (const name of axisNames) scales[name] = { auto: true };
+    // Each value axis spans its lines and their bands (uPlot's own range sees the lines only).
+    for (const name of axisNames)
+      scales[name] = { auto: true, range: (u, min, max) => uPlot.rangeNum(...this.withBands(name, min, max), 0.1, true) };
     const axes = [{ label: spec.xLabel || 'step', values: tickLabels, incrs: ROUND_STEPS },
       ...axisNames.map((name, i) => ({ scale: name, label: spec.axes ? spec.axes[name] : '', side: i === 0 ? 3 : 1, values: tickLabels, incrs: ROUND_STEPS, grid: { show: i === 0 }, size: 56 }))];
     const series = [{ label: spec.xLabel || 'step', value: (u, v) => (v === null ? '–' : String(v)) },
@@ -125,6 +130,18 @@ export class LinePlot {
       downAt = null;
     });
     this.followMarker();
+  }
+
+  // [min, max] of the axis `name` widened to the bands of its shown series.
+  withBands(name, min, max) {
+    const axisNames = Object.keys(this.spec.axes || { y: '' });
+    this.bands.forEach((band, i) => {
+      const s = this.spec.series[i];
+      if (!band || (s.axis || axisNames[0]) !== name || (this.u && !this.u.series[i + 1].show)) return;
+      for (const v of [...band.lo, ...band.hi])
+        if (v !== null && Number.isFinite(v)) { min = min == null ? v : Math.min(min, v); max = max == null ? v : Math.max(max, v); }
+    });
+    return [min, max];
   }
 
   // The marker moved (the slider): redraw it; the legend reads the marker's step while the

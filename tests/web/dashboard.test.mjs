@@ -421,6 +421,13 @@ test('start a tiny sweep: every point, its settings overlaid over seeds, one com
     }
     const both = await colouredPixels(id);
     assert.ok(both.blue + both.red > 30, `${id}: ${JSON.stringify(both)}`);
+    // The value axis spans the bands as well as the lines: no band runs off the chart.
+    const outside = await p.$eval(id, (box) => {
+      const { u, bands, spec } = box.plot;
+      const scale = u.scales[Object.keys(spec.axes)[0]];
+      return bands.flatMap((b) => (b ? [...b.lo, ...b.hi] : [])).filter((v) => v !== null && (v < scale.min || v > scale.max));
+    });
+    assert.deepEqual(outside, [], `${id}: band values outside the axis`);
   }
   assert.ok((await p.textContent('#artifacts')).includes('point-3/policy.pt'));
   assert.doesNotMatch(await p.textContent('main'), /null|undefined|NaN/);
