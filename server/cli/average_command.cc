@@ -13,10 +13,9 @@ int AverageCommand(int argc, const char* const* argv, std::ostream& out, std::os
                 "it was warm-started from; networks trained apart average to noise. All must\n"
                 "have one architecture, observation channel and number of views of the grid\n"
                 "trained through, read from the config.json beside each input: copy the run's\n"
-                "config.json beside OUT.\n"
-                "usage: lakewatch average --out OUT.pt POLICY.pt POLICY.pt...");
+                "config.json beside OUT.");
   flags.Add("out", "PATH", "where to write the averaged policy (atomically)");
-  flags.AllowPositional();
+  flags.AllowPositional("--out OUT.pt POLICY.pt POLICY.pt...");
   if (const std::optional<int> exit = flags.ParseOrExit(argc, argv, out, err)) return *exit;
   if (!flags.Has("out")) {
     err << "lakewatch: average: --out is required (where to write the averaged policy)\n";

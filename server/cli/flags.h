@@ -33,8 +33,12 @@ class FlagSet {
   // `err` and returns 2; on --help prints the usage to `out` and returns 0; else nullopt.
   std::optional<int> ParseOrExit(int argc, const char* const* argv, std::ostream& out,
                                  std::ostream& err);
-  // Lets arguments that are not flags through (e.g. lakewatch merge PART...), in order.
-  void AllowPositional() { positional_allowed_ = true; }
+  // Lets arguments that are not flags through, in order; `synopsis` is what the usage line
+  // shows after the command in place of "[flags]" (e.g. "PART... [--json OUT] [--csv OUT]").
+  void AllowPositional(std::string synopsis) {
+    positional_allowed_ = true;
+    synopsis_ = std::move(synopsis);
+  }
   const std::vector<std::string>& Positional() const { return positional_; }
   std::string Usage() const;
 
@@ -57,6 +61,7 @@ class FlagSet {
     bool repeated = false;
   };
   std::string command_, summary_;
+  std::string synopsis_ = "[flags]";
   std::vector<std::string> order_;
   bool positional_allowed_ = false;
   std::vector<std::string> positional_;

@@ -22,19 +22,20 @@ constexpr const char* kUsage =
     "usage: lakewatch jobs <task|manifest> ...\n"
     "  task DIR [--task K]   run one task of the cluster job in DIR (what each Slurm task\n"
     "                        or Kubernetes pod runs)\n"
-    "  manifest ID           print an evaluate job as a Kubernetes Indexed Job (YAML)\n";
+    "  manifest ID           print an evaluate job as a Kubernetes Indexed Job (YAML)\n"
+    "\n"
+    "Run 'lakewatch jobs task --help' or 'lakewatch jobs manifest --help' for their flags.\n";
 
 int Task(int argc, const char* const* argv, std::ostream& out, std::ostream& err) {
   FlagSet flags("jobs task",
-                "Runs one task of a cluster job from its shared folder DIR (written by "
-                "`lakewatch serve --executor slurm`, or by the manifest's ConfigMap): an "
-                "evaluate job's shard K (default: SLURM_ARRAY_TASK_ID, else "
-                "JOB_COMPLETION_INDEX) into DIR/part-K.json, or a train job (the learner or "
-                "an actor by SLURM_PROCID) into DIR/train/, resuming from its checkpoint "
-                "when there is one. SIGTERM checkpoints and ends a training run.\n"
-                "usage: lakewatch jobs task DIR [--task K]");
+                "Runs one task of a cluster job from its shared folder DIR (written by\n"
+                "`lakewatch serve --executor slurm`, or by the manifest's ConfigMap): an\n"
+                "evaluate job's shard K (default: SLURM_ARRAY_TASK_ID, else\n"
+                "JOB_COMPLETION_INDEX) into DIR/part-K.json, or a train job (the learner or\n"
+                "an actor by SLURM_PROCID) into DIR/train/, resuming from its checkpoint\n"
+                "when there is one. SIGTERM checkpoints and ends a training run.");
   flags.Add("task", "K", "this task's index (overrides the environment's)");
-  flags.AllowPositional();
+  flags.AllowPositional("DIR [--task K]");
   if (const std::optional<int> exit = flags.ParseOrExit(argc, argv, out, err)) return *exit;
   if (flags.Positional().size() != 1) {
     err << "lakewatch: jobs task: give the job's folder (lakewatch jobs task DIR)\n";
@@ -64,18 +65,17 @@ std::string Quoted(const std::string& s) { return json(s).dump(); }
 
 int Manifest(int argc, const char* const* argv, std::ostream& out, std::ostream& err) {
   FlagSet flags("jobs manifest",
-                "Prints an evaluate job of the server's database as a Kubernetes Indexed Job: "
-                "a ConfigMap holding its task.json and a Job of N pods (N = the job's "
-                "shards), pod k running `lakewatch jobs task` for shard k in the image and "
-                "writing part-k.json to the volume claim under /results/ID/. Apply it with "
-                "`kubectl apply -f`, wait for the Job to complete, then merge: `lakewatch "
-                "merge /results/ID/part-*.json`.\n"
-                "usage: lakewatch jobs manifest ID [flags]");
+                "Prints an evaluate job of the server's database as a Kubernetes Indexed Job:\n"
+                "a ConfigMap holding its task.json and a Job of N pods (N = the job's\n"
+                "shards), pod k running `lakewatch jobs task` for shard k in the image and\n"
+                "writing part-k.json to the volume claim under /results/ID/. Apply it with\n"
+                "`kubectl apply -f`, wait for the Job to complete, then merge:\n"
+                "`lakewatch merge /results/ID/part-*.json`.");
   flags.Add("data-dir", "DIR", "the server's data folder (its lakewatch.db)", "lakewatch-data");
   flags.Add("image", "IMAGE", "the image built from the Dockerfile", "lakewatch:latest");
   flags.Add("claim", "NAME", "the PersistentVolumeClaim mounted at /results", "lakewatch-results");
   flags.Add("retries", "N", "retries of each failed index (backoffLimitPerIndex)", "2");
-  flags.AllowPositional();
+  flags.AllowPositional("ID [flags]");
   if (const std::optional<int> exit = flags.ParseOrExit(argc, argv, out, err)) return *exit;
   if (flags.Positional().size() != 1) {
     err << "lakewatch: jobs manifest: give the job's id (lakewatch jobs manifest ID)\n";

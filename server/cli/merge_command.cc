@@ -14,11 +14,10 @@ int MergeCommand(int argc, const char* const* argv, std::ostream& out, std::ostr
                 "Merges the partial results of a sharded evaluation (lakewatch evaluate --shard\n"
                 "I/N --partial PART) into the tables, JSON and CSV the unsharded run makes; every\n"
                 "mean and CI95 is recomputed from the per-episode values. Parts of another run,\n"
-                "a missing shard and a duplicated shard are refused by name.\n"
-                "usage: lakewatch merge PART... [--json OUT] [--csv OUT]");
+                "a missing shard and a duplicated shard are refused by name.");
   flags.Add("json", "PATH", "write the merged results as JSON (atomically)");
   flags.Add("csv", "PATH", "write per-step metrics of every episode as CSV (atomically)");
-  flags.AllowPositional();
+  flags.AllowPositional("PART... [--json OUT] [--csv OUT]");
   if (const std::optional<int> exit = flags.ParseOrExit(argc, argv, out, err)) return *exit;
   auto fail = [&](const std::string& message) {
     err << "lakewatch: " << message << "\n";

@@ -85,9 +85,21 @@ TEST(FlagSet, ParseOrExitAnswersHelpAndBadFlags) {
   std::string out, err;
   EXPECT_EQ(run({"lakewatch", "demo", "--n", "3"}, out, err), std::nullopt);
   EXPECT_EQ(run({"lakewatch", "demo", "--help"}, out, err), 0);
-  EXPECT_NE(out.find("usage: lakewatch demo"), std::string::npos);
+  EXPECT_NE(out.find("usage: lakewatch demo [flags]\n"), std::string::npos);
   EXPECT_EQ(run({"lakewatch", "demo", "--m"}, out, err), 2);
   EXPECT_EQ(err, "lakewatch: demo: unknown flag --m (see --help)\n");
+}
+
+TEST(FlagSet, ACommandWithArgumentsShowsThemInItsOneUsageLine) {
+  FlagSet flags("merge", "Merges parts.");
+  flags.Add("json", "PATH", "where to write");
+  flags.AllowPositional("PART... [--json OUT]");
+  const std::string usage = flags.Usage();
+  EXPECT_EQ(usage.rfind("usage: lakewatch merge PART... [--json OUT]\n\nMerges parts.\n", 0), 0u)
+      << usage;
+  EXPECT_EQ(usage.find("usage:", 1), std::string::npos) << usage;
+  ASSERT_TRUE(Parse(flags, {"a.json", "--json", "out.json", "b.json"}).ok());
+  EXPECT_EQ(flags.Positional(), (std::vector<std::string>{"a.json", "b.json"}));
 }
 
 }  // namespace
