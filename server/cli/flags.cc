@@ -83,7 +83,8 @@ std::optional<int> FlagSet::ParseOrExit(int argc, const char* const* argv, std::
 
 std::string FlagSet::Usage() const {
   std::ostringstream out;
-  out << "usage: lakewatch " << command_ << " " << synopsis_ << "\n\n" << summary_ << "\n\nflags:\n";
+  out << "usage: lakewatch " << command_ << " " << synopsis_ << "\n\n"
+      << summary_ << "\n\nflags:\n";
   for (const std::string& name : order_) {
     const Spec& s = specs_.at(name);
     std::string left = "  --" + name + (s.is_switch ? "" : " " + s.value_name);
