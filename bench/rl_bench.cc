@@ -1,6 +1,7 @@
 // Double DQN costs on one core, the built-in Ypacarai map: one batch-128 update
 // (online forward/backward on o, online and target forward on o', Adam, Polyak)
-// and batch-4 inference (one fleet decision), for every architecture; "paper" and
+// and batch-4 inference (one fleet decision), for every architecture ("foveated-sigma" reads
+// 30 planes instead of 25); "paper" and
 // "egocentric" are the baselines measured in the same run. BM_DdqnDecision adds the
 // encoding of real observations (the foveated view's pooling, the map-fixed compression);
 // BM_TrainingEpisode is whole training episodes (play, store, one update per 4 fleet
@@ -20,7 +21,9 @@
 namespace lakewatch {
 namespace {
 
-std::vector<Transition> RandomBatch(const GridMap& map, int n, uint64_t seed) {
+// `observation_channels`: 6 for the foveated-sigma network's views, else 5.
+std::vector<Transition> RandomBatch(const GridMap& map, int n, uint64_t seed,
+                                    int observation_channels) {
   Rng rng(seed);
   std::vector<Transition> batch(n);
   for (Transition& t : batch) {
@@ -33,7 +36,7 @@ std::vector<Transition> RandomBatch(const GridMap& map, int n, uint64_t seed) {
         o->positions.push_back(map.water_cells()[rng.UniformInt(map.water_cells().size())]);
         o->knowledge.push_back(static_cast<float>(rng.Uniform(0.25, 1.0)));
       }
-      for (int k = 0; k < kFoveatedSize; ++k)
+      for (int k = 0; k < FoveatedSize(observation_channels); ++k)
         o->view.push_back(static_cast<uint8_t>(rng.UniformInt(256)));
       o->sd = static_cast<float>(rng.Uniform(0.005, 0.5));
     }
@@ -58,7 +61,8 @@ std::unique_ptr<DdqnLearner> FreshLearner(const char* architecture, const GridMa
 void BM_DdqnUpdate(benchmark::State& state, const char* architecture, int threads) {
   const GridMap map = LoadBuiltinMap("ypacarai").take();
   std::unique_ptr<DdqnLearner> learner = FreshLearner(architecture, map, threads);
-  const std::vector<Transition> batch = RandomBatch(map, 128, 1);
+  const std::vector<Transition> batch =
+      RandomBatch(map, 128, 1, learner->config().network.observation_channels());
   const std::vector<double> weights(128, 1.0);
   for (auto _ : state) benchmark::DoNotOptimize(learner->Update(batch, weights).loss);
   state.counters["parameters"] = static_cast<double>(learner->parameter_count());
@@ -68,19 +72,21 @@ void BM_DdqnUpdate(benchmark::State& state, const char* architecture, int thread
 void BM_DdqnInference(benchmark::State& state, const char* architecture) {
   const GridMap map = LoadBuiltinMap("ypacarai").take();
   std::unique_ptr<DdqnLearner> learner = FreshLearner(architecture, map);
-  const std::vector<Transition> batch = RandomBatch(map, 4, 2);
+  const std::vector<Transition> batch =
+      RandomBatch(map, 4, 2, learner->config().network.observation_channels());
   std::vector<const CompactObservation*> obs;
   for (const Transition& t : batch) obs.push_back(&t.observation);
   for (auto _ : state) benchmark::DoNotOptimize(learner->Q(obs));
 }
 
-// The four agents' observations at the start of episode 0 on `map` (default config).
-std::vector<Observation> StartingObservations(const GridMap& map) {
+// The four agents' observations at the start of episode 0 on `map` (default config), with
+// the uncertainty plane where the network reads it.
+std::vector<Observation> StartingObservations(const GridMap& map, bool with_uncertainty = false) {
   EnvironmentConfig env;
   const Scenario scenario = Scenario::Create(env, map).take();
   Episode episode(scenario, 0);
   std::vector<Observation> obs(4);
-  for (int i = 0; i < 4; ++i) episode.Observe(i, obs[i]);
+  for (int i = 0; i < 4; ++i) episode.Observe(i, obs[i], env.observation.channel, with_uncertainty);
   return obs;
 }
 
@@ -94,7 +100,8 @@ std::vector<const Observation*> Pointers(const std::vector<Observation>& obs) {
 void BM_DdqnDecision(benchmark::State& state, const char* architecture) {
   const GridMap map = LoadBuiltinMap("ypacarai").take();
   std::unique_ptr<DdqnLearner> learner = FreshLearner(architecture, map);
-  const std::vector<Observation> obs = StartingObservations(map);
+  const std::vector<Observation> obs =
+      StartingObservations(map, learner->config().network.reads_uncertainty());
   const std::vector<const Observation*> ptrs = Pointers(obs);
   for (auto _ : state) benchmark::DoNotOptimize(learner->Q(ptrs));
 }
@@ -139,16 +146,21 @@ BENCHMARK_CAPTURE(BM_DdqnUpdate, foveated, "foveated", 1)->Unit(benchmark::kMill
 BENCHMARK_CAPTURE(BM_DdqnUpdate, foveated_2threads, "foveated", 2)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_DdqnUpdate, foveated_clock, "foveated-clock", 1)
     ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_DdqnUpdate, foveated_sigma, "foveated-sigma", 1)
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_DdqnUpdate, egocentric, "egocentric", 1)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_DdqnUpdate, compact, "compact", 1)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_DdqnUpdate, paper, "paper", 1)->Unit(benchmark::kMillisecond)->Iterations(5);
 BENCHMARK_CAPTURE(BM_DdqnInference, foveated, "foveated")->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_DdqnInference, foveated_clock, "foveated-clock")
     ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_DdqnInference, foveated_sigma, "foveated-sigma")
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_DdqnInference, egocentric, "egocentric")->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_DdqnInference, compact, "compact")->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_DdqnInference, paper, "paper")->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_DdqnDecision, foveated, "foveated")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_DdqnDecision, foveated_sigma, "foveated-sigma")->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_DdqnDecision, egocentric, "egocentric")->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_DdqnDecisionViews)->Arg(1)->Arg(4)->Arg(8)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_TrainingEpisode, any_lake_foveated, "any-lake.json", 1)

@@ -75,6 +75,7 @@ lakewatch_test_binary(lakewatch_rl_tests
     engine/rl/policy_average_test.cc
     engine/rl/replay_buffer_test.cc
     engine/rl/training_sweep_test.cc
+    engine/rl/uncertainty_network_test.cc
   LIBRARIES lakewatch_rl lakewatch_evaluation lakewatch_planners lakewatch_core)
 # The server and the CLI: a real listening server, a real SQLite file, the real binary.
 lakewatch_test_binary(lakewatch_server_tests

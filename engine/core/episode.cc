@@ -288,11 +288,13 @@ void Episode::Observe(int agent, Observation& out) const {
   Observe(agent, out, config().observation.channel);
 }
 
-void Episode::Observe(int agent, Observation& out, KnowledgeChannel channel) const {
+void Episode::Observe(int agent, Observation& out, KnowledgeChannel channel,
+                      bool with_uncertainty) const {
   // Channel 2 of O (Eq. 9): the knowledge map (O_K) or the GP's uncertainty (O_sigma).
   const std::vector<double>& ch2 =
       channel == KnowledgeChannel::kKnowledge ? knowledge_.values() : uncertainty_;
-  BuildObservation(map(), mean_, ch2, fleet_view(), agent, out);
+  BuildObservation(map(), mean_, ch2, fleet_view(), agent, out,
+                   with_uncertainty ? &uncertainty_ : nullptr);
   const double budget = config().fleet.budget;
   out.budget_left =
       budget > 0.0 ? std::clamp(1.0 - agents_[agent].distance / budget, 0.0, 1.0) : 0.0;

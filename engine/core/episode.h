@@ -109,8 +109,10 @@ class Episode {
   // What planners see.
   FleetView fleet_view() const;
   void Observe(int agent, Observation& out) const;  // with the config's channel
-  // With a given channel: a trained network is fed the channel it learnt on.
-  void Observe(int agent, Observation& out, KnowledgeChannel channel) const;
+  // With a given channel: a trained network is fed the channel it learnt on; with
+  // `with_uncertainty`, also the uncertainty plane (observation.h, channel 5).
+  void Observe(int agent, Observation& out, KnowledgeChannel channel,
+               bool with_uncertainty = false) const;
   ActionSet SafeActions(int agent) const;
 
  private:

@@ -35,15 +35,16 @@ void BuildFoveatedView(const Observation& o, float* out) {
   const int rows = o.rows, cols = o.cols, n = kFoveatedWindow, half = kFoveatedWindow / 2;
   LW_CHECK(rows > 0 && cols > 0 && o.observer.row >= 0 && o.observer.row < rows &&
            o.observer.col >= 0 && o.observer.col < cols);
-  std::fill(out, out + kFoveatedSize, 0.0f);
+  LW_CHECK(o.channels == kObservationChannels || o.channels == kObservationChannelsWithUncertainty);
+  std::fill(out, out + FoveatedSize(o.channels), 0.0f);
   const size_t hw = static_cast<size_t>(rows) * cols;
   std::vector<double> table;
-  auto plane = [&](int level, int channel) {
-    return out + (level * kObservationChannels + channel) * n * n;
-  };
+  auto plane = [&](int level, int channel) { return out + (level * o.channels + channel) * n * n; };
 
-  // Averaged channels: water, mean, knowledge.
-  for (int ch = 0; ch < 3; ++ch) {
+  // Averaged channels: water, mean, knowledge, and the uncertainty where observed.
+  std::vector<int> averaged = {0, 1, 2};
+  if (o.channels > kUncertaintyPlane) averaged.push_back(kUncertaintyPlane);
+  for (int ch : averaged) {
     Integral(o.data.data() + ch * hw, rows, cols, table);
     for (int level = 0; level < 4; ++level) {
       const int s = kFoveatedScales[level];

@@ -13,6 +13,8 @@
 // observer's cell r0 (columns likewise); in the global summary, block (i, j) covers
 // rows [floor(i H / 15), floor((i + 1) H / 15)) and likewise for the columns.
 // The observer's cell is marked in the global summary's channel 3.
+// An observation with the uncertainty plane (channel 5) gives six channels per level,
+// the uncertainty averaged like the mean: 30 x 15 x 15 values in all.
 #pragma once
 
 #include <vector>
@@ -24,11 +26,18 @@ namespace lakewatch {
 inline constexpr int kFoveatedWindow = 15;
 inline constexpr int kFoveatedScales[] = {1, 2, 4, 8};
 inline constexpr int kFoveatedLevels = 5;  // the four scales and the global summary
-inline constexpr int kFoveatedChannels = kFoveatedLevels * kObservationChannels;  // 25
-inline constexpr int kFoveatedSize = kFoveatedChannels * kFoveatedWindow * kFoveatedWindow;
+// The view's planes and values for observations of `observation_channels` (5 or 6).
+inline constexpr int FoveatedChannels(int observation_channels) {
+  return kFoveatedLevels * observation_channels;
+}
+inline constexpr int FoveatedSize(int observation_channels) {
+  return FoveatedChannels(observation_channels) * kFoveatedWindow * kFoveatedWindow;
+}
+inline constexpr int kFoveatedChannels = FoveatedChannels(kObservationChannels);  // 25
+inline constexpr int kFoveatedSize = FoveatedSize(kObservationChannels);
 
-// Fills out[0 .. kFoveatedSize) as [level * 5 + channel][i][j], levels in the order
-// of kFoveatedScales then the global summary. The observer's cell is o.observer.
+// Fills out[0 .. FoveatedSize(o.channels)) as [level * o.channels + channel][i][j], levels
+// in the order of kFoveatedScales then the global summary. The observer's cell is o.observer.
 void BuildFoveatedView(const Observation& o, float* out);
 
 // The block index of a cell `offset` rows (or columns) from the observer at scale s

@@ -37,6 +37,7 @@ void TransformObservation(const GridSymmetry& g, const Observation& in, Observat
   const int rows = in.rows, cols = in.cols;
   out.rows = g.transpose ? cols : rows;
   out.cols = g.transpose ? rows : cols;
+  out.channels = in.channels;
   out.data.assign(in.data.size(), 0.0f);
   out.sd = in.sd;
   out.budget_left = in.budget_left;
@@ -47,7 +48,7 @@ void TransformObservation(const GridSymmetry& g, const Observation& in, Observat
       const Cell to = TransformCell(g, {r, c}, rows, cols);
       const size_t from_index = static_cast<size_t>(r) * cols + c;
       const size_t to_index = static_cast<size_t>(to.row) * out.cols + to.col;
-      for (int ch = 0; ch < kObservationChannels; ++ch)
+      for (int ch = 0; ch < in.channels; ++ch)
         out.data[ch * plane + to_index] = in.data[ch * plane + from_index];
     }
 }

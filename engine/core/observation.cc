@@ -8,12 +8,13 @@ namespace lakewatch {
 
 void BuildObservation(const GridMap& map, const std::vector<double>& mean,
                       const std::vector<double>& channel2, const FleetView& fleet, int observer,
-                      Observation& out) {
+                      Observation& out, const std::vector<double>* uncertainty) {
   const int hw = map.size();
   LW_CHECK(observer >= 0 && observer < static_cast<int>(fleet.positions.size()));
   out.rows = map.rows();
   out.cols = map.cols();
-  out.data.assign(static_cast<size_t>(kObservationChannels) * hw, 0.0f);
+  out.channels = uncertainty ? kObservationChannelsWithUncertainty : kObservationChannels;
+  out.data.assign(static_cast<size_t>(out.channels) * hw, 0.0f);
   float* ch0 = out.data.data();
   float* ch1 = ch0 + hw;
   float* ch2 = ch1 + hw;
@@ -31,6 +32,11 @@ void BuildObservation(const GridMap& map, const std::vector<double>& mean,
     ch4[map.index(fleet.positions[j])] = static_cast<float>(fleet.knowledge_values[j]);
   }
   ch4[own] = 0.0f;
+  if (uncertainty) {
+    LW_CHECK(static_cast<int>(uncertainty->size()) == hw);
+    float* ch5 = ch4 + hw;
+    for (int i = 0; i < hw; ++i) ch5[i] = static_cast<float>((*uncertainty)[i]);
+  }
   out.sd = fleet.sds[observer];
   out.observer = fleet.positions[observer];
 }

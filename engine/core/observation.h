@@ -7,6 +7,9 @@
 //   ch3  P(n): 0 except the observer's cell, which holds its k_agent
 //   ch4  P(n-): 0 except the other active agents' cells, each with its own k_agent;
 //        the observer's own cell is 0
+//   ch5  (beyond the paper, for networks that read it) the GP's uncertainty
+//        clip(std / 0.19, 0, 1) beside the knowledge map: where the fleet has not yet
+//        sampled, which the reward's R_sigma term (Eq. 12) pays for and O_K alone does not show
 #pragma once
 
 #include <vector>
@@ -16,14 +19,17 @@
 
 namespace lakewatch {
 
-inline constexpr int kObservationChannels = 5;
+inline constexpr int kObservationChannels = 5;  // the paper's
+inline constexpr int kUncertaintyPlane = 5;     // the sixth channel, when observed
+inline constexpr int kObservationChannelsWithUncertainty = 6;
 
 struct Observation {
   int rows = 0;
   int cols = 0;
-  std::vector<float> data;  // channel-major: data[(ch * rows + r) * cols + c]
-  double sd = 0.0;          // the observer's raw sensor SD (not normalized)
-  Cell observer;            // the observer's cell
+  int channels = kObservationChannels;  // 5, or 6 with the uncertainty plane
+  std::vector<float> data;              // channel-major: data[(ch * rows + r) * cols + c]
+  double sd = 0.0;                      // the observer's raw sensor SD (not normalized)
+  Cell observer;                        // the observer's cell
   // b = clip(1 - distance / d_max, 0, 1): an agent is done when its budget is spent, so
   // without b the value of a state is ambiguous in time (Pardo et al., "Time Limits in
   // Reinforcement Learning", 2018). Set by Episode::Observe.
@@ -42,9 +48,10 @@ struct FleetView {
   std::vector<bool> active;
 };
 
-// Fills `out` for `observer`. `mean` and `channel2` are full-grid maps (land 0).
+// Fills `out` for `observer`. `mean` and `channel2` are full-grid maps (land 0); with
+// `uncertainty` (the scaled std map), `out` also gets channel 5.
 void BuildObservation(const GridMap& map, const std::vector<double>& mean,
                       const std::vector<double>& channel2, const FleetView& fleet, int observer,
-                      Observation& out);
+                      Observation& out, const std::vector<double>* uncertainty = nullptr);
 
 }  // namespace lakewatch

@@ -10,6 +10,7 @@
 
 #include "core/atomic_file.h"
 #include "core/foveated_view.h"
+#include "rl/policy_header.h"
 #include "rl/policy_library.h"
 
 namespace lakewatch {
@@ -19,10 +20,10 @@ namespace {
 struct DuelingQNetworkImpl : torch::nn::Module {
   DuelingQNetworkImpl(const QNetworkSpec& spec) {
     if (spec.map_agnostic()) {
-      // 25 x 15 x 15 -> 32 x 15 x 15 -> 32 x 7 x 7 -> 16 x 5 x 5 (q_network.h).
+      // 25 (or 30) x 15 x 15 -> 32 x 15 x 15 -> 32 x 7 x 7 -> 16 x 5 x 5 (q_network.h).
       using Options = torch::nn::Conv2dOptions;
-      conv1 =
-          register_module("conv1", torch::nn::Conv2d(Options(kFoveatedChannels, 32, 3).padding(1)));
+      const int planes = FoveatedChannels(spec.observation_channels());
+      conv1 = register_module("conv1", torch::nn::Conv2d(Options(planes, 32, 3).padding(1)));
       conv2 = register_module("conv2", torch::nn::Conv2d(Options(32, 32, 3).stride(2)));
       conv3 = register_module("conv3", torch::nn::Conv2d(Options(32, 16, 3)));
     } else {
@@ -98,19 +99,24 @@ struct DdqnLearner::Impl {
 
   bool egocentric = false;
   bool foveated = false;
+  int observation_channels = kObservationChannels;
 
   torch::Tensor Decode(const GridMap& map, const std::vector<const CompactObservation*>& obs,
                        bool corrupt) {
     if (foveated) {
-      std::vector<float> buffer(obs.size() * kFoveatedSize);
-      for (size_t i = 0; i < obs.size(); ++i)
-        DecompressFoveated(*obs[i], buffer.data() + i * kFoveatedSize);
+      const int size = FoveatedSize(observation_channels);
+      std::vector<float> buffer(obs.size() * size);
+      for (size_t i = 0; i < obs.size(); ++i) {
+        LW_CHECK(static_cast<int>(obs[i]->view.size()) == size);
+        DecompressFoveated(*obs[i], buffer.data() + i * size);
+      }
       if (corrupt)
         for (float& v : buffer) v = Corrupt(v);
-      return torch::from_blob(buffer.data(),
-                              {static_cast<int64_t>(obs.size()), kFoveatedChannels, kFoveatedWindow,
-                               kFoveatedWindow},
-                              torch::kFloat32)
+      return torch::from_blob(
+                 buffer.data(),
+                 {static_cast<int64_t>(obs.size()), FoveatedChannels(observation_channels),
+                  kFoveatedWindow, kFoveatedWindow},
+                 torch::kFloat32)
           .clone();
     }
     const int hw = map.size();
@@ -156,6 +162,7 @@ Result<std::unique_ptr<DdqnLearner>> DdqnLearner::Create(const LearnerConfig& co
   impl.target = DuelingQNetwork(c.network);
   impl.egocentric = c.network.egocentric();
   impl.foveated = c.network.map_agnostic();
+  impl.observation_channels = c.network.observation_channels();
   // The target starts as a copy of the online network (Algorithm 1, line 3).
   {
     torch::NoGradGuard no_grad;
@@ -169,7 +176,9 @@ Result<std::unique_ptr<DdqnLearner>> DdqnLearner::Create(const LearnerConfig& co
 }
 
 CompactObservation DdqnLearner::Encode(const Observation& o) const {
-  return config_.network.map_agnostic() ? CompressFoveated(o) : Compress(map_, o);
+  if (!config_.network.map_agnostic()) return Compress(map_, o);
+  LW_CHECK(o.channels == config_.network.observation_channels());
+  return CompressFoveated(o);
 }
 
 std::vector<QValues> DdqnLearner::Q(const std::vector<const Observation*>& observations) {
@@ -394,6 +403,33 @@ Status DdqnLearner::Save(const std::string& path, bool training_state) const {
   }
   return WriteFileAtomically(
       path, PolicyHeaderLine(config_.network, parameter_count()) + "\n" + blob.str());
+}
+
+Status DdqnLearner::InitFrom(const std::string& path) {
+  LW_ASSIGN_OR_RETURN(const PolicyHeader header, ReadPolicyHeader(path));
+  if (!Widens(header, config_.network)) return Load(path);
+  LearnerConfig narrow_config = config_;
+  narrow_config.network.architecture = "foveated";
+  LW_ASSIGN_OR_RETURN(std::unique_ptr<DdqnLearner> narrow, Create(narrow_config, map_));
+  LW_RETURN_IF_ERROR(narrow->Load(path));
+  torch::NoGradGuard no_grad;
+  auto from = narrow->impl_->online->named_parameters();
+  for (auto* net : {&impl_->online, &impl_->target})
+    for (auto& to : (*net)->named_parameters()) {
+      const torch::Tensor& source = from[to.key()];
+      if (to.key() != "conv1.weight") {
+        to.value().copy_(source);
+        continue;
+      }
+      // [32, 5 levels x 5, 3, 3] -> [32, 5 levels x 6, 3, 3]: level l's channel c moves from
+      // plane 5 l + c to 6 l + c; planes 6 l + 5 (the uncertainty) start at zero.
+      to.value().zero_();
+      for (int level = 0; level < kFoveatedLevels; ++level)
+        to.value()
+            .narrow(1, level * kObservationChannelsWithUncertainty, kObservationChannels)
+            .copy_(source.narrow(1, level * kObservationChannels, kObservationChannels));
+    }
+  return Status::Ok();
 }
 
 Status DdqnLearner::Load(const std::string& path) {

@@ -96,6 +96,15 @@ class DdqnLearner {
   // size; for checkpoints); without, only the online network (for a policy to ship).
   Status Save(const std::string& path, bool training_state = true) const;
   Status Load(const std::string& path);
+  // The start of a new run (train --init-policy): Load, except that a "foveated" network may
+  // start a "foveated-sigma" one: every weight is copied and conv1's weights on the
+  // uncertainty planes start at zero, so the new network's Q values are the old one's until
+  // it learns to read them.
+  Status InitFrom(const std::string& path);
+  // Whether InitFrom widens a policy of `header` into a network of `spec`.
+  static bool Widens(const PolicyHeader& header, const QNetworkSpec& spec) {
+    return header.architecture == "foveated" && spec.reads_uncertainty();
+  }
 
   int64_t parameter_count() const;
 

@@ -1,6 +1,8 @@
 #include "rl/ddqn_planner.h"
 
 #include <map>
+#include <optional>
+#include <utility>
 
 #include "core/grid_symmetry.h"
 #include "planners/planner_factory.h"
@@ -59,15 +61,17 @@ std::vector<int> MaskedDdqnActions(const Episode& episode,
     std::vector<Observation> obs(active_ids.size());
     std::vector<const Observation*> ptrs;
     for (size_t k = 0; k < active_ids.size(); ++k) ptrs.push_back(&obs[k]);
-    std::optional<KnowledgeChannel> observed;  // the channel obs holds, if any yet
+    // What obs holds, if anything yet: the channel and whether the uncertainty plane.
+    std::optional<std::pair<KnowledgeChannel, bool>> observed;
     for (DdqnLearner* network : networks) {
       const std::optional<KnowledgeChannel> trained = network->trained_channel();
       const KnowledgeChannel channel = trained ? *trained : episode.config().observation.channel;
-      // An ensemble's networks mostly share a channel: observe once for all of them.
-      if (observed != channel)
+      const bool with_uncertainty = network->config().network.reads_uncertainty();
+      // An ensemble's networks mostly observe alike: observe once for all of them.
+      if (observed != std::make_pair(channel, with_uncertainty))
         for (size_t k = 0; k < active_ids.size(); ++k)
-          episode.Observe(active_ids[k], obs[k], channel);
-      observed = channel;
+          episode.Observe(active_ids[k], obs[k], channel, with_uncertainty);
+      observed = std::make_pair(channel, with_uncertainty);
       const std::vector<QValues> values = ViewAveragedQ(*network, ptrs, views);
       for (size_t k = 0; k < active_ids.size(); ++k)
         for (int a = 0; a < kActionCount; ++a) q[active_ids[k]][a] += share * values[k][a];

@@ -50,8 +50,8 @@ Result<std::unique_ptr<DdqnTrainer>> DdqnTrainer::Create(const TrainingConfig& c
   // What only the map-agnostic network can do, refused in one wording for any other.
   auto needs_map_agnostic = [&config](const std::string& what) {
     return Status::Error(what +
-                         " needs the map-agnostic network (network.architecture \"foveated\" or "
-                         "\"foveated-clock\"); the " +
+                         " needs a map-agnostic network (network.architecture \"foveated\", "
+                         "\"foveated-clock\" or \"foveated-sigma\"); the " +
                          config.learner.network.architecture + " network takes one map's size");
   };
   if (config.lakes.active() && !config.learner.network.map_agnostic())
@@ -59,7 +59,8 @@ Result<std::unique_ptr<DdqnTrainer>> DdqnTrainer::Create(const TrainingConfig& c
   if (config.grid_views > 1 && !config.learner.network.map_agnostic())
     return needs_map_agnostic("grid_views: playing episodes through views of the grid");
   if (config.learner.network.map_agnostic()) {
-    t->buffer_ = std::make_unique<ReplayBuffer>(ReplayBuffer::ForFoveatedViews(config.replay));
+    t->buffer_ = std::make_unique<ReplayBuffer>(ReplayBuffer::ForFoveatedViews(
+        config.replay, config.learner.network.observation_channels()));
   } else {
     t->buffer_ = std::make_unique<ReplayBuffer>(
         config.replay, static_cast<int>(map.water_cells().size()), config.environment.num_agents());
@@ -194,11 +195,13 @@ EpisodeLog DdqnTrainer::RunEpisode() {
   // moves in the real lake (Q(o, a) = Q(g o, g a), ViewAveragedQ).
   const GridSymmetry view = ViewOf(index);
   Observation real;
+  const KnowledgeChannel channel = e.config().observation.channel;
+  const bool with_uncertainty = config_.learner.network.reads_uncertainty();
   auto observe = [&](int agent, Observation& seen) {
     if (view.identity()) {
-      e.Observe(agent, seen);
+      e.Observe(agent, seen, channel, with_uncertainty);
     } else {
-      e.Observe(agent, real);
+      e.Observe(agent, real, channel, with_uncertainty);
       TransformObservation(view, real, seen);
     }
   };

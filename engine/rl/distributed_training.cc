@@ -155,7 +155,8 @@ Result<LearnerReport> RunLearner(const TrainingConfig& config, GridMap map, cons
   DdqnTrainer& trainer = *made.value();
   DdqnLearner& learner = trainer.learner();
   ReplayBuffer buffer = config.learner.network.map_agnostic()
-                            ? ReplayBuffer::ForFoveatedViews(config.replay)
+                            ? ReplayBuffer::ForFoveatedViews(
+                                  config.replay, config.learner.network.observation_channels())
                             : ReplayBuffer(config.replay, water, config.environment.num_agents());
   LearnerReport report;
   int version = 0;

@@ -9,9 +9,9 @@ namespace lakewatch {
 std::string PolicyHeaderLine(const QNetworkSpec& spec, int64_t parameters) {
   if (spec.map_agnostic())
     return "lakewatch-ddqn v2 architecture=" + spec.architecture + " input=foveated-" +
-           std::to_string(kFoveatedChannels) + "x" + std::to_string(kFoveatedWindow) + "x" +
-           std::to_string(kFoveatedWindow) + (spec.reads_budget() ? "+budget" : "") +
-           " parameters=" + std::to_string(parameters);
+           std::to_string(FoveatedChannels(spec.observation_channels())) + "x" +
+           std::to_string(kFoveatedWindow) + "x" + std::to_string(kFoveatedWindow) +
+           (spec.reads_budget() ? "+budget" : "") + " parameters=" + std::to_string(parameters);
   return "lakewatch-ddqn v1 architecture=" + spec.architecture +
          " rows=" + std::to_string(spec.rows) + " cols=" + std::to_string(spec.cols) +
          " parameters=" + std::to_string(parameters);

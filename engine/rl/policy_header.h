@@ -4,6 +4,7 @@
 // map-agnostic ones their input (v2):
 //   lakewatch-ddqn v1 architecture=egocentric rows=58 cols=38 parameters=732376
 //   lakewatch-ddqn v2 architecture=foveated input=foveated-25x15x15 parameters=858168
+//   lakewatch-ddqn v2 architecture=foveated-sigma input=foveated-30x15x15 parameters=859608
 #pragma once
 
 #include <cstdint>

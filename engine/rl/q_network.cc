@@ -19,7 +19,8 @@ Status QNetworkSpec::Validate() const {
   if (architecture != "paper" && architecture != "compact" && architecture != "egocentric" &&
       !map_agnostic())
     return Status::Error("network.architecture: \"" + architecture +
-                         "\" is not one of compact, egocentric, foveated, foveated-clock, paper");
+                         "\" is not one of compact, egocentric, foveated, foveated-clock, "
+                         "foveated-sigma, paper");
   if (map_agnostic()) return Status::Ok();
   const int s = StrideOf(architecture);
   if (rows < 7 || cols < 7 || After(rows, s) < 1 || After(cols, s) < 1)
@@ -32,10 +33,17 @@ std::string QNetworkSpec::InputDescription() const {
   if (reads_budget())
     return "a 15x15 view at 4 scales around the vehicle, a map summary and the distance budget "
            "left (any map)";
+  if (reads_uncertainty())
+    return "a 15x15 view at 4 scales around the vehicle and a map summary, the model's "
+           "uncertainty included (any map)";
   if (map_agnostic())
     return "a 15x15 view at 4 scales around the vehicle and a map summary (any map)";
   return "the whole " + std::to_string(rows) + "x" + std::to_string(cols) + " map (" +
          (egocentric() ? "centred on the vehicle" : "fixed") + "; only maps of that size)";
+}
+
+int QNetworkSpec::observation_channels() const {
+  return reads_uncertainty() ? kObservationChannelsWithUncertainty : kObservationChannels;
 }
 
 int64_t QNetworkSpec::feature_count() const {

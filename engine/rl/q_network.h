@@ -29,6 +29,12 @@
 //             the first 256-wide layer takes 257 inputs. An agent's episode ends when its
 //             budget is spent, so the value of covering versus exploiting depends on the time
 //             left, which the foveated view alone does not show.
+//   "foveated-sigma" the foveated network that also reads the GP's uncertainty (observation.h,
+//             channel 5) beside the knowledge map: a 30 x 15 x 15 view, conv1 30 -> 32, the rest
+//             as "foveated". The reward pays for lowering the uncertainty (R_sigma, Eq. 12) and
+//             O_K does not show where it is high; on a small pond, where the peaks are found
+//             early, the foveated network keeps its best sensor on them and a random walker's
+//             even coverage maps the pond better.
 // Only this library's .cc files include torch; headers stay torch-free.
 #pragma once
 
@@ -43,7 +49,7 @@
 namespace lakewatch {
 
 struct QNetworkSpec {
-  // "egocentric", "compact", "paper", "foveated" or "foveated-clock"
+  // "egocentric", "compact", "paper", "foveated", "foveated-clock" or "foveated-sigma"
   std::string architecture = "egocentric";
   int rows = 58;  // the map's size (map-fixed architectures only)
   int cols = 38;
@@ -53,9 +59,15 @@ struct QNetworkSpec {
   int64_t feature_count() const;  // width of the flattened convolution output
   bool egocentric() const { return architecture == "egocentric"; }
   // The input does not depend on the map: one policy plans on any lake.
-  bool map_agnostic() const { return architecture == "foveated" || reads_budget(); }
+  bool map_agnostic() const {
+    return architecture == "foveated" || reads_budget() || reads_uncertainty();
+  }
   // Fed the observer's budget left beside its SD.
   bool reads_budget() const { return architecture == "foveated-clock"; }
+  // Fed the uncertainty plane beside the five channels of the paper.
+  bool reads_uncertainty() const { return architecture == "foveated-sigma"; }
+  // Channels of the observation it is fed (observation.h): 5, or 6 with the uncertainty.
+  int observation_channels() const;
   // The scalars appended after the 255-wide layer: the SD, and the budget left if read.
   int scalar_count() const { return reads_budget() ? 2 : 1; }
   // What the network is fed, in words (for messages and GET /policies).

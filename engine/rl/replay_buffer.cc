@@ -84,11 +84,12 @@ void Decompress(const GridMap& map, const CompactObservation& c, float* out) {
 }
 
 CompactObservation CompressFoveated(const Observation& o) {
-  std::vector<float> view(kFoveatedSize);
+  const int size = FoveatedSize(o.channels);
+  std::vector<float> view(size);
   BuildFoveatedView(o, view.data());
   CompactObservation c;
-  c.view.resize(kFoveatedSize);
-  for (int k = 0; k < kFoveatedSize; ++k)
+  c.view.resize(size);
+  for (int k = 0; k < size; ++k)
     c.view[k] = static_cast<uint8_t>(std::lround(std::clamp(view[k], 0.0f, 1.0f) * 255.0f));
   c.sd = static_cast<float>(o.sd);
   c.budget_left = static_cast<float>(o.budget_left);
@@ -96,8 +97,7 @@ CompactObservation CompressFoveated(const Observation& o) {
 }
 
 void DecompressFoveated(const CompactObservation& c, float* out) {
-  LW_CHECK(static_cast<int>(c.view.size()) == kFoveatedSize);
-  for (int k = 0; k < kFoveatedSize; ++k) out[k] = c.view[k] * (1.0f / 255.0f);
+  for (size_t k = 0; k < c.view.size(); ++k) out[k] = c.view[k] * (1.0f / 255.0f);
 }
 
 ReplayBuffer::ReplayBuffer(const ReplayConfig& config, int water_cells, int max_agents)
@@ -105,14 +105,15 @@ ReplayBuffer::ReplayBuffer(const ReplayConfig& config, int water_cells, int max_
   LW_CHECK(config_.capacity > 0 && water_ >= 0 && agents_ >= 0 && agents_ < 256);
 }
 
-ReplayBuffer ReplayBuffer::ForFoveatedViews(const ReplayConfig& config) {
+ReplayBuffer ReplayBuffer::ForFoveatedViews(const ReplayConfig& config, int observation_channels) {
   ReplayBuffer buffer(config, 0, 0);
-  buffer.view_ = kFoveatedSize;
+  buffer.view_ = FoveatedSize(observation_channels);
   return buffer;
 }
 
-double ReplayBuffer::BytesPerFoveatedTransition() {
-  return 2.0 * kFoveatedSize + 2 + 4 * sizeof(float) + 2 + 2 * 2 * sizeof(double);
+double ReplayBuffer::BytesPerFoveatedTransition(int observation_channels) {
+  return 2.0 * FoveatedSize(observation_channels) + 2 + 4 * sizeof(float) + 2 +
+         2 * 2 * sizeof(double);
 }
 
 void ReplayBuffer::Grow(int slots) {

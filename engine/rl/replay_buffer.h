@@ -58,8 +58,9 @@ struct CompactObservation {
 CompactObservation Compress(const GridMap& map, const Observation& o);
 // Decodes into `out` (5 x H x W floats at out[0..5HW)).
 void Decompress(const GridMap& map, const CompactObservation& c, float* out);
-// The foveated form: kFoveatedSize values, each round(clip(v, 0, 1) * 255).
+// The foveated form: FoveatedSize(o.channels) values, each round(clip(v, 0, 1) * 255).
 CompactObservation CompressFoveated(const Observation& o);
+// Decodes c.view.size() values into `out`.
 void DecompressFoveated(const CompactObservation& c, float* out);
 
 enum class PriorityForm { kSquaredError, kAbsoluteError };
@@ -87,8 +88,10 @@ class ReplayBuffer {
  public:
   // Storage is allocated once, flat: `water_cells` and `max_agents` fix the shapes.
   ReplayBuffer(const ReplayConfig& config, int water_cells, int max_agents);
-  // For foveated observations: kFoveatedSize bytes per observation, any map.
-  static ReplayBuffer ForFoveatedViews(const ReplayConfig& config);
+  // For foveated observations: FoveatedSize(observation_channels) bytes per observation,
+  // any map.
+  static ReplayBuffer ForFoveatedViews(const ReplayConfig& config,
+                                       int observation_channels = kObservationChannels);
 
   // Observations must have `water_cells` values and at most `max_agents` agents.
   void Add(const Transition& t);
@@ -110,8 +113,9 @@ class ReplayBuffer {
 
   // Bytes per transition for these shapes, trees included (see the header comment).
   static double BytesPerTransition(int water_cells, int max_agents);
-  // Foveated: 2 x 5 625 bytes of views, 20 of the rest, 32 of trees: 11.3 KB.
-  static double BytesPerFoveatedTransition();
+  // Foveated: 2 x 5 625 bytes of views, 20 of the rest, 32 of trees: 11.3 KB (with the
+  // uncertainty plane 2 x 6 750 bytes of views: 13.5 KB).
+  static double BytesPerFoveatedTransition(int observation_channels = kObservationChannels);
 
  private:
   void Grow(int slots);

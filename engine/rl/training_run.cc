@@ -75,7 +75,7 @@ Result<TrainingRunResult> RunTraining(const TrainingConfig& config, GridMap map,
     if (!st.ok()) return st;
   }
   if (!start.init_policy.empty()) {
-    Status st = trainer.learner().Load(start.init_policy);
+    Status st = trainer.learner().InitFrom(start.init_policy);
     if (!st.ok()) return Status::Error("--init-policy " + st.message());
   }
   Status st = WriteFileAtomically(dir + "/config.json", ToJson(config).dump(1) + "\n");

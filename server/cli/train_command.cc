@@ -16,7 +16,9 @@
 #include "core/atomic_file.h"
 #include "core/json_file.h"
 #include "core/map_library.h"
+#include "rl/ddqn_learner.h"
 #include "rl/distributed_training.h"
+#include "rl/policy_header.h"
 #include "rl/training_json.h"
 #include "rl/training_run.h"
 #include "rl/training_sweep.h"
@@ -276,6 +278,13 @@ int TrainCommand(int argc, const char* const* argv, std::ostream& out, std::ostr
         << config.learner.network.architecture << "), " << threads << " torch thread"
         << (threads == 1 ? "" : "s") << ", episodes " << trainer.episode() << ".."
         << config.episodes - 1 << ", out " << dir << "\n";
+    if (!flags.Get("init-policy").empty()) {
+      const Result<PolicyHeader> from = ReadPolicyHeader(flags.Get("init-policy"));
+      if (from.ok() && DdqnLearner::Widens(from.value(), config.learner.network))
+        out << "train: --init-policy is a foveated network: its weights start this "
+            << config.learner.network.architecture
+            << " one, whose weights on the uncertainty planes start at zero\n";
+    }
   };
   hooks.on_episode = [&](const EpisodeLog& e) { bar.Update(e.episode + 1, config.episodes); };
   double max_seconds = std::numeric_limits<double>::infinity();

@@ -51,7 +51,8 @@ function trainingForm(text, maps) {
   const episodes = el('input', { id: 'train-episodes', type: 'number', min: '1', step: '1' });
   const network = el('select', { id: 'train-network' }, el('option', { value: 'egocentric', text: 'egocentric (one map)' }),
     el('option', { value: 'foveated', text: 'foveated (any map)' }),
-    el('option', { value: 'foveated-clock', text: 'foveated + budget left (any map)' }));
+    el('option', { value: 'foveated-clock', text: 'foveated + budget left (any map)' }),
+    el('option', { value: 'foveated-sigma', text: 'foveated + model uncertainty (any map)' }));
   const rate = el('input', { id: 'train-rate', type: 'number', min: '0', max: '1', step: 'any' });
   const seed = el('input', { id: 'train-seed', type: 'number', min: '0', step: '1' });
   const config = () => JSON.parse(text.value);

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <set>
@@ -151,6 +152,19 @@ TEST(Episode, KnowledgeMapLagsOneStep) {
   EXPECT_NEAR(o.at(2, 14, 10), e.agents()[0].knowledge, 1e-6);
   EXPECT_NEAR(o.at(3, 16, 10), e.agents()[0].knowledge, 1e-6);
   EXPECT_NEAR(o.at(4, 16, 20), e.agents()[1].knowledge, 1e-6);
+  EXPECT_EQ(o.channels, 5);
+
+  // With the uncertainty plane: channel 5 is the episode's scaled uncertainty map, low
+  // where the fleet has sampled and 1 far from it.
+  Observation six;
+  e.Observe(0, six, KnowledgeChannel::kKnowledge, /*with_uncertainty=*/true);
+  ASSERT_EQ(six.channels, 6);
+  const GridMap& map = e.map();
+  for (int k = 0; k < map.size(); ++k)
+    ASSERT_FLOAT_EQ(six.data[5 * map.size() + k], static_cast<float>(e.uncertainty_map()[k]));
+  float far = 0.0f;
+  for (int k = 0; k < map.size(); ++k) far = std::max(far, six.data[5 * map.size() + k]);
+  EXPECT_LT(six.at(5, 16, 10), 0.5f * far);  // an agent's cell, against the least known
 }
 
 TEST(Episode, InactiveAgentsNeitherMoveNorSample) {

@@ -81,6 +81,33 @@ TEST(FoveatedView, GlobalSummaryCoversTheWholeMap) {
   EXPECT_FLOAT_EQ(others, 0.9f);  // 0.6 and 0.3, each in one block
 }
 
+TEST(FoveatedView, TheUncertaintyPlaneIsAveragedLikeTheMeanAndTheOthersKeepTheirPlaces) {
+  const Observation five = SmallObservation();
+  Observation six = five;
+  six.channels = kObservationChannelsWithUncertainty;
+  six.data.resize(6 * 20);
+  for (int k = 0; k < 20; ++k) six.data[100 + k] = 0.05f * (k % 5);  // uncertainty: 0.05 * col
+  std::vector<float> v5(kFoveatedSize), v6(FoveatedSize(6), -1.0f);
+  ASSERT_EQ(v6.size(), 30u * kN * kN);
+  BuildFoveatedView(five, v5.data());
+  BuildFoveatedView(six, v6.data());
+  auto at6 = [&](int level, int channel, int i, int j) {
+    return v6[((level * 6 + channel) * kN + i) * kN + j];
+  };
+  for (int level = 0; level < kFoveatedLevels; ++level)
+    for (int ch = 0; ch < kObservationChannels; ++ch)
+      for (int i = 0; i < kN; ++i)
+        for (int j = 0; j < kN; ++j)
+          ASSERT_EQ(at6(level, ch, i, j), At(v5, level, ch, i, j)) << level << " " << ch;
+  EXPECT_FLOAT_EQ(at6(0, 5, 7, 7), 0.10f);  // cell (1, 2)
+  EXPECT_FLOAT_EQ(at6(0, 5, 7, 9), 0.20f);  // cell (1, 4)
+  EXPECT_FLOAT_EQ(at6(0, 5, 7, 10), 0.0f);  // col 5: off the map
+  // Scale 2, block (7, 7): cols 1..2 on rows 0..1 -> (0.05 + 0.10) / 2.
+  EXPECT_FLOAT_EQ(at6(1, 5, 7, 7), 0.075f);
+  // Global summary: 15 blocks over 5 columns, so each block is within one column.
+  EXPECT_FLOAT_EQ(at6(4, 5, 0, 14), 0.20f);
+}
+
 TEST(FoveatedView, BlockIndexContainsItsOffsetAtEveryScale) {
   for (int s : kFoveatedScales)
     for (int d = -80; d <= 80; ++d) {

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include "test_maps.h"
 
 namespace lakewatch {
@@ -39,6 +41,19 @@ TEST(Observation, FiveChannelsByHand) {
   EXPECT_FLOAT_EQ(o.at(4, 0, 2), 0.8f);
   EXPECT_FLOAT_EQ(ch4_sum, 0.8f);
   EXPECT_DOUBLE_EQ(o.sd, 0.01);
+  EXPECT_EQ(o.channels, 5);
+
+  // With the uncertainty map: a sixth plane holding it, the first five unchanged.
+  std::vector<double> uncertainty(12, 0.0);
+  uncertainty[3] = 0.4, uncertainty[11] = 1.0;
+  Observation six;
+  BuildObservation(map, mean, ch2, fleet, 0, six, &uncertainty);
+  ASSERT_EQ(six.channels, 6);
+  ASSERT_EQ(six.data.size(), 6u * 12u);
+  EXPECT_TRUE(std::equal(o.data.begin(), o.data.end(), six.data.begin()));
+  EXPECT_FLOAT_EQ(six.at(5, 0, 3), 0.4f);
+  EXPECT_FLOAT_EQ(six.at(5, 2, 3), 1.0f);
+  EXPECT_FLOAT_EQ(six.at(5, 1, 1), 0.0f);
 }
 
 }  // namespace

@@ -268,7 +268,7 @@ TEST(DdqnLearner, NetworkShapesAndBadArchitecture) {
   spec.architecture = "huge";
   EXPECT_EQ(spec.Validate().message(),
             "network.architecture: \"huge\" is not one of compact, egocentric, foveated, "
-            "foveated-clock, paper");
+            "foveated-clock, foveated-sigma, paper");
   LearnerConfig config;
   config.network.architecture = "huge";
   EXPECT_FALSE(DdqnLearner::Create(config, testing::OpenLake(16, 16)).ok());

@@ -339,7 +339,7 @@ TEST(DdqnTrainer, ViewsOfTheGridAreOneFourOrEightAndNeedTheMapAgnosticNetwork) {
   c.learner.network.architecture = "egocentric";
   Result<std::unique_ptr<DdqnTrainer>> t = DdqnTrainer::Create(c, testing::OpenLake(20, 16));
   ASSERT_FALSE(t.ok());
-  EXPECT_NE(t.message().find("grid_views: playing episodes through views of the grid needs the "
+  EXPECT_NE(t.message().find("grid_views: playing episodes through views of the grid needs a "
                              "map-agnostic network"),
             std::string::npos)
       << t.message();
@@ -434,7 +434,7 @@ TEST(DdqnTrainer, ManyLakesNeedTheMapAgnosticNetworkAndKnownMaps) {
   c.learner.network.architecture = "egocentric";
   Result<std::unique_ptr<DdqnTrainer>> t = DdqnTrainer::Create(c, testing::OpenLake(20, 16));
   ASSERT_FALSE(t.ok());
-  EXPECT_NE(t.message().find("needs the map-agnostic network"), std::string::npos) << t.message();
+  EXPECT_NE(t.message().find("needs a map-agnostic network"), std::string::npos) << t.message();
   c = TinyAcrossLakes();
   c.lakes.maps = {"atlantis"};
   t = DdqnTrainer::Create(c, testing::OpenLake(20, 16));
