@@ -200,7 +200,8 @@ int TrainCommand(int argc, const char* const* argv, std::ostream& out, std::ostr
             "time, with a checkpoint (a time budget; go on with --resume)");
   flags.Add("init-policy", "FILE",
             "start a new run from this policy's network (a committed snapshot, when the "
-            "checkpoint is gone); optimizer, replay and schedules start afresh");
+            "checkpoint is gone); optimizer, replay and schedules start afresh; a foveated "
+            "policy may start a foveated-sigma run, its weights on the uncertainty at zero");
   flags.Add("role", "learner|actor", "distributed (Ape-X) training: this process's role");
   flags.Add("rendezvous", "HOST:PORT", "distributed: the learner's address (its TCPStore)");
   flags.Add("world-size", "W", "distributed: the learner and its actors");
