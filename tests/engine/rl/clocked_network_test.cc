@@ -1,15 +1,14 @@
 // The "foveated-clock" network: the foveated network that also reads the share of the
 // observer's distance budget left (q_network.h).
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 
 #include "core/foveated_view.h"
 #include "rl/ddqn_learner.h"
 #include "test_maps.h"
+#include "test_networks.h"
 
 namespace lakewatch {
 namespace {
@@ -23,19 +22,11 @@ CompactObservation View(uint8_t level, float sd, float budget_left) {
   return o;
 }
 
-std::unique_ptr<DdqnLearner> Learner(const std::string& architecture, const GridMap& map) {
-  LearnerConfig config;
-  config.network.architecture = architecture;
-  Result<std::unique_ptr<DdqnLearner>> learner = DdqnLearner::Create(config, map);
-  EXPECT_TRUE(learner.ok()) << learner.message();
-  return learner.take();
-}
-
 TEST(ClockedNetwork, ItsValuesDependOnTheBudgetLeftAndTheFoveatedOnesDoNot) {
   const GridMap map = testing::OpenLake(16, 16);
   const CompactObservation early = View(60, 0.1f, 1.0f), late = View(60, 0.1f, 0.05f);
-  const std::unique_ptr<DdqnLearner> clocked = Learner("foveated-clock", map);
-  const std::unique_ptr<DdqnLearner> plain = Learner("foveated", map);
+  const std::unique_ptr<DdqnLearner> clocked = testing::FreshNetwork("foveated-clock", map);
+  const std::unique_ptr<DdqnLearner> plain = testing::FreshNetwork("foveated", map);
   EXPECT_NE(clocked->Q({&early})[0], clocked->Q({&late})[0]);
   EXPECT_EQ(plain->Q({&early})[0], plain->Q({&late})[0]);
   // One more input to the first 256-wide layer: 256 more weights.
@@ -44,7 +35,7 @@ TEST(ClockedNetwork, ItsValuesDependOnTheBudgetLeftAndTheFoveatedOnesDoNot) {
 
 TEST(ClockedNetwork, TheTargetReadsTheNextObservationsBudget) {
   const GridMap map = testing::OpenLake(16, 16);
-  const std::unique_ptr<DdqnLearner> learner = Learner("foveated-clock", map);
+  const std::unique_ptr<DdqnLearner> learner = testing::FreshNetwork("foveated-clock", map);
   Transition t;
   t.observation = View(60, 0.1f, 0.9f);
   t.next_observation = View(80, 0.1f, 0.3f);
@@ -63,13 +54,9 @@ TEST(ClockedNetwork, TheTargetReadsTheNextObservationsBudget) {
 
 TEST(ClockedNetwork, ItsFileNamesTheInputAndAnotherNetworkIsRefusedByName) {
   const GridMap map = testing::OpenLake(16, 16), other = testing::OpenLake(30, 20);
-  const std::unique_ptr<DdqnLearner> clocked = Learner("foveated-clock", map);
-  const std::string path = (std::filesystem::temp_directory_path() /
-                            ("lakewatch_clock_" + std::to_string(::getpid()) + ".pt"))
-                               .string();
-  ASSERT_TRUE(clocked->Save(path, /*training_state=*/false).ok());
-  std::string first_line;
-  std::getline(std::ifstream(path), first_line);
+  const std::unique_ptr<DdqnLearner> clocked = testing::FreshNetwork("foveated-clock", map);
+  const std::string path = testing::TempPolicyPath("clock");
+  const std::string first_line = testing::SavedHeaderLine(*clocked, path);
   EXPECT_EQ(first_line.rfind("lakewatch-ddqn v2 architecture=foveated-clock "
                              "input=foveated-25x15x15+budget parameters=",
                              0),
@@ -86,7 +73,7 @@ TEST(ClockedNetwork, ItsFileNamesTheInputAndAnotherNetworkIsRefusedByName) {
   const CompactObservation o = View(90, 0.2f, 0.4f);
   EXPECT_EQ(loaded.value()->Q({&o})[0], clocked->Q({&o})[0]);
 
-  const std::unique_ptr<DdqnLearner> plain = Learner("foveated", map);
+  const std::unique_ptr<DdqnLearner> plain = testing::FreshNetwork("foveated", map);
   const Status refused = plain->Load(path);
   EXPECT_NE(refused.message().find("the policy's network is foveated-clock but this run's is "
                                    "foveated"),

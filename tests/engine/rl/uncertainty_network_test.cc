@@ -1,35 +1,18 @@
 // The "foveated-sigma" network: the foveated network that also reads the GP's uncertainty
 // (observation.h, channel 5), and its start from a foveated network (DdqnLearner::InitFrom).
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <filesystem>
-#include <fstream>
 
 #include "core/foveated_view.h"
 #include "core/scenario.h"
 #include "rl/ddqn_learner.h"
 #include "rl/ddqn_planner.h"
 #include "test_maps.h"
+#include "test_networks.h"
 
 namespace lakewatch {
 namespace {
-
-std::unique_ptr<DdqnLearner> Learner(const std::string& architecture, const GridMap& map,
-                                     uint64_t seed = 0) {
-  LearnerConfig config;
-  config.network.architecture = architecture;
-  config.seed = seed;
-  Result<std::unique_ptr<DdqnLearner>> learner = DdqnLearner::Create(config, map);
-  EXPECT_TRUE(learner.ok()) << learner.message();
-  return learner.take();
-}
-
-std::string TempPath(const std::string& name) {
-  return (std::filesystem::temp_directory_path() /
-          ("lakewatch_" + name + "_" + std::to_string(::getpid()) + ".pt"))
-      .string();
-}
 
 // A foveated view of five channels with varied values, and the same with an uncertainty
 // plane of value `uncertainty` inserted after each level's five channels.
@@ -53,8 +36,8 @@ Views MakeViews(uint8_t uncertainty) {
 
 TEST(UncertaintyNetwork, ItReadsThirtyPlanesAndItsValuesDependOnTheUncertainty) {
   const GridMap map = testing::OpenLake(16, 16);
-  const std::unique_ptr<DdqnLearner> sigma = Learner("foveated-sigma", map);
-  const std::unique_ptr<DdqnLearner> plain = Learner("foveated", map);
+  const std::unique_ptr<DdqnLearner> sigma = testing::FreshNetwork("foveated-sigma", map);
+  const std::unique_ptr<DdqnLearner> plain = testing::FreshNetwork("foveated", map);
   EXPECT_EQ(sigma->config().network.observation_channels(), 6);
   // conv1 takes 5 more planes: 32 filters x 5 x 3 x 3 more weights.
   EXPECT_EQ(sigma->parameter_count(), plain->parameter_count() + 32 * 5 * 9);
@@ -64,13 +47,13 @@ TEST(UncertaintyNetwork, ItReadsThirtyPlanesAndItsValuesDependOnTheUncertainty) 
 
 TEST(UncertaintyNetwork, AFoveatedNetworkStartsItWithTheSameValuesWhateverTheUncertainty) {
   const GridMap map = testing::OpenLake(16, 16);
-  const std::unique_ptr<DdqnLearner> plain = Learner("foveated", map, 7);
-  const std::string path = TempPath("plain");
-  ASSERT_TRUE(plain->Save(path, /*training_state=*/false).ok());
+  const std::unique_ptr<DdqnLearner> plain = testing::FreshNetwork("foveated", map, 7);
+  const std::string path = testing::TempPolicyPath("plain");
+  ASSERT_FALSE(testing::SavedHeaderLine(*plain, path).empty());
   const Result<PolicyHeader> header = ReadPolicyHeader(path);
   ASSERT_TRUE(header.ok()) << header.message();
 
-  const std::unique_ptr<DdqnLearner> sigma = Learner("foveated-sigma", map, 8);
+  const std::unique_ptr<DdqnLearner> sigma = testing::FreshNetwork("foveated-sigma", map, 8);
   EXPECT_TRUE(DdqnLearner::Widens(header.value(), sigma->config().network));
   EXPECT_FALSE(DdqnLearner::Widens(header.value(), plain->config().network));
   ASSERT_TRUE(sigma->InitFrom(path).ok());
@@ -84,7 +67,7 @@ TEST(UncertaintyNetwork, AFoveatedNetworkStartsItWithTheSameValuesWhateverTheUnc
     }
   }
   // A plain Load refuses it by name: widening is for the start of a run only.
-  const std::unique_ptr<DdqnLearner> other = Learner("foveated-sigma", map);
+  const std::unique_ptr<DdqnLearner> other = testing::FreshNetwork("foveated-sigma", map);
   const Status refused = other->Load(path);
   EXPECT_NE(refused.message().find("the policy's network is foveated but this run's is "
                                    "foveated-sigma"),
@@ -95,11 +78,9 @@ TEST(UncertaintyNetwork, AFoveatedNetworkStartsItWithTheSameValuesWhateverTheUnc
 
 TEST(UncertaintyNetwork, ItsFileNamesTheInputAndItPlansAMissionOnAnyLake) {
   const GridMap map = testing::OpenLake(16, 16), other = testing::OpenLake(30, 20);
-  const std::unique_ptr<DdqnLearner> sigma = Learner("foveated-sigma", map);
-  const std::string path = TempPath("sigma");
-  ASSERT_TRUE(sigma->Save(path, /*training_state=*/false).ok());
-  std::string first_line;
-  std::getline(std::ifstream(path), first_line);
+  const std::unique_ptr<DdqnLearner> sigma = testing::FreshNetwork("foveated-sigma", map);
+  const std::string path = testing::TempPolicyPath("sigma");
+  const std::string first_line = testing::SavedHeaderLine(*sigma, path);
   EXPECT_EQ(first_line.rfind("lakewatch-ddqn v2 architecture=foveated-sigma "
                              "input=foveated-30x15x15 parameters=",
                              0),
