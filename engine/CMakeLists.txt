@@ -48,6 +48,7 @@ add_library(lakewatch_evaluation STATIC
   evaluation/evaluation.cc
   evaluation/evaluation_json.cc
   evaluation/evaluation_report.cc
+  evaluation/paired_comparison.cc
   evaluation/partial_result.cc
 )
 target_include_directories(lakewatch_evaluation PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

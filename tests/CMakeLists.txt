@@ -54,6 +54,7 @@ lakewatch_test_binary(lakewatch_planners_tests
 lakewatch_test_binary(lakewatch_evaluation_tests
   SOURCES
     engine/evaluation/evaluation_test.cc
+    engine/evaluation/paired_comparison_test.cc
     engine/evaluation/partial_result_test.cc
   LIBRARIES lakewatch_evaluation lakewatch_planners lakewatch_core)
 lakewatch_test_binary(lakewatch_render_tests

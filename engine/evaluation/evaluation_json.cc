@@ -6,6 +6,7 @@
 #include "core/json_file.h"
 #include "core/json_reader.h"
 #include "core/sweep_grid_json.h"
+#include "evaluation/paired_comparison.h"
 #include "evaluation/partial_result.h"
 
 namespace lakewatch {
@@ -177,8 +178,27 @@ nlohmann::json ToJson(const EvaluationResult& r) {
                        {"samples_mean", g.samples_mean},
                        {"step_ms_median", g.step_ms_median}});
   }
-  return {{"config", ToJson(r.config)}, {"sd_sets", r.sd_sets},           {"planners", r.planners},
-          {"threads", r.threads},       {"wall_seconds", r.wall_seconds}, {"results", results}};
+  json document = {{"config", ToJson(r.config)},     {"sd_sets", r.sd_sets},
+                   {"planners", r.planners},         {"threads", r.threads},
+                   {"wall_seconds", r.wall_seconds}, {"results", results}};
+  const Result<std::vector<PairedDifference>> paired = FirstAgainstEachOther(r);
+  if (!paired.ok()) {
+    document["paired_error"] = paired.message();
+  } else {
+    json rows = json::array();
+    for (const PairedDifference& p : paired.value())
+      rows.push_back({{"sds", p.sds},
+                      {"planner", p.planner},
+                      {"other", p.other},
+                      {"metric", p.metric},
+                      {"episodes", p.episodes},
+                      {"mean", p.difference.mean},
+                      {"ci95", p.difference.ci95},
+                      {"lower", p.lower},
+                      {"verdict", VerdictName(p.verdict)}});
+    document["paired"] = rows;
+  }
+  return document;
 }
 
 Result<EvaluationResult> EvaluationFromJson(const json& j, const std::string& what) {

@@ -26,7 +26,9 @@ Result<std::vector<SweepPoint>> ExpandSweep(const nlohmann::json& sweep);
 
 // {"config", "sd_sets", "planners", "threads", "wall_seconds",
 //  "results": [{"planner", "sds", "episodes", "metrics": {name: {"mean", "ci95"}}, "series",
-//  "per_episode", ...}]}
+//  "per_episode", ...}], "paired": [{"sds", "planner", "other", "metric", "episodes", "mean",
+//  "ci95", "lower", "verdict"}] (paired_comparison.h; "paired_error" instead when the groups
+//  cannot be paired)}
 nlohmann::json ToJson(const EvaluationResult& result);
 // The same document read back (no episodes: it holds none); `what` names the file.
 Result<EvaluationResult> EvaluationFromJson(const nlohmann::json& document,

@@ -3,6 +3,8 @@
 #include <cstdio>
 #include <sstream>
 
+#include "evaluation/paired_comparison.h"
+
 namespace lakewatch {
 
 namespace {
@@ -43,11 +45,43 @@ std::string Table(const EvaluationResult& r, const std::string& err, const std::
   return out.str();
 }
 
+std::string Signed(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%+.5f", v);
+  return buf;
+}
+
+// One row per (fleet, other planner): RMSE_100 and weighted peak RMSE_100 paired.
+std::string PairedTable(const EvaluationResult& r) {
+  const Result<std::vector<PairedDifference>> paired = FirstAgainstEachOther(r);
+  if (!paired.ok()) return "No paired table: " + paired.message() + "\n";
+  if (paired.value().empty()) return "";
+  const std::string& first = r.planners[0];
+  std::ostringstream out;
+  out << "Paired on the same episodes: d = " << first << " - other at 100%, negative where "
+      << first << "'s error is lower; verdict: the CI 95% of d below 0 (lower), above (higher), "
+      << "or holding 0 (unresolved).\n\n";
+  out << "| Agents | " << first << " against | d RMSE 100% | CI 95% | " << first
+      << " lower in | verdict | d wRMSE peaks 100% | CI 95% | " << first
+      << " lower in | verdict |\n|---|---|---:|---:|---:|---|---:|---:|---:|---|\n";
+  const std::vector<PairedDifference>& rows = paired.value();
+  for (size_t i = 0; i + 1 < rows.size(); i += 2) {  // rmse_100, then wrmse_peaks_100
+    out << "| " << SdsText(rows[i].sds) << " | " << rows[i].other;
+    for (const PairedDifference* p : {&rows[i], &rows[i + 1]})
+      out << " | " << Signed(p->difference.mean) << " | " << Fixed(p->difference.ci95, 5) << " | "
+          << p->lower << " of " << p->episodes << " | " << VerdictName(p->verdict);
+    out << " |\n";
+  }
+  return out.str();
+}
+
 }  // namespace
 
 std::string MarkdownTables(const EvaluationResult& r) {
+  const std::string paired = PairedTable(r);
   return Table(r, "rmse", "wrmse_peaks", "RMSE", "wRMSE peaks", "crmse", "CRMSE") + "\n" +
-         Table(r, "mse", "wmse_peaks", "MSE", "wMSE peaks", "cmse", "CMSE");
+         Table(r, "mse", "wmse_peaks", "MSE", "wMSE peaks", "cmse", "CMSE") +
+         (paired.empty() ? "" : "\n" + paired);
 }
 
 std::string PerStepCsv(const EvaluationResult& r) {

@@ -163,7 +163,10 @@ int EvaluateCommand(int argc, const char* const* argv, std::ostream& out, std::o
   FlagSet flags("evaluate",
                 "Runs every planner on every fleet for the same episodes (same ground truths\n"
                 "and deployments) and prints the paper's Table 4: RMSE and weighted peak RMSE\n"
-                "at 33/66/100% of the episode with 95% intervals, R2 and cumulative RMSE.\n"
+                "at 33/66/100% of the episode with 95% intervals, R2 and cumulative RMSE;\n"
+                "then the first planner against each other, paired on the same episodes: the\n"
+                "mean difference at 100% with its 95% interval and whether it settles which\n"
+                "is lower.\n"
                 "A config file may carry an \"evaluation\" section with sds_sets, planners and\n"
                 "episodes (configs/eval/paper-table4.json); flags override it.");
   AddEnvironmentFlags(flags, /*repeated_sds=*/true);

@@ -52,7 +52,10 @@ json EvaluationMetric(const EvaluationLog& v) {
 
 json JobService::EvaluationSummary(const EvaluationResult& evaluation) {
   const json result = ToJson(evaluation);
-  return {{"groups", result["results"]}, {"wall_seconds", result["wall_seconds"]}};
+  json summary = {{"groups", result["results"]}, {"wall_seconds", result["wall_seconds"]}};
+  for (const char* key : {"paired", "paired_error"})
+    if (result.contains(key)) summary[key] = result[key];
+  return summary;
 }
 
 const char* JobService::TrainingFileType(const std::string& file) {

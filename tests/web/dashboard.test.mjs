@@ -467,6 +467,20 @@ test('start a tiny evaluation and read its table', async () => {
   const job = await (await fetch(`${base}/api/v1/jobs/${p.url().match(/j-[0-9a-f]{16}/)[0]}`)).json();
   const ddqn = job.result.groups.find((g) => g.planner === 'ddqn');
   assert.equal(Number(read.ddqn), Number(ddqn.series.rmse.mean[Number(read.step)].toPrecision(4)));
+  // ddqn, the first planner, paired against each other on the same three episodes: the
+  // page's differences are the API's, each with its CI, count and verdict.
+  const paired = await p.locator('#paired-table tbody tr').evaluateAll((trs) => trs.map((tr) => ({ other: tr.dataset.other, cells: [...tr.children].map((td) => td.dataset.value ?? td.textContent) })));
+  assert.deepEqual(paired.map((r) => r.other), ['lawnmower', 'random']);
+  for (const row of paired) {
+    const api = job.result.paired.filter((d) => d.other === row.other);
+    assert.deepEqual(api.map((d) => d.metric), ['rmse_100', 'wrmse_peaks_100']);
+    assert.equal(Number(row.cells[2]), api[0].mean);
+    assert.equal(row.cells[3], `${api[0].lower} of 3`);
+    assert.equal(row.cells[4], api[0].verdict);
+    assert.equal(Number(row.cells[5]), api[1].mean);
+    assert.match(row.cells[7], /^(lower|higher|unresolved)$/);
+  }
+  assert.match(await p.textContent('#paired-table tbody tr'), /^\[0\.007, 0\.02, 0\.056, 0\.091\]lawnmower[+-]0\.\d{5} ± 0\.\d{5}/);
   await p.selectOption('#eval-steps-metric', 'wrmse_peaks');
   await p.waitForFunction(() => /^wRMSE peaks over the episode/.test(document.querySelector('#eval-steps-0 .u-title')?.textContent || ''));
   // Each figure downloads as PNG, SVG and CSV, side by side under its name.

@@ -6,7 +6,7 @@ import { onLeave } from '../router.js';
 import { boxChart } from '../chart.js';
 import { plotIn } from '../plots.js';
 import { settingsOf, describeValues, movingMean, meanAndRange } from '../sweep.js';
-import { progressBar, jobMetrics, clusterText, resultTable } from './jobs.js';
+import { progressBar, jobMetrics, clusterText, resultTable, pairedTable } from './jobs.js';
 
 // A sweep's settings overlaid: each setting's greedy evaluations and training returns, the
 // mean over its seeds with their range as a band, and a table of the points.
@@ -103,10 +103,11 @@ export async function jobView(box, id) {
           { label: 'wRMSE peaks', x: evaluations.map((m) => m.episode), y: evaluations.map((m) => m.wrmse_peaks_100) }] });
     }
     if (job.type === 'sweep') drawSweep(job, train, evaluations, sweepEval, sweepReturn, sweepPoints);
-    const groups = job.type === 'evaluate' ? job.result?.groups : job.result?.evaluation?.groups;
+    const summary = job.type === 'evaluate' ? job.result : job.result?.evaluation;
+    const groups = summary?.groups;
     if (groups) {
       const boxes = el('canvas', { id: 'eval-boxes', width: 620, height: 240 });
-      result.replaceChildren(...present(job.type === 'sweep' ? el('h3', { text: 'Every point\'s policy under one protocol' }) : null, resultTable(groups), boxes));
+      result.replaceChildren(...present(job.type === 'sweep' ? el('h3', { text: 'Every point\'s policy under one protocol' }) : null, resultTable(groups), pairedTable(summary.paired), boxes));
       boxChart(boxes, 'RMSE at 100% per planner and fleet', groups.map((g) => ({ label: `${g.planner}`, values: g.per_episode.rmse_100 })));
       stepPanel.hidden = false;
       drawStepCurves(stepCurves, groups, stepMetric.value, `eval-${id}`);

@@ -75,3 +75,23 @@ export function resultTable(groups) {
   return el('table', { id: 'result-table' }, el('thead', {}, el('tr', {}, ...headers)), body);
 }
 
+
+// The first planner against each other on the same episodes (the engine's paired_comparison.h):
+// d = first − other at 100%, its CI 95%, on how many episodes the first was lower, and whether
+// the CI settles it. Rows come in pairs, RMSE then weighted peak RMSE, per fleet and planner.
+export function pairedTable(paired) {
+  if (!paired || paired.length === 0) return null;
+  const first = paired[0].planner;
+  const body = el('tbody');
+  for (let k = 0; k + 1 < paired.length; k += 2) {
+    const cells = (p) => [el('td', { text: `${p.mean >= 0 ? '+' : ''}${fmt(p.mean, 5)} ± ${fmt(p.ci95, 5)}`, 'data-value': String(p.mean) }),
+      el('td', { text: `${p.lower} of ${p.episodes}` }), el('td', { text: p.verdict, class: `verdict-${p.verdict}` })];
+    body.append(el('tr', { 'data-other': paired[k].other }, el('td', { text: `[${paired[k].sds.join(', ')}]` }), el('td', { text: paired[k].other }),
+      ...cells(paired[k]), ...cells(paired[k + 1])));
+  }
+  const headers = ['fleet', `${first} against`, 'd RMSE 100%', `${first} lower in`, 'verdict', 'd wRMSE peaks 100%', `${first} lower in`, 'verdict'];
+  return el('div', { id: 'paired' },
+    el('h3', { text: `Paired on the same episodes: d = ${first} − other` }),
+    el('p', { class: 'muted', text: `Negative where ${first}'s error is lower. Verdict: the CI 95% of d below 0 (lower), above (higher), or holding 0 (unresolved); narrower than the table's CIs side by side, since both planners met the same lakes.` }),
+    el('table', { id: 'paired-table' }, el('thead', {}, el('tr', {}, ...headers.map((h) => el('th', { text: h })))), body));
+}

@@ -975,6 +975,17 @@ TEST(ApiServer, EvaluationJobRunsAndItsArtifactsDownload) {
   ASSERT_EQ(done["result"]["groups"].size(), 2u);
   EXPECT_EQ(done["result"]["groups"][0]["planner"], "ddqn");
   EXPECT_GT(done["result"]["groups"][0]["metrics"]["rmse_100"]["mean"].get<double>(), 0.0);
+  // ddqn paired with the walker on the same three episodes: the mean of the differences is
+  // the difference of the means.
+  const json& paired = done["result"]["paired"];
+  ASSERT_EQ(paired.size(), 2u) << done["result"].dump();
+  EXPECT_EQ(paired[0]["other"], "random");
+  EXPECT_EQ(paired[0]["metric"], "rmse_100");
+  EXPECT_EQ(paired[0]["episodes"], 3);
+  EXPECT_NEAR(paired[0]["mean"].get<double>(),
+              done["result"]["groups"][0]["metrics"]["rmse_100"]["mean"].get<double>() -
+                  done["result"]["groups"][1]["metrics"]["rmse_100"]["mean"].get<double>(),
+              1e-12);
   const json artifacts = s.Get("/api/v1/jobs/" + id + "/artifacts").body["items"];
   std::set<std::string> names;
   for (const json& a : artifacts) {
