@@ -118,14 +118,17 @@ void BM_DdqnDecisionViews(benchmark::State& state) {
 }
 
 // Training episodes after a warm-up that fills the replay: episodes per hour, torch on
-// `threads` intra-op threads (the environment's work is single-threaded either way).
-void BM_TrainingEpisode(benchmark::State& state, const char* config_file, int threads) {
+// `threads` intra-op threads (the environment's work is single-threaded either way);
+// `architecture`, if given, replaces the config's network.
+void BM_TrainingEpisode(benchmark::State& state, const char* config_file, int threads,
+                        const char* architecture = nullptr) {
   ConfigureTorchForCpu(threads);
   TrainingConfig config;
   config.environment.fleet.random_sds = true;
   const Result<nlohmann::json> json =
       ReadJsonFile(std::string(LAKEWATCH_SOURCE_DIR) + "/configs/train/" + config_file, "config");
   LW_CHECK(json.ok() && ApplyTrainingJson(json.value(), config).ok());
+  if (architecture) config.learner.network.architecture = architecture;
   config.learning_starts = 5;
   config.replay.capacity = 20000;
   config.eval_every = 0;
@@ -167,6 +170,13 @@ BENCHMARK_CAPTURE(BM_TrainingEpisode, any_lake_foveated, "any-lake.json", 1)
     ->Unit(benchmark::kMillisecond)
     ->Iterations(20);
 BENCHMARK_CAPTURE(BM_TrainingEpisode, any_lake_foveated_2threads, "any-lake.json", 2)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(20);
+BENCHMARK_CAPTURE(BM_TrainingEpisode, any_lake_foveated_sigma, "any-lake.json", 1, "foveated-sigma")
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(20);
+BENCHMARK_CAPTURE(BM_TrainingEpisode, any_lake_foveated_sigma_2threads, "any-lake.json", 2,
+                  "foveated-sigma")
     ->Unit(benchmark::kMillisecond)
     ->Iterations(20);
 BENCHMARK_CAPTURE(BM_TrainingEpisode, ypacarai_egocentric, "paper-ok-r2.json", 1)

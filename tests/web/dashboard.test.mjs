@@ -56,7 +56,7 @@ test('the ddqn planner names its policy and plans on both built-in maps', async 
   await p.selectOption('#map', 'acoruna');
   await p.selectOption('#planner', 'ddqn');
   assert.equal(await p.locator('#planner option[value="ddqn"]').isDisabled(), false);
-  assert.match(await p.textContent('#planner-policy'), /ddqn plans with ddqn-any-lake \(any map\)/);
+  assert.match(await p.textContent('#planner-policy'), /ddqn plans with ddqn-any-lake \(any map, through 8 views of the grid\)/);
   await p.click('#create');
   await p.waitForURL(/#\/missions\/m-[0-9a-f]{16}/);
   // The mission's own view replaces the form: its heading names the planner and the map.

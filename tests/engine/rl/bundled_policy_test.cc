@@ -25,12 +25,13 @@ TEST(BundledPolicy, IsListedWithItsTrainingRecord) {
       EXPECT_TRUE(std::filesystem::exists(std::filesystem::path(path.value()).parent_path() / file))
           << name << " " << file;
   }
-  // The default's later stages (warm-started: finetune/, then settle/) keep their own records.
-  const std::filesystem::path folder =
-      std::filesystem::path(BundledPolicyPath().value()).parent_path();
-  for (const char* stage : {"finetune", "settle"})
+  // The default's folder holds its last stage; its first two stages, which started other
+  // runs too, keep their records where its README says (policies/ddqn-any-lake/README.md).
+  const std::filesystem::path policies = PoliciesDirectory();
+  for (const char* stage :
+       {"candidates/any-lake-munchausen/temperature/t0.1", "candidates/any-lake-sigma/stage2"})
     for (const char* file : {"config.json", "log.csv", "eval.csv"})
-      EXPECT_TRUE(std::filesystem::exists(folder / stage / file)) << stage << "/" << file;
+      EXPECT_TRUE(std::filesystem::exists(policies / stage / file)) << stage << "/" << file;
   Result<PolicyHeader> header = ReadPolicyHeader(BundledPolicyPath().value());
   ASSERT_TRUE(header.ok()) << header.message();
   EXPECT_TRUE(header.value().map_agnostic);
@@ -82,8 +83,8 @@ const std::vector<double> kCombination1 = {0.007, 0.020, 0.056, 0.091};
 
 // The margins are fractions of the best heuristic's mean: RMSE below 0.8x, weighted peak
 // RMSE below 0.7x. Over these 30 episodes the default policy measures RMSE 0.60x and peaks
-// 0.49x on Ypacarai (combination 1), 0.63x and 0.39x on A Coruna, 0.62x and 0.34x on the
-// arms lake (over 100 held-out episodes: 0.59x / 0.38x, 0.58x / 0.35x, 0.66x / 0.39x); R2
+// 0.45x on Ypacarai (combination 1), 0.60x and 0.55x on A Coruna, 0.51x and 0.39x on the
+// arms lake (over 100 held-out episodes: 0.57x / 0.38x, 0.53x / 0.44x, 0.52x / 0.32x); R2
 // alone (no uncertainty term) measured 0.76x / 0.82x on Ypacarai and an untrained network is
 // 2-4x worse than the random walker, so a policy that stopped planning fails.
 TEST(BundledPolicy, DefaultBeatsEveryHeuristicOnYpacarai) {
@@ -108,8 +109,8 @@ TEST(BundledPolicy, DefaultBeatsEveryHeuristicOnAHoldOutLake) {
 
 // On the small pond the policy finds the peaks better but maps the whole pond worse than the
 // random walker, whose straight runs cover 171 cells many times over in the budget (README:
-// RMSE 0.0196 against 0.0178 over 100 episodes, peaks 0.0312 against 0.0409; over these 30,
-// 1.10x and 0.94x). Kept as it is, so that a change for better or worse shows.
+// RMSE 0.0208 against 0.0178 over 100 episodes, peaks 0.0281 against 0.0409; over these 30,
+// 1.26x and 0.73x). Kept as it is, so that a change for better or worse shows.
 TEST(BundledPolicy, OnTheSmallPondFindsPeaksBetterButMapsWorseThanTheWalker) {
   const Comparison c =
       Compare(kBundledPolicy, "holdout-lakes.json", "holdout-pond", kCombination1, 30);

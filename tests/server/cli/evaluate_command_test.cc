@@ -54,9 +54,11 @@ TEST(EvaluateCommand, PoliciesAreComparedInOneTable) {
   const std::string sweep = TempPath("sweep");
   std::filesystem::create_directories(sweep + "/point-0");
   std::filesystem::create_directories(sweep + "/point-1");
+  // Each copy with its config.json, which says through which views of the grid it plans.
   for (const char* k : {"0", "1"})
-    std::filesystem::copy_file(policies + "/ddqn-any-lake/policy.pt",
-                               sweep + "/point-" + k + "/policy.pt");
+    for (const char* file : {"policy.pt", "config.json"})
+      std::filesystem::copy_file(policies + "/ddqn-any-lake/" + file,
+                                 sweep + "/point-" + k + "/" + file);
   const std::string list = policies + "/ddqn-any-lake/policy.pt," + policies +
                            "/ddqn-ypacarai/policy.pt," + sweep + "," + sweep +
                            "/point-0/policy.pt+" + sweep + "/point-1/policy.pt";

@@ -176,7 +176,7 @@ TEST(ApiServer, MapsAndPolicies) {
   const json& any = p["items"][0];
   EXPECT_EQ(any["name"], "ddqn-any-lake");
   EXPECT_EQ(any["default"], true);
-  EXPECT_EQ(any["network"]["architecture"], "foveated");
+  EXPECT_EQ(any["network"]["architecture"], "foveated-sigma");
   EXPECT_EQ(any["network"]["map_agnostic"], true);
   EXPECT_EQ(any["maps"], json({"acoruna", "ypacarai"}));
   // Its missions plan through the views of the grid it was trained through.
