@@ -35,6 +35,16 @@ int ArgMax(const QValues& q) {
   return best;
 }
 
+void ApplyRevisitMask(std::vector<QValues>& q, const std::vector<Cell>& positions,
+                      const std::vector<std::vector<Cell>>& recent, int movement_length) {
+  for (size_t i = 0; i < q.size() && i < recent.size(); ++i)
+    for (int a = 0; a < kActionCount; ++a) {
+      const Cell to = ActionDestination(positions[i], a, movement_length);
+      for (const Cell& c : recent[i])
+        if (c == to) q[i][a] = kRevisitQ;
+    }
+}
+
 void ApplyNoGoBack(std::vector<QValues>& q, const std::vector<int>& previous_actions) {
   for (size_t i = 0; i < q.size() && i < previous_actions.size(); ++i)
     if (previous_actions[i] >= 0) q[i][ReverseAction(previous_actions[i])] = kNoGoBackQ;

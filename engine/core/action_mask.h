@@ -25,6 +25,7 @@ using QValues = std::array<double, kActionCount>;
 using ActionSet = std::array<bool, kActionCount>;
 
 inline constexpr double kNoGoBackQ = -1000.0;
+inline constexpr double kRevisitQ = -500.0;
 
 // Actions whose destination is a water cell on the grid.
 ActionSet SafeActions(const GridMap& map, const Cell& from, int movement_length);
@@ -34,6 +35,12 @@ int ArgMax(const QValues& q);
 
 // Sets q[(previous + 4) mod 8] = -1000 for agents with a previous action (>= 0).
 void ApplyNoGoBack(std::vector<QValues>& q, const std::vector<int>& previous_actions);
+
+// Sets q[a] = kRevisitQ where action a takes agent i onto a cell of recent[i] (the cells
+// it stood on before its current one; empty: nothing masked). Applied before no-go-back,
+// so the reverse move stays the last resort.
+void ApplyRevisitMask(std::vector<QValues>& q, const std::vector<Cell>& positions,
+                      const std::vector<std::vector<Cell>>& recent, int movement_length);
 
 // One action per agent; inactive agents (active[i] false) get -1 and block nothing.
 // `q` is modified in place as the masking proceeds.

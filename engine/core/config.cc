@@ -210,6 +210,12 @@ Status ApplyPlanners(const json& j, PlannerConfig& c, const std::string& path) {
     LW_RETURN_IF_ERROR(pso.Number("switch_distance", c.pso_switch_distance, 0.0, 1e6));
     LW_RETURN_IF_ERROR(pso.RejectUnknown());
   }
+  LW_RETURN_IF_ERROR(r.Object("ddqn", sub));
+  if (sub) {
+    JsonReader ddqn(*sub, r.KeyPath("ddqn"));
+    LW_RETURN_IF_ERROR(ddqn.Integer("revisit_steps", c.ddqn_revisit_steps, 0, 50));
+    LW_RETURN_IF_ERROR(ddqn.RejectUnknown());
+  }
   return r.RejectUnknown();
 }
 
@@ -363,7 +369,8 @@ json ToJson(const EnvironmentConfig& c) {
           {"max_speed", c.planners.pso_max_speed},
           {"exploration", c.planners.pso_exploration},
           {"exploitation", c.planners.pso_exploitation},
-          {"switch_distance", c.planners.pso_switch_distance}}}}},
+          {"switch_distance", c.planners.pso_switch_distance}}},
+        {"ddqn", {{"revisit_steps", c.planners.ddqn_revisit_steps}}}}},
   };
 }
 

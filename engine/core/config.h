@@ -173,6 +173,11 @@ struct PlannerConfig {
   std::vector<double> pso_exploration = {2.0187, 0.0, 3.2697, 0.0};
   std::vector<double> pso_exploitation = {3.6845, 1.5614, 0.0, 3.6703};
   double pso_switch_distance = 50.0;  // cells
+  // ddqn: a move back onto a cell the vehicle stood on in its last `ddqn_revisit_steps`
+  // steps scores kRevisitQ (a last resort, above the reverse move's kNoGoBackQ), so that a
+  // vehicle cannot circle a small loop for the rest of its budget (no-go-back forbids
+  // only turning back). 0: off, the paper's masks alone.
+  int ddqn_revisit_steps = 3;
 };
 
 struct EnvironmentConfig {

@@ -2,7 +2,8 @@
 
 namespace lakewatch {
 
-std::vector<int> MaskedActions(const Episode& episode, std::vector<QValues> q, bool no_go_back) {
+std::vector<int> MaskedActions(const Episode& episode, std::vector<QValues> q, bool no_go_back,
+                               const std::vector<std::vector<Cell>>& recent) {
   const std::vector<AgentState>& fleet = episode.agents();
   const int n = static_cast<int>(fleet.size());
   std::vector<Cell> positions(n);
@@ -13,6 +14,8 @@ std::vector<int> MaskedActions(const Episode& episode, std::vector<QValues> q, b
     active[i] = fleet[i].active;
     previous[i] = fleet[i].last_action;
   }
+  if (!recent.empty())
+    ApplyRevisitMask(q, positions, recent, episode.config().fleet.movement_length);
   if (no_go_back) ApplyNoGoBack(q, previous);
   return ConsensusActions(episode.map(), positions, active, q,
                           episode.config().fleet.movement_length);

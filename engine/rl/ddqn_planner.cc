@@ -45,7 +45,8 @@ std::vector<QValues> ViewAveragedQ(DdqnLearner& network,
 
 std::vector<int> MaskedDdqnActions(const Episode& episode,
                                    const std::vector<DdqnLearner*>& networks, bool random, Rng& rng,
-                                   const std::vector<GridSymmetry>& views) {
+                                   const std::vector<GridSymmetry>& views,
+                                   const std::vector<std::vector<Cell>>& recent) {
   const std::vector<AgentState>& fleet = episode.agents();
   const int n = static_cast<int>(fleet.size());
   std::vector<QValues> q(n);
@@ -77,18 +78,32 @@ std::vector<int> MaskedDdqnActions(const Episode& episode,
         for (int a = 0; a < kActionCount; ++a) q[active_ids[k]][a] += share * values[k][a];
     }
   }
-  return MaskedActions(episode, std::move(q), /*no_go_back=*/true);
+  return MaskedActions(episode, std::move(q), /*no_go_back=*/true, recent);
 }
 
 void DdqnPlanner::Reset(const Episode& episode) {
   rng_ = Rng::ForStream(episode.config().seed, episode.episode_index(), Stream::kExploration);
+  recent_.clear();
 }
 
 std::vector<int> DdqnPlanner::Act(const Episode& episode) {
   const bool random = epsilon_ > 0.0 && rng_.Uniform() < epsilon_;
   std::vector<DdqnLearner*> networks;
   for (const std::shared_ptr<DdqnLearner>& n : networks_) networks.push_back(n.get());
-  return MaskedDdqnActions(episode, networks, random, rng_, GridSymmetries(symmetries_));
+  if (revisit_steps_ <= 0)
+    return MaskedDdqnActions(episode, networks, random, rng_, GridSymmetries(symmetries_));
+  // Each agent's cells at its last revisit_steps_ decisions before this one, the newest last
+  // (a blocked move repeats a cell).
+  const std::vector<AgentState>& fleet = episode.agents();
+  if (recent_.size() != fleet.size()) recent_.assign(fleet.size(), {});
+  std::vector<std::vector<Cell>> before(fleet.size());
+  for (size_t i = 0; i < fleet.size(); ++i) {
+    std::vector<Cell>& cells = recent_[i];
+    cells.push_back(fleet[i].position);
+    if (static_cast<int>(cells.size()) > revisit_steps_ + 1) cells.erase(cells.begin());
+    before[i].assign(cells.begin(), cells.end() - 1);
+  }
+  return MaskedDdqnActions(episode, networks, random, rng_, GridSymmetries(symmetries_), before);
 }
 
 Status SymmetriesFit(int symmetries, const DdqnLearner& network, const std::string& path) {
@@ -109,7 +124,8 @@ PlannersWithDdqn(std::shared_ptr<DdqnLearner> learner, double epsilon, std::opti
              const EnvironmentConfig& config) -> Result<std::unique_ptr<Planner>> {
     if (name == "ddqn") {
       if (!learner) return Status::Error("planner ddqn: no policy loaded");
-      return std::unique_ptr<Planner>(new DdqnPlanner({learner}, epsilon, symmetries));
+      return std::unique_ptr<Planner>(
+          new DdqnPlanner({learner}, epsilon, symmetries, config.planners.ddqn_revisit_steps));
     }
     return MakePlanner(name, config);
   };
@@ -144,8 +160,8 @@ PlannersWithPolicies(const std::vector<NamedPolicy>& policies, const GridMap& ma
                            const EnvironmentConfig& config) -> Result<std::unique_ptr<Planner>> {
         const auto it = ensembles.find(name);
         if (it != ensembles.end())
-          return std::unique_ptr<Planner>(
-              new DdqnPlanner(it->second.networks, epsilon, it->second.views));
+          return std::unique_ptr<Planner>(new DdqnPlanner(
+              it->second.networks, epsilon, it->second.views, config.planners.ddqn_revisit_steps));
         return MakePlanner(name, config);
       });
 }

@@ -8,7 +8,10 @@
 //   Q(o, a) = (1 / k) sum_g Q(g o, g a)
 // an ensemble of one network's views, which the lakes' symmetry makes as valid as o.
 // Unless told otherwise, a network plans through the views it was trained through
-// (DdqnLearner::trained_views; an ensemble, through its first network's).
+// (DdqnLearner::trained_views; an ensemble, through its first network's). With
+// revisit_steps k > 0 a vehicle's move onto any of the k cells it stood on before its
+// current one is a last resort (ApplyRevisitMask): greedy Q values that change little
+// from step to step otherwise let a vehicle circle a 4-move loop to the end of its budget.
 #pragma once
 
 #include <functional>
@@ -17,6 +20,7 @@
 #include <string>
 #include <vector>
 
+#include "core/cell.h"
 #include "core/grid_symmetry.h"
 #include "core/rng.h"
 #include "planners/planner.h"
@@ -29,8 +33,11 @@ class DdqnPlanner : public Planner {
   DdqnPlanner(std::shared_ptr<DdqnLearner> learner, double epsilon = 0.0)
       : networks_{std::move(learner)}, epsilon_(epsilon) {}
   DdqnPlanner(std::vector<std::shared_ptr<DdqnLearner>> ensemble, double epsilon,
-              int symmetries = 1)
-      : networks_(std::move(ensemble)), epsilon_(epsilon), symmetries_(symmetries) {}
+              int symmetries = 1, int revisit_steps = 0)
+      : networks_(std::move(ensemble)),
+        epsilon_(epsilon),
+        symmetries_(symmetries),
+        revisit_steps_(revisit_steps) {}
   std::string name() const override { return "ddqn"; }
   void Reset(const Episode& episode) override;
   std::vector<int> Act(const Episode& episode) override;
@@ -40,6 +47,8 @@ class DdqnPlanner : public Planner {
   std::vector<std::shared_ptr<DdqnLearner>> networks_;
   double epsilon_;
   int symmetries_ = 1;
+  int revisit_steps_ = 0;
+  std::vector<std::vector<Cell>> recent_;  // per agent, its last revisit_steps_ cells
   Rng rng_{0};
 };
 
@@ -85,6 +94,7 @@ std::vector<QValues> ViewAveragedQ(DdqnLearner& network,
 // actions the fleet takes. `random` replaces the Q values by U(0, 1).
 std::vector<int> MaskedDdqnActions(const Episode& episode,
                                    const std::vector<DdqnLearner*>& networks, bool random, Rng& rng,
-                                   const std::vector<GridSymmetry>& views = {GridSymmetry{}});
+                                   const std::vector<GridSymmetry>& views = {GridSymmetry{}},
+                                   const std::vector<std::vector<Cell>>& recent = {});
 
 }  // namespace lakewatch

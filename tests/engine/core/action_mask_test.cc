@@ -92,6 +92,27 @@ TEST(ActionMask, NoGoBackIsALastResort) {
   EXPECT_EQ(ConsensusActions(corridor, {{4, 2}}, {true}, q2, 2)[0], 4);
 }
 
+TEST(ActionMask, RevisitMaskMakesRecentCellsALastResortAboveTurningBack) {
+  // At (5, 5), moves of 2 cells: S leads to (7, 5), W to (5, 3), N to (3, 5).
+  std::vector<QValues> q = {Prefer(0, 3.0)};
+  q[0][6] = 2.0;
+  q[0][4] = 1.0;
+  ApplyRevisitMask(q, {{5, 5}}, {{{7, 5}, {5, 3}}}, 2);
+  EXPECT_EQ(q[0][0], kRevisitQ);
+  EXPECT_EQ(q[0][6], kRevisitQ);
+  EXPECT_EQ(q[0][4], 1.0);
+  EXPECT_EQ(q[0][2], 0.0);
+  EXPECT_EQ(ArgMax(q[0]), 4);
+  // Came from (5, 3) by E: no-go-back then marks W lower still.
+  ApplyNoGoBack(q, {2});
+  EXPECT_EQ(q[0][6], kNoGoBackQ);
+  EXPECT_GT(kRevisitQ, kNoGoBackQ);
+  // No cells, no mask.
+  std::vector<QValues> same = {Prefer(0, 3.0)};
+  ApplyRevisitMask(same, {{5, 5}}, {{}}, 2);
+  EXPECT_EQ(same[0][0], 3.0);
+}
+
 TEST(ActionMask, ArgMaxLikeNumpy) {
   QValues q{};
   q.fill(1.0);

@@ -82,9 +82,9 @@ Comparison Compare(const std::string& policy, const std::string& suite_file, con
 const std::vector<double> kCombination1 = {0.007, 0.020, 0.056, 0.091};
 
 // The margins are fractions of the best heuristic's mean: RMSE below 0.8x, weighted peak
-// RMSE below 0.7x. Over these 30 episodes the default policy measures RMSE 0.60x and peaks
-// 0.45x on Ypacarai (combination 1), 0.60x and 0.55x on A Coruna, 0.51x and 0.39x on the
-// arms lake (over 100 held-out episodes: 0.57x / 0.38x, 0.53x / 0.44x, 0.52x / 0.32x); R2
+// RMSE below 0.7x. Over these 30 episodes the default policy measures RMSE 0.61x and peaks
+// 0.52x on Ypacarai (combination 1), 0.59x and 0.67x on A Coruna, 0.51x and 0.38x on the
+// arms lake (over 100 held-out episodes: 0.58x / 0.41x, 0.53x / 0.46x, 0.54x / 0.33x); R2
 // alone (no uncertainty term) measured 0.76x / 0.82x on Ypacarai and an untrained network is
 // 2-4x worse than the random walker, so a policy that stopped planning fails.
 TEST(BundledPolicy, DefaultBeatsEveryHeuristicOnYpacarai) {
@@ -107,16 +107,15 @@ TEST(BundledPolicy, DefaultBeatsEveryHeuristicOnAHoldOutLake) {
   EXPECT_LT(c.ddqn_peaks, 0.7 * c.best_peaks);
 }
 
-// On the small pond the policy finds the peaks better but maps the whole pond worse than the
-// random walker, whose straight runs cover 171 cells many times over in the budget (README:
-// RMSE 0.0208 against 0.0178 over 100 episodes, peaks 0.0281 against 0.0409; over these 30,
-// 1.26x and 0.73x). Kept as it is, so that a change for better or worse shows.
-TEST(BundledPolicy, OnTheSmallPondFindsPeaksBetterButMapsWorseThanTheWalker) {
+// On the small pond, where the random walker's straight runs cover 171 cells many times over
+// in the budget, the policy beats it on both metrics thanks to the revisit mask
+// (planners.ddqn.revisit_steps; without it, RMSE 1.26x over these 30 episodes: vehicles
+// circling 4-move loops). Over these 30 episodes 0.97x and 0.76x (over 100: 0.93x, 0.67x).
+TEST(BundledPolicy, DefaultBeatsEveryHeuristicOnTheSmallPond) {
   const Comparison c =
       Compare(kBundledPolicy, "holdout-lakes.json", "holdout-pond", kCombination1, 30);
-  EXPECT_LT(c.ddqn_peaks, c.best_peaks);
-  EXPECT_GT(c.ddqn_rmse, c.best_rmse);
-  EXPECT_LT(c.ddqn_rmse, 2.0 * c.best_rmse);
+  EXPECT_LT(c.ddqn_rmse, c.best_rmse);
+  EXPECT_LT(c.ddqn_peaks, 0.85 * c.best_peaks);
 }
 
 TEST(BundledPolicy, YpacaraiSpecialistBeatsTheRandomWalker) {

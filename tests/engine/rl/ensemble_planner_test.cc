@@ -144,5 +144,48 @@ TEST(EnsemblePlanner, APlannerOverViewsPlansOtherwiseThanOverOneAndRefusesWhatCa
       << eight.message();
 }
 
+// Moves onto one of the cells the vehicle stood on at its last three decisions, over one
+// episode of `planner` on `map`.
+int Revisits(DdqnPlanner planner, const GridMap& map) {
+  EnvironmentConfig config;
+  config.seed = 5;
+  config.fleet.deployment = Deployment::kRandom;
+  Scenario scenario = Scenario::Create(config, map).take();
+  Episode episode(scenario, 0);
+  planner.Reset(episode);
+  std::vector<std::vector<Cell>> cells(episode.agents().size());
+  int revisits = 0;
+  while (!episode.done()) {
+    const std::vector<int> actions = planner.Act(episode);
+    for (size_t i = 0; i < actions.size(); ++i) {
+      if (actions[i] < 0) continue;
+      const Cell here = episode.agents()[i].position;
+      const Cell to = ActionDestination(here, actions[i], config.fleet.movement_length);
+      for (size_t k = cells[i].size() > 3 ? cells[i].size() - 3 : 0; k < cells[i].size(); ++k)
+        if (cells[i][k] == to) {
+          ++revisits;
+          break;
+        }
+      cells[i].push_back(here);
+    }
+    episode.Step(actions);
+  }
+  return revisits;
+}
+
+// The revisit mask makes such moves a last resort (taken where land, the other vehicles'
+// destinations and the mask leave nothing else); without it, the plain masks, as before.
+TEST(EnsemblePlanner, TheRevisitMaskKeepsVehiclesOffTheirLastCells) {
+  const GridMap map = testing::OpenLake(30, 30);
+  const std::shared_ptr<DdqnLearner> n = Network(4, map);
+  EXPECT_EQ(Play(DdqnPlanner({n}, 0.0, 1, 0), {n}, map).planned,
+            Play(DdqnPlanner(n), {n}, map).planned);
+  const int without = Revisits(DdqnPlanner({n}, 0.0, 1, 0), map);
+  const int with = Revisits(DdqnPlanner({n}, 0.0, 1, 3), map);
+  // Measured: 107 such moves without the mask (an untrained network circles), 3 with it.
+  EXPECT_GT(without, 50);
+  EXPECT_LE(with, 5);
+}
+
 }  // namespace
 }  // namespace lakewatch
