@@ -1,5 +1,5 @@
 # Engine core: simulation, GP surrogate, observation, reward, masking, metrics.
-# No torch, httplib or GL here (ARCHITECTURE.md).
+# No torch, httplib or GL here (docs/architecture.md).
 add_library(lakewatch_core STATIC
   core/action.cc
   core/action_mask.cc

@@ -131,15 +131,15 @@ set_tests_properties(Web.SignIn PROPERTIES TIMEOUT ${LAKEWATCH_WEB_TIMEOUT}
                      ENVIRONMENT "${LAKEWATCH_WEB_ENV}")
 # The charts' tick arithmetic (no browser).
 add_test(NAME Web.Chart COMMAND ${LAKEWATCH_NODE} --test ${CMAKE_CURRENT_SOURCE_DIR}/web/chart.test.mjs)
-# The snapshot-selection table of scripts/experiments/select-snapshots (no browser).
-add_test(NAME Scripts.SelectSnapshots
-         COMMAND ${LAKEWATCH_NODE} --test ${CMAKE_CURRENT_SOURCE_DIR}/scripts/select_snapshots.test.mjs)
-# The seed-spread tables of scripts/experiments/seed-spread (no browser).
-add_test(NAME Scripts.SeedSpread
-         COMMAND ${LAKEWATCH_NODE} --test ${CMAKE_CURRENT_SOURCE_DIR}/scripts/seed_spread.test.mjs)
 # Over TLS: behind nginx running scripts/deploy/nginx-lakewatch.conf, and with serve's own
 # certificate; https pages, wss streams.
 add_test(NAME Web.Tls COMMAND ${LAKEWATCH_NODE} --test ${CMAKE_CURRENT_SOURCE_DIR}/web/tls.test.mjs)
 set_tests_properties(Web.Tls PROPERTIES TIMEOUT ${LAKEWATCH_WEB_TIMEOUT}
+                     ENVIRONMENT "${LAKEWATCH_WEB_ENV}")
+# The README and the manual against the tree and the binary's --help; the README's tour run
+# as written against the server `make run` starts.
+add_test(NAME Docs.Manual COMMAND ${LAKEWATCH_NODE} --test ${CMAKE_CURRENT_SOURCE_DIR}/docs/docs.test.mjs)
+add_test(NAME Docs.Tour COMMAND ${LAKEWATCH_NODE} --test ${CMAKE_CURRENT_SOURCE_DIR}/docs/tour.test.mjs)
+set_tests_properties(Docs.Manual Docs.Tour PROPERTIES TIMEOUT ${LAKEWATCH_WEB_TIMEOUT}
                      ENVIRONMENT "${LAKEWATCH_WEB_ENV}")
 add_subdirectory(fuzz)

@@ -1,6 +1,6 @@
 // The 8 actions. Action k has angle k*pi/4; the move is
 //   (round(cos(k pi/4)), round(sin(k pi/4))) * movement_length  in (row, col)
-// so 0..7 = S, SE, E, NE, N, NW, W, SW (spec §3; paper §III-A).
+// so 0..7 = S, SE, E, NE, N, NW, W, SW (docs/implementation-notes.md §3; paper §III-A).
 #pragma once
 
 #include <array>
@@ -30,7 +30,7 @@ int ActionTowards(const Cell& from, const Cell& to);
 // The reverse direction, (a + 4) mod 8.
 inline int ReverseAction(int action) { return (action + 4) % kActionCount; }
 
-// Reward divisor of spec §6: 1 for straight actions, sqrt(2) for diagonal ones.
+// Reward divisor of docs/implementation-notes.md §6: 1 for straight actions, sqrt(2) for diagonal ones.
 double ActionCost(int action);
 
 std::string_view ActionName(int action);

@@ -1,4 +1,4 @@
-// Safe actions and the consensus action mask AMask (paper §IV-E; spec §7).
+// Safe actions and the consensus action mask AMask (paper §IV-E; docs/implementation-notes.md §7).
 //
 // Consensus: "the optimists decide first". Agents are ordered by their maximum
 // Q, highest first (ties: larger agent id first, as Python's reversed stable

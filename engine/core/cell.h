@@ -1,4 +1,4 @@
-// A grid cell. Row grows to the south, col grows to the east (ARCHITECTURE.md).
+// A grid cell. Row grows to the south, col grows to the east (docs/architecture.md).
 #pragma once
 
 #include <functional>

@@ -1,6 +1,6 @@
 // Environment configuration: one struct per concern, every field with its
 // meaning, unit and paper symbol. Defaults are the reference implementation's
-// values in cells (spec §1-§7; paper Table 1), so a default-constructed
+// values in cells (docs/implementation-notes.md §1-§7; paper Table 1), so a default-constructed
 // EnvironmentConfig is the reference's training environment except where a
 // comment says otherwise. JSON is parsed in one place (config.cc): unknown
 // keys and out-of-range values are rejected with the key's path.
@@ -17,7 +17,7 @@ namespace lakewatch {
 struct GroundTruthConfig {
   // Peaks per episode are drawn uniformly from {1, ..., max_peaks} (paper Table 1: [1, 4]).
   int max_peaks = 4;
-  // Shekel c_i ~ U[c_min, c_max). "reference" = [5, 15] (what the code evaluates: spec §2);
+  // Shekel c_i ~ U[c_min, c_max). "reference" = [5, 15] (what the code evaluates: docs/implementation-notes.md §2);
   // "paper" = [0.5, 1.5] (Table 1). A JSON array [lo, hi] sets it directly.
   double c_min = 5.0;
   double c_max = 15.0;
@@ -32,7 +32,7 @@ enum class Deployment {
 
 // How random SDs are drawn per episode (training), between sd_min and sd_max.
 enum class SdDraw {
-  kUniform,     // SD ~ U[sd_min, sd_max): the reference (spec §3)
+  kUniform,     // SD ~ U[sd_min, sd_max): the reference (docs/implementation-notes.md §3)
   kLogUniform,  // ln SD ~ U[ln sd_min, ln sd_max): as many precise sensors as poor ones per decade
   // Per episode, a coin (fleet.sd_log_uniform_share) picks one of the two for the whole fleet.
   // Under the uniform draw a fleet of four whose SDs are all below 0.1 (the paper's combination
@@ -50,7 +50,7 @@ struct FleetConfig {
   // Sensor SD per agent (sigma_n), dimensionless on the normalized WQP. The number of
   // agents is the length. Default: the paper's combination 1.
   std::vector<double> sensor_sds = {0.007, 0.020, 0.056, 0.091};
-  // When true, SDs are drawn per episode from U[sd_min, sd_max) (training: spec §3) and
+  // When true, SDs are drawn per episode from U[sd_min, sd_max) (training: docs/implementation-notes.md §3) and
   // sensor_sds only gives the number of agents.
   bool random_sds = false;
   SensorNoise sensor_noise = SensorNoise::kGaussian;
@@ -69,13 +69,13 @@ struct FleetConfig {
   bool collisions_within_fleet = true;
   // The whole fleet is done when total collisions exceed this (training 10, heuristic eval 1000).
   int max_collisions = 10;
-  // Planners pass their actions through consensus AMask (spec §7) when true; when false each
+  // Planners pass their actions through consensus AMask (docs/implementation-notes.md §7) when true; when false each
   // planner masks as the reference does (random walker and lawn mower: none; PSO: consensus).
   bool full_action_mask = false;
 };
 
 enum class HyperparameterFit {
-  kReference,  // Adam lr 0.1 on the reference's parameterization, its stopping rule (spec §4)
+  kReference,  // Adam lr 0.1 on the reference's parameterization, its stopping rule (docs/implementation-notes.md §4)
   kExact,      // projected BFGS on (log l, log s) within the bounds, run to convergence
   kFixed,      // hyperparameters stay at their initial values
 };
@@ -92,8 +92,8 @@ struct GpConfig {
   HyperparameterFit fit = HyperparameterFit::kReference;
   double adam_lr = 0.1;
   int max_iterations = 50;          // Adam iterations per fit (reference) / BFGS iterations (exact)
-  double stop_tolerance = 0.01;     // stop when |L_it - L_first| < tol (reference quirk, spec §4)
-  double uncertainty_scale = 0.19;  // uncertainty map = clip(std / 0.19, 0, 1) (spec §4)
+  double stop_tolerance = 0.01;     // stop when |L_it - L_first| < tol (reference quirk, docs/implementation-notes.md §4)
+  double uncertainty_scale = 0.19;  // uncertainty map = clip(std / 0.19, 0, 1) (docs/implementation-notes.md §4)
   double variance_floor = 1e-6;     // posterior variance clamp (GPyTorch)
   // Arithmetic of the two O(n^3) parts of a step: the posterior-variance solve and the
   // reference fit's (K + D)^-1. float32 is the reference's precision (GPyTorch runs in
@@ -104,7 +104,7 @@ struct GpConfig {
 };
 
 enum class KnowledgeChannel { kKnowledge, kUncertainty };  // O_K or O_sigma (paper Eq. 9)
-enum class AgentKnowledge { kLinear, kInverse };           // k_agent(SD), spec §3 vs paper
+enum class AgentKnowledge { kLinear, kInverse };           // k_agent(SD), docs/implementation-notes.md §3 vs paper
 
 struct ObservationConfig {
   KnowledgeChannel channel = KnowledgeChannel::kKnowledge;
@@ -156,7 +156,7 @@ enum class PsoVelocity {
   kHead,   // |v| rescaled to max_speed when above it (the 2026 refactor)
 };
 
-// Options of the heuristic planners (spec §10).
+// Options of the heuristic planners (docs/implementation-notes.md §10).
 struct PlannerConfig {
   // Paper era: all agents' random-walker generators start from one seed (same draws);
   // HEAD: agent i has its own.

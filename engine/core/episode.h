@@ -2,7 +2,7 @@
 // truth, the fleet, the GP surrogate, the knowledge map and the RNG streams.
 // It advances one fleet step at a time, so a server or trainer can drive it.
 //
-// One fleet step (spec §3-§6), for the agents active at its start:
+// One fleet step (docs/implementation-notes.md §3-§6), for the agents active at its start:
 //   1. K(x) = max(K(x), k_agent) at each agent's current cell (before moving);
 //   2. move: spend the intended distance, stay put on a collision (land, off-grid,
 //      or -- when enabled -- a destination shared with another agent);
@@ -46,7 +46,7 @@ struct AgentState {
 };
 
 // Where an episode's readings come from: by default the simulated sensor (the ground
-// truth at the cell plus the agent's noise, spec §3); or the caller, for missions on real
+// truth at the cell plus the agent's noise, docs/implementation-notes.md §3); or the caller, for missions on real
 // water where the vehicles report what they measured (field mode). Called once per
 // sampling agent, in agent order, with the agent's index and the cell it is on; nullopt:
 // that agent has no reading (a field mission before its vehicles' first reports).

@@ -10,7 +10,7 @@ namespace lakewatch {
 namespace {
 
 constexpr double kLog2Pi = 1.8378770664093454836;
-// GPyTorch's Cholesky retries add these jitters in turn (spec §4).
+// GPyTorch's Cholesky retries add these jitters in turn (docs/implementation-notes.md §4).
 constexpr double kJitters[] = {0.0, 1e-6, 1e-5, 1e-4, 1e-3};
 
 double Sigmoid(double x) { return 1.0 / (1.0 + std::exp(-x)); }

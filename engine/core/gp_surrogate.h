@@ -1,5 +1,5 @@
 // GpSurrogate: the exact Gaussian Process that turns noisy readings into the
-// contamination map (paper §IV-A, Eqs. 3-5; spec §4).
+// contamination map (paper §IV-A, Eqs. 3-5; docs/implementation-notes.md §4).
 //
 //   prior     f ~ GP(0, k),   k(x, x') = s exp(-|x - x'|^2 / (2 l^2))   x = (row, col) in cells
 //   data      y_i = f(x_i) + e_i,  e_i ~ N(0, SD_i^2)  (known per-sample noise, D = diag(SD_i^2))
@@ -43,7 +43,7 @@ class GpSurrogate {
   // Empty training set, hyperparameters at their initial values, fresh optimizer state.
   void Reset();
 
-  // Adds one step's readings (spec §4 replacement rules). Returns how many entered.
+  // Adds one step's readings (docs/implementation-notes.md §4 replacement rules). Returns how many entered.
   int AddSamples(const std::vector<GpSample>& batch);
 
   // Fits the hyperparameters per config.fit; returns the number of loss evaluations.

@@ -1,5 +1,5 @@
 // Ground truth Y: a Shekel field normalized to [0, 1] over the water cells
-// (paper §III-B; spec §2).
+// (paper §III-B; docs/implementation-notes.md §2).
 //
 //   f(x, y) = sum_i 1 / (c_i + (x - a_i1)^2 + (y - a_i2)^2)      (DEAP form: c_i not squared)
 //

@@ -1,11 +1,11 @@
-// Model-error metrics (paper §V-A; spec §11), all over the water cells, with the
+// Model-error metrics (paper §V-A; docs/implementation-notes.md §11), all over the water cells, with the
 // clipped GP mean mu against the ground truth Y:
 //   MSE          = mean (Y - mu)^2                   RMSE = sqrt(MSE)
 //   peak MSE     = sum_{Y >= 0.9} Y (Y - mu)^2 / sum_{Y >= 0.9} Y   (weighted, reference)
 //                = mean_{Y > 0.9} (Y - mu)^2                       (paper option)
 //   R^2          = 1 - sum (Y - mu)^2 / sum (Y - mean Y)^2          (sklearn r2_score)
 // The paper's printed "MSE", "MSE_peaks" and "CMSE" columns are RMSE, weighted
-// peak RMSE and cumulative RMSE (spec §11); Lakewatch calls RMSE RMSE.
+// peak RMSE and cumulative RMSE (docs/implementation-notes.md §11); Lakewatch calls RMSE RMSE.
 #pragma once
 
 #include <vector>
@@ -35,7 +35,7 @@ StepMetrics ComputeStepMetrics(const std::vector<double>& truth, const std::vect
 long long PythonRound(double x);
 
 // Index of the "fraction" column in a series of `length` entries (steps + 1):
-// round(length * fraction); 100% is the last entry (spec §11).
+// round(length * fraction); 100% is the last entry (docs/implementation-notes.md §11).
 int TableIndex(int length, double fraction);
 
 // The value of a per-step series at a table fraction (0.33, 0.66 or 1.0).

@@ -1,4 +1,4 @@
-// The observation o_n = O(s) of one active agent (paper §IV-C, Eq. 9; spec §5):
+// The observation o_n = O(s) of one active agent (paper §IV-C, Eq. 9; docs/implementation-notes.md §5):
 // a 5 x H x W tensor plus the observer's raw SD for the dense layer, and (beyond the
 // paper) the share of its distance budget left, for networks that read the clock.
 //   ch0  navigation map M: 1 water, 0 land

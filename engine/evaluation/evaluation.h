@@ -1,5 +1,5 @@
 // The evaluation harness: many episodes of several planners on several fleets,
-// aggregated as the paper's Table 4 (spec §11). Every planner sees the same
+// aggregated as the paper's Table 4 (docs/implementation-notes.md §11). Every planner sees the same
 // ground truths and deployments for a seed (they come from the episode's own RNG
 // streams); results do not depend on the thread count (each episode is a function
 // of its seed and index, and results are kept in job order).

@@ -71,7 +71,7 @@ int LawnMower::Decide(const GridMap& map, const Cell& at, int movement_length, A
   if (blocked(action)) {
     agent.direction = perp;
     agent.state = State::kForward;
-    action = perp;  // not checked again (spec §10)
+    action = perp;  // not checked again (docs/implementation-notes.md §10)
   }
   return action;
 }

@@ -32,12 +32,12 @@ class Planner {
 // The fleet's actions from per-agent Q vectors (rows of inactive agents are ignored):
 // the revisit mask on each agent's `recent` cells (ApplyRevisitMask; none: off), no-go-back
 // on the reverse of each agent's last action when `no_go_back`, then consensus AMask
-// (spec §7). Every Q-based planner ends here.
+// (docs/implementation-notes.md §7). Every Q-based planner ends here.
 std::vector<int> MaskedActions(const Episode& episode, std::vector<QValues> q, bool no_go_back,
                                const std::vector<std::vector<Cell>>& recent = {});
 
 // Full AMask for a planner that picks one action per agent: its pick scores 1 and the
-// other actions 0, then no-go-back and consensus masking (spec §7) keep the fleet off
+// other actions 0, then no-go-back and consensus masking (docs/implementation-notes.md §7) keep the fleet off
 // land and off each other's destinations. Used when config.fleet.full_action_mask.
 std::vector<int> MaskPreferredActions(const Episode& episode, const std::vector<int>& preferred);
 

@@ -1,4 +1,4 @@
-// GP-based particle swarm optimization (paper §V-D, after AquaFeL-PSO; spec §10).
+// GP-based particle swarm optimization (paper §V-D, after AquaFeL-PSO; docs/implementation-notes.md §10).
 // Each agent is a particle at x with velocity v:
 //   acc = c1 u1 (pbest - x) + c2 u2 (gbest - x) + c3 u3 (x_sigma - x) + c4 u4 (x_mu - x)
 //   v  <- v + acc                      (no inertia weight)

@@ -1,4 +1,4 @@
-// Random walker path planner, RWPP (paper §V-D; spec §10). Each agent keeps its
+// Random walker path planner, RWPP (paper §V-D; docs/implementation-notes.md §10). Each agent keeps its
 // direction while the cell two moves ahead is water on the grid; when blocked it
 // draws uniformly among the actions whose destination is water, except the
 // reverse of its direction. Its first action is drawn the same way with no

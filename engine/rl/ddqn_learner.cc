@@ -51,7 +51,7 @@ struct DuelingQNetworkImpl : torch::nn::Module {
     x = torch::relu(conv1(x));
     x = torch::relu(conv2(x));
     x = torch::relu(conv3(x));
-    x = features(x.flatten(1));       // no activation (spec §8)
+    x = features(x.flatten(1));       // no activation (docs/implementation-notes.md §8)
     x = torch::relu(pre(x));          // 255 ...
     x = torch::cat({x, scalars}, 1);  // ... + the observer's SD = 256 (+ its budget left)
     x = torch::relu(fc2(torch::relu(fc1(x))));

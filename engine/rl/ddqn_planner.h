@@ -1,5 +1,5 @@
 // The trained network as a Planner: each active agent's Q values from its own
-// observation, the no-go-back mask, then consensus AMask (spec §7). Greedy by
+// observation, the no-go-back mask, then consensus AMask (docs/implementation-notes.md §7). Greedy by
 // default; epsilon > 0 replaces, with that probability per fleet step, every Q vector
 // by 8 U(0, 1) values (the reference evaluated with epsilon = 0.05). Several networks
 // plan as an ensemble: Q(o, a) = mean over the networks, which lowers the variance of the

@@ -1,4 +1,4 @@
-// The Double DQN training loop (paper Algorithm 1; spec §9), steppable one episode
+// The Double DQN training loop (paper Algorithm 1; docs/implementation-notes.md §9), steppable one episode
 // at a time so that the CLI and the server drive the same code:
 //   for each episode: reset (SDs drawn in [0.005, 0.5]); until every agent is done:
 //     epsilon-greedy (one draw per fleet step, or per agent), no-go-back + AMask;

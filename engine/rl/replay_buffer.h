@@ -1,4 +1,4 @@
-// Prioritized experience replay (Schaul et al. 2016; spec §9) with compact
+// Prioritized experience replay (Schaul et al. 2016; docs/implementation-notes.md §9) with compact
 // storage. A transition (o, a, r, o', done) keeps only what the observation
 // cannot rebuild from the map: the GP mean and the third channel over the water
 // cells, quantized to uint16 (floor(x * 65535), as the reference quantizes), plus

@@ -41,7 +41,7 @@ int64_t EpisodesToRun(const EvaluationSpec& spec) {
 Result<TrainJobSpec> ReadTrainJobSpec(const json& spec, const JobLimits& limits) {
   if (!spec.is_object()) return Status::Error("spec: expected an object");
   TrainJobSpec in;
-  in.config.environment.fleet.random_sds = true;  // training draws SDs per episode (spec §3)
+  in.config.environment.fleet.random_sds = true;  // training draws SDs per episode (docs/implementation-notes.md §3)
   Status st = ApplyTrainingJson(spec, in.config);
   if (!st.ok()) return Status::Error("spec." + st.message());
   LW_RETURN_IF_ERROR(CheckTrainingLimits(in.config, limits, "spec."));

@@ -2,7 +2,7 @@
 // on any map and, on held-out episodes, maps the lake better than every heuristic on the
 // built-in maps and on hold-out lakes it never trained on; the Ypacarai specialist
 // (ddqn-ypacarai) beats the random walker on its map. The 100-episode comparisons are in
-// the README (scripts/experiments/learned-planner).
+// the README (experiments/tools/learned-planner).
 #include <gtest/gtest.h>
 
 #include "core/json_file.h"
@@ -25,13 +25,22 @@ TEST(BundledPolicy, IsListedWithItsTrainingRecord) {
       EXPECT_TRUE(std::filesystem::exists(std::filesystem::path(path.value()).parent_path() / file))
           << name << " " << file;
   }
-  // The default's folder holds its last stage; its first two stages, which started other
-  // runs too, keep their records where its README says (policies/ddqn-any-lake/README.md).
-  const std::filesystem::path policies = PoliciesDirectory();
-  for (const char* stage :
-       {"candidates/any-lake-munchausen/temperature/t0.1", "candidates/any-lake-sigma/stage2"})
+  // The default's folder holds its last stage; its recipe folder holds every config layer,
+  // the first two stages' records and the two warm-start networks (policies/ddqn-any-lake/README.md).
+  const std::filesystem::path recipe =
+      std::filesystem::path(PoliciesDirectory()) / kBundledPolicy / "recipe";
+  for (const char* stage : {"stage1", "stage2"})
     for (const char* file : {"config.json", "log.csv", "eval.csv"})
-      EXPECT_TRUE(std::filesystem::exists(policies / stage / file)) << stage << "/" << file;
+      EXPECT_TRUE(std::filesystem::exists(recipe / stage / file)) << stage << "/" << file;
+  for (const char* file : {"stage1/average.pt", "stage2/episode_4000.pt", "stage1.json", "stage2.json",
+                           "stage3.json", "stage3-c2-3.json", "sd-mix.json", "seed1.json",
+                           "views8.json", "munchausen.json", "munchausen-t0.1.json",
+                           "uncertainty-plane.json"})
+    EXPECT_TRUE(std::filesystem::exists(recipe / file)) << file;
+  for (const char* warm_start : {"stage1/average.pt", "stage2/episode_4000.pt"}) {
+    Result<PolicyHeader> stage = ReadPolicyHeader((recipe / warm_start).string());
+    EXPECT_TRUE(stage.ok()) << warm_start << ": " << stage.message();
+  }
   Result<PolicyHeader> header = ReadPolicyHeader(BundledPolicyPath().value());
   ASSERT_TRUE(header.ok()) << header.message();
   EXPECT_TRUE(header.value().map_agnostic);

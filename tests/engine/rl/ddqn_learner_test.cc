@@ -264,7 +264,7 @@ TEST(DdqnLearner, NetworkShapesAndBadArchitecture) {
   EXPECT_EQ(spec.architecture, "egocentric");
   EXPECT_EQ(spec.feature_count(), 16 * 6 * 3);
   spec.architecture = "paper";
-  EXPECT_EQ(spec.feature_count(), 26624);  // 16 x 52 x 32 (spec §8)
+  EXPECT_EQ(spec.feature_count(), 26624);  // 16 x 52 x 32 (docs/implementation-notes.md §8)
   spec.architecture = "huge";
   EXPECT_EQ(spec.Validate().message(),
             "network.architecture: \"huge\" is not one of compact, egocentric, foveated, "

@@ -220,7 +220,7 @@ TEST(ApiServer, MissionLifecycle) {
   const json done = s.WaitFor("/api/v1/missions/" + id,
                               [](const json& j) { return j.value("state", "") == "FINISHED"; });
   const int last = done["t"];
-  EXPECT_GE(last, 36);  // at least 36 steps in a 100-cell budget (spec §3)
+  EXPECT_GE(last, 36);  // at least 36 steps in a 100-cell budget (docs/implementation-notes.md §3)
   const json steps = s.Get("/api/v1/missions/" + id + "/steps").body["items"];
   ASSERT_EQ(steps.size(), static_cast<size_t>(last + 1));
   for (int t = 0; t <= last; ++t) EXPECT_EQ(steps[t]["t"], t);
