@@ -289,6 +289,12 @@ Result<std::unique_ptr<ApiServer>> ApiServer::Start(const ServerOptions& options
       http.Post(r.pattern, [handler, cap = options.max_body_bytes](
                                const httplib::Request& req, httplib::Response& res,
                                const httplib::ContentReader& read) {
+        // A request with neither Content-Length nor Transfer-Encoding has no body (RFC 9112
+        // §6.3), as `curl -XPOST URL` sends: answered now, never read to the connection's end.
+        if (!req.has_header("Content-Length") && !req.has_header("Transfer-Encoding")) {
+          handler(req, res);
+          return;
+        }
         std::string body;
         bool over = false;
         const bool whole = read([&](const char* data, size_t n) {

@@ -81,7 +81,7 @@ test('every lakewatch command shown is a subcommand and every flag is in its --h
     if (!helps.has(sub)) {
       let out = '';
       try {
-        out = execFileSync(binary, [sub, '--help'], { encoding: 'utf8', stdio: ['ignore', 'pipe', 'pipe'] });
+        out = execFileSync(binary, [...sub.split(' '), '--help'], { encoding: 'utf8', stdio: ['ignore', 'pipe', 'pipe'] });
       } catch (e) {
         out = `${e.stdout || ''}${e.stderr || ''}`;
         if (e.status !== 0) out = null;
@@ -96,7 +96,11 @@ test('every lakewatch command shown is a subcommand and every flag is in its --h
     const blocks = [...read(page).matchAll(/```(?:sh|bash)?\n([\s\S]*?)```/g)].map((m) => m[1].replace(/\\\n\s*/g, ' '));
     const inline = [...read(page).matchAll(/`((?:build\/)?lakewatch [^`]+)`/g)].map((m) => m[1]);
     for (const text of [...blocks, ...inline]) {
-      for (const [, sub, rest] of text.matchAll(/(?:^|[\s(;&|])(?:build\/|\$BUILD\/|\.\/)?lakewatch ([a-z][a-z-]*)([^\n#|;&]*)/g)) {
+      for (const [, command, rest] of text.matchAll(/(?:^|[\s(;&|])(?:build\/|\$BUILD\/|\.\/)?lakewatch ([a-z][a-z-]*)([^\n#|;&]*)/g)) {
+        // A command with subcommands of its own (`jobs <task|manifest>`) takes the next word.
+        const next = rest.trim().split(/\s+/)[0];
+        const nested = help(command) !== null && new RegExp(`<[^>]*\\b${next}\\b[^>]*>`).test(help(command));
+        const sub = nested ? `${command} ${next}` : command;
         const usage = help(sub);
         if (usage === null) {
           wrong.push(`${page}: lakewatch ${sub} is not a subcommand`);

@@ -104,6 +104,8 @@ test("the README's tour runs as written against the server make run starts", { t
       } catch (e) {
         assert.fail(`"${written}" failed (${e.status}):\n${e.stdout}\n${e.stderr}\nserver:\n${serverLog.slice(-2000)}`);
       }
+      // A curl that printed the API's error JSON failed, whatever its exit code.
+      assert.ok(!/^\{"error_code"/.test(out), `"${written}" answered an error: ${out}`);
       if (/-XPOST \S*\/api\/v1\/missions /.test(command)) {
         const created = JSON.parse(out);
         assert.match(created.id, /^m-/);

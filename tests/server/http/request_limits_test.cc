@@ -157,6 +157,31 @@ TEST(RequestLimits, PipelinedRequestsOnOneConnectionAreAllAnswered) {
   EXPECT_NE(answer.find("ypacarai"), std::string::npos);
 }
 
+// `curl -XPOST URL` sends neither Content-Length nor Transfer-Encoding: the body is empty
+// (RFC 9112 §6.3), so the route answers at once and the next request on the connection is
+// read as one. Before, the body was read to the connection's end: a 400 and no second answer.
+TEST(RequestLimits, APostWithoutALengthHasAnEmptyBodyAndTheConnectionGoesOn) {
+  TestServer s("post-no-length");
+  const TestServer::Reply created = s.Post("/api/v1/missions", {{"planner", "random"}});
+  ASSERT_EQ(created.status, 201) << created.raw;
+  const std::string id = created.body["id"];
+  const std::string host = "Host: 127.0.0.1:" + std::to_string(s.server->port()) + "\r\n";
+  const std::string step = "POST /api/v1/missions/" + id + "/step HTTP/1.1\r\n" + host + "\r\n";
+  const std::string last = "GET /healthz HTTP/1.1\r\n" + host + "Connection: close\r\n\r\n";
+  const auto start = std::chrono::steady_clock::now();
+  const int fd = Connect(s.server->port());
+  const std::string both = step + last;
+  ::send(fd, both.data(), both.size(), MSG_NOSIGNAL);
+  const std::string answer = ReadAll(fd);
+  ::close(fd);
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  EXPECT_EQ(answer.rfind("HTTP/1.1 200 OK", 0), 0u) << answer.substr(0, 600);
+  EXPECT_NE(answer.find("HTTP/1.1 200 OK", 10), std::string::npos) << answer.substr(0, 900);
+  EXPECT_LT(seconds, 3.0);  // not held to the body deadline
+  EXPECT_EQ(s.Get("/api/v1/missions/" + id).body.value("t", -1), 1);
+}
+
 TEST(RequestLimits, BytesServedInProcessAnswerAsOverTheSocket) {
   TestServer s("in_process");
   const std::string host = "Host: 127.0.0.1:" + std::to_string(s.server->port()) + "\r\n";
