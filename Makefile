@@ -68,8 +68,9 @@ FUZZ_SECONDS ?= 720
 fuzz: setup
 	scripts/fuzz $(FUZZ_SECONDS)
 
-format:
+format: setup
 	clang-format -i $$(git ls-files '*.cc' '*.h')
+	tests/web/node_modules/.bin/prettier --write --log-level warn $$(git ls-files '*.js' '*.mjs')
 
 clean:
 	rm -rf $(BUILD_DIR) build-asan build-fuzz

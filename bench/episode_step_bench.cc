@@ -1,6 +1,7 @@
 // One whole 4-agent fleet step (move, sample, GP fit + predict, reward,
 // metrics) over random-walk episodes on the built-in Ypacarai map, reference GP
-// fit. The reference Python takes about 14 ms per step on one core (docs/implementation-notes.md §15).
+// fit. The reference Python takes about 14 ms per step on one core (docs/implementation-notes.md
+// §15).
 #include <benchmark/benchmark.h>
 
 #include "core/map_library.h"

@@ -16,12 +16,17 @@ import net from 'node:net';
 import os from 'node:os';
 import path from 'node:path';
 
-const args = Object.fromEntries(process.argv.slice(2).reduce((pairs, a, k, all) =>
-  (a.startsWith('--') ? [...pairs, [a.slice(2), all[k + 1]]] : pairs), []));
+const args = Object.fromEntries(
+  process.argv
+    .slice(2)
+    .reduce((pairs, a, k, all) => (a.startsWith('--') ? [...pairs, [a.slice(2), all[k + 1]]] : pairs), []),
+);
 if ('help' in args) {
-  console.log('usage: node bench/soak.mjs --binary PATH [--seconds 600] [--missions 6] ' +
-              '[--kills 3] [--port 18700] [--idle-missions-mb 32] [--frame-cache-mb 16] ' +
-              '[--report FILE]');
+  console.log(
+    'usage: node bench/soak.mjs --binary PATH [--seconds 600] [--missions 6] ' +
+      '[--kills 3] [--port 18700] [--idle-missions-mb 32] [--frame-cache-mb 16] ' +
+      '[--report FILE]',
+  );
   process.exit(0);
 }
 const binary = args.binary ?? 'build/lakewatch';
@@ -40,22 +45,51 @@ const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
 const log = (...a) => console.log(`soak ${((Date.now() - t0) / 1000).toFixed(0).padStart(4)} s:`, ...a);
 const t0 = Date.now();
 
-const tally = { requests: 0, status5xx: 0, whileDown: 0, otherErrors: 0, missionsRun: 0,
-                kills: 0, slowRefused: 0, stalledClosed: 0, streamSteps: 0, streamGaps: 0 };
+const tally = {
+  requests: 0,
+  status5xx: 0,
+  whileDown: 0,
+  otherErrors: 0,
+  missionsRun: 0,
+  kills: 0,
+  slowRefused: 0,
+  stalledClosed: 0,
+  streamSteps: 0,
+  streamGaps: 0,
+};
 const fail = [];
 
 // ---- the server ---------------------------------------------------------------------------
 let server = null;
-let down = true;  // between a kill and the restarted server's first answer
+let down = true; // between a kill and the restarted server's first answer
 async function startServer() {
-  server = spawn(binary, ['serve', '--port', String(port), '--ws-port', String(wsPort),
-                          '--data-dir', data, '--idle-missions-mb', String(idleMb),
-                          '--frame-cache-mb', String(frameMb)], { stdio: ['ignore', 'ignore', 'pipe'] });
+  server = spawn(
+    binary,
+    [
+      'serve',
+      '--port',
+      String(port),
+      '--ws-port',
+      String(wsPort),
+      '--data-dir',
+      data,
+      '--idle-missions-mb',
+      String(idleMb),
+      '--frame-cache-mb',
+      String(frameMb),
+    ],
+    { stdio: ['ignore', 'ignore', 'pipe'] },
+  );
   server.stderr.on('data', (d) => fs.appendFileSync(path.join(data, 'serve.log'), d));
   for (let k = 0; k < 300; ++k) {
     try {
-      if ((await fetch(`${base}/healthz`)).ok) { down = false; return; }
-    } catch { /* not up yet */ }
+      if ((await fetch(`${base}/healthz`)).ok) {
+        down = false;
+        return;
+      }
+    } catch {
+      /* not up yet */
+    }
     await sleep(100);
   }
   throw new Error('the server did not start: see ' + path.join(data, 'serve.log'));
@@ -76,39 +110,62 @@ async function api(method, route, body) {
   tally.requests++;
   let r;
   try {
-    r = await fetch(base + route, { method, headers: body ? { 'Content-Type': 'application/json' } : {},
-                                    body: body ? JSON.stringify(body) : undefined });
+    r = await fetch(base + route, {
+      method,
+      headers: body ? { 'Content-Type': 'application/json' } : {},
+      body: body ? JSON.stringify(body) : undefined,
+    });
   } catch (e) {
-    if (down) tally.whileDown++; else { tally.otherErrors++; log('request failed:', method, route, e.cause?.code ?? e.message); }
+    if (down) tally.whileDown++;
+    else {
+      tally.otherErrors++;
+      log('request failed:', method, route, e.cause?.code ?? e.message);
+    }
     return null;
   }
   if (r.status >= 500) {
     if (down) tally.whileDown++;
-    else { tally.status5xx++; fail.push(`${method} ${route}: ${r.status} ${await r.text()}`); }
+    else {
+      tally.status5xx++;
+      fail.push(`${method} ${route}: ${r.status} ${await r.text()}`);
+    }
     return null;
   }
   const text = await r.text();
-  return { status: r.status, body: text && r.headers.get('content-type')?.includes('json') ? JSON.parse(text) : text };
+  return {
+    status: r.status,
+    body: text && r.headers.get('content-type')?.includes('json') ? JSON.parse(text) : text,
+  };
 }
 
 // ---- missions -----------------------------------------------------------------------------
 const planners = ['lawnmower', 'random', 'pso', 'ddqn'];
-const missions = new Map();  // id -> spec
+const missions = new Map(); // id -> spec
 let nextSeed = 1;
 function newSpec() {
   const k = nextSeed++;
-  return { planner: planners[k % planners.length], sds: [0.007, 0.02, 0.056].slice(0, 2 + (k % 2)),
-           budget: 60 + 10 * (k % 5), seed: 1000 + k };
+  return {
+    planner: planners[k % planners.length],
+    sds: [0.007, 0.02, 0.056].slice(0, 2 + (k % 2)),
+    budget: 60 + 10 * (k % 5),
+    seed: 1000 + k,
+  };
 }
 async function runMission(id) {
   await api('POST', `/api/v1/missions/${id}/run`, { step_delay_ms: 40 });
 }
 async function missionWorker(until) {
   while (Date.now() < until) {
-    if (down) { await sleep(200); continue; }
+    if (down) {
+      await sleep(200);
+      continue;
+    }
     const spec = newSpec();
     const created = await api('POST', '/api/v1/missions', spec);
-    if (!created || created.status !== 201) { await sleep(500); continue; }
+    if (!created || created.status !== 201) {
+      await sleep(500);
+      continue;
+    }
     const id = created.body.id;
     missions.set(id, spec);
     tally.missionsRun++;
@@ -138,12 +195,15 @@ function subscribe(topic, { read }, seconds) {
     let closeCode = null;
     const timer = setTimeout(() => {
       if (read) return socket.destroy();
-      socket.resume();  // the stalled one drains, then goes
+      socket.resume(); // the stalled one drains, then goes
       setTimeout(() => socket.destroy(), 3000);
     }, seconds * 1000);
-    socket.on('connect', () => socket.write(
-      `GET /${topic} HTTP/1.1\r\nHost: 127.0.0.1:${wsPort}\r\nUpgrade: websocket\r\n` +
-      `Connection: Upgrade\r\nSec-WebSocket-Key: ${key}\r\nSec-WebSocket-Version: 13\r\n\r\n`));
+    socket.on('connect', () =>
+      socket.write(
+        `GET /${topic} HTTP/1.1\r\nHost: 127.0.0.1:${wsPort}\r\nUpgrade: websocket\r\n` +
+          `Connection: Upgrade\r\nSec-WebSocket-Key: ${key}\r\nSec-WebSocket-Version: 13\r\n\r\n`,
+      ),
+    );
     socket.on('data', (chunk) => {
       buffer = Buffer.concat([buffer, chunk]);
       if (!upgraded) {
@@ -151,13 +211,21 @@ function subscribe(topic, { read }, seconds) {
         if (end < 0) return;
         upgraded = buffer.subarray(0, 12).toString().includes('101');
         buffer = buffer.subarray(end + 4);
-        if (!read) socket.pause();  // reads nothing: the kernel's buffers fill
+        if (!read) socket.pause(); // reads nothing: the kernel's buffers fill
       }
       while (buffer.length >= 2) {
         const opcode = buffer[0] & 15;
-        let length = buffer[1] & 127, at = 2;
-        if (length === 126) { if (buffer.length < 4) return; length = buffer.readUInt16BE(2); at = 4; }
-        else if (length === 127) { if (buffer.length < 10) return; length = Number(buffer.readBigUInt64BE(2)); at = 10; }
+        let length = buffer[1] & 127,
+          at = 2;
+        if (length === 126) {
+          if (buffer.length < 4) return;
+          length = buffer.readUInt16BE(2);
+          at = 4;
+        } else if (length === 127) {
+          if (buffer.length < 10) return;
+          length = Number(buffer.readBigUInt64BE(2));
+          at = 10;
+        }
         if (buffer.length < at + length) return;
         const payload = buffer.subarray(at, at + length);
         buffer = buffer.subarray(at + length);
@@ -184,7 +252,10 @@ function subscribe(topic, { read }, seconds) {
 async function subscriberWorker(until, read) {
   while (Date.now() < until) {
     const running = [...missions.keys()].slice(-concurrentMissions);
-    if (down || running.length === 0) { await sleep(500); continue; }
+    if (down || running.length === 0) {
+      await sleep(500);
+      continue;
+    }
     const id = running[Math.floor(Math.random() * running.length)];
     const hold = Math.max(1, Math.min(read ? 20 : 60, (until - Date.now()) / 1000));
     await subscribe(`missions/${id}`, { read }, hold);
@@ -199,7 +270,9 @@ function slowClient() {
     let answer = '';
     const timer = setInterval(() => socket.write('X-Slow: 1\r\n'), 500);
     socket.on('connect', () => socket.write(`GET /healthz HTTP/1.1\r\nHost: 127.0.0.1:${port}\r\n`));
-    socket.on('data', (d) => { answer += d; });
+    socket.on('data', (d) => {
+      answer += d;
+    });
     socket.on('error', () => {});
     socket.on('close', () => {
       clearInterval(timer);
@@ -210,7 +283,10 @@ function slowClient() {
 }
 async function slowWorker(until) {
   while (Date.now() < until) {
-    if (down) { await sleep(500); continue; }
+    if (down) {
+      await sleep(500);
+      continue;
+    }
     await slowClient();
   }
 }
@@ -231,7 +307,9 @@ function wrk(route, secs) {
 
 // ---- the run ------------------------------------------------------------------------------
 await startServer();
-log(`server up (pid ${server.pid}), data ${data}; ${seconds} s, ${concurrentMissions} missions, ${kills} kills`);
+log(
+  `server up (pid ${server.pid}), data ${data}; ${seconds} s, ${concurrentMissions} missions, ${kills} kills`,
+);
 const end = t0 + seconds * 1000;
 const loadEnd = end - 5000;
 const workers = [
@@ -242,7 +320,9 @@ const workers = [
 ];
 // Kills in the first half; the rest is one server's life, whose memory is measured.
 const killTimes = Array.from({ length: kills }, (_, k) => t0 + ((k + 1) * seconds * 500) / (kills + 1));
-let warmRss = null, warmAt = null, frameRoute = null;
+let warmRss = null,
+  warmAt = null,
+  frameRoute = null;
 const lastKill = killTimes.length ? killTimes[killTimes.length - 1] : t0;
 while (Date.now() < loadEnd - 1000) {
   if (killTimes.length && Date.now() >= killTimes[0]) {
@@ -261,9 +341,13 @@ while (Date.now() < loadEnd - 1000) {
   if (!frameRoute) {
     const done = await api('GET', '/api/v1/missions?limit=50');
     const finished = done?.body?.items?.find((m) => m.state === 'FINISHED');
-    if (finished) frameRoute = `/api/v1/missions/${finished.id}/frames/${finished.t}/mean+trajectories.png?size=380x580`;
+    if (finished)
+      frameRoute = `/api/v1/missions/${finished.id}/frames/${finished.t}/mean+trajectories.png?size=380x580`;
   }
-  const secs = Math.max(1, Math.min(15, Math.floor((Math.min(loadEnd, killTimes[0] ?? loadEnd) - Date.now()) / 1000) - 1));
+  const secs = Math.max(
+    1,
+    Math.min(15, Math.floor((Math.min(loadEnd, killTimes[0] ?? loadEnd) - Date.now()) / 1000) - 1),
+  );
   const round = await wrk(wrkRounds.length % 2 === 0 || !frameRoute ? '/api/v1/maps' : frameRoute, secs);
   wrkRounds.push(round);
   if (round.non2xx > 0) fail.push(`wrk ${round.route}: ${round.non2xx} answers not 2xx/3xx`);
@@ -278,11 +362,14 @@ for (const id of missions.keys()) {
   for (let k = 0; k < 600; ++k) {
     const m = await api('GET', `/api/v1/missions/${id}`);
     if (m?.body?.state === 'FINISHED') break;
-    if (m && m.body.state !== 'RUNNING') await api('POST', `/api/v1/missions/${id}/run`, { step_delay_ms: 0 });
+    if (m && m.body.state !== 'RUNNING')
+      await api('POST', `/api/v1/missions/${id}/run`, { step_delay_ms: 0 });
     await sleep(100);
   }
 }
-let checked = 0, lost = 0, different = 0;
+let checked = 0,
+  lost = 0,
+  different = 0;
 async function checkAgainstTwin(id, spec) {
   const twin = await api('POST', '/api/v1/missions', spec);
   await api('POST', `/api/v1/missions/${twin.body.id}/run`, { step_delay_ms: 0 });
@@ -302,27 +389,44 @@ async function checkAgainstTwin(id, spec) {
   if (mine.length !== theirs.length) fail.push(`${id}: ${mine.length} steps, its twin ${theirs.length}`);
 }
 const toCheck = [...missions];
-await Promise.all(Array.from({ length: concurrentMissions }, async () => {
-  while (toCheck.length) await checkAgainstTwin(...toCheck.shift());
-}));
+await Promise.all(
+  Array.from({ length: concurrentMissions }, async () => {
+    while (toCheck.length) await checkAgainstTwin(...toCheck.shift());
+  }),
+);
 server.kill('SIGTERM');
 
-const median = (xs) => { const s = [...xs].sort((a, b) => a - b); return s.length ? s[Math.floor(s.length / 2)] : NaN; };
+const median = (xs) => {
+  const s = [...xs].sort((a, b) => a - b);
+  return s.length ? s[Math.floor(s.length / 2)] : NaN;
+};
 const byRoute = (prefix) => wrkRounds.filter((r) => r.route.startsWith(prefix) && r.rps > 0);
 const report = {
-  seconds, kills: tally.kills, missions: missions.size, wrk_rounds: wrkRounds.length,
+  seconds,
+  kills: tally.kills,
+  missions: missions.size,
+  wrk_rounds: wrkRounds.length,
   maps_rps_median: median(byRoute('/api/v1/maps').map((r) => r.rps)),
   maps_p99_ms_median: median(byRoute('/api/v1/maps').map((r) => r.p99ms)),
   frame_rps_median: median(byRoute('/api/v1/missions/').map((r) => r.rps)),
   frame_p99_ms_median: median(byRoute('/api/v1/missions/').map((r) => r.p99ms)),
-  api_requests: tally.requests, status_5xx: tally.status5xx, refused_while_down: tally.whileDown,
-  other_errors: tally.otherErrors, stream_steps: tally.streamSteps, stream_gaps: tally.streamGaps,
-  stalled_subscribers_closed: tally.stalledClosed, slow_clients_408: tally.slowRefused,
-  rss_after_warmup_mb: warmRss, rss_end_mb: endRss,
+  api_requests: tally.requests,
+  status_5xx: tally.status5xx,
+  refused_while_down: tally.whileDown,
+  other_errors: tally.otherErrors,
+  stream_steps: tally.streamSteps,
+  stream_gaps: tally.streamGaps,
+  stalled_subscribers_closed: tally.stalledClosed,
+  slow_clients_408: tally.slowRefused,
+  rss_after_warmup_mb: warmRss,
+  rss_end_mb: endRss,
   rss_measured_over_s: warmAt ? Math.round((loadOver - warmAt) / 1000) : 0,
-  steps_checked: checked, steps_lost: lost, steps_different: different,
+  steps_checked: checked,
+  steps_lost: lost,
+  steps_different: different,
 };
-if (warmRss && endRss > 1.2 * warmRss) fail.push(`RSS grew from ${warmRss.toFixed(0)} to ${endRss.toFixed(0)} MB`);
+if (warmRss && endRss > 1.2 * warmRss)
+  fail.push(`RSS grew from ${warmRss.toFixed(0)} to ${endRss.toFixed(0)} MB`);
 if (!warmRss) fail.push('no RSS after warm-up (run longer: --seconds 600)');
 if (lost || different) fail.push(`${lost} steps lost, ${different} different`);
 console.log(JSON.stringify(report, null, 1));

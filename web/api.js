@@ -7,7 +7,7 @@
 export const session = {
   server: { websocket_port: 0 },
   token: sessionStorage.getItem('lakewatch-token') || '',
-  onUnauthorized: () => {},  // the sign-in form, set by the page
+  onUnauthorized: () => {}, // the sign-in form, set by the page
 };
 
 export function showError(message) {
@@ -28,7 +28,10 @@ export async function quietGet(path) {
 export async function api(method, path, body) {
   let res;
   try {
-    const headers = { ...authHeaders(), ...(body === undefined ? {} : { 'Content-Type': 'application/json' }) };
+    const headers = {
+      ...authHeaders(),
+      ...(body === undefined ? {} : { 'Content-Type': 'application/json' }),
+    };
     res = await fetch(`/api/v1${path}`, {
       method,
       headers,
@@ -40,9 +43,16 @@ export async function api(method, path, body) {
   }
   const text = await res.text();
   let data = null;
-  try { data = text ? JSON.parse(text) : null; } catch { data = null; }
+  try {
+    data = text ? JSON.parse(text) : null;
+  } catch {
+    data = null;
+  }
   if (!res.ok) {
-    const message = data && data.message ? `${res.status} ${data.error_code}: ${data.message}` : `${res.status}: ${text.slice(0, 200)}`;
+    const message =
+      data && data.message
+        ? `${res.status} ${data.error_code}: ${data.message}`
+        : `${res.status}: ${text.slice(0, 200)}`;
     showError(message);
     if (res.status === 401) session.onUnauthorized(message);
     throw new Error(message);
@@ -70,10 +80,11 @@ export function subscribe(topic, onMessage) {
   // On the page's own origin when the server names a path for it (a proxy forwards it),
   // else on the WebSocket port; wss under https, as a browser allows no mixed content.
   const secure = location.protocol === 'https:';
-  const base = server.websocket_path ? `${secure ? 'wss' : 'ws'}://${location.host}${server.websocket_path}`
+  const base = server.websocket_path
+    ? `${secure ? 'wss' : 'ws'}://${location.host}${server.websocket_path}`
     : `${secure || server.websocket_tls ? 'wss' : 'ws'}://${location.hostname}:${server.websocket_port}`;
   let ws = null;
-  let next = 0;  // the first step not yet seen
+  let next = 0; // the first step not yet seen
   let ended = false;
   const open = () => {
     const from = topic.startsWith('missions/') && next > 0 ? `?from=${next}` : '';
@@ -86,16 +97,25 @@ export function subscribe(topic, onMessage) {
     ws.onerror = () => showError(`the live stream of ${topic} failed; reload to retry`);
     // A subscriber that fell too far behind is closed with 1013 ("try again later"): it
     // comes back for the steps it has not seen.
-    ws.onclose = (e) => { if (!ended && e.code === 1013) setTimeout(open, 1000); };
+    ws.onclose = (e) => {
+      if (!ended && e.code === 1013) setTimeout(open, 1000);
+    };
   };
   open();
-  return () => { ended = true; ws.close(); };
+  return () => {
+    ended = true;
+    ws.close();
+  };
 }
 
 // Signing in sets the session cookie (which the page's images and downloads carry); the
 // token is kept for the API calls and streams. Answers null, or what the server refused.
 export async function signIn(token) {
-  const res = await fetch('/api/v1/session', { method: 'POST', headers: { 'Content-Type': 'application/json' }, body: JSON.stringify({ token }) });
+  const res = await fetch('/api/v1/session', {
+    method: 'POST',
+    headers: { 'Content-Type': 'application/json' },
+    body: JSON.stringify({ token }),
+  });
   if (res.status !== 204) {
     const data = await res.json().catch(() => ({}));
     return `${res.status} ${data.error_code || ''}: ${data.message || 'sign-in failed'}`;

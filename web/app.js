@@ -25,7 +25,8 @@ const ROUTES = [
 // The menu entry of a view: a job belongs to Training (its own view may say otherwise).
 function markNav() {
   const name = location.hash.replace(/^#\/?/, '').split(/[/?]/)[0] || 'missions';
-  for (const a of document.querySelectorAll('nav a')) a.classList.toggle('active', a.dataset.view === (name === 'jobs' ? 'training' : name));
+  for (const a of document.querySelectorAll('nav a'))
+    a.classList.toggle('active', a.dataset.view === (name === 'jobs' ? 'training' : name));
 }
 
 async function show() {
@@ -38,16 +39,20 @@ async function show() {
 }
 
 function start() {
-  api('GET', '/version').then((v) => {
-    session.server = v;
-    document.getElementById('server-version').textContent = `lakewatch ${v.version}`;
-    document.getElementById('sign-out').hidden = !v.token_required;
-    show();
-  }).catch(() => {});
+  api('GET', '/version')
+    .then((v) => {
+      session.server = v;
+      document.getElementById('server-version').textContent = `lakewatch ${v.version}`;
+      document.getElementById('sign-out').hidden = !v.token_required;
+      show();
+    })
+    .catch(() => {});
 }
 
 session.onUnauthorized = (why) => signInView(why, start);
-window.addEventListener('hashchange', () => { if (!document.getElementById('signin')) show(); });
+window.addEventListener('hashchange', () => {
+  if (!document.getElementById('signin')) show();
+});
 document.getElementById('sign-out').addEventListener('click', async () => {
   await signOut();
   document.getElementById('sign-out').hidden = true;

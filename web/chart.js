@@ -10,7 +10,8 @@ function frame(canvas, title) {
   const ratio = window.devicePixelRatio || 1;
   canvas.dataset.width ||= String(canvas.width);
   canvas.dataset.height ||= String(canvas.height);
-  const w = Number(canvas.dataset.width), h = Number(canvas.dataset.height);
+  const w = Number(canvas.dataset.width),
+    h = Number(canvas.dataset.height);
   canvas.width = Math.round(w * ratio);
   canvas.height = Math.round(h * ratio);
   canvas.style.width = `${w}px`;
@@ -30,11 +31,15 @@ function frame(canvas, title) {
 // `count` intervals, the axis widened to whole steps, labels with the step's decimals
 // (0.05 steps read 0.00, 0.05, 0.10, never 0.0477).
 export function niceTicks(lo, hi, count = 4) {
-  if (!(hi > lo)) { lo -= 0.5; hi += 0.5; }
+  if (!(hi > lo)) {
+    lo -= 0.5;
+    hi += 0.5;
+  }
   const raw = (hi - lo) / count;
   const power = 10 ** Math.floor(Math.log10(raw));
   const step = [1, 2, 5, 10].map((m) => m * power).find((s) => s >= raw * (1 - 1e-9));
-  const first = Math.floor(lo / step + 1e-9) * step, last = Math.ceil(hi / step - 1e-9) * step;
+  const first = Math.floor(lo / step + 1e-9) * step,
+    last = Math.ceil(hi / step - 1e-9) * step;
   const decimals = Math.max(0, -Math.floor(Math.log10(step) + 1e-9));
   const values = [];
   for (let v = first; v <= last + step / 2; v += step) values.push(Number(v.toFixed(decimals)));
@@ -46,17 +51,28 @@ function ticks(ctx, a, t) {
   ctx.fillStyle = '#667';
   ctx.font = '10px sans-serif';
   for (const v of t.values) {
-    const y = a.bottom - (a.bottom - a.top) * (v - t.lo) / (t.hi - t.lo);
-    ctx.beginPath(); ctx.moveTo(a.left, y); ctx.lineTo(a.right, y); ctx.stroke();
+    const y = a.bottom - ((a.bottom - a.top) * (v - t.lo)) / (t.hi - t.lo);
+    ctx.beginPath();
+    ctx.moveTo(a.left, y);
+    ctx.lineTo(a.right, y);
+    ctx.stroke();
     ctx.fillText(t.label(v), 2, y + 3);
   }
 }
 
 export function boxStats(values) {
   const v = [...values].sort((p, q) => p - q);
-  const q = (f) => { const i = f * (v.length - 1), lo = Math.floor(i); return v[lo] + (v[Math.min(lo + 1, v.length - 1)] - v[lo]) * (i - lo); };
-  const q1 = q(0.25), median = q(0.5), q3 = q(0.75), iqr = q3 - q1;
-  const low = v.find((x) => x >= q1 - 1.5 * iqr), high = [...v].reverse().find((x) => x <= q3 + 1.5 * iqr);
+  const q = (f) => {
+    const i = f * (v.length - 1),
+      lo = Math.floor(i);
+    return v[lo] + (v[Math.min(lo + 1, v.length - 1)] - v[lo]) * (i - lo);
+  };
+  const q1 = q(0.25),
+    median = q(0.5),
+    q3 = q(0.75),
+    iqr = q3 - q1;
+  const low = v.find((x) => x >= q1 - 1.5 * iqr),
+    high = [...v].reverse().find((x) => x <= q3 + 1.5 * iqr);
   return { q1, median, q3, low, high };
 }
 
@@ -67,18 +83,23 @@ export function boxChart(canvas, title, groups) {
   const all = groups.flatMap((g) => g.values);
   if (!all.length) return;
   const t = niceTicks(Math.min(...all), Math.max(...all));
-  const Y = (v) => a.bottom - (v - t.lo) / (t.hi - t.lo) * (a.bottom - a.top);
+  const Y = (v) => a.bottom - ((v - t.lo) / (t.hi - t.lo)) * (a.bottom - a.top);
   ticks(ctx, a, t);
   const slot = (a.right - a.left) / groups.length;
   groups.forEach((g, i) => {
-    const s = boxStats(g.values), cx = a.left + slot * (i + 0.5), half = slot * 0.25;
+    const s = boxStats(g.values),
+      cx = a.left + slot * (i + 0.5),
+      half = slot * 0.25;
     ctx.fillStyle = colour(i);
     ctx.fillRect(cx - half, Y(s.q3), 2 * half, Y(s.q1) - Y(s.q3));
     ctx.strokeStyle = '#1d2330';
     ctx.beginPath();
-    ctx.moveTo(cx - half, Y(s.median)); ctx.lineTo(cx + half, Y(s.median));
-    ctx.moveTo(cx, Y(s.q3)); ctx.lineTo(cx, Y(s.high));
-    ctx.moveTo(cx, Y(s.q1)); ctx.lineTo(cx, Y(s.low));
+    ctx.moveTo(cx - half, Y(s.median));
+    ctx.lineTo(cx + half, Y(s.median));
+    ctx.moveTo(cx, Y(s.q3));
+    ctx.lineTo(cx, Y(s.high));
+    ctx.moveTo(cx, Y(s.q1));
+    ctx.lineTo(cx, Y(s.low));
     ctx.stroke();
     ctx.fillStyle = '#1d2330';
     ctx.fillText(g.label, cx - half, a.bottom + 14);

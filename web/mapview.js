@@ -7,17 +7,25 @@ import * as L from '/node_modules/leaflet/dist/leaflet-src.esm.js';
 import { colour } from './chart.js';
 
 // A perceptual ramp (viridis at five stops), v in [0, 1].
-const RAMP = [[68, 1, 84], [59, 82, 139], [33, 145, 140], [94, 201, 98], [253, 231, 37]];
+const RAMP = [
+  [68, 1, 84],
+  [59, 82, 139],
+  [33, 145, 140],
+  [94, 201, 98],
+  [253, 231, 37],
+];
 export function ramp(v) {
   const x = Math.min(1, Math.max(0, Number.isFinite(v) ? v : 0)) * (RAMP.length - 1);
-  const i = Math.min(RAMP.length - 2, Math.floor(x)), f = x - i;
+  const i = Math.min(RAMP.length - 2, Math.floor(x)),
+    f = x - i;
   const c = RAMP[i].map((a, k) => Math.round(a + (RAMP[i + 1][k] - a) * f));
   return `rgb(${c[0]}, ${c[1]}, ${c[2]})`;
 }
 
 // Degrees clockwise from north going from a to b ([lat, lon] each), on a local flat map.
 export function bearing(a, b) {
-  const dx = (b[1] - a[1]) * Math.cos((a[0] * Math.PI) / 180), dy = b[0] - a[0];
+  const dx = (b[1] - a[1]) * Math.cos((a[0] * Math.PI) / 180),
+    dy = b[0] - a[0];
   return ((Math.atan2(dx, dy) * 180) / Math.PI + 360) % 360;
 }
 
@@ -39,7 +47,7 @@ export class MissionMap {
   // cell, or with `asImage` one image of the whole grid (a pixel per cell, land clear)
   // placed by the grid's corners (properties.grid: the map's georeference).
   showCells(collection, layer, asImage = false) {
-    if (this.removed) return;  // the view was left while its data was on its way
+    if (this.removed) return; // the view was left while its data was on its way
     this.data = collection;
     this.layer = layer;
     const value = (f) => (layer === 'uncertainty' ? f.properties.std / 0.19 : f.properties.mean);
@@ -56,11 +64,21 @@ export class MissionMap {
         ctx.fillStyle = ramp(value(f));
         ctx.fillRect(f.properties.col, f.properties.row, 1, 1);
       }
-      const [west, north] = grid.north_west, [east, south] = grid.south_east;
-      this.overlay = L.imageOverlay(canvas.toDataURL('image/png'), [[south, west], [north, east]],
-        { opacity: 0.85, className: 'gp-overlay' }).addTo(this.map);
+      const [west, north] = grid.north_west,
+        [east, south] = grid.south_east;
+      this.overlay = L.imageOverlay(
+        canvas.toDataURL('image/png'),
+        [
+          [south, west],
+          [north, east],
+        ],
+        { opacity: 0.85, className: 'gp-overlay' },
+      ).addTo(this.map);
       this.overlay.getElement().style.imageRendering = 'pixelated';
-      this.map.getContainer().dataset.overlay = JSON.stringify([[south, west], [north, east]]);
+      this.map.getContainer().dataset.overlay = JSON.stringify([
+        [south, west],
+        [north, east],
+      ]);
     } else {
       this.cells.addData(collection);
       this.cells.setStyle((f) => ({ weight: 0, fillOpacity: 0.85, fillColor: ramp(value(f)) }));
@@ -68,7 +86,7 @@ export class MissionMap {
     }
     if (!this.fitted && collection.features.length) {
       const bounds = L.geoJSON(collection).getBounds();
-      this.map.fitBounds(bounds, { padding: [8, 8], animate: false });  // no animation left running when the view is left
+      this.map.fitBounds(bounds, { padding: [8, 8], animate: false }); // no animation left running when the view is left
       this.fitted = true;
     }
   }
@@ -92,7 +110,8 @@ export class MissionMap {
         words += `, heading ${Math.round(bearing(from, here))}°`;
       }
       L.circleMarker(here, { radius: 5, color: '#1d2330', weight: 1, fillColor: colour(i), fillOpacity: 1 })
-        .bindTooltip(words).addTo(this.tracks);
+        .bindTooltip(words)
+        .addTo(this.tracks);
     });
   }
 
@@ -105,20 +124,43 @@ export class MissionMap {
     vehicles.forEach((v, i) => {
       if (!v.waypoint || v.waypoint.lon === undefined || v.position?.lon === undefined) return;
       const to = [v.waypoint.lat, v.waypoint.lon];
-      L.polyline([[v.position.lat, v.position.lon], to], { color: colour(i), weight: 2, dashArray: '4 4', className: 'next-leg' }).addTo(this.waypoints);
+      L.polyline([[v.position.lat, v.position.lon], to], {
+        color: colour(i),
+        weight: 2,
+        dashArray: '4 4',
+        className: 'next-leg',
+      }).addTo(this.waypoints);
       L.circleMarker(to, { radius: 4, color: colour(i), weight: 2, fill: false, className: 'next-waypoint' })
-        .bindTooltip(`${v.name}: next waypoint`).addTo(this.waypoints);
-      const rest = (v.route || []).slice(1).filter((m) => m.lon !== undefined).map((m) => [m.lat, m.lon]);
+        .bindTooltip(`${v.name}: next waypoint`)
+        .addTo(this.waypoints);
+      const rest = (v.route || [])
+        .slice(1)
+        .filter((m) => m.lon !== undefined)
+        .map((m) => [m.lat, m.lon]);
       if (rest.length === 0) return;
-      L.polyline([to, ...rest], { color: colour(i), weight: 1.5, dashArray: '1 5', className: 'route-leg' }).addTo(this.waypoints);
-      rest.forEach((p, k) => L.circleMarker(p, { radius: 2.5, color: colour(i), weight: 1, fill: false, className: 'route-waypoint' })
-        .bindTooltip(`${v.name}: move ${k + 2} of ${rest.length + 1}`).addTo(this.waypoints));
+      L.polyline([to, ...rest], {
+        color: colour(i),
+        weight: 1.5,
+        dashArray: '1 5',
+        className: 'route-leg',
+      }).addTo(this.waypoints);
+      rest.forEach((p, k) =>
+        L.circleMarker(p, {
+          radius: 2.5,
+          color: colour(i),
+          weight: 1,
+          fill: false,
+          className: 'route-waypoint',
+        })
+          .bindTooltip(`${v.name}: move ${k + 2} of ${rest.length + 1}`)
+          .addTo(this.waypoints),
+      );
     });
   }
 
   remove() {
     this.removed = true;
-    this.map.stop();  // a pan or zoom in flight would step a removed map
+    this.map.stop(); // a pan or zoom in flight would step a removed map
     this.map.remove();
   }
 }

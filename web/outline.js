@@ -26,22 +26,33 @@ export function outlineFromText(fileName, text) {
 function planGeofence(plan, fileName) {
   const fence = (plan.geoFence?.polygons || []).find((p) => p.inclusion !== false);
   if (!fence || !Array.isArray(fence.polygon) || fence.polygon.length < 3)
-    throw new Error(`${fileName}: the .plan has no inclusion geofence polygon (in QGroundControl: Plan, Fence, Polygon Fence)`);
+    throw new Error(
+      `${fileName}: the .plan has no inclusion geofence polygon (in QGroundControl: Plan, Fence, Polygon Fence)`,
+    );
   const ring = fence.polygon.map(([lat, lon]) => [lon, lat]);
   ring.push(ring[0]);
   return { type: 'Polygon', coordinates: [ring] };
 }
 
 function firstPolygon(geojson, fileName) {
-  const geometries = geojson?.type === 'FeatureCollection' ? (geojson.features || []).map((f) => f.geometry)
-    : geojson?.type === 'Feature' ? [geojson.geometry] : [geojson];
+  const geometries =
+    geojson?.type === 'FeatureCollection'
+      ? (geojson.features || []).map((f) => f.geometry)
+      : geojson?.type === 'Feature'
+        ? [geojson.geometry]
+        : [geojson];
   const found = geometries.find((g) => g && (g.type === 'Polygon' || g.type === 'MultiPolygon'));
-  if (!found) throw new Error(`${fileName}: no Polygon in it (the lake's outline must be a Polygon or MultiPolygon)`);
+  if (!found)
+    throw new Error(`${fileName}: no Polygon in it (the lake's outline must be a Polygon or MultiPolygon)`);
   return found;
 }
 
 // A map name from a file name: "Lago Ypacaraí.kml" -> "lago-ypacara".
 export function mapNameOf(fileName) {
-  const base = fileName.replace(/\.[^.]*$/, '').toLowerCase().replace(/[^a-z0-9]+/g, '-').replace(/^-+|-+$/g, '');
+  const base = fileName
+    .replace(/\.[^.]*$/, '')
+    .toLowerCase()
+    .replace(/[^a-z0-9]+/g, '-')
+    .replace(/^-+|-+$/g, '');
   return (base || 'lake').slice(0, 32);
 }

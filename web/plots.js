@@ -13,7 +13,8 @@ const tickLabels = (u, splits) => {
   const d = stepDecimals(splits.length > 1 ? Math.abs(splits[1] - splits[0]) : 1);
   return splits.map((v) => (v === null ? '' : v.toFixed(d)));
 };
-const valueText = (v) => (v === null || v === undefined || !Number.isFinite(v) ? '–' : Number(v).toPrecision(4));
+const valueText = (v) =>
+  v === null || v === undefined || !Number.isFinite(v) ? '–' : Number(v).toPrecision(4);
 
 // Bands (the range over seeds, a CI) under the lines, in the series' colour.
 function bandsPlugin(plot) {
@@ -22,20 +23,28 @@ function bandsPlugin(plot) {
       drawAxes: (u) => {
         const ctx = u.ctx;
         plot.bands.forEach((band, i) => {
-          if (!band || !u.series[i + 1].show) return;  // a series hidden from the legend hides its band too
+          if (!band || !u.series[i + 1].show) return; // a series hidden from the legend hides its band too
           const scale = u.series[i + 1].scale;
           const xs = u.data[0];
           const ks = xs.map((_, k) => k).filter((k) => band.lo[k] !== null && band.hi[k] !== null);
           if (ks.length < 2) return;
           ctx.save();
-          ctx.beginPath();  // inside the plot area, never over the axes
+          ctx.beginPath(); // inside the plot area, never over the axes
           ctx.rect(u.bbox.left, u.bbox.top, u.bbox.width, u.bbox.height);
           ctx.clip();
           ctx.fillStyle = colour(plot.colours[i]);
           ctx.globalAlpha = 0.18;
           ctx.beginPath();
-          ks.forEach((k, j) => (j ? ctx.lineTo : ctx.moveTo).call(ctx, u.valToPos(xs[k], 'x', true), u.valToPos(band.hi[k], scale, true)));
-          [...ks].reverse().forEach((k) => ctx.lineTo(u.valToPos(xs[k], 'x', true), u.valToPos(band.lo[k], scale, true)));
+          ks.forEach((k, j) =>
+            (j ? ctx.lineTo : ctx.moveTo).call(
+              ctx,
+              u.valToPos(xs[k], 'x', true),
+              u.valToPos(band.hi[k], scale, true),
+            ),
+          );
+          [...ks]
+            .reverse()
+            .forEach((k) => ctx.lineTo(u.valToPos(xs[k], 'x', true), u.valToPos(band.lo[k], scale, true)));
           ctx.closePath();
           ctx.fill();
           ctx.restore();
@@ -69,12 +78,15 @@ export class LinePlot {
   constructor(box, spec) {
     this.box = box;
     this.box.classList.add('plot');
-    this.csvLink = el('a', { class: 'plot-csv', href: '#', text: 'CSV', title: 'this chart\'s data' });
-    this.csvLink.addEventListener('click', (e) => { e.preventDefault(); this.downloadCsv(); });
+    this.csvLink = el('a', { class: 'plot-csv', href: '#', text: 'CSV', title: "this chart's data" });
+    this.csvLink.addEventListener('click', (e) => {
+      e.preventDefault();
+      this.downloadCsv();
+    });
     this.holder = el('div');
     this.box.replaceChildren(this.holder, el('div', { class: 'plot-links' }, this.csvLink));
     this.u = null;
-    onLeave(null, () => this.destroy());  // its window listeners go with the view
+    onLeave(null, () => this.destroy()); // its window listeners go with the view
     this.update(spec);
   }
 
@@ -86,10 +98,15 @@ export class LinePlot {
     this.colours = spec.series.map((s, i) => (s.colour === undefined ? i : s.colour));
     const axisNames = Object.keys(spec.axes || { y: '' });
     // A new shape (other series or axes): a new chart; the same: new data only.
-    const shape = JSON.stringify([spec.title, spec.series.map((s) => [s.label, s.axis || axisNames[0]]), spec.axes]);
+    const shape = JSON.stringify([
+      spec.title,
+      spec.series.map((s) => [s.label, s.axis || axisNames[0]]),
+      spec.axes,
+    ]);
     const data = [xs, ...ys];
     if (this.u && shape === this.shape) {
-      const x = this.u.scales.x, full = this.fullX;
+      const x = this.u.scales.x,
+        full = this.fullX;
       const zoomed = full && (x.min > full[0] || x.max < full[1]);
       this.fullX = [xs[0], xs[xs.length - 1]];
       this.u.setData(data, !zoomed);
@@ -103,29 +120,70 @@ export class LinePlot {
     const scales = { x: { time: false } };
     // Each value axis spans its lines and their bands (uPlot's own range sees the lines only).
     for (const name of axisNames)
-      scales[name] = { auto: true, range: (u, min, max) => uPlot.rangeNum(...this.withBands(name, min, max), 0.1, true) };
-    const axes = [{ label: spec.xLabel || 'step', values: tickLabels, incrs: ROUND_STEPS },
-      ...axisNames.map((name, i) => ({ scale: name, label: spec.axes ? spec.axes[name] : '', side: i === 0 ? 3 : 1, values: tickLabels, incrs: ROUND_STEPS, grid: { show: i === 0 }, size: 56 }))];
-    const series = [{ label: spec.xLabel || 'step', value: (u, v) => (v === null ? '–' : String(v)) },
-      ...spec.series.map((s, i) => ({ label: s.label, scale: s.axis || axisNames[0], stroke: colour(this.colours[i]), width: s.width || 1.5, spanGaps: true, points: { show: false }, value: (u, v) => valueText(v) }))];
-    this.u = new uPlot({
-      title: spec.title,
-      width: spec.width || 620,
-      height: spec.height || 240,
-      scales,
-      axes,
-      series,
-      cursor: { sync: spec.sync ? { key: spec.sync } : undefined, drag: { x: true, y: false } },
-      legend: { live: true },
-      plugins: [bandsPlugin(this)],
-      hooks: { setCursor: [(u) => { if (u.cursor.idx === null || u.cursor.idx === undefined) this.followMarker(); }] },
-    }, data, this.holder);
+      scales[name] = {
+        auto: true,
+        range: (u, min, max) => uPlot.rangeNum(...this.withBands(name, min, max), 0.1, true),
+      };
+    const axes = [
+      { label: spec.xLabel || 'step', values: tickLabels, incrs: ROUND_STEPS },
+      ...axisNames.map((name, i) => ({
+        scale: name,
+        label: spec.axes ? spec.axes[name] : '',
+        side: i === 0 ? 3 : 1,
+        values: tickLabels,
+        incrs: ROUND_STEPS,
+        grid: { show: i === 0 },
+        size: 56,
+      })),
+    ];
+    const series = [
+      { label: spec.xLabel || 'step', value: (u, v) => (v === null ? '–' : String(v)) },
+      ...spec.series.map((s, i) => ({
+        label: s.label,
+        scale: s.axis || axisNames[0],
+        stroke: colour(this.colours[i]),
+        width: s.width || 1.5,
+        spanGaps: true,
+        points: { show: false },
+        value: (u, v) => valueText(v),
+      })),
+    ];
+    this.u = new uPlot(
+      {
+        title: spec.title,
+        width: spec.width || 620,
+        height: spec.height || 240,
+        scales,
+        axes,
+        series,
+        cursor: { sync: spec.sync ? { key: spec.sync } : undefined, drag: { x: true, y: false } },
+        legend: { live: true },
+        plugins: [bandsPlugin(this)],
+        hooks: {
+          setCursor: [
+            (u) => {
+              if (u.cursor.idx === null || u.cursor.idx === undefined) this.followMarker();
+            },
+          ],
+        },
+      },
+      data,
+      this.holder,
+    );
     // A click (not a drag that zooms) picks the step under the pointer.
     let downAt = null;
-    this.u.over.addEventListener('mousedown', (e) => { downAt = e.clientX; });
+    this.u.over.addEventListener('mousedown', (e) => {
+      downAt = e.clientX;
+    });
     this.u.over.addEventListener('mouseup', (e) => {
       const idx = this.u.cursor.idx;
-      if (downAt !== null && Math.abs(e.clientX - downAt) < 3 && idx !== null && idx !== undefined && this.spec.onPick)
+      if (
+        downAt !== null &&
+        Math.abs(e.clientX - downAt) < 3 &&
+        idx !== null &&
+        idx !== undefined &&
+        this.spec.onPick
+      )
         this.spec.onPick(this.u.data[0][idx]);
       downAt = null;
     });
@@ -139,7 +197,10 @@ export class LinePlot {
       const s = this.spec.series[i];
       if (!band || (s.axis || axisNames[0]) !== name || (this.u && !this.u.series[i + 1].show)) return;
       for (const v of [...band.lo, ...band.hi])
-        if (v !== null && Number.isFinite(v)) { min = min == null ? v : Math.min(min, v); max = max == null ? v : Math.max(max, v); }
+        if (v !== null && Number.isFinite(v)) {
+          min = min == null ? v : Math.min(min, v);
+          max = max == null ? v : Math.max(max, v);
+        }
     });
     return [min, max];
   }
@@ -154,7 +215,7 @@ export class LinePlot {
 
   followMarker() {
     if (!this.u || this.marker === null || this.marker === undefined) return;
-    if (this.u.cursor.left >= 0) return;  // the pointer is on the chart: it reads there
+    if (this.u.cursor.left >= 0) return; // the pointer is on the chart: it reads there
     const idx = this.u.data[0].indexOf(this.marker);
     if (idx >= 0) this.u.setLegend({ idx }, false);
   }
@@ -164,10 +225,16 @@ export class LinePlot {
     const a = el('a', { href: URL.createObjectURL(blob), download: `${this.box.id || 'chart'}.csv` });
     document.body.append(a);
     a.click();
-    setTimeout(() => { URL.revokeObjectURL(a.href); a.remove(); }, 1000);
+    setTimeout(() => {
+      URL.revokeObjectURL(a.href);
+      a.remove();
+    }, 1000);
   }
 
-  destroy() { if (this.u) this.u.destroy(); this.u = null; }
+  destroy() {
+    if (this.u) this.u.destroy();
+    this.u = null;
+  }
 }
 
 // The chart in `box`, made on the first call and updated after.

@@ -13,7 +13,11 @@ export function stepDecimals(step) {
 }
 
 // Tick steps of 1, 2 or 5 times a power of ten, from 1e-9 to 1e9: round values on every axis.
-export const ROUND_STEPS = Array.from({ length: 19 }, (_, k) => 10 ** (k - 9)).flatMap((p) => [p, 2 * p, 5 * p]);
+export const ROUND_STEPS = Array.from({ length: 19 }, (_, k) => 10 ** (k - 9)).flatMap((p) => [
+  p,
+  2 * p,
+  5 * p,
+]);
 
 // Series on different x values, on one x axis: the union of the x values, each series'
 // values at them (null where it has none; the line spans the gap).
@@ -22,10 +26,18 @@ export function alignSeries(series) {
   const at = new Map(xs.map((x, i) => [x, i]));
   const column = (s, values) => {
     const out = new Array(xs.length).fill(null);
-    s.x.forEach((x, k) => { const v = values[k]; out[at.get(x)] = Number.isFinite(v) ? v : null; });
+    s.x.forEach((x, k) => {
+      const v = values[k];
+      out[at.get(x)] = Number.isFinite(v) ? v : null;
+    });
     return out;
   };
-  return { xs, ys: series.map((s) => column(s, s.y)), lo: series.map((s) => (s.lo ? column(s, s.lo) : null)), hi: series.map((s) => (s.hi ? column(s, s.hi) : null)) };
+  return {
+    xs,
+    ys: series.map((s) => column(s, s.y)),
+    lo: series.map((s) => (s.lo ? column(s, s.lo) : null)),
+    hi: series.map((s) => (s.hi ? column(s, s.hi) : null)),
+  };
 }
 
 // The data as CSV: a column for x, one per series (and its band's bounds).
@@ -33,12 +45,17 @@ export function seriesCsv(xLabel, series) {
   const { xs, ys, lo, hi } = alignSeries(series);
   const quote = (s) => (/[",\n]/.test(s) ? `"${s.replace(/"/g, '""')}"` : s);
   const names = [xLabel];
-  series.forEach((s, i) => { names.push(s.label); if (lo[i]) names.push(`${s.label} low`, `${s.label} high`); });
+  series.forEach((s, i) => {
+    names.push(s.label);
+    if (lo[i]) names.push(`${s.label} low`, `${s.label} high`);
+  });
   const rows = xs.map((x, k) => {
     const cells = [x];
-    series.forEach((s, i) => { cells.push(ys[i][k] ?? ''); if (lo[i]) cells.push(lo[i][k] ?? '', hi[i][k] ?? ''); });
+    series.forEach((s, i) => {
+      cells.push(ys[i][k] ?? '');
+      if (lo[i]) cells.push(lo[i][k] ?? '', hi[i][k] ?? '');
+    });
     return cells.join(',');
   });
   return `${[names.map(quote).join(','), ...rows].join('\n')}\n`;
 }
-

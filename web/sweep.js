@@ -12,7 +12,7 @@ export function settingsOf(points) {
     const values = Object.fromEntries(Object.entries(p.values).filter(([k]) => !isSeed(k)));
     const key = JSON.stringify(values);
     let s = settings.find((x) => x.key === key);
-    if (!s) settings.push(s = { key, label: `S${settings.length + 1}`, values, points: [] });
+    if (!s) settings.push((s = { key, label: `S${settings.length + 1}`, values, points: [] }));
     s.points.push(p.point);
   }
   return settings;
@@ -22,7 +22,8 @@ export function settingsOf(points) {
 export function describeValues(values) {
   const leaves = [];
   const walk = (prefix, v) => {
-    if (v !== null && typeof v === 'object' && !Array.isArray(v)) for (const [k, w] of Object.entries(v)) walk(prefix ? `${prefix}.${k}` : k, w);
+    if (v !== null && typeof v === 'object' && !Array.isArray(v))
+      for (const [k, w] of Object.entries(v)) walk(prefix ? `${prefix}.${k}` : k, w);
     else leaves.push(`${prefix}=${JSON.stringify(v)}`);
   };
   walk('', values);

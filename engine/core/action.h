@@ -30,7 +30,8 @@ int ActionTowards(const Cell& from, const Cell& to);
 // The reverse direction, (a + 4) mod 8.
 inline int ReverseAction(int action) { return (action + 4) % kActionCount; }
 
-// Reward divisor of docs/implementation-notes.md §6: 1 for straight actions, sqrt(2) for diagonal ones.
+// Reward divisor of docs/implementation-notes.md §6: 1 for straight actions, sqrt(2) for diagonal
+// ones.
 double ActionCost(int action);
 
 std::string_view ActionName(int action);

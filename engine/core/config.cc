@@ -57,10 +57,11 @@ Status ApplyGroundTruth(const json& j, GroundTruthConfig& c, const std::string& 
       c.c_min = 0.5, c.c_max = 1.5;
     } else if (v->is_array() && v->size() == 2 && (*v)[0].is_number() && (*v)[1].is_number()) {
       const double lo = (*v)[0].get<double>(), hi = (*v)[1].get<double>();
-      if (!(lo > 0.0 && hi >= lo && hi < 1e6)) return Status::Error(key + ": needs 0 < lo <= hi");
+      if (!(lo > 0.0 && hi >= lo && hi < 1e6))
+        return Status::InvalidArgument(key + ": needs 0 < lo <= hi");
       c.c_min = lo, c.c_max = hi;
     } else {
-      return Status::Error(key + ": expected \"reference\", \"paper\" or [lo, hi]");
+      return Status::InvalidArgument(key + ": expected \"reference\", \"paper\" or [lo, hi]");
     }
   }
   return r.RejectUnknown();
@@ -75,26 +76,27 @@ Status ApplyFleet(const json& j, FleetConfig& c, const std::string& path) {
     } else if (v->is_array() && !v->empty()) {
       std::vector<double> sds;
       for (const json& x : *v) {
-        if (!x.is_number()) return Status::Error(key + ": expected numbers");
+        if (!x.is_number()) return Status::InvalidArgument(key + ": expected numbers");
         sds.push_back(x.get<double>());
       }
       c.sensor_sds = sds;
       c.random_sds = false;
     } else {
-      return Status::Error(key + ": expected a non-empty array of SDs or \"random\"");
+      return Status::InvalidArgument(key + ": expected a non-empty array of SDs or \"random\"");
     }
   }
   if (const json* v = r.Find("num_agents")) {
     // With random SDs it sets how many agents draw an SD; with explicit SDs it must agree.
     const std::string key = r.KeyPath("num_agents");
     if (!v->is_number_integer() || v->get<int>() < 1 || v->get<int>() > 64)
-      return Status::Error(key + ": expected an integer in [1, 64]");
+      return Status::InvalidArgument(key + ": expected an integer in [1, 64]");
     const int n = v->get<int>();
     if (c.random_sds) {
       c.sensor_sds.assign(n, 0.5 * (c.sd_min + c.sd_max));
     } else if (n != static_cast<int>(c.sensor_sds.size())) {
-      return Status::Error(key + ": " + std::to_string(n) + " does not match the " +
-                           std::to_string(c.sensor_sds.size()) + " SDs of fleet.sensor_sds");
+      return Status::InvalidArgument(key + ": " + std::to_string(n) + " does not match the " +
+                                     std::to_string(c.sensor_sds.size()) +
+                                     " SDs of fleet.sensor_sds");
     }
   }
   LW_RETURN_IF_ERROR(r.Enum("sensor_noise", c.sensor_noise, kNoiseNames));
@@ -108,7 +110,7 @@ Status ApplyFleet(const json& j, FleetConfig& c, const std::string& path) {
   LW_RETURN_IF_ERROR(r.Enum("deployment", c.deployment, kDeploymentNames));
   if (const json* v = r.Find("deployment_cells")) {
     const std::string key = r.KeyPath("deployment_cells");
-    if (!v->is_array()) return Status::Error(key + ": expected an array of [row, col]");
+    if (!v->is_array()) return Status::InvalidArgument(key + ": expected an array of [row, col]");
     c.deployment_cells.clear();
     for (size_t i = 0; i < v->size(); ++i) {
       Cell cell;
@@ -176,11 +178,11 @@ constexpr std::array<EnumName<PsoVelocity>, 2> kPsoVelocityNames = {
 Status ParseCoefficients(const json* v, const std::string& key, std::vector<double>& out) {
   if (!v) return Status::Ok();
   if (!v->is_array() || v->size() != 4)
-    return Status::Error(key + ": expected 4 coefficients [c1, c2, c3, c4]");
+    return Status::InvalidArgument(key + ": expected 4 coefficients [c1, c2, c3, c4]");
   std::vector<double> c;
   for (const json& x : *v) {
     if (!x.is_number() || !std::isfinite(x.get<double>()) || std::abs(x.get<double>()) > 1e3)
-      return Status::Error(key + ": expected numbers in [-1000, 1000]");
+      return Status::InvalidArgument(key + ": expected numbers in [-1000, 1000]");
     c.push_back(x.get<double>());
   }
   out = c;
@@ -228,9 +230,9 @@ int EnvironmentConfig::max_steps() const {
 Status Validate(const EnvironmentConfig& c) {
   const FleetConfig& f = c.fleet;
   if (f.sensor_sds.empty() || f.sensor_sds.size() > 64)
-    return Status::Error("fleet.sensor_sds: needs 1 to 64 agents");
+    return Status::InvalidArgument("fleet.sensor_sds: needs 1 to 64 agents");
   if (!(f.sd_min > 0.0 && f.sd_min < f.sd_max))
-    return Status::Error("fleet.sd_min: needs 0 < sd_min < sd_max");
+    return Status::InvalidArgument("fleet.sd_min: needs 0 < sd_min < sd_max");
   if (!f.random_sds) {
     for (size_t i = 0; i < f.sensor_sds.size(); ++i) {
       const double sd = f.sensor_sds[i];
@@ -238,44 +240,46 @@ Status Validate(const EnvironmentConfig& c) {
         std::ostringstream msg;
         msg << "fleet.sensor_sds[" << i << "]: " << sd << " is outside [" << f.sd_min << ", "
             << f.sd_max << "]";
-        return Status::Error(msg.str());
+        return Status::InvalidArgument(msg.str());
       }
     }
   }
   if (f.deployment == Deployment::kAssigned && !f.deployment_cells.empty() &&
       f.deployment_cells.size() < f.sensor_sds.size())
-    return Status::Error("fleet.deployment_cells: assigned deployment needs one cell per agent");
+    return Status::InvalidArgument(
+        "fleet.deployment_cells: assigned deployment needs one cell per agent");
   const GpConfig& g = c.gp;
   if (!(g.length_scale_min < g.length_scale_max))
-    return Status::Error("gp.length_scale_min: must be below gp.length_scale_max");
+    return Status::InvalidArgument("gp.length_scale_min: must be below gp.length_scale_max");
   if (g.length_scale_init <= g.length_scale_min || g.length_scale_init >= g.length_scale_max)
-    return Status::Error("gp.length_scale_init: must lie strictly inside the length-scale bounds");
+    return Status::InvalidArgument(
+        "gp.length_scale_init: must lie strictly inside the length-scale bounds");
   if (!(g.output_scale_min < g.output_scale_max))
-    return Status::Error("gp.output_scale_min: must be below gp.output_scale_max");
+    return Status::InvalidArgument("gp.output_scale_min: must be below gp.output_scale_max");
   if (g.fit == HyperparameterFit::kExact &&
       (g.output_scale_init < g.output_scale_min || g.output_scale_init > g.output_scale_max))
-    return Status::Error("gp.output_scale_init: outside the output-scale bounds");
+    return Status::InvalidArgument("gp.output_scale_init: outside the output-scale bounds");
   if (c.ground_truth.c_min > c.ground_truth.c_max)
-    return Status::Error("ground_truth.c_range: lo must not exceed hi");
+    return Status::InvalidArgument("ground_truth.c_range: lo must not exceed hi");
   return Status::Ok();
 }
 
 Status ApplyJson(const json& j, EnvironmentConfig& c) {
-  if (!j.is_object()) return Status::Error("config: expected a JSON object");
+  if (!j.is_object()) return Status::InvalidArgument("config: expected a JSON object");
   JsonReader r(j, "");
   if (const json* v = r.Find("map")) {
     if (!v->is_string() || v->get<std::string>().empty())
-      return Status::Error("map: expected a map name");
+      return Status::InvalidArgument("map: expected a map name");
     c.map = v->get<std::string>();
   }
   if (const json* v = r.Find("seed")) {
     // A non-negative integer, whether it was parsed (unsigned) or built in code (signed).
     if (!v->is_number_integer() || (!v->is_number_unsigned() && v->get<int64_t>() < 0))
-      return Status::Error("seed: expected a non-negative integer");
+      return Status::InvalidArgument("seed: expected a non-negative integer");
     c.seed = v->get<uint64_t>();
   }
   if (const json* v = r.Find("$comment"); v && !v->is_string())
-    return Status::Error("$comment: expected a string");
+    return Status::InvalidArgument("$comment: expected a string");
   const json* sub = nullptr;
   LW_RETURN_IF_ERROR(r.Object("ground_truth", sub));
   if (sub) LW_RETURN_IF_ERROR(ApplyGroundTruth(*sub, c.ground_truth, "ground_truth"));
@@ -299,7 +303,7 @@ Status ApplyJsonFile(const std::string& path, EnvironmentConfig& c) {
   Result<json> read = ReadJsonFile(path, "config");
   if (!read.ok()) return read.status();
   Status st = ApplyJson(read.value(), c);
-  if (!st.ok()) return Status::Error(path + ": " + st.message());
+  if (!st.ok()) return Status::InvalidArgument(path + ": " + st.message());
   return st;
 }
 

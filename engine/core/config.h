@@ -17,8 +17,9 @@ namespace lakewatch {
 struct GroundTruthConfig {
   // Peaks per episode are drawn uniformly from {1, ..., max_peaks} (paper Table 1: [1, 4]).
   int max_peaks = 4;
-  // Shekel c_i ~ U[c_min, c_max). "reference" = [5, 15] (what the code evaluates: docs/implementation-notes.md §2);
-  // "paper" = [0.5, 1.5] (Table 1). A JSON array [lo, hi] sets it directly.
+  // Shekel c_i ~ U[c_min, c_max). "reference" = [5, 15] (what the code evaluates:
+  // docs/implementation-notes.md §2); "paper" = [0.5, 1.5] (Table 1). A JSON array [lo, hi] sets it
+  // directly.
   double c_min = 5.0;
   double c_max = 15.0;
 };
@@ -50,8 +51,8 @@ struct FleetConfig {
   // Sensor SD per agent (sigma_n), dimensionless on the normalized WQP. The number of
   // agents is the length. Default: the paper's combination 1.
   std::vector<double> sensor_sds = {0.007, 0.020, 0.056, 0.091};
-  // When true, SDs are drawn per episode from U[sd_min, sd_max) (training: docs/implementation-notes.md §3) and
-  // sensor_sds only gives the number of agents.
+  // When true, SDs are drawn per episode from U[sd_min, sd_max) (training:
+  // docs/implementation-notes.md §3) and sensor_sds only gives the number of agents.
   bool random_sds = false;
   SensorNoise sensor_noise = SensorNoise::kGaussian;
   double sd_min = 0.005;  // paper Table 1 SD range
@@ -69,13 +70,15 @@ struct FleetConfig {
   bool collisions_within_fleet = true;
   // The whole fleet is done when total collisions exceed this (training 10, heuristic eval 1000).
   int max_collisions = 10;
-  // Planners pass their actions through consensus AMask (docs/implementation-notes.md §7) when true; when false each
-  // planner masks as the reference does (random walker and lawn mower: none; PSO: consensus).
+  // Planners pass their actions through consensus AMask (docs/implementation-notes.md §7) when
+  // true; when false each planner masks as the reference does (random walker and lawn mower: none;
+  // PSO: consensus).
   bool full_action_mask = false;
 };
 
 enum class HyperparameterFit {
-  kReference,  // Adam lr 0.1 on the reference's parameterization, its stopping rule (docs/implementation-notes.md §4)
+  kReference,  // Adam lr 0.1 on the reference's parameterization, its stopping rule
+               // (docs/implementation-notes.md §4)
   kExact,      // projected BFGS on (log l, log s) within the bounds, run to convergence
   kFixed,      // hyperparameters stay at their initial values
 };
@@ -91,10 +94,12 @@ struct GpConfig {
   double output_scale_max = 10.0;
   HyperparameterFit fit = HyperparameterFit::kReference;
   double adam_lr = 0.1;
-  int max_iterations = 50;          // Adam iterations per fit (reference) / BFGS iterations (exact)
-  double stop_tolerance = 0.01;     // stop when |L_it - L_first| < tol (reference quirk, docs/implementation-notes.md §4)
-  double uncertainty_scale = 0.19;  // uncertainty map = clip(std / 0.19, 0, 1) (docs/implementation-notes.md §4)
-  double variance_floor = 1e-6;     // posterior variance clamp (GPyTorch)
+  int max_iterations = 50;  // Adam iterations per fit (reference) / BFGS iterations (exact)
+  double stop_tolerance =
+      0.01;  // stop when |L_it - L_first| < tol (reference quirk, docs/implementation-notes.md §4)
+  double uncertainty_scale =
+      0.19;  // uncertainty map = clip(std / 0.19, 0, 1) (docs/implementation-notes.md §4)
+  double variance_floor = 1e-6;  // posterior variance clamp (GPyTorch)
   // Arithmetic of the two O(n^3) parts of a step: the posterior-variance solve and the
   // reference fit's (K + D)^-1. float32 is the reference's precision (GPyTorch runs in
   // float32) and about twice as fast; the mean, the Cholesky factor, the likelihood and
@@ -104,7 +109,10 @@ struct GpConfig {
 };
 
 enum class KnowledgeChannel { kKnowledge, kUncertainty };  // O_K or O_sigma (paper Eq. 9)
-enum class AgentKnowledge { kLinear, kInverse };           // k_agent(SD), docs/implementation-notes.md §3 vs paper
+enum class AgentKnowledge {
+  kLinear,
+  kInverse
+};  // k_agent(SD), docs/implementation-notes.md §3 vs paper
 
 struct ObservationConfig {
   KnowledgeChannel channel = KnowledgeChannel::kKnowledge;

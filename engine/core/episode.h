@@ -46,8 +46,8 @@ struct AgentState {
 };
 
 // Where an episode's readings come from: by default the simulated sensor (the ground
-// truth at the cell plus the agent's noise, docs/implementation-notes.md §3); or the caller, for missions on real
-// water where the vehicles report what they measured (field mode). Called once per
+// truth at the cell plus the agent's noise, docs/implementation-notes.md §3); or the caller, for
+// missions on real water where the vehicles report what they measured (field mode). Called once per
 // sampling agent, in agent order, with the agent's index and the cell it is on; nullopt:
 // that agent has no reading (a field mission before its vehicles' first reports).
 using ReadingSource = std::function<std::optional<double>(int agent, const Cell& cell)>;

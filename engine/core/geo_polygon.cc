@@ -14,15 +14,15 @@ using nlohmann::json;
 
 Status ParseRing(const json& j, const std::string& where, Ring& ring) {
   if (!j.is_array() || j.size() < 4)
-    return Status::Error(where + ": a linear ring needs at least 4 positions");
+    return Status::InvalidArgument(where + ": a linear ring needs at least 4 positions");
   for (size_t i = 0; i < j.size(); ++i) {
     const json& p = j[i];
     if (!p.is_array() || p.size() < 2 || !p[0].is_number() || !p[1].is_number())
-      return Status::Error(where + "[" + std::to_string(i) + "]: expected [lon, lat]");
+      return Status::InvalidArgument(where + "[" + std::to_string(i) + "]: expected [lon, lat]");
     const double lon = p[0].get<double>(), lat = p[1].get<double>();
     if (!std::isfinite(lon) || !std::isfinite(lat) || lon < -180 || lon > 180 || lat < -90 ||
         lat > 90)
-      return Status::Error(where + "[" + std::to_string(i) + "]: not a lon/lat position");
+      return Status::InvalidArgument(where + "[" + std::to_string(i) + "]: not a lon/lat position");
     ring.push_back({lon, lat});
   }
   return Status::Ok();
@@ -30,7 +30,7 @@ Status ParseRing(const json& j, const std::string& where, Ring& ring) {
 
 Status ParsePolygon(const json& coords, const std::string& where, GeoPolygon& polygon) {
   if (!coords.is_array() || coords.empty())
-    return Status::Error(where + ": a Polygon needs at least one ring");
+    return Status::InvalidArgument(where + ": a Polygon needs at least one ring");
   Status st = ParseRing(coords[0], where + "[0]", polygon.outer);
   if (!st.ok()) return st;
   for (size_t i = 1; i < coords.size(); ++i) {
@@ -44,10 +44,10 @@ Status ParsePolygon(const json& coords, const std::string& where, GeoPolygon& po
 
 Status ParseGeometry(const json& g, const std::string& where, std::vector<GeoPolygon>& out) {
   if (!g.is_object() || !g.contains("type") || !g["type"].is_string())
-    return Status::Error(where + ": expected a GeoJSON geometry with a \"type\"");
+    return Status::InvalidArgument(where + ": expected a GeoJSON geometry with a \"type\"");
   const std::string type = g["type"];
   if (!g.contains("coordinates"))
-    return Status::Error(where + ": " + type + " without \"coordinates\"");
+    return Status::InvalidArgument(where + ": " + type + " without \"coordinates\"");
   const json& coords = g["coordinates"];
   if (type == "Polygon") {
     GeoPolygon p;
@@ -57,7 +57,8 @@ Status ParseGeometry(const json& g, const std::string& where, std::vector<GeoPol
     return Status::Ok();
   }
   if (type == "MultiPolygon") {
-    if (!coords.is_array()) return Status::Error(where + ".coordinates: expected an array");
+    if (!coords.is_array())
+      return Status::InvalidArgument(where + ".coordinates: expected an array");
     for (size_t i = 0; i < coords.size(); ++i) {
       GeoPolygon p;
       Status st = ParsePolygon(coords[i], where + ".coordinates[" + std::to_string(i) + "]", p);
@@ -66,7 +67,8 @@ Status ParseGeometry(const json& g, const std::string& where, std::vector<GeoPol
     }
     return Status::Ok();
   }
-  return Status::Error(where + ": geometry type " + type + " is not a Polygon or MultiPolygon");
+  return Status::InvalidArgument(where + ": geometry type " + type +
+                                 " is not a Polygon or MultiPolygon");
 }
 
 void ToGridRing(const Ring& ring, const GeoReference& geo, std::vector<double>& xs,
@@ -81,27 +83,28 @@ void ToGridRing(const Ring& ring, const GeoReference& geo, std::vector<double>& 
 Result<std::vector<GeoPolygon>> ParseGeoJsonPolygons(const json& j, const std::string& what) {
   std::vector<GeoPolygon> polygons;
   if (!j.is_object() || !j.contains("type") || !j["type"].is_string())
-    return Status::Error(what + ": not a GeoJSON object (no \"type\")");
+    return Status::InvalidArgument(what + ": not a GeoJSON object (no \"type\")");
   const std::string type = j["type"];
   Status st = Status::Ok();
   if (type == "FeatureCollection") {
     if (!j.contains("features") || !j["features"].is_array())
-      return Status::Error(what + ": FeatureCollection without \"features\"");
+      return Status::InvalidArgument(what + ": FeatureCollection without \"features\"");
     for (size_t i = 0; i < j["features"].size() && st.ok(); ++i) {
       const json& f = j["features"][i];
       const std::string where = what + ": features[" + std::to_string(i) + "]";
       if (!f.is_object() || !f.contains("geometry"))
-        return Status::Error(where + ": a Feature needs a \"geometry\"");
+        return Status::InvalidArgument(where + ": a Feature needs a \"geometry\"");
       st = ParseGeometry(f["geometry"], where + ".geometry", polygons);
     }
   } else if (type == "Feature") {
-    if (!j.contains("geometry")) return Status::Error(what + ": Feature without \"geometry\"");
+    if (!j.contains("geometry"))
+      return Status::InvalidArgument(what + ": Feature without \"geometry\"");
     st = ParseGeometry(j["geometry"], what + ": geometry", polygons);
   } else {
     st = ParseGeometry(j, what, polygons);
   }
   if (!st.ok()) return st;
-  if (polygons.empty()) return Status::Error(what + ": no Polygon or MultiPolygon found");
+  if (polygons.empty()) return Status::InvalidArgument(what + ": no Polygon or MultiPolygon found");
   return polygons;
 }
 

@@ -43,7 +43,8 @@ class GpSurrogate {
   // Empty training set, hyperparameters at their initial values, fresh optimizer state.
   void Reset();
 
-  // Adds one step's readings (docs/implementation-notes.md §4 replacement rules). Returns how many entered.
+  // Adds one step's readings (docs/implementation-notes.md §4 replacement rules). Returns how many
+  // entered.
   int AddSamples(const std::vector<GpSample>& batch);
 
   // Fits the hyperparameters per config.fit; returns the number of loss evaluations.

@@ -33,12 +33,12 @@ int JsonNestingDepth(std::string_view text, int limit) {
 
 Result<nlohmann::json> ParseJson(std::string_view text, const std::string& what) {
   if (JsonNestingDepth(text) > kMaxJsonDepth)
-    return Status::Error(what + ": JSON nested deeper than " + std::to_string(kMaxJsonDepth) +
-                         " levels");
+    return Status::InvalidArgument(what + ": JSON nested deeper than " +
+                                   std::to_string(kMaxJsonDepth) + " levels");
   try {
     return nlohmann::json::parse(text);
   } catch (const nlohmann::json::exception& e) {  // a syntax error, or a number beyond a double
-    return Status::Error(what + ": invalid JSON: " + e.what());
+    return Status::InvalidArgument(what + ": invalid JSON: " + e.what());
   }
 }
 
@@ -59,7 +59,7 @@ std::optional<Cell> JsonCell(const nlohmann::json& j) {
 
 Result<nlohmann::json> ReadJsonFile(const std::string& path, const std::string& kind) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) return Status::Error(path + ": cannot open " + kind + " file");
+  if (!in) return Status::InvalidArgument(path + ": cannot open " + kind + " file");
   std::ostringstream text;
   text << in.rdbuf();
   return ParseJson(text.str(), path);

@@ -22,8 +22,8 @@ std::string Outside(const std::string& where, T x, T lo, T hi) {
 
 Status JsonReader::ExpectObject() const {
   if (object_.is_object()) return Status::Ok();
-  return Status::Error((path_.empty() ? std::string("the document") : path_) +
-                       ": expected an object");
+  return Status::InvalidArgument((path_.empty() ? std::string("the document") : path_) +
+                                 ": expected an object");
 }
 
 const json* JsonReader::Find(const std::string& key) {
@@ -36,9 +36,10 @@ const json* JsonReader::Find(const std::string& key) {
 Status JsonReader::Number(const std::string& key, double& out, double lo, double hi) {
   const json* v = Find(key);
   if (!v) return Status::Ok();
-  if (!v->is_number()) return Status::Error(KeyPath(key) + ": expected a number");
+  if (!v->is_number()) return Status::InvalidArgument(KeyPath(key) + ": expected a number");
   const double x = v->get<double>();
-  if (!std::isfinite(x) || x < lo || x > hi) return Status::Error(Outside(KeyPath(key), x, lo, hi));
+  if (!std::isfinite(x) || x < lo || x > hi)
+    return Status::InvalidArgument(Outside(KeyPath(key), x, lo, hi));
   out = x;
   return Status::Ok();
 }
@@ -47,14 +48,15 @@ Status JsonReader::Integer64(const std::string& key, std::optional<int64_t>& out
                              int64_t hi) {
   const json* v = Find(key);
   if (!v) return Status::Ok();
-  if (!v->is_number_integer()) return Status::Error(KeyPath(key) + ": expected an integer");
+  if (!v->is_number_integer())
+    return Status::InvalidArgument(KeyPath(key) + ": expected an integer");
   if (v->is_number_unsigned() && v->get<uint64_t>() > static_cast<uint64_t>(hi)) {
     std::ostringstream msg;
     msg << KeyPath(key) << ": " << v->get<uint64_t>() << " is outside [" << lo << ", " << hi << "]";
-    return Status::Error(msg.str());
+    return Status::InvalidArgument(msg.str());
   }
   const int64_t x = v->get<int64_t>();
-  if (x < lo || x > hi) return Status::Error(Outside(KeyPath(key), x, lo, hi));
+  if (x < lo || x > hi) return Status::InvalidArgument(Outside(KeyPath(key), x, lo, hi));
   out = x;
   return Status::Ok();
 }
@@ -62,7 +64,7 @@ Status JsonReader::Integer64(const std::string& key, std::optional<int64_t>& out
 Status JsonReader::Bool(const std::string& key, bool& out) {
   const json* v = Find(key);
   if (!v) return Status::Ok();
-  if (!v->is_boolean()) return Status::Error(KeyPath(key) + ": expected true or false");
+  if (!v->is_boolean()) return Status::InvalidArgument(KeyPath(key) + ": expected true or false");
   out = v->get<bool>();
   return Status::Ok();
 }
@@ -70,7 +72,7 @@ Status JsonReader::Bool(const std::string& key, bool& out) {
 Status JsonReader::String(const std::string& key, std::string& out) {
   const json* v = Find(key);
   if (!v) return Status::Ok();
-  if (!v->is_string()) return Status::Error(KeyPath(key) + ": expected a string");
+  if (!v->is_string()) return Status::InvalidArgument(KeyPath(key) + ": expected a string");
   out = v->get<std::string>();
   return Status::Ok();
 }
@@ -78,10 +80,11 @@ Status JsonReader::String(const std::string& key, std::string& out) {
 Status JsonReader::Strings(const std::string& key, std::vector<std::string>& out) {
   const json* v = Find(key);
   if (!v) return Status::Ok();
-  if (!v->is_array()) return Status::Error(KeyPath(key) + ": expected a list of strings");
+  if (!v->is_array()) return Status::InvalidArgument(KeyPath(key) + ": expected a list of strings");
   std::vector<std::string> all;
   for (const json& s : *v) {
-    if (!s.is_string()) return Status::Error(KeyPath(key) + ": expected a list of strings");
+    if (!s.is_string())
+      return Status::InvalidArgument(KeyPath(key) + ": expected a list of strings");
     all.push_back(s.get<std::string>());
   }
   out = std::move(all);
@@ -96,7 +99,8 @@ Status JsonReader::CellAt(const std::string& key, Cell& out) {
 
 Status JsonReader::Object(const std::string& key, const json*& out) {
   out = Find(key);
-  if (out && !out->is_object()) return Status::Error(KeyPath(key) + ": expected an object");
+  if (out && !out->is_object())
+    return Status::InvalidArgument(KeyPath(key) + ": expected an object");
   return Status::Ok();
 }
 
@@ -104,7 +108,7 @@ Status JsonReader::RejectUnknown() const {
   if (!object_.is_object()) return Status::Ok();
   for (auto it = object_.begin(); it != object_.end(); ++it)
     if (it.key() != "$comment" && !claimed_.count(it.key()))
-      return Status::Error(KeyPath(it.key()) + ": unknown key");
+      return Status::InvalidArgument(KeyPath(it.key()) + ": unknown key");
   return Status::Ok();
 }
 
@@ -115,7 +119,7 @@ Status JsonReader::OnlyKeys(std::initializer_list<const char*> keys) {
 
 Status ReadCell(const json& v, const std::string& path, Cell& out) {
   const std::optional<Cell> cell = JsonCell(v);
-  if (!cell) return Status::Error(path + ": expected a cell [row, col] of two integers");
+  if (!cell) return Status::InvalidArgument(path + ": expected a cell [row, col] of two integers");
   out = *cell;
   return Status::Ok();
 }

@@ -80,11 +80,12 @@ class JsonReader {
   Status Enum(const std::string& key, E& out, const std::array<EnumName<E>, N>& names) {
     const nlohmann::json* v = Find(key);
     if (!v) return Status::Ok();
-    if (!v->is_string()) return Status::Error(KeyPath(key) + ": expected one of " + Choices(names));
+    if (!v->is_string())
+      return Status::InvalidArgument(KeyPath(key) + ": expected one of " + Choices(names));
     const std::optional<E> e = ValueOf(v->get<std::string>(), names);
     if (!e)
-      return Status::Error(KeyPath(key) + ": \"" + v->get<std::string>() + "\" is not one of " +
-                           Choices(names));
+      return Status::InvalidArgument(KeyPath(key) + ": \"" + v->get<std::string>() +
+                                     "\" is not one of " + Choices(names));
     out = *e;
     return Status::Ok();
   }

@@ -1,5 +1,5 @@
-// The knowledge map K (paper §IV-C, channel B; docs/implementation-notes.md §5): 0 where no agent has
-// sampled, else the best k_agent of the agents that sampled there.
+// The knowledge map K (paper §IV-C, channel B; docs/implementation-notes.md §5): 0 where no agent
+// has sampled, else the best k_agent of the agents that sampled there.
 #pragma once
 
 #include <vector>

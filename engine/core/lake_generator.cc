@@ -280,10 +280,10 @@ Result<GridMap> GeneratedLakeByName(const std::string& name) {
         return std::string(prefix) == "lake-" ? GenerateLake(static_cast<uint32_t>(seed))
                                               : GeneratePond(static_cast<uint32_t>(seed));
     }
-    return Status::Error("map \"" + name + "\": a generated lake is named " + prefix +
-                         "SEED, SEED from 0 to 4294967295");
+    return Status::InvalidArgument("map \"" + name + "\": a generated lake is named " + prefix +
+                                   "SEED, SEED from 0 to 4294967295");
   }
-  return Status::Error("map \"" + name + "\" is not a generated lake");
+  return Status::InvalidArgument("map \"" + name + "\" is not a generated lake");
 }
 
 }  // namespace lakewatch

@@ -30,7 +30,7 @@ constexpr int64_t kMaxCells = 4'000'000;
 
 Result<std::string> ReadFile(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) return Status::Error(path + ": cannot open map file");
+  if (!in) return Status::InvalidArgument(path + ": cannot open map file");
   std::ostringstream ss;
   ss << in.rdbuf();
   return ss.str();
@@ -49,9 +49,9 @@ Status CheckDeploymentCells(const GridMap& map, const std::string& what) {
   for (size_t i = 0; i < map.deployment_cells().size(); ++i) {
     const Cell& c = map.deployment_cells()[i];
     if (!map.IsWater(c))
-      return Status::Error(what + ": deployment cell " + std::to_string(i) + " (" +
-                           std::to_string(c.row) + ", " + std::to_string(c.col) +
-                           ") is not a water cell");
+      return Status::InvalidArgument(what + ": deployment cell " + std::to_string(i) + " (" +
+                                     std::to_string(c.row) + ", " + std::to_string(c.col) +
+                                     ") is not a water cell");
   }
   return Status::Ok();
 }
@@ -77,13 +77,13 @@ Result<GridMap> LoadBuiltinMap(const std::string& name) {
   const bool plain = !name.empty() && std::all_of(name.begin(), name.end(), [](char c) {
     return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-';
   });
-  if (!plain) return Status::Error("map \"" + name + "\": not a built-in map name");
+  if (!plain) return Status::InvalidArgument("map \"" + name + "\": not a built-in map name");
   if (IsGeneratedLakeName(name)) return GeneratedLakeByName(name);
   const std::string path = MapsDirectory() + "/" + name + ".geojson";
   if (!fs::exists(path)) {
     std::string known;
     for (const std::string& n : BuiltinMapNames()) known += (known.empty() ? "" : ", ") + n;
-    return Status::Error(
+    return Status::InvalidArgument(
         "map \"" + name + "\": no such built-in map (known: " +
         (known.empty() ? "none in " + MapsDirectory() : known) +
         "; generated lakes: lake-SEED, holdout-pond, holdout-reservoir, holdout-arms)");
@@ -101,8 +101,8 @@ Result<GridMap> LoadMapFile(const std::string& path, double cell_size_m) {
   if (ext == ".pgm") return ParsePgm(text.value(), StemOf(path), path);
   if (ext == ".geojson" || ext == ".json")
     return ParseGeoJsonMap(text.value(), StemOf(path), path, cell_size_m);
-  return Status::Error(path + ": unknown map format \"" + ext +
-                       "\" (expected .csv, .txt, .pgm, .geojson or .json)");
+  return Status::InvalidArgument(path + ": unknown map format \"" + ext +
+                                 "\" (expected .csv, .txt, .pgm, .geojson or .json)");
 }
 
 Result<GridMap> ParseGridText(const std::string& text, const std::string& name,
@@ -122,23 +122,25 @@ Result<GridMap> ParseGridText(const std::string& text, const std::string& name,
       char* end = nullptr;
       const double v = std::strtod(token.c_str(), &end);
       if (end == token.c_str() || *end != '\0' || (v != 0.0 && v != 1.0))
-        return Status::Error(what + ":" + std::to_string(line_no) + ": \"" + token +
-                             "\" is not 0 or 1");
+        return Status::InvalidArgument(what + ":" + std::to_string(line_no) + ": \"" + token +
+                                       "\" is not 0 or 1");
       water.push_back(v == 1.0);
       ++n;
     }
     if (n == 0) continue;  // blank line
     if (cols < 0) cols = n;
     if (n != cols)
-      return Status::Error(what + ":" + std::to_string(line_no) + ": expected " +
-                           std::to_string(cols) + " values, found " + std::to_string(n));
+      return Status::InvalidArgument(what + ":" + std::to_string(line_no) + ": expected " +
+                                     std::to_string(cols) + " values, found " + std::to_string(n));
     ++rows;
     if (static_cast<int64_t>(rows) * cols > kMaxCells)
-      return Status::Error(what + ": grid larger than " + std::to_string(kMaxCells) + " cells");
+      return Status::InvalidArgument(what + ": grid larger than " + std::to_string(kMaxCells) +
+                                     " cells");
   }
-  if (rows == 0) return Status::Error(what + ": empty grid");
+  if (rows == 0) return Status::InvalidArgument(what + ": empty grid");
   GridMap map(name, rows, cols, std::move(water));
-  if (map.water_cells().empty()) return Status::Error(what + ": the grid has no water cell");
+  if (map.water_cells().empty())
+    return Status::InvalidArgument(what + ": the grid has no water cell");
   return map;
 }
 
@@ -163,9 +165,9 @@ Result<GridMap> ParsePgm(const std::string& bytes, const std::string& name,
   };
   std::string magic, ws, hs, ms;
   if (!next_token(magic) || (magic != "P2" && magic != "P5"))
-    return Status::Error(what + ": not a PGM file (expected P2 or P5)");
+    return Status::InvalidArgument(what + ": not a PGM file (expected P2 or P5)");
   if (!next_token(ws) || !next_token(hs) || !next_token(ms))
-    return Status::Error(what + ": truncated PGM header");
+    return Status::InvalidArgument(what + ": truncated PGM header");
   // Digits only, each bounded before the product is taken (strtol saturates, and a
   // saturated width times a height overflows).
   auto header_number = [](const std::string& tok, long most) {
@@ -177,23 +179,23 @@ Result<GridMap> ParsePgm(const std::string& bytes, const std::string& name,
   const long w = header_number(ws, kMaxCells), h = header_number(hs, kMaxCells);
   const long maxval = header_number(ms, 65535);
   if (w <= 0 || h <= 0 || w * h > kMaxCells || maxval <= 0)
-    return Status::Error(what + ": bad PGM size or maximum value");
+    return Status::InvalidArgument(what + ": bad PGM size or maximum value");
   std::vector<uint8_t> water(static_cast<size_t>(w * h));
   if (magic == "P2") {
     std::string tok;
     for (auto& cell : water) {
-      if (!next_token(tok)) return Status::Error(what + ": truncated PGM pixel data");
+      if (!next_token(tok)) return Status::InvalidArgument(what + ": truncated PGM pixel data");
       const long v = header_number(tok, maxval);
       if (v < 0)
-        return Status::Error(what + ": a PGM pixel is not a number from 0 to " +
-                             std::to_string(maxval));
+        return Status::InvalidArgument(what + ": a PGM pixel is not a number from 0 to " +
+                                       std::to_string(maxval));
       cell = v * 2 > maxval;
     }
   } else {
     ++pos;  // the single whitespace after maxval
     const size_t bpp = maxval > 255 ? 2 : 1;
     if (bytes.size() < pos + water.size() * bpp)
-      return Status::Error(what + ": truncated PGM pixel data");
+      return Status::InvalidArgument(what + ": truncated PGM pixel data");
     for (size_t i = 0; i < water.size(); ++i) {
       const unsigned char* p = reinterpret_cast<const unsigned char*>(bytes.data() + pos + i * bpp);
       const long v = bpp == 2 ? (p[0] << 8 | p[1]) : p[0];
@@ -201,7 +203,8 @@ Result<GridMap> ParsePgm(const std::string& bytes, const std::string& name,
     }
   }
   GridMap map(name, static_cast<int>(h), static_cast<int>(w), std::move(water));
-  if (map.water_cells().empty()) return Status::Error(what + ": the image has no water pixel");
+  if (map.water_cells().empty())
+    return Status::InvalidArgument(what + ": the image has no water pixel");
   return map;
 }
 
@@ -229,7 +232,7 @@ Result<GridMap> ParseGeoJsonMap(const std::string& text, const std::string& name
     if (props && props->contains("cell_size_m"))
       cell_size_m = (*props)["cell_size_m"].get<double>();
     if (!(cell_size_m > 0.0) || !std::isfinite(cell_size_m))
-      return Status::Error(what + ": cell size must be positive");
+      return Status::InvalidArgument(what + ": cell size must be positive");
     if (props && props->contains("grid")) {
       const json& g = (*props)["grid"];
       geo.origin_lon = g.at("origin_lon").get<double>();
@@ -238,12 +241,13 @@ Result<GridMap> ParseGeoJsonMap(const std::string& text, const std::string& name
       rows = g.at("rows").get<int>();
       cols = g.at("cols").get<int>();
       if (rows <= 0 || cols <= 0 || static_cast<int64_t>(rows) * cols > kMaxCells)
-        return Status::Error(what + ": properties.grid: rows and cols out of range");
+        return Status::InvalidArgument(what + ": properties.grid: rows and cols out of range");
     } else {
       FrameAround(polygons.value(), cell_size_m, 2, geo, rows, cols);
       if (static_cast<int64_t>(rows) * cols > kMaxCells)
-        return Status::Error(what + ": rasterizing at " + std::to_string(cell_size_m) +
-                             " m gives more than " + std::to_string(kMaxCells) + " cells");
+        return Status::InvalidArgument(what + ": rasterizing at " + std::to_string(cell_size_m) +
+                                       " m gives more than " + std::to_string(kMaxCells) +
+                                       " cells");
     }
     if (props && props->contains("name")) map_name = (*props)["name"].get<std::string>();
     if (props && props->contains("title")) title = (*props)["title"].get<std::string>();
@@ -252,13 +256,13 @@ Result<GridMap> ParseGeoJsonMap(const std::string& text, const std::string& name
         deployment.push_back({c.at(0).get<int>(), c.at(1).get<int>()});
     }
   } catch (const json::exception& e) {
-    return Status::Error(what + ": bad map properties: " + e.what());
+    return Status::InvalidArgument(what + ": bad map properties: " + e.what());
   }
   std::vector<uint8_t> water = Rasterize(polygons.value(), geo, rows, cols);
   GridMap map(map_name, rows, cols, std::move(water));
   if (map.water_cells().empty())
-    return Status::Error(what + ": the outline covers no cell centre at " +
-                         std::to_string(cell_size_m) + " m per cell");
+    return Status::InvalidArgument(what + ": the outline covers no cell centre at " +
+                                   std::to_string(cell_size_m) + " m per cell");
   map.set_geo(geo);
   map.set_title(title);
   map.set_deployment_cells(deployment);

@@ -1,5 +1,5 @@
-// Model-error metrics (paper §V-A; docs/implementation-notes.md §11), all over the water cells, with the
-// clipped GP mean mu against the ground truth Y:
+// Model-error metrics (paper §V-A; docs/implementation-notes.md §11), all over the water cells,
+// with the clipped GP mean mu against the ground truth Y:
 //   MSE          = mean (Y - mu)^2                   RMSE = sqrt(MSE)
 //   peak MSE     = sum_{Y >= 0.9} Y (Y - mu)^2 / sum_{Y >= 0.9} Y   (weighted, reference)
 //                = mean_{Y > 0.9} (Y - mu)^2                       (paper option)

@@ -1,6 +1,6 @@
-// The observation o_n = O(s) of one active agent (paper §IV-C, Eq. 9; docs/implementation-notes.md §5):
-// a 5 x H x W tensor plus the observer's raw SD for the dense layer, and (beyond the
-// paper) the share of its distance budget left, for networks that read the clock.
+// The observation o_n = O(s) of one active agent (paper §IV-C, Eq. 9; docs/implementation-notes.md
+// §5): a 5 x H x W tensor plus the observer's raw SD for the dense layer, and (beyond the paper)
+// the share of its distance budget left, for networks that read the clock.
 //   ch0  navigation map M: 1 water, 0 land
 //   ch1  GP mean mu, clipped to [0, 1]
 //   ch2  O_K: knowledge map K     |  O_sigma: uncertainty clip(std / 0.19, 0, 1)

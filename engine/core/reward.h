@@ -1,4 +1,5 @@
-// The reward of each agent for one fleet step (paper §IV-D, Eqs. 10-15; docs/implementation-notes.md §6).
+// The reward of each agent for one fleet step (paper §IV-D, Eqs. 10-15;
+// docs/implementation-notes.md §6).
 //
 //   dmu = |mu - mu'|, du = |u - u'|   (clipped mean and scaled uncertainty, after vs before)
 //   r_mu(n)    = sum_{x in I_n} dmu(x) w_n(x)                                  (Eq. 11)

@@ -14,11 +14,11 @@ Result<Scenario> Scenario::Create(EnvironmentConfig config, GridMap map) {
   for (size_t i = 0; i < s.deployment_cells_.size(); ++i) {
     const Cell& c = s.deployment_cells_[i];
     if (!map.IsWater(c))
-      return Status::Error("fleet.deployment_cells[" + std::to_string(i) + "]: (" +
-                           std::to_string(c.row) + ", " + std::to_string(c.col) +
-                           ") is not a water cell of map " + map.name() +
-                           " (cells given for another map? leave fleet.deployment_cells out to "
-                           "start from the map's own launch cells)");
+      return Status::InvalidArgument(
+          "fleet.deployment_cells[" + std::to_string(i) + "]: (" + std::to_string(c.row) + ", " +
+          std::to_string(c.col) + ") is not a water cell of map " + map.name() +
+          " (cells given for another map? leave fleet.deployment_cells out to "
+          "start from the map's own launch cells)");
   }
   const int n = config.num_agents();
   const std::string need = std::to_string(n) + " agents";
@@ -26,14 +26,15 @@ Result<Scenario> Scenario::Create(EnvironmentConfig config, GridMap map) {
     case Deployment::kFixed:
     case Deployment::kAssigned:
       if (static_cast<int>(s.deployment_cells_.size()) < n)
-        return Status::Error("fleet.deployment: map " + map.name() + " has " +
-                             std::to_string(s.deployment_cells_.size()) + " deployment cells for " +
-                             need + "; give fleet.deployment_cells or use \"random\"");
+        return Status::InvalidArgument("fleet.deployment: map " + map.name() + " has " +
+                                       std::to_string(s.deployment_cells_.size()) +
+                                       " deployment cells for " + need +
+                                       "; give fleet.deployment_cells or use \"random\"");
       break;
     case Deployment::kArea: {
       if (s.deployment_cells_.empty())
-        return Status::Error("fleet.deployment: \"area\" needs deployment cells on map " +
-                             map.name());
+        return Status::InvalidArgument("fleet.deployment: \"area\" needs deployment cells on map " +
+                                       map.name());
       // The 5x5 block centred on the floor of the deployment cells' mean
       // (rows 45..49, cols 27..31 on Ypacarai, as the reference).
       int sr = 0, sc = 0;
@@ -44,14 +45,14 @@ Result<Scenario> Scenario::Create(EnvironmentConfig config, GridMap map) {
         for (int c = centre.col - 2; c <= centre.col + 2; ++c)
           if (map.IsWater({r, c})) s.deployment_area_.push_back({r, c});
       if (static_cast<int>(s.deployment_area_.size()) < n)
-        return Status::Error("fleet.deployment: the deployment area has too few water cells for " +
-                             need);
+        return Status::InvalidArgument(
+            "fleet.deployment: the deployment area has too few water cells for " + need);
       break;
     }
     case Deployment::kRandom:
       if (static_cast<int>(map.water_cells().size()) < n)
-        return Status::Error("fleet.deployment: map " + map.name() +
-                             " has fewer water cells than " + need);
+        return Status::InvalidArgument("fleet.deployment: map " + map.name() +
+                                       " has fewer water cells than " + need);
       break;
   }
   s.sample_capacity_ =

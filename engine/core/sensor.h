@@ -1,4 +1,5 @@
-// Sensors: readings and the agent's knowledge value k_agent (docs/implementation-notes.md §3; paper §IV-C).
+// Sensors: readings and the agent's knowledge value k_agent (docs/implementation-notes.md §3; paper
+// §IV-C).
 #pragma once
 
 #include <vector>

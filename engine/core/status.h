@@ -28,7 +28,7 @@ class [[nodiscard]] Status {
  public:
   static Status Ok() { return Status(); }
   // What a user can get wrong; the other factories say which other kind of failure it is.
-  static Status Error(std::string message) {
+  static Status InvalidArgument(std::string message) {
     return Status(StatusCode::kInvalidArgument, std::move(message));
   }
   static Status NotFound(std::string message) {
@@ -79,6 +79,13 @@ class [[nodiscard]] Status {
   std::string reason_;
 };
 
+[[noreturn]] inline void CheckFailed(const char* file, int line, const char* what) {
+  std::fprintf(stderr, "lakewatch: internal error at %s:%d: check failed: %s\n", file, line, what);
+  std::abort();
+}
+
+// A value or the Status of why there is none. Reading the value of a failed Result is a
+// programmer error, caught here instead of reading an empty optional.
 template <typename T>
 class [[nodiscard]] Result {
  public:
@@ -88,19 +95,27 @@ class [[nodiscard]] Result {
   bool ok() const { return value_.has_value(); }
   const Status& status() const { return error_; }
   const std::string& message() const { return error_.message(); }
-  T& value() { return *value_; }
-  const T& value() const { return *value_; }
-  T&& take() { return std::move(*value_); }
+  T& value() {
+    CheckHolds();
+    return *value_;
+  }
+  const T& value() const {
+    CheckHolds();
+    return *value_;
+  }
+  T&& take() {
+    CheckHolds();
+    return std::move(*value_);
+  }
 
  private:
+  void CheckHolds() const {
+    if (!value_.has_value())
+      CheckFailed(__FILE__, __LINE__, ("Result read after: " + error_.message()).c_str());
+  }
   std::optional<T> value_;
   Status error_ = Status::Ok();
 };
-
-[[noreturn]] inline void CheckFailed(const char* file, int line, const char* what) {
-  std::fprintf(stderr, "lakewatch: internal error at %s:%d: check failed: %s\n", file, line, what);
-  std::abort();
-}
 
 }  // namespace lakewatch
 

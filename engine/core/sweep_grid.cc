@@ -9,12 +9,14 @@ namespace lakewatch {
 Result<std::vector<GridPoint>> ExpandGrid(const nlohmann::json& sweep, const std::string& what) {
   if (!sweep.is_object() || !sweep.contains("base") || !sweep.contains("grid") ||
       !sweep["base"].is_object() || !sweep["grid"].is_object())
-    return Status::Error("sweep: expected {\"base\": " + what + ", \"grid\": {\"key\": [values]}}");
+    return Status::InvalidArgument("sweep: expected {\"base\": " + what +
+                                   ", \"grid\": {\"key\": [values]}}");
   LW_RETURN_IF_ERROR(JsonReader(sweep, "sweep").OnlyKeys({"base", "grid"}));
   std::vector<GridPoint> points = {{{}, sweep["base"]}};
   for (auto it = sweep["grid"].begin(); it != sweep["grid"].end(); ++it) {
     if (!it.value().is_array() || it.value().empty())
-      return Status::Error("sweep.grid." + it.key() + ": expected a non-empty list of values");
+      return Status::InvalidArgument("sweep.grid." + it.key() +
+                                     ": expected a non-empty list of values");
     std::vector<GridPoint> next;
     for (const GridPoint& p : points)
       for (const nlohmann::json& v : it.value()) {
@@ -25,14 +27,14 @@ Result<std::vector<GridPoint>> ExpandGrid(const nlohmann::json& sweep, const std
         for (size_t dot; (dot = key.find('.')) != std::string::npos; key = key.substr(dot + 1)) {
           at = &(*at)[key.substr(0, dot)];
           if (!at->is_object() && !at->is_null())
-            return Status::Error("sweep.grid." + it.key() + ": " + key.substr(0, dot) +
-                                 " is not an object in the base");
+            return Status::InvalidArgument("sweep.grid." + it.key() + ": " + key.substr(0, dot) +
+                                           " is not an object in the base");
         }
         (*at)[key] = v;
         next.push_back(std::move(q));
       }
     points = std::move(next);
-    if (points.size() > 10000) return Status::Error("sweep: more than 10000 points");
+    if (points.size() > 10000) return Status::InvalidArgument("sweep: more than 10000 points");
   }
   return points;
 }

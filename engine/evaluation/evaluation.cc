@@ -146,12 +146,13 @@ bool SameRun(const RunIdentity& a, const RunIdentity& b) {
 
 Result<EvaluationResult> RunEvaluation(const EvaluationSpec& spec,
                                        const EvaluationProgress& progress) {
-  if (spec.sd_sets.empty()) return Status::Error("evaluate: no fleet (no set of sensor SDs)");
-  if (spec.planners.empty()) return Status::Error("evaluate: no planner");
-  if (spec.episodes < 1) return Status::Error("evaluate: episodes must be at least 1");
+  if (spec.sd_sets.empty())
+    return Status::InvalidArgument("evaluate: no fleet (no set of sensor SDs)");
+  if (spec.planners.empty()) return Status::InvalidArgument("evaluate: no planner");
+  if (spec.episodes < 1) return Status::InvalidArgument("evaluate: episodes must be at least 1");
   if (spec.shard_count < 1 || spec.shard_index < 0 || spec.shard_index >= spec.shard_count)
-    return Status::Error("evaluate: shard " + std::to_string(spec.shard_index) + " of " +
-                         std::to_string(spec.shard_count) + " does not exist");
+    return Status::InvalidArgument("evaluate: shard " + std::to_string(spec.shard_index) + " of " +
+                                   std::to_string(spec.shard_count) + " does not exist");
 
   // One scenario per fleet; planners checked up front so that no thread fails later.
   std::vector<Scenario> scenarios;
@@ -161,7 +162,7 @@ Result<EvaluationResult> RunEvaluation(const EvaluationSpec& spec,
     config.fleet.random_sds = false;
     Result<Scenario> scenario = Scenario::Create(config, spec.map);
     if (!scenario.ok())
-      return Status::Error("fleet " + std::to_string(s + 1) + ": " + scenario.message());
+      return Status::InvalidArgument("fleet " + std::to_string(s + 1) + ": " + scenario.message());
     scenarios.push_back(scenario.take());
   }
   const PlannerMaker make = spec.make_planner ? spec.make_planner : PlannerMaker(MakePlanner);
@@ -247,7 +248,7 @@ Result<EvaluationResult> RunEvaluation(const EvaluationSpec& spec,
   for (int t = 1; t < threads; ++t) pool.emplace_back(worker);
   worker();
   for (std::thread& t : pool) t.join();
-  if (spec.cancel && spec.cancel->load()) return Status::Error("evaluate: stopped");
+  if (spec.cancel && spec.cancel->load()) return Status::InvalidArgument("evaluate: stopped");
   result.wall_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 

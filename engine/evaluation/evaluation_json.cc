@@ -105,14 +105,14 @@ Status ApplyEvaluationSection(const nlohmann::json& j, EvaluationSpec& spec) {
   LW_RETURN_IF_ERROR(r.ExpectObject());
   if (const nlohmann::json* v = r.Find("sds_sets")) {
     if (!v->is_array() || v->empty())
-      return Status::Error("evaluation.sds_sets: expected [[sd, ...], ...]");
+      return Status::InvalidArgument("evaluation.sds_sets: expected [[sd, ...], ...]");
     spec.sd_sets.clear();
     for (const nlohmann::json& set : *v) {
       if (!set.is_array() || set.empty())
-        return Status::Error("evaluation.sds_sets: expected [[sd, ...], ...]");
+        return Status::InvalidArgument("evaluation.sds_sets: expected [[sd, ...], ...]");
       std::vector<double> sds;
       for (const nlohmann::json& x : set) {
-        if (!x.is_number()) return Status::Error("evaluation.sds_sets: expected numbers");
+        if (!x.is_number()) return Status::InvalidArgument("evaluation.sds_sets: expected numbers");
         sds.push_back(x.get<double>());
       }
       spec.sd_sets.push_back(sds);
@@ -139,7 +139,7 @@ Result<EvaluationSpec> LoadEvaluationSuite(const std::string& path) {
   Result<nlohmann::json> read = ReadJsonFile(path, "suite");
   if (!read.ok()) return read.status();
   Result<EvaluationSpec> spec = EvaluationSuiteFromJson(read.take());
-  if (!spec.ok()) return Status::Error(path + ": " + spec.message());
+  if (!spec.ok()) return Status::InvalidArgument(path + ": " + spec.message());
   return spec;
 }
 
@@ -150,7 +150,8 @@ Result<std::vector<SweepPoint>> ExpandSweep(const nlohmann::json& sweep) {
   for (GridPoint& g : grid.value()) {
     Result<EvaluationSpec> spec = EvaluationSuiteFromJson(g.document);
     if (!spec.ok())
-      return Status::Error("sweep point " + SettingsText(g.settings) + ": " + spec.message());
+      return Status::InvalidArgument("sweep point " + SettingsText(g.settings) + ": " +
+                                     spec.message());
     points.push_back({std::move(g.settings), spec.take()});
   }
   return points;
@@ -216,7 +217,8 @@ Result<EvaluationResult> EvaluationFromJson(const json& j, const std::string& wh
         const std::vector<double> mean = v.at("mean").get<std::vector<double>>();
         const std::vector<double> ci = v.at("ci95").get<std::vector<double>>();
         if (mean.size() != ci.size())
-          return Status::Error(what + ": series " + name + ": mean and ci95 differ in length");
+          return Status::InvalidArgument(what + ": series " + name +
+                                         ": mean and ci95 differ in length");
         for (size_t k = 0; k < mean.size(); ++k) s.series[name].push_back({mean[k], ci[k]});
       }
       s.per_episode = g.at("per_episode").get<std::map<std::string, std::vector<double>>>();
@@ -228,7 +230,7 @@ Result<EvaluationResult> EvaluationFromJson(const json& j, const std::string& wh
     }
     return r;
   } catch (const json::exception& e) {
-    return Status::Error(what + ": not an evaluation file (" + e.what() + ")");
+    return Status::InvalidArgument(what + ": not an evaluation file (" + e.what() + ")");
   }
 }
 
@@ -248,7 +250,8 @@ json PartialToJson(const EvaluationResult& r) {
 
 Result<EvaluationResult> PartialFromJson(const json& j, const std::string& name) {
   if (!j.is_object() || j.value("lakewatch_partial_evaluation", 0) != 1)
-    return Status::Error(name + ": not a partial evaluation result (lakewatch evaluate --shard)");
+    return Status::InvalidArgument(
+        name + ": not a partial evaluation result (lakewatch evaluate --shard)");
   try {
     EvaluationResult r;
     Result<RunIdentity> run = IdentityFrom(j.at("run"));
@@ -260,7 +263,8 @@ Result<EvaluationResult> PartialFromJson(const json& j, const std::string& name)
     for (const json& e : j.at("episodes")) r.episodes.push_back(OutcomeFrom(e));
     return r;
   } catch (const std::exception& e) {
-    return Status::Error("merge: a partial result is malformed: " + std::string(e.what()));
+    return Status::InvalidArgument("merge: a partial result is malformed: " +
+                                   std::string(e.what()));
   }
 }
 

@@ -32,13 +32,14 @@ Result<std::vector<PairedDifference>> FirstAgainstEachOther(const EvaluationResu
         const auto a = first->per_episode.find(metric);
         const auto b = g.per_episode.find(metric);
         if (a == first->per_episode.end() || b == g.per_episode.end())
-          return Status::Error("paired comparison: no per-episode " + std::string(metric) +
-                               " for " + (a == first->per_episode.end() ? first : &g)->planner);
+          return Status::InvalidArgument("paired comparison: no per-episode " +
+                                         std::string(metric) + " for " +
+                                         (a == first->per_episode.end() ? first : &g)->planner);
         if (a->second.size() != b->second.size())
-          return Status::Error("paired comparison: " + first->planner + " has " +
-                               std::to_string(a->second.size()) + " episodes of " + metric +
-                               " and " + g.planner + " " + std::to_string(b->second.size()) +
-                               "; pairs need the same episodes");
+          return Status::InvalidArgument(
+              "paired comparison: " + first->planner + " has " + std::to_string(a->second.size()) +
+              " episodes of " + metric + " and " + g.planner + " " +
+              std::to_string(b->second.size()) + "; pairs need the same episodes");
         PairedDifference p = PairedOf(a->second, b->second);
         p.sds = sds;
         p.planner = first->planner;

@@ -7,7 +7,7 @@
 namespace lakewatch {
 
 Result<EvaluationResult> MergeShards(const std::vector<NamedShard>& parts) {
-  if (parts.empty()) return Status::Error("merge: no partial results given");
+  if (parts.empty()) return Status::InvalidArgument("merge: no partial results given");
   EvaluationResult merged;
   int count = 0;
   std::map<int, std::string> seen;  // shard index -> the file that holds it
@@ -23,20 +23,21 @@ Result<EvaluationResult> MergeShards(const std::vector<NamedShard>& parts) {
       merged.planners = j.planners;
       merged.threads = 0;
     } else if (n != count) {
-      return Status::Error(p.name + ": shard " + std::to_string(index) + " of " +
-                           std::to_string(n) + ", but " + seen.begin()->second + " is of " +
-                           std::to_string(count));
+      return Status::InvalidArgument(p.name + ": shard " + std::to_string(index) + " of " +
+                                     std::to_string(n) + ", but " + seen.begin()->second +
+                                     " is of " + std::to_string(count));
     } else if (!SameRun(j.run, merged.run)) {
-      return Status::Error(p.name + ": a part of another run than " + seen.begin()->second +
-                           " (config, map, fleets, planners or episodes differ)");
+      return Status::InvalidArgument(p.name + ": a part of another run than " +
+                                     seen.begin()->second +
+                                     " (config, map, fleets, planners or episodes differ)");
     }
     if (index < 0 || index >= count)
-      return Status::Error(p.name + ": shard index " + std::to_string(index) + " is outside [0, " +
-                           std::to_string(count - 1) + "]");
+      return Status::InvalidArgument(p.name + ": shard index " + std::to_string(index) +
+                                     " is outside [0, " + std::to_string(count - 1) + "]");
     if (seen.count(index))
-      return Status::Error("merge: shard " + std::to_string(index) + " of " +
-                           std::to_string(count) + " is given twice: " + seen[index] + " and " +
-                           p.name);
+      return Status::InvalidArgument("merge: shard " + std::to_string(index) + " of " +
+                                     std::to_string(count) + " is given twice: " + seen[index] +
+                                     " and " + p.name);
     seen[index] = p.name;
     merged.threads += j.threads;
     merged.wall_seconds = std::max(merged.wall_seconds, j.wall_seconds);
@@ -46,7 +47,8 @@ Result<EvaluationResult> MergeShards(const std::vector<NamedShard>& parts) {
   for (int i = 0; i < count; ++i)
     if (!seen.count(i)) missing += (missing.empty() ? "" : ", ") + std::to_string(i);
   if (!missing.empty())
-    return Status::Error("merge: missing shard(s) " + missing + " of " + std::to_string(count));
+    return Status::InvalidArgument("merge: missing shard(s) " + missing + " of " +
+                                   std::to_string(count));
   std::sort(merged.episodes.begin(), merged.episodes.end(),
             [](const EpisodeOutcome& a, const EpisodeOutcome& b) {
               return std::tie(a.set, a.planner, a.episode) < std::tie(b.set, b.planner, b.episode);
@@ -56,9 +58,9 @@ Result<EvaluationResult> MergeShards(const std::vector<NamedShard>& parts) {
   const int episodes = merged.run.episodes;
   const size_t planners = merged.planners.size();
   if (merged.episodes.size() != merged.sd_sets.size() * planners * episodes)
-    return Status::Error("merge: the parts hold " + std::to_string(merged.episodes.size()) +
-                         " episodes, the run has " +
-                         std::to_string(merged.sd_sets.size() * planners * episodes));
+    return Status::InvalidArgument(
+        "merge: the parts hold " + std::to_string(merged.episodes.size()) +
+        " episodes, the run has " + std::to_string(merged.sd_sets.size() * planners * episodes));
   for (size_t g = 0; g < merged.sd_sets.size() * planners; ++g) {
     std::vector<const EpisodeOutcome*> members;
     for (int k = 0; k < episodes; ++k) members.push_back(&merged.episodes[g * episodes + k]);

@@ -1,7 +1,7 @@
-// Lawn mower path planner, LMPP (paper §V-D; docs/implementation-notes.md §10). Each agent sweeps in
-// lanes: forward along its direction a until blocked, two moves along
-// perp(a) = (a - 2) mod 8, back along opp(a) = (a + 4) mod 8 until blocked, two
-// more moves along perp(a), and again. Lanes are 2 moves x 2 cells = 4 cells apart.
+// Lawn mower path planner, LMPP (paper §V-D; docs/implementation-notes.md §10). Each agent sweeps
+// in lanes: forward along its direction a until blocked, two moves along perp(a) = (a - 2) mod 8,
+// back along opp(a) = (a + 4) mod 8 until blocked, two more moves along perp(a), and again. Lanes
+// are 2 moves x 2 cells = 4 cells apart.
 //
 //   state     action     leaves when ("blocked": destination is land or off the grid)
 //   FORWARD   a          a blocked: TURN if perp free, else RECEED

@@ -37,8 +37,8 @@ std::vector<int> MaskedActions(const Episode& episode, std::vector<QValues> q, b
                                const std::vector<std::vector<Cell>>& recent = {});
 
 // Full AMask for a planner that picks one action per agent: its pick scores 1 and the
-// other actions 0, then no-go-back and consensus masking (docs/implementation-notes.md §7) keep the fleet off
-// land and off each other's destinations. Used when config.fleet.full_action_mask.
+// other actions 0, then no-go-back and consensus masking (docs/implementation-notes.md §7) keep the
+// fleet off land and off each other's destinations. Used when config.fleet.full_action_mask.
 std::vector<int> MaskPreferredActions(const Episode& episode, const std::vector<int>& preferred);
 
 }  // namespace lakewatch

@@ -15,7 +15,7 @@ Result<std::unique_ptr<Planner>> MakePlanner(const std::string& name,
   if (name == "pso") return std::unique_ptr<Planner>(new Pso(config.planners));
   std::string known;
   for (const std::string& n : PlannerNames()) known += (known.empty() ? "" : ", ") + n;
-  return Status::Error("planner \"" + name + "\": unknown (known: " + known + ")");
+  return Status::InvalidArgument("planner \"" + name + "\": unknown (known: " + known + ")");
 }
 
 }  // namespace lakewatch

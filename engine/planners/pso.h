@@ -1,5 +1,5 @@
-// GP-based particle swarm optimization (paper §V-D, after AquaFeL-PSO; docs/implementation-notes.md §10).
-// Each agent is a particle at x with velocity v:
+// GP-based particle swarm optimization (paper §V-D, after AquaFeL-PSO; docs/implementation-notes.md
+// §10). Each agent is a particle at x with velocity v:
 //   acc = c1 u1 (pbest - x) + c2 u2 (gbest - x) + c3 u3 (x_sigma - x) + c4 u4 (x_mu - x)
 //   v  <- v + acc                      (no inertia weight)
 //   paper era: each component of v clipped to [-2, 2];  HEAD: |v| rescaled to 2 when above

@@ -1,8 +1,7 @@
-// Random walker path planner, RWPP (paper §V-D; docs/implementation-notes.md §10). Each agent keeps its
-// direction while the cell two moves ahead is water on the grid; when blocked it
-// draws uniformly among the actions whose destination is water, except the
-// reverse of its direction. Its first action is drawn the same way with no
-// exclusion. No inter-agent avoidance.
+// Random walker path planner, RWPP (paper §V-D; docs/implementation-notes.md §10). Each agent keeps
+// its direction while the cell two moves ahead is water on the grid; when blocked it draws
+// uniformly among the actions whose destination is water, except the reverse of its direction. Its
+// first action is drawn the same way with no exclusion. No inter-agent avoidance.
 //
 // Each episode's draws come from its own stream. The reference keeps the walker's
 // direction across episodes: config.planners.random_walker_carry_direction does too.

@@ -93,7 +93,7 @@ std::string TickText(double v) {
 }
 
 Result<LineChartExtent> MeasureLineChart(const LineChart& c) {
-  if (c.series.empty()) return Status::Error("chart: no series");
+  if (c.series.empty()) return Status::InvalidArgument("chart: no series");
   LineChartExtent e;
   e.lo = std::numeric_limits<double>::infinity();
   e.hi = -e.lo;
@@ -104,9 +104,9 @@ Result<LineChartExtent> MeasureLineChart(const LineChart& c) {
       e.lo = std::min(e.lo, s.mean[t] - ci), e.hi = std::max(e.hi, s.mean[t] + ci);
     }
   }
-  if (e.steps == 0) return Status::Error("chart: the series are empty");
+  if (e.steps == 0) return Status::InvalidArgument("chart: the series are empty");
   if (!c.x.empty() && c.x.size() < e.steps)
-    return Status::Error("chart: fewer x values than points");
+    return Status::InvalidArgument("chart: fewer x values than points");
   return e;
 }
 
@@ -197,7 +197,7 @@ Result<Image> RenderLineChart(OffscreenContext& context, const LineChart& c, int
 }
 
 Result<Image> RenderBoxChart(OffscreenContext& context, const BoxChart& c, int width, int height) {
-  if (c.groups.empty()) return Status::Error("chart: no groups");
+  if (c.groups.empty()) return Status::InvalidArgument("chart: no groups");
   const int size = ChartTextSize(width, height);
   Result<const Font*> font = BeginChart(context, width, height);
   if (!font.ok()) return font.status();
@@ -205,7 +205,7 @@ Result<Image> RenderBoxChart(OffscreenContext& context, const BoxChart& c, int w
   double lo = std::numeric_limits<double>::infinity(), hi = -lo;
   for (const BoxGroup& g : c.groups)
     for (double v : g.values) lo = std::min(lo, v), hi = std::max(hi, v);
-  if (!std::isfinite(lo)) return Status::Error("chart: the groups are empty");
+  if (!std::isfinite(lo)) return Status::InvalidArgument("chart: the groups are empty");
   const double n = static_cast<double>(c.groups.size());
   const ChartArea a =
       DrawAxes(f, size, width, height, c.title, "", c.y_label, -0.5, n - 0.5, lo, hi, false);

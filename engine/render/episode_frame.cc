@@ -38,7 +38,8 @@ Result<FrameRequest> ParseFrameRequest(const std::string& text) {
   if (const size_t comma = text.find(','); comma != std::string::npos) {
     base = text.substr(0, comma);
     if (text.substr(comma + 1) != "trajectories" || base == "trajectories")
-      return Status::Error("stack one layer with trajectories, e.g. uncertainty,trajectories");
+      return Status::InvalidArgument(
+          "stack one layer with trajectories, e.g. uncertainty,trajectories");
     request.trajectories = true;
   }
   if (base == "trajectories") {
@@ -50,9 +51,10 @@ Result<FrameRequest> ParseFrameRequest(const std::string& text) {
       request.layer = n.layer;
       return request;
     }
-  return Status::Error("\"" + base +
-                       "\" is not a layer (truth, mean, uncertainty, knowledge, redundancy, "
-                       "trajectories, or L,trajectories)");
+  return Status::InvalidArgument(
+      "\"" + base +
+      "\" is not a layer (truth, mean, uncertainty, knowledge, redundancy, "
+      "trajectories, or L,trajectories)");
 }
 
 Result<EpisodeFrame> BuildFrame(const FrameSource& source, const FrameRequest& request) {
@@ -90,8 +92,8 @@ Result<EpisodeFrame> BuildFrame(const FrameSource& source, const FrameRequest& r
                       const std::vector<double>& final_map) -> Result<std::vector<double>> {
     if (!own.empty()) return std::vector<double>(own.begin(), own.end());
     if (step == last && !final_map.empty()) return final_map;
-    return Status::Error("step " + std::to_string(step) +
-                         " has no maps: record the mission with --step-maps");
+    return Status::InvalidArgument("step " + std::to_string(step) +
+                                   " has no maps: record the mission with --step-maps");
   };
   const size_t agents = s.sds.size();
   s.trajectories.assign(agents, {});
@@ -103,7 +105,8 @@ Result<EpisodeFrame> BuildFrame(const FrameSource& source, const FrameRequest& r
   }
   switch (request.layer) {
     case FrameLayer::kTruth:
-      if (record.ground_truth.empty()) return Status::Error("this episode has no ground truth");
+      if (record.ground_truth.empty())
+        return Status::InvalidArgument("this episode has no ground truth");
       s.values = record.ground_truth;
       break;
     case FrameLayer::kMean: {

@@ -17,7 +17,7 @@ Result<EpisodeFrame> FrameFromEpisode(const json& e, const FrameRequest& request
     std::vector<uint8_t> water;
     for (const json& row : grid) {
       if (static_cast<int>(row.size()) != cols)
-        return Status::Error(what + ": not an episode file: map rows differ in length");
+        return Status::InvalidArgument(what + ": not an episode file: map rows differ in length");
       for (const json& v : row) water.push_back(v.get<int>() != 0);
     }
     const GridMap map(e.at("map").at("name").get<std::string>(), rows, cols, std::move(water));
@@ -27,10 +27,10 @@ Result<EpisodeFrame> FrameFromEpisode(const json& e, const FrameRequest& request
     record.sds = e.at("sds").get<std::vector<double>>();
     const json& steps = e.at("steps");
     const int last = static_cast<int>(steps.size()) - 1;
-    if (last < 0) return Status::Error(what + ": not an episode file: it has no steps");
+    if (last < 0) return Status::InvalidArgument(what + ": not an episode file: it has no steps");
     if (step > last)
-      return Status::Error(what + ": step " + std::to_string(step) + " is outside [0, " +
-                           std::to_string(last) + "]");
+      return Status::InvalidArgument(what + ": step " + std::to_string(step) + " is outside [0, " +
+                                     std::to_string(last) + "]");
     if (step < 0) step = last;
     std::optional<int> readings;
     for (int t = 0; t <= step; ++t) {
@@ -75,7 +75,7 @@ Result<EpisodeFrame> FrameFromEpisode(const json& e, const FrameRequest& request
     if (!frame.ok()) return frame.status().WithContext(what);
     return frame;
   } catch (const json::exception& ex) {
-    return Status::Error(what + ": not an episode file: " + ex.what());
+    return Status::InvalidArgument(what + ": not an episode file: " + ex.what());
   }
 }
 

@@ -111,8 +111,9 @@ void Axes(Svg& svg, const ChartArea& a, int size, int width, int height, const s
 
 Status CheckSize(int width, int height) {
   if (width < 16 || height < 16 || width > 8192 || height > 8192)
-    return Status::Error("figure: " + std::to_string(width) + "x" + std::to_string(height) +
-                         " is not a size to draw (16 to 8192 pixels a side)");
+    return Status::InvalidArgument("figure: " + std::to_string(width) + "x" +
+                                   std::to_string(height) +
+                                   " is not a size to draw (16 to 8192 pixels a side)");
   return Status::Ok();
 }
 
@@ -190,11 +191,11 @@ Result<std::string> LineChartSvg(const LineChart& c, int width, int height) {
 
 Result<std::string> BoxChartSvg(const BoxChart& c, int width, int height) {
   LW_RETURN_IF_ERROR(CheckSize(width, height));
-  if (c.groups.empty()) return Status::Error("chart: no groups");
+  if (c.groups.empty()) return Status::InvalidArgument("chart: no groups");
   double lo = INFINITY, hi = -INFINITY;
   for (const BoxGroup& g : c.groups)
     for (double v : g.values) lo = std::min(lo, v), hi = std::max(hi, v);
-  if (!std::isfinite(lo)) return Status::Error("chart: the groups are empty");
+  if (!std::isfinite(lo)) return Status::InvalidArgument("chart: the groups are empty");
   const int size = ChartTextSize(width, height);
   const double n = static_cast<double>(c.groups.size());
   const ChartArea a = PlotArea(width, height, size, -0.5, n - 0.5, lo, hi);
@@ -221,9 +222,9 @@ Result<std::string> BoxChartSvg(const BoxChart& c, int width, int height) {
 Result<std::string> FrameSvg(const MapSnapshot& s, const FrameText& text, int width, int height) {
   LW_RETURN_IF_ERROR(CheckSize(width, height));
   if (s.rows <= 0 || s.cols <= 0 || s.water.size() != static_cast<size_t>(s.rows) * s.cols)
-    return Status::Error("render: the snapshot has no grid");
+    return Status::InvalidArgument("render: the snapshot has no grid");
   if (!s.values.empty() && s.values.size() != s.water.size())
-    return Status::Error("render: the layer does not match the grid");
+    return Status::InvalidArgument("render: the layer does not match the grid");
   const int size = FrameTextSize(text, width, height);
   const FrameLayout f = LayoutFrame(s, text, width, height);
   const MapLayout& l = f.map;

@@ -20,9 +20,9 @@ namespace {
 Status ReadCsv(const std::string& path, std::vector<std::string>& names,
                std::vector<std::vector<double>>& columns) {
   std::ifstream in(path);
-  if (!in) return Status::Error(path + ": cannot open");
+  if (!in) return Status::InvalidArgument(path + ": cannot open");
   std::string line;
-  if (!std::getline(in, line)) return Status::Error(path + ": empty");
+  if (!std::getline(in, line)) return Status::InvalidArgument(path + ": empty");
   std::stringstream header(line);
   for (std::string n; std::getline(header, n, ',');) names.push_back(n);
   columns.assign(names.size(), {});
@@ -35,7 +35,7 @@ Status ReadCsv(const std::string& path, std::vector<std::string>& names,
       char* end = nullptr;
       const double x = std::strtod(v.c_str(), &end);
       if (end == v.c_str())
-        return Status::Error(path + ":" + std::to_string(row) + ": not a number");
+        return Status::InvalidArgument(path + ":" + std::to_string(row) + ": not a number");
       columns[c].push_back(x);
     }
   }
@@ -88,7 +88,7 @@ Status DrawPathsFigure(const std::string& list, OffscreenContext& context, int w
   for (std::string f; std::getline(ss, f, ',');)
     if (!f.empty()) files.push_back(f);
   if (files.empty() || files.size() > 8)
-    return Status::Error("figures: --paths takes 1 to 8 files");
+    return Status::InvalidArgument("figures: --paths takes 1 to 8 files");
   // Only the last panel carries the colorbar: it is wider by the bar, and every panel
   // shares one text size, so that the maps side by side are drawn at one scale.
   const int n = static_cast<int>(files.size());
@@ -131,7 +131,7 @@ Status DrawTrainingFigures(const std::string& dir, OffscreenContext& context, in
   Status st = ReadCsv(dir + "/log.csv", names, columns);
   if (!st.ok()) return st;
   const std::vector<double> ret = Column(names, columns, "return");
-  if (ret.empty()) return Status::Error(dir + "/log.csv: no episodes yet");
+  if (ret.empty()) return Status::InvalidArgument(dir + "/log.csv: no episodes yet");
   const size_t window = std::max<size_t>(1, ret.size() / 50);
   const std::vector<double> episodes = Column(names, columns, "episode");
   st = write(LineFigure("training_return", context,
@@ -197,7 +197,8 @@ Status DrawEvaluationFigures(const EvaluationResult& evaluation, OffscreenContex
       for (const GroupSummary* g : groups) {
         const auto series = g->series.find(metric);
         if (series == g->series.end())
-          return Status::Error("evaluation: " + g->planner + " has no " + metric + " series");
+          return Status::InvalidArgument("evaluation: " + g->planner + " has no " + metric +
+                                         " series");
         std::vector<double> mean, ci;
         for (const MeanCi& m : series->second) mean.push_back(m.mean), ci.push_back(m.ci95);
         chart.series.push_back({g->planner, mean, ci});
@@ -213,7 +214,8 @@ Status DrawEvaluationFigures(const EvaluationResult& evaluation, OffscreenContex
       for (const GroupSummary* g : groups) {
         const auto values = g->per_episode.find(key);
         if (values == g->per_episode.end())
-          return Status::Error("evaluation: " + g->planner + " has no per-episode " + key);
+          return Status::InvalidArgument("evaluation: " + g->planner + " has no per-episode " +
+                                         key);
         chart.groups.push_back({g->planner, values->second});
       }
       LW_RETURN_IF_ERROR(write(BoxFigure((key == "rmse_100" ? "box_rmse" : "box_return") + fleet,

@@ -9,17 +9,17 @@ namespace lakewatch {
 Result<std::string> EncodePng(const Image& image) {
   if (image.width <= 0 || image.height <= 0 ||
       image.rgb.size() != static_cast<size_t>(image.width) * image.height * 3)
-    return Status::Error("png: bad image size");
+    return Status::InvalidArgument("png: bad image size");
   png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
   png_infop info = png ? png_create_info_struct(png) : nullptr;
   if (!png || !info) {
     png_destroy_write_struct(&png, &info);
-    return Status::Error("png: out of memory");
+    return Status::InvalidArgument("png: out of memory");
   }
   std::string out;
   if (setjmp(png_jmpbuf(png))) {
     png_destroy_write_struct(&png, &info);
-    return Status::Error("png: encoding failed");
+    return Status::Internal("png: encoding failed");
   }
   png_set_write_fn(
       png, &out,
@@ -44,7 +44,7 @@ Result<Image> DecodePng(const std::string& bytes) {
   std::memset(&img, 0, sizeof img);
   img.version = PNG_IMAGE_VERSION;
   if (!png_image_begin_read_from_memory(&img, bytes.data(), bytes.size()))
-    return Status::Error("png: not a PNG image");
+    return Status::InvalidArgument("png: not a PNG image");
   img.format = PNG_FORMAT_RGB;
   Image out;
   out.width = static_cast<int>(img.width);
@@ -52,7 +52,7 @@ Result<Image> DecodePng(const std::string& bytes) {
   out.rgb.resize(PNG_IMAGE_SIZE(img));
   if (!png_image_finish_read(&img, nullptr, out.rgb.data(), 0, nullptr)) {
     png_image_free(&img);
-    return Status::Error("png: damaged image");
+    return Status::InvalidArgument("png: damaged image");
   }
   return out;
 }

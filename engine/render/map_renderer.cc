@@ -51,9 +51,9 @@ namespace {
 
 Status Begin(OffscreenContext& context, const MapSnapshot& s, int width, int height) {
   if (s.rows <= 0 || s.cols <= 0 || s.water.size() != static_cast<size_t>(s.rows) * s.cols)
-    return Status::Error("render: the snapshot has no grid");
+    return Status::InvalidArgument("render: the snapshot has no grid");
   if (!s.values.empty() && s.values.size() != s.water.size())
-    return Status::Error("render: the layer does not match the grid");
+    return Status::InvalidArgument("render: the layer does not match the grid");
   return BeginPixelFrame(context, width, height, kBackground);
 }
 

@@ -8,7 +8,7 @@ namespace lakewatch {
 Result<std::unique_ptr<OffscreenContext>> OffscreenContext::Create() {
   std::unique_ptr<OffscreenContext> c(new OffscreenContext());
   c->context_ = OSMesaCreateContextExt(OSMESA_RGBA, 0, 0, 0, nullptr);
-  if (!c->context_) return Status::Error("render: cannot create an OSMesa context");
+  if (!c->context_) return Status::Unavailable("render: cannot create an OSMesa context");
   return c;
 }
 
@@ -28,8 +28,8 @@ OffscreenContext::~OffscreenContext() {
 
 Status OffscreenContext::Bind(int width, int height) {
   if (width < 1 || height < 1 || width > 8192 || height > 8192)
-    return Status::Error("render: image size " + std::to_string(width) + "x" +
-                         std::to_string(height) + " is outside 1..8192");
+    return Status::InvalidArgument("render: image size " + std::to_string(width) + "x" +
+                                   std::to_string(height) + " is outside 1..8192");
   if (width_ != width || height_ != height) {
     width_ = width;
     height_ = height;
@@ -37,7 +37,7 @@ Status OffscreenContext::Bind(int width, int height) {
   }
   if (!OSMesaMakeCurrent(static_cast<OSMesaContext>(context_), rgba_.data(), GL_UNSIGNED_BYTE,
                          width, height))
-    return Status::Error("render: cannot make the OSMesa context current");
+    return Status::Unavailable("render: cannot make the OSMesa context current");
   OSMesaPixelStore(OSMESA_Y_UP, 0);  // row 0 at the top, as images are stored
   glViewport(0, 0, width, height);
   return Status::Ok();

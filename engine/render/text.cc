@@ -16,11 +16,11 @@ constexpr const char* kDefaultFont = "/usr/share/fonts/truetype/dejavu/DejaVuSan
 Result<std::unique_ptr<Font>> Font::Load(int pixel_size, const std::string& path) {
   const std::string file = path.empty() ? kDefaultFont : path;
   FT_Library library;
-  if (FT_Init_FreeType(&library)) return Status::Error("text: cannot start FreeType");
+  if (FT_Init_FreeType(&library)) return Status::Internal("text: cannot start FreeType");
   FT_Face face;
   if (FT_New_Face(library, file.c_str(), 0, &face)) {
     FT_Done_FreeType(library);
-    return Status::Error(file + ": cannot load the font (install fonts-dejavu-core)");
+    return Status::IoError(file + ": cannot load the font (install fonts-dejavu-core)");
   }
   FT_Set_Pixel_Sizes(face, 0, static_cast<FT_UInt>(pixel_size));
   std::unique_ptr<Font> font(new Font());

@@ -106,7 +106,8 @@ std::string EncodeActorEpisode(const ActorEpisode& e) {
 
 Result<ActorEpisode> DecodeActorEpisode(const std::string& bytes) {
   Reader in{bytes};
-  if (in.Get<uint32_t>() != kMagic || !in.ok) return Status::Error("actor message: bad magic");
+  if (in.Get<uint32_t>() != kMagic || !in.ok)
+    return Status::InvalidArgument("actor message: bad magic");
   ActorEpisode e;
   e.actor = in.Get<int32_t>();
   e.episode = in.Get<int32_t>();
@@ -114,7 +115,7 @@ Result<ActorEpisode> DecodeActorEpisode(const std::string& bytes) {
   e.length = in.Get<int32_t>();
   e.weights_version = in.Get<int32_t>();
   const uint32_t n = in.Get<uint32_t>();
-  if (!in.ok || n > 100000) return Status::Error("actor message: bad transition count");
+  if (!in.ok || n > 100000) return Status::InvalidArgument("actor message: bad transition count");
   for (uint32_t i = 0; i < n && in.ok; ++i) {
     Transition t;
     t.observation = GetObservation(in);
@@ -131,8 +132,8 @@ Result<ActorEpisode> DecodeActorEpisode(const std::string& bytes) {
       in.ok = false;
     e.transitions.push_back(std::move(t));
   }
-  if (!in.ok) return Status::Error("actor message: truncated or malformed");
-  if (in.at != bytes.size()) return Status::Error("actor message: trailing bytes");
+  if (!in.ok) return Status::InvalidArgument("actor message: truncated or malformed");
+  if (in.at != bytes.size()) return Status::InvalidArgument("actor message: trailing bytes");
   return e;
 }
 

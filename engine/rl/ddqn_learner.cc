@@ -330,15 +330,15 @@ Result<std::unique_ptr<DdqnLearner>> DdqnLearner::FromPolicyFile(const std::stri
   LearnerConfig config;
   config.network.architecture = header.value().architecture;
   Result<std::unique_ptr<DdqnLearner>> learner = Create(config, map);
-  if (!learner.ok()) return Status::Error(path + ": " + learner.message());
+  if (!learner.ok()) return Status::InvalidArgument(path + ": " + learner.message());
   LW_RETURN_IF_ERROR(learner.value()->Load(path));
   LW_ASSIGN_OR_RETURN(const TrainedSettings trained, ReadTrainedSettings(path));
   learner.value()->trained_channel_ = trained.channel;
   learner.value()->trained_views_ = trained.grid_views;
   if (learner.value()->trained_views_ == 8 && !header.value().map_agnostic)
-    return Status::Error(path +
-                         ": its training config says 8 views of the grid, which a "
-                         "network of fixed map size cannot read");
+    return Status::InvalidArgument(path +
+                                   ": its training config says 8 views of the grid, which a "
+                                   "network of fixed map size cannot read");
   return learner;
 }
 
@@ -434,30 +434,30 @@ Status DdqnLearner::InitFrom(const std::string& path) {
 
 Status DdqnLearner::Load(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) return Status::Error(path + ": cannot open policy file");
+  if (!in) return Status::InvalidArgument(path + ": cannot open policy file");
   std::string header;
   std::getline(in, header);
   if (header.rfind("lakewatch-ddqn ", 0) != 0)
-    return Status::Error(path + ": not a Lakewatch policy file");
+    return Status::InvalidArgument(path + ": not a Lakewatch policy file");
   const std::string expected = PolicyHeaderLine(config_.network, parameter_count());
   if (header != expected) {
     const std::string theirs = PolicyHeaderField(header, "architecture");
     if (theirs != config_.network.architecture)
-      return Status::Error(path + ": the policy's network is " + theirs + " but this run's is " +
-                           config_.network.architecture +
-                           " (network.architecture); train with the same architecture or "
-                           "choose a matching policy");
+      return Status::InvalidArgument(path + ": the policy's network is " + theirs +
+                                     " but this run's is " + config_.network.architecture +
+                                     " (network.architecture); train with the same architecture or "
+                                     "choose a matching policy");
     if (!config_.network.map_agnostic() &&
         (PolicyHeaderField(header, "rows") != std::to_string(config_.network.rows) ||
          PolicyHeaderField(header, "cols") != std::to_string(config_.network.cols)))
-      return Status::Error(
+      return Status::InvalidArgument(
           path + ": the policy was trained for maps of " + PolicyHeaderField(header, "rows") + "x" +
           PolicyHeaderField(header, "cols") + " cells and this map is " +
           std::to_string(config_.network.rows) + "x" + std::to_string(config_.network.cols) +
           "; use a map-agnostic (foveated) policy or train one for this map");
-    return Status::Error(path + ": the policy's network differs from this build's (" +
-                         header.substr(15) + " vs " + expected.substr(15) +
-                         "); it was made by another version of Lakewatch");
+    return Status::InvalidArgument(path + ": the policy's network differs from this build's (" +
+                                   header.substr(15) + " vs " + expected.substr(15) +
+                                   "); it was made by another version of Lakewatch");
   }
   std::stringstream rest;
   rest << in.rdbuf();
@@ -477,7 +477,8 @@ Status DdqnLearner::Load(const std::string& path) {
     torch::serialize::InputArchive optimizer;
     if (archive.try_read("optimizer", optimizer)) impl_->optimizer->load(optimizer);
   } catch (const c10::Error& e) {
-    return Status::Error(path + ": cannot read the network: " + e.what_without_backtrace());
+    return Status::InvalidArgument(path +
+                                   ": cannot read the network: " + e.what_without_backtrace());
   }
   return Status::Ok();
 }

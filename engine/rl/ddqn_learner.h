@@ -1,5 +1,5 @@
-// The Double DQN learner (paper §IV-B, Eqs. 7-8, Algorithm 1; docs/implementation-notes.md §9): an online
-// and a target Dueling Q network, Adam, and the update on a prioritized batch
+// The Double DQN learner (paper §IV-B, Eqs. 7-8, Algorithm 1; docs/implementation-notes.md §9): an
+// online and a target Dueling Q network, Adam, and the update on a prioritized batch
 //   a*  = argmax_a Q_online(o', a)
 //   y   = c r + gamma^n (1 - done) Q_target(o', a*)          (c: reward_scale, 1 in the paper;
 //                                                            n: n_step, 1 in the paper)

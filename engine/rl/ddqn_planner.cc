@@ -108,11 +108,13 @@ std::vector<int> DdqnPlanner::Act(const Episode& episode) {
 
 Status SymmetriesFit(int symmetries, const DdqnLearner& network, const std::string& path) {
   if (symmetries != 1 && symmetries != 4 && symmetries != 8)
-    return Status::Error("symmetries: expected 1, 4 or 8, got " + std::to_string(symmetries));
+    return Status::InvalidArgument("symmetries: expected 1, 4 or 8, got " +
+                                   std::to_string(symmetries));
   if (symmetries == 8 && !network.config().network.map_agnostic())
-    return Status::Error(path +
-                         " takes a map of fixed size, which 8 symmetries would transpose; "
-                         "use 1 or 4 with it");
+    return Status::InvalidArgument(
+        path +
+        " takes a map of fixed size, which 8 symmetries would transpose; "
+        "use 1 or 4 with it");
   return Status::Ok();
 }
 
@@ -123,7 +125,7 @@ PlannersWithDdqn(std::shared_ptr<DdqnLearner> learner, double epsilon, std::opti
              const std::string& name,
              const EnvironmentConfig& config) -> Result<std::unique_ptr<Planner>> {
     if (name == "ddqn") {
-      if (!learner) return Status::Error("planner ddqn: no policy loaded");
+      if (!learner) return Status::InvalidArgument("planner ddqn: no policy loaded");
       return std::unique_ptr<Planner>(
           new DdqnPlanner({learner}, epsilon, symmetries, config.planners.ddqn_revisit_steps));
     }
@@ -142,7 +144,7 @@ PlannersWithPolicies(const std::vector<NamedPolicy>& policies, const GridMap& ma
   };
   std::map<std::string, Ensemble> ensembles;
   for (const NamedPolicy& n : policies) {
-    if (n.paths.empty()) return Status::Error(n.planner + ": no policy file");
+    if (n.paths.empty()) return Status::InvalidArgument(n.planner + ": no policy file");
     Ensemble& ensemble = ensembles[n.planner];
     for (const std::string& path : n.paths) {
       Result<std::unique_ptr<DdqnLearner>> loaded = DdqnLearner::FromPolicyFile(path, map);

@@ -1,10 +1,10 @@
 // The trained network as a Planner: each active agent's Q values from its own
-// observation, the no-go-back mask, then consensus AMask (docs/implementation-notes.md §7). Greedy by
-// default; epsilon > 0 replaces, with that probability per fleet step, every Q vector
-// by 8 U(0, 1) values (the reference evaluated with epsilon = 0.05). Several networks
-// plan as an ensemble: Q(o, a) = mean over the networks, which lowers the variance of the
-// greedy choice between nearly equal actions. With symmetries k > 1 each network also
-// reads the observation through the first k symmetries g of the grid (grid_symmetry.h):
+// observation, the no-go-back mask, then consensus AMask (docs/implementation-notes.md §7). Greedy
+// by default; epsilon > 0 replaces, with that probability per fleet step, every Q vector by 8 U(0,
+// 1) values (the reference evaluated with epsilon = 0.05). Several networks plan as an ensemble:
+// Q(o, a) = mean over the networks, which lowers the variance of the greedy choice between nearly
+// equal actions. With symmetries k > 1 each network also reads the observation through the first k
+// symmetries g of the grid (grid_symmetry.h):
 //   Q(o, a) = (1 / k) sum_g Q(g o, g a)
 // an ensemble of one network's views, which the lakes' symmetry makes as valid as o.
 // Unless told otherwise, a network plans through the views it was trained through

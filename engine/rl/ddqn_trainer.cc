@@ -49,10 +49,11 @@ Result<std::unique_ptr<DdqnTrainer>> DdqnTrainer::Create(const TrainingConfig& c
   t->learner_ = std::shared_ptr<DdqnLearner>(learner.take());
   // What only the map-agnostic network can do, refused in one wording for any other.
   auto needs_map_agnostic = [&config](const std::string& what) {
-    return Status::Error(what +
-                         " needs a map-agnostic network (network.architecture \"foveated\", "
-                         "\"foveated-clock\" or \"foveated-sigma\"); the " +
-                         config.learner.network.architecture + " network takes one map's size");
+    return Status::InvalidArgument(
+        what +
+        " needs a map-agnostic network (network.architecture \"foveated\", "
+        "\"foveated-clock\" or \"foveated-sigma\"); the " +
+        config.learner.network.architecture + " network takes one map's size");
   };
   if (config.lakes.active() && !config.learner.network.map_agnostic())
     return needs_map_agnostic("lakes: training on many lakes");
@@ -67,7 +68,7 @@ Result<std::unique_ptr<DdqnTrainer>> DdqnTrainer::Create(const TrainingConfig& c
   }
   for (const std::string& name : config.lakes.maps) {
     Result<GridMap> m = LoadBuiltinMap(name);
-    if (!m.ok()) return Status::Error("lakes.maps: " + m.message());
+    if (!m.ok()) return Status::InvalidArgument("lakes.maps: " + m.message());
     t->builtin_maps_.emplace(name, m.take());
   }
   // Every fleet size of the mix must fit every map of it: checked once, here.
@@ -76,8 +77,8 @@ Result<std::unique_ptr<DdqnTrainer>> DdqnTrainer::Create(const TrainingConfig& c
       for (const auto& [name, m] : t->builtin_maps_) {
         (void)m;
         if (Result<Scenario> sc = t->MakeScenario({name, n}); !sc.ok())
-          return Status::Error("lakes: " + std::to_string(n) + " vehicles on " + name + ": " +
-                               sc.message());
+          return Status::InvalidArgument("lakes: " + std::to_string(n) + " vehicles on " + name +
+                                         ": " + sc.message());
       }
   }
   t->started_ = Now();
@@ -328,7 +329,7 @@ EvaluationLog DdqnTrainer::Evaluate() {
 Status DdqnTrainer::SaveCheckpoint(const std::string& dir) const {
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
-  if (ec) return Status::Error(dir + ": cannot create: " + ec.message());
+  if (ec) return Status::IoError(dir + ": cannot create: " + ec.message());
   Status st = learner_->Save(dir + "/policy.pt");
   if (!st.ok()) return st;
   st = WriteFileAtomically(dir + "/replay.bin", buffer_->Serialize());
@@ -339,7 +340,7 @@ Status DdqnTrainer::SaveCheckpoint(const std::string& dir) const {
 
 Status DdqnTrainer::LoadCheckpoint(const std::string& dir) {
   if (!std::filesystem::exists(dir + "/trainer.json"))
-    return Status::Error(dir + ": no checkpoint (trainer.json) to resume from");
+    return Status::InvalidArgument(dir + ": no checkpoint (trainer.json) to resume from");
   Result<json> read = ReadJsonFile(dir + "/trainer.json", "checkpoint");
   if (!read.ok()) return read.status();
   Result<TrainerState> state = TrainerStateFromJson(read.value(), dir + "/trainer.json");
@@ -350,19 +351,20 @@ Status DdqnTrainer::LoadCheckpoint(const std::string& dir) {
   TrainingConfig saved_config;
   const Status readable = ApplyTrainingJson(state.value().config, saved_config);
   if (!readable.ok())
-    return Status::Error(dir + "/trainer.json: its training config: " + readable.message());
+    return Status::InvalidArgument(dir +
+                                   "/trainer.json: its training config: " + readable.message());
   json saved = ToJson(saved_config), current = ToJson(config_);
   saved.erase("episodes");
   current.erase("episodes");
   if (saved != current)
-    return Status::Error(dir + ": the checkpoint was made with another training config");
+    return Status::InvalidArgument(dir + ": the checkpoint was made with another training config");
   Status st = learner_->Load(dir + "/policy.pt");
   if (!st.ok()) return st;
   std::ifstream replay(dir + "/replay.bin", std::ios::binary);
   std::stringstream blob;
   blob << replay.rdbuf();
   st = buffer_->Deserialize(blob.str());
-  if (!st.ok()) return Status::Error(dir + "/replay.bin: " + st.message());
+  if (!st.ok()) return Status::InvalidArgument(dir + "/replay.bin: " + st.message());
   episode_ = state.value().episode;
   fleet_steps_ = state.value().fleet_steps;
   rng_.Restore(state.value().rng);

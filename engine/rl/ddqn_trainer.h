@@ -1,5 +1,5 @@
-// The Double DQN training loop (paper Algorithm 1; docs/implementation-notes.md §9), steppable one episode
-// at a time so that the CLI and the server drive the same code:
+// The Double DQN training loop (paper Algorithm 1; docs/implementation-notes.md §9), steppable one
+// episode at a time so that the CLI and the server drive the same code:
 //   for each episode: reset (SDs drawn in [0.005, 0.5]); until every agent is done:
 //     epsilon-greedy (one draw per fleet step, or per agent), no-go-back + AMask;
 //     step; store (o, a, r, o', done) for every agent active at the step's start;

@@ -60,8 +60,8 @@ Result<Connection> Connect(const DistributedOptions& o, const std::string& role)
     c.pg = c10::make_intrusive<c10d::ProcessGroupGloo>(c.store, o.rank, o.world_size, options);
     return c;
   } catch (const std::exception& e) {
-    return Status::Error(role + ": rendezvous on " + o.host + ":" + std::to_string(o.port) +
-                         " failed: " + Short(e));
+    return Status::InvalidArgument(role + ": rendezvous on " + o.host + ":" +
+                                   std::to_string(o.port) + " failed: " + Short(e));
   }
 }
 
@@ -96,10 +96,10 @@ Status CountersFromJson(const std::string& path, LearnerReport& r, int& version)
     for (const auto& [rank, v] : j.at("weights_version_by_actor").items())
       r.latest_weights_version_by_actor[std::stoi(rank)] = v.get<int>();
   } catch (const std::exception& e) {
-    return Status::Error(path + ": " + Short(e));
+    return Status::InvalidArgument(path + ": " + Short(e));
   }
   if (r.episodes < 0 || r.updates < 0 || version < 0)
-    return Status::Error(path + ": negative counters");
+    return Status::InvalidArgument(path + ": negative counters");
   return Status::Ok();
 }
 
@@ -129,9 +129,9 @@ Status ParseRendezvous(const std::string& text, DistributedOptions& options) {
   const size_t colon = text.rfind(':');
   if (colon == std::string::npos || colon == 0 || colon + 1 >= text.size() ||
       text.find_first_not_of("0123456789", colon + 1) != std::string::npos)
-    return Status::Error("--rendezvous: expected HOST:PORT, got \"" + text + "\"");
+    return Status::InvalidArgument("--rendezvous: expected HOST:PORT, got \"" + text + "\"");
   const int port = std::stoi(text.substr(colon + 1));
-  if (port < 1 || port > 65535) return Status::Error("--rendezvous: port out of range");
+  if (port < 1 || port > 65535) return Status::InvalidArgument("--rendezvous: port out of range");
   options.host = text.substr(0, colon);
   options.port = port;
   return Status::Ok();
@@ -144,10 +144,11 @@ double ApeXEpsilon(int actor, int actors) {
 
 Result<LearnerReport> RunLearner(const TrainingConfig& config, GridMap map, const std::string& dir,
                                  const DistributedOptions& options, const LearnerHooks& hooks) {
-  if (options.world_size < 2) return Status::Error("learner: --world-size must be at least 2");
+  if (options.world_size < 2)
+    return Status::InvalidArgument("learner: --world-size must be at least 2");
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
-  if (ec) return Status::Error(dir + ": cannot create: " + ec.message());
+  if (ec) return Status::IoError(dir + ": cannot create: " + ec.message());
   ConfigureTorchForCpu();
   const int water = static_cast<int>(map.water_cells().size());
   Result<std::unique_ptr<DdqnTrainer>> made = DdqnTrainer::Create(config, std::move(map));
@@ -163,14 +164,15 @@ Result<LearnerReport> RunLearner(const TrainingConfig& config, GridMap map, cons
   const std::string counters = dir + "/checkpoint/learner.json";
   if (options.resume) {
     if (!std::filesystem::exists(counters))
-      return Status::Error(dir + "/checkpoint: no learner checkpoint (learner.json) to resume");
+      return Status::InvalidArgument(dir +
+                                     "/checkpoint: no learner checkpoint (learner.json) to resume");
     LW_RETURN_IF_ERROR(CountersFromJson(counters, report, version));
     LW_RETURN_IF_ERROR(learner.Load(dir + "/checkpoint/policy.pt"));
     std::ifstream replay(dir + "/checkpoint/replay.bin", std::ios::binary);
     std::stringstream blob;
     blob << replay.rdbuf();
     if (Status st = buffer.Deserialize(blob.str()); !st.ok())
-      return Status::Error(dir + "/checkpoint/replay.bin: " + st.message());
+      return Status::InvalidArgument(dir + "/checkpoint/replay.bin: " + st.message());
     LW_RETURN_IF_ERROR(KeepLogRowsUpTo(dir + "/log.csv", report.episodes));
   }
   Result<Connection> connected = Connect(options, "learner");
@@ -244,7 +246,7 @@ Result<LearnerReport> RunLearner(const TrainingConfig& config, GridMap map, cons
   auto checkpoint = [&]() -> Status {
     std::error_code mkdir;
     std::filesystem::create_directories(dir + "/checkpoint", mkdir);
-    if (mkdir) return Status::Error(dir + "/checkpoint: cannot create: " + mkdir.message());
+    if (mkdir) return Status::IoError(dir + "/checkpoint: cannot create: " + mkdir.message());
     Status st = learner.Save(dir + "/checkpoint/policy.pt");
     if (st.ok()) st = WriteFileAtomically(dir + "/checkpoint/replay.bin", buffer.Serialize());
     // The counters last: a checkpoint is whole once they name it.
@@ -315,8 +317,8 @@ Result<LearnerReport> RunLearner(const TrainingConfig& config, GridMap map, cons
 Result<ActorReport> RunActor(const TrainingConfig& config, GridMap map,
                              const DistributedOptions& options) {
   if (options.rank < 1 || options.rank >= options.world_size)
-    return Status::Error("actor: --rank must be in [1, " + std::to_string(options.world_size - 1) +
-                         "]");
+    return Status::InvalidArgument("actor: --rank must be in [1, " +
+                                   std::to_string(options.world_size - 1) + "]");
   ConfigureTorchForCpu();
   Result<std::unique_ptr<DdqnTrainer>> made = DdqnTrainer::Create(config, std::move(map));
   if (!made.ok()) return made.status();
@@ -331,7 +333,7 @@ Result<ActorReport> RunActor(const TrainingConfig& config, GridMap map,
     const std::vector<uint8_t> first = connected.value().store->get(FirstEpisodeKey(options.rank));
     first_episode = std::stoi(std::string(first.begin(), first.end()));
   } catch (const std::exception& e) {
-    return Status::Error("actor: the learner did not say where to start: " + Short(e));
+    return Status::InvalidArgument("actor: the learner did not say where to start: " + Short(e));
   }
   trainer.BecomeActor([&](Transition t) { collected.push_back(std::move(t)); },
                       ApeXEpsilon(index, actors), static_cast<uint64_t>(options.rank) << 32,
@@ -400,7 +402,7 @@ Result<ActorReport> RunActor(const TrainingConfig& config, GridMap map,
     if (failure.empty()) failure = "sending to the learner failed: " + Short(e);
   }
   weights.join();
-  if (!failure.empty() && report.episodes == 0) return Status::Error("actor: " + failure);
+  if (!failure.empty() && report.episodes == 0) return Status::InvalidArgument("actor: " + failure);
   return report;
 }
 

@@ -14,8 +14,8 @@ namespace lakewatch {
 Result<AveragedPolicy> AveragePolicies(const std::vector<std::string>& inputs,
                                        const std::string& output) {
   if (inputs.size() < 2)
-    return Status::Error("average: give at least two policy files (got " +
-                         std::to_string(inputs.size()) + ")");
+    return Status::InvalidArgument("average: give at least two policy files (got " +
+                                   std::to_string(inputs.size()) + ")");
   Result<PolicyHeader> first = ReadPolicyHeader(inputs[0]);
   if (!first.ok()) return first.status();
   Result<TrainedSettings> first_trained = ReadTrainedSettings(inputs[0]);
@@ -33,22 +33,22 @@ Result<AveragedPolicy> AveragePolicies(const std::vector<std::string>& inputs,
     if (!header.ok()) return header.status();
     if (header.value().architecture != first.value().architecture ||
         header.value().rows != first.value().rows || header.value().cols != first.value().cols)
-      return Status::Error(path + ": its network (" + header.value().input + ") is not " +
-                           inputs[0] + "'s (" + first.value().input +
-                           "); only networks of one architecture can be averaged");
+      return Status::InvalidArgument(path + ": its network (" + header.value().input + ") is not " +
+                                     inputs[0] + "'s (" + first.value().input +
+                                     "); only networks of one architecture can be averaged");
     Result<TrainedSettings> trained = ReadTrainedSettings(path);
     if (!trained.ok()) return trained.status();
     if (trained.value().channel != first_trained.value().channel)
-      return Status::Error(path + ": it was trained on another observation channel than " +
-                           inputs[0] +
-                           " (their config.json files differ in "
-                           "environment.observation.channel)");
+      return Status::InvalidArgument(
+          path + ": it was trained on another observation channel than " + inputs[0] +
+          " (their config.json files differ in "
+          "environment.observation.channel)");
     if (trained.value().grid_views != first_trained.value().grid_views)
-      return Status::Error(path + ": it was trained through " +
-                           std::to_string(trained.value().grid_views) + " views of the grid, " +
-                           inputs[0] + " through " +
-                           std::to_string(first_trained.value().grid_views) +
-                           " (their config.json files differ in grid_views)");
+      return Status::InvalidArgument(path + ": it was trained through " +
+                                     std::to_string(trained.value().grid_views) +
+                                     " views of the grid, " + inputs[0] + " through " +
+                                     std::to_string(first_trained.value().grid_views) +
+                                     " (their config.json files differ in grid_views)");
     Result<std::unique_ptr<DdqnLearner>> learner = DdqnLearner::FromPolicyFile(path, map);
     if (!learner.ok()) return learner.status();
     weights.push_back(learner.value()->FlatParameters());

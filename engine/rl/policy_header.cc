@@ -27,7 +27,7 @@ std::string PolicyHeaderField(const std::string& line, const std::string& key) {
 
 Result<PolicyHeader> ReadPolicyHeader(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) return Status::Error(path + ": cannot open policy file");
+  if (!in) return Status::InvalidArgument(path + ": cannot open policy file");
   std::string line;
   std::getline(in, line);
   return ParsePolicyHeader(line, path);
@@ -37,7 +37,7 @@ Result<PolicyHeader> ParsePolicyHeader(const std::string& line, const std::strin
   PolicyHeader h;
   h.architecture = PolicyHeaderField(line, "architecture");
   if (line.rfind("lakewatch-ddqn ", 0) != 0 || h.architecture.empty())
-    return Status::Error(path + ": not a Lakewatch policy file");
+    return Status::InvalidArgument(path + ": not a Lakewatch policy file");
   QNetworkSpec spec;
   spec.architecture = h.architecture;
   h.map_agnostic = spec.map_agnostic();
@@ -47,7 +47,7 @@ Result<PolicyHeader> ParsePolicyHeader(const std::string& line, const std::strin
     if (rows.empty() || cols.empty() || rows.size() > 6 || cols.size() > 6 ||
         rows.find_first_not_of("0123456789") != std::string::npos ||
         cols.find_first_not_of("0123456789") != std::string::npos)
-      return Status::Error(path + ": the policy file's header names no map size");
+      return Status::InvalidArgument(path + ": the policy file's header names no map size");
     h.rows = std::stoi(rows);
     h.cols = std::stoi(cols);
   }
@@ -58,13 +58,13 @@ Result<PolicyHeader> ParsePolicyHeader(const std::string& line, const std::strin
 
 Status PolicyFitsMap(const PolicyHeader& h, const std::string& path, const GridMap& map) {
   if (h.map_agnostic || (h.rows == map.rows() && h.cols == map.cols())) return Status::Ok();
-  return Status::Error(path + ": the policy was trained for maps of " + std::to_string(h.rows) +
-                       "x" + std::to_string(h.cols) + " cells (its " + h.architecture +
-                       " network takes the whole map as input), so it cannot plan on map \"" +
-                       map.name() + "\" (" + std::to_string(map.rows()) + "x" +
-                       std::to_string(map.cols()) +
-                       "); use a map-agnostic policy (the bundled ddqn, network foveated) or "
-                       "train one for this map");
+  return Status::InvalidArgument(
+      path + ": the policy was trained for maps of " + std::to_string(h.rows) + "x" +
+      std::to_string(h.cols) + " cells (its " + h.architecture +
+      " network takes the whole map as input), so it cannot plan on map \"" + map.name() + "\" (" +
+      std::to_string(map.rows()) + "x" + std::to_string(map.cols()) +
+      "); use a map-agnostic policy (the bundled ddqn, network foveated) or "
+      "train one for this map");
 }
 
 }  // namespace lakewatch

@@ -36,8 +36,8 @@ std::vector<PolicyInfo> ListPolicies() {
 Result<std::string> BundledPolicyPath(const std::string& name) {
   for (const PolicyInfo& p : ListPolicies())
     if (p.name == name) return p.policy_path;
-  return Status::Error("no bundled policy \"" + name + "\" in " + PoliciesDirectory() +
-                       " (give --policy PATH, or set LAKEWATCH_POLICIES_DIR)");
+  return Status::InvalidArgument("no bundled policy \"" + name + "\" in " + PoliciesDirectory() +
+                                 " (give --policy PATH, or set LAKEWATCH_POLICIES_DIR)");
 }
 
 Result<TrainedSettings> ReadTrainedSettings(const std::string& policy_path) {
@@ -58,7 +58,8 @@ Result<TrainedSettings> ReadTrainedSettings(const std::string& policy_path) {
   Result<nlohmann::json> read = ReadJsonFile(file.string(), "training config");
   if (!read.ok()) return read.status();
   const nlohmann::json& j = read.value();
-  if (!j.is_object()) return Status::Error(file.string() + ": a training config is a JSON object");
+  if (!j.is_object())
+    return Status::InvalidArgument(file.string() + ": a training config is a JSON object");
 
   nlohmann::json channel;
   if (j.contains("environment") && j["environment"].is_object() &&
@@ -69,16 +70,16 @@ Result<TrainedSettings> ReadTrainedSettings(const std::string& policy_path) {
   } else if (channel == "uncertainty") {
     settings.channel = KnowledgeChannel::kUncertainty;
   } else if (!channel.is_null()) {
-    return Status::Error(file.string() + ": environment.observation.channel: " + channel.dump() +
-                         " is not \"knowledge\" or \"uncertainty\"");
+    return Status::InvalidArgument(file.string() + ": environment.observation.channel: " +
+                                   channel.dump() + " is not \"knowledge\" or \"uncertainty\"");
   }
 
   if (j.contains("grid_views")) {
     const nlohmann::json& views = j["grid_views"];
     const int64_t k = views.is_number_integer() ? views.get<int64_t>() : 0;
     if (k != 1 && k != 4 && k != 8)
-      return Status::Error(file.string() + ": grid_views: " + views.dump() +
-                           " is not 1, 4 or 8 views of the grid");
+      return Status::InvalidArgument(file.string() + ": grid_views: " + views.dump() +
+                                     " is not 1, 4 or 8 views of the grid");
     settings.grid_views = static_cast<int>(k);
   }
   return settings;

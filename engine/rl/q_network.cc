@@ -18,14 +18,16 @@ int StrideOf(const std::string& architecture) { return architecture == "paper" ?
 Status QNetworkSpec::Validate() const {
   if (architecture != "paper" && architecture != "compact" && architecture != "egocentric" &&
       !map_agnostic())
-    return Status::Error("network.architecture: \"" + architecture +
-                         "\" is not one of compact, egocentric, foveated, foveated-clock, "
-                         "foveated-sigma, paper");
+    return Status::InvalidArgument(
+        "network.architecture: \"" + architecture +
+        "\" is not one of compact, egocentric, foveated, foveated-clock, "
+        "foveated-sigma, paper");
   if (map_agnostic()) return Status::Ok();
   const int s = StrideOf(architecture);
   if (rows < 7 || cols < 7 || After(rows, s) < 1 || After(cols, s) < 1)
-    return Status::Error("network: a " + std::to_string(rows) + "x" + std::to_string(cols) +
-                         " map is too small for the " + architecture + " network");
+    return Status::InvalidArgument("network: a " + std::to_string(rows) + "x" +
+                                   std::to_string(cols) + " map is too small for the " +
+                                   architecture + " network");
   return Status::Ok();
 }
 

@@ -1,7 +1,7 @@
-// The Dueling Q network of the paper's Fig. 6 (docs/implementation-notes.md §8): three 3x3 convolutions
-// with ReLU, a linear layer to 1024 (no activation), a linear layer to 255 with
-// ReLU, the observer's raw SD appended (256), two 256-wide ReLU layers, then the
-// dueling heads  Q(s, a) = V(s) + A(s, a) - mean_a A(s, a)  (Eq. 16).
+// The Dueling Q network of the paper's Fig. 6 (docs/implementation-notes.md §8): three 3x3
+// convolutions with ReLU, a linear layer to 1024 (no activation), a linear layer to 255 with ReLU,
+// the observer's raw SD appended (256), two 256-wide ReLU layers, then the dueling heads  Q(s, a) =
+// V(s) + A(s, a) - mean_a A(s, a)  (Eq. 16).
 //
 // Two architectures:
 //   "paper"   stride-1 convolutions 5 -> 64 -> 32 -> 16 (26 624 features on Ypacarai,

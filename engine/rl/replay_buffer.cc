@@ -298,7 +298,7 @@ Status ReplayBuffer::Deserialize(const std::string& blob) {
       header[2] != agents_ || header[3] < 0 || header[3] >= config_.capacity || header[4] < 0 ||
       header[4] > config_.capacity || header[5] != view_ ||
       (header[4] < header[0] && header[3] != header[4]))  // not full: the next slot is the size
-    return Status::Error("replay buffer: the checkpoint's shapes differ from this run's");
+    return Status::InvalidArgument("replay buffer: the checkpoint's shapes differ from this run's");
   const int size = static_cast<int>(header[4]);
   Grow(size);
   const size_t n = static_cast<size_t>(size);
@@ -315,14 +315,14 @@ Status ReplayBuffer::Deserialize(const std::string& blob) {
       !take_head(knowledge_, 2 * agents_) || !take_head(counts_, 2) || !take_head(sd_, 1) ||
       !take_head(budget_left_, 2) || !take_head(reward_, 1) || !take_head(action_, 1) ||
       !take_head(done_, 1) || !Take(blob, pos, priorities))
-    return Status::Error("replay buffer: truncated or damaged checkpoint");
+    return Status::InvalidArgument("replay buffer: truncated or damaged checkpoint");
   if (pos != blob.size())
-    return Status::Error("replay buffer: bytes after the end of the checkpoint");
+    return Status::InvalidArgument("replay buffer: bytes after the end of the checkpoint");
   // The sampling tree sums priorities: each one finite and non-negative, the largest positive.
   if (!std::isfinite(max_priority[0]) || max_priority[0] <= 0.0 ||
       !std::all_of(priorities.begin(), priorities.end(),
                    [](double p) { return std::isfinite(p) && p >= 0.0; }))
-    return Status::Error("replay buffer: a damaged priority in the checkpoint");
+    return Status::InvalidArgument("replay buffer: a damaged priority in the checkpoint");
   next_ = static_cast<int>(header[3]);
   size_ = size;
   max_priority_ = max_priority[0];

@@ -38,7 +38,7 @@ Status ApplyTrainingJson(const json& j, TrainingConfig& c) {
   if (const json* env = top.Find("environment")) {
     Status st = ApplyJson(*env, c.environment);
     // The environment's reader names keys from its own top: prefix its section.
-    if (!st.ok()) return Status::Error("environment." + st.message());
+    if (!st.ok()) return Status::InvalidArgument("environment." + st.message());
   }
   const json* section = nullptr;
   LW_RETURN_IF_ERROR(top.Object("network", section));
@@ -102,8 +102,8 @@ Status ApplyTrainingJson(const json& j, TrainingConfig& c) {
   LW_RETURN_IF_ERROR(top.Enum("exploration", c.exploration, kExplorationNames));
   LW_RETURN_IF_ERROR(top.Integer("grid_views", c.grid_views, 1, 8));
   if (c.grid_views != 1 && c.grid_views != 4 && c.grid_views != 8)
-    return Status::Error("grid_views: expected 1, 4 or 8 views of the grid, got " +
-                         std::to_string(c.grid_views));
+    return Status::InvalidArgument("grid_views: expected 1, 4 or 8 views of the grid, got " +
+                                   std::to_string(c.grid_views));
   LW_RETURN_IF_ERROR(top.Object("lakes", section));
   if (section) {
     JsonReader r(*section, "lakes");
@@ -115,14 +115,15 @@ Status ApplyTrainingJson(const json& j, TrainingConfig& c) {
       if (!a->is_array() || a->size() != 2 || !(*a)[0].is_number_integer() ||
           !(*a)[1].is_number_integer() || (*a)[0].get<int64_t>() < 1 ||
           (*a)[1].get<int64_t>() > 64 || (*a)[0].get<int64_t>() > (*a)[1].get<int64_t>())
-        return Status::Error(
+        return Status::InvalidArgument(
             "lakes.agents: expected [min, max] fleet sizes, 1 <= min <= max <= 64");
       c.lakes.min_agents = (*a)[0].get<int>();
       c.lakes.max_agents = (*a)[1].get<int>();
     }
     LW_RETURN_IF_ERROR(r.RejectUnknown());
     if (!c.lakes.maps.empty() && c.lakes.generated_fraction >= 1.0)
-      return Status::Error("lakes: generated_fraction 1 leaves no episode for lakes.maps");
+      return Status::InvalidArgument(
+          "lakes: generated_fraction 1 leaves no episode for lakes.maps");
   }
   LW_RETURN_IF_ERROR(top.Object("eval", section));
   if (section) {
@@ -131,10 +132,11 @@ Status ApplyTrainingJson(const json& j, TrainingConfig& c) {
     LW_RETURN_IF_ERROR(r.Integer("episodes", c.eval_episodes, 1, 1000000));
     LW_RETURN_IF_ERROR(r.Integer("seed", c.eval_seed, 0, 1000000000000000000));
     if (const json* sds = r.Find("sds")) {
-      if (!sds->is_array() || sds->empty()) return Status::Error("eval.sds: expected SDs");
+      if (!sds->is_array() || sds->empty())
+        return Status::InvalidArgument("eval.sds: expected SDs");
       c.eval_sds.clear();
       for (const json& sd : *sds) {
-        if (!sd.is_number()) return Status::Error("eval.sds: expected SDs");
+        if (!sd.is_number()) return Status::InvalidArgument("eval.sds: expected SDs");
         c.eval_sds.push_back(sd.get<double>());
       }
     }

@@ -51,16 +51,16 @@ Result<TrainingRunResult> RunTraining(const TrainingConfig& config, GridMap map,
                                       const TrainingRunHooks& hooks) {
   const bool resume = start.resume;
   if (resume && !start.init_policy.empty())
-    return Status::Error(
+    return Status::InvalidArgument(
         "train: --resume continues a checkpoint; --init-policy starts a new run "
         "from a policy's weights: give one of them");
   const std::string checkpoint = dir + "/checkpoint";
   if (!resume && fs::exists(checkpoint + "/trainer.json"))
-    return Status::Error(dir +
-                         ": holds a checkpoint; use --resume to continue it or another --out");
+    return Status::InvalidArgument(
+        dir + ": holds a checkpoint; use --resume to continue it or another --out");
   std::error_code ec;
   fs::create_directories(dir + "/snapshots", ec);
-  if (ec) return Status::Error(dir + ": cannot create: " + ec.message());
+  if (ec) return Status::IoError(dir + ": cannot create: " + ec.message());
 
   ConfigureTorchForCpu(start.torch_threads);
   Result<std::unique_ptr<DdqnTrainer>> made = DdqnTrainer::Create(config, std::move(map));
@@ -76,7 +76,7 @@ Result<TrainingRunResult> RunTraining(const TrainingConfig& config, GridMap map,
   }
   if (!start.init_policy.empty()) {
     Status st = trainer.learner().InitFrom(start.init_policy);
-    if (!st.ok()) return Status::Error("--init-policy " + st.message());
+    if (!st.ok()) return Status::InvalidArgument("--init-policy " + st.message());
   }
   Status st = WriteFileAtomically(dir + "/config.json", ToJson(config).dump(1) + "\n");
   if (!st.ok()) return st;
@@ -84,7 +84,7 @@ Result<TrainingRunResult> RunTraining(const TrainingConfig& config, GridMap map,
   const bool fresh_log = !resume || !fs::exists(dir + "/log.csv");
   std::ofstream log(dir + "/log.csv", fresh_log ? std::ios::trunc : std::ios::app);
   std::ofstream eval(dir + "/eval.csv", fresh_log ? std::ios::trunc : std::ios::app);
-  if (!log || !eval) return Status::Error(dir + ": cannot write the logs");
+  if (!log || !eval) return Status::IoError(dir + ": cannot write the logs");
   if (fresh_log) {
     log << "episode,return,loss,updates,epsilon,beta,length,fleet_steps,buffer,seconds\n";
     eval << "episode,rmse_100,wrmse_peaks_100,return\n";

@@ -85,8 +85,8 @@ Result<std::vector<std::string>> PoliciesInSweepDir(const std::string& dir) {
 Result<TrainingRunResult> RunSweepPoint(const std::vector<TrainingSweepPoint>& points, int k,
                                         const std::string& dir, const TrainingRunHooks& hooks) {
   if (k < 0 || k >= static_cast<int>(points.size()))
-    return Status::Error("sweep: point " + std::to_string(k) + " is outside [0, " +
-                         std::to_string(points.size() - 1) + "]");
+    return Status::InvalidArgument("sweep: point " + std::to_string(k) + " is outside [0, " +
+                                   std::to_string(points.size() - 1) + "]");
   const TrainingConfig& config = points[k].config;
   Result<GridMap> map = LoadBuiltinMap(config.environment.map);
   if (!map.ok()) return map.status().WithContext("sweep point " + std::to_string(k));

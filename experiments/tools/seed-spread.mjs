@@ -33,11 +33,20 @@ const below = (cells) => cells.filter((v, i) => v < paperCell(i)).length;
 const score = (cells) => cells.reduce((s, v, i) => s + v / paperCell(i), 0);
 const mean = (xs) => xs.reduce((a, b) => a + b, 0) / xs.length;
 const sd = (xs) => Math.sqrt(xs.reduce((a, x) => a + (x - mean(xs)) ** 2, 0) / Math.max(1, xs.length - 1));
-const NAMES = ['comb. 1 RMSE', 'comb. 1 peaks', 'comb. 2 RMSE', 'comb. 2 peaks', 'comb. 3 RMSE', 'comb. 3 peaks'];
+const NAMES = [
+  'comb. 1 RMSE',
+  'comb. 1 peaks',
+  'comb. 2 RMSE',
+  'comb. 2 peaks',
+  'comb. 3 RMSE',
+  'comb. 3 peaks',
+];
 
 for (const map of maps) {
   console.log(`\n### ${map}: mean (SD) over seeds, and on how many seeds the cell is below the paper\n`);
-  console.log(`| network | seeds | all six below | score | ${NAMES.map((n, i) => `${n} (paper ${paperCell(i)})`).join(' | ')} |`);
+  console.log(
+    `| network | seeds | all six below | score | ${NAMES.map((n, i) => `${n} (paper ${paperCell(i)})`).join(' | ')} |`,
+  );
   console.log(`|---|---:|---:|---|${NAMES.map(() => '---').join('|')}|`);
   for (const [network, byMap] of runs) {
     const seeds = [...(byMap.get(map) ?? new Map()).values()].filter(complete);
@@ -47,8 +56,10 @@ for (const map of maps) {
       const xs = seeds.map((c) => c[i]);
       return `${mean(xs).toFixed(4)} (${sd(xs).toFixed(4)}), ${xs.filter((x) => x < paperCell(i)).length}`;
     });
-    console.log(`| ${network} | ${seeds.length} | ${seeds.filter((c) => below(c) === 6).length} | ` +
-                `${mean(scores).toFixed(2)} (${sd(scores).toFixed(2)}) | ${cells.join(' | ')} |`);
+    console.log(
+      `| ${network} | ${seeds.length} | ${seeds.filter((c) => below(c) === 6).length} | ` +
+        `${mean(scores).toFixed(2)} (${sd(scores).toFixed(2)}) | ${cells.join(' | ')} |`,
+    );
   }
 }
 

@@ -10,9 +10,10 @@ import { readFileSync } from 'node:fs';
 import { basename } from 'node:path';
 import { D_DQL as PAPER, combinationOf } from './table4.mjs';
 
-const rows = new Map();  // planner -> {scores: [], cells: [[[rmse...], [peaks...]] x 3], pond: [], above: []}
+const rows = new Map(); // planner -> {scores: [], cells: [[[rmse...], [peaks...]] x 3], pond: [], above: []}
 const row = (planner) => {
-  if (!rows.has(planner)) rows.set(planner, { scores: [], cells: PAPER.map(() => [[], []]), pond: [], above: [] });
+  if (!rows.has(planner))
+    rows.set(planner, { scores: [], cells: PAPER.map(() => [[], []]), pond: [], above: [] });
   return rows.get(planner);
 };
 for (const file of process.argv.slice(2)) {
@@ -23,7 +24,8 @@ for (const file of process.argv.slice(2)) {
   for (const r of evaluation.results) {
     const k = combinationOf(r.sds);
     if (k < 0) continue;
-    const rmse = r.metrics.rmse_100.mean, peaks = r.metrics.wrmse_peaks_100.mean;
+    const rmse = r.metrics.rmse_100.mean,
+      peaks = r.metrics.wrmse_peaks_100.mean;
     const entry = row(r.planner);
     if (isPond) {
       if (k === 0) entry.pond.push(rmse);
@@ -40,10 +42,14 @@ for (const file of process.argv.slice(2)) {
 const mean = (xs) => xs.reduce((a, b) => a + b, 0) / xs.length;
 const f4 = (x) => (Number.isFinite(x) ? x.toFixed(4) : '');
 const sorted = [...rows.entries()].sort((a, b) => mean(a[1].scores) - mean(b[1].scores));
-console.log('| network | score per seed | mean score | comb. 1 | comb. 2 | comb. 3 | pond comb. 1 RMSE | cells above the paper, per seed |');
+console.log(
+  '| network | score per seed | mean score | comb. 1 | comb. 2 | comb. 3 | pond comb. 1 RMSE | cells above the paper, per seed |',
+);
 console.log('|---|---|---:|---|---|---|---:|---|');
 for (const [planner, r] of sorted) {
   const cells = r.cells.map(([rm, pk]) => `${f4(mean(rm))} / ${f4(mean(pk))}`);
-  console.log(`| ${planner} | ${r.scores.map((s) => s.toFixed(2)).join(', ')} | ${mean(r.scores).toFixed(2)} | ` +
-              `${cells.join(' | ')} | ${f4(mean(r.pond))} | ${r.above.join(', ')} |`);
+  console.log(
+    `| ${planner} | ${r.scores.map((s) => s.toFixed(2)).join(', ')} | ${mean(r.scores).toFixed(2)} | ` +
+      `${cells.join(' | ')} | ${f4(mean(r.pond))} | ${r.above.join(', ')} |`,
+  );
 }

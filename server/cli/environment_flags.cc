@@ -31,15 +31,16 @@ Result<ResolvedEnvironment> EnvironmentFromFlags(const FlagSet& flags, bool allo
     nlohmann::json j = read.take();
     if (j.is_object() && j.contains("evaluation")) {
       if (!allow_evaluation)
-        return Status::Error(path + ": \"evaluation\" settings are for lakewatch evaluate");
+        return Status::InvalidArgument(path +
+                                       ": \"evaluation\" settings are for lakewatch evaluate");
       if (!j["evaluation"].is_object())
-        return Status::Error(path + ": evaluation: expected an object");
+        return Status::InvalidArgument(path + ": evaluation: expected an object");
       if (env.evaluation.is_null()) env.evaluation = nlohmann::json::object();
       env.evaluation.update(j["evaluation"]);
       j.erase("evaluation");
     }
     Status st = ApplyJson(j, config);
-    if (!st.ok()) return Status::Error(path + ": " + st.message());
+    if (!st.ok()) return Status::InvalidArgument(path + ": " + st.message());
   }
   if (flags.Has("sds") && flags.GetAll("sds").size() == 1) {
     Result<std::vector<double>> sds = flags.GetDoubleList("sds", 0.0, 10.0);
@@ -53,8 +54,8 @@ Result<ResolvedEnvironment> EnvironmentFromFlags(const FlagSet& flags, bool allo
     config.seed = static_cast<uint64_t>(seed.value());
   }
   if (flags.Has("map") && flags.Has("map-file"))
-    return Status::Error("give either --map or --map-file, not both");
-  Result<GridMap> map = Status::Error("no map");
+    return Status::InvalidArgument("give either --map or --map-file, not both");
+  Result<GridMap> map = Status::InvalidArgument("no map");
   if (flags.Has("map-file")) {
     Result<double> cell = flags.GetDouble("cell-size", 1.0, 100000.0);
     if (!cell.ok()) return cell.status();

@@ -36,7 +36,8 @@ std::vector<std::string> SplitCommas(const std::string& text) {
 Result<std::pair<int, int>> ParseShard(const std::string& text) {
   auto number = [](const char* what, const std::string& v) -> Result<int> {
     if (v.empty() || v.size() > 7 || v.find_first_not_of("0123456789") != std::string::npos)
-      return Status::Error(std::string("--shard: ") + what + " \"" + v + "\" is not a count");
+      return Status::InvalidArgument(std::string("--shard: ") + what + " \"" + v +
+                                     "\" is not a count");
     return std::stoi(v);
   };
   auto env = [](const char* name) -> std::string {
@@ -46,7 +47,7 @@ Result<std::pair<int, int>> ParseShard(const std::string& text) {
   std::string index, count;
   if (text == "slurm") {
     if (env("SLURM_ARRAY_TASK_ID").empty() || env("SLURM_ARRAY_TASK_COUNT").empty())
-      return Status::Error(
+      return Status::InvalidArgument(
           "--shard slurm: SLURM_ARRAY_TASK_ID and SLURM_ARRAY_TASK_COUNT are not set");
     Result<int> id = number("SLURM_ARRAY_TASK_ID", env("SLURM_ARRAY_TASK_ID"));
     Result<int> min =
@@ -58,13 +59,14 @@ Result<std::pair<int, int>> ParseShard(const std::string& text) {
     count = env("SLURM_ARRAY_TASK_COUNT");
   } else if (text.rfind("indexed/", 0) == 0) {
     if (env("JOB_COMPLETION_INDEX").empty())
-      return Status::Error("--shard indexed/N: JOB_COMPLETION_INDEX is not set");
+      return Status::InvalidArgument("--shard indexed/N: JOB_COMPLETION_INDEX is not set");
     index = env("JOB_COMPLETION_INDEX");
     count = text.substr(8);
   } else {
     const size_t slash = text.find('/');
     if (slash == std::string::npos)
-      return Status::Error("--shard: expected I/N, slurm or indexed/N, got \"" + text + "\"");
+      return Status::InvalidArgument("--shard: expected I/N, slurm or indexed/N, got \"" + text +
+                                     "\"");
     index = text.substr(0, slash);
     count = text.substr(slash + 1);
   }
@@ -72,8 +74,8 @@ Result<std::pair<int, int>> ParseShard(const std::string& text) {
   if (!i.ok()) return i.status();
   if (!n.ok()) return n.status();
   if (n.value() < 1 || i.value() >= n.value())
-    return Status::Error("--shard: shard " + index + " of " + count +
-                         " does not exist (0 <= I < N)");
+    return Status::InvalidArgument("--shard: shard " + index + " of " + count +
+                                   " does not exist (0 <= I < N)");
   return std::make_pair(i.value(), n.value());
 }
 

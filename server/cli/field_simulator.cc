@@ -49,21 +49,22 @@ class ApiClient {
             message = e.value("error_code", "") + ": " + e.value("message", "");
           } catch (const json::exception&) {
           }
-          return Status::Error(method + " " + path + ": " + std::to_string(res->status) + " " +
-                               message);
+          return Status::InvalidArgument(method + " " + path + ": " + std::to_string(res->status) +
+                                         " " + message);
         }
         try {
           return json::parse(res->body);
         } catch (const json::exception& e) {
-          return Status::Error(method + " " + path + ": the answer is not JSON: " + e.what());
+          return Status::InvalidArgument(method + " " + path +
+                                         ": the answer is not JSON: " + e.what());
         }
       }
       const double waited =
           std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
       if (waited > retry_seconds_)
-        return Status::Error(method + " " + path + ": cannot reach the server (" +
-                             httplib::to_string(res.error()) + ") for " +
-                             std::to_string(static_cast<int>(waited)) + " s");
+        return Status::Unavailable(method + " " + path + ": cannot reach the server (" +
+                                   httplib::to_string(res.error()) + ") for " +
+                                   std::to_string(static_cast<int>(waited)) + " s");
       ++*retries_;
       std::this_thread::sleep_for(std::chrono::milliseconds(200));
     }
@@ -118,9 +119,10 @@ json LakeReading(const Episode& lake, int agent) {
 Result<FieldSimReport> RunFieldSim(const FieldSimOptions& o,
                                    const std::function<void(const std::string&)>& progress) {
   if (!o.map.geo())
-    return Status::Error("map " + o.map.name() +
-                         " has no georeference (boats report lon/lat): use --map or a GeoJSON "
-                         "--map-file");
+    return Status::InvalidArgument(
+        "map " + o.map.name() +
+        " has no georeference (boats report lon/lat): use --map or a GeoJSON "
+        "--map-file");
   EnvironmentConfig config = o.config;
   config.fleet.full_action_mask = true;  // what a field mission plans with
   Result<Scenario> scenario = Scenario::Create(config, o.map);
@@ -131,7 +133,7 @@ Result<FieldSimReport> RunFieldSim(const FieldSimOptions& o,
 
   FieldSimReport report;
   ApiClient api(o, &report.retries);
-  if (!api.valid()) return Status::Error("server: \"" + o.server + "\" is not a URL");
+  if (!api.valid()) return Status::InvalidArgument("server: \"" + o.server + "\" is not a URL");
 
   std::string id = o.mission;
   if (id.empty()) {
@@ -162,8 +164,8 @@ Result<FieldSimReport> RunFieldSim(const FieldSimOptions& o,
     if (!r.ok()) return r.status();
     for (const json& item : r.value()["items"])
       if (item["status"] == "refused")
-        return Status::Error("reading " + readings[item["index"].get<int>()].dump() +
-                             " was refused: " + item["reason"].get<std::string>());
+        return Status::InvalidArgument("reading " + readings[item["index"].get<int>()].dump() +
+                                       " was refused: " + item["reason"].get<std::string>());
     report.readings_sent += static_cast<int>(readings.size());
     return Status::Ok();
   };
@@ -185,9 +187,9 @@ Result<FieldSimReport> RunFieldSim(const FieldSimOptions& o,
         for (int i = 0; i < n; ++i) actions[i] = recorded[t]["actions"][i].get<int>();
         for (int i = 0; i < n; ++i)
           if (lake.agents()[i].active && actions[i] < 0)
-            return Status::Error("mission " + id + ", step " + std::to_string(t) + ": " +
-                                 SimulatedVehicleName(i) +
-                                 " did not report: the lake cannot follow it");
+            return Status::InvalidArgument("mission " + id + ", step " + std::to_string(t) + ": " +
+                                           SimulatedVehicleName(i) +
+                                           " did not report: the lake cannot follow it");
         lake.Step(actions);
         report.trajectory.push_back(Positions(lake));
       }
@@ -195,10 +197,10 @@ Result<FieldSimReport> RunFieldSim(const FieldSimOptions& o,
         const Cell at{recorded[t]["positions"][i][0].get<int>(),
                       recorded[t]["positions"][i][1].get<int>()};
         if (!(at == lake.agents()[i].position))
-          return Status::Error("mission " + id + " does not follow this lake (another seed, " +
-                               "episode or config?): at step " + std::to_string(t) + " " +
-                               SimulatedVehicleName(i) + " is at " + CellText(at) +
-                               ", the lake's at " + CellText(lake.agents()[i].position));
+          return Status::InvalidArgument(
+              "mission " + id + " does not follow this lake (another seed, " +
+              "episode or config?): at step " + std::to_string(t) + " " + SimulatedVehicleName(i) +
+              " is at " + CellText(at) + ", the lake's at " + CellText(lake.agents()[i].position));
       }
     }
   }
@@ -215,10 +217,10 @@ Result<FieldSimReport> RunFieldSim(const FieldSimOptions& o,
     for (int i = 0; i < n; ++i) {
       const json& v = plan.value()["vehicles"][i];
       if (v["active"] != lake.agents()[i].active)
-        return Status::Error("step " + std::to_string(lake.t()) + ": the server has vehicle " +
-                             SimulatedVehicleName(i) +
-                             (v["active"].get<bool>() ? " active" : " done") +
-                             ", the lake the other way");
+        return Status::InvalidArgument("step " + std::to_string(lake.t()) +
+                                       ": the server has vehicle " + SimulatedVehicleName(i) +
+                                       (v["active"].get<bool>() ? " active" : " done") +
+                                       ", the lake the other way");
       if (lake.agents()[i].active) actions[i] = v["action"].get<int>();
     }
     lake.Step(actions);  // the boats go where they were sent; the lake reads their sensors

@@ -33,7 +33,8 @@ Status FlagSet::Parse(int argc, const char* const* argv, int first) {
     }
     if (arg.rfind("--", 0) != 0) {
       if (!positional_allowed_)
-        return Status::Error(command_ + ": unexpected argument \"" + arg + "\" (see --help)");
+        return Status::InvalidArgument(command_ + ": unexpected argument \"" + arg +
+                                       "\" (see --help)");
       positional_.push_back(arg);
       continue;
     }
@@ -46,14 +47,15 @@ Status FlagSet::Parse(int argc, const char* const* argv, int first) {
     }
     auto it = specs_.find(name);
     if (it == specs_.end())
-      return Status::Error(command_ + ": unknown flag --" + name + " (see --help)");
+      return Status::InvalidArgument(command_ + ": unknown flag --" + name + " (see --help)");
     if (it->second.is_switch) {
-      if (has_value) return Status::Error(command_ + ": --" + name + " takes no value");
+      if (has_value) return Status::InvalidArgument(command_ + ": --" + name + " takes no value");
       given_[name] = "true";
       continue;
     }
     if (!has_value) {
-      if (i + 1 >= argc) return Status::Error(command_ + ": --" + name + " needs a value");
+      if (i + 1 >= argc)
+        return Status::InvalidArgument(command_ + ": --" + name + " needs a value");
       value = argv[++i];
     }
     if (it->second.repeated) {
@@ -61,7 +63,8 @@ Status FlagSet::Parse(int argc, const char* const* argv, int first) {
       given_[name] = value;
       continue;
     }
-    if (given_.count(name)) return Status::Error(command_ + ": --" + name + " given twice");
+    if (given_.count(name))
+      return Status::InvalidArgument(command_ + ": --" + name + " given twice");
     given_[name] = value;
   }
   return Status::Ok();
@@ -117,10 +120,10 @@ Result<int64_t> FlagSet::GetInt(const std::string& name, int64_t lo, int64_t hi)
   errno = 0;
   const long long x = std::strtoll(v.c_str(), &end, 10);
   if (v.empty() || *end != '\0' || errno == ERANGE)
-    return Status::Error(command_ + ": --" + name + ": \"" + v + "\" is not an integer");
+    return Status::InvalidArgument(command_ + ": --" + name + ": \"" + v + "\" is not an integer");
   if (x < lo || x > hi)
-    return Status::Error(command_ + ": --" + name + ": " + v + " is outside [" +
-                         std::to_string(lo) + ", " + std::to_string(hi) + "]");
+    return Status::InvalidArgument(command_ + ": --" + name + ": " + v + " is outside [" +
+                                   std::to_string(lo) + ", " + std::to_string(hi) + "]");
   return static_cast<int64_t>(x);
 }
 
@@ -129,11 +132,11 @@ Result<double> FlagSet::GetDouble(const std::string& name, double lo, double hi)
   char* end = nullptr;
   const double x = std::strtod(v.c_str(), &end);
   if (v.empty() || *end != '\0' || !std::isfinite(x))
-    return Status::Error(command_ + ": --" + name + ": \"" + v + "\" is not a number");
+    return Status::InvalidArgument(command_ + ": --" + name + ": \"" + v + "\" is not a number");
   if (x < lo || x > hi) {
     std::ostringstream msg;
     msg << command_ << ": --" << name << ": " << v << " is outside [" << lo << ", " << hi << "]";
-    return Status::Error(msg.str());
+    return Status::InvalidArgument(msg.str());
   }
   return x;
 }
@@ -152,15 +155,17 @@ Result<std::vector<double>> FlagSet::ParseDoubleList(const std::string& name, co
     char* end = nullptr;
     const double x = std::strtod(item.c_str(), &end);
     if (item.empty() || *end != '\0' || !std::isfinite(x))
-      return Status::Error(command_ + ": --" + name + ": \"" + item + "\" is not a number");
+      return Status::InvalidArgument(command_ + ": --" + name + ": \"" + item +
+                                     "\" is not a number");
     if (x < lo || x > hi) {
       std::ostringstream msg;
       msg << command_ << ": --" << name << ": " << x << " is outside [" << lo << ", " << hi << "]";
-      return Status::Error(msg.str());
+      return Status::InvalidArgument(msg.str());
     }
     out.push_back(x);
   }
-  if (out.empty()) return Status::Error(command_ + ": --" + name + ": expected a list a,b,c");
+  if (out.empty())
+    return Status::InvalidArgument(command_ + ": --" + name + ": expected a list a,b,c");
   return out;
 }
 

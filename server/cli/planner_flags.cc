@@ -31,7 +31,8 @@ Result<std::optional<int>> SymmetriesFromFlags(const FlagSet& flags) {
   Result<int64_t> k = flags.GetInt("symmetries", 1, 8);
   if (!k.ok()) return k.status();
   if (k.value() != 1 && k.value() != 4 && k.value() != 8)
-    return Status::Error("--symmetries: expected 1, 4 or 8, got " + std::to_string(k.value()));
+    return Status::InvalidArgument("--symmetries: expected 1, 4 or 8, got " +
+                                   std::to_string(k.value()));
   return std::optional<int>(static_cast<int>(k.value()));
 }
 
@@ -60,13 +61,15 @@ Result<std::vector<NamedPolicy>> PoliciesFromFlags(const FlagSet& flags) {
     std::stringstream parts(entry);
     for (std::string member; std::getline(parts, member, '+');) {
       if (member.empty() || !fs::is_regular_file(member))
-        return Status::Error("--policies: " + (member.empty() ? entry : member) + ": no such file");
+        return Status::InvalidArgument("--policies: " + (member.empty() ? entry : member) +
+                                       ": no such file");
       members.push_back(member);
     }
     entries.push_back(members);
   }
   if (entries.empty())
-    return Status::Error("--policies: expected policy files, A+B ensembles or a sweep folder");
+    return Status::InvalidArgument(
+        "--policies: expected policy files, A+B ensembles or a sweep folder");
   std::vector<NamedPolicy> named;
   for (const std::vector<std::string>& members : entries) {
     std::string label;
@@ -95,7 +98,7 @@ Result<PlannerMaker> PlannerMakerFromFlags(const FlagSet& flags, const GridMap& 
     std::string path = flags.Get("policy");
     if (!flags.Has("policy")) {
       Result<std::string> bundled = BundledPolicyPath();
-      if (!bundled.ok()) return Status::Error("planner ddqn: " + bundled.message());
+      if (!bundled.ok()) return Status::InvalidArgument("planner ddqn: " + bundled.message());
       path = bundled.value();
     }
     Result<std::unique_ptr<DdqnLearner>> loaded = DdqnLearner::FromPolicyFile(path, map);

@@ -20,15 +20,16 @@ using nlohmann::json;
 
 Status ParseSize(const std::string& text, int& w, int& h) {
   const size_t x = text.find('x');
-  if (x == std::string::npos) return Status::Error("render: --size: expected WxH, e.g. 760x1160");
+  if (x == std::string::npos)
+    return Status::InvalidArgument("render: --size: expected WxH, e.g. 760x1160");
   try {
     w = std::stoi(text.substr(0, x));
     h = std::stoi(text.substr(x + 1));
   } catch (...) {
-    return Status::Error("render: --size: expected WxH, e.g. 760x1160");
+    return Status::InvalidArgument("render: --size: expected WxH, e.g. 760x1160");
   }
   if (w < 16 || h < 16 || w > 8192 || h > 8192)
-    return Status::Error("render: --size: " + text + " is outside 16..8192 on a side");
+    return Status::InvalidArgument("render: --size: " + text + " is outside 16..8192 on a side");
   return Status::Ok();
 }
 }  // namespace

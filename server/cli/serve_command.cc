@@ -31,16 +31,16 @@ bool TokenCharacter(char c) {
 
 Result<std::string> ReadToken(const std::string& path) {
   std::ifstream in(path);
-  if (!in) return Status::Error(path + ": cannot read the token file");
+  if (!in) return Status::InvalidArgument(path + ": cannot read the token file");
   std::stringstream s;
   s << in.rdbuf();
   std::string token = s.str();
   while (!token.empty() && std::isspace(static_cast<unsigned char>(token.back()))) token.pop_back();
   if (token.size() < 16)
-    return Status::Error(path + ": the token must have at least 16 characters");
+    return Status::InvalidArgument(path + ": the token must have at least 16 characters");
   for (char c : token)
     if (!TokenCharacter(c))
-      return Status::Error(path + ": a token holds letters, digits and - _ . ~ + only");
+      return Status::InvalidArgument(path + ": a token holds letters, digits and - _ . ~ + only");
   return token;
 }
 

@@ -138,7 +138,8 @@ int Sweep(const FlagSet& flags, std::ostream& out, std::ostream& err) {
   Result<nlohmann::json> file = ReadJsonFile(flags.Get("sweep"), "sweep");
   if (!file.ok()) return fail(file.message());
   TrainingConfig defaults;
-  defaults.environment.fleet.random_sds = true;  // training draws SDs per episode (docs/implementation-notes.md §3)
+  defaults.environment.fleet.random_sds =
+      true;  // training draws SDs per episode (docs/implementation-notes.md §3)
   Result<std::vector<TrainingSweepPoint>> points = ReadTrainingSweep(file.value(), defaults);
   if (!points.ok()) return fail(flags.Get("sweep") + ": " + points.message());
   if (flags.Has("episodes")) {
@@ -239,7 +240,8 @@ int TrainCommand(int argc, const char* const* argv, std::ostream& out, std::ostr
   if (!flags.Has("out") && flags.Get("role") != "actor")
     return fail("train: --out DIR is required");
   TrainingConfig config;
-  config.environment.fleet.random_sds = true;  // training draws SDs per episode (docs/implementation-notes.md §3)
+  config.environment.fleet.random_sds =
+      true;  // training draws SDs per episode (docs/implementation-notes.md §3)
   for (const std::string& file : flags.GetAll("config")) {
     Result<nlohmann::json> read = ReadJsonFile(file, "training config");
     if (!read.ok()) return fail(read.message());

@@ -32,16 +32,16 @@ Result<int64_t> ParsePageToken(const std::string& token) {
   if (token.empty()) return int64_t{0};
   const bool digits = token.size() >= 2 && token.size() <= 19 && token[0] == 'p' &&
                       token.find_first_not_of("0123456789", 1) == std::string::npos;
-  if (!digits) return Status::Error("page_token: not a token this server made");
+  if (!digits) return Status::InvalidArgument("page_token: not a token this server made");
   return static_cast<int64_t>(std::stoll(token.substr(1)));
 }
 
 Result<int> ParseLimit(const std::string& text) {
   if (text.empty()) return 20;
   if (text.size() > 3 || text.find_first_not_of("0123456789") != std::string::npos)
-    return Status::Error("limit: expected an integer in [1, 100]");
+    return Status::InvalidArgument("limit: expected an integer in [1, 100]");
   const int n = std::stoi(text);
-  if (n < 1 || n > 100) return Status::Error("limit: expected an integer in [1, 100]");
+  if (n < 1 || n > 100) return Status::InvalidArgument("limit: expected an integer in [1, 100]");
   return n;
 }
 

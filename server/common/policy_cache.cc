@@ -31,7 +31,8 @@ std::string PolicyCache::PathOf(const std::string& name) const {
 Result<std::shared_ptr<DdqnLearner>> PolicyCache::Get(const std::string& name, const GridMap& map) {
   const std::string path = PathOf(name);
   if (path.empty())
-    return Status::Error("policy: no policy named \"" + name + "\" (see GET /api/v1/policies)");
+    return Status::InvalidArgument("policy: no policy named \"" + name +
+                                   "\" (see GET /api/v1/policies)");
   // A map-agnostic network is one load for every map; a map-fixed one, one per map size.
   Result<PolicyHeader> header = ReadPolicyHeader(path);
   const bool any_map = header.ok() && header.value().map_agnostic;
@@ -42,7 +43,7 @@ Result<std::shared_ptr<DdqnLearner>> PolicyCache::Get(const std::string& name, c
   if (it != loaded_.end()) return it->second;
   Result<std::unique_ptr<DdqnLearner>> learner = DdqnLearner::FromPolicyFile(path, map);
   if (!learner.ok())
-    return Status::Error(  // the message without the server's path
+    return Status::InvalidArgument(  // the message without the server's path
         "policy \"" + name + "\": " +
         (learner.message().rfind(path, 0) == 0 ? learner.message().substr(path.size() + 2)
                                                : learner.message()));

@@ -133,8 +133,8 @@ json ApiServer::Impl::OpenApi() const {
 
 Result<std::unique_ptr<ApiServer>> ApiServer::Start(const ServerOptions& options) {
   if (!IsLoopback(options.host) && options.token.empty())
-    return Status::Error("serve: refusing to listen on " + options.host +
-                         " without a token: give --token-file FILE (or bind 127.0.0.1)");
+    return Status::InvalidArgument("serve: refusing to listen on " + options.host +
+                                   " without a token: give --token-file FILE (or bind 127.0.0.1)");
   std::unique_ptr<ApiServer> server(new ApiServer());
   Impl& m = *server->impl_;
   m.options = options;
@@ -143,7 +143,7 @@ Result<std::unique_ptr<ApiServer>> ApiServer::Start(const ServerOptions& options
   m.hub = std::make_unique<WsHub>(!options.tls_cert.empty());
   std::error_code ec;
   fs::create_directories(options.data_dir + "/jobs", ec);
-  if (ec) return Status::Error(options.data_dir + ": cannot create: " + ec.message());
+  if (ec) return Status::IoError(options.data_dir + ": cannot create: " + ec.message());
   Result<std::unique_ptr<Database>> db = Database::Open(options.data_dir + "/lakewatch.db");
   if (!db.ok()) return db.status();
   m.db = db.take();
@@ -181,7 +181,7 @@ Result<std::unique_ptr<ApiServer>> ApiServer::Start(const ServerOptions& options
 
   // HTTP: bind first so that the WebSocket hub's Origin check knows the port.
   if (options.tls_cert.empty() != options.tls_key.empty())
-    return Status::Error("serve: --tls-cert and --tls-key go together");
+    return Status::InvalidArgument("serve: --tls-cert and --tls-key go together");
   m.http = std::make_unique<GuardedServer>(options.request_limits);
   if (!options.tls_cert.empty()) {
     st = m.http->UseTls(options.tls_cert, options.tls_key);
@@ -217,11 +217,11 @@ Result<std::unique_ptr<ApiServer>> ApiServer::Start(const ServerOptions& options
   });
   if (options.port == 0) {
     m.port = http.bind_to_any_port(options.host);
-    if (m.port <= 0) return Status::Error("serve: cannot listen on " + options.host);
+    if (m.port <= 0) return Status::Unavailable("serve: cannot listen on " + options.host);
   } else {
     if (!http.bind_to_port(options.host, options.port))
-      return Status::Error("serve: cannot listen on " + options.host + ":" +
-                           std::to_string(options.port) + " (in use?)");
+      return Status::Unavailable("serve: cannot listen on " + options.host + ":" +
+                                 std::to_string(options.port) + " (in use?)");
     m.port = options.port;
   }
   if (*listening >= 0) ::listen(*listening, static_cast<int>(connections));
@@ -398,7 +398,8 @@ Result<std::unique_ptr<ApiServer>> ApiServer::Start(const ServerOptions& options
         const bool digits = query.rfind("from=", 0) == 0 && query.size() > 5 &&
                             query.size() <= 11 &&
                             query.find_first_not_of("0123456789", 5) == std::string::npos;
-        if (!digits) return Status::Error("query: expected from=K, K a step (0 to 999999)");
+        if (!digits)
+          return Status::InvalidArgument("query: expected from=K, K a step (0 to 999999)");
         from = std::stoi(query.substr(5));
       }
       return impl->missions->WithBacklog(topic.substr(9), from, send, subscribe);
@@ -425,7 +426,7 @@ Result<std::unique_ptr<ApiServer>> ApiServer::Start(const ServerOptions& options
   // httplib's stop() does nothing until the accept loop has begun: a server stopped sooner
   // would accept for ever. Started means listening.
   for (int k = 0; !m.http->is_running(); ++k) {
-    if (k == 5000) return Status::Error("serve: the HTTP server did not start listening");
+    if (k == 5000) return Status::InvalidArgument("serve: the HTTP server did not start listening");
     std::this_thread::sleep_for(std::chrono::milliseconds(1));
   }
   return server;

@@ -349,7 +349,7 @@ GuardedServer::~GuardedServer() {
 
 Status GuardedServer::UseTls(const std::string& cert_file, const std::string& key_file) {
   SSL_CTX* context = SSL_CTX_new(TLS_server_method());
-  if (!context) return Status::Error("serve: OpenSSL cannot make a TLS context");
+  if (!context) return Status::Internal("serve: OpenSSL cannot make a TLS context");
   SSL_CTX_set_min_proto_version(context, TLS1_2_VERSION);
   SSL_CTX_set_options(context, SSL_OP_NO_COMPRESSION | SSL_OP_NO_RENEGOTIATION);
   if (SSL_CTX_use_certificate_chain_file(context, cert_file.c_str()) != 1 ||
@@ -357,8 +357,9 @@ Status GuardedServer::UseTls(const std::string& cert_file, const std::string& ke
       SSL_CTX_check_private_key(context) != 1) {
     ERR_clear_error();
     SSL_CTX_free(context);
-    return Status::Error("serve: cannot use the TLS certificate " + cert_file + " with the key " +
-                         key_file + " (both PEM files, readable, the key the certificate's?)");
+    return Status::InvalidArgument("serve: cannot use the TLS certificate " + cert_file +
+                                   " with the key " + key_file +
+                                   " (both PEM files, readable, the key the certificate's?)");
   }
   if (tls_) SSL_CTX_free(tls_);
   tls_ = context;

@@ -79,12 +79,12 @@ Result<int> IntParam(const httplib::Request& req, const std::string& name, int f
   if (!req.has_param(name.c_str())) return fallback;
   const std::string v = req.get_param_value(name.c_str());
   if (v.empty() || v.size() > 9 || v.find_first_not_of("0123456789") != std::string::npos)
-    return Status::Error(name + ": expected an integer in [" + std::to_string(lo) + ", " +
-                         std::to_string(hi) + "]");
+    return Status::InvalidArgument(name + ": expected an integer in [" + std::to_string(lo) + ", " +
+                                   std::to_string(hi) + "]");
   const int n = std::stoi(v);
   if (n < lo || n > hi)
-    return Status::Error(name + ": " + v + " is outside [" + std::to_string(lo) + ", " +
-                         std::to_string(hi) + "]");
+    return Status::InvalidArgument(name + ": " + v + " is outside [" + std::to_string(lo) + ", " +
+                                   std::to_string(hi) + "]");
   return n;
 }
 
@@ -124,13 +124,13 @@ Result<std::string> TileOrigin(const std::string& url) {
   const size_t scheme = url.find("://");
   const std::string name = url.substr(0, scheme == std::string::npos ? 0 : scheme);
   if (name != "http" && name != "https")
-    return Status::Error("serve: --tiles: expected an http:// or https:// URL template");
+    return Status::InvalidArgument("serve: --tiles: expected an http:// or https:// URL template");
   for (const char* part : {"{z}", "{x}", "{y}"})
     if (url.find(part) == std::string::npos)
-      return Status::Error(std::string("serve: --tiles: the template has no ") + part);
+      return Status::InvalidArgument(std::string("serve: --tiles: the template has no ") + part);
   std::string origin = url.substr(0, url.find('/', scheme + 3));
   if (origin.find_first_of(" ;,'\"") != std::string::npos)
-    return Status::Error("serve: --tiles: the host holds a character a URL does not");
+    return Status::InvalidArgument("serve: --tiles: the host holds a character a URL does not");
   if (const size_t s = origin.find("{s}"); s != std::string::npos) origin.replace(s, 3, "*");
   return origin;
 }

@@ -156,7 +156,7 @@ void ApiServer::Impl::AddMissionRoutes() {
                                size.find('x', x + 1) == std::string::npos;
            if (!shaped || std::sscanf(size.c_str(), "%dx%d", &width, &height) != 2 || width < 64 ||
                height < 64 || width > 4096 || height > 4096)
-             return Status::Error("size: expected WxH, each in [64, 4096]");
+             return Status::InvalidArgument("size: expected WxH, each in [64, 4096]");
          }
          std::string layer = PathPart(req, 3);
          for (char& c : layer)
@@ -164,7 +164,7 @@ void ApiServer::Impl::AddMissionRoutes() {
          const Result<FrameRequest> request = ParseFrameRequest(layer);
          if (!request.ok()) return request.status().WithContext("layer");
          if (m->spec().field() && request.value().layer == FrameLayer::kTruth)
-           return Status::Error("layer: a field mission has no ground truth");
+           return Status::InvalidArgument("layer: a field mission has no ground truth");
          const int t = std::stoi(PathPart(req, 2));
          // A step that can no longer change is the same image for good: an ETag that the
          // browser may keep, and a copy in memory for the next asker.

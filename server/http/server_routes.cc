@@ -42,7 +42,7 @@ void ApiServer::Impl::AddServerRoutes() {
          json body;
          LW_ASSIGN_OR_RETURN(body, ParseBody(req));
          if (!body.is_object() || !body.contains("token") || !body["token"].is_string())
-           return Status::Error("token: expected the server's token as a string");
+           return Status::InvalidArgument("token: expected the server's token as a string");
          if (options.token.empty()) {
            res.status = 204;  // nothing to sign in to
            return Status::Ok();

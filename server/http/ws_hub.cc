@@ -48,8 +48,8 @@ Result<std::shared_ptr<TlsContext>> MakeTlsContext(const WsHubOptions& o) {
     context->use_private_key_file(o.tls_key, TlsContext::pem);
     return context;
   } catch (const std::exception& e) {
-    return Status::Error("websocket: TLS certificate " + o.tls_cert + " or key " + o.tls_key +
-                         ": " + e.what());
+    return Status::InvalidArgument("websocket: TLS certificate " + o.tls_cert + " or key " +
+                                   o.tls_key + ": " + e.what());
   }
 }
 
@@ -92,8 +92,8 @@ Status Hub<Config>::Start(const WsHubOptions& start_options) {
   m.options = start_options;
   constexpr bool kSecure = std::is_same_v<Config, websocketpp::config::asio_tls>;
   if (options.tls_cert.empty() == kSecure)
-    return Status::Error(kSecure ? "websocket: a TLS hub needs a certificate and key"
-                                 : "websocket: this hub was made without TLS");
+    return Status::InvalidArgument(kSecure ? "websocket: a TLS hub needs a certificate and key"
+                                           : "websocket: this hub was made without TLS");
   std::shared_ptr<TlsContext> tls;
   if (!options.tls_cert.empty()) {
     Result<std::shared_ptr<TlsContext>> context = MakeTlsContext(options);
@@ -176,10 +176,10 @@ Status Hub<Config>::Start(const WsHubOptions& start_options) {
     m.server.start_accept();
     asio::error_code ec;
     m.port_ = m.server.get_local_endpoint(ec).port();
-    if (ec) return Status::Error("websocket: " + ec.message());
+    if (ec) return Status::InvalidArgument("websocket: " + ec.message());
   } catch (const std::exception& e) {
-    return Status::Error("websocket: cannot listen on " + options.host + ":" +
-                         std::to_string(options.port) + ": " + e.what());
+    return Status::Unavailable("websocket: cannot listen on " + options.host + ":" +
+                               std::to_string(options.port) + ": " + e.what());
   }
   m.running = true;
   m.worker = std::thread([this] {

@@ -158,7 +158,7 @@ Status JobService::SubmitToCluster(const JobView& job, ClusterRecord& record,
         // The nodes read the policy from the job's folder, beside its config (the
         // observation it was trained on).
         const std::string from = policies_.PathOf(in.policy);
-        if (from.empty()) return Status::Error("policy \"" + in.policy + "\" is gone");
+        if (from.empty()) return Status::InvalidArgument("policy \"" + in.policy + "\" is gone");
         fs::create_directories(dir + "/policy", ec);
         fs::copy_file(from, dir + "/policy/policy.pt", fs::copy_options::overwrite_existing, ec);
         const fs::path config = fs::path(from).parent_path() / "config.json";

@@ -19,8 +19,8 @@ Status CheckSlurmTimeLimit(const std::string& text, const std::string& where) {
       text.find(":-") == std::string::npos &&
       (dashes == 0 || text.find(':') == std::string::npos || text.find('-') < text.find(':'));
   if (!well_placed)
-    return Status::Error(where + ": \"" + text +
-                         "\" is not a Slurm time limit (minutes, HH:MM:SS or D-HH:MM:SS)");
+    return Status::InvalidArgument(
+        where + ": \"" + text + "\" is not a Slurm time limit (minutes, HH:MM:SS or D-HH:MM:SS)");
   return Status::Ok();
 }
 
@@ -38,7 +38,7 @@ Status ApplyClusterJson(const json& j, ClusterSettings& s) {
   LW_RETURN_IF_ERROR(r.Integer("max_resubmits", s.max_resubmits, 0, 100));
   LW_RETURN_IF_ERROR(r.RejectUnknown());
   if (s.executor != "local" && s.executor != "slurm")
-    return Status::Error("executor: expected \"local\" or \"slurm\"");
+    return Status::InvalidArgument("executor: expected \"local\" or \"slurm\"");
   if (!s.time_limit.empty()) LW_RETURN_IF_ERROR(CheckSlurmTimeLimit(s.time_limit, "time_limit"));
   return Status::Ok();
 }
@@ -50,18 +50,19 @@ Result<ClusterRequest> ReadClusterRequest(const json& body, const std::string& t
   if (body.contains("executor")) {
     if (!body["executor"].is_string() ||
         (body["executor"] != "local" && body["executor"] != "slurm"))
-      return Status::Error("executor: expected \"local\" or \"slurm\"");
+      return Status::InvalidArgument("executor: expected \"local\" or \"slurm\"");
     request.executor = body["executor"].get<std::string>();
   }
   if (request.executor == "slurm" && !settings.has_cluster())
-    return Status::Error(
+    return Status::InvalidArgument(
         "executor: this server has no cluster (start it with --executor slurm --cluster-dir "
         "DIR, or name a cluster_dir in --cluster-config)");
   if (request.executor == "slurm" && type == "sweep")
-    return Status::Error("executor: a sweep runs on the server's own cores (\"local\")");
+    return Status::InvalidArgument("executor: a sweep runs on the server's own cores (\"local\")");
   if (!body.contains("cluster")) return request;
   if (request.executor != "slurm")
-    return Status::Error("cluster: only a job run on Slurm (\"executor\": \"slurm\") takes it");
+    return Status::InvalidArgument(
+        "cluster: only a job run on Slurm (\"executor\": \"slurm\") takes it");
   JsonReader r(body["cluster"], "cluster");
   LW_RETURN_IF_ERROR(r.ExpectObject());
   LW_RETURN_IF_ERROR(r.String("partition", request.partition));
@@ -74,11 +75,12 @@ Result<ClusterRequest> ReadClusterRequest(const json& body, const std::string& t
     if (name->find_first_not_of(
             "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-.") !=
         std::string::npos)
-      return Status::Error("cluster: a partition or account is letters, digits, _ - . only");
+      return Status::InvalidArgument(
+          "cluster: a partition or account is letters, digits, _ - . only");
   if (!request.time_limit.empty())
     LW_RETURN_IF_ERROR(CheckSlurmTimeLimit(request.time_limit, "cluster.time_limit"));
   if (request.actors > 0 && type != "train")
-    return Status::Error("cluster.actors: only a train job has actors");
+    return Status::InvalidArgument("cluster.actors: only a train job has actors");
   return request;
 }
 

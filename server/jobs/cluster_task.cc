@@ -34,8 +34,8 @@ std::optional<int> EnvInt(const char* name) {
 
 Status RunEvaluateTask(const std::string& dir, const ClusterTask& task, int shard) {
   if (shard < 0 || shard >= task.shards)
-    return Status::Error("task " + std::to_string(shard) + ": the job has shards 0.." +
-                         std::to_string(task.shards - 1));
+    return Status::InvalidArgument("task " + std::to_string(shard) + ": the job has shards 0.." +
+                                   std::to_string(task.shards - 1));
   JobLimits limits;  // the server checked the spec against its own limits at submission
   limits.max_evaluation_episodes = 1 << 30;
   EvaluateJobSpec in;
@@ -85,13 +85,13 @@ Status RunTrainTask(const std::string& dir, const ClusterTask& task) {
   DistributedOptions o;
   const char* rendezvous = std::getenv("LAKEWATCH_RENDEZVOUS");
   if (rendezvous == nullptr)
-    return Status::Error("a learner with actors needs LAKEWATCH_RENDEZVOUS");
+    return Status::InvalidArgument("a learner with actors needs LAKEWATCH_RENDEZVOUS");
   LW_RETURN_IF_ERROR(ParseRendezvous(rendezvous, o));
   o.world_size = task.actors + 1;
   o.rank = EnvInt("SLURM_PROCID").value_or(0);
   if (o.rank >= o.world_size)
-    return Status::Error("rank " + std::to_string(o.rank) + " of a world of " +
-                         std::to_string(o.world_size));
+    return Status::InvalidArgument("rank " + std::to_string(o.rank) + " of a world of " +
+                                   std::to_string(o.world_size));
   if (o.rank > 0) {
     TrainingConfig actor = in.config;
     actor.episodes = 1 << 30;  // an actor plays until the learner stops it
@@ -143,29 +143,30 @@ Result<ClusterTask> ReadClusterTask(const std::string& dir) {
   LW_ASSIGN_OR_RETURN(j, ReadJsonFile(dir + "/task.json", "cluster task"));
   const std::string where = dir + "/task.json";
   if (!j.is_object() || j.value("lakewatch_cluster_task", 0) != 1)
-    return Status::Error(where + ": not a Lakewatch cluster task (lakewatch_cluster_task: 1)");
+    return Status::InvalidArgument(where +
+                                   ": not a Lakewatch cluster task (lakewatch_cluster_task: 1)");
   JsonReader r(j, where);
   LW_RETURN_IF_ERROR(
       r.OnlyKeys({"lakewatch_cluster_task", "job", "type", "spec", "shards", "actors", "policy"}));
   ClusterTask t;
   if (!j.contains("type") || !j["type"].is_string() || !j.contains("spec") ||
       !j["spec"].is_object())
-    return Status::Error(where + ": needs \"type\" and \"spec\"");
+    return Status::InvalidArgument(where + ": needs \"type\" and \"spec\"");
   t.type = j["type"].get<std::string>();
   if (t.type != "train" && t.type != "evaluate")
-    return Status::Error(where + ": type: expected \"train\" or \"evaluate\"");
+    return Status::InvalidArgument(where + ": type: expected \"train\" or \"evaluate\"");
   t.spec_json = j["spec"].dump();
   t.job_id = j.value("job", "");
   if (!j.value("shards", json(1)).is_number_integer() ||
       !j.value("actors", json(0)).is_number_integer() || !j.value("policy", json("")).is_string())
-    return Status::Error(where + ": shards and actors are integers, policy a path");
+    return Status::InvalidArgument(where + ": shards and actors are integers, policy a path");
   t.shards = j.value("shards", 1);
   t.actors = j.value("actors", 0);
   t.policy = j.value("policy", "");
   if (t.shards < 1 || t.shards > 4096 || t.actors < 0 || t.actors > 256)
-    return Status::Error(where + ": shards in [1, 4096], actors in [0, 256]");
+    return Status::InvalidArgument(where + ": shards in [1, 4096], actors in [0, 256]");
   if (t.policy.find("..") != std::string::npos || (!t.policy.empty() && t.policy[0] == '/'))
-    return Status::Error(where + ": policy: a path inside the job's folder");
+    return Status::InvalidArgument(where + ": policy: a path inside the job's folder");
   return t;
 }
 

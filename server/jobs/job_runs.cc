@@ -180,7 +180,7 @@ Result<EvaluationResult> JobService::EvaluateInShards(const std::string& id, Eva
   spec.cancel = &running.stop;
   // The evaluation as shards, one per core, each on its own thread; merged as
   // `lakewatch merge` merges (the result equals the unsharded run's).
-  std::vector<Result<EvaluationResult>> results(shards, Status::Error("not run"));
+  std::vector<Result<EvaluationResult>> results(shards, Status::InvalidArgument("not run"));
   std::vector<int> done_by(shards, 0);
   std::mutex progress_mutex;
   std::vector<std::thread> threads;

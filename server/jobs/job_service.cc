@@ -103,7 +103,7 @@ Status JobService::Init() {
   if (!pending.ok()) return pending.status();
   std::error_code ec;
   fs::create_directories(jobs_dir_, ec);
-  if (ec) return Status::Error(jobs_dir_ + ": cannot create: " + ec.message());
+  if (ec) return Status::IoError(jobs_dir_ + ": cannot create: " + ec.message());
   for (const SqlRow& r : pending.value()) {
     if (r.Text(1) == "local") {
       queue_.push_back(r.Text(0));
@@ -137,23 +137,23 @@ Result<int64_t> JobService::Validate(const std::string& type, const json& spec) 
     if (!in.ok()) return in.status();
     return in.value().TotalWork();
   }
-  return Status::Error("type: expected \"train\", \"evaluate\" or \"sweep\"");
+  return Status::InvalidArgument("type: expected \"train\", \"evaluate\" or \"sweep\"");
 }
 
 Result<JobView> JobService::Create(const json& body, bool* created) {
   *created = false;
-  if (!body.is_object()) return Status::Error("body: expected a JSON object");
+  if (!body.is_object()) return Status::InvalidArgument("body: expected a JSON object");
   LW_RETURN_IF_ERROR(
       JsonReader(body, "").OnlyKeys({"type", "spec", "submission_id", "executor", "cluster"}));
   if (!body.contains("type") || !body["type"].is_string())
-    return Status::Error("type: expected \"train\", \"evaluate\" or \"sweep\"");
+    return Status::InvalidArgument("type: expected \"train\", \"evaluate\" or \"sweep\"");
   const std::string type = body["type"].get<std::string>();
   const json spec = body.value("spec", json::object());
   std::string submission;
   if (body.contains("submission_id")) {
     if (!body["submission_id"].is_string() || body["submission_id"].get<std::string>().empty() ||
         body["submission_id"].get<std::string>().size() > 64)
-      return Status::Error("submission_id: expected a string of 1 to 64 characters");
+      return Status::InvalidArgument("submission_id: expected a string of 1 to 64 characters");
     submission = body["submission_id"].get<std::string>();
     std::optional<std::string> before;
     LW_ASSIGN_OR_RETURN(before, SubmittedBefore(db_, "jobs", submission));

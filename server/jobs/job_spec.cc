@@ -22,12 +22,13 @@ namespace {
 Status CheckTrainingLimits(const TrainingConfig& config, const JobLimits& limits,
                            const std::string& where) {
   if (config.episodes > limits.max_train_episodes)
-    return Status::Error(where + "episodes: at most " + std::to_string(limits.max_train_episodes));
+    return Status::InvalidArgument(where + "episodes: at most " +
+                                   std::to_string(limits.max_train_episodes));
   if (config.replay.capacity > limits.max_replay_capacity)
-    return Status::Error(where + "replay.capacity: at most " +
-                         std::to_string(limits.max_replay_capacity));
+    return Status::InvalidArgument(where + "replay.capacity: at most " +
+                                   std::to_string(limits.max_replay_capacity));
   if (config.environment.num_agents() > 16)
-    return Status::Error(where + "environment.fleet: at most 16 agents");
+    return Status::InvalidArgument(where + "environment.fleet: at most 16 agents");
   return Status::Ok();
 }
 
@@ -39,24 +40,25 @@ int64_t EpisodesToRun(const EvaluationSpec& spec) {
 }
 
 Result<TrainJobSpec> ReadTrainJobSpec(const json& spec, const JobLimits& limits) {
-  if (!spec.is_object()) return Status::Error("spec: expected an object");
+  if (!spec.is_object()) return Status::InvalidArgument("spec: expected an object");
   TrainJobSpec in;
-  in.config.environment.fleet.random_sds = true;  // training draws SDs per episode (docs/implementation-notes.md §3)
+  in.config.environment.fleet.random_sds =
+      true;  // training draws SDs per episode (docs/implementation-notes.md §3)
   Status st = ApplyTrainingJson(spec, in.config);
-  if (!st.ok()) return Status::Error("spec." + st.message());
+  if (!st.ok()) return Status::InvalidArgument("spec." + st.message());
   LW_RETURN_IF_ERROR(CheckTrainingLimits(in.config, limits, "spec."));
   Result<GridMap> map = LoadBuiltinMap(in.config.environment.map);
-  if (!map.ok()) return Status::Error("spec.environment.map: " + map.message());
+  if (!map.ok()) return Status::InvalidArgument("spec.environment.map: " + map.message());
   in.map = map.take();
   return in;
 }
 
 Result<EvaluateJobSpec> ReadEvaluateJobSpec(const json& body, const JobLimits& limits) {
-  if (!body.is_object()) return Status::Error("spec: expected an object");
+  if (!body.is_object()) return Status::InvalidArgument("spec: expected an object");
   json j = body;
   EvaluateJobSpec in;
   if (j.contains("policy")) {
-    if (!j["policy"].is_string()) return Status::Error("spec.policy: expected a name");
+    if (!j["policy"].is_string()) return Status::InvalidArgument("spec.policy: expected a name");
     in.policy = j["policy"].get<std::string>();
     j.erase("policy");
   }
@@ -65,32 +67,32 @@ Result<EvaluateJobSpec> ReadEvaluateJobSpec(const json& body, const JobLimits& l
   if (j.contains("shards")) {
     if (!j["shards"].is_number_integer() || j["shards"].get<int>() < 1 ||
         j["shards"].get<int>() > 64)
-      return Status::Error("spec.shards: expected an integer in [1, 64]");
+      return Status::InvalidArgument("spec.shards: expected an integer in [1, 64]");
     in.shards = j["shards"].get<int>();
     j.erase("shards");
   }
   if (j.contains("evaluation")) {
     Status st = ApplyEvaluationSection(j["evaluation"], in.spec);
-    if (!st.ok()) return Status::Error("spec.evaluation." + st.message());
+    if (!st.ok()) return Status::InvalidArgument("spec.evaluation." + st.message());
     j.erase("evaluation");
   }
   Status st = ApplyJson(j, in.spec.config);
-  if (!st.ok()) return Status::Error("spec." + st.message());
+  if (!st.ok()) return Status::InvalidArgument("spec." + st.message());
   if (in.spec.sd_sets.empty()) in.spec.sd_sets = {in.spec.config.fleet.sensor_sds};
   if (in.spec.planners.empty()) in.spec.planners = PlannerNames();
   for (const std::string& p : in.spec.planners)
     if (const std::string why = UnknownPlanner(p); !why.empty())
-      return Status::Error("spec.evaluation.planners: " + why);
+      return Status::InvalidArgument("spec.evaluation.planners: " + why);
   for (const auto& set : in.spec.sd_sets)
     if (set.empty() || set.size() > 16)
-      return Status::Error("spec.evaluation.sds_sets: 1 to 16 SDs per fleet");
+      return Status::InvalidArgument("spec.evaluation.sds_sets: 1 to 16 SDs per fleet");
   const int64_t total = EpisodesToRun(in.spec);
   if (total > limits.max_evaluation_episodes)
-    return Status::Error(
+    return Status::InvalidArgument(
         "spec.evaluation: fleets x planners x episodes = " + std::to_string(total) +
         " is over the limit of " + std::to_string(limits.max_evaluation_episodes));
   Result<GridMap> map = LoadBuiltinMap(in.spec.config.map);
-  if (!map.ok()) return Status::Error("spec.map: " + map.message());
+  if (!map.ok()) return Status::InvalidArgument("spec.map: " + map.message());
   in.spec.map = map.take();
   return in;
 }
@@ -103,7 +105,7 @@ int64_t SweepJobSpec::TotalWork() const {
 }
 
 Result<SweepJobSpec> ReadSweepJobSpec(const json& body, const JobLimits& limits) {
-  if (!body.is_object()) return Status::Error("spec: expected an object");
+  if (!body.is_object()) return Status::InvalidArgument("spec: expected an object");
   if (Status st = JsonReader(body, "spec").OnlyKeys({"base", "grid", "evaluate"}); !st.ok())
     return st;
   json grid = body;
@@ -115,48 +117,52 @@ Result<SweepJobSpec> ReadSweepJobSpec(const json& body, const JobLimits& limits)
   SweepJobSpec in;
   in.points = points.take();
   if (static_cast<int>(in.points.size()) > limits.max_sweep_points)
-    return Status::Error("spec.grid: " + std::to_string(in.points.size()) +
-                         " points is over the limit of " + std::to_string(limits.max_sweep_points));
+    return Status::InvalidArgument("spec.grid: " + std::to_string(in.points.size()) +
+                                   " points is over the limit of " +
+                                   std::to_string(limits.max_sweep_points));
   for (const TrainingSweepPoint& p : in.points) {
     const std::string where = "spec: sweep point " + SettingsText(p.settings) + ": ";
     LW_RETURN_IF_ERROR(CheckTrainingLimits(p.config, limits, where));
     if (Result<GridMap> map = LoadBuiltinMap(p.config.environment.map); !map.ok())
-      return Status::Error(where + "environment.map: " + map.message());
+      return Status::InvalidArgument(where + "environment.map: " + map.message());
   }
   if (!body.contains("evaluate")) return in;
   json evaluate = body["evaluate"];
-  if (!evaluate.is_object()) return Status::Error("spec.evaluate: expected an object");
+  if (!evaluate.is_object()) return Status::InvalidArgument("spec.evaluate: expected an object");
   if (evaluate.contains("policy"))
-    return Status::Error("spec.evaluate.policy: the sweep's own points are its policies");
+    return Status::InvalidArgument("spec.evaluate.policy: the sweep's own points are its policies");
   // Heuristics only, none unless named: the points are the planners compared.
   const bool heuristics_named = evaluate.contains("evaluation") &&
                                 evaluate["evaluation"].is_object() &&
                                 evaluate["evaluation"].contains("planners");
   Result<EvaluateJobSpec> suite = ReadEvaluateJobSpec(evaluate, limits);
   if (!suite.ok())
-    return Status::Error("spec.evaluate" + suite.message().substr(std::string("spec").size()));
+    return Status::InvalidArgument("spec.evaluate" +
+                                   suite.message().substr(std::string("spec").size()));
   in.evaluate = suite.take();
   std::vector<std::string>& planners = in.evaluate->spec.planners;
   if (!heuristics_named) planners.clear();
   for (const std::string& p : planners)
     if (p == "ddqn")
-      return Status::Error(
+      return Status::InvalidArgument(
           "spec.evaluate.evaluation.planners: \"ddqn\" is not compared in a sweep: its points "
           "are (as ddqn:point-K)");
   for (size_t k = 0; k < in.points.size(); ++k) {
     const TrainingConfig& c = in.points[k].config;
     if (!c.learner.network.map_agnostic() && c.environment.map != in.evaluate->spec.config.map)
-      return Status::Error("spec.evaluate.map: point " + std::to_string(k) + " trains a " +
-                           c.learner.network.architecture + " network on \"" + c.environment.map +
-                           "\", which plans on that map only: evaluate on it, or train the "
-                           "map-agnostic \"foveated\" network");
+      return Status::InvalidArgument(
+          "spec.evaluate.map: point " + std::to_string(k) + " trains a " +
+          c.learner.network.architecture + " network on \"" + c.environment.map +
+          "\", which plans on that map only: evaluate on it, or train the "
+          "map-agnostic \"foveated\" network");
     planners.push_back("ddqn:point-" + std::to_string(k));
   }
   const int64_t evaluated = EpisodesToRun(in.evaluate->spec);
   if (evaluated > limits.max_evaluation_episodes)
-    return Status::Error("spec.evaluate.evaluation: fleets x (planners + points) x episodes = " +
-                         std::to_string(evaluated) + " is over the limit of " +
-                         std::to_string(limits.max_evaluation_episodes));
+    return Status::InvalidArgument(
+        "spec.evaluate.evaluation: fleets x (planners + points) x episodes = " +
+        std::to_string(evaluated) + " is over the limit of " +
+        std::to_string(limits.max_evaluation_episodes));
   return in;
 }
 

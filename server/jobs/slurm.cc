@@ -120,8 +120,8 @@ Result<std::vector<SlurmTask>> ParseScontrolJobs(const std::string& text) {
     t.job_id = Field(line, "JobId");
     t.state = Field(line, "JobState");
     if (t.job_id.empty() || t.state.empty())
-      return Status::Error("scontrol: a line without JobId or JobState: \"" + line.substr(0, 80) +
-                           "\"");
+      return Status::InvalidArgument("scontrol: a line without JobId or JobState: \"" +
+                                     line.substr(0, 80) + "\"");
     t.reason = Field(line, "Reason");
     const std::string exit = Field(line, "ExitCode");
     if (!exit.empty()) t.exit_code = std::atoi(exit.c_str());

@@ -100,23 +100,25 @@ Result<ReadingsReport> MissionService::AddReadings(const std::string& id, const 
   } else {
     Result<json> read = ParseJson(body, "body");
     if (!read.ok())
-      return Status::Error(read.message() +
-                           " (send NDJSON, one reading per line, to have a malformed reading "
-                           "refused alone)")
+      return Status::InvalidArgument(
+                 read.message() +
+                 " (send NDJSON, one reading per line, to have a malformed reading "
+                 "refused alone)")
           .WithReason("invalid_json");
     json parsed = read.take();
     if (!parsed.is_object() || !parsed.contains("readings") || !parsed["readings"].is_array())
-      return Status::Error(
+      return Status::InvalidArgument(
           "body: expected {\"readings\": [{vehicle, lon, lat, value, time}, ...]}");
     for (json& item : parsed["readings"]) {
       line_of_item.push_back(count++);
       items.push_back(std::move(item));
     }
   }
-  if (count == 0) return Status::Error("readings: the batch is empty");
+  if (count == 0) return Status::InvalidArgument("readings: the batch is empty");
   if (count > kMaxReadingsPerBatch)
-    return Status::Error("readings: " + std::to_string(count) + " in one batch is more than " +
-                         std::to_string(kMaxReadingsPerBatch));
+    return Status::InvalidArgument("readings: " + std::to_string(count) +
+                                   " in one batch is more than " +
+                                   std::to_string(kMaxReadingsPerBatch));
 
   LockedMission locked;
   LW_ASSIGN_OR_RETURN(locked, Lock(id, true));

@@ -17,9 +17,10 @@ std::string CellText(const Cell& c) {
 }  // namespace
 
 Result<MapPreview> PreviewMap(const json& body, const std::vector<GridMap>& builtin) {
-  if (!body.is_object()) return Status::Error("body: expected an object {map, points}");
+  if (!body.is_object()) return Status::InvalidArgument("body: expected an object {map, points}");
   LW_RETURN_IF_ERROR(JsonReader(body, "").OnlyKeys({"map", "points"}));
-  if (!body.contains("map")) return Status::Error("map: a built-in map's name or an upload");
+  if (!body.contains("map"))
+    return Status::InvalidArgument("map: a built-in map's name or an upload");
   std::optional<GridMap> map;
   if (body["map"].is_string()) {
     for (const GridMap& m : builtin)
@@ -28,22 +29,22 @@ Result<MapPreview> PreviewMap(const json& body, const std::vector<GridMap>& buil
       return Status::NotFound("map: no built-in map \"" + body["map"].get<std::string>() + "\"");
   } else {
     Status shape = CheckMapUpload(body["map"]);
-    if (!shape.ok()) return Status::Error("map." + shape.message());
+    if (!shape.ok()) return Status::InvalidArgument("map." + shape.message());
     // Named as a mission names its upload.
     Result<GridMap> loaded =
         LoadMapUpload(body["map"], body["map"].value("name", std::string("uploaded")));
-    if (!loaded.ok()) return Status::Error("map: " + loaded.message());
+    if (!loaded.ok()) return Status::InvalidArgument("map: " + loaded.message());
     map = loaded.take();
   }
   MapPreview preview{*map, {}};
   if (!body.contains("points")) return preview;
   const json& points = body["points"];
   if (!points.is_array() || points.size() > 64)
-    return Status::Error("points: expected at most 64 [lon, lat] pairs");
+    return Status::InvalidArgument("points: expected at most 64 [lon, lat] pairs");
   for (size_t k = 0; k < points.size(); ++k) {
     const json& p = points[k];
     if (!p.is_array() || p.size() != 2 || !p[0].is_number() || !p[1].is_number())
-      return Status::Error("points[" + std::to_string(k) + "]: expected [lon, lat]");
+      return Status::InvalidArgument("points[" + std::to_string(k) + "]: expected [lon, lat]");
     LocatedPoint located;
     located.clicked = {p[0].get<double>(), p[1].get<double>()};
     if (!preview.map.geo()) {

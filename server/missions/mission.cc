@@ -18,7 +18,7 @@ Result<std::unique_ptr<Mission>> Mission::Create(const std::string& id, const Mi
                                                  const MissionPlannerMaker& make_planner) {
   EnvironmentConfig config;
   Status st = ApplyJson(spec.config, config);
-  if (!st.ok()) return Status::Error("config." + st.message());
+  if (!st.ok()) return Status::InvalidArgument("config." + st.message());
   config.map = spec.map;
   config.seed = spec.seed;
   config.fleet.sensor_sds = spec.sds;
@@ -39,7 +39,7 @@ Result<std::unique_ptr<Mission>> Mission::Create(const std::string& id, const Mi
       msg << "budget: " << config.fleet.budget << " cells is over the " << most
           << " that fit on map " << map.name() << " (a mission keeps at most " << steps
           << " steps with their maps)";
-      return Status::Error(msg.str());
+      return Status::InvalidArgument(msg.str());
     }
   }
   std::unique_ptr<Mission> m(new Mission());
@@ -54,25 +54,27 @@ Result<std::unique_ptr<Mission>> Mission::Create(const std::string& id, const Mi
       std::optional<Cell> cell = v.start_cell;
       if (v.start_lonlat) {
         if (!map.geo())
-          return Status::Error(at + ": map " + map.name() +
-                               " has no georeference: give the start cell");
+          return Status::InvalidArgument(at + ": map " + map.name() +
+                                         " has no georeference: give the start cell");
         cell = map.CellAt(*v.start_lonlat);
-        if (!cell) return Status::Error(at + ": (lon, lat) is outside map " + map.name());
+        if (!cell) return Status::InvalidArgument(at + ": (lon, lat) is outside map " + map.name());
       }
       if (!map.IsWater(*cell))
-        return Status::Error(at + ": cell (" + std::to_string(cell->row) + ", " +
-                             std::to_string(cell->col) + ") is not water on map " + map.name());
+        return Status::InvalidArgument(at + ": cell (" + std::to_string(cell->row) + ", " +
+                                       std::to_string(cell->col) + ") is not water on map " +
+                                       map.name());
       // The GP works on [0, 1]: the SD in the readings' unit, over the range's span.
       const double sd = v.sd / (spec.value_range.high - spec.value_range.low);
       if (!(sd <= 1.0))
-        return Status::Error("vehicles[" + std::to_string(i) + "].sd: " + std::to_string(v.sd) +
-                             " is more than the value range's span");
+        return Status::InvalidArgument("vehicles[" + std::to_string(i) +
+                                       "].sd: " + std::to_string(v.sd) +
+                                       " is more than the value range's span");
       if (sd < config.fleet.sd_min || sd > config.fleet.sd_max) {  // where K(SD) is defined
         std::ostringstream msg;
         msg << "vehicles[" << i << "].sd: " << sd << " is outside [" << config.fleet.sd_min << ", "
             << config.fleet.sd_max << "]"
             << (spec.value_range.is_default() ? "" : " (the SD over the value range's span)");
-        return Status::Error(msg.str());
+        return Status::InvalidArgument(msg.str());
       }
       config.fleet.sensor_sds.push_back(sd);
       config.fleet.deployment_cells.push_back(*cell);
@@ -88,7 +90,7 @@ Result<std::unique_ptr<Mission>> Mission::Create(const std::string& id, const Mi
   m->scenario_ = std::make_unique<Scenario>(scenario.take());
   Result<std::unique_ptr<Planner>> planner =
       make_planner(spec, m->scenario_->config(), m->scenario_->map());
-  if (!planner.ok()) return Status::Error("planner: " + planner.message());
+  if (!planner.ok()) return Status::InvalidArgument("planner: " + planner.message());
   m->planner_ = planner.take();
   if (spec.field()) {
     const size_t n = spec.vehicles.size();
@@ -117,8 +119,9 @@ Result<std::unique_ptr<Mission>> Mission::Create(const std::string& id, const Mi
 
 Status Mission::StepLocked() {
   if (spec_.field())
-    return Status::Error("a field mission moves with its vehicles' readings, not by steps");
-  if (episode_->done()) return Status::Error("the mission is finished");
+    return Status::InvalidArgument(
+        "a field mission moves with its vehicles' readings, not by steps");
+  if (episode_->done()) return Status::InvalidArgument("the mission is finished");
   episode_->Step(planner_->Act(*episode_));
   record_.steps.push_back(CaptureStep(*episode_, /*with_maps=*/true));
   CountStepMemory(record_.steps.back());

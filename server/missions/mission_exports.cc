@@ -8,11 +8,11 @@ using nlohmann::json;
 
 Result<json> Mission::MapCellsGeoJson(int t) const {
   auto guard = read_lock();
-  if (!map().geo()) return Status::Error("map " + map().name() + " has no georeference");
+  if (!map().geo()) return Status::InvalidArgument("map " + map().name() + " has no georeference");
   if (t < 0) t = last_step_locked();
   if (t > last_step_locked())
-    return Status::Error("step " + std::to_string(t) + " is outside [0, " +
-                         std::to_string(last_step_locked()) + "]");
+    return Status::InvalidArgument("step " + std::to_string(t) + " is outside [0, " +
+                                   std::to_string(last_step_locked()) + "]");
   const StepRecord& s = record_.steps[t];
   const GeoReference& geo = *map().geo();
   json features = json::array();
@@ -50,7 +50,7 @@ Result<json> Mission::MapCellsGeoJson(int t) const {
 
 Result<json> Mission::TrajectoriesGeoJson() const {
   auto guard = read_lock();
-  if (!map().geo()) return Status::Error("map " + map().name() + " has no georeference");
+  if (!map().geo()) return Status::InvalidArgument("map " + map().name() + " has no georeference");
   json features = json::array();
   for (size_t a = 0; a < record_.sds.size(); ++a) {
     json coords = json::array();
@@ -71,10 +71,10 @@ Result<json> Mission::QGroundControlPlan(int vehicle) const {
 }
 
 Result<json> Mission::QGroundControlPlanLocked(int vehicle) const {
-  if (!map().geo()) return Status::Error("map " + map().name() + " has no georeference");
+  if (!map().geo()) return Status::InvalidArgument("map " + map().name() + " has no georeference");
   if (vehicle < 0 || vehicle >= static_cast<int>(record_.sds.size()))
-    return Status::Error("vehicle: " + std::to_string(vehicle) + " is outside [0, " +
-                         std::to_string(record_.sds.size() - 1) + "]");
+    return Status::InvalidArgument("vehicle: " + std::to_string(vehicle) + " is outside [0, " +
+                                   std::to_string(record_.sds.size() - 1) + "]");
   // MAV_CMD_NAV_WAYPOINT (16) items in MAV_FRAME_GLOBAL_RELATIVE_ALT (3), altitude 0 on the
   // water; the vehicle is a MAV_TYPE_SURFACE_BOAT (11) on ArduPilot (firmware type 3).
   json items = json::array();
@@ -92,11 +92,12 @@ Result<json> Mission::QGroundControlPlanLocked(int vehicle) const {
     // Where the vehicle should go now: from where it is to its next waypoint.
     home = *map().CellCenter(episode_->agents()[vehicle].position);
     if (!plan_ || plan_->revision != revision_)
-      return Status::Error("no plan for the mission as it is now: GET .../next first");
+      return Status::InvalidArgument("no plan for the mission as it is now: GET .../next first");
     const VehicleWaypoint& planned = plan_->vehicles.at(vehicle);
     if (!planned.waypoint || !planned.waypoint->lonlat || planned.route.empty())
-      return Status::Error("vehicle " + vehicle_names_[vehicle] + " has no next waypoint (" +
-                           (retired_[vehicle] ? "retired" : "done") + ")");
+      return Status::InvalidArgument("vehicle " + vehicle_names_[vehicle] +
+                                     " has no next waypoint (" +
+                                     (retired_[vehicle] ? "retired" : "done") + ")");
     // The whole route asked for (GET .../next?horizon=H, or the plan's own horizon).
     for (const RouteMove& move : planned.route) waypoint(*move.to.lonlat);
   } else {

@@ -239,10 +239,11 @@ void Mission::RouteLocked(int horizon) {
 Status Mission::RetireLocked(int vehicle) {
   LW_CHECK(spec_.field());
   if (vehicle < 0 || vehicle >= static_cast<int>(vehicle_names_.size()))
-    return Status::Error("no such vehicle");
-  if (retired_[vehicle]) return Status::Error("vehicle " + vehicle_names_[vehicle] + " is retired");
+    return Status::InvalidArgument("no such vehicle");
+  if (retired_[vehicle])
+    return Status::InvalidArgument("vehicle " + vehicle_names_[vehicle] + " is retired");
   if (!episode_->agents()[vehicle].active)
-    return Status::Error("vehicle " + vehicle_names_[vehicle] + " has spent its budget");
+    return Status::InvalidArgument("vehicle " + vehicle_names_[vehicle] + " has spent its budget");
   episode_->Retire(vehicle);
   retired_[vehicle] = true;
   ++revision_;

@@ -154,7 +154,7 @@ Result<MissionView> MissionService::Create(const MissionSpec& spec, bool* create
                              " missions: delete some first")
         .WithReason("too_many_missions");
   if (const std::string why = UnknownPlanner(spec.planner); !why.empty())
-    return Status::Error("planner: " + why);
+    return Status::InvalidArgument("planner: " + why);
   const std::string id = NewId('m');
   Result<std::unique_ptr<Mission>> made = Mission::Create(id, spec, PlannerMaker());
   if (!made.ok()) return made.status();
@@ -333,8 +333,8 @@ Result<MissionView> MissionService::Stop(const std::string& id) {
 
 Result<MissionView> MissionService::Run(const std::string& id, int step_delay_ms) {
   if (step_delay_ms < 0 || step_delay_ms > limits_.max_step_delay_ms)
-    return Status::Error("step_delay_ms: expected an integer in [0, " +
-                         std::to_string(limits_.max_step_delay_ms) + "]");
+    return Status::InvalidArgument("step_delay_ms: expected an integer in [0, " +
+                                   std::to_string(limits_.max_step_delay_ms) + "]");
   std::shared_ptr<Mission> m;
   LW_ASSIGN_OR_RETURN(m, Get(id));
   if (m->spec().field())
@@ -429,8 +429,9 @@ Status MissionService::WithBacklog(const std::string& id, int from,
   const int last = m.last_step_locked();
   // A stream that was cut resumes at most from the step after the last one.
   if (from > last + 1)
-    return Status::Error("from=" + std::to_string(from) + " is past the next step of mission " +
-                         id + " (" + std::to_string(last + 1) + ")");
+    return Status::InvalidArgument("from=" + std::to_string(from) +
+                                   " is past the next step of mission " + id + " (" +
+                                   std::to_string(last + 1) + ")");
   for (int t = std::max(0, from); t <= last; ++t)
     send(StepMessage(id, m.RecordedStepLocked(t), t == last && m.done_locked()));
   subscribe();

@@ -24,39 +24,41 @@ bool ValidToken(const std::string& s, size_t max) {
 Result<std::vector<FieldVehicle>> ParseVehicles(const json& body) {
   if (!body.contains("vehicles") || !body["vehicles"].is_array() || body["vehicles"].empty() ||
       body["vehicles"].size() > static_cast<size_t>(kMaxAgents))
-    return Status::Error("vehicles: a field mission needs 1 to " + std::to_string(kMaxAgents) +
-                         " vehicles [{name, sd, start}]");
+    return Status::InvalidArgument("vehicles: a field mission needs 1 to " +
+                                   std::to_string(kMaxAgents) + " vehicles [{name, sd, start}]");
   std::vector<FieldVehicle> out;
   std::set<std::string> names;
   for (size_t i = 0; i < body["vehicles"].size(); ++i) {
     const json& v = body["vehicles"][i];
     const std::string at = "vehicles[" + std::to_string(i) + "]";
-    if (!v.is_object()) return Status::Error(at + ": expected {name, sd, start}");
+    if (!v.is_object()) return Status::InvalidArgument(at + ": expected {name, sd, start}");
     LW_RETURN_IF_ERROR(JsonReader(v, at).OnlyKeys({"name", "sd", "start"}));
     FieldVehicle f;
     if (!v.contains("name") || !v["name"].is_string() ||
         !ValidToken(v["name"].get<std::string>(), 32))
-      return Status::Error(at + ".name: expected a name of letters, digits, '-', '_' (at most 32)");
+      return Status::InvalidArgument(
+          at + ".name: expected a name of letters, digits, '-', '_' (at most 32)");
     f.name = v["name"].get<std::string>();
     if (!names.insert(f.name).second)
-      return Status::Error(at + ".name: \"" + f.name + "\" is given twice");
+      return Status::InvalidArgument(at + ".name: \"" + f.name + "\" is given twice");
     if (!v.contains("sd") || !v["sd"].is_number() || !(v["sd"].get<double>() > 0.0) ||
         !std::isfinite(v["sd"].get<double>()))
-      return Status::Error(at +
-                           ".sd: expected the sensor SD, a positive number (in the unit "
-                           "of the readings)");
+      return Status::InvalidArgument(at +
+                                     ".sd: expected the sensor SD, a positive number (in the unit "
+                                     "of the readings)");
     f.sd = v["sd"].get<double>();
     const json start = v.value("start", json());
     if (start.is_object() && start.contains("cell")) {
       const std::optional<Cell> cell = JsonCell(start["cell"]);
       if (!cell || start.size() != 1)
-        return Status::Error(at + ".start: expected {\"cell\": [row, col]}");
+        return Status::InvalidArgument(at + ".start: expected {\"cell\": [row, col]}");
       f.start_cell = *cell;
     } else if (start.is_object() && start.size() == 2 && start.contains("lon") &&
                start.contains("lat") && start["lon"].is_number() && start["lat"].is_number()) {
       f.start_lonlat = LonLat{start["lon"].get<double>(), start["lat"].get<double>()};
     } else {
-      return Status::Error(at + ".start: expected {\"lon\", \"lat\"} or {\"cell\": [row, col]}");
+      return Status::InvalidArgument(
+          at + ".start: expected {\"lon\", \"lat\"} or {\"cell\": [row, col]}");
     }
     out.push_back(f);
   }
@@ -66,21 +68,22 @@ Result<std::vector<FieldVehicle>> ParseVehicles(const json& body) {
 }  // namespace
 
 Result<MissionSpec> ParseMissionSpec(const json& body) {
-  if (!body.is_object()) return Status::Error("body: expected a JSON object");
+  if (!body.is_object()) return Status::InvalidArgument("body: expected a JSON object");
   LW_RETURN_IF_ERROR(JsonReader(body, "").OnlyKeys(
       {"mode", "map", "planner", "sds", "vehicles", "value_range", "budget", "seed", "episode",
        "policy", "epsilon", "config", "submission_id"}));
   MissionSpec spec;
   if (body.contains("mode")) {
     if (body["mode"] != "simulation" && body["mode"] != "field")
-      return Status::Error("mode: expected \"simulation\" or \"field\"");
+      return Status::InvalidArgument("mode: expected \"simulation\" or \"field\"");
     spec.mode = body["mode"].get<std::string>();
   }
   if (body.contains("map") && body["map"].is_object()) {
     const json& upload = body["map"];
     if (upload.contains("name") &&
         (!upload["name"].is_string() || !ValidToken(upload["name"].get<std::string>(), 64)))
-      return Status::Error("map.name: expected a name of letters, digits, '-', '_' (at most 64)");
+      return Status::InvalidArgument(
+          "map.name: expected a name of letters, digits, '-', '_' (at most 64)");
     Status st = CheckMapUpload(upload);  // its contents are read by Create
     if (!st.ok()) return st;
     spec.map_upload = body["map"];
@@ -89,9 +92,9 @@ Result<MissionSpec> ParseMissionSpec(const json& body) {
   auto text = [&](const char* key, std::string& out, size_t max) -> Status {
     if (!body.contains(key)) return Status::Ok();
     if (!body[key].is_string() || !ValidToken(body[key].get<std::string>(), max))
-      return Status::Error(std::string(key) +
-                           ": expected a name of letters, digits, '-', '_' (at most " +
-                           std::to_string(max) + ")");
+      return Status::InvalidArgument(std::string(key) +
+                                     ": expected a name of letters, digits, '-', '_' (at most " +
+                                     std::to_string(max) + ")");
     out = body[key].get<std::string>();
     return Status::Ok();
   };
@@ -99,7 +102,7 @@ Result<MissionSpec> ParseMissionSpec(const json& body) {
     if (!body.contains(key)) return Status::Ok();
     if (!body[key].is_number_integer() ||
         (!body[key].is_number_unsigned() && body[key].get<int64_t>() < 0))
-      return Status::Error(std::string(key) + ": expected a non-negative integer");
+      return Status::InvalidArgument(std::string(key) + ": expected a non-negative integer");
     out = body[key].get<uint64_t>();
     return Status::Ok();
   };
@@ -110,7 +113,7 @@ Result<MissionSpec> ParseMissionSpec(const json& body) {
     const size_t slash = name.find('/');
     if (name.size() > 64 || !ValidToken(name.substr(0, slash), 64) ||
         (slash != std::string::npos && !ValidToken(name.substr(slash + 1), 64)))
-      return Status::Error(
+      return Status::InvalidArgument(
           "policy: expected a policy's name (letters, digits, '-', '_', at most 64; a sweep's "
           "point as \"<job id>/point-K\"): see GET /api/v1/policies");
     spec.policy = name;
@@ -122,11 +125,13 @@ Result<MissionSpec> ParseMissionSpec(const json& body) {
         integer("seed", spec.seed), integer("episode", spec.episode)})
     if (!st.ok()) return st;
   if (spec.field() && body.contains("sds"))
-    return Status::Error("sds: a field mission gives each vehicle's sd under \"vehicles\"");
+    return Status::InvalidArgument(
+        "sds: a field mission gives each vehicle's sd under \"vehicles\"");
   if (!spec.field() && body.contains("vehicles"))
-    return Status::Error("vehicles: only field missions (\"mode\": \"field\") name vehicles");
+    return Status::InvalidArgument(
+        "vehicles: only field missions (\"mode\": \"field\") name vehicles");
   if (!spec.field() && body.contains("value_range"))
-    return Status::Error("value_range: only field missions take readings");
+    return Status::InvalidArgument("value_range: only field missions take readings");
   if (body.contains("value_range")) {
     const json& v = body["value_range"];
     if (!v.is_object() || !v.contains("low") || !v.contains("high") || !v["low"].is_number() ||
@@ -135,7 +140,7 @@ Result<MissionSpec> ParseMissionSpec(const json& body) {
         !(v["high"].get<double>() > v["low"].get<double>()) ||
         (v.contains("unit") &&
          (!v["unit"].is_string() || v["unit"].get<std::string>().size() > 16)))
-      return Status::Error(
+      return Status::InvalidArgument(
           "value_range: expected {\"low\", \"high\" > low, \"unit\" (at most 16 characters)}");
     LW_RETURN_IF_ERROR(JsonReader(v, "value_range").OnlyKeys({"low", "high", "unit"}));
     spec.value_range.low = v["low"].get<double>();
@@ -150,28 +155,29 @@ Result<MissionSpec> ParseMissionSpec(const json& body) {
   if (body.contains("budget")) {
     const json& b = body["budget"];
     if (!b.is_number() || !(b.get<double>() > 0.0 && b.get<double>() <= 1e6))
-      return Status::Error("budget: expected a distance in cells in (0, 1e6]");
+      return Status::InvalidArgument("budget: expected a distance in cells in (0, 1e6]");
     spec.budget = b.get<double>();
   }
   if (body.contains("sds")) {
     const json& s = body["sds"];
     if (!s.is_array() || s.empty() || s.size() > static_cast<size_t>(kMaxAgents))
-      return Status::Error("sds: expected 1 to " + std::to_string(kMaxAgents) + " sensor SDs");
+      return Status::InvalidArgument("sds: expected 1 to " + std::to_string(kMaxAgents) +
+                                     " sensor SDs");
     spec.sds.clear();
     for (const json& v : s) {
       if (!v.is_number() || !(v.get<double>() > 0.0 && v.get<double>() <= 1.0))
-        return Status::Error("sds: every SD must be a number in (0, 1]");
+        return Status::InvalidArgument("sds: every SD must be a number in (0, 1]");
       spec.sds.push_back(v.get<double>());
     }
   }
   if (body.contains("epsilon")) {
     if (!body["epsilon"].is_number() ||
         !(body["epsilon"].get<double>() >= 0.0 && body["epsilon"].get<double>() <= 1.0))
-      return Status::Error("epsilon: expected a number in [0, 1]");
+      return Status::InvalidArgument("epsilon: expected a number in [0, 1]");
     spec.epsilon = body["epsilon"].get<double>();
   }
   if (body.contains("config")) {
-    if (!body["config"].is_object()) return Status::Error("config: expected an object");
+    if (!body["config"].is_object()) return Status::InvalidArgument("config: expected an object");
     spec.config = body["config"];
   }
   return spec;

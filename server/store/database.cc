@@ -23,6 +23,30 @@ std::string SqlRow::Text(size_t i) const {
   return "";
 }
 
+// A failed statement by what failed: a constraint is a conflict with what is stored, a busy
+// or locked database may serve on a retry, a statement that does not compile is a bug, and
+// the rest (a full or failing disk, a damaged file, a read-only folder) is I/O.
+namespace {
+
+Status SqlFailure(int rc, const char* message, const std::string& sql) {
+  const std::string what = "sql: " + std::string(message) + " in: " + sql;
+  switch (rc & 0xff) {
+    case SQLITE_CONSTRAINT:
+      return Status::Conflict(what);
+    case SQLITE_BUSY:
+    case SQLITE_LOCKED:
+      return Status::Unavailable(what);
+    case SQLITE_ERROR:
+    case SQLITE_MISUSE:
+    case SQLITE_RANGE:
+      return Status::Internal(what);
+    default:
+      return Status::IoError(what);
+  }
+}
+
+}  // namespace
+
 Result<std::unique_ptr<Database>> Database::Open(const std::string& path) {
   sqlite3* db = nullptr;
   const int rc = sqlite3_open_v2(
@@ -30,14 +54,14 @@ Result<std::unique_ptr<Database>> Database::Open(const std::string& path) {
   if (rc != SQLITE_OK) {
     const std::string message = db ? sqlite3_errmsg(db) : sqlite3_errstr(rc);
     sqlite3_close(db);
-    return Status::Error(path + ": cannot open the database: " + message);
+    return Status::IoError(path + ": cannot open the database: " + message);
   }
   std::unique_ptr<Database> out(new Database(db));
   sqlite3_busy_timeout(db, 5000);
   for (const char* pragma :
        {"PRAGMA journal_mode=WAL", "PRAGMA synchronous=NORMAL", "PRAGMA foreign_keys=ON"}) {
     Result<std::vector<SqlRow>> r = out->Query(pragma);
-    if (!r.ok()) return Status::Error(path + ": " + r.message());
+    if (!r.ok()) return r.status().WithContext(path);
   }
   return out;
 }
@@ -60,8 +84,8 @@ Result<std::vector<SqlRow>> Database::Run(const std::string& sql,
                                           const std::vector<SqlValue>& params, int64_t* changes) {
   std::lock_guard<std::recursive_mutex> lock(mutex_);
   sqlite3_stmt* stmt = nullptr;
-  if (sqlite3_prepare_v2(db_, sql.c_str(), -1, &stmt, nullptr) != SQLITE_OK)
-    return Status::Error("sql: " + std::string(sqlite3_errmsg(db_)) + " in: " + sql);
+  if (const int rc = sqlite3_prepare_v2(db_, sql.c_str(), -1, &stmt, nullptr); rc != SQLITE_OK)
+    return SqlFailure(rc, sqlite3_errmsg(db_), sql);
   struct Finalize {
     sqlite3_stmt* s;
     ~Finalize() { sqlite3_finalize(s); }
@@ -75,14 +99,13 @@ Result<std::vector<SqlRow>> Database::Run(const std::string& sql,
     if (const double* d = std::get_if<double>(&v)) rc = sqlite3_bind_double(stmt, k, *d);
     if (const std::string* s = std::get_if<std::string>(&v))
       rc = sqlite3_bind_text(stmt, k, s->data(), static_cast<int>(s->size()), SQLITE_TRANSIENT);
-    if (rc != SQLITE_OK) return Status::Error("sql: cannot bind ?" + std::to_string(k));
+    if (rc != SQLITE_OK) return Status::Internal("sql: cannot bind ?" + std::to_string(k));
   }
   std::vector<SqlRow> rows;
   while (true) {
     const int rc = sqlite3_step(stmt);
     if (rc == SQLITE_DONE) break;
-    if (rc != SQLITE_ROW)
-      return Status::Error("sql: " + std::string(sqlite3_errmsg(db_)) + " in: " + sql);
+    if (rc != SQLITE_ROW) return SqlFailure(rc, sqlite3_errmsg(db_), sql);
     SqlRow row;
     const int n = sqlite3_column_count(stmt);
     for (int c = 0; c < n; ++c) {

@@ -17,12 +17,31 @@ const timings = {};
 
 // `lakewatch serve` on the test's data folder (kept across a kill -9), Slurm by default.
 async function startServer() {
-  const child = spawn(binary, ['serve', '--port', '0', '--ws-port', '0', '--data-dir', join(data, 'server'),
-    '--executor', 'slurm', '--cluster-dir', shared, '--cluster-config', join(data, 'cluster.json')]);
+  const child = spawn(binary, [
+    'serve',
+    '--port',
+    '0',
+    '--ws-port',
+    '0',
+    '--data-dir',
+    join(data, 'server'),
+    '--executor',
+    'slurm',
+    '--cluster-dir',
+    shared,
+    '--cluster-config',
+    join(data, 'cluster.json'),
+  ]);
   let out = '';
   const url = await new Promise((ok, fail) => {
-    child.stdout.on('data', (d) => { out += d; const m = out.match(/http:\/\/127\.0\.0\.1:(\d+)\//); if (m) ok(m[0]); });
-    child.stderr.on('data', (d) => { out += d; });
+    child.stdout.on('data', (d) => {
+      out += d;
+      const m = out.match(/http:\/\/127\.0\.0\.1:(\d+)\//);
+      if (m) ok(m[0]);
+    });
+    child.stderr.on('data', (d) => {
+      out += d;
+    });
     child.on('exit', (code) => fail(new Error(`serve exited with ${code}: ${out}`)));
     setTimeout(() => fail(new Error(`serve did not start: ${out}`)), 30000);
   });
@@ -31,7 +50,10 @@ async function startServer() {
 
 async function api(method, path, body) {
   const r = await fetch(`${base}/api/v1${path}`, {
-    method, headers: body ? { 'Content-Type': 'application/json' } : {}, body: body ? JSON.stringify(body) : undefined });
+    method,
+    headers: body ? { 'Content-Type': 'application/json' } : {},
+    body: body ? JSON.stringify(body) : undefined,
+  });
   const text = await r.text();
   return { status: r.status, body: text ? JSON.parse(text) : null };
 }
@@ -42,7 +64,10 @@ async function waitFor(id, done, seconds, what) {
   for (;;) {
     const j = (await api('GET', `/jobs/${id}`)).body;
     if (done(j)) return j;
-    if (Date.now() > end) throw new Error(`job ${id} never ${what} in ${seconds} s: ${JSON.stringify({ state: j.state, reason: j.reason, cluster: j.cluster, progress: j.progress })}`);
+    if (Date.now() > end)
+      throw new Error(
+        `job ${id} never ${what} in ${seconds} s: ${JSON.stringify({ state: j.state, reason: j.reason, cluster: j.cluster, progress: j.progress })}`,
+      );
     await new Promise((r) => setTimeout(r, 500));
   }
 }
@@ -50,7 +75,7 @@ const ended = (id, seconds) => waitFor(id, (j) => finalStates.includes(j.state),
 
 async function all(id, kind) {
   const items = [];
-  for (let token = ''; ;) {
+  for (let token = ''; ; ) {
     const r = await api('GET', `/jobs/${id}/${kind}?limit=100${token ? `&page_token=${token}` : ''}`);
     assert.equal(r.status, 200, JSON.stringify(r.body));
     const page = r.body;
@@ -61,11 +86,21 @@ async function all(id, kind) {
 }
 const lines = async (id) => (await all(id, 'logs')).map((e) => e.body.line);
 // What Slurm says of a job now (scontrol, as the executor reads it).
-const slurmState = (slurmId) => execFileSync('scontrol', ['show', 'job', '-o', slurmId]).toString().match(/JobState=(\S+)/)[1];
+const slurmState = (slurmId) =>
+  execFileSync('scontrol', ['show', 'job', '-o', slurmId])
+    .toString()
+    .match(/JobState=(\S+)/)[1];
 
-const tiny = (episodes) => ({ episodes, learning_starts: 2, batch_size: 16, replay: { capacity: 20000 }, eval: { every: 50, episodes: 1 } });
+const tiny = (episodes) => ({
+  episodes,
+  learning_starts: 2,
+  batch_size: 16,
+  replay: { capacity: 20000 },
+  eval: { every: 50, episodes: 1 },
+});
 // Per-step timings differ between any two runs; everything else must be equal.
-const withoutTimings = (groups) => JSON.parse(JSON.stringify(groups, (k, v) => (k === 'step_ms_median' ? undefined : v)));
+const withoutTimings = (groups) =>
+  JSON.parse(JSON.stringify(groups, (k, v) => (k === 'step_ms_median' ? undefined : v)));
 
 before(async () => {
   execFileSync('sh', ['-c', `echo '{"poll_seconds": 0.5}' > ${join(data, 'cluster.json')}`]);
@@ -81,7 +116,15 @@ after(() => {
 
 test('an evaluate job runs as a 3-task Slurm array whose merged table equals the local run', async () => {
   const t0 = Date.now();
-  const spec = { seed: 11, shards: 3, evaluation: { sds_sets: [[0.007, 0.020, 0.056, 0.091]], planners: ['random', 'lawnmower', 'pso', 'ddqn'], episodes: 6 } };
+  const spec = {
+    seed: 11,
+    shards: 3,
+    evaluation: {
+      sds_sets: [[0.007, 0.02, 0.056, 0.091]],
+      planners: ['random', 'lawnmower', 'pso', 'ddqn'],
+      episodes: 6,
+    },
+  };
   const onSlurm = await api('POST', '/jobs', { type: 'evaluate', spec });
   assert.equal(onSlurm.status, 201, JSON.stringify(onSlurm.body));
   assert.equal(onSlurm.body.executor, 'slurm');
@@ -95,7 +138,11 @@ test('an evaluate job runs as a 3-task Slurm array whose merged table equals the
   assert.equal(a.progress.done, 24);
   const log = await lines(a.id);
   assert.match(log[0], /submitted to Slurm as job \d+ \(an array of 3 tasks\)/);
-  for (const k of [0, 1, 2]) assert.ok(log.some((l) => l.startsWith(`[task-${k}-attempt-1]`)), `task ${k}'s output: ${log}`);
+  for (const k of [0, 1, 2])
+    assert.ok(
+      log.some((l) => l.startsWith(`[task-${k}-attempt-1]`)),
+      `task ${k}'s output: ${log}`,
+    );
   assert.deepEqual(withoutTimings(a.result.groups), withoutTimings(b.result.groups));
   const names = (await api('GET', `/jobs/${a.id}/artifacts`)).body.items.map((x) => x.name);
   for (const n of ['result.json', 'table.md', 'steps.csv']) assert.ok(names.includes(n), names.join());
@@ -113,17 +160,26 @@ test('a train job runs as a learner and 2 actors on Slurm, and its policy plans 
   const log = await lines(j.id);
   assert.match(log[0], /\(3 tasks\)/);
   for (const who of [/actor 1: \d+ episodes/, /actor 2: \d+ episodes/, /learner: 40 episodes/])
-    assert.ok(log.some((l) => who.test(l)), `${who}: ${log.join('\n')}`);
+    assert.ok(
+      log.some((l) => who.test(l)),
+      `${who}: ${log.join('\n')}`,
+    );
   const metrics = (await all(j.id, 'metrics')).filter((m) => m.body.series === 'train');
-  assert.deepEqual(metrics.map((m) => m.body.episode), [...Array(40).keys()]);
+  assert.deepEqual(
+    metrics.map((m) => m.body.episode),
+    [...Array(40).keys()],
+  );
   const policies = (await api('GET', '/policies')).body.items.map((p) => p.name);
   assert.ok(policies.includes(j.id), policies.join());
   const mission = await api('POST', '/missions', { planner: 'ddqn', policy: j.id, budget: 20, seed: 5 });
   assert.equal(mission.status, 201, JSON.stringify(mission.body));
   assert.equal((await api('POST', `/missions/${mission.body.id}/run`, { step_delay_ms: 0 })).status, 202);
-  for (const end = Date.now() + 60000; ;) {
+  for (const end = Date.now() + 60000; ; ) {
     const m = (await api('GET', `/missions/${mission.body.id}`)).body;
-    if (m.state === 'FINISHED') { assert.ok(m.t > 0); break; }
+    if (m.state === 'FINISHED') {
+      assert.ok(m.t > 0);
+      break;
+    }
     assert.ok(Date.now() < end, `mission never finished: ${JSON.stringify(m)}`);
     await new Promise((r) => setTimeout(r, 200));
   }
@@ -149,7 +205,12 @@ test('a stop cancels the running Slurm job', async () => {
 test('a server killed with -9 during a cluster job re-attaches to it on restart and finishes it', async () => {
   const t0 = Date.now();
   const job = await api('POST', '/jobs', { type: 'train', spec: tiny(250) });
-  const running = await waitFor(job.body.id, (j) => j.state === 'RUNNING' && j.progress.done > 10, 120, 'ran');
+  const running = await waitFor(
+    job.body.id,
+    (j) => j.state === 'RUNNING' && j.progress.done > 10,
+    120,
+    'ran',
+  );
   server.child.kill('SIGKILL');
   await new Promise((r) => server.child.on('exit', r));
   // The job goes on on Slurm without the server.
@@ -163,7 +224,9 @@ test('a server killed with -9 during a cluster job re-attaches to it on restart 
   const log = await lines(j.id);
   assert.ok(log.includes(`re-attached to Slurm job ${running.cluster.slurm_job_id}`), log.join('\n'));
   // Every episode's metric once, none lost or doubled across the restart.
-  const episodes = (await all(j.id, 'metrics')).filter((m) => m.body.series === 'train').map((m) => m.body.episode);
+  const episodes = (await all(j.id, 'metrics'))
+    .filter((m) => m.body.series === 'train')
+    .map((m) => m.body.episode);
   assert.deepEqual(episodes, [...Array(250).keys()]);
   timings.kill_9_and_reattach = (Date.now() - t0) / 1000;
 });
@@ -171,7 +234,11 @@ test('a server killed with -9 during a cluster job re-attaches to it on restart 
 test('a training job cut by its time limit is resubmitted, resumes and ends equal to an uninterrupted run', async () => {
   const t0 = Date.now();
   const episodes = 700;
-  const cut = await api('POST', '/jobs', { type: 'train', spec: tiny(episodes), cluster: { time_limit: '1' } });
+  const cut = await api('POST', '/jobs', {
+    type: 'train',
+    spec: tiny(episodes),
+    cluster: { time_limit: '1' },
+  });
   const whole = await api('POST', '/jobs', { type: 'train', spec: tiny(episodes) });
   assert.equal(cut.status, 201, JSON.stringify(cut.body));
   const a = await ended(cut.body.id, 480);
@@ -181,16 +248,26 @@ test('a training job cut by its time limit is resubmitted, resumes and ends equa
   assert.ok(a.cluster.attempt >= 2, `never cut: ${JSON.stringify(a.cluster)}`);
   assert.equal(b.cluster.attempt, 1);
   const log = await lines(a.id);
-  assert.ok(log.some((l) => /DUE TO TIME LIMIT/.test(l)), log.join('\n'));
+  assert.ok(
+    log.some((l) => /DUE TO TIME LIMIT/.test(l)),
+    log.join('\n'),
+  );
   assert.ok(log.some((l) => /reached its time limit: resubmitting/.test(l)));
   assert.equal(a.result.episodes, episodes);
   assert.equal(b.result.episodes, episodes);
   // The logs' episodes and returns: equal, row for row (resuming is exact).
-  const rows = (id) => readFileSync(join(shared, id, 'train/log.csv'), 'utf8').trim().split('\n').slice(1).map((r) => r.split(',').slice(0, 2).join());
+  const rows = (id) =>
+    readFileSync(join(shared, id, 'train/log.csv'), 'utf8')
+      .trim()
+      .split('\n')
+      .slice(1)
+      .map((r) => r.split(',').slice(0, 2).join());
   const [ra, rb] = [rows(a.id), rows(b.id)];
   assert.equal(ra.length, episodes);
   assert.deepEqual(ra, rb);
-  const metricEpisodes = (await all(a.id, 'metrics')).filter((m) => m.body.series === 'train').map((m) => m.body.episode);
+  const metricEpisodes = (await all(a.id, 'metrics'))
+    .filter((m) => m.body.series === 'train')
+    .map((m) => m.body.episode);
   assert.deepEqual(metricEpisodes, [...Array(episodes).keys()]);
   timings.time_limit_and_resume = (Date.now() - t0) / 1000;
   timings.time_limit_attempts = a.cluster.attempt;

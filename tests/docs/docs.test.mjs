@@ -12,12 +12,20 @@ import { fileURLToPath } from 'node:url';
 const root = resolve(dirname(fileURLToPath(import.meta.url)), '../..');
 const binary = process.env.LAKEWATCH_BINARY || join(root, 'build/lakewatch');
 const read = (path) => readFileSync(join(root, path), 'utf8');
-const tracked = execFileSync('git', ['ls-files'], { cwd: root, encoding: 'utf8' }).split('\n').filter(Boolean);
-const manual = ['README.md', ...readdirSync(join(root, 'docs')).filter((f) => f.endsWith('.md')).map((f) => `docs/${f}`)];
+const tracked = execFileSync('git', ['ls-files'], { cwd: root, encoding: 'utf8' })
+  .split('\n')
+  .filter(Boolean);
+const manual = [
+  'README.md',
+  ...readdirSync(join(root, 'docs'))
+    .filter((f) => f.endsWith('.md'))
+    .map((f) => `docs/${f}`),
+];
 const sources = tracked.filter((f) => /\.(cc|h|js|mjs)$/.test(f) || /(^|\/)CMakeLists\.txt$/.test(f));
 
 // Paths as this project writes them: a top-level folder of the product, then a file or folder.
-const PATH = /(?<![\w.\/-])((?:engine|server|web|maps|configs|policies|tests|bench|scripts|docs|experiments)\/[\w.\-\/*{},]*[\w\-*}])/g;
+const PATH =
+  /(?<![\w.\/-])((?:engine|server|web|maps|configs|policies|tests|bench|scripts|docs|experiments)\/[\w.\-\/*{},]*[\w\-*}])/g;
 // Names that stand for something made at run time or for a family of files.
 const isPattern = (p) => /[*{}]|\bNAME\b|\bDIR\b|\bOUT\b|\bBUILD\b|\bX\b|\bK\b|\bTARGET\b|\.\.\.$/.test(p);
 
@@ -52,7 +60,8 @@ test('every relative link of the README and the manual leads to a file', () => {
 
 test('every path the README, the manual and the code comments name exists', () => {
   const missing = [];
-  for (const page of manual) for (const p of missingPaths(read(page), dirname(page))) missing.push(`${page}: ${p}`);
+  for (const page of manual)
+    for (const p of missingPaths(read(page), dirname(page))) missing.push(`${page}: ${p}`);
   for (const file of sources) {
     const comments = read(file)
       .split('\n')
@@ -69,7 +78,8 @@ test('no code comment or page cites a document outside the repository', () => {
     read(file)
       .split('\n')
       .forEach((line, i) => {
-        if (/\bspec §|reference-spec|ARCHITECTURE\.md|shared\/(design|paper)/.test(line)) outside.push(`${file}:${i + 1}`);
+        if (/\bspec §|reference-spec|ARCHITECTURE\.md|shared\/(design|paper)/.test(line))
+          outside.push(`${file}:${i + 1}`);
       });
   }
   assert.deepEqual(outside, []);
@@ -81,7 +91,10 @@ test('every lakewatch command shown is a subcommand and every flag is in its --h
     if (!helps.has(sub)) {
       let out = '';
       try {
-        out = execFileSync(binary, [...sub.split(' '), '--help'], { encoding: 'utf8', stdio: ['ignore', 'pipe', 'pipe'] });
+        out = execFileSync(binary, [...sub.split(' '), '--help'], {
+          encoding: 'utf8',
+          stdio: ['ignore', 'pipe', 'pipe'],
+        });
       } catch (e) {
         out = `${e.stdout || ''}${e.stderr || ''}`;
         if (e.status !== 0) out = null;
@@ -93,10 +106,14 @@ test('every lakewatch command shown is a subcommand and every flag is in its --h
   const wrong = [];
   let checked = 0;
   for (const page of manual) {
-    const blocks = [...read(page).matchAll(/```(?:sh|bash)?\n([\s\S]*?)```/g)].map((m) => m[1].replace(/\\\n\s*/g, ' '));
+    const blocks = [...read(page).matchAll(/```(?:sh|bash)?\n([\s\S]*?)```/g)].map((m) =>
+      m[1].replace(/\\\n\s*/g, ' '),
+    );
     const inline = [...read(page).matchAll(/`((?:build\/)?lakewatch [^`]+)`/g)].map((m) => m[1]);
     for (const text of [...blocks, ...inline]) {
-      for (const [, command, rest] of text.matchAll(/(?:^|[\s(;&|])(?:build\/|\$BUILD\/|\.\/)?lakewatch ([a-z][a-z-]*)([^\n#|;&]*)/g)) {
+      for (const [, command, rest] of text.matchAll(
+        /(?:^|[\s(;&|])(?:build\/|\$BUILD\/|\.\/)?lakewatch ([a-z][a-z-]*)([^\n#|;&]*)/g,
+      )) {
         // A command with subcommands of its own (`jobs <task|manifest>`) takes the next word.
         const next = rest.trim().split(/\s+/)[0];
         const nested = help(command) !== null && new RegExp(`<[^>]*\\b${next}\\b[^>]*>`).test(help(command));
@@ -109,7 +126,8 @@ test('every lakewatch command shown is a subcommand and every flag is in its --h
         for (const [, flag] of rest.matchAll(/(?:^|\s)(--[a-z][a-z0-9-]*)/g)) {
           if (flag === '--help') continue;
           checked++;
-          if (!new RegExp(`${flag}(?![a-z0-9-])`).test(usage)) wrong.push(`${page}: lakewatch ${sub} ${flag} is not in its --help`);
+          if (!new RegExp(`${flag}(?![a-z0-9-])`).test(usage))
+            wrong.push(`${page}: lakewatch ${sub} ${flag} is not in its --help`);
         }
       }
     }

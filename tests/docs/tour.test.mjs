@@ -30,7 +30,10 @@ const sleep = (ms) => new Promise((ok) => setTimeout(ok, ms));
 // The tour's shell lines: the fenced blocks between "## A five-minute tour" and the next "## ".
 function tourCommands() {
   const readme = readFileSync(join(root, 'README.md'), 'utf8');
-  const tour = readme.slice(readme.indexOf('## A five-minute tour'), readme.indexOf('\n## ', readme.indexOf('## A five-minute tour') + 5));
+  const tour = readme.slice(
+    readme.indexOf('## A five-minute tour'),
+    readme.indexOf('\n## ', readme.indexOf('## A five-minute tour') + 5),
+  );
   const commands = [];
   for (const [, block] of tour.matchAll(/```sh\n([\s\S]*?)```/g)) {
     for (const line of block.replace(/\\\n\s*/g, ' ').split('\n')) {
@@ -60,88 +63,125 @@ async function waitFor(what, url, done, seconds) {
   for (;;) {
     const body = await getJson(url);
     if (done(body)) return body;
-    assert.ok(Date.now() < until, `${what} not done after ${seconds} s: ${JSON.stringify(body).slice(0, 400)}`);
+    assert.ok(
+      Date.now() < until,
+      `${what} not done after ${seconds} s: ${JSON.stringify(body).slice(0, 400)}`,
+    );
     await sleep(250);
   }
 }
 
-test("the README's tour runs as written against the server make run starts", { timeout: 600_000 * slowdown }, async () => {
-  const commands = tourCommands();
-  assert.ok(commands.length >= 6, `the tour has ${commands.length} commands: the README's tour was not found`);
+test(
+  "the README's tour runs as written against the server make run starts",
+  { timeout: 600_000 * slowdown },
+  async () => {
+    const commands = tourCommands();
+    assert.ok(
+      commands.length >= 6,
+      `the tour has ${commands.length} commands: the README's tour was not found`,
+    );
 
-  // A folder like the repository root: build/ is the tested build, the rest the tree's own.
-  const work = mkdtempSync(join(tmpdir(), 'lakewatch-tour-'));
-  symlinkSync(dirname(binary), join(work, 'build'));
-  for (const folder of ['configs', 'maps', 'policies']) symlinkSync(join(root, folder), join(work, folder));
+    // A folder like the repository root: build/ is the tested build, the rest the tree's own.
+    const work = mkdtempSync(join(tmpdir(), 'lakewatch-tour-'));
+    symlinkSync(dirname(binary), join(work, 'build'));
+    for (const folder of ['configs', 'maps', 'policies']) symlinkSync(join(root, folder), join(work, folder));
 
-  const [port, wsPort] = [await freePort(), await freePort()];
-  const args = makeRunArguments().map((a) => a.replace(/^8080$/, String(port)).replace(/^8081$/, String(wsPort)));
-  assert.ok(args.includes(String(port)) && args.includes(String(wsPort)), `make run's ports not found in ${args.join(' ')}`);
-  const server = spawn(binary, args, { cwd: work, stdio: ['ignore', 'pipe', 'pipe'] });
-  let serverLog = '';
-  server.stdout.on('data', (d) => (serverLog += d));
-  server.stderr.on('data', (d) => (serverLog += d));
-  const base = `http://127.0.0.1:${port}`;
-  try {
-    for (let waited = 0; ; waited += 250) {
-      const up = await fetch(`${base}/healthz`).then((r) => r.ok, () => false);
-      if (up) break;
-      assert.ok(waited < 60_000 * slowdown && server.exitCode === null, `the server did not start:\n${serverLog}`);
-      await sleep(250);
-    }
-
-    let mission = null;
-    let job = null;
-    for (const written of commands) {
-      let command = written.replaceAll('localhost:8080', `127.0.0.1:${port}`);
-      if (mission) command = command.replaceAll('m-...', mission);
-      if (job) command = command.replaceAll('j-...', job);
-      if (/lakewatch field-sim/.test(command)) command += ` --server ${base}`;
-      assert.ok(!/[mj]-\.\.\./.test(command), `"${written}": no id printed before it`);
-      let out;
-      try {
-        out = execFileSync('bash', ['-c', `set -o pipefail; ${command}`], { cwd: work, encoding: 'utf8', timeout: 300_000 * slowdown });
-      } catch (e) {
-        assert.fail(`"${written}" failed (${e.status}):\n${e.stdout}\n${e.stderr}\nserver:\n${serverLog.slice(-2000)}`);
+    const [port, wsPort] = [await freePort(), await freePort()];
+    const args = makeRunArguments().map((a) =>
+      a.replace(/^8080$/, String(port)).replace(/^8081$/, String(wsPort)),
+    );
+    assert.ok(
+      args.includes(String(port)) && args.includes(String(wsPort)),
+      `make run's ports not found in ${args.join(' ')}`,
+    );
+    const server = spawn(binary, args, { cwd: work, stdio: ['ignore', 'pipe', 'pipe'] });
+    let serverLog = '';
+    server.stdout.on('data', (d) => (serverLog += d));
+    server.stderr.on('data', (d) => (serverLog += d));
+    const base = `http://127.0.0.1:${port}`;
+    try {
+      for (let waited = 0; ; waited += 250) {
+        const up = await fetch(`${base}/healthz`).then(
+          (r) => r.ok,
+          () => false,
+        );
+        if (up) break;
+        assert.ok(
+          waited < 60_000 * slowdown && server.exitCode === null,
+          `the server did not start:\n${serverLog}`,
+        );
+        await sleep(250);
       }
-      // A curl that printed the API's error JSON failed, whatever its exit code.
-      assert.ok(!/^\{"error_code"/.test(out), `"${written}" answered an error: ${out}`);
-      if (/-XPOST \S*\/api\/v1\/missions /.test(command)) {
-        const created = JSON.parse(out);
-        assert.match(created.id, /^m-/);
-        assert.equal(created.state, 'READY');
-        mission = created.id;
-      } else if (/\/api\/v1\/jobs /.test(command) && /-XPOST/.test(command)) {
-        const created = JSON.parse(out);
-        assert.match(created.id, /^j-/);
-        job = created.id;
-      } else if (/\/missions\/m-[^/\s]+\/run/.test(command)) {
-        await waitFor('the mission', `${base}/api/v1/missions/${mission}`, (m) => m.state === 'FINISHED', 60);
-      } else if (/\/jobs\/j-[^/\s]+$/.test(command.split(' ').pop())) {
-        const finished = await waitFor('the training job', `${base}/api/v1/jobs/${job}`, (j) => j.state !== 'PENDING' && j.state !== 'RUNNING', 400);
-        assert.equal(finished.state, 'SUCCEEDED', JSON.stringify(finished).slice(0, 600));
-      } else if (/lakewatch evaluate/.test(command)) {
-        assert.match(out, /\| random \|/, 'the evaluation printed no table');
-      } else if (/lakewatch field-sim/.test(command)) {
-        assert.match(out, /same trajectory and metrics as simulation mode/);
-      } else if (/lakewatch mission/.test(command)) {
-        assert.match(out, /RMSE/);
+
+      let mission = null;
+      let job = null;
+      for (const written of commands) {
+        let command = written.replaceAll('localhost:8080', `127.0.0.1:${port}`);
+        if (mission) command = command.replaceAll('m-...', mission);
+        if (job) command = command.replaceAll('j-...', job);
+        if (/lakewatch field-sim/.test(command)) command += ` --server ${base}`;
+        assert.ok(!/[mj]-\.\.\./.test(command), `"${written}": no id printed before it`);
+        let out;
+        try {
+          out = execFileSync('bash', ['-c', `set -o pipefail; ${command}`], {
+            cwd: work,
+            encoding: 'utf8',
+            timeout: 300_000 * slowdown,
+          });
+        } catch (e) {
+          assert.fail(
+            `"${written}" failed (${e.status}):\n${e.stdout}\n${e.stderr}\nserver:\n${serverLog.slice(-2000)}`,
+          );
+        }
+        // A curl that printed the API's error JSON failed, whatever its exit code.
+        assert.ok(!/^\{"error_code"/.test(out), `"${written}" answered an error: ${out}`);
+        if (/-XPOST \S*\/api\/v1\/missions /.test(command)) {
+          const created = JSON.parse(out);
+          assert.match(created.id, /^m-/);
+          assert.equal(created.state, 'READY');
+          mission = created.id;
+        } else if (/\/api\/v1\/jobs /.test(command) && /-XPOST/.test(command)) {
+          const created = JSON.parse(out);
+          assert.match(created.id, /^j-/);
+          job = created.id;
+        } else if (/\/missions\/m-[^/\s]+\/run/.test(command)) {
+          await waitFor(
+            'the mission',
+            `${base}/api/v1/missions/${mission}`,
+            (m) => m.state === 'FINISHED',
+            60,
+          );
+        } else if (/\/jobs\/j-[^/\s]+$/.test(command.split(' ').pop())) {
+          const finished = await waitFor(
+            'the training job',
+            `${base}/api/v1/jobs/${job}`,
+            (j) => j.state !== 'PENDING' && j.state !== 'RUNNING',
+            400,
+          );
+          assert.equal(finished.state, 'SUCCEEDED', JSON.stringify(finished).slice(0, 600));
+        } else if (/lakewatch evaluate/.test(command)) {
+          assert.match(out, /\| random \|/, 'the evaluation printed no table');
+        } else if (/lakewatch field-sim/.test(command)) {
+          assert.match(out, /same trajectory and metrics as simulation mode/);
+        } else if (/lakewatch mission/.test(command)) {
+          assert.match(out, /RMSE/);
+        }
       }
+      // The frame the tour downloads is a real PNG, and the trained policy plans a mission by
+      // the job's id, as the tour says.
+      const png = readFileSync(join(work, 'mean.png'));
+      assert.equal(png.subarray(1, 4).toString(), 'PNG');
+      assert.ok(statSync(join(work, 'mean.png')).size > 1000);
+      const r = await fetch(`${base}/api/v1/missions`, {
+        method: 'POST',
+        headers: { 'Content-Type': 'application/json' },
+        body: JSON.stringify({ map: 'ypacarai', planner: 'ddqn', policy: job }),
+      });
+      assert.equal(r.status, 201, await r.text());
+    } finally {
+      server.kill('SIGTERM');
+      await new Promise((ok) => (server.exitCode !== null ? ok() : server.on('exit', ok)));
+      if (existsSync(work)) rmSync(work, { recursive: true, force: true });
     }
-    // The frame the tour downloads is a real PNG, and the trained policy plans a mission by
-    // the job's id, as the tour says.
-    const png = readFileSync(join(work, 'mean.png'));
-    assert.equal(png.subarray(1, 4).toString(), 'PNG');
-    assert.ok(statSync(join(work, 'mean.png')).size > 1000);
-    const r = await fetch(`${base}/api/v1/missions`, {
-      method: 'POST',
-      headers: { 'Content-Type': 'application/json' },
-      body: JSON.stringify({ map: 'ypacarai', planner: 'ddqn', policy: job }),
-    });
-    assert.equal(r.status, 201, await r.text());
-  } finally {
-    server.kill('SIGTERM');
-    await new Promise((ok) => (server.exitCode !== null ? ok() : server.on('exit', ok)));
-    if (existsSync(work)) rmSync(work, { recursive: true, force: true });
-  }
-});
+  },
+);

@@ -9,7 +9,7 @@ using namespace lakewatch;
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (size == 0) return 0;
   const std::string text = fuzz::Text(data + 1, size - 1);
-  Result<GridMap> map = Status::Error("none");
+  Result<GridMap> map = Status::InvalidArgument("none");
   switch (data[0] % 3) {
     case 0:
       map = ParseGridText(text, "fuzz", "fuzz.csv");

@@ -19,8 +19,18 @@ export const ms = (n) => n * slowdown;
 // { base, data, output(), waitForOutput(pattern), stop() } once it prints its address.
 export async function startServer(extra = []) {
   const data = mkdtempSync(join(tmpdir(), 'lakewatch-web-'));
-  const server = spawn(binary, ['serve', '--port', '0', '--ws-port', '0', '--data-dir', data,
-    '--web-dir', join(root, 'web'), ...extra.map((a) => a.replaceAll('{data}', data))]);
+  const server = spawn(binary, [
+    'serve',
+    '--port',
+    '0',
+    '--ws-port',
+    '0',
+    '--data-dir',
+    data,
+    '--web-dir',
+    join(root, 'web'),
+    ...extra.map((a) => a.replaceAll('{data}', data)),
+  ]);
   let out = '';
   const base = await new Promise((ok, fail) => {
     server.stdout.on('data', (d) => {
@@ -28,7 +38,9 @@ export async function startServer(extra = []) {
       const m = out.match(/(https?):\/\/127\.0\.0\.1:(\d+)\//);
       if (m) ok(`${m[1]}://127.0.0.1:${m[2]}`);
     });
-    server.stderr.on('data', (d) => { out += d; });
+    server.stderr.on('data', (d) => {
+      out += d;
+    });
     server.on('exit', (code) => fail(new Error(`lakewatch serve exited with ${code}: ${out}`)));
     setTimeout(() => fail(new Error(`lakewatch serve did not start: ${out}`)), ms(30000));
   });
@@ -41,16 +53,25 @@ export async function startServer(extra = []) {
       for (const end = Date.now() + ms; !pattern.test(out); await new Promise((r) => setTimeout(r, 50)))
         if (Date.now() > end) throw new Error(`lakewatch serve never printed ${pattern}: ${out}`);
     },
-    stop: () => { server.kill('SIGTERM'); rmSync(data, { recursive: true, force: true }); },
+    stop: () => {
+      server.kill('SIGTERM');
+      rmSync(data, { recursive: true, force: true });
+    },
   };
 }
 
 export function launchBrowser() {
   return chromium.launch({
     executablePath: '/usr/bin/chromium',
-    headless: true,  // playwright passes --headless and a fresh --user-data-dir itself
-    args: ['--no-sandbox', '--disable-gpu', '--disable-background-networking',
-      '--disable-component-update', '--disable-sync', '--no-first-run'],
+    headless: true, // playwright passes --headless and a fresh --user-data-dir itself
+    args: [
+      '--no-sandbox',
+      '--disable-gpu',
+      '--disable-background-networking',
+      '--disable-component-update',
+      '--disable-sync',
+      '--no-first-run',
+    ],
   });
 }
 
@@ -71,7 +92,10 @@ export function recordErrors(page, label, errors) {
 // then runs the caller's `more(page)` checks; returns the WebSocket URLs the page opened.
 // Page errors go to `errors`.
 export async function watchAMission(browser, url, token, errors, more = async () => {}) {
-  const context = await browser.newContext({ ignoreHTTPSErrors: true, viewport: { width: 1400, height: 1000 } });
+  const context = await browser.newContext({
+    ignoreHTTPSErrors: true,
+    viewport: { width: 1400, height: 1000 },
+  });
   const p = await context.newPage();
   recordErrors(p, url, errors);
   const sockets = [];
@@ -85,13 +109,23 @@ export async function watchAMission(browser, url, token, errors, more = async ()
   await p.selectOption('#planner', 'lawnmower');
   await p.click('#create-run');
   await p.waitForURL(/#\/missions\/m-[0-9a-f]{16}/);
-  await p.waitForFunction(() => Number(document.querySelector('#step')?.max) >= 36, null, { timeout: ms(30000) });
-  await p.waitForFunction(() => { const i = document.querySelector('#frames img'); return i && i.complete && i.naturalWidth > 0; }, null, { timeout: ms(30000) });
+  await p.waitForFunction(() => Number(document.querySelector('#step')?.max) >= 36, null, {
+    timeout: ms(30000),
+  });
+  await p.waitForFunction(
+    () => {
+      const i = document.querySelector('#frames img');
+      return i && i.complete && i.naturalWidth > 0;
+    },
+    null,
+    { timeout: ms(30000) },
+  );
   const shown = await p.textContent('#error');
   if (shown) throw new Error(`the page shows an error: ${shown}`);
   // The session cookie is Secure over TLS.
   const cookie = (await context.cookies()).find((c) => c.name === 'lakewatch_token');
-  if (!cookie || cookie.secure !== url.startsWith('https:')) throw new Error(`session cookie: ${JSON.stringify(cookie)}`);
+  if (!cookie || cookie.secure !== url.startsWith('https:'))
+    throw new Error(`session cookie: ${JSON.stringify(cookie)}`);
   await more(p);
   await context.close();
   return sockets;

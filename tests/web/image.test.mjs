@@ -15,7 +15,9 @@ before(async () => {
   browser = await launchBrowser();
 });
 
-after(async () => { await browser?.close(); });
+after(async () => {
+  await browser?.close();
+});
 
 test('the page is served and the API needs the token', async () => {
   const page = await fetch(`${url}/`);
@@ -25,12 +27,19 @@ test('the page is served and the API needs the token', async () => {
   const without = await fetch(`${url}/api/v1/maps`);
   assert.equal(without.status, 401);
   assert.equal((await without.json()).error_code, 'unauthorized');
-  const wrong = await fetch(`${url}/api/v1/maps`, { headers: { Authorization: 'Bearer not-the-token-000000' } });
+  const wrong = await fetch(`${url}/api/v1/maps`, {
+    headers: { Authorization: 'Bearer not-the-token-000000' },
+  });
   assert.equal(wrong.status, 401);
   const maps = await fetch(`${url}/api/v1/maps`, { headers: { Authorization: `Bearer ${token}` } });
   assert.equal(maps.status, 200);
-  assert.deepEqual((await maps.json()).items.map((m) => m.name), ['acoruna', 'ypacarai']);
-  const version = await (await fetch(`${url}/api/v1/version`, { headers: { Authorization: `Bearer ${token}` } })).json();
+  assert.deepEqual(
+    (await maps.json()).items.map((m) => m.name),
+    ['acoruna', 'ypacarai'],
+  );
+  const version = await (
+    await fetch(`${url}/api/v1/version`, { headers: { Authorization: `Bearer ${token}` } })
+  ).json();
   assert.equal(version.token_required, true);
 });
 

@@ -44,7 +44,9 @@ test('without the token the page asks for it and says why, in words', async () =
   assert.match(await p.textContent('#signin-message'), /401 unauthorized: this server needs its token/);
   assert.equal(await p.locator('#create').count(), 0, 'nothing of the API is shown');
   await signIn(p, 'not-the-token-0000000000');
-  await p.waitForFunction(() => /that is not this server's token/.test(document.querySelector('#signin-message')?.textContent || ''));
+  await p.waitForFunction(() =>
+    /that is not this server's token/.test(document.querySelector('#signin-message')?.textContent || ''),
+  );
   assert.equal(await p.locator('#signin').count(), 1);
   if (shots) await p.screenshot({ path: join(shots, 'dashboard_signin.png') });
   await p.close();
@@ -67,11 +69,21 @@ test('signed in: submit a tiny training job and see it finish', async () => {
   await signIn(p, token);
   await p.waitForSelector('#training-advanced summary');
   await p.click('#training-advanced summary');
-  const config = { episodes: 12, learning_starts: 2, batch_size: 16, replay: { capacity: 5000 }, eval: { every: 6, episodes: 1 } };
+  const config = {
+    episodes: 12,
+    learning_starts: 2,
+    batch_size: 16,
+    replay: { capacity: 5000 },
+    eval: { every: 6, episodes: 1 },
+  };
   await p.fill('#training-config', JSON.stringify(config));
   await p.click('#train-submit');
   await p.waitForURL(/#\/jobs\/j-/);
-  await p.waitForFunction(() => /SUCCEEDED/.test(document.querySelector('#job-progress')?.textContent || ''), null, { timeout: ms(120000) });
+  await p.waitForFunction(
+    () => /SUCCEEDED/.test(document.querySelector('#job-progress')?.textContent || ''),
+    null,
+    { timeout: ms(120000) },
+  );
   await p.waitForSelector('#artifacts a');
   // Signing out shows the form again; the API refuses the page until it signs in anew.
   await p.click('#sign-out');

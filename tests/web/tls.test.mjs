@@ -20,9 +20,27 @@ before(async () => {
   dir = mkdtempSync(join(tmpdir(), 'lakewatch-tls-'));
   cert = join(dir, 'cert.pem');
   key = join(dir, 'key.pem');
-  execFileSync('openssl', ['req', '-x509', '-newkey', 'rsa:2048', '-nodes', '-days', '1',
-    '-keyout', key, '-out', cert, '-subj', '/CN=localhost',
-    '-addext', 'subjectAltName=DNS:localhost,IP:127.0.0.1'], { stdio: 'ignore' });
+  execFileSync(
+    'openssl',
+    [
+      'req',
+      '-x509',
+      '-newkey',
+      'rsa:2048',
+      '-nodes',
+      '-days',
+      '1',
+      '-keyout',
+      key,
+      '-out',
+      cert,
+      '-subj',
+      '/CN=localhost',
+      '-addext',
+      'subjectAltName=DNS:localhost,IP:127.0.0.1',
+    ],
+    { stdio: 'ignore' },
+  );
   browser = await launchBrowser();
 });
 
@@ -31,15 +49,20 @@ after(async () => {
   if (dir && !process.env.LAKEWATCH_KEEP) rmSync(dir, { recursive: true, force: true });
 });
 
-const freePort = () => new Promise((ok) => {
-  const s = createServer();
-  s.listen(0, '127.0.0.1', () => { const { port } = s.address(); s.close(() => ok(port)); });
-});
+const freePort = () =>
+  new Promise((ok) => {
+    const s = createServer();
+    s.listen(0, '127.0.0.1', () => {
+      const { port } = s.address();
+      s.close(() => ok(port));
+    });
+  });
 
 test('behind nginx as a TLS reverse proxy: https and wss on one origin', async () => {
   const server = await startServer(['--print-token', '--trust-proxy', '--ws-path', '/ws']);
   let nginx = null;
-  try {  // the server (and nginx) stop whatever fails, or node would wait on them for ever
+  try {
+    // the server (and nginx) stop whatever fails, or node would wait on them for ever
     const token = readFileSync(join(server.data, 'token'), 'utf8').trim();
     await server.waitForOutput(/--trust-proxy: X-Forwarded-Proto\/Host are believed/);
     const ws = server.output().match(/WebSocket ws:\/\/127\.0\.0\.1:(\d+)/)[1];
@@ -50,26 +73,61 @@ test('behind nginx as a TLS reverse proxy: https and wss on one origin', async (
     // The deploy file as it is, with this test's ports and certificate.
     const site = readFileSync(join(root, 'scripts/deploy/nginx-lakewatch.conf'), 'utf8')
       .replace('listen 8443 ssl', `listen 127.0.0.1:${port} ssl`)
-      .replace('/etc/ssl/lakewatch/cert.pem', cert).replace('/etc/ssl/lakewatch/key.pem', key)
+      .replace('/etc/ssl/lakewatch/cert.pem', cert)
+      .replace('/etc/ssl/lakewatch/key.pem', key)
       .replace('proxy_pass http://127.0.0.1:8081/', `proxy_pass http://127.0.0.1:${ws}/`)
       .replace('proxy_pass http://127.0.0.1:8080;', `proxy_pass http://127.0.0.1:${http};`);
     writeFileSync(join(prefix, 'site.conf'), site);
-    writeFileSync(join(prefix, 'nginx.conf'), [
-      process.getuid?.() === 0 ? 'user root;' : '', 'daemon off;', 'worker_processes 1;',
-      `pid ${prefix}/nginx.pid;`, `error_log ${prefix}/logs/error.log;`, 'events {}',
-      'http {', `  access_log ${prefix}/logs/access.log;`,
-      ...['client_body', 'proxy', 'fastcgi', 'uwsgi', 'scgi'].map((t) => `  ${t}_temp_path ${prefix}/${t};`),
-      `  include ${prefix}/site.conf;`, '}', ''].join('\n'));
+    writeFileSync(
+      join(prefix, 'nginx.conf'),
+      [
+        process.getuid?.() === 0 ? 'user root;' : '',
+        'daemon off;',
+        'worker_processes 1;',
+        `pid ${prefix}/nginx.pid;`,
+        `error_log ${prefix}/logs/error.log;`,
+        'events {}',
+        'http {',
+        `  access_log ${prefix}/logs/access.log;`,
+        ...['client_body', 'proxy', 'fastcgi', 'uwsgi', 'scgi'].map(
+          (t) => `  ${t}_temp_path ${prefix}/${t};`,
+        ),
+        `  include ${prefix}/site.conf;`,
+        '}',
+        '',
+      ].join('\n'),
+    );
     nginx = spawn('/usr/sbin/nginx', ['-p', prefix, '-c', join(prefix, 'nginx.conf')], { stdio: 'ignore' });
     const url = `https://localhost:${port}`;
-    for (let k = 0; k < 100; ++k) {  // until nginx listens
-      try { execFileSync('curl', ['-sk', '-o', '/dev/null', `${url}/healthz`]); break; } catch { await new Promise((r) => setTimeout(r, 100)); }
+    for (let k = 0; k < 100; ++k) {
+      // until nginx listens
+      try {
+        execFileSync('curl', ['-sk', '-o', '/dev/null', `${url}/healthz`]);
+        break;
+      } catch {
+        await new Promise((r) => setTimeout(r, 100));
+      }
     }
     const sockets = await watchAMission(browser, url, token, pageErrors);
-    assert.ok(sockets.length > 0 && sockets.every((s) => s.startsWith(`wss://localhost:${port}/ws/`)), sockets.join(' '));
+    assert.ok(
+      sockets.length > 0 && sockets.every((s) => s.startsWith(`wss://localhost:${port}/ws/`)),
+      sockets.join(' '),
+    );
     // A foreign origin through the proxy is still refused.
-    const status = execFileSync('curl', ['-sk', '-o', '/dev/null', '-w', '%{http_code}', '-X', 'POST',
-      '-H', 'Origin: https://evil.example', '-H', `Authorization: Bearer ${token}`, `${url}/api/v1/missions`]).toString();
+    const status = execFileSync('curl', [
+      '-sk',
+      '-o',
+      '/dev/null',
+      '-w',
+      '%{http_code}',
+      '-X',
+      'POST',
+      '-H',
+      'Origin: https://evil.example',
+      '-H',
+      `Authorization: Bearer ${token}`,
+      `${url}/api/v1/missions`,
+    ]).toString();
     assert.equal(status, '403');
   } finally {
     nginx?.kill('SIGTERM');
@@ -84,7 +142,10 @@ test("with serve's own certificate: https and wss on its two ports, no proxy", a
     assert.match(server.base, /^https:\/\/127\.0\.0\.1:\d+$/);
     const ws = server.output().match(/WebSocket wss:\/\/127\.0\.0\.1:(\d+)/)[1];
     const sockets = await watchAMission(browser, server.base, token, pageErrors);
-    assert.ok(sockets.length > 0 && sockets.every((s) => s.startsWith(`wss://127.0.0.1:${ws}/`)), sockets.join(' '));
+    assert.ok(
+      sockets.length > 0 && sockets.every((s) => s.startsWith(`wss://127.0.0.1:${ws}/`)),
+      sockets.join(' '),
+    );
   } finally {
     server.stop();
   }

@@ -11,55 +11,117 @@ export async function compareView(box, params) {
   if (!ids.length) {
     const fleet = fleetEditor(PRESETS['Combination 1']);
     const seed = el('input', { id: 'compare-seed', type: 'number', value: '3' });
-    const checks = PLANNERS.map((p) => el('label', {}, el('input', { type: 'checkbox', value: p, checked: true }), ` ${p}`));
+    const checks = PLANNERS.map((p) =>
+      el('label', {}, el('input', { type: 'checkbox', value: p, checked: true }), ` ${p}`),
+    );
     const start = async () => {
-      const chosen = checks.map((c) => c.querySelector('input')).filter((i) => i.checked).map((i) => i.value);
+      const chosen = checks
+        .map((c) => c.querySelector('input'))
+        .filter((i) => i.checked)
+        .map((i) => i.value);
       const made = [];
       for (const p of chosen) {
-        const m = await api('POST', '/missions', { planner: p, seed: Number(seed.value), sds: fleet.values() });
+        const m = await api('POST', '/missions', {
+          planner: p,
+          seed: Number(seed.value),
+          sds: fleet.values(),
+        });
         await api('POST', `/missions/${m.id}/run`);
         made.push(m.id);
       }
       location.hash = `#/compare?missions=${made.join(',')}&step=0`;
     };
-    box.replaceChildren(el('h2', { text: 'Compare planners on the same episode' }),
-      el('div', { class: 'controls' }, el('label', {}, 'Seed ', seed), ...checks), fleet,
-      el('button', { id: 'compare-start', onclick: act(start), text: 'Run side by side' }));
+    box.replaceChildren(
+      el('h2', { text: 'Compare planners on the same episode' }),
+      el('div', { class: 'controls' }, el('label', {}, 'Seed ', seed), ...checks),
+      fleet,
+      el('button', { id: 'compare-start', onclick: act(start), text: 'Run side by side' }),
+    );
     return;
   }
-  const all = await Promise.all(ids.map(async (id) => ({ id, state: await api('GET', `/missions/${id}`), steps: [] })));
-  const refresh = async () => { for (const m of all) m.steps = (await api('GET', `/missions/${m.id}/steps`)).items; };
+  const all = await Promise.all(
+    ids.map(async (id) => ({ id, state: await api('GET', `/missions/${id}`), steps: [] })),
+  );
+  const refresh = async () => {
+    for (const m of all) m.steps = (await api('GET', `/missions/${m.id}/steps`)).items;
+  };
   await refresh();
   let step = Number(params.get('step') || 0);
   const longest = () => Math.max(...all.map((m) => m.steps.length)) - 1;
-  const slider = el('input', { id: 'step', type: 'range', min: '0', max: String(longest()), value: String(step) });
+  const slider = el('input', {
+    id: 'step',
+    type: 'range',
+    min: '0',
+    max: String(longest()),
+    value: String(step),
+  });
   const frames = el('div', { class: 'frames', id: 'frames' });
   const chart = el('div', { id: 'compare-chart' });
   const draw = () => {
     slider.max = String(longest());
     slider.value = String(step);
-    frames.replaceChildren(...all.map((m) => {
-      const k = Math.min(step, m.steps.length - 1);
-      return el('figure', {}, el('img', { src: frameUrl(m.id, k, 'mean', true) }),
-        el('figcaption', { text: `${m.state.spec.planner}: step ${k}, RMSE ${fmt(m.steps[k].metrics.rmse)}` }));
-    }));
-    plotIn(chart, { title: 'RMSE over the steps', xLabel: 'step', axes: { error: 'RMSE' }, marker: step,
-      onPick: (t) => { step = t; draw(); },
-      series: all.map((m) => ({ label: m.state.spec.planner, x: m.steps.map((s) => s.t), y: m.steps.map((s) => s.metrics.rmse) })) });
+    frames.replaceChildren(
+      ...all.map((m) => {
+        const k = Math.min(step, m.steps.length - 1);
+        return el(
+          'figure',
+          {},
+          el('img', { src: frameUrl(m.id, k, 'mean', true) }),
+          el('figcaption', {
+            text: `${m.state.spec.planner}: step ${k}, RMSE ${fmt(m.steps[k].metrics.rmse)}`,
+          }),
+        );
+      }),
+    );
+    plotIn(chart, {
+      title: 'RMSE over the steps',
+      xLabel: 'step',
+      axes: { error: 'RMSE' },
+      marker: step,
+      onPick: (t) => {
+        step = t;
+        draw();
+      },
+      series: all.map((m) => ({
+        label: m.state.spec.planner,
+        x: m.steps.map((s) => s.t),
+        y: m.steps.map((s) => s.metrics.rmse),
+      })),
+    });
     const p = route().params;
     p.set('step', step);
-    if (box.isConnected) setParams(p);  // a view left while loading leaves the URL alone
+    if (box.isConnected) setParams(p); // a view left while loading leaves the URL alone
   };
-  slider.addEventListener('input', () => { step = Number(slider.value); draw(); });
+  slider.addEventListener('input', () => {
+    step = Number(slider.value);
+    draw();
+  });
   // Missions still running grow live; the slider stays where the user put it.
   for (const m of all)
-    onLeave(box, subscribe(`missions/${m.id}`, (msg) => {
-      if (msg.type !== 'step' || msg.t < m.steps.length) return;
-      m.steps.push(msg.step);
-      draw();
-    }));
-  box.replaceChildren(el('h2', { text: 'Side by side: one slider for all' }),
-    el('div', { class: 'controls' }, slider, el('button', { onclick: act(async () => { await refresh(); draw(); }), text: 'Refresh' })), frames, chart);
+    onLeave(
+      box,
+      subscribe(`missions/${m.id}`, (msg) => {
+        if (msg.type !== 'step' || msg.t < m.steps.length) return;
+        m.steps.push(msg.step);
+        draw();
+      }),
+    );
+  box.replaceChildren(
+    el('h2', { text: 'Side by side: one slider for all' }),
+    el(
+      'div',
+      { class: 'controls' },
+      slider,
+      el('button', {
+        onclick: act(async () => {
+          await refresh();
+          draw();
+        }),
+        text: 'Refresh',
+      }),
+    ),
+    frames,
+    chart,
+  );
   draw();
 }
-

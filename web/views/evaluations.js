@@ -7,20 +7,45 @@ import { jobList } from './jobs.js';
 export async function evaluationsView(box) {
   const map = el('select', { id: 'eval-map' }, ...(await mapOptions()));
   map.value = 'ypacarai';
-  const fleets = Object.keys(PRESETS).map((name, i) => el('label', {}, el('input', { type: 'checkbox', value: name, checked: i === 0 }), ` ${name}`));
-  const planners = PLANNERS.map((p) => el('label', {}, el('input', { type: 'checkbox', value: p, checked: true }), ` ${p}`));
+  const fleets = Object.keys(PRESETS).map((name, i) =>
+    el('label', {}, el('input', { type: 'checkbox', value: name, checked: i === 0 }), ` ${name}`),
+  );
+  const planners = PLANNERS.map((p) =>
+    el('label', {}, el('input', { type: 'checkbox', value: p, checked: true }), ` ${p}`),
+  );
   const episodes = el('input', { id: 'eval-episodes', type: 'number', min: '1', value: '20' });
   const seed = el('input', { id: 'eval-seed', type: 'number', min: '0', value: '3' });
-  const picked = (labels) => labels.map((l) => l.querySelector('input')).filter((i) => i.checked).map((i) => i.value);
+  const picked = (labels) =>
+    labels
+      .map((l) => l.querySelector('input'))
+      .filter((i) => i.checked)
+      .map((i) => i.value);
   const submit = async () => {
-    const spec = { map: map.value, seed: Number(seed.value), evaluation: { sds_sets: picked(fleets).map((n) => PRESETS[n]), planners: picked(planners), episodes: Number(episodes.value) } };
+    const spec = {
+      map: map.value,
+      seed: Number(seed.value),
+      evaluation: {
+        sds_sets: picked(fleets).map((n) => PRESETS[n]),
+        planners: picked(planners),
+        episodes: Number(episodes.value),
+      },
+    };
     const job = await api('POST', '/jobs', { type: 'evaluate', spec });
     location.hash = `#/jobs/${job.id}`;
   };
-  box.replaceChildren(el('h2', { text: 'Compare planners over many episodes' }),
-    el('div', { class: 'controls' }, el('label', {}, 'Map ', map), el('label', {}, 'Episodes ', episodes), el('label', {}, 'Seed ', seed)),
-    el('div', { class: 'controls' }, 'Fleets:', ...fleets), el('div', { class: 'controls' }, 'Planners:', ...planners),
+  box.replaceChildren(
+    el('h2', { text: 'Compare planners over many episodes' }),
+    el(
+      'div',
+      { class: 'controls' },
+      el('label', {}, 'Map ', map),
+      el('label', {}, 'Episodes ', episodes),
+      el('label', {}, 'Seed ', seed),
+    ),
+    el('div', { class: 'controls' }, 'Fleets:', ...fleets),
+    el('div', { class: 'controls' }, 'Planners:', ...planners),
     el('button', { id: 'eval-submit', onclick: act(submit), text: 'Start evaluation' }),
-    el('h2', { text: 'Evaluation jobs' }), await jobList('evaluate'));
+    el('h2', { text: 'Evaluation jobs' }),
+    await jobList('evaluate'),
+  );
 }
-

@@ -5,10 +5,10 @@ import { api } from '../api.js';
 import { el } from '../dom.js';
 
 export const PRESETS = {
-  'Combination 1': [0.007, 0.020, 0.056, 0.091],
-  'Combination 2': [0.213, 0.381, 0.130, 0.197],
-  'Combination 3': [0.007, 0.020, 0.213, 0.130],
-  'A Coruña': [0.008, 0.030, 0.095, 0.170],
+  'Combination 1': [0.007, 0.02, 0.056, 0.091],
+  'Combination 2': [0.213, 0.381, 0.13, 0.197],
+  'Combination 3': [0.007, 0.02, 0.213, 0.13],
+  'A Coruña': [0.008, 0.03, 0.095, 0.17],
 };
 export const PLANNERS = ['ddqn', 'lawnmower', 'random', 'pso'];
 
@@ -16,17 +16,43 @@ export function fleetEditor(initial) {
   const box = el('div', { class: 'panel', id: 'fleet' });
   const rows = el('tbody');
   const add = (sd) => {
-    const tr = el('tr', {},
+    const tr = el(
+      'tr',
+      {},
       el('td', { text: `agent ${rows.children.length}` }),
-      el('td', {}, el('input', { class: 'sd', type: 'number', step: '0.001', min: '0.005', max: '0.5', value: sd })),
-      el('td', {}, el('button', { type: 'button', onclick: () => { tr.remove(); } , text: 'remove' })));
+      el(
+        'td',
+        {},
+        el('input', { class: 'sd', type: 'number', step: '0.001', min: '0.005', max: '0.5', value: sd }),
+      ),
+      el(
+        'td',
+        {},
+        el('button', {
+          type: 'button',
+          onclick: () => {
+            tr.remove();
+          },
+          text: 'remove',
+        }),
+      ),
+    );
     rows.append(tr);
   };
-  const set = (sds) => { rows.replaceChildren(); sds.forEach(add); };
+  const set = (sds) => {
+    rows.replaceChildren();
+    sds.forEach(add);
+  };
   set(initial);
-  const presets = el('div', { class: 'controls' }, 'Presets:',
-    ...Object.entries(PRESETS).map(([name, sds]) => el('button', { type: 'button', 'data-preset': name, onclick: () => set(sds), text: name })),
-    el('button', { type: 'button', onclick: () => add(0.05), text: '+ agent' }));
+  const presets = el(
+    'div',
+    { class: 'controls' },
+    'Presets:',
+    ...Object.entries(PRESETS).map(([name, sds]) =>
+      el('button', { type: 'button', 'data-preset': name, onclick: () => set(sds), text: name }),
+    ),
+    el('button', { type: 'button', onclick: () => add(0.05), text: '+ agent' }),
+  );
   box.append(el('h3', { text: 'Fleet (sensor SD per vehicle)' }), presets, el('table', {}, rows));
   box.values = () => [...rows.querySelectorAll('input')].map((i) => Number(i.value));
   return box;
@@ -44,18 +70,56 @@ export function fieldFleetEditor() {
   const rows = el('tbody', { id: 'field-vehicles' });
   let armed = null;
   const add = (name, sd, cell) => {
-    const tr = el('tr', {},
+    const tr = el(
+      'tr',
+      {},
       el('td', {}, el('input', { class: 'name', value: name, size: '8' })),
-      el('td', {}, el('input', { class: 'sd', type: 'number', step: '0.001', min: '0.005', max: '0.5', value: sd })),
+      el(
+        'td',
+        {},
+        el('input', { class: 'sd', type: 'number', step: '0.001', min: '0.005', max: '0.5', value: sd }),
+      ),
       el('td', {}, el('input', { class: 'row', type: 'number', min: '0', value: cell ? cell[0] : '' })),
       el('td', {}, el('input', { class: 'col', type: 'number', min: '0', value: cell ? cell[1] : '' })),
-      el('td', {}, el('button', { type: 'button', class: 'place', onclick: () => { armed = tr; }, text: 'place on map' }),
-        el('button', { type: 'button', onclick: () => { tr.remove(); box.changed(); }, text: 'remove' })));
+      el(
+        'td',
+        {},
+        el('button', {
+          type: 'button',
+          class: 'place',
+          onclick: () => {
+            armed = tr;
+          },
+          text: 'place on map',
+        }),
+        el('button', {
+          type: 'button',
+          onclick: () => {
+            tr.remove();
+            box.changed();
+          },
+          text: 'remove',
+        }),
+      ),
+    );
     rows.append(tr);
   };
-  const box = el('div', { class: 'panel' }, el('h3', { text: 'Vehicles (name, sensor SD, start cell)' }),
-    el('table', {}, el('thead', {}, el('tr', {}, ...['name', 'SD', 'row', 'col', ''].map((h) => el('th', { text: h })))), rows),
-    el('button', { type: 'button', onclick: () => add(`asv-${rows.children.length}`, 0.05, null), text: '+ vehicle' }));
+  const box = el(
+    'div',
+    { class: 'panel' },
+    el('h3', { text: 'Vehicles (name, sensor SD, start cell)' }),
+    el(
+      'table',
+      {},
+      el('thead', {}, el('tr', {}, ...['name', 'SD', 'row', 'col', ''].map((h) => el('th', { text: h })))),
+      rows,
+    ),
+    el('button', {
+      type: 'button',
+      onclick: () => add(`asv-${rows.children.length}`, 0.05, null),
+      text: '+ vehicle',
+    }),
+  );
   box.changed = () => {};
   box.reset = (cells, count = Math.min(4, cells.length)) => {
     rows.replaceChildren();
@@ -73,13 +137,20 @@ export function fieldFleetEditor() {
     armed = null;
     box.changed();
   };
-  box.starts = () => [...rows.children].map((tr) => ({ name: tr.querySelector('.name').value, lon: tr.dataset.lon && Number(tr.dataset.lon), lat: tr.dataset.lat && Number(tr.dataset.lat) }))
-    .map((s) => (s.lon === '' || s.lon === undefined ? { name: s.name } : s));
-  box.values = () => [...rows.children].map((tr) => ({
-    name: tr.querySelector('.name').value,
-    sd: Number(tr.querySelector('.sd').value),
-    start: { cell: [Number(tr.querySelector('.row').value), Number(tr.querySelector('.col').value)] },
-  }));
+  box.starts = () =>
+    [...rows.children]
+      .map((tr) => ({
+        name: tr.querySelector('.name').value,
+        lon: tr.dataset.lon && Number(tr.dataset.lon),
+        lat: tr.dataset.lat && Number(tr.dataset.lat),
+      }))
+      .map((s) => (s.lon === '' || s.lon === undefined ? { name: s.name } : s));
+  box.values = () =>
+    [...rows.children].map((tr) => ({
+      name: tr.querySelector('.name').value,
+      sd: Number(tr.querySelector('.sd').value),
+      start: { cell: [Number(tr.querySelector('.row').value), Number(tr.querySelector('.col').value)] },
+    }));
   return box;
 }
 
@@ -107,9 +178,11 @@ export function plannerMenu(id, mapSelect, policy) {
     ddqn.disabled = !fits;
     ddqn.textContent = fits ? 'ddqn' : 'ddqn (no policy for this map)';
     if (!fits && menu.value === 'ddqn') menu.value = 'random';
-    note.textContent = !policy ? 'no trained policy: ddqn is off'
-      : menu.value !== 'ddqn' ? ''
-      : `ddqn plans with ${policy.name} (${policy.network?.map_agnostic ? 'any map' : `maps: ${(policy.maps || []).join(', ')}`}${viewsNote(policy)})`;
+    note.textContent = !policy
+      ? 'no trained policy: ddqn is off'
+      : menu.value !== 'ddqn'
+        ? ''
+        : `ddqn plans with ${policy.name} (${policy.network?.map_agnostic ? 'any map' : `maps: ${(policy.maps || []).join(', ')}`}${viewsNote(policy)})`;
   };
   mapSelect.addEventListener('change', update);
   menu.addEventListener('change', update);
@@ -117,4 +190,3 @@ export function plannerMenu(id, mapSelect, policy) {
   menu.update = update;
   return menu;
 }
-

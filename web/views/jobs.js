@@ -6,11 +6,28 @@ import { el, present, fmt } from '../dom.js';
 export function progressBar(job) {
   const p = job.progress || {};
   const frac = p.total ? p.done / p.total : 0;
-  const bar = el('div', { class: 'progress', role: 'progressbar', 'aria-valuenow': String(p.done || 0), 'aria-valuemax': String(p.total || 0) }, el('div'));
+  const bar = el(
+    'div',
+    {
+      class: 'progress',
+      role: 'progressbar',
+      'aria-valuenow': String(p.done || 0),
+      'aria-valuemax': String(p.total || 0),
+    },
+    el('div'),
+  );
   bar.firstChild.style.width = `${(100 * frac).toFixed(1)}%`;
   const eta = p.eta_s !== undefined ? `, ETA ${Math.round(p.eta_s)} s` : '';
   const rate = p.rate_per_s !== undefined ? `, ${p.rate_per_s.toFixed(2)}/s` : '';
-  return el('span', { class: 'controls' }, bar, el('span', { class: 'progress-text', text: `${p.done || 0} / ${p.total || 0}${rate}${eta} — ${job.state}` }));
+  return el(
+    'span',
+    { class: 'controls' },
+    bar,
+    el('span', {
+      class: 'progress-text',
+      text: `${p.done || 0} / ${p.total || 0}${rate}${eta} — ${job.state}`,
+    }),
+  );
 }
 
 // The jobs of one type (null: every type), newest first, at most `most`; with `pick`, a
@@ -18,16 +35,60 @@ export function progressBar(job) {
 export async function jobList(type, pick = false, most = 100) {
   const jobs = await api('GET', '/jobs?limit=100');
   const body = el('tbody');
-  for (const j of jobs.items.filter((x) => type === null || x.type === type).reverse().slice(0, most))
-    body.append(el('tr', { 'data-job': j.id }, ...present(pick ? el('td', {}, el('input', { type: 'checkbox', class: 'overlay-pick', value: j.id, 'aria-label': `overlay ${j.id}` })) : null,
-      el('td', {}, el('a', { href: `#/jobs/${j.id}`, text: j.id })), type === null ? el('td', { text: j.type }) : null,
-      el('td', { text: j.executor === 'slurm' ? `${j.state} (Slurm)` : j.state }), el('td', {}, progressBar(j)))));
-  return el('table', { id: `${type || 'all'}-jobs`, class: 'jobs' }, el('thead', {}, el('tr', {}, ...present(pick ? el('th', { text: 'overlay' }) : null, el('th', { text: 'job' }), type === null ? el('th', { text: 'type' }) : null, el('th', { text: 'state' }), el('th', { text: 'progress' })))), body);
+  for (const j of jobs.items
+    .filter((x) => type === null || x.type === type)
+    .reverse()
+    .slice(0, most))
+    body.append(
+      el(
+        'tr',
+        { 'data-job': j.id },
+        ...present(
+          pick
+            ? el(
+                'td',
+                {},
+                el('input', {
+                  type: 'checkbox',
+                  class: 'overlay-pick',
+                  value: j.id,
+                  'aria-label': `overlay ${j.id}`,
+                }),
+              )
+            : null,
+          el('td', {}, el('a', { href: `#/jobs/${j.id}`, text: j.id })),
+          type === null ? el('td', { text: j.type }) : null,
+          el('td', { text: j.executor === 'slurm' ? `${j.state} (Slurm)` : j.state }),
+          el('td', {}, progressBar(j)),
+        ),
+      ),
+    );
+  return el(
+    'table',
+    { id: `${type || 'all'}-jobs`, class: 'jobs' },
+    el(
+      'thead',
+      {},
+      el(
+        'tr',
+        {},
+        ...present(
+          pick ? el('th', { text: 'overlay' }) : null,
+          el('th', { text: 'job' }),
+          type === null ? el('th', { text: 'type' }) : null,
+          el('th', { text: 'state' }),
+          el('th', { text: 'progress' }),
+        ),
+      ),
+    ),
+    body,
+  );
 }
 
 // Every metric of a job, page by page: {train: [...], evaluations: [...]}.
 export async function jobMetrics(id) {
-  const train = [], evaluations = [];
+  const train = [],
+    evaluations = [];
   let token = '';
   do {
     const page = await api('GET', `/jobs/${id}/metrics?limit=100${token ? `&page_token=${token}` : ''}`);
@@ -49,32 +110,44 @@ export function resultTable(groups) {
   const body = el('tbody');
   for (const g of groups) {
     const m = g.metrics;
-    const cell = (k, d = 4) => el('td', { text: `${fmt(m[k].mean, d)} ± ${fmt(m[k].ci95, d)}`, 'data-value': String(m[k].mean) });
-    body.append(el('tr', {}, el('td', { text: g.planner }), el('td', { text: `[${g.sds.join(', ')}]` }),
-      cell('rmse_100'), cell('wrmse_peaks_100'), cell('r2_100'), cell('crmse', 3)));
+    const cell = (k, d = 4) =>
+      el('td', { text: `${fmt(m[k].mean, d)} ± ${fmt(m[k].ci95, d)}`, 'data-value': String(m[k].mean) });
+    body.append(
+      el(
+        'tr',
+        {},
+        el('td', { text: g.planner }),
+        el('td', { text: `[${g.sds.join(', ')}]` }),
+        cell('rmse_100'),
+        cell('wrmse_peaks_100'),
+        cell('r2_100'),
+        cell('crmse', 3),
+      ),
+    );
   }
-  const headers = ['planner', 'fleet', 'RMSE 100%', 'wRMSE peaks 100%', 'R² 100%', 'CRMSE'].map((h, column) => {
-    const th = el('th', { text: h, class: 'sortable', title: `sort by ${h}` });
-    th.addEventListener('click', () => {
-      const up = th.getAttribute('aria-sort') !== 'ascending';
-      for (const other of th.parentNode.children) other.removeAttribute('aria-sort');
-      th.setAttribute('aria-sort', up ? 'ascending' : 'descending');
-      const key = (tr) => {
-        const td = tr.children[column];
-        return td.dataset.value !== undefined ? Number(td.dataset.value) : td.textContent;
-      };
-      const rows = [...body.children].sort((a, b) => {
-        const [x, y] = [key(a), key(b)];
-        const order = typeof x === 'number' ? x - y : String(x).localeCompare(String(y));
-        return up ? order : -order;
+  const headers = ['planner', 'fleet', 'RMSE 100%', 'wRMSE peaks 100%', 'R² 100%', 'CRMSE'].map(
+    (h, column) => {
+      const th = el('th', { text: h, class: 'sortable', title: `sort by ${h}` });
+      th.addEventListener('click', () => {
+        const up = th.getAttribute('aria-sort') !== 'ascending';
+        for (const other of th.parentNode.children) other.removeAttribute('aria-sort');
+        th.setAttribute('aria-sort', up ? 'ascending' : 'descending');
+        const key = (tr) => {
+          const td = tr.children[column];
+          return td.dataset.value !== undefined ? Number(td.dataset.value) : td.textContent;
+        };
+        const rows = [...body.children].sort((a, b) => {
+          const [x, y] = [key(a), key(b)];
+          const order = typeof x === 'number' ? x - y : String(x).localeCompare(String(y));
+          return up ? order : -order;
+        });
+        body.replaceChildren(...rows);
       });
-      body.replaceChildren(...rows);
-    });
-    return th;
-  });
+      return th;
+    },
+  );
   return el('table', { id: 'result-table' }, el('thead', {}, el('tr', {}, ...headers)), body);
 }
-
 
 // The first planner against each other on the same episodes (the engine's paired_comparison.h):
 // d = first − other at 100%, its CI 95%, on how many episodes the first was lower, and whether
@@ -84,14 +157,48 @@ export function pairedTable(paired) {
   const first = paired[0].planner;
   const body = el('tbody');
   for (let k = 0; k + 1 < paired.length; k += 2) {
-    const cells = (p) => [el('td', { text: `${p.mean >= 0 ? '+' : ''}${fmt(p.mean, 5)} ± ${fmt(p.ci95, 5)}`, 'data-value': String(p.mean) }),
-      el('td', { text: `${p.lower} of ${p.episodes}` }), el('td', { text: p.verdict, class: `verdict-${p.verdict}` })];
-    body.append(el('tr', { 'data-other': paired[k].other }, el('td', { text: `[${paired[k].sds.join(', ')}]` }), el('td', { text: paired[k].other }),
-      ...cells(paired[k]), ...cells(paired[k + 1])));
+    const cells = (p) => [
+      el('td', {
+        text: `${p.mean >= 0 ? '+' : ''}${fmt(p.mean, 5)} ± ${fmt(p.ci95, 5)}`,
+        'data-value': String(p.mean),
+      }),
+      el('td', { text: `${p.lower} of ${p.episodes}` }),
+      el('td', { text: p.verdict, class: `verdict-${p.verdict}` }),
+    ];
+    body.append(
+      el(
+        'tr',
+        { 'data-other': paired[k].other },
+        el('td', { text: `[${paired[k].sds.join(', ')}]` }),
+        el('td', { text: paired[k].other }),
+        ...cells(paired[k]),
+        ...cells(paired[k + 1]),
+      ),
+    );
   }
-  const headers = ['fleet', `${first} against`, 'd RMSE 100%', `${first} lower in`, 'verdict', 'd wRMSE peaks 100%', `${first} lower in`, 'verdict'];
-  return el('div', { id: 'paired' },
+  const headers = [
+    'fleet',
+    `${first} against`,
+    'd RMSE 100%',
+    `${first} lower in`,
+    'verdict',
+    'd wRMSE peaks 100%',
+    `${first} lower in`,
+    'verdict',
+  ];
+  return el(
+    'div',
+    { id: 'paired' },
     el('h3', { text: `Paired on the same episodes: d = ${first} − other` }),
-    el('p', { class: 'muted', text: `Negative where ${first}'s error is lower. Verdict: the CI 95% of d below 0 (lower), above (higher), or holding 0 (unresolved); narrower than the table's CIs side by side, since both planners met the same lakes.` }),
-    el('table', { id: 'paired-table' }, el('thead', {}, el('tr', {}, ...headers.map((h) => el('th', { text: h })))), body));
+    el('p', {
+      class: 'muted',
+      text: `Negative where ${first}'s error is lower. Verdict: the CI 95% of d below 0 (lower), above (higher), or holding 0 (unresolved); narrower than the table's CIs side by side, since both planners met the same lakes.`,
+    }),
+    el(
+      'table',
+      { id: 'paired-table' },
+      el('thead', {}, el('tr', {}, ...headers.map((h) => el('th', { text: h })))),
+      body,
+    ),
+  );
 }

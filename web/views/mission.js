@@ -18,12 +18,23 @@ export async function missionView(box, id, params) {
   let paths = params.get('paths') !== '0';
   let step = Math.min(Number(params.get('step') || 0), steps.length - 1);
   let follow = params.get('follow') === '1';
-  let playing = false, timer = null;
+  let playing = false,
+    timer = null;
 
-  const slider = el('input', { id: 'step', type: 'range', min: '0', max: String(steps.length - 1), value: String(step) });
+  const slider = el('input', {
+    id: 'step',
+    type: 'range',
+    min: '0',
+    max: String(steps.length - 1),
+    value: String(step),
+  });
   const stepLabel = el('span', { id: 'step-label' });
   const followBox = el('input', { id: 'follow', type: 'checkbox', checked: follow });
-  const speed = el('select', { id: 'speed' }, ...[1, 2, 5, 10].map((v) => el('option', { value: v, text: `${v} steps/s` })));
+  const speed = el(
+    'select',
+    { id: 'speed' },
+    ...[1, 2, 5, 10].map((v) => el('option', { value: v, text: `${v} steps/s` })),
+  );
   speed.value = '5';
   const frames = el('div', { class: 'frames', id: 'frames' });
   const metricNow = el('span', { id: 'metric-now', class: 'muted' });
@@ -34,15 +45,25 @@ export async function missionView(box, id, params) {
   // The map in longitudes and latitudes, when the mission's map has a georeference.
   const geoPanel = el('div', { class: 'panel', id: 'geo-panel', hidden: true });
   const geoBox = el('div', { id: 'geo-map', class: 'geo-map' });
-  const geoLayer = el('select', { id: 'geo-layer' }, el('option', { value: 'mean', text: 'GP mean' }), el('option', { value: 'uncertainty', text: 'uncertainty' }));
-  let geo = null, geoTracks = null, geoTimer = null, tracksStale = true;
+  const geoLayer = el(
+    'select',
+    { id: 'geo-layer' },
+    el('option', { value: 'mean', text: 'GP mean' }),
+    el('option', { value: 'uncertainty', text: 'uncertainty' }),
+  );
+  let geo = null,
+    geoTracks = null,
+    geoTimer = null,
+    tracksStale = true;
   const drawGeo = () => {
-    clearTimeout(geoTimer);  // scrubbing: the map follows once the slider rests
+    clearTimeout(geoTimer); // scrubbing: the map follows once the slider rests
     geoTimer = setTimeout(async () => {
-      if (!box.isConnected) return;  // the view was left
-      const [cells, tracks] = await Promise.all([quietGet(`/missions/${id}/map.geojson?step=${step}`),
-        tracksStale ? quietGet(`/missions/${id}/trajectories.geojson`) : geoTracks]);
-      if (!cells || !box.isConnected) return;  // no georeference (the panel stays hidden), or left
+      if (!box.isConnected) return; // the view was left
+      const [cells, tracks] = await Promise.all([
+        quietGet(`/missions/${id}/map.geojson?step=${step}`),
+        tracksStale ? quietGet(`/missions/${id}/trajectories.geojson`) : geoTracks,
+      ]);
+      if (!cells || !box.isConnected) return; // no georeference (the panel stays hidden), or left
       if (!geo) {
         geoPanel.hidden = false;
         geo = new MissionMap(geoBox, session.server.tiles || '');
@@ -59,13 +80,25 @@ export async function missionView(box, id, params) {
   const geoImage = el('input', { id: 'geo-image', type: 'checkbox' });
   geoLayer.addEventListener('change', drawGeo);
   geoImage.addEventListener('change', drawGeo);
-  geoPanel.append(el('h3', { text: 'On the map (longitude, latitude)' }),
-    el('div', { class: 'controls' }, el('label', {}, 'Colour ', geoLayer), el('label', {}, geoImage, ' as one image (a pixel per cell)')), geoBox);
+  geoPanel.append(
+    el('h3', { text: 'On the map (longitude, latitude)' }),
+    el(
+      'div',
+      { class: 'controls' },
+      el('label', {}, 'Colour ', geoLayer),
+      el('label', {}, geoImage, ' as one image (a pixel per cell)'),
+    ),
+    geoBox,
+  );
 
   // The charts: new data when the steps grew, else only the step marker moves. A click on a
   // chart picks its step (the slider, frames and map follow); the charts' cursors move together.
   let chartedSteps = -1;
-  const pick = (t) => go(steps.findIndex((r) => r.t === t), true);
+  const pick = (t) =>
+    go(
+      steps.findIndex((r) => r.t === t),
+      true,
+    );
   const drawCharts = () => {
     if (chartedSteps === steps.length) {
       metricsBox.plot.setMarker(steps[step].t);
@@ -76,17 +109,34 @@ export async function missionView(box, id, params) {
     const t = steps.map((r) => r.t);
     const common = { xLabel: 'step', marker: steps[step].t, onPick: pick, sync: `mission-${id}` };
     if (field) {
-      plotIn(metricsBox, { ...common, title: 'What is known: the GP\'s mean and largest std over the water', axes: { std: 'std' }, series: [
-        { label: 'mean std', x: t, y: steps.map((r) => r.metrics.mean_std) },
-        { label: 'max std', x: t, y: steps.map((r) => r.metrics.max_std) }] });
+      plotIn(metricsBox, {
+        ...common,
+        title: "What is known: the GP's mean and largest std over the water",
+        axes: { std: 'std' },
+        series: [
+          { label: 'mean std', x: t, y: steps.map((r) => r.metrics.mean_std) },
+          { label: 'max std', x: t, y: steps.map((r) => r.metrics.max_std) },
+        ],
+      });
       return;
     }
     // Errors on one axis, R² (which may be negative) on a chart of its own.
-    plotIn(metricsBox, { ...common, title: 'RMSE and weighted peak RMSE over the steps', axes: { error: 'error' }, series: [
-      { label: 'RMSE', x: t, y: steps.map((r) => r.metrics.rmse) },
-      { label: 'wRMSE peaks', x: t, y: steps.map((r) => r.metrics.wrmse_peaks) }] });
-    plotIn(r2Box, { ...common, title: 'R² over the steps', height: 200, axes: { r2: 'R²' }, series: [
-      { label: 'R²', x: t, y: steps.map((r) => r.metrics.r2) }] });
+    plotIn(metricsBox, {
+      ...common,
+      title: 'RMSE and weighted peak RMSE over the steps',
+      axes: { error: 'error' },
+      series: [
+        { label: 'RMSE', x: t, y: steps.map((r) => r.metrics.rmse) },
+        { label: 'wRMSE peaks', x: t, y: steps.map((r) => r.metrics.wrmse_peaks) },
+      ],
+    });
+    plotIn(r2Box, {
+      ...common,
+      title: 'R² over the steps',
+      height: 200,
+      axes: { r2: 'R²' },
+      series: [{ label: 'R²', x: t, y: steps.map((r) => r.metrics.r2) }],
+    });
   };
   const draw = () => {
     slider.max = String(steps.length - 1);
@@ -97,8 +147,18 @@ export async function missionView(box, id, params) {
     const wanted = layers.map((layer) => {
       let fig = [...frames.children].find((f) => f.dataset.layer === layer);
       if (!fig) {
-        fig = el('figure', { 'data-layer': layer }, el('img', { 'data-layer': layer }),
-          el('figcaption', {}, el('span'), ' ', ...['png', 'svg', 'csv'].map((f) => el('a', { class: `frame-${f}`, text: f.toUpperCase() }))));
+        fig = el(
+          'figure',
+          { 'data-layer': layer },
+          el('img', { 'data-layer': layer }),
+          el(
+            'figcaption',
+            {},
+            el('span'),
+            ' ',
+            ...['png', 'svg', 'csv'].map((f) => el('a', { class: `frame-${f}`, text: f.toUpperCase() })),
+          ),
+        );
       }
       const img = fig.querySelector('img');
       // A field mission's last step is drawn with its current plan: a new plan, a new image.
@@ -109,7 +169,8 @@ export async function missionView(box, id, params) {
         img.setAttribute('alt', `${layer} at step ${step}`);
       }
       fig.querySelector('span').textContent = `${layer}${paths ? ' + trajectories' : ''}`;
-      for (const f of ['png', 'svg', 'csv']) {  // the cells' values do not depend on the paths
+      for (const f of ['png', 'svg', 'csv']) {
+        // the cells' values do not depend on the paths
         const link = fig.querySelector(`a.frame-${f}`);
         link.setAttribute('href', frameUrl(id, step, layer, f !== 'csv' && paths, '760x1160', f));
         link.setAttribute('download', `${id}-${layer}-step${step}.${f}`);
@@ -119,21 +180,33 @@ export async function missionView(box, id, params) {
     if (wanted.length !== frames.children.length || wanted.some((f, i) => frames.children[i] !== f))
       frames.replaceChildren(...wanted);
     const s = steps[step];
-    agents.replaceChildren(...state.agents.map((a, i) => el('tr', {},
-      el('td', { text: a.name || `agent ${i}` }), el('td', { text: fmt(a.sd, 3) }),
-      el('td', { text: fmt(Math.max(0, state.budget - s.distances[i]), 1) }),
-      el('td', { text: fmt(s.rewards[i], 2) }), el('td', { text: a.retired ? 'retired' : s.active[i] ? 'yes' : 'no' }))));
+    agents.replaceChildren(
+      ...state.agents.map((a, i) =>
+        el(
+          'tr',
+          {},
+          el('td', { text: a.name || `agent ${i}` }),
+          el('td', { text: fmt(a.sd, 3) }),
+          el('td', { text: fmt(Math.max(0, state.budget - s.distances[i]), 1) }),
+          el('td', { text: fmt(s.rewards[i], 2) }),
+          el('td', { text: a.retired ? 'retired' : s.active[i] ? 'yes' : 'no' }),
+        ),
+      ),
+    );
     drawCharts();
     if (field) {
-      metricNow.textContent =
-        `${s.metrics.readings} readings · mean std ${fmt(s.metrics.mean_std)} · max std ${fmt(s.metrics.max_std)}`;
+      metricNow.textContent = `${s.metrics.readings} readings · mean std ${fmt(s.metrics.mean_std)} · max std ${fmt(s.metrics.max_std)}`;
       drawField();
     } else {
-      metricNow.textContent =
-        `RMSE ${fmt(s.metrics.rmse)} · wRMSE peaks ${fmt(s.metrics.wrmse_peaks)} · R² ${fmt(s.metrics.r2)}`;
+      metricNow.textContent = `RMSE ${fmt(s.metrics.rmse)} · wRMSE peaks ${fmt(s.metrics.wrmse_peaks)} · R² ${fmt(s.metrics.r2)}`;
     }
-    const p = new URLSearchParams({ step, layers: layers.join(','), paths: paths ? '1' : '0', follow: follow ? '1' : '0' });
-    if (box.isConnected) setParams(p);  // a view left while loading leaves the URL alone
+    const p = new URLSearchParams({
+      step,
+      layers: layers.join(','),
+      paths: paths ? '1' : '0',
+      follow: follow ? '1' : '0',
+    });
+    if (box.isConnected) setParams(p); // a view left while loading leaves the URL alone
     drawGeo();
   };
   // Field missions: the next waypoints (the plan the server last answered for the mission
@@ -144,94 +217,254 @@ export async function missionView(box, id, params) {
   const lonLat = (p) => (p && p.lon !== undefined ? `${p.lon.toFixed(5)}, ${p.lat.toFixed(5)}` : '–');
   function drawField() {
     const plan = state.plan;
-    waypoints.replaceChildren(...(plan ? plan.vehicles : []).map((v) => el('tr', { 'data-vehicle': v.name },
-      el('td', { text: v.name }), el('td', { text: cellText(v.position) }),
-      el('td', { text: v.waypoint ? cellText(v.waypoint) : (v.retired ? 'retired' : 'done') }),
-      el('td', { text: lonLat(v.waypoint) }), el('td', { text: fmt(v.budget_left, 1) }))));
-    if (!plan) waypoints.append(el('tr', {}, el('td', { colspan: '5', class: 'muted', text: 'no plan asked for since the last readings (GET …/next)' })));
-    lastReadings.replaceChildren(...state.agents.map((a) => el('tr', { 'data-vehicle': a.name },
-      el('td', { text: a.name }),
-      el('td', { text: a.last_reading ? fmt(a.last_reading.value, 4) : '–' }),
-      el('td', { text: a.last_reading ? String(a.last_reading.time) : '–' }),
-      el('td', { text: a.last_reading ? `(${a.last_reading.cell[0]}, ${a.last_reading.cell[1]})` : '–' }))));
+    waypoints.replaceChildren(
+      ...(plan ? plan.vehicles : []).map((v) =>
+        el(
+          'tr',
+          { 'data-vehicle': v.name },
+          el('td', { text: v.name }),
+          el('td', { text: cellText(v.position) }),
+          el('td', { text: v.waypoint ? cellText(v.waypoint) : v.retired ? 'retired' : 'done' }),
+          el('td', { text: lonLat(v.waypoint) }),
+          el('td', { text: fmt(v.budget_left, 1) }),
+        ),
+      ),
+    );
+    if (!plan)
+      waypoints.append(
+        el(
+          'tr',
+          {},
+          el('td', {
+            colspan: '5',
+            class: 'muted',
+            text: 'no plan asked for since the last readings (GET …/next)',
+          }),
+        ),
+      );
+    lastReadings.replaceChildren(
+      ...state.agents.map((a) =>
+        el(
+          'tr',
+          { 'data-vehicle': a.name },
+          el('td', { text: a.name }),
+          el('td', { text: a.last_reading ? fmt(a.last_reading.value, 4) : '–' }),
+          el('td', { text: a.last_reading ? String(a.last_reading.time) : '–' }),
+          el('td', { text: a.last_reading ? `(${a.last_reading.cell[0]}, ${a.last_reading.cell[1]})` : '–' }),
+        ),
+      ),
+    );
   }
   const go = (k, byUser) => {
     step = Math.max(0, Math.min(steps.length - 1, k));
-    if (byUser && step !== steps.length - 1) { follow = false; followBox.checked = false; }
+    if (byUser && step !== steps.length - 1) {
+      follow = false;
+      followBox.checked = false;
+    }
     draw();
   };
   slider.addEventListener('input', () => go(Number(slider.value), true));
-  followBox.addEventListener('change', () => { follow = followBox.checked; if (follow) go(steps.length - 1); });
+  followBox.addEventListener('change', () => {
+    follow = followBox.checked;
+    if (follow) go(steps.length - 1);
+  });
   const play = el('button', { id: 'play', text: 'Play' });
   play.addEventListener('click', () => {
     playing = !playing;
     play.textContent = playing ? 'Pause' : 'Play';
     clearInterval(timer);
-    if (playing) timer = setInterval(() => {
-      if (step >= steps.length - 1) { playing = false; play.textContent = 'Play'; clearInterval(timer); return; }
-      go(step + 1, false);
-    }, 1000 / Number(speed.value));
+    if (playing)
+      timer = setInterval(
+        () => {
+          if (step >= steps.length - 1) {
+            playing = false;
+            play.textContent = 'Play';
+            clearInterval(timer);
+            return;
+          }
+          go(step + 1, false);
+        },
+        1000 / Number(speed.value),
+      );
   });
   const keys = (e) => {
     if (e.target.tagName === 'INPUT' && e.target.type !== 'range') return;
-    if (e.key === 'ArrowRight') { go(step + 1, true); e.preventDefault(); }
-    if (e.key === 'ArrowLeft') { go(step - 1, true); e.preventDefault(); }
+    if (e.key === 'ArrowRight') {
+      go(step + 1, true);
+      e.preventDefault();
+    }
+    if (e.key === 'ArrowLeft') {
+      go(step - 1, true);
+      e.preventDefault();
+    }
   };
   document.addEventListener('keydown', keys);
-  onLeave(box, () => document.removeEventListener('keydown', keys), () => clearInterval(timer));
+  onLeave(
+    box,
+    () => document.removeEventListener('keydown', keys),
+    () => clearInterval(timer),
+  );
 
-  const layerBoxes = el('div', { class: 'controls', id: 'layers' }, 'Layers:',
-    ...layersHere.map((l) => el('label', {}, el('input', { type: 'checkbox', value: l, checked: layers.includes(l), onchange: (e) => {
-      layers = e.target.checked ? [...layers, l] : layers.filter((x) => x !== l);
-      layers = layersHere.filter((x) => layers.includes(x));
-      draw();
-    } }), ` ${l}`)),
-    el('label', {}, el('input', { id: 'paths', type: 'checkbox', checked: paths, onchange: (e) => { paths = e.target.checked; draw(); } }), ' trajectories'));
+  const layerBoxes = el(
+    'div',
+    { class: 'controls', id: 'layers' },
+    'Layers:',
+    ...layersHere.map((l) =>
+      el(
+        'label',
+        {},
+        el('input', {
+          type: 'checkbox',
+          value: l,
+          checked: layers.includes(l),
+          onchange: (e) => {
+            layers = e.target.checked ? [...layers, l] : layers.filter((x) => x !== l);
+            layers = layersHere.filter((x) => layers.includes(x));
+            draw();
+          },
+        }),
+        ` ${l}`,
+      ),
+    ),
+    el(
+      'label',
+      {},
+      el('input', {
+        id: 'paths',
+        type: 'checkbox',
+        checked: paths,
+        onchange: (e) => {
+          paths = e.target.checked;
+          draw();
+        },
+      }),
+      ' trajectories',
+    ),
+  );
 
-  downloads.append(...present('Download: ',
-    el('a', { href: `/api/v1/missions/${id}/trajectories.geojson`, download: `${id}.geojson`, text: 'trajectories (GeoJSON)' }),
-    el('a', { href: `/api/v1/missions/${id}/map.geojson`, download: `${id}-map.geojson`, text: 'map cells, mean and std (GeoJSON)' }),
-    field ? el('a', { id: 'readings-csv', href: `/api/v1/missions/${id}/readings.csv`, download: `${id}-readings.csv`, text: 'readings (CSV)' }) : null,
-    ...state.agents.map((a, i) => el('a', { href: `/api/v1/missions/${id}/plan?vehicle=${i}`, download: `${id}-vehicle${i}.plan`, text: `vehicle ${i} (.plan)` }))));
+  downloads.append(
+    ...present(
+      'Download: ',
+      el('a', {
+        href: `/api/v1/missions/${id}/trajectories.geojson`,
+        download: `${id}.geojson`,
+        text: 'trajectories (GeoJSON)',
+      }),
+      el('a', {
+        href: `/api/v1/missions/${id}/map.geojson`,
+        download: `${id}-map.geojson`,
+        text: 'map cells, mean and std (GeoJSON)',
+      }),
+      field
+        ? el('a', {
+            id: 'readings-csv',
+            href: `/api/v1/missions/${id}/readings.csv`,
+            download: `${id}-readings.csv`,
+            text: 'readings (CSV)',
+          })
+        : null,
+      ...state.agents.map((a, i) =>
+        el('a', {
+          href: `/api/v1/missions/${id}/plan?vehicle=${i}`,
+          download: `${id}-vehicle${i}.plan`,
+          text: `vehicle ${i} (.plan)`,
+        }),
+      ),
+    ),
+  );
 
-  const run = el('button', { id: 'run', text: 'Run to the end', onclick: act(() => api('POST', `/missions/${id}/run`, { step_delay_ms: 100 })) });
-  const stop = el('button', { id: 'stop-run', text: 'Stop', title: 'stop a run after the step in progress', onclick: act(() => api('POST', `/missions/${id}/stop`)) });
-  const one = el('button', { id: 'step-once', text: 'One step', onclick: act(() => api('POST', `/missions/${id}/step`)) });
-  const fieldPanels = field ? [
-    el('div', { class: 'panel' }, el('h3', { text: 'Next waypoints' }),
-      el('table', { id: 'waypoints-table' }, head('vehicle', 'at', 'next', 'lon, lat', 'budget left'), waypoints)),
-    el('div', { class: 'panel' }, el('h3', { text: 'Last reading per vehicle' }),
-      el('table', { id: 'readings-table' }, head('vehicle', 'value', 'time', 'cell'), lastReadings)),
-  ] : [];
+  const run = el('button', {
+    id: 'run',
+    text: 'Run to the end',
+    onclick: act(() => api('POST', `/missions/${id}/run`, { step_delay_ms: 100 })),
+  });
+  const stop = el('button', {
+    id: 'stop-run',
+    text: 'Stop',
+    title: 'stop a run after the step in progress',
+    onclick: act(() => api('POST', `/missions/${id}/stop`)),
+  });
+  const one = el('button', {
+    id: 'step-once',
+    text: 'One step',
+    onclick: act(() => api('POST', `/missions/${id}/step`)),
+  });
+  const fieldPanels = field
+    ? [
+        el(
+          'div',
+          { class: 'panel' },
+          el('h3', { text: 'Next waypoints' }),
+          el(
+            'table',
+            { id: 'waypoints-table' },
+            head('vehicle', 'at', 'next', 'lon, lat', 'budget left'),
+            waypoints,
+          ),
+        ),
+        el(
+          'div',
+          { class: 'panel' },
+          el('h3', { text: 'Last reading per vehicle' }),
+          el('table', { id: 'readings-table' }, head('vehicle', 'value', 'time', 'cell'), lastReadings),
+        ),
+      ]
+    : [];
   box.replaceChildren(
-    el('h2', { text: `${field ? 'Field mission' : 'Mission'} ${id} — ${state.spec.planner} on ${state.spec.map}${field ? '' : `, seed ${state.spec.seed}`}` }),
-    el('div', { class: 'controls' }, ...present(field ? null : run, field ? null : stop, field ? null : one, play, speed), el('label', {}, followBox, ' follow live'), metricNow),
+    el('h2', {
+      text: `${field ? 'Field mission' : 'Mission'} ${id} — ${state.spec.planner} on ${state.spec.map}${field ? '' : `, seed ${state.spec.seed}`}`,
+    }),
+    el(
+      'div',
+      { class: 'controls' },
+      ...present(field ? null : run, field ? null : stop, field ? null : one, play, speed),
+      el('label', {}, followBox, ' follow live'),
+      metricNow,
+    ),
     el('div', { class: 'controls' }, slider, stepLabel),
     layerBoxes,
-    el('div', { class: 'row' }, frames,
-      el('div', {}, el('div', { class: 'panel' }, el('h3', { text: field ? 'Vehicles at this step' : 'Agents at this step' }),
-        el('table', { id: 'agents' }, head('', 'SD', 'distance left', 'reward', 'active'), agents)),
+    el(
+      'div',
+      { class: 'row' },
+      frames,
+      el(
+        'div',
+        {},
+        el(
+          'div',
+          { class: 'panel' },
+          el('h3', { text: field ? 'Vehicles at this step' : 'Agents at this step' }),
+          el('table', { id: 'agents' }, head('', 'SD', 'distance left', 'reward', 'active'), agents),
+        ),
         ...fieldPanels,
-        el('div', { class: 'panel' }, metricsBox, r2Box))),
+        el('div', { class: 'panel' }, metricsBox, r2Box),
+      ),
+    ),
     geoPanel,
-    downloads);
+    downloads,
+  );
   draw();
   // Live steps: the slider follows them only while "follow live" is on. A field mission
   // also announces new readings and plans: its state is read again (step 0 too, which its
   // vehicles' start readings rewrite).
-  onLeave(box, subscribe(`missions/${id}`, async (m) => {
-    if (m.type === 'step' && m.t >= steps.length) {
-      steps.push(m.step);
-      tracksStale = true;
-      if (follow) step = steps.length - 1;
-      draw();
-    }
-    if (field && (m.type === 'field' || m.type === 'plan')) {
-      tracksStale = true;
-      state = await api('GET', `/missions/${id}`);
-      if (state.t === 0) { steps = (await api('GET', `/missions/${id}/steps`)).items; chartedSteps = -1; }
-      draw();
-    }
-  }));
+  onLeave(
+    box,
+    subscribe(`missions/${id}`, async (m) => {
+      if (m.type === 'step' && m.t >= steps.length) {
+        steps.push(m.step);
+        tracksStale = true;
+        if (follow) step = steps.length - 1;
+        draw();
+      }
+      if (field && (m.type === 'field' || m.type === 'plan')) {
+        tracksStale = true;
+        state = await api('GET', `/missions/${id}`);
+        if (state.t === 0) {
+          steps = (await api('GET', `/missions/${id}/steps`)).items;
+          chartedSteps = -1;
+        }
+        draw();
+      }
+    }),
+  );
 }
-

@@ -18,7 +18,12 @@ export async function missionsView(box) {
   planner.update();
   const seed = el('input', { id: 'seed', type: 'number', min: '0', value: '3' });
   const create = async (run) => {
-    const m = await api('POST', '/missions', { map: map.value, planner: planner.value, seed: Number(seed.value), sds: fleet.values() });
+    const m = await api('POST', '/missions', {
+      map: map.value,
+      planner: planner.value,
+      seed: Number(seed.value),
+      sds: fleet.values(),
+    });
     if (run) await api('POST', `/missions/${m.id}/run`, { step_delay_ms: 100 });
     location.hash = `#/missions/${m.id}?step=0&layers=mean&paths=1&follow=1`;
   };
@@ -35,101 +40,206 @@ export async function missionsView(box) {
   const cellSize = el('input', { id: 'field-cell-size', type: 'number', min: '1', step: '1', value: '100' });
   const previewText = el('span', { id: 'field-preview', class: 'muted' });
   const planBox = el('div', { id: 'field-map-view', class: 'geo-map' });
-  let upload = null;  // the outline's map upload, or null: the built-in map chosen
+  let upload = null; // the outline's map upload, or null: the built-in map chosen
   const lake = () => (upload ? { ...upload, cell_size_m: Number(cellSize.value) } : fieldMap.value);
-  const planning = new PlanningMap(planBox, session.server.tiles || '', (lon, lat) => act(async () => {
-    const tr = vehicles.target();
-    if (!tr) {
-      showError('every vehicle is placed: press a vehicle\'s "place on map" to move it, or add one (+ vehicle)');
-      throw new Error('no vehicle to place');
-    }
-    const name = tr.querySelector('.name').value;
-    const p = (await api('POST', '/maps/preview', { map: lake(), points: [[lon, lat]] })).points[0];
-    if (p.problem) {
-      showError(`${name}: ${p.problem}`);
-      throw new Error(p.problem);
-    }
-    vehicles.place(tr, p.cell, p.centre);
-  })());
+  const planning = new PlanningMap(planBox, session.server.tiles || '', (lon, lat) =>
+    act(async () => {
+      const tr = vehicles.target();
+      if (!tr) {
+        showError(
+          'every vehicle is placed: press a vehicle\'s "place on map" to move it, or add one (+ vehicle)',
+        );
+        throw new Error('no vehicle to place');
+      }
+      const name = tr.querySelector('.name').value;
+      const p = (await api('POST', '/maps/preview', { map: lake(), points: [[lon, lat]] })).points[0];
+      if (p.problem) {
+        showError(`${name}: ${p.problem}`);
+        throw new Error(p.problem);
+      }
+      vehicles.place(tr, p.cell, p.centre);
+    })(),
+  );
   vehicles.changed = () => planning.showStarts(vehicles.starts());
   const preview = async (resetStarts) => {
     const answer = await api('POST', '/maps/preview', { map: lake() });
-    const size = answer.georeference ? `${Math.round(answer.georeference.cell_size_m)} m cells` : 'no georeference';
+    const size = answer.georeference
+      ? `${Math.round(answer.georeference.cell_size_m)} m cells`
+      : 'no georeference';
     previewText.textContent = `${answer.name}: ${answer.rows} × ${answer.cols} grid, ${size}, ${answer.water_cells} water cells`;
     planning.showLake(answer.cells);
     if (resetStarts) vehicles.reset(answer.deployment_cells || [], upload ? 2 : undefined);
     vehicles.changed();
   };
   // An outline drawn by hand: corners clicked on the planning map, closed into a polygon.
-  const drawButton = el('button', { id: 'draw-outline', type: 'button', text: 'Draw the outline on the map' });
+  const drawButton = el('button', {
+    id: 'draw-outline',
+    type: 'button',
+    text: 'Draw the outline on the map',
+  });
   const drawHint = el('span', { id: 'draw-hint', class: 'muted' });
-  drawButton.addEventListener('click', act(async () => {
-    if (!planning.drawing) {
-      planning.startOutline();
-      drawButton.textContent = 'Finish the outline';
-      drawHint.textContent = 'click the shore corner by corner, then Finish';
-      return;
-    }
-    const corners = planning.finishOutline();
-    drawButton.textContent = 'Draw the outline on the map';
-    drawHint.textContent = '';
-    if (corners.length < 3) {
-      showError(`an outline needs at least 3 corners: ${corners.length} clicked; press "Draw the outline on the map" to start again`);
-      throw new Error('too few corners');
-    }
-    outlineFile.value = '';
-    upload = { name: 'drawn-lake', geojson: { type: 'Feature', properties: { name: 'drawn-lake' }, geometry: { type: 'Polygon', coordinates: [[...corners, corners[0]]] } } };
-    await preview(true);
-  }));
-  fieldMap.addEventListener('change', act(async () => { upload = null; outlineFile.value = ''; await preview(true); }));
-  cellSize.addEventListener('change', act(() => preview(!!upload)));
-  outlineFile.addEventListener('change', act(async () => {
-    const file = outlineFile.files[0];
-    if (!file) return;
-    let geojson;
-    try {
-      geojson = outlineFromText(file.name, await file.text());
-    } catch (e) {
-      showError(e.message);
-      throw e;
-    }
-    upload = { name: mapNameOf(file.name), geojson };
-    await preview(true);
-  }));
+  drawButton.addEventListener(
+    'click',
+    act(async () => {
+      if (!planning.drawing) {
+        planning.startOutline();
+        drawButton.textContent = 'Finish the outline';
+        drawHint.textContent = 'click the shore corner by corner, then Finish';
+        return;
+      }
+      const corners = planning.finishOutline();
+      drawButton.textContent = 'Draw the outline on the map';
+      drawHint.textContent = '';
+      if (corners.length < 3) {
+        showError(
+          `an outline needs at least 3 corners: ${corners.length} clicked; press "Draw the outline on the map" to start again`,
+        );
+        throw new Error('too few corners');
+      }
+      outlineFile.value = '';
+      upload = {
+        name: 'drawn-lake',
+        geojson: {
+          type: 'Feature',
+          properties: { name: 'drawn-lake' },
+          geometry: { type: 'Polygon', coordinates: [[...corners, corners[0]]] },
+        },
+      };
+      await preview(true);
+    }),
+  );
+  fieldMap.addEventListener(
+    'change',
+    act(async () => {
+      upload = null;
+      outlineFile.value = '';
+      await preview(true);
+    }),
+  );
+  cellSize.addEventListener(
+    'change',
+    act(() => preview(!!upload)),
+  );
+  outlineFile.addEventListener(
+    'change',
+    act(async () => {
+      const file = outlineFile.files[0];
+      if (!file) return;
+      let geojson;
+      try {
+        geojson = outlineFromText(file.name, await file.text());
+      } catch (e) {
+        showError(e.message);
+        throw e;
+      }
+      upload = { name: mapNameOf(file.name), geojson };
+      await preview(true);
+    }),
+  );
   const createField = async () => {
-    const m = await api('POST', '/missions', { mode: 'field', map: lake(), planner: fieldPlanner.value, budget: Number(budget.value), vehicles: vehicles.values() });
+    const m = await api('POST', '/missions', {
+      mode: 'field',
+      map: lake(),
+      planner: fieldPlanner.value,
+      budget: Number(budget.value),
+      vehicles: vehicles.values(),
+    });
     location.hash = `#/missions/${m.id}?step=0&layers=mean,uncertainty&paths=1&follow=1`;
   };
   const list = el('tbody');
   const missions = await api('GET', '/missions?limit=50');
   for (const m of missions.items.reverse().slice(0, 10))
-    list.append(el('tr', {}, el('td', {}, el('a', { href: `#/missions/${m.id}?step=0`, text: m.id })),
-      el('td', { text: m.spec.mode === 'field' ? `${m.spec.planner} (field)` : m.spec.planner }), el('td', { text: m.spec.map }), el('td', { text: m.spec.seed }),
-      el('td', { text: m.state }), el('td', { text: m.t })));
+    list.append(
+      el(
+        'tr',
+        {},
+        el('td', {}, el('a', { href: `#/missions/${m.id}?step=0`, text: m.id })),
+        el('td', { text: m.spec.mode === 'field' ? `${m.spec.planner} (field)` : m.spec.planner }),
+        el('td', { text: m.spec.map }),
+        el('td', { text: m.spec.seed }),
+        el('td', { text: m.state }),
+        el('td', { text: m.t }),
+      ),
+    );
   // What is there first (the missions and jobs of the lists' first page, latest first), then
   // the forms to make more.
   box.replaceChildren(
-    el('section', {}, el('h2', { text: 'Missions' }),
-      el('table', { id: 'missions' }, el('thead', {}, el('tr', {}, ...['id', 'planner', 'map', 'seed', 'state', 'step'].map((h) => el('th', { text: h })))), list)),
+    el(
+      'section',
+      {},
+      el('h2', { text: 'Missions' }),
+      el(
+        'table',
+        { id: 'missions' },
+        el(
+          'thead',
+          {},
+          el(
+            'tr',
+            {},
+            ...['id', 'planner', 'map', 'seed', 'state', 'step'].map((h) => el('th', { text: h })),
+          ),
+        ),
+        list,
+      ),
+    ),
     el('section', {}, el('h2', { text: 'Jobs' }), await jobList(null, false, 10)),
-    el('section', {}, el('h2', { text: 'New mission' }),
-      el('div', { class: 'controls' }, el('label', {}, 'Map ', map), el('label', {}, 'Planner ', planner), planner.note, el('label', {}, 'Seed ', seed)),
+    el(
+      'section',
+      {},
+      el('h2', { text: 'New mission' }),
+      el(
+        'div',
+        { class: 'controls' },
+        el('label', {}, 'Map ', map),
+        el('label', {}, 'Planner ', planner),
+        planner.note,
+        el('label', {}, 'Seed ', seed),
+      ),
       fleet,
-      el('div', { class: 'controls' },
+      el(
+        'div',
+        { class: 'controls' },
         el('button', { id: 'create', onclick: act(() => create(false)), text: 'Create' }),
-        el('button', { id: 'create-run', onclick: act(() => create(true)), text: 'Create and run' }))),
-    el('section', {}, el('h2', { text: 'New field mission' }),
-      el('p', { class: 'muted', text: 'Real boats: they post their readings to /api/v1/missions/{id}/readings and ask /next for their waypoints (or drive one with lakewatch field-sim).' }),
-      el('div', { class: 'controls' }, el('label', {}, 'Map ', fieldMap), el('label', {}, 'or an outline (GeoJSON, KML, QGroundControl .plan) ', outlineFile),
-        drawButton, drawHint, el('label', {}, 'cell size (m) ', cellSize)),
+        el('button', { id: 'create-run', onclick: act(() => create(true)), text: 'Create and run' }),
+      ),
+    ),
+    el(
+      'section',
+      {},
+      el('h2', { text: 'New field mission' }),
+      el('p', {
+        class: 'muted',
+        text: 'Real boats: they post their readings to /api/v1/missions/{id}/readings and ask /next for their waypoints (or drive one with lakewatch field-sim).',
+      }),
+      el(
+        'div',
+        { class: 'controls' },
+        el('label', {}, 'Map ', fieldMap),
+        el('label', {}, 'or an outline (GeoJSON, KML, QGroundControl .plan) ', outlineFile),
+        drawButton,
+        drawHint,
+        el('label', {}, 'cell size (m) ', cellSize),
+      ),
       el('div', { class: 'controls' }, previewText),
       planBox,
-      el('div', { class: 'controls' }, el('label', {}, 'Planner ', fieldPlanner), fieldPlanner.note, el('label', {}, 'Budget (cells) ', budget)),
+      el(
+        'div',
+        { class: 'controls' },
+        el('label', {}, 'Planner ', fieldPlanner),
+        fieldPlanner.note,
+        el('label', {}, 'Budget (cells) ', budget),
+      ),
       vehicles,
-      el('div', { class: 'controls' }, el('button', { id: 'create-field', onclick: act(createField), text: 'Create field mission' }))));
+      el(
+        'div',
+        { class: 'controls' },
+        el('button', { id: 'create-field', onclick: act(createField), text: 'Create field mission' }),
+      ),
+    ),
+  );
   onLeave(box, () => planning.remove());
-  if (!box.isConnected) return;  // left while loading: the planning map is gone already
-  planning.map.invalidateSize();  // its box is in the page now
+  if (!box.isConnected) return; // left while loading: the planning map is gone already
+  planning.map.invalidateSize(); // its box is in the page now
   await preview(true);
 }
-

@@ -19,7 +19,10 @@ const DEFAULT_TRAINING = {
 const DEFAULT_SWEEP = {
   base: { ...DEFAULT_TRAINING, episodes: 150, eval: { every: 25, episodes: 3 } },
   grid: { 'environment.reward.c3': [25, 100], 'environment.seed': [0, 1] },
-  evaluate: { seed: 11, evaluation: { sds_sets: [[0.007, 0.020, 0.056, 0.091]], planners: ['lawnmower'], episodes: 20 } },
+  evaluate: {
+    seed: 11,
+    evaluation: { sds_sets: [[0.007, 0.02, 0.056, 0.091]], planners: ['lawnmower'], episodes: 20 },
+  },
 };
 
 // Several training runs on one chart each: every run's greedy wRMSE and training return,
@@ -35,31 +38,58 @@ async function overlayRuns(ids, evalBox, returnBox) {
     const mean = curves.length > 1 ? [{ label: 'mean', width: 2.5, ...meanAndRange(curves) }] : [];
     plotIn(box, { title, xLabel: 'episode', axes: axis, sync: 'overlay', series: [...mean, ...curves] });
   };
-  chart(evalBox, `greedy evaluation, ${runs.length} runs: weighted peak RMSE at 100% (mean, band: range over the runs)`, { error: 'wRMSE peaks' }, (r) => curve(r.evaluations, 'wrmse_peaks_100', 0));
-  chart(returnBox, `training return, ${runs.length} runs (moving mean of 25 episodes)`, { return: 'return' }, (r) => curve(r.train, 'return', 25));
+  chart(
+    evalBox,
+    `greedy evaluation, ${runs.length} runs: weighted peak RMSE at 100% (mean, band: range over the runs)`,
+    { error: 'wRMSE peaks' },
+    (r) => curve(r.evaluations, 'wrmse_peaks_100', 0),
+  );
+  chart(
+    returnBox,
+    `training return, ${runs.length} runs (moving mean of 25 episodes)`,
+    { return: 'return' },
+    (r) => curve(r.train, 'return', 25),
+  );
 }
 
 // The lakes a "many lakes" run trains on: both built-in maps and generated lakes (never the
 // hold-out ones), 2 to 8 vehicles an episode, as configs/train/any-lake.json.
-const MANY_LAKES = { maps: ['ypacarai', 'acoruna'], generated_fraction: 0.4, generated_count: 100000, agents: [2, 8] };
+const MANY_LAKES = {
+  maps: ['ypacarai', 'acoruna'],
+  generated_fraction: 0.4,
+  generated_count: 100000,
+  agents: [2, 8],
+};
 
 // The common settings as a form over the JSON config: each field writes its key into the
 // JSON (the advanced option, below), and the JSON's values show in the fields.
 function trainingForm(text, maps) {
-  const map = el('select', { id: 'train-map' }, el('option', { value: '*lakes', text: 'many lakes (built-in and generated)' }),
-    ...maps.map((m) => el('option', { value: m.name, text: m.title || m.name })));
+  const map = el(
+    'select',
+    { id: 'train-map' },
+    el('option', { value: '*lakes', text: 'many lakes (built-in and generated)' }),
+    ...maps.map((m) => el('option', { value: m.name, text: m.title || m.name })),
+  );
   const episodes = el('input', { id: 'train-episodes', type: 'number', min: '1', step: '1' });
-  const network = el('select', { id: 'train-network' }, el('option', { value: 'egocentric', text: 'egocentric (one map)' }),
+  const network = el(
+    'select',
+    { id: 'train-network' },
+    el('option', { value: 'egocentric', text: 'egocentric (one map)' }),
     el('option', { value: 'foveated', text: 'foveated (any map)' }),
     el('option', { value: 'foveated-clock', text: 'foveated + budget left (any map)' }),
-    el('option', { value: 'foveated-sigma', text: 'foveated + model uncertainty (any map)' }));
+    el('option', { value: 'foveated-sigma', text: 'foveated + model uncertainty (any map)' }),
+  );
   const rate = el('input', { id: 'train-rate', type: 'number', min: '0', max: '1', step: 'any' });
   const seed = el('input', { id: 'train-seed', type: 'number', min: '0', step: '1' });
   const config = () => JSON.parse(text.value);
   const show = () => {
     let c;
-    try { c = config(); } catch { return; }  // being edited: the fields wait for valid JSON
-    map.value = c.lakes ? '*lakes' : (c.environment?.map || 'ypacarai');
+    try {
+      c = config();
+    } catch {
+      return;
+    } // being edited: the fields wait for valid JSON
+    map.value = c.lakes ? '*lakes' : c.environment?.map || 'ypacarai';
     episodes.value = c.episodes ?? '';
     network.value = c.network?.architecture || 'egocentric';
     rate.value = c.learner?.learning_rate ?? 0.0001;
@@ -69,7 +99,9 @@ function trainingForm(text, maps) {
   };
   const write = () => {
     let c;
-    try { c = config(); } catch (e) {
+    try {
+      c = config();
+    } catch (e) {
       showError(`the training config is not valid JSON (${e.message}): fix it below or reload the page`);
       return;
     }
@@ -87,15 +119,25 @@ function trainingForm(text, maps) {
     }
     if (episodes.value !== '') c.episodes = Number(episodes.value);
     if (rate.value !== '') c.learner.learning_rate = Number(rate.value);
-    if (seed.value !== '') { c.environment.seed = Number(seed.value); c.learner.seed = Number(seed.value); }
+    if (seed.value !== '') {
+      c.environment.seed = Number(seed.value);
+      c.learner.seed = Number(seed.value);
+    }
     text.value = JSON.stringify(c, null, 2);
     show();
   };
   for (const field of [map, episodes, network, rate, seed]) field.addEventListener('change', write);
   text.addEventListener('change', show);
   show();
-  return el('div', { class: 'controls', id: 'training-form' }, el('label', {}, 'Lakes ', map), el('label', {}, 'Episodes ', episodes),
-    el('label', {}, 'Network ', network), el('label', {}, 'Learning rate ', rate), el('label', {}, 'Seed ', seed));
+  return el(
+    'div',
+    { class: 'controls', id: 'training-form' },
+    el('label', {}, 'Lakes ', map),
+    el('label', {}, 'Episodes ', episodes),
+    el('label', {}, 'Network ', network),
+    el('label', {}, 'Learning rate ', rate),
+    el('label', {}, 'Seed ', seed),
+  );
 }
 
 export async function trainingView(box) {
@@ -117,20 +159,53 @@ export async function trainingView(box) {
   };
   const submit = (type, area) => async () => {
     let spec;
-    try { spec = JSON.parse(area.value); } catch (e) { showError(`the ${type === 'sweep' ? 'sweep' : 'training config'} is not valid JSON: ${e.message}`); return; }
+    try {
+      spec = JSON.parse(area.value);
+    } catch (e) {
+      showError(`the ${type === 'sweep' ? 'sweep' : 'training config'} is not valid JSON: ${e.message}`);
+      return;
+    }
     const job = await api('POST', '/jobs', { type, spec });
     location.hash = `#/jobs/${job.id}`;
   };
-  box.replaceChildren(el('h2', { text: 'Train the Double DQN' }), form,
-    el('details', { id: 'training-advanced' }, el('summary', { text: 'Advanced: the whole training config (JSON)' }),
-      el('p', { class: 'muted', text: 'As configs/train/*.json; the fields above write into it, and unknown keys are refused by name.' }), text),
-    el('div', {}, el('button', { id: 'train-submit', onclick: act(submit('train', text)), text: 'Start training' })),
-    el('h2', { text: 'Training jobs' }), trainJobs,
-    el('div', { class: 'controls' }, el('button', { id: 'overlay-runs', onclick: act(overlay), text: 'Overlay the checked runs' })),
+  box.replaceChildren(
+    el('h2', { text: 'Train the Double DQN' }),
+    form,
+    el(
+      'details',
+      { id: 'training-advanced' },
+      el('summary', { text: 'Advanced: the whole training config (JSON)' }),
+      el('p', {
+        class: 'muted',
+        text: 'As configs/train/*.json; the fields above write into it, and unknown keys are refused by name.',
+      }),
+      text,
+    ),
+    el(
+      'div',
+      {},
+      el('button', { id: 'train-submit', onclick: act(submit('train', text)), text: 'Start training' }),
+    ),
+    el('h2', { text: 'Training jobs' }),
+    trainJobs,
+    el(
+      'div',
+      { class: 'controls' },
+      el('button', { id: 'overlay-runs', onclick: act(overlay), text: 'Overlay the checked runs' }),
+    ),
     el('div', { class: 'row' }, runsEval, runsReturn),
     el('h2', { text: 'Sweep several trainings' }),
-    el('p', { class: 'muted', text: 'A base config and a grid of "dotted.key": [values] (seeds as an axis), as lakewatch train --sweep reads it; an optional "evaluate" section compares every point\'s policy with the heuristics it names, in one table.' }),
-    sweep, el('div', {}, el('button', { id: 'sweep-submit', onclick: act(submit('sweep', sweep)), text: 'Start sweep' })),
-    el('h2', { text: 'Sweep jobs' }), await jobList('sweep'));
+    el('p', {
+      class: 'muted',
+      text: 'A base config and a grid of "dotted.key": [values] (seeds as an axis), as lakewatch train --sweep reads it; an optional "evaluate" section compares every point\'s policy with the heuristics it names, in one table.',
+    }),
+    sweep,
+    el(
+      'div',
+      {},
+      el('button', { id: 'sweep-submit', onclick: act(submit('sweep', sweep)), text: 'Start sweep' }),
+    ),
+    el('h2', { text: 'Sweep jobs' }),
+    await jobList('sweep'),
+  );
 }
-

@@ -10,30 +10,45 @@ import { join, dirname } from 'node:path';
 import { fileURLToPath } from 'node:url';
 
 const script = join(dirname(fileURLToPath(import.meta.url)), '../seed-spread.mjs');
-const PAPER = [[0.0267, 0.0623], [0.0808, 0.4396], [0.0338, 0.0766]];
-const SDS = [[0.007, 0.020, 0.056, 0.091], [0.213, 0.381, 0.130, 0.197], [0.007, 0.020, 0.213, 0.130]];
+const PAPER = [
+  [0.0267, 0.0623],
+  [0.0808, 0.4396],
+  [0.0338, 0.0766],
+];
+const SDS = [
+  [0.007, 0.02, 0.056, 0.091],
+  [0.213, 0.381, 0.13, 0.197],
+  [0.007, 0.02, 0.213, 0.13],
+];
 // Every cell at `scale` x the paper's, but combination 1's RMSE given.
 const evaluation = (scale, firstRmse) => ({
   results: [0, 1, 2].map((k) => ({
     planner: 'ddqn:a',
     sds: SDS[k],
-    metrics: { rmse_100: { mean: k === 0 ? firstRmse : scale * PAPER[k][0] }, wrmse_peaks_100: { mean: scale * PAPER[k][1] } },
+    metrics: {
+      rmse_100: { mean: k === 0 ? firstRmse : scale * PAPER[k][0] },
+      wrmse_peaks_100: { mean: scale * PAPER[k][1] },
+    },
   })),
 });
 
 test('counts the cells below the paper per seed and the seeds where all six are, on every map', () => {
   const dir = mkdtempSync(join(tmpdir(), 'spread-'));
   const files = [
-    ['builtin-1.json', evaluation(0.5, 0.0200)],     // all six below
-    ['reference-1.json', evaluation(0.5, 0.0260)],   // all six below: seed 1 counts
-    ['builtin-2.json', evaluation(0.5, 0.0267)],     // combination 1's RMSE at the paper: 5 below
-    ['reference-2.json', evaluation(0.5, 0.0100)],
+    ['builtin-1.json', evaluation(0.5, 0.02)], // all six below
+    ['reference-1.json', evaluation(0.5, 0.026)], // all six below: seed 1 counts
+    ['builtin-2.json', evaluation(0.5, 0.0267)], // combination 1's RMSE at the paper: 5 below
+    ['reference-2.json', evaluation(0.5, 0.01)],
   ].map(([name, body]) => {
     writeFileSync(join(dir, name), JSON.stringify(body));
     return join(dir, name);
   });
   const lines = execFileSync(process.execPath, [script, ...files], { encoding: 'utf8' }).split('\n');
-  const cells = (line) => line.split('|').slice(1, -1).map((c) => c.trim());
+  const cells = (line) =>
+    line
+      .split('|')
+      .slice(1, -1)
+      .map((c) => c.trim());
   const builtin = cells(lines[lines.findIndex((l) => l.startsWith('### builtin')) + 4]);
   assert.deepEqual(builtin.slice(0, 3), ['ddqn:a', '2', '1']);
   // score: 5 x 0.5 + 0.0200 / 0.0267 = 3.249 and 5 x 0.5 + 1 = 3.5; SD of the two 0.18
@@ -45,9 +60,12 @@ test('counts the cells below the paper per seed and the seeds where all six are,
     .slice(lines.findIndex((l) => l.startsWith('### Seed by seed')))
     .filter((l) => l.startsWith('| ddqn:a |'))
     .map(cells);
-  assert.deepEqual(bySeed.map((c) => [c[1], c[2], c[3], c[4]]), [
-    ['1', '6, 3.25', '6, 3.47', 'yes'],
-    ['2', '5, 3.50', '6, 2.87', 'no'],
-    ['all', '', '', '1 of 2'],
-  ]);
+  assert.deepEqual(
+    bySeed.map((c) => [c[1], c[2], c[3], c[4]]),
+    [
+      ['1', '6, 3.25', '6, 3.47', 'yes'],
+      ['2', '5, 3.50', '6, 2.87', 'no'],
+      ['all', '', '', '1 of 2'],
+    ],
+  );
 });

@@ -10,7 +10,8 @@ namespace lakewatch {
 namespace {
 
 TEST(Sensor, AgentKnowledgeLinearInSd) {
-  // k = 1 - 0.75 (SD - 0.005) / 0.495 (docs/implementation-notes.md §3): combination 1 gives [0.997, 0.977, 0.923, 0.870].
+  // k = 1 - 0.75 (SD - 0.005) / 0.495 (docs/implementation-notes.md §3): combination 1 gives
+  // [0.997, 0.977, 0.923, 0.870].
   const FleetConfig fleet;
   struct Case {
     double sd, k;

@@ -12,7 +12,8 @@
 namespace lakewatch {
 namespace {
 
-// The paper-era heuristic settings of docs/implementation-notes.md §11 (configs/eval/paper-table4.json).
+// The paper-era heuristic settings of docs/implementation-notes.md §11
+// (configs/eval/paper-table4.json).
 EnvironmentConfig PaperEra() {
   EnvironmentConfig c;
   c.fleet.deployment = Deployment::kFixed;
@@ -144,7 +145,8 @@ TEST(Evaluation, FullActionMaskKeepsTheLawnMowerOffLand) {
   spec.sd_sets = {{0.007, 0.020, 0.056, 0.091}};
   spec.planners = {"lawnmower"};
   spec.episodes = 10;
-  // As the reference: no mask, so it drives into land at corners (docs/implementation-notes.md §10: 2.9 per episode).
+  // As the reference: no mask, so it drives into land at corners (docs/implementation-notes.md
+  // §10: 2.9 per episode).
   const double raw = RunEvaluation(spec).take().groups[0].land_collisions_mean;
   EXPECT_GT(raw, 1.0);
   EXPECT_LT(raw, 5.0);

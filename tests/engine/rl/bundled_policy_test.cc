@@ -26,16 +26,17 @@ TEST(BundledPolicy, IsListedWithItsTrainingRecord) {
           << name << " " << file;
   }
   // The default's folder holds its last stage; its recipe folder holds every config layer,
-  // the first two stages' records and the two warm-start networks (policies/ddqn-any-lake/README.md).
+  // the first two stages' records and the two warm-start networks
+  // (policies/ddqn-any-lake/README.md).
   const std::filesystem::path recipe =
       std::filesystem::path(PoliciesDirectory()) / kBundledPolicy / "recipe";
   for (const char* stage : {"stage1", "stage2"})
     for (const char* file : {"config.json", "log.csv", "eval.csv"})
       EXPECT_TRUE(std::filesystem::exists(recipe / stage / file)) << stage << "/" << file;
-  for (const char* file : {"stage1/average.pt", "stage2/episode_4000.pt", "stage1.json", "stage2.json",
-                           "stage3.json", "stage3-c2-3.json", "sd-mix.json", "seed1.json",
-                           "views8.json", "munchausen.json", "munchausen-t0.1.json",
-                           "uncertainty-plane.json"})
+  for (const char* file :
+       {"stage1/average.pt", "stage2/episode_4000.pt", "stage1.json", "stage2.json", "stage3.json",
+        "stage3-c2-3.json", "sd-mix.json", "seed1.json", "views8.json", "munchausen.json",
+        "munchausen-t0.1.json", "uncertainty-plane.json"})
     EXPECT_TRUE(std::filesystem::exists(recipe / file)) << file;
   for (const char* warm_start : {"stage1/average.pt", "stage2/episode_4000.pt"}) {
     Result<PolicyHeader> stage = ReadPolicyHeader((recipe / warm_start).string());

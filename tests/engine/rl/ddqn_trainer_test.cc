@@ -161,21 +161,30 @@ TEST(DdqnTrainer, ConfigJsonIsStrict) {
   EXPECT_EQ(ToJson(round), ToJson(munchausen));
 }
 
-// Every config under configs/train reads without error, alone (a whole config or a layer
-// over the built-in defaults), so a renamed or removed key cannot linger in one.
+// Every training config of the repository reads without error, alone (a whole config or a
+// layer over the built-in defaults): configs/train, the shipped policies' recipes and config
+// records, and the experiments' layers, so a renamed or removed key cannot linger in one.
 TEST(DdqnTrainer, EveryTrainingConfigOfTheRepositoryReads) {
   int files = 0;
-  for (const auto& entry : std::filesystem::recursive_directory_iterator(
-           std::string(LAKEWATCH_SOURCE_DIR) + "/configs/train")) {
-    if (entry.path().extension() != ".json") continue;
-    ++files;
-    Result<nlohmann::json> read = ReadJsonFile(entry.path().string(), "training config");
-    ASSERT_TRUE(read.ok()) << read.message();
-    TrainingConfig c;
-    const Status st = ApplyTrainingJson(read.value(), c);
-    EXPECT_TRUE(st.ok()) << entry.path() << ": " << st.message();
+  const std::string root = LAKEWATCH_SOURCE_DIR;
+  for (const char* folder : {"/configs/train", "/policies", "/experiments"}) {
+    for (const auto& entry : std::filesystem::recursive_directory_iterator(root + folder)) {
+      const std::string path = entry.path().string();
+      // Training configs: a run's config.json and every file of a folder of configs (the
+      // other JSON there is evaluation results and sweep records).
+      const std::string parent = entry.path().parent_path().filename().string();
+      const bool config = entry.path().filename() == "config.json" || parent == "train" ||
+                          parent == "configs" || parent == "recipe";
+      if (entry.path().extension() != ".json" || !config) continue;
+      ++files;
+      Result<nlohmann::json> read = ReadJsonFile(path, "training config");
+      ASSERT_TRUE(read.ok()) << read.message();
+      TrainingConfig c;
+      const Status st = ApplyTrainingJson(read.value(), c);
+      EXPECT_TRUE(st.ok()) << path << ": " << st.message();
+    }
   }
-  EXPECT_GT(files, 10);
+  EXPECT_GT(files, 60);
 }
 
 bool SameObservation(const CompactObservation& a, const CompactObservation& b) {

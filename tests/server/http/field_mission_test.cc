@@ -469,7 +469,7 @@ TEST(FieldMission, KillNineMidMissionThenRestartLosesNoReadingAndTheMissionGoesO
   ASSERT_EQ(first.port, port) << "server did not start";
   FieldSimOptions o = SimOptions(port, "ddqn", 7, 1);
   o.retry_seconds = 60;
-  Result<FieldSimReport> report = Status::Error("not run");
+  Result<FieldSimReport> report = Status::InvalidArgument("not run");
   std::thread drive([&] { report = RunFieldSim(o); });
   // Whatever fails below, the client finishes (or gives up) and no server is left behind.
   struct Cleanup {

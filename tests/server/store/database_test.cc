@@ -29,7 +29,7 @@ TEST(Database, QueriesBindAndTransactionsRollBack) {
     // A failing transaction leaves nothing behind.
     Status st = db->Transaction([](Database& d) {
       EXPECT_TRUE(d.Execute("INSERT INTO t(name, v) VALUES('b', 2)").ok());
-      return Status::Error("changed my mind");
+      return Status::InvalidArgument("changed my mind");
     });
     EXPECT_EQ(st.message(), "changed my mind");
     EXPECT_EQ(db->Query("SELECT COUNT(*) FROM t").take()[0].Int(0), 1);
