@@ -7,6 +7,7 @@ find_package(Threads REQUIRED)
 find_package(OpenSSL REQUIRED)  # HTTPS (httplib) and WSS (asio's ssl) with --tls-cert
 add_library(lakewatch_server STATIC
   api/api_json.cc
+  api/job_types.cc
   common/identifier.cc
   common/policy_cache.cc
   common/stop_signals.cc

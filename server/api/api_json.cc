@@ -115,9 +115,9 @@ json ToJson(const ReadingsReport& r) {
 
 json ToJson(const JobView& job) {
   json j = {{"id", job.id},
-            {"type", job.type},
+            {"type", NameOf(job.type)},
             {"spec", json::parse(job.spec_json)},
-            {"state", job.state},
+            {"state", NameOf(job.state)},
             {"created", job.created}};
   if (job.submission_id) j["submission_id"] = *job.submission_id;
   if (job.reason) j["reason"] = *job.reason;
@@ -139,6 +139,24 @@ json ToJson(const JobView& job) {
 
 json ToJson(const JobEvent& e) {
   return {{"seq", e.seq}, {"time", e.time}, {"body", json::parse(e.body_json)}};
+}
+
+json ToJson(const JobMetric& m) {
+  json j = {{"series", m.series == JobMetric::Series::kTrain ? "train" : "eval"},
+            {"episode", m.episode},
+            {"return", m.episode_return}};
+  const std::pair<const char*, const std::optional<double>*> fields[] = {
+      {"loss", &m.loss},
+      {"epsilon", &m.epsilon},
+      {"beta", &m.beta},
+      {"length", &m.length},
+      {"actor", &m.actor},
+      {"rmse_100", &m.rmse_100},
+      {"wrmse_peaks_100", &m.wrmse_peaks_100}};
+  for (const auto& [name, value] : fields)
+    if (*value) j[name] = **value;
+  if (m.point) j["point"] = *m.point;
+  return j;
 }
 
 json ToJson(const ArtifactView& a) {
@@ -167,6 +185,29 @@ std::string StepMessage(const std::string& mission_id, const json& encoded, bool
               {"done", done},
               {"step", encoded}}
       .dump();
+}
+
+std::string JobStateMessage(const std::string& job_id, JobState state, const std::string& reason,
+                            const JobView* record) {
+  json message = {{"type", "state"}, {"job", job_id}, {"state", NameOf(state)}};
+  if (!reason.empty()) message["reason"] = reason;
+  if (record) message["job_record"] = ToJson(*record);
+  return message.dump();
+}
+
+std::string JobProgressMessage(const std::string& job_id, int64_t done, int64_t total,
+                               const std::optional<JobPace>& pace) {
+  json message = {{"type", "progress"}, {"job", job_id}, {"done", done}, {"total", total}};
+  if (pace) {
+    message["rate_per_s"] = pace->rate_per_s;
+    message["eta_s"] = pace->eta_s;
+  }
+  return message.dump();
+}
+
+std::string JobEventMessage(const std::string& job_id, const std::string& kind,
+                            const std::string& body_json) {
+  return json{{"type", kind}, {"job", job_id}, {"body", json::parse(body_json)}}.dump();
 }
 
 }  // namespace lakewatch

@@ -20,6 +20,8 @@ nlohmann::json ToJson(const MissionSummary& summary);
 nlohmann::json ToJson(const ReadingsReport& report);
 nlohmann::json ToJson(const JobView& job);
 nlohmann::json ToJson(const JobEvent& event);
+// {"series", "episode", "return", ...}: a metric event's body.
+nlohmann::json ToJson(const JobMetric& metric);
 nlohmann::json ToJson(const ArtifactView& artifact);
 nlohmann::json ToJson(const TrainedPolicy& policy);
 
@@ -37,5 +39,14 @@ nlohmann::json ToJson(const Page<T>& page) {
 // has it already).
 std::string StepMessage(const std::string& mission_id, const MissionStep& step, bool done);
 std::string StepMessage(const std::string& mission_id, const nlohmann::json& encoded, bool done);
+
+// The WebSocket messages of a job's topic: its state (with its whole record when a
+// subscriber joins), its progress, and one of its events (`body_json`: the event's body).
+std::string JobStateMessage(const std::string& job_id, JobState state, const std::string& reason,
+                            const JobView* record = nullptr);
+std::string JobProgressMessage(const std::string& job_id, int64_t done, int64_t total,
+                               const std::optional<JobPace>& pace);
+std::string JobEventMessage(const std::string& job_id, const std::string& kind,
+                            const std::string& body_json);
 
 }  // namespace lakewatch

@@ -8,6 +8,21 @@
 
 namespace lakewatch {
 
+// What a job does: train one network, evaluate planners, or train a sweep of networks.
+enum class JobType { kTrain, kEvaluate, kSweep };
+// PENDING -> RUNNING -> SUCCEEDED | FAILED | STOPPED.
+enum class JobState { kPending, kRunning, kSucceeded, kFailed, kStopped };
+
+// The one name table of each, as the API, the database and the page write them: "train",
+// "evaluate", "sweep"; "PENDING", "RUNNING", "SUCCEEDED", "FAILED", "STOPPED".
+const char* NameOf(JobType type);
+const char* NameOf(JobState state);
+std::optional<JobType> JobTypeNamed(const std::string& name);
+std::optional<JobState> JobStateNamed(const std::string& name);
+inline bool IsTerminal(JobState s) {
+  return s == JobState::kSucceeded || s == JobState::kFailed || s == JobState::kStopped;
+}
+
 // Where a job runs on a cluster, as its executor reports it.
 struct ClusterView {
   std::string slurm_job_id;  // "" until submitted
@@ -18,9 +33,9 @@ struct ClusterView {
 
 struct JobView {
   std::string id;
-  std::string type;       // train, evaluate, sweep
+  JobType type = JobType::kTrain;
   std::string spec_json;  // as submitted
-  std::string state;      // PENDING, RUNNING, SUCCEEDED, FAILED, STOPPED
+  JobState state = JobState::kPending;
   double created = 0.0;
   std::optional<std::string> submission_id, reason;
   std::optional<double> started, finished;
@@ -46,7 +61,20 @@ inline std::optional<JobPace> PaceOf(int64_t done, int64_t total, double started
 // The answer to a stop: the state the job was in when asked.
 struct JobStop {
   std::string id;
-  std::string state;
+  JobState state = JobState::kPending;
+};
+
+// One point of a job's curves: a training episode ("train") or a greedy evaluation ("eval"),
+// of a sweep's point when `point` is set. Fields a series does not have are empty.
+struct JobMetric {
+  enum class Series { kTrain, kEval };
+  Series series = Series::kTrain;
+  int64_t episode = 0;
+  double episode_return = 0.0;
+  std::optional<double> loss, epsilon, beta, length;  // train
+  std::optional<double> actor;                        // train, by an Ape-X actor
+  std::optional<double> rmse_100, wrmse_peaks_100;    // eval
+  std::optional<int> point;
 };
 
 struct JobEvent {

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstring>
 #include <filesystem>
+#include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "cli/flags.h"
@@ -102,17 +103,18 @@ int Manifest(int argc, const char* const* argv, std::ostream& out, std::ostream&
     return fail("job " + id + " is a " + rows.value()[0].Text(0) +
                 " job: a manifest is made for evaluate jobs");
   const std::string spec_json = rows.value()[0].Text(1);
-  Result<EvaluateJobSpec> spec = ReadEvaluateJobSpec(json::parse(spec_json), JobLimits{});
-  if (!spec.ok()) return fail(spec.message());
+  Result<JobSpec> read = ReadJobSpec(JobType::kEvaluate, spec_json, JobLimits{});
+  if (!read.ok()) return fail(read.message());
+  const EvaluateJobSpec& spec = std::get<EvaluateJobSpec>(read.value());
   ClusterTask task;
   task.job_id = id;
-  task.type = "evaluate";
+  task.type = JobType::kEvaluate;
   task.spec_json = spec_json;
-  task.shards = spec.value().shards;
+  task.shards = spec.shards;
   std::string copy_policy;
-  const auto& planners = spec.value().spec.planners;
+  const auto& planners = spec.spec.planners;
   if (std::find(planners.begin(), planners.end(), "ddqn") != planners.end()) {
-    const std::string name = spec.value().policy.empty() ? kBundledPolicy : spec.value().policy;
+    const std::string name = spec.policy.empty() ? kBundledPolicy : spec.policy;
     bool bundled = false;
     for (const PolicyInfo& p : ListPolicies()) bundled |= p.name == name;
     if (!bundled)
@@ -132,7 +134,7 @@ int Manifest(int argc, const char* const* argv, std::ostream& out, std::ostream&
       << "#   kubectl wait --for=condition=complete job/" << name << " --timeout=24h\n"
       << "#   lakewatch merge /results/" << id << "/part-*.json   (in a pod on the volume)\n"
       << "apiVersion: v1\nkind: ConfigMap\nmetadata:\n  name: " << name << "\ndata:\n"
-      << "  task.json: " << Quoted(ClusterTaskToJson(task).dump()) << "\n"
+      << "  task.json: " << Quoted(ClusterTaskToJson(task)) << "\n"
       << "---\napiVersion: batch/v1\nkind: Job\nmetadata:\n  name: " << name << "\nspec:\n"
       << "  completionMode: Indexed\n  completions: " << shards << "\n  parallelism: " << shards
       << "\n  backoffLimitPerIndex: " << retries.value() << "\n  maxFailedIndexes: 0\n"

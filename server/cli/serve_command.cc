@@ -195,7 +195,7 @@ int ServeCommand(int argc, const char* const* argv, std::ostream& out, std::ostr
   if (flags.Has("cluster-config")) {
     Result<nlohmann::json> read = ReadJsonFile(flags.Get("cluster-config"), "cluster config");
     if (!read.ok()) return fail(read.message());
-    Status st = ApplyClusterJson(read.value(), options.cluster);
+    Status st = ApplyClusterJson(read.value().dump(), options.cluster);
     if (!st.ok()) return fail(flags.Get("cluster-config") + ": " + st.message());
   }
   if (flags.Has("executor")) options.cluster.executor = flags.Get("executor");

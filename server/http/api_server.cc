@@ -407,11 +407,7 @@ Result<std::unique_ptr<ApiServer>> ApiServer::Start(const ServerOptions& options
     Result<JobView> job = impl->jobs->Get(topic.substr(5));
     if (!job.ok()) return job.status();
     subscribe();
-    send(json{{"type", "state"},
-              {"job", job.value().id},
-              {"state", job.value().state},
-              {"job_record", ToJson(job.value())}}
-             .dump());
+    send(JobStateMessage(job.value().id, job.value().state, "", &job.value()));
     return Status::Ok();
   };
   st = m.hub->Start(ws);

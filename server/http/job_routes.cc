@@ -29,11 +29,11 @@ void ApiServer::Impl::AddJobRoutes() {
        "\"submission_id\", \"executor\": \"local\" | \"slurm\", \"cluster\": {\"partition\", "
        "\"account\", \"time_limit\", \"cpus_per_task\", \"actors\"}}.",
        [this](const httplib::Request& req, httplib::Response& res) -> Status {
-         json body;
-         LW_ASSIGN_OR_RETURN(body, ParseBody(req));
+         JobRequest request{TrainJobSpec{}, "", "", {}};
+         LW_ASSIGN_OR_RETURN(request, ReadJobRequest(req.body, jobs->limits(), jobs->cluster()));
          bool created = false;
          JobView job;
-         LW_ASSIGN_OR_RETURN(job, jobs->Create(body, &created));
+         LW_ASSIGN_OR_RETURN(job, jobs->Create(request, &created));
          SendJson(res, ToJson(job), created ? 201 : 200);
          return Status::Ok();
        },
@@ -72,7 +72,8 @@ void ApiServer::Impl::AddJobRoutes() {
        [this](const httplib::Request& req, httplib::Response& res) -> Status {
          JobStop stop;
          LW_ASSIGN_OR_RETURN(stop, jobs->Stop(PathPart(req, 1)));
-         SendJson(res, {{"id", stop.id}, {"state", stop.state}, {"stop_requested", true}}, 202);
+         SendJson(res, {{"id", stop.id}, {"state", NameOf(stop.state)}, {"stop_requested", true}},
+                  202);
          return Status::Ok();
        },
        {202}},

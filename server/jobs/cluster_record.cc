@@ -6,22 +6,23 @@ namespace lakewatch {
 
 using nlohmann::json;
 
-json ToJson(const ClusterRecord& r) {
-  return {{"executor", r.request.executor},
-          {"partition", r.request.partition},
-          {"account", r.request.account},
-          {"time_limit", r.request.time_limit},
-          {"cpus_per_task", r.request.cpus_per_task},
-          {"actors", r.request.actors},
-          {"dir", r.dir},
-          {"slurm_job_id", r.slurm_job_id},
-          {"attempt", r.attempt},
-          {"slurm_state", r.slurm_state},
-          {"slurm_reason", r.slurm_reason},
-          {"shards", r.shards},
-          {"read_bytes", r.read_bytes},
-          {"next_episode", r.next_episode},
-          {"next_evaluation", r.next_evaluation}};
+std::string ClusterRecordToJson(const ClusterRecord& r) {
+  return json{{"executor", r.request.executor},
+              {"partition", r.request.partition},
+              {"account", r.request.account},
+              {"time_limit", r.request.time_limit},
+              {"cpus_per_task", r.request.cpus_per_task},
+              {"actors", r.request.actors},
+              {"dir", r.dir},
+              {"slurm_job_id", r.slurm_job_id},
+              {"attempt", r.attempt},
+              {"slurm_state", r.slurm_state},
+              {"slurm_reason", r.slurm_reason},
+              {"shards", r.shards},
+              {"read_bytes", r.read_bytes},
+              {"next_episode", r.next_episode},
+              {"next_evaluation", r.next_evaluation}}
+      .dump();
 }
 
 Result<ClusterRecord> ClusterRecordFromJson(const std::string& text) {

@@ -4,7 +4,6 @@
 #pragma once
 
 #include <map>
-#include <nlohmann/json.hpp>
 #include <string>
 
 #include "core/status.h"
@@ -25,7 +24,8 @@ struct ClusterRecord {
   int64_t next_episode = 0, next_evaluation = 1;
 };
 
-nlohmann::json ToJson(const ClusterRecord& record);
+// The record as the jobs table's cluster column holds it (JSON text), and back.
+std::string ClusterRecordToJson(const ClusterRecord& record);
 Result<ClusterRecord> ClusterRecordFromJson(const std::string& text);
 
 }  // namespace lakewatch

@@ -8,6 +8,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "api/api_json.h"
 #include "common/service_support.h"
 #include "core/atomic_file.h"
 #include "core/json_file.h"
@@ -133,7 +134,7 @@ bool JobService::PauseOrShutdown(const Running& running, double seconds) {
 
 Status JobService::SaveClusterRecord(const std::string& id, const ClusterRecord& record) {
   return FromDatabase(
-      db_.Execute("UPDATE jobs SET cluster = ?2 WHERE id = ?1", {id, ToJson(record).dump()})
+      db_.Execute("UPDATE jobs SET cluster = ?2 WHERE id = ?1", {id, ClusterRecordToJson(record)})
           .status());
 }
 
@@ -149,9 +150,10 @@ Status JobService::SubmitToCluster(const JobView& job, ClusterRecord& record,
     task.type = job.type;
     task.spec_json = job.spec_json;
     task.actors = record.request.actors;
-    if (job.type == "evaluate") {
-      EvaluateJobSpec in;
-      LW_ASSIGN_OR_RETURN(in, ReadEvaluateJobSpec(json::parse(job.spec_json), limits_));
+    if (job.type == JobType::kEvaluate) {
+      JobSpec read = TrainJobSpec{};
+      LW_ASSIGN_OR_RETURN(read, ReadJobSpec(JobType::kEvaluate, job.spec_json, limits_));
+      const EvaluateJobSpec& in = std::get<EvaluateJobSpec>(read);
       task.shards = in.shards;
       if (std::find(in.spec.planners.begin(), in.spec.planners.end(), "ddqn") !=
           in.spec.planners.end()) {
@@ -178,7 +180,7 @@ Status JobService::SubmitToCluster(const JobView& job, ClusterRecord& record,
   s.chdir = dir;
   s.job_name = "lakewatch-" + job.id;
   const std::string attempt = std::to_string(record.attempt + 1);
-  if (job.type == "evaluate") {
+  if (job.type == JobType::kEvaluate) {
     s.array = array.empty() ? "0-" + std::to_string(record.shards - 1) : array;
     s.output = dir + "/logs/task-%a-attempt-" + attempt + ".out";
   } else {
@@ -212,10 +214,10 @@ void JobService::ReadClusterFiles(const JobView& job, ClusterRecord& record) {
   for (const fs::path& log : logs) {
     int64_t& offset = record.read_bytes["logs/" + log.filename().string()];
     for (const std::string& line : NewLines(log.string(), offset))
-      Event(job.id, "log", {{"line", "[" + log.stem().string() + "] " + line}});
+      Log(job.id, "[" + log.stem().string() + "] " + line);
   }
   const double started = job.started.value_or(WallClockSeconds());
-  if (job.type == "evaluate") {
+  if (job.type == JobType::kEvaluate) {
     int64_t done = 0;
     for (int k = 0; k < record.shards; ++k) {
       std::ifstream in(ProgressPath(dir, k));
@@ -230,27 +232,28 @@ void JobService::ReadClusterFiles(const JobView& job, ClusterRecord& record) {
   for (const std::string& line : NewLines(train + "/log.csv", record.read_bytes["train/log.csv"])) {
     if (!IsDataRow(line)) continue;
     const std::vector<double> v = CsvNumbers(line);
-    json metric;
-    int64_t episode = 0;
+    JobMetric metric;
     if (learner && v.size() >= 5) {
       // received, actor, actor_episode, return, length, ...
-      episode = static_cast<int64_t>(v[0]) - 1;
-      metric = {{"series", "train"},
-                {"episode", episode},
-                {"return", v[3]},
-                {"length", v[4]},
-                {"actor", v[1]}};
+      metric.episode = static_cast<int64_t>(v[0]) - 1;
+      metric.episode_return = v[3];
+      metric.length = v[4];
+      metric.actor = v[1];
     } else if (!learner && v.size() >= 7) {
       // episode, return, loss, updates, epsilon, beta, length, ...
-      episode = static_cast<int64_t>(v[0]);
-      metric = {{"series", "train"}, {"episode", episode}, {"return", v[1]}, {"loss", v[2]},
-                {"epsilon", v[4]},   {"beta", v[5]},       {"length", v[6]}};
+      metric.episode = static_cast<int64_t>(v[0]);
+      metric.episode_return = v[1];
+      metric.loss = v[2];
+      metric.epsilon = v[4];
+      metric.beta = v[5];
+      metric.length = v[6];
     } else {
       continue;
     }
-    if (episode < record.next_episode) continue;  // sent before a resume cut the log back
-    record.next_episode = episode + 1;
-    Event(job.id, "metric", metric);
+    // Sent before a resume cut the log back.
+    if (metric.episode < record.next_episode) continue;
+    record.next_episode = metric.episode + 1;
+    Metric(job.id, metric);
   }
   for (const std::string& line :
        NewLines(train + "/eval.csv", record.read_bytes["train/eval.csv"])) {
@@ -258,39 +261,35 @@ void JobService::ReadClusterFiles(const JobView& job, ClusterRecord& record) {
     const std::vector<double> v = CsvNumbers(line);  // episode, rmse_100, wrmse_peaks_100, return
     if (v.size() < 4 || static_cast<int64_t>(v[0]) < record.next_evaluation) continue;
     record.next_evaluation = static_cast<int64_t>(v[0]) + 1;
-    Event(job.id, "metric",
-          {{"series", "eval"},
-           {"episode", v[0]},
-           {"rmse_100", v[1]},
-           {"wrmse_peaks_100", v[2]},
-           {"return", v[3]}});
+    JobMetric metric;
+    metric.series = JobMetric::Series::kEval;
+    metric.episode = static_cast<int64_t>(v[0]);
+    metric.rmse_100 = v[1];
+    metric.wrmse_peaks_100 = v[2];
+    metric.episode_return = v[3];
+    Metric(job.id, metric);
   }
   Progress(job.id, std::min(record.next_episode, job.total), job.total, started,
            record.next_episode >= job.total);
 }
 
-void JobService::FinishEvaluateFromCluster(const JobView& job, const ClusterRecord& record) {
+Status JobService::FinishEvaluateFromCluster(const JobView& job, const ClusterRecord& record) {
   std::vector<NamedShard> parts;
   for (int k = 0; k < record.shards; ++k) {
     const std::string path = PartPath(record.dir, k);
     Result<json> read = ReadJsonFile(path, "partial result");
-    if (!read.ok()) throw std::runtime_error("shard " + std::to_string(k) + ": " + read.message());
+    if (!read.ok()) return read.status().WithContext("shard " + std::to_string(k));
     Result<EvaluationResult> part = PartialFromJson(read.value(), path);
-    if (!part.ok()) throw std::runtime_error(part.message());
+    if (!part.ok()) return part.status();
     parts.push_back({"shard " + std::to_string(k), part.take()});
   }
   Result<EvaluationResult> merged = MergeShards(parts);
-  if (!merged.ok()) throw std::runtime_error(merged.message());
-  RecordEvaluation(job.id, jobs_dir_ + "/" + job.id, merged.value());
-  const json result = EvaluationSummary(merged.value());
-  if (Status st = FromDatabase(
-          db_.Execute("UPDATE jobs SET result = ?2 WHERE id = ?1", {job.id, result.dump()})
-              .status());
-      !st.ok())
-    throw std::runtime_error(st.message());
+  if (!merged.ok()) return merged.status();
+  LW_RETURN_IF_ERROR(RecordEvaluation(job.id, jobs_dir_ + "/" + job.id, merged.value()));
+  return SetResult(job.id, EvaluationSummary(merged.value()));
 }
 
-void JobService::FinishTrainFromCluster(const JobView& job, const ClusterRecord& record) {
+Status JobService::FinishTrainFromCluster(const JobView& job, const ClusterRecord& record) {
   const std::string train = TrainDir(record.dir);
   // The policy beside the server's own jobs' (missions and evaluations name it by job id).
   const std::string own = jobs_dir_ + "/" + job.id;
@@ -299,10 +298,11 @@ void JobService::FinishTrainFromCluster(const JobView& job, const ClusterRecord&
   for (const char* file : {"policy.pt", "config.json"})
     if (fs::exists(train + "/" + file))
       fs::copy_file(train + "/" + file, own + "/" + file, fs::copy_options::overwrite_existing, ec);
-  if (ec) throw std::runtime_error(own + ": cannot copy the trained policy: " + ec.message());
+  if (ec) return Status::IoError(own + ": cannot copy the trained policy: " + ec.message());
   for (const char* file : {"config.json", "log.csv", "eval.csv", "policy.pt", "best.pt"})
-    AddArtifact(job.id, file, train + "/" + file, TrainingFileType(file));
-  AddArtifact(job.id, "checkpoint.pt", train + "/checkpoint/policy.pt", "application/octet-stream");
+    LW_RETURN_IF_ERROR(AddArtifact(job.id, file, train + "/" + file, TrainingFileType(file)));
+  LW_RETURN_IF_ERROR(AddArtifact(job.id, "checkpoint.pt", train + "/checkpoint/policy.pt",
+                                 "application/octet-stream"));
   if (record.request.actors == 0)
     AddFigures(job.id, own + "/figures", [&](OffscreenContext& context, const FigureWriter& write) {
       return DrawTrainingFigures(train, context, 900, 560, write);
@@ -311,18 +311,13 @@ void JobService::FinishTrainFromCluster(const JobView& job, const ClusterRecord&
                        {"stopped", false},
                        {"attempts", record.attempt},
                        {"actors", record.request.actors}};
-  if (Status st = FromDatabase(
-          db_.Execute("UPDATE jobs SET result = ?2 WHERE id = ?1", {job.id, result.dump()})
-              .status());
-      !st.ok())
-    throw std::runtime_error(st.message());
+  return SetResult(job.id, result.dump());
 }
 
 void JobService::WatchOnCluster(const std::string& id, Running& running) {
   Result<JobView> found = Get(id);
   if (!found.ok()) return;
-  const std::string& state = found.value().state;
-  if (state == "SUCCEEDED" || state == "FAILED" || state == "STOPPED") return;
+  if (IsTerminal(found.value().state)) return;
   JobView job = found.take();
   Result<std::vector<SqlRow>> row = db_.Query("SELECT cluster FROM jobs WHERE id = ?1", {id});
   Result<ClusterRecord> read = !row.ok() ? Result<ClusterRecord>(row.status())
@@ -330,117 +325,110 @@ void JobService::WatchOnCluster(const std::string& id, Running& running) {
                                    ? Result<ClusterRecord>(Status::Internal("no cluster record"))
                                    : ClusterRecordFromJson(row.value()[0].Text(0));
   if (!read.ok()) {
-    SetState(id, "FAILED", read.message());
+    SetState(id, JobState::kFailed, read.message());
     return;
   }
   ClusterRecord record = read.take();
   if (record.slurm_job_id.empty()) {
     if (running.stop) {
-      SetState(id, "STOPPED", "stop requested");
+      SetState(id, JobState::kStopped, "stop requested");
       return;
     }
     if (Status st = SubmitToCluster(job, record, ""); !st.ok()) {
-      Event(id, "log", {{"line", "failed: " + st.message()}});
-      SetState(id, "FAILED", st.message());
+      Log(id, "failed: " + st.message());
+      SetState(id, JobState::kFailed, st.message());
       return;
     }
-    Event(id, "log",
-          {{"line", "submitted to Slurm as job " + record.slurm_job_id +
-                        (job.type == "evaluate"
-                             ? " (an array of " + std::to_string(record.shards) + " tasks)"
-                             : " (" + std::to_string(1 + record.request.actors) + " tasks)")}});
+    Log(id, "submitted to Slurm as job " + record.slurm_job_id +
+                (job.type == JobType::kEvaluate
+                     ? " (an array of " + std::to_string(record.shards) + " tasks)"
+                     : " (" + std::to_string(1 + record.request.actors) + " tasks)"));
   } else {
-    Event(id, "log", {{"line", "re-attached to Slurm job " + record.slurm_job_id}});
+    Log(id, "re-attached to Slurm job " + record.slurm_job_id);
   }
   bool cancel_sent = false;
   std::string last_query_error;
   while (true) {
     if (running.stop && !cancel_sent) {
       Status st = CancelSlurmJob(record.slurm_job_id);
-      Event(id, "log", {{"line", st.ok() ? "scancel " + record.slurm_job_id : st.message()}});
+      Log(id, st.ok() ? "scancel " + record.slurm_job_id : st.message());
       cancel_sent = st.ok();
     }
     Result<std::vector<SlurmTask>> tasks = QuerySlurm(record.slurm_job_id);
     if (!tasks.ok()) {
       // The controller may be restarting: said once, asked again.
-      if (tasks.message() != last_query_error)
-        Event(id, "log", {{"line", "asking Slurm: " + tasks.message()}});
+      if (tasks.message() != last_query_error) Log(id, "asking Slurm: " + tasks.message());
       last_query_error = tasks.message();
       if (PauseOrShutdown(running, cluster_.poll_seconds)) return;
       continue;
     }
     last_query_error.clear();
     std::vector<std::string> exits;
-    const int task_count = job.type == "evaluate" ? record.shards : 1;
+    const int task_count = job.type == JobType::kEvaluate ? record.shards : 1;
     for (int k = 0; k < task_count; ++k) exits.push_back(ExitPath(record.dir, k));
     const SlurmSummary now = Summarize(tasks.value(), exits);
     if (now.state != record.slurm_state || now.reason != record.slurm_reason) {
       record.slurm_state = now.state;
       record.slurm_reason = now.reason;
-      const std::string api = ApiStateOfSlurm(now.state);
-      if (api == "RUNNING" && job.state != "RUNNING") {
-        SetState(id, "RUNNING", "");
+      const JobState api = ApiStateOfSlurm(now.state);
+      if (api == JobState::kRunning && job.state != JobState::kRunning) {
+        SetState(id, JobState::kRunning, "");
         job.started = WallClockSeconds();
-        job.state = "RUNNING";
-      } else if (api == "PENDING" || api == "RUNNING") {
+        job.state = JobState::kRunning;
+      } else if (api == JobState::kPending || api == JobState::kRunning) {
         // Waiting in Slurm's queue (at first, or resubmitted): Slurm's reason is the job's
         // until a task runs.
         const std::string reason =
-            api == "PENDING" ? "Slurm: " + now.state + " (" + now.reason + ")" : "";
+            api == JobState::kPending ? "Slurm: " + now.state + " (" + now.reason + ")" : "";
         ReportIfFailed(id, "its reason",
                        db_.Execute("UPDATE jobs SET reason = ?2 WHERE id = ?1",
                                    {id, reason.empty() ? SqlValue(nullptr) : SqlValue(reason)}));
-        json message = {{"type", "state"}, {"job", id}, {"state", job.state}};
-        if (!reason.empty()) message["reason"] = reason;
-        publisher_.Publish("jobs/" + id, message.dump());
+        publisher_.Publish("jobs/" + id, JobStateMessage(id, job.state, reason));
       }
     }
     ReadClusterFiles(job, record);
-    ReportIfFailed(
-        id, "its cluster record",
-        db_.Execute("UPDATE jobs SET cluster = ?2 WHERE id = ?1", {id, ToJson(record).dump()}));
+    ReportIfFailed(id, "its cluster record",
+                   db_.Execute("UPDATE jobs SET cluster = ?2 WHERE id = ?1",
+                               {id, ClusterRecordToJson(record)}));
     if (SlurmStateIsFinal(now.state)) {
       if (now.state == "TIMEOUT" && !running.stop && record.attempt <= cluster_.max_resubmits) {
         // Evaluate: the shards without a part; train: the run, resumed from its checkpoint.
         std::string missing;
-        for (int k = 0; job.type == "evaluate" && k < record.shards; ++k)
+        for (int k = 0; job.type == JobType::kEvaluate && k < record.shards; ++k)
           if (!fs::exists(PartPath(record.dir, k)))
             missing += (missing.empty() ? "" : ",") + std::to_string(k);
-        Event(id, "log",
-              {{"line", "Slurm job " + record.slurm_job_id +
-                            " reached its time limit: resubmitting it to resume"}});
+        Log(id, "Slurm job " + record.slurm_job_id +
+                    " reached its time limit: resubmitting it to resume");
         if (Status st = SubmitToCluster(job, record, missing); !st.ok()) {
-          SetState(id, "FAILED", "resubmitting after the time limit: " + st.message());
+          SetState(id, JobState::kFailed, "resubmitting after the time limit: " + st.message());
           return;
         }
-        Event(id, "log",
-              {{"line", "resubmitted as Slurm job " + record.slurm_job_id + " (attempt " +
-                            std::to_string(record.attempt) + ")"}});
+        Log(id, "resubmitted as Slurm job " + record.slurm_job_id + " (attempt " +
+                    std::to_string(record.attempt) + ")");
         continue;
       }
       const std::string why = "Slurm: " + now.state + " (" + now.reason + ")";
       if (now.state == "COMPLETED") {
-        try {
-          if (job.type == "evaluate") {
-            FinishEvaluateFromCluster(job, record);
-          } else {
-            FinishTrainFromCluster(job, record);
-          }
-          Event(id, "log", {{"line", "finished"}});
-          SetState(id, "SUCCEEDED", "");
-        } catch (const std::exception& e) {
-          Event(id, "log", {{"line", std::string("failed: ") + e.what()}});
-          SetState(id, "FAILED", e.what());
+        const Status finished = job.type == JobType::kEvaluate
+                                    ? FinishEvaluateFromCluster(job, record)
+                                    : FinishTrainFromCluster(job, record);
+        if (finished.ok()) {
+          Log(id, "finished");
+          SetState(id, JobState::kSucceeded, "");
+        } else {
+          Log(id, "failed: " + finished.message());
+          SetState(id, JobState::kFailed, finished.message());
         }
       } else if (now.state == "CANCELLED") {
-        Event(id, "log", {{"line", "stopped: " + why}});
-        SetState(id, "STOPPED", running.stop ? "stop requested" : why + ", outside Lakewatch");
+        Log(id, "stopped: " + why);
+        SetState(id, JobState::kStopped,
+                 running.stop ? "stop requested" : why + ", outside Lakewatch");
       } else {
         std::string detail;
         for (const std::string& exit : exits)
           if (const std::string line = ExitLine(exit); line.size() > 2) detail = line.substr(2);
-        Event(id, "log", {{"line", "failed: " + why + (detail.empty() ? "" : ": " + detail)}});
-        SetState(id, "FAILED", why + (detail.empty() ? "" : ": " + detail));
+        Log(id, "failed: " + why + (detail.empty() ? "" : ": " + detail));
+        SetState(id, JobState::kFailed, why + (detail.empty() ? "" : ": " + detail));
       }
       return;
     }

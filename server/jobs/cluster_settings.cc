@@ -1,5 +1,6 @@
 #include "jobs/cluster_settings.h"
 
+#include "core/json_file.h"
 #include "core/json_reader.h"
 
 namespace lakewatch {
@@ -24,7 +25,9 @@ Status CheckSlurmTimeLimit(const std::string& text, const std::string& where) {
   return Status::Ok();
 }
 
-Status ApplyClusterJson(const json& j, ClusterSettings& s) {
+Status ApplyClusterJson(const std::string& json_text, ClusterSettings& s) {
+  json j;
+  LW_ASSIGN_OR_RETURN(j, ParseJson(json_text, "cluster config"));
   JsonReader r(j, "");
   LW_RETURN_IF_ERROR(r.ExpectObject());
   LW_RETURN_IF_ERROR(r.String("executor", s.executor));
@@ -43,8 +46,11 @@ Status ApplyClusterJson(const json& j, ClusterSettings& s) {
   return Status::Ok();
 }
 
-Result<ClusterRequest> ReadClusterRequest(const json& body, const std::string& type,
+Result<ClusterRequest> ReadClusterRequest(const std::string& body_json, JobType type,
                                           const ClusterSettings& settings) {
+  json body;
+  LW_ASSIGN_OR_RETURN(body, ParseJson(body_json.empty() ? "{}" : body_json, "body"));
+  if (!body.is_object()) return Status::InvalidArgument("body: expected a JSON object");
   ClusterRequest request;
   request.executor = settings.executor;
   if (body.contains("executor")) {
@@ -57,7 +63,7 @@ Result<ClusterRequest> ReadClusterRequest(const json& body, const std::string& t
     return Status::InvalidArgument(
         "executor: this server has no cluster (start it with --executor slurm --cluster-dir "
         "DIR, or name a cluster_dir in --cluster-config)");
-  if (request.executor == "slurm" && type == "sweep")
+  if (request.executor == "slurm" && type == JobType::kSweep)
     return Status::InvalidArgument("executor: a sweep runs on the server's own cores (\"local\")");
   if (!body.contains("cluster")) return request;
   if (request.executor != "slurm")
@@ -79,7 +85,7 @@ Result<ClusterRequest> ReadClusterRequest(const json& body, const std::string& t
           "cluster: a partition or account is letters, digits, _ - . only");
   if (!request.time_limit.empty())
     LW_RETURN_IF_ERROR(CheckSlurmTimeLimit(request.time_limit, "cluster.time_limit"));
-  if (request.actors > 0 && type != "train")
+  if (request.actors > 0 && type != JobType::kTrain)
     return Status::InvalidArgument("cluster.actors: only a train job has actors");
   return request;
 }

@@ -5,9 +5,9 @@
 // and (train) actors in its POST body's "executor" and "cluster".
 #pragma once
 
-#include <nlohmann/json.hpp>
 #include <string>
 
+#include "api/job_types.h"
 #include "core/status.h"
 
 namespace lakewatch {
@@ -24,9 +24,9 @@ struct ClusterSettings {
   bool has_cluster() const { return !dir.empty(); }
 };
 
-// A cluster config file: {"executor", "cluster_dir", "binary", "partition", "account",
+// A cluster config file's text: {"executor", "cluster_dir", "binary", "partition", "account",
 // "time_limit", "cpus_per_task", "poll_seconds", "max_resubmits"}, every key optional.
-Status ApplyClusterJson(const nlohmann::json& j, ClusterSettings& settings);
+Status ApplyClusterJson(const std::string& json_text, ClusterSettings& settings);
 
 // A time limit as Slurm's --time takes it, or why not.
 Status CheckSlurmTimeLimit(const std::string& text, const std::string& where);
@@ -40,8 +40,9 @@ struct ClusterRequest {
   int actors = 0;                  // train: Ape-X actors beside the learner (0: one process)
 };
 
-// body["executor"] and body["cluster"] against the server's settings; `type` is the job's.
-Result<ClusterRequest> ReadClusterRequest(const nlohmann::json& body, const std::string& type,
+// A job request body's "executor" and "cluster" against the server's settings; `type` is the
+// job's.
+Result<ClusterRequest> ReadClusterRequest(const std::string& body_json, JobType type,
                                           const ClusterSettings& settings);
 
 }  // namespace lakewatch

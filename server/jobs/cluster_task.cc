@@ -38,8 +38,9 @@ Status RunEvaluateTask(const std::string& dir, const ClusterTask& task, int shar
                                    std::to_string(task.shards - 1));
   JobLimits limits;  // the server checked the spec against its own limits at submission
   limits.max_evaluation_episodes = 1 << 30;
-  EvaluateJobSpec in;
-  LW_ASSIGN_OR_RETURN(in, ReadEvaluateJobSpec(json::parse(task.spec_json), limits));
+  JobSpec read = TrainJobSpec{};
+  LW_ASSIGN_OR_RETURN(read, ReadJobSpec(JobType::kEvaluate, task.spec_json, limits));
+  EvaluateJobSpec in = std::get<EvaluateJobSpec>(std::move(read));
   std::shared_ptr<DdqnLearner> learner;
   if (!task.policy.empty()) {
     std::unique_ptr<DdqnLearner> loaded;
@@ -68,8 +69,9 @@ Status RunTrainTask(const std::string& dir, const ClusterTask& task) {
   JobLimits limits;
   limits.max_train_episodes = 1 << 30;
   limits.max_replay_capacity = 1 << 30;
-  TrainJobSpec in;
-  LW_ASSIGN_OR_RETURN(in, ReadTrainJobSpec(json::parse(task.spec_json), limits));
+  JobSpec read = TrainJobSpec{};
+  LW_ASSIGN_OR_RETURN(read, ReadJobSpec(JobType::kTrain, task.spec_json, limits));
+  TrainJobSpec in = std::get<TrainJobSpec>(std::move(read));
   const std::string out = TrainDir(dir);
   const bool resume = fs::exists(out + "/checkpoint/policy.pt");
   if (task.actors == 0) {
@@ -127,15 +129,16 @@ std::string ExitPath(const std::string& dir, int task) {
 }
 std::string TrainDir(const std::string& dir) { return dir + "/train"; }
 
-json ClusterTaskToJson(const ClusterTask& task) {
-  return {{"lakewatch_cluster_task", 1}, {"job", task.job_id},
-          {"type", task.type},           {"spec", json::parse(task.spec_json)},
-          {"shards", task.shards},       {"actors", task.actors},
-          {"policy", task.policy}};
+std::string ClusterTaskToJson(const ClusterTask& task) {
+  return json{{"lakewatch_cluster_task", 1}, {"job", task.job_id},
+              {"type", NameOf(task.type)},   {"spec", json::parse(task.spec_json)},
+              {"shards", task.shards},       {"actors", task.actors},
+              {"policy", task.policy}}
+      .dump();
 }
 
 Status WriteClusterTask(const std::string& dir, const ClusterTask& task) {
-  return WriteFileAtomically(dir + "/task.json", ClusterTaskToJson(task).dump(1) + "\n");
+  return WriteFileAtomically(dir + "/task.json", ClusterTaskToJson(task) + "\n");
 }
 
 Result<ClusterTask> ReadClusterTask(const std::string& dir) {
@@ -152,9 +155,10 @@ Result<ClusterTask> ReadClusterTask(const std::string& dir) {
   if (!j.contains("type") || !j["type"].is_string() || !j.contains("spec") ||
       !j["spec"].is_object())
     return Status::InvalidArgument(where + ": needs \"type\" and \"spec\"");
-  t.type = j["type"].get<std::string>();
-  if (t.type != "train" && t.type != "evaluate")
+  const std::optional<JobType> type = JobTypeNamed(j["type"].get<std::string>());
+  if (type != JobType::kTrain && type != JobType::kEvaluate)
     return Status::InvalidArgument(where + ": type: expected \"train\" or \"evaluate\"");
+  t.type = *type;
   t.spec_json = j["spec"].dump();
   t.job_id = j.value("job", "");
   if (!j.value("shards", json(1)).is_number_integer() ||
@@ -198,7 +202,7 @@ Status RunClusterTask(const std::string& dir, std::optional<int> task) {
   int index = 0;
   if (task) {
     index = *task;
-  } else if (t.type == "evaluate") {
+  } else if (t.type == JobType::kEvaluate) {
     const std::optional<int> from_env = EnvInt("SLURM_ARRAY_TASK_ID");
     index = from_env ? *from_env : EnvInt("JOB_COMPLETION_INDEX").value_or(0);
   } else {
@@ -206,12 +210,13 @@ Status RunClusterTask(const std::string& dir, std::optional<int> task) {
   }
   Status st = Status::Ok();
   try {
-    st = t.type == "evaluate" ? RunEvaluateTask(dir, t, index) : RunTrainTask(dir, t);
+    st = t.type == JobType::kEvaluate ? RunEvaluateTask(dir, t, index) : RunTrainTask(dir, t);
   } catch (const std::exception& e) {
     st = Status::Internal(e.what());
   }
   const std::string outcome = st.ok() ? "0\n" : "1 " + st.message() + "\n";
-  if (t.type == "evaluate" || index == 0) (void)WriteFileAtomically(ExitPath(dir, index), outcome);
+  if (t.type == JobType::kEvaluate || index == 0)
+    (void)WriteFileAtomically(ExitPath(dir, index), outcome);
   return st;
 }
 

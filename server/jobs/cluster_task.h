@@ -15,7 +15,6 @@
 // Every task leaves exit-K.txt ("0" or "1 <why>"): the outcome outlives Slurm's memory.
 #pragma once
 
-#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 
@@ -26,15 +25,15 @@ namespace lakewatch {
 
 struct ClusterTask {
   std::string job_id;
-  std::string type;       // train, evaluate
-  std::string spec_json;  // as submitted
-  int shards = 1;         // evaluate: the array's size
-  int actors = 0;         // train: 0 runs the single-process trainer
-  std::string policy;     // evaluate with ddqn: the policy file, relative to the folder
+  JobType type = JobType::kTrain;  // train or evaluate
+  std::string spec_json;           // as submitted
+  int shards = 1;                  // evaluate: the array's size
+  int actors = 0;                  // train: 0 runs the single-process trainer
+  std::string policy;              // evaluate with ddqn: the policy file, relative to the folder
 };
 
 // task.json's document (also the Kubernetes manifest's ConfigMap).
-nlohmann::json ClusterTaskToJson(const ClusterTask& task);
+std::string ClusterTaskToJson(const ClusterTask& task);
 Status WriteClusterTask(const std::string& dir, const ClusterTask& task);
 Result<ClusterTask> ReadClusterTask(const std::string& dir);
 

@@ -4,6 +4,7 @@
 #include <optional>
 #include <thread>
 
+#include "api/api_json.h"
 #include "common/identifier.h"
 #include "common/service_support.h"
 #include "core/atomic_file.h"
@@ -26,36 +27,38 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// A job's run ends at its first failure: thrown here, recorded as FAILED by Execute.
-template <typename T>
-T OrFail(Result<T> r) {
-  if (!r.ok()) throw std::runtime_error(r.message());
-  return r.take();
-}
-
 // The metric events of a training episode and of a greedy evaluation (train and sweep jobs).
-json EpisodeMetric(const EpisodeLog& e) {
-  return {{"series", "train"}, {"episode", e.episode}, {"return", e.episode_return},
-          {"loss", e.loss},    {"epsilon", e.epsilon}, {"beta", e.beta},
-          {"length", e.length}};
+JobMetric EpisodeMetric(const EpisodeLog& e, std::optional<int> point = std::nullopt) {
+  JobMetric m;
+  m.episode = e.episode;
+  m.episode_return = e.episode_return;
+  m.loss = e.loss;
+  m.epsilon = e.epsilon;
+  m.beta = e.beta;
+  m.length = e.length;
+  m.point = point;
+  return m;
 }
 
-json EvaluationMetric(const EvaluationLog& v) {
-  return {{"series", "eval"},
-          {"episode", v.episode},
-          {"rmse_100", v.rmse_100},
-          {"wrmse_peaks_100", v.wrmse_peaks_100},
-          {"return", v.episode_return}};
+JobMetric EvaluationMetric(const EvaluationLog& v, std::optional<int> point = std::nullopt) {
+  JobMetric m;
+  m.series = JobMetric::Series::kEval;
+  m.episode = v.episode;
+  m.episode_return = v.episode_return;
+  m.rmse_100 = v.rmse_100;
+  m.wrmse_peaks_100 = v.wrmse_peaks_100;
+  m.point = point;
+  return m;
 }
 
 }  // namespace
 
-json JobService::EvaluationSummary(const EvaluationResult& evaluation) {
+std::string JobService::EvaluationSummary(const EvaluationResult& evaluation) {
   const json result = ToJson(evaluation);
   json summary = {{"groups", result["results"]}, {"wall_seconds", result["wall_seconds"]}};
   for (const char* key : {"paired", "paired_error"})
     if (result.contains(key)) summary[key] = result[key];
-  return summary;
+  return summary.dump();
 }
 
 const char* JobService::TrainingFileType(const std::string& file) {
@@ -72,7 +75,7 @@ void JobService::AddFigures(
   // and the job's other results stand.
   Result<OffscreenContext*> context = OffscreenContext::ForThisThread();
   if (!context.ok()) {
-    Event(id, "log", {{"line", "no figures: " + context.message()}});
+    Log(id, "no figures: " + context.message());
     return;
   }
   std::error_code ec;
@@ -80,9 +83,8 @@ void JobService::AddFigures(
   // Each figure as NAME.png, beside it NAME.svg and NAME.csv where it has them.
   auto add = [&](const std::string& file, const std::string& bytes, const char* type) {
     const std::string path = dir + "/" + file;
-    Status written = WriteFileAtomically(path, bytes);
-    if (written.ok()) AddArtifact(id, file, path, type);
-    return written;
+    LW_RETURN_IF_ERROR(WriteFileAtomically(path, bytes));
+    return AddArtifact(id, file, path, type);
   };
   Status st = draw(*context.value(), [&](const Figure& figure) {
     if (!figure.image.ok()) return figure.image.status();
@@ -94,7 +96,7 @@ void JobService::AddFigures(
     if (!figure.csv.empty()) LW_RETURN_IF_ERROR(add(figure.name + ".csv", figure.csv, "text/csv"));
     return Status::Ok();
   });
-  if (!st.ok()) Event(id, "log", {{"line", "figures: " + st.message()}});
+  if (!st.ok()) Log(id, "figures: " + st.message());
 }
 
 void JobService::Worker() {
@@ -119,58 +121,70 @@ void JobService::Execute(const std::string& id) {
     Result<JobView> found = Get(id);
     if (!found.ok()) return;  // deleted meanwhile
     job = found.take();
-    if (job.state != "PENDING") return;  // stopped before it started
+    if (job.state != JobState::kPending) return;  // stopped before it started
     running_[id] = running;
   }
-  SetState(id, "RUNNING", "");
-  Event(id, "log", {{"line", "started " + job.type + " job"}});
-  try {
-    const json spec = json::parse(job.spec_json);
-    if (job.type == "train") {
-      RunTrain(id, spec, *running);
-    } else if (job.type == "sweep") {
-      RunSweep(id, spec, *running);
-    } else {
-      RunEvaluate(id, spec, *running);
+  SetState(id, JobState::kRunning, "");
+  Log(id, std::string("started ") + NameOf(job.type) + " job");
+  Status st = Status::Ok();
+  {
+    // The stored spec, read by the reader that accepted it.
+    Result<JobSpec> spec = ReadJobSpec(job.type, job.spec_json, limits_);
+    // Failures come back as a Status; an exception from a library below (torch, the
+    // standard library) is a bug, still recorded as the job's failure instead of ending the
+    // worker.
+    try {
+      st = spec.ok() ? Run(id, spec.value(), *running) : spec.status().WithContext("stored spec");
+    } catch (const std::exception& e) {
+      st = Status::Internal(e.what());
     }
-    const bool stopped = running->stop.load();
-    Event(id, "log", {{"line", stopped ? "stopped" : "finished"}});
-    SetState(id, stopped ? "STOPPED" : "SUCCEEDED", stopped ? "stop requested" : "");
-  } catch (const std::exception& e) {
-    const bool stopped = running->stop.load();
-    Event(id, "log", {{"line", std::string(stopped ? "stopped: " : "failed: ") + e.what()}});
-    SetState(id, stopped ? "STOPPED" : "FAILED", stopped ? "stop requested" : e.what());
+  }
+  const bool stopped = running->stop.load();
+  if (st.ok() || stopped) {
+    Log(id, stopped ? (st.ok() ? "stopped" : "stopped: " + st.message()) : "finished");
+    SetState(id, stopped ? JobState::kStopped : JobState::kSucceeded,
+             stopped ? "stop requested" : "");
+  } else {
+    Log(id, "failed: " + st.message());
+    SetState(id, JobState::kFailed, st.message());
   }
   std::lock_guard<std::mutex> lock(mutex_);
   running_.erase(id);
   last_progress_.erase(id);
 }
 
-void JobService::RunTrain(const std::string& id, const json& spec, Running& running) {
-  TrainJobSpec in = OrFail(ReadTrainJobSpec(spec, limits_));
+Status JobService::Run(const std::string& id, const JobSpec& spec, Running& running) {
+  if (const auto* train = std::get_if<TrainJobSpec>(&spec)) return RunTrain(id, *train, running);
+  if (const auto* evaluate = std::get_if<EvaluateJobSpec>(&spec))
+    return RunEvaluate(id, *evaluate, running);
+  return RunSweep(id, std::get<SweepJobSpec>(spec), running);
+}
+
+Status JobService::RunTrain(const std::string& id, const TrainJobSpec& spec, Running& running) {
+  TrainJobSpec in = spec;
   const std::string dir = jobs_dir_ + "/" + id;
   const double started = WallClockSeconds();
   TrainingRunHooks hooks;
   hooks.on_episode = [&](const EpisodeLog& e) {
-    Event(id, "metric", EpisodeMetric(e));
+    Metric(id, EpisodeMetric(e));
     Progress(id, e.episode + 1, in.config.episodes, started, e.episode + 1 == in.config.episodes);
   };
-  hooks.on_evaluation = [&](const EvaluationLog& v) { Event(id, "metric", EvaluationMetric(v)); };
+  hooks.on_evaluation = [&](const EvaluationLog& v) { Metric(id, EvaluationMetric(v)); };
   hooks.should_stop = [&] { return running.stop.load(); };
   Result<TrainingRunResult> r =
       RunTraining(in.config, std::move(in.map), dir, TrainingStart{}, hooks);
-  if (!r.ok()) throw std::runtime_error(r.message());
+  if (!r.ok()) return r.status();
   for (const char* file : {"config.json", "log.csv", "eval.csv", "policy.pt", "best.pt"})
-    AddArtifact(id, file, dir + "/" + file, TrainingFileType(file));
-  AddArtifact(id, "checkpoint.pt", dir + "/checkpoint/policy.pt", "application/octet-stream");
+    LW_RETURN_IF_ERROR(AddArtifact(id, file, dir + "/" + file, TrainingFileType(file)));
+  LW_RETURN_IF_ERROR(
+      AddArtifact(id, "checkpoint.pt", dir + "/checkpoint/policy.pt", "application/octet-stream"));
   AddFigures(id, dir + "/figures", [&](OffscreenContext& context, const FigureWriter& write) {
     return DrawTrainingFigures(dir, context, 900, 560, write);
   });
   const json result = {{"episodes", r.value().episodes_done},
                        {"parameters", r.value().parameters},
                        {"stopped", r.value().stopped}};
-  OrFail(
-      FromDatabase(db_.Execute("UPDATE jobs SET result = ?2 WHERE id = ?1", {id, result.dump()})));
+  return SetResult(id, result.dump());
 }
 
 Result<EvaluationResult> JobService::EvaluateInShards(const std::string& id, EvaluationSpec spec,
@@ -206,45 +220,42 @@ Result<EvaluationResult> JobService::EvaluateInShards(const std::string& id, Eva
   return MergeShards(parts);
 }
 
-void JobService::RecordEvaluation(const std::string& id, const std::string& dir,
-                                  const EvaluationResult& evaluation) {
+Status JobService::RecordEvaluation(const std::string& id, const std::string& dir,
+                                    const EvaluationResult& evaluation) {
   std::error_code ec;
   fs::create_directories(dir, ec);
   const json result = ToJson(evaluation);
   Status st = WriteFileAtomically(dir + "/result.json", result.dump(1) + "\n");
   if (st.ok()) st = WriteFileAtomically(dir + "/table.md", MarkdownTables(evaluation));
   if (st.ok()) st = WriteFileAtomically(dir + "/steps.csv", PerStepCsv(evaluation));
-  if (!st.ok()) throw std::runtime_error(st.message());
-  AddArtifact(id, "result.json", dir + "/result.json", "application/json");
-  AddArtifact(id, "table.md", dir + "/table.md", "text/markdown");
-  AddArtifact(id, "steps.csv", dir + "/steps.csv", "text/csv");
+  LW_RETURN_IF_ERROR(st);
+  LW_RETURN_IF_ERROR(AddArtifact(id, "result.json", dir + "/result.json", "application/json"));
+  LW_RETURN_IF_ERROR(AddArtifact(id, "table.md", dir + "/table.md", "text/markdown"));
+  LW_RETURN_IF_ERROR(AddArtifact(id, "steps.csv", dir + "/steps.csv", "text/csv"));
   AddFigures(id, dir + "/figures", [&](OffscreenContext& context, const FigureWriter& write) {
     return DrawEvaluationFigures(evaluation, context, 900, 560, write);
   });
+  return Status::Ok();
 }
 
-void JobService::RunEvaluate(const std::string& id, const json& spec, Running& running) {
-  EvaluateJobSpec in = OrFail(ReadEvaluateJobSpec(spec, limits_));
+Status JobService::RunEvaluate(const std::string& id, const EvaluateJobSpec& spec,
+                               Running& running) {
+  EvaluateJobSpec in = spec;
   bool ddqn = false;
   for (const std::string& p : in.spec.planners) ddqn |= p == "ddqn";
-  in.spec.make_planner = OrFail(policies_.Maker(in.policy, in.spec.map, 0.0, ddqn));
+  LW_ASSIGN_OR_RETURN(in.spec.make_planner, policies_.Maker(in.policy, in.spec.map, 0.0, ddqn));
   Result<EvaluationResult> r = EvaluateInShards(id, in.spec, in.shards, running,
                                                 {0, EpisodesToRun(in.spec), WallClockSeconds()});
-  if (!r.ok()) {
-    if (running.stop) return;
-    throw std::runtime_error(r.message());
-  }
-  RecordEvaluation(id, jobs_dir_ + "/" + id, r.value());
-  const json result = EvaluationSummary(r.value());
-  OrFail(
-      FromDatabase(db_.Execute("UPDATE jobs SET result = ?2 WHERE id = ?1", {id, result.dump()})));
+  if (!r.ok()) return running.stop ? Status::Ok() : r.status();
+  LW_RETURN_IF_ERROR(RecordEvaluation(id, jobs_dir_ + "/" + id, r.value()));
+  return SetResult(id, EvaluationSummary(r.value()));
 }
 
-void JobService::RunSweep(const std::string& id, const json& spec, Running& running) {
-  SweepJobSpec in = OrFail(ReadSweepJobSpec(spec, limits_));
+Status JobService::RunSweep(const std::string& id, const SweepJobSpec& spec, Running& running) {
+  const SweepJobSpec& in = spec;
   const std::string dir = jobs_dir_ + "/" + id;
-  if (Status st = PrepareSweepDir(in.points, dir); !st.ok()) throw std::runtime_error(st.message());
-  AddArtifact(id, "sweep.json", dir + "/sweep.json", "application/json");
+  LW_RETURN_IF_ERROR(PrepareSweepDir(in.points, dir));
+  LW_RETURN_IF_ERROR(AddArtifact(id, "sweep.json", dir + "/sweep.json", "application/json"));
   const WorkDone work{0, in.TotalWork(), WallClockSeconds()};
   int64_t trained = 0;
   // Every point from the start (the page lists them), each "pending", "running", "done",
@@ -253,43 +264,39 @@ void JobService::RunSweep(const std::string& id, const json& spec, Running& runn
   for (size_t k = 0; k < in.points.size(); ++k)
     points.push_back(
         {{"point", k}, {"values", SettingsToJson(in.points[k].settings)}, {"state", "pending"}});
-  const auto record = [&](const json& evaluation) {
+  const auto record = [&](const std::string& evaluation_json) {
     json result = {{"points", points}};
-    if (!evaluation.is_null()) result["evaluation"] = evaluation;
-    OrFail(FromDatabase(
-        db_.Execute("UPDATE jobs SET result = ?2 WHERE id = ?1", {id, result.dump()})));
+    if (!evaluation_json.empty()) result["evaluation"] = json::parse(evaluation_json);
+    return SetResult(id, result.dump());
   };
   for (size_t k = 0; k < in.points.size() && !running.stop; ++k) {
     const TrainingSweepPoint& point = in.points[k];
     const std::string name = "point-" + std::to_string(k);
-    Event(id, "log", {{"line", name + ": " + SettingsText(point.settings)}});
+    Log(id, name + ": " + SettingsText(point.settings));
     points[k]["state"] = "running";
-    record(json());
+    LW_RETURN_IF_ERROR(record(""));
     std::optional<EvaluationLog> last;
     TrainingRunHooks hooks;
     hooks.on_episode = [&](const EpisodeLog& e) {
-      json metric = EpisodeMetric(e);
-      metric["point"] = k;
-      Event(id, "metric", metric);
+      Metric(id, EpisodeMetric(e, static_cast<int>(k)));
       const int64_t done = trained + e.episode + 1;
       Progress(id, done, work.total, work.started, done == work.total);
     };
     hooks.on_evaluation = [&](const EvaluationLog& v) {
       last = v;
-      json metric = EvaluationMetric(v);
-      metric["point"] = k;
-      Event(id, "metric", metric);
+      Metric(id, EvaluationMetric(v, static_cast<int>(k)));
     };
     hooks.should_stop = [&] { return running.stop.load(); };
     Result<TrainingRunResult> r = RunSweepPoint(in.points, static_cast<int>(k), dir, hooks);
     if (!r.ok()) {
       points[k]["state"] = "failed";
-      record(json());
-      throw std::runtime_error(name + ": " + r.message());
+      LW_RETURN_IF_ERROR(record(""));
+      return r.status().WithContext(name);
     }
     const std::string point_dir = SweepPointDir(dir, static_cast<int>(k));
     for (const char* file : {"config.json", "log.csv", "eval.csv", "policy.pt", "best.pt"})
-      AddArtifact(id, name + "/" + file, point_dir + "/" + file, TrainingFileType(file));
+      LW_RETURN_IF_ERROR(
+          AddArtifact(id, name + "/" + file, point_dir + "/" + file, TrainingFileType(file)));
     json& entry = points[k];
     entry["state"] = r.value().stopped ? "stopped" : "done";
     entry["episodes"] = r.value().episodes_done;
@@ -298,9 +305,9 @@ void JobService::RunSweep(const std::string& id, const json& spec, Running& runn
                             {"rmse_100", last->rmse_100},
                             {"wrmse_peaks_100", last->wrmse_peaks_100}};
     trained += point.config.episodes;
-    record(json());
+    LW_RETURN_IF_ERROR(record(""));
   }
-  if (running.stop || !in.evaluate) return;
+  if (running.stop || !in.evaluate) return Status::Ok();
   // Every point's policy under one protocol, beside the heuristics named.
   std::vector<NamedPolicy> named;
   for (size_t k = 0; k < in.points.size(); ++k)
@@ -308,17 +315,14 @@ void JobService::RunSweep(const std::string& id, const json& spec, Running& runn
                      {SweepPointDir(dir, static_cast<int>(k)) + "/policy.pt"}});
   EvaluationSpec suite = in.evaluate->spec;
   Result<PlannerMaker> maker = PlannersWithPolicies(named, suite.map, 0.0);
-  if (!maker.ok()) throw std::runtime_error("evaluate: " + maker.message());
+  if (!maker.ok()) return maker.status().WithContext("evaluate");
   suite.make_planner = maker.take();
-  Event(id, "log", {{"line", "evaluating " + std::to_string(named.size()) + " policies"}});
+  Log(id, "evaluating " + std::to_string(named.size()) + " policies");
   Result<EvaluationResult> r = EvaluateInShards(id, suite, in.evaluate->shards, running,
                                                 {trained, work.total, work.started});
-  if (!r.ok()) {
-    if (running.stop) return;
-    throw std::runtime_error("evaluate: " + r.message());
-  }
-  RecordEvaluation(id, dir + "/evaluation", r.value());
-  record(EvaluationSummary(r.value()));
+  if (!r.ok()) return running.stop ? Status::Ok() : r.status().WithContext("evaluate");
+  LW_RETURN_IF_ERROR(RecordEvaluation(id, dir + "/evaluation", r.value()));
+  return record(EvaluationSummary(r.value()));
 }
 
 }  // namespace lakewatch

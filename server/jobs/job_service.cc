@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <filesystem>
 
+#include "api/api_json.h"
 #include "common/identifier.h"
 #include "common/service_support.h"
 #include "core/atomic_file.h"
@@ -24,18 +25,16 @@ namespace {
 
 Status NoJob(const std::string& id) { return Status::NotFound("no job \"" + id + "\""); }
 
-bool Terminal(const std::string& state) {
-  return state == "SUCCEEDED" || state == "FAILED" || state == "STOPPED";
-}
-
 JobView JobOfRow(const SqlRow& r) {
   // seq, id, submission_id, type, spec, state, reason, created, started, finished, done, total,
   // result, executor, cluster
   JobView j;
   j.id = r.Text(1);
-  j.type = r.Text(3);
+  // Written by this server from its own name tables; a name it does not know is a row of
+  // another version, shown as failed.
+  j.type = JobTypeNamed(r.Text(3)).value_or(JobType::kTrain);
   j.spec_json = r.Text(4);
-  j.state = r.Text(5);
+  j.state = JobStateNamed(r.Text(5)).value_or(JobState::kFailed);
   j.created = r.Real(7);
   if (!r.IsNull(2)) j.submission_id = r.Text(2);
   if (!r.IsNull(6)) j.reason = r.Text(6);
@@ -117,52 +116,23 @@ Status JobService::Init() {
   return Status::Ok();
 }
 
-Result<int64_t> JobService::Validate(const std::string& type, const json& spec) {
-  if (type == "train") {
-    Result<TrainJobSpec> in = ReadTrainJobSpec(spec, limits_);
-    if (!in.ok()) return in.status();
-    return static_cast<int64_t>(in.value().config.episodes);
-  }
-  if (type == "evaluate") {
-    Result<EvaluateJobSpec> in = ReadEvaluateJobSpec(spec, limits_);
-    if (!in.ok()) return in.status();
-    bool ddqn = false;
-    for (const std::string& p : in.value().spec.planners) ddqn |= p == "ddqn";
-    // Refused now when the policy cannot plan on this map.
-    if (ddqn) LW_RETURN_IF_ERROR(policies_.Get(in.value().policy, in.value().spec.map).status());
-    return EpisodesToRun(in.value().spec);
-  }
-  if (type == "sweep") {
-    Result<SweepJobSpec> in = ReadSweepJobSpec(spec, limits_);
-    if (!in.ok()) return in.status();
-    return in.value().TotalWork();
-  }
-  return Status::InvalidArgument("type: expected \"train\", \"evaluate\" or \"sweep\"");
-}
-
-Result<JobView> JobService::Create(const json& body, bool* created) {
+Result<JobView> JobService::Create(const JobRequest& request, bool* created) {
   *created = false;
-  if (!body.is_object()) return Status::InvalidArgument("body: expected a JSON object");
-  LW_RETURN_IF_ERROR(
-      JsonReader(body, "").OnlyKeys({"type", "spec", "submission_id", "executor", "cluster"}));
-  if (!body.contains("type") || !body["type"].is_string())
-    return Status::InvalidArgument("type: expected \"train\", \"evaluate\" or \"sweep\"");
-  const std::string type = body["type"].get<std::string>();
-  const json spec = body.value("spec", json::object());
-  std::string submission;
-  if (body.contains("submission_id")) {
-    if (!body["submission_id"].is_string() || body["submission_id"].get<std::string>().empty() ||
-        body["submission_id"].get<std::string>().size() > 64)
-      return Status::InvalidArgument("submission_id: expected a string of 1 to 64 characters");
-    submission = body["submission_id"].get<std::string>();
+  const std::string& submission = request.submission_id;
+  if (!submission.empty()) {
     std::optional<std::string> before;
     LW_ASSIGN_OR_RETURN(before, SubmittedBefore(db_, "jobs", submission));
     if (before) return Get(*before);
   }
-  int64_t total = 0;
-  LW_ASSIGN_OR_RETURN(total, Validate(type, spec));
-  ClusterRequest where;
-  LW_ASSIGN_OR_RETURN(where, ReadClusterRequest(body, type, cluster_));
+  // An evaluation with ddqn is refused now when its policy cannot plan on its map.
+  if (const auto* evaluate = std::get_if<EvaluateJobSpec>(&request.spec)) {
+    bool ddqn = false;
+    for (const std::string& p : evaluate->spec.planners) ddqn |= p == "ddqn";
+    if (ddqn) LW_RETURN_IF_ERROR(policies_.Get(evaluate->policy, evaluate->spec.map).status());
+  }
+  const int64_t total = TotalWork(request.spec);
+  const std::string type = NameOf(TypeOf(request.spec));
+  const ClusterRequest& where = request.where;
   const bool on_cluster = where.executor != "local";
   const std::string id = NewId('j');
   SqlValue cluster_record(nullptr);
@@ -170,7 +140,7 @@ Result<JobView> JobService::Create(const json& body, bool* created) {
     ClusterRecord record;
     record.request = where;
     record.dir = cluster_.dir + "/" + id;
-    cluster_record = ToJson(record).dump();
+    cluster_record = ClusterRecordToJson(record);
   }
   {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -180,7 +150,7 @@ Result<JobView> JobService::Create(const json& body, bool* created) {
     Result<int64_t> insert = db_.Execute(
         "INSERT INTO jobs(id, submission_id, type, spec, state, created, total, executor, cluster)"
         " VALUES(?1, ?2, ?3, ?4, 'PENDING', ?5, ?6, ?7, ?8)",
-        {id, submission.empty() ? SqlValue(nullptr) : SqlValue(submission), type, spec.dump(),
+        {id, submission.empty() ? SqlValue(nullptr) : SqlValue(submission), type, request.spec_json,
          WallClockSeconds(), total, where.executor, cluster_record});
     if (!insert.ok()) {
       // Two retries raced: the other one's job stands.
@@ -270,7 +240,8 @@ Result<JobService::ArtifactFile> JobService::Artifact(const std::string& job_id,
 Result<JobStop> JobService::Stop(const std::string& id) {
   JobView job;
   LW_ASSIGN_OR_RETURN(job, Get(id));
-  if (Terminal(job.state)) return Status::Conflict("job " + id + " is already " + job.state);
+  if (IsTerminal(job.state))
+    return Status::Conflict("job " + id + " is already " + NameOf(job.state));
   std::lock_guard<std::mutex> lock(mutex_);
   auto it = running_.find(id);
   if (it != running_.end()) {
@@ -296,8 +267,9 @@ Result<JobStop> JobService::Stop(const std::string& id) {
 Status JobService::Delete(const std::string& id) {
   JobView job;
   LW_ASSIGN_OR_RETURN(job, Get(id));
-  if (!Terminal(job.state))
-    return Status::Conflict("job " + id + " is " + job.state + ": stop it first, then delete it");
+  if (!IsTerminal(job.state))
+    return Status::Conflict("job " + id + " is " + NameOf(job.state) +
+                            ": stop it first, then delete it");
   LW_RETURN_IF_ERROR(FromDatabase(db_.Transaction([&](Database& db) {
     for (const char* sql :
          {"DELETE FROM job_events WHERE job_id = ?1", "DELETE FROM artifacts WHERE job_id = ?1",
@@ -348,20 +320,17 @@ void JobService::ReportIfFailed(const std::string& id, const std::string& what,
                  written.message().c_str());
 }
 
-void JobService::SetState(const std::string& id, const std::string& state,
-                          const std::string& reason) {
-  const bool terminal = Terminal(state);
+void JobService::SetState(const std::string& id, JobState state, const std::string& reason) {
+  const bool terminal = IsTerminal(state);
   // Called on the way out of a failed job too, so it reports a failed write instead of
   // throwing it; the stream still carries the new state.
   ReportIfFailed(
-      id, "its state " + state,
-      db_.Execute(
-          terminal ? "UPDATE jobs SET state = ?2, reason = ?3, finished = ?4 WHERE id = ?1"
-                   : "UPDATE jobs SET state = ?2, reason = ?3, started = ?4 WHERE id = ?1",
-          {id, state, reason.empty() ? SqlValue(nullptr) : SqlValue(reason), WallClockSeconds()}));
-  json message = {{"type", "state"}, {"job", id}, {"state", state}};
-  if (!reason.empty()) message["reason"] = reason;
-  publisher_.Publish("jobs/" + id, message.dump());
+      id, std::string("its state ") + NameOf(state),
+      db_.Execute(terminal ? "UPDATE jobs SET state = ?2, reason = ?3, finished = ?4 WHERE id = ?1"
+                           : "UPDATE jobs SET state = ?2, reason = ?3, started = ?4 WHERE id = ?1",
+                  {id, NameOf(state), reason.empty() ? SqlValue(nullptr) : SqlValue(reason),
+                   WallClockSeconds()}));
+  publisher_.Publish("jobs/" + id, JobStateMessage(id, state, reason));
 }
 
 void JobService::Progress(const std::string& id, int64_t done, int64_t total, double started,
@@ -377,33 +346,44 @@ void JobService::Progress(const std::string& id, int64_t done, int64_t total, do
   ReportIfFailed(
       id, "its progress",
       db_.Execute("UPDATE jobs SET done = ?2, total = ?3 WHERE id = ?1", {id, done, total}));
-  json message = {{"type", "progress"}, {"job", id}, {"done", done}, {"total", total}};
-  if (std::optional<JobPace> pace = PaceOf(done, total, started, now)) {
-    message["rate_per_s"] = pace->rate_per_s;
-    message["eta_s"] = pace->eta_s;
-  }
-  publisher_.Publish("jobs/" + id, message.dump());
+  publisher_.Publish("jobs/" + id,
+                     JobProgressMessage(id, done, total, PaceOf(done, total, started, now)));
 }
 
-void JobService::Event(const std::string& id, const std::string& kind, const json& body) {
+void JobService::Event(const std::string& id, const std::string& kind,
+                       const std::string& body_json) {
   ReportIfFailed(
       id, "a " + kind + " event",
       db_.Execute("INSERT INTO job_events(job_id, kind, time, body) VALUES(?1, ?2, ?3, ?4)",
-                  {id, kind, WallClockSeconds(), body.dump()}));
-  publisher_.Publish("jobs/" + id, json{{"type", kind}, {"job", id}, {"body", body}}.dump());
+                  {id, kind, WallClockSeconds(), body_json}));
+  publisher_.Publish("jobs/" + id, JobEventMessage(id, kind, body_json));
 }
 
-void JobService::AddArtifact(const std::string& id, const std::string& name,
-                             const std::string& path, const std::string& content_type) {
+void JobService::Log(const std::string& id, const std::string& line) {
+  Event(id, "log", json{{"line", line}}.dump());
+}
+
+void JobService::Metric(const std::string& id, const JobMetric& metric) {
+  Event(id, "metric", ToJson(metric).dump());
+}
+
+Status JobService::AddArtifact(const std::string& id, const std::string& name,
+                               const std::string& path, const std::string& content_type) {
   std::error_code ec;
   const auto bytes = fs::file_size(path, ec);
-  if (ec) return;  // not written (e.g. no evaluation ran): nothing to offer
-  const Result<int64_t> added = db_.Execute(
-      "INSERT INTO artifacts(id, job_id, name, path, content_type, bytes)"
-      " VALUES(?1, ?2, ?3, ?4, ?5, ?6)",
-      {NewId('a'), id, name, path, content_type, static_cast<int64_t>(bytes)});
+  if (ec) return Status::Ok();  // not written (e.g. no evaluation ran): nothing to offer
   // A job whose files cannot be offered has failed.
-  if (!added.ok()) throw std::runtime_error("database: " + added.message());
+  return FromDatabase(
+             db_.Execute("INSERT INTO artifacts(id, job_id, name, path, content_type,"
+                         " bytes) VALUES(?1, ?2, ?3, ?4, ?5, ?6)",
+                         {NewId('a'), id, name, path, content_type, static_cast<int64_t>(bytes)})
+                 .status())
+      .WithContext("database");
+}
+
+Status JobService::SetResult(const std::string& id, const std::string& result_json) {
+  return FromDatabase(
+      db_.Execute("UPDATE jobs SET result = ?2 WHERE id = ?1", {id, result_json}).status());
 }
 
 }  // namespace lakewatch

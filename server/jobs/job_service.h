@@ -17,7 +17,7 @@
 #include <deque>
 #include <map>
 #include <mutex>
-#include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -41,9 +41,13 @@ class JobService {
   ~JobService();  // stops the running jobs (STOPPED) and joins the workers
   Status Init();  // tables, restart recovery, workers
 
+  // What a request is read against (ReadJobRequest): this server's limits and cluster.
+  const JobLimits& limits() const { return limits_; }
+  const ClusterSettings& cluster() const { return cluster_; }
+
   // Each fails with a Status naming what was wrong (invalid argument, not found, conflict,
   // exhausted) or the database's failure (I/O).
-  Result<JobView> Create(const nlohmann::json& body, bool* created);
+  Result<JobView> Create(const JobRequest& request, bool* created);
   Result<Page<JobView>> List(int limit, const std::string& page_token);
   Result<JobView> Get(const std::string& id);
   Result<Page<JobEvent>> Events(const std::string& id, const std::string& kind,
@@ -67,9 +71,11 @@ class JobService {
   };
   void Worker();
   void Execute(const std::string& id);
-  void RunTrain(const std::string& id, const nlohmann::json& spec, Running& running);
-  void RunEvaluate(const std::string& id, const nlohmann::json& spec, Running& running);
-  void RunSweep(const std::string& id, const nlohmann::json& spec, Running& running);
+  // Each ends at its first failure, returned; a stopped run returns Ok.
+  Status Run(const std::string& id, const JobSpec& spec, Running& running);
+  Status RunTrain(const std::string& id, const TrainJobSpec& spec, Running& running);
+  Status RunEvaluate(const std::string& id, const EvaluateJobSpec& spec, Running& running);
+  Status RunSweep(const std::string& id, const SweepJobSpec& spec, Running& running);
   // Progress of a job made of parts: work done before this part, the job's total, its start.
   struct WorkDone {
     int64_t before = 0, total = 0;
@@ -79,21 +85,28 @@ class JobService {
   Result<EvaluationResult> EvaluateInShards(const std::string& id, EvaluationSpec spec, int shards,
                                             Running& running, const WorkDone& work);
   // result.json, table.md, steps.csv and figures into `dir`, as artifacts.
-  void RecordEvaluation(const std::string& id, const std::string& dir,
-                        const EvaluationResult& evaluation);
-  // An evaluate job's result: the table's rows with their CIs, curves and per-episode values.
-  static nlohmann::json EvaluationSummary(const EvaluationResult& evaluation);
+  Status RecordEvaluation(const std::string& id, const std::string& dir,
+                          const EvaluationResult& evaluation);
+  // An evaluate job's result document: the table's rows with their CIs, curves and
+  // per-episode values.
+  static std::string EvaluationSummary(const EvaluationResult& evaluation);
+  // The job's result column (a JSON document).
+  Status SetResult(const std::string& id, const std::string& result_json);
   // A training run's file as an artifact: its content type from its name.
   static const char* TrainingFileType(const std::string& file);
   // A database write whose failure cannot fail anything further (a log line, a final
   // state): reported on stderr with what it was.
   void ReportIfFailed(const std::string& id, const std::string& what,
                       const Result<int64_t>& written);
-  void SetState(const std::string& id, const std::string& state, const std::string& reason);
+  void SetState(const std::string& id, JobState state, const std::string& reason);
   void Progress(const std::string& id, int64_t done, int64_t total, double started, bool force);
-  void Event(const std::string& id, const std::string& kind, const nlohmann::json& body);
-  void AddArtifact(const std::string& id, const std::string& name, const std::string& path,
-                   const std::string& content_type);
+  // Events, stored and streamed: a log line, a metric.
+  void Log(const std::string& id, const std::string& line);
+  void Metric(const std::string& id, const JobMetric& metric);
+  void Event(const std::string& id, const std::string& kind, const std::string& body_json);
+  // An artifact not written (no evaluation ran, say) is not offered: Ok.
+  Status AddArtifact(const std::string& id, const std::string& name, const std::string& path,
+                     const std::string& content_type);
   // Draws figures into `dir` and registers each PNG as an artifact.
   void AddFigures(const std::string& id, const std::string& dir,
                   const std::function<Status(OffscreenContext&, const FigureWriter&)>& draw);
@@ -106,15 +119,11 @@ class JobService {
   // New log lines, metrics and progress from the shared folder.
   void ReadClusterFiles(const JobView& job, ClusterRecord& record);
   // A finished cluster job's results, as a local run records them.
-  void FinishEvaluateFromCluster(const JobView& job, const ClusterRecord& record);
-  void FinishTrainFromCluster(const JobView& job, const ClusterRecord& record);
+  Status FinishEvaluateFromCluster(const JobView& job, const ClusterRecord& record);
+  Status FinishTrainFromCluster(const JobView& job, const ClusterRecord& record);
   // Waits `seconds`, or less when the job is stopped or the server stops; true if the
   // server is stopping.
   bool PauseOrShutdown(const Running& running, double seconds);
-
-  // Checks a spec as the job will read it and returns its total work: episodes to train,
-  // or fleets x planners x episodes to evaluate.
-  Result<int64_t> Validate(const std::string& type, const nlohmann::json& spec);
 
   Database& db_;
   Publisher& publisher_;

@@ -5,6 +5,7 @@
 
 #include "common/service_support.h"
 #include "core/config_json.h"
+#include "core/json_file.h"
 #include "core/json_reader.h"
 #include "core/map_library.h"
 #include "evaluation/evaluation_json.h"
@@ -30,13 +31,6 @@ Status CheckTrainingLimits(const TrainingConfig& config, const JobLimits& limits
   if (config.environment.num_agents() > 16)
     return Status::InvalidArgument(where + "environment.fleet: at most 16 agents");
   return Status::Ok();
-}
-
-}  // namespace
-
-int64_t EpisodesToRun(const EvaluationSpec& spec) {
-  return static_cast<int64_t>(spec.sd_sets.size()) * static_cast<int64_t>(spec.planners.size()) *
-         spec.episodes;
 }
 
 Result<TrainJobSpec> ReadTrainJobSpec(const json& spec, const JobLimits& limits) {
@@ -95,13 +89,6 @@ Result<EvaluateJobSpec> ReadEvaluateJobSpec(const json& body, const JobLimits& l
   if (!map.ok()) return Status::InvalidArgument("spec.map: " + map.message());
   in.spec.map = map.take();
   return in;
-}
-
-int64_t SweepJobSpec::TotalWork() const {
-  int64_t total = 0;
-  for (const TrainingSweepPoint& p : points) total += p.config.episodes;
-  if (evaluate) total += EpisodesToRun(evaluate->spec);
-  return total;
 }
 
 Result<SweepJobSpec> ReadSweepJobSpec(const json& body, const JobLimits& limits) {
@@ -164,6 +151,90 @@ Result<SweepJobSpec> ReadSweepJobSpec(const json& body, const JobLimits& limits)
         std::to_string(evaluated) + " is over the limit of " +
         std::to_string(limits.max_evaluation_episodes));
   return in;
+}
+
+}  // namespace
+
+int64_t EpisodesToRun(const EvaluationSpec& spec) {
+  return static_cast<int64_t>(spec.sd_sets.size()) * static_cast<int64_t>(spec.planners.size()) *
+         spec.episodes;
+}
+
+int64_t SweepJobSpec::TotalWork() const {
+  int64_t total = 0;
+  for (const TrainingSweepPoint& p : points) total += p.config.episodes;
+  if (evaluate) total += EpisodesToRun(evaluate->spec);
+  return total;
+}
+
+JobType TypeOf(const JobSpec& spec) {
+  if (std::holds_alternative<TrainJobSpec>(spec)) return JobType::kTrain;
+  if (std::holds_alternative<EvaluateJobSpec>(spec)) return JobType::kEvaluate;
+  return JobType::kSweep;
+}
+
+int64_t TotalWork(const JobSpec& spec) {
+  if (const auto* train = std::get_if<TrainJobSpec>(&spec)) return train->config.episodes;
+  if (const auto* evaluate = std::get_if<EvaluateJobSpec>(&spec))
+    return EpisodesToRun(evaluate->spec);
+  return std::get<SweepJobSpec>(spec).TotalWork();
+}
+
+namespace {
+
+Result<JobSpec> ReadSpec(JobType type, const json& spec, const JobLimits& limits) {
+  switch (type) {
+    case JobType::kTrain: {
+      Result<TrainJobSpec> in = ReadTrainJobSpec(spec, limits);
+      if (!in.ok()) return in.status();
+      return JobSpec(in.take());
+    }
+    case JobType::kEvaluate: {
+      Result<EvaluateJobSpec> in = ReadEvaluateJobSpec(spec, limits);
+      if (!in.ok()) return in.status();
+      return JobSpec(in.take());
+    }
+    case JobType::kSweep: {
+      Result<SweepJobSpec> in = ReadSweepJobSpec(spec, limits);
+      if (!in.ok()) return in.status();
+      return JobSpec(in.take());
+    }
+  }
+  return Status::Internal("job type out of range");
+}
+
+}  // namespace
+
+Result<JobRequest> ReadJobRequest(const std::string& body_json, const JobLimits& limits,
+                                  const ClusterSettings& cluster) {
+  Result<json> parsed = ParseJson(body_json.empty() ? "{}" : body_json, "body");
+  if (!parsed.ok()) return parsed.status().WithReason("invalid_json");
+  const json& body = parsed.value();
+  if (!body.is_object()) return Status::InvalidArgument("body: expected a JSON object");
+  LW_RETURN_IF_ERROR(
+      JsonReader(body, "").OnlyKeys({"type", "spec", "submission_id", "executor", "cluster"}));
+  const std::optional<JobType> type = body.contains("type") && body["type"].is_string()
+                                          ? JobTypeNamed(body["type"].get<std::string>())
+                                          : std::nullopt;
+  if (!type) return Status::InvalidArgument("type: expected \"train\", \"evaluate\" or \"sweep\"");
+  JobRequest request{TrainJobSpec{}, "", "", {}};
+  if (body.contains("submission_id")) {
+    if (!body["submission_id"].is_string() || body["submission_id"].get<std::string>().empty() ||
+        body["submission_id"].get<std::string>().size() > 64)
+      return Status::InvalidArgument("submission_id: expected a string of 1 to 64 characters");
+    request.submission_id = body["submission_id"].get<std::string>();
+  }
+  const json spec = body.value("spec", json::object());
+  request.spec_json = spec.dump();
+  LW_ASSIGN_OR_RETURN(request.spec, ReadSpec(*type, spec, limits));
+  LW_ASSIGN_OR_RETURN(request.where, ReadClusterRequest(body_json, *type, cluster));
+  return request;
+}
+
+Result<JobSpec> ReadJobSpec(JobType type, const std::string& spec_json, const JobLimits& limits) {
+  Result<json> spec = ParseJson(spec_json, "spec");
+  if (!spec.ok()) return spec.status();
+  return ReadSpec(type, spec.value(), limits);
 }
 
 }  // namespace lakewatch

@@ -1,17 +1,19 @@
 // What a job runs, typed: a train job's training config with its map, an evaluate job's
-// suite with its policy and shard count, a sweep job's points; read from the job's JSON spec and
-// bounded by the server's limits. Errors name the key under "spec." (the HTTP layer answers them
-// 400).
+// suite with its policy and shard count, a sweep job's points, bounded by the server's
+// limits; and a client's whole request. The JSON they are read from, at the route and again
+// from the store by the worker, is read in one place: ReadJobRequest and ReadJobSpec below.
 #pragma once
 
-#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
+#include <variant>
 #include <vector>
 
+#include "api/job_types.h"
 #include "core/grid_map.h"
 #include "core/status.h"
 #include "evaluation/evaluation.h"
+#include "jobs/cluster_settings.h"
 #include "rl/ddqn_trainer.h"
 #include "rl/training_sweep.h"
 
@@ -53,8 +55,27 @@ struct SweepJobSpec {
 // The episodes an evaluation runs: fleets x planners x episodes (a job's progress total).
 int64_t EpisodesToRun(const EvaluationSpec& spec);
 
-Result<TrainJobSpec> ReadTrainJobSpec(const nlohmann::json& spec, const JobLimits& limits);
-Result<EvaluateJobSpec> ReadEvaluateJobSpec(const nlohmann::json& spec, const JobLimits& limits);
-Result<SweepJobSpec> ReadSweepJobSpec(const nlohmann::json& spec, const JobLimits& limits);
+// One job's spec, whichever its type.
+using JobSpec = std::variant<TrainJobSpec, EvaluateJobSpec, SweepJobSpec>;
+JobType TypeOf(const JobSpec& spec);
+// The job's progress total: episodes to train, or fleets x planners x episodes to evaluate.
+int64_t TotalWork(const JobSpec& spec);
+
+// What a client asks for in POST /api/v1/jobs, read and checked.
+struct JobRequest {
+  JobSpec spec;
+  std::string spec_json;      // the spec as submitted: stored, shown, and read again to run
+  std::string submission_id;  // "": none (a retried submission returns the first job)
+  ClusterRequest where;       // where it runs
+};
+
+// POST /api/v1/jobs's body ({"type", "spec", "submission_id", "executor", "cluster"}): the spec
+// read and checked against `limits`, where it runs against `cluster`'s settings. A failure
+// names the key ("spec.episodes: at most 100000"); JSON that does not parse has the reason
+// "invalid_json".
+Result<JobRequest> ReadJobRequest(const std::string& body_json, const JobLimits& limits,
+                                  const ClusterSettings& cluster);
+// A stored spec read again to run it, by the same reader as ReadJobRequest's.
+Result<JobSpec> ReadJobSpec(JobType type, const std::string& spec_json, const JobLimits& limits);
 
 }  // namespace lakewatch

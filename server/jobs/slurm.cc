@@ -138,12 +138,12 @@ Result<std::vector<SlurmTask>> ParseScontrolJobs(const std::string& text) {
   return tasks;
 }
 
-std::string ApiStateOfSlurm(const std::string& s) {
-  if (s == "RUNNING" || s == "COMPLETING" || s == "STAGE_OUT") return "RUNNING";
-  if (s == "COMPLETED") return "SUCCEEDED";
-  if (s == "CANCELLED") return "STOPPED";
-  if (SlurmStateIsFinal(s)) return "FAILED";
-  return "PENDING";  // PENDING, CONFIGURING, REQUEUED, RESIZING, SUSPENDED, ...
+JobState ApiStateOfSlurm(const std::string& s) {
+  if (s == "RUNNING" || s == "COMPLETING" || s == "STAGE_OUT") return JobState::kRunning;
+  if (s == "COMPLETED") return JobState::kSucceeded;
+  if (s == "CANCELLED") return JobState::kStopped;
+  if (SlurmStateIsFinal(s)) return JobState::kFailed;
+  return JobState::kPending;  // PENDING, CONFIGURING, REQUEUED, RESIZING, SUSPENDED, ...
 }
 
 bool SlurmStateIsFinal(const std::string& s) {

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "api/job_types.h"
 #include "core/status.h"
 
 namespace lakewatch {
@@ -39,7 +40,7 @@ Result<std::vector<SlurmTask>> ParseScontrolJobs(const std::string& text);
 // The job API's state for a Slurm state: PENDING (Slurm's PENDING, CONFIGURING, REQUEUED,
 // SUSPENDED...), RUNNING (RUNNING, COMPLETING), SUCCEEDED (COMPLETED), STOPPED (CANCELLED),
 // or FAILED (FAILED, TIMEOUT, NODE_FAIL, OUT_OF_MEMORY, BOOT_FAIL, DEADLINE, PREEMPTED).
-std::string ApiStateOfSlurm(const std::string& slurm_state);
+JobState ApiStateOfSlurm(const std::string& slurm_state);
 bool SlurmStateIsFinal(const std::string& slurm_state);
 
 // What the cluster executor submits with (serve --executor slurm, or a job's "cluster").

@@ -1,15 +1,15 @@
 // A stranger's path through the README: the server `make run` starts (its own command line,
 // read from the Makefile), then every command of the README's five-minute tour, read from the
 // README itself and run as written, in order, from a folder laid out like the repository root.
-// Three things differ from a person at a terminal, each said here: the server listens on free
-// ports (the README's localhost:8080 is replaced by them, and field-sim is told the address);
+// Three things differ from a person at a terminal, each said here: the server listens on ports
+// the system picks (--port 0: the README's localhost:8080 is replaced by the one it prints,
+// and field-sim is told the address);
 // the ids a command printed (m-..., j-...) are put where the README writes them; and after a
 // command that starts background work, the test waits for that work as a person would.
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
 import { execFileSync, spawn } from 'node:child_process';
 import { mkdtempSync, readFileSync, rmSync, symlinkSync, existsSync, statSync } from 'node:fs';
-import { createServer } from 'node:net';
 import { tmpdir } from 'node:os';
 import { dirname, join, resolve } from 'node:path';
 import { fileURLToPath } from 'node:url';
@@ -18,13 +18,6 @@ const root = resolve(dirname(fileURLToPath(import.meta.url)), '../..');
 const binary = process.env.LAKEWATCH_BINARY || join(root, 'build/lakewatch');
 const slowdown = Number(process.env.LAKEWATCH_TEST_SLOWDOWN || 1);
 
-const freePort = () =>
-  new Promise((ok) => {
-    const s = createServer().listen(0, '127.0.0.1', () => {
-      const { port } = s.address();
-      s.close(() => ok(port));
-    });
-  });
 const sleep = (ms) => new Promise((ok) => setTimeout(ok, ms));
 
 // The tour's shell lines: the fenced blocks between "## A five-minute tour" and the next "## ".
@@ -86,32 +79,24 @@ test(
     symlinkSync(dirname(binary), join(work, 'build'));
     for (const folder of ['configs', 'maps', 'policies']) symlinkSync(join(root, folder), join(work, folder));
 
-    const [port, wsPort] = [await freePort(), await freePort()];
-    const args = makeRunArguments().map((a) =>
-      a.replace(/^8080$/, String(port)).replace(/^8081$/, String(wsPort)),
-    );
-    assert.ok(
-      args.includes(String(port)) && args.includes(String(wsPort)),
-      `make run's ports not found in ${args.join(' ')}`,
-    );
+    const args = makeRunArguments().map((a) => a.replace(/^(8080|8081)$/, '0'));
+    assert.equal(args.filter((a) => a === '0').length, 2, `make run's ports not found in ${args.join(' ')}`);
     const server = spawn(binary, args, { cwd: work, stdio: ['ignore', 'pipe', 'pipe'] });
     let serverLog = '';
     server.stdout.on('data', (d) => (serverLog += d));
     server.stderr.on('data', (d) => (serverLog += d));
-    const base = `http://127.0.0.1:${port}`;
+    let port = 0;
     try {
-      for (let waited = 0; ; waited += 250) {
-        const up = await fetch(`${base}/healthz`).then(
-          (r) => r.ok,
-          () => false,
-        );
-        if (up) break;
+      for (let waited = 0; !port; waited += 100) {
+        port = Number((serverLog.match(/serve: http:\/\/127\.0\.0\.1:(\d+)\//) || [])[1] || 0);
         assert.ok(
           waited < 60_000 * slowdown && server.exitCode === null,
           `the server did not start:\n${serverLog}`,
         );
-        await sleep(250);
+        if (!port) await sleep(100);
       }
+      const base = `http://127.0.0.1:${port}`;
+      await getJson(`${base}/healthz`);
 
       let mission = null;
       let job = null;

@@ -598,14 +598,12 @@ test('start a tiny evaluation and read its table', async () => {
   assert.equal(Number(read.ddqn), Number(ddqn.series.rmse.mean[Number(read.step)].toPrecision(4)));
   // ddqn, the first planner, paired against each other on the same three episodes: the
   // page's differences are the API's, each with its CI, count and verdict.
-  const paired = await p
-    .locator('#paired-table tbody tr')
-    .evaluateAll((trs) =>
-      trs.map((tr) => ({
-        other: tr.dataset.other,
-        cells: [...tr.children].map((td) => td.dataset.value ?? td.textContent),
-      })),
-    );
+  const paired = await p.locator('#paired-table tbody tr').evaluateAll((trs) =>
+    trs.map((tr) => ({
+      other: tr.dataset.other,
+      cells: [...tr.children].map((td) => td.dataset.value ?? td.textContent),
+    })),
+  );
   assert.deepEqual(
     paired.map((r) => r.other),
     ['lawnmower', 'random'],

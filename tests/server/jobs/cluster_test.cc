@@ -80,7 +80,7 @@ TEST(Slurm, StatesMapToTheApisStates) {
       {"RUNNING", "RUNNING"},   {"COMPLETING", "RUNNING"},   {"COMPLETED", "SUCCEEDED"},
       {"CANCELLED", "STOPPED"}, {"FAILED", "FAILED"},        {"TIMEOUT", "FAILED"},
       {"NODE_FAIL", "FAILED"},  {"OUT_OF_MEMORY", "FAILED"}, {"PREEMPTED", "FAILED"}};
-  for (const auto& [slurm, api] : table) EXPECT_EQ(ApiStateOfSlurm(slurm), api) << slurm;
+  for (const auto& [slurm, api] : table) EXPECT_STREQ(NameOf(ApiStateOfSlurm(slurm)), api) << slurm;
   EXPECT_TRUE(SlurmStateIsFinal("TIMEOUT"));
   EXPECT_FALSE(SlurmStateIsFinal("RUNNING"));
   EXPECT_FALSE(SlurmStateIsFinal("PENDING"));
@@ -108,24 +108,26 @@ TEST(ClusterSettings, TimeLimitsAreSlurmsForms) {
     EXPECT_EQ(st.message().rfind("cluster.time_limit: ", 0), 0u) << st.message();
   }
   ClusterSettings s;
-  ASSERT_TRUE(ApplyClusterJson(json::parse(R"({"executor": "slurm", "cluster_dir": "/shared",
-      "partition": "cpu", "time_limit": "04:00:00", "cpus_per_task": 2, "max_resubmits": 5})"),
+  ASSERT_TRUE(ApplyClusterJson(R"({"executor": "slurm", "cluster_dir": "/shared",
+      "partition": "cpu", "time_limit": "04:00:00", "cpus_per_task": 2, "max_resubmits": 5})",
                                s)
                   .ok());
   EXPECT_EQ(s.executor, "slurm");
   EXPECT_EQ(s.dir, "/shared");
   EXPECT_EQ(s.cpus_per_task, 2);
   EXPECT_EQ(s.max_resubmits, 5);
-  EXPECT_EQ(ApplyClusterJson(json::parse(R"({"executor": "k8s"})"), s).message(),
+  EXPECT_EQ(ApplyClusterJson(R"({"executor": "k8s"})", s).message(),
             "executor: expected \"local\" or \"slurm\"");
-  EXPECT_NE(ApplyClusterJson(json::parse(R"({"queue": "x"})"), s).message().find("queue"),
-            std::string::npos);
+  EXPECT_NE(ApplyClusterJson(R"({"queue": "x"})", s).message().find("queue"), std::string::npos);
 }
 
 TEST(ClusterSettings, AJobsRequestIsCheckedAgainstTheServersCluster) {
   ClusterSettings none;
-  auto message = [](const json& body, const std::string& type, const ClusterSettings& s) {
-    Result<ClusterRequest> r = ReadClusterRequest(body, type, s);
+  auto read = [](const json& body, const std::string& type, const ClusterSettings& s) {
+    return ReadClusterRequest(body.dump(), JobTypeNamed(type).value(), s);
+  };
+  auto message = [&](const json& body, const std::string& type, const ClusterSettings& s) {
+    Result<ClusterRequest> r = read(body, type, s);
     return r.ok() ? std::string("ok") : r.message();
   };
   EXPECT_EQ(message(json::object(), "train", none), "ok");
@@ -134,8 +136,8 @@ TEST(ClusterSettings, AJobsRequestIsCheckedAgainstTheServersCluster) {
   ClusterSettings slurm;
   slurm.dir = "/shared";
   slurm.executor = "slurm";
-  EXPECT_EQ(ReadClusterRequest(json::object(), "train", slurm).value().executor, "slurm");
-  EXPECT_EQ(ReadClusterRequest({{"executor", "local"}}, "train", slurm).value().executor, "local");
+  EXPECT_EQ(read(json::object(), "train", slurm).value().executor, "slurm");
+  EXPECT_EQ(read({{"executor", "local"}}, "train", slurm).value().executor, "local");
   EXPECT_NE(message(json::object(), "sweep", slurm).find("a sweep runs on the server's own cores"),
             std::string::npos);
   EXPECT_EQ(message({{"cluster", {{"actors", 2}}}}, "evaluate", slurm),
@@ -147,8 +149,7 @@ TEST(ClusterSettings, AJobsRequestIsCheckedAgainstTheServersCluster) {
   EXPECT_NE(message({{"cluster", {{"nodes", 2}}}}, "train", slurm).find("cluster.nodes"),
             std::string::npos);
   const ClusterRequest r =
-      ReadClusterRequest({{"cluster", {{"actors", 2}, {"time_limit", "1"}}}}, "train", slurm)
-          .value();
+      read({{"cluster", {{"actors", 2}, {"time_limit", "1"}}}}, "train", slurm).value();
   EXPECT_EQ(r.actors, 2);
   EXPECT_EQ(r.time_limit, "1");
 }
@@ -167,9 +168,9 @@ TEST(ClusterRecord, RoundTripsThroughItsColumn) {
   r.read_bytes = {{"train/log.csv", 1234}, {"logs/attempt-1.out", 56}};
   r.next_episode = 77;
   r.next_evaluation = 51;
-  Result<ClusterRecord> back = ClusterRecordFromJson(ToJson(r).dump());
+  Result<ClusterRecord> back = ClusterRecordFromJson(ClusterRecordToJson(r));
   ASSERT_TRUE(back.ok()) << back.message();
-  EXPECT_EQ(ToJson(back.value()), ToJson(r));
+  EXPECT_EQ(ClusterRecordToJson(back.value()), ClusterRecordToJson(r));
   EXPECT_EQ(back.value().read_bytes.at("train/log.csv"), 1234);
   EXPECT_EQ(ClusterRecordFromJson(R"({"executor": "slurm"})").status().code(),
             StatusCode::kInternal);
@@ -184,7 +185,7 @@ TEST(ClusterTask, AnEvaluateJobsTasksRunFromItsFolderAndMergeToTheUnshardedRun) 
       [[0.02, 0.2]], "planners": ["random", "lawnmower"], "episodes": 4}, "fleet": {"budget": 30}})");
   ClusterTask task;
   task.job_id = "j-0123456789abcdef";
-  task.type = "evaluate";
+  task.type = JobType::kEvaluate;
   task.spec_json = spec.dump();
   task.shards = 3;
   ASSERT_TRUE(WriteClusterTask(dir, task).ok());
@@ -203,7 +204,8 @@ TEST(ClusterTask, AnEvaluateJobsTasksRunFromItsFolderAndMergeToTheUnshardedRun) 
     std::ifstream(PartPath(dir, k)) >> part;
     parts.push_back({"part " + std::to_string(k), PartialFromJson(part, "part").take()});
   }
-  EvaluateJobSpec whole = ReadEvaluateJobSpec(spec, JobLimits{}).take();
+  EvaluateJobSpec whole =
+      std::get<EvaluateJobSpec>(ReadJobSpec(JobType::kEvaluate, spec.dump(), JobLimits{}).take());
   whole.spec.threads = 1;
   json expected = ToJson(RunEvaluation(whole.spec).take());
   json merged = ToJson(MergeShards(parts).take());
