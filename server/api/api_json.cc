@@ -24,6 +24,18 @@ json ToJson(const MissionStep& step) {
   return j;
 }
 
+json ToJson(const ReadingView& r) {
+  json j = {{"vehicle", r.vehicle},
+            {"time", r.time},
+            {"cell", {r.cell.row, r.cell.col}},
+            {"value", r.value}};
+  if (r.where) {
+    j["lon"] = r.where->lon;
+    j["lat"] = r.where->lat;
+  }
+  return j;
+}
+
 json ToJson(const FieldPlan& plan) {
   json vehicles = json::array();
   for (const VehicleWaypoint& v : plan.vehicles) {
@@ -65,14 +77,13 @@ json ToJson(const MissionView& m) {
       j["name"] = a.field->name;
       j["retired"] = a.field->retired;
       j["where"] = ToJson(a.field->where);
-      j["last_reading"] =
-          a.field->last_reading ? ToJson(*a.field->last_reading, m.field->vehicle_names) : json();
+      j["last_reading"] = a.field->last_reading ? ToJson(*a.field->last_reading) : json();
     }
     agents.push_back(j);
   }
   json j = {{"id", m.id},
-            {"mode", m.spec.mode},
-            {"spec", ToJson(m.spec)},
+            {"mode", m.mode},
+            {"spec", json::parse(m.spec_json)},
             {"state", m.state},
             {"t", m.t},
             {"done", m.done},

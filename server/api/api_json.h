@@ -12,6 +12,8 @@
 namespace lakewatch {
 
 nlohmann::json ToJson(const Place& place);
+// {"vehicle", "time", "cell", "value", "lon"?, "lat"?}: as field missions store readings.
+nlohmann::json ToJson(const ReadingView& reading);
 // {"t", "positions", "actions", "readings", "rewards", "active", "distances", "gp", "metrics"}.
 nlohmann::json ToJson(const MissionStep& step);
 nlohmann::json ToJson(const MissionView& mission);

@@ -9,8 +9,7 @@
 
 #include "core/cell.h"
 #include "core/episode_record.h"
-#include "missions/field_reading.h"
-#include "missions/mission_spec.h"
+#include "core/grid_map.h"
 
 namespace lakewatch {
 
@@ -32,6 +31,16 @@ struct MissionStep {
   std::optional<FieldStepMetrics> field;  // field mode: replaces the record's metrics
 };
 
+// A vehicle's reading as the API shows it: who, when, where (snapped to a cell, and in
+// lon/lat when reported so) and what it measured, in the mission's unit.
+struct ReadingView {
+  std::string vehicle;
+  double time = 0.0;
+  Cell cell;
+  std::optional<LonLat> where;
+  double value = 0.0;
+};
+
 struct AgentView {
   int index = 0;
   double sd = 0.0;
@@ -44,7 +53,7 @@ struct AgentView {
     std::string name;
     bool retired = false;
     Place where;
-    std::optional<FieldReading> last_reading;
+    std::optional<ReadingView> last_reading;
   };
   std::optional<Field> field;
 };
@@ -78,9 +87,10 @@ struct FieldPlan {
 
 struct MissionView {
   std::string id;
-  MissionSpec spec;
-  std::string state;   // READY, RUNNING, STOPPING, FINISHED, FAILED (its last run)
-  std::string reason;  // FAILED: why
+  std::string mode;       // simulation, field
+  std::string spec_json;  // the spec as the mission keeps it
+  std::string state;      // READY, RUNNING, STOPPING, FINISHED, FAILED (its last run)
+  std::string reason;     // FAILED: why
   int t = 0;
   bool done = false;
   std::string map_name;

@@ -131,63 +131,59 @@ json ApiServer::Impl::OpenApi() const {
       {"paths", paths}};
 }
 
-Result<std::unique_ptr<ApiServer>> ApiServer::Start(const ServerOptions& options) {
-  if (!IsLoopback(options.host) && options.token.empty())
-    return Status::InvalidArgument("serve: refusing to listen on " + options.host +
-                                   " without a token: give --token-file FILE (or bind 127.0.0.1)");
-  std::unique_ptr<ApiServer> server(new ApiServer());
-  Impl& m = *server->impl_;
-  m.options = options;
-  // Before the services, which publish from their first moment (a recovered job may start
-  // at once); it listens only once Start below has been called.
-  m.hub = std::make_unique<WsHub>(!options.tls_cert.empty());
+// The data folder and its database, migrated to this version's schema.
+Status ApiServer::Impl::OpenStore() {
   std::error_code ec;
   fs::create_directories(options.data_dir + "/jobs", ec);
   if (ec) return Status::IoError(options.data_dir + ": cannot create: " + ec.message());
-  Result<std::unique_ptr<Database>> db = Database::Open(options.data_dir + "/lakewatch.db");
-  if (!db.ok()) return db.status();
-  m.db = db.take();
-  Status migrated = MigrateSchema(*m.db);
-  if (!migrated.ok()) return migrated;
+  Result<std::unique_ptr<Database>> opened = Database::Open(options.data_dir + "/lakewatch.db");
+  if (!opened.ok()) return opened.status();
+  db = opened.take();
+  return MigrateSchema(*db);
+}
 
-  // The maps answer from memory: they do not change while the server runs.
+// The built-in maps, answered from memory: they do not change while the server runs.
+Status ApiServer::Impl::LoadMaps() {
   json map_list = json::array();
   for (const std::string& name : BuiltinMapNames()) {
     Result<GridMap> map = LoadBuiltinMap(name);
     if (!map.ok()) return map.status();
     json full = MapToJson(map.value());
-    m.map_json[name] = full.dump();
-    m.builtin_maps.push_back(map.value());
+    map_json[name] = full.dump();
+    builtin_maps.push_back(map.value());
     full.erase("grid");
     map_list.push_back(full);
   }
-  m.maps_json = json{{"items", map_list}}.dump();
+  maps_json = json{{"items", map_list}}.dump();
+  return Status::Ok();
+}
 
-  m.policies = std::make_unique<PolicyCache>(options.data_dir + "/jobs");
-  m.frames = std::make_unique<FrameCache>(options.frame_cache_bytes);
+// The policy and frame caches, then the missions and jobs, which recover what a restart left.
+Status ApiServer::Impl::StartServices() {
+  policies = std::make_unique<PolicyCache>(options.data_dir + "/jobs");
+  frames = std::make_unique<FrameCache>(options.frame_cache_bytes);
   MissionLimits mission_limits;
   mission_limits.max_running = options.max_running_missions;
   mission_limits.max_idle_bytes = options.idle_mission_bytes;
-  m.missions = std::make_unique<MissionService>(*m.db, m, *m.policies, mission_limits);
-  Status st = m.missions->Init();
-  if (!st.ok()) return st;
+  missions = std::make_unique<MissionService>(*db, *this, *policies, mission_limits);
+  LW_RETURN_IF_ERROR(missions->Init());
   JobLimits job_limits;
   job_limits.max_running = options.max_running_jobs;
   job_limits.max_queued = options.max_queued_jobs;
-  m.jobs = std::make_unique<JobService>(*m.db, m, *m.policies, options.data_dir + "/jobs",
-                                        job_limits, options.cluster);
-  st = m.jobs->Init();
-  if (!st.ok()) return st;
+  jobs = std::make_unique<JobService>(*db, *this, *policies, options.data_dir + "/jobs", job_limits,
+                                      options.cluster);
+  return jobs->Init();
+}
 
+// The HTTP server, its headers and limits, bound (not yet listening).
+Status ApiServer::Impl::BindHttp() {
   // HTTP: bind first so that the WebSocket hub's Origin check knows the port.
   if (options.tls_cert.empty() != options.tls_key.empty())
     return Status::InvalidArgument("serve: --tls-cert and --tls-key go together");
-  m.http = std::make_unique<GuardedServer>(options.request_limits);
-  if (!options.tls_cert.empty()) {
-    st = m.http->UseTls(options.tls_cert, options.tls_key);
-    if (!st.ok()) return st;
-  }
-  httplib::Server& http = *m.http;
+  http = std::make_unique<GuardedServer>(options.request_limits);
+  httplib::Server& server = *http;
+  if (!options.tls_cert.empty())
+    LW_RETURN_IF_ERROR(http->UseTls(options.tls_cert, options.tls_key));
   // The page runs only its own scripts, in no one else's frame; answers are what they say.
   std::string tile_source;
   if (!options.tiles_url.empty()) {
@@ -195,39 +191,44 @@ Result<std::unique_ptr<ApiServer>> ApiServer::Start(const ServerOptions& options
     if (!origin.ok()) return origin.status();
     tile_source = " " + origin.value();
   }
-  http.set_default_headers(
+  server.set_default_headers(
       {{"X-Content-Type-Options", "nosniff"},
        {"X-Frame-Options", "DENY"},
        {"Content-Security-Policy",
         "default-src 'self'; script-src 'self'; style-src 'self' 'unsafe-inline'; "
         "img-src 'self' data: blob:" +
             tile_source + "; connect-src 'self' ws: wss:; frame-ancestors 'none'"}});
-  http.set_tcp_nodelay(true);
-  http.set_keep_alive_max_count(1000);
-  http.set_payload_max_length(options.max_body_bytes);
+  server.set_tcp_nodelay(true);
+  server.set_keep_alive_max_count(1000);
+  server.set_payload_max_length(options.max_body_bytes);
   const size_t connections = static_cast<size_t>(options.max_connections);
-  http.new_task_queue = [connections] { return new ConnectionPool(connections); };
+  server.new_task_queue = [connections] { return new ConnectionPool(connections); };
   // httplib listens with a queue of 5: a burst of connections beyond it has SYNs dropped,
   // each retried a second later. The listening socket is noted as it is made and listened
   // on again, once bound, with a queue as deep as the connections served at once.
   auto listening = std::make_shared<int>(-1);
-  http.set_socket_options([listening](socket_t sock) {
+  server.set_socket_options([listening](socket_t sock) {
     httplib::default_socket_options(sock);
     *listening = sock;
   });
   if (options.port == 0) {
-    m.port = http.bind_to_any_port(options.host);
-    if (m.port <= 0) return Status::Unavailable("serve: cannot listen on " + options.host);
+    port = server.bind_to_any_port(options.host);
+    if (port <= 0) return Status::Unavailable("serve: cannot listen on " + options.host);
   } else {
-    if (!http.bind_to_port(options.host, options.port))
+    if (!server.bind_to_port(options.host, options.port))
       return Status::Unavailable("serve: cannot listen on " + options.host + ":" +
                                  std::to_string(options.port) + " (in use?)");
-    m.port = options.port;
+    port = options.port;
   }
   if (*listening >= 0) ::listen(*listening, static_cast<int>(connections));
+  return Status::Ok();
+}
 
-  Impl* impl = &m;
-  http.set_pre_routing_handler([impl](const httplib::Request& req, httplib::Response& res) {
+// Every request checked before its route: framing, Host, Origin and the token.
+void ApiServer::Impl::GuardRequests() {
+  httplib::Server& server = *http;
+  Impl* impl = this;
+  server.set_pre_routing_handler([impl](const httplib::Request& req, httplib::Response& res) {
     // The decoded path with a NUL or another control byte: a C-string lookup would cut it
     // (/index.html%00.js served index.html).
     for (const char c : req.path)
@@ -263,8 +264,14 @@ Result<std::unique_ptr<ApiServer>> ApiServer::Start(const ServerOptions& options
     }
     return httplib::Server::HandlerResponse::Unhandled;
   });
-  m.AddRoutes();
-  for (const Route& r : m.routes) {
+}
+
+// The route table, each route wrapped: its Status answered, its success codes held, a POST's
+// body read under the cap.
+void ApiServer::Impl::RegisterRoutes() {
+  httplib::Server& server = *http;
+  AddRoutes();
+  for (const Route& r : routes) {
     auto handler = [h = r.handler, success = r.success](const httplib::Request& req,
                                                         httplib::Response& res) {
       try {
@@ -282,13 +289,13 @@ Result<std::unique_ptr<ApiServer>> ApiServer::Start(const ServerOptions& options
         SendError(res, 400, "invalid_parameter", e.what());
       }
     };
-    if (r.method == "GET") http.Get(r.pattern, handler);
+    if (r.method == "GET") server.Get(r.pattern, handler);
     // A body is read through a counter so that the cap holds for chunked bodies too
     // (httplib caps only a declared Content-Length), as they arrive.
     if (r.method == "POST")
-      http.Post(r.pattern, [handler, cap = options.max_body_bytes](
-                               const httplib::Request& req, httplib::Response& res,
-                               const httplib::ContentReader& read) {
+      server.Post(r.pattern, [handler, cap = options.max_body_bytes](
+                                 const httplib::Request& req, httplib::Response& res,
+                                 const httplib::ContentReader& read) {
         // A request with neither Content-Length nor Transfer-Encoding has no body (RFC 9112
         // §6.3), as `curl -XPOST URL` sends: answered now, never read to the connection's end.
         if (!req.has_header("Content-Length") && !req.has_header("Transfer-Encoding")) {
@@ -323,13 +330,18 @@ Result<std::unique_ptr<ApiServer>> ApiServer::Start(const ServerOptions& options
         with_body.body = std::move(body);
         handler(with_body, res);
       });
-    if (r.method == "DELETE") http.Delete(r.pattern, handler);
+    if (r.method == "DELETE") server.Delete(r.pattern, handler);
   }
-  http.set_exception_handler(
+}
+
+// What no route answered (httplib's own errors, exceptions), and the static page.
+void ApiServer::Impl::AnswerUnhandled() {
+  httplib::Server& server = *http;
+  server.set_exception_handler(
       [](const httplib::Request&, httplib::Response& res, std::exception_ptr) {
         SendError(res, 500, "internal", "the server failed on this request");
       });
-  http.set_error_handler(httplib::Server::HandlerWithResponse(
+  server.set_error_handler(httplib::Server::HandlerWithResponse(
       [](const httplib::Request& req, httplib::Response& res) -> httplib::Server::HandlerResponse {
         // Only fills what no handler answered: httplib's own 404, 413, 400.
         if (!res.body.empty()) return httplib::Server::HandlerResponse::Unhandled;
@@ -362,8 +374,12 @@ Result<std::unique_ptr<ApiServer>> ApiServer::Start(const ServerOptions& options
         return httplib::Server::HandlerResponse::Handled;
       }));
   if (!options.web_dir.empty() && fs::is_directory(options.web_dir))
-    http.set_mount_point("/", options.web_dir);
+    server.set_mount_point("/", options.web_dir);
+}
 
+// The WebSocket hub: who may subscribe, to what, and what a subscriber gets first.
+Status ApiServer::Impl::StartStreams() {
+  Impl* impl = this;
   WsHubOptions ws;
   ws.host = options.host;
   ws.port = options.ws_port;
@@ -410,10 +426,14 @@ Result<std::unique_ptr<ApiServer>> ApiServer::Start(const ServerOptions& options
     send(JobStateMessage(job.value().id, job.value().state, "", &job.value()));
     return Status::Ok();
   };
-  st = m.hub->Start(ws);
-  if (!st.ok()) return st;
-  m.http_thread = std::thread([impl] { impl->http->listen_after_bind(); });
-  m.trimmer = std::thread([impl] {
+  return hub->Start(ws);
+}
+
+// Serving on its own thread, and the allocator trimmed every 30 s.
+Status ApiServer::Impl::StartListening() {
+  Impl* impl = this;
+  http_thread = std::thread([impl] { impl->http->listen_after_bind(); });
+  trimmer = std::thread([impl] {
     std::unique_lock<std::mutex> lock(impl->trimmer_mutex);
     while (!impl->trimmer_wake.wait_for(lock, std::chrono::seconds(30),
                                         [impl] { return impl->stopped.load(); }))
@@ -421,10 +441,32 @@ Result<std::unique_ptr<ApiServer>> ApiServer::Start(const ServerOptions& options
   });
   // httplib's stop() does nothing until the accept loop has begun: a server stopped sooner
   // would accept for ever. Started means listening.
-  for (int k = 0; !m.http->is_running(); ++k) {
-    if (k == 5000) return Status::InvalidArgument("serve: the HTTP server did not start listening");
+  for (int k = 0; !http->is_running(); ++k) {
+    if (k == 5000) return Status::Unavailable("serve: the HTTP server did not start listening");
     std::this_thread::sleep_for(std::chrono::milliseconds(1));
   }
+  return Status::Ok();
+}
+
+Result<std::unique_ptr<ApiServer>> ApiServer::Start(const ServerOptions& options) {
+  if (!IsLoopback(options.host) && options.token.empty())
+    return Status::InvalidArgument("serve: refusing to listen on " + options.host +
+                                   " without a token: give --token-file FILE (or bind 127.0.0.1)");
+  std::unique_ptr<ApiServer> server(new ApiServer());
+  Impl& m = *server->impl_;
+  m.options = options;
+  // Before the services, which publish from their first moment (a recovered job may start
+  // at once); it listens only once Start below has been called.
+  m.hub = std::make_unique<WsHub>(!options.tls_cert.empty());
+  LW_RETURN_IF_ERROR(m.OpenStore());
+  LW_RETURN_IF_ERROR(m.LoadMaps());
+  LW_RETURN_IF_ERROR(m.StartServices());
+  LW_RETURN_IF_ERROR(m.BindHttp());
+  m.GuardRequests();
+  m.RegisterRoutes();
+  m.AnswerUnhandled();
+  LW_RETURN_IF_ERROR(m.StartStreams());
+  LW_RETURN_IF_ERROR(m.StartListening());
   return server;
 }
 

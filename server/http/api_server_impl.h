@@ -144,6 +144,17 @@ struct ApiServer::Impl : Publisher {
     return !cookie.empty() && ConstantTimeEquals(cookie, options.token);
   }
 
+  // ApiServer::Start, in order.
+  Status OpenStore();
+  Status LoadMaps();
+  Status StartServices();
+  Status BindHttp();
+  void GuardRequests();
+  void RegisterRoutes();
+  void AnswerUnhandled();
+  Status StartStreams();
+  Status StartListening();
+
   void AddRoutes();
   void AddServerRoutes();
   void AddMissionRoutes();

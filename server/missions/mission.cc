@@ -169,12 +169,17 @@ MissionView Mission::State() const {
     agent.active = a.active;
     agent.last_reward = a.acted_last ? a.last_reward : 0.0;
     agent.collisions = a.collisions;
-    if (spec_.field())
+    if (spec_.field()) {
+      std::optional<ReadingView> last;
+      if (const std::optional<FieldReading>& r = last_reading_[i])
+        last = ReadingView{vehicle_names_[i], r->time, r->cell, r->where, r->value};
       agent.field = AgentView::Field{vehicle_names_[i], static_cast<bool>(retired_[i]),
-                                     PlaceOf(a.position), last_reading_[i]};
+                                     PlaceOf(a.position), last};
+    }
   }
   v.id = id_;
-  v.spec = spec_;
+  v.mode = spec_.mode;
+  v.spec_json = ToJson(spec_).dump();
   v.state = episode_->done() ? "FINISHED" : "READY";
   v.t = record_.steps.back().t;
   v.done = episode_->done();
