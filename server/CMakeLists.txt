@@ -24,9 +24,11 @@ add_library(lakewatch_server STATIC
   jobs/cluster_runs.cc
   jobs/cluster_settings.cc
   jobs/cluster_task.cc
+  jobs/job_recorder.cc
   jobs/job_runs.cc
   jobs/job_service.cc
   jobs/job_spec.cc
+  jobs/job_store.cc
   jobs/slurm.cc
   missions/field_reading.cc
   missions/field_service.cc

@@ -100,7 +100,7 @@ void ApiServer::Impl::AddJobRoutes() {
       {"GET", R"(/api/v1/jobs/([^/]+)/artifacts/([^/]+))", "/api/v1/jobs/{id}/artifacts/{artifact}",
        "Download one artifact by id.",
        [this](const httplib::Request& req, httplib::Response& res) -> Status {
-         JobService::ArtifactFile f;
+         ArtifactFile f;
          LW_ASSIGN_OR_RETURN(f, jobs->Artifact(PathPart(req, 1), PathPart(req, 2)));
          std::ifstream in(f.path, std::ios::binary);
          if (!in) return Status::NotFound("artifact " + PathPart(req, 2) + ": its file is gone");

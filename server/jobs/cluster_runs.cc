@@ -118,9 +118,9 @@ void JobService::StartOnCluster(const std::string& id, std::shared_ptr<Running> 
   running_[id] = running;
   cluster_watchers_.emplace_back([this, id, running] {
     WatchOnCluster(id, *running);
+    recorder_.Forget(id);
     std::lock_guard<std::mutex> done(mutex_);
     running_.erase(id);
-    last_progress_.erase(id);
   });
 }
 
@@ -130,12 +130,6 @@ bool JobService::PauseOrShutdown(const Running& running, double seconds) {
   wake_.wait_for(lock, std::chrono::duration<double>(seconds),
                  [&] { return stopping_ || running.stop.load() != asked_to_stop; });
   return stopping_;
-}
-
-Status JobService::SaveClusterRecord(const std::string& id, const ClusterRecord& record) {
-  return FromDatabase(
-      db_.Execute("UPDATE jobs SET cluster = ?2 WHERE id = ?1", {id, ClusterRecordToJson(record)})
-          .status());
 }
 
 Status JobService::SubmitToCluster(const JobView& job, ClusterRecord& record,
@@ -200,7 +194,7 @@ Status JobService::SubmitToCluster(const JobView& job, ClusterRecord& record,
   ++record.attempt;
   record.slurm_state = "PENDING";
   record.slurm_reason = "";
-  return SaveClusterRecord(job.id, record);
+  return store_.SetClusterRecord(job.id, record);
 }
 
 void JobService::ReadClusterFiles(const JobView& job, ClusterRecord& record) {
@@ -214,7 +208,7 @@ void JobService::ReadClusterFiles(const JobView& job, ClusterRecord& record) {
   for (const fs::path& log : logs) {
     int64_t& offset = record.read_bytes["logs/" + log.filename().string()];
     for (const std::string& line : NewLines(log.string(), offset))
-      Log(job.id, "[" + log.stem().string() + "] " + line);
+      recorder_.Log(job.id, "[" + log.stem().string() + "] " + line);
   }
   const double started = job.started.value_or(WallClockSeconds());
   if (job.type == JobType::kEvaluate) {
@@ -224,7 +218,7 @@ void JobService::ReadClusterFiles(const JobView& job, ClusterRecord& record) {
       int64_t shard_done = 0;
       if (in >> shard_done) done += shard_done;
     }
-    Progress(job.id, std::min(done, job.total), job.total, started, false);
+    recorder_.Progress(job.id, std::min(done, job.total), job.total, started, false);
     return;
   }
   const std::string train = TrainDir(dir);
@@ -253,7 +247,7 @@ void JobService::ReadClusterFiles(const JobView& job, ClusterRecord& record) {
     // Sent before a resume cut the log back.
     if (metric.episode < record.next_episode) continue;
     record.next_episode = metric.episode + 1;
-    Metric(job.id, metric);
+    recorder_.Metric(job.id, metric);
   }
   for (const std::string& line :
        NewLines(train + "/eval.csv", record.read_bytes["train/eval.csv"])) {
@@ -267,10 +261,10 @@ void JobService::ReadClusterFiles(const JobView& job, ClusterRecord& record) {
     metric.rmse_100 = v[1];
     metric.wrmse_peaks_100 = v[2];
     metric.episode_return = v[3];
-    Metric(job.id, metric);
+    recorder_.Metric(job.id, metric);
   }
-  Progress(job.id, std::min(record.next_episode, job.total), job.total, started,
-           record.next_episode >= job.total);
+  recorder_.Progress(job.id, std::min(record.next_episode, job.total), job.total, started,
+                     record.next_episode >= job.total);
 }
 
 Status JobService::FinishEvaluateFromCluster(const JobView& job, const ClusterRecord& record) {
@@ -286,7 +280,7 @@ Status JobService::FinishEvaluateFromCluster(const JobView& job, const ClusterRe
   Result<EvaluationResult> merged = MergeShards(parts);
   if (!merged.ok()) return merged.status();
   LW_RETURN_IF_ERROR(RecordEvaluation(job.id, jobs_dir_ + "/" + job.id, merged.value()));
-  return SetResult(job.id, EvaluationSummary(merged.value()));
+  return recorder_.SetResult(job.id, EvaluationSummary(merged.value()));
 }
 
 Status JobService::FinishTrainFromCluster(const JobView& job, const ClusterRecord& record) {
@@ -300,18 +294,20 @@ Status JobService::FinishTrainFromCluster(const JobView& job, const ClusterRecor
       fs::copy_file(train + "/" + file, own + "/" + file, fs::copy_options::overwrite_existing, ec);
   if (ec) return Status::IoError(own + ": cannot copy the trained policy: " + ec.message());
   for (const char* file : {"config.json", "log.csv", "eval.csv", "policy.pt", "best.pt"})
-    LW_RETURN_IF_ERROR(AddArtifact(job.id, file, train + "/" + file, TrainingFileType(file)));
-  LW_RETURN_IF_ERROR(AddArtifact(job.id, "checkpoint.pt", train + "/checkpoint/policy.pt",
-                                 "application/octet-stream"));
+    LW_RETURN_IF_ERROR(
+        recorder_.AddArtifact(job.id, file, train + "/" + file, TrainingFileType(file)));
+  LW_RETURN_IF_ERROR(recorder_.AddArtifact(job.id, "checkpoint.pt", train + "/checkpoint/policy.pt",
+                                           "application/octet-stream"));
   if (record.request.actors == 0)
-    AddFigures(job.id, own + "/figures", [&](OffscreenContext& context, const FigureWriter& write) {
-      return DrawTrainingFigures(train, context, 900, 560, write);
-    });
+    recorder_.AddFigures(job.id, own + "/figures",
+                         [&](OffscreenContext& context, const FigureWriter& write) {
+                           return DrawTrainingFigures(train, context, 900, 560, write);
+                         });
   const json result = {{"episodes", record.next_episode},
                        {"stopped", false},
                        {"attempts", record.attempt},
                        {"actors", record.request.actors}};
-  return SetResult(job.id, result.dump());
+  return recorder_.SetResult(job.id, result.dump());
 }
 
 void JobService::WatchOnCluster(const std::string& id, Running& running) {
@@ -319,45 +315,42 @@ void JobService::WatchOnCluster(const std::string& id, Running& running) {
   if (!found.ok()) return;
   if (IsTerminal(found.value().state)) return;
   JobView job = found.take();
-  Result<std::vector<SqlRow>> row = db_.Query("SELECT cluster FROM jobs WHERE id = ?1", {id});
-  Result<ClusterRecord> read = !row.ok() ? Result<ClusterRecord>(row.status())
-                               : row.value().empty() || row.value()[0].IsNull(0)
-                                   ? Result<ClusterRecord>(Status::Internal("no cluster record"))
-                                   : ClusterRecordFromJson(row.value()[0].Text(0));
+  Result<ClusterRecord> read = store_.ClusterRecordOf(id);
   if (!read.ok()) {
-    SetState(id, JobState::kFailed, read.message());
+    recorder_.SetState(id, JobState::kFailed, read.message());
     return;
   }
   ClusterRecord record = read.take();
   if (record.slurm_job_id.empty()) {
     if (running.stop) {
-      SetState(id, JobState::kStopped, "stop requested");
+      recorder_.SetState(id, JobState::kStopped, "stop requested");
       return;
     }
     if (Status st = SubmitToCluster(job, record, ""); !st.ok()) {
-      Log(id, "failed: " + st.message());
-      SetState(id, JobState::kFailed, st.message());
+      recorder_.Log(id, "failed: " + st.message());
+      recorder_.SetState(id, JobState::kFailed, st.message());
       return;
     }
-    Log(id, "submitted to Slurm as job " + record.slurm_job_id +
-                (job.type == JobType::kEvaluate
-                     ? " (an array of " + std::to_string(record.shards) + " tasks)"
-                     : " (" + std::to_string(1 + record.request.actors) + " tasks)"));
+    recorder_.Log(id, "submitted to Slurm as job " + record.slurm_job_id +
+                          (job.type == JobType::kEvaluate
+                               ? " (an array of " + std::to_string(record.shards) + " tasks)"
+                               : " (" + std::to_string(1 + record.request.actors) + " tasks)"));
   } else {
-    Log(id, "re-attached to Slurm job " + record.slurm_job_id);
+    recorder_.Log(id, "re-attached to Slurm job " + record.slurm_job_id);
   }
   bool cancel_sent = false;
   std::string last_query_error;
   while (true) {
     if (running.stop && !cancel_sent) {
       Status st = CancelSlurmJob(record.slurm_job_id);
-      Log(id, st.ok() ? "scancel " + record.slurm_job_id : st.message());
+      recorder_.Log(id, st.ok() ? "scancel " + record.slurm_job_id : st.message());
       cancel_sent = st.ok();
     }
     Result<std::vector<SlurmTask>> tasks = QuerySlurm(record.slurm_job_id);
     if (!tasks.ok()) {
       // The controller may be restarting: said once, asked again.
-      if (tasks.message() != last_query_error) Log(id, "asking Slurm: " + tasks.message());
+      if (tasks.message() != last_query_error)
+        recorder_.Log(id, "asking Slurm: " + tasks.message());
       last_query_error = tasks.message();
       if (PauseOrShutdown(running, cluster_.poll_seconds)) return;
       continue;
@@ -372,7 +365,7 @@ void JobService::WatchOnCluster(const std::string& id, Running& running) {
       record.slurm_reason = now.reason;
       const JobState api = ApiStateOfSlurm(now.state);
       if (api == JobState::kRunning && job.state != JobState::kRunning) {
-        SetState(id, JobState::kRunning, "");
+        recorder_.SetState(id, JobState::kRunning, "");
         job.started = WallClockSeconds();
         job.state = JobState::kRunning;
       } else if (api == JobState::kPending || api == JobState::kRunning) {
@@ -380,16 +373,12 @@ void JobService::WatchOnCluster(const std::string& id, Running& running) {
         // until a task runs.
         const std::string reason =
             api == JobState::kPending ? "Slurm: " + now.state + " (" + now.reason + ")" : "";
-        ReportIfFailed(id, "its reason",
-                       db_.Execute("UPDATE jobs SET reason = ?2 WHERE id = ?1",
-                                   {id, reason.empty() ? SqlValue(nullptr) : SqlValue(reason)}));
-        publisher_.Publish("jobs/" + id, JobStateMessage(id, job.state, reason));
+        recorder_.SetReason(id, job.state, reason);
       }
     }
     ReadClusterFiles(job, record);
-    ReportIfFailed(id, "its cluster record",
-                   db_.Execute("UPDATE jobs SET cluster = ?2 WHERE id = ?1",
-                               {id, ClusterRecordToJson(record)}));
+    if (const Status saved = store_.SetClusterRecord(id, record); !saved.ok())
+      recorder_.Log(id, "could not record its cluster record: " + saved.message());
     if (SlurmStateIsFinal(now.state)) {
       if (now.state == "TIMEOUT" && !running.stop && record.attempt <= cluster_.max_resubmits) {
         // Evaluate: the shards without a part; train: the run, resumed from its checkpoint.
@@ -397,14 +386,15 @@ void JobService::WatchOnCluster(const std::string& id, Running& running) {
         for (int k = 0; job.type == JobType::kEvaluate && k < record.shards; ++k)
           if (!fs::exists(PartPath(record.dir, k)))
             missing += (missing.empty() ? "" : ",") + std::to_string(k);
-        Log(id, "Slurm job " + record.slurm_job_id +
-                    " reached its time limit: resubmitting it to resume");
+        recorder_.Log(id, "Slurm job " + record.slurm_job_id +
+                              " reached its time limit: resubmitting it to resume");
         if (Status st = SubmitToCluster(job, record, missing); !st.ok()) {
-          SetState(id, JobState::kFailed, "resubmitting after the time limit: " + st.message());
+          recorder_.SetState(id, JobState::kFailed,
+                             "resubmitting after the time limit: " + st.message());
           return;
         }
-        Log(id, "resubmitted as Slurm job " + record.slurm_job_id + " (attempt " +
-                    std::to_string(record.attempt) + ")");
+        recorder_.Log(id, "resubmitted as Slurm job " + record.slurm_job_id + " (attempt " +
+                              std::to_string(record.attempt) + ")");
         continue;
       }
       const std::string why = "Slurm: " + now.state + " (" + now.reason + ")";
@@ -413,22 +403,22 @@ void JobService::WatchOnCluster(const std::string& id, Running& running) {
                                     ? FinishEvaluateFromCluster(job, record)
                                     : FinishTrainFromCluster(job, record);
         if (finished.ok()) {
-          Log(id, "finished");
-          SetState(id, JobState::kSucceeded, "");
+          recorder_.Log(id, "finished");
+          recorder_.SetState(id, JobState::kSucceeded, "");
         } else {
-          Log(id, "failed: " + finished.message());
-          SetState(id, JobState::kFailed, finished.message());
+          recorder_.Log(id, "failed: " + finished.message());
+          recorder_.SetState(id, JobState::kFailed, finished.message());
         }
       } else if (now.state == "CANCELLED") {
-        Log(id, "stopped: " + why);
-        SetState(id, JobState::kStopped,
-                 running.stop ? "stop requested" : why + ", outside Lakewatch");
+        recorder_.Log(id, "stopped: " + why);
+        recorder_.SetState(id, JobState::kStopped,
+                           running.stop ? "stop requested" : why + ", outside Lakewatch");
       } else {
         std::string detail;
         for (const std::string& exit : exits)
           if (const std::string line = ExitLine(exit); line.size() > 2) detail = line.substr(2);
-        Log(id, "failed: " + why + (detail.empty() ? "" : ": " + detail));
-        SetState(id, JobState::kFailed, why + (detail.empty() ? "" : ": " + detail));
+        recorder_.Log(id, "failed: " + why + (detail.empty() ? "" : ": " + detail));
+        recorder_.SetState(id, JobState::kFailed, why + (detail.empty() ? "" : ": " + detail));
       }
       return;
     }

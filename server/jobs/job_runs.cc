@@ -68,37 +68,6 @@ const char* JobService::TrainingFileType(const std::string& file) {
   return "application/json";
 }
 
-void JobService::AddFigures(
-    const std::string& id, const std::string& dir,
-    const std::function<Status(OffscreenContext&, const FigureWriter&)>& draw) {
-  // Figures are a courtesy of a finished job: a renderer that cannot start is logged,
-  // and the job's other results stand.
-  Result<OffscreenContext*> context = OffscreenContext::ForThisThread();
-  if (!context.ok()) {
-    Log(id, "no figures: " + context.message());
-    return;
-  }
-  std::error_code ec;
-  fs::create_directories(dir, ec);
-  // Each figure as NAME.png, beside it NAME.svg and NAME.csv where it has them.
-  auto add = [&](const std::string& file, const std::string& bytes, const char* type) {
-    const std::string path = dir + "/" + file;
-    LW_RETURN_IF_ERROR(WriteFileAtomically(path, bytes));
-    return AddArtifact(id, file, path, type);
-  };
-  Status st = draw(*context.value(), [&](const Figure& figure) {
-    if (!figure.image.ok()) return figure.image.status();
-    Result<std::string> png = EncodePng(figure.image.value());
-    if (!png.ok()) return png.status();
-    LW_RETURN_IF_ERROR(add(figure.name + ".png", png.value(), "image/png"));
-    if (!figure.svg.empty())
-      LW_RETURN_IF_ERROR(add(figure.name + ".svg", figure.svg, "image/svg+xml"));
-    if (!figure.csv.empty()) LW_RETURN_IF_ERROR(add(figure.name + ".csv", figure.csv, "text/csv"));
-    return Status::Ok();
-  });
-  if (!st.ok()) Log(id, "figures: " + st.message());
-}
-
 void JobService::Worker() {
   while (true) {
     std::string id;
@@ -124,8 +93,8 @@ void JobService::Execute(const std::string& id) {
     if (job.state != JobState::kPending) return;  // stopped before it started
     running_[id] = running;
   }
-  SetState(id, JobState::kRunning, "");
-  Log(id, std::string("started ") + NameOf(job.type) + " job");
+  recorder_.SetState(id, JobState::kRunning, "");
+  recorder_.Log(id, std::string("started ") + NameOf(job.type) + " job");
   Status st = Status::Ok();
   {
     // The stored spec, read by the reader that accepted it.
@@ -141,16 +110,16 @@ void JobService::Execute(const std::string& id) {
   }
   const bool stopped = running->stop.load();
   if (st.ok() || stopped) {
-    Log(id, stopped ? (st.ok() ? "stopped" : "stopped: " + st.message()) : "finished");
-    SetState(id, stopped ? JobState::kStopped : JobState::kSucceeded,
-             stopped ? "stop requested" : "");
+    recorder_.Log(id, stopped ? (st.ok() ? "stopped" : "stopped: " + st.message()) : "finished");
+    recorder_.SetState(id, stopped ? JobState::kStopped : JobState::kSucceeded,
+                       stopped ? "stop requested" : "");
   } else {
-    Log(id, "failed: " + st.message());
-    SetState(id, JobState::kFailed, st.message());
+    recorder_.Log(id, "failed: " + st.message());
+    recorder_.SetState(id, JobState::kFailed, st.message());
   }
+  recorder_.Forget(id);
   std::lock_guard<std::mutex> lock(mutex_);
   running_.erase(id);
-  last_progress_.erase(id);
 }
 
 Status JobService::Run(const std::string& id, const JobSpec& spec, Running& running) {
@@ -166,25 +135,27 @@ Status JobService::RunTrain(const std::string& id, const TrainJobSpec& spec, Run
   const double started = WallClockSeconds();
   TrainingRunHooks hooks;
   hooks.on_episode = [&](const EpisodeLog& e) {
-    Metric(id, EpisodeMetric(e));
-    Progress(id, e.episode + 1, in.config.episodes, started, e.episode + 1 == in.config.episodes);
+    recorder_.Metric(id, EpisodeMetric(e));
+    recorder_.Progress(id, e.episode + 1, in.config.episodes, started,
+                       e.episode + 1 == in.config.episodes);
   };
-  hooks.on_evaluation = [&](const EvaluationLog& v) { Metric(id, EvaluationMetric(v)); };
+  hooks.on_evaluation = [&](const EvaluationLog& v) { recorder_.Metric(id, EvaluationMetric(v)); };
   hooks.should_stop = [&] { return running.stop.load(); };
   Result<TrainingRunResult> r =
       RunTraining(in.config, std::move(in.map), dir, TrainingStart{}, hooks);
   if (!r.ok()) return r.status();
   for (const char* file : {"config.json", "log.csv", "eval.csv", "policy.pt", "best.pt"})
-    LW_RETURN_IF_ERROR(AddArtifact(id, file, dir + "/" + file, TrainingFileType(file)));
-  LW_RETURN_IF_ERROR(
-      AddArtifact(id, "checkpoint.pt", dir + "/checkpoint/policy.pt", "application/octet-stream"));
-  AddFigures(id, dir + "/figures", [&](OffscreenContext& context, const FigureWriter& write) {
-    return DrawTrainingFigures(dir, context, 900, 560, write);
-  });
+    LW_RETURN_IF_ERROR(recorder_.AddArtifact(id, file, dir + "/" + file, TrainingFileType(file)));
+  LW_RETURN_IF_ERROR(recorder_.AddArtifact(id, "checkpoint.pt", dir + "/checkpoint/policy.pt",
+                                           "application/octet-stream"));
+  recorder_.AddFigures(id, dir + "/figures",
+                       [&](OffscreenContext& context, const FigureWriter& write) {
+                         return DrawTrainingFigures(dir, context, 900, 560, write);
+                       });
   const json result = {{"episodes", r.value().episodes_done},
                        {"parameters", r.value().parameters},
                        {"stopped", r.value().stopped}};
-  return SetResult(id, result.dump());
+  return recorder_.SetResult(id, result.dump());
 }
 
 Result<EvaluationResult> JobService::EvaluateInShards(const std::string& id, EvaluationSpec spec,
@@ -208,7 +179,7 @@ Result<EvaluationResult> JobService::EvaluateInShards(const std::string& id, Eva
         done_by[k] = done;
         int64_t sum = work.before;
         for (int d : done_by) sum += d;
-        Progress(id, sum, work.total, work.started, sum == work.total);
+        recorder_.Progress(id, sum, work.total, work.started, sum == work.total);
       });
     });
   for (std::thread& t : threads) t.join();
@@ -229,12 +200,14 @@ Status JobService::RecordEvaluation(const std::string& id, const std::string& di
   if (st.ok()) st = WriteFileAtomically(dir + "/table.md", MarkdownTables(evaluation));
   if (st.ok()) st = WriteFileAtomically(dir + "/steps.csv", PerStepCsv(evaluation));
   LW_RETURN_IF_ERROR(st);
-  LW_RETURN_IF_ERROR(AddArtifact(id, "result.json", dir + "/result.json", "application/json"));
-  LW_RETURN_IF_ERROR(AddArtifact(id, "table.md", dir + "/table.md", "text/markdown"));
-  LW_RETURN_IF_ERROR(AddArtifact(id, "steps.csv", dir + "/steps.csv", "text/csv"));
-  AddFigures(id, dir + "/figures", [&](OffscreenContext& context, const FigureWriter& write) {
-    return DrawEvaluationFigures(evaluation, context, 900, 560, write);
-  });
+  LW_RETURN_IF_ERROR(
+      recorder_.AddArtifact(id, "result.json", dir + "/result.json", "application/json"));
+  LW_RETURN_IF_ERROR(recorder_.AddArtifact(id, "table.md", dir + "/table.md", "text/markdown"));
+  LW_RETURN_IF_ERROR(recorder_.AddArtifact(id, "steps.csv", dir + "/steps.csv", "text/csv"));
+  recorder_.AddFigures(id, dir + "/figures",
+                       [&](OffscreenContext& context, const FigureWriter& write) {
+                         return DrawEvaluationFigures(evaluation, context, 900, 560, write);
+                       });
   return Status::Ok();
 }
 
@@ -248,14 +221,15 @@ Status JobService::RunEvaluate(const std::string& id, const EvaluateJobSpec& spe
                                                 {0, EpisodesToRun(in.spec), WallClockSeconds()});
   if (!r.ok()) return running.stop ? Status::Ok() : r.status();
   LW_RETURN_IF_ERROR(RecordEvaluation(id, jobs_dir_ + "/" + id, r.value()));
-  return SetResult(id, EvaluationSummary(r.value()));
+  return recorder_.SetResult(id, EvaluationSummary(r.value()));
 }
 
 Status JobService::RunSweep(const std::string& id, const SweepJobSpec& spec, Running& running) {
   const SweepJobSpec& in = spec;
   const std::string dir = jobs_dir_ + "/" + id;
   LW_RETURN_IF_ERROR(PrepareSweepDir(in.points, dir));
-  LW_RETURN_IF_ERROR(AddArtifact(id, "sweep.json", dir + "/sweep.json", "application/json"));
+  LW_RETURN_IF_ERROR(
+      recorder_.AddArtifact(id, "sweep.json", dir + "/sweep.json", "application/json"));
   const WorkDone work{0, in.TotalWork(), WallClockSeconds()};
   int64_t trained = 0;
   // Every point from the start (the page lists them), each "pending", "running", "done",
@@ -267,24 +241,24 @@ Status JobService::RunSweep(const std::string& id, const SweepJobSpec& spec, Run
   const auto record = [&](const std::string& evaluation_json) {
     json result = {{"points", points}};
     if (!evaluation_json.empty()) result["evaluation"] = json::parse(evaluation_json);
-    return SetResult(id, result.dump());
+    return recorder_.SetResult(id, result.dump());
   };
   for (size_t k = 0; k < in.points.size() && !running.stop; ++k) {
     const TrainingSweepPoint& point = in.points[k];
     const std::string name = "point-" + std::to_string(k);
-    Log(id, name + ": " + SettingsText(point.settings));
+    recorder_.Log(id, name + ": " + SettingsText(point.settings));
     points[k]["state"] = "running";
     LW_RETURN_IF_ERROR(record(""));
     std::optional<EvaluationLog> last;
     TrainingRunHooks hooks;
     hooks.on_episode = [&](const EpisodeLog& e) {
-      Metric(id, EpisodeMetric(e, static_cast<int>(k)));
+      recorder_.Metric(id, EpisodeMetric(e, static_cast<int>(k)));
       const int64_t done = trained + e.episode + 1;
-      Progress(id, done, work.total, work.started, done == work.total);
+      recorder_.Progress(id, done, work.total, work.started, done == work.total);
     };
     hooks.on_evaluation = [&](const EvaluationLog& v) {
       last = v;
-      Metric(id, EvaluationMetric(v, static_cast<int>(k)));
+      recorder_.Metric(id, EvaluationMetric(v, static_cast<int>(k)));
     };
     hooks.should_stop = [&] { return running.stop.load(); };
     Result<TrainingRunResult> r = RunSweepPoint(in.points, static_cast<int>(k), dir, hooks);
@@ -295,8 +269,8 @@ Status JobService::RunSweep(const std::string& id, const SweepJobSpec& spec, Run
     }
     const std::string point_dir = SweepPointDir(dir, static_cast<int>(k));
     for (const char* file : {"config.json", "log.csv", "eval.csv", "policy.pt", "best.pt"})
-      LW_RETURN_IF_ERROR(
-          AddArtifact(id, name + "/" + file, point_dir + "/" + file, TrainingFileType(file)));
+      LW_RETURN_IF_ERROR(recorder_.AddArtifact(id, name + "/" + file, point_dir + "/" + file,
+                                               TrainingFileType(file)));
     json& entry = points[k];
     entry["state"] = r.value().stopped ? "stopped" : "done";
     entry["episodes"] = r.value().episodes_done;
@@ -317,7 +291,7 @@ Status JobService::RunSweep(const std::string& id, const SweepJobSpec& spec, Run
   Result<PlannerMaker> maker = PlannersWithPolicies(named, suite.map, 0.0);
   if (!maker.ok()) return maker.status().WithContext("evaluate");
   suite.make_planner = maker.take();
-  Log(id, "evaluating " + std::to_string(named.size()) + " policies");
+  recorder_.Log(id, "evaluating " + std::to_string(named.size()) + " policies");
   Result<EvaluationResult> r = EvaluateInShards(id, suite, in.evaluate->shards, running,
                                                 {trained, work.total, work.started});
   if (!r.ok()) return running.stop ? Status::Ok() : r.status().WithContext("evaluate");
