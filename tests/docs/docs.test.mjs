@@ -46,6 +46,12 @@ test('the README is a front door of at most 300 lines that links every page of t
     assert.ok(readme.includes(`](${page})`), `README.md does not link ${page}`);
 });
 
+test('every file of configs/ is one the manual tells users to run', () => {
+  const text = manual.map(read).join('\n');
+  const unnamed = tracked.filter((f) => f.startsWith('configs/') && !text.includes(f));
+  assert.deepEqual(unnamed, [], 'configs/ holds what users run; experiments go to experiments/');
+});
+
 test('every relative link of the README and the manual leads to a file', () => {
   const broken = [];
   for (const page of manual) {
