@@ -1,6 +1,8 @@
 #include "cli/environment_flags.h"
 
+#include <cmath>
 #include <fstream>
+#include <sstream>
 
 #include "core/config_json.h"
 #include "core/json_file.h"
@@ -60,6 +62,23 @@ Result<ResolvedEnvironment> EnvironmentFromFlags(const FlagSet& flags, bool allo
     Result<double> cell = flags.GetDouble("cell-size", 1.0, 100000.0);
     if (!cell.ok()) return cell.status();
     map = LoadMapFile(flags.Get("map-file"), cell.value());
+    // A grid file, or a GeoJSON of Lakewatch's own, fixes its cells; a --cell-size they
+    // would override is refused, never silently ignored.
+    if (map.ok() && flags.Has("cell-size")) {
+      const std::string flag = "--cell-size " + flags.Get("cell-size") + ": ";
+      if (!map.value().geo())
+        return Status::InvalidArgument(flag + flags.Get("map-file") +
+                                       " is a grid, whose cells are its own: --cell-size is "
+                                       "for GeoJSON outlines");
+      if (std::abs(map.value().geo()->cell_size_m - cell.value()) > 1e-9) {
+        std::ostringstream fixed;
+        fixed << map.value().geo()->cell_size_m;
+        return Status::InvalidArgument(
+            flag + flags.Get("map-file") + " fixes its own grid of " + fixed.str() +
+            " m cells (its properties' cell_size_m): drop --cell-size, or save the outline "
+            "without its grid properties to rasterize it at another size");
+      }
+    }
   } else {
     if (flags.Has("map")) config.map = flags.Get("map");
     map = LoadBuiltinMap(config.map);

@@ -129,6 +129,9 @@ void ApiServer::Impl::AddMissionRoutes() {
          int from = 0, to = 0;
          LW_ASSIGN_OR_RETURN(from, IntParam(req, "from", 0, 0, 100000));
          LW_ASSIGN_OR_RETURN(to, IntParam(req, "to", 100000, 0, 100000));
+         if (to < from)
+           return Status::InvalidArgument("to: " + std::to_string(to) + " is before from (" +
+                                          std::to_string(from) + ")");
          std::vector<MissionStep> steps;
          LW_ASSIGN_OR_RETURN(steps, missions->Steps(PathPart(req, 1), from, to));
          json items = json::array();

@@ -224,7 +224,15 @@ Result<JobRequest> ReadJobRequest(const std::string& body_json, const JobLimits&
       return Status::InvalidArgument("submission_id: expected a string of 1 to 64 characters");
     request.submission_id = body["submission_id"].get<std::string>();
   }
-  const json spec = body.value("spec", json::object());
+  // A spec is asked for, never assumed: an empty train spec would start a 60 000-episode run.
+  if (!body.contains("spec"))
+    return Status::InvalidArgument(
+        std::string("spec: required (") +
+        (*type == JobType::kTrain      ? "a training config, as configs/train/*.json"
+         : *type == JobType::kEvaluate ? "an evaluation suite, as configs/eval/*.json"
+                                       : "a training sweep, {\"base\", \"grid\"}") +
+        ")");
+  const json& spec = body["spec"];
   request.spec_json = spec.dump();
   LW_ASSIGN_OR_RETURN(request.spec, ReadSpec(*type, spec, limits));
   LW_ASSIGN_OR_RETURN(request.where, ReadClusterRequest(body_json, *type, cluster));

@@ -103,6 +103,9 @@ TEST(MissionCommand, BadInputIsOneLineNamingWhatWasWrong) {
   std::ofstream(bad_config) << R"({"fleet": {"budjet": 5}})";
   const std::string bad_map = TempPath("bad.csv");
   std::ofstream(bad_map) << "0,1\n1\n";
+  const std::string good_grid = TempPath("good.csv");
+  std::ofstream(good_grid) << "0,0,0,0\n0,1,1,0\n0,1,1,0\n0,0,0,0\n";
+  const std::string ypacarai = std::string(LAKEWATCH_SOURCE_DIR) + "/maps/ypacarai.geojson";
   struct Case {
     std::vector<const char*> args;
     std::string needle;
@@ -118,6 +121,11 @@ TEST(MissionCommand, BadInputIsOneLineNamingWhatWasWrong) {
       {{"--map", "ypacarai", "--map-file", "x.csv"}, "either --map or --map-file"},
       {{"--json", "/nonexistent/dir/out.json", "--quiet"},
        "/nonexistent/dir/out.json: cannot write"},
+      // A flag the file would override is refused, not ignored.
+      {{"--map-file", ypacarai.c_str(), "--cell-size", "62.5"},
+       "--cell-size 62.5: " + ypacarai + " fixes its own grid of 250 m cells"},
+      {{"--map-file", good_grid.c_str(), "--cell-size", "100"},
+       "--cell-size 100: " + good_grid + " is a grid, whose cells are its own"},
   };
   for (const Case& c : cases) {
     const CommandRun r = Mission(c.args);
@@ -127,6 +135,11 @@ TEST(MissionCommand, BadInputIsOneLineNamingWhatWasWrong) {
   }
   std::filesystem::remove(bad_config);
   std::filesystem::remove(bad_map);
+  // The same file's own size given again is no conflict.
+  const CommandRun same =
+      Mission({"--map-file", ypacarai.c_str(), "--cell-size", "250", "--quiet"});
+  EXPECT_EQ(same.code, 0) << same.err;
+  std::filesystem::remove(good_grid);
 }
 
 TEST(MissionCommand, ReferenceGridRunsWithExplicitDeployment) {

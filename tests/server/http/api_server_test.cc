@@ -225,6 +225,10 @@ TEST(ApiServer, MissionLifecycle) {
   ASSERT_EQ(steps.size(), static_cast<size_t>(last + 1));
   for (int t = 0; t <= last; ++t) EXPECT_EQ(steps[t]["t"], t);
   EXPECT_EQ(s.Get("/api/v1/missions/" + id + "/steps?from=5&to=7").body["items"].size(), 3u);
+  // A range that ends before it starts is a mistake, said as such (it answered 200 []).
+  const TestServer::Reply backwards = s.Get("/api/v1/missions/" + id + "/steps?from=10&to=2");
+  ExpectError(backwards, 400, "invalid_parameter");
+  EXPECT_EQ(backwards.body.value("message", ""), "to: 2 is before from (10)");
   ExpectError(s.Post("/api/v1/missions/" + id + "/step"), 409, "conflict");
   ExpectError(s.Post("/api/v1/missions/" + id + "/run"), 409, "conflict");
   // A rendered layer is a PNG of the asked size; every layer draws.
@@ -1021,6 +1025,11 @@ TEST(ApiServer, EvaluationJobRunsAndItsArtifactsDownload) {
               "invalid_parameter");
   ExpectError(s.Post("/api/v1/jobs", {{"type", "train"}, {"command", "rm -rf /"}}), 400,
               "invalid_parameter");
+  // A job without a spec is refused: never the built-in 60 000-episode default.
+  const TestServer::Reply no_spec = s.Post("/api/v1/jobs", {{"type", "train"}});
+  ExpectError(no_spec, 400, "invalid_parameter");
+  EXPECT_EQ(no_spec.body.value("message", ""),
+            "spec: required (a training config, as configs/train/*.json)");
   // Stop and delete on a finished job: 409 and 204.
   ExpectError(s.Post("/api/v1/jobs/" + id + "/stop"), 409, "conflict");
   EXPECT_EQ(s.Delete("/api/v1/jobs/" + id).status, 204);
