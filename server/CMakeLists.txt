@@ -8,6 +8,7 @@ find_package(OpenSSL REQUIRED)  # HTTPS (httplib) and WSS (asio's ssl) with --tl
 add_library(lakewatch_server STATIC
   api/api_json.cc
   api/job_types.cc
+  api/mission_types.cc
   common/identifier.cc
   common/policy_cache.cc
   common/stop_signals.cc

@@ -84,7 +84,7 @@ json ToJson(const MissionView& m) {
   json j = {{"id", m.id},
             {"mode", m.mode},
             {"spec", json::parse(m.spec_json)},
-            {"state", m.state},
+            {"state", NameOf(m.state)},
             {"t", m.t},
             {"done", m.done},
             {"map", {{"name", m.map_name}, {"rows", m.map_rows}, {"cols", m.map_cols}}},
@@ -104,7 +104,7 @@ json ToJson(const MissionSummary& s) {
   return {{"id", s.id},
           {"created", s.created},
           {"spec", json::parse(s.spec_json)},
-          {"state", s.state},
+          {"state", NameOf(s.state)},
           {"t", s.t}};
 }
 

@@ -13,6 +13,13 @@
 
 namespace lakewatch {
 
+// A mission's state: READY (it can step), RUNNING (a run in the background), STOPPING (a stop
+// asked, the step in progress finishing), FINISHED (its budget spent), FAILED (its last run).
+enum class MissionState { kReady, kRunning, kStopping, kFinished, kFailed };
+// The one name table, as the API, the database and the page write them.
+const char* NameOf(MissionState state);
+std::optional<MissionState> MissionStateNamed(const std::string& name);
+
 // A cell, and its centre in lon/lat where the map is georeferenced.
 struct Place {
   Cell cell;
@@ -89,8 +96,8 @@ struct MissionView {
   std::string id;
   std::string mode;       // simulation, field
   std::string spec_json;  // the spec as the mission keeps it
-  std::string state;      // READY, RUNNING, STOPPING, FINISHED, FAILED (its last run)
-  std::string reason;     // FAILED: why
+  MissionState state = MissionState::kReady;
+  std::string reason;  // FAILED: why
   int t = 0;
   bool done = false;
   std::string map_name;
@@ -112,7 +119,7 @@ struct MissionSummary {
   std::string id;
   double created = 0.0;
   std::string spec_json;  // the stored spec, an uploaded map replaced by its name
-  std::string state;
+  MissionState state = MissionState::kReady;
   int64_t t = 0;
 };
 

@@ -60,7 +60,8 @@ Status MissionService::SaveFieldEvent(Mission& m, const std::string& kind, const
     }
     Result<int64_t> b =
         db.Execute("UPDATE missions SET steps = ?2, state = ?3 WHERE id = ?1",
-                   {m.id(), static_cast<int64_t>(last), std::string(done ? "FINISHED" : "READY")});
+                   {m.id(), static_cast<int64_t>(last),
+                    std::string(NameOf(done ? MissionState::kFinished : MissionState::kReady))});
     return b.ok() ? Status::Ok() : b.status();
   });
   if (!saved.ok()) {

@@ -180,7 +180,7 @@ MissionView Mission::State() const {
   v.id = id_;
   v.mode = spec_.mode;
   v.spec_json = ToJson(spec_).dump();
-  v.state = episode_->done() ? "FINISHED" : "READY";
+  v.state = episode_->done() ? MissionState::kFinished : MissionState::kReady;
   v.t = record_.steps.back().t;
   v.done = episode_->done();
   v.map_name = map().name();

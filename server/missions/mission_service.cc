@@ -202,7 +202,9 @@ Result<Page<MissionSummary>> MissionService::List(int limit, const std::string& 
       spec["map"] = name;
       spec["map_upload"] = {{"href", "/api/v1/missions/" + r.Text(1)}};
     }
-    return MissionSummary{r.Text(1), r.Real(2), spec.dump(), r.Text(4), r.Int(5)};
+    // Written by this server from its name table; one it does not know is shown as failed.
+    return MissionSummary{r.Text(1), r.Real(2), spec.dump(),
+                          MissionStateNamed(r.Text(4)).value_or(MissionState::kFailed), r.Int(5)};
   });
 }
 
@@ -264,9 +266,9 @@ Result<MissionView> MissionService::State(const std::string& id) {
   }
   std::lock_guard<std::mutex> lock(mutex_);
   if (running_[id]) {
-    state.state = "RUNNING";
+    state.state = MissionState::kRunning;
   } else if (auto failed = failed_.find(id); failed != failed_.end()) {
-    state.state = "FAILED";
+    state.state = MissionState::kFailed;
     state.reason = failed->second;
   }
   return state;
@@ -295,7 +297,8 @@ Result<MissionStep> MissionService::StepLocked(Mission& m) {
     if (!a.ok()) return a.status();
     Result<int64_t> b =
         db.Execute("UPDATE missions SET steps = ?2, state = ?3 WHERE id = ?1",
-                   {m.id(), static_cast<int64_t>(t), std::string(done ? "FINISHED" : "READY")});
+                   {m.id(), static_cast<int64_t>(t),
+                    std::string(NameOf(done ? MissionState::kFinished : MissionState::kReady))});
     return b.ok() ? Status::Ok() : b.status();
   });
   if (!saved.ok()) {
@@ -327,7 +330,7 @@ Result<MissionView> MissionService::Stop(const std::string& id) {
   }
   stop_signal_.notify_all();
   MissionView state = m->State();
-  state.state = "STOPPING";
+  state.state = MissionState::kStopping;
   return state;
 }
 
@@ -388,7 +391,7 @@ Result<MissionView> MissionService::Run(const std::string& id, int step_delay_ms
   });
   lock.unlock();
   MissionView state = m->State();
-  state.state = "RUNNING";
+  state.state = MissionState::kRunning;
   return state;
 }
 

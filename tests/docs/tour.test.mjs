@@ -45,8 +45,10 @@ function makeRunArguments() {
   return recipe[1].replace(/^\$\(BUILD_DIR\)\/lakewatch\s+/, '').split(/\s+/);
 }
 
+// A GET, tried again once when its kept-alive connection was closed under it: the server
+// closes idle connections after 5 s, and a pooled one may be reused just as it does.
 async function getJson(url) {
-  const r = await fetch(url);
+  const r = await fetch(url).catch(() => sleep(100).then(() => fetch(url)));
   assert.equal(r.status, 200, `${url}: ${r.status} ${await r.clone().text()}`);
   return r.json();
 }
@@ -96,7 +98,9 @@ test(
         if (!port) await sleep(100);
       }
       const base = `http://127.0.0.1:${port}`;
-      await getJson(`${base}/healthz`);
+      await getJson(`${base}/healthz`).catch((e) => {
+        throw new Error(`${e.message}\nserver:\n${serverLog}`);
+      });
 
       let mission = null;
       let job = null;
@@ -163,6 +167,10 @@ test(
         body: JSON.stringify({ map: 'ypacarai', planner: 'ddqn', policy: job }),
       });
       assert.equal(r.status, 201, await r.text());
+    } catch (e) {
+      // What the server said, and whether it is still there, beside any failure.
+      e.message += `\nserver (exit ${server.exitCode}, signal ${server.signalCode}):\n${serverLog.slice(-3000)}`;
+      throw e;
     } finally {
       server.kill('SIGTERM');
       await new Promise((ok) => (server.exitCode !== null ? ok() : server.on('exit', ok)));
