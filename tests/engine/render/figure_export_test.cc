@@ -2,19 +2,22 @@
 
 #include <gtest/gtest.h>
 
-#include <regex>
-
 #include "render/colormap.h"
 
 namespace lakewatch {
 namespace {
 
-std::vector<std::string> Matches(const std::string& text, const std::string& pattern) {
+// The quoted value after each `prefix` (`<polyline points=` -> every polyline's points), in
+// order. Plain string search: std::regex's GCC 12 headers trip -Wmaybe-uninitialized in the
+// sanitizer build.
+std::vector<std::string> Values(const std::string& text, const std::string& prefix) {
   std::vector<std::string> out;
-  const std::regex re(pattern);
-  for (auto it = std::sregex_iterator(text.begin(), text.end(), re); it != std::sregex_iterator();
-       ++it)
-    out.push_back((*it)[1]);
+  const std::string open = prefix + "\"";
+  for (size_t at = text.find(open); at != std::string::npos; at = text.find(open, at + 1)) {
+    const size_t from = at + open.size(), to = text.find('"', from);
+    if (to == std::string::npos) break;
+    out.push_back(text.substr(from, to - from));
+  }
   return out;
 }
 
@@ -46,12 +49,12 @@ TEST(FigureExport, ALineChartsSvgPlacesEachPointByHand) {
   EXPECT_EQ(svg.rfind("<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"400\" height=\"300\"", 0),
             0u);
   EXPECT_NE(svg.find(">RMSE &lt;all&gt;</text>"), std::string::npos);  // the title, escaped
-  const std::vector<std::string> lines = Matches(svg, "<polyline points=\"([^\"]*)\"");
+  const std::vector<std::string> lines = Values(svg, "<polyline points=");
   ASSERT_EQ(lines.size(), 2u);
   EXPECT_EQ(lines[0].substr(0, lines[0].find(' ')), "50,97.05");
   EXPECT_EQ(lines[1], "50,40.23 161.67,97.05 273.33,119.77 385,131.14 ");
   // One band (series a's), translucent, in its colour; b has none.
-  const std::vector<std::string> bands = Matches(svg, "<polygon points=\"([^\"]*)\"");
+  const std::vector<std::string> bands = Values(svg, "<polygon points=");
   ASSERT_EQ(bands.size(), 1u);
   EXPECT_NE(svg.find("fill=\"" + Hex(SeriesColour(0)) + "\" fill-opacity=\"0.24\""),
             std::string::npos);
@@ -113,8 +116,7 @@ TEST(FigureExport, AFramesSvgMergesRunsAndDrawsThePathAtCellCentres) {
   EXPECT_NE(svg.find("<rect x=\"6.6\" y=\"6.6\" width=\"93.4\" height=\"93.4\" fill=\"" +
                      Hex(kLandColour)),
             std::string::npos);
-  EXPECT_EQ(Matches(svg, "<polyline points=\"([^\"]*)\""),
-            std::vector<std::string>{"146.7,53.3 146.7,146.7 "});
+  EXPECT_EQ(Values(svg, "<polyline points="), std::vector<std::string>{"146.7,53.3 146.7,146.7 "});
   EXPECT_EQ(Count(svg, "<circle "), 1);  // where it is now
   s.waypoints = {Cell{0, 2}};
   EXPECT_EQ(Count(FrameSvg(s, FrameText{}, 300, 200).take(), "<circle "), 2);  // and its ring
