@@ -129,6 +129,11 @@ add_test(NAME Web.SignIn
          COMMAND ${LAKEWATCH_NODE} --test ${CMAKE_CURRENT_SOURCE_DIR}/web/signin.test.mjs)
 set_tests_properties(Web.SignIn PROPERTIES TIMEOUT ${LAKEWATCH_WEB_TIMEOUT}
                      ENVIRONMENT "${LAKEWATCH_WEB_ENV}")
+# The runs tables against more runs than a page: newest first, paging, the empty state.
+add_test(NAME Web.RunsTables
+         COMMAND ${LAKEWATCH_NODE} --test ${CMAKE_CURRENT_SOURCE_DIR}/web/runs_tables.test.mjs)
+set_tests_properties(Web.RunsTables PROPERTIES TIMEOUT ${LAKEWATCH_WEB_TIMEOUT}
+                     ENVIRONMENT "${LAKEWATCH_WEB_ENV}")
 # The charts' tick arithmetic (no browser).
 add_test(NAME Web.Chart COMMAND ${LAKEWATCH_NODE} --test ${CMAKE_CURRENT_SOURCE_DIR}/web/chart.test.mjs)
 # Over TLS: behind nginx running scripts/deploy/nginx-lakewatch.conf, and with serve's own

@@ -6,6 +6,10 @@
 
 namespace lakewatch {
 
+// Which end of a list its first page is: the oldest records, or the newest (what a runs
+// table shows first). A page token continues in the same order.
+enum class ListOrder { kOldestFirst, kNewestFirst };
+
 template <typename T>
 struct Page {
   std::vector<T> items;

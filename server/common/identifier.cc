@@ -36,6 +36,12 @@ Result<int64_t> ParsePageToken(const std::string& token) {
   return static_cast<int64_t>(std::stoll(token.substr(1)));
 }
 
+Result<ListOrder> ParseListOrder(const std::string& text) {
+  if (text.empty() || text == "oldest") return ListOrder::kOldestFirst;
+  if (text == "newest") return ListOrder::kNewestFirst;
+  return Status::InvalidArgument("order: expected \"oldest\" or \"newest\"");
+}
+
 Result<int> ParseLimit(const std::string& text) {
   if (text.empty()) return 20;
   if (text.size() > 3 || text.find_first_not_of("0123456789") != std::string::npos)

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <string>
 
+#include "api/page.h"
 #include "core/status.h"
 
 namespace lakewatch {
@@ -20,5 +21,7 @@ std::string PageToken(int64_t seq);
 Result<int64_t> ParsePageToken(const std::string& token);
 // `limit` query parameter: 1..100, default 20.
 Result<int> ParseLimit(const std::string& text);
+// `order` query parameter: "oldest" (the default) or "newest".
+Result<ListOrder> ParseListOrder(const std::string& text);
 
 }  // namespace lakewatch

@@ -38,12 +38,23 @@ void ApiServer::Impl::AddJobRoutes() {
          return Status::Ok();
        },
        {201, 200}},
-      {"GET", "/api/v1/jobs", "/api/v1/jobs", "List jobs (limit, page_token).",
+      {"GET", "/api/v1/jobs", "/api/v1/jobs",
+       "List jobs (limit, page_token, order: oldest or newest first, type: train, evaluate or "
+       "sweep only).",
        [this](const httplib::Request& req, httplib::Response& res) -> Status {
          int limit = 0;
          LW_ASSIGN_OR_RETURN(limit, ParseLimit(req.get_param_value("limit")));
+         ListOrder order = ListOrder::kOldestFirst;
+         LW_ASSIGN_OR_RETURN(order, ParseListOrder(req.get_param_value("order")));
+         std::optional<JobType> type;
+         if (const std::string name = req.get_param_value("type"); !name.empty()) {
+           type = JobTypeNamed(name);
+           if (!type)
+             return Status::InvalidArgument("type: expected \"train\", \"evaluate\" or \"sweep\"");
+         }
          Page<JobView> page;
-         LW_ASSIGN_OR_RETURN(page, jobs->List(limit, req.get_param_value("page_token")));
+         LW_ASSIGN_OR_RETURN(page,
+                             jobs->List(limit, req.get_param_value("page_token"), order, type));
          SendJson(res, ToJson(page));
          return Status::Ok();
        }},

@@ -58,12 +58,15 @@ void ApiServer::Impl::AddMissionRoutes() {
          return Status::Ok();
        },
        {201, 200}},
-      {"GET", "/api/v1/missions", "/api/v1/missions", "List missions (limit, page_token).",
+      {"GET", "/api/v1/missions", "/api/v1/missions",
+       "List missions (limit, page_token, order: oldest or newest first).",
        [this](const httplib::Request& req, httplib::Response& res) -> Status {
          int limit = 0;
          LW_ASSIGN_OR_RETURN(limit, ParseLimit(req.get_param_value("limit")));
+         ListOrder order = ListOrder::kOldestFirst;
+         LW_ASSIGN_OR_RETURN(order, ParseListOrder(req.get_param_value("order")));
          Page<MissionSummary> page;
-         LW_ASSIGN_OR_RETURN(page, missions->List(limit, req.get_param_value("page_token")));
+         LW_ASSIGN_OR_RETURN(page, missions->List(limit, req.get_param_value("page_token"), order));
          SendJson(res, ToJson(page));
          return Status::Ok();
        }},

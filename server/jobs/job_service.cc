@@ -110,8 +110,9 @@ Result<JobView> JobService::Create(const JobRequest& request, bool* created) {
   return Get(id);
 }
 
-Result<Page<JobView>> JobService::List(int limit, const std::string& page_token) {
-  return store_.List(limit, page_token);
+Result<Page<JobView>> JobService::List(int limit, const std::string& page_token, ListOrder order,
+                                       std::optional<JobType> type) {
+  return store_.List(limit, page_token, order, type);
 }
 
 Result<JobView> JobService::Get(const std::string& id) { return store_.Get(id); }

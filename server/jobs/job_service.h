@@ -49,7 +49,9 @@ class JobService {
   // Each fails with a Status naming what was wrong (invalid argument, not found, conflict,
   // exhausted) or the database's failure (I/O).
   Result<JobView> Create(const JobRequest& request, bool* created);
-  Result<Page<JobView>> List(int limit, const std::string& page_token);
+  Result<Page<JobView>> List(int limit, const std::string& page_token,
+                             ListOrder order = ListOrder::kOldestFirst,
+                             std::optional<JobType> type = std::nullopt);
   Result<JobView> Get(const std::string& id);
   Result<Page<JobEvent>> Events(const std::string& id, const std::string& kind,
                                 const std::string& page_token, int limit);

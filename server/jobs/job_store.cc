@@ -67,14 +67,19 @@ Result<std::optional<std::string>> JobStore::SubmittedBefore(const std::string& 
   return lakewatch::SubmittedBefore(db_, "jobs", submission_id);
 }
 
-Result<Page<JobView>> JobStore::List(int limit, const std::string& page_token) {
-  int64_t after = 0;
-  LW_ASSIGN_OR_RETURN(after, ParsePageToken(page_token));
+Result<Page<JobView>> JobStore::List(int limit, const std::string& page_token, ListOrder order,
+                                     std::optional<JobType> type) {
+  int64_t from = 0;  // the last row of the page before (0: none)
+  LW_ASSIGN_OR_RETURN(from, ParsePageToken(page_token));
+  const bool newest = order == ListOrder::kNewestFirst;
   std::vector<SqlRow> rows;
-  LW_ASSIGN_OR_RETURN(rows,
-                      FromDatabase(db_.Query(std::string("SELECT ") + kJobColumns +
-                                                 " FROM jobs WHERE seq > ?1 ORDER BY seq LIMIT ?2",
-                                             {after, static_cast<int64_t>(limit + 1)})));
+  LW_ASSIGN_OR_RETURN(
+      rows,
+      FromDatabase(db_.Query(
+          std::string("SELECT ") + kJobColumns + " FROM jobs WHERE " +
+              (newest ? "(?1 = 0 OR seq < ?1)" : "seq > ?1") +
+              " AND (?3 = '' OR type = ?3) ORDER BY seq" + (newest ? " DESC" : "") + " LIMIT ?2",
+          {from, static_cast<int64_t>(limit + 1), std::string(type ? NameOf(*type) : "")})));
   return PageOf<JobView>(rows, limit, JobOfRow);
 }
 

@@ -45,8 +45,9 @@ class JobStore {
   // The job a submission id made before, if any.
   Result<std::optional<std::string>> SubmittedBefore(const std::string& submission_id);
   Result<JobView> Get(const std::string& id);
-  // Oldest first, from after the page token.
-  Result<Page<JobView>> List(int limit, const std::string& page_token);
+  // From after the page token, in `order`; of one type only when `type` is set.
+  Result<Page<JobView>> List(int limit, const std::string& page_token, ListOrder order,
+                             std::optional<JobType> type);
   Result<Page<JobEvent>> Events(const std::string& id, const std::string& kind,
                                 const std::string& page_token, int limit);
   Result<std::vector<ArtifactView>> Artifacts(const std::string& id);

@@ -184,15 +184,18 @@ Result<MissionView> MissionService::Create(const MissionSpec& spec, bool* create
   return mission->State();
 }
 
-Result<Page<MissionSummary>> MissionService::List(int limit, const std::string& page_token) {
-  int64_t after = 0;
-  LW_ASSIGN_OR_RETURN(after, ParsePageToken(page_token));
+Result<Page<MissionSummary>> MissionService::List(int limit, const std::string& page_token,
+                                                  ListOrder order) {
+  int64_t from = 0;  // the last row of the page before (0: none)
+  LW_ASSIGN_OR_RETURN(from, ParsePageToken(page_token));
+  const bool newest = order == ListOrder::kNewestFirst;
   std::vector<SqlRow> rows;
   LW_ASSIGN_OR_RETURN(
-      rows, FromDatabase(
-                db_.Query("SELECT seq, id, created, spec, state, steps FROM missions WHERE seq > ?1"
-                          " ORDER BY seq LIMIT ?2",
-                          {after, static_cast<int64_t>(limit + 1)})));
+      rows, FromDatabase(db_.Query(
+                std::string("SELECT seq, id, created, spec, state, steps FROM missions WHERE ") +
+                    (newest ? "(?1 = 0 OR seq < ?1) ORDER BY seq DESC" : "seq > ?1 ORDER BY seq") +
+                    " LIMIT ?2",
+                {from, static_cast<int64_t>(limit + 1)})));
   return PageOf<MissionSummary>(rows, limit, [](const SqlRow& r) {
     json spec = json::parse(r.Text(3));
     // A list page never carries an uploaded map (up to the body cap, on every page): its

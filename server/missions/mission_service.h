@@ -42,7 +42,8 @@ class MissionService {
   // Each of these fails with a Status that names what was wrong (invalid argument, not
   // found, conflict, exhausted) or the database's failure (I/O).
   Result<MissionView> Create(const MissionSpec& spec, bool* created);
-  Result<Page<MissionSummary>> List(int limit, const std::string& page_token);
+  Result<Page<MissionSummary>> List(int limit, const std::string& page_token,
+                                    ListOrder order = ListOrder::kOldestFirst);
   Result<MissionView> State(const std::string& id);
   Result<std::vector<MissionStep>> Steps(const std::string& id, int from, int to);
   Result<MissionStep> Step(const std::string& id);  // one step, now

@@ -33,12 +33,12 @@ export function progressBar(job) {
 // The jobs of one type (null: every type), newest first, at most `most`; with `pick`, a
 // checkbox per job (the runs to overlay).
 export async function jobList(type, pick = false, most = 100) {
-  const jobs = await api('GET', '/jobs?limit=100');
+  const jobs = await api(
+    'GET',
+    `/jobs?order=newest&limit=${Math.min(most, 100)}${type ? `&type=${type}` : ''}`,
+  );
   const body = el('tbody');
-  for (const j of jobs.items
-    .filter((x) => type === null || x.type === type)
-    .reverse()
-    .slice(0, most))
+  for (const j of jobs.items)
     body.append(
       el(
         'tr',

@@ -146,21 +146,37 @@ export async function missionsView(box) {
     });
     location.hash = `#/missions/${m.id}?step=0&layers=mean,uncertainty&paths=1&follow=1`;
   };
+  // The missions newest first, ten a page; "Older missions" adds the next page below.
   const list = el('tbody');
-  const missions = await api('GET', '/missions?limit=50');
-  for (const m of missions.items.reverse().slice(0, 10))
-    list.append(
-      el(
-        'tr',
-        {},
-        el('td', {}, el('a', { href: `#/missions/${m.id}?step=0`, text: m.id })),
-        el('td', { text: m.spec.mode === 'field' ? `${m.spec.planner} (field)` : m.spec.planner }),
-        el('td', { text: m.spec.map }),
-        el('td', { text: m.spec.seed }),
-        el('td', { text: m.state }),
-        el('td', { text: m.t }),
-      ),
-    );
+  const older = el('button', { type: 'button', id: 'missions-older', text: 'Older missions', hidden: true });
+  const none = el('p', {
+    id: 'missions-none',
+    class: 'muted',
+    text: 'No missions yet: create one below.',
+    hidden: true,
+  });
+  let token = '';
+  const more = async () => {
+    const page = await api('GET', `/missions?order=newest&limit=10${token ? `&page_token=${token}` : ''}`);
+    for (const m of page.items)
+      list.append(
+        el(
+          'tr',
+          {},
+          el('td', {}, el('a', { href: `#/missions/${m.id}?step=0`, text: m.id })),
+          el('td', { text: m.spec.mode === 'field' ? `${m.spec.planner} (field)` : m.spec.planner }),
+          el('td', { text: m.spec.map }),
+          el('td', { text: m.spec.seed }),
+          el('td', { text: m.state }),
+          el('td', { text: m.t }),
+        ),
+      );
+    token = page.next_page_token || '';
+    older.hidden = !token;
+    none.hidden = list.children.length > 0;
+  };
+  older.onclick = act(more);
+  await more();
   // What is there first (the missions and jobs of the lists' first page, latest first), then
   // the forms to make more.
   box.replaceChildren(
@@ -182,6 +198,8 @@ export async function missionsView(box) {
         ),
         list,
       ),
+      none,
+      older,
     ),
     el('section', {}, el('h2', { text: 'Jobs' }), await jobList(null, false, 10)),
     el(

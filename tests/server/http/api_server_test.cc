@@ -367,6 +367,24 @@ TEST(ApiServer, PaginationWalksEveryItemOnce) {
   ExpectError(s.Get("/api/v1/missions?limit=0"), 400, "invalid_parameter");
   ExpectError(s.Get("/api/v1/missions?limit=1000"), 400, "invalid_parameter");
   ExpectError(s.Get("/api/v1/jobs?limit=-3"), 400, "invalid_parameter");
+  // Newest first, page by page, each item once (the runs tables' order).
+  std::vector<std::string> newest;
+  token.clear();
+  pages = 0;
+  do {
+    const json page = s.Get("/api/v1/missions?order=newest&limit=2" +
+                            (token.empty() ? std::string() : "&page_token=" + token))
+                          .body;
+    for (const json& m : page["items"]) newest.push_back(m["id"]);
+    token = page.value("next_page_token", "");
+    ++pages;
+  } while (!token.empty() && pages < 10);
+  EXPECT_EQ(pages, 3);
+  EXPECT_EQ(newest, std::vector<std::string>(ids.rbegin(), ids.rend()));
+  const TestServer::Reply sideways = s.Get("/api/v1/missions?order=sideways");
+  ExpectError(sideways, 400, "invalid_parameter");
+  EXPECT_EQ(sideways.body.value("message", ""), "order: expected \"oldest\" or \"newest\"");
+  ExpectError(s.Get("/api/v1/jobs?type=bake"), 400, "invalid_parameter");
 }
 
 TEST(ApiServer, BadMissionSpecsNameTheField) {
@@ -1016,6 +1034,9 @@ TEST(ApiServer, EvaluationJobRunsAndItsArtifactsDownload) {
   const json logs = s.Get("/api/v1/jobs/" + id + "/logs").body["items"];
   ASSERT_GE(logs.size(), 2u);
   EXPECT_EQ(logs.back()["body"]["line"], "finished");
+  // A list of one type holds that type's jobs only, newest first.
+  EXPECT_EQ(s.Get("/api/v1/jobs?order=newest&type=evaluate").body["items"][0]["id"], id);
+  EXPECT_TRUE(s.Get("/api/v1/jobs?type=train").body["items"].empty());
   // Bad specs are named; the queue is bounded by episodes too.
   ExpectError(s.Post("/api/v1/jobs", {{"type", "bake"}}), 400, "invalid_parameter");
   ExpectError(s.Post("/api/v1/jobs",

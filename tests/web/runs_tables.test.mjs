@@ -1,0 +1,95 @@
+// The missions and jobs lists of the page against a server with more runs than one page:
+// newest first, "Older missions" pages on, an empty server says so. Their own server, so that
+// the many runs made here change no other test's lists.
+import { test, before, after } from 'node:test';
+import assert from 'node:assert/strict';
+import { startServer, launchBrowser, recordErrors, ms } from './harness.mjs';
+
+let server;
+let browser;
+const pageErrors = [];
+
+before(async () => {
+  server = await startServer();
+  browser = await launchBrowser();
+});
+
+after(async () => {
+  await browser?.close();
+  server?.stop();
+});
+
+async function page(path) {
+  const p = await browser.newPage({ viewport: { width: 1400, height: 1000 } });
+  recordErrors(p, path, pageErrors);
+  await p.goto(`${server.base}/${path}`);
+  return p;
+}
+
+async function post(path, body) {
+  for (;;) {
+    const r = await fetch(`${server.base}/api/v1${path}`, {
+      method: 'POST',
+      headers: { 'Content-Type': 'application/json' },
+      body: JSON.stringify(body),
+    });
+    // A full job queue says when to come back; a test that makes many jobs waits for it.
+    if (r.status === 429) {
+      await new Promise((ok) => setTimeout(ok, ms(200)));
+      continue;
+    }
+    if (r.status !== 201) assert.fail(`${path}: ${r.status} ${await r.text()}`);
+    return r.json();
+  }
+}
+
+const ids = (p, table) =>
+  p.$$eval(`${table} tbody tr td:first-child a`, (as) => as.map((a) => a.textContent));
+
+test('an empty server says it has no missions yet', async () => {
+  const p = await page('#/missions');
+  await p.waitForSelector('#missions-none:not([hidden])');
+  assert.equal(await p.locator('#missions tbody tr').count(), 0);
+  assert.ok(await p.locator('#missions-older').isHidden());
+  await p.close();
+});
+
+test('with 60 missions the newest is first, and "Older missions" pages on in order', async () => {
+  const made = [];
+  for (let k = 0; k < 60; ++k) made.push((await post('/missions', { planner: 'random', seed: k })).id);
+  const p = await page('#/missions');
+  await p.waitForSelector('#missions tbody tr');
+  const first = await ids(p, '#missions');
+  assert.deepEqual(first, made.slice(-10).reverse());
+  assert.ok(await p.locator('#missions-none').isHidden());
+  await p.click('#missions-older');
+  await p.waitForFunction(() => document.querySelectorAll('#missions tbody tr').length === 20);
+  assert.deepEqual(await ids(p, '#missions'), made.slice(-20).reverse());
+  await p.close();
+});
+
+test('with 120 jobs the newest of each list is first', async () => {
+  // Tiny evaluations, so that 120 of them run in seconds.
+  const spec = {
+    fleet: { budget: 6 },
+    evaluation: { sds_sets: [[0.05, 0.1]], planners: ['random'], episodes: 1 },
+    shards: 1,
+  };
+  const made = [];
+  for (let k = 0; k < 120; ++k) made.push((await post('/jobs', { type: 'evaluate', spec })).id);
+  for (const [path, table] of [
+    ['#/missions', '#all-jobs'],
+    ['#/evaluations', '#evaluate-jobs'],
+  ]) {
+    const p = await page(path);
+    await p.waitForSelector(`${table} tbody tr`);
+    const shown = await ids(p, table);
+    assert.equal(shown[0], made[made.length - 1], `${path}: the newest job is not first`);
+    assert.deepEqual(shown.slice(0, 10), made.slice(-10).reverse());
+    await p.close();
+  }
+});
+
+test('no uncaught errors and no console errors in these pages', () => {
+  assert.deepEqual(pageErrors, []);
+});
