@@ -1,49 +1,24 @@
 #include "api/job_types.h"
 
+#include "core/json_reader.h"
+
 namespace lakewatch {
 
 namespace {
 
-struct JobTypeName {
-  JobType type;
-  const char* name;
-};
-constexpr JobTypeName kJobTypes[] = {
-    {JobType::kTrain, "train"}, {JobType::kEvaluate, "evaluate"}, {JobType::kSweep, "sweep"}};
-struct JobStateName {
-  JobState state;
-  const char* name;
-};
-constexpr JobStateName kJobStates[] = {{JobState::kPending, "PENDING"},
-                                       {JobState::kRunning, "RUNNING"},
-                                       {JobState::kSucceeded, "SUCCEEDED"},
-                                       {JobState::kFailed, "FAILED"},
-                                       {JobState::kStopped, "STOPPED"}};
+constexpr std::array<EnumName<JobType>, 3> kJobTypes = {
+    {{JobType::kTrain, "train"}, {JobType::kEvaluate, "evaluate"}, {JobType::kSweep, "sweep"}}};
+constexpr std::array<EnumName<JobState>, 5> kJobStates = {{{JobState::kPending, "PENDING"},
+                                                           {JobState::kRunning, "RUNNING"},
+                                                           {JobState::kSucceeded, "SUCCEEDED"},
+                                                           {JobState::kFailed, "FAILED"},
+                                                           {JobState::kStopped, "STOPPED"}}};
 
 }  // namespace
 
-const char* NameOf(JobType type) {
-  for (const JobTypeName& t : kJobTypes)
-    if (t.type == type) return t.name;
-  return "?";
-}
-
-const char* NameOf(JobState state) {
-  for (const JobStateName& s : kJobStates)
-    if (s.state == state) return s.name;
-  return "?";
-}
-
-std::optional<JobType> JobTypeNamed(const std::string& name) {
-  for (const JobTypeName& t : kJobTypes)
-    if (name == t.name) return t.type;
-  return std::nullopt;
-}
-
-std::optional<JobState> JobStateNamed(const std::string& name) {
-  for (const JobStateName& s : kJobStates)
-    if (name == s.name) return s.state;
-  return std::nullopt;
-}
+const char* NameOf(JobType type) { return NameOf(type, kJobTypes); }
+const char* NameOf(JobState state) { return NameOf(state, kJobStates); }
+std::optional<JobType> JobTypeNamed(const std::string& name) { return ValueOf(name, kJobTypes); }
+std::optional<JobState> JobStateNamed(const std::string& name) { return ValueOf(name, kJobStates); }
 
 }  // namespace lakewatch

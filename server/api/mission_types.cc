@@ -1,31 +1,23 @@
 #include "api/mission_types.h"
 
+#include "core/json_reader.h"
+
 namespace lakewatch {
 
 namespace {
 
-struct MissionStateName {
-  MissionState state;
-  const char* name;
-};
-constexpr MissionStateName kMissionStates[] = {{MissionState::kReady, "READY"},
-                                               {MissionState::kRunning, "RUNNING"},
-                                               {MissionState::kStopping, "STOPPING"},
-                                               {MissionState::kFinished, "FINISHED"},
-                                               {MissionState::kFailed, "FAILED"}};
+constexpr std::array<EnumName<MissionState>, 5> kMissionStates = {
+    {{MissionState::kReady, "READY"},
+     {MissionState::kRunning, "RUNNING"},
+     {MissionState::kStopping, "STOPPING"},
+     {MissionState::kFinished, "FINISHED"},
+     {MissionState::kFailed, "FAILED"}}};
 
 }  // namespace
 
-const char* NameOf(MissionState state) {
-  for (const MissionStateName& s : kMissionStates)
-    if (s.state == state) return s.name;
-  return "?";
-}
-
+const char* NameOf(MissionState state) { return NameOf(state, kMissionStates); }
 std::optional<MissionState> MissionStateNamed(const std::string& name) {
-  for (const MissionStateName& s : kMissionStates)
-    if (name == s.name) return s.state;
-  return std::nullopt;
+  return ValueOf(name, kMissionStates);
 }
 
 }  // namespace lakewatch

@@ -235,7 +235,11 @@ Result<JobRequest> ReadJobRequest(const std::string& body_json, const JobLimits&
   const json& spec = body["spec"];
   request.spec_json = spec.dump();
   LW_ASSIGN_OR_RETURN(request.spec, ReadSpec(*type, spec, limits));
-  LW_ASSIGN_OR_RETURN(request.where, ReadClusterRequest(body_json, *type, cluster));
+  // Where it runs, from the body's two keys alone (not the spec again).
+  json where = json::object();
+  for (const char* key : {"executor", "cluster"})
+    if (body.contains(key)) where[key] = body[key];
+  LW_ASSIGN_OR_RETURN(request.where, ReadClusterRequest(where.dump(), *type, cluster));
   return request;
 }
 

@@ -5,6 +5,7 @@
 #include <set>
 #include <sstream>
 
+#include "api/api_json.h"
 #include "core/json_file.h"
 #include "core/json_reader.h"
 
@@ -119,16 +120,13 @@ Result<FieldReading> ParseFieldReading(const json& item, const GridMap& map,
   return r;
 }
 
+ReadingView ViewOf(const FieldReading& r, const std::string& vehicle_name) {
+  return ReadingView{vehicle_name, r.time, r.cell, r.where, r.value};
+}
+
 json ToJson(const FieldReading& r, const std::vector<std::string>& vehicle_names) {
-  json j = {{"vehicle", vehicle_names.at(r.vehicle)},
-            {"time", r.time},
-            {"cell", {r.cell.row, r.cell.col}},
-            {"value", r.value}};
-  if (r.where) {
-    j["lon"] = r.where->lon;
-    j["lat"] = r.where->lat;
-  }
-  return j;
+  // Stored as the API shows a reading: the one encoder of both.
+  return ToJson(ViewOf(r, vehicle_names.at(r.vehicle)));
 }
 
 }  // namespace lakewatch

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "api/mission_types.h"
 #include "core/cell.h"
 #include "core/grid_map.h"
 #include "core/status.h"
@@ -38,6 +39,9 @@ struct FieldReading {
 Result<FieldReading> ParseFieldReading(const nlohmann::json& item, const GridMap& map,
                                        const std::vector<std::string>& vehicle_names,
                                        const ValueRange& range = {});
+
+// The reading as the API shows it, `vehicle_name` its vehicle's.
+ReadingView ViewOf(const FieldReading& reading, const std::string& vehicle_name);
 
 // The stored form (ParseFieldReading reads it back to the same reading).
 nlohmann::json ToJson(const FieldReading& reading, const std::vector<std::string>& vehicle_names);

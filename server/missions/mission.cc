@@ -172,7 +172,7 @@ MissionView Mission::State() const {
     if (spec_.field()) {
       std::optional<ReadingView> last;
       if (const std::optional<FieldReading>& r = last_reading_[i])
-        last = ReadingView{vehicle_names_[i], r->time, r->cell, r->where, r->value};
+        last = ViewOf(*r, vehicle_names_[i]);
       agent.field = AgentView::Field{vehicle_names_[i], static_cast<bool>(retired_[i]),
                                      PlaceOf(a.position), last};
     }
