@@ -134,6 +134,12 @@ add_test(NAME Web.RunsTables
          COMMAND ${LAKEWATCH_NODE} --test ${CMAKE_CURRENT_SOURCE_DIR}/web/runs_tables.test.mjs)
 set_tests_properties(Web.RunsTables PROPERTIES TIMEOUT ${LAKEWATCH_WEB_TIMEOUT}
                      ENVIRONMENT "${LAKEWATCH_WEB_ENV}")
+# The loop the dashboard exists for: a trained policy picked by name, its mission, its
+# evaluation; mission states and end reasons; the lost-server banner across a restart.
+add_test(NAME Web.Workflow
+         COMMAND ${LAKEWATCH_NODE} --test ${CMAKE_CURRENT_SOURCE_DIR}/web/workflow.test.mjs)
+set_tests_properties(Web.Workflow PROPERTIES TIMEOUT ${LAKEWATCH_WEB_TIMEOUT}
+                     ENVIRONMENT "${LAKEWATCH_WEB_ENV}")
 # The charts' tick arithmetic (no browser).
 add_test(NAME Web.Chart COMMAND ${LAKEWATCH_NODE} --test ${CMAKE_CURRENT_SOURCE_DIR}/web/chart.test.mjs)
 # Over TLS: behind nginx running scripts/deploy/nginx-lakewatch.conf, and with serve's own

@@ -16,6 +16,35 @@ export function showError(message) {
   box.hidden = !message;
 }
 
+// The link to the server, watched as QGroundControl watches a vehicle's: a request that
+// cannot reach it or a stream that drops shows the banner at once; /healthz is then asked
+// every two seconds, and when it answers the banner says so, the streams reopen (from the
+// first step they have not seen) and the banner goes.
+const reconnects = new Set();
+let lostSince = null;
+function banner(text, kind) {
+  const box = document.getElementById('connection');
+  box.textContent = text;
+  box.className = kind;
+  box.hidden = !text;
+}
+export function connectionLost() {
+  if (lostSince) return;
+  lostSince = new Date();
+  banner(`Lost the server at ${lostSince.toLocaleTimeString()}: reconnecting…`, 'lost');
+  const probe = async () => {
+    const res = await fetch('/healthz', { cache: 'no-store' }).catch(() => null);
+    if (!res || !res.ok) return setTimeout(probe, 2000);
+    lostSince = null;
+    banner('Reconnected to the server.', 'back');
+    setTimeout(() => {
+      if (!lostSince) banner('', '');
+    }, 3000);
+    for (const again of [...reconnects]) again();
+  };
+  setTimeout(probe, 2000);
+}
+
 const authHeaders = () => (session.token ? { Authorization: `Bearer ${session.token}` } : {});
 
 // A GET whose failure is not the user's business (an optional panel): null instead of an error.
@@ -24,8 +53,20 @@ export async function quietGet(path) {
   return res && res.ok ? res.json() : null;
 }
 
-// Every API error is shown in words: "409 conflict: mission m-... is finished".
-export async function api(method, path, body) {
+// A refusal in the form's own words: the API's key at the start of the server's message
+// ("spec.evaluation.episodes: ...") replaced by the label the form shows ("Episodes: ...").
+export function inFormTerms(message, fields = {}) {
+  for (const [key, label] of Object.entries(fields))
+    if (message.startsWith(`${key}:`) || message.startsWith(`${key}[`) || message.startsWith(`${key}.`))
+      return `${label}${message.slice(key.length)}`;
+  return message;
+}
+
+// Every API error is shown in words: "409 conflict: mission m-... is finished", in the
+// page's alert box, or next to the form that sent it (options.errorsIn, a fieldError box,
+// with options.fields naming the API's keys as the form does).
+export async function api(method, path, body, options = {}) {
+  const say = (message) => (options.errorsIn ? options.errorsIn.say(message) : showError(message));
   let res;
   try {
     const headers = {
@@ -38,7 +79,8 @@ export async function api(method, path, body) {
       body: body === undefined ? (method === 'GET' ? undefined : '{}') : JSON.stringify(body),
     });
   } catch (e) {
-    showError(`cannot reach the server: ${e.message}`);
+    say(`cannot reach the server: ${e.message}`);
+    connectionLost();
     throw e;
   }
   const text = await res.text();
@@ -51,26 +93,42 @@ export async function api(method, path, body) {
   if (!res.ok) {
     const message =
       data && data.message
-        ? `${res.status} ${data.error_code}: ${data.message}`
+        ? inFormTerms(data.message, options.fields)
         : `${res.status}: ${text.slice(0, 200)}`;
-    showError(message);
+    say(res.status >= 500 ? `the server failed (${res.status}): ${message}` : message);
     if (res.status === 401) session.onUnauthorized(message);
-    throw new Error(message);
+    throw new Refusal(message);
   }
-  showError('');
   return data;
 }
 
-// A click handler for work that may fail. An API error or a refusal is in the alert box
-// already; anything else is a fault of the page: said in words, and logged (the browser
-// tests fail on it).
-export const act = (work) => () => {
-  work().catch((e) => {
-    if (!document.getElementById('error').hidden) return;
-    showError(`the page failed: ${e.message}`);
-    console.error(e);
-  });
-};
+// What the page has said already (an API error, a check before sending): not a fault.
+export class Refusal extends Error {}
+
+// A handler for work a user started, that may fail. The message of the last one stays
+// until the user acts again (a background request never wipes it); `where`: a fieldError
+// box next to the form, else the page's alert box. A refusal is shown already; anything
+// else is a fault of the page: said in words, and logged (the browser tests fail on it).
+export const act =
+  (work, where = null) =>
+  (...args) => {
+    if (where) where.say('');
+    else showError('');
+    return Promise.resolve()
+      .then(() => work(...args))
+      .catch((e) => {
+        if (e instanceof Refusal) return;
+        (where ? where.say : showError)(`the page failed: ${e.message}`);
+        console.error(e);
+      });
+  };
+
+// A check before sending: said next to the form, and the action ends there.
+export function refuse(where, message) {
+  if (where) where.say(message);
+  else showError(message);
+  throw new Refusal(message);
+}
 
 // A live stream (missions/ID or jobs/ID); returns the function that closes it.
 export function subscribe(topic, onMessage) {
@@ -94,16 +152,24 @@ export function subscribe(topic, onMessage) {
       if (message.type === 'step') next = message.t + 1;
       onMessage(message);
     };
-    ws.onerror = () => showError(`the live stream of ${topic} failed; reload to retry`);
     // A subscriber that fell too far behind is closed with 1013 ("try again later"): it
-    // comes back for the steps it has not seen.
+    // comes back for the steps it has not seen; a stream that dropped (the server gone)
+    // comes back with the server.
     ws.onclose = (e) => {
-      if (!ended && e.code === 1013) setTimeout(open, 1000);
+      if (ended) return;
+      if (e.code === 1013) return setTimeout(open, 1000);
+      reconnects.add(reopen);
+      connectionLost();
     };
+  };
+  const reopen = () => {
+    reconnects.delete(reopen);
+    if (!ended) open();
   };
   open();
   return () => {
     ended = true;
+    reconnects.delete(reopen);
     ws.close();
   };
 }
@@ -122,7 +188,6 @@ export async function signIn(token) {
   }
   session.token = token;
   sessionStorage.setItem('lakewatch-token', token);
-  showError('');
   return null;
 }
 

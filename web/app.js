@@ -12,14 +12,18 @@ import { trainingView } from './views/training.js';
 import { evaluationsView } from './views/evaluations.js';
 import { jobView } from './views/job.js';
 import { signInView } from './views/signin.js';
+import { policiesView, policyView } from './views/policies.js';
 
 const ROUTES = [
   [(p) => p[0] === 'missions' && p[1], (box, p, params) => missionView(box, p[1], params)],
-  [(p) => !p.length || p[0] === 'missions', (box) => missionsView(box)],
+  [(p) => !p.length || p[0] === 'missions', (box, p, params) => missionsView(box, params)],
   [(p) => p[0] === 'compare', (box, p, params) => compareView(box, params)],
   [(p) => p[0] === 'training', (box) => trainingView(box)],
   [(p) => p[0] === 'evaluations', (box) => evaluationsView(box)],
   [(p) => p[0] === 'jobs' && p[1], (box, p) => jobView(box, p[1])],
+  // A sweep point's policy is "<job id>/point-K": the rest of the path.
+  [(p) => p[0] === 'policies' && p[1], (box, p) => policyView(box, p.slice(1).join('/'))],
+  [(p) => p[0] === 'policies', (box) => policiesView(box)],
 ];
 
 // The menu entry of a view: a job belongs to Training (its own view may say otherwise).

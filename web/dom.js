@@ -22,3 +22,14 @@ export const fmt = (v, d = 4) => (v === undefined || v === null ? '–' : Number
 
 // The page's one view element.
 export const viewBox = () => document.getElementById('view');
+
+// The place a form's errors appear, next to the field or button they are about: say(text)
+// shows it (role=alert reads it out), say('') hides it.
+export function fieldError(id) {
+  const box = el('p', { id, class: 'field-error', role: 'alert', hidden: true });
+  box.say = (message) => {
+    box.textContent = message;
+    box.hidden = !message;
+  };
+  return box;
+}

@@ -13,6 +13,8 @@ const tickLabels = (u, splits) => {
   const d = stepDecimals(splits.length > 1 ? Math.abs(splits[1] - splits[0]) : 1);
   return splits.map((v) => (v === null ? '' : v.toFixed(d)));
 };
+// On a narrow screen a chart takes the page's width (less its margins), never more.
+const narrowWidth = () => Math.max(240, document.documentElement.clientWidth - 40);
 const valueText = (v) =>
   v === null || v === undefined || !Number.isFinite(v) ? '–' : Number(v).toPrecision(4);
 
@@ -151,7 +153,7 @@ export class LinePlot {
     this.u = new uPlot(
       {
         title: spec.title,
-        width: spec.width || 620,
+        width: Math.min(spec.width || 620, narrowWidth()),
         height: spec.height || 240,
         scales,
         axes,

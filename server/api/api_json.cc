@@ -92,6 +92,7 @@ json ToJson(const MissionView& m) {
             {"agents", agents},
             {"metrics", ToJson(m.last)["metrics"]}};
   if (!m.reason.empty()) j["reason"] = m.reason;
+  if (!m.ended.empty()) j["ended"] = m.ended;
   if (m.field) {
     j["readings"] = m.field->readings;
     j["revision"] = m.field->revision;

@@ -97,7 +97,11 @@ struct MissionView {
   std::string mode;       // simulation, field
   std::string spec_json;  // the spec as the mission keeps it
   MissionState state = MissionState::kReady;
-  std::string reason;  // FAILED: why
+  // Why it is where it is, in words: FINISHED (budget spent, the collision limit, every
+  // vehicle retired), FAILED (its last run's failure), READY after a stopped run.
+  std::string reason;
+  // FINISHED: budget, collision_limit or retired; READY after a stop: stopped; else empty.
+  std::string ended;
   int t = 0;
   bool done = false;
   std::string map_name;

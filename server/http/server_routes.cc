@@ -1,4 +1,6 @@
 // The server's own routes: health, version, sign-in, the API's description, maps, policies.
+#include <filesystem>
+
 #include "api/api_json.h"
 #include "core/json_file.h"
 #include "rl/policy_library.h"
@@ -111,6 +113,9 @@ void ApiServer::Impl::AddServerRoutes() {
          auto describe = [this](json& item, const std::string& path) {
            Result<PolicyHeader> h = ReadPolicyHeader(path);
            if (!h.ok()) return;
+           std::error_code ec;
+           const auto bytes = std::filesystem::file_size(path, ec);
+           if (!ec) item["bytes"] = bytes;
            item["network"] = {{"architecture", h.value().architecture},
                               {"map_agnostic", h.value().map_agnostic},
                               {"input", h.value().input}};

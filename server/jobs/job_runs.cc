@@ -214,9 +214,19 @@ Status JobService::RecordEvaluation(const std::string& id, const std::string& di
 Status JobService::RunEvaluate(const std::string& id, const EvaluateJobSpec& spec,
                                Running& running) {
   EvaluateJobSpec in = spec;
-  bool ddqn = false;
-  for (const std::string& p : in.spec.planners) ddqn |= p == "ddqn";
-  LW_ASSIGN_OR_RETURN(in.spec.make_planner, policies_.Maker(in.policy, in.spec.map, 0.0, ddqn));
+  if (in.policies.empty()) {
+    bool ddqn = false;
+    for (const std::string& p : in.spec.planners) ddqn |= p == "ddqn";
+    LW_ASSIGN_OR_RETURN(in.spec.make_planner, policies_.Maker(in.policy, in.spec.map, 0.0, ddqn));
+  } else {
+    std::vector<NamedPolicy> named;
+    for (const std::string& name : in.policies) {
+      const std::string path = policies_.PathOf(name);
+      if (path.empty()) return Status::InvalidArgument("policy \"" + name + "\" is gone");
+      named.push_back({"ddqn:" + name, {path}});
+    }
+    LW_ASSIGN_OR_RETURN(in.spec.make_planner, PlannersWithPolicies(named, in.spec.map, 0.0));
+  }
   Result<EvaluationResult> r = EvaluateInShards(id, in.spec, in.shards, running,
                                                 {0, EpisodesToRun(in.spec), WallClockSeconds()});
   if (!r.ok()) return running.stop ? Status::Ok() : r.status();

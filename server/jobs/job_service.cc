@@ -77,6 +77,13 @@ Result<JobView> JobService::Create(const JobRequest& request, bool* created) {
     bool ddqn = false;
     for (const std::string& p : evaluate->spec.planners) ddqn |= p == "ddqn";
     if (ddqn) LW_RETURN_IF_ERROR(policies_.Get(evaluate->policy, evaluate->spec.map).status());
+    for (const std::string& name : evaluate->policies)
+      LW_RETURN_IF_ERROR(
+          policies_.Get(name, evaluate->spec.map).status().WithContext("spec.policies"));
+    if (!evaluate->policies.empty() && request.where.executor != "local")
+      return Status::InvalidArgument(
+          "spec.policies: an evaluation of several policies runs on this server (executor "
+          "\"local\"); a cluster evaluation takes one (spec.policy)");
   }
   const bool on_cluster = request.where.executor != "local";
   const std::string id = NewId('j');

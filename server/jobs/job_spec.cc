@@ -56,6 +56,23 @@ Result<EvaluateJobSpec> ReadEvaluateJobSpec(const json& body, const JobLimits& l
     in.policy = j["policy"].get<std::string>();
     j.erase("policy");
   }
+  if (j.contains("policies")) {
+    const json& names = j["policies"];
+    if (!in.policy.empty())
+      return Status::InvalidArgument("spec.policies: give policy or policies, not both");
+    const bool listed = names.is_array() && !names.empty() && names.size() <= 16 &&
+                        std::all_of(names.begin(), names.end(), [](const json& n) {
+                          return n.is_string() && !n.get<std::string>().empty();
+                        });
+    if (!listed) return Status::InvalidArgument("spec.policies: expected 1 to 16 policy names");
+    for (const json& n : names) {
+      const std::string name = n.get<std::string>();
+      if (std::find(in.policies.begin(), in.policies.end(), name) != in.policies.end())
+        return Status::InvalidArgument("spec.policies: \"" + name + "\" is named twice");
+      in.policies.push_back(name);
+    }
+    j.erase("policies");
+  }
   j.erase("$comment");
   in.shards = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   if (j.contains("shards")) {
@@ -65,6 +82,8 @@ Result<EvaluateJobSpec> ReadEvaluateJobSpec(const json& body, const JobLimits& l
     in.shards = j["shards"].get<int>();
     j.erase("shards");
   }
+  const bool planners_named = j.contains("evaluation") && j["evaluation"].is_object() &&
+                              j["evaluation"].contains("planners");
   if (j.contains("evaluation")) {
     Status st = ApplyEvaluationSection(j["evaluation"], in.spec);
     if (!st.ok()) return Status::InvalidArgument("spec.evaluation." + st.message());
@@ -73,10 +92,25 @@ Result<EvaluateJobSpec> ReadEvaluateJobSpec(const json& body, const JobLimits& l
   Status st = ApplyJson(j, in.spec.config);
   if (!st.ok()) return Status::InvalidArgument("spec." + st.message());
   if (in.spec.sd_sets.empty()) in.spec.sd_sets = {in.spec.config.fleet.sensor_sds};
-  if (in.spec.planners.empty()) in.spec.planners = PlannerNames();
+  // Every heuristic when none is named; an empty list names none (policies only).
+  if (in.spec.planners.empty() && !planners_named) in.spec.planners = PlannerNames();
   for (const std::string& p : in.spec.planners)
     if (const std::string why = UnknownPlanner(p); !why.empty())
       return Status::InvalidArgument("spec.evaluation.planners: " + why);
+  if (!in.policies.empty()) {
+    if (std::find(in.spec.planners.begin(), in.spec.planners.end(), "ddqn") !=
+        in.spec.planners.end())
+      return Status::InvalidArgument(
+          "spec.evaluation.planners: leave out \"ddqn\" when spec.policies names the "
+          "networks: each is its own planner (ddqn:NAME)");
+    // First: the first planner is the one every other is paired against.
+    std::vector<std::string> networks;
+    for (const std::string& name : in.policies) networks.push_back("ddqn:" + name);
+    in.spec.planners.insert(in.spec.planners.begin(), networks.begin(), networks.end());
+  }
+  if (in.spec.planners.empty())
+    return Status::InvalidArgument(
+        "spec.evaluation.planners: empty: name at least one planner, or policies to compare");
   for (const auto& set : in.spec.sd_sets)
     if (set.empty() || set.size() > 16)
       return Status::InvalidArgument("spec.evaluation.sds_sets: 1 to 16 SDs per fleet");
@@ -116,12 +150,15 @@ Result<SweepJobSpec> ReadSweepJobSpec(const json& body, const JobLimits& limits)
   if (!body.contains("evaluate")) return in;
   json evaluate = body["evaluate"];
   if (!evaluate.is_object()) return Status::InvalidArgument("spec.evaluate: expected an object");
-  if (evaluate.contains("policy"))
-    return Status::InvalidArgument("spec.evaluate.policy: the sweep's own points are its policies");
+  if (evaluate.contains("policy") || evaluate.contains("policies"))
+    return Status::InvalidArgument("spec.evaluate: the sweep's own points are its policies");
   // Heuristics only, none unless named: the points are the planners compared.
-  const bool heuristics_named = evaluate.contains("evaluation") &&
-                                evaluate["evaluation"].is_object() &&
-                                evaluate["evaluation"].contains("planners");
+  bool heuristics_named = evaluate.contains("evaluation") && evaluate["evaluation"].is_object() &&
+                          evaluate["evaluation"].contains("planners");
+  if (heuristics_named && evaluate["evaluation"]["planners"].empty()) {
+    evaluate["evaluation"].erase("planners");  // none: the points alone
+    heuristics_named = false;
+  }
   Result<EvaluateJobSpec> suite = ReadEvaluateJobSpec(evaluate, limits);
   if (!suite.ok())
     return Status::InvalidArgument("spec.evaluate" +

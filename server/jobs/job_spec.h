@@ -37,7 +37,10 @@ struct TrainJobSpec {
 // optional "policy" for ddqn and "shards".
 struct EvaluateJobSpec {
   EvaluationSpec spec;
-  std::string policy;
+  std::string policy;  // the network of planner "ddqn" ("": the bundled default)
+  // Several networks compared at once, each its own planner "ddqn:NAME" (spec.planners
+  // holds them before the heuristics); never together with "ddqn" itself.
+  std::vector<std::string> policies;
   int shards = 1;  // run as this many shards on the machine's cores, then merged
 };
 

@@ -183,6 +183,24 @@ MissionView Mission::State() const {
   v.state = episode_->done() ? MissionState::kFinished : MissionState::kReady;
   v.t = record_.steps.back().t;
   v.done = episode_->done();
+  if (v.done) {
+    const FleetConfig& fleet = scenario_->config().fleet;
+    if (episode_->total_collisions() > fleet.max_collisions) {
+      v.ended = "collision_limit";
+      v.reason = "ended on its collision limit: " + std::to_string(episode_->total_collisions()) +
+                 " blocked moves, more than the " + std::to_string(fleet.max_collisions) +
+                 " allowed";
+    } else if (spec_.field() &&
+               std::all_of(retired_.begin(), retired_.end(), [](bool r) { return r; })) {
+      v.ended = "retired";
+      v.reason = "every vehicle was retired";
+    } else {
+      v.ended = "budget";
+      std::ostringstream budget;
+      budget << fleet.budget;
+      v.reason = "every vehicle spent its budget of " + budget.str() + " cells";
+    }
+  }
   v.map_name = map().name();
   v.map_rows = map().rows();
   v.map_cols = map().cols();

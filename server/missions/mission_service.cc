@@ -273,6 +273,10 @@ Result<MissionView> MissionService::State(const std::string& id) {
   } else if (auto failed = failed_.find(id); failed != failed_.end()) {
     state.state = MissionState::kFailed;
     state.reason = failed->second;
+  } else if (auto stopped = stopped_at_.find(id); stopped != stopped_at_.end() && !state.done) {
+    state.ended = "stopped";
+    state.reason =
+        "its run was stopped at step " + std::to_string(stopped->second) + " by a Stop request";
   }
   return state;
 }
@@ -320,6 +324,10 @@ Result<MissionStep> MissionService::Step(const std::string& id) {
   if (IsRunning(id)) return Status::Conflict("mission " + id + " is running");
   LockedMission m;
   LW_ASSIGN_OR_RETURN(m, Lock(id, false));
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    stopped_at_.erase(id);
+  }
   return StepLocked(*m.mission);
 }
 
@@ -361,6 +369,7 @@ Result<MissionView> MissionService::Run(const std::string& id, int step_delay_ms
   running_[id] = true;
   stop_requested_[id] = false;
   failed_.erase(id);
+  stopped_at_.erase(id);
   runs_[id] = std::thread([this, m, id, step_delay_ms]() {
     auto stop_asked = [this, &id] {
       std::lock_guard<std::mutex> asked(mutex_);
@@ -387,10 +396,20 @@ Result<MissionView> MissionService::Run(const std::string& id, int step_delay_ms
                               [this, &id] { return stopping_.load() || stop_requested_[id]; });
       }
     }
-    std::lock_guard<std::mutex> done(mutex_);
-    running_[id] = false;
-    // Threads of runs that ended earlier are joined the next time a mission is made or
-    // loaded (this one cannot join itself).
+    const int last_t = [&m] {
+      auto guard = m->lock();
+      return m->last_step_locked();
+    }();
+    {
+      std::lock_guard<std::mutex> done(mutex_);
+      if (stop_requested_[id]) stopped_at_[id] = last_t;
+      running_[id] = false;
+      // Threads of runs that ended earlier are joined the next time a mission is made or
+      // loaded (this one cannot join itself).
+    }
+    // The page reads the state again (why the run ended) when it hears this.
+    if (!stopping_)
+      publisher_.Publish("missions/" + id, json{{"type", "state"}, {"mission", id}}.dump());
   });
   lock.unlock();
   MissionView state = m->State();
@@ -406,6 +425,7 @@ Status MissionService::Delete(const std::string& id) {
     if (running_[id]) return Status::Conflict("mission " + id + " is running");
     running_.erase(id);
     failed_.erase(id);
+    stopped_at_.erase(id);
     if (runs_.count(id)) {
       finished = std::move(runs_[id]);
       runs_.erase(id);

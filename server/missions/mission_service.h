@@ -117,6 +117,7 @@ class MissionService {
   std::map<std::string, bool> running_;
   std::map<std::string, bool> stop_requested_;  // under mutex_
   std::map<std::string, std::string> failed_;   // why a mission's last run failed
+  std::map<std::string, int> stopped_at_;       // the step a Stop request ended a run at
   std::atomic<bool> stopping_{false};
   std::condition_variable stop_signal_;
 };

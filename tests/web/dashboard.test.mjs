@@ -62,14 +62,20 @@ test('the ddqn planner names its policy and plans on both built-in maps', async 
   await p.selectOption('#map', 'acoruna');
   await p.selectOption('#planner', 'ddqn');
   assert.equal(await p.locator('#planner option[value="ddqn"]').isDisabled(), false);
+  // The default policy is chosen, named with what it plans on; the Ypacarai specialist is
+  // not offered on A Coruña.
+  assert.equal(await p.inputValue('#planner-policy-name'), 'ddqn-any-lake');
   assert.match(
-    await p.textContent('#planner-policy'),
-    /ddqn plans with ddqn-any-lake \(any map, through 8 views of the grid\)/,
+    await p.textContent('#planner-policy-name option:checked'),
+    /^ddqn-any-lake \(bundled, default, any map, through 8 views of the grid\)$/,
   );
+  assert.equal(await p.locator('#planner-policy-name option[value="ddqn-ypacarai"]').count(), 0);
   await p.click('#create');
   await p.waitForURL(/#\/missions\/m-[0-9a-f]{16}/);
-  // The mission's own view replaces the form: its heading names the planner and the map.
-  await p.waitForFunction(() => /ddqn on acoruna/.test(document.querySelector('h2')?.textContent || ''));
+  // The mission's own view replaces the form: its heading names the planner, policy and map.
+  await p.waitForFunction(() =>
+    /ddqn \(policy ddqn-any-lake\) on acoruna/.test(document.querySelector('h2')?.textContent || ''),
+  );
   await p.close();
 });
 
@@ -309,7 +315,7 @@ test('an API error is shown in words', async () => {
   await p.fill('#training-config', JSON.stringify({ episodes: 5, colour: 'blue' }));
   await p.click('#train-submit');
   await p.waitForSelector('#error:not([hidden])');
-  assert.match(await p.textContent('#error'), /400 invalid_parameter: spec\.colour: unknown key/);
+  assert.match(await p.textContent('#error'), /^spec\.colour: unknown key/);
   await p.close();
 });
 
@@ -567,8 +573,8 @@ test('start a tiny evaluation and read its table', async () => {
   await p.waitForURL(/#\/jobs\/j-/);
   await p.waitForSelector('#result-table tbody tr', { timeout: ms(120000) });
   const rows = await p.locator('#result-table tbody tr').allTextContents();
-  assert.equal(rows.length, 3); // ddqn, lawnmower, random on combination 1
-  assert.match(rows[0], /^ddqn\[0\.007, 0\.02, 0\.056, 0\.091\]0\.\d{4} ± 0\.\d{4}/);
+  assert.equal(rows.length, 3); // the default policy, lawnmower, random on combination 1
+  assert.match(rows[0], /^ddqn:ddqn-any-lake\[0\.007, 0\.02, 0\.056, 0\.091\]0\.\d{4} ± 0\.\d{4}/);
   // Sortable: by RMSE, then the other way (once the job is over: no redraw comes after).
   await p.waitForFunction(() => /SUCCEEDED/.test(document.querySelector('#job-progress')?.textContent || ''));
   await p.waitForTimeout(500);
@@ -591,11 +597,14 @@ test('start a tiny evaluation and read its table', async () => {
   await p.mouse.move(sbox.x + sbox.width * 0.5, sbox.y + sbox.height / 2);
   const read = await legend(p, '#eval-steps-0');
   assert.match(read.step, /^\d+$/);
-  for (const planner of ['ddqn', 'lawnmower', 'random'])
+  for (const planner of ['ddqn:ddqn-any-lake', 'lawnmower', 'random'])
     assert.match(read[planner], /^0\.\d+$/, JSON.stringify(read));
   const job = await (await fetch(`${base}/api/v1/jobs/${p.url().match(/j-[0-9a-f]{16}/)[0]}`)).json();
-  const ddqn = job.result.groups.find((g) => g.planner === 'ddqn');
-  assert.equal(Number(read.ddqn), Number(ddqn.series.rmse.mean[Number(read.step)].toPrecision(4)));
+  const ddqn = job.result.groups.find((g) => g.planner === 'ddqn:ddqn-any-lake');
+  assert.equal(
+    Number(read['ddqn:ddqn-any-lake']),
+    Number(ddqn.series.rmse.mean[Number(read.step)].toPrecision(4)),
+  );
   // ddqn, the first planner, paired against each other on the same three episodes: the
   // page's differences are the API's, each with its CI, count and verdict.
   const paired = await p.locator('#paired-table tbody tr').evaluateAll((trs) =>
@@ -786,10 +795,18 @@ test('create a field mission from the page: starts from the map, errors in words
   await p.fill('#field-vehicles tr:nth-child(2) .row', '0');
   await p.fill('#field-vehicles tr:nth-child(2) .col', '0');
   await p.click('#create-field');
-  await p.waitForFunction(() => !document.getElementById('error').hidden);
+  // Said next to the button, in the form's terms: the vehicle by its name.
+  await p.waitForSelector('#create-field-error:not([hidden])');
   assert.match(
-    await p.locator('#error').innerText(),
-    /^400 invalid_parameter: vehicles\[1\]\.start: cell \(0, 0\) is not water/,
+    await p.locator('#create-field-error').innerText(),
+    /^asv-1's start: cell \(0, 0\) is not water/,
+  );
+  assert.equal(await p.isHidden('#error'), true);
+  // A vehicle with no start is refused before sending, never sent as cell (0, 0).
+  await p.fill('#field-vehicles tr:nth-child(3) .row', '');
+  await p.click('#create-field');
+  await p.waitForFunction(() =>
+    /^asv-2: no start: click the map/.test(document.querySelector('#create-field-error').textContent),
   );
   await p.selectOption('#field-map', 'ypacarai'); // back to the map's deployment cells
   await p.dispatchEvent('#field-map', 'change');
@@ -814,7 +831,7 @@ async function placeAt(p, k, x, y) {
     )
     .catch(async (e) => {
       throw new Error(
-        `${e.message}; the page says: ${await p.textContent('#error')}; ${await p.textContent('#field-preview')}`,
+        `${e.message}; the page says: ${await p.textContent('#field-map-error')}; ${await p.textContent('#field-preview')}`,
       );
     });
 }
@@ -883,8 +900,11 @@ test('a field mission on a KML outline, then a .plan geofence, with starts place
   // A click off the lake is refused, naming the vehicle; then two clicks on it place both.
   await p.mouse.click(box.x + 3, box.y + 3);
   await p.waitForFunction(() =>
-    /^asv-0: (off the map|on land)/.test(document.getElementById('error').textContent),
+    /^asv-0: (off the map|on land)/.test(document.getElementById('field-map-error').textContent),
   );
+  // Said right under the map, where the click was.
+  const said = await p.locator('#field-map-error').boundingBox();
+  assert.ok(said.y - (box.y + box.height) >= 0 && said.y - (box.y + box.height) < 40, JSON.stringify(said));
   await placeAt(p, 1, box.x + box.width / 2, box.y + box.height / 2);
   await placeAt(p, 2, box.x + box.width / 2 + 60, box.y + box.height / 2 + 20);
   assert.equal(await p.locator('#field-map-view path.start-marker').count(), 2);
@@ -933,7 +953,9 @@ test('a field mission on a KML outline, then a .plan geofence, with starts place
   await p.mouse.click(cx + 100, cy - 80);
   await p.click('#draw-outline');
   await p.waitForFunction(() =>
-    /an outline needs at least 3 corners: 2 clicked/.test(document.getElementById('error').textContent),
+    /an outline needs at least 3 corners: 2 clicked/.test(
+      document.getElementById('field-map-error').textContent,
+    ),
   );
   await p.click('#draw-outline');
   assert.equal(await p.textContent('#draw-outline'), 'Finish the outline');

@@ -16,15 +16,17 @@ export const slowdown = Math.max(1, Number(process.env.LAKEWATCH_TEST_SLOWDOWN) 
 export const ms = (n) => n * slowdown;
 
 // Starts the server on a fresh data folder with `extra` flags; resolves to
-// { base, data, output(), waitForOutput(pattern), stop() } once it prints its address.
-export async function startServer(extra = []) {
-  const data = mkdtempSync(join(tmpdir(), 'lakewatch-web-'));
+// { base, data, output(), waitForOutput(pattern), stop(), kill() } once it prints its
+// address. `again`: { data, port, wsPort } of a server killed before, to start it anew on
+// its folder and ports (a restart, as the page sees one).
+export async function startServer(extra = [], again = null) {
+  const data = again ? again.data : mkdtempSync(join(tmpdir(), 'lakewatch-web-'));
   const server = spawn(binary, [
     'serve',
     '--port',
-    '0',
+    String(again ? again.port : 0),
     '--ws-port',
-    '0',
+    String(again ? again.wsPort : 0),
     '--data-dir',
     data,
     '--web-dir',
@@ -57,6 +59,12 @@ export async function startServer(extra = []) {
       server.kill('SIGTERM');
       rmSync(data, { recursive: true, force: true });
     },
+    // Gone at once, as a crash or a pulled cable: its folder stays for a restart.
+    kill: () =>
+      new Promise((ok) => {
+        server.on('exit', ok);
+        server.kill('SIGKILL');
+      }),
   };
 }
 

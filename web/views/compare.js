@@ -3,26 +3,35 @@ import { api, act, subscribe } from '../api.js';
 import { el, fmt } from '../dom.js';
 import { onLeave, route, setParams } from '../router.js';
 import { plotIn } from '../plots.js';
-import { PRESETS, PLANNERS, fleetEditor } from './forms.js';
+import { PRESETS, PLANNERS, fleetEditor, mapOptions, loadPolicies, policyChecks } from './forms.js';
 import { frameUrl } from './frames.js';
+
+// A mission's planner as the compare view labels it: a network by its policy's name.
+const runLabel = (spec) => (spec.planner === 'ddqn' && spec.policy ? `ddqn ${spec.policy}` : spec.planner);
 
 export async function compareView(box, params) {
   const ids = (params.get('missions') || '').split(',').filter(Boolean);
   if (!ids.length) {
     const fleet = fleetEditor(PRESETS['Combination 1']);
-    const seed = el('input', { id: 'compare-seed', type: 'number', value: '3' });
-    const checks = PLANNERS.map((p) =>
+    const map = el('select', { id: 'compare-map' }, ...(await mapOptions()));
+    map.value = 'ypacarai';
+    const seed = el('input', { id: 'compare-seed', type: 'number', min: '0', value: '3', required: true });
+    const checks = PLANNERS.filter((p) => p !== 'ddqn').map((p) =>
       el('label', {}, el('input', { type: 'checkbox', value: p, checked: true }), ` ${p}`),
     );
+    const networks = policyChecks('compare-policies', () => map.value, await loadPolicies());
+    map.addEventListener('change', networks.update);
     const start = async () => {
       const chosen = checks
         .map((c) => c.querySelector('input'))
         .filter((i) => i.checked)
-        .map((i) => i.value);
+        .map((i) => ({ planner: i.value }))
+        .concat(networks.values().map((name) => ({ planner: 'ddqn', policy: name })));
       const made = [];
       for (const p of chosen) {
         const m = await api('POST', '/missions', {
-          planner: p,
+          map: map.value,
+          ...p,
           seed: Number(seed.value),
           sds: fleet.values(),
         });
@@ -33,7 +42,14 @@ export async function compareView(box, params) {
     };
     box.replaceChildren(
       el('h2', { text: 'Compare planners on the same episode' }),
-      el('div', { class: 'controls' }, el('label', {}, 'Seed ', seed), ...checks),
+      el(
+        'div',
+        { class: 'controls' },
+        el('label', {}, 'Map ', map),
+        el('label', {}, 'Seed ', seed),
+        ...checks,
+      ),
+      networks,
       fleet,
       el('button', { id: 'compare-start', onclick: act(start), text: 'Run side by side' }),
     );
@@ -68,7 +84,7 @@ export async function compareView(box, params) {
           {},
           el('img', { src: frameUrl(m.id, k, 'mean', true) }),
           el('figcaption', {
-            text: `${m.state.spec.planner}: step ${k}, RMSE ${fmt(m.steps[k].metrics.rmse)}`,
+            text: `${runLabel(m.state.spec)}: step ${k}, RMSE ${fmt(m.steps[k].metrics.rmse)}`,
           }),
         );
       }),
@@ -83,7 +99,7 @@ export async function compareView(box, params) {
         draw();
       },
       series: all.map((m) => ({
-        label: m.state.spec.planner,
+        label: runLabel(m.state.spec),
         x: m.steps.map((s) => s.t),
         y: m.steps.map((s) => s.metrics.rmse),
       })),

@@ -1,7 +1,7 @@
 // Evaluations: the form that compares planners over many episodes, and the jobs so far.
 import { api, act } from '../api.js';
 import { el } from '../dom.js';
-import { PRESETS, PLANNERS, mapOptions } from './forms.js';
+import { PRESETS, PLANNERS, mapOptions, loadPolicies, policyChecks } from './forms.js';
 import { jobList } from './jobs.js';
 
 export async function evaluationsView(box) {
@@ -10,9 +10,11 @@ export async function evaluationsView(box) {
   const fleets = Object.keys(PRESETS).map((name, i) =>
     el('label', {}, el('input', { type: 'checkbox', value: name, checked: i === 0 }), ` ${name}`),
   );
-  const planners = PLANNERS.map((p) =>
+  const planners = PLANNERS.filter((p) => p !== 'ddqn').map((p) =>
     el('label', {}, el('input', { type: 'checkbox', value: p, checked: true }), ` ${p}`),
   );
+  const networks = policyChecks('eval-policies', () => map.value, await loadPolicies());
+  map.addEventListener('change', networks.update);
   const episodes = el('input', { id: 'eval-episodes', type: 'number', min: '1', value: '20' });
   const seed = el('input', { id: 'eval-seed', type: 'number', min: '0', value: '3' });
   const picked = (labels) =>
@@ -30,6 +32,7 @@ export async function evaluationsView(box) {
         episodes: Number(episodes.value),
       },
     };
+    if (networks.values().length) spec.policies = networks.values();
     const job = await api('POST', '/jobs', { type: 'evaluate', spec });
     location.hash = `#/jobs/${job.id}`;
   };
@@ -43,7 +46,8 @@ export async function evaluationsView(box) {
       el('label', {}, 'Seed ', seed),
     ),
     el('div', { class: 'controls' }, 'Fleets:', ...fleets),
-    el('div', { class: 'controls' }, 'Planners:', ...planners),
+    el('div', { class: 'controls' }, 'Heuristics:', ...planners),
+    networks,
     el('button', { id: 'eval-submit', onclick: act(submit), text: 'Start evaluation' }),
     el('h2', { text: 'Evaluation jobs' }),
     await jobList('evaluate'),

@@ -145,23 +145,31 @@ export function fieldFleetEditor() {
         lat: tr.dataset.lat && Number(tr.dataset.lat),
       }))
       .map((s) => (s.lon === '' || s.lon === undefined ? { name: s.name } : s));
+  // A vehicle whose row or column is empty has no start (never "cell (0, 0)").
   box.values = () =>
-    [...rows.children].map((tr) => ({
-      name: tr.querySelector('.name').value,
-      sd: Number(tr.querySelector('.sd').value),
-      start: { cell: [Number(tr.querySelector('.row').value), Number(tr.querySelector('.col').value)] },
-    }));
+    [...rows.children].map((tr) => {
+      const [row, col] = ['.row', '.col'].map((c) => tr.querySelector(c).value.trim());
+      return {
+        name: tr.querySelector('.name').value.trim(),
+        sd: Number(tr.querySelector('.sd').value),
+        start: /^\d+$/.test(row) && /^\d+$/.test(col) ? { cell: [Number(row), Number(col)] } : null,
+      };
+    });
   return box;
 }
 
-// The policy "ddqn" plans with (the default one) and the maps it fits: the planner menu
-// never offers ddqn on a map that policy would refuse, and says which policy it is.
-export async function defaultPolicy() {
-  const policies = await api('GET', '/policies');
-  return policies.items.find((p) => p.default) || null;
+// Every trained network the server has (GET /policies: bundled, from training jobs, from
+// sweep points), the default first; the forms offer each one by name where it fits the map.
+export async function loadPolicies() {
+  const items = (await api('GET', '/policies')).items;
+  return [...items.filter((p) => p.default), ...items.filter((p) => !p.default)];
 }
+// mapName: a built-in map's name, or null for an uploaded lake (only a map-agnostic
+// network plans there).
 export function fitsMap(policy, mapName) {
-  return !!policy && (policy.network?.map_agnostic || (policy.maps || []).includes(mapName));
+  if (!policy) return false;
+  if (policy.network?.map_agnostic) return true;
+  return mapName !== null && (policy.maps || []).includes(mapName);
 }
 // A network trained through several views of the grid plans through them (its Q values are
 // the mean over the views), at that many times the cost of a decision.
@@ -169,24 +177,74 @@ function viewsNote(policy) {
   const views = policy.network?.views || 1;
   return views > 1 ? `, through ${views} views of the grid` : '';
 }
-export function plannerMenu(id, mapSelect, policy) {
+// "ddqn-any-lake (bundled, any map)", "my run — j-… (training job, ypacarai)".
+export function policyLabel(p) {
+  const where = p.network?.map_agnostic ? 'any map' : (p.maps || []).join(', ') || 'no built-in map';
+  const source = { bundled: 'bundled', job: 'training job', sweep: 'sweep point' }[p.source] || p.source;
+  const title = p.title && p.title !== p.name ? `${p.title} — ${p.name}` : p.name;
+  return `${title} (${source}${p.default ? ', default' : ''}, ${where}${viewsNote(p)})`;
+}
+// The planner menu and, for ddqn, the menu of the networks that fit the chosen map, by
+// name; ddqn is off where none fits. mapName(): the map the form plans on (null: uploaded).
+// menu.choice(): the planner and policy keys of a request.
+export function plannerMenu(id, mapName, policies, initialPolicy = '') {
   const menu = el('select', { id }, ...PLANNERS.map((p) => el('option', { value: p, text: p })));
+  const policy = el('select', { id: `${id}-policy-name`, 'aria-label': 'Policy' });
+  const policyBox = el('label', { class: 'policy-pick' }, 'Policy ', policy);
   const note = el('span', { class: 'muted', id: `${id}-policy` });
+  let wanted = initialPolicy;
   const update = () => {
+    const fitting = policies.filter((p) => fitsMap(p, mapName()));
     const ddqn = menu.querySelector('option[value="ddqn"]');
-    const fits = fitsMap(policy, mapSelect.value);
-    ddqn.disabled = !fits;
-    ddqn.textContent = fits ? 'ddqn' : 'ddqn (no policy for this map)';
-    if (!fits && menu.value === 'ddqn') menu.value = 'random';
-    note.textContent = !policy
-      ? 'no trained policy: ddqn is off'
-      : menu.value !== 'ddqn'
-        ? ''
-        : `ddqn plans with ${policy.name} (${policy.network?.map_agnostic ? 'any map' : `maps: ${(policy.maps || []).join(', ')}`}${viewsNote(policy)})`;
+    ddqn.disabled = !fitting.length;
+    ddqn.textContent = fitting.length ? 'ddqn' : 'ddqn (no policy for this map)';
+    if (!fitting.length && menu.value === 'ddqn') menu.value = 'random';
+    const keep = policy.value || wanted;
+    policy.replaceChildren(...fitting.map((p) => el('option', { value: p.name, text: policyLabel(p) })));
+    if (fitting.some((p) => p.name === keep)) policy.value = keep;
+    policyBox.hidden = menu.value !== 'ddqn';
+    note.textContent = !policies.length ? 'no trained policy: ddqn is off' : '';
   };
-  mapSelect.addEventListener('change', update);
+  policy.addEventListener('change', () => {
+    wanted = policy.value;
+  });
   menu.addEventListener('change', update);
-  menu.note = note;
+  menu.note = el('span', { class: 'planner-extra' }, policyBox, note);
   menu.update = update;
+  menu.choice = () =>
+    menu.value === 'ddqn' ? { planner: 'ddqn', policy: policy.value } : { planner: menu.value };
+  menu.pickPolicy = (name) => {
+    wanted = name;
+    menu.value = 'ddqn';
+    policy.value = name;
+    update();
+  };
   return menu;
+}
+
+// The networks compared beside the heuristics (compare, evaluation forms): a checkbox per
+// policy that fits the map, the default one checked.
+export function policyChecks(id, mapName, policies) {
+  const box = el('div', { class: 'controls', id });
+  const checked = new Set(policies.filter((p) => p.default).map((p) => p.name));
+  box.update = () => {
+    for (const i of box.querySelectorAll('input'))
+      (i.checked ? checked.add : checked.delete).call(checked, i.value);
+    const fitting = policies.filter((p) => fitsMap(p, mapName()));
+    box.replaceChildren(
+      'Policies (ddqn):',
+      ...fitting.map((p) =>
+        el(
+          'label',
+          {},
+          el('input', { type: 'checkbox', value: p.name, checked: checked.has(p.name) }),
+          ` ${policyLabel(p)}`,
+        ),
+      ),
+      fitting.length ? '' : el('span', { class: 'muted', text: ' none fits this map' }),
+    );
+  };
+  box.values = () => [...box.querySelectorAll('input')].filter((i) => i.checked).map((i) => i.value);
+  box.update();
+  return box;
 }

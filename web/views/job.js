@@ -180,6 +180,14 @@ export async function jobView(box, id) {
             })
           : null,
         job.reason ? el('span', { class: 'muted', text: ` reason: ${job.reason}` }) : null,
+        // Its policy, once trained: the registry page plans and evaluates with it.
+        job.type === 'train' && job.state === 'SUCCEEDED'
+          ? el('a', {
+              id: 'job-policy',
+              href: `#/policies/${id}`,
+              text: 'its policy: plan a mission, evaluate it',
+            })
+          : null,
         job.executor === 'slurm'
           ? el('span', { id: 'job-executor', class: 'muted', text: clusterText(job.cluster) })
           : null,

@@ -7,6 +7,9 @@ import { MissionMap } from '../mapview.js';
 import { plotIn } from '../plots.js';
 import { LAYERS, frameUrl } from './frames.js';
 
+// "ddqn (policy NAME)" when a mission plans with a policy it named.
+const plannerName = (spec) => (spec.policy ? `${spec.planner} (policy ${spec.policy})` : spec.planner);
+
 // The inspector: one global step slider drives every panel (frames, agents, metrics).
 export async function missionView(box, id, params) {
   let state = await api('GET', `/missions/${id}`);
@@ -373,22 +376,53 @@ export async function missionView(box, id, params) {
     ),
   );
 
-  const run = el('button', {
-    id: 'run',
-    text: 'Run to the end',
-    onclick: act(() => api('POST', `/missions/${id}/run`, { step_delay_ms: 100 })),
+  // The mission's state where people look, and why it ended; the buttons that cannot act
+  // now are disabled (and say why when hovered).
+  const stateLine = el('p', { id: 'mission-state', role: 'status' });
+  const command = (button, work) => {
+    button.addEventListener(
+      'click',
+      act(async () => {
+        button.disabled = true; // until the server's answer says what may follow
+        try {
+          state = await work();
+        } finally {
+          showState();
+        }
+      }),
+    );
+    return button;
+  };
+  const run = command(el('button', { id: 'run', text: 'Run to the end' }), () =>
+    api('POST', `/missions/${id}/run`, { step_delay_ms: 100 }),
+  );
+  const stop = command(
+    el('button', { id: 'stop-run', text: 'Stop', title: 'stop a run after the step in progress' }),
+    () => api('POST', `/missions/${id}/stop`),
+  );
+  const one = command(el('button', { id: 'step-once', text: 'One step' }), async () => {
+    await api('POST', `/missions/${id}/step`);
+    return api('GET', `/missions/${id}`);
   });
-  const stop = el('button', {
-    id: 'stop-run',
-    text: 'Stop',
-    title: 'stop a run after the step in progress',
-    onclick: act(() => api('POST', `/missions/${id}/stop`)),
-  });
-  const one = el('button', {
-    id: 'step-once',
-    text: 'One step',
-    onclick: act(() => api('POST', `/missions/${id}/step`)),
-  });
+  function showState() {
+    const s = state.state;
+    stateLine.className = `state state-${s.toLowerCase()}`;
+    stateLine.replaceChildren(
+      el('strong', { text: s }),
+      state.reason ? ` — ${state.reason}` : s === 'READY' && !field ? ' — it can step or run' : '',
+    );
+    const busy = s === 'RUNNING' || s === 'STOPPING';
+    const over = state.done;
+    run.disabled = busy || over;
+    one.disabled = busy || over;
+    stop.disabled = s !== 'RUNNING';
+    run.title = over ? 'the mission is finished' : busy ? 'it is running' : 'step to the end, live';
+    one.title = run.title === 'step to the end, live' ? 'one step' : run.title;
+  }
+  const refreshState = async () => {
+    state = await api('GET', `/missions/${id}`);
+    showState();
+  };
   const fieldPanels = field
     ? [
         el(
@@ -412,8 +446,9 @@ export async function missionView(box, id, params) {
     : [];
   box.replaceChildren(
     el('h2', {
-      text: `${field ? 'Field mission' : 'Mission'} ${id} — ${state.spec.planner} on ${state.spec.map}${field ? '' : `, seed ${state.spec.seed}`}`,
+      text: `${field ? 'Field mission' : 'Mission'} ${id} — ${plannerName(state.spec)} on ${state.map.name}${field ? '' : `, seed ${state.spec.seed}`}`,
     }),
+    stateLine,
     el(
       'div',
       { class: 'controls' },
@@ -444,6 +479,7 @@ export async function missionView(box, id, params) {
     downloads,
   );
   draw();
+  showState();
   // Live steps: the slider follows them only while "follow live" is on. A field mission
   // also announces new readings and plans: its state is read again (step 0 too, which its
   // vehicles' start readings rewrite).
@@ -455,7 +491,9 @@ export async function missionView(box, id, params) {
         tracksStale = true;
         if (follow) step = steps.length - 1;
         draw();
+        if (m.done) await refreshState();
       }
+      if (m.type === 'state') await refreshState();
       if (field && (m.type === 'field' || m.type === 'plan')) {
         tracksStale = true;
         state = await api('GET', `/missions/${id}`);

@@ -1,30 +1,50 @@
 // The first screen: the missions and jobs there are, then the forms to make a mission, a
 // simulated one or a field one (its lake a built-in map or an outline file, its vehicles'
 // starts clicked on the planning map).
-import { api, act, showError, session } from '../api.js';
-import { el } from '../dom.js';
+import { api, act, refuse, session } from '../api.js';
+import { el, fieldError } from '../dom.js';
 import { onLeave } from '../router.js';
 import { PlanningMap } from '../fieldplan.js';
 import { outlineFromText, mapNameOf } from '../outline.js';
-import { PRESETS, fleetEditor, fieldFleetEditor, mapOptions, defaultPolicy, plannerMenu } from './forms.js';
+import {
+  PRESETS,
+  fleetEditor,
+  fieldFleetEditor,
+  mapOptions,
+  loadPolicies,
+  plannerMenu,
+  fitsMap,
+} from './forms.js';
 import { jobList } from './jobs.js';
 
-export async function missionsView(box) {
+// params: policy=NAME (from the policy registry: "plan a mission with it") picks ddqn and
+// that policy in both forms.
+export async function missionsView(box, params = new URLSearchParams()) {
   const fleet = fleetEditor(PRESETS['Combination 1']);
   const map = el('select', { id: 'map' }, ...(await mapOptions()));
   map.value = 'ypacarai';
-  const policy = await defaultPolicy();
-  const planner = plannerMenu('planner', map, policy);
+  const policies = await loadPolicies();
+  const planner = plannerMenu('planner', () => map.value, policies);
+  map.addEventListener('change', planner.update);
   planner.update();
-  const seed = el('input', { id: 'seed', type: 'number', min: '0', value: '3' });
+  const seed = el('input', { id: 'seed', type: 'number', min: '0', step: '1', value: '3', required: true });
+  const createError = fieldError('create-error');
   const create = async (run) => {
-    const m = await api('POST', '/missions', {
-      map: map.value,
-      planner: planner.value,
-      seed: Number(seed.value),
-      sds: fleet.values(),
+    const sds = fleet.values();
+    if (!/^\d+$/.test(seed.value))
+      refuse(createError, 'Seed: a whole number of 0 or more (the same seed, the same episode)');
+    if (!sds.length) refuse(createError, 'Fleet: add a vehicle (+ agent)');
+    sds.forEach((sd, i) => {
+      if (!(sd >= 0.005 && sd <= 0.5))
+        refuse(createError, `Fleet: agent ${i}'s SD must be from 0.005 to 0.5`);
     });
-    if (run) await api('POST', `/missions/${m.id}/run`, { step_delay_ms: 100 });
+    const m = await api(
+      'POST',
+      '/missions',
+      { map: map.value, ...planner.choice(), seed: Number(seed.value), sds },
+      { errorsIn: createError, fields: { sds: 'Fleet', seed: 'Seed', map: 'Map', policy: 'Policy' } },
+    );
+    if (run) await api('POST', `/missions/${m.id}/run`, { step_delay_ms: 100 }, { errorsIn: createError });
     location.hash = `#/missions/${m.id}?step=0&layers=mean&paths=1&follow=1`;
   };
   // A field mission: no simulation; the vehicles' readings arrive through the API. Its lake
@@ -32,7 +52,8 @@ export async function missionsView(box) {
   // rasterize it; clicks on the map place the vehicles' starts.
   const fieldMap = el('select', { id: 'field-map' }, ...(await mapOptions()));
   fieldMap.value = 'ypacarai';
-  const fieldPlanner = plannerMenu('field-planner', fieldMap, policy);
+  let upload = null; // the outline's map upload, or null: the built-in map chosen
+  const fieldPlanner = plannerMenu('field-planner', () => (upload ? null : fieldMap.value), policies);
   fieldPlanner.update();
   const budget = el('input', { id: 'field-budget', type: 'number', min: '1', value: '100' });
   const vehicles = fieldFleetEditor();
@@ -40,34 +61,43 @@ export async function missionsView(box) {
   const cellSize = el('input', { id: 'field-cell-size', type: 'number', min: '1', step: '1', value: '100' });
   const previewText = el('span', { id: 'field-preview', class: 'muted' });
   const planBox = el('div', { id: 'field-map-view', class: 'geo-map' });
-  let upload = null; // the outline's map upload, or null: the built-in map chosen
   const lake = () => (upload ? { ...upload, cell_size_m: Number(cellSize.value) } : fieldMap.value);
+  // What is wrong with the lake or a click on it is said under the map, where the click was.
+  const mapError = fieldError('field-map-error');
   const planning = new PlanningMap(planBox, session.server.tiles || '', (lon, lat) =>
     act(async () => {
       const tr = vehicles.target();
-      if (!tr) {
-        showError(
+      if (!tr)
+        refuse(
+          mapError,
           'every vehicle is placed: press a vehicle\'s "place on map" to move it, or add one (+ vehicle)',
         );
-        throw new Error('no vehicle to place');
-      }
       const name = tr.querySelector('.name').value;
-      const p = (await api('POST', '/maps/preview', { map: lake(), points: [[lon, lat]] })).points[0];
-      if (p.problem) {
-        showError(`${name}: ${p.problem}`);
-        throw new Error(p.problem);
-      }
+      const answer = await api(
+        'POST',
+        '/maps/preview',
+        { map: lake(), points: [[lon, lat]] },
+        { errorsIn: mapError },
+      );
+      const p = answer.points[0];
+      if (p.problem) refuse(mapError, `${name}: ${p.problem}`);
       vehicles.place(tr, p.cell, p.centre);
-    })(),
+    }, mapError)(),
   );
   vehicles.changed = () => planning.showStarts(vehicles.starts());
   const preview = async (resetStarts) => {
-    const answer = await api('POST', '/maps/preview', { map: lake() });
+    const answer = await api(
+      'POST',
+      '/maps/preview',
+      { map: lake() },
+      { errorsIn: mapError, fields: { map: 'Lake' } },
+    );
     const size = answer.georeference
       ? `${Math.round(answer.georeference.cell_size_m)} m cells`
       : 'no georeference';
     previewText.textContent = `${answer.name}: ${answer.rows} × ${answer.cols} grid, ${size}, ${answer.water_cells} water cells`;
     planning.showLake(answer.cells);
+    fieldPlanner.update(); // an uploaded lake takes map-agnostic policies only
     if (resetStarts) vehicles.reset(answer.deployment_cells || [], upload ? 2 : undefined);
     vehicles.changed();
   };
@@ -90,12 +120,11 @@ export async function missionsView(box) {
       const corners = planning.finishOutline();
       drawButton.textContent = 'Draw the outline on the map';
       drawHint.textContent = '';
-      if (corners.length < 3) {
-        showError(
+      if (corners.length < 3)
+        refuse(
+          mapError,
           `an outline needs at least 3 corners: ${corners.length} clicked; press "Draw the outline on the map" to start again`,
         );
-        throw new Error('too few corners');
-      }
       outlineFile.value = '';
       upload = {
         name: 'drawn-lake',
@@ -106,7 +135,7 @@ export async function missionsView(box) {
         },
       };
       await preview(true);
-    }),
+    }, mapError),
   );
   fieldMap.addEventListener(
     'change',
@@ -114,11 +143,11 @@ export async function missionsView(box) {
       upload = null;
       outlineFile.value = '';
       await preview(true);
-    }),
+    }, mapError),
   );
   cellSize.addEventListener(
     'change',
-    act(() => preview(!!upload)),
+    act(() => preview(!!upload), mapError),
   );
   outlineFile.addEventListener(
     'change',
@@ -129,21 +158,42 @@ export async function missionsView(box) {
       try {
         geojson = outlineFromText(file.name, await file.text());
       } catch (e) {
-        showError(e.message);
-        throw e;
+        refuse(mapError, `${file.name}: ${e.message}`);
       }
       upload = { name: mapNameOf(file.name), geojson };
       await preview(true);
-    }),
+    }, mapError),
   );
+  const fieldError_ = fieldError('create-field-error');
   const createField = async () => {
-    const m = await api('POST', '/missions', {
-      mode: 'field',
-      map: lake(),
-      planner: fieldPlanner.value,
-      budget: Number(budget.value),
-      vehicles: vehicles.values(),
-    });
+    if (!(Number(budget.value) > 0)) refuse(fieldError_, 'Budget: a distance in cells, more than 0');
+    const fleetNow = vehicles.values();
+    if (!fleetNow.length) refuse(fieldError_, 'Vehicles: add one (+ vehicle)');
+    for (const v of fleetNow) {
+      if (!v.name) refuse(fieldError_, 'Vehicles: every vehicle needs a name');
+      if (!v.start)
+        refuse(fieldError_, `${v.name}: no start: click the map to place it, or type its row and column`);
+      if (!(v.sd >= 0.005 && v.sd <= 0.5)) refuse(fieldError_, `${v.name}: its SD must be from 0.005 to 0.5`);
+    }
+    const names = Object.fromEntries(
+      fleetNow.flatMap((v, i) => [
+        [`vehicles[${i}].start`, `${v.name}'s start`],
+        [`vehicles[${i}].sd`, `${v.name}'s SD`],
+        [`vehicles[${i}]`, v.name],
+      ]),
+    );
+    const m = await api(
+      'POST',
+      '/missions',
+      {
+        mode: 'field',
+        map: lake(),
+        ...fieldPlanner.choice(),
+        budget: Number(budget.value),
+        vehicles: fleetNow,
+      },
+      { errorsIn: fieldError_, fields: { ...names, budget: 'Budget', map: 'Lake', policy: 'Policy' } },
+    );
     location.hash = `#/missions/${m.id}?step=0&layers=mean,uncertainty&paths=1&follow=1`;
   };
   // The missions newest first, ten a page; "Older missions" adds the next page below.
@@ -218,9 +268,14 @@ export async function missionsView(box) {
       el(
         'div',
         { class: 'controls' },
-        el('button', { id: 'create', onclick: act(() => create(false)), text: 'Create' }),
-        el('button', { id: 'create-run', onclick: act(() => create(true)), text: 'Create and run' }),
+        el('button', { id: 'create', onclick: act(() => create(false), createError), text: 'Create' }),
+        el('button', {
+          id: 'create-run',
+          onclick: act(() => create(true), createError),
+          text: 'Create and run',
+        }),
       ),
+      createError,
     ),
     el(
       'section',
@@ -241,6 +296,7 @@ export async function missionsView(box) {
       ),
       el('div', { class: 'controls' }, previewText),
       planBox,
+      mapError,
       el(
         'div',
         { class: 'controls' },
@@ -252,12 +308,29 @@ export async function missionsView(box) {
       el(
         'div',
         { class: 'controls' },
-        el('button', { id: 'create-field', onclick: act(createField), text: 'Create field mission' }),
+        el('button', {
+          id: 'create-field',
+          onclick: act(createField, fieldError_),
+          text: 'Create field mission',
+        }),
       ),
+      fieldError_,
     ),
   );
   onLeave(box, () => planning.remove());
   if (!box.isConnected) return; // left while loading: the planning map is gone already
   planning.map.invalidateSize(); // its box is in the page now
   await preview(true);
+  const asked = params.get('policy');
+  if (asked) {
+    const wanted = policies.find((p) => p.name === asked);
+    if (wanted && !fitsMap(wanted, map.value) && wanted.maps?.length) {
+      map.value = wanted.maps[0];
+      fieldMap.value = wanted.maps[0];
+      await preview(true);
+    }
+    planner.pickPolicy(asked);
+    fieldPlanner.pickPolicy(asked);
+    document.getElementById('planner').focus();
+  }
 }

@@ -151,6 +151,9 @@ TEST(ApiServer, ARunningMissionStopsAndMayRunAgain) {
   EXPECT_EQ(after["state"], "READY");
   EXPECT_FALSE(after["done"].get<bool>());
   const int t = after["t"];
+  EXPECT_EQ(after["ended"], "stopped");
+  EXPECT_EQ(after["reason"],
+            "its run was stopped at step " + std::to_string(t) + " by a Stop request");
   EXPECT_LT(t, 10);
   std::this_thread::sleep_for(std::chrono::milliseconds(500));
   EXPECT_EQ(s.Get(m).body["t"], t);  // no step after the stop
@@ -158,6 +161,25 @@ TEST(ApiServer, ARunningMissionStopsAndMayRunAgain) {
   ASSERT_EQ(s.Post(m + "/run").status, 202);  // and on to the end
   const json done = s.WaitFor(m, [](const json& j) { return j.value("state", "") == "FINISHED"; });
   EXPECT_GT(done["t"].get<int>(), t);
+  EXPECT_EQ(done["ended"], "budget");
+  EXPECT_EQ(done["reason"], "every vehicle spent its budget of 100 cells");
+}
+
+// Why a mission ended is said: A Coruna's lawn mower from seed 3 runs into the shore until
+// the fleet's 10 allowed collisions are spent, at step 10.
+TEST(ApiServer, AMissionEndedOnItsCollisionLimitSaysSo) {
+  TestServer s("collisions");
+  const TestServer::Reply r =
+      s.Post("/api/v1/missions", {{"map", "acoruna"}, {"planner", "lawnmower"}, {"seed", 3}});
+  ASSERT_EQ(r.status, 201) << r.raw;
+  EXPECT_FALSE(r.body.contains("ended"));
+  const std::string m = "/api/v1/missions/" + r.body["id"].get<std::string>();
+  ASSERT_EQ(s.Post(m + "/run", {{"step_delay_ms", 0}}).status, 202);
+  const json done = s.WaitFor(m, [](const json& j) { return j.value("state", "") == "FINISHED"; });
+  EXPECT_EQ(done["t"], 10);
+  EXPECT_EQ(done["ended"], "collision_limit");
+  EXPECT_EQ(done["reason"],
+            "ended on its collision limit: 12 blocked moves, more than the 10 allowed");
 }
 
 TEST(ApiServer, MapsAndPolicies) {
@@ -1055,6 +1077,58 @@ TEST(ApiServer, EvaluationJobRunsAndItsArtifactsDownload) {
   ExpectError(s.Post("/api/v1/jobs/" + id + "/stop"), 409, "conflict");
   EXPECT_EQ(s.Delete("/api/v1/jobs/" + id).status, 204);
   ExpectError(s.Get("/api/v1/jobs/" + id), 404, "not_found");
+}
+
+// Several networks in one evaluation: each is its own planner, "ddqn:NAME", on the same
+// episodes as the heuristics named; the page's evaluation form sends this.
+TEST(ApiServer, EvaluationJobComparesSeveralPoliciesByName) {
+  TestServer s("evalpolicies");
+  const json job = {
+      {"type", "evaluate"},
+      {"spec",
+       {{"seed", 3},
+        {"policies", {"ddqn-any-lake", "ddqn-ypacarai"}},
+        {"evaluation",
+         {{"sds_sets", {{0.007, 0.020}}}, {"planners", {"lawnmower"}}, {"episodes", 2}}}}}};
+  TestServer::Reply r = s.Post("/api/v1/jobs", job);
+  ASSERT_EQ(r.status, 201) << r.raw;
+  EXPECT_EQ(r.body["progress"]["total"], 6);  // 3 planners x 2 episodes
+  const json done = s.WaitFor("/api/v1/jobs/" + r.body["id"].get<std::string>(),
+                              [](const json& j) { return j.value("state", "") == "SUCCEEDED"; });
+  std::vector<std::string> planners;
+  for (const json& g : done["result"]["groups"]) planners.push_back(g["planner"]);
+  EXPECT_EQ(planners,
+            (std::vector<std::string>{"ddqn:ddqn-any-lake", "ddqn:ddqn-ypacarai", "lawnmower"}));
+  // Policies alone, with no heuristic: planners [] names none.
+  json alone = job;
+  alone["spec"]["evaluation"]["planners"] = json::array();
+  r = s.Post("/api/v1/jobs", alone);
+  ASSERT_EQ(r.status, 201) << r.raw;
+  EXPECT_EQ(r.body["progress"]["total"], 4);
+  EXPECT_EQ(s.Post("/api/v1/jobs/" + r.body["id"].get<std::string>() + "/stop").status, 202);
+  // Each refusal names its field.
+  auto refused = [&](json spec, const std::string& words) {
+    const TestServer::Reply no = s.Post("/api/v1/jobs", {{"type", "evaluate"}, {"spec", spec}});
+    ExpectError(no, 400, "invalid_parameter");
+    EXPECT_NE(no.body.value("message", "").find(words), std::string::npos) << no.raw;
+  };
+  json spec = job["spec"];
+  spec["policies"] = {"no-such-policy"};
+  refused(spec, "spec.policies: policy: no policy named \"no-such-policy\"");
+  spec["policies"] = {"ddqn-any-lake", "ddqn-any-lake"};
+  refused(spec, "spec.policies: \"ddqn-any-lake\" is named twice");
+  spec["policies"] = json::array();
+  refused(spec, "spec.policies: expected 1 to 16 policy names");
+  spec = job["spec"];
+  spec["policy"] = "ddqn-any-lake";
+  refused(spec, "spec.policies: give policy or policies, not both");
+  spec = job["spec"];
+  spec["evaluation"]["planners"] = {"ddqn"};
+  refused(spec, "leave out \"ddqn\" when spec.policies names the networks");
+  spec = job["spec"];
+  spec.erase("policies");
+  spec["evaluation"]["planners"] = json::array();
+  refused(spec, "spec.evaluation.planners: empty");
 }
 
 TEST(ApiServer, EvaluationJobRunsAsShardsOnTheCoresAndMergesExactly) {

@@ -130,7 +130,7 @@ TEST(SweepJob, BadSweepsAreRefusedAtSubmissionWithTheKeyNamed) {
   refused(spec, "episodes: at most");
   spec = TinySweep();
   spec["evaluate"]["policy"] = "ddqn-any-lake";
-  refused(spec, "spec.evaluate.policy");
+  refused(spec, "spec.evaluate: the sweep's own points");
   spec = TinySweep();
   spec["runs"] = 3;
   refused(spec, "runs");
