@@ -140,6 +140,12 @@ add_test(NAME Web.Workflow
          COMMAND ${LAKEWATCH_NODE} --test ${CMAKE_CURRENT_SOURCE_DIR}/web/workflow.test.mjs)
 set_tests_properties(Web.Workflow PROPERTIES TIMEOUT ${LAKEWATCH_WEB_TIMEOUT}
                      ENVIRONMENT "${LAKEWATCH_WEB_ENV}")
+# Every page at 390 px (no sideways scroll), by keyboard (skip link, focus), and audited by
+# axe-core (npm) with no serious or critical finding.
+add_test(NAME Web.Access
+         COMMAND ${LAKEWATCH_NODE} --test ${CMAKE_CURRENT_SOURCE_DIR}/web/access.test.mjs)
+set_tests_properties(Web.Access PROPERTIES TIMEOUT ${LAKEWATCH_WEB_TIMEOUT}
+                     ENVIRONMENT "${LAKEWATCH_WEB_ENV}")
 # The charts' tick arithmetic (no browser).
 add_test(NAME Web.Chart COMMAND ${LAKEWATCH_NODE} --test ${CMAKE_CURRENT_SOURCE_DIR}/web/chart.test.mjs)
 # Over TLS: behind nginx running scripts/deploy/nginx-lakewatch.conf, and with serve's own

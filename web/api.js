@@ -81,7 +81,7 @@ export async function api(method, path, body, options = {}) {
   } catch (e) {
     say(`cannot reach the server: ${e.message}`);
     connectionLost();
-    throw e;
+    throw new Refusal(e.message);
   }
   const text = await res.text();
   let data = null;
@@ -95,8 +95,11 @@ export async function api(method, path, body, options = {}) {
       data && data.message
         ? inFormTerms(data.message, options.fields)
         : `${res.status}: ${text.slice(0, 200)}`;
-    say(res.status >= 500 ? `the server failed (${res.status}): ${message}` : message);
-    if (res.status === 401) session.onUnauthorized(message);
+    // 401: the sign-in form, which says why only when a token was refused (a first visit
+    // is not an error).
+    if (res.status === 401)
+      session.onUnauthorized(session.token ? `the server refused the token it had: ${message}` : '');
+    else say(res.status >= 500 ? `the server failed (${res.status}): ${message}` : message);
     throw new Refusal(message);
   }
   return data;

@@ -3,7 +3,7 @@
 // streams. Plain ES modules, no framework: api.js talks to the server, router.js reads the
 // URL's hash (which holds the view and its state, so every view can be linked to), and
 // views/ holds one module per view.
-import { api, session, showError, signOut } from './api.js';
+import { api, session, showError, signOut, Refusal } from './api.js';
 import { render } from './router.js';
 import { missionsView } from './views/missions.js';
 import { missionView } from './views/mission.js';
@@ -35,10 +35,13 @@ function markNav() {
 
 async function show() {
   markNav();
+  showError(''); // a new view: the last one's message is not about it
   try {
     await render(ROUTES, (hash) => showError(`no such page: ${hash}`));
   } catch (e) {
-    if (!document.getElementById('error').textContent) showError(e.message);
+    if (e instanceof Refusal) return; // said already (or the sign-in form is up)
+    showError(`the page failed: ${e.message}`);
+    console.error(e);
   }
 }
 
@@ -52,6 +55,13 @@ function start() {
     })
     .catch(() => {});
 }
+
+// The skip link moves the keyboard past the header to the view (its href would change
+// the route, which lives in the hash).
+document.getElementById('skip-link').addEventListener('click', (e) => {
+  e.preventDefault();
+  document.getElementById('view').focus();
+});
 
 session.onUnauthorized = (why) => signInView(why, start);
 window.addEventListener('hashchange', () => {

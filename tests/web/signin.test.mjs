@@ -38,10 +38,13 @@ async function signIn(p, value) {
   await p.click('#sign-in');
 }
 
-test('without the token the page asks for it and says why, in words', async () => {
+test('without the token the page asks for it; a wrong one is refused in words', async () => {
   const p = await page('#/missions');
   await p.waitForSelector('#signin');
-  assert.match(await p.textContent('#signin-message'), /401 unauthorized: this server needs its token/);
+  // A first visit is not an error: the form says what it needs, nothing is shown in red.
+  assert.equal(await p.isHidden('#signin-message'), true);
+  assert.equal(await p.isHidden('#error'), true);
+  assert.match(await p.textContent('#signin'), /This server needs its token/);
   assert.equal(await p.locator('#create').count(), 0, 'nothing of the API is shown');
   await signIn(p, 'not-the-token-0000000000');
   await p.waitForFunction(() =>

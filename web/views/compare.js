@@ -66,6 +66,7 @@ export async function compareView(box, params) {
   const longest = () => Math.max(...all.map((m) => m.steps.length)) - 1;
   const slider = el('input', {
     id: 'step',
+    'aria-label': 'Step',
     type: 'range',
     min: '0',
     max: String(longest()),
@@ -82,7 +83,10 @@ export async function compareView(box, params) {
         return el(
           'figure',
           {},
-          el('img', { src: frameUrl(m.id, k, 'mean', true) }),
+          el('img', {
+            src: frameUrl(m.id, k, 'mean', true),
+            alt: `GP mean and trajectories of ${m.id} at step ${k}`,
+          }),
           el('figcaption', {
             text: `${runLabel(m.state.spec)}: step ${k}, RMSE ${fmt(m.steps[k].metrics.rmse)}`,
           }),

@@ -23,13 +23,22 @@ export function fleetEditor(initial) {
       el(
         'td',
         {},
-        el('input', { class: 'sd', type: 'number', step: '0.001', min: '0.005', max: '0.5', value: sd }),
+        el('input', {
+          class: 'sd',
+          type: 'number',
+          step: '0.001',
+          min: '0.005',
+          max: '0.5',
+          value: sd,
+          'aria-label': `agent ${rows.children.length}'s sensor SD`,
+        }),
       ),
       el(
         'td',
         {},
         el('button', {
           type: 'button',
+          'aria-label': `remove agent ${rows.children.length}`,
           onclick: () => {
             tr.remove();
           },
@@ -73,14 +82,42 @@ export function fieldFleetEditor() {
     const tr = el(
       'tr',
       {},
-      el('td', {}, el('input', { class: 'name', value: name, size: '8' })),
+      el('td', {}, el('input', { class: 'name', value: name, size: '8', 'aria-label': 'vehicle name' })),
       el(
         'td',
         {},
-        el('input', { class: 'sd', type: 'number', step: '0.001', min: '0.005', max: '0.5', value: sd }),
+        el('input', {
+          class: 'sd',
+          type: 'number',
+          step: '0.001',
+          min: '0.005',
+          max: '0.5',
+          value: sd,
+          'aria-label': `${name}'s sensor SD`,
+        }),
       ),
-      el('td', {}, el('input', { class: 'row', type: 'number', min: '0', value: cell ? cell[0] : '' })),
-      el('td', {}, el('input', { class: 'col', type: 'number', min: '0', value: cell ? cell[1] : '' })),
+      el(
+        'td',
+        {},
+        el('input', {
+          class: 'row',
+          type: 'number',
+          min: '0',
+          value: cell ? cell[0] : '',
+          'aria-label': `${name}'s start row`,
+        }),
+      ),
+      el(
+        'td',
+        {},
+        el('input', {
+          class: 'col',
+          type: 'number',
+          min: '0',
+          value: cell ? cell[1] : '',
+          'aria-label': `${name}'s start column`,
+        }),
+      ),
       el(
         'td',
         {},

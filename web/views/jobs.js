@@ -13,6 +13,7 @@ export function progressBar(job) {
       role: 'progressbar',
       'aria-valuenow': String(p.done || 0),
       'aria-valuemax': String(p.total || 0),
+      'aria-label': `job ${job.id || ''} progress`,
     },
     el('div'),
   );
@@ -146,7 +147,12 @@ export function resultTable(groups) {
       return th;
     },
   );
-  return el('table', { id: 'result-table' }, el('thead', {}, el('tr', {}, ...headers)), body);
+  return el(
+    'table',
+    { id: 'result-table', tabindex: '0', 'aria-label': 'the evaluation per planner and fleet' },
+    el('thead', {}, el('tr', {}, ...headers)),
+    body,
+  );
 }
 
 // The first planner against each other on the same episodes (the engine's paired_comparison.h):
@@ -196,7 +202,7 @@ export function pairedTable(paired) {
     }),
     el(
       'table',
-      { id: 'paired-table' },
+      { id: 'paired-table', tabindex: '0', 'aria-label': 'each planner paired against the first' },
       el('thead', {}, el('tr', {}, ...headers.map((h) => el('th', { text: h })))),
       body,
     ),

@@ -26,6 +26,7 @@ export async function missionView(box, id, params) {
 
   const slider = el('input', {
     id: 'step',
+    'aria-label': 'Step',
     type: 'range',
     min: '0',
     max: String(steps.length - 1),
@@ -35,7 +36,7 @@ export async function missionView(box, id, params) {
   const followBox = el('input', { id: 'follow', type: 'checkbox', checked: follow });
   const speed = el(
     'select',
-    { id: 'speed' },
+    { id: 'speed', 'aria-label': 'Playback speed' },
     ...[1, 2, 5, 10].map((v) => el('option', { value: v, text: `${v} steps/s` })),
   );
   speed.value = '5';

@@ -229,7 +229,24 @@ export async function missionsView(box, params = new URLSearchParams()) {
   await more();
   // What is there first (the missions and jobs of the lists' first page, latest first), then
   // the forms to make more.
+  // The forms are below the lists: two buttons at the top take the keyboard (and the eye) there.
+  const jump = (id, target, text) =>
+    el('button', {
+      type: 'button',
+      id,
+      text,
+      onclick: () => {
+        document.getElementById(target).scrollIntoView({ block: 'center' });
+        document.getElementById(target).focus();
+      },
+    });
   box.replaceChildren(
+    el(
+      'div',
+      { class: 'controls', id: 'missions-actions' },
+      jump('goto-new-mission', 'map', 'New mission'),
+      jump('goto-new-field', 'field-map', 'New field mission'),
+    ),
     el(
       'section',
       {},

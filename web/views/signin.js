@@ -13,7 +13,13 @@ export function signInView(why, onSignedIn) {
     size: '40',
     required: true,
   });
-  const message = el('p', { id: 'signin-message', text: why });
+  const message = el('p', {
+    id: 'signin-message',
+    class: 'field-error',
+    role: 'alert',
+    text: why,
+    hidden: !why,
+  });
   const form = el(
     'form',
     { id: 'signin', class: 'panel' },
@@ -31,6 +37,7 @@ export function signInView(why, onSignedIn) {
     const refused = await signIn(input.value);
     if (refused) {
       message.textContent = refused;
+      message.hidden = false;
       return;
     }
     onSignedIn();

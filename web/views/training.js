@@ -144,7 +144,7 @@ export async function trainingView(box) {
   const text = el('textarea', { id: 'training-config' });
   text.value = JSON.stringify(DEFAULT_TRAINING, null, 2);
   const form = trainingForm(text, (await api('GET', '/maps')).items);
-  const sweep = el('textarea', { id: 'sweep-config' });
+  const sweep = el('textarea', { id: 'sweep-config', 'aria-label': 'the sweep (JSON)' });
   sweep.value = JSON.stringify(DEFAULT_SWEEP, null, 2);
   const trainJobs = await jobList('train', true);
   const runsEval = el('div', { id: 'runs-eval' });
