@@ -6,6 +6,7 @@ add_executable(lakewatch_bench
   gp_surrogate_bench.cc
   render_bench.cc
   rl_bench.cc
+  runs_table_bench.cc
   server_bench.cc
 )
 get_filename_component(LAKEWATCH_SHARED_DIR "${CMAKE_SOURCE_DIR}/../shared" ABSOLUTE)

@@ -9,6 +9,7 @@ add_library(lakewatch_server STATIC
   api/api_json.cc
   api/job_types.cc
   api/mission_types.cc
+  api/run_labels.cc
   common/identifier.cc
   common/policy_cache.cc
   common/stop_signals.cc
@@ -41,6 +42,7 @@ add_library(lakewatch_server STATIC
   missions/mission_spec.cc
   missions/mission_service.cc
   store/database.cc
+  store/listing.cc
   store/schema.cc
 )
 target_include_directories(lakewatch_server PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

@@ -1,6 +1,7 @@
 #include "api/api_json.h"
 
 #include "core/episode_record_json.h"
+#include "core/json_reader.h"
 
 namespace lakewatch {
 
@@ -101,12 +102,71 @@ json ToJson(const MissionView& m) {
   return j;
 }
 
+json ToJson(const RunLabels& labels) {
+  return {{"name", labels.name},
+          {"tags", labels.tags},
+          {"notes", labels.notes},
+          {"archived", labels.archived}};
+}
+
+Result<RunLabelsEdit> ReadRunLabelsEdit(const json& body) {
+  if (!body.is_object()) return Status::InvalidArgument("body: expected a JSON object");
+  LW_RETURN_IF_ERROR(JsonReader(body, "").OnlyKeys({"name", "tags", "notes", "archived"}));
+  RunLabelsEdit edit;
+  auto text = [&](const char* key, size_t most) -> Result<std::optional<std::string>> {
+    if (!body.contains(key)) return std::optional<std::string>();
+    const json& v = body[key];
+    if (!v.is_string() || v.get<std::string>().size() > most ||
+        v.get<std::string>().find('\r') != std::string::npos)
+      return Status::InvalidArgument(std::string(key) + ": expected text of at most " +
+                                     std::to_string(most) + " characters");
+    return std::optional<std::string>(v.get<std::string>());
+  };
+  LW_ASSIGN_OR_RETURN(edit.name, text("name", 80));
+  if (edit.name && edit.name->find('\n') != std::string::npos)
+    return Status::InvalidArgument("name: expected one line");
+  LW_ASSIGN_OR_RETURN(edit.notes, text("notes", 4000));
+  if (body.contains("tags")) {
+    const json& tags = body["tags"];
+    if (!tags.is_array() || tags.size() > 16)
+      return Status::InvalidArgument("tags: expected a list of at most 16 tags");
+    std::vector<std::string> out;
+    for (const json& t : tags) {
+      const std::string tag = t.is_string() ? t.get<std::string>() : "";
+      const bool ok = !tag.empty() && tag.size() <= 32 &&
+                      tag.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
+                                            "0123456789-_.:") == std::string::npos;
+      if (!ok)
+        return Status::InvalidArgument(
+            "tags: \"" + tag + "\" is not a tag (1 to 32 of letters, digits, - _ . :)");
+      if (std::find(out.begin(), out.end(), tag) == out.end()) out.push_back(tag);
+    }
+    edit.tags = out;
+  }
+  if (body.contains("archived")) {
+    if (!body["archived"].is_boolean())
+      return Status::InvalidArgument("archived: expected true or false");
+    edit.archived = body["archived"].get<bool>();
+  }
+  return edit;
+}
+
 json ToJson(const MissionSummary& s) {
-  return {{"id", s.id},
-          {"created", s.created},
-          {"spec", json::parse(s.spec_json)},
-          {"state", NameOf(s.state)},
-          {"t", s.t}};
+  json j = {{"id", s.id},
+            {"created", s.created},
+            {"spec", json::parse(s.spec_json)},
+            {"state", NameOf(s.state)},
+            {"t", s.t},
+            {"mode", s.mode},
+            {"planner", s.planner},
+            {"map", s.map},
+            {"policy", s.policy},
+            {"rmse", s.rmse ? json(*s.rmse) : json()},
+            {"peak", s.peak ? json(*s.peak) : json()},
+            {"updated", s.last_step ? json(*s.last_step) : json()},
+            {"duration_s", s.first_step && s.last_step ? json(*s.last_step - *s.first_step) : json()}};
+  j.update(ToJson(s.labels));
+  return j;
 }
 
 json ToJson(const ReadingsReport& r) {
@@ -146,6 +206,7 @@ json ToJson(const JobView& job) {
                     {"slurm_state", job.cluster->slurm_state},
                     {"slurm_reason", job.cluster->slurm_reason},
                     {"attempt", job.cluster->attempt}};
+  j.update(ToJson(job.labels));
   return j;
 }
 
@@ -180,10 +241,12 @@ json ToJson(const ArtifactView& a) {
 }
 
 json ToJson(const TrainedPolicy& p) {
-  return {{"name", p.name},
-          {"source", p.source},
-          {"config", json::parse(p.config_json)},
-          {"metrics", json::parse(p.metrics_json)}};
+  json j = {{"name", p.name},
+            {"source", p.source},
+            {"config", json::parse(p.config_json)},
+            {"metrics", json::parse(p.metrics_json)}};
+  if (!p.title.empty()) j["title"] = p.title;
+  return j;
 }
 
 std::string StepMessage(const std::string& mission_id, const MissionStep& step, bool done) {

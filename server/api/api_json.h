@@ -7,7 +7,10 @@
 
 #include "api/job_types.h"
 #include "api/mission_types.h"
+#include "api/list_query.h"
 #include "api/page.h"
+#include "api/run_labels.h"
+#include "core/status.h"
 
 namespace lakewatch {
 
@@ -26,6 +29,14 @@ nlohmann::json ToJson(const JobEvent& event);
 nlohmann::json ToJson(const JobMetric& metric);
 nlohmann::json ToJson(const ArtifactView& artifact);
 nlohmann::json ToJson(const TrainedPolicy& policy);
+// {"name", "tags", "notes", "archived"}.
+nlohmann::json ToJson(const RunLabels& labels);
+// A PATCH body: {"name"?, "tags"?, "notes"?, "archived"?}, each checked, anything else refused.
+Result<RunLabelsEdit> ReadRunLabelsEdit(const nlohmann::json& body);
+
+// {"items": [...], "next_page_token"?, "total"}.
+template <typename T>
+nlohmann::json ToJson(const CountedPage<T>& counted);
 
 // {"items": [...], "next_page_token"?}.
 template <typename T>
@@ -34,6 +45,12 @@ nlohmann::json ToJson(const Page<T>& page) {
   for (const T& item : page.items) items.push_back(ToJson(item));
   nlohmann::json out = {{"items", items}};
   if (!page.next_page_token.empty()) out["next_page_token"] = page.next_page_token;
+  return out;
+}
+template <typename T>
+nlohmann::json ToJson(const CountedPage<T>& counted) {
+  nlohmann::json out = ToJson(counted.page);
+  out["total"] = counted.total;
   return out;
 }
 

@@ -6,6 +6,8 @@
 #include <optional>
 #include <string>
 
+#include "api/run_labels.h"
+
 namespace lakewatch {
 
 // What a job does: train one network, evaluate planners, or train a sweep of networks.
@@ -44,6 +46,7 @@ struct JobView {
   std::optional<std::string> result_json;
   std::string executor = "local";  // local, slurm
   std::optional<ClusterView> cluster;
+  RunLabels labels;
 };
 
 // A job's pace: `done` of `total` units since it started at `started` (a server's local jobs
@@ -92,6 +95,7 @@ struct ArtifactView {
 // A policy a train or sweep job made, named for missions and evaluations.
 struct TrainedPolicy {
   std::string name;         // the job id, or "<job id>/point-K" for a sweep's point
+  std::string title;        // its job's name, when it has one (a sweep point: "NAME point-K")
   std::string source;       // job, sweep
   std::string config_json;  // the train spec, or the point's grid values
   std::string metrics_json = "null";

@@ -9,6 +9,7 @@
 
 #include "core/cell.h"
 #include "core/episode_record.h"
+#include "api/run_labels.h"
 #include "core/grid_map.h"
 
 namespace lakewatch {
@@ -118,13 +119,18 @@ struct MissionView {
   std::optional<Field> field;
 };
 
-// A row of the missions list: never the uploaded map itself (a link to the mission).
+// A row of the missions list: never the uploaded map itself (a link to the mission); what
+// the runs table shows, sorts and filters by.
 struct MissionSummary {
   std::string id;
   double created = 0.0;
   std::string spec_json;  // the stored spec, an uploaded map replaced by its name
   MissionState state = MissionState::kReady;
   int64_t t = 0;
+  RunLabels labels;
+  std::string mode, planner, map, policy;
+  std::optional<double> rmse, peak;                // after its last step (simulations)
+  std::optional<double> first_step, last_step;     // when they were taken (epoch seconds)
 };
 
 // How each reading of a batch fared.

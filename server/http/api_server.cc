@@ -112,6 +112,12 @@ json ApiServer::Impl::OpenApi() const {
       parameters.push_back(
           {{"name", name}, {"in", "path"}, {"required", true}, {"schema", {{"type", "string"}}}});
     }
+    for (const auto& [name, description] : r.query)
+      parameters.push_back({{"name", name},
+                            {"in", "query"},
+                            {"required", false},
+                            {"description", description},
+                            {"schema", {{"type", "string"}}}});
     if (!parameters.empty()) op["parameters"] = parameters;
     const bool open = r.openapi == "/healthz" || r.openapi == "/api/v1/session" ||
                       (r.method == "GET" && options.public_read);
@@ -292,10 +298,9 @@ void ApiServer::Impl::RegisterRoutes() {
     if (r.method == "GET") server.Get(r.pattern, handler);
     // A body is read through a counter so that the cap holds for chunked bodies too
     // (httplib caps only a declared Content-Length), as they arrive.
-    if (r.method == "POST")
-      server.Post(r.pattern, [handler, cap = options.max_body_bytes](
-                                 const httplib::Request& req, httplib::Response& res,
-                                 const httplib::ContentReader& read) {
+    auto read_body = [handler, cap = options.max_body_bytes](const httplib::Request& req,
+                                                             httplib::Response& res,
+                                                             const httplib::ContentReader& read) {
         // A request with neither Content-Length nor Transfer-Encoding has no body (RFC 9112
         // §6.3), as `curl -XPOST URL` sends: answered now, never read to the connection's end.
         if (!req.has_header("Content-Length") && !req.has_header("Transfer-Encoding")) {
@@ -329,7 +334,9 @@ void ApiServer::Impl::RegisterRoutes() {
         httplib::Request with_body = req;
         with_body.body = std::move(body);
         handler(with_body, res);
-      });
+    };
+    if (r.method == "POST") server.Post(r.pattern, read_body);
+    if (r.method == "PATCH") server.Patch(r.pattern, read_body);
     if (r.method == "DELETE") server.Delete(r.pattern, handler);
   }
 }

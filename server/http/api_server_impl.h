@@ -42,6 +42,8 @@ struct Route {
   // The success codes this route answers, as the OpenAPI document gives them; the
   // route wrapper turns any other 2xx into a 500, so the document cannot drift.
   std::vector<int> success = {200};
+  // Its query parameters, (name, what it does), as the OpenAPI document gives them.
+  std::vector<std::pair<std::string, std::string>> query = {};
 };
 
 // Strings from clients may hold invalid UTF-8 (echoed in messages): replaced, not thrown.
@@ -58,6 +60,13 @@ Result<nlohmann::json> ParseBody(const httplib::Request& req);
 Result<int> IntParam(const httplib::Request& req, const std::string& name, int fallback, int lo,
                      int hi);
 std::string ReadWholeFile(const std::string& path);
+// A runs table's query string: limit, page_token, order, sort, dir, q, tag, archived,
+// created_after, created_before and the filters of `columns`; any other parameter (but
+// those in `others`, which the route reads itself) is refused by name.
+Result<ListQuery> ReadListQuery(const httplib::Request& req, const ListingColumns& columns,
+                                const std::vector<std::string>& others = {});
+// Those parameters as the route table documents them.
+std::vector<std::pair<std::string, std::string>> ListQueryParameters(const ListingColumns& columns);
 // The value of the session cookie (kSessionCookie) in a Cookie header; "" when absent.
 inline constexpr const char* kSessionCookie = "lakewatch_token";
 std::string SessionCookieValue(const std::string& cookie_header);

@@ -1,8 +1,12 @@
 // The API server's small HTTP helpers: JSON answers, errors, bodies, query parameters.
 #include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <ctime>
 #include <fstream>
 #include <sstream>
 
+#include "common/identifier.h"
 #include "core/json_file.h"
 #include "http/api_server_impl.h"
 
@@ -133,6 +137,96 @@ Result<std::string> TileOrigin(const std::string& url) {
     return Status::InvalidArgument("serve: --tiles: the host holds a character a URL does not");
   if (const size_t s = origin.find("{s}"); s != std::string::npos) origin.replace(s, 3, "*");
   return origin;
+}
+
+namespace {
+
+// Seconds since the epoch, or a day as YYYY-MM-DD (its midnight, UTC).
+Result<double> TimeParam(const std::string& name, const std::string& v) {
+  int y = 0, m = 0, d = 0;
+  char tail = 0;
+  if (std::sscanf(v.c_str(), "%4d-%2d-%2d%c", &y, &m, &d, &tail) == 3 && v.size() == 10 &&
+      m >= 1 && m <= 12 && d >= 1 && d <= 31) {
+    std::tm day{};
+    day.tm_year = y - 1900;
+    day.tm_mon = m - 1;
+    day.tm_mday = d;
+    return static_cast<double>(timegm(&day));
+  }
+  char* end = nullptr;
+  const double seconds = std::strtod(v.c_str(), &end);
+  if (v.empty() || end != v.c_str() + v.size() || !std::isfinite(seconds))
+    return Status::InvalidArgument(name + ": expected a day (YYYY-MM-DD) or seconds since 1970");
+  return seconds;
+}
+
+}  // namespace
+
+std::vector<std::pair<std::string, std::string>> ListQueryParameters(
+    const ListingColumns& columns) {
+  std::string sorts, filters;
+  for (const auto& [name, expr] : columns.sortable) sorts += (sorts.empty() ? "" : ", ") + name;
+  std::vector<std::pair<std::string, std::string>> out = {
+      {"limit", "rows per page, 1 to 100 (20)"},
+      {"page_token", "next_page_token of the page before"},
+      {"order", "oldest (default) or newest first, when not sorted"},
+      {"sort", "a column: " + sorts},
+      {"dir", "asc (default) or desc"},
+      {"q", "text found in the id, name, notes, tags or the names listed"},
+      {"tag", "one tag the run carries"},
+      {"archived", "hidden (default), only or all"},
+      {"created_after", "a day (YYYY-MM-DD) or seconds since 1970: created then or later"},
+      {"created_before", "a day or seconds: created before then"}};
+  for (const auto& [name, column] : columns.filters)
+    out.emplace_back(name, "only the runs whose " + name + " is this");
+  return out;
+}
+
+Result<ListQuery> ReadListQuery(const httplib::Request& req, const ListingColumns& columns,
+                                const std::vector<std::string>& others) {
+  std::vector<std::string> known = {"limit", "page_token",    "order",         "sort",
+                                    "dir",   "q",             "tag",           "archived",
+                                    "created_after", "created_before"};
+  for (const auto& [name, column] : columns.filters) known.push_back(name);
+  known.insert(known.end(), others.begin(), others.end());
+  for (const auto& [name, value] : req.params)
+    if (std::find(known.begin(), known.end(), name) == known.end()) {
+      std::string all;
+      for (const std::string& k : known) all += (all.empty() ? "" : ", ") + k;
+      return Status::InvalidArgument(name + ": not a parameter of this list (known: " + all + ")");
+    }
+  ListQuery q;
+  LW_ASSIGN_OR_RETURN(q.limit, ParseLimit(req.get_param_value("limit")));
+  LW_ASSIGN_OR_RETURN(q.order, ParseListOrder(req.get_param_value("order")));
+  q.page_token = req.get_param_value("page_token");
+  q.sort = req.get_param_value("sort");
+  if (!q.sort.empty() && !columns.sortable.count(q.sort)) {
+    std::string all;
+    for (const auto& [name, expr] : columns.sortable) all += (all.empty() ? "" : ", ") + name;
+    return Status::InvalidArgument("sort: " + q.sort + " is not a column (known: " + all + ")");
+  }
+  const std::string dir = req.get_param_value("dir");
+  if (!dir.empty() && dir != "asc" && dir != "desc")
+    return Status::InvalidArgument("dir: expected \"asc\" or \"desc\"");
+  q.descending = dir == "desc";
+  q.text = req.get_param_value("q");
+  q.tag = req.get_param_value("tag");
+  if (q.text.size() > 200) return Status::InvalidArgument("q: at most 200 characters");
+  if (q.tag.size() > 32) return Status::InvalidArgument("tag: at most 32 characters");
+  const std::string archived = req.get_param_value("archived");
+  if (archived == "only") q.archived = ArchivedFilter::kOnly;
+  else if (archived == "all") q.archived = ArchivedFilter::kAll;
+  else if (!archived.empty() && archived != "hidden")
+    return Status::InvalidArgument("archived: expected \"hidden\", \"only\" or \"all\"");
+  for (const char* name : {"created_after", "created_before"})
+    if (req.has_param(name)) {
+      double t = 0.0;
+      LW_ASSIGN_OR_RETURN(t, TimeParam(name, req.get_param_value(name)));
+      (std::string(name) == "created_after" ? q.created_after : q.created_before) = t;
+    }
+  for (const auto& [name, column] : columns.filters)
+    if (req.has_param(name.c_str())) q.equals[name] = req.get_param_value(name.c_str());
+  return q;
 }
 
 }  // namespace lakewatch

@@ -27,9 +27,10 @@ void ApiServer::Impl::AddJobRoutes() {
        "/api/v1/jobs",
        "Submit a job: {\"type\": \"train\" | \"evaluate\" | \"sweep\", \"spec\": {...}, "
        "\"submission_id\", \"executor\": \"local\" | \"slurm\", \"cluster\": {\"partition\", "
-       "\"account\", \"time_limit\", \"cpus_per_task\", \"actors\"}}.",
+       "\"account\", \"time_limit\", \"cpus_per_task\", \"actors\"}, \"name\", \"tags\", "
+       "\"notes\"}.",
        [this](const httplib::Request& req, httplib::Response& res) -> Status {
-         JobRequest request{TrainJobSpec{}, "", "", {}};
+         JobRequest request{TrainJobSpec{}, "", "", {}, {}};
          LW_ASSIGN_OR_RETURN(request, ReadJobRequest(req.body, jobs->limits(), jobs->cluster()));
          bool created = false;
          JobView job;
@@ -38,24 +39,36 @@ void ApiServer::Impl::AddJobRoutes() {
          return Status::Ok();
        },
        {201, 200}},
-      {"GET", "/api/v1/jobs", "/api/v1/jobs",
-       "List jobs (limit, page_token, order: oldest or newest first, type: train, evaluate or "
-       "sweep only).",
+      {"GET",
+       "/api/v1/jobs",
+       "/api/v1/jobs",
+       "List jobs, a page at a time: in creation order or sorted by a column, filtered (type: "
+       "train, evaluate or sweep; state; executor), searched; with how many pass (total).",
        [this](const httplib::Request& req, httplib::Response& res) -> Status {
-         int limit = 0;
-         LW_ASSIGN_OR_RETURN(limit, ParseLimit(req.get_param_value("limit")));
-         ListOrder order = ListOrder::kOldestFirst;
-         LW_ASSIGN_OR_RETURN(order, ParseListOrder(req.get_param_value("order")));
-         std::optional<JobType> type;
-         if (const std::string name = req.get_param_value("type"); !name.empty()) {
-           type = JobTypeNamed(name);
-           if (!type)
-             return Status::InvalidArgument("type: expected \"train\", \"evaluate\" or \"sweep\"");
-         }
-         Page<JobView> page;
-         LW_ASSIGN_OR_RETURN(page,
-                             jobs->List(limit, req.get_param_value("page_token"), order, type));
+         ListQuery query;
+         LW_ASSIGN_OR_RETURN(query, ReadListQuery(req, JobStore::Columns()));
+         if (auto type = query.equals.find("type");
+             type != query.equals.end() && !JobTypeNamed(type->second))
+           return Status::InvalidArgument("type: expected \"train\", \"evaluate\" or \"sweep\"");
+         CountedPage<JobView> page;
+         LW_ASSIGN_OR_RETURN(page, jobs->List(query));
          SendJson(res, ToJson(page));
+         return Status::Ok();
+       },
+       {200},
+       ListQueryParameters(JobStore::Columns())},
+      {"PATCH",
+       R"(/api/v1/jobs/([^/]+))",
+       "/api/v1/jobs/{id}",
+       "Label a job: {\"name\"?, \"tags\"?: [...], \"notes\"?, \"archived\"?}; answers the job.",
+       [this](const httplib::Request& req, httplib::Response& res) -> Status {
+         json body;
+         LW_ASSIGN_OR_RETURN(body, ParseBody(req));
+         RunLabelsEdit edit;
+         LW_ASSIGN_OR_RETURN(edit, ReadRunLabelsEdit(body));
+         JobView job;
+         LW_ASSIGN_OR_RETURN(job, jobs->Label(PathPart(req, 1), edit));
+         SendJson(res, ToJson(job));
          return Status::Ok();
        }},
       {"GET", R"(/api/v1/jobs/([^/]+))", "/api/v1/jobs/{id}",

@@ -45,29 +45,60 @@ void ApiServer::Impl::AddMissionRoutes() {
        "/api/v1/missions",
        "/api/v1/missions",
        "Create a mission: map, planner, sds, seed, episode, policy, epsilon, config overrides, "
-       "submission_id.",
+       "submission_id; and its labels: name, tags, notes.",
        [this](const httplib::Request& req, httplib::Response& res) -> Status {
          json body;
          LW_ASSIGN_OR_RETURN(body, ParseBody(req));
+         // Its name, tags and notes are labels, never part of its spec.
+         json labels = json::object();
+         if (body.is_object())
+           for (const char* key : {"name", "tags", "notes"})
+             if (body.contains(key)) {
+               labels[key] = body[key];
+               body.erase(key);
+             }
+         RunLabelsEdit edit;
+         LW_ASSIGN_OR_RETURN(edit, ReadRunLabelsEdit(labels));
          MissionSpec spec;
          LW_ASSIGN_OR_RETURN(spec, ParseMissionSpec(body));
          bool created = false;
          MissionView m;
-         LW_ASSIGN_OR_RETURN(m, missions->Create(spec, &created));
+         LW_ASSIGN_OR_RETURN(
+             m, missions->Create(spec, &created,
+                                 {edit.name.value_or(""), edit.tags.value_or(std::vector<std::string>{}),
+                                  edit.notes.value_or(""), false}));
          SendJson(res, ToJson(m), created ? 201 : 200);
          return Status::Ok();
        },
        {201, 200}},
-      {"GET", "/api/v1/missions", "/api/v1/missions",
-       "List missions (limit, page_token, order: oldest or newest first).",
+      {"GET",
+       "/api/v1/missions",
+       "/api/v1/missions",
+       "List missions, a page at a time: in creation order or sorted by a column, filtered, "
+       "searched; with how many pass the filters (total).",
        [this](const httplib::Request& req, httplib::Response& res) -> Status {
-         int limit = 0;
-         LW_ASSIGN_OR_RETURN(limit, ParseLimit(req.get_param_value("limit")));
-         ListOrder order = ListOrder::kOldestFirst;
-         LW_ASSIGN_OR_RETURN(order, ParseListOrder(req.get_param_value("order")));
-         Page<MissionSummary> page;
-         LW_ASSIGN_OR_RETURN(page, missions->List(limit, req.get_param_value("page_token"), order));
+         ListQuery query;
+         LW_ASSIGN_OR_RETURN(query, ReadListQuery(req, MissionService::Columns()));
+         CountedPage<MissionSummary> page;
+         LW_ASSIGN_OR_RETURN(page, missions->List(query));
          SendJson(res, ToJson(page));
+         return Status::Ok();
+       },
+       {200},
+       ListQueryParameters(MissionService::Columns())},
+      {"PATCH",
+       R"(/api/v1/missions/([^/]+))",
+       "/api/v1/missions/{id}",
+       "Label a mission: {\"name\"?, \"tags\"?: [...], \"notes\"?, \"archived\"?}; answers its "
+       "row of the list.",
+       [this](const httplib::Request& req, httplib::Response& res) -> Status {
+         json body;
+         LW_ASSIGN_OR_RETURN(body, ParseBody(req));
+         RunLabelsEdit edit;
+         LW_ASSIGN_OR_RETURN(edit, ReadRunLabelsEdit(body));
+         MissionSummary row;
+         LW_ASSIGN_OR_RETURN(row, missions->Label(PathPart(req, 1), edit));
+         SendJson(res, ToJson(row));
          return Status::Ok();
        }},
       {"GET", R"(/api/v1/missions/([^/]+))", "/api/v1/missions/{id}",

@@ -117,11 +117,6 @@ Result<JobView> JobService::Create(const JobRequest& request, bool* created) {
   return Get(id);
 }
 
-Result<Page<JobView>> JobService::List(int limit, const std::string& page_token, ListOrder order,
-                                       std::optional<JobType> type) {
-  return store_.List(limit, page_token, order, type);
-}
-
 Result<JobView> JobService::Get(const std::string& id) { return store_.Get(id); }
 
 Result<Page<JobEvent>> JobService::Events(const std::string& id, const std::string& kind,
@@ -182,7 +177,7 @@ Result<std::vector<TrainedPolicy>> JobService::TrainedPolicies() {
   for (const TrainedJob& job : jobs) {
     if (job.type == JobType::kTrain) {
       if (policies_.PathOf(job.id).empty()) continue;
-      out.push_back({job.id, "job", job.spec_json, job.result_json});
+      out.push_back({job.id, job.name, "job", job.spec_json, job.result_json});
       continue;
     }
     // A sweep: each trained point, with the values that make it a point.
@@ -191,8 +186,9 @@ Result<std::vector<TrainedPolicy>> JobService::TrainedPolicies() {
     for (const json& point : sweep["points"]) {
       const std::string name = job.id + "/point-" + std::to_string(point["point"].get<int>());
       if (policies_.PathOf(name).empty()) continue;
-      out.push_back(
-          {name, "sweep", point["values"].dump(), point.value("last_eval", json()).dump()});
+      const std::string point_name = "point-" + std::to_string(point["point"].get<int>());
+      out.push_back({name, job.name.empty() ? "" : job.name + " " + point_name, "sweep",
+                     point["values"].dump(), point.value("last_eval", json()).dump()});
     }
   }
   return out;

@@ -49,9 +49,11 @@ class JobService {
   // Each fails with a Status naming what was wrong (invalid argument, not found, conflict,
   // exhausted) or the database's failure (I/O).
   Result<JobView> Create(const JobRequest& request, bool* created);
-  Result<Page<JobView>> List(int limit, const std::string& page_token,
-                             ListOrder order = ListOrder::kOldestFirst,
-                             std::optional<JobType> type = std::nullopt);
+  Result<CountedPage<JobView>> List(const ListQuery& query) { return store_.List(query); }
+  Result<JobView> Label(const std::string& id, const RunLabelsEdit& edit) {
+    LW_RETURN_IF_ERROR(store_.Label(id, edit));
+    return store_.Get(id);
+  }
   Result<JobView> Get(const std::string& id);
   Result<Page<JobEvent>> Events(const std::string& id, const std::string& kind,
                                 const std::string& page_token, int limit);

@@ -1,5 +1,7 @@
 #include "jobs/job_spec.h"
 
+#include "api/api_json.h"
+
 #include <algorithm>
 #include <thread>
 
@@ -249,12 +251,21 @@ Result<JobRequest> ReadJobRequest(const std::string& body_json, const JobLimits&
   const json& body = parsed.value();
   if (!body.is_object()) return Status::InvalidArgument("body: expected a JSON object");
   LW_RETURN_IF_ERROR(
-      JsonReader(body, "").OnlyKeys({"type", "spec", "submission_id", "executor", "cluster"}));
+      JsonReader(body, "").OnlyKeys(
+          {"type", "spec", "submission_id", "executor", "cluster", "name", "tags", "notes"}));
   const std::optional<JobType> type = body.contains("type") && body["type"].is_string()
                                           ? JobTypeNamed(body["type"].get<std::string>())
                                           : std::nullopt;
   if (!type) return Status::InvalidArgument("type: expected \"train\", \"evaluate\" or \"sweep\"");
-  JobRequest request{TrainJobSpec{}, "", "", {}};
+  JobRequest request{TrainJobSpec{}, "", "", {}, {}};
+  json labels = json::object();
+  for (const char* key : {"name", "tags", "notes"})
+    if (body.contains(key)) labels[key] = body[key];
+  Result<RunLabelsEdit> edit = ReadRunLabelsEdit(labels);
+  if (!edit.ok()) return edit.status();
+  request.labels = {edit.value().name.value_or(""),
+                    edit.value().tags.value_or(std::vector<std::string>{}),
+                    edit.value().notes.value_or(""), false};
   if (body.contains("submission_id")) {
     if (!body["submission_id"].is_string() || body["submission_id"].get<std::string>().empty() ||
         body["submission_id"].get<std::string>().size() > 64)

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "api/job_types.h"
+#include "api/run_labels.h"
 #include "core/grid_map.h"
 #include "core/status.h"
 #include "evaluation/evaluation.h"
@@ -70,9 +71,11 @@ struct JobRequest {
   std::string spec_json;      // the spec as submitted: stored, shown, and read again to run
   std::string submission_id;  // "": none (a retried submission returns the first job)
   ClusterRequest where;       // where it runs
+  RunLabels labels;           // name, tags, notes: never part of the spec
 };
 
-// POST /api/v1/jobs's body ({"type", "spec", "submission_id", "executor", "cluster"}): the spec
+// POST /api/v1/jobs's body ({"type", "spec", "submission_id", "executor", "cluster", "name",
+// "tags", "notes"}): the spec
 // read and checked against `limits`, where it runs against `cluster`'s settings. A failure
 // names the key ("spec.episodes: at most 100000"); JSON that does not parse has the reason
 // "invalid_json".

@@ -10,8 +10,8 @@ namespace {
 Status NoJob(const std::string& id) { return Status::NotFound("no job \"" + id + "\""); }
 
 JobView JobOfRow(const SqlRow& r) {
-  // seq, id, submission_id, type, spec, state, reason, created, started, finished, done, total,
-  // result, executor, cluster
+  // JobStore::Columns().select: seq, id, submission_id, type, spec, state, reason, created,
+  // started, finished, done, total, result, executor, cluster, name, tags, notes, archived
   JobView j;
   j.id = r.Text(1);
   // Written by this server from its own name tables; a name it does not know is a row of
@@ -41,12 +41,10 @@ JobView JobOfRow(const SqlRow& r) {
       j.cluster = ClusterView{record.value().slurm_job_id, record.value().slurm_state,
                               record.value().slurm_reason, record.value().attempt};
   }
+  j.labels = {r.Text(15), TagsOfStored(r.Text(16)), r.Text(17), r.Int(18) != 0};
   return j;
 }
 
-const char* kJobColumns =
-    "seq, id, submission_id, type, spec, state, reason, created, started, finished, done, total,"
-    " result, executor, cluster";
 
 }  // namespace
 
@@ -55,11 +53,13 @@ Status JobStore::Insert(const std::string& id, const JobRequest& request,
   const std::string& submission = request.submission_id;
   return FromDatabase(
       db_.Execute("INSERT INTO jobs(id, submission_id, type, spec, state, created, total, executor,"
-                  " cluster) VALUES(?1, ?2, ?3, ?4, 'PENDING', ?5, ?6, ?7, ?8)",
+                  " cluster, name, tags, notes) VALUES(?1, ?2, ?3, ?4, 'PENDING', ?5, ?6, ?7, ?8,"
+                  " ?9, ?10, ?11)",
                   {id, submission.empty() ? SqlValue(nullptr) : SqlValue(submission),
                    NameOf(TypeOf(request.spec)), request.spec_json, WallClockSeconds(),
                    TotalWork(request.spec), request.where.executor,
-                   cluster ? SqlValue(ClusterRecordToJson(*cluster)) : SqlValue(nullptr)})
+                   cluster ? SqlValue(ClusterRecordToJson(*cluster)) : SqlValue(nullptr),
+                   request.labels.name, StoredTags(request.labels.tags), request.labels.notes})
           .status());
 }
 
@@ -67,20 +67,46 @@ Result<std::optional<std::string>> JobStore::SubmittedBefore(const std::string& 
   return lakewatch::SubmittedBefore(db_, "jobs", submission_id);
 }
 
-Result<Page<JobView>> JobStore::List(int limit, const std::string& page_token, ListOrder order,
-                                     std::optional<JobType> type) {
-  int64_t from = 0;  // the last row of the page before (0: none)
-  LW_ASSIGN_OR_RETURN(from, ParsePageToken(page_token));
-  const bool newest = order == ListOrder::kNewestFirst;
-  std::vector<SqlRow> rows;
-  LW_ASSIGN_OR_RETURN(
-      rows,
-      FromDatabase(db_.Query(
-          std::string("SELECT ") + kJobColumns + " FROM jobs WHERE " +
-              (newest ? "(?1 = 0 OR seq < ?1)" : "seq > ?1") +
-              " AND (?3 = '' OR type = ?3) ORDER BY seq" + (newest ? " DESC" : "") + " LIMIT ?2",
-          {from, static_cast<int64_t>(limit + 1), std::string(type ? NameOf(*type) : "")})));
-  return PageOf<JobView>(rows, limit, JobOfRow);
+const ListingColumns& JobStore::Columns() {
+  static const ListingColumns columns = {
+      "jobs",
+      "seq, id, submission_id, type, spec, state, reason, created, started, finished, done, total,"
+      " result, executor, cluster, name, tags, notes, archived",
+      {{"created", "created"},
+       {"name", "name COLLATE NOCASE"},
+       {"type", "type"},
+       {"state", "state"},
+       {"progress", "CAST(done AS REAL) / max(total, 1)"},
+       {"duration", "coalesce(finished, started) - started"}},
+      {{"type", "type"}, {"state", "state"}, {"executor", "executor"}},
+      {"id", "name", "notes", "tags", "type"}};
+  return columns;
+}
+
+Result<CountedPage<JobView>> JobStore::List(const ListQuery& query) {
+  Listing listing;
+  LW_ASSIGN_OR_RETURN(listing, QueryListing(db_, Columns(), query));
+  CountedPage<JobView> out;
+  for (const SqlRow& r : listing.rows) out.page.items.push_back(JobOfRow(r));
+  out.page.next_page_token = listing.next_page_token;
+  out.total = listing.total;
+  return out;
+}
+
+Status JobStore::Label(const std::string& id, const RunLabelsEdit& edit) {
+  LW_RETURN_IF_ERROR(Get(id).status());
+  return FromDatabase(db_.Transaction([&](Database& db) -> Status {
+    auto set = [&](const char* column, SqlValue value) -> Status {
+      return db.Execute(std::string("UPDATE jobs SET ") + column + " = ?2 WHERE id = ?1",
+                        {id, std::move(value)})
+          .status();
+    };
+    if (edit.name) LW_RETURN_IF_ERROR(set("name", *edit.name));
+    if (edit.tags) LW_RETURN_IF_ERROR(set("tags", StoredTags(*edit.tags)));
+    if (edit.notes) LW_RETURN_IF_ERROR(set("notes", *edit.notes));
+    if (edit.archived) LW_RETURN_IF_ERROR(set("archived", int64_t{*edit.archived}));
+    return Status::Ok();
+  }));
 }
 
 Result<JobView> JobStore::Get(const std::string& id) {
@@ -88,7 +114,7 @@ Result<JobView> JobStore::Get(const std::string& id) {
   std::vector<SqlRow> rows;
   LW_ASSIGN_OR_RETURN(
       rows, FromDatabase(db_.Query(
-                std::string("SELECT ") + kJobColumns + " FROM jobs WHERE id = ?1", {id})));
+                "SELECT " + Columns().select + " FROM jobs WHERE id = ?1", {id})));
   if (rows.empty()) return NoJob(id);
   return JobOfRow(rows[0]);
 }
@@ -141,12 +167,12 @@ Result<std::vector<TrainedJob>> JobStore::FinishedTrainings() {
   std::vector<SqlRow> rows;
   LW_ASSIGN_OR_RETURN(
       rows, FromDatabase(db_.Query(
-                "SELECT id, type, spec, result FROM jobs WHERE type IN ('train', 'sweep') AND "
+                "SELECT id, type, spec, result, name FROM jobs WHERE type IN ('train', 'sweep') AND "
                 "state IN ('SUCCEEDED', 'STOPPED') ORDER BY seq")));
   std::vector<TrainedJob> out;
   for (const SqlRow& r : rows)
     out.push_back({r.Text(0), JobTypeNamed(r.Text(1)).value_or(JobType::kTrain), r.Text(2),
-                   r.IsNull(3) ? "null" : r.Text(3)});
+                   r.IsNull(3) ? "null" : r.Text(3), r.Text(4)});
   return out;
 }
 

@@ -9,11 +9,14 @@
 #include <vector>
 
 #include "api/job_types.h"
+#include "api/list_query.h"
 #include "api/page.h"
+#include "api/run_labels.h"
 #include "core/status.h"
 #include "jobs/cluster_record.h"
 #include "jobs/job_spec.h"
 #include "store/database.h"
+#include "store/listing.h"
 
 namespace lakewatch {
 
@@ -27,6 +30,7 @@ struct TrainedJob {
   std::string id;
   JobType type = JobType::kTrain;
   std::string spec_json, result_json;  // result "null" when it has none
+  std::string name;                    // the name people gave it ("" = none)
 };
 
 // A job a restarted server takes up again: waiting here, or still on its cluster.
@@ -45,9 +49,12 @@ class JobStore {
   // The job a submission id made before, if any.
   Result<std::optional<std::string>> SubmittedBefore(const std::string& submission_id);
   Result<JobView> Get(const std::string& id);
-  // From after the page token, in `order`; of one type only when `type` is set.
-  Result<Page<JobView>> List(int limit, const std::string& page_token, ListOrder order,
-                             std::optional<JobType> type);
+  // A page of the runs table: filters type, state, executor; sorts created, name, type,
+  // state, progress, duration.
+  Result<CountedPage<JobView>> List(const ListQuery& query);
+  static const ListingColumns& Columns();
+  // Its name, tags, notes, archived (NotFound when there is no such job).
+  Status Label(const std::string& id, const RunLabelsEdit& edit);
   Result<Page<JobEvent>> Events(const std::string& id, const std::string& kind,
                                 const std::string& page_token, int limit);
   Result<std::vector<ArtifactView>> Artifacts(const std::string& id);

@@ -58,10 +58,12 @@ Status MissionService::SaveFieldEvent(Mission& m, const std::string& kind, const
           {m.id(), static_cast<int64_t>(t), ToJson(m.RecordedStepLocked(t)).dump()});
       if (!a.ok()) return a.status();
     }
-    Result<int64_t> b =
-        db.Execute("UPDATE missions SET steps = ?2, state = ?3 WHERE id = ?1",
-                   {m.id(), static_cast<int64_t>(last),
-                    std::string(NameOf(done ? MissionState::kFinished : MissionState::kReady))});
+    // A field mission has no truth to score: its step times only.
+    Result<int64_t> b = db.Execute(
+        "UPDATE missions SET steps = ?2, state = ?3, first_step = coalesce(first_step, ?4),"
+        " last_step = ?4 WHERE id = ?1",
+        {m.id(), static_cast<int64_t>(last),
+         std::string(NameOf(done ? MissionState::kFinished : MissionState::kReady)), now});
     return b.ok() ? Status::Ok() : b.status();
   });
   if (!saved.ok()) {

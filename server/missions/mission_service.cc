@@ -142,7 +142,8 @@ bool MissionService::Exists(const std::string& id) {
   return r.ok() && !r.value().empty();
 }
 
-Result<MissionView> MissionService::Create(const MissionSpec& spec, bool* created) {
+Result<MissionView> MissionService::Create(const MissionSpec& spec, bool* created,
+                                           const RunLabels& labels) {
   *created = false;
   std::optional<std::string> before;
   LW_ASSIGN_OR_RETURN(before, SubmittedBefore(db_, "missions", spec.submission_id));
@@ -159,11 +160,16 @@ Result<MissionView> MissionService::Create(const MissionSpec& spec, bool* create
   Result<std::unique_ptr<Mission>> made = Mission::Create(id, spec, PlannerMaker());
   if (!made.ok()) return made.status();
   std::shared_ptr<Mission> mission(made.take());
+  const StepMetrics first = mission->Steps(0, 0)[0].record.metrics;
   Result<int64_t> insert = db_.Execute(
-      "INSERT INTO missions(id, submission_id, created, spec, state, steps)"
-      " VALUES(?1, ?2, ?3, ?4, 'READY', 0)",
+      "INSERT INTO missions(id, submission_id, created, spec, state, steps, name, tags, notes,"
+      " mode, planner, map, policy, rmse, peak)"
+      " VALUES(?1, ?2, ?3, ?4, 'READY', 0, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13)",
       {id, spec.submission_id.empty() ? SqlValue(nullptr) : SqlValue(spec.submission_id),
-       WallClockSeconds(), ToJson(spec).dump()});
+       WallClockSeconds(), ToJson(spec).dump(), labels.name, StoredTags(labels.tags), labels.notes,
+       spec.mode, spec.planner, spec.map, spec.policy,
+       spec.field() ? SqlValue(nullptr) : SqlValue(first.rmse),
+       spec.field() ? SqlValue(nullptr) : SqlValue(first.wrmse_peaks)});
   if (!insert.ok()) {
     // Two retries raced: the other one's mission stands.
     LW_ASSIGN_OR_RETURN(before, SubmittedBefore(db_, "missions", spec.submission_id));
@@ -184,31 +190,91 @@ Result<MissionView> MissionService::Create(const MissionSpec& spec, bool* create
   return mission->State();
 }
 
-Result<Page<MissionSummary>> MissionService::List(int limit, const std::string& page_token,
-                                                  ListOrder order) {
-  int64_t from = 0;  // the last row of the page before (0: none)
-  LW_ASSIGN_OR_RETURN(from, ParsePageToken(page_token));
-  const bool newest = order == ListOrder::kNewestFirst;
-  std::vector<SqlRow> rows;
-  LW_ASSIGN_OR_RETURN(
-      rows, FromDatabase(db_.Query(
-                std::string("SELECT seq, id, created, spec, state, steps FROM missions WHERE ") +
-                    (newest ? "(?1 = 0 OR seq < ?1) ORDER BY seq DESC" : "seq > ?1 ORDER BY seq") +
-                    " LIMIT ?2",
-                {from, static_cast<int64_t>(limit + 1)})));
-  return PageOf<MissionSummary>(rows, limit, [](const SqlRow& r) {
-    json spec = json::parse(r.Text(3));
-    // A list page never carries an uploaded map (up to the body cap, on every page): its
-    // name, and where the whole record is.
-    if (spec["map"].is_object()) {
-      const std::string name = spec["map"].value("name", "uploaded");
-      spec["map"] = name;
-      spec["map_upload"] = {{"href", "/api/v1/missions/" + r.Text(1)}};
-    }
-    // Written by this server from its name table; one it does not know is shown as failed.
-    return MissionSummary{r.Text(1), r.Real(2), spec.dump(),
-                          MissionStateNamed(r.Text(4)).value_or(MissionState::kFailed), r.Int(5)};
+const ListingColumns& MissionService::Columns() {
+  static const ListingColumns columns = {
+      "missions",
+      "seq, id, created, spec, state, steps, name, tags, notes, archived, mode, planner, map, "
+      "policy, rmse, peak, first_step, last_step",
+      {{"created", "created"},
+       {"name", "name COLLATE NOCASE"},
+       {"planner", "planner"},
+       {"map", "map"},
+       {"policy", "policy"},
+       {"state", "state"},
+       {"steps", "steps"},
+       {"rmse", "rmse"},
+       {"peak", "peak"},
+       {"duration", "last_step - first_step"}},
+      {{"map", "map"}, {"planner", "planner"}, {"policy", "policy"}, {"state", "state"},
+       {"mode", "mode"}},
+      {"id", "name", "notes", "tags", "planner", "map", "policy"}};
+  return columns;
+}
+
+namespace {
+
+MissionSummary SummaryOfRow(const SqlRow& r) {
+  json spec = json::parse(r.Text(3));
+  // A list page never carries an uploaded map (up to the body cap, on every page): its
+  // name, and where the whole record is.
+  if (spec["map"].is_object()) {
+    const std::string name = spec["map"].value("name", "uploaded");
+    spec["map"] = name;
+    spec["map_upload"] = {{"href", "/api/v1/missions/" + r.Text(1)}};
+  }
+  MissionSummary s;
+  s.id = r.Text(1);
+  s.created = r.Real(2);
+  s.spec_json = spec.dump();
+  // Written by this server from its name table; one it does not know is shown as failed.
+  s.state = MissionStateNamed(r.Text(4)).value_or(MissionState::kFailed);
+  s.t = r.Int(5);
+  s.labels = {r.Text(6), TagsOfStored(r.Text(7)), r.Text(8), r.Int(9) != 0};
+  s.mode = r.Text(10);
+  s.planner = r.Text(11);
+  s.map = r.Text(12);
+  s.policy = r.Text(13);
+  auto optional = [&r](size_t i) { return r.IsNull(i) ? std::nullopt : std::optional(r.Real(i)); };
+  s.rmse = optional(14);
+  s.peak = optional(15);
+  s.first_step = optional(16);
+  s.last_step = optional(17);
+  return s;
+}
+
+}  // namespace
+
+Result<CountedPage<MissionSummary>> MissionService::List(const ListQuery& query) {
+  Listing listing;
+  LW_ASSIGN_OR_RETURN(listing, QueryListing(db_, Columns(), query));
+  CountedPage<MissionSummary> out;
+  for (const SqlRow& r : listing.rows) out.page.items.push_back(SummaryOfRow(r));
+  out.page.next_page_token = listing.next_page_token;
+  out.total = listing.total;
+  return out;
+}
+
+Result<MissionSummary> MissionService::Label(const std::string& id, const RunLabelsEdit& edit) {
+  if (!IsValidId(id, 'm') || !Exists(id)) return NoMission(id);
+  Status saved = db_.Transaction([&](Database& db) -> Status {
+    auto set = [&](const char* column, SqlValue value) -> Status {
+      return db.Execute(std::string("UPDATE missions SET ") + column + " = ?2 WHERE id = ?1",
+                        {id, std::move(value)})
+          .status();
+    };
+    if (edit.name) LW_RETURN_IF_ERROR(set("name", *edit.name));
+    if (edit.tags) LW_RETURN_IF_ERROR(set("tags", StoredTags(*edit.tags)));
+    if (edit.notes) LW_RETURN_IF_ERROR(set("notes", *edit.notes));
+    if (edit.archived) LW_RETURN_IF_ERROR(set("archived", int64_t{*edit.archived}));
+    return Status::Ok();
   });
+  LW_RETURN_IF_ERROR(FromDatabase(saved));
+  std::vector<SqlRow> rows;
+  LW_ASSIGN_OR_RETURN(rows, FromDatabase(db_.Query("SELECT " + Columns().select +
+                                                       " FROM missions WHERE id = ?1",
+                                                   {id})));
+  if (rows.empty()) return NoMission(id);  // deleted meanwhile
+  return SummaryOfRow(rows[0]);
 }
 
 void MissionService::DropIdleLocked() {
@@ -302,10 +368,13 @@ Result<MissionStep> MissionService::StepLocked(Mission& m) {
         db.Execute("INSERT OR REPLACE INTO mission_steps(mission_id, t, record) VALUES(?1, ?2, ?3)",
                    {m.id(), static_cast<int64_t>(t), encoded.dump()});
     if (!a.ok()) return a.status();
-    Result<int64_t> b =
-        db.Execute("UPDATE missions SET steps = ?2, state = ?3 WHERE id = ?1",
-                   {m.id(), static_cast<int64_t>(t),
-                    std::string(NameOf(done ? MissionState::kFinished : MissionState::kReady))});
+    const StepMetrics& metrics = step.record.metrics;
+    Result<int64_t> b = db.Execute(
+        "UPDATE missions SET steps = ?2, state = ?3, rmse = ?4, peak = ?5,"
+        " first_step = coalesce(first_step, ?6), last_step = ?6 WHERE id = ?1",
+        {m.id(), static_cast<int64_t>(t),
+         std::string(NameOf(done ? MissionState::kFinished : MissionState::kReady)), metrics.rmse,
+         metrics.wrmse_peaks, WallClockSeconds()});
     return b.ok() ? Status::Ok() : b.status();
   });
   if (!saved.ok()) {

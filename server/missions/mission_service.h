@@ -16,11 +16,14 @@
 #include <string>
 #include <thread>
 
+#include "api/list_query.h"
 #include "api/page.h"
+#include "api/run_labels.h"
 #include "common/policy_cache.h"
 #include "common/publisher.h"
 #include "missions/mission.h"
 #include "store/database.h"
+#include "store/listing.h"
 
 namespace lakewatch {
 
@@ -41,9 +44,14 @@ class MissionService {
 
   // Each of these fails with a Status that names what was wrong (invalid argument, not
   // found, conflict, exhausted) or the database's failure (I/O).
-  Result<MissionView> Create(const MissionSpec& spec, bool* created);
-  Result<Page<MissionSummary>> List(int limit, const std::string& page_token,
-                                    ListOrder order = ListOrder::kOldestFirst);
+  Result<MissionView> Create(const MissionSpec& spec, bool* created,
+                             const RunLabels& labels = {});
+  // A page of the runs table: filters map, planner, policy, state, mode; sorts created,
+  // name, planner, map, policy, state, steps, rmse, peak, duration.
+  Result<CountedPage<MissionSummary>> List(const ListQuery& query);
+  static const ListingColumns& Columns();
+  // Its name, tags, notes, archived; the row as the list shows it.
+  Result<MissionSummary> Label(const std::string& id, const RunLabelsEdit& edit);
   Result<MissionView> State(const std::string& id);
   Result<std::vector<MissionStep>> Steps(const std::string& id, int from, int to);
   Result<MissionStep> Step(const std::string& id);  // one step, now

@@ -39,6 +39,37 @@ const std::vector<std::vector<const char*>>& Migrations() {
       // (jobs/cluster_record.h) to re-attach to it after a restart.
       {"ALTER TABLE jobs ADD COLUMN executor TEXT NOT NULL DEFAULT 'local'",
        "ALTER TABLE jobs ADD COLUMN cluster TEXT"},
+      // 2 -> 3: what the runs tables sort, filter and search by. The labels people write
+      // (api/run_labels.h) on missions and jobs; a mission's planner, map, policy and mode
+      // out of its spec, and its final RMSE and peak error and step times out of its steps,
+      // filled in for the missions there are.
+      {"ALTER TABLE missions ADD COLUMN name TEXT NOT NULL DEFAULT ''",
+       "ALTER TABLE missions ADD COLUMN tags TEXT NOT NULL DEFAULT ''",
+       "ALTER TABLE missions ADD COLUMN notes TEXT NOT NULL DEFAULT ''",
+       "ALTER TABLE missions ADD COLUMN archived INTEGER NOT NULL DEFAULT 0",
+       "ALTER TABLE missions ADD COLUMN mode TEXT NOT NULL DEFAULT 'simulation'",
+       "ALTER TABLE missions ADD COLUMN planner TEXT NOT NULL DEFAULT ''",
+       "ALTER TABLE missions ADD COLUMN map TEXT NOT NULL DEFAULT ''",
+       "ALTER TABLE missions ADD COLUMN policy TEXT NOT NULL DEFAULT ''",
+       "ALTER TABLE missions ADD COLUMN rmse REAL",
+       "ALTER TABLE missions ADD COLUMN peak REAL",
+       "ALTER TABLE missions ADD COLUMN first_step REAL",
+       "ALTER TABLE missions ADD COLUMN last_step REAL",
+       "UPDATE missions SET mode = coalesce(json_extract(spec, '$.mode'), 'simulation'),"
+       " planner = coalesce(json_extract(spec, '$.planner'), ''),"
+       " policy = coalesce(json_extract(spec, '$.policy'), ''),"
+       " map = CASE json_type(spec, '$.map') WHEN 'object'"
+       " THEN coalesce(json_extract(spec, '$.map.name'), 'uploaded')"
+       " ELSE coalesce(json_extract(spec, '$.map'), '') END",
+       "UPDATE missions SET"
+       " rmse = (SELECT json_extract(record, '$.metrics.rmse') FROM mission_steps"
+       " WHERE mission_id = missions.id AND t = missions.steps),"
+       " peak = (SELECT json_extract(record, '$.metrics.wrmse_peaks') FROM mission_steps"
+       " WHERE mission_id = missions.id AND t = missions.steps)",
+       "ALTER TABLE jobs ADD COLUMN name TEXT NOT NULL DEFAULT ''",
+       "ALTER TABLE jobs ADD COLUMN tags TEXT NOT NULL DEFAULT ''",
+       "ALTER TABLE jobs ADD COLUMN notes TEXT NOT NULL DEFAULT ''",
+       "ALTER TABLE jobs ADD COLUMN archived INTEGER NOT NULL DEFAULT 0"},
   };
   return all;
 }

@@ -9,7 +9,7 @@
 
 namespace lakewatch {
 
-inline constexpr int kSchemaVersion = 2;
+inline constexpr int kSchemaVersion = 3;
 
 // Brings `db` to kSchemaVersion. A database of a newer version (written by a newer
 // server) is refused in words, never changed.

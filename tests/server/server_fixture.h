@@ -126,6 +126,9 @@ struct TestServer {
   Reply PostRaw(const std::string& path, const std::string& body) {
     return Wrap(client->Post(path.c_str(), Auth(), body, "application/json"));
   }
+  Reply Patch(const std::string& path, const nlohmann::json& body) {
+    return Wrap(client->Patch(path.c_str(), Auth(), body.dump(), "application/json"));
+  }
   Reply Delete(const std::string& path) { return Wrap(client->Delete(path.c_str(), Auth())); }
 
   // One request written byte for byte (paths with %, .., NUL), answer's status code.

@@ -69,6 +69,7 @@ TEST(ApiServer, EveryRouteAnswersASuccessCodeItsDocumentDeclares) {
   const std::string m = "/api/v1/missions/" + r.body["id"].get<std::string>();
   check("GET", "/api/v1/missions", s.Get("/api/v1/missions"));
   check("GET", "/api/v1/missions/{id}", s.Get(m));
+  check("PATCH", "/api/v1/missions/{id}", s.Patch(m, {{"name", "first"}}));
   check("POST", "/api/v1/missions/{id}/step", s.Post(m + "/step"));
   check("GET", "/api/v1/missions/{id}/steps", s.Get(m + "/steps"));
   check("GET", "/api/v1/missions/{id}/frames/{step}/{layer}.{format}",
@@ -115,6 +116,7 @@ TEST(ApiServer, EveryRouteAnswersASuccessCodeItsDocumentDeclares) {
   s.WaitFor(j, [](const json& b) { return b.value("state", "") == "SUCCEEDED"; });
   check("GET", "/api/v1/jobs", s.Get("/api/v1/jobs"));
   check("GET", "/api/v1/jobs/{id}", s.Get(j));
+  check("PATCH", "/api/v1/jobs/{id}", s.Patch(j, {{"tags", {"smoke"}}}));
   check("GET", "/api/v1/jobs/{id}/logs", s.Get(j + "/logs"));
   check("GET", "/api/v1/jobs/{id}/metrics", s.Get(j + "/metrics"));
   const TestServer::Reply artifacts = s.Get(j + "/artifacts");
@@ -180,6 +182,159 @@ TEST(ApiServer, AMissionEndedOnItsCollisionLimitSaysSo) {
   EXPECT_EQ(done["ended"], "collision_limit");
   EXPECT_EQ(done["reason"],
             "ended on its collision limit: 12 blocked moves, more than the 10 allowed");
+}
+
+// The runs table's API: labels written and searched, filters, every sortable column, a
+// sorted walk that meets every row once, the count, archived rows out of the way.
+TEST(ApiServer, MissionsListSortsFiltersSearchesAndLabels) {
+  TestServer s("runs_table");
+  std::vector<std::string> ids;
+  const std::vector<std::pair<std::string, std::string>> made = {
+      {"lawnmower", "ypacarai"}, {"random", "ypacarai"}, {"random", "acoruna"},
+      {"lawnmower", "acoruna"},  {"random", "ypacarai"}, {"pso", "ypacarai"}};
+  for (size_t k = 0; k < made.size(); ++k) {
+    json body = {{"planner", made[k].first}, {"map", made[k].second}, {"seed", k}, {"budget", 8}};
+    if (k == 1) body["name"] = "Morning survey";
+    if (k == 1) body["tags"] = {"east-shore", "cal"};
+    const TestServer::Reply r = s.Post("/api/v1/missions", body);
+    ASSERT_EQ(r.status, 201) << r.raw;
+    ids.push_back(r.body["id"]);
+    ASSERT_EQ(s.Post("/api/v1/missions/" + ids.back() + "/run", {{"step_delay_ms", 0}}).status, 202);
+    s.WaitFor("/api/v1/missions/" + ids.back(),
+              [](const json& j) { return j.value("state", "") == "FINISHED"; });
+  }
+  auto list = [&](const std::string& query) {
+    const TestServer::Reply r = s.Get("/api/v1/missions?" + query);
+    EXPECT_EQ(r.status, 200) << query << ": " << r.raw;
+    return r.body;
+  };
+  auto idsOf = [](const json& page) {
+    std::vector<std::string> out;
+    for (const json& m : page["items"]) out.push_back(m["id"]);
+    return out;
+  };
+  // The row carries what the table shows: labels, planner, map, final RMSE, step times.
+  json first = list("order=newest&limit=1");
+  EXPECT_EQ(first["total"], 6);
+  const json& row = first["items"][0];
+  EXPECT_EQ(row["id"], ids.back());
+  EXPECT_EQ(row["planner"], "pso");
+  EXPECT_EQ(row["map"], "ypacarai");
+  const json state = s.Get("/api/v1/missions/" + ids.back()).body;
+  EXPECT_DOUBLE_EQ(row["rmse"].get<double>(), state["metrics"]["rmse"].get<double>());
+  EXPECT_DOUBLE_EQ(row["peak"].get<double>(), state["metrics"]["wrmse_peaks"].get<double>());
+  EXPECT_GE(row["duration_s"].get<double>(), 0.0);
+  EXPECT_EQ(row["name"], "");
+  // Labels, given at creation and edited, are searched.
+  EXPECT_EQ(idsOf(list("q=morning")), std::vector<std::string>{ids[1]});
+  EXPECT_EQ(idsOf(list("tag=east-shore")), std::vector<std::string>{ids[1]});
+  EXPECT_TRUE(idsOf(list("tag=east")).empty());  // a whole tag, not part of one
+  TestServer::Reply edited =
+      s.Patch("/api/v1/missions/" + ids[3], {{"notes", "the 100% case"}, {"tags", {"cal"}}});
+  ASSERT_EQ(edited.status, 200) << edited.raw;
+  EXPECT_EQ(edited.body["tags"], json({"cal"}));
+  EXPECT_EQ(idsOf(list("q=100%25")), std::vector<std::string>{ids[3]});  // % is itself
+  EXPECT_EQ(idsOf(list("tag=cal&order=newest")), (std::vector<std::string>{ids[3], ids[1]}));
+  // Filters, and their count.
+  const json random = list("planner=random&map=ypacarai");
+  EXPECT_EQ(idsOf(random), (std::vector<std::string>{ids[1], ids[4]}));
+  EXPECT_EQ(random["total"], 2);
+  EXPECT_EQ(list("map=acoruna")["total"], 2);
+  // Sorted by RMSE both ways; a walk of pages of 4 meets every mission once.
+  std::vector<double> up;
+  const json ascending = list("sort=rmse&limit=100");
+  for (const json& m : ascending["items"]) up.push_back(m["rmse"]);
+  ASSERT_EQ(up.size(), 6u);
+  EXPECT_TRUE(std::is_sorted(up.begin(), up.end()));
+  std::vector<double> down;
+  std::set<std::string> seen;
+  for (std::string token;;) {
+    const json page =
+        list("sort=rmse&dir=desc&limit=4" + (token.empty() ? "" : "&page_token=" + token));
+    for (const json& m : page["items"]) {
+      down.push_back(m["rmse"]);
+      seen.insert(m["id"].get<std::string>());
+    }
+    if (!page.contains("next_page_token")) break;
+    token = page["next_page_token"];
+  }
+  EXPECT_EQ(down, std::vector<double>(up.rbegin(), up.rend()));
+  EXPECT_EQ(seen.size(), 6u);
+  for (const char* column :
+       {"created", "name", "planner", "map", "policy", "state", "steps", "peak", "duration"})
+    EXPECT_EQ(list(std::string("sort=") + column)["items"].size(), 6u) << column;
+  // Archived: out of the list, not gone.
+  ASSERT_EQ(s.Patch("/api/v1/missions/" + ids[0], {{"archived", true}}).status, 200);
+  EXPECT_EQ(list("")["total"], 5);
+  EXPECT_EQ(idsOf(list("archived=only")), std::vector<std::string>{ids[0]});
+  EXPECT_EQ(list("archived=all")["total"], 6);
+  EXPECT_EQ(s.Get("/api/v1/missions/" + ids[0]).status, 200);
+  // Mistakes are named.
+  auto refused = [&](const std::string& query, const std::string& words) {
+    const TestServer::Reply r = s.Get("/api/v1/missions?" + query);
+    ExpectError(r, 400, "invalid_parameter");
+    EXPECT_NE(r.body.value("message", "").find(words), std::string::npos) << r.raw;
+  };
+  refused("sort=colour", "sort: colour is not a column (known: ");
+  refused("dir=up", "dir: expected \"asc\" or \"desc\"");
+  refused("planer=random", "planer: not a parameter of this list (known: ");
+  refused("archived=yes", "archived: expected");
+  refused("created_after=yesterday", "created_after: expected a day (YYYY-MM-DD)");
+  refused("sort=rmse&page_token=p12", "page_token: not a token of this sorted list");
+  EXPECT_EQ(list("created_after=2000-01-01")["total"], 5);
+  EXPECT_EQ(list("created_before=2000-01-01")["total"], 0);
+  auto bad_label = [&](const json& body, const std::string& words) {
+    const TestServer::Reply r = s.Patch("/api/v1/missions/" + ids[2], body);
+    ExpectError(r, 400, "invalid_parameter");
+    EXPECT_NE(r.body.value("message", "").find(words), std::string::npos) << r.raw;
+  };
+  bad_label({{"tags", {"has space"}}}, "tags: \"has space\" is not a tag");
+  bad_label({{"name", std::string(81, 'x')}}, "name: expected text of at most 80 characters");
+  bad_label({{"archived", "yes"}}, "archived: expected true or false");
+  bad_label({{"colour", "red"}}, "colour: unknown key");
+  ExpectError(s.Patch("/api/v1/missions/m-0000000000000000", {{"name", "x"}}), 404, "not_found");
+}
+
+// Jobs take the same labels and queries: a run's name is its policy's title.
+TEST(ApiServer, JobsListSortsFiltersAndNamesTheirPolicies) {
+  TestServer s("jobs_table");
+  const json train = {{"type", "train"},
+                      {"name", "tiny run"},
+                      {"tags", {"smoke"}},
+                      {"spec",
+                       {{"episodes", 3},
+                        {"learning_starts", 2},
+                        {"batch_size", 16},
+                        {"replay", {{"capacity", 5000}}},
+                        {"eval", {{"every", 3}, {"episodes", 1}}}}}};
+  TestServer::Reply r = s.Post("/api/v1/jobs", train);
+  ASSERT_EQ(r.status, 201) << r.raw;
+  const std::string trained = r.body["id"];
+  EXPECT_EQ(r.body["name"], "tiny run");
+  EXPECT_EQ(r.body["spec"].count("name"), 0u);  // a label, not part of the spec
+  r = s.Post("/api/v1/jobs",
+             {{"type", "evaluate"},
+              {"spec", {{"evaluation", {{"planners", {"random"}}, {"episodes", 1}}}}}});
+  ASSERT_EQ(r.status, 201) << r.raw;
+  for (const std::string& id : {trained, r.body["id"].get<std::string>()})
+    s.WaitFor("/api/v1/jobs/" + id, [](const json& j) { return j.value("state", "") == "SUCCEEDED"; });
+  EXPECT_EQ(s.Get("/api/v1/jobs?type=train").body["total"], 1);
+  EXPECT_EQ(s.Get("/api/v1/jobs?q=tiny").body["items"][0]["id"], trained);
+  EXPECT_EQ(s.Get("/api/v1/jobs?tag=smoke").body["total"], 1);
+  EXPECT_EQ(s.Get("/api/v1/jobs?sort=name&dir=desc").body["items"][0]["id"], trained);
+  EXPECT_EQ(s.Get("/api/v1/jobs?sort=duration").body["items"].size(), 2u);
+  ExpectError(s.Get("/api/v1/jobs?type=bake"), 400, "invalid_parameter");
+  // The policy it trained is titled by the run's name, renamed with it.
+  auto title = [&]() {
+    const json policies = s.Get("/api/v1/policies").body;
+    for (const json& p : policies["items"])
+      if (p["name"] == trained) return p.value("title", "");
+    return std::string("(missing)");
+  };
+  EXPECT_EQ(title(), "tiny run");
+  ASSERT_EQ(s.Patch("/api/v1/jobs/" + trained, {{"name", "renamed"}}).status, 200);
+  EXPECT_EQ(title(), "renamed");
+  ExpectError(s.Patch("/api/v1/jobs/j-0000000000000000", {{"name", "x"}}), 404, "not_found");
 }
 
 TEST(ApiServer, MapsAndPolicies) {
@@ -845,14 +1000,16 @@ TEST(ApiServer, MissionStreamDeliversEveryStepInOrder) {
   const json done = s.WaitFor("/api/v1/missions/" + id,
                               [](const json& j) { return j.value("state", "") == "FINISHED"; });
   const int last = done["t"];
-  const std::vector<std::string> messages = ws.WaitMessages(static_cast<size_t>(last + 1));
-  ASSERT_EQ(messages.size(), static_cast<size_t>(last + 1));
+  // Every step, then word that the run ended (the page reads the state again).
+  const std::vector<std::string> messages = ws.WaitMessages(static_cast<size_t>(last + 2));
+  ASSERT_EQ(messages.size(), static_cast<size_t>(last + 2));
   for (int t = 0; t <= last; ++t) {
     const json m = json::parse(messages[t]);
     EXPECT_EQ(m["type"], "step");
     EXPECT_EQ(m["t"], t) << "message " << t;
     EXPECT_EQ(m["done"], t == last);
   }
+  EXPECT_EQ(json::parse(messages.back()), json({{"type", "state"}, {"mission", id}}));
   // An unknown topic is refused at the upgrade.
   WsClient unknown(s.server->ws_port(), "/missions/m-0000000000000000");
   EXPECT_EQ(unknown.WaitOpen(), -1);

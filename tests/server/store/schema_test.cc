@@ -75,6 +75,18 @@ TEST(Schema, ADatabaseWrittenBeforeVersionsOpensInTodaysServer) {
     EXPECT_EQ(sim["t"], 7);
     EXPECT_EQ(sim["spec"]["submission_id"], "old-sim");
     EXPECT_EQ(s.Get("/api/v1/missions/" + simulation + "/steps").body["items"].size(), 8u);
+    // Schema 3's columns, filled in from the spec and the last step of each old mission.
+    for (const json& m : missions["items"]) {
+      EXPECT_EQ(m["planner"], m["spec"]["planner"]) << m.dump();
+      EXPECT_EQ(m["name"], "");
+      EXPECT_EQ(m["archived"], false);
+    }
+    const json steps = s.Get("/api/v1/missions/" + simulation + "/steps").body["items"];
+    const json listed = s.Get("/api/v1/missions?mode=simulation").body;
+    ASSERT_EQ(listed["total"], 1);
+    EXPECT_DOUBLE_EQ(listed["items"][0]["rmse"].get<double>(),
+                     steps.back()["metrics"]["rmse"].get<double>());
+    EXPECT_TRUE(s.Get("/api/v1/missions?mode=field").body["items"][0]["rmse"].is_null());
     const json f = s.Get("/api/v1/missions/" + field).body;
     EXPECT_EQ(f["readings"], 2);
     EXPECT_EQ(s.Get("/api/v1/missions/" + field + "/frames/0/mean.png").status, 200);
