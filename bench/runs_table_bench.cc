@@ -44,9 +44,10 @@ std::string FilledDataDir(int missions) {
     options.data_dir = dir;
     std::unique_ptr<ApiServer> server = ApiServer::Start(options).take();
     httplib::Client http("127.0.0.1", server->port());
-    auto made = http.Post("/api/v1/missions",
-                          R"({"planner": "random", "seed": 3, "name": "survey 0", "tags": ["bench"]})",
-                          "application/json");
+    auto made =
+        http.Post("/api/v1/missions",
+                  R"({"planner": "random", "seed": 3, "name": "survey 0", "tags": ["bench"]})",
+                  "application/json");
     const std::string id = json::parse(made->body)["id"];
     http.Post("/api/v1/missions/" + id + "/run", R"({"step_delay_ms": 0})", "application/json");
     while (json::parse(http.Get("/api/v1/missions/" + id)->body)["state"] != "FINISHED")

@@ -13,6 +13,7 @@ add_library(lakewatch_server STATIC
   common/identifier.cc
   common/policy_cache.cc
   common/stop_signals.cc
+  common/tar_archive.cc
   http/api_server.cc
   http/http_support.cc
   http/job_routes.cc

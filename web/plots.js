@@ -14,7 +14,7 @@ const tickLabels = (u, splits) => {
   return splits.map((v) => (v === null ? '' : v.toFixed(d)));
 };
 // On a narrow screen a chart takes the page's width (less its margins), never more.
-const narrowWidth = () => Math.max(240, document.documentElement.clientWidth - 40);
+const narrowWidth = () => Math.max(240, document.documentElement.clientWidth - 64);
 const valueText = (v) =>
   v === null || v === undefined || !Number.isFinite(v) ? '–' : Number(v).toPrecision(4);
 
@@ -104,6 +104,7 @@ export class LinePlot {
       spec.title,
       spec.series.map((s) => [s.label, s.axis || axisNames[0]]),
       spec.axes,
+      !!spec.log,
     ]);
     const data = [xs, ...ys];
     if (this.u && shape === this.shape) {
@@ -121,19 +122,24 @@ export class LinePlot {
     if (this.u) this.u.destroy();
     const scales = { x: { time: false } };
     // Each value axis spans its lines and their bands (uPlot's own range sees the lines only).
+    // spec.log: every value axis in powers of ten (errors and losses over orders of size).
     for (const name of axisNames)
-      scales[name] = {
-        auto: true,
-        range: (u, min, max) => uPlot.rangeNum(...this.withBands(name, min, max), 0.1, true),
-      };
+      scales[name] = spec.log
+        ? { auto: true, distr: 3, log: 10 }
+        : {
+            auto: true,
+            range: (u, min, max) => uPlot.rangeNum(...this.withBands(name, min, max), 0.1, true),
+          };
     const axes = [
       { label: spec.xLabel || 'step', values: tickLabels, incrs: ROUND_STEPS },
       ...axisNames.map((name, i) => ({
         scale: name,
         label: spec.axes ? spec.axes[name] : '',
         side: i === 0 ? 3 : 1,
-        values: tickLabels,
-        incrs: ROUND_STEPS,
+        values: spec.log
+          ? (u, splits) => splits.map((v) => (v === null ? '' : Number(v.toPrecision(2)).toString()))
+          : tickLabels,
+        ...(spec.log ? {} : { incrs: ROUND_STEPS }),
         grid: { show: i === 0 },
         size: 56,
       })),

@@ -134,11 +134,12 @@ Result<RunLabelsEdit> ReadRunLabelsEdit(const json& body) {
     for (const json& t : tags) {
       const std::string tag = t.is_string() ? t.get<std::string>() : "";
       const bool ok = !tag.empty() && tag.size() <= 32 &&
-                      tag.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
-                                            "0123456789-_.:") == std::string::npos;
+                      tag.find_first_not_of(
+                          "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
+                          "0123456789-_.:") == std::string::npos;
       if (!ok)
-        return Status::InvalidArgument(
-            "tags: \"" + tag + "\" is not a tag (1 to 32 of letters, digits, - _ . :)");
+        return Status::InvalidArgument("tags: \"" + tag +
+                                       "\" is not a tag (1 to 32 of letters, digits, - _ . :)");
       if (std::find(out.begin(), out.end(), tag) == out.end()) out.push_back(tag);
     }
     edit.tags = out;
@@ -152,19 +153,20 @@ Result<RunLabelsEdit> ReadRunLabelsEdit(const json& body) {
 }
 
 json ToJson(const MissionSummary& s) {
-  json j = {{"id", s.id},
-            {"created", s.created},
-            {"spec", json::parse(s.spec_json)},
-            {"state", NameOf(s.state)},
-            {"t", s.t},
-            {"mode", s.mode},
-            {"planner", s.planner},
-            {"map", s.map},
-            {"policy", s.policy},
-            {"rmse", s.rmse ? json(*s.rmse) : json()},
-            {"peak", s.peak ? json(*s.peak) : json()},
-            {"updated", s.last_step ? json(*s.last_step) : json()},
-            {"duration_s", s.first_step && s.last_step ? json(*s.last_step - *s.first_step) : json()}};
+  json j = {
+      {"id", s.id},
+      {"created", s.created},
+      {"spec", json::parse(s.spec_json)},
+      {"state", NameOf(s.state)},
+      {"t", s.t},
+      {"mode", s.mode},
+      {"planner", s.planner},
+      {"map", s.map},
+      {"policy", s.policy},
+      {"rmse", s.rmse ? json(*s.rmse) : json()},
+      {"peak", s.peak ? json(*s.peak) : json()},
+      {"updated", s.last_step ? json(*s.last_step) : json()},
+      {"duration_s", s.first_step && s.last_step ? json(*s.last_step - *s.first_step) : json()}};
   j.update(ToJson(s.labels));
   return j;
 }

@@ -6,8 +6,8 @@
 #include <string>
 
 #include "api/job_types.h"
-#include "api/mission_types.h"
 #include "api/list_query.h"
+#include "api/mission_types.h"
 #include "api/page.h"
 #include "api/run_labels.h"
 #include "core/status.h"

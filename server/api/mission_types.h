@@ -7,9 +7,9 @@
 #include <string>
 #include <vector>
 
+#include "api/run_labels.h"
 #include "core/cell.h"
 #include "core/episode_record.h"
-#include "api/run_labels.h"
 #include "core/grid_map.h"
 
 namespace lakewatch {
@@ -129,8 +129,8 @@ struct MissionSummary {
   int64_t t = 0;
   RunLabels labels;
   std::string mode, planner, map, policy;
-  std::optional<double> rmse, peak;                // after its last step (simulations)
-  std::optional<double> first_step, last_step;     // when they were taken (epoch seconds)
+  std::optional<double> rmse, peak;             // after its last step (simulations)
+  std::optional<double> first_step, last_step;  // when they were taken (epoch seconds)
 };
 
 // How each reading of a batch fared.

@@ -10,6 +10,7 @@
 #include "core/episode.h"
 #include "core/map_library.h"
 #include "core/scenario.h"
+#include "missions/map_upload.h"
 #include "rl/ddqn_learner.h"
 #include "rl/ddqn_planner.h"
 #include "rl/policy_library.h"
@@ -92,6 +93,46 @@ json MapUpload(const GridMap& map) {
   return upload;
 }
 
+// Continuing a mission made anywhere (the page, another tool): the lake takes the
+// mission's map, vehicles (names, sensor SDs, start cells), budget and config from the
+// server, so that its boats are the mission's and can follow the moves the server plans.
+Status AdoptMission(ApiClient& api, const std::string& id, FieldSimOptions& o,
+                    std::vector<std::string>& names) {
+  Result<json> got = api.Call("GET", "/api/v1/missions/" + id);
+  if (!got.ok()) return got.status();
+  const json& m = got.value();
+  if (m.value("mode", "") != "field")
+    return Status::InvalidArgument("mission " + id +
+                                   " is a simulation: field-sim drives field missions");
+  const json& spec = m["spec"];
+  Result<GridMap> map = spec["map"].is_object()
+                            ? LoadMapUpload(spec["map"], spec["map"].value("name", "uploaded"))
+                            : LoadBuiltinMap(spec["map"].get<std::string>());
+  if (!map.ok()) return map.status().WithContext("mission " + id + "'s map");
+  Result<json> first = api.Call("GET", "/api/v1/missions/" + id + "/steps?from=0&to=0");
+  if (!first.ok()) return first.status();
+  EnvironmentConfig config = o.config;
+  if (spec.contains("config") && spec["config"].is_object() && !spec["config"].empty())
+    LW_RETURN_IF_ERROR(
+        ApplyJson(spec["config"], config).WithContext("mission " + id + "'s config"));
+  config.fleet.sensor_sds.clear();
+  config.fleet.random_sds = false;
+  config.fleet.deployment = Deployment::kAssigned;
+  config.fleet.deployment_cells.clear();
+  names.clear();
+  const json& starts = first.value()["items"][0]["positions"];
+  for (size_t i = 0; i < spec["vehicles"].size(); ++i) {
+    names.push_back(spec["vehicles"][i]["name"].get<std::string>());
+    config.fleet.sensor_sds.push_back(spec["vehicles"][i]["sd"].get<double>());
+    config.fleet.deployment_cells.push_back({starts[i][0].get<int>(), starts[i][1].get<int>()});
+  }
+  if (spec.contains("budget")) config.fleet.budget = spec["budget"].get<double>();
+  o.config = config;
+  o.map = map.take();
+  o.builtin_map = !spec["map"].is_object();
+  return Status::Ok();
+}
+
 std::vector<Cell> Positions(const Episode& e) {
   std::vector<Cell> out;
   for (const AgentState& a : e.agents()) out.push_back(a.position);
@@ -106,18 +147,24 @@ std::string CellText(const Cell& c) {
 
 std::string SimulatedVehicleName(int agent) { return "asv-" + std::to_string(agent); }
 
-json LakeReading(const Episode& lake, int agent) {
+json LakeReading(const Episode& lake, int agent, const std::string& name) {
   const AgentState& a = lake.agents()[agent];
   const LonLat p = *lake.map().CellCenter(a.position);
-  return {{"vehicle", SimulatedVehicleName(agent)},
+  return {{"vehicle", name.empty() ? SimulatedVehicleName(agent) : name},
           {"lon", p.lon},
           {"lat", p.lat},
           {"value", a.last_reading},
           {"time", static_cast<double>(lake.t())}};
 }
 
-Result<FieldSimReport> RunFieldSim(const FieldSimOptions& o,
+Result<FieldSimReport> RunFieldSim(const FieldSimOptions& options,
                                    const std::function<void(const std::string&)>& progress) {
+  FieldSimReport report;
+  FieldSimOptions o = options;
+  ApiClient api(o, &report.retries);
+  if (!api.valid()) return Status::InvalidArgument("server: \"" + o.server + "\" is not a URL");
+  std::vector<std::string> names;  // the boats' names (a new mission: asv-0, asv-1, ...)
+  if (!o.mission.empty()) LW_RETURN_IF_ERROR(AdoptMission(api, o.mission, o, names));
   if (!o.map.geo())
     return Status::InvalidArgument(
         "map " + o.map.name() +
@@ -130,17 +177,15 @@ Result<FieldSimReport> RunFieldSim(const FieldSimOptions& o,
   const Scenario& s = scenario.value();
   Episode lake(s, o.episode);  // the simulated lake: ground truth, deployment, sensor noise
   const int n = s.num_agents();
-
-  FieldSimReport report;
-  ApiClient api(o, &report.retries);
-  if (!api.valid()) return Status::InvalidArgument("server: \"" + o.server + "\" is not a URL");
+  for (int i = static_cast<int>(names.size()); i < n; ++i) names.push_back(SimulatedVehicleName(i));
+  auto name = [&names](int i) { return names[i]; };
 
   std::string id = o.mission;
   if (id.empty()) {
     json vehicles = json::array();
     for (int i = 0; i < n; ++i) {
       const LonLat p = *o.map.CellCenter(lake.agents()[i].position);
-      vehicles.push_back({{"name", SimulatedVehicleName(i)},
+      vehicles.push_back({{"name", name(i)},
                           {"sd", lake.agents()[i].sd},
                           {"start", {{"lon", p.lon}, {"lat", p.lat}}}});
     }
@@ -170,7 +215,7 @@ Result<FieldSimReport> RunFieldSim(const FieldSimOptions& o,
     return Status::Ok();
   };
   json start = json::array();
-  for (int i = 0; i < n; ++i) start.push_back(LakeReading(lake, i));
+  for (int i = 0; i < n; ++i) start.push_back(LakeReading(lake, i, name(i)));
   report.trajectory.push_back(Positions(lake));
 
   // Continuing a mission: the lake follows the steps the server recorded (the same moves
@@ -188,8 +233,7 @@ Result<FieldSimReport> RunFieldSim(const FieldSimOptions& o,
         for (int i = 0; i < n; ++i)
           if (lake.agents()[i].active && actions[i] < 0)
             return Status::InvalidArgument("mission " + id + ", step " + std::to_string(t) + ": " +
-                                           SimulatedVehicleName(i) +
-                                           " did not report: the lake cannot follow it");
+                                           name(i) + " did not report: the lake cannot follow it");
         lake.Step(actions);
         report.trajectory.push_back(Positions(lake));
       }
@@ -199,8 +243,8 @@ Result<FieldSimReport> RunFieldSim(const FieldSimOptions& o,
         if (!(at == lake.agents()[i].position))
           return Status::InvalidArgument(
               "mission " + id + " does not follow this lake (another seed, " +
-              "episode or config?): at step " + std::to_string(t) + " " + SimulatedVehicleName(i) +
-              " is at " + CellText(at) + ", the lake's at " + CellText(lake.agents()[i].position));
+              "episode or config?): at step " + std::to_string(t) + " " + name(i) + " is at " +
+              CellText(at) + ", the lake's at " + CellText(lake.agents()[i].position));
       }
     }
   }
@@ -217,16 +261,15 @@ Result<FieldSimReport> RunFieldSim(const FieldSimOptions& o,
     for (int i = 0; i < n; ++i) {
       const json& v = plan.value()["vehicles"][i];
       if (v["active"] != lake.agents()[i].active)
-        return Status::InvalidArgument("step " + std::to_string(lake.t()) +
-                                       ": the server has vehicle " + SimulatedVehicleName(i) +
-                                       (v["active"].get<bool>() ? " active" : " done") +
-                                       ", the lake the other way");
+        return Status::InvalidArgument(
+            "step " + std::to_string(lake.t()) + ": the server has vehicle " + name(i) +
+            (v["active"].get<bool>() ? " active" : " done") + ", the lake the other way");
       if (lake.agents()[i].active) actions[i] = v["action"].get<int>();
     }
     lake.Step(actions);  // the boats go where they were sent; the lake reads their sensors
     json readings = json::array();
     for (int i = 0; i < n; ++i)
-      if (lake.agents()[i].sampled_last) readings.push_back(LakeReading(lake, i));
+      if (lake.agents()[i].sampled_last) readings.push_back(LakeReading(lake, i, name(i)));
     if (Status st = post(readings); !st.ok()) return st;
     report.trajectory.push_back(Positions(lake));
     if (progress)
@@ -299,15 +342,14 @@ Result<FieldSimReport> RunFieldSim(const FieldSimOptions& o,
   for (size_t t = 0; t < std::min(simulated.size(), report.trajectory.size()); ++t)
     for (int i = 0; i < n; ++i) {
       if (!(simulated[t][i] == report.trajectory[t][i]))
-        differ("step " + std::to_string(t) + ", " + SimulatedVehicleName(i) + ": simulation " +
+        differ("step " + std::to_string(t) + ", " + name(i) + ": simulation " +
                CellText(simulated[t][i]) + ", field " + CellText(report.trajectory[t][i]));
       if (t < recorded.size()) {
         const Cell at{recorded[t]["positions"][i][0].get<int>(),
                       recorded[t]["positions"][i][1].get<int>()};
         if (!(at == report.trajectory[t][i]))
-          differ("step " + std::to_string(t) + ", " + SimulatedVehicleName(i) +
-                 ": the server recorded " + CellText(at) + ", the lake " +
-                 CellText(report.trajectory[t][i]));
+          differ("step " + std::to_string(t) + ", " + name(i) + ": the server recorded " +
+                 CellText(at) + ", the lake " + CellText(report.trajectory[t][i]));
       }
     }
   return report;

@@ -30,9 +30,11 @@ struct FieldSimOptions {
   double epsilon = 0.0;
   uint64_t episode = 0;
   double retry_seconds = 30.0;  // how long an unreachable server is waited for
-  std::string mission;          // continue this mission instead of creating one
-  int stop_at_step = 0;         // stop once the mission reaches this step (0: the end)
-  bool compare = false;         // also run the same seed in simulation mode, in-process
+  // Continue this mission instead of creating one: its map, vehicles, budget and config
+  // are the lake's (map and config above are then left aside).
+  std::string mission;
+  int stop_at_step = 0;  // stop once the mission reaches this step (0: the end)
+  bool compare = false;  // also run the same seed in simulation mode, in-process
 };
 
 struct FieldSimReport {
@@ -56,7 +58,7 @@ class Episode;
 // The name field-sim gives the lake's agent i, and the reading that agent reports where it is
 // now ({vehicle, lon, lat, value, time = the step}): what a boat would post.
 std::string SimulatedVehicleName(int agent);
-nlohmann::json LakeReading(const Episode& lake, int agent);
+nlohmann::json LakeReading(const Episode& lake, int agent, const std::string& name = "");
 
 // `progress` gets one line per step.
 Result<FieldSimReport> RunFieldSim(const FieldSimOptions& options,

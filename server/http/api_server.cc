@@ -301,39 +301,39 @@ void ApiServer::Impl::RegisterRoutes() {
     auto read_body = [handler, cap = options.max_body_bytes](const httplib::Request& req,
                                                              httplib::Response& res,
                                                              const httplib::ContentReader& read) {
-        // A request with neither Content-Length nor Transfer-Encoding has no body (RFC 9112
-        // §6.3), as `curl -XPOST URL` sends: answered now, never read to the connection's end.
-        if (!req.has_header("Content-Length") && !req.has_header("Transfer-Encoding")) {
-          handler(req, res);
+      // A request with neither Content-Length nor Transfer-Encoding has no body (RFC 9112
+      // §6.3), as `curl -XPOST URL` sends: answered now, never read to the connection's end.
+      if (!req.has_header("Content-Length") && !req.has_header("Transfer-Encoding")) {
+        handler(req, res);
+        return;
+      }
+      std::string body;
+      bool over = false;
+      const bool whole = read([&](const char* data, size_t n) {
+        if (body.size() + n > cap) return !(over = true);
+        body.append(data, n);
+        return true;
+      });
+      // httplib refuses a declared Content-Length over the cap before the reader runs.
+      if (!whole && !over) {
+        const size_t declared =
+            std::strtoull(req.get_header_value("Content-Length").c_str(), nullptr, 10);
+        if (declared <= cap) {
+          SendError(res, 400, "bad_request", "the request body could not be read whole");
           return;
         }
-        std::string body;
-        bool over = false;
-        const bool whole = read([&](const char* data, size_t n) {
-          if (body.size() + n > cap) return !(over = true);
-          body.append(data, n);
-          return true;
-        });
-        // httplib refuses a declared Content-Length over the cap before the reader runs.
-        if (!whole && !over) {
-          const size_t declared =
-              std::strtoull(req.get_header_value("Content-Length").c_str(), nullptr, 10);
-          if (declared <= cap) {
-            SendError(res, 400, "bad_request", "the request body could not be read whole");
-            return;
-          }
-          over = true;
-        }
-        if (over) {
-          SendError(res, 413, "payload_too_large",
-                    "the request body is over the limit of " + std::to_string(cap) + " bytes");
-          return;
-        }
-        // A copy that holds the body; its matches still point into req.path, which
-        // outlives the call.
-        httplib::Request with_body = req;
-        with_body.body = std::move(body);
-        handler(with_body, res);
+        over = true;
+      }
+      if (over) {
+        SendError(res, 413, "payload_too_large",
+                  "the request body is over the limit of " + std::to_string(cap) + " bytes");
+        return;
+      }
+      // A copy that holds the body; its matches still point into req.path, which
+      // outlives the call.
+      httplib::Request with_body = req;
+      with_body.body = std::move(body);
+      handler(with_body, res);
     };
     if (r.method == "POST") server.Post(r.pattern, read_body);
     if (r.method == "PATCH") server.Patch(r.pattern, read_body);

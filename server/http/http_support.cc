@@ -145,8 +145,8 @@ namespace {
 Result<double> TimeParam(const std::string& name, const std::string& v) {
   int y = 0, m = 0, d = 0;
   char tail = 0;
-  if (std::sscanf(v.c_str(), "%4d-%2d-%2d%c", &y, &m, &d, &tail) == 3 && v.size() == 10 &&
-      m >= 1 && m <= 12 && d >= 1 && d <= 31) {
+  if (std::sscanf(v.c_str(), "%4d-%2d-%2d%c", &y, &m, &d, &tail) == 3 && v.size() == 10 && m >= 1 &&
+      m <= 12 && d >= 1 && d <= 31) {
     std::tm day{};
     day.tm_year = y - 1900;
     day.tm_mon = m - 1;
@@ -184,9 +184,9 @@ std::vector<std::pair<std::string, std::string>> ListQueryParameters(
 
 Result<ListQuery> ReadListQuery(const httplib::Request& req, const ListingColumns& columns,
                                 const std::vector<std::string>& others) {
-  std::vector<std::string> known = {"limit", "page_token",    "order",         "sort",
-                                    "dir",   "q",             "tag",           "archived",
-                                    "created_after", "created_before"};
+  std::vector<std::string> known = {
+      "limit", "page_token", "order",    "sort",          "dir",
+      "q",     "tag",        "archived", "created_after", "created_before"};
   for (const auto& [name, column] : columns.filters) known.push_back(name);
   known.insert(known.end(), others.begin(), others.end());
   for (const auto& [name, value] : req.params)
@@ -214,8 +214,10 @@ Result<ListQuery> ReadListQuery(const httplib::Request& req, const ListingColumn
   if (q.text.size() > 200) return Status::InvalidArgument("q: at most 200 characters");
   if (q.tag.size() > 32) return Status::InvalidArgument("tag: at most 32 characters");
   const std::string archived = req.get_param_value("archived");
-  if (archived == "only") q.archived = ArchivedFilter::kOnly;
-  else if (archived == "all") q.archived = ArchivedFilter::kAll;
+  if (archived == "only")
+    q.archived = ArchivedFilter::kOnly;
+  else if (archived == "all")
+    q.archived = ArchivedFilter::kAll;
   else if (!archived.empty() && archived != "hidden")
     return Status::InvalidArgument("archived: expected \"hidden\", \"only\" or \"all\"");
   for (const char* name : {"created_after", "created_before"})

@@ -57,9 +57,7 @@ void ApiServer::Impl::AddJobRoutes() {
        },
        {200},
        ListQueryParameters(JobStore::Columns())},
-      {"PATCH",
-       R"(/api/v1/jobs/([^/]+))",
-       "/api/v1/jobs/{id}",
+      {"PATCH", R"(/api/v1/jobs/([^/]+))", "/api/v1/jobs/{id}",
        "Label a job: {\"name\"?, \"tags\"?: [...], \"notes\"?, \"archived\"?}; answers the job.",
        [this](const httplib::Request& req, httplib::Response& res) -> Status {
          json body;

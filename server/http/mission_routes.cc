@@ -3,6 +3,8 @@
 
 #include "api/api_json.h"
 #include "common/identifier.h"
+#include "common/service_support.h"
+#include "common/tar_archive.h"
 #include "core/json_reader.h"
 #include "http/api_server_impl.h"
 #include "render/episode_frame.h"
@@ -63,10 +65,10 @@ void ApiServer::Impl::AddMissionRoutes() {
          LW_ASSIGN_OR_RETURN(spec, ParseMissionSpec(body));
          bool created = false;
          MissionView m;
-         LW_ASSIGN_OR_RETURN(
-             m, missions->Create(spec, &created,
-                                 {edit.name.value_or(""), edit.tags.value_or(std::vector<std::string>{}),
-                                  edit.notes.value_or(""), false}));
+         LW_ASSIGN_OR_RETURN(m, missions->Create(spec, &created,
+                                                 {edit.name.value_or(""),
+                                                  edit.tags.value_or(std::vector<std::string>{}),
+                                                  edit.notes.value_or(""), false}));
          SendJson(res, ToJson(m), created ? 201 : 200);
          return Status::Ok();
        },
@@ -86,9 +88,7 @@ void ApiServer::Impl::AddMissionRoutes() {
        },
        {200},
        ListQueryParameters(MissionService::Columns())},
-      {"PATCH",
-       R"(/api/v1/missions/([^/]+))",
-       "/api/v1/missions/{id}",
+      {"PATCH", R"(/api/v1/missions/([^/]+))", "/api/v1/missions/{id}",
        "Label a mission: {\"name\"?, \"tags\"?: [...], \"notes\"?, \"archived\"?}; answers its "
        "row of the list.",
        [this](const httplib::Request& req, httplib::Response& res) -> Status {
@@ -274,10 +274,41 @@ void ApiServer::Impl::AddMissionRoutes() {
          }
          std::string plan;
          LW_ASSIGN_OR_RETURN(plan, missions->VehiclePlan(PathPart(req, 1), vehicle, horizon));
-         res.set_header("Content-Disposition", "attachment; filename=\"" + PathPart(req, 1) +
-                                                   "-vehicle" + std::to_string(vehicle) +
-                                                   ".plan\"");
+         std::shared_ptr<Mission> m;
+         LW_ASSIGN_OR_RETURN(m, missions->Get(PathPart(req, 1)));
+         res.set_header("Content-Disposition", "attachment; filename=\"" + PathPart(req, 1) + "-" +
+                                                   m->VehicleFileName(vehicle) + ".plan\"");
          res.set_content(plan, "application/json");
+         return Status::Ok();
+       }},
+      {"GET", R"(/api/v1/missions/([^/]+)/plans\.tar)", "/api/v1/missions/{id}/plans.tar",
+       "The fleet's QGroundControl .plan files in one tar archive, one per vehicle named by "
+       "the vehicle (a field mission: each route, horizon=H; a vehicle with no route left is "
+       "said in README.txt).",
+       [this](const httplib::Request& req, httplib::Response& res) -> Status {
+         std::optional<int> horizon;
+         if (req.has_param("horizon")) {
+           LW_ASSIGN_OR_RETURN(horizon, IntParam(req, "horizon", 1, 1, kMaxRouteHorizon));
+         }
+         const std::string id = PathPart(req, 1);
+         std::shared_ptr<Mission> m;
+         LW_ASSIGN_OR_RETURN(m, missions->Get(id));
+         std::vector<ArchiveFile> files;
+         std::string skipped;
+         for (int k = 0; k < m->num_vehicles(); ++k) {
+           Result<std::string> plan = missions->VehiclePlan(id, k, horizon);
+           if (plan.ok())
+             files.push_back({m->VehicleFileName(k) + ".plan", plan.take()});
+           else if (plan.status().code() == StatusCode::kConflict)
+             skipped += m->VehicleFileName(k) + ": " + plan.message() + "\n";
+           else
+             return plan.status();
+         }
+         if (!skipped.empty())
+           files.push_back({"README.txt", "Vehicles without a .plan here:\n" + skipped});
+         res.set_header("Content-Disposition", "attachment; filename=\"" + id + "-plans.tar\"");
+         res.set_content(TarArchive(files, static_cast<long long>(WallClockSeconds())),
+                         "application/x-tar");
          return Status::Ok();
        }},
       {"GET", R"(/api/v1/missions/([^/]+)/map\.geojson)", "/api/v1/missions/{id}/map.geojson",

@@ -1,10 +1,9 @@
 #include "jobs/job_spec.h"
 
-#include "api/api_json.h"
-
 #include <algorithm>
 #include <thread>
 
+#include "api/api_json.h"
 #include "common/service_support.h"
 #include "core/config_json.h"
 #include "core/json_file.h"
@@ -32,6 +31,17 @@ Status CheckTrainingLimits(const TrainingConfig& config, const JobLimits& limits
                                    std::to_string(limits.max_replay_capacity));
   if (config.environment.num_agents() > 16)
     return Status::InvalidArgument(where + "environment.fleet: at most 16 agents");
+  // A run that cannot learn is refused, not run to a flat curve.
+  if (config.episodes <= config.learning_starts)
+    return Status::InvalidArgument(
+        where + "episodes: " + std::to_string(config.episodes) +
+        " is not more than learning_starts (" + std::to_string(config.learning_starts) +
+        "): the network would never be updated; give more episodes or an earlier learning_starts");
+  if (config.batch_size > config.replay.capacity)
+    return Status::InvalidArgument(where + "batch_size: " + std::to_string(config.batch_size) +
+                                   " is more than replay.capacity (" +
+                                   std::to_string(config.replay.capacity) +
+                                   "): a batch could never be drawn");
   return Status::Ok();
 }
 
@@ -250,9 +260,8 @@ Result<JobRequest> ReadJobRequest(const std::string& body_json, const JobLimits&
   if (!parsed.ok()) return parsed.status().WithReason("invalid_json");
   const json& body = parsed.value();
   if (!body.is_object()) return Status::InvalidArgument("body: expected a JSON object");
-  LW_RETURN_IF_ERROR(
-      JsonReader(body, "").OnlyKeys(
-          {"type", "spec", "submission_id", "executor", "cluster", "name", "tags", "notes"}));
+  LW_RETURN_IF_ERROR(JsonReader(body, "").OnlyKeys(
+      {"type", "spec", "submission_id", "executor", "cluster", "name", "tags", "notes"}));
   const std::optional<JobType> type = body.contains("type") && body["type"].is_string()
                                           ? JobTypeNamed(body["type"].get<std::string>())
                                           : std::nullopt;

@@ -45,7 +45,6 @@ JobView JobOfRow(const SqlRow& r) {
   return j;
 }
 
-
 }  // namespace
 
 Status JobStore::Insert(const std::string& id, const JobRequest& request,
@@ -97,8 +96,9 @@ Status JobStore::Label(const std::string& id, const RunLabelsEdit& edit) {
   LW_RETURN_IF_ERROR(Get(id).status());
   return FromDatabase(db_.Transaction([&](Database& db) -> Status {
     auto set = [&](const char* column, SqlValue value) -> Status {
-      return db.Execute(std::string("UPDATE jobs SET ") + column + " = ?2 WHERE id = ?1",
-                        {id, std::move(value)})
+      return db
+          .Execute(std::string("UPDATE jobs SET ") + column + " = ?2 WHERE id = ?1",
+                   {id, std::move(value)})
           .status();
     };
     if (edit.name) LW_RETURN_IF_ERROR(set("name", *edit.name));
@@ -112,9 +112,8 @@ Status JobStore::Label(const std::string& id, const RunLabelsEdit& edit) {
 Result<JobView> JobStore::Get(const std::string& id) {
   if (!IsValidId(id, 'j')) return NoJob(id);
   std::vector<SqlRow> rows;
-  LW_ASSIGN_OR_RETURN(
-      rows, FromDatabase(db_.Query(
-                "SELECT " + Columns().select + " FROM jobs WHERE id = ?1", {id})));
+  LW_ASSIGN_OR_RETURN(rows, FromDatabase(db_.Query(
+                                "SELECT " + Columns().select + " FROM jobs WHERE id = ?1", {id})));
   if (rows.empty()) return NoJob(id);
   return JobOfRow(rows[0]);
 }
@@ -166,9 +165,10 @@ Result<ArtifactFile> JobStore::Artifact(const std::string& job_id, const std::st
 Result<std::vector<TrainedJob>> JobStore::FinishedTrainings() {
   std::vector<SqlRow> rows;
   LW_ASSIGN_OR_RETURN(
-      rows, FromDatabase(db_.Query(
-                "SELECT id, type, spec, result, name FROM jobs WHERE type IN ('train', 'sweep') AND "
-                "state IN ('SUCCEEDED', 'STOPPED') ORDER BY seq")));
+      rows,
+      FromDatabase(db_.Query(
+          "SELECT id, type, spec, result, name FROM jobs WHERE type IN ('train', 'sweep') AND "
+          "state IN ('SUCCEEDED', 'STOPPED') ORDER BY seq")));
   std::vector<TrainedJob> out;
   for (const SqlRow& r : rows)
     out.push_back({r.Text(0), JobTypeNamed(r.Text(1)).value_or(JobType::kTrain), r.Text(2),

@@ -98,12 +98,18 @@ class Mission {
   // field: its next waypoint, from the current plan).
   Result<nlohmann::json> QGroundControlPlan(int vehicle) const;
   Result<nlohmann::json> QGroundControlPlanLocked(int vehicle) const;  // field: after PlanLocked
+  // The lake as QGroundControl's geoFence: its outline's polygons as inclusion fences, their
+  // holes (islands) as exclusion ones; none for a lake given as a grid.
+  nlohmann::json GeoFence() const;
+  // The name a vehicle's files go by: a field vehicle's own, else "agent-K".
+  std::string VehicleFileName(int vehicle) const;
   // The map at step t (-1: the last) as GeoJSON cells (Polygons) with the GP's mean and
   // std: what a GIS opens.
   Result<nlohmann::json> MapCellsGeoJson(int t) const;
 
   // ---- field mode (each needs the lock held; refused in simulation mode) ----
   const std::vector<std::string>& vehicle_names() const { return vehicle_names_; }
+  int num_vehicles() const { return static_cast<int>(record_.sds.size()); }  // fixed when made
   // Judges each item (ParseFieldReading, duplicates, stale times, vehicles done) and folds
   // the accepted ones into the episode: the k-th reading of each vehicle in the batch
   // (by time) makes the batch's k-th fleet step. `accepted` gets them, in batch order.

@@ -1,5 +1,8 @@
 // A mission's exports: its map cells and trajectories as GeoJSON, a vehicle's route as a
 // QGroundControl .plan.
+#include "core/json_file.h"
+#include "core/map_json.h"
+#include "core/map_library.h"
 #include "missions/mission.h"
 
 namespace lakewatch {
@@ -65,6 +68,43 @@ Result<json> Mission::TrajectoriesGeoJson() const {
   return json{{"type", "FeatureCollection"}, {"features", features}};
 }
 
+json Mission::GeoFence() const {
+  json polygons = json::array();
+  json outline;
+  if (spec_.map_upload.is_object() && spec_.map_upload.contains("geojson")) {
+    outline = spec_.map_upload["geojson"];
+  } else if (spec_.map_upload.is_null()) {
+    // A built-in map is an outline file of maps/.
+    Result<json> file = ReadJsonFile(MapsDirectory() + "/" + spec_.map + ".geojson", "map");
+    if (file.ok()) outline = file.take();
+  }
+  if (outline.is_null())
+    return {{"version", 2}, {"circles", json::array()}, {"polygons", polygons}};
+  Result<std::vector<GeoPolygon>> read = ParseGeoJsonPolygons(outline, "map");
+  // QGroundControl's vertices are [lat, lon], the ring not closed.
+  auto fence = [](const Ring& ring, bool inclusion) {
+    json vertices = json::array();
+    const size_t n = ring.size() > 1 && ring.front().lon == ring.back().lon &&
+                             ring.front().lat == ring.back().lat
+                         ? ring.size() - 1
+                         : ring.size();
+    for (size_t k = 0; k < n; ++k) vertices.push_back({ring[k].lat, ring[k].lon});
+    return json{{"inclusion", inclusion}, {"polygon", vertices}, {"version", 1}};
+  };
+  if (read.ok())
+    for (const GeoPolygon& p : read.value()) {
+      polygons.push_back(fence(p.outer, true));
+      for (const Ring& hole : p.holes) polygons.push_back(fence(hole, false));
+    }
+  return {{"version", 2}, {"circles", json::array()}, {"polygons", polygons}};
+}
+
+std::string Mission::VehicleFileName(int vehicle) const {
+  if (spec_.field() && vehicle >= 0 && vehicle < static_cast<int>(vehicle_names_.size()))
+    return vehicle_names_[vehicle];
+  return "agent-" + std::to_string(vehicle);
+}
+
 Result<json> Mission::QGroundControlPlan(int vehicle) const {
   auto guard = read_lock();
   return QGroundControlPlanLocked(vehicle);
@@ -107,20 +147,19 @@ Result<json> Mission::QGroundControlPlanLocked(int vehicle) const {
       waypoint(*map().CellCenter(s.positions[vehicle]));
     }
   }
-  return json{
-      {"fileType", "Plan"},
-      {"version", 1},
-      {"groundStation", "Lakewatch"},
-      {"mission",
-       {{"version", 2},
-        {"firmwareType", 3},
-        {"vehicleType", 11},
-        {"cruiseSpeed", 2},
-        {"hoverSpeed", 0},
-        {"plannedHomePosition", {home.lat, home.lon, 0}},
-        {"items", items}}},
-      {"geoFence", {{"version", 2}, {"circles", json::array()}, {"polygons", json::array()}}},
-      {"rallyPoints", {{"version", 2}, {"points", json::array()}}}};
+  return json{{"fileType", "Plan"},
+              {"version", 1},
+              {"groundStation", "Lakewatch"},
+              {"mission",
+               {{"version", 2},
+                {"firmwareType", 3},
+                {"vehicleType", 11},
+                {"cruiseSpeed", 2},
+                {"hoverSpeed", 0},
+                {"plannedHomePosition", {home.lat, home.lon, 0}},
+                {"items", items}}},
+              {"geoFence", GeoFence()},
+              {"rallyPoints", {{"version", 2}, {"points", json::array()}}}};
 }
 
 }  // namespace lakewatch

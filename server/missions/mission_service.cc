@@ -205,7 +205,10 @@ const ListingColumns& MissionService::Columns() {
        {"rmse", "rmse"},
        {"peak", "peak"},
        {"duration", "last_step - first_step"}},
-      {{"map", "map"}, {"planner", "planner"}, {"policy", "policy"}, {"state", "state"},
+      {{"map", "map"},
+       {"planner", "planner"},
+       {"policy", "policy"},
+       {"state", "state"},
        {"mode", "mode"}},
       {"id", "name", "notes", "tags", "planner", "map", "policy"}};
   return columns;
@@ -258,8 +261,9 @@ Result<MissionSummary> MissionService::Label(const std::string& id, const RunLab
   if (!IsValidId(id, 'm') || !Exists(id)) return NoMission(id);
   Status saved = db_.Transaction([&](Database& db) -> Status {
     auto set = [&](const char* column, SqlValue value) -> Status {
-      return db.Execute(std::string("UPDATE missions SET ") + column + " = ?2 WHERE id = ?1",
-                        {id, std::move(value)})
+      return db
+          .Execute(std::string("UPDATE missions SET ") + column + " = ?2 WHERE id = ?1",
+                   {id, std::move(value)})
           .status();
     };
     if (edit.name) LW_RETURN_IF_ERROR(set("name", *edit.name));
@@ -270,9 +274,9 @@ Result<MissionSummary> MissionService::Label(const std::string& id, const RunLab
   });
   LW_RETURN_IF_ERROR(FromDatabase(saved));
   std::vector<SqlRow> rows;
-  LW_ASSIGN_OR_RETURN(rows, FromDatabase(db_.Query("SELECT " + Columns().select +
-                                                       " FROM missions WHERE id = ?1",
-                                                   {id})));
+  LW_ASSIGN_OR_RETURN(
+      rows,
+      FromDatabase(db_.Query("SELECT " + Columns().select + " FROM missions WHERE id = ?1", {id})));
   if (rows.empty()) return NoMission(id);  // deleted meanwhile
   return SummaryOfRow(rows[0]);
 }

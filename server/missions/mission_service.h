@@ -44,8 +44,7 @@ class MissionService {
 
   // Each of these fails with a Status that names what was wrong (invalid argument, not
   // found, conflict, exhausted) or the database's failure (I/O).
-  Result<MissionView> Create(const MissionSpec& spec, bool* created,
-                             const RunLabels& labels = {});
+  Result<MissionView> Create(const MissionSpec& spec, bool* created, const RunLabels& labels = {});
   // A page of the runs table: filters map, planner, policy, state, mode; sorts created,
   // name, planner, map, policy, state, steps, rmse, peak, duration.
   Result<CountedPage<MissionSummary>> List(const ListQuery& query);

@@ -60,9 +60,9 @@ Result<Listing> QueryListing(Database& db, const ListingColumns& columns, const 
 
   Listing out;
   std::vector<SqlRow> counted;
-  LW_ASSIGN_OR_RETURN(counted, Stored(db.Query("SELECT COUNT(*) FROM " + columns.table +
-                                                   " WHERE " + where,
-                                               params)));
+  LW_ASSIGN_OR_RETURN(
+      counted,
+      Stored(db.Query("SELECT COUNT(*) FROM " + columns.table + " WHERE " + where, params)));
   out.total = counted[0].Int(0);
 
   const bool sorted = !query.sort.empty();
@@ -71,7 +71,8 @@ Result<Listing> QueryListing(Database& db, const ListingColumns& columns, const 
   if (sorted) {
     auto expr = columns.sortable.find(query.sort);
     if (expr == columns.sortable.end())
-      return Status::InvalidArgument("sort: " + query.sort + " is not a column of " + columns.table);
+      return Status::InvalidArgument("sort: " + query.sort + " is not a column of " +
+                                     columns.table);
     LW_ASSIGN_OR_RETURN(offset, ParseOffsetToken(query.page_token));
     const char* dir = query.descending ? " DESC" : " ASC";
     // Rows without the value (a field mission's RMSE) last, either way; ties by creation.
@@ -84,8 +85,8 @@ Result<Listing> QueryListing(Database& db, const ListingColumns& columns, const 
     order = newest ? " ORDER BY seq DESC" : " ORDER BY seq";
   }
   const std::string sql = "SELECT " + columns.select + " FROM " + columns.table + " WHERE " +
-                          where + order + " LIMIT " + bind(int64_t{query.limit} + 1) +
-                          " OFFSET " + bind(offset);
+                          where + order + " LIMIT " + bind(int64_t{query.limit} + 1) + " OFFSET " +
+                          bind(offset);
   LW_ASSIGN_OR_RETURN(out.rows, Stored(db.Query(sql, params)));
   if (static_cast<int>(out.rows.size()) > query.limit) {
     out.rows.resize(query.limit);

@@ -51,8 +51,7 @@ const std::vector<std::vector<const char*>>& Migrations() {
        "ALTER TABLE missions ADD COLUMN planner TEXT NOT NULL DEFAULT ''",
        "ALTER TABLE missions ADD COLUMN map TEXT NOT NULL DEFAULT ''",
        "ALTER TABLE missions ADD COLUMN policy TEXT NOT NULL DEFAULT ''",
-       "ALTER TABLE missions ADD COLUMN rmse REAL",
-       "ALTER TABLE missions ADD COLUMN peak REAL",
+       "ALTER TABLE missions ADD COLUMN rmse REAL", "ALTER TABLE missions ADD COLUMN peak REAL",
        "ALTER TABLE missions ADD COLUMN first_step REAL",
        "ALTER TABLE missions ADD COLUMN last_step REAL",
        "UPDATE missions SET mode = coalesce(json_extract(spec, '$.mode'), 'simulation'),"

@@ -312,10 +312,11 @@ test('download a frame as PNG, SVG and CSV and check each is one', async () => {
 test('an API error is shown in words', async () => {
   const p = await page('#/training');
   await p.click('#training-advanced summary');
-  await p.fill('#training-config', JSON.stringify({ episodes: 5, colour: 'blue' }));
+  await p.fill('#training-config', JSON.stringify({ episodes: 150, colour: 'blue' }));
   await p.click('#train-submit');
-  await p.waitForSelector('#error:not([hidden])');
-  assert.match(await p.textContent('#error'), /^spec\.colour: unknown key/);
+  // Next to the button that sent it.
+  await p.waitForSelector('#train-error:not([hidden])');
+  assert.match(await p.textContent('#train-error'), /^spec\.colour: unknown key/);
   await p.close();
 });
 
@@ -727,7 +728,7 @@ test('a field mission is shown live: readings, next waypoints, the map and its t
   assert.equal(await p.locator('#run').count(), 0);
   assert.match(
     await p.locator('#last-readings tr[data-vehicle="alpha"]').innerText(),
-    /alpha\s+0\.3000\s+0\s+\(46, 28\)/,
+    /alpha\s+0\.3000\s+0\s+–\s+\(46, 28\)\s+retire/,
   );
   // The plan is asked for (as a boat's client would): the page shows it without a reload.
   const plan = await call('GET', `/missions/${m.id}/next`);

@@ -68,6 +68,84 @@ test('with 60 missions the newest is first, and "Older missions" pages on in ord
   await p.close();
 });
 
+test('the missions table sorts, filters, searches, labels, archives and deletes, through the server', async () => {
+  const mowers = [];
+  for (let k = 0; k < 2; ++k)
+    mowers.push((await post('/missions', { planner: 'lawnmower', seed: 100 + k })).id);
+  const p = await page('#/missions');
+  await p.waitForSelector('#missions tbody tr');
+  const get = async (query) => (await fetch(`${server.base}/api/v1/missions?${query}`)).json();
+  const shownIds = () => ids(p, '#missions');
+  const settled = (n) =>
+    p.waitForFunction((k) => document.querySelectorAll('#missions tbody tr').length === k, n);
+  // A header sorts by its column on the server, then the other way.
+  await p.click('#missions th:has(button:text-is("RMSE")) button');
+  await p.waitForSelector('#missions th[aria-sort="ascending"]');
+  const ascending = (await get('sort=rmse&dir=asc&limit=10')).items.map((m) => m.id);
+  await p.waitForFunction(
+    (want) =>
+      [...document.querySelectorAll('#missions tbody tr td:first-child a')]
+        .map((a) => a.textContent)
+        .join() === want,
+    ascending.join(),
+  );
+  await p.click('#missions th:has(button:text-is("RMSE")) button');
+  await p.waitForSelector('#missions th[aria-sort="descending"]');
+  const descending = (await get('sort=rmse&dir=desc&limit=10')).items.map((m) => m.id);
+  await p.waitForFunction(
+    (want) =>
+      [...document.querySelectorAll('#missions tbody tr td:first-child a')]
+        .map((a) => a.textContent)
+        .join() === want,
+    descending.join(),
+  );
+  // A filter, with its count.
+  await p.selectOption('#missions-filter-planner', 'lawnmower');
+  await settled(2);
+  assert.deepEqual(new Set(await shownIds()), new Set(mowers));
+  assert.equal(await p.textContent('#missions-count'), '2 of 2 missions');
+  // Labels: named and tagged in the row, then found by the search.
+  await p.click(`#missions tr[data-mission="${mowers[0]}"] .edit-labels`);
+  await p.fill('.labels-row .label-name', 'North bay');
+  await p.fill('.labels-row .label-tags', 'cal east-shore');
+  await p.fill('.labels-row .label-notes', 'calibration run');
+  await p.click('.labels-row .save-labels');
+  await p.waitForFunction(
+    (id) => /North bay/.test(document.querySelector(`#missions tr[data-mission="${id}"]`)?.textContent || ''),
+    mowers[0],
+  );
+  const labelled = (await (await fetch(`${server.base}/api/v1/missions?q=north`)).json()).items;
+  assert.deepEqual(
+    labelled.map((m) => [m.id, m.name, m.tags, m.notes]),
+    [[mowers[0], 'North bay', ['cal', 'east-shore'], 'calibration run']],
+  );
+  // A bad tag is refused next to the editor, nothing saved.
+  await p.click(`#missions tr[data-mission="${mowers[1]}"] .edit-labels`);
+  await p.fill('.labels-row .label-tags', 'no/slash');
+  await p.click('.labels-row .save-labels');
+  await p.waitForSelector('.labels-row .field-error:not([hidden])');
+  assert.match(await p.textContent('.labels-row .field-error'), /^Tags: "no\/slash" is not a tag/);
+  await p.selectOption('#missions-filter-planner', '');
+  await p.fill('#missions-search', 'north');
+  await settled(1);
+  assert.deepEqual(await shownIds(), [mowers[0]]);
+  // Archived: out of the table, there when asked for.
+  await p.click(`#missions tr[data-mission="${mowers[0]}"] .archive`);
+  await settled(0);
+  assert.equal(
+    await p.textContent('#missions-none'),
+    'No mission matches: change the search or the filters.',
+  );
+  await p.selectOption('#missions-archived', 'only');
+  await settled(1);
+  // Deleted after a confirmation: gone from the server.
+  p.once('dialog', (d) => d.accept());
+  await p.click(`#missions tr[data-mission="${mowers[0]}"] .delete`);
+  await settled(0);
+  assert.equal((await fetch(`${server.base}/api/v1/missions/${mowers[0]}`)).status, 404);
+  await p.close();
+});
+
 test('with 120 jobs the newest of each list is first', async () => {
   // Tiny evaluations, so that 120 of them run in seconds.
   const spec = {

@@ -5,7 +5,10 @@
 // gone again once it is back.
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
-import { startServer, launchBrowser, recordErrors, ms } from './harness.mjs';
+import { spawnSync } from 'node:child_process';
+import { readFileSync, writeFileSync } from 'node:fs';
+import { join } from 'node:path';
+import { startServer, launchBrowser, recordErrors, ms, binary, root } from './harness.mjs';
 
 let server;
 let browser;
@@ -130,6 +133,210 @@ test('a trained policy is picked by name, plans a mission, and is evaluated from
   await p.waitForSelector('#create-run');
   await p.waitForFunction((id) => document.querySelector('#planner-policy-name')?.value === id, job.id);
   assert.equal(await p.inputValue('#planner'), 'ddqn');
+  await p.close();
+});
+
+test('training a person can read: runs that cannot learn refused, named runs compared with their settings', async () => {
+  const p = await page('#/training');
+  await p.waitForSelector('#train-submit');
+  // 60 episodes while learning starts at 100: said at once, and refused when sent.
+  await p.fill('#train-episodes', '60');
+  await p.locator('#train-episodes').dispatchEvent('change');
+  await p.waitForSelector('#train-warning:not([hidden])');
+  assert.match(
+    await p.textContent('#train-warning'),
+    /^Episodes: 60 is not more than the episodes before learning starts \(learning_starts: 100\)/,
+  );
+  const before = (await api('GET', '/jobs?type=train')).total;
+  await p.click('#train-submit');
+  await p.waitForSelector('#train-error:not([hidden])');
+  assert.equal(
+    await p.textContent('#train-error'),
+    'Not sent: this run cannot learn (the warning above says why).',
+  );
+  assert.equal((await api('GET', '/jobs?type=train')).total, before);
+  // The server refuses it too, naming the field.
+  const refused = await fetch(`${server.base}/api/v1/jobs`, {
+    method: 'POST',
+    headers: { 'Content-Type': 'application/json' },
+    body: JSON.stringify({ type: 'train', spec: { episodes: 60 } }),
+  });
+  assert.equal(refused.status, 400);
+  assert.match(
+    (await refused.json()).message,
+    /^spec\.episodes: 60 is not more than learning_starts \(100\)/,
+  );
+  // Two named runs that differ in their learning rate, overlaid by name, their settings side by side.
+  const runs = [];
+  for (const [name, rate] of [
+    ['alpha run', 0.001],
+    ['beta run', 0.0005],
+  ]) {
+    const j = await api('POST', '/jobs', {
+      type: 'train',
+      name,
+      spec: {
+        episodes: 6,
+        learning_starts: 2,
+        batch_size: 16,
+        replay: { capacity: 5000 },
+        eval: { every: 3, episodes: 1 },
+        learner: { learning_rate: rate },
+      },
+    });
+    runs.push(j.id);
+  }
+  for (const id of runs) assert.equal((await waitForJob(id)).state, 'SUCCEEDED');
+  await p.reload();
+  await p.waitForSelector(`#train-jobs input.overlay-pick[value="${runs[1]}"]`);
+  for (const id of runs) await p.check(`#train-jobs input.overlay-pick[value="${id}"]`);
+  await p.click('#overlay-runs');
+  await p.waitForSelector('#runs-settings');
+  const legend = await p.$$eval('#runs-eval .u-legend .u-label', (ls) => ls.map((l) => l.textContent));
+  for (const name of ['alpha run', 'beta run']) assert.ok(legend.includes(name), legend.join());
+  const settings = await p.$$eval('#runs-settings tr', (rows) =>
+    rows.map((r) => [...r.children].map((c) => c.textContent)),
+  );
+  assert.deepEqual(settings[0], ['setting (where they differ)', 'beta run', 'alpha run']);
+  assert.deepEqual(settings.slice(1), [['learner.learning_rate', '0.0005', '0.001']]);
+  // Smoothing and log scale redraw the curves.
+  assert.match(await p.textContent('#runs-return .u-title'), /moving mean of 25/);
+  await p.selectOption('#runs-smooth', '0');
+  await p.waitForFunction(() =>
+    /per episode/.test(document.querySelector('#runs-return .u-title')?.textContent || ''),
+  );
+  await p.check('#runs-log');
+  await p.waitForSelector('#runs-eval .u-title');
+  // A run's page: its name, every hyperparameter, the same controls.
+  await p.goto(`${server.base}/#/jobs/${runs[0]}`);
+  await p.waitForFunction(() => /— alpha run$/.test(document.querySelector('h2')?.textContent || ''));
+  await p.click('#job-settings summary');
+  assert.match(await p.textContent('#job-settings-table'), /learner\.learning_rate0\.001/);
+  await p.selectOption('#job-smooth', '5');
+  await p.check('#job-log');
+  await p.waitForFunction(() =>
+    /moving mean of 5/.test(document.querySelector('#loss-curves .u-legend')?.textContent || ''),
+  );
+  await p.close();
+});
+
+test('a field mission made in the page: planned ahead there, driven by field-sim, its .plan fenced by the lake', async () => {
+  const p = await page('#/missions');
+  await p.waitForFunction(() => document.querySelectorAll('#field-vehicles tr').length === 4);
+  await p.selectOption('#field-planner', 'lawnmower');
+  await p.fill('#field-budget', '24');
+  await p.click('#create-field');
+  await p.waitForURL(/#\/missions\/m-[0-9a-f]{16}/);
+  const id = p.url().match(/m-[0-9a-f]{16}/)[0];
+  assert.match(await p.textContent('h2'), /^Field mission m-[0-9a-f]{16} — lawnmower on ypacarai$/);
+  // A route of 3 moves per vehicle, asked for from the page.
+  await p.fill('#plan-horizon', '3');
+  await p.click('#plan-next');
+  await p.waitForFunction(
+    () => document.querySelectorAll('#waypoints tr[data-vehicle] td.route').length === 4,
+  );
+  const routes = await p.$$eval('#waypoints td.route', (tds) => tds.map((t) => t.textContent));
+  for (const r of routes) assert.match(r, /^\(\d+, \d+\)( → \(\d+, \d+\)){2}$/);
+  // Each vehicle's .plan by its name, the lake as its inclusion fence.
+  const names = await p.$$eval('#downloads a.vehicle-plan', (as) =>
+    as.map((a) => a.getAttribute('download')),
+  );
+  assert.deepEqual(
+    names,
+    ['asv-0', 'asv-1', 'asv-2', 'asv-3'].map((n) => `${id}-${n}.plan`),
+  );
+  const plan = await api('GET', `/missions/${id}/plan?vehicle=0`);
+  const fence = plan.geoFence.polygons;
+  const lake = JSON.parse(readFileSync(join(root, 'maps/ypacarai.geojson'), 'utf8'));
+  const ring = (lake.features ? lake.features[0].geometry : lake.geometry || lake).coordinates[0];
+  assert.equal(fence[0].inclusion, true);
+  assert.deepEqual(
+    fence[0].polygon,
+    ring.slice(0, -1).map(([lon, lat]) => [lat, lon]),
+  );
+  assert.equal(plan.mission.items.length, 3);
+  const tar = await fetch(`${server.base}/api/v1/missions/${id}/plans.tar`);
+  assert.equal(tar.headers.get('content-type'), 'application/x-tar');
+  // field-sim drives it, as made in the page: its boats, starts and budget are the mission's.
+  const sim = spawnSync(binary, ['field-sim', '--server', server.base, '--mission', id, '--quiet'], {
+    encoding: 'utf8',
+    timeout: ms(120000),
+  });
+  assert.equal(sim.status, 0, sim.stderr + sim.stdout);
+  assert.match(sim.stdout, new RegExp(`^field mission ${id}: \\d+ steps, \\d+ readings sent`));
+  await p.waitForFunction(
+    () => /^FINISHED/.test(document.querySelector('#mission-state')?.textContent || ''),
+    null,
+    {
+      timeout: ms(30000),
+    },
+  );
+  // The .plan's fence round-trips: as a field lake's outline it is the lake it came from.
+  const planFile = join(server.data, 'fence-round-trip.plan');
+  writeFileSync(planFile, JSON.stringify(plan));
+  const outlineFile = join(server.data, 'ypacarai-outline.geojson');
+  writeFileSync(
+    outlineFile,
+    JSON.stringify({ type: 'Feature', properties: {}, geometry: { type: 'Polygon', coordinates: [ring] } }),
+  );
+  await p.goto(`${server.base}/#/missions`);
+  await p.waitForSelector('#field-outline');
+  const preview = async (file) => {
+    await p.setInputFiles('#field-outline', file);
+    await p.waitForFunction(
+      (stem) =>
+        new RegExp(`^${stem}: \\d+ × \\d+ grid, 100 m cells`).test(
+          document.querySelector('#field-preview').textContent,
+        ),
+      file.split('/').pop().split('.')[0],
+    );
+    return (await p.textContent('#field-preview')).replace(/^[^:]+: /, '');
+  };
+  assert.equal(await preview(planFile), await preview(outlineFile));
+  await p.close();
+});
+
+test("field mode operated from the page: readings from a CSV, a vehicle retired, each reading's age", async () => {
+  const m = await api('POST', '/missions', {
+    mode: 'field',
+    planner: 'random',
+    vehicles: [
+      { name: 'alpha', sd: 0.02, start: { cell: [46, 28] } },
+      { name: 'bravo', sd: 0.05, start: { cell: [46, 31] } },
+    ],
+  });
+  const p = await page(`#/missions/${m.id}?step=0`);
+  await p.waitForSelector('#readings-file');
+  const now = Math.round(Date.now() / 1000);
+  const csv = `vehicle,time,row,col,value\nalpha,${now - 30},46,28,0.41\nbravo,${now - 30},46,31,0.22\nbravo,${now},1,1,0.3\n`;
+  await p.setInputFiles('#readings-file', {
+    name: 'boats.csv',
+    mimeType: 'text/csv',
+    buffer: Buffer.from(csv),
+  });
+  await p.waitForFunction(() =>
+    /^boats\.csv: 2 accepted/.test(document.querySelector('#readings-report').textContent),
+  );
+  assert.match(await p.textContent('#readings-report'), /1 refused; row 4: /);
+  await p.waitForFunction(() =>
+    /0\.4100/.test(document.querySelector('#last-readings tr[data-vehicle="alpha"]').textContent),
+  );
+  assert.match(await p.textContent('#last-readings tr[data-vehicle="alpha"] td.age'), /^\d+ s$/);
+  // A file that is not readings is refused in words, next to it.
+  await p.setInputFiles('#readings-file', {
+    name: 'notes.csv',
+    mimeType: 'text/csv',
+    buffer: Buffer.from('when,what\n1,2\n'),
+  });
+  await p.waitForFunction(() =>
+    /^notes\.csv: no "vehicle" column/.test(document.querySelector('#field-error').textContent),
+  );
+  p.once('dialog', (d) => d.accept());
+  await p.click('#last-readings tr[data-vehicle="bravo"] button.retire');
+  await p.waitForFunction(() =>
+    /retired$/.test(document.querySelector('#last-readings tr[data-vehicle="bravo"]').textContent),
+  );
+  assert.equal((await api('GET', `/missions/${m.id}`)).agents[1].retired, true);
   await p.close();
 });
 

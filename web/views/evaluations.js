@@ -36,6 +36,8 @@ export async function evaluationsView(box) {
     const job = await api('POST', '/jobs', { type: 'evaluate', spec });
     location.hash = `#/jobs/${job.id}`;
   };
+  const evaluateJobs = jobList('evaluate');
+  await evaluateJobs.ready;
   box.replaceChildren(
     el('h2', { text: 'Compare planners over many episodes' }),
     el(
@@ -50,6 +52,6 @@ export async function evaluationsView(box) {
     networks,
     el('button', { id: 'eval-submit', onclick: act(submit), text: 'Start evaluation' }),
     el('h2', { text: 'Evaluation jobs' }),
-    await jobList('evaluate'),
+    evaluateJobs,
   );
 }

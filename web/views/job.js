@@ -7,6 +7,7 @@ import { boxChart } from '../chart.js';
 import { plotIn } from '../plots.js';
 import { settingsOf, describeValues, movingMean, meanAndRange } from '../sweep.js';
 import { progressBar, jobMetrics, clusterText, resultTable, pairedTable } from './jobs.js';
+import { settingsTable } from './policies.js';
 
 // A sweep's settings overlaid: each setting's greedy evaluations and training returns, the
 // mean over its seeds with their range as a band, and a table of the points.
@@ -141,6 +142,16 @@ function artifactLinks(items) {
   ];
 }
 
+// A training run's hyperparameters, every one (its spec, dotted keys), folded away.
+function settingsPanel(job) {
+  return el(
+    'details',
+    { id: 'job-settings' },
+    el('summary', { text: "Hyperparameters (the run's whole spec)" }),
+    settingsTable(job.spec, 'job-settings-table'),
+  );
+}
+
 export async function jobView(box, id) {
   let job = await api('GET', `/jobs/${id}`);
   const head = el('div', { id: 'job-progress' });
@@ -165,6 +176,25 @@ export async function jobView(box, id) {
     { hidden: true },
     el('div', { class: 'controls' }, el('label', {}, 'Over the episode: ', stepMetric)),
     stepCurves,
+  );
+  // The curves' smoothing (a moving mean's width) and log scale (loss and errors).
+  const smooth = el(
+    'select',
+    { id: 'job-smooth', 'aria-label': 'smoothing' },
+    ...[
+      [0, 'none'],
+      [5, '5 episodes'],
+      [25, '25 episodes'],
+      [100, '100 episodes'],
+    ].map(([v, t]) => el('option', { value: String(v), text: t })),
+  );
+  smooth.value = '25';
+  const log = el('input', { type: 'checkbox', id: 'job-log' });
+  const curveControls = el(
+    'div',
+    { class: 'controls' },
+    el('label', {}, 'Smoothing ', smooth),
+    el('label', {}, log, ' log scale (loss, errors)'),
   );
   let train = [],
     evaluations = [];
@@ -203,15 +233,19 @@ export async function jobView(box, id) {
         axes: { return: 'return', epsilon: 'epsilon' },
         series: [
           { label: 'return', x, y: train.map((m) => m.return) },
-          {
-            label: 'return, moving mean of 25',
-            x,
-            y: movingMean(
-              train.map((m) => m.return),
-              25,
-            ),
-            width: 2.5,
-          },
+          ...(Number(smooth.value) > 1
+            ? [
+                {
+                  label: `return, moving mean of ${smooth.value}`,
+                  x,
+                  y: movingMean(
+                    train.map((m) => m.return),
+                    Number(smooth.value),
+                  ),
+                  width: 2.5,
+                },
+              ]
+            : []),
           { label: 'epsilon', x, y: train.map((m) => m.epsilon), axis: 'epsilon' },
         ],
       });
@@ -220,13 +254,27 @@ export async function jobView(box, id) {
         xLabel: 'episode',
         sync: `job-${id}`,
         height: 200,
+        log: log.checked,
         axes: { loss: 'loss' },
-        series: [{ label: 'loss', x, y: train.map((m) => m.loss) }],
+        series: [
+          {
+            label: Number(smooth.value) > 1 ? `loss, moving mean of ${smooth.value}` : 'loss',
+            x,
+            y:
+              Number(smooth.value) > 1
+                ? movingMean(
+                    train.map((m) => m.loss),
+                    Number(smooth.value),
+                  )
+                : train.map((m) => m.loss),
+          },
+        ],
       });
       plotIn(evals, {
         title: 'greedy evaluation: RMSE and weighted peak RMSE at 100%',
         xLabel: 'episode',
         sync: `job-${id}`,
+        log: log.checked,
         axes: { error: 'error at 100%' },
         series: [
           { label: 'RMSE', x: evaluations.map((m) => m.episode), y: evaluations.map((m) => m.rmse_100) },
@@ -265,13 +313,17 @@ export async function jobView(box, id) {
     logs.textContent = lines.items.map((l) => l.body.line).join('\n');
   };
   stepMetric.addEventListener('change', act(draw));
+  smooth.addEventListener('change', act(draw));
+  log.addEventListener('change', act(draw));
   ({ train, evaluations } = await jobMetrics(id)); // the metrics so far
   const title = { train: 'Training', evaluate: 'Evaluation', sweep: 'Sweep' }[job.type] || job.type;
   box.replaceChildren(
     ...present(
-      el('h2', { text: `${title} job ${id}` }),
+      el('h2', { text: `${title} job ${id}${job.name ? ` — ${job.name}` : ''}` }),
       head,
+      job.type === 'train' ? curveControls : null,
       job.type === 'train' ? el('div', { class: 'row' }, el('div', {}, curves, losses), evals) : null,
+      job.type === 'train' ? settingsPanel(job) : null,
       job.type === 'sweep' ? el('div', { class: 'row' }, sweepEval, sweepReturn) : null,
       job.type === 'sweep' ? sweepPoints : null,
       result,

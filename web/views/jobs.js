@@ -2,6 +2,7 @@
 // page by page, where a cluster job is, and an evaluation's sortable table.
 import { api } from '../api.js';
 import { el, present, fmt } from '../dom.js';
+import { runsTable, durationText, createdText } from './runs_table.js';
 
 export function progressBar(job) {
   const p = job.progress || {};
@@ -31,59 +32,67 @@ export function progressBar(job) {
   );
 }
 
-// The jobs of one type (null: every type), newest first, at most `most`; with `pick`, a
-// checkbox per job (the runs to overlay).
-export async function jobList(type, pick = false, most = 100) {
-  const jobs = await api(
-    'GET',
-    `/jobs?order=newest&limit=${Math.min(most, 100)}${type ? `&type=${type}` : ''}`,
-  );
-  const body = el('tbody');
-  for (const j of jobs.items)
-    body.append(
-      el(
-        'tr',
-        { 'data-job': j.id },
-        ...present(
-          pick
-            ? el(
-                'td',
-                {},
-                el('input', {
-                  type: 'checkbox',
-                  class: 'overlay-pick',
-                  value: j.id,
-                  'aria-label': `overlay ${j.id}`,
-                }),
-              )
-            : null,
-          el('td', {}, el('a', { href: `#/jobs/${j.id}`, text: j.id })),
-          type === null ? el('td', { text: j.type }) : null,
-          el('td', { text: j.executor === 'slurm' ? `${j.state} (Slurm)` : j.state }),
-          el('td', {}, progressBar(j)),
-        ),
-      ),
-    );
+// A run's name and tags, as the runs tables show them.
+export function labelsCell(run) {
   return el(
-    'table',
-    { id: `${type || 'all'}-jobs`, class: 'jobs' },
-    el(
-      'thead',
-      {},
-      el(
-        'tr',
-        {},
-        ...present(
-          pick ? el('th', { text: 'overlay' }) : null,
-          el('th', { text: 'job' }),
-          type === null ? el('th', { text: 'type' }) : null,
-          el('th', { text: 'state' }),
-          el('th', { text: 'progress' }),
-        ),
-      ),
-    ),
-    body,
+    'span',
+    { class: 'labels' },
+    run.name || '',
+    ...(run.tags || []).map((t) => el('span', { class: 'tag', text: t })),
+    run.notes ? el('span', { class: 'muted', title: run.notes, text: ' ✎' }) : '',
   );
+}
+
+// The jobs of one type (null: every type), newest first, `size` a page (a runs table: the
+// server sorts, filters and pages); with `pick`, a checkbox per job (the runs to overlay).
+// Its `ready` resolves once the first page is in.
+export function jobList(type, pick = false, size = 10) {
+  return runsTable({
+    id: `${type || 'all'}-jobs`,
+    resource: 'jobs',
+    noun: 'job',
+    pageSize: size,
+    fixed: type ? { type } : {},
+    deleteNote: 'Its files go with it (a training job: its policy too).',
+    pick: pick
+      ? (j) =>
+          el('input', {
+            type: 'checkbox',
+            class: 'overlay-pick',
+            value: j.id,
+            'data-name': j.name || '',
+            'aria-label': `overlay ${j.name || j.id}`,
+          })
+      : null,
+    pickLabel: 'overlay',
+    columns: [
+      { label: 'job', cell: (j) => el('a', { href: `#/jobs/${j.id}`, text: j.id }) },
+      { label: 'name', sort: 'name', cell: (j) => labelsCell(j) },
+      ...(type === null ? [{ label: 'type', sort: 'type', cell: (j) => j.type }] : []),
+      {
+        label: 'state',
+        sort: 'state',
+        cell: (j) => (j.executor === 'slurm' ? `${j.state} (Slurm)` : j.state),
+      },
+      { label: 'progress', sort: 'progress', cell: (j) => progressBar(j) },
+      {
+        label: 'duration',
+        sort: 'duration',
+        cell: (j) => durationText(j.started ? (j.finished || Date.now() / 1000) - j.started : null),
+      },
+      { label: 'created', sort: 'created', cell: (j) => createdText(j.created) },
+    ],
+    filters: [
+      ...(type === null
+        ? [{ name: 'type', label: 'type', options: ['train', 'evaluate', 'sweep'].map((t) => [t, t]) }]
+        : []),
+      {
+        name: 'state',
+        label: 'state',
+        options: ['PENDING', 'RUNNING', 'SUCCEEDED', 'FAILED', 'STOPPED'].map((t) => [t, t]),
+      },
+    ],
+  });
 }
 
 // Every metric of a job, page by page: {train: [...], evaluations: [...]}.

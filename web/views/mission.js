@@ -1,11 +1,49 @@
 // The inspector of one mission, simulated or field: one global step slider drives every
 // panel (frames, agents, charts, the georeferenced map); live steps arrive by WebSocket.
-import { api, act, quietGet, subscribe, session } from '../api.js';
-import { el, present, head, fmt } from '../dom.js';
+import { api, act, refuse, quietGet, subscribe, session } from '../api.js';
+import { el, present, head, fmt, fieldError } from '../dom.js';
 import { onLeave, setParams } from '../router.js';
 import { MissionMap } from '../mapview.js';
 import { plotIn } from '../plots.js';
 import { LAYERS, frameUrl } from './frames.js';
+
+// A reading's age, when its time is seconds since 1970 (a boat's clock); else its time is
+// the mission's own count and has no age.
+const ageText = (time) => {
+  const age = Date.now() / 1000 - time;
+  if (time < 1e9 || age < 0) return '–';
+  return age < 90
+    ? `${Math.round(age)} s`
+    : age < 5400
+      ? `${Math.round(age / 60)} min`
+      : `${Math.round(age / 3600)} h`;
+};
+
+// Readings from a CSV with a header row (as .../readings.csv exports them): vehicle, time,
+// value, and lon, lat or row, col; other columns are left out.
+export function readingsFromCsv(text) {
+  const lines = text.split(/\r?\n/).filter((l) => l.trim());
+  if (lines.length < 2) throw new Error('no readings: a header row and at least one reading');
+  const names = lines[0].split(',').map((n) => n.trim().toLowerCase());
+  const at = (n) => names.indexOf(n);
+  for (const n of ['vehicle', 'time', 'value'])
+    if (at(n) < 0) throw new Error(`no "${n}" column (the header is: ${lines[0]})`);
+  const byLonLat = at('lon') >= 0 && at('lat') >= 0;
+  if (!byLonLat && (at('row') < 0 || at('col') < 0))
+    throw new Error('no position: give lon and lat columns, or row and col');
+  return lines.slice(1).map((line, k) => {
+    const v = line.split(',').map((c) => c.trim());
+    const num = (n) => {
+      const x = Number(v[at(n)]);
+      if (v[at(n)] === '' || !Number.isFinite(x))
+        throw new Error(`row ${k + 2}: ${n} "${v[at(n)] ?? ''}" is not a number`);
+      return x;
+    };
+    const r = { vehicle: v[at('vehicle')], time: num('time'), value: num('value') };
+    if (byLonLat && v[at('lon')] !== '') return { ...r, lon: num('lon'), lat: num('lat') };
+    return { ...r, cell: [num('row'), num('col')] };
+  });
+}
 
 // "ddqn (policy NAME)" when a mission plans with a policy it named.
 const plannerName = (spec) => (spec.policy ? `${spec.planner} (policy ${spec.policy})` : spec.planner);
@@ -230,6 +268,7 @@ export async function missionView(box, id, params) {
           el('td', { text: cellText(v.position) }),
           el('td', { text: v.waypoint ? cellText(v.waypoint) : v.retired ? 'retired' : 'done' }),
           el('td', { text: lonLat(v.waypoint) }),
+          el('td', { class: 'route', text: (v.route || []).map((m) => cellText(m)).join(' → ') || '–' }),
           el('td', { text: fmt(v.budget_left, 1) }),
         ),
       ),
@@ -240,9 +279,9 @@ export async function missionView(box, id, params) {
           'tr',
           {},
           el('td', {
-            colspan: '5',
+            colspan: '6',
             class: 'muted',
-            text: 'no plan asked for since the last readings (GET …/next)',
+            text: 'no plan since the last readings: press "Plan the next moves"',
           }),
         ),
       );
@@ -254,7 +293,33 @@ export async function missionView(box, id, params) {
           el('td', { text: a.name }),
           el('td', { text: a.last_reading ? fmt(a.last_reading.value, 4) : '–' }),
           el('td', { text: a.last_reading ? String(a.last_reading.time) : '–' }),
+          el('td', { class: 'age', text: a.last_reading ? ageText(a.last_reading.time) : '–' }),
           el('td', { text: a.last_reading ? `(${a.last_reading.cell[0]}, ${a.last_reading.cell[1]})` : '–' }),
+          el(
+            'td',
+            {},
+            a.retired
+              ? 'retired'
+              : el('button', {
+                  type: 'button',
+                  class: 'retire',
+                  text: 'retire',
+                  'aria-label': `retire ${a.name}`,
+                  onclick: act(async () => {
+                    if (!window.confirm(`Retire ${a.name}? It plans no more moves in this mission.`)) return;
+                    await api(
+                      'POST',
+                      `/missions/${id}/vehicles/${encodeURIComponent(a.name)}/retire`,
+                      undefined,
+                      {
+                        errorsIn: fieldProblem,
+                      },
+                    );
+                    state = await api('GET', `/missions/${id}`);
+                    draw();
+                  }, fieldProblem),
+                }),
+          ),
         ),
       ),
     );
@@ -367,13 +432,23 @@ export async function missionView(box, id, params) {
             text: 'readings (CSV)',
           })
         : null,
-      ...state.agents.map((a, i) =>
-        el('a', {
+      // QGroundControl: each vehicle's .plan (the lake as its geofence), by its name, and the
+      // fleet's in one archive.
+      ...state.agents.map((a, i) => {
+        const name = a.name || `agent-${i}`;
+        return el('a', {
+          class: 'vehicle-plan',
           href: `/api/v1/missions/${id}/plan?vehicle=${i}`,
-          download: `${id}-vehicle${i}.plan`,
-          text: `vehicle ${i} (.plan)`,
-        }),
-      ),
+          download: `${id}-${name}.plan`,
+          text: `${name} (.plan)`,
+        });
+      }),
+      el('a', {
+        id: 'fleet-plans',
+        href: `/api/v1/missions/${id}/plans.tar`,
+        download: `${id}-plans.tar`,
+        text: 'the fleet (.plan files, .tar)',
+      }),
     ),
   );
 
@@ -424,8 +499,74 @@ export async function missionView(box, id, params) {
     state = await api('GET', `/missions/${id}`);
     showState();
   };
+  // Field mode from the page: the next plan (a route of H moves), readings from a CSV.
+  const fieldProblem = fieldError('field-error');
+  const horizon = el('input', {
+    id: 'plan-horizon',
+    type: 'number',
+    min: '1',
+    max: '50',
+    step: '1',
+    value: String(state.plan?.horizon || 1),
+  });
+  const planNext = el('button', {
+    id: 'plan-next',
+    type: 'button',
+    text: 'Plan the next moves',
+    onclick: act(async () => {
+      const h = Number(horizon.value);
+      if (!Number.isInteger(h) || h < 1 || h > 50)
+        refuse(fieldProblem, 'Moves ahead: a whole number from 1 to 50');
+      await api('GET', `/missions/${id}/next?horizon=${h}`, undefined, {
+        errorsIn: fieldProblem,
+        fields: { horizon: 'Moves ahead' },
+      });
+      state = await api('GET', `/missions/${id}`);
+      tracksStale = true;
+      draw();
+    }, fieldProblem),
+  });
+  const csvFile = el('input', {
+    id: 'readings-file',
+    type: 'file',
+    accept: '.csv,text/csv',
+    'aria-label': 'readings CSV file',
+  });
+  const csvReport = el('span', { id: 'readings-report', class: 'muted', 'aria-live': 'polite' });
+  csvFile.addEventListener(
+    'change',
+    act(async () => {
+      const file = csvFile.files[0];
+      if (!file) return;
+      let readings;
+      try {
+        readings = readingsFromCsv(await file.text());
+      } catch (e) {
+        refuse(fieldProblem, `${file.name}: ${e.message}`);
+      }
+      const r = await api('POST', `/missions/${id}/readings`, { readings }, { errorsIn: fieldProblem });
+      const refusedOnes = r.items.filter((i) => i.status === 'refused').slice(0, 3);
+      csvReport.textContent = `${file.name}: ${r.accepted} accepted, ${r.duplicates} already there, ${r.refused} refused${refusedOnes.map((i) => `; row ${i.index + 2}: ${i.reason}`).join('')}`;
+      csvFile.value = '';
+      state = await api('GET', `/missions/${id}`);
+      draw();
+    }, fieldProblem),
+  );
   const fieldPanels = field
     ? [
+        el(
+          'div',
+          { class: 'panel', id: 'field-controls' },
+          el('h3', { text: 'Operate the mission' }),
+          el('div', { class: 'controls' }, el('label', {}, 'Moves ahead ', horizon), planNext),
+          el(
+            'div',
+            { class: 'controls' },
+            el('label', {}, 'Readings (CSV: vehicle, time, value and lon, lat or row, col) ', csvFile),
+            csvReport,
+          ),
+          fieldProblem,
+        ),
         el(
           'div',
           { class: 'panel' },
@@ -433,7 +574,7 @@ export async function missionView(box, id, params) {
           el(
             'table',
             { id: 'waypoints-table' },
-            head('vehicle', 'at', 'next', 'lon, lat', 'budget left'),
+            head('vehicle', 'at', 'next', 'lon, lat', 'route', 'budget left'),
             waypoints,
           ),
         ),
@@ -441,7 +582,12 @@ export async function missionView(box, id, params) {
           'div',
           { class: 'panel' },
           el('h3', { text: 'Last reading per vehicle' }),
-          el('table', { id: 'readings-table' }, head('vehicle', 'value', 'time', 'cell'), lastReadings),
+          el(
+            'table',
+            { id: 'readings-table' },
+            head('vehicle', 'value', 'time', 'age', 'cell', ''),
+            lastReadings,
+          ),
         ),
       ]
     : [];

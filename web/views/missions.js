@@ -2,7 +2,7 @@
 // simulated one or a field one (its lake a built-in map or an outline file, its vehicles'
 // starts clicked on the planning map).
 import { api, act, refuse, session } from '../api.js';
-import { el, fieldError } from '../dom.js';
+import { el, fieldError, fmt } from '../dom.js';
 import { onLeave } from '../router.js';
 import { PlanningMap } from '../fieldplan.js';
 import { outlineFromText, mapNameOf } from '../outline.js';
@@ -14,11 +14,17 @@ import {
   loadPolicies,
   plannerMenu,
   fitsMap,
+  PLANNERS,
 } from './forms.js';
-import { jobList } from './jobs.js';
+import { jobList, labelsCell } from './jobs.js';
+import { runsTable, durationText, createdText } from './runs_table.js';
 
 // params: policy=NAME (from the policy registry: "plan a mission with it") picks ddqn and
 // that policy in both forms.
+// "ddqn (policy NAME)", "lawnmower (field)".
+const plannerText = (m) =>
+  `${m.planner}${m.policy ? ` (${m.policy})` : ''}${m.mode === 'field' ? ' (field)' : ''}`;
+
 export async function missionsView(box, params = new URLSearchParams()) {
   const fleet = fleetEditor(PRESETS['Combination 1']);
   const map = el('select', { id: 'map' }, ...(await mapOptions()));
@@ -196,39 +202,43 @@ export async function missionsView(box, params = new URLSearchParams()) {
     );
     location.hash = `#/missions/${m.id}?step=0&layers=mean,uncertainty&paths=1&follow=1`;
   };
-  // The missions newest first, ten a page; "Older missions" adds the next page below.
-  const list = el('tbody');
-  const older = el('button', { type: 'button', id: 'missions-older', text: 'Older missions', hidden: true });
-  const none = el('p', {
-    id: 'missions-none',
-    class: 'muted',
-    text: 'No missions yet: create one below.',
-    hidden: true,
+  // The missions newest first, ten a page, from the server: sorted, filtered, searched there.
+  const maps = await api('GET', '/maps');
+  const missionsTable = runsTable({
+    id: 'missions',
+    resource: 'missions',
+    noun: 'mission',
+    empty: 'No missions yet: create one below.',
+    columns: [
+      { label: 'id', cell: (m) => el('a', { href: `#/missions/${m.id}?step=0`, text: m.id }) },
+      { label: 'name', sort: 'name', cell: (m) => labelsCell(m) },
+      { label: 'planner', sort: 'planner', cell: (m) => plannerText(m) },
+      { label: 'map', sort: 'map', cell: (m) => m.map },
+      { label: 'seed', cell: (m) => (m.mode === 'field' ? 'field' : String(m.spec.seed)) },
+      { label: 'state', sort: 'state', cell: (m) => m.state },
+      { label: 'steps', sort: 'steps', cell: (m) => String(m.t) },
+      { label: 'RMSE', sort: 'rmse', cell: (m) => fmt(m.rmse) },
+      { label: 'peak error', sort: 'peak', cell: (m) => fmt(m.peak) },
+      { label: 'duration', sort: 'duration', cell: (m) => durationText(m.duration_s) },
+      { label: 'created', sort: 'created', cell: (m) => createdText(m.created) },
+    ],
+    filters: [
+      { name: 'map', label: 'map', options: maps.items.map((m) => [m.name, m.name]) },
+      { name: 'planner', label: 'planner', options: PLANNERS.map((p) => [p, p]) },
+      { name: 'policy', label: 'policy', options: policies.map((p) => [p.name, p.title || p.name]) },
+      { name: 'state', label: 'state', options: ['READY', 'FINISHED', 'FAILED'].map((s) => [s, s]) },
+      {
+        name: 'mode',
+        label: 'mode',
+        options: [
+          ['simulation', 'simulation'],
+          ['field', 'field'],
+        ],
+      },
+    ],
   });
-  let token = '';
-  const more = async () => {
-    const page = await api('GET', `/missions?order=newest&limit=10${token ? `&page_token=${token}` : ''}`);
-    for (const m of page.items)
-      list.append(
-        el(
-          'tr',
-          {},
-          el('td', {}, el('a', { href: `#/missions/${m.id}?step=0`, text: m.id })),
-          el('td', { text: m.spec.mode === 'field' ? `${m.spec.planner} (field)` : m.spec.planner }),
-          el('td', { text: m.spec.map }),
-          el('td', { text: m.spec.seed }),
-          el('td', { text: m.state }),
-          el('td', { text: m.t }),
-        ),
-      );
-    token = page.next_page_token || '';
-    older.hidden = !token;
-    none.hidden = list.children.length > 0;
-  };
-  older.onclick = act(more);
-  await more();
-  // What is there first (the missions and jobs of the lists' first page, latest first), then
-  // the forms to make more.
+  const jobsTable = jobList(null, false, 10);
+  await Promise.all([missionsTable.ready, jobsTable.ready]);
   // The forms are below the lists: two buttons at the top take the keyboard (and the eye) there.
   const jump = (id, target, text) =>
     el('button', {
@@ -247,28 +257,8 @@ export async function missionsView(box, params = new URLSearchParams()) {
       jump('goto-new-mission', 'map', 'New mission'),
       jump('goto-new-field', 'field-map', 'New field mission'),
     ),
-    el(
-      'section',
-      {},
-      el('h2', { text: 'Missions' }),
-      el(
-        'table',
-        { id: 'missions' },
-        el(
-          'thead',
-          {},
-          el(
-            'tr',
-            {},
-            ...['id', 'planner', 'map', 'seed', 'state', 'step'].map((h) => el('th', { text: h })),
-          ),
-        ),
-        list,
-      ),
-      none,
-      older,
-    ),
-    el('section', {}, el('h2', { text: 'Jobs' }), await jobList(null, false, 10)),
+    el('section', {}, el('h2', { text: 'Missions' }), missionsTable),
+    el('section', {}, el('h2', { text: 'Jobs' }), jobsTable),
     el(
       'section',
       {},

@@ -199,7 +199,8 @@ TEST(ApiServer, MissionsListSortsFiltersSearchesAndLabels) {
     const TestServer::Reply r = s.Post("/api/v1/missions", body);
     ASSERT_EQ(r.status, 201) << r.raw;
     ids.push_back(r.body["id"]);
-    ASSERT_EQ(s.Post("/api/v1/missions/" + ids.back() + "/run", {{"step_delay_ms", 0}}).status, 202);
+    ASSERT_EQ(s.Post("/api/v1/missions/" + ids.back() + "/run", {{"step_delay_ms", 0}}).status,
+              202);
     s.WaitFor("/api/v1/missions/" + ids.back(),
               [](const json& j) { return j.value("state", "") == "FINISHED"; });
   }
@@ -317,7 +318,8 @@ TEST(ApiServer, JobsListSortsFiltersAndNamesTheirPolicies) {
               {"spec", {{"evaluation", {{"planners", {"random"}}, {"episodes", 1}}}}}});
   ASSERT_EQ(r.status, 201) << r.raw;
   for (const std::string& id : {trained, r.body["id"].get<std::string>()})
-    s.WaitFor("/api/v1/jobs/" + id, [](const json& j) { return j.value("state", "") == "SUCCEEDED"; });
+    s.WaitFor("/api/v1/jobs/" + id,
+              [](const json& j) { return j.value("state", "") == "SUCCEEDED"; });
   EXPECT_EQ(s.Get("/api/v1/jobs?type=train").body["total"], 1);
   EXPECT_EQ(s.Get("/api/v1/jobs?q=tiny").body["items"][0]["id"], trained);
   EXPECT_EQ(s.Get("/api/v1/jobs?tag=smoke").body["total"], 1);

@@ -43,7 +43,7 @@ TEST(Restart, KillNineDuringTrainingLosesNothingFinished) {
   ASSERT_EQ(before.value("state", ""), "FINISHED") << before.dump();
   const std::string mission = before["id"];
   auto j = client.Post("/api/v1/jobs",
-                       R"({"type": "train", "spec": {"episodes": 100000, "learning_starts": 100000,
+                       R"({"type": "train", "spec": {"episodes": 100000, "learning_starts": 99999,
                            "replay": {"capacity": 10000}}})",
                        "application/json");
   ASSERT_TRUE(j && j->status == 201);

@@ -283,7 +283,9 @@ TEST(ClusterJobs, AnEvaluateJobPrintsAsAKubernetesIndexedJobWhoseTaskRuns) {
                        {"evaluation", {{"planners", {"random", "ddqn"}}, {"episodes", 2}}},
                        {"fleet", {{"budget", 20}}}};
     id = s.Post("/api/v1/jobs", {{"type", "evaluate"}, {"spec", spec}}).body["id"];
-    train = s.Post("/api/v1/jobs", {{"type", "train"}, {"spec", {{"episodes", 1}}}}).body["id"];
+    train = s.Post("/api/v1/jobs",
+                   {{"type", "train"}, {"spec", {{"episodes", 1}, {"learning_starts", 0}}}})
+                .body["id"];
     for (const std::string& job : {id, train})
       s.WaitFor("/api/v1/jobs/" + job, [](const json& j) {
         return j.value("state", "") == "SUCCEEDED" || j.value("state", "") == "FAILED";
