@@ -6,7 +6,7 @@ const PALETTE = ['#1f77b4', '#d62728', '#2ca02c', '#ff7f0e', '#9467bd', '#8c564b
 export const colour = (i) => PALETTE[i % PALETTE.length];
 
 // The canvas at the screen's pixel ratio (sharp on HiDPI screens), drawn in CSS pixels.
-function frame(canvas, title) {
+function frame(canvas, title, below = 22) {
   const ratio = window.devicePixelRatio || 1;
   canvas.dataset.width ||= String(canvas.width);
   canvas.dataset.height ||= String(canvas.height);
@@ -24,7 +24,7 @@ function frame(canvas, title) {
   ctx.fillStyle = '#1d2330';
   ctx.font = '12px sans-serif';
   ctx.fillText(title, 8, 14);
-  return { ctx, left: 48, right: w - 10, top: 22, bottom: h - 22 };
+  return { ctx, left: 48, right: w - 10, top: 22, bottom: h - below };
 }
 
 // Round tick values over [lo, hi]: a step of 1, 2 or 5 times a power of ten giving about
@@ -78,7 +78,8 @@ export function boxStats(values) {
 
 // groups: [{label, values: [...]}]
 export function boxChart(canvas, title, groups) {
-  const a = frame(canvas, title);
+  const lines = Math.max(1, ...groups.map((g) => g.label.split('\n').length));
+  const a = frame(canvas, title, 10 + 12 * lines);
   const ctx = a.ctx;
   const all = groups.flatMap((g) => g.values);
   if (!all.length) return;
@@ -101,7 +102,24 @@ export function boxChart(canvas, title, groups) {
     ctx.moveTo(cx, Y(s.q1));
     ctx.lineTo(cx, Y(s.low));
     ctx.stroke();
+    // Its label centred under it, a line per part ("planner\n[fleet]"), never wider than its slot.
     ctx.fillStyle = '#1d2330';
-    ctx.fillText(g.label, cx - half, a.bottom + 14);
+    ctx.textAlign = 'center';
+    g.label.split('\n').forEach((line, k) => ctx.fillText(line, cx, a.bottom + 14 + 12 * k, slot - 4));
+    ctx.textAlign = 'left';
   });
+}
+
+// A vehicle's colour, as the rendered frames and figures draw it (render/map_renderer.cc
+// AgentColour): by the rank of its sensor SD in the fleet, dark red for the best sensor
+// through to light orange for the worst; ties in their order. One colour per vehicle in
+// every view.
+export function vehicleColour(sds, i) {
+  const order = sds.map((_, k) => k).sort((a, b) => sds[a] - sds[b] || a - b);
+  const rank = order.indexOf(i);
+  const f = sds.length > 1 ? rank / (sds.length - 1) : 0;
+  const best = [150, 0, 20],
+    worst = [255, 170, 60];
+  const c = best.map((b, k) => Math.round(b + (worst[k] - b) * f));
+  return `rgb(${c[0]}, ${c[1]}, ${c[2]})`;
 }

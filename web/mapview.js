@@ -4,7 +4,7 @@
 // with --tiles (it works offline with the outline and the cells alone). Fed by the mission's
 // GeoJSON exports: map.geojson?step=K and trajectories.geojson.
 import * as L from '/node_modules/leaflet/dist/leaflet-src.esm.js';
-import { colour } from './chart.js';
+import { vehicleColour } from './chart.js';
 
 // A perceptual ramp (viridis at five stops), v in [0, 1].
 const RAMP = [
@@ -40,6 +40,40 @@ export class MissionMap {
     this.fitted = false;
     this.layer = 'mean';
     this.data = null;
+    this.sds = [];
+    // What a crew reads off a chart: the scale, where the pointer is, what the colours mean.
+    L.control.scale({ metric: true, imperial: false, position: 'bottomleft' }).addTo(this.map);
+    const cursor = L.control({ position: 'bottomright' });
+    cursor.onAdd = () => L.DomUtil.create('div', 'map-cursor');
+    cursor.addTo(this.map);
+    this.cursorBox = cursor.getContainer();
+    this.cursorBox.textContent = 'lon, lat under the pointer';
+    this.map.on('mousemove', (e) => {
+      this.cursorBox.textContent = `${e.latlng.lng.toFixed(5)}, ${e.latlng.lat.toFixed(5)}`;
+    });
+    const legend = L.control({ position: 'topright' });
+    legend.onAdd = () => L.DomUtil.create('div', 'map-legend');
+    legend.addTo(this.map);
+    this.legendBox = legend.getContainer();
+  }
+
+  // The colour ramp of the layer shown, with its quantity and unit.
+  drawLegend(layer) {
+    // The cells carry the mission's unit when its readings have one (a field mission's
+    // value_range): the ramp is the normalized 0-1 scale of that range.
+    const unit = this.data?.features?.[0]?.properties?.unit;
+    const scale = unit ? `0-1 of the readings' range (${unit})` : 'normalized, 0 to 1';
+    const title = layer === 'uncertainty' ? `GP std (${scale})` : `GP mean (${scale})`;
+    const top = layer === 'uncertainty' ? '≥ 0.19' : '1';
+    const stops = [0, 0.25, 0.5, 0.75, 1].map((v) => ramp(v)).join(', ');
+    this.legendBox.replaceChildren();
+    const name = L.DomUtil.create('div', 'map-legend-title', this.legendBox);
+    name.textContent = title;
+    const bar = L.DomUtil.create('div', 'map-legend-bar', this.legendBox);
+    bar.style.background = `linear-gradient(to right, ${stops})`;
+    const ticks = L.DomUtil.create('div', 'map-legend-ticks', this.legendBox);
+    for (const t of ['0', layer === 'uncertainty' ? '0.095' : '0.5', top])
+      L.DomUtil.create('span', '', ticks).textContent = t;
   }
 
   // The cells at a step (a FeatureCollection from map.geojson), coloured by `layer`
@@ -84,6 +118,7 @@ export class MissionMap {
       this.cells.setStyle((f) => ({ weight: 0, fillOpacity: 0.85, fillColor: ramp(value(f)) }));
       delete this.map.getContainer().dataset.overlay;
     }
+    this.drawLegend(layer);
     if (!this.fitted && collection.features.length) {
       const bounds = L.geoJSON(collection).getBounds();
       this.map.fitBounds(bounds, { padding: [8, 8], animate: false }); // no animation left running when the view is left
@@ -96,6 +131,8 @@ export class MissionMap {
     if (this.removed) return;
     this.tracks.clearLayers();
     if (!visible) return;
+    this.sds = collection.features.map((f) => f.properties.sd);
+    const colour = (i) => vehicleColour(this.sds, i);
     collection.features.forEach((f, i) => {
       const points = f.geometry.coordinates.slice(0, step + 1).map(([lon, lat]) => [lat, lon]);
       if (!points.length) return;
@@ -103,7 +140,8 @@ export class MissionMap {
       const here = points[points.length - 1];
       // The heading: the direction of its last move, drawn ahead of the dot as long as that move.
       const from = [...points].reverse().find((p) => p[0] !== here[0] || p[1] !== here[1]);
-      let words = `vehicle ${f.properties.vehicle} (SD ${f.properties.sd})`;
+      const label = f.properties.name || `agent ${f.properties.vehicle}`;
+      let words = `${label} (SD ${f.properties.sd})`;
       if (from) {
         const ahead = [2 * here[0] - from[0], 2 * here[1] - from[1]];
         L.polyline([here, ahead], { color: '#1d2330', weight: 3, className: 'heading' }).addTo(this.tracks);
@@ -112,6 +150,14 @@ export class MissionMap {
       L.circleMarker(here, { radius: 5, color: '#1d2330', weight: 1, fillColor: colour(i), fillOpacity: 1 })
         .bindTooltip(words)
         .addTo(this.tracks);
+      // Its name beside it, always.
+      L.marker(here, {
+        icon: L.divIcon({ className: 'vehicle-label', html: '', iconSize: null, iconAnchor: [-8, 8] }),
+        interactive: false,
+        keyboard: false,
+      })
+        .addTo(this.tracks)
+        .getElement().textContent = label;
     });
   }
 
@@ -125,12 +171,18 @@ export class MissionMap {
       if (!v.waypoint || v.waypoint.lon === undefined || v.position?.lon === undefined) return;
       const to = [v.waypoint.lat, v.waypoint.lon];
       L.polyline([[v.position.lat, v.position.lon], to], {
-        color: colour(i),
+        color: vehicleColour(this.sds.length === vehicles.length ? this.sds : vehicles.map(() => 0), i),
         weight: 2,
         dashArray: '4 4',
         className: 'next-leg',
       }).addTo(this.waypoints);
-      L.circleMarker(to, { radius: 4, color: colour(i), weight: 2, fill: false, className: 'next-waypoint' })
+      L.circleMarker(to, {
+        radius: 4,
+        color: vehicleColour(this.sds.length === vehicles.length ? this.sds : vehicles.map(() => 0), i),
+        weight: 2,
+        fill: false,
+        className: 'next-waypoint',
+      })
         .bindTooltip(`${v.name}: next waypoint`)
         .addTo(this.waypoints);
       const rest = (v.route || [])
@@ -139,7 +191,7 @@ export class MissionMap {
         .map((m) => [m.lat, m.lon]);
       if (rest.length === 0) return;
       L.polyline([to, ...rest], {
-        color: colour(i),
+        color: vehicleColour(this.sds.length === vehicles.length ? this.sds : vehicles.map(() => 0), i),
         weight: 1.5,
         dashArray: '1 5',
         className: 'route-leg',
@@ -147,7 +199,7 @@ export class MissionMap {
       rest.forEach((p, k) =>
         L.circleMarker(p, {
           radius: 2.5,
-          color: colour(i),
+          color: vehicleColour(this.sds.length === vehicles.length ? this.sds : vehicles.map(() => 0), i),
           weight: 1,
           fill: false,
           className: 'route-waypoint',

@@ -70,9 +70,12 @@ class Svg {
          << "/>\n";
   }
   // anchor: start, middle or end.
-  void Text(double x, double y, const std::string& text, const char* anchor = "start") {
-    out_ << "<text x=\"" << Px(x) << "\" y=\"" << Px(y) << "\" text-anchor=\"" << anchor
-         << "\" fill=\"" << Hex(kChartInk) << "\">" << SvgText(text) << "</text>\n";
+  // size: a font size of its own (0: the document's).
+  void Text(double x, double y, const std::string& text, const char* anchor = "start",
+            int size = 0) {
+    out_ << "<text x=\"" << Px(x) << "\" y=\"" << Px(y) << "\" text-anchor=\"" << anchor;
+    if (size > 0) out_ << "\" font-size=\"" << size;
+    out_ << "\" fill=\"" << Hex(kChartInk) << "\">" << SvgText(text) << "</text>\n";
   }
   void Raw(const std::string& element) { out_ << element << '\n'; }
   std::string Close() {
@@ -282,17 +285,26 @@ Result<std::string> FrameSvg(const MapSnapshot& s, const FrameText& text, int wi
       std::snprintf(tick, sizeof tick, "%.2f", v);
       svg.Text(x1 + size * 0.55, y + size * 0.35, tick);
     }
-    svg.Text(width - 4.0, f.bar_top - size * 0.6, text.colorbar_label, "end");
+    // As the PNG: in the colorbar's column, smaller where it would not fit (the text's width
+    // estimated at 0.6 of its size a character).
+    const int label_size = FittedTextSize(size, size * 0.6 * text.colorbar_label.size(),
+                                          width - f.colorbar_left - 4.0);
+    svg.Text(width - 4.0, f.bar_top - size * 0.6, text.colorbar_label, "end",
+             label_size == size ? 0 : label_size);
   }
-  // The legend: each agent's colour and words, spaced by an estimate of the text's width.
+  // The legend: each agent's colour and words, spaced by an estimate of the text's width,
+  // on one line (smaller where it would not fit, as the PNG).
+  double natural = 0.0;
+  for (const std::string& words : text.legend) natural += size * 2.4 + size * 0.6 * words.size();
+  const int ls = FittedTextSize(size, natural, width - size * 0.8);
   double x = size * 0.8;
   const double y = height - f.legend_height / 2.0;
   for (size_t a = 0; a < text.legend.size(); ++a) {
-    svg.Rect(x, y - size * 0.45, x + size * 0.9, y + size * 0.45,
+    svg.Rect(x, y - ls * 0.45, x + ls * 0.9, y + ls * 0.45,
              AgentColour(a < rank.size() ? rank[a] : static_cast<int>(a),
                          static_cast<int>(std::max(text.legend.size(), rank.size()))));
-    svg.Text(x + size * 1.2, y + size * 0.35, text.legend[a]);
-    x += size * 1.2 + size * 0.6 * text.legend[a].size() + size * 1.2;
+    svg.Text(x + ls * 1.2, y + ls * 0.35, text.legend[a], "start", ls == size ? 0 : ls);
+    x += ls * 1.2 + ls * 0.6 * text.legend[a].size() + ls * 1.2;
   }
   return svg.Close();
 }

@@ -156,6 +156,11 @@ int FrameTextSize(const FrameText& text, int width, int height) {
 constexpr double kPadding = 0.6;
 constexpr double kColorbarWidth = 5.0;
 
+int FittedTextSize(int size, double text_width, double room) {
+  if (text_width <= room || text_width <= 0.0) return size;
+  return std::max(6, static_cast<int>(std::floor(size * room / text_width)));
+}
+
 int ColorbarExtraWidth(int text_size) {
   return static_cast<int>(std::lround(text_size * (kColorbarWidth - kPadding)));
 }
@@ -213,21 +218,34 @@ Result<Image> RenderFrame(OffscreenContext& context, const MapSnapshot& s, const
       FillRect(x1, y - 0.5, x1 + size * 0.4, y + 0.5);
       f.Draw(Tick(v), x1 + size * 0.55, y + f.ascent() * 0.4, ink);
     }
-    f.Draw(text.colorbar_label,
-           std::max(layout.colorbar_left, width - f.Width(text.colorbar_label) - 4.0),
-           top - size * 0.6, ink);
+    // The label in the colorbar's column, in smaller type where it would not fit.
+    const int label_size =
+        FittedTextSize(size, f.Width(text.colorbar_label), width - layout.colorbar_left - 4.0);
+    Result<const Font*> small = FontForThisThread(label_size);
+    if (!small.ok()) return small.status();
+    const Font& lf = *small.value();
+    lf.Draw(text.colorbar_label,
+            std::max(layout.colorbar_left, width - lf.Width(text.colorbar_label) - 4.0),
+            top - size * 0.6, ink);
   }
 
   if (!text.legend.empty()) {
+    // One line: in smaller type (swatches too) where the fleet's would run off the frame.
+    double natural = 0.0;
+    for (const std::string& words : text.legend) natural += size * 2.4 + f.Width(words);
+    const int ls = FittedTextSize(size, natural, width - size * 0.8);
+    Result<const Font*> small = FontForThisThread(ls);
+    if (!small.ok()) return small.status();
+    const Font& lf = *small.value();
     const std::vector<int> rank = SdRanks(s);
     double x = size * 0.8;
     const double y = height - layout.legend_height / 2.0;
     for (size_t a = 0; a < text.legend.size(); ++a) {
       SetColour(AgentColour(a < rank.size() ? rank[a] : static_cast<int>(a),
                             static_cast<int>(std::max(text.legend.size(), rank.size()))));
-      FillRect(x, y - size * 0.45, x + size * 0.9, y + size * 0.45);
-      f.Draw(text.legend[a], x + size * 1.2, y + f.ascent() * 0.4, ink);
-      x += size * 1.2 + f.Width(text.legend[a]) + size * 1.2;
+      FillRect(x, y - ls * 0.45, x + ls * 0.9, y + ls * 0.45);
+      lf.Draw(text.legend[a], x + ls * 1.2, y + lf.ascent() * 0.4, ink);
+      x += ls * 1.2 + lf.Width(text.legend[a]) + ls * 1.2;
     }
   }
   return context.Read();

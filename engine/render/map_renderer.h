@@ -70,6 +70,9 @@ int FrameTextSize(int width, int height);
 int FrameTextSize(const FrameText& text, int width, int height);
 // How much wider a frame with a colorbar is than one without, for the same map.
 int ColorbarExtraWidth(int text_size);
+// The text size at which a text `text_width` wide at `size` fits in `room` pixels (never
+// below 6 px): `size` when it fits already. Colorbar labels and legends are never cut.
+int FittedTextSize(int size, double text_width, double room);
 
 Result<Image> RenderFrame(OffscreenContext& context, const MapSnapshot& snapshot,
                           const FrameText& text, int width, int height);

@@ -111,10 +111,15 @@ Status AdoptMission(ApiClient& api, const std::string& id, FieldSimOptions& o,
   if (!map.ok()) return map.status().WithContext("mission " + id + "'s map");
   Result<json> first = api.Call("GET", "/api/v1/missions/" + id + "/steps?from=0&to=0");
   if (!first.ok()) return first.status();
+  // The mission's dynamics, with this run's lake (its seed and ground truth: the flags').
   EnvironmentConfig config = o.config;
-  if (spec.contains("config") && spec["config"].is_object() && !spec["config"].empty())
-    LW_RETURN_IF_ERROR(
-        ApplyJson(spec["config"], config).WithContext("mission " + id + "'s config"));
+  json dynamics = spec.value("config", json::object());
+  if (dynamics.is_object()) {
+    dynamics.erase("seed");
+    dynamics.erase("ground_truth");
+    if (!dynamics.empty())
+      LW_RETURN_IF_ERROR(ApplyJson(dynamics, config).WithContext("mission " + id + "'s config"));
+  }
   config.fleet.sensor_sds.clear();
   config.fleet.random_sds = false;
   config.fleet.deployment = Deployment::kAssigned;
@@ -245,6 +250,15 @@ Result<FieldSimReport> RunFieldSim(const FieldSimOptions& options,
               "mission " + id + " does not follow this lake (another seed, " +
               "episode or config?): at step " + std::to_string(t) + " " + name(i) + " is at " +
               CellText(at) + ", the lake's at " + CellText(lake.agents()[i].position));
+        // The same lake reads the same values where it sampled (its truth and noise).
+        const json& read = recorded[t]["readings"];
+        if (read.is_array() && !read[i].is_null() && lake.agents()[i].sampled_last &&
+            std::abs(read[i].get<double>() - lake.agents()[i].last_reading) > 1e-9)
+          return Status::InvalidArgument(
+              "mission " + id + " does not follow this lake (another seed, episode or " +
+              "config, or readings of real boats?): at step " + std::to_string(t) + " " + name(i) +
+              " read " + std::to_string(read[i].get<double>()) + ", the lake reads " +
+              std::to_string(lake.agents()[i].last_reading));
       }
     }
   }

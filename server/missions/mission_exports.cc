@@ -61,9 +61,14 @@ Result<json> Mission::TrajectoriesGeoJson() const {
       const LonLat p = *map().CellCenter(s.positions[a]);
       coords.push_back({p.lon, p.lat});
     }
-    features.push_back({{"type", "Feature"},
-                        {"properties", {{"vehicle", a}, {"sd", record_.sds[a]}, {"mission", id_}}},
-                        {"geometry", {{"type", "LineString"}, {"coordinates", coords}}}});
+    features.push_back(
+        {{"type", "Feature"},
+         {"properties",
+          {{"vehicle", a},
+           {"name", spec_.field() ? vehicle_names_[a] : "agent " + std::to_string(a)},
+           {"sd", record_.sds[a]},
+           {"mission", id_}}},
+         {"geometry", {{"type", "LineString"}, {"coordinates", coords}}}});
   }
   return json{{"type", "FeatureCollection"}, {"features", features}};
 }

@@ -340,6 +340,42 @@ test("field mode operated from the page: readings from a CSV, a vehicle retired,
   await p.close();
 });
 
+test('the map a crew can read: scale bar, legend with its scale, pointer lon/lat, vehicles named in their frame colours', async () => {
+  const m = await api('POST', '/missions', {
+    planner: 'lawnmower',
+    seed: 2,
+    sds: [0.091, 0.007, 0.056, 0.02],
+  });
+  await api('POST', `/missions/${m.id}/step`);
+  const p = await page(`#/missions/${m.id}?step=1`);
+  await p.waitForSelector('#geo-map .vehicle-label');
+  assert.equal(await p.textContent('#geo-map .map-legend-title'), 'GP mean (normalized, 0 to 1)');
+  assert.match(await p.textContent('#geo-map .leaflet-control-scale'), /^\d+ (m|km)$/);
+  await p.locator('#geo-map').scrollIntoViewIfNeeded();
+  const box = await p.locator('#geo-map').boundingBox();
+  await p.mouse.move(box.x + box.width / 2, box.y + box.height / 2);
+  await p.mouse.move(box.x + box.width / 2 + 5, box.y + box.height / 2 + 5);
+  await p.waitForFunction(() =>
+    /^-57\.\d{5}, -25\.\d{5}$/.test(document.querySelector('#geo-map .map-cursor').textContent),
+  );
+  assert.deepEqual(await p.$$eval('#geo-map .vehicle-label', (ls) => ls.map((l) => l.textContent)), [
+    'agent 0',
+    'agent 1',
+    'agent 2',
+    'agent 3',
+  ]);
+  // The frames' colours: by SD rank, dark red (best sensor) to light orange (worst).
+  const fills = await p.$$eval('#geo-map path.leaflet-interactive[fill-opacity="1"]', (ps) =>
+    ps.map((q) => q.getAttribute('fill')),
+  );
+  assert.deepEqual(fills, ['rgb(255, 170, 60)', 'rgb(150, 0, 20)', 'rgb(220, 113, 47)', 'rgb(185, 57, 33)']);
+  await p.selectOption('#geo-layer', 'uncertainty');
+  await p.waitForFunction(
+    () => document.querySelector('#geo-map .map-legend-title').textContent === 'GP std (normalized, 0 to 1)',
+  );
+  await p.close();
+});
+
 test("a mission's state and why it ended are shown; buttons that cannot act are disabled", async () => {
   const p = await page('#/missions');
   await p.waitForSelector('#create');

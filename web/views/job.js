@@ -302,7 +302,14 @@ export async function jobView(box, id) {
       boxChart(
         boxes,
         'RMSE at 100% per planner and fleet',
-        groups.map((g) => ({ label: `${g.planner}`, values: g.per_episode.rmse_100 })),
+        // Each box by its planner and, when several fleets were compared, its fleet.
+        groups.map((g) => ({
+          label:
+            new Set(groups.map((h) => JSON.stringify(h.sds))).size > 1
+              ? `${g.planner}\n[${g.sds.join(', ')}]`
+              : g.planner,
+          values: g.per_episode.rmse_100,
+        })),
       );
       stepPanel.hidden = false;
       drawStepCurves(stepCurves, groups, stepMetric.value, `eval-${id}`);

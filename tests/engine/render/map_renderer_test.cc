@@ -135,6 +135,30 @@ TEST(MapRenderer, FrameHasTitleColorbarAndLegend) {
   EXPECT_EQ(img.at(static_cast<int>(f.map.x(0)), static_cast<int>(f.map.y(0))), kLandColour);
 }
 
+TEST(MapRenderer, FittedTextSizeShrinksOnlyWhatWouldNotFit) {
+  EXPECT_EQ(FittedTextSize(12, 30.0, 40.0), 12);   // fits: unchanged
+  EXPECT_EQ(FittedTextSize(12, 60.0, 40.0), 8);    // 12 * 40 / 60
+  EXPECT_EQ(FittedTextSize(10, 100.0, 79.0), 7);   // floor(7.9)
+  EXPECT_EQ(FittedTextSize(12, 1000.0, 10.0), 6);  // never below 6 px
+}
+
+// At the dashboard's frame size a long colorbar label and a fleet of four's legend are
+// whole: no ink in the last columns, where a cut text would run off the frame.
+TEST(MapRenderer, ColorbarLabelAndLegendAreNeverCut) {
+  MapSnapshot s = Tiny();
+  s.trajectories = {{{1, 1}}, {{1, 2}}, {{1, 3}}, {{1, 4}}};
+  s.sds = {0.007, 0.02, 0.056, 0.091};
+  FrameText text{"tiny | lawnmower | step 3",
+                 "ground truth",
+                 {"SD 0.007", "SD 0.020", "SD 0.056", "SD 0.091"}};
+  const int w = 285, h = 435;
+  const Image img = RenderFrame(*OffscreenContext::ForThisThread().value(), s, text, w, h).take();
+  int edge_ink = 0;
+  for (int y = 0; y < h; ++y)
+    for (int x = w - 3; x < w; ++x) edge_ink += img.at(x, y).r < 160 && img.at(x, y).g < 160;
+  EXPECT_EQ(edge_ink, 0);
+}
+
 // Golden image: a frame compared with tests/engine/render/golden_frame.png within a
 // tolerance (another llvmpipe build may round a few edge pixels differently). To
 // regenerate after a deliberate change: LAKEWATCH_UPDATE_GOLDEN=1, then commit the PNG.

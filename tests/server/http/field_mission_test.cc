@@ -3,9 +3,12 @@
 // by one while the rest of the batch is kept; a server killed with -9 mid-mission comes
 // back with every reading and the mission goes on.
 #include <cmath>
+#include <cstdio>
+#include <fstream>
 
 #include "cli/field_simulator.h"
 #include "core/action.h"
+#include "core/json_file.h"
 #include "core/map_library.h"
 #include "rl/distributed_training.h"
 #include "server/server_fixture.h"
@@ -93,6 +96,37 @@ json FieldSpec() {
           {"vehicles",
            {{{"name", "alpha"}, {"sd", 0.007}, {"start", {{"cell", {46, 28}}}}},
             {{"name", "bravo"}, {"sd", 0.05}, {"start", {{"cell", {46, 31}}}}}}}};
+}
+
+// A mission made anywhere (the page, a script) is driven by field-sim: its boats by their
+// names, from the starts it was given, for its budget; the lake is the flags' own.
+TEST(FieldMission, AMissionMadeAnywhereIsDrivenByFieldSim) {
+  testing::TestServer srv("field_adopt");
+  ASSERT_TRUE(srv.server);
+  const auto created = srv.Post("/api/v1/missions", FieldSpec());
+  ASSERT_EQ(created.status, 201) << created.raw;
+  const std::string id = created.body["id"];
+  FieldSimOptions o = SimOptions(srv.server->port(), "random", 5, 0);
+  o.compare = false;
+  o.mission = id;
+  Result<FieldSimReport> r = RunFieldSim(o);
+  ASSERT_TRUE(r.ok()) << r.message();
+  EXPECT_TRUE(r.value().finished);
+  EXPECT_EQ(r.value().trajectory[0], (std::vector<Cell>{{46, 28}, {46, 31}}));
+  const json state = srv.Get("/api/v1/missions/" + id).body;
+  EXPECT_EQ(state["state"], "FINISHED");
+  const std::string csv = srv.Get("/api/v1/missions/" + id + "/readings.csv").raw;
+  EXPECT_NE(csv.find("\nalpha,"), std::string::npos);
+  EXPECT_NE(csv.find("\nbravo,"), std::string::npos);
+  EXPECT_EQ(csv.find("asv-"), std::string::npos);
+  // A simulation is not a field mission: said.
+  const auto sim = srv.Post("/api/v1/missions", {{"planner", "random"}});
+  o.mission = sim.body["id"];
+  Result<FieldSimReport> refused = RunFieldSim(o);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.message().find("is a simulation: field-sim drives field missions"),
+            std::string::npos)
+      << refused.message();
 }
 
 // A GeoJSON outline uploaded with a mission: a 2 km x 1.5 km rectangle at 100 m cells.
@@ -257,6 +291,40 @@ TEST(FieldMission, BadReadingsAreRefusedItemByItemAndTheRestOfTheBatchIsKept) {
   EXPECT_DOUBLE_EQ(qgc["mission"]["items"][0]["params"][4].get<double>(),
                    after["vehicles"][0]["waypoint"]["lat"].get<double>());
   EXPECT_EQ(srv.Get(base + "/plan?vehicle=1").status, 409);  // retired: no next waypoint
+  // The lake is the plan's inclusion fence: maps/ypacarai.geojson's ring, as [lat, lon],
+  // not closed.
+  const json outline = ReadJsonFile(MapsDirectory() + "/ypacarai.geojson", "map").take();
+  const json& ring = outline["features"][0]["geometry"]["coordinates"][0];
+  const json& fence = qgc["geoFence"]["polygons"];
+  ASSERT_EQ(fence.size(), 1u);
+  EXPECT_EQ(fence[0]["inclusion"], true);
+  ASSERT_EQ(fence[0]["polygon"].size(), ring.size() - 1);
+  for (size_t k = 0; k + 1 < ring.size(); ++k)
+    EXPECT_EQ(fence[0]["polygon"][k], json({ring[k][1], ring[k][0]})) << k;
+  // Each vehicle's file by its name; the fleet's in one tar that GNU tar reads, the retired
+  // one said in its README.
+  const auto one = srv.Get(base + "/plan?vehicle=0");
+  EXPECT_EQ(one.headers.count("Content-Disposition")
+                ? one.headers.find("Content-Disposition")->second
+                : "",
+            "attachment; filename=\"" + id + "-alpha.plan\"");
+  const auto tar = srv.Get(base + "/plans.tar");
+  ASSERT_EQ(tar.status, 200);
+  const std::string archive = testing::FreshDir("plans_tar") + ".tar";
+  std::ofstream(archive, std::ios::binary) << tar.raw;
+  auto run = [](const std::string& command) {
+    std::string out;
+    FILE* pipe = popen(command.c_str(), "r");
+    char buffer[4096];
+    for (size_t n; (n = fread(buffer, 1, sizeof buffer, pipe)) > 0;) out.append(buffer, n);
+    EXPECT_EQ(pclose(pipe), 0) << command;
+    return out;
+  };
+  EXPECT_EQ(run("tar -tf " + archive), "alpha.plan\nREADME.txt\n");
+  EXPECT_EQ(json::parse(run("tar -xOf " + archive + " alpha.plan")), qgc);
+  EXPECT_NE(run("tar -xOf " + archive + " README.txt")
+                .find("bravo: vehicle bravo has no next waypoint (retired)"),
+            std::string::npos);
   EXPECT_EQ(srv.Get(base + "/frames/1/truth.png").status, 400);
   EXPECT_EQ(srv.Get(base + "/frames/1/mean+trajectories.png").status, 200);
 }
