@@ -69,6 +69,9 @@ int ServeCommand(int argc, const char* const* argv, std::ostream& out, std::ostr
   flags.Add("port", "N", "HTTP port (0: any free port)", "8080");
   flags.Add("ws-port", "N", "WebSocket port (0: any free port)", "8081");
   flags.Add("data-dir", "DIR", "database and job files", "lakewatch-data");
+  flags.AddSwitch("new-database",
+                  "if DIR's database is damaged, keep it aside as lakewatch.db.damaged-TIME and "
+                  "begin a new one (without it, a damaged database is refused at start)");
   flags.Add("token-file", "FILE",
             "file holding the token every API request and WebSocket must present (letters, "
             "digits, - _ . ~ +; at least 16)");
@@ -157,6 +160,7 @@ int ServeCommand(int argc, const char* const* argv, std::ostream& out, std::ostr
   if (!idle_mb.ok()) return fail(idle_mb.message());
   options.idle_mission_bytes = static_cast<size_t>(idle_mb.value()) << 20;
   options.data_dir = flags.Get("data-dir");
+  options.new_database = flags.Switch("new-database");
   options.web_dir = flags.Get("web-dir");
   std::string token_file = flags.Has("token-file") ? flags.Get("token-file") : "";
   if (token_file.empty() && flags.Has("print-token")) {

@@ -23,12 +23,10 @@ inline double WallClockSeconds() {
 // A database result, its failure said to be the database's.
 template <typename T>
 Result<T> FromDatabase(Result<T> r) {
-  if (!r.ok()) return Status::IoError("database: " + r.message());
+  if (!r.ok()) return r.status().WithContext("database");
   return r;
 }
-inline Status FromDatabase(const Status& s) {
-  return s.ok() ? s : Status::IoError("database: " + s.message());
-}
+inline Status FromDatabase(const Status& s) { return s.WithContext("database"); }
 
 // The id of the record that `submission_id` made in `table` before, if any: a retry
 // answers that record instead of making another.

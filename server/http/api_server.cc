@@ -6,6 +6,8 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cstdio>
+#include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -142,10 +144,57 @@ Status ApiServer::Impl::OpenStore() {
   std::error_code ec;
   fs::create_directories(options.data_dir + "/jobs", ec);
   if (ec) return Status::IoError(options.data_dir + ": cannot create: " + ec.message());
-  Result<std::unique_ptr<Database>> opened = Database::Open(options.data_dir + "/lakewatch.db");
+  const std::string path = options.data_dir + "/lakewatch.db";
+  Status checked = OpenCheckedDatabase(path);
+  if (checked.ok() || !options.new_database || checked.reason() != "damaged_database")
+    return checked;
+  // --new-database: the damaged file is kept aside, whole, and a new one begun.
+  db.reset();
+  const std::string aside =
+      path + ".damaged-" + std::to_string(static_cast<long long>(std::time(nullptr)));
+  for (const char* suffix : {"", "-wal", "-shm"}) {
+    if (!fs::exists(path + suffix)) continue;
+    fs::rename(path + suffix, aside + suffix, ec);
+    if (ec) return Status::IoError(path + suffix + ": cannot move aside: " + ec.message());
+  }
+  std::fprintf(stderr, "lakewatch serve: %s was damaged (%s); kept as %s, a new database begun\n",
+               path.c_str(), checked.message().c_str(), aside.c_str());
+  return OpenCheckedDatabase(path);
+}
+
+// Opens, checks (PRAGMA quick_check: the file's structure) and migrates the database, then
+// checks that every table is there: a damaged one is refused in words (reason
+// damaged_database), never served with a 5xx on every request.
+Status ApiServer::Impl::OpenCheckedDatabase(const std::string& path) {
+  const std::string fix =
+      ": restore it from a backup, or start with --new-database to keep it aside and begin a new "
+      "one";
+  const bool existed = fs::exists(path);
+  Result<std::unique_ptr<Database>> opened = Database::Open(path);
+  // A file there that SQLite cannot open as a database is a damaged one.
+  if (!opened.ok() && existed && opened.status().reason() == "storage_failed")
+    return Status::IoError("database " + path + " is damaged (" + opened.message() + ")" + fix)
+        .WithReason("damaged_database");
   if (!opened.ok()) return opened.status();
   db = opened.take();
-  return MigrateSchema(*db);
+  Result<std::vector<SqlRow>> check = db->Query("PRAGMA quick_check");
+  if (!check.ok() || check.value().empty() || check.value()[0].Text(0) != "ok")
+    return Status::IoError(
+               "database " + path + " is damaged (quick_check: " +
+               (check.ok() && !check.value().empty() ? check.value()[0].Text(0) : check.message()) +
+               ")" + fix)
+        .WithReason("damaged_database");
+  LW_RETURN_IF_ERROR(MigrateSchema(*db));
+  for (const char* table : {"missions", "mission_steps", "field_events", "field_readings", "jobs",
+                            "job_events", "artifacts"}) {
+    Result<std::vector<SqlRow>> found =
+        db->Query("SELECT 1 FROM sqlite_master WHERE type = 'table' AND name = ?1", {table});
+    if (!found.ok()) return found.status().WithContext("database " + path);
+    if (found.value().empty())
+      return Status::IoError("database " + path + " has no table " + table + fix)
+          .WithReason("damaged_database");
+  }
+  return Status::Ok();
 }
 
 // The built-in maps, answered from memory: they do not change while the server runs.

@@ -19,6 +19,9 @@ struct ServerOptions {
   int port = 8080;     // 0: any free port
   int ws_port = 8081;  // 0: any free port
   std::string data_dir = "lakewatch-data";
+  // A damaged database (PRAGMA quick_check, or a table missing) is moved aside to
+  // lakewatch.db.damaged-<time> and a new one begun, instead of refusing to start.
+  bool new_database = false;
   std::string token;         // empty: no token (loopback only)
   bool public_read = false;  // with a token: GET routes and streams answer without it
   std::string web_dir;       // the static frontend; empty: none

@@ -155,6 +155,7 @@ struct ApiServer::Impl : Publisher {
 
   // ApiServer::Start, in order.
   Status OpenStore();
+  Status OpenCheckedDatabase(const std::string& path);
   Status LoadMaps();
   Status StartServices();
   Status BindHttp();

@@ -56,8 +56,14 @@ void SendStatus(httplib::Response& res, const Status& failure) {
     case StatusCode::kUnavailable:
       a = {503, "unavailable"};
       break;
-    case StatusCode::kOk:
     case StatusCode::kIo:
+      // The server's storage: full (507, until space is made), else failing (503, retry).
+      if (failure.reason() == "insufficient_storage")
+        a = {507, "insufficient_storage"};
+      else if (failure.reason() == "storage_failed")
+        a = {503, "storage_failed"};
+      break;
+    case StatusCode::kOk:
     case StatusCode::kInternal:
       break;
   }
@@ -68,6 +74,7 @@ void SendStatus(httplib::Response& res, const Status& failure) {
   if (a.status == 429)
     retry_after = code == "queue_full" ? 30 : code == "too_many_missions" ? 60 : 5;
   if (a.status == 503) retry_after = 5;
+  if (a.status == 507) retry_after = 60;
   SendError(res, a.status, code, failure.message(), retry_after);
 }
 

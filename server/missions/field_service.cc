@@ -70,7 +70,7 @@ Status MissionService::SaveFieldEvent(Mission& m, const std::string& kind, const
     // Memory is ahead of the database: the next use rebuilds from what was saved.
     m.MarkStale();
     Forget(m.id());
-    return Status::IoError("database: " + saved.message() + " (nothing was recorded)");
+    return saved.WithContext("database (nothing was recorded)");
   }
   return Status::Ok();
 }
@@ -169,6 +169,8 @@ Result<FieldPlan> MissionService::Next(const std::string& id, int horizon) {
   LockedMission locked;
   LW_ASSIGN_OR_RETURN(locked, Lock(id, true));
   Mission* m = locked.mission.get();
+  if (!m->planner_missing().empty())
+    return Status::Conflict("mission " + id + ": " + m->planner_missing());
   bool computed = false, routed = false;
   const FieldPlan plan = m->PlanLocked(&computed, horizon, &routed);
   // A new plan is logged (its replay moves the planner on as this did); a new route of the

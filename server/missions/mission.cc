@@ -15,7 +15,8 @@ namespace lakewatch {
 using nlohmann::json;
 
 Result<std::unique_ptr<Mission>> Mission::Create(const std::string& id, const MissionSpec& spec,
-                                                 const MissionPlannerMaker& make_planner) {
+                                                 const MissionPlannerMaker& make_planner,
+                                                 bool keep_without_planner) {
   EnvironmentConfig config;
   Status st = ApplyJson(spec.config, config);
   if (!st.ok()) return Status::InvalidArgument("config." + st.message());
@@ -90,8 +91,14 @@ Result<std::unique_ptr<Mission>> Mission::Create(const std::string& id, const Mi
   m->scenario_ = std::make_unique<Scenario>(scenario.take());
   Result<std::unique_ptr<Planner>> planner =
       make_planner(spec, m->scenario_->config(), m->scenario_->map());
-  if (!planner.ok()) return Status::InvalidArgument("planner: " + planner.message());
-  m->planner_ = planner.take();
+  if (planner.ok()) {
+    m->planner_ = planner.take();
+  } else if (keep_without_planner) {
+    m->planner_missing_ = "its planner cannot be made any more (" + planner.message() +
+                          "): its history is kept, it cannot step on";
+  } else {
+    return Status::InvalidArgument("planner: " + planner.message());
+  }
   if (spec.field()) {
     const size_t n = spec.vehicles.size();
     m->max_steps_ = MaxMissionSteps(m->scenario_->map().size());
@@ -105,8 +112,9 @@ Result<std::unique_ptr<Mission>> Mission::Create(const std::string& id, const Mi
   } else {
     m->episode_ = std::make_unique<Episode>(*m->scenario_, spec.episode);
   }
-  m->planner_->Reset(*m->episode_);
-  m->record_ = BeginRecord(*m->episode_, m->planner_->name(), /*with_maps=*/true);
+  if (m->planner_) m->planner_->Reset(*m->episode_);
+  m->record_ = BeginRecord(*m->episode_, m->planner_ ? m->planner_->name() : spec.planner,
+                           /*with_maps=*/true);
   if (spec.field()) {
     m->record_.ground_truth.clear();  // the drawn field is no lake's: never shown
     m->readings_per_step_.push_back(0);
@@ -122,7 +130,14 @@ Status Mission::StepLocked() {
     return Status::InvalidArgument(
         "a field mission moves with its vehicles' readings, not by steps");
   if (episode_->done()) return Status::InvalidArgument("the mission is finished");
-  episode_->Step(planner_->Act(*episode_));
+  if (!planner_) return Status::InvalidArgument(planner_missing_);
+  return ReplayActionsLocked(planner_->Act(*episode_));
+}
+
+Status Mission::ReplayActionsLocked(const std::vector<int>& actions) {
+  if (spec_.field() || episode_->done() || actions.size() != episode_->agents().size())
+    return Status::InvalidArgument("the recorded step does not apply");
+  episode_->Step(actions);
   record_.steps.push_back(CaptureStep(*episode_, /*with_maps=*/true));
   CountStepMemory(record_.steps.back());
   if (episode_->done()) FinishRecord(*episode_, record_);
@@ -183,6 +198,10 @@ MissionView Mission::State() const {
   v.state = episode_->done() ? MissionState::kFinished : MissionState::kReady;
   v.t = record_.steps.back().t;
   v.done = episode_->done();
+  if (!v.done && !planner_missing_.empty()) {
+    v.ended = "planner_gone";
+    v.reason = planner_missing_;
+  }
   if (v.done) {
     const FleetConfig& fleet = scenario_->config().fleet;
     if (episode_->total_collisions() > fleet.max_collisions) {

@@ -43,8 +43,15 @@ using MissionPlannerMaker = std::function<Result<std::unique_ptr<Planner>>(
 
 class Mission {
  public:
+  // keep_without_planner: a stored mission whose planner cannot be made any more (its
+  // policy deleted) is made anyway, to show its history: it cannot step or plan on
+  // (planner_missing() says why) and is rebuilt from its recorded actions.
   static Result<std::unique_ptr<Mission>> Create(const std::string& id, const MissionSpec& spec,
-                                                 const MissionPlannerMaker& make_planner);
+                                                 const MissionPlannerMaker& make_planner,
+                                                 bool keep_without_planner = false);
+  const std::string& planner_missing() const { return planner_missing_; }  // "": it has one
+  // One recorded step again, by the actions it took (a mission whose planner is gone).
+  Status ReplayActionsLocked(const std::vector<int>& actions);
 
   const std::string& id() const { return id_; }
   const MissionSpec& spec() const { return spec_; }
@@ -148,7 +155,8 @@ class Mission {
   MissionSpec spec_;
   std::unique_ptr<Scenario> scenario_;
   std::unique_ptr<Episode> episode_;
-  std::unique_ptr<Planner> planner_;
+  std::unique_ptr<Planner> planner_;  // null when planner_missing_ says why
+  std::string planner_missing_;
   EpisodeRecord record_;
   mutable std::mutex mutex_;
   std::atomic<bool> stale_{false};

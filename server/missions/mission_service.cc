@@ -92,8 +92,11 @@ Result<std::shared_ptr<Mission>> MissionService::Load(const std::string& id) {
   if (rows.empty()) return NoMission(id);
   Result<MissionSpec> spec = ParseMissionSpec(json::parse(rows[0].Text(0)));
   if (!spec.ok()) return Status::Internal("stored mission " + id + ": " + spec.message());
-  Result<std::unique_ptr<Mission>> made = Mission::Create(id, spec.value(), PlannerMaker());
+  // A mission whose planner cannot be made any more (its policy deleted) keeps its history.
+  Result<std::unique_ptr<Mission>> made =
+      Mission::Create(id, spec.value(), PlannerMaker(), /*keep_without_planner=*/true);
   if (!made.ok()) return Status::Internal("stored mission " + id + ": " + made.message());
+  const bool planner = made.value()->planner_missing().empty();
   std::shared_ptr<Mission> mission(made.take());
   auto guard = mission->lock();
   if (spec.value().field()) {
@@ -114,7 +117,7 @@ Result<std::shared_ptr<Mission>> MissionService::Load(const std::string& id) {
           readings.push_back(r.value());
         }
         mission->ReplayReadingsLocked(readings);
-      } else if (e.Text(0) == "plan") {
+      } else if (e.Text(0) == "plan" && planner) {
         bool computed = false;
         mission->PlanLocked(&computed);
       } else if (e.Text(0) == "retire") {
@@ -125,9 +128,24 @@ Result<std::shared_ptr<Mission>> MissionService::Load(const std::string& id) {
       }
     }
   } else {
-    // Replay what was recorded: the simulation is a function of the spec.
-    for (int64_t k = 0; k < rows[0].Int(1); ++k)
-      if (!mission->StepLocked().ok()) break;
+    // Replay what was recorded: the simulation is a function of the spec (its planner's
+    // state too); without its planner, of the actions it recorded.
+    if (planner) {
+      for (int64_t k = 0; k < rows[0].Int(1); ++k)
+        if (!mission->StepLocked().ok()) break;
+    } else {
+      std::vector<SqlRow> steps;
+      LW_ASSIGN_OR_RETURN(
+          steps, FromDatabase(db_.Query("SELECT record FROM mission_steps WHERE mission_id = ?1 AND"
+                                        " t >= 1 ORDER BY t",
+                                        {id})));
+      for (const SqlRow& step : steps) {
+        const json actions = json::parse(step.Text(0)).value("actions", json::array());
+        if (!actions.is_array() ||
+            !mission->ReplayActionsLocked(actions.get<std::vector<int>>()).ok())
+          return Status::Internal("stored step of " + id + " does not apply");
+      }
+    }
   }
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
@@ -427,6 +445,8 @@ Result<MissionView> MissionService::Run(const std::string& id, int step_delay_ms
   if (m->spec().field())
     return Status::Conflict("mission " + id +
                             " is a field mission: it moves with its vehicles' readings");
+  if (!m->planner_missing().empty())
+    return Status::Conflict("mission " + id + ": " + m->planner_missing());
   {
     auto guard = m->lock();
     if (m->done_locked()) return Status::Conflict("mission " + id + " is finished");

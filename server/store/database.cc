@@ -24,8 +24,9 @@ std::string SqlRow::Text(size_t i) const {
 }
 
 // A failed statement by what failed: a constraint is a conflict with what is stored, a busy
-// or locked database may serve on a retry, a statement that does not compile is a bug, and
-// the rest (a full or failing disk, a damaged file, a read-only folder) is I/O.
+// or locked database may serve on a retry, a statement that does not compile is a bug, a
+// full disk is I/O with the reason "insufficient_storage" (HTTP 507), and the rest (a
+// failing disk, a damaged file, a read-only folder) I/O with "storage_failed" (HTTP 503).
 namespace {
 
 Status SqlFailure(int rc, const char* message, const std::string& sql) {
@@ -40,8 +41,10 @@ Status SqlFailure(int rc, const char* message, const std::string& sql) {
     case SQLITE_MISUSE:
     case SQLITE_RANGE:
       return Status::Internal(what);
+    case SQLITE_FULL:
+      return Status::IoError(what).WithReason("insufficient_storage");
     default:
-      return Status::IoError(what);
+      return Status::IoError(what).WithReason("storage_failed");
   }
 }
 
@@ -58,8 +61,12 @@ Result<std::unique_ptr<Database>> Database::Open(const std::string& path) {
   }
   std::unique_ptr<Database> out(new Database(db));
   sqlite3_busy_timeout(db, 5000);
+  // The server is the database's only user: with the exclusive lock taken before WAL, SQLite
+  // keeps the WAL index in its own memory instead of memory-mapping a -shm file, which would
+  // kill the process with SIGBUS when the folder's disk fails or becomes read-only.
   for (const char* pragma :
-       {"PRAGMA journal_mode=WAL", "PRAGMA synchronous=NORMAL", "PRAGMA foreign_keys=ON"}) {
+       {"PRAGMA locking_mode=EXCLUSIVE", "PRAGMA journal_mode=WAL", "PRAGMA synchronous=NORMAL",
+        "PRAGMA foreign_keys=ON", "PRAGMA mmap_size=0"}) {
     Result<std::vector<SqlRow>> r = out->Query(pragma);
     if (!r.ok()) return r.status().WithContext(path);
   }

@@ -16,9 +16,9 @@ std::string LikePattern(const std::string& text) {
   return out + "%";
 }
 
-// A failure of the database itself (not of the query's arguments) is an I/O error.
+// A failure of the database itself (not of the query's arguments), named as such.
 Result<std::vector<SqlRow>> Stored(Result<std::vector<SqlRow>> rows) {
-  if (!rows.ok()) return Status::IoError("database: " + rows.message());
+  if (!rows.ok()) return rows.status().WithContext("database");
   return rows;
 }
 

@@ -3,7 +3,10 @@
 // the many runs made here change no other test's lists.
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
+import { join } from 'node:path';
 import { startServer, launchBrowser, recordErrors, ms } from './harness.mjs';
+
+const shots = process.env.LAKEWATCH_SCREENSHOTS;
 
 let server;
 let browser;
@@ -125,6 +128,7 @@ test('the missions table sorts, filters, searches, labels, archives and deletes,
   await p.click('.labels-row .save-labels');
   await p.waitForSelector('.labels-row .field-error:not([hidden])');
   assert.match(await p.textContent('.labels-row .field-error'), /^Tags: "no\/slash" is not a tag/);
+  if (shots) await p.screenshot({ path: join(shots, 'dashboard_runs_table.png') });
   await p.selectOption('#missions-filter-planner', '');
   await p.fill('#missions-search', 'north');
   await settled(1);

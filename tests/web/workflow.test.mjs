@@ -10,6 +10,7 @@ import { readFileSync, writeFileSync } from 'node:fs';
 import { join } from 'node:path';
 import { startServer, launchBrowser, recordErrors, ms, binary, root } from './harness.mjs';
 
+const shots = process.env.LAKEWATCH_SCREENSHOTS;
 let server;
 let browser;
 const pageErrors = [];
@@ -112,6 +113,7 @@ test('a trained policy is picked by name, plans a mission, and is evaluated from
     await p.$$eval('#policy-eval-map option:not([disabled])', (os) => os.map((o) => o.value)),
     ['ypacarai'],
   );
+  if (shots) await p.screenshot({ path: join(shots, 'dashboard_policy.png'), fullPage: true });
   await p.fill('#policy-eval-episodes', '2');
   await p.click('#policy-evaluate');
   await p.waitForURL(/#\/jobs\/j-/);
@@ -192,6 +194,7 @@ test('training a person can read: runs that cannot learn refused, named runs com
   for (const id of runs) await p.check(`#train-jobs input.overlay-pick[value="${id}"]`);
   await p.click('#overlay-runs');
   await p.waitForSelector('#runs-settings');
+  if (shots) await p.screenshot({ path: join(shots, 'dashboard_runs_compared.png'), fullPage: true });
   const legend = await p.$$eval('#runs-eval .u-legend .u-label', (ls) => ls.map((l) => l.textContent));
   for (const name of ['alpha run', 'beta run']) assert.ok(legend.includes(name), legend.join());
   const settings = await p.$$eval('#runs-settings tr', (rows) =>
@@ -322,6 +325,7 @@ test("field mode operated from the page: readings from a CSV, a vehicle retired,
     /0\.4100/.test(document.querySelector('#last-readings tr[data-vehicle="alpha"]').textContent),
   );
   assert.match(await p.textContent('#last-readings tr[data-vehicle="alpha"] td.age'), /^\d+ s$/);
+  if (shots) await p.screenshot({ path: join(shots, 'dashboard_field_operations.png'), fullPage: true });
   // A file that is not readings is refused in words, next to it.
   await p.setInputFiles('#readings-file', {
     name: 'notes.csv',

@@ -53,7 +53,8 @@ export function jobList(type, pick = false, size = 10) {
     noun: 'job',
     pageSize: size,
     fixed: type ? { type } : {},
-    deleteNote: 'Its files go with it (a training job: its policy too).',
+    deleteNote:
+      'Its files go with it (a training job: its policy too; the missions that planned with it keep their history, and cannot step on).',
     pick: pick
       ? (j) =>
           el('input', {

@@ -204,7 +204,11 @@ export async function missionView(box, id, params) {
       }
       const img = fig.querySelector('img');
       // A field mission's last step is drawn with its current plan: a new plan, a new image.
-      const planned = field && state.plan && step === steps.length - 1 ? `&plan=${state.plan.revision}` : '';
+      // A field mission's steps change with its readings (step 0 too): the image's URL names
+      // how many there are, so that the page asks again; its last step also shows its plan.
+      const planned =
+        (field ? `&readings=${state.readings}` : '') +
+        (field && state.plan && step === steps.length - 1 ? `&plan=${state.plan.revision}` : '');
       const src = frameUrl(id, step, layer, paths) + planned;
       if (img.getAttribute('src') !== src) {
         img.setAttribute('src', src);
@@ -573,7 +577,7 @@ export async function missionView(box, id, params) {
           el('h3', { text: 'Next waypoints' }),
           el(
             'table',
-            { id: 'waypoints-table' },
+            { id: 'waypoints-table', tabindex: '0', 'aria-label': 'next waypoints and routes' },
             head('vehicle', 'at', 'next', 'lon, lat', 'route', 'budget left'),
             waypoints,
           ),
@@ -616,7 +620,12 @@ export async function missionView(box, id, params) {
           'div',
           { class: 'panel' },
           el('h3', { text: field ? 'Vehicles at this step' : 'Agents at this step' }),
-          el('table', { id: 'agents' }, head('', 'SD', 'distance left', 'reward', 'active'), agents),
+          el(
+            'table',
+            { id: 'agents', tabindex: '0', 'aria-label': 'the vehicles at this step' },
+            head('', 'SD', 'distance left', 'reward', 'active'),
+            agents,
+          ),
         ),
         ...fieldPanels,
         el('div', { class: 'panel' }, metricsBox, r2Box),

@@ -67,7 +67,7 @@ export function settingsTable(config, id) {
     { class: 'table-scroll settings' },
     el(
       'table',
-      { id },
+      { id, tabindex: '0', 'aria-label': 'every setting' },
       head('setting', 'value'),
       el('tbody', {}, ...rows.map(([k, v]) => el('tr', {}, el('td', { text: k }), el('td', { text: v })))),
     ),
@@ -156,7 +156,7 @@ export async function policyView(box, name) {
     ),
     el(
       'table',
-      { id: 'policy-facts', class: 'facts' },
+      { id: 'policy-facts', class: 'facts', tabindex: '0', 'aria-label': 'the policy' },
       el(
         'tbody',
         {},

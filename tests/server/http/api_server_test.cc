@@ -76,6 +76,7 @@ TEST(ApiServer, EveryRouteAnswersASuccessCodeItsDocumentDeclares) {
         s.Get(m + "/frames/1/mean.png"));
   check("GET", "/api/v1/missions/{id}/trajectories.geojson", s.Get(m + "/trajectories.geojson"));
   check("GET", "/api/v1/missions/{id}/plan", s.Get(m + "/plan"));
+  check("GET", "/api/v1/missions/{id}/plans.tar", s.Get(m + "/plans.tar"));
   check("GET", "/api/v1/missions/{id}/map.geojson", s.Get(m + "/map.geojson"));
   {
     const std::string slow =
@@ -337,6 +338,48 @@ TEST(ApiServer, JobsListSortsFiltersAndNamesTheirPolicies) {
   ASSERT_EQ(s.Patch("/api/v1/jobs/" + trained, {{"name", "renamed"}}).status, 200);
   EXPECT_EQ(title(), "renamed");
   ExpectError(s.Patch("/api/v1/jobs/j-0000000000000000", {{"name", "x"}}), 404, "not_found");
+}
+
+// Deleting a training job deletes its policy; the missions that planned with it keep their
+// history (state, steps, frames, after a restart too) and say why they cannot step on.
+TEST(ApiServer, MissionsKeepTheirHistoryWhenTheirPolicyIsDeleted) {
+  TestServer s("policy_deleted");
+  TestServer::Reply r = s.Post("/api/v1/jobs", {{"type", "train"},
+                                                {"spec",
+                                                 {{"episodes", 3},
+                                                  {"learning_starts", 2},
+                                                  {"batch_size", 16},
+                                                  {"replay", {{"capacity", 5000}}},
+                                                  {"eval", {{"every", 3}, {"episodes", 1}}}}}});
+  ASSERT_EQ(r.status, 201) << r.raw;
+  const std::string job = r.body["id"];
+  s.WaitFor("/api/v1/jobs/" + job,
+            [](const json& j) { return j.value("state", "") == "SUCCEEDED"; });
+  r = s.Post("/api/v1/missions", {{"planner", "ddqn"}, {"policy", job}, {"seed", 2}});
+  ASSERT_EQ(r.status, 201) << r.raw;
+  const std::string m = "/api/v1/missions/" + r.body["id"].get<std::string>();
+  for (int k = 0; k < 3; ++k) ASSERT_EQ(s.Post(m + "/step").status, 200);
+  const json before = s.Get(m + "/steps").body;
+  ASSERT_EQ(s.Delete("/api/v1/jobs/" + job).status, 204);
+  // A restart rebuilds the mission from its recorded actions, without the policy.
+  s.server.reset();
+  s.server = ApiServer::Start(s.options).take();
+  s.client = std::make_unique<httplib::Client>("127.0.0.1", s.server->port());
+  const TestServer::Reply state = s.Get(m);
+  ASSERT_EQ(state.status, 200) << state.raw;
+  EXPECT_EQ(state.body["t"], 3);
+  EXPECT_EQ(state.body["ended"], "planner_gone");
+  EXPECT_NE(state.body["reason"].get<std::string>().find("its history is kept, it cannot step on"),
+            std::string::npos)
+      << state.raw;
+  EXPECT_EQ(s.Get(m + "/steps").body, before);
+  EXPECT_EQ(s.Get(m + "/frames/3/mean.png").status, 200);
+  EXPECT_EQ(s.Get(m + "/trajectories.geojson").status, 200);
+  const TestServer::Reply step = s.Post(m + "/step");
+  ExpectError(step, 409, "conflict");
+  EXPECT_NE(step.body.value("message", "").find("cannot step on"), std::string::npos) << step.raw;
+  ExpectError(s.Post(m + "/run"), 409, "conflict");
+  EXPECT_EQ(s.Get("/api/v1/missions?policy=" + job).body["total"], 1);  // still listed
 }
 
 TEST(ApiServer, MapsAndPolicies) {

@@ -43,5 +43,27 @@ TEST(Database, QueriesBindAndTransactionsRollBack) {
   std::filesystem::remove(path);
 }
 
+// A full disk and a failing one are told apart (HTTP 507 and 503 at the edge): SQLite's
+// max_page_count stands in for the disk's end.
+TEST(Database, AFullDiskIsInsufficientStorageNotAnInternalError) {
+  const std::string path = (std::filesystem::temp_directory_path() /
+                            ("lakewatch_full_" + std::to_string(::getpid()) + ".db"))
+                               .string();
+  std::filesystem::remove(path);
+  std::unique_ptr<Database> db = Database::Open(path).take();
+  ASSERT_TRUE(db->Execute("CREATE TABLE t(v TEXT)").ok());
+  ASSERT_TRUE(db->Query("PRAGMA max_page_count = 8").ok());
+  Status full = Status::Ok();
+  for (int k = 0; k < 1000 && full.ok(); ++k)
+    full = db->Execute("INSERT INTO t(v) VALUES(?1)", {std::string(4000, 'x')}).status();
+  ASSERT_FALSE(full.ok());
+  EXPECT_EQ(full.code(), StatusCode::kIo);
+  EXPECT_EQ(full.reason(), "insufficient_storage") << full.message();
+  // The server is its database's only user: no memory-mapped -shm file to fault on.
+  EXPECT_FALSE(std::filesystem::exists(path + "-shm"));
+  db.reset();
+  for (const char* suffix : {"", "-wal", "-shm"}) std::filesystem::remove(path + suffix);
+}
+
 }  // namespace
 }  // namespace lakewatch

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
 
 #include "server/server_fixture.h"
 
@@ -48,6 +49,46 @@ TEST(Schema, ADatabaseOfANewerServerIsRefusedInWordsAndLeftAlone) {
   EXPECT_EQ(SchemaVersion(*db).value(), 99);
   EXPECT_TRUE(db->Query("SELECT name FROM sqlite_master WHERE type = 'table'").value().empty());
   db.reset();
+  std::filesystem::remove_all(dir);
+}
+
+// A damaged database is refused at start in words, never served with a 5xx on every request;
+// --new-database keeps it aside, whole, and begins a new one.
+TEST(Schema, ADamagedDatabaseIsRefusedAtStartOrKeptAsideWithNewDatabase) {
+  const std::string dir = testing::FreshDir("schema_damaged");
+  ServerOptions options;
+  options.port = options.ws_port = 0;
+  options.data_dir = dir;
+  {
+    std::unique_ptr<ApiServer> s = ApiServer::Start(options).take();  // a whole database
+  }
+  {
+    std::unique_ptr<Database> db = Database::Open(dir + "/lakewatch.db").take();
+    ASSERT_TRUE(db->Execute("DROP TABLE mission_steps").ok());
+  }
+  Result<std::unique_ptr<ApiServer>> refused = ApiServer::Start(options);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.message().find("has no table mission_steps: restore it from a backup, or "
+                                   "start with --new-database"),
+            std::string::npos)
+      << refused.message();
+  // Not a database at all.
+  std::filesystem::remove(dir + "/lakewatch.db-wal");
+  std::ofstream(dir + "/lakewatch.db", std::ios::trunc) << std::string(8192, 'x');
+  refused = ApiServer::Start(options);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.message().find("is damaged"), std::string::npos) << refused.message();
+  options.new_database = true;
+  Result<std::unique_ptr<ApiServer>> fresh = ApiServer::Start(options);
+  ASSERT_TRUE(fresh.ok()) << fresh.message();
+  fresh.value().reset();
+  int aside = 0;
+  for (const auto& e : std::filesystem::directory_iterator(dir))
+    if (e.path().filename().string().rfind("lakewatch.db.damaged-", 0) == 0) {
+      ++aside;
+      EXPECT_EQ(std::filesystem::file_size(e.path()), 8192u);  // kept whole
+    }
+  EXPECT_EQ(aside, 1);
   std::filesystem::remove_all(dir);
 }
 
