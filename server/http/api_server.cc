@@ -284,6 +284,21 @@ void ApiServer::Impl::GuardRequests() {
   httplib::Server& server = *http;
   Impl* impl = this;
   server.set_pre_routing_handler([impl](const httplib::Request& req, httplib::Response& res) {
+    // Gzip, never brotli: httplib compresses a brotli answer at quality 11 on every request
+    // (0.58 s for Leaflet's 425 KB script on this machine, gzip 16 ms), which held the page's
+    // first draw at about a second. The request is httplib's own, writable object.
+    auto& headers = const_cast<httplib::Request&>(req).headers;
+    for (auto h = headers.find("Accept-Encoding");
+         h != headers.end() && h->first == "Accept-Encoding"; ++h) {
+      std::string kept;
+      std::stringstream list(h->second);
+      for (std::string coding; std::getline(list, coding, ',');) {
+        const size_t from = coding.find_first_not_of(' ');
+        if (from == std::string::npos || coding.compare(from, 2, "br") == 0) continue;
+        kept += (kept.empty() ? "" : ", ") + coding.substr(from);
+      }
+      h->second = kept;
+    }
     // The decoded path with a NUL or another control byte: a C-string lookup would cut it
     // (/index.html%00.js served index.html).
     for (const char c : req.path)

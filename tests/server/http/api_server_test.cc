@@ -382,6 +382,24 @@ TEST(ApiServer, MissionsKeepTheirHistoryWhenTheirPolicyIsDeleted) {
   EXPECT_EQ(s.Get("/api/v1/missions?policy=" + job).body["total"], 1);  // still listed
 }
 
+// The page's scripts are compressed with gzip even when brotli is offered (httplib's brotli
+// runs at its slowest quality on every request: half a second for Leaflet).
+TEST(ApiServer, StaticFilesAreGzippedNeverBrotli) {
+  ServerOptions o;
+  o.web_dir = std::string(LAKEWATCH_SOURCE_DIR) + "/web";
+  TestServer s("static_gzip", o);
+  s.client->set_decompress(false);
+  const auto r = s.client->Get("/node_modules/leaflet/dist/leaflet-src.esm.js",
+                               {{"Accept-Encoding", "gzip, deflate, br"}});
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->status, 200);
+  EXPECT_EQ(r->get_header_value("Content-Encoding"), "gzip");
+  const auto only_br = s.client->Get("/app.js", {{"Accept-Encoding", "br"}});
+  ASSERT_TRUE(only_br);
+  EXPECT_EQ(only_br->get_header_value("Content-Encoding"), "");
+  EXPECT_NE(only_br->body.find("import"), std::string::npos);
+}
+
 TEST(ApiServer, MapsAndPolicies) {
   TestServer s("maps");
   const json maps = s.Get("/api/v1/maps").body;
