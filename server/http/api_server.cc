@@ -299,6 +299,12 @@ void ApiServer::Impl::GuardRequests() {
       }
       h->second = kept;
     }
+    // One byte range at most: a list of ranges ("0-,0-,...") would make any answer that many
+    // times its size (RFC 9110 §14.2 lets a server ignore Range: the whole answer is sent).
+    if (req.get_header_value("Range").find(',') != std::string::npos) {
+      headers.erase("Range");
+      const_cast<httplib::Request&>(req).ranges.clear();  // httplib parsed them already
+    }
     // The decoded path with a NUL or another control byte: a C-string lookup would cut it
     // (/index.html%00.js served index.html).
     for (const char c : req.path)
@@ -306,14 +312,34 @@ void ApiServer::Impl::GuardRequests() {
         SendError(res, 400, "bad_request", "the path holds a control character");
         return httplib::Server::HandlerResponse::Handled;
       }
-    // Both framings at once is how requests are smuggled past a proxy (RFC 9112 §6.3).
-    if (req.has_header("Content-Length") && req.has_header("Transfer-Encoding")) {
-      SendError(res, 400, "bad_request",
-                "a request carries either Content-Length or Transfer-Encoding, not both");
+    // One framing of every request (RFC 9112 §6.3): both framings at once, a repeated
+    // Content-Length or a list in one ("2, 40"), or a body on a method that has none (its
+    // bytes would be read as the next request, past a proxy that saw one) are refused, and
+    // the connection is closed after the answer: what follows is not trusted to be a request.
+    auto refuse_framing = [&res](const std::string& why) {
+      res.set_header("Connection", "close");
+      SendError(res, 400, "bad_request", why);
+      GuardedServer::CloseAfterThisAnswer();
       return httplib::Server::HandlerResponse::Handled;
-    }
+    };
+    if (req.has_header("Content-Length") && req.has_header("Transfer-Encoding"))
+      return refuse_framing(
+          "a request carries either Content-Length or Transfer-Encoding, not both");
+    const std::string length = req.get_header_value("Content-Length");
+    if (req.get_header_value_count("Content-Length") > 1 ||
+        (req.has_header("Content-Length") &&
+         (length.empty() || length.find_first_not_of("0123456789") != std::string::npos)))
+      return refuse_framing("Content-Length: one decimal number, given once");
+    const bool has_body =
+        (req.has_header("Content-Length") && length.find_first_not_of('0') != std::string::npos) ||
+        req.has_header("Transfer-Encoding");
+    static const std::set<std::string> kWithBodies = {"POST", "PUT", "PATCH", "DELETE"};
+    if (has_body && !kWithBodies.count(req.method))
+      return refuse_framing("a " + req.method + " request carries no body");
     if (!impl->HostAllowed(req.get_header_value("Host"), impl->port)) {
+      res.set_header("Connection", "close");
       SendError(res, 403, "forbidden_host", "Host header does not name this server");
+      GuardedServer::CloseAfterThisAnswer();
       return httplib::Server::HandlerResponse::Handled;
     }
     if (!impl->OriginAllowed(
@@ -425,6 +451,7 @@ void ApiServer::Impl::AnswerUnhandled() {
             break;
           case 405:
             SendError(res, 405, "method_not_allowed", "method not allowed here");
+            GuardedServer::CloseAfterThisAnswer();
             break;
           case 400: {
             // httplib answers 400 to a method it does not know: that is a 405.
@@ -432,8 +459,10 @@ void ApiServer::Impl::AnswerUnhandled() {
                 "GET", "HEAD", "POST", "PUT", "DELETE", "CONNECT", "OPTIONS", "TRACE", "PATCH"};
             if (!req.method.empty() && !kMethods.count(req.method)) {
               SendError(res, 405, "method_not_allowed", "method " + req.method + " is not served");
+              GuardedServer::CloseAfterThisAnswer();
               break;
             }
+            GuardedServer::CloseAfterThisAnswer();  // a request that did not parse
             SendError(res, 400, "bad_request",
                       "malformed HTTP request (a POST needs a Content-Length, even for no body)");
             break;

@@ -366,6 +366,13 @@ Status GuardedServer::UseTls(const std::string& cert_file, const std::string& ke
   return Status::Ok();
 }
 
+namespace {
+// Set by CloseAfterThisAnswer: the handlers run on the thread that serves the connection.
+thread_local bool close_after_answer = false;
+}  // namespace
+
+void GuardedServer::CloseAfterThisAnswer() { close_after_answer = true; }
+
 bool GuardedServer::ServeConnection(Connection& connection) {
   const std::function<bool()> running = [this] { return svr_sock_ != INVALID_SOCKET; };
   const std::chrono::microseconds read_timeout =
@@ -381,7 +388,13 @@ bool GuardedServer::ServeConnection(Connection& connection) {
     if (!connection.Readable(idle_until, running)) break;
     GuardedStream stream(connection, limits_, read_timeout, write_timeout);
     bool closed = false;
+    close_after_answer = false;
     served = process_request(stream, left == 1, closed, nullptr);
+    if (close_after_answer) {
+      close_after_answer = false;
+      connection.refused = true;  // what the client sent after it is read and dropped
+      break;
+    }
     if (!served || closed) break;
   }
   return served;

@@ -33,6 +33,10 @@ class GuardedServer : public httplib::Server {
   Status UseTls(const std::string& cert_file, const std::string& key_file);
   bool tls() const { return tls_ != nullptr; }
 
+  // From a handler: the connection this request came on is closed once it is answered (a
+  // request whose framing is in doubt: what follows it cannot be trusted to be a request).
+  static void CloseAfterThisAnswer();
+
   // Serves one connection whose client sent `request` (one or more requests, as bytes on
   // the wire) and answers what the server wrote back: the HTTP request path in process,
   // without a socket (the fuzzer's and tests' way in).

@@ -81,23 +81,29 @@ TEST(FullDisk, AStepIsDurableBeforeItIsVisibleAndAFullDiskLosesNone) {
     const json failed = WaitForState(s, id, {"FAILED", "FINISHED"});
     ASSERT_EQ(failed["state"], "FAILED") << failed.dump();
     EXPECT_NE(failed.value("reason", "").find("database"), std::string::npos) << failed.dump();
-    // What the API says is what the database holds, step for step, with no hole.
+    // What the API says is what the database holds, step for step, with no hole (read once
+    // the server is down: it holds its database's lock while it runs).
     const int t = failed["t"];
     EXPECT_GE(t, 3);
+    const json steps = s.Get("/api/v1/missions/" + id + "/steps").body["items"];
+    s.server.reset();
     const std::map<int, json> stored = StoredSteps(options.data_dir + "/lakewatch.db", id);
     ASSERT_EQ(stored.size(), static_cast<size_t>(t + 1));
     EXPECT_EQ(stored.rbegin()->first, t);
-    const json steps = s.Get("/api/v1/missions/" + id + "/steps").body["items"];
     ASSERT_EQ(steps.size(), static_cast<size_t>(t + 1));
     for (const json& step : steps) EXPECT_EQ(stored.at(step["t"].get<int>()), step);
 
-    // Space returns: the mission runs on from its last durable step to the reference's end.
+    // Space returns: the mission (rebuilt from the database) runs on from its last durable
+    // step to the reference's end.
     std::filesystem::remove(disk + "/filler");
+    s.server = ApiServer::Start(s.options).take();
+    s.client = std::make_unique<httplib::Client>("127.0.0.1", s.server->port());
     ASSERT_EQ(s.Post("/api/v1/missions/" + id + "/run").status, 202);
     const json end = WaitForState(s, id, {"FINISHED", "FAILED"});
     ASSERT_EQ(end["state"], "FINISHED") << end.dump();
     EXPECT_EQ(end["t"], ref_end["t"]);
     EXPECT_EQ(end["metrics"], ref_end["metrics"]);
+    s.server.reset();
     const std::map<int, json> all = StoredSteps(options.data_dir + "/lakewatch.db", id);
     EXPECT_EQ(all.size(), static_cast<size_t>(end["t"].get<int>() + 1));
     const json ref_steps = reference.Get("/api/v1/missions/" + ref_id + "/steps").body["items"];

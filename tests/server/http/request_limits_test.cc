@@ -11,6 +11,7 @@
 #include <chrono>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "http/connection_pool.h"
 #include "server/server_fixture.h"
@@ -180,6 +181,53 @@ TEST(RequestLimits, APostWithoutALengthHasAnEmptyBodyAndTheConnectionGoesOn) {
   EXPECT_NE(answer.find("HTTP/1.1 200 OK", 10), std::string::npos) << answer.substr(0, 900);
   EXPECT_LT(seconds, 3.0);  // not held to the body deadline
   EXPECT_EQ(s.Get("/api/v1/missions/" + id).body.value("t", -1), 1);
+}
+
+// One framing of every request: a body hidden in a GET, a second Content-Length, a list in
+// one, both framings, a foreign Host or an unknown method are refused, and the connection
+// is closed after the answer: the request smuggled behind them is never run.
+TEST(RequestLimits, ASmuggledRequestBehindABadFramingIsNeverRun) {
+  TestServer s("smuggling");
+  const std::string host = "Host: 127.0.0.1:" + std::to_string(s.server->port()) + "\r\n";
+  const std::string hidden = "POST /api/v1/missions HTTP/1.1\r\n" + host +
+                             "Content-Type: application/json\r\nContent-Length: 2\r\n\r\n{}";
+  auto sent = [&](const std::string& bytes) {
+    const int fd = Connect(s.server->port());
+    ::send(fd, bytes.data(), bytes.size(), MSG_NOSIGNAL);
+    const std::string answer = ReadAll(fd);
+    ::close(fd);
+    return answer;
+  };
+  const std::string size = std::to_string(hidden.size());
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"a GET's body",
+       "GET /api/v1/version HTTP/1.1\r\n" + host + "Content-Length: " + size + "\r\n\r\n" + hidden},
+      {"an OPTIONS body",
+       "OPTIONS / HTTP/1.1\r\n" + host + "Content-Length: " + size + "\r\n\r\n" + hidden},
+      {"two lengths", "POST /api/v1/missions HTTP/1.1\r\n" + host +
+                          "Content-Length: 2\r\nContent-Length: " +
+                          std::to_string(2 + hidden.size()) + "\r\n\r\n{}" + hidden},
+      {"a list of lengths", "POST /api/v1/missions HTTP/1.1\r\n" + host + "Content-Length: 2, " +
+                                std::to_string(2 + hidden.size()) + "\r\n\r\n{}" + hidden},
+      {"both framings", "POST /api/v1/missions HTTP/1.1\r\n" + host +
+                            "Content-Length: 2\r\nTransfer-Encoding: chunked\r\n\r\n{}" + hidden},
+      {"a foreign Host", "GET /healthz HTTP/1.1\r\nHost: example.com\r\n\r\n" + hidden},
+      {"an unknown method",
+       "BREW /pot HTTP/1.1\r\n" + host + "Content-Length: " + size + "\r\n\r\n" + hidden},
+  };
+  for (const auto& [what, bytes] : cases) {
+    const std::string answer = sent(bytes);
+    EXPECT_TRUE(StatusOf(answer) == 400 || StatusOf(answer) == 403 || StatusOf(answer) == 405)
+        << what << ": " << answer.substr(0, 300);
+    EXPECT_EQ(answer.find("HTTP/1.1", 10), std::string::npos)
+        << what << ": a second answer: " << answer.substr(0, 600);
+  }
+  EXPECT_EQ(s.Get("/api/v1/missions").body["total"], 0);  // the hidden POST never ran
+  // A list of ranges is not served as that many copies: the whole answer, once.
+  const std::string ranged = sent("GET /api/v1/openapi.json HTTP/1.1\r\n" + host +
+                                  "Range: bytes=0-,0-,0-,0-\r\nConnection: close\r\n\r\n");
+  EXPECT_EQ(StatusOf(ranged), 200) << ranged.substr(0, 300);
+  EXPECT_EQ(ranged.find("multipart/byteranges"), std::string::npos);
 }
 
 TEST(RequestLimits, BytesServedInProcessAnswerAsOverTheSocket) {
