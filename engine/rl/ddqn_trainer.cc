@@ -299,7 +299,7 @@ EpisodeLog DdqnTrainer::RunEpisode() {
   return log;
 }
 
-EvaluationLog DdqnTrainer::Evaluate() {
+EvaluationLog DdqnTrainer::Evaluate(const std::function<bool()>& should_stop) {
   EnvironmentConfig config = config_.environment;
   config.seed = config_.eval_seed;
   config.fleet.random_sds = false;
@@ -310,6 +310,10 @@ EvaluationLog DdqnTrainer::Evaluate() {
   log.episode = episode_;
   DdqnPlanner planner(learner_);
   for (int k = 0; k < config_.eval_episodes; ++k) {
+    if (should_stop && should_stop()) {
+      log.stopped = true;
+      return log;
+    }
     Episode e(scenario.value(), static_cast<uint64_t>(k));
     planner.Reset(e);
     double ret = 0.0;

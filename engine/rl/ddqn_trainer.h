@@ -85,6 +85,7 @@ struct EpisodeLog {
 struct EvaluationLog {
   int episode = 0;
   double rmse_100 = 0.0, wrmse_peaks_100 = 0.0, episode_return = 0.0;
+  bool stopped = false;  // should_stop ended it part way: its figures are not an evaluation
 };
 
 // beta of the prioritized replay at `progress` = episodes done / episodes in [0, 1]:
@@ -104,7 +105,9 @@ class DdqnTrainer {
   bool done() const { return episode_ >= config_.episodes; }
   int episode() const { return episode_; }
   EpisodeLog RunEpisode();
-  EvaluationLog Evaluate();  // greedy, on eval_episodes fixed episodes of eval_seed
+  // Greedy, on eval_episodes fixed episodes of eval_seed; `should_stop` is asked between
+  // them (a stop asked of a long evaluation ends it within an episode).
+  EvaluationLog Evaluate(const std::function<bool()>& should_stop = {});
   // The lake and fleet size episode `index` trains on (the environment's when no mix).
   struct EpisodeSetting {
     std::string map;

@@ -31,6 +31,17 @@ double BestEvaluatedWrmse(const std::string& path) {
   return best;
 }
 
+// The episode of eval.csv's last row (0: none).
+int LastEvaluatedEpisode(const std::string& path) {
+  std::ifstream in(path);
+  std::string row;
+  int last = 0;
+  std::getline(in, row);  // header
+  while (std::getline(in, row))
+    if (!row.empty()) last = std::atoi(row.c_str());
+  return last;
+}
+
 }  // namespace
 
 Status KeepLogRowsUpTo(const std::string& path, int last) {
@@ -94,6 +105,43 @@ Result<TrainingRunResult> RunTraining(const TrainingConfig& config, GridMap map,
   TrainingRunResult result;
   result.parameters = trainer.learner().parameter_count();
   char line[256];
+  // The greedy evaluation due after `done` episodes; false when a stop cut it (no line is
+  // written: a resumed run evaluates that episode again first).
+  auto evaluate = [&](int done) -> Result<bool> {
+    const EvaluationLog v = trainer.Evaluate(hooks.should_stop);
+    if (v.stopped) return false;
+    std::snprintf(line, sizeof line, "%d,%.6g,%.6g,%.6g\n", done, v.rmse_100, v.wrmse_peaks_100,
+                  v.episode_return);
+    eval << line << std::flush;
+    // Every evaluated network is kept (network only, ~3 MB), and the one with the
+    // lowest weighted peak error so far as best.pt (the paper favours peaks, §V-C).
+    Status saved = trainer.learner().Save(
+        dir + "/snapshots/episode_" + std::to_string(done) + ".pt", /*training_state=*/false);
+    if (saved.ok() && v.wrmse_peaks_100 < best_wrmse) {
+      best_wrmse = v.wrmse_peaks_100;
+      saved = trainer.learner().Save(dir + "/best.pt", /*training_state=*/false);
+    }
+    if (!saved.ok()) return saved;
+    if (hooks.on_evaluation) hooks.on_evaluation(v);
+    return true;
+  };
+  auto checkpoint_now = [&]() -> Status {
+    Status saved = trainer.SaveCheckpoint(checkpoint);
+    if (saved.ok()) saved = trainer.learner().Save(dir + "/policy.pt", /*training_state=*/false);
+    return saved;
+  };
+  // A run stopped during an evaluation resumes with it.
+  if (resume && config.eval_every > 0 && trainer.episode() > 0 &&
+      trainer.episode() % config.eval_every == 0 &&
+      LastEvaluatedEpisode(dir + "/eval.csv") < trainer.episode()) {
+    Result<bool> whole = evaluate(trainer.episode());
+    if (!whole.ok()) return whole.status();
+    if (!whole.value()) {
+      result.stopped = true;
+      result.episodes_done = trainer.episode();
+      return result;
+    }
+  }
   while (!trainer.done()) {
     const EpisodeLog e = trainer.RunEpisode();
     std::snprintf(line, sizeof line, "%d,%.6g,%.6g,%d,%.4f,%.4f,%d,%lld,%d,%.1f\n", e.episode,
@@ -102,27 +150,16 @@ Result<TrainingRunResult> RunTraining(const TrainingConfig& config, GridMap map,
     log << line << std::flush;
     if (hooks.on_episode) hooks.on_episode(e);
     const int done = trainer.episode();
+    bool stop = false;
     if (config.eval_every > 0 && done % config.eval_every == 0) {
-      const EvaluationLog v = trainer.Evaluate();
-      std::snprintf(line, sizeof line, "%d,%.6g,%.6g,%.6g\n", done, v.rmse_100, v.wrmse_peaks_100,
-                    v.episode_return);
-      eval << line << std::flush;
-      // Every evaluated network is kept (network only, ~3 MB), and the one with the
-      // lowest weighted peak error so far as best.pt (the paper favours peaks, §V-C).
-      st = trainer.learner().Save(dir + "/snapshots/episode_" + std::to_string(done) + ".pt",
-                                  /*training_state=*/false);
-      if (st.ok() && v.wrmse_peaks_100 < best_wrmse) {
-        best_wrmse = v.wrmse_peaks_100;
-        st = trainer.learner().Save(dir + "/best.pt", /*training_state=*/false);
-      }
-      if (!st.ok()) return st;
-      if (hooks.on_evaluation) hooks.on_evaluation(v);
+      Result<bool> whole = evaluate(done);
+      if (!whole.ok()) return whole.status();
+      stop = !whole.value();
     }
-    const bool stop = !trainer.done() && hooks.should_stop && hooks.should_stop();
+    stop = stop || (!trainer.done() && hooks.should_stop && hooks.should_stop());
     if ((config.checkpoint_every > 0 && done % config.checkpoint_every == 0) || trainer.done() ||
         stop) {
-      st = trainer.SaveCheckpoint(checkpoint);
-      if (st.ok()) st = trainer.learner().Save(dir + "/policy.pt", /*training_state=*/false);
+      st = checkpoint_now();
       if (!st.ok()) return st;
     }
     if (stop) {

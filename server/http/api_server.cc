@@ -235,7 +235,11 @@ Status ApiServer::Impl::BindHttp() {
   // HTTP: bind first so that the WebSocket hub's Origin check knows the port.
   if (options.tls_cert.empty() != options.tls_key.empty())
     return Status::InvalidArgument("serve: --tls-cert and --tls-key go together");
-  http = std::make_unique<GuardedServer>(options.request_limits);
+  // A body's wire bytes may be twice the API's body cap (chunked framing), whatever it is.
+  RequestLimits limits = options.request_limits;
+  limits.max_body_wire_bytes =
+      std::max(limits.max_body_wire_bytes, 2 * options.max_body_bytes + size_t{64} * 1024);
+  http = std::make_unique<GuardedServer>(limits);
   httplib::Server& server = *http;
   if (!options.tls_cert.empty())
     LW_RETURN_IF_ERROR(http->UseTls(options.tls_cert, options.tls_key));

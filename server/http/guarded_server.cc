@@ -261,7 +261,14 @@ class GuardedStream : public httplib::Stream {
       if (n <= 0) return n;
     }
     const size_t n = connection_.Take(data, size);
-    if (in_head_ && !CountHead(data, n)) return -1;
+    if (in_head_) {
+      if (!CountHead(data, n)) return -1;
+    } else if ((body_bytes_ += n) > limits_.max_body_wire_bytes) {
+      Refuse(413, "Payload Too Large", "payload_too_large",
+             "the request's body is over " + std::to_string(limits_.max_body_wire_bytes) +
+                 " bytes on the wire");
+      return -1;
+    }
     return static_cast<ssize_t>(n);
   }
   ssize_t write(const char* data, size_t size) override {
@@ -336,7 +343,7 @@ class GuardedStream : public httplib::Stream {
   Clock::time_point body_until_{};
   bool in_head_ = true;
   bool answered_ = false;
-  size_t head_bytes_ = 0, lines_ = 0, line_bytes_ = 0;
+  size_t head_bytes_ = 0, lines_ = 0, line_bytes_ = 0, body_bytes_ = 0;
 };
 
 }  // namespace

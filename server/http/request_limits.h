@@ -16,6 +16,10 @@ struct RequestLimits {
   std::chrono::milliseconds body_deadline{60000};
   size_t max_header_fields = 100;     // 431 beyond (Apache's LimitRequestFields)
   size_t max_head_bytes = 64 * 1024;  // request line and headers; 414 or 431 beyond
+  // A body's bytes as they come on the wire, its chunked framing included (413 beyond): a
+  // chunk line (its size and extensions) is read by httplib before any byte of it reaches a
+  // route's own cap, so a line that never ends is cut here. Twice the API's 1 MiB body cap.
+  size_t max_body_wire_bytes = size_t{2} << 20;
 };
 
 }  // namespace lakewatch

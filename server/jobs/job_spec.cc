@@ -31,6 +31,17 @@ Status CheckTrainingLimits(const TrainingConfig& config, const JobLimits& limits
                                    std::to_string(limits.max_replay_capacity));
   if (config.environment.num_agents() > 16)
     return Status::InvalidArgument(where + "environment.fleet: at most 16 agents");
+  // Its greedy evaluations cost episodes too: bounded as an evaluation job's are.
+  if (config.eval_every > 0) {
+    const int64_t evaluated =
+        static_cast<int64_t>(config.episodes / config.eval_every) * config.eval_episodes;
+    if (evaluated > limits.max_evaluation_episodes)
+      return Status::InvalidArgument(
+          where + "eval: " + std::to_string(config.episodes / config.eval_every) +
+          " evaluations of " + std::to_string(config.eval_episodes) +
+          " episodes = " + std::to_string(evaluated) + " evaluation episodes, over the limit of " +
+          std::to_string(limits.max_evaluation_episodes) + ": evaluate less often or on fewer");
+  }
   // A run that cannot learn is refused, not run to a flat curve.
   if (config.episodes <= config.learning_starts)
     return Status::InvalidArgument(

@@ -400,6 +400,41 @@ TEST(ApiServer, StaticFilesAreGzippedNeverBrotli) {
   EXPECT_NE(only_br->body.find("import"), std::string::npos);
 }
 
+// A training job always stops: its evaluations are bounded up front as an evaluation
+// job's episodes are, and a stop asked during a long evaluation ends it within an episode.
+TEST(ApiServer, ATrainingJobStopsEvenInsideALongEvaluation) {
+  TestServer s("stop_in_eval");
+  const TestServer::Reply refused =
+      s.Post("/api/v1/jobs", {{"type", "train"},
+                              {"spec",
+                               {{"episodes", 100000},
+                                {"learning_starts", 0},
+                                {"eval", {{"every", 1}, {"episodes", 1000000}}}}}});
+  ExpectError(refused, 400, "invalid_parameter");
+  EXPECT_NE(
+      refused.body.value("message", "").find("spec.eval: 100000 evaluations of 1000000 episodes"),
+      std::string::npos)
+      << refused.raw;
+  const TestServer::Reply r =
+      s.Post("/api/v1/jobs", {{"type", "train"},
+                              {"spec",
+                               {{"episodes", 2},
+                                {"learning_starts", 0},
+                                {"batch_size", 16},
+                                {"replay", {{"capacity", 5000}}},
+                                {"eval", {{"every", 1}, {"episodes", 10000}}}}}});
+  ASSERT_EQ(r.status, 201) << r.raw;
+  const std::string job = "/api/v1/jobs/" + r.body["id"].get<std::string>();
+  s.WaitFor(job, [](const json& j) { return j.value("state", "") == "RUNNING"; });
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));  // into its first evaluation
+  const auto asked = std::chrono::steady_clock::now();
+  ASSERT_EQ(s.Post(job + "/stop").status, 202);
+  const json stopped = s.WaitFor(
+      job, [](const json& j) { return j.value("state", "") == "STOPPED"; }, 10);
+  EXPECT_EQ(stopped["state"], "STOPPED") << stopped.dump();
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - asked).count(), 10.0);
+}
+
 TEST(ApiServer, MapsAndPolicies) {
   TestServer s("maps");
   const json maps = s.Get("/api/v1/maps").body;

@@ -230,6 +230,27 @@ TEST(RequestLimits, ASmuggledRequestBehindABadFramingIsNeverRun) {
   EXPECT_EQ(ranged.find("multipart/byteranges"), std::string::npos);
 }
 
+// A chunk line that never ends (a size, then an extension of megabytes and no CRLF) is cut
+// at the body's wire limit with a 413 at once, not held to the body's deadline in memory.
+TEST(RequestLimits, AChunkLineThatNeverEndsIsA413AtOnce) {
+  TestServer s("chunk_line");
+  const std::string host = "Host: 127.0.0.1:" + std::to_string(s.server->port()) + "\r\n";
+  const int fd = Connect(s.server->port());
+  const std::string head =
+      "POST /api/v1/missions HTTP/1.1\r\n" + host +
+      "Content-Type: application/json\r\nTransfer-Encoding: chunked\r\n\r\n2;ext=";
+  const auto start = Clock::now();
+  ::send(fd, head.data(), head.size(), MSG_NOSIGNAL);
+  const std::string piece(64 * 1024, 'a');
+  for (int k = 0; k < 64; ++k)  // 4 MiB of extension
+    if (::send(fd, piece.data(), piece.size(), MSG_NOSIGNAL) < 0) break;
+  const std::string answer = ReadAll(fd);
+  ::close(fd);
+  EXPECT_EQ(StatusOf(answer), 413) << answer.substr(0, 300);
+  EXPECT_NE(answer.find("on the wire"), std::string::npos) << answer.substr(0, 300);
+  EXPECT_LT(std::chrono::duration<double>(Clock::now() - start).count(), 10.0);
+}
+
 TEST(RequestLimits, BytesServedInProcessAnswerAsOverTheSocket) {
   TestServer s("in_process");
   const std::string host = "Host: 127.0.0.1:" + std::to_string(s.server->port()) + "\r\n";
