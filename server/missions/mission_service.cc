@@ -90,12 +90,20 @@ Result<std::shared_ptr<Mission>> MissionService::Load(const std::string& id) {
   LW_ASSIGN_OR_RETURN(
       rows, FromDatabase(db_.Query("SELECT spec, steps FROM missions WHERE id = ?1", {id})));
   if (rows.empty()) return NoMission(id);
-  Result<MissionSpec> spec = ParseMissionSpec(json::parse(rows[0].Text(0)));
-  if (!spec.ok()) return Status::Internal("stored mission " + id + ": " + spec.message());
+  // A stored record this server cannot use (edited by hand, written by another version) is
+  // said as such, a conflict with what is stored: never a 500.
+  auto damaged = [&id](const std::string& why) {
+    return Status::Conflict("stored mission " + id + " cannot be rebuilt: " + why)
+        .WithReason("damaged_record");
+  };
+  const json stored = json::parse(rows[0].Text(0), nullptr, /*allow_exceptions=*/false);
+  if (stored.is_discarded()) return damaged("its spec is not JSON");
+  Result<MissionSpec> spec = ParseMissionSpec(stored);
+  if (!spec.ok()) return damaged(spec.message());
   // A mission whose planner cannot be made any more (its policy deleted) keeps its history.
   Result<std::unique_ptr<Mission>> made =
       Mission::Create(id, spec.value(), PlannerMaker(), /*keep_without_planner=*/true);
-  if (!made.ok()) return Status::Internal("stored mission " + id + ": " + made.message());
+  if (!made.ok()) return damaged(made.message());
   const bool planner = made.value()->planner_missing().empty();
   std::shared_ptr<Mission> mission(made.take());
   auto guard = mission->lock();
@@ -107,13 +115,14 @@ Result<std::shared_ptr<Mission>> MissionService::Load(const std::string& id) {
         FromDatabase(db_.Query(
             "SELECT kind, body FROM field_events WHERE mission_id = ?1 ORDER BY seq", {id})));
     for (const SqlRow& e : events) {
-      const json body = json::parse(e.Text(1));
+      const json body = json::parse(e.Text(1), nullptr, /*allow_exceptions=*/false);
+      if (body.is_discarded()) return damaged("a stored field event is not JSON");
       if (e.Text(0) == "readings") {
         std::vector<FieldReading> readings;
         for (const json& item : body) {
           Result<FieldReading> r = ParseFieldReading(item, mission->map(), mission->vehicle_names(),
                                                      mission->spec().value_range);
-          if (!r.ok()) return Status::Internal("stored reading of " + id + ": " + r.message());
+          if (!r.ok()) return damaged("a stored reading: " + r.message());
           readings.push_back(r.value());
         }
         mission->ReplayReadingsLocked(readings);
@@ -124,7 +133,7 @@ Result<std::shared_ptr<Mission>> MissionService::Load(const std::string& id) {
         const std::vector<std::string>& names = mission->vehicle_names();
         const auto it = std::find(names.begin(), names.end(), body["vehicle"].get<std::string>());
         if (it == names.end() || !mission->RetireLocked(static_cast<int>(it - names.begin())).ok())
-          return Status::Internal("stored retirement of " + id + " does not apply");
+          return damaged("a stored retirement does not apply");
       }
     }
   } else {
@@ -140,10 +149,12 @@ Result<std::shared_ptr<Mission>> MissionService::Load(const std::string& id) {
                                         " t >= 1 ORDER BY t",
                                         {id})));
       for (const SqlRow& step : steps) {
-        const json actions = json::parse(step.Text(0)).value("actions", json::array());
+        const json record = json::parse(step.Text(0), nullptr, /*allow_exceptions=*/false);
+        const json actions =
+            record.is_object() ? record.value("actions", json::array()) : json::array();
         if (!actions.is_array() ||
             !mission->ReplayActionsLocked(actions.get<std::vector<int>>()).ok())
-          return Status::Internal("stored step of " + id + " does not apply");
+          return damaged("a stored step does not apply");
       }
     }
   }
@@ -235,10 +246,12 @@ const ListingColumns& MissionService::Columns() {
 namespace {
 
 MissionSummary SummaryOfRow(const SqlRow& r) {
-  json spec = json::parse(r.Text(3));
+  // A row whose spec is not JSON (a damaged record) is still listed, its spec null.
+  json spec = json::parse(r.Text(3), nullptr, /*allow_exceptions=*/false);
+  if (spec.is_discarded()) spec = json();
   // A list page never carries an uploaded map (up to the body cap, on every page): its
   // name, and where the whole record is.
-  if (spec["map"].is_object()) {
+  if (spec.is_object() && spec["map"].is_object()) {
     const std::string name = spec["map"].value("name", "uploaded");
     spec["map"] = name;
     spec["map_upload"] = {{"href", "/api/v1/missions/" + r.Text(1)}};

@@ -7,6 +7,7 @@
 
 #include "render/image.h"
 #include "server/server_fixture.h"
+#include "store/database.h"
 
 namespace lakewatch {
 namespace {
@@ -433,6 +434,40 @@ TEST(ApiServer, ATrainingJobStopsEvenInsideALongEvaluation) {
       job, [](const json& j) { return j.value("state", "") == "STOPPED"; }, 10);
   EXPECT_EQ(stopped["state"], "STOPPED") << stopped.dump();
   EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - asked).count(), 10.0);
+}
+
+// A stored record this server cannot use is said as such (409 damaged_record), never a 500;
+// a mission whose stored planner is unknown keeps its history; the list still lists both.
+TEST(ApiServer, DamagedStoredMissionsAreConflictsNeverServerErrors) {
+  TestServer s("damaged_records");
+  const std::string a = s.Post("/api/v1/missions", kMission).body["id"];
+  const std::string b = s.Post("/api/v1/missions", kMission).body["id"];
+  ASSERT_EQ(s.Post("/api/v1/missions/" + b + "/step").status, 200);
+  s.server.reset();
+  {
+    std::unique_ptr<Database> db = Database::Open(s.options.data_dir + "/lakewatch.db").take();
+    ASSERT_TRUE(db->Execute("UPDATE missions SET spec = 'not json' WHERE id = ?1", {a}).ok());
+    ASSERT_TRUE(db->Execute("UPDATE missions SET spec = json_set(spec, '$.planner', 'teleport')"
+                            " WHERE id = ?1",
+                            {b})
+                    .ok());
+  }
+  s.server = ApiServer::Start(s.options).take();
+  s.client = std::make_unique<httplib::Client>("127.0.0.1", s.server->port());
+  const TestServer::Reply listed = s.Get("/api/v1/missions");
+  ASSERT_EQ(listed.status, 200) << listed.raw;
+  EXPECT_EQ(listed.body["total"], 2);
+  for (const std::string& path : {"/api/v1/missions/" + a, "/api/v1/missions/" + a + "/steps"}) {
+    const TestServer::Reply r = s.Get(path);
+    ExpectError(r, 409, "damaged_record");
+    EXPECT_NE(r.body.value("message", "").find("its spec is not JSON"), std::string::npos) << r.raw;
+  }
+  const TestServer::Reply kept = s.Get("/api/v1/missions/" + b);
+  ASSERT_EQ(kept.status, 200) << kept.raw;
+  EXPECT_EQ(kept.body["t"], 1);
+  EXPECT_EQ(kept.body["ended"], "planner_gone");
+  EXPECT_EQ(s.Get("/api/v1/missions/" + b + "/steps").body["items"].size(), 2u);
+  ExpectError(s.Post("/api/v1/missions/" + b + "/step"), 409, "conflict");
 }
 
 TEST(ApiServer, MapsAndPolicies) {
