@@ -106,6 +106,10 @@ Status Hub<Config>::Start(const WsHubOptions& start_options) {
     m.server.clear_error_channels(websocketpp::log::elevel::all);
     m.server.init_asio();
     m.server.set_reuse_addr(true);
+    // Subscribers only listen: a message from one (its fragments held until it ends) is
+    // capped at 64 KiB, beyond which its connection is closed (1009), instead of
+    // websocketpp's 32 MB a connection with no bound across them.
+    m.server.set_max_message_size(64 * 1024);
     m.server.set_validate_handler([this](connection_hdl hdl) {
       Hub& s = *this;
       typename WsServer::connection_ptr con = s.server.get_con_from_hdl(hdl);

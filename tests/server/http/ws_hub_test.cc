@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <fstream>
 #include <string>
@@ -88,6 +89,52 @@ TEST(WsHub, ASubscriberThatNeverReadsIsClosedAndTheServerStaysSmall) {
   EXPECT_TRUE(WaitFor([&] { return hub.subscribers("t") == 0; }, 15))
       << "the slow subscriber is still subscribed";
   ::close(fd);
+  hub.Stop();
+}
+
+// A subscriber that sends a fragmented message and never ends it is closed once the message
+// passes 64 KiB (close code 1009), however many fragments it sends; ten of them cost the
+// server no more than a few MiB.
+TEST(WsHub, ANeverEndingFragmentedMessageIsCutAt64KiB) {
+  WsHub hub;
+  ASSERT_TRUE(hub.Start(OneTopicWithA1MiBBacklog()).ok());
+  const double before = ResidentBytes();
+  std::vector<int> fds;
+  for (int k = 0; k < 10; ++k) {
+    const int fd = SubscribeAndNeverRead(hub.port(), "t");
+    ASSERT_GE(fd, 0);
+    // Masked frames (a zero mask: the payload as it is) of 16 KiB: a text frame without
+    // FIN, then continuations without FIN, 2 MiB in all.
+    const std::string payload(16 * 1024, 'x');
+    for (int f = 0; f < 128; ++f) {
+      std::string frame;
+      frame.push_back(static_cast<char>(f == 0 ? 0x01 : 0x00));
+      frame.push_back(static_cast<char>(0x80 | 126));
+      frame.push_back(static_cast<char>(payload.size() >> 8));
+      frame.push_back(static_cast<char>(payload.size() & 0xff));
+      frame.append(4, '\0');
+      frame += payload;
+      if (::send(fd, frame.data(), frame.size(), MSG_NOSIGNAL) < 0) break;  // closed: good
+    }
+    fds.push_back(fd);
+  }
+  // Each gets a close frame with 1009 (message too big), or its connection is simply ended.
+  for (const int fd : fds) {
+    timeval tv{5, 0};
+    ::setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
+    unsigned char head[4] = {0, 0, 0, 0};
+    const ssize_t n = ::recv(fd, head, sizeof head, MSG_WAITALL);
+    if (n == 4) {
+      EXPECT_EQ(head[0] & 0x0f, 0x8) << "not a close frame";
+      EXPECT_EQ((head[2] << 8) | head[3], 1009);
+    } else {
+      // Ended (0, or a reset) is fine; still open after 5 s (a timeout) is not.
+      EXPECT_TRUE(n == 0 || (n < 0 && errno != EAGAIN && errno != EWOULDBLOCK))
+          << "neither a close frame nor the connection's end within 5 s";
+    }
+    ::close(fd);
+  }
+  EXPECT_LT(ResidentBytes() - before, 16.0 * (1 << 20));
   hub.Stop();
 }
 
