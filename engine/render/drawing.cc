@@ -5,6 +5,8 @@
 #include <map>
 #include <memory>
 
+#include "render/offscreen_context.h"
+
 namespace lakewatch {
 
 Status BeginPixelFrame(OffscreenContext& context, int width, int height, const Rgb& background) {
@@ -34,6 +36,14 @@ void FillRect(double x0, double y0, double x1, double y1) {
 
 Result<const Font*> FontForThisThread(int size) {
   thread_local std::map<int, std::unique_ptr<Font>> fonts;
+  // Its glyph textures lived in the thread's context: a remade one has none of them.
+  thread_local uint64_t made_in = OffscreenContext::ThisThreadsGeneration();
+  if (made_in != OffscreenContext::ThisThreadsGeneration()) {
+    // Called with the new context current, before any texture of its own is made: the old
+    // fonts' glDeleteTextures name nothing there.
+    fonts.clear();
+    made_in = OffscreenContext::ThisThreadsGeneration();
+  }
   auto it = fonts.find(size);
   if (it == fonts.end()) {
     Result<std::unique_ptr<Font>> font = Font::Load(size);

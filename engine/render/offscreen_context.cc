@@ -27,13 +27,15 @@ OffscreenContext::~OffscreenContext() {
 }
 
 Status OffscreenContext::Bind(int width, int height) {
+  if (!context_) return Status::Unavailable("render: cannot create an OSMesa context");
   if (width < 1 || height < 1 || width > 8192 || height > 8192)
     return Status::InvalidArgument("render: image size " + std::to_string(width) + "x" +
                                    std::to_string(height) + " is outside 1..8192");
   if (width_ != width || height_ != height) {
     width_ = width;
     height_ = height;
-    rgba_.assign(static_cast<size_t>(width) * height * 4, 0);
+    // A new vector, not assign(): a smaller target gives the larger one's memory back.
+    rgba_ = std::vector<uint8_t>(static_cast<size_t>(width) * height * 4, 0);
   }
   if (!OSMesaMakeCurrent(static_cast<OSMesaContext>(context_), rgba_.data(), GL_UNSIGNED_BYTE,
                          width, height))
@@ -41,6 +43,22 @@ Status OffscreenContext::Bind(int width, int height) {
   OSMesaPixelStore(OSMESA_Y_UP, 0);  // row 0 at the top, as images are stored
   glViewport(0, 0, width, height);
   return Status::Ok();
+}
+
+namespace {
+thread_local uint64_t generation = 0;
+}  // namespace
+
+uint64_t OffscreenContext::ThisThreadsGeneration() { return generation; }
+
+void OffscreenContext::ReleaseIfLarger(size_t keep_bytes) {
+  if (rgba_.capacity() <= keep_bytes) return;
+  OSMesaMakeCurrent(nullptr, nullptr, GL_UNSIGNED_BYTE, 0, 0);
+  OSMesaDestroyContext(static_cast<OSMesaContext>(context_));
+  context_ = OSMesaCreateContextExt(OSMESA_RGBA, 0, 0, 0, nullptr);
+  ++generation;
+  std::vector<uint8_t>().swap(rgba_);
+  width_ = height_ = 0;
 }
 
 Image OffscreenContext::Read() const {

@@ -5,6 +5,7 @@
 // OffscreenContext::ForThisThread() from render code, which creates it once.
 #pragma once
 
+#include <cstdint>
 #include <memory>
 #include <vector>
 
@@ -25,6 +26,14 @@ class OffscreenContext {
   Status Bind(int width, int height);
   // The target's pixels, top row first.
   Image Read() const;
+  // Gives back a target larger than `keep_bytes` (a large frame's: a thread that drew one
+  // 4096 x 4096 image would otherwise hold about 150 MB for good, OSMesa keeping a buffer of
+  // every size it was bound to until its context goes): the context is made anew, and the
+  // thread's GL objects with it (ThisThreadsGeneration() tells the font cache).
+  void ReleaseIfLarger(size_t keep_bytes);
+  // Counts the calling thread's context remakes: GL objects made before a change are gone.
+  static uint64_t ThisThreadsGeneration();
+  size_t target_bytes() const { return rgba_.capacity(); }
 
  private:
   OffscreenContext() = default;

@@ -18,6 +18,7 @@
 #include "common/policy_cache.h"
 #include "http/api_server.h"
 #include "http/frame_cache.h"
+#include "http/render_budget.h"
 #include "http/ws_hub.h"
 #include "jobs/job_service.h"
 #include "missions/mission_service.h"
@@ -92,6 +93,8 @@ struct ApiServer::Impl : Publisher {
   std::map<std::string, std::string> map_json;
   std::vector<GridMap> builtin_maps;  // which maps a policy fits is asked of these
   std::unique_ptr<FrameCache> frames;
+  // 64 Mpx drawn at once (four 4096 x 4096 frames: their buffers about 0.5 GB).
+  RenderBudget render_budget{int64_t{64} << 20};
   int port = 0;
   std::atomic<bool> stopped{false};
 

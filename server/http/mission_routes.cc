@@ -22,17 +22,21 @@ namespace {
 // A frame as the format asked: a PNG (OSMesa), an SVG of the same drawing, or the layer's
 // cells as CSV. A renderer that cannot start is the server's trouble (503), not the asker's.
 Result<std::string> DrawFrame(const EpisodeFrame& frame, const std::string& format, int width,
-                              int height) {
+                              int height, RenderBudget& budget) {
   if (format == "csv") return FrameCsv(frame.snapshot);
   if (format == "svg") {
     Result<std::string> svg = FrameSvg(frame.snapshot, frame.text, width, height);
     if (!svg.ok()) return Status::Internal(svg.message());
     return svg;
   }
+  Result<RenderBudget::Grant> drawing = budget.Take(static_cast<int64_t>(width) * height);
+  if (!drawing.ok()) return drawing.status();
   Result<OffscreenContext*> context = OffscreenContext::ForThisThread();
   if (!context.ok())
     return Status::Unavailable(context.message()).WithReason("renderer_unavailable");
   Result<Image> image = RenderFrame(*context.value(), frame.snapshot, frame.text, width, height);
+  // The thread keeps a dashboard-sized target (760 x 1160 is 3.5 MB), never a large one.
+  context.value()->ReleaseIfLarger(size_t{16} << 20);
   if (!image.ok()) return Status::Internal(image.message());
   Result<std::string> encoded = EncodePng(image.value());
   if (!encoded.ok()) return Status::Internal(encoded.message());
@@ -230,7 +234,8 @@ void ApiServer::Impl::AddMissionRoutes() {
              return frame.status().code() == StatusCode::kNotFound
                         ? frame.status()
                         : frame.status().WithContext("layer");
-           Result<std::string> bytes = DrawFrame(frame.value(), format, width, height);
+           Result<std::string> bytes =
+               DrawFrame(frame.value(), format, width, height, render_budget);
            if (!bytes.ok()) return bytes.status();
            // Drawn from a mission that a failed save made fall back: neither kept nor sent.
            if (m->stale())

@@ -8,6 +8,7 @@
 #include <thread>
 
 #include "core/atomic_file.h"
+#include "render/offscreen_context.h"
 #include "test_maps.h"
 
 namespace lakewatch {
@@ -157,6 +158,29 @@ TEST(MapRenderer, ColorbarLabelAndLegendAreNeverCut) {
   for (int y = 0; y < h; ++y)
     for (int x = w - 3; x < w; ++x) edge_ink += img.at(x, y).r < 160 && img.at(x, y).g < 160;
   EXPECT_EQ(edge_ink, 0);
+}
+
+// A thread that drew a large frame gives its buffers back (its context made anew); the next
+// frame, text included, draws as before.
+TEST(MapRenderer, ALargeFramesBuffersAreGivenBackAndTheNextFrameStillHasItsText) {
+  MapSnapshot s = Tiny();
+  FrameText text{"tiny | random | step 1 | RMSE 0.1234", "GP mean", {}};
+  OffscreenContext& context = *OffscreenContext::ForThisThread().value();
+  ASSERT_TRUE(RenderFrame(context, s, text, 400, 360).ok());  // fonts made in this context
+  ASSERT_TRUE(RenderFrame(context, s, text, 3000, 3000).ok());
+  EXPECT_GE(context.target_bytes(), size_t{3000} * 3000 * 4);
+  const uint64_t before = OffscreenContext::ThisThreadsGeneration();
+  context.ReleaseIfLarger(size_t{16} << 20);
+  EXPECT_EQ(context.target_bytes(), 0u);
+  EXPECT_EQ(OffscreenContext::ThisThreadsGeneration(), before + 1);
+  context.ReleaseIfLarger(size_t{16} << 20);  // nothing large left: nothing done
+  EXPECT_EQ(OffscreenContext::ThisThreadsGeneration(), before + 1);
+  const Image img = RenderFrame(context, s, text, 400, 360).take();
+  const FrameLayout f = LayoutFrame(s, text, 400, 360);
+  int ink = 0;
+  for (int y = 0; y < static_cast<int>(f.title_height); ++y)
+    for (int x = 0; x < 400; ++x) ink += img.at(x, y).r < 128;
+  EXPECT_GT(ink, 50);  // the title, drawn with fonts made anew in the new context
 }
 
 // Golden image: a frame compared with tests/engine/render/golden_frame.png within a

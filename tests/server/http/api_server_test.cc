@@ -1,9 +1,15 @@
 #include "http/api_server.h"
 
+#include <malloc.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <fstream>
 #include <map>
 #include <set>
 #include <sstream>
+#include <thread>
+#include <vector>
 
 #include "render/image.h"
 #include "server/server_fixture.h"
@@ -468,6 +474,54 @@ TEST(ApiServer, DamagedStoredMissionsAreConflictsNeverServerErrors) {
   EXPECT_EQ(kept.body["ended"], "planner_gone");
   EXPECT_EQ(s.Get("/api/v1/missions/" + b + "/steps").body["items"].size(), 2u);
   ExpectError(s.Post("/api/v1/missions/" + b + "/step"), 409, "conflict");
+}
+
+// Resident memory of this process, in bytes.
+double ResidentBytes() {
+  std::ifstream statm("/proc/self/statm");
+  double pages = 0, resident = 0;
+  statm >> pages >> resident;
+  return resident * static_cast<double>(::sysconf(_SC_PAGESIZE));
+}
+
+// Sixteen 4096 x 4096 frames asked at once: each is drawn or refused with 503 (the budget
+// holds 64 Mpx in flight), and once they are answered the drawing threads have given their
+// large buffers back.
+TEST(ApiServer, LargeFramesAreDrawnWithinABudgetAndTheirMemoryGivenBack) {
+  ServerOptions o;
+  o.frame_cache_bytes = 0;  // every ask is drawn
+  TestServer s("large_frames", o);
+  const std::string id = s.Post("/api/v1/missions", kMission).body["id"];
+  ASSERT_EQ(s.Post("/api/v1/missions/" + id + "/run", {{"step_delay_ms", 0}}).status, 202);
+  s.WaitFor("/api/v1/missions/" + id,
+            [](const json& j) { return j.value("state", "") == "FINISHED"; });
+  const double before = ResidentBytes();
+  std::vector<int> status(16, 0);
+  std::vector<std::thread> askers;
+  for (int k = 0; k < 16; ++k)
+    askers.emplace_back([&, k] {
+      httplib::Client c("127.0.0.1", s.server->port());
+      c.set_read_timeout(120, 0);
+      auto r = c.Get("/api/v1/missions/" + id + "/frames/" + std::to_string(k + 1) +
+                     "/mean.png?size=4096x4096");
+      status[k] = r ? r->status : -1;
+      if (r && r->status == 503) {
+        EXPECT_NE(r->body.find("renderer_busy"), std::string::npos) << r->body;
+      }
+    });
+  for (std::thread& t : askers) t.join();
+  int drawn = 0;
+  for (int k = 0; k < 16; ++k) {
+    EXPECT_TRUE(status[k] == 200 || status[k] == 503) << k << ": " << status[k];
+    drawn += status[k] == 200;
+  }
+  EXPECT_GE(drawn, 3);
+  // Four 4096 x 4096 RGBA targets alone would be 256 MB kept. What the threads' malloc
+  // arenas hold of the encodings the server's own trimmer gives back every 30 s: here, now.
+  malloc_trim(0);
+  const double kept = ResidentBytes() - before;
+  std::printf("%d of 16 drawn, %.1f MiB kept\n", drawn, kept / (1 << 20));
+  EXPECT_LT(kept, 160.0 * (1 << 20)) << "kept " << kept / (1 << 20) << " MiB after the frames";
 }
 
 TEST(ApiServer, MapsAndPolicies) {
