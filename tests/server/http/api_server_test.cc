@@ -521,7 +521,15 @@ TEST(ApiServer, LargeFramesAreDrawnWithinABudgetAndTheirMemoryGivenBack) {
   malloc_trim(0);
   const double kept = ResidentBytes() - before;
   std::printf("%d of 16 drawn, %.1f MiB kept\n", drawn, kept / (1 << 20));
-  EXPECT_LT(kept, 160.0 * (1 << 20)) << "kept " << kept / (1 << 20) << " MiB after the frames";
+#if defined(__SANITIZE_ADDRESS__)
+  // AddressSanitizer holds freed memory in its quarantine (256 MiB by default) before reuse,
+  // and its shadow of what the frames touched: measured 390 MiB kept under it.
+  constexpr double kQuarantine = 384.0 * (1 << 20);
+#else
+  constexpr double kQuarantine = 0.0;
+#endif
+  EXPECT_LT(kept, 160.0 * (1 << 20) + kQuarantine)
+      << "kept " << kept / (1 << 20) << " MiB after the frames";
 }
 
 TEST(ApiServer, MapsAndPolicies) {

@@ -134,7 +134,12 @@ TEST(WsHub, ANeverEndingFragmentedMessageIsCutAt64KiB) {
     }
     ::close(fd);
   }
-  EXPECT_LT(ResidentBytes() - before, 16.0 * (1 << 20));
+#if defined(__SANITIZE_ADDRESS__)
+  constexpr double kQuarantine = 256.0 * (1 << 20);  // freed memory AddressSanitizer holds
+#else
+  constexpr double kQuarantine = 0.0;
+#endif
+  EXPECT_LT(ResidentBytes() - before, 16.0 * (1 << 20) + kQuarantine);
   hub.Stop();
 }
 
