@@ -85,28 +85,12 @@ const ListingColumns& JobStore::Columns() {
 Result<CountedPage<JobView>> JobStore::List(const ListQuery& query) {
   Listing listing;
   LW_ASSIGN_OR_RETURN(listing, QueryListing(db_, Columns(), query));
-  CountedPage<JobView> out;
-  for (const SqlRow& r : listing.rows) out.page.items.push_back(JobOfRow(r));
-  out.page.next_page_token = listing.next_page_token;
-  out.total = listing.total;
-  return out;
+  return CountedPageOf<JobView>(listing, JobOfRow);
 }
 
 Status JobStore::Label(const std::string& id, const RunLabelsEdit& edit) {
   LW_RETURN_IF_ERROR(Get(id).status());
-  return FromDatabase(db_.Transaction([&](Database& db) -> Status {
-    auto set = [&](const char* column, SqlValue value) -> Status {
-      return db
-          .Execute(std::string("UPDATE jobs SET ") + column + " = ?2 WHERE id = ?1",
-                   {id, std::move(value)})
-          .status();
-    };
-    if (edit.name) LW_RETURN_IF_ERROR(set("name", *edit.name));
-    if (edit.tags) LW_RETURN_IF_ERROR(set("tags", StoredTags(*edit.tags)));
-    if (edit.notes) LW_RETURN_IF_ERROR(set("notes", *edit.notes));
-    if (edit.archived) LW_RETURN_IF_ERROR(set("archived", int64_t{*edit.archived}));
-    return Status::Ok();
-  }));
+  return FromDatabase(SaveLabels(db_, Columns(), id, edit));
 }
 
 Result<JobView> JobStore::Get(const std::string& id) {

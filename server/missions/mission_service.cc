@@ -281,29 +281,12 @@ MissionSummary SummaryOfRow(const SqlRow& r) {
 Result<CountedPage<MissionSummary>> MissionService::List(const ListQuery& query) {
   Listing listing;
   LW_ASSIGN_OR_RETURN(listing, QueryListing(db_, Columns(), query));
-  CountedPage<MissionSummary> out;
-  for (const SqlRow& r : listing.rows) out.page.items.push_back(SummaryOfRow(r));
-  out.page.next_page_token = listing.next_page_token;
-  out.total = listing.total;
-  return out;
+  return CountedPageOf<MissionSummary>(listing, SummaryOfRow);
 }
 
 Result<MissionSummary> MissionService::Label(const std::string& id, const RunLabelsEdit& edit) {
   if (!IsValidId(id, 'm') || !Exists(id)) return NoMission(id);
-  Status saved = db_.Transaction([&](Database& db) -> Status {
-    auto set = [&](const char* column, SqlValue value) -> Status {
-      return db
-          .Execute(std::string("UPDATE missions SET ") + column + " = ?2 WHERE id = ?1",
-                   {id, std::move(value)})
-          .status();
-    };
-    if (edit.name) LW_RETURN_IF_ERROR(set("name", *edit.name));
-    if (edit.tags) LW_RETURN_IF_ERROR(set("tags", StoredTags(*edit.tags)));
-    if (edit.notes) LW_RETURN_IF_ERROR(set("notes", *edit.notes));
-    if (edit.archived) LW_RETURN_IF_ERROR(set("archived", int64_t{*edit.archived}));
-    return Status::Ok();
-  });
-  LW_RETURN_IF_ERROR(FromDatabase(saved));
+  LW_RETURN_IF_ERROR(FromDatabase(SaveLabels(db_, Columns(), id, edit)));
   std::vector<SqlRow> rows;
   LW_ASSIGN_OR_RETURN(
       rows,

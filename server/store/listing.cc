@@ -96,4 +96,21 @@ Result<Listing> QueryListing(Database& db, const ListingColumns& columns, const 
   return out;
 }
 
+Status SaveLabels(Database& db, const ListingColumns& columns, const std::string& id,
+                  const RunLabelsEdit& edit) {
+  return db.Transaction([&](Database& d) -> Status {
+    auto set = [&](const char* column, SqlValue value) -> Status {
+      return d
+          .Execute("UPDATE " + columns.table + " SET " + column + " = ?2 WHERE id = ?1",
+                   {id, std::move(value)})
+          .status();
+    };
+    if (edit.name) LW_RETURN_IF_ERROR(set("name", *edit.name));
+    if (edit.tags) LW_RETURN_IF_ERROR(set("tags", StoredTags(*edit.tags)));
+    if (edit.notes) LW_RETURN_IF_ERROR(set("notes", *edit.notes));
+    if (edit.archived) LW_RETURN_IF_ERROR(set("archived", int64_t{*edit.archived}));
+    return Status::Ok();
+  });
+}
+
 }  // namespace lakewatch

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "api/list_query.h"
+#include "api/run_labels.h"
 #include "store/database.h"
 
 namespace lakewatch {
@@ -28,6 +29,21 @@ struct Listing {
   std::string next_page_token;
   int64_t total = 0;  // rows that pass the filters, on every page
 };
+
+// A listing's rows as the typed page the API answers: `to_item` makes each row's record.
+template <typename T, typename ToItem>
+CountedPage<T> CountedPageOf(const Listing& listing, ToItem&& to_item) {
+  CountedPage<T> out;
+  for (const SqlRow& r : listing.rows) out.page.items.push_back(to_item(r));
+  out.page.next_page_token = listing.next_page_token;
+  out.total = listing.total;
+  return out;
+}
+
+// Writes the labels an edit gives (name, tags, notes, archived: the columns every runs
+// table has) to row `id` of `columns.table`, in one transaction.
+Status SaveLabels(Database& db, const ListingColumns& columns, const std::string& id,
+                  const RunLabelsEdit& edit);
 
 // `query`'s sort and filter names are checked against `columns` by the caller (the edge
 // names the unknown one in words); here an unknown one is an invalid argument too, as is a

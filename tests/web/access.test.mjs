@@ -9,7 +9,7 @@ import assert from 'node:assert/strict';
 import { readFileSync } from 'node:fs';
 import { join } from 'node:path';
 import { createRequire } from 'node:module';
-import { startServer, launchBrowser, recordErrors, ms } from './harness.mjs';
+import { startServer, launchBrowser, recordErrors, callApi, ms } from './harness.mjs';
 
 const axeSource = readFileSync(createRequire(import.meta.url).resolve('axe-core/axe.min.js'), 'utf8');
 
@@ -17,16 +17,7 @@ let server, locked, browser;
 const pageErrors = [];
 const made = {};
 
-async function api(method, path, body) {
-  const r = await fetch(`${server.base}/api/v1${path}`, {
-    method,
-    headers: body ? { 'Content-Type': 'application/json' } : {},
-    body: body ? JSON.stringify(body) : undefined,
-  });
-  const text = await r.text();
-  if (!r.ok) assert.fail(`${method} ${path}: ${r.status} ${text}`);
-  return text ? JSON.parse(text) : null;
-}
+const api = (method, path, body) => callApi(server.base, method, path, body);
 
 async function until(what, check) {
   for (const end = Date.now() + ms(120000); !(await check()); await new Promise((ok) => setTimeout(ok, 200)))

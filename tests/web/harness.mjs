@@ -68,6 +68,19 @@ export async function startServer(extra = [], again = null) {
   };
 }
 
+// A JSON request to the API of the server at `base` (no token): its answer, or an error
+// naming the request and what the server said.
+export async function callApi(base, method, path, body) {
+  const r = await fetch(`${base}/api/v1${path}`, {
+    method,
+    headers: body ? { 'Content-Type': 'application/json' } : {},
+    body: body ? JSON.stringify(body) : undefined,
+  });
+  const text = await r.text();
+  if (!r.ok) throw new Error(`${method} ${path}: ${r.status} ${text}`);
+  return text ? JSON.parse(text) : null;
+}
+
 export function launchBrowser() {
   return chromium.launch({
     executablePath: '/usr/bin/chromium',

@@ -8,7 +8,7 @@ import assert from 'node:assert/strict';
 import { spawnSync } from 'node:child_process';
 import { readFileSync, writeFileSync } from 'node:fs';
 import { join } from 'node:path';
-import { startServer, launchBrowser, recordErrors, ms, binary, root } from './harness.mjs';
+import { startServer, launchBrowser, recordErrors, callApi, ms, binary, root } from './harness.mjs';
 
 const shots = process.env.LAKEWATCH_SCREENSHOTS;
 let server;
@@ -32,16 +32,7 @@ async function page(path) {
   return p;
 }
 
-async function api(method, path, body) {
-  const r = await fetch(`${server.base}/api/v1${path}`, {
-    method,
-    headers: body ? { 'Content-Type': 'application/json' } : {},
-    body: body ? JSON.stringify(body) : undefined,
-  });
-  const text = await r.text();
-  if (!r.ok) assert.fail(`${method} ${path}: ${r.status} ${text}`);
-  return text ? JSON.parse(text) : null;
-}
+const api = (method, path, body) => callApi(server.base, method, path, body);
 
 async function waitForJob(id) {
   for (const end = Date.now() + ms(120000); ; await new Promise((ok) => setTimeout(ok, 250))) {

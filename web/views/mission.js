@@ -181,6 +181,9 @@ export async function missionView(box, id, params) {
     });
   };
   const draw = () => {
+    // A field mission's steps are read again when its step 0 changes, while live steps may
+    // have moved the slider on: it stays within the steps there are.
+    step = Math.max(0, Math.min(step, steps.length - 1));
     slider.max = String(steps.length - 1);
     slider.value = String(step);
     stepLabel.textContent = `step ${step} / ${steps.length - 1}`;
@@ -643,7 +646,10 @@ export async function missionView(box, id, params) {
     box,
     subscribe(`missions/${id}`, async (m) => {
       if (m.type === 'step' && m.t >= steps.length) {
-        steps.push(m.step);
+        // Steps are kept by their t: one that skips ahead (the list was read again
+        // meanwhile) brings the steps between with it.
+        if (m.t > steps.length) steps = (await api('GET', `/missions/${id}/steps`)).items;
+        else steps.push(m.step);
         tracksStale = true;
         if (follow) step = steps.length - 1;
         draw();
