@@ -267,6 +267,20 @@ void Episode::AddStartReadings(const std::vector<int>& agents) {
   metrics_ = ComputeStepMetrics(truth_, mean_, map().water_indices(), config().metrics);
 }
 
+int Episode::AddAgent(const Cell& start, double sd) {
+  LW_CHECK(!done_ && map().IsWater(start));
+  const EnvironmentConfig& cfg = config();
+  AgentState a;
+  a.position = start;
+  a.sd = sd;
+  a.knowledge = AgentKnowledgeValue(sd, cfg.fleet, cfg.observation.agent_knowledge);
+  a.acted_last = false;  // it took no part in the step the fleet is at
+  agents_.push_back(a);
+  reward_terms_.emplace_back();
+  gp_.Reserve(scenario_->SampleCapacity(static_cast<int>(agents_.size())));
+  return static_cast<int>(agents_.size()) - 1;
+}
+
 void Episode::Retire(int agent) {
   LW_CHECK(agent >= 0 && agent < static_cast<int>(agents_.size()));
   agents_[agent].active = false;

@@ -80,6 +80,11 @@ class Episode {
   // cells, without moving (what Reset does for all agents in simulation).
   void AddStartReadings(const std::vector<int>& agents);
 
+  // Field mode: a vehicle joins the fleet at `start` (a water cell no active agent is on)
+  // with sensor SD `sd`, as the last agent; it acts from the next step on. Returns its
+  // index. A planner of the episode is told (Planner::AgentJoined).
+  int AddAgent(const Cell& start, double sd);
+
   // Takes an agent out of the mission (a vehicle the operator retires): it no longer
   // acts; the episode is done when no agent is left.
   void Retire(int agent);

@@ -138,6 +138,26 @@ void GpSurrogate::Reset() {
   std_.setConstant(std::sqrt(s_));
 }
 
+void GpSurrogate::Reserve(int capacity) {
+  if (capacity <= capacity_) return;
+  const int c = capacity;
+  // Every buffer sized by the capacity grows, its used part kept (zeros beyond, as made).
+  auto square = [c](Eigen::MatrixXd& m) { m.conservativeResizeLike(Eigen::MatrixXd::Zero(c, c)); };
+  auto square_f = [c](Eigen::MatrixXf& m) {
+    if (m.size() > 0) m.conservativeResizeLike(Eigen::MatrixXf::Zero(c, c));
+  };
+  samples_.resize(c);
+  y_.conservativeResizeLike(Eigen::VectorXd::Zero(c));
+  noise_.conservativeResizeLike(Eigen::VectorXd::Zero(c));
+  alpha_.conservativeResizeLike(Eigen::VectorXd::Zero(c));
+  for (Eigen::MatrixXd* m : {&d2_, &factor_, &r_, &work_, &inv_}) square(*m);
+  for (Eigen::MatrixXf* m : {&factor_f_, &inv_f_, &work_f_}) square_f(*m);
+  const Eigen::Index p = static_cast<Eigen::Index>(prediction_cells_.size());
+  if (cross_.size() > 0) cross_.conservativeResizeLike(Eigen::MatrixXd::Zero(p, c));
+  if (cross_f_.size() > 0) cross_f_.conservativeResizeLike(Eigen::MatrixXf::Zero(p, c));
+  capacity_ = c;
+}
+
 void GpSurrogate::SetHyperparameters(double length_scale, double output_scale) {
   l_ = length_scale;
   s_ = output_scale;

@@ -43,6 +43,11 @@ class GpSurrogate {
   // Empty training set, hyperparameters at their initial values, fresh optimizer state.
   void Reset();
 
+  // Room for `capacity` samples (a vehicle joining a field mission brings its own), the
+  // samples, the factor and the fitted state kept as they are; never shrinks.
+  void Reserve(int capacity);
+  int capacity() const { return capacity_; }
+
   // Adds one step's readings (docs/implementation-notes.md §4 replacement rules). Returns how many
   // entered.
   int AddSamples(const std::vector<GpSample>& batch);

@@ -55,11 +55,15 @@ Result<Scenario> Scenario::Create(EnvironmentConfig config, GridMap map) {
                                        " has fewer water cells than " + need);
       break;
   }
-  s.sample_capacity_ =
-      std::min<int>(static_cast<int>(map.water_cells().size()), n * (config.max_steps() + 1));
   s.config_ = std::move(config);
   s.map_ = std::move(map);
   return s;
+}
+
+int Scenario::SampleCapacity(int agents) const {
+  // One sample per cell and step at most (a cell keeps one sample: gp_surrogate.h).
+  return std::min<int>(static_cast<int>(map_.water_cells().size()),
+                       agents * (config_.max_steps() + 1));
 }
 
 }  // namespace lakewatch

@@ -24,7 +24,8 @@ class Scenario {
   // Water cells eligible for the "area" deployment.
   const std::vector<Cell>& deployment_area() const { return deployment_area_; }
   // The most GP samples an episode can hold: agents x (max steps + 1), capped by water.
-  int sample_capacity() const { return sample_capacity_; }
+  int sample_capacity() const { return SampleCapacity(num_agents()); }
+  int SampleCapacity(int agents) const;
 
  private:
   Scenario() = default;
@@ -32,7 +33,6 @@ class Scenario {
   GridMap map_;
   std::vector<Cell> deployment_cells_;
   std::vector<Cell> deployment_area_;
-  int sample_capacity_ = 0;
 };
 
 }  // namespace lakewatch

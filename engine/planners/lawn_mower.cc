@@ -17,6 +17,14 @@ void LawnMower::Reset(const Episode& episode) {
   for (Agent& a : agents_) a.direction = static_cast<int>(rng.UniformInt(kActionCount));
 }
 
+void LawnMower::AgentJoined(const Episode& episode) {
+  // Its direction from its own planner sub-stream (sub-stream 0 drew the first fleet's).
+  const uint64_t sub = episode.agents().size();
+  Rng rng = Rng::ForStream(episode.config().seed, episode.episode_index(), Stream::kPlanner, sub);
+  agents_.push_back(Agent{});
+  agents_.back().direction = static_cast<int>(rng.UniformInt(kActionCount));
+}
+
 int LawnMower::Decide(const GridMap& map, const Cell& at, int movement_length, Agent& agent) {
   auto blocked = [&](int action) {
     return !map.IsWater(ActionDestination(at, action, movement_length));

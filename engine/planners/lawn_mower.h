@@ -32,6 +32,7 @@ class LawnMower : public Planner {
 
   std::string name() const override { return "lawnmower"; }
   void Reset(const Episode& episode) override;
+  void AgentJoined(const Episode& episode) override;
   std::vector<int> Act(const Episode& episode) override;
   std::unique_ptr<Planner> Clone() const override { return std::make_unique<LawnMower>(*this); }
 

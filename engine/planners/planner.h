@@ -19,6 +19,9 @@ class Planner {
   virtual std::string name() const = 0;
   // Called after Episode::Reset, before the first Act of an episode.
   virtual void Reset(const Episode& episode) = 0;
+  // The episode gained an agent, its last (Episode::AddAgent): make its state, the
+  // others' kept as they are.
+  virtual void AgentJoined(const Episode& episode) = 0;
   // One action in 0..7 per agent; -1 for agents that are not active.
   virtual std::vector<int> Act(const Episode& episode) = 0;
   // True when Reset keeps state from the previous episode (the reference's heuristics

@@ -37,6 +37,8 @@ void Pso::Reset(const Episode& episode) {
   rng_ = Rng::ForStream(episode.config().seed, episode.episode_index(), Stream::kPlanner);
 }
 
+void Pso::AgentJoined(const Episode& episode) { particles_.resize(episode.agents().size()); }
+
 std::vector<int> Pso::Act(const Episode& episode) {
   const std::vector<AgentState>& fleet = episode.agents();
   const GridMap& map = episode.map();

@@ -28,6 +28,7 @@ class Pso : public Planner {
   explicit Pso(const PlannerConfig& config) : config_(config) {}
   std::string name() const override { return "pso"; }
   void Reset(const Episode& episode) override;
+  void AgentJoined(const Episode& episode) override;
   std::vector<int> Act(const Episode& episode) override;
   std::unique_ptr<Planner> Clone() const override { return std::make_unique<Pso>(*this); }
   bool CarriesStateAcrossEpisodes() const override { return config_.pso_carry_velocity; }

@@ -15,6 +15,14 @@ void RandomWalker::Reset(const Episode& episode) {
   }
 }
 
+void RandomWalker::AgentJoined(const Episode& episode) {
+  const size_t i = episode.agents().size() - 1;
+  direction_.resize(i + 1, -1);
+  const uint64_t sub = shared_seed_ ? 0 : static_cast<uint64_t>(i);
+  rngs_.push_back(
+      Rng::ForStream(episode.config().seed, episode.episode_index(), Stream::kPlanner, sub));
+}
+
 int RandomWalker::Decide(const GridMap& map, const Cell& at, int direction, int movement_length,
                          Rng& rng) {
   const ActionSet safe = SafeActions(map, at, movement_length);

@@ -24,6 +24,7 @@ class RandomWalker : public Planner {
         carry_(config.random_walker_carry_direction) {}
   std::string name() const override { return "random"; }
   void Reset(const Episode& episode) override;
+  void AgentJoined(const Episode& episode) override;
   std::vector<int> Act(const Episode& episode) override;
   std::unique_ptr<Planner> Clone() const override { return std::make_unique<RandomWalker>(*this); }
   bool CarriesStateAcrossEpisodes() const override { return carry_; }

@@ -129,7 +129,8 @@ Result<EpisodeFrame> BuildFrame(const FrameSource& source, const FrameRequest& r
       break;
     }
     case FrameLayer::kRedundancy: {
-      // Number of agents whose influence disc covers each cell, over the fleet size.
+      // Number of agents whose influence disc covers each cell, over the fleet size at this
+      // step (a field vehicle that joined later is in no step before).
       const int radius = source.influence_radius;
       s.values.assign(s.water.size(), 0.0);
       for (size_t a = 0; a < agents && a < at.positions.size(); ++a) {
@@ -137,7 +138,8 @@ Result<EpisodeFrame> BuildFrame(const FrameSource& source, const FrameRequest& r
         for (int r = std::max(0, r0 - radius); r <= std::min(s.rows - 1, r0 + radius); ++r)
           for (int c = std::max(0, c0 - radius); c <= std::min(s.cols - 1, c0 + radius); ++c)
             if ((r - r0) * (r - r0) + (c - c0) * (c - c0) <= radius * radius)
-              s.values[static_cast<size_t>(r) * s.cols + c] += 1.0 / static_cast<double>(agents);
+              s.values[static_cast<size_t>(r) * s.cols + c] +=
+                  1.0 / static_cast<double>(at.positions.size());
       }
       s.colormap = &Colormap::Redundancy();
       break;

@@ -86,6 +86,8 @@ void DdqnPlanner::Reset(const Episode& episode) {
   recent_.clear();
 }
 
+void DdqnPlanner::AgentJoined(const Episode& episode) { recent_.resize(episode.agents().size()); }
+
 std::vector<int> DdqnPlanner::Act(const Episode& episode) {
   const bool random = epsilon_ > 0.0 && rng_.Uniform() < epsilon_;
   std::vector<DdqnLearner*> networks;
@@ -95,7 +97,7 @@ std::vector<int> DdqnPlanner::Act(const Episode& episode) {
   // Each agent's cells at its last revisit_steps_ decisions before this one, the newest last
   // (a blocked move repeats a cell).
   const std::vector<AgentState>& fleet = episode.agents();
-  if (recent_.size() != fleet.size()) recent_.assign(fleet.size(), {});
+  recent_.resize(fleet.size());  // empty before the first Act
   std::vector<std::vector<Cell>> before(fleet.size());
   for (size_t i = 0; i < fleet.size(); ++i) {
     std::vector<Cell>& cells = recent_[i];

@@ -40,6 +40,7 @@ class DdqnPlanner : public Planner {
         revisit_steps_(revisit_steps) {}
   std::string name() const override { return "ddqn"; }
   void Reset(const Episode& episode) override;
+  void AgentJoined(const Episode& episode) override;
   std::vector<int> Act(const Episode& episode) override;
   std::unique_ptr<Planner> Clone() const override { return std::make_unique<DdqnPlanner>(*this); }
 

@@ -79,6 +79,7 @@ json ToJson(const MissionView& m) {
       j["retired"] = a.field->retired;
       j["where"] = ToJson(a.field->where);
       j["last_reading"] = a.field->last_reading ? ToJson(*a.field->last_reading) : json();
+      j["joined_at"] = a.field->joined_at;
     }
     agents.push_back(j);
   }

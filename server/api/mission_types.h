@@ -62,6 +62,7 @@ struct AgentView {
     bool retired = false;
     Place where;
     std::optional<ReadingView> last_reading;
+    int joined_at = 0;  // the step it joined the mission at (0: it started it)
   };
   std::optional<Field> field;
 };

@@ -366,6 +366,21 @@ void ApiServer::Impl::AddMissionRoutes() {
          SendJson(res, ToJson(plan));
          return Status::Ok();
        }},
+      {"POST",
+       R"(/api/v1/missions/([^/]+)/vehicles)",
+       "/api/v1/missions/{id}/vehicles",
+       "Field mode: a vehicle {name, sd, start: {lon, lat} or {cell: [row, col]}} joins the "
+       "mission where it is now (201, the mission); it is planned from then on and reports "
+       "like the others.",
+       [this](const httplib::Request& req, httplib::Response& res) -> Status {
+         json body;
+         LW_ASSIGN_OR_RETURN(body, ParseBody(req));
+         MissionView m;
+         LW_ASSIGN_OR_RETURN(m, missions->AddVehicle(PathPart(req, 1), body));
+         SendJson(res, ToJson(m), 201);
+         return Status::Ok();
+       },
+       {201}},
       {"POST", R"(/api/v1/missions/([^/]+)/vehicles/([^/]+)/retire)",
        "/api/v1/missions/{id}/vehicles/{name}/retire",
        "Field mode: take a vehicle out of the mission (the plan no longer counts on it).",

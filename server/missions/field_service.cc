@@ -1,5 +1,5 @@
 // MissionService's field routes: readings in (JSON or NDJSON, each judged), plans out, vehicles
-// retired, each event saved before it is answered so that a restarted server replays it.
+// added and retired, each event saved before it is answered so that a restarted server replays it.
 #include <chrono>
 
 #include "api/api_json.h"
@@ -199,6 +199,27 @@ Result<MissionView> MissionService::Retire(const std::string& id, const std::str
     if (!st.ok()) return Status::Conflict(st.message());
     LW_RETURN_IF_ERROR(
         SaveFieldEvent(*m, "retire", {{"vehicle", vehicle}}, {}, m->last_step_locked() + 1));
+    publisher_.Publish("missions/" + id, json{{"type", "field"},
+                                              {"mission", id},
+                                              {"revision", m->revision_locked()},
+                                              {"t", m->last_step_locked()}}
+                                             .dump());
+  }
+  return m->State();
+}
+
+Result<MissionView> MissionService::AddVehicle(const std::string& id, const json& body) {
+  std::shared_ptr<Mission> m;
+  {
+    Result<FieldVehicle> vehicle = ParseFieldVehicle(body, "vehicle.");
+    if (!vehicle.ok()) return vehicle.status();
+    LockedMission locked;
+    LW_ASSIGN_OR_RETURN(locked, Lock(id, true));
+    m = locked.mission;
+    LW_RETURN_IF_ERROR(m->AddVehicleLocked(vehicle.value()));
+    // The step it joins at is saved again, with the vehicle in it.
+    LW_RETURN_IF_ERROR(
+        SaveFieldEvent(*m, "add", ToJson(vehicle.value()), {}, m->last_step_locked()));
     publisher_.Publish("missions/" + id, json{{"type", "field"},
                                               {"mission", id},
                                               {"revision", m->revision_locked()},

@@ -14,6 +14,40 @@ namespace lakewatch {
 
 using nlohmann::json;
 
+Result<Mission::PlacedVehicle> Mission::PlaceVehicle(const FieldVehicle& v, const GridMap& map,
+                                                     const ValueRange& range,
+                                                     const FleetConfig& fleet,
+                                                     const std::string& at) {
+  std::optional<Cell> cell = v.start_cell;
+  if (v.start_lonlat) {
+    if (!map.geo())
+      return Status::InvalidArgument(at + "start: map " + map.name() +
+                                     " has no georeference: give the start cell");
+    cell = map.CellAt(*v.start_lonlat);
+    if (!cell)
+      return Status::InvalidArgument(at + "start: (lon, lat) is outside map " + map.name());
+  }
+  if (!map.IsWater(*cell))
+    return Status::InvalidArgument(at + "start: cell (" + std::to_string(cell->row) + ", " +
+                                   std::to_string(cell->col) + ") is not water on map " +
+                                   map.name());
+  // The GP works on [0, 1]: the SD in the readings' unit, over the range's span.
+  const double sd = v.sd / (range.high - range.low);
+  if (!(sd <= 1.0)) {
+    std::ostringstream msg;
+    msg << at << "sd: " << v.sd << " is more than the value range's span ("
+        << range.high - range.low << ")";
+    return Status::InvalidArgument(msg.str());
+  }
+  if (sd < fleet.sd_min || sd > fleet.sd_max) {  // where K(SD) is defined
+    std::ostringstream msg;
+    msg << at << "sd: " << sd << " is outside [" << fleet.sd_min << ", " << fleet.sd_max << "]"
+        << (range.is_default() ? "" : " (the SD over the value range's span)");
+    return Status::InvalidArgument(msg.str());
+  }
+  return PlacedVehicle{*cell, sd};
+}
+
 Result<std::unique_ptr<Mission>> Mission::Create(const std::string& id, const MissionSpec& spec,
                                                  const MissionPlannerMaker& make_planner,
                                                  bool keep_without_planner) {
@@ -51,34 +85,11 @@ Result<std::unique_ptr<Mission>> Mission::Create(const std::string& id, const Mi
     config.fleet.deployment_cells.clear();
     for (size_t i = 0; i < spec.vehicles.size(); ++i) {
       const FieldVehicle& v = spec.vehicles[i];
-      const std::string at = "vehicles[" + std::to_string(i) + "].start";
-      std::optional<Cell> cell = v.start_cell;
-      if (v.start_lonlat) {
-        if (!map.geo())
-          return Status::InvalidArgument(at + ": map " + map.name() +
-                                         " has no georeference: give the start cell");
-        cell = map.CellAt(*v.start_lonlat);
-        if (!cell) return Status::InvalidArgument(at + ": (lon, lat) is outside map " + map.name());
-      }
-      if (!map.IsWater(*cell))
-        return Status::InvalidArgument(at + ": cell (" + std::to_string(cell->row) + ", " +
-                                       std::to_string(cell->col) + ") is not water on map " +
-                                       map.name());
-      // The GP works on [0, 1]: the SD in the readings' unit, over the range's span.
-      const double sd = v.sd / (spec.value_range.high - spec.value_range.low);
-      if (!(sd <= 1.0))
-        return Status::InvalidArgument("vehicles[" + std::to_string(i) +
-                                       "].sd: " + std::to_string(v.sd) +
-                                       " is more than the value range's span");
-      if (sd < config.fleet.sd_min || sd > config.fleet.sd_max) {  // where K(SD) is defined
-        std::ostringstream msg;
-        msg << "vehicles[" << i << "].sd: " << sd << " is outside [" << config.fleet.sd_min << ", "
-            << config.fleet.sd_max << "]"
-            << (spec.value_range.is_default() ? "" : " (the SD over the value range's span)");
-        return Status::InvalidArgument(msg.str());
-      }
-      config.fleet.sensor_sds.push_back(sd);
-      config.fleet.deployment_cells.push_back(*cell);
+      Result<PlacedVehicle> placed = PlaceVehicle(v, map, spec.value_range, config.fleet,
+                                                  "vehicles[" + std::to_string(i) + "].");
+      if (!placed.ok()) return placed.status();
+      config.fleet.sensor_sds.push_back(placed.value().sd);
+      config.fleet.deployment_cells.push_back(placed.value().cell);
       m->vehicle_names_.push_back(v.name);
     }
     config.fleet.deployment = Deployment::kAssigned;
@@ -105,6 +116,7 @@ Result<std::unique_ptr<Mission>> Mission::Create(const std::string& id, const Mi
     m->pending_.assign(n, std::nullopt);
     m->last_reading_.assign(n, std::nullopt);
     m->retired_.assign(n, false);
+    m->joined_at_.assign(n, 0);
     Mission* self = m.get();
     m->episode_ =
         std::make_unique<Episode>(*m->scenario_, spec.episode,
@@ -189,7 +201,7 @@ MissionView Mission::State() const {
       if (const std::optional<FieldReading>& r = last_reading_[i])
         last = ViewOf(*r, vehicle_names_[i]);
       agent.field = AgentView::Field{vehicle_names_[i], static_cast<bool>(retired_[i]),
-                                     PlaceOf(a.position), last};
+                                     PlaceOf(a.position), last, joined_at_[i]};
     }
   }
   v.id = id_;

@@ -116,7 +116,7 @@ class Mission {
 
   // ---- field mode (each needs the lock held; refused in simulation mode) ----
   const std::vector<std::string>& vehicle_names() const { return vehicle_names_; }
-  int num_vehicles() const { return static_cast<int>(record_.sds.size()); }  // fixed when made
+  int num_vehicles() const { return static_cast<int>(record_.sds.size()); }  // joined ones too
   // Judges each item (ParseFieldReading, duplicates, stale times, vehicles done) and folds
   // the accepted ones into the episode: the k-th reading of each vehicle in the batch
   // (by time) makes the batch's k-th fleet step. `accepted` gets them, in batch order.
@@ -137,12 +137,27 @@ class Mission {
     return *plan_;
   }
   Status RetireLocked(int vehicle);
+  // A vehicle joins the fleet where the mission is now (step t): it reports and is planned
+  // from then on; its steps before t have no entry for it (joined_at() says from when).
+  // Refused, naming the key ("vehicle.name", "vehicle.start", ...), when its name is
+  // taken, its start is not free water, or the mission is finished.
+  Status AddVehicleLocked(const FieldVehicle& vehicle);
+  // The step each vehicle joined at (0: it started the mission).
+  const std::vector<int>& joined_at() const { return joined_at_; }
   int revision_locked() const { return revision_; }
   // Every accepted reading so far, in arrival order.
   const std::vector<FieldReading>& readings_locked() const { return readings_; }
 
  private:
   Mission() = default;
+  // A field vehicle's start cell and its SD on the GP's [0, 1] scale; errors name `at`'s keys.
+  struct PlacedVehicle {
+    Cell cell;
+    double sd = 0.0;
+  };
+  static Result<PlacedVehicle> PlaceVehicle(const FieldVehicle& v, const GridMap& map,
+                                            const ValueRange& range, const FleetConfig& fleet,
+                                            const std::string& at);
   void FoldLocked(const std::vector<FieldReading>& readings, std::vector<ReadingVerdict>* verdicts,
                   const std::vector<int>& item_of_reading, std::vector<FieldReading>* accepted);
   void RecordStepLocked(bool replace_start);
@@ -171,6 +186,7 @@ class Mission {
   std::set<std::pair<int, double>> seen_;  // (vehicle, time) of every accepted reading
   std::vector<std::optional<FieldReading>> last_reading_;  // per vehicle
   std::vector<bool> retired_;
+  std::vector<int> joined_at_;
   std::vector<int> readings_per_step_;  // readings in the GP after each recorded step
   size_t max_steps_ = 0;                // MaxMissionSteps of the map
   int readings_folded_ = 0;

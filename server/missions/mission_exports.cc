@@ -56,9 +56,11 @@ Result<json> Mission::TrajectoriesGeoJson() const {
   if (!map().geo()) return Status::InvalidArgument("map " + map().name() + " has no georeference");
   json features = json::array();
   for (size_t a = 0; a < record_.sds.size(); ++a) {
+    // A field vehicle that joined later has no place in the steps before it joined.
+    const int from = spec_.field() ? joined_at_[a] : 0;
     json coords = json::array();
-    for (const StepRecord& s : record_.steps) {
-      const LonLat p = *map().CellCenter(s.positions[a]);
+    for (size_t t = from; t < record_.steps.size(); ++t) {
+      const LonLat p = *map().CellCenter(record_.steps[t].positions[a]);
       coords.push_back({p.lon, p.lat});
     }
     features.push_back(
@@ -67,6 +69,7 @@ Result<json> Mission::TrajectoriesGeoJson() const {
           {{"vehicle", a},
            {"name", spec_.field() ? vehicle_names_[a] : "agent " + std::to_string(a)},
            {"sd", record_.sds[a]},
+           {"from_step", from},
            {"mission", id_}}},
          {"geometry", {{"type", "LineString"}, {"coordinates", coords}}}});
   }
@@ -132,10 +135,11 @@ Result<json> Mission::QGroundControlPlanLocked(int vehicle) const {
                      {"doJumpId", id++},
                      {"params", {0, 0, 0, nullptr, p.lat, p.lon, 0}}});
   };
-  LonLat home = *map().CellCenter(record_.steps.front().positions[vehicle]);
+  // Simulation: the path from its start; field: from where the vehicle is now to its next
+  // waypoint (a vehicle that joined later is in no step before it joined).
+  const LonLat home = *map().CellCenter(spec_.field() ? episode_->agents()[vehicle].position
+                                                      : record_.steps.front().positions[vehicle]);
   if (spec_.field()) {
-    // Where the vehicle should go now: from where it is to its next waypoint.
-    home = *map().CellCenter(episode_->agents()[vehicle].position);
     if (!plan_ || plan_->revision != revision_)
       return Status::InvalidArgument("no plan for the mission as it is now: GET .../next first");
     const VehicleWaypoint& planned = plan_->vehicles.at(vehicle);

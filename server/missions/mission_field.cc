@@ -236,6 +236,40 @@ void Mission::RouteLocked(int horizon) {
   }
 }
 
+Status Mission::AddVehicleLocked(const FieldVehicle& vehicle) {
+  LW_CHECK(spec_.field());
+  const std::string at = "vehicle.";
+  if (episode_->done())
+    return Status::Conflict("the mission is finished: start a new one to go on with this vehicle");
+  if (vehicle_names_.size() >= static_cast<size_t>(kMaxAgents))
+    return Status::Conflict("the mission has " + std::to_string(vehicle_names_.size()) +
+                            " vehicles, the most a mission takes");
+  if (std::find(vehicle_names_.begin(), vehicle_names_.end(), vehicle.name) != vehicle_names_.end())
+    return Status::Conflict(at + "name: the mission has a vehicle \"" + vehicle.name +
+                            "\" already");
+  Result<PlacedVehicle> placed =
+      PlaceVehicle(vehicle, map(), spec_.value_range, scenario_->config().fleet, at);
+  if (!placed.ok()) return placed.status();
+  const Cell cell = placed.value().cell;
+  for (size_t i = 0; i < vehicle_names_.size(); ++i)
+    if (episode_->agents()[i].active && episode_->agents()[i].position == cell)
+      return Status::Conflict(at + "start: cell (" + std::to_string(cell.row) + ", " +
+                              std::to_string(cell.col) + ") is where vehicle " + vehicle_names_[i] +
+                              " is");
+  episode_->AddAgent(cell, placed.value().sd);
+  if (planner_) planner_->AgentJoined(*episode_);
+  vehicle_names_.push_back(vehicle.name);
+  pending_.push_back(std::nullopt);
+  last_reading_.push_back(std::nullopt);
+  retired_.push_back(false);
+  joined_at_.push_back(episode_->t());
+  record_.sds.push_back(placed.value().sd);
+  // The step the fleet is at, again, with the vehicle at its start: its path starts there.
+  record_.steps.back() = CaptureStep(*episode_, /*with_maps=*/true);
+  ++revision_;
+  return Status::Ok();
+}
+
 Status Mission::RetireLocked(int vehicle) {
   LW_CHECK(spec_.field());
   if (vehicle < 0 || vehicle >= static_cast<int>(vehicle_names_.size()))

@@ -129,6 +129,10 @@ Result<std::shared_ptr<Mission>> MissionService::Load(const std::string& id) {
       } else if (e.Text(0) == "plan" && planner) {
         bool computed = false;
         mission->PlanLocked(&computed);
+      } else if (e.Text(0) == "add") {
+        Result<FieldVehicle> vehicle = ParseFieldVehicle(body, "vehicle.");
+        if (!vehicle.ok() || !mission->AddVehicleLocked(vehicle.value()).ok())
+          return damaged("a stored vehicle does not join");
       } else if (e.Text(0) == "retire") {
         const std::vector<std::string>& names = mission->vehicle_names();
         const auto it = std::find(names.begin(), names.end(), body["vehicle"].get<std::string>());

@@ -65,10 +65,11 @@ class MissionService {
   // per line, so that one malformed line is refused alone): every accepted reading is in
   // the database before the reply.
   Result<ReadingsReport> AddReadings(const std::string& id, const std::string& body, bool ndjson);
-  // The next waypoints (Mission::PlanLocked), recorded when newly planned.
   // Field mode: the plan (PlanLocked) with routes of `horizon` moves, logged when new.
   Result<FieldPlan> Next(const std::string& id, int horizon = 1);
   Result<MissionView> Retire(const std::string& id, const std::string& vehicle);
+  // A vehicle {name, sd, start} joins the mission where it is now (Mission::AddVehicleLocked).
+  Result<MissionView> AddVehicle(const std::string& id, const nlohmann::json& vehicle);
   // vehicle,time,lon,lat,row,col,value,received (seconds since the epoch).
   Result<std::string> ReadingsCsv(const std::string& id);
   // A vehicle's QGroundControl .plan file (field: its next waypoint, planning if need be).

@@ -29,43 +29,57 @@ Result<std::vector<FieldVehicle>> ParseVehicles(const json& body) {
   std::vector<FieldVehicle> out;
   std::set<std::string> names;
   for (size_t i = 0; i < body["vehicles"].size(); ++i) {
-    const json& v = body["vehicles"][i];
     const std::string at = "vehicles[" + std::to_string(i) + "]";
-    if (!v.is_object()) return Status::InvalidArgument(at + ": expected {name, sd, start}");
-    LW_RETURN_IF_ERROR(JsonReader(v, at).OnlyKeys({"name", "sd", "start"}));
-    FieldVehicle f;
-    if (!v.contains("name") || !v["name"].is_string() ||
-        !ValidToken(v["name"].get<std::string>(), 32))
-      return Status::InvalidArgument(
-          at + ".name: expected a name of letters, digits, '-', '_' (at most 32)");
-    f.name = v["name"].get<std::string>();
-    if (!names.insert(f.name).second)
-      return Status::InvalidArgument(at + ".name: \"" + f.name + "\" is given twice");
-    if (!v.contains("sd") || !v["sd"].is_number() || !(v["sd"].get<double>() > 0.0) ||
-        !std::isfinite(v["sd"].get<double>()))
-      return Status::InvalidArgument(at +
-                                     ".sd: expected the sensor SD, a positive number (in the unit "
-                                     "of the readings)");
-    f.sd = v["sd"].get<double>();
-    const json start = v.value("start", json());
-    if (start.is_object() && start.contains("cell")) {
-      const std::optional<Cell> cell = JsonCell(start["cell"]);
-      if (!cell || start.size() != 1)
-        return Status::InvalidArgument(at + ".start: expected {\"cell\": [row, col]}");
-      f.start_cell = *cell;
-    } else if (start.is_object() && start.size() == 2 && start.contains("lon") &&
-               start.contains("lat") && start["lon"].is_number() && start["lat"].is_number()) {
-      f.start_lonlat = LonLat{start["lon"].get<double>(), start["lat"].get<double>()};
-    } else {
-      return Status::InvalidArgument(
-          at + ".start: expected {\"lon\", \"lat\"} or {\"cell\": [row, col]}");
-    }
-    out.push_back(f);
+    Result<FieldVehicle> f = ParseFieldVehicle(body["vehicles"][i], at + ".");
+    if (!f.ok()) return f.status();
+    if (!names.insert(f.value().name).second)
+      return Status::InvalidArgument(at + ".name: \"" + f.value().name + "\" is given twice");
+    out.push_back(f.take());
   }
   return out;
 }
 
 }  // namespace
+
+Result<FieldVehicle> ParseFieldVehicle(const json& v, const std::string& at) {
+  if (!v.is_object())
+    return Status::InvalidArgument((at.empty() ? "body" : at.substr(0, at.size() - 1)) +
+                                   ": expected {name, sd, start}");
+  LW_RETURN_IF_ERROR(JsonReader(v, at.empty() ? "" : at.substr(0, at.size() - 1))
+                         .OnlyKeys({"name", "sd", "start"}));
+  FieldVehicle f;
+  if (!v.contains("name") || !v["name"].is_string() ||
+      !ValidToken(v["name"].get<std::string>(), 32))
+    return Status::InvalidArgument(
+        at + "name: expected a name of letters, digits, '-', '_' (at most 32)");
+  f.name = v["name"].get<std::string>();
+  if (!v.contains("sd") || !v["sd"].is_number() || !(v["sd"].get<double>() > 0.0) ||
+      !std::isfinite(v["sd"].get<double>()))
+    return Status::InvalidArgument(
+        at + "sd: expected the sensor SD, a positive number (in the unit of the readings)");
+  f.sd = v["sd"].get<double>();
+  const json start = v.value("start", json());
+  if (start.is_object() && start.contains("cell")) {
+    const std::optional<Cell> cell = JsonCell(start["cell"]);
+    if (!cell || start.size() != 1)
+      return Status::InvalidArgument(at + "start: expected {\"cell\": [row, col]}");
+    f.start_cell = *cell;
+  } else if (start.is_object() && start.size() == 2 && start.contains("lon") &&
+             start.contains("lat") && start["lon"].is_number() && start["lat"].is_number()) {
+    f.start_lonlat = LonLat{start["lon"].get<double>(), start["lat"].get<double>()};
+  } else {
+    return Status::InvalidArgument(at +
+                                   "start: expected {\"lon\", \"lat\"} or {\"cell\": [row, col]}");
+  }
+  return f;
+}
+
+json ToJson(const FieldVehicle& v) {
+  const json start = v.start_cell
+                         ? json{{"cell", {v.start_cell->row, v.start_cell->col}}}
+                         : json{{"lon", v.start_lonlat->lon}, {"lat", v.start_lonlat->lat}};
+  return {{"name", v.name}, {"sd", v.sd}, {"start", start}};
+}
 
 Result<MissionSpec> ParseMissionSpec(const json& body) {
   if (!body.is_object()) return Status::InvalidArgument("body: expected a JSON object");
@@ -190,11 +204,7 @@ json ToJson(const MissionSpec& s) {
   if (!s.map_upload.is_null()) j["map"] = s.map_upload;
   if (s.field()) {
     json vehicles = json::array();
-    for (const FieldVehicle& v : s.vehicles) {
-      json start = v.start_cell ? json{{"cell", {v.start_cell->row, v.start_cell->col}}}
-                                : json{{"lon", v.start_lonlat->lon}, {"lat", v.start_lonlat->lat}};
-      vehicles.push_back({{"name", v.name}, {"sd", v.sd}, {"start", start}});
-    }
+    for (const FieldVehicle& v : s.vehicles) vehicles.push_back(ToJson(v));
     j["vehicles"] = vehicles;
     if (!s.value_range.is_default())
       j["value_range"] = {

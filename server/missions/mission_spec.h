@@ -65,5 +65,9 @@ inline size_t MaxMissionSteps(size_t cells) {
 // Strict: unknown keys, wrong types and out-of-range values are refused, naming the key.
 Result<MissionSpec> ParseMissionSpec(const nlohmann::json& body);
 nlohmann::json ToJson(const MissionSpec& spec);
+// One vehicle {name, sd, start}; `at` prefixes the keys its errors name ("vehicles[2].",
+// or "" for a body that is the vehicle).
+Result<FieldVehicle> ParseFieldVehicle(const nlohmann::json& vehicle, const std::string& at);
+nlohmann::json ToJson(const FieldVehicle& vehicle);
 
 }  // namespace lakewatch

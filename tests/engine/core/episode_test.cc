@@ -9,6 +9,7 @@
 
 #include "core/episode_record.h"
 #include "core/map_library.h"
+#include "planners/planner_factory.h"
 #include "planners/random_walker.h"
 #include "planners/run_episode.h"
 #include "test_maps.h"
@@ -387,6 +388,97 @@ TEST(Episode, FieldStartWithoutReadingsIsThePriorAndRetiringEveryVehicleEndsIt) 
   EXPECT_FALSE(field.agents()[0].active);
   field.Retire(3);
   EXPECT_TRUE(field.done());
+}
+
+// A vehicle that joins a field episode midway: it is the last agent, with its SD's
+// knowledge value and its own budget; it took no part in the step the fleet is at; it moves
+// and samples from the next step on, past the GP capacity the first fleet was given.
+TEST(Episode, AVehicleJoinsMidwayAndSamplesFromTheNextStep) {
+  Result<GridMap> map = LoadBuiltinMap("ypacarai");
+  ASSERT_TRUE(map.ok());
+  EnvironmentConfig config;
+  config.fleet.sensor_sds = {0.05};
+  config.fleet.deployment = Deployment::kAssigned;  // the map's first deployment cell
+  config.fleet.budget = 40;
+  const Scenario s = MakeScenario(config, map.take());
+  std::vector<std::optional<double>> pending(1, 0.5);
+  Episode field(s, 0, [&](int agent, const Cell&) { return pending[agent]; });
+  const int first_capacity = field.gp().capacity();
+  RandomWalker walker;
+  walker.Reset(field);
+  auto step = [&] {
+    std::vector<std::optional<Cell>> cells;
+    const std::vector<int> actions = walker.Act(field);
+    for (size_t i = 0; i < field.agents().size(); ++i)
+      cells.push_back(actions[i] < 0 ? std::nullopt
+                                     : std::optional<Cell>(ActionDestination(
+                                           field.agents()[i].position, actions[i], 2)));
+    field.StepTo(cells);
+  };
+  for (int k = 0; k < 5; ++k) step();
+  // Where it joins: a water cell nobody is on.
+  Cell start = s.map().water_cells()[s.map().water_cells().size() / 2];
+  ASSERT_FALSE(start == field.agents()[0].position);
+  const std::vector<double> mean_before = field.mean_map();
+  const int index = field.AddAgent(start, 0.01);
+  pending.push_back(0.75);
+  walker.AgentJoined(field);
+  EXPECT_EQ(index, 1);
+  ASSERT_EQ(field.agents().size(), 2u);
+  const AgentState& joined = field.agents()[1];
+  EXPECT_EQ(joined.position, start);
+  EXPECT_TRUE(joined.active);
+  EXPECT_FALSE(joined.acted_last);
+  EXPECT_EQ(joined.distance, 0.0);
+  EXPECT_GT(joined.knowledge, field.agents()[0].knowledge);  // the better sensor
+  EXPECT_EQ(field.mean_map(), mean_before);                  // it has read nothing yet
+  EXPECT_GT(field.gp().capacity(), first_capacity);
+  const int t = field.t();
+  while (!field.done() && field.t() < t + 25) step();
+  EXPECT_TRUE(field.agents()[1].acted_last || !field.agents()[1].active);
+  EXPECT_GT(field.agents()[1].distance, 0.0);
+  EXPECT_GT(field.gp().num_samples(), first_capacity);  // room made by AddAgent
+  Observation o;
+  field.Observe(1, o);  // the joined vehicle is observed like any other
+  EXPECT_EQ(o.observer, field.agents()[1].position);
+}
+
+// Each planner makes the state of a vehicle that joins and keeps the others' as they were.
+TEST(Episode, EveryHeuristicPlansForAVehicleThatJoined) {
+  Result<GridMap> map = LoadBuiltinMap("ypacarai");
+  ASSERT_TRUE(map.ok());
+  EnvironmentConfig config;
+  config.fleet.full_action_mask = true;
+  const Scenario s = MakeScenario(config, map.take());
+  for (const char* name : {"random", "lawnmower", "pso"}) {
+    Episode e(s, 1);
+    Result<std::unique_ptr<Planner>> made = MakePlanner(name, s.config());
+    ASSERT_TRUE(made.ok()) << made.message();
+    std::unique_ptr<Planner> planner = made.take();
+    planner->Reset(e);
+    for (int k = 0; k < 3; ++k) e.Step(planner->Act(e));
+    std::set<Cell> taken;
+    for (const AgentState& a : e.agents()) taken.insert(a.position);
+    Cell start = s.map().water_cells().front();
+    for (const Cell& c : s.map().water_cells())
+      if (!taken.count(c) && s.map().IsWater({c.row + 2, c.col + 2})) {
+        start = c;
+        break;
+      }
+    e.AddAgent(start, 0.03);
+    planner->AgentJoined(e);
+    for (int k = 0; k < 4 && !e.done(); ++k) {
+      const std::vector<int> actions = planner->Act(e);
+      ASSERT_EQ(actions.size(), 5u) << name;
+      for (size_t i = 0; i < actions.size(); ++i) {
+        if (e.agents()[i].active) {
+          ASSERT_TRUE(e.SafeActions(i)[actions[i]]) << name << " agent " << i;
+        }
+      }
+      e.Step(actions);
+    }
+    EXPECT_GT(e.agents()[4].distance, 0.0) << name;
+  }
 }
 
 }  // namespace

@@ -83,6 +83,39 @@ TEST(GpSurrogate, IncrementalUpdateEqualsFullRefit) {
   }
 }
 
+// Growing the capacity midway (a vehicle joins a field mission) keeps the samples and the
+// factor: the posterior and a fit go on exactly as in a GP made that large from the start,
+// in float64 and in float32 (whose buffers are its own), past the capacity it was made with.
+TEST(GpSurrogate, ReserveKeepsTheSamplesAndTheFactor) {
+  for (Precision precision : {Precision::kFloat64, Precision::kFloat32}) {
+    GpConfig config;  // the reference fit, hyperparameters moving every batch
+    config.precision = precision;
+    const auto batches = RandomBatches(30, 20, 15, 7);
+    GpSurrogate grown(config, 20, 15, AllCells(20, 15), 40),
+        large(config, 20, 15, AllCells(20, 15), 200);
+    for (size_t k = 0; k < batches.size(); ++k) {
+      if (k == 8) {
+        EXPECT_GT(grown.num_samples(), 25);  // near its first capacity
+        grown.Reserve(200);
+        grown.Reserve(100);  // never shrinks
+        EXPECT_EQ(grown.capacity(), 200);
+      }
+      for (GpSurrogate* gp : {&grown, &large}) {
+        gp->AddSamples(batches[k]);
+        gp->Fit();
+        gp->Predict();
+      }
+      ASSERT_EQ(grown.num_samples(), large.num_samples());
+      ASSERT_EQ(grown.length_scale(), large.length_scale()) << "batch " << k;
+      for (int i = 0; i < grown.mean().size(); ++i) {
+        ASSERT_NEAR(grown.mean()[i], large.mean()[i], 1e-12) << "batch " << k;
+        ASSERT_NEAR(grown.stddev()[i], large.stddev()[i], 1e-12) << "batch " << k;
+      }
+    }
+    EXPECT_GT(grown.num_samples(), 40);  // beyond the capacity it was made with
+  }
+}
+
 // The loss from an independent dense computation of Rasmussen & Williams Eq. 2.30.
 double DenseLoss(const GpSurrogate& gp, double l, double s) {
   const int n = gp.num_samples();

@@ -398,7 +398,7 @@ TEST(FieldMission, SpecsAreCheckedAndMapsCanBeUploaded) {
   spec = FieldSpec();
   spec["value_range"] = {{"low", 0}, {"high", 50}, {"unit", "mg/L"}};
   spec["vehicles"][0]["sd"] = 60;
-  EXPECT_NE(message(spec).find("vehicles[0].sd: 60.000000 is more than the value range's span"),
+  EXPECT_NE(message(spec).find("vehicles[0].sd: 60 is more than the value range's span"),
             std::string::npos);
   spec["vehicles"][0]["sd"] = 0.5;
   EXPECT_NE(message(spec).find("vehicles[1].sd: 0.001 is outside [0.005, 0.5] (the SD over the "
@@ -747,6 +747,118 @@ TEST(FieldMission, AMapIsPreviewedAndClickedStartsSnapToWaterOrAreRefusedInWords
   const auto bad = srv.Post("/api/v1/maps/preview", {{"map", "ypacarai"}, {"points", {{1}}}});
   testing::ExpectError(bad, 400, "invalid_parameter");
   EXPECT_NE(bad.raw.find("points[0]: expected [lon, lat]"), std::string::npos) << bad.raw;
+}
+
+// A vehicle added to a mission under way: refused in words where its name, start or SD
+// cannot be; once in, it is at its start in the step it joined at (and in no step before),
+// planned, takes readings, has its own .plan and track, and a restarted server replays it.
+TEST(FieldMission, AVehicleAddedUnderWayIsPlannedReportsAndSurvivesARestart) {
+  testing::TestServer srv("field_add");
+  ASSERT_TRUE(srv.server);
+  const auto created = srv.Post("/api/v1/missions", FieldSpec());
+  ASSERT_EQ(created.status, 201) << created.raw;
+  const std::string id = created.body["id"];
+  const std::string base = "/api/v1/missions/" + id;
+  auto reading = [](const char* vehicle, int row, int col, double value, double time) {
+    return json{{"vehicle", vehicle}, {"cell", {row, col}}, {"value", value}, {"time", time}};
+  };
+  auto r = srv.Post(base + "/readings",
+                    {{"readings",
+                      {reading("alpha", 46, 28, 0.1, 0), reading("bravo", 46, 31, 0.2, 0),
+                       reading("alpha", 44, 28, 0.3, 1), reading("bravo", 44, 31, 0.4, 1),
+                       reading("alpha", 42, 28, 0.3, 2)}}});
+  ASSERT_EQ(r.status, 200) << r.raw;
+  ASSERT_EQ(r.body["t"], 2);
+  const GridMap lake = LoadBuiltinMap("ypacarai").take();
+  Cell free{-1, -1}, land{-1, -1};
+  for (int c = 33; c < lake.cols() && free.row < 0; ++c)
+    if (lake.IsWater({44, c})) free = {44, c};
+  for (int c = 0; c < lake.cols() && land.row < 0; ++c)
+    if (!lake.IsWater({44, c})) land = {44, c};
+  ASSERT_GE(free.row, 0);
+  ASSERT_GE(land.row, 0);
+  auto vehicle = [](const std::string& name, double sd, const Cell& start) {
+    return json{{"name", name}, {"sd", sd}, {"start", {{"cell", {start.row, start.col}}}}};
+  };
+  struct Refusal {
+    json body;
+    int status;
+    const char* words;
+  };
+  for (const Refusal& bad : std::vector<Refusal>{
+           {vehicle("alpha", 0.02, free), 409, "vehicle.name: the mission has a vehicle \"alpha\""},
+           {vehicle("charlie", 0.02, land), 400, "vehicle.start: cell (44, "},
+           {vehicle("charlie", 0.02, {42, 28}), 409, "is where vehicle alpha is"},
+           {vehicle("charlie", 5.0, free), 400,
+            "vehicle.sd: 5 is more than the value range's span (1)"},
+           {vehicle("charlie", 0.9, free), 400, "vehicle.sd: 0.9 is outside"},
+           {json{{"name", "charlie"}, {"start", {{"cell", {44, 34}}}}}, 400,
+            "vehicle.sd: expected"},
+           {json{{"name", "charlie"}, {"sd", 0.02}, {"start", {{"cell", {44, 34}}}}, {"speed", 2}},
+            400, "speed"}}) {
+    const auto refused = srv.Post(base + "/vehicles", bad.body);
+    EXPECT_EQ(refused.status, bad.status) << refused.raw;
+    EXPECT_NE(refused.body.value("message", "").find(bad.words), std::string::npos)
+        << bad.words << " in " << refused.raw;
+  }
+  const json steps_before = srv.Get(base + "/steps").body["items"];
+  const auto added = srv.Post(base + "/vehicles", vehicle("charlie", 0.02, free));
+  ASSERT_EQ(added.status, 201) << added.raw;
+  ASSERT_EQ(added.body["agents"].size(), 3u);
+  const json charlie = added.body["agents"][2];
+  EXPECT_EQ(charlie["name"], "charlie");
+  EXPECT_EQ(charlie["joined_at"], 2);
+  EXPECT_EQ(charlie["position"], json({free.row, free.col}));
+  EXPECT_TRUE(charlie["active"].get<bool>());
+  EXPECT_EQ(added.body["agents"][0]["joined_at"], 0);
+  // The steps before it joined are as they were; the one it joined at has it at its start.
+  json steps = srv.Get(base + "/steps").body["items"];
+  ASSERT_EQ(steps.size(), 3u);
+  EXPECT_EQ(steps[0], steps_before[0]);
+  EXPECT_EQ(steps[1], steps_before[1]);
+  EXPECT_EQ(steps[1]["positions"].size(), 2u);
+  ASSERT_EQ(steps[2]["positions"].size(), 3u);
+  EXPECT_EQ(steps[2]["positions"][2], json({free.row, free.col}));
+  EXPECT_EQ(steps[2]["positions"][0], steps_before[2]["positions"][0]);
+  // Planned with the others, then it reports like them.
+  const json plan = srv.Get(base + "/next").body;
+  ASSERT_EQ(plan["vehicles"].size(), 3u) << plan.dump();
+  ASSERT_TRUE(plan["vehicles"][2]["waypoint"].is_object()) << plan.dump();
+  const json to = plan["vehicles"][2]["waypoint"]["cell"];
+  EXPECT_EQ(srv.Get(base + "/plan?vehicle=2").status, 200);
+  r = srv.Post(base + "/readings",
+               {{"readings",
+                 {reading("charlie", free.row, free.col, 0.6, 10),
+                  reading("charlie", to[0].get<int>(), to[1].get<int>(), 0.7, 11),
+                  reading("alpha", 40, 28, 0.2, 3)}}});
+  ASSERT_EQ(r.status, 200) << r.raw;
+  EXPECT_EQ(r.body["accepted"], 3) << r.raw;
+  steps = srv.Get(base + "/steps").body["items"];
+  ASSERT_EQ(steps.size(), 5u);
+  EXPECT_EQ(steps[3]["readings"][2], 0.6);  // at its start: a step of no distance
+  EXPECT_EQ(steps[4]["positions"][2], to);
+  EXPECT_GT(steps[4]["distances"][2].get<double>(), 0.0);
+  const json tracks = srv.Get(base + "/trajectories.geojson").body;
+  ASSERT_EQ(tracks["features"].size(), 3u);
+  EXPECT_EQ(tracks["features"][2]["properties"]["from_step"], 2);
+  EXPECT_EQ(tracks["features"][2]["geometry"]["coordinates"].size(), 3u);  // steps 2 to 4
+  EXPECT_EQ(tracks["features"][0]["geometry"]["coordinates"].size(), 5u);
+  for (int t : {1, 2, 4})
+    EXPECT_EQ(srv.Get(base + "/frames/" + std::to_string(t) + "/trajectories.png").status, 200);
+  // A restarted server replays the log, the vehicle's joining with it.
+  const json state_before = srv.Get(base).body;
+  srv.server.reset();
+  srv.server = ApiServer::Start(srv.options).take();
+  srv.client = std::make_unique<httplib::Client>("127.0.0.1", srv.server->port());
+  const json state_after = srv.Get(base).body;
+  EXPECT_EQ(state_after["agents"], state_before["agents"]);
+  EXPECT_EQ(srv.Get(base + "/steps").body["items"], steps);
+  // A finished mission takes no new vehicle.
+  for (const char* name : {"alpha", "bravo", "charlie"})
+    ASSERT_EQ(srv.Post(base + "/vehicles/" + std::string(name) + "/retire").status, 200);
+  const auto late = srv.Post(base + "/vehicles", vehicle("delta", 0.02, {46, 28}));
+  EXPECT_EQ(late.status, 409) << late.raw;
+  EXPECT_NE(late.body.value("message", "").find("finished"), std::string::npos) << late.raw;
 }
 
 }  // namespace
