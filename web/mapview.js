@@ -134,7 +134,11 @@ export class MissionMap {
     this.sds = collection.features.map((f) => f.properties.sd);
     const colour = (i) => vehicleColour(this.sds, i);
     collection.features.forEach((f, i) => {
-      const points = f.geometry.coordinates.slice(0, step + 1).map(([lon, lat]) => [lat, lon]);
+      // A vehicle that joined at step from_step has no point before it.
+      const first = f.properties.from_step || 0;
+      const points = f.geometry.coordinates
+        .slice(0, Math.max(0, step + 1 - first))
+        .map(([lon, lat]) => [lat, lon]);
       if (!points.length) return;
       L.polyline(points, { color: colour(i), weight: 2 }).addTo(this.tracks);
       const here = points[points.length - 1];

@@ -16,8 +16,8 @@ const std::vector<std::vector<const char*>>& Migrations() {
        " spec TEXT NOT NULL, state TEXT NOT NULL, steps INTEGER NOT NULL DEFAULT 0)",
        "CREATE TABLE IF NOT EXISTS mission_steps(mission_id TEXT NOT NULL,"
        " t INTEGER NOT NULL, record TEXT NOT NULL, PRIMARY KEY(mission_id, t))",
-       // Field missions: their log (readings batches, plans, retirements), replayed in
-       // order to rebuild them, and every accepted reading (the CSV export).
+       // Field missions: their log (readings batches, plans, vehicles added, retirements),
+       // replayed in order to rebuild them, and every accepted reading (the CSV export).
        "CREATE TABLE IF NOT EXISTS field_events(mission_id TEXT NOT NULL, seq INTEGER NOT NULL,"
        " kind TEXT NOT NULL, body TEXT NOT NULL, PRIMARY KEY(mission_id, seq))",
        "CREATE TABLE IF NOT EXISTS field_readings(mission_id TEXT NOT NULL, vehicle TEXT NOT NULL,"

@@ -335,6 +335,85 @@ test("field mode operated from the page: readings from a CSV, a vehicle retired,
   await p.close();
 });
 
+test('a vehicle added to a field mission under way, from the page: refused in words, then planned and reporting', async () => {
+  const m = await api('POST', '/missions', {
+    mode: 'field',
+    planner: 'random',
+    vehicles: [
+      { name: 'alpha', sd: 0.02, start: { cell: [46, 28] } },
+      { name: 'bravo', sd: 0.05, start: { cell: [46, 31] } },
+    ],
+  });
+  await api('POST', `/missions/${m.id}/readings`, {
+    readings: [
+      { vehicle: 'alpha', cell: [46, 28], value: 0.3, time: 0 },
+      { vehicle: 'bravo', cell: [46, 31], value: 0.2, time: 0 },
+      { vehicle: 'alpha', cell: [44, 28], value: 0.4, time: 1 },
+      { vehicle: 'bravo', cell: [44, 31], value: 0.3, time: 1 },
+    ],
+  });
+  const p = await page(`#/missions/${m.id}?step=1&follow=1`);
+  await p.waitForSelector('#add-vehicle');
+  // The map view (the lake has a georeference) makes lon, lat the default start.
+  await p.waitForFunction(() => document.querySelector('#new-vehicle-start-kind').value === 'lonlat', null, {
+    timeout: ms(10000),
+  });
+  const add = async (name, sd, start) => {
+    await p.fill('#new-vehicle-name', name);
+    await p.fill('#new-vehicle-sd', sd);
+    await p.selectOption('#new-vehicle-start-kind', 'cell');
+    await p.fill('#new-vehicle-start', start);
+    await p.click('#add-vehicle');
+  };
+  const said = async (pattern) => {
+    await p.waitForFunction(
+      (source) => new RegExp(source).test(document.querySelector('#field-error').textContent),
+      pattern.source,
+    );
+    assert.equal(await p.isVisible('#field-error'), true);
+  };
+  await add('alpha', '0.03', '42, 28');
+  await said(/^New vehicle's name: the mission has a vehicle "alpha" already$/);
+  await add('charlie', '', '42, 28');
+  await said(/^New vehicle's SD: a positive number/);
+  await add('charlie', '0.03', '0, 0');
+  await said(/^New vehicle's start: cell \(0, 0\) is not water on map ypacarai$/);
+  await add('charlie', '0.03', '44, 28');
+  await said(/^New vehicle's start: cell \(44, 28\) is where vehicle alpha is$/);
+  assert.equal((await api('GET', `/missions/${m.id}`)).agents.length, 2); // nothing was added
+  // Now a free cell: it joins at step 1, at its start; the error is gone.
+  await add('charlie', '0.03', '42, 28');
+  await p.waitForSelector('#last-readings tr[data-vehicle="charlie"]');
+  assert.equal(await p.isVisible('#field-error'), false);
+  const state = await api('GET', `/missions/${m.id}`);
+  assert.equal(state.agents.length, 3);
+  assert.equal(state.agents[2].joined_at, 1);
+  assert.deepEqual(state.agents[2].position, [42, 28]);
+  assert.match(await p.locator('#agents tbody tr').nth(2).innerText(), /^charlie\s+0\.030\s+/);
+  await p.waitForSelector('a.vehicle-plan[download$="-charlie.plan"]');
+  // Before it joined, the step says so.
+  await p.fill('#step', '0');
+  await p.waitForFunction(() =>
+    document.querySelector('#agents tr.not-joined')?.textContent.includes('joins at step 1'),
+  );
+  // Planned with the others; its reading at its first waypoint makes it move.
+  await p.click('#plan-next');
+  await p.waitForFunction(() => document.querySelectorAll('#waypoints tr[data-vehicle]').length === 3);
+  const plan = await api('GET', `/missions/${m.id}/next`);
+  const to = plan.vehicles[2].waypoint.cell;
+  await api('POST', `/missions/${m.id}/readings`, {
+    readings: [{ vehicle: 'charlie', cell: to, value: 0.55, time: 2 }],
+  });
+  await p.waitForFunction(() =>
+    /0\.5500/.test(document.querySelector('#last-readings tr[data-vehicle="charlie"]').textContent),
+  );
+  const steps = (await api('GET', `/missions/${m.id}/steps`)).items;
+  assert.deepEqual(steps.at(-1).positions[2], to);
+  assert.equal(steps[0].positions.length, 2);
+  if (shots) await p.screenshot({ path: join(shots, 'dashboard_field_vehicle_added.png'), fullPage: true });
+  await p.close();
+});
+
 test('the map a crew can read: scale bar, legend with its scale, pointer lon/lat, vehicles named in their frame colours', async () => {
   const m = await api('POST', '/missions', {
     planner: 'lawnmower',

@@ -110,6 +110,14 @@ export async function missionView(box, id, params) {
         geoPanel.hidden = false;
         geo = new MissionMap(geoBox, session.server.tiles || '');
         onLeave(box, () => geo.remove());
+        if (field) {
+          geo.map.on('click', (e) => placeNewVehicle(e.latlng.lng, e.latlng.lat));
+          // A map with a georeference: starts in lon, lat by default.
+          if (!newStart.value) {
+            newStartKind.value = 'lonlat';
+            newStartKind.dispatchEvent(new Event('change'));
+          }
+        }
       }
       geoTracks = tracks;
       tracksStale = false;
@@ -231,15 +239,24 @@ export async function missionView(box, id, params) {
     const s = steps[step];
     agents.replaceChildren(
       ...state.agents.map((a, i) =>
-        el(
-          'tr',
-          {},
-          el('td', { text: a.name || `agent ${i}` }),
-          el('td', { text: fmt(a.sd, 3) }),
-          el('td', { text: fmt(Math.max(0, state.budget - s.distances[i]), 1) }),
-          el('td', { text: fmt(s.rewards[i], 2) }),
-          el('td', { text: a.retired ? 'retired' : s.active[i] ? 'yes' : 'no' }),
-        ),
+        // A field vehicle that joined later is in no step before it joined.
+        i >= s.distances.length
+          ? el(
+              'tr',
+              { class: 'not-joined' },
+              el('td', { text: a.name || `agent ${i}` }),
+              el('td', { text: fmt(a.sd, 3) }),
+              el('td', { colspan: '3', class: 'muted', text: `joins at step ${a.joined_at}` }),
+            )
+          : el(
+              'tr',
+              {},
+              el('td', { text: a.name || `agent ${i}` }),
+              el('td', { text: fmt(a.sd, 3) }),
+              el('td', { text: fmt(Math.max(0, state.budget - s.distances[i]), 1) }),
+              el('td', { text: fmt(s.rewards[i], 2) }),
+              el('td', { text: a.retired ? 'retired' : s.active[i] ? 'yes' : 'no' }),
+            ),
       ),
     );
     drawCharts();
@@ -418,46 +435,49 @@ export async function missionView(box, id, params) {
     ),
   );
 
-  downloads.append(
-    ...present(
-      'Download: ',
-      el('a', {
-        href: `/api/v1/missions/${id}/trajectories.geojson`,
-        download: `${id}.geojson`,
-        text: 'trajectories (GeoJSON)',
-      }),
-      el('a', {
-        href: `/api/v1/missions/${id}/map.geojson`,
-        download: `${id}-map.geojson`,
-        text: 'map cells, mean and std (GeoJSON)',
-      }),
-      field
-        ? el('a', {
-            id: 'readings-csv',
-            href: `/api/v1/missions/${id}/readings.csv`,
-            download: `${id}-readings.csv`,
-            text: 'readings (CSV)',
-          })
-        : null,
-      // QGroundControl: each vehicle's .plan (the lake as its geofence), by its name, and the
-      // fleet's in one archive.
-      ...state.agents.map((a, i) => {
-        const name = a.name || `agent-${i}`;
-        return el('a', {
-          class: 'vehicle-plan',
-          href: `/api/v1/missions/${id}/plan?vehicle=${i}`,
-          download: `${id}-${name}.plan`,
-          text: `${name} (.plan)`,
-        });
-      }),
-      el('a', {
-        id: 'fleet-plans',
-        href: `/api/v1/missions/${id}/plans.tar`,
-        download: `${id}-plans.tar`,
-        text: 'the fleet (.plan files, .tar)',
-      }),
-    ),
-  );
+  // The downloads, each vehicle's .plan among them (drawn again when a vehicle joins).
+  const drawDownloads = () =>
+    downloads.replaceChildren(
+      ...present(
+        'Download: ',
+        el('a', {
+          href: `/api/v1/missions/${id}/trajectories.geojson`,
+          download: `${id}.geojson`,
+          text: 'trajectories (GeoJSON)',
+        }),
+        el('a', {
+          href: `/api/v1/missions/${id}/map.geojson`,
+          download: `${id}-map.geojson`,
+          text: 'map cells, mean and std (GeoJSON)',
+        }),
+        field
+          ? el('a', {
+              id: 'readings-csv',
+              href: `/api/v1/missions/${id}/readings.csv`,
+              download: `${id}-readings.csv`,
+              text: 'readings (CSV)',
+            })
+          : null,
+        // QGroundControl: each vehicle's .plan (the lake as its geofence), by its name, and the
+        // fleet's in one archive.
+        ...state.agents.map((a, i) => {
+          const name = a.name || `agent-${i}`;
+          return el('a', {
+            class: 'vehicle-plan',
+            href: `/api/v1/missions/${id}/plan?vehicle=${i}`,
+            download: `${id}-${name}.plan`,
+            text: `${name} (.plan)`,
+          });
+        }),
+        el('a', {
+          id: 'fleet-plans',
+          href: `/api/v1/missions/${id}/plans.tar`,
+          download: `${id}-plans.tar`,
+          text: 'the fleet (.plan files, .tar)',
+        }),
+      ),
+    );
+  drawDownloads();
 
   // The mission's state where people look, and why it ended; the buttons that cannot act
   // now are disabled (and say why when hovered).
@@ -559,6 +579,75 @@ export async function missionView(box, id, params) {
       draw();
     }, fieldProblem),
   );
+  // A vehicle joins the mission where it is now: its name (what its readings name), its
+  // sensor's SD in the readings' unit, and its start (typed, or a click on the map below).
+  const unit = state.spec.value_range?.unit;
+  const newName = el('input', { id: 'new-vehicle-name', size: '10', autocomplete: 'off' });
+  const newSd = el('input', { id: 'new-vehicle-sd', type: 'number', min: '0', step: 'any', size: '6' });
+  const newStartKind = el(
+    'select',
+    { id: 'new-vehicle-start-kind', 'aria-label': 'start given as' },
+    el('option', { value: 'cell', text: 'row, col' }),
+    el('option', { value: 'lonlat', text: 'lon, lat' }),
+  );
+  const newStart = el('input', {
+    id: 'new-vehicle-start',
+    size: '20',
+    autocomplete: 'off',
+    placeholder: 'e.g. 44, 34',
+    'aria-label': 'start',
+  });
+  newStartKind.addEventListener('change', () => {
+    newStart.placeholder = newStartKind.value === 'cell' ? 'e.g. 44, 34' : 'e.g. -57.1652, -25.3171';
+  });
+  const placeNewVehicle = (lon, lat) => {
+    newStartKind.value = 'lonlat';
+    newStart.value = `${lon.toFixed(6)}, ${lat.toFixed(6)}`;
+  };
+  const addVehicle = el('button', {
+    id: 'add-vehicle',
+    type: 'button',
+    text: '+ vehicle',
+    onclick: act(async () => {
+      const name = newName.value.trim();
+      if (!/^[A-Za-z0-9_-]{1,32}$/.test(name))
+        refuse(fieldProblem, "New vehicle's name: letters, digits, '-' or '_', at most 32");
+      if (state.agents.some((a) => a.name === name))
+        refuse(fieldProblem, `New vehicle's name: the mission has a vehicle "${name}" already`);
+      const sd = Number(newSd.value);
+      if (newSd.value.trim() === '' || !(sd > 0))
+        refuse(fieldProblem, "New vehicle's SD: a positive number, in the readings' unit");
+      const xy = newStart.value.split(',').map((v) => v.trim());
+      const numbers = xy.map(Number);
+      if (xy.length !== 2 || xy.some((v) => v === '') || !numbers.every(Number.isFinite))
+        refuse(
+          fieldProblem,
+          `New vehicle's start: two numbers, ${newStartKind.value === 'cell' ? 'row, col' : 'lon, lat'} (or click the map)`,
+        );
+      const start =
+        newStartKind.value === 'cell'
+          ? { cell: numbers.map(Math.round) }
+          : { lon: numbers[0], lat: numbers[1] };
+      state = await api(
+        'POST',
+        `/missions/${id}/vehicles`,
+        { name, sd, start },
+        {
+          errorsIn: fieldProblem,
+          fields: {
+            'vehicle.name': "New vehicle's name",
+            'vehicle.sd': "New vehicle's SD",
+            'vehicle.start': "New vehicle's start",
+          },
+        },
+      );
+      steps = (await api('GET', `/missions/${id}/steps`)).items;
+      newName.value = newSd.value = newStart.value = '';
+      tracksStale = true;
+      drawDownloads();
+      draw();
+    }, fieldProblem),
+  });
   const fieldPanels = field
     ? [
         el(
@@ -572,6 +661,19 @@ export async function missionView(box, id, params) {
             el('label', {}, 'Readings (CSV: vehicle, time, value and lon, lat or row, col) ', csvFile),
             csvReport,
           ),
+          el(
+            'div',
+            { class: 'controls', id: 'new-vehicle' },
+            el('label', {}, 'New vehicle: name ', newName),
+            el('label', {}, `SD${unit ? ` (${unit})` : ''} `, newSd),
+            el('label', {}, 'start ', newStartKind),
+            newStart,
+            addVehicle,
+          ),
+          el('p', {
+            class: 'muted',
+            text: 'It joins where the mission is now; a click on the map below places its start.',
+          }),
           fieldProblem,
         ),
         el(

@@ -94,7 +94,7 @@ TEST(ApiServer, EveryRouteAnswersASuccessCodeItsDocumentDeclares) {
   check("POST", "/api/v1/missions/{id}/run", s.Post(m + "/run"));
   s.WaitFor(m, [](const json& j) { return j.value("state", "") == "FINISHED"; });
   check("DELETE", "/api/v1/missions/{id}", s.Delete(m));
-  // A field mission: readings, the next waypoints, its exports, a retirement.
+  // A field mission: readings, the next waypoints, its exports, a vehicle added, one retired.
   r = s.Post("/api/v1/missions",
              {{"mode", "field"},
               {"planner", "random"},
@@ -110,6 +110,9 @@ TEST(ApiServer, EveryRouteAnswersASuccessCodeItsDocumentDeclares) {
                  {{{"vehicle", "alpha"}, {"cell", {46, 28}}, {"value", 0.3}, {"time", 0}}}}}));
   check("GET", "/api/v1/missions/{id}/readings.csv", s.Get(f + "/readings.csv"));
   check("GET", "/api/v1/missions/{id}/next", s.Get(f + "/next"));
+  check("POST", "/api/v1/missions/{id}/vehicles",
+        s.Post(f + "/vehicles",
+               {{"name", "charlie"}, {"sd", 0.02}, {"start", {{"cell", {42, 28}}}}}));
   check("POST", "/api/v1/missions/{id}/vehicles/{name}/retire",
         s.Post(f + "/vehicles/bravo/retire"));
   // Jobs: a tiny evaluation to its end (artifacts), a larger one stopped.
