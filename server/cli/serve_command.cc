@@ -99,6 +99,11 @@ int ServeCommand(int argc, const char* const* argv, std::ostream& out, std::ostr
             "(431 beyond), a body of 1 MiB, chunked or not (413), and a read waits 5 s at "
             "most for the next byte",
             "512");
+  flags.Add("max-connections-per-address", "N",
+            "HTTP connections one client address may hold at once (503 beyond, at once), so "
+            "that one address cannot take every thread; behind --trust-proxy the proxy is one "
+            "address: the default is then --max-connections (limit clients in the proxy)",
+            "64");
   flags.Add("head-timeout", "S",
             "seconds from a request's first byte to the end of its headers (408 beyond)", "10");
   flags.Add("body-timeout", "S",
@@ -147,6 +152,12 @@ int ServeCommand(int argc, const char* const* argv, std::ostream& out, std::ostr
   Result<int64_t> connections = flags.GetInt("max-connections", 16, 4096);
   if (!connections.ok()) return fail(connections.message());
   options.max_connections = static_cast<int>(connections.value());
+  Result<int64_t> per_address = flags.GetInt("max-connections-per-address", 1, 4096);
+  if (!per_address.ok()) return fail(per_address.message());
+  options.request_limits.max_connections_per_address =
+      flags.Has("max-connections-per-address") || !flags.Switch("trust-proxy")
+          ? static_cast<size_t>(per_address.value())
+          : static_cast<size_t>(options.max_connections);
   Result<int64_t> head_timeout = flags.GetInt("head-timeout", 1, 3600);
   if (!head_timeout.ok()) return fail(head_timeout.message());
   options.request_limits.head_deadline = std::chrono::seconds(head_timeout.value());

@@ -300,6 +300,16 @@ class GuardedStream : public httplib::Stream {
                      " bytes");
         return false;
       }
+      // Lines end in CRLF (RFC 9112 §2.2): a bare LF or CR is a framing two parsers may read
+      // two ways (one of them a proxy's), so the request is refused and the connection ends.
+      const bool after_cr = last_was_cr_;
+      last_was_cr_ = data[k] == '\r';
+      if ((data[k] == '\n') != after_cr) {
+        Refuse(400, "Bad Request", "bad_framing",
+               std::string("a line of the request's head ends in a bare ") +
+                   (after_cr ? "CR" : "LF") + ": lines end in CRLF (RFC 9112 section 2.2)");
+        return false;
+      }
       if (data[k] == '\n') {
         if (line_bytes_ == 0 && lines_ > 0) {  // the blank line: the body follows
           in_head_ = false;
@@ -342,6 +352,7 @@ class GuardedStream : public httplib::Stream {
   const Clock::time_point head_until_;
   Clock::time_point body_until_{};
   bool in_head_ = true;
+  bool last_was_cr_ = false;
   bool answered_ = false;
   size_t head_bytes_ = 0, lines_ = 0, line_bytes_ = 0, body_bytes_ = 0;
 };
@@ -407,7 +418,56 @@ bool GuardedServer::ServeConnection(Connection& connection) {
   return served;
 }
 
+bool GuardedServer::TakeShare(socket_t sock, std::string& address) {
+  int port = 0;
+  Address(sock, true, address, port);
+  std::lock_guard<std::mutex> lock(shares_mutex_);
+  size_t& open = open_by_address_[address];
+  if (open >= limits_.max_connections_per_address) {
+    if (open == 0) open_by_address_.erase(address);
+    return false;
+  }
+  ++open;
+  return true;
+}
+
+void GuardedServer::GiveShare(const std::string& address) {
+  std::lock_guard<std::mutex> lock(shares_mutex_);
+  const auto it = open_by_address_.find(address);
+  if (it != open_by_address_.end() && --it->second == 0) open_by_address_.erase(it);
+}
+
 bool GuardedServer::process_and_close_socket(socket_t sock) {
+  std::string address;
+  if (!TakeShare(sock, address)) {
+    // Answered at once and never read, so that the thread is free again in microseconds. A
+    // TLS client gets no words (they would cost a handshake): the connection just closes.
+    if (!tls_) {
+      const std::string words = "too many connections from " + address + " (" +
+                                std::to_string(limits_.max_connections_per_address) +
+                                " open, the most one address may hold): close some and retry";
+      const std::string body =
+          nlohmann::json{{"error_code", "too_many_connections"}, {"message", words}}.dump();
+      const std::string answer =
+          "HTTP/1.1 503 Service Unavailable\r\nContent-Type: application/json\r\n"
+          "Retry-After: 5\r\nConnection: close\r\nContent-Length: " +
+          std::to_string(body.size()) + "\r\n\r\n" + body;
+      ::send(sock, answer.data(), answer.size(), MSG_DONTWAIT | MSG_NOSIGNAL);
+      // What the client sent already is dropped first: a close with unread bytes would
+      // answer with a reset, which can discard the 503 before it is read.
+      ::shutdown(sock, SHUT_WR);
+      char sink[4096];
+      while (::recv(sock, sink, sizeof sink, MSG_DONTWAIT) > 0) {
+      }
+    }
+    ::close(sock);
+    return false;
+  }
+  struct Share {
+    GuardedServer& server;
+    const std::string& address;
+    ~Share() { server.GiveShare(address); }
+  } share{*this, address};
   bool served = false;
   bool refused = false;
   if (tls_) {

@@ -6,11 +6,13 @@
 // bytes pass through a stream that holds the head to a deadline, a field count and a size,
 // and the body to its own deadline, answering 408, 414 or 431 in words when one is passed.
 // The same loop serves TLS (OpenSSL directly) and, for the fuzzer and the tests, bytes in
-// memory.
+// memory. Each client address holds a bounded share of the connections (503 beyond).
 #pragma once
 
+#include <mutex>
 #include <string>
 #include <string_view>
+#include <unordered_map>
 
 #include "core/status.h"
 #include "http/request_limits.h"
@@ -48,8 +50,15 @@ class GuardedServer : public httplib::Server {
   // the connection and the server runs.
   bool ServeConnection(Connection& connection);
 
+  // A share of the connections for the peer of `sock`; false when its address holds all
+  // it may (RequestLimits::max_connections_per_address). `address` gets the peer's.
+  bool TakeShare(socket_t sock, std::string& address);
+  void GiveShare(const std::string& address);
+
   const RequestLimits limits_;
   SSL_CTX* tls_ = nullptr;
+  std::mutex shares_mutex_;
+  std::unordered_map<std::string, size_t> open_by_address_;
 };
 
 }  // namespace lakewatch

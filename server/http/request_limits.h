@@ -20,6 +20,9 @@ struct RequestLimits {
   // chunk line (its size and extensions) is read by httplib before any byte of it reaches a
   // route's own cap, so a line that never ends is cut here. Twice the API's 1 MiB body cap.
   size_t max_body_wire_bytes = size_t{2} << 20;
+  // Connections one client address may hold open at once (503 beyond, at once, unread):
+  // a flood from one address leaves the other threads to everyone else and /healthz.
+  size_t max_connections_per_address = 64;
 };
 
 }  // namespace lakewatch

@@ -1,5 +1,7 @@
 #include "store/database.h"
 
+#include <cstdio>
+
 namespace lakewatch {
 
 int64_t SqlRow::Int(size_t i) const {
@@ -41,10 +43,18 @@ Status SqlFailure(int rc, const char* message, const std::string& sql) {
     case SQLITE_MISUSE:
     case SQLITE_RANGE:
       return Status::Internal(what);
+    // What the disk did, in words for the client; the statement goes to the log only.
     case SQLITE_FULL:
-      return Status::IoError(what).WithReason("insufficient_storage");
+      std::fprintf(stderr, "lakewatch: %s\n", what.c_str());
+      return Status::IoError("the disk is full (" + std::string(message) +
+                             "): nothing was recorded")
+          .WithReason("insufficient_storage");
     default:
-      return Status::IoError(what).WithReason("storage_failed");
+      std::fprintf(stderr, "lakewatch: %s\n", what.c_str());
+      return Status::IoError(std::string(message) +
+                             ": the data folder cannot be read or written (is it writable, is its "
+                             "disk sound?)")
+          .WithReason("storage_failed");
   }
 }
 

@@ -10,6 +10,7 @@ import { execFileSync, spawn } from 'node:child_process';
 import { mkdtempSync, readFileSync, writeFileSync, rmSync, mkdirSync } from 'node:fs';
 import { createServer } from 'node:net';
 import { tmpdir } from 'node:os';
+import { connect as tlsConnect } from 'node:tls';
 import { join } from 'node:path';
 import { root, startServer, launchBrowser, watchAMission } from './harness.mjs';
 
@@ -129,6 +130,48 @@ test('behind nginx as a TLS reverse proxy: https and wss on one origin', async (
       `${url}/api/v1/missions`,
     ]).toString();
     assert.equal(status, '403');
+    // A request hidden in the body of one nginx passes on (an unknown method's, a GET's) or
+    // behind a bare LF never runs: serve refuses the outer one and closes the connection.
+    const missions = () =>
+      JSON.parse(
+        execFileSync('curl', [
+          '-sk',
+          '-H',
+          `Authorization: Bearer ${token}`,
+          `${url}/api/v1/missions`,
+        ]).toString(),
+      ).total;
+    const before = missions();
+    const host = `Host: localhost:${port}\r\n`;
+    const hidden =
+      `POST /api/v1/missions HTTP/1.1\r\n${host}Authorization: Bearer ${token}\r\n` +
+      'Content-Type: application/json\r\nContent-Length: 2\r\n\r\n{}';
+    const smuggled = {
+      'an unknown method': `BREW /api/v1/version HTTP/1.1\r\n${host}Connection: close\r\nContent-Length: ${hidden.length}\r\n\r\n${hidden}`,
+      "a GET's body": `GET /api/v1/version HTTP/1.1\r\n${host}Connection: close\r\nContent-Length: ${hidden.length}\r\n\r\n${hidden}`,
+      'a bare LF': `GET /api/v1/version HTTP/1.1\n${host}Connection: close\r\nContent-Length: ${hidden.length}\r\n\r\n${hidden}`,
+    };
+    for (const [what, bytes] of Object.entries(smuggled)) {
+      const answer = await new Promise((done) => {
+        let got = '';
+        const socket = tlsConnect(
+          { host: '127.0.0.1', port, servername: 'localhost', rejectUnauthorized: false },
+          () => socket.write(bytes),
+        );
+        socket.setTimeout(5000, () => socket.destroy());
+        socket.on('data', (d) => (got += d));
+        socket.on('close', () => done(got));
+        socket.on('error', () => {});
+      });
+      assert.match(answer, /^HTTP\/1\.1 4\d\d/, `${what}: ${answer.slice(0, 200)}`);
+      assert.equal(
+        (answer.match(/HTTP\/1\.1 /g) || []).length,
+        1,
+        `${what}: a second answer: ${answer.slice(0, 600)}`,
+      );
+    }
+    await new Promise((r) => setTimeout(r, 300)); // a hidden request would have run by now
+    assert.equal(missions(), before, 'a hidden POST ran');
   } finally {
     nginx?.kill('SIGTERM');
     server.stop();

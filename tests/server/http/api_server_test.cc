@@ -1,11 +1,18 @@
 #include "http/api_server.h"
 
+#include <arpa/inet.h>
 #include <malloc.h>
+#include <netinet/in.h>
+#include <sys/resource.h>
+#include <sys/socket.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
+#include <cstring>
 #include <fstream>
 #include <map>
+#include <mutex>
 #include <set>
 #include <sstream>
 #include <thread>
@@ -442,7 +449,10 @@ TEST(ApiServer, ATrainingJobStopsEvenInsideALongEvaluation) {
   const json stopped = s.WaitFor(
       job, [](const json& j) { return j.value("state", "") == "STOPPED"; }, 10);
   EXPECT_EQ(stopped["state"], "STOPPED") << stopped.dump();
-  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - asked).count(), 10.0);
+  const double took =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - asked).count();
+  std::printf("stopped %.2f s after it was asked, inside an evaluation\n", took);
+  EXPECT_LT(took, 5.0);
 }
 
 // A stored record this server cannot use is said as such (409 damaged_record), never a 500;
@@ -487,9 +497,10 @@ double ResidentBytes() {
   return resident * static_cast<double>(::sysconf(_SC_PAGESIZE));
 }
 
-// Sixteen 4096 x 4096 frames asked at once: each is drawn or refused with 503 (the budget
-// holds 64 Mpx in flight), and once they are answered the drawing threads have given their
-// large buffers back.
+// Thirty-two 4096 x 4096 frames of different steps asked at once: each is drawn or refused
+// with 503 (the budget holds 64 Mpx in flight); the server's memory peaks at most 1 GB above
+// where it was, and once they are answered the drawing threads have given their large
+// buffers back (within 100 MB). Before the budget: 3.4 GB at the peak, 2.1 GB kept.
 TEST(ApiServer, LargeFramesAreDrawnWithinABudgetAndTheirMemoryGivenBack) {
   ServerOptions o;
   o.frame_cache_bytes = 0;  // every ask is drawn
@@ -499,9 +510,18 @@ TEST(ApiServer, LargeFramesAreDrawnWithinABudgetAndTheirMemoryGivenBack) {
   s.WaitFor("/api/v1/missions/" + id,
             [](const json& j) { return j.value("state", "") == "FINISHED"; });
   const double before = ResidentBytes();
-  std::vector<int> status(16, 0);
+  std::atomic<bool> asking{true};
+  double peak = before;
+  std::thread sampler([&] {
+    while (asking) {
+      peak = std::max(peak, ResidentBytes());
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+  });
+  constexpr int kAsks = 32;
+  std::vector<int> status(kAsks, 0);
   std::vector<std::thread> askers;
-  for (int k = 0; k < 16; ++k)
+  for (int k = 0; k < kAsks; ++k)
     askers.emplace_back([&, k] {
       httplib::Client c("127.0.0.1", s.server->port());
       c.set_read_timeout(120, 0);
@@ -513,8 +533,10 @@ TEST(ApiServer, LargeFramesAreDrawnWithinABudgetAndTheirMemoryGivenBack) {
       }
     });
   for (std::thread& t : askers) t.join();
+  asking = false;
+  sampler.join();
   int drawn = 0;
-  for (int k = 0; k < 16; ++k) {
+  for (int k = 0; k < kAsks; ++k) {
     EXPECT_TRUE(status[k] == 200 || status[k] == 503) << k << ": " << status[k];
     drawn += status[k] == 200;
   }
@@ -523,7 +545,8 @@ TEST(ApiServer, LargeFramesAreDrawnWithinABudgetAndTheirMemoryGivenBack) {
   // arenas hold of the encodings the server's own trimmer gives back every 30 s: here, now.
   malloc_trim(0);
   const double kept = ResidentBytes() - before;
-  std::printf("%d of 16 drawn, %.1f MiB kept\n", drawn, kept / (1 << 20));
+  std::printf("%d of %d drawn, peak %.1f MiB above the server before, %.1f MiB kept\n", drawn,
+              kAsks, (peak - before) / (1 << 20), kept / (1 << 20));
 #if defined(__SANITIZE_ADDRESS__)
   // AddressSanitizer holds freed memory in its quarantine (256 MiB by default) before reuse,
   // and its shadow of what the frames touched: measured 390 MiB kept under it.
@@ -531,7 +554,9 @@ TEST(ApiServer, LargeFramesAreDrawnWithinABudgetAndTheirMemoryGivenBack) {
 #else
   constexpr double kQuarantine = 0.0;
 #endif
-  EXPECT_LT(kept, 160.0 * (1 << 20) + kQuarantine)
+  EXPECT_LT(peak - before, 1024.0 * (1 << 20) + kQuarantine)
+      << "peak " << (peak - before) / (1 << 20) << " MiB above the server before";
+  EXPECT_LT(kept, 100.0 * (1 << 20) + kQuarantine)
       << "kept " << kept / (1 << 20) << " MiB after the frames";
 }
 
@@ -1299,20 +1324,58 @@ TEST(ApiServer, IdleMissionsBeyondTheBudgetAreDroppedAndRebuiltTheSame) {
   EXPECT_EQ(s.Get("/api/v1/missions/" + id + "/steps").body, steps_before);
 }
 
-TEST(ApiServer, SlowClientsDoNotStarveTheOthers) {
+// A connection from `source` (a loopback address: 127.0.0.0/8 is all loopback on Linux) to
+// the server on 127.0.0.1.
+int ConnectFrom(const char* source, int port) {
+  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in from{};
+  from.sin_family = AF_INET;
+  ::inet_pton(AF_INET, source, &from.sin_addr);
+  EXPECT_EQ(::bind(fd, reinterpret_cast<sockaddr*>(&from), sizeof from), 0) << source;
+  sockaddr_in to{};
+  to.sin_family = AF_INET;
+  to.sin_port = htons(static_cast<uint16_t>(port));
+  to.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  EXPECT_EQ(::connect(fd, reinterpret_cast<sockaddr*>(&to), sizeof to), 0) << std::strerror(errno);
+  return fd;
+}
+
+// One GET from `source`: the whole answer, until the server closes (5 s at most).
+std::string GetFrom(const char* source, int port, const std::string& path) {
+  const int fd = ConnectFrom(source, port);
+  const std::string request = "GET " + path +
+                              " HTTP/1.1\r\nHost: 127.0.0.1:" + std::to_string(port) +
+                              "\r\nConnection: close\r\n\r\n";
+  ::send(fd, request.data(), request.size(), MSG_NOSIGNAL);
+  timeval tv{5, 0};
+  ::setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
+  std::string answer;
+  char buf[4096];
+  for (ssize_t n; (n = ::recv(fd, buf, sizeof buf, 0)) > 0;) answer.append(buf, n);
+  ::close(fd);
+  return answer;
+}
+
+// Slow clients that trickle their heads, 2 000 of them from one address: that address holds
+// its share of the threads (64) and its connections beyond are answered 503 in words at
+// once; /healthz from another address answers within 100 ms all along. Before the shares,
+// the 512 threads were all held and /healthz waited for a head deadline (10 s).
+TEST(ApiServer, AFloodFromOneAddressLeavesHealthzToTheOthers) {
+  rlimit files{};
+  ASSERT_EQ(::getrlimit(RLIMIT_NOFILE, &files), 0);
+  files.rlim_cur = files.rlim_max;  // both ends of 2 000 connections are in this process
+  ::setrlimit(RLIMIT_NOFILE, &files);
+  if (files.rlim_cur < 4400)
+    GTEST_SKIP() << "needs 4 400 open files, the limit is " << files.rlim_cur;
   TestServer s("slow_clients");
+  const int port = s.server->port();
   std::vector<int> slow;
   std::mutex slow_mutex;
   auto open_slow = [&](size_t total) {
     while (slow.size() < total) {
-      const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
-      sockaddr_in addr{};
-      addr.sin_family = AF_INET;
-      addr.sin_port = htons(static_cast<uint16_t>(s.server->port()));
-      addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-      ASSERT_EQ(::connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr), 0);
+      const int fd = ConnectFrom("127.0.0.1", port);
       const std::string start =
-          "GET /healthz HTTP/1.1\r\nHost: 127.0.0.1:" + std::to_string(s.server->port()) + "\r\n";
+          "GET /healthz HTTP/1.1\r\nHost: 127.0.0.1:" + std::to_string(port) + "\r\n";
       ::send(fd, start.data(), start.size(), MSG_NOSIGNAL);
       std::lock_guard<std::mutex> lock(slow_mutex);
       slow.push_back(fd);
@@ -1323,32 +1386,45 @@ TEST(ApiServer, SlowClientsDoNotStarveTheOthers) {
     while (trickling) {
       {
         std::lock_guard<std::mutex> lock(slow_mutex);
-        for (int fd : slow) ::send(fd, "X-Slow: 1\r\n", 11, MSG_NOSIGNAL);
+        for (int fd : slow) ::send(fd, "X-Slow: 1\r\n", 11, MSG_NOSIGNAL | MSG_DONTWAIT);
       }
       std::this_thread::sleep_for(std::chrono::milliseconds(200));
     }
   });
-  httplib::Client probe("127.0.0.1", s.server->port());
-  probe.set_read_timeout(2, 0);
-  probe.set_keep_alive(false);
-  for (const size_t n : {size_t{16}, size_t{200}}) {
+  for (const size_t n : {size_t{16}, size_t{200}, size_t{2000}}) {
     open_slow(n);
     std::this_thread::sleep_for(std::chrono::milliseconds(500));  // each holds its thread
-    double slowest_ms = 0.0;
-    for (int k = 0; k < 5; ++k) {
+    std::vector<double> ms;
+    for (int k = 0; k < 10; ++k) {
       const auto start = std::chrono::steady_clock::now();
-      const auto r = probe.Get("/healthz");
-      slowest_ms = std::max(slowest_ms, std::chrono::duration<double, std::milli>(
-                                            std::chrono::steady_clock::now() - start)
-                                            .count());
-      ASSERT_TRUE(r) << n << " slow clients: /healthz did not answer";
-      EXPECT_EQ(r->status, 200);
+      const std::string answer = GetFrom("127.0.0.2", port, "/healthz");
+      ms.push_back(
+          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+              .count());
+      ASSERT_EQ(answer.substr(0, 12), "HTTP/1.1 200") << n << " slow clients: " << answer;
     }
-    EXPECT_LT(slowest_ms, 100.0) << n << " slow clients";
+    std::sort(ms.begin(), ms.end());
+    std::printf(
+        "%zu slow clients from 127.0.0.1: /healthz from 127.0.0.2 in %.2f ms (median), "
+        "%.2f ms (slowest of 10)\n",
+        n, ms[ms.size() / 2], ms.back());
+    EXPECT_LT(ms.back(), 100.0) << n << " slow clients";
   }
+  // The flooding address itself is told why, in words.
+  const std::string refused = GetFrom("127.0.0.1", port, "/healthz");
+  EXPECT_EQ(refused.substr(0, 12), "HTTP/1.1 503") << refused;
+  EXPECT_NE(refused.find("too many connections from 127.0.0.1 (64 open, the most one address"),
+            std::string::npos)
+      << refused;
   trickling = false;
   trickler.join();
   for (int fd : slow) ::close(fd);
+  // Its connections closed, the address is served again.
+  for (int k = 0; k < 100; ++k) {
+    if (GetFrom("127.0.0.1", port, "/healthz").substr(0, 12) == "HTTP/1.1 200") break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    ASSERT_LT(k, 99) << "127.0.0.1 is still refused after its connections closed";
+  }
 }
 
 TEST(ApiServer, EvaluationJobRunsAndItsArtifactsDownload) {

@@ -8,6 +8,7 @@
 
 #include <cerrno>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <map>
 #include <set>
@@ -112,6 +113,57 @@ TEST(FullDisk, AStepIsDurableBeforeItIsVisibleAndAFullDiskLosesNone) {
   }
   ::umount(disk.c_str());
   std::filesystem::remove_all(disk);
+}
+
+// The data folder made immutable while the server runs (chattr -R +i: every write, even
+// SQLite's journal, fails): reads and writes answer 503 or 507 in words, never a 500, and
+// the process lives (SQLite's memory-mapped -shm file once killed it with SIGBUS). Made
+// writable again, the server goes on without a restart.
+TEST(FullDisk, AnImmutableDataFolderGives503sAndTheServerLives) {
+  if (::geteuid() != 0) GTEST_SKIP() << "chattr +i needs root";
+  const json kMission = {{"planner", "lawnmower"}, {"seed", 1}};
+  TestServer s("immutable");
+  ASSERT_TRUE(s.server);
+  const std::string id = s.Post("/api/v1/missions", kMission).body["id"];
+  ASSERT_EQ(s.Post("/api/v1/missions/" + id + "/step").status, 200);
+  const std::string dir = s.options.data_dir;
+  if (std::system(("chattr -R +i " + dir + " 2>/dev/null").c_str()) != 0)
+    GTEST_SKIP() << "the file system of " << dir << " has no immutable attribute";
+  struct Writable {
+    std::string dir;
+    ~Writable() { (void)std::system(("chattr -R -i " + dir).c_str()); }
+  } writable{dir};
+  int answered = 0;
+  for (int k = 0; k < 5; ++k) {
+    const std::vector<TestServer::Reply> replies = {
+        s.Get("/api/v1/missions"), s.Get("/api/v1/missions/" + id),
+        s.Post("/api/v1/missions", kMission), s.Post("/api/v1/missions/" + id + "/step"),
+        s.Get("/api/v1/jobs")};
+    for (const TestServer::Reply& r : replies) {
+      ASSERT_NE(r.status, 0) << "no answer: did the server die?";
+      EXPECT_TRUE(r.status < 500 || r.status == 503 || r.status == 507) << r.status << " " << r.raw;
+      if (r.status >= 500) {
+        EXPECT_FALSE(r.body.value("message", "").empty()) << "a " << r.status << " without words";
+      }
+      ++answered;
+    }
+  }
+  EXPECT_EQ(answered, 25);
+  const TestServer::Reply refused = s.Post("/api/v1/missions", kMission);
+  EXPECT_TRUE(refused.status == 503 || refused.status == 507) << refused.raw;
+  std::printf("immutable data folder: a new mission answers %d: %s\n", refused.status,
+              refused.body.value("message", "").c_str());
+  // Writable again: the same server takes new missions and steps on.
+  ASSERT_EQ(std::system(("chattr -R -i " + dir).c_str()), 0);
+  TestServer::Reply made;
+  for (int k = 0; k < 50; ++k) {
+    made = s.Post("/api/v1/missions", kMission);
+    if (made.status == 201) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  ASSERT_EQ(made.status, 201) << made.raw;
+  EXPECT_EQ(s.Post("/api/v1/missions/" + id + "/step").status, 200);
+  EXPECT_EQ(s.Get("/api/v1/missions/" + made.body["id"].get<std::string>()).status, 200);
 }
 
 }  // namespace

@@ -184,8 +184,9 @@ TEST(RequestLimits, APostWithoutALengthHasAnEmptyBodyAndTheConnectionGoesOn) {
 }
 
 // One framing of every request: a body hidden in a GET, a second Content-Length, a list in
-// one, both framings, a foreign Host or an unknown method are refused, and the connection
-// is closed after the answer: the request smuggled behind them is never run.
+// one, both framings, a foreign Host, an unknown method or a line that does not end in CRLF
+// are refused, and the connection is closed after the answer: the request smuggled behind
+// them is never run.
 TEST(RequestLimits, ASmuggledRequestBehindABadFramingIsNeverRun) {
   TestServer s("smuggling");
   const std::string host = "Host: 127.0.0.1:" + std::to_string(s.server->port()) + "\r\n";
@@ -214,6 +215,11 @@ TEST(RequestLimits, ASmuggledRequestBehindABadFramingIsNeverRun) {
       {"a foreign Host", "GET /healthz HTTP/1.1\r\nHost: example.com\r\n\r\n" + hidden},
       {"an unknown method",
        "BREW /pot HTTP/1.1\r\n" + host + "Content-Length: " + size + "\r\n\r\n" + hidden},
+      // A proxy that ends lines at LF alone reads one request where a strict parser reads two.
+      {"a bare LF",
+       "GET /api/v1/version HTTP/1.1\n" + host + "Content-Length: " + size + "\r\n\r\n" + hidden},
+      {"a bare CR", "GET /api/v1/version HTTP/1.1\r\n" + host + "X-A: 1\rContent-Length: " + size +
+                        "\r\n\r\n" + hidden},
   };
   for (const auto& [what, bytes] : cases) {
     const std::string answer = sent(bytes);

@@ -113,5 +113,52 @@ TEST(Restart, ConcurrentFirstReadsRebuildAMissionOnce) {
   std::filesystem::remove(log);
 }
 
+// SIGTERM while a training job is deep in a long evaluation: the server stops the job and
+// ends within 10 s, cleanly (exit 0); the job is not left RUNNING for the next server.
+TEST(Restart, SigtermEndsTheServerWithinTenSecondsEvenDuringAnEvaluation) {
+  const std::string dir = testing::FreshDir("sigterm");
+  Child server = StartServe(dir);
+  ASSERT_GT(server.port, 0) << "server did not start";
+  httplib::Client client("127.0.0.1", server.port);
+  auto j = client.Post("/api/v1/jobs",
+                       R"({"type": "train", "spec": {"episodes": 2, "learning_starts": 0,
+                           "batch_size": 16, "replay": {"capacity": 5000},
+                           "eval": {"every": 1, "episodes": 10000}}})",
+                       "application/json");
+  ASSERT_TRUE(j && j->status == 201) << (j ? j->body : "no answer");
+  const std::string job = json::parse(j->body)["id"];
+  for (int i = 0; i < 400; ++i) {
+    if (GetJson(server.port, "/api/v1/jobs/" + job).value("state", "") == "RUNNING") break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));  // into its first evaluation
+  const auto asked = std::chrono::steady_clock::now();
+  ASSERT_EQ(::kill(server.pid, SIGTERM), 0);
+  int status = 0;
+  pid_t ended = 0;
+  while ((ended = ::waitpid(server.pid, &status, WNOHANG)) == 0 &&
+         std::chrono::steady_clock::now() - asked < std::chrono::seconds(30))
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  const double took =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - asked).count();
+  if (ended == 0) {
+    ::kill(server.pid, SIGKILL);
+    ::waitpid(server.pid, &status, 0);
+  }
+  std::printf("SIGTERM during an evaluation: the server ended in %.2f s\n", took);
+  EXPECT_EQ(ended, server.pid) << "still running 30 s after SIGTERM";
+  EXPECT_LT(took, 10.0);
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << "status " << status;
+  Child next = StartServe(dir);
+  ASSERT_GT(next.port, 0) << "server did not restart";
+  const std::string state = GetJson(next.port, "/api/v1/jobs/" + job).value("state", "");
+  EXPECT_NE(state, "RUNNING");
+  EXPECT_NE(state, "");
+  ::kill(next.pid, SIGTERM);
+  ::waitpid(next.pid, nullptr, 0);
+  std::filesystem::remove_all(dir);
+  std::filesystem::remove(dir + ".out");
+}
+
 }  // namespace
 }  // namespace lakewatch
