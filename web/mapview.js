@@ -154,9 +154,15 @@ export class MissionMap {
       L.circleMarker(here, { radius: 5, color: '#1d2330', weight: 1, fillColor: colour(i), fillOpacity: 1 })
         .bindTooltip(words)
         .addTo(this.tracks);
-      // Its name beside it, always.
+      // Its name beside it, always: above the dot for even vehicles, below for odd ones, so
+      // that boats side by side (a fleet's starts often are) keep their names apart.
       L.marker(here, {
-        icon: L.divIcon({ className: 'vehicle-label', html: '', iconSize: null, iconAnchor: [-8, 8] }),
+        icon: L.divIcon({
+          className: 'vehicle-label',
+          html: '',
+          iconSize: null,
+          iconAnchor: [-8, i % 2 ? -2 : 16],
+        }),
         interactive: false,
         keyboard: false,
       })

@@ -410,6 +410,15 @@ test('a vehicle added to a field mission under way, from the page: refused in wo
   const steps = (await api('GET', `/missions/${m.id}/steps`)).items;
   assert.deepEqual(steps.at(-1).positions[2], to);
   assert.equal(steps[0].positions.length, 2);
+  // At its last step: the newcomer's track from where it joined, on the frame and the map.
+  await p.fill('#step', String(steps.length - 1));
+  await p.waitForFunction(
+    (t) =>
+      document.querySelector('#geo-map')?.dataset.step === String(t) &&
+      document.querySelector('#frames img')?.complete,
+    steps.length - 1,
+  );
+  assert.equal(await p.locator('#geo-map .vehicle-label').count(), 3);
   if (shots) await p.screenshot({ path: join(shots, 'dashboard_field_vehicle_added.png'), fullPage: true });
   await p.close();
 });
