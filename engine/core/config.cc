@@ -33,6 +33,8 @@ constexpr std::array<EnumName<HyperparameterFit>, 3> kFitNames = {
      {HyperparameterFit::kFixed, "fixed"}}};
 constexpr std::array<EnumName<Precision>, 2> kPrecisionNames = {
     {{Precision::kFloat32, "float32"}, {Precision::kFloat64, "float64"}}};
+constexpr std::array<EnumName<SampleRule>, 2> kSampleRuleNames = {
+    {{SampleRule::kLowestVariance, "lowest_variance"}, {SampleRule::kPrecision, "precision"}}};
 constexpr std::array<EnumName<KnowledgeChannel>, 2> kChannelNames = {
     {{KnowledgeChannel::kKnowledge, "knowledge"}, {KnowledgeChannel::kUncertainty, "uncertainty"}}};
 constexpr std::array<EnumName<AgentKnowledge>, 2> kAgentKnowledgeNames = {
@@ -140,6 +142,8 @@ Status ApplyGp(const json& j, GpConfig& c, const std::string& path) {
   LW_RETURN_IF_ERROR(r.Number("uncertainty_scale", c.uncertainty_scale, 1e-6, 1e3));
   LW_RETURN_IF_ERROR(r.Number("variance_floor", c.variance_floor, 0.0, 1.0));
   LW_RETURN_IF_ERROR(r.Enum("precision", c.precision, kPrecisionNames));
+  LW_RETURN_IF_ERROR(r.Enum("sample_rule", c.sample_rule, kSampleRuleNames));
+  LW_RETURN_IF_ERROR(r.Integer("refit_every", c.refit_every, 1, 1000000));
   return r.RejectUnknown();
 }
 
@@ -345,7 +349,9 @@ json ToJson(const EnvironmentConfig& c) {
         {"stop_tolerance", c.gp.stop_tolerance},
         {"uncertainty_scale", c.gp.uncertainty_scale},
         {"variance_floor", c.gp.variance_floor},
-        {"precision", NameOf(c.gp.precision, kPrecisionNames)}}},
+        {"precision", NameOf(c.gp.precision, kPrecisionNames)},
+        {"sample_rule", NameOf(c.gp.sample_rule, kSampleRuleNames)},
+        {"refit_every", c.gp.refit_every}}},
       {"observation",
        {{"channel", NameOf(c.observation.channel, kChannelNames)},
         {"agent_knowledge", NameOf(c.observation.agent_knowledge, kAgentKnowledgeNames)}}},

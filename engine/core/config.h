@@ -85,6 +85,13 @@ enum class HyperparameterFit {
 
 enum class Precision { kFloat32, kFloat64 };
 
+// What a cell's new reading does to the sample it has (gp_surrogate.h, docs/implementation-notes.md
+// §4):
+enum class SampleRule {
+  kLowestVariance,  // the reference's: replaced only by a strictly lower variance
+  kPrecision,       // fused with it by precision: the posterior of keeping every reading
+};
+
 struct GpConfig {
   double length_scale_init = 5.0;  // l at each episode reset, cells (paper: 1325 m)
   double length_scale_min = 0.1;   // l bounds, cells (reference sigmoid range)
@@ -106,6 +113,10 @@ struct GpConfig {
   // the exact fit are float64 always. Measured gap on a 51-step episode: std 3e-6,
   // gradient 3e-7 relative (tests/engine/core/gp_surrogate_test.cc).
   Precision precision = Precision::kFloat32;
+  SampleRule sample_rule = SampleRule::kLowestVariance;
+  // Hyperparameters fitted every k-th step (1: every step, as the reference); in between
+  // they stand, and the posterior is updated by the new samples alone (O(n m) a sample).
+  int refit_every = 1;
 };
 
 enum class KnowledgeChannel { kKnowledge, kUncertainty };  // O_K or O_sigma (paper Eq. 9)

@@ -122,6 +122,8 @@ GpSurrogate::GpSurrogate(const GpConfig& config, int rows, int cols,
   }
   mean_.setZero(p);
   std_.setZero(p);
+  norms_.setZero(p);
+  norms_f_.setZero(p);
   Reset();
 }
 
@@ -130,6 +132,8 @@ void GpSurrogate::Reset() {
     sample_of_cell_[samples_[i].cell.row * cols_ + samples_[i].cell.col] = -1;
   n_ = 0;
   factored_ = 0;
+  crossed_ = 0;
+  fits_ = 0;
   SetHyperparameters(config_.length_scale_init, config_.output_scale_init);
   adam_m_[0] = adam_m_[1] = adam_v_[0] = adam_v_[1] = 0.0;
   adam_t_ = 0;
@@ -175,13 +179,31 @@ int GpSurrogate::AddSamples(const std::vector<GpSample>& batch) {
     const int cell = sample.cell.row * cols_ + sample.cell.col;
     int i = sample_of_cell_[cell];
     if (i >= 0) {
-      // Present before this batch: replace only with a strictly lower variance.
-      // First seen in this batch: the later reading wins.
-      if (i < first_new && !(sample.noise_variance < noise_[i])) continue;
-      samples_[i] = sample;
-      y_[i] = sample.y;
-      noise_[i] = sample.noise_variance;
+      if (config_.sample_rule == SampleRule::kPrecision) {
+        // Two readings of one cell, y1 with variance v1 and y2 with v2, are one reading
+        //   v = 1 / (1/v1 + 1/v2),   y = v (y1/v1 + y2/v2):
+        // N(y1; f, v1) N(y2; f, v2) = N(y; f, v) times a factor free of f and of the
+        // kernel, so the posterior and the hyperparameters' optimum are those of both.
+        const double v1 = noise_[i], v2 = sample.noise_variance;
+        double v = 0.0, y = 0.5 * (y_[i] + sample.y);  // two exact readings: their mean
+        if (v1 > 0.0 && v2 > 0.0) {
+          v = 1.0 / (1.0 / v1 + 1.0 / v2);
+          y = v * (y_[i] / v1 + sample.y / v2);
+        } else if (v1 > 0.0 || v2 > 0.0) {
+          y = v1 > 0.0 ? sample.y : y_[i];  // the exact one
+        }
+        samples_[i].y = y_[i] = y;
+        samples_[i].noise_variance = noise_[i] = v;
+      } else {
+        // Present before this batch: replace only with a strictly lower variance.
+        // First seen in this batch: the later reading wins.
+        if (i < first_new && !(sample.noise_variance < noise_[i])) continue;
+        samples_[i] = sample;
+        y_[i] = sample.y;
+        noise_[i] = sample.noise_variance;
+      }
       factored_ = std::min(factored_, i);  // rows from i on depend on D_ii
+      crossed_ = std::min(crossed_, i);
       ++entered;
       continue;
     }
@@ -314,6 +336,9 @@ GpSurrogate::LossAndGradient GpSurrogate::Evaluate(double l, double s) {
 
 int GpSurrogate::Fit() {
   if (n_ == 0) return 0;
+  // Every k-th fit refits (k = 1: every one, as the reference); in between the
+  // hyperparameters stand, and Predict adds the new samples alone.
+  if (fits_++ % config_.refit_every != 0) return 0;
   switch (config_.fit) {
     case HyperparameterFit::kReference:
       return FitReference();
@@ -458,8 +483,8 @@ void GpSurrogate::Predict() {
 
   // k*(i, j) = s Er(r_i - r_j) Ec(c_i - c_j): each column is a scaled copy of slices of
   // the column table, one per run of consecutive water cells on a row.
-  auto fill_cross = [&](auto& kstar, const auto& col_table) {
-    for (int j = 0; j < n; ++j) {
+  auto fill_cross = [&](auto& kstar, const auto& col_table, int from) {
+    for (int j = from; j < n; ++j) {
       const Cell& at = samples_[j].cell;
       for (const Run& run : runs_) {
         const auto scale = static_cast<typename std::decay_t<decltype(col_table)>::Scalar>(
@@ -469,32 +494,55 @@ void GpSurrogate::Predict() {
       }
     }
   };
-  // k*^T (K+D)^-1 k* = |L^-1 k*|^2: solve X L^T = K* in place, then row norms. This
-  // solve is most of a step's work; float32 (the reference's precision) halves it.
+  // k*^T (K+D)^-1 k* = |L^-1 k*|^2, the row norms of X = K* L^-T (X L^T = K*). This solve
+  // is most of a step's work; float32 (the reference's precision) halves it. Columns
+  // [0, crossed_) of X stand while the factor they were solved with does (the same
+  // hyperparameters and jitter, no sample before them changed): with L = [L11 0; L21 L22],
+  //   X2 = (K*2 - X1 L21^T) L22^-T,
+  // so new samples cost O(m n) each instead of O(m n^2) for all, and their squares are
+  // added to the norms kept from before (docs/implementation-notes.md §4).
+  if (l_ != cross_l_ || s_ != cross_s_ || factor_jitter_ != cross_jitter_) crossed_ = 0;
+  const int a = std::min(crossed_, n), b = n - a;
+  // Columns [a, summed_) are solved again: their old squares leave the norms first, before
+  // the columns are overwritten with k*.
+  auto forget = [&](const auto& kstar, auto& norms) {
+    if (a == 0) {
+      norms.setZero();
+    } else {
+      for (int j = a; j < summed_; ++j) norms.array() -= kstar.col(j).array().square();
+    }
+  };
+  auto solve = [&](auto& kstar, const auto& factor, auto& norms) {
+    auto x2 = kstar.middleCols(a, b);
+    if (a > 0) x2.noalias() -= kstar.leftCols(a) * factor.block(a, 0, b, a).transpose();
+    factor.block(a, a, b, b)
+        .transpose()
+        .template triangularView<Eigen::Upper>()
+        .template solveInPlace<Eigen::OnTheRight>(x2);
+    // Row norms by columns: the matrix is column-major, so this stays contiguous.
+    for (int j = a; j < n; ++j) norms.array() += kstar.col(j).array().square();
+  };
   const double floor = config_.variance_floor;
   if (config_.precision == Precision::kFloat32) {
     auto kstar_f = cross_f_.leftCols(n);
     const Eigen::VectorXf col_table_f = col_table_.cast<float>();
-    fill_cross(kstar_f, col_table_f);
+    forget(cross_f_, norms_f_);
+    fill_cross(kstar_f, col_table_f, a);
     auto factor_f = factor_f_.topLeftCorner(n, n);
     for (int j = 0; j < n; ++j)
-      factor_f.col(j).tail(n - j) = factor_.col(j).segment(j, n - j).cast<float>();
-    factor_f.transpose().triangularView<Eigen::Upper>().solveInPlace<Eigen::OnTheRight>(kstar_f);
-    // Row norms by columns: the matrix is column-major, so this stays contiguous.
-    Eigen::VectorXf norms = Eigen::VectorXf::Zero(p);
-    for (int j = 0; j < n; ++j) norms.array() += kstar_f.col(j).array().square();
-    std_ = (s_ - norms.cast<double>().array()).max(floor).sqrt().matrix();
-    return;
+      factor_f.col(j).segment(std::max(j, a), n - std::max(j, a)) =
+          factor_.col(j).segment(std::max(j, a), n - std::max(j, a)).cast<float>();
+    solve(kstar_f, factor_f, norms_f_);
+    std_ = (s_ - norms_f_.cast<double>().array()).max(floor).sqrt().matrix();
+  } else {
+    auto kstar = cross_.leftCols(n);
+    forget(cross_, norms_);
+    fill_cross(kstar, col_table_, a);
+    solve(kstar, factor_.topLeftCorner(n, n), norms_);
+    std_ = (s_ - norms_.array()).max(floor).sqrt().matrix();
   }
-  auto kstar = cross_.leftCols(n);
-  fill_cross(kstar, col_table_);
-  factor_.topLeftCorner(n, n)
-      .transpose()
-      .triangularView<Eigen::Upper>()
-      .solveInPlace<Eigen::OnTheRight>(kstar);
-  Eigen::VectorXd norms = Eigen::VectorXd::Zero(p);
-  for (int j = 0; j < n; ++j) norms.array() += kstar.col(j).array().square();
-  std_ = (s_ - norms.array()).max(floor).sqrt().matrix();
+  crossed_ = summed_ = n;
+  cross_l_ = l_, cross_s_ = s_, cross_jitter_ = factor_jitter_;
 }
 
 }  // namespace lakewatch

@@ -6,9 +6,10 @@
 //   posterior mu(x*)  = k*^T (K + D)^-1 y                                  (Eq. 5)
 //             var(x*) = s - k*^T (K + D)^-1 k*, clamped >= variance_floor (latent, no noise)
 //
-// Training set: one sample per cell; a new reading replaces the stored one only
-// when its variance is strictly lower; two first readings of one cell in the
-// same batch keep the later one. New samples extend the Cholesky factor
+// Training set: one sample per cell. By the reference's rule a new reading replaces the
+// stored one only when its variance is strictly lower (two first readings of one cell in
+// the same batch keep the later one); by precision (GpConfig::sample_rule) every reading
+// of a cell is fused into its sample, exactly. New samples extend the Cholesky factor
 // L L^T = K + D in place (buffers preallocated to the episode's capacity), which
 // matches a full refit while the hyperparameters stay put.
 //
@@ -74,8 +75,9 @@ class GpSurrogate {
   // The loss and its gradient at (l, s), using (and extending) the cached factor.
   LossAndGradient Evaluate(double length_scale, double output_scale);
 
-  // Forgets the cached factor so the next use refactors from scratch (tests compare).
-  void InvalidateFactor() { factored_ = 0; }
+  // Forgets the cached factor (and the variance solve made with it) so the next use
+  // refactors from scratch (tests compare).
+  void InvalidateFactor() { factored_ = crossed_ = 0; }
 
  private:
   void EnsureFactor(double l, double s);
@@ -126,6 +128,14 @@ class GpSurrogate {
   int adam_t_ = 0;
 
   Eigen::VectorXd mean_, std_;
+  // The variance solve X = K* L^-T (cross_, cross_f_): columns [0, crossed_) hold for the
+  // factor at (cross_l_, cross_s_, cross_jitter_); norms_ (norms_f_) sums the squares of
+  // columns [0, summed_).
+  int crossed_ = 0, summed_ = 0;
+  double cross_l_ = -1.0, cross_s_ = -1.0, cross_jitter_ = -1.0;
+  Eigen::VectorXd norms_;
+  Eigen::VectorXf norms_f_;
+  int fits_ = 0;  // Fit calls since Reset (GpConfig::refit_every)
 };
 
 }  // namespace lakewatch

@@ -116,6 +116,104 @@ TEST(GpSurrogate, ReserveKeepsTheSamplesAndTheFactor) {
   }
 }
 
+// While the hyperparameters stand, the posterior variance is updated by the new samples
+// alone (gp_surrogate.h): on random sequences of new, fused and replaced samples, under both
+// sample rules, it equals a refit from scratch after every batch to 1e-9 (float64) and to
+// float32's precision (float32).
+TEST(GpSurrogate, TheIncrementalPosteriorEqualsAFullRefitOnEverySequence) {
+  for (SampleRule rule : {SampleRule::kLowestVariance, SampleRule::kPrecision})
+    for (Precision precision : {Precision::kFloat64, Precision::kFloat32}) {
+      GpConfig config = FixedHyperparameters();
+      config.sample_rule = rule;
+      config.precision = precision;
+      // Few cells, many batches: most batches revisit cells (fused or replaced samples).
+      const auto batches = RandomBatches(60, 8, 9, 11);
+      GpSurrogate incremental(config, 8, 9, AllCells(8, 9), 72),
+          full(config, 8, 9, AllCells(8, 9), 72);
+      double worst = 0.0;
+      int revisits = 0;
+      for (const auto& batch : batches) {
+        const int before = incremental.num_samples();
+        incremental.AddSamples(batch);
+        full.AddSamples(batch);
+        revisits += before + static_cast<int>(batch.size()) - incremental.num_samples();
+        for (GpSurrogate* gp : {&incremental, &full}) gp->SetHyperparameters(2.5, 0.08);
+        incremental.Predict();
+        full.InvalidateFactor();
+        full.Predict();
+        for (int i = 0; i < full.mean().size(); ++i) {
+          worst = std::max(worst, std::abs(incremental.stddev()[i] - full.stddev()[i]));
+          ASSERT_NEAR(incremental.mean()[i], full.mean()[i], 1e-9);
+        }
+      }
+      EXPECT_GT(revisits, 100);
+      EXPECT_LT(worst, precision == Precision::kFloat64 ? 1e-9 : 1e-5)
+          << (rule == SampleRule::kPrecision ? "precision" : "lowest variance") << " rule";
+    }
+}
+
+// Fused by precision, a cell's readings give the posterior of keeping every one of them:
+// against a dense GP over all the raw readings (several at a cell), to 1e-9.
+TEST(GpSurrogate, ReadingsFusedByPrecisionEqualKeepingEveryReading) {
+  GpConfig config = FixedHyperparameters();
+  config.sample_rule = SampleRule::kPrecision;
+  const int rows = 10, cols = 12;
+  const double l = 2.2, s = 0.06;
+  GpSurrogate fused(config, rows, cols, AllCells(rows, cols), rows * cols);
+  fused.SetHyperparameters(l, s);
+  std::vector<GpSample> raw;
+  for (const auto& batch : RandomBatches(50, rows, cols, 5)) {
+    fused.AddSamples(batch);
+    raw.insert(raw.end(), batch.begin(), batch.end());
+  }
+  fused.Predict();
+  ASSERT_LT(fused.num_samples(), static_cast<int>(raw.size()) - 40);  // many cells read twice+
+  const int n = static_cast<int>(raw.size());
+  Eigen::MatrixXd k(n, n);
+  Eigen::VectorXd y(n);
+  for (int i = 0; i < n; ++i) {
+    y[i] = raw[i].y;
+    for (int j = 0; j < n; ++j)
+      k(i, j) = s * std::exp(-SquaredDistance(raw[i].cell, raw[j].cell) / (2 * l * l)) +
+                (i == j ? raw[i].noise_variance : 0.0);
+  }
+  const Eigen::LDLT<Eigen::MatrixXd> solver(k);  // K + D is singular-free: every noise > 0
+  const Eigen::VectorXd alpha = solver.solve(y);
+  const std::vector<Cell> cells = AllCells(rows, cols);
+  for (size_t c = 0; c < cells.size(); ++c) {
+    Eigen::VectorXd kstar(n);
+    for (int i = 0; i < n; ++i)
+      kstar[i] = s * std::exp(-SquaredDistance(cells[c], raw[i].cell) / (2 * l * l));
+    const double mean = kstar.dot(alpha);
+    const double var = std::max(s - kstar.dot(solver.solve(kstar)), config.variance_floor);
+    ASSERT_NEAR(fused.mean()[c], mean, 1e-9) << "cell " << c;
+    ASSERT_NEAR(fused.stddev()[c], std::sqrt(var), 1e-9) << "cell " << c;
+  }
+}
+
+// refit_every k: the hyperparameters move on the 1st, (k+1)-th, ... fit and stand between.
+TEST(GpSurrogate, HyperparametersAreRefitEveryKthStep) {
+  GpConfig config;
+  config.refit_every = 3;
+  GpSurrogate gp(config, 20, 15, AllCells(20, 15), 200);
+  double before = gp.length_scale();
+  int k = 0;
+  for (const auto& batch : RandomBatches(9, 20, 15, 3)) {
+    gp.AddSamples(batch);
+    const int evaluations = gp.Fit();
+    gp.Predict();
+    if (k % 3 == 0) {
+      EXPECT_GT(evaluations, 0) << "fit " << k;
+      EXPECT_NE(gp.length_scale(), before) << "fit " << k;
+    } else {
+      EXPECT_EQ(evaluations, 0) << "fit " << k;
+      EXPECT_EQ(gp.length_scale(), before) << "fit " << k;
+    }
+    before = gp.length_scale();
+    ++k;
+  }
+}
+
 // The loss from an independent dense computation of Rasmussen & Williams Eq. 2.30.
 double DenseLoss(const GpSurrogate& gp, double l, double s) {
   const int n = gp.num_samples();
