@@ -143,7 +143,7 @@ Status ApplyGp(const json& j, GpConfig& c, const std::string& path) {
   LW_RETURN_IF_ERROR(r.Number("variance_floor", c.variance_floor, 0.0, 1.0));
   LW_RETURN_IF_ERROR(r.Enum("precision", c.precision, kPrecisionNames));
   LW_RETURN_IF_ERROR(r.Enum("sample_rule", c.sample_rule, kSampleRuleNames));
-  LW_RETURN_IF_ERROR(r.Integer("refit_every", c.refit_every, 1, 1000000));
+  LW_RETURN_IF_ERROR(r.Integer("refit_every", c.refit_every, 0, 1000000));
   return r.RejectUnknown();
 }
 

@@ -92,6 +92,9 @@ enum class SampleRule {
   kPrecision,       // fused with it by precision: the posterior of keeping every reading
 };
 
+// Beyond this many water cells a map is a field crew's fine grid (GpConfig::refit_every).
+inline constexpr int kFineGridWaterCells = 4000;
+
 struct GpConfig {
   double length_scale_init = 5.0;  // l at each episode reset, cells (paper: 1325 m)
   double length_scale_min = 0.1;   // l bounds, cells (reference sigmoid range)
@@ -116,7 +119,10 @@ struct GpConfig {
   SampleRule sample_rule = SampleRule::kLowestVariance;
   // Hyperparameters fitted every k-th step (1: every step, as the reference); in between
   // they stand, and the posterior is updated by the new samples alone (O(n m) a sample).
-  int refit_every = 1;
+  // 0: chosen by the map (Scenario::Create): every step up to kFineGridWaterCells water
+  // cells (the paper's lakes), every 10th beyond, where a refit costs ~20x the step
+  // (docs/performance.md).
+  int refit_every = 0;
 };
 
 enum class KnowledgeChannel { kKnowledge, kUncertainty };  // O_K or O_sigma (paper Eq. 9)

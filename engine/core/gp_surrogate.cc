@@ -84,6 +84,8 @@ GpSurrogate::GpSurrogate(const GpConfig& config, int rows, int cols,
       prediction_cells_(std::move(prediction_cells)),
       capacity_(capacity) {
   LW_CHECK(capacity_ > 0);
+  // refit_every 0 is the map's choice, made by Scenario::Create; unmade, every step.
+  config_.refit_every = std::max(1, config_.refit_every);
   const int p = static_cast<int>(prediction_cells_.size());
   samples_.resize(capacity_);
   sample_of_cell_.assign(static_cast<size_t>(rows_) * cols_, -1);
@@ -339,6 +341,9 @@ int GpSurrogate::Fit() {
   // Every k-th fit refits (k = 1: every one, as the reference); in between the
   // hyperparameters stand, and Predict adds the new samples alone.
   if (fits_++ % config_.refit_every != 0) return 0;
+  // A step that refits solves its posterior whole, as it always did (the reference's
+  // every-step fit keeps its results to the bit, even where l and s happen not to move).
+  if (config_.fit != HyperparameterFit::kFixed) crossed_ = 0;
   switch (config_.fit) {
     case HyperparameterFit::kReference:
       return FitReference();

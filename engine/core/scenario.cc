@@ -55,6 +55,10 @@ Result<Scenario> Scenario::Create(EnvironmentConfig config, GridMap map) {
                                        " has fewer water cells than " + need);
       break;
   }
+  // gp.refit_every 0: every step on the paper's lakes, every 10th on fine grids (config.h).
+  if (config.gp.refit_every == 0)
+    config.gp.refit_every =
+        static_cast<int>(map.water_cells().size()) > kFineGridWaterCells ? 10 : 1;
   s.config_ = std::move(config);
   s.map_ = std::move(map);
   return s;

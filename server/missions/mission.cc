@@ -52,6 +52,9 @@ Result<std::unique_ptr<Mission>> Mission::Create(const std::string& id, const Mi
                                                  const MissionPlannerMaker& make_planner,
                                                  bool keep_without_planner) {
   EnvironmentConfig config;
+  // A field mission keeps every reading (a boat logs many in a cell): its readings are
+  // fused by precision unless its config says otherwise (docs/field-mode.md).
+  if (spec.field()) config.gp.sample_rule = SampleRule::kPrecision;
   Status st = ApplyJson(spec.config, config);
   if (!st.ok()) return Status::InvalidArgument("config." + st.message());
   config.map = spec.map;

@@ -481,5 +481,17 @@ TEST(Episode, EveryHeuristicPlansForAVehicleThatJoined) {
   }
 }
 
+// gp.refit_every 0 (the default) is the map's choice: every step on the paper's lakes (their
+// tables unchanged), every 10th on a fine grid; a number given is kept.
+TEST(Scenario, TheRefitScheduleFollowsTheMapUnlessGiven) {
+  EnvironmentConfig config;
+  config.fleet.deployment = Deployment::kRandom;
+  EXPECT_EQ(config.gp.refit_every, 0);
+  EXPECT_EQ(MakeScenario(config, LoadBuiltinMap("ypacarai").take()).config().gp.refit_every, 1);
+  EXPECT_EQ(MakeScenario(config, testing::OpenLake(80, 80)).config().gp.refit_every, 10);
+  config.gp.refit_every = 3;
+  EXPECT_EQ(MakeScenario(config, testing::OpenLake(80, 80)).config().gp.refit_every, 3);
+}
+
 }  // namespace
 }  // namespace lakewatch

@@ -861,5 +861,44 @@ TEST(FieldMission, AVehicleAddedUnderWayIsPlannedReportsAndSurvivesARestart) {
   EXPECT_NE(late.body.value("message", "").find("finished"), std::string::npos) << late.raw;
 }
 
+// A field mission keeps every reading: two sensors' readings of one cell are fused by
+// precision (the default for field missions), so the map there is surer than with either
+// alone; the reference's rule (asked for in the config) keeps only the better one.
+TEST(FieldMission, TwoSensorsAtOneCellKnowItBetterThanEitherAlone) {
+  testing::TestServer srv("field_fused");
+  ASSERT_TRUE(srv.server);
+  auto std_at = [&](const json& config, int row, int col) {
+    json spec = FieldSpec();
+    spec["config"] = config;
+    const auto created = srv.Post("/api/v1/missions", spec);
+    EXPECT_EQ(created.status, 201) << created.raw;
+    const std::string base = "/api/v1/missions/" + created.body["id"].get<std::string>();
+    auto reading = [](const char* vehicle, int r, int c, double value, double time) {
+      return json{{"vehicle", vehicle}, {"cell", {r, c}}, {"value", value}, {"time", time}};
+    };
+    // alpha reads (46, 28) at its start; bravo comes there a step later.
+    const auto r =
+        srv.Post(base + "/readings",
+                 {{"readings",
+                   {reading("alpha", 46, 28, 0.4, 0), reading("bravo", 46, 31, 0.2, 0),
+                    reading("alpha", 44, 28, 0.3, 1), reading("bravo", 46, 28, 0.5, 1)}}});
+    EXPECT_EQ(r.status, 200) << r.raw;
+    const json cells = srv.Get(base + "/map.geojson?step=1").body;
+    for (const json& f : cells["features"])
+      if (f["properties"]["row"] == row && f["properties"]["col"] == col)
+        return f["properties"]["std"].get<double>();
+    ADD_FAILURE() << "no cell (" << row << ", " << col << ")";
+    return -1.0;
+  };
+  const json fixed = {{"gp", {{"fit", "fixed"}}}};
+  json reference = fixed;
+  reference["gp"]["sample_rule"] = "lowest_variance";
+  const double fused = std_at(fixed, 46, 28), better_alone = std_at(reference, 46, 28);
+  std::printf("std at the cell both read: %.6f fused, %.6f the better sensor alone\n", fused,
+              better_alone);
+  EXPECT_GT(fused, 0.0);
+  EXPECT_LT(fused, better_alone);
+}
+
 }  // namespace
 }  // namespace lakewatch
