@@ -7,7 +7,13 @@
 // Then every mission is run again as a twin on the same server without interruption, and
 // every stored step is compared with its twin's. It prints what held and exits non-zero
 // if a step was lost or differs, a 5xx was answered, a stream skipped a step, or the
-// server's RSS at the end is more than 20% above its RSS after warm-up.
+// server's RSS at the end is more than 20% above its RSS after warm-up. Hostile clients run
+// throughout: requests smuggled behind a GET's body or a bare LF (none may run), answers
+// asked with 1 000 ranges (none may be larger than the whole file), subscribers that send a
+// fragmented message that never ends (each closed with 1009), and 600 connections that
+// trickle from ten loopback addresses while /healthz is probed from another (its slowest
+// answer is reported; the server's --max-connections is set above the flood, beyond which
+// connections would wait their turn).
 // Usage: node bench/soak.mjs --binary build/lakewatch [--seconds 600] [--report FILE]
 import { spawn, execFile } from 'node:child_process';
 import crypto from 'node:crypto';
@@ -56,6 +62,14 @@ const tally = {
   stalledClosed: 0,
   streamSteps: 0,
   streamGaps: 0,
+  smuggledSent: 0,
+  rangeAsks: 0,
+  rangeTooLarge: 0,
+  fragmentersClosed1009: 0,
+  fragmenters: 0,
+  floodRefused503: 0,
+  healthzProbes: 0,
+  healthzSlowestMs: 0,
 };
 const fail = [];
 
@@ -77,6 +91,8 @@ async function startServer() {
       String(idleMb),
       '--frame-cache-mb',
       String(frameMb),
+      '--max-connections',
+      '1024',
     ],
     { stdio: ['ignore', 'ignore', 'pipe'] },
   );
@@ -291,6 +307,154 @@ async function slowWorker(until) {
   }
 }
 
+// ---- hostile clients ----------------------------------------------------------------------
+// One raw exchange from `source` (a loopback address): the bytes, then all that comes back
+// until the server closes or `ms` pass.
+function raw(bytes, { source = '127.0.0.1', ms = 3000 } = {}) {
+  return new Promise((resolve) => {
+    const socket = net.connect({ port, host: '127.0.0.1', localAddress: source });
+    let answer = Buffer.alloc(0);
+    const timer = setTimeout(() => socket.destroy(), ms);
+    socket.on('connect', () => socket.write(bytes));
+    socket.on('data', (d) => (answer = Buffer.concat([answer, d])));
+    socket.on('error', () => {});
+    socket.on('close', () => {
+      clearTimeout(timer);
+      resolve(answer);
+    });
+  });
+}
+const host = `Host: 127.0.0.1:${port}\r\n`;
+// A mission named "smuggled" hidden behind a framing the server must refuse: it never runs.
+const hiddenBody = '{"planner": "random", "name": "smuggled-soak"}';
+const hidden =
+  `POST /api/v1/missions HTTP/1.1\r\n${host}Content-Type: application/json\r\n` +
+  `Content-Length: ${hiddenBody.length}\r\n\r\n${hiddenBody}`;
+async function smuggleWorker(until) {
+  while (Date.now() < until) {
+    if (!down) {
+      await raw(`GET /api/v1/version HTTP/1.1\r\n${host}Content-Length: ${hidden.length}\r\n\r\n${hidden}`);
+      await raw(`GET /api/v1/version HTTP/1.1\n${host}Content-Length: ${hidden.length}\r\n\r\n${hidden}`);
+      tally.smuggledSent += 2;
+    }
+    await sleep(1000);
+  }
+}
+// A static file asked with 1 000 ranges: at most the file once, plus its head.
+async function rangeWorker(until) {
+  const whole = (await (await fetch(`${base}/app.js`).catch(() => null))?.arrayBuffer())?.byteLength ?? 0;
+  const ranges = Array.from({ length: 1000 }, () => '0-').join(',');
+  while (Date.now() < until) {
+    if (!down && whole) {
+      const answer = await raw(
+        `GET /app.js HTTP/1.1\r\n${host}Accept-Encoding: identity\r\nRange: bytes=${ranges}\r\nConnection: close\r\n\r\n`,
+      );
+      tally.rangeAsks++;
+      if (answer.length > whole + 4096) {
+        tally.rangeTooLarge++;
+        fail.push(`a 1000-range ask answered ${answer.length} bytes for a ${whole}-byte file`);
+      }
+    }
+    await sleep(2000);
+  }
+}
+// A subscriber that sends one text message in fragments of 16 KiB that never ends.
+function fragmenter() {
+  return new Promise((resolve) => {
+    const socket = net.connect(wsPort, '127.0.0.1');
+    const key = crypto.randomBytes(16).toString('base64');
+    let buffer = Buffer.alloc(0),
+      upgraded = false,
+      sent = 0,
+      timer = null;
+    const frame = (first) => {
+      const payload = Buffer.alloc(16 * 1024, 120);
+      const head = Buffer.from([first ? 0x01 : 0x00, 0x80 | 126, 0x40, 0x00, 1, 2, 3, 4]);
+      for (let k = 0; k < payload.length; ++k) payload[k] ^= head[4 + (k % 4)];
+      return Buffer.concat([head, payload]);
+    };
+    const done = setTimeout(() => socket.destroy(), 10000);
+    socket.on('connect', () =>
+      socket.write(
+        `GET /missions/${[...missions.keys()].at(-1)} HTTP/1.1\r\nHost: 127.0.0.1:${wsPort}\r\n` +
+          `Upgrade: websocket\r\nConnection: Upgrade\r\nSec-WebSocket-Key: ${key}\r\nSec-WebSocket-Version: 13\r\n\r\n`,
+      ),
+    );
+    socket.on('data', (chunk) => {
+      buffer = Buffer.concat([buffer, chunk]);
+      if (!upgraded) {
+        const end = buffer.indexOf('\r\n\r\n');
+        if (end < 0) return;
+        upgraded = true;
+        buffer = buffer.subarray(end + 4);
+        timer = setInterval(() => socket.write(frame(sent++ === 0)), 20);
+      }
+      // A close frame with 1009 (message too big) anywhere in what came.
+      for (
+        let at = buffer.indexOf(0x88);
+        at >= 0 && at + 3 < buffer.length;
+        at = buffer.indexOf(0x88, at + 1)
+      )
+        if (buffer[at + 1] >= 2 && buffer.readUInt16BE(at + 2) === 1009) {
+          tally.fragmentersClosed1009++;
+          buffer = Buffer.alloc(0);
+          break;
+        }
+    });
+    socket.on('error', () => {});
+    socket.on('close', () => {
+      clearInterval(timer);
+      clearTimeout(done);
+      tally.fragmenters++;
+      resolve();
+    });
+  });
+}
+async function fragmentWorker(until) {
+  while (Date.now() < until) {
+    if (down || missions.size === 0) await sleep(500);
+    else await fragmenter();
+  }
+}
+// 600 connections from 127.0.0.2 .. 127.0.0.11 that trickle their heads (each is answered
+// 408 at its deadline and opened again), and /healthz asked from 127.0.0.12 meanwhile.
+function trickler(source) {
+  return new Promise((resolve) => {
+    const socket = net.connect({ port, host: '127.0.0.1', localAddress: source });
+    let answer = '';
+    const timer = setInterval(() => socket.write('X-Slow: 1\r\n'), 1000);
+    socket.on('connect', () => socket.write(`GET /healthz HTTP/1.1\r\n${host}`));
+    socket.on('data', (d) => (answer += d));
+    socket.on('error', () => {});
+    socket.on('close', () => {
+      clearInterval(timer);
+      if (answer.startsWith('HTTP/1.1 503')) tally.floodRefused503++;
+      resolve();
+    });
+  });
+}
+async function floodWorker(until, source) {
+  while (Date.now() < until) {
+    if (down) await sleep(500);
+    else await trickler(source);
+  }
+}
+async function healthzProbe(until) {
+  while (Date.now() < until) {
+    if (!down) {
+      const started = Date.now();
+      const answer = await raw(`GET /healthz HTTP/1.1\r\n${host}Connection: close\r\n\r\n`, {
+        source: '127.0.0.12',
+      });
+      if (!down && answer.toString().startsWith('HTTP/1.1 200')) {
+        tally.healthzProbes++;
+        tally.healthzSlowestMs = Math.max(tally.healthzSlowestMs, Date.now() - started);
+      }
+    }
+    await sleep(250);
+  }
+}
+
 // ---- wrk ----------------------------------------------------------------------------------
 const wrkRounds = [];
 function wrk(route, secs) {
@@ -317,6 +481,11 @@ const workers = [
   ...Array.from({ length: 4 }, () => subscriberWorker(loadEnd, true)),
   ...Array.from({ length: 4 }, () => subscriberWorker(loadEnd, false)),
   ...Array.from({ length: 16 }, () => slowWorker(loadEnd)),
+  smuggleWorker(loadEnd),
+  rangeWorker(loadEnd),
+  ...Array.from({ length: 2 }, () => fragmentWorker(loadEnd)),
+  ...Array.from({ length: 600 }, (_, k) => floodWorker(loadEnd, `127.0.0.${2 + (k % 10)}`)),
+  healthzProbe(loadEnd),
 ];
 // Kills in the first half; the rest is one server's life, whose memory is measured.
 const killTimes = Array.from({ length: kills }, (_, k) => t0 + ((k + 1) * seconds * 500) / (kills + 1));
@@ -400,6 +569,7 @@ const median = (xs) => {
   const s = [...xs].sort((a, b) => a - b);
   return s.length ? s[Math.floor(s.length / 2)] : NaN;
 };
+const smuggledRun = (await api('GET', '/api/v1/missions?q=smuggled-soak'))?.body?.total ?? 0;
 const byRoute = (prefix) => wrkRounds.filter((r) => r.route.startsWith(prefix) && r.rps > 0);
 const report = {
   seconds,
@@ -421,10 +591,22 @@ const report = {
   rss_after_warmup_mb: warmRss,
   rss_end_mb: endRss,
   rss_measured_over_s: warmAt ? Math.round((loadOver - warmAt) / 1000) : 0,
+  smuggled_sent: tally.smuggledSent,
+  smuggled_run: smuggledRun,
+  range_asks: tally.rangeAsks,
+  range_answers_too_large: tally.rangeTooLarge,
+  fragmented_subscribers: tally.fragmenters,
+  fragmented_closed_1009: tally.fragmentersClosed1009,
+  flood_connections_refused_503: tally.floodRefused503,
+  healthz_probes: tally.healthzProbes,
+  healthz_slowest_ms: tally.healthzSlowestMs,
   steps_checked: checked,
   steps_lost: lost,
   steps_different: different,
 };
+if (smuggledRun > 0) fail.push(`${smuggledRun} smuggled requests ran`);
+if (tally.fragmenters > 0 && tally.fragmentersClosed1009 === 0)
+  fail.push('no fragmented subscriber was closed with 1009');
 if (warmRss && endRss > 1.2 * warmRss)
   fail.push(`RSS grew from ${warmRss.toFixed(0)} to ${endRss.toFixed(0)} MB`);
 if (!warmRss) fail.push('no RSS after warm-up (run longer: --seconds 600)');
