@@ -31,7 +31,7 @@ if ('help' in args) {
   console.log(
     'usage: node bench/soak.mjs --binary PATH [--seconds 600] [--missions 6] ' +
       '[--kills 3] [--port 18700] [--idle-missions-mb 32] [--frame-cache-mb 16] ' +
-      '[--report FILE]',
+      '[--no-flood] [--no-fragments] [--report FILE]',
   );
   process.exit(0);
 }
@@ -483,8 +483,10 @@ const workers = [
   ...Array.from({ length: 16 }, () => slowWorker(loadEnd)),
   smuggleWorker(loadEnd),
   rangeWorker(loadEnd),
-  ...Array.from({ length: 2 }, () => fragmentWorker(loadEnd)),
-  ...Array.from({ length: 600 }, (_, k) => floodWorker(loadEnd, `127.0.0.${2 + (k % 10)}`)),
+  ...Array.from({ length: 'no-fragments' in args ? 0 : 2 }, () => fragmentWorker(loadEnd)),
+  ...Array.from({ length: 'no-flood' in args ? 0 : 600 }, (_, k) =>
+    floodWorker(loadEnd, `127.0.0.${2 + (k % 10)}`),
+  ),
   healthzProbe(loadEnd),
 ];
 // Kills in the first half; the rest is one server's life, whose memory is measured.
