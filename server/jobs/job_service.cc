@@ -181,7 +181,7 @@ Result<std::vector<TrainedPolicy>> JobService::TrainedPolicies() {
       continue;
     }
     // A sweep: each trained point, with the values that make it a point.
-    const json sweep = json::parse(job.result_json);
+    const json sweep = json::parse(job.result_json, nullptr, /*allow_exceptions=*/false);
     if (!sweep.is_object() || !sweep.contains("points")) continue;
     for (const json& point : sweep["points"]) {
       const std::string name = job.id + "/point-" + std::to_string(point["point"].get<int>());

@@ -1,5 +1,7 @@
 #include "jobs/job_store.h"
 
+#include <nlohmann/json.hpp>
+
 #include "common/identifier.h"
 #include "common/service_support.h"
 
@@ -19,6 +21,13 @@ JobView JobOfRow(const SqlRow& r) {
   j.type = JobTypeNamed(r.Text(3)).value_or(JobType::kTrain);
   j.spec_json = r.Text(4);
   j.state = JobStateNamed(r.Text(5)).value_or(JobState::kFailed);
+  // A stored document that no longer reads (edited by hand, a damaged disk) is shown as
+  // such, a failed job with the reason, never a 500 for the whole list.
+  auto reads = [](const std::string& text) {
+    return !nlohmann::json::parse(text, nullptr, /*allow_exceptions=*/false).is_discarded();
+  };
+  const bool damaged = !reads(j.spec_json) || (!r.IsNull(12) && !reads(r.Text(12)));
+  if (!reads(j.spec_json)) j.spec_json = "null";
   j.created = r.Real(7);
   if (!r.IsNull(2)) j.submission_id = r.Text(2);
   if (!r.IsNull(6)) j.reason = r.Text(6);
@@ -33,7 +42,11 @@ JobView JobOfRow(const SqlRow& r) {
       j.eta_s = pace->eta_s;
     }
   }
-  if (!r.IsNull(12)) j.result_json = r.Text(12);
+  if (!r.IsNull(12) && reads(r.Text(12))) j.result_json = r.Text(12);
+  if (damaged) {
+    j.state = JobState::kFailed;
+    j.reason = "damaged_record";
+  }
   j.executor = r.Text(13);
   if (!r.IsNull(14)) {
     Result<ClusterRecord> record = ClusterRecordFromJson(r.Text(14));

@@ -560,6 +560,47 @@ TEST(ApiServer, LargeFramesAreDrawnWithinABudgetAndTheirMemoryGivenBack) {
       << "kept " << kept / (1 << 20) << " MiB after the frames";
 }
 
+// A stored job whose spec or result no longer reads is shown as a failed job with the
+// reason damaged_record, in the list and alone, never a 500; the other jobs are as they were.
+TEST(ApiServer, DamagedStoredJobsAreShownFailedNeverServerErrors) {
+  TestServer s("damaged_jobs");
+  const json tiny = {
+      {"type", "evaluate"},
+      {"spec",
+       {{"evaluation",
+         {{"sds_sets", {{0.007, 0.020}}}, {"planners", {"random"}}, {"episodes", 2}}}}}};
+  std::vector<std::string> ids;
+  for (int k = 0; k < 3; ++k) {
+    const TestServer::Reply r = s.Post("/api/v1/jobs", tiny);
+    ASSERT_EQ(r.status, 201) << r.raw;
+    ids.push_back(r.body["id"]);
+    s.WaitFor("/api/v1/jobs/" + ids.back(),
+              [](const json& j) { return j.value("state", "") == "SUCCEEDED"; });
+  }
+  s.server.reset();
+  {
+    std::unique_ptr<Database> db = Database::Open(s.options.data_dir + "/lakewatch.db").take();
+    ASSERT_TRUE(db->Execute("UPDATE jobs SET spec = 'not json' WHERE id = ?1", {ids[0]}).ok());
+    ASSERT_TRUE(db->Execute("UPDATE jobs SET result = '{' WHERE id = ?1", {ids[1]}).ok());
+  }
+  s.server = ApiServer::Start(s.options).take();
+  s.client = std::make_unique<httplib::Client>("127.0.0.1", s.server->port());
+  const TestServer::Reply listed = s.Get("/api/v1/jobs");
+  ASSERT_EQ(listed.status, 200) << listed.raw;
+  EXPECT_EQ(listed.body["total"], 3);
+  for (int k = 0; k < 3; ++k) {
+    const TestServer::Reply one = s.Get("/api/v1/jobs/" + ids[k]);
+    ASSERT_EQ(one.status, 200) << one.raw;
+    if (k < 2) {
+      EXPECT_EQ(one.body["state"], "FAILED") << one.raw;
+      EXPECT_EQ(one.body["reason"], "damaged_record") << one.raw;
+    } else {
+      EXPECT_EQ(one.body["state"], "SUCCEEDED") << one.raw;
+    }
+  }
+  EXPECT_LT(s.Get("/api/v1/policies").status, 500);
+}
+
 TEST(ApiServer, MapsAndPolicies) {
   TestServer s("maps");
   const json maps = s.Get("/api/v1/maps").body;
