@@ -143,8 +143,14 @@ Status Hub<Config>::Start(const WsHubOptions& start_options) {
         websocketpp::lib::error_code ec;
         this->server.send(hdl, payload, websocketpp::frame::opcode::text, ec);
       };
+      // Runs on the task thread, later: a subscriber that closed meanwhile (its close handler
+      // has run) is not subscribed, or its entry would never be erased and its handle would
+      // keep the connection's memory (one allocation with the handle's control block).
       auto subscribe = [this, hdl, topic]() {
         std::lock_guard<std::mutex> lock(this->mutex);
+        websocketpp::lib::error_code ec;
+        typename WsServer::connection_ptr open = this->server.get_con_from_hdl(hdl, ec);
+        if (ec || !open || open->get_state() != websocketpp::session::state::open) return;
         this->topics[topic].insert(hdl);
         this->topic_of[hdl] = topic;
       };

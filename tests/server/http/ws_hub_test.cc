@@ -143,6 +143,35 @@ TEST(WsHub, ANeverEndingFragmentedMessageIsCutAt64KiB) {
   hub.Stop();
 }
 
+// A subscriber that closes before the hub subscribes it (its backlog still being read) is
+// not subscribed afterwards: no topic keeps an entry, or a handle, of a connection that has
+// gone (a fragmenting subscriber cut at 64 KiB can be gone that fast).
+TEST(WsHub, ASubscriberGoneBeforeItIsSubscribedLeavesNoEntry) {
+  WsHubOptions options = OneTopicWithA1MiBBacklog();
+  options.on_subscribe = [](const std::string&, const std::string&,
+                            const std::function<void(const std::string&)>&,
+                            const std::function<void()>& subscribe) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));  // a long backlog
+    subscribe();
+    return Status::Ok();
+  };
+  WsHub hub;
+  ASSERT_TRUE(hub.Start(options).ok());
+  for (int k = 0; k < 3; ++k) {
+    const int fd = SubscribeAndNeverRead(hub.port(), "t");
+    ASSERT_GE(fd, 0);
+    ::close(fd);  // gone while the hub reads its backlog
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(1200));  // every subscribe has run
+  EXPECT_EQ(hub.subscribers("t"), 0);
+  // One that stays is subscribed as before.
+  const int stays = SubscribeAndNeverRead(hub.port(), "t");
+  ASSERT_GE(stays, 0);
+  EXPECT_TRUE(WaitFor([&] { return hub.subscribers("t") == 1; }, 5.0));
+  ::close(stays);
+  hub.Stop();
+}
+
 // A minute of steady publishing (64 KiB every 50 ms: 77 MiB in all) while a new subscriber
 // that never reads arrives every 5 s: each is closed, and resident memory after the first
 // 10 s stays within 16 MiB to the end.
