@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cerrno>
 #include <chrono>
+#include <cstdio>
 #include <fstream>
 #include <string>
 #include <thread>
@@ -93,14 +94,14 @@ TEST(WsHub, ASubscriberThatNeverReadsIsClosedAndTheServerStaysSmall) {
 }
 
 // A subscriber that sends a fragmented message and never ends it is closed once the message
-// passes 64 KiB (close code 1009), however many fragments it sends; ten of them cost the
-// server no more than a few MiB.
+// passes 64 KiB (close code 1009), however many fragments it sends; a hundred of them (2 MiB sent
+// each) cost the server under 64 MiB.
 TEST(WsHub, ANeverEndingFragmentedMessageIsCutAt64KiB) {
   WsHub hub;
   ASSERT_TRUE(hub.Start(OneTopicWithA1MiBBacklog()).ok());
   const double before = ResidentBytes();
   std::vector<int> fds;
-  for (int k = 0; k < 10; ++k) {
+  for (int k = 0; k < 100; ++k) {
     const int fd = SubscribeAndNeverRead(hub.port(), "t");
     ASSERT_GE(fd, 0);
     // Masked frames (a zero mask: the payload as it is) of 16 KiB: a text frame without
@@ -139,7 +140,9 @@ TEST(WsHub, ANeverEndingFragmentedMessageIsCutAt64KiB) {
 #else
   constexpr double kQuarantine = 0.0;
 #endif
-  EXPECT_LT(ResidentBytes() - before, 16.0 * (1 << 20) + kQuarantine);
+  const double grown = ResidentBytes() - before;
+  std::printf("100 never-ending fragmented messages: +%.1f MiB\n", grown / (1 << 20));
+  EXPECT_LT(grown, 64.0 * (1 << 20) + kQuarantine);
   hub.Stop();
 }
 
