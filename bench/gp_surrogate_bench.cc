@@ -123,22 +123,17 @@ BENCHMARK(BM_GpAdd4Incremental)->Arg(100)->Arg(200)->Unit(benchmark::kMicrosecon
 BENCHMARK(BM_GpFullRefactor)->Arg(100)->Arg(200)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_GpPredict)->Arg(100)->Arg(200)->Unit(benchmark::kMicrosecond);
 // 250 m: 849 water cells; 125 m: ~3 400; 62.5 m: 13 541; 31.25 m: ~54 000.
-BENCHMARK_CAPTURE(BM_GpStepAtScale, incremental, true)
-    ->Args({25000, 200})
-    ->Args({12500, 200})
-    ->Args({6250, 200})
-    ->Args({6250, 2000})
-    ->Args({3125, 2000})
-    ->Unit(benchmark::kMillisecond)
-    ->Iterations(5);
-BENCHMARK_CAPTURE(BM_GpStepAtScale, full, false)
-    ->Args({25000, 200})
-    ->Args({12500, 200})
-    ->Args({6250, 200})
-    ->Args({6250, 2000})
-    ->Args({3125, 2000})
-    ->Unit(benchmark::kMillisecond)
-    ->Iterations(5);
+void AtScale(benchmark::internal::Benchmark* b) {
+  b->Args({25000, 200})
+      ->Args({12500, 200})
+      ->Args({6250, 200})
+      ->Args({6250, 2000})
+      ->Args({3125, 2000})
+      ->Unit(benchmark::kMillisecond)
+      ->Iterations(5);
+}
+BENCHMARK_CAPTURE(BM_GpStepAtScale, incremental, true)->Apply(AtScale);
+BENCHMARK_CAPTURE(BM_GpStepAtScale, full, false)->Apply(AtScale);
 
 }  // namespace
 }  // namespace lakewatch

@@ -75,6 +75,15 @@ Status MissionService::SaveFieldEvent(Mission& m, const std::string& kind, const
   return Status::Ok();
 }
 
+void MissionService::PublishFieldChange(const Mission& m) {
+  // The page reads the mission again on it (its plan, vehicles and last step).
+  publisher_.Publish("missions/" + m.id(), json{{"type", "field"},
+                                                {"mission", m.id()},
+                                                {"revision", m.revision_locked()},
+                                                {"t", m.last_step_locked()}}
+                                               .dump());
+}
+
 Result<ReadingsReport> MissionService::AddReadings(const std::string& id, const std::string& body,
                                                    bool ndjson) {
   // The items, and for NDJSON the lines that are not JSON at all (refused alone).
@@ -154,10 +163,7 @@ Result<ReadingsReport> MissionService::AddReadings(const std::string& id, const 
   for (int t = std::max(from_t, 1); t <= last; ++t)
     publisher_.Publish("missions/" + id,
                        StepMessage(id, m->RecordedStepLocked(t), t == last && m->done_locked()));
-  publisher_.Publish(
-      "missions/" + id,
-      json{{"type", "field"}, {"mission", id}, {"revision", m->revision_locked()}, {"t", last}}
-          .dump());
+  PublishFieldChange(*m);
   report.refused = count - report.accepted - report.duplicates;
   report.t = last;
   report.revision = m->revision_locked();
@@ -199,11 +205,7 @@ Result<MissionView> MissionService::Retire(const std::string& id, const std::str
     if (!st.ok()) return Status::Conflict(st.message());
     LW_RETURN_IF_ERROR(
         SaveFieldEvent(*m, "retire", {{"vehicle", vehicle}}, {}, m->last_step_locked() + 1));
-    publisher_.Publish("missions/" + id, json{{"type", "field"},
-                                              {"mission", id},
-                                              {"revision", m->revision_locked()},
-                                              {"t", m->last_step_locked()}}
-                                             .dump());
+    PublishFieldChange(*m);
   }
   return m->State();
 }
@@ -220,11 +222,7 @@ Result<MissionView> MissionService::AddVehicle(const std::string& id, const json
     // The step it joins at is saved again, with the vehicle in it.
     LW_RETURN_IF_ERROR(
         SaveFieldEvent(*m, "add", ToJson(vehicle.value()), {}, m->last_step_locked()));
-    publisher_.Publish("missions/" + id, json{{"type", "field"},
-                                              {"mission", id},
-                                              {"revision", m->revision_locked()},
-                                              {"t", m->last_step_locked()}}
-                                             .dump());
+    PublishFieldChange(*m);
   }
   return m->State();
 }

@@ -106,6 +106,9 @@ class MissionService {
   Status SaveFieldEvent(Mission& m, const std::string& kind, const nlohmann::json& body,
                         const std::vector<FieldReading>& readings, int from_t);
   void Forget(const std::string& id);
+  // Tells a field mission's subscribers it changed (readings, a vehicle added or retired);
+  // the mission's lock held.
+  void PublishFieldChange(const Mission& m);
   bool IsRunning(const std::string& id);
   // Under mutex_: drops the least recently used idle missions beyond max_idle_bytes, and
   // joins the threads of runs that ended.
