@@ -59,6 +59,7 @@ std::unique_ptr<DdqnLearner> FreshLearner(const char* architecture, const GridMa
 // `threads` > 1: what both cores would buy the single-process learner (the update is most
 // of a training episode's time), beside the one-thread row of the same run.
 void BM_DdqnUpdate(benchmark::State& state, const char* architecture, int threads) {
+  const TrainingAllocator keep_freed_memory;  // as training runs
   const GridMap map = LoadBuiltinMap("ypacarai").take();
   std::unique_ptr<DdqnLearner> learner = FreshLearner(architecture, map, threads);
   const std::vector<Transition> batch =
@@ -123,6 +124,7 @@ void BM_DdqnDecisionViews(benchmark::State& state) {
 void BM_TrainingEpisode(benchmark::State& state, const char* config_file, int threads,
                         const char* architecture = nullptr) {
   ConfigureTorchForCpu(threads);
+  const TrainingAllocator keep_freed_memory;  // as training runs
   TrainingConfig config;
   config.environment.fleet.random_sds = true;
   const Result<nlohmann::json> json =

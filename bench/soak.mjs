@@ -7,7 +7,7 @@
 // Then every mission is run again as a twin on the same server without interruption, and
 // every stored step is compared with its twin's. It prints what held and exits non-zero
 // if a step was lost or differs, a 5xx was answered, a stream skipped a step, or the
-// server's RSS at the end is more than 20% above its RSS after warm-up. Hostile clients run
+// server's RSS at the end is more than 10% above its RSS after warm-up. Hostile clients run
 // throughout: requests smuggled behind a GET's body or a bare LF (none may run), answers
 // asked with 1 000 ranges (none may be larger than the whole file), subscribers that send a
 // fragmented message that never ends (each closed with 1009), and 600 connections that
@@ -609,7 +609,7 @@ const report = {
 if (smuggledRun > 0) fail.push(`${smuggledRun} smuggled requests ran`);
 if (tally.fragmenters > 0 && tally.fragmentersClosed1009 === 0)
   fail.push('no fragmented subscriber was closed with 1009');
-if (warmRss && endRss > 1.2 * warmRss)
+if (warmRss && endRss > 1.1 * warmRss)
   fail.push(`RSS grew from ${warmRss.toFixed(0)} to ${endRss.toFixed(0)} MB`);
 if (!warmRss) fail.push('no RSS after warm-up (run longer: --seconds 600)');
 if (lost || different) fail.push(`${lost} steps lost, ${different} different`);

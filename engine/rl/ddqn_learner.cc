@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <mutex>
 
 #include "core/atomic_file.h"
 #include "core/foveated_view.h"
@@ -85,10 +86,27 @@ extern "C" void openblas_set_num_threads(int) __attribute__((weak));
 
 void ConfigureTorchForCpu(int threads) {
   if (openblas_set_num_threads) openblas_set_num_threads(1);
-  // Fresh pages for every large tensor cost ~180 ms per 66 MB here: keep freed memory.
+  torch::set_num_threads(threads);
+}
+
+namespace {
+std::mutex training_allocators_mutex;
+int training_allocators = 0;
+}  // namespace
+
+TrainingAllocator::TrainingAllocator() {
+  std::lock_guard<std::mutex> lock(training_allocators_mutex);
+  if (training_allocators++ > 0) return;
   mallopt(M_MMAP_MAX, 0);
   mallopt(M_TRIM_THRESHOLD, 1 << 30);
-  torch::set_num_threads(threads);
+}
+
+TrainingAllocator::~TrainingAllocator() {
+  std::lock_guard<std::mutex> lock(training_allocators_mutex);
+  if (--training_allocators > 0) return;
+  // glibc's defaults (mallopt(3)): 65 536 mmapped blocks, trimmed above 128 KiB.
+  mallopt(M_MMAP_MAX, 65536);
+  mallopt(M_TRIM_THRESHOLD, 128 * 1024);
 }
 
 int TorchThreads() { return torch::get_num_threads(); }

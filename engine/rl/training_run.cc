@@ -74,6 +74,7 @@ Result<TrainingRunResult> RunTraining(const TrainingConfig& config, GridMap map,
   if (ec) return Status::IoError(dir + ": cannot create: " + ec.message());
 
   ConfigureTorchForCpu(start.torch_threads);
+  const TrainingAllocator keep_freed_memory;
   Result<std::unique_ptr<DdqnTrainer>> made = DdqnTrainer::Create(config, std::move(map));
   if (!made.ok()) return made.status();
   DdqnTrainer& trainer = *made.value();

@@ -1,13 +1,16 @@
 #include "cli/serve_command.h"
 
+#include <malloc.h>
 #include <pthread.h>
 #include <signal.h>
 #include <sys/stat.h>
 
+#include <algorithm>
 #include <cctype>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <thread>
 
 #include "cli/flags.h"
 #include "core/atomic_file.h"
@@ -59,6 +62,11 @@ Result<std::string> NewToken() {
 }  // namespace
 
 int ServeCommand(int argc, const char* const* argv, std::ostream& out, std::ostream& err) {
+  // One glibc arena a core, not eight: each of the server's many threads (connections,
+  // missions, renders) would draw from its own arena and each arena keep its high-water
+  // mark. Measured by the soak (bench/soak.mjs, 300 s): RSS +23 % with glibc's default,
+  // +1.7 % with two arenas on two cores, the heap itself flat in both (docs/server.md).
+  mallopt(M_ARENA_MAX, static_cast<int>(std::max(2u, std::thread::hardware_concurrency())));
   FlagSet flags("serve",
                 "Runs the dashboard server: the REST API under /api/v1 (missions, jobs, maps,\n"
                 "policies; /api/v1/openapi.json describes it), WebSocket streams of missions and\n"
