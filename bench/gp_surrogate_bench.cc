@@ -3,9 +3,10 @@
 // posterior prediction; and one fleet step's GP work (4 new samples, then the posterior)
 // at field scale, the Ypacarai outline rasterized at 250 m down to 31.25 m: the
 // incremental posterior with the hyperparameters held, beside the full solve that every
-// step did before it (the baseline, same run).
+// step did before it (the baseline, same run), and the sparse backend.
 #include <benchmark/benchmark.h>
 
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -13,6 +14,7 @@
 #include "core/json_file.h"
 #include "core/map_library.h"
 #include "core/rng.h"
+#include "core/sparse_gp.h"
 
 namespace lakewatch {
 namespace {
@@ -89,51 +91,74 @@ GridMap Ypacarai(double cell_size_m) {
   return ParseGeoJsonMap(outline.dump(), "ypacarai-fine", "bench", cell_size_m).take();
 }
 
-// One fleet step's GP work at scale: 4 new samples on top of `samples`, then the posterior;
-// `incremental`: the hyperparameters held (only the new columns solved), else solved in
-// full. Arguments: cell size in cm, samples.
-void BM_GpStepAtScale(benchmark::State& state, bool incremental) {
+// One fleet step's GP work at scale: 4 new samples on top of `samples`, then the posterior.
+// kIncremental: the exact GP with the hyperparameters held (only the new columns solved);
+// kFull: the exact GP solved in full (a step whose hyperparameters moved); kSparse: the
+// sparse backend (400 inducing points) with the hyperparameters held (rank-1 updates);
+// kSparseRebuild: the sparse backend rebuilt (its cost when they moved). Arguments: cell
+// size in cm, samples. Counters: the backend's memory.
+enum class StepMode { kIncremental, kFull, kSparse, kSparseRebuild };
+
+void BM_GpStepAtScale(benchmark::State& state, StepMode mode) {
   const GridMap map = Ypacarai(static_cast<double>(state.range(0)) / 100.0);
   const int n = static_cast<int>(state.range(1));
   Rng rng(2);
   const auto& water = map.water_cells();
+  if (n + 4 > static_cast<int>(water.size())) {
+    state.SkipWithError("more samples than water cells (one sample per cell)");
+    return;
+  }
   const std::vector<int> perm = rng.Permutation(static_cast<int>(water.size()));
   std::vector<GpSample> base, last;
   for (int i = 0; i < n + 4; ++i) {
     const double sd = rng.Uniform(0.005, 0.1);
     (i < n ? base : last).push_back({water[perm[i]], rng.Uniform(), sd * sd});
   }
-  GpSurrogate gp(Fixed(), map.rows(), map.cols(), water, n + 4);
+  const bool sparse = mode == StepMode::kSparse || mode == StepMode::kSparseRebuild;
+  GpConfig config = Fixed();
+  config.backend = sparse ? GpBackend::kSparse : GpBackend::kExact;
+  std::unique_ptr<GpModel> gp = MakeGpModel(config, map.rows(), map.cols(), water, n + 4);
   for (auto _ : state) {
     state.PauseTiming();
-    gp.Reset();
-    gp.SetHyperparameters(5.0, 0.05);
-    gp.AddSamples(base);
-    gp.Predict();  // the step before: the posterior of the first n
+    gp->Reset();
+    gp->SetHyperparameters(5.0, 0.05);
+    gp->AddSamples(base);
+    gp->Predict();  // the step before: the posterior of the first n
     state.ResumeTiming();
-    gp.AddSamples(last);
-    if (!incremental) gp.InvalidateFactor();
-    gp.Predict();
-    benchmark::DoNotOptimize(gp.stddev().data());
+    gp->AddSamples(last);
+    if (mode == StepMode::kFull) static_cast<GpSurrogate&>(*gp).InvalidateFactor();
+    if (mode == StepMode::kSparseRebuild) static_cast<SparseGp&>(*gp).Invalidate();
+    gp->Predict();
+    benchmark::DoNotOptimize(gp->stddev().data());
   }
   state.counters["water_cells"] = static_cast<double>(water.size());
+  state.counters["memory_MB"] = static_cast<double>(gp->MemoryBytes()) / 1e6;
 }
 
 BENCHMARK(BM_GpAdd4Incremental)->Arg(100)->Arg(200)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_GpFullRefactor)->Arg(100)->Arg(200)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_GpPredict)->Arg(100)->Arg(200)->Unit(benchmark::kMicrosecond);
-// 250 m: 849 water cells; 125 m: ~3 400; 62.5 m: 13 541; 31.25 m: ~54 000.
+// 250 m: 849 water cells; 125 m: ~3 400; 62.5 m: 13 541; 31.25 m: ~54 000. The exact GP
+// up to 2 000 samples (8 000 at 54 000 cells would hold 4.3 GB), the sparse one beyond.
 void AtScale(benchmark::internal::Benchmark* b) {
   b->Args({25000, 200})
       ->Args({12500, 200})
+      ->Args({12500, 2000})
       ->Args({6250, 200})
       ->Args({6250, 2000})
+      ->Args({3125, 200})
       ->Args({3125, 2000})
       ->Unit(benchmark::kMillisecond)
       ->Iterations(5);
 }
-BENCHMARK_CAPTURE(BM_GpStepAtScale, incremental, true)->Apply(AtScale);
-BENCHMARK_CAPTURE(BM_GpStepAtScale, full, false)->Apply(AtScale);
+void AtScaleSparse(benchmark::internal::Benchmark* b) {
+  AtScale(b);
+  b->Args({6250, 8000})->Args({3125, 8000});
+}
+BENCHMARK_CAPTURE(BM_GpStepAtScale, incremental, StepMode::kIncremental)->Apply(AtScale);
+BENCHMARK_CAPTURE(BM_GpStepAtScale, full, StepMode::kFull)->Apply(AtScale);
+BENCHMARK_CAPTURE(BM_GpStepAtScale, sparse, StepMode::kSparse)->Apply(AtScaleSparse);
+BENCHMARK_CAPTURE(BM_GpStepAtScale, sparse_rebuild, StepMode::kSparseRebuild)->Apply(AtScaleSparse);
 
 }  // namespace
 }  // namespace lakewatch

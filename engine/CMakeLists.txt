@@ -10,7 +10,9 @@ add_library(lakewatch_core STATIC
   core/foveated_view.cc
   core/grid_symmetry.cc
   core/geo_polygon.cc
+  core/gp_model.cc
   core/gp_surrogate.cc
+  core/sparse_gp.cc
   core/grid_map.cc
   core/json_file.cc
   core/json_reader.cc

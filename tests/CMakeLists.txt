@@ -33,6 +33,7 @@ lakewatch_test_binary(lakewatch_core_tests
     engine/core/grid_symmetry_test.cc
     engine/core/geo_polygon_test.cc
     engine/core/gp_surrogate_test.cc
+    engine/core/sparse_gp_test.cc
     engine/core/ground_truth_test.cc
     engine/core/json_file_test.cc
     engine/core/json_reader_test.cc

@@ -35,6 +35,8 @@ constexpr std::array<EnumName<Precision>, 2> kPrecisionNames = {
     {{Precision::kFloat32, "float32"}, {Precision::kFloat64, "float64"}}};
 constexpr std::array<EnumName<SampleRule>, 2> kSampleRuleNames = {
     {{SampleRule::kLowestVariance, "lowest_variance"}, {SampleRule::kPrecision, "precision"}}};
+constexpr std::array<EnumName<GpBackend>, 3> kBackendNames = {
+    {{GpBackend::kAuto, "auto"}, {GpBackend::kExact, "exact"}, {GpBackend::kSparse, "sparse"}}};
 constexpr std::array<EnumName<KnowledgeChannel>, 2> kChannelNames = {
     {{KnowledgeChannel::kKnowledge, "knowledge"}, {KnowledgeChannel::kUncertainty, "uncertainty"}}};
 constexpr std::array<EnumName<AgentKnowledge>, 2> kAgentKnowledgeNames = {
@@ -144,6 +146,9 @@ Status ApplyGp(const json& j, GpConfig& c, const std::string& path) {
   LW_RETURN_IF_ERROR(r.Enum("precision", c.precision, kPrecisionNames));
   LW_RETURN_IF_ERROR(r.Enum("sample_rule", c.sample_rule, kSampleRuleNames));
   LW_RETURN_IF_ERROR(r.Integer("refit_every", c.refit_every, 0, 1000000));
+  LW_RETURN_IF_ERROR(r.Enum("backend", c.backend, kBackendNames));
+  LW_RETURN_IF_ERROR(r.Integer("inducing_points", c.inducing_points, 1, 4000));
+  LW_RETURN_IF_ERROR(r.Integer("fit_samples", c.fit_samples, 16, 4000));
   return r.RejectUnknown();
 }
 
@@ -351,7 +356,10 @@ json ToJson(const EnvironmentConfig& c) {
         {"variance_floor", c.gp.variance_floor},
         {"precision", NameOf(c.gp.precision, kPrecisionNames)},
         {"sample_rule", NameOf(c.gp.sample_rule, kSampleRuleNames)},
-        {"refit_every", c.gp.refit_every}}},
+        {"refit_every", c.gp.refit_every},
+        {"backend", NameOf(c.gp.backend, kBackendNames)},
+        {"inducing_points", c.gp.inducing_points},
+        {"fit_samples", c.gp.fit_samples}}},
       {"observation",
        {{"channel", NameOf(c.observation.channel, kChannelNames)},
         {"agent_knowledge", NameOf(c.observation.agent_knowledge, kAgentKnowledgeNames)}}},

@@ -95,6 +95,15 @@ enum class SampleRule {
 // Beyond this many water cells a map is a field crew's fine grid (GpConfig::refit_every).
 inline constexpr int kFineGridWaterCells = 4000;
 
+// Which GP computes the posterior (gp_model.h).
+enum class GpBackend {
+  kAuto,    // exact while its buffers fit kExactGpMemoryBytes, sparse beyond (Scenario::Create)
+  kExact,   // every sample (gp_surrogate.h)
+  kSparse,  // inducing points on a lattice over the lake (sparse_gp.h)
+};
+// The most memory gp.backend "auto" gives the exact GP's buffers.
+inline constexpr double kExactGpMemoryBytes = 1024.0 * 1024.0 * 1024.0;
+
 struct GpConfig {
   double length_scale_init = 5.0;  // l at each episode reset, cells (paper: 1325 m)
   double length_scale_min = 0.1;   // l bounds, cells (reference sigmoid range)
@@ -123,6 +132,12 @@ struct GpConfig {
   // cells (the paper's lakes), every 10th beyond, where a refit costs ~20x the step
   // (docs/performance.md).
   int refit_every = 0;
+  GpBackend backend = GpBackend::kAuto;
+  // The sparse backend: at most this many inducing points on a square lattice over the
+  // lake (its spacing the smallest that keeps within it), and at most this many samples,
+  // spread over the mission, seen by the hyperparameter fit.
+  int inducing_points = 400;
+  int fit_samples = 1000;
 };
 
 enum class KnowledgeChannel { kKnowledge, kUncertainty };  // O_K or O_sigma (paper Eq. 9)

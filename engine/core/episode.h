@@ -15,11 +15,12 @@
 
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <optional>
 #include <vector>
 
 #include "core/action_mask.h"
-#include "core/gp_surrogate.h"
+#include "core/gp_model.h"
 #include "core/knowledge_map.h"
 #include "core/metrics.h"
 #include "core/observation.h"
@@ -50,7 +51,13 @@ struct AgentState {
 // missions on real water where the vehicles report what they measured (field mode). Called once per
 // sampling agent, in agent order, with the agent's index and the cell it is on; nullopt:
 // that agent has no reading (a field mission before its vehicles' first reports).
-using ReadingSource = std::function<std::optional<double>(int agent, const Cell& cell)>;
+// A reported value may be the mean of `count` readings taken at the cell in a row: it
+// enters the GP with their variance SD² / count, the precision of all of them.
+struct ReportedReading {
+  double value = 0.0;
+  int count = 1;
+};
+using ReadingSource = std::function<std::optional<ReportedReading>(int agent, const Cell& cell)>;
 
 class Episode {
  public:
@@ -106,7 +113,7 @@ class Episode {
   const std::vector<double>& std_map() const { return std_; }                  // posterior std
   const std::vector<double>& uncertainty_map() const { return uncertainty_; }  // clip(std/0.19)
   const KnowledgeMap& knowledge() const { return knowledge_; }
-  const GpSurrogate& gp() const { return gp_; }
+  const GpModel& gp() const { return *gp_; }
 
   const StepMetrics& metrics() const { return metrics_; }
   const std::vector<RewardTerms>& last_reward_terms() const { return reward_terms_; }
@@ -134,7 +141,7 @@ class Episode {
   Rng noise_rng_{0};
   std::vector<AgentState> agents_;
   std::vector<double> truth_;
-  GpSurrogate gp_;
+  GpModelHandle gp_;
   KnowledgeMap knowledge_;
   std::vector<double> mean_, std_, uncertainty_;
   std::vector<double> mean_before_, uncertainty_before_;

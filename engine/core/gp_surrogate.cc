@@ -181,29 +181,10 @@ int GpSurrogate::AddSamples(const std::vector<GpSample>& batch) {
     const int cell = sample.cell.row * cols_ + sample.cell.col;
     int i = sample_of_cell_[cell];
     if (i >= 0) {
-      if (config_.sample_rule == SampleRule::kPrecision) {
-        // Two readings of one cell, y1 with variance v1 and y2 with v2, are one reading
-        //   v = 1 / (1/v1 + 1/v2),   y = v (y1/v1 + y2/v2):
-        // N(y1; f, v1) N(y2; f, v2) = N(y; f, v) times a factor free of f and of the
-        // kernel, so the posterior and the hyperparameters' optimum are those of both.
-        const double v1 = noise_[i], v2 = sample.noise_variance;
-        double v = 0.0, y = 0.5 * (y_[i] + sample.y);  // two exact readings: their mean
-        if (v1 > 0.0 && v2 > 0.0) {
-          v = 1.0 / (1.0 / v1 + 1.0 / v2);
-          y = v * (y_[i] / v1 + sample.y / v2);
-        } else if (v1 > 0.0 || v2 > 0.0) {
-          y = v1 > 0.0 ? sample.y : y_[i];  // the exact one
-        }
-        samples_[i].y = y_[i] = y;
-        samples_[i].noise_variance = noise_[i] = v;
-      } else {
-        // Present before this batch: replace only with a strictly lower variance.
-        // First seen in this batch: the later reading wins.
-        if (i < first_new && !(sample.noise_variance < noise_[i])) continue;
-        samples_[i] = sample;
-        y_[i] = sample.y;
-        noise_[i] = sample.noise_variance;
-      }
+      // The cell has a sample: the reading folds into it (gp_model.h).
+      if (!FoldReading(config_.sample_rule, i >= first_new, samples_[i], sample)) continue;
+      y_[i] = samples_[i].y;
+      noise_[i] = samples_[i].noise_variance;
       factored_ = std::min(factored_, i);  // rows from i on depend on D_ii
       crossed_ = std::min(crossed_, i);
       ++entered;
@@ -548,6 +529,16 @@ void GpSurrogate::Predict() {
   }
   crossed_ = summed_ = n;
   cross_l_ = l_, cross_s_ = s_, cross_jitter_ = factor_jitter_;
+}
+
+size_t GpSurrogate::MemoryBytes() const {
+  size_t bytes = samples_.capacity() * sizeof(GpSample) + sample_of_cell_.capacity() * sizeof(int);
+  for (const Eigen::MatrixXd* m :
+       {&d2_, &factor_, &r_, &work_, &inv_, &cross_, &mean_grid_, &mean_grid_result_, &col_kernel_})
+    bytes += m->size() * sizeof(double);
+  for (const Eigen::MatrixXf* m : {&cross_f_, &factor_f_, &inv_f_, &work_f_})
+    bytes += m->size() * sizeof(float);
+  return bytes;
 }
 
 }  // namespace lakewatch

@@ -21,20 +21,16 @@
 #pragma once
 
 #include <Eigen/Dense>
+#include <memory>
 #include <vector>
 
 #include "core/cell.h"
 #include "core/config.h"
+#include "core/gp_model.h"
 
 namespace lakewatch {
 
-struct GpSample {
-  Cell cell;
-  double y = 0.0;               // the (clipped) reading
-  double noise_variance = 0.0;  // SD^2 of the sensor that took it
-};
-
-class GpSurrogate {
+class GpSurrogate : public GpModel {
  public:
   // `prediction_cells`: where mean and std are computed (the map's water cells).
   // `capacity`: the most samples an episode can hold. `rows` x `cols`: the grid.
@@ -42,30 +38,32 @@ class GpSurrogate {
               int capacity);
 
   // Empty training set, hyperparameters at their initial values, fresh optimizer state.
-  void Reset();
+  void Reset() override;
 
   // Room for `capacity` samples (a vehicle joining a field mission brings its own), the
   // samples, the factor and the fitted state kept as they are; never shrinks.
-  void Reserve(int capacity);
-  int capacity() const { return capacity_; }
+  void Reserve(int capacity) override;
+  int capacity() const override { return capacity_; }
 
   // Adds one step's readings (docs/implementation-notes.md §4 replacement rules). Returns how many
   // entered.
-  int AddSamples(const std::vector<GpSample>& batch);
+  int AddSamples(const std::vector<GpSample>& batch) override;
 
   // Fits the hyperparameters per config.fit; returns the number of loss evaluations.
-  int Fit();
+  int Fit() override;
 
   // Posterior mean and std of the latent at the prediction cells.
-  void Predict();
-  const Eigen::VectorXd& mean() const { return mean_; }
-  const Eigen::VectorXd& stddev() const { return std_; }
+  void Predict() override;
+  const Eigen::VectorXd& mean() const override { return mean_; }
+  const Eigen::VectorXd& stddev() const override { return std_; }
 
-  int num_samples() const { return n_; }
-  const GpSample& sample(int i) const { return samples_[i]; }
-  double length_scale() const { return l_; }
-  double output_scale() const { return s_; }
-  void SetHyperparameters(double length_scale, double output_scale);
+  int num_samples() const override { return n_; }
+  const GpSample& sample(int i) const override { return samples_[i]; }
+  double length_scale() const override { return l_; }
+  double output_scale() const override { return s_; }
+  void SetHyperparameters(double length_scale, double output_scale) override;
+  size_t MemoryBytes() const override;
+  std::unique_ptr<GpModel> Clone() const override { return std::make_unique<GpSurrogate>(*this); }
 
   struct LossAndGradient {
     double loss = 0.0;  // NLML / n

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <string>
 
+#include "core/gp_model.h"
+
 namespace lakewatch {
 
 Result<Scenario> Scenario::Create(EnvironmentConfig config, GridMap map) {
@@ -59,13 +61,23 @@ Result<Scenario> Scenario::Create(EnvironmentConfig config, GridMap map) {
   if (config.gp.refit_every == 0)
     config.gp.refit_every =
         static_cast<int>(map.water_cells().size()) > kFineGridWaterCells ? 10 : 1;
+  // gp.backend auto: the exact GP while its buffers fit kExactGpMemoryBytes (config.h).
+  if (config.gp.backend == GpBackend::kAuto) {
+    const size_t cells = map.water_cells().size();
+    const size_t capacity =
+        std::min<size_t>(cells, static_cast<size_t>(n) * (config.max_steps() + 1));
+    config.gp.backend =
+        static_cast<double>(ExactGpMemoryBytes(config.gp, cells, capacity)) > kExactGpMemoryBytes
+            ? GpBackend::kSparse
+            : GpBackend::kExact;
+  }
   s.config_ = std::move(config);
   s.map_ = std::move(map);
   return s;
 }
 
 int Scenario::SampleCapacity(int agents) const {
-  // One sample per cell and step at most (a cell keeps one sample: gp_surrogate.h).
+  // One sample per cell and step at most (a cell keeps one sample: gp_model.h).
   return std::min<int>(static_cast<int>(map_.water_cells().size()),
                        agents * (config_.max_steps() + 1));
 }
