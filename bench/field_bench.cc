@@ -114,14 +114,14 @@ void BM_FieldStepAndPlanInProcess(benchmark::State& state, const std::string& na
     ConfigureTorchForCpu();
   }
   std::unique_ptr<Planner> planner = PlannersWithDdqn(learner, 0.0)(name, scenario.config()).take();
-  std::vector<std::optional<double>> pending(4);
+  std::vector<std::optional<ReportedReading>> pending(4);
   std::unique_ptr<Episode> lake, field;
   uint64_t episode = 0;
   auto start = [&] {
     lake = std::make_unique<Episode>(scenario, episode);
     field = std::make_unique<Episode>(scenario, episode++,
                                       [&](int a, const Cell&) { return pending[a]; });
-    for (int i = 0; i < 4; ++i) pending[i] = lake->agents()[i].last_reading;
+    for (int i = 0; i < 4; ++i) pending[i] = ReportedReading{lake->agents()[i].last_reading};
     field->AddStartReadings({0, 1, 2, 3});
     planner->Reset(*field);
   };
@@ -138,7 +138,7 @@ void BM_FieldStepAndPlanInProcess(benchmark::State& state, const std::string& na
     for (int i = 0; i < 4; ++i)
       if (lake->agents()[i].sampled_last) {
         cells[i] = lake->agents()[i].position;
-        pending[i] = lake->agents()[i].last_reading;
+        pending[i] = ReportedReading{lake->agents()[i].last_reading};
       }
     state.ResumeTiming();
     field->StepTo(cells);

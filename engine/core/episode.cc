@@ -13,8 +13,8 @@ namespace lakewatch {
 Episode::Episode(const Scenario& scenario, uint64_t episode_index, ReadingSource readings)
     : scenario_(&scenario),
       readings_(std::move(readings)),
-      gp_(scenario.config().gp, scenario.map().rows(), scenario.map().cols(),
-          scenario.map().water_cells(), scenario.sample_capacity()),
+      gp_(MakeGpModel(scenario.config().gp, scenario.map().rows(), scenario.map().cols(),
+                      scenario.map().water_cells(), scenario.sample_capacity())),
       knowledge_(scenario.map()) {
   Reset(episode_index);
 }
@@ -75,7 +75,7 @@ void Episode::Reset(uint64_t episode_index) {
   }
 
   noise_rng_ = Rng::ForStream(seed, episode_index, Stream::kSensorNoise);
-  gp_.Reset();
+  gp_->Reset();
   knowledge_.Clear();
   mean_.assign(map.size(), 0.0);
   std_.assign(map.size(), 0.0);
@@ -97,30 +97,36 @@ void Episode::SampleAndFit(const std::vector<int>& samplers) {
   batch.reserve(samplers.size());
   for (int i : samplers) {
     AgentState& a = agents_[i];
-    const std::optional<double> reading =
+    const std::optional<ReportedReading> reading =
         readings_ ? readings_(i, a.position)
-                  : SensorReading(truth_[map().index(a.position)], a.sd, noise_rng_,
-                                  config().fleet.sensor_noise);
+                  : ReportedReading{SensorReading(truth_[map().index(a.position)], a.sd, noise_rng_,
+                                                  config().fleet.sensor_noise)};
     a.sampled_last = reading.has_value();
     if (!reading) continue;
-    a.last_reading = *reading;
-    batch.push_back({a.position, a.last_reading, a.sd * a.sd});
+    a.last_reading = reading->value;
+    batch.push_back({a.position, a.last_reading, a.sd * a.sd / std::max(1, reading->count)});
   }
   if (batch.empty()) {
     // No reading yet (a field mission before its first report): the prior, mean 0 and
     // std sqrt(s). A later empty batch leaves the fitted maps as they are.
-    if (gp_.num_samples() == 0) {
+    if (gp_->num_samples() == 0) {
       for (int i : map().water_indices()) {
         mean_[i] = 0.0;
-        std_[i] = std::sqrt(gp_.output_scale());
+        std_[i] = std::sqrt(gp_->output_scale());
         uncertainty_[i] = std::clamp(std_[i] / config().gp.uncertainty_scale, 0.0, 1.0);
       }
     }
     return;
   }
-  gp_.AddSamples(batch);
-  gp_.Fit();
-  gp_.Predict();
+  // Reported cells (field mode) may outnumber the moves the budget was sized by: room for
+  // every new sample, doubling, never past the water cells.
+  const int needed = gp_->num_samples() + static_cast<int>(batch.size());
+  if (needed > gp_->capacity())
+    gp_->Reserve(std::min(static_cast<int>(map().water_cells().size()),
+                          std::max(needed, 2 * gp_->capacity())));
+  gp_->AddSamples(batch);
+  gp_->Fit();
+  gp_->Predict();
   UpdateMaps();
 }
 
@@ -129,8 +135,8 @@ void Episode::UpdateMaps() {
   const double scale = config().gp.uncertainty_scale;
   for (size_t p = 0; p < water.size(); ++p) {
     const int i = water[p];
-    mean_[i] = std::clamp(gp_.mean()[p], 0.0, 1.0);
-    std_[i] = gp_.stddev()[p];
+    mean_[i] = std::clamp(gp_->mean()[p], 0.0, 1.0);
+    std_[i] = gp_->stddev()[p];
     uncertainty_[i] = std::clamp(std_[i] / scale, 0.0, 1.0);
   }
 }
@@ -277,7 +283,7 @@ int Episode::AddAgent(const Cell& start, double sd) {
   a.acted_last = false;  // it took no part in the step the fleet is at
   agents_.push_back(a);
   reward_terms_.emplace_back();
-  gp_.Reserve(scenario_->SampleCapacity(static_cast<int>(agents_.size())));
+  gp_->Reserve(scenario_->SampleCapacity(static_cast<int>(agents_.size())));
   return static_cast<int>(agents_.size()) - 1;
 }
 

@@ -1,5 +1,6 @@
 #include "cli/field_sim_command.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
@@ -29,6 +30,10 @@ int FieldSimCommand(int argc, const char* const* argv, std::ostream& out, std::o
   flags.Add("stop-at", "STEP", "stop when the mission reaches this step (continue with --mission)");
   flags.Add("retry-seconds", "S", "how long to wait for an unreachable server", "30");
   flags.AddSwitch("compare", "also run the same seed in simulation mode and compare");
+  flags.Add("reading-hz", "HZ",
+            "boats log readings at this rate while they travel (several a cell, and the cells "
+            "on the way); default: one reading a step, where the boat arrives");
+  flags.Add("speed", "M/S", "--reading-hz: the boats' speed", "1.5");
   flags.AddSwitch("quiet", "print only the summary");
   if (std::optional<int> done = flags.ParseOrExit(argc, argv, out, err)) return *done;
   auto fail = [&](const std::string& message) {
@@ -57,6 +62,22 @@ int FieldSimCommand(int argc, const char* const* argv, std::ostream& out, std::o
     if (!stop.ok()) return fail(stop.message());
     o.stop_at_step = static_cast<int>(stop.value());
   }
+  if (flags.Has("reading-hz")) {
+    Result<double> hz = flags.GetDouble("reading-hz", 0.001, 100.0);
+    if (!hz.ok()) return fail(hz.message());
+    Result<double> speed = flags.GetDouble("speed", 0.01, 100.0);
+    if (!speed.ok()) return fail(speed.message());
+    o.reading_hz = hz.value();
+    o.speed_m_s = speed.value();
+    // The server's steps are then the cells the readings fell in, not the lake's moves.
+    if (o.compare || !o.mission.empty() || o.stop_at_step > 0)
+      return fail(
+          "--reading-hz: not with --compare, --mission or --stop-at (the server's steps "
+          "are the cells the readings fall in, not the lake's steps)");
+    if (!o.map.geo()) return fail("--reading-hz: the map has no georeference (no cell size)");
+  } else if (flags.Has("speed")) {
+    return fail("--speed: only with --reading-hz");
+  }
   Result<double> retry = flags.GetDouble("retry-seconds", 0.0, 3600.0);
   if (!retry.ok()) return fail(retry.message());
   o.retry_seconds = retry.value();
@@ -81,6 +102,17 @@ int FieldSimCommand(int argc, const char* const* argv, std::ostream& out, std::o
                 rep.mission.c_str(), rep.steps, rep.readings_sent, rep.retries, rep.metrics.rmse,
                 rep.metrics.wrmse_peaks, rep.metrics.r2);
   out << line;
+  if (!rep.next_ms.empty()) {
+    std::vector<double> ms = rep.next_ms;
+    std::sort(ms.begin(), ms.end());
+    auto at = [&ms](double q) {
+      return ms[std::min(ms.size() - 1, static_cast<size_t>(q * ms.size()))];
+    };
+    std::snprintf(line, sizeof line,
+                  "GET next: %zu asks, median %.1f ms, p95 %.1f ms, max %.1f ms\n", ms.size(),
+                  at(0.5), at(0.95), ms.back());
+    out << line;
+  }
   if (!rep.finished) {
     out << "stopped at step " << rep.steps << ": continue with --mission " << rep.mission << "\n";
     return 0;

@@ -9,7 +9,9 @@
 #include "core/config_json.h"
 #include "core/episode.h"
 #include "core/map_library.h"
+#include "core/rng.h"
 #include "core/scenario.h"
+#include "core/sensor.h"
 #include "missions/map_upload.h"
 #include "rl/ddqn_learner.h"
 #include "rl/ddqn_planner.h"
@@ -268,9 +270,16 @@ Result<FieldSimReport> RunFieldSim(const FieldSimOptions& options,
     if (Status st = post(start); !st.ok()) return st;
   }
 
+  // --reading-hz: each boat's clock (seconds) and the stream of its logged readings' noise.
+  std::vector<double> clock(n, 0.0), travelled(n, 0.0);
+  Rng logged_noise = Rng::ForStream(config.seed, o.episode, Stream::kSensorNoise, 1);
   while (!lake.done() && (o.stop_at_step <= 0 || lake.t() < o.stop_at_step)) {
+    const auto asked = std::chrono::steady_clock::now();
     Result<json> plan = api.Call("GET", base + "/next");
     if (!plan.ok()) return plan.status();
+    report.next_ms.push_back(
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - asked)
+            .count());
     std::vector<int> actions(n, -1);
     for (int i = 0; i < n; ++i) {
       const json& v = plan.value()["vehicles"][i];
@@ -280,10 +289,48 @@ Result<FieldSimReport> RunFieldSim(const FieldSimOptions& options,
             (v["active"].get<bool>() ? " active" : " done") + ", the lake the other way");
       if (lake.agents()[i].active) actions[i] = v["action"].get<int>();
     }
+    const std::vector<Cell> from = Positions(lake);
     lake.Step(actions);  // the boats go where they were sent; the lake reads their sensors
     json readings = json::array();
-    for (int i = 0; i < n; ++i)
-      if (lake.agents()[i].sampled_last) readings.push_back(LakeReading(lake, i, name(i)));
+    for (int i = 0; i < n; ++i) {
+      if (!lake.agents()[i].sampled_last) continue;
+      if (o.reading_hz <= 0.0) {
+        readings.push_back(LakeReading(lake, i, name(i)));
+        continue;
+      }
+      // The leg from `from` to where the boat is now, one of the eight directions, logged at
+      // reading_hz: reading j of k at fraction f = j / k of the way (the last where it
+      // arrives), in the cell of the leg it is nearest then.
+      const Cell to = lake.agents()[i].position;
+      const int dr = to.row - from[i].row, dc = to.col - from[i].col;
+      const int cells = std::max(std::abs(dr), std::abs(dc));
+      const double seconds = std::hypot(dr, dc) * o.map.geo()->cell_size_m / o.speed_m_s;
+      const int k = std::max(1, static_cast<int>(std::lround(seconds * o.reading_hz)));
+      const int sr = (dr > 0) - (dr < 0), sc = (dc > 0) - (dc < 0);
+      int hops = 0;  // of this leg, taken
+      for (int j = 1; j <= k; ++j) {
+        const double f = static_cast<double>(j) / k;
+        const int m = cells == 0 ? 0 : static_cast<int>(std::lround(f * cells));
+        // The server moves the boat a cell at a time and takes it out after the hop that
+        // passes its budget (Episode::StepTo): what it would refuse is not sent.
+        bool out = false;
+        for (; hops < m && !out; ++hops) {
+          out = travelled[i] > config.fleet.budget;
+          if (!out) travelled[i] += std::sqrt(static_cast<double>(sr * sr + sc * sc));
+        }
+        if (out) break;
+        const Cell at{from[i].row + m * sr, from[i].col + m * sc};
+        const LonLat p = *o.map.CellCenter(at);
+        const double truth = lake.ground_truth()[o.map.index(at)];
+        readings.push_back({{"vehicle", name(i)},
+                            {"lon", p.lon},
+                            {"lat", p.lat},
+                            {"value", SensorReading(truth, lake.agents()[i].sd, logged_noise,
+                                                    config.fleet.sensor_noise)},
+                            {"time", clock[i] + f * seconds}});
+      }
+      clock[i] += seconds;
+    }
     if (Status st = post(readings); !st.ok()) return st;
     report.trajectory.push_back(Positions(lake));
     if (progress)

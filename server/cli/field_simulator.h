@@ -35,6 +35,11 @@ struct FieldSimOptions {
   std::string mission;
   int stop_at_step = 0;  // stop once the mission reaches this step (0: the end)
   bool compare = false;  // also run the same seed in simulation mode, in-process
+  // 0: one reading a step, where the boat arrives (the lake's own). Else boats log at this
+  // rate while they travel at speed_m_s, each reading where the boat is then (a boat's
+  // logger through fine cells: several readings a cell, and the cells on the way).
+  double reading_hz = 0.0;
+  double speed_m_s = 1.5;
 };
 
 struct FieldSimReport {
@@ -51,6 +56,7 @@ struct FieldSimReport {
   std::string first_difference;  // empty when none
   StepMetrics simulation_metrics;
   double max_metric_difference = 0.0;
+  std::vector<double> next_ms;  // how long each GET .../next took to answer, in order
 };
 
 class Episode;

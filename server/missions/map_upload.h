@@ -12,7 +12,9 @@
 
 namespace lakewatch {
 
-inline constexpr int kMaxUploadedWaterCells = 10000;
+// The Ypacarai outline at 31.25 m has 54 215 water cells: lakes up to this size are run by
+// the exact GP while it fits, by the sparse one beyond (gp_model.h).
+inline constexpr int kMaxUploadedWaterCells = 60000;
 inline constexpr int kMaxUploadedCells = 250000;
 
 // The upload's shape (keys and types), naming what is wrong; LoadMapUpload reads the rest.

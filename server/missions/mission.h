@@ -181,7 +181,7 @@ class Mission {
 
   // Field mode.
   std::vector<std::string> vehicle_names_;
-  std::vector<std::optional<double>> pending_;  // the readings the episode takes next
+  std::vector<std::optional<ReportedReading>> pending_;  // the readings the episode takes next
   std::vector<FieldReading> readings_;
   std::set<std::pair<int, double>> seen_;  // (vehicle, time) of every accepted reading
   std::vector<std::optional<FieldReading>> last_reading_;  // per vehicle

@@ -67,8 +67,9 @@ void Mission::ReplayReadingsLocked(const std::vector<FieldReading>& accepted) {
 // step: the vehicles that report in it move to their reported cells (Episode::StepTo), the
 // silent ones stay and take no reading. A vehicle's readings in a row at one cell (a boat
 // that sampled several times before moving on) are one step, with their mean as its
-// reading. Before the first step, a vehicle's first reading at its start cell is its
-// start reading (Episode::AddStartReadings), as in simulation.
+// reading and their count, so that it weighs as all of them (SD² / count). Before the first step, a
+// vehicle's first reading at its start cell is its start reading (Episode::AddStartReadings), as in
+// simulation.
 void Mission::FoldLocked(const std::vector<FieldReading>& readings,
                          std::vector<ReadingVerdict>* verdicts, const std::vector<int>& item_of,
                          std::vector<FieldReading>* accepted) {
@@ -134,7 +135,8 @@ void Mission::FoldLocked(const std::vector<FieldReading>& readings,
         seen_.insert({readings[k].vehicle, readings[k].time});
         taken[k] = true;
       }
-      pending_[v] = sum / static_cast<double>(run.size());
+      pending_[v] =
+          ReportedReading{sum / static_cast<double>(run.size()), static_cast<int>(run.size())};
       last_reading_[v] = r;
       readings_folded_ += static_cast<int>(run.size());
     }
@@ -209,8 +211,8 @@ void Mission::RouteLocked(int horizon) {
   Episode ahead = *episode_;
   const GridMap& grid = map();
   const Episode* view = &ahead;
-  ahead.set_readings([view, &grid](int, const Cell& c) -> std::optional<double> {
-    return view->mean_map()[grid.index(c)];
+  ahead.set_readings([view, &grid](int, const Cell& c) -> std::optional<ReportedReading> {
+    return ReportedReading{view->mean_map()[grid.index(c)]};
   });
   std::unique_ptr<Planner> planner = planned_from_->Clone();
   const int step = scenario_->config().fleet.movement_length;

@@ -17,6 +17,14 @@
 namespace lakewatch {
 namespace {
 
+// A ReadingSource handing each agent's value in `pending` (nullopt: no reading), one each.
+ReadingSource Reported(const std::vector<std::optional<double>>& pending) {
+  return [&pending](int agent, const Cell&) -> std::optional<ReportedReading> {
+    if (!pending[agent]) return std::nullopt;
+    return ReportedReading{*pending[agent]};
+  };
+}
+
 Scenario MakeScenario(EnvironmentConfig config, GridMap map) {
   Result<Scenario> s = Scenario::Create(std::move(config), std::move(map));
   LW_CHECK(s.ok());
@@ -282,10 +290,10 @@ TEST(Episode, SuppliedReadingsReproduceTheSimulatedEpisode) {
   const Scenario s = MakeScenario(EnvironmentConfig{}, map.take());
   Episode sim(s, 4);
   int calls = 0;
-  Episode field(s, 4, [&](int agent, const Cell& cell) {
+  Episode field(s, 4, [&](int agent, const Cell& cell) -> std::optional<ReportedReading> {
     ++calls;
     EXPECT_EQ(cell, sim.agents()[agent].position);  // asked for the cell the vehicle is on
-    return sim.agents()[agent].last_reading;
+    return ReportedReading{sim.agents()[agent].last_reading};
   });
   EXPECT_EQ(calls, 4);  // the start cells
   RandomWalker walker;
@@ -363,7 +371,7 @@ TEST(Episode, FieldStartWithoutReadingsIsThePriorAndRetiringEveryVehicleEndsIt) 
   ASSERT_TRUE(map.ok());
   const Scenario s = MakeScenario(EnvironmentConfig{}, map.take());
   std::vector<std::optional<double>> pending(4);
-  Episode field(s, 0, [&](int agent, const Cell&) { return pending[agent]; });
+  Episode field(s, 0, Reported(pending));
   EXPECT_EQ(field.gp().num_samples(), 0);
   const double prior_std = std::sqrt(field.gp().output_scale());
   for (int i : s.map().water_indices()) {
@@ -402,7 +410,7 @@ TEST(Episode, AVehicleJoinsMidwayAndSamplesFromTheNextStep) {
   config.fleet.budget = 40;
   const Scenario s = MakeScenario(config, map.take());
   std::vector<std::optional<double>> pending(1, 0.5);
-  Episode field(s, 0, [&](int agent, const Cell&) { return pending[agent]; });
+  Episode field(s, 0, Reported(pending));
   const int first_capacity = field.gp().capacity();
   RandomWalker walker;
   walker.Reset(field);

@@ -900,5 +900,39 @@ TEST(FieldMission, TwoSensorsAtOneCellKnowItBetterThanEitherAlone) {
   EXPECT_LT(fused, better_alone);
 }
 
+// A boat's k readings in a row at one cell make one step with their mean, weighed as all of
+// them: the cell's posterior std equals that of one reading by a sensor of SD / sqrt(k)
+// (k = 4: SD 0.05 read four times is SD 0.025 read once).
+TEST(FieldMission, ReadingsInARowAtOneCellWeighAsAllOfThem) {
+  testing::TestServer srv("field_in_a_row");
+  ASSERT_TRUE(srv.server);
+  auto std_at_start = [&](double sd, int readings) {
+    json spec = FieldSpec();
+    spec["config"] = {{"gp", {{"fit", "fixed"}}}};
+    spec["vehicles"][1]["sd"] = sd;
+    const auto created = srv.Post("/api/v1/missions", spec);
+    EXPECT_EQ(created.status, 201) << created.raw;
+    const std::string base = "/api/v1/missions/" + created.body["id"].get<std::string>();
+    json batch = json::array();
+    for (int k = 0; k < readings; ++k)
+      batch.push_back({{"vehicle", "bravo"}, {"cell", {46, 31}}, {"value", 0.3}, {"time", k}});
+    const auto r = srv.Post(base + "/readings", {{"readings", batch}});
+    EXPECT_EQ(r.status, 200) << r.raw;
+    EXPECT_EQ(r.body["accepted"], readings) << r.raw;
+    const json cells = srv.Get(base + "/map.geojson?step=0").body;
+    for (const json& f : cells["features"])
+      if (f["properties"]["row"] == 46 && f["properties"]["col"] == 31)
+        return f["properties"]["std"].get<double>();
+    ADD_FAILURE() << "no cell (46, 31)";
+    return -1.0;
+  };
+  const double four = std_at_start(0.05, 4), once = std_at_start(0.05, 1),
+               better = std_at_start(0.025, 1);
+  std::printf("std at the start: %.6f read four times, %.6f once, %.6f by SD / 2 once\n", four,
+              once, better);
+  EXPECT_LT(four, once);
+  EXPECT_NEAR(four, better, 1e-9);
+}
+
 }  // namespace
 }  // namespace lakewatch
