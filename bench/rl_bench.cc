@@ -11,6 +11,7 @@
 #include "core/episode.h"
 #include "core/foveated_view.h"
 #include "core/json_file.h"
+#include "core/keep_freed_memory.h"
 #include "core/map_library.h"
 #include "core/rng.h"
 #include "rl/ddqn_learner.h"
@@ -59,7 +60,7 @@ std::unique_ptr<DdqnLearner> FreshLearner(const char* architecture, const GridMa
 // `threads` > 1: what both cores would buy the single-process learner (the update is most
 // of a training episode's time), beside the one-thread row of the same run.
 void BM_DdqnUpdate(benchmark::State& state, const char* architecture, int threads) {
-  const TrainingAllocator keep_freed_memory;  // as training runs
+  const KeepFreedMemory keep_freed_memory;  // as training runs
   const GridMap map = LoadBuiltinMap("ypacarai").take();
   std::unique_ptr<DdqnLearner> learner = FreshLearner(architecture, map, threads);
   const std::vector<Transition> batch =
@@ -124,7 +125,7 @@ void BM_DdqnDecisionViews(benchmark::State& state) {
 void BM_TrainingEpisode(benchmark::State& state, const char* config_file, int threads,
                         const char* architecture = nullptr) {
   ConfigureTorchForCpu(threads);
-  const TrainingAllocator keep_freed_memory;  // as training runs
+  const KeepFreedMemory keep_freed_memory;  // as training runs
   TrainingConfig config;
   config.environment.fleet.random_sds = true;
   const Result<nlohmann::json> json =

@@ -15,6 +15,7 @@ add_library(lakewatch_core STATIC
   core/sparse_gp.cc
   core/grid_map.cc
   core/json_file.cc
+  core/keep_freed_memory.cc
   core/json_reader.cc
   core/ground_truth.cc
   core/knowledge_map.cc

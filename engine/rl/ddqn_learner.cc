@@ -1,13 +1,11 @@
 // The only translation unit with torch in it (compile cost: toolchain notes).
 #include "rl/ddqn_learner.h"
 
-#include <malloc.h>
 #include <torch/torch.h>
 
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <mutex>
 
 #include "core/atomic_file.h"
 #include "core/foveated_view.h"
@@ -87,26 +85,6 @@ extern "C" void openblas_set_num_threads(int) __attribute__((weak));
 void ConfigureTorchForCpu(int threads) {
   if (openblas_set_num_threads) openblas_set_num_threads(1);
   torch::set_num_threads(threads);
-}
-
-namespace {
-std::mutex training_allocators_mutex;
-int training_allocators = 0;
-}  // namespace
-
-TrainingAllocator::TrainingAllocator() {
-  std::lock_guard<std::mutex> lock(training_allocators_mutex);
-  if (training_allocators++ > 0) return;
-  mallopt(M_MMAP_MAX, 0);
-  mallopt(M_TRIM_THRESHOLD, 1 << 30);
-}
-
-TrainingAllocator::~TrainingAllocator() {
-  std::lock_guard<std::mutex> lock(training_allocators_mutex);
-  if (--training_allocators > 0) return;
-  // glibc's defaults (mallopt(3)): 65 536 mmapped blocks, trimmed above 128 KiB.
-  mallopt(M_MMAP_MAX, 65536);
-  mallopt(M_TRIM_THRESHOLD, 128 * 1024);
 }
 
 int TorchThreads() { return torch::get_num_threads(); }

@@ -39,16 +39,6 @@ enum class NextStateStorage { kTrue, kCorrupted };
 // notes): `threads` intra-op threads for torch (one by default: two threads on two busy
 // cores can be far slower than one; two pay only on cores left idle) and OpenBLAS on one.
 void ConfigureTorchForCpu(int threads = 1);
-// While one lives, glibc keeps what is freed (no mmap for large blocks, no trimming below
-// 1 GB): fresh pages for every large tensor cost ~180 ms per 66 MB here. Training holds
-// one; a server that kept it after grew by fragmentation (docs/server.md, the soak).
-class TrainingAllocator {
- public:
-  TrainingAllocator();
-  ~TrainingAllocator();
-  TrainingAllocator(const TrainingAllocator&) = delete;
-  TrainingAllocator& operator=(const TrainingAllocator&) = delete;
-};
 // torch's intra-op thread count now (what ConfigureTorchForCpu set).
 int TorchThreads();
 

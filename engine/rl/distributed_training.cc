@@ -23,6 +23,7 @@
 
 #include "core/atomic_file.h"
 #include "core/json_file.h"
+#include "core/keep_freed_memory.h"
 #include "rl/ddqn_learner.h"
 #include "rl/training_run.h"
 
@@ -150,7 +151,7 @@ Result<LearnerReport> RunLearner(const TrainingConfig& config, GridMap map, cons
   std::filesystem::create_directories(dir, ec);
   if (ec) return Status::IoError(dir + ": cannot create: " + ec.message());
   ConfigureTorchForCpu();
-  const TrainingAllocator keep_freed_memory;
+  const KeepFreedMemory keep_freed_memory;
   const int water = static_cast<int>(map.water_cells().size());
   Result<std::unique_ptr<DdqnTrainer>> made = DdqnTrainer::Create(config, std::move(map));
   if (!made.ok()) return made.status();
@@ -321,7 +322,7 @@ Result<ActorReport> RunActor(const TrainingConfig& config, GridMap map,
     return Status::InvalidArgument("actor: --rank must be in [1, " +
                                    std::to_string(options.world_size - 1) + "]");
   ConfigureTorchForCpu();
-  const TrainingAllocator keep_freed_memory;
+  const KeepFreedMemory keep_freed_memory;
   Result<std::unique_ptr<DdqnTrainer>> made = DdqnTrainer::Create(config, std::move(map));
   if (!made.ok()) return made.status();
   DdqnTrainer& trainer = *made.value();

@@ -8,6 +8,7 @@
 
 #include "core/atomic_file.h"
 #include "core/config_json.h"
+#include "core/keep_freed_memory.h"
 #include "rl/training_json.h"
 
 namespace lakewatch {
@@ -74,7 +75,7 @@ Result<TrainingRunResult> RunTraining(const TrainingConfig& config, GridMap map,
   if (ec) return Status::IoError(dir + ": cannot create: " + ec.message());
 
   ConfigureTorchForCpu(start.torch_threads);
-  const TrainingAllocator keep_freed_memory;
+  const KeepFreedMemory keep_freed_memory;
   Result<std::unique_ptr<DdqnTrainer>> made = DdqnTrainer::Create(config, std::move(map));
   if (!made.ok()) return made.status();
   DdqnTrainer& trainer = *made.value();

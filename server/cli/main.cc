@@ -1,6 +1,7 @@
 // lakewatch: one binary, one subcommand per job.
 #include <cstring>
 #include <iostream>
+#include <optional>
 #include <string>
 
 #include "cli/average_command.h"
@@ -13,6 +14,7 @@
 #include "cli/render_command.h"
 #include "cli/serve_command.h"
 #include "cli/train_command.h"
+#include "core/keep_freed_memory.h"
 
 namespace {
 constexpr const char* kUsage =
@@ -45,6 +47,10 @@ int main(int argc, char** argv) {
     return argc < 2 ? 2 : 0;
   }
   const std::string command = argv[1];
+  // A batch command keeps what it frees for reuse (core/keep_freed_memory.h); the server,
+  // long-lived and many-threaded, gives it back.
+  std::optional<lakewatch::KeepFreedMemory> keep_freed_memory;
+  if (command != "serve") keep_freed_memory.emplace();
   if (command == "mission") return lakewatch::MissionCommand(argc, argv, std::cout, std::cerr);
   if (command == "evaluate") return lakewatch::EvaluateCommand(argc, argv, std::cout, std::cerr);
   if (command == "train") return lakewatch::TrainCommand(argc, argv, std::cout, std::cerr);
