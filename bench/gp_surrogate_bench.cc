@@ -139,7 +139,7 @@ BENCHMARK(BM_GpAdd4Incremental)->Arg(100)->Arg(200)->Unit(benchmark::kMicrosecon
 BENCHMARK(BM_GpFullRefactor)->Arg(100)->Arg(200)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_GpPredict)->Arg(100)->Arg(200)->Unit(benchmark::kMicrosecond);
 // 250 m: 849 water cells; 125 m: ~3 400; 62.5 m: 13 541; 31.25 m: ~54 000. The exact GP
-// up to 2 000 samples (8 000 at 54 000 cells would hold 4.3 GB), the sparse one beyond.
+// up to 2 000 samples (8 000 at 54 000 cells would hold about 5 GB), the sparse one beyond.
 void AtScale(benchmark::internal::Benchmark* b) {
   b->Args({25000, 200})
       ->Args({12500, 200})
