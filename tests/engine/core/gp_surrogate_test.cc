@@ -7,16 +7,13 @@
 #include <cstdio>
 
 #include "core/rng.h"
+#include "engine/core/gp_test_samples.h"
 
 namespace lakewatch {
 namespace {
 
-std::vector<Cell> AllCells(int rows, int cols) {
-  std::vector<Cell> cells;
-  for (int r = 0; r < rows; ++r)
-    for (int c = 0; c < cols; ++c) cells.push_back({r, c});
-  return cells;
-}
+using testing::AllCells;
+using testing::RandomBatches;
 
 // Float64 throughout, for comparisons at 1e-9 and closed forms.
 GpConfig FixedHyperparameters() {
@@ -24,20 +21,6 @@ GpConfig FixedHyperparameters() {
   c.fit = HyperparameterFit::kFixed;
   c.precision = Precision::kFloat64;
   return c;
-}
-
-// Random readings at random cells of a rows x cols grid, in batches of 4.
-std::vector<std::vector<GpSample>> RandomBatches(int batches, int rows, int cols, uint64_t seed) {
-  Rng rng(seed);
-  std::vector<std::vector<GpSample>> out(batches);
-  for (auto& batch : out)
-    for (int k = 0; k < 4; ++k) {
-      const Cell cell{static_cast<int>(rng.UniformInt(rows)),
-                      static_cast<int>(rng.UniformInt(cols))};
-      const double sd = rng.Uniform(0.005, 0.5);
-      batch.push_back({cell, rng.Uniform(), sd * sd});
-    }
-  return out;
 }
 
 TEST(GpSurrogate, OneSampleClosedForm) {

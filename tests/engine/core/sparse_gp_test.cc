@@ -8,19 +8,15 @@
 
 #include "core/gp_surrogate.h"
 #include "core/map_library.h"
-#include "core/rng.h"
 #include "core/scenario.h"
+#include "engine/core/gp_test_samples.h"
 #include "test_maps.h"
 
 namespace lakewatch {
 namespace {
 
-std::vector<Cell> AllCells(int rows, int cols) {
-  std::vector<Cell> cells;
-  for (int r = 0; r < rows; ++r)
-    for (int c = 0; c < cols; ++c) cells.push_back({r, c});
-  return cells;
-}
+using testing::AllCells;
+using testing::RandomBatches;
 
 GpConfig Sparse(int inducing_points) {
   GpConfig c;
@@ -29,20 +25,6 @@ GpConfig Sparse(int inducing_points) {
   c.backend = GpBackend::kSparse;
   c.inducing_points = inducing_points;
   return c;
-}
-
-// Random readings at random cells of a rows x cols grid, in batches of 4.
-std::vector<std::vector<GpSample>> RandomBatches(int batches, int rows, int cols, uint64_t seed) {
-  Rng rng(seed);
-  std::vector<std::vector<GpSample>> out(batches);
-  for (auto& batch : out)
-    for (int k = 0; k < 4; ++k) {
-      const Cell cell{static_cast<int>(rng.UniformInt(rows)),
-                      static_cast<int>(rng.UniformInt(cols))};
-      const double sd = rng.Uniform(0.005, 0.5);
-      batch.push_back({cell, rng.Uniform(), sd * sd});
-    }
-  return out;
 }
 
 double Kernel(const Cell& a, const Cell& b, double l, double s) {
