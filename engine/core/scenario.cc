@@ -61,18 +61,15 @@ Result<Scenario> Scenario::Create(EnvironmentConfig config, GridMap map) {
   if (config.gp.refit_every == 0)
     config.gp.refit_every =
         static_cast<int>(map.water_cells().size()) > kFineGridWaterCells ? 10 : 1;
-  // gp.backend auto: the exact GP while its buffers fit kExactGpMemoryBytes (config.h).
-  if (config.gp.backend == GpBackend::kAuto) {
-    const size_t cells = map.water_cells().size();
-    const size_t capacity =
-        std::min<size_t>(cells, static_cast<size_t>(n) * (config.max_steps() + 1));
-    config.gp.backend =
-        static_cast<double>(ExactGpMemoryBytes(config.gp, cells, capacity)) > kExactGpMemoryBytes
-            ? GpBackend::kSparse
-            : GpBackend::kExact;
-  }
   s.config_ = std::move(config);
   s.map_ = std::move(map);
+  // gp.backend auto: the exact GP while its buffers fit kExactGpMemoryBytes (config.h).
+  GpConfig& gp = s.config_.gp;
+  if (gp.backend == GpBackend::kAuto)
+    gp.backend = static_cast<double>(ExactGpMemoryBytes(gp, s.map_.water_cells().size(),
+                                                        s.sample_capacity())) > kExactGpMemoryBytes
+                     ? GpBackend::kSparse
+                     : GpBackend::kExact;
   return s;
 }
 
