@@ -154,14 +154,19 @@ std::string CellText(const Cell& c) {
 
 std::string SimulatedVehicleName(int agent) { return "asv-" + std::to_string(agent); }
 
+namespace {
+// A reading as a boat posts it, at the centre of its cell.
+json ReadingAt(const GridMap& map, const Cell& cell, const std::string& vehicle, double value,
+               double time) {
+  const LonLat p = *map.CellCenter(cell);
+  return {{"vehicle", vehicle}, {"lon", p.lon}, {"lat", p.lat}, {"value", value}, {"time", time}};
+}
+}  // namespace
+
 json LakeReading(const Episode& lake, int agent, const std::string& name) {
   const AgentState& a = lake.agents()[agent];
-  const LonLat p = *lake.map().CellCenter(a.position);
-  return {{"vehicle", name.empty() ? SimulatedVehicleName(agent) : name},
-          {"lon", p.lon},
-          {"lat", p.lat},
-          {"value", a.last_reading},
-          {"time", static_cast<double>(lake.t())}};
+  return ReadingAt(lake.map(), a.position, name.empty() ? SimulatedVehicleName(agent) : name,
+                   a.last_reading, static_cast<double>(lake.t()));
 }
 
 Result<FieldSimReport> RunFieldSim(const FieldSimOptions& options,
@@ -320,14 +325,11 @@ Result<FieldSimReport> RunFieldSim(const FieldSimOptions& options,
         }
         if (out) break;
         const Cell at{from[i].row + m * sr, from[i].col + m * sc};
-        const LonLat p = *o.map.CellCenter(at);
         const double truth = lake.ground_truth()[o.map.index(at)];
-        readings.push_back({{"vehicle", name(i)},
-                            {"lon", p.lon},
-                            {"lat", p.lat},
-                            {"value", SensorReading(truth, lake.agents()[i].sd, logged_noise,
-                                                    config.fleet.sensor_noise)},
-                            {"time", clock[i] + f * seconds}});
+        readings.push_back(ReadingAt(
+            o.map, at, name(i),
+            SensorReading(truth, lake.agents()[i].sd, logged_noise, config.fleet.sensor_noise),
+            clock[i] + f * seconds));
       }
       clock[i] += seconds;
     }
