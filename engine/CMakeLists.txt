@@ -34,6 +34,15 @@ target_link_libraries(lakewatch_core PUBLIC Eigen3::Eigen nlohmann_json::nlohman
 target_compile_definitions(lakewatch_core PRIVATE
   LAKEWATCH_DEFAULT_MAPS_DIR="${LAKEWATCH_MAPS_DIR}")
 
+# MAVLink v2: framing, the messages the field link uses, the mission protocol (pure C++).
+add_library(lakewatch_mavlink STATIC
+  mavlink/frame.cc
+  mavlink/messages.cc
+  mavlink/mission_transfer.cc
+  mavlink/tlog.cc
+)
+target_include_directories(lakewatch_mavlink PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+
 # Planners: the heuristics behind one interface (the DDQN planner lives in lakewatch_rl).
 add_library(lakewatch_planners STATIC
   planners/lawn_mower.cc

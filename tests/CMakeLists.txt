@@ -46,6 +46,12 @@ lakewatch_test_binary(lakewatch_core_tests
     engine/core/rng_test.cc
     engine/core/sensor_test.cc
   LIBRARIES lakewatch_planners lakewatch_core)
+lakewatch_test_binary(lakewatch_mavlink_tests
+  SOURCES
+    engine/mavlink/frame_test.cc
+    engine/mavlink/mission_transfer_test.cc
+    engine/mavlink/tlog_test.cc
+  LIBRARIES lakewatch_mavlink)
 lakewatch_test_binary(lakewatch_planners_tests
   SOURCES
     engine/planners/lawn_mower_test.cc

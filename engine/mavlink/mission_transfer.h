@@ -1,0 +1,75 @@
+// The MAVLink mission protocol from the ground station's side (docs/field-link.md): a list of
+// items uploaded (MISSION_COUNT, the vehicle's MISSION_REQUEST_INT for each item, MISSION_ITEM_INT
+// answers, its MISSION_ACK), then read back (MISSION_REQUEST_LIST, its MISSION_COUNT, a request
+// per item, our MISSION_ACK) and compared item by item; only then is it verified. Every wait
+// has a timeout and a bounded number of retries. Pure logic: frames in, frames out, time given.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "mavlink/messages.h"
+
+namespace lakewatch::mavlink {
+
+enum class TransferState { kIdle, kUploading, kReadingBack, kVerified, kFailed };
+const char* TransferStateName(TransferState s);
+
+struct TransferTiming {
+  double timeout_s = 0.4;  // no answer for this long: send again
+  int retries = 8;         // then fail
+};
+
+class MissionTransfer {
+ public:
+  using Send = std::function<void(const std::vector<uint8_t>& frame)>;
+
+  MissionTransfer(uint8_t mission_type, TransferTiming timing)
+      : mission_type_(mission_type), timing_(timing) {}
+
+  // Starts uploading `items` (their seq are set here, 0..n-1) to the vehicle; a transfer in
+  // progress is abandoned (the vehicle's own timeout ends its side).
+  void Start(std::vector<MissionItemInt> items, uint8_t target_system, uint8_t target_component,
+             double now, Sender& sender, const Send& send);
+  // A frame from the vehicle.
+  void OnFrame(const Frame& frame, double now, Sender& sender, const Send& send);
+  // Timeouts and retries.
+  void OnTick(double now, Sender& sender, const Send& send);
+
+  TransferState state() const { return state_; }
+  const std::string& failure() const { return failure_; }  // why kFailed, in words
+  const std::vector<MissionItemInt>& items() const { return items_; }
+  int resends() const { return resends_; }
+  double started_at() const { return started_at_; }
+  double finished_at() const { return finished_at_; }
+
+ private:
+  void Fail(const std::string& why, double now);
+  void StartReadBack(double now, Sender& sender, const Send& send);
+  void SendRequestList(Sender& sender, const Send& send);
+  void SendItem(uint16_t seq, Sender& sender, const Send& send);
+  void RequestReadBack(uint16_t seq, Sender& sender, const Send& send);
+  // Read-back item `seq` against what was sent; "" when it matches.
+  std::string Compare(const MissionItemInt& got) const;
+
+  uint8_t mission_type_;
+  TransferTiming timing_;
+  TransferState state_ = TransferState::kIdle;
+  std::vector<MissionItemInt> items_;
+  uint8_t target_system_ = 0, target_component_ = 0;
+  // Uploading: the highest seq the vehicle asked for (-1: none yet). Reading back: the item
+  // awaited (-1: the count).
+  int progress_ = -1;
+  double last_heard_ = 0;
+  int tries_ = 0;
+  int resends_ = 0;
+  double started_at_ = 0, finished_at_ = 0;
+  std::string failure_;
+};
+
+// The protocol's name for a MISSION_ACK result ("MAV_MISSION_NO_SPACE").
+std::string MissionResultName(uint8_t result);
+
+}  // namespace lakewatch::mavlink
