@@ -34,6 +34,9 @@ int FieldSimCommand(int argc, const char* const* argv, std::ostream& out, std::o
             "boats log readings at this rate while they travel (several a cell, and the cells "
             "on the way); default: one reading a step, where the boat arrives");
   flags.Add("speed", "M/S", "--reading-hz: the boats' speed", "1.5");
+  flags.Add("write-lake", "FILE",
+            "write the lake (ground truth, georeference) and the mission's spec to FILE and "
+            "stop: what scripts/fake-rover's boats sample");
   flags.AddSwitch("quiet", "print only the summary");
   if (std::optional<int> done = flags.ParseOrExit(argc, argv, out, err)) return *done;
   auto fail = [&](const std::string& message) {
@@ -51,6 +54,9 @@ int FieldSimCommand(int argc, const char* const* argv, std::ostream& out, std::o
   o.policy = flags.Get("policy");
   o.mission = flags.Get("mission");
   o.compare = flags.Switch("compare");
+  o.write_lake = flags.Get("write-lake");
+  if (!o.write_lake.empty() && (o.compare || !o.mission.empty()))
+    return fail("--write-lake: not with --compare or --mission (it writes a new mission's lake)");
   Result<double> epsilon = flags.GetDouble("epsilon", 0.0, 1.0);
   if (!epsilon.ok()) return fail(epsilon.message());
   o.epsilon = epsilon.value();
@@ -95,6 +101,10 @@ int FieldSimCommand(int argc, const char* const* argv, std::ostream& out, std::o
     return 1;
   }
   const FieldSimReport& rep = r.value();
+  if (rep.lake_written) {
+    out << "lake and mission spec written to " << o.write_lake << "\n";
+    return 0;
+  }
   char line[256];
   std::snprintf(line, sizeof line,
                 "field mission %s: %d steps, %d readings sent, %d retries; server map vs the "

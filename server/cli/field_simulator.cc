@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
+#include "core/atomic_file.h"
 #include "core/config_json.h"
 #include "core/episode.h"
 #include "core/map_library.h"
@@ -163,6 +164,30 @@ json ReadingAt(const GridMap& map, const Cell& cell, const std::string& vehicle,
 }
 }  // namespace
 
+json LakeDocument(const Episode& lake, const json& mission) {
+  const GridMap& map = lake.map();
+  const GeoReference& geo = *map.geo();
+  json truth = json::array();
+  for (int r = 0; r < map.rows(); ++r) {
+    json row = json::array();
+    for (int c = 0; c < map.cols(); ++c)
+      row.push_back(map.IsWater({r, c}) ? json(lake.ground_truth()[map.index({r, c})]) : json());
+    truth.push_back(std::move(row));
+  }
+  json vehicles = json::array();
+  for (const AgentState& a : lake.agents()) vehicles.push_back({{"sd", a.sd}});
+  return {{"mission", mission},
+          {"lake",
+           {{"rows", map.rows()},
+            {"cols", map.cols()},
+            {"georeference",
+             {{"origin_lon", geo.origin_lon},
+              {"origin_lat", geo.origin_lat},
+              {"cell_size_m", geo.cell_size_m}}},
+            {"truth", std::move(truth)},
+            {"vehicles", std::move(vehicles)}}}};
+}
+
 json LakeReading(const Episode& lake, int agent, const std::string& name) {
   const AgentState& a = lake.agents()[agent];
   return ReadingAt(lake.map(), a.position, name.empty() ? SimulatedVehicleName(agent) : name,
@@ -207,6 +232,11 @@ Result<FieldSimReport> RunFieldSim(const FieldSimOptions& options,
                  {"config", ToJson(config)}, {"vehicles", vehicles}};
     spec["map"] = o.builtin_map ? json(o.map.name()) : MapUpload(o.map);
     if (!o.policy.empty()) spec["policy"] = o.policy;
+    if (!o.write_lake.empty()) {
+      LW_RETURN_IF_ERROR(WriteFileAtomically(o.write_lake, LakeDocument(lake, spec).dump()));
+      report.lake_written = true;
+      return report;
+    }
     Result<json> created = api.Call("POST", "/api/v1/missions", spec);
     if (!created.ok()) return created.status();
     id = created.value()["id"].get<std::string>();

@@ -40,6 +40,9 @@ struct FieldSimOptions {
   // logger through fine cells: several readings a cell, and the cells on the way).
   double reading_hz = 0.0;
   double speed_m_s = 1.5;
+  // Write the lake and the mission's spec here and stop (nothing is sent to the server): a
+  // fake boat (scripts/fake-rover) reads its ground truth from it.
+  std::string write_lake;
 };
 
 struct FieldSimReport {
@@ -57,6 +60,7 @@ struct FieldSimReport {
   StepMetrics simulation_metrics;
   double max_metric_difference = 0.0;
   std::vector<double> next_ms;  // how long each GET .../next took to answer, in order
+  bool lake_written = false;    // write_lake: done, nothing else ran
 };
 
 class Episode;
@@ -65,6 +69,10 @@ class Episode;
 // now ({vehicle, lon, lat, value, time = the step}): what a boat would post.
 std::string SimulatedVehicleName(int agent);
 nlohmann::json LakeReading(const Episode& lake, int agent, const std::string& name = "");
+
+// The lake for a fake boat: {"mission": the spec field-sim would POST, "lake": {rows, cols,
+// georeference, truth (rows of values, null on land), vehicles [{sd}]}}.
+nlohmann::json LakeDocument(const Episode& lake, const nlohmann::json& mission);
 
 // `progress` gets one line per step.
 Result<FieldSimReport> RunFieldSim(const FieldSimOptions& options,
