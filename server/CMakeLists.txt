@@ -17,6 +17,7 @@ add_library(lakewatch_server STATIC
   http/api_server.cc
   http/http_support.cc
   http/job_routes.cc
+  http/link_routes.cc
   http/server_routes.cc
   http/mission_routes.cc
   http/connection_pool.cc
@@ -33,6 +34,9 @@ add_library(lakewatch_server STATIC
   jobs/job_spec.cc
   jobs/job_store.cc
   jobs/slurm.cc
+  link/field_link.cc
+  link/link_json.cc
+  link/vehicle_link.cc
   missions/field_reading.cc
   missions/field_service.cc
   missions/map_preview.cc
@@ -48,7 +52,7 @@ add_library(lakewatch_server STATIC
 )
 target_include_directories(lakewatch_server PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(lakewatch_server PUBLIC lakewatch_evaluation lakewatch_render lakewatch_rl
-                      lakewatch_planners lakewatch_core PkgConfig::HTTPLIB PkgConfig::SQLITE
+                      lakewatch_planners lakewatch_mavlink lakewatch_core PkgConfig::HTTPLIB PkgConfig::SQLITE
                       OpenSSL::SSL OpenSSL::Crypto Threads::Threads)
 target_compile_definitions(lakewatch_server PRIVATE LAKEWATCH_VERSION="${PROJECT_VERSION}"
                            ASIO_STANDALONE)

@@ -31,6 +31,7 @@ enum MavCommand : uint16_t {
   kCmdNavReturnToLaunch = 20,
   kCmdDoSetMode = 176,
   kCmdFencePolygonVertexInclusion = 5001,
+  kCmdFencePolygonVertexExclusion = 5002,
 };
 constexpr uint8_t kModeFlagSafetyArmed = 128;
 constexpr uint8_t kModeFlagCustomModeEnabled = 1;

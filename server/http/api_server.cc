@@ -83,6 +83,10 @@ void ApiServer::Stop() {
   m.trimmer_wake.notify_all();
   if (m.trimmer.joinable()) m.trimmer.join();
   if (m.hub) m.hub->Stop();
+  {
+    std::lock_guard<std::mutex> lock(m.links_mutex);
+    m.links.clear();  // their threads post into missions: stopped first
+  }
   m.jobs.reset();
   m.missions.reset();
 }
@@ -92,6 +96,7 @@ void ApiServer::Impl::AddRoutes() {
   AddServerRoutes();
   AddMissionRoutes();
   AddJobRoutes();
+  AddLinkRoutes();
 }
 
 json ApiServer::Impl::OpenApi() const {

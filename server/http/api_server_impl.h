@@ -21,6 +21,7 @@
 #include "http/render_budget.h"
 #include "http/ws_hub.h"
 #include "jobs/job_service.h"
+#include "link/field_link.h"
 #include "missions/mission_service.h"
 #include "store/database.h"
 
@@ -81,6 +82,9 @@ struct ApiServer::Impl : Publisher {
   std::unique_ptr<PolicyCache> policies;
   std::unique_ptr<MissionService> missions;
   std::unique_ptr<JobService> jobs;
+  // Field missions driven over MAVLink, by mission id (after `missions`: stopped before it).
+  std::mutex links_mutex;
+  std::map<std::string, std::unique_ptr<FieldLink>> links;
   std::unique_ptr<GuardedServer> http;  // HTTPS with a certificate
   std::thread http_thread;
   // glibc keeps what the missions' maps free in its per-thread arenas: a soak's RSS grew
@@ -172,6 +176,7 @@ struct ApiServer::Impl : Publisher {
   void AddServerRoutes();
   void AddMissionRoutes();
   void AddJobRoutes();
+  void AddLinkRoutes();
   // A page of a job's events of one kind (log, metric).
   Status SendEvents(const httplib::Request& req, httplib::Response& res, const std::string& kind);
   nlohmann::json OpenApi() const;

@@ -1,0 +1,123 @@
+// The field link's routes (docs/field-link.md): start a mission's MAVLink link, read its
+// state, command a boat, download a boat's .tlog, stop it.
+#include <filesystem>
+
+#include "http/api_server_impl.h"
+#include "link/link_json.h"
+
+namespace lakewatch {
+
+using json = nlohmann::json;
+
+void ApiServer::Impl::AddLinkRoutes() {
+  auto link_of = [this](const std::string& id) -> Result<FieldLink*> {
+    std::lock_guard<std::mutex> lock(links_mutex);
+    auto it = links.find(id);
+    if (it == links.end())
+      return Status::NotFound("mission " + id + " has no MAVLink link (POST .../link starts one)");
+    return it->second.get();
+  };
+  std::vector<Route> added = {
+      {"POST",
+       R"(/api/v1/missions/([^/]+)/link)",
+       "/api/v1/missions/{id}/link",
+       "Field mode: drive the mission's boats over MAVLink: {vehicles: [{name, endpoint: "
+       "udp:HOST:PORT or udpin:HOST:PORT, sensor}], horizon, replan_s, lost_after_s, "
+       "on_link_loss: hold|return|keep, timeout_s, retries} (201, the link's state).",
+       [this](const httplib::Request& req, httplib::Response& res) -> Status {
+         const std::string id = PathPart(req, 1);
+         json body;
+         LW_ASSIGN_OR_RETURN(body, ParseBody(req));
+         LinkSettings settings;
+         LW_ASSIGN_OR_RETURN(settings, LinkSettingsFromJson(body));
+         MissionView mission;
+         LW_ASSIGN_OR_RETURN(mission, missions->State(id));
+         if (mission.mode != "field")
+           return Status::InvalidArgument("mission " + id +
+                                          " is a simulation: only field missions have boats");
+         const json spec = json::parse(mission.spec_json, nullptr, false);
+         for (const LinkVehicleSpec& v : settings.vehicles) {
+           bool known = false;
+           if (spec.is_object() && spec.contains("vehicles"))
+             for (const json& mv : spec["vehicles"])
+               known = known || mv.value("name", "") == v.name;
+           if (!known)
+             return Status::InvalidArgument("link.vehicles: " + v.name +
+                                            " is not a vehicle of mission " + id);
+         }
+         std::lock_guard<std::mutex> lock(links_mutex);
+         if (links.count(id))
+           return Status::Conflict("mission " + id + " has a link already (DELETE it first)");
+         const std::string dir = options.data_dir + "/links/" + id;
+         std::error_code ec;
+         std::filesystem::create_directories(dir, ec);
+         if (ec) return Status::IoError("the link's log folder " + dir + ": " + ec.message());
+         std::unique_ptr<FieldLink> link;
+         LW_ASSIGN_OR_RETURN(link, FieldLink::Start(*missions, id, settings, dir));
+         const json view = ToJson(link->View());
+         links[id] = std::move(link);
+         SendJson(res, view, 201);
+         return Status::Ok();
+       },
+       {201}},
+      {"GET", R"(/api/v1/missions/([^/]+)/link)", "/api/v1/missions/{id}/link",
+       "Field mode: the MAVLink link's state: each boat's link, heartbeat age, mode, battery, "
+       "position, current and uploaded waypoints, upload and fence states, latency.",
+       [link_of](const httplib::Request& req, httplib::Response& res) -> Status {
+         FieldLink* link = nullptr;
+         LW_ASSIGN_OR_RETURN(link, link_of(PathPart(req, 1)));
+         SendJson(res, ToJson(link->View()));
+         return Status::Ok();
+       }},
+      {"DELETE",
+       R"(/api/v1/missions/([^/]+)/link)",
+       "/api/v1/missions/{id}/link",
+       "Field mode: stop the MAVLink link (the boats keep what they have; 204).",
+       [this](const httplib::Request& req, httplib::Response& res) -> Status {
+         std::unique_ptr<FieldLink> ended;
+         {
+           std::lock_guard<std::mutex> lock(links_mutex);
+           auto it = links.find(PathPart(req, 1));
+           if (it == links.end())
+             return Status::NotFound("mission " + PathPart(req, 1) + " has no MAVLink link");
+           ended = std::move(it->second);
+           links.erase(it);
+         }
+         ended.reset();
+         res.status = 204;
+         return Status::Ok();
+       },
+       {204}},
+      {"POST",
+       R"(/api/v1/missions/([^/]+)/link/vehicles/([^/]+)/(upload|hold|resume))",
+       "/api/v1/missions/{id}/link/vehicles/{name}/{command}",
+       "Field mode: a boat's command: upload (its route again, now), hold or resume (HOLD or "
+       "AUTO mode, sent on this request only; 202).",
+       [link_of](const httplib::Request& req, httplib::Response& res) -> Status {
+         FieldLink* link = nullptr;
+         LW_ASSIGN_OR_RETURN(link, link_of(PathPart(req, 1)));
+         LW_RETURN_IF_ERROR(link->Command(PathPart(req, 2), PathPart(req, 3)));
+         SendJson(res, ToJson(link->View()), 202);
+         return Status::Ok();
+       },
+       {202}},
+      {"GET", R"(/api/v1/missions/([^/]+)/link/vehicles/([^/]+)/tlog)",
+       "/api/v1/missions/{id}/link/vehicles/{name}/tlog",
+       "Field mode: every MAVLink packet to and from the boat with its time, as a .tlog "
+       "(QGroundControl, Mission Planner and MAVProxy read it).",
+       [link_of](const httplib::Request& req, httplib::Response& res) -> Status {
+         FieldLink* link = nullptr;
+         LW_ASSIGN_OR_RETURN(link, link_of(PathPart(req, 1)));
+         const std::string path = link->TlogPath(PathPart(req, 2));
+         if (path.empty())
+           return Status::NotFound("vehicle " + PathPart(req, 2) + ": not on this mission's link");
+         res.set_header("Content-Disposition", "attachment; filename=\"" + PathPart(req, 1) + "-" +
+                                                   PathPart(req, 2) + ".tlog\"");
+         res.set_content(ReadWholeFile(path), "application/octet-stream");
+         return Status::Ok();
+       }},
+  };
+  for (Route& r : added) routes.push_back(std::move(r));
+}
+
+}  // namespace lakewatch
