@@ -154,6 +154,11 @@ add_test(NAME Web.Access
 set_tests_properties(Web.Access PROPERTIES TIMEOUT ${LAKEWATCH_WEB_TIMEOUT}
                      ENVIRONMENT "${LAKEWATCH_WEB_ENV}")
 # The charts' tick arithmetic (no browser).
+# Four fake ArduPilot boats (scripts/fake-rover) driven over MAVLink by the server's link.
+add_test(NAME Field.MavlinkLink
+         COMMAND ${LAKEWATCH_NODE} --test ${CMAKE_CURRENT_SOURCE_DIR}/web/field_link.test.mjs)
+set_tests_properties(Field.MavlinkLink PROPERTIES TIMEOUT ${LAKEWATCH_WEB_TIMEOUT}
+                     ENVIRONMENT "${LAKEWATCH_WEB_ENV}")
 add_test(NAME Web.Chart COMMAND ${LAKEWATCH_NODE} --test ${CMAKE_CURRENT_SOURCE_DIR}/web/chart.test.mjs)
 # Over TLS: behind nginx running scripts/deploy/nginx-lakewatch.conf, and with serve's own
 # certificate; https pages, wss streams.

@@ -184,7 +184,7 @@ void FieldLink::Run() {
         b.link.OnBytes(buffer, static_cast<size_t>(n), now, send);
       }
       b.link.Tick(now, settings_.lost_after_s, settings_.on_link_loss, send);
-      if (b.link.connected() && b.link.has_position() && b.link.View(now).fence_state == "none") {
+      if (b.link.FenceWanted(now)) {
         std::vector<mavlink::MissionItemInt> fence = FenceItems(geofence);
         if (!fence.empty()) b.link.UploadFence(std::move(fence), now, send);
       }

@@ -106,6 +106,12 @@ bool VehicleLink::fence_done() const {
   return fence_.state() == TransferState::kVerified || fence_.state() == TransferState::kFailed;
 }
 
+bool VehicleLink::FenceWanted(double now) const {
+  if (state_ != State::kConnected || !position_) return false;
+  return fence_.state() == TransferState::kIdle ||
+         (fence_.state() == TransferState::kFailed && now - fence_.finished_at() > 3.0);
+}
+
 bool VehicleLink::CanUpload() const {
   const bool busy =
       route_.state() == TransferState::kUploading || route_.state() == TransferState::kReadingBack;

@@ -77,6 +77,8 @@ class VehicleLink {
   // Uploads the fence's items (inclusion polygons), once connected.
   void UploadFence(std::vector<mavlink::MissionItemInt> items, double now, const Send& send);
   bool fence_done() const;
+  // Connected with a position, and its fence never sent, or failed more than 3 s ago.
+  bool FenceWanted(double now) const;
   // Uploads a route: item 0 home (where the boat was first seen), then a waypoint per move,
   // then a return to launch when `return_at_end`.
   void UploadRoute(const std::vector<LonLat>& route, bool return_at_end, double now,

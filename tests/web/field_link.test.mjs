@@ -1,0 +1,169 @@
+// A field mission driven end to end over MAVLink (docs/field-link.md): four fake ArduPilot
+// Rover boats (scripts/fake-rover, node-mavlink: not Lakewatch's codec) on loopback with 10 %
+// packet loss each way and reordering, linked by the server; one boat's link drops for a while.
+import { test } from 'node:test';
+import assert from 'node:assert/strict';
+import { spawn, execFileSync } from 'node:child_process';
+import { mkdtempSync, readFileSync, writeFileSync, rmSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import { join } from 'node:path';
+import { binary, root, startServer, callApi, ms } from './harness.mjs';
+
+const sleep = (t) => new Promise((r) => setTimeout(r, t));
+
+test(
+  'four fake boats over MAVLink with 10 % loss: fenced, routed, mapped; a dropped link is lost within 3 s and held',
+  { timeout: ms(240000) },
+  async () => {
+    const dir = mkdtempSync(join(tmpdir(), 'lakewatch-link-'));
+    const config = join(dir, 'config.json');
+    writeFileSync(config, JSON.stringify({ fleet: { budget: 30 } }));
+    const lakeFile = join(dir, 'lake.json');
+    execFileSync(binary, [
+      'field-sim',
+      '--write-lake',
+      lakeFile,
+      '--seed',
+      '3',
+      '--episode',
+      '2',
+      '--config',
+      config,
+    ]);
+    const doc = JSON.parse(readFileSync(lakeFile, 'utf8'));
+    const server = await startServer();
+    const port = 20000 + Math.floor(Math.random() * 20000);
+    const dropAt = 8;
+    const dropFor = 6;
+    const rover = spawn('node', [
+      join(root, 'scripts/fake-rover/fake-rover.mjs'),
+      '--lake',
+      lakeFile,
+      '--port',
+      String(port),
+      '--speed',
+      '250',
+      '--reading-hz',
+      '4',
+      '--loss',
+      '0.1',
+      '--reorder',
+      '0.1',
+      '--duplicate',
+      '0.02',
+      '--seed',
+      '7',
+      '--drop-link',
+      `asv-3:${dropAt}:${dropFor}`,
+    ]);
+    let roverOut = '';
+    rover.stdout.on('data', (d) => (roverOut += d));
+    rover.stderr.on('data', (d) => (roverOut += d));
+    const roverStarted = Date.now();
+    try {
+      for (const end = Date.now() + 10000; !roverOut.includes('boats on udp'); await sleep(50))
+        assert.ok(Date.now() < end, `the fake boats did not start: ${roverOut}`);
+      const mission = await callApi(server.base, 'POST', '/missions', doc.mission);
+      const id = mission.id;
+      // Bad settings are refused in words.
+      const bad = await fetch(`${server.base}/api/v1/missions/${id}/link`, {
+        method: 'POST',
+        headers: { 'Content-Type': 'application/json' },
+        body: JSON.stringify({ vehicles: [{ name: 'asv-0', endpoint: 'tcp:1.2.3.4:5' }] }),
+      });
+      assert.equal(bad.status, 400);
+      assert.match((await bad.json()).message, /scheme must be udp or udpin/);
+      const link = await callApi(server.base, 'POST', `/missions/${id}/link`, {
+        vehicles: doc.mission.vehicles.map((v, i) => ({
+          name: v.name,
+          endpoint: `udp:127.0.0.1:${port + i}`,
+          sensor: 'CONC',
+        })),
+        horizon: 6,
+        replan_s: 0.5,
+        lost_after_s: 2,
+        on_link_loss: 'hold',
+        timeout_s: 0.2,
+      });
+      assert.equal(link.vehicles.length, 4);
+
+      let lostAt = null;
+      let heldWhileLost = false;
+      let back = false;
+      let state;
+      for (const end = Date.now() + ms(150000); Date.now() < end; await sleep(250)) {
+        state = await callApi(server.base, 'GET', `/missions/${id}/link`);
+        const lost = state.vehicles[3];
+        const t = (Date.now() - roverStarted) / 1000;
+        if (lost.state === 'lost' && lostAt === null) lostAt = t;
+        if (lost.state === 'lost' && /HOLD \(link lost\)/.test(lost.last_command)) heldWhileLost = true;
+        if (lostAt !== null && lost.state === 'connected' && !back) {
+          back = true;
+          // The loss policy held it; going on is the crew's call (Lakewatch changes no mode
+          // unasked): the page's Resume.
+          await callApi(server.base, 'POST', `/missions/${id}/link/vehicles/asv-3/resume`);
+        }
+        const m = await callApi(server.base, 'GET', `/missions/${id}`);
+        if (m.state === 'FINISHED' && back) break;
+      }
+      const m = await callApi(server.base, 'GET', `/missions/${id}`);
+      assert.equal(m.state, 'FINISHED', `the mission did not finish: ${JSON.stringify(state)}`);
+      assert.ok(lostAt !== null, 'the dropped boat was never shown lost');
+      // Its heartbeats stop at dropAt; lost_after_s is 2: shown lost within 3 s of the drop.
+      assert.ok(lostAt - dropAt <= 3, `shown lost ${(lostAt - dropAt).toFixed(1)} s after the drop`);
+      assert.ok(heldWhileLost, 'HOLD was not sent to the lost boat');
+      assert.ok(back, 'the boat never came back');
+      for (const v of state.vehicles) {
+        assert.equal(v.fence.state, 'verified', `${v.name}: fence ${JSON.stringify(v.fence)}`);
+        assert.ok(v.uploads_verified > 0, `${v.name}: no route verified`);
+        assert.ok(v.readings > 10, `${v.name}: ${v.readings} readings`);
+      }
+      for (const v of state.vehicles.slice(0, 3))
+        assert.equal(v.uploads_failed, 0, `${v.name}: ${v.upload.failure}`);
+      assert.ok(state.readings_posted > 100, `${state.readings_posted} readings posted`);
+
+      // The map against the lake's truth, beside the same mission in simulation mode.
+      const cells = (await callApi(server.base, 'GET', `/missions/${id}/map.geojson`)).features;
+      let sum = 0;
+      for (const f of cells)
+        sum += (f.properties.mean - doc.lake.truth[f.properties.row][f.properties.col]) ** 2;
+      const rmse = Math.sqrt(sum / cells.length);
+      const sim = execFileSync(binary, [
+        'mission',
+        '--seed',
+        '3',
+        '--episode',
+        '2',
+        '--config',
+        config,
+        '--planner',
+        'ddqn',
+        '--quiet',
+      ]).toString();
+      const simRmse = Number(sim.match(/RMSE 33\/66\/100% [\d.]+ \/ [\d.]+ \/ ([\d.]+)/)[1]);
+      console.log(
+        `field link: map RMSE ${rmse.toFixed(4)} vs simulation ${simRmse.toFixed(4)}; latency p50 ${state.latency_ms.p50?.toFixed(0)} ms, p95 ${state.latency_ms.p95?.toFixed(0)} ms over ${state.latency_ms.samples} uploads; lost after ${(lostAt - dropAt).toFixed(1)} s`,
+      );
+      assert.ok(rmse <= 1.1 * simRmse, `map RMSE ${rmse} vs ${simRmse} in simulation mode`);
+
+      // The boats followed their routes (the fake's own account), and the .tlog reads back.
+      const tlog = Buffer.from(
+        await (await fetch(`${server.base}/api/v1/missions/${id}/link/vehicles/asv-0/tlog`)).arrayBuffer(),
+      );
+      assert.ok(tlog.length > 1000);
+      assert.equal(tlog[8], 0xfd);
+      rover.kill('SIGTERM');
+      await new Promise((r) => rover.on('exit', r));
+      const summary = JSON.parse(roverOut.trim().split('\n').pop());
+      for (const b of summary.boats) {
+        assert.ok(b.reached > 0, `${b.name} reached no waypoint`);
+        assert.ok(b.fence_items > 2, `${b.name}: no fence`);
+      }
+      await callApi(server.base, 'DELETE', `/missions/${id}/link`);
+    } finally {
+      rover.kill('SIGKILL');
+      server.stop();
+      rmSync(dir, { recursive: true, force: true });
+    }
+  },
+);
