@@ -63,6 +63,11 @@ void MissionTransfer::Start(std::vector<MissionItemInt> items, uint8_t target_sy
   started_at_ = now;
   finished_at_ = 0;
   last_heard_ = now;
+  restarts_ = 0;
+  SendCount(sender, send);
+}
+
+void MissionTransfer::SendCount(Sender& sender, const Send& send) {
   MissionCount count;
   count.count = static_cast<uint16_t>(items_.size());
   count.target_system = target_system_;
@@ -79,6 +84,7 @@ void MissionTransfer::Fail(const std::string& why, double now) {
 
 void MissionTransfer::StartReadBack(double now, Sender& sender, const Send& send) {
   state_ = TransferState::kReadingBack;
+  count_mismatches_ = 0;
   progress_ = -1;
   tries_ = 0;
   last_heard_ = now;
@@ -172,6 +178,24 @@ void MissionTransfer::OnFrame(const Frame& frame, double now, Sender& sender, co
   // Reading back.
   MissionCount count;
   if (Unpack(frame, &count) && count.mission_type == mission_type_ && progress_ == -1) {
+    if (count.count != items_.size() && ++count_mismatches_ < 2) {
+      // A late copy of an earlier read-back's count may come first: ask once more.
+      SendRequestList(sender, send);
+      last_heard_ = now;
+      return;
+    }
+    if (count.count != items_.size() && restarts_ < 2) {
+      // The vehicle does not hold this upload (a stale ACK of an earlier one was taken for
+      // its own): upload it again.
+      ++restarts_;
+      ++resends_;
+      state_ = TransferState::kUploading;
+      progress_ = -1;
+      tries_ = 0;
+      last_heard_ = now;
+      SendCount(sender, send);
+      return;
+    }
     if (count.count != items_.size()) {
       Fail("read-back: the vehicle holds " + std::to_string(count.count) + " items, " +
                std::to_string(items_.size()) + " were sent",
@@ -232,12 +256,7 @@ void MissionTransfer::OnTick(double now, Sender& sender, const Send& send) {
   }
   if (state_ == TransferState::kUploading) {
     if (progress_ < 0) {
-      MissionCount count;
-      count.count = static_cast<uint16_t>(items_.size());
-      count.target_system = target_system_;
-      count.target_component = target_component_;
-      count.mission_type = mission_type_;
-      send(sender.Encode(count));
+      SendCount(sender, send);
     } else {
       // The vehicle's request or our item was lost: send the item it last asked for again.
       SendItem(static_cast<uint16_t>(progress_), sender, send);

@@ -49,6 +49,7 @@ class MissionTransfer {
   void Fail(const std::string& why, double now);
   void StartReadBack(double now, Sender& sender, const Send& send);
   void SendRequestList(Sender& sender, const Send& send);
+  void SendCount(Sender& sender, const Send& send);
   void SendItem(uint16_t seq, Sender& sender, const Send& send);
   void RequestReadBack(uint16_t seq, Sender& sender, const Send& send);
   // Read-back item `seq` against what was sent; "" when it matches.
@@ -65,6 +66,8 @@ class MissionTransfer {
   double last_heard_ = 0;
   int tries_ = 0;
   int resends_ = 0;
+  int count_mismatches_ = 0;  // read-back counts that were not the upload's
+  int restarts_ = 0;          // uploads begun again after such a read-back
   double started_at_ = 0, finished_at_ = 0;
   std::string failure_;
 };

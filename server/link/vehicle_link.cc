@@ -80,6 +80,18 @@ void VehicleLink::Tick(double now, double lost_after_s, LinkLossPolicy policy, c
     SetMode(policy == LinkLossPolicy::kHold ? kRoverHold : kRoverRtl, "link lost", send);
     last_policy_ = now;
   }
+  if (wanted_mode_ && mode_ == *wanted_mode_ && last_heartbeat_ > wanted_sent_)
+    wanted_mode_.reset();
+  if (wanted_mode_ && state_ == State::kConnected && now - wanted_sent_ >= 0.5) {
+    if (++wanted_tries_ > 5) {
+      last_command_ =
+          RoverModeName(*wanted_mode_) + " (" + wanted_why_ + "): not taken after 5 tries";
+      wanted_mode_.reset();
+    } else {
+      SendMode(*wanted_mode_, send);
+      wanted_sent_ = now;
+    }
+  }
   route_.OnTick(now, sender_, send);
   fence_.OnTick(now, sender_, send);
   if (!route_counted_ &&
@@ -91,6 +103,7 @@ void VehicleLink::Tick(double now, double lost_after_s, LinkLossPolicy policy, c
       verified_at_ = route_.finished_at();
     } else {
       ++uploads_failed_;
+      last_upload_failure_ = route_.failure();
     }
   }
 }
@@ -152,6 +165,15 @@ void VehicleLink::UploadRoute(const std::vector<LonLat>& route, bool return_at_e
 }
 
 void VehicleLink::SetMode(uint32_t rover_mode, const std::string& why, const Send& send) {
+  SendMode(rover_mode, send);
+  last_command_ = RoverModeName(rover_mode) + " (" + why + ")";
+  wanted_mode_ = rover_mode;
+  wanted_why_ = why;
+  wanted_tries_ = 1;
+  wanted_sent_ = last_heartbeat_;  // a heartbeat after this one must show it
+}
+
+void VehicleLink::SendMode(uint32_t rover_mode, const Send& send) {
   CommandLong c;
   c.command = kCmdDoSetMode;
   c.target_system = system_;
@@ -159,7 +181,6 @@ void VehicleLink::SetMode(uint32_t rover_mode, const std::string& why, const Sen
   c.param[0] = kModeFlagCustomModeEnabled;
   c.param[1] = static_cast<float>(rover_mode);
   send(sender_.Encode(c));
-  last_command_ = RoverModeName(rover_mode) + " (" + why + ")";
 }
 
 std::optional<double> VehicleLink::TakeVerifiedAt() {
@@ -188,6 +209,7 @@ VehicleLinkView VehicleLink::View(double now) const {
   if (s == TransferState::kUploading || s == TransferState::kReadingBack) v.uploading = route_sent_;
   v.upload_state = s == TransferState::kIdle ? "none" : TransferStateName(s);
   v.upload_failure = route_.failure();
+  v.last_upload_failure = last_upload_failure_;
   v.fence_state =
       fence_.state() == TransferState::kIdle ? "none" : TransferStateName(fence_.state());
   v.fence_failure = fence_.failure();

@@ -50,6 +50,7 @@ struct VehicleLinkView {
   std::vector<LonLat> uploading;      // the route being sent, while it is
   std::string upload_state = "none";  // none, pending, uploading, reading back, verified, failed
   std::string upload_failure;
+  std::string last_upload_failure;  // the latest failed upload's reason (later ones may pass)
   std::string fence_state = "none";
   std::string fence_failure;
   int readings = 0;  // sensor messages taken
@@ -85,7 +86,7 @@ class VehicleLink {
                    const Send& send);
   // The route last verified on the boat, or being uploaded.
   const std::vector<LonLat>& route_sent() const { return route_sent_; }
-  // HOLD, AUTO or RTL (DO_SET_MODE), sent on request.
+  // HOLD, AUTO or RTL (DO_SET_MODE), sent on request and again until the boat shows it.
   void SetMode(uint32_t rover_mode, const std::string& why, const Send& send);
   // True once after a route upload was verified: when it was (the link's latency figure).
   std::optional<double> TakeVerifiedAt();
@@ -95,6 +96,7 @@ class VehicleLink {
  private:
   enum class State { kWaiting, kConnected, kLost };
   void OnFrame(const mavlink::Frame& f, double now, const Send& send);
+  void SendMode(uint32_t rover_mode, const Send& send);
 
   LinkVehicleSpec spec_;
   mavlink::Sender sender_{255, 190};  // a ground station's ids
@@ -114,7 +116,13 @@ class VehicleLink {
   bool route_counted_ = true;
   std::optional<double> verified_at_;
   int uploads_verified_ = 0, uploads_failed_ = 0;
+  std::string last_upload_failure_;
   std::string last_command_;
+  // A mode asked for, sent again every half second until a heartbeat shows it (5 tries).
+  std::optional<uint32_t> wanted_mode_;
+  std::string wanted_why_;
+  int wanted_tries_ = 0;
+  double wanted_sent_ = -1e9;
 };
 
 }  // namespace lakewatch

@@ -119,7 +119,7 @@ test(
         assert.ok(v.readings > 10, `${v.name}: ${v.readings} readings`);
       }
       for (const v of state.vehicles.slice(0, 3))
-        assert.equal(v.uploads_failed, 0, `${v.name}: ${v.upload.failure}`);
+        assert.equal(v.uploads_failed, 0, `${v.name}: ${v.upload.last_failure}`);
       assert.ok(state.readings_posted > 100, `${state.readings_posted} readings posted`);
 
       // The map against the lake's truth, beside the same mission in simulation mode.
