@@ -18,6 +18,7 @@
 #include <thread>
 #include <vector>
 
+#include "mavlink/messages.h"
 #include "render/image.h"
 #include "server/server_fixture.h"
 #include "store/database.h"
@@ -122,6 +123,48 @@ TEST(ApiServer, EveryRouteAnswersASuccessCodeItsDocumentDeclares) {
                {{"name", "charlie"}, {"sd", 0.02}, {"start", {{"cell", {42, 28}}}}}));
   check("POST", "/api/v1/missions/{id}/vehicles/{name}/retire",
         s.Post(f + "/vehicles/bravo/retire"));
+  // Its MAVLink link to one boat, played here by a UDP socket that answers with a heartbeat.
+  {
+    const int boat = socket(AF_INET, SOCK_DGRAM, 0);
+    ASSERT_GE(boat, 0);
+    sockaddr_in at{};
+    at.sin_family = AF_INET;
+    at.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    ASSERT_EQ(bind(boat, reinterpret_cast<sockaddr*>(&at), sizeof at), 0);
+    socklen_t at_size = sizeof at;
+    ASSERT_EQ(getsockname(boat, reinterpret_cast<sockaddr*>(&at), &at_size), 0);
+    const timeval wait{5, 0};
+    setsockopt(boat, SOL_SOCKET, SO_RCVTIMEO, &wait, sizeof wait);
+    const json settings = {
+        {"vehicles",
+         {{{"name", "alpha"},
+           {"endpoint", "udp:127.0.0.1:" + std::to_string(ntohs(at.sin_port))}}}}};
+    check("POST", "/api/v1/missions/{id}/link", s.Post(f + "/link", settings));
+    uint8_t datagram[300];
+    sockaddr_in server_at{};
+    socklen_t server_size = sizeof server_at;
+    ASSERT_GT(recvfrom(boat, datagram, sizeof datagram, 0, reinterpret_cast<sockaddr*>(&server_at),
+                       &server_size),
+              0);  // the server's first heartbeat
+    mavlink::Sender rover(1, 1);
+    mavlink::Heartbeat hb;
+    hb.type = 10;  // MAV_TYPE_GROUND_ROVER
+    hb.autopilot = 3;
+    hb.custom_mode = mavlink::kRoverAuto;
+    const std::vector<uint8_t> frame = rover.Encode(hb);
+    ASSERT_EQ(sendto(boat, frame.data(), frame.size(), 0, reinterpret_cast<sockaddr*>(&server_at),
+                     server_size),
+              static_cast<ssize_t>(frame.size()));
+    s.WaitFor(f + "/link",
+              [](const json& j) { return j["vehicles"][0].value("state", "") == "connected"; });
+    check("GET", "/api/v1/missions/{id}/link", s.Get(f + "/link"));
+    check("POST", "/api/v1/missions/{id}/link/vehicles/{name}/{command}",
+          s.Post(f + "/link/vehicles/alpha/hold"));
+    check("GET", "/api/v1/missions/{id}/link/vehicles/{name}/tlog",
+          s.Get(f + "/link/vehicles/alpha/tlog"));
+    check("DELETE", "/api/v1/missions/{id}/link", s.Delete(f + "/link"));
+    close(boat);
+  }
   // Jobs: a tiny evaluation to its end (artifacts), a larger one stopped.
   const json tiny = {
       {"type", "evaluate"},
