@@ -154,6 +154,13 @@ add_test(NAME Web.Access
 set_tests_properties(Web.Access PROPERTIES TIMEOUT ${LAKEWATCH_WEB_TIMEOUT}
                      ENVIRONMENT "${LAKEWATCH_WEB_ENV}")
 # The charts' tick arithmetic (no browser).
+# The MAVLink codec against node-mavlink (an independent implementation), message by message.
+add_executable(codec_vectors engine/mavlink/codec_vectors_main.cc)
+target_link_libraries(codec_vectors PRIVATE lakewatch_mavlink nlohmann_json::nlohmann_json)
+add_test(NAME Mavlink.CodecAgreesWithNodeMavlink
+         COMMAND ${LAKEWATCH_NODE} --test ${CMAKE_CURRENT_SOURCE_DIR}/engine/mavlink/codec_crosscheck.mjs)
+set_tests_properties(Mavlink.CodecAgreesWithNodeMavlink PROPERTIES
+                     ENVIRONMENT "CODEC_VECTORS=$<TARGET_FILE:codec_vectors>")
 # Four fake ArduPilot boats (scripts/fake-rover) driven over MAVLink by the server's link.
 add_test(NAME Field.MavlinkLink
          COMMAND ${LAKEWATCH_NODE} --test ${CMAKE_CURRENT_SOURCE_DIR}/web/field_link.test.mjs)

@@ -37,6 +37,7 @@ export class MissionMap {
     this.cells = L.geoJSON(null, { style: () => ({ weight: 0, fillOpacity: 0.85 }) }).addTo(this.map);
     this.tracks = L.layerGroup().addTo(this.map);
     this.waypoints = L.layerGroup().addTo(this.map);
+    this.boats = L.layerGroup().addTo(this.map);
     this.fitted = false;
     this.layer = 'mean';
     this.data = null;
@@ -218,6 +219,35 @@ export class MissionMap {
           .addTo(this.waypoints),
       );
     });
+  }
+
+  // The boats on a MAVLink link, as their autopilots report them (docs/field-link.md): each
+  // where its GPS puts it (a square, unlike the steps' dots) and the route verified on it.
+  // colours: the vehicles' colours by name.
+  showBoats(boats, colours) {
+    if (this.removed) return;
+    this.boats.clearLayers();
+    for (const b of boats) {
+      if (!b.position) continue;
+      const here = [b.position[1], b.position[0]];
+      const colour = colours[b.name] || '#1d2330';
+      if (b.uploaded.length)
+        L.polyline([here, ...b.uploaded.map((p) => [p[1], p[0]])], {
+          color: colour,
+          weight: 2,
+          opacity: 0.8,
+          className: 'boat-route',
+        }).addTo(this.boats);
+      L.marker(here, {
+        icon: L.divIcon({ className: `boat-marker boat-${b.state}`, html: '', iconSize: [12, 12] }),
+        keyboard: false,
+      })
+        .bindTooltip(
+          `${b.name} (MAVLink): ${b.state}, ${b.mode || 'no mode yet'}${b.battery_percent === null ? '' : `, battery ${b.battery_percent} %`}`,
+        )
+        .addTo(this.boats)
+        .getElement().style.background = colour;
+    }
   }
 
   remove() {

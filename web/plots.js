@@ -88,6 +88,15 @@ export class LinePlot {
     this.holder = el('div');
     this.box.replaceChildren(this.holder, el('div', { class: 'plot-links' }, this.csvLink));
     this.u = null;
+    // A window made narrower (a phone turned, a window resized) narrows the chart with it.
+    this.onResize = () => {
+      if (this.u)
+        this.u.setSize({
+          width: Math.min(this.spec.width || 620, narrowWidth()),
+          height: this.spec.height || 240,
+        });
+    };
+    window.addEventListener('resize', this.onResize);
     onLeave(null, () => this.destroy()); // its window listeners go with the view
     this.update(spec);
   }
@@ -240,6 +249,7 @@ export class LinePlot {
   }
 
   destroy() {
+    window.removeEventListener('resize', this.onResize);
     if (this.u) this.u.destroy();
     this.u = null;
   }

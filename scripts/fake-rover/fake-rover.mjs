@@ -378,7 +378,9 @@ class Boat {
       return;
     }
     if (this.leg) {
+      // A waypoint of the mission before, reached: counted, though no item of this one is.
       this.leg = null;
+      this.stats.reached++;
       return;
     }
     const reached = new common.MissionItemReached();

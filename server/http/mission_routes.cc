@@ -106,11 +106,17 @@ void ApiServer::Impl::AddMissionRoutes() {
          return Status::Ok();
        }},
       {"GET", R"(/api/v1/missions/([^/]+))", "/api/v1/missions/{id}",
-       "A mission's state: agents, current step, metrics.",
+       "A mission's state: agents, current step, metrics; link: whether a field mission's "
+       "boats are on a MAVLink link (GET .../link).",
        [this](const httplib::Request& req, httplib::Response& res) -> Status {
          MissionView m;
          LW_ASSIGN_OR_RETURN(m, missions->State(PathPart(req, 1)));
-         SendJson(res, ToJson(m));
+         json view = ToJson(m);
+         {
+           std::lock_guard<std::mutex> lock(links_mutex);
+           view["link"] = links.count(m.id) > 0;
+         }
+         SendJson(res, view);
          return Status::Ok();
        }},
       {"DELETE",

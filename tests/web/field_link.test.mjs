@@ -7,7 +7,7 @@ import { spawn, execFileSync } from 'node:child_process';
 import { mkdtempSync, readFileSync, writeFileSync, rmSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
-import { binary, root, startServer, callApi, ms } from './harness.mjs';
+import { binary, root, startServer, callApi, ms, launchBrowser, recordErrors } from './harness.mjs';
 
 const sleep = (t) => new Promise((r) => setTimeout(r, t));
 
@@ -32,6 +32,15 @@ test(
     ]);
     const doc = JSON.parse(readFileSync(lakeFile, 'utf8'));
     const server = await startServer();
+    // The crew's page: the mission's link panel connects the boats and commands them.
+    const browser = await launchBrowser();
+    const errors = [];
+    const page = await browser.newPage({ viewport: { width: 1400, height: 1000 } });
+    recordErrors(page, 'mission page', errors);
+    const mission = await callApi(server.base, 'POST', '/missions', doc.mission);
+    const id = mission.id;
+    await page.goto(`${server.base}/#/missions/${id}`);
+    await page.waitForSelector('#link-endpoint-3');
     const port = 20000 + Math.floor(Math.random() * 20000);
     const dropAt = 8;
     const dropFor = 6;
@@ -63,9 +72,14 @@ test(
     try {
       for (const end = Date.now() + 10000; !roverOut.includes('boats on udp'); await sleep(50))
         assert.ok(Date.now() < end, `the fake boats did not start: ${roverOut}`);
-      const mission = await callApi(server.base, 'POST', '/missions', doc.mission);
-      const id = mission.id;
-      // Bad settings are refused in words.
+      // Bad settings are refused in words: by the page, and by the API.
+      await page.fill('#link-endpoint-0', 'tcp:1.2.3.4:5');
+      await page.click('#link-connect');
+      await page.waitForFunction(() =>
+        /asv-0: endpoint "tcp:1.2.3.4:5": expected udp/.test(
+          document.querySelector('#link-error').textContent,
+        ),
+      );
       const bad = await fetch(`${server.base}/api/v1/missions/${id}/link`, {
         method: 'POST',
         headers: { 'Content-Type': 'application/json' },
@@ -73,19 +87,19 @@ test(
       });
       assert.equal(bad.status, 400);
       assert.match((await bad.json()).message, /scheme must be udp or udpin/);
-      const link = await callApi(server.base, 'POST', `/missions/${id}/link`, {
-        vehicles: doc.mission.vehicles.map((v, i) => ({
-          name: v.name,
-          endpoint: `udp:127.0.0.1:${port + i}`,
-          sensor: 'CONC',
-        })),
-        horizon: 6,
-        replan_s: 0.5,
-        lost_after_s: 2,
-        on_link_loss: 'hold',
-        timeout_s: 0.2,
-      });
+      for (let i = 0; i < 4; i++) await page.fill(`#link-endpoint-${i}`, `udp:127.0.0.1:${port + i}`);
+      await page.fill('#link-replan', '0.5');
+      await page.click('#link-timing summary');
+      await page.fill('#link-timeout', '0.2');
+      await page.click('#link-connect');
+      await page.waitForSelector('#link-live:not([hidden])');
+      const link = await callApi(server.base, 'GET', `/missions/${id}/link`);
       assert.equal(link.vehicles.length, 4);
+      assert.equal(link.settings.timeout_s, 0.2);
+      assert.equal(link.settings.replan_s, 0.5);
+      assert.equal(link.settings.on_link_loss, 'hold');
+      const shots = process.env.LAKEWATCH_SCREENSHOTS;
+      let shot = false;
 
       let lostAt = null;
       let heldWhileLost = false;
@@ -97,11 +111,31 @@ test(
         const t = (Date.now() - roverStarted) / 1000;
         if (lost.state === 'lost' && lostAt === null) lostAt = t;
         if (lost.state === 'lost' && /HOLD \(link lost\)/.test(lost.last_command)) heldWhileLost = true;
+        if (lost.state === 'lost' && lostAt === t) {
+          // The page shows it lost (it reads the link each second), its commands off.
+          await page.waitForFunction(
+            () => {
+              const row = document.querySelector('#link-table tr[data-vehicle="asv-3"]');
+              return (
+                row?.querySelector('.link-state').textContent === 'lost' &&
+                row.querySelector('.link-resume').disabled
+              );
+            },
+            null,
+            { timeout: 2500 },
+          );
+          if (shots)
+            await page.locator('#link-panel').screenshot({ path: join(shots, 'field_link_lost.png') });
+        }
         if (lostAt !== null && lost.state === 'connected' && !back) {
           back = true;
           // The loss policy held it; going on is the crew's call (Lakewatch changes no mode
           // unasked): the page's Resume.
-          await callApi(server.base, 'POST', `/missions/${id}/link/vehicles/asv-3/resume`);
+          await page.click('#link-table tr[data-vehicle="asv-3"] .link-resume:not([disabled])');
+        }
+        if (shots && !shot && state.vehicles.every((v) => v.uploads_verified > 1) && lostAt === null) {
+          shot = true;
+          await page.screenshot({ path: join(shots, 'field_link_1400.png'), fullPage: true });
         }
         const m = await callApi(server.base, 'GET', `/missions/${id}`);
         if (m.state === 'FINISHED' && back) break;
@@ -113,6 +147,19 @@ test(
       assert.ok(lostAt - dropAt <= 3, `shown lost ${(lostAt - dropAt).toFixed(1)} s after the drop`);
       assert.ok(heldWhileLost, 'HOLD was not sent to the lost boat');
       assert.ok(back, 'the boat never came back');
+      assert.match(state.vehicles[3].last_command, /AUTO \(asked\)/, "the page's Resume was not sent");
+      // At a phone's width the panel fits (its table scrolls inside itself).
+      await page.setViewportSize({ width: 390, height: 900 });
+      await page.waitForTimeout(300);
+      if (shots) await page.screenshot({ path: join(shots, 'field_link_390.png'), fullPage: true });
+      const wide = await page.evaluate(() => {
+        const over = [...document.querySelectorAll('body *')]
+          .filter((e) => e.getBoundingClientRect().right > 392 && e.offsetParent !== null)
+          .map((e) => `${e.tagName}#${e.id}.${e.className}`);
+        return `${document.documentElement.scrollWidth} px (${over.slice(0, 5).join(', ')})`;
+      });
+      assert.ok(wide.startsWith('390 '), `the page is ${wide} wide at 390 px`);
+      assert.deepEqual(errors, []);
       for (const v of state.vehicles) {
         assert.equal(v.fence.state, 'verified', `${v.name}: fence ${JSON.stringify(v.fence)}`);
         assert.ok(v.uploads_verified > 0, `${v.name}: no route verified`);
@@ -162,6 +209,7 @@ test(
       await callApi(server.base, 'DELETE', `/missions/${id}/link`);
     } finally {
       rover.kill('SIGKILL');
+      await browser.close();
       server.stop();
       rmSync(dir, { recursive: true, force: true });
     }

@@ -6,6 +6,8 @@ import { onLeave, setParams } from '../router.js';
 import { MissionMap } from '../mapview.js';
 import { plotIn } from '../plots.js';
 import { LAYERS, frameUrl } from './frames.js';
+import { linkPanel } from './link.js';
+import { vehicleColour } from '../chart.js';
 
 // A reading's age, when its time is seconds since 1970 (a boat's clock); else its time is
 // the mission's own count and has no age.
@@ -124,9 +126,30 @@ export async function missionView(box, id, params) {
       geo.showCells(cells, geoLayer.value, geoImage.checked);
       if (tracks) geo.showTracks(tracks, step, paths);
       geo.showWaypoints(field && state.plan && step === steps.length - 1 ? state.plan.vehicles : []);
+      showBoats();
       geoBox.dataset.step = String(step);
     }, 150);
   };
+  // A field mission's boats on a MAVLink link: their panel, and where they are on the map.
+  let linkView = null;
+  const showBoats = () => {
+    if (!geo) return;
+    const sds = state.agents.map((a) => a.sd);
+    const colours = Object.fromEntries(state.agents.map((a, i) => [a.name, vehicleColour(sds, i)]));
+    geo.showBoats(linkView ? linkView.vehicles : [], colours);
+  };
+  const link = field
+    ? linkPanel(
+        id,
+        () => state.agents.filter((a) => !a.retired).map((a) => a.name),
+        state.link,
+        (view) => {
+          linkView = view;
+          showBoats();
+        },
+      )
+    : null;
+  if (link) onLeave(box, link.stop);
   const geoImage = el('input', { id: 'geo-image', type: 'checkbox' });
   geoLayer.addEventListener('change', drawGeo);
   geoImage.addEventListener('change', drawGeo);
@@ -524,6 +547,7 @@ export async function missionView(box, id, params) {
   }
   const refreshState = async () => {
     state = await api('GET', `/missions/${id}`);
+    link?.know(state.link);
     showState();
   };
   // Field mode from the page: the next plan (a route of H moves), readings from a CSV.
@@ -736,6 +760,7 @@ export async function missionView(box, id, params) {
         el('div', { class: 'panel' }, metricsBox, r2Box),
       ),
     ),
+    ...present(link?.element),
     geoPanel,
     downloads,
   );
