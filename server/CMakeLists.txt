@@ -36,6 +36,7 @@ add_library(lakewatch_server STATIC
   jobs/slurm.cc
   link/field_link.cc
   link/link_json.cc
+  link/tlog_replay.cc
   link/vehicle_link.cc
   missions/field_reading.cc
   missions/field_service.cc

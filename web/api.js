@@ -69,14 +69,18 @@ export async function api(method, path, body, options = {}) {
   const say = (message) => (options.errorsIn ? options.errorsIn.say(message) : showError(message));
   let res;
   try {
+    // A Blob (a file the user chose) is sent as it is.
+    const raw = body instanceof Blob;
     const headers = {
       ...authHeaders(),
-      ...(body === undefined ? {} : { 'Content-Type': 'application/json' }),
+      ...(body === undefined
+        ? {}
+        : { 'Content-Type': raw ? 'application/octet-stream' : 'application/json' }),
     };
     res = await fetch(`/api/v1${path}`, {
       method,
       headers,
-      body: body === undefined ? (method === 'GET' ? undefined : '{}') : JSON.stringify(body),
+      body: body === undefined ? (method === 'GET' ? undefined : '{}') : raw ? body : JSON.stringify(body),
     });
   } catch (e) {
     say(`cannot reach the server: ${e.message}`);

@@ -2,8 +2,10 @@
 // state, command a boat, download a boat's .tlog, stop it.
 #include <filesystem>
 
+#include "api/api_json.h"
 #include "http/api_server_impl.h"
 #include "link/link_json.h"
+#include "link/tlog_replay.h"
 
 namespace lakewatch {
 
@@ -116,6 +118,43 @@ void ApiServer::Impl::AddLinkRoutes() {
          res.set_content(ReadWholeFile(path), "application/octet-stream");
          return Status::Ok();
        }},
+      {"POST",
+       R"(/api/v1/missions/([^/]+)/readings\.tlog)",
+       "/api/v1/missions/{id}/readings.tlog",
+       "Field mode: a boat's .tlog (the body, as the link or QGroundControl wrote it) replayed "
+       "into the mission: its sensor's readings, each where the boat last reported itself, "
+       "posted for vehicle=NAME; the readings' report, with the log's records and readings.",
+       [this](const httplib::Request& req, httplib::Response& res) -> Status {
+         const std::string vehicle = req.get_param_value("vehicle");
+         if (vehicle.empty())
+           return Status::InvalidArgument("vehicle: name the mission's vehicle the log is of");
+         const std::string sensor =
+             req.has_param("sensor") ? req.get_param_value("sensor") : LinkVehicleSpec{}.sensor;
+         if (sensor.empty() || sensor.size() > 10)
+           return Status::InvalidArgument("sensor: a NAMED_VALUE_FLOAT name of 1 to 10 characters");
+         TlogReplay replay;
+         LW_ASSIGN_OR_RETURN(replay, ReplayTlog(req.body, sensor));
+         if (replay.readings.empty())
+           return Status::InvalidArgument("tlog: " + std::to_string(replay.records) +
+                                          " records, no " + sensor +
+                                          " reading after a position in them");
+         json readings = json::array();
+         const size_t found = replay.readings.size();
+         AppendReadings(vehicle, std::move(replay.readings), &readings);
+         ReadingsReport report;
+         LW_ASSIGN_OR_RETURN(
+             report,
+             missions->AddReadings(PathPart(req, 1), json{{"readings", readings}}.dump(), false));
+         json out = ToJson(report);
+         out["records"] = replay.records;
+         out["readings_found"] = found;
+         if (!replay.torn.empty()) out["torn"] = replay.torn;
+         SendJson(res, out);
+         return Status::Ok();
+       },
+       {200},
+       {{"vehicle", "the mission's vehicle the log is of"},
+        {"sensor", "the NAMED_VALUE_FLOAT name of its readings (CONC)"}}},
   };
   for (Route& r : added) routes.push_back(std::move(r));
 }

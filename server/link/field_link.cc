@@ -11,6 +11,7 @@
 #include <cstring>
 #include <nlohmann/json.hpp>
 
+#include "link/link_json.h"
 #include "mavlink/tlog.h"
 #include "missions/mission_service.h"
 
@@ -209,17 +210,9 @@ void FieldLink::PostReadings() {
   double oldest = -1;
   for (auto& boat : boats_) {
     std::vector<LinkReading> taken = boat->link.TakeReadings();
-    // In the boat's own time order (reordered packets would be refused as older).
-    std::sort(taken.begin(), taken.end(),
-              [](const LinkReading& a, const LinkReading& b) { return a.time < b.time; });
-    for (const LinkReading& r : taken) {
-      readings.push_back({{"vehicle", boat->link.spec().name},
-                          {"lon", r.position.lon},
-                          {"lat", r.position.lat},
-                          {"value", r.value},
-                          {"time", r.time}});
+    for (const LinkReading& r : taken)
       if (oldest < 0 || r.received < oldest) oldest = r.received;
-    }
+    AppendReadings(boat->link.spec().name, std::move(taken), &readings);
   }
   if (readings.empty()) return;
   Result<ReadingsReport> report =

@@ -1,5 +1,6 @@
 #include "link/link_json.h"
 
+#include <algorithm>
 #include <cmath>
 #include <set>
 
@@ -150,6 +151,17 @@ json ToJson(const FieldLinkView& view) {
            {{"p50", view.latency_p50_ms < 0 ? json() : json(view.latency_p50_ms)},
             {"p95", view.latency_p95_ms < 0 ? json() : json(view.latency_p95_ms)},
             {"samples", view.latency_samples}}}};
+}
+
+void AppendReadings(const std::string& vehicle, std::vector<LinkReading> readings, json* out) {
+  std::stable_sort(readings.begin(), readings.end(),
+                   [](const LinkReading& a, const LinkReading& b) { return a.time < b.time; });
+  for (const LinkReading& r : readings)
+    out->push_back({{"vehicle", vehicle},
+                    {"lon", r.position.lon},
+                    {"lat", r.position.lat},
+                    {"value", r.value},
+                    {"time", r.time}});
 }
 
 }  // namespace lakewatch

@@ -13,5 +13,9 @@ namespace lakewatch {
 Result<LinkSettings> LinkSettingsFromJson(const nlohmann::json& body);
 nlohmann::json ToJson(const LinkSettings& settings);
 nlohmann::json ToJson(const FieldLinkView& view);
+// A boat's readings as POST .../readings takes them, appended to `out`, in the boat's own
+// time order (reordered packets would be refused as older).
+void AppendReadings(const std::string& vehicle, std::vector<LinkReading> readings,
+                    nlohmann::json* out);
 
 }  // namespace lakewatch

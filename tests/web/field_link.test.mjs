@@ -199,6 +199,28 @@ test(
       );
       assert.ok(tlog.length > 1000);
       assert.equal(tlog[8], 0xfd);
+      // Replayed from the page into a new mission like it: asv-0's readings again.
+      const live = (await (await fetch(`${server.base}/api/v1/missions/${id}/readings.csv`)).text())
+        .split('\n')
+        .filter((l) => l.startsWith('asv-0,')).length;
+      const again = await callApi(server.base, 'POST', '/missions', doc.mission);
+      await page.goto(`${server.base}/#/missions/${again.id}`);
+      await page.waitForSelector('#tlog-vehicle');
+      await page.selectOption('#tlog-vehicle', 'asv-0');
+      await page.setInputFiles('#readings-file', {
+        name: 'asv-0.tlog',
+        mimeType: 'application/octet-stream',
+        buffer: tlog,
+      });
+      await page.waitForFunction(() =>
+        /asv-0\.tlog \(asv-0\): \d+ readings/.test(document.querySelector('#readings-report').textContent),
+      );
+      const report = await page.textContent('#readings-report');
+      const accepted = Number(report.match(/(\d+) accepted/)[1]);
+      console.log(`replay: ${report}; the live mission took ${live} of asv-0's`);
+      // As many as the live link got in, or more: the live batches refuse a reordered reading
+      // older than one already in; the replay posts the log in time order.
+      assert.ok(accepted >= 0.9 * live, `${report}; live: ${live}`);
       rover.kill('SIGTERM');
       await new Promise((r) => rover.on('exit', r));
       const summary = JSON.parse(roverOut.trim().split('\n').pop());

@@ -580,15 +580,35 @@ export async function missionView(box, id, params) {
   const csvFile = el('input', {
     id: 'readings-file',
     type: 'file',
-    accept: '.csv,text/csv',
-    'aria-label': 'readings CSV file',
+    accept: '.csv,text/csv,.tlog',
+    'aria-label': 'readings file: a CSV, or a .tlog',
   });
+  // A .tlog is one boat's: the vehicle it is of, chosen before the file.
+  const tlogVehicle = el('select', { id: 'tlog-vehicle', 'aria-label': 'the vehicle a .tlog is of' });
+  const drawTlogVehicles = () => {
+    const chosen = tlogVehicle.value;
+    tlogVehicle.replaceChildren(...state.agents.map((a) => el('option', { value: a.name, text: a.name })));
+    if (state.agents.some((a) => a.name === chosen)) tlogVehicle.value = chosen;
+  };
+  drawTlogVehicles();
   const csvReport = el('span', { id: 'readings-report', class: 'muted', 'aria-live': 'polite' });
   csvFile.addEventListener(
     'change',
     act(async () => {
       const file = csvFile.files[0];
       if (!file) return;
+      if (/\.tlog$/i.test(file.name)) {
+        const r = await api(
+          'POST',
+          `/missions/${id}/readings.tlog?vehicle=${encodeURIComponent(tlogVehicle.value)}`,
+          file,
+          { errorsIn: fieldProblem, fields: { tlog: file.name } },
+        ).finally(() => (csvFile.value = ''));
+        csvReport.textContent = `${file.name} (${tlogVehicle.value}): ${r.readings_found} readings in ${r.records} packets; ${r.accepted} accepted, ${r.duplicates} already there, ${r.refused} refused${r.torn ? `; ${r.torn}` : ''}`;
+        state = await api('GET', `/missions/${id}`);
+        draw();
+        return;
+      }
       let readings;
       try {
         readings = readingsFromCsv(await file.text());
@@ -667,6 +687,7 @@ export async function missionView(box, id, params) {
       );
       steps = (await api('GET', `/missions/${id}/steps`)).items;
       newName.value = newSd.value = newStart.value = '';
+      drawTlogVehicles();
       tracksStale = true;
       drawDownloads();
       draw();
@@ -682,7 +703,14 @@ export async function missionView(box, id, params) {
           el(
             'div',
             { class: 'controls' },
-            el('label', {}, 'Readings (CSV: vehicle, time, value and lon, lat or row, col) ', csvFile),
+            el(
+              'label',
+              {},
+              "Readings (CSV: vehicle, time, value and lon, lat or row, col; or a boat's .tlog, of ",
+              tlogVehicle,
+              ') ',
+              csvFile,
+            ),
             csvReport,
           ),
           el(

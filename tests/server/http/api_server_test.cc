@@ -160,8 +160,27 @@ TEST(ApiServer, EveryRouteAnswersASuccessCodeItsDocumentDeclares) {
     check("GET", "/api/v1/missions/{id}/link", s.Get(f + "/link"));
     check("POST", "/api/v1/missions/{id}/link/vehicles/{name}/{command}",
           s.Post(f + "/link/vehicles/alpha/hold"));
-    check("GET", "/api/v1/missions/{id}/link/vehicles/{name}/tlog",
-          s.Get(f + "/link/vehicles/alpha/tlog"));
+    // A reading from the boat where it is, then its .tlog replayed into the mission: the
+    // reading the link posted live is there already.
+    const json here = s.Get(f + "/next").body["vehicles"][0]["position"];
+    mavlink::GlobalPositionInt position;
+    position.lon = static_cast<int32_t>(here["lon"].get<double>() * 1e7);
+    position.lat = static_cast<int32_t>(here["lat"].get<double>() * 1e7);
+    mavlink::NamedValueFloat reading;
+    reading.name = "CONC";
+    reading.time_boot_ms = 5000;
+    reading.value = 0.4f;
+    for (const std::vector<uint8_t>& packet : {rover.Encode(position), rover.Encode(reading)})
+      ASSERT_EQ(sendto(boat, packet.data(), packet.size(), 0,
+                       reinterpret_cast<sockaddr*>(&server_at), server_size),
+                static_cast<ssize_t>(packet.size()));
+    s.WaitFor(f + "/link", [](const json& j) { return j.value("readings_posted", 0) == 1; });
+    const TestServer::Reply tlog = s.Get(f + "/link/vehicles/alpha/tlog");
+    check("GET", "/api/v1/missions/{id}/link/vehicles/{name}/tlog", tlog);
+    const TestServer::Reply replayed = s.PostRaw(f + "/readings.tlog?vehicle=alpha", tlog.raw);
+    check("POST", "/api/v1/missions/{id}/readings.tlog", replayed);
+    EXPECT_EQ(replayed.body["readings_found"], 1) << replayed.raw;
+    EXPECT_EQ(replayed.body["duplicates"], 1) << replayed.raw;
     check("DELETE", "/api/v1/missions/{id}/link", s.Delete(f + "/link"));
     close(boat);
   }
