@@ -84,7 +84,7 @@ void BM_FieldLinkReadingToVerifiedRoute(benchmark::State& state, double loss) {
     std::unique_ptr<ApiServer> server = ApiServer::Start(options).take();
     httplib::Client http("127.0.0.1", server->port());
     const int port = 21000 + (getpid() % 1000) * 8 + (session++ % 2) * 4;
-    Child boats({"node", rover, "--lake", lake, "--port", std::to_string(port), "--speed", "25",
+    Child boats({"node", rover, "--lake", lake, "--port", std::to_string(port), "--speed", "60",
                  "--reading-hz", "4", "--loss", std::to_string(loss), "--seed",
                  std::to_string(session)});
     std::this_thread::sleep_for(std::chrono::milliseconds(800));  // node starting

@@ -1,5 +1,6 @@
 #include "mavlink/mission_transfer.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace lakewatch::mavlink {
@@ -58,7 +59,10 @@ void MissionTransfer::Start(std::vector<MissionItemInt> items, uint8_t target_sy
   state_ = TransferState::kUploading;
   failure_.clear();
   progress_ = -1;
+  hinted_ = false;
+  invalid_answers_ = 0;
   tries_ = 0;
+  resent_ = 0;
   resends_ = 0;
   started_at_ = now;
   finished_at_ = 0;
@@ -87,6 +91,7 @@ void MissionTransfer::StartReadBack(double now, Sender& sender, const Send& send
   count_mismatches_ = 0;
   progress_ = -1;
   tries_ = 0;
+  resent_ = 0;
   last_heard_ = now;
   SendRequestList(sender, send);
 }
@@ -135,6 +140,24 @@ std::string MissionTransfer::Compare(const MissionItemInt& got) const {
   return "read-back differs from the upload at item " + std::to_string(got.seq) + " (" + what + ")";
 }
 
+double MissionTransfer::timeout() const {
+  if (srtt_ < 0) return timing_.timeout_s;
+  const double rto = std::max(timing_.min_timeout_s, srtt_ + 4 * rttvar_) * std::pow(2.0, resent_);
+  return std::min(timing_.timeout_s, rto);
+}
+
+void MissionTransfer::Answered(double now) {
+  if (resent_ > 0) return;  // Karn: an answer to a resent request times nothing
+  const double r = now - last_heard_;
+  if (srtt_ < 0) {
+    srtt_ = r;
+    rttvar_ = r / 2;
+  } else {
+    rttvar_ = 0.75 * rttvar_ + 0.25 * std::abs(srtt_ - r);
+    srtt_ = 0.875 * srtt_ + 0.125 * r;
+  }
+}
+
 void MissionTransfer::OnFrame(const Frame& frame, double now, Sender& sender, const Send& send) {
   if (state_ != TransferState::kUploading && state_ != TransferState::kReadingBack) return;
   if (state_ == TransferState::kUploading) {
@@ -152,18 +175,47 @@ void MissionTransfer::OnFrame(const Frame& frame, double now, Sender& sender, co
     if (requested) {
       if (seq >= items_.size()) return;  // not ours (a stale request of another upload)
       // A repeated or reordered request is answered again: the vehicle asks what it lacks.
-      if (static_cast<int>(seq) > progress_) progress_ = seq;
+      if (static_cast<int>(seq) > progress_) {
+        Answered(now);
+        progress_ = seq;
+      }
+      hinted_ = false;
       last_heard_ = now;
       tries_ = 0;
+      resent_ = 0;
       SendItem(seq, sender, send);
       return;
     }
     MissionAck ack;
+    if (Unpack(frame, &ack) && ack.mission_type == mission_type_ &&
+        ack.type == kMissionInvalidSequence) {
+      // ArduPilot's answer to an item it did not ask for: it had item `progress_` (we sent it
+      // again after its request for the next was lost), so it waits for the next one, as if
+      // asked. Once only until it asks for itself: a second such answer (to a duplicate) is
+      // no new news, and the item taken as asked for is sent again.
+      // It is there, whatever it waits for: no retry is spent, though the wait keeps growing
+      // until it asks for an item itself (ArduPilot asks again each second).
+      if (++invalid_answers_ > kMaxInvalidAnswers) {
+        Fail("the vehicle answered MAV_MISSION_INVALID_SEQUENCE " +
+                 std::to_string(kMaxInvalidAnswers) + " times",
+             now);
+        return;
+      }
+      if (!hinted_ && progress_ >= 0 && progress_ + 1 < static_cast<int>(items_.size())) {
+        ++progress_;
+        hinted_ = true;
+      }
+      tries_ = 0;
+      last_heard_ = now;
+      if (progress_ >= 0) SendItem(static_cast<uint16_t>(progress_), sender, send);
+      return;
+    }
     if (Unpack(frame, &ack) && ack.mission_type == mission_type_) {
       // An ack before the last item was asked for is a stale one (a duplicate of an earlier
       // transfer's) unless it is a refusal, which may come first (no space).
       if (ack.type == kMissionAccepted) {
         if (progress_ + 1 != static_cast<int>(items_.size())) return;
+        Answered(now);
         StartReadBack(now, sender, send);
       } else {
         Fail("the vehicle refused the upload: " + MissionResultName(ack.type) +
@@ -192,6 +244,7 @@ void MissionTransfer::OnFrame(const Frame& frame, double now, Sender& sender, co
       state_ = TransferState::kUploading;
       progress_ = -1;
       tries_ = 0;
+      resent_ = 0;
       last_heard_ = now;
       SendCount(sender, send);
       return;
@@ -202,8 +255,10 @@ void MissionTransfer::OnFrame(const Frame& frame, double now, Sender& sender, co
            now);
       return;
     }
+    Answered(now);
     progress_ = 0;
     tries_ = 0;
+    resent_ = 0;
     last_heard_ = now;
     RequestReadBack(0, sender, send);
     return;
@@ -216,8 +271,10 @@ void MissionTransfer::OnFrame(const Frame& frame, double now, Sender& sender, co
       Fail(difference, now);
       return;
     }
+    Answered(now);
     last_heard_ = now;
     tries_ = 0;
+    resent_ = 0;
     if (++progress_ < static_cast<int>(items_.size())) {
       RequestReadBack(static_cast<uint16_t>(progress_), sender, send);
       return;
@@ -235,7 +292,8 @@ void MissionTransfer::OnFrame(const Frame& frame, double now, Sender& sender, co
 
 void MissionTransfer::OnTick(double now, Sender& sender, const Send& send) {
   if (state_ != TransferState::kUploading && state_ != TransferState::kReadingBack) return;
-  if (now - last_heard_ < timing_.timeout_s) return;
+  if (now - last_heard_ < timeout()) return;
+  ++resent_;
   if (++tries_ > timing_.retries) {
     const std::string step =
         state_ == TransferState::kUploading

@@ -172,7 +172,7 @@ class Boat {
     this.missions = { [MISSION]: [], [FENCE]: [] };
     this.current = 0;
     this.leg = null; // the target the boat is on its way to, kept through a new upload
-    this.incoming = null; // an upload under way: {type, count, items, at}
+    this.incoming = null; // an upload under way: {type, count, items, at (last item), asked}
     this.gcs = null;
     this.stats = { readings: 0, reached: 0, uploads: 0, sent: 0, received: 0, dropped: 0 };
     this.battery = 100;
@@ -222,10 +222,11 @@ class Boat {
         return this.onCount(m);
       case common.MissionItemInt.MSG_ID:
         return this.onItem(m);
+      // Read-back is refused while an upload is under way (MAV_MISSION_DENIED), as ArduPilot does.
       case common.MissionRequestList.MSG_ID:
-        return this.onRequestList(m);
+        return this.incoming ? this.ack(m.missionType, 14) : this.onRequestList(m);
       case common.MissionRequestInt.MSG_ID:
-        return this.onRequest(m);
+        return this.incoming ? this.ack(m.missionType, 14) : this.onRequest(m);
       case common.MissionAck.MSG_ID:
         return; // the end of a read-back
       case common.CommandLong.MSG_ID:
@@ -248,20 +249,37 @@ class Boat {
   }
 
   onCount(m) {
-    this.incoming = { type: m.missionType, count: m.count, items: [], at: Date.now(), tries: 0 };
+    this.incoming = { type: m.missionType, count: m.count, items: [], at: Date.now(), asked: Date.now() };
     if (m.count === 0) return this.finishUpload();
     this.request(m.missionType, 0);
   }
 
+  // As ArduPilot (MissionItemProtocol): an item not the one asked for is answered
+  // MAV_MISSION_INVALID_SEQUENCE; the next is asked for at once.
   onItem(m) {
     const up = this.incoming;
     if (!up || m.missionType !== up.type) return;
-    if (m.seq === up.items.length) up.items.push(m);
-    else if (m.seq > up.items.length) return; // out of order: the one asked for comes again
-    up.at = Date.now();
-    up.tries = 0;
+    if (m.seq !== up.items.length) return this.ack(up.type, 13); // MAV_MISSION_INVALID_SEQUENCE
+    up.items.push(m);
+    up.at = up.asked = Date.now();
     if (up.items.length < up.count) this.request(up.type, up.items.length);
     else this.finishUpload();
+  }
+
+  // An upload under way: the item awaited asked for again after 1 s of silence, the upload
+  // cancelled after 8 s (MAV_MISSION_OPERATION_CANCELLED), as ArduPilot does.
+  uploadTick() {
+    const up = this.incoming;
+    if (!up) return;
+    const now = Date.now();
+    if (now - up.at > 8000) {
+      this.incoming = null;
+      return this.ack(up.type, 15);
+    }
+    if (now - up.asked > 1000) {
+      up.asked = now;
+      this.request(up.type, up.items.length);
+    }
   }
 
   finishUpload() {
@@ -531,7 +549,10 @@ function main() {
   const timers = [
     setInterval(() => {
       const now = Date.now();
-      for (const b of boats) b.move((now - last) / 1000);
+      for (const b of boats) {
+        b.move((now - last) / 1000);
+        b.uploadTick();
+      }
       last = now;
     }, tick * 1000),
     setInterval(() => boats.forEach((b) => b.heartbeat()), 1000),

@@ -125,7 +125,7 @@ test(
             { timeout: 2500 },
           );
           if (shots)
-            await page.locator('#link-panel').screenshot({ path: join(shots, 'field_link_lost.png') });
+            await page.locator('#link-panel').screenshot({ path: join(shots, 'dashboard_field_link.png') });
         }
         if (lostAt !== null && lost.state === 'connected' && !back) {
           back = true;

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <deque>
 #include <random>
 
@@ -13,10 +14,20 @@ namespace {
 // acks, answers read-back, keeps item 0 as its home, and overwrites its last slot when an
 // upload is larger than its capacity (as ArduPilot does); it sets no timers of its own, so
 // every lost frame is recovered by the ground side's retries.
+//
+// Like ArduPilot (its MissionItemProtocol), `ardupilot` makes it answer an item it did not ask
+// for with MAV_MISSION_INVALID_SEQUENCE, refuse read-back during an upload with
+// MAV_MISSION_DENIED, and ask again for the item it waits for after 1 s of silence.
 class TestVehicle {
  public:
-  explicit TestVehicle(size_t capacity) : capacity_(capacity) {}
-  void OnFrame(const Frame& f, Sender& s, std::vector<std::vector<uint8_t>>* out) {
+  explicit TestVehicle(size_t capacity, bool ardupilot = false)
+      : capacity_(capacity), ardupilot_(ardupilot) {}
+  void OnTick(double now, Sender& s, std::vector<std::vector<uint8_t>>* out) {
+    if (!ardupilot_ || !receiving_ || now - last_request_ < 1.0) return;
+    last_request_ = now;
+    Request(static_cast<uint16_t>(incoming_.size()), s, out);
+  }
+  void OnFrame(const Frame& f, double now, Sender& s, std::vector<std::vector<uint8_t>>* out) {
     MissionCount count;
     MissionItemInt item;
     MissionRequestList list;
@@ -24,14 +35,18 @@ class TestVehicle {
     if (Unpack(f, &count)) {
       expected_ = count.count;
       incoming_.clear();
-      MissionRequestInt r;
-      r.seq = 0;
-      r.mission_type = count.mission_type;
-      out->push_back(s.Encode(r));
+      receiving_ = true;
+      last_request_ = now;
+      Request(0, s, out);
     } else if (Unpack(f, &item)) {
+      if (ardupilot_ && (!receiving_ || item.seq != incoming_.size())) {
+        if (receiving_) Ack(kMissionInvalidSequence, s, out);
+        return;
+      }
       if (item.seq > incoming_.size()) return;
       // An item it has already: our request for the next was lost, so ask for it again.
       if (item.seq == incoming_.size()) incoming_.push_back(item);
+      last_request_ = now;
       if (incoming_.size() < expected_) {
         MissionRequestInt r;
         r.seq = static_cast<uint16_t>(incoming_.size());
@@ -44,10 +59,11 @@ class TestVehicle {
           stored_.resize(capacity_);
         }
         stored_[0].x = 1;  // its own home
-        MissionAck ack;
-        ack.mission_type = item.mission_type;
-        out->push_back(s.Encode(ack));
+        receiving_ = false;
+        Ack(kMissionAccepted, s, out);
       }
+    } else if (ardupilot_ && receiving_ && (Unpack(f, &list) || Unpack(f, &request))) {
+      Ack(kMissionDenied, s, out);
     } else if (Unpack(f, &list)) {
       MissionCount c;
       c.count = static_cast<uint16_t>(stored_.size());
@@ -59,7 +75,23 @@ class TestVehicle {
   }
 
  private:
+  void Request(uint16_t seq, Sender& s, std::vector<std::vector<uint8_t>>* out) {
+    MissionRequestInt r;
+    r.seq = seq;
+    r.mission_type = kMissionTypeMission;
+    out->push_back(s.Encode(r));
+  }
+  void Ack(uint8_t result, Sender& s, std::vector<std::vector<uint8_t>>* out) {
+    MissionAck ack;
+    ack.type = result;
+    ack.mission_type = kMissionTypeMission;
+    out->push_back(s.Encode(ack));
+  }
+
   size_t capacity_;
+  bool ardupilot_;
+  bool receiving_ = false;
+  double last_request_ = 0;
   size_t expected_ = 0;
   std::vector<MissionItemInt> incoming_, stored_;
 };
@@ -77,8 +109,8 @@ std::vector<MissionItemInt> Route(int n) {
 
 // Runs a transfer against the vehicle over a link that loses `loss` of the frames each way.
 MissionTransfer RunTransfer(TestVehicle& vehicle, int items, double loss, uint32_t seed,
-                            double* took) {
-  MissionTransfer transfer(kMissionTypeMission, TransferTiming{0.2, 8});
+                            double* took, TransferTiming timing = TransferTiming{0.2, 8, 0.05}) {
+  MissionTransfer transfer(kMissionTypeMission, timing);
   Sender ground(255, 190), boat(1, 1);
   std::mt19937 rng(seed);
   std::bernoulli_distribution lost(loss);
@@ -97,10 +129,14 @@ MissionTransfer RunTransfer(TestVehicle& vehicle, int items, double loss, uint32
       at_boat.Feed(to_boat.front().data(), to_boat.front().size(), &frames);
       to_boat.pop_front();
       std::vector<std::vector<uint8_t>> answers;
-      for (const Frame& f : frames) vehicle.OnFrame(f, boat, &answers);
+      for (const Frame& f : frames) vehicle.OnFrame(f, now, boat, &answers);
       for (auto& a : answers)
         if (!lost(rng)) to_ground.push_back(a);
     }
+    std::vector<std::vector<uint8_t>> asked;
+    vehicle.OnTick(now, boat, &asked);
+    for (auto& a : asked)
+      if (!lost(rng)) to_ground.push_back(a);
     while (!to_ground.empty()) {
       std::vector<Frame> frames;
       at_ground.Feed(to_ground.front().data(), to_ground.front().size(), &frames);
@@ -129,6 +165,66 @@ TEST(MissionTransfer, RidesThroughLossByRetries) {
     const MissionTransfer t = RunTransfer(vehicle, 9, 0.2, seed, &took);
     EXPECT_EQ(t.state(), TransferState::kVerified) << "seed " << seed << ": " << t.failure();
   }
+}
+
+// ArduPilot answers a repeated item with MAV_MISSION_INVALID_SEQUENCE: no failure, the next
+// item goes at once.
+TEST(MissionTransfer, ArduPilotsInvalidSequenceAnswerIsNoFailure) {
+  for (uint32_t seed = 1; seed <= 20; ++seed) {
+    TestVehicle vehicle(100, true);
+    double took = 0;
+    const MissionTransfer t = RunTransfer(vehicle, 9, 0.2, seed, &took);
+    EXPECT_EQ(t.state(), TransferState::kVerified) << "seed " << seed << ": " << t.failure();
+  }
+}
+
+// Once round trips are measured, a retry waits their RFC 6298 timeout (here the floor: the
+// simulated link answers within its 10 ms tick), not the longest wait: over lossy links the
+// same transfers take far less time than with a fixed wait.
+TEST(MissionTransfer, RetriesWaitTheMeasuredRoundTripNotTheLongestWait) {
+  std::vector<double> adaptive, fixed;
+  for (uint32_t seed = 1; seed <= 21; ++seed) {
+    TestVehicle a(100, true), b(100, true);
+    double took = 0;
+    const MissionTransfer t = RunTransfer(a, 9, 0.1, seed, &took, TransferTiming{0.4, 8, 0.05});
+    ASSERT_EQ(t.state(), TransferState::kVerified) << t.failure();
+    EXPECT_GE(t.smoothed_round_trip(), 0.0);
+    EXPECT_LE(t.smoothed_round_trip(), 0.02);
+    EXPECT_DOUBLE_EQ(t.timeout(), 0.05);  // the floor, no retry under way
+    adaptive.push_back(took);
+    ASSERT_EQ(RunTransfer(b, 9, 0.1, seed, &took, TransferTiming{0.4, 8, 0.4}).state(),
+              TransferState::kVerified);
+    fixed.push_back(took);
+  }
+  std::sort(adaptive.begin(), adaptive.end());
+  std::sort(fixed.begin(), fixed.end());
+  EXPECT_LT(adaptive[10], 0.5 * fixed[10]) << adaptive[10] << " s vs " << fixed[10] << " s";
+}
+
+// Each retry doubles the wait, up to the longest.
+TEST(MissionTransfer, EachRetryDoublesTheWaitUpToTheLongest) {
+  TestVehicle vehicle(100);
+  double took = 0;
+  MissionTransfer t = RunTransfer(vehicle, 3, 0.0, 1, &took, TransferTiming{0.4, 8, 0.05});
+  ASSERT_EQ(t.state(), TransferState::kVerified);
+  Sender ground(255, 190);
+  std::vector<double> resent_at;
+  auto send = [&](const std::vector<uint8_t>&) {};
+  double now = 10;
+  t.Start(Route(3), 1, 1, now, ground, [&](const std::vector<uint8_t>&) {});
+  int resends = t.resends();
+  for (; now < 12 && t.state() == TransferState::kUploading; now += 0.001) {
+    t.OnTick(now, ground, send);
+    if (t.resends() != resends) resent_at.push_back(now);
+    resends = t.resends();
+  }
+  ASSERT_GE(resent_at.size(), 5u);
+  const double first = resent_at[0] - 10;
+  EXPECT_NEAR(first, 0.05, 0.002);
+  EXPECT_NEAR(resent_at[1] - resent_at[0], 0.1, 0.002);
+  EXPECT_NEAR(resent_at[2] - resent_at[1], 0.2, 0.002);
+  EXPECT_NEAR(resent_at[3] - resent_at[2], 0.4, 0.002);  // the longest wait
+  EXPECT_NEAR(resent_at[4] - resent_at[3], 0.4, 0.002);
 }
 
 TEST(MissionTransfer, AnOverCapacityUploadIsCaughtByTheReadBack) {
