@@ -61,6 +61,7 @@ void MissionTransfer::Start(std::vector<MissionItemInt> items, uint8_t target_sy
   progress_ = -1;
   hinted_ = false;
   invalid_answers_ = 0;
+  denials_ = 0;
   tries_ = 0;
   resent_ = 0;
   resends_ = 0;
@@ -191,23 +192,28 @@ void MissionTransfer::OnFrame(const Frame& frame, double now, Sender& sender, co
         ack.type == kMissionInvalidSequence) {
       // ArduPilot's answer to an item it did not ask for: it had item `progress_` (we sent it
       // again after its request for the next was lost), so it waits for the next one, as if
-      // asked. Once only until it asks for itself: a second such answer (to a duplicate) is
-      // no new news, and the item taken as asked for is sent again.
-      // It is there, whatever it waits for: no retry is spent, though the wait keeps growing
-      // until it asks for an item itself (ArduPilot asks again each second).
+      // asked: sent at once. Once only until it asks for itself: a second such answer (to a
+      // duplicate) is no new news, and the item taken as asked for goes again at the next
+      // wait's end. Either way it is there: no retry is spent.
       if (++invalid_answers_ > kMaxInvalidAnswers) {
         Fail("the vehicle answered MAV_MISSION_INVALID_SEQUENCE " +
                  std::to_string(kMaxInvalidAnswers) + " times",
              now);
         return;
       }
+      tries_ = 0;
       if (!hinted_ && progress_ >= 0 && progress_ + 1 < static_cast<int>(items_.size())) {
         ++progress_;
         hinted_ = true;
+        last_heard_ = now;
+        SendItem(static_cast<uint16_t>(progress_), sender, send);
       }
-      tries_ = 0;
-      last_heard_ = now;
-      if (progress_ >= 0) SendItem(static_cast<uint16_t>(progress_), sender, send);
+      return;
+    }
+    if (Unpack(frame, &ack) && ack.mission_type == mission_type_ && ack.type == kMissionDenied &&
+        ++denials_ < 3) {
+      // A refusal of a read-back sent before (answered late) looks the same as the vehicle's
+      // refusal of this upload; only the vehicle's refuses again at each count we resend.
       return;
     }
     if (Unpack(frame, &ack) && ack.mission_type == mission_type_) {
@@ -228,6 +234,29 @@ void MissionTransfer::OnFrame(const Frame& frame, double now, Sender& sender, co
     return;
   }
   // Reading back.
+  MissionAck denied;
+  if (Unpack(frame, &denied) && denied.mission_type == mission_type_ &&
+      denied.type == kMissionDenied) {
+    // The vehicle refuses read-back while it takes an upload: a late copy of our
+    // MISSION_COUNT began one. The upload is sent again from its count, then read back.
+    if (restarts_ >= 2) {
+      Fail(
+          "read-back: the vehicle refused it (MAV_MISSION_DENIED) after the upload was sent "
+          "again twice",
+          now);
+      return;
+    }
+    ++restarts_;
+    ++resends_;
+    state_ = TransferState::kUploading;
+    progress_ = -1;
+    hinted_ = false;
+    tries_ = 0;
+    resent_ = 0;
+    last_heard_ = now;
+    SendCount(sender, send);
+    return;
+  }
   MissionCount count;
   if (Unpack(frame, &count) && count.mission_type == mission_type_ && progress_ == -1) {
     if (count.count != items_.size() && ++count_mismatches_ < 2) {

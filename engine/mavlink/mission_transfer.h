@@ -80,6 +80,7 @@ class MissionTransfer {
   int tries_ = 0;   // waits since the vehicle was last heard: the retries spent
   int resent_ = 0;  // resends since the transfer last moved on: the wait's doubling
   int invalid_answers_ = 0;
+  int denials_ = 0;  // MAV_MISSION_DENIED answers to this upload
   static constexpr int kMaxInvalidAnswers = 100;
   int resends_ = 0;
   int count_mismatches_ = 0;  // read-back counts that were not the upload's

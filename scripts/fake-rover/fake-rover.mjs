@@ -3,8 +3,9 @@
 // MAVLink 2 endpoint on a UDP port of loopback, written with node-mavlink (an implementation
 // independent of Lakewatch's own codec). A boat sends HEARTBEAT, SYS_STATUS, GLOBAL_POSITION_INT
 // and its sensor as NAMED_VALUE_FLOAT (the lake's ground truth where it is, plus its sensor's
-// noise), answers the mission protocol for missions and fences (item 0 kept as its home; an
-// upload past its capacity overwrites the last slot, as ArduPilot does), follows its mission
+// noise), answers the mission protocol for missions and fences as ArduPilot does (item 0 kept
+// as its home; an upload past its capacity refused with MAV_MISSION_NO_SPACE, or taken with
+// its last slot overwritten, as some versions do), follows its mission
 // in AUTO at a set speed (a new upload lets the leg under way finish first), reports
 // MISSION_CURRENT and MISSION_ITEM_REACHED, obeys DO_SET_MODE (HOLD, AUTO, RTL), and can lose,
 // duplicate, delay and reorder packets, or drop its link for a while.
@@ -24,6 +25,8 @@ const HELP = `usage: fake-rover.mjs --lake FILE [flags]
   --reading-hz HZ      sensor readings a second (2)
   --sensor NAME        the NAMED_VALUE_FLOAT name of the sensor (CONC)
   --capacity N         mission items a boat holds (200)
+  --over-capacity HOW  refuse (MAV_MISSION_NO_SPACE, as ArduPilot 4.x) or overwrite (take it,
+                       its last item in the last slot) an upload past the capacity (refuse)
   --loss P             chance a packet is lost, each way (0)
   --duplicate P        chance a packet is sent twice (0)
   --reorder P          chance a packet is held back 20-80 ms, so later ones pass it (0)
@@ -42,6 +45,7 @@ function parseArgs(argv) {
     readingHz: 2,
     sensor: 'CONC',
     capacity: 200,
+    overCapacity: 'refuse',
     loss: 0,
     duplicate: 0,
     reorder: 0,
@@ -92,6 +96,11 @@ function parseArgs(argv) {
         break;
       case '--capacity':
         o.capacity = num(flag, value(), 2, 65535);
+        break;
+      case '--over-capacity':
+        o.overCapacity = value();
+        if (!['refuse', 'overwrite'].includes(o.overCapacity))
+          throw new Error(`--over-capacity: refuse or overwrite, not "${o.overCapacity}"`);
         break;
       case '--loss':
         o.loss = num(flag, value(), 0, 1);
@@ -249,6 +258,10 @@ class Boat {
   }
 
   onCount(m) {
+    if (m.count > this.ctx.o.capacity && this.ctx.o.overCapacity === 'refuse') {
+      this.incoming = null;
+      return this.ack(m.missionType, 4); // MAV_MISSION_NO_SPACE
+    }
     this.incoming = { type: m.missionType, count: m.count, items: [], at: Date.now(), asked: Date.now() };
     if (m.count === 0) return this.finishUpload();
     this.request(m.missionType, 0);

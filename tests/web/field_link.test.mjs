@@ -17,7 +17,7 @@ test(
   async () => {
     const dir = mkdtempSync(join(tmpdir(), 'lakewatch-link-'));
     const config = join(dir, 'config.json');
-    writeFileSync(config, JSON.stringify({ fleet: { budget: 30 } }));
+    writeFileSync(config, JSON.stringify({ fleet: { budget: 50 } }));
     const lakeFile = join(dir, 'lake.json');
     execFileSync(binary, [
       'field-sim',

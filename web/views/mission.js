@@ -59,8 +59,10 @@ export async function missionView(box, id, params) {
   const layersHere = field ? LAYERS.filter((l) => l !== 'truth') : LAYERS;
   let layers = (params.get('layers') || 'mean').split(',').filter((l) => layersHere.includes(l));
   let paths = params.get('paths') !== '0';
-  let step = Math.min(Number(params.get('step') || 0), steps.length - 1);
-  let follow = params.get('follow') === '1';
+  // A field mission opens at its last step, following live (a crew watches "now"), unless
+  // the address names a step or says otherwise.
+  let follow = params.has('follow') ? params.get('follow') === '1' : field && !params.has('step');
+  let step = follow ? steps.length - 1 : Math.min(Number(params.get('step') || 0), steps.length - 1);
   let playing = false,
     timer = null;
 

@@ -108,22 +108,33 @@ std::vector<MissionItemInt> Route(int n) {
 }
 
 // Runs a transfer against the vehicle over a link that loses `loss` of the frames each way.
+// With `late_count`, a copy of the first MISSION_COUNT reaches the vehicle just as the
+// read-back begins (a duplicated packet, delayed).
 MissionTransfer RunTransfer(TestVehicle& vehicle, int items, double loss, uint32_t seed,
-                            double* took, TransferTiming timing = TransferTiming{0.2, 8, 0.05}) {
+                            double* took, TransferTiming timing = TransferTiming{0.2, 8, 0.05},
+                            bool late_count = false) {
   MissionTransfer transfer(kMissionTypeMission, timing);
   Sender ground(255, 190), boat(1, 1);
   std::mt19937 rng(seed);
   std::bernoulli_distribution lost(loss);
   std::deque<std::vector<uint8_t>> to_boat, to_ground;
+  std::deque<std::pair<double, std::vector<uint8_t>>> late;
+  double now = 0;
   auto send = [&](const std::vector<uint8_t>& f) {
+    if (late_count && late.empty() && f.size() > 9 && f[7] == MissionCount::kId)
+      late.push_back({-1, f});
     if (!lost(rng)) to_boat.push_back(f);
   };
-  double now = 0;
   transfer.Start(Route(items), 1, 1, now, ground, send);
   FrameParser at_boat, at_ground;
   while (now < 60 && (transfer.state() == TransferState::kUploading ||
                       transfer.state() == TransferState::kReadingBack)) {
     now += 0.01;
+    if (!late.empty() && late.front().first < 0 &&
+        transfer.state() == TransferState::kReadingBack) {
+      to_boat.push_back(late.front().second);
+      late.front().first = now;  // delivered
+    }
     while (!to_boat.empty()) {
       std::vector<Frame> frames;
       at_boat.Feed(to_boat.front().data(), to_boat.front().size(), &frames);
@@ -227,6 +238,17 @@ TEST(MissionTransfer, EachRetryDoublesTheWaitUpToTheLongest) {
   EXPECT_NEAR(resent_at[4] - resent_at[3], 0.4, 0.002);
 }
 
+// A late copy of the count restarts the vehicle's upload after it acked: it refuses the
+// read-back (MAV_MISSION_DENIED) until it has the items again, which are sent again.
+TEST(MissionTransfer, AReadBackRefusedByAnUploadUnderWaySendsTheUploadAgain) {
+  TestVehicle vehicle(100, true);
+  double took = 0;
+  const MissionTransfer t =
+      RunTransfer(vehicle, 9, 0.0, 1, &took, TransferTiming{0.2, 8, 0.05}, true);
+  EXPECT_EQ(t.state(), TransferState::kVerified) << t.failure();
+  EXPECT_GT(t.resends(), 0);  // the upload went again
+}
+
 TEST(MissionTransfer, AnOverCapacityUploadIsCaughtByTheReadBack) {
   TestVehicle vehicle(5);  // takes the upload and overwrites its last slot
   double took = 0;
@@ -262,6 +284,28 @@ TEST(MissionTransfer, ARefusalIsReportedWithTheProtocolsName) {
   EXPECT_EQ(transfer.state(), TransferState::kFailed);
   EXPECT_EQ(transfer.failure(),
             "the vehicle refused the upload: MAV_MISSION_NO_SPACE (4 items: more than it holds)");
+}
+
+// One MAV_MISSION_DENIED may be a late answer to an earlier read-back; the vehicle's own
+// refusal comes again at each resent count.
+TEST(MissionTransfer, ADenialRepeatedIsARefusalOneAloneIsNot) {
+  MissionTransfer transfer(kMissionTypeMission, TransferTiming{});
+  Sender ground(255, 190), boat(1, 1);
+  auto send = [](const std::vector<uint8_t>&) {};
+  transfer.Start(Route(4), 1, 1, 0.0, ground, send);
+  MissionAck ack;
+  ack.type = kMissionDenied;
+  const std::vector<uint8_t> bytes = boat.Encode(ack);
+  FrameParser p;
+  std::vector<Frame> frames;
+  p.Feed(bytes.data(), bytes.size(), &frames);
+  transfer.OnFrame(frames.at(0), 0.1, ground, send);
+  EXPECT_EQ(transfer.state(), TransferState::kUploading);
+  transfer.OnFrame(frames.at(0), 0.5, ground, send);
+  EXPECT_EQ(transfer.state(), TransferState::kUploading);
+  transfer.OnFrame(frames.at(0), 0.9, ground, send);
+  EXPECT_EQ(transfer.state(), TransferState::kFailed);
+  EXPECT_EQ(transfer.failure(), "the vehicle refused the upload: MAV_MISSION_DENIED");
 }
 
 }  // namespace
