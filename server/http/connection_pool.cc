@@ -1,10 +1,37 @@
 #include "http/connection_pool.h"
 
+#include <pthread.h>
 #include <signal.h>
+#include <sys/mman.h>
+#include <unistd.h>
 
 #include <algorithm>
+#include <cstdint>
 
 namespace lakewatch {
+
+namespace {
+// A connection may take a thread deep (httplib's std::regex over a long Range header touches
+// 1.5 MB of stack); those pages would stay with the thread while it lives, and a pool of
+// hundreds of threads grows by each deep request one of them serves. Going idle, a worker
+// gives back the part of its stack below the frame it waits in (MADV_DONTNEED: zero pages
+// when touched again).
+void ReleaseStackBelowHere() {
+  pthread_attr_t attr;
+  if (pthread_getattr_np(pthread_self(), &attr) != 0) return;
+  void* lowest = nullptr;
+  size_t size = 0;
+  const int got = pthread_attr_getstack(&attr, &lowest, &size);
+  pthread_attr_destroy(&attr);
+  if (got != 0) return;
+  const uintptr_t page = static_cast<uintptr_t>(sysconf(_SC_PAGESIZE));
+  volatile char here = 0;
+  // Kept: 64 KiB below this frame, for the calls the wait makes.
+  const uintptr_t top = (reinterpret_cast<uintptr_t>(&here) - (64 << 10)) & ~(page - 1);
+  const uintptr_t bottom = (reinterpret_cast<uintptr_t>(lowest) + page - 1) & ~(page - 1);
+  if (top > bottom) madvise(reinterpret_cast<void*>(bottom), top - bottom, MADV_DONTNEED);
+}
+}  // namespace
 
 void ConnectionPool::enqueue(std::function<void()> serve) {
   std::lock_guard<std::mutex> lock(mutex_);
@@ -54,6 +81,7 @@ void ConnectionPool::Work() {
     queue_.pop_front();
     lock.unlock();
     serve();
+    ReleaseStackBelowHere();
     lock.lock();
   }
 }

@@ -9,6 +9,8 @@
 
 #include <atomic>
 #include <chrono>
+#include <cstdio>
+#include <fstream>
 #include <string>
 #include <thread>
 #include <vector>
@@ -294,6 +296,52 @@ TEST(RequestLimits, ThePoolRetiresIdleThreadsAfterABurst) {
   pool.enqueue([&] { ++served; });
   pool.shutdown();
   EXPECT_EQ(served, 21);
+}
+
+// The resident bytes of the mapping of this process that holds `address`, from smaps.
+size_t ResidentKbOfMappingAt(const void* address) {
+  std::ifstream smaps("/proc/self/smaps");
+  const auto at = reinterpret_cast<uintptr_t>(address);
+  bool inside = false;
+  for (std::string line; std::getline(smaps, line);) {
+    unsigned long from = 0, to = 0;
+    if (std::sscanf(line.c_str(), "%lx-%lx ", &from, &to) == 2 && line.find(':') > 8) {
+      inside = at >= from && at < to;
+      continue;
+    }
+    if (inside && line.rfind("Rss:", 0) == 0) return std::stoul(line.substr(4));
+  }
+  return 0;
+}
+
+// Touches `depth` KiB of this thread's stack, a KiB a frame.
+__attribute__((noinline)) int GoDeep(int depth) {
+  volatile char frame[1024];
+  frame[0] = static_cast<char>(depth);
+  frame[1023] = frame[0];
+  return depth <= 1 ? frame[1023] : GoDeep(depth - 1) + frame[0] - frame[1023];
+}
+
+// A connection that took its thread 2 MB deep leaves no such stack behind once it is served.
+TEST(RequestLimits, AWorkerGivesBackTheStackADeepConnectionTouched) {
+  ConnectionPool pool(4, std::chrono::seconds(60), 4);
+  std::atomic<const void*> stack{nullptr};
+  std::atomic<size_t> deep_kb{0};
+  pool.enqueue([&] {
+    volatile char marker = 0;
+    stack = const_cast<const char*>(&marker);
+    GoDeep(2048);
+    deep_kb = ResidentKbOfMappingAt(stack);
+  });
+  const Clock::time_point until = Clock::now() + std::chrono::seconds(10);
+  while (deep_kb == 0 && Clock::now() < until)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));  // back to waiting
+  const size_t idle_kb = ResidentKbOfMappingAt(stack);
+  EXPECT_GE(deep_kb, 2048u);
+  EXPECT_LT(idle_kb, 512u) << "the stack kept " << idle_kb << " KB after going " << deep_kb
+                           << " KB deep";
+  pool.shutdown();
 }
 
 }  // namespace
