@@ -7,7 +7,8 @@
 // Then every mission is run again as a twin on the same server without interruption, and
 // every stored step is compared with its twin's. It prints what held and exits non-zero
 // if a step was lost or differs, a 5xx was answered, a stream skipped a step, or the
-// server's RSS at the end is more than 10% above its RSS after warm-up. Hostile clients run
+// server's RSS in the last minute is more than 10% above its RSS in the first minute after
+// warm-up (medians of samples every 5 s). Hostile clients run
 // throughout: requests smuggled behind a GET's body or a bare LF (none may run), answers
 // asked with 1 000 ranges (none may be larger than the whole file), subscribers that send a
 // fragmented message that never ends (each closed with 1009), and 600 connections that
@@ -110,9 +111,14 @@ async function startServer() {
   }
   throw new Error('the server did not start: see ' + path.join(data, 'serve.log'));
 }
+// The server's resident memory, or null while it is not running (between a kill and its restart).
 function rssMb() {
-  const status = fs.readFileSync(`/proc/${server.pid}/status`, 'utf8');
-  return Number(/VmRSS:\s+(\d+)/.exec(status)[1]) / 1024;
+  try {
+    const status = fs.readFileSync(`/proc/${server.pid}/status`, 'utf8');
+    return Number(/VmRSS:\s+(\d+)/.exec(status)[1]) / 1024;
+  } catch {
+    return null;
+  }
 }
 async function killServer() {
   down = true;
@@ -491,14 +497,16 @@ const workers = [
 ];
 // Kills in the first half; the rest is one server's life, whose memory is measured.
 const killTimes = Array.from({ length: kills }, (_, k) => t0 + ((k + 1) * seconds * 500) / (kills + 1));
+const rssSamples = [];
 let warmRss = null,
+  rssSampler = null,
   warmAt = null,
   frameRoute = null;
 const lastKill = killTimes.length ? killTimes[killTimes.length - 1] : t0;
 while (Date.now() < loadEnd - 1000) {
   if (killTimes.length && Date.now() >= killTimes[0]) {
     killTimes.shift();
-    log(`kill -9 (RSS ${rssMb().toFixed(0)} MB)`);
+    log(`kill -9 (RSS ${rssMb()?.toFixed(0)} MB)`);
     await killServer();
     await startServer();
     log('restarted');
@@ -508,6 +516,12 @@ while (Date.now() < loadEnd - 1000) {
     warmRss = rssMb();
     warmAt = Date.now();
     log(`RSS after warm-up ${warmRss.toFixed(0)} MB`);
+    // RSS swings by tens of MB with each render and burst: it is sampled every 5 s from here
+    // on, and the median of the first minute is compared with the median of the last.
+    rssSampler = setInterval(() => {
+      const mb = rssMb();
+      if (mb !== null) rssSamples.push({ at: Date.now(), mb });
+    }, 5000);
   }
   if (!frameRoute) {
     const done = await api('GET', '/api/v1/missions?limit=50');
@@ -524,8 +538,16 @@ while (Date.now() < loadEnd - 1000) {
   if (round.non2xx > 0) fail.push(`wrk ${round.route}: ${round.non2xx} answers not 2xx/3xx`);
 }
 await Promise.all(workers);
+clearInterval(rssSampler);
 const endRss = rssMb();
 const loadOver = Date.now();
+const windowMedian = (from, to) => {
+  const mbs = rssSamples.filter((x) => x.at >= from && x.at <= to).map((x) => x.mb);
+  mbs.sort((a, b) => a - b);
+  return mbs.length ? mbs[Math.floor(mbs.length / 2)] : null;
+};
+const firstMinuteRss = warmAt ? windowMedian(warmAt, warmAt + 60000) : null;
+const lastMinuteRss = windowMedian(loadOver - 60000, loadOver);
 log(`load over; RSS ${endRss.toFixed(0)} MB; finishing every mission`);
 
 // ---- every mission to its end, then its twin, step for step ---------------------------------
@@ -592,6 +614,9 @@ const report = {
   slow_clients_408: tally.slowRefused,
   rss_after_warmup_mb: warmRss,
   rss_end_mb: endRss,
+  rss_first_minute_median_mb: firstMinuteRss,
+  rss_last_minute_median_mb: lastMinuteRss,
+  rss_samples: rssSamples.length,
   rss_measured_over_s: warmAt ? Math.round((loadOver - warmAt) / 1000) : 0,
   smuggled_sent: tally.smuggledSent,
   smuggled_run: smuggledRun,
@@ -609,8 +634,10 @@ const report = {
 if (smuggledRun > 0) fail.push(`${smuggledRun} smuggled requests ran`);
 if (tally.fragmenters > 0 && tally.fragmentersClosed1009 === 0)
   fail.push('no fragmented subscriber was closed with 1009');
-if (warmRss && endRss > 1.1 * warmRss)
-  fail.push(`RSS grew from ${warmRss.toFixed(0)} to ${endRss.toFixed(0)} MB`);
+if (firstMinuteRss && lastMinuteRss && lastMinuteRss > 1.1 * firstMinuteRss)
+  fail.push(
+    `RSS grew from ${firstMinuteRss.toFixed(0)} to ${lastMinuteRss.toFixed(0)} MB (medians of the first and last minute)`,
+  );
 if (!warmRss) fail.push('no RSS after warm-up (run longer: --seconds 600)');
 if (lost || different) fail.push(`${lost} steps lost, ${different} different`);
 console.log(JSON.stringify(report, null, 1));

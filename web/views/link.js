@@ -18,7 +18,8 @@ const uploadText = (u) =>
 // map. Returns {element, know(hasLink): told again by each read of the mission, stop}.
 export function linkPanel(id, vehicles, hasLinkNow, onView) {
   const problem = fieldError('link-error');
-  const summary = el('p', { id: 'link-summary', class: 'muted', 'aria-live': 'polite' });
+  // Not a live region: it changes every second.
+  const summary = el('p', { id: 'link-summary', class: 'muted' });
   const rows = el('tbody');
   const table = el(
     'table',
@@ -180,7 +181,7 @@ export function linkPanel(id, vehicles, hasLinkNow, onView) {
     if (!view) return drawForm();
     const l = view.latency_ms;
     summary.textContent =
-      `${view.running ? 'Running' : `Stopped: ${view.failure}`} — ${view.plans} plans, ` +
+      `${view.running ? 'Running' : 'Stopped'}${view.failure ? ` (${view.failure})` : ''} — ${view.plans} plans, ` +
       `${view.readings_posted} readings in${view.readings_refused ? `, ${view.readings_refused} refused (${view.last_refusal})` : ''}; ` +
       `reading to verified route${l.samples ? ` ${Math.round(l.p50)} ms median, ${Math.round(l.p95)} ms at the 95th percentile` : ': none yet'}; ` +
       `on link loss: ${view.settings.on_link_loss}.`;
