@@ -5,7 +5,7 @@
 # inputs mutated from it: the short run in `make test`.
 set(LAKEWATCH_FUZZ_TARGETS
     json_text environment_config grid_map evaluation_document training_config policy_header
-    checkpoint actor_message mission_spec field_reading job_spec http_request ws_frame)
+    checkpoint actor_message mission_spec field_reading job_spec http_request ws_frame mavlink)
 add_custom_target(fuzz_targets)
 foreach(target ${LAKEWATCH_FUZZ_TARGETS})
   if(LAKEWATCH_FUZZ)
