@@ -45,7 +45,8 @@ export function connectionLost() {
   setTimeout(probe, 2000);
 }
 
-const authHeaders = () => (session.token ? { Authorization: `Bearer ${session.token}` } : {});
+// The token's header for a request made with fetch itself (one whose 404 is an answer).
+export const authHeaders = () => (session.token ? { Authorization: `Bearer ${session.token}` } : {});
 
 // A GET whose failure is not the user's business (an optional panel): null instead of an error.
 export async function quietGet(path) {

@@ -56,19 +56,23 @@ void MissionTransfer::Start(std::vector<MissionItemInt> items, uint8_t target_sy
   }
   target_system_ = target_system;
   target_component_ = target_component;
-  state_ = TransferState::kUploading;
   failure_.clear();
+  resends_ = 0;
+  started_at_ = now;
+  finished_at_ = 0;
+  restarts_ = 0;
+  BeginUpload(now, sender, send);
+}
+
+void MissionTransfer::BeginUpload(double now, Sender& sender, const Send& send) {
+  state_ = TransferState::kUploading;
   progress_ = -1;
   hinted_ = false;
   invalid_answers_ = 0;
   denials_ = 0;
   tries_ = 0;
   resent_ = 0;
-  resends_ = 0;
-  started_at_ = now;
-  finished_at_ = 0;
   last_heard_ = now;
-  restarts_ = 0;
   SendCount(sender, send);
 }
 
@@ -248,13 +252,7 @@ void MissionTransfer::OnFrame(const Frame& frame, double now, Sender& sender, co
     }
     ++restarts_;
     ++resends_;
-    state_ = TransferState::kUploading;
-    progress_ = -1;
-    hinted_ = false;
-    tries_ = 0;
-    resent_ = 0;
-    last_heard_ = now;
-    SendCount(sender, send);
+    BeginUpload(now, sender, send);
     return;
   }
   MissionCount count;
@@ -270,12 +268,7 @@ void MissionTransfer::OnFrame(const Frame& frame, double now, Sender& sender, co
       // its own): upload it again.
       ++restarts_;
       ++resends_;
-      state_ = TransferState::kUploading;
-      progress_ = -1;
-      tries_ = 0;
-      resent_ = 0;
-      last_heard_ = now;
-      SendCount(sender, send);
+      BeginUpload(now, sender, send);
       return;
     }
     if (count.count != items_.size()) {

@@ -57,6 +57,8 @@ class MissionTransfer {
 
  private:
   void Fail(const std::string& why, double now);
+  // The upload from its count (a first one, or sent again after a read-back said so).
+  void BeginUpload(double now, Sender& sender, const Send& send);
   void StartReadBack(double now, Sender& sender, const Send& send);
   void SendRequestList(Sender& sender, const Send& send);
   void SendCount(Sender& sender, const Send& send);

@@ -1,6 +1,6 @@
 // A field mission's MAVLink link (docs/field-link.md): connect its boats, watch each one's
 // link, mode, battery and uploads, and command them. Read again every second while shown.
-import { api, act, refuse, session } from '../api.js';
+import { api, act, refuse, authHeaders } from '../api.js';
 import { el, head, fieldError } from '../dom.js';
 
 const ENDPOINT = /^udp(in)?:[^:\s]+:\d{1,5}$/;
@@ -275,7 +275,7 @@ export function linkPanel(id, vehicles, hasLinkNow, onView) {
     clearTimeout(timer);
     timer = null;
     const res = await fetch(`/api/v1/missions/${id}/link`, {
-      headers: session.token ? { Authorization: `Bearer ${session.token}` } : {},
+      headers: authHeaders(),
     }).catch(() => null);
     if (stopped) return;
     if (res && res.status === 404) return show(null);

@@ -269,18 +269,24 @@ TEST(MissionTransfer, ASilentVehicleFailsAfterItsRetriesInWords) {
   EXPECT_EQ(sent, 4);  // the count and three retries
 }
 
+// A MISSION_ACK with `result` as the ground station receives it from `boat`.
+Frame AckFrom(Sender& boat, uint8_t result) {
+  MissionAck ack;
+  ack.type = result;
+  const std::vector<uint8_t> bytes = boat.Encode(ack);
+  FrameParser p;
+  std::vector<Frame> frames;
+  p.Feed(bytes.data(), bytes.size(), &frames);
+  return frames.at(0);
+}
+
 TEST(MissionTransfer, ARefusalIsReportedWithTheProtocolsName) {
   MissionTransfer transfer(kMissionTypeMission, TransferTiming{});
   Sender ground(255, 190), boat(1, 1);
   auto send = [](const std::vector<uint8_t>&) {};
   transfer.Start(Route(4), 1, 1, 0.0, ground, send);
-  MissionAck ack;
-  ack.type = kMissionNoSpace;
-  const std::vector<uint8_t> bytes = boat.Encode(ack);
-  FrameParser p;
-  std::vector<Frame> frames;
-  p.Feed(bytes.data(), bytes.size(), &frames);
-  transfer.OnFrame(frames.at(0), 0.1, ground, send);
+  const Frame ack = AckFrom(boat, kMissionNoSpace);
+  transfer.OnFrame(ack, 0.1, ground, send);
   EXPECT_EQ(transfer.state(), TransferState::kFailed);
   EXPECT_EQ(transfer.failure(),
             "the vehicle refused the upload: MAV_MISSION_NO_SPACE (4 items: more than it holds)");
@@ -293,17 +299,12 @@ TEST(MissionTransfer, ADenialRepeatedIsARefusalOneAloneIsNot) {
   Sender ground(255, 190), boat(1, 1);
   auto send = [](const std::vector<uint8_t>&) {};
   transfer.Start(Route(4), 1, 1, 0.0, ground, send);
-  MissionAck ack;
-  ack.type = kMissionDenied;
-  const std::vector<uint8_t> bytes = boat.Encode(ack);
-  FrameParser p;
-  std::vector<Frame> frames;
-  p.Feed(bytes.data(), bytes.size(), &frames);
-  transfer.OnFrame(frames.at(0), 0.1, ground, send);
+  const Frame ack = AckFrom(boat, kMissionDenied);
+  transfer.OnFrame(ack, 0.1, ground, send);
   EXPECT_EQ(transfer.state(), TransferState::kUploading);
-  transfer.OnFrame(frames.at(0), 0.5, ground, send);
+  transfer.OnFrame(ack, 0.5, ground, send);
   EXPECT_EQ(transfer.state(), TransferState::kUploading);
-  transfer.OnFrame(frames.at(0), 0.9, ground, send);
+  transfer.OnFrame(ack, 0.9, ground, send);
   EXPECT_EQ(transfer.state(), TransferState::kFailed);
   EXPECT_EQ(transfer.failure(), "the vehicle refused the upload: MAV_MISSION_DENIED");
 }
