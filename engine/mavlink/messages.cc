@@ -1,5 +1,6 @@
 #include "mavlink/messages.h"
 
+#include <algorithm>
 #include <cstring>
 #include <type_traits>
 
@@ -36,7 +37,8 @@ class Writer {
 class Reader {
  public:
   Reader(const std::vector<uint8_t>& payload, size_t length) : bytes_(length, 0) {
-    std::memcpy(bytes_.data(), payload.data(), payload.size());
+    // An empty payload's data() may be null, which memcpy may not be given even for 0 bytes.
+    std::copy_n(payload.begin(), std::min(payload.size(), length), bytes_.begin());
   }
   template <typename T>
   Reader& Get(T* value) {

@@ -90,6 +90,18 @@ template <class Config>
 Status Hub<Config>::Start(const WsHubOptions& start_options) {
   Hub& m = *this;
   m.options = start_options;
+  // websocketpp's and asio's error categories are function-local statics, made on first use
+  // and destroyed at exit in the reverse order: one first made by a connection's error would
+  // be gone before a hub stopped by an atexit handler registered after Start (the fuzz
+  // replay's), whose accept loop then compares against it. Made now, they outlive it.
+  websocketpp::error::get_category();
+  websocketpp::processor::error::get_processor_category();
+  websocketpp::transport::error::get_category();
+  websocketpp::transport::asio::error::get_category();
+  websocketpp::transport::asio::socket::get_socket_category();
+  asio::error::get_misc_category();
+  asio::error::get_netdb_category();
+  asio::error::get_addrinfo_category();
   constexpr bool kSecure = std::is_same_v<Config, websocketpp::config::asio_tls>;
   if (options.tls_cert.empty() == kSecure)
     return Status::InvalidArgument(kSecure ? "websocket: a TLS hub needs a certificate and key"

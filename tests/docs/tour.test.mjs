@@ -122,6 +122,10 @@ test(
             `"${written}" failed (${e.status}):\n${e.stdout}\n${e.stderr}\nserver:\n${serverLog.slice(-2000)}`,
           );
         }
+        // execFileSync held the event loop: fetch's pooled connection may have been closed by
+        // the server's keep-alive deadline meanwhile, unseen. A turn of the loop sees it closed
+        // (reused, the next fetch fails: "other side closed").
+        await sleep(100);
         // A curl that printed the API's error JSON failed, whatever its exit code.
         assert.ok(!/^\{"error_code"/.test(out), `"${written}" answered an error: ${out}`);
         if (/-XPOST \S*\/api\/v1\/missions /.test(command)) {

@@ -2,38 +2,25 @@
 // Chromium driven by playwright-core (never a downloaded browser). Run by ctest (make test):
 //   LAKEWATCH_BINARY=build/lakewatch node --test tests/web/dashboard.test.mjs
 // With LAKEWATCH_SCREENSHOTS=DIR it also writes the README's screenshots of the three views.
-import { test, before, after } from 'node:test';
+import { test, before } from 'node:test';
 import assert from 'node:assert/strict';
 import { readFileSync, writeFileSync, mkdtempSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { spawn } from 'node:child_process';
-import { startServer, launchBrowser, recordErrors, ms, binary } from './harness.mjs';
+import { serverForFile, recordErrors, ms, binary } from './harness.mjs';
 
 const shots = process.env.LAKEWATCH_SCREENSHOTS;
 // make test-cluster runs the training test against `serve --executor slurm` this way.
 const serveArgs = (process.env.LAKEWATCH_SERVE_ARGS || '').split(' ').filter(Boolean);
 const onSlurm = serveArgs.join(' ').includes('--executor slurm');
+const shared = serverForFile(serveArgs, { acceptDownloads: true });
+const { page, errors: pageErrors } = shared; // uncaught errors in the page: there must be none
 let server, base, browser;
-const pageErrors = []; // uncaught errors in the page: there must be none
-
 before(async () => {
-  server = await startServer(serveArgs);
+  ({ server, browser } = await shared.ready);
   base = server.base;
-  browser = await launchBrowser();
 });
-
-after(async () => {
-  await browser?.close();
-  server?.stop();
-});
-
-async function page(path) {
-  const p = await browser.newPage({ viewport: { width: 1400, height: 1000 }, acceptDownloads: true });
-  recordErrors(p, path, pageErrors);
-  await p.goto(`${base}/${path}`);
-  return p;
-}
 
 // A uPlot chart's legend: {series label: value shown}, the x series as "step"/"episode".
 async function legend(p, selector) {
@@ -842,6 +829,47 @@ async function createField(p, planner) {
   await p.waitForURL(/#\/missions\/m-[0-9a-f]{16}/);
   return (await fetch(`${base}/api/v1/missions/${p.url().match(/m-[0-9a-f]{16}/)[0]}`)).json();
 }
+
+test('a slow preview of the lake chosen before never replaces the lake chosen since', async () => {
+  const dir = mkdtempSync(join(tmpdir(), 'lakewatch-race-'));
+  const [lon0, lat0] = [-57.3, -25.3];
+  writeFileSync(
+    join(dir, 'pond.geojson'),
+    JSON.stringify({
+      type: 'Feature',
+      properties: { name: 'pond' },
+      geometry: {
+        type: 'Polygon',
+        coordinates: [
+          [
+            [lon0, lat0],
+            [lon0 + 0.01, lat0],
+            [lon0 + 0.01, lat0 + 0.01],
+            [lon0, lat0 + 0.01],
+            [lon0, lat0],
+          ],
+        ],
+      },
+    }),
+  );
+  const p = await page('#/missions');
+  await p.waitForFunction(() =>
+    /ypacarai: 58 × 38 grid/.test(document.querySelector('#field-preview')?.textContent || ''),
+  );
+  // The built-in lake's preview answers late; the outline's at once.
+  await p.route('**/api/v1/maps/preview', async (r) => {
+    if (/"map":"ypacarai"/.test(r.request().postData() || ''))
+      await new Promise((ok) => setTimeout(ok, 1500));
+    await r.continue();
+  });
+  await p.fill('#field-cell-size', '120');
+  await p.locator('#field-cell-size').blur(); // the built-in lake previewed again, slowly
+  await p.setInputFiles('#field-outline', join(dir, 'pond.geojson'));
+  await p.waitForFunction(() => /^pond: /.test(document.querySelector('#field-preview').textContent));
+  await p.waitForTimeout(2500); // the late answer has come by now
+  assert.match(await p.textContent('#field-preview'), /^pond: \d+ × \d+ grid, 120 m cells/);
+  await p.close();
+});
 
 test('a field mission on a KML outline, then a .plan geofence, with starts placed by clicking the map', async () => {
   const dir = mkdtempSync(join(tmpdir(), 'lakewatch-outlines-'));

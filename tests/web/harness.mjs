@@ -5,6 +5,7 @@ import { mkdtempSync, rmSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join, dirname, resolve } from 'node:path';
 import { fileURLToPath } from 'node:url';
+import { before, after } from 'node:test';
 import { chromium } from 'playwright-core';
 
 const here = dirname(fileURLToPath(import.meta.url));
@@ -150,4 +151,36 @@ export async function watchAMission(browser, url, token, errors, more = async ()
   await more(p);
   await context.close();
   return sockets;
+}
+
+// One server (started with `extra` flags) and one browser for a test file's tests, started
+// before them and stopped after: { server, browser, errors, page(path), ready }. ready
+// resolves once both are started (node runs a file's top-level before hooks without waiting
+// for one another: a hook of the file awaits it). page(path) opens the server's `path`
+// 1400 px wide (with `pageOptions`), its uncaught errors kept in `errors`, which must stay empty.
+export function serverForFile(extra = [], pageOptions = {}) {
+  const shared = { server: null, browser: null, errors: [] };
+  let settle;
+  shared.ready = new Promise((ok, fail) => (settle = { ok, fail }));
+  before(async () => {
+    try {
+      shared.server = await startServer(extra);
+      shared.browser = await launchBrowser();
+      settle.ok(shared);
+    } catch (e) {
+      settle.fail(e);
+      throw e;
+    }
+  });
+  after(async () => {
+    await shared.browser?.close();
+    shared.server?.stop();
+  });
+  shared.page = async (path) => {
+    const p = await shared.browser.newPage({ viewport: { width: 1400, height: 1000 }, ...pageOptions });
+    recordErrors(p, path, shared.errors);
+    await p.goto(`${shared.server.base}/${path}`);
+    return p;
+  };
+  return shared;
 }

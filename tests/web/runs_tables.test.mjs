@@ -1,33 +1,18 @@
 // The missions and jobs lists of the page against a server with more runs than one page:
 // newest first, "Older missions" pages on, an empty server says so. Their own server, so that
 // the many runs made here change no other test's lists.
-import { test, before, after } from 'node:test';
+import { test, before } from 'node:test';
 import assert from 'node:assert/strict';
 import { join } from 'node:path';
-import { startServer, launchBrowser, recordErrors, ms } from './harness.mjs';
+import { serverForFile, ms } from './harness.mjs';
 
 const shots = process.env.LAKEWATCH_SCREENSHOTS;
 
+const shared = serverForFile();
+const { page, errors: pageErrors } = shared;
 let server;
 let browser;
-const pageErrors = [];
-
-before(async () => {
-  server = await startServer();
-  browser = await launchBrowser();
-});
-
-after(async () => {
-  await browser?.close();
-  server?.stop();
-});
-
-async function page(path) {
-  const p = await browser.newPage({ viewport: { width: 1400, height: 1000 } });
-  recordErrors(p, path, pageErrors);
-  await p.goto(`${server.base}/${path}`);
-  return p;
-}
+before(async () => ({ server, browser } = await shared.ready));
 
 async function post(path, body) {
   for (;;) {

@@ -3,35 +3,23 @@
 // watches a mission live (frames carry the session cookie, the stream the subprotocol)
 // and submits a tiny training job. Run by ctest (make test):
 //   LAKEWATCH_BINARY=build/lakewatch node --test tests/web/signin.test.mjs
-import { test, before, after } from 'node:test';
+import { test, before } from 'node:test';
 import assert from 'node:assert/strict';
 import { readFileSync } from 'node:fs';
 import { join } from 'node:path';
-import { startServer, launchBrowser, recordErrors, watchAMission, ms } from './harness.mjs';
+import { serverForFile, watchAMission, ms } from './harness.mjs';
 
 const shots = process.env.LAKEWATCH_SCREENSHOTS;
+const shared = serverForFile(['--print-token']);
+const { page, errors: pageErrors } = shared;
 let server, browser, token;
-const pageErrors = [];
 
 before(async () => {
-  server = await startServer(['--print-token']);
+  ({ server, browser } = await shared.ready);
   token = readFileSync(join(server.data, 'token'), 'utf8').trim();
   assert.match(server.output(), new RegExp(`made a new token in .*token`));
   assert.match(server.output(), new RegExp(`token ${token}`));
-  browser = await launchBrowser();
 });
-
-after(async () => {
-  await browser?.close();
-  server?.stop();
-});
-
-async function page(path) {
-  const p = await browser.newPage({ viewport: { width: 1400, height: 1000 } });
-  recordErrors(p, path, pageErrors);
-  await p.goto(`${server.base}/${path}`);
-  return p;
-}
 
 async function signIn(p, value) {
   await p.fill('#token', value);

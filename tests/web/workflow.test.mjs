@@ -3,34 +3,19 @@
 // policy evaluated against the heuristics from its registry page; a mission's state and why
 // it ended, with the buttons that cannot act disabled; the banner when the server is lost,
 // gone again once it is back.
-import { test, before, after } from 'node:test';
+import { test, before } from 'node:test';
 import assert from 'node:assert/strict';
 import { spawnSync } from 'node:child_process';
 import { readFileSync, writeFileSync } from 'node:fs';
 import { join } from 'node:path';
-import { startServer, launchBrowser, recordErrors, callApi, ms, binary, root } from './harness.mjs';
+import { serverForFile, startServer, callApi, ms, binary, root } from './harness.mjs';
 
 const shots = process.env.LAKEWATCH_SCREENSHOTS;
+const shared = serverForFile();
+const { page, errors: pageErrors } = shared;
 let server;
 let browser;
-const pageErrors = [];
-
-before(async () => {
-  server = await startServer();
-  browser = await launchBrowser();
-});
-
-after(async () => {
-  await browser?.close();
-  server?.stop();
-});
-
-async function page(path) {
-  const p = await browser.newPage({ viewport: { width: 1400, height: 1000 } });
-  recordErrors(p, path, pageErrors);
-  await p.goto(`${server.base}/${path}`);
-  return p;
-}
+before(async () => ({ server, browser } = await shared.ready));
 
 const api = (method, path, body) => callApi(server.base, method, path, body);
 
@@ -509,7 +494,8 @@ test('losing the server shows a banner at once; its return clears it and the str
   await server.kill();
   await p.waitForSelector('#connection.lost', { timeout: ms(10000) });
   assert.match(await p.textContent('#connection'), /^Lost the server at .*: reconnecting…$/);
-  server = await startServer([], { data: server.data, port, wsPort: version.websocket_port });
+  // The file's server from now on: stopped after its tests.
+  shared.server = server = await startServer([], { data: server.data, port, wsPort: version.websocket_port });
   await p.waitForSelector('#connection.back', { timeout: ms(15000) });
   assert.equal(await p.textContent('#connection'), 'Reconnected to the server.');
   await p.waitForSelector('#connection', { state: 'hidden', timeout: ms(10000) });

@@ -91,13 +91,18 @@ export async function missionsView(box, params = new URLSearchParams()) {
     }, mapError)(),
   );
   vehicles.changed = () => planning.showStarts(vehicles.starts());
+  // Only the latest preview is shown: a slow answer to an earlier lake (a cell size changed,
+  // then a file chosen) must not replace the lake chosen since.
+  let previews = 0;
   const preview = async (resetStarts) => {
+    const asked = ++previews;
     const answer = await api(
       'POST',
       '/maps/preview',
       { map: lake() },
       { errorsIn: mapError, fields: { map: 'Lake' } },
     );
+    if (asked !== previews) return;
     const size = answer.georeference
       ? `${Math.round(answer.georeference.cell_size_m)} m cells`
       : 'no georeference';

@@ -60,6 +60,21 @@ TEST(MavlinkFrame, TrailingZerosAreCutAndReadBackAsZeros) {
   EXPECT_EQ(sender.Encode(zero)[1], 1);
 }
 
+// node-mavlink (and so the fake boats) sends an all-zero message with no payload bytes at
+// all: it reads as every field zero (under make sanitize this was a memcpy from null).
+TEST(MavlinkFrame, AFrameWithNoPayloadBytesReadsAsAllZeros) {
+  Frame empty;
+  empty.message_id = Heartbeat::kId;
+  ASSERT_TRUE(empty.payload.empty());
+  Heartbeat hb;
+  hb.custom_mode = 10;
+  hb.type = 11;
+  ASSERT_TRUE(Unpack(empty, &hb));
+  EXPECT_EQ(hb.custom_mode, 0u);
+  EXPECT_EQ(hb.type, 0);
+  EXPECT_EQ(hb.mavlink_version, 0);
+}
+
 TEST(MavlinkFrame, ParserFindsFramesSplitJoinedAndAfterGarbageAndCorruption) {
   Sender sender(3, 1);
   GlobalPositionInt p;
