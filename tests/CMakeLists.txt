@@ -97,6 +97,7 @@ lakewatch_test_binary(lakewatch_server_tests
     server/cli/train_command_test.cc
     server/http/api_server_test.cc
     server/jobs/cluster_test.cc
+    server/link/field_link_restart_test.cc
     server/link/tlog_replay_test.cc
     server/jobs/job_pace_test.cc
     server/http/field_mission_test.cc

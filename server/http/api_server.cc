@@ -575,6 +575,7 @@ Result<std::unique_ptr<ApiServer>> ApiServer::Start(const ServerOptions& options
   m.RegisterRoutes();
   m.AnswerUnhandled();
   LW_RETURN_IF_ERROR(m.StartStreams());
+  m.ReopenLinks();
   LW_RETURN_IF_ERROR(m.StartListening());
   return server;
 }

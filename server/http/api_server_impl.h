@@ -11,6 +11,7 @@
 #include <memory>
 #include <mutex>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -83,8 +84,15 @@ struct ApiServer::Impl : Publisher {
   std::unique_ptr<MissionService> missions;
   std::unique_ptr<JobService> jobs;
   // Field missions driven over MAVLink, by mission id (after `missions`: stopped before it).
-  std::mutex links_mutex;
+  // Each link's settings are kept in its folder (LinkFolder) until DELETE .../link, so that a
+  // restart opens it again; one that could not be opened at start is kept with its reason.
+  struct UnopenedLink {
+    std::string reason;
+    std::optional<LinkSettings> settings;  // none when the kept settings no longer read
+  };
+  std::mutex links_mutex;  // guards both maps
   std::map<std::string, std::unique_ptr<FieldLink>> links;
+  std::map<std::string, UnopenedLink> unopened_links;
   std::unique_ptr<GuardedServer> http;  // HTTPS with a certificate
   std::thread http_thread;
   // glibc keeps what the missions' maps free in its per-thread arenas: a soak's RSS grew
@@ -170,6 +178,7 @@ struct ApiServer::Impl : Publisher {
   void RegisterRoutes();
   void AnswerUnhandled();
   Status StartStreams();
+  void ReopenLinks();
   Status StartListening();
 
   void AddRoutes();
@@ -177,6 +186,8 @@ struct ApiServer::Impl : Publisher {
   void AddMissionRoutes();
   void AddJobRoutes();
   void AddLinkRoutes();
+  // Where mission `id`'s link keeps its settings (link.json) and each boat's .tlog.
+  std::string LinkFolder(const std::string& id) const { return options.data_dir + "/links/" + id; }
   // A page of a job's events of one kind (log, metric).
   Status SendEvents(const httplib::Request& req, httplib::Response& res, const std::string& kind);
   nlohmann::json OpenApi() const;

@@ -1,4 +1,5 @@
 // The mission routes: create, step, run, stop, frames, exports, field readings and plans.
+#include <filesystem>
 #include <fstream>
 
 #include "api/api_json.h"
@@ -7,6 +8,7 @@
 #include "common/tar_archive.h"
 #include "core/json_reader.h"
 #include "http/api_server_impl.h"
+#include "link/link_json.h"
 #include "render/episode_frame.h"
 #include "render/figure_export.h"
 #include "render/image.h"
@@ -115,6 +117,11 @@ void ApiServer::Impl::AddMissionRoutes() {
          {
            std::lock_guard<std::mutex> lock(links_mutex);
            view["link"] = links.count(m.id) > 0;
+           if (auto u = unopened_links.find(m.id); u != unopened_links.end()) {
+             view["link_unopened"] = {{"reason", u->second.reason}};
+             if (u->second.settings)
+               view["link_unopened"]["settings"] = ToJson(*u->second.settings);
+           }
          }
          SendJson(res, view);
          return Status::Ok();
@@ -122,9 +129,19 @@ void ApiServer::Impl::AddMissionRoutes() {
       {"DELETE",
        R"(/api/v1/missions/([^/]+))",
        "/api/v1/missions/{id}",
-       "Delete a mission (409 while it runs).",
+       "Delete a mission (409 while it runs or drives boats over MAVLink).",
        [this](const httplib::Request& req, httplib::Response& res) -> Status {
-         LW_RETURN_IF_ERROR(missions->Delete(PathPart(req, 1)));
+         const std::string id = PathPart(req, 1);
+         // Its link's thread posts into it, and the boats would be left mid-route unsaid.
+         std::lock_guard<std::mutex> lock(links_mutex);
+         if (links.count(id))
+           return Status::Conflict("mission " + id +
+                                   " drives boats over MAVLink: stop its link first (DELETE "
+                                   ".../link)");
+         LW_RETURN_IF_ERROR(missions->Delete(id));
+         unopened_links.erase(id);
+         std::error_code ec;
+         std::filesystem::remove_all(LinkFolder(id), ec);  // its .tlogs: the mission's own
          res.status = 204;
          return Status::Ok();
        },

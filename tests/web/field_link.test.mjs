@@ -1,9 +1,11 @@
 // A field mission driven end to end over MAVLink (docs/field-link.md): four fake ArduPilot
 // Rover boats (scripts/fake-rover, node-mavlink: not Lakewatch's codec) on loopback with 10 %
 // packet loss each way and reordering, linked by the server; one boat's link drops for a while.
+// And a link that a restarted server cannot open again, shown on the page and forgotten there.
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
 import { spawn, execFileSync } from 'node:child_process';
+import { createSocket } from 'node:dgram';
 import { mkdtempSync, readFileSync, writeFileSync, rmSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
@@ -234,6 +236,71 @@ test(
       await browser.close();
       server.stop();
       rmSync(dir, { recursive: true, force: true });
+    }
+  },
+);
+
+test(
+  'a link the restarted server cannot open again is shown with its reason and settings, and forgotten from the page',
+  { timeout: ms(60000) },
+  async () => {
+    let server = await startServer();
+    const browser = await launchBrowser();
+    const errors = [];
+    const squatter = createSocket('udp4');
+    try {
+      const mission = await callApi(server.base, 'POST', '/missions', {
+        mode: 'field',
+        planner: 'lawnmower',
+        budget: 20,
+        vehicles: [
+          { name: 'alpha', sd: 0.01, start: { cell: [46, 28] } },
+          { name: 'bravo', sd: 0.05, start: { cell: [46, 31] } },
+        ],
+      });
+      const port = 40000 + Math.floor(Math.random() * 20000);
+      await callApi(server.base, 'POST', `/missions/${mission.id}/link`, {
+        vehicles: [{ name: 'bravo', endpoint: `udpin:127.0.0.1:${port}`, sensor: 'TURB' }],
+        horizon: 3,
+        on_link_loss: 'keep',
+      });
+      // Down, and its boat's port taken meanwhile: back up, the link cannot be opened.
+      await server.kill();
+      await new Promise((ok, fail) => {
+        squatter.once('error', fail);
+        squatter.bind(port, '127.0.0.1', ok);
+      });
+      server = await startServer([], { data: server.data, port: 0, wsPort: 0 });
+      await server.waitForOutput(/MAVLink link was not opened again/);
+      const page = await browser.newPage({ viewport: { width: 390, height: 900 } });
+      recordErrors(page, 'mission page', errors);
+      await page.goto(`${server.base}/#/missions/${mission.id}`);
+      await page.waitForSelector('#link-unopened:not([hidden])');
+      assert.match(
+        await page.textContent('#link-unopened'),
+        /not opened again when the server started: vehicle bravo: .*in use/,
+      );
+      // Its settings are in the form, to connect again as they were.
+      assert.equal(await page.inputValue('#link-endpoint-1'), `udpin:127.0.0.1:${port}`);
+      assert.equal(await page.inputValue('#link-sensor-1'), 'TURB');
+      assert.equal(await page.inputValue('#link-endpoint-0'), '');
+      assert.equal(await page.inputValue('#link-horizon'), '3');
+      assert.equal(await page.inputValue('#link-on-loss'), 'keep');
+      const shots = process.env.LAKEWATCH_SCREENSHOTS;
+      if (shots)
+        await page.locator('#link-panel').screenshot({ path: join(shots, 'field_link_unopened_390.png') });
+      const width = await page.evaluate(() => document.documentElement.scrollWidth);
+      assert.equal(width, 390, `the page is ${width} px wide at 390 px`);
+      await page.focus('#link-forget');
+      await page.keyboard.press('Enter');
+      await page.waitForSelector('#link-unopened', { state: 'hidden' });
+      const state = await callApi(server.base, 'GET', `/missions/${mission.id}`);
+      assert.equal(state.link_unopened, undefined);
+      assert.deepEqual(errors, []);
+    } finally {
+      squatter.close();
+      await browser.close();
+      server.stop();
     }
   },
 );

@@ -13,11 +13,27 @@ const ageText = (s) =>
 const uploadText = (u) =>
   u.state === 'failed' ? `failed: ${u.failure}` : u.state === 'none' ? '–' : u.state;
 
-// The link panel of mission `id`; vehicles() names the mission's vehicles, in its order, and
-// hasLinkNow says whether it has a link. onView(view or null) is told each state read, for the
-// map. Returns {element, know(hasLink): told again by each read of the mission, stop}.
-export function linkPanel(id, vehicles, hasLinkNow, onView) {
+// The link panel of mission `id`; vehicles() names the mission's vehicles, in its order;
+// hasLinkNow says whether it has a link, unopenedNow the link a restart could not open again
+// ({reason, settings}), if any. onView(view or null) is told each state read, for the map.
+// Returns {element, know(hasLink, unopened): told again by each read of the mission, stop}.
+export function linkPanel(id, vehicles, hasLinkNow, unopenedNow, onView) {
   const problem = fieldError('link-error');
+  // A kept link the server could not open when it started: why, its settings in the form.
+  const unopenedText = el('span');
+  const forget = el('button', {
+    id: 'link-forget',
+    type: 'button',
+    text: 'Forget this link',
+    title: 'the server stops trying to open it when it starts',
+  });
+  const unopenedBox = el(
+    'div',
+    { id: 'link-unopened', class: 'field-error', role: 'alert', hidden: true },
+    unopenedText,
+    ' ',
+    forget,
+  );
   // Not a live region: it changes every second.
   const summary = el('p', { id: 'link-summary', class: 'muted' });
   const rows = el('tbody');
@@ -167,6 +183,7 @@ export function linkPanel(id, vehicles, hasLinkNow, onView) {
     'div',
     { class: 'panel', id: 'link-panel' },
     el('h3', { text: 'Boats over MAVLink' }),
+    unopenedBox,
     form,
     live,
     problem,
@@ -174,10 +191,34 @@ export function linkPanel(id, vehicles, hasLinkNow, onView) {
 
   let timer = null;
   let stopped = false;
+  // The form filled once with the unopened link's settings (what is typed after stays).
+  let offered = null;
+  const offer = (unopened) => {
+    unopenedBox.hidden = !unopened;
+    if (!unopened || offered === unopened.reason) return;
+    offered = unopened.reason;
+    unopenedText.textContent = `The boats' link was not opened again when the server started: ${unopened.reason}. Its settings are in the form below: connect the boats again, or forget it.`;
+    const s = unopened.settings;
+    if (!s) return;
+    drawForm();
+    for (const v of s.vehicles) {
+      const t = typed.get(v.name);
+      if (!t) continue;
+      t.endpoint.value = v.endpoint;
+      t.sensor.value = v.sensor;
+    }
+    horizon.value = String(s.horizon);
+    replan.value = String(s.replan_s);
+    onLoss.value = s.on_link_loss;
+    lostAfter.value = String(s.lost_after_s);
+    answerTimeout.value = String(s.timeout_s);
+    retries.value = String(s.retries);
+  };
   const show = (view) => {
     onView(view);
     form.hidden = !!view;
     live.hidden = !view;
+    if (view) unopenedBox.hidden = true;
     if (!view) return drawForm();
     const l = view.latency_ms;
     summary.textContent =
@@ -347,9 +388,22 @@ export function linkPanel(id, vehicles, hasLinkNow, onView) {
       show(null);
     }, problem),
   );
-  const know = (hasLink) => hasLink && follow();
+  forget.addEventListener(
+    'click',
+    act(async () => {
+      await api('DELETE', `/missions/${id}/link`, undefined, { errorsIn: problem });
+      offer(null);
+    }, problem),
+  );
+  const know = (hasLink, unopened) => {
+    if (hasLink) return follow();
+    offer(unopened);
+  };
   if (hasLinkNow) follow();
-  else show(null);
+  else {
+    show(null);
+    offer(unopenedNow);
+  }
   return {
     element,
     know,

@@ -145,6 +145,7 @@ export async function missionView(box, id, params) {
         id,
         () => state.agents.filter((a) => !a.retired).map((a) => a.name),
         state.link,
+        state.link_unopened,
         (view) => {
           linkView = view;
           showBoats();
@@ -549,7 +550,7 @@ export async function missionView(box, id, params) {
   }
   const refreshState = async () => {
     state = await api('GET', `/missions/${id}`);
-    link?.know(state.link);
+    link?.know(state.link, state.link_unopened);
     showState();
   };
   // Field mode from the page: the next plan (a route of H moves), readings from a CSV.
