@@ -76,7 +76,7 @@ export function linkPanel(id, vehicles, hasLinkNow, unopenedNow, onView) {
             }),
             sensor: el('input', {
               id: `link-sensor-${i}`,
-              size: '8',
+              size: '6',
               value: 'CONC',
               'aria-label': `${name}: sensor name`,
             }),
@@ -142,14 +142,9 @@ export function linkPanel(id, vehicles, hasLinkNow, unopenedNow, onView) {
     { id: 'link-form' },
     el('p', {
       class: 'muted',
-      text: 'Each boat by its MAVLink endpoint: udp:HOST:PORT (Lakewatch sends first) or udpin:HOST:PORT (it listens). Leave a boat blank to leave it off the link. Lakewatch never arms a boat; it changes modes only on the loss policy or your command.',
+      text: 'Each boat by its MAVLink endpoint: udp:HOST:PORT (Lakewatch sends first) or udpin:HOST:PORT (it listens), and the NAMED_VALUE_FLOAT name its sensor sends. Leave a boat blank to leave it off the link. Lakewatch never arms a boat; it changes modes only on the loss policy or your command.',
     }),
-    el(
-      'table',
-      { id: 'link-form-table' },
-      head('vehicle', 'endpoint', 'sensor (NAMED_VALUE_FLOAT)'),
-      formRows,
-    ),
+    el('table', { id: 'link-form-table' }, head('vehicle', 'endpoint', 'sensor'), formRows),
     el(
       'div',
       { class: 'controls' },
